@@ -1,0 +1,77 @@
+cmake_minimum_required(VERSION 3.20)
+project(hedge VERSION 0.1.0 LANGUAGES CXX)
+
+# Tests and benchmarks default on only when hedge is the top-level project (as fmt does).
+if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
+  set(HEDGE_MASTER_PROJECT ON)
+else()
+  set(HEDGE_MASTER_PROJECT OFF)
+endif()
+option(HEDGE_BUILD_TESTS "Build hedge's tests" ${HEDGE_MASTER_PROJECT})
+option(HEDGE_BUILD_BENCHMARKS "Build hedge's Google Benchmark suite" ${HEDGE_MASTER_PROJECT})
+option(HEDGE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+if(HEDGE_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Ceres REQUIRED)
+find_package(fmt REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+
+add_library(hedge
+  src/scenario.cc
+  src/belief_tree.cc
+  src/policy.cc
+  src/assignment.cc
+  src/evaluate.cc
+  src/planner.cc
+  src/json.cc
+)
+add_library(hedge::hedge ALIAS hedge)
+target_compile_features(hedge PUBLIC cxx_std_20)
+target_compile_options(hedge PRIVATE -Wall -Wextra -Wpedantic)
+target_include_directories(hedge PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+target_link_libraries(hedge
+  PUBLIC Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json
+  PRIVATE Ceres::ceres yaml-cpp Threads::Threads)
+
+add_executable(hedge_cli tools/hedge_main.cc)
+set_target_properties(hedge_cli PROPERTIES OUTPUT_NAME hedge)
+target_compile_options(hedge_cli PRIVATE -Wall -Wextra -Wpedantic)
+target_link_libraries(hedge_cli PRIVATE hedge::hedge CLI11::CLI11)
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(TARGETS hedge hedge_cli EXPORT hedge-targets
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/hedge DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT hedge-targets NAMESPACE hedge:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/hedge)
+configure_package_config_file(cmake/hedge-config.cmake.in
+  ${PROJECT_BINARY_DIR}/hedge-config.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/hedge)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/hedge-config-version.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/hedge-config.cmake ${PROJECT_BINARY_DIR}/hedge-config-version.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/hedge)
+
+if(HEDGE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(HEDGE_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,99 @@
+// Planner: chooses every waypoint of the belief tree to maximise the expected reward.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+
+#include "hedge/belief_tree.h"
+#include "hedge/evaluate.h"
+#include "hedge/policy.h"
+#include "hedge/scenario.h"
+
+namespace hedge {
+
+enum class TerminationType {
+  kConverged,          // every start reached a fixed point of its discrete choices
+  kNoConvergence,      // some start hit Options::max_alternations; the plan is the best found
+  kNothingToOptimise,  // no decision node (one robot, or no checkpoint): the plan is closed-form
+};
+std::string_view ToString(TerminationType type);
+// Inverse of ToString; throws std::invalid_argument naming the text.
+TerminationType ParseTerminationType(std::string_view text);
+
+// Thrown for valid scenarios that this version cannot plan correctly (rather than return a
+// wrong number): the message says why.
+class UnsupportedScenario : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+class Planner {
+ public:
+  struct Options {
+    BeliefTree::Options tree;
+    // Per robot, the lone-survivor destination choices are tried exhaustively when there are at
+    // most this many combinations (exact for two robots); beyond, they come from alternation.
+    std::int64_t max_enumerated_choices = 4096;
+    // Starting assignments (robot -> destination at time 0) tried, best straight-line value
+    // first; raise it to search harder for many robots.
+    int max_starts = 24;
+    // Rounds of "fix the discrete choices, optimise the waypoints, re-derive the choices" per
+    // start; each round can only increase the expected reward.
+    int max_alternations = 50;
+    // L-BFGS iterations per continuous solve.
+    int max_lbfgs_iterations = 500;
+    // Relative change in expected reward at which a continuous solve stops.
+    double function_tolerance = 1e-14;
+    double gradient_tolerance = 1e-12;
+
+    // False (with the reason in *why) if some option is out of range.
+    bool IsValid(std::string* why) const;
+  };
+
+  struct Summary {
+    TerminationType termination = TerminationType::kNothingToOptimise;
+    std::string message;
+    int num_decision_nodes = 0;
+    int num_waypoints = 0;
+    int num_starts = 0;
+    int num_alternations = 0;
+    int num_continuous_solves = 0;
+    // Total L-BFGS iterations over every continuous solve.
+    int iterations = 0;
+    double expected_reward = 0.0;
+    double tree_seconds = 0.0;
+    double solve_seconds = 0.0;
+    double total_seconds = 0.0;
+
+    std::string BriefReport() const;
+    std::string FullReport() const;
+  };
+
+  Planner() = default;
+  explicit Planner(Options options);
+  const Options& options() const { return options_; }
+
+  struct Plan;
+  // Throws ScenarioError for an invalid scenario, UnsupportedScenario for one this version
+  // refuses, and std::length_error when the tree exceeds options.tree.max_decision_nodes.
+  Plan Solve(const Scenario& scenario) const;
+
+ private:
+  Options options_;
+};
+
+struct Planner::Plan {
+  Scenario scenario;
+  BeliefTree tree;
+  Policy policy;
+  Evaluation evaluation;
+  Planner::Summary summary;
+};
+using Plan = Planner::Plan;
+
+// Why the scenario cannot be planned by this version (empty if it can): robots that could
+// reach a destination before the last checkpoint need MODEL.md's finish rules.
+std::string UnsupportedReason(const Scenario& scenario);
+
+}  // namespace hedge

@@ -1,0 +1,69 @@
+// Scenario: the planning problem of MODEL.md as plain value types, and its YAML loader.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace hedge {
+
+struct Robot {
+  std::string name;
+  Eigen::Vector2d start = Eigen::Vector2d::Zero();
+  double speed = 1.0;
+  // Exponential failure rate per unit time; 0 means the robot never fails.
+  double failure_rate = 0.0;
+};
+
+struct Destination {
+  std::string name;
+  Eigen::Vector2d position = Eigen::Vector2d::Zero();
+  double reward = 0.0;
+};
+
+struct Scenario {
+  std::string name;
+  // phi(t) = time_cost * t.
+  double time_cost = 1.0;
+  // tau_1 < ... < tau_k; tau_0 = 0 is implicit.
+  std::vector<double> checkpoints;
+  std::vector<Robot> robots;
+  std::vector<Destination> destinations;
+
+  int num_robots() const { return static_cast<int>(robots.size()); }
+  int num_destinations() const { return static_cast<int>(destinations.size()); }
+  // k, the number of checkpoints.
+  int num_checkpoints() const { return static_cast<int>(checkpoints.size()); }
+  // tau_j, with tau_0 = 0.
+  double CheckpointTime(int j) const { return j == 0 ? 0.0 : checkpoints.at(j - 1); }
+  // Probability that `robot`, alive at tau_from, is alive at tau_to (memoryless).
+  double SurvivalProbability(int robot, int from, int to) const;
+
+  // Every problem with the scenario, one line each, naming the field and the offending
+  // value ("robots[1].failure_rate = -0.2: must be >= 0"). Empty when valid.
+  std::vector<std::string> Validate() const;
+};
+
+// Thrown by the loader (malformed file, unknown or missing keys, invalid values) with every
+// problem found; what() joins them one per line.
+class ScenarioError : public std::runtime_error {
+ public:
+  explicit ScenarioError(std::vector<std::string> problems);
+  const std::vector<std::string>& problems() const { return problems_; }
+
+ private:
+  std::vector<std::string> problems_;
+};
+
+// Parses the YAML schema of the README. `source` names the input in messages. The result is
+// validated: on any problem a ScenarioError lists them all.
+Scenario ParseScenario(std::string_view yaml_text, std::string_view source = "<string>");
+Scenario LoadScenarioFile(const std::string& path);
+
+// Failure rate from "survives `time` with probability `probability`": -ln(p) / t.
+double FailureRateFromSurvival(double probability, double time);
+
+}  // namespace hedge

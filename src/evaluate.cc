@@ -1,0 +1,144 @@
+#include "hedge/evaluate.h"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "evaluate_internal.h"
+#include "hedge/assignment.h"
+
+namespace hedge {
+namespace internal {
+
+double ReportProbability(const Scenario& scenario, int robot, int from, double arrival) {
+  // First checkpoint at or after the arrival (checkpoints are sorted), never before `from`.
+  const auto& tau = scenario.checkpoints;
+  const int first = static_cast<int>(std::lower_bound(tau.begin(), tau.end(), arrival) - tau.begin()) + 1;
+  const int report = std::clamp(first, from, scenario.num_checkpoints());
+  return scenario.SurvivalProbability(robot, from, report);
+}
+
+namespace {
+
+// The term of one robot driving from `x` to destination `d` at an outcome at tau_j.
+struct Leg {
+  double arrival;
+  double reward;      // psi
+  double report;      // chance of being alive to report, given alive at tau_j
+  Eigen::Vector2d d_reward_d_x;  // d psi / d x
+};
+
+Leg MakeLeg(const Scenario& scenario, int robot, int j, const Eigen::Vector2d& x, int d) {
+  const Robot& r = scenario.robots[robot];
+  const Destination& dest = scenario.destinations[d];
+  const Eigen::Vector2d delta = x - dest.position;
+  const double distance = delta.norm();
+  Leg leg;
+  leg.arrival = scenario.CheckpointTime(j) + distance / r.speed;
+  leg.reward = dest.reward - scenario.time_cost * leg.arrival;
+  leg.report = ReportProbability(scenario, robot, j, leg.arrival);
+  // At the destination itself the distance has no gradient; zero is a valid supergradient.
+  leg.d_reward_d_x = distance > 0.0 ? Eigen::Vector2d(-scenario.time_cost / r.speed * delta / distance)
+                                    : Eigen::Vector2d::Zero();
+  return leg;
+}
+
+}  // namespace
+
+double EvaluatePolicy(const Scenario& scenario, const BeliefTree& tree, const Policy& policy,
+                      const EvaluateRequest& request) {
+  const int n = scenario.num_robots();
+  const int m = scenario.num_destinations();
+  const auto& outcome_nodes = tree.outcome_nodes();
+  if (request.chosen) request.chosen->destination.assign(outcome_nodes.size() * n, -1);
+  if (request.gradient) request.gradient->assign(policy.waypoints.size(), Eigen::Vector2d::Zero());
+  if (request.outcomes) request.outcomes->clear();
+
+  std::vector<int> robots;
+  std::vector<Eigen::Vector2d> positions;
+  std::vector<int> destination_of(n, -1);
+  Eigen::MatrixXd rewards;
+  double total = 0.0;
+  for (std::size_t o = 0; o < outcome_nodes.size(); ++o) {
+    const BeliefNode& node = tree.node(outcome_nodes[o]);
+    robots.clear();
+    positions.clear();
+    for (int i = 0; i < n; ++i) {
+      if (!Contains(node.alive, i)) continue;
+      robots.push_back(i);
+      positions.push_back(PositionAt(scenario, tree, policy, node.id, i));
+    }
+    const int a = static_cast<int>(robots.size());
+    std::fill(destination_of.begin(), destination_of.end(), -1);
+    if (request.fixed) {
+      for (int i : robots) destination_of[i] = request.fixed->destination[o * n + i];
+    } else if (a == 1) {
+      // Lone survivor: the destination with the largest expected counted reward.
+      double best = -INFINITY;
+      for (int d = 0; d < m; ++d) {
+        const Leg leg = MakeLeg(scenario, robots[0], node.checkpoint, positions[0], d);
+        if (leg.report * leg.reward > best) {
+          best = leg.report * leg.reward;
+          destination_of[robots[0]] = d;
+        }
+      }
+    } else {
+      // Last checkpoint: nobody fails any more, so every reward counts in full.
+      rewards.resize(a, m);
+      for (int r = 0; r < a; ++r) {
+        for (int d = 0; d < m; ++d) {
+          rewards(r, d) = MakeLeg(scenario, robots[r], node.checkpoint, positions[r], d).reward;
+        }
+      }
+      const Assignment assignment = MaxRewardAssignment(rewards);
+      for (int r = 0; r < a; ++r) destination_of[robots[r]] = assignment.column_of_row[r];
+    }
+
+    Outcome outcome;
+    outcome.node = node.id;
+    outcome.probability = node.probability;
+    for (int r = 0; r < a; ++r) {
+      const int i = robots[r];
+      const int d = destination_of[i];
+      if (request.chosen) request.chosen->destination[o * n + i] = d;
+      if (d < 0) continue;
+      const Leg leg = MakeLeg(scenario, i, node.checkpoint, positions[r], d);
+      const double weight = node.probability * leg.report;
+      outcome.contribution += weight * leg.reward;
+      if (request.gradient && node.parent >= 0) {
+        const int w = tree.node(node.parent).decision_index;
+        (*request.gradient)[static_cast<std::size_t>(w) * n + i] += weight * leg.d_reward_d_x;
+      }
+      if (request.outcomes) {
+        outcome.routes.push_back({i, d, leg.arrival, weight, leg.reward});
+      }
+    }
+    total += outcome.contribution;
+    if (request.outcomes) request.outcomes->push_back(std::move(outcome));
+  }
+  return total;
+}
+
+}  // namespace internal
+
+Evaluation Evaluate(const Scenario& scenario, const BeliefTree& tree, const Policy& policy) {
+  Evaluation evaluation;
+  internal::EvaluateRequest request;
+  request.outcomes = &evaluation.outcomes;
+  evaluation.expected_reward = internal::EvaluatePolicy(scenario, tree, policy, request);
+  return evaluation;
+}
+
+ValueAndGradient ExpectedRewardAndGradient(const Scenario& scenario, const BeliefTree& tree,
+                                           const Policy& policy) {
+  ValueAndGradient result;
+  internal::EvaluateRequest request;
+  request.gradient = &result.gradient;
+  result.value = internal::EvaluatePolicy(scenario, tree, policy, request);
+  return result;
+}
+
+}  // namespace hedge

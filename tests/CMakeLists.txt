@@ -1,0 +1,27 @@
+find_package(doctest REQUIRED)
+
+# One executable per module so a failure names its module; all share doctest's main.
+add_library(hedge_test_main OBJECT test_main.cc)
+target_link_libraries(hedge_test_main PUBLIC doctest::doctest)
+
+set(HEDGE_TESTS
+  scenario_test
+  belief_tree_test
+  assignment_test
+  evaluate_test
+  planner_test
+  brute_force_test
+  json_test
+  thesis_test
+)
+foreach(name IN LISTS HEDGE_TESTS)
+  add_executable(${name} ${name}.cc)
+  target_link_libraries(${name} PRIVATE hedge::hedge hedge_test_main doctest::doctest)
+  target_compile_definitions(${name} PRIVATE HEDGE_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
+  add_test(NAME ${name} COMMAND ${name})
+endforeach()
+
+# The CLI is tested as a user runs it: exit codes and messages on good and bad files.
+add_test(NAME cli_test
+  COMMAND ${CMAKE_COMMAND} -E env HEDGE=$<TARGET_FILE:hedge_cli> SCENARIOS=${PROJECT_SOURCE_DIR}/scenarios
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh)

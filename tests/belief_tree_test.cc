@@ -1,0 +1,120 @@
+#include "hedge/belief_tree.h"
+
+#include <cmath>
+#include <stdexcept>
+
+#include <doctest/doctest.h>
+
+namespace {
+
+hedge::Scenario MakeScenario(int robots, std::vector<double> checkpoints) {
+  hedge::Scenario s;
+  s.checkpoints = std::move(checkpoints);
+  for (int i = 0; i < robots; ++i) {
+    s.robots.push_back({"r" + std::to_string(i + 1), {10.0 * i, 20.0}, 1.0, 0.1 * (i + 1)});
+  }
+  s.destinations.push_back({"d1", {0.0, 0.0}, 10.0});
+  s.destinations.push_back({"d2", {10.0, 0.0}, 15.0});
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("BeliefTree: two robots give a chain of k decision nodes") {
+  for (int k = 1; k <= 6; ++k) {
+    std::vector<double> tau;
+    for (int j = 1; j <= k; ++j) tau.push_back(j);
+    const hedge::BeliefTree tree = hedge::BeliefTree::Build(MakeScenario(2, tau));
+    CHECK(tree.num_decision_nodes() == k);
+    // Each decision node has 4 children; all but the both-alive one are leaves.
+    CHECK(tree.num_nodes() == 1 + 4 * k);
+    for (int id : tree.decision_nodes()) CHECK(hedge::Count(tree.node(id).alive) == 2);
+  }
+}
+
+TEST_CASE("BeliefTree: three robots and two checkpoints, counted by hand") {
+  const hedge::BeliefTree tree = hedge::BeliefTree::Build(MakeScenario(3, {1.0, 2.0}));
+  // Root, plus the 3 pairs and the triple alive at tau_1.
+  CHECK(tree.num_decision_nodes() == 5);
+  // Root + 8 children; the triple has 8 children, each pair 4.
+  CHECK(tree.num_nodes() == 1 + 8 + 8 + 3 * 4);
+  const hedge::TreeSize size = hedge::EstimateTreeSize(3, 2);
+  CHECK(size.nodes == tree.num_nodes());
+  CHECK(size.decision_nodes == tree.num_decision_nodes());
+}
+
+TEST_CASE("BeliefTree: the size estimate matches the built tree") {
+  for (int n = 1; n <= 5; ++n) {
+    for (int k = 0; k <= 4; ++k) {
+      std::vector<double> tau;
+      for (int j = 1; j <= k; ++j) tau.push_back(0.5 * j);
+      const hedge::BeliefTree tree = hedge::BeliefTree::Build(MakeScenario(n, tau));
+      const hedge::TreeSize size = hedge::EstimateTreeSize(n, k);
+      CAPTURE(n);
+      CAPTURE(k);
+      CHECK(size.nodes == tree.num_nodes());
+      CHECK(size.decision_nodes == tree.num_decision_nodes());
+    }
+  }
+}
+
+TEST_CASE("BeliefTree: children's probabilities are memoryless products and sum to the parent's") {
+  const hedge::Scenario s = MakeScenario(3, {1.0, 2.5, 4.0});
+  const hedge::BeliefTree tree = hedge::BeliefTree::Build(s);
+  double leaves = 0.0;
+  for (const hedge::BeliefNode& node : tree.nodes()) {
+    if (node.kind != hedge::NodeKind::kDecision) {
+      leaves += node.probability;
+      continue;
+    }
+    double children = 0.0;
+    for (int c = node.first_child; c < node.first_child + node.num_children; ++c) {
+      const hedge::BeliefNode& child = tree.node(c);
+      CHECK(child.parent == node.id);
+      CHECK(child.checkpoint == node.checkpoint + 1);
+      double expected = node.probability;
+      const double dt = s.CheckpointTime(child.checkpoint) - s.CheckpointTime(node.checkpoint);
+      for (int i = 0; i < 3; ++i) {
+        if (!hedge::Contains(node.alive, i)) continue;
+        const double p = std::exp(-s.robots[i].failure_rate * dt);
+        expected *= hedge::Contains(child.alive, i) ? p : 1.0 - p;
+      }
+      CHECK(child.probability == doctest::Approx(expected).epsilon(1e-14));
+      CHECK((child.alive | child.dead) == (node.alive | node.dead));
+      children += child.probability;
+    }
+    CHECK(children == doctest::Approx(node.probability).epsilon(1e-14));
+  }
+  CHECK(leaves == doctest::Approx(1.0).epsilon(1e-14));
+}
+
+TEST_CASE("BeliefTree: kinds of the degenerate trees") {
+  CHECK(hedge::BeliefTree::Build(MakeScenario(1, {1.0})).node(0).kind ==
+        hedge::NodeKind::kLoneSurvivor);
+  const hedge::BeliefTree no_checkpoints = hedge::BeliefTree::Build(MakeScenario(3, {}));
+  CHECK(no_checkpoints.num_nodes() == 1);
+  CHECK(no_checkpoints.node(0).kind == hedge::NodeKind::kFinal);
+  CHECK(no_checkpoints.outcome_nodes() == std::vector<int>{0});
+}
+
+TEST_CASE("BeliefTree: refuses a tree over the limit, naming the size and the limit") {
+  hedge::BeliefTree::Options options;
+  options.max_decision_nodes = 4;
+  CHECK_THROWS_WITH_AS(hedge::BeliefTree::Build(MakeScenario(3, {1.0, 2.0}), options),
+                       doctest::Contains("5 decision nodes, more than the limit of 4"),
+                       std::length_error);
+}
+
+TEST_CASE("BeliefTree: the size estimate saturates instead of overflowing") {
+  const hedge::TreeSize size = hedge::EstimateTreeSize(32, 200);
+  CHECK(size.decision_nodes == std::numeric_limits<std::int64_t>::max());
+}
+
+TEST_CASE("NodeKind: ToString and ParseNodeKind round-trip") {
+  for (auto kind : {hedge::NodeKind::kDecision, hedge::NodeKind::kLoneSurvivor,
+                    hedge::NodeKind::kFinal, hedge::NodeKind::kNoSurvivor}) {
+    CHECK(hedge::ParseNodeKind(hedge::ToString(kind)) == kind);
+  }
+  CHECK_THROWS_WITH_AS(hedge::ParseNodeKind("leaf"), doctest::Contains("'leaf'"),
+                       std::invalid_argument);
+}

@@ -1,0 +1,176 @@
+#include "hedge/evaluate.h"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include <doctest/doctest.h>
+
+#include "hedge/belief_tree.h"
+#include "hedge/policy.h"
+
+namespace {
+
+// Thesis experiment 1 (Figure 5), built in code so this test does not depend on the loader.
+hedge::Scenario Experiment1() {
+  hedge::Scenario s;
+  s.name = "thesis-experiment-1";
+  s.checkpoints = {5.0};
+  const double rate = std::log(2.0) / 5.0;
+  s.robots = {{"r1", {0.0, 10.0}, 1.0, rate}, {"r2", {10.0, 10.0}, 1.0, rate}};
+  s.destinations = {{"d1", {-10.0, 0.0}, 10.0}, {"d2", {10.0, 0.0}, 15.0}};
+  return s;
+}
+
+// Figure 14's setup: four checkpoints, different rates.
+hedge::Scenario Figure14() {
+  hedge::Scenario s = Experiment1();
+  s.checkpoints = {2.0, 3.0, 4.8, 6.0};
+  s.robots[0].failure_rate = std::log(2.0) / 6.0;
+  s.robots[1].failure_rate = std::log(10.0 / 3.0) / 6.0;
+  return s;
+}
+
+Eigen::Vector2d RandomInDisc(std::mt19937& rng, const Eigen::Vector2d& center, double radius) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const double r = radius * std::sqrt(unit(rng));
+  const double a = 2.0 * M_PI * unit(rng);
+  return center + r * Eigen::Vector2d(std::cos(a), std::sin(a));
+}
+
+hedge::Policy RandomPolicy(const hedge::Scenario& s, const hedge::BeliefTree& tree,
+                           std::mt19937& rng) {
+  hedge::Policy policy = hedge::StraightPolicy(s, tree, std::vector<int>(s.num_robots(), 0));
+  for (int id : tree.decision_nodes()) {
+    const hedge::BeliefNode& node = tree.node(id);
+    for (int i = 0; i < s.num_robots(); ++i) {
+      if (!hedge::Contains(node.alive, i)) continue;
+      policy.waypoint(node.decision_index, i) =
+          RandomInDisc(rng, hedge::PositionAt(s, tree, policy, id, i), hedge::ReachRadius(s, tree, id, i));
+    }
+  }
+  return policy;
+}
+
+double Psi(const hedge::Scenario& s, int d, double arrival) {
+  return s.destinations[d].reward - s.time_cost * arrival;
+}
+
+}  // namespace
+
+TEST_CASE("Evaluate: never-switch on experiment 1 is the thesis' equation (11)") {
+  const hedge::Scenario s = Experiment1();
+  const hedge::BeliefTree tree = hedge::BeliefTree::Build(s);
+  const hedge::Policy policy = hedge::StraightPolicy(s, tree, {0, 1});
+  const double p = 0.5;
+  // p1 psi(d1, |d1 - r1|) + p2 psi(d2, |d2 - r2|): each robot's straight-line time.
+  const double eq11 = p * Psi(s, 0, std::hypot(10.0, 10.0)) + p * Psi(s, 1, 10.0);
+  CHECK(hedge::Evaluate(s, tree, policy).expected_reward == doctest::Approx(eq11).epsilon(1e-12));
+  CHECK(eq11 == doctest::Approx(0.4289).epsilon(1e-4));  // the "about 0.429"
+}
+
+TEST_CASE("Evaluate: one checkpoint equals the best of the thesis' four strategies at any waypoints") {
+  // For k = 1 the expected reward at waypoints (q1, q2) is the best, over the final assignment
+  // and each lone survivor's destination, of equations (11)-(14) generalised to any q.
+  const hedge::Scenario s = Experiment1();
+  const hedge::BeliefTree tree = hedge::BeliefTree::Build(s);
+  std::mt19937 rng(7);
+  const double p1 = std::exp(-s.robots[0].failure_rate * 5.0);
+  const double p2 = std::exp(-s.robots[1].failure_rate * 5.0);
+  for (int trial = 0; trial < 200; ++trial) {
+    const hedge::Policy policy = RandomPolicy(s, tree, rng);
+    const Eigen::Vector2d q1 = policy.waypoint(0, 0), q2 = policy.waypoint(0, 1);
+    auto leg = [&](const Eigen::Vector2d& q, int d) {
+      return Psi(s, d, 5.0 + (s.destinations[d].position - q).norm());
+    };
+    const double both = std::max(leg(q1, 0) + leg(q2, 1), leg(q1, 1) + leg(q2, 0));
+    const double only1 = std::max(leg(q1, 0), leg(q1, 1));
+    const double only2 = std::max(leg(q2, 0), leg(q2, 1));
+    const double expected = p1 * p2 * both + p1 * (1 - p2) * only1 + (1 - p1) * p2 * only2;
+    CHECK(hedge::Evaluate(s, tree, policy).expected_reward ==
+          doctest::Approx(expected).epsilon(1e-12));
+  }
+}
+
+TEST_CASE("Evaluate: the gradient matches central finite differences") {
+  const hedge::Scenario s = Figure14();
+  const hedge::BeliefTree tree = hedge::BeliefTree::Build(s);
+  std::mt19937 rng(11);
+  for (int trial = 0; trial < 20; ++trial) {
+    hedge::Policy policy = RandomPolicy(s, tree, rng);
+    const hedge::ValueAndGradient vg = hedge::ExpectedRewardAndGradient(s, tree, policy);
+    CHECK(vg.value == doctest::Approx(hedge::Evaluate(s, tree, policy).expected_reward).epsilon(1e-14));
+    REQUIRE(vg.gradient.size() == policy.waypoints.size());
+    const double h = 1e-6;
+    for (std::size_t w = 0; w < policy.waypoints.size(); ++w) {
+      for (int axis = 0; axis < 2; ++axis) {
+        hedge::Policy plus = policy, minus = policy;
+        plus.waypoints[w][axis] += h;
+        minus.waypoints[w][axis] -= h;
+        const double numeric = (hedge::Evaluate(s, tree, plus).expected_reward -
+                                hedge::Evaluate(s, tree, minus).expected_reward) /
+                               (2 * h);
+        CAPTURE(w);
+        CAPTURE(axis);
+        CHECK(vg.gradient[w][axis] == doctest::Approx(numeric).epsilon(1e-6).scale(1.0));
+      }
+    }
+  }
+}
+
+TEST_CASE("Evaluate: outcomes are the leaves with survivors and add up to the expected reward") {
+  const hedge::Scenario s = Figure14();
+  const hedge::BeliefTree tree = hedge::BeliefTree::Build(s);
+  std::mt19937 rng(3);
+  const hedge::Policy policy = RandomPolicy(s, tree, rng);
+  const hedge::Evaluation e = hedge::Evaluate(s, tree, policy);
+  REQUIRE(e.outcomes.size() == tree.outcome_nodes().size());
+  double total = 0.0, probability = 0.0;
+  for (std::size_t o = 0; o < e.outcomes.size(); ++o) {
+    const hedge::Outcome& outcome = e.outcomes[o];
+    const hedge::BeliefNode& node = tree.node(outcome.node);
+    CHECK(outcome.node == tree.outcome_nodes()[o]);
+    CHECK(outcome.probability == node.probability);
+    CHECK(static_cast<int>(outcome.routes.size()) == hedge::Count(node.alive));
+    double contribution = 0.0;
+    for (const hedge::Route& route : outcome.routes) {
+      // Counted iff alive at tau_k: survival from the node's checkpoint to the last.
+      const double report = std::exp(-s.robots[route.robot].failure_rate * (6.0 - node.time));
+      CHECK(route.completion_probability ==
+            doctest::Approx(node.probability * report).epsilon(1e-12));
+      const Eigen::Vector2d x = hedge::PositionAt(s, tree, policy, node.id, route.robot);
+      const double arrival = node.time + (s.destinations[route.destination].position - x).norm();
+      CHECK(route.arrival == doctest::Approx(arrival).epsilon(1e-12));
+      CHECK(route.reward == doctest::Approx(Psi(s, route.destination, arrival)).epsilon(1e-12));
+      contribution += route.completion_probability * route.reward;
+    }
+    CHECK(outcome.contribution == doctest::Approx(contribution).epsilon(1e-12));
+    total += outcome.contribution;
+    probability += outcome.probability;
+  }
+  CHECK(e.expected_reward == doctest::Approx(total).epsilon(1e-12));
+  CHECK(probability <= 1.0 + 1e-12);
+}
+
+TEST_CASE("StraightPolicy: heads for the target at full speed and stops on arrival") {
+  hedge::Scenario s = Figure14();
+  s.robots[1].speed = 3.0;  // reaches d2 (10 away) by tau_4 = 4.8 * 3 > 10
+  const hedge::BeliefTree tree = hedge::BeliefTree::Build(s);
+  const hedge::Policy policy = hedge::StraightPolicy(s, tree, {0, 1});
+  CHECK(hedge::CheckReachable(s, tree, policy).empty());
+  const hedge::BeliefNode& last = tree.node(tree.decision_nodes().back());
+  CHECK((policy.waypoint(last.decision_index, 1) - s.destinations[1].position).norm() < 1e-12);
+  const Eigen::Vector2d r1 = policy.waypoint(tree.node(tree.decision_nodes()[1]).decision_index, 0);
+  const double travelled = 3.0;  // tau_2 at speed 1
+  CHECK((r1 - s.robots[0].start).norm() == doctest::Approx(travelled).epsilon(1e-12));
+}
+
+TEST_CASE("CheckReachable: names a waypoint outside its disc") {
+  const hedge::Scenario s = Experiment1();
+  const hedge::BeliefTree tree = hedge::BeliefTree::Build(s);
+  hedge::Policy policy = hedge::StraightPolicy(s, tree, {0, 1});
+  policy.waypoint(0, 1) = Eigen::Vector2d(10.0, 4.0);  // 6 away, reach 5
+  const auto problems = hedge::CheckReachable(s, tree, policy);
+  REQUIRE(problems.size() == 1);
+  CHECK(problems[0].find("robot r2 moves 6") != std::string::npos);
+}

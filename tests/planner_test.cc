@@ -1,0 +1,145 @@
+#include "hedge/planner.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <random>
+
+#include <doctest/doctest.h>
+
+namespace {
+
+// Best total of M_d - c * |d - r| / v over injective robot -> destination maps with
+// min(n, m) pairs: the plain optimal assignment with straight paths, by brute force.
+double BruteForceAssignment(const hedge::Scenario& s) {
+  const int n = s.num_robots(), m = s.num_destinations();
+  std::vector<int> columns(std::max(n, m));
+  std::iota(columns.begin(), columns.end(), 0);
+  double best = -INFINITY;
+  do {
+    double total = 0.0;
+    for (int i = 0; i < n; ++i) {
+      const int d = columns[i];
+      if (d >= m) continue;  // padding: robot i gets no destination
+      total += s.destinations[d].reward -
+               s.time_cost * (s.destinations[d].position - s.robots[i].start).norm() / s.robots[i].speed;
+    }
+    best = std::max(best, total);
+  } while (std::next_permutation(columns.begin(), columns.end()));
+  return best;
+}
+
+hedge::Scenario RandomScenario(std::mt19937& rng, int n, int m, int k, double rate) {
+  std::uniform_real_distribution<double> coord(-10.0, 10.0), reward(0.0, 20.0), speed(0.5, 2.0);
+  hedge::Scenario s;
+  s.time_cost = 0.7;
+  for (int j = 1; j <= k; ++j) s.checkpoints.push_back(1.5 * j);
+  for (int i = 0; i < n; ++i) {
+    s.robots.push_back({"r" + std::to_string(i), {coord(rng), 30.0 + coord(rng)}, speed(rng), rate});
+  }
+  for (int d = 0; d < m; ++d) {
+    s.destinations.push_back({"d" + std::to_string(d), {3.0 * coord(rng), coord(rng)}, reward(rng)});
+  }
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("Planner::Options: the defaults are valid and bad values are named") {
+  std::string why;
+  CHECK(hedge::Planner::Options{}.IsValid(&why));
+  hedge::Planner::Options options;
+  options.max_starts = 0;
+  CHECK_FALSE(options.IsValid(&why));
+  CHECK(why == "max_starts = 0: must be >= 1");
+  CHECK_THROWS_WITH_AS(hedge::Planner{options}, doctest::Contains("max_starts = 0"),
+                       std::invalid_argument);
+}
+
+TEST_CASE("Planner: with every failure rate zero the plan is the plain optimal assignment") {
+  std::mt19937 rng(5);
+  for (int trial = 0; trial < 12; ++trial) {
+    const int n = 2 + trial % 2, m = 2 + trial % 3, k = 1 + trial % 3;
+    const hedge::Scenario s = RandomScenario(rng, n, m, k, 0.0);
+    CAPTURE(trial);
+    const hedge::Plan plan = hedge::Planner().Solve(s);
+    CHECK(plan.evaluation.expected_reward == doctest::Approx(BruteForceAssignment(s)).epsilon(1e-9));
+    // Straight paths at full speed: every waypoint of the all-alive chain is on the line from
+    // the start to the destination the robot is finally assigned.
+    const auto everyone = std::find_if(
+        plan.evaluation.outcomes.begin(), plan.evaluation.outcomes.end(), [&](const auto& o) {
+          return plan.tree.node(o.node).kind == hedge::NodeKind::kFinal &&
+                 plan.tree.node(o.node).alive == plan.tree.node(0).alive;
+        });
+    REQUIRE(everyone != plan.evaluation.outcomes.end());
+    const hedge::Outcome& last = *everyone;
+    for (const hedge::Route& route : last.routes) {
+      const Eigen::Vector2d start = s.robots[route.robot].start;
+      const double distance = (s.destinations[route.destination].position - start).norm();
+      const double straight_arrival = distance / s.robots[route.robot].speed;
+      CHECK(route.arrival == doctest::Approx(straight_arrival).epsilon(1e-9));
+    }
+  }
+}
+
+TEST_CASE("Planner: no checkpoint means the plain optimal assignment from the starts") {
+  std::mt19937 rng(9);
+  for (int trial = 0; trial < 10; ++trial) {
+    hedge::Scenario s = RandomScenario(rng, 1 + trial % 4, 1 + trial % 3, 0, 0.3);
+    const hedge::Plan plan = hedge::Planner().Solve(s);
+    CHECK(plan.summary.termination == hedge::TerminationType::kNothingToOptimise);
+    CHECK(plan.evaluation.expected_reward == doctest::Approx(BruteForceAssignment(s)).epsilon(1e-12));
+  }
+}
+
+TEST_CASE("Planner: refuses a scenario where a robot can finish before the last checkpoint") {
+  hedge::Scenario s;
+  s.checkpoints = {5.0, 10.0};
+  s.robots = {{"r1", {0.0, 0.0}, 1.0, 0.1}, {"r2", {0.0, 30.0}, 1.0, 0.1}};
+  s.destinations = {{"d1", {3.0, 0.0}, 10.0}};
+  CHECK_THROWS_WITH_AS(hedge::Planner().Solve(s),
+                       doctest::Contains("robot r1 can reach destination d1 at time 3"),
+                       hedge::UnsupportedScenario);
+  CHECK(hedge::UnsupportedReason(s).find("not supported yet") != std::string::npos);
+}
+
+TEST_CASE("Planner: an invalid scenario throws ScenarioError naming the field") {
+  hedge::Scenario s;
+  s.checkpoints = {5.0};
+  s.robots = {{"r1", {0.0, 10.0}, 1.0, -0.2}};
+  s.destinations = {{"d1", {10.0, 0.0}, 1.0}};
+  CHECK_THROWS_WITH_AS(hedge::Planner().Solve(s), doctest::Contains("robots[0].failure_rate = -0.2"),
+                       hedge::ScenarioError);
+}
+
+TEST_CASE("Planner: the plan's waypoints are reachable and the summary describes the solve") {
+  std::mt19937 rng(13);
+  const hedge::Scenario s = RandomScenario(rng, 3, 3, 2, 0.2);
+  const hedge::Plan plan = hedge::Planner().Solve(s);
+  CHECK(hedge::CheckReachable(s, plan.tree, plan.policy).empty());
+  CHECK(plan.summary.num_decision_nodes == plan.tree.num_decision_nodes());
+  CHECK(plan.summary.expected_reward == plan.evaluation.expected_reward);
+  CHECK(plan.summary.termination == hedge::TerminationType::kConverged);
+  CHECK(plan.summary.iterations > 0);
+  CHECK(plan.summary.BriefReport().find("converged") != std::string::npos);
+  CHECK(plan.summary.FullReport().find("continuous solves") != std::string::npos);
+  // Never worse than heading straight for any starting assignment.
+  for (int a = 0; a < 3; ++a) {
+    for (int b = 0; b < 3; ++b) {
+      for (int c = 0; c < 3; ++c) {
+        if (a == b || b == c || a == c) continue;
+        const hedge::Policy straight = hedge::StraightPolicy(s, plan.tree, {a, b, c});
+        CHECK(plan.evaluation.expected_reward >=
+              hedge::Evaluate(s, plan.tree, straight).expected_reward - 1e-12);
+      }
+    }
+  }
+}
+
+TEST_CASE("TerminationType: ToString and ParseTerminationType round-trip") {
+  for (auto t : {hedge::TerminationType::kConverged, hedge::TerminationType::kNoConvergence,
+                 hedge::TerminationType::kNothingToOptimise}) {
+    CHECK(hedge::ParseTerminationType(hedge::ToString(t)) == t);
+  }
+  CHECK_THROWS_AS(hedge::ParseTerminationType("done"), std::invalid_argument);
+}
