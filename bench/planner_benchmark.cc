@@ -71,8 +71,7 @@ BENCHMARK(BM_PlanManyRobots)
 // One exact evaluation with gradient, per tree node.
 void BM_EvaluateWithGradient(benchmark::State& state) {
   const hedge::Scenario s = TwoRobots(static_cast<int>(state.range(0)));
-  const hedge::BeliefTree tree = hedge::BeliefTree::Build(s);
-  const hedge::Policy policy = hedge::StraightPolicy(s, tree, {0, 1});
+  const auto [tree, policy] = hedge::StraightPolicy(s, {0, 1});
   for (auto _ : state) {
     benchmark::DoNotOptimize(hedge::ExpectedRewardAndGradient(s, tree, policy).value);
   }

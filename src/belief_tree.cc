@@ -78,11 +78,13 @@ TreeSize EstimateTreeSize(int num_robots, int num_checkpoints) {
   return below[num_robots];
 }
 
-BeliefTree BeliefTree::Build(const Scenario& scenario, const Options& options) {
+BeliefTree BeliefTree::Build(const Scenario& scenario, const Options& options,
+                             const FinishRule& finish_rule) {
   if (auto problems = scenario.Validate(); !problems.empty()) {
     throw std::invalid_argument(fmt::format("invalid scenario: {}", problems.front()));
   }
   const int n = scenario.num_robots();
+  const int m = scenario.num_destinations();
   const int k = scenario.num_checkpoints();
   const TreeSize size = EstimateTreeSize(n, k);
   if (size.decision_nodes > options.max_decision_nodes) {
@@ -91,54 +93,109 @@ BeliefTree BeliefTree::Build(const Scenario& scenario, const Options& options) {
         "more than the limit of {}",
         n, k, size.decision_nodes, options.max_decision_nodes));
   }
+  const DestinationSet all_destinations = m == 64 ? ~DestinationSet{0} : (DestinationSet{1} << m) - 1;
 
   BeliefTree tree;
   tree.num_robots_ = n;
-  tree.nodes_.reserve(static_cast<std::size_t>(size.nodes));
+  tree.num_destinations_ = m;
+  if (!finish_rule) tree.nodes_.reserve(static_cast<std::size_t>(size.nodes));
+  // A node with survivors but nothing left open is a leaf: nobody can earn anything more.
+  auto add = [&](BeliefNode node) {
+    node.id = static_cast<int>(tree.nodes_.size());
+    const int alive = Count(node.alive);
+    node.kind = KindOf(alive, node.checkpoint, k);
+    if (node.kind == NodeKind::kDecision && (node.closed & all_destinations) == all_destinations) {
+      node.kind = NodeKind::kFinal;
+    }
+    if (node.kind == NodeKind::kDecision) {
+      node.decision_index = static_cast<int>(tree.decision_nodes_.size());
+      tree.decision_nodes_.push_back(node.id);
+      tree.finish_destination_.resize(tree.finish_destination_.size() + n, -1);
+    } else if (node.kind != NodeKind::kNoSurvivor) {
+      tree.outcome_nodes_.push_back(node.id);
+    }
+    tree.nodes_.push_back(node);
+  };
   BeliefNode root;
   root.alive = n == 32 ? ~RobotSet{0} : (RobotSet{1} << n) - 1;
-  root.kind = KindOf(n, 0, k);
-  tree.nodes_.push_back(root);
+  add(root);
 
   // Breadth-first, so that children are contiguous and every parent precedes its children.
+  std::vector<double> survive(n);
   for (std::size_t id = 0; id < tree.nodes_.size(); ++id) {
     if (tree.nodes_[id].kind != NodeKind::kDecision) continue;
+    if (finish_rule) tree.ApplyFinishOrders(static_cast<int>(id), finish_rule(tree, tree.nodes_[id]));
     const BeliefNode parent = tree.nodes_[id];
     const int j = parent.checkpoint + 1;
-    std::vector<double> survive(n);
     for (int i = 0; i < n; ++i) survive[i] = scenario.SurvivalProbability(i, j - 1, j);
     tree.nodes_[id].first_child = static_cast<int>(tree.nodes_.size());
     // Survivor sets from "everyone survives" down to "nobody does": every submask of alive.
     for (RobotSet survivors = parent.alive;; survivors = (survivors - 1) & parent.alive) {
       BeliefNode child;
-      child.id = static_cast<int>(tree.nodes_.size());
       child.parent = parent.id;
       child.checkpoint = j;
       child.time = scenario.CheckpointTime(j);
-      child.alive = survivors;
+      child.alive = survivors & ~parent.finishing;
+      child.finished = parent.finished | (survivors & parent.finishing);
       child.dead = parent.dead | (parent.alive & ~survivors);
-      child.finished = parent.finished;
+      child.closed = parent.closed;
       child.probability = parent.probability;
       for (int i = 0; i < n; ++i) {
-        if (Contains(parent.alive, i)) {
-          child.probability *= Contains(survivors, i) ? survive[i] : 1.0 - survive[i];
+        if (!Contains(parent.alive, i)) continue;
+        child.probability *= Contains(survivors, i) ? survive[i] : 1.0 - survive[i];
+        if (Contains(survivors & parent.finishing, i)) {
+          child.closed |= DestinationSet{1} << tree.FinishDestination(parent.id, i);
         }
       }
-      child.kind = KindOf(Count(survivors), j, k);
-      tree.nodes_.push_back(child);
+      add(child);
       ++tree.nodes_[id].num_children;
       if (survivors == 0) break;
     }
   }
-  for (BeliefNode& node : tree.nodes_) {
-    if (node.kind == NodeKind::kDecision) {
-      node.decision_index = static_cast<int>(tree.decision_nodes_.size());
-      tree.decision_nodes_.push_back(node.id);
-    } else if (node.kind != NodeKind::kNoSurvivor) {
-      tree.outcome_nodes_.push_back(node.id);
-    }
-  }
   return tree;
+}
+
+void BeliefTree::ApplyFinishOrders(int id, const std::vector<FinishOrder>& orders) {
+  BeliefNode& node = nodes_[id];
+  DestinationSet taken = 0;
+  for (const FinishOrder& order : orders) {
+    if (order.robot < 0 || order.robot >= num_robots_ || !Contains(node.alive, order.robot) ||
+        Contains(node.finishing, order.robot)) {
+      throw std::invalid_argument(fmt::format(
+          "finish order at node {}: robot {} is not alive there or has two orders", id, order.robot));
+    }
+    if (order.destination < 0 || order.destination >= num_destinations_ ||
+        Contains(node.closed | taken, order.destination)) {
+      throw std::invalid_argument(fmt::format(
+          "finish order at node {}: destination {} is not open there or has two finishers", id,
+          order.destination));
+    }
+    node.finishing |= RobotSet{1} << order.robot;
+    taken |= DestinationSet{1} << order.destination;
+    finish_destination_[static_cast<std::size_t>(node.decision_index) * num_robots_ + order.robot] =
+        order.destination;
+  }
+}
+
+int BeliefTree::FinishDestination(int node, int robot) const {
+  const int w = nodes_[node].decision_index;
+  if (w < 0) return -1;
+  return finish_destination_[static_cast<std::size_t>(w) * num_robots_ + robot];
+}
+
+int BeliefTree::ChildWithSurvivors(int node, RobotSet survivors) const {
+  const BeliefNode& parent = nodes_[node];
+  if (parent.kind != NodeKind::kDecision || (survivors & ~parent.alive) != 0) return -1;
+  for (int c = parent.first_child; c < parent.first_child + parent.num_children; ++c) {
+    if ((nodes_[c].alive | (nodes_[c].finished & ~parent.finished)) == survivors) return c;
+  }
+  return -1;
+}
+
+DestinationSet BeliefTree::OpenDestinations(int node) const {
+  const DestinationSet all =
+      num_destinations_ == 64 ? ~DestinationSet{0} : (DestinationSet{1} << num_destinations_) - 1;
+  return all & ~nodes_[node].closed;
 }
 
 }  // namespace hedge

@@ -56,12 +56,49 @@ double EvaluatePolicy(const Scenario& scenario, const BeliefTree& tree, const Po
   if (request.chosen) request.chosen->destination.assign(outcome_nodes.size() * n, -1);
   if (request.gradient) request.gradient->assign(policy.waypoints.size(), Eigen::Vector2d::Zero());
   if (request.outcomes) request.outcomes->clear();
+  if (request.finishes) request.finishes->clear();
+
+  // Adds one robot's counted reward for driving from its position at `node` to `d`.
+  auto add_leg = [&](const BeliefNode& node, int i, const Eigen::Vector2d& x, int d, double report,
+                     const Leg& leg, Outcome* outcome) {
+    const double weight = node.probability * report;
+    outcome->contribution += weight * leg.reward;
+    if (request.gradient && node.parent >= 0) {
+      const int w = tree.node(node.parent).decision_index;
+      (*request.gradient)[static_cast<std::size_t>(w) * n + i] += weight * leg.d_reward_d_x;
+    }
+    if (request.outcomes || request.finishes) {
+      outcome->routes.push_back({i, d, leg.arrival, weight, leg.reward});
+    }
+    (void)x;
+  };
+
+  double total = 0.0;
+  // Finishes before the last checkpoint: counted iff the finisher survives to report at the
+  // next checkpoint.
+  for (int id : tree.decision_nodes()) {
+    const BeliefNode& node = tree.node(id);
+    if (node.finishing == 0) continue;
+    Outcome finish;
+    finish.node = id;
+    finish.probability = node.probability;
+    for (int i = 0; i < n; ++i) {
+      if (!Contains(node.finishing, i)) continue;
+      const int d = tree.FinishDestination(id, i);
+      const Eigen::Vector2d x = PositionAt(scenario, tree, policy, id, i);
+      const Leg leg = MakeLeg(scenario, i, node.checkpoint, x, d);
+      const double report = scenario.SurvivalProbability(i, node.checkpoint, node.checkpoint + 1);
+      add_leg(node, i, x, d, report, leg, &finish);
+    }
+    total += finish.contribution;
+    if (request.finishes) request.finishes->push_back(std::move(finish));
+  }
 
   std::vector<int> robots;
   std::vector<Eigen::Vector2d> positions;
+  std::vector<int> open;
   std::vector<int> destination_of(n, -1);
   Eigen::MatrixXd rewards;
-  double total = 0.0;
   for (std::size_t o = 0; o < outcome_nodes.size(); ++o) {
     const BeliefNode& node = tree.node(outcome_nodes[o]);
     robots.clear();
@@ -71,30 +108,37 @@ double EvaluatePolicy(const Scenario& scenario, const BeliefTree& tree, const Po
       robots.push_back(i);
       positions.push_back(PositionAt(scenario, tree, policy, node.id, i));
     }
+    open.clear();
+    for (int d = 0; d < m; ++d) {
+      if (!Contains(node.closed, d)) open.push_back(d);
+    }
     const int a = static_cast<int>(robots.size());
     std::fill(destination_of.begin(), destination_of.end(), -1);
     if (request.fixed) {
       for (int i : robots) destination_of[i] = request.fixed->destination[o * n + i];
     } else if (a == 1) {
-      // Lone survivor: the destination with the largest expected counted reward.
+      // Lone survivor: the open destination with the largest expected counted reward.
       double best = -INFINITY;
-      for (int d = 0; d < m; ++d) {
+      for (int d : open) {
         const Leg leg = MakeLeg(scenario, robots[0], node.checkpoint, positions[0], d);
         if (leg.report * leg.reward > best) {
           best = leg.report * leg.reward;
           destination_of[robots[0]] = d;
         }
       }
-    } else {
+    } else if (!open.empty()) {
       // Last checkpoint: nobody fails any more, so every reward counts in full.
-      rewards.resize(a, m);
+      rewards.resize(a, static_cast<Eigen::Index>(open.size()));
       for (int r = 0; r < a; ++r) {
-        for (int d = 0; d < m; ++d) {
-          rewards(r, d) = MakeLeg(scenario, robots[r], node.checkpoint, positions[r], d).reward;
+        for (std::size_t c = 0; c < open.size(); ++c) {
+          rewards(r, c) = MakeLeg(scenario, robots[r], node.checkpoint, positions[r], open[c]).reward;
         }
       }
       const Assignment assignment = MaxRewardAssignment(rewards);
-      for (int r = 0; r < a; ++r) destination_of[robots[r]] = assignment.column_of_row[r];
+      for (int r = 0; r < a; ++r) {
+        const int c = assignment.column_of_row[r];
+        destination_of[robots[r]] = c < 0 ? -1 : open[c];
+      }
     }
 
     Outcome outcome;
@@ -106,15 +150,7 @@ double EvaluatePolicy(const Scenario& scenario, const BeliefTree& tree, const Po
       if (request.chosen) request.chosen->destination[o * n + i] = d;
       if (d < 0) continue;
       const Leg leg = MakeLeg(scenario, i, node.checkpoint, positions[r], d);
-      const double weight = node.probability * leg.report;
-      outcome.contribution += weight * leg.reward;
-      if (request.gradient && node.parent >= 0) {
-        const int w = tree.node(node.parent).decision_index;
-        (*request.gradient)[static_cast<std::size_t>(w) * n + i] += weight * leg.d_reward_d_x;
-      }
-      if (request.outcomes) {
-        outcome.routes.push_back({i, d, leg.arrival, weight, leg.reward});
-      }
+      add_leg(node, i, positions[r], d, leg.report, leg, &outcome);
     }
     total += outcome.contribution;
     if (request.outcomes) request.outcomes->push_back(std::move(outcome));
@@ -128,6 +164,7 @@ Evaluation Evaluate(const Scenario& scenario, const BeliefTree& tree, const Poli
   Evaluation evaluation;
   internal::EvaluateRequest request;
   request.outcomes = &evaluation.outcomes;
+  request.finishes = &evaluation.finishes;
   evaluation.expected_reward = internal::EvaluatePolicy(scenario, tree, policy, request);
   return evaluation;
 }

@@ -31,6 +31,7 @@ struct EvaluateRequest {
   Choices* chosen = nullptr;
   std::vector<Eigen::Vector2d>* gradient = nullptr;
   std::vector<Outcome>* outcomes = nullptr;
+  std::vector<Outcome>* finishes = nullptr;
 };
 
 double EvaluatePolicy(const Scenario& scenario, const BeliefTree& tree, const Policy& policy,

@@ -13,6 +13,26 @@ nlohmann::json Names(const Scenario& scenario, RobotSet set) {
   return names;
 }
 
+nlohmann::json OutcomesJson(const Scenario& scenario, const std::vector<Outcome>& outcomes) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const Outcome& outcome : outcomes) {
+    nlohmann::json j;
+    j["node"] = outcome.node;
+    j["probability"] = outcome.probability;
+    j["contribution"] = outcome.contribution;
+    j["routes"] = nlohmann::json::array();
+    for (const Route& route : outcome.routes) {
+      j["routes"].push_back({{"robot", scenario.robots[route.robot].name},
+                             {"destination", scenario.destinations[route.destination].name},
+                             {"arrival", route.arrival},
+                             {"completion_probability", route.completion_probability},
+                             {"reward", route.reward}});
+    }
+    out.push_back(std::move(j));
+  }
+  return out;
+}
+
 }  // namespace
 
 nlohmann::json ToJson(const Plan& plan) {
@@ -41,30 +61,23 @@ nlohmann::json ToJson(const Plan& plan) {
     }
     if (node.kind == NodeKind::kDecision) {
       j["waypoints"] = nlohmann::json::object();
+      j["finishing"] = nlohmann::json::object();
       for (int i = 0; i < scenario.num_robots(); ++i) {
-        if (Contains(node.alive, i)) {
-          j["waypoints"][scenario.robots[i].name] = Point(plan.policy.waypoint(node.decision_index, i));
+        if (!Contains(node.alive, i)) continue;
+        j["waypoints"][scenario.robots[i].name] = Point(plan.policy.waypoint(node.decision_index, i));
+        if (const int d = tree.FinishDestination(node.id, i); d >= 0) {
+          j["finishing"][scenario.robots[i].name] = scenario.destinations[d].name;
         }
       }
     }
+    j["closed"] = nlohmann::json::array();
+    for (int d = 0; d < scenario.num_destinations(); ++d) {
+      if (Contains(node.closed, d)) j["closed"].push_back(scenario.destinations[d].name);
+    }
     out["nodes"].push_back(std::move(j));
   }
-  out["outcomes"] = nlohmann::json::array();
-  for (const Outcome& outcome : plan.evaluation.outcomes) {
-    nlohmann::json j;
-    j["node"] = outcome.node;
-    j["probability"] = outcome.probability;
-    j["contribution"] = outcome.contribution;
-    j["routes"] = nlohmann::json::array();
-    for (const Route& route : outcome.routes) {
-      j["routes"].push_back({{"robot", scenario.robots[route.robot].name},
-                             {"destination", scenario.destinations[route.destination].name},
-                             {"arrival", route.arrival},
-                             {"completion_probability", route.completion_probability},
-                             {"reward", route.reward}});
-    }
-    out["outcomes"].push_back(std::move(j));
-  }
+  out["outcomes"] = OutcomesJson(scenario, plan.evaluation.outcomes);
+  out["finishes"] = OutcomesJson(scenario, plan.evaluation.finishes);
   const Planner::Summary& s = plan.summary;
   out["summary"] = {{"termination", ToString(s.termination)},
                     {"message", s.message},

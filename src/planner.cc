@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <numeric>
 #include <stdexcept>
 
@@ -59,7 +60,18 @@ struct FreeWaypoints {
   std::vector<int> parent;         // position in this list of the same robot's previous waypoint, or -1
   std::vector<double> radius;      // reach radius
   std::vector<Eigen::Vector2d> origin;  // the robot's position when parent == -1 (its start)
+  // |destination - waypoints[index]| <= radius, for finish orders one step below.
+  struct FinishReach {
+    int index;
+    Eigen::Vector2d destination;
+    double radius;
+  };
+  std::vector<FinishReach> finish_reach;
 };
+
+// Weight of the finish-reach penalty, large against any probability-weighted reward gradient,
+// so that violations after a solve are tiny and Repair can remove them.
+constexpr double kFinishPenalty = 1e8;
 
 FreeWaypoints FreeWaypointsOf(const Scenario& scenario, const BeliefTree& tree,
                               const std::vector<int>& robots) {
@@ -69,7 +81,8 @@ FreeWaypoints FreeWaypointsOf(const Scenario& scenario, const BeliefTree& tree,
   for (int id : tree.decision_nodes()) {
     const BeliefNode& node = tree.node(id);
     for (int i : robots) {
-      if (!Contains(node.alive, i)) continue;
+      // A finisher's entry is its destination: nothing to optimise.
+      if (!Contains(node.alive, i) || Contains(node.finishing, i)) continue;
       const int w = node.decision_index * n + i;
       slot[w] = static_cast<int>(free.index.size());
       free.index.push_back(w);
@@ -81,6 +94,16 @@ FreeWaypoints FreeWaypointsOf(const Scenario& scenario, const BeliefTree& tree,
         free.parent.push_back(slot[tree.node(node.parent).decision_index * n + i]);
         free.origin.push_back(Eigen::Vector2d::Zero());
       }
+    }
+    // A finish order needs its destination within reach of where the finisher is at the node,
+    // which is its parent's waypoint: a constraint on that waypoint, kept by a penalty.
+    if (node.parent < 0) continue;
+    for (int i : robots) {
+      if (!Contains(node.finishing, i)) continue;
+      const int w = tree.node(node.parent).decision_index * n + i;
+      if (slot[w] < 0) continue;
+      free.finish_reach.push_back({w, scenario.destinations[tree.FinishDestination(id, i)].position,
+                                   ReachRadius(scenario, tree, id, i)});
     }
   }
   return free;
@@ -101,6 +124,13 @@ class FixedChoiceObjective final : public ceres::FirstOrderFunction {
     request.fixed = &choices_;
     request.gradient = gradient ? &dvalue_ : nullptr;
     *cost = -EvaluatePolicy(scenario_, tree_, policy_, request);
+    for (const FreeWaypoints::FinishReach& reach : free_.finish_reach) {
+      const Eigen::Vector2d delta = policy_.waypoints[reach.index] - reach.destination;
+      const double excess = delta.norm() - reach.radius;
+      if (excess <= 0.0) continue;
+      *cost += kFinishPenalty * excess * excess;
+      if (gradient) dvalue_[reach.index] -= 2.0 * kFinishPenalty * excess * delta.normalized();
+    }
     if (!std::isfinite(*cost)) return false;
     if (gradient) {
       // Reverse accumulation: a waypoint moves every later waypoint of the same robot with it.
@@ -274,6 +304,217 @@ std::vector<std::vector<int>> StartingAssignments(const Scenario& scenario, int 
   return maps;
 }
 
+
+// The survivor sets along the path from the root to `node`: the same knowledge state in two
+// trees built with different finish orders has the same key.
+std::vector<RobotSet> KeyOf(const BeliefTree& tree, int node) {
+  std::vector<RobotSet> key;
+  for (int id = node; tree.node(id).parent >= 0; id = tree.node(id).parent) {
+    const BeliefNode& child = tree.node(id);
+    key.push_back(child.alive | (child.finished & ~tree.node(child.parent).finished));
+  }
+  std::reverse(key.begin(), key.end());
+  return key;
+}
+
+using OrdersByKey = std::map<std::vector<RobotSet>, std::vector<FinishOrder>>;
+
+OrdersByKey OrdersOf(const BeliefTree& tree) {
+  OrdersByKey orders;
+  for (int id : tree.decision_nodes()) {
+    const BeliefNode& node = tree.node(id);
+    if (node.finishing == 0) continue;
+    auto& list = orders[KeyOf(tree, id)];
+    for (int i = 0; i < tree.num_robots(); ++i) {
+      if (Contains(node.finishing, i)) list.push_back({i, tree.FinishDestination(id, i)});
+    }
+  }
+  return orders;
+}
+
+// Makes the policy drivable after a continuous solve: top-down, each waypoint is moved into its
+// reach disc and into reach of every destination its robot is sent to finish at one step
+// below (alternating projections onto the discs). False if some finish order cannot be kept.
+bool Repair(const Scenario& scenario, const BeliefTree& tree, Policy* policy) {
+  const int n = scenario.num_robots();
+  struct Disc {
+    Eigen::Vector2d center;
+    double radius;
+  };
+  std::vector<Disc> discs;
+  for (int id : tree.decision_nodes()) {
+    const BeliefNode& node = tree.node(id);
+    for (int i = 0; i < n; ++i) {
+      if (!Contains(node.alive, i) || Contains(node.finishing, i)) continue;
+      discs = {{PositionAt(scenario, tree, *policy, id, i), ReachRadius(scenario, tree, id, i)}};
+      for (int c = node.first_child; c < node.first_child + node.num_children; ++c) {
+        if (tree.node(c).kind == NodeKind::kDecision && Contains(tree.node(c).finishing, i)) {
+          discs.push_back({scenario.destinations[tree.FinishDestination(c, i)].position,
+                           ReachRadius(scenario, tree, c, i)});
+        }
+      }
+      Eigen::Vector2d& w = policy->waypoint(node.decision_index, i);
+      for (int sweep = 0; sweep < 200; ++sweep) {
+        bool inside = true;
+        for (const Disc& disc : discs) {
+          const Eigen::Vector2d delta = w - disc.center;
+          const double distance = delta.norm();
+          if (distance > disc.radius) {
+            inside = false;
+            w = disc.center + delta * (disc.radius / distance);
+          }
+        }
+        if (inside) break;
+      }
+      for (const Disc& disc : discs) {
+        if ((w - disc.center).norm() > disc.radius * (1 + 1e-12) + 1e-12) return false;
+      }
+    }
+  }
+  return true;
+}
+
+// Rebuilds the tree with `orders` (dropping any that is out of reach), carrying over the
+// waypoints of every knowledge state that both trees have.
+PolicyTree Rebuild(const Scenario& scenario, const Planner::Options& options, const PolicyTree& from,
+                   const OrdersByKey& orders) {
+  std::map<std::vector<RobotSet>, int> old_nodes;
+  for (int id : from.tree.decision_nodes()) old_nodes[KeyOf(from.tree, id)] = id;
+  return BuildPolicy(
+      scenario, options.tree,
+      [&](const BeliefTree& tree, const BeliefNode& node,
+          const std::vector<Eigen::Vector2d>& positions, std::vector<Move>& moves) {
+        const std::vector<RobotSet> key = KeyOf(tree, node.id);
+        const auto old = old_nodes.find(key);
+        const auto wanted = orders.find(key);
+        DestinationSet taken = node.closed;
+        for (int i = 0; i < tree.num_robots(); ++i) {
+          if (!Contains(node.alive, i)) continue;
+          const double radius = ReachRadius(scenario, tree, node.id, i);
+          Eigen::Vector2d target = positions[i];
+          if (old != old_nodes.end() && Contains(from.tree.node(old->second).alive, i)) {
+            target = from.policy.waypoint(from.tree.node(old->second).decision_index, i);
+          }
+          const Eigen::Vector2d step = target - positions[i];
+          moves[i].waypoint = step.norm() <= radius ? target : Eigen::Vector2d(positions[i] + step * (radius / step.norm()));
+          if (wanted == orders.end()) continue;
+          for (const FinishOrder& order : wanted->second) {
+            if (order.robot != i || Contains(taken, order.destination)) continue;
+            if ((scenario.destinations[order.destination].position - positions[i]).norm() <= radius) {
+              moves[i].finish_destination = order.destination;
+              taken |= DestinationSet{1} << order.destination;
+            }
+          }
+        }
+      });
+}
+
+// Alternates "fix the discrete choices, optimise the waypoints, re-derive the choices" on a
+// fixed tree until the expected reward stops increasing. `held`, when given, is the time-0
+// assignment held wherever several robots survive to the end in the first round. Returns the
+// expected reward of the (drivable) result.
+double Alternate(const Scenario& scenario, const Planner::Options& options,
+                 const std::vector<int>* held, PolicyTree* pt, SolveStats* stats, int* rounds,
+                 bool* converged) {
+  const BeliefTree& tree = pt->tree;
+  const int n = scenario.num_robots();
+  Choices choices;
+  EvaluateRequest derive;
+  derive.chosen = &choices;
+  double value = EvaluatePolicy(scenario, tree, pt->policy, derive);
+  if (held) {
+    const auto& outcomes = tree.outcome_nodes();
+    for (std::size_t o = 0; o < outcomes.size(); ++o) {
+      const BeliefNode& node = tree.node(outcomes[o]);
+      if (node.kind != NodeKind::kFinal || node.closed != 0) continue;
+      for (int i = 0; i < n; ++i) {
+        if (Contains(node.alive, i)) choices.destination[o * n + i] = (*held)[i];
+      }
+    }
+  }
+  *converged = false;
+  for (int round = 0; round < options.max_alternations; ++round) {
+    ++*rounds;
+    Policy before = pt->policy;
+    for (int i = 0; i < n; ++i) ImproveRobot(scenario, tree, options, i, &choices, &pt->policy, stats);
+    if (!Repair(scenario, tree, &pt->policy)) {
+      pt->policy = std::move(before);  // keep the drivable policy
+      *converged = true;
+      break;
+    }
+    const double improved = EvaluatePolicy(scenario, tree, pt->policy, derive);
+    if (improved < value && !held) {
+      pt->policy = std::move(before);
+      EvaluatePolicy(scenario, tree, pt->policy, derive);
+      *converged = true;
+      break;
+    }
+    const bool stalled = improved <= value + 1e-12 * std::max(1.0, std::abs(value));
+    value = improved;
+    if (round > 0 && stalled) {
+      *converged = true;
+      break;
+    }
+    held = nullptr;
+  }
+  return EvaluatePolicy(scenario, tree, pt->policy, {});
+}
+
+// Whether any robot could reach any destination by the last checkpoint: only then can finish
+// orders before it matter.
+bool CanFinishEarly(const Scenario& scenario) {
+  const double last = scenario.CheckpointTime(scenario.num_checkpoints());
+  for (const Robot& robot : scenario.robots) {
+    for (const Destination& destination : scenario.destinations) {
+      if ((destination.position - robot.start).norm() / robot.speed <= last) return true;
+    }
+  }
+  return false;
+}
+
+// Local search over finish orders: toggles one robot's order at one decision node (finish at a
+// reachable open destination, another one, or not at all), re-optimises, keeps improvements.
+double SearchFinishOrders(const Scenario& scenario, const Planner::Options& options,
+                          PolicyTree* pt, double value, SolveStats* stats, int* rounds) {
+  for (int pass = 0; pass < options.max_finish_passes; ++pass) {
+    bool improved = false;
+    const OrdersByKey current = OrdersOf(pt->tree);
+    for (int id : pt->tree.decision_nodes()) {
+      const BeliefNode& node = pt->tree.node(id);
+      if (node.probability <= 0.0) continue;
+      const std::vector<RobotSet> key = KeyOf(pt->tree, id);
+      for (int i = 0; i < scenario.num_robots() && !improved; ++i) {
+        if (!Contains(node.alive, i)) continue;
+        const Eigen::Vector2d x = PositionAt(scenario, pt->tree, pt->policy, id, i);
+        const double radius = ReachRadius(scenario, pt->tree, id, i);
+        const int now = pt->tree.FinishDestination(id, i);
+        for (int d = -1; d < scenario.num_destinations() && !improved; ++d) {
+          if (d == now) continue;
+          if (d >= 0 && (Contains(node.closed, d) ||
+                         (scenario.destinations[d].position - x).norm() > radius)) {
+            continue;
+          }
+          OrdersByKey trial = current;
+          auto& list = trial[key];
+          std::erase_if(list, [&](const FinishOrder& o) { return o.robot == i || o.destination == d; });
+          if (d >= 0) list.push_back({i, d});
+          if (list.empty()) trial.erase(key);
+          PolicyTree candidate = Rebuild(scenario, options, *pt, trial);
+          bool converged = false;
+          const double v = Alternate(scenario, options, nullptr, &candidate, stats, rounds, &converged);
+          if (v > value + 1e-12 * std::max(1.0, std::abs(value))) {
+            value = v;
+            *pt = std::move(candidate);
+            improved = true;
+          }
+        }
+      }
+      if (improved) break;  // the tree changed: scan it again
+    }
+    if (!improved) break;
+  }
+  return value;
+}
 }  // namespace
 }  // namespace internal
 
@@ -308,6 +549,9 @@ bool Planner::Options::IsValid(std::string* why) const {
   if (max_starts < 1) return fail(fmt::format("max_starts = {}: must be >= 1", max_starts));
   if (max_alternations < 1) {
     return fail(fmt::format("max_alternations = {}: must be >= 1", max_alternations));
+  }
+  if (max_finish_passes < 0) {
+    return fail(fmt::format("max_finish_passes = {}: must be >= 0", max_finish_passes));
   }
   if (max_lbfgs_iterations < 1) {
     return fail(fmt::format("max_lbfgs_iterations = {}: must be >= 1", max_lbfgs_iterations));
@@ -347,22 +591,6 @@ std::string Planner::Summary::FullReport() const {
       solve_seconds, total_seconds);
 }
 
-std::string UnsupportedReason(const Scenario& scenario) {
-  const double last = scenario.CheckpointTime(scenario.num_checkpoints());
-  for (const Robot& robot : scenario.robots) {
-    for (const Destination& destination : scenario.destinations) {
-      const double arrival = (destination.position - robot.start).norm() / robot.speed;
-      if (arrival <= last) {
-        return fmt::format(
-            "robot {} can reach destination {} at time {} <= the last checkpoint {}: finishing "
-            "before the last checkpoint (MODEL.md finish rules) is not supported yet",
-            robot.name, destination.name, arrival, last);
-      }
-    }
-  }
-  return {};
-}
-
 Planner::Planner(Options options) : options_(std::move(options)) {
   std::string why;
   if (!options_.IsValid(&why)) throw std::invalid_argument("Planner::Options: " + why);
@@ -372,77 +600,45 @@ Planner::Plan Planner::Solve(const Scenario& scenario) const {
   using internal::Clock;
   const auto start_time = Clock::now();
   if (auto problems = scenario.Validate(); !problems.empty()) throw ScenarioError(problems);
-  if (std::string reason = UnsupportedReason(scenario); !reason.empty()) {
-    throw UnsupportedScenario(reason);
-  }
-  Plan plan{scenario, BeliefTree::Build(scenario, options_.tree), {}, {}, {}};
-  const BeliefTree& tree = plan.tree;
+  const int n = scenario.num_robots();
+  Plan plan;
+  plan.scenario = scenario;
   Summary& summary = plan.summary;
+  const auto starts = internal::StartingAssignments(scenario, options_.max_starts);
+  // Every start heads straight for its assignment (finishing on arrival); robots a start leaves
+  // unassigned (more robots than destinations) wait where they are.
+  std::vector<PolicyTree> initial;
+  for (const std::vector<int>& assignment : starts) {
+    initial.push_back(StraightPolicy(scenario, assignment, options_.tree));
+  }
   summary.tree_seconds = internal::SecondsSince(start_time);
-  summary.num_decision_nodes = tree.num_decision_nodes();
-  for (int id : tree.decision_nodes()) summary.num_waypoints += Count(tree.node(id).alive);
 
   const auto solve_start = Clock::now();
-  const int n = scenario.num_robots();
-  const auto starts = internal::StartingAssignments(scenario, options_.max_starts);
-  summary.num_starts = static_cast<int>(starts.size());
-  if (tree.num_decision_nodes() == 0) {
-    plan.policy = StraightPolicy(scenario, tree, std::vector<int>(n, 0));
+  if (initial.front().tree.num_decision_nodes() == 0) {
+    plan.tree = std::move(initial.front().tree);
+    plan.policy = std::move(initial.front().policy);
     summary.termination = TerminationType::kNothingToOptimise;
     summary.message = "no decision node: every route is fixed at time 0";
-    summary.num_starts = 0;
   } else {
     internal::SolveStats stats;
     double best = -INFINITY;
     bool all_converged = true;
-    for (const std::vector<int>& assignment : starts) {
-      // Robots the start leaves unassigned (more robots than destinations) head for the
-      // destination nearest to them, just to have somewhere to start from.
-      std::vector<int> target = assignment;
-      for (int i = 0; i < n; ++i) {
-        if (target[i] >= 0) continue;
-        double nearest = INFINITY;
-        for (int d = 0; d < scenario.num_destinations(); ++d) {
-          const double distance = (scenario.destinations[d].position - scenario.robots[i].start).norm();
-          if (distance < nearest) {
-            nearest = distance;
-            target[i] = d;
-          }
-        }
-      }
-      Policy policy = StraightPolicy(scenario, tree, target);
-      internal::Choices choices;
-      internal::EvaluateRequest derive;
-      derive.chosen = &choices;
-      double value = internal::EvaluatePolicy(scenario, tree, policy, derive);
-      // The first round holds the start's assignment wherever several robots survive to the
-      // end, so that every starting assignment is really explored (exact for two robots).
-      const auto& outcomes = tree.outcome_nodes();
-      for (std::size_t o = 0; o < outcomes.size(); ++o) {
-        const BeliefNode& node = tree.node(outcomes[o]);
-        if (node.kind != NodeKind::kFinal) continue;
-        for (int i = 0; i < n; ++i) {
-          if (Contains(node.alive, i)) choices.destination[o * n + i] = assignment[i];
-        }
-      }
+    const bool finishes = internal::CanFinishEarly(scenario);
+    for (std::size_t s = 0; s < starts.size(); ++s) {
+      PolicyTree& pt = initial[s];
       bool converged = false;
-      for (int round = 0; round < options_.max_alternations; ++round) {
-        ++summary.num_alternations;
-        for (int i = 0; i < n; ++i) {
-          internal::ImproveRobot(scenario, tree, options_, i, &choices, &policy, &stats);
-        }
-        const double improved = internal::EvaluatePolicy(scenario, tree, policy, derive);
-        if (round > 0 && improved <= value + 1e-12 * std::max(1.0, std::abs(value))) {
-          value = std::max(value, improved);
-          converged = true;
-          break;
-        }
-        value = improved;
+      double value = internal::Alternate(scenario, options_, &starts[s], &pt, &stats,
+                                         &summary.num_alternations, &converged);
+      if (finishes) {
+        value = internal::SearchFinishOrders(scenario, options_, &pt, value, &stats,
+                                             &summary.num_alternations);
       }
       all_converged = all_converged && converged;
+      ++summary.num_starts;
       if (value > best) {
         best = value;
-        plan.policy = std::move(policy);
+        plan.tree = std::move(pt.tree);
+        plan.policy = std::move(pt.policy);
       }
     }
     summary.num_continuous_solves = stats.solves;
@@ -456,10 +652,13 @@ Planner::Plan Planner::Solve(const Scenario& scenario) const {
                           : fmt::format("some start hit max_alternations = {}; best plan kept",
                                         options_.max_alternations);
   }
+  summary.num_decision_nodes = plan.tree.num_decision_nodes();
+  for (int id : plan.tree.decision_nodes()) summary.num_waypoints += Count(plan.tree.node(id).alive);
   summary.solve_seconds = internal::SecondsSince(solve_start);
-  plan.evaluation = Evaluate(scenario, tree, plan.policy);
+  plan.evaluation = Evaluate(scenario, plan.tree, plan.policy);
   summary.expected_reward = plan.evaluation.expected_reward;
   summary.total_seconds = internal::SecondsSince(start_time);
+  (void)n;
   return plan;
 }
 

@@ -25,42 +25,103 @@ std::vector<std::string> CheckReachable(const Scenario& scenario, const BeliefTr
     const BeliefNode& node = tree.node(id);
     for (int i = 0; i < scenario.num_robots(); ++i) {
       if (!Contains(node.alive, i)) continue;
-      const double step =
-          (policy.waypoint(node.decision_index, i) - PositionAt(scenario, tree, policy, id, i)).norm();
+      const Eigen::Vector2d from = PositionAt(scenario, tree, policy, id, i);
+      const int finish = tree.FinishDestination(id, i);
+      const Eigen::Vector2d to =
+          finish >= 0 ? scenario.destinations[finish].position : policy.waypoint(node.decision_index, i);
+      const double step = (to - from).norm();
       const double radius = ReachRadius(scenario, tree, id, i);
       if (!(step <= radius + tolerance)) {
-        problems.push_back(fmt::format("node {}: robot {} moves {} but can reach only {}", id,
-                                       scenario.robots[i].name, step, radius));
+        problems.push_back(fmt::format("node {}: robot {} {} {} away but can reach only {}", id,
+                                       scenario.robots[i].name,
+                                       finish >= 0 ? "is sent to finish at a destination"
+                                                   : "moves to a waypoint",
+                                       step, radius));
       }
     }
   }
   return problems;
 }
 
-Policy StraightPolicy(const Scenario& scenario, const BeliefTree& tree,
-                      const std::vector<int>& target) {
+PolicyTree BuildPolicy(const Scenario& scenario, const BeliefTree::Options& options,
+                       const MoveRule& rule) {
+  const int n = scenario.num_robots();
+  Policy policy;
+  policy.num_robots = n;
+  std::vector<Eigen::Vector2d> positions(n, Eigen::Vector2d::Zero());
+  std::vector<Move> moves(n);
+  // The tree calls this at every decision node, parents first, so the positions at the node
+  // (its parent's waypoints) are already decided.
+  auto finish_rule = [&](const BeliefTree& partial, const BeliefNode& node) {
+    for (int i = 0; i < n; ++i) {
+      if (!Contains(node.alive, i)) continue;
+      positions[i] = node.parent < 0
+                         ? scenario.robots[i].start
+                         : policy.waypoint(partial.node(node.parent).decision_index, i);
+    }
+    std::fill(moves.begin(), moves.end(), Move{});
+    rule(partial, node, positions, moves);
+    policy.waypoints.resize(static_cast<std::size_t>(node.decision_index + 1) * n,
+                            Eigen::Vector2d::Zero());
+    std::vector<FinishOrder> orders;
+    for (int i = 0; i < n; ++i) {
+      if (!Contains(node.alive, i)) continue;
+      const Move& move = moves[i];
+      const double radius = ReachRadius(scenario, partial, node.id, i);
+      const Eigen::Vector2d to = move.finish_destination >= 0
+                                     ? scenario.destinations.at(move.finish_destination).position
+                                     : move.waypoint;
+      if (!((to - positions[i]).norm() <= radius * (1 + 1e-12) + 1e-12)) {
+        throw std::invalid_argument(fmt::format(
+            "BuildPolicy: at node {} robot {} is sent {} away but can reach only {}", node.id,
+            scenario.robots[i].name, (to - positions[i]).norm(), radius));
+      }
+      // A finisher's entry records its destination, so that positions below stay defined.
+      policy.waypoint(node.decision_index, i) = to;
+      if (move.finish_destination >= 0) orders.push_back({i, move.finish_destination});
+    }
+    return orders;
+  };
+  BeliefTree tree = BeliefTree::Build(scenario, options, finish_rule);
+  policy.waypoints.resize(static_cast<std::size_t>(tree.num_decision_nodes()) * n,
+                          Eigen::Vector2d::Zero());
+  return {std::move(tree), std::move(policy)};
+}
+
+PolicyTree StraightPolicy(const Scenario& scenario, const std::vector<int>& target,
+                          const BeliefTree::Options& options) {
   const int n = scenario.num_robots();
   if (static_cast<int>(target.size()) != n) {
     throw std::invalid_argument(
         fmt::format("StraightPolicy: {} targets given for {} robots", target.size(), n));
   }
-  Policy policy;
-  policy.num_robots = n;
-  policy.waypoints.assign(static_cast<std::size_t>(tree.num_decision_nodes()) * n,
-                          Eigen::Vector2d::Zero());
-  for (int id : tree.decision_nodes()) {  // parents first, so positions are already set
-    const BeliefNode& node = tree.node(id);
-    for (int i = 0; i < n; ++i) {
-      if (!Contains(node.alive, i)) continue;
-      const Eigen::Vector2d from = PositionAt(scenario, tree, policy, id, i);
-      const Eigen::Vector2d to = scenario.destinations.at(target[i]).position;
-      const double radius = ReachRadius(scenario, tree, id, i);
-      const double distance = (to - from).norm();
-      policy.waypoint(node.decision_index, i) =
-          distance <= radius ? to : Eigen::Vector2d(from + (to - from) * (radius / distance));
-    }
+  return BuildPolicy(scenario, options,
+                     [&](const BeliefTree& tree, const BeliefNode& node,
+                         const std::vector<Eigen::Vector2d>& positions, std::vector<Move>& moves) {
+                       DestinationSet taken = node.closed;
+                       for (int i = 0; i < n; ++i) {
+                         if (!Contains(node.alive, i)) continue;
+                         moves[i] = HeadFor(scenario, tree, node, i, positions[i], target[i], &taken);
+                       }
+                     });
+}
+
+Move HeadFor(const Scenario& scenario, const BeliefTree& tree, const BeliefNode& node, int robot,
+             const Eigen::Vector2d& from, int destination, DestinationSet* taken) {
+  Move move;
+  move.waypoint = from;
+  if (destination < 0) return move;
+  const Eigen::Vector2d to = scenario.destinations.at(destination).position;
+  const double radius = ReachRadius(scenario, tree, node.id, robot);
+  const double distance = (to - from).norm();
+  if (distance <= radius && !Contains(*taken, destination)) {
+    move.finish_destination = destination;
+    *taken |= DestinationSet{1} << destination;
+    move.waypoint = to;
+  } else {
+    move.waypoint = distance <= radius ? to : Eigen::Vector2d(from + (to - from) * (radius / distance));
   }
-  return policy;
+  return move;
 }
 
 }  // namespace hedge

@@ -24,7 +24,9 @@
 namespace hedge {
 namespace {
 
+// Robot and destination sets are bit masks (belief_tree.h).
 constexpr int kMaxRobots = 32;
+constexpr int kMaxDestinations = 64;
 constexpr std::size_t kMaxShownValueLength = 60;
 
 constexpr std::array<std::string_view, 5> kTopKeys = {"name", "time_cost", "checkpoints",
@@ -202,6 +204,9 @@ std::vector<Problem> ValueProblems(const Scenario& scenario) {
 
   if (scenario.destinations.empty()) {
     add("destinations", "destinations: must not be empty (at least one destination is required)");
+  } else if (scenario.num_destinations() > kMaxDestinations) {
+    add("destinations", fmt::format("destinations: {} destinations given, at most {} are supported",
+                                    scenario.num_destinations(), kMaxDestinations));
   }
   check_names("destinations", scenario.destinations);
   for (std::size_t j = 0; j < scenario.destinations.size(); ++j) {

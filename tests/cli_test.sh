@@ -72,7 +72,7 @@ robots:
 destinations:
   - {name: d1, position: [3, 0], reward: 10}
 YAML
-expect 1 "not supported yet" -- "$HEDGE" plan "$tmp/early.yaml"
+expect 0 "r1 +-> d1 .*completes with probability  60.65%" -- "$HEDGE" plan "$tmp/early.yaml"
 expect 1 "more than the limit of 2" -- "$HEDGE" plan "$SCENARIOS/thesis_fig14.yaml" --max-decision-nodes 2
 
 expect 2 "" -- "$HEDGE"

@@ -40,7 +40,7 @@ Eigen::Vector2d RandomInDisc(std::mt19937& rng, const Eigen::Vector2d& center, d
 
 hedge::Policy RandomPolicy(const hedge::Scenario& s, const hedge::BeliefTree& tree,
                            std::mt19937& rng) {
-  hedge::Policy policy = hedge::StraightPolicy(s, tree, std::vector<int>(s.num_robots(), 0));
+  hedge::Policy policy = hedge::StraightPolicy(s, std::vector<int>(s.num_robots(), 0)).policy;
   for (int id : tree.decision_nodes()) {
     const hedge::BeliefNode& node = tree.node(id);
     for (int i = 0; i < s.num_robots(); ++i) {
@@ -60,8 +60,7 @@ double Psi(const hedge::Scenario& s, int d, double arrival) {
 
 TEST_CASE("Evaluate: never-switch on experiment 1 is the thesis' equation (11)") {
   const hedge::Scenario s = Experiment1();
-  const hedge::BeliefTree tree = hedge::BeliefTree::Build(s);
-  const hedge::Policy policy = hedge::StraightPolicy(s, tree, {0, 1});
+  const auto [tree, policy] = hedge::StraightPolicy(s, {0, 1});
   const double p = 0.5;
   // p1 psi(d1, |d1 - r1|) + p2 psi(d2, |d2 - r2|): each robot's straight-line time.
   const double eq11 = p * Psi(s, 0, std::hypot(10.0, 10.0)) + p * Psi(s, 1, 10.0);
@@ -154,12 +153,16 @@ TEST_CASE("Evaluate: outcomes are the leaves with survivors and add up to the ex
 
 TEST_CASE("StraightPolicy: heads for the target at full speed and stops on arrival") {
   hedge::Scenario s = Figure14();
-  s.robots[1].speed = 3.0;  // reaches d2 (10 away) by tau_4 = 4.8 * 3 > 10
-  const hedge::BeliefTree tree = hedge::BeliefTree::Build(s);
-  const hedge::Policy policy = hedge::StraightPolicy(s, tree, {0, 1});
+  s.robots[1].speed = 3.0;  // reaches d2 (10 away) at 10/3, in the interval (3, 4.8]
+  const auto [tree, policy] = hedge::StraightPolicy(s, {0, 1});
   CHECK(hedge::CheckReachable(s, tree, policy).empty());
-  const hedge::BeliefNode& last = tree.node(tree.decision_nodes().back());
-  CHECK((policy.waypoint(last.decision_index, 1) - s.destinations[1].position).norm() < 1e-12);
+  // r2 is sent to finish at the node at tau_2 = 3 where both are alive, so the chain of
+  // decision nodes stops there: 3 decision nodes (t = 0, 2, 3) instead of 4.
+  CHECK(tree.num_decision_nodes() == 3);
+  const int at_tau2 = tree.decision_nodes().back();
+  CHECK(tree.node(at_tau2).checkpoint == 2);
+  CHECK(tree.FinishDestination(at_tau2, 1) == 1);
+  CHECK(tree.FinishDestination(at_tau2, 0) == -1);
   const Eigen::Vector2d r1 = policy.waypoint(tree.node(tree.decision_nodes()[1]).decision_index, 0);
   const double travelled = 3.0;  // tau_2 at speed 1
   CHECK((r1 - s.robots[0].start).norm() == doctest::Approx(travelled).epsilon(1e-12));
@@ -167,10 +170,10 @@ TEST_CASE("StraightPolicy: heads for the target at full speed and stops on arriv
 
 TEST_CASE("CheckReachable: names a waypoint outside its disc") {
   const hedge::Scenario s = Experiment1();
-  const hedge::BeliefTree tree = hedge::BeliefTree::Build(s);
-  hedge::Policy policy = hedge::StraightPolicy(s, tree, {0, 1});
+  auto [tree, policy] = hedge::StraightPolicy(s, {0, 1});
   policy.waypoint(0, 1) = Eigen::Vector2d(10.0, 4.0);  // 6 away, reach 5
   const auto problems = hedge::CheckReachable(s, tree, policy);
   REQUIRE(problems.size() == 1);
-  CHECK(problems[0].find("robot r2 moves 6") != std::string::npos);
+  CHECK(problems[0].find("robot r2 moves to a waypoint 6 away but can reach only 5") !=
+        std::string::npos);
 }

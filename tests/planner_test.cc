@@ -5,6 +5,8 @@
 #include <numeric>
 #include <random>
 
+#include "hedge/policy.h"
+
 #include <doctest/doctest.h>
 
 namespace {
@@ -92,15 +94,78 @@ TEST_CASE("Planner: no checkpoint means the plain optimal assignment from the st
   }
 }
 
-TEST_CASE("Planner: refuses a scenario where a robot can finish before the last checkpoint") {
+hedge::Scenario OneDestination(double distance) {
   hedge::Scenario s;
   s.checkpoints = {5.0, 10.0};
-  s.robots = {{"r1", {0.0, 0.0}, 1.0, 0.1}, {"r2", {0.0, 30.0}, 1.0, 0.1}};
+  s.robots = {{"r1", {0.0, 0.0}, 1.0, 0.1}};
+  s.destinations = {{"d1", {distance, 0.0}, 10.0}};
+  return s;
+}
+
+TEST_CASE("Planner: a lone robot's reward counts only if it survives to its report") {
+  // Arrives at 3, reports at tau_1 = 5: exp(-0.1 * 5) * (10 - 3).
+  CHECK(hedge::Planner().Solve(OneDestination(3.0)).evaluation.expected_reward ==
+        doctest::Approx(std::exp(-0.5) * 7.0).epsilon(1e-12));
+  // Arrives at 7, reports at tau_2 = 10: exp(-0.1 * 10) * (10 - 7).
+  CHECK(hedge::Planner().Solve(OneDestination(7.0)).evaluation.expected_reward ==
+        doctest::Approx(std::exp(-1.0) * 3.0).epsilon(1e-12));
+}
+
+TEST_CASE("Planner: a lone robot weighs each destination by its chance to report") {
+  hedge::Scenario s = OneDestination(3.0);
+  // 14 - 6 = 8 beats 10 - 3 = 7, but it reports at tau_2 = 10 instead of tau_1 = 5:
+  // exp(-1) * 8 = 2.94 < exp(-0.5) * 7 = 4.25.
+  s.destinations.push_back({"d2", {-6.0, 0.0}, 14.0});
+  const hedge::Plan plan = hedge::Planner().Solve(s);
+  CHECK(plan.evaluation.expected_reward == doctest::Approx(std::exp(-0.5) * 7.0).epsilon(1e-12));
+  CHECK(plan.evaluation.outcomes.at(0).routes.at(0).destination == 0);
+}
+
+TEST_CASE("Planner: a robot that can finish before the first checkpoint does") {
+  // r1 finishes d1 at t = 3 (reported at 5); r2 is far from d1 and drives straight to d2,
+  // arriving at 20 after the last checkpoint. Nothing couples them, so
+  // E = exp(-5 lambda1) (10 - 3) + exp(-10 lambda2) (30 - 20).
+  hedge::Scenario s;
+  s.checkpoints = {5.0, 10.0};
+  s.robots = {{"r1", {0.0, 0.0}, 1.0, 0.1}, {"r2", {50.0, 20.0}, 1.0, 0.05}};
+  s.destinations = {{"d1", {3.0, 0.0}, 10.0}, {"d2", {50.0, 0.0}, 30.0}};
+  const hedge::Plan plan = hedge::Planner().Solve(s);
+  CHECK(plan.evaluation.expected_reward ==
+        doctest::Approx(7.0 * std::exp(-0.5) + 10.0 * std::exp(-0.5)).epsilon(1e-9));
+  REQUIRE(plan.evaluation.finishes.size() == 1);
+  const hedge::Route& finish = plan.evaluation.finishes[0].routes.at(0);
+  CHECK(finish.robot == 0);
+  CHECK(finish.destination == 0);
+  CHECK(finish.arrival == doctest::Approx(3.0));
+  CHECK(finish.completion_probability == doctest::Approx(std::exp(-0.5)));
+  CHECK(hedge::CheckReachable(s, plan.tree, plan.policy).empty());
+}
+
+TEST_CASE("Planner: a destination whose finisher dies before reporting is completed by another") {
+  // One destination. r1 finishes it at t = 3; if r1 is alive at tau_1 = 5 the reward counts
+  // and d1 closes, else d1 stays open and r2 (sqrt(73) away, heading for it during the first
+  // interval) completes it at sqrt(73), reporting at tau_2 = 10:
+  // E = p1 * 7 + (1 - p1) * p2 * exp(-5 lambda2) * (10 - sqrt(73)).
+  hedge::Scenario s;
+  s.checkpoints = {5.0, 10.0};
+  s.robots = {{"r1", {0.0, 0.0}, 1.0, 0.1}, {"r2", {0.0, 8.0}, 1.0, 0.05}};
   s.destinations = {{"d1", {3.0, 0.0}, 10.0}};
-  CHECK_THROWS_WITH_AS(hedge::Planner().Solve(s),
-                       doctest::Contains("robot r1 can reach destination d1 at time 3"),
-                       hedge::UnsupportedScenario);
-  CHECK(hedge::UnsupportedReason(s).find("not supported yet") != std::string::npos);
+  const double p1 = std::exp(-0.5), p2 = std::exp(-0.25);
+  const double expected = p1 * 7.0 + (1 - p1) * p2 * p2 * (10.0 - std::sqrt(73.0));
+  const hedge::Plan plan = hedge::Planner().Solve(s);
+  CHECK(plan.evaluation.expected_reward == doctest::Approx(expected).epsilon(1e-9));
+  // The outcome where r1 died and r2 is alone at tau_1: r2 goes to d1.
+  bool found = false;
+  for (const hedge::Outcome& o : plan.evaluation.outcomes) {
+    const hedge::BeliefNode& node = plan.tree.node(o.node);
+    if (node.checkpoint != 1 || node.alive != 0b10u || node.dead != 0b01u) continue;
+    found = true;
+    CHECK(node.closed == 0u);
+    REQUIRE(o.routes.size() == 1);
+    CHECK(o.routes[0].destination == 0);
+    CHECK(o.routes[0].arrival == doctest::Approx(std::sqrt(73.0)).epsilon(1e-6));
+  }
+  CHECK(found);
 }
 
 TEST_CASE("Planner: an invalid scenario throws ScenarioError naming the field") {
@@ -128,9 +193,9 @@ TEST_CASE("Planner: the plan's waypoints are reachable and the summary describes
     for (int b = 0; b < 3; ++b) {
       for (int c = 0; c < 3; ++c) {
         if (a == b || b == c || a == c) continue;
-        const hedge::Policy straight = hedge::StraightPolicy(s, plan.tree, {a, b, c});
+        const auto straight = hedge::StraightPolicy(s, {a, b, c});
         CHECK(plan.evaluation.expected_reward >=
-              hedge::Evaluate(s, plan.tree, straight).expected_reward - 1e-12);
+              hedge::Evaluate(s, straight.tree, straight.policy).expected_reward - 1e-12);
       }
     }
   }

@@ -47,8 +47,21 @@ void PrintPlan(const hedge::Plan& plan) {
       if (!hedge::Contains(node.alive, i)) continue;
       const Eigen::Vector2d from = hedge::PositionAt(s, tree, plan.policy, id, i);
       const Eigen::Vector2d to = plan.policy.waypoint(node.decision_index, i);
-      fmt::print("    {:<8} ({:9.4f}, {:9.4f}) -> ({:9.4f}, {:9.4f})\n", s.robots[i].name, from.x(),
-                 from.y(), to.x(), to.y());
+      const int finish = tree.FinishDestination(id, i);
+      fmt::print("    {:<8} ({:9.4f}, {:9.4f}) -> ({:9.4f}, {:9.4f}){}\n", s.robots[i].name, from.x(),
+                 from.y(), to.x(), to.y(),
+                 finish < 0 ? "" : fmt::format("  finishes at {}", s.destinations[finish].name));
+    }
+  }
+  if (!plan.evaluation.finishes.empty()) {
+    fmt::print("\nFinishes before the last checkpoint:\n");
+    for (const hedge::Outcome& finish : plan.evaluation.finishes) {
+      for (const hedge::Route& route : finish.routes) {
+        fmt::print("  node {:<4} {:<8} -> {:<8} arrives {:8.4f}  completes with probability "
+                   "{:6.2f}%  reward {:8.4f}\n",
+                   finish.node, s.robots[route.robot].name, s.destinations[route.destination].name,
+                   route.arrival, 100.0 * route.completion_probability, route.reward);
+      }
     }
   }
   fmt::print("\nOutcomes (routes fixed):\n");
@@ -145,9 +158,6 @@ int main(int argc, char** argv) {
     if (*plan) return RunPlan(file, json, dry_run, report, options);
   } catch (const hedge::ScenarioError& e) {
     for (const std::string& problem : e.problems()) fmt::print(stderr, "error: {}\n", problem);
-    return kExitInvalidScenario;
-  } catch (const hedge::UnsupportedScenario& e) {
-    fmt::print(stderr, "error: {}: {}\n", file, e.what());
     return kExitInvalidScenario;
   } catch (const std::length_error& e) {
     fmt::print(stderr, "error: {}: {}\n", file, e.what());

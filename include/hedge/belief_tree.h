@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -17,10 +18,22 @@ using RobotSet = std::uint32_t;
 inline bool Contains(RobotSet set, int robot) { return (set >> robot) & 1u; }
 int Count(RobotSet set);
 
+// A set of destinations as a bit mask: bit d is destination d. At most 64 destinations.
+using DestinationSet = std::uint64_t;
+inline bool Contains(DestinationSet set, int destination) { return (set >> destination) & 1u; }
+
+// At a decision node: `robot` drives straight to `destination` and finishes there on arrival,
+// before the next checkpoint (MODEL.md "Motion and decisions").
+struct FinishOrder {
+  int robot = -1;
+  int destination = -1;
+};
+
 enum class NodeKind {
   kDecision,      // two or more robots alive before the last checkpoint: waypoints are chosen
   kLoneSurvivor,  // exactly one robot alive: it drives to its best destination
-  kFinal,         // last checkpoint, two or more alive: the optimal assignment
+  kFinal,         // two or more alive at the last checkpoint (or nothing left open): the
+                  // optimal assignment
   kNoSurvivor,    // nobody alive: nothing more is earned
 };
 std::string_view ToString(NodeKind kind);
@@ -35,9 +48,16 @@ struct BeliefNode {
   double time = 0.0;
   // Probability of reaching this knowledge state.
   double probability = 1.0;
+  // alive: alive and unfinished; finished: reported a completed destination; dead: known dead.
   RobotSet alive = 0;
   RobotSet dead = 0;
   RobotSet finished = 0;
+  // Decision nodes: the alive robots sent to finish during the next interval (the rest get
+  // waypoints). A finisher that survives the interval is finished in the child.
+  RobotSet finishing = 0;
+  // Destinations reported completed: closed to everyone below this node. A destination whose
+  // finisher died before reporting stays open.
+  DestinationSet closed = 0;
   NodeKind kind = NodeKind::kNoSurvivor;
   // Children occupy ids [first_child, first_child + num_children).
   int first_child = -1;
@@ -54,9 +74,17 @@ class BeliefTree {
     std::int64_t max_decision_nodes = 2'000'000;
   };
 
-  // Throws std::invalid_argument if the scenario is invalid, and std::length_error with the
-  // size and the limit when the tree would exceed options.max_decision_nodes.
-  static BeliefTree Build(const Scenario& scenario, const Options& options);
+  // Who is sent to finish where at a decision node. Called once per decision node, in
+  // breadth-first order, with the tree built so far (the node and all its ancestors are in it).
+  // Orders must name distinct robots alive at the node and distinct destinations open there.
+  using FinishRule =
+      std::function<std::vector<FinishOrder>(const BeliefTree& partial, const BeliefNode& node)>;
+
+  // Throws std::invalid_argument if the scenario is invalid or a finish order is not allowed,
+  // and std::length_error with the size and the limit when the tree would exceed
+  // options.max_decision_nodes. Without a rule nobody finishes before the last checkpoint.
+  static BeliefTree Build(const Scenario& scenario, const Options& options,
+                          const FinishRule& finish_rule = {});
   static BeliefTree Build(const Scenario& scenario) { return Build(scenario, Options{}); }
 
   const std::vector<BeliefNode>& nodes() const { return nodes_; }
@@ -69,15 +97,29 @@ class BeliefTree {
   // Leaves with at least one survivor, in id order: where the remaining routes are fixed.
   const std::vector<int>& outcome_nodes() const { return outcome_nodes_; }
 
+  // The destination `robot` is sent to finish at from decision node `node`, or -1.
+  int FinishDestination(int node, int robot) const;
+  // The child of decision node `node` in which exactly `survivors` (a subset of its alive
+  // robots) are still alive, finished or not; -1 if `survivors` is not such a subset.
+  int ChildWithSurvivors(int node, RobotSet survivors) const;
+  // Destinations not closed at `node`.
+  DestinationSet OpenDestinations(int node) const;
+  int num_destinations() const { return num_destinations_; }
+
  private:
   int num_robots_ = 0;
+  int num_destinations_ = 0;
+  void ApplyFinishOrders(int node, const std::vector<FinishOrder>& orders);
+  // finish_destination_[decision_index * num_robots + robot], -1 when not finishing.
+  std::vector<int> finish_destination_;
   std::vector<BeliefNode> nodes_;
   std::vector<int> decision_nodes_;
   std::vector<int> outcome_nodes_;
 };
 
-// Tree size without building it, for the planner's limit and `hedge plan --dry-run`.
-// Saturates at INT64_MAX.
+// Tree size without building it, for the planner's limit and `hedge plan --dry-run`: exact when
+// nobody finishes before the last checkpoint, an upper bound otherwise (finishers leave the
+// tree). Saturates at INT64_MAX.
 struct TreeSize {
   std::int64_t nodes = 0;
   std::int64_t decision_nodes = 0;

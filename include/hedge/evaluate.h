@@ -23,7 +23,8 @@ struct Route {
   double reward = 0.0;
 };
 
-// A leaf of the tree with at least one survivor: the remaining routes are fixed.
+// A leaf of the tree with at least one survivor: the remaining routes are fixed. (Also used for
+// the finishes ordered at a decision node.)
 struct Outcome {
   int node = -1;
   double probability = 0.0;
@@ -35,6 +36,9 @@ struct Outcome {
 struct Evaluation {
   double expected_reward = 0.0;
   std::vector<Outcome> outcomes;  // in the order of tree.outcome_nodes()
+  // Finishes ordered before the last checkpoint: one entry per decision node that sends robots
+  // to finish (node = that decision node), its routes the finishers'.
+  std::vector<Outcome> finishes;
 };
 
 Evaluation Evaluate(const Scenario& scenario, const BeliefTree& tree, const Policy& policy);

@@ -21,13 +21,6 @@ std::string_view ToString(TerminationType type);
 // Inverse of ToString; throws std::invalid_argument naming the text.
 TerminationType ParseTerminationType(std::string_view text);
 
-// Thrown for valid scenarios that this version cannot plan correctly (rather than return a
-// wrong number): the message says why.
-class UnsupportedScenario : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-
 class Planner {
  public:
   struct Options {
@@ -41,6 +34,9 @@ class Planner {
     // Rounds of "fix the discrete choices, optimise the waypoints, re-derive the choices" per
     // start; each round can only increase the expected reward.
     int max_alternations = 50;
+    // Passes of the local search over finish orders (who finishes where before the last
+    // checkpoint); only run when some robot can reach a destination by then.
+    int max_finish_passes = 20;
     // L-BFGS iterations per continuous solve.
     int max_lbfgs_iterations = 500;
     // Relative change in expected reward at which a continuous solve stops.
@@ -75,8 +71,8 @@ class Planner {
   const Options& options() const { return options_; }
 
   struct Plan;
-  // Throws ScenarioError for an invalid scenario, UnsupportedScenario for one this version
-  // refuses, and std::length_error when the tree exceeds options.tree.max_decision_nodes.
+  // Throws ScenarioError for an invalid scenario and std::length_error when the tree exceeds
+  // options.tree.max_decision_nodes.
   Plan Solve(const Scenario& scenario) const;
 
  private:
@@ -91,9 +87,5 @@ struct Planner::Plan {
   Planner::Summary summary;
 };
 using Plan = Planner::Plan;
-
-// Why the scenario cannot be planned by this version (empty if it can): robots that could
-// reach a destination before the last checkpoint need MODEL.md's finish rules.
-std::string UnsupportedReason(const Scenario& scenario);
 
 }  // namespace hedge

@@ -1,6 +1,7 @@
 // Policy: a waypoint for every robot alive at every decision node of a belief tree.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -34,14 +35,49 @@ Eigen::Vector2d PositionAt(const Scenario& scenario, const BeliefTree& tree, con
 // next one.
 double ReachRadius(const Scenario& scenario, const BeliefTree& tree, int node, int robot);
 
-// Every waypoint outside its reach disc (beyond `tolerance`), one message each. Empty if the
+// Every waypoint outside its reach disc, and every finish order whose destination the robot
+// cannot reach before the next checkpoint (beyond `tolerance`), one message each. Empty if the
 // policy can be driven.
 std::vector<std::string> CheckReachable(const Scenario& scenario, const BeliefTree& tree,
                                         const Policy& policy, double tolerance = 1e-9);
 
-// Each alive robot at every decision node heads straight for `target[robot]` at full speed
-// (stopping on arrival); the thesis' never-switch paths.
-Policy StraightPolicy(const Scenario& scenario, const BeliefTree& tree,
-                      const std::vector<int>& target);
+// A tree together with a policy on it. Finish orders shape the tree (a finisher leaves it), so
+// policies that finish early are built with their tree.
+struct PolicyTree {
+  BeliefTree tree;
+  Policy policy;
+};
+
+// What one alive robot does at a decision node: drive to `waypoint`, or, when
+// finish_destination >= 0, drive to that destination and finish there before the next
+// checkpoint (then `waypoint` is ignored).
+struct Move {
+  Eigen::Vector2d waypoint = Eigen::Vector2d::Zero();
+  int finish_destination = -1;
+};
+
+// Decides the moves at one decision node. `positions[robot]` is where each alive robot is at the
+// node's checkpoint; `moves` has one entry per robot, only alive robots' entries are read.
+using MoveRule = std::function<void(const BeliefTree& tree, const BeliefNode& node,
+                                    const std::vector<Eigen::Vector2d>& positions,
+                                    std::vector<Move>& moves)>;
+
+// Builds the tree and the policy together, calling `rule` at every decision node, parents
+// first. Throws like BeliefTree::Build, and std::invalid_argument for a move out of reach.
+PolicyTree BuildPolicy(const Scenario& scenario, const BeliefTree::Options& options,
+                       const MoveRule& rule);
+
+// Each alive robot heads straight for `target[robot]` at full speed and finishes there on
+// arrival (a finish order in the interval it arrives in); the thesis' never-switch paths.
+// A robot with target -1 stays where it is.
+PolicyTree StraightPolicy(const Scenario& scenario, const std::vector<int>& target,
+                          const BeliefTree::Options& options = {});
+
+// The move that heads `robot` at `node` from `from` straight for `destination` at full speed:
+// a finish order if it gets there before the next checkpoint and the destination is not in
+// *taken (which then gains it), else the farthest waypoint along the way (the destination
+// itself, to wait there, when it is taken). Building block for rule-based policies.
+Move HeadFor(const Scenario& scenario, const BeliefTree& tree, const BeliefNode& node, int robot,
+             const Eigen::Vector2d& from, int destination, DestinationSet* taken);
 
 }  // namespace hedge
