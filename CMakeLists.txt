@@ -47,7 +47,11 @@ target_link_libraries(hedge
   PUBLIC Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json
   PRIVATE Ceres::ceres yaml-cpp Threads::Threads)
 
-add_executable(hedge_cli tools/hedge_main.cc)
+add_executable(hedge_cli
+  tools/hedge_main.cc
+  tools/cli_common.cc
+  tools/plan_command.cc
+)
 set_target_properties(hedge_cli PROPERTIES OUTPUT_NAME hedge)
 target_compile_options(hedge_cli PRIVATE -Wall -Wextra -Wpedantic)
 target_link_libraries(hedge_cli PRIVATE hedge::hedge CLI11::CLI11)

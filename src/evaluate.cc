@@ -116,6 +116,8 @@ double EvaluatePolicy(const Scenario& scenario, const BeliefTree& tree, const Po
     std::fill(destination_of.begin(), destination_of.end(), -1);
     if (request.fixed) {
       for (int i : robots) destination_of[i] = request.fixed->destination[o * n + i];
+    } else if (!policy.routes.empty()) {
+      for (int i : robots) destination_of[i] = policy.routes[o * n + i];
     } else if (a == 1) {
       // Lone survivor: the open destination with the largest expected counted reward.
       double best = -INFINITY;

@@ -1,0 +1,60 @@
+#include "cli_common.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+#include <system_error>
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+namespace hedge::cli {
+
+int Guarded(const std::string& file, const std::function<int()>& body) {
+  try {
+    return body();
+  } catch (const ScenarioError& e) {
+    for (const std::string& problem : e.problems()) fmt::print(stderr, "error: {}\n", problem);
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "error: {}: {}\n", file, e.what());
+  }
+  return kExitInvalidScenario;
+}
+
+std::string RobotNames(const Scenario& scenario, RobotSet set) {
+  std::string names;
+  for (int i = 0; i < scenario.num_robots(); ++i) {
+    if (!Contains(set, i)) continue;
+    if (!names.empty()) names += ' ';
+    names += scenario.robots[i].name;
+  }
+  return names.empty() ? "-" : names;
+}
+
+void WriteFileAtomically(const std::string& path, const std::string& text) {
+  namespace fs = std::filesystem;
+  const fs::path target(path);
+  const fs::path temporary =
+      target.parent_path() / fmt::format(".{}.tmp{}", target.filename().string(), ::getpid());
+  {
+    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
+    if (!out) throw std::runtime_error(fmt::format("cannot write '{}'", path));
+    out << text;
+    out.close();
+    if (!out) {
+      std::error_code ignored;
+      fs::remove(temporary, ignored);
+      throw std::runtime_error(fmt::format("cannot write '{}'", path));
+    }
+  }
+  std::error_code error;
+  fs::rename(temporary, target, error);
+  if (error) {
+    std::error_code ignored;
+    fs::remove(temporary, ignored);
+    throw std::runtime_error(fmt::format("cannot write '{}': {}", path, error.message()));
+  }
+}
+
+}  // namespace hedge::cli

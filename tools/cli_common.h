@@ -1,0 +1,36 @@
+// Shared by the hedge subcommands: exit statuses, error reporting, option helpers.
+#pragma once
+
+#include <functional>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "hedge/belief_tree.h"
+#include "hedge/scenario.h"
+
+namespace hedge::cli {
+
+// Exit statuses (README "Command line").
+constexpr int kExitOk = 0;
+constexpr int kExitInvalidScenario = 1;
+constexpr int kExitUsage = 2;
+
+// A subcommand registers itself on the app and returns what to run once parsing succeeded.
+using Command = std::function<int()>;
+
+// Runs `body`, turning hedge's exceptions into messages on stderr (one line per problem,
+// prefixed "error: ") and exit status 1. `file` names the input in messages.
+int Guarded(const std::string& file, const std::function<int()>& body);
+
+// Space-separated names of the robots in `set`, or "-".
+std::string RobotNames(const Scenario& scenario, RobotSet set);
+
+// Writes `text` to `path` atomically: to a temporary file beside it, then renamed, so that a
+// failure never leaves a half-written file. Throws std::runtime_error naming the path.
+void WriteFileAtomically(const std::string& path, const std::string& text);
+
+// Each subcommand lives in its own file (tools/*_command.cc).
+Command AddPlanCommand(CLI::App& app);
+
+}  // namespace hedge::cli
