@@ -5,7 +5,9 @@
 #include <cmath>
 #include <map>
 #include <numeric>
+#include <functional>
 #include <stdexcept>
+#include <thread>
 
 #include <ceres/ceres.h>
 #include <fmt/format.h>
@@ -21,6 +23,22 @@ using Clock = std::chrono::steady_clock;
 
 double SecondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// Calls body(0..count-1) on up to `threads` threads, index i on thread i % threads.
+void ParallelFor(int count, int threads, const std::function<void(int)>& body) {
+  threads = std::max(1, std::min(threads, count));
+  if (threads == 1) {
+    for (int i = 0; i < count; ++i) body(i);
+    return;
+  }
+  std::vector<std::thread> pool;
+  for (int t = 0; t < threads; ++t) {
+    pool.emplace_back([&, t] {
+      for (int i = t; i < count; i += threads) body(i);
+    });
+  }
+  for (std::thread& thread : pool) thread.join();
 }
 
 // Waypoints are parameterised as w = p + R * sin(|u|) * u / |u|, p the robot's position at the
@@ -60,9 +78,9 @@ struct FreeWaypoints {
   std::vector<int> parent;         // position in this list of the same robot's previous waypoint, or -1
   std::vector<double> radius;      // reach radius
   std::vector<Eigen::Vector2d> origin;  // the robot's position when parent == -1 (its start)
-  // |destination - waypoints[index]| <= radius, for finish orders one step below.
+  // |destination - waypoint of var| <= radius, for finish orders one step below.
   struct FinishReach {
-    int index;
+    int var;
     Eigen::Vector2d destination;
     double radius;
   };
@@ -73,12 +91,26 @@ struct FreeWaypoints {
 // so that violations after a solve are tiny and Repair can remove them.
 constexpr double kFinishPenalty = 1e8;
 
+// The nodes of the subtree rooted at `root` (ids are breadth-first, so a parent precedes its
+// children): a search may re-plan one subtree with where the robots are at its root fixed.
+std::vector<char> SubtreeOf(const BeliefTree& tree, int root) {
+  std::vector<char> inside(tree.num_nodes(), 0);
+  inside[root] = 1;
+  for (int id = root + 1; id < tree.num_nodes(); ++id) {
+    const int parent = tree.node(id).parent;
+    inside[id] = parent >= 0 && inside[parent];
+  }
+  return inside;
+}
+
 FreeWaypoints FreeWaypointsOf(const Scenario& scenario, const BeliefTree& tree,
-                              const std::vector<int>& robots) {
+                              const Policy& policy, const std::vector<int>& robots,
+                              const std::vector<char>& scope) {
   const int n = scenario.num_robots();
   FreeWaypoints free;
   std::vector<int> slot(static_cast<std::size_t>(tree.num_decision_nodes()) * n, -1);
   for (int id : tree.decision_nodes()) {
+    if (!scope[id]) continue;
     const BeliefNode& node = tree.node(id);
     for (int i : robots) {
       // A finisher's entry is its destination: nothing to optimise.
@@ -87,13 +119,11 @@ FreeWaypoints FreeWaypointsOf(const Scenario& scenario, const BeliefTree& tree,
       slot[w] = static_cast<int>(free.index.size());
       free.index.push_back(w);
       free.radius.push_back(ReachRadius(scenario, tree, id, i));
-      if (node.parent < 0) {
-        free.parent.push_back(-1);
-        free.origin.push_back(scenario.robots[i].start);
-      } else {
-        free.parent.push_back(slot[tree.node(node.parent).decision_index * n + i]);
-        free.origin.push_back(Eigen::Vector2d::Zero());
-      }
+      const int parent = node.parent < 0 ? -1 : slot[tree.node(node.parent).decision_index * n + i];
+      free.parent.push_back(parent);
+      // Outside the scope the robot's position at the node is fixed.
+      free.origin.push_back(parent < 0 ? PositionAt(scenario, tree, policy, id, i)
+                                       : Eigen::Vector2d::Zero());
     }
     // A finish order needs its destination within reach of where the finisher is at the node,
     // which is its parent's waypoint: a constraint on that waypoint, kept by a penalty.
@@ -102,45 +132,106 @@ FreeWaypoints FreeWaypointsOf(const Scenario& scenario, const BeliefTree& tree,
       if (!Contains(node.finishing, i)) continue;
       const int w = tree.node(node.parent).decision_index * n + i;
       if (slot[w] < 0) continue;
-      free.finish_reach.push_back({w, scenario.destinations[tree.FinishDestination(id, i)].position,
+      free.finish_reach.push_back({slot[w], scenario.destinations[tree.FinishDestination(id, i)].position,
                                    ReachRadius(scenario, tree, id, i)});
     }
   }
   return free;
 }
 
-// -E[reward] with the discrete choices fixed, as a function of the free waypoints' parameters.
+// One term of the expected reward with the discrete choices fixed, as it depends on a free
+// waypoint x: -weight * |destination - x| (plus a constant). The weight is probability times
+// chance of reporting times c / v.
+struct Term {
+  int var;
+  Eigen::Vector2d destination;
+  double weight;
+  double constant;  // probability * report * (M_d - c * tau_j): the term's value at distance 0
+};
+
+// The terms of the free waypoints, with each lone survivor's report checkpoint frozen at the
+// one its current position gives: the surrogate is then a weighted sum of distances, concave,
+// and exact wherever the report checkpoint does not change (the alternation re-derives it).
+std::vector<Term> TermsOf(const Scenario& scenario, const BeliefTree& tree, const Policy& policy,
+                          const Choices& choices, const FreeWaypoints& free) {
+  const int n = scenario.num_robots();
+  std::vector<int> slot(policy.waypoints.size(), -1);
+  for (std::size_t v = 0; v < free.index.size(); ++v) slot[free.index[v]] = static_cast<int>(v);
+  std::vector<Term> terms;
+  auto add = [&](const BeliefNode& node, int i, int d, double report) {
+    if (node.parent < 0 || d < 0) return;
+    const int v = slot[static_cast<std::size_t>(tree.node(node.parent).decision_index) * n + i];
+    if (v < 0) return;
+    const double weight = node.probability * report * scenario.time_cost / scenario.robots[i].speed;
+    const double constant =
+        node.probability * report * (scenario.destinations[d].reward - scenario.time_cost * node.time);
+    if (weight > 0.0) terms.push_back({v, scenario.destinations[d].position, weight, constant});
+  };
+  const auto& outcomes = tree.outcome_nodes();
+  for (std::size_t o = 0; o < outcomes.size(); ++o) {
+    const BeliefNode& node = tree.node(outcomes[o]);
+    for (int i = 0; i < n; ++i) {
+      const int d = choices.destination[o * n + i];
+      if (!Contains(node.alive, i) || d < 0) continue;
+      const Eigen::Vector2d x = PositionAt(scenario, tree, policy, node.id, i);
+      const double arrival = node.time + (scenario.destinations[d].position - x).norm() / scenario.robots[i].speed;
+      add(node, i, d, ReportProbability(scenario, i, node.checkpoint, arrival));
+    }
+  }
+  for (int id : tree.decision_nodes()) {
+    const BeliefNode& node = tree.node(id);
+    for (int i = 0; i < n; ++i) {
+      if (!Contains(node.finishing, i)) continue;
+      add(node, i, tree.FinishDestination(id, i),
+          scenario.SurvivalProbability(i, node.checkpoint, node.checkpoint + 1));
+    }
+  }
+  return terms;
+}
+
+// The weighted distance sum of TermsOf (to minimise) as a function of the free waypoints'
+// disc parameters, with the finish-reach penalty.
 class FixedChoiceObjective final : public ceres::FirstOrderFunction {
  public:
-  FixedChoiceObjective(const Scenario& scenario, const BeliefTree& tree, const Policy& policy,
-                       const Choices& choices, const FreeWaypoints& free)
-      : scenario_(scenario), tree_(tree), policy_(policy), choices_(choices), free_(free) {}
+  FixedChoiceObjective(const FreeWaypoints& free, std::vector<Term> terms)
+      : free_(free), terms_(std::move(terms)), x_(free.index.size()), dx_(free.index.size()) {}
 
   int NumParameters() const override { return 2 * static_cast<int>(free_.index.size()); }
 
+  // The expected reward of the free waypoints' terms at positions x (the rest of the tree adds
+  // a constant): comparable between choices for the same waypoints.
+  double Value(const std::vector<Eigen::Vector2d>& x) const {
+    double value = 0.0;
+    for (const Term& term : terms_) {
+      value += term.constant - term.weight * (x[term.var] - term.destination).norm();
+    }
+    return value;
+  }
+
   bool Evaluate(const double* parameters, double* cost, double* gradient) const override {
-    SetWaypoints(parameters, &policy_);
-    EvaluateRequest request;
-    request.fixed = &choices_;
-    request.gradient = gradient ? &dvalue_ : nullptr;
-    *cost = -EvaluatePolicy(scenario_, tree_, policy_, request);
+    Positions(parameters, &x_);
+    *cost = 0.0;
+    std::fill(dx_.begin(), dx_.end(), Eigen::Vector2d::Zero());
+    for (const Term& term : terms_) {
+      const Eigen::Vector2d delta = x_[term.var] - term.destination;
+      const double distance = delta.norm();
+      *cost += term.weight * distance;
+      if (distance > 0.0) dx_[term.var] += (term.weight / distance) * delta;
+    }
     for (const FreeWaypoints::FinishReach& reach : free_.finish_reach) {
-      const Eigen::Vector2d delta = policy_.waypoints[reach.index] - reach.destination;
+      const Eigen::Vector2d delta = x_[reach.var] - reach.destination;
       const double excess = delta.norm() - reach.radius;
       if (excess <= 0.0) continue;
       *cost += kFinishPenalty * excess * excess;
-      if (gradient) dvalue_[reach.index] -= 2.0 * kFinishPenalty * excess * delta.normalized();
+      dx_[reach.var] += 2.0 * kFinishPenalty * excess * delta.normalized();
     }
     if (!std::isfinite(*cost)) return false;
     if (gradient) {
       // Reverse accumulation: a waypoint moves every later waypoint of the same robot with it.
-      const int count = static_cast<int>(free_.index.size());
-      total_.assign(count, Eigen::Vector2d::Zero());
-      for (int v = count - 1; v >= 0; --v) {
-        total_[v] += dvalue_[free_.index[v]];
-        if (free_.parent[v] >= 0) total_[free_.parent[v]] += total_[v];
+      for (int v = static_cast<int>(free_.index.size()) - 1; v >= 0; --v) {
+        if (free_.parent[v] >= 0) dx_[free_.parent[v]] += dx_[v];
         const Eigen::Vector2d u(parameters[2 * v], parameters[2 * v + 1]);
-        const Eigen::Vector2d g = -free_.radius[v] * DiscPointJacobianTimes(u, total_[v]);
+        const Eigen::Vector2d g = free_.radius[v] * DiscPointJacobianTimes(u, dx_[v]);
         gradient[2 * v] = g.x();
         gradient[2 * v + 1] = g.y();
       }
@@ -148,23 +239,19 @@ class FixedChoiceObjective final : public ceres::FirstOrderFunction {
     return true;
   }
 
-  void SetWaypoints(const double* parameters, Policy* policy) const {
+  void Positions(const double* parameters, std::vector<Eigen::Vector2d>* x) const {
     for (std::size_t v = 0; v < free_.index.size(); ++v) {
-      const Eigen::Vector2d base =
-          free_.parent[v] < 0 ? free_.origin[v] : policy->waypoints[free_.index[free_.parent[v]]];
+      const Eigen::Vector2d base = free_.parent[v] < 0 ? free_.origin[v] : (*x)[free_.parent[v]];
       const Eigen::Vector2d u(parameters[2 * v], parameters[2 * v + 1]);
-      policy->waypoints[free_.index[v]] = base + free_.radius[v] * DiscPoint(u);
+      (*x)[v] = base + free_.radius[v] * DiscPoint(u);
     }
   }
 
  private:
-  const Scenario& scenario_;
-  const BeliefTree& tree_;
-  mutable Policy policy_;
-  const Choices& choices_;
   const FreeWaypoints& free_;
-  mutable std::vector<Eigen::Vector2d> dvalue_;
-  mutable std::vector<Eigen::Vector2d> total_;
+  const std::vector<Term> terms_;
+  mutable std::vector<Eigen::Vector2d> x_;
+  mutable std::vector<Eigen::Vector2d> dx_;
 };
 
 struct SolveStats {
@@ -174,6 +261,7 @@ struct SolveStats {
 
 // Maximises the expected reward over `free` with `choices` held fixed, starting from `policy`
 // (which it updates). Concave in the waypoints, so the local optimum L-BFGS finds is global.
+// Returns the value of the free waypoints' terms (TermsOf), not of the whole tree.
 double SolveFixedChoices(const Scenario& scenario, const BeliefTree& tree,
                          const Planner::Options& options, const Choices& choices,
                          const FreeWaypoints& free, Policy* policy, SolveStats* stats) {
@@ -188,7 +276,7 @@ double SolveFixedChoices(const Scenario& scenario, const BeliefTree& tree,
     parameters[2 * v] = u.x();
     parameters[2 * v + 1] = u.y();
   }
-  auto* objective = new FixedChoiceObjective(scenario, tree, *policy, choices, free);
+  auto* objective = new FixedChoiceObjective(free, TermsOf(scenario, tree, *policy, choices, free));
   ceres::GradientProblem problem(objective);  // takes ownership
   ceres::GradientProblemSolver::Options solver_options;
   solver_options.line_search_direction_type = ceres::LBFGS;
@@ -199,21 +287,23 @@ double SolveFixedChoices(const Scenario& scenario, const BeliefTree& tree,
   solver_options.logging_type = ceres::SILENT;
   ceres::GradientProblemSolver::Summary summary;
   ceres::Solve(solver_options, problem, parameters.data(), &summary);
-  objective->SetWaypoints(parameters.data(), policy);
+  std::vector<Eigen::Vector2d> x(free.index.size());
+  objective->Positions(parameters.data(), &x);
+  for (std::size_t v = 0; v < free.index.size(); ++v) policy->waypoints[free.index[v]] = x[v];
   ++stats->solves;
   stats->iterations += static_cast<int>(summary.iterations.size());
-  EvaluateRequest request;
-  request.fixed = &choices;
-  return EvaluatePolicy(scenario, tree, *policy, request);
+  return objective->Value(x);
 }
 
-// Outcomes in which `robot` is the lone survivor: there its destination is a free choice.
-std::vector<int> LoneOutcomesOf(const BeliefTree& tree, int robot) {
+// Outcomes in the scope in which `robot` is the lone survivor: there its destination is a free
+// choice among the open ones.
+std::vector<int> LoneOutcomesOf(const BeliefTree& tree, int robot, const std::vector<char>& scope) {
   std::vector<int> lone;
   const auto& outcomes = tree.outcome_nodes();
   for (std::size_t o = 0; o < outcomes.size(); ++o) {
     const BeliefNode& node = tree.node(outcomes[o]);
-    if (node.parent >= 0 && node.kind == NodeKind::kLoneSurvivor && Contains(node.alive, robot)) {
+    if (node.parent >= 0 && scope[node.parent] && node.kind == NodeKind::kLoneSurvivor &&
+        Contains(node.alive, robot) && tree.OpenDestinations(node.id) != 0) {
       lone.push_back(static_cast<int>(o));
     }
   }
@@ -224,15 +314,23 @@ std::vector<int> LoneOutcomesOf(const BeliefTree& tree, int robot) {
 // Its own lone-survivor choices are enumerated when few, else taken from `choices` as given.
 // Updates policy and choices; returns nothing (the caller re-evaluates).
 void ImproveRobot(const Scenario& scenario, const BeliefTree& tree, const Planner::Options& options,
-                  int robot, Choices* choices, Policy* policy, SolveStats* stats) {
+                  int robot, const std::vector<char>& scope, Choices* choices, Policy* policy,
+                  SolveStats* stats) {
   const int n = scenario.num_robots();
-  const int m = scenario.num_destinations();
-  const FreeWaypoints free = FreeWaypointsOf(scenario, tree, {robot});
+  const FreeWaypoints free = FreeWaypointsOf(scenario, tree, *policy, {robot}, scope);
   if (free.index.empty()) return;
-  const std::vector<int> lone = LoneOutcomesOf(tree, robot);
+  const std::vector<int> lone = LoneOutcomesOf(tree, robot, scope);
+  // Each lone outcome's choices: its open destinations.
+  std::vector<std::vector<int>> open(lone.size());
   std::int64_t combinations = 1;
-  for (std::size_t l = 0; l < lone.size() && combinations <= options.max_enumerated_choices; ++l) {
-    combinations *= m;
+  for (std::size_t l = 0; l < lone.size(); ++l) {
+    const DestinationSet set = tree.OpenDestinations(tree.outcome_nodes()[lone[l]]);
+    for (int d = 0; d < scenario.num_destinations(); ++d) {
+      if (Contains(set, d)) open[l].push_back(d);
+    }
+    if (combinations <= options.max_enumerated_choices) {
+      combinations *= static_cast<std::int64_t>(open[l].size());
+    }
   }
   if (combinations > options.max_enumerated_choices) {
     SolveFixedChoices(scenario, tree, options, *choices, free, policy, stats);
@@ -245,7 +343,9 @@ void ImproveRobot(const Scenario& scenario, const BeliefTree& tree, const Planne
   Choices trial = *choices;
   std::vector<int> digit(lone.size(), 0);
   for (std::int64_t c = 0; c < combinations; ++c) {
-    for (std::size_t l = 0; l < lone.size(); ++l) trial.destination[lone[l] * n + robot] = digit[l];
+    for (std::size_t l = 0; l < lone.size(); ++l) {
+      trial.destination[lone[l] * n + robot] = open[l][digit[l]];
+    }
     Policy candidate = start;
     const double value = SolveFixedChoices(scenario, tree, options, trial, free, &candidate, stats);
     if (value > best_value) {
@@ -253,7 +353,9 @@ void ImproveRobot(const Scenario& scenario, const BeliefTree& tree, const Planne
       best_policy = std::move(candidate);
       best_choices = trial;
     }
-    for (std::size_t l = 0; l < lone.size() && ++digit[l] == m; ++l) digit[l] = 0;
+    for (std::size_t l = 0; l < lone.size() && ++digit[l] == static_cast<int>(open[l].size()); ++l) {
+      digit[l] = 0;
+    }
   }
   *policy = std::move(best_policy);
   *choices = std::move(best_choices);
@@ -261,49 +363,52 @@ void ImproveRobot(const Scenario& scenario, const BeliefTree& tree, const Planne
 
 // Candidate time-0 assignments (robot -> destination, -1 for none), best straight-line value
 // first. Every injective map when few, else the optimal one and its single swaps.
-std::vector<std::vector<int>> StartingAssignments(const Scenario& scenario, int max_starts) {
+std::vector<std::vector<int>> CandidateAssignments(const Scenario& scenario, RobotSet robots,
+                                                   const std::vector<Eigen::Vector2d>& positions,
+                                                   DestinationSet open, int max_count) {
   const int n = scenario.num_robots();
-  const int m = scenario.num_destinations();
+  std::vector<int> members, columns;
+  for (int i = 0; i < n; ++i) if (Contains(robots, i)) members.push_back(i);
+  for (int d = 0; d < scenario.num_destinations(); ++d) if (Contains(open, d)) columns.push_back(d);
   auto value_of = [&](const std::vector<int>& target) {
     double total = 0.0;
-    for (int i = 0; i < n; ++i) {
+    for (int i : members) {
       if (target[i] < 0) continue;
-      const Robot& r = scenario.robots[i];
       const Destination& d = scenario.destinations[target[i]];
-      total += d.reward - scenario.time_cost * (d.position - r.start).norm() / r.speed;
+      total += d.reward - scenario.time_cost * (d.position - positions[i]).norm() / scenario.robots[i].speed;
     }
     return total;
   };
   std::vector<std::vector<int>> maps;
-  // Depth-first over injective maps with exactly min(n, m) assigned robots.
-  const int assigned = std::min(n, m);
+  // Depth-first over injective maps with exactly min(#robots, #open) assigned robots.
+  const int r = static_cast<int>(members.size());
+  const int assigned = std::min<int>(r, static_cast<int>(columns.size()));
   std::vector<int> target(n, -1);
-  std::vector<bool> used(m, false);
+  std::vector<bool> used(columns.size(), false);
   constexpr std::size_t kMaxEnumerated = 5040;
-  auto recurse = [&](auto&& self, int i, int count) -> void {
+  auto recurse = [&](auto&& self, int k, int count) -> void {
     if (maps.size() >= kMaxEnumerated) return;
-    if (i == n) {
+    if (k == r) {
       if (count == assigned) maps.push_back(target);
       return;
     }
-    if (n - i > assigned - count) self(self, i + 1, count);  // robot i may go unassigned
-    for (int d = 0; d < m; ++d) {
-      if (used[d]) continue;
-      used[d] = true;
-      target[i] = d;
-      self(self, i + 1, count + 1);
-      target[i] = -1;
-      used[d] = false;
+    if (r - k > assigned - count) self(self, k + 1, count);  // this robot may go unassigned
+    for (std::size_t c = 0; c < columns.size(); ++c) {
+      if (used[c]) continue;
+      used[c] = true;
+      target[members[k]] = columns[c];
+      self(self, k + 1, count + 1);
+      target[members[k]] = -1;
+      used[c] = false;
     }
   };
   recurse(recurse, 0, 0);
   std::stable_sort(maps.begin(), maps.end(), [&](const auto& a, const auto& b) {
     return value_of(a) > value_of(b);
   });
-  if (static_cast<int>(maps.size()) > max_starts) maps.resize(max_starts);
+  if (static_cast<int>(maps.size()) > max_count) maps.resize(max_count);
   return maps;
 }
-
 
 // The survivor sets along the path from the root to `node`: the same knowledge state in two
 // trees built with different finish orders has the same key.
@@ -415,9 +520,10 @@ PolicyTree Rebuild(const Scenario& scenario, const Planner::Options& options, co
 // expected reward of the (drivable) result.
 double Alternate(const Scenario& scenario, const Planner::Options& options,
                  const std::vector<int>* held, PolicyTree* pt, SolveStats* stats, int* rounds,
-                 bool* converged) {
+                 bool* converged, int scope_root = 0) {
   const BeliefTree& tree = pt->tree;
   const int n = scenario.num_robots();
+  const std::vector<char> scope = SubtreeOf(tree, scope_root);
   Choices choices;
   EvaluateRequest derive;
   derive.chosen = &choices;
@@ -426,7 +532,12 @@ double Alternate(const Scenario& scenario, const Planner::Options& options,
     const auto& outcomes = tree.outcome_nodes();
     for (std::size_t o = 0; o < outcomes.size(); ++o) {
       const BeliefNode& node = tree.node(outcomes[o]);
-      if (node.kind != NodeKind::kFinal || node.closed != 0) continue;
+      if (node.kind != NodeKind::kFinal || !scope[node.id]) continue;
+      bool usable = true;  // the held destinations must be open and given to survivors only
+      for (int i = 0; i < n; ++i) {
+        if (Contains(node.alive, i) && (*held)[i] >= 0) usable = usable && !Contains(node.closed, (*held)[i]);
+      }
+      if (!usable) continue;
       for (int i = 0; i < n; ++i) {
         if (Contains(node.alive, i)) choices.destination[o * n + i] = (*held)[i];
       }
@@ -436,7 +547,9 @@ double Alternate(const Scenario& scenario, const Planner::Options& options,
   for (int round = 0; round < options.max_alternations; ++round) {
     ++*rounds;
     Policy before = pt->policy;
-    for (int i = 0; i < n; ++i) ImproveRobot(scenario, tree, options, i, &choices, &pt->policy, stats);
+    for (int i = 0; i < n; ++i) {
+      ImproveRobot(scenario, tree, options, i, scope, &choices, &pt->policy, stats);
+    }
     if (!Repair(scenario, tree, &pt->policy)) {
       pt->policy = std::move(before);  // keep the drivable policy
       *converged = true;
@@ -458,6 +571,81 @@ double Alternate(const Scenario& scenario, const Planner::Options& options,
     held = nullptr;
   }
   return EvaluatePolicy(scenario, tree, pt->policy, {});
+}
+
+// Re-plans one subtree at a time from fresh starts: for every decision node (below the root)
+// and each of its best few assignments of the alive robots, every robot in the subtree heads
+// straight for its destination, the subtree alone is alternated (where the robots are at its
+// root stays fixed), and the result is kept if the whole plan improves. This finds discrete
+// choices deep in the tree that alternating from the root's starts does not reach.
+double SearchSubtrees(const Scenario& scenario, const Planner::Options& options, PolicyTree* pt,
+                      double value, SolveStats* stats, int* rounds) {
+  const int n = scenario.num_robots();
+  const BeliefTree& tree = pt->tree;
+  std::vector<Eigen::Vector2d> positions(n, Eigen::Vector2d::Zero());
+  // A restart only needs to find which choices win; alternation without enumeration does that
+  // cheaply, and the final alternation over the whole tree polishes.
+  Planner::Options quick = options;
+  quick.max_enumerated_choices = 1;
+  quick.max_alternations = std::min(options.max_alternations, 4);
+  for (int pass = 0; pass < options.max_subtree_passes; ++pass) {
+    bool improved = false;
+    for (int id : tree.decision_nodes()) {
+      const BeliefNode& node = tree.node(id);
+      if (node.parent < 0 || node.probability <= 0.0) continue;
+      for (int i = 0; i < n; ++i) {
+        if (Contains(node.alive, i)) positions[i] = PositionAt(scenario, tree, pt->policy, id, i);
+      }
+      const std::vector<char> scope = SubtreeOf(tree, id);
+      const std::vector<std::vector<int>> targets = CandidateAssignments(
+          scenario, node.alive, positions, tree.OpenDestinations(id), options.max_subtree_starts);
+      // Candidates restart from the same plan, in parallel; the best one (lowest index on ties)
+      // is kept, so the result does not depend on the number of threads.
+      std::vector<Policy> candidates(targets.size(), pt->policy);
+      std::vector<double> values(targets.size(), -INFINITY);
+      std::vector<SolveStats> candidate_stats(targets.size());
+      std::vector<int> candidate_rounds(targets.size(), 0);
+      ParallelFor(static_cast<int>(targets.size()), options.num_threads, [&](int c) {
+        PolicyTree candidate{tree, std::move(candidates[c])};
+        for (int d : tree.decision_nodes()) {
+          if (!scope[d]) continue;
+          const BeliefNode& below = tree.node(d);
+          for (int i = 0; i < n; ++i) {
+            if (!Contains(below.alive, i) || Contains(below.finishing, i)) continue;
+            DestinationSet none = ~DestinationSet{0};  // heading only: finish orders stay as they are
+            candidate.policy.waypoint(below.decision_index, i) =
+                HeadFor(scenario, tree, below, i, PositionAt(scenario, tree, candidate.policy, d, i),
+                        targets[c][i], &none)
+                    .waypoint;
+          }
+        }
+        bool converged = false;
+        Alternate(scenario, quick, &targets[c], &candidate, &candidate_stats[c],
+                  &candidate_rounds[c], &converged, id);
+        values[c] = EvaluatePolicy(scenario, tree, candidate.policy, {});
+        candidates[c] = std::move(candidate.policy);
+      });
+      int best = -1;
+      for (std::size_t c = 0; c < targets.size(); ++c) {
+        stats->solves += candidate_stats[c].solves;
+        stats->iterations += candidate_stats[c].iterations;
+        *rounds += candidate_rounds[c];
+        if (values[c] > value + 1e-12 * std::max(1.0, std::abs(value)) &&
+            (best < 0 || values[c] > values[best])) {
+          best = static_cast<int>(c);
+        }
+      }
+      if (best >= 0) {
+        value = values[best];
+        pt->policy = std::move(candidates[best]);
+        improved = true;
+      }
+    }
+    if (!improved) break;
+    bool converged = false;
+    value = Alternate(scenario, options, nullptr, pt, stats, rounds, &converged);
+  }
+  return value;
 }
 
 // Whether any robot could reach any destination by the last checkpoint: only then can finish
@@ -553,6 +741,13 @@ bool Planner::Options::IsValid(std::string* why) const {
   if (max_finish_passes < 0) {
     return fail(fmt::format("max_finish_passes = {}: must be >= 0", max_finish_passes));
   }
+  if (num_threads < 1) return fail(fmt::format("num_threads = {}: must be >= 1", num_threads));
+  if (max_subtree_passes < 0) {
+    return fail(fmt::format("max_subtree_passes = {}: must be >= 0", max_subtree_passes));
+  }
+  if (max_subtree_starts < 1) {
+    return fail(fmt::format("max_subtree_starts = {}: must be >= 1", max_subtree_starts));
+  }
   if (max_lbfgs_iterations < 1) {
     return fail(fmt::format("max_lbfgs_iterations = {}: must be >= 1", max_lbfgs_iterations));
   }
@@ -604,7 +799,11 @@ Planner::Plan Planner::Solve(const Scenario& scenario) const {
   Plan plan;
   plan.scenario = scenario;
   Summary& summary = plan.summary;
-  const auto starts = internal::StartingAssignments(scenario, options_.max_starts);
+  std::vector<Eigen::Vector2d> starts_at;
+  for (const Robot& robot : scenario.robots) starts_at.push_back(robot.start);
+  const auto starts = internal::CandidateAssignments(
+      scenario, n == 32 ? ~RobotSet{0} : (RobotSet{1} << n) - 1, starts_at,
+      n == 0 ? 0 : ~DestinationSet{0} >> (64 - scenario.num_destinations()), options_.max_starts);
   // Every start heads straight for its assignment (finishing on arrival); robots a start leaves
   // unassigned (more robots than destinations) wait where they are.
   std::vector<PolicyTree> initial;
@@ -620,27 +819,45 @@ Planner::Plan Planner::Solve(const Scenario& scenario) const {
     summary.termination = TerminationType::kNothingToOptimise;
     summary.message = "no decision node: every route is fixed at time 0";
   } else {
+    const bool finishes = internal::CanFinishEarly(scenario);
+    // Starts are independent: each thread takes every num_threads-th one and writes only its
+    // own slots, so the result does not depend on the number of threads.
+    struct StartResult {
+      double value = -INFINITY;
+      bool converged = false;
+      int rounds = 0;
+      internal::SolveStats stats;
+    };
+    std::vector<StartResult> results(starts.size());
+    internal::ParallelFor(static_cast<int>(starts.size()), options_.num_threads, [&](int s) {
+      StartResult& r = results[s];
+      PolicyTree& pt = initial[s];
+      r.value = internal::Alternate(scenario, options_, &starts[s], &pt, &r.stats, &r.rounds,
+                                    &r.converged);
+      if (finishes) {
+        r.value = internal::SearchFinishOrders(scenario, options_, &pt, r.value, &r.stats, &r.rounds);
+      }
+    });
     internal::SolveStats stats;
     double best = -INFINITY;
+    int best_start = 0;
     bool all_converged = true;
-    const bool finishes = internal::CanFinishEarly(scenario);
     for (std::size_t s = 0; s < starts.size(); ++s) {
-      PolicyTree& pt = initial[s];
-      bool converged = false;
-      double value = internal::Alternate(scenario, options_, &starts[s], &pt, &stats,
-                                         &summary.num_alternations, &converged);
-      if (finishes) {
-        value = internal::SearchFinishOrders(scenario, options_, &pt, value, &stats,
-                                             &summary.num_alternations);
-      }
-      all_converged = all_converged && converged;
-      ++summary.num_starts;
-      if (value > best) {
-        best = value;
-        plan.tree = std::move(pt.tree);
-        plan.policy = std::move(pt.policy);
+      stats.solves += results[s].stats.solves;
+      stats.iterations += results[s].stats.iterations;
+      summary.num_alternations += results[s].rounds;
+      all_converged = all_converged && results[s].converged;
+      if (results[s].value > best) {
+        best = results[s].value;
+        best_start = static_cast<int>(s);
       }
     }
+    summary.num_starts = static_cast<int>(starts.size());
+    // The subtree search is the expensive part: run it once, on the best plan.
+    PolicyTree best_plan = std::move(initial[best_start]);
+    internal::SearchSubtrees(scenario, options_, &best_plan, best, &stats, &summary.num_alternations);
+    plan.tree = std::move(best_plan.tree);
+    plan.policy = std::move(best_plan.policy);
     summary.num_continuous_solves = stats.solves;
     summary.iterations = stats.iterations;
     summary.termination =

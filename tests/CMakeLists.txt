@@ -13,6 +13,7 @@ set(HEDGE_TESTS
   brute_force_test
   json_test
   thesis_test
+  multi_robot_search_test
 )
 foreach(name IN LISTS HEDGE_TESTS)
   add_executable(${name} ${name}.cc)

@@ -37,11 +37,18 @@ class Planner {
     // Passes of the local search over finish orders (who finishes where before the last
     // checkpoint); only run when some robot can reach a destination by then.
     int max_finish_passes = 20;
+    // Passes of the subtree search (re-plan one knowledge state's subtree from fresh starts,
+    // keep improvements), and the assignments tried per subtree, best straight-line value
+    // first. 0 passes plans from the root's starts only.
+    int max_subtree_passes = 3;
+    int max_subtree_starts = 4;
+    // Threads for independent starts and subtree restarts; the plan does not depend on it.
+    int num_threads = 2;
     // L-BFGS iterations per continuous solve.
     int max_lbfgs_iterations = 500;
     // Relative change in expected reward at which a continuous solve stops.
-    double function_tolerance = 1e-14;
-    double gradient_tolerance = 1e-12;
+    double function_tolerance = 1e-12;
+    double gradient_tolerance = 1e-10;
 
     // False (with the reason in *why) if some option is out of range.
     bool IsValid(std::string* why) const;

@@ -1,0 +1,659 @@
+// Independent check of the planner for three and more robots, and for m != n (MODEL.md).
+//
+// The reference here is derived from MODEL.md alone: nothing of hedge's evaluator or planner
+// internals is used for it. From hedge we take only the scenario types and loader, and the
+// planner's result (expected reward, tree shape and waypoints).
+//
+// Scope: no robot can reach any destination by the last checkpoint tau_k (at its own speed), so
+// nobody finishes early and a reward is counted iff its robot is alive at tau_k.
+//
+// Model. A knowledge state is the history of alive sets (A_0 = everyone, A_1, ..., A_j), A_l
+// the robots alive at tau_l. At a knowledge state at tau_j, j < k, with |A_j| >= 2, every alive
+// robot i gets a waypoint within v_i (tau_{j+1} - tau_j) of where it is; each alive robot then
+// survives the interval independently with p_i,j+1 = exp(-lambda_i (tau_{j+1} - tau_j)). The
+// child with survivors S (subset of A_j, probability prod_{i in S} p * prod_{i not in S} (1-p)):
+//   S = {}        : 0
+//   S = {i}       : S_i(j+1 -> k) * max_d [M_d - c (tau_{j+1} + |d - x_i| / v_i)]
+//                   (every arrival is after tau_k, so the counting chance S_i does not depend on
+//                   the destination: the lone survivor maximises psi itself, negative or not)
+//   |S| >= 2, j+1 = k : max over injective assignments of min(|S|, m) pairs of
+//                   sum [M_d - c (tau_k + |d - x_i| / v_i)] (no failures after tau_k)
+//   |S| >= 2, j+1 < k : the knowledge state (A_0, ..., A_j, S), recursively.
+// The expected counted reward is the root's value.
+//
+// The reference maximises it over ALL waypoints of the tree by a multi-start coordinate
+// pattern search over polar step parameters: the waypoint of robot i at a node is
+// x_i + R * clamp(s, 0, 1) * (cos a, sin a), R the reach radius, so every point is feasible.
+// A coordinate of a node only changes that node's subtree, so moves are judged on the subtree
+// value (same sign as the change of the whole expected reward).
+
+#include <doctest/doctest.h>
+
+#include <Eigen/Core>
+
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <iomanip>
+#include <numbers>
+#include <numeric>
+#include <random>
+#include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "hedge/belief_tree.h"
+#include "hedge/planner.h"
+#include "hedge/policy.h"
+#include "hedge/scenario.h"
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr int kMaxRobots = 8;
+constexpr int kMaxDestinations = 16;
+using Positions = std::array<Eigen::Vector2d, kMaxRobots>;
+
+std::string Describe(const hedge::Scenario& s) {
+  std::ostringstream out;
+  out.precision(17);
+  out << "scenario '" << s.name << "': c = " << s.time_cost << ", tau = (";
+  for (std::size_t j = 0; j < s.checkpoints.size(); ++j) out << (j ? ", " : "") << s.checkpoints[j];
+  out << ")";
+  for (const hedge::Robot& r : s.robots) {
+    out << "; robot " << r.name << " start (" << r.start.x() << ", " << r.start.y() << ") speed "
+        << r.speed << " rate " << r.failure_rate;
+  }
+  for (const hedge::Destination& d : s.destinations) {
+    out << "; dest " << d.name << " (" << d.position.x() << ", " << d.position.y() << ") reward "
+        << d.reward;
+  }
+  return out.str();
+}
+
+int PopCount(std::uint32_t mask) { return static_cast<int>(std::popcount(mask)); }
+
+// One knowledge state with two or more robots alive before tau_k.
+struct StateNode {
+  int parent = -1;
+  int j = 0;                            // at tau_j
+  std::uint32_t alive = 0;
+  std::vector<std::uint32_t> history;   // alive sets at tau_0..tau_j
+  std::vector<int> robots;              // the alive robots, increasing
+  int offset = 0;                       // first polar parameter: (s, a) per alive robot
+  struct Child {
+    std::uint32_t survivors = 0;
+    double probability = 0.0;           // given this state
+    int state = -1;                     // a StateNode, or -1 for a leaf
+  };
+  std::vector<Child> children;          // non-empty survivor sets only
+};
+
+class Model {
+ public:
+  explicit Model(const hedge::Scenario& s) : s_(s) {
+    n_ = s.num_robots();
+    m_ = s.num_destinations();
+    k_ = s.num_checkpoints();
+    REQUIRE(n_ >= 2);
+    REQUIRE(n_ <= kMaxRobots);
+    REQUIRE(k_ >= 1);
+    REQUIRE(m_ <= kMaxDestinations);
+    tau_.assign(k_ + 1, 0.0);
+    for (int j = 1; j <= k_; ++j) tau_[j] = s.checkpoints[j - 1];
+    p_.assign(n_, std::vector<double>(k_ + 1, 1.0));
+    to_end_.assign(n_, std::vector<double>(k_ + 1, 1.0));
+    for (int i = 0; i < n_; ++i) {
+      for (int j = 1; j <= k_; ++j) p_[i][j] = std::exp(-s.robots[i].failure_rate * (tau_[j] - tau_[j - 1]));
+      for (int j = k_ - 1; j >= 0; --j) to_end_[i][j] = to_end_[i][j + 1] * p_[i][j + 1];
+    }
+    const std::uint32_t everyone = (1u << n_) - 1u;
+    Build(-1, {everyone});
+  }
+
+  int num_states() const { return static_cast<int>(states_.size()); }
+  int num_params() const { return num_params_; }
+  const StateNode& state(int id) const { return states_[id]; }
+  int k() const { return k_; }
+  int n() const { return n_; }
+  double Radius(int id, int robot) const {
+    const int j = states_[id].j;
+    return s_.robots[robot].speed * (tau_[j + 1] - tau_[j]);
+  }
+
+  // Value of the subtree rooted at state `id`, the alive robots being at pos[] at its
+  // checkpoint; `waypoint(id, t, robot, from)` is where robot (the t-th alive one) is sent.
+  template <typename Waypoint>
+  double Subtree(int id, const Positions& pos, const Waypoint& waypoint) const {
+    const StateNode& node = states_[id];
+    Positions next = pos;
+    for (std::size_t t = 0; t < node.robots.size(); ++t) {
+      const int i = node.robots[t];
+      next[i] = waypoint(id, static_cast<int>(t), i, pos[i]);
+    }
+    const int j1 = node.j + 1;
+    double value = 0.0;
+    for (const StateNode::Child& child : node.children) {
+      double v;
+      if (PopCount(child.survivors) == 1) {
+        const int i = std::countr_zero(child.survivors);
+        v = to_end_[i][j1] * Lone(i, next[i], tau_[j1]);
+      } else if (child.state >= 0) {
+        v = Subtree(child.state, next, waypoint);
+      } else {
+        v = Final(child.survivors, next);
+      }
+      value += child.probability * v;
+    }
+    return value;
+  }
+
+  // Where the alive robots of state `id` are at its checkpoint.
+  template <typename Waypoint>
+  Positions PositionsAt(int id, const Waypoint& waypoint) const {
+    std::vector<int> path;
+    for (int a = states_[id].parent; a >= 0; a = states_[a].parent) path.push_back(a);
+    Positions pos;
+    for (int i = 0; i < n_; ++i) pos[i] = s_.robots[i].start;
+    for (auto it = path.rbegin(); it != path.rend(); ++it) {
+      const StateNode& node = states_[*it];
+      Positions next = pos;
+      for (std::size_t t = 0; t < node.robots.size(); ++t) {
+        const int i = node.robots[t];
+        next[i] = waypoint(*it, static_cast<int>(t), i, pos[i]);
+      }
+      pos = next;
+    }
+    return pos;
+  }
+
+  template <typename Waypoint>
+  double Expected(const Waypoint& waypoint) const {
+    return Subtree(0, PositionsAt(0, waypoint), waypoint);
+  }
+
+  // The polar parametrisation: q[offset + 2t] = s, q[offset + 2t + 1] = a.
+  auto Polar(const std::vector<double>& q) const {
+    return [this, &q](int id, int t, int robot, const Eigen::Vector2d& from) {
+      const int o = states_[id].offset + 2 * t;
+      const double r = Radius(id, robot) * std::clamp(q[o], 0.0, 1.0);
+      return Eigen::Vector2d(from + r * Eigen::Vector2d(std::cos(q[o + 1]), std::sin(q[o + 1])));
+    };
+  }
+
+  double Psi(int i, int d, const Eigen::Vector2d& x, double t) const {
+    const hedge::Destination& dest = s_.destinations[d];
+    return dest.reward - s_.time_cost * (t + (dest.position - x).norm() / s_.robots[i].speed);
+  }
+
+ private:
+  double Lone(int i, const Eigen::Vector2d& x, double t) const {
+    double best = -INFINITY;
+    for (int d = 0; d < m_; ++d) best = std::max(best, Psi(i, d, x, t));
+    return best;
+  }
+
+  // Best injective assignment of min(|alive|, m) pairs at tau_k, by exhaustive search.
+  double Final(std::uint32_t alive, const Positions& x) const {
+    std::array<int, kMaxRobots> robots{};
+    int r = 0;
+    for (int i = 0; i < n_; ++i) {
+      if ((alive >> i) & 1u) robots[r++] = i;
+    }
+    std::array<std::array<double, kMaxDestinations>, kMaxRobots> psi{};
+    for (int a = 0; a < r; ++a) {
+      for (int d = 0; d < m_; ++d) psi[a][d] = Psi(robots[a], d, x[robots[a]], tau_[k_]);
+    }
+    double best = -INFINITY;
+    if (r <= m_) {
+      // Every robot to a distinct destination.
+      auto go = [&](auto& self, int a, std::uint32_t used, double total) -> void {
+        if (a == r) {
+          best = std::max(best, total);
+          return;
+        }
+        for (int d = 0; d < m_; ++d) {
+          if (!((used >> d) & 1u)) self(self, a + 1, used | (1u << d), total + psi[a][d]);
+        }
+      };
+      go(go, 0, 0u, 0.0);
+    } else {
+      // Every destination to a distinct robot; the others earn nothing.
+      auto go = [&](auto& self, int d, std::uint32_t used, double total) -> void {
+        if (d == m_) {
+          best = std::max(best, total);
+          return;
+        }
+        for (int a = 0; a < r; ++a) {
+          if (!((used >> a) & 1u)) self(self, d + 1, used | (1u << a), total + psi[a][d]);
+        }
+      };
+      go(go, 0, 0u, 0.0);
+    }
+    return best;
+  }
+
+  int Build(int parent, std::vector<std::uint32_t> history) {
+    const int id = static_cast<int>(states_.size());
+    states_.emplace_back();
+    {
+      StateNode& node = states_.back();
+      node.parent = parent;
+      node.j = static_cast<int>(history.size()) - 1;
+      node.alive = history.back();
+      node.history = history;
+      for (int i = 0; i < n_; ++i) {
+        if ((node.alive >> i) & 1u) node.robots.push_back(i);
+      }
+      node.offset = num_params_;
+      num_params_ += 2 * static_cast<int>(node.robots.size());
+    }
+    const int j = states_[id].j;
+    const std::uint32_t alive = states_[id].alive;
+    // Every non-empty subset of the alive robots survives the interval.
+    for (std::uint32_t sub = alive; sub != 0; sub = (sub - 1) & alive) {
+      double probability = 1.0;
+      for (int i = 0; i < n_; ++i) {
+        if ((alive >> i) & 1u) probability *= ((sub >> i) & 1u) ? p_[i][j + 1] : 1.0 - p_[i][j + 1];
+      }
+      int child = -1;
+      if (PopCount(sub) >= 2 && j + 1 < k_) {
+        std::vector<std::uint32_t> h = history;
+        h.push_back(sub);
+        child = Build(id, h);
+      }
+      states_[id].children.push_back({sub, probability, child});
+    }
+    return id;
+  }
+
+  const hedge::Scenario& s_;
+  int n_ = 0, m_ = 0, k_ = 0;
+  std::vector<double> tau_;
+  std::vector<std::vector<double>> p_, to_end_;
+  std::vector<StateNode> states_;
+  int num_params_ = 0;
+};
+
+// Coordinate pattern search over the polar parameters of every state node, with
+// per-coordinate adaptive steps (doubling on success, halving on failure) and a Hooke-Jeeves
+// pattern move after each sweep. The s parameters are clamped to [0, 1]. Stops when every step
+// is below min_step (or after max_sweeps). Returns the expected reward at q.
+double PatternSearch(const Model& model, std::vector<double>& q, double initial_step, double min_step,
+                     int max_sweeps) {
+  const int np = model.num_params();
+  auto clamp_q = [np](std::vector<double>& v) {
+    for (int c = 0; c < np; c += 2) v[c] = std::clamp(v[c], 0.0, 1.0);
+  };
+  clamp_q(q);
+  std::vector<double> step(np, initial_step);
+  double e = model.Expected(model.Polar(q));
+  for (int sweep = 0; sweep < max_sweeps; ++sweep) {
+    if (*std::max_element(step.begin(), step.end()) < min_step) break;
+    const std::vector<double> before = q;
+    for (int id = 0; id < model.num_states(); ++id) {
+      const StateNode& node = model.state(id);
+      const Positions pos = model.PositionsAt(id, model.Polar(q));
+      double v = model.Subtree(id, pos, model.Polar(q));
+      const int first = node.offset;
+      const int last = node.offset + 2 * static_cast<int>(node.robots.size());
+      for (int c = first; c < last; ++c) {
+        bool moved = false;
+        for (double sign : {1.0, -1.0}) {
+          const double old = q[c];
+          q[c] += sign * step[c];
+          if (c % 2 == 0) q[c] = std::clamp(q[c], 0.0, 1.0);
+          if (q[c] == old) continue;
+          const double vy = model.Subtree(id, pos, model.Polar(q));
+          if (vy > v) {
+            v = vy;
+            moved = true;
+            break;
+          }
+          q[c] = old;
+        }
+        step[c] = moved ? std::min(step[c] * 2.0, 1.0) : step[c] * 0.5;
+      }
+    }
+    e = model.Expected(model.Polar(q));
+    std::vector<double> y(np);
+    for (int c = 0; c < np; ++c) y[c] = 2.0 * q[c] - before[c];
+    clamp_q(y);
+    const double ey = model.Expected(model.Polar(y));
+    if (ey > e) {
+      q = std::move(y);
+      e = ey;
+    }
+  }
+  return e;
+}
+
+// All maps robot -> destination used as straight-line starts: injective when n <= m, onto
+// (every destination covered, the spares shadowing someone) when n > m.
+std::vector<std::vector<int>> StartAssignments(int n, int m) {
+  std::vector<std::vector<int>> out;
+  std::vector<int> a(n, 0);
+  for (;;) {
+    std::uint32_t used = 0;
+    for (int d : a) used |= 1u << d;
+    const int distinct = PopCount(used);
+    if (distinct == std::min(n, m)) out.push_back(a);
+    int i = 0;
+    while (i < n && ++a[i] == m) a[i++] = 0;
+    if (i == n) break;
+  }
+  return out;
+}
+
+struct SearchResult {
+  double best = -INFINITY;
+  int num_starts = 0;
+};
+
+SearchResult ReferenceSearch(const hedge::Scenario& s, const Model& model, std::mt19937& rng) {
+  const int np = model.num_params();
+  std::vector<std::vector<double>> starts;
+  // (a) Everyone heads straight for its destination at full speed in every knowledge state:
+  // s = 1 and the start's bearing (a straight line keeps it).
+  for (const std::vector<int>& a : StartAssignments(s.num_robots(), s.num_destinations())) {
+    std::vector<double> q(np);
+    for (int id = 0; id < model.num_states(); ++id) {
+      const StateNode& node = model.state(id);
+      for (std::size_t t = 0; t < node.robots.size(); ++t) {
+        const int i = node.robots[t];
+        const Eigen::Vector2d to = s.destinations[a[i]].position - s.robots[i].start;
+        q[node.offset + 2 * t] = 1.0;
+        q[node.offset + 2 * t + 1] = std::atan2(to.y(), to.x());
+      }
+    }
+    starts.push_back(q);
+  }
+  // (b) Random feasible starts: half at full speed, half at random fractions of it.
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (int t = 0; t < 20; ++t) {
+    std::vector<double> q(np);
+    for (int c = 0; c < np; c += 2) {
+      q[c] = t % 2 == 0 ? 1.0 : unit(rng);
+      q[c + 1] = 2.0 * kPi * unit(rng);
+    }
+    starts.push_back(q);
+  }
+  std::vector<std::pair<double, std::vector<double>>> coarse;
+  for (std::vector<double>& q : starts) {
+    const double v = PatternSearch(model, q, 0.1, 1e-4, 3000);
+    coarse.push_back({v, q});
+  }
+  std::sort(coarse.begin(), coarse.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
+  SearchResult result;
+  result.num_starts = static_cast<int>(starts.size());
+  for (std::size_t t = 0; t < coarse.size() && t < 4; ++t) {
+    std::vector<double> q = coarse[t].second;
+    result.best = std::max(result.best, PatternSearch(model, q, 1e-3, 1e-9, 20000));
+  }
+  return result;
+}
+
+// The planner's decision node for each of our state nodes, found by walking its tree from the
+// root along the history (a child's survivors are its `alive` set: nobody finishes early).
+std::vector<int> MapOntoPlannerTree(const Model& model, const hedge::Plan& plan) {
+  const hedge::BeliefTree& tree = plan.tree;
+  REQUIRE(tree.num_decision_nodes() == model.num_states());
+  const int root = tree.decision_nodes().front();
+  REQUIRE(tree.node(root).parent == -1);
+  std::vector<int> out(model.num_states(), -1);
+  for (int id = 0; id < model.num_states(); ++id) {
+    const StateNode& state = model.state(id);
+    int node = root;
+    REQUIRE(tree.node(node).alive == state.history[0]);
+    for (std::size_t l = 1; l < state.history.size(); ++l) {
+      const hedge::BeliefNode& parent = tree.node(node);
+      int next = -1;
+      for (int c = parent.first_child; c < parent.first_child + parent.num_children; ++c) {
+        if (tree.node(c).alive == state.history[l]) {
+          REQUIRE(next == -1);
+          next = c;
+        }
+      }
+      REQUIRE(next != -1);
+      node = next;
+    }
+    const hedge::BeliefNode& found = tree.node(node);
+    REQUIRE(found.checkpoint == state.j);
+    REQUIRE(found.decision_index >= 0);
+    REQUIRE(found.finishing == 0u);
+    REQUIRE(found.finished == 0u);
+    out[id] = found.decision_index;
+  }
+  return out;
+}
+
+struct CaseReport {
+  double planned = 0.0;
+  double reference = 0.0;
+  double planner_seconds = 0.0;
+};
+
+CaseReport CheckScenario(const hedge::Scenario& s, std::mt19937& rng) {
+  INFO(Describe(s));
+  // The scope: nobody can reach any destination by tau_k.
+  for (const hedge::Robot& r : s.robots) {
+    for (const hedge::Destination& d : s.destinations) {
+      REQUIRE((d.position - r.start).norm() > r.speed * s.checkpoints.back() * 1.01);
+    }
+  }
+  const Model model(s);
+  const auto started = std::chrono::steady_clock::now();
+  const hedge::Planner planner;
+  const hedge::Plan plan = planner.Solve(s);
+  CaseReport report;
+  report.planner_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  report.planned = plan.evaluation.expected_reward;
+  REQUIRE(plan.policy.num_robots == s.num_robots());
+
+  // (1) Our evaluator at the planner's waypoints, and their reach.
+  const std::vector<int> index = MapOntoPlannerTree(model, plan);
+  auto planner_waypoint = [&](int id, int /*t*/, int robot, const Eigen::Vector2d& /*from*/) {
+    return plan.policy.waypoint(index[id], robot);
+  };
+  for (int id = 0; id < model.num_states(); ++id) {
+    const Positions pos = model.PositionsAt(id, planner_waypoint);
+    for (int i : model.state(id).robots) {
+      const double step = (plan.policy.waypoint(index[id], i) - pos[i]).norm();
+      CAPTURE(id);
+      CAPTURE(i);
+      CHECK(step <= model.Radius(id, i) + 1e-9);
+    }
+  }
+  const double ours = model.Expected(planner_waypoint);
+  CHECK(std::abs(ours - report.planned) <= 1e-9);
+
+  // (2) The planner matches or beats the independent multi-start search.
+  const auto search_started = std::chrono::steady_clock::now();
+  const SearchResult search = ReferenceSearch(s, model, rng);
+  const double search_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - search_started).count();
+  report.reference = search.best;
+  CAPTURE(report.planned);
+  CAPTURE(search.best);
+  CHECK(report.planned >= search.best - 1e-6);
+  if (report.planned > search.best + 1e-6) {
+    MESSAGE("planner beats the reference search by " << report.planned - search.best << " on "
+                                                     << Describe(s));
+  }
+  MESSAGE(std::setprecision(12) << s.name << ": n = " << s.num_robots() << ", m = " << s.num_destinations()
+                 << ", k = " << s.num_checkpoints() << ", " << model.num_states()
+                 << " decision nodes, planner " << report.planned << " in "
+                 << report.planner_seconds << " s, search " << search.best << " in "
+                 << search_seconds << " s (" << search.num_starts << " starts, planner - search = "
+                 << report.planned - search.best << ")");
+  return report;
+}
+
+hedge::Scenario Load(const std::string& file) {
+  return hedge::LoadScenarioFile(std::string(HEDGE_SCENARIO_DIR) + "/" + file);
+}
+
+// Random scenario: n robots, m destinations, k checkpoints; every per-interval survival
+// probability in [0.2, 0.95]; speeds in [0.5, 2]; c in [0.5, 2]; nobody can reach any
+// destination by tau_k (5% margin).
+hedge::Scenario RandomScenario(std::mt19937& rng, int n, int m, int k, int serial) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  auto uniform = [&](double lo, double hi) { return lo + (hi - lo) * unit(rng); };
+  hedge::Scenario s;
+  s.name = "random-" + std::to_string(serial);
+  s.time_cost = uniform(0.5, 2.0);
+  const double last = uniform(1.5, 5.0);
+  std::vector<double> cuts;
+  for (int j = 1; j < k; ++j) cuts.push_back(last * (j + uniform(-0.3, 0.3)) / k);
+  std::sort(cuts.begin(), cuts.end());
+  cuts.push_back(last);
+  s.checkpoints = cuts;
+  double shortest = INFINITY, longest = 0.0;
+  for (int j = 0; j < k; ++j) {
+    const double dt = cuts[j] - (j ? cuts[j - 1] : 0.0);
+    shortest = std::min(shortest, dt);
+    longest = std::max(longest, dt);
+  }
+  // exp(-lambda dt) in [0.2, 0.95] for every interval dt.
+  const double lo = -std::log(0.95) / shortest, hi = -std::log(0.2) / longest;
+  REQUIRE(lo < hi);
+  for (int i = 0; i < n; ++i) {
+    hedge::Robot r;
+    r.name = "r" + std::to_string(i + 1);
+    r.speed = uniform(0.5, 2.0);
+    r.failure_rate = lo * std::pow(hi / lo, unit(rng));
+    s.robots.push_back(r);
+  }
+  for (int d = 0; d < m; ++d) {
+    s.destinations.push_back({"d" + std::to_string(d + 1), Eigen::Vector2d::Zero(), uniform(5.0, 25.0)});
+  }
+  for (int attempt = 0;; ++attempt) {
+    REQUIRE(attempt < 100000);
+    for (hedge::Robot& r : s.robots) {
+      r.start = Eigen::Vector2d(uniform(-10, 10), uniform(7, 14) + r.speed * last);
+    }
+    for (hedge::Destination& d : s.destinations) d.position = Eigen::Vector2d(uniform(-14, 14), uniform(-3, 3));
+    bool ok = true;
+    for (const hedge::Robot& r : s.robots) {
+      for (const hedge::Destination& d : s.destinations) {
+        if ((d.position - r.start).norm() <= r.speed * last * 1.05) ok = false;
+      }
+    }
+    if (ok) break;
+  }
+  return s;
+}
+
+// Plain optimal assignment with straight paths: best of M_d - c |d - r| / v over all
+// permutations (n = m).
+std::pair<double, std::vector<int>> BestStraightAssignment(const hedge::Scenario& s) {
+  REQUIRE(s.num_robots() == s.num_destinations());
+  std::vector<int> perm(s.num_robots());
+  std::iota(perm.begin(), perm.end(), 0);
+  double best = -INFINITY;
+  std::vector<int> arg;
+  int count = 0;
+  do {
+    ++count;
+    double total = 0.0;
+    for (int i = 0; i < s.num_robots(); ++i) {
+      const hedge::Destination& d = s.destinations[perm[i]];
+      total += d.reward - s.time_cost * (d.position - s.robots[i].start).norm() / s.robots[i].speed;
+    }
+    if (total > best) {
+      best = total;
+      arg = perm;
+    }
+  } while (std::next_permutation(perm.begin(), perm.end()));
+  REQUIRE(count == 120);
+  return {best, arg};
+}
+
+}  // namespace
+
+TEST_CASE("Planner: shipped multi-robot scenarios match or beat an independent multi-start search") {
+  std::mt19937 rng(31337);
+  for (const char* file : {"three_robots.yaml", "more_robots_than_destinations.yaml",
+                           "more_destinations_than_robots.yaml"}) {
+    CAPTURE(file);
+    const hedge::Scenario s = Load(file);
+    CheckScenario(s, rng);
+  }
+}
+
+TEST_CASE("Planner: three and four robots match or beat an independent multi-start search") {
+  std::mt19937 rng(20250117);
+  struct Shape {
+    int n, m, k;
+  };
+  const std::vector<Shape> shapes = {
+      {3, 3, 1}, {3, 3, 1}, {3, 3, 2}, {3, 3, 2}, {3, 3, 2},  // n = 3
+      {4, 4, 1}, {4, 4, 1}, {4, 4, 2}, {4, 4, 2},             // n = 4
+  };
+  int serial = 0;
+  for (const Shape& shape : shapes) {
+    const hedge::Scenario s = RandomScenario(rng, shape.n, shape.m, shape.k, serial++);
+    CheckScenario(s, rng);
+  }
+}
+
+TEST_CASE("Planner: m != n matches or beats an independent multi-start search") {
+  std::mt19937 rng(99173);
+  struct Shape {
+    int n, m, k;
+  };
+  const std::vector<Shape> shapes = {
+      {3, 2, 1}, {3, 2, 2}, {2, 4, 1}, {2, 4, 2}, {3, 4, 2}, {4, 3, 1}, {4, 3, 2},
+  };
+  int serial = 100;
+  for (const Shape& shape : shapes) {
+    const hedge::Scenario s = RandomScenario(rng, shape.n, shape.m, shape.k, serial++);
+    CheckScenario(s, rng);
+  }
+}
+
+TEST_CASE("Planner: five robots that never fail take the plain optimal assignment on straight paths") {
+  std::mt19937 rng(555);
+  for (int k : {1, 2}) {
+    CAPTURE(k);
+    hedge::Scenario s = RandomScenario(rng, 5, 5, k, 500 + k);
+    for (hedge::Robot& r : s.robots) r.failure_rate = 0.0;
+    INFO(Describe(s));
+    const auto [best, assignment] = BestStraightAssignment(s);
+    const auto started = std::chrono::steady_clock::now();
+    const hedge::Plan plan = hedge::Planner().Solve(s);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    MESSAGE("n = 5, k = " << k << ": planner " << plan.evaluation.expected_reward << " in " << seconds
+                          << " s, optimal assignment " << best);
+    CHECK(std::abs(plan.evaluation.expected_reward - best) <= 1e-9);
+    // Our evaluator agrees, and the all-alive chain follows the straight full-speed paths.
+    const Model model(s);
+    const std::vector<int> index = MapOntoPlannerTree(model, plan);
+    auto planner_waypoint = [&](int id, int, int robot, const Eigen::Vector2d&) {
+      return plan.policy.waypoint(index[id], robot);
+    };
+    CHECK(std::abs(model.Expected(planner_waypoint) - best) <= 1e-9);
+    int state = 0;  // the all-alive state at tau_j
+    for (int j = 0; j < k; ++j) {
+      for (int i = 0; i < 5; ++i) {
+        const Eigen::Vector2d start = s.robots[i].start;
+        const Eigen::Vector2d to = (s.destinations[assignment[i]].position - start).normalized();
+        const Eigen::Vector2d straight = start + s.robots[i].speed * s.checkpoints[j] * to;
+        CAPTURE(j);
+        CAPTURE(i);
+        CHECK((plan.policy.waypoint(index[state], i) - straight).norm() <= 1e-4);
+      }
+      if (j + 1 < k) {
+        for (const StateNode::Child& child : model.state(state).children) {
+          if (child.survivors == model.state(state).alive) state = child.state;
+        }
+        REQUIRE(state > 0);
+      }
+    }
+  }
+}
