@@ -648,6 +648,47 @@ double SearchSubtrees(const Scenario& scenario, const Planner::Options& options,
   return value;
 }
 
+// A two-robot start that follows a coarser plan's both-alive paths, each robot moving along
+// its coarse polyline at constant speed between the coarse checkpoints (so within reach).
+PolicyTree FollowChain(const Scenario& scenario, const Planner::Options& options,
+                       const Planner::Plan& coarse) {
+  // The coarse both-alive chain: the decision node reached with nobody dead at each checkpoint.
+  std::vector<double> times = {0.0};
+  std::vector<std::vector<Eigen::Vector2d>> path(scenario.num_robots());
+  for (int i = 0; i < scenario.num_robots(); ++i) path[i].push_back(scenario.robots[i].start);
+  for (int id : coarse.tree.decision_nodes()) {
+    const BeliefNode& node = coarse.tree.node(id);
+    if (node.dead != 0 || node.finished != 0) continue;
+    times.push_back(coarse.scenario.CheckpointTime(node.checkpoint + 1));
+    for (int i = 0; i < scenario.num_robots(); ++i) {
+      path[i].push_back(coarse.policy.waypoint(node.decision_index, i));
+    }
+  }
+  auto at = [&](int i, double t) -> Eigen::Vector2d {
+    for (std::size_t j = 1; j < times.size(); ++j) {
+      if (t <= times[j]) {
+        const double f = (t - times[j - 1]) / (times[j] - times[j - 1]);
+        return path[i][j - 1] + f * (path[i][j] - path[i][j - 1]);
+      }
+    }
+    return path[i].back();
+  };
+  return BuildPolicy(scenario, options.tree,
+                     [&](const BeliefTree& tree, const BeliefNode& node,
+                         const std::vector<Eigen::Vector2d>& positions, std::vector<Move>& moves) {
+                       const double t = scenario.CheckpointTime(node.checkpoint + 1);
+                       for (int i = 0; i < tree.num_robots(); ++i) {
+                         if (!Contains(node.alive, i)) continue;
+                         // Clamped, since rounding may put the target a hair out of reach.
+                         const Eigen::Vector2d step = at(i, t) - positions[i];
+                         const double radius = ReachRadius(scenario, tree, node.id, i);
+                         moves[i].waypoint = step.norm() <= radius
+                                                 ? at(i, t)
+                                                 : Eigen::Vector2d(positions[i] + step * (radius / step.norm()));
+                       }
+                     });
+}
+
 // Whether any robot could reach any destination by the last checkpoint: only then can finish
 // orders before it matter.
 bool CanFinishEarly(const Scenario& scenario) {
@@ -748,6 +789,12 @@ bool Planner::Options::IsValid(std::string* why) const {
   if (max_subtree_starts < 1) {
     return fail(fmt::format("max_subtree_starts = {}: must be >= 1", max_subtree_starts));
   }
+  if (max_subtree_search_nodes < 0) {
+    return fail(fmt::format("max_subtree_search_nodes = {}: must be >= 0", max_subtree_search_nodes));
+  }
+  if (coarse_to_fine_checkpoints < 1) {
+    return fail(fmt::format("coarse_to_fine_checkpoints = {}: must be >= 1", coarse_to_fine_checkpoints));
+  }
   if (max_lbfgs_iterations < 1) {
     return fail(fmt::format("max_lbfgs_iterations = {}: must be >= 1", max_lbfgs_iterations));
   }
@@ -806,9 +853,25 @@ Planner::Plan Planner::Solve(const Scenario& scenario) const {
       n == 0 ? 0 : ~DestinationSet{0} >> (64 - scenario.num_destinations()), options_.max_starts);
   // Every start heads straight for its assignment (finishing on arrival); robots a start leaves
   // unassigned (more robots than destinations) wait where they are.
+  const int k = scenario.num_checkpoints();
+  const bool coarse_start = n == 2 && k > options_.coarse_to_fine_checkpoints &&
+                            !internal::CanFinishEarly(scenario);
   std::vector<PolicyTree> initial;
-  for (const std::vector<int>& assignment : starts) {
-    initial.push_back(StraightPolicy(scenario, assignment, options_.tree));
+  // With a coarse start the coarse plan has already weighed every starting assignment.
+  for (std::size_t s = 0; s < (coarse_start ? 0 : starts.size()); ++s) {
+    initial.push_back(StraightPolicy(scenario, starts[s], options_.tree));
+  }
+  // Many checkpoints: two robots' choices cannot be enumerated any more, so the plan for every
+  // other checkpoint (recursively) gives one more start, its paths followed at the same pace.
+  // That start is already as good as the coarse plan (news arrives more often, and a lone
+  // survivor is never worse off driving straight from where it is), so adding checkpoints
+  // between existing ones never lowers the expected reward.
+  if (coarse_start) {
+    Scenario coarse = scenario;
+    coarse.checkpoints.clear();
+    for (int j = k % 2 == 0 ? 2 : 1; j <= k; j += 2) coarse.checkpoints.push_back(scenario.CheckpointTime(j));
+    const Plan coarse_plan = Solve(coarse);
+    initial.push_back(internal::FollowChain(scenario, options_, coarse_plan));
   }
   summary.tree_seconds = internal::SecondsSince(start_time);
 
@@ -820,6 +883,10 @@ Planner::Plan Planner::Solve(const Scenario& scenario) const {
     summary.message = "no decision node: every route is fixed at time 0";
   } else {
     const bool finishes = internal::CanFinishEarly(scenario);
+    // From a coarse plan only the nearby choices are in question: alternation finds them
+    // without enumerating every combination.
+    Options refine = options_;
+    refine.max_enumerated_choices = 1;
     // Starts are independent: each thread takes every num_threads-th one and writes only its
     // own slots, so the result does not depend on the number of threads.
     struct StartResult {
@@ -828,12 +895,13 @@ Planner::Plan Planner::Solve(const Scenario& scenario) const {
       int rounds = 0;
       internal::SolveStats stats;
     };
-    std::vector<StartResult> results(starts.size());
-    internal::ParallelFor(static_cast<int>(starts.size()), options_.num_threads, [&](int s) {
+    std::vector<StartResult> results(initial.size());
+    internal::ParallelFor(static_cast<int>(initial.size()), options_.num_threads, [&](int s) {
       StartResult& r = results[s];
       PolicyTree& pt = initial[s];
-      r.value = internal::Alternate(scenario, options_, &starts[s], &pt, &r.stats, &r.rounds,
-                                    &r.converged);
+      r.value = internal::Alternate(scenario, coarse_start ? refine : options_,
+                                    coarse_start ? nullptr : &starts[s], &pt,
+                                    &r.stats, &r.rounds, &r.converged);
       if (finishes) {
         r.value = internal::SearchFinishOrders(scenario, options_, &pt, r.value, &r.stats, &r.rounds);
       }
@@ -842,7 +910,7 @@ Planner::Plan Planner::Solve(const Scenario& scenario) const {
     double best = -INFINITY;
     int best_start = 0;
     bool all_converged = true;
-    for (std::size_t s = 0; s < starts.size(); ++s) {
+    for (std::size_t s = 0; s < initial.size(); ++s) {
       stats.solves += results[s].stats.solves;
       stats.iterations += results[s].stats.iterations;
       summary.num_alternations += results[s].rounds;
@@ -852,10 +920,16 @@ Planner::Plan Planner::Solve(const Scenario& scenario) const {
         best_start = static_cast<int>(s);
       }
     }
-    summary.num_starts = static_cast<int>(starts.size());
-    // The subtree search is the expensive part: run it once, on the best plan.
+    summary.num_starts = static_cast<int>(initial.size());
+    // The subtree search is the expensive part (it grows with the square of the tree): run it
+    // once, on the best plan, and only on trees of moderate size.
     PolicyTree best_plan = std::move(initial[best_start]);
-    internal::SearchSubtrees(scenario, options_, &best_plan, best, &stats, &summary.num_alternations);
+    // Two robots have a chain of decision nodes whose choices the enumeration (or the coarse
+    // plan) already covers; a restart of a chain's tail would only repeat it.
+    if (n > 2 && best_plan.tree.num_decision_nodes() <= options_.max_subtree_search_nodes) {
+      internal::SearchSubtrees(scenario, options_, &best_plan, best, &stats,
+                               &summary.num_alternations);
+    }
     plan.tree = std::move(best_plan.tree);
     plan.policy = std::move(best_plan.policy);
     summary.num_continuous_solves = stats.solves;

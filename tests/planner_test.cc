@@ -208,3 +208,53 @@ TEST_CASE("TerminationType: ToString and ParseTerminationType round-trip") {
   }
   CHECK_THROWS_AS(hedge::ParseTerminationType("done"), std::invalid_argument);
 }
+
+namespace {
+
+// Figure 14's robots with k evenly spaced checkpoints in (0, 6].
+hedge::Scenario EvenlySpaced(int k) {
+  hedge::Scenario s;
+  for (int j = 1; j <= k; ++j) s.checkpoints.push_back(6.0 * j / k);
+  s.robots = {{"r1", {0.0, 10.0}, 1.0, std::log(2.0) / 6.0},
+              {"r2", {10.0, 10.0}, 1.0, std::log(10.0 / 3.0) / 6.0}};
+  s.destinations = {{"d1", {-10.0, 0.0}, 10.0}, {"d2", {10.0, 0.0}, 15.0}};
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("Planner: more news never hurts: adding checkpoints between existing ones") {
+  // Doubling the evenly spaced checkpoints keeps the old ones, so a plan for k is feasible for
+  // 2k with news ignored: the expected reward cannot drop. Past the enumeration limit this
+  // exercises the coarse-to-fine start.
+  double previous = -INFINITY;
+  for (int k = 1; k <= 128; k *= 2) {
+    const hedge::Plan plan = hedge::Planner().Solve(EvenlySpaced(k));
+    CAPTURE(k);
+    CHECK(plan.evaluation.expected_reward >= previous - 1e-9);
+    CHECK(hedge::CheckReachable(plan.scenario, plan.tree, plan.policy).empty());
+    previous = plan.evaluation.expected_reward;
+  }
+  // Inserting one checkpoint anywhere, in random two-robot scenarios.
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (int trial = 0; trial < 6; ++trial) {
+    hedge::Scenario s = RandomScenario(rng, 2, 2 + trial % 2, 2, 0.25);
+    const double before = hedge::Planner().Solve(s).evaluation.expected_reward;
+    const double t = s.checkpoints.back() * unit(rng);
+    s.checkpoints.insert(std::upper_bound(s.checkpoints.begin(), s.checkpoints.end(), t), t);
+    CAPTURE(trial);
+    CHECK(hedge::Planner().Solve(s).evaluation.expected_reward >= before - 1e-9);
+  }
+}
+
+TEST_CASE("Planner: the plan does not depend on the number of threads") {
+  std::mt19937 rng(17);
+  const hedge::Scenario s = RandomScenario(rng, 3, 3, 2, 0.2);
+  hedge::Planner::Options one;
+  one.num_threads = 1;
+  const hedge::Plan a = hedge::Planner(one).Solve(s);
+  const hedge::Plan b = hedge::Planner().Solve(s);
+  CHECK(a.evaluation.expected_reward == b.evaluation.expected_reward);
+  CHECK(a.policy.waypoints == b.policy.waypoints);
+}
