@@ -257,6 +257,9 @@ class FixedChoiceObjective final : public ceres::FirstOrderFunction {
 struct SolveStats {
   int solves = 0;
   int iterations = 0;
+  // The search stops starting new work past this time (Options::max_solve_seconds).
+  Clock::time_point deadline = Clock::time_point::max();
+  bool OutOfTime() const { return Clock::now() > deadline; }
 };
 
 // Maximises the expected reward over `free` with `choices` held fixed, starting from `policy`
@@ -544,7 +547,7 @@ double Alternate(const Scenario& scenario, const Planner::Options& options,
     }
   }
   *converged = false;
-  for (int round = 0; round < options.max_alternations; ++round) {
+  for (int round = 0; round < options.max_alternations && !stats->OutOfTime(); ++round) {
     ++*rounds;
     Policy before = pt->policy;
     for (int i = 0; i < n; ++i) {
@@ -591,6 +594,7 @@ double SearchSubtrees(const Scenario& scenario, const Planner::Options& options,
   for (int pass = 0; pass < options.max_subtree_passes; ++pass) {
     bool improved = false;
     for (int id : tree.decision_nodes()) {
+      if (stats->OutOfTime()) return value;
       const BeliefNode& node = tree.node(id);
       if (node.parent < 0 || node.probability <= 0.0) continue;
       for (int i = 0; i < n; ++i) {
@@ -603,7 +607,7 @@ double SearchSubtrees(const Scenario& scenario, const Planner::Options& options,
       // is kept, so the result does not depend on the number of threads.
       std::vector<Policy> candidates(targets.size(), pt->policy);
       std::vector<double> values(targets.size(), -INFINITY);
-      std::vector<SolveStats> candidate_stats(targets.size());
+      std::vector<SolveStats> candidate_stats(targets.size(), SolveStats{0, 0, stats->deadline});
       std::vector<int> candidate_rounds(targets.size(), 0);
       ParallelFor(static_cast<int>(targets.size()), options.num_threads, [&](int c) {
         PolicyTree candidate{tree, std::move(candidates[c])};
@@ -709,6 +713,7 @@ double SearchFinishOrders(const Scenario& scenario, const Planner::Options& opti
     bool improved = false;
     const OrdersByKey current = OrdersOf(pt->tree);
     for (int id : pt->tree.decision_nodes()) {
+      if (stats->OutOfTime()) return value;
       const BeliefNode& node = pt->tree.node(id);
       if (node.probability <= 0.0) continue;
       const std::vector<RobotSet> key = KeyOf(pt->tree, id);
@@ -752,13 +757,14 @@ std::string_view ToString(TerminationType type) {
     case TerminationType::kConverged: return "converged";
     case TerminationType::kNoConvergence: return "no_convergence";
     case TerminationType::kNothingToOptimise: return "nothing_to_optimise";
+    case TerminationType::kTimeLimit: return "time_limit";
   }
   return "unknown";
 }
 
 TerminationType ParseTerminationType(std::string_view text) {
   for (TerminationType type : {TerminationType::kConverged, TerminationType::kNoConvergence,
-                               TerminationType::kNothingToOptimise}) {
+                               TerminationType::kNothingToOptimise, TerminationType::kTimeLimit}) {
     if (ToString(type) == text) return type;
   }
   throw std::invalid_argument(fmt::format("unknown termination type '{}'", text));
@@ -781,6 +787,9 @@ bool Planner::Options::IsValid(std::string* why) const {
   }
   if (max_finish_passes < 0) {
     return fail(fmt::format("max_finish_passes = {}: must be >= 0", max_finish_passes));
+  }
+  if (!(max_solve_seconds > 0.0)) {
+    return fail(fmt::format("max_solve_seconds = {}: must be > 0", max_solve_seconds));
   }
   if (num_threads < 1) return fail(fmt::format("num_threads = {}: must be >= 1", num_threads));
   if (max_subtree_passes < 0) {
@@ -895,7 +904,11 @@ Planner::Plan Planner::Solve(const Scenario& scenario) const {
       int rounds = 0;
       internal::SolveStats stats;
     };
+    const auto deadline =
+        start_time + std::chrono::duration_cast<Clock::duration>(
+                         std::chrono::duration<double>(options_.max_solve_seconds));
     std::vector<StartResult> results(initial.size());
+    for (StartResult& r : results) r.stats.deadline = deadline;
     internal::ParallelFor(static_cast<int>(initial.size()), options_.num_threads, [&](int s) {
       StartResult& r = results[s];
       PolicyTree& pt = initial[s];
@@ -907,6 +920,7 @@ Planner::Plan Planner::Solve(const Scenario& scenario) const {
       }
     });
     internal::SolveStats stats;
+    stats.deadline = deadline;
     double best = -INFINITY;
     int best_start = 0;
     bool all_converged = true;
@@ -936,7 +950,13 @@ Planner::Plan Planner::Solve(const Scenario& scenario) const {
     summary.iterations = stats.iterations;
     summary.termination =
         all_converged ? TerminationType::kConverged : TerminationType::kNoConvergence;
-    summary.message = all_converged
+    if (stats.OutOfTime()) summary.termination = TerminationType::kTimeLimit;
+    summary.message =
+        summary.termination == TerminationType::kTimeLimit
+            ? fmt::format("stopped by max_solve_seconds = {}: the plan is the best found so far "
+                          "(drivable, its expected reward exact)",
+                          options_.max_solve_seconds)
+        : all_converged
                           ? fmt::format("every one of {} starts reached a fixed point of its "
                                         "discrete choices",
                                         starts.size())

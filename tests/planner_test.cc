@@ -203,7 +203,7 @@ TEST_CASE("Planner: the plan's waypoints are reachable and the summary describes
 
 TEST_CASE("TerminationType: ToString and ParseTerminationType round-trip") {
   for (auto t : {hedge::TerminationType::kConverged, hedge::TerminationType::kNoConvergence,
-                 hedge::TerminationType::kNothingToOptimise}) {
+                 hedge::TerminationType::kNothingToOptimise, hedge::TerminationType::kTimeLimit}) {
     CHECK(hedge::ParseTerminationType(hedge::ToString(t)) == t);
   }
   CHECK_THROWS_AS(hedge::ParseTerminationType("done"), std::invalid_argument);
@@ -257,4 +257,17 @@ TEST_CASE("Planner: the plan does not depend on the number of threads") {
   const hedge::Plan b = hedge::Planner().Solve(s);
   CHECK(a.evaluation.expected_reward == b.evaluation.expected_reward);
   CHECK(a.policy.waypoints == b.policy.waypoints);
+}
+
+TEST_CASE("Planner: a time limit stops the search with a drivable plan and says so") {
+  const hedge::Scenario s = hedge::LoadScenarioFile(std::string(HEDGE_SCENARIO_DIR) + "/four_robots.yaml");
+  hedge::Planner::Options options;
+  options.max_solve_seconds = 1e-6;
+  const hedge::Plan plan = hedge::Planner(options).Solve(s);
+  CHECK(plan.summary.termination == hedge::TerminationType::kTimeLimit);
+  CHECK(plan.summary.message.find("max_solve_seconds") != std::string::npos);
+  CHECK(hedge::CheckReachable(s, plan.tree, plan.policy).empty());
+  CHECK(plan.evaluation.expected_reward ==
+        hedge::Evaluate(s, plan.tree, plan.policy).expected_reward);
+  CHECK(std::isfinite(plan.evaluation.expected_reward));
 }

@@ -118,6 +118,10 @@ Command AddPlanCommand(CLI::App& app) {
                    "refuse trees with more decision nodes than this")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  plan->add_option("--max-seconds", args->options.max_solve_seconds,
+                   "stop searching after this many seconds and print the best plan found")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   plan->add_option("--max-starts", args->options.max_starts, "starting assignments to try")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);

@@ -16,6 +16,7 @@ enum class TerminationType {
   kConverged,          // every start reached a fixed point of its discrete choices
   kNoConvergence,      // some start hit Options::max_alternations; the plan is the best found
   kNothingToOptimise,  // no decision node (one robot, or no checkpoint): the plan is closed-form
+  kTimeLimit,          // Options::max_solve_seconds stopped the search; the plan is the best found
 };
 std::string_view ToString(TerminationType type);
 // Inverse of ToString; throws std::invalid_argument naming the text.
@@ -48,6 +49,9 @@ class Planner {
     // Two robots with more checkpoints than this also start from the plan for every other
     // checkpoint (recursively), since their choices cannot be enumerated any more.
     int coarse_to_fine_checkpoints = 4;
+    // Wall-clock budget: past it the search starts no new work and returns the best plan found
+    // (still drivable, its expected reward still exact), with termination kTimeLimit.
+    double max_solve_seconds = 300.0;
     // Threads for independent starts and subtree restarts; the plan does not depend on it.
     int num_threads = 2;
     // L-BFGS iterations per continuous solve.
