@@ -59,8 +59,8 @@ double EvaluatePolicy(const Scenario& scenario, const BeliefTree& tree, const Po
   if (request.finishes) request.finishes->clear();
 
   // Adds one robot's counted reward for driving from its position at `node` to `d`.
-  auto add_leg = [&](const BeliefNode& node, int i, const Eigen::Vector2d& x, int d, double report,
-                     const Leg& leg, Outcome* outcome) {
+  auto add_leg = [&](const BeliefNode& node, int i, int d, double report, const Leg& leg,
+                     Outcome* outcome) {
     const double weight = node.probability * report;
     outcome->contribution += weight * leg.reward;
     if (request.gradient && node.parent >= 0) {
@@ -70,7 +70,6 @@ double EvaluatePolicy(const Scenario& scenario, const BeliefTree& tree, const Po
     if (request.outcomes || request.finishes) {
       outcome->routes.push_back({i, d, leg.arrival, weight, leg.reward});
     }
-    (void)x;
   };
 
   double total = 0.0;
@@ -88,7 +87,7 @@ double EvaluatePolicy(const Scenario& scenario, const BeliefTree& tree, const Po
       const Eigen::Vector2d x = PositionAt(scenario, tree, policy, id, i);
       const Leg leg = MakeLeg(scenario, i, node.checkpoint, x, d);
       const double report = scenario.SurvivalProbability(i, node.checkpoint, node.checkpoint + 1);
-      add_leg(node, i, x, d, report, leg, &finish);
+      add_leg(node, i, d, report, leg, &finish);
     }
     total += finish.contribution;
     if (request.finishes) request.finishes->push_back(std::move(finish));
@@ -152,7 +151,7 @@ double EvaluatePolicy(const Scenario& scenario, const BeliefTree& tree, const Po
       if (request.chosen) request.chosen->destination[o * n + i] = d;
       if (d < 0) continue;
       const Leg leg = MakeLeg(scenario, i, node.checkpoint, positions[r], d);
-      add_leg(node, i, positions[r], d, leg.report, leg, &outcome);
+      add_leg(node, i, d, leg.report, leg, &outcome);
     }
     total += outcome.contribution;
     if (request.outcomes) request.outcomes->push_back(std::move(outcome));
