@@ -10,6 +10,7 @@ endif()
 option(HEDGE_BUILD_TESTS "Build hedge's tests" ${HEDGE_MASTER_PROJECT})
 option(HEDGE_BUILD_BENCHMARKS "Build hedge's Google Benchmark suite" ${HEDGE_MASTER_PROJECT})
 option(HEDGE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(HEDGE_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (needs clang; see tools/fuzz)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -19,6 +20,14 @@ if(HEDGE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
 endif()
+if(HEDGE_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "HEDGE_BUILD_FUZZERS needs clang for libFuzzer, not "
+                        "${CMAKE_CXX_COMPILER_ID}: configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  # Coverage feedback for libFuzzer in every target; fuzz/ links the driver.
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Ceres REQUIRED)
@@ -27,6 +36,10 @@ find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+# Cairo draws the figures (SVG, PNG and PDF from one drawing code); Debian ships no CMake
+# config for it, so it comes through pkg-config.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 
 add_library(hedge
   src/scenario.cc
@@ -36,8 +49,19 @@ add_library(hedge
   src/evaluate.cc
   src/planner.cc
   src/json.cc
+  src/io.cc
+  src/simulate.cc
+  src/baselines.cc
+  src/sweep.cc
+  src/canvas.cc
+  src/render.cc
 )
 add_library(hedge::hedge ALIAS hedge)
+if(HEDGE_SANITIZE)
+  # Sanitizer runtime defaults (with the reason for each), compiled into every executable
+  # that links hedge; never installed.
+  target_sources(hedge INTERFACE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src/sanitizer_defaults.cc>)
+endif()
 target_compile_features(hedge PUBLIC cxx_std_20)
 target_compile_options(hedge PRIVATE -Wall -Wextra -Wpedantic)
 target_include_directories(hedge PUBLIC
@@ -45,16 +69,18 @@ target_include_directories(hedge PUBLIC
   $<INSTALL_INTERFACE:include>)
 target_link_libraries(hedge
   PUBLIC Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json
-  PRIVATE Ceres::ceres yaml-cpp Threads::Threads)
+  PRIVATE Ceres::ceres yaml-cpp Threads::Threads PkgConfig::CAIRO)
 
 add_executable(hedge_cli
   tools/hedge_main.cc
   tools/cli_common.cc
   tools/plan_command.cc
+  tools/simulate_command.cc
+  tools/render_command.cc
 )
 set_target_properties(hedge_cli PROPERTIES OUTPUT_NAME hedge)
 target_compile_options(hedge_cli PRIVATE -Wall -Wextra -Wpedantic)
-target_link_libraries(hedge_cli PRIVATE hedge::hedge CLI11::CLI11)
+target_link_libraries(hedge_cli PRIVATE hedge::hedge CLI11::CLI11 glog::glog)
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
@@ -78,4 +104,7 @@ if(HEDGE_BUILD_TESTS)
 endif()
 if(HEDGE_BUILD_BENCHMARKS)
   add_subdirectory(bench)
+endif()
+if(HEDGE_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
 endif()

@@ -51,7 +51,7 @@ void BM_PlanTwoRobots(benchmark::State& state) {
   }
   Report(state, plan);
 }
-BENCHMARK(BM_PlanTwoRobots)->RangeMultiplier(2)->Range(1, 16)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PlanTwoRobots)->RangeMultiplier(2)->Range(1, 1024)->Unit(benchmark::kMillisecond);
 
 void BM_PlanManyRobots(benchmark::State& state) {
   const hedge::Scenario s =
@@ -65,8 +65,9 @@ void BM_PlanManyRobots(benchmark::State& state) {
   Report(state, plan);
 }
 BENCHMARK(BM_PlanManyRobots)
-    ->ArgsProduct({{2, 3}, {1, 2, 3}})
-    ->Unit(benchmark::kMillisecond);
+    ->ArgsProduct({{2, 3, 4, 5}, {1, 2, 3, 4}})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
 
 // One exact evaluation with gradient, per tree node.
 void BM_EvaluateWithGradient(benchmark::State& state) {

@@ -14,6 +14,7 @@
 
 #include "evaluate_internal.h"
 #include "hedge/assignment.h"
+#include "hedge/baselines.h"
 
 namespace hedge {
 namespace internal {
@@ -531,6 +532,10 @@ double Alternate(const Scenario& scenario, const Planner::Options& options,
   EvaluateRequest derive;
   derive.chosen = &choices;
   double value = EvaluatePolicy(scenario, tree, pt->policy, derive);
+  // Holding an assignment in the first round may lose value; the start itself is kept if
+  // nothing beats it.
+  const Policy start = pt->policy;
+  const double start_value = value;
   if (held) {
     const auto& outcomes = tree.outcome_nodes();
     for (std::size_t o = 0; o < outcomes.size(); ++o) {
@@ -573,7 +578,12 @@ double Alternate(const Scenario& scenario, const Planner::Options& options,
     }
     held = nullptr;
   }
-  return EvaluatePolicy(scenario, tree, pt->policy, {});
+  const double final_value = EvaluatePolicy(scenario, tree, pt->policy, {});
+  if (final_value < start_value) {
+    pt->policy = start;
+    return start_value;
+  }
+  return final_value;
 }
 
 // Re-plans one subtree at a time from fresh starts: for every decision node (below the root)
@@ -866,9 +876,20 @@ Planner::Plan Planner::Solve(const Scenario& scenario) const {
   const bool coarse_start = n == 2 && k > options_.coarse_to_fine_checkpoints &&
                             !internal::CanFinishEarly(scenario);
   std::vector<PolicyTree> initial;
+  // The assignment each start holds in its first round (none for the others).
+  std::vector<const std::vector<int>*> held;
   // With a coarse start the coarse plan has already weighed every starting assignment.
   for (std::size_t s = 0; s < (coarse_start ? 0 : starts.size()); ++s) {
     initial.push_back(StraightPolicy(scenario, starts[s], options_.tree));
+    held.push_back(&starts[s]);
+  }
+  // The usual replan-on-news policy is a start too, so that the plan is never worse than it.
+  // Its leaves follow MODEL.md's rules here, which can only raise its value.
+  if (!coarse_start) {
+    PolicyTree reactive = ReactivePolicy(scenario, options_.tree);
+    reactive.policy.routes.clear();
+    initial.push_back(std::move(reactive));
+    held.push_back(nullptr);
   }
   // Many checkpoints: two robots' choices cannot be enumerated any more, so the plan for every
   // other checkpoint (recursively) gives one more start, its paths followed at the same pace.
@@ -881,6 +902,7 @@ Planner::Plan Planner::Solve(const Scenario& scenario) const {
     for (int j = k % 2 == 0 ? 2 : 1; j <= k; j += 2) coarse.checkpoints.push_back(scenario.CheckpointTime(j));
     const Plan coarse_plan = Solve(coarse);
     initial.push_back(internal::FollowChain(scenario, options_, coarse_plan));
+    held.push_back(nullptr);
   }
   summary.tree_seconds = internal::SecondsSince(start_time);
 
@@ -912,8 +934,7 @@ Planner::Plan Planner::Solve(const Scenario& scenario) const {
     internal::ParallelFor(static_cast<int>(initial.size()), options_.num_threads, [&](int s) {
       StartResult& r = results[s];
       PolicyTree& pt = initial[s];
-      r.value = internal::Alternate(scenario, coarse_start ? refine : options_,
-                                    coarse_start ? nullptr : &starts[s], &pt,
+      r.value = internal::Alternate(scenario, coarse_start ? refine : options_, held[s], &pt,
                                     &r.stats, &r.rounds, &r.converged);
       if (finishes) {
         r.value = internal::SearchFinishOrders(scenario, options_, &pt, r.value, &r.stats, &r.rounds);

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include <fmt/format.h>
+#include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/yaml.h>
 
 namespace hedge {
@@ -28,6 +29,14 @@ namespace {
 constexpr int kMaxRobots = 32;
 constexpr int kMaxDestinations = 64;
 constexpr std::size_t kMaxShownValueLength = 60;
+// Magnitude bounds that keep every derived quantity finite and meaningful (README
+// "Robustness"): with |coordinates|, |rewards|, checkpoint times, time cost and speeds at most
+// 1e12 and speeds at least 1e-12, arrival times stay below 3e24 and time costs below 3e36, far
+// from overflow, while real missions (coordinates of 1e6 and more) stay valid.
+constexpr double kMaxMagnitude = 1e12;
+constexpr double kMinSpeed = 1e-12;
+// yaml-cpp's parser refuses deeper nesting (its DepthGuard default), so we name the limit.
+constexpr int kMaxYamlDepth = 2000;
 
 constexpr std::array<std::string_view, 5> kTopKeys = {"name", "time_cost", "checkpoints",
                                                       "robots", "destinations"};
@@ -108,6 +117,77 @@ std::string JoinKeys(std::span<const std::string_view> keys) {
   return fmt::format("{}", fmt::join(keys, ", "));
 }
 
+// Length of the well-formed UTF-8 sequence that starts at text[at] (1 for ASCII), or 0 when
+// the bytes there are not one (stray continuation byte, truncated or overlong sequence,
+// surrogate, beyond U+10FFFF).
+std::size_t Utf8SequenceLength(std::string_view text, std::size_t at) {
+  const auto byte = [&](std::size_t i) { return static_cast<unsigned char>(text[i]); };
+  const unsigned char lead = byte(at);
+  if (lead < 0x80) return 1;
+  std::size_t length = 0;
+  char32_t code = 0, smallest = 0;
+  if ((lead & 0xE0) == 0xC0) {
+    length = 2, code = lead & 0x1F, smallest = 0x80;
+  } else if ((lead & 0xF0) == 0xE0) {
+    length = 3, code = lead & 0x0F, smallest = 0x800;
+  } else if ((lead & 0xF8) == 0xF0) {
+    length = 4, code = lead & 0x07, smallest = 0x10000;
+  } else {
+    return 0;
+  }
+  if (at + length > text.size()) return 0;
+  for (std::size_t i = 1; i < length; ++i) {
+    if ((byte(at + i) & 0xC0) != 0x80) return 0;
+    code = (code << 6) | (byte(at + i) & 0x3F);
+  }
+  if (code < smallest || code > 0x10FFFF || (code >= 0xD800 && code <= 0xDFFF)) return 0;
+  return length;
+}
+
+// C0 controls, DEL, and C1 controls (U+0080..U+009F, two bytes 0xC2 0x80..0x9F in UTF-8).
+bool IsControlAt(std::string_view text, std::size_t at, std::size_t length) {
+  const auto lead = static_cast<unsigned char>(text[at]);
+  if (length == 1) return lead < 0x20 || lead == 0x7F;
+  return length == 2 && lead == 0xC2 && static_cast<unsigned char>(text[at + 1]) < 0xA0;
+}
+
+// Names are printed in reports, JSON and SVG: they must be text.
+bool IsPrintableUtf8(std::string_view text) {
+  for (std::size_t at = 0; at < text.size();) {
+    const std::size_t length = Utf8SequenceLength(text, at);
+    if (length == 0 || IsControlAt(text, at, length)) return false;
+    at += length;
+  }
+  return true;
+}
+
+// `text` safe for a one-line message: valid UTF-8 is kept, control characters and bytes that
+// are not UTF-8 become escapes (\n, \t, \xNN).
+std::string Printable(std::string_view text) {
+  std::string out;
+  for (std::size_t at = 0; at < text.size();) {
+    const std::size_t length = Utf8SequenceLength(text, at);
+    if (length > 0 && !IsControlAt(text, at, length)) {
+      out.append(text.substr(at, length));
+      at += length;
+      continue;
+    }
+    const std::size_t bad = length == 0 ? 1 : length;
+    for (std::size_t i = 0; i < bad; ++i) {
+      const char c = text[at + i];
+      if (c == '\n') {
+        out += "\\n";
+      } else if (c == '\t') {
+        out += "\\t";
+      } else {
+        out += fmt::format("\\x{:02x}", static_cast<unsigned char>(c));
+      }
+    }
+    at += bad;
+  }
+  return out;
+}
+
 // The node as the user wrote it, short enough for a one-line message. Quoted scalars keep
 // their quotes so that `"5"` does not look like the number it is not.
 std::string Describe(const YAML::Node& node) {
@@ -115,14 +195,18 @@ std::string Describe(const YAML::Node& node) {
   if (node.IsNull()) {
     text = "null";
   } else if (node.IsScalar()) {
-    text = node.Tag() == "!" ? fmt::format("{:?}", node.Scalar()) : node.Scalar();
+    // fmt's debug format escapes quotes, controls and bytes that are not UTF-8 itself.
+    text = node.Tag() == "!" ? fmt::format("{:?}", node.Scalar()) : Printable(node.Scalar());
   } else {
     YAML::Emitter emitter;
     emitter << YAML::Flow << node;
-    text = emitter.good() ? std::string(emitter.c_str()) : std::string("<unprintable>");
+    text = emitter.good() ? Printable(emitter.c_str()) : std::string("<unprintable>");
   }
   if (text.size() > kMaxShownValueLength) {
-    text = text.substr(0, kMaxShownValueLength - 3) + "...";
+    // Cut on a character boundary, never inside a UTF-8 sequence.
+    std::size_t cut = kMaxShownValueLength - 3;
+    while (cut > 0 && (static_cast<unsigned char>(text[cut]) & 0xC0) == 0x80) --cut;
+    text = text.substr(0, cut) + "...";
   }
   return text;
 }
@@ -139,13 +223,24 @@ std::vector<Problem> ValueProblems(const Scenario& scenario) {
       add(path, fmt::format("{} = {}: must be finite", path, value));
     } else if (!(value > 0)) {
       add(path, fmt::format("{} = {}: must be > 0", path, value));
+    } else if (value > kMaxMagnitude) {
+      add(path, fmt::format("{} = {}: must be at most 1e12", path, value));
     }
   };
   auto check_finite = [&add](const std::string& path, double value) {
-    if (!std::isfinite(value)) add(path, fmt::format("{} = {}: must be finite", path, value));
+    if (!std::isfinite(value)) {
+      add(path, fmt::format("{} = {}: must be finite", path, value));
+    } else if (std::abs(value) > kMaxMagnitude) {
+      add(path, fmt::format("{} = {}: must be between -1e12 and 1e12", path, value));
+    }
   };
   auto check_point = [&add](const std::string& path, const Eigen::Vector2d& p) {
-    if (!p.allFinite()) add(path, fmt::format("{} = {}: must be finite", path, FormatPoint(p)));
+    if (!p.allFinite()) {
+      add(path, fmt::format("{} = {}: must be finite", path, FormatPoint(p)));
+    } else if (p.cwiseAbs().maxCoeff() > kMaxMagnitude) {
+      add(path, fmt::format("{} = {}: coordinates must be between -1e12 and 1e12", path,
+                            FormatPoint(p)));
+    }
   };
   // Names identify robots and destinations in plans and reports, so they must be usable keys.
   auto check_names = [&add](std::string_view list, const auto& items) {
@@ -157,14 +252,22 @@ std::vector<Problem> ValueProblems(const Scenario& scenario) {
         add(path, fmt::format("{}: must not be empty", path));
         continue;
       }
+      if (!IsPrintableUtf8(name)) {
+        add(path, fmt::format("{} = {:?}: must be printable UTF-8 text (no control characters)",
+                              path, name));
+      }
       auto [it, inserted] = first_index.emplace(name, i);
       if (!inserted) {
-        add(path, fmt::format("{} = {}: duplicate of {}", path, name,
+        add(path, fmt::format("{} = {}: duplicate of {}", path, Printable(name),
                               Child(Index(list, it->second), "name")));
       }
     }
   };
 
+  if (!IsPrintableUtf8(scenario.name)) {
+    add("name", fmt::format("name = {:?}: must be printable UTF-8 text (no control characters)",
+                            scenario.name));
+  }
   check_positive("time_cost", scenario.time_cost);
 
   const std::vector<double>& tau = scenario.checkpoints;
@@ -194,6 +297,10 @@ std::vector<Problem> ValueProblems(const Scenario& scenario) {
     const std::string path = Index("robots", i);
     check_point(Child(path, "start"), robot.start);
     check_positive(Child(path, "speed"), robot.speed);
+    if (std::isfinite(robot.speed) && robot.speed > 0 && robot.speed < kMinSpeed) {
+      add(Child(path, "speed"),
+          fmt::format("{} = {}: must be at least 1e-12", Child(path, "speed"), robot.speed));
+    }
     const std::string rate_path = Child(path, "failure_rate");
     if (!std::isfinite(robot.failure_rate)) {
       add(rate_path, fmt::format("{} = {}: must be finite", rate_path, robot.failure_rate));
@@ -281,7 +388,7 @@ class Parser {
       }
       const std::string& key = key_node.Scalar();
       if (std::find(valid.begin(), valid.end(), key) == valid.end()) {
-        const std::string key_path = Child(path, key);
+        const std::string key_path = Child(path, Printable(key));
         if (auto nearest = NearestKey(key, valid)) {
           Report(fmt::format("{}: unknown key (did you mean '{}'?)", key_path, *nearest));
         } else {
@@ -324,11 +431,46 @@ class Parser {
   std::optional<double> Number(const YAML::Node& node, const std::string& path) {
     double value = 0.0;
     // A quoted scalar is a string in YAML even when its text is numeric.
-    if (node.IsScalar() && node.Tag() != "!" && YAML::convert<double>::decode(node, value)) {
-      return value;
+    if (node.IsScalar() && node.Tag() != "!") {
+      if (YAML::convert<double>::decode(node, value)) return value;
+      // yaml-cpp refuses decimal numbers outside the range of a double: say so, rather than
+      // "must be a number". Too small to represent is as good as zero.
+      if (auto decimal = OutOfRangeDecimal(node.Scalar())) {
+        if (std::isfinite(*decimal)) return *decimal;
+        ReportValue(path, node, "must be finite (beyond the range of a double)");
+        return std::nullopt;
+      }
     }
     ReportValue(path, node, "must be a number");
     return std::nullopt;
+  }
+
+  // The value of `text` when it is a plain decimal number that strtod reads only with ERANGE
+  // (+-inf past the largest double, 0 or subnormal below the smallest).
+  static std::optional<double> OutOfRangeDecimal(const std::string& text) {
+    std::size_t at = 0;
+    if (at < text.size() && (text[at] == '+' || text[at] == '-')) ++at;
+    const std::size_t digits_start = at;
+    while (at < text.size() && std::isdigit(static_cast<unsigned char>(text[at]))) ++at;
+    bool digits = at > digits_start;
+    if (at < text.size() && text[at] == '.') {
+      const std::size_t fraction_start = ++at;
+      while (at < text.size() && std::isdigit(static_cast<unsigned char>(text[at]))) ++at;
+      digits = digits || at > fraction_start;
+    }
+    if (!digits) return std::nullopt;
+    if (at < text.size() && (text[at] == 'e' || text[at] == 'E')) {
+      ++at;
+      if (at < text.size() && (text[at] == '+' || text[at] == '-')) ++at;
+      const std::size_t exponent_start = at;
+      while (at < text.size() && std::isdigit(static_cast<unsigned char>(text[at]))) ++at;
+      if (at == exponent_start) return std::nullopt;
+    }
+    if (at != text.size()) return std::nullopt;
+    errno = 0;
+    const double value = std::strtod(text.c_str(), nullptr);
+    if (errno != ERANGE) return std::nullopt;
+    return value;
   }
 
   std::optional<Eigen::Vector2d> Point(const YAML::Node& node, const std::string& path) {
@@ -467,14 +609,56 @@ class Parser {
   std::vector<std::string> unusable_;
 };
 
+// The line (from 1) where a second YAML document begins: content after a document marker
+// ("---" or "...", at the start of a line) that follows content; none if there is one document.
+// Found from the markers because yaml-cpp's LoadAll loops forever on some malformed input.
+// Markers at the start of a line cannot occur inside a document (YAML 1.2, 9.1.5).
+std::optional<std::size_t> SecondDocumentLine(std::string_view text) {
+  auto has_content = [](std::string_view rest) {
+    const std::size_t first = rest.find_first_not_of(" \t\r");
+    return first != std::string_view::npos && rest[first] != '#';
+  };
+  bool content = false, separated = false;
+  std::size_t number = 0;
+  for (std::size_t at = 0; at <= text.size();) {
+    const std::size_t end = std::min(text.find('\n', at), text.size());
+    std::string_view line = text.substr(at, end - at);
+    at = end + 1;
+    ++number;
+    const bool marker = (line.starts_with("---") || line.starts_with("...")) &&
+                        (line.size() == 3 || line[3] == ' ' || line[3] == '\t' || line[3] == '\r');
+    if (marker) {
+      separated = separated || content;
+      line.remove_prefix(3);
+    } else if (line.starts_with('%')) {
+      continue;  // a directive, before the next document's "---"
+    }
+    if (!has_content(line)) continue;
+    if (separated) return number;
+    content = true;
+  }
+  return std::nullopt;
+}
+
 YAML::Node LoadYaml(std::string_view yaml_text, std::string_view source) {
   try {
+    // YAML::Load reads the first document only; a second one would be silently ignored (most
+    // likely two files pasted together).
+    if (const std::optional<std::size_t> line = SecondDocumentLine(yaml_text)) {
+      throw ScenarioError({fmt::format("{}: a second YAML document starts at line {}: expected "
+                                       "one scenario per file",
+                                       source, *line)});
+    }
     return YAML::Load(std::string(yaml_text));
+  } catch (const YAML::DeepRecursion& e) {
+    // Its mark is where yaml-cpp noticed, not where the nesting went too deep: not shown.
+    throw ScenarioError({fmt::format("{}: malformed YAML: nested more than {} levels deep",
+                                     source, kMaxYamlDepth)});
   } catch (const YAML::ParserException& e) {
     throw ScenarioError({fmt::format("{}: malformed YAML at line {}, column {}: {}", source,
-                                     e.mark.line + 1, e.mark.column + 1, e.msg)});
+                                     e.mark.line + 1, e.mark.column + 1, Printable(e.msg))});
   } catch (const YAML::Exception& e) {
-    throw ScenarioError({fmt::format("{}: malformed YAML: {}", source, e.what())});
+    throw ScenarioError({fmt::format("{}: malformed YAML: {}", source, Printable(e.what()))});
   }
 }
 
@@ -494,7 +678,8 @@ Scenario ParseScenarioWithDefaultName(std::string_view yaml_text, std::string_vi
   } catch (const YAML::Exception& e) {
     // Every access above checks the node type first; this is a last guard so that a yaml-cpp
     // surprise still becomes a user-facing message rather than a crash.
-    throw ScenarioError({fmt::format("{}: cannot read scenario: {}", source, e.what())});
+    throw ScenarioError(
+        {fmt::format("{}: cannot read scenario: {}", source, Printable(e.what()))});
   }
   std::vector<std::string> problems = parser.problems();
   for (Problem& problem : ValueProblems(scenario)) {

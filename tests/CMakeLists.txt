@@ -11,9 +11,14 @@ set(HEDGE_TESTS
   evaluate_test
   planner_test
   brute_force_test
+  multi_robot_search_test
   json_test
   thesis_test
-  multi_robot_search_test
+  simulate_test
+  baselines_test
+  render_test
+  degenerate_test
+  validation_test
 )
 foreach(name IN LISTS HEDGE_TESTS)
   add_executable(${name} ${name}.cc)
@@ -21,8 +26,14 @@ foreach(name IN LISTS HEDGE_TESTS)
   target_compile_definitions(${name} PRIVATE HEDGE_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
   add_test(NAME ${name} COMMAND ${name})
 endforeach()
+# render_test decodes the PNGs it makes with Cairo itself.
+target_link_libraries(render_test PRIVATE PkgConfig::CAIRO)
 
 # The CLI is tested as a user runs it: exit codes and messages on good and bad files.
 add_test(NAME cli_test
   COMMAND ${CMAKE_COMMAND} -E env HEDGE=$<TARGET_FILE:hedge_cli> SCENARIOS=${PROJECT_SOURCE_DIR}/scenarios
           bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh)
+# Issue 7 through the CLI: broken files exit 1 naming the field, limits name size and limit.
+add_test(NAME robustness_cli_test
+  COMMAND ${CMAKE_COMMAND} -E env HEDGE=$<TARGET_FILE:hedge_cli> SCENARIOS=${PROJECT_SOURCE_DIR}/scenarios
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/robustness_cli_test.sh)

@@ -80,5 +80,80 @@ expect 2 "" -- "$HEDGE" plan
 expect 2 "" -- "$HEDGE" plan "$SCENARIOS/thesis_exp1.yaml" --no-such-flag
 expect 0 "plan" -- "$HEDGE" --help
 
+# hedge render / hedge sweep: the format comes from the extension; failures leave no file.
+expect 0 "wrote .*plan.svg" -- "$HEDGE" render "$SCENARIOS/thesis_exp1.yaml" -o "$tmp/plan.svg"
+expect 0 "wrote .*plan.png" -- "$HEDGE" render "$SCENARIOS/thesis_fig14.yaml" -o "$tmp/plan.png" --width 640 --height 480
+expect 0 "wrote .*plan.pdf" -- "$HEDGE" render "$SCENARIOS/thesis_exp3.yaml" -o "$tmp/plan.pdf"
+if [ "$(head -c5 "$tmp/plan.svg")" != "<?xml" ] || [ "$(head -c4 "$tmp/plan.png" | tail -c3)" != "PNG" ] ||
+   [ "$(head -c5 "$tmp/plan.pdf")" != "%PDF-" ]; then
+  echo "FAIL: render wrote files that are not SVG, PNG and PDF"; failures=$((failures + 1))
+fi
+expect 1 "unknown image extension '.jpg'" -- "$HEDGE" render "$SCENARIOS/thesis_exp1.yaml" -o "$tmp/plan.jpg"
+expect 1 "cannot write .*no-such-dir/plan.svg" -- "$HEDGE" render "$SCENARIOS/thesis_exp1.yaml" -o "$tmp/no-such-dir/plan.svg"
+expect 1 "robots\[0\]\.failure_rate = -0.2" -- "$HEDGE" render "$tmp/negative_rate.yaml" -o "$tmp/bad.svg"
+expect 2 "" -- "$HEDGE" render "$SCENARIOS/thesis_exp1.yaml"
+expect 2 "" -- "$HEDGE" render "$SCENARIOS/thesis_exp1.yaml" -o "$tmp/small.png" --width 10
+if [ -e "$tmp/plan.jpg" ] || [ -e "$tmp/bad.svg" ] || [ -e "$tmp/small.png" ] || ls -A "$tmp" | grep -q '^\.'; then
+  echo "FAIL: a failed render left a file behind"; failures=$((failures + 1))
+fi
+
+expect 0 "r1's first waypoint jumps .* at survival = 0\.65" -- "$HEDGE" sweep "$SCENARIOS/thesis_exp1.yaml" --robot r2 --survival 0:1:11 -o "$tmp/sweep.svg" --csv "$tmp/sweep.csv"
+if [ "$(head -1 "$tmp/sweep.csv")" != "parameter,expected_reward,waypoint_x,waypoint_y" ] ||
+   [ "$(wc -l <"$tmp/sweep.csv")" -ne 12 ] || [ "$(head -c5 "$tmp/sweep.svg")" != "<?xml" ]; then
+  echo "FAIL: sweep CSV or SVG malformed"; failures=$((failures + 1))
+fi
+expect 0 "^0\.5,0\.6598" -- "$HEDGE" sweep "$SCENARIOS/thesis_exp1.yaml" --robot r2 --survival 0:1:3
+expect 0 "wrote .*rate.csv" -- "$HEDGE" sweep "$SCENARIOS/thesis_exp1.yaml" --robot r1 --rate 0:0.5:3 --csv "$tmp/rate.csv"
+expect 0 "wrote .*reward.png" -- "$HEDGE" sweep "$SCENARIOS/thesis_exp1.yaml" --reward d2:10:20:3 -o "$tmp/reward.png"
+expect 1 "survival range 0:2" -- "$HEDGE" sweep "$SCENARIOS/thesis_exp1.yaml" --robot r2 --survival 0:2:11
+expect 1 "range '0:1'" -- "$HEDGE" sweep "$SCENARIOS/thesis_exp1.yaml" --robot r2 --survival 0:1
+expect 1 "N 'x'" -- "$HEDGE" sweep "$SCENARIOS/thesis_exp1.yaml" --robot r2 --survival 0:1:x
+expect 1 "sweep robot 'r9'" -- "$HEDGE" sweep "$SCENARIOS/thesis_exp1.yaml" --robot r9 --survival 0:1:5
+expect 1 "sweep destination 'd9'" -- "$HEDGE" sweep "$SCENARIOS/thesis_exp1.yaml" --reward d9:0:1:5
+expect 1 "unknown image extension '.gif'" -- "$HEDGE" sweep "$SCENARIOS/thesis_exp1.yaml" --robot r2 --survival 0:1:5 -o "$tmp/sweep.gif" --csv "$tmp/never.csv"
+if [ -e "$tmp/sweep.gif" ] || [ -e "$tmp/never.csv" ]; then
+  echo "FAIL: a failed sweep left a file behind"; failures=$((failures + 1))
+fi
+expect 2 "one of --survival, --rate or --reward" -- "$HEDGE" sweep "$SCENARIOS/thesis_exp1.yaml" --robot r2
+expect 2 "need --robot" -- "$HEDGE" sweep "$SCENARIOS/thesis_exp1.yaml" --survival 0:1:5
+expect 2 "" -- "$HEDGE" sweep "$SCENARIOS/thesis_exp1.yaml" --robot r2 --survival 0:1:5 --rate 0:1:5
+
+# hedge simulate and hedge compare (issue 4).
+expect 0 "exact expected reward +0\.65983" -- "$HEDGE" simulate "$SCENARIOS/thesis_exp1.yaml" --trials 200000
+expect 0 "straight:r1=d2" -- "$HEDGE" simulate "$SCENARIOS/thesis_exp1.yaml" --trials 20000 --policy straight:r1=d2
+expect 0 "policy fixed" -- "$HEDGE" simulate "$SCENARIOS/thesis_exp3.yaml" --trials 20000 --policy fixed
+expect 1 "--policy straight:r9=d1: no robot named 'r9'" -- "$HEDGE" simulate "$SCENARIOS/thesis_exp1.yaml" --policy straight:r9=d1
+expect 1 "no destination named 'd9'" -- "$HEDGE" simulate "$SCENARIOS/thesis_exp1.yaml" --policy straight:r1=d9
+expect 1 "--policy bogus: unknown policy" -- "$HEDGE" simulate "$SCENARIOS/thesis_exp1.yaml" --policy bogus
+expect 1 "robots\[0\]\.failure_rate = -0.2" -- "$HEDGE" simulate "$tmp/negative_rate.yaml"
+expect 2 "" -- "$HEDGE" simulate "$SCENARIOS/thesis_exp1.yaml" --trials 0
+expect 2 "" -- "$HEDGE" simulate "$SCENARIOS/thesis_exp1.yaml" --threads -1
+expect 2 "" -- "$HEDGE" simulate
+# JSON keys; the same seed gives the same numbers on 1 and 2 threads; no progress bar in a pipe.
+for threads in 1 2; do
+  "$HEDGE" simulate "$SCENARIOS/thesis_fig14.yaml" --trials 100001 --seed 9 --threads "$threads" --json \
+    >"$tmp/simulate$threads.json" 2>"$tmp/simulate$threads.err"
+done
+for key in policy trials seed mean standard_error ci95 exact_expected_reward z trials_per_second threads; do
+  if ! grep -q "\"$key\":" "$tmp/simulate1.json"; then
+    echo "FAIL: simulate --json lacks \"$key\""; failures=$((failures + 1))
+  fi
+done
+if [ "$(grep -E '"(mean|standard_error)"' "$tmp/simulate1.json")" != "$(grep -E '"(mean|standard_error)"' "$tmp/simulate2.json")" ]; then
+  echo "FAIL: simulate gives different numbers on 1 and 2 threads"; failures=$((failures + 1))
+fi
+if [ -s "$tmp/simulate1.err" ]; then
+  echo "FAIL: simulate wrote to stderr in a pipe:"; head -3 "$tmp/simulate1.err"; failures=$((failures + 1))
+fi
+expect 0 "running average" -- "$HEDGE" simulate "$SCENARIOS/thesis_exp1.yaml" --trials 50000 --running-average "$tmp/running.csv"
+if [ "$(head -1 "$tmp/running.csv")" != "trial,mean" ] || ! tail -1 "$tmp/running.csv" | grep -q "^50000,"; then
+  echo "FAIL: --running-average CSV is not trial,mean ending at trial 50000"; failures=$((failures + 1))
+fi
+expect 1 "cannot write" -- "$HEDGE" simulate "$SCENARIOS/thesis_exp1.yaml" --trials 1000 --running-average "$tmp/no-such-dir/running.csv"
+expect 0 "gain over reactive" -- "$HEDGE" compare "$SCENARIOS/thesis_exp1.yaml" --trials 50000
+expect 0 "straight:r2=d1" -- "$HEDGE" compare "$SCENARIOS/thesis_exp1.yaml" --trials 20000
+expect 0 '"gain_over_reactive"' -- "$HEDGE" compare "$SCENARIOS/thesis_exp1.yaml" --trials 20000 --json
+expect 2 "" -- "$HEDGE" compare "$SCENARIOS/thesis_exp1.yaml" --trials -5
+
 echo "cli_test: $failures failed"
 [ "$failures" -eq 0 ]

@@ -7,6 +7,7 @@
 #include <CLI/CLI.hpp>
 
 #include "hedge/belief_tree.h"
+#include "hedge/io.h"
 #include "hedge/scenario.h"
 
 namespace hedge::cli {
@@ -26,11 +27,14 @@ int Guarded(const std::string& file, const std::function<int()>& body);
 // Space-separated names of the robots in `set`, or "-".
 std::string RobotNames(const Scenario& scenario, RobotSet set);
 
-// Writes `text` to `path` atomically: to a temporary file beside it, then renamed, so that a
-// failure never leaves a half-written file. Throws std::runtime_error naming the path.
-void WriteFileAtomically(const std::string& path, const std::string& text);
+// Output files are written atomically (hedge/io.h).
+using hedge::WriteFileAtomically;
 
 // Each subcommand lives in its own file (tools/*_command.cc).
 Command AddPlanCommand(CLI::App& app);
+Command AddSimulateCommand(CLI::App& app);  // tools/simulate_command.cc
+Command AddCompareCommand(CLI::App& app);   // tools/simulate_command.cc
+Command AddRenderCommand(CLI::App& app);  // tools/render_command.cc
+Command AddSweepCommand(CLI::App& app);   // tools/render_command.cc
 
 }  // namespace hedge::cli

@@ -3,17 +3,26 @@
 #include <vector>
 
 #include <CLI/CLI.hpp>
+#include <glog/logging.h>
 
 #include "cli_common.h"
 
 int main(int argc, char** argv) {
   namespace cli = hedge::cli;
+  // Ceres logs through glog; its line-search warnings (a flat objective near convergence) are
+  // not the user's concern, and stderr is for hedge's own messages.
+  FLAGS_minloglevel = google::GLOG_ERROR;
+  google::InitGoogleLogging(argv[0]);
   CLI::App app{"hedge: plans proactive hedging paths for robot teams that may fail and talk only "
                "at checkpoints"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "hedge 0.1.0");
   const std::vector<cli::Command> commands = {
       cli::AddPlanCommand(app),
+      cli::AddSimulateCommand(app),
+      cli::AddCompareCommand(app),
+      cli::AddRenderCommand(app),
+      cli::AddSweepCommand(app),
   };
   try {
     app.parse(argc, argv);

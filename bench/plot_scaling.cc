@@ -1,0 +1,130 @@
+// Draws docs/benchmarks.md's log-log figure from Google Benchmark's JSON output:
+//   build/bench/hedge_bench --benchmark_filter=BM_PlanTwoRobots --benchmark_format=json > out.json
+//   build/bench/plot_scaling out.json docs/scaling.png
+// Left: solve time against k (two robots); right: against the number of tree nodes. A dashed
+// line of slope 1 through the first point shows what linear scaling would be.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <cairo.h>
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+namespace {
+
+struct Point {
+  double x, y;
+};
+
+void Panel(cairo_t* cr, double left, double top, double w, double h, const std::vector<Point>& data,
+           const std::string& x_label) {
+  double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
+  for (const Point& p : data) {
+    x0 = std::min(x0, p.x), x1 = std::max(x1, p.x), y0 = std::min(y0, p.y), y1 = std::max(y1, p.y);
+  }
+  const double lx0 = std::floor(std::log10(x0)), lx1 = std::ceil(std::log10(x1));
+  const double ly0 = std::floor(std::log10(y0)), ly1 = std::ceil(std::log10(y1 * 1.01));
+  auto sx = [&](double x) { return left + w * (std::log10(x) - lx0) / std::max(lx1 - lx0, 1.0); };
+  auto sy = [&](double y) { return top + h - h * (std::log10(y) - ly0) / std::max(ly1 - ly0, 1.0); };
+  cairo_set_source_rgb(cr, 0, 0, 0);
+  cairo_set_line_width(cr, 1.0);
+  cairo_rectangle(cr, left, top, w, h);
+  cairo_stroke(cr);
+  cairo_set_font_size(cr, 12);
+  for (double e = lx0; e <= lx1; ++e) {
+    const std::string label = fmt::format("1e{}", e);
+    cairo_move_to(cr, sx(std::pow(10, e)) - 12, top + h + 16);
+    cairo_show_text(cr, label.c_str());
+  }
+  for (double e = ly0; e <= ly1; ++e) {
+    const std::string label = fmt::format("1e{} ms", e);
+    cairo_move_to(cr, left - 62, sy(std::pow(10, e)) + 4);
+    cairo_show_text(cr, label.c_str());
+    cairo_set_source_rgba(cr, 0, 0, 0, 0.15);
+    cairo_move_to(cr, left, sy(std::pow(10, e)));
+    cairo_line_to(cr, left + w, sy(std::pow(10, e)));
+    cairo_stroke(cr);
+    cairo_set_source_rgb(cr, 0, 0, 0);
+  }
+  cairo_set_font_size(cr, 13);
+  cairo_move_to(cr, left + w / 2 - 40, top + h + 36);
+  cairo_show_text(cr, x_label.c_str());
+  // Slope-1 reference through the first point.
+  cairo_set_source_rgba(cr, 0.4, 0.4, 0.4, 0.9);
+  const double dashes[] = {5.0, 4.0};
+  cairo_set_dash(cr, dashes, 2, 0);
+  cairo_move_to(cr, sx(data.front().x), sy(data.front().y));
+  cairo_line_to(cr, sx(data.back().x), sy(data.front().y * data.back().x / data.front().x));
+  cairo_stroke(cr);
+  cairo_set_dash(cr, nullptr, 0, 0);
+  cairo_set_source_rgb(cr, 0.0, 0.35, 0.75);
+  cairo_set_line_width(cr, 2.0);
+  for (std::size_t i = 0; i < data.size(); ++i) {
+    (i == 0 ? cairo_move_to : cairo_line_to)(cr, sx(data[i].x), sy(data[i].y));
+  }
+  cairo_stroke(cr);
+  for (const Point& p : data) {
+    cairo_arc(cr, sx(p.x), sy(p.y), 3.5, 0, 2 * M_PI);
+    cairo_fill(cr);
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 3) {
+    std::fprintf(stderr, "usage: plot_scaling BENCHMARK.json OUT.png\n");
+    return 2;
+  }
+  std::ifstream in(argv[1]);
+  if (!in) {
+    std::fprintf(stderr, "error: cannot read '%s'\n", argv[1]);
+    return 1;
+  }
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(in);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: %s: %s\n", argv[1], e.what());
+    return 1;
+  }
+  std::vector<Point> by_k, by_nodes;
+  for (const auto& b : j.at("benchmarks")) {
+    const std::string name = b.at("name");
+    if (name.rfind("BM_PlanTwoRobots/", 0) != 0) continue;
+    const double k = std::stod(name.substr(std::string("BM_PlanTwoRobots/").size()));
+    double ms = b.at("real_time").get<double>();
+    const std::string unit = b.value("time_unit", "ns");
+    ms *= unit == "ms" ? 1.0 : unit == "us" ? 1e-3 : unit == "s" ? 1e3 : 1e-6;
+    by_k.push_back({k, ms});
+    by_nodes.push_back({b.at("tree_nodes").get<double>(), ms});
+  }
+  if (by_k.size() < 2) {
+    std::fprintf(stderr, "error: %s has fewer than two BM_PlanTwoRobots results\n", argv[1]);
+    return 1;
+  }
+  const int width = 1000, height = 430;
+  cairo_surface_t* surface = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, width, height);
+  cairo_t* cr = cairo_create(surface);
+  cairo_set_source_rgb(cr, 1, 1, 1);
+  cairo_paint(cr);
+  cairo_select_font_face(cr, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+  cairo_set_source_rgb(cr, 0, 0, 0);
+  cairo_set_font_size(cr, 16);
+  cairo_move_to(cr, 80, 26);
+  cairo_show_text(cr, "hedge plan, two robots (Fig. 14 setup): solve time, log-log; dashed = slope 1");
+  Panel(cr, 80, 50, 370, 320, by_k, "checkpoints k");
+  Panel(cr, 590, 50, 370, 320, by_nodes, "belief-tree nodes");
+  const cairo_status_t status = cairo_surface_write_to_png(surface, argv[2]);
+  cairo_destroy(cr);
+  cairo_surface_destroy(surface);
+  if (status != CAIRO_STATUS_SUCCESS) {
+    std::fprintf(stderr, "error: cannot write '%s': %s\n", argv[2], cairo_status_to_string(status));
+    return 1;
+  }
+  return 0;
+}

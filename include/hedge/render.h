@@ -1,0 +1,97 @@
+// Figures of plans, sweeps and Monte Carlo convergence, drawn with Cairo: one drawing code gives
+// SVG, PNG and PDF (README "Figures").
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "hedge/planner.h"
+#include "hedge/sweep.h"
+
+namespace hedge {
+
+enum class ImageFormat {
+  kSvg,
+  kPng,
+  kPdf,
+};
+std::string_view ToString(ImageFormat format);
+// Inverse of ToString ("svg", "png", "pdf"); throws std::invalid_argument naming the text.
+ImageFormat ParseImageFormat(std::string_view text);
+// The format named by the path's extension (case-insensitive); throws std::invalid_argument
+// naming the extension (or its absence) and the path otherwise.
+ImageFormat ImageFormatFromPath(const std::string& path);
+
+struct RenderOptions {
+  // Image size in pixels (points for PDF). The defaults fit a journal column at 300 dpi
+  // roughly 3 inches wide; fonts are at least 11 px whatever the size.
+  int width = 900;
+  int height = 700;
+  // Shade where a lone robot prefers each destination (thesis eq. (17)); only drawn when the
+  // scenario has exactly two destinations.
+  bool show_hyperbola = true;
+  // Draw each robot's reach circle around its position at every decision node.
+  bool show_reach_circles = true;
+  // Empty: the scenario's name and the expected reward (plans), or a generic caption.
+  std::string title;
+  // At most this many routes get their completion probability written, most probable first;
+  // beyond the first 8 a label that finds no free place is left out. Large trees have hundreds
+  // of routes: raise it for a poster, lower it for a thumbnail.
+  int max_route_labels = 24;
+
+  // False (with the reason in *why) if some option is out of range.
+  bool IsValid(std::string* why) const;
+};
+
+// The plan figure (thesis Figures 5, 7, 9, 14): destinations with names and rewards, robot
+// starts, reach circles, every decision node's waypoint segment (width and opacity grow with
+// the node's probability), finish orders and every outcome's route as a dashed arrow labelled
+// with its completion probability, and with two destinations the hyperbola shading.
+//
+// Every decision-node segment (robot at the node -> its waypoint, or its destination when it is
+// sent to finish) is its own stroke and the only one drawn with a bevel line join, so a program
+// can find them in the SVG (`stroke-linejoin:bevel`): one per decision node and alive robot.
+// Routes that share robot, start and destination are drawn once with their completion
+// probabilities added (in experiment 1 r2 reaches d2 50% of the time, whoever else lives).
+//
+// Throws std::invalid_argument for invalid options and std::runtime_error if Cairo fails.
+std::string RenderPlanToString(const Plan& plan, const RenderOptions& options, ImageFormat format);
+// As above, written to `path` in the format of its extension. The image is rendered in memory
+// and written to a temporary file beside `path`, then renamed: a failure (unknown extension,
+// unwritable path) throws and leaves no file behind.
+void RenderPlan(const Plan& plan, const RenderOptions& options, const std::string& path);
+
+// One curve of the convergence figure: the running average of a simulated policy's reward.
+struct ConvergenceSeries {
+  std::string label;
+  // (number of trials, running average after that many trials), trials increasing and >= 1.
+  std::vector<std::pair<std::int64_t, double>> points;
+  // The policy's exact expected reward, drawn as a horizontal line in the series' colour.
+  std::optional<double> exact;
+};
+
+// Running averages against the number of trials on a log-scaled axis, each exact expected
+// reward as a horizontal line (thesis Figures 6, 8, 10). The first trials are wildly noisy: the
+// y axis is fitted to the exact values and the points from trial max(10, N / 1000) on (N the
+// longest series), earlier points are clipped. Long series are thinned to what a pixel shows.
+// Throws std::invalid_argument for no series, an empty or non-increasing series, or invalid
+// options.
+std::string RenderConvergenceToString(const std::vector<ConvergenceSeries>& series,
+                                      const RenderOptions& options, ImageFormat format);
+void RenderConvergence(const std::vector<ConvergenceSeries>& series, const RenderOptions& options,
+                       const std::string& path);
+
+// The sweep figure (thesis Figure 13): on the left the watched robot's start, reach circle and
+// its first waypoint for every swept value (coloured by the value) over the hyperbola shading;
+// on the right the expected reward and the waypoint's angle around the start against the
+// value. A jump of the waypoint breaks the angle curve and is marked. Throws
+// std::invalid_argument for a sweep without points or invalid options.
+std::string RenderSweepToString(const SweepResult& sweep, const RenderOptions& options,
+                                ImageFormat format);
+void RenderSweep(const SweepResult& sweep, const RenderOptions& options, const std::string& path);
+
+}  // namespace hedge

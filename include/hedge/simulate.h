@@ -1,0 +1,123 @@
+// Simulator: Monte Carlo execution of a policy exactly as the robots would drive it (MODEL.md),
+// the independent check of Evaluate. It never calls the evaluator: it draws failure times,
+// walks the belief tree along the knowledge states the robots actually reach, and totals the
+// counted reward.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "hedge/belief_tree.h"
+#include "hedge/policy.h"
+#include "hedge/scenario.h"
+
+namespace hedge {
+
+enum class SimulationTermination {
+  kCompleted,  // every requested trial ran
+  kTimeLimit,  // Options::max_seconds ran out first; the summary covers the trials that ran
+  kCancelled,  // Options::progress asked to stop; the summary covers the trials that ran
+};
+std::string_view ToString(SimulationTermination termination);
+// Inverse of ToString; throws std::invalid_argument naming the text.
+SimulationTermination ParseSimulationTermination(std::string_view text);
+
+namespace internal {
+struct SimulationProgram;
+}  // namespace internal
+
+class Simulator {
+ public:
+  // Requests beyond this are refused (a day of simulation at 10 million trials a second).
+  static constexpr std::int64_t kMaxTrials = 1'000'000'000'000;
+
+  struct Options {
+    // Independent trials; the standard error shrinks as 1/sqrt(trials).
+    std::int64_t trials = 1'000'000;
+    // Trial t's failure times depend only on (seed, t): the same seed gives the same numbers
+    // whatever `threads` is, and two policies run with one seed see the same failures.
+    std::uint64_t seed = 1;
+    // Worker threads; 0 uses every hardware thread. Never changes the numbers.
+    int threads = 0;
+    // Log-spaced points of the running average (trial 1 to the last), for convergence plots;
+    // 0 records none.
+    int running_average_points = 100;
+    // Wall-clock budget in seconds, 0 for none; when it runs out the run stops early (termination
+    // kTimeLimit) and reports the trials done, which are still a deterministic prefix.
+    double max_seconds = 0.0;
+    // Called about ten times a second on the calling thread with (trials done, trials
+    // requested); returning false stops the run (kCancelled). For progress bars.
+    std::function<bool(std::int64_t done, std::int64_t total)> progress;
+
+    // False (with the reason, naming the field and value, in *why) if some option is out of
+    // range.
+    bool IsValid(std::string* why) const;
+  };
+
+  struct RunningAveragePoint {
+    std::int64_t trial = 0;  // trials averaged
+    double mean = 0.0;
+  };
+
+  struct Summary {
+    SimulationTermination termination = SimulationTermination::kCompleted;
+    std::string message;
+    // Trials run (the requested number unless the run stopped early).
+    std::int64_t trials = 0;
+    std::int64_t requested_trials = 0;
+    std::uint64_t seed = 0;
+    int threads = 0;
+    // Mean counted reward per trial, the sample standard deviation of one trial's reward, and
+    // the standard error of the mean (standard_deviation / sqrt(trials)).
+    double mean = 0.0;
+    double standard_deviation = 0.0;
+    double standard_error = 0.0;
+    // mean -/+ 1.96 standard errors (normal approximation).
+    std::array<double, 2> ci95 = {0.0, 0.0};
+    // Ascending trial counts, log-spaced, the last one `trials` with mean `mean`.
+    std::vector<RunningAveragePoint> running_average;
+    double seconds = 0.0;
+    double trials_per_second = 0.0;
+
+    std::string BriefReport() const;
+    std::string FullReport() const;
+  };
+
+  // Compiles what a trial needs (every knowledge state's survivors-to-child table, every
+  // finish and leaf route with its reward and report checkpoint) once. Throws
+  // std::invalid_argument, naming the problem, if the scenario is invalid, the tree or policy
+  // does not belong to it, a waypoint or finish is out of reach, or a fixed route is not allowed.
+  // Copies share the compiled program, which never changes: one Simulator may Run on several
+  // threads at once.
+  Simulator(const Scenario& scenario, const BeliefTree& tree, const Policy& policy);
+
+  // Runs options.trials trials on options.threads threads. Throws std::invalid_argument when
+  // !options.IsValid.
+  Summary Run(const Options& options) const;
+
+  // The counted reward of trial `trial` of a run with `seed`: one term of Run's mean.
+  double Trial(std::uint64_t seed, std::int64_t trial) const;
+  // The failure times trial `trial` of a run with `seed` draws, one per robot; infinity for a
+  // robot that survives the last checkpoint (after it nobody fails).
+  std::vector<double> FailureTimes(std::uint64_t seed, std::int64_t trial) const;
+  // The counted reward when robot i fails at failure_times[i] (infinity: never), by the same
+  // walk as a trial. For hand-made cases; throws std::invalid_argument on a size mismatch.
+  double Reward(std::span<const double> failure_times) const;
+
+ private:
+  std::shared_ptr<const internal::SimulationProgram> program_;
+};
+
+using SimulationSummary = Simulator::Summary;
+
+// Simulator(scenario, tree, policy).Run(options).
+SimulationSummary Simulate(const Scenario& scenario, const BeliefTree& tree, const Policy& policy,
+                           const Simulator::Options& options = {});
+
+}  // namespace hedge

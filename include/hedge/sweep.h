@@ -1,0 +1,103 @@
+// Parameter sweeps: re-plan while one robot's survival probability or failure rate, or one
+// destination's reward, moves across a range, and watch where another robot's first waypoint
+// goes (the thesis' Figure 13 "jump", Lemma 3.2.6).
+#pragma once
+
+#include <Eigen/Core>
+#include <limits>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "hedge/planner.h"
+#include "hedge/scenario.h"
+
+namespace hedge {
+
+enum class SweepParameter {
+  kSurvival,     // a robot's probability of surviving to the last checkpoint, in [0, 1]
+  kFailureRate,  // a robot's failure rate, >= 0
+  kReward,       // a destination's reward
+};
+std::string_view ToString(SweepParameter parameter);
+// Inverse of ToString ("survival", "failure_rate", "reward"); throws std::invalid_argument.
+SweepParameter ParseSweepParameter(std::string_view text);
+
+// `count` evenly spaced values from `low` to `high`, both included.
+struct SweepRange {
+  double low = 0.0;
+  double high = 1.0;
+  int count = 51;
+
+  std::vector<double> Values() const;
+};
+// "LO:HI:N" (e.g. "0:1:51"); throws std::invalid_argument naming the text and what is wrong
+// with it. The values themselves are checked by SweepSpec::Validate.
+SweepRange ParseSweepRange(std::string_view text);
+
+struct SweepSpec {
+  SweepParameter parameter = SweepParameter::kSurvival;
+  // The swept robot (survival, failure rate) or destination (reward), by name.
+  std::string target;
+  // The robot whose first waypoint is recorded. Empty: the first robot other than the swept one
+  // (for reward sweeps, the first robot).
+  std::string watched;
+  SweepRange range;
+  // Survival p = 0 would be an infinite failure rate: it is planned as this tiny p instead
+  // (rate -ln(p) / tau_k). p = 1 is rate 0.
+  double min_survival = 1e-9;
+  // Bisection steps spent locating the largest jump of the watched waypoint between two swept
+  // values (each one plan); 0 skips it.
+  int jump_bisections = 30;
+
+  // Every problem with the spec against `scenario`, naming the field and the value. Empty when
+  // the sweep can run.
+  std::vector<std::string> Validate(const Scenario& scenario) const;
+};
+
+struct SweepPoint {
+  double parameter = 0.0;
+  double expected_reward = 0.0;
+  // Where the watched robot is sent at time 0 (its destination if it is sent to finish there);
+  // NaN when the root is not a decision node (one robot alive, or no checkpoint).
+  Eigen::Vector2d first_waypoint =
+      Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
+};
+
+// A discontinuity of the watched waypoint: between `low` and `high` (bisected down to
+// SweepSpec::jump_bisections steps) the waypoint leaps from `before` to `after`.
+struct SweepJump {
+  double low = 0.0;
+  double high = 0.0;
+  Eigen::Vector2d before = Eigen::Vector2d::Zero();
+  Eigen::Vector2d after = Eigen::Vector2d::Zero();
+};
+
+struct SweepResult {
+  // The scenario as given (before any swept value is applied), and the spec.
+  Scenario scenario;
+  SweepSpec spec;
+  // Index of the swept robot (or destination, for reward sweeps) and of the watched robot.
+  int target = -1;
+  int watched = -1;
+  std::vector<SweepPoint> points;
+  // The largest step of the watched waypoint between neighbouring values, when bisection shows
+  // it does not shrink: a jump, not a steep but continuous move.
+  std::optional<SweepJump> jump;
+};
+
+// `scenario` with the swept parameter set to `value` (survival mapped to a failure rate as
+// SweepSpec::min_survival says). Throws std::invalid_argument if the spec is invalid.
+Scenario ApplySweepValue(const Scenario& scenario, const SweepSpec& spec, double value);
+
+// Plans the scenario at every value of spec.range. Throws std::invalid_argument with every
+// problem of the spec (one per line), and whatever Planner::Solve throws.
+SweepResult RunSweep(const Scenario& scenario, const SweepSpec& spec,
+                     const Planner::Options& options = {});
+
+// "parameter,expected_reward,waypoint_x,waypoint_y" and one row per point (full precision,
+// "nan" for a missing waypoint).
+std::string ToCsv(const SweepResult& sweep);
+
+}  // namespace hedge

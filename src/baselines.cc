@@ -1,0 +1,246 @@
+#include "hedge/baselines.h"
+
+#include <bit>
+#include <functional>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "hedge/assignment.h"
+#include "simulate_internal.h"
+
+namespace hedge {
+namespace {
+
+// Where each alive robot is headed in one knowledge state: target[i] is robot i's destination
+// (-1: none). Called at decision nodes (the robots head for it) and at outcomes (their routes).
+using TargetRule = std::function<void(const BeliefNode& node, DestinationSet open,
+                                      const std::vector<Eigen::Vector2d>& positions,
+                                      std::vector<int>& target)>;
+
+// The optimal assignment of `robots` (all alive, at `positions` indexed by robot) to `open`,
+// as if nobody will fail, written into target.
+void AssignReactively(const Scenario& scenario, int j, RobotSet robots, DestinationSet open,
+                      const std::vector<Eigen::Vector2d>& positions, std::vector<int>& target) {
+  std::vector<int> rows;
+  std::vector<Eigen::Vector2d> at;
+  for (int i = 0; i < scenario.num_robots(); ++i) {
+    if (!Contains(robots, i)) continue;
+    rows.push_back(i);
+    at.push_back(positions[i]);
+  }
+  const std::vector<int> destination = internal::BestAssignment(scenario, j, rows, at, open);
+  for (std::size_t r = 0; r < rows.size(); ++r) target[rows[r]] = destination[r];
+}
+
+PolicyTree BuildWithRule(const Scenario& scenario, const BeliefTree::Options& options,
+                         const TargetRule& rule) {
+  const int n = scenario.num_robots();
+  std::vector<int> target(n, -1);
+  PolicyTree result = BuildPolicy(
+      scenario, options,
+      [&](const BeliefTree& tree, const BeliefNode& node,
+          const std::vector<Eigen::Vector2d>& positions, std::vector<Move>& moves) {
+        std::fill(target.begin(), target.end(), -1);
+        rule(node, tree.OpenDestinations(node.id), positions, target);
+        DestinationSet taken = node.closed;
+        for (int i = 0; i < n; ++i) {
+          if (Contains(node.alive, i)) {
+            moves[i] = HeadFor(scenario, tree, node, i, positions[i], target[i], &taken);
+          }
+        }
+      });
+  // The leaves: the same rule from where the robots are, as explicit routes.
+  const BeliefTree& tree = result.tree;
+  Policy& policy = result.policy;
+  policy.routes.assign(tree.outcome_nodes().size() * n, -1);
+  std::vector<Eigen::Vector2d> positions(n, Eigen::Vector2d::Zero());
+  for (std::size_t o = 0; o < tree.outcome_nodes().size(); ++o) {
+    const BeliefNode& node = tree.node(tree.outcome_nodes()[o]);
+    for (int i = 0; i < n; ++i) {
+      if (Contains(node.alive, i)) positions[i] = PositionAt(scenario, tree, policy, node.id, i);
+    }
+    std::fill(target.begin(), target.end(), -1);
+    const DestinationSet open = tree.OpenDestinations(node.id);
+    rule(node, open, positions, target);
+    DestinationSet used = 0;
+    for (int i = 0; i < n; ++i) {
+      if (!Contains(node.alive, i) || target[i] < 0) continue;
+      // A rule never sends two robots to one destination or one to a closed one; guard the
+      // routes' contract all the same.
+      if (!Contains(open, target[i]) || Contains(used, target[i])) continue;
+      used |= DestinationSet{1} << target[i];
+      policy.routes[o * n + i] = target[i];
+    }
+  }
+  return result;
+}
+
+constexpr std::string_view kBaselineSyntax = "reactive, fixed or straight:ROBOT=DESTINATION";
+
+}  // namespace
+
+std::string_view ToString(BaselineKind kind) {
+  switch (kind) {
+    case BaselineKind::kReactive: return "reactive";
+    case BaselineKind::kFixed: return "fixed";
+    case BaselineKind::kStraight: return "straight";
+  }
+  return "unknown";
+}
+
+BaselineKind ParseBaselineKind(std::string_view text) {
+  for (BaselineKind kind : {BaselineKind::kReactive, BaselineKind::kFixed, BaselineKind::kStraight}) {
+    if (ToString(kind) == text) return kind;
+  }
+  throw std::invalid_argument(
+      fmt::format("unknown baseline kind '{}' (expected reactive, fixed or straight)", text));
+}
+
+std::string BaselineName(const Scenario& scenario, const Baseline& baseline) {
+  if (baseline.kind != BaselineKind::kStraight) return std::string(ToString(baseline.kind));
+  return fmt::format("straight:{}={}", scenario.robots.at(baseline.robot).name,
+                     scenario.destinations.at(baseline.destination).name);
+}
+
+Baseline ParseBaseline(const Scenario& scenario, std::string_view text) {
+  const std::size_t colon = text.find(':');
+  const std::string_view kind_text = text.substr(0, colon);
+  Baseline baseline;
+  if (kind_text != "reactive" && kind_text != "fixed" && kind_text != "straight") {
+    throw std::invalid_argument(fmt::format("unknown policy '{}' (expected {})", text, kBaselineSyntax));
+  }
+  baseline.kind = ParseBaselineKind(kind_text);
+  if (baseline.kind != BaselineKind::kStraight) {
+    if (colon != std::string_view::npos) {
+      throw std::invalid_argument(
+          fmt::format("policy '{}' takes no argument (expected {})", text, kBaselineSyntax));
+    }
+    return baseline;
+  }
+  const std::string_view argument =
+      colon == std::string_view::npos ? std::string_view{} : text.substr(colon + 1);
+  const std::size_t equals = argument.find('=');
+  if (equals == std::string_view::npos || equals == 0 || equals + 1 == argument.size()) {
+    throw std::invalid_argument(fmt::format(
+        "policy '{}' needs ROBOT=DESTINATION, as in straight:{}={}", text,
+        scenario.robots.empty() ? "r1" : scenario.robots.front().name,
+        scenario.destinations.empty() ? "d1" : scenario.destinations.front().name));
+  }
+  const std::string_view robot = argument.substr(0, equals);
+  const std::string_view destination = argument.substr(equals + 1);
+  for (int i = 0; i < scenario.num_robots(); ++i) {
+    if (scenario.robots[i].name == robot) baseline.robot = i;
+  }
+  for (int d = 0; d < scenario.num_destinations(); ++d) {
+    if (scenario.destinations[d].name == destination) baseline.destination = d;
+  }
+  if (baseline.robot < 0) throw std::invalid_argument(fmt::format("no robot named '{}'", robot));
+  if (baseline.destination < 0) {
+    throw std::invalid_argument(fmt::format("no destination named '{}'", destination));
+  }
+  return baseline;
+}
+
+std::vector<Baseline> StandardBaselines(const Scenario& scenario, int max_straight_pairs) {
+  std::vector<Baseline> baselines = {{BaselineKind::kReactive}, {BaselineKind::kFixed}};
+  if (scenario.num_robots() * scenario.num_destinations() <= max_straight_pairs) {
+    for (int i = 0; i < scenario.num_robots(); ++i) {
+      for (int d = 0; d < scenario.num_destinations(); ++d) {
+        baselines.push_back({BaselineKind::kStraight, i, d});
+      }
+    }
+  }
+  return baselines;
+}
+
+PolicyTree ReactivePolicy(const Scenario& scenario, const BeliefTree::Options& options) {
+  return BuildWithRule(scenario, options,
+                       [&](const BeliefNode& node, DestinationSet open,
+                           const std::vector<Eigen::Vector2d>& positions, std::vector<int>& target) {
+                         AssignReactively(scenario, node.checkpoint, node.alive, open, positions, target);
+                       });
+}
+
+PolicyTree FixedPolicy(const Scenario& scenario, const BeliefTree::Options& options) {
+  if (const auto problems = scenario.Validate(); !problems.empty()) {
+    throw std::invalid_argument(fmt::format("invalid scenario: {}", problems.front()));
+  }
+  const int n = scenario.num_robots();
+  std::vector<Eigen::Vector2d> starts;
+  std::vector<int> robots;
+  for (int i = 0; i < n; ++i) {
+    robots.push_back(i);
+    starts.push_back(scenario.robots[i].start);
+  }
+  const DestinationSet all = scenario.num_destinations() == 64
+                                 ? ~DestinationSet{0}
+                                 : (DestinationSet{1} << scenario.num_destinations()) - 1;
+  const std::vector<int> initial = internal::BestAssignment(scenario, 0, robots, starts, all);
+  return BuildWithRule(
+      scenario, options,
+      [&](const BeliefNode& node, DestinationSet open, const std::vector<Eigen::Vector2d>& positions,
+          std::vector<int>& target) {
+        if (node.kind == NodeKind::kLoneSurvivor) {
+          const int i = std::countr_zero(node.alive);
+          target[i] = internal::BestLoneDestination(scenario, i, node.checkpoint, positions[i], open);
+          return;
+        }
+        RobotSet unassigned = 0;
+        DestinationSet left = open;
+        for (int i = 0; i < n; ++i) {
+          if (!Contains(node.alive, i)) continue;
+          if (initial[i] >= 0 && Contains(open, initial[i])) {
+            target[i] = initial[i];
+            left &= ~(DestinationSet{1} << initial[i]);
+          } else {
+            unassigned |= RobotSet{1} << i;
+          }
+        }
+        // At the final assignment every robot that can complete a task completes one
+        // (MODEL.md), so the robots without a destination of their own share what is left;
+        // before it they wait where they are.
+        if (node.kind == NodeKind::kFinal) {
+          AssignReactively(scenario, node.checkpoint, unassigned, left, positions, target);
+        }
+      });
+}
+
+PolicyTree StraightTowardPolicy(const Scenario& scenario, int robot, int destination,
+                                const BeliefTree::Options& options) {
+  if (robot < 0 || robot >= scenario.num_robots() || destination < 0 ||
+      destination >= scenario.num_destinations()) {
+    throw std::invalid_argument(fmt::format(
+        "StraightTowardPolicy: robot = {}, destination = {}: need 0 <= robot < {} and "
+        "0 <= destination < {}",
+        robot, destination, scenario.num_robots(), scenario.num_destinations()));
+  }
+  const DestinationSet mine = DestinationSet{1} << destination;
+  return BuildWithRule(
+      scenario, options,
+      [&](const BeliefNode& node, DestinationSet open, const std::vector<Eigen::Vector2d>& positions,
+          std::vector<int>& target) {
+        // Only the straight robot can close its destination, so while it is alive the
+        // destination is open; the fallback keeps the rule total all the same.
+        if (Contains(node.alive, robot) && (open & mine) != 0) {
+          target[robot] = destination;
+          AssignReactively(scenario, node.checkpoint, node.alive & ~(RobotSet{1} << robot),
+                           open & ~mine, positions, target);
+        } else {
+          AssignReactively(scenario, node.checkpoint, node.alive, open, positions, target);
+        }
+      });
+}
+
+PolicyTree BuildBaseline(const Scenario& scenario, const Baseline& baseline,
+                         const BeliefTree::Options& options) {
+  switch (baseline.kind) {
+    case BaselineKind::kReactive: return ReactivePolicy(scenario, options);
+    case BaselineKind::kFixed: return FixedPolicy(scenario, options);
+    case BaselineKind::kStraight:
+      return StraightTowardPolicy(scenario, baseline.robot, baseline.destination, options);
+  }
+  throw std::invalid_argument("BuildBaseline: unknown baseline kind");
+}
+
+}  // namespace hedge

@@ -1,0 +1,627 @@
+#include "hedge/simulate.h"
+
+#include <algorithm>
+#include <atomic>
+#include <bit>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <exception>
+#include <limits>
+#include <mutex>
+#include <stdexcept>
+#include <thread>
+
+#include <fmt/format.h>
+
+#include "hedge/assignment.h"
+#include "simulate_internal.h"
+
+namespace hedge {
+namespace internal {
+
+Drive DriveTo(const Scenario& scenario, int robot, int j, const Eigen::Vector2d& from, int d) {
+  const Destination& destination = scenario.destinations[d];
+  Drive drive;
+  drive.arrival =
+      scenario.CheckpointTime(j) + (from - destination.position).norm() / scenario.robots[robot].speed;
+  drive.reward = destination.reward - scenario.time_cost * drive.arrival;
+  const int k = scenario.num_checkpoints();
+  drive.report = k;
+  for (int r = std::max(j, 1); r <= k; ++r) {
+    if (scenario.CheckpointTime(r) >= drive.arrival) {
+      drive.report = r;
+      break;
+    }
+  }
+  return drive;
+}
+
+int BestLoneDestination(const Scenario& scenario, int robot, int j, const Eigen::Vector2d& from,
+                        DestinationSet open) {
+  int best = -1;
+  double best_value = -std::numeric_limits<double>::infinity();
+  for (int d = 0; d < scenario.num_destinations(); ++d) {
+    if (!Contains(open, d)) continue;
+    const Drive drive = DriveTo(scenario, robot, j, from, d);
+    const double value =
+        scenario.SurvivalProbability(robot, j, std::max(j, drive.report)) * drive.reward;
+    if (best < 0 || value > best_value) {
+      best = d;
+      best_value = value;
+    }
+  }
+  return best;
+}
+
+int BestUncertainFreeDestination(const Scenario& scenario, int robot, int j,
+                                 const Eigen::Vector2d& from, DestinationSet open) {
+  int best = -1;
+  double best_value = -std::numeric_limits<double>::infinity();
+  for (int d = 0; d < scenario.num_destinations(); ++d) {
+    if (!Contains(open, d)) continue;
+    const double value = DriveTo(scenario, robot, j, from, d).reward;
+    if (best < 0 || value > best_value) {
+      best = d;
+      best_value = value;
+    }
+  }
+  return best;
+}
+
+std::vector<int> BestAssignment(const Scenario& scenario, int j, const std::vector<int>& robots,
+                                const std::vector<Eigen::Vector2d>& positions,
+                                DestinationSet open) {
+  std::vector<int> columns;
+  for (int d = 0; d < scenario.num_destinations(); ++d) {
+    if (Contains(open, d)) columns.push_back(d);
+  }
+  std::vector<int> destination(robots.size(), -1);
+  if (robots.empty() || columns.empty()) return destination;
+  Eigen::MatrixXd reward(static_cast<Eigen::Index>(robots.size()),
+                         static_cast<Eigen::Index>(columns.size()));
+  for (std::size_t r = 0; r < robots.size(); ++r) {
+    for (std::size_t c = 0; c < columns.size(); ++c) {
+      reward(r, c) = DriveTo(scenario, robots[r], j, positions[r], columns[c]).reward;
+    }
+  }
+  const Assignment assignment = MaxRewardAssignment(reward);
+  for (std::size_t r = 0; r < robots.size(); ++r) {
+    const int c = assignment.column_of_row[r];
+    destination[r] = c < 0 ? -1 : columns[c];
+  }
+  return destination;
+}
+
+// What a trial walks: the belief tree reduced to survivor tests and payouts. Each test and
+// payout carries its own threshold so that a trial touches only the nodes on its path.
+struct SimulationProgram {
+  int num_robots = 0;
+  int num_checkpoints = 0;
+  std::vector<double> checkpoint_times;  // tau_0 = 0, ..., tau_k
+  std::vector<double> failure_rates;
+
+  // "Is `robot` alive at tau_checkpoint?": in a trial, iff its 63-bit uniform draw is below
+  // `threshold` = exp(-lambda * tau_checkpoint) * 2^63, so a trial needs no logarithm.
+  struct Test {
+    std::uint64_t threshold = 0;
+    int robot = 0;
+    int checkpoint = 0;
+  };
+  // A reward that counts iff its robot is alive at the checkpoint where it reports.
+  struct Payout {
+    Test alive;
+    double reward = 0.0;
+  };
+  // One per tree node, same ids. Decision nodes have tests_count > 0, one test per alive robot
+  // at the next checkpoint: the child is children[children_begin + bits], bit r set iff test r
+  // passes. Payouts: a decision node's finishes, an outcome's routes.
+  struct Node {
+    int tests_begin = 0;
+    int tests_count = 0;
+    int children_begin = 0;
+    int payouts_begin = 0;
+    int payouts_count = 0;
+  };
+  std::vector<Node> nodes;
+  std::vector<Test> tests;
+  std::vector<int> children;
+  std::vector<Payout> payouts;
+
+  Test MakeTest(int robot, int checkpoint) const {
+    const double survival = std::exp(-failure_rates[robot] * checkpoint_times[checkpoint]);
+    // Exactly 2^63 for survival 1, which every 63-bit draw is below.
+    return {static_cast<std::uint64_t>(std::ldexp(std::clamp(survival, 0.0, 1.0), 63)), robot,
+            checkpoint};
+  }
+
+  template <typename Alive>
+  double Walk(const Alive& alive) const {
+    double total = 0.0;
+    int id = 0;
+    for (;;) {
+      const Node& node = nodes[id];
+      const Payout* payout = payouts.data() + node.payouts_begin;
+      for (int q = 0; q < node.payouts_count; ++q) {
+        // Multiplied, not branched on: whether a robot survives is a coin flip per trial.
+        total += payout[q].reward * static_cast<double>(alive(payout[q].alive));
+      }
+      if (node.tests_count == 0) return total;
+      const Test* test = tests.data() + node.tests_begin;
+      unsigned bits = 0;
+      for (int r = 0; r < node.tests_count; ++r) bits |= static_cast<unsigned>(alive(test[r])) << r;
+      id = children[node.children_begin + bits];
+    }
+  }
+};
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double SecondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// Counter-based randomness: SplitMix64's output function applied to key + counter * gamma,
+// i.e. SplitMix64 jumped to position `counter`. Any trial can be drawn alone, in any order.
+constexpr std::uint64_t kGamma = 0x9e3779b97f4a7c15ull;
+
+inline std::uint64_t Mix(std::uint64_t z) {
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+  return z ^ (z >> 31);
+}
+
+inline std::uint64_t StreamKey(std::uint64_t seed) { return Mix(seed + kGamma); }
+
+// Robot i's 63-bit uniform draw in trial t.
+inline std::uint64_t Draw(std::uint64_t key, std::int64_t trial, int num_robots, int robot) {
+  const std::uint64_t counter =
+      static_cast<std::uint64_t>(trial) * static_cast<std::uint64_t>(num_robots) +
+      static_cast<std::uint64_t>(robot);
+  return Mix(key + counter * kGamma) >> 1;
+}
+
+constexpr int kMaxThreads = 1024;
+constexpr int kMaxRunningAveragePoints = 1'000'000;
+
+// Trial counts 1 = t_0 < ... < t_last = trials, evenly spaced in log(t).
+std::vector<std::int64_t> LogSpacedPoints(std::int64_t trials, int count) {
+  std::vector<std::int64_t> points;
+  if (count <= 0) return points;
+  const double log_trials = std::log(static_cast<double>(trials));
+  for (int p = 0; p < count; ++p) {
+    const double fraction = count == 1 ? 1.0 : static_cast<double>(p) / (count - 1);
+    const auto t = std::clamp<std::int64_t>(std::llround(std::exp(log_trials * fraction)), 1, trials);
+    if (points.empty() || t > points.back()) points.push_back(t);
+  }
+  if (points.back() != trials) points.push_back(trials);
+  return points;
+}
+
+}  // namespace
+}  // namespace internal
+
+std::string_view ToString(SimulationTermination termination) {
+  switch (termination) {
+    case SimulationTermination::kCompleted: return "completed";
+    case SimulationTermination::kTimeLimit: return "time_limit";
+    case SimulationTermination::kCancelled: return "cancelled";
+  }
+  return "unknown";
+}
+
+SimulationTermination ParseSimulationTermination(std::string_view text) {
+  for (SimulationTermination t : {SimulationTermination::kCompleted, SimulationTermination::kTimeLimit,
+                                  SimulationTermination::kCancelled}) {
+    if (ToString(t) == text) return t;
+  }
+  throw std::invalid_argument(fmt::format("unknown simulation termination '{}'", text));
+}
+
+bool Simulator::Options::IsValid(std::string* why) const {
+  auto fail = [why](std::string message) {
+    if (why) *why = std::move(message);
+    return false;
+  };
+  if (trials < 1 || trials > kMaxTrials) {
+    return fail(fmt::format("trials = {}: must be between 1 and {}", trials, kMaxTrials));
+  }
+  if (threads < 0 || threads > internal::kMaxThreads) {
+    return fail(fmt::format("threads = {}: must be between 0 (all hardware threads) and {}", threads,
+                            internal::kMaxThreads));
+  }
+  if (running_average_points < 0 || running_average_points > internal::kMaxRunningAveragePoints) {
+    return fail(fmt::format("running_average_points = {}: must be between 0 and {}",
+                            running_average_points, internal::kMaxRunningAveragePoints));
+  }
+  if (!std::isfinite(max_seconds) || max_seconds < 0.0) {
+    return fail(fmt::format("max_seconds = {}: must be finite and >= 0 (0: no limit)", max_seconds));
+  }
+  return true;
+}
+
+std::string Simulator::Summary::BriefReport() const {
+  return fmt::format("hedge simulate: {}, {} trials, mean {:.6f} +- {:.6f} (95% [{:.6f}, {:.6f}]), "
+                     "{:.3f} s, {:.3g} trials/s",
+                     ToString(termination), trials, mean, standard_error, ci95[0], ci95[1], seconds,
+                     trials_per_second);
+}
+
+std::string Simulator::Summary::FullReport() const {
+  return fmt::format(
+      "Simulation summary\n"
+      "  termination          {}\n"
+      "  message              {}\n"
+      "  trials               {} of {}\n"
+      "  seed                 {}\n"
+      "  threads              {}\n"
+      "  mean                 {:.9f}\n"
+      "  standard deviation   {:.9f}\n"
+      "  standard error       {:.9f}\n"
+      "  95% interval         [{:.9f}, {:.9f}]\n"
+      "  seconds              {:.6f}\n"
+      "  trials per second    {:.4g}\n",
+      ToString(termination), message, trials, requested_trials, seed, threads, mean,
+      standard_deviation, standard_error, ci95[0], ci95[1], seconds, trials_per_second);
+}
+
+Simulator::Simulator(const Scenario& scenario, const BeliefTree& tree, const Policy& policy) {
+  if (const auto problems = scenario.Validate(); !problems.empty()) {
+    throw std::invalid_argument(fmt::format("Simulator: invalid scenario: {}", problems.front()));
+  }
+  const int n = scenario.num_robots();
+  const int m = scenario.num_destinations();
+  const int k = scenario.num_checkpoints();
+  if (n > 32) {  // RobotSet's width; a trial keeps one draw per robot on the stack
+    throw std::invalid_argument(fmt::format("Simulator: {} robots; at most 32 are supported", n));
+  }
+  if (tree.num_robots() != n || tree.num_destinations() != m || tree.num_nodes() == 0) {
+    throw std::invalid_argument(fmt::format(
+        "Simulator: the tree has {} robots, {} destinations and {} nodes; the scenario has {} "
+        "robots and {} destinations",
+        tree.num_robots(), tree.num_destinations(), tree.num_nodes(), n, m));
+  }
+  const std::size_t num_waypoints = static_cast<std::size_t>(tree.num_decision_nodes()) * n;
+  if (policy.num_robots != n || policy.waypoints.size() != num_waypoints) {
+    throw std::invalid_argument(fmt::format(
+        "Simulator: policy.num_robots = {} with {} waypoints; the tree needs {} robots and {} "
+        "waypoints",
+        policy.num_robots, policy.waypoints.size(), n, num_waypoints));
+  }
+  const std::size_t num_routes = tree.outcome_nodes().size() * n;
+  if (!policy.routes.empty() && policy.routes.size() != num_routes) {
+    throw std::invalid_argument(fmt::format(
+        "Simulator: policy.routes has {} entries; the tree needs 0 or {}", policy.routes.size(),
+        num_routes));
+  }
+  for (const BeliefNode& node : tree.nodes()) {
+    if (node.checkpoint < 0 || node.checkpoint > k || (node.kind == NodeKind::kDecision && node.checkpoint >= k)) {
+      throw std::invalid_argument(fmt::format(
+          "Simulator: tree node {} is at checkpoint {}, but the scenario has {} checkpoints",
+          node.id, node.checkpoint, k));
+    }
+  }
+  // Robots cannot be where they cannot drive to; a tolerance for waypoints the optimiser put
+  // on the rim of their disc.
+  if (const auto problems = CheckReachable(scenario, tree, policy, 1e-6); !problems.empty()) {
+    throw std::invalid_argument(fmt::format("Simulator: the policy cannot be driven: {}", problems.front()));
+  }
+
+  auto program = std::make_shared<internal::SimulationProgram>();
+  internal::SimulationProgram& p = *program;
+  p.num_robots = n;
+  p.num_checkpoints = k;
+  for (int c = 0; c <= k; ++c) p.checkpoint_times.push_back(scenario.CheckpointTime(c));
+  for (int i = 0; i < n; ++i) p.failure_rates.push_back(scenario.robots[i].failure_rate);
+
+  std::vector<int> outcome_index(tree.num_nodes(), -1);
+  for (std::size_t o = 0; o < tree.outcome_nodes().size(); ++o) {
+    outcome_index[tree.outcome_nodes()[o]] = static_cast<int>(o);
+  }
+  p.nodes.resize(tree.num_nodes());
+  std::vector<int> alive;
+  std::vector<Eigen::Vector2d> positions;
+  for (const BeliefNode& node : tree.nodes()) {
+    internal::SimulationProgram::Node& out = p.nodes[node.id];
+    out.payouts_begin = static_cast<int>(p.payouts.size());
+    alive.clear();
+    positions.clear();
+    for (int i = 0; i < n; ++i) {
+      if (!Contains(node.alive, i)) continue;
+      alive.push_back(i);
+      positions.push_back(PositionAt(scenario, tree, policy, node.id, i));
+    }
+    const int j = node.checkpoint;
+    if (node.kind == NodeKind::kDecision) {
+      if (alive.size() > 30) {
+        throw std::invalid_argument(fmt::format(
+            "Simulator: node {} has {} alive robots; at most 30 are supported", node.id, alive.size()));
+      }
+      // A finisher's reward counts iff it survives the interval, to report at tau_{j+1}.
+      for (std::size_t r = 0; r < alive.size(); ++r) {
+        const int d = tree.FinishDestination(node.id, alive[r]);
+        if (d < 0) continue;
+        const internal::Drive drive = internal::DriveTo(scenario, alive[r], j, positions[r], d);
+        p.payouts.push_back({p.MakeTest(alive[r], j + 1), drive.reward});
+      }
+      out.tests_begin = static_cast<int>(p.tests.size());
+      out.tests_count = static_cast<int>(alive.size());
+      for (int i : alive) p.tests.push_back(p.MakeTest(i, j + 1));
+      // Survivor bits -> child, from the children's own knowledge states.
+      out.children_begin = static_cast<int>(p.children.size());
+      const std::size_t table = std::size_t{1} << alive.size();
+      p.children.resize(p.children.size() + table, -1);
+      for (int c = node.first_child; c < node.first_child + node.num_children; ++c) {
+        const BeliefNode& child = tree.node(c);
+        const RobotSet survivors = child.alive | (child.finished & ~node.finished);
+        unsigned bits = 0;
+        for (std::size_t r = 0; r < alive.size(); ++r) {
+          bits |= static_cast<unsigned>(Contains(survivors, alive[r])) << r;
+        }
+        int& slot = p.children[out.children_begin + bits];
+        if (slot >= 0 || (survivors & ~node.alive) != 0) {
+          throw std::invalid_argument(
+              fmt::format("Simulator: tree node {} has inconsistent children", node.id));
+        }
+        slot = c;
+      }
+      for (std::size_t b = 0; b < table; ++b) {
+        if (p.children[out.children_begin + b] < 0) {
+          throw std::invalid_argument(fmt::format(
+              "Simulator: tree node {} lacks the child for survivor pattern {}", node.id, b));
+        }
+      }
+    } else if (!alive.empty()) {
+      const int o = outcome_index[node.id];
+      if (o < 0) {
+        throw std::invalid_argument(
+            fmt::format("Simulator: tree node {} has survivors but is not an outcome", node.id));
+      }
+      const DestinationSet open = tree.OpenDestinations(node.id);
+      std::vector<int> destination(alive.size(), -1);
+      if (!policy.routes.empty()) {
+        DestinationSet used = 0;
+        for (std::size_t r = 0; r < alive.size(); ++r) {
+          const int d = policy.routes[static_cast<std::size_t>(o) * n + alive[r]];
+          if (d < 0) continue;
+          if (d >= m || !Contains(open, d) || Contains(used, d)) {
+            throw std::invalid_argument(fmt::format(
+                "Simulator: policy.routes[{}] = {} at outcome node {}: the destination must be "
+                "open there and taken by one robot only",
+                static_cast<std::size_t>(o) * n + alive[r], d, node.id));
+          }
+          used |= DestinationSet{1} << d;
+          destination[r] = d;
+        }
+      } else if (alive.size() == 1) {
+        destination[0] = internal::BestLoneDestination(scenario, alive[0], j, positions[0], open);
+      } else {
+        destination = internal::BestAssignment(scenario, j, alive, positions, open);
+      }
+      for (std::size_t r = 0; r < alive.size(); ++r) {
+        if (destination[r] < 0) continue;
+        const internal::Drive drive =
+            internal::DriveTo(scenario, alive[r], j, positions[r], destination[r]);
+        p.payouts.push_back({p.MakeTest(alive[r], std::max(j, drive.report)), drive.reward});
+      }
+    }
+    out.payouts_count = static_cast<int>(p.payouts.size()) - out.payouts_begin;
+  }
+  program_ = std::move(program);
+}
+
+double Simulator::Trial(std::uint64_t seed, std::int64_t trial) const {
+  const internal::SimulationProgram& p = *program_;
+  const std::uint64_t key = internal::StreamKey(seed);
+  std::uint64_t draw[32];
+  for (int i = 0; i < p.num_robots; ++i) draw[i] = internal::Draw(key, trial, p.num_robots, i);
+  return p.Walk([&](const internal::SimulationProgram::Test& test) {
+    return draw[test.robot] < test.threshold;
+  });
+}
+
+std::vector<double> Simulator::FailureTimes(std::uint64_t seed, std::int64_t trial) const {
+  const internal::SimulationProgram& p = *program_;
+  const std::uint64_t key = internal::StreamKey(seed);
+  const double last = p.checkpoint_times.back();
+  std::vector<double> times(p.num_robots, std::numeric_limits<double>::infinity());
+  for (int i = 0; i < p.num_robots; ++i) {
+    if (p.failure_rates[i] == 0.0) continue;
+    // The draw's midpoint in (0, 1): T > tau iff u < exp(-lambda * tau), as in Trial.
+    const double u =
+        std::ldexp(static_cast<double>(internal::Draw(key, trial, p.num_robots, i)) + 0.5, -63);
+    const double t = -std::log(u) / p.failure_rates[i];
+    if (t <= last) times[i] = t;
+  }
+  return times;
+}
+
+double Simulator::Reward(std::span<const double> failure_times) const {
+  const internal::SimulationProgram& p = *program_;
+  if (static_cast<int>(failure_times.size()) != p.num_robots) {
+    throw std::invalid_argument(fmt::format("Simulator::Reward: {} failure times given for {} robots",
+                                            failure_times.size(), p.num_robots));
+  }
+  for (std::size_t i = 0; i < failure_times.size(); ++i) {
+    if (std::isnan(failure_times[i])) {
+      throw std::invalid_argument(fmt::format("Simulator::Reward: failure_times[{}] is NaN", i));
+    }
+  }
+  return p.Walk([&](const internal::SimulationProgram::Test& test) {
+    return test.checkpoint == 0 || failure_times[test.robot] > p.checkpoint_times[test.checkpoint];
+  });
+}
+
+Simulator::Summary Simulator::Run(const Options& options) const {
+  const auto start = internal::Clock::now();
+  if (std::string why; !options.IsValid(&why)) {
+    throw std::invalid_argument(fmt::format("Simulator::Options: {}", why));
+  }
+  const internal::SimulationProgram& p = *program_;
+  const std::int64_t trials = options.trials;
+  const std::uint64_t key = internal::StreamKey(options.seed);
+  // Blocks depend on the trial count only, never on the threads: each block's sums, combined
+  // in block order, give the same bits however the blocks were shared out.
+  const std::int64_t block_size = std::max<std::int64_t>(4096, (trials + 65535) / 65536);
+  const std::int64_t num_blocks = (trials + block_size - 1) / block_size;
+  int threads = options.threads > 0 ? options.threads
+                                    : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  threads = static_cast<int>(std::min<std::int64_t>(threads, num_blocks));
+
+  // Sums are of (reward - shift), shift a pilot estimate of the mean, so that the variance
+  // from sums of squares does not cancel catastrophically.
+  double shift = 0.0;
+  {
+    const std::int64_t pilot = std::min<std::int64_t>(trials, 256);
+    for (std::int64_t t = 0; t < pilot; ++t) shift += Trial(options.seed, t);
+    shift /= static_cast<double>(pilot);
+  }
+
+  const std::vector<std::int64_t> points = internal::LogSpacedPoints(trials, options.running_average_points);
+  struct Block {
+    double sum = 0.0;     // of (reward - shift)
+    double squares = 0.0;  // of (reward - shift)^2
+    bool done = false;
+  };
+  std::vector<Block> blocks(static_cast<std::size_t>(num_blocks));
+  // partial[q]: block-local sum up to running-average point q, inside the block holding it.
+  std::vector<double> partial(points.size(), 0.0);
+
+  std::atomic<std::int64_t> next_block{0};
+  std::atomic<std::int64_t> trials_done{0};
+  std::atomic<bool> stop{false};
+  std::atomic<int> workers_left{threads};
+  std::mutex mutex;
+  std::condition_variable finished;
+
+  const int n = p.num_robots;
+  auto run_trials = [&](std::int64_t begin, std::int64_t end, double& sum, double& squares) {
+    std::uint64_t draw[32];
+    for (std::int64_t t = begin; t < end; ++t) {
+      for (int i = 0; i < n; ++i) draw[i] = internal::Draw(key, t, n, i);
+      const double x = p.Walk([&](const internal::SimulationProgram::Test& test) {
+        return draw[test.robot] < test.threshold;
+      }) - shift;
+      sum += x;
+      squares += x * x;
+    }
+  };
+  auto worker = [&]() {
+    for (;;) {
+      const std::int64_t b = next_block.fetch_add(1, std::memory_order_relaxed);
+      // Block 0 always runs, so that a stopped run still has trials; a block claimed after a
+      // stop is dropped, and only the leading run of finished blocks is reported.
+      if (b >= num_blocks || (b > 0 && stop.load(std::memory_order_relaxed))) break;
+      const std::int64_t begin = b * block_size;
+      const std::int64_t end = std::min(trials, begin + block_size);
+      double sum = 0.0, squares = 0.0;
+      std::int64_t at = begin;
+      auto q = std::upper_bound(points.begin(), points.end(), begin);
+      for (; q != points.end() && *q <= end; ++q) {
+        run_trials(at, *q, sum, squares);
+        at = *q;
+        partial[q - points.begin()] = sum;
+      }
+      run_trials(at, end, sum, squares);
+      blocks[b] = {sum, squares, true};
+      trials_done.fetch_add(end - begin, std::memory_order_relaxed);
+    }
+    if (workers_left.fetch_sub(1) == 1) {
+      const std::lock_guard<std::mutex> lock(mutex);
+      finished.notify_all();
+    }
+  };
+
+  SimulationTermination termination = SimulationTermination::kCompleted;
+  std::exception_ptr callback_error;
+  {
+    std::vector<std::jthread> pool;
+    pool.reserve(threads);
+    for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
+    std::unique_lock<std::mutex> lock(mutex);
+    while (workers_left.load() > 0) {
+      finished.wait_for(lock, std::chrono::milliseconds(100));
+      if (workers_left.load() == 0 || stop.load()) continue;
+      if (options.max_seconds > 0.0 && internal::SecondsSince(start) > options.max_seconds) {
+        termination = SimulationTermination::kTimeLimit;
+        stop = true;
+      } else if (options.progress) {
+        lock.unlock();
+        bool go_on = false;
+        try {
+          go_on = options.progress(trials_done.load(), trials);
+        } catch (...) {
+          // Stop the workers first: the pool's destructor waits for them.
+          callback_error = std::current_exception();
+        }
+        lock.lock();
+        if (!go_on) {
+          termination = SimulationTermination::kCancelled;
+          stop = true;
+        }
+      }
+    }
+  }  // joins
+  if (callback_error) std::rethrow_exception(callback_error);
+
+  std::int64_t leading = 0;
+  while (leading < num_blocks && blocks[leading].done) ++leading;
+  const std::int64_t ran = std::min(trials, leading * block_size);
+  if (ran == trials) termination = SimulationTermination::kCompleted;
+
+  Summary summary;
+  summary.termination = termination;
+  summary.requested_trials = trials;
+  summary.trials = ran;
+  summary.seed = options.seed;
+  summary.threads = threads;
+  double sum = 0.0, squares = 0.0;
+  std::size_t q = 0;
+  for (std::int64_t b = 0; b < leading; ++b) {
+    const std::int64_t end = std::min(trials, (b + 1) * block_size);
+    for (; q < points.size() && points[q] <= end; ++q) {
+      summary.running_average.push_back(
+          {points[q], shift + (sum + partial[q]) / static_cast<double>(points[q])});
+    }
+    sum += blocks[b].sum;
+    squares += blocks[b].squares;
+  }
+  const double count = static_cast<double>(ran);
+  summary.mean = shift + sum / count;
+  if (ran > 1) {
+    const double variance = std::max(0.0, (squares - sum * sum / count) / (count - 1.0));
+    summary.standard_deviation = std::sqrt(variance);
+    summary.standard_error = summary.standard_deviation / std::sqrt(count);
+  }
+  constexpr double kZ95 = 1.959963984540054;
+  summary.ci95 = {summary.mean - kZ95 * summary.standard_error,
+                  summary.mean + kZ95 * summary.standard_error};
+  if (options.running_average_points > 0 &&
+      (summary.running_average.empty() || summary.running_average.back().trial != ran)) {
+    summary.running_average.push_back({ran, summary.mean});
+  }
+  summary.seconds = internal::SecondsSince(start);
+  summary.trials_per_second = summary.seconds > 0.0 ? count / summary.seconds : 0.0;
+  switch (termination) {
+    case SimulationTermination::kCompleted:
+      summary.message = fmt::format("{} trials on {} threads", ran, threads);
+      break;
+    case SimulationTermination::kTimeLimit:
+      summary.message = fmt::format("stopped at the time limit of {} s after {} of {} trials",
+                                    options.max_seconds, ran, trials);
+      break;
+    case SimulationTermination::kCancelled:
+      summary.message = fmt::format("cancelled after {} of {} trials", ran, trials);
+      break;
+  }
+  return summary;
+}
+
+SimulationSummary Simulate(const Scenario& scenario, const BeliefTree& tree, const Policy& policy,
+                           const Simulator::Options& options) {
+  return Simulator(scenario, tree, policy).Run(options);
+}
+
+}  // namespace hedge

@@ -1,0 +1,560 @@
+// Figures: every figure type for every shipped scenario, in every format, checked as a reader's
+// tools would check them (SVG parses as XML, PNG has the requested size and is not blank), and
+// the sweep that shows the thesis' Figure 13 jump.
+#include "hedge/render.h"
+
+#include <cairo.h>
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <random>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "../src/render_internal.h"
+#include "hedge/planner.h"
+#include "hedge/sweep.h"
+
+#ifndef HEDGE_SCENARIO_DIR
+#define HEDGE_SCENARIO_DIR "scenarios"
+#endif
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::vector<fs::path> ShippedScenarios() {
+  std::vector<fs::path> paths;
+  for (const fs::directory_entry& entry : fs::directory_iterator(HEDGE_SCENARIO_DIR)) {
+    if (entry.path().extension() == ".yaml") paths.push_back(entry.path());
+  }
+  std::sort(paths.begin(), paths.end());
+  return paths;
+}
+
+// Figures need a plan, not the best one: a single start keeps the larger scenarios quick.
+hedge::Planner::Options QuickPlanner() {
+  hedge::Planner::Options options;
+  options.max_starts = 1;
+  options.max_alternations = 5;
+  options.max_lbfgs_iterations = 100;
+  return options;
+}
+
+const hedge::Plan& PlanFor(const fs::path& path) {
+  static std::map<fs::path, hedge::Plan> plans;
+  auto it = plans.find(path);
+  if (it == plans.end()) {
+    it = plans
+             .emplace(path,
+                      hedge::Planner(QuickPlanner()).Solve(hedge::LoadScenarioFile(path.string())))
+             .first;
+  }
+  return it->second;
+}
+
+hedge::Plan ThesisPlan(std::string_view file) {
+  return hedge::Planner().Solve(
+      hedge::LoadScenarioFile((fs::path(HEDGE_SCENARIO_DIR) / file).string()));
+}
+
+// A minimal XML well-formedness check: balanced, properly nested tags with quoted attributes,
+// one root element, entities well formed. Returns an empty string when well formed, else what
+// is wrong and where.
+std::string XmlProblem(std::string_view xml) {
+  std::vector<std::string> open;
+  int roots = 0;
+  std::size_t i = 0;
+  auto is_name_char = [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == ':' || c == '-' ||
+           c == '.';
+  };
+  auto where = [&](std::string_view what) {
+    return std::string(what) + " at " + std::to_string(i);
+  };
+  while (i < xml.size()) {
+    if (xml[i] != '<') {
+      if (xml[i] == '&') {
+        const std::size_t semi = xml.find(';', i);
+        if (semi == std::string_view::npos || semi - i > 10) return where("bad entity");
+      } else if (open.empty() && !std::isspace(static_cast<unsigned char>(xml[i]))) {
+        return where("text outside the root element");
+      }
+      ++i;
+      continue;
+    }
+    if (xml.substr(i, 4) == "<!--") {
+      const std::size_t end = xml.find("-->", i);
+      if (end == std::string_view::npos) return where("unterminated comment");
+      i = end + 3;
+    } else if (xml.substr(i, 2) == "<?") {
+      const std::size_t end = xml.find("?>", i);
+      if (end == std::string_view::npos) return where("unterminated declaration");
+      i = end + 2;
+    } else if (xml.substr(i, 9) == "<![CDATA[") {
+      const std::size_t end = xml.find("]]>", i);
+      if (end == std::string_view::npos) return where("unterminated CDATA");
+      i = end + 3;
+    } else if (xml.substr(i, 2) == "<!") {
+      const std::size_t end = xml.find('>', i);
+      if (end == std::string_view::npos) return where("unterminated declaration");
+      i = end + 1;
+    } else if (xml.substr(i, 2) == "</") {
+      std::size_t j = i + 2;
+      while (j < xml.size() && is_name_char(xml[j])) ++j;
+      const std::string name(xml.substr(i + 2, j - i - 2));
+      while (j < xml.size() && std::isspace(static_cast<unsigned char>(xml[j]))) ++j;
+      if (j >= xml.size() || xml[j] != '>') return where("bad end tag");
+      if (open.empty() || open.back() != name)
+        return where("end tag </" + name + "> does not match");
+      open.pop_back();
+      i = j + 1;
+    } else {
+      std::size_t j = i + 1;
+      while (j < xml.size() && is_name_char(xml[j])) ++j;
+      const std::string name(xml.substr(i + 1, j - i - 1));
+      if (name.empty()) return where("bad start tag");
+      bool self_closing = false;
+      while (true) {
+        while (j < xml.size() && std::isspace(static_cast<unsigned char>(xml[j]))) ++j;
+        if (j >= xml.size()) return where("unterminated tag <" + name + ">");
+        if (xml[j] == '>') {
+          ++j;
+          break;
+        }
+        if (xml.substr(j, 2) == "/>") {
+          self_closing = true;
+          j += 2;
+          break;
+        }
+        const std::size_t attribute = j;
+        while (j < xml.size() && is_name_char(xml[j])) ++j;
+        if (j == attribute || j >= xml.size() || xml[j] != '=')
+          return where("bad attribute in <" + name + ">");
+        ++j;
+        if (j >= xml.size() || (xml[j] != '"' && xml[j] != '\''))
+          return where("unquoted attribute");
+        const std::size_t close = xml.find(xml[j], j + 1);
+        if (close == std::string_view::npos) return where("unterminated attribute");
+        if (xml.substr(j + 1, close - j - 1).find('<') != std::string_view::npos) {
+          return where("'<' in an attribute");
+        }
+        j = close + 1;
+      }
+      if (open.empty()) ++roots;
+      if (!self_closing) open.push_back(name);
+      i = j;
+    }
+  }
+  if (!open.empty()) return "unclosed <" + open.back() + ">";
+  if (roots != 1) return "expected one root element, found " + std::to_string(roots);
+  return "";
+}
+
+int Occurrences(std::string_view text, std::string_view what) {
+  int count = 0;
+  for (std::size_t at = text.find(what); at != std::string_view::npos;
+       at = text.find(what, at + 1)) {
+    ++count;
+  }
+  return count;
+}
+
+int ExpectedWaypointSegments(const hedge::Plan& plan) {
+  int segments = 0;
+  for (int id : plan.tree.decision_nodes()) segments += hedge::Count(plan.tree.node(id).alive);
+  return segments;
+}
+
+struct PngInfo {
+  int width = 0;
+  int height = 0;
+  double luminance_variance = 0.0;
+  double non_white_fraction = 0.0;
+};
+
+// Reads the size from the IHDR chunk, then decodes with Cairo to look at the pixels.
+PngInfo InspectPng(const std::string& bytes) {
+  PngInfo info;
+  REQUIRE(bytes.size() > 33);
+  REQUIRE(bytes.substr(0, 8) == std::string("\x89PNG\r\n\x1a\n", 8));
+  REQUIRE(bytes.substr(12, 4) == "IHDR");
+  auto be32 = [&](std::size_t at) {
+    return (static_cast<std::uint32_t>(static_cast<unsigned char>(bytes[at])) << 24) |
+           (static_cast<std::uint32_t>(static_cast<unsigned char>(bytes[at + 1])) << 16) |
+           (static_cast<std::uint32_t>(static_cast<unsigned char>(bytes[at + 2])) << 8) |
+           static_cast<std::uint32_t>(static_cast<unsigned char>(bytes[at + 3]));
+  };
+  info.width = static_cast<int>(be32(16));
+  info.height = static_cast<int>(be32(20));
+
+  struct Reader {
+    const std::string* bytes;
+    std::size_t at = 0;
+  } reader{&bytes};
+  cairo_surface_t* image = cairo_image_surface_create_from_png_stream(
+      [](void* closure, unsigned char* data, unsigned int length) {
+        auto* r = static_cast<Reader*>(closure);
+        if (r->at + length > r->bytes->size()) return CAIRO_STATUS_READ_ERROR;
+        std::copy_n(r->bytes->data() + r->at, length, data);
+        r->at += length;
+        return CAIRO_STATUS_SUCCESS;
+      },
+      &reader);
+  REQUIRE(cairo_surface_status(image) == CAIRO_STATUS_SUCCESS);
+  CHECK(cairo_image_surface_get_width(image) == info.width);
+  CHECK(cairo_image_surface_get_height(image) == info.height);
+  cairo_surface_flush(image);
+  const unsigned char* data = cairo_image_surface_get_data(image);
+  const int stride = cairo_image_surface_get_stride(image);
+  double sum = 0.0;
+  double sum_sq = 0.0;
+  std::int64_t non_white = 0;
+  for (int y = 0; y < info.height; ++y) {
+    const auto* row = reinterpret_cast<const std::uint32_t*>(data + y * stride);
+    for (int x = 0; x < info.width; ++x) {
+      const std::uint32_t p = row[x];
+      const double l = 0.299 * ((p >> 16) & 0xff) + 0.587 * ((p >> 8) & 0xff) + 0.114 * (p & 0xff);
+      sum += l;
+      sum_sq += l * l;
+      if (l < 250) ++non_white;
+    }
+  }
+  const double n = static_cast<double>(info.width) * info.height;
+  info.luminance_variance = sum_sq / n - (sum / n) * (sum / n);
+  info.non_white_fraction = static_cast<double>(non_white) / n;
+  cairo_surface_destroy(image);
+  return info;
+}
+
+// A running average that wanders around `exact` and settles, like a Monte Carlo run.
+hedge::ConvergenceSeries SyntheticSeries(const std::string& label, double exact, unsigned seed) {
+  hedge::ConvergenceSeries series;
+  series.label = label;
+  series.exact = exact;
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(exact, 5.0);
+  double sum = 0.0;
+  for (std::int64_t n = 1; n <= 20000; ++n) {
+    sum += noise(rng);
+    series.points.emplace_back(n, sum / n);
+  }
+  return series;
+}
+
+hedge::SweepSpec QuickSweep(const hedge::Scenario& scenario) {
+  hedge::SweepSpec spec;
+  spec.parameter = hedge::SweepParameter::kSurvival;
+  spec.target = scenario.robots.back().name;
+  spec.range = {0.0, 1.0, 2};
+  spec.jump_bisections = 0;
+  return spec;
+}
+
+bool CanSweepSurvival(const hedge::Scenario& scenario) {
+  return scenario.num_robots() >= 2 && scenario.num_checkpoints() >= 1;
+}
+
+// Files in `dir` (hidden ones too), to check that failures leave nothing behind.
+std::vector<std::string> Listing(const fs::path& dir) {
+  std::vector<std::string> names;
+  for (const fs::directory_entry& entry : fs::directory_iterator(dir)) {
+    names.push_back(entry.path().filename().string());
+  }
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+struct TemporaryDirectory {
+  fs::path path;
+  TemporaryDirectory() {
+    path =
+        fs::temp_directory_path() / ("hedge_render_test_" + std::to_string(std::random_device{}()));
+    fs::create_directories(path);
+  }
+  ~TemporaryDirectory() {
+    std::error_code ignored;
+    fs::remove_all(path, ignored);
+  }
+};
+
+}  // namespace
+
+TEST_CASE("ImageFormatFromPath: the extension picks the format, case-insensitively") {
+  CHECK(hedge::ImageFormatFromPath("plan.svg") == hedge::ImageFormat::kSvg);
+  CHECK(hedge::ImageFormatFromPath("out/plan.PNG") == hedge::ImageFormat::kPng);
+  CHECK(hedge::ImageFormatFromPath("a.b/plan.pdf") == hedge::ImageFormat::kPdf);
+  CHECK_THROWS_WITH_AS(hedge::ImageFormatFromPath("plan.jpg"),
+                       doctest::Contains("unknown image extension '.jpg'"), std::invalid_argument);
+  CHECK_THROWS_WITH_AS(hedge::ImageFormatFromPath("plan"), doctest::Contains("no extension"),
+                       std::invalid_argument);
+  for (hedge::ImageFormat format :
+       {hedge::ImageFormat::kSvg, hedge::ImageFormat::kPng, hedge::ImageFormat::kPdf}) {
+    CHECK(hedge::ParseImageFormat(hedge::ToString(format)) == format);
+  }
+  CHECK_THROWS_WITH_AS(hedge::ParseImageFormat("gif"), doctest::Contains("'gif'"),
+                       std::invalid_argument);
+}
+
+TEST_CASE("RenderOptions: defaults are valid; sizes too small to read are not") {
+  std::string why;
+  CHECK(hedge::RenderOptions{}.IsValid(&why));
+  hedge::RenderOptions options;
+  options.width = 100;
+  CHECK_FALSE(options.IsValid(&why));
+  CHECK(why.find("width = 100") != std::string::npos);
+  CHECK_THROWS_WITH_AS(
+      hedge::RenderPlanToString(ThesisPlan("thesis_exp1.yaml"), options, hedge::ImageFormat::kSvg),
+      doctest::Contains("width = 100"), std::invalid_argument);
+}
+
+TEST_CASE(
+    "RenderPlan: every shipped scenario gives well-formed SVG with one waypoint path per "
+    "decision node and robot") {
+  for (const fs::path& path : ShippedScenarios()) {
+    CAPTURE(path);
+    const hedge::Plan& plan = PlanFor(path);
+    const std::string svg = hedge::RenderPlanToString(plan, {}, hedge::ImageFormat::kSvg);
+    CHECK(svg.rfind("<?xml", 0) == 0);
+    CHECK(XmlProblem(svg) == "");
+    // Each waypoint segment is its own <path>, the only strokes with a bevel join.
+    CHECK(Occurrences(svg, "stroke-linejoin:bevel") == ExpectedWaypointSegments(plan));
+    CHECK(Occurrences(svg, "<path") > ExpectedWaypointSegments(plan));
+  }
+}
+
+TEST_CASE(
+    "RenderPlan: every shipped scenario gives a PNG of the requested size that is not "
+    "blank, and a PDF") {
+  for (const fs::path& path : ShippedScenarios()) {
+    CAPTURE(path);
+    const hedge::Plan& plan = PlanFor(path);
+    const PngInfo png = InspectPng(hedge::RenderPlanToString(plan, {}, hedge::ImageFormat::kPng));
+    CHECK(png.width == 900);
+    CHECK(png.height == 700);
+    CHECK(png.luminance_variance > 100.0);
+    CHECK(png.non_white_fraction > 0.05);
+    const std::string pdf = hedge::RenderPlanToString(plan, {}, hedge::ImageFormat::kPdf);
+    CHECK(pdf.rfind("%PDF-", 0) == 0);
+    CHECK(pdf.find("%%EOF") != std::string::npos);
+  }
+  hedge::RenderOptions small;
+  small.width = 640;
+  small.height = 480;
+  const PngInfo png = InspectPng(
+      hedge::RenderPlanToString(ThesisPlan("thesis_fig14.yaml"), small, hedge::ImageFormat::kPng));
+  CHECK(png.width == 640);
+  CHECK(png.height == 480);
+  CHECK(png.luminance_variance > 100.0);
+}
+
+TEST_CASE("RenderPlan: the thesis' completion percentages are written on the routes") {
+  // Experiment 1 (Figure 5): r1 goes to d2 when r2 dies and it lives, 25.0%; r2 reaches d2
+  // 50.0% of the time whoever else lives (its two outcomes share one arrow).
+  const std::string exp1 =
+      hedge::RenderPlanToString(ThesisPlan("thesis_exp1.yaml"), {}, hedge::ImageFormat::kSvg);
+  const std::string exp1_pdf =
+      hedge::RenderPlanToString(ThesisPlan("thesis_exp1.yaml"), {}, hedge::ImageFormat::kPdf);
+  // Cairo draws text as glyphs in SVG, so count the dashed route arrows instead: one per
+  // distinct (robot, start, destination), three in experiment 1, plus the legend's sample.
+  CHECK(Occurrences(exp1, "stroke-dasharray:6,4") == 3 + 1);
+  CHECK(!exp1_pdf.empty());
+  // Experiment 3 (Figure 9): five distinct routes (r1 to d2 from P0 and P1, r1 to d1 from P1,
+  // r2 to d2 from P0 and P1).
+  const std::string exp3 =
+      hedge::RenderPlanToString(ThesisPlan("thesis_exp3.yaml"), {}, hedge::ImageFormat::kSvg);
+  CHECK(Occurrences(exp3, "stroke-dasharray:6,4") == 5 + 1);
+}
+
+TEST_CASE("RenderPlan: unknown extension and unwritable path throw and leave no file") {
+  const hedge::Plan plan = ThesisPlan("thesis_exp1.yaml");
+  TemporaryDirectory tmp;
+  CHECK_THROWS_WITH_AS(hedge::RenderPlan(plan, {}, (tmp.path / "plan.jpg").string()),
+                       doctest::Contains("'.jpg'"), std::invalid_argument);
+  CHECK(Listing(tmp.path).empty());
+  CHECK_THROWS_WITH_AS(hedge::RenderPlan(plan, {}, (tmp.path / "missing" / "plan.svg").string()),
+                       doctest::Contains("cannot write"), std::runtime_error);
+  CHECK(Listing(tmp.path).empty());
+  // The target is a directory: the rename fails, and the temporary file is cleaned up.
+  fs::create_directory(tmp.path / "taken.png");
+  CHECK_THROWS_WITH_AS(hedge::RenderPlan(plan, {}, (tmp.path / "taken.png").string()),
+                       doctest::Contains("cannot write"), std::runtime_error);
+  CHECK(Listing(tmp.path) == std::vector<std::string>{"taken.png"});
+  CHECK(fs::is_empty(tmp.path / "taken.png"));
+  // And a good path leaves exactly the image.
+  hedge::RenderPlan(plan, {}, (tmp.path / "plan.svg").string());
+  CHECK(Listing(tmp.path) == std::vector<std::string>{"plan.svg", "taken.png"});
+}
+
+TEST_CASE("RenderConvergence: every shipped scenario's exact reward against a running average") {
+  for (const fs::path& path : ShippedScenarios()) {
+    CAPTURE(path);
+    const double exact = PlanFor(path).evaluation.expected_reward;
+    const std::vector<hedge::ConvergenceSeries> series = {
+        SyntheticSeries("optimal plan", exact, 1), SyntheticSeries("never switch", exact - 0.3, 2)};
+    const std::string svg = hedge::RenderConvergenceToString(series, {}, hedge::ImageFormat::kSvg);
+    CHECK(XmlProblem(svg) == "");
+    const PngInfo png =
+        InspectPng(hedge::RenderConvergenceToString(series, {}, hedge::ImageFormat::kPng));
+    CHECK(png.width == 900);
+    CHECK(png.height == 700);
+    CHECK(png.luminance_variance > 50.0);
+    CHECK(
+        hedge::RenderConvergenceToString(series, {}, hedge::ImageFormat::kPdf).rfind("%PDF-", 0) ==
+        0);
+  }
+}
+
+TEST_CASE("RenderConvergence: empty or disordered series are refused") {
+  CHECK_THROWS_WITH_AS(hedge::RenderConvergenceToString({}, {}, hedge::ImageFormat::kSvg),
+                       doctest::Contains("no series"), std::invalid_argument);
+  hedge::ConvergenceSeries empty{"empty", {}, 1.0};
+  CHECK_THROWS_WITH_AS(hedge::RenderConvergenceToString({empty}, {}, hedge::ImageFormat::kSvg),
+                       doctest::Contains("'empty' has no points"), std::invalid_argument);
+  hedge::ConvergenceSeries backwards{"backwards", {{1, 0.5}, {3, 0.4}, {2, 0.45}}, std::nullopt};
+  CHECK_THROWS_WITH_AS(hedge::RenderConvergenceToString({backwards}, {}, hedge::ImageFormat::kSvg),
+                       doctest::Contains("trials > 3"), std::invalid_argument);
+}
+
+TEST_CASE("RenderSweep: every shipped scenario that can be swept gives SVG, PNG and PDF") {
+  for (const fs::path& path : ShippedScenarios()) {
+    CAPTURE(path);
+    const hedge::Scenario scenario = hedge::LoadScenarioFile(path.string());
+    if (!CanSweepSurvival(scenario)) continue;
+    const hedge::SweepResult sweep =
+        hedge::RunSweep(scenario, QuickSweep(scenario), QuickPlanner());
+    REQUIRE(sweep.points.size() == 2);
+    CHECK(XmlProblem(hedge::RenderSweepToString(sweep, {}, hedge::ImageFormat::kSvg)) == "");
+    const PngInfo png = InspectPng(hedge::RenderSweepToString(sweep, {}, hedge::ImageFormat::kPng));
+    CHECK(png.width == 900);
+    CHECK(png.height == 700);
+    CHECK(png.luminance_variance > 100.0);
+    CHECK(hedge::RenderSweepToString(sweep, {}, hedge::ImageFormat::kPdf).rfind("%PDF-", 0) == 0);
+  }
+}
+
+TEST_CASE(
+    "RunSweep: r1's first waypoint jumps across the hyperbola as r2's survival rises "
+    "(thesis Figure 13)") {
+  const hedge::Scenario scenario =
+      hedge::LoadScenarioFile((fs::path(HEDGE_SCENARIO_DIR) / "thesis_exp1.yaml").string());
+  hedge::SweepSpec spec;
+  spec.target = "r2";
+  spec.range = {0.0, 1.0, 21};
+  const hedge::SweepResult sweep = hedge::RunSweep(scenario, spec);
+  CHECK(sweep.watched == 0);
+  REQUIRE(sweep.points.size() == 21);
+  // r2 certainly dead: r1 heads straight for d2 (45 degrees down-right); certainly alive: d1.
+  const double h = 5.0 / std::sqrt(2.0);
+  CHECK(sweep.points.front().first_waypoint.x() == doctest::Approx(h).epsilon(1e-6));
+  CHECK(sweep.points.front().first_waypoint.y() == doctest::Approx(10 - h).epsilon(1e-6));
+  CHECK(sweep.points.back().first_waypoint.x() == doctest::Approx(-h).epsilon(1e-6));
+  // p = 0.5 is experiment 1 itself.
+  CHECK(sweep.points[10].expected_reward == doctest::Approx(0.659830).epsilon(1e-5));
+  REQUIRE(sweep.jump.has_value());
+  CHECK(sweep.jump->low > 0.6);
+  CHECK(sweep.jump->high < 0.7);
+  CHECK(sweep.jump->high - sweep.jump->low < 1e-6);
+  CHECK((sweep.jump->after - sweep.jump->before).norm() > 1.0);
+  // Lemma 3.2.6: the point jumps before it reaches the hyperbola. Just before the jump it is
+  // still on d2's side (|d2 - q| - |d1 - q| < M2 - M1 = 5), just after on d1's.
+  auto side = [&](const Eigen::Vector2d& q) {
+    return (scenario.destinations[1].position - q).norm() -
+           (scenario.destinations[0].position - q).norm();
+  };
+  CHECK(side(sweep.jump->before) < 5.0);
+  CHECK(side(sweep.jump->after) > 5.0);
+  // The CSV has a header and one row per value.
+  const std::string csv = hedge::ToCsv(sweep);
+  CHECK(csv.rfind("parameter,expected_reward,waypoint_x,waypoint_y\n", 0) == 0);
+  CHECK(std::count(csv.begin(), csv.end(), '\n') == 22);
+}
+
+TEST_CASE("ParseSweepRange: LO:HI:N, with messages naming what is wrong") {
+  const hedge::SweepRange range = hedge::ParseSweepRange("0:1:51");
+  CHECK(range.low == 0.0);
+  CHECK(range.high == 1.0);
+  CHECK(range.count == 51);
+  const std::vector<double> values = range.Values();
+  REQUIRE(values.size() == 51);
+  CHECK(values.front() == 0.0);
+  CHECK(values[25] == doctest::Approx(0.5));
+  CHECK(values.back() == 1.0);
+  CHECK_THROWS_WITH_AS(hedge::ParseSweepRange("0:1"), doctest::Contains("range '0:1'"),
+                       std::invalid_argument);
+  CHECK_THROWS_WITH_AS(hedge::ParseSweepRange("0:x:5"), doctest::Contains("HI 'x'"),
+                       std::invalid_argument);
+  CHECK_THROWS_WITH_AS(hedge::ParseSweepRange("0:1:1"), doctest::Contains("N = 1"),
+                       std::invalid_argument);
+  CHECK_THROWS_WITH_AS(hedge::ParseSweepRange("0:1:2.5"), doctest::Contains("N = 2.5"),
+                       std::invalid_argument);
+}
+
+TEST_CASE("SweepSpec: survival maps to a rate at the last checkpoint; bad specs are named") {
+  const hedge::Scenario scenario =
+      hedge::LoadScenarioFile((fs::path(HEDGE_SCENARIO_DIR) / "thesis_exp3.yaml").string());
+  hedge::SweepSpec spec;
+  spec.target = "r2";
+  CHECK(spec.Validate(scenario).empty());
+  CHECK(hedge::ApplySweepValue(scenario, spec, 0.5).robots[1].failure_rate ==
+        doctest::Approx(std::log(2.0) / 6.0));
+  CHECK(hedge::ApplySweepValue(scenario, spec, 1.0).robots[1].failure_rate == 0.0);
+  CHECK(hedge::ApplySweepValue(scenario, spec, 0.0).robots[1].failure_rate ==
+        doctest::Approx(-std::log(1e-9) / 6.0));
+  CHECK(hedge::ApplySweepValue(scenario, spec, 0.0).robots[0].failure_rate ==
+        scenario.robots[0].failure_rate);
+
+  hedge::SweepSpec unknown = spec;
+  unknown.target = "r9";
+  CHECK_THROWS_WITH_AS(hedge::RunSweep(scenario, unknown), doctest::Contains("'r9'"),
+                       std::invalid_argument);
+  hedge::SweepSpec too_high = spec;
+  too_high.range = {0.0, 2.0, 5};
+  CHECK_THROWS_WITH_AS(hedge::RunSweep(scenario, too_high), doctest::Contains("survival range 0:2"),
+                       std::invalid_argument);
+  hedge::SweepSpec reward;
+  reward.parameter = hedge::SweepParameter::kReward;
+  reward.target = "d2";
+  reward.range = {10.0, 30.0, 3};
+  CHECK(reward.Validate(scenario).empty());
+  CHECK(hedge::ApplySweepValue(scenario, reward, 30.0).destinations[1].reward == 30.0);
+  hedge::Scenario no_checkpoints = scenario;
+  no_checkpoints.checkpoints.clear();
+  CHECK_THROWS_WITH_AS(hedge::RunSweep(no_checkpoints, spec), doctest::Contains("no checkpoint"),
+                       std::invalid_argument);
+}
+
+TEST_CASE("SecondDestinationRegion: the boundary is the level set of eq. (17)") {
+  const hedge::Scenario scenario =
+      hedge::LoadScenarioFile((fs::path(HEDGE_SCENARIO_DIR) / "thesis_exp1.yaml").string());
+  const Eigen::Vector2d d1 = scenario.destinations[0].position;
+  const Eigen::Vector2d d2 = scenario.destinations[1].position;
+  using Kind = hedge::internal::PreferenceRegion::Kind;
+  const hedge::internal::PreferenceRegion region =
+      hedge::internal::SecondDestinationRegion(scenario, 1.0, {0, 5}, 20);
+  REQUIRE(region.kind == Kind::kSplit);
+  CHECK(region.offset == 5.0);
+  for (const Eigen::Vector2d& q : region.boundary) {
+    CHECK((d2 - q).norm() - (d1 - q).norm() == doctest::Approx(5.0).epsilon(1e-9));
+  }
+  // The vertex lies on the segment between the foci, 2.5 left of the midpoint (d1's side).
+  CHECK(region.boundary[region.boundary.size() / 2].x() == doctest::Approx(-2.5));
+  // Reaching beyond the requested disc.
+  CHECK((region.boundary.front() - Eigen::Vector2d(0, 5)).norm() > 20);
+  // Twice the speed doubles the offset: d2's region grows toward d1.
+  CHECK(hedge::internal::SecondDestinationRegion(scenario, 2.0, {0, 5}, 20).offset == 10.0);
+  // Thesis Figure 12: a reward gap of 20 with destinations 20 apart: d2 everywhere.
+  hedge::Scenario figure12 = scenario;
+  figure12.destinations[1].reward = 30.0;
+  CHECK(hedge::internal::SecondDestinationRegion(figure12, 1.0, {0, 5}, 20).kind ==
+        Kind::kSecondEverywhere);
+  figure12.destinations[1].reward = -10.0;
+  CHECK(hedge::internal::SecondDestinationRegion(figure12, 1.0, {0, 5}, 20).kind ==
+        Kind::kFirstEverywhere);
+}

@@ -1,0 +1,193 @@
+#!/usr/bin/env bash
+# Issue 7 through the CLI: every broken scenario exits 1 with one "error: " line per problem
+# naming the field, prints nothing on stdout and writes no file; resource limits name the size
+# and the limit; degenerate but valid scenarios plan. Needs $HEDGE and $SCENARIOS.
+set -u
+failures=0
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+
+fail() {
+  echo "FAIL: $*"
+  failures=$((failures + 1))
+}
+
+# Subcommands that read a scenario, when this build has them (others are added over time).
+readers=(plan)
+for sub in simulate render; do
+  if "$HEDGE" "$sub" --help >/dev/null 2>&1; then readers+=("$sub"); fi
+done
+
+# broken NAME PATTERN...: $tmp/NAME.yaml (from stdin) makes every reader exit 1, with nothing
+# on stdout, no output file, only "error: " lines on stderr, one matching each PATTERN.
+broken() {
+  local name=$1
+  shift
+  local file="$tmp/$name.yaml" before=$failures
+  cat >"$file"
+  for sub in "${readers[@]}"; do
+    local args=("$sub" "$file")
+    local image="$tmp/$name.$sub.svg"
+    if [ "$sub" = render ]; then args+=(-o "$image"); fi
+    "$HEDGE" "${args[@]}" >"$tmp/out" 2>"$tmp/err"
+    local status=$?
+    if [ "$status" -ne 1 ]; then
+      fail "$sub $name: status $status (want 1)"; head -5 "$tmp/err"; continue
+    fi
+    if [ -s "$tmp/out" ]; then fail "$sub $name: wrote to stdout on error"; fi
+    if [ -e "$image" ] || ls -A "$tmp" | grep -q '\.tmp'; then fail "$sub $name: left a file behind"; fi
+    if grep -qv '^error: ' "$tmp/err"; then
+      fail "$sub $name: stderr has lines that are not 'error: ...'"; head -5 "$tmp/err"
+    fi
+    for pattern in "$@"; do
+      if ! grep -qE -- "$pattern" "$tmp/err"; then
+        fail "$sub $name: no line matches '$pattern'"; head -5 "$tmp/err"
+      fi
+    done
+  done
+  if [ "$failures" -eq "$before" ]; then echo "ok: broken $name (${readers[*]})"; fi
+}
+
+# valid NAME PATTERN: `hedge plan` on $tmp/NAME.yaml (from stdin) exits 0 within 10 seconds
+# and prints PATTERN.
+valid() {
+  local name=$1 pattern=$2
+  local file="$tmp/$name.yaml"
+  cat >"$file"
+  local out status
+  out=$(timeout 10 "$HEDGE" plan "$file" 2>&1)
+  status=$?
+  if [ "$status" -ne 0 ] || ! grep -qE -- "$pattern" <<<"$out"; then
+    fail "plan $name: status $status, output:"; echo "$out" | head -10
+  else
+    echo "ok: valid $name"
+  fi
+}
+
+broken every_problem_once 'time_cost = -1: must be > 0' 'checkpoints\[1\] = 2: must be greater than checkpoints\[0\] = 3' \
+  'robots\[0\]\.speed = 0: must be > 0' 'robots\[1\]\.name = r1: duplicate of robots\[0\]\.name' \
+  'robots\[1\]\.survival\.probability = 1\.5: must be in \(0, 1\]' \
+  'destinations\[0\]\.reward = nan: must be finite' "destinations\[0\]\.postion: unknown key \(did you mean 'position'\?\)" \
+  'destinations\[0\]\.position: missing' <<'YAML'
+time_cost: -1
+checkpoints: [3, 2]
+robots:
+  - {name: r1, start: [0, 0], failure_rate: 0.1, speed: 0}
+  - {name: r1, start: [1, 0], survival: {probability: 1.5, time: 2}}
+destinations:
+  - {name: d1, postion: [0, 0], reward: .nan}
+YAML
+if [ "$(wc -l <"$tmp/err")" -ne 8 ]; then fail "every_problem_once: want 8 lines"; cat "$tmp/err"; fi
+
+broken malformed 'malformed YAML at line 4, column 1: end of sequence flow not found' <<'YAML'
+checkpoints: [5]
+robots:
+  - {name: r1, start: [0, 0
+YAML
+broken not_a_map 'top level must be a map' <<'YAML'
+- just a list
+YAML
+printf '' | broken empty_file 'empty document'
+broken two_documents 'second YAML document starts at line 6' <<'YAML'
+checkpoints: []
+robots: [{name: r1, start: [0, 0], failure_rate: 0}]
+destinations: [{name: d1, position: [1, 0], reward: 1}]
+---
+# pasted twice
+checkpoints: []
+YAML
+broken wrong_types 'checkpoints = 5: must be a list' 'robots\[0\]\.start = \[0\]: must be a list of 2 numbers' \
+  'destinations\[0\]\.reward = "10": must be a number' <<'YAML'
+checkpoints: 5
+robots: [{name: r1, start: [0], failure_rate: 0}]
+destinations: [{name: d1, position: [1, 0], reward: "10"}]
+YAML
+broken empty_lists 'robots: must not be empty' 'destinations: must not be empty' <<'YAML'
+checkpoints: [1]
+robots: []
+destinations: []
+YAML
+broken missing_keys '^error: checkpoints: missing' 'robots\[0\]\.failure_rate: missing' <<'YAML'
+robots: [{name: r1, start: [0, 0]}]
+destinations: [{name: d1, position: [1, 0], reward: 1}]
+YAML
+broken non_finite 'robots\[0\]\.start = \[inf, 0\]: must be finite' 'checkpoints\[0\] = 1e400: must be finite' <<'YAML'
+checkpoints: [1e400]
+robots: [{name: r1, start: [.inf, 0], failure_rate: 0}]
+destinations: [{name: d1, position: [1, 0], reward: 1}]
+YAML
+broken magnitudes 'destinations\[0\]\.position = .*: coordinates must be between -1e12 and 1e12' \
+  'robots\[0\]\.speed = 1e-13: must be at least 1e-12' 'destinations\[0\]\.reward = .*: must be between -1e12 and 1e12' <<'YAML'
+checkpoints: [1]
+robots: [{name: r1, start: [0, 0], failure_rate: 0, speed: 1e-13}]
+destinations: [{name: d1, position: [1e13, 0], reward: -2e12}]
+YAML
+broken duplicate_checkpoints 'checkpoints\[1\] = 1: must be greater than checkpoints\[0\] = 1' <<'YAML'
+checkpoints: [1, 1]
+robots: [{name: r1, start: [0, 0], failure_rate: 0}]
+destinations: [{name: d1, position: [1, 0], reward: 1}]
+YAML
+broken survival_zero 'robots\[0\]\.survival\.probability = 0: must be in \(0, 1\]' <<'YAML'
+checkpoints: [1]
+robots: [{name: r1, start: [0, 0], survival: {probability: 0, time: 1}}]
+destinations: [{name: d1, position: [1, 0], reward: 1}]
+YAML
+printf 'checkpoints: [1]\nrobots: [{name: "r\\x01", start: [0, 0], failure_rate: 0}]\ndestinations: [{name: d1, position: [1, 0], reward: 1}]\n' |
+  broken control_in_name 'robots\[0\]\.name = "r\\x01": must be printable UTF-8'
+python3 -c 'print("checkpoints: " + "[" * 5000 + "]" * 5000)' 2>/dev/null |
+  broken deep_nesting 'nested more than 2000 levels deep'
+
+# The tree-size limit names the size and the limit, in plan and in --dry-run.
+"$HEDGE" plan "$SCENARIOS/thesis_fig14.yaml" --max-decision-nodes 3 >"$tmp/out" 2>"$tmp/err"
+status=$?
+if [ "$status" -ne 1 ] || [ -s "$tmp/out" ] ||
+   ! grep -qE '^error: .*2 robots and 4 checkpoints give 4 decision nodes, more than the limit of 3$' "$tmp/err"; then
+  fail "plan --max-decision-nodes 3: status $status"; cat "$tmp/err"
+else
+  echo "ok: tree-size limit"
+fi
+"$HEDGE" plan "$SCENARIOS/thesis_fig14.yaml" --dry-run --max-decision-nodes 3 >"$tmp/out" 2>&1
+status=$?
+if [ "$status" -ne 1 ] || ! grep -qE '4 decision nodes \(limit 3\): too large to plan' "$tmp/out"; then
+  fail "plan --dry-run --max-decision-nodes 3: status $status"; cat "$tmp/out"
+else
+  echo "ok: dry-run over the limit"
+fi
+"$HEDGE" plan "$SCENARIOS/thesis_fig14.yaml" --max-decision-nodes 0 >/dev/null 2>&1
+status=$?
+if [ "$status" -ne 2 ]; then fail "plan --max-decision-nodes 0: status $status (want 2, usage)"; fi
+
+valid on_destination 'Expected reward: 12\.13' <<'YAML'
+checkpoints: [5]
+robots:
+  - {name: r1, start: [0, 0], failure_rate: 0.1}
+  - {name: r2, start: [100, 10], failure_rate: 0.1}
+destinations:
+  - {name: d1, position: [0, 0], reward: 10}
+  - {name: d2, position: [100, 0], reward: 20}
+YAML
+valid everyone_dies 'Expected reward: -?0\.000000' <<'YAML'
+checkpoints: [5]
+robots:
+  - {name: r1, start: [0, 0], failure_rate: 1000}
+  - {name: r2, start: [3, 4], failure_rate: 1000}
+destinations:
+  - {name: d1, position: [0, 0], reward: 10}
+YAML
+valid no_checkpoints_one_robot 'Expected reward: 3\.000000' <<'YAML'
+checkpoints: []
+robots: [{name: r, start: [1000000, 1000000], failure_rate: 5}]
+destinations: [{name: d, position: [1000003, 1000004], reward: 8}]
+YAML
+valid same_point 'Expected reward' <<'YAML'
+checkpoints: [5, 5.000000001]
+robots:
+  - {name: r1, start: [7, 10], failure_rate: 0.2}
+  - {name: r2, start: [7, 10], failure_rate: 0.2}
+destinations:
+  - {name: d1, position: [0, 0], reward: 10}
+  - {name: d2, position: [0, 0], reward: 15}
+YAML
+
+echo "robustness_cli_test: $failures failed"
+[ "$failures" -eq 0 ]

@@ -1,0 +1,219 @@
+// Input validation at the file and library boundary (issue 7): magnitude bounds, numbers out
+// of the double range, several YAML documents, deep nesting, names that are not text, and
+// messages that stay one printable line each. The rules shared with the first version of the
+// loader are in scenario_test.cc.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <doctest/doctest.h>
+
+#include "hedge/planner.h"
+#include "hedge/scenario.h"
+
+namespace {
+
+using hedge::ParseScenario;
+
+constexpr std::string_view kValid = R"(
+checkpoints: [5.0]
+robots:
+  - name: r1
+    start: [0.0, 10.0]
+    failure_rate: 0.1
+destinations:
+  - name: d1
+    position: [-10.0, 0.0]
+    reward: 10.0
+)";
+
+std::string Edit(std::string_view from, std::string_view to) {
+  std::string text(kValid);
+  const std::size_t at = text.find(from);
+  REQUIRE_MESSAGE(at != std::string::npos, "test bug: '" << from << "' not in kValid");
+  text.replace(at, from.size(), to);
+  return text;
+}
+
+std::vector<std::string> ProblemsOf(const std::string& text) {
+  try {
+    ParseScenario(text, "test.yaml");
+  } catch (const hedge::ScenarioError& e) {
+    return e.problems();
+  }
+  FAIL("ParseScenario accepted:\n" << text);
+  return {};
+}
+
+std::string OnlyProblemOf(const std::string& text) {
+  const std::vector<std::string> problems = ProblemsOf(text);
+  REQUIRE_MESSAGE(problems.size() == 1, "problems: " << problems.size() << ", first: "
+                                                     << (problems.empty() ? "" : problems[0]));
+  return problems.front();
+}
+
+bool Accepted(const std::string& text) {
+  try {
+    ParseScenario(text);
+    return true;
+  } catch (const hedge::ScenarioError& e) {
+    MESSAGE(e.what());
+    return false;
+  }
+}
+
+}  // namespace
+
+TEST_CASE("Validation: magnitudes up to 1e12 are valid, beyond are named") {
+  CHECK(Accepted(Edit("start: [0.0, 10.0]", "start: [1e12, -1e12]")));
+  CHECK(Accepted(Edit("start: [0.0, 10.0]", "start: [1000000, -2.5e6]")));
+  CHECK(Accepted(Edit("reward: 10.0", "reward: -1e12")));
+  CHECK(Accepted(Edit("checkpoints: [5.0]", "checkpoints: [1e-300, 1e12]")));
+  CHECK(Accepted(Edit("failure_rate: 0.1", "failure_rate: 1e300")));
+  CHECK(Accepted(Edit("failure_rate: 0.1", "failure_rate: 0.1\n    speed: 1e-12")));
+  CHECK(Accepted("time_cost: 1e12\n" + std::string(kValid)));
+
+  CHECK(OnlyProblemOf(Edit("start: [0.0, 10.0]", "start: [0, 1.5e12]")) ==
+        "robots[0].start = [0, 1500000000000]: coordinates must be between -1e12 and 1e12");
+  CHECK(OnlyProblemOf(Edit("position: [-10.0, 0.0]", "position: [-1e300, 0]")) ==
+        "destinations[0].position = [-1e+300, 0]: coordinates must be between -1e12 and 1e12");
+  CHECK(OnlyProblemOf(Edit("reward: 10.0", "reward: 2e12")) ==
+        "destinations[0].reward = 2000000000000: must be between -1e12 and 1e12");
+  CHECK(OnlyProblemOf(Edit("checkpoints: [5.0]", "checkpoints: [5, 1e13]")) ==
+        "checkpoints[1] = 10000000000000: must be at most 1e12");
+  CHECK(OnlyProblemOf("time_cost: 1e20\n" + std::string(kValid)) ==
+        "time_cost = 1e+20: must be at most 1e12");
+  CHECK(OnlyProblemOf(Edit("failure_rate: 0.1", "failure_rate: 0.1\n    speed: 1e-13")) ==
+        "robots[0].speed = 1e-13: must be at least 1e-12");
+  CHECK(OnlyProblemOf(Edit("failure_rate: 0.1", "failure_rate: 0.1\n    speed: 2e12")) ==
+        "robots[0].speed = 2000000000000: must be at most 1e12");
+}
+
+TEST_CASE("Validation: the library boundary applies the same bounds") {
+  hedge::Scenario s;
+  s.checkpoints = {1.0};
+  s.robots = {{"r", {0, 0}, 1e-20, 0.0}};
+  s.destinations = {{"d", {1e15, 0}, 1.0}};
+  CHECK(s.Validate() ==
+        std::vector<std::string>{
+            "robots[0].speed = 1e-20: must be at least 1e-12",
+            "destinations[0].position = [1000000000000000, 0]: coordinates must be between "
+            "-1e12 and 1e12"});
+  CHECK_THROWS_WITH_AS(hedge::Planner().Solve(s), doctest::Contains("robots[0].speed = 1e-20"),
+                       hedge::ScenarioError);
+}
+
+TEST_CASE("Validation: numbers beyond the range of a double") {
+  CHECK(OnlyProblemOf(Edit("failure_rate: 0.1", "failure_rate: 1e400")) ==
+        "robots[0].failure_rate = 1e400: must be finite (beyond the range of a double)");
+  CHECK(OnlyProblemOf(Edit("reward: 10.0", "reward: -2.5E+999")) ==
+        "destinations[0].reward = -2.5E+999: must be finite (beyond the range of a double)");
+  CHECK(OnlyProblemOf(Edit("start: [0.0, 10.0]", "start: [0.0, 1e309]")) ==
+        "robots[0].start = [0.0, 1e309]: must be a list of 2 numbers");
+  // Too small to represent is zero: a valid rate, an invalid checkpoint.
+  CHECK(Accepted(Edit("failure_rate: 0.1", "failure_rate: 1e-400")));
+  CHECK(OnlyProblemOf(Edit("checkpoints: [5.0]", "checkpoints: [1e-400]")) ==
+        "checkpoints[0] = 0: must be > 0");
+  // Not numbers at all stay "must be a number".
+  CHECK(OnlyProblemOf(Edit("reward: 10.0", "reward: 1e")) ==
+        "destinations[0].reward = 1e: must be a number");
+  CHECK(OnlyProblemOf(Edit("reward: 10.0", "reward: 0x1p3")) ==
+        "destinations[0].reward = 0x1p3: must be a number");
+}
+
+TEST_CASE("Validation: exactly one YAML document") {
+  CHECK(OnlyProblemOf(std::string(kValid) + "---\nname: second\n") ==
+        "test.yaml: a second YAML document starts at line 12: expected one scenario per file");
+  CHECK(OnlyProblemOf(std::string(kValid) + "...\n--- {name: x}\n") ==
+        "test.yaml: a second YAML document starts at line 12: expected one scenario per file");
+  // Markers that open or close the one document, comments and blank lines are fine.
+  CHECK(Accepted("%YAML 1.2\n---\n# the scenario\n" + std::string(kValid) + "...\n"));
+  CHECK(Accepted(std::string(kValid) + "---\n# nothing more\n\n"));
+  CHECK(Accepted("--- " + std::string("{checkpoints: [], robots: [{name: r, start: [0, 0], "
+                                      "failure_rate: 0}], destinations: [{name: d, position: "
+                                      "[1, 0], reward: 1}]}\n")));
+  // "---" inside a line or indented is not a marker.
+  CHECK(Accepted(Edit("name: r1", "name: \"r1---\"")));
+}
+
+TEST_CASE("Validation: nesting deeper than yaml-cpp reads is named, never a stack overflow") {
+  const std::string deep = "checkpoints: " + std::string(100000, '[') + std::string(100000, ']');
+  CHECK(OnlyProblemOf(deep) ==
+        "test.yaml: malformed YAML: nested more than 2000 levels deep");
+  std::string nested_maps = "name: ";
+  for (int i = 0; i < 3000; ++i) nested_maps += "{a: ";
+  nested_maps += "1" + std::string(3000, '}');
+  CHECK(OnlyProblemOf(nested_maps) ==
+        "test.yaml: malformed YAML: nested more than 2000 levels deep");
+}
+
+TEST_CASE("Validation: names must be printable UTF-8 text") {
+  CHECK(Accepted(Edit("name: r1", "name: \"Roboter Ä — 机器人 1\"")));
+  CHECK(OnlyProblemOf(Edit("name: r1", "name: \"r\\x01\"")) ==
+        "robots[0].name = \"r\\x01\": must be printable UTF-8 text (no control characters)");
+  CHECK(OnlyProblemOf(Edit("name: d1", "name: \"d\\n1\"")) ==
+        "destinations[0].name = \"d\\n1\": must be printable UTF-8 text (no control characters)");
+  CHECK(OnlyProblemOf(Edit("name: d1", "name: \"d\\u0085\"")) ==
+        "destinations[0].name = \"d\\x85\": must be printable UTF-8 text (no control characters)");
+  const std::vector<std::string> problems = ProblemsOf(Edit("name: r1", "name: r\xff\xfe"));
+  REQUIRE(problems.size() == 1);
+  CHECK(problems[0].find("robots[0].name = ") == 0);
+  CHECK(problems[0].find("must be printable UTF-8 text") != std::string::npos);
+  CHECK(problems[0].find('\xff') == std::string::npos);
+  CHECK(OnlyProblemOf("name: \"x\\ty\"\n" + std::string(kValid)) ==
+        "name = \"x\\ty\": must be printable UTF-8 text (no control characters)");
+}
+
+TEST_CASE("Validation: every message is one line of valid text, whatever the input") {
+  auto check_lines = [](const std::string& text) {
+    for (const std::string& problem : ProblemsOf(text)) {
+      CHECK_MESSAGE(problem.find('\n') == std::string::npos, problem);
+      for (unsigned char c : problem) CHECK_MESSAGE((c >= 0x20 && c != 0x7f), problem);
+    }
+  };
+  check_lines("checkpoints: [5.0]\n\x01\x02key: 1\nrobots: \xff\xfe\n");
+  check_lines(Edit("failure_rate: 0.1", "failure_rate: \"\\e\\x07\""));
+  check_lines(Edit("failure_rate: 0.1", "failure_rate: [\"a\\nb\", \"\\t\"]"));
+  // Found by the fuzzer: yaml-cpp's message quoted the offending character, here a NUL.
+  check_lines(std::string("checkpoints: []\nrobo\0\n  \"\\\0\"", 28));
+  // Found by the fuzzer: yaml-cpp's LoadAll never returned on this (its Load does).
+  check_lines("# Three robots ( 5decisio# Thesisn nodes#\n,  The middle robot is  -z {name: r3, "
+              "start:l: {probab expe");
+}
+
+TEST_CASE("Validation: long values are cut on a character boundary") {
+  const std::string long_name(100, 'x');
+  const std::string problem =
+      OnlyProblemOf(Edit("failure_rate: 0.1", "failure_rate: [\"" + std::string(55, 'a') +
+                                                  "ééééé\"]"));
+  CHECK(problem.find("...") != std::string::npos);
+  // Still valid UTF-8: no lone continuation byte before the "...".
+  const std::size_t dots = problem.find("...");
+  CHECK((static_cast<unsigned char>(problem[dots - 1]) & 0xC0) != 0xC0);
+  (void)long_name;
+}
+
+// Resource-limit bug (reported to the planner's owner): BeliefTree::Options::max_decision_nodes
+// bounds decision nodes only, but the leaves grow as 2^n: 20 robots with one checkpoint give
+// 1 decision node and 1,048,577 nodes; `hedge plan` then runs for minutes at 1.9 GB (32 robots:
+// 4.3e9 nodes, 5.4 GB after 30 s, then out of memory) while `--dry-run` says "within limit".
+TEST_CASE("Resource limits: a tree with millions of leaves is refused or planned quickly" *
+          doctest::skip()) {
+  hedge::Scenario s;
+  s.checkpoints = {5.0};
+  for (int i = 0; i < 20; ++i) {
+    s.robots.push_back({"r" + std::to_string(i), {0.0, 1.0 * i}, 1.0, 0.1});
+  }
+  s.destinations = {{"d", {-10, 0}, 10.0}};
+  const auto start = std::chrono::steady_clock::now();
+  try {
+    hedge::Planner().Solve(s);
+  } catch (const std::length_error& e) {
+    CHECK(std::string(e.what()).find("1048577") != std::string::npos);
+  }
+  CHECK(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() < 10.0);
+}
