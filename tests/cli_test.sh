@@ -155,5 +155,13 @@ expect 0 "straight:r2=d1" -- "$HEDGE" compare "$SCENARIOS/thesis_exp1.yaml" --tr
 expect 0 '"gain_over_reactive"' -- "$HEDGE" compare "$SCENARIOS/thesis_exp1.yaml" --trials 20000 --json
 expect 2 "" -- "$HEDGE" compare "$SCENARIOS/thesis_exp1.yaml" --trials -5
 
+# Convergence plot (thesis Figs. 6, 8, 10): written whole, or not at all.
+expect 0 "exact expected reward" -- "$HEDGE" simulate "$SCENARIOS/thesis_exp1.yaml" --trials 20000 --plot "$tmp/convergence.png"
+if [ "$(head -c 8 "$tmp/convergence.png" | od -An -tx1 | tr -d ' \n')" != "89504e470d0a1a0a" ]; then
+  echo "FAIL: simulate --plot did not write a PNG"; failures=$((failures + 1))
+fi
+expect 1 "unknown image extension" -- "$HEDGE" compare "$SCENARIOS/thesis_exp1.yaml" --trials 1000 --plot "$tmp/convergence.bmp"
+if [ -e "$tmp/convergence.bmp" ]; then echo "FAIL: a rejected --plot left a file"; failures=$((failures + 1)); fi
+
 echo "cli_test: $failures failed"
 [ "$failures" -eq 0 ]

@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "cli_common.h"
+#include "hedge/render.h"
 #include "hedge/baselines.h"
 #include "hedge/evaluate.h"
 #include "hedge/planner.h"
@@ -97,6 +98,7 @@ struct SimulationArguments {
   Simulator::Options options;
   bool json = false;
   std::string running_average;
+  std::string plot;
 };
 
 // Simulates one policy and scores it exactly.
@@ -120,6 +122,30 @@ Scored Score(const Scenario& scenario, const NamedPolicy& named, const Simulator
   return scored;
 }
 
+// The thesis' Figures 6, 8, 10: each policy's running average against the trials, with its
+// exact expected reward as a line.
+void Plot(const std::string& path, const std::vector<const Scored*>& rows) {
+  std::vector<ConvergenceSeries> series;
+  for (const Scored* row : rows) {
+    ConvergenceSeries one;
+    one.label = row->name;
+    one.exact = row->exact;
+    for (const auto& point : row->summary.running_average) one.points.push_back({point.trial, point.mean});
+    series.push_back(std::move(one));
+  }
+  RenderConvergence(series, RenderOptions{}, path);
+}
+
+// Running averages are needed for a plot or a CSV; a bad plot path fails before simulating.
+Simulator::Options WithRunningAverage(const SimulationArguments& args) {
+  if (!args.plot.empty()) ImageFormatFromPath(args.plot);
+  Simulator::Options options = args.options;
+  if ((!args.running_average.empty() || !args.plot.empty()) && options.running_average_points == 0) {
+    options.running_average_points = 100;
+  }
+  return options;
+}
+
 nlohmann::json Number(double value) {
   // JSON has no infinity: null says "undefined" to readers.
   return std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(nullptr);
@@ -128,12 +154,9 @@ nlohmann::json Number(double value) {
 int RunSimulate(const SimulationArguments& args) {
   const Scenario scenario = LoadScenarioFile(args.file);
   const NamedPolicy named = MakePolicy(scenario, args.policy);
-  Simulator::Options options = args.options;
-  if (!args.running_average.empty() && options.running_average_points == 0) {
-    options.running_average_points = 100;
-  }
-  const Scored scored = Score(scenario, named, options);
+  const Scored scored = Score(scenario, named, WithRunningAverage(args));
   const SimulationSummary& s = scored.summary;
+  if (!args.plot.empty()) Plot(args.plot, {&scored});
   if (!args.running_average.empty()) {
     std::string csv = "trial,mean\n";
     for (const auto& point : s.running_average) csv += fmt::format("{},{:.17g}\n", point.trial, point.mean);
@@ -175,11 +198,17 @@ int RunSimulate(const SimulationArguments& args) {
 
 int RunCompare(const SimulationArguments& args) {
   const Scenario scenario = LoadScenarioFile(args.file);
+  const Simulator::Options options = WithRunningAverage(args);
   std::vector<Scored> rows;
-  rows.push_back(Score(scenario, MakePolicy(scenario, "plan"), args.options));
+  rows.push_back(Score(scenario, MakePolicy(scenario, "plan"), options));
   for (const Baseline& baseline : StandardBaselines(scenario)) {
     rows.push_back(Score(scenario, {BaselineName(scenario, baseline), BuildBaseline(scenario, baseline)},
-                         args.options));
+                         options));
+  }
+  if (!args.plot.empty()) {
+    std::vector<const Scored*> plotted;
+    for (const Scored& row : rows) plotted.push_back(&row);
+    Plot(args.plot, plotted);
   }
   double reactive = 0.0;
   for (const Scored& row : rows) {
@@ -235,6 +264,9 @@ void AddSimulationOptions(CLI::App* command, SimulationArguments& args) {
       ->capture_default_str()
       ->check(CLI::Range(0, 1024));
   command->add_flag("--json", args.json, "print JSON on stdout");
+  command->add_option("--plot", args.plot,
+                      "draw the running average against the trials (thesis Figs. 6, 8, 10) to an "
+                      ".svg, .png or .pdf file");
 }
 
 }  // namespace
