@@ -49,6 +49,23 @@ NodeKind ParseNodeKind(std::string_view text) {
   throw std::invalid_argument(fmt::format("unknown node kind '{}'", text));
 }
 
+std::string BeliefTree::Options::WhyTooLarge(int num_robots, int num_checkpoints) const {
+  const TreeSize size = EstimateTreeSize(num_robots, num_checkpoints);
+  if (size.decision_nodes > max_decision_nodes) {
+    return fmt::format(
+        "belief tree too large: {} robots and {} checkpoints give {} decision nodes, "
+        "more than the limit of {}",
+        num_robots, num_checkpoints, size.decision_nodes, max_decision_nodes);
+  }
+  if (size.nodes > max_nodes) {
+    return fmt::format(
+        "belief tree too large: {} robots and {} checkpoints give {} nodes, more than the "
+        "limit of {}",
+        num_robots, num_checkpoints, size.nodes, max_nodes);
+  }
+  return {};
+}
+
 TreeSize EstimateTreeSize(int num_robots, int num_checkpoints) {
   // size[j][s]: nodes (and decision nodes) in the subtree of a node at tau_j with s alive.
   // Every alive robot independently survives or dies, so a decision node with s alive has
@@ -87,12 +104,7 @@ BeliefTree BeliefTree::Build(const Scenario& scenario, const Options& options,
   const int m = scenario.num_destinations();
   const int k = scenario.num_checkpoints();
   const TreeSize size = EstimateTreeSize(n, k);
-  if (size.decision_nodes > options.max_decision_nodes) {
-    throw std::length_error(fmt::format(
-        "belief tree too large: {} robots and {} checkpoints give {} decision nodes, "
-        "more than the limit of {}",
-        n, k, size.decision_nodes, options.max_decision_nodes));
-  }
+  if (std::string why = options.WhyTooLarge(n, k); !why.empty()) throw std::length_error(why);
   const DestinationSet all_destinations = m == 64 ? ~DestinationSet{0} : (DestinationSet{1} << m) - 1;
 
   BeliefTree tree;

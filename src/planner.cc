@@ -476,7 +476,7 @@ bool Repair(const Scenario& scenario, const BeliefTree& tree, Policy* policy) {
         if (inside) break;
       }
       for (const Disc& disc : discs) {
-        if ((w - disc.center).norm() > disc.radius * (1 + 1e-12) + 1e-12) return false;
+        if ((w - disc.center).norm() > disc.radius + ReachTolerance(w, disc.center)) return false;
       }
     }
   }
@@ -785,6 +785,7 @@ bool Planner::Options::IsValid(std::string* why) const {
     if (why) *why = std::move(message);
     return false;
   };
+  if (tree.max_nodes < 1) return fail(fmt::format("tree.max_nodes = {}: must be >= 1", tree.max_nodes));
   if (tree.max_decision_nodes < 1) {
     return fail(fmt::format("tree.max_decision_nodes = {}: must be >= 1", tree.max_decision_nodes));
   }

@@ -71,7 +71,7 @@ PolicyTree BuildPolicy(const Scenario& scenario, const BeliefTree::Options& opti
       const Eigen::Vector2d to = move.finish_destination >= 0
                                      ? scenario.destinations.at(move.finish_destination).position
                                      : move.waypoint;
-      if (!((to - positions[i]).norm() <= radius * (1 + 1e-12) + 1e-12)) {
+      if (!((to - positions[i]).norm() <= radius + ReachTolerance(to, positions[i]))) {
         throw std::invalid_argument(fmt::format(
             "BuildPolicy: at node {} robot {} is sent {} away but can reach only {}", node.id,
             scenario.robots[i].name, (to - positions[i]).norm(), radius));

@@ -476,11 +476,19 @@ class Parser {
   std::optional<Eigen::Vector2d> Point(const YAML::Node& node, const std::string& path) {
     if (node.IsSequence() && node.size() == 2) {
       Eigen::Vector2d p;
-      bool ok = true;
+      bool ok = true, beyond_range = false;
       for (int i = 0; i < 2 && ok; ++i) {
         const YAML::Node& element = node[i];
-        ok = element.IsScalar() && element.Tag() != "!" &&
-             YAML::convert<double>::decode(element, p[i]);
+        ok = element.IsScalar() && element.Tag() != "!";
+        if (!ok || YAML::convert<double>::decode(element, p[i])) continue;
+        const std::optional<double> decimal = OutOfRangeDecimal(element.Scalar());
+        ok = decimal.has_value();
+        if (ok) p[i] = *decimal;
+        beyond_range = beyond_range || (ok && !std::isfinite(*decimal));
+      }
+      if (ok && beyond_range) {
+        ReportValue(path, node, "must be finite (beyond the range of a double)");
+        return std::nullopt;
       }
       if (ok) return p;
     }

@@ -118,3 +118,14 @@ TEST_CASE("NodeKind: ToString and ParseNodeKind round-trip") {
   CHECK_THROWS_WITH_AS(hedge::ParseNodeKind("leaf"), doctest::Contains("'leaf'"),
                        std::invalid_argument);
 }
+
+TEST_CASE("BeliefTree: refuses a tree with too many nodes in all, naming them") {
+  // 3 robots, 2 checkpoints: 29 nodes (counted by hand above), 5 of them decisions.
+  hedge::BeliefTree::Options options;
+  options.max_nodes = 28;
+  CHECK_THROWS_WITH_AS(hedge::BeliefTree::Build(MakeScenario(3, {1.0, 2.0}), options),
+                       doctest::Contains("give 29 nodes, more than the limit of 28"),
+                       std::length_error);
+  options.max_nodes = 29;
+  CHECK(hedge::BeliefTree::Build(MakeScenario(3, {1.0, 2.0}), options).num_nodes() == 29);
+}

@@ -507,12 +507,9 @@ destinations:
 )"));
 }
 
-// Planner bug (reported to the planner's owner): with coordinates of size 1e6,
-// hedge::BuildPolicy (src/policy.cc) throws "at node 0 robot r1 is sent 5.000000000017175 away
-// but can reach only 5": its reach check allows an absolute 1e-12 while the waypoint's
-// rounding is ulp(1e6) ~ 1.2e-10. The same check is in the planner's Repair.
-TEST_CASE("Degenerate: coordinates of size 1e6 plan like the untranslated scenario" *
-          doctest::skip()) {
+// Far from the origin the reach checks must allow for rounding of the coordinates' size
+// (ulp(1e6) ~ 1.2e-10), not an absolute 1e-12 (hedge::ReachTolerance).
+TEST_CASE("Degenerate: coordinates of size 1e6 plan like the untranslated scenario") {
   SUBCASE("experiment 1 moved by (1e6, -1e6)") {
     const Scenario s = Translated(ThesisExperiment1(), {1e6, -1e6});
     CHECK_CLOSE(PlanChecked(s).evaluation.expected_reward,

@@ -113,7 +113,8 @@ TEST_CASE("Validation: numbers beyond the range of a double") {
   CHECK(OnlyProblemOf(Edit("reward: 10.0", "reward: -2.5E+999")) ==
         "destinations[0].reward = -2.5E+999: must be finite (beyond the range of a double)");
   CHECK(OnlyProblemOf(Edit("start: [0.0, 10.0]", "start: [0.0, 1e309]")) ==
-        "robots[0].start = [0.0, 1e309]: must be a list of 2 numbers");
+        "robots[0].start = [0.0, 1e309]: must be finite (beyond the range of a double)");
+  CHECK(Accepted(Edit("start: [0.0, 10.0]", "start: [1e-999, 10.0]")));
   // Too small to represent is zero: a valid rate, an invalid checkpoint.
   CHECK(Accepted(Edit("failure_rate: 0.1", "failure_rate: 1e-400")));
   CHECK(OnlyProblemOf(Edit("checkpoints: [5.0]", "checkpoints: [1e-400]")) ==
@@ -197,12 +198,9 @@ TEST_CASE("Validation: long values are cut on a character boundary") {
   (void)long_name;
 }
 
-// Resource-limit bug (reported to the planner's owner): BeliefTree::Options::max_decision_nodes
-// bounds decision nodes only, but the leaves grow as 2^n: 20 robots with one checkpoint give
-// 1 decision node and 1,048,577 nodes; `hedge plan` then runs for minutes at 1.9 GB (32 robots:
-// 4.3e9 nodes, 5.4 GB after 30 s, then out of memory) while `--dry-run` says "within limit".
-TEST_CASE("Resource limits: a tree with millions of leaves is refused or planned quickly" *
-          doctest::skip()) {
+// Leaves grow as 2^n per checkpoint: 20 robots with one checkpoint give 1 decision node but
+// 1,048,577 nodes, so BeliefTree::Options::max_nodes bounds all nodes, not only decisions.
+TEST_CASE("Resource limits: a tree with millions of leaves is refused or planned quickly") {
   hedge::Scenario s;
   s.checkpoints = {5.0};
   for (int i = 0; i < 20; ++i) {

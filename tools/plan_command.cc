@@ -68,7 +68,8 @@ int RunPlan(const std::string& file, bool json, bool dry_run, bool report,
   if (dry_run) {
     const TreeSize size =
         EstimateTreeSize(scenario.num_robots(), scenario.num_checkpoints());
-    const bool fits = size.decision_nodes <= options.tree.max_decision_nodes;
+    const std::string why = options.tree.WhyTooLarge(scenario.num_robots(), scenario.num_checkpoints());
+    const bool fits = why.empty();
     if (json) {
       nlohmann::json out = {{"scenario", scenario.name},
                             {"robots", scenario.num_robots()},
@@ -76,13 +77,14 @@ int RunPlan(const std::string& file, bool json, bool dry_run, bool report,
                             {"nodes", size.nodes},
                             {"decision_nodes", size.decision_nodes},
                             {"max_decision_nodes", options.tree.max_decision_nodes},
+                            {"max_nodes", options.tree.max_nodes},
                             {"within_limit", fits}};
       fmt::print("{}\n", out.dump(2));
     } else {
       fmt::print("{}: {} robots, {} checkpoints: {} tree nodes, {} decision nodes (limit {}){}\n",
                  file, scenario.num_robots(), scenario.num_checkpoints(), size.nodes,
                  size.decision_nodes, options.tree.max_decision_nodes,
-                 fits ? "" : ": too large to plan");
+                 fits ? "" : ": too large to plan: " + why);
     }
     return fits ? kExitOk : kExitInvalidScenario;
   }
@@ -114,6 +116,10 @@ Command AddPlanCommand(CLI::App& app) {
   plan->add_flag("--json", args->json, "print the plan as JSON on stdout");
   plan->add_flag("--dry-run", args->dry_run, "print the belief tree's size without planning");
   plan->add_flag("--report", args->report, "append the planner's full report");
+  plan->add_option("--max-nodes", args->options.tree.max_nodes,
+                   "refuse trees with more nodes in all (leaves included) than this")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   plan->add_option("--max-decision-nodes", args->options.tree.max_decision_nodes,
                    "refuse trees with more decision nodes than this")
       ->capture_default_str()

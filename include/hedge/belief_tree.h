@@ -72,6 +72,12 @@ class BeliefTree {
     // Refuse to build trees with more decision nodes than this (memory and solve time grow
     // with it); raise it for large n or k on a bigger machine.
     std::int64_t max_decision_nodes = 2'000'000;
+    // Refuse trees with more nodes in all (leaves included: they grow as 2^n per checkpoint)
+    // than this; about 100 bytes each, and every one is visited by every solve.
+    std::int64_t max_nodes = 1'000'000;
+
+    // The sizes the limits refuse, or an empty string when `size` fits.
+    std::string WhyTooLarge(int num_robots, int num_checkpoints) const;
   };
 
   // Who is sent to finish where at a decision node. Called once per decision node, in

@@ -1,7 +1,9 @@
 // Policy: a waypoint for every robot alive at every decision node of a belief tree.
 #pragma once
 
+#include <algorithm>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -35,6 +37,13 @@ struct Policy {
 // parent decision node gave it.
 Eigen::Vector2d PositionAt(const Scenario& scenario, const BeliefTree& tree, const Policy& policy,
                            int node, int robot);
+
+// Rounding slack for "b is within reach of a": a few ulps of the coordinates' size, so that
+// missions far from the origin (coordinates of 1e6) are not refused for rounding.
+inline double ReachTolerance(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  return 16 * std::numeric_limits<double>::epsilon() *
+         (1.0 + std::max(a.cwiseAbs().maxCoeff(), b.cwiseAbs().maxCoeff()));
+}
 
 // Radius of the disc `robot` can reach between the checkpoint of decision node `node` and the
 // next one.
