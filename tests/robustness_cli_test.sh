@@ -49,19 +49,30 @@ broken() {
 }
 
 # valid NAME PATTERN: `hedge plan` on $tmp/NAME.yaml (from stdin) exits 0 within 10 seconds
-# and prints PATTERN.
+# and prints PATTERN; simulate and render (when built) succeed on it too.
 valid() {
   local name=$1 pattern=$2
-  local file="$tmp/$name.yaml"
+  local file="$tmp/$name.yaml" before=$failures
   cat >"$file"
   local out status
   out=$(timeout 10 "$HEDGE" plan "$file" 2>&1)
   status=$?
   if [ "$status" -ne 0 ] || ! grep -qE -- "$pattern" <<<"$out"; then
     fail "plan $name: status $status, output:"; echo "$out" | head -10
-  else
-    echo "ok: valid $name"
   fi
+  for sub in "${readers[@]}"; do
+    local args=()
+    case $sub in
+      simulate) args=(simulate "$file" --trials 20000) ;;
+      render) args=(render "$file" -o "$tmp/$name.svg") ;;
+      *) continue ;;
+    esac
+    out=$(timeout 20 "$HEDGE" "${args[@]}" 2>&1)
+    status=$?
+    if [ "$status" -ne 0 ]; then fail "$sub $name: status $status"; echo "$out" | head -5; fi
+    if [ "$sub" = render ] && [ ! -s "$tmp/$name.svg" ]; then fail "render $name: no image"; fi
+  done
+  if [ "$failures" -eq "$before" ]; then echo "ok: valid $name (${readers[*]})"; fi
 }
 
 broken every_problem_once 'time_cost = -1: must be > 0' 'checkpoints\[1\] = 2: must be greater than checkpoints\[0\] = 3' \
@@ -152,6 +163,28 @@ if [ "$status" -ne 1 ] || ! grep -qE '4 decision nodes \(limit 3\): too large to
   fail "plan --dry-run --max-decision-nodes 3: status $status"; cat "$tmp/out"
 else
   echo "ok: dry-run over the limit"
+fi
+"$HEDGE" plan "$SCENARIOS/thesis_fig14.yaml" --max-nodes 10 >"$tmp/out" 2>"$tmp/err"
+status=$?
+if [ "$status" -ne 1 ] || [ -s "$tmp/out" ] ||
+   ! grep -qE '^error: .*2 robots and 4 checkpoints give 17 nodes, more than the limit of 10$' "$tmp/err"; then
+  fail "plan --max-nodes 10: status $status"; cat "$tmp/err"
+else
+  echo "ok: node limit"
+fi
+# 20 robots and one checkpoint: one decision node but 2^20 + 1 nodes, refused by default at once.
+{
+  echo "checkpoints: [5]"
+  echo "robots:"
+  for i in $(seq 1 20); do echo "  - {name: r$i, start: [0, $i], failure_rate: 0.1}"; done
+  echo "destinations: [{name: d, position: [-10, 0], reward: 10}]"
+} >"$tmp/twenty.yaml"
+out=$(timeout 10 "$HEDGE" plan "$tmp/twenty.yaml" 2>&1)
+status=$?
+if [ "$status" -ne 1 ] || ! grep -qE '20 robots and 1 checkpoints give 1048577 nodes, more than the limit of' <<<"$out"; then
+  fail "plan twenty.yaml: status $status (want 1 at once)"; echo "$out" | head -5
+else
+  echo "ok: 2^20 leaves refused"
 fi
 "$HEDGE" plan "$SCENARIOS/thesis_fig14.yaml" --max-decision-nodes 0 >/dev/null 2>&1
 status=$?
