@@ -991,7 +991,6 @@ Planner::Plan Planner::Solve(const Scenario& scenario) const {
   plan.evaluation = Evaluate(scenario, plan.tree, plan.policy);
   summary.expected_reward = plan.evaluation.expected_reward;
   summary.total_seconds = internal::SecondsSince(start_time);
-  (void)n;
   return plan;
 }
 

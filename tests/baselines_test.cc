@@ -14,45 +14,15 @@
 #include "hedge/planner.h"
 #include "hedge/simulate.h"
 
+#include "test_support.h"
+
 namespace {
 
-hedge::Scenario Load(const std::string& file) {
-  return hedge::LoadScenarioFile(std::string(HEDGE_SCENARIO_DIR) + "/" + file);
-}
+using hedge::test::LoadShipped;
+using hedge::test::ShippedScenarios;
+using hedge::test::BruteForceAssignment;
 
-std::vector<std::string> ShippedScenarios() {
-  std::vector<std::string> files;
-  for (const auto& entry : std::filesystem::directory_iterator(HEDGE_SCENARIO_DIR)) {
-    if (entry.path().extension() == ".yaml") files.push_back(entry.path().filename().string());
-  }
-  std::sort(files.begin(), files.end());
-  return files;
-}
 
-// The best total of M_d - c |d - r| / v over every way to give min(n, m) robots distinct
-// destinations, by exhaustive search.
-double BruteForceAssignment(const hedge::Scenario& s) {
-  const int n = s.num_robots(), m = s.num_destinations();
-  const int pairs = std::min(n, m);
-  double best = -INFINITY;
-  std::vector<int> of(n, -1);
-  std::function<void(int, int, std::uint64_t, double)> search = [&](int i, int used, std::uint64_t taken,
-                                                                   double total) {
-    if (i == n) {
-      if (used == pairs) best = std::max(best, total);
-      return;
-    }
-    search(i + 1, used, taken, total);  // robot i gets nothing
-    for (int d = 0; d < m; ++d) {
-      if ((taken >> d) & 1u) continue;
-      const double psi = s.destinations[d].reward -
-                         s.time_cost * (s.destinations[d].position - s.robots[i].start).norm() / s.robots[i].speed;
-      search(i + 1, used + 1, taken | (std::uint64_t{1} << d), total + psi);
-    }
-  };
-  search(0, 0, 0, 0.0);
-  return best;
-}
 
 int Index(const hedge::Scenario& s, const std::string& robot) {
   for (int i = 0; i < s.num_robots(); ++i) if (s.robots[i].name == robot) return i;
@@ -71,7 +41,7 @@ TEST_CASE("BaselineKind: ToString and ParseBaselineKind round-trip") {
 }
 
 TEST_CASE("ParseBaseline: round-trips BaselineName and names what is wrong") {
-  const hedge::Scenario s = Load("thesis_exp1.yaml");
+  const hedge::Scenario s = LoadShipped("thesis_exp1.yaml");
   for (const char* text : {"reactive", "fixed", "straight:r1=d2", "straight:r2=d1"}) {
     CHECK(hedge::BaselineName(s, hedge::ParseBaseline(s, text)) == text);
   }
@@ -94,13 +64,13 @@ TEST_CASE("ParseBaseline: round-trips BaselineName and names what is wrong") {
 }
 
 TEST_CASE("StandardBaselines: straight for every pair only while the pairs are few") {
-  const hedge::Scenario two = Load("thesis_exp1.yaml");
+  const hedge::Scenario two = LoadShipped("thesis_exp1.yaml");
   CHECK(hedge::StandardBaselines(two).size() == 2 + 4);
   CHECK(hedge::StandardBaselines(two, 3).size() == 2);
 }
 
 TEST_CASE("Thesis experiment 1: never-switch is equation (11) and the plan beats reactive and fixed") {
-  const hedge::Scenario s = Load("thesis_exp1.yaml");
+  const hedge::Scenario s = LoadShipped("thesis_exp1.yaml");
   // Equation (11) with p = 0.5 (survive tau = 5 at rate log(2)/5), psi(d, t) = M_d - t.
   const Eigen::Vector2d r1(0, 10), r2(10, 10), d1(-10, 0), d2(10, 0);
   const double p = 0.5;
@@ -143,7 +113,7 @@ TEST_CASE("ReactivePolicy: when nobody can fail it earns the plain optimal assig
 }
 
 TEST_CASE("StraightTowardPolicy: the named robot heads for its destination at full speed throughout") {
-  const hedge::Scenario s = Load("thesis_fig14.yaml");
+  const hedge::Scenario s = LoadShipped("thesis_fig14.yaml");
   const int r1 = Index(s, "r1");
   const hedge::PolicyTree pt = hedge::BuildBaseline(s, hedge::ParseBaseline(s, "straight:r1=d1"));
   const Eigen::Vector2d d1 = s.destinations[0].position;
@@ -164,7 +134,7 @@ TEST_CASE("StraightTowardPolicy: the named robot heads for its destination at fu
 }
 
 TEST_CASE("FixedPolicy: every robot keeps its initial destination except a lone survivor") {
-  const hedge::Scenario s = Load("thesis_exp3.yaml");
+  const hedge::Scenario s = LoadShipped("thesis_exp3.yaml");
   // From the starts: r1 -> d1 (10 - 14.1) and r2 -> d2 (15 - 10) beat the swap.
   const hedge::PolicyTree pt = hedge::FixedPolicy(s);
   const int n = s.num_robots();
@@ -186,7 +156,7 @@ TEST_CASE("FixedPolicy: every robot keeps its initial destination except a lone 
 
 TEST_CASE("Baselines: at every outcome min(alive, open) robots get distinct open destinations") {
   for (const std::string& file : ShippedScenarios()) {
-    const hedge::Scenario s = Load(file);
+    const hedge::Scenario s = LoadShipped(file);
     for (const hedge::Baseline& b : hedge::StandardBaselines(s)) {
       CAPTURE(file);
       CAPTURE(hedge::BaselineName(s, b));

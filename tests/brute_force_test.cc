@@ -41,6 +41,8 @@
 #include "hedge/policy.h"
 #include "hedge/scenario.h"
 
+#include "test_support.h"
+
 namespace {
 
 constexpr double kPi = std::numbers::pi;
@@ -377,9 +379,7 @@ void CheckScenario(const hedge::Scenario& s, std::mt19937& rng) {
   }
 }
 
-hedge::Scenario Load(const std::string& file) {
-  return hedge::LoadScenarioFile(std::string(HEDGE_SCENARIO_DIR) + "/" + file);
-}
+using hedge::test::LoadShipped;
 
 // Random two-robot scenario with k checkpoints and m destinations that no robot can reach by
 // tau_k (at its own speed).
@@ -431,7 +431,7 @@ TEST_CASE("Planner: matches a dense search over both reach discs for one checkpo
   std::mt19937 rng(20240601);
   for (const char* file : {"thesis_exp1.yaml", "thesis_exp2.yaml"}) {
     CAPTURE(file);
-    const hedge::Scenario s = Load(file);
+    const hedge::Scenario s = LoadShipped(file);
     REQUIRE(s.num_checkpoints() == 1);
     CheckScenario(s, rng);
   }
@@ -445,7 +445,7 @@ TEST_CASE("Planner: is at least as good as a multi-start search over each robot'
   std::mt19937 rng(777);
   for (const char* file : {"thesis_exp3.yaml", "thesis_fig14.yaml"}) {
     CAPTURE(file);
-    const hedge::Scenario s = Load(file);
+    const hedge::Scenario s = LoadShipped(file);
     CheckScenario(s, rng);
   }
   for (int t = 0; t < 24; ++t) {

@@ -51,6 +51,8 @@
 #include "hedge/policy.h"
 #include "hedge/scenario.h"
 
+#include "test_support.h"
+
 namespace {
 
 constexpr double kPi = std::numbers::pi;
@@ -494,9 +496,7 @@ CaseReport CheckScenario(const hedge::Scenario& s, std::mt19937& rng) {
   return report;
 }
 
-hedge::Scenario Load(const std::string& file) {
-  return hedge::LoadScenarioFile(std::string(HEDGE_SCENARIO_DIR) + "/" + file);
-}
+using hedge::test::LoadShipped;
 
 // Random scenario: n robots, m destinations, k checkpoints; every per-interval survival
 // probability in [0.2, 0.95]; speeds in [0.5, 2]; c in [0.5, 2]; nobody can reach any
@@ -581,7 +581,7 @@ TEST_CASE("Planner: shipped multi-robot scenarios match or beat an independent m
   for (const char* file : {"three_robots.yaml", "more_robots_than_destinations.yaml",
                            "more_destinations_than_robots.yaml"}) {
     CAPTURE(file);
-    const hedge::Scenario s = Load(file);
+    const hedge::Scenario s = LoadShipped(file);
     CheckScenario(s, rng);
   }
 }

@@ -7,29 +7,14 @@
 
 #include "hedge/policy.h"
 
+#include "test_support.h"
+
 #include <doctest/doctest.h>
 
 namespace {
 
-// Best total of M_d - c * |d - r| / v over injective robot -> destination maps with
-// min(n, m) pairs: the plain optimal assignment with straight paths, by brute force.
-double BruteForceAssignment(const hedge::Scenario& s) {
-  const int n = s.num_robots(), m = s.num_destinations();
-  std::vector<int> columns(std::max(n, m));
-  std::iota(columns.begin(), columns.end(), 0);
-  double best = -INFINITY;
-  do {
-    double total = 0.0;
-    for (int i = 0; i < n; ++i) {
-      const int d = columns[i];
-      if (d >= m) continue;  // padding: robot i gets no destination
-      total += s.destinations[d].reward -
-               s.time_cost * (s.destinations[d].position - s.robots[i].start).norm() / s.robots[i].speed;
-    }
-    best = std::max(best, total);
-  } while (std::next_permutation(columns.begin(), columns.end()));
-  return best;
-}
+using hedge::test::BruteForceAssignment;
+
 
 hedge::Scenario RandomScenario(std::mt19937& rng, int n, int m, int k, double rate) {
   std::uniform_real_distribution<double> coord(-10.0, 10.0), reward(0.0, 20.0), speed(0.5, 2.0);

@@ -16,6 +16,8 @@
 #define HEDGE_SCENARIO_DIR "scenarios"
 #endif
 
+#include "test_support.h"
+
 namespace {
 
 using hedge::ParseScenario;
@@ -41,30 +43,19 @@ destinations:
 
 // kValid with the first occurrence of `from` replaced by `to`.
 std::string Edit(std::string_view from, std::string_view to) {
-  std::string text(kValid);
-  const std::size_t at = text.find(from);
-  REQUIRE_MESSAGE(at != std::string::npos, "test bug: '" << from << "' not in kValid");
-  text.replace(at, from.size(), to);
-  return text;
+  return hedge::test::Edit(kValid, from, to);
 }
 
-// The problems ParseScenario reports for `text`; fails the test if it reports none.
 std::vector<std::string> ProblemsOf(const std::string& text, std::string_view source = "<string>") {
-  try {
-    ParseScenario(text, source);
-  } catch (const hedge::ScenarioError& e) {
-    return e.problems();
-  }
-  FAIL("ParseScenario accepted:\n" << text);
-  return {};
+  return hedge::test::ProblemsOf(text, source);
 }
 
-// The single problem reported for `text`, so that tests also catch duplicated reports.
 std::string OnlyProblemOf(const std::string& text) {
-  const std::vector<std::string> problems = ProblemsOf(text);
-  REQUIRE_MESSAGE(problems.size() == 1, "problems: " << doctest::toString(problems.size()));
-  return problems.front();
+  return hedge::test::OnlyProblemOf(text, "<string>");
 }
+
+
+
 
 bool Contains(const std::vector<std::string>& problems, std::string_view message) {
   return std::find(problems.begin(), problems.end(), message) != problems.end();

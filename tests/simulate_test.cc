@@ -17,29 +17,21 @@
 #include "hedge/planner.h"
 #include "hedge/policy.h"
 
+#include "test_support.h"
+
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-hedge::Scenario Load(const std::string& file) {
-  return hedge::LoadScenarioFile(std::string(HEDGE_SCENARIO_DIR) + "/" + file);
-}
+using hedge::test::LoadShipped;
+using hedge::test::ShippedScenarios;
 
-// Every shipped scenario, found at run time so that new ones are covered too.
-std::vector<std::string> ShippedScenarios() {
-  std::vector<std::string> files;
-  for (const auto& entry : std::filesystem::directory_iterator(HEDGE_SCENARIO_DIR)) {
-    if (entry.path().extension() == ".yaml") files.push_back(entry.path().filename().string());
-  }
-  std::sort(files.begin(), files.end());
-  return files;
-}
 
 // Planning is the slow part; each scenario is planned once per test run.
 const hedge::Plan& PlanOf(const std::string& file) {
   static std::map<std::string, hedge::Plan> plans;
   auto it = plans.find(file);
-  if (it == plans.end()) it = plans.emplace(file, hedge::Planner().Solve(Load(file))).first;
+  if (it == plans.end()) it = plans.emplace(file, hedge::Planner().Solve(LoadShipped(file))).first;
   return it->second;
 }
 

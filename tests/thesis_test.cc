@@ -9,11 +9,11 @@
 #include "hedge/planner.h"
 #include "hedge/scenario.h"
 
+#include "test_support.h"
+
 namespace {
 
-hedge::Scenario Load(const std::string& file) {
-  return hedge::LoadScenarioFile(std::string(HEDGE_SCENARIO_DIR) + "/" + file);
-}
+using hedge::test::LoadShipped;
 
 int RobotIndex(const hedge::Scenario& s, const std::string& name) {
   for (int i = 0; i < s.num_robots(); ++i) if (s.robots[i].name == name) return i;
@@ -86,14 +86,14 @@ double BestOfFourStrategies(const hedge::Scenario& s) {
 }  // namespace
 
 TEST_CASE("Thesis experiment 1: the plan is the best of equations (11)-(14)") {
-  const hedge::Scenario s = Load("thesis_exp1.yaml");
+  const hedge::Scenario s = LoadShipped("thesis_exp1.yaml");
   const hedge::Plan plan = hedge::Planner().Solve(s);
   CHECK(plan.evaluation.expected_reward == doctest::Approx(BestOfFourStrategies(s)).epsilon(1e-9));
   CHECK(plan.evaluation.expected_reward == doctest::Approx(0.6598).epsilon(1e-4));
 }
 
 TEST_CASE("Thesis experiment 1: r1 ends at d2 after seeing r2 dead 25.0% of the time") {
-  const hedge::Scenario s = Load("thesis_exp1.yaml");
+  const hedge::Scenario s = LoadShipped("thesis_exp1.yaml");
   const hedge::Plan plan = hedge::Planner().Solve(s);
   const int r1 = RobotIndex(s, "r1"), r2 = RobotIndex(s, "r2");
   const hedge::Route& alone = RouteOf(OutcomeWith(plan, 1u << r1, 1), r1);
@@ -105,7 +105,7 @@ TEST_CASE("Thesis experiment 1: r1 ends at d2 after seeing r2 dead 25.0% of the 
 }
 
 TEST_CASE("Thesis experiment 2: r1 goes to d1 2.0% of the time and switches to d2 8.0%") {
-  const hedge::Scenario s = Load("thesis_exp2.yaml");
+  const hedge::Scenario s = LoadShipped("thesis_exp2.yaml");
   const hedge::Plan plan = hedge::Planner().Solve(s);
   CHECK(plan.evaluation.expected_reward == doctest::Approx(BestOfFourStrategies(s)).epsilon(1e-9));
   const int r1 = RobotIndex(s, "r1"), r2 = RobotIndex(s, "r2");
@@ -118,7 +118,7 @@ TEST_CASE("Thesis experiment 2: r1 goes to d1 2.0% of the time and switches to d
 }
 
 TEST_CASE("Thesis experiment 3: r1 completes d2 after learning at tau_1 that r2 failed 22.61%") {
-  const hedge::Scenario s = Load("thesis_exp3.yaml");
+  const hedge::Scenario s = LoadShipped("thesis_exp3.yaml");
   const hedge::Plan plan = hedge::Planner().Solve(s);
   const int r1 = RobotIndex(s, "r1"), r2 = RobotIndex(s, "r2");
   const hedge::Route& switched = RouteOf(OutcomeWith(plan, 1u << r1, 1), r1);
@@ -138,7 +138,7 @@ TEST_CASE("Thesis experiment 3: r1 completes d2 after learning at tau_1 that r2 
 TEST_CASE("Thesis 2.1.8: a robot that never switches drives a straight line at full speed") {
   for (const char* file : {"thesis_exp1.yaml", "thesis_exp3.yaml", "thesis_fig14.yaml"}) {
     CAPTURE(file);
-    const hedge::Scenario s = Load(file);
+    const hedge::Scenario s = LoadShipped(file);
     const hedge::Plan plan = hedge::Planner().Solve(s);
     const int r2 = RobotIndex(s, "r2");
     const Eigen::Vector2d start = s.robots[r2].start;
@@ -155,7 +155,7 @@ TEST_CASE("Thesis 2.1.8: a robot that never switches drives a straight line at f
 }
 
 TEST_CASE("Thesis Figure 14: r1's path curves toward d1") {
-  const hedge::Scenario s = Load("thesis_fig14.yaml");
+  const hedge::Scenario s = LoadShipped("thesis_fig14.yaml");
   const hedge::Plan plan = hedge::Planner().Solve(s);
   const int r1 = RobotIndex(s, "r1");
   // The chain of decision nodes where both are alive gives r1's path.

@@ -15,6 +15,8 @@
 #include "hedge/planner.h"
 #include "hedge/scenario.h"
 
+#include "test_support.h"
+
 namespace {
 
 using hedge::ParseScenario;
@@ -32,29 +34,19 @@ destinations:
 )";
 
 std::string Edit(std::string_view from, std::string_view to) {
-  std::string text(kValid);
-  const std::size_t at = text.find(from);
-  REQUIRE_MESSAGE(at != std::string::npos, "test bug: '" << from << "' not in kValid");
-  text.replace(at, from.size(), to);
-  return text;
+  return hedge::test::Edit(kValid, from, to);
 }
 
 std::vector<std::string> ProblemsOf(const std::string& text) {
-  try {
-    ParseScenario(text, "test.yaml");
-  } catch (const hedge::ScenarioError& e) {
-    return e.problems();
-  }
-  FAIL("ParseScenario accepted:\n" << text);
-  return {};
+  return hedge::test::ProblemsOf(text, "test.yaml");
 }
 
 std::string OnlyProblemOf(const std::string& text) {
-  const std::vector<std::string> problems = ProblemsOf(text);
-  REQUIRE_MESSAGE(problems.size() == 1, "problems: " << problems.size() << ", first: "
-                                                     << (problems.empty() ? "" : problems[0]));
-  return problems.front();
+  return hedge::test::OnlyProblemOf(text, "test.yaml");
 }
+
+
+
 
 bool Accepted(const std::string& text) {
   try {

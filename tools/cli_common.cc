@@ -1,13 +1,9 @@
 #include "cli_common.h"
 
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <stdexcept>
-#include <system_error>
 
 #include <fmt/format.h>
-#include <unistd.h>
 
 namespace hedge::cli {
 
