@@ -190,6 +190,27 @@ std::vector<Term> TermsOf(const Scenario& scenario, const BeliefTree& tree, cons
   return terms;
 }
 
+// Each survivor's chance of reporting at every outcome under `choices`, as TermsOf freezes it:
+// with the choices, these fix every term of the surrogate, so when neither changes over an
+// alternation round the next round would solve the same problems again.
+std::vector<double> ReportsOf(const Scenario& scenario, const BeliefTree& tree, const Policy& policy,
+                              const Choices& choices) {
+  const int n = scenario.num_robots();
+  std::vector<double> reports(choices.destination.size(), 0.0);
+  const auto& outcomes = tree.outcome_nodes();
+  for (std::size_t o = 0; o < outcomes.size(); ++o) {
+    const BeliefNode& node = tree.node(outcomes[o]);
+    for (int i = 0; i < n; ++i) {
+      const int d = choices.destination[o * n + i];
+      if (!Contains(node.alive, i) || d < 0) continue;
+      const Eigen::Vector2d x = PositionAt(scenario, tree, policy, node.id, i);
+      const double arrival = node.time + (scenario.destinations[d].position - x).norm() / scenario.robots[i].speed;
+      reports[o * n + i] = ReportProbability(scenario, i, node.checkpoint, arrival);
+    }
+  }
+  return reports;
+}
+
 // The weighted distance sum of TermsOf (to minimise) as a function of the free waypoints'
 // disc parameters, with the finish-reach penalty.
 class FixedChoiceObjective final : public ceres::FirstOrderFunction {
@@ -558,12 +579,18 @@ double Alternate(const Scenario& scenario, const Planner::Options& options,
     for (int i = 0; i < n; ++i) {
       ImproveRobot(scenario, tree, options, i, scope, &choices, &pt->policy, stats);
     }
+    // The problems this round solved: the choices as used (enumeration may have changed them)
+    // and the report chances at the positions each robot's solve started from.
+    const Choices used = choices;
+    const std::vector<double> used_reports = ReportsOf(scenario, tree, before, used);
     if (!Repair(scenario, tree, &pt->policy)) {
       pt->policy = std::move(before);  // keep the drivable policy
       *converged = true;
       break;
     }
     const double improved = EvaluatePolicy(scenario, tree, pt->policy, derive);
+    const bool same_problems = choices.destination == used.destination &&
+                               ReportsOf(scenario, tree, pt->policy, choices) == used_reports;
     if (improved < value && !held) {
       pt->policy = std::move(before);
       EvaluatePolicy(scenario, tree, pt->policy, derive);
@@ -572,7 +599,7 @@ double Alternate(const Scenario& scenario, const Planner::Options& options,
     }
     const bool stalled = improved <= value + 1e-12 * std::max(1.0, std::abs(value));
     value = improved;
-    if (round > 0 && stalled) {
+    if ((round > 0 && stalled) || same_problems) {
       *converged = true;
       break;
     }
