@@ -13,84 +13,136 @@ nlohmann::json Names(const Scenario& scenario, RobotSet set) {
   return names;
 }
 
-nlohmann::json OutcomesJson(const Scenario& scenario, const std::vector<Outcome>& outcomes) {
-  nlohmann::json out = nlohmann::json::array();
-  for (const Outcome& outcome : outcomes) {
-    nlohmann::json j;
-    j["node"] = outcome.node;
-    j["probability"] = outcome.probability;
-    j["contribution"] = outcome.contribution;
-    j["routes"] = nlohmann::json::array();
-    for (const Route& route : outcome.routes) {
-      j["routes"].push_back({{"robot", scenario.robots[route.robot].name},
-                             {"destination", scenario.destinations[route.destination].name},
-                             {"arrival", route.arrival},
-                             {"completion_probability", route.completion_probability},
-                             {"reward", route.reward}});
-    }
-    out.push_back(std::move(j));
+nlohmann::json OutcomeJson(const Scenario& scenario, const Outcome& outcome) {
+  nlohmann::json routes = nlohmann::json::array();
+  for (const Route& route : outcome.routes) {
+    routes.push_back({{"robot", scenario.robots[route.robot].name},
+                      {"destination", scenario.destinations[route.destination].name},
+                      {"arrival", route.arrival},
+                      {"completion_probability", route.completion_probability},
+                      {"reward", route.reward}});
   }
-  return out;
+  return {{"node", outcome.node},
+          {"probability", outcome.probability},
+          {"contribution", outcome.contribution},
+          {"routes", std::move(routes)}};
+}
+
+nlohmann::json NodeJson(const Plan& plan, const BeliefNode& node) {
+  const Scenario& scenario = plan.scenario;
+  const BeliefTree& tree = plan.tree;
+  nlohmann::json j;
+  j["id"] = node.id;
+  j["parent"] = node.parent < 0 ? nlohmann::json(nullptr) : nlohmann::json(node.parent);
+  j["checkpoint"] = node.checkpoint;
+  j["time"] = node.time;
+  j["probability"] = node.probability;
+  j["kind"] = ToString(node.kind);
+  j["alive"] = Names(scenario, node.alive);
+  j["dead"] = Names(scenario, node.dead);
+  j["finished"] = Names(scenario, node.finished);
+  nlohmann::json positions = nlohmann::json::object();
+  for (int i = 0; i < scenario.num_robots(); ++i) {
+    if (Contains(node.alive, i)) {
+      positions[scenario.robots[i].name] = Point(PositionAt(scenario, tree, plan.policy, node.id, i));
+    }
+  }
+  j["positions"] = std::move(positions);
+  if (node.kind == NodeKind::kDecision) {
+    nlohmann::json waypoints = nlohmann::json::object();
+    nlohmann::json finishing = nlohmann::json::object();
+    for (int i = 0; i < scenario.num_robots(); ++i) {
+      if (!Contains(node.alive, i)) continue;
+      waypoints[scenario.robots[i].name] = Point(plan.policy.waypoint(node.decision_index, i));
+      if (const int d = tree.FinishDestination(node.id, i); d >= 0) {
+        finishing[scenario.robots[i].name] = scenario.destinations[d].name;
+      }
+    }
+    j["waypoints"] = std::move(waypoints);
+    j["finishing"] = std::move(finishing);
+  }
+  nlohmann::json closed = nlohmann::json::array();
+  for (int d = 0; d < scenario.num_destinations(); ++d) {
+    if (Contains(node.closed, d)) closed.push_back(scenario.destinations[d].name);
+  }
+  j["closed"] = std::move(closed);
+  return j;
+}
+
+nlohmann::json SummaryJson(const Planner::Summary& s) {
+  return {{"termination", ToString(s.termination)},
+          {"message", s.message},
+          {"iterations", s.iterations},
+          {"decision_nodes", s.num_decision_nodes},
+          {"waypoints", s.num_waypoints},
+          {"starts", s.num_starts},
+          {"alternations", s.num_alternations},
+          {"continuous_solves", s.num_continuous_solves},
+          {"tree_seconds", s.tree_seconds},
+          {"solve_seconds", s.solve_seconds},
+          {"total_seconds", s.total_seconds}};
+}
+
+// The top-level members in the order nlohmann::json (a sorted map) prints them, so that
+// ToJson(plan).dump() and WriteJson hold the same text apart from whitespace.
+template <typename Member>
+void ForEachMember(const Plan& plan, Member&& member) {
+  const Scenario& scenario = plan.scenario;
+  member("expected_reward", [&](auto&& element) { element(nlohmann::json(plan.evaluation.expected_reward)); }, false);
+  member("finishes", [&](auto&& element) {
+    for (const Outcome& outcome : plan.evaluation.finishes) element(OutcomeJson(scenario, outcome));
+  }, true);
+  member("nodes", [&](auto&& element) {
+    for (const BeliefNode& node : plan.tree.nodes()) element(NodeJson(plan, node));
+  }, true);
+  member("outcomes", [&](auto&& element) {
+    for (const Outcome& outcome : plan.evaluation.outcomes) element(OutcomeJson(scenario, outcome));
+  }, true);
+  member("scenario", [&](auto&& element) { element(nlohmann::json(scenario.name)); }, false);
+  member("summary", [&](auto&& element) { element(SummaryJson(plan.summary)); }, false);
 }
 
 }  // namespace
 
 nlohmann::json ToJson(const Plan& plan) {
-  const Scenario& scenario = plan.scenario;
-  const BeliefTree& tree = plan.tree;
-  nlohmann::json out;
-  out["scenario"] = scenario.name;
-  out["expected_reward"] = plan.evaluation.expected_reward;
-  out["nodes"] = nlohmann::json::array();
-  for (const BeliefNode& node : tree.nodes()) {
-    nlohmann::json j;
-    j["id"] = node.id;
-    j["parent"] = node.parent < 0 ? nlohmann::json(nullptr) : nlohmann::json(node.parent);
-    j["checkpoint"] = node.checkpoint;
-    j["time"] = node.time;
-    j["probability"] = node.probability;
-    j["kind"] = ToString(node.kind);
-    j["alive"] = Names(scenario, node.alive);
-    j["dead"] = Names(scenario, node.dead);
-    j["finished"] = Names(scenario, node.finished);
-    j["positions"] = nlohmann::json::object();
-    for (int i = 0; i < scenario.num_robots(); ++i) {
-      if (Contains(node.alive, i)) {
-        j["positions"][scenario.robots[i].name] = Point(PositionAt(scenario, tree, plan.policy, node.id, i));
+  nlohmann::json out = nlohmann::json::object();
+  ForEachMember(plan, [&](const char* key, auto&& elements, bool is_array) {
+    nlohmann::json& value = out[key];
+    if (is_array) value = nlohmann::json::array();
+    elements([&](nlohmann::json element) {
+      if (is_array) {
+        value.push_back(std::move(element));
+      } else {
+        value = std::move(element);
       }
-    }
-    if (node.kind == NodeKind::kDecision) {
-      j["waypoints"] = nlohmann::json::object();
-      j["finishing"] = nlohmann::json::object();
-      for (int i = 0; i < scenario.num_robots(); ++i) {
-        if (!Contains(node.alive, i)) continue;
-        j["waypoints"][scenario.robots[i].name] = Point(plan.policy.waypoint(node.decision_index, i));
-        if (const int d = tree.FinishDestination(node.id, i); d >= 0) {
-          j["finishing"][scenario.robots[i].name] = scenario.destinations[d].name;
-        }
-      }
-    }
-    j["closed"] = nlohmann::json::array();
-    for (int d = 0; d < scenario.num_destinations(); ++d) {
-      if (Contains(node.closed, d)) j["closed"].push_back(scenario.destinations[d].name);
-    }
-    out["nodes"].push_back(std::move(j));
-  }
-  out["outcomes"] = OutcomesJson(scenario, plan.evaluation.outcomes);
-  out["finishes"] = OutcomesJson(scenario, plan.evaluation.finishes);
-  const Planner::Summary& s = plan.summary;
-  out["summary"] = {{"termination", ToString(s.termination)},
-                    {"message", s.message},
-                    {"iterations", s.iterations},
-                    {"decision_nodes", s.num_decision_nodes},
-                    {"waypoints", s.num_waypoints},
-                    {"starts", s.num_starts},
-                    {"alternations", s.num_alternations},
-                    {"continuous_solves", s.num_continuous_solves},
-                    {"tree_seconds", s.tree_seconds},
-                    {"solve_seconds", s.solve_seconds},
-                    {"total_seconds", s.total_seconds}};
+    });
+  });
   return out;
+}
+
+void WriteJson(const Plan& plan, std::ostream& out) {
+  // One member, or one array element, at a time: the whole document of a large plan would
+  // take megabytes of small allocations before the first byte is written.
+  out << "{";
+  const char* separator = "\n";
+  ForEachMember(plan, [&](const char* key, auto&& elements, bool is_array) {
+    out << separator << "  \"" << key << "\": ";
+    separator = ",\n";
+    if (!is_array) {
+      elements([&](const nlohmann::json& value) { out << value.dump(); });
+      return;
+    }
+    out << "[";
+    const char* item = "\n    ";
+    bool any = false;
+    elements([&](const nlohmann::json& element) {
+      out << item << element.dump();
+      item = ",\n    ";
+      any = true;
+    });
+    out << (any ? "\n  ]" : "]");
+  });
+  out << "\n}\n";
 }
 
 }  // namespace hedge

@@ -1,6 +1,7 @@
 #include "hedge/json.h"
 
 #include <cmath>
+#include <sstream>
 #include <string>
 
 #include <doctest/doctest.h>
@@ -65,4 +66,17 @@ TEST_CASE("ToJson: outcomes carry routes with completion probabilities") {
 TEST_CASE("ToJson: round-trips through text") {
   const nlohmann::json j = hedge::ToJson(Experiment1Plan());
   CHECK(nlohmann::json::parse(j.dump()) == j);
+}
+
+TEST_CASE("WriteJson: writes the same document as ToJson, one node per line") {
+  const hedge::Plan plan = Experiment1Plan();
+  std::ostringstream text;
+  hedge::WriteJson(plan, text);
+  CHECK(nlohmann::json::parse(text.str()) == hedge::ToJson(plan));
+  // Each node and outcome on a line of its own.
+  std::istringstream lines(text.str());
+  std::size_t element_lines = 0;
+  for (std::string line; std::getline(lines, line);) element_lines += line.rfind("    {", 0) == 0;
+  CHECK(element_lines == plan.tree.nodes().size() + plan.evaluation.outcomes.size() +
+                             plan.evaluation.finishes.size());
 }

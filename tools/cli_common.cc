@@ -1,6 +1,8 @@
 #include "cli_common.h"
 
 #include <cstdio>
+#include <iomanip>
+#include <iostream>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -27,5 +29,7 @@ std::string RobotNames(const Scenario& scenario, RobotSet set) {
   }
   return names.empty() ? "-" : names;
 }
+
+void PrintJson(const nlohmann::json& json) { std::cout << std::setw(2) << json << '\n' << std::flush; }
 
 }  // namespace hedge::cli

@@ -5,6 +5,7 @@
 #include <string>
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include "hedge/belief_tree.h"
 #include "hedge/io.h"
@@ -26,6 +27,10 @@ int Guarded(const std::string& file, const std::function<int()>& body);
 
 // Space-separated names of the robots in `set`, or "-".
 std::string RobotNames(const Scenario& scenario, RobotSet set);
+
+// Prints `json` on stdout, indented by 2, streamed (a plan's JSON runs to megabytes: building
+// one string first would double the memory and time).
+void PrintJson(const nlohmann::json& json);
 
 // Output files are written atomically (hedge/io.h).
 using hedge::WriteFileAtomically;

@@ -1,4 +1,5 @@
 // hedge plan: plan a scenario and print the plan (text or JSON).
+#include <iostream>
 #include <string>
 
 #include <fmt/format.h>
@@ -79,7 +80,7 @@ int RunPlan(const std::string& file, bool json, bool dry_run, bool report,
                             {"max_decision_nodes", options.tree.max_decision_nodes},
                             {"max_nodes", options.tree.max_nodes},
                             {"within_limit", fits}};
-      fmt::print("{}\n", out.dump(2));
+      PrintJson(out);
     } else {
       fmt::print("{}: {} robots, {} checkpoints: {} tree nodes, {} decision nodes (limit {}){}\n",
                  file, scenario.num_robots(), scenario.num_checkpoints(), size.nodes,
@@ -91,7 +92,7 @@ int RunPlan(const std::string& file, bool json, bool dry_run, bool report,
   const Planner planner(options);
   const Plan plan = planner.Solve(scenario);
   if (json) {
-    fmt::print("{}\n", ToJson(plan).dump(2));
+    WriteJson(plan, std::cout);
   } else {
     PrintPlan(plan);
     if (report) fmt::print("\n{}", plan.summary.FullReport());

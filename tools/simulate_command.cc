@@ -177,7 +177,7 @@ int RunSimulate(const SimulationArguments& args) {
                                 {"termination", ToString(s.termination)},
                                 {"seconds", s.seconds},
                                 {"trials_per_second", s.trials_per_second}};
-    fmt::print("{}\n", out.dump(2));
+    PrintJson(out);
     return kExitOk;
   }
   fmt::print("Simulated {} under policy {}: {} trials, seed {}, {} threads\n",
@@ -231,7 +231,7 @@ int RunCompare(const SimulationArguments& args) {
                                 {"seed", args.options.seed},
                                 {"threads", rows.front().summary.threads},
                                 {"policies", policies}};
-    fmt::print("{}\n", out.dump(2));
+    PrintJson(out);
     return kExitOk;
   }
   fmt::print("Policies on {}: {} trials each, seed {} (every policy sees the same failures)\n\n",
