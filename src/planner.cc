@@ -489,7 +489,9 @@ bool Repair(const Scenario& scenario, const BeliefTree& tree, Policy* policy) {
         for (const Disc& disc : discs) {
           const Eigen::Vector2d delta = w - disc.center;
           const double distance = delta.norm();
-          if (distance > disc.radius) {
+          // Within rounding counts as inside: a projection lands there, not always on or
+          // inside the circle, and would otherwise be repeated every sweep.
+          if (distance > disc.radius + ReachTolerance(w, disc.center)) {
             inside = false;
             w = disc.center + delta * (disc.radius / distance);
           }
