@@ -607,12 +607,13 @@ double Alternate(const Scenario& scenario, const Planner::Options& options,
     }
     held = nullptr;
   }
-  const double final_value = EvaluatePolicy(scenario, tree, pt->policy, {});
-  if (final_value < start_value) {
+  // `value` is always the current policy's: every exit above either evaluated it last or
+  // restored the policy it had evaluated.
+  if (value < start_value) {
     pt->policy = start;
     return start_value;
   }
-  return final_value;
+  return value;
 }
 
 // Re-plans one subtree at a time from fresh starts: for every decision node (below the root)
@@ -620,6 +621,8 @@ double Alternate(const Scenario& scenario, const Planner::Options& options,
 // straight for its destination, the subtree alone is alternated (where the robots are at its
 // root stays fixed), and the result is kept if the whole plan improves. This finds discrete
 // choices deep in the tree that alternating from the root's starts does not reach.
+constexpr double kMinSubtreeGain = 1e-8;  // relative
+
 double SearchSubtrees(const Scenario& scenario, const Planner::Options& options, PolicyTree* pt,
                       double value, SolveStats* stats, int* rounds) {
   const int n = scenario.num_robots();
@@ -630,6 +633,8 @@ double SearchSubtrees(const Scenario& scenario, const Planner::Options& options,
   Planner::Options quick = options;
   quick.max_enumerated_choices = 1;
   quick.max_alternations = std::min(options.max_alternations, 4);
+  quick.function_tolerance = std::max(options.function_tolerance, 1e-9);
+  quick.gradient_tolerance = std::max(options.gradient_tolerance, 1e-8);
   for (int pass = 0; pass < options.max_subtree_passes; ++pass) {
     bool improved = false;
     for (int id : tree.decision_nodes()) {
@@ -663,9 +668,8 @@ double SearchSubtrees(const Scenario& scenario, const Planner::Options& options,
           }
         }
         bool converged = false;
-        Alternate(scenario, quick, &targets[c], &candidate, &candidate_stats[c],
-                  &candidate_rounds[c], &converged, id);
-        values[c] = EvaluatePolicy(scenario, tree, candidate.policy, {});
+        values[c] = Alternate(scenario, quick, &targets[c], &candidate, &candidate_stats[c],
+                              &candidate_rounds[c], &converged, id);
         candidates[c] = std::move(candidate.policy);
       });
       int best = -1;
@@ -673,7 +677,9 @@ double SearchSubtrees(const Scenario& scenario, const Planner::Options& options,
         stats->solves += candidate_stats[c].solves;
         stats->iterations += candidate_stats[c].iterations;
         *rounds += candidate_rounds[c];
-        if (values[c] > value + 1e-12 * std::max(1.0, std::abs(value)) &&
+        // Smaller gains are the continuous solves' tolerance, not a better choice, and would
+        // only buy another pass.
+        if (values[c] > value + kMinSubtreeGain * std::max(1.0, std::abs(value)) &&
             (best < 0 || values[c] > values[best])) {
           best = static_cast<int>(c);
         }
