@@ -161,7 +161,17 @@ double EvaluatePolicy(const Scenario& scenario, const BeliefTree& tree, const Po
 
 }  // namespace internal
 
+namespace {
+void RequireFit(const char* caller, const Scenario& scenario, const BeliefTree& tree,
+                const Policy& policy) {
+  if (std::string why = WhyPolicyDoesNotFit(scenario, tree, policy); !why.empty()) {
+    throw std::invalid_argument(fmt::format("{}: {}", caller, why));
+  }
+}
+}  // namespace
+
 Evaluation Evaluate(const Scenario& scenario, const BeliefTree& tree, const Policy& policy) {
+  RequireFit("Evaluate", scenario, tree, policy);
   Evaluation evaluation;
   internal::EvaluateRequest request;
   request.outcomes = &evaluation.outcomes;
@@ -172,6 +182,7 @@ Evaluation Evaluate(const Scenario& scenario, const BeliefTree& tree, const Poli
 
 ValueAndGradient ExpectedRewardAndGradient(const Scenario& scenario, const BeliefTree& tree,
                                            const Policy& policy) {
+  RequireFit("ExpectedRewardAndGradient", scenario, tree, policy);
   ValueAndGradient result;
   internal::EvaluateRequest request;
   request.gradient = &result.gradient;

@@ -283,25 +283,8 @@ Simulator::Simulator(const Scenario& scenario, const BeliefTree& tree, const Pol
         "robots and {} destinations",
         tree.num_robots(), tree.num_destinations(), tree.num_nodes(), n, m));
   }
-  const std::size_t num_waypoints = static_cast<std::size_t>(tree.num_decision_nodes()) * n;
-  if (policy.num_robots != n || policy.waypoints.size() != num_waypoints) {
-    throw std::invalid_argument(fmt::format(
-        "Simulator: policy.num_robots = {} with {} waypoints; the tree needs {} robots and {} "
-        "waypoints",
-        policy.num_robots, policy.waypoints.size(), n, num_waypoints));
-  }
-  const std::size_t num_routes = tree.outcome_nodes().size() * n;
-  if (!policy.routes.empty() && policy.routes.size() != num_routes) {
-    throw std::invalid_argument(fmt::format(
-        "Simulator: policy.routes has {} entries; the tree needs 0 or {}", policy.routes.size(),
-        num_routes));
-  }
-  for (const BeliefNode& node : tree.nodes()) {
-    if (node.checkpoint < 0 || node.checkpoint > k || (node.kind == NodeKind::kDecision && node.checkpoint >= k)) {
-      throw std::invalid_argument(fmt::format(
-          "Simulator: tree node {} is at checkpoint {}, but the scenario has {} checkpoints",
-          node.id, node.checkpoint, k));
-    }
+  if (std::string why = WhyPolicyDoesNotFit(scenario, tree, policy); !why.empty()) {
+    throw std::invalid_argument("Simulator: " + why);
   }
   // Robots cannot be where they cannot drive to; a tolerance for waypoints the optimiser put
   // on the rim of their disc.

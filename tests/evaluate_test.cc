@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <stdexcept>
+#include <string>
 
 #include <doctest/doctest.h>
 
@@ -176,4 +178,51 @@ TEST_CASE("CheckReachable: names a waypoint outside its disc") {
   REQUIRE(problems.size() == 1);
   CHECK(problems[0].find("robot r2 moves to a waypoint 6 away but can reach only 5") !=
         std::string::npos);
+}
+
+TEST_CASE("Evaluate: a policy that does not fit its tree is an error naming the mismatch") {
+  const hedge::Scenario s = Figure14();
+  const auto [tree, policy] = hedge::StraightPolicy(s, {0, 1});
+  auto throws_naming = [&](const hedge::BeliefTree& t, const hedge::Policy& p, const std::string& what) {
+    for (int f = 0; f < 3; ++f) {
+      try {
+        if (f == 0) hedge::Evaluate(s, t, p);
+        if (f == 1) hedge::ExpectedRewardAndGradient(s, t, p);
+        if (f == 2) hedge::CheckReachable(s, t, p);
+        FAIL("accepted a policy with " << what);
+      } catch (const std::invalid_argument& e) {
+        CHECK_MESSAGE(std::string(e.what()).find(what) != std::string::npos, e.what());
+      }
+    }
+  };
+  CHECK(hedge::WhyPolicyDoesNotFit(s, tree, policy).empty());
+
+  hedge::Policy short_policy = policy;
+  short_policy.waypoints.pop_back();
+  throws_naming(tree, short_policy, "waypoints");
+
+  // A tree of one checkpoint less: the policy has waypoints for nodes it lacks.
+  hedge::Scenario fewer = s;
+  fewer.checkpoints.pop_back();
+  throws_naming(hedge::StraightPolicy(fewer, {0, 1}).tree, policy, "waypoints");
+  // A tree of a scenario with more checkpoints reads checkpoint times the scenario lacks.
+  hedge::Scenario more = s;
+  more.checkpoints.push_back(7.0);
+  const auto [longer_tree, longer_policy] = hedge::StraightPolicy(more, {0, 1});
+  throws_naming(longer_tree, longer_policy, "checkpoint");
+
+  const std::size_t num_routes = tree.outcome_nodes().size() * s.num_robots();
+  hedge::Policy routes = policy;
+  routes.routes.assign(num_routes - 1, -1);
+  throws_naming(tree, routes, "policy.routes has");
+  // Both survivors sent to d1 at the last checkpoint's all-alive outcome: taken twice.
+  routes.routes.assign(num_routes, -1);
+  for (std::size_t o = 0; o < tree.outcome_nodes().size(); ++o) {
+    if (tree.node(tree.outcome_nodes()[o]).kind != hedge::NodeKind::kFinal) continue;
+    routes.routes[o * 2] = routes.routes[o * 2 + 1] = 0;
+    break;
+  }
+  throws_naming(tree, routes, "taken by one robot only");
+  routes.routes.assign(num_routes, 5);  // no destination 5
+  throws_naming(tree, routes, "= 5");
 }

@@ -49,9 +49,15 @@ inline double ReachTolerance(const Eigen::Vector2d& a, const Eigen::Vector2d& b)
 // next one.
 double ReachRadius(const Scenario& scenario, const BeliefTree& tree, int node, int robot);
 
+// Empty if `policy` fits `tree` and `scenario` (the same robots and destinations, one waypoint
+// per alive robot per decision node, and routes, when given, one per robot per outcome, each
+// open there and distinct), else what does not, naming the field and its value. Everything
+// that reads a policy checks this first, so a mismatch is an error, never a read out of bounds.
+std::string WhyPolicyDoesNotFit(const Scenario& scenario, const BeliefTree& tree, const Policy& policy);
+
 // Every waypoint outside its reach disc, and every finish order whose destination the robot
 // cannot reach before the next checkpoint (beyond `tolerance`), one message each. Empty if the
-// policy can be driven.
+// policy can be driven. Throws std::invalid_argument if the policy does not fit the tree.
 std::vector<std::string> CheckReachable(const Scenario& scenario, const BeliefTree& tree,
                                         const Policy& policy, double tolerance = 1e-9);
 
