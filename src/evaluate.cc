@@ -75,7 +75,7 @@ double EvaluatePolicy(const Scenario& scenario, const BeliefTree& tree, const Po
   double total = 0.0;
   // Finishes before the last checkpoint: counted iff the finisher survives to report at the
   // next checkpoint.
-  for (int id : tree.decision_nodes()) {
+  for (int id : request.only_decision_nodes ? *request.only_decision_nodes : tree.decision_nodes()) {
     const BeliefNode& node = tree.node(id);
     if (node.finishing == 0) continue;
     Outcome finish;
@@ -98,7 +98,10 @@ double EvaluatePolicy(const Scenario& scenario, const BeliefTree& tree, const Po
   std::vector<int> open;
   std::vector<int> destination_of(n, -1);
   Eigen::MatrixXd rewards;
-  for (std::size_t o = 0; o < outcome_nodes.size(); ++o) {
+  const std::size_t num_outcomes =
+      request.only_outcomes ? request.only_outcomes->size() : outcome_nodes.size();
+  for (std::size_t index = 0; index < num_outcomes; ++index) {
+    const std::size_t o = request.only_outcomes ? (*request.only_outcomes)[index] : index;
     const BeliefNode& node = tree.node(outcome_nodes[o]);
     robots.clear();
     positions.clear();

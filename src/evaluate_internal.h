@@ -27,6 +27,11 @@ struct EvaluateRequest {
   // When set, these choices are used instead of the best ones: the objective is then concave
   // in the waypoints (a positively weighted sum of -|d - x| terms).
   const Choices* fixed = nullptr;
+  // When set, only these decision nodes' finishes and these outcomes (indices into
+  // tree.outcome_nodes()) are counted: a subtree's share of the expected reward, at a cost in
+  // proportion to its size.
+  const std::vector<int>* only_decision_nodes = nullptr;
+  const std::vector<int>* only_outcomes = nullptr;
   // Outputs, each filled when non-null.
   Choices* chosen = nullptr;
   std::vector<Eigen::Vector2d>* gradient = nullptr;

@@ -92,26 +92,48 @@ struct FreeWaypoints {
 // so that violations after a solve are tiny and Repair can remove them.
 constexpr double kFinishPenalty = 1e8;
 
-// The nodes of the subtree rooted at `root` (ids are breadth-first, so a parent precedes its
-// children): a search may re-plan one subtree with where the robots are at its root fixed.
-std::vector<char> SubtreeOf(const BeliefTree& tree, int root) {
-  std::vector<char> inside(tree.num_nodes(), 0);
-  inside[root] = 1;
-  for (int id = root + 1; id < tree.num_nodes(); ++id) {
-    const int parent = tree.node(id).parent;
-    inside[id] = parent >= 0 && inside[parent];
+// The subtree a search re-plans, with where the robots are at its root fixed (the whole tree
+// at the root): its decision nodes, parents first, and its outcomes (indices into
+// tree.outcome_nodes()), so that work on it costs in proportion to its size.
+struct Scope {
+  int root = 0;
+  std::vector<int> decision_nodes;
+  std::vector<int> outcomes;
+};
+
+Scope ScopeOf(const BeliefTree& tree, int root) {
+  Scope scope;
+  scope.root = root;
+  if (root == 0) {
+    scope.decision_nodes = tree.decision_nodes();
+    scope.outcomes.resize(tree.outcome_nodes().size());
+    std::iota(scope.outcomes.begin(), scope.outcomes.end(), 0);
+    return scope;
   }
-  return inside;
+  // Breadth-first from the root visits ids in increasing order (the tree's ids are
+  // breadth-first), so parents come first and outcome indices ascend.
+  const auto& outcomes = tree.outcome_nodes();
+  std::vector<int> queue = {root};
+  for (std::size_t q = 0; q < queue.size(); ++q) {
+    const BeliefNode& node = tree.node(queue[q]);
+    if (node.kind == NodeKind::kDecision) {
+      scope.decision_nodes.push_back(node.id);
+      for (int c = node.first_child; c < node.first_child + node.num_children; ++c) queue.push_back(c);
+    } else if (const auto it = std::lower_bound(outcomes.begin(), outcomes.end(), node.id);
+               it != outcomes.end() && *it == node.id) {
+      scope.outcomes.push_back(static_cast<int>(it - outcomes.begin()));
+    }
+  }
+  return scope;
 }
 
 FreeWaypoints FreeWaypointsOf(const Scenario& scenario, const BeliefTree& tree,
                               const Policy& policy, const std::vector<int>& robots,
-                              const std::vector<char>& scope) {
+                              const Scope& scope) {
   const int n = scenario.num_robots();
   FreeWaypoints free;
   std::vector<int> slot(static_cast<std::size_t>(tree.num_decision_nodes()) * n, -1);
-  for (int id : tree.decision_nodes()) {
-    if (!scope[id]) continue;
+  for (int id : scope.decision_nodes) {
     const BeliefNode& node = tree.node(id);
     for (int i : robots) {
       // A finisher's entry is its destination: nothing to optimise.
@@ -154,7 +176,7 @@ struct Term {
 // one its current position gives: the surrogate is then a weighted sum of distances, concave,
 // and exact wherever the report checkpoint does not change (the alternation re-derives it).
 std::vector<Term> TermsOf(const Scenario& scenario, const BeliefTree& tree, const Policy& policy,
-                          const Choices& choices, const FreeWaypoints& free) {
+                          const Choices& choices, const FreeWaypoints& free, const Scope& scope) {
   const int n = scenario.num_robots();
   std::vector<int> slot(policy.waypoints.size(), -1);
   for (std::size_t v = 0; v < free.index.size(); ++v) slot[free.index[v]] = static_cast<int>(v);
@@ -169,7 +191,7 @@ std::vector<Term> TermsOf(const Scenario& scenario, const BeliefTree& tree, cons
     if (weight > 0.0) terms.push_back({v, scenario.destinations[d].position, weight, constant});
   };
   const auto& outcomes = tree.outcome_nodes();
-  for (std::size_t o = 0; o < outcomes.size(); ++o) {
+  for (const int o : scope.outcomes) {
     const BeliefNode& node = tree.node(outcomes[o]);
     for (int i = 0; i < n; ++i) {
       const int d = choices.destination[o * n + i];
@@ -179,7 +201,7 @@ std::vector<Term> TermsOf(const Scenario& scenario, const BeliefTree& tree, cons
       add(node, i, d, ReportProbability(scenario, i, node.checkpoint, arrival));
     }
   }
-  for (int id : tree.decision_nodes()) {
+  for (int id : scope.decision_nodes) {
     const BeliefNode& node = tree.node(id);
     for (int i = 0; i < n; ++i) {
       if (!Contains(node.finishing, i)) continue;
@@ -194,18 +216,18 @@ std::vector<Term> TermsOf(const Scenario& scenario, const BeliefTree& tree, cons
 // with the choices, these fix every term of the surrogate, so when neither changes over an
 // alternation round the next round would solve the same problems again.
 std::vector<double> ReportsOf(const Scenario& scenario, const BeliefTree& tree, const Policy& policy,
-                              const Choices& choices) {
+                              const Choices& choices, const Scope& scope) {
   const int n = scenario.num_robots();
-  std::vector<double> reports(choices.destination.size(), 0.0);
+  std::vector<double> reports;
   const auto& outcomes = tree.outcome_nodes();
-  for (std::size_t o = 0; o < outcomes.size(); ++o) {
+  for (const int o : scope.outcomes) {
     const BeliefNode& node = tree.node(outcomes[o]);
     for (int i = 0; i < n; ++i) {
       const int d = choices.destination[o * n + i];
       if (!Contains(node.alive, i) || d < 0) continue;
       const Eigen::Vector2d x = PositionAt(scenario, tree, policy, node.id, i);
       const double arrival = node.time + (scenario.destinations[d].position - x).norm() / scenario.robots[i].speed;
-      reports[o * n + i] = ReportProbability(scenario, i, node.checkpoint, arrival);
+      reports.push_back(ReportProbability(scenario, i, node.checkpoint, arrival));
     }
   }
   return reports;
@@ -308,8 +330,9 @@ struct SolveStats {
 // Returns the value of the free waypoints' terms (TermsOf), not of the whole tree.
 double SolveFixedChoices(const Scenario& scenario, const BeliefTree& tree,
                          const Planner::Options& options, const Choices& choices,
-                         const FreeWaypoints& free, Policy* policy, SolveStats* stats) {
-  auto* objective = new FixedChoiceObjective(free, TermsOf(scenario, tree, *policy, choices, free));
+                         const FreeWaypoints& free, const Scope& scope, Policy* policy,
+                         SolveStats* stats) {
+  auto* objective = new FixedChoiceObjective(free, TermsOf(scenario, tree, *policy, choices, free, scope));
   ceres::GradientProblem problem(objective);  // takes ownership
   std::vector<double> parameters(2 * free.index.size());
   for (std::size_t v = 0; v < free.index.size(); ++v) {
@@ -341,14 +364,14 @@ double SolveFixedChoices(const Scenario& scenario, const BeliefTree& tree,
 
 // Outcomes in the scope in which `robot` is the lone survivor: there its destination is a free
 // choice among the open ones.
-std::vector<int> LoneOutcomesOf(const BeliefTree& tree, int robot, const std::vector<char>& scope) {
+std::vector<int> LoneOutcomesOf(const BeliefTree& tree, int robot, const Scope& scope) {
   std::vector<int> lone;
   const auto& outcomes = tree.outcome_nodes();
-  for (std::size_t o = 0; o < outcomes.size(); ++o) {
+  for (const int o : scope.outcomes) {
     const BeliefNode& node = tree.node(outcomes[o]);
-    if (node.parent >= 0 && scope[node.parent] && node.kind == NodeKind::kLoneSurvivor &&
+    if (node.parent >= 0 && node.kind == NodeKind::kLoneSurvivor &&
         Contains(node.alive, robot) && tree.OpenDestinations(node.id) != 0) {
-      lone.push_back(static_cast<int>(o));
+      lone.push_back(o);
     }
   }
   return lone;
@@ -358,7 +381,7 @@ std::vector<int> LoneOutcomesOf(const BeliefTree& tree, int robot, const std::ve
 // Its own lone-survivor choices are enumerated when few, else taken from `choices` as given.
 // Updates policy and choices; returns nothing (the caller re-evaluates).
 void ImproveRobot(const Scenario& scenario, const BeliefTree& tree, const Planner::Options& options,
-                  int robot, const std::vector<char>& scope, Choices* choices, Policy* policy,
+                  int robot, const Scope& scope, Choices* choices, Policy* policy,
                   SolveStats* stats) {
   const int n = scenario.num_robots();
   const FreeWaypoints free = FreeWaypointsOf(scenario, tree, *policy, {robot}, scope);
@@ -377,7 +400,7 @@ void ImproveRobot(const Scenario& scenario, const BeliefTree& tree, const Planne
     }
   }
   if (combinations > options.max_enumerated_choices) {
-    SolveFixedChoices(scenario, tree, options, *choices, free, policy, stats);
+    SolveFixedChoices(scenario, tree, options, *choices, free, scope, policy, stats);
     return;
   }
   const Policy start = *policy;
@@ -391,7 +414,7 @@ void ImproveRobot(const Scenario& scenario, const BeliefTree& tree, const Planne
       trial.destination[lone[l] * n + robot] = open[l][digit[l]];
     }
     Policy candidate = start;
-    const double value = SolveFixedChoices(scenario, tree, options, trial, free, &candidate, stats);
+    const double value = SolveFixedChoices(scenario, tree, options, trial, free, scope, &candidate, stats);
     if (value > best_value) {
       best_value = value;
       best_policy = std::move(candidate);
@@ -484,14 +507,14 @@ OrdersByKey OrdersOf(const BeliefTree& tree) {
 // Makes the policy drivable after a continuous solve: top-down, each waypoint is moved into its
 // reach disc and into reach of every destination its robot is sent to finish at one step
 // below (alternating projections onto the discs). False if some finish order cannot be kept.
-bool Repair(const Scenario& scenario, const BeliefTree& tree, Policy* policy) {
+bool Repair(const Scenario& scenario, const BeliefTree& tree, const Scope& scope, Policy* policy) {
   const int n = scenario.num_robots();
   struct Disc {
     Eigen::Vector2d center;
     double radius;
   };
   std::vector<Disc> discs;
-  for (int id : tree.decision_nodes()) {
+  for (int id : scope.decision_nodes) {
     const BeliefNode& node = tree.node(id);
     for (int i = 0; i < n; ++i) {
       if (!Contains(node.alive, i) || Contains(node.finishing, i)) continue;
@@ -562,27 +585,28 @@ PolicyTree Rebuild(const Scenario& scenario, const Planner::Options& options, co
 
 // Alternates "fix the discrete choices, optimise the waypoints, re-derive the choices" on a
 // fixed tree until the expected reward stops increasing. `held`, when given, is the time-0
-// assignment held wherever several robots survive to the end in the first round. Returns the
-// expected reward of the (drivable) result.
+// assignment held wherever several robots survive to the end in the first round. Only the
+// waypoints in `scope` move. Returns the expected reward of the (drivable) result counted over
+// the scope: the whole expected reward when the scope is the whole tree.
 double Alternate(const Scenario& scenario, const Planner::Options& options,
-                 const std::vector<int>* held, PolicyTree* pt, SolveStats* stats, int* rounds,
-                 bool* converged, int scope_root = 0) {
-  const BeliefTree& tree = pt->tree;
+                 const std::vector<int>* held, const BeliefTree& tree, Policy* policy,
+                 SolveStats* stats, int* rounds, bool* converged, const Scope& scope) {
   const int n = scenario.num_robots();
-  const std::vector<char> scope = SubtreeOf(tree, scope_root);
   Choices choices;
   EvaluateRequest derive;
   derive.chosen = &choices;
-  double value = EvaluatePolicy(scenario, tree, pt->policy, derive);
+  derive.only_decision_nodes = &scope.decision_nodes;
+  derive.only_outcomes = &scope.outcomes;
+  double value = EvaluatePolicy(scenario, tree, *policy, derive);
   // Holding an assignment in the first round may lose value; the start itself is kept if
   // nothing beats it.
-  const Policy start = pt->policy;
+  const Policy start = *policy;
   const double start_value = value;
   if (held) {
     const auto& outcomes = tree.outcome_nodes();
-    for (std::size_t o = 0; o < outcomes.size(); ++o) {
+    for (const int o : scope.outcomes) {
       const BeliefNode& node = tree.node(outcomes[o]);
-      if (node.kind != NodeKind::kFinal || !scope[node.id]) continue;
+      if (node.kind != NodeKind::kFinal) continue;
       bool usable = true;  // the held destinations must be open and given to survivors only
       for (int i = 0; i < n; ++i) {
         if (Contains(node.alive, i) && (*held)[i] >= 0) usable = usable && !Contains(node.closed, (*held)[i]);
@@ -596,25 +620,25 @@ double Alternate(const Scenario& scenario, const Planner::Options& options,
   *converged = false;
   for (int round = 0; round < options.max_alternations && !stats->OutOfTime(); ++round) {
     ++*rounds;
-    Policy before = pt->policy;
+    Policy before = *policy;
     for (int i = 0; i < n; ++i) {
-      ImproveRobot(scenario, tree, options, i, scope, &choices, &pt->policy, stats);
+      ImproveRobot(scenario, tree, options, i, scope, &choices, policy, stats);
     }
     // The problems this round solved: the choices as used (enumeration may have changed them)
     // and the report chances at the positions each robot's solve started from.
     const Choices used = choices;
-    const std::vector<double> used_reports = ReportsOf(scenario, tree, before, used);
-    if (!Repair(scenario, tree, &pt->policy)) {
-      pt->policy = std::move(before);  // keep the drivable policy
+    const std::vector<double> used_reports = ReportsOf(scenario, tree, before, used, scope);
+    if (!Repair(scenario, tree, scope, policy)) {
+      *policy = std::move(before);  // keep the drivable policy
       *converged = true;
       break;
     }
-    const double improved = EvaluatePolicy(scenario, tree, pt->policy, derive);
+    const double improved = EvaluatePolicy(scenario, tree, *policy, derive);
     const bool same_problems = choices.destination == used.destination &&
-                               ReportsOf(scenario, tree, pt->policy, choices) == used_reports;
+                               ReportsOf(scenario, tree, *policy, choices, scope) == used_reports;
     if (improved < value && !held) {
-      pt->policy = std::move(before);
-      EvaluatePolicy(scenario, tree, pt->policy, derive);
+      *policy = std::move(before);
+      EvaluatePolicy(scenario, tree, *policy, derive);
       *converged = true;
       break;
     }
@@ -629,7 +653,7 @@ double Alternate(const Scenario& scenario, const Planner::Options& options,
   // `value` is always the current policy's: every exit above either evaluated it last or
   // restored the policy it had evaluated.
   if (value < start_value) {
-    pt->policy = start;
+    *policy = start;
     return start_value;
   }
   return value;
@@ -663,7 +687,13 @@ double SearchSubtrees(const Scenario& scenario, const Planner::Options& options,
       for (int i = 0; i < n; ++i) {
         if (Contains(node.alive, i)) positions[i] = PositionAt(scenario, tree, pt->policy, id, i);
       }
-      const std::vector<char> scope = SubtreeOf(tree, id);
+      const Scope scope = ScopeOf(tree, id);
+      // Outside the subtree nothing changes: the whole plan's value is the rest's plus the
+      // subtree's, and only the subtree is evaluated again.
+      EvaluateRequest inside;
+      inside.only_decision_nodes = &scope.decision_nodes;
+      inside.only_outcomes = &scope.outcomes;
+      const double rest = value - EvaluatePolicy(scenario, tree, pt->policy, inside);
       const std::vector<std::vector<int>> targets = CandidateAssignments(
           scenario, node.alive, positions, tree.OpenDestinations(id), options.max_subtree_starts);
       // Candidates restart from the same plan, in parallel; the best one (lowest index on ties)
@@ -673,23 +703,21 @@ double SearchSubtrees(const Scenario& scenario, const Planner::Options& options,
       std::vector<SolveStats> candidate_stats(targets.size(), SolveStats{0, 0, stats->deadline});
       std::vector<int> candidate_rounds(targets.size(), 0);
       ParallelFor(static_cast<int>(targets.size()), options.num_threads, [&](int c) {
-        PolicyTree candidate{tree, std::move(candidates[c])};
-        for (int d : tree.decision_nodes()) {
-          if (!scope[d]) continue;
+        Policy& candidate = candidates[c];
+        for (int d : scope.decision_nodes) {
           const BeliefNode& below = tree.node(d);
           for (int i = 0; i < n; ++i) {
             if (!Contains(below.alive, i) || Contains(below.finishing, i)) continue;
             DestinationSet none = ~DestinationSet{0};  // heading only: finish orders stay as they are
-            candidate.policy.waypoint(below.decision_index, i) =
-                HeadFor(scenario, tree, below, i, PositionAt(scenario, tree, candidate.policy, d, i),
+            candidate.waypoint(below.decision_index, i) =
+                HeadFor(scenario, tree, below, i, PositionAt(scenario, tree, candidate, d, i),
                         targets[c][i], &none)
                     .waypoint;
           }
         }
         bool converged = false;
-        values[c] = Alternate(scenario, quick, &targets[c], &candidate, &candidate_stats[c],
-                              &candidate_rounds[c], &converged, id);
-        candidates[c] = std::move(candidate.policy);
+        values[c] = rest + Alternate(scenario, quick, &targets[c], tree, &candidate,
+                                     &candidate_stats[c], &candidate_rounds[c], &converged, scope);
       });
       int best = -1;
       for (std::size_t c = 0; c < targets.size(); ++c) {
@@ -711,7 +739,8 @@ double SearchSubtrees(const Scenario& scenario, const Planner::Options& options,
     }
     if (!improved) break;
     bool converged = false;
-    value = Alternate(scenario, options, nullptr, pt, stats, rounds, &converged);
+    value = Alternate(scenario, options, nullptr, tree, &pt->policy, stats, rounds, &converged,
+                      ScopeOf(tree, 0));
   }
   return value;
 }
@@ -799,7 +828,8 @@ double SearchFinishOrders(const Scenario& scenario, const Planner::Options& opti
           if (list.empty()) trial.erase(key);
           PolicyTree candidate = Rebuild(scenario, options, *pt, trial);
           bool converged = false;
-          const double v = Alternate(scenario, options, nullptr, &candidate, stats, rounds, &converged);
+          const double v = Alternate(scenario, options, nullptr, candidate.tree, &candidate.policy,
+                                     stats, rounds, &converged, ScopeOf(candidate.tree, 0));
           if (v > value + 1e-12 * std::max(1.0, std::abs(value))) {
             value = v;
             *pt = std::move(candidate);
@@ -989,8 +1019,9 @@ Planner::Plan Planner::Solve(const Scenario& scenario) const {
     internal::ParallelFor(static_cast<int>(initial.size()), options_.num_threads, [&](int s) {
       StartResult& r = results[s];
       PolicyTree& pt = initial[s];
-      r.value = internal::Alternate(scenario, coarse_start ? refine : options_, held[s], &pt,
-                                    &r.stats, &r.rounds, &r.converged);
+      r.value = internal::Alternate(scenario, coarse_start ? refine : options_, held[s], pt.tree,
+                                    &pt.policy, &r.stats, &r.rounds, &r.converged,
+                                    internal::ScopeOf(pt.tree, 0));
       if (finishes) {
         r.value = internal::SearchFinishOrders(scenario, options_, &pt, r.value, &r.stats, &r.rounds);
       }
