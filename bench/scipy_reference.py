@@ -11,7 +11,8 @@ the active branch.
 
 Usage (Debian's Python, which has python3-scipy and python3-yaml):
 
-    /usr/bin/python3 bench/scipy_reference.py SCENARIO.yaml [--k K] [--starts N]
+    /usr/bin/python3 bench/scipy_reference.py SCENARIO.yaml [--k K] \
+        [--starts N] [--gradient analytic|numeric]
     /usr/bin/python3 bench/scipy_reference.py SCENARIO.yaml [--k K] \
         --hedge-json PLAN.json
     /usr/bin/python3 bench/scipy_reference.py SCENARIO.yaml \
@@ -20,6 +21,10 @@ Usage (Debian's Python, which has python3-scipy and python3-yaml):
 Only scenarios where no robot can reach a destination before the last
 checkpoint are accepted: then no robot can be sent to finish early and the
 both-alive chain holds waypoints only.
+
+Timing: "seconds" is the SLSQP solve in this process (all starts, without
+Python's start-up and imports); --compare-hedge times hedge as the wall clock
+of the whole `hedge plan --json` command.
 """
 
 import argparse
@@ -57,8 +62,8 @@ def load_raw(path):
 def with_even_checkpoints(raw, k):
     """Replace the checkpoints with k evenly spaced in (0, T], T the last."""
     checkpoints = raw.get("checkpoints") or []
-    if not checkpoints:
-        raise ScenarioError("--k needs a scenario with at least one checkpoint")
+    if not checkpoints or k < 1:
+        raise ScenarioError("--k needs K >= 1 and at least one checkpoint")
     last = float(checkpoints[-1])
     out = dict(raw)
     out["checkpoints"] = [last * j / k for j in range(1, k + 1)]
@@ -117,9 +122,6 @@ class TwoRobotProblem:
         self.lone_weight = np.vstack((
             self.alive_before * self.p[0] * (1 - self.p[1]),
             self.alive_before * (1 - self.p[0]) * self.p[1]))
-
-    def n_variables(self):
-        return 4 * self.k
 
     def lone_values(self, i, x):
         """Best counted reward of robot i alone at tau_j, j = 1..k, and its
@@ -270,7 +272,8 @@ def solve(problem, starts=1, seed=0, ftol=1e-10, maxiter=5000,
     if problem.k == 0:
         return {"k": 0, "expected_reward": problem.value(np.zeros(0)),
                 "seconds": time.perf_counter() - t0, "iterations": 0,
-                "success": True, "message": "no variables"}
+                "success": True, "message": "no variables",
+                "_z": np.zeros(0)}
     constraint = {"type": "ineq", "fun": problem.constraints}
     if gradient == "analytic":
         constraint["jac"] = problem.constraints_jac
@@ -286,10 +289,10 @@ def solve(problem, starts=1, seed=0, ftol=1e-10, maxiter=5000,
     messages = []
     success = True
     for z0 in problem.starting_points(starts, seed):
-        last = [z0]
+        last = [z0, 0]  # latest iterate and iteration count
 
         def watch(zk, last=last):
-            last[0] = zk
+            last[0], last[1] = zk, last[1] + 1
             if time.perf_counter() - t0 > max_seconds:
                 raise TimeLimit
 
@@ -301,7 +304,7 @@ def solve(problem, starts=1, seed=0, ftol=1e-10, maxiter=5000,
             z, nit, ok, msg = res.x, res.nit, res.success, res.message
             stopped = False
         except TimeLimit:
-            z, nit, ok, stopped = last[0], 0, False, True
+            z, nit, ok, stopped = last[0], last[1], False, True
             msg = f"stopped after {max_seconds} s"
         iterations += nit
         success = success and ok
@@ -315,8 +318,8 @@ def solve(problem, starts=1, seed=0, ftol=1e-10, maxiter=5000,
             break
     return {"k": problem.k, "expected_reward": best[0],
             "seconds": time.perf_counter() - t0, "iterations": iterations,
-            "success": bool(success), "message": "; ".join(sorted(
-                set(messages))),
+            "success": bool(success),
+            "message": "; ".join(sorted(set(messages))),
             "slsqp_objective": best[3], "max_step_violation": best[2],
             "starts": len(messages), "gradient": gradient, "_z": best[1]}
 
@@ -377,8 +380,7 @@ def compare(raw, args):
             res.pop("_z")
             row["scipy"] = res
             skip = res["seconds"] > args.max_scipy_seconds
-        print(json.dumps({key: v for key, v in row.items()}),
-              file=sys.stderr, flush=True)
+        print(json.dumps(row), file=sys.stderr, flush=True)
         rows.append(row)
     print_table(rows)
 

@@ -1042,8 +1042,8 @@ Planner::Plan Planner::Solve(const Scenario& scenario) const {
       }
     }
     summary.num_starts = static_cast<int>(initial.size());
-    // The subtree search is the expensive part (it grows with the square of the tree): run it
-    // once, on the best plan, and only on trees of moderate size.
+    // The subtree search is the expensive part: run it once, on the best plan, and only on
+    // trees of moderate size.
     PolicyTree best_plan = std::move(initial[best_start]);
     // Two robots have a chain of decision nodes whose choices the enumeration (or the coarse
     // plan) already covers; a restart of a chain's tail would only repeat it.

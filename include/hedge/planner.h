@@ -43,9 +43,10 @@ class Planner {
     // first. 0 passes plans from the root's starts only.
     int max_subtree_passes = 3;
     int max_subtree_starts = 4;
-    // The subtree search runs only on trees with at most this many decision nodes: its cost
-    // grows with the square of the tree.
-    int max_subtree_search_nodes = 400;
+    // The subtree search runs only on trees with at most this many decision nodes: it costs
+    // several times the rest of the plan (each node's subtree is re-planned), and about the
+    // tree's size times its depth.
+    int max_subtree_search_nodes = 4000;
     // Two robots with more checkpoints than this also start from the plan for every other
     // checkpoint (recursively), since their choices cannot be enumerated any more.
     int coarse_to_fine_checkpoints = 4;
