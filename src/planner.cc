@@ -748,7 +748,7 @@ double SearchSubtrees(const Scenario& scenario, const Planner::Options& options,
 // A two-robot start that follows a coarser plan's both-alive paths, each robot moving along
 // its coarse polyline at constant speed between the coarse checkpoints (so within reach).
 PolicyTree FollowChain(const Scenario& scenario, const Planner::Options& options,
-                       const Planner::Plan& coarse) {
+                       const Scenario& coarse_scenario, const PolicyTree& coarse) {
   // The coarse both-alive chain: the decision node reached with nobody dead at each checkpoint.
   std::vector<double> times = {0.0};
   std::vector<std::vector<Eigen::Vector2d>> path(scenario.num_robots());
@@ -756,7 +756,7 @@ PolicyTree FollowChain(const Scenario& scenario, const Planner::Options& options
   for (int id : coarse.tree.decision_nodes()) {
     const BeliefNode& node = coarse.tree.node(id);
     if (node.dead != 0 || node.finished != 0) continue;
-    times.push_back(coarse.scenario.CheckpointTime(node.checkpoint + 1));
+    times.push_back(coarse_scenario.CheckpointTime(node.checkpoint + 1));
     for (int i = 0; i < scenario.num_robots(); ++i) {
       path[i].push_back(coarse.policy.waypoint(node.decision_index, i));
     }
@@ -942,10 +942,41 @@ Planner::Planner(Options options) : options_(std::move(options)) {
   if (!options_.IsValid(&why)) throw std::invalid_argument("Planner::Options: " + why);
 }
 
-Planner::Plan Planner::Solve(const Scenario& scenario) const {
-  using internal::Clock;
-  const auto start_time = Clock::now();
-  if (auto problems = scenario.Validate(); !problems.empty()) throw ScenarioError(problems);
+namespace internal {
+namespace {
+
+Clock::time_point DeadlineOf(const Planner::Options& options, Clock::time_point start) {
+  return start + std::chrono::duration_cast<Clock::duration>(
+                     std::chrono::duration<double>(options.max_solve_seconds));
+}
+
+// The discrete choices at the outcomes where several robots survive to the end: two plans
+// that agree on them took the same branch of the search.
+std::vector<int> FinalAssignmentOf(const Scenario& scenario, const BeliefTree& tree, const Policy& policy) {
+  Choices chosen;
+  EvaluateRequest request;
+  request.chosen = &chosen;
+  EvaluatePolicy(scenario, tree, policy, request);
+  const int n = scenario.num_robots();
+  std::vector<int> key;
+  const auto& outcomes = tree.outcome_nodes();
+  for (std::size_t o = 0; o < outcomes.size(); ++o) {
+    if (tree.node(outcomes[o]).kind != NodeKind::kFinal) continue;
+    key.insert(key.end(), chosen.destination.begin() + o * n, chosen.destination.begin() + (o + 1) * n);
+  }
+  return key;
+}
+
+}  // namespace
+
+// Solve's body. `chains`, when given, receives the best plan of every distinct final
+// assignment the starts reached, best first: a finer level starts from each of them.
+Planner::Plan SolvePlan(const Planner::Options& options_, const Scenario& scenario,
+                        Clock::time_point start_time, Clock::time_point deadline,
+                        std::vector<PolicyTree>* chains) {
+  using Options = Planner::Options;
+  using Plan = Planner::Plan;
+  using Summary = Planner::Summary;
   const int n = scenario.num_robots();
   Plan plan;
   plan.scenario = scenario;
@@ -963,7 +994,8 @@ Planner::Plan Planner::Solve(const Scenario& scenario) const {
   std::vector<PolicyTree> initial;
   // The assignment each start holds in its first round (none for the others).
   std::vector<const std::vector<int>*> held;
-  // With a coarse start the coarse plan has already weighed every starting assignment.
+  // With a coarse start the coarse levels have already tried these (and handed up the best
+  // plan of each assignment they reached).
   for (std::size_t s = 0; s < (coarse_start ? 0 : starts.size()); ++s) {
     initial.push_back(StraightPolicy(scenario, starts[s], options_.tree));
     held.push_back(&starts[s]);
@@ -976,18 +1008,23 @@ Planner::Plan Planner::Solve(const Scenario& scenario) const {
     initial.push_back(std::move(reactive));
     held.push_back(nullptr);
   }
-  // Many checkpoints: two robots' choices cannot be enumerated any more, so the plan for every
-  // other checkpoint (recursively) gives one more start, its paths followed at the same pace.
-  // That start is already as good as the coarse plan (news arrives more often, and a lone
-  // survivor is never worse off driving straight from where it is), so adding checkpoints
-  // between existing ones never lowers the expected reward.
+  // Many checkpoints: two robots' choices cannot be enumerated any more, so the plans for
+  // every other checkpoint (recursively) give the starts, their paths followed at the same
+  // pace: the coarse level's best plan for each final assignment its starts reached, so that
+  // an assignment that only wins with more news is still tried. The start from the coarse
+  // optimum is already as good as it (news arrives more often, and a lone survivor is never
+  // worse off driving straight from where it is), so adding checkpoints between existing ones
+  // never lowers the expected reward.
   if (coarse_start) {
     Scenario coarse = scenario;
     coarse.checkpoints.clear();
     for (int j = k % 2 == 0 ? 2 : 1; j <= k; j += 2) coarse.checkpoints.push_back(scenario.CheckpointTime(j));
-    const Plan coarse_plan = Solve(coarse);
-    initial.push_back(internal::FollowChain(scenario, options_, coarse_plan));
-    held.push_back(nullptr);
+    std::vector<PolicyTree> coarse_chains;
+    SolvePlan(options_, coarse, Clock::now(), deadline, &coarse_chains);
+    for (const PolicyTree& chain : coarse_chains) {
+      initial.push_back(FollowChain(scenario, options_, coarse, chain));
+      held.push_back(nullptr);
+    }
   }
   summary.tree_seconds = internal::SecondsSince(start_time);
 
@@ -1011,9 +1048,6 @@ Planner::Plan Planner::Solve(const Scenario& scenario) const {
       int rounds = 0;
       internal::SolveStats stats;
     };
-    const auto deadline =
-        start_time + std::chrono::duration_cast<Clock::duration>(
-                         std::chrono::duration<double>(options_.max_solve_seconds));
     std::vector<StartResult> results(initial.size());
     for (StartResult& r : results) r.stats.deadline = deadline;
     internal::ParallelFor(static_cast<int>(initial.size()), options_.num_threads, [&](int s) {
@@ -1042,6 +1076,19 @@ Planner::Plan Planner::Solve(const Scenario& scenario) const {
       }
     }
     summary.num_starts = static_cast<int>(initial.size());
+    if (chains) {
+      std::vector<int> order(initial.size());
+      std::iota(order.begin(), order.end(), 0);
+      std::stable_sort(order.begin(), order.end(),
+                       [&](int a, int b) { return results[a].value > results[b].value; });
+      std::vector<std::vector<int>> seen;
+      for (int s : order) {
+        std::vector<int> key = FinalAssignmentOf(scenario, initial[s].tree, initial[s].policy);
+        if (std::find(seen.begin(), seen.end(), key) != seen.end()) continue;
+        seen.push_back(std::move(key));
+        chains->push_back(initial[s]);
+      }
+    }
     // The subtree search is the expensive part: run it once, on the best plan, and only on
     // trees of moderate size.
     PolicyTree best_plan = std::move(initial[best_start]);
@@ -1066,7 +1113,7 @@ Planner::Plan Planner::Solve(const Scenario& scenario) const {
         : all_converged
                           ? fmt::format("every one of {} starts reached a fixed point of its "
                                         "discrete choices",
-                                        starts.size())
+                                        initial.size())
                           : fmt::format("some start hit max_alternations = {}; best plan kept",
                                         options_.max_alternations);
   }
@@ -1077,6 +1124,15 @@ Planner::Plan Planner::Solve(const Scenario& scenario) const {
   summary.expected_reward = plan.evaluation.expected_reward;
   summary.total_seconds = internal::SecondsSince(start_time);
   return plan;
+}
+
+}  // namespace internal
+
+Planner::Plan Planner::Solve(const Scenario& scenario) const {
+  if (auto problems = scenario.Validate(); !problems.empty()) throw ScenarioError(problems);
+  const auto start_time = internal::Clock::now();
+  return internal::SolvePlan(options_, scenario, start_time, internal::DeadlineOf(options_, start_time),
+                             nullptr);
 }
 
 }  // namespace hedge

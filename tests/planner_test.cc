@@ -256,3 +256,35 @@ TEST_CASE("Planner: a time limit stops the search with a drivable plan and says 
         hedge::Evaluate(s, plan.tree, plan.policy).expected_reward);
   CHECK(std::isfinite(plan.evaluation.expected_reward));
 }
+
+// Two robots, three destinations: at k = 4 the best plan sends r0 -> d2 and r1 -> d1; with
+// more news r0 -> d0 and r1 -> d2 wins (found by an independent SLSQP formulation,
+// bench/scipy_reference.py). Past four checkpoints the planner starts from coarser plans,
+// and must still try the assignment the coarse level did not pick.
+hedge::Scenario AssignmentChangesWithNews(int k) {
+  hedge::Scenario s;
+  s.name = "assignment-changes-with-news";
+  for (int j = 1; j <= k; ++j) s.checkpoints.push_back(7.5782 * j / k);
+  s.robots = {{"r0", {-9.0670, 8.1817}, 1.0, 0.11605}, {"r1", {-5.0286, 9.1250}, 0.7, 0.23548}};
+  s.destinations = {{"d0", {-11.0643, -3.6384}, 8.3202},
+                    {"d1", {4.2690, -5.9157}, 11.2114},
+                    {"d2", {10.5202, -3.8464}, 21.2317}};
+  return s;
+}
+
+TEST_CASE("Planner: two robots past the enumerated sizes still reach the best final assignment") {
+  // k = 7: each robot has 3^7 = 2,187 lone-survivor choice combinations, within
+  // max_enumerated_choices, so without the coarse start every combination is solved exactly
+  // from every straight-line start: a reference by exhaustion.
+  const hedge::Scenario s7 = AssignmentChangesWithNews(7);
+  hedge::Planner::Options exhaustive;
+  exhaustive.coarse_to_fine_checkpoints = 7;
+  const double reference = hedge::Planner(exhaustive).Solve(s7).evaluation.expected_reward;
+  CHECK(hedge::Planner().Solve(s7).evaluation.expected_reward >= reference - 1e-9);
+  // k = 16: the straight-line starts alternated on the fine tree directly.
+  const hedge::Scenario s16 = AssignmentChangesWithNews(16);
+  hedge::Planner::Options direct;
+  direct.coarse_to_fine_checkpoints = 16;
+  const double direct_value = hedge::Planner(direct).Solve(s16).evaluation.expected_reward;
+  CHECK(hedge::Planner().Solve(s16).evaluation.expected_reward >= direct_value - 1e-9);
+}
