@@ -507,6 +507,24 @@ OrdersByKey OrdersOf(const BeliefTree& tree) {
 // Makes the policy drivable after a continuous solve: top-down, each waypoint is moved into its
 // reach disc and into reach of every destination its robot is sent to finish at one step
 // below (alternating projections onto the discs). False if some finish order cannot be kept.
+// Pulls every waypoint that rounding left on or a hair beyond its reach circle to just inside
+// it (by 1e-12 of the radius, far below any reward digit that matters), parents first, so
+// that a strict check |step| <= speed * interval holds for the returned plan.
+void PullStrictlyInside(const Scenario& scenario, const BeliefTree& tree, Policy* policy) {
+  constexpr double kInside = 1.0 - 1e-12;
+  for (int id : tree.decision_nodes()) {
+    const BeliefNode& node = tree.node(id);
+    for (int i = 0; i < scenario.num_robots(); ++i) {
+      if (!Contains(node.alive, i) || Contains(node.finishing, i)) continue;
+      const Eigen::Vector2d from = PositionAt(scenario, tree, *policy, id, i);
+      const double radius = ReachRadius(scenario, tree, id, i);
+      Eigen::Vector2d& w = policy->waypoint(node.decision_index, i);
+      const Eigen::Vector2d step = w - from;
+      if (step.norm() > radius * kInside) w = from + step * (radius * kInside / step.norm());
+    }
+  }
+}
+
 bool Repair(const Scenario& scenario, const BeliefTree& tree, const Scope& scope, Policy* policy) {
   const int n = scenario.num_robots();
   struct Disc {
@@ -1117,6 +1135,7 @@ Planner::Plan SolvePlan(const Planner::Options& options_, const Scenario& scenar
                           : fmt::format("some start hit max_alternations = {}; best plan kept",
                                         options_.max_alternations);
   }
+  PullStrictlyInside(scenario, plan.tree, &plan.policy);
   summary.num_decision_nodes = plan.tree.num_decision_nodes();
   for (int id : plan.tree.decision_nodes()) summary.num_waypoints += Count(plan.tree.node(id).alive);
   summary.solve_seconds = internal::SecondsSince(solve_start);

@@ -288,3 +288,16 @@ TEST_CASE("Planner: two robots past the enumerated sizes still reach the best fi
   const double direct_value = hedge::Planner(direct).Solve(s16).evaluation.expected_reward;
   CHECK(hedge::Planner().Solve(s16).evaluation.expected_reward >= direct_value - 1e-9);
 }
+
+TEST_CASE("Planner: every waypoint is within reach without rounding slack") {
+  // Waypoints the optimiser drives at full speed sit on their reach circle; a strict check
+  // (tolerance 0, as an outside feasibility check would do) must still pass.
+  for (const int k : {16, 1024}) {
+    hedge::Scenario s = hedge::test::LoadShipped("thesis_fig14.yaml");
+    s.checkpoints.clear();
+    for (int j = 1; j <= k; ++j) s.checkpoints.push_back(6.0 * j / k);
+    const hedge::Plan plan = hedge::Planner().Solve(s);
+    const auto problems = hedge::CheckReachable(s, plan.tree, plan.policy, 0.0);
+    CHECK_MESSAGE(problems.empty(), "k = " << k << ": " << (problems.empty() ? "" : problems.front()));
+  }
+}
