@@ -1,8 +1,9 @@
 // Draws docs/benchmarks.md's log-log figure from Google Benchmark's JSON output:
-//   build/bench/hedge_bench --benchmark_filter=BM_PlanTwoRobots --benchmark_format=json > out.json
+//   build/bench/hedge_bench --benchmark_filter='BM_Plan' --benchmark_format=json > out.json
 //   build/bench/plot_scaling out.json docs/scaling.png
-// Left: solve time against k (two robots); right: against the number of tree nodes. A dashed
-// line of slope 1 through the first point shows what linear scaling would be.
+// Left: solve time against k (two robots); right: against the number of tree nodes, two
+// robots and (when present) BM_PlanManyRobots' three to five. A dashed line of slope 1
+// through the first point shows what linear scaling would be.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -20,11 +21,19 @@ struct Point {
   double x, y;
 };
 
-void Panel(cairo_t* cr, double left, double top, double w, double h, const std::vector<Point>& data,
-           const std::string& x_label) {
+struct Series {
+  std::vector<Point> data;  // sorted by x
+  double r, g, b;
+  std::string label;
+};
+
+void Panel(cairo_t* cr, double left, double top, double w, double h,
+           const std::vector<Series>& series, const std::string& x_label) {
   double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
-  for (const Point& p : data) {
-    x0 = std::min(x0, p.x), x1 = std::max(x1, p.x), y0 = std::min(y0, p.y), y1 = std::max(y1, p.y);
+  for (const Series& line : series) {
+    for (const Point& p : line.data) {
+      x0 = std::min(x0, p.x), x1 = std::max(x1, p.x), y0 = std::min(y0, p.y), y1 = std::max(y1, p.y);
+    }
   }
   const double lx0 = std::floor(std::log10(x0)), lx1 = std::ceil(std::log10(x1));
   const double ly0 = std::floor(std::log10(y0)), ly1 = std::ceil(std::log10(y1 * 1.01));
@@ -53,24 +62,40 @@ void Panel(cairo_t* cr, double left, double top, double w, double h, const std::
   cairo_set_font_size(cr, 13);
   cairo_move_to(cr, left + w / 2 - 40, top + h + 36);
   cairo_show_text(cr, x_label.c_str());
-  // Slope-1 reference through the first point.
+  // Slope-1 reference through the first series' first point.
+  const std::vector<Point>& first = series.front().data;
   cairo_set_source_rgba(cr, 0.4, 0.4, 0.4, 0.9);
   const double dashes[] = {5.0, 4.0};
   cairo_set_dash(cr, dashes, 2, 0);
-  cairo_move_to(cr, sx(data.front().x), sy(data.front().y));
-  cairo_line_to(cr, sx(data.back().x), sy(data.front().y * data.back().x / data.front().x));
+  cairo_move_to(cr, sx(first.front().x), sy(first.front().y));
+  cairo_line_to(cr, sx(x1), sy(first.front().y * x1 / first.front().x));
   cairo_stroke(cr);
   cairo_set_dash(cr, nullptr, 0, 0);
-  cairo_set_source_rgb(cr, 0.0, 0.35, 0.75);
-  cairo_set_line_width(cr, 2.0);
-  for (std::size_t i = 0; i < data.size(); ++i) {
-    (i == 0 ? cairo_move_to : cairo_line_to)(cr, sx(data[i].x), sy(data[i].y));
+  double legend_y = top + 18;
+  for (const Series& line : series) {
+    cairo_set_source_rgb(cr, line.r, line.g, line.b);
+    cairo_set_line_width(cr, 2.0);
+    for (std::size_t i = 0; i < line.data.size(); ++i) {
+      (i == 0 ? cairo_move_to : cairo_line_to)(cr, sx(line.data[i].x), sy(line.data[i].y));
+    }
+    cairo_stroke(cr);
+    for (const Point& p : line.data) {
+      cairo_arc(cr, sx(p.x), sy(p.y), 3.5, 0, 2 * M_PI);
+      cairo_fill(cr);
+    }
+    if (series.size() > 1) {
+      cairo_set_font_size(cr, 12);
+      cairo_move_to(cr, left + 10, legend_y);
+      cairo_show_text(cr, line.label.c_str());
+      legend_y += 16;
+    }
   }
-  cairo_stroke(cr);
-  for (const Point& p : data) {
-    cairo_arc(cr, sx(p.x), sy(p.y), 3.5, 0, 2 * M_PI);
-    cairo_fill(cr);
-  }
+}
+
+double Milliseconds(const nlohmann::json& b) {
+  const std::string unit = b.value("time_unit", "ns");
+  const double t = b.at("real_time").get<double>();
+  return t * (unit == "ms" ? 1.0 : unit == "us" ? 1e-3 : unit == "s" ? 1e3 : 1e-6);
 }
 
 }  // namespace
@@ -92,17 +117,18 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "error: %s: %s\n", argv[1], e.what());
     return 1;
   }
-  std::vector<Point> by_k, by_nodes;
+  std::vector<Point> by_k, by_nodes, many_by_nodes;
   for (const auto& b : j.at("benchmarks")) {
     const std::string name = b.at("name");
+    if (name.rfind("BM_PlanManyRobots/", 0) == 0 && name.rfind("BM_PlanManyRobots/2/", 0) != 0) {
+      many_by_nodes.push_back({b.at("tree_nodes").get<double>(), Milliseconds(b)});
+    }
     if (name.rfind("BM_PlanTwoRobots/", 0) != 0) continue;
     const double k = std::stod(name.substr(std::string("BM_PlanTwoRobots/").size()));
-    double ms = b.at("real_time").get<double>();
-    const std::string unit = b.value("time_unit", "ns");
-    ms *= unit == "ms" ? 1.0 : unit == "us" ? 1e-3 : unit == "s" ? 1e3 : 1e-6;
-    by_k.push_back({k, ms});
-    by_nodes.push_back({b.at("tree_nodes").get<double>(), ms});
+    by_k.push_back({k, Milliseconds(b)});
+    by_nodes.push_back({b.at("tree_nodes").get<double>(), Milliseconds(b)});
   }
+  std::sort(many_by_nodes.begin(), many_by_nodes.end(), [](const Point& a, const Point& b) { return a.x < b.x; });
   if (by_k.size() < 2) {
     std::fprintf(stderr, "error: %s has fewer than two BM_PlanTwoRobots results\n", argv[1]);
     return 1;
@@ -116,9 +142,14 @@ int main(int argc, char** argv) {
   cairo_set_source_rgb(cr, 0, 0, 0);
   cairo_set_font_size(cr, 16);
   cairo_move_to(cr, 80, 26);
-  cairo_show_text(cr, "hedge plan, two robots (Fig. 14 setup): solve time, log-log; dashed = slope 1");
-  Panel(cr, 80, 50, 370, 320, by_k, "checkpoints k");
-  Panel(cr, 590, 50, 370, 320, by_nodes, "belief-tree nodes");
+  cairo_show_text(cr, "hedge plan: solve time (wall), log-log; dashed = slope 1");
+  Panel(cr, 80, 50, 370, 320, {{by_k, 0.0, 0.35, 0.75, "two robots (Fig. 14 setup)"}},
+        "checkpoints k (two robots, Fig. 14 setup)");
+  std::vector<Series> right = {{by_nodes, 0.0, 0.35, 0.75, "two robots, k = 1..1024"}};
+  if (!many_by_nodes.empty()) {
+    right.push_back({many_by_nodes, 0.8, 0.3, 0.1, "3 to 5 robots, k = 1..4"});
+  }
+  Panel(cr, 590, 50, 370, 320, right, "belief-tree nodes");
   const cairo_status_t status = cairo_surface_write_to_png(surface, argv[2]);
   cairo_destroy(cr);
   cairo_surface_destroy(surface);

@@ -57,8 +57,10 @@ class Planner {
     int num_threads = 2;
     // L-BFGS iterations per continuous solve.
     int max_lbfgs_iterations = 500;
-    // Relative change in expected reward at which a continuous solve stops.
-    double function_tolerance = 1e-12;
+    // Relative change in expected reward at which a continuous solve stops. Tight: an
+    // independent SLSQP solve (bench/scipy_reference.py) ends within 1e-11 of these plans,
+    // and at 1e-12 two-robot plans stopped up to 1e-10 short of it.
+    double function_tolerance = 1e-14;
     double gradient_tolerance = 1e-10;
 
     // False (with the reason in *why) if some option is out of range.
