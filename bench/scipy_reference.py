@@ -374,7 +374,7 @@ def compare(raw, args):
                "hedge": plan["expected_reward"],
                "check": check["difference"],
                "hedge_violation": check["max_step_violation"]}
-        if not skip:
+        if not skip and k <= args.scipy_max_k:
             res = solve(problem, args.starts, args.seed, args.ftol,
                         args.maxiter, args.max_scipy_seconds, args.gradient)
             res.pop("_z")
@@ -419,6 +419,8 @@ def main():
     parser.add_argument("--compare-hedge", metavar="HEDGE_BINARY")
     parser.add_argument("--ks", default="1,2,4,8,16,32,64")
     parser.add_argument("--max-scipy-seconds", type=float, default=600.0)
+    parser.add_argument("--scipy-max-k", type=int, default=1 << 30,
+                        help="time only hedge above this k (SLSQP grows ~k^4)")
     parser.add_argument("--print-waypoints", action="store_true")
     args = parser.parse_args()
 

@@ -52,7 +52,7 @@ class Planner {
     int coarse_to_fine_checkpoints = 4;
     // Wall-clock budget: past it the search starts no new work and returns the best plan found
     // (still drivable, its expected reward still exact), with termination kTimeLimit.
-    double max_solve_seconds = 300.0;
+    double max_solve_seconds = 60.0;
     // Threads for independent starts and subtree restarts; the plan does not depend on it.
     int num_threads = 2;
     // L-BFGS iterations per continuous solve.
