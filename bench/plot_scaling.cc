@@ -25,6 +25,7 @@ struct Series {
   std::vector<Point> data;  // sorted by x
   double r, g, b;
   std::string label;
+  bool connect = true;  // a line through the points, else points only
 };
 
 void Panel(cairo_t* cr, double left, double top, double w, double h,
@@ -60,7 +61,9 @@ void Panel(cairo_t* cr, double left, double top, double w, double h,
     cairo_set_source_rgb(cr, 0, 0, 0);
   }
   cairo_set_font_size(cr, 13);
-  cairo_move_to(cr, left + w / 2 - 40, top + h + 36);
+  cairo_text_extents_t extents;
+  cairo_text_extents(cr, x_label.c_str(), &extents);
+  cairo_move_to(cr, left + (w - extents.width) / 2, top + h + 36);
   cairo_show_text(cr, x_label.c_str());
   // Slope-1 reference through the first series' first point.
   const std::vector<Point>& first = series.front().data;
@@ -75,7 +78,7 @@ void Panel(cairo_t* cr, double left, double top, double w, double h,
   for (const Series& line : series) {
     cairo_set_source_rgb(cr, line.r, line.g, line.b);
     cairo_set_line_width(cr, 2.0);
-    for (std::size_t i = 0; i < line.data.size(); ++i) {
+    for (std::size_t i = 0; line.connect && i < line.data.size(); ++i) {
       (i == 0 ? cairo_move_to : cairo_line_to)(cr, sx(line.data[i].x), sy(line.data[i].y));
     }
     cairo_stroke(cr);
@@ -147,7 +150,7 @@ int main(int argc, char** argv) {
         "checkpoints k (two robots, Fig. 14 setup)");
   std::vector<Series> right = {{by_nodes, 0.0, 0.35, 0.75, "two robots, k = 1..1024"}};
   if (!many_by_nodes.empty()) {
-    right.push_back({many_by_nodes, 0.8, 0.3, 0.1, "3 to 5 robots, k = 1..4"});
+    right.push_back({many_by_nodes, 0.8, 0.3, 0.1, "3 to 5 robots, k = 1..4", false});
   }
   Panel(cr, 590, 50, 370, 320, right, "belief-tree nodes");
   const cairo_status_t status = cairo_surface_write_to_png(surface, argv[2]);
