@@ -94,7 +94,8 @@ constexpr double kFinishPenalty = 1e8;
 
 // The subtree a search re-plans, with where the robots are at its root fixed (the whole tree
 // at the root): its decision nodes, parents first, and its outcomes (indices into
-// tree.outcome_nodes()), so that work on it costs in proportion to its size.
+// tree.outcome_nodes()), so that the loops over it cost in proportion to its size (what is
+// left of whole-tree work is copying the policy and clearing index vectors).
 struct Scope {
   int root = 0;
   std::vector<int> decision_nodes;
@@ -320,6 +321,8 @@ class FixedChoiceObjective final : public ceres::FirstOrderFunction {
 struct SolveStats {
   int solves = 0;
   int iterations = 0;
+  // Solves that stopped before converging (max_lbfgs_iterations, or a failed line search).
+  int unconverged = 0;
   // The search stops starting new work past this time (Options::max_solve_seconds).
   Clock::time_point deadline = Clock::time_point::max();
   bool OutOfTime() const { return Clock::now() > deadline; }
@@ -359,6 +362,7 @@ double SolveFixedChoices(const Scenario& scenario, const BeliefTree& tree,
   for (std::size_t v = 0; v < free.index.size(); ++v) policy->waypoints[free.index[v]] = x[v];
   ++stats->solves;
   stats->iterations += static_cast<int>(summary.iterations.size());
+  if (summary.termination_type != ceres::CONVERGENCE) ++stats->unconverged;
   return objective->Value(x);
 }
 
@@ -507,24 +511,6 @@ OrdersByKey OrdersOf(const BeliefTree& tree) {
 // Makes the policy drivable after a continuous solve: top-down, each waypoint is moved into its
 // reach disc and into reach of every destination its robot is sent to finish at one step
 // below (alternating projections onto the discs). False if some finish order cannot be kept.
-// Pulls every waypoint that rounding left on or a hair beyond its reach circle to just inside
-// it (by 1e-12 of the radius, far below any reward digit that matters), parents first, so
-// that a strict check |step| <= speed * interval holds for the returned plan.
-void PullStrictlyInside(const Scenario& scenario, const BeliefTree& tree, Policy* policy) {
-  constexpr double kInside = 1.0 - 1e-12;
-  for (int id : tree.decision_nodes()) {
-    const BeliefNode& node = tree.node(id);
-    for (int i = 0; i < scenario.num_robots(); ++i) {
-      if (!Contains(node.alive, i) || Contains(node.finishing, i)) continue;
-      const Eigen::Vector2d from = PositionAt(scenario, tree, *policy, id, i);
-      const double radius = ReachRadius(scenario, tree, id, i);
-      Eigen::Vector2d& w = policy->waypoint(node.decision_index, i);
-      const Eigen::Vector2d step = w - from;
-      if (step.norm() > radius * kInside) w = from + step * (radius * kInside / step.norm());
-    }
-  }
-}
-
 bool Repair(const Scenario& scenario, const BeliefTree& tree, const Scope& scope, Policy* policy) {
   const int n = scenario.num_robots();
   struct Disc {
@@ -639,6 +625,7 @@ double Alternate(const Scenario& scenario, const Planner::Options& options,
   for (int round = 0; round < options.max_alternations && !stats->OutOfTime(); ++round) {
     ++*rounds;
     Policy before = *policy;
+    const int unconverged_before = stats->unconverged;
     for (int i = 0; i < n; ++i) {
       ImproveRobot(scenario, tree, options, i, scope, &choices, policy, stats);
     }
@@ -652,7 +639,10 @@ double Alternate(const Scenario& scenario, const Planner::Options& options,
       break;
     }
     const double improved = EvaluatePolicy(scenario, tree, *policy, derive);
-    const bool same_problems = choices.destination == used.destination &&
+    // Only a fixed point if the solves reached their optima: a solve cut short would go on
+    // from where it stopped.
+    const bool same_problems = stats->unconverged == unconverged_before &&
+                               choices.destination == used.destination &&
                                ReportsOf(scenario, tree, *policy, choices, scope) == used_reports;
     if (improved < value && !held) {
       *policy = std::move(before);
@@ -718,7 +708,7 @@ double SearchSubtrees(const Scenario& scenario, const Planner::Options& options,
       // is kept, so the result does not depend on the number of threads.
       std::vector<Policy> candidates(targets.size(), pt->policy);
       std::vector<double> values(targets.size(), -INFINITY);
-      std::vector<SolveStats> candidate_stats(targets.size(), SolveStats{0, 0, stats->deadline});
+      std::vector<SolveStats> candidate_stats(targets.size(), SolveStats{.deadline = stats->deadline});
       std::vector<int> candidate_rounds(targets.size(), 0);
       ParallelFor(static_cast<int>(targets.size()), options.num_threads, [&](int c) {
         Policy& candidate = candidates[c];
@@ -733,6 +723,9 @@ double SearchSubtrees(const Scenario& scenario, const Planner::Options& options,
                     .waypoint;
           }
         }
+        // Heading straight may leave a finish order below out of reach; such a start is
+        // made drivable first (Alternate keeps its start when nothing beats it).
+        if (!Repair(scenario, tree, scope, &candidate)) return;
         bool converged = false;
         values[c] = rest + Alternate(scenario, quick, &targets[c], tree, &candidate,
                                      &candidate_stats[c], &candidate_rounds[c], &converged, scope);
@@ -1135,7 +1128,17 @@ Planner::Plan SolvePlan(const Planner::Options& options_, const Scenario& scenar
                           : fmt::format("some start hit max_alternations = {}; best plan kept",
                                         options_.max_alternations);
   }
-  PullStrictlyInside(scenario, plan.tree, &plan.policy);
+  // Every step above keeps the plan drivable; a plan that is not would be a planner bug, and
+  // its expected reward would not mean anything.
+  // The slack is Repair's rounding allowance (ReachTolerance) with room to spare, which far
+  // from the origin exceeds CheckReachable's default.
+  double extent = 0.0;
+  for (const Robot& robot : scenario.robots) extent = std::max(extent, robot.start.cwiseAbs().maxCoeff());
+  for (const Destination& d : scenario.destinations) extent = std::max(extent, d.position.cwiseAbs().maxCoeff());
+  if (const auto problems = CheckReachable(scenario, plan.tree, plan.policy, 1e-9 + 1e-13 * extent);
+      !problems.empty()) {
+    throw std::logic_error("Planner: internal error, the plan cannot be driven: " + problems.front());
+  }
   summary.num_decision_nodes = plan.tree.num_decision_nodes();
   for (int id : plan.tree.decision_nodes()) summary.num_waypoints += Count(plan.tree.node(id).alive);
   summary.solve_seconds = internal::SecondsSince(solve_start);

@@ -69,14 +69,19 @@ TEST_CASE("ToJson: round-trips through text") {
 }
 
 TEST_CASE("WriteJson: writes the same document as ToJson, one node per line") {
-  const hedge::Plan plan = Experiment1Plan();
-  std::ostringstream text;
-  hedge::WriteJson(plan, text);
-  CHECK(nlohmann::json::parse(text.str()) == hedge::ToJson(plan));
-  // Each node and outcome on a line of its own.
-  std::istringstream lines(text.str());
-  std::size_t element_lines = 0;
-  for (std::string line; std::getline(lines, line);) element_lines += line.rfind("    {", 0) == 0;
-  CHECK(element_lines == plan.tree.nodes().size() + plan.evaluation.outcomes.size() +
-                             plan.evaluation.finishes.size());
+  // Experiment 1 has no finishes before the last checkpoint; early_finish.yaml has some.
+  for (const char* file : {"thesis_exp1.yaml", "early_finish.yaml"}) {
+    const hedge::Plan plan = hedge::Planner().Solve(
+        hedge::LoadScenarioFile(std::string(HEDGE_SCENARIO_DIR) + "/" + file));
+    std::ostringstream text;
+    hedge::WriteJson(plan, text);
+    CHECK_MESSAGE(nlohmann::json::parse(text.str()) == hedge::ToJson(plan), file);
+    // Each node and outcome on a line of its own.
+    std::istringstream lines(text.str());
+    std::size_t element_lines = 0;
+    for (std::string line; std::getline(lines, line);) element_lines += line.rfind("    {", 0) == 0;
+    CHECK(element_lines == plan.tree.nodes().size() + plan.evaluation.outcomes.size() +
+                               plan.evaluation.finishes.size());
+    if (std::string(file) == "early_finish.yaml") CHECK_FALSE(plan.evaluation.finishes.empty());
+  }
 }

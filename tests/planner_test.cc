@@ -289,15 +289,15 @@ TEST_CASE("Planner: two robots past the enumerated sizes still reach the best fi
   CHECK(hedge::Planner().Solve(s16).evaluation.expected_reward >= direct_value - 1e-9);
 }
 
-TEST_CASE("Planner: every waypoint is within reach without rounding slack") {
-  // Waypoints the optimiser drives at full speed sit on their reach circle; a strict check
-  // (tolerance 0, as an outside feasibility check would do) must still pass.
-  for (const int k : {16, 1024}) {
-    hedge::Scenario s = hedge::test::LoadShipped("thesis_fig14.yaml");
-    s.checkpoints.clear();
-    for (int j = 1; j <= k; ++j) s.checkpoints.push_back(6.0 * j / k);
-    const hedge::Plan plan = hedge::Planner().Solve(s);
-    const auto problems = hedge::CheckReachable(s, plan.tree, plan.policy, 0.0);
-    CHECK_MESSAGE(problems.empty(), "k = " << k << ": " << (problems.empty() ? "" : problems.front()));
-  }
+TEST_CASE("Planner: a robot arriving exactly at a checkpoint at full speed reports there") {
+  // Each robot is 10 from its own destination, speed 1, checkpoints every 5: driving straight
+  // it arrives at tau_2 = 10 exactly and counts with P(alive at 10) = 0.5^2. No plan does
+  // better (it cannot arrive earlier, nor report before tau_2), so the optimum is
+  // 2 * 0.25 * (20 - 10) = 5. A plan a hair short of the circle would report at tau_3.
+  hedge::Scenario s;
+  s.checkpoints = {5.0, 10.0, 15.0};
+  const double rate = std::log(2.0) / 5.0;
+  s.robots = {{"r1", {0.0, 0.0}, 1.0, rate}, {"r2", {0.0, 20.0}, 1.0, rate}};
+  s.destinations = {{"d1", {10.0, 0.0}, 20.0}, {"d2", {10.0, 20.0}, 20.0}};
+  CHECK(hedge::Planner().Solve(s).evaluation.expected_reward == doctest::Approx(5.0).epsilon(1e-9));
 }

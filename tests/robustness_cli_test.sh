@@ -222,5 +222,19 @@ destinations:
   - {name: d2, position: [0, 0], reward: 15}
 YAML
 
+# A full disk (or a closed pipe) is an error, not a success with a truncated output.
+if [ -w /dev/full ]; then
+  for mode in "" --json; do
+    "$HEDGE" plan $mode "$SCENARIOS/four_robots.yaml" >/dev/full 2>"$tmp/err"
+    status=$?
+    if [ "$status" -ne 1 ] || ! grep -q '^error: .*No space left' "$tmp/err"; then
+      fail "plan $mode >/dev/full: status $status (want 1 and 'No space left')"; head -3 "$tmp/err"
+    fi
+  done
+  "$HEDGE" simulate --json "$SCENARIOS/thesis_exp1.yaml" --trials 1000 >/dev/full 2>"$tmp/err"
+  status=$?
+  if [ "$status" -ne 1 ]; then fail "simulate --json >/dev/full: status $status (want 1)"; fi
+fi
+
 echo "robustness_cli_test: $failures failed"
 [ "$failures" -eq 0 ]

@@ -1,6 +1,8 @@
 #include "cli_common.h"
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <iomanip>
 #include <iostream>
 #include <stdexcept>
@@ -30,6 +32,16 @@ std::string RobotNames(const Scenario& scenario, RobotSet set) {
   return names.empty() ? "-" : names;
 }
 
-void PrintJson(const nlohmann::json& json) { std::cout << std::setw(2) << json << '\n' << std::flush; }
+void PrintJson(const nlohmann::json& json) {
+  std::cout << std::setw(2) << json << '\n';
+  FlushStandardOutput();
+}
+
+void FlushStandardOutput() {
+  std::cout.flush();
+  if (!std::cout || std::fflush(stdout) != 0) {
+    throw std::runtime_error(fmt::format("cannot write standard output: {}", std::strerror(errno)));
+  }
+}
 
 }  // namespace hedge::cli

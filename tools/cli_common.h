@@ -32,6 +32,10 @@ std::string RobotNames(const Scenario& scenario, RobotSet set);
 // one string first would double the memory and time).
 void PrintJson(const nlohmann::json& json);
 
+// Flushes std::cout and throws std::runtime_error if writing to it failed (a full disk, a
+// closed pipe), so that the command exits 1 instead of reporting success.
+void FlushStandardOutput();
+
 // Output files are written atomically (hedge/io.h).
 using hedge::WriteFileAtomically;
 

@@ -93,6 +93,7 @@ int RunPlan(const std::string& file, bool json, bool dry_run, bool report,
   const Plan plan = planner.Solve(scenario);
   if (json) {
     WriteJson(plan, std::cout);
+    FlushStandardOutput();
   } else {
     PrintPlan(plan);
     if (report) fmt::print("\n{}", plan.summary.FullReport());
