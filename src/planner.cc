@@ -961,27 +961,26 @@ Clock::time_point DeadlineOf(const Planner::Options& options, Clock::time_point 
                      std::chrono::duration<double>(options.max_solve_seconds));
 }
 
-// The discrete choices at the outcomes where several robots survive to the end: two plans
-// that agree on them took the same branch of the search.
-std::vector<int> FinalAssignmentOf(const Scenario& scenario, const BeliefTree& tree, const Policy& policy) {
+// Every discrete choice of a plan (who goes where at each outcome): two plans that agree on
+// them took the same branch of the search.
+std::vector<int> ChoicesOf(const Scenario& scenario, const BeliefTree& tree, const Policy& policy) {
   Choices chosen;
   EvaluateRequest request;
   request.chosen = &chosen;
   EvaluatePolicy(scenario, tree, policy, request);
-  const int n = scenario.num_robots();
-  std::vector<int> key;
-  const auto& outcomes = tree.outcome_nodes();
-  for (std::size_t o = 0; o < outcomes.size(); ++o) {
-    if (tree.node(outcomes[o]).kind != NodeKind::kFinal) continue;
-    key.insert(key.end(), chosen.destination.begin() + o * n, chosen.destination.begin() + (o + 1) * n);
-  }
-  return key;
+  return chosen.destination;
 }
 
 }  // namespace
 
-// Solve's body. `chains`, when given, receives the best plan of every distinct final
-// assignment the starts reached, best first: a finer level starts from each of them.
+// Two robots with more checkpoints than this start from coarser plans only (see SolvePlan),
+// from at most kMaxChains of them (the best distinct ones): each costs an alternation over
+// the whole finer tree.
+constexpr int kStraightStartsUpTo = 64;
+constexpr int kMaxChains = 4;
+
+// Solve's body. `chains`, when given, receives the best plan of every distinct set of
+// discrete choices the starts reached, best first: a finer level starts from each of them.
 Planner::Plan SolvePlan(const Planner::Options& options_, const Scenario& scenario,
                         Clock::time_point start_time, Clock::time_point deadline,
                         std::vector<PolicyTree>* chains) {
@@ -1005,15 +1004,18 @@ Planner::Plan SolvePlan(const Planner::Options& options_, const Scenario& scenar
   std::vector<PolicyTree> initial;
   // The assignment each start holds in its first round (none for the others).
   std::vector<const std::vector<int>*> held;
-  // With a coarse start the coarse levels have already tried these (and handed up the best
-  // plan of each assignment they reached).
-  for (std::size_t s = 0; s < (coarse_start ? 0 : starts.size()); ++s) {
+  // With a coarse start the coarse levels have tried these too (and handed up the best plan
+  // of each set of choices they reached), but a plan that only wins with this level's news
+  // can be out of their reach: up to kStraightStartsUpTo checkpoints, where they cost
+  // milliseconds, the straight starts run here as well.
+  const bool straight_starts = !coarse_start || k <= kStraightStartsUpTo;
+  for (std::size_t s = 0; s < (straight_starts ? starts.size() : 0); ++s) {
     initial.push_back(StraightPolicy(scenario, starts[s], options_.tree));
     held.push_back(&starts[s]);
   }
   // The usual replan-on-news policy is a start too, so that the plan is never worse than it.
   // Its leaves follow MODEL.md's rules here, which can only raise its value.
-  if (!coarse_start) {
+  if (straight_starts) {
     PolicyTree reactive = ReactivePolicy(scenario, options_.tree);
     reactive.policy.routes.clear();
     initial.push_back(std::move(reactive));
@@ -1094,7 +1096,8 @@ Planner::Plan SolvePlan(const Planner::Options& options_, const Scenario& scenar
                        [&](int a, int b) { return results[a].value > results[b].value; });
       std::vector<std::vector<int>> seen;
       for (int s : order) {
-        std::vector<int> key = FinalAssignmentOf(scenario, initial[s].tree, initial[s].policy);
+        if (static_cast<int>(chains->size()) == kMaxChains) break;
+        std::vector<int> key = ChoicesOf(scenario, initial[s].tree, initial[s].policy);
         if (std::find(seen.begin(), seen.end(), key) != seen.end()) continue;
         seen.push_back(std::move(key));
         chains->push_back(initial[s]);

@@ -301,3 +301,20 @@ TEST_CASE("Planner: a robot arriving exactly at a checkpoint at full speed repor
   s.destinations = {{"d1", {10.0, 0.0}, 20.0}, {"d2", {10.0, 20.0}, 20.0}};
   CHECK(hedge::Planner().Solve(s).evaluation.expected_reward == doctest::Approx(5.0).epsilon(1e-9));
 }
+
+TEST_CASE("Planner: two robots at k = 5 try the straight starts, not only the coarser plan") {
+  // Found by a random sweep against SciPy SLSQP (bench/scipy_reference.py, 12 starts): r2's
+  // better plan bends toward d1 as a lone survivor from tau_2 on, which no k = 3 plan does,
+  // so following the coarser plans alone stopped 3.2e-3 short.
+  hedge::Scenario s;
+  s.time_cost = 1.867;
+  for (int j = 1; j <= 5; ++j) s.checkpoints.push_back(6.583 * j / 5);
+  s.robots = {{"r1", {16.1, 16.491}, 0.94, 0.2127}, {"r2", {21.018, 28.788}, 0.677, 0.2946}};
+  s.destinations = {{"d1", {12.253, 24.653}, 8.791}, {"d2", {7.674, 29.936}, 18.459}};
+  // Reference: no coarse start, so every straight start with every combination of lone
+  // choices (2^5 per robot) solved exactly.
+  hedge::Planner::Options exhaustive;
+  exhaustive.coarse_to_fine_checkpoints = 5;
+  const double reference = hedge::Planner(exhaustive).Solve(s).evaluation.expected_reward;
+  CHECK(hedge::Planner().Solve(s).evaluation.expected_reward >= reference - 1e-9);
+}
