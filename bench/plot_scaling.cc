@@ -122,6 +122,8 @@ int main(int argc, char** argv) {
   }
   std::vector<Point> by_k, by_nodes, many_by_nodes;
   for (const auto& b : j.at("benchmarks")) {
+    // With --benchmark_repetitions, plot the medians only.
+    if (b.value("run_type", "") == "aggregate" && b.value("aggregate_name", "") != "median") continue;
     const std::string name = b.at("name");
     if (name.rfind("BM_PlanManyRobots/", 0) == 0 && name.rfind("BM_PlanManyRobots/2/", 0) != 0) {
       many_by_nodes.push_back({b.at("tree_nodes").get<double>(), Milliseconds(b)});
