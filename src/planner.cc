@@ -97,14 +97,12 @@ constexpr double kFinishPenalty = 1e8;
 // tree.outcome_nodes()), so that the loops over it cost in proportion to its size (what is
 // left of whole-tree work is copying the policy and clearing index vectors).
 struct Scope {
-  int root = 0;
   std::vector<int> decision_nodes;
   std::vector<int> outcomes;
 };
 
 Scope ScopeOf(const BeliefTree& tree, int root) {
   Scope scope;
-  scope.root = root;
   if (root == 0) {
     scope.decision_nodes = tree.decision_nodes();
     scope.outcomes.resize(tree.outcome_nodes().size());
@@ -163,6 +161,26 @@ FreeWaypoints FreeWaypointsOf(const Scenario& scenario, const BeliefTree& tree,
   return free;
 }
 
+// Calls visit(node, robot, destination, report) for every survivor of every outcome in the
+// scope that `choices` sends somewhere, with its chance of reporting from where `policy`
+// has it: the lone survivors' report checkpoints the surrogate freezes.
+template <typename Visit>
+void ForEachOutcomeReport(const Scenario& scenario, const BeliefTree& tree, const Policy& policy,
+                          const Choices& choices, const Scope& scope, Visit&& visit) {
+  const int n = scenario.num_robots();
+  const auto& outcomes = tree.outcome_nodes();
+  for (const int o : scope.outcomes) {
+    const BeliefNode& node = tree.node(outcomes[o]);
+    for (int i = 0; i < n; ++i) {
+      const int d = choices.destination[o * n + i];
+      if (!Contains(node.alive, i) || d < 0) continue;
+      const Eigen::Vector2d x = PositionAt(scenario, tree, policy, node.id, i);
+      const double arrival = node.time + (scenario.destinations[d].position - x).norm() / scenario.robots[i].speed;
+      visit(node, i, d, ReportProbability(scenario, i, node.checkpoint, arrival));
+    }
+  }
+}
+
 // One term of the expected reward with the discrete choices fixed, as it depends on a free
 // waypoint x: -weight * |destination - x| (plus a constant). The weight is probability times
 // chance of reporting times c / v.
@@ -191,17 +209,7 @@ std::vector<Term> TermsOf(const Scenario& scenario, const BeliefTree& tree, cons
         node.probability * report * (scenario.destinations[d].reward - scenario.time_cost * node.time);
     if (weight > 0.0) terms.push_back({v, scenario.destinations[d].position, weight, constant});
   };
-  const auto& outcomes = tree.outcome_nodes();
-  for (const int o : scope.outcomes) {
-    const BeliefNode& node = tree.node(outcomes[o]);
-    for (int i = 0; i < n; ++i) {
-      const int d = choices.destination[o * n + i];
-      if (!Contains(node.alive, i) || d < 0) continue;
-      const Eigen::Vector2d x = PositionAt(scenario, tree, policy, node.id, i);
-      const double arrival = node.time + (scenario.destinations[d].position - x).norm() / scenario.robots[i].speed;
-      add(node, i, d, ReportProbability(scenario, i, node.checkpoint, arrival));
-    }
-  }
+  ForEachOutcomeReport(scenario, tree, policy, choices, scope, add);
   for (int id : scope.decision_nodes) {
     const BeliefNode& node = tree.node(id);
     for (int i = 0; i < n; ++i) {
@@ -218,19 +226,9 @@ std::vector<Term> TermsOf(const Scenario& scenario, const BeliefTree& tree, cons
 // alternation round the next round would solve the same problems again.
 std::vector<double> ReportsOf(const Scenario& scenario, const BeliefTree& tree, const Policy& policy,
                               const Choices& choices, const Scope& scope) {
-  const int n = scenario.num_robots();
   std::vector<double> reports;
-  const auto& outcomes = tree.outcome_nodes();
-  for (const int o : scope.outcomes) {
-    const BeliefNode& node = tree.node(outcomes[o]);
-    for (int i = 0; i < n; ++i) {
-      const int d = choices.destination[o * n + i];
-      if (!Contains(node.alive, i) || d < 0) continue;
-      const Eigen::Vector2d x = PositionAt(scenario, tree, policy, node.id, i);
-      const double arrival = node.time + (scenario.destinations[d].position - x).norm() / scenario.robots[i].speed;
-      reports.push_back(ReportProbability(scenario, i, node.checkpoint, arrival));
-    }
-  }
+  ForEachOutcomeReport(scenario, tree, policy, choices, scope,
+                       [&](const BeliefNode&, int, int, double report) { reports.push_back(report); });
   return reports;
 }
 
@@ -1023,8 +1021,8 @@ Planner::Plan SolvePlan(const Planner::Options& options_, const Scenario& scenar
   }
   // Many checkpoints: two robots' choices cannot be enumerated any more, so the plans for
   // every other checkpoint (recursively) give the starts, their paths followed at the same
-  // pace: the coarse level's best plan for each final assignment its starts reached, so that
-  // an assignment that only wins with more news is still tried. The start from the coarse
+  // pace: the coarse level's best few plans with distinct discrete choices, so that choices
+  // that only win with more news are still tried. The start from the coarse
   // optimum is already as good as it (news arrives more often, and a lone survivor is never
   // worse off driving straight from where it is), so adding checkpoints between existing ones
   // never lowers the expected reward.
