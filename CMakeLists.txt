@@ -47,6 +47,7 @@ pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 
 add_library(hedge
   src/scenario.cc
+  src/stop_condition.cc
   src/belief_tree.cc
   src/policy.cc
   src/assignment.cc

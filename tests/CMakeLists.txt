@@ -19,6 +19,7 @@ set(HEDGE_TESTS
   render_test
   degenerate_test
   validation_test
+  stop_condition_test
 )
 foreach(name IN LISTS HEDGE_TESTS)
   add_executable(${name} ${name}.cc)
