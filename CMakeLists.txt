@@ -72,6 +72,8 @@ target_compile_options(hedge PRIVATE -Wall -Wextra -Wpedantic)
 target_include_directories(hedge PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)
+# Private headers live beside their sources and are included by layer: "model/leaf_rules.h".
+target_include_directories(hedge PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(hedge
   PUBLIC Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json
   PRIVATE Ceres::ceres yaml-cpp Threads::Threads PkgConfig::CAIRO)

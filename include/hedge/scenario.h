@@ -32,6 +32,10 @@ struct Scenario {
   std::vector<double> checkpoints;
   std::vector<Robot> robots;
   std::vector<Destination> destinations;
+  // False (the thesis): every robot that can still complete a task completes one. True: a robot
+  // may be left idle (earning 0) even while destinations are open (docs/model.md, "Option:
+  // robots may idle").
+  bool robots_may_idle = false;
 
   int num_robots() const { return static_cast<int>(robots.size()); }
   int num_destinations() const { return static_cast<int>(destinations.size()); }
