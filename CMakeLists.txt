@@ -58,8 +58,11 @@ add_library(hedge
   src/simulate.cc
   src/baselines.cc
   src/sweep.cc
+  src/analysis/schedule.cc
+  src/analysis/schedule_search.cc
   src/canvas.cc
   src/render.cc
+  src/render/schedule_figure.cc
 )
 add_library(hedge::hedge ALIAS hedge)
 if(HEDGE_SANITIZE)
@@ -84,6 +87,7 @@ add_executable(hedge_cli
   tools/plan_command.cc
   tools/simulate_command.cc
   tools/render_command.cc
+  tools/schedule_command.cc
 )
 set_target_properties(hedge_cli PROPERTIES OUTPUT_NAME hedge)
 target_compile_options(hedge_cli PRIVATE -Wall -Wextra -Wpedantic)

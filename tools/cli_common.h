@@ -45,5 +45,6 @@ Command AddSimulateCommand(CLI::App& app);  // tools/simulate_command.cc
 Command AddCompareCommand(CLI::App& app);   // tools/simulate_command.cc
 Command AddRenderCommand(CLI::App& app);  // tools/render_command.cc
 Command AddSweepCommand(CLI::App& app);   // tools/render_command.cc
+Command AddScheduleCommand(CLI::App& app);  // tools/schedule_command.cc
 
 }  // namespace hedge::cli

@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
       cli::AddCompareCommand(app),
       cli::AddRenderCommand(app),
       cli::AddSweepCommand(app),
+      cli::AddScheduleCommand(app),
   };
   try {
     app.parse(argc, argv);

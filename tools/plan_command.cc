@@ -9,9 +9,9 @@
 #include "hedge/evaluate.h"
 #include "hedge/json.h"
 #include "hedge/planner.h"
+#include "plan_text.h"
 
 namespace hedge::cli {
-namespace {
 
 void PrintPlan(const Plan& plan) {
   const Scenario& s = plan.scenario;
@@ -62,6 +62,8 @@ void PrintPlan(const Plan& plan) {
   }
   fmt::print("\n{}\n", plan.summary.BriefReport());
 }
+
+namespace {
 
 int RunPlan(const std::string& file, bool json, bool dry_run, bool report,
             const Planner::Options& options) {

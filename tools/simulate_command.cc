@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "cli_common.h"
+#include "progress_bar.h"
 #include "hedge/render.h"
 #include "hedge/baselines.h"
 #include "hedge/evaluate.h"
@@ -54,43 +55,6 @@ double ZScore(double mean, double exact, double standard_error) {
   if (std::abs(difference) <= 1e-9 * std::max(1.0, std::abs(exact))) return 0.0;
   return std::copysign(INFINITY, difference);
 }
-
-// A progress bar on stderr, only when stderr is a terminal and only once the run has taken a
-// second: short runs and pipes see nothing.
-class ProgressBar {
- public:
-  explicit ProgressBar(std::string label)
-      : label_(std::move(label)), enabled_(::isatty(STDERR_FILENO) == 1),
-        start_(std::chrono::steady_clock::now()) {}
-  ~ProgressBar() {
-    if (drawn_) fmt::print(stderr, "\r\033[K");
-  }
-  ProgressBar(const ProgressBar&) = delete;
-  ProgressBar& operator=(const ProgressBar&) = delete;
-
-  std::function<bool(std::int64_t, std::int64_t)> Callback() {
-    if (!enabled_) return {};
-    return [this](std::int64_t done, std::int64_t total) {
-      const double elapsed =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-      if (elapsed < 1.0) return true;
-      constexpr int kWidth = 30;
-      const double fraction = total > 0 ? static_cast<double>(done) / static_cast<double>(total) : 0.0;
-      const int filled = static_cast<int>(fraction * kWidth);
-      fmt::print(stderr, "\r{} [{}{}] {:3.0f}%  {}/{} trials", label_, std::string(filled, '#'),
-                 std::string(kWidth - filled, '.'), 100.0 * fraction, done, total);
-      std::fflush(stderr);
-      drawn_ = true;
-      return true;
-    };
-  }
-
- private:
-  std::string label_;
-  bool enabled_;
-  bool drawn_ = false;
-  std::chrono::steady_clock::time_point start_;
-};
 
 struct SimulationArguments {
   std::string file;
