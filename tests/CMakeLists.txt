@@ -20,6 +20,7 @@ set(HEDGE_TESTS
   degenerate_test
   validation_test
   stop_condition_test
+  schedule_test
 )
 foreach(name IN LISTS HEDGE_TESTS)
   add_executable(${name} ${name}.cc)
@@ -38,3 +39,7 @@ add_test(NAME cli_test
 add_test(NAME robustness_cli_test
   COMMAND ${CMAKE_COMMAND} -E env HEDGE=$<TARGET_FILE:hedge_cli> SCENARIOS=${PROJECT_SOURCE_DIR}/scenarios
           bash ${CMAKE_CURRENT_SOURCE_DIR}/robustness_cli_test.sh)
+# hedge schedule through the CLI: output, JSON, figures, bad input.
+add_test(NAME schedule_cli_test
+  COMMAND ${CMAKE_COMMAND} -E env HEDGE=$<TARGET_FILE:hedge_cli> SCENARIOS=${PROJECT_SOURCE_DIR}/scenarios
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/schedule_cli_test.sh)

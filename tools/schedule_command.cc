@@ -38,8 +38,11 @@ nlohmann::json ToJson(const ScheduleValue& value) {
   return {{"checkpoints", value.checkpoints}, {"expected_reward", value.expected_reward}};
 }
 
+// Seven significant digits: the search's tolerance; the JSON has them all.
 std::string Times(const std::vector<double>& times) {
-  return fmt::format("[{}]", fmt::join(times, ", "));
+  std::string text;
+  for (double t : times) text += fmt::format("{}{:.7g}", text.empty() ? "" : ", ", t);
+  return "[" + text + "]";
 }
 
 // Bad values are exit 1 naming the value (README); CLI11 only checks the syntax.

@@ -71,9 +71,13 @@ class ScheduleOptimizer {
     // Points of the scan of tau_1 for one free checkpoint, evenly spaced over the allowed
     // interval: 399 points are H/400 apart, so no maximum narrower than H/200 slips through.
     int scan_points = 399;
+    // With Options::checkpoints = K (no table), the counts below K only seed the search for K:
+    // they get this coarser scan of tau_1, one refined start and a looser tolerance (the
+    // planner can take a second per plan for three robots).
+    int coarse_scan_points = 24;
     // Points per axis of the (tau_1, tau_2) grid for K = 3 (the heat map and the coarse scan
     // that seeds the gradient search); 0 skips the grid.
-    int grid_points = 16;
+    int grid_points = 12;
     // Random schedules (seeded, reproducible) added as starts for K > 3.
     int random_starts = 8;
     // Starts refined by the gradient search per count, the best distinct ones first.

@@ -58,6 +58,9 @@ bool ScheduleOptimizer::Options::IsValid(std::string* why) const {
     return fail(fmt::format("max_evaluations = {}: must be >= 0 (0: no limit)", max_evaluations));
   }
   if (scan_points < 3) return fail(fmt::format("scan_points = {}: must be >= 3", scan_points));
+  if (coarse_scan_points < 3) {
+    return fail(fmt::format("coarse_scan_points = {}: must be >= 3", coarse_scan_points));
+  }
   if (grid_points < 0) return fail(fmt::format("grid_points = {}: must be >= 0", grid_points));
   if (random_starts < 0) return fail(fmt::format("random_starts = {}: must be >= 0", random_starts));
   if (refined_starts < 1) return fail(fmt::format("refined_starts = {}: must be >= 1", refined_starts));
@@ -262,26 +265,33 @@ class Search {
   }
 
   // The best schedule of `count` checkpoints, given the best of count - 1 (empty for count <= 2).
-  Scored BestOf(int count, const FreeTimes& coarser, bool record_landscape) {
+  // `coarse`: only a start for a larger count (Options::coarse_scan_points).
+  Scored BestOf(int count, const FreeTimes& coarser, bool record_landscape, bool coarse) {
     const ScheduleBox box = BoxFor(count);
+    ScheduleOptimizer::Options effort = options_;
+    if (coarse) {
+      effort.scan_points = std::min(options_.scan_points, options_.coarse_scan_points);
+      effort.refined_starts = 1;
+      effort.time_tolerance = std::max(options_.time_tolerance, 1e-4);
+    }
     if (count == 1) {
       const auto one = evaluator_.Solve({}, false, true);
       return {{}, one->value};
     }
-    CountSearch search(evaluator_, options_, box, result_.summary);
+    CountSearch search(evaluator_, effort, box, result_.summary);
     // Evenly spaced first and always: every count has a value even when stopped at once.
     const FreeTimes even = box.Project(Free(EvenlySpacedSchedule(count, horizon_)));
     search.Offer(even, evaluator_.Solve(even, false, true)->value);
     if (count == 2) {
       std::vector<FreeTimes> points;
-      const int n = options_.scan_points;
+      const int n = effort.scan_points;
       for (int i = 0; i < n; ++i) {
         points.push_back({box.Lower(0) + (box.Upper(0) - box.Lower(0)) * i / (n - 1)});
       }
       const std::vector<Scored> scan = search.ValueAll(points);
       int refined = 0;
       for (int i : LocalMaxima(scan)) {
-        if (refined++ >= options_.refined_starts) break;
+        if (refined++ >= effort.refined_starts) break;
         const double lo = i > 0 ? scan[i - 1].times[0] : box.Lower(0);
         const double hi = i + 1 < static_cast<int>(scan.size()) ? scan[i + 1].times[0] : box.Upper(0);
         search.GoldenSection(lo, hi);
@@ -340,7 +350,7 @@ class Search {
     // Refine the best distinct starts (more than 1% of H apart in some checkpoint).
     std::vector<FreeTimes> refined;
     for (const Scored& s : scored) {
-      if (static_cast<int>(refined.size()) >= options_.refined_starts) break;
+      if (static_cast<int>(refined.size()) >= effort.refined_starts) break;
       bool distinct = true;
       for (const FreeTimes& r : refined) {
         double apart = 0.0;
@@ -404,7 +414,8 @@ ScheduleOptimizer::Result ScheduleOptimizer::Optimize(const Scenario& scenario,
     // Rough work estimate for the progress bar: a scan, its refinement, starts and descents.
     std::int64_t work = 0;
     for (int k = 2; k <= top; ++k) {
-      work += k == 2 ? options_.scan_points + 80
+      const bool coarse = k < top && options_.max_checkpoints == 0;
+      work += k == 2 ? (coarse ? options_.coarse_scan_points + 15 : options_.scan_points + 80)
                      : (k == 3 ? options_.grid_points * options_.grid_points / 2 : options_.random_starts) +
                            k + options_.refined_starts * 30;
     }
@@ -416,7 +427,8 @@ ScheduleOptimizer::Result ScheduleOptimizer::Optimize(const Scenario& scenario,
   internal::Scored chosen;
   for (int count = 1; count <= top; ++count) {
     const bool last = count == top;
-    internal::Scored best = search.BestOf(count, coarser, last || options_.max_checkpoints > 0);
+    const bool table = options_.max_checkpoints > 0;
+    internal::Scored best = search.BestOf(count, coarser, last || table, !last && !table);
     ScheduleCount row;
     row.count = count;
     if (count > 1 && best.value < coarser_value) {

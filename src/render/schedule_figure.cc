@@ -190,6 +190,9 @@ void DrawHeatMap(const Canvas& canvas, const ScheduleOptimizer::Result& result,
   internal::DrawGrid(canvas, axes, ticks, ticks);
   // Cells centred on the grid points, half a step wide on each side.
   const double step = n > 1 ? map.tau[1] - map.tau[0] : result.horizon;
+  cairo_save(canvas.cr());
+  cairo_rectangle(canvas.cr(), axes.area.x, axes.area.y, axes.area.w, axes.area.h);
+  cairo_clip(canvas.cr());
   for (int i = 0; i < n; ++i) {
     for (int j = 0; j < n; ++j) {
       const double v = map.value[static_cast<std::size_t>(i) * n + j];
@@ -201,6 +204,7 @@ void DrawHeatMap(const Canvas& canvas, const ScheduleOptimizer::Result& result,
       cairo_fill(canvas.cr());
     }
   }
+  cairo_restore(canvas.cr());
   if (result.given && result.given->checkpoints.size() == 3) {
     const double x = axes.X(result.given->checkpoints[0]), y = axes.Y(result.given->checkpoints[1]);
     cairo_set_line_width(canvas.cr(), 2.0);
@@ -213,7 +217,8 @@ void DrawHeatMap(const Canvas& canvas, const ScheduleOptimizer::Result& result,
          internal::HexColor("#ff4040"));
   canvas.DrawText(fmt::format("best ({:.3f}, {:.3f}): {:.5f}", result.best.checkpoints[0],
                               result.best.checkpoints[1], result.best.expected_reward),
-                  axes.area.x + 8, axes.area.y + 20, internal::kLabelFont, kInk);
+                  axes.area.right() - 10, axes.area.bottom() - 14, internal::kLabelFont, kInk,
+                  internal::HAlign::kRight);  // in the empty half below the diagonal
   internal::DrawFrame(canvas, axes, ticks, ticks, "first checkpoint tau_1", "second checkpoint tau_2");
   // Colour bar.
   const Rect strip{axes.area.right() + 24, axes.area.y, 18, axes.area.h};
