@@ -11,10 +11,15 @@ option(HEDGE_BUILD_TESTS "Build hedge's tests" ${HEDGE_MASTER_PROJECT})
 option(HEDGE_BUILD_BENCHMARKS "Build hedge's Google Benchmark suite" ${HEDGE_MASTER_PROJECT})
 option(HEDGE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(HEDGE_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (needs clang; see tools/fuzz)" OFF)
+option(HEDGE_INSTALL "Generate hedge's install rules" ${HEDGE_MASTER_PROJECT})
 
-if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+# The build type is the including project's business when hedge is a subproject.
+if(HEDGE_MASTER_PROJECT AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
+# Warnings for every target of this project (library, CLI, tests, benchmarks), not for
+# projects that include it.
+set(HEDGE_WARNINGS -Wall -Wextra -Wpedantic)
 
 if(HEDGE_SANITIZE)
   # -O1 -g1 (after, so overriding, the build type's -O2 -g): the sanitizers' recommended level
@@ -40,6 +45,8 @@ find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+# The CLI quiets Ceres' logging through glog (Ceres links it but does not export it).
+find_package(glog REQUIRED)
 # Cairo draws the figures (SVG, PNG and PDF from one drawing code); Debian ships no CMake
 # config for it, so it comes through pkg-config.
 find_package(PkgConfig REQUIRED)
@@ -68,10 +75,13 @@ if(HEDGE_SANITIZE)
   target_sources(hedge INTERFACE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src/sanitizer_defaults.cc>)
 endif()
 target_compile_features(hedge PUBLIC cxx_std_20)
-target_compile_options(hedge PRIVATE -Wall -Wextra -Wpedantic)
+target_compile_options(hedge PRIVATE ${HEDGE_WARNINGS})
 target_include_directories(hedge PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)
+# The version, from project() above, for the library and the CLI.
+configure_file(cmake/version.h.in ${PROJECT_BINARY_DIR}/include/hedge/version.h @ONLY)
+target_include_directories(hedge PUBLIC $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>)
 # Private headers live beside their sources and are included by layer: "model/leaf_rules.h".
 target_include_directories(hedge PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(hedge
@@ -86,9 +96,10 @@ add_executable(hedge_cli
   tools/render_command.cc
 )
 set_target_properties(hedge_cli PROPERTIES OUTPUT_NAME hedge)
-target_compile_options(hedge_cli PRIVATE -Wall -Wextra -Wpedantic)
+target_compile_options(hedge_cli PRIVATE ${HEDGE_WARNINGS})
 target_link_libraries(hedge_cli PRIVATE hedge::hedge CLI11::CLI11 glog::glog)
 
+if(HEDGE_INSTALL)
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 install(TARGETS hedge hedge_cli EXPORT hedge-targets
@@ -96,6 +107,7 @@ install(TARGETS hedge hedge_cli EXPORT hedge-targets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/hedge DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES ${PROJECT_BINARY_DIR}/include/hedge/version.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/hedge)
 install(EXPORT hedge-targets NAMESPACE hedge:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/hedge)
 configure_package_config_file(cmake/hedge-config.cmake.in
   ${PROJECT_BINARY_DIR}/hedge-config.cmake
@@ -104,6 +116,7 @@ write_basic_package_version_file(${PROJECT_BINARY_DIR}/hedge-config-version.cmak
   COMPATIBILITY SameMinorVersion)
 install(FILES ${PROJECT_BINARY_DIR}/hedge-config.cmake ${PROJECT_BINARY_DIR}/hedge-config-version.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/hedge)
+endif()
 
 if(HEDGE_BUILD_TESTS)
   enable_testing()

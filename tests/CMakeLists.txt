@@ -24,6 +24,8 @@ set(HEDGE_TESTS
 foreach(name IN LISTS HEDGE_TESTS)
   add_executable(${name} ${name}.cc)
   target_link_libraries(${name} PRIVATE hedge::hedge hedge_test_main doctest::doctest)
+  # -Wno-restrict: GCC 12's false positive on `"literal" + std::string&&` (GCC bug 105651).
+  target_compile_options(${name} PRIVATE ${HEDGE_WARNINGS} -Wno-restrict)
   target_compile_definitions(${name} PRIVATE HEDGE_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
   add_test(NAME ${name} COMMAND ${name})
 endforeach()

@@ -6,6 +6,7 @@
 #include <glog/logging.h>
 
 #include "cli_common.h"
+#include "hedge/version.h"
 
 int main(int argc, char** argv) {
   namespace cli = hedge::cli;
@@ -16,7 +17,7 @@ int main(int argc, char** argv) {
   CLI::App app{"hedge: plans proactive hedging paths for robot teams that may fail and talk only "
                "at checkpoints"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "hedge 0.1.0");
+  app.set_version_flag("--version", "hedge " HEDGE_VERSION_STRING);
   const std::vector<cli::Command> commands = {
       cli::AddPlanCommand(app),
       cli::AddSimulateCommand(app),
