@@ -52,7 +52,12 @@ find_package(glog REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 
-add_library(hedge
+# Three libraries a consumer can pick from, and an umbrella (README "Library"):
+#   hedge::core    the model, planner, evaluator, simulator, baselines, analyses (Eigen, Ceres, fmt)
+#   hedge::io      scenario files, plan JSON, atomic files (yaml-cpp, nlohmann-json)
+#   hedge::render  the figures (Cairo)
+#   hedge::hedge   all three
+add_library(hedge_core
   src/scenario.cc
   src/stop_condition.cc
   src/belief_tree.cc
@@ -60,33 +65,50 @@ add_library(hedge
   src/assignment.cc
   src/evaluate.cc
   src/planner.cc
-  src/json.cc
-  src/io.cc
   src/simulate.cc
   src/baselines.cc
   src/sweep.cc
+  # Atomic file writes have no dependency and every layer that writes files uses them.
+  src/io.cc
+)
+add_library(hedge_io
+  src/json.cc
+)
+add_library(hedge_render
   src/canvas.cc
   src/render.cc
 )
+# The version, from project() above, for the library and the CLI.
+configure_file(cmake/version.h.in ${PROJECT_BINARY_DIR}/include/hedge/version.h @ONLY)
+foreach(part IN ITEMS core io render)
+  add_library(hedge::${part} ALIAS hedge_${part})
+  set_target_properties(hedge_${part} PROPERTIES EXPORT_NAME ${part})
+  target_compile_features(hedge_${part} PUBLIC cxx_std_20)
+  target_compile_options(hedge_${part} PRIVATE ${HEDGE_WARNINGS})
+  target_include_directories(hedge_${part} PUBLIC
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+    $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
+    $<INSTALL_INTERFACE:include>)
+  # Private headers live beside their sources and are included by layer: "model/leaf_rules.h".
+  target_include_directories(hedge_${part} PRIVATE ${PROJECT_SOURCE_DIR}/src)
+endforeach()
+target_link_libraries(hedge_core
+  PUBLIC Eigen3::Eigen fmt::fmt
+  PRIVATE Ceres::ceres yaml-cpp Threads::Threads)
+target_link_libraries(hedge_io
+  PUBLIC hedge_core nlohmann_json::nlohmann_json
+  PRIVATE yaml-cpp)
+target_link_libraries(hedge_render
+  PUBLIC hedge_core
+  PRIVATE PkgConfig::CAIRO)
+add_library(hedge INTERFACE)
 add_library(hedge::hedge ALIAS hedge)
+target_link_libraries(hedge INTERFACE hedge_core hedge_io hedge_render)
 if(HEDGE_SANITIZE)
   # Sanitizer runtime defaults (with the reason for each), compiled into every executable
   # that links hedge; never installed.
-  target_sources(hedge INTERFACE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src/sanitizer_defaults.cc>)
+  target_sources(hedge_core INTERFACE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src/sanitizer_defaults.cc>)
 endif()
-target_compile_features(hedge PUBLIC cxx_std_20)
-target_compile_options(hedge PRIVATE ${HEDGE_WARNINGS})
-target_include_directories(hedge PUBLIC
-  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:include>)
-# The version, from project() above, for the library and the CLI.
-configure_file(cmake/version.h.in ${PROJECT_BINARY_DIR}/include/hedge/version.h @ONLY)
-target_include_directories(hedge PUBLIC $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>)
-# Private headers live beside their sources and are included by layer: "model/leaf_rules.h".
-target_include_directories(hedge PRIVATE ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(hedge
-  PUBLIC Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json
-  PRIVATE Ceres::ceres yaml-cpp Threads::Threads PkgConfig::CAIRO)
 
 add_executable(hedge_cli
   tools/hedge_main.cc
@@ -102,13 +124,17 @@ target_link_libraries(hedge_cli PRIVATE hedge::hedge CLI11::CLI11 glog::glog)
 if(HEDGE_INSTALL)
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
-install(TARGETS hedge hedge_cli EXPORT hedge-targets
-  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
-  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
-  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+# One export set per component, so find_package(hedge COMPONENTS core) needs neither yaml-cpp
+# nor Cairo (cmake/hedge-config.cmake.in).
+foreach(part IN ITEMS core io render)
+  install(TARGETS hedge_${part} EXPORT hedge-${part}-targets
+    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(EXPORT hedge-${part}-targets NAMESPACE hedge:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/hedge)
+endforeach()
+install(TARGETS hedge_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/hedge DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(FILES ${PROJECT_BINARY_DIR}/include/hedge/version.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/hedge)
-install(EXPORT hedge-targets NAMESPACE hedge:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/hedge)
 configure_package_config_file(cmake/hedge-config.cmake.in
   ${PROJECT_BINARY_DIR}/hedge-config.cmake
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/hedge)

@@ -40,3 +40,9 @@ add_test(NAME cli_test
 add_test(NAME robustness_cli_test
   COMMAND ${CMAKE_COMMAND} -E env HEDGE=$<TARGET_FILE:hedge_cli> SCENARIOS=${PROJECT_SOURCE_DIR}/scenarios
           bash ${CMAKE_CURRENT_SOURCE_DIR}/robustness_cli_test.sh)
+# Packaging: an installed hedge is found by find_package and hedge::core links on its own.
+if(HEDGE_INSTALL)
+  add_test(NAME consumer_test
+    COMMAND ${CMAKE_COMMAND} -E env BUILD=${PROJECT_BINARY_DIR} SOURCE=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+            bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.sh)
+endif()
