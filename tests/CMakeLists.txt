@@ -41,7 +41,8 @@ add_test(NAME robustness_cli_test
   COMMAND ${CMAKE_COMMAND} -E env HEDGE=$<TARGET_FILE:hedge_cli> SCENARIOS=${PROJECT_SOURCE_DIR}/scenarios
           bash ${CMAKE_CURRENT_SOURCE_DIR}/robustness_cli_test.sh)
 # Packaging: an installed hedge is found by find_package and hedge::core links on its own.
-if(HEDGE_INSTALL)
+# (Not in sanitizer builds: the consumer is built without the sanitizer runtime.)
+if(HEDGE_INSTALL AND NOT HEDGE_SANITIZE)
   add_test(NAME consumer_test
     COMMAND ${CMAKE_COMMAND} -E env BUILD=${PROJECT_BINARY_DIR} SOURCE=${CMAKE_CURRENT_SOURCE_DIR}/consumer
             bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.sh)
