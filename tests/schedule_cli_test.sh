@@ -59,6 +59,10 @@ best = max(rows, key=lambda r: r["net_reward"])
 assert d["best_count"] == best["count"]
 PY
 
+# A time limit stops the search with the best schedule so far, and says so.
+"$HEDGE" schedule "$exp3" --checkpoints 2 --max-seconds 0.001 --json >"$tmp/limited" || fail "--max-seconds exited $?"
+grep -q '"termination": "time_limit"' "$tmp/limited" || fail "--max-seconds 0.001 did not report time_limit"
+
 # Figures for K = 2, K = 3 and the per-count curve.
 "$HEDGE" schedule "$exp3" --checkpoints 2 -o "$tmp/landscape.svg" >/dev/null && [ -s "$tmp/landscape.svg" ] ||
   fail "K = 2 figure"
