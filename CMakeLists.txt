@@ -52,7 +52,7 @@ add_library(hedge
   src/policy.cc
   src/assignment.cc
   src/evaluate.cc
-  src/planner.cc
+  src/planner/solve.cc
   src/json.cc
   src/io.cc
   src/simulate.cc
