@@ -52,7 +52,15 @@ add_library(hedge
   src/policy.cc
   src/assignment.cc
   src/evaluate.cc
+  src/planner/alternation.cc
+  src/planner/coarse_to_fine.cc
+  src/planner/disc_map.cc
+  src/planner/finish_search.cc
+  src/planner/parallel.cc
   src/planner/solve.cc
+  src/planner/starts.cc
+  src/planner/subtree_search.cc
+  src/planner/surrogate.cc
   src/json.cc
   src/io.cc
   src/simulate.cc

@@ -10,6 +10,7 @@ set(HEDGE_TESTS
   assignment_test
   evaluate_test
   planner_test
+  planner_internals_test
   brute_force_test
   multi_robot_search_test
   json_test
@@ -27,6 +28,8 @@ foreach(name IN LISTS HEDGE_TESTS)
   target_compile_definitions(${name} PRIVATE HEDGE_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
   add_test(NAME ${name} COMMAND ${name})
 endforeach()
+# planner_internals_test reaches the planner's private headers ("planner/disc_map.h").
+target_include_directories(planner_internals_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
 # render_test decodes the PNGs it makes with Cairo itself.
 target_link_libraries(render_test PRIVATE PkgConfig::CAIRO)
 

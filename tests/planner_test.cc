@@ -5,6 +5,8 @@
 #include <numeric>
 #include <random>
 
+#include <fmt/format.h>
+
 #include "hedge/policy.h"
 
 #include "test_support.h"
@@ -41,6 +43,49 @@ TEST_CASE("Planner::Options: the defaults are valid and bad values are named") {
   CHECK(why == "max_starts = 0: must be >= 1");
   CHECK_THROWS_WITH_AS(hedge::Planner{options}, doctest::Contains("max_starts = 0"),
                        std::invalid_argument);
+}
+
+TEST_CASE("Planner::Options: 0 means no time limit and every hardware thread") {
+  hedge::Planner::Options options;
+  options.max_solve_seconds = 0.0;
+  options.num_threads = 0;
+  std::string why;
+  CHECK(options.IsValid(&why));
+  const hedge::Scenario s = hedge::test::LoadShipped("three_robots.yaml");
+  const hedge::Plan unlimited = hedge::Planner(options).Solve(s);
+  CHECK(unlimited.summary.termination == hedge::TerminationType::kConverged);
+  // The thread count does not change the plan (see below), nor does an unreached limit.
+  CHECK(unlimited.evaluation.expected_reward == hedge::Planner().Solve(s).evaluation.expected_reward);
+  options.max_solve_seconds = -1.0;
+  CHECK_FALSE(options.IsValid(&why));
+  CHECK(why == "max_solve_seconds = -1: must be >= 0 (0 = no limit)");
+  options.max_solve_seconds = 0.0;
+  options.num_threads = -2;
+  CHECK_FALSE(options.IsValid(&why));
+  CHECK(why == "num_threads = -2: must be >= 0 (0 = every hardware thread)");
+}
+
+TEST_CASE("Planner::Summary: holds the options used and counts the unconverged solves") {
+  const hedge::Scenario s = hedge::test::LoadShipped("thesis_fig14.yaml");
+  hedge::Planner::Options options;
+  options.max_starts = 3;
+  const hedge::Plan plan = hedge::Planner(options).Solve(s);
+  CHECK(plan.summary.options.max_starts == 3);
+  CHECK(plan.is_success());
+  CHECK(plan.summary.num_unconverged_solves >= 0);
+  CHECK(plan.summary.num_unconverged_solves <= plan.summary.num_continuous_solves);
+  CHECK(plan.summary.FullReport().find("max starts           3") != std::string::npos);
+  // One L-BFGS iteration cannot converge from the straight starts: every solve counts.
+  options.max_lbfgs_iterations = 1;
+  const hedge::Plan cut = hedge::Planner(options).Solve(s);
+  CHECK(cut.summary.num_unconverged_solves > 0);
+  CHECK(cut.summary.FullReport().find(fmt::format("({} unconverged)", cut.summary.num_unconverged_solves)) !=
+        std::string::npos);
+  // No decision node (one robot): nothing to optimise counts as success.
+  hedge::Scenario one = s;
+  one.robots.resize(1);
+  CHECK(hedge::Planner().Solve(one).is_success());
+  CHECK(hedge::Planner().Solve(one).summary.termination == hedge::TerminationType::kNothingToOptimise);
 }
 
 TEST_CASE("Planner: with every failure rate zero the plan is the plain optimal assignment") {
@@ -251,6 +296,7 @@ TEST_CASE("Planner: a time limit stops the search with a drivable plan and says 
   const hedge::Plan plan = hedge::Planner(options).Solve(s);
   CHECK(plan.summary.termination == hedge::TerminationType::kTimeLimit);
   CHECK(plan.summary.message.find("max_solve_seconds") != std::string::npos);
+  CHECK_FALSE(plan.is_success());
   CHECK(hedge::CheckReachable(s, plan.tree, plan.policy).empty());
   CHECK(plan.evaluation.expected_reward ==
         hedge::Evaluate(s, plan.tree, plan.policy).expected_reward);

@@ -51,9 +51,11 @@ class Planner {
     // checkpoint (recursively), since their choices cannot be enumerated any more.
     int coarse_to_fine_checkpoints = 4;
     // Wall-clock budget: past it the search starts no new work and returns the best plan found
-    // (still drivable, its expected reward still exact), with termination kTimeLimit.
+    // (still drivable, its expected reward still exact), with termination kTimeLimit. 0 = no
+    // limit.
     double max_solve_seconds = 60.0;
-    // Threads for independent starts and subtree restarts; the plan does not depend on it.
+    // Threads for independent starts and subtree restarts (0 = every hardware thread); the
+    // plan does not depend on it.
     int num_threads = 2;
     // L-BFGS iterations per continuous solve.
     int max_lbfgs_iterations = 500;
@@ -75,12 +77,17 @@ class Planner {
     int num_starts = 0;
     int num_alternations = 0;
     int num_continuous_solves = 0;
+    // Continuous solves that stopped before converging (max_lbfgs_iterations, a failed line
+    // search): their waypoints are drivable but may be short of the fixed choices' optimum.
+    int num_unconverged_solves = 0;
     // Total L-BFGS iterations over every continuous solve.
     int iterations = 0;
     double expected_reward = 0.0;
     double tree_seconds = 0.0;
     double solve_seconds = 0.0;
     double total_seconds = 0.0;
+    // The options the plan was made with.
+    Options options;
 
     std::string BriefReport() const;
     std::string FullReport() const;
@@ -105,6 +112,14 @@ struct Planner::Plan {
   Policy policy;
   Evaluation evaluation;
   Planner::Summary summary;
+
+  // True when the search ran to its end (kConverged or kNothingToOptimise). Every plan is
+  // drivable and its expected reward exact; after kNoConvergence or kTimeLimit it is the best
+  // found so far, and more time or alternations may improve it.
+  bool is_success() const {
+    return summary.termination == TerminationType::kConverged ||
+           summary.termination == TerminationType::kNothingToOptimise;
+  }
 };
 using Plan = Planner::Plan;
 

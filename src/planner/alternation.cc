@@ -1,0 +1,244 @@
+#include "planner/alternation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+
+#include "hedge/baselines.h"
+
+namespace hedge::internal {
+
+std::vector<int> LoneOutcomesOf(const BeliefTree& tree, int robot, const Scope& scope) {
+  std::vector<int> lone;
+  const auto& outcomes = tree.outcome_nodes();
+  for (const int o : scope.outcomes) {
+    const BeliefNode& node = tree.node(outcomes[o]);
+    if (node.parent >= 0 && node.kind == NodeKind::kLoneSurvivor &&
+        Contains(node.alive, robot) && tree.OpenDestinations(node.id) != 0) {
+      lone.push_back(o);
+    }
+  }
+  return lone;
+}
+
+void ImproveRobot(const Scenario& scenario, const BeliefTree& tree, const Planner::Options& options,
+                  int robot, const Scope& scope, Choices* choices, Policy* policy,
+                  SolveStats* stats) {
+  const int n = scenario.num_robots();
+  const FreeWaypoints free = FreeWaypointsOf(scenario, tree, *policy, {robot}, scope);
+  if (free.index.empty()) return;
+  const std::vector<int> lone = LoneOutcomesOf(tree, robot, scope);
+  // Each lone outcome's choices: its open destinations.
+  std::vector<std::vector<int>> open(lone.size());
+  std::int64_t combinations = 1;
+  for (std::size_t l = 0; l < lone.size(); ++l) {
+    const DestinationSet set = tree.OpenDestinations(tree.outcome_nodes()[lone[l]]);
+    for (int d = 0; d < scenario.num_destinations(); ++d) {
+      if (Contains(set, d)) open[l].push_back(d);
+    }
+    if (combinations <= options.max_enumerated_choices) {
+      combinations *= static_cast<std::int64_t>(open[l].size());
+    }
+  }
+  if (combinations > options.max_enumerated_choices) {
+    SolveFixedChoices(scenario, tree, options, *choices, free, scope, policy, stats);
+    return;
+  }
+  const Policy start = *policy;
+  double best_value = -INFINITY;
+  Policy best_policy = start;
+  Choices best_choices = *choices;
+  Choices trial = *choices;
+  std::vector<int> digit(lone.size(), 0);
+  for (std::int64_t c = 0; c < combinations; ++c) {
+    for (std::size_t l = 0; l < lone.size(); ++l) {
+      trial.destination[lone[l] * n + robot] = open[l][digit[l]];
+    }
+    Policy candidate = start;
+    const double value = SolveFixedChoices(scenario, tree, options, trial, free, scope, &candidate, stats);
+    if (value > best_value) {
+      best_value = value;
+      best_policy = std::move(candidate);
+      best_choices = trial;
+    }
+    for (std::size_t l = 0; l < lone.size() && ++digit[l] == static_cast<int>(open[l].size()); ++l) {
+      digit[l] = 0;
+    }
+  }
+  *policy = std::move(best_policy);
+  *choices = std::move(best_choices);
+}
+
+std::vector<RobotSet> KeyOf(const BeliefTree& tree, int node) {
+  std::vector<RobotSet> key;
+  for (int id = node; tree.node(id).parent >= 0; id = tree.node(id).parent) {
+    const BeliefNode& child = tree.node(id);
+    key.push_back(child.alive | (child.finished & ~tree.node(child.parent).finished));
+  }
+  std::reverse(key.begin(), key.end());
+  return key;
+}
+
+OrdersByKey OrdersOf(const BeliefTree& tree) {
+  OrdersByKey orders;
+  for (int id : tree.decision_nodes()) {
+    const BeliefNode& node = tree.node(id);
+    if (node.finishing == 0) continue;
+    auto& list = orders[KeyOf(tree, id)];
+    for (int i = 0; i < tree.num_robots(); ++i) {
+      if (Contains(node.finishing, i)) list.push_back({i, tree.FinishDestination(id, i)});
+    }
+  }
+  return orders;
+}
+
+bool Repair(const Scenario& scenario, const BeliefTree& tree, const Scope& scope, Policy* policy) {
+  const int n = scenario.num_robots();
+  struct Disc {
+    Eigen::Vector2d center;
+    double radius;
+  };
+  std::vector<Disc> discs;
+  for (int id : scope.decision_nodes) {
+    const BeliefNode& node = tree.node(id);
+    for (int i = 0; i < n; ++i) {
+      if (!Contains(node.alive, i) || Contains(node.finishing, i)) continue;
+      discs = {{PositionAt(scenario, tree, *policy, id, i), ReachRadius(scenario, tree, id, i)}};
+      for (int c = node.first_child; c < node.first_child + node.num_children; ++c) {
+        if (tree.node(c).kind == NodeKind::kDecision && Contains(tree.node(c).finishing, i)) {
+          discs.push_back({scenario.destinations[tree.FinishDestination(c, i)].position,
+                           ReachRadius(scenario, tree, c, i)});
+        }
+      }
+      Eigen::Vector2d& w = policy->waypoint(node.decision_index, i);
+      for (int sweep = 0; sweep < 200; ++sweep) {
+        bool inside = true;
+        for (const Disc& disc : discs) {
+          const Eigen::Vector2d delta = w - disc.center;
+          const double distance = delta.norm();
+          // Within rounding counts as inside: a projection lands there, not always on or
+          // inside the circle, and would otherwise be repeated every sweep.
+          if (distance > disc.radius + ReachTolerance(w, disc.center)) {
+            inside = false;
+            w = disc.center + delta * (disc.radius / distance);
+          }
+        }
+        if (inside) break;
+      }
+      for (const Disc& disc : discs) {
+        if ((w - disc.center).norm() > disc.radius + ReachTolerance(w, disc.center)) return false;
+      }
+    }
+  }
+  return true;
+}
+
+PolicyTree Rebuild(const Scenario& scenario, const Planner::Options& options, const PolicyTree& from,
+                   const OrdersByKey& orders) {
+  std::map<std::vector<RobotSet>, int> old_nodes;
+  for (int id : from.tree.decision_nodes()) old_nodes[KeyOf(from.tree, id)] = id;
+  return BuildPolicy(
+      scenario, options.tree,
+      [&](const BeliefTree& tree, const BeliefNode& node,
+          const std::vector<Eigen::Vector2d>& positions, std::vector<Move>& moves) {
+        const std::vector<RobotSet> key = KeyOf(tree, node.id);
+        const auto old = old_nodes.find(key);
+        const auto wanted = orders.find(key);
+        DestinationSet taken = node.closed;
+        for (int i = 0; i < tree.num_robots(); ++i) {
+          if (!Contains(node.alive, i)) continue;
+          const double radius = ReachRadius(scenario, tree, node.id, i);
+          Eigen::Vector2d target = positions[i];
+          if (old != old_nodes.end() && Contains(from.tree.node(old->second).alive, i)) {
+            target = from.policy.waypoint(from.tree.node(old->second).decision_index, i);
+          }
+          const Eigen::Vector2d step = target - positions[i];
+          moves[i].waypoint = step.norm() <= radius ? target : Eigen::Vector2d(positions[i] + step * (radius / step.norm()));
+          if (wanted == orders.end()) continue;
+          for (const FinishOrder& order : wanted->second) {
+            if (order.robot != i || Contains(taken, order.destination)) continue;
+            if ((scenario.destinations[order.destination].position - positions[i]).norm() <= radius) {
+              moves[i].finish_destination = order.destination;
+              taken |= DestinationSet{1} << order.destination;
+            }
+          }
+        }
+      });
+}
+
+double Alternate(const Scenario& scenario, const Planner::Options& options,
+                 const std::vector<int>* held, const BeliefTree& tree, Policy* policy,
+                 SolveStats* stats, int* rounds, bool* converged, const Scope& scope) {
+  const int n = scenario.num_robots();
+  Choices choices;
+  EvaluateRequest derive;
+  derive.chosen = &choices;
+  derive.only_decision_nodes = &scope.decision_nodes;
+  derive.only_outcomes = &scope.outcomes;
+  double value = EvaluatePolicy(scenario, tree, *policy, derive);
+  // Holding an assignment in the first round may lose value; the start itself is kept if
+  // nothing beats it.
+  const Policy start = *policy;
+  const double start_value = value;
+  if (held) {
+    const auto& outcomes = tree.outcome_nodes();
+    for (const int o : scope.outcomes) {
+      const BeliefNode& node = tree.node(outcomes[o]);
+      if (node.kind != NodeKind::kFinal) continue;
+      bool usable = true;  // the held destinations must be open and given to survivors only
+      for (int i = 0; i < n; ++i) {
+        if (Contains(node.alive, i) && (*held)[i] >= 0) usable = usable && !Contains(node.closed, (*held)[i]);
+      }
+      if (!usable) continue;
+      for (int i = 0; i < n; ++i) {
+        if (Contains(node.alive, i)) choices.destination[o * n + i] = (*held)[i];
+      }
+    }
+  }
+  *converged = false;
+  for (int round = 0; round < options.max_alternations && !stats->OutOfTime(); ++round) {
+    ++*rounds;
+    Policy before = *policy;
+    const int unconverged_before = stats->unconverged;
+    for (int i = 0; i < n; ++i) {
+      ImproveRobot(scenario, tree, options, i, scope, &choices, policy, stats);
+    }
+    // The problems this round solved: the choices as used (enumeration may have changed them)
+    // and the report chances at the positions each robot's solve started from.
+    const Choices used = choices;
+    const std::vector<double> used_reports = ReportsOf(scenario, tree, before, used, scope);
+    if (!Repair(scenario, tree, scope, policy)) {
+      *policy = std::move(before);  // keep the drivable policy
+      *converged = true;
+      break;
+    }
+    const double improved = EvaluatePolicy(scenario, tree, *policy, derive);
+    // Only a fixed point if the solves reached their optima: a solve cut short would go on
+    // from where it stopped.
+    const bool same_problems = stats->unconverged == unconverged_before &&
+                               choices.destination == used.destination &&
+                               ReportsOf(scenario, tree, *policy, choices, scope) == used_reports;
+    if (improved < value && !held) {
+      *policy = std::move(before);
+      EvaluatePolicy(scenario, tree, *policy, derive);
+      *converged = true;
+      break;
+    }
+    const bool stalled = improved <= value + 1e-12 * std::max(1.0, std::abs(value));
+    value = improved;
+    if ((round > 0 && stalled) || same_problems) {
+      *converged = true;
+      break;
+    }
+    held = nullptr;
+  }
+  // `value` is always the current policy's: every exit above either evaluated it last or
+  // restored the policy it had evaluated.
+  if (value < start_value) {
+    *policy = start;
+    return start_value;
+  }
+  return value;
+}
+
+}  // namespace hedge::internal

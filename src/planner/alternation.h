@@ -1,0 +1,57 @@
+// Alternation: "fix the discrete choices, optimise the waypoints, re-derive the choices" on a
+// fixed tree, with what it needs (one robot's improvement step, Repair, rebuilding a tree with
+// other finish orders).
+#pragma once
+
+#include <map>
+#include <vector>
+
+#include "evaluate_internal.h"
+#include "hedge/belief_tree.h"
+#include "hedge/planner.h"
+#include "hedge/policy.h"
+#include "hedge/scenario.h"
+#include "planner/surrogate.h"
+
+namespace hedge::internal {
+
+// Outcomes in the scope in which `robot` is the lone survivor: there its destination is a free
+// choice among the open ones.
+std::vector<int> LoneOutcomesOf(const BeliefTree& tree, int robot, const Scope& scope);
+
+// One robot's best waypoints with the choices of every outcome shared with others held fixed.
+// Its own lone-survivor choices are enumerated when few, else taken from `choices` as given.
+// Updates policy and choices; returns nothing (the caller re-evaluates).
+void ImproveRobot(const Scenario& scenario, const BeliefTree& tree, const Planner::Options& options,
+                  int robot, const Scope& scope, Choices* choices, Policy* policy,
+                  SolveStats* stats);
+
+// The survivor sets along the path from the root to `node`: the same knowledge state in two
+// trees built with different finish orders has the same key.
+std::vector<RobotSet> KeyOf(const BeliefTree& tree, int node);
+
+using OrdersByKey = std::map<std::vector<RobotSet>, std::vector<FinishOrder>>;
+
+// Every finish order of the tree, by knowledge state.
+OrdersByKey OrdersOf(const BeliefTree& tree);
+
+// Makes the policy drivable after a continuous solve: top-down, each waypoint is moved into its
+// reach disc and into reach of every destination its robot is sent to finish at one step
+// below (alternating projections onto the discs). False if some finish order cannot be kept.
+bool Repair(const Scenario& scenario, const BeliefTree& tree, const Scope& scope, Policy* policy);
+
+// Rebuilds the tree with `orders` (dropping any that is out of reach), carrying over the
+// waypoints of every knowledge state that both trees have.
+PolicyTree Rebuild(const Scenario& scenario, const Planner::Options& options, const PolicyTree& from,
+                   const OrdersByKey& orders);
+
+// Alternates "fix the discrete choices, optimise the waypoints, re-derive the choices" on a
+// fixed tree until the expected reward stops increasing. `held`, when given, is the time-0
+// assignment held wherever several robots survive to the end in the first round. Only the
+// waypoints in `scope` move. Returns the expected reward of the (drivable) result counted over
+// the scope: the whole expected reward when the scope is the whole tree.
+double Alternate(const Scenario& scenario, const Planner::Options& options,
+                 const std::vector<int>* held, const BeliefTree& tree, Policy* policy,
+                 SolveStats* stats, int* rounds, bool* converged, const Scope& scope);
+
+}  // namespace hedge::internal

@@ -1,0 +1,29 @@
+// Where the searches start: candidate assignments of robots to destinations, best straight-line
+// value first, and the facts about a scenario that decide which searches run.
+#pragma once
+
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "hedge/belief_tree.h"
+#include "hedge/policy.h"
+#include "hedge/scenario.h"
+
+namespace hedge::internal {
+
+// Candidate time-0 assignments (robot -> destination, -1 for none), best straight-line value
+// first. Every injective map when few, else the optimal one and its single swaps.
+std::vector<std::vector<int>> CandidateAssignments(const Scenario& scenario, RobotSet robots,
+                                                   const std::vector<Eigen::Vector2d>& positions,
+                                                   DestinationSet open, int max_count);
+
+// Whether any robot could reach any destination by the last checkpoint: only then can finish
+// orders before it matter.
+bool CanFinishEarly(const Scenario& scenario);
+
+// Every discrete choice of a plan (who goes where at each outcome): two plans that agree on
+// them took the same branch of the search.
+std::vector<int> ChoicesOf(const Scenario& scenario, const BeliefTree& tree, const Policy& policy);
+
+}  // namespace hedge::internal

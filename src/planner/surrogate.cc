@@ -1,0 +1,173 @@
+#include "planner/surrogate.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include <ceres/ceres.h>
+
+namespace hedge::internal {
+namespace {
+
+// Calls visit(node, robot, destination, report) for every survivor of every outcome in the
+// scope that `choices` sends somewhere, with its chance of reporting from where `policy`
+// has it: the lone survivors' report checkpoints the surrogate freezes.
+template <typename Visit>
+void ForEachOutcomeReport(const Scenario& scenario, const BeliefTree& tree, const Policy& policy,
+                          const Choices& choices, const Scope& scope, Visit&& visit) {
+  const int n = scenario.num_robots();
+  const auto& outcomes = tree.outcome_nodes();
+  for (const int o : scope.outcomes) {
+    const BeliefNode& node = tree.node(outcomes[o]);
+    for (int i = 0; i < n; ++i) {
+      const int d = choices.destination[o * n + i];
+      if (!Contains(node.alive, i) || d < 0) continue;
+      const Eigen::Vector2d x = PositionAt(scenario, tree, policy, node.id, i);
+      const double arrival = node.time + (scenario.destinations[d].position - x).norm() / scenario.robots[i].speed;
+      visit(node, i, d, ReportProbability(scenario, i, node.checkpoint, arrival));
+    }
+  }
+}
+
+}  // namespace
+
+Scope ScopeOf(const BeliefTree& tree, int root) {
+  Scope scope;
+  if (root == 0) {
+    scope.decision_nodes = tree.decision_nodes();
+    scope.outcomes.resize(tree.outcome_nodes().size());
+    std::iota(scope.outcomes.begin(), scope.outcomes.end(), 0);
+    return scope;
+  }
+  // Breadth-first from the root visits ids in increasing order (the tree's ids are
+  // breadth-first), so parents come first and outcome indices ascend.
+  const auto& outcomes = tree.outcome_nodes();
+  std::vector<int> queue = {root};
+  for (std::size_t q = 0; q < queue.size(); ++q) {
+    const BeliefNode& node = tree.node(queue[q]);
+    if (node.kind == NodeKind::kDecision) {
+      scope.decision_nodes.push_back(node.id);
+      for (int c = node.first_child; c < node.first_child + node.num_children; ++c) queue.push_back(c);
+    } else if (const auto it = std::lower_bound(outcomes.begin(), outcomes.end(), node.id);
+               it != outcomes.end() && *it == node.id) {
+      scope.outcomes.push_back(static_cast<int>(it - outcomes.begin()));
+    }
+  }
+  return scope;
+}
+
+FreeWaypoints FreeWaypointsOf(const Scenario& scenario, const BeliefTree& tree,
+                              const Policy& policy, const std::vector<int>& robots,
+                              const Scope& scope) {
+  const int n = scenario.num_robots();
+  FreeWaypoints free;
+  std::vector<int> slot(static_cast<std::size_t>(tree.num_decision_nodes()) * n, -1);
+  for (int id : scope.decision_nodes) {
+    const BeliefNode& node = tree.node(id);
+    for (int i : robots) {
+      // A finisher's entry is its destination: nothing to optimise.
+      if (!Contains(node.alive, i) || Contains(node.finishing, i)) continue;
+      const int w = node.decision_index * n + i;
+      slot[w] = static_cast<int>(free.index.size());
+      free.index.push_back(w);
+      free.radius.push_back(ReachRadius(scenario, tree, id, i));
+      const int parent = node.parent < 0 ? -1 : slot[tree.node(node.parent).decision_index * n + i];
+      free.parent.push_back(parent);
+      // Outside the scope the robot's position at the node is fixed.
+      free.origin.push_back(parent < 0 ? PositionAt(scenario, tree, policy, id, i)
+                                       : Eigen::Vector2d::Zero());
+    }
+    // A finish order needs its destination within reach of where the finisher is at the node,
+    // which is its parent's waypoint: a constraint on that waypoint, kept by a penalty.
+    if (node.parent < 0) continue;
+    for (int i : robots) {
+      if (!Contains(node.finishing, i)) continue;
+      const int w = tree.node(node.parent).decision_index * n + i;
+      if (slot[w] < 0) continue;
+      free.finish_reach.push_back({slot[w], scenario.destinations[tree.FinishDestination(id, i)].position,
+                                   ReachRadius(scenario, tree, id, i)});
+    }
+  }
+  return free;
+}
+
+// The terms of the free waypoints, with each lone survivor's report checkpoint frozen at the
+// one its current position gives: the surrogate is then a weighted sum of distances, concave,
+// and exact wherever the report checkpoint does not change (the alternation re-derives it).
+std::vector<Term> TermsOf(const Scenario& scenario, const BeliefTree& tree, const Policy& policy,
+                          const Choices& choices, const FreeWaypoints& free, const Scope& scope) {
+  const int n = scenario.num_robots();
+  std::vector<int> slot(policy.waypoints.size(), -1);
+  for (std::size_t v = 0; v < free.index.size(); ++v) slot[free.index[v]] = static_cast<int>(v);
+  std::vector<Term> terms;
+  auto add = [&](const BeliefNode& node, int i, int d, double report) {
+    if (node.parent < 0 || d < 0) return;
+    const int v = slot[static_cast<std::size_t>(tree.node(node.parent).decision_index) * n + i];
+    if (v < 0) return;
+    const double weight = node.probability * report * scenario.time_cost / scenario.robots[i].speed;
+    const double constant =
+        node.probability * report * (scenario.destinations[d].reward - scenario.time_cost * node.time);
+    if (weight > 0.0) terms.push_back({v, scenario.destinations[d].position, weight, constant});
+  };
+  ForEachOutcomeReport(scenario, tree, policy, choices, scope, add);
+  for (int id : scope.decision_nodes) {
+    const BeliefNode& node = tree.node(id);
+    for (int i = 0; i < n; ++i) {
+      if (!Contains(node.finishing, i)) continue;
+      add(node, i, tree.FinishDestination(id, i),
+          scenario.SurvivalProbability(i, node.checkpoint, node.checkpoint + 1));
+    }
+  }
+  return terms;
+}
+
+// Each survivor's chance of reporting at every outcome under `choices`, as TermsOf freezes it:
+// with the choices, these fix every term of the surrogate, so when neither changes over an
+// alternation round the next round would solve the same problems again.
+std::vector<double> ReportsOf(const Scenario& scenario, const BeliefTree& tree, const Policy& policy,
+                              const Choices& choices, const Scope& scope) {
+  std::vector<double> reports;
+  ForEachOutcomeReport(scenario, tree, policy, choices, scope,
+                       [&](const BeliefNode&, int, int, double report) { reports.push_back(report); });
+  return reports;
+}
+
+// Maximises the expected reward over `free` with `choices` held fixed, starting from `policy`
+// (which it updates). Concave in the waypoints, so the local optimum L-BFGS finds is global.
+// Returns the value of the free waypoints' terms (TermsOf), not of the whole tree.
+double SolveFixedChoices(const Scenario& scenario, const BeliefTree& tree,
+                         const Planner::Options& options, const Choices& choices,
+                         const FreeWaypoints& free, const Scope& scope, Policy* policy,
+                         SolveStats* stats) {
+  auto* objective = new FixedChoiceObjective(free, TermsOf(scenario, tree, *policy, choices, free, scope));
+  ceres::GradientProblem problem(objective);  // takes ownership
+  std::vector<double> parameters(2 * free.index.size());
+  for (std::size_t v = 0; v < free.index.size(); ++v) {
+    const Eigen::Vector2d base =
+        free.parent[v] < 0 ? free.origin[v] : policy->waypoints[free.index[free.parent[v]]];
+    const Eigen::Vector2d offset = (policy->waypoints[free.index[v]] - base) / free.radius[v];
+    // Start just inside the circle: on it, the radial derivative vanishes and L-BFGS could not
+    // leave the circle when the optimum is inside.
+    const Eigen::Vector2d u = DiscParameter(offset * std::min(1.0, 0.98 / std::max(offset.norm(), 1e-300)));
+    parameters[2 * v] = u.x() * objective->scale(v);
+    parameters[2 * v + 1] = u.y() * objective->scale(v);
+  }
+  ceres::GradientProblemSolver::Options solver_options;
+  solver_options.line_search_direction_type = ceres::LBFGS;
+  solver_options.max_num_iterations = options.max_lbfgs_iterations;
+  solver_options.function_tolerance = options.function_tolerance;
+  solver_options.gradient_tolerance = options.gradient_tolerance;
+  solver_options.parameter_tolerance = 1e-14;
+  solver_options.logging_type = ceres::SILENT;
+  ceres::GradientProblemSolver::Summary summary;
+  ceres::Solve(solver_options, problem, parameters.data(), &summary);
+  std::vector<Eigen::Vector2d> x(free.index.size());
+  objective->Positions(parameters.data(), &x);
+  for (std::size_t v = 0; v < free.index.size(); ++v) policy->waypoints[free.index[v]] = x[v];
+  ++stats->solves;
+  stats->iterations += static_cast<int>(summary.iterations.size());
+  if (summary.termination_type != ceres::CONVERGENCE) ++stats->unconverged;
+  return objective->Value(x);
+}
+
+}  // namespace hedge::internal

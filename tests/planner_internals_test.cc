@@ -1,0 +1,230 @@
+// Unit tests of the planner's internals (hedge::internal): the disc map, the surrogate
+// objective's gradient, Repair. The planner tests check them only end to end; here each is
+// checked against an independent reason (finite differences, the map's definition, geometry).
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "evaluate_internal.h"
+#include "hedge/baselines.h"
+#include "hedge/planner.h"
+#include "hedge/policy.h"
+#include "planner/alternation.h"
+#include "planner/disc_map.h"
+#include "planner/surrogate.h"
+
+#include "test_support.h"
+
+#include <doctest/doctest.h>
+
+namespace {
+
+// Parameters in a ring around pi/2 (where the map reaches the circle), near 0 (the series
+// branch) and far out (the map folds back inside).
+std::vector<Eigen::Vector2d> SampleParameters(std::mt19937& rng) {
+  std::uniform_real_distribution<double> angle(-M_PI, M_PI);
+  std::vector<Eigen::Vector2d> us = {Eigen::Vector2d::Zero(), {1e-6, -2e-6}, {5e-5, 3e-5}};
+  for (double r : {1e-3, 0.1, 0.7, 1.2, M_PI / 2 - 1e-3, M_PI / 2, 2.0, 3.0, 4.5, 10.0}) {
+    const double a = angle(rng);
+    us.push_back(r * Eigen::Vector2d(std::cos(a), std::sin(a)));
+  }
+  return us;
+}
+
+}  // namespace
+
+TEST_CASE("DiscPoint: maps the plane into the closed unit disc, onto it within |u| <= pi/2") {
+  std::mt19937 rng(1);
+  for (const Eigen::Vector2d& u : SampleParameters(rng)) {
+    CAPTURE(u.transpose());
+    const Eigen::Vector2d w = hedge::internal::DiscPoint(u);
+    CHECK(w.norm() <= 1.0 + 1e-15);
+    // By definition w = sin(|u|) u / |u|: the same direction, length |sin|u||.
+    if (u.norm() > 0) {
+      CHECK(w.norm() == doctest::Approx(std::abs(std::sin(u.norm()))).epsilon(1e-14));
+      CHECK(w.dot(u) * std::sin(u.norm()) >= 0.0);
+    } else {
+      CHECK(w.norm() == 0.0);
+    }
+  }
+  CHECK(hedge::internal::DiscPoint({M_PI / 2, 0.0}).x() == doctest::Approx(1.0).epsilon(1e-15));
+}
+
+TEST_CASE("DiscParameter: inverts DiscPoint on the disc (round trip both ways)") {
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<double> coord(-1.0, 1.0);
+  for (int trial = 0; trial < 200; ++trial) {
+    Eigen::Vector2d w(coord(rng), coord(rng));
+    if (trial % 10 == 0) w.normalize();  // on the circle
+    if (trial % 10 == 1) w *= 1e-13;     // at the centre
+    if (w.norm() > 1.0) continue;
+    CAPTURE(w.transpose());
+    const Eigen::Vector2d u = hedge::internal::DiscParameter(w);
+    CHECK(u.norm() <= M_PI / 2 + 1e-12);  // the smallest parameter: within the first fold
+    CHECK((hedge::internal::DiscPoint(u) - w).norm() <= 1e-14);
+  }
+  // Within |u| < pi/2 the map is one-to-one, so the parameter comes back too.
+  for (double r : {0.0, 1e-8, 0.3, 1.0, 1.5}) {
+    const Eigen::Vector2d u = r * Eigen::Vector2d(0.6, -0.8);
+    CHECK((hedge::internal::DiscParameter(hedge::internal::DiscPoint(u)) - u).norm() <= 1e-12);
+  }
+}
+
+TEST_CASE("DiscPointJacobianTimes: matches central finite differences of DiscPoint") {
+  std::mt19937 rng(3);
+  const double h = 1e-6;
+  for (const Eigen::Vector2d& u : SampleParameters(rng)) {
+    for (const Eigen::Vector2d& g : {Eigen::Vector2d(1.0, 0.0), Eigen::Vector2d(0.0, 1.0),
+                                     Eigen::Vector2d(0.3, -2.0)}) {
+      CAPTURE(u.transpose());
+      CAPTURE(g.transpose());
+      // (J^T g)_a = g . d DiscPoint / d u_a.
+      Eigen::Vector2d expected;
+      for (int a = 0; a < 2; ++a) {
+        Eigen::Vector2d step = Eigen::Vector2d::Zero();
+        step[a] = h;
+        expected[a] = g.dot(hedge::internal::DiscPoint(u + step) - hedge::internal::DiscPoint(u - step)) /
+                      (2 * h);
+      }
+      CHECK((hedge::internal::DiscPointJacobianTimes(u, g) - expected).norm() <= 1e-8 * (1 + g.norm()));
+    }
+  }
+}
+
+namespace {
+
+// The surrogate of the whole tree with the choices the policy's positions give.
+struct Surrogate {
+  hedge::internal::Scope scope;
+  hedge::internal::FreeWaypoints free;
+  std::vector<hedge::internal::Term> terms;
+};
+
+Surrogate SurrogateOf(const hedge::Scenario& s, const hedge::BeliefTree& tree, const hedge::Policy& policy) {
+  Surrogate out;
+  out.scope = hedge::internal::ScopeOf(tree, 0);
+  std::vector<int> robots(s.num_robots());
+  for (int i = 0; i < s.num_robots(); ++i) robots[i] = i;
+  out.free = hedge::internal::FreeWaypointsOf(s, tree, policy, robots, out.scope);
+  hedge::internal::Choices choices;
+  hedge::internal::EvaluateRequest request;
+  request.chosen = &choices;
+  hedge::internal::EvaluatePolicy(s, tree, policy, request);
+  out.terms = hedge::internal::TermsOf(s, tree, policy, choices, out.free, out.scope);
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("FixedChoiceObjective: its gradient matches central finite differences of its cost") {
+  // Two, three and four robots, with and without finish orders (early_finish has them, so the
+  // finish-reach penalty is in the cost too).
+  for (const char* file : {"thesis_fig14.yaml", "three_robots.yaml", "four_robots.yaml", "early_finish.yaml"}) {
+    CAPTURE(file);
+    const hedge::Scenario s = hedge::test::LoadShipped(file);
+    const hedge::PolicyTree pt = hedge::ReactivePolicy(s);
+    const Surrogate sur = SurrogateOf(s, pt.tree, pt.policy);
+    REQUIRE(!sur.free.index.empty());
+    REQUIRE(!sur.terms.empty());
+    hedge::internal::FixedChoiceObjective objective(sur.free, sur.terms);
+    const int p = objective.NumParameters();
+    std::mt19937 rng(4);
+    std::uniform_real_distribution<double> coord(-1.2, 1.2);
+    for (int trial = 0; trial < 5; ++trial) {
+      std::vector<double> x(p);
+      for (double& v : x) v = coord(rng);
+      double cost = 0.0;
+      std::vector<double> gradient(p);
+      REQUIRE(objective.Evaluate(x.data(), &cost, gradient.data()));
+      double scale = 1.0;
+      for (double g : gradient) scale = std::max(scale, std::abs(g));
+      for (int a = 0; a < p; ++a) {
+        const double h = 1e-6;
+        std::vector<double> plus = x, minus = x;
+        plus[a] += h;
+        minus[a] -= h;
+        double up = 0.0, down = 0.0;
+        REQUIRE(objective.Evaluate(plus.data(), &up, nullptr));
+        REQUIRE(objective.Evaluate(minus.data(), &down, nullptr));
+        CAPTURE(a);
+        CHECK(gradient[a] == doctest::Approx((up - down) / (2 * h)).epsilon(1e-5).scale(scale));
+      }
+      // Its cost is the weighted distance sum the terms describe (the reward to maximise is
+      // the constants minus it), plus a penalty that is zero while every finish is in reach.
+      std::vector<Eigen::Vector2d> positions(sur.free.index.size());
+      objective.Positions(x.data(), &positions);
+      double distances = 0.0, constants = 0.0;
+      for (const hedge::internal::Term& term : sur.terms) {
+        distances += term.weight * (positions[term.var] - term.destination).norm();
+        constants += term.constant;
+      }
+      CHECK(cost >= distances - 1e-9 * (1 + distances));
+      CHECK(objective.Value(positions) == doctest::Approx(constants - distances).epsilon(1e-12));
+      bool finishes_in_reach = true;
+      for (const auto& reach : sur.free.finish_reach) {
+        finishes_in_reach = finishes_in_reach &&
+                            (positions[reach.var] - reach.destination).norm() <= reach.radius;
+      }
+      if (finishes_in_reach) CHECK(cost == doctest::Approx(distances).epsilon(1e-12));
+    }
+  }
+}
+
+TEST_CASE("FixedChoiceObjective: every waypoint it gives is within its robot's reach") {
+  const hedge::Scenario s = hedge::test::LoadShipped("three_robots.yaml");
+  const hedge::PolicyTree pt = hedge::ReactivePolicy(s);
+  const Surrogate sur = SurrogateOf(s, pt.tree, pt.policy);
+  hedge::internal::FixedChoiceObjective objective(sur.free, sur.terms);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> coord(-20.0, 20.0);  // far beyond the first fold
+  std::vector<double> x(objective.NumParameters());
+  for (double& v : x) v = coord(rng);
+  std::vector<Eigen::Vector2d> positions(sur.free.index.size());
+  objective.Positions(x.data(), &positions);
+  for (std::size_t v = 0; v < positions.size(); ++v) {
+    const Eigen::Vector2d base =
+        sur.free.parent[v] < 0 ? sur.free.origin[v] : positions[sur.free.parent[v]];
+    CHECK((positions[v] - base).norm() <= sur.free.radius[v] * (1 + 1e-15));
+  }
+}
+
+TEST_CASE("Repair: a waypoint pushed out of its disc comes back in; one inside stays put") {
+  for (const char* file : {"thesis_fig14.yaml", "three_robots.yaml"}) {
+    CAPTURE(file);
+    const hedge::Scenario s = hedge::test::LoadShipped(file);
+    hedge::PolicyTree pt = hedge::ReactivePolicy(s);
+    REQUIRE(hedge::CheckReachable(s, pt.tree, pt.policy).empty());
+    const hedge::Policy drivable = pt.policy;
+    // Every root waypoint (of robot 0) pushed to three times its reach in some direction.
+    const int root = pt.tree.decision_nodes().front();
+    const Eigen::Vector2d from = hedge::PositionAt(s, pt.tree, pt.policy, root, 0);
+    const double radius = hedge::ReachRadius(s, pt.tree, root, 0);
+    Eigen::Vector2d& w = pt.policy.waypoint(pt.tree.node(root).decision_index, 0);
+    const Eigen::Vector2d direction = Eigen::Vector2d(0.6, 0.8);
+    w = from + 3.0 * radius * direction;
+    REQUIRE_FALSE(hedge::CheckReachable(s, pt.tree, pt.policy).empty());
+    REQUIRE(hedge::internal::Repair(s, pt.tree, hedge::internal::ScopeOf(pt.tree, 0), &pt.policy));
+    CHECK(hedge::CheckReachable(s, pt.tree, pt.policy).empty());
+    // The projection onto the disc: on the circle, in the direction it was pushed.
+    const Eigen::Vector2d repaired = pt.policy.waypoint(pt.tree.node(root).decision_index, 0);
+    CHECK((repaired - (from + radius * direction)).norm() <= 1e-12 * (1 + radius));
+    // Nothing else moved: every other waypoint was inside already (robot 0's later waypoints
+    // may be pulled along only if they left their discs, which they did not: each is stored
+    // absolutely and its disc is centred on the repaired parent).
+    for (std::size_t v = 0; v < drivable.waypoints.size(); ++v) {
+      if (v == static_cast<std::size_t>(pt.tree.node(root).decision_index * s.num_robots())) continue;
+      const bool robot0 = v % s.num_robots() == 0;
+      if (!robot0) CHECK(pt.policy.waypoints[v] == drivable.waypoints[v]);
+    }
+  }
+}
+
+TEST_CASE("Repair: a drivable policy is left exactly as it is") {
+  const hedge::Scenario s = hedge::test::LoadShipped("four_robots.yaml");
+  hedge::PolicyTree pt = hedge::ReactivePolicy(s);
+  const hedge::Policy before = pt.policy;
+  REQUIRE(hedge::internal::Repair(s, pt.tree, hedge::internal::ScopeOf(pt.tree, 0), &pt.policy));
+  CHECK(pt.policy.waypoints == before.waypoints);
+}
