@@ -48,15 +48,16 @@ pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 add_library(hedge
   src/scenario.cc
   src/stop_condition.cc
-  src/belief_tree.cc
-  src/policy.cc
-  src/assignment.cc
-  src/evaluate.cc
+  src/model/belief_tree.cc
+  src/model/policy.cc
+  src/model/assignment.cc
+  src/model/leaf_rules.cc
+  src/model/evaluate.cc
   src/planner.cc
   src/json.cc
   src/io.cc
-  src/simulate.cc
-  src/baselines.cc
+  src/analysis/simulate.cc
+  src/model/baselines.cc
   src/sweep.cc
   src/canvas.cc
   src/render.cc

@@ -12,7 +12,7 @@
 #include <ceres/ceres.h>
 #include <fmt/format.h>
 
-#include "evaluate_internal.h"
+#include "model/evaluate_internal.h"
 #include "hedge/assignment.h"
 #include "hedge/baselines.h"
 

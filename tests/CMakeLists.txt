@@ -9,6 +9,7 @@ set(HEDGE_TESTS
   belief_tree_test
   assignment_test
   evaluate_test
+  leaf_rules_test
   planner_test
   brute_force_test
   multi_robot_search_test
@@ -27,6 +28,8 @@ foreach(name IN LISTS HEDGE_TESTS)
   target_compile_definitions(${name} PRIVATE HEDGE_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
   add_test(NAME ${name} COMMAND ${name})
 endforeach()
+# leaf_rules_test checks the private leaf rules (src/model/leaf_rules.h) against tests/oracles/.
+target_include_directories(leaf_rules_test PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
 # render_test decodes the PNGs it makes with Cairo itself.
 target_link_libraries(render_test PRIVATE PkgConfig::CAIRO)
 

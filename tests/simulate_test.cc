@@ -107,13 +107,10 @@ TEST_CASE("Simulator::Options: the defaults are valid and bad values are named")
                        std::invalid_argument);
 }
 
-TEST_CASE("SimulationTermination: ToString and ParseSimulationTermination round-trip") {
-  for (auto t : {hedge::SimulationTermination::kCompleted, hedge::SimulationTermination::kTimeLimit,
-                 hedge::SimulationTermination::kCancelled}) {
-    CHECK(hedge::ParseSimulationTermination(hedge::ToString(t)) == t);
-  }
-  CHECK_THROWS_WITH_AS(hedge::ParseSimulationTermination("done"), doctest::Contains("'done'"),
-                       std::invalid_argument);
+TEST_CASE("SimulationTermination: ToString names each value distinctly, as the JSON spells it") {
+  CHECK(hedge::ToString(hedge::SimulationTermination::kCompleted) == "completed");
+  CHECK(hedge::ToString(hedge::SimulationTermination::kTimeLimit) == "time_limit");
+  CHECK(hedge::ToString(hedge::SimulationTermination::kCancelled) == "cancelled");
 }
 
 TEST_CASE("Simulator: a lone robot finishing early counts iff it survives to report at tau_1") {

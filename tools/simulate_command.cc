@@ -21,7 +21,6 @@
 namespace hedge::cli {
 namespace {
 
-constexpr std::string_view kPolicySyntax = "plan, reactive, fixed or straight:ROBOT=DESTINATION";
 
 // A policy with its tree, by its CLI name.
 struct NamedPolicy {
@@ -38,10 +37,6 @@ NamedPolicy MakePolicy(const Scenario& scenario, const std::string& text) {
     const Baseline baseline = ParseBaseline(scenario, text);
     return {BaselineName(scenario, baseline), BuildBaseline(scenario, baseline)};
   } catch (const std::invalid_argument& e) {
-    const std::string kind = text.substr(0, text.find(':'));
-    if (kind != "reactive" && kind != "fixed" && kind != "straight") {
-      throw std::invalid_argument(fmt::format("--policy {}: unknown policy (expected {})", text, kPolicySyntax));
-    }
     throw std::invalid_argument(fmt::format("--policy {}: {}", text, e.what()));
   }
 }
@@ -277,7 +272,7 @@ Command AddSimulateCommand(CLI::App& app) {
   CLI::App* simulate =
       app.add_subcommand("simulate", "simulate a plan or a baseline and compare with its exact value");
   AddSimulationOptions(simulate, *args);
-  simulate->add_option("--policy", args->policy, std::string(kPolicySyntax))->capture_default_str();
+  simulate->add_option("--policy", args->policy, fmt::format("plan or a baseline: {}", kBaselineSyntax))->capture_default_str();
   simulate->add_option("--running-average", args->running_average,
                        "write the running average (CSV: trial,mean) at log-spaced points to this file");
   return [simulate, args]() -> int {

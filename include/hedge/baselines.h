@@ -36,6 +36,9 @@ struct Baseline {
   int destination = -1;
 };
 
+// What ParseBaseline accepts, for help texts.
+inline constexpr std::string_view kBaselineSyntax = "reactive, fixed or straight:ROBOT=DESTINATION";
+
 // "reactive", "fixed" or "straight:ROBOT=DESTINATION" with the scenario's names.
 std::string BaselineName(const Scenario& scenario, const Baseline& baseline);
 // Inverse of BaselineName. Throws std::invalid_argument naming what is wrong ("no robot named

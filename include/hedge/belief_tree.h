@@ -22,6 +22,13 @@ int Count(RobotSet set);
 using DestinationSet = std::uint64_t;
 inline bool Contains(DestinationSet set, int destination) { return (set >> destination) & 1u; }
 
+// The set of the first `count` members (every robot: FullSet(n); every destination:
+// FullSet<DestinationSet>(m)), for count from 0 to the set's width.
+template <typename Set = RobotSet>
+constexpr Set FullSet(int count) {
+  return count >= static_cast<int>(8 * sizeof(Set)) ? ~Set{0} : (Set{1} << count) - 1;
+}
+
 // At a decision node: `robot` drives straight to `destination` and finishes there on arrival,
 // before the next checkpoint (MODEL.md "Motion and decisions").
 struct FinishOrder {

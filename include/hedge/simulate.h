@@ -24,9 +24,8 @@ enum class SimulationTermination {
   kTimeLimit,  // Options::max_seconds ran out first; the summary covers the trials that ran
   kCancelled,  // Options::progress asked to stop; the summary covers the trials that ran
 };
+// A summary's termination as printed and written to JSON (never read back, so no parser).
 std::string_view ToString(SimulationTermination termination);
-// Inverse of ToString; throws std::invalid_argument naming the text.
-SimulationTermination ParseSimulationTermination(std::string_view text);
 
 namespace internal {
 struct SimulationProgram;

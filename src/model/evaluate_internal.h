@@ -1,5 +1,6 @@
 // The evaluator's core, shared by Evaluate and the planner: the expected reward with the
-// discrete choices (who goes where at each outcome) either derived or held fixed.
+// discrete choices (who goes where at each outcome) derived by the leaf rules, over the whole
+// tree or a part of it.
 #pragma once
 
 #include <vector>
@@ -10,6 +11,7 @@
 #include "hedge/evaluate.h"
 #include "hedge/policy.h"
 #include "hedge/scenario.h"
+#include "model/leaf_rules.h"  // ReportProbability, for the planner's surrogate
 
 namespace hedge::internal {
 
@@ -19,14 +21,7 @@ struct Choices {
   std::vector<int> destination;
 };
 
-// Chance that `robot`, alive at tau_from, is alive at the checkpoint where it reports a finish
-// at time `arrival`: the first checkpoint at or after it, or tau_k after the last.
-double ReportProbability(const Scenario& scenario, int robot, int from, double arrival);
-
 struct EvaluateRequest {
-  // When set, these choices are used instead of the best ones: the objective is then concave
-  // in the waypoints (a positively weighted sum of -|d - x| terms).
-  const Choices* fixed = nullptr;
   // When set, only these decision nodes' finishes and these outcomes (indices into
   // tree.outcome_nodes()) are counted: a subtree's share of the expected reward, at a cost in
   // proportion to its size.

@@ -105,7 +105,7 @@ BeliefTree BeliefTree::Build(const Scenario& scenario, const Options& options,
   const int k = scenario.num_checkpoints();
   const TreeSize size = EstimateTreeSize(n, k);
   if (std::string why = options.WhyTooLarge(n, k); !why.empty()) throw std::length_error(why);
-  const DestinationSet all_destinations = m == 64 ? ~DestinationSet{0} : (DestinationSet{1} << m) - 1;
+  const DestinationSet all_destinations = FullSet<DestinationSet>(m);
 
   BeliefTree tree;
   tree.num_robots_ = n;
@@ -129,7 +129,7 @@ BeliefTree BeliefTree::Build(const Scenario& scenario, const Options& options,
     tree.nodes_.push_back(node);
   };
   BeliefNode root;
-  root.alive = n == 32 ? ~RobotSet{0} : (RobotSet{1} << n) - 1;
+  root.alive = FullSet(n);
   add(root);
 
   // Breadth-first, so that children are contiguous and every parent precedes its children.

@@ -14,84 +14,10 @@
 
 #include <fmt/format.h>
 
-#include "hedge/assignment.h"
-#include "simulate_internal.h"
+#include "model/leaf_rules.h"
 
 namespace hedge {
 namespace internal {
-
-Drive DriveTo(const Scenario& scenario, int robot, int j, const Eigen::Vector2d& from, int d) {
-  const Destination& destination = scenario.destinations[d];
-  Drive drive;
-  drive.arrival =
-      scenario.CheckpointTime(j) + (from - destination.position).norm() / scenario.robots[robot].speed;
-  drive.reward = destination.reward - scenario.time_cost * drive.arrival;
-  const int k = scenario.num_checkpoints();
-  drive.report = k;
-  for (int r = std::max(j, 1); r <= k; ++r) {
-    if (scenario.CheckpointTime(r) >= drive.arrival) {
-      drive.report = r;
-      break;
-    }
-  }
-  return drive;
-}
-
-int BestLoneDestination(const Scenario& scenario, int robot, int j, const Eigen::Vector2d& from,
-                        DestinationSet open) {
-  int best = -1;
-  double best_value = -std::numeric_limits<double>::infinity();
-  for (int d = 0; d < scenario.num_destinations(); ++d) {
-    if (!Contains(open, d)) continue;
-    const Drive drive = DriveTo(scenario, robot, j, from, d);
-    const double value =
-        scenario.SurvivalProbability(robot, j, std::max(j, drive.report)) * drive.reward;
-    if (best < 0 || value > best_value) {
-      best = d;
-      best_value = value;
-    }
-  }
-  return best;
-}
-
-int BestUncertainFreeDestination(const Scenario& scenario, int robot, int j,
-                                 const Eigen::Vector2d& from, DestinationSet open) {
-  int best = -1;
-  double best_value = -std::numeric_limits<double>::infinity();
-  for (int d = 0; d < scenario.num_destinations(); ++d) {
-    if (!Contains(open, d)) continue;
-    const double value = DriveTo(scenario, robot, j, from, d).reward;
-    if (best < 0 || value > best_value) {
-      best = d;
-      best_value = value;
-    }
-  }
-  return best;
-}
-
-std::vector<int> BestAssignment(const Scenario& scenario, int j, const std::vector<int>& robots,
-                                const std::vector<Eigen::Vector2d>& positions,
-                                DestinationSet open) {
-  std::vector<int> columns;
-  for (int d = 0; d < scenario.num_destinations(); ++d) {
-    if (Contains(open, d)) columns.push_back(d);
-  }
-  std::vector<int> destination(robots.size(), -1);
-  if (robots.empty() || columns.empty()) return destination;
-  Eigen::MatrixXd reward(static_cast<Eigen::Index>(robots.size()),
-                         static_cast<Eigen::Index>(columns.size()));
-  for (std::size_t r = 0; r < robots.size(); ++r) {
-    for (std::size_t c = 0; c < columns.size(); ++c) {
-      reward(r, c) = DriveTo(scenario, robots[r], j, positions[r], columns[c]).reward;
-    }
-  }
-  const Assignment assignment = MaxRewardAssignment(reward);
-  for (std::size_t r = 0; r < robots.size(); ++r) {
-    const int c = assignment.column_of_row[r];
-    destination[r] = c < 0 ? -1 : columns[c];
-  }
-  return destination;
-}
 
 // What a trial walks: the belief tree reduced to survivor tests and payouts. Each test and
 // payout carries its own threshold so that a trial touches only the nodes on its path.
@@ -210,14 +136,6 @@ std::string_view ToString(SimulationTermination termination) {
     case SimulationTermination::kCancelled: return "cancelled";
   }
   return "unknown";
-}
-
-SimulationTermination ParseSimulationTermination(std::string_view text) {
-  for (SimulationTermination t : {SimulationTermination::kCompleted, SimulationTermination::kTimeLimit,
-                                  SimulationTermination::kCancelled}) {
-    if (ToString(t) == text) return t;
-  }
-  throw std::invalid_argument(fmt::format("unknown simulation termination '{}'", text));
 }
 
 bool Simulator::Options::IsValid(std::string* why) const {
@@ -387,7 +305,7 @@ Simulator::Simulator(const Scenario& scenario, const BeliefTree& tree, const Pol
         if (destination[r] < 0) continue;
         const internal::Drive drive =
             internal::DriveTo(scenario, alive[r], j, positions[r], destination[r]);
-        p.payouts.push_back({p.MakeTest(alive[r], std::max(j, drive.report)), drive.reward});
+        p.payouts.push_back({p.MakeTest(alive[r], drive.report), drive.reward});
       }
     }
     out.payouts_count = static_cast<int>(p.payouts.size()) - out.payouts_begin;

@@ -7,7 +7,7 @@
 #include <fmt/format.h>
 
 #include "hedge/assignment.h"
-#include "simulate_internal.h"
+#include "model/leaf_rules.h"
 
 namespace hedge {
 namespace {
@@ -76,8 +76,6 @@ PolicyTree BuildWithRule(const Scenario& scenario, const BeliefTree::Options& op
   return result;
 }
 
-constexpr std::string_view kBaselineSyntax = "reactive, fixed or straight:ROBOT=DESTINATION";
-
 }  // namespace
 
 std::string_view ToString(BaselineKind kind) {
@@ -103,14 +101,17 @@ std::string BaselineName(const Scenario& scenario, const Baseline& baseline) {
                      scenario.destinations.at(baseline.destination).name);
 }
 
+// The one parser of baseline names: every message is complete, so callers only say where the
+// text came from.
 Baseline ParseBaseline(const Scenario& scenario, std::string_view text) {
   const std::size_t colon = text.find(':');
   const std::string_view kind_text = text.substr(0, colon);
   Baseline baseline;
-  if (kind_text != "reactive" && kind_text != "fixed" && kind_text != "straight") {
+  try {
+    baseline.kind = ParseBaselineKind(kind_text);
+  } catch (const std::invalid_argument&) {
     throw std::invalid_argument(fmt::format("unknown policy '{}' (expected {})", text, kBaselineSyntax));
   }
-  baseline.kind = ParseBaselineKind(kind_text);
   if (baseline.kind != BaselineKind::kStraight) {
     if (colon != std::string_view::npos) {
       throw std::invalid_argument(
@@ -123,7 +124,7 @@ Baseline ParseBaseline(const Scenario& scenario, std::string_view text) {
   const std::size_t equals = argument.find('=');
   if (equals == std::string_view::npos || equals == 0 || equals + 1 == argument.size()) {
     throw std::invalid_argument(fmt::format(
-        "policy '{}' needs ROBOT=DESTINATION, as in straight:{}={}", text,
+        "policy '{}' needs ROBOT=DESTINATION, as in {}:{}={}", text, kind_text,
         scenario.robots.empty() ? "r1" : scenario.robots.front().name,
         scenario.destinations.empty() ? "d1" : scenario.destinations.front().name));
   }
@@ -173,9 +174,7 @@ PolicyTree FixedPolicy(const Scenario& scenario, const BeliefTree::Options& opti
     robots.push_back(i);
     starts.push_back(scenario.robots[i].start);
   }
-  const DestinationSet all = scenario.num_destinations() == 64
-                                 ? ~DestinationSet{0}
-                                 : (DestinationSet{1} << scenario.num_destinations()) - 1;
+  const DestinationSet all = FullSet<DestinationSet>(scenario.num_destinations());
   const std::vector<int> initial = internal::BestAssignment(scenario, 0, robots, starts, all);
   return BuildWithRule(
       scenario, options,

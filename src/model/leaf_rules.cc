@@ -1,0 +1,85 @@
+#include "model/leaf_rules.h"
+
+#include <algorithm>
+#include <limits>
+
+#include "hedge/assignment.h"
+
+namespace hedge::internal {
+
+int ReportCheckpoint(const Scenario& scenario, int j, double arrival) {
+  // The first checkpoint at or after the arrival (checkpoints are sorted), never before tau_j;
+  // tau_k when it comes after the last one.
+  const auto& tau = scenario.checkpoints;
+  const int first = static_cast<int>(std::lower_bound(tau.begin(), tau.end(), arrival) - tau.begin()) + 1;
+  return std::clamp(first, j, scenario.num_checkpoints());
+}
+
+double ReportProbability(const Scenario& scenario, int robot, int j, double arrival) {
+  return scenario.SurvivalProbability(robot, j, ReportCheckpoint(scenario, j, arrival));
+}
+
+Drive DriveTo(const Scenario& scenario, int robot, int j, const Eigen::Vector2d& from, int d) {
+  const Robot& r = scenario.robots[robot];
+  const Destination& destination = scenario.destinations[d];
+  const Eigen::Vector2d delta = from - destination.position;
+  const double distance = delta.norm();
+  Drive drive;
+  drive.arrival = scenario.CheckpointTime(j) + distance / r.speed;
+  drive.reward = destination.reward - scenario.time_cost * drive.arrival;
+  drive.report = ReportCheckpoint(scenario, j, drive.arrival);
+  drive.report_probability = scenario.SurvivalProbability(robot, j, drive.report);
+  if (distance > 0.0) drive.d_reward_d_from = -scenario.time_cost / r.speed * delta / distance;
+  return drive;
+}
+
+int BestLoneDestination(const Scenario& scenario, int robot, int j, const Eigen::Vector2d& from,
+                        DestinationSet open) {
+  int best = -1;
+  double best_value = -std::numeric_limits<double>::infinity();
+  for (int d = 0; d < scenario.num_destinations(); ++d) {
+    if (!Contains(open, d)) continue;
+    const double value = DriveTo(scenario, robot, j, from, d).ExpectedReward();
+    if (best < 0 || value > best_value) {
+      best = d;
+      best_value = value;
+    }
+  }
+  // Idling earns 0: better only than a negative expectation.
+  if (scenario.robots_may_idle && best >= 0 && best_value < 0.0) return -1;
+  return best;
+}
+
+std::vector<int> BestAssignment(const Scenario& scenario, int j, const std::vector<int>& robots,
+                                const std::vector<Eigen::Vector2d>& positions,
+                                DestinationSet open) {
+  std::vector<int> columns;
+  for (int d = 0; d < scenario.num_destinations(); ++d) {
+    if (Contains(open, d)) columns.push_back(d);
+  }
+  std::vector<int> destination(robots.size(), -1);
+  if (robots.empty() || columns.empty()) return destination;
+  Eigen::MatrixXd reward(static_cast<Eigen::Index>(robots.size()),
+                         static_cast<Eigen::Index>(columns.size()));
+  for (std::size_t r = 0; r < robots.size(); ++r) {
+    for (std::size_t c = 0; c < columns.size(); ++c) {
+      const double psi = DriveTo(scenario, robots[r], j, positions[r], columns[c]).reward;
+      // A partial assignment is a rectangular one on max(psi, 0) with the clipped pairs left
+      // out: any partial assignment extends to a rectangular one that is at least as good.
+      reward(r, c) = scenario.robots_may_idle ? std::max(psi, 0.0) : psi;
+    }
+  }
+  const Assignment assignment = MaxRewardAssignment(reward);
+  for (std::size_t r = 0; r < robots.size(); ++r) {
+    const int c = assignment.column_of_row[r];
+    if (c < 0) continue;
+    if (scenario.robots_may_idle &&
+        DriveTo(scenario, robots[r], j, positions[r], columns[c]).reward < 0.0) {
+      continue;
+    }
+    destination[r] = columns[c];
+  }
+  return destination;
+}
+
+}  // namespace hedge::internal
