@@ -143,3 +143,24 @@ TEST_CASE("BestAssignment: the best total psi over one-to-one (or, with idling, 
   }
   CHECK(idled > 100);
 }
+
+TEST_CASE("DriveTo: a robot standing on its destination at tau_j < tau_k reports at tau_{j+1}") {
+  // docs/model.md "Reward": the first checkpoint after the decision that ordered it; at tau_k
+  // nobody fails any more, so the report is certain.
+  hedge::Scenario s;
+  s.checkpoints = {2.0, 5.0};
+  s.robots = {{"r", {3, 4}, 1.0, 0.1}};
+  s.destinations = {{"d", {3, 4}, 10.0}};
+  for (int j = 0; j <= 2; ++j) {
+    CAPTURE(j);
+    const hedge::internal::Drive drive = hedge::internal::DriveTo(s, 0, j, {3, 4}, 0);
+    CHECK(drive.arrival == s.CheckpointTime(j));
+    CHECK(drive.report == std::min(j + 1, 2));
+    CHECK(drive.report == hedge::oracle::ReportAt(s, j, drive.arrival));
+  }
+  CHECK(hedge::internal::DriveTo(s, 0, 1, {3, 4}, 0).report_probability ==
+        doctest::Approx(std::exp(-0.1 * 3.0)).epsilon(1e-15));
+  CHECK(hedge::internal::DriveTo(s, 0, 2, {3, 4}, 0).report_probability == 1.0);
+  // One arriving at exactly tau_2 from tau_1 reports at tau_2.
+  CHECK(hedge::internal::DriveTo(s, 0, 1, {3, 1}, 0).report == 2);
+}

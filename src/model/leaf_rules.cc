@@ -8,11 +8,14 @@
 namespace hedge::internal {
 
 int ReportCheckpoint(const Scenario& scenario, int j, double arrival) {
-  // The first checkpoint at or after the arrival (checkpoints are sorted), never before tau_j;
-  // tau_k when it comes after the last one.
+  // The first checkpoint at or after the arrival (checkpoints are sorted) and after the
+  // decision at tau_j that ordered the drive (its news was exchanged before the order: a robot
+  // already standing on its destination at tau_j < tau_k reports at tau_{j+1}); tau_k when the
+  // arrival comes after the last one.
   const auto& tau = scenario.checkpoints;
+  const int k = scenario.num_checkpoints();
   const int first = static_cast<int>(std::lower_bound(tau.begin(), tau.end(), arrival) - tau.begin()) + 1;
-  return std::clamp(first, j, scenario.num_checkpoints());
+  return std::clamp(first, std::min(j + 1, k), k);
 }
 
 double ReportProbability(const Scenario& scenario, int robot, int j, double arrival) {

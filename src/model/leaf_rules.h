@@ -19,8 +19,9 @@ struct Drive {
   double arrival = 0.0;
   // psi = M_d - c * arrival.
   double reward = 0.0;
-  // The checkpoint at which the finish is reported: the first tau_r >= arrival, never before
-  // tau_j, or tau_k when the robot arrives after it (nobody fails after tau_k); 0 when k = 0.
+  // The checkpoint at which the finish is reported: the first tau_r >= arrival with r > j (the
+  // order came after the exchange at tau_j), or tau_k when the robot arrives after it (nobody
+  // fails after tau_k); 0 when k = 0.
   int report = 0;
   // Chance that the robot, alive at tau_j, is alive at `report`.
   double report_probability = 1.0;
