@@ -4,7 +4,7 @@
 #include <cmath>
 #include <vector>
 
-#include "evaluate_internal.h"
+#include "model/evaluate_internal.h"
 #include "hedge/baselines.h"
 #include "planner/alternation.h"
 #include "planner/parallel.h"
