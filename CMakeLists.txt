@@ -57,9 +57,15 @@ add_library(hedge
   src/io.cc
   src/simulate.cc
   src/baselines.cc
-  src/sweep.cc
-  src/canvas.cc
-  src/render.cc
+  src/analysis/sweep.cc
+  src/analysis/preference_region.cc
+  src/render/canvas.cc
+  src/render/layout.cc
+  src/render/preference_shading.cc
+  src/render/plan_figure.cc
+  src/render/sweep_figure.cc
+  src/render/convergence_figure.cc
+  src/render/render.cc
 )
 add_library(hedge::hedge ALIAS hedge)
 if(HEDGE_SANITIZE)
@@ -84,6 +90,7 @@ add_executable(hedge_cli
   tools/plan_command.cc
   tools/simulate_command.cc
   tools/render_command.cc
+  tools/sweep_command.cc
 )
 set_target_properties(hedge_cli PROPERTIES OUTPUT_NAME hedge)
 target_compile_options(hedge_cli PRIVATE -Wall -Wextra -Wpedantic)

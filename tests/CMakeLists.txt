@@ -29,6 +29,8 @@ foreach(name IN LISTS HEDGE_TESTS)
 endforeach()
 # render_test decodes the PNGs it makes with Cairo itself.
 target_link_libraries(render_test PRIVATE PkgConfig::CAIRO)
+# ... and draws figures on recording canvases, through the private render/ headers.
+target_include_directories(render_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
 
 # The CLI is tested as a user runs it: exit codes and messages on good and bad files.
 add_test(NAME cli_test

@@ -1,9 +1,10 @@
 // Figures: every figure type for every shipped scenario, in every format, checked as a reader's
 // tools would check them (SVG parses as XML, PNG has the requested size and is not blank), and
 // the sweep that shows the thesis' Figure 13 jump.
-#include "hedge/render.h"
+#include "hedge/render/render.h"
 
 #include <cairo.h>
+#include <fmt/format.h>
 #include <doctest/doctest.h>
 
 #include <algorithm>
@@ -17,7 +18,10 @@
 #include <string_view>
 #include <vector>
 
-#include "../src/render_internal.h"
+#include "analysis/preference_region.h"
+#include "render/canvas.h"
+#include "render/figures.h"
+#include "render/layout.h"
 #include "hedge/planner.h"
 #include "hedge/sweep.h"
 
@@ -457,23 +461,123 @@ TEST_CASE(
   CHECK(sweep.points.back().first_waypoint.x() == doctest::Approx(-h).epsilon(1e-6));
   // p = 0.5 is experiment 1 itself.
   CHECK(sweep.points[10].expected_reward == doctest::Approx(0.659830).epsilon(1e-5));
-  REQUIRE(sweep.jump.has_value());
-  CHECK(sweep.jump->low > 0.6);
-  CHECK(sweep.jump->high < 0.7);
-  CHECK(sweep.jump->high - sweep.jump->low < 1e-6);
-  CHECK((sweep.jump->after - sweep.jump->before).norm() > 1.0);
+  REQUIRE(sweep.jumps.size() == 1);
+  const hedge::SweepJump& jump = sweep.jumps.front();
+  CHECK(jump.low > 0.6);
+  CHECK(jump.high < 0.7);
+  CHECK(jump.high - jump.low < 1e-6);
+  CHECK((jump.after - jump.before).norm() > 1.0);
   // Lemma 3.2.6: the point jumps before it reaches the hyperbola. Just before the jump it is
   // still on d2's side (|d2 - q| - |d1 - q| < M2 - M1 = 5), just after on d1's.
   auto side = [&](const Eigen::Vector2d& q) {
     return (scenario.destinations[1].position - q).norm() -
            (scenario.destinations[0].position - q).norm();
   };
-  CHECK(side(sweep.jump->before) < 5.0);
-  CHECK(side(sweep.jump->after) > 5.0);
+  CHECK(side(jump.before) < 5.0);
+  CHECK(side(jump.after) > 5.0);
   // The CSV has a header and one row per value.
   const std::string csv = hedge::ToCsv(sweep);
   CHECK(csv.rfind("parameter,expected_reward,waypoint_x,waypoint_y\n", 0) == 0);
   CHECK(std::count(csv.begin(), csv.end(), '\n') == 22);
+}
+
+// The watched robot's first waypoint when the scenario is planned afresh at `value`.
+Eigen::Vector2d FirstWaypointAt(const hedge::Scenario& scenario, const hedge::SweepSpec& spec,
+                                double value, int robot) {
+  const hedge::Plan plan = hedge::Planner().Solve(hedge::ApplySweepValue(scenario, spec, value));
+  REQUIRE(plan.tree.node(0).kind == hedge::NodeKind::kDecision);
+  return plan.policy.waypoint(plan.tree.node(0).decision_index, robot);
+}
+
+TEST_CASE("RunSweep: every suspicious step is bisected; both of thesis_fig14's jumps are found") {
+  // Issue 13: with r2's survival swept over 0:1:101, r1's first waypoint jumps twice, at about
+  // 0.5175 and 0.6797; only bisecting the largest step found the first.
+  const hedge::Scenario scenario =
+      hedge::LoadScenarioFile((fs::path(HEDGE_SCENARIO_DIR) / "thesis_fig14.yaml").string());
+  hedge::SweepSpec spec;
+  spec.target = "r2";
+  spec.range = {0.0, 1.0, 101};
+  const hedge::SweepResult sweep = hedge::RunSweep(scenario, spec);
+  REQUIRE(sweep.jumps.size() == 2);
+  CHECK(sweep.jumps[0].low > 0.51);
+  CHECK(sweep.jumps[0].high < 0.52);
+  CHECK(sweep.jumps[1].low > 0.67);
+  CHECK(sweep.jumps[1].high < 0.68);
+  for (const hedge::SweepJump& jump : sweep.jumps) {
+    CAPTURE(jump.parameter());
+    // Located to the bisection tolerance (0.01 / 2^30), and a real discontinuity: planned
+    // afresh on either side, the waypoints differ by far more than any continuous move could
+    // across so short an interval (r1 moves about 0.05 per 0.01 of p elsewhere).
+    const double tolerance = 0.01 / std::pow(2.0, spec.jump_bisections);
+    CHECK(jump.high - jump.low <= tolerance * 1.01);
+    const Eigen::Vector2d before = FirstWaypointAt(scenario, spec, jump.low, 0);
+    const Eigen::Vector2d after = FirstWaypointAt(scenario, spec, jump.high, 0);
+    CHECK((after - before).norm() > 0.1);
+    CHECK((after - before).norm() > 1e6 * tolerance);
+    CHECK((before - jump.before).norm() < 1e-6);
+    CHECK((after - jump.after).norm() < 1e-6);
+  }
+  // The figure breaks the angle curve at both and names both in its subtitle.
+  CHECK(XmlProblem(hedge::RenderSweepToString(sweep, {}, hedge::ImageFormat::kSvg)) == "");
+}
+
+TEST_CASE("RunSweep: a smooth stretch yields no jump, though its largest step is bisected") {
+  // Experiment 1's only jump is at p = 0.6526 (thesis Figure 13); below it r1's waypoint slides
+  // continuously along its reach circle.
+  const hedge::Scenario scenario =
+      hedge::LoadScenarioFile((fs::path(HEDGE_SCENARIO_DIR) / "thesis_exp1.yaml").string());
+  hedge::SweepSpec spec;
+  spec.target = "r2";
+  spec.range = {0.0, 0.6, 13};
+  const hedge::SweepResult sweep = hedge::RunSweep(scenario, spec);
+  CHECK(sweep.jumps.empty());
+  CHECK(sweep.bisected_steps >= 1);
+  // Across the jump, a range of the same length finds it.
+  spec.range = {0.4, 1.0, 13};
+  CHECK(hedge::RunSweep(scenario, spec).jumps.size() == 1);
+}
+
+TEST_CASE("RunSweep: a checkpoint time is swept as if each value were in the file") {
+  const hedge::Scenario scenario =
+      hedge::LoadScenarioFile((fs::path(HEDGE_SCENARIO_DIR) / "thesis_fig14.yaml").string());
+  hedge::SweepSpec spec;
+  spec.parameter = hedge::SweepParameter::kCheckpoint;
+  spec.checkpoint = 2;
+  spec.range = {2.5, 4.5, 3};
+  spec.jump_bisections = 0;
+  CHECK(spec.Validate(scenario).empty());
+  const hedge::SweepResult sweep = hedge::RunSweep(scenario, spec);
+  REQUIRE(sweep.points.size() == 3);
+  CHECK(sweep.target == 1);
+  CHECK(sweep.watched == 0);
+  for (const hedge::SweepPoint& point : sweep.points) {
+    hedge::Scenario edited = scenario;
+    edited.checkpoints = {2.0, point.parameter, 4.8, 6.0};
+    CHECK(point.expected_reward == hedge::Planner().Solve(edited).evaluation.expected_reward);
+  }
+  // tau_2 must stay strictly between tau_1 = 2 and tau_3 = 4.8: the offending value is named.
+  hedge::SweepSpec bad = spec;
+  bad.range = {2.5, 4.8, 3};
+  CHECK_THROWS_WITH_AS(hedge::RunSweep(scenario, bad), doctest::Contains("tau_2 = 4.8"),
+                       std::invalid_argument);
+  bad.range = {1.0, 3.0, 3};
+  CHECK_THROWS_WITH_AS(hedge::RunSweep(scenario, bad), doctest::Contains("tau_2 = 1 breaks"),
+                       std::invalid_argument);
+  bad = spec;
+  bad.checkpoint = 5;
+  CHECK_THROWS_WITH_AS(hedge::RunSweep(scenario, bad), doctest::Contains("J = 5"),
+                       std::invalid_argument);
+  // The first checkpoint must stay above 0; the last may move out freely.
+  bad = spec;
+  bad.checkpoint = 1;
+  bad.range = {0.0, 1.0, 3};
+  CHECK_THROWS_WITH_AS(hedge::RunSweep(scenario, bad), doctest::Contains("tau_1 = 0"),
+                       std::invalid_argument);
+  hedge::SweepSpec last = spec;
+  last.checkpoint = 4;
+  last.range = {5.0, 60.0, 2};
+  CHECK(last.Validate(scenario).empty());
+  CHECK(XmlProblem(hedge::RenderSweepToString(sweep, {}, hedge::ImageFormat::kSvg)) == "");
 }
 
 TEST_CASE("ParseSweepRange: LO:HI:N, with messages naming what is wrong") {
@@ -557,4 +661,162 @@ TEST_CASE("SecondDestinationRegion: the boundary is the level set of eq. (17)") 
   figure12.destinations[1].reward = -10.0;
   CHECK(hedge::internal::SecondDestinationRegion(figure12, 1.0, {0, 5}, 20).kind ==
         Kind::kFirstEverywhere);
+}
+
+TEST_CASE("PreferredDestination: three destinations, each point given the largest lone reward") {
+  hedge::Scenario scenario =
+      hedge::LoadScenarioFile((fs::path(HEDGE_SCENARIO_DIR) / "thesis_exp1.yaml").string());
+  scenario.destinations.push_back({"d3", {0.0, 20.0}, 12.0});
+  scenario.time_cost = 0.7;
+  const double speed = 1.5;
+  const Eigen::Vector2d lo(-20, -10);
+  const Eigen::Vector2d hi(20, 25);
+  const int columns = 41;
+  const int rows = 29;
+  const std::vector<int> grid =
+      hedge::internal::PreferenceGrid(scenario, speed, lo, hi, columns, rows);
+  REQUIRE(grid.size() == static_cast<std::size_t>(columns * rows));
+  std::vector<int> seen(3, 0);
+  for (int r = 0; r < rows; ++r) {
+    for (int c = 0; c < columns; ++c) {
+      // Directly: the cell's centre, and M_d - c |d - q| / v for each destination by hand.
+      const double x = -20 + 40.0 * (c + 0.5) / columns;
+      const double y = -10 + 35.0 * (r + 0.5) / rows;
+      int best = -1;
+      double best_reward = -1e300;
+      for (int j = 0; j < 3; ++j) {
+        const hedge::Destination& d = scenario.destinations[j];
+        const double reward =
+            d.reward - 0.7 * std::hypot(d.position.x() - x, d.position.y() - y) / speed;
+        if (reward > best_reward) {
+          best = j;
+          best_reward = reward;
+        }
+      }
+      CAPTURE(x);
+      CAPTURE(y);
+      CHECK(grid[static_cast<std::size_t>(r) * columns + c] == best);
+      ++seen[best];
+    }
+  }
+  // The box is chosen so that every destination wins somewhere.
+  CHECK(seen[0] > 0);
+  CHECK(seen[1] > 0);
+  CHECK(seen[2] > 0);
+  // With two destinations the preference is the side of the eq. (17) hyperbola.
+  const hedge::Scenario two =
+      hedge::LoadScenarioFile((fs::path(HEDGE_SCENARIO_DIR) / "thesis_exp1.yaml").string());
+  for (const Eigen::Vector2d& q : {Eigen::Vector2d(0, 5), Eigen::Vector2d(-6, 0),
+                                   Eigen::Vector2d(-2, 10), Eigen::Vector2d(8, -3)}) {
+    const bool second = (two.destinations[1].position - q).norm() -
+                            (two.destinations[0].position - q).norm() <
+                        5.0;
+    CHECK(hedge::internal::PreferredDestination(two, 1.0, q) == (second ? 1 : 0));
+  }
+}
+
+TEST_CASE("LabelPlacer: boxes it places as free are pairwise disjoint and inside the bounds") {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> coordinate(0, 300);
+  hedge::internal::LabelPlacer placer;
+  const hedge::internal::Rect bounds{0, 0, 300, 300};
+  std::vector<hedge::internal::Rect> placed;
+  for (int k = 0; k < 200; ++k) {
+    const Eigen::Vector2d p(coordinate(rng), coordinate(rng));
+    if (const auto box = placer.TryPlace(hedge::internal::AroundPoint(p, 30, 12, 3), bounds)) {
+      placed.push_back(*box);
+    }
+  }
+  CHECK(placed.size() > 20);
+  for (std::size_t a = 0; a < placed.size(); ++a) {
+    CHECK(placed[a].x >= 0);
+    CHECK(placed[a].right() <= 300);
+    for (std::size_t b = a + 1; b < placed.size(); ++b) CHECK_FALSE(placed[a].Overlaps(placed[b]));
+  }
+}
+
+TEST_CASE("RenderPlan: at 480 x 360 nothing is drawn beyond the surface, for every shipped scenario") {
+  hedge::RenderOptions small;
+  small.width = 480;
+  small.height = 360;
+  for (const fs::path& path : ShippedScenarios()) {
+    CAPTURE(path);
+    const auto canvas = hedge::internal::Canvas::Recording(480, 360);
+    hedge::internal::DrawPlanFigure(*canvas, PlanFor(path), small);
+    const hedge::internal::Rect ink = canvas->InkExtents();
+    CHECK(ink.w > 100);
+    CHECK(ink.x >= 0);
+    CHECK(ink.y >= 0);
+    CHECK(ink.right() <= 480);
+    CHECK(ink.bottom() <= 360);
+  }
+  // Half the font scale allows a 252 x 180 pt PDF (a journal column), laid out the same way.
+  hedge::RenderOptions column;
+  column.width = 252;
+  column.height = 180;
+  column.font_scale = 0.5;
+  CHECK(column.IsValid(nullptr));
+  const std::string pdf = hedge::RenderPlanToString(ThesisPlan("thesis_exp1.yaml"), column,
+                                                    hedge::ImageFormat::kPdf);
+  CHECK(pdf.find("/MediaBox [ 0 0 252 180 ]") != std::string::npos);
+  column.width = 200;
+  std::string why;
+  CHECK_FALSE(column.IsValid(&why));
+  CHECK(why.find("width = 200") != std::string::npos);
+}
+
+TEST_CASE("RenderPlan: an empty title draws no title and no subtitle") {
+  const hedge::Plan plan = ThesisPlan("thesis_exp1.yaml");
+  hedge::RenderOptions untitled;
+  untitled.title = "";
+  const std::string with = hedge::RenderPlanToString(plan, {}, hedge::ImageFormat::kSvg);
+  const std::string without = hedge::RenderPlanToString(plan, untitled, hedge::ImageFormat::kSvg);
+  // Cairo writes one <use> per glyph: the title "thesis-experiment-1: expected reward 0.6598"
+  // and the subtitle have 36 + 58 visible characters.
+  CHECK(Occurrences(with, "<use") - Occurrences(without, "<use") >= 36 + 58);
+  // And nothing at all in the top 8 pixels, where the title would start.
+  const auto canvas = hedge::internal::Canvas::Recording(900, 700);
+  hedge::internal::DrawPlanFigure(*canvas, plan, untitled);
+  CHECK(canvas->InkExtents().y >= 8);
+  // A title of its own is drawn in place of the default.
+  hedge::RenderOptions titled;
+  titled.title = "Experiment 1";
+  CHECK(Occurrences(hedge::RenderPlanToString(plan, titled, hedge::ImageFormat::kSvg), "<use") <
+        Occurrences(with, "<use"));
+}
+
+TEST_CASE("RenderPlan: --min-probability hides the segments of less probable knowledge states") {
+  const hedge::Plan& plan = PlanFor(fs::path(HEDGE_SCENARIO_DIR) / "thesis_fig14.yaml");
+  for (double p : {0.0, 0.05, 0.3, 0.9}) {
+    CAPTURE(p);
+    hedge::RenderOptions options;
+    options.min_probability = p;
+    int expected = 0;
+    for (int id : plan.tree.decision_nodes()) {
+      if (plan.tree.node(id).probability >= p) expected += hedge::Count(plan.tree.node(id).alive);
+    }
+    const std::string svg = hedge::RenderPlanToString(plan, options, hedge::ImageFormat::kSvg);
+    CHECK(Occurrences(svg, "stroke-linejoin:bevel") == expected);
+  }
+}
+
+TEST_CASE("RenderConvergence: 16 series, each with its standard error band and its own look") {
+  std::vector<hedge::ConvergenceSeries> series;
+  for (int k = 0; k < 16; ++k) {
+    hedge::ConvergenceSeries one = SyntheticSeries(fmt::format("policy {}", k), 0.1 * k, k + 1);
+    one.standard_deviation = 5.0;
+    series.push_back(std::move(one));
+  }
+  const std::string svg = hedge::RenderConvergenceToString(series, {}, hedge::ImageFormat::kSvg);
+  CHECK(XmlProblem(svg) == "");
+  // Four dash patterns besides solid lines: the exact lines' 8,4 and the curves' three.
+  CHECK(Occurrences(svg, "stroke-dasharray:10,3") > 0);
+  CHECK(Occurrences(svg, "stroke-dasharray:7,3,1.5,3") > 0);
+  CHECK(Occurrences(svg, "stroke-dasharray:2,2") > 0);
+  // Nothing beyond the surface, the legend included (it sits beside the plot, not on it).
+  const auto canvas = hedge::internal::Canvas::Recording(900, 700);
+  hedge::internal::DrawConvergenceFigure(*canvas, series, {});
+  const hedge::internal::Rect ink = canvas->InkExtents();
+  CHECK(ink.right() <= 900);
+  CHECK(ink.bottom() <= 700);
 }

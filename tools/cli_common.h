@@ -44,6 +44,6 @@ Command AddPlanCommand(CLI::App& app);
 Command AddSimulateCommand(CLI::App& app);  // tools/simulate_command.cc
 Command AddCompareCommand(CLI::App& app);   // tools/simulate_command.cc
 Command AddRenderCommand(CLI::App& app);  // tools/render_command.cc
-Command AddSweepCommand(CLI::App& app);   // tools/render_command.cc
+Command AddSweepCommand(CLI::App& app);   // tools/sweep_command.cc
 
 }  // namespace hedge::cli

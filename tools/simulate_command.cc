@@ -1,5 +1,6 @@
 // hedge simulate / hedge compare: Monte Carlo runs of a plan or a baseline against the exact
 // expected reward of the same policy.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -12,7 +13,7 @@
 #include <unistd.h>
 
 #include "cli_common.h"
-#include "hedge/render.h"
+#include "hedge/render/render.h"
 #include "hedge/baselines.h"
 #include "hedge/evaluate.h"
 #include "hedge/planner.h"
@@ -99,6 +100,8 @@ struct SimulationArguments {
   bool json = false;
   std::string running_average;
   std::string plot;
+  // With --plot: the policies whose curves are drawn (empty: all).
+  std::vector<std::string> plot_policies;
 };
 
 // Simulates one policy and scores it exactly.
@@ -123,17 +126,30 @@ Scored Score(const Scenario& scenario, const NamedPolicy& named, const Simulator
 }
 
 // The thesis' Figures 6, 8, 10: each policy's running average against the trials, with its
-// exact expected reward as a line.
-void Plot(const std::string& path, const std::vector<const Scored*>& rows) {
+// exact expected reward as a line and its standard error band; only `chosen` ones if any.
+void Plot(const std::string& path, const Scenario& scenario, const std::vector<const Scored*>& rows,
+          const std::vector<std::string>& chosen) {
+  for (const std::string& name : chosen) {
+    if (std::none_of(rows.begin(), rows.end(), [&](const Scored* row) { return row->name == name; })) {
+      std::string known;
+      for (const Scored* row : rows) known += (known.empty() ? "" : ", ") + row->name;
+      throw std::invalid_argument(
+          fmt::format("--policies: no policy named '{}' was simulated (have: {})", name, known));
+    }
+  }
   std::vector<ConvergenceSeries> series;
   for (const Scored* row : rows) {
+    if (!chosen.empty() && std::find(chosen.begin(), chosen.end(), row->name) == chosen.end()) continue;
     ConvergenceSeries one;
     one.label = row->name;
     one.exact = row->exact;
+    one.standard_deviation = row->summary.standard_deviation;
     for (const auto& point : row->summary.running_average) one.points.push_back({point.trial, point.mean});
     series.push_back(std::move(one));
   }
-  RenderConvergence(series, RenderOptions{}, path);
+  RenderOptions options;
+  options.title = fmt::format("{}: Monte Carlo convergence", scenario.name.empty() ? "scenario" : scenario.name);
+  RenderConvergence(series, options, path);
 }
 
 // Running averages are needed for a plot or a CSV; a bad plot path fails before simulating.
@@ -156,7 +172,7 @@ int RunSimulate(const SimulationArguments& args) {
   const NamedPolicy named = MakePolicy(scenario, args.policy);
   const Scored scored = Score(scenario, named, WithRunningAverage(args));
   const SimulationSummary& s = scored.summary;
-  if (!args.plot.empty()) Plot(args.plot, {&scored});
+  if (!args.plot.empty()) Plot(args.plot, scenario, {&scored}, args.plot_policies);
   if (!args.running_average.empty()) {
     std::string csv = "trial,mean\n";
     for (const auto& point : s.running_average) csv += fmt::format("{},{:.17g}\n", point.trial, point.mean);
@@ -208,7 +224,7 @@ int RunCompare(const SimulationArguments& args) {
   if (!args.plot.empty()) {
     std::vector<const Scored*> plotted;
     for (const Scored& row : rows) plotted.push_back(&row);
-    Plot(args.plot, plotted);
+    Plot(args.plot, scenario, plotted, args.plot_policies);
   }
   double reactive = 0.0;
   for (const Scored& row : rows) {
@@ -267,6 +283,9 @@ void AddSimulationOptions(CLI::App* command, SimulationArguments& args) {
   command->add_option("--plot", args.plot,
                       "draw the running average against the trials (thesis Figs. 6, 8, 10) to an "
                       ".svg, .png or .pdf file");
+  command->add_option("--policies", args.plot_policies,
+                      "with --plot: draw only these policies' curves (names as printed, comma-separated)")
+      ->delimiter(',');
 }
 
 }  // namespace

@@ -1,6 +1,6 @@
-// Parameter sweeps: re-plan while one robot's survival probability or failure rate, or one
-// destination's reward, moves across a range, and watch where another robot's first waypoint
-// goes (the thesis' Figure 13 "jump", Lemma 3.2.6).
+// Parameter sweeps: re-plan while one robot's survival probability or failure rate, one
+// destination's reward or one checkpoint's time moves across a range, and watch where a robot's
+// first waypoint goes (the thesis' Figure 13 "jump", Lemma 3.2.6).
 #pragma once
 
 #include <Eigen/Core>
@@ -19,9 +19,11 @@ enum class SweepParameter {
   kSurvival,     // a robot's probability of surviving to the last checkpoint, in [0, 1]
   kFailureRate,  // a robot's failure rate, >= 0
   kReward,       // a destination's reward
+  kCheckpoint,   // a checkpoint's time tau_J (the others stay put)
 };
 std::string_view ToString(SweepParameter parameter);
-// Inverse of ToString ("survival", "failure_rate", "reward"); throws std::invalid_argument.
+// Inverse of ToString ("survival", "failure_rate", "reward", "checkpoint"); throws
+// std::invalid_argument.
 SweepParameter ParseSweepParameter(std::string_view text);
 
 // `count` evenly spaced values from `low` to `high`, both included.
@@ -38,18 +40,25 @@ SweepRange ParseSweepRange(std::string_view text);
 
 struct SweepSpec {
   SweepParameter parameter = SweepParameter::kSurvival;
-  // The swept robot (survival, failure rate) or destination (reward), by name.
+  // The swept robot (survival, failure rate) or destination (reward), by name; unused for
+  // checkpoint sweeps.
   std::string target;
+  // kCheckpoint: which checkpoint, J in [1, k] (tau_J). Every swept value must keep the
+  // checkpoints strictly increasing.
+  int checkpoint = 1;
   // The robot whose first waypoint is recorded. Empty: the first robot other than the swept one
-  // (for reward sweeps, the first robot).
+  // (for reward and checkpoint sweeps, the first robot).
   std::string watched;
   SweepRange range;
   // Survival p = 0 would be an infinite failure rate: it is planned as this tiny p instead
   // (rate -ln(p) / tau_k). p = 1 is rate 0.
   double min_survival = 1e-9;
-  // Bisection steps spent locating the largest jump of the watched waypoint between two swept
-  // values (each one plan); 0 skips it.
+  // Bisection steps spent on each suspicious step of the watched waypoint between two
+  // neighbouring values (each one plan); 0 looks for no jumps. A step is suspicious when it
+  // is the largest, or more than `spike_factor` times both its neighbours.
   int jump_bisections = 30;
+  // Raise it if steady but uneven moves get bisected in vain; lower it to check more steps.
+  double spike_factor = 2.0;
 
   // Every problem with the spec against `scenario`, naming the field and the value. Empty when
   // the sweep can run.
@@ -70,6 +79,8 @@ struct SweepPoint {
 struct SweepJump {
   double low = 0.0;
   double high = 0.0;
+  // Where the jump is reported: (low + high) / 2.
+  double parameter() const { return 0.5 * (low + high); }
   Eigen::Vector2d before = Eigen::Vector2d::Zero();
   Eigen::Vector2d after = Eigen::Vector2d::Zero();
 };
@@ -78,20 +89,23 @@ struct SweepResult {
   // The scenario as given (before any swept value is applied), and the spec.
   Scenario scenario;
   SweepSpec spec;
-  // Index of the swept robot (or destination, for reward sweeps) and of the watched robot.
+  // Index of the swept robot (destination for reward sweeps, checkpoint J - 1 for checkpoint
+  // sweeps) and of the watched robot.
   int target = -1;
   int watched = -1;
   std::vector<SweepPoint> points;
-  // The largest step of the watched waypoint between neighbouring values, when bisection shows
-  // it does not shrink: a jump, not a steep but continuous move.
-  std::optional<SweepJump> jump;
+  // Every suspicious step of the watched waypoint between neighbouring values that bisection
+  // shows does not shrink (a jump, not a steep but continuous move), in increasing parameter.
+  std::vector<SweepJump> jumps;
+  // How many steps were bisected, jumps or not.
+  int bisected_steps = 0;
 };
 
 // `scenario` with the swept parameter set to `value` (survival mapped to a failure rate as
 // SweepSpec::min_survival says). Throws std::invalid_argument if the spec is invalid.
 Scenario ApplySweepValue(const Scenario& scenario, const SweepSpec& spec, double value);
 
-// Plans the scenario at every value of spec.range. Throws std::invalid_argument with every
+// Plans the scenario at every value of spec.range, then bisects every suspicious step. Throws std::invalid_argument with every
 // problem of the spec (one per line), and whatever Planner::Solve throws.
 SweepResult RunSweep(const Scenario& scenario, const SweepSpec& spec,
                      const Planner::Options& options = {});

@@ -27,21 +27,32 @@ ImageFormat ParseImageFormat(std::string_view text);
 ImageFormat ImageFormatFromPath(const std::string& path);
 
 struct RenderOptions {
-  // Image size in pixels (points for PDF). The defaults fit a journal column at 300 dpi
-  // roughly 3 inches wide; fonts are at least 11 px whatever the size.
+  // Image size in pixels (PNG, SVG) or points, 1/72 inch (PDF). The defaults fit a journal
+  // column at 300 dpi roughly 3 inches wide.
   int width = 900;
   int height = 700;
-  // Shade where a lone robot prefers each destination (thesis eq. (17)); only drawn when the
-  // scenario has exactly two destinations.
+  // Multiplies every font, line and margin: the figure is laid out at width / font_scale x
+  // height / font_scale units, at least 480 x 360 (so 0.5 allows a 252 x 180 pt PDF, a
+  // journal column; 2 makes a 1800 x 1400 PNG read like the default at twice the resolution).
+  double font_scale = 1.0;
+  // Shade where a lone robot prefers each destination (thesis eq. (17); with more than two
+  // destinations each point is tinted by the destination it prefers).
   bool show_hyperbola = true;
   // Draw each robot's reach circle around its position at every decision node.
   bool show_reach_circles = true;
-  // Empty: the scenario's name and the expected reward (plans), or a generic caption.
-  std::string title;
+  // Unset: the scenario's name and the expected reward (plans), or a generic caption. Empty:
+  // no title and no subtitle (the map gets the room).
+  std::optional<std::string> title;
+  // Plans: knowledge states less probable than this draw no segment, reach circle or waypoint,
+  // and routes completed less often than this no arrow or label. 0 draws everything.
+  double min_probability = 0.0;
   // At most this many routes get their completion probability written, most probable first;
   // beyond the first 8 a label that finds no free place is left out. Large trees have hundreds
   // of routes: raise it for a poster, lower it for a thumbnail.
   int max_route_labels = 24;
+  // Write "Pj" at every n-th waypoint of each robot's most probable branch (and its last).
+  // 0: as many as keep about 8 labels per robot, so that large k does not pile them up.
+  int label_every = 0;
 
   // False (with the reason in *why) if some option is out of range.
   bool IsValid(std::string* why) const;
@@ -72,10 +83,14 @@ struct ConvergenceSeries {
   std::vector<std::pair<std::int64_t, double>> points;
   // The policy's exact expected reward, drawn as a horizontal line in the series' colour.
   std::optional<double> exact;
+  // The standard deviation of one trial's reward: drawn as the band average +- sd / sqrt(n),
+  // one standard error of the running average after n trials.
+  std::optional<double> standard_deviation;
 };
 
 // Running averages against the number of trials on a log-scaled axis, each exact expected
-// reward as a horizontal line (thesis Figures 6, 8, 10). The first trials are wildly noisy: the
+// reward as a horizontal line (thesis Figures 6, 8, 10), each series in its own colour and dash
+// (16 distinct), with its standard error band; the legend sits beside or under the plot. The first trials are wildly noisy: the
 // y axis is fitted to the exact values and the points from trial max(10, N / 1000) on (N the
 // longest series), earlier points are clipped. Long series are thinned to what a pixel shows.
 // Throws std::invalid_argument for no series, an empty or non-increasing series, or invalid

@@ -6,6 +6,8 @@
 #include <charconv>
 #include <cmath>
 #include <stdexcept>
+#include <limits>
+#include <optional>
 #include <system_error>
 
 namespace hedge {
@@ -25,7 +27,9 @@ int FindDestination(const Scenario& scenario, const std::string& name) {
   return -1;
 }
 
-bool SweepsRobot(SweepParameter parameter) { return parameter != SweepParameter::kReward; }
+bool SweepsRobot(SweepParameter parameter) {
+  return parameter == SweepParameter::kSurvival || parameter == SweepParameter::kFailureRate;
+}
 
 // The watched robot's index, or -1 when there is none to watch.
 int WatchedRobot(const Scenario& scenario, const SweepSpec& spec) {
@@ -61,12 +65,93 @@ double ParseNumber(std::string_view field, std::string_view whole, std::string_v
   return value;
 }
 
+// Why tau_J cannot take every swept value (empty when it can): J out of [1, k], or a value that
+// does not lie strictly between its neighbours (tau_0 = 0).
+std::string CheckpointProblem(const Scenario& scenario, const SweepSpec& spec) {
+  const int k = scenario.num_checkpoints();
+  const int j = spec.checkpoint;
+  if (j < 1 || j > k) {
+    return fmt::format("checkpoint sweep: J = {} must name a checkpoint in [1, {}]", j, k);
+  }
+  const double before = j >= 2 ? scenario.checkpoints[j - 2] : 0.0;
+  const double after =
+      j < k ? scenario.checkpoints[j] : std::numeric_limits<double>::infinity();
+  for (double value : spec.range.Values()) {
+    if (!(value > before && value < after)) {
+      return fmt::format(
+          "checkpoint sweep: tau_{} = {} breaks the strict increase of the checkpoints (it must "
+          "lie in ({}, {}){})",
+          j, value, before, after, j >= 2 ? fmt::format(" between tau_{} and tau_{}", j - 1, j + 1)
+                                          : std::string(" above 0"));
+    }
+  }
+  return "";
+}
+
 Eigen::Vector2d FirstWaypoint(const Plan& plan, int robot) {
   const BeliefNode& root = plan.tree.node(0);
   if (root.kind != NodeKind::kDecision || robot < 0 || !Contains(root.alive, robot)) {
     return Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
   }
   return plan.policy.waypoint(root.decision_index, robot);
+}
+
+// |waypoint_{i+1} - waypoint_i|, NaN where either is missing.
+std::vector<double> Steps(const std::vector<SweepPoint>& points) {
+  std::vector<double> steps;
+  for (std::size_t i = 0; i + 1 < points.size(); ++i) {
+    steps.push_back((points[i + 1].first_waypoint - points[i].first_waypoint).norm());
+  }
+  return steps;
+}
+
+// The steps worth bisecting, in increasing order: the largest, and every one more than
+// `spike_factor` times both neighbours (a missing neighbour counts as 0). A jump in a stretch
+// where the waypoint barely moves stands out against its neighbours even when a steeper but
+// continuous stretch elsewhere has larger steps, as in thesis_fig14's survival sweep.
+std::vector<int> SuspiciousSteps(const std::vector<SweepPoint>& points, double spike_factor) {
+  const std::vector<double> steps = Steps(points);
+  const int n = static_cast<int>(steps.size());
+  auto at = [&](int i) { return i >= 0 && i < n && std::isfinite(steps[i]) ? steps[i] : 0.0; };
+  int widest = -1;
+  for (int i = 0; i < n; ++i) {
+    if (std::isfinite(steps[i]) && steps[i] > 0 && (widest < 0 || steps[i] > steps[widest])) {
+      widest = i;
+    }
+  }
+  std::vector<int> suspicious;
+  if (widest < 0) return suspicious;
+  // Steps this much smaller than the largest are rounding, not motion.
+  const double floor = 1e-9 * std::max(1.0, steps[widest]);
+  for (int i = 0; i < n; ++i) {
+    if (!std::isfinite(steps[i]) || !(steps[i] > floor)) continue;
+    if (i == widest || steps[i] > spike_factor * std::max(at(i - 1), at(i + 1))) {
+      suspicious.push_back(i);
+    }
+  }
+  return suspicious;
+}
+
+// Bisects [low, high], keeping the half across which the waypoint moves the most, `steps`
+// times. A continuous move shrinks with the interval (by about 2^-steps); a jump keeps a good
+// part of its gap, and is returned.
+template <typename PlanAt>
+std::optional<SweepJump> Bisect(SweepPoint low, SweepPoint high, int steps, const PlanAt& plan_at) {
+  const double step = (high.first_waypoint - low.first_waypoint).norm();
+  const double scale = std::max(1.0, low.first_waypoint.norm());
+  for (int k = 0; k < steps; ++k) {
+    const SweepPoint middle = plan_at(0.5 * (low.parameter + high.parameter));
+    if (!middle.first_waypoint.allFinite()) return std::nullopt;
+    if ((middle.first_waypoint - low.first_waypoint).norm() >
+        (middle.first_waypoint - high.first_waypoint).norm()) {
+      high = middle;
+    } else {
+      low = middle;
+    }
+  }
+  const double gap = (high.first_waypoint - low.first_waypoint).norm();
+  if (!(gap > 0.1 * step && gap > 1e-6 * scale)) return std::nullopt;
+  return SweepJump{low.parameter, high.parameter, low.first_waypoint, high.first_waypoint};
 }
 
 }  // namespace
@@ -79,17 +164,19 @@ std::string_view ToString(SweepParameter parameter) {
       return "failure_rate";
     case SweepParameter::kReward:
       return "reward";
+    case SweepParameter::kCheckpoint:
+      return "checkpoint";
   }
   return "unknown";
 }
 
 SweepParameter ParseSweepParameter(std::string_view text) {
-  for (SweepParameter p :
-       {SweepParameter::kSurvival, SweepParameter::kFailureRate, SweepParameter::kReward}) {
+  for (SweepParameter p : {SweepParameter::kSurvival, SweepParameter::kFailureRate,
+                           SweepParameter::kReward, SweepParameter::kCheckpoint}) {
     if (text == ToString(p)) return p;
   }
-  throw std::invalid_argument(
-      fmt::format("unknown sweep parameter '{}' (want survival, failure_rate or reward)", text));
+  throw std::invalid_argument(fmt::format(
+      "unknown sweep parameter '{}' (want survival, failure_rate, reward or checkpoint)", text));
 }
 
 std::vector<double> SweepRange::Values() const {
@@ -138,6 +225,8 @@ std::vector<std::string> SweepSpec::Validate(const Scenario& scenario) const {
     if (robot < 0) {
       problems.push_back(fmt::format("sweep robot '{}': no such robot in the scenario", target));
     }
+  } else if (parameter == SweepParameter::kCheckpoint) {
+    // Checked with the range below.
   } else if (FindDestination(scenario, target) < 0) {
     problems.push_back(
         fmt::format("sweep destination '{}': no such destination in the scenario", target));
@@ -175,9 +264,17 @@ std::vector<std::string> SweepSpec::Validate(const Scenario& scenario) const {
       break;
     case SweepParameter::kReward:
       break;
+    case SweepParameter::kCheckpoint:
+      if (std::string why = CheckpointProblem(scenario, *this); !why.empty()) {
+        problems.push_back(std::move(why));
+      }
+      break;
   }
   if (jump_bisections < 0) {
     problems.push_back(fmt::format("jump_bisections = {} must be >= 0", jump_bisections));
+  }
+  if (!(spike_factor >= 1)) {
+    problems.push_back(fmt::format("spike_factor = {} must be >= 1", spike_factor));
   }
   if (problems.empty() && WatchedRobot(scenario, *this) < 0) {
     problems.push_back("sweep: the scenario has no other robot whose waypoint to watch");
@@ -204,6 +301,9 @@ Scenario ApplySweepValue(const Scenario& scenario, const SweepSpec& spec, double
     case SweepParameter::kReward:
       out.destinations[FindDestination(scenario, spec.target)].reward = value;
       break;
+    case SweepParameter::kCheckpoint:
+      out.checkpoints[spec.checkpoint - 1] = value;
+      break;
   }
   return out;
 }
@@ -214,8 +314,9 @@ SweepResult RunSweep(const Scenario& scenario, const SweepSpec& spec,
   SweepResult result;
   result.scenario = scenario;
   result.spec = spec;
-  result.target = SweepsRobot(spec.parameter) ? FindRobot(scenario, spec.target)
-                                              : FindDestination(scenario, spec.target);
+  result.target = SweepsRobot(spec.parameter)                      ? FindRobot(scenario, spec.target)
+                  : spec.parameter == SweepParameter::kCheckpoint ? spec.checkpoint - 1
+                                                                  : FindDestination(scenario, spec.target);
   result.watched = WatchedRobot(scenario, spec);
   const Planner planner(options);
   auto plan_at = [&](double value) {
@@ -228,37 +329,14 @@ SweepResult RunSweep(const Scenario& scenario, const SweepSpec& spec,
   };
   for (double value : spec.range.Values()) result.points.push_back(plan_at(value));
 
-  // The largest step between neighbouring values; bisect it to tell a jump (the gap stays) from
-  // a steep continuous move (the gap shrinks with the interval).
-  int widest = -1;
-  double widest_step = 0.0;
-  for (std::size_t i = 0; i + 1 < result.points.size(); ++i) {
-    const double step =
-        (result.points[i + 1].first_waypoint - result.points[i].first_waypoint).norm();
-    if (std::isfinite(step) && step > widest_step) {
-      widest_step = step;
-      widest = static_cast<int>(i);
+  if (spec.jump_bisections > 0) {
+    for (int i : SuspiciousSteps(result.points, spec.spike_factor)) {
+      ++result.bisected_steps;
+      if (std::optional<SweepJump> jump =
+              Bisect(result.points[i], result.points[i + 1], spec.jump_bisections, plan_at)) {
+        result.jumps.push_back(*jump);
+      }
     }
-  }
-  if (widest < 0 || spec.jump_bisections == 0) return result;
-  SweepPoint low = result.points[widest];
-  SweepPoint high = result.points[widest + 1];
-  for (int step = 0; step < spec.jump_bisections; ++step) {
-    const SweepPoint middle = plan_at(0.5 * (low.parameter + high.parameter));
-    if (!middle.first_waypoint.allFinite()) break;
-    // Keep the half across which the waypoint moves the most.
-    if ((middle.first_waypoint - low.first_waypoint).norm() >
-        (middle.first_waypoint - high.first_waypoint).norm()) {
-      high = middle;
-    } else {
-      low = middle;
-    }
-  }
-  const double gap = (high.first_waypoint - low.first_waypoint).norm();
-  // A continuous move would have shrunk by 2^-bisections; a jump keeps a good part of its gap.
-  const double scale = std::max(1.0, result.points[widest].first_waypoint.norm());
-  if (gap > 0.1 * widest_step && gap > 1e-6 * scale) {
-    result.jump = SweepJump{low.parameter, high.parameter, low.first_waypoint, high.first_waypoint};
   }
   return result;
 }

@@ -1,4 +1,4 @@
-#include "canvas.h"
+#include "render/canvas.h"
 
 #include <cairo-pdf.h>
 #include <cairo-svg.h>
@@ -82,6 +82,34 @@ Canvas::Canvas(ImageFormat format, int width, int height)
   cairo_paint(cr_);
 }
 
+Canvas::Canvas(RecordingTag, int width, int height)
+    : format_(ImageFormat::kSvg),
+      recording_(true),
+      width_(width),
+      height_(height),
+      bytes_(std::make_unique<std::string>()) {
+  surface_ = cairo_recording_surface_create(CAIRO_CONTENT_COLOR_ALPHA, nullptr);
+  ThrowOnError(cairo_surface_status(surface_), "creating the recording surface");
+  cr_ = cairo_create(surface_);
+  ThrowOnError(cairo_status(cr_), "creating the drawing context");
+}
+
+std::unique_ptr<Canvas> Canvas::Recording(int width, int height) {
+  return std::unique_ptr<Canvas>(new Canvas(RecordingTag{}, width, height));
+}
+
+void Canvas::Scale(double factor) {
+  cairo_scale(cr_, factor, factor);
+  width_ = static_cast<int>(std::floor(width_ / factor));
+  height_ = static_cast<int>(std::floor(height_ / factor));
+}
+
+Rect Canvas::InkExtents() const {
+  double x = 0, y = 0, w = 0, h = 0;
+  if (recording_) cairo_recording_surface_ink_extents(surface_, &x, &y, &w, &h);
+  return {x, y, w, h};
+}
+
 Canvas::~Canvas() {
   if (cr_ != nullptr) cairo_destroy(cr_);
   if (surface_ != nullptr) cairo_surface_destroy(surface_);
@@ -91,7 +119,9 @@ std::string Canvas::Finish() {
   ThrowOnError(cairo_status(cr_), "drawing the figure");
   cairo_destroy(cr_);
   cr_ = nullptr;
-  if (format_ == ImageFormat::kPng) {
+  if (recording_) {
+    // Nothing to encode.
+  } else if (format_ == ImageFormat::kPng) {
     cairo_surface_flush(surface_);
     ThrowOnError(cairo_surface_write_to_png_stream(surface_, AppendToString, bytes_.get()),
                  "encoding the PNG");
@@ -318,6 +348,28 @@ void DrawFrame(const Canvas& canvas, const Axes& axes, const std::vector<double>
                             axes.area.y + axes.area.h / 2, kLabelFont, ink);
   }
   cairo_restore(cr);
+}
+
+void StrokeLine(const Canvas& canvas, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  cairo_move_to(canvas.cr(), a.x(), a.y());
+  cairo_line_to(canvas.cr(), b.x(), b.y());
+  cairo_stroke(canvas.cr());
+}
+
+void FillCircle(const Canvas& canvas, const Eigen::Vector2d& c, double radius, const Color& fill,
+                const Color& outline, double outline_width) {
+  cairo_t* cr = canvas.cr();
+  cairo_new_sub_path(cr);
+  cairo_arc(cr, c.x(), c.y(), radius, 0, 2 * std::numbers::pi);
+  canvas.SetColor(fill);
+  if (outline_width > 0) {
+    cairo_fill_preserve(cr);
+    cairo_set_line_width(cr, outline_width);
+    canvas.SetColor(outline);
+    cairo_stroke(cr);
+  } else {
+    cairo_fill(cr);
+  }
 }
 
 void DrawArrowHead(const Canvas& canvas, const Eigen::Vector2d& tip,

@@ -1,4 +1,4 @@
-// hedge::internal drawing helpers for src/render.cc: a Cairo surface that draws into memory in
+// hedge::internal drawing helpers for the figures in src/render/: a Cairo surface that draws into memory in
 // any of the three formats, text with alignment, data-to-screen axes, ticks and legends.
 #pragma once
 
@@ -12,7 +12,7 @@
 #include <string_view>
 #include <vector>
 
-#include "hedge/render.h"
+#include "hedge/render/render.h"
 
 namespace hedge::internal {
 
@@ -67,9 +67,20 @@ class Canvas {
   Canvas(const Canvas&) = delete;
   Canvas& operator=(const Canvas&) = delete;
 
+  // A canvas that records without encoding, over an unbounded surface, so that InkExtents
+  // shows whatever a figure draws beyond width x height (tests).
+  static std::unique_ptr<Canvas> Recording(int width, int height);
+
   cairo_t* cr() const { return cr_; }
+  // The drawing's size in its own units (pixels, or 1 / Scale() of them).
   int width() const { return width_; }
   int height() const { return height_; }
+
+  // From now on one unit is `factor` pixels: width() and height() shrink to match, so a figure
+  // laid out in units comes out `factor` times larger (fonts, lines and margins alike).
+  void Scale(double factor);
+  // Recording canvases: the box, in surface pixels, of everything drawn so far.
+  Rect InkExtents() const;
 
   // Completes the drawing and returns the file's bytes; throws std::runtime_error with Cairo's
   // message if anything failed. The canvas cannot be drawn on afterwards.
@@ -91,7 +102,11 @@ class Canvas {
                  const Color& border) const;
 
  private:
+  struct RecordingTag {};
+  Canvas(RecordingTag, int width, int height);
+
   ImageFormat format_;
+  bool recording_ = false;
   int width_;
   int height_;
   // The encoded bytes for SVG and PDF (written by Cairo's stream callback). Heap-allocated so
@@ -137,6 +152,12 @@ void DrawFrame(const Canvas& canvas, const Axes& axes, const std::vector<double>
                std::string_view y_label);
 // Tick text: "0.25", "10", "1e+03" for powers of ten on log axes.
 std::string TickText(double value, bool log_axis);
+
+// A straight line from a to b (pixels) in the current colour, width and dash.
+void StrokeLine(const Canvas& canvas, const Eigen::Vector2d& a, const Eigen::Vector2d& b);
+// A disc of `radius` pixels; outlined when outline_width > 0.
+void FillCircle(const Canvas& canvas, const Eigen::Vector2d& c, double radius, const Color& fill,
+                const Color& outline, double outline_width);
 
 // A filled triangular arrow head with its tip at `tip`, pointing along `direction` (pixels).
 void DrawArrowHead(const Canvas& canvas, const Eigen::Vector2d& tip,

@@ -1,0 +1,239 @@
+// The convergence figure (thesis Figures 6, 8, 10): running averages of simulated policies
+// against the number of trials on a log axis, each exact expected reward as a dashed line.
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "render/figures.h"
+#include "render/layout.h"
+
+namespace hedge::internal {
+namespace {
+
+// The axes: x from 1 trial to the longest series, y fitted to the exact values and to the
+// averages from trial max(10, N / 1000) on: the first trials swing wildly, and fitting the axis
+// to them would flatten everything after.
+Axes ConvergenceAxes(const std::vector<ConvergenceSeries>& series, const Rect& area) {
+  std::int64_t max_trials = 1;
+  double y_lo = std::numeric_limits<double>::infinity();
+  double y_hi = -y_lo;
+  for (const ConvergenceSeries& one : series) {
+    max_trials = std::max(max_trials, one.points.back().first);
+  }
+  const std::int64_t fit_from = std::max<std::int64_t>(10, max_trials / 1000);
+  for (const ConvergenceSeries& one : series) {
+    for (const auto& [trials, average] : one.points) {
+      if (trials >= fit_from || one.points.back().first < fit_from) {
+        y_lo = std::min(y_lo, average);
+        y_hi = std::max(y_hi, average);
+      }
+    }
+    if (one.exact) {
+      y_lo = std::min(y_lo, *one.exact);
+      y_hi = std::max(y_hi, *one.exact);
+    }
+  }
+  NiceRange(&y_lo, &y_hi);
+  Axes axes;
+  axes.area = area;
+  axes.log_x = true;
+  axes.x_min = 1;
+  axes.x_max = std::max<double>(10, max_trials);
+  axes.y_min = y_lo;
+  axes.y_max = y_hi;
+  return axes;
+}
+
+// Series k's colour and dash: 8 colours and 4 dashes, paired so that all 16 pairs differ and
+// neighbours differ in both (readable in greyscale too).
+struct SeriesLook {
+  Color color;
+  std::vector<double> dash;  // empty: solid
+};
+SeriesLook LookOf(std::size_t k) {
+  static const std::vector<std::vector<double>> kDashes = {
+      {}, {10.0, 3.0}, {7.0, 3.0, 1.5, 3.0}, {2.0, 2.0}};
+  return {RobotColor(static_cast<int>((k + 2) % 8)), kDashes[(k + k / 8) % kDashes.size()]};
+}
+
+void SetDash(const Canvas& canvas, const std::vector<double>& dash) {
+  cairo_set_dash(canvas.cr(), dash.empty() ? nullptr : dash.data(), static_cast<int>(dash.size()),
+                 0);
+}
+
+// The trials drawn: one vertex per half pixel is all a reader can see, so millions of trials
+// stay small files.
+std::vector<std::size_t> Thinned(const Axes& axes, const ConvergenceSeries& one) {
+  std::vector<std::size_t> kept;
+  double last_x = -1e300;
+  for (std::size_t p = 0; p < one.points.size(); ++p) {
+    const double x = axes.X(static_cast<double>(one.points[p].first));
+    if (p + 1 < one.points.size() && x - last_x < 0.5) continue;
+    kept.push_back(p);
+    last_x = x;
+  }
+  return kept;
+}
+
+// average +- sd / sqrt(n): one standard error of the running average.
+void DrawBand(const Canvas& canvas, const Axes& axes, const ConvergenceSeries& one,
+              const Color& color) {
+  if (!one.standard_deviation || !(*one.standard_deviation > 0)) return;
+  const std::vector<std::size_t> kept = Thinned(axes, one);
+  cairo_t* cr = canvas.cr();
+  cairo_new_path(cr);
+  auto edge = [&](std::size_t p, double sign) {
+    const auto& [trials, average] = one.points[p];
+    const double se = *one.standard_deviation / std::sqrt(static_cast<double>(trials));
+    // Far off the axis the band is clipped anyway; keep Cairo's coordinates finite and small.
+    const double y = std::clamp(axes.Y(average + sign * se), -1e5, 1e5);
+    cairo_line_to(cr, axes.X(static_cast<double>(trials)), y);
+  };
+  for (std::size_t p : kept) edge(p, 1.0);
+  for (auto it = kept.rbegin(); it != kept.rend(); ++it) edge(*it, -1.0);
+  cairo_close_path(cr);
+  canvas.SetColor(color.WithAlpha(0.14));
+  cairo_fill(cr);
+}
+
+// The exact value's dashed line and the running average.
+void DrawSeries(const Canvas& canvas, const Style& style, const Axes& axes,
+                const ConvergenceSeries& one, const SeriesLook& look) {
+  cairo_t* cr = canvas.cr();
+  if (one.exact) {
+    const double dash[] = {8.0, 4.0};
+    cairo_set_dash(cr, dash, 2, 0);
+    cairo_set_line_width(cr, 1.6);
+    canvas.SetColor(look.color.Mix(style.ink, 0.3));
+    StrokeLine(canvas, {axes.area.x, axes.Y(*one.exact)}, {axes.area.right(), axes.Y(*one.exact)});
+  }
+  SetDash(canvas, look.dash);
+  cairo_set_line_width(cr, 1.4);
+  cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
+  canvas.SetColor(look.color);
+  cairo_new_path(cr);
+  for (std::size_t p : Thinned(axes, one)) {
+    const auto& [trials, average] = one.points[p];
+    cairo_line_to(cr, axes.X(static_cast<double>(trials)), axes.Y(average));
+  }
+  cairo_stroke(cr);
+  cairo_set_dash(cr, nullptr, 0, 0);
+  cairo_set_line_join(cr, CAIRO_LINE_JOIN_MITER);
+}
+
+// One entry per series (so that 16 fit): its line, and its exact value's dashes beside it.
+void AddLegendEntry(const Style& style, const ConvergenceSeries& one, const SeriesLook& look,
+                    std::vector<LegendEntry>* legend) {
+  const double w = style.sample_width;
+  const Color exact_color = look.color.Mix(style.ink, 0.3);
+  const bool has_exact = one.exact.has_value();
+  std::string label = fmt::format("{}: {:.4f} after {} trials", one.label,
+                                  one.points.back().second, one.points.back().first);
+  if (has_exact) label += fmt::format("; exact {:.4f}", *one.exact);
+  legend->push_back({[look, w, exact_color, has_exact](const Canvas& c, double x, double y) {
+                       cairo_set_line_width(c.cr(), 1.8);
+                       c.SetColor(look.color);
+                       if (!look.dash.empty()) {
+                         cairo_set_dash(c.cr(), look.dash.data(),
+                                        static_cast<int>(look.dash.size()), 0);
+                       }
+                       StrokeLine(c, {x, y + 4}, {x + w, y + 4});
+                       if (!has_exact) return;
+                       const double dash[] = {8.0, 4.0};
+                       cairo_set_dash(c.cr(), dash, 2, 0);
+                       cairo_set_line_width(c.cr(), 1.6);
+                       c.SetColor(exact_color);
+                       StrokeLine(c, {x, y + 11}, {x + w, y + 11});
+                     },
+                     std::move(label)});
+}
+
+int ConvergenceColumns(double canvas_width, double legend_width) {
+  return legend_width >= 0.5 * canvas_width && canvas_width >= 640 ? 2 : 1;
+}
+
+// The plot area and the legend's box: the legend beside the plot on wide figures, under it
+// (below the x axis' label) on narrow ones, never over the data.
+std::pair<Rect, Rect> ConvergenceLayout(const Canvas& canvas, const Style& style,
+                                        const std::vector<LegendEntry>& legend) {
+  const Margins& m = style.convergence;
+  const double w = canvas.width();
+  const double h = canvas.height();
+  constexpr double kGap = 20.0;  // between the plot and a legend beside it
+  constexpr double kMinPlotHeight = 140.0;
+  if (w >= 800) {
+    const double side = std::clamp(0.3 * w, 220.0, 380.0);
+    const Rect area{m.left, m.top, w - m.left - side - kGap - 12, h - m.top - m.bottom};
+    const Rect box{area.right() + kGap, area.y, side, LegendHeight(canvas, legend, side, 1)};
+    if (box.bottom() <= h - 8) return {area, box};
+  }
+  const double width = w - m.left - m.right;
+  const int columns = ConvergenceColumns(w, width);
+  const double legend_h = LegendHeight(canvas, legend, width, columns);
+  const double plot_h = std::max(kMinPlotHeight, h - m.top - m.bottom - legend_h - 8);
+  const Rect area{m.left, m.top, width, plot_h};
+  return {area, {m.left, area.bottom() + m.bottom - 4, width, legend_h}};
+}
+}  // namespace
+
+void CheckSeries(const std::vector<ConvergenceSeries>& series) {
+  if (series.empty()) throw std::invalid_argument("RenderConvergence: no series to draw");
+  for (const ConvergenceSeries& one : series) {
+    if (one.points.empty()) {
+      throw std::invalid_argument(
+          fmt::format("RenderConvergence: series '{}' has no points", one.label));
+    }
+    std::int64_t previous = 0;
+    for (const auto& [trials, average] : one.points) {
+      if (trials <= previous || !std::isfinite(average)) {
+        throw std::invalid_argument(fmt::format(
+            "RenderConvergence: series '{}': point ({}, {}) must have trials > {} and a finite "
+            "average",
+            one.label, trials, average, previous));
+      }
+      previous = trials;
+    }
+    if (one.exact && !std::isfinite(*one.exact)) {
+      throw std::invalid_argument(fmt::format(
+          "RenderConvergence: series '{}': exact = {} is not finite", one.label, *one.exact));
+    }
+  }
+}
+
+void DrawConvergenceFigure(const Canvas& canvas, const std::vector<ConvergenceSeries>& series,
+                           const RenderOptions& options) {
+  const Style style = FigureStyle(options);
+  std::vector<LegendEntry> legend;
+  for (std::size_t k = 0; k < series.size(); ++k) {
+    AddLegendEntry(style, series[k], LookOf(k), &legend);
+  }
+  const auto [area, legend_box] = ConvergenceLayout(canvas, style, legend);
+  const Axes axes = ConvergenceAxes(series, area);
+  const std::vector<double> x_ticks = DecadeTicks(axes.x_min, axes.x_max);
+  const std::vector<double> y_ticks = NiceTicks(axes.y_min, axes.y_max, 8);
+  DrawGrid(canvas, axes, x_ticks, y_ticks);
+
+  cairo_t* cr = canvas.cr();
+  cairo_save(cr);
+  cairo_rectangle(cr, area.x, area.y, area.w, area.h);
+  cairo_clip(cr);
+  for (std::size_t k = 0; k < series.size(); ++k) {
+    DrawBand(canvas, axes, series[k], LookOf(k).color);
+  }
+  for (std::size_t k = 0; k < series.size(); ++k) {
+    DrawSeries(canvas, style, axes, series[k], LookOf(k));
+  }
+  cairo_restore(cr);
+  DrawFrame(canvas, axes, x_ticks, y_ticks, "number of trials (log scale)",
+            "running average reward");
+  DrawTitle(canvas, style, TitleText(options, "Monte Carlo convergence"),
+            "running average of simulated rewards ± one standard error; dashed: exact expected "
+            "reward");
+  const int columns = ConvergenceColumns(canvas.width(), legend_box.w);
+  DrawLegend(canvas, legend, legend_box.x, legend_box.y, legend_box.w, columns);
+}
+
+}  // namespace hedge::internal

@@ -1,0 +1,154 @@
+#include "render/layout.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace hedge::internal {
+
+Style FigureStyle(const RenderOptions& options) {
+  Style style;
+  if (options.title && options.title->empty()) {
+    // Only the top tick labels' half height above the frame.
+    constexpr double kUntitledTop = 16.0;
+    style.plan.top = style.convergence.top = style.sweep.top = kUntitledTop;
+  }
+  return style;
+}
+
+std::string TitleText(const RenderOptions& options, const std::string& fallback) {
+  return options.title ? *options.title : fallback;
+}
+
+std::string Percent(double probability) {
+  std::string text = fmt::format("{:.2f}", 100.0 * probability);
+  if (text.back() == '0') text.pop_back();
+  return text + "%";
+}
+
+std::string Trimmed(double value) { return fmt::format("{:.4g}", value); }
+
+namespace {
+
+// `text` centred at the top of the canvas at `size`, shrunk (to 60% at most) and then cut with
+// an ellipsis so that it fits the canvas' width: narrow figures lose nothing off their edges.
+Rect DrawFitted(const Canvas& canvas, std::string text, double top, double size,
+                const Color& color, bool bold) {
+  constexpr double kSideRoom = 8.0;
+  const double room = canvas.width() - 2 * kSideRoom;
+  auto width = [&](const std::string& t, double at) {
+    return canvas.MeasureText(t, 0, 0, at, HAlign::kLeft, VAlign::kTop, bold).w;
+  };
+  const double natural = width(text, size);
+  if (natural > room) size *= std::max(0.6, room / natural);
+  while (text.size() > 1 && width(text, size) > room) {
+    // Drop whole UTF-8 characters (and a trailing ellipsis) from the end.
+    if (text.size() >= 3 && text.compare(text.size() - 3, 3, "…") == 0) text.resize(text.size() - 3);
+    do {
+      text.pop_back();
+    } while (!text.empty() && (static_cast<unsigned char>(text.back()) & 0xC0) == 0x80);
+    if (!text.empty()) text.pop_back();
+    text += "…";
+  }
+  return canvas.DrawText(text, canvas.width() / 2.0, top, size, color, HAlign::kCenter,
+                         VAlign::kTop, bold);
+}
+
+}  // namespace
+
+double DrawTitle(const Canvas& canvas, const Style& style, const std::string& title,
+                 const std::string& subtitle) {
+  if (title.empty()) return 0.0;
+  double bottom = DrawFitted(canvas, title, style.title_top, style.title_font, style.ink, true).bottom();
+  if (!subtitle.empty()) {
+    bottom =
+        DrawFitted(canvas, subtitle, style.subtitle_top, style.label_font, style.muted, false)
+            .bottom();
+  }
+  return bottom;
+}
+
+void DrawDestinationMarker(const Canvas& canvas, const Style& style, const Eigen::Vector2d& c,
+                           double half) {
+  cairo_t* cr = canvas.cr();
+  cairo_rectangle(cr, c.x() - half, c.y() - half, 2 * half, 2 * half);
+  canvas.SetColor(style.ink);
+  cairo_fill_preserve(cr);
+  cairo_set_line_width(cr, 1.5);
+  canvas.SetColor(Color{1, 1, 1});
+  cairo_stroke(cr);
+}
+
+MapLayout LayOutMapAndLegend(const Canvas& canvas, const Style& style,
+                             const std::vector<LegendEntry>& legend, const Eigen::Vector2d& data) {
+  // Wide missions like the thesis' gain a third from putting the legend under the map.
+  constexpr double kLegendGap = 18.0;     // between the map and a legend beside it
+  constexpr double kBottomGap = 8.0;      // under a legend under the map
+  constexpr double kMinUnderHeight = 120;  // a map squeezed flatter than this is no use
+  const Margins& m = style.plan;
+  const double w = canvas.width();
+  const double h = canvas.height();
+  const double side_width = std::clamp(0.3 * w, 200.0, 340.0);
+  const Rect side{m.left, m.top, w - m.left - side_width - kLegendGap - 16, h - m.top - m.bottom};
+  const int columns = w >= 800 ? 3 : 2;
+  const double under_width = w - m.left - m.right;
+  const double under_height = LegendHeight(canvas, legend, under_width, columns);
+  const Rect under{m.left, m.top, w - m.left - m.right,
+                   h - m.top - m.bottom - under_height - (kBottomGap - 2)};
+  auto scale = [&](const Rect& r) { return std::min(r.w / data.x(), r.h / data.y()); };
+  MapLayout layout;
+  if (under.h > kMinUnderHeight && scale(under) > scale(side)) {
+    layout.map = under;
+    layout.legend = {under.x, h - under_height - kBottomGap, under_width, under_height};
+    layout.legend_columns = columns;
+  } else {
+    layout.map = side;
+    layout.legend = {side.right() + kLegendGap, side.y, side_width, 0.0};
+    layout.legend.h = LegendHeight(canvas, legend, side_width, 1);
+  }
+  return layout;
+}
+
+std::vector<Rect> AlongSegment(const Eigen::Vector2d& a, const Eigen::Vector2d& b, double w,
+                               double h) {
+  std::vector<Rect> candidates;
+  const Eigen::Vector2d d = b - a;
+  const double length = d.norm();
+  if (!(length > 0)) return {{a.x() - w / 2, a.y() - h / 2, w, h}};
+  const Eigen::Vector2d u = d / length;
+  const Eigen::Vector2d n(-u.y(), u.x());
+  // Far enough from the start that the box clears the waypoint marker. Centred on the line
+  // first, so that the label interrupts its own dashes, else beside it along its normal.
+  const double clear = std::abs(u.x()) * w / 2 + std::abs(u.y()) * h / 2 + 6;
+  const double offset = std::abs(n.x()) * w / 2 + std::abs(n.y()) * h / 2 + 3;
+  for (double along : {0.0, 15.0, 30.0, 50.0, 75.0, 105.0, 140.0, 180.0}) {
+    for (double side : {0.0, 1.0, -1.0}) {
+      const double s = std::min(clear + along, 0.75 * length);
+      const Eigen::Vector2d c = a + s * u + side * offset * n;
+      candidates.push_back({c.x() - w / 2, c.y() - h / 2, w, h});
+    }
+  }
+  return candidates;
+}
+
+double DistanceToSegment(const Eigen::Vector2d& p, const Eigen::Vector2d& a,
+                         const Eigen::Vector2d& b) {
+  const Eigen::Vector2d d = b - a;
+  const double length_sq = d.squaredNorm();
+  const double t = length_sq > 0 ? std::clamp((p - a).dot(d) / length_sq, 0.0, 1.0) : 0.0;
+  return (p - (a + t * d)).norm();
+}
+
+std::vector<Rect> AroundPoint(const Eigen::Vector2d& p, double w, double h, double gap) {
+  std::vector<Rect> candidates;
+  const double dirs[8][2] = {{-1, -1}, {1, -1}, {-1, 1}, {1, 1}, {0, -1}, {0, 1}, {-1, 0}, {1, 0}};
+  for (const auto& dir : dirs) {
+    const double cx = p.x() + dir[0] * (w / 2 + gap);
+    const double cy = p.y() + dir[1] * (h / 2 + gap);
+    candidates.push_back({cx - w / 2, cy - h / 2, w, h});
+  }
+  return candidates;
+}
+
+}  // namespace hedge::internal

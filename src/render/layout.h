@@ -1,0 +1,85 @@
+// hedge::internal layout of the figures: the named style (fonts, colours, margins, marker
+// sizes) instead of pixel literals, the title, where the legend goes, and candidate places
+// for labels.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "render/canvas.h"
+
+namespace hedge::internal {
+
+// Space kept free around a plot area for ticks, axis labels and the title (pixels).
+struct Margins {
+  double left = 0.0;
+  double top = 0.0;
+  double right = 0.0;
+  double bottom = 0.0;
+};
+
+// Every size and colour the figures share, in pixels (points for PDF).
+struct Style {
+  Color ink{0.12, 0.12, 0.12};
+  Color muted{0.35, 0.35, 0.35};
+  // Jumps in sweeps.
+  Color alert = HexColor("#d62728");
+  double tick_font = kTickFont;
+  double label_font = kLabelFont;
+  double title_font = kTitleFont;
+  // Tops of the title and the subtitle.
+  double title_top = 12.0;
+  double subtitle_top = 36.0;
+  // Around the plan map, the convergence plot and the sweep's map.
+  Margins plan{70, 70, 20, 52};
+  Margins convergence{80, 70, 30, 62};
+  Margins sweep{68, 70, 16, 110};
+  // Half the side of a destination's square, a robot start's radius, an arrow head's length.
+  double destination_half = 7.0;
+  double start_radius = 7.5;
+  double arrow_head = 11.0;
+  // Legend sample boxes (DrawLegend's).
+  double sample_width = 28.0;
+  double sample_height = 14.0;
+};
+
+// The style for `options`: the default, with the room for the title given to the data when
+// the title is switched off (an empty title). Font scaling is the canvas' (Canvas::Scale).
+Style FigureStyle(const RenderOptions& options);
+// The title to draw: the option's when set (empty: none), else `fallback`.
+std::string TitleText(const RenderOptions& options, const std::string& fallback);
+
+// "25.0%", "22.61%": two decimals, the second dropped when it is zero (the thesis' style).
+std::string Percent(double probability);
+// Four significant digits, no trailing zeros.
+std::string Trimmed(double value);
+
+// Title (bold) and subtitle centred at the top; an empty title draws neither. Returns the
+// bottom of what was drawn (0 when nothing).
+double DrawTitle(const Canvas& canvas, const Style& style, const std::string& title,
+                 const std::string& subtitle);
+
+// A destination: a dark square with a white outline.
+void DrawDestinationMarker(const Canvas& canvas, const Style& style, const Eigen::Vector2d& c,
+                           double half);
+
+// Where the map and its legend go: beside the map or under it, whichever leaves the map the
+// larger scale for data of `data` extent.
+struct MapLayout {
+  Rect map;
+  Rect legend;  // the legend's top-left and width; its height is LegendHeight's
+  int legend_columns = 1;
+};
+MapLayout LayOutMapAndLegend(const Canvas& canvas, const Style& style,
+                             const std::vector<LegendEntry>& legend, const Eigen::Vector2d& data);
+
+// Candidate label boxes w x h for the segment a -> b (pixels), nearest the start first.
+std::vector<Rect> AlongSegment(const Eigen::Vector2d& a, const Eigen::Vector2d& b, double w,
+                               double h);
+// Candidate boxes w x h around a point (pixels), `gap` away: the four diagonals first.
+std::vector<Rect> AroundPoint(const Eigen::Vector2d& p, double w, double h, double gap);
+double DistanceToSegment(const Eigen::Vector2d& p, const Eigen::Vector2d& a,
+                         const Eigen::Vector2d& b);
+
+}  // namespace hedge::internal

@@ -1,0 +1,552 @@
+// The plan figure (thesis Figures 5, 7, 9, 14): the map of starts, destinations, reach
+// circles, waypoint segments and routes, with their labels and a legend.
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <optional>
+
+#include "render/figures.h"
+#include "render/layout.h"
+#include "render/preference_shading.h"
+
+namespace hedge::internal {
+namespace {
+
+// A route drawn once: routes that share robot, start and destination are one arrow.
+struct DrawnRoute {
+  int robot = -1;
+  int destination = -1;
+  Eigen::Vector2d from = Eigen::Vector2d::Zero();
+  double completion_probability = 0.0;
+};
+
+std::vector<DrawnRoute> MergedRoutes(const Plan& plan, double min_probability) {
+  std::vector<DrawnRoute> routes;
+  for (const Outcome& outcome : plan.evaluation.outcomes) {
+    for (const Route& route : outcome.routes) {
+      const Eigen::Vector2d from =
+          PositionAt(plan.scenario, plan.tree, plan.policy, outcome.node, route.robot);
+      auto same = std::find_if(routes.begin(), routes.end(), [&](const DrawnRoute& r) {
+        return r.robot == route.robot && r.destination == route.destination &&
+               (r.from - from).norm() <= 1e-9 * (1 + from.norm());
+      });
+      if (same != routes.end()) {
+        same->completion_probability += route.completion_probability;
+      } else {
+        routes.push_back({route.robot, route.destination, from, route.completion_probability});
+      }
+    }
+  }
+  std::erase_if(routes, [&](const DrawnRoute& r) {
+    return r.completion_probability < min_probability;
+  });
+  return routes;
+}
+
+// Per robot, the decision nodes of its most probable branch: from the root, always the most
+// probable child in which it is still alive and deciding.
+std::vector<std::vector<int>> MostProbableBranches(const Plan& plan) {
+  const BeliefTree& tree = plan.tree;
+  std::vector<std::vector<int>> branches(plan.scenario.num_robots());
+  if (tree.num_nodes() == 0 || tree.node(0).kind != NodeKind::kDecision) return branches;
+  for (int i = 0; i < plan.scenario.num_robots(); ++i) {
+    int id = 0;
+    while (id >= 0 && tree.node(id).kind == NodeKind::kDecision &&
+           Contains(tree.node(id).alive, i) && tree.FinishDestination(id, i) < 0) {
+      branches[i].push_back(id);
+      const BeliefNode& node = tree.node(id);
+      int best = -1;
+      for (int c = node.first_child; c < node.first_child + node.num_children; ++c) {
+        const BeliefNode& child = tree.node(c);
+        if (child.kind != NodeKind::kDecision || !Contains(child.alive, i)) continue;
+        if (best < 0 || child.probability > tree.node(best).probability) best = c;
+      }
+      id = best;
+    }
+  }
+  return branches;
+}
+
+std::string PlanSubtitle(const Scenario& s) {
+  std::vector<std::string> checkpoints;
+  for (double t : s.checkpoints) checkpoints.push_back(Trimmed(t));
+  std::string survival;
+  if (!s.checkpoints.empty()) {
+    for (int i = 0; i < s.num_robots(); ++i) {
+      survival += fmt::format("{}{} {}", survival.empty() ? "" : ", ", s.robots[i].name,
+                              Percent(s.SurvivalProbability(i, 0, s.num_checkpoints())));
+    }
+    survival = fmt::format("  ·  alive at τ = {}: {}", Trimmed(s.checkpoints.back()), survival);
+  }
+  return fmt::format("checkpoints τ = {}  ·  time cost c = {}{}",
+                     checkpoints.empty() ? "none" : fmt::format("{}", fmt::join(checkpoints, ", ")),
+                     Trimmed(s.time_cost), survival);
+}
+
+// Legend samples are drawn in a box sample_width x sample_height with its top-left at (x, y).
+void RouteSample(const Canvas& c, const Style& style, double x, double y, bool dashed) {
+  const double mid = y + style.sample_height / 2;
+  if (dashed) {
+    const double dash[] = {6.0, 4.0};
+    cairo_set_dash(c.cr(), dash, 2, 0);
+  }
+  cairo_set_line_width(c.cr(), dashed ? 1.5 : 2.5);
+  c.SetColor(style.ink);
+  StrokeLine(c, {x, mid}, {x + 20, mid});
+  cairo_set_dash(c.cr(), nullptr, 0, 0);
+  DrawArrowHead(c, {x + style.sample_width, mid}, {1, 0}, 9, style.ink);
+}
+
+// `compact`: short labels, for figures too small for the full ones.
+std::vector<LegendEntry> PlanLegend(const Plan& plan, const RenderOptions& options,
+                                    const Style& style, bool shading, bool has_branches,
+                                    bool compact) {
+  auto pick = [compact](const char* full, const char* brief) { return compact ? brief : full; };
+  const Scenario& s = plan.scenario;
+  const bool decides = plan.tree.num_decision_nodes() > 0;
+  const Color ink = style.ink;
+  std::vector<LegendEntry> legend;
+  for (int i = 0; i < s.num_robots(); ++i) {
+    const Robot& robot = s.robots[i];
+    legend.push_back({[i, ink](const Canvas& c, double x, double y) {
+                        FillCircle(c, {x + 14, y + 7}, 6.5, RobotColor(i), ink, 1.2);
+                      },
+                      compact ? fmt::format("{}: λ = {}", robot.name, Trimmed(robot.failure_rate))
+                              : fmt::format("{}: start ({}, {}), λ = {}", robot.name,
+                                            Trimmed(robot.start.x()), Trimmed(robot.start.y()),
+                                            Trimmed(robot.failure_rate))});
+  }
+  legend.push_back({[&style](const Canvas& c, double x, double y) {
+                      DrawDestinationMarker(c, style, {x + 14, y + 7}, 6);
+                    },
+                    pick("destination, reward M", "destination")});
+  if (decides) {
+    legend.push_back({[ink](const Canvas& c, double x, double y) {
+                        cairo_set_line_cap(c.cr(), CAIRO_LINE_CAP_ROUND);
+                        cairo_set_line_width(c.cr(), 4.5);
+                        c.SetColor(ink);
+                        StrokeLine(c, {x + 2, y + 7}, {x + 12, y + 7});
+                        cairo_set_line_width(c.cr(), 1.5);
+                        c.SetColor(ink.WithAlpha(0.45));
+                        StrokeLine(c, {x + 17, y + 7}, {x + 27, y + 7});
+                      },
+                      pick("waypoint path; thicker = more probable knowledge state",
+                           "waypoint path")});
+  }
+  if (has_branches) {
+    legend.push_back({[ink](const Canvas& c, double x, double y) {
+                        FillCircle(c, {x + 14, y + 7}, 4, ink, Color{1, 1, 1}, 1.0);
+                      },
+                      pick("Pj: waypoint at checkpoint j+1 (most probable branch)",
+                           "Pj: waypoint at τ(j+1)")});
+  }
+  if (options.show_reach_circles && decides) {
+    legend.push_back({[ink](const Canvas& c, double x, double y) {
+                        cairo_arc(c.cr(), x + 14, y + 7, 6.5, 0, 2 * std::numbers::pi);
+                        cairo_set_line_width(c.cr(), 1.0);
+                        c.SetColor(ink.WithAlpha(0.5));
+                        cairo_stroke(c.cr());
+                      },
+                      pick("reach circle until the next checkpoint", "reach circle")});
+  }
+  legend.push_back({[&style](const Canvas& c, double x, double y) {
+                      RouteSample(c, style, x, y, true);
+                    },
+                    pick("route at an outcome; % = chance it is completed and reported",
+                         "route, % completed")});
+  if (!plan.evaluation.finishes.empty()) {
+    legend.push_back({[&style](const Canvas& c, double x, double y) {
+                        RouteSample(c, style, x, y, false);
+                      },
+                      pick("sent to finish before the next checkpoint", "sent to finish")});
+  }
+  if (shading && !compact) {
+    for (LegendEntry& entry : PreferenceLegend(style, s)) legend.push_back(std::move(entry));
+  }
+  return legend;
+}
+
+// The box [lo, hi] of everything drawn, reach circles included, with a margin.
+std::pair<Eigen::Vector2d, Eigen::Vector2d> PlanBounds(const Plan& plan,
+                                                       const RenderOptions& options) {
+  const Scenario& s = plan.scenario;
+  const BeliefTree& tree = plan.tree;
+  Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
+  Eigen::Vector2d hi = -lo;
+  auto include = [&](const Eigen::Vector2d& p, double r) {
+    lo = lo.cwiseMin(p - Eigen::Vector2d::Constant(r));
+    hi = hi.cwiseMax(p + Eigen::Vector2d::Constant(r));
+  };
+  for (const Robot& robot : s.robots) include(robot.start, 0);
+  for (const Destination& d : s.destinations) include(d.position, 0);
+  for (int id : tree.decision_nodes()) {
+    const BeliefNode& node = tree.node(id);
+    if (node.probability < options.min_probability) continue;
+    for (int i = 0; i < s.num_robots(); ++i) {
+      if (!Contains(node.alive, i)) continue;
+      const Eigen::Vector2d at = PositionAt(s, tree, plan.policy, id, i);
+      include(at, options.show_reach_circles && tree.FinishDestination(id, i) < 0
+                      ? ReachRadius(s, tree, id, i)
+                      : 0.0);
+      include(plan.policy.waypoint(node.decision_index, i), 0);
+    }
+  }
+  // Everything at one point (robots on their destinations): show a unit square around it.
+  double span = (hi - lo).maxCoeff();
+  if (!(span > 1e-9 * (1 + lo.cwiseAbs().maxCoeff()))) span = 1.0;
+  lo -= Eigen::Vector2d::Constant(0.08 * span);
+  hi += Eigen::Vector2d::Constant(0.08 * span);
+  return {lo, hi};
+}
+
+// What every drawing step of the map needs.
+struct PlanView {
+  const Plan& plan;
+  const RenderOptions& options;
+  const Style& style;
+  const Canvas& canvas;
+  Axes axes;
+  LabelPlacer placer;
+
+  const Scenario& s() const { return plan.scenario; }
+  const BeliefTree& tree() const { return plan.tree; }
+  // Decision nodes at least options.min_probability likely.
+  std::vector<int> ShownNodes() const {
+    std::vector<int> shown;
+    for (int id : plan.tree.decision_nodes()) {
+      if (plan.tree.node(id).probability >= options.min_probability) shown.push_back(id);
+    }
+    return shown;
+  }
+  Eigen::Vector2d At(int node, int robot) const {
+    return axes.ToScreen(PositionAt(plan.scenario, plan.tree, plan.policy, node, robot));
+  }
+  Eigen::Vector2d Waypoint(int node, int robot) const {
+    return axes.ToScreen(plan.policy.waypoint(plan.tree.node(node).decision_index, robot));
+  }
+  Eigen::Vector2d Destination(int j) const {
+    return axes.ToScreen(plan.scenario.destinations[j].position);
+  }
+  Rect TextSize(const std::string& text) const {
+    return canvas.MeasureText(text, 0, 0, style.label_font, HAlign::kLeft, VAlign::kTop, true);
+  }
+};
+
+// The arrow head toward a destination marker at b from a (pixels): its tip just short of the
+// marker, shortened when a starts close by so that it never points back past a; none when a is
+// on the marker. Returns the tip and the head's length.
+std::optional<std::pair<Eigen::Vector2d, double>> HeadTowards(const PlanView& v,
+                                                              const Eigen::Vector2d& a,
+                                                              const Eigen::Vector2d& b) {
+  const double length = (b - a).norm();
+  const double half = v.style.destination_half;
+  if (!(length > half + 1)) return std::nullopt;
+  const double back = std::min(half + 3, length - 1);
+  const Eigen::Vector2d tip = b - (b - a) / length * back;
+  return std::make_pair(tip, std::min(v.style.arrow_head, length - back));
+}
+
+// Where each robot can be at the next checkpoint, from every decision node.
+void DrawReachCircles(const PlanView& v) {
+  cairo_t* cr = v.canvas.cr();
+  const double unit = v.axes.XScale();  // pixels per unit length
+  for (int id : v.ShownNodes()) {
+    const BeliefNode& node = v.tree().node(id);
+    for (int i = 0; i < v.s().num_robots(); ++i) {
+      if (!Contains(node.alive, i) || v.tree().FinishDestination(id, i) >= 0) continue;
+      const Eigen::Vector2d c = v.At(id, i);
+      cairo_new_sub_path(cr);
+      cairo_arc(cr, c.x(), c.y(), ReachRadius(v.s(), v.tree(), id, i) * unit, 0,
+                2 * std::numbers::pi);
+      // Faint for unlikely knowledge states: big trees stack dozens of circles.
+      v.canvas.SetColor(RobotColor(i).WithAlpha(0.06 * node.probability));
+      cairo_fill_preserve(cr);
+      cairo_set_line_width(cr, 1.0);
+      v.canvas.SetColor(RobotColor(i).WithAlpha(0.12 + 0.48 * node.probability));
+      cairo_stroke(cr);
+    }
+  }
+}
+
+// Routes at the outcomes: dashed arrows, the arrow head short of the destination marker.
+void DrawRoutes(const PlanView& v, const std::vector<DrawnRoute>& routes) {
+  cairo_t* cr = v.canvas.cr();
+  const double head = v.style.arrow_head;
+  for (const DrawnRoute& route : routes) {
+    const Color color = RobotColor(route.robot);
+    const Eigen::Vector2d a = v.axes.ToScreen(route.from);
+    const Eigen::Vector2d b = v.Destination(route.destination);
+    const Eigen::Vector2d d = b - a;
+    const auto arrow = HeadTowards(v, a, b);
+    if (!arrow) continue;
+    const auto [tip, length] = *arrow;
+    // The dashes run into the head; none when the head alone spans the way.
+    if ((tip - a).norm() > length) {
+      const double dash[] = {6.0, 4.0};
+      cairo_set_dash(cr, dash, 2, 0);
+      cairo_set_line_width(cr, 1.5);
+      cairo_set_line_cap(cr, CAIRO_LINE_CAP_BUTT);
+      v.canvas.SetColor(color.WithAlpha(0.85));
+      StrokeLine(v.canvas, a, tip - d.normalized() * (6 * length / head));
+      cairo_set_dash(cr, nullptr, 0, 0);
+    }
+    DrawArrowHead(v.canvas, tip, d, length, color.WithAlpha(0.9));
+  }
+}
+
+// One stroke per decision node and alive robot, width and opacity growing with the node's
+// probability, then a dot at every waypoint that is not a finish. The bevel join marks the
+// segments (see render.h).
+void DrawWaypointSegments(const PlanView& v) {
+  cairo_t* cr = v.canvas.cr();
+  cairo_set_line_join(cr, CAIRO_LINE_JOIN_BEVEL);
+  cairo_set_line_cap(cr, CAIRO_LINE_CAP_ROUND);
+  for (int id : v.ShownNodes()) {
+    const BeliefNode& node = v.tree().node(id);
+    for (int i = 0; i < v.s().num_robots(); ++i) {
+      if (!Contains(node.alive, i)) continue;
+      const Eigen::Vector2d a = v.At(id, i);
+      const Eigen::Vector2d b = v.Waypoint(id, i);
+      cairo_set_line_width(cr, 1.2 + 3.3 * node.probability);
+      v.canvas.SetColor(RobotColor(i).WithAlpha(0.35 + 0.65 * node.probability));
+      StrokeLine(v.canvas, a, b);
+      if (v.tree().FinishDestination(id, i) >= 0) {
+        if (const auto arrow = HeadTowards(v, a, b)) {
+          DrawArrowHead(v.canvas, arrow->first, b - a, arrow->second, RobotColor(i));
+        }
+      }
+    }
+  }
+  cairo_set_line_join(cr, CAIRO_LINE_JOIN_MITER);
+  cairo_set_line_cap(cr, CAIRO_LINE_CAP_BUTT);
+  for (int id : v.ShownNodes()) {
+    const BeliefNode& node = v.tree().node(id);
+    for (int i = 0; i < v.s().num_robots(); ++i) {
+      if (!Contains(node.alive, i) || v.tree().FinishDestination(id, i) >= 0) continue;
+      FillCircle(v.canvas, v.Waypoint(id, i), 2.5 + 2.0 * node.probability, RobotColor(i),
+                 Color{1, 1, 1}, 1.0);
+    }
+  }
+}
+
+// Robot i's start: a disc, or its slice of one shared with the robots that start there too
+// (robots at one start would otherwise hide each other).
+void DrawStart(const PlanView& v, int i, const Eigen::Vector2d& c) {
+  const Scenario& s = v.s();
+  std::vector<int> sharing;
+  for (int other = 0; other < s.num_robots(); ++other) {
+    if ((s.robots[other].start - s.robots[i].start).norm() <=
+        1e-9 * (1 + s.robots[i].start.norm())) {
+      sharing.push_back(other);
+    }
+  }
+  const double r = v.style.start_radius;
+  if (sharing.size() == 1) {
+    FillCircle(v.canvas, c, r, RobotColor(i), v.style.ink, 1.5);
+    return;
+  }
+  const double slice = 2 * std::numbers::pi / static_cast<double>(sharing.size());
+  const auto k = static_cast<double>(std::find(sharing.begin(), sharing.end(), i) - sharing.begin());
+  cairo_t* cr = v.canvas.cr();
+  cairo_new_path(cr);
+  cairo_move_to(cr, c.x(), c.y());
+  // Slightly larger, so the slices read as one marker split between the robots.
+  cairo_arc(cr, c.x(), c.y(), r + 1.5, -std::numbers::pi / 2 + k * slice,
+            -std::numbers::pi / 2 + (k + 1) * slice);
+  cairo_close_path(cr);
+  v.canvas.SetColor(RobotColor(i));
+  cairo_fill_preserve(cr);
+  cairo_set_line_width(cr, 1.5);
+  v.canvas.SetColor(v.style.ink);
+  cairo_stroke(cr);
+}
+
+// Robot starts and destinations with their names.
+void DrawStartsAndDestinations(PlanView& v) {
+  const Scenario& s = v.s();
+  const double half = v.style.destination_half;
+  for (int i = 0; i < s.num_robots(); ++i) {
+    const Eigen::Vector2d c = v.axes.ToScreen(s.robots[i].start);
+    DrawStart(v, i, c);
+    v.placer.Block(Rect{c.x() - 8, c.y() - 8, 16, 16});
+  }
+  for (int j = 0; j < s.num_destinations(); ++j) {
+    const Eigen::Vector2d c = v.Destination(j);
+    DrawDestinationMarker(v.canvas, v.style, c, half);
+    v.placer.Block(Rect{c.x() - 8, c.y() - 8, 16, 16});
+  }
+  for (int i = 0; i < s.num_robots(); ++i) {
+    const Eigen::Vector2d c = v.axes.ToScreen(s.robots[i].start);
+    const std::string& name = s.robots[i].name;
+    const Rect size = v.TextSize(name);
+    const Rect box = v.placer.Place(AroundPoint(c, size.w + 2, size.h, 8), v.axes.area);
+    v.canvas.DrawText(name, box.x + 1, box.y, v.style.label_font,
+                      RobotColor(i).Mix(v.style.ink, 0.35), HAlign::kLeft, VAlign::kTop, true);
+  }
+  for (int j = 0; j < s.num_destinations(); ++j) {
+    const Destination& d = s.destinations[j];
+    const Eigen::Vector2d c = v.Destination(j);
+    const std::string text = fmt::format("{}  M = {}", d.name, Trimmed(d.reward));
+    const Rect size = v.TextSize(text);
+    std::vector<Rect> candidates = {{c.x() - size.w / 2, c.y() + half + 4, size.w, size.h},
+                                    {c.x() - size.w / 2, c.y() - half - 4 - size.h, size.w, size.h}};
+    for (const Rect& r : AroundPoint(c, size.w, size.h, 10)) candidates.push_back(r);
+    const Rect box = v.placer.Place(candidates, v.axes.area);
+    v.canvas.DrawText(text, box.x, box.y, v.style.label_font, v.style.ink, HAlign::kLeft,
+                      VAlign::kTop, true);
+  }
+}
+
+// "P j" beside the waypoints of each robot's most probable branch (the thesis' P0, P1, ...).
+void DrawBranchLabels(PlanView& v, const std::vector<std::vector<int>>& branches) {
+  // Automatic: about this many labels per robot, so that large k does not pile them up.
+  constexpr std::size_t kAutomaticLabels = 8;
+  for (int i = 0; i < v.s().num_robots(); ++i) {
+    const std::size_t n = branches[i].size();
+    const std::size_t every = v.options.label_every > 0
+                                  ? static_cast<std::size_t>(v.options.label_every)
+                                  : std::max<std::size_t>(1, (n + kAutomaticLabels - 1) /
+                                                                 kAutomaticLabels);
+    for (std::size_t at = 0; at < n; ++at) {
+      const int id = branches[i][at];
+      if ((at % every != 0 && at + 1 != n) ||
+          v.tree().node(id).probability < v.options.min_probability) {
+        continue;
+      }
+      const Eigen::Vector2d c = v.Waypoint(id, i);
+      const std::string text = fmt::format("P{}", v.tree().node(id).checkpoint);
+      const Rect size = v.TextSize(text);
+      const Rect box = v.placer.Place(AroundPoint(c, size.w, size.h, 4), v.axes.area);
+      v.canvas.DrawText(text, box.x, box.y, v.style.label_font,
+                        RobotColor(i).Mix(v.style.ink, 0.35), HAlign::kLeft, VAlign::kTop, true);
+    }
+  }
+}
+
+// A completion probability to write on its route.
+struct RouteLabel {
+  int robot;
+  Eigen::Vector2d from, to;
+  double probability;
+};
+
+// Every route's and finish's label, most likely first so they get the best places.
+std::vector<RouteLabel> RouteLabels(const PlanView& v, const std::vector<DrawnRoute>& routes) {
+  std::vector<RouteLabel> labels;
+  for (const DrawnRoute& route : routes) {
+    labels.push_back({route.robot, v.axes.ToScreen(route.from), v.Destination(route.destination),
+                      route.completion_probability});
+  }
+  for (const Outcome& finish : v.plan.evaluation.finishes) {
+    for (const Route& route : finish.routes) {
+      if (route.completion_probability < v.options.min_probability) continue;
+      labels.push_back({route.robot, v.At(finish.node, route.robot),
+                        v.Destination(route.destination), route.completion_probability});
+    }
+  }
+  std::stable_sort(labels.begin(), labels.end(), [](const RouteLabel& a, const RouteLabel& b) {
+    return a.probability > b.probability;
+  });
+  return labels;
+}
+
+void DrawRouteLabels(PlanView& v, const std::vector<DrawnRoute>& routes) {
+  const std::vector<RouteLabel> labels = RouteLabels(v, routes);
+  // Every line a label could be mistaken for: the routes and the waypoint segments.
+  std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> lines;
+  for (const RouteLabel& label : labels) lines.emplace_back(label.from, label.to);
+  for (int id : v.ShownNodes()) {
+    for (int i = 0; i < v.s().num_robots(); ++i) {
+      if (Contains(v.tree().node(id).alive, i)) lines.emplace_back(v.At(id, i), v.Waypoint(id, i));
+    }
+  }
+  // The few most probable labels are always written; past them, crowded ones are left out.
+  constexpr std::size_t kAlwaysLabelled = 8;
+  constexpr std::size_t kMaxLinesChecked = 4000;  // beyond, placement would get slow
+  for (std::size_t k = 0; k < labels.size(); ++k) {
+    if (static_cast<int>(k) >= v.options.max_route_labels) break;
+    const RouteLabel& label = labels[k];
+    const std::string text = Percent(label.probability);
+    // A label must sit nearer its own route than any other line, or it reads as theirs.
+    auto unambiguous = [&](const Rect& box) {
+      if (lines.size() > kMaxLinesChecked) return true;
+      const Eigen::Vector2d centre(box.x + box.w / 2, box.y + box.h / 2);
+      const double own = DistanceToSegment(centre, label.from, label.to);
+      for (std::size_t other = 0; other < lines.size(); ++other) {
+        if (other != k &&
+            DistanceToSegment(centre, lines[other].first, lines[other].second) < own + 2) {
+          return false;
+        }
+      }
+      return true;
+    };
+    const Rect size = v.TextSize(text);
+    const std::vector<Rect> candidates = AlongSegment(label.from, label.to, size.w + 8, size.h + 3);
+    const std::optional<Rect> placed = k < kAlwaysLabelled
+                                           ? v.placer.Place(candidates, v.axes.area, unambiguous)
+                                           : v.placer.TryPlace(candidates, v.axes.area, unambiguous);
+    if (!placed) continue;
+    const Color color = RobotColor(label.robot);
+    v.canvas.DrawLabel(text, *placed, v.style.label_font, color.Mix(v.style.ink, 0.45),
+                       color.WithAlpha(0.8));
+  }
+}
+
+}  // namespace
+
+void DrawPlanFigure(const Canvas& canvas, const Plan& plan, const RenderOptions& options) {
+  const Style style = FigureStyle(options);
+  const Scenario& s = plan.scenario;
+  const std::vector<DrawnRoute> routes = MergedRoutes(plan, options.min_probability);
+  const std::vector<std::vector<int>> branches = MostProbableBranches(plan);
+  const auto [lo, hi] = PlanBounds(plan, options);
+  const bool shading = options.show_hyperbola && s.num_destinations() >= 2 && s.num_robots() > 0;
+  const bool has_branches = std::any_of(branches.begin(), branches.end(),
+                                        [](const std::vector<int>& b) { return !b.empty(); });
+  // The full legend if it fits on the canvas, else the compact one, else as much of it as fits.
+  std::vector<LegendEntry> legend =
+      PlanLegend(plan, options, style, shading, has_branches, false);
+  const Eigen::Vector2d extent = (hi - lo).cwiseMax(1e-9);
+  MapLayout layout = LayOutMapAndLegend(canvas, style, legend, extent);
+  auto fits = [&] { return layout.legend.bottom() <= canvas.height() - 4.0; };
+  if (!fits()) {
+    legend = PlanLegend(plan, options, style, shading, has_branches, true);
+    layout = LayOutMapAndLegend(canvas, style, legend, extent);
+  }
+  while (!fits() && legend.size() > 1) {
+    legend.pop_back();
+    layout = LayOutMapAndLegend(canvas, style, legend, extent);
+  }
+  PlanView v{plan, options, style, canvas, EqualScaleAxes(layout.map, lo, hi), {}};
+  const std::vector<double> x_ticks = NiceTicks(v.axes.x_min, v.axes.x_max, 8);
+  const std::vector<double> y_ticks = NiceTicks(v.axes.y_min, v.axes.y_max, 8);
+
+  if (shading) DrawPreferenceShading(canvas, style, v.axes, s);
+  DrawGrid(canvas, v.axes, x_ticks, y_ticks);
+  cairo_t* cr = canvas.cr();
+  cairo_save(cr);
+  cairo_rectangle(cr, layout.map.x, layout.map.y, layout.map.w, layout.map.h);
+  cairo_clip(cr);
+  if (options.show_reach_circles) DrawReachCircles(v);
+  DrawRoutes(v, routes);
+  DrawWaypointSegments(v);
+  DrawStartsAndDestinations(v);
+  DrawBranchLabels(v, branches);
+  DrawRouteLabels(v, routes);
+  cairo_restore(cr);
+  DrawFrame(canvas, v.axes, x_ticks, y_ticks, "x", "y");
+
+  DrawTitle(canvas, style,
+            TitleText(options, fmt::format("{}: expected reward {:.4f}",
+                                           s.name.empty() ? "plan" : s.name,
+                                           plan.evaluation.expected_reward)),
+            PlanSubtitle(s));
+  DrawLegend(canvas, legend, layout.legend.x, layout.legend.y, layout.legend.w,
+             layout.legend_columns);
+}
+
+}  // namespace hedge::internal

@@ -1,0 +1,413 @@
+// The sweep figure (thesis Figure 13): on the left the watched robot's first waypoint for every
+// swept value over its reach circle and the preference shading; on the right the expected
+// reward and the waypoint's angle against the swept value, jumps marked.
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "render/figures.h"
+#include "render/layout.h"
+#include "render/preference_shading.h"
+
+namespace hedge::internal {
+namespace {
+
+std::string SweepAxisLabel(const SweepResult& sweep) {
+  const Scenario& s = sweep.scenario;
+  switch (sweep.spec.parameter) {
+    case SweepParameter::kSurvival:
+      return fmt::format("{}'s probability of being alive at τ = {}", s.robots[sweep.target].name,
+                         Trimmed(s.checkpoints.back()));
+    case SweepParameter::kFailureRate:
+      return fmt::format("{}'s failure rate", s.robots[sweep.target].name);
+    case SweepParameter::kReward:
+      return fmt::format("reward of {}", s.destinations[sweep.target].name);
+    case SweepParameter::kCheckpoint:
+      return fmt::format("checkpoint time τ{}", sweep.spec.checkpoint);
+  }
+  return "parameter";
+}
+
+bool HasFirstWaypoint(const SweepResult& sweep) {
+  return std::any_of(sweep.points.begin(), sweep.points.end(),
+                     [](const SweepPoint& p) { return p.first_waypoint.allFinite(); });
+}
+
+// The swept quantity in the thesis' notation: p, lambda or M(d).
+std::string SweepSymbol(const SweepResult& sweep) {
+  switch (sweep.spec.parameter) {
+    case SweepParameter::kSurvival:
+      return "p";
+    case SweepParameter::kFailureRate:
+      return "λ";
+    case SweepParameter::kReward:
+      return fmt::format("M({})", sweep.scenario.destinations[sweep.target].name);
+    case SweepParameter::kCheckpoint:
+      return fmt::format("τ{}", sweep.spec.checkpoint);
+  }
+  return "value";
+}
+
+// Angle of each waypoint around the watched robot's start, in degrees, unwrapped so that a
+// smooth move stays smooth across +-180.
+std::vector<double> WaypointAngles(const SweepResult& sweep) {
+  const Eigen::Vector2d start = sweep.scenario.robots[sweep.watched].start;
+  std::vector<double> angles;
+  double previous = std::numeric_limits<double>::quiet_NaN();
+  for (const SweepPoint& point : sweep.points) {
+    const Eigen::Vector2d d = point.first_waypoint - start;
+    if (!d.allFinite() || d.norm() < 1e-12) {
+      angles.push_back(std::numeric_limits<double>::quiet_NaN());
+      continue;
+    }
+    double angle = std::atan2(d.y(), d.x()) * 180 / std::numbers::pi;
+    if (std::isfinite(previous)) angle += 360 * std::round((previous - angle) / 360);
+    angles.push_back(angle);
+    previous = angle;
+  }
+  return angles;
+}
+
+// What the panels of the sweep figure share.
+struct SweepView {
+  const SweepResult& sweep;
+  const RenderOptions& options;
+  const Style& style;
+  const Canvas& canvas;
+  double p_lo = 0.0;
+  double p_hi = 1.0;
+  std::string x_label;
+
+  const Scenario& s() const { return sweep.scenario; }
+  Color Shade(double p) const {
+    return Colormap(p_hi > p_lo ? (p - p_lo) / (p_hi - p_lo) : 0.5);
+  }
+  Rect TextSize(const std::string& text) const {
+    return canvas.MeasureText(text, 0, 0, style.label_font, HAlign::kLeft, VAlign::kTop, true);
+  }
+};
+
+// The map's axes: zoomed on the watched robot's reach circle, where the point moves (Figure 13).
+Axes SweepMapAxes(const SweepView& v, const Rect& area) {
+  const Scenario& s = v.s();
+  const int watched = v.sweep.watched;
+  const double radius =
+      s.num_checkpoints() > 0 ? s.robots[watched].speed * s.checkpoints.front() : 0.0;
+  Eigen::Vector2d lo = s.robots[watched].start - Eigen::Vector2d::Constant(radius);
+  Eigen::Vector2d hi = s.robots[watched].start + Eigen::Vector2d::Constant(radius);
+  for (const SweepPoint& point : v.sweep.points) {
+    if (!point.first_waypoint.allFinite()) continue;
+    lo = lo.cwiseMin(point.first_waypoint);
+    hi = hi.cwiseMax(point.first_waypoint);
+  }
+  if (!(radius > 0)) {
+    for (const Destination& d : s.destinations) {
+      lo = lo.cwiseMin(d.position);
+      hi = hi.cwiseMax(d.position);
+    }
+  }
+  const double span = std::max((hi - lo).maxCoeff(), 1e-6);
+  lo -= Eigen::Vector2d::Constant(0.3 * span);
+  hi += Eigen::Vector2d::Constant(0.3 * span);
+  return EqualScaleAxes(area, lo, hi);
+}
+
+// The dashed red arrow of a jump on the map, from the waypoint before it to the one after.
+void DrawJumpArrow(const SweepView& v, const Axes& map, const SweepJump& jump) {
+  const Eigen::Vector2d a = map.ToScreen(jump.before);
+  const Eigen::Vector2d b = map.ToScreen(jump.after);
+  if (!((b - a).norm() > 14)) return;
+  cairo_t* cr = v.canvas.cr();
+  const double dash[] = {5.0, 3.0};
+  cairo_set_dash(cr, dash, 2, 0);
+  cairo_set_line_width(cr, 1.6);
+  v.canvas.SetColor(v.style.alert);
+  StrokeLine(v.canvas, a, b - (b - a).normalized() * 9);
+  cairo_set_dash(cr, nullptr, 0, 0);
+  DrawArrowHead(v.canvas, b - (b - a).normalized() * 2, b - a, 10, v.style.alert);
+}
+
+// Destinations, named; one outside the view is an arrow at the edge pointing at it.
+void DrawSweepDestinations(const SweepView& v, const Axes& map, const Eigen::Vector2d& start,
+                           LabelPlacer* placer) {
+  const Scenario& s = v.s();
+  const Rect& area = map.area;
+  auto in_view = [&](const Eigen::Vector2d& p) {
+    return p.x() >= area.x && p.x() <= area.right() && p.y() >= area.y && p.y() <= area.bottom();
+  };
+  for (int j = 0; j < s.num_destinations(); ++j) {
+    const Destination& d = s.destinations[j];
+    Eigen::Vector2d c = map.ToScreen(d.position);
+    if (!in_view(c)) {
+      // Where the line from the start towards d leaves the view (inset).
+      const Eigen::Vector2d dir = c - start;
+      double t = 1.0;
+      constexpr double kInset = 14;
+      if (dir.x() != 0) {
+        t = std::min(
+            t, ((dir.x() > 0 ? area.right() - kInset : area.x + kInset) - start.x()) / dir.x());
+      }
+      if (dir.y() != 0) {
+        t = std::min(
+            t, ((dir.y() > 0 ? area.bottom() - kInset : area.y + kInset) - start.y()) / dir.y());
+      }
+      c = start + std::max(t, 0.0) * dir;
+      DrawArrowHead(v.canvas, c, dir, 14, v.style.ink);
+      placer->Block(Rect{c.x() - 8, c.y() - 8, 16, 16});
+    }
+    const bool swept = v.sweep.spec.parameter == SweepParameter::kReward && j == v.sweep.target;
+    const std::string text =
+        swept ? fmt::format("{}  M = {} … {}", d.name, Trimmed(v.p_lo), Trimmed(v.p_hi))
+              : fmt::format("{}  M = {}", d.name, Trimmed(d.reward));
+    const Rect size = v.TextSize(text);
+    std::vector<Rect> candidates = {{c.x() - size.w / 2, c.y() + 10, size.w, size.h}};
+    for (const Rect& r : AroundPoint(c, size.w, size.h, 9)) candidates.push_back(r);
+    const Rect box = placer->Place(candidates, area);
+    v.canvas.DrawText(text, box.x, box.y, v.style.label_font, v.style.ink, HAlign::kLeft,
+                      VAlign::kTop, true);
+  }
+}
+
+// Left: the map with the reach circle, starts, destinations and the waypoints.
+void DrawSweepMap(const SweepView& v, const Axes& map) {
+  const Scenario& s = v.s();
+  const int watched = v.sweep.watched;
+  const bool robot_swept = v.sweep.spec.parameter == SweepParameter::kSurvival ||
+                           v.sweep.spec.parameter == SweepParameter::kFailureRate;
+  cairo_t* cr = v.canvas.cr();
+  const double radius =
+      s.num_checkpoints() > 0 ? s.robots[watched].speed * s.checkpoints.front() : 0.0;
+  const Eigen::Vector2d start = map.ToScreen(s.robots[watched].start);
+  if (v.options.show_reach_circles && radius > 0) {
+    cairo_new_sub_path(cr);
+    cairo_arc(cr, start.x(), start.y(), radius * map.XScale(), 0, 2 * std::numbers::pi);
+    cairo_set_line_width(cr, 1.2);
+    v.canvas.SetColor(RobotColor(watched).WithAlpha(0.7));
+    cairo_stroke(cr);
+  }
+  LabelPlacer placer;
+  for (const Destination& d : s.destinations) {
+    const Eigen::Vector2d c = map.ToScreen(d.position);
+    DrawDestinationMarker(v.canvas, v.style, c, 6);
+    placer.Block(Rect{c.x() - 7, c.y() - 7, 14, 14});
+  }
+  if (robot_swept) {
+    const Eigen::Vector2d c = map.ToScreen(s.robots[v.sweep.target].start);
+    FillCircle(v.canvas, c, 6, RobotColor(v.sweep.target), v.style.ink, 1.2);
+    placer.Block(Rect{c.x() - 7, c.y() - 7, 14, 14});
+  }
+  FillCircle(v.canvas, start, 6.5, RobotColor(watched), v.style.ink, 1.2);
+  placer.Block(Rect{start.x() - 7, start.y() - 7, 14, 14});
+  for (const SweepJump& jump : v.sweep.jumps) DrawJumpArrow(v, map, jump);
+  for (const SweepPoint& point : v.sweep.points) {
+    if (!point.first_waypoint.allFinite()) continue;
+    FillCircle(v.canvas, map.ToScreen(point.first_waypoint), 4.2, v.Shade(point.parameter),
+               v.style.ink.WithAlpha(0.6), 0.6);
+  }
+  DrawSweepDestinations(v, map, start, &placer);
+  std::vector<int> named = {watched};
+  if (robot_swept) named.push_back(v.sweep.target);
+  for (int i : named) {
+    const Eigen::Vector2d c = map.ToScreen(s.robots[i].start);
+    if (!(c.x() >= map.area.x && c.x() <= map.area.right() && c.y() >= map.area.y &&
+          c.y() <= map.area.bottom())) {
+      continue;
+    }
+    const Rect size = v.TextSize(s.robots[i].name);
+    const Rect box = placer.Place(AroundPoint(c, size.w, size.h, 8), map.area);
+    v.canvas.DrawText(s.robots[i].name, box.x, box.y, v.style.label_font,
+                      RobotColor(i).Mix(v.style.ink, 0.35), HAlign::kLeft, VAlign::kTop, true);
+  }
+}
+
+// The colour bar under the map: which colour is which swept value.
+void DrawColourBar(const SweepView& v, const Rect& map_area) {
+  cairo_t* cr = v.canvas.cr();
+  const Rect bar{map_area.x + 40, map_area.bottom() + 50, map_area.w - 80, 12};
+  cairo_pattern_t* gradient = cairo_pattern_create_linear(bar.x, 0, bar.right(), 0);
+  for (int k = 0; k <= 8; ++k) {
+    const Color c = Colormap(k / 8.0);
+    cairo_pattern_add_color_stop_rgb(gradient, k / 8.0, c.r, c.g, c.b);
+  }
+  cairo_rectangle(cr, bar.x, bar.y, bar.w, bar.h);
+  cairo_set_source(cr, gradient);
+  cairo_fill(cr);
+  cairo_pattern_destroy(gradient);
+  const double font = v.style.tick_font;
+  v.canvas.DrawText(Trimmed(v.p_lo), bar.x - 6, bar.y + bar.h / 2, font, v.style.ink,
+                    HAlign::kRight, VAlign::kMiddle);
+  v.canvas.DrawText(Trimmed(v.p_hi), bar.right() + 6, bar.y + bar.h / 2, font, v.style.ink,
+                    HAlign::kLeft, VAlign::kMiddle);
+  v.canvas.DrawText(fmt::format("{}'s first waypoint, coloured by the swept value",
+                                v.s().robots[v.sweep.watched].name),
+                    bar.x + bar.w / 2, bar.bottom() + 5, font, v.style.ink, HAlign::kCenter,
+                    VAlign::kTop);
+}
+
+// One panel of values against the swept parameter; `break_at_jump` lifts the pen across the
+// jump, `colour_points` colours the points by value as on the map.
+Axes DrawSweepPanel(const SweepView& v, const Rect& area, const std::vector<double>& values,
+                    std::string_view y_label, bool break_at_jump, bool colour_points) {
+  const Canvas& canvas = v.canvas;
+  cairo_t* cr = canvas.cr();
+  double y_lo = std::numeric_limits<double>::infinity();
+  double y_hi = -y_lo;
+  for (double value : values) {
+    if (std::isfinite(value)) {
+      y_lo = std::min(y_lo, value);
+      y_hi = std::max(y_hi, value);
+    }
+  }
+  if (!std::isfinite(y_lo)) {
+    y_lo = 0;
+    y_hi = 1;
+  }
+  NiceRange(&y_lo, &y_hi);
+  Axes axes;
+  axes.area = area;
+  axes.x_min = v.p_lo;
+  axes.x_max = v.p_hi;
+  axes.y_min = y_lo;
+  axes.y_max = y_hi;
+  const std::vector<double> x_ticks = NiceTicks(v.p_lo, v.p_hi, 5);
+  const std::vector<double> y_ticks = NiceTicks(y_lo, y_hi, 5);
+  DrawGrid(canvas, axes, x_ticks, y_ticks);
+  cairo_save(cr);
+  cairo_rectangle(cr, area.x, area.y, area.w, area.h);
+  cairo_clip(cr);
+  for (const SweepJump& jump : v.sweep.jumps) {
+    const double dash[] = {3.0, 3.0};
+    cairo_set_dash(cr, dash, 2, 0);
+    cairo_set_line_width(cr, 1.2);
+    canvas.SetColor(v.style.alert.WithAlpha(0.8));
+    const double x = axes.X(jump.parameter());
+    StrokeLine(canvas, {x, area.y}, {x, area.bottom()});
+    cairo_set_dash(cr, nullptr, 0, 0);
+  }
+  cairo_set_line_width(cr, 1.6);
+  cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
+  canvas.SetColor(v.style.ink.WithAlpha(0.8));
+  const std::vector<SweepPoint>& points = v.sweep.points;
+  bool pen_down = false;
+  for (std::size_t k = 0; k < values.size(); ++k) {
+    if (!std::isfinite(values[k])) {
+      pen_down = false;
+      continue;
+    }
+    const double x = axes.X(points[k].parameter);
+    const double y = axes.Y(values[k]);
+    // A jump lies between the two neighbouring values that bracket it: lift the pen there.
+    const bool across_jump =
+        break_at_jump && k > 0 &&
+        std::any_of(v.sweep.jumps.begin(), v.sweep.jumps.end(), [&](const SweepJump& jump) {
+          return points[k - 1].parameter <= jump.low && points[k].parameter >= jump.high;
+        });
+    if (!pen_down || across_jump) {
+      cairo_move_to(cr, x, y);
+    } else {
+      cairo_line_to(cr, x, y);
+    }
+    pen_down = true;
+  }
+  cairo_stroke(cr);
+  for (std::size_t k = 0; k < values.size(); ++k) {
+    if (!std::isfinite(values[k])) continue;
+    const Eigen::Vector2d c(axes.X(points[k].parameter), axes.Y(values[k]));
+    FillCircle(canvas, c, 3.2, colour_points ? v.Shade(points[k].parameter) : v.style.ink,
+               v.style.ink.WithAlpha(0.6), colour_points ? 0.6 : 0.0);
+  }
+  cairo_restore(cr);
+  DrawFrame(canvas, axes, x_ticks, y_ticks, v.x_label, y_label);
+  return axes;
+}
+
+// "jump at p ≈ 0.653" in a corner beside the jump line that no point of the curve (nor another
+// jump's label) covers.
+void DrawJumpLabel(const SweepView& v, const Axes& angle_axes, const SweepJump& jump,
+                   LabelPlacer& corners) {
+  const double jump_at = jump.parameter();
+  const std::string text = fmt::format("jump at {} ≈ {:.3f}", SweepSymbol(v.sweep), jump_at);
+  const Rect size = v.TextSize(text);
+  const double w = size.w + 8;
+  const double h = size.h + 4;
+  const double x = angle_axes.X(jump_at);
+  const Rect& panel = angle_axes.area;
+  const Rect box = corners.Place({{x + 6, panel.y + 6, w, h},
+                                  {x - 6 - w, panel.y + 6, w, h},
+                                  {x + 6, panel.bottom() - 6 - h, w, h},
+                                  {x - 6 - w, panel.bottom() - 6 - h, w, h},
+                                  {x + 6, panel.y + (panel.h - h) / 2, w, h},
+                                  {x - 6 - w, panel.y + (panel.h - h) / 2, w, h}},
+                                 panel);
+  v.canvas.DrawLabel(text, box, v.style.label_font, HexColor("#b01c1c"),
+                     v.style.alert.WithAlpha(0.8));
+}
+
+}  // namespace
+
+void DrawSweepFigure(const Canvas& canvas, const SweepResult& sweep, const RenderOptions& options) {
+  const Style style = FigureStyle(options);
+  const SweepView v{sweep,   options, style, canvas, sweep.points.front().parameter,
+                    sweep.points.back().parameter, SweepAxisLabel(sweep)};
+  const Scenario& s = sweep.scenario;
+  const std::string& watched_name = s.robots[sweep.watched].name;
+
+  // Left: the map.
+  const Margins& m = style.sweep;
+  const double width = canvas.width();
+  const double height = canvas.height();
+  const double map_width = std::floor(width * 0.5);
+  const Rect map_area{m.left, m.top, map_width - m.left - m.right, height - m.top - m.bottom};
+  const Axes map = SweepMapAxes(v, map_area);
+  const std::vector<double> mx_ticks = NiceTicks(map.x_min, map.x_max, 6);
+  const std::vector<double> my_ticks = NiceTicks(map.y_min, map.y_max, 6);
+  // A reward sweep moves the hyperbola itself: no single shading is right then.
+  const bool shading = options.show_hyperbola && s.num_destinations() >= 2 &&
+                       sweep.spec.parameter != SweepParameter::kReward;
+  if (shading) DrawPreferenceShading(canvas, style, map, s);
+  DrawGrid(canvas, map, mx_ticks, my_ticks);
+  cairo_t* cr = canvas.cr();
+  cairo_save(cr);
+  cairo_rectangle(cr, map_area.x, map_area.y, map_area.w, map_area.h);
+  cairo_clip(cr);
+  DrawSweepMap(v, map);
+  cairo_restore(cr);
+  DrawFrame(canvas, map, mx_ticks, my_ticks, "x", "y");
+  DrawColourBar(v, map_area);
+
+  // Right: expected reward (top) and the waypoint's angle (bottom) against the value.
+  constexpr double kPanelGap = 58;  // between the panels, for the upper one's axis labels
+  const double right_x = map_width + 64;
+  const double right_w = width - right_x - 24;
+  const double panel_h = (height - m.top - 60 - kPanelGap) / 2.0;
+  const Rect top{right_x, m.top, right_w, panel_h};
+  const Rect bottom{right_x, m.top + panel_h + kPanelGap, right_w, panel_h};
+  std::vector<double> rewards;
+  for (const SweepPoint& point : sweep.points) rewards.push_back(point.expected_reward);
+  DrawSweepPanel(v, top, rewards, "expected reward", false, false);
+  const std::vector<double> angles = WaypointAngles(sweep);
+  const Axes angle_axes = DrawSweepPanel(
+      v, bottom, angles, fmt::format("{}'s first waypoint: angle (°)", watched_name), true, true);
+  LabelPlacer corners;
+  for (std::size_t k = 0; k < angles.size(); ++k) {
+    if (!std::isfinite(angles[k])) continue;
+    corners.Block({angle_axes.X(sweep.points[k].parameter) - 5, angle_axes.Y(angles[k]) - 5, 10, 10});
+  }
+  for (const SweepJump& jump : sweep.jumps) DrawJumpLabel(v, angle_axes, jump, corners);
+  std::vector<std::string> jumps_at;
+  for (const SweepJump& jump : sweep.jumps) jumps_at.push_back(fmt::format("{:.4f}", jump.parameter()));
+
+  DrawTitle(canvas, style,
+            TitleText(options,
+                      fmt::format("{}: sweeping {}", s.name.empty() ? "sweep" : s.name, v.x_label)),
+            fmt::format("{} values; {}'s first waypoint {}", sweep.points.size(), watched_name,
+                        !jumps_at.empty() ? fmt::format("jumps at {}", fmt::join(jumps_at, ", "))
+                        : HasFirstWaypoint(sweep) ? "moves without a jump"
+                                                  : "does not exist (no decision at time 0)"));
+}
+
+}  // namespace hedge::internal

@@ -1,0 +1,69 @@
+// The figure options that hedge render and hedge sweep share.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include <stdexcept>
+#include <string>
+
+#include "hedge/planner.h"
+#include "hedge/render/render.h"
+
+namespace hedge::cli {
+
+struct FigureArguments {
+  RenderOptions options;
+  std::string title;
+  CLI::Option* title_option = nullptr;
+  bool no_hyperbola = false;
+  bool no_reach_circles = false;
+  Planner::Options planner;
+
+  void AddTo(CLI::App* command) {
+    command->add_option("--max-starts", planner.max_starts, "starting assignments to try per plan")
+        ->capture_default_str()
+        ->check(CLI::PositiveNumber);
+    command
+        ->add_option("--width", options.width,
+                     "image width in pixels (points for PDF), at least 480 x --font-scale")
+        ->capture_default_str()
+        ->check(CLI::Range(1, 20000));
+    command
+        ->add_option("--height", options.height,
+                     "image height in pixels (points for PDF), at least 360 x --font-scale")
+        ->capture_default_str()
+        ->check(CLI::Range(1, 20000));
+    command
+        ->add_option("--font-scale", options.font_scale,
+                     "multiply fonts, lines and margins (0.5 fits a 252 x 180 pt PDF column)")
+        ->capture_default_str();
+    title_option = command->add_option(
+        "--title", title, "title (default: scenario and expected reward; \"\" for none)");
+    command->add_option("--min-probability", options.min_probability,
+                        "hide branches, routes and labels less probable than this")
+        ->capture_default_str();
+    command->add_option("--label-every", options.label_every,
+                        "write Pj at every n-th waypoint of a branch (0: automatic)")
+        ->capture_default_str();
+    command->add_flag("--no-hyperbola", no_hyperbola,
+                      "do not shade where a lone robot prefers each destination");
+    command->add_flag("--no-reach-circles", no_reach_circles, "do not draw the reach circles");
+  }
+  RenderOptions Options() const {
+    RenderOptions out = options;
+    if (title_option != nullptr && title_option->count() > 0) out.title = title;
+    out.show_hyperbola = !no_hyperbola;
+    out.show_reach_circles = !no_reach_circles;
+    return out;
+  }
+  // A usage error (exit 2) before anything is planned: prints the first bad option.
+  bool Usable() const {
+    std::string why;
+    if (Options().IsValid(&why)) return true;
+    fmt::print(stderr, "error: {}\n", why);
+    return false;
+  }
+};
+
+}  // namespace hedge::cli
