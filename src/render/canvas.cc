@@ -523,6 +523,21 @@ std::optional<Rect> LabelPlacer::TryPlace(const std::vector<Rect>& candidates, c
 Rect LabelPlacer::Place(const std::vector<Rect>& candidates, const Rect& bounds,
                         const std::function<bool(const Rect&)>& acceptable) {
   if (std::optional<Rect> free = TryPlace(candidates, bounds, acceptable)) return *free;
+  // Nothing free nearby: the first candidate moved outward ring by ring, so that a label
+  // rather sits a little off than on top of another.
+  constexpr double kRing = 8.0;
+  constexpr int kRings = 6;
+  const Rect& first = candidates.front();
+  for (int ring = 1; ring <= kRings; ++ring) {
+    for (const auto& [dx, dy] : {std::pair{0, 1}, {0, -1}, {1, 0}, {-1, 0}, {1, 1}, {-1, 1},
+                                 {1, -1}, {-1, -1}}) {
+      const Rect moved{first.x + dx * ring * kRing, first.y + dy * ring * kRing, first.w, first.h};
+      if (Crowding(moved, taken_, bounds) == 0.0) {
+        taken_.push_back(moved);
+        return moved;
+      }
+    }
+  }
   const Rect* best = &candidates.front();
   double least = std::numeric_limits<double>::infinity();
   for (const Rect& candidate : candidates) {

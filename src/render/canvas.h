@@ -178,7 +178,8 @@ double LegendHeight(const Canvas& canvas, const std::vector<LegendEntry>& entrie
 
 // Places text boxes so they do not overlap: Place() takes candidate boxes in order of
 // preference and returns the first that is free, inside `bounds` and `acceptable` (e.g. not
-// nearer another curve than its own); failing that the first free one, else the least crowded.
+// nearer another curve than its own); failing that the first free one, then the first moved
+// outward up to 48 px, else the least crowded.
 class LabelPlacer {
  public:
   void Block(const Rect& box) { taken_.push_back(box); }

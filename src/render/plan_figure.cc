@@ -72,8 +72,17 @@ std::vector<std::vector<int>> MostProbableBranches(const Plan& plan) {
 }
 
 std::string PlanSubtitle(const Scenario& s) {
+  // A long list is abbreviated to its first three and its last.
+  constexpr int kListed = 6;
   std::vector<std::string> checkpoints;
-  for (double t : s.checkpoints) checkpoints.push_back(Trimmed(t));
+  for (int j = 0; j < s.num_checkpoints(); ++j) {
+    if (s.num_checkpoints() > kListed && j == 3) {
+      checkpoints.push_back(fmt::format("… ({} in all)", s.num_checkpoints()));
+      j = s.num_checkpoints() - 2;
+      continue;
+    }
+    checkpoints.push_back(Trimmed(s.checkpoints[j]));
+  }
   std::string survival;
   if (!s.checkpoints.empty()) {
     for (int i = 0; i < s.num_robots(); ++i) {
