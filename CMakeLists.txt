@@ -76,7 +76,8 @@ add_library(hedge_core
   src/planner/subtree_search.cc
   src/planner/surrogate.cc
   src/analysis/simulate.cc
-  src/sweep.cc
+  src/analysis/sweep.cc
+  src/analysis/preference_region.cc
   # Atomic file writes have no dependency and every layer that writes files uses them.
   src/io.cc
 )
@@ -84,8 +85,13 @@ add_library(hedge_io
   src/json.cc
 )
 add_library(hedge_render
-  src/canvas.cc
-  src/render.cc
+  src/render/canvas.cc
+  src/render/layout.cc
+  src/render/preference_shading.cc
+  src/render/plan_figure.cc
+  src/render/sweep_figure.cc
+  src/render/convergence_figure.cc
+  src/render/render.cc
 )
 # The version, from project() above, for the library and the CLI.
 configure_file(cmake/version.h.in ${PROJECT_BINARY_DIR}/include/hedge/version.h @ONLY)
@@ -125,6 +131,7 @@ add_executable(hedge_cli
   tools/plan_command.cc
   tools/simulate_command.cc
   tools/render_command.cc
+  tools/sweep_command.cc
 )
 set_target_properties(hedge_cli PROPERTIES OUTPUT_NAME hedge)
 target_compile_options(hedge_cli PRIVATE ${HEDGE_WARNINGS})

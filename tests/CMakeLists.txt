@@ -37,6 +37,8 @@ target_include_directories(planner_internals_test PRIVATE ${PROJECT_SOURCE_DIR}/
 target_include_directories(leaf_rules_test PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
 # render_test decodes the PNGs it makes with Cairo itself.
 target_link_libraries(render_test PRIVATE PkgConfig::CAIRO)
+# ... and draws figures on recording canvases, through the private render/ headers.
+target_include_directories(render_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
 
 # The CLI is tested as a user runs it: exit codes and messages on good and bad files.
 add_test(NAME cli_test
