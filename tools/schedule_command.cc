@@ -10,7 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_common.h"
-#include "hedge/render.h"
+#include "hedge/render/render.h"
 #include "hedge/render/schedule_figure.h"
 #include "hedge/schedule.h"
 #include "plan_text.h"

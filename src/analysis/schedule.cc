@@ -437,11 +437,11 @@ ScheduleOptimizer::Result ScheduleOptimizer::Optimize(const Scenario& scenario,
       nested.push_back(0.5 * ((coarser.empty() ? 0.0 : coarser.back()) + horizon));
       nested = search.BoxFor(count).Project(nested);
       const auto solved = evaluator.Solve(nested, false, true);
-      if (solved->value > best.value) best = {nested, solved->value};
-      row.nested = true;
       notes.push_back(fmt::format(
           "count {}: the search ended at {:.9g}, below count {}'s {:.9g}; took the nested schedule "
           "({:.9g})", count, best.value, count - 1, coarser_value, solved->value));
+      if (solved->value > best.value) best = {nested, solved->value};
+      row.nested = true;
     }
     row.best = {evaluator.Checkpoints(best.times), best.value};
     row.net_reward = best.value - options_.cost * (count - 1);

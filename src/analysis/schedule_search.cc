@@ -73,7 +73,12 @@ Plan ScheduleEvaluator::SolveWithPlanner(const FreeTimes& times, int threads) co
   options.num_threads = std::max(1, threads);
   // The inner solve ends with the search (its plan is still drivable and exactly valued).
   const double left = stop_.SecondsLeft();
-  if (std::isfinite(left)) options.max_solve_seconds = std::clamp(left, 1e-3, options.max_solve_seconds);
+  if (std::isfinite(left)) {
+    const double budget = std::max(left, 1e-3);
+    // A planner budget of 0 means no limit.
+    options.max_solve_seconds =
+        options.max_solve_seconds > 0 ? std::min(budget, options.max_solve_seconds) : budget;
+  }
   return Planner(options).Solve(scenario);
 }
 

@@ -8,7 +8,7 @@
 
 #include <fmt/format.h>
 
-#include "canvas.h"
+#include "render/canvas.h"
 #include "hedge/io.h"
 
 namespace hedge {
@@ -22,14 +22,11 @@ using internal::Rect;
 
 const Color kInk = internal::HexColor("#222222");
 
-void Line(const Canvas& canvas, double x0, double y0, double x1, double y1) {
-  cairo_move_to(canvas.cr(), x0, y0);
-  cairo_line_to(canvas.cr(), x1, y1);
-  cairo_stroke(canvas.cr());
-}
-
 void Title(const Canvas& canvas, const RenderOptions& options, const std::string& fallback) {
-  canvas.DrawText(options.title.empty() ? fallback : options.title, canvas.width() / 2.0, 36,
+  // No title given: the figure's own; an empty one: none.
+  const std::string title = options.title.value_or(fallback);
+  if (title.empty()) return;
+  canvas.DrawText(title, canvas.width() / 2.0, 36,
                   internal::kTitleFont, kInk, internal::HAlign::kCenter, internal::VAlign::kBaseline, true);
 }
 
@@ -48,7 +45,7 @@ LegendEntry LineEntry(const Color& color, bool dashed, std::string label) {
             cairo_set_dash(c.cr(), dash, dashed ? 2 : 0, 0);
             cairo_set_line_width(c.cr(), 2.0);
             c.SetColor(color);
-            Line(c, x, y + 7, x + 28, y + 7);
+            internal::StrokeLine(c, {x, y + 7}, {x + 28, y + 7});
             cairo_set_dash(c.cr(), nullptr, 0, 0);
           },
           std::move(label)};
@@ -158,7 +155,7 @@ void DrawLandscape(const Canvas& canvas, const ScheduleOptimizer::Result& result
     cairo_set_dash(canvas.cr(), dash, 2, 0);
     cairo_set_line_width(canvas.cr(), 1.2);
     canvas.SetColor(kInk.WithAlpha(0.6));
-    Line(canvas, x, axes.area.y, x, axes.area.bottom());
+    internal::StrokeLine(canvas, {x, axes.area.y}, {x, axes.area.bottom()});
     cairo_set_dash(canvas.cr(), nullptr, 0, 0);
     canvas.DrawText("scenario's own", x + 4, axes.area.y + 16, internal::kTickFont, kInk);
   }
@@ -209,8 +206,8 @@ void DrawHeatMap(const Canvas& canvas, const ScheduleOptimizer::Result& result,
     const double x = axes.X(result.given->checkpoints[0]), y = axes.Y(result.given->checkpoints[1]);
     cairo_set_line_width(canvas.cr(), 2.0);
     canvas.SetColor(internal::HexColor("#ffffff"));
-    Line(canvas, x - 6, y - 6, x + 6, y + 6);
-    Line(canvas, x - 6, y + 6, x + 6, y - 6);
+    internal::StrokeLine(canvas, {x - 6, y - 6}, {x + 6, y + 6});
+    internal::StrokeLine(canvas, {x - 6, y + 6}, {x + 6, y - 6});
     canvas.DrawText("scenario's own", x + 8, y - 8, internal::kTickFont, internal::HexColor("#ffffff"));
   }
   Marker(canvas, axes.X(result.best.checkpoints[0]), axes.Y(result.best.checkpoints[1]),

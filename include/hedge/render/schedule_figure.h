@@ -5,7 +5,7 @@
 #include <string>
 #include <string_view>
 
-#include "hedge/render.h"
+#include "hedge/render/render.h"
 #include "hedge/schedule.h"
 
 namespace hedge {
