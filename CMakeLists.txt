@@ -78,6 +78,8 @@ add_library(hedge_core
   src/analysis/simulate.cc
   src/analysis/sweep.cc
   src/analysis/preference_region.cc
+  src/analysis/schedule.cc
+  src/analysis/schedule_search.cc
   # Atomic file writes have no dependency and every layer that writes files uses them.
   src/io.cc
 )
@@ -92,6 +94,7 @@ add_library(hedge_render
   src/render/sweep_figure.cc
   src/render/convergence_figure.cc
   src/render/render.cc
+  src/render/schedule_figure.cc
 )
 # The version, from project() above, for the library and the CLI.
 configure_file(cmake/version.h.in ${PROJECT_BINARY_DIR}/include/hedge/version.h @ONLY)
@@ -132,6 +135,7 @@ add_executable(hedge_cli
   tools/simulate_command.cc
   tools/render_command.cc
   tools/sweep_command.cc
+  tools/schedule_command.cc
 )
 set_target_properties(hedge_cli PROPERTIES OUTPUT_NAME hedge)
 target_compile_options(hedge_cli PRIVATE ${HEDGE_WARNINGS})

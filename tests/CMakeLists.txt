@@ -22,6 +22,7 @@ set(HEDGE_TESTS
   degenerate_test
   validation_test
   stop_condition_test
+  schedule_test
 )
 foreach(name IN LISTS HEDGE_TESTS)
   add_executable(${name} ${name}.cc)
@@ -55,3 +56,7 @@ if(HEDGE_INSTALL AND NOT HEDGE_SANITIZE)
     COMMAND ${CMAKE_COMMAND} -E env BUILD=${PROJECT_BINARY_DIR} SOURCE=${CMAKE_CURRENT_SOURCE_DIR}/consumer
             bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.sh)
 endif()
+# hedge schedule through the CLI: output, JSON, figures, bad input.
+add_test(NAME schedule_cli_test
+  COMMAND ${CMAKE_COMMAND} -E env HEDGE=$<TARGET_FILE:hedge_cli> SCENARIOS=${PROJECT_SOURCE_DIR}/scenarios
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/schedule_cli_test.sh)
