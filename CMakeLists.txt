@@ -11,6 +11,14 @@ option(HEDGE_BUILD_TESTS "Build hedge's tests" ${HEDGE_MASTER_PROJECT})
 option(HEDGE_BUILD_BENCHMARKS "Build hedge's Google Benchmark suite" ${HEDGE_MASTER_PROJECT})
 option(HEDGE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(HEDGE_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (needs clang; see tools/fuzz)" OFF)
+# The Python package (python/): on when pybind11 is found. Debian's /usr/bin/python3 is the
+# default interpreter (a pyenv python3 on PATH does not see Debian's numpy and dask).
+if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter for the hedge package")
+endif()
+set(PYBIND11_FINDPYTHON ON)
+find_package(pybind11 CONFIG QUIET)
+option(HEDGE_BUILD_PYTHON "Build the hedge Python package (needs pybind11)" ${pybind11_FOUND})
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -68,6 +76,10 @@ if(HEDGE_SANITIZE)
   target_sources(hedge INTERFACE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src/sanitizer_defaults.cc>)
 endif()
 target_compile_features(hedge PUBLIC cxx_std_20)
+# The Python module links this static library into a shared object.
+if(HEDGE_BUILD_PYTHON)
+  set_target_properties(hedge PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endif()
 target_compile_options(hedge PRIVATE -Wall -Wextra -Wpedantic)
 target_include_directories(hedge PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
@@ -108,6 +120,9 @@ install(FILES ${PROJECT_BINARY_DIR}/hedge-config.cmake ${PROJECT_BINARY_DIR}/hed
 if(HEDGE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(HEDGE_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()
 if(HEDGE_BUILD_BENCHMARKS)
   add_subdirectory(bench)

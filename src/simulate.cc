@@ -437,38 +437,131 @@ double Simulator::Reward(std::span<const double> failure_times) const {
   });
 }
 
-Simulator::Summary Simulator::Run(const Options& options) const {
-  const auto start = internal::Clock::now();
+namespace internal {
+namespace {
+
+// Run adds trials up in blocks whose size depends on the trial count only, never on the threads
+// or on how the blocks are shared out: each block's sums, combined in block order, give the
+// same bits however the blocks were run.
+std::int64_t BlockSize(std::int64_t trials) {
+  return std::max<std::int64_t>(4096, (trials + 65535) / 65536);
+}
+
+// Sums are of (reward - shift), shift a pilot estimate of the mean (the first 256 trials), so
+// that the variance from sums of squares does not cancel catastrophically.
+double PilotShift(const Simulator& simulator, std::uint64_t seed, std::int64_t trials) {
+  double shift = 0.0;
+  const std::int64_t pilot = std::min<std::int64_t>(trials, 256);
+  for (std::int64_t t = 0; t < pilot; ++t) shift += simulator.Trial(seed, t);
+  return shift / static_cast<double>(pilot);
+}
+
+// Runs whole blocks of one run: the block's (sum, squares) of (reward - shift) and, at every
+// running-average point inside it, the block-local sum so far (partial[q] for point q).
+struct BlockRunner {
+  const SimulationProgram& p;
+  std::uint64_t key;
+  double shift;
+  std::int64_t trials;
+  std::int64_t block_size;
+  const std::vector<std::int64_t>& points;
+
+  void RunTrials(std::int64_t begin, std::int64_t end, double& sum, double& squares) const {
+    const int n = p.num_robots;
+    std::uint64_t draw[32];
+    for (std::int64_t t = begin; t < end; ++t) {
+      for (int i = 0; i < n; ++i) draw[i] = Draw(key, t, n, i);
+      const double x = p.Walk([&](const SimulationProgram::Test& test) {
+        return draw[test.robot] < test.threshold;
+      }) - shift;
+      sum += x;
+      squares += x * x;
+    }
+  }
+  std::int64_t BlockEnd(std::int64_t b) const { return std::min(trials, (b + 1) * block_size); }
+  void RunBlock(std::int64_t b, double& sum, double& squares, std::vector<double>& partial) const {
+    const std::int64_t begin = b * block_size;
+    const std::int64_t end = BlockEnd(b);
+    sum = 0.0;
+    squares = 0.0;
+    std::int64_t at = begin;
+    auto q = std::upper_bound(points.begin(), points.end(), begin);
+    for (; q != points.end() && *q <= end; ++q) {
+      RunTrials(at, *q, sum, squares);
+      at = *q;
+      partial[q - points.begin()] = sum;
+    }
+    RunTrials(at, end, sum, squares);
+  }
+};
+
+// The summary of the first `leading` blocks (every trial when leading == number of blocks),
+// from the blocks' sums combined in block order. Timing and message are the caller's.
+Simulator::Summary Summarise(const Simulator::Options& options, double shift, std::int64_t block_size,
+                             std::int64_t leading, std::span<const double> sums,
+                             std::span<const double> squares_of_blocks,
+                             const std::vector<std::int64_t>& points,
+                             const std::vector<double>& partial) {
+  const std::int64_t trials = options.trials;
+  const std::int64_t ran = std::min(trials, leading * block_size);
+  Simulator::Summary summary;
+  summary.requested_trials = trials;
+  summary.trials = ran;
+  summary.seed = options.seed;
+  double sum = 0.0, squares = 0.0;
+  std::size_t q = 0;
+  for (std::int64_t b = 0; b < leading; ++b) {
+    const std::int64_t end = std::min(trials, (b + 1) * block_size);
+    for (; q < points.size() && points[q] <= end; ++q) {
+      summary.running_average.push_back(
+          {points[q], shift + (sum + partial[q]) / static_cast<double>(points[q])});
+    }
+    sum += sums[b];
+    squares += squares_of_blocks[b];
+  }
+  const double count = static_cast<double>(ran);
+  summary.mean = shift + sum / count;
+  if (ran > 1) {
+    const double variance = std::max(0.0, (squares - sum * sum / count) / (count - 1.0));
+    summary.standard_deviation = std::sqrt(variance);
+    summary.standard_error = summary.standard_deviation / std::sqrt(count);
+  }
+  constexpr double kZ95 = 1.959963984540054;
+  summary.ci95 = {summary.mean - kZ95 * summary.standard_error,
+                  summary.mean + kZ95 * summary.standard_error};
+  if (options.running_average_points > 0 &&
+      (summary.running_average.empty() || summary.running_average.back().trial != ran)) {
+    summary.running_average.push_back({ran, summary.mean});
+  }
+  return summary;
+}
+
+void CheckOptions(const Simulator::Options& options) {
   if (std::string why; !options.IsValid(&why)) {
     throw std::invalid_argument(fmt::format("Simulator::Options: {}", why));
   }
-  const internal::SimulationProgram& p = *program_;
+}
+
+}  // namespace
+}  // namespace internal
+
+Simulator::Summary Simulator::Run(const Options& options) const {
+  const auto start = internal::Clock::now();
+  internal::CheckOptions(options);
   const std::int64_t trials = options.trials;
-  const std::uint64_t key = internal::StreamKey(options.seed);
-  // Blocks depend on the trial count only, never on the threads: each block's sums, combined
-  // in block order, give the same bits however the blocks were shared out.
-  const std::int64_t block_size = std::max<std::int64_t>(4096, (trials + 65535) / 65536);
-  const std::int64_t num_blocks = (trials + block_size - 1) / block_size;
+  const std::int64_t block_size = internal::BlockSize(trials);
+  const std::int64_t num_blocks = NumBlocks(trials);
   int threads = options.threads > 0 ? options.threads
                                     : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   threads = static_cast<int>(std::min<std::int64_t>(threads, num_blocks));
 
-  // Sums are of (reward - shift), shift a pilot estimate of the mean, so that the variance
-  // from sums of squares does not cancel catastrophically.
-  double shift = 0.0;
-  {
-    const std::int64_t pilot = std::min<std::int64_t>(trials, 256);
-    for (std::int64_t t = 0; t < pilot; ++t) shift += Trial(options.seed, t);
-    shift /= static_cast<double>(pilot);
-  }
-
+  const double shift = internal::PilotShift(*this, options.seed, trials);
   const std::vector<std::int64_t> points = internal::LogSpacedPoints(trials, options.running_average_points);
-  struct Block {
-    double sum = 0.0;     // of (reward - shift)
-    double squares = 0.0;  // of (reward - shift)^2
-    bool done = false;
-  };
-  std::vector<Block> blocks(static_cast<std::size_t>(num_blocks));
+  const internal::BlockRunner runner{*program_, internal::StreamKey(options.seed), shift, trials,
+                                     block_size, points};
+  std::vector<double> sums(static_cast<std::size_t>(num_blocks), 0.0);
+  std::vector<double> squares(static_cast<std::size_t>(num_blocks), 0.0);
+  std::vector<char> done(static_cast<std::size_t>(num_blocks), 0);
   // partial[q]: block-local sum up to running-average point q, inside the block holding it.
   std::vector<double> partial(points.size(), 0.0);
 
@@ -479,37 +572,15 @@ Simulator::Summary Simulator::Run(const Options& options) const {
   std::mutex mutex;
   std::condition_variable finished;
 
-  const int n = p.num_robots;
-  auto run_trials = [&](std::int64_t begin, std::int64_t end, double& sum, double& squares) {
-    std::uint64_t draw[32];
-    for (std::int64_t t = begin; t < end; ++t) {
-      for (int i = 0; i < n; ++i) draw[i] = internal::Draw(key, t, n, i);
-      const double x = p.Walk([&](const internal::SimulationProgram::Test& test) {
-        return draw[test.robot] < test.threshold;
-      }) - shift;
-      sum += x;
-      squares += x * x;
-    }
-  };
   auto worker = [&]() {
     for (;;) {
       const std::int64_t b = next_block.fetch_add(1, std::memory_order_relaxed);
       // Block 0 always runs, so that a stopped run still has trials; a block claimed after a
       // stop is dropped, and only the leading run of finished blocks is reported.
       if (b >= num_blocks || (b > 0 && stop.load(std::memory_order_relaxed))) break;
-      const std::int64_t begin = b * block_size;
-      const std::int64_t end = std::min(trials, begin + block_size);
-      double sum = 0.0, squares = 0.0;
-      std::int64_t at = begin;
-      auto q = std::upper_bound(points.begin(), points.end(), begin);
-      for (; q != points.end() && *q <= end; ++q) {
-        run_trials(at, *q, sum, squares);
-        at = *q;
-        partial[q - points.begin()] = sum;
-      }
-      run_trials(at, end, sum, squares);
-      blocks[b] = {sum, squares, true};
-      trials_done.fetch_add(end - begin, std::memory_order_relaxed);
+      runner.RunBlock(b, sums[b], squares[b], partial);
+      done[b] = 1;
+      trials_done.fetch_add(runner.BlockEnd(b) - b * block_size, std::memory_order_relaxed);
     }
     if (workers_left.fetch_sub(1) == 1) {
       const std::lock_guard<std::mutex> lock(mutex);
@@ -550,43 +621,14 @@ Simulator::Summary Simulator::Run(const Options& options) const {
   if (callback_error) std::rethrow_exception(callback_error);
 
   std::int64_t leading = 0;
-  while (leading < num_blocks && blocks[leading].done) ++leading;
-  const std::int64_t ran = std::min(trials, leading * block_size);
+  while (leading < num_blocks && done[leading]) ++leading;
+  Summary summary = internal::Summarise(options, shift, block_size, leading, sums, squares, points, partial);
+  const std::int64_t ran = summary.trials;
   if (ran == trials) termination = SimulationTermination::kCompleted;
-
-  Summary summary;
   summary.termination = termination;
-  summary.requested_trials = trials;
-  summary.trials = ran;
-  summary.seed = options.seed;
   summary.threads = threads;
-  double sum = 0.0, squares = 0.0;
-  std::size_t q = 0;
-  for (std::int64_t b = 0; b < leading; ++b) {
-    const std::int64_t end = std::min(trials, (b + 1) * block_size);
-    for (; q < points.size() && points[q] <= end; ++q) {
-      summary.running_average.push_back(
-          {points[q], shift + (sum + partial[q]) / static_cast<double>(points[q])});
-    }
-    sum += blocks[b].sum;
-    squares += blocks[b].squares;
-  }
-  const double count = static_cast<double>(ran);
-  summary.mean = shift + sum / count;
-  if (ran > 1) {
-    const double variance = std::max(0.0, (squares - sum * sum / count) / (count - 1.0));
-    summary.standard_deviation = std::sqrt(variance);
-    summary.standard_error = summary.standard_deviation / std::sqrt(count);
-  }
-  constexpr double kZ95 = 1.959963984540054;
-  summary.ci95 = {summary.mean - kZ95 * summary.standard_error,
-                  summary.mean + kZ95 * summary.standard_error};
-  if (options.running_average_points > 0 &&
-      (summary.running_average.empty() || summary.running_average.back().trial != ran)) {
-    summary.running_average.push_back({ran, summary.mean});
-  }
   summary.seconds = internal::SecondsSince(start);
-  summary.trials_per_second = summary.seconds > 0.0 ? count / summary.seconds : 0.0;
+  summary.trials_per_second = summary.seconds > 0.0 ? static_cast<double>(ran) / summary.seconds : 0.0;
   switch (termination) {
     case SimulationTermination::kCompleted:
       summary.message = fmt::format("{} trials on {} threads", ran, threads);
@@ -599,6 +641,97 @@ Simulator::Summary Simulator::Run(const Options& options) const {
       summary.message = fmt::format("cancelled after {} of {} trials", ran, trials);
       break;
   }
+  return summary;
+}
+
+std::int64_t Simulator::NumBlocks(std::int64_t trials) {
+  const std::int64_t block_size = internal::BlockSize(trials);
+  return (trials + block_size - 1) / block_size;
+}
+
+Simulator::Share Simulator::RunShare(const Options& options, std::int64_t first_block,
+                                     std::int64_t end_block) const {
+  internal::CheckOptions(options);
+  const std::int64_t num_blocks = NumBlocks(options.trials);
+  if (first_block < 0 || first_block >= end_block || end_block > num_blocks) {
+    throw std::invalid_argument(fmt::format(
+        "Simulator::RunShare: blocks [{}, {}) are not a non-empty range of the {} blocks of {} trials",
+        first_block, end_block, num_blocks, options.trials));
+  }
+  const std::vector<std::int64_t> points =
+      internal::LogSpacedPoints(options.trials, options.running_average_points);
+  Share share;
+  share.first_block = first_block;
+  share.shift = internal::PilotShift(*this, options.seed, options.trials);
+  const internal::BlockRunner runner{*program_, internal::StreamKey(options.seed), share.shift,
+                                     options.trials, internal::BlockSize(options.trials), points};
+  std::vector<double> partial(points.size(), 0.0);
+  for (std::int64_t b = first_block; b < end_block; ++b) {
+    double sum = 0.0, squares = 0.0;
+    runner.RunBlock(b, sum, squares, partial);
+    share.sums.push_back(sum);
+    share.squares.push_back(squares);
+  }
+  const std::int64_t begin = first_block * runner.block_size;
+  const std::int64_t end = runner.BlockEnd(end_block - 1);
+  for (std::size_t q = 0; q < points.size(); ++q) {
+    if (points[q] > begin && points[q] <= end) share.partials.push_back(partial[q]);
+  }
+  return share;
+}
+
+Simulator::Summary Simulator::Combine(const Options& options, const std::vector<Share>& shares) {
+  internal::CheckOptions(options);
+  const std::int64_t trials = options.trials;
+  const std::int64_t block_size = internal::BlockSize(trials);
+  const std::int64_t num_blocks = NumBlocks(trials);
+  const std::vector<std::int64_t> points = internal::LogSpacedPoints(trials, options.running_average_points);
+  std::vector<double> sums(static_cast<std::size_t>(num_blocks), 0.0);
+  std::vector<double> squares(static_cast<std::size_t>(num_blocks), 0.0);
+  std::vector<char> covered(static_cast<std::size_t>(num_blocks), 0);
+  std::vector<double> partial(points.size(), 0.0);
+  double shift = 0.0;
+  for (std::size_t s = 0; s < shares.size(); ++s) {
+    const Share& share = shares[s];
+    const auto count = static_cast<std::int64_t>(share.sums.size());
+    if (share.first_block < 0 || count == 0 || share.first_block + count > num_blocks ||
+        share.squares.size() != share.sums.size() || (s > 0 && share.shift != shift)) {
+      throw std::invalid_argument(fmt::format(
+          "Simulator::Combine: share {} (blocks from {}, {} sums) is not a share of this run of {} "
+          "trials ({} blocks)", s, share.first_block, count, trials, num_blocks));
+    }
+    shift = share.shift;
+    for (std::int64_t i = 0; i < count; ++i) {
+      const std::int64_t b = share.first_block + i;
+      if (covered[b]) {
+        throw std::invalid_argument(fmt::format("Simulator::Combine: block {} is in two shares", b));
+      }
+      covered[b] = 1;
+      sums[b] = share.sums[i];
+      squares[b] = share.squares[i];
+    }
+    const std::int64_t begin = share.first_block * block_size;
+    const std::int64_t end = std::min(trials, (share.first_block + count) * block_size);
+    std::size_t next = 0;
+    for (std::size_t q = 0; q < points.size(); ++q) {
+      if (points[q] <= begin || points[q] > end) continue;
+      if (next >= share.partials.size()) {
+        throw std::invalid_argument(fmt::format(
+            "Simulator::Combine: share {} has {} running-average sums, fewer than its points", s,
+            share.partials.size()));
+      }
+      partial[q] = share.partials[next++];
+    }
+  }
+  for (std::int64_t b = 0; b < num_blocks; ++b) {
+    if (!covered[b]) {
+      throw std::invalid_argument(fmt::format(
+          "Simulator::Combine: block {} of {} is in no share", b, num_blocks));
+    }
+  }
+  Summary summary = internal::Summarise(options, shift, block_size, num_blocks, sums, squares, points, partial);
+  summary.termination = SimulationTermination::kCompleted;
+  summary.message = fmt::format("{} trials in {} shares", trials, shares.size());
   return summary;
 }
 

@@ -101,6 +101,30 @@ class Simulator {
   // !options.IsValid.
   Summary Run(const Options& options) const;
 
+  // One run split over processes or machines (python/hedge/campaign.py). Run adds the trials up
+  // in blocks fixed by options.trials alone, so blocks run anywhere and combined in order give
+  // Run's numbers bit for bit. A share holds the sums of blocks [first_block, first_block +
+  // sums.size()).
+  struct Share {
+    std::int64_t first_block = 0;
+    // The pilot mean (the first 256 trials) every sum is taken about.
+    double shift = 0.0;
+    // Per block, the sums of (reward - shift) and of its square.
+    std::vector<double> sums;
+    std::vector<double> squares;
+    // At each running-average point inside these blocks, in order, its block's sum so far.
+    std::vector<double> partials;
+  };
+  // The number of blocks a run of `trials` trials is added up in.
+  static std::int64_t NumBlocks(std::int64_t trials);
+  // Blocks [first_block, end_block) of Run(options), on the calling thread (options.threads,
+  // max_seconds and progress are not used). Throws std::invalid_argument for an empty range or
+  // one outside the run.
+  Share RunShare(const Options& options, std::int64_t first_block, std::int64_t end_block) const;
+  // Run(options)'s summary (but seconds, threads and message) from shares that cover every
+  // block exactly once, in any order; throws std::invalid_argument naming what does not fit.
+  static Summary Combine(const Options& options, const std::vector<Share>& shares);
+
   // The counted reward of trial `trial` of a run with `seed`: one term of Run's mean.
   double Trial(std::uint64_t seed, std::int64_t trial) const;
   // The failure times trial `trial` of a run with `seed` draws, one per robot; infinity for a

@@ -1,0 +1,369 @@
+"""hedge: plans where failure-prone robots drive between communication checkpoints.
+
+A thin Python layer over hedge's C++ library (the ``_hedge`` extension):
+
+    import hedge
+    scenario = hedge.load_scenario("scenarios/thesis_exp1.yaml")
+    plan = hedge.plan(scenario)
+    plan.expected_reward, plan.waypoints            # a float, a numpy array
+    hedge.simulate(scenario, plan, trials=100_000)  # Monte Carlo check of the exact value
+
+Every function releases the GIL while the C++ code runs; Ctrl-C stops a long plan or
+simulation. Bad scenarios raise :class:`ScenarioError` with the messages of the ``hedge`` CLI.
+Many scenarios at once, locally or on a Dask cluster: :mod:`hedge.campaign`.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass, field, asdict
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+from ._hedge import (  # noqa: F401  (re-exported)
+    Destination,
+    Plan,
+    PlannerSummary,
+    Policy,
+    Robot,
+    Scenario,
+    ScenarioError,
+    failure_rate_from_survival,
+)
+from . import _hedge
+
+__all__ = [
+    "Destination", "Evaluation", "Node", "Outcome", "Plan", "PlannerSummary", "Policy", "Robot",
+    "Route", "Scenario", "ScenarioError", "SimulationResult", "Comparison", "compare", "evaluate",
+    "failure_rate_from_survival", "load_scenario", "plan", "policy", "render", "simulate",
+]
+
+ScenarioLike = Union[Scenario, str, "os.PathLike[str]"]
+
+
+# --- Scenario ------------------------------------------------------------------------------
+
+def load_scenario(path: Union[str, "os.PathLike[str]"]) -> Scenario:
+    """Loads and validates a scenario YAML file (raises ScenarioError listing every problem)."""
+    return _hedge._load_scenario_file(os.fspath(path))
+
+
+def _from_yaml(text: str, source: str = "<string>") -> Scenario:
+    """Parses and validates scenario YAML text; `source` names it in error messages."""
+    return _hedge._parse_scenario(text, source)
+
+
+def _yaml_flow(value: Any) -> str:
+    """`value` (dicts, lists, strings, numbers, booleans) as YAML flow text, numbers exactly."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (int, np.integer)):
+        return str(int(value))
+    if isinstance(value, (float, np.floating)):
+        v = float(value)
+        if math.isnan(v):
+            return ".nan"
+        if math.isinf(v):
+            return ".inf" if v > 0 else "-.inf"
+        return repr(v)
+    if isinstance(value, str):
+        import json
+        return json.dumps(value)  # a JSON string is a YAML double-quoted scalar
+    if isinstance(value, dict):
+        return "{" + ", ".join(f"{_yaml_flow(str(k))}: {_yaml_flow(v)}" for k, v in value.items()) + "}"
+    if isinstance(value, (list, tuple, np.ndarray)):
+        return "[" + ", ".join(_yaml_flow(v) for v in value) + "]"
+    if value is None:
+        return "null"
+    raise TypeError(f"cannot write {type(value).__name__} {value!r} into a scenario")
+
+
+def _to_dict(self: Scenario) -> Dict[str, Any]:
+    """The scenario as the YAML file's mapping (rates as failure_rate): from_dict's inverse."""
+    return {
+        "name": self.name,
+        "time_cost": self.time_cost,
+        "checkpoints": list(self.checkpoints),
+        "robots": [{"name": r.name, "start": [float(r.start[0]), float(r.start[1])],
+                    "speed": r.speed, "failure_rate": r.failure_rate} for r in self.robots],
+        "destinations": [{"name": d.name, "position": [float(d.position[0]), float(d.position[1])],
+                          "reward": d.reward} for d in self.destinations],
+        "robots_may_idle": self.robots_may_idle,
+    }
+
+
+def _from_dict(data: Dict[str, Any], source: str = "<dict>") -> Scenario:
+    """A scenario from the YAML file's mapping (as to_dict gives, or survival: {probability,
+    time} per robot), checked by the same loader as files: the CLI's messages on errors."""
+    data = dict(data)
+    may_idle = data.pop("robots_may_idle", None)
+    scenario = _from_yaml(_yaml_flow(data), source)
+    if may_idle is not None:
+        scenario.robots_may_idle = bool(may_idle)
+    return scenario
+
+
+def _scenario_eq(self: Scenario, other: object) -> bool:
+    return isinstance(other, Scenario) and _to_dict(self) == _to_dict(other)
+
+
+def _scenario_repr(self: Scenario) -> str:
+    return (f"Scenario(name={self.name!r}, {self.num_robots} robots, {self.num_destinations} "
+            f"destinations, checkpoints={list(self.checkpoints)})")
+
+
+Scenario.from_yaml = staticmethod(_from_yaml)
+Scenario.from_dict = staticmethod(_from_dict)
+Scenario.to_dict = _to_dict
+Scenario.__eq__ = _scenario_eq
+Scenario.__hash__ = None
+Scenario.__repr__ = _scenario_repr
+
+
+def _as_scenario(scenario: ScenarioLike) -> Scenario:
+    if isinstance(scenario, Scenario):
+        scenario.check()
+        return scenario
+    if isinstance(scenario, (str, os.PathLike)):
+        return load_scenario(scenario)
+    if isinstance(scenario, dict):
+        return Scenario.from_dict(scenario)
+    raise TypeError(f"expected a hedge.Scenario, a scenario file or a dict, not {type(scenario).__name__}")
+
+
+# --- Plans ---------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Route:
+    robot: str
+    destination: str
+    arrival: float
+    completion_probability: float
+    reward: float
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """A leaf with survivors (or a decision node's finishes): who drives where, and its share."""
+    node: int
+    probability: float
+    contribution: float
+    routes: Tuple[Route, ...]
+
+    @staticmethod
+    def _from(d: Dict[str, Any]) -> "Outcome":
+        return Outcome(d["node"], d["probability"], d["contribution"],
+                       tuple(Route(**r) for r in d["routes"]))
+
+
+@dataclass(frozen=True)
+class Node:
+    """A knowledge state of the belief tree; positions and waypoints map robot names to numpy
+    (x, y) arrays (waypoints only at decision nodes)."""
+    id: int
+    parent: Optional[int]
+    checkpoint: int
+    time: float
+    probability: float
+    kind: str
+    alive: Tuple[str, ...]
+    dead: Tuple[str, ...]
+    finished: Tuple[str, ...]
+    positions: Dict[str, np.ndarray]
+    waypoints: Dict[str, np.ndarray]
+    finishing: Dict[str, str]
+    closed: Tuple[str, ...]
+
+
+def _plan_nodes(self: Plan) -> List[Node]:
+    """Every node of the plan's belief tree, in id order (the CLI's JSON "nodes")."""
+    return [Node(**{**d, "alive": tuple(d["alive"]), "dead": tuple(d["dead"]),
+                    "finished": tuple(d["finished"]), "closed": tuple(d["closed"])})
+            for d in self._nodes()]
+
+
+def _plan_segments(self: Plan) -> Dict[str, np.ndarray]:
+    """Per robot, every decision node's move as segments[robot][i] = [[x0, y0], [x1, y1]]: where
+    the robot is at the node and where it is at the next checkpoint (for plotting)."""
+    positions, waypoints = self.positions, self.waypoints
+    out: Dict[str, List[np.ndarray]] = {r.name: [] for r in self.scenario.robots}
+    for k, node in enumerate(self.decision_nodes):
+        for i, robot in enumerate(self.scenario.robots):
+            if not np.isnan(waypoints[k, i, 0]):
+                out[robot.name].append(np.stack([positions[node, i], waypoints[k, i]]))
+    return {name: np.array(s).reshape(-1, 2, 2) for name, s in out.items()}
+
+
+Plan.nodes = property(_plan_nodes)
+Plan.outcomes = property(lambda self: [Outcome._from(d) for d in self._outcomes()],
+                         doc="every outcome (leaf with survivors) with its routes")
+Plan.finishes = property(lambda self: [Outcome._from(d) for d in self._finishes()],
+                         doc="finishes ordered before the last checkpoint")
+Plan.segments = _plan_segments
+
+
+def plan(scenario: ScenarioLike, **options: Any) -> Plan:
+    """Plans `scenario` (a Scenario or a file). Options are Planner::Options' fields:
+    max_starts, max_alternations, max_solve_seconds (or max_seconds), num_threads (or threads),
+    max_nodes, max_decision_nodes, max_subtree_passes, ... The GIL is released while it runs;
+    Ctrl-C raises KeyboardInterrupt."""
+    return _hedge._plan(_as_scenario(scenario), options)
+
+
+# --- Policies, evaluation ------------------------------------------------------------------
+
+PolicyLike = Union[Plan, Policy, str]
+
+
+def policy(scenario: ScenarioLike, name: str = "plan", **plan_options: Any) -> Policy:
+    """A policy by the CLI's name: "plan" (plans the scenario), "reactive", "fixed" or
+    "straight:ROBOT=DESTINATION"."""
+    s = _as_scenario(scenario)
+    if name == "plan":
+        return plan(s, **plan_options).policy
+    try:
+        return _hedge._baseline(s, name)
+    except ValueError as e:
+        kind = name.split(":", 1)[0]
+        if kind not in ("reactive", "fixed", "straight"):
+            raise ValueError(f"--policy {name}: unknown policy (expected plan, reactive, fixed or "
+                             f"straight:ROBOT=DESTINATION)") from None
+        raise ValueError(f"--policy {name}: {e}") from None
+
+
+def _as_policy(scenario: Scenario, which: PolicyLike) -> Policy:
+    if isinstance(which, Plan):
+        return which.policy
+    if isinstance(which, Policy):
+        return which
+    if isinstance(which, str):
+        return policy(scenario, which)
+    raise TypeError(f"expected a hedge.Plan, hedge.Policy or a policy name, not {type(which).__name__}")
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    expected_reward: float
+    outcomes: Tuple[Outcome, ...]
+    finishes: Tuple[Outcome, ...]
+
+
+def evaluate(scenario: ScenarioLike, plan_or_policy: PolicyLike) -> Evaluation:
+    """The exact expected reward of a plan, policy or named baseline on `scenario` (which may
+    differ from the plan's own in rates, rewards or positions)."""
+    s = _as_scenario(scenario)
+    d = _hedge._evaluate(s, _as_policy(s, plan_or_policy))
+    return Evaluation(d["expected_reward"], tuple(Outcome._from(o) for o in d["outcomes"]),
+                      tuple(Outcome._from(o) for o in d["finishes"]))
+
+
+# --- Simulation ----------------------------------------------------------------------------
+
+def _z_score(mean: float, exact: float, standard_error: float) -> float:
+    """(mean - exact) / se, as `hedge simulate` prints it; 0 or +-inf when se is 0."""
+    if standard_error > 0.0:
+        return (mean - exact) / standard_error
+    difference = mean - exact
+    if abs(difference) <= 1e-9 * max(1.0, abs(exact)):
+        return 0.0
+    return math.copysign(math.inf, difference)
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    """A Monte Carlo run of one policy against its exact expected reward (`hedge simulate`)."""
+    scenario: str
+    policy: str
+    trials: int
+    requested_trials: int
+    seed: int
+    mean: float
+    standard_deviation: float
+    standard_error: float
+    ci95: Tuple[float, float]
+    exact_expected_reward: float
+    z: float
+    termination: str
+    message: str
+    threads: int = 0
+    seconds: float = 0.0
+    trials_per_second: float = 0.0
+    running_average: Tuple[Tuple[int, float], ...] = field(default=(), repr=False)
+
+    # The numbers that do not depend on how or where the run was done.
+    _NUMBERS = ("scenario", "policy", "trials", "requested_trials", "seed", "mean",
+                "standard_deviation", "standard_error", "ci95", "exact_expected_reward", "z",
+                "termination", "running_average")
+
+    def numbers(self) -> Dict[str, Any]:
+        """Every field that must agree between two runs of the same work (not the timing)."""
+        return {k: getattr(self, k) for k in self._NUMBERS}
+
+    def to_record(self) -> Dict[str, Any]:
+        record = asdict(self)
+        record.pop("running_average")
+        record["ci95_low"], record["ci95_high"] = record.pop("ci95")
+        return record
+
+    @staticmethod
+    def _from(scenario: Scenario, policy_name: str, exact: float, d: Dict[str, Any]) -> "SimulationResult":
+        return SimulationResult(
+            scenario=scenario.name, policy=policy_name, trials=d["trials"],
+            requested_trials=d["requested_trials"], seed=d["seed"], mean=d["mean"],
+            standard_deviation=d["standard_deviation"], standard_error=d["standard_error"],
+            ci95=tuple(d["ci95"]), exact_expected_reward=exact,
+            z=_z_score(d["mean"], exact, d["standard_error"]), termination=d["termination"],
+            message=d["message"], threads=d["threads"], seconds=d["seconds"],
+            trials_per_second=d["trials_per_second"],
+            running_average=tuple(tuple(p) for p in d["running_average"]))
+
+
+def simulate(scenario: ScenarioLike, policy: PolicyLike = "plan", *, trials: int = 1_000_000,
+             seed: int = 1, threads: int = 0, running_average_points: int = 0,
+             max_seconds: float = 0.0) -> SimulationResult:
+    """Simulates `policy` (a Plan, a Policy, or a name: "plan", "reactive", "fixed",
+    "straight:ROBOT=DESTINATION") on `scenario` and scores it exactly. Trial t's failures
+    depend only on (seed, t): the numbers never depend on `threads` (0: every hardware thread)."""
+    s = _as_scenario(scenario)
+    p = _as_policy(s, policy)
+    exact = _hedge._evaluate(s, p)["expected_reward"]
+    d = _hedge._simulate(s, p, trials, seed, threads, running_average_points, max_seconds)
+    return SimulationResult._from(s, p.name, exact, d)
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """`hedge compare`: the plan and the standard baselines, simulated with one seed."""
+    scenario: str
+    rows: Tuple[SimulationResult, ...]
+
+    def gain_over_reactive(self, row: SimulationResult) -> float:
+        reactive = next((r.exact_expected_reward for r in self.rows if r.policy == "reactive"), 0.0)
+        return row.exact_expected_reward - reactive
+
+    def to_records(self) -> List[Dict[str, Any]]:
+        return [{**r.to_record(), "gain_over_reactive": self.gain_over_reactive(r)} for r in self.rows]
+
+
+def compare(scenario: ScenarioLike, *, trials: int = 1_000_000, seed: int = 1, threads: int = 0,
+            **plan_options: Any) -> Comparison:
+    """The plan against the baselines (reactive, fixed, straight:...), as `hedge compare`."""
+    s = _as_scenario(scenario)
+    policies = [plan(s, **plan_options).policy] + [_hedge._baseline(s, n) for n in _hedge._standard_baselines(s)]
+    return Comparison(s.name, tuple(simulate(s, p, trials=trials, seed=seed, threads=threads)
+                                    for p in policies))
+
+
+# --- Figures -------------------------------------------------------------------------------
+
+def render(plan: Plan, path: Union[str, "os.PathLike[str]"], *, width: int = 900, height: int = 700,
+           title: str = "", show_hyperbola: bool = True, show_reach_circles: bool = True,
+           max_route_labels: int = 24) -> str:
+    """Draws the plan figure (as `hedge render`) to an .svg, .png or .pdf file, written
+    atomically; returns the path."""
+    path = os.fspath(path)
+    _hedge._render(plan, path, width, height, title, show_hyperbola, show_reach_circles,
+                   max_route_labels)
+    return path

@@ -1,0 +1,237 @@
+"""hedge.campaign: many plans and Monte Carlo runs at once, on local processes or a Dask cluster.
+
+    from hedge import campaign
+    cases = campaign.grid(scenario, {"robots[0].failure_rate": [0.05, 0.1, 0.2]})
+    plans = campaign.plan_many(cases)                          # a process pool over the cores
+    runs = campaign.simulate_many(cases, trials=10**7, client=dask_client)   # a Dask cluster
+    runs.to_records()                                          # rows for a table (pandas, csv)
+
+Every task is deterministic: one task plans one scenario; a simulation of (scenario, seed) is
+split into shares of the simulator's fixed blocks of trials, and the shares combine to exactly
+the numbers of one `hedge.simulate` run on one machine. Results come back in input order and
+equal a serial run's (apart from timings).
+"""
+
+from __future__ import annotations
+
+import concurrent.futures
+import copy
+import itertools
+import multiprocessing
+import os
+import re
+from dataclasses import dataclass, field
+from typing import Any, Callable, Dict, Iterable, List, Optional, Sequence, Tuple, Union
+
+from . import _hedge
+from . import (Plan, Policy, Scenario, SimulationResult, _as_scenario, plan, policy as _policy)
+
+__all__ = ["Case", "Results", "grid", "plan_many", "simulate_many"]
+
+_MAX_TRIALS = _hedge._max_trials
+
+
+@dataclass(frozen=True)
+class Case:
+    """One scenario of a campaign, with the parameters that made it (for the records)."""
+    scenario: Scenario
+    params: Dict[str, Any] = field(default_factory=dict)
+
+
+_PATH_PART = re.compile(r"([A-Za-z_]+)(?:\[(\d+)\])?$")
+
+
+def _set_path(data: Dict[str, Any], path: str, value: Any) -> None:
+    """Sets `path` ("time_cost", "robots[1].failure_rate", "destinations[0].position") in the
+    scenario's dict; the names are the YAML file's, as in error messages."""
+    parts = path.split(".")
+    target: Any = data
+    for i, part in enumerate(parts):
+        m = _PATH_PART.match(part)
+        if not m:
+            raise KeyError(f"grid parameter {path!r}: cannot read {part!r}")
+        key, index = m.group(1), m.group(2)
+        last = i == len(parts) - 1
+        if key not in target:
+            raise KeyError(f"grid parameter {path!r}: the scenario has no {key!r}")
+        if index is None:
+            if last:
+                target[key] = value
+            else:
+                target = target[key]
+            continue
+        items = target[key]
+        if int(index) >= len(items):
+            raise KeyError(f"grid parameter {path!r}: {key} has only {len(items)} entries")
+        if last:
+            items[int(index)] = value
+        else:
+            target = items[int(index)]
+
+
+def grid(scenario: Union[Scenario, str, "os.PathLike[str]"],
+         axes: Dict[str, Sequence[Any]]) -> List[Case]:
+    """Every combination of the values in `axes` (the first axis varies slowest), each applied
+    to a copy of `scenario` by its field path: {"robots[0].failure_rate": [0.1, 0.2],
+    "time_cost": [0.5, 1.0]}. Each scenario is validated (ScenarioError on a bad value)."""
+    base = _as_scenario(scenario).to_dict()
+    names = list(axes)
+    cases = []
+    for values in itertools.product(*(list(axes[n]) for n in names)):
+        data = copy.deepcopy(base)
+        for name, value in zip(names, values):
+            _set_path(data, name, value)
+        params = dict(zip(names, values))
+        cases.append(Case(Scenario.from_dict(data, f"grid point {params}"), params))
+    return cases
+
+
+def _cases(scenarios: Any) -> List[Case]:
+    if isinstance(scenarios, (Scenario, Case, str, os.PathLike)):
+        scenarios = [scenarios]
+    cases = []
+    for item in scenarios:
+        if isinstance(item, Case):
+            cases.append(item)
+        elif isinstance(item, (str, os.PathLike)):
+            cases.append(Case(_as_scenario(item), {"file": os.fspath(item)}))
+        else:
+            cases.append(Case(_as_scenario(item), {}))
+    return cases
+
+
+class Results(list):
+    """The campaign's results in input order (a list), with each input's parameters."""
+
+    def __init__(self, items: Iterable[Any], cases: Sequence[Case], seeds: Sequence[Optional[int]]):
+        super().__init__(items)
+        self.cases = list(cases)
+        self.seeds = list(seeds)
+
+    def to_records(self) -> List[Dict[str, Any]]:
+        """One row (a flat dict) per result: its parameters, then its numbers."""
+        rows = []
+        for result, case in zip(self, self.cases):
+            row: Dict[str, Any] = {"scenario": case.scenario.name, **case.params}
+            if isinstance(result, Plan):
+                s = result.summary
+                row.update(expected_reward=result.expected_reward, termination=s.termination,
+                           decision_nodes=s.num_decision_nodes, starts=s.num_starts,
+                           iterations=s.iterations, total_seconds=s.total_seconds)
+            else:
+                row.update(result.to_record())
+            rows.append(row)
+        return rows
+
+
+# --- Running tasks -------------------------------------------------------------------------
+
+def _is_dask(client: Any) -> bool:
+    return hasattr(client, "submit") and hasattr(client, "gather") and hasattr(client, "scatter")
+
+
+def _workers(client: Any, max_workers: Optional[int]) -> int:
+    if client is None:
+        return max_workers or os.cpu_count() or 1
+    if _is_dask(client):
+        return max(1, sum(client.nthreads().values()))
+    return getattr(client, "_max_workers", None) or os.cpu_count() or 1
+
+
+def _run(fn: Callable[..., Any], tasks: List[Tuple[Any, ...]], client: Any,
+         max_workers: Optional[int]) -> List[Any]:
+    """fn(*task) for every task, results in task order: on a local process pool (client None),
+    a concurrent.futures executor, or a dask.distributed Client."""
+    if not tasks:
+        return []
+    if client is None:
+        workers = min(len(tasks), _workers(None, max_workers))
+        if workers <= 1:
+            return [fn(*t) for t in tasks]
+        # forkserver: the parent may hold threads (the planner's, Dask's), which fork would copy
+        # in whatever state they are in.
+        context = multiprocessing.get_context("forkserver")
+        with concurrent.futures.ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
+            return [f.result() for f in [pool.submit(fn, *t) for t in tasks]]
+    if _is_dask(client):
+        futures = [client.submit(fn, *t, pure=False) for t in tasks]
+        return client.gather(futures)
+    if isinstance(client, concurrent.futures.Executor):
+        return [f.result() for f in [client.submit(fn, *t) for t in tasks]]
+    raise TypeError(f"client must be None, a concurrent.futures.Executor or a dask.distributed "
+                    f"Client, not {type(client).__name__}")
+
+
+def _plan_task(scenario: Scenario, options: Dict[str, Any]) -> Plan:
+    return plan(scenario, **options)
+
+
+def _share_task(scenario: Scenario, policy: Policy, trials: int, seed: int,
+                running_average_points: int, first_block: int, end_block: int) -> tuple:
+    return _hedge._run_share(scenario, policy, trials, seed, running_average_points, first_block,
+                             end_block)
+
+
+# --- Campaigns -----------------------------------------------------------------------------
+
+def plan_many(scenarios: Any, *, client: Any = None, max_workers: Optional[int] = None,
+              **options: Any) -> Results:
+    """hedge.plan for every scenario (files, Scenario objects, Cases from grid()), one task
+    each; `options` as hedge.plan's. Returns the Plans in input order."""
+    cases = _cases(scenarios)
+    plans = _run(_plan_task, [(c.scenario, options) for c in cases], client, max_workers)
+    return Results(plans, cases, [None] * len(cases))
+
+
+def _split(num_blocks: int, shares: int) -> List[Tuple[int, int]]:
+    shares = max(1, min(shares, num_blocks))
+    bounds = [num_blocks * i // shares for i in range(shares + 1)]
+    return [(bounds[i], bounds[i + 1]) for i in range(shares)]
+
+
+def simulate_many(scenarios: Any, policy: Any = "plan", *, trials: int = 1_000_000,
+                  seeds: Union[int, Sequence[int]] = 1, shares: Optional[int] = None,
+                  running_average_points: int = 0, client: Any = None,
+                  max_workers: Optional[int] = None,
+                  plan_options: Optional[Dict[str, Any]] = None) -> Results:
+    """hedge.simulate for every scenario and seed (one result per (scenario, seed), scenarios
+    outer). `policy` is a name ("plan": each scenario is planned first, one task each;
+    "reactive", "fixed", "straight:R=D"), or a Plan or Policy used for every scenario. Each run
+    is split into `shares` tasks (default: one per worker) of the simulator's blocks of trials;
+    the shares combine to exactly `hedge.simulate(scenario, policy, trials=, seed=)`."""
+    cases = _cases(scenarios)
+    seed_list = [seeds] if isinstance(seeds, int) else list(seeds)
+    if isinstance(policy, (Plan, Policy)):
+        policies = [policy.policy if isinstance(policy, Plan) else policy] * len(cases)
+    elif policy == "plan":
+        plans = _run(_plan_task, [(c.scenario, plan_options or {}) for c in cases], client, max_workers)
+        policies = [p.policy for p in plans]
+    elif isinstance(policy, str):
+        policies = [_policy(c.scenario, policy) for c in cases]
+    else:
+        raise TypeError(f"policy must be a name, a hedge.Plan or a hedge.Policy, not {type(policy).__name__}")
+    # Refused here, with the simulator's message, before any task is sent.
+    if not 1 <= trials <= _MAX_TRIALS:
+        raise ValueError(f"hedge.simulate: trials = {trials}: must be between 1 and {_MAX_TRIALS}")
+    ranges = _split(_hedge._num_blocks(trials), shares or _workers(client, max_workers))
+    sent: List[Any] = policies
+    if _is_dask(client):
+        # Each policy travels to the cluster once, not once per share.
+        sent = [client.scatter(p, broadcast=False) for p in policies]
+    tasks, runs = [], []
+    for c, (case, p) in enumerate(zip(cases, sent)):
+        for seed in seed_list:
+            runs.append((c, seed, len(tasks), len(ranges)))
+            for first, end in ranges:
+                tasks.append((case.scenario, p, trials, seed, running_average_points, first, end))
+    states = _run(_share_task, tasks, client, max_workers)
+    results, run_cases, run_seeds = [], [], []
+    for c, seed, begin, count in runs:
+        scenario, p = cases[c].scenario, policies[c]
+        summary = _hedge._combine_shares(trials, seed, running_average_points, states[begin:begin + count])
+        summary["threads"] = 0
+        exact = _hedge._evaluate(scenario, p)["expected_reward"]
+        results.append(SimulationResult._from(scenario, p.name, exact, summary))
+        run_cases.append(cases[c])
+        run_seeds.append(seed)
+    return Results(results, run_cases, run_seeds)

@@ -1,0 +1,156 @@
+// The _hedge extension: hedge's C++ library for Python. hedge/__init__.py gives it Pythonic
+// entry points (hedge.plan, hedge.simulate, ...); this file registers the classes, turns
+// hedge's exceptions into Python ones and runs the simulator with the GIL released.
+#include <string>
+#include <vector>
+
+#include <glog/logging.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include "bindings.h"
+#include "hedge/render.h"
+#include "hedge/simulate.h"
+
+namespace py = pybind11;
+
+namespace hedge::python {
+namespace {
+
+Simulator::Options SimulatorOptions(std::int64_t trials, std::uint64_t seed, int threads,
+                                    int running_average_points, double max_seconds) {
+  Simulator::Options o;
+  o.trials = trials;
+  o.seed = seed;
+  o.threads = threads;
+  o.running_average_points = running_average_points;
+  o.max_seconds = max_seconds;
+  if (std::string why; !o.IsValid(&why)) throw std::invalid_argument("hedge.simulate: " + why);
+  return o;
+}
+
+py::dict SummaryDict(const Simulator::Summary& s) {
+  py::dict d;
+  d["termination"] = std::string(ToString(s.termination));
+  d["message"] = s.message;
+  d["trials"] = s.trials;
+  d["requested_trials"] = s.requested_trials;
+  d["seed"] = s.seed;
+  d["threads"] = s.threads;
+  d["mean"] = s.mean;
+  d["standard_deviation"] = s.standard_deviation;
+  d["standard_error"] = s.standard_error;
+  d["ci95"] = py::make_tuple(s.ci95[0], s.ci95[1]);
+  py::list running;
+  for (const auto& p : s.running_average) running.append(py::make_tuple(p.trial, p.mean));
+  d["running_average"] = running;
+  d["seconds"] = s.seconds;
+  d["trials_per_second"] = s.trials_per_second;
+  return d;
+}
+
+Simulator MakeSimulator(const Scenario& scenario, const BoundPolicy& policy) {
+  const PolicyTree pt = RebuildOn(scenario, policy.tree, policy.policy);
+  return Simulator(scenario, pt.tree, pt.policy);
+}
+
+py::dict Simulate(const Scenario& scenario, const BoundPolicy& policy, std::int64_t trials,
+                  std::uint64_t seed, int threads, int running_average_points, double max_seconds) {
+  const Simulator::Options base =
+      SimulatorOptions(trials, seed, threads, running_average_points, max_seconds);
+  const Simulator simulator = MakeSimulator(scenario, policy);
+  bool interrupted = false;
+  Simulator::Options options = base;
+  // Called on this thread about ten times a second: Ctrl-C stops the run.
+  options.progress = [&](std::int64_t, std::int64_t) {
+    py::gil_scoped_acquire acquire;
+    if (PyErr_CheckSignals() != 0) interrupted = true;
+    return !interrupted;
+  };
+  Simulator::Summary summary;
+  {
+    py::gil_scoped_release release;
+    summary = simulator.Run(options);
+  }
+  if (interrupted) throw py::error_already_set();
+  return SummaryDict(summary);
+}
+
+py::tuple ShareState(const Simulator::Share& s) {
+  return py::make_tuple(s.first_block, s.shift, s.sums, s.squares, s.partials);
+}
+Simulator::Share ShareFromState(const py::tuple& t) {
+  Simulator::Share s;
+  s.first_block = t[0].cast<std::int64_t>();
+  s.shift = t[1].cast<double>();
+  s.sums = t[2].cast<std::vector<double>>();
+  s.squares = t[3].cast<std::vector<double>>();
+  s.partials = t[4].cast<std::vector<double>>();
+  return s;
+}
+
+}  // namespace
+}  // namespace hedge::python
+
+PYBIND11_MODULE(_hedge, m) {
+  namespace hp = hedge::python;
+  m.doc() = "hedge's C++ library; use the hedge package, not this module";
+  // Ceres logs through glog; its line-search warnings are not the user's concern (as in the CLI).
+  FLAGS_minloglevel = google::GLOG_ERROR;
+  if (!google::IsGoogleLoggingInitialized()) google::InitGoogleLogging("hedge");
+
+  // hedge.ScenarioError(ValueError): the message is the CLI's lines, .problems the list.
+  static py::exception<hedge::ScenarioError> scenario_error(m, "ScenarioError", PyExc_ValueError);
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const hedge::ScenarioError& e) {
+      py::object error = py::handle(scenario_error)(e.what());
+      error.attr("problems") = py::cast(e.problems());
+      PyErr_SetObject(scenario_error.ptr(), error.ptr());
+    }
+  });
+
+  hp::BindScenario(m);
+  hp::BindPlan(m);
+
+  m.def("_simulate", &hp::Simulate, py::arg("scenario"), py::arg("policy"), py::arg("trials"),
+        py::arg("seed"), py::arg("threads"), py::arg("running_average_points"), py::arg("max_seconds"));
+  m.attr("_max_trials") = hedge::Simulator::kMaxTrials;
+  m.def("_num_blocks", &hedge::Simulator::NumBlocks, py::arg("trials"));
+  m.def("_run_share", [](const hedge::Scenario& scenario, const hp::BoundPolicy& policy,
+                         std::int64_t trials, std::uint64_t seed, int running_average_points,
+                         std::int64_t first_block, std::int64_t end_block) {
+    const hedge::Simulator::Options options =
+        hp::SimulatorOptions(trials, seed, 1, running_average_points, 0.0);
+    const hedge::Simulator simulator = hp::MakeSimulator(scenario, policy);
+    hedge::Simulator::Share share;
+    {
+      py::gil_scoped_release release;
+      share = simulator.RunShare(options, first_block, end_block);
+    }
+    return hp::ShareState(share);
+  });
+  m.def("_combine_shares", [](std::int64_t trials, std::uint64_t seed, int running_average_points,
+                              const std::vector<py::tuple>& states) {
+    const hedge::Simulator::Options options =
+        hp::SimulatorOptions(trials, seed, 1, running_average_points, 0.0);
+    std::vector<hedge::Simulator::Share> shares;
+    for (const py::tuple& t : states) shares.push_back(hp::ShareFromState(t));
+    return hp::SummaryDict(hedge::Simulator::Combine(options, shares));
+  });
+
+  m.def("_render", [](const hedge::Plan& plan, const std::string& path, int width, int height,
+                      const std::string& title, bool show_hyperbola, bool show_reach_circles,
+                      int max_route_labels) {
+    hedge::RenderOptions options;
+    options.width = width;
+    options.height = height;
+    options.title = title;
+    options.show_hyperbola = show_hyperbola;
+    options.show_reach_circles = show_reach_circles;
+    options.max_route_labels = max_route_labels;
+    py::gil_scoped_release release;
+    hedge::RenderPlan(plan, options, path);
+  });
+}

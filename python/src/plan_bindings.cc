@@ -1,0 +1,433 @@
+// hedge.Plan, hedge.Policy and planning: the planner's result with its tree, policy,
+// evaluation and summary, as attributes, numpy arrays and the CLI's JSON document.
+#include <chrono>
+#include <cmath>
+#include <future>
+#include <limits>
+#include <map>
+#include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/stl.h>
+
+#include "bindings.h"
+#include "hedge/baselines.h"
+#include "hedge/evaluate.h"
+#include "hedge/json.h"
+#include "hedge/stop_condition.h"
+
+namespace py = pybind11;
+
+namespace hedge::python {
+namespace {
+
+// True once the planner takes a StopCondition (then Ctrl-C cancels the solve itself; before,
+// the solve runs to its end and the interrupt is raised after it).
+template <typename P>
+concept SolvesWithStopCondition = requires(const P& planner, const Scenario& scenario,
+                                           const StopCondition& stop) {
+  planner.Solve(scenario, stop);
+};
+
+template <typename P>
+Plan Solve(const P& planner, const Scenario& scenario, const CancellationToken& token) {
+  if constexpr (SolvesWithStopCondition<P>) {
+    return planner.Solve(scenario, StopCondition().WithToken(token));
+  } else {
+    (void)token;
+    return planner.Solve(scenario);
+  }
+}
+
+py::list Names(const Scenario& s, RobotSet set) {
+  py::list names;
+  for (int i = 0; i < s.num_robots(); ++i) {
+    if (Contains(set, i)) names.append(s.robots[i].name);
+  }
+  return names;
+}
+
+py::dict RouteDict(const Scenario& s, const Route& r) {
+  py::dict d;
+  d["robot"] = s.robots[r.robot].name;
+  d["destination"] = s.destinations[r.destination].name;
+  d["arrival"] = r.arrival;
+  d["completion_probability"] = r.completion_probability;
+  d["reward"] = r.reward;
+  return d;
+}
+
+py::list OutcomeDicts(const Scenario& s, const std::vector<Outcome>& outcomes) {
+  py::list out;
+  for (const Outcome& o : outcomes) {
+    py::dict d;
+    d["node"] = o.node;
+    d["probability"] = o.probability;
+    d["contribution"] = o.contribution;
+    py::list routes;
+    for (const Route& r : o.routes) routes.append(RouteDict(s, r));
+    d["routes"] = routes;
+    out.append(d);
+  }
+  return out;
+}
+
+py::array_t<double> Point(const Eigen::Vector2d& p) {
+  py::array_t<double> a(2);
+  a.mutable_at(0) = p.x();
+  a.mutable_at(1) = p.y();
+  return a;
+}
+
+// One dict per node, the fields of the CLI's JSON node with points as numpy arrays.
+py::list NodeDicts(const Scenario& s, const BeliefTree& tree, const Policy& policy) {
+  py::list out;
+  for (const BeliefNode& node : tree.nodes()) {
+    py::dict d;
+    d["id"] = node.id;
+    d["parent"] = node.parent < 0 ? py::object(py::none()) : py::object(py::int_(node.parent));
+    d["checkpoint"] = node.checkpoint;
+    d["time"] = node.time;
+    d["probability"] = node.probability;
+    d["kind"] = std::string(ToString(node.kind));
+    d["alive"] = Names(s, node.alive);
+    d["dead"] = Names(s, node.dead);
+    d["finished"] = Names(s, node.finished);
+    py::dict positions, waypoints, finishing;
+    for (int i = 0; i < s.num_robots(); ++i) {
+      if (!Contains(node.alive, i)) continue;
+      positions[py::str(s.robots[i].name)] = Point(PositionAt(s, tree, policy, node.id, i));
+      if (node.kind != NodeKind::kDecision) continue;
+      waypoints[py::str(s.robots[i].name)] = Point(policy.waypoint(node.decision_index, i));
+      if (const int f = tree.FinishDestination(node.id, i); f >= 0) {
+        finishing[py::str(s.robots[i].name)] = s.destinations[f].name;
+      }
+    }
+    d["positions"] = positions;
+    d["waypoints"] = waypoints;
+    d["finishing"] = finishing;
+    py::list closed;
+    for (int j = 0; j < s.num_destinations(); ++j) {
+      if (Contains(node.closed, j)) closed.append(s.destinations[j].name);
+    }
+    d["closed"] = closed;
+    out.append(d);
+  }
+  return out;
+}
+
+// waypoints[decision_index, robot, :], NaN for robots not alive at the node.
+py::array_t<double> WaypointArray(const BeliefTree& tree, const Policy& policy) {
+  const int n = tree.num_robots();
+  py::array_t<double> a({tree.num_decision_nodes(), n, 2});
+  auto w = a.mutable_unchecked<3>();
+  for (int k = 0; k < tree.num_decision_nodes(); ++k) {
+    const BeliefNode& node = tree.node(tree.decision_nodes()[k]);
+    for (int i = 0; i < n; ++i) {
+      const bool alive = Contains(node.alive, i);
+      w(k, i, 0) = alive ? policy.waypoint(k, i).x() : std::numeric_limits<double>::quiet_NaN();
+      w(k, i, 1) = alive ? policy.waypoint(k, i).y() : std::numeric_limits<double>::quiet_NaN();
+    }
+  }
+  return a;
+}
+
+// positions[node, robot, :] at every node's checkpoint, NaN for robots not alive there.
+py::array_t<double> PositionArray(const Scenario& s, const BeliefTree& tree, const Policy& policy) {
+  const int n = tree.num_robots();
+  py::array_t<double> a({tree.num_nodes(), n, 2});
+  auto w = a.mutable_unchecked<3>();
+  for (const BeliefNode& node : tree.nodes()) {
+    for (int i = 0; i < n; ++i) {
+      const bool alive = Contains(node.alive, i);
+      const Eigen::Vector2d p = alive ? PositionAt(s, tree, policy, node.id, i)
+                                      : Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
+      w(node.id, i, 0) = p.x();
+      w(node.id, i, 1) = p.y();
+    }
+  }
+  return a;
+}
+
+py::tuple SummaryState(const Planner::Summary& s) {
+  return py::make_tuple(std::string(ToString(s.termination)), s.message, s.num_decision_nodes,
+                        s.num_waypoints, s.num_starts, s.num_alternations, s.num_continuous_solves,
+                        s.iterations, s.expected_reward, s.tree_seconds, s.solve_seconds,
+                        s.total_seconds);
+}
+Planner::Summary SummaryFromState(const py::tuple& t) {
+  Planner::Summary s;
+  s.termination = ParseTerminationType(t[0].cast<std::string>());
+  s.message = t[1].cast<std::string>();
+  s.num_decision_nodes = t[2].cast<int>();
+  s.num_waypoints = t[3].cast<int>();
+  s.num_starts = t[4].cast<int>();
+  s.num_alternations = t[5].cast<int>();
+  s.num_continuous_solves = t[6].cast<int>();
+  s.iterations = t[7].cast<int>();
+  s.expected_reward = t[8].cast<double>();
+  s.tree_seconds = t[9].cast<double>();
+  s.solve_seconds = t[10].cast<double>();
+  s.total_seconds = t[11].cast<double>();
+  return s;
+}
+
+// Planner::Options from keyword arguments, by the field names (plus the CLI's --max-seconds,
+// --max-nodes and --max-decision-nodes, and `threads`).
+Planner::Options PlannerOptions(const py::dict& kwargs) {
+  Planner::Options o;
+  const std::map<std::string, std::function<void(py::handle)>> fields = {
+      {"max_nodes", [&](py::handle v) { o.tree.max_nodes = v.cast<std::int64_t>(); }},
+      {"max_decision_nodes", [&](py::handle v) { o.tree.max_decision_nodes = v.cast<std::int64_t>(); }},
+      {"max_enumerated_choices", [&](py::handle v) { o.max_enumerated_choices = v.cast<std::int64_t>(); }},
+      {"max_starts", [&](py::handle v) { o.max_starts = v.cast<int>(); }},
+      {"max_alternations", [&](py::handle v) { o.max_alternations = v.cast<int>(); }},
+      {"max_finish_passes", [&](py::handle v) { o.max_finish_passes = v.cast<int>(); }},
+      {"max_subtree_passes", [&](py::handle v) { o.max_subtree_passes = v.cast<int>(); }},
+      {"max_subtree_starts", [&](py::handle v) { o.max_subtree_starts = v.cast<int>(); }},
+      {"max_subtree_search_nodes", [&](py::handle v) { o.max_subtree_search_nodes = v.cast<int>(); }},
+      {"coarse_to_fine_checkpoints", [&](py::handle v) { o.coarse_to_fine_checkpoints = v.cast<int>(); }},
+      {"max_solve_seconds", [&](py::handle v) { o.max_solve_seconds = v.cast<double>(); }},
+      {"max_seconds", [&](py::handle v) { o.max_solve_seconds = v.cast<double>(); }},
+      {"num_threads", [&](py::handle v) { o.num_threads = v.cast<int>(); }},
+      {"threads", [&](py::handle v) { o.num_threads = v.cast<int>(); }},
+      {"max_lbfgs_iterations", [&](py::handle v) { o.max_lbfgs_iterations = v.cast<int>(); }},
+      {"function_tolerance", [&](py::handle v) { o.function_tolerance = v.cast<double>(); }},
+      {"gradient_tolerance", [&](py::handle v) { o.gradient_tolerance = v.cast<double>(); }},
+  };
+  for (auto [key, value] : kwargs) {
+    const std::string name = key.cast<std::string>();
+    const auto field = fields.find(name);
+    if (field == fields.end()) {
+      std::string known;
+      for (const auto& [k, unused] : fields) known += (known.empty() ? "" : ", ") + k;
+      throw py::type_error("hedge.plan: unknown option '" + name + "' (expected one of " + known + ")");
+    }
+    field->second(value);
+  }
+  if (std::string why; !o.IsValid(&why)) throw std::invalid_argument("hedge.plan: " + why);
+  return o;
+}
+
+Evaluation EvaluateOn(const Scenario& scenario, const BeliefTree& tree, const Policy& policy) {
+  py::gil_scoped_release release;
+  return Evaluate(scenario, tree, policy);
+}
+
+py::dict EvaluationDict(const Scenario& s, const Evaluation& e) {
+  py::dict d;
+  d["expected_reward"] = e.expected_reward;
+  d["outcomes"] = OutcomeDicts(s, e.outcomes);
+  d["finishes"] = OutcomeDicts(s, e.finishes);
+  return d;
+}
+
+}  // namespace
+
+py::tuple TreePolicyState(const BeliefTree& tree, const Policy& policy) {
+  py::list finishes;
+  for (int id : tree.decision_nodes()) {
+    for (int i = 0; i < tree.num_robots(); ++i) {
+      if (const int d = tree.FinishDestination(id, i); d >= 0) finishes.append(py::make_tuple(id, i, d));
+    }
+  }
+  std::vector<double> waypoints;
+  waypoints.reserve(2 * policy.waypoints.size());
+  for (const Eigen::Vector2d& w : policy.waypoints) {
+    waypoints.push_back(w.x());
+    waypoints.push_back(w.y());
+  }
+  return py::make_tuple(policy.num_robots, finishes, waypoints, policy.routes);
+}
+
+namespace {
+
+PolicyTree Rebuild(const Scenario& scenario, const std::map<int, std::vector<FinishOrder>>& orders,
+                   Policy policy, std::int64_t num_nodes) {
+  BeliefTree::Options options;
+  options.max_nodes = std::max(options.max_nodes, num_nodes);
+  options.max_decision_nodes = std::max(options.max_decision_nodes, num_nodes);
+  // Node ids follow from the finish orders alone, so the same orders rebuild the same tree.
+  BeliefTree tree = BeliefTree::Build(scenario, options, [&](const BeliefTree&, const BeliefNode& node) {
+    const auto it = orders.find(node.id);
+    return it == orders.end() ? std::vector<FinishOrder>{} : it->second;
+  });
+  if (const std::string why = WhyPolicyDoesNotFit(scenario, tree, policy); !why.empty()) {
+    throw std::invalid_argument("the policy does not fit the scenario: " + why);
+  }
+  return {std::move(tree), std::move(policy)};
+}
+
+}  // namespace
+
+PolicyTree TreePolicyFromState(const Scenario& scenario, const py::tuple& t) {
+  std::map<int, std::vector<FinishOrder>> orders;
+  for (py::handle h : t[1]) {
+    const auto f = h.cast<py::tuple>();
+    orders[f[0].cast<int>()].push_back({f[1].cast<int>(), f[2].cast<int>()});
+  }
+  Policy policy;
+  policy.num_robots = t[0].cast<int>();
+  const auto xy = t[2].cast<std::vector<double>>();
+  for (std::size_t i = 0; i + 1 < xy.size(); i += 2) policy.waypoints.emplace_back(xy[i], xy[i + 1]);
+  policy.routes = t[3].cast<std::vector<int>>();
+  return Rebuild(scenario, orders, std::move(policy), std::numeric_limits<int>::max());
+}
+
+PolicyTree RebuildOn(const Scenario& scenario, const BeliefTree& tree, const Policy& policy) {
+  std::map<int, std::vector<FinishOrder>> orders;
+  for (int id : tree.decision_nodes()) {
+    for (int i = 0; i < tree.num_robots(); ++i) {
+      if (const int d = tree.FinishDestination(id, i); d >= 0) orders[id].push_back({i, d});
+    }
+  }
+  return Rebuild(scenario, orders, policy, tree.num_nodes());
+}
+
+Plan SolveInterruptibly(const Planner& planner, const Scenario& scenario) {
+  const CancellationToken token;
+  bool interrupted = false;
+  std::future<Plan> result;
+  {
+    py::gil_scoped_release release;
+    result = std::async(std::launch::async, [&] { return Solve(planner, scenario, token); });
+    while (result.wait_for(std::chrono::milliseconds(50)) != std::future_status::ready) {
+      if (interrupted) continue;
+      py::gil_scoped_acquire acquire;
+      // Only the main thread sees signals; elsewhere (a Dask worker's thread) this is a no-op.
+      if (PyErr_CheckSignals() != 0) {
+        interrupted = true;
+        token.Cancel();
+      }
+    }
+  }
+  if (interrupted) {
+    try {
+      result.get();
+    } catch (...) {
+    }
+    throw py::error_already_set();
+  }
+  return result.get();
+}
+
+void BindPlan(py::module_& m) {
+  py::class_<Planner::Summary>(m, "PlannerSummary")
+      .def_property_readonly("termination",
+                             [](const Planner::Summary& s) { return std::string(ToString(s.termination)); })
+      .def_readonly("message", &Planner::Summary::message)
+      .def_readonly("num_decision_nodes", &Planner::Summary::num_decision_nodes)
+      .def_readonly("num_waypoints", &Planner::Summary::num_waypoints)
+      .def_readonly("num_starts", &Planner::Summary::num_starts)
+      .def_readonly("num_alternations", &Planner::Summary::num_alternations)
+      .def_readonly("num_continuous_solves", &Planner::Summary::num_continuous_solves)
+      .def_readonly("iterations", &Planner::Summary::iterations)
+      .def_readonly("expected_reward", &Planner::Summary::expected_reward)
+      .def_readonly("tree_seconds", &Planner::Summary::tree_seconds)
+      .def_readonly("solve_seconds", &Planner::Summary::solve_seconds)
+      .def_readonly("total_seconds", &Planner::Summary::total_seconds)
+      .def("brief_report", &Planner::Summary::BriefReport)
+      .def("full_report", &Planner::Summary::FullReport)
+      .def("__repr__", &Planner::Summary::BriefReport)
+      .def(py::pickle(&SummaryState, &SummaryFromState));
+
+  py::class_<BoundPolicy>(m, "Policy", "a policy on its belief tree: a plan's, or a baseline")
+      .def_readonly("name", &BoundPolicy::name)
+      .def_readonly("scenario", &BoundPolicy::scenario)
+      .def_property_readonly("num_decision_nodes",
+                             [](const BoundPolicy& p) { return p.tree.num_decision_nodes(); })
+      .def_property_readonly("waypoints", [](const BoundPolicy& p) { return WaypointArray(p.tree, p.policy); })
+      .def("__repr__", [](const BoundPolicy& p) {
+        return py::str("Policy({!r}, {} decision nodes)").format(p.name, p.tree.num_decision_nodes());
+      })
+      .def(py::pickle(
+          [](const BoundPolicy& p) {
+            return py::make_tuple(p.name, ScenarioState(p.scenario), TreePolicyState(p.tree, p.policy));
+          },
+          [](const py::tuple& t) {
+            BoundPolicy p;
+            p.name = t[0].cast<std::string>();
+            p.scenario = ScenarioFromState(t[1].cast<py::tuple>());
+            PolicyTree pt = TreePolicyFromState(p.scenario, t[2].cast<py::tuple>());
+            p.tree = std::move(pt.tree);
+            p.policy = std::move(pt.policy);
+            return p;
+          }));
+
+  py::class_<Plan>(m, "Plan")
+      .def_property_readonly("expected_reward", [](const Plan& p) { return p.evaluation.expected_reward; })
+      .def_readonly("summary", &Plan::summary)
+      .def_readonly("scenario", &Plan::scenario)
+      .def("to_json",
+           [](const Plan& p) {
+             std::ostringstream out;
+             WriteJson(p, out);
+             return out.str();
+           },
+           "the document `hedge plan --json` prints")
+      .def("_nodes", [](const Plan& p) { return NodeDicts(p.scenario, p.tree, p.policy); })
+      .def("_outcomes", [](const Plan& p) { return OutcomeDicts(p.scenario, p.evaluation.outcomes); })
+      .def("_finishes", [](const Plan& p) { return OutcomeDicts(p.scenario, p.evaluation.finishes); })
+      .def_property_readonly("waypoints", [](const Plan& p) { return WaypointArray(p.tree, p.policy); },
+                             "waypoints[decision, robot] = (x, y); NaN where the robot is not alive")
+      .def_property_readonly("positions",
+                             [](const Plan& p) { return PositionArray(p.scenario, p.tree, p.policy); },
+                             "positions[node, robot] = (x, y) at the node's checkpoint; NaN where "
+                             "the robot is not alive")
+      .def_property_readonly("decision_nodes", [](const Plan& p) { return p.tree.decision_nodes(); })
+      .def_property_readonly("parents", [](const Plan& p) {
+        std::vector<int> parents;
+        for (const BeliefNode& node : p.tree.nodes()) parents.push_back(node.parent);
+        return parents;
+      })
+      .def_property_readonly("policy", [](const Plan& p) {
+        return BoundPolicy{"plan", p.scenario, p.tree, p.policy};
+      })
+      .def("__repr__", [](const Plan& p) {
+        return py::str("Plan({!r}, expected_reward={}, {})")
+            .format(p.scenario.name, p.evaluation.expected_reward, ToString(p.summary.termination));
+      })
+      .def(py::pickle(
+          [](const Plan& p) {
+            return py::make_tuple(ScenarioState(p.scenario), TreePolicyState(p.tree, p.policy),
+                                  SummaryState(p.summary));
+          },
+          [](const py::tuple& t) {
+            Plan p;
+            p.scenario = ScenarioFromState(t[0].cast<py::tuple>());
+            PolicyTree pt = TreePolicyFromState(p.scenario, t[1].cast<py::tuple>());
+            p.tree = std::move(pt.tree);
+            p.policy = std::move(pt.policy);
+            p.evaluation = EvaluateOn(p.scenario, p.tree, p.policy);
+            p.summary = SummaryFromState(t[2].cast<py::tuple>());
+            return p;
+          }));
+
+  // Whether Ctrl-C cancels a running solve (else it is raised once the solve ends).
+  m.attr("_plan_cancellable") = SolvesWithStopCondition<Planner>;
+  m.def("_plan", [](const Scenario& scenario, const py::dict& options) {
+    return SolveInterruptibly(Planner(PlannerOptions(options)), scenario);
+  });
+  m.def("_baseline", [](const Scenario& scenario, const std::string& text) {
+    const Baseline baseline = ParseBaseline(scenario, text);
+    PolicyTree pt = BuildBaseline(scenario, baseline);
+    return BoundPolicy{BaselineName(scenario, baseline), scenario, std::move(pt.tree), std::move(pt.policy)};
+  });
+  m.def("_standard_baselines", [](const Scenario& scenario) {
+    std::vector<std::string> names;
+    for (const Baseline& b : StandardBaselines(scenario)) names.push_back(BaselineName(scenario, b));
+    return names;
+  });
+  // The exact evaluation of `policy` on `scenario` (which may differ from the scenario it was
+  // made for in rates, rewards or positions, not in its robots, destinations or checkpoints).
+  m.def("_evaluate", [](const Scenario& scenario, const BoundPolicy& policy) {
+    const PolicyTree pt = RebuildOn(scenario, policy.tree, policy.policy);
+    return EvaluationDict(scenario, EvaluateOn(scenario, pt.tree, pt.policy));
+  });
+}
+
+}  // namespace hedge::python

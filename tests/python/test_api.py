@@ -1,0 +1,238 @@
+"""hedge's Python API against the CLI on the shipped scenarios, and against independent checks
+(the reach discs, the Monte Carlo simulator, the SVG's strokes)."""
+import json
+import math
+import os
+import pickle
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+
+import numpy as np
+import pytest
+
+import hedge
+from conftest import SCENARIOS, SMALL, run_cli, scenario_files, without_timings
+
+
+@pytest.mark.parametrize("path", scenario_files(), ids=lambda p: p.stem)
+def test_plan_matches_cli_json(path):
+    _, out, _ = run_cli("plan", path, "--json")
+    plan = hedge.plan(path)
+    cli = without_timings(out)
+    assert plan.expected_reward == cli["expected_reward"]
+    assert without_timings(plan.to_json()) == cli
+    # The numpy views hold the document's numbers.
+    for node, doc in zip(plan.nodes, cli["nodes"]):
+        assert node.id == doc["id"] and node.kind == doc["kind"]
+        for robot, xy in doc["positions"].items():
+            assert node.positions[robot].tolist() == xy
+        for robot, xy in doc.get("waypoints", {}).items():
+            assert node.waypoints[robot].tolist() == xy
+    assert [o.contribution for o in plan.outcomes] == [o["contribution"] for o in cli["outcomes"]]
+
+
+@pytest.mark.parametrize("name", SMALL + ["early_finish.yaml"])
+def test_waypoints_lie_in_their_reach_discs(name):
+    # Independent of the planner: a robot moves at most speed * (tau_{j+1} - tau_j) per interval.
+    s = hedge.load_scenario(SCENARIOS / name)
+    plan = hedge.plan(s)
+    taus = [0.0] + list(s.checkpoints)
+    nodes = plan.nodes
+    assert plan.waypoints.shape == (len(plan.decision_nodes), s.num_robots, 2)
+    for k, node_id in enumerate(plan.decision_nodes):
+        node = nodes[node_id]
+        for i, robot in enumerate(s.robots):
+            if robot.name not in node.alive:
+                assert np.isnan(plan.waypoints[k, i]).all()
+                continue
+            reach = robot.speed * (taus[node.checkpoint + 1] - taus[node.checkpoint])
+            step = np.linalg.norm(plan.waypoints[k, i] - plan.positions[node_id, i])
+            assert step <= reach * (1 + 1e-9) + 1e-9
+    segments = plan.segments()
+    assert sum(len(v) for v in segments.values()) == sum(len(nodes[n].alive) for n in plan.decision_nodes)
+
+
+def test_scenario_fields_dict_and_pickle_round_trip():
+    s = hedge.load_scenario(SCENARIOS / "thesis_exp1.yaml")
+    assert s.name == "thesis-experiment-1" and list(s.checkpoints) == [5.0]
+    assert s.robots[0].name == "r1" and s.robots[0].start.tolist() == [0.0, 10.0]
+    # survives 5 time units with probability 0.5 (the file): rate ln 2 / 5
+    assert s.robots[0].failure_rate == pytest.approx(math.log(2) / 5, rel=1e-15)
+    assert hedge.Scenario.from_dict(s.to_dict()) == s
+    assert pickle.loads(pickle.dumps(s)) == s
+    text = (SCENARIOS / "thesis_exp1.yaml").read_text()
+    assert hedge.Scenario.from_yaml(text) == s
+    s.robots[1].speed = 2.0  # robots are bound by reference
+    assert s.to_dict()["robots"][1]["speed"] == 2.0
+    assert hedge.Scenario.from_dict(s.to_dict()) == s
+    s.checkpoints = [2.0, 5.0]
+    assert s.num_checkpoints == 2
+
+
+def test_plan_and_policy_pickle():
+    plan = hedge.plan(SCENARIOS / "early_finish.yaml")
+    copy = pickle.loads(pickle.dumps(plan))
+    assert copy.to_json() == plan.to_json()
+    policy = pickle.loads(pickle.dumps(plan.policy))
+    assert hedge.evaluate(plan.scenario, policy).expected_reward == plan.expected_reward
+
+
+def test_simulate_matches_cli_and_the_exact_value():
+    path = SCENARIOS / "thesis_exp2.yaml"
+    for policy in ("plan", "reactive"):
+        _, out, _ = run_cli("simulate", path, "--policy", policy, "--trials", 200000, "--seed", 5,
+                            "--json")
+        cli = json.loads(out)
+        r = hedge.simulate(path, policy, trials=200000, seed=5, threads=1)
+        for key in ("mean", "standard_error", "standard_deviation", "exact_expected_reward", "z",
+                    "trials", "seed"):
+            assert getattr(r, key) == cli[key], key
+        assert list(r.ci95) == cli["ci95"] and r.policy == cli["policy"]
+        # The simulator is the independent check of the exact value.
+        assert abs(r.z) < 5
+
+
+def test_simulate_does_not_depend_on_threads():
+    s = hedge.load_scenario(SCENARIOS / "three_robots.yaml")
+    p = hedge.policy(s, "reactive")
+    one = hedge.simulate(s, p, trials=50000, seed=9, threads=1, running_average_points=20)
+    two = hedge.simulate(s, p, trials=50000, seed=9, threads=2, running_average_points=20)
+    assert one.numbers() == two.numbers()
+
+
+def test_evaluate_a_plan_on_changed_rates_agrees_with_simulation():
+    s = hedge.load_scenario(SCENARIOS / "thesis_exp1.yaml")
+    plan = hedge.plan(s)
+    assert hedge.evaluate(s, plan).expected_reward == plan.expected_reward
+    riskier = s.copy()
+    riskier.robots[0].failure_rate = 0.3
+    exact = hedge.evaluate(riskier, plan).expected_reward
+    assert exact != plan.expected_reward
+    run = hedge.simulate(riskier, plan, trials=400000, seed=3)
+    assert run.exact_expected_reward == exact
+    assert abs(run.mean - exact) < 5 * run.standard_error
+
+
+def test_compare_rows_as_cli():
+    path = SCENARIOS / "thesis_exp1.yaml"
+    _, out, _ = run_cli("compare", path, "--trials", 20000, "--seed", 2, "--json")
+    cli = json.loads(out)
+    c = hedge.compare(path, trials=20000, seed=2)
+    records = c.to_records()
+    assert [r["policy"] for r in records] == [p["policy"] for p in cli["policies"]]
+    for r, p in zip(records, cli["policies"]):
+        assert r["exact_expected_reward"] == p["exact_expected_reward"]
+        assert r["mean"] == p["mean"]
+        assert r["gain_over_reactive"] == pytest.approx(p["gain_over_reactive"], abs=1e-12)
+
+
+def test_render_draws_one_bevel_stroke_per_decision_move(tmp_path):
+    plan = hedge.plan(SCENARIOS / "early_finish.yaml")
+    out = hedge.render(plan, tmp_path / "plan.svg")
+    svg = open(out).read()
+    # render.h: every decision node's segment per alive robot is the only bevel-joined stroke.
+    expected = sum(len(plan.nodes[n].alive) for n in plan.decision_nodes)
+    assert svg.count("stroke-linejoin:bevel") == expected
+    with pytest.raises(ValueError, match="extension"):
+        hedge.render(plan, tmp_path / "plan.txt")
+    assert not (tmp_path / "plan.txt").exists()
+
+
+BAD = """\
+checkpoints: [5]
+robots:
+  - {name: r1, start: [0, 0], speeed: 2, failure_rate: -1}
+destinations: []
+"""
+
+
+def cli_errors(stderr):
+    return [line[len("error: "):] for line in stderr.splitlines()]
+
+
+def test_scenario_errors_have_the_cli_messages(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(BAD)
+    status, _, err = run_cli("plan", bad, check=False)
+    assert status == 1
+    with pytest.raises(hedge.ScenarioError) as e:
+        hedge.load_scenario(bad)
+    assert e.value.problems == cli_errors(err)
+    assert str(e.value) == "\n".join(cli_errors(err))
+    assert isinstance(e.value, ValueError)
+    with pytest.raises(hedge.ScenarioError) as e:
+        hedge.Scenario.from_yaml(BAD, str(bad))
+    assert e.value.problems == cli_errors(err)
+    # A missing file, and the messages of Validate() on an edited scenario.
+    status, _, err = run_cli("plan", tmp_path / "missing.yaml", check=False)
+    with pytest.raises(hedge.ScenarioError) as e:
+        hedge.plan(tmp_path / "missing.yaml")
+    assert status == 1 and e.value.problems == cli_errors(err)
+    s = hedge.load_scenario(SCENARIOS / "thesis_exp1.yaml")
+    s.robots[1].failure_rate = -0.2
+    with pytest.raises(hedge.ScenarioError, match=r"robots\[1\]\.failure_rate = -0\.2: must be >= 0"):
+        hedge.plan(s)
+    d = hedge.load_scenario(SCENARIOS / "thesis_exp1.yaml").to_dict()
+    d["robots"][0]["sped"] = 1
+    with pytest.raises(hedge.ScenarioError, match=r"robots\[0\]\.sped: unknown key \(did you mean 'speed'\?\)"):
+        hedge.Scenario.from_dict(d)
+
+
+def test_other_errors_have_the_cli_messages():
+    path = SCENARIOS / "thesis_exp1.yaml"
+    for policy in ("foo", "straight:r9=d1"):
+        status, _, err = run_cli("simulate", path, "--policy", policy, "--trials", 10, check=False)
+        with pytest.raises(ValueError) as e:
+            hedge.simulate(path, policy, trials=10)
+        assert status == 1 and err.strip() == f"error: {path}: {e.value}"
+    status, _, err = run_cli("plan", path, "--max-nodes", 2, check=False)
+    with pytest.raises(ValueError) as e:
+        hedge.plan(path, max_nodes=2)
+    assert status == 1 and err.strip() == f"error: {path}: {e.value}"
+    with pytest.raises(TypeError, match="unknown option 'max_strats'"):
+        hedge.plan(path, max_strats=3)
+    with pytest.raises(ValueError, match="trials = 0"):
+        hedge.simulate(path, "reactive", trials=0)
+
+
+SLOW_PLAN = textwrap.dedent("""
+    import sys, hedge
+    s = hedge.load_scenario(sys.argv[1])
+    s.checkpoints = [1.5 * (j + 1) for j in range(6)]
+    print("planning", flush=True)
+    try:
+        hedge.plan(s, max_seconds=float(sys.argv[2]), threads=1)
+    except KeyboardInterrupt:
+        print("interrupted", flush=True)
+        sys.exit(3)
+    print("finished", flush=True)
+""")
+
+
+def test_ctrl_c_interrupts_a_plan():
+    # Four robots over six checkpoints take far longer than the budget. With the planner's
+    # cancellation SIGINT stops the solve itself, well before a 40 s budget; without it
+    # (Planner::Solve without a StopCondition) the interrupt is raised when a 3 s budget ends.
+    # Either way it becomes KeyboardInterrupt, never lost.
+    cancellable = hedge._hedge._plan_cancellable
+    budget = 40.0 if cancellable else 3.0
+    p = subprocess.Popen([sys.executable, "-c", SLOW_PLAN, str(SCENARIOS / "four_robots.yaml"),
+                          str(budget)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        assert p.stdout.readline().strip() == "planning"
+        time.sleep(1.0)
+        start = time.monotonic()
+        p.send_signal(signal.SIGINT)
+        out, err = p.communicate(timeout=budget + 60)
+        stopped_after = time.monotonic() - start
+    finally:
+        if p.poll() is None:
+            p.kill()
+            p.wait()
+    assert "interrupted" in out, err
+    assert p.returncode == 3
+    if cancellable:
+        assert stopped_after < budget / 2

@@ -1,0 +1,86 @@
+"""hedge.campaign on a local process pool: the same results as a serial run, in input order;
+Monte Carlo shares that combine to exactly one run's numbers."""
+import pickle
+
+import pytest
+
+import hedge
+from hedge import _hedge, campaign
+from conftest import SCENARIOS, SMALL, without_timings
+
+
+def serial_plans(scenarios):
+    return [hedge.plan(s) for s in scenarios]
+
+
+def test_plan_many_files_equals_serial_in_order():
+    files = [SCENARIOS / name for name in reversed(SMALL)]
+    results = campaign.plan_many(files)
+    assert [without_timings(p.to_json()) for p in results] == \
+        [without_timings(p.to_json()) for p in serial_plans(files)]
+    records = results.to_records()
+    assert [r["file"] for r in records] == [str(f) for f in files]
+    assert [r["expected_reward"] for r in records] == [p.expected_reward for p in results]
+
+
+def test_grid_applies_each_value_and_plans_like_serial():
+    base = hedge.load_scenario(SCENARIOS / "thesis_exp1.yaml")
+    cases = campaign.grid(base, {"robots[0].failure_rate": [0.05, 0.1, 0.2],
+                                 "destinations[1].reward": [15.0, 20.0]})
+    assert [c.params for c in cases] == [
+        {"robots[0].failure_rate": r, "destinations[1].reward": d}
+        for r in (0.05, 0.1, 0.2) for d in (15.0, 20.0)]
+    for c in cases:
+        assert c.scenario.robots[0].failure_rate == c.params["robots[0].failure_rate"]
+        assert c.scenario.destinations[1].reward == c.params["destinations[1].reward"]
+        assert c.scenario.robots[1].failure_rate == base.robots[1].failure_rate
+    results = campaign.plan_many(cases, max_workers=2)
+    serial = serial_plans([c.scenario for c in cases])
+    assert [p.expected_reward for p in results] == [p.expected_reward for p in serial]
+    # More reward at d2 never hurts: an independent sanity check of the sweep's direction.
+    rewards = [r["expected_reward"] for r in results.to_records()]
+    for i in range(0, len(rewards), 2):
+        assert rewards[i + 1] > rewards[i]
+    with pytest.raises(hedge.ScenarioError, match=r"robots\[0\]\.failure_rate = -1"):
+        campaign.grid(base, {"robots[0].failure_rate": [-1.0]})
+    with pytest.raises(KeyError, match="robots has only 2 entries"):
+        campaign.grid(base, {"robots[5].speed": [1.0]})
+
+
+def test_simulate_many_shares_combine_to_one_run():
+    # 200,001 trials: 49 blocks of 4,096, the last one short; shares of 16 or 17 blocks.
+    files = [SCENARIOS / "thesis_exp2.yaml", SCENARIOS / "early_finish.yaml"]
+    results = campaign.simulate_many(files, "reactive", trials=200001, seeds=[1, 7], shares=3,
+                                     running_average_points=30)
+    assert len(results) == 4 and results.seeds == [1, 7, 1, 7]
+    for r, (f, seed) in zip(results, [(f, s) for f in files for s in (1, 7)]):
+        one = hedge.simulate(f, "reactive", trials=200001, seed=seed, running_average_points=30)
+        assert r.numbers() == one.numbers()
+    records = results.to_records()
+    assert [r["seed"] for r in records] == [1, 7, 1, 7]
+
+
+def test_simulate_many_plans_first_then_simulates():
+    cases = campaign.grid(SCENARIOS / "thesis_exp1.yaml", {"time_cost": [0.5, 1.0]})
+    results = campaign.simulate_many(cases, trials=30000, seeds=3, shares=2)
+    for r, c in zip(results, cases):
+        plan = hedge.plan(c.scenario)
+        assert r.exact_expected_reward == plan.expected_reward
+        assert r.numbers() == hedge.simulate(c.scenario, plan, trials=30000, seed=3).numbers()
+    assert pickle.loads(pickle.dumps(results))[0] == results[0]
+
+
+def test_shares_must_cover_every_block_once():
+    s = hedge.load_scenario(SCENARIOS / "thesis_exp1.yaml")
+    p = hedge.policy(s, "fixed")
+    trials = 3 * 4096
+    assert _hedge._num_blocks(trials) == 3
+    shares = [_hedge._run_share(s, p, trials, 1, 0, b, b + 1) for b in range(3)]
+    assert _hedge._combine_shares(trials, 1, 0, shares[::-1])["mean"] == \
+        hedge.simulate(s, p, trials=trials, seed=1).mean
+    with pytest.raises(ValueError, match="block 2 of 3 is in no share"):
+        _hedge._combine_shares(trials, 1, 0, shares[:2])
+    with pytest.raises(ValueError, match="block 0 is in two shares"):
+        _hedge._combine_shares(trials, 1, 0, shares + shares[:1])
+    with pytest.raises(ValueError, match=r"blocks \[2, 5\)"):
+        _hedge._run_share(s, p, trials, 1, 0, 2, 5)
