@@ -11,6 +11,7 @@ option(HEDGE_BUILD_TESTS "Build hedge's tests" ${HEDGE_MASTER_PROJECT})
 option(HEDGE_BUILD_BENCHMARKS "Build hedge's Google Benchmark suite" ${HEDGE_MASTER_PROJECT})
 option(HEDGE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(HEDGE_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (needs clang; see tools/fuzz)" OFF)
+option(HEDGE_INSTALL "Generate hedge's install rules" ${HEDGE_MASTER_PROJECT})
 # The Python package (python/): on when pybind11 is found. Debian's /usr/bin/python3 is the
 # default interpreter (a pyenv python3 on PATH does not see Debian's numpy and dask).
 if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
@@ -20,9 +21,13 @@ set(PYBIND11_FINDPYTHON ON)
 find_package(pybind11 CONFIG QUIET)
 option(HEDGE_BUILD_PYTHON "Build the hedge Python package (needs pybind11)" ${pybind11_FOUND})
 
-if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+# The build type is the including project's business when hedge is a subproject.
+if(HEDGE_MASTER_PROJECT AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
+# Warnings for every target of this project (library, CLI, tests, benchmarks), not for
+# projects that include it.
+set(HEDGE_WARNINGS -Wall -Wextra -Wpedantic)
 
 if(HEDGE_SANITIZE)
   # -O1 -g1 (after, so overriding, the build type's -O2 -g): the sanitizers' recommended level
@@ -48,12 +53,19 @@ find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+# The CLI quiets Ceres' logging through glog (Ceres links it but does not export it).
+find_package(glog REQUIRED)
 # Cairo draws the figures (SVG, PNG and PDF from one drawing code); Debian ships no CMake
 # config for it, so it comes through pkg-config.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 
-add_library(hedge
+# Three libraries a consumer can pick from, and an umbrella (README "Library"):
+#   hedge::core    the model, planner, evaluator, simulator, baselines, analyses (Eigen, Ceres, fmt)
+#   hedge::io      scenario files, plan JSON, atomic files (yaml-cpp, nlohmann-json)
+#   hedge::render  the figures (Cairo)
+#   hedge::hedge   all three
+add_library(hedge_core
   src/scenario.cc
   src/stop_condition.cc
   src/belief_tree.cc
@@ -61,34 +73,54 @@ add_library(hedge
   src/assignment.cc
   src/evaluate.cc
   src/planner.cc
-  src/json.cc
-  src/io.cc
   src/simulate.cc
   src/baselines.cc
   src/sweep.cc
+  # Atomic file writes have no dependency and every layer that writes files uses them.
+  src/io.cc
+)
+add_library(hedge_io
+  src/json.cc
+)
+add_library(hedge_render
   src/canvas.cc
   src/render.cc
 )
+# The version, from project() above, for the library and the CLI.
+configure_file(cmake/version.h.in ${PROJECT_BINARY_DIR}/include/hedge/version.h @ONLY)
+foreach(part IN ITEMS core io render)
+  add_library(hedge::${part} ALIAS hedge_${part})
+  set_target_properties(hedge_${part} PROPERTIES EXPORT_NAME ${part})
+  target_compile_features(hedge_${part} PUBLIC cxx_std_20)
+  target_compile_options(hedge_${part} PRIVATE ${HEDGE_WARNINGS})
+  target_include_directories(hedge_${part} PUBLIC
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+    $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
+    $<INSTALL_INTERFACE:include>)
+  # Private headers live beside their sources and are included by layer: "model/leaf_rules.h".
+  target_include_directories(hedge_${part} PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  # The Python module links these static libraries into a shared object.
+  if(HEDGE_BUILD_PYTHON)
+    set_target_properties(hedge_${part} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  endif()
+endforeach()
+target_link_libraries(hedge_core
+  PUBLIC Eigen3::Eigen fmt::fmt
+  PRIVATE Ceres::ceres yaml-cpp Threads::Threads)
+target_link_libraries(hedge_io
+  PUBLIC hedge_core nlohmann_json::nlohmann_json
+  PRIVATE yaml-cpp)
+target_link_libraries(hedge_render
+  PUBLIC hedge_core
+  PRIVATE PkgConfig::CAIRO)
+add_library(hedge INTERFACE)
 add_library(hedge::hedge ALIAS hedge)
+target_link_libraries(hedge INTERFACE hedge_core hedge_io hedge_render)
 if(HEDGE_SANITIZE)
   # Sanitizer runtime defaults (with the reason for each), compiled into every executable
   # that links hedge; never installed.
-  target_sources(hedge INTERFACE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src/sanitizer_defaults.cc>)
+  target_sources(hedge_core INTERFACE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src/sanitizer_defaults.cc>)
 endif()
-target_compile_features(hedge PUBLIC cxx_std_20)
-# The Python module links this static library into a shared object.
-if(HEDGE_BUILD_PYTHON)
-  set_target_properties(hedge PROPERTIES POSITION_INDEPENDENT_CODE ON)
-endif()
-target_compile_options(hedge PRIVATE -Wall -Wextra -Wpedantic)
-target_include_directories(hedge PUBLIC
-  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:include>)
-# Private headers live beside their sources and are included by layer: "model/leaf_rules.h".
-target_include_directories(hedge PRIVATE ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(hedge
-  PUBLIC Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json
-  PRIVATE Ceres::ceres yaml-cpp Threads::Threads PkgConfig::CAIRO)
 
 add_executable(hedge_cli
   tools/hedge_main.cc
@@ -98,17 +130,23 @@ add_executable(hedge_cli
   tools/render_command.cc
 )
 set_target_properties(hedge_cli PROPERTIES OUTPUT_NAME hedge)
-target_compile_options(hedge_cli PRIVATE -Wall -Wextra -Wpedantic)
+target_compile_options(hedge_cli PRIVATE ${HEDGE_WARNINGS})
 target_link_libraries(hedge_cli PRIVATE hedge::hedge CLI11::CLI11 glog::glog)
 
+if(HEDGE_INSTALL)
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
-install(TARGETS hedge hedge_cli EXPORT hedge-targets
-  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
-  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
-  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+# One export set per component, so find_package(hedge COMPONENTS core) needs neither yaml-cpp
+# nor Cairo (cmake/hedge-config.cmake.in).
+foreach(part IN ITEMS core io render)
+  install(TARGETS hedge_${part} EXPORT hedge-${part}-targets
+    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(EXPORT hedge-${part}-targets NAMESPACE hedge:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/hedge)
+endforeach()
+install(TARGETS hedge_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/hedge DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(EXPORT hedge-targets NAMESPACE hedge:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/hedge)
+install(FILES ${PROJECT_BINARY_DIR}/include/hedge/version.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/hedge)
 configure_package_config_file(cmake/hedge-config.cmake.in
   ${PROJECT_BINARY_DIR}/hedge-config.cmake
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/hedge)
@@ -116,6 +154,7 @@ write_basic_package_version_file(${PROJECT_BINARY_DIR}/hedge-config-version.cmak
   COMPATIBILITY SameMinorVersion)
 install(FILES ${PROJECT_BINARY_DIR}/hedge-config.cmake ${PROJECT_BINARY_DIR}/hedge-config-version.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/hedge)
+endif()
 
 if(HEDGE_BUILD_TESTS)
   enable_testing()

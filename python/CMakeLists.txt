@@ -1,6 +1,11 @@
 # The Python package: the _hedge extension (pybind11) next to hedge/*.py in build/python/hedge,
 # so `PYTHONPATH=build/python python3 -c 'import hedge'` works from the build tree.
 
+if(NOT pybind11_FOUND)
+  message(FATAL_ERROR "HEDGE_BUILD_PYTHON needs pybind11 (Debian: pybind11-dev python3-pybind11, "
+                      "as tools/install-deps installs), or configure with -DHEDGE_BUILD_PYTHON=OFF")
+endif()
+
 pybind11_add_module(_hedge MODULE src/module.cc src/plan_bindings.cc src/scenario_bindings.cc)
 target_link_libraries(_hedge PRIVATE hedge::hedge glog::glog)
 target_compile_options(_hedge PRIVATE -Wall -Wextra -Wpedantic)
@@ -27,6 +32,7 @@ add_dependencies(_hedge hedge_python_files)
 # Installed where the interpreter looks: lib/pythonX.Y/dist-packages under the prefix on Debian
 # (with the default prefix /usr/local that is on /usr/bin/python3's sys.path),
 # lib/pythonX.Y/site-packages elsewhere. Relative, so `cmake --install --prefix DIR` follows.
+if(HEDGE_INSTALL)
 if(NOT DEFINED HEDGE_PYTHON_INSTALL_DIR)
   execute_process(COMMAND ${Python_EXECUTABLE} -c
     "import sys, sysconfig; d = 'dist-packages' if 'dist-packages' in sysconfig.get_path('platlib') else 'site-packages'; print(f'lib/python{sys.version_info[0]}.{sys.version_info[1]}/{d}', end='')"
@@ -39,6 +45,7 @@ if(NOT DEFINED HEDGE_PYTHON_INSTALL_DIR)
 endif()
 install(TARGETS _hedge LIBRARY DESTINATION ${HEDGE_PYTHON_INSTALL_DIR}/hedge)
 install(FILES ${HEDGE_PYTHON_SOURCES} DESTINATION ${HEDGE_PYTHON_INSTALL_DIR}/hedge)
+endif()
 
 if(HEDGE_BUILD_TESTS)
   # pytest, one ctest entry per file so that `ctest -j` runs them side by side.
