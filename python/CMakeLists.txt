@@ -6,7 +6,8 @@ if(NOT pybind11_FOUND)
                       "as tools/install-deps installs), or configure with -DHEDGE_BUILD_PYTHON=OFF")
 endif()
 
-pybind11_add_module(_hedge MODULE src/module.cc src/plan_bindings.cc src/scenario_bindings.cc)
+pybind11_add_module(_hedge MODULE src/module.cc src/plan_bindings.cc src/scenario_bindings.cc
+  src/schedule_bindings.cc)
 target_link_libraries(_hedge PRIVATE hedge::hedge glog::glog)
 target_compile_options(_hedge PRIVATE -Wall -Wextra -Wpedantic)
 set(HEDGE_PYTHON_PACKAGE_DIR ${PROJECT_BINARY_DIR}/python/hedge)
@@ -53,7 +54,8 @@ if(HEDGE_BUILD_TESTS)
     add_test(NAME python_${name}_test
       COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${PROJECT_BINARY_DIR}/python
               HEDGE=$<TARGET_FILE:hedge_cli> SCENARIOS=${PROJECT_SOURCE_DIR}/scenarios
-              PYTHONDONTWRITEBYTECODE=1
+              PYTHONDONTWRITEBYTECODE=1 HEDGE_BUILD_DIR=${PROJECT_BINARY_DIR}
+              HEDGE_PYTHON_INSTALL_DIR=$<$<BOOL:${HEDGE_INSTALL}>:${HEDGE_PYTHON_INSTALL_DIR}>
               ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider
               ${PROJECT_SOURCE_DIR}/tests/python/test_${name}.py)
   endforeach()

@@ -367,3 +367,60 @@ def render(plan: Plan, path: Union[str, "os.PathLike[str]"], *, width: int = 900
     _hedge._render(plan, path, width, height, title, show_hyperbola, show_reach_circles,
                    max_route_labels)
     return path
+
+
+# --- Checkpoint schedules (when the library has include/hedge/schedule.h) -------------------
+
+@dataclass(frozen=True)
+class ScheduleResult:
+    """`hedge schedule`: the best checkpoint times and what each schedule is worth."""
+    scenario: str
+    checkpoints: Tuple[float, ...]
+    expected_reward: float
+    horizon: float
+    best_count: int
+    evenly_spaced: Dict[str, Any]
+    given: Optional[Dict[str, Any]]
+    by_count: Tuple[Dict[str, Any], ...]
+    landscape: Tuple[Tuple[float, float], ...]
+    termination: str
+    message: str
+    evaluations: int
+    seconds: float = 0.0
+    plan: Optional[Plan] = field(default=None, repr=False, compare=False)
+
+    def numbers(self) -> Dict[str, Any]:
+        """Every field that must agree between two runs of the same search (not the timing)."""
+        return {k: getattr(self, k) for k in ("scenario", "checkpoints", "expected_reward",
+                                              "horizon", "best_count", "evenly_spaced", "given",
+                                              "by_count", "landscape", "termination", "evaluations")}
+
+    def to_record(self) -> Dict[str, Any]:
+        return {"scenario": self.scenario, "checkpoints": list(self.checkpoints),
+                "expected_reward": self.expected_reward, "best_count": self.best_count,
+                "evenly_spaced_expected_reward": self.evenly_spaced["expected_reward"],
+                "termination": self.termination, "evaluations": self.evaluations,
+                "seconds": self.seconds}
+
+
+if hasattr(_hedge, "_schedule"):
+    def schedule(scenario: ScenarioLike, checkpoints: Optional[int] = None, *,
+                 planner: Optional[Dict[str, Any]] = None, **options: Any) -> ScheduleResult:
+        """Chooses when to communicate: the best `checkpoints` = K checkpoint times (the last,
+        the horizon, fixed), as `hedge schedule --checkpoints K`; or max_checkpoints=K with
+        cost=C for the best count. Other options are ScheduleOptimizer::Options' fields
+        (horizon, min_gap, max_seconds, max_evaluations, threads, ...); `planner` holds
+        hedge.plan's options for every inner plan. Ctrl-C cancels the search."""
+        s = _as_scenario(scenario)
+        if checkpoints is not None:
+            options["checkpoints"] = checkpoints
+        d = _hedge._schedule(s, options, planner or {})
+        return ScheduleResult(
+            scenario=s.name, checkpoints=tuple(d["best"]["checkpoints"]),
+            expected_reward=d["best"]["expected_reward"], horizon=d["horizon"],
+            best_count=d["best_count"], evenly_spaced=d["evenly_spaced"], given=d["given"],
+            by_count=tuple(d["by_count"]), landscape=tuple(tuple(p) for p in d["landscape"]),
+            termination=d["termination"], message=d["message"], evaluations=d["evaluations"],
+            seconds=d["seconds"], plan=d["plan"])
+
+    __all__ += ["ScheduleResult", "schedule"]

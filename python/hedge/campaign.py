@@ -235,3 +235,20 @@ def simulate_many(scenarios: Any, policy: Any = "plan", *, trials: int = 1_000_0
         run_cases.append(cases[c])
         run_seeds.append(seed)
     return Results(results, run_cases, run_seeds)
+
+
+if hasattr(_hedge, "_schedule"):
+    from . import schedule as _schedule
+
+    def _schedule_task(scenario: Scenario, options: Dict[str, Any]) -> Any:
+        return _schedule(scenario, **options)
+
+    def schedule_many(scenarios: Any, *, client: Any = None, max_workers: Optional[int] = None,
+                      **options: Any) -> Results:
+        """hedge.schedule for every scenario, one task each; `options` as hedge.schedule's
+        (checkpoints=K, planner={...}, ...). Returns the ScheduleResults in input order."""
+        cases = _cases(scenarios)
+        results = _run(_schedule_task, [(c.scenario, options) for c in cases], client, max_workers)
+        return Results(results, cases, [None] * len(cases))
+
+    __all__ += ["schedule_many"]

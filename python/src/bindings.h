@@ -2,7 +2,12 @@
 // plans and policies pickle through.
 #pragma once
 
+#include <chrono>
+#include <functional>
+#include <future>
+#include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <pybind11/pybind11.h>
@@ -11,6 +16,7 @@
 #include "hedge/planner.h"
 #include "hedge/policy.h"
 #include "hedge/scenario.h"
+#include "hedge/stop_condition.h"
 
 namespace hedge::python {
 
@@ -25,6 +31,17 @@ struct BoundPolicy {
 
 void BindScenario(pybind11::module_& m);
 void BindPlan(pybind11::module_& m);
+// hedge.schedule, when the library has include/hedge/schedule.h (else registers nothing).
+void BindSchedule(pybind11::module_& m);
+
+// Setters of an Options struct's fields by name.
+using OptionSetters = std::map<std::string, std::function<void(pybind11::handle)>>;
+// Calls the setter of every keyword argument; TypeError naming `function`, the unknown key and
+// the known ones for a key without a setter.
+void SetOptions(const char* function, const pybind11::dict& kwargs, const OptionSetters& setters);
+
+// Planner::Options from keyword arguments named as its fields (TypeError for others).
+Planner::Options PlannerOptionsFrom(const pybind11::dict& kwargs);
 
 // Scenario <-> tuple, for pickling.
 pybind11::tuple ScenarioState(const Scenario& scenario);
@@ -38,8 +55,35 @@ PolicyTree TreePolicyFromState(const Scenario& scenario, const pybind11::tuple& 
 // The same without going through Python objects.
 PolicyTree RebuildOn(const Scenario& scenario, const BeliefTree& tree, const Policy& policy);
 
-// Solves with the GIL released; Ctrl-C cancels the solve (Python's KeyboardInterrupt is
-// raised once the planner has stopped).
-Plan SolveInterruptibly(const Planner& planner, const Scenario& scenario);
+// Runs work(token) on another thread with the GIL released, checking for Ctrl-C every 50 ms:
+// an interrupt cancels the token, waits for the work to stop and raises KeyboardInterrupt.
+// Only the main thread sees signals; elsewhere (a Dask worker's thread) the check is a no-op.
+template <typename Work>
+auto RunInterruptibly(Work&& work) {
+  const CancellationToken token;
+  bool interrupted = false;
+  std::future<decltype(work(token))> result;
+  {
+    pybind11::gil_scoped_release release;
+    result = std::async(std::launch::async, [&] { return work(token); });
+    while (result.wait_for(std::chrono::milliseconds(50)) != std::future_status::ready) {
+      if (interrupted) continue;
+      pybind11::gil_scoped_acquire acquire;
+      if (PyErr_CheckSignals() != 0) {
+        interrupted = true;
+        token.Cancel();
+      }
+    }
+  }
+  if (interrupted) {
+    try {
+      result.get();
+    } catch (...) {
+      // The interrupt is what the user asked about.
+    }
+    throw pybind11::error_already_set();
+  }
+  return result.get();
+}
 
 }  // namespace hedge::python

@@ -2,7 +2,6 @@
 // evaluation and summary, as attributes, numpy arrays and the CLI's JSON document.
 #include <chrono>
 #include <cmath>
-#include <future>
 #include <limits>
 #include <map>
 #include <sstream>
@@ -176,11 +175,27 @@ Planner::Summary SummaryFromState(const py::tuple& t) {
   return s;
 }
 
+}  // namespace
+
+void SetOptions(const char* function, const py::dict& kwargs, const OptionSetters& setters) {
+  for (auto [key, value] : kwargs) {
+    const std::string name = key.cast<std::string>();
+    const auto setter = setters.find(name);
+    if (setter == setters.end()) {
+      std::string known;
+      for (const auto& [k, unused] : setters) known += (known.empty() ? "" : ", ") + k;
+      throw py::type_error(std::string(function) + ": unknown option '" + name +
+                           "' (expected one of " + known + ")");
+    }
+    setter->second(value);
+  }
+}
+
 // Planner::Options from keyword arguments, by the field names (plus the CLI's --max-seconds,
 // --max-nodes and --max-decision-nodes, and `threads`).
-Planner::Options PlannerOptions(const py::dict& kwargs) {
+Planner::Options PlannerOptionsFrom(const py::dict& kwargs) {
   Planner::Options o;
-  const std::map<std::string, std::function<void(py::handle)>> fields = {
+  const OptionSetters fields = {
       {"max_nodes", [&](py::handle v) { o.tree.max_nodes = v.cast<std::int64_t>(); }},
       {"max_decision_nodes", [&](py::handle v) { o.tree.max_decision_nodes = v.cast<std::int64_t>(); }},
       {"max_enumerated_choices", [&](py::handle v) { o.max_enumerated_choices = v.cast<std::int64_t>(); }},
@@ -199,19 +214,12 @@ Planner::Options PlannerOptions(const py::dict& kwargs) {
       {"function_tolerance", [&](py::handle v) { o.function_tolerance = v.cast<double>(); }},
       {"gradient_tolerance", [&](py::handle v) { o.gradient_tolerance = v.cast<double>(); }},
   };
-  for (auto [key, value] : kwargs) {
-    const std::string name = key.cast<std::string>();
-    const auto field = fields.find(name);
-    if (field == fields.end()) {
-      std::string known;
-      for (const auto& [k, unused] : fields) known += (known.empty() ? "" : ", ") + k;
-      throw py::type_error("hedge.plan: unknown option '" + name + "' (expected one of " + known + ")");
-    }
-    field->second(value);
-  }
+  SetOptions("hedge.plan", kwargs, fields);
   if (std::string why; !o.IsValid(&why)) throw std::invalid_argument("hedge.plan: " + why);
   return o;
 }
+
+namespace {
 
 Evaluation EvaluateOn(const Scenario& scenario, const BeliefTree& tree, const Policy& policy) {
   py::gil_scoped_release release;
@@ -286,33 +294,6 @@ PolicyTree RebuildOn(const Scenario& scenario, const BeliefTree& tree, const Pol
     }
   }
   return Rebuild(scenario, orders, policy, tree.num_nodes());
-}
-
-Plan SolveInterruptibly(const Planner& planner, const Scenario& scenario) {
-  const CancellationToken token;
-  bool interrupted = false;
-  std::future<Plan> result;
-  {
-    py::gil_scoped_release release;
-    result = std::async(std::launch::async, [&] { return Solve(planner, scenario, token); });
-    while (result.wait_for(std::chrono::milliseconds(50)) != std::future_status::ready) {
-      if (interrupted) continue;
-      py::gil_scoped_acquire acquire;
-      // Only the main thread sees signals; elsewhere (a Dask worker's thread) this is a no-op.
-      if (PyErr_CheckSignals() != 0) {
-        interrupted = true;
-        token.Cancel();
-      }
-    }
-  }
-  if (interrupted) {
-    try {
-      result.get();
-    } catch (...) {
-    }
-    throw py::error_already_set();
-  }
-  return result.get();
 }
 
 void BindPlan(py::module_& m) {
@@ -410,7 +391,8 @@ void BindPlan(py::module_& m) {
   // Whether Ctrl-C cancels a running solve (else it is raised once the solve ends).
   m.attr("_plan_cancellable") = SolvesWithStopCondition<Planner>;
   m.def("_plan", [](const Scenario& scenario, const py::dict& options) {
-    return SolveInterruptibly(Planner(PlannerOptions(options)), scenario);
+    const Planner planner(PlannerOptionsFrom(options));
+    return RunInterruptibly([&](const CancellationToken& token) { return Solve(planner, scenario, token); });
   });
   m.def("_baseline", [](const Scenario& scenario, const std::string& text) {
     const Baseline baseline = ParseBaseline(scenario, text);

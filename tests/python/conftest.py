@@ -36,3 +36,8 @@ def without_timings(document):
 @pytest.fixture(scope="session")
 def scenarios_dir():
     return SCENARIOS
+
+
+def pytest_configure(config):
+    # Debian 12's distributed 2022.12 on tornado 6.2: a deprecation inside Dask, not ours.
+    config.addinivalue_line("filterwarnings", "ignore:make_current is deprecated:DeprecationWarning")

@@ -236,3 +236,21 @@ def test_ctrl_c_interrupts_a_plan():
     assert p.returncode == 3
     if cancellable:
         assert stopped_after < budget / 2
+
+
+@pytest.mark.skipif(not os.environ.get("HEDGE_PYTHON_INSTALL_DIR"), reason="no install rules")
+def test_cmake_install_gives_an_importable_package(tmp_path):
+    prefix = tmp_path / "prefix"
+    subprocess.run(["cmake", "--install", os.environ["HEDGE_BUILD_DIR"], "--prefix", str(prefix)],
+                   check=True, capture_output=True, timeout=120)
+    site = prefix / os.environ["HEDGE_PYTHON_INSTALL_DIR"]
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    env["PYTHONPATH"] = str(site)
+    p = subprocess.run([sys.executable, "-c", "import hedge, sys; print(hedge.__file__); "
+                        "print(hedge.plan(sys.argv[1]).expected_reward)",
+                        str(SCENARIOS / "thesis_exp1.yaml")],
+                       env=env, capture_output=True, text=True, timeout=60, cwd=tmp_path)
+    assert p.returncode == 0, p.stderr
+    where, reward = p.stdout.split()
+    assert where.startswith(str(site / "hedge"))
+    assert float(reward) == hedge.plan(SCENARIOS / "thesis_exp1.yaml").expected_reward
