@@ -254,3 +254,23 @@ def test_cmake_install_gives_an_importable_package(tmp_path):
     where, reward = p.stdout.split()
     assert where.startswith(str(site / "hedge"))
     assert float(reward) == hedge.plan(SCENARIOS / "thesis_exp1.yaml").expected_reward
+
+
+@pytest.mark.skipif(not hasattr(hedge, "schedule"), reason="the library has no schedule search")
+def test_schedule_matches_cli_and_its_own_plan():
+    path = SCENARIOS / "thesis_exp1.yaml"
+    _, out, _ = run_cli("schedule", path, "--checkpoints", 2, "--json")
+    cli = json.loads(out)
+    r = hedge.schedule(path, checkpoints=2)
+    assert list(r.checkpoints) == cli["best"]["checkpoints"]
+    assert r.expected_reward == cli["best"]["expected_reward"]
+    assert r.checkpoints[-1] == 5.0  # the horizon, the scenario's last checkpoint, stays
+    # Independently: the schedule's value is the plan's with those checkpoints, and the search
+    # does no worse than evenly spaced checkpoints.
+    s = hedge.load_scenario(path)
+    s.checkpoints = list(r.checkpoints)
+    assert hedge.plan(s).expected_reward == pytest.approx(r.expected_reward, rel=1e-12, abs=1e-12)
+    assert r.expected_reward >= r.evenly_spaced["expected_reward"]
+    assert pickle.loads(pickle.dumps(r)) == r
+    with pytest.raises(TypeError, match="unknown option 'chekpoints'"):
+        hedge.schedule(path, chekpoints=2)

@@ -84,3 +84,11 @@ def test_shares_must_cover_every_block_once():
         _hedge._combine_shares(trials, 1, 0, shares + shares[:1])
     with pytest.raises(ValueError, match=r"blocks \[2, 5\)"):
         _hedge._run_share(s, p, trials, 1, 0, 2, 5)
+
+
+@pytest.mark.skipif(not hasattr(campaign, "schedule_many"), reason="the library has no schedule search")
+def test_schedule_many_equals_serial():
+    files = [SCENARIOS / "thesis_exp1.yaml", SCENARIOS / "thesis_exp2.yaml"]
+    results = campaign.schedule_many(files, checkpoints=2)
+    assert [r.numbers() for r in results] == [hedge.schedule(f, checkpoints=2).numbers() for f in files]
+    assert [r["checkpoints"] for r in results.to_records()] == [list(r.checkpoints) for r in results]
