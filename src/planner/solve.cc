@@ -1,0 +1,363 @@
+#include "hedge/planner.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "hedge/baselines.h"
+#include "planner/alternation.h"
+#include "planner/parallel.h"
+#include "planner/searches.h"
+#include "planner/solve.h"
+#include "planner/starts.h"
+
+namespace hedge {
+namespace internal {
+namespace {
+
+double SecondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// The starts of one solve, each with the assignment it holds in its first round (none for the
+// reactive and coarse-to-fine starts).
+struct Starts {
+  std::vector<PolicyTree> trees;
+  std::vector<std::vector<int>> assignments;
+  std::vector<int> held;  // index into assignments, or -1
+  // Whether the coarse levels gave starts: then only nearby choices are in question.
+  bool coarse = false;
+
+  const std::vector<int>* Held(std::size_t s) const {
+    return held[s] < 0 ? nullptr : &assignments[held[s]];
+  }
+};
+
+// Every start heads straight for its assignment (finishing on arrival); robots a start leaves
+// unassigned (more robots than destinations) wait where they are.
+Starts MakeStarts(const Planner::Options& options, const Scenario& scenario,
+                  Clock::time_point deadline) {
+  const int n = scenario.num_robots();
+  Starts starts;
+  std::vector<Eigen::Vector2d> starts_at;
+  for (const Robot& robot : scenario.robots) starts_at.push_back(robot.start);
+  starts.assignments = CandidateAssignments(
+      scenario, n == 32 ? ~RobotSet{0} : (RobotSet{1} << n) - 1, starts_at,
+      n == 0 ? 0 : ~DestinationSet{0} >> (64 - scenario.num_destinations()), options.max_starts);
+  const int k = scenario.num_checkpoints();
+  starts.coarse = n == 2 && k > options.coarse_to_fine_checkpoints && !CanFinishEarly(scenario);
+  // With a coarse start the coarse levels have tried these too (and handed up the best plan
+  // of each set of choices they reached), but a plan that only wins with this level's news
+  // can be out of their reach: up to kStraightStartsUpTo checkpoints, where they cost
+  // milliseconds, the straight starts run here as well.
+  const bool straight_starts = !starts.coarse || k <= kStraightStartsUpTo;
+  if (straight_starts) {
+    for (std::size_t s = 0; s < starts.assignments.size(); ++s) {
+      starts.trees.push_back(StraightPolicy(scenario, starts.assignments[s], options.tree));
+      starts.held.push_back(static_cast<int>(s));
+    }
+    // The usual replan-on-news policy is a start too, so that the plan is never worse than it.
+    // Its leaves follow docs/model.md's rules here, which can only raise its value.
+    PolicyTree reactive = ReactivePolicy(scenario, options.tree);
+    reactive.policy.routes.clear();
+    starts.trees.push_back(std::move(reactive));
+    starts.held.push_back(-1);
+  }
+  // Many checkpoints: two robots' choices cannot be enumerated any more, so the plans for
+  // every other checkpoint (recursively) give the starts, their paths followed at the same
+  // pace: the coarse level's best few plans with distinct discrete choices, so that choices
+  // that only win with more news are still tried. The start from the coarse
+  // optimum is already as good as it (news arrives more often, and a lone survivor is never
+  // worse off driving straight from where it is), so adding checkpoints between existing ones
+  // never lowers the expected reward.
+  if (starts.coarse) {
+    for (PolicyTree& chain : CoarseToFineStarts(options, scenario, deadline)) {
+      starts.trees.push_back(std::move(chain));
+      starts.held.push_back(-1);
+    }
+  }
+  return starts;
+}
+
+struct StartResult {
+  double value = -INFINITY;
+  bool converged = false;
+  int rounds = 0;
+  SolveStats stats;
+};
+
+// Alternates every start (then searches its finish orders). Starts are independent: each
+// thread takes every num_threads-th one and writes only its own slots, so the result does not
+// depend on the number of threads.
+std::vector<StartResult> RunStarts(const Planner::Options& options, const Scenario& scenario,
+                                   Starts* starts, Clock::time_point deadline) {
+  const bool finishes = CanFinishEarly(scenario);
+  // From a coarse plan only the nearby choices are in question: alternation finds them
+  // without enumerating every combination.
+  Planner::Options refine = options;
+  refine.max_enumerated_choices = 1;
+  std::vector<StartResult> results(starts->trees.size());
+  for (StartResult& r : results) r.stats.deadline = deadline;
+  ParallelFor(static_cast<int>(results.size()), ThreadCount(options.num_threads), [&](int s) {
+    StartResult& r = results[s];
+    PolicyTree& pt = starts->trees[s];
+    r.value = Alternate(scenario, starts->coarse ? refine : options, starts->Held(s), pt.tree,
+                        &pt.policy, &r.stats, &r.rounds, &r.converged, ScopeOf(pt.tree, 0));
+    if (finishes) r.value = SearchFinishOrders(scenario, options, &pt, r.value, &r.stats, &r.rounds);
+  });
+  return results;
+}
+
+// The best plan of every distinct set of discrete choices the starts reached, best first, up
+// to kMaxChains: what a finer level starts from.
+std::vector<PolicyTree> DistinctBest(const Scenario& scenario, const std::vector<PolicyTree>& trees,
+                                     const std::vector<StartResult>& results) {
+  std::vector<int> order(trees.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int b) { return results[a].value > results[b].value; });
+  std::vector<std::vector<int>> seen;
+  std::vector<PolicyTree> chains;
+  for (int s : order) {
+    if (static_cast<int>(chains.size()) == kMaxChains) break;
+    std::vector<int> key = ChoicesOf(scenario, trees[s].tree, trees[s].policy);
+    if (std::find(seen.begin(), seen.end(), key) != seen.end()) continue;
+    seen.push_back(std::move(key));
+    chains.push_back(trees[s]);
+  }
+  return chains;
+}
+
+// Plans the scenario's decision nodes: the starts, then the subtree search on the best plan.
+void Optimise(const Planner::Options& options, const Scenario& scenario, Starts starts,
+              Clock::time_point deadline, std::vector<PolicyTree>* chains, Planner::Plan* plan) {
+  Planner::Summary& summary = plan->summary;
+  const std::vector<StartResult> results = RunStarts(options, scenario, &starts, deadline);
+  SolveStats stats;
+  stats.deadline = deadline;
+  double best = -INFINITY;
+  int best_start = 0;
+  bool all_converged = true;
+  for (std::size_t s = 0; s < results.size(); ++s) {
+    stats.solves += results[s].stats.solves;
+    stats.iterations += results[s].stats.iterations;
+    stats.unconverged += results[s].stats.unconverged;
+    summary.num_alternations += results[s].rounds;
+    all_converged = all_converged && results[s].converged;
+    if (results[s].value > best) {
+      best = results[s].value;
+      best_start = static_cast<int>(s);
+    }
+  }
+  summary.num_starts = static_cast<int>(results.size());
+  if (chains) *chains = DistinctBest(scenario, starts.trees, results);
+  // The subtree search is the expensive part: run it once, on the best plan, and only on
+  // trees of moderate size.
+  PolicyTree best_plan = std::move(starts.trees[best_start]);
+  // Two robots have a chain of decision nodes whose choices the enumeration (or the coarse
+  // plan) already covers; a restart of a chain's tail would only repeat it.
+  if (scenario.num_robots() > 2 &&
+      best_plan.tree.num_decision_nodes() <= options.max_subtree_search_nodes) {
+    SearchSubtrees(scenario, options, &best_plan, best, &stats, &summary.num_alternations);
+  }
+  plan->tree = std::move(best_plan.tree);
+  plan->policy = std::move(best_plan.policy);
+  summary.num_continuous_solves = stats.solves;
+  summary.num_unconverged_solves = stats.unconverged;
+  summary.iterations = stats.iterations;
+  summary.termination = all_converged ? TerminationType::kConverged : TerminationType::kNoConvergence;
+  if (stats.OutOfTime()) summary.termination = TerminationType::kTimeLimit;
+  switch (summary.termination) {
+    case TerminationType::kTimeLimit:
+      summary.message = fmt::format(
+          "stopped by max_solve_seconds = {}: the plan is the best found so far (drivable, its "
+          "expected reward exact)",
+          options.max_solve_seconds);
+      break;
+    case TerminationType::kConverged:
+      summary.message = fmt::format(
+          "every one of {} starts reached a fixed point of its discrete choices", results.size());
+      break;
+    default:
+      summary.message =
+          fmt::format("some start hit max_alternations = {}; best plan kept", options.max_alternations);
+  }
+}
+
+// Every step of the search keeps the plan drivable; a plan that is not would be a planner bug,
+// and its expected reward would not mean anything. The slack is Repair's rounding allowance
+// (ReachTolerance) with room to spare, which far from the origin exceeds CheckReachable's
+// default.
+void CheckDrivable(const Scenario& scenario, const Planner::Plan& plan) {
+  double extent = 0.0;
+  for (const Robot& robot : scenario.robots) extent = std::max(extent, robot.start.cwiseAbs().maxCoeff());
+  for (const Destination& d : scenario.destinations) extent = std::max(extent, d.position.cwiseAbs().maxCoeff());
+  if (const auto problems = CheckReachable(scenario, plan.tree, plan.policy, 1e-9 + 1e-13 * extent);
+      !problems.empty()) {
+    throw std::logic_error("Planner: internal error, the plan cannot be driven: " + problems.front());
+  }
+}
+
+}  // namespace
+
+Planner::Plan SolvePlan(const Planner::Options& options, const Scenario& scenario,
+                        Clock::time_point start_time, Clock::time_point deadline,
+                        std::vector<PolicyTree>* chains) {
+  Planner::Plan plan;
+  plan.scenario = scenario;
+  Planner::Summary& summary = plan.summary;
+  summary.options = options;
+  Starts starts = MakeStarts(options, scenario, deadline);
+  summary.tree_seconds = SecondsSince(start_time);
+  const auto solve_start = Clock::now();
+  if (starts.trees.front().tree.num_decision_nodes() == 0) {
+    plan.tree = std::move(starts.trees.front().tree);
+    plan.policy = std::move(starts.trees.front().policy);
+    summary.termination = TerminationType::kNothingToOptimise;
+    summary.message = "no decision node: every route is fixed at time 0";
+  } else {
+    Optimise(options, scenario, std::move(starts), deadline, chains, &plan);
+  }
+  CheckDrivable(scenario, plan);
+  summary.num_decision_nodes = plan.tree.num_decision_nodes();
+  for (int id : plan.tree.decision_nodes()) summary.num_waypoints += Count(plan.tree.node(id).alive);
+  summary.solve_seconds = SecondsSince(solve_start);
+  plan.evaluation = Evaluate(scenario, plan.tree, plan.policy);
+  summary.expected_reward = plan.evaluation.expected_reward;
+  summary.total_seconds = SecondsSince(start_time);
+  return plan;
+}
+
+}  // namespace internal
+
+std::string_view ToString(TerminationType type) {
+  switch (type) {
+    case TerminationType::kConverged: return "converged";
+    case TerminationType::kNoConvergence: return "no_convergence";
+    case TerminationType::kNothingToOptimise: return "nothing_to_optimise";
+    case TerminationType::kTimeLimit: return "time_limit";
+  }
+  return "unknown";
+}
+
+TerminationType ParseTerminationType(std::string_view text) {
+  for (TerminationType type : {TerminationType::kConverged, TerminationType::kNoConvergence,
+                               TerminationType::kNothingToOptimise, TerminationType::kTimeLimit}) {
+    if (ToString(type) == text) return type;
+  }
+  throw std::invalid_argument(fmt::format("unknown termination type '{}'", text));
+}
+
+bool Planner::Options::IsValid(std::string* why) const {
+  auto fail = [&](std::string message) {
+    if (why) *why = std::move(message);
+    return false;
+  };
+  if (tree.max_nodes < 1) return fail(fmt::format("tree.max_nodes = {}: must be >= 1", tree.max_nodes));
+  if (tree.max_decision_nodes < 1) {
+    return fail(fmt::format("tree.max_decision_nodes = {}: must be >= 1", tree.max_decision_nodes));
+  }
+  if (max_enumerated_choices < 1) {
+    return fail(fmt::format("max_enumerated_choices = {}: must be >= 1", max_enumerated_choices));
+  }
+  if (max_starts < 1) return fail(fmt::format("max_starts = {}: must be >= 1", max_starts));
+  if (max_alternations < 1) {
+    return fail(fmt::format("max_alternations = {}: must be >= 1", max_alternations));
+  }
+  if (max_finish_passes < 0) {
+    return fail(fmt::format("max_finish_passes = {}: must be >= 0", max_finish_passes));
+  }
+  if (!(max_solve_seconds >= 0.0)) {
+    return fail(fmt::format("max_solve_seconds = {}: must be >= 0 (0 = no limit)", max_solve_seconds));
+  }
+  if (num_threads < 0) {
+    return fail(fmt::format("num_threads = {}: must be >= 0 (0 = every hardware thread)", num_threads));
+  }
+  if (max_subtree_passes < 0) {
+    return fail(fmt::format("max_subtree_passes = {}: must be >= 0", max_subtree_passes));
+  }
+  if (max_subtree_starts < 1) {
+    return fail(fmt::format("max_subtree_starts = {}: must be >= 1", max_subtree_starts));
+  }
+  if (max_subtree_search_nodes < 0) {
+    return fail(fmt::format("max_subtree_search_nodes = {}: must be >= 0", max_subtree_search_nodes));
+  }
+  if (coarse_to_fine_checkpoints < 1) {
+    return fail(fmt::format("coarse_to_fine_checkpoints = {}: must be >= 1", coarse_to_fine_checkpoints));
+  }
+  if (max_lbfgs_iterations < 1) {
+    return fail(fmt::format("max_lbfgs_iterations = {}: must be >= 1", max_lbfgs_iterations));
+  }
+  if (!(function_tolerance >= 0.0)) {
+    return fail(fmt::format("function_tolerance = {}: must be >= 0", function_tolerance));
+  }
+  if (!(gradient_tolerance >= 0.0)) {
+    return fail(fmt::format("gradient_tolerance = {}: must be >= 0", gradient_tolerance));
+  }
+  return true;
+}
+
+std::string Planner::Summary::BriefReport() const {
+  return fmt::format("hedge: {}, expected reward {:.6f}, {} decision nodes, {} iterations, {:.3f} s",
+                     ToString(termination), expected_reward, num_decision_nodes, iterations,
+                     total_seconds);
+}
+
+std::string Planner::Summary::FullReport() const {
+  return fmt::format(
+      "Planner summary\n"
+      "  termination          {}\n"
+      "  message              {}\n"
+      "  expected reward      {:.9f}\n"
+      "  decision nodes       {}\n"
+      "  waypoints            {}\n"
+      "  starts               {}\n"
+      "  alternations         {}\n"
+      "  continuous solves    {} ({} unconverged)\n"
+      "  L-BFGS iterations    {}\n"
+      "  tree seconds         {:.6f}\n"
+      "  solve seconds        {:.6f}\n"
+      "  total seconds        {:.6f}\n"
+      "Options used\n"
+      "  max starts           {}\n"
+      "  max alternations     {}\n"
+      "  enumerated choices   {}\n"
+      "  finish passes        {}\n"
+      "  subtree passes       {} ({} starts, trees up to {} decision nodes)\n"
+      "  coarse-to-fine above {} checkpoints\n"
+      "  max solve seconds    {}{}\n"
+      "  threads              {}{}\n"
+      "  L-BFGS               {} iterations, function tolerance {}, gradient tolerance {}\n",
+      ToString(termination), message, expected_reward, num_decision_nodes, num_waypoints,
+      num_starts, num_alternations, num_continuous_solves, num_unconverged_solves, iterations,
+      tree_seconds, solve_seconds, total_seconds, options.max_starts, options.max_alternations,
+      options.max_enumerated_choices, options.max_finish_passes, options.max_subtree_passes,
+      options.max_subtree_starts, options.max_subtree_search_nodes,
+      options.coarse_to_fine_checkpoints, options.max_solve_seconds,
+      options.max_solve_seconds == 0.0 ? " (no limit)" : "", options.num_threads,
+      options.num_threads == 0 ? " (every hardware thread)" : "", options.max_lbfgs_iterations,
+      options.function_tolerance, options.gradient_tolerance);
+}
+
+Planner::Planner(Options options) : options_(std::move(options)) {
+  std::string why;
+  if (!options_.IsValid(&why)) throw std::invalid_argument("Planner::Options: " + why);
+}
+
+Planner::Plan Planner::Solve(const Scenario& scenario) const {
+  if (auto problems = scenario.Validate(); !problems.empty()) throw ScenarioError(problems);
+  const auto start_time = internal::Clock::now();
+  const auto deadline =
+      // Past a century the clock arithmetic could overflow; it is no limit in practice.
+      options_.max_solve_seconds > 0.0 && options_.max_solve_seconds < 3e9
+          ? start_time + std::chrono::duration_cast<internal::Clock::duration>(
+                             std::chrono::duration<double>(options_.max_solve_seconds))
+          : internal::Clock::time_point::max();
+  return internal::SolvePlan(options_, scenario, start_time, deadline, nullptr);
+}
+
+}  // namespace hedge
