@@ -152,13 +152,35 @@ py::array_t<double> PositionArray(const Scenario& s, const BeliefTree& tree, con
   return a;
 }
 
+// The options by PlannerOptionsFrom's names: what the plan was made with.
+py::dict PlannerOptionsDict(const Planner::Options& o) {
+  py::dict d;
+  d["max_nodes"] = o.tree.max_nodes;
+  d["max_decision_nodes"] = o.tree.max_decision_nodes;
+  d["max_enumerated_choices"] = o.max_enumerated_choices;
+  d["max_starts"] = o.max_starts;
+  d["max_alternations"] = o.max_alternations;
+  d["max_finish_passes"] = o.max_finish_passes;
+  d["max_subtree_passes"] = o.max_subtree_passes;
+  d["max_subtree_starts"] = o.max_subtree_starts;
+  d["max_subtree_search_nodes"] = o.max_subtree_search_nodes;
+  d["coarse_to_fine_checkpoints"] = o.coarse_to_fine_checkpoints;
+  d["max_solve_seconds"] = o.max_solve_seconds;
+  d["num_threads"] = o.num_threads;
+  d["max_lbfgs_iterations"] = o.max_lbfgs_iterations;
+  d["function_tolerance"] = o.function_tolerance;
+  d["gradient_tolerance"] = o.gradient_tolerance;
+  return d;
+}
+
 py::tuple SummaryState(const Planner::Summary& s) {
   return py::make_tuple(std::string(ToString(s.termination)), s.message, s.num_decision_nodes,
                         s.num_waypoints, s.num_starts, s.num_alternations, s.num_continuous_solves,
                         s.iterations, s.expected_reward, s.tree_seconds, s.solve_seconds,
-                        s.total_seconds);
+                        s.total_seconds, s.num_unconverged_solves, PlannerOptionsDict(s.options));
 }
 Planner::Summary SummaryFromState(const py::tuple& t) {
+  if (t.size() != 14) throw std::invalid_argument("hedge.PlannerSummary: pickled state has the wrong size");
   Planner::Summary s;
   s.termination = ParseTerminationType(t[0].cast<std::string>());
   s.message = t[1].cast<std::string>();
@@ -172,6 +194,8 @@ Planner::Summary SummaryFromState(const py::tuple& t) {
   s.tree_seconds = t[9].cast<double>();
   s.solve_seconds = t[10].cast<double>();
   s.total_seconds = t[11].cast<double>();
+  s.num_unconverged_solves = t[12].cast<int>();
+  s.options = PlannerOptionsFrom(t[13].cast<py::dict>());
   return s;
 }
 
@@ -306,7 +330,10 @@ void BindPlan(py::module_& m) {
       .def_readonly("num_starts", &Planner::Summary::num_starts)
       .def_readonly("num_alternations", &Planner::Summary::num_alternations)
       .def_readonly("num_continuous_solves", &Planner::Summary::num_continuous_solves)
+      .def_readonly("num_unconverged_solves", &Planner::Summary::num_unconverged_solves)
       .def_readonly("iterations", &Planner::Summary::iterations)
+      .def_property_readonly("options", [](const Planner::Summary& s) { return PlannerOptionsDict(s.options); },
+                             "the options the plan was made with, by hedge.plan's names")
       .def_readonly("expected_reward", &Planner::Summary::expected_reward)
       .def_readonly("tree_seconds", &Planner::Summary::tree_seconds)
       .def_readonly("solve_seconds", &Planner::Summary::solve_seconds)
@@ -342,6 +369,8 @@ void BindPlan(py::module_& m) {
   py::class_<Plan>(m, "Plan")
       .def_property_readonly("expected_reward", [](const Plan& p) { return p.evaluation.expected_reward; })
       .def_readonly("summary", &Plan::summary)
+      .def_property_readonly("is_success", &Plan::is_success,
+                             "the search ran to its end (converged, or nothing to optimise)")
       .def_readonly("scenario", &Plan::scenario)
       .def("to_json",
            [](const Plan& p) {

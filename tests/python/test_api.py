@@ -76,6 +76,10 @@ def test_plan_and_policy_pickle():
     plan = hedge.plan(SCENARIOS / "early_finish.yaml")
     copy = pickle.loads(pickle.dumps(plan))
     assert copy.to_json() == plan.to_json()
+    assert copy.summary.full_report() == plan.summary.full_report()
+    assert copy.summary.options == plan.summary.options
+    assert plan.is_success and plan.summary.options["max_starts"] == 24
+    assert hedge.plan(SCENARIOS / "thesis_exp1.yaml", max_starts=3).summary.options["max_starts"] == 3
     policy = pickle.loads(pickle.dumps(plan.policy))
     assert hedge.evaluate(plan.scenario, policy).expected_reward == plan.expected_reward
 
