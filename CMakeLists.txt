@@ -68,10 +68,12 @@ pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 add_library(hedge_core
   src/scenario.cc
   src/stop_condition.cc
-  src/belief_tree.cc
-  src/policy.cc
-  src/assignment.cc
-  src/evaluate.cc
+  src/model/belief_tree.cc
+  src/model/policy.cc
+  src/model/assignment.cc
+  src/model/leaf_rules.cc
+  src/model/evaluate.cc
+  src/model/baselines.cc
   src/planner/alternation.cc
   src/planner/coarse_to_fine.cc
   src/planner/disc_map.cc
@@ -81,9 +83,9 @@ add_library(hedge_core
   src/planner/starts.cc
   src/planner/subtree_search.cc
   src/planner/surrogate.cc
-  src/simulate.cc
-  src/baselines.cc
-  src/sweep.cc
+  src/analysis/simulate.cc
+  src/analysis/sweep.cc
+  src/analysis/preference_region.cc
   # Atomic file writes have no dependency and every layer that writes files uses them.
   src/io.cc
 )
@@ -91,8 +93,13 @@ add_library(hedge_io
   src/json.cc
 )
 add_library(hedge_render
-  src/canvas.cc
-  src/render.cc
+  src/render/canvas.cc
+  src/render/layout.cc
+  src/render/preference_shading.cc
+  src/render/plan_figure.cc
+  src/render/sweep_figure.cc
+  src/render/convergence_figure.cc
+  src/render/render.cc
 )
 # The version, from project() above, for the library and the CLI.
 configure_file(cmake/version.h.in ${PROJECT_BINARY_DIR}/include/hedge/version.h @ONLY)
@@ -136,6 +143,7 @@ add_executable(hedge_cli
   tools/plan_command.cc
   tools/simulate_command.cc
   tools/render_command.cc
+  tools/sweep_command.cc
 )
 set_target_properties(hedge_cli PROPERTIES OUTPUT_NAME hedge)
 target_compile_options(hedge_cli PRIVATE ${HEDGE_WARNINGS})
