@@ -12,6 +12,14 @@ option(HEDGE_BUILD_BENCHMARKS "Build hedge's Google Benchmark suite" ${HEDGE_MAS
 option(HEDGE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(HEDGE_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (needs clang; see tools/fuzz)" OFF)
 option(HEDGE_INSTALL "Generate hedge's install rules" ${HEDGE_MASTER_PROJECT})
+# The Python package (python/): on when pybind11 is found. Debian's /usr/bin/python3 is the
+# default interpreter (a pyenv python3 on PATH does not see Debian's numpy and dask).
+if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter for the hedge package")
+endif()
+set(PYBIND11_FINDPYTHON ON)
+find_package(pybind11 CONFIG QUIET)
+option(HEDGE_BUILD_PYTHON "Build the hedge Python package (needs pybind11)" ${pybind11_FOUND})
 
 # The build type is the including project's business when hedge is a subproject.
 if(HEDGE_MASTER_PROJECT AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
@@ -109,6 +117,10 @@ foreach(part IN ITEMS core io render)
     $<INSTALL_INTERFACE:include>)
   # Private headers live beside their sources and are included by layer: "model/leaf_rules.h".
   target_include_directories(hedge_${part} PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  # The Python module links these static libraries into a shared object.
+  if(HEDGE_BUILD_PYTHON)
+    set_target_properties(hedge_${part} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  endif()
 endforeach()
 target_link_libraries(hedge_core
   PUBLIC Eigen3::Eigen fmt::fmt
@@ -167,6 +179,9 @@ endif()
 if(HEDGE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(HEDGE_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()
 if(HEDGE_BUILD_BENCHMARKS)
   add_subdirectory(bench)
