@@ -101,7 +101,6 @@ add_library(hedge_render
   src/render/plan_figure.cc
   src/render/sweep_figure.cc
   src/render/convergence_figure.cc
-  src/render/schedule_figure.cc
   src/render/render.cc
   src/render/schedule_figure.cc
 )
