@@ -226,10 +226,7 @@ def policy(scenario: ScenarioLike, name: str = "plan", **plan_options: Any) -> P
     try:
         return _hedge._baseline(s, name)
     except ValueError as e:
-        kind = name.split(":", 1)[0]
-        if kind not in ("reactive", "fixed", "straight"):
-            raise ValueError(f"--policy {name}: unknown policy (expected plan, reactive, fixed or "
-                             f"straight:ROBOT=DESTINATION)") from None
+        # The library's one parser words every message; the CLI only adds where it came from.
         raise ValueError(f"--policy {name}: {e}") from None
 
 
