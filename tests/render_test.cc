@@ -418,10 +418,11 @@ TEST_CASE("RenderConvergence: every shipped scenario's exact reward against a ru
 TEST_CASE("RenderConvergence: empty or disordered series are refused") {
   CHECK_THROWS_WITH_AS(hedge::RenderConvergenceToString({}, {}, hedge::ImageFormat::kSvg),
                        doctest::Contains("no series"), std::invalid_argument);
-  hedge::ConvergenceSeries empty{"empty", {}, 1.0};
+  hedge::ConvergenceSeries empty{"empty", {}, 1.0, std::nullopt};
   CHECK_THROWS_WITH_AS(hedge::RenderConvergenceToString({empty}, {}, hedge::ImageFormat::kSvg),
                        doctest::Contains("'empty' has no points"), std::invalid_argument);
-  hedge::ConvergenceSeries backwards{"backwards", {{1, 0.5}, {3, 0.4}, {2, 0.45}}, std::nullopt};
+  hedge::ConvergenceSeries backwards{"backwards", {{1, 0.5}, {3, 0.4}, {2, 0.45}}, std::nullopt,
+                                     std::nullopt};
   CHECK_THROWS_WITH_AS(hedge::RenderConvergenceToString({backwards}, {}, hedge::ImageFormat::kSvg),
                        doctest::Contains("trials > 3"), std::invalid_argument);
 }
