@@ -38,6 +38,10 @@ target_include_directories(render_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
 add_test(NAME cli_test
   COMMAND ${CMAKE_COMMAND} -E env HEDGE=$<TARGET_FILE:hedge_cli> SCENARIOS=${PROJECT_SOURCE_DIR}/scenarios
           bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh)
+# Issue 13's figure and sweep options through the CLI.
+add_test(NAME figure_cli_test
+  COMMAND ${CMAKE_COMMAND} -E env HEDGE=$<TARGET_FILE:hedge_cli> SCENARIOS=${PROJECT_SOURCE_DIR}/scenarios
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/figure_cli_test.sh)
 # Issue 7 through the CLI: broken files exit 1 naming the field, limits name size and limit.
 add_test(NAME robustness_cli_test
   COMMAND ${CMAKE_COMMAND} -E env HEDGE=$<TARGET_FILE:hedge_cli> SCENARIOS=${PROJECT_SOURCE_DIR}/scenarios

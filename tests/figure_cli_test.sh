@@ -1,0 +1,62 @@
+#!/usr/bin/env bash
+# hedge render / sweep / --plot options of issue 13 (items 4 and 5) as a user runs them: exit
+# statuses, messages and the sweep's JSON document. Needs $HEDGE and $SCENARIOS.
+set -u
+failures=0
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+
+# expect STATUS PATTERN -- command...: the command exits with STATUS and its output matches.
+expect() {
+  local status=$1 pattern=$2
+  shift 3
+  local out
+  out=$("$@" 2>&1)
+  local got=$?
+  if [ "$got" -ne "$status" ] || ! grep -qE -- "$pattern" <<<"$out"; then
+    echo "FAIL: $* -> status $got (want $status), output:"
+    echo "$out" | head -20
+    failures=$((failures + 1))
+  else
+    echo "ok: $*"
+  fi
+}
+
+# Both of thesis_fig14's jumps, in the text and in the JSON document.
+expect 0 "jumps .* at survival = 0\.5175.*" -- "$HEDGE" sweep "$SCENARIOS/thesis_fig14.yaml" --robot r2 --survival 0:1:101 -o "$tmp/sweep.svg"
+expect 0 "at survival = 0\.6797" -- "$HEDGE" sweep "$SCENARIOS/thesis_fig14.yaml" --robot r2 --survival 0:1:101 -o "$tmp/sweep.svg"
+"$HEDGE" sweep "$SCENARIOS/thesis_fig14.yaml" --robot r2 --survival 0:1:101 --json >"$tmp/sweep.json" 2>/dev/null
+if [ "$(head -c1 "$tmp/sweep.json")" != "{" ] || [ "$(grep -cE '"parameter": 0\.(5175|6797)' "$tmp/sweep.json")" -ne 2 ] ||
+   ! grep -qE '"jumps": \[' "$tmp/sweep.json" || ! grep -qE '"watched": "r1"' "$tmp/sweep.json"; then
+  echo "FAIL: sweep --json lacks the two jumps"; failures=$((failures + 1))
+fi
+
+# Checkpoint sweeps: a value that breaks the strict increase is named, exit 1.
+expect 0 "^2\.5,0\.46" -- "$HEDGE" sweep "$SCENARIOS/thesis_fig14.yaml" --checkpoint 2:2.5:4.5:3
+expect 1 "tau_2 = 4\.8 breaks the strict increase" -- "$HEDGE" sweep "$SCENARIOS/thesis_fig14.yaml" --checkpoint 2:2.5:4.8:3
+expect 1 "J = 9 must name a checkpoint in \[1, 4\]" -- "$HEDGE" sweep "$SCENARIOS/thesis_fig14.yaml" --checkpoint 9:2.5:4.8:3
+expect 1 "J = 'x'" -- "$HEDGE" sweep "$SCENARIOS/thesis_fig14.yaml" --checkpoint x:1:2:3
+expect 2 "excludes" -- "$HEDGE" sweep "$SCENARIOS/thesis_fig14.yaml" --checkpoint 2:2.5:4.5:3 --reward d1:1:2:3
+
+# Figure options: no title, small sizes, a one-column PDF, thresholds.
+expect 0 "wrote" -- "$HEDGE" render "$SCENARIOS/thesis_exp1.yaml" -o "$tmp/untitled.png" --title "" --width 480 --height 360
+expect 0 "wrote" -- "$HEDGE" render "$SCENARIOS/thesis_exp1.yaml" -o "$tmp/column.pdf" --width 252 --height 180 --font-scale 0.5
+if ! grep -qa "/MediaBox \[ 0 0 252 180 \]" "$tmp/column.pdf"; then
+  echo "FAIL: the PDF is not 252 x 180 pt"; failures=$((failures + 1))
+fi
+expect 2 "width = 252 must be in \[480" -- "$HEDGE" render "$SCENARIOS/thesis_exp1.yaml" -o "$tmp/never.pdf" --width 252 --height 180
+expect 2 "min_probability = 2" -- "$HEDGE" render "$SCENARIOS/thesis_exp1.yaml" -o "$tmp/never.png" --min-probability 2
+expect 0 "wrote" -- "$HEDGE" render "$SCENARIOS/thesis_fig14.yaml" -o "$tmp/some.svg" --min-probability 0.1 --label-every 2
+if [ -e "$tmp/never.pdf" ] || [ -e "$tmp/never.png" ]; then
+  echo "FAIL: a refused figure left a file"; failures=$((failures + 1))
+fi
+
+# Convergence plots: chosen curves; an unknown name is named with the ones there are.
+expect 0 "reactive" -- "$HEDGE" compare "$SCENARIOS/thesis_exp1.yaml" --trials 2000 --plot "$tmp/two.png" --policies plan,reactive
+expect 1 "no policy named 'nope'.*have: plan, reactive" -- "$HEDGE" compare "$SCENARIOS/thesis_exp1.yaml" --trials 2000 --plot "$tmp/bad.png" --policies plan,nope
+if [ ! -s "$tmp/two.png" ] || [ -e "$tmp/bad.png" ]; then
+  echo "FAIL: compare --policies wrote the wrong files"; failures=$((failures + 1))
+fi
+
+echo "figure_cli_test: $failures failed"
+[ "$failures" -eq 0 ]
