@@ -64,7 +64,15 @@ add_library(hedge_core
   src/policy.cc
   src/assignment.cc
   src/evaluate.cc
-  src/planner.cc
+  src/planner/alternation.cc
+  src/planner/coarse_to_fine.cc
+  src/planner/disc_map.cc
+  src/planner/finish_search.cc
+  src/planner/parallel.cc
+  src/planner/solve.cc
+  src/planner/starts.cc
+  src/planner/subtree_search.cc
+  src/planner/surrogate.cc
   src/simulate.cc
   src/baselines.cc
   src/analysis/sweep.cc
