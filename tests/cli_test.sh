@@ -1,25 +1,6 @@
 #!/usr/bin/env bash
 # The CLI as a user runs it: exit statuses and messages. Needs $HEDGE and $SCENARIOS.
-set -u
-failures=0
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-
-# expect STATUS PATTERN -- command...: the command exits with STATUS and its output matches.
-expect() {
-  local status=$1 pattern=$2
-  shift 3
-  local out
-  out=$("$@" 2>&1)
-  local got=$?
-  if [ "$got" -ne "$status" ] || ! grep -qE -- "$pattern" <<<"$out"; then
-    echo "FAIL: $* -> status $got (want $status), output:"
-    echo "$out" | head -20
-    failures=$((failures + 1))
-  else
-    echo "ok: $*"
-  fi
-}
+source "$(dirname "${BASH_SOURCE[0]}")/cli_expect.sh"
 
 expect 0 "Expected reward: 0.6598" -- "$HEDGE" plan "$SCENARIOS/thesis_exp1.yaml"
 expect 0 "22.61%" -- "$HEDGE" plan "$SCENARIOS/thesis_exp3.yaml"

@@ -1,26 +1,7 @@
 #!/usr/bin/env bash
 # hedge render / sweep / --plot options of issue 13 (items 4 and 5) as a user runs them: exit
 # statuses, messages and the sweep's JSON document. Needs $HEDGE and $SCENARIOS.
-set -u
-failures=0
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-
-# expect STATUS PATTERN -- command...: the command exits with STATUS and its output matches.
-expect() {
-  local status=$1 pattern=$2
-  shift 3
-  local out
-  out=$("$@" 2>&1)
-  local got=$?
-  if [ "$got" -ne "$status" ] || ! grep -qE -- "$pattern" <<<"$out"; then
-    echo "FAIL: $* -> status $got (want $status), output:"
-    echo "$out" | head -20
-    failures=$((failures + 1))
-  else
-    echo "ok: $*"
-  fi
-}
+source "$(dirname "${BASH_SOURCE[0]}")/cli_expect.sh"
 
 # Both of thesis_fig14's jumps, in the text and in the JSON document.
 expect 0 "jumps .* at survival = 0\.5175.*" -- "$HEDGE" sweep "$SCENARIOS/thesis_fig14.yaml" --robot r2 --survival 0:1:101 -o "$tmp/sweep.svg"
