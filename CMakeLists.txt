@@ -60,10 +60,12 @@ pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 add_library(hedge_core
   src/scenario.cc
   src/stop_condition.cc
-  src/belief_tree.cc
-  src/policy.cc
-  src/assignment.cc
-  src/evaluate.cc
+  src/model/belief_tree.cc
+  src/model/policy.cc
+  src/model/assignment.cc
+  src/model/leaf_rules.cc
+  src/model/evaluate.cc
+  src/model/baselines.cc
   src/planner/alternation.cc
   src/planner/coarse_to_fine.cc
   src/planner/disc_map.cc
@@ -73,8 +75,7 @@ add_library(hedge_core
   src/planner/starts.cc
   src/planner/subtree_search.cc
   src/planner/surrogate.cc
-  src/simulate.cc
-  src/baselines.cc
+  src/analysis/simulate.cc
   src/analysis/sweep.cc
   src/analysis/preference_region.cc
   # Atomic file writes have no dependency and every layer that writes files uses them.

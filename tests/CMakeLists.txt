@@ -9,6 +9,7 @@ set(HEDGE_TESTS
   belief_tree_test
   assignment_test
   evaluate_test
+  leaf_rules_test
   planner_test
   planner_internals_test
   brute_force_test
@@ -32,6 +33,8 @@ foreach(name IN LISTS HEDGE_TESTS)
 endforeach()
 # planner_internals_test reaches the planner's private headers ("planner/disc_map.h").
 target_include_directories(planner_internals_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
+# leaf_rules_test checks the private leaf rules (src/model/leaf_rules.h) against tests/oracles/.
+target_include_directories(leaf_rules_test PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
 # render_test decodes the PNGs it makes with Cairo itself.
 target_link_libraries(render_test PRIVATE PkgConfig::CAIRO)
 # ... and draws figures on recording canvases, through the private render/ headers.

@@ -7,7 +7,7 @@
 
 #include <Eigen/Core>
 
-#include "evaluate_internal.h"
+#include "model/evaluate_internal.h"
 #include "hedge/baselines.h"
 #include "hedge/planner.h"
 #include "hedge/policy.h"

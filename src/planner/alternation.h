@@ -6,7 +6,7 @@
 #include <map>
 #include <vector>
 
-#include "evaluate_internal.h"
+#include "model/evaluate_internal.h"
 #include "hedge/belief_tree.h"
 #include "hedge/planner.h"
 #include "hedge/policy.h"

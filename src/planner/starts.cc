@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cstddef>
 
-#include "evaluate_internal.h"
+#include "model/evaluate_internal.h"
 
 namespace hedge::internal {
 
