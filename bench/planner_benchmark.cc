@@ -1,6 +1,9 @@
 // Solve time as the number of checkpoints k and robots n grow, and the evaluator's cost.
 // Run: build/bench/hedge_bench   (Release build)
+#include <algorithm>
 #include <cmath>
+#include <random>
+#include <vector>
 #include <string>
 
 #include <benchmark/benchmark.h>
@@ -34,12 +37,99 @@ hedge::Scenario ManyRobots(int n, int k) {
   return s;
 }
 
+// Issue 12's case: Figure 14's robots (survival 0.5 and 0.3 over 10 time units), k evenly
+// spaced checkpoints in (0, 10]: r2 can reach d2 by the end, so finish orders are searched
+// and the coarse-to-fine start does not apply.
+hedge::Scenario Fig14Horizon10(int k) {
+  hedge::Scenario s = TwoRobots(k);
+  s.name = "fig14-h10-k" + std::to_string(k);
+  s.checkpoints.clear();
+  for (int j = 1; j <= k; ++j) s.checkpoints.push_back(10.0 * j / k);
+  s.robots[0].failure_rate = -std::log(0.5) / 10.0;
+  s.robots[1].failure_rate = -std::log(0.3) / 10.0;
+  return s;
+}
+
+// A random two-robot scenario (seeded by `serial`): 2-4 destinations, random speeds, rates,
+// rewards, time cost and horizon; odd serials may reach destinations early.
+hedge::Scenario RandomTwoRobots(int serial, int k) {
+  std::mt19937 rng(serial);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  auto uniform = [&](double lo, double hi) { return lo + (hi - lo) * unit(rng); };
+  hedge::Scenario s;
+  s.name = "random-" + std::to_string(serial);
+  s.time_cost = uniform(0.3, 2.0);
+  const double horizon = uniform(2.0, 12.0);
+  for (int j = 1; j <= k; ++j) s.checkpoints.push_back(horizon * j / k);
+  for (int i = 0; i < 2; ++i) {
+    s.robots.push_back({"r" + std::to_string(i + 1), {uniform(-8, 8), uniform(6, 16)}, uniform(0.5, 2.0),
+                        -std::log(uniform(0.2, 0.95)) / horizon});
+  }
+  const int m = 2 + serial % 3;
+  const double y = serial % 2 ? uniform(-4, 4) : uniform(-4, 4) - 3 * horizon;
+  for (int d = 0; d < m; ++d) {
+    s.destinations.push_back({"d" + std::to_string(d + 1), {uniform(-14, 14), y + uniform(-2, 2)}, uniform(5, 25)});
+  }
+  return s;
+}
+
 void Report(benchmark::State& state, const hedge::Plan& plan) {
   state.counters["tree_nodes"] = plan.tree.num_nodes();
   state.counters["decision_nodes"] = plan.summary.num_decision_nodes;
   state.counters["iterations"] = plan.summary.iterations;
+  state.counters["solves"] = plan.summary.num_continuous_solves;
   state.counters["expected_reward"] = plan.evaluation.expected_reward;
 }
+
+// The old exhaustive search over lone-survivor choices (every combination in every start).
+hedge::Planner::Options Exhaustive() {
+  hedge::Planner::Options options;
+  options.max_enumerated_choices = 4096;
+  options.max_lone_search_outcomes = 0;
+  options.max_solve_seconds = 0.0;
+  return options;
+}
+
+template <typename Make>
+void PlanEach(benchmark::State& state, const Make& make, const hedge::Planner& planner) {
+  const hedge::Scenario s = make(static_cast<int>(state.range(0)));
+  hedge::Plan plan;
+  for (auto _ : state) {
+    plan = planner.Solve(s);
+    benchmark::DoNotOptimize(plan);
+  }
+  Report(state, plan);
+}
+
+void BM_PlanFig14Horizon10(benchmark::State& state) { PlanEach(state, Fig14Horizon10, hedge::Planner()); }
+BENCHMARK(BM_PlanFig14Horizon10)->DenseRange(1, 64)->Arg(128)->Arg(1024)->Unit(benchmark::kMillisecond);
+
+// Before: the same scenarios with the old exhaustive search (k <= 12: 2^12 solves per robot
+// and round at k = 12).
+void BM_PlanFig14Horizon10Exhaustive(benchmark::State& state) {
+  PlanEach(state, Fig14Horizon10, hedge::Planner(Exhaustive()));
+}
+BENCHMARK(BM_PlanFig14Horizon10Exhaustive)->DenseRange(1, 12)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+// Random two-robot scenarios: 16 serials at each k of 1, 2, 4, 8, 16, 40; the time is per plan.
+void BM_PlanRandomTwoRobots(benchmark::State& state) {
+  const int k = static_cast<int>(state.range(0));
+  std::vector<hedge::Scenario> scenarios;
+  for (int serial = 0; serial < 16; ++serial) scenarios.push_back(RandomTwoRobots(serial, k));
+  const hedge::Planner planner;
+  double worst = 0.0;
+  for (auto _ : state) {
+    for (const hedge::Scenario& s : scenarios) {
+      const hedge::Plan plan = planner.Solve(s);
+      worst = std::max(worst, plan.summary.total_seconds);
+      benchmark::DoNotOptimize(plan);
+    }
+  }
+  state.SetItemsProcessed(state.iterations() * scenarios.size());
+  state.counters["worst_ms"] = 1e3 * worst;
+}
+BENCHMARK(BM_PlanRandomTwoRobots)->Arg(1)->Arg(2)->Arg(4)->Arg(8)->Arg(16)->Arg(40)
+    ->Unit(benchmark::kMillisecond)->Iterations(1);
 
 void BM_PlanTwoRobots(benchmark::State& state) {
   const hedge::Scenario s = TwoRobots(static_cast<int>(state.range(0)));
@@ -51,7 +141,7 @@ void BM_PlanTwoRobots(benchmark::State& state) {
   }
   Report(state, plan);
 }
-BENCHMARK(BM_PlanTwoRobots)->RangeMultiplier(2)->Range(1, 1024)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PlanTwoRobots)->DenseRange(1, 64)->Arg(128)->Arg(1024)->Unit(benchmark::kMillisecond);
 
 void BM_PlanManyRobots(benchmark::State& state) {
   const hedge::Scenario s =
@@ -64,8 +154,11 @@ void BM_PlanManyRobots(benchmark::State& state) {
   }
   Report(state, plan);
 }
+// n = 3 up to 6 checkpoints, 4 up to 4, 5 up to 3 (issue 12's sweep).
 BENCHMARK(BM_PlanManyRobots)
-    ->ArgsProduct({{2, 3, 4, 5}, {1, 2, 3, 4}})
+    ->ArgsProduct({{3}, {1, 2, 3, 4, 5, 6}})
+    ->ArgsProduct({{4}, {1, 2, 3, 4}})
+    ->ArgsProduct({{5}, {1, 2, 3}})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
 

@@ -657,3 +657,26 @@ TEST_CASE("Planner: five robots that never fail take the plain optimal assignmen
     }
   }
 }
+
+// Issue 12's case: the better plan changes the final assignment of the subtree where r1 died
+// in the first interval (r2 -> d3 and r3 -> d2 instead of r2 -> d2 and r3 -> d1), and needs the
+// root's waypoints to move with it. An independent multi-start search over the waypoints (exact
+// evaluation, 300 starts; issue 12) found 7.388380 where hedge used to stop at 7.381094; this
+// file's search and evaluator check the planner's value and waypoints independently as well.
+TEST_CASE("Planner: three robots, a first-level subtree's assignment chosen jointly with the root") {
+  const hedge::Scenario s = hedge::ParseScenario(R"(
+name: h6-three-k2-samestart
+checkpoints: [2.5, 5.0]
+robots:
+  - {name: r1, start: [3.0, 11.0], survival: {probability: 0.3, time: 5.0}}
+  - {name: r2, start: [3.0, 11.0], survival: {probability: 0.6, time: 5.0}}
+  - {name: r3, start: [-5.0, 10.0], speed: 1.3, survival: {probability: 0.5, time: 5.0}}
+destinations:
+  - {name: d1, position: [-10.0, 0.0], reward: 14.0}
+  - {name: d2, position: [0.0, -1.0], reward: 18.0}
+  - {name: d3, position: [10.0, 0.0], reward: 16.0}
+)", "h6");
+  std::mt19937 rng(6);
+  const CaseReport report = CheckScenario(s, rng);
+  CHECK(report.planned >= 7.388380 - 1e-6);
+}

@@ -2,8 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <numeric>
 #include <random>
+#include <thread>
+#include <chrono>
 
 #include <fmt/format.h>
 
@@ -363,4 +366,143 @@ TEST_CASE("Planner: two robots at k = 5 try the straight starts, not only the co
   exhaustive.coarse_to_fine_checkpoints = 5;
   const double reference = hedge::Planner(exhaustive).Solve(s).evaluation.expected_reward;
   CHECK(hedge::Planner().Solve(s).evaluation.expected_reward >= reference - 1e-9);
+}
+
+namespace {
+
+// A random two-robot scenario as issue 12 asks for: 2-4 destinations, random speeds, failure
+// rates, rewards, time cost and horizon; with `reachable` some destinations may be reached
+// before the last checkpoint (finish orders), else none can.
+hedge::Scenario RandomTwoRobots(std::mt19937& rng, int k, bool reachable) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  auto uniform = [&](double lo, double hi) { return lo + (hi - lo) * unit(rng); };
+  hedge::Scenario s;
+  s.time_cost = uniform(0.3, 2.0);
+  const double horizon = uniform(2.0, 12.0);
+  for (int j = 1; j <= k; ++j) s.checkpoints.push_back(horizon * (j - 0.5 * (j < k) * unit(rng)) / k);
+  std::sort(s.checkpoints.begin(), s.checkpoints.end());
+  for (int i = 0; i < 2; ++i) {
+    hedge::Robot r;
+    r.name = "r" + std::to_string(i + 1);
+    r.speed = uniform(0.5, 2.0);
+    r.failure_rate = -std::log(uniform(0.2, 0.95)) / horizon;
+    s.robots.push_back(r);
+  }
+  const int m = 2 + static_cast<int>(unit(rng) * 3);
+  for (int d = 0; d < m; ++d) s.destinations.push_back({"d" + std::to_string(d + 1), {}, uniform(5.0, 25.0)});
+  for (int attempt = 0;; ++attempt) {
+    for (hedge::Robot& r : s.robots) r.start = Eigen::Vector2d(uniform(-8, 8), uniform(6, 16));
+    for (hedge::Destination& d : s.destinations) d.position = Eigen::Vector2d(uniform(-14, 14), uniform(-4, 4));
+    bool far = true;
+    for (const hedge::Robot& r : s.robots) {
+      for (const hedge::Destination& d : s.destinations) far = far && (d.position - r.start).norm() > r.speed * horizon;
+    }
+    if (reachable || far || attempt > 1000) break;
+  }
+  return s;
+}
+
+// The old exhaustive search over every combination of lone-survivor choices (in every start),
+// kept as the oracle the bounded search is compared against.
+hedge::Planner::Options Exhaustive() {
+  hedge::Planner::Options options;
+  options.max_enumerated_choices = 4096;
+  options.max_lone_search_outcomes = 0;
+  return options;
+}
+
+int EnvironmentCount(const char* name, int fallback) {
+  const char* text = std::getenv(name);
+  return text ? std::atoi(text) : fallback;
+}
+
+}  // namespace
+
+// The comparison of issue 12 on a sample (HEDGE_LONE_SAMPLES=1000 HEDGE_LONE_MAX_K=12 for the
+// full one in docs/benchmarks.md): the bounded search over lone-survivor choices is at least as
+// good as trying every combination, to the solves' tolerance.
+TEST_CASE("Planner: the bounded lone-survivor search reaches the exhaustive plans (two robots)") {
+  const int samples = EnvironmentCount("HEDGE_LONE_SAMPLES", 24);
+  const int max_k = EnvironmentCount("HEDGE_LONE_MAX_K", 6);
+  std::mt19937 rng(1212);
+  double worst = -INFINITY, bounded_seconds = 0.0, exhaustive_seconds = 0.0;
+  int better = 0;
+  std::string worst_case;
+  for (int t = 0; t < samples; ++t) {
+    const int k = 1 + static_cast<int>(rng() % max_k);
+    const hedge::Scenario s = RandomTwoRobots(rng, k, t % 2 == 0);
+    CAPTURE(t);
+    CAPTURE(k);
+    const hedge::Plan bounded = hedge::Planner().Solve(s);
+    const hedge::Plan exhaustive = hedge::Planner(Exhaustive()).Solve(s);
+    bounded_seconds += bounded.summary.total_seconds;
+    exhaustive_seconds += exhaustive.summary.total_seconds;
+    const double loss = exhaustive.evaluation.expected_reward - bounded.evaluation.expected_reward;
+    const double scale = std::max(1.0, std::abs(exhaustive.evaluation.expected_reward));
+    CHECK(loss <= 1e-9 * scale);
+    if (loss / scale > worst) {
+      worst = loss / scale;
+      worst_case = fmt::format("sample {} (k = {}, m = {})", t, k, s.num_destinations());
+    }
+    if (loss < -1e-9 * scale) ++better;
+  }
+  MESSAGE(fmt::format("{} samples, k <= {}: worst relative loss {:.3g} at {}; bounded better on {}; "
+                      "seconds bounded {:.3f}, exhaustive {:.3f}",
+                      samples, max_k, worst, worst_case, better, bounded_seconds, exhaustive_seconds));
+}
+
+// A cliff shows as a count long before it shows as a time: at k = 12 the exhaustive search
+// solved 49,152 continuous problems (2^12 per robot and round of each start). The bounded
+// search costs m + J m (m - 1) + 2 L (m - 1) = 2 + 24 + 24 solves per robot and round, once;
+// the starts (3 here) alternate without it.
+TEST_CASE("Planner: two robots at k = 12 (Fig. 14 robots, horizon 10) take a bounded number of solves") {
+  hedge::Scenario s = hedge::test::LoadShipped("thesis_fig14.yaml");
+  s.checkpoints.clear();
+  for (int j = 1; j <= 12; ++j) s.checkpoints.push_back(10.0 * j / 12);
+  s.robots[0].failure_rate = -std::log(0.5) / 10.0;
+  s.robots[1].failure_rate = -std::log(0.3) / 10.0;
+  const hedge::Plan plan = hedge::Planner().Solve(s);
+  CHECK(plan.summary.termination == hedge::TerminationType::kConverged);
+  CHECK(plan.summary.num_continuous_solves < 49152 / 10);
+  // Deterministic: the same count again (so the bound above is a count, not a time).
+  CHECK(hedge::Planner().Solve(s).summary.num_continuous_solves == plan.summary.num_continuous_solves);
+  MESSAGE("continuous solves at k = 12: " << plan.summary.num_continuous_solves);
+  // And it is the exhaustive plan, to the solves' tolerance.
+  hedge::Planner::Options old = Exhaustive();
+  old.max_solve_seconds = 0.0;
+  if (EnvironmentCount("HEDGE_SLOW_TESTS", 0)) {
+    CHECK(plan.evaluation.expected_reward >=
+          hedge::Planner(old).Solve(s).evaluation.expected_reward - 1e-12);
+  }
+}
+
+TEST_CASE("Planner: a stop condition cancelled from another thread ends the search, drivable") {
+  // The old exhaustive search at k = 12 needs 49,152 continuous solves; cancelled after a
+  // moment it must stop far short of them.
+  hedge::Scenario s = hedge::test::LoadShipped("thesis_fig14.yaml");
+  s.checkpoints.clear();
+  for (int j = 1; j <= 12; ++j) s.checkpoints.push_back(10.0 * j / 12);
+  hedge::Planner::Options options = Exhaustive();
+  options.max_solve_seconds = 0.0;
+  hedge::CancellationToken token;
+  std::thread canceller([token] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    token.Cancel();
+  });
+  const hedge::Plan plan = hedge::Planner(options).Solve(s, hedge::StopCondition().WithToken(token));
+  canceller.join();
+  CHECK(plan.summary.termination == hedge::TerminationType::kCancelled);
+  CHECK_FALSE(plan.is_success());
+  CHECK(plan.summary.message.find("cancelled") != std::string::npos);
+  CHECK(plan.summary.num_continuous_solves < 49152);
+  CHECK(hedge::CheckReachable(s, plan.tree, plan.policy).empty());
+  CHECK(plan.evaluation.expected_reward == hedge::Evaluate(s, plan.tree, plan.policy).expected_reward);
+}
+
+TEST_CASE("Planner: a deadline in the stop condition is a time limit like max_solve_seconds") {
+  const hedge::Scenario s = hedge::test::LoadShipped("four_robots.yaml");
+  const hedge::Plan plan = hedge::Planner().Solve(s, hedge::StopCondition::AfterSeconds(1e-6));
+  CHECK(plan.summary.termination == hedge::TerminationType::kTimeLimit);
+  CHECK(hedge::CheckReachable(s, plan.tree, plan.policy).empty());
+  CHECK(hedge::ParseTerminationType("cancelled") == hedge::TerminationType::kCancelled);
 }

@@ -9,6 +9,7 @@
 #include "hedge/evaluate.h"
 #include "hedge/policy.h"
 #include "hedge/scenario.h"
+#include "hedge/stop_condition.h"
 
 namespace hedge {
 
@@ -16,7 +17,9 @@ enum class TerminationType {
   kConverged,          // every start reached a fixed point of its discrete choices
   kNoConvergence,      // some start hit Options::max_alternations; the plan is the best found
   kNothingToOptimise,  // no decision node (one robot, or no checkpoint): the plan is closed-form
-  kTimeLimit,          // Options::max_solve_seconds stopped the search; the plan is the best found
+  kTimeLimit,          // Options::max_solve_seconds or the stop condition's deadline stopped the
+                       // search; the plan is the best found so far
+  kCancelled,          // the stop condition's token was cancelled; the plan is the best found so far
 };
 std::string_view ToString(TerminationType type);
 // Inverse of ToString; throws std::invalid_argument naming the text.
@@ -26,9 +29,15 @@ class Planner {
  public:
   struct Options {
     BeliefTree::Options tree;
-    // Per robot, the lone-survivor destination choices are tried exhaustively when there are at
-    // most this many combinations (exact for two robots); beyond, they come from alternation.
-    std::int64_t max_enumerated_choices = 4096;
+    // Per robot, the lone-survivor destination choices are tried exhaustively in every start
+    // when there are at most this many combinations (m^L for L lone outcomes, m destinations);
+    // beyond, they come from alternation and the bounded search below. The cost is m^L
+    // continuous solves per robot and round: 4096 is the old exhaustive search (a test oracle).
+    std::int64_t max_enumerated_choices = 16;
+    // Once, on the best start's plan, each robot's lone-survivor choices are searched with
+    // bounded cost (runs of one destination, then single changes: about L m^2 + 2 L m solves)
+    // when it has at most this many lone outcomes; 0 turns it off.
+    int max_lone_search_outcomes = 16;
     // Starting assignments (robot -> destination at time 0) tried, best straight-line value
     // first; raise it to search harder for many robots.
     int max_starts = 24;
@@ -50,9 +59,9 @@ class Planner {
     // Two robots with more checkpoints than this also start from the plan for every other
     // checkpoint (recursively), since their choices cannot be enumerated any more.
     int coarse_to_fine_checkpoints = 4;
-    // Wall-clock budget: past it the search starts no new work and returns the best plan found
-    // (still drivable, its expected reward still exact), with termination kTimeLimit. 0 = no
-    // limit.
+    // Wall-clock budget: past it the search stops (inside every loop and every L-BFGS run) and
+    // returns the best plan found (still drivable, its expected reward still exact), with
+    // termination kTimeLimit. 0 = no limit.
     double max_solve_seconds = 60.0;
     // Threads for independent starts and subtree restarts (0 = every hardware thread); the
     // plan does not depend on it.
@@ -99,8 +108,11 @@ class Planner {
 
   struct Plan;
   // Throws ScenarioError for an invalid scenario and std::length_error when the tree exceeds
-  // options.tree.max_decision_nodes.
-  Plan Solve(const Scenario& scenario) const;
+  // options.tree.max_decision_nodes. `stop` ends the search early, with max_solve_seconds
+  // (whichever comes first): every loop checks it, down to each L-BFGS iteration, and the plan
+  // is then the best drivable one found so far (termination kTimeLimit, or kCancelled when
+  // the token was cancelled, from any thread). Building the tree is not interrupted.
+  Plan Solve(const Scenario& scenario, const StopCondition& stop = {}) const;
 
  private:
   Options options_;

@@ -21,9 +21,95 @@ std::vector<int> LoneOutcomesOf(const BeliefTree& tree, int robot, const Scope& 
   return lone;
 }
 
+namespace {
+
+// A bounded search over one robot's lone-survivor choices (instead of every combination):
+// the given choices, every "d_a before checkpoint j, d_b from it on" pattern (uniform ones
+// included), then single changes from the best until none helps. Lone outcomes near in time
+// see the robot near the same place, so their best choices come in runs; the single changes
+// catch what breaks a run. At most m + J m (m - 1) + 2 L (m - 1) solves for L lone outcomes
+// at J checkpoints and m destinations (the exhaustive search needs m^L).
+void SearchLoneChoices(const Scenario& scenario, const BeliefTree& tree,
+                       const Planner::Options& options, int robot, const Scope& scope,
+                       const FreeWaypoints& free, const std::vector<int>& lone,
+                       const std::vector<std::vector<int>>& open, Choices* choices, Policy* policy,
+                       SolveStats* stats) {
+  const int n = scenario.num_robots();
+  const int m = scenario.num_destinations();
+  std::vector<int> given(lone.size()), when(lone.size());
+  std::vector<int> checkpoints;
+  for (std::size_t l = 0; l < lone.size(); ++l) {
+    given[l] = choices->destination[lone[l] * n + robot];
+    when[l] = tree.node(tree.outcome_nodes()[lone[l]]).checkpoint;
+    checkpoints.push_back(when[l]);
+  }
+  std::sort(checkpoints.begin(), checkpoints.end());
+  checkpoints.erase(std::unique(checkpoints.begin(), checkpoints.end()), checkpoints.end());
+  auto is_open = [&](std::size_t l, int d) {
+    return std::find(open[l].begin(), open[l].end(), d) != open[l].end();
+  };
+  std::vector<std::vector<int>> patterns = {given};
+  for (int a = 0; a < m; ++a) {
+    for (int b = 0; b < m; ++b) {
+      // a == b: the uniform pattern, once.
+      for (std::size_t j = 0; j < (a == b ? 1 : checkpoints.size()); ++j) {
+        std::vector<int> pattern(lone.size());
+        for (std::size_t l = 0; l < lone.size(); ++l) {
+          const int d = a != b && when[l] < checkpoints[j] ? a : b;
+          pattern[l] = is_open(l, d) ? d : given[l];
+        }
+        if (std::find(patterns.begin(), patterns.end(), pattern) == patterns.end()) {
+          patterns.push_back(std::move(pattern));
+        }
+      }
+    }
+  }
+  const Policy start = *policy;
+  Choices trial = *choices;
+  auto solve = [&](const std::vector<int>& pattern, const Policy& from, Policy* out) {
+    for (std::size_t l = 0; l < lone.size(); ++l) trial.destination[lone[l] * n + robot] = pattern[l];
+    *out = from;
+    return SolveFixedChoices(scenario, tree, options, trial, free, scope, out, stats);
+  };
+  double best_value = -INFINITY;
+  std::vector<int> best = given;
+  Policy best_policy = start, candidate;
+  for (const std::vector<int>& pattern : patterns) {
+    if (stats->OutOfTime()) break;
+    const double value = solve(pattern, start, &candidate);
+    if (value > best_value) {
+      best_value = value;
+      best = pattern;
+      best_policy = candidate;
+    }
+  }
+  for (int pass = 0; pass < 2; ++pass) {
+    bool improved = false;
+    for (std::size_t l = 0; l < lone.size() && !stats->OutOfTime(); ++l) {
+      for (const int d : open[l]) {
+        if (d == best[l]) continue;
+        std::vector<int> pattern = best;
+        pattern[l] = d;
+        const double value = solve(pattern, best_policy, &candidate);
+        if (value > best_value + 1e-12 * std::max(1.0, std::abs(best_value))) {
+          best_value = value;
+          best = std::move(pattern);
+          best_policy = candidate;
+          improved = true;
+        }
+      }
+    }
+    if (!improved) break;
+  }
+  for (std::size_t l = 0; l < lone.size(); ++l) choices->destination[lone[l] * n + robot] = best[l];
+  *policy = std::move(best_policy);
+}
+
+}  // namespace
+
 void ImproveRobot(const Scenario& scenario, const BeliefTree& tree, const Planner::Options& options,
                   int robot, const Scope& scope, Choices* choices, Policy* policy,
-                  SolveStats* stats) {
+                  SolveStats* stats, bool search_lone) {
   const int n = scenario.num_robots();
   const FreeWaypoints free = FreeWaypointsOf(scenario, tree, *policy, {robot}, scope);
   if (free.index.empty()) return;
@@ -41,7 +127,12 @@ void ImproveRobot(const Scenario& scenario, const BeliefTree& tree, const Planne
     }
   }
   if (combinations > options.max_enumerated_choices) {
-    SolveFixedChoices(scenario, tree, options, *choices, free, scope, policy, stats);
+    if (search_lone && !lone.empty() &&
+        static_cast<int>(lone.size()) <= options.max_lone_search_outcomes) {
+      SearchLoneChoices(scenario, tree, options, robot, scope, free, lone, open, choices, policy, stats);
+    } else {
+      SolveFixedChoices(scenario, tree, options, *choices, free, scope, policy, stats);
+    }
     return;
   }
   const Policy start = *policy;
@@ -50,7 +141,7 @@ void ImproveRobot(const Scenario& scenario, const BeliefTree& tree, const Planne
   Choices best_choices = *choices;
   Choices trial = *choices;
   std::vector<int> digit(lone.size(), 0);
-  for (std::int64_t c = 0; c < combinations; ++c) {
+  for (std::int64_t c = 0; c < combinations && !stats->OutOfTime(); ++c) {
     for (std::size_t l = 0; l < lone.size(); ++l) {
       trial.destination[lone[l] * n + robot] = open[l][digit[l]];
     }
@@ -168,7 +259,8 @@ PolicyTree Rebuild(const Scenario& scenario, const Planner::Options& options, co
 
 double Alternate(const Scenario& scenario, const Planner::Options& options,
                  const std::vector<int>* held, const BeliefTree& tree, Policy* policy,
-                 SolveStats* stats, int* rounds, bool* converged, const Scope& scope) {
+                 SolveStats* stats, int* rounds, bool* converged, const Scope& scope,
+                 bool search_lone, const std::vector<int>* held_outcomes) {
   const int n = scenario.num_robots();
   Choices choices;
   EvaluateRequest derive;
@@ -182,7 +274,7 @@ double Alternate(const Scenario& scenario, const Planner::Options& options,
   const double start_value = value;
   if (held) {
     const auto& outcomes = tree.outcome_nodes();
-    for (const int o : scope.outcomes) {
+    for (const int o : held_outcomes ? *held_outcomes : scope.outcomes) {
       const BeliefNode& node = tree.node(outcomes[o]);
       if (node.kind != NodeKind::kFinal) continue;
       bool usable = true;  // the held destinations must be open and given to survivors only
@@ -201,7 +293,7 @@ double Alternate(const Scenario& scenario, const Planner::Options& options,
     Policy before = *policy;
     const int unconverged_before = stats->unconverged;
     for (int i = 0; i < n; ++i) {
-      ImproveRobot(scenario, tree, options, i, scope, &choices, policy, stats);
+      ImproveRobot(scenario, tree, options, i, scope, &choices, policy, stats, search_lone);
     }
     // The problems this round solved: the choices as used (enumeration may have changed them)
     // and the report chances at the positions each robot's solve started from.

@@ -20,11 +20,12 @@ namespace hedge::internal {
 std::vector<int> LoneOutcomesOf(const BeliefTree& tree, int robot, const Scope& scope);
 
 // One robot's best waypoints with the choices of every outcome shared with others held fixed.
-// Its own lone-survivor choices are enumerated when few, else taken from `choices` as given.
+// Its own lone-survivor choices are enumerated when few (Options::max_enumerated_choices),
+// else searched with bounded cost when `search_lone`, else taken from `choices` as given.
 // Updates policy and choices; returns nothing (the caller re-evaluates).
 void ImproveRobot(const Scenario& scenario, const BeliefTree& tree, const Planner::Options& options,
                   int robot, const Scope& scope, Choices* choices, Policy* policy,
-                  SolveStats* stats);
+                  SolveStats* stats, bool search_lone = false);
 
 // The survivor sets along the path from the root to `node`: the same knowledge state in two
 // trees built with different finish orders has the same key.
@@ -49,9 +50,12 @@ PolicyTree Rebuild(const Scenario& scenario, const Planner::Options& options, co
 // fixed tree until the expected reward stops increasing. `held`, when given, is the time-0
 // assignment held wherever several robots survive to the end in the first round. Only the
 // waypoints in `scope` move. Returns the expected reward of the (drivable) result counted over
-// the scope: the whole expected reward when the scope is the whole tree.
+// the scope: the whole expected reward when the scope is the whole tree. `held_outcomes`, when
+// given, narrows where `held` applies (indices into tree.outcome_nodes(), within the scope).
+// `search_lone` runs the bounded search over lone-survivor choices in every round.
 double Alternate(const Scenario& scenario, const Planner::Options& options,
                  const std::vector<int>* held, const BeliefTree& tree, Policy* policy,
-                 SolveStats* stats, int* rounds, bool* converged, const Scope& scope);
+                 SolveStats* stats, int* rounds, bool* converged, const Scope& scope,
+                 bool search_lone = false, const std::vector<int>* held_outcomes = nullptr);
 
 }  // namespace hedge::internal

@@ -54,13 +54,13 @@ PolicyTree FollowChain(const Scenario& scenario, const Planner::Options& options
 }  // namespace
 
 std::vector<PolicyTree> CoarseToFineStarts(const Planner::Options& options, const Scenario& scenario,
-                                           Clock::time_point deadline) {
+                                           const StopCondition& stop) {
   const int k = scenario.num_checkpoints();
   Scenario coarse = scenario;
   coarse.checkpoints.clear();
   for (int j = k % 2 == 0 ? 2 : 1; j <= k; j += 2) coarse.checkpoints.push_back(scenario.CheckpointTime(j));
   std::vector<PolicyTree> coarse_chains;
-  SolvePlan(options, coarse, Clock::now(), deadline, &coarse_chains);
+  SolvePlan(options, coarse, Clock::now(), stop, &coarse_chains);
   std::vector<PolicyTree> starts;
   for (const PolicyTree& chain : coarse_chains) starts.push_back(FollowChain(scenario, options, coarse, chain));
   return starts;

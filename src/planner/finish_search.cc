@@ -25,6 +25,7 @@ double SearchFinishOrders(const Scenario& scenario, const Planner::Options& opti
         const int now = pt->tree.FinishDestination(id, i);
         for (int d = -1; d < scenario.num_destinations() && !improved; ++d) {
           if (d == now) continue;
+          if (stats->OutOfTime()) return value;
           if (d >= 0 && (Contains(node.closed, d) ||
                          (scenario.destinations[d].position - x).norm() > radius)) {
             continue;

@@ -40,7 +40,7 @@ struct Starts {
 // Every start heads straight for its assignment (finishing on arrival); robots a start leaves
 // unassigned (more robots than destinations) wait where they are.
 Starts MakeStarts(const Planner::Options& options, const Scenario& scenario,
-                  Clock::time_point deadline) {
+                  const StopCondition& stop) {
   const int n = scenario.num_robots();
   Starts starts;
   std::vector<Eigen::Vector2d> starts_at;
@@ -57,15 +57,19 @@ Starts MakeStarts(const Planner::Options& options, const Scenario& scenario,
   const bool straight_starts = !starts.coarse || k <= kStraightStartsUpTo;
   if (straight_starts) {
     for (std::size_t s = 0; s < starts.assignments.size(); ++s) {
+      // Each start builds a whole tree: past the stop condition one is enough.
+      if (s > 0 && stop.ShouldStop()) break;
       starts.trees.push_back(StraightPolicy(scenario, starts.assignments[s], options.tree));
       starts.held.push_back(static_cast<int>(s));
     }
     // The usual replan-on-news policy is a start too, so that the plan is never worse than it.
     // Its leaves follow docs/model.md's rules here, which can only raise its value.
-    PolicyTree reactive = ReactivePolicy(scenario, options.tree);
-    reactive.policy.routes.clear();
-    starts.trees.push_back(std::move(reactive));
-    starts.held.push_back(-1);
+    if (starts.trees.empty() || !stop.ShouldStop()) {
+      PolicyTree reactive = ReactivePolicy(scenario, options.tree);
+      reactive.policy.routes.clear();
+      starts.trees.push_back(std::move(reactive));
+      starts.held.push_back(-1);
+    }
   }
   // Many checkpoints: two robots' choices cannot be enumerated any more, so the plans for
   // every other checkpoint (recursively) give the starts, their paths followed at the same
@@ -75,7 +79,7 @@ Starts MakeStarts(const Planner::Options& options, const Scenario& scenario,
   // worse off driving straight from where it is), so adding checkpoints between existing ones
   // never lowers the expected reward.
   if (starts.coarse) {
-    for (PolicyTree& chain : CoarseToFineStarts(options, scenario, deadline)) {
+    for (PolicyTree& chain : CoarseToFineStarts(options, scenario, stop)) {
       starts.trees.push_back(std::move(chain));
       starts.held.push_back(-1);
     }
@@ -94,16 +98,17 @@ struct StartResult {
 // thread takes every num_threads-th one and writes only its own slots, so the result does not
 // depend on the number of threads.
 std::vector<StartResult> RunStarts(const Planner::Options& options, const Scenario& scenario,
-                                   Starts* starts, Clock::time_point deadline) {
+                                   Starts* starts, const StopCondition& stop) {
   const bool finishes = CanFinishEarly(scenario);
   // From a coarse plan only the nearby choices are in question: alternation finds them
   // without enumerating every combination.
   Planner::Options refine = options;
   refine.max_enumerated_choices = 1;
   std::vector<StartResult> results(starts->trees.size());
-  for (StartResult& r : results) r.stats.deadline = deadline;
+  for (StartResult& r : results) r.stats.stop = stop;
   ParallelFor(static_cast<int>(results.size()), ThreadCount(options.num_threads), [&](int s) {
     StartResult& r = results[s];
+    if (s > 0 && r.stats.OutOfTime()) return;  // start 0 still gets its value
     PolicyTree& pt = starts->trees[s];
     r.value = Alternate(scenario, starts->coarse ? refine : options, starts->Held(s), pt.tree,
                         &pt.policy, &r.stats, &r.rounds, &r.converged, ScopeOf(pt.tree, 0));
@@ -134,11 +139,11 @@ std::vector<PolicyTree> DistinctBest(const Scenario& scenario, const std::vector
 
 // Plans the scenario's decision nodes: the starts, then the subtree search on the best plan.
 void Optimise(const Planner::Options& options, const Scenario& scenario, Starts starts,
-              Clock::time_point deadline, std::vector<PolicyTree>* chains, Planner::Plan* plan) {
+              const StopCondition& stop, std::vector<PolicyTree>* chains, Planner::Plan* plan) {
   Planner::Summary& summary = plan->summary;
-  const std::vector<StartResult> results = RunStarts(options, scenario, &starts, deadline);
+  const std::vector<StartResult> results = RunStarts(options, scenario, &starts, stop);
   SolveStats stats;
-  stats.deadline = deadline;
+  stats.stop = stop;
   double best = -INFINITY;
   int best_start = 0;
   bool all_converged = true;
@@ -158,10 +163,19 @@ void Optimise(const Planner::Options& options, const Scenario& scenario, Starts 
   // The subtree search is the expensive part: run it once, on the best plan, and only on
   // trees of moderate size.
   PolicyTree best_plan = std::move(starts.trees[best_start]);
+  // The bounded search over the lone survivors' choices, once, on the best plan: in every
+  // start it would multiply the cost of the starts.
+  if (options.max_lone_search_outcomes > 0) {
+    bool converged = false;
+    best = Alternate(scenario, options, nullptr, best_plan.tree, &best_plan.policy, &stats,
+                     &summary.num_alternations, &converged, ScopeOf(best_plan.tree, 0),
+                     /*search_lone=*/true);
+  }
   // Two robots have a chain of decision nodes whose choices the enumeration (or the coarse
   // plan) already covers; a restart of a chain's tail would only repeat it.
   if (scenario.num_robots() > 2 &&
       best_plan.tree.num_decision_nodes() <= options.max_subtree_search_nodes) {
+    best = SearchFirstLevelJointly(scenario, options, &best_plan, best, &stats, &summary.num_alternations);
     SearchSubtrees(scenario, options, &best_plan, best, &stats, &summary.num_alternations);
   }
   plan->tree = std::move(best_plan.tree);
@@ -170,13 +184,22 @@ void Optimise(const Planner::Options& options, const Scenario& scenario, Starts 
   summary.num_unconverged_solves = stats.unconverged;
   summary.iterations = stats.iterations;
   summary.termination = all_converged ? TerminationType::kConverged : TerminationType::kNoConvergence;
-  if (stats.OutOfTime()) summary.termination = TerminationType::kTimeLimit;
+  switch (stats.stop.Check()) {
+    case StopCondition::Reason::kNone: break;
+    case StopCondition::Reason::kDeadline: summary.termination = TerminationType::kTimeLimit; break;
+    case StopCondition::Reason::kCancelled: summary.termination = TerminationType::kCancelled; break;
+  }
   switch (summary.termination) {
     case TerminationType::kTimeLimit:
       summary.message = fmt::format(
-          "stopped by max_solve_seconds = {}: the plan is the best found so far (drivable, its "
-          "expected reward exact)",
+          "stopped by the time limit (max_solve_seconds = {}, or the caller's deadline): the plan "
+          "is the best found so far (drivable, its expected reward exact)",
           options.max_solve_seconds);
+      break;
+    case TerminationType::kCancelled:
+      summary.message =
+          "cancelled through the stop condition's token: the plan is the best found so far "
+          "(drivable, its expected reward exact)";
       break;
     case TerminationType::kConverged:
       summary.message = fmt::format(
@@ -205,13 +228,13 @@ void CheckDrivable(const Scenario& scenario, const Planner::Plan& plan) {
 }  // namespace
 
 Planner::Plan SolvePlan(const Planner::Options& options, const Scenario& scenario,
-                        Clock::time_point start_time, Clock::time_point deadline,
+                        Clock::time_point start_time, const StopCondition& stop,
                         std::vector<PolicyTree>* chains) {
   Planner::Plan plan;
   plan.scenario = scenario;
   Planner::Summary& summary = plan.summary;
   summary.options = options;
-  Starts starts = MakeStarts(options, scenario, deadline);
+  Starts starts = MakeStarts(options, scenario, stop);
   summary.tree_seconds = SecondsSince(start_time);
   const auto solve_start = Clock::now();
   if (starts.trees.front().tree.num_decision_nodes() == 0) {
@@ -220,7 +243,7 @@ Planner::Plan SolvePlan(const Planner::Options& options, const Scenario& scenari
     summary.termination = TerminationType::kNothingToOptimise;
     summary.message = "no decision node: every route is fixed at time 0";
   } else {
-    Optimise(options, scenario, std::move(starts), deadline, chains, &plan);
+    Optimise(options, scenario, std::move(starts), stop, chains, &plan);
   }
   CheckDrivable(scenario, plan);
   summary.num_decision_nodes = plan.tree.num_decision_nodes();
@@ -240,13 +263,15 @@ std::string_view ToString(TerminationType type) {
     case TerminationType::kNoConvergence: return "no_convergence";
     case TerminationType::kNothingToOptimise: return "nothing_to_optimise";
     case TerminationType::kTimeLimit: return "time_limit";
+    case TerminationType::kCancelled: return "cancelled";
   }
   return "unknown";
 }
 
 TerminationType ParseTerminationType(std::string_view text) {
   for (TerminationType type : {TerminationType::kConverged, TerminationType::kNoConvergence,
-                               TerminationType::kNothingToOptimise, TerminationType::kTimeLimit}) {
+                               TerminationType::kNothingToOptimise, TerminationType::kTimeLimit,
+                               TerminationType::kCancelled}) {
     if (ToString(type) == text) return type;
   }
   throw std::invalid_argument(fmt::format("unknown termination type '{}'", text));
@@ -263,6 +288,9 @@ bool Planner::Options::IsValid(std::string* why) const {
   }
   if (max_enumerated_choices < 1) {
     return fail(fmt::format("max_enumerated_choices = {}: must be >= 1", max_enumerated_choices));
+  }
+  if (max_lone_search_outcomes < 0) {
+    return fail(fmt::format("max_lone_search_outcomes = {}: must be >= 0", max_lone_search_outcomes));
   }
   if (max_starts < 1) return fail(fmt::format("max_starts = {}: must be >= 1", max_starts));
   if (max_alternations < 1) {
@@ -325,7 +353,7 @@ std::string Planner::Summary::FullReport() const {
       "Options used\n"
       "  max starts           {}\n"
       "  max alternations     {}\n"
-      "  enumerated choices   {}\n"
+      "  enumerated choices   {} (lone search up to {} outcomes)\n"
       "  finish passes        {}\n"
       "  subtree passes       {} ({} starts, trees up to {} decision nodes)\n"
       "  coarse-to-fine above {} checkpoints\n"
@@ -335,7 +363,7 @@ std::string Planner::Summary::FullReport() const {
       ToString(termination), message, expected_reward, num_decision_nodes, num_waypoints,
       num_starts, num_alternations, num_continuous_solves, num_unconverged_solves, iterations,
       tree_seconds, solve_seconds, total_seconds, options.max_starts, options.max_alternations,
-      options.max_enumerated_choices, options.max_finish_passes, options.max_subtree_passes,
+      options.max_enumerated_choices, options.max_lone_search_outcomes, options.max_finish_passes, options.max_subtree_passes,
       options.max_subtree_starts, options.max_subtree_search_nodes,
       options.coarse_to_fine_checkpoints, options.max_solve_seconds,
       options.max_solve_seconds == 0.0 ? " (no limit)" : "", options.num_threads,
@@ -348,16 +376,11 @@ Planner::Planner(Options options) : options_(std::move(options)) {
   if (!options_.IsValid(&why)) throw std::invalid_argument("Planner::Options: " + why);
 }
 
-Planner::Plan Planner::Solve(const Scenario& scenario) const {
+Planner::Plan Planner::Solve(const Scenario& scenario, const StopCondition& stop) const {
   if (auto problems = scenario.Validate(); !problems.empty()) throw ScenarioError(problems);
   const auto start_time = internal::Clock::now();
-  const auto deadline =
-      // Past a century the clock arithmetic could overflow; it is no limit in practice.
-      options_.max_solve_seconds > 0.0 && options_.max_solve_seconds < 3e9
-          ? start_time + std::chrono::duration_cast<internal::Clock::duration>(
-                             std::chrono::duration<double>(options_.max_solve_seconds))
-          : internal::Clock::time_point::max();
-  return internal::SolvePlan(options_, scenario, start_time, deadline, nullptr);
+  return internal::SolvePlan(options_, scenario, start_time,
+                             stop.WithBudget(options_.max_solve_seconds), nullptr);
 }
 
 }  // namespace hedge

@@ -20,7 +20,7 @@ constexpr int kMaxChains = 4;
 // Solve's body. `chains`, when given, receives the best plan of every distinct set of
 // discrete choices the starts reached, best first: a finer level starts from each of them.
 Planner::Plan SolvePlan(const Planner::Options& options, const Scenario& scenario,
-                        Clock::time_point start_time, Clock::time_point deadline,
+                        Clock::time_point start_time, const StopCondition& stop,
                         std::vector<PolicyTree>* chains);
 
 }  // namespace hedge::internal

@@ -14,6 +14,25 @@ namespace hedge::internal {
 
 constexpr double kMinSubtreeGain = 1e-8;  // relative
 
+namespace {
+
+// Every robot in the scope heads straight for its target (finish orders stay as they are).
+void HeadStraight(const Scenario& scenario, const BeliefTree& tree, const Scope& scope,
+                  const std::vector<int>& target, Policy* policy) {
+  for (int d : scope.decision_nodes) {
+    const BeliefNode& below = tree.node(d);
+    for (int i = 0; i < scenario.num_robots(); ++i) {
+      if (!Contains(below.alive, i) || Contains(below.finishing, i)) continue;
+      DestinationSet none = ~DestinationSet{0};  // heading only: finish orders stay as they are
+      policy->waypoint(below.decision_index, i) =
+          HeadFor(scenario, tree, below, i, PositionAt(scenario, tree, *policy, d, i), target[i], &none)
+              .waypoint;
+    }
+  }
+}
+
+}  // namespace
+
 double SearchSubtrees(const Scenario& scenario, const Planner::Options& options, PolicyTree* pt,
                       double value, SolveStats* stats, int* rounds) {
   const int n = scenario.num_robots();
@@ -48,21 +67,12 @@ double SearchSubtrees(const Scenario& scenario, const Planner::Options& options,
       // is kept, so the result does not depend on the number of threads.
       std::vector<Policy> candidates(targets.size(), pt->policy);
       std::vector<double> values(targets.size(), -INFINITY);
-      std::vector<SolveStats> candidate_stats(targets.size(), SolveStats{.deadline = stats->deadline});
+      std::vector<SolveStats> candidate_stats(targets.size(), SolveStats{.stop = stats->stop});
       std::vector<int> candidate_rounds(targets.size(), 0);
       ParallelFor(static_cast<int>(targets.size()), ThreadCount(options.num_threads), [&](int c) {
+        if (candidate_stats[c].OutOfTime()) return;
         Policy& candidate = candidates[c];
-        for (int d : scope.decision_nodes) {
-          const BeliefNode& below = tree.node(d);
-          for (int i = 0; i < n; ++i) {
-            if (!Contains(below.alive, i) || Contains(below.finishing, i)) continue;
-            DestinationSet none = ~DestinationSet{0};  // heading only: finish orders stay as they are
-            candidate.waypoint(below.decision_index, i) =
-                HeadFor(scenario, tree, below, i, PositionAt(scenario, tree, candidate, d, i),
-                        targets[c][i], &none)
-                    .waypoint;
-          }
-        }
+        HeadStraight(scenario, tree, scope, targets[c], &candidate);
         // Heading straight may leave a finish order below out of reach; such a start is
         // made drivable first (Alternate keeps its start when nothing beats it).
         if (!Repair(scenario, tree, scope, &candidate)) return;
@@ -74,6 +84,7 @@ double SearchSubtrees(const Scenario& scenario, const Planner::Options& options,
       for (std::size_t c = 0; c < targets.size(); ++c) {
         stats->solves += candidate_stats[c].solves;
         stats->iterations += candidate_stats[c].iterations;
+        stats->unconverged += candidate_stats[c].unconverged;
         *rounds += candidate_rounds[c];
         // Smaller gains are the continuous solves' tolerance, not a better choice, and would
         // only buy another pass.
@@ -94,6 +105,56 @@ double SearchSubtrees(const Scenario& scenario, const Planner::Options& options,
                       ScopeOf(tree, 0));
   }
   return value;
+}
+
+double SearchFirstLevelJointly(const Scenario& scenario, const Planner::Options& options,
+                               PolicyTree* pt, double value, SolveStats* stats, int* rounds) {
+  const int n = scenario.num_robots();
+  const BeliefTree& tree = pt->tree;
+  const Scope whole = ScopeOf(tree, 0);
+  // (first-level node, its candidate assignment) pairs, each a restart of the whole tree.
+  std::vector<std::pair<int, std::vector<int>>> restarts;
+  std::vector<Eigen::Vector2d> positions(n, Eigen::Vector2d::Zero());
+  for (int id : tree.decision_nodes()) {
+    const BeliefNode& node = tree.node(id);
+    if (node.parent != 0 || node.probability <= 0.0) continue;
+    for (int i = 0; i < n; ++i) {
+      if (Contains(node.alive, i)) positions[i] = PositionAt(scenario, tree, pt->policy, id, i);
+    }
+    for (std::vector<int>& target : CandidateAssignments(scenario, node.alive, positions,
+                                                         tree.OpenDestinations(id),
+                                                         options.max_subtree_starts)) {
+      restarts.emplace_back(id, std::move(target));
+    }
+  }
+  std::vector<Policy> candidates(restarts.size(), pt->policy);
+  std::vector<double> values(restarts.size(), -INFINITY);
+  std::vector<SolveStats> candidate_stats(restarts.size(), SolveStats{.stop = stats->stop});
+  std::vector<int> candidate_rounds(restarts.size(), 0);
+  ParallelFor(static_cast<int>(restarts.size()), ThreadCount(options.num_threads), [&](int c) {
+    if (candidate_stats[c].OutOfTime()) return;
+    const Scope below = ScopeOf(tree, restarts[c].first);
+    HeadStraight(scenario, tree, below, restarts[c].second, &candidates[c]);
+    if (!Repair(scenario, tree, below, &candidates[c])) return;
+    bool converged = false;
+    values[c] = Alternate(scenario, options, &restarts[c].second, tree, &candidates[c],
+                          &candidate_stats[c], &candidate_rounds[c], &converged, whole,
+                          /*search_lone=*/false, &below.outcomes);
+  });
+  int best = -1;
+  for (std::size_t c = 0; c < restarts.size(); ++c) {
+    stats->solves += candidate_stats[c].solves;
+    stats->iterations += candidate_stats[c].iterations;
+    stats->unconverged += candidate_stats[c].unconverged;
+    *rounds += candidate_rounds[c];
+    if (values[c] > value + kMinSubtreeGain * std::max(1.0, std::abs(value)) &&
+        (best < 0 || values[c] > values[best])) {
+      best = static_cast<int>(c);
+    }
+  }
+  if (best < 0) return value;
+  pt->policy = std::move(candidates[best]);
+  return values[best];
 }
 
 }  // namespace hedge::internal

@@ -9,6 +9,19 @@
 namespace hedge::internal {
 namespace {
 
+// Ends an L-BFGS run as soon as the stop condition fires, keeping the iterate it reached (a
+// point of the discs, so the waypoints stay drivable).
+class StopCallback final : public ceres::IterationCallback {
+ public:
+  explicit StopCallback(const StopCondition& stop) : stop_(stop) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary&) override {
+    return stop_.ShouldStop() ? ceres::SOLVER_TERMINATE_SUCCESSFULLY : ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  const StopCondition& stop_;
+};
+
 // Calls visit(node, robot, destination, report) for every survivor of every outcome in the
 // scope that `choices` sends somewhere, with its chance of reporting from where `policy`
 // has it: the lone survivors' report checkpoints the surrogate freezes.
@@ -159,6 +172,8 @@ double SolveFixedChoices(const Scenario& scenario, const BeliefTree& tree,
   solver_options.gradient_tolerance = options.gradient_tolerance;
   solver_options.parameter_tolerance = 1e-14;
   solver_options.logging_type = ceres::SILENT;
+  StopCallback stop(stats->stop);
+  solver_options.callbacks.push_back(&stop);
   ceres::GradientProblemSolver::Summary summary;
   ceres::Solve(solver_options, problem, parameters.data(), &summary);
   std::vector<Eigen::Vector2d> x(free.index.size());

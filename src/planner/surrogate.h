@@ -15,6 +15,7 @@
 #include "hedge/planner.h"
 #include "hedge/policy.h"
 #include "hedge/scenario.h"
+#include "hedge/stop_condition.h"
 #include "planner/disc_map.h"
 
 namespace hedge::internal {
@@ -168,9 +169,10 @@ struct SolveStats {
   int iterations = 0;
   // Solves that stopped before converging (max_lbfgs_iterations, or a failed line search).
   int unconverged = 0;
-  // The search stops starting new work past this time (Options::max_solve_seconds).
-  Clock::time_point deadline = Clock::time_point::max();
-  bool OutOfTime() const { return Clock::now() > deadline; }
+  // When the search must stop (Options::max_solve_seconds and the caller's condition): every
+  // loop checks it, and so does every L-BFGS iteration.
+  StopCondition stop;
+  bool OutOfTime() const { return stop.ShouldStop(); }
 };
 
 // Maximises the expected reward over `free` with `choices` held fixed, starting from `policy`
