@@ -25,6 +25,8 @@ set(HEDGE_TESTS
 foreach(name IN LISTS HEDGE_TESTS)
   add_executable(${name} ${name}.cc)
   target_link_libraries(${name} PRIVATE hedge::hedge hedge_test_main doctest::doctest)
+  # -Wno-restrict: GCC 12's false positive on `"literal" + std::string&&` (GCC bug 105651).
+  target_compile_options(${name} PRIVATE ${HEDGE_WARNINGS} -Wno-restrict)
   target_compile_definitions(${name} PRIVATE HEDGE_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
   add_test(NAME ${name} COMMAND ${name})
 endforeach()
@@ -41,3 +43,10 @@ add_test(NAME cli_test
 add_test(NAME robustness_cli_test
   COMMAND ${CMAKE_COMMAND} -E env HEDGE=$<TARGET_FILE:hedge_cli> SCENARIOS=${PROJECT_SOURCE_DIR}/scenarios
           bash ${CMAKE_CURRENT_SOURCE_DIR}/robustness_cli_test.sh)
+# Packaging: an installed hedge is found by find_package and hedge::core links on its own.
+# (Not in sanitizer builds: the consumer is built without the sanitizer runtime.)
+if(HEDGE_INSTALL AND NOT HEDGE_SANITIZE)
+  add_test(NAME consumer_test
+    COMMAND ${CMAKE_COMMAND} -E env BUILD=${PROJECT_BINARY_DIR} SOURCE=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+            bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.sh)
+endif()
