@@ -120,13 +120,20 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "error: %s: %s\n", argv[1], e.what());
     return 1;
   }
-  std::vector<Point> by_k, by_nodes, many_by_nodes;
+  std::vector<Point> by_k, by_nodes, many_by_nodes, horizon10, exhaustive;
   for (const auto& b : j.at("benchmarks")) {
     // With --benchmark_repetitions, plot the medians only.
     if (b.value("run_type", "") == "aggregate" && b.value("aggregate_name", "") != "median") continue;
     const std::string name = b.at("name");
     if (name.rfind("BM_PlanManyRobots/", 0) == 0 && name.rfind("BM_PlanManyRobots/2/", 0) != 0) {
       many_by_nodes.push_back({b.at("tree_nodes").get<double>(), Milliseconds(b)});
+    }
+    // Issue 12's case with the bounded and the old exhaustive lone-survivor search.
+    for (auto [prefix, series] : {std::pair{"BM_PlanFig14Horizon10/", &horizon10},
+                                  std::pair{"BM_PlanFig14Horizon10Exhaustive/", &exhaustive}}) {
+      if (name.rfind(prefix, 0) == 0) {
+        series->push_back({std::stod(name.substr(std::string(prefix).size())), Milliseconds(b)});
+      }
     }
     if (name.rfind("BM_PlanTwoRobots/", 0) != 0) continue;
     const double k = std::stod(name.substr(std::string("BM_PlanTwoRobots/").size()));
@@ -148,11 +155,16 @@ int main(int argc, char** argv) {
   cairo_set_font_size(cr, 16);
   cairo_move_to(cr, 80, 26);
   cairo_show_text(cr, "hedge plan: solve time (wall), log-log; dashed = slope 1");
-  Panel(cr, 80, 50, 370, 320, {{by_k, 0.0, 0.35, 0.75, "two robots (Fig. 14 setup)"}},
-        "checkpoints k (two robots, Fig. 14 setup)");
+  std::vector<Series> left = {{by_k, 0.0, 0.35, 0.75, "two robots (Fig. 14 setup)"}};
+  auto by_x = [](const Point& a, const Point& b) { return a.x < b.x; };
+  std::sort(horizon10.begin(), horizon10.end(), by_x);
+  std::sort(exhaustive.begin(), exhaustive.end(), by_x);
+  if (!horizon10.empty()) left.push_back({horizon10, 0.1, 0.6, 0.2, "horizon 10, bounded search"});
+  if (!exhaustive.empty()) left.push_back({exhaustive, 0.8, 0.1, 0.1, "horizon 10, old exhaustive"});
+  Panel(cr, 80, 50, 370, 320, left, "checkpoints k (two robots, Fig. 14 setup)");
   std::vector<Series> right = {{by_nodes, 0.0, 0.35, 0.75, "two robots, k = 1..1024"}};
   if (!many_by_nodes.empty()) {
-    right.push_back({many_by_nodes, 0.8, 0.3, 0.1, "3 to 5 robots, k = 1..4", false});
+    right.push_back({many_by_nodes, 0.8, 0.3, 0.1, "3 to 5 robots, k = 1..6", false});
   }
   Panel(cr, 590, 50, 370, 320, right, "belief-tree nodes");
   const cairo_status_t status = cairo_surface_write_to_png(surface, argv[2]);

@@ -23,7 +23,8 @@ double SearchSubtrees(const Scenario& scenario, const Planner::Options& options,
 // for each first-level decision node and each of its best few assignments, the subtree heads
 // straight for it, its final outcomes hold it in the first round, and the whole tree is
 // alternated (the root's waypoints move with it, which re-planning the subtree alone cannot
-// do). Keeps the best restart if it improves the plan; returns the plan's value.
+// do). Keeps the best restart if it improves the plan; returns the plan's value. Skipped when
+// restarts x decision nodes exceed 2,000 (its cost would then dominate the plan).
 double SearchFirstLevelJointly(const Scenario& scenario, const Planner::Options& options,
                                PolicyTree* pt, double value, SolveStats* stats, int* rounds);
 

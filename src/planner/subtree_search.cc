@@ -13,6 +13,8 @@
 namespace hedge::internal {
 
 constexpr double kMinSubtreeGain = 1e-8;  // relative
+// Restarts times decision nodes above which the joint first-level search is skipped.
+constexpr std::size_t kMaxJointWork = 2000;
 
 namespace {
 
@@ -29,6 +31,26 @@ void HeadStraight(const Scenario& scenario, const BeliefTree& tree, const Scope&
               .waypoint;
     }
   }
+}
+
+// Adds the restarts' counts to *stats and *rounds; returns the best restart that beats `value`
+// (lowest index on ties, so the result does not depend on the threads), or -1. Smaller gains
+// than kMinSubtreeGain are the continuous solves' tolerance, not a better choice, and would only
+// buy another pass.
+int BestRestart(const std::vector<double>& values, const std::vector<SolveStats>& restart_stats,
+                const std::vector<int>& restart_rounds, double value, SolveStats* stats, int* rounds) {
+  int best = -1;
+  for (std::size_t c = 0; c < values.size(); ++c) {
+    stats->solves += restart_stats[c].solves;
+    stats->iterations += restart_stats[c].iterations;
+    stats->unconverged += restart_stats[c].unconverged;
+    *rounds += restart_rounds[c];
+    if (values[c] > value + kMinSubtreeGain * std::max(1.0, std::abs(value)) &&
+        (best < 0 || values[c] > values[best])) {
+      best = static_cast<int>(c);
+    }
+  }
+  return best;
 }
 
 }  // namespace
@@ -80,19 +102,7 @@ double SearchSubtrees(const Scenario& scenario, const Planner::Options& options,
         values[c] = rest + Alternate(scenario, quick, &targets[c], tree, &candidate,
                                      &candidate_stats[c], &candidate_rounds[c], &converged, scope);
       });
-      int best = -1;
-      for (std::size_t c = 0; c < targets.size(); ++c) {
-        stats->solves += candidate_stats[c].solves;
-        stats->iterations += candidate_stats[c].iterations;
-        stats->unconverged += candidate_stats[c].unconverged;
-        *rounds += candidate_rounds[c];
-        // Smaller gains are the continuous solves' tolerance, not a better choice, and would
-        // only buy another pass.
-        if (values[c] > value + kMinSubtreeGain * std::max(1.0, std::abs(value)) &&
-            (best < 0 || values[c] > values[best])) {
-          best = static_cast<int>(c);
-        }
-      }
+      const int best = BestRestart(values, candidate_stats, candidate_rounds, value, stats, rounds);
       if (best >= 0) {
         value = values[best];
         pt->policy = std::move(candidates[best]);
@@ -127,6 +137,10 @@ double SearchFirstLevelJointly(const Scenario& scenario, const Planner::Options&
       restarts.emplace_back(id, std::move(target));
     }
   }
+  // Each restart alternates the whole tree: bounded by restarts x decision nodes, so that it
+  // stays a fraction of the subtree search (four robots at k = 4 would need 44 restarts of
+  // 200 decision nodes; their subtree search still runs).
+  if (restarts.size() * tree.decision_nodes().size() > kMaxJointWork) return value;
   std::vector<Policy> candidates(restarts.size(), pt->policy);
   std::vector<double> values(restarts.size(), -INFINITY);
   std::vector<SolveStats> candidate_stats(restarts.size(), SolveStats{.stop = stats->stop});
@@ -141,17 +155,7 @@ double SearchFirstLevelJointly(const Scenario& scenario, const Planner::Options&
                           &candidate_stats[c], &candidate_rounds[c], &converged, whole,
                           /*search_lone=*/false, &below.outcomes);
   });
-  int best = -1;
-  for (std::size_t c = 0; c < restarts.size(); ++c) {
-    stats->solves += candidate_stats[c].solves;
-    stats->iterations += candidate_stats[c].iterations;
-    stats->unconverged += candidate_stats[c].unconverged;
-    *rounds += candidate_rounds[c];
-    if (values[c] > value + kMinSubtreeGain * std::max(1.0, std::abs(value)) &&
-        (best < 0 || values[c] > values[best])) {
-      best = static_cast<int>(c);
-    }
-  }
+  const int best = BestRestart(values, candidate_stats, candidate_rounds, value, stats, rounds);
   if (best < 0) return value;
   pt->policy = std::move(candidates[best]);
   return values[best];
