@@ -10,7 +10,7 @@
 #include <Eigen/Core>
 #include <ceres/first_order_function.h>
 
-#include "evaluate_internal.h"
+#include "model/evaluate_internal.h"
 #include "hedge/belief_tree.h"
 #include "hedge/planner.h"
 #include "hedge/policy.h"
