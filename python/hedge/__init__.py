@@ -225,11 +225,7 @@ def policy(scenario: ScenarioLike, name: str = "plan", **plan_options: Any) -> P
         return plan(s, **plan_options).policy
     try:
         return _hedge._baseline(s, name)
-    except ValueError as e:
-        kind = name.split(":", 1)[0]
-        if kind not in ("reactive", "fixed", "straight"):
-            raise ValueError(f"--policy {name}: unknown policy (expected plan, reactive, fixed or "
-                             f"straight:ROBOT=DESTINATION)") from None
+    except ValueError as e:  # as `hedge simulate --policy` words it
         raise ValueError(f"--policy {name}: {e}") from None
 
 

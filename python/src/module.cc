@@ -9,7 +9,7 @@
 #include <pybind11/stl.h>
 
 #include "bindings.h"
-#include "hedge/render.h"
+#include "hedge/render/render.h"
 #include "hedge/simulate.h"
 
 namespace py = pybind11;

@@ -16,7 +16,12 @@
 #include "bindings.h"
 #include "hedge/baselines.h"
 #include "hedge/evaluate.h"
+// The io helper moves the JSON writer to hedge/io/ (issue 14); either place works until then.
+#if __has_include("hedge/io/json.h")
+#include "hedge/io/json.h"
+#else
 #include "hedge/json.h"
+#endif
 #include "hedge/stop_condition.h"
 
 namespace py = pybind11;

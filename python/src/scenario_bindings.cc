@@ -9,6 +9,10 @@
 #include <pybind11/stl_bind.h>
 
 #include "bindings.h"
+// The YAML loader moves to hedge/io/scenario_file.h (issue 14); before, it is in scenario.h.
+#if __has_include("hedge/io/scenario_file.h")
+#include "hedge/io/scenario_file.h"
+#endif
 
 PYBIND11_MAKE_OPAQUE(std::vector<hedge::Robot>)
 PYBIND11_MAKE_OPAQUE(std::vector<hedge::Destination>)
