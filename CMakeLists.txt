@@ -46,15 +46,18 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 
 add_library(hedge
-  src/scenario.cc
+  src/model/scenario.cc
+  src/io/scenario_yaml.cc
   src/stop_condition.cc
   src/belief_tree.cc
   src/policy.cc
   src/assignment.cc
   src/evaluate.cc
   src/planner.cc
-  src/json.cc
-  src/io.cc
+  src/io/json.cc
+  src/io/plan_reader.cc
+  src/io/names.cc
+  src/io/atomic_file.cc
   src/simulate.cc
   src/baselines.cc
   src/sweep.cc

@@ -8,6 +8,7 @@
 #include <benchmark/benchmark.h>
 
 #include "hedge/baselines.h"
+#include "hedge/io/scenario_file.h"
 #include "hedge/planner.h"
 #include "hedge/scenario.h"
 #include "hedge/simulate.h"

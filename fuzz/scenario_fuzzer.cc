@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "hedge/evaluate.h"
+#include "hedge/io/scenario_file.h"
 #include "hedge/planner.h"
 #include "hedge/policy.h"
 #include "hedge/scenario.h"

@@ -37,13 +37,14 @@ std::string_view ToString(NodeKind kind) {
     case NodeKind::kLoneSurvivor: return "lone_survivor";
     case NodeKind::kFinal: return "final";
     case NodeKind::kNoSurvivor: return "no_survivor";
+    case NodeKind::kNoOpenDestination: return "no_open_destination";
   }
   return "unknown";
 }
 
 NodeKind ParseNodeKind(std::string_view text) {
   for (NodeKind kind : {NodeKind::kDecision, NodeKind::kLoneSurvivor, NodeKind::kFinal,
-                        NodeKind::kNoSurvivor}) {
+                        NodeKind::kNoSurvivor, NodeKind::kNoOpenDestination}) {
     if (ToString(kind) == text) return kind;
   }
   throw std::invalid_argument(fmt::format("unknown node kind '{}'", text));
@@ -117,7 +118,7 @@ BeliefTree BeliefTree::Build(const Scenario& scenario, const Options& options,
     const int alive = Count(node.alive);
     node.kind = KindOf(alive, node.checkpoint, k);
     if (node.kind == NodeKind::kDecision && (node.closed & all_destinations) == all_destinations) {
-      node.kind = NodeKind::kFinal;
+      node.kind = NodeKind::kNoOpenDestination;
     }
     if (node.kind == NodeKind::kDecision) {
       node.decision_index = static_cast<int>(tree.decision_nodes_.size());
@@ -187,6 +188,14 @@ void BeliefTree::ApplyFinishOrders(int id, const std::vector<FinishOrder>& order
     finish_destination_[static_cast<std::size_t>(node.decision_index) * num_robots_ + order.robot] =
         order.destination;
   }
+}
+
+int BeliefTree::FinishedDestination(int node, int robot) const {
+  if (!Contains(nodes_[node].finished, robot)) return -1;
+  for (int at = nodes_[node].parent; at >= 0; at = nodes_[at].parent) {
+    if (Contains(nodes_[at].finishing, robot)) return FinishDestination(at, robot);
+  }
+  return -1;
 }
 
 int BeliefTree::FinishDestination(int node, int robot) const {

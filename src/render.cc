@@ -12,7 +12,7 @@
 #include <stdexcept>
 
 #include "canvas.h"
-#include "hedge/io.h"
+#include "hedge/io/atomic_file.h"
 #include "render_internal.h"
 
 namespace hedge {

@@ -163,5 +163,72 @@ fi
 expect 1 "unknown image extension" -- "$HEDGE" compare "$SCENARIOS/thesis_exp1.yaml" --trials 1000 --plot "$tmp/convergence.bmp"
 if [ -e "$tmp/convergence.bmp" ]; then echo "FAIL: a rejected --plot left a file"; failures=$((failures + 1)); fi
 
+# Issue 13 item 6: text output. The completion table of experiment 1 from the model: r1 and r2
+# each die before tau_1 = 5 with probability 1/2 (survival 0.5 over 5); both alive (1/4): r1 takes
+# d1, r2 d2; r2 alone (1/4): d2; r1 alone (1/4): d2 (thesis: 25.0%). No failures after tau_k.
+expect 0 "r1 +25\.00% +25\.00% +50\.00%" -- "$HEDGE" plan "$SCENARIOS/thesis_exp1.yaml"
+expect 0 "r2 +0\.00% +50\.00% +50\.00%" -- "$HEDGE" plan "$SCENARIOS/thesis_exp1.yaml"
+# Every row of the table sums to at most 100% (the "none" column is what is left).
+"$HEDGE" plan "$SCENARIOS/four_robots.yaml" >"$tmp/four.txt" 2>&1
+if ! awk '/^Chance that each robot/ {t = 1; getline; next} t && /%/ {s = 0; for (i = 2; i < NF; ++i) s += $i; if (s > 100.005 || s + $NF < 99.99 || s + $NF > 100.01) bad = 1; rows++}
+          t && !/%/ {t = 0} END {exit bad || rows != 4}' "$tmp/four.txt"; then
+  echo "FAIL: completion table rows of four_robots.yaml do not sum to 100%"; failures=$((failures + 1))
+fi
+# Finished robots and closed destinations at each node (early.yaml above: r1 finishes d1 by t = 3).
+expect 0 "alive: r2  dead: -  finished: r1->d1  closed: d1" -- "$HEDGE" plan "$tmp/early.yaml"
+expect 0 "\(3 entries with probability below 0\.3 not shown\)" -- "$HEDGE" plan "$SCENARIOS/thesis_exp1.yaml" --min-probability 0.3
+if "$HEDGE" plan "$SCENARIOS/thesis_exp1.yaml" --min-probability 0.3 | grep -q "probability 0\.250000"; then
+  echo "FAIL: --min-probability 0.3 still lists the 0.25 outcomes"; failures=$((failures + 1))
+fi
+expect 2 "" -- "$HEDGE" plan "$SCENARIOS/thesis_exp1.yaml" --min-probability 2
+{ echo "checkpoints: [$(seq -s ', ' 1 40)]"
+  echo "robots: [{name: r1, start: [0, 0], failure_rate: 0.01}]"
+  echo "destinations: [{name: d1, position: [5, 0], reward: 10}]"; } >"$tmp/many.yaml"
+expect 0 "checkpoints \[1, 2, 3, \.\.\., 39, 40\] \(40 checkpoints\)" -- "$HEDGE" plan "$tmp/many.yaml"
+if "$HEDGE" plan "$tmp/many.yaml" | grep -q "20, 21"; then
+  echo "FAIL: a long checkpoint list is printed whole"; failures=$((failures + 1))
+fi
+# No progress bar when stderr is not a terminal.
+"$HEDGE" plan "$SCENARIOS/thesis_fig14.yaml" >/dev/null 2>"$tmp/plan.err"
+if [ -s "$tmp/plan.err" ]; then echo "FAIL: plan wrote to stderr in a pipe"; failures=$((failures + 1)); fi
+
+# Issue 13 item 7: the command line.
+expect 2 "unknown command 'plna' \(did you mean 'plan'\?\)" -- "$HEDGE" plna x
+expect 2 "unknown command 'smiulate' \(did you mean 'simulate'\?\)" -- "$HEDGE" smiulate x
+expect 2 "commands \(plan, simulate" -- "$HEDGE" frobnicate
+expect 0 "Expected reward: 0.6598" -- "$HEDGE" plan "$SCENARIOS/thesis_exp1.yaml" --max-starts 1e1 --max-nodes 1e6
+expect 2 "" -- "$HEDGE" plan "$SCENARIOS/thesis_exp1.yaml" --max-starts 1.5
+expect 2 "" -- "$HEDGE" plan "$SCENARIOS/thesis_exp1.yaml" --max-starts 1e400
+expect 0 "Expected reward: 0.6598" -- bash -c "\"$HEDGE\" plan - <\"$SCENARIOS/thesis_exp1.yaml\""
+expect 1 "^error: <stdin>: robots\[0\]\.failure_rate = -0.2" -- bash -c "\"$HEDGE\" plan - <\"$tmp/negative_rate.yaml\""
+expect 1 "^error: .*negative_rate\.yaml: robots\[0\]\.failure_rate = -0.2" -- "$HEDGE" plan "$tmp/negative_rate.yaml"
+expect 1 "^error: .*negative_rate\.yaml: robots\[0\]\.failure_rate = -0.2" -- "$HEDGE" simulate "$tmp/negative_rate.yaml"
+
+# Issue 13 item 2: plans are reusable. The JSON says what it was planned for ...
+"$HEDGE" plan "$SCENARIOS/thesis_exp1.yaml" --json >"$tmp/exp1.json"
+if ! grep -q '"input": {' "$tmp/exp1.json"; then echo "FAIL: plan --json has no input"; failures=$((failures + 1)); fi
+# ... and simulate and render use it without planning (the exact value is the file's).
+expect 0 "exact expected reward +0\.65983" -- "$HEDGE" simulate --plan "$tmp/exp1.json" --trials 20000
+expect 0 "wrote .*saved.svg .*expected reward 0\.65983" -- "$HEDGE" render --plan "$tmp/exp1.json" -o "$tmp/saved.svg"
+expect 2 "give a scenario FILE or --plan" -- "$HEDGE" simulate --trials 10
+expect 2 "" -- "$HEDGE" render "$SCENARIOS/thesis_exp1.yaml" --plan "$tmp/exp1.json" -o "$tmp/both.svg"
+sed 's/"expected_reward": 0\.65983[0-9]*/"expected_reward": 0.7/' "$tmp/exp1.json" >"$tmp/tampered.json"
+expect 1 "^error: .*tampered\.json: expected_reward in file = 0\.7, recomputed = 0\.65983" -- "$HEDGE" simulate --plan "$tmp/tampered.json"
+expect 1 "tampered\.json: expected_reward in file = 0\.7" -- "$HEDGE" render --plan "$tmp/tampered.json" -o "$tmp/tampered.svg"
+sed 's/"time_cost":1\.0/"time_cost":"one"/' "$tmp/exp1.json" >"$tmp/malformed.json"
+expect 1 "malformed\.json: input\.time_cost = \"one\": must be a number" -- "$HEDGE" simulate --plan "$tmp/malformed.json"
+expect 1 "no-plan\.json: cannot read plan file" -- "$HEDGE" simulate --plan "$tmp/no-plan.json"
+if [ -e "$tmp/tampered.svg" ]; then echo "FAIL: a refused plan was drawn"; failures=$((failures + 1)); fi
+
+# The CSV of every leg: experiment 1 has 2 waypoints and 4 routes (1 + 1 + 2 in the outcomes).
+expect 0 "Expected reward" -- "$HEDGE" plan "$SCENARIOS/thesis_exp1.yaml" --csv "$tmp/legs.csv"
+if [ "$(head -1 "$tmp/legs.csv")" != "node,robot,kind,time,x,y,probability,from_time,from_x,from_y,destination,completion_probability,reward" ] ||
+   [ "$(grep -c ',waypoint,' "$tmp/legs.csv")" -ne 2 ] || [ "$(grep -c ',route,' "$tmp/legs.csv")" -ne 4 ] ||
+   ! grep -qE '^3,r1,route,16\.18[0-9]*,10,0,0\.25,5,' "$tmp/legs.csv"; then
+  echo "FAIL: plan --csv rows:"; cat "$tmp/legs.csv"; failures=$((failures + 1))
+fi
+expect 1 "cannot write .*no-such-dir/legs.csv" -- "$HEDGE" plan "$SCENARIOS/thesis_exp1.yaml" --csv "$tmp/no-such-dir/legs.csv"
+if ls -A "$tmp" | grep -q '\.tmp'; then echo "FAIL: a failed --csv left a file"; failures=$((failures + 1)); fi
+
 echo "cli_test: $failures failed"
 [ "$failures" -eq 0 ]

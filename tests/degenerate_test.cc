@@ -13,6 +13,7 @@
 
 #include <doctest/doctest.h>
 
+#include "hedge/io/scenario_file.h"
 #include "hedge/planner.h"
 #include "hedge/policy.h"
 #include "hedge/scenario.h"

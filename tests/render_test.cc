@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "../src/render_internal.h"
+#include "hedge/io/scenario_file.h"
 #include "hedge/planner.h"
 #include "hedge/sweep.h"
 

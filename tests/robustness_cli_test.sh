@@ -118,7 +118,7 @@ checkpoints: [1]
 robots: []
 destinations: []
 YAML
-broken missing_keys '^error: checkpoints: missing' 'robots\[0\]\.failure_rate: missing' <<'YAML'
+broken missing_keys '^error: .*missing_keys\.yaml: checkpoints: missing' 'robots\[0\]\.failure_rate: missing' <<'YAML'
 robots: [{name: r1, start: [0, 0]}]
 destinations: [{name: d1, position: [1, 0], reward: 1}]
 YAML

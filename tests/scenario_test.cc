@@ -1,3 +1,4 @@
+#include "hedge/io/scenario_file.h"
 #include "hedge/scenario.h"
 
 #include <algorithm>
@@ -360,7 +361,23 @@ TEST_CASE("ParseScenario: unknown keys suggest the nearest valid key") {
   CHECK(typo.size() == 2);
   // Nothing close: list what is valid instead of a far-fetched guess.
   CHECK(OnlyProblemOf("colour: blue\n" + std::string(kValid)) ==
-        "colour: unknown key (valid keys: name, time_cost, checkpoints, robots, destinations)");
+        "colour: unknown key (valid keys: name, time_cost, checkpoints, robots, destinations, "
+        "robots_may_idle)");
+  CHECK(OnlyProblemOf("robots_may_idel: true\n" + std::string(kValid)) ==
+        "robots_may_idel: unknown key (did you mean 'robots_may_idle'?)");
+}
+
+TEST_CASE("ParseScenario: robots_may_idle is optional, false by default, and a boolean") {
+  CHECK_FALSE(ParseScenario(kValid).robots_may_idle);
+  CHECK(ParseScenario("robots_may_idle: true\n" + std::string(kValid)).robots_may_idle);
+  CHECK_FALSE(ParseScenario("robots_may_idle: false\n" + std::string(kValid)).robots_may_idle);
+  // YAML 1.1 spellings and quoted text are not booleans in YAML 1.2: refused, not guessed.
+  CHECK(OnlyProblemOf("robots_may_idle: yes\n" + std::string(kValid)) ==
+        "robots_may_idle = yes: must be true or false");
+  CHECK(OnlyProblemOf("robots_may_idle: \"true\"\n" + std::string(kValid)) ==
+        "robots_may_idle = \"true\": must be true or false");
+  CHECK(OnlyProblemOf("robots_may_idle: [true]\n" + std::string(kValid)) ==
+        "robots_may_idle = [true]: must be true or false");
 }
 
 TEST_CASE("ParseScenario: reports every problem at once") {

@@ -12,6 +12,7 @@
 
 #include <doctest/doctest.h>
 
+#include "hedge/io/scenario_file.h"
 #include "hedge/planner.h"
 #include "hedge/scenario.h"
 

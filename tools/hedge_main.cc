@@ -1,11 +1,17 @@
 // The hedge command line: parses arguments, calls the library, prints. No model logic here;
 // each subcommand is in its own tools/*_command.cc.
+#include <algorithm>
+#include <string>
+#include <string_view>
 #include <vector>
 
 #include <CLI/CLI.hpp>
+#include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <glog/logging.h>
 
 #include "cli_common.h"
+#include "hedge/io/names.h"
 
 int main(int argc, char** argv) {
   namespace cli = hedge::cli;
@@ -24,6 +30,23 @@ int main(int argc, char** argv) {
       cli::AddRenderCommand(app),
       cli::AddSweepCommand(app),
   };
+  // CLI11 takes an unknown first word for an extra argument and asks for a subcommand; say
+  // what was typed and what was probably meant instead.
+  if (argc > 1 && argv[1][0] != '-') {
+    std::vector<std::string> names;
+    for (const CLI::App* command : app.get_subcommands([](CLI::App*) { return true; })) {
+      names.push_back(command->get_name());
+    }
+    const std::string typed = argv[1];
+    if (std::find(names.begin(), names.end(), typed) == names.end()) {
+      const std::vector<std::string_view> valid(names.begin(), names.end());
+      const auto nearest = hedge::NearestName(typed, valid);
+      fmt::print(stderr, "error: unknown command '{}'{}\nRun with --help for the commands ({}).\n",
+                 typed, nearest ? fmt::format(" (did you mean '{}'?)", *nearest) : "",
+                 fmt::join(names, ", "));
+      return cli::kExitUsage;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -1,36 +1,131 @@
-// hedge plan: plan a scenario and print the plan (text or JSON).
+// hedge plan: plan a scenario and print the plan (text, JSON, or a CSV of every leg).
 #include <iostream>
 #include <string>
+#include <vector>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
 #include "cli_common.h"
 #include "hedge/evaluate.h"
-#include "hedge/json.h"
+#include "hedge/io/json.h"
 #include "hedge/planner.h"
 
 namespace hedge::cli {
 namespace {
 
-void PrintPlan(const Plan& plan) {
+// Longer checkpoint lists are abbreviated in the header: k = 1024 must not print 1024 numbers.
+constexpr int kMaxListedCheckpoints = 8;
+
+std::string CheckpointList(const std::vector<double>& checkpoints) {
+  if (checkpoints.size() <= static_cast<std::size_t>(kMaxListedCheckpoints)) {
+    return fmt::format("[{}]", fmt::join(checkpoints, ", "));
+  }
+  const std::vector<double> head(checkpoints.begin(), checkpoints.begin() + 3);
+  const std::vector<double> tail(checkpoints.end() - 2, checkpoints.end());
+  return fmt::format("[{}, ..., {}] ({} checkpoints)", fmt::join(head, ", "), fmt::join(tail, ", "),
+                     checkpoints.size());
+}
+
+// "r3->d1 r4->d2", or "-": the finished robots and where they finished.
+std::string FinishedNames(const Scenario& s, const BeliefTree& tree, int id) {
+  std::string names;
+  for (int i = 0; i < s.num_robots(); ++i) {
+    const int d = tree.FinishedDestination(id, i);
+    if (d < 0) continue;
+    if (!names.empty()) names += ' ';
+    names += fmt::format("{}->{}", s.robots[i].name, s.destinations[d].name);
+  }
+  return names.empty() ? "-" : names;
+}
+
+std::string ClosedNames(const Scenario& s, const BeliefNode& node) {
+  std::string names;
+  for (int d = 0; d < s.num_destinations(); ++d) {
+    if (!Contains(node.closed, d)) continue;
+    if (!names.empty()) names += ' ';
+    names += s.destinations[d].name;
+  }
+  return names.empty() ? "-" : names;
+}
+
+std::string NodeLine(const Plan& plan, const BeliefNode& node, double probability) {
+  const Scenario& s = plan.scenario;
+  return fmt::format("  node {:<4} t = {:<6g} probability {:.6f}  alive: {}  dead: {}  finished: {}"
+                     "  closed: {}",
+                     node.id, node.time, probability, RobotNames(s, node.alive),
+                     RobotNames(s, node.dead), FinishedNames(s, plan.tree, node.id),
+                     ClosedNames(s, node));
+}
+
+void PrintRoute(const Scenario& s, const Route& route, std::string_view indent) {
+  fmt::print("{}{:<8} -> {:<8} arrives {:8.4f}  completes with probability {:6.2f}%  reward {:8.4f}\n",
+             indent, s.robots[route.robot].name, s.destinations[route.destination].name,
+             route.arrival, 100.0 * route.completion_probability, route.reward);
+}
+
+// completion[i][d]: the chance that robot i completes destination d and is alive to report it.
+// Outcomes are disjoint knowledge states, and a finisher that reports leaves the tree (it is in
+// no outcome below), so the routes' chances add up.
+std::vector<std::vector<double>> CompletionChances(const Plan& plan) {
+  std::vector<std::vector<double>> chance(plan.scenario.num_robots(),
+                                          std::vector<double>(plan.scenario.num_destinations(), 0.0));
+  for (const auto* outcomes : {&plan.evaluation.outcomes, &plan.evaluation.finishes}) {
+    for (const Outcome& outcome : *outcomes) {
+      for (const Route& route : outcome.routes) {
+        chance[route.robot][route.destination] += route.completion_probability;
+      }
+    }
+  }
+  return chance;
+}
+
+void PrintCompletionTable(const Plan& plan) {
+  const Scenario& s = plan.scenario;
+  const std::vector<std::vector<double>> chance = CompletionChances(plan);
+  std::size_t width = 8;
+  for (const Robot& r : s.robots) width = std::max(width, r.name.size());
+  for (const Destination& d : s.destinations) width = std::max(width, d.name.size());
+  fmt::print("\nChance that each robot completes each destination (and reports it):\n");
+  fmt::print("  {:<{}}", "robot", width);
+  for (const Destination& d : s.destinations) fmt::print("  {:>{}}", d.name, width);
+  fmt::print("  {:>{}}\n", "none", width);
+  for (int i = 0; i < s.num_robots(); ++i) {
+    fmt::print("  {:<{}}", s.robots[i].name, width);
+    double total = 0.0;
+    for (int d = 0; d < s.num_destinations(); ++d) {
+      fmt::print("  {:>{}.2f}%", 100.0 * chance[i][d], width - 1);
+      total += chance[i][d];
+    }
+    // Rounding may take the total a few ulps past 1; "none" is then 0, not -0.00.
+    fmt::print("  {:>{}.2f}%\n", 100.0 * std::max(0.0, 1.0 - total), width - 1);
+  }
+}
+
+void PrintPlan(const Plan& plan, double min_probability) {
   const Scenario& s = plan.scenario;
   const BeliefTree& tree = plan.tree;
-  fmt::print("Plan for {}: {} robots, {} destinations, checkpoints [{}], time cost {}\n",
+  fmt::print("Plan for {}: {} robots, {} destinations, checkpoints {}, time cost {}{}\n",
              s.name.empty() ? "(unnamed)" : s.name, s.num_robots(), s.num_destinations(),
-             fmt::join(s.checkpoints, ", "), s.time_cost);
+             CheckpointList(s.checkpoints), s.time_cost,
+             s.robots_may_idle ? ", robots may idle" : "");
   fmt::print("Expected reward: {:.6f}\n\n", plan.evaluation.expected_reward);
+  int hidden = 0;
   fmt::print("Decision nodes (where each alive robot is at the next checkpoint):\n");
   if (tree.num_decision_nodes() == 0) fmt::print("  none: every route is fixed at time 0\n");
   for (int id : tree.decision_nodes()) {
     const BeliefNode& node = tree.node(id);
-    fmt::print("  node {:<4} t = {:<6g} probability {:.6f}  alive: {}  dead: {}\n", id, node.time,
-               node.probability, RobotNames(s, node.alive), RobotNames(s, node.dead));
+    if (node.probability < min_probability) {
+      ++hidden;
+      continue;
+    }
+    fmt::print("{}\n", NodeLine(plan, node, node.probability));
     for (int i = 0; i < s.num_robots(); ++i) {
       if (!Contains(node.alive, i)) continue;
       const Eigen::Vector2d from = PositionAt(s, tree, plan.policy, id, i);
-      const Eigen::Vector2d to = plan.policy.waypoint(node.decision_index, i);
       const int finish = tree.FinishDestination(id, i);
+      const Eigen::Vector2d to =
+          finish < 0 ? plan.policy.waypoint(node.decision_index, i) : s.destinations[finish].position;
       fmt::print("    {:<8} ({:9.4f}, {:9.4f}) -> ({:9.4f}, {:9.4f}){}\n", s.robots[i].name, from.x(),
                  from.y(), to.x(), to.y(),
                  finish < 0 ? "" : fmt::format("  finishes at {}", s.destinations[finish].name));
@@ -39,39 +134,100 @@ void PrintPlan(const Plan& plan) {
   if (!plan.evaluation.finishes.empty()) {
     fmt::print("\nFinishes before the last checkpoint:\n");
     for (const Outcome& finish : plan.evaluation.finishes) {
+      if (tree.node(finish.node).probability < min_probability) {
+        ++hidden;
+        continue;
+      }
       for (const Route& route : finish.routes) {
-        fmt::print("  node {:<4} {:<8} -> {:<8} arrives {:8.4f}  completes with probability "
-                   "{:6.2f}%  reward {:8.4f}\n",
-                   finish.node, s.robots[route.robot].name, s.destinations[route.destination].name,
-                   route.arrival, 100.0 * route.completion_probability, route.reward);
+        PrintRoute(s, route, fmt::format("  node {:<4} ", finish.node));
       }
     }
   }
   fmt::print("\nOutcomes (routes fixed):\n");
   for (const Outcome& outcome : plan.evaluation.outcomes) {
-    const BeliefNode& node = tree.node(outcome.node);
-    fmt::print("  node {:<4} t = {:<6g} probability {:.6f}  alive: {}  dead: {}  ({})\n", node.id,
-               node.time, outcome.probability, RobotNames(s, node.alive), RobotNames(s, node.dead),
-               ToString(node.kind));
-    for (const Route& route : outcome.routes) {
-      fmt::print("    {:<8} -> {:<8} arrives {:8.4f}  completes with probability {:6.2f}%  "
-                 "reward {:8.4f}\n",
-                 s.robots[route.robot].name, s.destinations[route.destination].name,
-                 route.arrival, 100.0 * route.completion_probability, route.reward);
+    if (outcome.probability < min_probability) {
+      ++hidden;
+      continue;
     }
+    const BeliefNode& node = tree.node(outcome.node);
+    fmt::print("{}  ({})\n", NodeLine(plan, node, outcome.probability), ToString(node.kind));
+    for (const Route& route : outcome.routes) PrintRoute(s, route, "    ");
   }
+  if (hidden > 0) {
+    fmt::print("  ({} entries with probability below {:g} not shown)\n", hidden, min_probability);
+  }
+  PrintCompletionTable(plan);
   fmt::print("\n{}\n", plan.summary.BriefReport());
 }
 
-int RunPlan(const std::string& file, bool json, bool dry_run, bool report,
-            const Planner::Options& options) {
-  const Scenario scenario = LoadScenarioFile(file);
-  if (dry_run) {
-    const TreeSize size =
-        EstimateTreeSize(scenario.num_robots(), scenario.num_checkpoints());
-    const std::string why = options.tree.WhyTooLarge(scenario.num_robots(), scenario.num_checkpoints());
+// CSV fields are quoted when they hold a separator, a quote or a line break (RFC 4180).
+std::string CsvField(std::string_view text) {
+  if (text.find_first_of(",\"\r\n") == std::string_view::npos) return std::string(text);
+  std::string quoted = "\"";
+  for (char c : text) quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return quoted + "\"";
+}
+
+// One row per leg a robot drives (README "CSV of the legs"): from where it is at a node's
+// checkpoint to its waypoint (kind waypoint), to the destination it is sent to finish at
+// (finish), or, once its route is fixed, to its destination (route).
+std::string LegsCsv(const Plan& plan) {
+  const Scenario& s = plan.scenario;
+  const BeliefTree& tree = plan.tree;
+  std::string csv =
+      "node,robot,kind,time,x,y,probability,from_time,from_x,from_y,destination,"
+      "completion_probability,reward\n";
+  const auto row = [&](int id, int robot, std::string_view kind, double time,
+                       const Eigen::Vector2d& at, const std::string& destination,
+                       const Route* route) {
+    const BeliefNode& node = tree.node(id);
+    const Eigen::Vector2d from = PositionAt(s, tree, plan.policy, id, robot);
+    csv += fmt::format("{},{},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{},{},{}\n",
+                       id, CsvField(s.robots[robot].name), kind, time, at.x(), at.y(),
+                       node.probability, node.time, from.x(), from.y(), CsvField(destination),
+                       route ? fmt::format("{:.17g}", route->completion_probability) : "",
+                       route ? fmt::format("{:.17g}", route->reward) : "");
+  };
+  for (int id : tree.decision_nodes()) {
+    const BeliefNode& node = tree.node(id);
+    const double next = s.CheckpointTime(node.checkpoint + 1);
+    for (int i = 0; i < s.num_robots(); ++i) {
+      if (Contains(node.alive, i) && tree.FinishDestination(id, i) < 0) {
+        row(id, i, "waypoint", next, plan.policy.waypoint(node.decision_index, i), "", nullptr);
+      }
+    }
+  }
+  for (const auto& [outcomes, kind] : {std::pair{&plan.evaluation.finishes, "finish"},
+                                       std::pair{&plan.evaluation.outcomes, "route"}}) {
+    for (const Outcome& outcome : *outcomes) {
+      for (const Route& route : outcome.routes) {
+        const Destination& d = s.destinations[route.destination];
+        row(outcome.node, route.robot, kind, route.arrival, d.position, d.name, &route);
+      }
+    }
+  }
+  return csv;
+}
+
+struct PlanArguments {
+  std::string file;
+  bool json = false;
+  bool dry_run = false;
+  bool report = false;
+  std::string csv;
+  double min_probability = 0.0;
+  Planner::Options options;
+};
+
+int RunPlan(const PlanArguments& args) {
+  const Scenario scenario = LoadScenarioFile(args.file);
+  const Planner::Options& options = args.options;
+  if (args.dry_run) {
+    const TreeSize size = EstimateTreeSize(scenario.num_robots(), scenario.num_checkpoints());
+    const std::string why =
+        options.tree.WhyTooLarge(scenario.num_robots(), scenario.num_checkpoints());
     const bool fits = why.empty();
-    if (json) {
+    if (args.json) {
       nlohmann::json out = {{"scenario", scenario.name},
                             {"robots", scenario.num_robots()},
                             {"checkpoints", scenario.num_checkpoints()},
@@ -83,48 +239,55 @@ int RunPlan(const std::string& file, bool json, bool dry_run, bool report,
       PrintJson(out);
     } else {
       fmt::print("{}: {} robots, {} checkpoints: {} tree nodes, {} decision nodes (limit {}){}\n",
-                 file, scenario.num_robots(), scenario.num_checkpoints(), size.nodes,
+                 args.file == kStandardInput ? kStandardInputName : args.file,
+                 scenario.num_robots(), scenario.num_checkpoints(), size.nodes,
                  size.decision_nodes, options.tree.max_decision_nodes,
                  fits ? "" : ": too large to plan: " + why);
     }
     return fits ? kExitOk : kExitInvalidScenario;
   }
   const Planner planner(options);
-  const Plan plan = planner.Solve(scenario);
-  if (json) {
+  Plan plan;
+  {
+    ElapsedProgress progress("planning", options.max_solve_seconds);
+    plan = planner.Solve(scenario);
+  }
+  // The CSV first: if it cannot be written, nothing has been printed as if all went well.
+  if (!args.csv.empty()) WriteFileAtomically(args.csv, LegsCsv(plan));
+  if (args.json) {
     WriteJson(plan, std::cout);
     FlushStandardOutput();
   } else {
-    PrintPlan(plan);
-    if (report) fmt::print("\n{}", plan.summary.FullReport());
+    PrintPlan(plan, args.min_probability);
+    if (args.report) fmt::print("\n{}", plan.summary.FullReport());
   }
   return kExitOk;
 }
-
-struct PlanArguments {
-  std::string file;
-  bool json = false;
-  bool dry_run = false;
-  bool report = false;
-  Planner::Options options;
-};
 
 }  // namespace
 
 Command AddPlanCommand(CLI::App& app) {
   auto args = std::make_shared<PlanArguments>();
   CLI::App* plan = app.add_subcommand("plan", "plan a scenario and print the plan");
-  plan->add_option("file", args->file, "scenario YAML file")->required();
-  plan->add_flag("--json", args->json, "print the plan as JSON on stdout");
+  plan->add_option("file", args->file, "scenario YAML file (- reads standard input)")->required();
+  plan->add_flag("--json", args->json, "print the plan as JSON on stdout (reusable: --plan)");
+  plan->add_option("--csv", args->csv,
+                   "also write every leg (waypoints, finishes, routes) to this CSV file");
+  plan->add_option("--min-probability", args->min_probability,
+                   "do not list nodes and outcomes less likely than this")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
   plan->add_flag("--dry-run", args->dry_run, "print the belief tree's size without planning");
   plan->add_flag("--report", args->report, "append the planner's full report");
   plan->add_option("--max-nodes", args->options.tree.max_nodes,
                    "refuse trees with more nodes in all (leaves included) than this")
       ->capture_default_str()
+      ->transform(WholeNumber())
       ->check(CLI::PositiveNumber);
   plan->add_option("--max-decision-nodes", args->options.tree.max_decision_nodes,
                    "refuse trees with more decision nodes than this")
       ->capture_default_str()
+      ->transform(WholeNumber())
       ->check(CLI::PositiveNumber);
   plan->add_option("--max-seconds", args->options.max_solve_seconds,
                    "stop searching after this many seconds and print the best plan found")
@@ -132,12 +295,11 @@ Command AddPlanCommand(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   plan->add_option("--max-starts", args->options.max_starts, "starting assignments to try")
       ->capture_default_str()
+      ->transform(WholeNumber())
       ->check(CLI::PositiveNumber);
   return [plan, args]() -> int {
     if (!*plan) return -1;
-    return Guarded(args->file, [&] {
-      return RunPlan(args->file, args->json, args->dry_run, args->report, args->options);
-    });
+    return Guarded(args->file, [&] { return RunPlan(*args); });
   };
 }
 

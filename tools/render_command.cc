@@ -47,6 +47,7 @@ struct FigureArguments {
 
 struct RenderArguments {
   std::string file;
+  std::string plan_file;  // --plan: a saved `hedge plan --json`, drawn without planning
   std::string output;
   FigureArguments figure;
 };
@@ -54,8 +55,10 @@ struct RenderArguments {
 int RunRender(const RenderArguments& args) {
   // Fail on a bad extension before spending time planning.
   ImageFormatFromPath(args.output);
-  const Scenario scenario = LoadScenarioFile(args.file);
-  const Plan plan = Planner(args.figure.planner).Solve(scenario);
+  const Plan plan = args.plan_file.empty()
+                        ? Planner(args.figure.planner).Solve(LoadScenarioFile(args.file))
+                        : ReadPlanJsonFile(args.plan_file);
+  const Scenario& scenario = plan.scenario;
   RenderPlan(plan, args.figure.Options(), args.output);
   fmt::print("wrote {} ({}: expected reward {:.6f}, {} decision nodes)\n", args.output,
              scenario.name, plan.evaluation.expected_reward, plan.tree.num_decision_nodes());
@@ -140,13 +143,17 @@ Command AddRenderCommand(CLI::App& app) {
   auto args = std::make_shared<RenderArguments>();
   CLI::App* render = app.add_subcommand(
       "render", "plan a scenario and draw the plan (.svg, .png or .pdf, from the extension)");
-  render->add_option("file", args->file, "scenario YAML file")->required();
+  CLI::Option* file = render->add_option("file", args->file, "scenario YAML file");
+  render->add_option("--plan", args->plan_file, "draw this saved plan (hedge plan --json) instead of planning")
+      ->excludes(file);
   render->add_option("-o,--output", args->output, "image to write: plan.svg, plan.png or plan.pdf")
       ->required();
   args->figure.AddTo(render);
   return [render, args]() -> int {
     if (!*render) return -1;
-    return Guarded(args->file, [&] { return RunRender(*args); });
+    if (args->file.empty() == args->plan_file.empty()) return MissingScenario("render");
+    return Guarded(args->plan_file.empty() ? args->file : args->plan_file,
+                   [&] { return RunRender(*args); });
   };
 }
 

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -55,45 +56,9 @@ double ZScore(double mean, double exact, double standard_error) {
   return std::copysign(INFINITY, difference);
 }
 
-// A progress bar on stderr, only when stderr is a terminal and only once the run has taken a
-// second: short runs and pipes see nothing.
-class ProgressBar {
- public:
-  explicit ProgressBar(std::string label)
-      : label_(std::move(label)), enabled_(::isatty(STDERR_FILENO) == 1),
-        start_(std::chrono::steady_clock::now()) {}
-  ~ProgressBar() {
-    if (drawn_) fmt::print(stderr, "\r\033[K");
-  }
-  ProgressBar(const ProgressBar&) = delete;
-  ProgressBar& operator=(const ProgressBar&) = delete;
-
-  std::function<bool(std::int64_t, std::int64_t)> Callback() {
-    if (!enabled_) return {};
-    return [this](std::int64_t done, std::int64_t total) {
-      const double elapsed =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-      if (elapsed < 1.0) return true;
-      constexpr int kWidth = 30;
-      const double fraction = total > 0 ? static_cast<double>(done) / static_cast<double>(total) : 0.0;
-      const int filled = static_cast<int>(fraction * kWidth);
-      fmt::print(stderr, "\r{} [{}{}] {:3.0f}%  {}/{} trials", label_, std::string(filled, '#'),
-                 std::string(kWidth - filled, '.'), 100.0 * fraction, done, total);
-      std::fflush(stderr);
-      drawn_ = true;
-      return true;
-    };
-  }
-
- private:
-  std::string label_;
-  bool enabled_;
-  bool drawn_ = false;
-  std::chrono::steady_clock::time_point start_;
-};
-
 struct SimulationArguments {
   std::string file;
+  std::string plan_file;  // --plan: a saved `hedge plan --json`, used instead of planning
   std::string policy = "plan";
   Simulator::Options options;
   bool json = false;
@@ -152,8 +117,12 @@ nlohmann::json Number(double value) {
 }
 
 int RunSimulate(const SimulationArguments& args) {
-  const Scenario scenario = LoadScenarioFile(args.file);
-  const NamedPolicy named = MakePolicy(scenario, args.policy);
+  std::optional<Plan> saved;
+  if (!args.plan_file.empty()) saved = ReadPlanJsonFile(args.plan_file);
+  const Scenario scenario = saved ? saved->scenario : LoadScenarioFile(args.file);
+  const NamedPolicy named = saved && args.policy == "plan"
+                                ? NamedPolicy{"plan", {std::move(saved->tree), std::move(saved->policy)}}
+                                : MakePolicy(scenario, args.policy);
   const Scored scored = Score(scenario, named, WithRunningAverage(args));
   const SimulationSummary& s = scored.summary;
   if (!args.plot.empty()) Plot(args.plot, {&scored});
@@ -278,11 +247,17 @@ Command AddSimulateCommand(CLI::App& app) {
       app.add_subcommand("simulate", "simulate a plan or a baseline and compare with its exact value");
   AddSimulationOptions(simulate, *args);
   simulate->add_option("--policy", args->policy, std::string(kPolicySyntax))->capture_default_str();
+  // FILE or --plan (whose "input" is the scenario), not both.
+  CLI::Option* plan_file = simulate->add_option(
+      "--plan", args->plan_file, "simulate this saved plan (hedge plan --json) instead of planning");
+  simulate->get_option("file")->required(false)->excludes(plan_file);
   simulate->add_option("--running-average", args->running_average,
                        "write the running average (CSV: trial,mean) at log-spaced points to this file");
   return [simulate, args]() -> int {
     if (!*simulate) return -1;
-    return Guarded(args->file, [&] { return RunSimulate(*args); });
+    if (args->file.empty() == args->plan_file.empty()) return MissingScenario("simulate");
+    return Guarded(args->plan_file.empty() ? args->file : args->plan_file,
+                   [&] { return RunSimulate(*args); });
   };
 }
 

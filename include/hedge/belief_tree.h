@@ -32,9 +32,10 @@ struct FinishOrder {
 enum class NodeKind {
   kDecision,      // two or more robots alive before the last checkpoint: waypoints are chosen
   kLoneSurvivor,  // exactly one robot alive: it drives to its best destination
-  kFinal,         // two or more alive at the last checkpoint (or nothing left open): the
-                  // optimal assignment
+  kFinal,         // two or more alive at the last checkpoint: the optimal assignment
   kNoSurvivor,    // nobody alive: nothing more is earned
+  kNoOpenDestination,  // two or more alive before the last checkpoint but every destination
+                       // closed: nothing more is earned
 };
 std::string_view ToString(NodeKind kind);
 // Inverse of ToString; throws std::invalid_argument naming the text.
@@ -105,6 +106,9 @@ class BeliefTree {
 
   // The destination `robot` is sent to finish at from decision node `node`, or -1.
   int FinishDestination(int node, int robot) const;
+  // The destination a robot finished at `node` (Contains(node.finished, robot)) was sent to
+  // finish at, by the decision node above it that ordered it; -1 if it has not finished.
+  int FinishedDestination(int node, int robot) const;
   // The child of decision node `node` in which exactly `survivors` (a subset of its alive
   // robots) are still alive, finished or not; -1 if `survivors` is not such a subset.
   int ChildWithSurvivors(int node, RobotSet survivors) const;

@@ -1,9 +1,9 @@
-// Scenario: the planning problem of MODEL.md as plain value types, and its YAML loader.
+// Scenario: the planning problem of docs/model.md as plain value types and their value rules.
+// Files: hedge/io/scenario_file.h.
 #pragma once
 
 #include <stdexcept>
 #include <string>
-#include <string_view>
 #include <vector>
 
 #include <Eigen/Core>
@@ -51,8 +51,9 @@ struct Scenario {
   std::vector<std::string> Validate() const;
 };
 
-// Thrown by the loader (malformed file, unknown or missing keys, invalid values) with every
-// problem found; what() joins them one per line.
+// Thrown for an invalid scenario (by the loaders: malformed file, unknown or missing keys,
+// invalid values; by the planner: invalid values) with every problem found; what() joins them
+// one per line.
 class ScenarioError : public std::runtime_error {
  public:
   explicit ScenarioError(std::vector<std::string> problems);
@@ -61,11 +62,6 @@ class ScenarioError : public std::runtime_error {
  private:
   std::vector<std::string> problems_;
 };
-
-// Parses the YAML schema of the README. `source` names the input in messages. The result is
-// validated: on any problem a ScenarioError lists them all.
-Scenario ParseScenario(std::string_view yaml_text, std::string_view source = "<string>");
-Scenario LoadScenarioFile(const std::string& path);
 
 // Failure rate from "survives `time` with probability `probability`": -ln(p) / t.
 double FailureRateFromSurvival(double probability, double time);

@@ -1,4 +1,6 @@
-#include "hedge/scenario.h"
+// The scenario file's YAML schema (README "Scenario files") mapped one-to-one onto Scenario, with
+// every structural problem named; the value rules themselves are in src/model/scenario.cc.
+#include "hedge/io/scenario_file.h"
 
 #include <algorithm>
 #include <array>
@@ -7,6 +9,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <functional>
 #include <limits>
 #include <map>
@@ -22,41 +25,27 @@
 #include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/yaml.h>
 
+#include "hedge/io/names.h"
+#include "model/scenario_rules.h"
+
 namespace hedge {
 namespace {
 
-// Robot and destination sets are bit masks (belief_tree.h).
-constexpr int kMaxRobots = 32;
-constexpr int kMaxDestinations = 64;
-constexpr std::size_t kMaxShownValueLength = 60;
-// Magnitude bounds that keep every derived quantity finite and meaningful (README
-// "Robustness"): with |coordinates|, |rewards|, checkpoint times, time cost and speeds at most
-// 1e12 and speeds at least 1e-12, arrival times stay below 3e24 and time costs below 3e36, far
-// from overflow, while real missions (coordinates of 1e6 and more) stay valid.
-constexpr double kMaxMagnitude = 1e12;
-constexpr double kMinSpeed = 1e-12;
+using internal::Child;
+using internal::Index;
+using internal::Printable;
+using internal::Problem;
+
 // yaml-cpp's parser refuses deeper nesting (its DepthGuard default), so we name the limit.
 constexpr int kMaxYamlDepth = 2000;
+constexpr std::size_t kMaxShownValueLength = 60;
 
-constexpr std::array<std::string_view, 5> kTopKeys = {"name", "time_cost", "checkpoints",
-                                                      "robots", "destinations"};
+constexpr std::array<std::string_view, 6> kTopKeys = {
+    "name", "time_cost", "checkpoints", "robots", "destinations", "robots_may_idle"};
 constexpr std::array<std::string_view, 5> kRobotKeys = {"name", "start", "failure_rate",
                                                         "survival", "speed"};
 constexpr std::array<std::string_view, 2> kSurvivalKeys = {"probability", "time"};
 constexpr std::array<std::string_view, 3> kDestinationKeys = {"name", "position", "reward"};
-
-// A value-rule problem and the field it is about, so that ParseScenario can drop problems on
-// fields that hold a placeholder because the file's value could not be read at all.
-struct Problem {
-  std::string path;
-  std::string message;
-};
-
-std::string Child(const std::string& path, std::string_view key) {
-  return path.empty() ? std::string(key) : fmt::format("{}.{}", path, key);
-}
-
-std::string Index(std::string_view path, std::size_t i) { return fmt::format("{}[{}]", path, i); }
 
 // True when `path` is `ancestor` or a field inside it ("robots[0].name" is inside "robots[0]").
 bool IsAtOrUnder(std::string_view path, std::string_view ancestor) {
@@ -66,127 +55,10 @@ bool IsAtOrUnder(std::string_view path, std::string_view ancestor) {
   return next == '.' || next == '[';
 }
 
-std::string FormatPoint(const Eigen::Vector2d& p) { return fmt::format("[{}, {}]", p.x(), p.y()); }
-
-std::string ToLower(std::string_view s) {
-  std::string out(s);
-  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return out;
-}
-
-// Optimal string alignment distance: Levenshtein plus adjacent transpositions, the usual
-// typos in a key ("sepped", "strat").
-std::size_t EditDistance(std::string_view a, std::string_view b) {
-  const std::size_t n = a.size(), m = b.size();
-  std::vector<std::vector<std::size_t>> d(n + 1, std::vector<std::size_t>(m + 1));
-  for (std::size_t i = 0; i <= n; ++i) d[i][0] = i;
-  for (std::size_t j = 0; j <= m; ++j) d[0][j] = j;
-  for (std::size_t i = 1; i <= n; ++i) {
-    for (std::size_t j = 1; j <= m; ++j) {
-      const std::size_t cost = a[i - 1] == b[j - 1] ? 0 : 1;
-      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + cost});
-      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1]) {
-        d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
-      }
-    }
-  }
-  return d[n][m];
-}
-
-// The valid key `key` was most likely meant to be, if any is plausibly close: within a small
-// edit distance, or a shortening of it ("rate" for "failure_rate").
-std::optional<std::string_view> NearestKey(std::string_view key,
-                                           std::span<const std::string_view> valid) {
-  const std::string lower = ToLower(key);
-  std::optional<std::string_view> best;
-  std::size_t best_distance = std::numeric_limits<std::size_t>::max();
-  for (std::string_view candidate : valid) {
-    const std::size_t distance = EditDistance(lower, candidate);
-    const bool close = distance <= std::max<std::size_t>(2, candidate.size() / 2);
-    const bool contained = lower.size() >= 3 && (candidate.find(lower) != std::string_view::npos ||
-                                                 lower.find(candidate) != std::string::npos);
-    if ((close || contained) && distance < best_distance) {
-      best = candidate;
-      best_distance = distance;
-    }
-  }
-  return best;
-}
-
 std::string JoinKeys(std::span<const std::string_view> keys) {
   return fmt::format("{}", fmt::join(keys, ", "));
 }
 
-// Length of the well-formed UTF-8 sequence that starts at text[at] (1 for ASCII), or 0 when
-// the bytes there are not one (stray continuation byte, truncated or overlong sequence,
-// surrogate, beyond U+10FFFF).
-std::size_t Utf8SequenceLength(std::string_view text, std::size_t at) {
-  const auto byte = [&](std::size_t i) { return static_cast<unsigned char>(text[i]); };
-  const unsigned char lead = byte(at);
-  if (lead < 0x80) return 1;
-  std::size_t length = 0;
-  char32_t code = 0, smallest = 0;
-  if ((lead & 0xE0) == 0xC0) {
-    length = 2, code = lead & 0x1F, smallest = 0x80;
-  } else if ((lead & 0xF0) == 0xE0) {
-    length = 3, code = lead & 0x0F, smallest = 0x800;
-  } else if ((lead & 0xF8) == 0xF0) {
-    length = 4, code = lead & 0x07, smallest = 0x10000;
-  } else {
-    return 0;
-  }
-  if (at + length > text.size()) return 0;
-  for (std::size_t i = 1; i < length; ++i) {
-    if ((byte(at + i) & 0xC0) != 0x80) return 0;
-    code = (code << 6) | (byte(at + i) & 0x3F);
-  }
-  if (code < smallest || code > 0x10FFFF || (code >= 0xD800 && code <= 0xDFFF)) return 0;
-  return length;
-}
-
-// C0 controls, DEL, and C1 controls (U+0080..U+009F, two bytes 0xC2 0x80..0x9F in UTF-8).
-bool IsControlAt(std::string_view text, std::size_t at, std::size_t length) {
-  const auto lead = static_cast<unsigned char>(text[at]);
-  if (length == 1) return lead < 0x20 || lead == 0x7F;
-  return length == 2 && lead == 0xC2 && static_cast<unsigned char>(text[at + 1]) < 0xA0;
-}
-
-// Names are printed in reports, JSON and SVG: they must be text.
-bool IsPrintableUtf8(std::string_view text) {
-  for (std::size_t at = 0; at < text.size();) {
-    const std::size_t length = Utf8SequenceLength(text, at);
-    if (length == 0 || IsControlAt(text, at, length)) return false;
-    at += length;
-  }
-  return true;
-}
-
-// `text` safe for a one-line message: valid UTF-8 is kept, control characters and bytes that
-// are not UTF-8 become escapes (\n, \t, \xNN).
-std::string Printable(std::string_view text) {
-  std::string out;
-  for (std::size_t at = 0; at < text.size();) {
-    const std::size_t length = Utf8SequenceLength(text, at);
-    if (length > 0 && !IsControlAt(text, at, length)) {
-      out.append(text.substr(at, length));
-      at += length;
-      continue;
-    }
-    const std::size_t bad = length == 0 ? 1 : length;
-    for (std::size_t i = 0; i < bad; ++i) {
-      const char c = text[at + i];
-      if (c == '\n') {
-        out += "\\n";
-      } else if (c == '\t') {
-        out += "\\t";
-      } else {
-        out += fmt::format("\\x{:02x}", static_cast<unsigned char>(c));
-      }
-    }
-    at += bad;
-  }
-  return out;
-}
 
 // The node as the user wrote it, short enough for a one-line message. Quoted scalars keep
 // their quotes so that `"5"` does not look like the number it is not.
@@ -211,119 +83,6 @@ std::string Describe(const YAML::Node& node) {
   return text;
 }
 
-std::vector<Problem> ValueProblems(const Scenario& scenario) {
-  std::vector<Problem> problems;
-  auto add = [&problems](std::string path, std::string message) {
-    problems.push_back({std::move(path), std::move(message)});
-  };
-  // The rules shared by every number field: finite first, since NaN fails every comparison
-  // and "must be finite" is the message that explains it.
-  auto check_positive = [&add](const std::string& path, double value) {
-    if (!std::isfinite(value)) {
-      add(path, fmt::format("{} = {}: must be finite", path, value));
-    } else if (!(value > 0)) {
-      add(path, fmt::format("{} = {}: must be > 0", path, value));
-    } else if (value > kMaxMagnitude) {
-      add(path, fmt::format("{} = {}: must be at most 1e12", path, value));
-    }
-  };
-  auto check_finite = [&add](const std::string& path, double value) {
-    if (!std::isfinite(value)) {
-      add(path, fmt::format("{} = {}: must be finite", path, value));
-    } else if (std::abs(value) > kMaxMagnitude) {
-      add(path, fmt::format("{} = {}: must be between -1e12 and 1e12", path, value));
-    }
-  };
-  auto check_point = [&add](const std::string& path, const Eigen::Vector2d& p) {
-    if (!p.allFinite()) {
-      add(path, fmt::format("{} = {}: must be finite", path, FormatPoint(p)));
-    } else if (p.cwiseAbs().maxCoeff() > kMaxMagnitude) {
-      add(path, fmt::format("{} = {}: coordinates must be between -1e12 and 1e12", path,
-                            FormatPoint(p)));
-    }
-  };
-  // Names identify robots and destinations in plans and reports, so they must be usable keys.
-  auto check_names = [&add](std::string_view list, const auto& items) {
-    std::map<std::string, std::size_t, std::less<>> first_index;
-    for (std::size_t i = 0; i < items.size(); ++i) {
-      const std::string path = Child(Index(list, i), "name");
-      const std::string& name = items[i].name;
-      if (name.empty()) {
-        add(path, fmt::format("{}: must not be empty", path));
-        continue;
-      }
-      if (!IsPrintableUtf8(name)) {
-        add(path, fmt::format("{} = {:?}: must be printable UTF-8 text (no control characters)",
-                              path, name));
-      }
-      auto [it, inserted] = first_index.emplace(name, i);
-      if (!inserted) {
-        add(path, fmt::format("{} = {}: duplicate of {}", path, Printable(name),
-                              Child(Index(list, it->second), "name")));
-      }
-    }
-  };
-
-  if (!IsPrintableUtf8(scenario.name)) {
-    add("name", fmt::format("name = {:?}: must be printable UTF-8 text (no control characters)",
-                            scenario.name));
-  }
-  check_positive("time_cost", scenario.time_cost);
-
-  const std::vector<double>& tau = scenario.checkpoints;
-  // Order is checked against the last finite checkpoint: a non-finite one is reported on its
-  // own and must not hide an ordering mistake around it.
-  std::optional<std::size_t> last_finite;
-  for (std::size_t j = 0; j < tau.size(); ++j) {
-    const std::string path = Index("checkpoints", j);
-    check_positive(path, tau[j]);
-    if (!std::isfinite(tau[j])) continue;
-    if (last_finite && !(tau[j] > tau[*last_finite])) {
-      add(path, fmt::format("{} = {}: must be greater than {} = {}", path, tau[j],
-                            Index("checkpoints", *last_finite), tau[*last_finite]));
-    }
-    last_finite = j;
-  }
-
-  if (scenario.robots.empty()) {
-    add("robots", "robots: must not be empty (at least one robot is required)");
-  } else if (scenario.num_robots() > kMaxRobots) {
-    add("robots", fmt::format("robots: {} robots given, at most {} are supported",
-                              scenario.num_robots(), kMaxRobots));
-  }
-  check_names("robots", scenario.robots);
-  for (std::size_t i = 0; i < scenario.robots.size(); ++i) {
-    const Robot& robot = scenario.robots[i];
-    const std::string path = Index("robots", i);
-    check_point(Child(path, "start"), robot.start);
-    check_positive(Child(path, "speed"), robot.speed);
-    if (std::isfinite(robot.speed) && robot.speed > 0 && robot.speed < kMinSpeed) {
-      add(Child(path, "speed"),
-          fmt::format("{} = {}: must be at least 1e-12", Child(path, "speed"), robot.speed));
-    }
-    const std::string rate_path = Child(path, "failure_rate");
-    if (!std::isfinite(robot.failure_rate)) {
-      add(rate_path, fmt::format("{} = {}: must be finite", rate_path, robot.failure_rate));
-    } else if (!(robot.failure_rate >= 0)) {
-      add(rate_path, fmt::format("{} = {}: must be >= 0", rate_path, robot.failure_rate));
-    }
-  }
-
-  if (scenario.destinations.empty()) {
-    add("destinations", "destinations: must not be empty (at least one destination is required)");
-  } else if (scenario.num_destinations() > kMaxDestinations) {
-    add("destinations", fmt::format("destinations: {} destinations given, at most {} are supported",
-                                    scenario.num_destinations(), kMaxDestinations));
-  }
-  check_names("destinations", scenario.destinations);
-  for (std::size_t j = 0; j < scenario.destinations.size(); ++j) {
-    const Destination& destination = scenario.destinations[j];
-    const std::string path = Index("destinations", j);
-    check_point(Child(path, "position"), destination.position);
-    check_finite(Child(path, "reward"), destination.reward);
-  }
-  return problems;
-}
 
 // Maps a YAML document onto a Scenario, collecting structural problems (unknown or missing
 // keys, wrong node types) instead of stopping at the first. Where a value cannot be read, the
@@ -342,6 +101,9 @@ class Parser {
     }
     if (auto node = Optional(fields, "time_cost")) {
       if (auto value = Number(*node, "time_cost")) scenario.time_cost = *value;
+    }
+    if (auto node = Optional(fields, "robots_may_idle")) {
+      if (auto value = Bool(*node, "robots_may_idle")) scenario.robots_may_idle = *value;
     }
     if (auto node = Required(fields, "", "checkpoints")) {
       scenario.checkpoints = Checkpoints(*node, "checkpoints");
@@ -389,7 +151,7 @@ class Parser {
       const std::string& key = key_node.Scalar();
       if (std::find(valid.begin(), valid.end(), key) == valid.end()) {
         const std::string key_path = Child(path, Printable(key));
-        if (auto nearest = NearestKey(key, valid)) {
+        if (auto nearest = NearestName(key, valid)) {
           Report(fmt::format("{}: unknown key (did you mean '{}'?)", key_path, *nearest));
         } else {
           Report(fmt::format("{}: unknown key (valid keys: {})", key_path, JoinKeys(valid)));
@@ -425,6 +187,18 @@ class Parser {
   std::optional<std::string> String(const YAML::Node& node, const std::string& path) {
     if (node.IsScalar()) return node.Scalar();
     ReportValue(path, node, "must be a string");
+    return std::nullopt;
+  }
+
+  // YAML 1.2's core booleans only: "yes", "on" or 1 are a YAML 1.1 habit that reads as a
+  // string elsewhere, so they are refused rather than guessed.
+  std::optional<bool> Bool(const YAML::Node& node, const std::string& path) {
+    if (node.IsScalar() && node.Tag() != "!") {
+      const std::string& text = node.Scalar();
+      if (text == "true" || text == "True" || text == "TRUE") return true;
+      if (text == "false" || text == "False" || text == "FALSE") return false;
+    }
+    ReportValue(path, node, "must be true or false");
     return std::nullopt;
   }
 
@@ -690,7 +464,7 @@ Scenario ParseScenarioWithDefaultName(std::string_view yaml_text, std::string_vi
         {fmt::format("{}: cannot read scenario: {}", source, Printable(e.what()))});
   }
   std::vector<std::string> problems = parser.problems();
-  for (Problem& problem : ValueProblems(scenario)) {
+  for (Problem& problem : internal::ValueProblems(scenario)) {
     if (!parser.IsUnusable(problem.path)) problems.push_back(std::move(problem.message));
   }
   if (!problems.empty()) throw ScenarioError(std::move(problems));
@@ -699,31 +473,20 @@ Scenario ParseScenarioWithDefaultName(std::string_view yaml_text, std::string_vi
 
 }  // namespace
 
-double Scenario::SurvivalProbability(int robot, int from, int to) const {
-  if (robot < 0 || robot >= num_robots() || from < 0 || from > to || to > num_checkpoints()) {
-    throw std::invalid_argument(fmt::format(
-        "SurvivalProbability(robot = {}, from = {}, to = {}): need 0 <= robot < {} and "
-        "0 <= from <= to <= {}",
-        robot, from, to, num_robots(), num_checkpoints()));
-  }
-  return std::exp(-robots[robot].failure_rate * (CheckpointTime(to) - CheckpointTime(from)));
-}
-
-std::vector<std::string> Scenario::Validate() const {
-  std::vector<std::string> messages;
-  for (Problem& problem : ValueProblems(*this)) messages.push_back(std::move(problem.message));
-  return messages;
-}
-
-ScenarioError::ScenarioError(std::vector<std::string> problems)
-    : std::runtime_error(fmt::format("{}", fmt::join(problems, "\n"))),
-      problems_(std::move(problems)) {}
 
 Scenario ParseScenario(std::string_view yaml_text, std::string_view source) {
   return ParseScenarioWithDefaultName(yaml_text, source, "");
 }
 
 Scenario LoadScenarioFile(const std::string& path) {
+  if (path == kStandardInput) {
+    std::ostringstream text;
+    text << std::cin.rdbuf();
+    if (std::cin.bad()) {
+      throw ScenarioError({fmt::format("{}: cannot read scenario: read error", kStandardInputName)});
+    }
+    return ParseScenarioWithDefaultName(text.str(), kStandardInputName, "");
+  }
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) {
     throw ScenarioError({fmt::format("{}: cannot read scenario file: is a directory", path)});
@@ -741,20 +504,6 @@ Scenario LoadScenarioFile(const std::string& path) {
   }
   return ParseScenarioWithDefaultName(text.str(), path,
                                       std::filesystem::path(path).stem().string());
-}
-
-double FailureRateFromSurvival(double probability, double time) {
-  if (!(probability > 0 && probability <= 1)) {
-    throw std::invalid_argument(fmt::format(
-        "FailureRateFromSurvival: probability = {} must be in (0, 1]", probability));
-  }
-  if (!(std::isfinite(time) && time > 0)) {
-    throw std::invalid_argument(
-        fmt::format("FailureRateFromSurvival: time = {} must be finite and > 0", time));
-  }
-  const double rate = -std::log(probability) / time;
-  // -ln(1) is -0; a certain survivor's rate should print as 0, not -0.
-  return rate == 0.0 ? 0.0 : rate;
 }
 
 }  // namespace hedge

@@ -1,9 +1,35 @@
-#include "hedge/json.h"
+// JSON output of plans (README "JSON output"); the reader is src/io/plan_reader.cc.
+#include "hedge/io/json.h"
 
 namespace hedge {
 namespace {
 
 nlohmann::json Point(const Eigen::Vector2d& p) { return nlohmann::json::array({p.x(), p.y()}); }
+
+// The scenario in the scenario file's schema (README "Scenario files"), failure rates rather
+// than survival, every number at full precision: what ReadPlanJson re-plans nothing from.
+nlohmann::json InputJson(const Scenario& scenario) {
+  nlohmann::json robots = nlohmann::json::array();
+  for (const Robot& robot : scenario.robots) {
+    robots.push_back({{"name", robot.name},
+                      {"start", Point(robot.start)},
+                      {"failure_rate", robot.failure_rate},
+                      {"speed", robot.speed}});
+  }
+  nlohmann::json destinations = nlohmann::json::array();
+  for (const Destination& destination : scenario.destinations) {
+    destinations.push_back({{"name", destination.name},
+                            {"position", Point(destination.position)},
+                            {"reward", destination.reward}});
+  }
+  return {{"name", scenario.name},
+          {"time_cost", scenario.time_cost},
+          {"checkpoints", scenario.checkpoints},
+          {"robots", std::move(robots)},
+          {"destinations", std::move(destinations)},
+          {"robots_may_idle", scenario.robots_may_idle}};
+}
+
 
 nlohmann::json Names(const Scenario& scenario, RobotSet set) {
   nlohmann::json names = nlohmann::json::array();
@@ -40,7 +66,14 @@ nlohmann::json NodeJson(const Plan& plan, const BeliefNode& node) {
   j["kind"] = ToString(node.kind);
   j["alive"] = Names(scenario, node.alive);
   j["dead"] = Names(scenario, node.dead);
-  j["finished"] = Names(scenario, node.finished);
+  nlohmann::json finished = nlohmann::json::object();
+  for (int i = 0; i < scenario.num_robots(); ++i) {
+    if (!Contains(node.finished, i)) continue;
+    const int d = tree.FinishedDestination(node.id, i);
+    finished[scenario.robots[i].name] = d >= 0 ? nlohmann::json(scenario.destinations[d].name)
+                                               : nlohmann::json(nullptr);
+  }
+  j["finished"] = std::move(finished);
   nlohmann::json positions = nlohmann::json::object();
   for (int i = 0; i < scenario.num_robots(); ++i) {
     if (Contains(node.alive, i)) {
@@ -53,10 +86,12 @@ nlohmann::json NodeJson(const Plan& plan, const BeliefNode& node) {
     nlohmann::json finishing = nlohmann::json::object();
     for (int i = 0; i < scenario.num_robots(); ++i) {
       if (!Contains(node.alive, i)) continue;
-      waypoints[scenario.robots[i].name] = Point(plan.policy.waypoint(node.decision_index, i));
-      if (const int d = tree.FinishDestination(node.id, i); d >= 0) {
-        finishing[scenario.robots[i].name] = scenario.destinations[d].name;
-      }
+      // A finisher's waypoint is its destination's position: where it is at the next checkpoint.
+      const int d = tree.FinishDestination(node.id, i);
+      waypoints[scenario.robots[i].name] =
+          Point(d >= 0 ? scenario.destinations[d].position
+                       : plan.policy.waypoint(node.decision_index, i));
+      if (d >= 0) finishing[scenario.robots[i].name] = scenario.destinations[d].name;
     }
     j["waypoints"] = std::move(waypoints);
     j["finishing"] = std::move(finishing);
@@ -88,10 +123,12 @@ nlohmann::json SummaryJson(const Planner::Summary& s) {
 template <typename Member>
 void ForEachMember(const Plan& plan, Member&& member) {
   const Scenario& scenario = plan.scenario;
-  member("expected_reward", [&](auto&& element) { element(nlohmann::json(plan.evaluation.expected_reward)); }, false);
+  member("expected_reward",
+         [&](auto&& element) { element(nlohmann::json(plan.evaluation.expected_reward)); }, false);
   member("finishes", [&](auto&& element) {
     for (const Outcome& outcome : plan.evaluation.finishes) element(OutcomeJson(scenario, outcome));
   }, true);
+  member("input", [&](auto&& element) { element(InputJson(scenario)); }, false);
   member("nodes", [&](auto&& element) {
     for (const BeliefNode& node : plan.tree.nodes()) element(NodeJson(plan, node));
   }, true);

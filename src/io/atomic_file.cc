@@ -1,4 +1,4 @@
-#include "hedge/io.h"
+#include "hedge/io/atomic_file.h"
 
 #include <filesystem>
 #include <fstream>

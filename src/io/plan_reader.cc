@@ -1,0 +1,342 @@
+// Reading a saved plan back (README "JSON output", "Reusing a plan"): the scenario from
+// "input", the tree rebuilt from its finish orders, the policy from its waypoints, and the
+// exact expected reward recomputed and compared with the file's. Nothing is re-planned.
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstddef>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <system_error>
+#include <utility>
+#include <vector>
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include "hedge/evaluate.h"
+#include "hedge/io/json.h"
+#include "model/scenario_rules.h"
+
+namespace hedge {
+namespace {
+
+using Json = nlohmann::json;
+using internal::Child;
+using internal::Index;
+
+constexpr std::size_t kMaxShownValueLength = 60;
+
+// The value as the file holds it, short enough for a one-line message.
+std::string Describe(const Json& value) {
+  std::string text = internal::Printable(value.dump());
+  if (text.size() > kMaxShownValueLength) text = text.substr(0, kMaxShownValueLength - 3) + "...";
+  return text;
+}
+
+[[noreturn]] void Fail(const std::string& path, const Json& value, std::string_view rule) {
+  throw PlanFileError(fmt::format("{} = {}: {}", path, Describe(value), rule));
+}
+
+const Json& Member(const Json& object, const std::string& path, std::string_view key) {
+  if (!object.is_object()) Fail(path.empty() ? "(top level)" : path, object, "must be an object");
+  const auto it = object.find(key);
+  if (it == object.end()) throw PlanFileError(fmt::format("{}: missing", Child(path, key)));
+  return *it;
+}
+
+const Json& Array(const Json& value, const std::string& path) {
+  if (!value.is_array()) Fail(path, value, "must be a list");
+  return value;
+}
+
+double Number(const Json& value, const std::string& path) {
+  if (!value.is_number()) Fail(path, value, "must be a number");
+  return value.get<double>();
+}
+
+std::int64_t Integer(const Json& value, const std::string& path) {
+  if (!value.is_number_integer()) Fail(path, value, "must be an integer");
+  return value.get<std::int64_t>();
+}
+
+const std::string& String(const Json& value, const std::string& path) {
+  if (!value.is_string()) Fail(path, value, "must be a string");
+  return value.get_ref<const std::string&>();
+}
+
+Eigen::Vector2d Point(const Json& value, const std::string& path) {
+  if (!value.is_array() || value.size() != 2 || !value[0].is_number() || !value[1].is_number()) {
+    Fail(path, value, "must be a list of 2 numbers");
+  }
+  return {value[0].get<double>(), value[1].get<double>()};
+}
+
+Scenario ReadInput(const Json& document) {
+  const Json& input = Member(document, "", "input");
+  if (!input.is_object()) Fail("input", input, "must be an object (the scenario)");
+  Scenario scenario;
+  scenario.name = String(Member(input, "input", "name"), "input.name");
+  scenario.time_cost = Number(Member(input, "input", "time_cost"), "input.time_cost");
+  const Json& checkpoints = Array(Member(input, "input", "checkpoints"), "input.checkpoints");
+  for (std::size_t j = 0; j < checkpoints.size(); ++j) {
+    scenario.checkpoints.push_back(Number(checkpoints[j], Index("input.checkpoints", j)));
+  }
+  const Json& robots = Array(Member(input, "input", "robots"), "input.robots");
+  for (std::size_t i = 0; i < robots.size(); ++i) {
+    const std::string path = Index("input.robots", i);
+    Robot robot;
+    robot.name = String(Member(robots[i], path, "name"), Child(path, "name"));
+    robot.start = Point(Member(robots[i], path, "start"), Child(path, "start"));
+    robot.failure_rate = Number(Member(robots[i], path, "failure_rate"), Child(path, "failure_rate"));
+    robot.speed = Number(Member(robots[i], path, "speed"), Child(path, "speed"));
+    scenario.robots.push_back(std::move(robot));
+  }
+  const Json& destinations = Array(Member(input, "input", "destinations"), "input.destinations");
+  for (std::size_t d = 0; d < destinations.size(); ++d) {
+    const std::string path = Index("input.destinations", d);
+    Destination destination;
+    destination.name = String(Member(destinations[d], path, "name"), Child(path, "name"));
+    destination.position = Point(Member(destinations[d], path, "position"), Child(path, "position"));
+    destination.reward = Number(Member(destinations[d], path, "reward"), Child(path, "reward"));
+    scenario.destinations.push_back(std::move(destination));
+  }
+  if (const auto it = input.find("robots_may_idle"); it != input.end()) {
+    if (!it->is_boolean()) Fail("input.robots_may_idle", *it, "must be true or false");
+    scenario.robots_may_idle = it->get<bool>();
+  }
+  // The value rules name fields as the scenario file does; here they sit under "input".
+  const std::vector<std::string> problems = scenario.Validate();
+  if (!problems.empty()) {
+    throw PlanFileError(fmt::format("input.{}", fmt::join(problems, "; input.")));
+  }
+  return scenario;
+}
+
+template <typename Items>
+int IndexOfName(const Items& items, const std::string& name) {
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    if (items[i].name == name) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+// A robot set as the file names it: the robots of `set`, in index order.
+Json RobotNames(const Scenario& scenario, RobotSet set) {
+  Json names = Json::array();
+  for (int i = 0; i < scenario.num_robots(); ++i) {
+    if (Contains(set, i)) names.push_back(scenario.robots[i].name);
+  }
+  return names;
+}
+
+// The file's nodes must be the tree the input and its finish orders give, node for node.
+void CheckNode(const Scenario& scenario, const BeliefNode& node, const Json& saved,
+               const std::string& path) {
+  const auto expect = [&](std::string_view key, const Json& recomputed) {
+    const Json& value = Member(saved, path, key);
+    if (value != recomputed) {
+      Fail(Child(path, key), value, fmt::format("the input's tree has {} there", Describe(recomputed)));
+    }
+  };
+  expect("id", node.id);
+  expect("parent", node.parent < 0 ? Json(nullptr) : Json(node.parent));
+  expect("checkpoint", node.checkpoint);
+  expect("kind", ToString(node.kind));
+  expect("alive", RobotNames(scenario, node.alive));
+  expect("dead", RobotNames(scenario, node.dead));
+  // "finished" maps each finisher to its destination; who they are is checked here, where to
+  // by the finish orders above.
+  const Json& finished = Member(saved, path, "finished");
+  if (!finished.is_object()) Fail(Child(path, "finished"), finished, "must be an object");
+  Json finished_names = Json::array();
+  for (int i = 0; i < scenario.num_robots(); ++i) {
+    if (finished.contains(scenario.robots[i].name)) finished_names.push_back(scenario.robots[i].name);
+  }
+  if (finished_names != RobotNames(scenario, node.finished) ||
+      finished.size() != finished_names.size()) {
+    Fail(Child(path, "finished"), finished,
+         fmt::format("the input's tree has {} finished there",
+                     Describe(RobotNames(scenario, node.finished))));
+  }
+}
+
+// The finish orders of decision node `node` as the file gives them ("finishing": robot ->
+// destination).
+std::vector<FinishOrder> ReadFinishOrders(const Scenario& scenario, const BeliefNode& node,
+                                          const Json& nodes) {
+  const std::string path = Index("nodes", static_cast<std::size_t>(node.id));
+  if (static_cast<std::size_t>(node.id) >= nodes.size()) {
+    throw PlanFileError(fmt::format("nodes: the file has {} nodes, the input's tree has more",
+                                    nodes.size()));
+  }
+  const Json& finishing = Member(nodes[node.id], path, "finishing");
+  if (!finishing.is_object()) Fail(Child(path, "finishing"), finishing, "must be an object");
+  std::vector<FinishOrder> orders;
+  for (const auto& [robot_name, destination_name] : finishing.items()) {
+    const std::string at = Child(Child(path, "finishing"), robot_name);
+    const int robot = IndexOfName(scenario.robots, robot_name);
+    if (robot < 0 || !Contains(node.alive, robot)) {
+      Fail(at, destination_name, fmt::format("'{}' is not a robot alive at this node", robot_name));
+    }
+    const int destination = IndexOfName(scenario.destinations, String(destination_name, at));
+    if (destination < 0) Fail(at, destination_name, "not a destination of the input");
+    orders.push_back({robot, destination});
+  }
+  return orders;
+}
+
+BeliefTree RebuildTree(const Scenario& scenario, const Json& nodes) {
+  // The file's tree was within the planner's limits when it was planned; its own size bounds
+  // the rebuilt one.
+  BeliefTree::Options options;
+  const auto size = static_cast<std::int64_t>(nodes.size());
+  options.max_nodes = std::max(options.max_nodes, size);
+  options.max_decision_nodes = std::max(options.max_decision_nodes, size);
+  BeliefTree tree;
+  try {
+    tree = BeliefTree::Build(scenario, options, [&](const BeliefTree&, const BeliefNode& node) {
+      return ReadFinishOrders(scenario, node, nodes);
+    });
+  } catch (const std::length_error& e) {
+    throw PlanFileError(fmt::format("nodes: {}", e.what()));
+  } catch (const std::invalid_argument& e) {
+    // A finish order the model does not allow (two robots to one destination, a closed one).
+    throw PlanFileError(fmt::format("nodes: finish orders: {}", e.what()));
+  }
+  if (static_cast<std::size_t>(tree.num_nodes()) != nodes.size()) {
+    throw PlanFileError(fmt::format("nodes: the file has {} nodes, the input's tree has {}",
+                                    nodes.size(), tree.num_nodes()));
+  }
+  for (const BeliefNode& node : tree.nodes()) {
+    CheckNode(scenario, node, nodes[node.id], Index("nodes", static_cast<std::size_t>(node.id)));
+  }
+  return tree;
+}
+
+Policy ReadPolicy(const Scenario& scenario, const BeliefTree& tree, const Json& nodes) {
+  const int n = scenario.num_robots();
+  Policy policy;
+  policy.num_robots = n;
+  policy.waypoints.assign(static_cast<std::size_t>(tree.num_decision_nodes()) * n,
+                          Eigen::Vector2d::Zero());
+  for (int id : tree.decision_nodes()) {
+    const BeliefNode& node = tree.node(id);
+    const std::string path = Child(Index("nodes", static_cast<std::size_t>(id)), "waypoints");
+    const Json& waypoints = Member(nodes[id], Index("nodes", static_cast<std::size_t>(id)), "waypoints");
+    for (int i = 0; i < n; ++i) {
+      if (!Contains(node.alive, i)) continue;
+      const std::string& name = scenario.robots[i].name;
+      const Eigen::Vector2d waypoint = Point(Member(waypoints, path, name), Child(path, name));
+      // README: a finisher's waypoint is its destination's position.
+      if (const int d = tree.FinishDestination(id, i); d >= 0) {
+        const Eigen::Vector2d& position = scenario.destinations[d].position;
+        if ((waypoint - position).norm() > ReachTolerance(waypoint, position)) {
+          Fail(Child(path, name), waypoints[name],
+               fmt::format("{} finishes at {}, so its waypoint must be that destination's position "
+                           "[{}, {}]",
+                           name, scenario.destinations[d].name, position.x(), position.y()));
+        }
+      }
+      policy.waypoint(node.decision_index, i) = waypoint;
+    }
+  }
+  // Drivable: every waypoint within its reach disc (with rounding slack for the coordinates).
+  double scale = 1.0;
+  for (const Eigen::Vector2d& w : policy.waypoints) scale = std::max(scale, w.cwiseAbs().maxCoeff());
+  const std::vector<std::string> unreachable = CheckReachable(scenario, tree, policy, 1e-9 * scale);
+  if (!unreachable.empty()) {
+    throw PlanFileError(fmt::format("nodes: waypoints out of reach: {}", fmt::join(unreachable, "; ")));
+  }
+  return policy;
+}
+
+Planner::Summary ReadSummary(const Json& document) {
+  Planner::Summary summary;
+  const Json& saved = Member(document, "", "summary");
+  const std::string& termination = String(Member(saved, "summary", "termination"), "summary.termination");
+  try {
+    summary.termination = ParseTerminationType(termination);
+  } catch (const std::invalid_argument&) {
+    Fail("summary.termination", saved["termination"], "not a termination type of this hedge");
+  }
+  summary.message = String(Member(saved, "summary", "message"), "summary.message");
+  // Counts and timings say how the plan was found; older or newer files may lack some.
+  const auto count = [&](std::string_view key, int& field) {
+    if (const auto it = saved.find(key); it != saved.end()) {
+      const std::int64_t value = Integer(*it, Child("summary", key));
+      if (value < 0 || value > std::numeric_limits<int>::max()) {
+        Fail(Child("summary", key), *it, "must be a count");
+      }
+      field = static_cast<int>(value);
+    }
+  };
+  const auto seconds = [&](std::string_view key, double& field) {
+    if (const auto it = saved.find(key); it != saved.end()) field = Number(*it, Child("summary", key));
+  };
+  count("iterations", summary.iterations);
+  count("decision_nodes", summary.num_decision_nodes);
+  count("waypoints", summary.num_waypoints);
+  count("starts", summary.num_starts);
+  count("alternations", summary.num_alternations);
+  count("continuous_solves", summary.num_continuous_solves);
+  seconds("tree_seconds", summary.tree_seconds);
+  seconds("solve_seconds", summary.solve_seconds);
+  seconds("total_seconds", summary.total_seconds);
+  return summary;
+}
+
+}  // namespace
+
+Plan ReadPlanJson(const Json& document, double tolerance) {
+  if (!document.is_object()) Fail("(top level)", document, "must be an object (a plan)");
+  Plan plan;
+  plan.scenario = ReadInput(document);
+  const double saved_reward = Number(Member(document, "", "expected_reward"), "expected_reward");
+  const Json& nodes = Array(Member(document, "", "nodes"), "nodes");
+  plan.tree = RebuildTree(plan.scenario, nodes);
+  plan.policy = ReadPolicy(plan.scenario, plan.tree, nodes);
+  plan.summary = ReadSummary(document);
+  plan.evaluation = Evaluate(plan.scenario, plan.tree, plan.policy);
+  const double recomputed = plan.evaluation.expected_reward;
+  if (!(std::abs(saved_reward - recomputed) <= tolerance * std::max(1.0, std::abs(recomputed)))) {
+    throw PlanFileError(fmt::format(
+        "expected_reward in file = {}, recomputed = {}: the plan does not match its input", saved_reward,
+        recomputed));
+  }
+  plan.summary.expected_reward = recomputed;
+  return plan;
+}
+
+Plan ReadPlanJsonFile(const std::string& path, double tolerance) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    throw PlanFileError(fmt::format("{}: cannot read plan file: is a directory", path));
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    const int error = errno;
+    throw PlanFileError(fmt::format("{}: cannot read plan file: {}", path,
+                                    std::generic_category().message(error)));
+  }
+  std::ostringstream text;
+  text << in.rdbuf();
+  Json document;
+  try {
+    document = Json::parse(text.str());
+  } catch (const Json::parse_error& e) {
+    throw PlanFileError(fmt::format("{}: not JSON: {}", path, e.what()));
+  }
+  try {
+    return ReadPlanJson(document, tolerance);
+  } catch (const PlanFileError& e) {
+    throw PlanFileError(fmt::format("{}: {}", path, e.what()));
+  }
+}
+
+}  // namespace hedge

@@ -1,0 +1,264 @@
+// Scenario value rules (docs/model.md "Inputs"): validation with every problem named, survival
+// probabilities, and the printable-name helpers the rules and the loaders share. No file format
+// here: the YAML loader is src/io/scenario_yaml.cc.
+#include "hedge/scenario.h"
+
+#include <cmath>
+#include <cstddef>
+#include <functional>
+#include <map>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include "model/scenario_rules.h"
+
+namespace hedge {
+namespace internal {
+namespace {
+
+// Robot and destination sets are bit masks (belief_tree.h).
+constexpr int kMaxRobots = 32;
+constexpr int kMaxDestinations = 64;
+// Magnitude bounds that keep every derived quantity finite and meaningful (README
+// "Robustness"): with |coordinates|, |rewards|, checkpoint times, time cost and speeds at most
+// 1e12 and speeds at least 1e-12, arrival times stay below 3e24 and time costs below 3e36, far
+// from overflow, while real missions (coordinates of 1e6 and more) stay valid.
+constexpr double kMaxMagnitude = 1e12;
+constexpr double kMinSpeed = 1e-12;
+
+std::string FormatPoint(const Eigen::Vector2d& p) { return fmt::format("[{}, {}]", p.x(), p.y()); }
+
+// Length of the well-formed UTF-8 sequence that starts at text[at] (1 for ASCII), or 0 when
+// the bytes there are not one (stray continuation byte, truncated or overlong sequence,
+// surrogate, beyond U+10FFFF).
+std::size_t Utf8SequenceLength(std::string_view text, std::size_t at) {
+  const auto byte = [&](std::size_t i) { return static_cast<unsigned char>(text[i]); };
+  const unsigned char lead = byte(at);
+  if (lead < 0x80) return 1;
+  std::size_t length = 0;
+  char32_t code = 0, smallest = 0;
+  if ((lead & 0xE0) == 0xC0) {
+    length = 2, code = lead & 0x1F, smallest = 0x80;
+  } else if ((lead & 0xF0) == 0xE0) {
+    length = 3, code = lead & 0x0F, smallest = 0x800;
+  } else if ((lead & 0xF8) == 0xF0) {
+    length = 4, code = lead & 0x07, smallest = 0x10000;
+  } else {
+    return 0;
+  }
+  if (at + length > text.size()) return 0;
+  for (std::size_t i = 1; i < length; ++i) {
+    if ((byte(at + i) & 0xC0) != 0x80) return 0;
+    code = (code << 6) | (byte(at + i) & 0x3F);
+  }
+  if (code < smallest || code > 0x10FFFF || (code >= 0xD800 && code <= 0xDFFF)) return 0;
+  return length;
+}
+
+// C0 controls, DEL, and C1 controls (U+0080..U+009F, two bytes 0xC2 0x80..0x9F in UTF-8).
+bool IsControlAt(std::string_view text, std::size_t at, std::size_t length) {
+  const auto lead = static_cast<unsigned char>(text[at]);
+  if (length == 1) return lead < 0x20 || lead == 0x7F;
+  return length == 2 && lead == 0xC2 && static_cast<unsigned char>(text[at + 1]) < 0xA0;
+}
+
+// Names are printed in reports, JSON and SVG: they must be text.
+bool IsPrintableUtf8(std::string_view text) {
+  for (std::size_t at = 0; at < text.size();) {
+    const std::size_t length = Utf8SequenceLength(text, at);
+    if (length == 0 || IsControlAt(text, at, length)) return false;
+    at += length;
+  }
+  return true;
+}
+
+}  // namespace
+
+std::string Printable(std::string_view text) {
+  std::string out;
+  for (std::size_t at = 0; at < text.size();) {
+    const std::size_t length = Utf8SequenceLength(text, at);
+    if (length > 0 && !IsControlAt(text, at, length)) {
+      out.append(text.substr(at, length));
+      at += length;
+      continue;
+    }
+    const std::size_t bad = length == 0 ? 1 : length;
+    for (std::size_t i = 0; i < bad; ++i) {
+      const char c = text[at + i];
+      if (c == '\n') {
+        out += "\\n";
+      } else if (c == '\t') {
+        out += "\\t";
+      } else {
+        out += fmt::format("\\x{:02x}", static_cast<unsigned char>(c));
+      }
+    }
+    at += bad;
+  }
+  return out;
+}
+
+std::string Child(const std::string& path, std::string_view key) {
+  return path.empty() ? std::string(key) : fmt::format("{}.{}", path, key);
+}
+
+std::string Index(std::string_view path, std::size_t i) { return fmt::format("{}[{}]", path, i); }
+
+std::vector<Problem> ValueProblems(const Scenario& scenario) {
+  std::vector<Problem> problems;
+  auto add = [&problems](std::string path, std::string message) {
+    problems.push_back({std::move(path), std::move(message)});
+  };
+  // The rules shared by every number field: finite first, since NaN fails every comparison
+  // and "must be finite" is the message that explains it.
+  auto check_positive = [&add](const std::string& path, double value) {
+    if (!std::isfinite(value)) {
+      add(path, fmt::format("{} = {}: must be finite", path, value));
+    } else if (!(value > 0)) {
+      add(path, fmt::format("{} = {}: must be > 0", path, value));
+    } else if (value > kMaxMagnitude) {
+      add(path, fmt::format("{} = {}: must be at most 1e12", path, value));
+    }
+  };
+  auto check_finite = [&add](const std::string& path, double value) {
+    if (!std::isfinite(value)) {
+      add(path, fmt::format("{} = {}: must be finite", path, value));
+    } else if (std::abs(value) > kMaxMagnitude) {
+      add(path, fmt::format("{} = {}: must be between -1e12 and 1e12", path, value));
+    }
+  };
+  auto check_point = [&add](const std::string& path, const Eigen::Vector2d& p) {
+    if (!p.allFinite()) {
+      add(path, fmt::format("{} = {}: must be finite", path, FormatPoint(p)));
+    } else if (p.cwiseAbs().maxCoeff() > kMaxMagnitude) {
+      add(path, fmt::format("{} = {}: coordinates must be between -1e12 and 1e12", path,
+                            FormatPoint(p)));
+    }
+  };
+  // Names identify robots and destinations in plans and reports, so they must be usable keys.
+  auto check_names = [&add](std::string_view list, const auto& items) {
+    std::map<std::string, std::size_t, std::less<>> first_index;
+    for (std::size_t i = 0; i < items.size(); ++i) {
+      const std::string path = Child(Index(list, i), "name");
+      const std::string& name = items[i].name;
+      if (name.empty()) {
+        add(path, fmt::format("{}: must not be empty", path));
+        continue;
+      }
+      if (!IsPrintableUtf8(name)) {
+        add(path, fmt::format("{} = {:?}: must be printable UTF-8 text (no control characters)",
+                              path, name));
+      }
+      auto [it, inserted] = first_index.emplace(name, i);
+      if (!inserted) {
+        add(path, fmt::format("{} = {}: duplicate of {}", path, Printable(name),
+                              Child(Index(list, it->second), "name")));
+      }
+    }
+  };
+
+  if (!IsPrintableUtf8(scenario.name)) {
+    add("name", fmt::format("name = {:?}: must be printable UTF-8 text (no control characters)",
+                            scenario.name));
+  }
+  check_positive("time_cost", scenario.time_cost);
+
+  const std::vector<double>& tau = scenario.checkpoints;
+  // Order is checked against the last finite checkpoint: a non-finite one is reported on its
+  // own and must not hide an ordering mistake around it.
+  std::optional<std::size_t> last_finite;
+  for (std::size_t j = 0; j < tau.size(); ++j) {
+    const std::string path = Index("checkpoints", j);
+    check_positive(path, tau[j]);
+    if (!std::isfinite(tau[j])) continue;
+    if (last_finite && !(tau[j] > tau[*last_finite])) {
+      add(path, fmt::format("{} = {}: must be greater than {} = {}", path, tau[j],
+                            Index("checkpoints", *last_finite), tau[*last_finite]));
+    }
+    last_finite = j;
+  }
+
+  if (scenario.robots.empty()) {
+    add("robots", "robots: must not be empty (at least one robot is required)");
+  } else if (scenario.num_robots() > kMaxRobots) {
+    add("robots", fmt::format("robots: {} robots given, at most {} are supported",
+                              scenario.num_robots(), kMaxRobots));
+  }
+  check_names("robots", scenario.robots);
+  for (std::size_t i = 0; i < scenario.robots.size(); ++i) {
+    const Robot& robot = scenario.robots[i];
+    const std::string path = Index("robots", i);
+    check_point(Child(path, "start"), robot.start);
+    check_positive(Child(path, "speed"), robot.speed);
+    if (std::isfinite(robot.speed) && robot.speed > 0 && robot.speed < kMinSpeed) {
+      add(Child(path, "speed"),
+          fmt::format("{} = {}: must be at least 1e-12", Child(path, "speed"), robot.speed));
+    }
+    const std::string rate_path = Child(path, "failure_rate");
+    if (!std::isfinite(robot.failure_rate)) {
+      add(rate_path, fmt::format("{} = {}: must be finite", rate_path, robot.failure_rate));
+    } else if (!(robot.failure_rate >= 0)) {
+      add(rate_path, fmt::format("{} = {}: must be >= 0", rate_path, robot.failure_rate));
+    }
+  }
+
+  if (scenario.destinations.empty()) {
+    add("destinations", "destinations: must not be empty (at least one destination is required)");
+  } else if (scenario.num_destinations() > kMaxDestinations) {
+    add("destinations", fmt::format("destinations: {} destinations given, at most {} are supported",
+                                    scenario.num_destinations(), kMaxDestinations));
+  }
+  check_names("destinations", scenario.destinations);
+  for (std::size_t j = 0; j < scenario.destinations.size(); ++j) {
+    const Destination& destination = scenario.destinations[j];
+    const std::string path = Index("destinations", j);
+    check_point(Child(path, "position"), destination.position);
+    check_finite(Child(path, "reward"), destination.reward);
+  }
+  return problems;
+}
+
+}  // namespace internal
+
+double Scenario::SurvivalProbability(int robot, int from, int to) const {
+  if (robot < 0 || robot >= num_robots() || from < 0 || from > to || to > num_checkpoints()) {
+    throw std::invalid_argument(fmt::format(
+        "SurvivalProbability(robot = {}, from = {}, to = {}): need 0 <= robot < {} and "
+        "0 <= from <= to <= {}",
+        robot, from, to, num_robots(), num_checkpoints()));
+  }
+  return std::exp(-robots[robot].failure_rate * (CheckpointTime(to) - CheckpointTime(from)));
+}
+
+std::vector<std::string> Scenario::Validate() const {
+  std::vector<std::string> messages;
+  for (internal::Problem& problem : internal::ValueProblems(*this)) messages.push_back(std::move(problem.message));
+  return messages;
+}
+
+ScenarioError::ScenarioError(std::vector<std::string> problems)
+    : std::runtime_error(fmt::format("{}", fmt::join(problems, "\n"))),
+      problems_(std::move(problems)) {}
+
+double FailureRateFromSurvival(double probability, double time) {
+  if (!(probability > 0 && probability <= 1)) {
+    throw std::invalid_argument(fmt::format(
+        "FailureRateFromSurvival: probability = {} must be in (0, 1]", probability));
+  }
+  if (!(std::isfinite(time) && time > 0)) {
+    throw std::invalid_argument(
+        fmt::format("FailureRateFromSurvival: time = {} must be finite and > 0", time));
+  }
+  const double rate = -std::log(probability) / time;
+  // -ln(1) is -0; a certain survivor's rate should print as 0, not -0.
+  return rate == 0.0 ? 0.0 : rate;
+}
+
+}  // namespace hedge

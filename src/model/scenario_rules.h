@@ -1,0 +1,33 @@
+// What the scenario loaders (src/io/) need from the value rules of src/model/scenario.cc: each
+// problem with the field it is about, and the helpers that word messages the same way.
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "hedge/scenario.h"
+
+namespace hedge::internal {
+
+// A value-rule problem and the field it is about ("robots[1].speed"), so that a loader can
+// drop problems on fields that hold a placeholder because the file's value could not be read.
+struct Problem {
+  std::string path;
+  std::string message;
+};
+
+// Every value-rule problem of `scenario` (Scenario::Validate gives their messages).
+std::vector<Problem> ValueProblems(const Scenario& scenario);
+
+// `text` safe for a one-line message: valid UTF-8 is kept, control characters and bytes that
+// are not UTF-8 become escapes (\n, \t, \xNN).
+std::string Printable(std::string_view text);
+
+// Field paths as messages name them: Child("robots[0]", "name") is "robots[0].name",
+// Index("robots", 1) is "robots[1]".
+std::string Child(const std::string& path, std::string_view key);
+std::string Index(std::string_view path, std::size_t i);
+
+}  // namespace hedge::internal
