@@ -198,6 +198,8 @@ expect 2 "unknown command 'smiulate' \(did you mean 'simulate'\?\)" -- "$HEDGE" 
 expect 2 "commands \(plan, simulate" -- "$HEDGE" frobnicate
 expect 0 "Expected reward: 0.6598" -- "$HEDGE" plan "$SCENARIOS/thesis_exp1.yaml" --max-starts 1e1 --max-nodes 1e6
 expect 2 "" -- "$HEDGE" plan "$SCENARIOS/thesis_exp1.yaml" --max-starts 1.5
+expect 0 "2000 trials" -- "$HEDGE" simulate "$SCENARIOS/thesis_exp1.yaml" --trials 2e3
+expect 2 "" -- "$HEDGE" simulate "$SCENARIOS/thesis_exp1.yaml" --trials 2.5e0
 expect 2 "" -- "$HEDGE" plan "$SCENARIOS/thesis_exp1.yaml" --max-starts 1e400
 expect 0 "Expected reward: 0.6598" -- bash -c "\"$HEDGE\" plan - <\"$SCENARIOS/thesis_exp1.yaml\""
 expect 1 "^error: <stdin>: robots\[0\]\.failure_rate = -0.2" -- bash -c "\"$HEDGE\" plan - <\"$tmp/negative_rate.yaml\""

@@ -25,6 +25,7 @@ struct FigureArguments {
   void AddTo(CLI::App* command) {
     command->add_option("--max-starts", planner.max_starts, "starting assignments to try per plan")
         ->capture_default_str()
+        ->transform(WholeNumber())
         ->check(CLI::PositiveNumber);
     command->add_option("--width", options.width, "image width in pixels")
         ->capture_default_str()

@@ -225,6 +225,7 @@ void AddSimulationOptions(CLI::App* command, SimulationArguments& args) {
   command->add_option("file", args.file, "scenario YAML file")->required();
   command->add_option("--trials", args.options.trials, "independent trials")
       ->capture_default_str()
+      ->transform(WholeNumber())
       ->check(CLI::Range(std::int64_t{1}, Simulator::kMaxTrials));
   command->add_option("--seed", args.options.seed,
                       "random seed: the same seed gives the same numbers on any thread count")
