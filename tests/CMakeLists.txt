@@ -9,6 +9,7 @@ set(HEDGE_TESTS
   belief_tree_test
   assignment_test
   evaluate_test
+  leaf_rules_test
   planner_test
   planner_internals_test
   brute_force_test
@@ -21,6 +22,7 @@ set(HEDGE_TESTS
   degenerate_test
   validation_test
   stop_condition_test
+  schedule_test
 )
 foreach(name IN LISTS HEDGE_TESTS)
   add_executable(${name} ${name}.cc)
@@ -32,8 +34,12 @@ foreach(name IN LISTS HEDGE_TESTS)
 endforeach()
 # planner_internals_test reaches the planner's private headers ("planner/disc_map.h").
 target_include_directories(planner_internals_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
+# leaf_rules_test checks the private leaf rules (src/model/leaf_rules.h) against tests/oracles/.
+target_include_directories(leaf_rules_test PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
 # render_test decodes the PNGs it makes with Cairo itself.
 target_link_libraries(render_test PRIVATE PkgConfig::CAIRO)
+# ... and draws figures on recording canvases, through the private render/ headers.
+target_include_directories(render_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
 
 # The CLI is tested as a user runs it: exit codes and messages on good and bad files.
 add_test(NAME cli_test
@@ -50,3 +56,7 @@ if(HEDGE_INSTALL AND NOT HEDGE_SANITIZE)
     COMMAND ${CMAKE_COMMAND} -E env BUILD=${PROJECT_BINARY_DIR} SOURCE=${CMAKE_CURRENT_SOURCE_DIR}/consumer
             bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.sh)
 endif()
+# hedge schedule through the CLI: output, JSON, figures, bad input.
+add_test(NAME schedule_cli_test
+  COMMAND ${CMAKE_COMMAND} -E env HEDGE=$<TARGET_FILE:hedge_cli> SCENARIOS=${PROJECT_SOURCE_DIR}/scenarios
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/schedule_cli_test.sh)

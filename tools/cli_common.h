@@ -1,14 +1,10 @@
 // Shared by the hedge subcommands: exit statuses, error reporting, option helpers, progress.
 #pragma once
 
-#include <chrono>
-#include <condition_variable>
 #include <cstdint>
 #include <functional>
-#include <mutex>
 #include <string>
 #include <string_view>
-#include <thread>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -56,55 +52,12 @@ using hedge::WriteFileAtomically;
 // they are; text that is not a whole number is refused by the option's own conversion.
 CLI::Validator WholeNumber();
 
-// A progress bar on stderr, only when stderr is a terminal and only once the run has taken a
-// second: short runs and pipes see nothing.
-class ProgressBar {
- public:
-  // `unit` names what Callback counts ("trials").
-  explicit ProgressBar(std::string label, std::string unit = "trials");
-  ~ProgressBar();
-  ProgressBar(const ProgressBar&) = delete;
-  ProgressBar& operator=(const ProgressBar&) = delete;
-
-  // For computations that report (done, total); empty when stderr is not a terminal.
-  std::function<bool(std::int64_t, std::int64_t)> Callback();
-  // Draws `fraction` filled with `detail` after it, once a second has passed.
-  void Draw(double fraction, std::string_view detail);
-  bool enabled() const { return enabled_; }
-  double ElapsedSeconds() const;
-
- private:
-  std::string label_;
-  std::string unit_;
-  bool enabled_;
-  bool drawn_ = false;
-  std::chrono::steady_clock::time_point start_;
-};
-
-// While it lives, a ProgressBar redrawn from a thread of its own, for a computation that does
-// not report progress: it fills with the elapsed time over `budget_seconds` (the time limit;
-// 0 = no limit, then it shows the elapsed time only).
-class ElapsedProgress {
- public:
-  ElapsedProgress(std::string label, double budget_seconds);
-  ~ElapsedProgress();
-  ElapsedProgress(const ElapsedProgress&) = delete;
-  ElapsedProgress& operator=(const ElapsedProgress&) = delete;
-
- private:
-  ProgressBar bar_;
-  double budget_seconds_;
-  std::mutex mutex_;
-  std::condition_variable stop_;
-  bool stopping_ = false;
-  std::thread thread_;
-};
-
 // Each subcommand lives in its own file (tools/*_command.cc).
 Command AddPlanCommand(CLI::App& app);
 Command AddSimulateCommand(CLI::App& app);  // tools/simulate_command.cc
 Command AddCompareCommand(CLI::App& app);   // tools/simulate_command.cc
 Command AddRenderCommand(CLI::App& app);  // tools/render_command.cc
-Command AddSweepCommand(CLI::App& app);   // tools/render_command.cc
+Command AddSweepCommand(CLI::App& app);   // tools/sweep_command.cc
+Command AddScheduleCommand(CLI::App& app);  // tools/schedule_command.cc
 
 }  // namespace hedge::cli

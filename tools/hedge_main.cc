@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
       cli::AddCompareCommand(app),
       cli::AddRenderCommand(app),
       cli::AddSweepCommand(app),
+      cli::AddScheduleCommand(app),
   };
   // CLI11 takes an unknown first word for an extra argument and asks for a subcommand; say
   // what was typed and what was probably meant instead.

@@ -10,6 +10,8 @@
 #include "hedge/evaluate.h"
 #include "hedge/io/json.h"
 #include "hedge/planner.h"
+#include "plan_text.h"
+#include "progress_bar.h"
 
 namespace hedge::cli {
 namespace {
@@ -102,6 +104,8 @@ void PrintCompletionTable(const Plan& plan) {
   }
 }
 
+}  // namespace
+
 void PrintPlan(const Plan& plan, double min_probability) {
   const Scenario& s = plan.scenario;
   const BeliefTree& tree = plan.tree;
@@ -159,6 +163,8 @@ void PrintPlan(const Plan& plan, double min_probability) {
   PrintCompletionTable(plan);
   fmt::print("\n{}\n", plan.summary.BriefReport());
 }
+
+namespace {
 
 // CSV fields are quoted when they hold a separator, a quote or a line break (RFC 4180).
 std::string CsvField(std::string_view text) {
