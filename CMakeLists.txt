@@ -66,7 +66,7 @@ pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 #   hedge::render  the figures (Cairo)
 #   hedge::hedge   all three
 add_library(hedge_core
-  src/scenario.cc
+  src/model/scenario.cc
   src/stop_condition.cc
   src/model/belief_tree.cc
   src/model/policy.cc
@@ -89,10 +89,13 @@ add_library(hedge_core
   src/analysis/schedule.cc
   src/analysis/schedule_search.cc
   # Atomic file writes have no dependency and every layer that writes files uses them.
-  src/io.cc
+  src/io/atomic_file.cc
 )
 add_library(hedge_io
-  src/json.cc
+  src/io/scenario_yaml.cc
+  src/io/json.cc
+  src/io/plan_reader.cc
+  src/io/names.cc
 )
 add_library(hedge_render
   src/render/canvas.cc
@@ -124,7 +127,7 @@ foreach(part IN ITEMS core io render)
 endforeach()
 target_link_libraries(hedge_core
   PUBLIC Eigen3::Eigen fmt::fmt
-  PRIVATE Ceres::ceres yaml-cpp Threads::Threads)
+  PRIVATE Ceres::ceres Threads::Threads)
 target_link_libraries(hedge_io
   PUBLIC hedge_core nlohmann_json::nlohmann_json
   PRIVATE yaml-cpp)
@@ -143,6 +146,7 @@ endif()
 add_executable(hedge_cli
   tools/hedge_main.cc
   tools/cli_common.cc
+  tools/progress_bar.cc
   tools/plan_command.cc
   tools/simulate_command.cc
   tools/render_command.cc

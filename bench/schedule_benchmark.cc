@@ -7,6 +7,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include "hedge/io/scenario_file.h"
 #include "hedge/scenario.h"
 #include "hedge/schedule.h"
 

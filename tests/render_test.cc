@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "analysis/preference_region.h"
+#include "hedge/io/scenario_file.h"
 #include "render/canvas.h"
 #include "render/figures.h"
 #include "render/layout.h"

@@ -1,14 +1,18 @@
-// Shared by the hedge subcommands: exit statuses, error reporting, option helpers.
+// Shared by the hedge subcommands: exit statuses, error reporting, option helpers, progress.
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <string>
+#include <string_view>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include "hedge/belief_tree.h"
-#include "hedge/io.h"
+#include "hedge/io/atomic_file.h"
+#include "hedge/io/json.h"
+#include "hedge/io/scenario_file.h"
 #include "hedge/scenario.h"
 
 namespace hedge::cli {
@@ -22,8 +26,13 @@ constexpr int kExitUsage = 2;
 using Command = std::function<int()>;
 
 // Runs `body`, turning hedge's exceptions into messages on stderr (one line per problem,
-// prefixed "error: ") and exit status 1. `file` names the input in messages.
+// prefixed "error: FILE: ") and exit status 1. `file` names the input in messages ("-" is
+// shown as <stdin>).
 int Guarded(const std::string& file, const std::function<int()>& body);
+
+// For commands that take a scenario FILE or --plan PLAN.json: says that exactly one is needed
+// and returns kExitUsage.
+int MissingScenario(std::string_view command);
 
 // Space-separated names of the robots in `set`, or "-".
 std::string RobotNames(const Scenario& scenario, RobotSet set);
@@ -36,8 +45,12 @@ void PrintJson(const nlohmann::json& json);
 // closed pipe), so that the command exits 1 instead of reporting success.
 void FlushStandardOutput();
 
-// Output files are written atomically (hedge/io.h).
+// Output files are written atomically (hedge/io/atomic_file.h).
 using hedge::WriteFileAtomically;
+
+// For count options (trials, starts, node limits): lets "1e6" or "2.0" through as the integer
+// they are; text that is not a whole number is refused by the option's own conversion.
+CLI::Validator WholeNumber();
 
 // Each subcommand lives in its own file (tools/*_command.cc).
 Command AddPlanCommand(CLI::App& app);

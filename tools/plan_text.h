@@ -6,7 +6,9 @@
 
 namespace hedge::cli {
 
-// Expected reward, decision nodes with their moves, finishes, outcomes and the brief summary.
-void PrintPlan(const Plan& plan);
+// Expected reward, decision nodes with their moves, finishes, outcomes, the chance that each
+// robot completes each destination, and the brief summary; nodes and outcomes less likely than
+// `min_probability` are left out (and counted).
+void PrintPlan(const Plan& plan, double min_probability = 0.0);
 
 }  // namespace hedge::cli

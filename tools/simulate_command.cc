@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -54,6 +55,7 @@ double ZScore(double mean, double exact, double standard_error) {
 
 struct SimulationArguments {
   std::string file;
+  std::string plan_file;  // --plan: a saved `hedge plan --json`, used instead of planning
   std::string policy = "plan";
   Simulator::Options options;
   bool json = false;
@@ -127,8 +129,12 @@ nlohmann::json Number(double value) {
 }
 
 int RunSimulate(const SimulationArguments& args) {
-  const Scenario scenario = LoadScenarioFile(args.file);
-  const NamedPolicy named = MakePolicy(scenario, args.policy);
+  std::optional<Plan> saved;
+  if (!args.plan_file.empty()) saved = ReadPlanJsonFile(args.plan_file);
+  const Scenario scenario = saved ? saved->scenario : LoadScenarioFile(args.file);
+  const NamedPolicy named = saved && args.policy == "plan"
+                                ? NamedPolicy{"plan", {std::move(saved->tree), std::move(saved->policy)}}
+                                : MakePolicy(scenario, args.policy);
   const Scored scored = Score(scenario, named, WithRunningAverage(args));
   const SimulationSummary& s = scored.summary;
   if (!args.plot.empty()) Plot(args.plot, scenario, {&scored}, args.plot_policies);
@@ -231,6 +237,7 @@ void AddSimulationOptions(CLI::App* command, SimulationArguments& args) {
   command->add_option("file", args.file, "scenario YAML file")->required();
   command->add_option("--trials", args.options.trials, "independent trials")
       ->capture_default_str()
+      ->transform(WholeNumber())
       ->check(CLI::Range(std::int64_t{1}, Simulator::kMaxTrials));
   command->add_option("--seed", args.options.seed,
                       "random seed: the same seed gives the same numbers on any thread count")
@@ -256,11 +263,17 @@ Command AddSimulateCommand(CLI::App& app) {
       app.add_subcommand("simulate", "simulate a plan or a baseline and compare with its exact value");
   AddSimulationOptions(simulate, *args);
   simulate->add_option("--policy", args->policy, fmt::format("plan or a baseline: {}", kBaselineSyntax))->capture_default_str();
+  // FILE or --plan (whose "input" is the scenario), not both.
+  CLI::Option* plan_file = simulate->add_option(
+      "--plan", args->plan_file, "simulate this saved plan (hedge plan --json) instead of planning");
+  simulate->get_option("file")->required(false)->excludes(plan_file);
   simulate->add_option("--running-average", args->running_average,
                        "write the running average (CSV: trial,mean) at log-spaced points to this file");
   return [simulate, args]() -> int {
     if (!*simulate) return -1;
-    return Guarded(args->file, [&] { return RunSimulate(*args); });
+    if (args->file.empty() == args->plan_file.empty()) return MissingScenario("simulate");
+    return Guarded(args->plan_file.empty() ? args->file : args->plan_file,
+                   [&] { return RunSimulate(*args); });
   };
 }
 

@@ -400,24 +400,23 @@ class ScheduleResult:
                 "seconds": self.seconds}
 
 
-if hasattr(_hedge, "_schedule"):
-    def schedule(scenario: ScenarioLike, checkpoints: Optional[int] = None, *,
-                 planner: Optional[Dict[str, Any]] = None, **options: Any) -> ScheduleResult:
-        """Chooses when to communicate: the best `checkpoints` = K checkpoint times (the last,
-        the horizon, fixed), as `hedge schedule --checkpoints K`; or max_checkpoints=K with
-        cost=C for the best count. Other options are ScheduleOptimizer::Options' fields
-        (horizon, min_gap, max_seconds, max_evaluations, threads, ...); `planner` holds
-        hedge.plan's options for every inner plan. Ctrl-C cancels the search."""
-        s = _as_scenario(scenario)
-        if checkpoints is not None:
-            options["checkpoints"] = checkpoints
-        d = _hedge._schedule(s, options, planner or {})
-        return ScheduleResult(
-            scenario=s.name, checkpoints=tuple(d["best"]["checkpoints"]),
-            expected_reward=d["best"]["expected_reward"], horizon=d["horizon"],
-            best_count=d["best_count"], evenly_spaced=d["evenly_spaced"], given=d["given"],
-            by_count=tuple(d["by_count"]), landscape=tuple(tuple(p) for p in d["landscape"]),
-            termination=d["termination"], message=d["message"], evaluations=d["evaluations"],
-            seconds=d["seconds"], plan=d["plan"])
+def schedule(scenario: ScenarioLike, checkpoints: Optional[int] = None, *,
+             planner: Optional[Dict[str, Any]] = None, **options: Any) -> ScheduleResult:
+    """Chooses when to communicate: the best `checkpoints` = K checkpoint times (the last,
+    the horizon, fixed), as `hedge schedule --checkpoints K`; or max_checkpoints=K with
+    cost=C for the best count. Other options are ScheduleOptimizer::Options' fields
+    (horizon, min_gap, max_seconds, max_evaluations, threads, ...); `planner` holds
+    hedge.plan's options for every inner plan. Ctrl-C cancels the search."""
+    s = _as_scenario(scenario)
+    if checkpoints is not None:
+        options["checkpoints"] = checkpoints
+    d = _hedge._schedule(s, options, planner or {})
+    return ScheduleResult(
+        scenario=s.name, checkpoints=tuple(d["best"]["checkpoints"]),
+        expected_reward=d["best"]["expected_reward"], horizon=d["horizon"],
+        best_count=d["best_count"], evenly_spaced=d["evenly_spaced"], given=d["given"],
+        by_count=tuple(d["by_count"]), landscape=tuple(tuple(p) for p in d["landscape"]),
+        termination=d["termination"], message=d["message"], evaluations=d["evaluations"],
+        seconds=d["seconds"], plan=d["plan"])
 
-    __all__ += ["ScheduleResult", "schedule"]
+__all__ += ["ScheduleResult", "schedule"]

@@ -13,6 +13,7 @@
 #include <pybind11/pybind11.h>
 
 #include "hedge/belief_tree.h"
+#include "hedge/io/scenario_file.h"
 #include "hedge/planner.h"
 #include "hedge/policy.h"
 #include "hedge/scenario.h"

@@ -1,9 +1,7 @@
 // hedge.schedule: the checkpoint-schedule search (include/hedge/schedule.h), with the GIL
-// released and Ctrl-C cancelling it through its StopCondition. Registered only when the
-// library has it.
+// released and Ctrl-C cancelling it through its StopCondition.
 #include "bindings.h"
 
-#if __has_include("hedge/schedule.h")
 #include <string>
 
 #include <pybind11/stl.h>
@@ -83,11 +81,3 @@ void BindSchedule(py::module_& m) {
 }
 
 }  // namespace hedge::python
-
-#else
-
-namespace hedge::python {
-void BindSchedule(pybind11::module_&) {}
-}  // namespace hedge::python
-
-#endif

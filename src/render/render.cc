@@ -9,7 +9,7 @@
 #include <filesystem>
 #include <stdexcept>
 
-#include "hedge/io.h"
+#include "hedge/io/atomic_file.h"
 #include "render/canvas.h"
 #include "render/figures.h"
 

@@ -9,7 +9,7 @@
 #include <fmt/format.h>
 
 #include "render/canvas.h"
-#include "hedge/io.h"
+#include "hedge/io/atomic_file.h"
 
 namespace hedge {
 namespace {

@@ -260,7 +260,6 @@ def test_cmake_install_gives_an_importable_package(tmp_path):
     assert float(reward) == hedge.plan(SCENARIOS / "thesis_exp1.yaml").expected_reward
 
 
-@pytest.mark.skipif(not hasattr(hedge, "schedule"), reason="the library has no schedule search")
 def test_schedule_matches_cli_and_its_own_plan():
     path = SCENARIOS / "thesis_exp1.yaml"
     _, out, _ = run_cli("schedule", path, "--checkpoints", 2, "--json")

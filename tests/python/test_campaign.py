@@ -86,7 +86,6 @@ def test_shares_must_cover_every_block_once():
         _hedge._run_share(s, p, trials, 1, 0, 2, 5)
 
 
-@pytest.mark.skipif(not hasattr(campaign, "schedule_many"), reason="the library has no schedule search")
 def test_schedule_many_equals_serial():
     files = [SCENARIOS / "thesis_exp1.yaml", SCENARIOS / "thesis_exp2.yaml"]
     results = campaign.schedule_many(files, checkpoints=2)

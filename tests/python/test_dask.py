@@ -14,7 +14,7 @@ import hedge
 from hedge import campaign
 from conftest import SCENARIOS, SMALL, without_timings
 
-distributed = pytest.importorskip("distributed")
+import distributed  # tools/install-deps installs it: a missing package is a failure, not a skip
 
 BIN = os.path.dirname(sys.executable)
 
