@@ -58,6 +58,7 @@ add_library(hedge
   src/io.cc
   src/analysis/simulate.cc
   src/model/baselines.cc
+  src/model/toward_policy.cc
   src/sweep.cc
   src/canvas.cc
   src/render.cc
@@ -83,7 +84,9 @@ add_executable(hedge_cli
   tools/hedge_main.cc
   tools/cli_common.cc
   tools/plan_command.cc
+  tools/simulation_common.cc
   tools/simulate_command.cc
+  tools/compare_command.cc
   tools/render_command.cc
 )
 set_target_properties(hedge_cli PROPERTIES OUTPUT_NAME hedge)

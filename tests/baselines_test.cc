@@ -33,7 +33,7 @@ int Index(const hedge::Scenario& s, const std::string& robot) {
 
 TEST_CASE("BaselineKind: ToString and ParseBaselineKind round-trip") {
   for (auto kind : {hedge::BaselineKind::kReactive, hedge::BaselineKind::kFixed,
-                    hedge::BaselineKind::kStraight}) {
+                    hedge::BaselineKind::kToward, hedge::BaselineKind::kCommitted}) {
     CHECK(hedge::ParseBaselineKind(hedge::ToString(kind)) == kind);
   }
   CHECK_THROWS_WITH_AS(hedge::ParseBaselineKind("greedy"), doctest::Contains("'greedy'"),
@@ -42,30 +42,47 @@ TEST_CASE("BaselineKind: ToString and ParseBaselineKind round-trip") {
 
 TEST_CASE("ParseBaseline: round-trips BaselineName and names what is wrong") {
   const hedge::Scenario s = LoadShipped("thesis_exp1.yaml");
-  for (const char* text : {"reactive", "fixed", "straight:r1=d2", "straight:r2=d1"}) {
-    CHECK(hedge::BaselineName(s, hedge::ParseBaseline(s, text)) == text);
+  for (const char* text : {"reactive", "fixed", "committed:r1=d2", "committed:r2=d1", "toward:r1=d2"}) {
+    const hedge::Baseline parsed = hedge::ParseBaseline(s, text);
+    CHECK(hedge::BaselineName(s, parsed) == text);
+    CHECK(parsed.deprecation.empty());
   }
-  const hedge::Baseline straight = hedge::ParseBaseline(s, "straight:r2=d1");
-  CHECK(straight.kind == hedge::BaselineKind::kStraight);
-  CHECK(straight.robot == 1);
-  CHECK(straight.destination == 0);
-  CHECK_THROWS_WITH_AS(hedge::ParseBaseline(s, "straight:r9=d1"),
-                       doctest::Contains("no robot named 'r9'"), std::invalid_argument);
-  CHECK_THROWS_WITH_AS(hedge::ParseBaseline(s, "straight:r1=d7"),
-                       doctest::Contains("no destination named 'd7'"), std::invalid_argument);
-  CHECK_THROWS_WITH_AS(hedge::ParseBaseline(s, "straight"), doctest::Contains("ROBOT=DESTINATION"),
-                       std::invalid_argument);
-  CHECK_THROWS_WITH_AS(hedge::ParseBaseline(s, "straight:r1"), doctest::Contains("ROBOT=DESTINATION"),
-                       std::invalid_argument);
+  const hedge::Baseline committed = hedge::ParseBaseline(s, "committed:r2=d1");
+  CHECK(committed.kind == hedge::BaselineKind::kCommitted);
+  CHECK(committed.robot == 1);
+  CHECK(committed.destination == 0);
+  const hedge::Baseline toward = hedge::ParseBaseline(s, "toward:r2=d1");
+  CHECK(toward.kind == hedge::BaselineKind::kToward);
+  CHECK(toward.robot == 1);
+  CHECK(toward.destination == 0);
+  // The old name still works, says so, and means committed.
+  const hedge::Baseline old = hedge::ParseBaseline(s, "straight:r2=d1");
+  CHECK(old.kind == hedge::BaselineKind::kCommitted);
+  CHECK(old.robot == 1);
+  CHECK(hedge::BaselineName(s, old) == "committed:r2=d1");
+  CHECK(old.deprecation.find("deprecated") != std::string::npos);
+  CHECK(old.deprecation.find("committed") != std::string::npos);
+  for (const char* kind : {"toward", "committed", "straight"}) {
+    CAPTURE(kind);
+    const std::string k(kind);
+    CHECK_THROWS_WITH_AS(hedge::ParseBaseline(s, k + ":r9=d1"),
+                         doctest::Contains("no robot named 'r9'"), std::invalid_argument);
+    CHECK_THROWS_WITH_AS(hedge::ParseBaseline(s, k + ":r1=d7"),
+                         doctest::Contains("no destination named 'd7'"), std::invalid_argument);
+    CHECK_THROWS_WITH_AS(hedge::ParseBaseline(s, k), doctest::Contains("ROBOT=DESTINATION"),
+                         std::invalid_argument);
+    CHECK_THROWS_WITH_AS(hedge::ParseBaseline(s, k + ":r1"), doctest::Contains("ROBOT=DESTINATION"),
+                         std::invalid_argument);
+  }
   CHECK_THROWS_WITH_AS(hedge::ParseBaseline(s, "fixed:r1"), doctest::Contains("takes no argument"),
                        std::invalid_argument);
   CHECK_THROWS_WITH_AS(hedge::ParseBaseline(s, "greedy"), doctest::Contains("unknown policy 'greedy'"),
                        std::invalid_argument);
 }
 
-TEST_CASE("StandardBaselines: straight for every pair only while the pairs are few") {
+TEST_CASE("StandardBaselines: toward and committed for every pair only while the pairs are few") {
   const hedge::Scenario two = LoadShipped("thesis_exp1.yaml");
-  CHECK(hedge::StandardBaselines(two).size() == 2 + 4);
+  CHECK(hedge::StandardBaselines(two).size() == 2 + 4 + 4);
   CHECK(hedge::StandardBaselines(two, 3).size() == 2);
 }
 
@@ -112,10 +129,10 @@ TEST_CASE("ReactivePolicy: when nobody can fail it earns the plain optimal assig
   }
 }
 
-TEST_CASE("StraightTowardPolicy: the named robot heads for its destination at full speed throughout") {
+TEST_CASE("CommittedPolicy: the named robot heads for its destination at full speed throughout") {
   const hedge::Scenario s = LoadShipped("thesis_fig14.yaml");
   const int r1 = Index(s, "r1");
-  const hedge::PolicyTree pt = hedge::BuildBaseline(s, hedge::ParseBaseline(s, "straight:r1=d1"));
+  const hedge::PolicyTree pt = hedge::BuildBaseline(s, hedge::ParseBaseline(s, "committed:r1=d1"));
   const Eigen::Vector2d d1 = s.destinations[0].position;
   const Eigen::Vector2d start = s.robots[r1].start;
   for (int id : pt.tree.decision_nodes()) {
@@ -163,23 +180,154 @@ TEST_CASE("Baselines: at every outcome min(alive, open) robots get distinct open
       const hedge::PolicyTree pt = hedge::BuildBaseline(s, b);
       CHECK(hedge::CheckReachable(s, pt.tree, pt.policy).empty());
       const int n = s.num_robots();
-      REQUIRE(pt.policy.routes.size() == pt.tree.outcome_nodes().size() * n);
+      // Explicit routes (reactive, fixed, committed) or the model's leaf rules (toward): the
+      // evaluator's breakdown says who goes where either way.
+      const hedge::Evaluation evaluation = hedge::Evaluate(s, pt.tree, pt.policy);
+      REQUIRE(evaluation.outcomes.size() == pt.tree.outcome_nodes().size());
       for (std::size_t o = 0; o < pt.tree.outcome_nodes().size(); ++o) {
         const int id = pt.tree.outcome_nodes()[o];
         const hedge::BeliefNode& node = pt.tree.node(id);
         const hedge::DestinationSet open = pt.tree.OpenDestinations(id);
         hedge::DestinationSet used = 0;
         int routed = 0;
-        for (int i = 0; i < n; ++i) {
-          const int d = pt.policy.routes[o * n + i];
-          if (!hedge::Contains(node.alive, i) || d < 0) continue;
-          CHECK(hedge::Contains(open, d));
-          CHECK_FALSE(hedge::Contains(used, d));
-          used |= hedge::DestinationSet{1} << d;
+        for (const hedge::Route& route : evaluation.outcomes[o].routes) {
+          CHECK(hedge::Contains(node.alive, route.robot));
+          CHECK(hedge::Contains(open, route.destination));
+          CHECK_FALSE(hedge::Contains(used, route.destination));
+          used |= hedge::DestinationSet{1} << route.destination;
           ++routed;
         }
         CHECK(routed == std::min(hedge::Count(node.alive), std::popcount(open)));
+        if (!pt.policy.routes.empty()) {
+          for (int i = 0; i < n; ++i) {
+            if (!hedge::Contains(node.alive, i)) CHECK(pt.policy.routes[o * n + i] == -1);
+          }
+        }
       }
     }
   }
+}
+
+namespace {
+
+// The point of the disc around `from` of radius `reach` nearest `target`, from the definition:
+// along the line to the target, at most `reach` away.
+Eigen::Vector2d NearestPointOfDisc(const Eigen::Vector2d& from, double reach, const Eigen::Vector2d& target) {
+  const double distance = (target - from).norm();
+  if (distance == 0.0) return target;
+  return from + std::min(reach, distance) / distance * (target - from);
+}
+
+double ValueOf(const hedge::Scenario& s, const hedge::PolicyTree& pt) {
+  return hedge::Evaluate(s, pt.tree, pt.policy).expected_reward;
+}
+
+// R heads toward D, every other robot toward its `heading`, waypoints only (no finishes): the
+// straight-line policies the toward optimisation starts from.
+hedge::PolicyTree TowardWithOthersStraight(const hedge::Scenario& s, int robot, int destination,
+                                           const std::vector<int>& heading) {
+  return hedge::BuildPolicy(
+      s, {},
+      [&](const hedge::BeliefTree& tree, const hedge::BeliefNode& node,
+          const std::vector<Eigen::Vector2d>& positions, std::vector<hedge::Move>& moves) {
+        for (int i = 0; i < s.num_robots(); ++i) {
+          if (!hedge::Contains(node.alive, i)) continue;
+          const int d = i == robot ? destination : heading[i];
+          moves[i].waypoint = NearestPointOfDisc(positions[i], hedge::ReachRadius(s, tree, node.id, i),
+                                                 s.destinations[d].position);
+        }
+      });
+}
+
+}  // namespace
+
+TEST_CASE("TowardPolicy: the named robot's waypoints are the points of its reach discs nearest D") {
+  for (const char* file : {"thesis_exp2.yaml", "thesis_fig14.yaml", "three_robots.yaml"}) {
+    const hedge::Scenario s = LoadShipped(file);
+    for (int r = 0; r < s.num_robots(); ++r) {
+      for (int d = 0; d < s.num_destinations(); ++d) {
+        CAPTURE(file);
+        CAPTURE(r);
+        CAPTURE(d);
+        const hedge::PolicyTree pt = hedge::TowardPolicy(s, r, d);
+        CHECK(pt.policy.routes.empty());  // the leaves follow the model's rules
+        CHECK(hedge::CheckReachable(s, pt.tree, pt.policy).empty());
+        for (int id : pt.tree.decision_nodes()) {
+          const hedge::BeliefNode& node = pt.tree.node(id);
+          CHECK(node.finishing == 0);
+          if (!hedge::Contains(node.alive, r)) continue;
+          const Eigen::Vector2d want =
+              NearestPointOfDisc(hedge::PositionAt(s, pt.tree, pt.policy, id, r),
+                                 hedge::ReachRadius(s, pt.tree, id, r), s.destinations[d].position);
+          CHECK((pt.policy.waypoint(node.decision_index, r) - want).norm() < 1e-9);
+        }
+      }
+    }
+  }
+}
+
+TEST_CASE("TowardPolicy on thesis experiment 2: toward d2 is close to the plan, below it, above its starts") {
+  const hedge::Scenario s = LoadShipped("thesis_exp2.yaml");
+  const int r1 = Index(s, "r1"), r2 = Index(s, "r2");
+  const hedge::Plan plan = hedge::Planner().Solve(s);
+  const double optimum = plan.evaluation.expected_reward;
+  const hedge::PolicyTree plan_tree{plan.tree, plan.policy};
+  hedge::TowardOptions options;
+  options.extra_start = &plan_tree;
+  double toward_value[2] = {0.0, 0.0};
+  for (int d = 0; d < 2; ++d) {
+    CAPTURE(d);
+    const hedge::PolicyTree toward = hedge::TowardPolicy(s, r1, d, {}, options);
+    toward_value[d] = ValueOf(s, toward);
+    // A restriction of the plan's choices cannot beat the plan.
+    CHECK(toward_value[d] <= optimum + 1e-9);
+    // At least as good as every start: r2 straight toward each destination...
+    for (int e = 0; e < 2; ++e) {
+      std::vector<int> heading(2, 0);
+      heading[r2] = e;
+      CHECK(toward_value[d] >= ValueOf(s, TowardWithOthersStraight(s, r1, d, heading)) - 1e-12);
+    }
+    // ... and r2 on the plan's waypoints (r2's discs depend on r2's waypoints only).
+    hedge::PolicyTree from_plan = TowardWithOthersStraight(s, r1, d, {0, 0});
+    REQUIRE(from_plan.tree.num_decision_nodes() == plan.tree.num_decision_nodes());
+    for (int w = 0; w < plan.tree.num_decision_nodes(); ++w) {
+      from_plan.policy.waypoint(w, r2) = plan.policy.waypoint(w, r2);
+    }
+    CHECK(toward_value[d] >= ValueOf(s, from_plan) - 1e-12);
+  }
+  // The thesis' Figure 8: heading toward d2 comes close to the optimum without reaching it
+  // (r1's optimal path bends between the destinations), and beats heading toward d1.
+  CHECK(toward_value[1] < optimum - 1e-6);
+  CHECK(toward_value[1] > toward_value[0]);
+  CHECK(toward_value[1] > optimum - 0.1 * std::abs(optimum));
+  // Free to switch at the checkpoint, toward d2 beats committing to d2 (0.181 in the README).
+  CHECK(toward_value[1] > ValueOf(s, hedge::CommittedPolicy(s, r1, 1)) + 0.1);
+}
+
+TEST_CASE("TowardPolicy: the simulator agrees with the evaluator (z within 4)") {
+  for (const char* file : {"thesis_exp3.yaml", "three_robots.yaml"}) {
+    CAPTURE(file);
+    const hedge::Scenario s = LoadShipped(file);
+    const hedge::PolicyTree pt = hedge::TowardPolicy(s, 0, 1);
+    const double exact = ValueOf(s, pt);
+    hedge::Simulator::Options options;
+    options.trials = 400'000;
+    options.seed = 7;
+    const hedge::SimulationSummary summary = hedge::Simulate(s, pt.tree, pt.policy, options);
+    REQUIRE(summary.standard_error > 0.0);
+    CHECK(std::abs(summary.mean - exact) / summary.standard_error < 4.0);
+  }
+}
+
+TEST_CASE("TowardOptions: defaults are valid; nonsense is refused naming the field") {
+  std::string why;
+  CHECK(hedge::TowardOptions{}.IsValid(&why));
+  hedge::TowardOptions bad;
+  bad.max_starts = 0;
+  CHECK_FALSE(bad.IsValid(&why));
+  CHECK(why.find("max_starts = 0") != std::string::npos);
+  const hedge::Scenario s = LoadShipped("thesis_exp1.yaml");
+  CHECK_THROWS_WITH_AS(hedge::TowardPolicy(s, 0, 0, {}, bad), doctest::Contains("max_starts"),
+                       std::invalid_argument);
+  CHECK_THROWS_WITH_AS(hedge::TowardPolicy(s, 5, 0), doctest::Contains("robot = 5"), std::invalid_argument);
 }

@@ -151,7 +151,11 @@ if [ "$(head -1 "$tmp/running.csv")" != "trial,mean" ] || ! tail -1 "$tmp/runnin
 fi
 expect 1 "cannot write" -- "$HEDGE" simulate "$SCENARIOS/thesis_exp1.yaml" --trials 1000 --running-average "$tmp/no-such-dir/running.csv"
 expect 0 "gain over reactive" -- "$HEDGE" compare "$SCENARIOS/thesis_exp1.yaml" --trials 50000
-expect 0 "straight:r2=d1" -- "$HEDGE" compare "$SCENARIOS/thesis_exp1.yaml" --trials 20000
+expect 0 "committed:r2=d1" -- "$HEDGE" compare "$SCENARIOS/thesis_exp1.yaml" --trials 20000
+expect 0 "toward:r1=d2" -- "$HEDGE" compare "$SCENARIOS/thesis_exp2.yaml" --trials 20000
+expect 0 "'straight' is deprecated" -- "$HEDGE" simulate "$SCENARIOS/thesis_exp1.yaml" --trials 1000 --policy straight:r1=d2
+expect 0 "z = \(mean - exact\)/se +undefined" -- "$HEDGE" simulate "$SCENARIOS/thesis_exp1.yaml" --trials 1
+expect 0 '"standard_error": null' -- "$HEDGE" simulate "$SCENARIOS/thesis_exp1.yaml" --trials 1 --json
 expect 0 '"gain_over_reactive"' -- "$HEDGE" compare "$SCENARIOS/thesis_exp1.yaml" --trials 20000 --json
 expect 2 "" -- "$HEDGE" compare "$SCENARIOS/thesis_exp1.yaml" --trials -5
 

@@ -42,7 +42,7 @@ using hedge::WriteFileAtomically;
 // Each subcommand lives in its own file (tools/*_command.cc).
 Command AddPlanCommand(CLI::App& app);
 Command AddSimulateCommand(CLI::App& app);  // tools/simulate_command.cc
-Command AddCompareCommand(CLI::App& app);   // tools/simulate_command.cc
+Command AddCompareCommand(CLI::App& app);   // tools/compare_command.cc
 Command AddRenderCommand(CLI::App& app);  // tools/render_command.cc
 Command AddSweepCommand(CLI::App& app);   // tools/render_command.cc
 

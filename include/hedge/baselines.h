@@ -9,6 +9,7 @@
 #include "hedge/belief_tree.h"
 #include "hedge/policy.h"
 #include "hedge/scenario.h"
+#include "hedge/stop_condition.h"
 
 namespace hedge {
 
@@ -17,13 +18,19 @@ enum class BaselineKind {
   // they stand as if nobody will fail, and drive straight toward it (replan on news).
   kReactive,
   // The optimal assignment from the starts, never revised: each robot heads for its initial
-  // destination; a lone survivor goes to its best destination (MODEL.md's lone-survivor rule),
-  // and at the final assignment robots without an initial destination share what is left
-  // (MODEL.md: every robot that can complete a task completes one).
+  // destination; a lone survivor goes to its best destination (docs/model.md's lone-survivor
+  // rule), and at the final assignment robots without an initial destination share what is left
+  // (docs/model.md: every robot that can complete a task completes one).
   kFixed,
-  // One named robot always heads for one named destination (the thesis' "always heads toward
-  // d1 / d2"); the others act as kReactive with that destination taken while it is alive.
-  kStraight,
+  // The thesis' comparison (3.1, "the robot always heads in the direction of d1 or d2", free to
+  // change destination at checkpoints): at every decision node where the named robot is alive,
+  // its waypoint is the point of its reach disc nearest the named destination; every other
+  // robot's waypoints are optimised given those; the leaves follow docs/model.md's rules, for
+  // the named robot too. Nobody is sent to finish before the last checkpoint.
+  kToward,
+  // One named robot drives straight to one named destination and completes it whatever it
+  // learns; the others act as kReactive with that destination taken while it is alive.
+  kCommitted,
 };
 std::string_view ToString(BaselineKind kind);
 // Inverse of ToString; throws std::invalid_argument naming the text.
@@ -31,32 +38,57 @@ BaselineKind ParseBaselineKind(std::string_view text);
 
 struct Baseline {
   BaselineKind kind = BaselineKind::kReactive;
-  // kStraight only: indices into the scenario's robots and destinations.
+  // kToward and kCommitted: indices into the scenario's robots and destinations.
   int robot = -1;
   int destination = -1;
+  // Set by ParseBaseline when the text used a deprecated spelling: what to write instead, for
+  // the caller to pass on (the library prints nothing).
+  std::string deprecation;
 };
 
 // What ParseBaseline accepts, for help texts.
-inline constexpr std::string_view kBaselineSyntax = "reactive, fixed or straight:ROBOT=DESTINATION";
+inline constexpr std::string_view kBaselineSyntax =
+    "reactive, fixed, toward:ROBOT=DESTINATION or committed:ROBOT=DESTINATION";
 
-// "reactive", "fixed" or "straight:ROBOT=DESTINATION" with the scenario's names.
+// "reactive", "fixed", "toward:ROBOT=DESTINATION" or "committed:ROBOT=DESTINATION" with the
+// scenario's names.
 std::string BaselineName(const Scenario& scenario, const Baseline& baseline);
-// Inverse of BaselineName. Throws std::invalid_argument naming what is wrong ("no robot named
-// 'r9'", "unknown policy 'foo'").
+// Inverse of BaselineName (also accepting "straight:ROBOT=DESTINATION", the old name of
+// committed, with a deprecation note). Throws std::invalid_argument with a complete message
+// ("no robot named 'r9'", "unknown policy 'foo' (expected ...)").
 Baseline ParseBaseline(const Scenario& scenario, std::string_view text);
 
-// The baselines worth comparing: reactive, fixed, and straight for every robot and destination
-// when there are at most max_straight_pairs such pairs.
-std::vector<Baseline> StandardBaselines(const Scenario& scenario, int max_straight_pairs = 6);
+// The baselines worth comparing: reactive, fixed, and toward and committed for every robot and
+// destination when there are at most max_pairs such pairs.
+std::vector<Baseline> StandardBaselines(const Scenario& scenario, int max_pairs = 6);
 
 // Each returns the policy with the tree it shapes (robots finish on arrival, so finish orders
-// are part of it) and explicit leaf routes. Throw like BuildPolicy, and std::invalid_argument
-// for a straight robot or destination out of range.
+// are part of it). Throw like BuildPolicy, and std::invalid_argument for a robot or
+// destination out of range.
 PolicyTree ReactivePolicy(const Scenario& scenario, const BeliefTree::Options& options = {});
 PolicyTree FixedPolicy(const Scenario& scenario, const BeliefTree::Options& options = {});
-PolicyTree StraightTowardPolicy(const Scenario& scenario, int robot, int destination,
-                                const BeliefTree::Options& options = {});
+PolicyTree CommittedPolicy(const Scenario& scenario, int robot, int destination,
+                           const BeliefTree::Options& options = {});
+
+struct TowardOptions {
+  // Iterations of each L-BFGS solve of the other robots' waypoints; raise for deep trees.
+  int max_iterations = 500;
+  // At most this many combinations of straight-line starts (each other robot heading for a
+  // destination); beyond it, only "every other robot heads for d" for each d.
+  int max_starts = 16;
+  // When set and shaped like the toward tree (e.g. the planner's plan without early finishes),
+  // its waypoints of the other robots are one more start.
+  const PolicyTree* extra_start = nullptr;
+  // Stops between and inside the solves; the best policy found so far is returned.
+  StopCondition stop;
+
+  bool IsValid(std::string* why) const;
+};
+PolicyTree TowardPolicy(const Scenario& scenario, int robot, int destination,
+                        const BeliefTree::Options& options = {}, const TowardOptions& toward = {});
+
+// `plan`, when given, is an extra start for kToward (TowardOptions::extra_start).
 PolicyTree BuildBaseline(const Scenario& scenario, const Baseline& baseline,
-                         const BeliefTree::Options& options = {});
+                         const BeliefTree::Options& options = {}, const PolicyTree* plan = nullptr);
 
 }  // namespace hedge

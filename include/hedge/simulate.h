@@ -73,7 +73,8 @@ class Simulator {
     std::uint64_t seed = 0;
     int threads = 0;
     // Mean counted reward per trial, the sample standard deviation of one trial's reward, and
-    // the standard error of the mean (standard_deviation / sqrt(trials)).
+    // the standard error of the mean (standard_deviation / sqrt(trials)); both NaN (undefined)
+    // after a single trial, and so is ci95.
     double mean = 0.0;
     double standard_deviation = 0.0;
     double standard_error = 0.0;

@@ -495,6 +495,10 @@ Simulator::Summary Simulator::Run(const Options& options) const {
     const double variance = std::max(0.0, (squares - sum * sum / count) / (count - 1.0));
     summary.standard_deviation = std::sqrt(variance);
     summary.standard_error = summary.standard_deviation / std::sqrt(count);
+  } else {
+    // One trial says nothing about the spread: undefined, not 0 (which would claim certainty).
+    summary.standard_deviation = std::numeric_limits<double>::quiet_NaN();
+    summary.standard_error = std::numeric_limits<double>::quiet_NaN();
   }
   constexpr double kZ95 = 1.959963984540054;
   summary.ci95 = {summary.mean - kZ95 * summary.standard_error,

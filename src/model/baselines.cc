@@ -82,22 +82,28 @@ std::string_view ToString(BaselineKind kind) {
   switch (kind) {
     case BaselineKind::kReactive: return "reactive";
     case BaselineKind::kFixed: return "fixed";
-    case BaselineKind::kStraight: return "straight";
+    case BaselineKind::kToward: return "toward";
+    case BaselineKind::kCommitted: return "committed";
   }
   return "unknown";
 }
 
 BaselineKind ParseBaselineKind(std::string_view text) {
-  for (BaselineKind kind : {BaselineKind::kReactive, BaselineKind::kFixed, BaselineKind::kStraight}) {
+  for (BaselineKind kind : {BaselineKind::kReactive, BaselineKind::kFixed, BaselineKind::kToward,
+                            BaselineKind::kCommitted}) {
     if (ToString(kind) == text) return kind;
   }
-  throw std::invalid_argument(
-      fmt::format("unknown baseline kind '{}' (expected reactive, fixed or straight)", text));
+  throw std::invalid_argument(fmt::format(
+      "unknown baseline kind '{}' (expected reactive, fixed, toward or committed)", text));
 }
 
+namespace {
+bool HasPair(BaselineKind kind) { return kind == BaselineKind::kToward || kind == BaselineKind::kCommitted; }
+}  // namespace
+
 std::string BaselineName(const Scenario& scenario, const Baseline& baseline) {
-  if (baseline.kind != BaselineKind::kStraight) return std::string(ToString(baseline.kind));
-  return fmt::format("straight:{}={}", scenario.robots.at(baseline.robot).name,
+  if (!HasPair(baseline.kind)) return std::string(ToString(baseline.kind));
+  return fmt::format("{}:{}={}", ToString(baseline.kind), scenario.robots.at(baseline.robot).name,
                      scenario.destinations.at(baseline.destination).name);
 }
 
@@ -107,12 +113,17 @@ Baseline ParseBaseline(const Scenario& scenario, std::string_view text) {
   const std::size_t colon = text.find(':');
   const std::string_view kind_text = text.substr(0, colon);
   Baseline baseline;
-  try {
-    baseline.kind = ParseBaselineKind(kind_text);
-  } catch (const std::invalid_argument&) {
-    throw std::invalid_argument(fmt::format("unknown policy '{}' (expected {})", text, kBaselineSyntax));
+  if (kind_text == "straight") {
+    baseline.kind = BaselineKind::kCommitted;
+    baseline.deprecation = fmt::format("'{}': 'straight' is deprecated; it is now called 'committed'", text);
+  } else {
+    try {
+      baseline.kind = ParseBaselineKind(kind_text);
+    } catch (const std::invalid_argument&) {
+      throw std::invalid_argument(fmt::format("unknown policy '{}' (expected {})", text, kBaselineSyntax));
+    }
   }
-  if (baseline.kind != BaselineKind::kStraight) {
+  if (!HasPair(baseline.kind)) {
     if (colon != std::string_view::npos) {
       throw std::invalid_argument(
           fmt::format("policy '{}' takes no argument (expected {})", text, kBaselineSyntax));
@@ -143,12 +154,12 @@ Baseline ParseBaseline(const Scenario& scenario, std::string_view text) {
   return baseline;
 }
 
-std::vector<Baseline> StandardBaselines(const Scenario& scenario, int max_straight_pairs) {
+std::vector<Baseline> StandardBaselines(const Scenario& scenario, int max_pairs) {
   std::vector<Baseline> baselines = {{BaselineKind::kReactive}, {BaselineKind::kFixed}};
-  if (scenario.num_robots() * scenario.num_destinations() <= max_straight_pairs) {
-    for (int i = 0; i < scenario.num_robots(); ++i) {
-      for (int d = 0; d < scenario.num_destinations(); ++d) {
-        baselines.push_back({BaselineKind::kStraight, i, d});
+  if (scenario.num_robots() * scenario.num_destinations() <= max_pairs) {
+    for (BaselineKind kind : {BaselineKind::kToward, BaselineKind::kCommitted}) {
+      for (int i = 0; i < scenario.num_robots(); ++i) {
+        for (int d = 0; d < scenario.num_destinations(); ++d) baselines.push_back({kind, i, d});
       }
     }
   }
@@ -205,12 +216,12 @@ PolicyTree FixedPolicy(const Scenario& scenario, const BeliefTree::Options& opti
       });
 }
 
-PolicyTree StraightTowardPolicy(const Scenario& scenario, int robot, int destination,
-                                const BeliefTree::Options& options) {
+PolicyTree CommittedPolicy(const Scenario& scenario, int robot, int destination,
+                           const BeliefTree::Options& options) {
   if (robot < 0 || robot >= scenario.num_robots() || destination < 0 ||
       destination >= scenario.num_destinations()) {
     throw std::invalid_argument(fmt::format(
-        "StraightTowardPolicy: robot = {}, destination = {}: need 0 <= robot < {} and "
+        "CommittedPolicy: robot = {}, destination = {}: need 0 <= robot < {} and "
         "0 <= destination < {}",
         robot, destination, scenario.num_robots(), scenario.num_destinations()));
   }
@@ -219,7 +230,7 @@ PolicyTree StraightTowardPolicy(const Scenario& scenario, int robot, int destina
       scenario, options,
       [&](const BeliefNode& node, DestinationSet open, const std::vector<Eigen::Vector2d>& positions,
           std::vector<int>& target) {
-        // Only the straight robot can close its destination, so while it is alive the
+        // Only the committed robot can close its destination, so while it is alive the
         // destination is open; the fallback keeps the rule total all the same.
         if (Contains(node.alive, robot) && (open & mine) != 0) {
           target[robot] = destination;
@@ -232,12 +243,17 @@ PolicyTree StraightTowardPolicy(const Scenario& scenario, int robot, int destina
 }
 
 PolicyTree BuildBaseline(const Scenario& scenario, const Baseline& baseline,
-                         const BeliefTree::Options& options) {
+                         const BeliefTree::Options& options, const PolicyTree* plan) {
   switch (baseline.kind) {
     case BaselineKind::kReactive: return ReactivePolicy(scenario, options);
     case BaselineKind::kFixed: return FixedPolicy(scenario, options);
-    case BaselineKind::kStraight:
-      return StraightTowardPolicy(scenario, baseline.robot, baseline.destination, options);
+    case BaselineKind::kToward: {
+      TowardOptions toward;
+      toward.extra_start = plan;
+      return TowardPolicy(scenario, baseline.robot, baseline.destination, options, toward);
+    }
+    case BaselineKind::kCommitted:
+      return CommittedPolicy(scenario, baseline.robot, baseline.destination, options);
   }
   throw std::invalid_argument("BuildBaseline: unknown baseline kind");
 }

@@ -1,0 +1,90 @@
+// hedge compare: the plan against the baselines (docs/model.md "Comparison strategies"),
+// each scored exactly and simulated on the same failures.
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "simulation_common.h"
+
+namespace hedge::cli {
+namespace {
+
+int RunCompare(const SimulationArguments& args) {
+  const Scenario scenario = LoadScenarioFile(args.file);
+  const Simulator::Options options = WithRunningAverage(args);
+  std::vector<Scored> rows;
+  const Plan plan = Planner().Solve(scenario);
+  // The plan is also a start for the toward baselines' optimisation of the other robots.
+  const PolicyTree plan_tree{plan.tree, plan.policy};
+  rows.push_back(Score(scenario, {"plan", plan_tree}, options));
+  for (const Baseline& baseline : StandardBaselines(scenario)) {
+    rows.push_back(Score(scenario, {BaselineName(scenario, baseline), BuildBaseline(scenario, baseline, {}, &plan_tree)},
+                         options));
+  }
+  if (!args.plot.empty()) {
+    std::vector<const Scored*> plotted;
+    for (const Scored& row : rows) plotted.push_back(&row);
+    Plot(args.plot, plotted);
+  }
+  double reactive = 0.0;
+  for (const Scored& row : rows) {
+    if (row.name == "reactive") reactive = row.exact;
+  }
+  if (args.json) {
+    nlohmann::json policies = nlohmann::json::array();
+    for (const Scored& row : rows) {
+      const SimulationSummary& s = row.summary;
+      policies.push_back({{"policy", row.name},
+                          {"exact_expected_reward", row.exact},
+                          {"mean", s.mean},
+                          {"standard_error", Number(s.standard_error)},
+                          {"ci95", {Number(s.ci95[0]), Number(s.ci95[1])}},
+                          {"z", Number(row.z)},
+                          {"gain_over_reactive", row.exact - reactive}});
+    }
+    const nlohmann::json out = {{"scenario", scenario.name},
+                                {"trials", rows.front().summary.trials},
+                                {"seed", args.options.seed},
+                                {"threads", rows.front().summary.threads},
+                                {"policies", policies}};
+    PrintJson(out);
+    return kExitOk;
+  }
+  fmt::print("Policies on {}: {} trials each, seed {} (every policy sees the same failures)\n\n",
+             scenario.name.empty() ? "(unnamed)" : scenario.name, rows.front().summary.trials,
+             args.options.seed);
+  std::size_t width = 8;
+  for (const Scored& row : rows) width = std::max(width, row.name.size());
+  fmt::print("  {:<{}}  {:>11}  {:>24}  {:>6}  {:>18}\n", "policy", width, "exact", "simulated +- se",
+             "z", "gain over reactive");
+  for (const Scored& row : rows) {
+    // Rounding noise between equal policies prints as 0, not -0.000000.
+    const double gain = row.exact - reactive;
+    const double shown = std::abs(gain) <= 1e-9 * (1.0 + std::abs(reactive)) ? 0.0 : gain;
+    fmt::print("  {:<{}}  {:>11.6f}  {:>24}  {:>6}  {:>+18.6f}\n", row.name, width, row.exact,
+               fmt::format("{:.6f} +- {}", row.summary.mean, Text(row.summary.standard_error, 6)),
+               Text(row.z, 2), shown);
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+Command AddCompareCommand(CLI::App& app) {
+  auto args = std::make_shared<SimulationArguments>();
+  args->options.running_average_points = 0;
+  CLI::App* compare = app.add_subcommand(
+      "compare", "the plan against the baselines: exact and simulated reward, gain over reactive");
+  AddSimulationOptions(compare, *args);
+  return [compare, args]() -> int {
+    if (!*compare) return -1;
+    return Guarded(args->file, [&] { return RunCompare(*args); });
+  };
+}
+
+}  // namespace hedge::cli

@@ -1,0 +1,142 @@
+// Shared by hedge simulate and hedge compare (tools/simulation_common.h).
+#include "simulation_common.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include "hedge/evaluate.h"
+#include "hedge/render.h"
+
+namespace hedge::cli {
+namespace {
+
+// (mean - exact) / standard error; undefined (NaN) without a standard error (one trial), 0 or
+// +-infinity when it is 0 (a policy whose reward never varies).
+double ZScore(double mean, double exact, double standard_error) {
+  if (std::isnan(standard_error)) return NAN;
+  if (standard_error > 0.0) return (mean - exact) / standard_error;
+  const double difference = mean - exact;
+  if (std::abs(difference) <= 1e-9 * std::max(1.0, std::abs(exact))) return 0.0;
+  return std::copysign(INFINITY, difference);
+}
+
+// A progress bar on stderr, only when stderr is a terminal and only once the run has taken a
+// second: short runs and pipes see nothing.
+class ProgressBar {
+ public:
+  explicit ProgressBar(std::string label)
+      : label_(std::move(label)), enabled_(::isatty(STDERR_FILENO) == 1),
+        start_(std::chrono::steady_clock::now()) {}
+  ~ProgressBar() {
+    if (drawn_) fmt::print(stderr, "\r\033[K");
+  }
+  ProgressBar(const ProgressBar&) = delete;
+  ProgressBar& operator=(const ProgressBar&) = delete;
+
+  std::function<bool(std::int64_t, std::int64_t)> Callback() {
+    if (!enabled_) return {};
+    return [this](std::int64_t done, std::int64_t total) {
+      const double elapsed =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+      if (elapsed < 1.0) return true;
+      constexpr int kWidth = 30;
+      const double fraction = total > 0 ? static_cast<double>(done) / static_cast<double>(total) : 0.0;
+      const int filled = static_cast<int>(fraction * kWidth);
+      fmt::print(stderr, "\r{} [{}{}] {:3.0f}%  {}/{} trials", label_, std::string(filled, '#'),
+                 std::string(kWidth - filled, '.'), 100.0 * fraction, done, total);
+      std::fflush(stderr);
+      drawn_ = true;
+      return true;
+    };
+  }
+
+ private:
+  std::string label_;
+  bool enabled_;
+  bool drawn_ = false;
+  std::chrono::steady_clock::time_point start_;
+};
+
+}  // namespace
+
+NamedPolicy MakePolicy(const Scenario& scenario, const std::string& text, const Plan* plan) {
+  if (text == "plan") {
+    Plan made = plan ? *plan : Planner().Solve(scenario);
+    return {"plan", {std::move(made.tree), std::move(made.policy)}};
+  }
+  Baseline baseline;
+  try {
+    baseline = ParseBaseline(scenario, text);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(fmt::format("--policy {}: {}", text, e.what()));
+  }
+  if (!baseline.deprecation.empty()) fmt::print(stderr, "note: {}\n", baseline.deprecation);
+  const PolicyTree plan_tree = plan ? PolicyTree{plan->tree, plan->policy} : PolicyTree{};
+  return {BaselineName(scenario, baseline), BuildBaseline(scenario, baseline, {}, plan ? &plan_tree : nullptr)};
+}
+
+Scored Score(const Scenario& scenario, const NamedPolicy& named, const Simulator::Options& base) {
+  Scored scored;
+  scored.name = named.name;
+  const PolicyTree& pt = named.policy_tree;
+  scored.exact = Evaluate(scenario, pt.tree, pt.policy).expected_reward;
+  Simulator::Options options = base;
+  ProgressBar bar(fmt::format("simulating {}", named.name));
+  options.progress = bar.Callback();
+  scored.summary = Simulator(scenario, pt.tree, pt.policy).Run(options);
+  scored.z = ZScore(scored.summary.mean, scored.exact, scored.summary.standard_error);
+  return scored;
+}
+
+void Plot(const std::string& path, const std::vector<const Scored*>& rows) {
+  std::vector<ConvergenceSeries> series;
+  for (const Scored* row : rows) {
+    ConvergenceSeries one;
+    one.label = row->name;
+    one.exact = row->exact;
+    for (const auto& point : row->summary.running_average) one.points.push_back({point.trial, point.mean});
+    series.push_back(std::move(one));
+  }
+  RenderConvergence(series, RenderOptions{}, path);
+}
+
+Simulator::Options WithRunningAverage(const SimulationArguments& args) {
+  if (!args.plot.empty()) ImageFormatFromPath(args.plot);
+  Simulator::Options options = args.options;
+  if ((!args.running_average.empty() || !args.plot.empty()) && options.running_average_points == 0) {
+    options.running_average_points = 100;
+  }
+  return options;
+}
+
+nlohmann::json Number(double value) {
+  return std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(nullptr);
+}
+
+std::string Text(double value, int decimals) {
+  return std::isnan(value) ? std::string("undefined") : fmt::format("{:.{}f}", value, decimals);
+}
+
+void AddSimulationOptions(CLI::App* command, SimulationArguments& args) {
+  command->add_option("file", args.file, "scenario YAML file")->required();
+  command->add_option("--trials", args.options.trials, "independent trials")
+      ->capture_default_str()
+      ->check(CLI::Range(std::int64_t{1}, Simulator::kMaxTrials));
+  command->add_option("--seed", args.options.seed,
+                      "random seed: the same seed gives the same numbers on any thread count")
+      ->capture_default_str();
+  command->add_option("--threads", args.options.threads, "worker threads (0: all hardware threads)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1024));
+  command->add_flag("--json", args.json, "print JSON on stdout");
+  command->add_option("--plot", args.plot,
+                      "draw the running average against the trials (thesis Figs. 6, 8, 10) to an "
+                      ".svg, .png or .pdf file");
+}
+
+}  // namespace hedge::cli

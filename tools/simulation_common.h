@@ -1,0 +1,59 @@
+// Shared by hedge simulate and hedge compare: policies by their CLI name, scoring a policy
+// exactly and by simulation, the convergence plot, and the common options.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_common.h"
+#include "hedge/baselines.h"
+#include "hedge/planner.h"
+#include "hedge/simulate.h"
+
+namespace hedge::cli {
+
+// A policy with its tree, by its CLI name.
+struct NamedPolicy {
+  std::string name;
+  PolicyTree policy_tree;
+};
+
+// "plan" or a baseline (ParseBaseline's syntax); a deprecated spelling is noted on stderr.
+// `plan`, when given, is the plan already made (reused for "plan", a start for toward).
+NamedPolicy MakePolicy(const Scenario& scenario, const std::string& text, const Plan* plan = nullptr);
+
+struct SimulationArguments {
+  std::string file;
+  std::string policy = "plan";
+  Simulator::Options options;
+  bool json = false;
+  std::string running_average;
+  std::string plot;
+};
+
+// One policy simulated and scored exactly. z is NaN ("undefined") without a standard error.
+struct Scored {
+  std::string name;
+  double exact = 0.0;
+  SimulationSummary summary;
+  double z = 0.0;
+};
+Scored Score(const Scenario& scenario, const NamedPolicy& named, const Simulator::Options& base);
+
+// The thesis' Figures 6, 8, 10: each policy's running average against the trials, with its
+// exact expected reward as a line.
+void Plot(const std::string& path, const std::vector<const Scored*>& rows);
+
+// Running averages are needed for a plot or a CSV; a bad plot path fails before simulating.
+Simulator::Options WithRunningAverage(const SimulationArguments& args);
+
+// JSON has no infinity or NaN: null says "undefined" to readers.
+nlohmann::json Number(double value);
+// "undefined" for NaN, else the value with `decimals` decimals.
+std::string Text(double value, int decimals);
+
+void AddSimulationOptions(CLI::App* command, SimulationArguments& args);
+
+}  // namespace hedge::cli
