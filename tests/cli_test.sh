@@ -153,6 +153,8 @@ expect 1 "cannot write" -- "$HEDGE" simulate "$SCENARIOS/thesis_exp1.yaml" --tri
 expect 0 "gain over reactive" -- "$HEDGE" compare "$SCENARIOS/thesis_exp1.yaml" --trials 50000
 expect 0 "committed:r2=d1" -- "$HEDGE" compare "$SCENARIOS/thesis_exp1.yaml" --trials 20000
 expect 0 "toward:r1=d2" -- "$HEDGE" compare "$SCENARIOS/thesis_exp2.yaml" --trials 20000
+expect 0 "toward:r1=d2" -- "$HEDGE" compare "$SCENARIOS/thesis_exp2.yaml" --trials 20000 --policies plan,toward:r1=d1,toward:r1=d2
+expect 1 "--policy toward:r9=d1: no robot named 'r9'" -- "$HEDGE" compare "$SCENARIOS/thesis_exp2.yaml" --trials 1000 --policies plan,toward:r9=d1
 expect 0 "'straight' is deprecated" -- "$HEDGE" simulate "$SCENARIOS/thesis_exp1.yaml" --trials 1000 --policy straight:r1=d2
 expect 0 "z = \(mean - exact\)/se +undefined" -- "$HEDGE" simulate "$SCENARIOS/thesis_exp1.yaml" --trials 1
 expect 0 '"standard_error": null' -- "$HEDGE" simulate "$SCENARIOS/thesis_exp1.yaml" --trials 1 --json

@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "hedge/evaluate.h"
 #include "simulation_common.h"
 
 namespace hedge::cli {
@@ -21,19 +22,27 @@ int RunCompare(const SimulationArguments& args) {
   const Plan plan = Planner().Solve(scenario);
   // The plan is also a start for the toward baselines' optimisation of the other robots.
   const PolicyTree plan_tree{plan.tree, plan.policy};
-  rows.push_back(Score(scenario, {"plan", plan_tree}, options));
-  for (const Baseline& baseline : StandardBaselines(scenario)) {
-    rows.push_back(Score(scenario, {BaselineName(scenario, baseline), BuildBaseline(scenario, baseline, {}, &plan_tree)},
-                         options));
+  if (args.policies.empty()) {
+    rows.push_back(Score(scenario, {"plan", plan_tree}, options));
+    for (const Baseline& baseline : StandardBaselines(scenario)) {
+      rows.push_back(Score(
+          scenario, {BaselineName(scenario, baseline), BuildBaseline(scenario, baseline, {}, &plan_tree)}, options));
+    }
+  } else {
+    for (const std::string& text : args.policies) rows.push_back(Score(scenario, MakePolicy(scenario, text, &plan), options));
   }
   if (!args.plot.empty()) {
     std::vector<const Scored*> plotted;
     for (const Scored& row : rows) plotted.push_back(&row);
     Plot(args.plot, plotted);
   }
+  const auto reactive_row = std::find_if(rows.begin(), rows.end(), [](const Scored& row) { return row.name == "reactive"; });
   double reactive = 0.0;
-  for (const Scored& row : rows) {
-    if (row.name == "reactive") reactive = row.exact;
+  if (reactive_row != rows.end()) {
+    reactive = reactive_row->exact;
+  } else {
+    const PolicyTree pt = ReactivePolicy(scenario);
+    reactive = Evaluate(scenario, pt.tree, pt.policy).expected_reward;
   }
   if (args.json) {
     nlohmann::json policies = nlohmann::json::array();
@@ -81,6 +90,10 @@ Command AddCompareCommand(CLI::App& app) {
   CLI::App* compare = app.add_subcommand(
       "compare", "the plan against the baselines: exact and simulated reward, gain over reactive");
   AddSimulationOptions(compare, *args);
+  compare->add_option("--policies", args->policies,
+                      "compare only these (comma-separated: plan or a baseline), e.g. "
+                      "plan,toward:r1=d1,toward:r1=d2 for the thesis' Figures 6, 8, 10")
+      ->delimiter(',');
   return [compare, args]() -> int {
     if (!*compare) return -1;
     return Guarded(args->file, [&] { return RunCompare(*args); });

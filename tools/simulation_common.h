@@ -31,6 +31,8 @@ struct SimulationArguments {
   bool json = false;
   std::string running_average;
   std::string plot;
+  // compare only: the policies to compare (default: the plan and StandardBaselines).
+  std::vector<std::string> policies;
 };
 
 // One policy simulated and scored exactly. z is NaN ("undefined") without a standard error.
