@@ -397,6 +397,7 @@ void ImproveRobot(const Scenario& scenario, const BeliefTree& tree, const Planne
     for (int d = 0; d < scenario.num_destinations(); ++d) {
       if (Contains(set, d)) open[l].push_back(d);
     }
+    if (scenario.robots_may_idle) open[l].push_back(-1);  // idling is a choice too
     if (combinations <= options.max_enumerated_choices) {
       combinations *= static_cast<std::int64_t>(open[l].size());
     }

@@ -8,8 +8,11 @@
 
 #include <doctest/doctest.h>
 
+#include "hedge/baselines.h"
 #include "hedge/belief_tree.h"
+#include "hedge/planner.h"
 #include "hedge/policy.h"
+#include "hedge/simulate.h"
 
 namespace {
 
@@ -225,4 +228,92 @@ TEST_CASE("Evaluate: a policy that does not fit its tree is an error naming the 
   throws_naming(tree, routes, "taken by one robot only");
   routes.routes.assign(num_routes, 5);  // no destination 5
   throws_naming(tree, routes, "= 5");
+}
+
+namespace {
+
+// Issue 13's case: a fast and a very slow robot, two destinations 10 away paying 15, nobody
+// fails. One-to-one, the slow robot must take a task it reaches at t = 100 (15 - 100 = -85).
+hedge::Scenario FastAndSlow(bool may_idle, std::vector<double> checkpoints) {
+  hedge::Scenario s;
+  s.checkpoints = std::move(checkpoints);
+  s.robots = {{"fast", {0, 0}, 10.0, 0.0}, {"slow", {0, 0}, 0.1, 0.0}};
+  s.destinations = {{"east", {10, 0}, 15.0}, {"west", {-10, 0}, 15.0}};
+  s.robots_may_idle = may_idle;
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("robots_may_idle: the slow robot stays put instead of earning -85") {
+  for (const std::vector<double>& checkpoints : {std::vector<double>{}, std::vector<double>{0.5}, std::vector<double>{0.5, 3.0}}) {
+    CAPTURE(checkpoints.size());
+    // Fast: 10 away at speed 10, t = 1, psi = 14. Slow: t = 100, psi = -85.
+    const hedge::Plan forced = hedge::Planner().Solve(FastAndSlow(false, checkpoints));
+    CHECK(forced.evaluation.expected_reward == doctest::Approx(14.0 - 85.0).epsilon(1e-9));
+    const hedge::Plan idle = hedge::Planner().Solve(FastAndSlow(true, checkpoints));
+    CHECK(idle.evaluation.expected_reward == doctest::Approx(14.0).epsilon(1e-9));
+    // The baselines follow the same rule at their leaves.
+    const hedge::Scenario s = FastAndSlow(true, checkpoints);
+    const hedge::PolicyTree reactive = hedge::ReactivePolicy(s);
+    CHECK(hedge::Evaluate(s, reactive.tree, reactive.policy).expected_reward == doctest::Approx(14.0).epsilon(1e-9));
+  }
+}
+
+TEST_CASE("robots_may_idle: a lone survivor idles when every destination's expected reward is negative") {
+  // One robot, 20 from a destination paying 10 (psi = -10), reported at tau_1 = 5 if it
+  // survives (it arrives after tau_k): -10 p one-to-one, 0 when it may idle. Paying 30 instead
+  // (psi = +10), it goes either way: 10 p.
+  const double rate = 0.1, p = std::exp(-rate * 5.0);
+  for (const bool may_idle : {false, true}) {
+    for (const double reward : {10.0, 30.0}) {
+      CAPTURE(may_idle);
+      CAPTURE(reward);
+      hedge::Scenario s;
+      s.checkpoints = {5.0};
+      s.robots = {{"r", {0, 0}, 1.0, rate}};
+      s.destinations = {{"d", {20, 0}, reward}};
+      s.robots_may_idle = may_idle;
+      const hedge::BeliefTree tree = hedge::BeliefTree::Build(s);
+      hedge::Policy policy;
+      policy.num_robots = 1;
+      const double psi = reward - 20.0;
+      const double expected = may_idle && psi < 0 ? 0.0 : p * psi;
+      const hedge::Evaluation evaluation = hedge::Evaluate(s, tree, policy);
+      CHECK(evaluation.expected_reward == doctest::Approx(expected).epsilon(1e-12));
+      REQUIRE(evaluation.outcomes.size() == 1);
+      CHECK(evaluation.outcomes[0].routes.size() == (expected == 0.0 ? 0u : 1u));
+      hedge::Simulator::Options options;
+      options.trials = 20'000;
+      const hedge::SimulationSummary summary = hedge::Simulate(s, tree, policy, options);
+      CHECK(std::abs(summary.mean - expected) <= 4 * summary.standard_error + 1e-12);
+    }
+  }
+}
+
+TEST_CASE("robots_may_idle: simulator and evaluator agree on plans and baselines with idling") {
+  // The thesis' experiments have negative psi (10 - 14.1 for r1 to d1 in experiment 1), so the
+  // option changes their plans; the simulator must still agree with the exact value.
+  for (const char* file : {"thesis_exp1.yaml", "thesis_fig14.yaml", "three_robots.yaml"}) {
+    CAPTURE(file);
+    hedge::Scenario s = hedge::LoadScenarioFile(std::string(HEDGE_SCENARIO_DIR) + "/" + file);
+    const double one_to_one = hedge::Planner().Solve(s).evaluation.expected_reward;
+    s.robots_may_idle = true;
+    const hedge::Plan plan = hedge::Planner().Solve(s);
+    // Idling only adds choices: the best plan cannot get worse.
+    CHECK(plan.evaluation.expected_reward >= one_to_one - 1e-9);
+    std::vector<hedge::PolicyTree> policies;
+    policies.push_back({plan.tree, plan.policy});
+    policies.push_back(hedge::ReactivePolicy(s));
+    policies.push_back(hedge::FixedPolicy(s));
+    policies.push_back(hedge::TowardPolicy(s, 0, 0));
+    for (const hedge::PolicyTree& pt : policies) {
+      const double exact = hedge::Evaluate(s, pt.tree, pt.policy).expected_reward;
+      hedge::Simulator::Options options;
+      options.trials = 200'000;
+      options.seed = 11;
+      const hedge::SimulationSummary summary = hedge::Simulate(s, pt.tree, pt.policy, options);
+      CHECK(std::abs(summary.mean - exact) <= 4 * summary.standard_error + 1e-12);
+    }
+  }
 }
