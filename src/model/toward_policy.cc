@@ -71,44 +71,28 @@ class TowardObjective : public ceres::FirstOrderFunction {
 
   // Sets every waypoint from u, parents first (a waypoint's disc is centred on the parent's).
   const Policy& Apply(const double* u) const {
-    const int n = scenario_.num_robots();
-    for (int id : tree_.decision_nodes()) {
-      const BeliefNode& node = tree_.node(id);
-      for (int i = 0; i < n; ++i) {
-        if (!Contains(node.alive, i)) continue;
-        const Eigen::Vector2d from = PositionAt(scenario_, tree_, policy_, id, i);
-        const double radius = ReachRadius(scenario_, tree_, id, i);
-        const std::size_t w = static_cast<std::size_t>(node.decision_index) * n + i;
-        policy_.waypoints[w] = slot_[w] < 0 ? NearestInDisc(from, radius, target_)
-                                            : Eigen::Vector2d(from + radius * DiscPoint(Slot(u, slot_[w])));
-      }
-    }
+    ForEachWaypoint([&](std::size_t w, const Eigen::Vector2d& from, double radius) {
+      policy_.waypoints[w] = slot_[w] < 0 ? NearestInDisc(from, radius, target_)
+                                          : Eigen::Vector2d(from + radius * DiscPoint(Slot(u, slot_[w])));
+    });
     return policy_;
   }
 
   // u for desired waypoints `want` (laid out as Policy::waypoints; R's entries ignored): each
   // offset is taken from where the robot is once the earlier waypoints are set.
   std::vector<double> ParametersFor(const std::vector<Eigen::Vector2d>& want) const {
-    const int n = scenario_.num_robots();
     std::vector<double> u(NumParameters(), 0.0);
-    for (int id : tree_.decision_nodes()) {
-      const BeliefNode& node = tree_.node(id);
-      for (int i = 0; i < n; ++i) {
-        if (!Contains(node.alive, i)) continue;
-        const Eigen::Vector2d from = PositionAt(scenario_, tree_, policy_, id, i);
-        const double radius = ReachRadius(scenario_, tree_, id, i);
-        const std::size_t w = static_cast<std::size_t>(node.decision_index) * n + i;
-        if (slot_[w] < 0) {
-          policy_.waypoints[w] = NearestInDisc(from, radius, target_);
-          continue;
-        }
-        const Eigen::Vector2d p =
-            radius > 0.0 ? DiscParameter((want[w] - from) / radius) : Eigen::Vector2d::Zero();
-        u[2 * slot_[w]] = p.x();
-        u[2 * slot_[w] + 1] = p.y();
-        policy_.waypoints[w] = from + radius * DiscPoint(p);
+    ForEachWaypoint([&](std::size_t w, const Eigen::Vector2d& from, double radius) {
+      if (slot_[w] < 0) {
+        policy_.waypoints[w] = NearestInDisc(from, radius, target_);
+        return;
       }
-    }
+      const Eigen::Vector2d p =
+          radius > 0.0 ? DiscParameter((want[w] - from) / radius) : Eigen::Vector2d::Zero();
+      u[2 * slot_[w]] = p.x();
+      u[2 * slot_[w] + 1] = p.y();
+      policy_.waypoints[w] = from + radius * DiscPoint(p);
+    });
     return u;
   }
 
@@ -167,6 +151,21 @@ class TowardObjective : public ceres::FirstOrderFunction {
   }
 
  private:
+  // visit(w, from, radius) for every alive robot's waypoint entry w, parents first, `from`
+  // where the robot is by the waypoints set so far.
+  template <typename Visit>
+  void ForEachWaypoint(Visit&& visit) const {
+    const int n = scenario_.num_robots();
+    for (int id : tree_.decision_nodes()) {
+      const BeliefNode& node = tree_.node(id);
+      for (int i = 0; i < n; ++i) {
+        if (!Contains(node.alive, i)) continue;
+        visit(static_cast<std::size_t>(node.decision_index) * n + i, PositionAt(scenario_, tree_, policy_, id, i),
+              ReachRadius(scenario_, tree_, id, i));
+      }
+    }
+  }
+
   static Eigen::Vector2d Slot(const double* u, int s) { return {u[2 * s], u[2 * s + 1]}; }
 
   const Scenario& scenario_;
