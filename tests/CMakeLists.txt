@@ -11,6 +11,7 @@ set(HEDGE_TESTS
   evaluate_test
   leaf_rules_test
   planner_test
+  planner_internals_test
   brute_force_test
   multi_robot_search_test
   json_test
@@ -25,11 +26,15 @@ set(HEDGE_TESTS
 foreach(name IN LISTS HEDGE_TESTS)
   add_executable(${name} ${name}.cc)
   target_link_libraries(${name} PRIVATE hedge::hedge hedge_test_main doctest::doctest)
+  # -Wno-restrict: GCC 12's false positive on `"literal" + std::string&&` (GCC bug 105651).
+  target_compile_options(${name} PRIVATE ${HEDGE_WARNINGS} -Wno-restrict)
   target_compile_definitions(${name} PRIVATE HEDGE_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
   add_test(NAME ${name} COMMAND ${name})
 endforeach()
 # leaf_rules_test checks the private leaf rules (src/model/leaf_rules.h) against tests/oracles/.
 target_include_directories(leaf_rules_test PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
+# planner_internals_test reaches the planner's private headers ("planner/disc_map.h").
+target_include_directories(planner_internals_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
 # render_test decodes the PNGs it makes with Cairo itself.
 target_link_libraries(render_test PRIVATE PkgConfig::CAIRO)
 
@@ -41,3 +46,10 @@ add_test(NAME cli_test
 add_test(NAME robustness_cli_test
   COMMAND ${CMAKE_COMMAND} -E env HEDGE=$<TARGET_FILE:hedge_cli> SCENARIOS=${PROJECT_SOURCE_DIR}/scenarios
           bash ${CMAKE_CURRENT_SOURCE_DIR}/robustness_cli_test.sh)
+# Packaging: an installed hedge is found by find_package and hedge::core links on its own.
+# (Not in sanitizer builds: the consumer is built without the sanitizer runtime.)
+if(HEDGE_INSTALL AND NOT HEDGE_SANITIZE)
+  add_test(NAME consumer_test
+    COMMAND ${CMAKE_COMMAND} -E env BUILD=${PROJECT_BINARY_DIR} SOURCE=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+            bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.sh)
+endif()

@@ -43,7 +43,7 @@ struct Baseline {
   int destination = -1;
   // Set by ParseBaseline when the text used a deprecated spelling: what to write instead, for
   // the caller to pass on (the library prints nothing).
-  std::string deprecation;
+  std::string deprecation = {};
 };
 
 // What ParseBaseline accepts, for help texts.

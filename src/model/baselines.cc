@@ -155,11 +155,11 @@ Baseline ParseBaseline(const Scenario& scenario, std::string_view text) {
 }
 
 std::vector<Baseline> StandardBaselines(const Scenario& scenario, int max_pairs) {
-  std::vector<Baseline> baselines = {{BaselineKind::kReactive}, {BaselineKind::kFixed}};
+  std::vector<Baseline> baselines = {{.kind = BaselineKind::kReactive}, {.kind = BaselineKind::kFixed}};
   if (scenario.num_robots() * scenario.num_destinations() <= max_pairs) {
     for (BaselineKind kind : {BaselineKind::kToward, BaselineKind::kCommitted}) {
       for (int i = 0; i < scenario.num_robots(); ++i) {
-        for (int d = 0; d < scenario.num_destinations(); ++d) baselines.push_back({kind, i, d});
+        for (int d = 0; d < scenario.num_destinations(); ++d) baselines.push_back({.kind = kind, .robot = i, .destination = d});
       }
     }
   }

@@ -14,6 +14,7 @@
 
 #include "hedge/baselines.h"
 #include "model/evaluate_internal.h"
+#include "planner/disc_map.h"  // the toward robots' others are optimised like the planner's
 
 namespace hedge {
 namespace {
@@ -25,26 +26,11 @@ Eigen::Vector2d NearestInDisc(const Eigen::Vector2d& center, double radius, cons
   return distance <= radius ? target : Eigen::Vector2d(center + gap * (radius / distance));
 }
 
-// Waypoints are w = p + R * sin(|u|) u / |u| (p where the robot is, R its reach): a smooth map
-// of the plane onto the closed disc, so L-BFGS runs unconstrained and the rim, where optima
-// lie, is an interior critical point in u.
-Eigen::Vector2d DiscPoint(const Eigen::Vector2d& u) {
-  const double r = u.norm();
-  return (r < 1e-4 ? 1.0 - r * r / 6.0 : std::sin(r) / r) * u;
-}
-// Transposed (= the) Jacobian of DiscPoint at u times g.
-Eigen::Vector2d DiscJacobianTimes(const Eigen::Vector2d& u, const Eigen::Vector2d& g) {
-  const double r = u.norm();
-  const double sinc = r < 1e-4 ? 1.0 - r * r / 6.0 : std::sin(r) / r;
-  const double radial = r < 1e-4 ? -1.0 / 3.0 + r * r / 30.0 : (std::cos(r) - sinc) / (r * r);
-  return sinc * g + radial * u * u.dot(g);
-}
-// A u mapping to `offset` (|offset| <= 1), kept off the rim, where the radial derivative
-// vanishes and a start could not move inward.
-Eigen::Vector2d DiscParameter(const Eigen::Vector2d& offset) {
-  const double s = std::min(offset.norm(), 0.98);
-  if (s < 1e-12) return Eigen::Vector2d::Zero();
-  return offset.normalized() * std::asin(s);
+// A disc parameter (planner/disc_map.h, the planner's map) for `offset`, kept off the rim,
+// where the radial derivative vanishes and a start could not move inward.
+Eigen::Vector2d StartParameter(const Eigen::Vector2d& offset) {
+  const double s = offset.norm();
+  return internal::DiscParameter(s > 0.98 ? Eigen::Vector2d(offset * (0.98 / s)) : offset);
 }
 
 // The others' waypoints as one parameter vector, two per (decision node, robot other than R).
@@ -73,7 +59,7 @@ class TowardObjective : public ceres::FirstOrderFunction {
   const Policy& Apply(const double* u) const {
     ForEachWaypoint([&](std::size_t w, const Eigen::Vector2d& from, double radius) {
       policy_.waypoints[w] = slot_[w] < 0 ? NearestInDisc(from, radius, target_)
-                                          : Eigen::Vector2d(from + radius * DiscPoint(Slot(u, slot_[w])));
+                                          : Eigen::Vector2d(from + radius * internal::DiscPoint(Slot(u, slot_[w])));
     });
     return policy_;
   }
@@ -88,10 +74,10 @@ class TowardObjective : public ceres::FirstOrderFunction {
         return;
       }
       const Eigen::Vector2d p =
-          radius > 0.0 ? DiscParameter((want[w] - from) / radius) : Eigen::Vector2d::Zero();
+          radius > 0.0 ? StartParameter((want[w] - from) / radius) : Eigen::Vector2d::Zero();
       u[2 * slot_[w]] = p.x();
       u[2 * slot_[w] + 1] = p.y();
-      policy_.waypoints[w] = from + radius * DiscPoint(p);
+      policy_.waypoints[w] = from + radius * internal::DiscPoint(p);
     });
     return u;
   }
@@ -142,7 +128,7 @@ class TowardObjective : public ceres::FirstOrderFunction {
         const std::size_t w = static_cast<std::size_t>(node.decision_index) * n + i;
         if (!Contains(node.alive, i) || slot_[w] < 0) continue;
         const Eigen::Vector2d g = -ReachRadius(scenario_, tree_, id, i) *
-                                  DiscJacobianTimes(Slot(u, slot_[w]), direct_[w]);
+                                  internal::DiscPointJacobianTimes(Slot(u, slot_[w]), direct_[w]);
         gradient[2 * slot_[w]] = g.x();
         gradient[2 * slot_[w] + 1] = g.y();
       }
