@@ -34,7 +34,7 @@ int RunCompare(const SimulationArguments& args) {
   if (!args.plot.empty()) {
     std::vector<const Scored*> plotted;
     for (const Scored& row : rows) plotted.push_back(&row);
-    Plot(args.plot, plotted);
+    Plot(args.plot, scenario, plotted);
   }
   const auto reactive_row = std::find_if(rows.begin(), rows.end(), [](const Scored& row) { return row.name == "reactive"; });
   double reactive = 0.0;
@@ -91,8 +91,8 @@ Command AddCompareCommand(CLI::App& app) {
       "compare", "the plan against the baselines: exact and simulated reward, gain over reactive");
   AddSimulationOptions(compare, *args);
   compare->add_option("--policies", args->policies,
-                      "compare only these (comma-separated: plan or a baseline), e.g. "
-                      "plan,toward:r1=d1,toward:r1=d2 for the thesis' Figures 6, 8, 10")
+                      "compare (and, with --plot, draw) only these, comma-separated: plan or a "
+                      "baseline, e.g. plan,toward:r1=d1,toward:r1=d2 for the thesis' Figures 6, 8, 10")
       ->delimiter(',');
   return [compare, args]() -> int {
     if (!*compare) return -1;

@@ -16,7 +16,7 @@ int RunSimulate(const SimulationArguments& args) {
   const NamedPolicy named = MakePolicy(scenario, args.policy);
   const Scored scored = Score(scenario, named, WithRunningAverage(args));
   const SimulationSummary& s = scored.summary;
-  if (!args.plot.empty()) Plot(args.plot, {&scored});
+  if (!args.plot.empty()) Plot(args.plot, scenario, {&scored});
   if (!args.running_average.empty()) {
     std::string csv = "trial,mean\n";
     for (const auto& point : s.running_average) csv += fmt::format("{},{:.17g}\n", point.trial, point.mean);

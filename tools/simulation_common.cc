@@ -10,7 +10,7 @@
 #include <unistd.h>
 
 #include "hedge/evaluate.h"
-#include "hedge/render.h"
+#include "hedge/render/render.h"
 
 namespace hedge::cli {
 namespace {
@@ -93,16 +93,19 @@ Scored Score(const Scenario& scenario, const NamedPolicy& named, const Simulator
   return scored;
 }
 
-void Plot(const std::string& path, const std::vector<const Scored*>& rows) {
+void Plot(const std::string& path, const Scenario& scenario, const std::vector<const Scored*>& rows) {
   std::vector<ConvergenceSeries> series;
   for (const Scored* row : rows) {
     ConvergenceSeries one;
     one.label = row->name;
     one.exact = row->exact;
+    if (std::isfinite(row->summary.standard_deviation)) one.standard_deviation = row->summary.standard_deviation;
     for (const auto& point : row->summary.running_average) one.points.push_back({point.trial, point.mean});
     series.push_back(std::move(one));
   }
-  RenderConvergence(series, RenderOptions{}, path);
+  RenderOptions options;
+  options.title = fmt::format("{}: Monte Carlo convergence", scenario.name.empty() ? "scenario" : scenario.name);
+  RenderConvergence(series, options, path);
 }
 
 Simulator::Options WithRunningAverage(const SimulationArguments& args) {

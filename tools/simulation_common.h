@@ -46,7 +46,8 @@ Scored Score(const Scenario& scenario, const NamedPolicy& named, const Simulator
 
 // The thesis' Figures 6, 8, 10: each policy's running average against the trials, with its
 // exact expected reward as a line.
-void Plot(const std::string& path, const std::vector<const Scored*>& rows);
+// With the scenario's name in the title and each policy's standard error band.
+void Plot(const std::string& path, const Scenario& scenario, const std::vector<const Scored*>& rows);
 
 // Running averages are needed for a plot or a CSV; a bad plot path fails before simulating.
 Simulator::Options WithRunningAverage(const SimulationArguments& args);
