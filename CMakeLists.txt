@@ -73,7 +73,6 @@ add_library(hedge_core
   src/model/assignment.cc
   src/model/leaf_rules.cc
   src/model/evaluate.cc
-  src/model/baselines.cc
   src/planner/alternation.cc
   src/planner/coarse_to_fine.cc
   src/planner/disc_map.cc
@@ -84,6 +83,8 @@ add_library(hedge_core
   src/planner/subtree_search.cc
   src/planner/surrogate.cc
   src/analysis/simulate.cc
+  src/model/baselines.cc
+  src/model/toward_policy.cc
   src/analysis/sweep.cc
   src/analysis/preference_region.cc
   src/analysis/schedule.cc
@@ -148,7 +149,9 @@ add_executable(hedge_cli
   tools/cli_common.cc
   tools/progress_bar.cc
   tools/plan_command.cc
+  tools/simulation_common.cc
   tools/simulate_command.cc
+  tools/compare_command.cc
   tools/render_command.cc
   tools/sweep_command.cc
   tools/schedule_command.cc

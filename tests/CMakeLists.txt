@@ -32,10 +32,10 @@ foreach(name IN LISTS HEDGE_TESTS)
   target_compile_definitions(${name} PRIVATE HEDGE_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
   add_test(NAME ${name} COMMAND ${name})
 endforeach()
-# planner_internals_test reaches the planner's private headers ("planner/disc_map.h").
-target_include_directories(planner_internals_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
 # leaf_rules_test checks the private leaf rules (src/model/leaf_rules.h) against tests/oracles/.
 target_include_directories(leaf_rules_test PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
+# planner_internals_test reaches the planner's private headers ("planner/disc_map.h").
+target_include_directories(planner_internals_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
 # render_test decodes the PNGs it makes with Cairo itself.
 target_link_libraries(render_test PRIVATE PkgConfig::CAIRO)
 # ... and draws figures on recording canvases, through the private render/ headers.

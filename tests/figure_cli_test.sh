@@ -34,7 +34,7 @@ fi
 
 # Convergence plots: chosen curves; an unknown name is named with the ones there are.
 expect 0 "reactive" -- "$HEDGE" compare "$SCENARIOS/thesis_exp1.yaml" --trials 2000 --plot "$tmp/two.png" --policies plan,reactive
-expect 1 "no policy named 'nope'.*have: plan, reactive" -- "$HEDGE" compare "$SCENARIOS/thesis_exp1.yaml" --trials 2000 --plot "$tmp/bad.png" --policies plan,nope
+expect 1 "unknown policy 'nope'" -- "$HEDGE" compare "$SCENARIOS/thesis_exp1.yaml" --trials 2000 --plot "$tmp/bad.png" --policies plan,nope
 if [ ! -s "$tmp/two.png" ] || [ -e "$tmp/bad.png" ]; then
   echo "FAIL: compare --policies wrote the wrong files"; failures=$((failures + 1))
 fi

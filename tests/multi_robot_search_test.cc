@@ -47,6 +47,7 @@
 #include <vector>
 
 #include "hedge/belief_tree.h"
+#include "hedge/io/scenario_file.h"
 #include "hedge/planner.h"
 #include "hedge/policy.h"
 #include "hedge/scenario.h"

@@ -1,3 +1,4 @@
+#include "hedge/io/scenario_file.h"
 #include "hedge/planner.h"
 
 #include <algorithm>

@@ -46,7 +46,7 @@ Starts MakeStarts(const Planner::Options& options, const Scenario& scenario,
   std::vector<Eigen::Vector2d> starts_at;
   for (const Robot& robot : scenario.robots) starts_at.push_back(robot.start);
   starts.assignments = CandidateAssignments(
-      scenario, n == 32 ? ~RobotSet{0} : (RobotSet{1} << n) - 1, starts_at,
+      scenario, FullSet(n), starts_at,
       n == 0 ? 0 : ~DestinationSet{0} >> (64 - scenario.num_destinations()), options.max_starts);
   const int k = scenario.num_checkpoints();
   starts.coarse = n == 2 && k > options.coarse_to_fine_checkpoints && !CanFinishEarly(scenario);

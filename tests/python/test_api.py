@@ -153,8 +153,11 @@ destinations: []
 """
 
 
-def cli_errors(stderr):
-    return [line[len("error: "):] for line in stderr.splitlines()]
+def cli_errors(stderr, path=None):
+    # The CLI names the file before each problem that does not already name it; the library's
+    # messages are the rest.
+    lines = [line.removeprefix("error: ") for line in stderr.splitlines()]
+    return [line.removeprefix(f"{path}: ") for line in lines] if path else lines
 
 
 def test_scenario_errors_have_the_cli_messages(tmp_path):
@@ -164,12 +167,12 @@ def test_scenario_errors_have_the_cli_messages(tmp_path):
     assert status == 1
     with pytest.raises(hedge.ScenarioError) as e:
         hedge.load_scenario(bad)
-    assert e.value.problems == cli_errors(err)
-    assert str(e.value) == "\n".join(cli_errors(err))
+    assert e.value.problems == cli_errors(err, bad)
+    assert str(e.value) == "\n".join(cli_errors(err, bad))
     assert isinstance(e.value, ValueError)
     with pytest.raises(hedge.ScenarioError) as e:
         hedge.Scenario.from_yaml(BAD, str(bad))
-    assert e.value.problems == cli_errors(err)
+    assert e.value.problems == cli_errors(err, bad)
     # A missing file, and the messages of Validate() on an edited scenario.
     status, _, err = run_cli("plan", tmp_path / "missing.yaml", check=False)
     with pytest.raises(hedge.ScenarioError) as e:
@@ -205,7 +208,7 @@ def test_other_errors_have_the_cli_messages():
 SLOW_PLAN = textwrap.dedent("""
     import sys, hedge
     s = hedge.load_scenario(sys.argv[1])
-    s.checkpoints = [1.5 * (j + 1) for j in range(6)]
+    s.checkpoints = [1.0 * (j + 1) for j in range(16)]
     print("planning", flush=True)
     try:
         hedge.plan(s, max_seconds=float(sys.argv[2]), threads=1)
@@ -217,7 +220,7 @@ SLOW_PLAN = textwrap.dedent("""
 
 
 def test_ctrl_c_interrupts_a_plan():
-    # Four robots over six checkpoints take far longer than the budget. With the planner's
+    # Four robots over sixteen checkpoints take far longer than the budget (over 60 s here). With the planner's
     # cancellation SIGINT stops the solve itself, well before a 40 s budget; without it
     # (Planner::Solve without a StopCondition) the interrupt is raised when a 3 s budget ends.
     # Either way it becomes KeyboardInterrupt, never lost.

@@ -1,0 +1,110 @@
+// Shared by hedge simulate and hedge compare (tools/simulation_common.h).
+#include "simulation_common.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include "hedge/evaluate.h"
+#include "progress_bar.h"
+#include "hedge/render/render.h"
+
+namespace hedge::cli {
+namespace {
+
+// (mean - exact) / standard error; undefined (NaN) without a standard error (one trial), 0 or
+// +-infinity when it is 0 (a policy whose reward never varies).
+double ZScore(double mean, double exact, double standard_error) {
+  if (std::isnan(standard_error)) return NAN;
+  if (standard_error > 0.0) return (mean - exact) / standard_error;
+  const double difference = mean - exact;
+  if (std::abs(difference) <= 1e-9 * std::max(1.0, std::abs(exact))) return 0.0;
+  return std::copysign(INFINITY, difference);
+}
+
+}  // namespace
+
+NamedPolicy MakePolicy(const Scenario& scenario, const std::string& text, const Plan* plan) {
+  if (text == "plan") {
+    Plan made = plan ? *plan : Planner().Solve(scenario);
+    return {"plan", {std::move(made.tree), std::move(made.policy)}};
+  }
+  Baseline baseline;
+  try {
+    baseline = ParseBaseline(scenario, text);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(fmt::format("--policy {}: {}", text, e.what()));
+  }
+  if (!baseline.deprecation.empty()) fmt::print(stderr, "note: {}\n", baseline.deprecation);
+  const PolicyTree plan_tree = plan ? PolicyTree{plan->tree, plan->policy} : PolicyTree{};
+  return {BaselineName(scenario, baseline), BuildBaseline(scenario, baseline, {}, plan ? &plan_tree : nullptr)};
+}
+
+Scored Score(const Scenario& scenario, const NamedPolicy& named, const Simulator::Options& base) {
+  Scored scored;
+  scored.name = named.name;
+  const PolicyTree& pt = named.policy_tree;
+  scored.exact = Evaluate(scenario, pt.tree, pt.policy).expected_reward;
+  Simulator::Options options = base;
+  ProgressBar bar(fmt::format("simulating {}", named.name));
+  options.progress = bar.Callback();
+  scored.summary = Simulator(scenario, pt.tree, pt.policy).Run(options);
+  scored.z = ZScore(scored.summary.mean, scored.exact, scored.summary.standard_error);
+  return scored;
+}
+
+void Plot(const std::string& path, const Scenario& scenario, const std::vector<const Scored*>& rows) {
+  std::vector<ConvergenceSeries> series;
+  for (const Scored* row : rows) {
+    ConvergenceSeries one;
+    one.label = row->name;
+    one.exact = row->exact;
+    if (std::isfinite(row->summary.standard_deviation)) one.standard_deviation = row->summary.standard_deviation;
+    for (const auto& point : row->summary.running_average) one.points.push_back({point.trial, point.mean});
+    series.push_back(std::move(one));
+  }
+  RenderOptions options;
+  options.title = fmt::format("{}: Monte Carlo convergence", scenario.name.empty() ? "scenario" : scenario.name);
+  RenderConvergence(series, options, path);
+}
+
+Simulator::Options WithRunningAverage(const SimulationArguments& args) {
+  if (!args.plot.empty()) ImageFormatFromPath(args.plot);
+  Simulator::Options options = args.options;
+  if ((!args.running_average.empty() || !args.plot.empty()) && options.running_average_points == 0) {
+    options.running_average_points = 100;
+  }
+  return options;
+}
+
+nlohmann::json Number(double value) {
+  return std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(nullptr);
+}
+
+std::string Text(double value, int decimals) {
+  return std::isnan(value) ? std::string("undefined") : fmt::format("{:.{}f}", value, decimals);
+}
+
+void AddSimulationOptions(CLI::App* command, SimulationArguments& args) {
+  command->add_option("file", args.file, "scenario YAML file")->required();
+  command->add_option("--trials", args.options.trials, "independent trials")
+      ->capture_default_str()
+      ->transform(WholeNumber())
+      ->check(CLI::Range(std::int64_t{1}, Simulator::kMaxTrials));
+  command->add_option("--seed", args.options.seed,
+                      "random seed: the same seed gives the same numbers on any thread count")
+      ->capture_default_str();
+  command->add_option("--threads", args.options.threads, "worker threads (0: all hardware threads)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1024));
+  command->add_flag("--json", args.json, "print JSON on stdout");
+  command->add_option("--plot", args.plot,
+                      "draw the running average against the trials (thesis Figs. 6, 8, 10) to an "
+                      ".svg, .png or .pdf file");
+}
+
+}  // namespace hedge::cli
