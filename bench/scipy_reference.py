@@ -1,9 +1,9 @@
 #!/usr/bin/python3
-"""SciPy SLSQP reference for hedge's two-robot problem (MODEL.md).
+"""SciPy SLSQP reference for hedge's two-robot problem (docs/model.md).
 
 The "researcher's alternative": every waypoint of the both-alive chain is a
 variable, the speed limits are SLSQP inequality constraints, and the objective
-is MODEL.md's exact expected counted reward, discrete choices (lone survivor's
+is docs/model.md's exact expected counted reward, discrete choices (lone survivor's
 destination, final assignment) taken as a max inside the objective.  That max,
 and the report rule's jump at every checkpoint, make the objective nonsmooth
 and discontinuous: SLSQP is used on it as is, with the analytic gradient of
@@ -78,7 +78,7 @@ def failure_rate(robot):
 
 
 class TwoRobotProblem:
-    """MODEL.md's expected reward as a function of the both-alive waypoints.
+    """docs/model.md's expected reward as a function of the both-alive waypoints.
 
     Variables z, shape (2, k, 2): z[i, j - 1] is robot i's position at tau_j
     while both robots are alive (tau_0 = 0 is the start, not a variable).

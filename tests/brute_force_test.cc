@@ -1,6 +1,6 @@
-// Independent brute-force check of the planner on two-robot scenarios (MODEL.md).
+// Independent brute-force check of the planner on two-robot scenarios (docs/model.md).
 //
-// The reference value here is derived from MODEL.md alone; nothing of hedge's evaluator or
+// The reference value here is derived from docs/model.md alone; nothing of hedge's evaluator or
 // planner internals is used for it. From hedge we take only the scenario types and loader, and
 // the planner's result (expected reward and waypoints).
 //

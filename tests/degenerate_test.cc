@@ -1,6 +1,6 @@
 // Degenerate but valid inputs (issue 7): every plan is drivable, finite, fast, and matches a
 // value derived here independently of the planner and the evaluator: a closed form from
-// MODEL.md (the derivation is next to each case), or a brute-force search written in this file.
+// docs/model.md (the derivation is next to each case), or a brute-force search written in this file.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -146,7 +146,7 @@ double SingleDestinationValue(const Scenario& s) {
   return value;
 }
 
-// A lone robot from time 0 (MODEL.md "Lone survivor"): it drives straight to the destination
+// A lone robot from time 0 (docs/model.md "Lone survivor"): it drives straight to the destination
 // with the largest P(alive at its report) * (M - c T); it reports at the first checkpoint at
 // or after T, or at tau_k when T > tau_k (no report risk when k = 0).
 double LoneRobotValue(const Scenario& s) {
@@ -206,7 +206,7 @@ double MaxOverDisc(const std::vector<std::pair<Vector2d, double>>& terms, const 
   return best_value;
 }
 
-// The exact plan value for two robots and one checkpoint, by enumerating MODEL.md's discrete
+// The exact plan value for two robots and one checkpoint, by enumerating docs/model.md's discrete
 // choices and searching the waypoints. At time 0 each robot either gets a waypoint in its
 // reach disc or is sent to finish at a destination it reaches by tau_1 (counted iff it
 // survives to tau_1, p_i = exp(-lambda_i tau_1)). At tau_1 = tau_k: both alive take the best

@@ -1,6 +1,6 @@
-// Independent check of the planner for three and more robots, and for m != n (MODEL.md).
+// Independent check of the planner for three and more robots, and for m != n (docs/model.md).
 //
-// The reference here is derived from MODEL.md alone: nothing of hedge's evaluator or planner
+// The reference here is derived from docs/model.md alone: nothing of hedge's evaluator or planner
 // internals is used for it. From hedge we take only the scenario types and loader, and the
 // planner's result (expected reward, tree shape and waypoints).
 //

@@ -340,9 +340,9 @@ TEST_CASE("Shipped scenarios: the plan's exact expected reward is at least every
   }
 }
 
-TEST_CASE("Random scenarios: the simulator agrees with Evaluate under explicit and MODEL.md leaf rules") {
+TEST_CASE("Random scenarios: the simulator agrees with Evaluate under explicit and docs/model.md leaf rules") {
   // Baselines give policies with finish orders without planning; without their routes the
-  // leaves follow MODEL.md's rules (lone survivor, final assignment) in both implementations.
+  // leaves follow docs/model.md's rules (lone survivor, final assignment) in both implementations.
   std::mt19937 rng(20240601);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   for (int iteration = 0; iteration < 12; ++iteration) {

@@ -1,5 +1,5 @@
 // Helpers shared by the tests: the shipped scenarios, a brute-force reference assignment, and
-// one-line edits of scenario text. Written from MODEL.md, independent of the library's code.
+// one-line edits of scenario text. Written from docs/model.md, independent of the library's code.
 #pragma once
 
 #include <algorithm>

@@ -1,4 +1,4 @@
-// The thesis' own numbers and figures (MODEL.md "Special cases"), on the shipped scenarios.
+// The thesis' own numbers and figures (docs/model.md "Cases with known answers"), on the shipped scenarios.
 #include <algorithm>
 #include <cmath>
 #include <functional>

@@ -1,4 +1,4 @@
-// Rectangular linear sum assignment on real-valued rewards (MODEL.md "Final assignment").
+// Rectangular linear sum assignment on real-valued rewards (docs/model.md "Final assignment").
 #pragma once
 
 #include <vector>

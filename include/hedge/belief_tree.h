@@ -1,4 +1,4 @@
-// BeliefTree: the knowledge states of MODEL.md ("The belief tree"), built once from a scenario.
+// BeliefTree: the knowledge states of docs/model.md ("The belief tree"), built once from a scenario.
 // Pure data: no optimisation happens here.
 #pragma once
 
@@ -30,7 +30,7 @@ constexpr Set FullSet(int count) {
 }
 
 // At a decision node: `robot` drives straight to `destination` and finishes there on arrival,
-// before the next checkpoint (MODEL.md "Motion and decisions").
+// before the next checkpoint (docs/model.md "How the robots move and decide").
 struct FinishOrder {
   int robot = -1;
   int destination = -1;

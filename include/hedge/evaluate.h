@@ -1,4 +1,4 @@
-// Exact expected reward of a policy by backward induction over the belief tree (MODEL.md
+// Exact expected reward of a policy by backward induction over the belief tree (docs/model.md
 // "Reward"), its gradient, and the per-outcome breakdown.
 #pragma once
 

@@ -19,7 +19,7 @@ struct Policy {
   // waypoints[decision_index * num_robots + robot]: where the robot is at the next checkpoint
   // in that knowledge state. Entries of robots not alive at the node are unused.
   std::vector<Eigen::Vector2d> waypoints;
-  // Optional, for baselines that do not follow MODEL.md's leaf rules: routes[outcome *
+  // Optional, for baselines that do not follow docs/model.md's leaf rules: routes[outcome *
   // num_robots + robot] is the destination the robot drives to at that outcome (the index into
   // tree.outcome_nodes()), or -1 for none; each must be open there and distinct. Empty: the
   // lone survivor takes its best destination and the survivors the optimal assignment.

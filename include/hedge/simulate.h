@@ -1,4 +1,4 @@
-// Simulator: Monte Carlo execution of a policy exactly as the robots would drive it (MODEL.md),
+// Simulator: Monte Carlo execution of a policy exactly as the robots would drive it (docs/model.md),
 // the independent check of Evaluate. It never calls the evaluator: it draws failure times,
 // walks the belief tree along the knowledge states the robots actually reach, and totals the
 // counted reward.

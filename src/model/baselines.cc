@@ -208,7 +208,7 @@ PolicyTree FixedPolicy(const Scenario& scenario, const BeliefTree::Options& opti
           }
         }
         // At the final assignment every robot that can complete a task completes one
-        // (MODEL.md), so the robots without a destination of their own share what is left;
+        // (docs/model.md), so the robots without a destination of their own share what is left;
         // before it they wait where they are.
         if (node.kind == NodeKind::kFinal) {
           AssignReactively(scenario, node.checkpoint, unassigned, left, positions, target);
