@@ -6,6 +6,9 @@ expect 0 "Expected reward: 0.6598" -- "$HEDGE" plan "$SCENARIOS/thesis_exp1.yaml
 expect 0 "22.61%" -- "$HEDGE" plan "$SCENARIOS/thesis_exp3.yaml"
 expect 0 '"expected_reward"' -- "$HEDGE" plan "$SCENARIOS/thesis_fig14.yaml" --json
 expect 0 "4 decision nodes" -- "$HEDGE" plan "$SCENARIOS/thesis_fig14.yaml" --dry-run
+# --max-seconds 0 means no limit (the project's convention for budgets); a negative budget is a usage error.
+expect 0 "Expected reward: 0.6598" -- "$HEDGE" plan "$SCENARIOS/thesis_exp1.yaml" --max-seconds 0
+expect 2 "max-seconds" -- "$HEDGE" plan "$SCENARIOS/thesis_exp1.yaml" --max-seconds -1
 
 # The JSON on stdout parses and stderr stays out of it.
 "$HEDGE" plan "$SCENARIOS/thesis_exp1.yaml" --json >"$tmp/plan.json" 2>/dev/null

@@ -296,9 +296,9 @@ Command AddPlanCommand(CLI::App& app) {
       ->transform(WholeNumber())
       ->check(CLI::PositiveNumber);
   plan->add_option("--max-seconds", args->options.max_solve_seconds,
-                   "stop searching after this many seconds and print the best plan found")
+                   "stop searching after this many seconds and print the best plan found (0: no limit)")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::NonNegativeNumber);
   plan->add_option("--max-starts", args->options.max_starts, "starting assignments to try")
       ->capture_default_str()
       ->transform(WholeNumber())
