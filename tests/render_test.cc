@@ -16,6 +16,7 @@
 #include <random>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "analysis/preference_region.h"
@@ -537,6 +538,30 @@ TEST_CASE("RunSweep: a smooth stretch yields no jump, though its largest step is
   // Across the jump, a range of the same length finds it.
   spec.range = {0.4, 1.0, 13};
   CHECK(hedge::RunSweep(scenario, spec).jumps.size() == 1);
+}
+
+TEST_CASE("RunSweep: progress counts every plan, the scan's and each bisection's") {
+  const hedge::Scenario scenario =
+      hedge::LoadScenarioFile((fs::path(HEDGE_SCENARIO_DIR) / "thesis_exp1.yaml").string());
+  hedge::SweepSpec spec;
+  spec.target = "r2";
+  spec.range = {0.4, 1.0, 7};
+  std::vector<std::pair<std::int64_t, std::int64_t>> calls;
+  const hedge::SweepResult sweep =
+      hedge::RunSweep(scenario, spec, {}, [&](std::int64_t done, std::int64_t total) {
+        calls.emplace_back(done, total);
+        return true;
+      });
+  // One call per plan: 7 scan points, then jump_bisections plans per bisected step (none ends
+  // early here: every point has a first waypoint).
+  const std::int64_t plans = 7 + std::int64_t{sweep.bisected_steps} * spec.jump_bisections;
+  REQUIRE(static_cast<std::int64_t>(calls.size()) == plans);
+  for (std::size_t c = 0; c < calls.size(); ++c) {
+    CHECK(calls[c].first == static_cast<std::int64_t>(c) + 1);
+    CHECK(calls[c].first <= calls[c].second);
+  }
+  CHECK(calls[6].second == 7);  // during the scan the total is the scan's
+  CHECK(calls.back() == std::make_pair(plans, plans));
 }
 
 TEST_CASE("RunSweep: a checkpoint time is swept as if each value were in the file") {

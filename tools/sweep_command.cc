@@ -14,6 +14,7 @@
 
 #include "cli_common.h"
 #include "figure_arguments.h"
+#include "progress_bar.h"
 #include "hedge/planner.h"
 #include "hedge/render/render.h"
 #include "hedge/sweep.h"
@@ -149,7 +150,11 @@ int RunSweep(const SweepArguments& args) {
   const SweepSpec spec = SpecFrom(args);
   if (!args.output.empty()) ImageFormatFromPath(args.output);
   const Scenario scenario = LoadScenarioFile(args.file);
-  const SweepResult sweep = RunSweep(scenario, spec, args.figure.planner);
+  SweepResult sweep;
+  {
+    ProgressBar bar("sweeping", "plans");  // on a terminal, once the sweep has taken a second
+    sweep = RunSweep(scenario, spec, args.figure.planner, bar.Callback());
+  }
   if (!args.csv.empty()) WriteFileAtomically(args.csv, ToCsv(sweep));
   if (!args.output.empty()) RenderSweep(sweep, args.figure.Options(), args.output);
   if (args.json) {

@@ -4,6 +4,8 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
+#include <functional>
 #include <limits>
 #include <optional>
 #include <string>
@@ -105,10 +107,16 @@ struct SweepResult {
 // SweepSpec::min_survival says). Throws std::invalid_argument if the spec is invalid.
 Scenario ApplySweepValue(const Scenario& scenario, const SweepSpec& spec, double value);
 
-// Plans the scenario at every value of spec.range, then bisects every suspicious step. Throws std::invalid_argument with every
-// problem of the spec (one per line), and whatever Planner::Solve throws.
+// Called after every plan with (plans done, plans planned): the scan's N, then also each
+// suspicious step's bisections once the scan shows how many (early ends of a bisection are
+// counted when it ends). For a progress bar; the return value is ignored.
+using SweepProgress = std::function<bool(std::int64_t done, std::int64_t total)>;
+
+// Plans the scenario at every value of spec.range, then bisects every suspicious step. Throws
+// std::invalid_argument with every problem of the spec (one per line), and whatever
+// Planner::Solve throws.
 SweepResult RunSweep(const Scenario& scenario, const SweepSpec& spec,
-                     const Planner::Options& options = {});
+                     const Planner::Options& options = {}, const SweepProgress& progress = {});
 
 // "parameter,expected_reward,waypoint_x,waypoint_y" and one row per point (full precision,
 // "nan" for a missing waypoint).

@@ -309,7 +309,7 @@ Scenario ApplySweepValue(const Scenario& scenario, const SweepSpec& spec, double
 }
 
 SweepResult RunSweep(const Scenario& scenario, const SweepSpec& spec,
-                     const Planner::Options& options) {
+                     const Planner::Options& options, const SweepProgress& progress) {
   ThrowUnlessValid(scenario, spec);
   SweepResult result;
   result.scenario = scenario;
@@ -319,23 +319,31 @@ SweepResult RunSweep(const Scenario& scenario, const SweepSpec& spec,
                                                                   : FindDestination(scenario, spec.target);
   result.watched = WatchedRobot(scenario, spec);
   const Planner planner(options);
+  const std::vector<double> values = spec.range.Values();
+  std::int64_t done = 0, total = static_cast<std::int64_t>(values.size());
   auto plan_at = [&](double value) {
     const Plan plan = planner.Solve(ApplySweepValue(scenario, spec, value));
+    if (progress) progress(++done, total);
     SweepPoint point;
     point.parameter = value;
     point.expected_reward = plan.evaluation.expected_reward;
     point.first_waypoint = FirstWaypoint(plan, result.watched);
     return point;
   };
-  for (double value : spec.range.Values()) result.points.push_back(plan_at(value));
+  for (double value : values) result.points.push_back(plan_at(value));
 
   if (spec.jump_bisections > 0) {
-    for (int i : SuspiciousSteps(result.points, spec.spike_factor)) {
+    const std::vector<int> suspicious = SuspiciousSteps(result.points, spec.spike_factor);
+    total += static_cast<std::int64_t>(suspicious.size()) * spec.jump_bisections;
+    for (int i : suspicious) {
       ++result.bisected_steps;
+      const std::int64_t bisection_end = done + spec.jump_bisections;
       if (std::optional<SweepJump> jump =
               Bisect(result.points[i], result.points[i + 1], spec.jump_bisections, plan_at)) {
         result.jumps.push_back(*jump);
       }
+      // A bisection that ended early (a missing waypoint) no longer counts toward the total.
+      total -= bisection_end - done;
     }
   }
   return result;
