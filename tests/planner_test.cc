@@ -452,6 +452,32 @@ TEST_CASE("Planner: the bounded lone-survivor search reaches the exhaustive plan
                       samples, max_k, worst, worst_case, better, bounded_seconds, exhaustive_seconds));
 }
 
+// Issue 12's other cost: the finish-order search ran from every start (each trial alternating
+// the whole tree) and cost up to 2.7 s at k = 40. It now runs from the best few distinct
+// plans, with looser trial solves; the plans must stay those of the search from every start.
+TEST_CASE("Planner: the finish-order search from the best starts reaches the every-start plans") {
+  const int samples = EnvironmentCount("HEDGE_FINISH_SAMPLES", 16);
+  std::mt19937 rng(1515);
+  hedge::Planner::Options every;
+  every.max_finish_search_starts = 1000;
+  int fewer_solves = 0;
+  for (int t = 0; t < samples; ++t) {
+    const int k = 1 + static_cast<int>(rng() % 8);
+    const hedge::Scenario s = RandomTwoRobots(rng, k, /*reachable=*/true);
+    CAPTURE(t);
+    CAPTURE(k);
+    const hedge::Plan best = hedge::Planner().Solve(s);
+    const hedge::Plan all = hedge::Planner(every).Solve(s);
+    const double scale = std::max(1.0, std::abs(all.evaluation.expected_reward));
+    CHECK(best.evaluation.expected_reward >= all.evaluation.expected_reward - 1e-9 * scale);
+    fewer_solves += best.summary.num_continuous_solves < all.summary.num_continuous_solves;
+  }
+  // Not vacuous: on some samples (those with more starts than the search runs from, i.e. three
+  // or four destinations) the two searches differ.
+  CHECK(fewer_solves > 0);
+  MESSAGE(fmt::format("{} of {} samples took fewer solves", fewer_solves, samples));
+}
+
 // A cliff shows as a count long before it shows as a time: at k = 12 the exhaustive search
 // solved 49,152 continuous problems (2^12 per robot and round of each start). The bounded
 // search costs m + J m (m - 1) + 2 L (m - 1) = 2 + 24 + 24 solves per robot and round, once;

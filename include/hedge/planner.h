@@ -47,6 +47,9 @@ class Planner {
     // Passes of the local search over finish orders (who finishes where before the last
     // checkpoint); only run when some robot can reach a destination by then.
     int max_finish_passes = 20;
+    // The finish-order search runs from the best this many starts with distinct discrete
+    // choices (after their alternation); 0 turns it off.
+    int max_finish_search_starts = 3;
     // Passes of the subtree search (re-plan one knowledge state's subtree from fresh starts,
     // keep improvements), and the assignments tried per subtree, best straight-line value
     // first. 0 passes plans from the root's starts only.

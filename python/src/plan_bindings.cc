@@ -161,6 +161,7 @@ py::dict PlannerOptionsDict(const Planner::Options& o) {
   d["max_starts"] = o.max_starts;
   d["max_alternations"] = o.max_alternations;
   d["max_finish_passes"] = o.max_finish_passes;
+  d["max_finish_search_starts"] = o.max_finish_search_starts;
   d["max_subtree_passes"] = o.max_subtree_passes;
   d["max_subtree_starts"] = o.max_subtree_starts;
   d["max_subtree_search_nodes"] = o.max_subtree_search_nodes;
@@ -226,6 +227,7 @@ Planner::Options PlannerOptionsFrom(const py::dict& kwargs) {
       {"max_starts", [&](py::handle v) { o.max_starts = v.cast<int>(); }},
       {"max_alternations", [&](py::handle v) { o.max_alternations = v.cast<int>(); }},
       {"max_finish_passes", [&](py::handle v) { o.max_finish_passes = v.cast<int>(); }},
+      {"max_finish_search_starts", [&](py::handle v) { o.max_finish_search_starts = v.cast<int>(); }},
       {"max_subtree_passes", [&](py::handle v) { o.max_subtree_passes = v.cast<int>(); }},
       {"max_subtree_starts", [&](py::handle v) { o.max_subtree_starts = v.cast<int>(); }},
       {"max_subtree_search_nodes", [&](py::handle v) { o.max_subtree_search_nodes = v.cast<int>(); }},

@@ -293,9 +293,13 @@ double Alternate(const Scenario& scenario, const Planner::Options& options,
     ++*rounds;
     Policy before = *policy;
     const int unconverged_before = stats->unconverged;
+    const std::vector<int> derived = choices.destination;
     for (int i = 0; i < n; ++i) {
       ImproveRobot(scenario, tree, options, i, scope, &choices, policy, stats, search_lone);
     }
+    // The lone search costs hundreds of solves a round; once it keeps every choice the
+    // round derived, the later rounds' small moves are what plain alternation re-derives.
+    if (search_lone && choices.destination == derived) search_lone = false;
     // The problems this round solved: the choices as used (enumeration may have changed them)
     // and the report chances at the positions each robot's solve started from.
     const Choices used = choices;

@@ -94,7 +94,42 @@ struct StartResult {
   SolveStats stats;
 };
 
-// Alternates every start (then searches its finish orders). Starts are independent: each
+// The discrete choices of a plan: its leaves' destinations and its finish orders. Two starts
+// that reach the same key hold the same plan (the continuous part is concave).
+std::vector<int> DiscreteKey(const Scenario& scenario, const PolicyTree& pt) {
+  std::vector<int> key = ChoicesOf(scenario, pt.tree, pt.policy);
+  for (const auto& [state, orders] : OrdersOf(pt.tree)) {
+    key.push_back(-1);
+    for (RobotSet alive : state) key.push_back(static_cast<int>(alive));
+    for (const FinishOrder& order : orders) {
+      key.push_back(order.robot);
+      key.push_back(order.destination);
+    }
+  }
+  return key;
+}
+
+// Indices of the best `count` starts with distinct discrete choices, best first (ties: lower
+// index first, so the result does not depend on the threads).
+std::vector<int> BestDistinct(const Scenario& scenario, const std::vector<PolicyTree>& trees,
+                              const std::vector<StartResult>& results, int count) {
+  std::vector<int> order(trees.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int b) { return results[a].value > results[b].value; });
+  std::vector<std::vector<int>> seen;
+  std::vector<int> best;
+  for (int s : order) {
+    if (static_cast<int>(best.size()) == count || !std::isfinite(results[s].value)) break;
+    std::vector<int> key = DiscreteKey(scenario, trees[s]);
+    if (std::find(seen.begin(), seen.end(), key) != seen.end()) continue;
+    seen.push_back(std::move(key));
+    best.push_back(s);
+  }
+  return best;
+}
+
+// Alternates every start, then searches the finish orders of the best few. Starts are independent: each
 // thread takes every num_threads-th one and writes only its own slots, so the result does not
 // depend on the number of threads.
 std::vector<StartResult> RunStarts(const Planner::Options& options, const Scenario& scenario,
@@ -106,13 +141,23 @@ std::vector<StartResult> RunStarts(const Planner::Options& options, const Scenar
   refine.max_enumerated_choices = 1;
   std::vector<StartResult> results(starts->trees.size());
   for (StartResult& r : results) r.stats.stop = stop;
-  ParallelFor(static_cast<int>(results.size()), ThreadCount(options.num_threads), [&](int s) {
+  const int threads = ThreadCount(options.num_threads);
+  ParallelFor(static_cast<int>(results.size()), threads, [&](int s) {
     StartResult& r = results[s];
     if (s > 0 && r.stats.OutOfTime()) return;  // start 0 still gets its value
     PolicyTree& pt = starts->trees[s];
     r.value = Alternate(scenario, starts->coarse ? refine : options, starts->Held(s), pt.tree,
                         &pt.policy, &r.stats, &r.rounds, &r.converged, ScopeOf(pt.tree, 0));
-    if (finishes) r.value = SearchFinishOrders(scenario, options, &pt, r.value, &r.stats, &r.rounds);
+  });
+  if (!finishes || options.max_finish_search_starts == 0) return results;
+  // Each finish-order trial alternates the whole tree, so the search ran in every start cost
+  // (starts x decision nodes x robots x destinations) alternations, most of them repeating
+  // the search from starts that had converged to the same plan: it runs from the best few
+  // distinct plans only.
+  const std::vector<int> best = BestDistinct(scenario, starts->trees, results, options.max_finish_search_starts);
+  ParallelFor(static_cast<int>(best.size()), threads, [&](int b) {
+    StartResult& r = results[best[b]];
+    r.value = SearchFinishOrders(scenario, options, &starts->trees[best[b]], r.value, &r.stats, &r.rounds);
   });
   return results;
 }
@@ -299,6 +344,9 @@ bool Planner::Options::IsValid(std::string* why) const {
   if (max_finish_passes < 0) {
     return fail(fmt::format("max_finish_passes = {}: must be >= 0", max_finish_passes));
   }
+  if (max_finish_search_starts < 0) {
+    return fail(fmt::format("max_finish_search_starts = {}: must be >= 0", max_finish_search_starts));
+  }
   if (!(max_solve_seconds >= 0.0)) {
     return fail(fmt::format("max_solve_seconds = {}: must be >= 0 (0 = no limit)", max_solve_seconds));
   }
@@ -354,7 +402,7 @@ std::string Planner::Summary::FullReport() const {
       "  max starts           {}\n"
       "  max alternations     {}\n"
       "  enumerated choices   {} (lone search up to {} outcomes)\n"
-      "  finish passes        {}\n"
+      "  finish passes        {} (from the best {} starts)\n"
       "  subtree passes       {} ({} starts, trees up to {} decision nodes)\n"
       "  coarse-to-fine above {} checkpoints\n"
       "  max solve seconds    {}{}\n"
@@ -363,7 +411,8 @@ std::string Planner::Summary::FullReport() const {
       ToString(termination), message, expected_reward, num_decision_nodes, num_waypoints,
       num_starts, num_alternations, num_continuous_solves, num_unconverged_solves, iterations,
       tree_seconds, solve_seconds, total_seconds, options.max_starts, options.max_alternations,
-      options.max_enumerated_choices, options.max_lone_search_outcomes, options.max_finish_passes, options.max_subtree_passes,
+      options.max_enumerated_choices, options.max_lone_search_outcomes, options.max_finish_passes,
+      options.max_finish_search_starts, options.max_subtree_passes,
       options.max_subtree_starts, options.max_subtree_search_nodes,
       options.coarse_to_fine_checkpoints, options.max_solve_seconds,
       options.max_solve_seconds == 0.0 ? " (no limit)" : "", options.num_threads,
