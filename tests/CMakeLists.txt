@@ -23,6 +23,7 @@ set(HEDGE_TESTS
   validation_test
   stop_condition_test
   schedule_test
+  plan_values_test
 )
 foreach(name IN LISTS HEDGE_TESTS)
   add_executable(${name} ${name}.cc)
@@ -32,6 +33,8 @@ foreach(name IN LISTS HEDGE_TESTS)
   target_compile_definitions(${name} PRIVATE HEDGE_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
   add_test(NAME ${name} COMMAND ${name})
 endforeach()
+# plan_values_test reads tests/data/plan_sample/ and the shipped scenarios by path.
+target_compile_definitions(plan_values_test PRIVATE HEDGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # leaf_rules_test checks the private leaf rules (src/model/leaf_rules.h) against tests/oracles/.
 target_include_directories(leaf_rules_test PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
 # planner_internals_test reaches the planner's private headers ("planner/disc_map.h").
