@@ -20,6 +20,8 @@
 #include <vector>
 
 #include "analysis/preference_region.h"
+#include "hedge/baselines.h"
+#include "hedge/evaluate.h"
 #include "hedge/io/scenario_file.h"
 #include "render/canvas.h"
 #include "render/figures.h"
@@ -63,6 +65,28 @@ const hedge::Plan& PlanFor(const fs::path& path) {
              .first;
   }
   return it->second;
+}
+
+// `file`'s mission with `k` evenly spaced checkpoints ending at its last one.
+hedge::Scenario WithCheckpoints(std::string_view file, int k) {
+  hedge::Scenario scenario =
+      hedge::LoadScenarioFile((fs::path(HEDGE_SCENARIO_DIR) / file).string());
+  const double last = scenario.checkpoints.back();
+  scenario.checkpoints.clear();
+  for (int j = 1; j <= k; ++j) scenario.checkpoints.push_back(last * j / k);
+  return scenario;
+}
+
+// A plan of `scenario` under a baseline, as the figure would draw it: large trees are drawn
+// the same way whoever chose the waypoints, and the baseline needs no search.
+hedge::Plan BaselinePlan(const hedge::Scenario& scenario) {
+  hedge::PolicyTree chosen = hedge::ReactivePolicy(scenario);
+  hedge::Plan plan;
+  plan.scenario = scenario;
+  plan.evaluation = hedge::Evaluate(scenario, chosen.tree, chosen.policy);
+  plan.tree = std::move(chosen.tree);
+  plan.policy = std::move(chosen.policy);
+  return plan;
 }
 
 hedge::Plan ThesisPlan(std::string_view file) {
@@ -790,6 +814,70 @@ TEST_CASE("RenderPlan: at 480 x 360 nothing is drawn beyond the surface, for eve
   std::string why;
   CHECK_FALSE(column.IsValid(&why));
   CHECK(why.find("width = 200") != std::string::npos);
+}
+
+TEST_CASE("RenderPlan: the labels as placed never overlap and stay on the map, even at k = 64") {
+  struct Case {
+    std::string name;
+    hedge::Plan plan;
+  };
+  std::vector<Case> cases;
+  cases.push_back({"thesis_fig14 at k = 64, planned",
+                   hedge::Planner().Solve(WithCheckpoints("thesis_fig14.yaml", 64))});
+  cases.push_back({"three_robots at k = 64", BaselinePlan(WithCheckpoints("three_robots.yaml", 64))});
+  cases.push_back({"three_robots, planned", PlanFor(fs::path(HEDGE_SCENARIO_DIR) / "three_robots.yaml")});
+  cases.push_back({"experiment 2 (shared start)", ThesisPlan("thesis_exp2.yaml")});
+  for (const Case& c : cases) {
+    const hedge::Scenario& s = c.plan.scenario;
+    for (const auto [width, height] : {std::pair{480, 360}, std::pair{900, 700}}) {
+      for (int every : {0, 1, 4}) {
+        CAPTURE(c.name);
+        CAPTURE(width);
+        CAPTURE(every);
+        hedge::RenderOptions options;
+        options.width = width;
+        options.height = height;
+        options.label_every = every;
+        const auto canvas = hedge::internal::Canvas::Recording(width, height);
+        const hedge::internal::PlanLabels placed =
+            hedge::internal::PlacePlanLabels(*canvas, c.plan, options);
+        const hedge::internal::Rect& map = placed.map;
+        CHECK(map.x >= 0);
+        CHECK(map.y >= 0);
+        CHECK(map.right() <= width);
+        CHECK(map.bottom() <= height);
+        int names = 0;
+        int waypoint_labels = 0;
+        int route_labels = 0;
+        for (std::size_t a = 0; a < placed.labels.size(); ++a) {
+          const hedge::internal::PlacedLabel& label = placed.labels[a];
+          CAPTURE(label.text);
+          // Inside the map, which the figure clips its labels to.
+          CHECK(label.box.w > 0);
+          CHECK(label.box.x >= map.x);
+          CHECK(label.box.y >= map.y);
+          CHECK(label.box.right() <= map.right());
+          CHECK(label.box.bottom() <= map.bottom());
+          for (std::size_t b = a + 1; b < placed.labels.size(); ++b) {
+            CAPTURE(placed.labels[b].text);
+            CHECK_FALSE(label.box.Overlaps(placed.labels[b].box));
+          }
+          if (label.frame) {
+            ++route_labels;
+          } else if (label.text.size() >= 2 && label.text[0] == 'P' &&
+                     std::isdigit(static_cast<unsigned char>(label.text[1]))) {
+            ++waypoint_labels;
+          } else {
+            ++names;
+          }
+        }
+        // Not by leaving labels out: every name, a route's chance and waypoints are written.
+        CHECK(names == s.num_robots() + s.num_destinations());
+        CHECK(route_labels >= 1);
+        CHECK(waypoint_labels >= s.num_robots());
+      }
+    }
+  }
 }
 
 TEST_CASE("RenderPlan: an empty title draws no title and no subtitle") {

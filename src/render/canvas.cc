@@ -520,9 +520,11 @@ std::optional<Rect> LabelPlacer::TryPlace(const std::vector<Rect>& candidates, c
   return *free;
 }
 
-Rect LabelPlacer::Place(const std::vector<Rect>& candidates, const Rect& bounds,
-                        const std::function<bool(const Rect&)>& acceptable) {
-  if (std::optional<Rect> free = TryPlace(candidates, bounds, acceptable)) return *free;
+std::optional<Rect> LabelPlacer::TryPlaceNear(const std::vector<Rect>& candidates,
+                                              const Rect& bounds,
+                                              const std::function<bool(const Rect&)>& acceptable) {
+  if (std::optional<Rect> free = TryPlace(candidates, bounds, acceptable)) return free;
+  if (candidates.empty()) return std::nullopt;
   // Nothing free nearby: the first candidate moved outward ring by ring, so that a label
   // rather sits a little off than on top of another.
   constexpr double kRing = 8.0;
@@ -538,6 +540,12 @@ Rect LabelPlacer::Place(const std::vector<Rect>& candidates, const Rect& bounds,
       }
     }
   }
+  return std::nullopt;
+}
+
+Rect LabelPlacer::Place(const std::vector<Rect>& candidates, const Rect& bounds,
+                        const std::function<bool(const Rect&)>& acceptable) {
+  if (std::optional<Rect> free = TryPlaceNear(candidates, bounds, acceptable)) return *free;
   const Rect* best = &candidates.front();
   double least = std::numeric_limits<double>::infinity();
   for (const Rect& candidate : candidates) {

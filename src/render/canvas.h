@@ -188,6 +188,10 @@ class LabelPlacer {
   // As Place, but gives up (and blocks nothing) when no candidate is free.
   std::optional<Rect> TryPlace(const std::vector<Rect>& candidates, const Rect& bounds,
                                const std::function<bool(const Rect&)>& acceptable = {});
+  // As Place, but gives up (and blocks nothing) rather than return a box that overlaps one
+  // already placed or leaves `bounds`: a label left out reads better than two on each other.
+  std::optional<Rect> TryPlaceNear(const std::vector<Rect>& candidates, const Rect& bounds,
+                                   const std::function<bool(const Rect&)>& acceptable = {});
 
  private:
   std::vector<Rect> taken_;

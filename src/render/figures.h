@@ -1,6 +1,8 @@
 // hedge::internal: the figures render.cc dispatches to, one source file each.
 #pragma once
 
+#include <optional>
+#include <string>
 #include <vector>
 
 #include "hedge/render/render.h"
@@ -9,6 +11,22 @@
 namespace hedge::internal {
 
 void DrawPlanFigure(const Canvas& canvas, const Plan& plan, const RenderOptions& options);
+
+// A label of the plan figure where it is drawn: `box` is the room the placer reserved (pixels
+// of the canvas), the text centred in it; route labels sit on a white box framed in `frame`.
+struct PlacedLabel {
+  std::string text;
+  Rect box;
+  Color color;
+  std::optional<Color> frame;
+};
+// The labels DrawPlanFigure draws on `canvas`, as it places them, and the map they are clipped
+// to (tests check that none overlaps another or is cut off).
+struct PlanLabels {
+  Rect map;
+  std::vector<PlacedLabel> labels;
+};
+PlanLabels PlacePlanLabels(const Canvas& canvas, const Plan& plan, const RenderOptions& options);
 void DrawSweepFigure(const Canvas& canvas, const SweepResult& sweep, const RenderOptions& options);
 // Throws std::invalid_argument for no series, or an empty or disordered one.
 void CheckSeries(const std::vector<ConvergenceSeries>& series);

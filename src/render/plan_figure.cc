@@ -219,7 +219,6 @@ struct PlanView {
   const Style& style;
   const Canvas& canvas;
   Axes axes;
-  LabelPlacer placer;
 
   const Scenario& s() const { return plan.scenario; }
   const BeliefTree& tree() const { return plan.tree; }
@@ -374,68 +373,6 @@ void DrawStart(const PlanView& v, int i, const Eigen::Vector2d& c) {
   cairo_stroke(cr);
 }
 
-// Robot starts and destinations with their names.
-void DrawStartsAndDestinations(PlanView& v) {
-  const Scenario& s = v.s();
-  const double half = v.style.destination_half;
-  for (int i = 0; i < s.num_robots(); ++i) {
-    const Eigen::Vector2d c = v.axes.ToScreen(s.robots[i].start);
-    DrawStart(v, i, c);
-    v.placer.Block(Rect{c.x() - 8, c.y() - 8, 16, 16});
-  }
-  for (int j = 0; j < s.num_destinations(); ++j) {
-    const Eigen::Vector2d c = v.Destination(j);
-    DrawDestinationMarker(v.canvas, v.style, c, half);
-    v.placer.Block(Rect{c.x() - 8, c.y() - 8, 16, 16});
-  }
-  for (int i = 0; i < s.num_robots(); ++i) {
-    const Eigen::Vector2d c = v.axes.ToScreen(s.robots[i].start);
-    const std::string& name = s.robots[i].name;
-    const Rect size = v.TextSize(name);
-    const Rect box = v.placer.Place(AroundPoint(c, size.w + 2, size.h, 8), v.axes.area);
-    v.canvas.DrawText(name, box.x + 1, box.y, v.style.label_font,
-                      RobotColor(i).Mix(v.style.ink, 0.35), HAlign::kLeft, VAlign::kTop, true);
-  }
-  for (int j = 0; j < s.num_destinations(); ++j) {
-    const Destination& d = s.destinations[j];
-    const Eigen::Vector2d c = v.Destination(j);
-    const std::string text = fmt::format("{}  M = {}", d.name, Trimmed(d.reward));
-    const Rect size = v.TextSize(text);
-    std::vector<Rect> candidates = {{c.x() - size.w / 2, c.y() + half + 4, size.w, size.h},
-                                    {c.x() - size.w / 2, c.y() - half - 4 - size.h, size.w, size.h}};
-    for (const Rect& r : AroundPoint(c, size.w, size.h, 10)) candidates.push_back(r);
-    const Rect box = v.placer.Place(candidates, v.axes.area);
-    v.canvas.DrawText(text, box.x, box.y, v.style.label_font, v.style.ink, HAlign::kLeft,
-                      VAlign::kTop, true);
-  }
-}
-
-// "P j" beside the waypoints of each robot's most probable branch (the thesis' P0, P1, ...).
-void DrawBranchLabels(PlanView& v, const std::vector<std::vector<int>>& branches) {
-  // Automatic: about this many labels per robot, so that large k does not pile them up.
-  constexpr std::size_t kAutomaticLabels = 8;
-  for (int i = 0; i < v.s().num_robots(); ++i) {
-    const std::size_t n = branches[i].size();
-    const std::size_t every = v.options.label_every > 0
-                                  ? static_cast<std::size_t>(v.options.label_every)
-                                  : std::max<std::size_t>(1, (n + kAutomaticLabels - 1) /
-                                                                 kAutomaticLabels);
-    for (std::size_t at = 0; at < n; ++at) {
-      const int id = branches[i][at];
-      if ((at % every != 0 && at + 1 != n) ||
-          v.tree().node(id).probability < v.options.min_probability) {
-        continue;
-      }
-      const Eigen::Vector2d c = v.Waypoint(id, i);
-      const std::string text = fmt::format("P{}", v.tree().node(id).checkpoint);
-      const Rect size = v.TextSize(text);
-      const Rect box = v.placer.Place(AroundPoint(c, size.w, size.h, 4), v.axes.area);
-      v.canvas.DrawText(text, box.x, box.y, v.style.label_font,
-                        RobotColor(i).Mix(v.style.ink, 0.35), HAlign::kLeft, VAlign::kTop, true);
-    }
-  }
-}
-
 // A completion probability to write on its route.
 struct RouteLabel {
   int robot;
@@ -463,89 +400,244 @@ std::vector<RouteLabel> RouteLabels(const PlanView& v, const std::vector<DrawnRo
   return labels;
 }
 
-void DrawRouteLabels(PlanView& v, const std::vector<DrawnRoute>& routes) {
-  const std::vector<RouteLabel> labels = RouteLabels(v, routes);
-  // Every line a label could be mistaken for: the routes and the waypoint segments.
-  std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> lines;
-  for (const RouteLabel& label : labels) lines.emplace_back(label.from, label.to);
-  for (int id : v.ShownNodes()) {
-    for (int i = 0; i < v.s().num_robots(); ++i) {
-      if (Contains(v.tree().node(id).alive, i)) lines.emplace_back(v.At(id, i), v.Waypoint(id, i));
+// Robot starts and destinations (their names are labels).
+void DrawStartsAndDestinations(const PlanView& v) {
+  const Scenario& s = v.s();
+  for (int i = 0; i < s.num_robots(); ++i) DrawStart(v, i, v.axes.ToScreen(s.robots[i].start));
+  for (int j = 0; j < s.num_destinations(); ++j) {
+    DrawDestinationMarker(v.canvas, v.style, v.Destination(j), v.style.destination_half);
+  }
+}
+
+// The labels' placer, with the markers of the starts and destinations blocked.
+LabelPlacer MarkerBlockingPlacer(const PlanView& v) {
+  LabelPlacer placer;
+  for (const Robot& robot : v.s().robots) {
+    const Eigen::Vector2d c = v.axes.ToScreen(robot.start);
+    placer.Block(Rect{c.x() - 8, c.y() - 8, 16, 16});
+  }
+  for (int j = 0; j < v.s().num_destinations(); ++j) {
+    const Eigen::Vector2d c = v.Destination(j);
+    placer.Block(Rect{c.x() - 8, c.y() - 8, 16, 16});
+  }
+  return placer;
+}
+
+// Places the labels of the plan figure: no label overlaps another or leaves the map (one that
+// finds no room is left out), in turn: the robots' and destinations' names, the three most
+// probable routes' completion probabilities, the waypoints' Pj, the other routes' (most
+// probable first).
+class PlanLabeller {
+ public:
+  PlanLabeller(const PlanView& v, const std::vector<DrawnRoute>& routes,
+               const std::vector<std::vector<int>>& branches)
+      : v_(v), placer_(MarkerBlockingPlacer(v)), routes_(RouteLabels(v, routes)) {
+    for (const RouteLabel& label : routes_) lines_.emplace_back(label.from, label.to);
+    for (int id : v.ShownNodes()) {
+      for (int i = 0; i < v.s().num_robots(); ++i) {
+        if (Contains(v.tree().node(id).alive, i)) lines_.emplace_back(v.At(id, i), v.Waypoint(id, i));
+      }
+    }
+    Names();
+    const std::size_t first = std::min(kRoutesFirst, Budget());
+    for (std::size_t k = 0; k < first; ++k) Route(k);
+    Branches(branches);
+    for (std::size_t k = first; k < Budget(); ++k) Route(k);
+  }
+
+  std::vector<PlacedLabel> Take() { return std::move(labels_); }
+
+ private:
+  // The most probable routes come before the waypoints, so that crowded figures keep them.
+  static constexpr std::size_t kRoutesFirst = 3;
+  // The few most probable routes may move off their route to find room.
+  static constexpr std::size_t kAlwaysLabelled = 8;
+  static constexpr std::size_t kMaxLinesChecked = 4000;  // beyond, placement would get slow
+
+  std::size_t Budget() const {
+    return std::min(routes_.size(), static_cast<std::size_t>(std::max(0, v_.options.max_route_labels)));
+  }
+
+  void Add(std::string text, const std::optional<Rect>& box, const Color& color,
+           std::optional<Color> frame = std::nullopt) {
+    if (box) labels_.push_back({std::move(text), *box, color, frame});
+  }
+
+  void Names() {
+    const Scenario& s = v_.s();
+    const double half = v_.style.destination_half;
+    for (int i = 0; i < s.num_robots(); ++i) {
+      const Eigen::Vector2d c = v_.axes.ToScreen(s.robots[i].start);
+      const std::string& name = s.robots[i].name;
+      const Rect size = v_.TextSize(name);
+      Add(name, placer_.TryPlaceNear(AroundPoint(c, size.w + 2, size.h, 8), v_.axes.area),
+          RobotColor(i).Mix(v_.style.ink, 0.35));
+    }
+    for (int j = 0; j < s.num_destinations(); ++j) {
+      const Destination& d = s.destinations[j];
+      const Eigen::Vector2d c = v_.Destination(j);
+      std::string text = fmt::format("{}  M = {}", d.name, Trimmed(d.reward));
+      const Rect size = v_.TextSize(text);
+      std::vector<Rect> candidates = {
+          {c.x() - size.w / 2, c.y() + half + 4, size.w, size.h},
+          {c.x() - size.w / 2, c.y() - half - 4 - size.h, size.w, size.h}};
+      for (const Rect& r : AroundPoint(c, size.w, size.h, 10)) candidates.push_back(r);
+      Add(std::move(text), placer_.TryPlaceNear(candidates, v_.axes.area), v_.style.ink);
     }
   }
-  // The few most probable labels are always written; past them, crowded ones are left out.
-  constexpr std::size_t kAlwaysLabelled = 8;
-  constexpr std::size_t kMaxLinesChecked = 4000;  // beyond, placement would get slow
-  for (std::size_t k = 0; k < labels.size(); ++k) {
-    if (static_cast<int>(k) >= v.options.max_route_labels) break;
-    const RouteLabel& label = labels[k];
-    const std::string text = Percent(label.probability);
-    // A label must sit nearer its own route than any other line, or it reads as theirs.
+
+  // "P j" beside the waypoints of each robot's most probable branch (the thesis' P0, P1, ...):
+  // every n-th and the last; robots take turns, each one's first and last before the others.
+  void Branches(const std::vector<std::vector<int>>& branches) {
+    // Automatic: about this many labels per robot, so that large k does not pile them up.
+    constexpr std::size_t kAutomaticLabels = 8;
+    std::vector<std::vector<int>> queues(v_.s().num_robots());
+    std::size_t longest = 0;
+    for (int i = 0; i < v_.s().num_robots(); ++i) {
+      const std::size_t n = branches[i].size();
+      const std::size_t every = v_.options.label_every > 0
+                                    ? static_cast<std::size_t>(v_.options.label_every)
+                                    : std::max<std::size_t>(1, (n + kAutomaticLabels - 1) /
+                                                                   kAutomaticLabels);
+      std::vector<int>& queue = queues[i];
+      for (std::size_t at = 0; at < n; ++at) {
+        const int id = branches[i][at];
+        if ((at % every == 0 || at + 1 == n) &&
+            v_.tree().node(id).probability >= v_.options.min_probability) {
+          queue.push_back(id);
+        }
+      }
+      if (queue.size() > 2) std::rotate(queue.begin() + 1, queue.end() - 1, queue.end());
+      longest = std::max(longest, queue.size());
+    }
+    for (std::size_t rank = 0; rank < longest; ++rank) {
+      for (int i = 0; i < v_.s().num_robots(); ++i) {
+        if (rank >= queues[i].size()) continue;
+        const int id = queues[i][rank];
+        const Eigen::Vector2d c = v_.Waypoint(id, i);
+        std::string text = fmt::format("P{}", v_.tree().node(id).checkpoint);
+        const Rect size = v_.TextSize(text);
+        Add(std::move(text), placer_.TryPlaceNear(AroundPoint(c, size.w, size.h, 4), v_.axes.area),
+            RobotColor(i).Mix(v_.style.ink, 0.35));
+      }
+    }
+  }
+
+  // Route k's completion probability, on its route, nearer it than any other line (or it reads
+  // as theirs); the most probable ones may move off their route to find room.
+  void Route(std::size_t k) {
+    const RouteLabel& label = routes_[k];
     auto unambiguous = [&](const Rect& box) {
-      if (lines.size() > kMaxLinesChecked) return true;
+      if (lines_.size() > kMaxLinesChecked) return true;
       const Eigen::Vector2d centre(box.x + box.w / 2, box.y + box.h / 2);
       const double own = DistanceToSegment(centre, label.from, label.to);
-      for (std::size_t other = 0; other < lines.size(); ++other) {
+      for (std::size_t other = 0; other < lines_.size(); ++other) {
         if (other != k &&
-            DistanceToSegment(centre, lines[other].first, lines[other].second) < own + 2) {
+            DistanceToSegment(centre, lines_[other].first, lines_[other].second) < own + 2) {
           return false;
         }
       }
       return true;
     };
-    const Rect size = v.TextSize(text);
+    std::string text = Percent(label.probability);
+    const Rect size = v_.TextSize(text);
     const std::vector<Rect> candidates = AlongSegment(label.from, label.to, size.w + 8, size.h + 3);
-    const std::optional<Rect> placed = k < kAlwaysLabelled
-                                           ? v.placer.Place(candidates, v.axes.area, unambiguous)
-                                           : v.placer.TryPlace(candidates, v.axes.area, unambiguous);
-    if (!placed) continue;
+    const std::optional<Rect> placed =
+        k < kAlwaysLabelled ? placer_.TryPlaceNear(candidates, v_.axes.area, unambiguous)
+                            : placer_.TryPlace(candidates, v_.axes.area, unambiguous);
     const Color color = RobotColor(label.robot);
-    v.canvas.DrawLabel(text, *placed, v.style.label_font, color.Mix(v.style.ink, 0.45),
-                       color.WithAlpha(0.8));
+    Add(std::move(text), placed, color.Mix(v_.style.ink, 0.45), color.WithAlpha(0.8));
+  }
+
+  const PlanView& v_;
+  LabelPlacer placer_;
+  std::vector<RouteLabel> routes_;
+  // Every line a route label could be mistaken for: the routes and the waypoint segments.
+  std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> lines_;
+  std::vector<PlacedLabel> labels_;
+};
+
+void DrawLabels(const PlanView& v, const std::vector<PlacedLabel>& labels) {
+  for (const PlacedLabel& label : labels) {
+    if (label.frame) {
+      v.canvas.DrawLabel(label.text, label.box, v.style.label_font, label.color, *label.frame);
+    } else {
+      v.canvas.DrawText(label.text, label.box.x + label.box.w / 2, label.box.y, v.style.label_font,
+                        label.color, HAlign::kCenter, VAlign::kTop, true);
+    }
   }
 }
 
-}  // namespace
+// Everything the map is laid out from: what is drawn, the legend, where the map goes.
+struct PlanScene {
+  std::vector<DrawnRoute> routes;
+  std::vector<std::vector<int>> branches;
+  bool shading = false;
+  std::vector<LegendEntry> legend;
+  MapLayout layout;
+  Axes axes;
+};
 
-void DrawPlanFigure(const Canvas& canvas, const Plan& plan, const RenderOptions& options) {
-  const Style style = FigureStyle(options);
+// `style` must outlive the scene (its legend draws with it).
+PlanScene LayOutPlan(const Canvas& canvas, const Plan& plan, const RenderOptions& options,
+                     const Style& style) {
   const Scenario& s = plan.scenario;
-  const std::vector<DrawnRoute> routes = MergedRoutes(plan, options.min_probability);
-  const std::vector<std::vector<int>> branches = MostProbableBranches(plan);
+  PlanScene scene;
+  scene.routes = MergedRoutes(plan, options.min_probability);
+  scene.branches = MostProbableBranches(plan);
   const auto [lo, hi] = PlanBounds(plan, options);
-  const bool shading = options.show_hyperbola && s.num_destinations() >= 2 && s.num_robots() > 0;
-  const bool has_branches = std::any_of(branches.begin(), branches.end(),
-                                        [](const std::vector<int>& b) { return !b.empty(); });
+  scene.shading = options.show_hyperbola && s.num_destinations() >= 2 && s.num_robots() > 0;
+  const bool has_branches =
+      std::any_of(scene.branches.begin(), scene.branches.end(),
+                  [](const std::vector<int>& b) { return !b.empty(); });
   // The full legend if it fits on the canvas, else the compact one, else as much of it as fits.
-  std::vector<LegendEntry> legend =
-      PlanLegend(plan, options, style, shading, has_branches, false);
+  std::vector<LegendEntry>& legend = scene.legend;
+  legend = PlanLegend(plan, options, style, scene.shading, has_branches, false);
   const Eigen::Vector2d extent = (hi - lo).cwiseMax(1e-9);
-  MapLayout layout = LayOutMapAndLegend(canvas, style, legend, extent);
+  MapLayout& layout = scene.layout;
+  layout = LayOutMapAndLegend(canvas, style, legend, extent);
   auto fits = [&] { return layout.legend.bottom() <= canvas.height() - 4.0; };
   if (!fits()) {
-    legend = PlanLegend(plan, options, style, shading, has_branches, true);
+    legend = PlanLegend(plan, options, style, scene.shading, has_branches, true);
     layout = LayOutMapAndLegend(canvas, style, legend, extent);
   }
   while (!fits() && legend.size() > 1) {
     legend.pop_back();
     layout = LayOutMapAndLegend(canvas, style, legend, extent);
   }
-  PlanView v{plan, options, style, canvas, EqualScaleAxes(layout.map, lo, hi), {}};
+  scene.axes = EqualScaleAxes(layout.map, lo, hi);
+  return scene;
+}
+
+}  // namespace
+
+PlanLabels PlacePlanLabels(const Canvas& canvas, const Plan& plan, const RenderOptions& options) {
+  const Style style = FigureStyle(options);
+  const PlanScene scene = LayOutPlan(canvas, plan, options, style);
+  const PlanView v{plan, options, style, canvas, scene.axes};
+  return {scene.layout.map, PlanLabeller(v, scene.routes, scene.branches).Take()};
+}
+
+void DrawPlanFigure(const Canvas& canvas, const Plan& plan, const RenderOptions& options) {
+  const Style style = FigureStyle(options);
+  const Scenario& s = plan.scenario;
+  const PlanScene scene = LayOutPlan(canvas, plan, options, style);
+  const PlanView v{plan, options, style, canvas, scene.axes};
+  const Rect& map = scene.layout.map;
   const std::vector<double> x_ticks = NiceTicks(v.axes.x_min, v.axes.x_max, 8);
   const std::vector<double> y_ticks = NiceTicks(v.axes.y_min, v.axes.y_max, 8);
 
-  if (shading) DrawPreferenceShading(canvas, style, v.axes, s);
+  if (scene.shading) DrawPreferenceShading(canvas, style, v.axes, s);
   DrawGrid(canvas, v.axes, x_ticks, y_ticks);
   cairo_t* cr = canvas.cr();
   cairo_save(cr);
-  cairo_rectangle(cr, layout.map.x, layout.map.y, layout.map.w, layout.map.h);
+  cairo_rectangle(cr, map.x, map.y, map.w, map.h);
   cairo_clip(cr);
   if (options.show_reach_circles) DrawReachCircles(v);
-  DrawRoutes(v, routes);
+  DrawRoutes(v, scene.routes);
   DrawWaypointSegments(v);
   DrawStartsAndDestinations(v);
-  DrawBranchLabels(v, branches);
-  DrawRouteLabels(v, routes);
+  DrawLabels(v, PlanLabeller(v, scene.routes, scene.branches).Take());
   cairo_restore(cr);
   DrawFrame(canvas, v.axes, x_ticks, y_ticks, "x", "y");
 
@@ -554,8 +646,8 @@ void DrawPlanFigure(const Canvas& canvas, const Plan& plan, const RenderOptions&
                                            s.name.empty() ? "plan" : s.name,
                                            plan.evaluation.expected_reward)),
             PlanSubtitle(s));
-  DrawLegend(canvas, legend, layout.legend.x, layout.legend.y, layout.legend.w,
-             layout.legend_columns);
+  DrawLegend(canvas, scene.legend, scene.layout.legend.x, scene.layout.legend.y,
+             scene.layout.legend.w, scene.layout.legend_columns);
 }
 
 }  // namespace hedge::internal
