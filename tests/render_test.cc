@@ -829,7 +829,7 @@ TEST_CASE("RenderPlan: the labels as placed never overlap and stay on the map, e
   cases.push_back({"experiment 2 (shared start)", ThesisPlan("thesis_exp2.yaml")});
   for (const Case& c : cases) {
     const hedge::Scenario& s = c.plan.scenario;
-    for (const auto [width, height] : {std::pair{480, 360}, std::pair{900, 700}}) {
+    for (const auto& [width, height] : {std::pair{480, 360}, std::pair{900, 700}}) {
       for (int every : {0, 1, 4}) {
         CAPTURE(c.name);
         CAPTURE(width);
@@ -877,6 +877,54 @@ TEST_CASE("RenderPlan: the labels as placed never overlap and stay on the map, e
         CHECK(waypoint_labels >= s.num_robots());
       }
     }
+  }
+}
+
+TEST_CASE("ArrowIntoDestination: along the way's last segment, clear of both markers, never degenerate") {
+  const hedge::internal::Style style;
+  const Eigen::Vector2d b(400, 300);
+  // The head as drawn: its tip, and its base's two corners (DrawArrowHead's triangle).
+  auto check = [&](const std::vector<Eigen::Vector2d>& path, const Eigen::Vector2d& along) {
+    const hedge::internal::ArrowHeadGeometry head =
+        hedge::internal::ArrowIntoDestination(path, style);
+    REQUIRE(head.tip.allFinite());
+    REQUIRE(head.direction.allFinite());
+    CHECK(head.direction.norm() == doctest::Approx(1.0));
+    CHECK(head.direction.dot(along.normalized()) == doctest::Approx(1.0));
+    CHECK(head.length >= 6.0);
+    CHECK(head.length <= style.arrow_head);
+    // The tip points at the destination from outside its square.
+    CHECK((b - head.tip).dot(head.direction) == doctest::Approx((b - head.tip).norm()));
+    CHECK((head.tip - b).cwiseAbs().maxCoeff() > style.destination_half + 1);
+    // Neither the tip nor any of the head is under the start marker.
+    const Eigen::Vector2d base = head.tip - head.length * head.direction;
+    const double start_radius = hedge::internal::StartMarkerRadius(style);
+    CHECK((head.tip - path.front()).norm() >= start_radius);
+    CHECK(hedge::internal::DistanceToSegment(path.front(), base, head.tip) >= start_radius);
+    return head;
+  };
+  SUBCASE("far from the destination: a full head at the marker") {
+    const auto head = check({b + Eigen::Vector2d(0, -200), b}, {0, 1});
+    CHECK(head.length == style.arrow_head);
+    CHECK((b - head.tip).norm() == doctest::Approx(style.destination_half + 3));
+  }
+  SUBCASE("the start beside the destination, at a slant, a few pixels away or touching it") {
+    for (double distance : {30.0, 20.0, 12.0, 5.0, 1.0, 0.01, 1e-6}) {
+      CAPTURE(distance);
+      const Eigen::Vector2d along(3, -4);  // towards the destination, upwards and right
+      check({b - distance * along.normalized(), b}, along);
+    }
+  }
+  SUBCASE("the start exactly at the destination: a head above it, pointing down at it") {
+    check({b, b}, {0, 1});
+    check({b}, {0, 1});
+  }
+  SUBCASE("a zero-length last segment: the head follows the segment before it") {
+    // From the start right, then down to the destination, where the last waypoint already is.
+    check({{200, 100}, {400, 100}, b, b}, {0, 1});
+    check({{200, 100}, {400, 100}, {400, 100}, b, b, b}, {0, 1});
+    // ... and the way back onto the start: the start lies on the destination.
+    check({b, {400, 100}, b}, {0, 1});
   }
 }
 

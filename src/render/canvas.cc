@@ -525,18 +525,20 @@ std::optional<Rect> LabelPlacer::TryPlaceNear(const std::vector<Rect>& candidate
                                               const std::function<bool(const Rect&)>& acceptable) {
   if (std::optional<Rect> free = TryPlace(candidates, bounds, acceptable)) return free;
   if (candidates.empty()) return std::nullopt;
-  // Nothing free nearby: the first candidate moved outward ring by ring, so that a label
-  // rather sits a little off than on top of another.
+  // Nothing free nearby: the candidates moved outward ring by ring (the first candidate's
+  // rings first), so that a label rather sits a little off than on top of another.
   constexpr double kRing = 8.0;
   constexpr int kRings = 6;
-  const Rect& first = candidates.front();
-  for (int ring = 1; ring <= kRings; ++ring) {
-    for (const auto& [dx, dy] : {std::pair{0, 1}, {0, -1}, {1, 0}, {-1, 0}, {1, 1}, {-1, 1},
-                                 {1, -1}, {-1, -1}}) {
-      const Rect moved{first.x + dx * ring * kRing, first.y + dy * ring * kRing, first.w, first.h};
-      if (Crowding(moved, taken_, bounds) == 0.0) {
-        taken_.push_back(moved);
-        return moved;
+  for (const Rect& candidate : candidates) {
+    for (int ring = 1; ring <= kRings; ++ring) {
+      for (const auto& [dx, dy] : {std::pair{0, 1}, {0, -1}, {1, 0}, {-1, 0}, {1, 1}, {-1, 1},
+                                   {1, -1}, {-1, -1}}) {
+        const Rect moved{candidate.x + dx * ring * kRing, candidate.y + dy * ring * kRing,
+                         candidate.w, candidate.h};
+        if (Crowding(moved, taken_, bounds) == 0.0) {
+          taken_.push_back(moved);
+          return moved;
+        }
       }
     }
   }

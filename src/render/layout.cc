@@ -110,6 +110,51 @@ MapLayout LayOutMapAndLegend(const Canvas& canvas, const Style& style,
   return layout;
 }
 
+double StartMarkerRadius(const Style& style) { return style.start_radius + 1.5; }
+
+ArrowHeadGeometry ArrowIntoDestination(const std::vector<Eigen::Vector2d>& path, const Style& style) {
+  constexpr double kGap = 3.0;      // between the tip and the destination marker's outline
+  constexpr double kMinHead = 6.0;  // a shorter head does not read as an arrow
+  constexpr double kClear = 1.0;    // between the head and the start marker
+  ArrowHeadGeometry head;
+  if (path.empty()) return head;
+  const Eigen::Vector2d b = path.back();
+  // Points closer than this are one: their difference has no direction worth drawing.
+  constexpr double kSamePoint = 1e-9;
+  for (auto it = path.rbegin() + 1; it != path.rend(); ++it) {
+    const Eigen::Vector2d d = b - *it;
+    if (d.norm() > kSamePoint) {
+      head.direction = d.normalized();
+      break;
+    }
+  }
+  const Eigen::Vector2d& u = head.direction;
+  // Going back from b along -u: where the ray leaves the destination's square, plus the gap.
+  const double s0 =
+      style.destination_half / std::max(std::abs(u.x()), std::abs(u.y())) + kGap;
+  // The stretch [near, far] of that ray the start marker covers, if any.
+  const Eigen::Vector2d w = b - path.front();
+  const double radius = StartMarkerRadius(style) + kClear;
+  const double along = w.dot(u);
+  const double across_sq = std::max(0.0, w.squaredNorm() - along * along);
+  double s = s0;
+  head.length = style.arrow_head;
+  if (across_sq < radius * radius) {
+    const double half_chord = std::sqrt(radius * radius - across_sq);
+    const double near = along - half_chord;
+    const double far = along + half_chord;
+    if (far <= s0) {
+      // The start marker lies on the destination's side of the tip: the head is clear of it.
+    } else if (near >= s0 + kMinHead) {
+      head.length = std::min(style.arrow_head, near - s0);
+    } else {
+      s = far;
+    }
+  }
+  head.tip = b - s * u;
+  return head;
+}
+
 std::vector<Rect> AlongSegment(const Eigen::Vector2d& a, const Eigen::Vector2d& b, double w,
                                double h) {
   std::vector<Rect> candidates;

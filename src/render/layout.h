@@ -74,6 +74,22 @@ struct MapLayout {
 MapLayout LayOutMapAndLegend(const Canvas& canvas, const Style& style,
                              const std::vector<LegendEntry>& legend, const Eigen::Vector2d& data);
 
+// An arrow head (pixels): a triangle with its tip at `tip`, pointing along the unit vector
+// `direction`, `length` long (DrawArrowHead draws it).
+struct ArrowHeadGeometry {
+  Eigen::Vector2d tip = Eigen::Vector2d::Zero();
+  Eigen::Vector2d direction = Eigen::Vector2d::UnitY();
+  double length = 0.0;
+};
+// The head of the arrow along a robot's way into the destination marker at `path.back()`
+// (pixels; `path.front()` is the robot's start marker). It points along the path's last
+// segment of nonzero length (down the page when the whole path is one point), its tip just
+// outside the destination marker; the head keeps clear of the start marker: shortened to fit
+// between the two markers, or, when they nearly touch, behind the start, pointing across it.
+ArrowHeadGeometry ArrowIntoDestination(const std::vector<Eigen::Vector2d>& path, const Style& style);
+// The radius that a robot's start marker covers, shared starts' larger slices included.
+double StartMarkerRadius(const Style& style);
+
 // Candidate label boxes w x h for the segment a -> b (pixels), nearest the start first.
 std::vector<Rect> AlongSegment(const Eigen::Vector2d& a, const Eigen::Vector2d& b, double w,
                                double h);

@@ -20,6 +20,8 @@ namespace {
 struct DrawnRoute {
   int robot = -1;
   int destination = -1;
+  // The outcome the route is drawn for (the first of those merged).
+  int node = -1;
   Eigen::Vector2d from = Eigen::Vector2d::Zero();
   double completion_probability = 0.0;
 };
@@ -37,7 +39,8 @@ std::vector<DrawnRoute> MergedRoutes(const Plan& plan, double min_probability) {
       if (same != routes.end()) {
         same->completion_probability += route.completion_probability;
       } else {
-        routes.push_back({route.robot, route.destination, from, route.completion_probability});
+        routes.push_back(
+            {route.robot, route.destination, outcome.node, from, route.completion_probability});
       }
     }
   }
@@ -244,18 +247,14 @@ struct PlanView {
   }
 };
 
-// The arrow head toward a destination marker at b from a (pixels): its tip just short of the
-// marker, shortened when a starts close by so that it never points back past a; none when a is
-// on the marker. Returns the tip and the head's length.
-std::optional<std::pair<Eigen::Vector2d, double>> HeadTowards(const PlanView& v,
-                                                              const Eigen::Vector2d& a,
-                                                              const Eigen::Vector2d& b) {
-  const double length = (b - a).norm();
-  const double half = v.style.destination_half;
-  if (!(length > half + 1)) return std::nullopt;
-  const double back = std::min(half + 3, length - 1);
-  const Eigen::Vector2d tip = b - (b - a) / length * back;
-  return std::make_pair(tip, std::min(v.style.arrow_head, length - back));
+// Robot i's way to knowledge state `node` and on to destination d (pixels): its positions at
+// every checkpoint from its start, then d.
+std::vector<Eigen::Vector2d> WayTo(const PlanView& v, int node, int i, int d) {
+  std::vector<Eigen::Vector2d> way;
+  for (int id = node; id >= 0; id = v.tree().node(id).parent) way.push_back(v.At(id, i));
+  std::reverse(way.begin(), way.end());
+  way.push_back(v.Destination(d));
+  return way;
 }
 
 // Where each robot can be at the next checkpoint, from every decision node.
@@ -283,26 +282,23 @@ void DrawReachCircles(const PlanView& v) {
 // Routes at the outcomes: dashed arrows, the arrow head short of the destination marker.
 void DrawRoutes(const PlanView& v, const std::vector<DrawnRoute>& routes) {
   cairo_t* cr = v.canvas.cr();
-  const double head = v.style.arrow_head;
   for (const DrawnRoute& route : routes) {
     const Color color = RobotColor(route.robot);
     const Eigen::Vector2d a = v.axes.ToScreen(route.from);
-    const Eigen::Vector2d b = v.Destination(route.destination);
-    const Eigen::Vector2d d = b - a;
-    const auto arrow = HeadTowards(v, a, b);
-    if (!arrow) continue;
-    const auto [tip, length] = *arrow;
-    // The dashes run into the head; none when the head alone spans the way.
-    if ((tip - a).norm() > length) {
+    const ArrowHeadGeometry head =
+        ArrowIntoDestination(WayTo(v, route.node, route.robot, route.destination), v.style);
+    // The dashes run into the head; none when the head sits at or behind the route's start.
+    if ((head.tip - a).dot(head.direction) > head.length) {
       const double dash[] = {6.0, 4.0};
       cairo_set_dash(cr, dash, 2, 0);
       cairo_set_line_width(cr, 1.5);
       cairo_set_line_cap(cr, CAIRO_LINE_CAP_BUTT);
       v.canvas.SetColor(color.WithAlpha(0.85));
-      StrokeLine(v.canvas, a, tip - d.normalized() * (6 * length / head));
+      StrokeLine(v.canvas, a,
+                 head.tip - head.direction * (6 * head.length / v.style.arrow_head));
       cairo_set_dash(cr, nullptr, 0, 0);
     }
-    DrawArrowHead(v.canvas, tip, d, length, color.WithAlpha(0.9));
+    DrawArrowHead(v.canvas, head.tip, head.direction, head.length, color.WithAlpha(0.9));
   }
 }
 
@@ -322,10 +318,9 @@ void DrawWaypointSegments(const PlanView& v) {
       cairo_set_line_width(cr, 1.2 + 3.3 * node.probability);
       v.canvas.SetColor(RobotColor(i).WithAlpha(0.35 + 0.65 * node.probability));
       StrokeLine(v.canvas, a, b);
-      if (v.tree().FinishDestination(id, i) >= 0) {
-        if (const auto arrow = HeadTowards(v, a, b)) {
-          DrawArrowHead(v.canvas, arrow->first, b - a, arrow->second, RobotColor(i));
-        }
+      if (const int d = v.tree().FinishDestination(id, i); d >= 0) {
+        const ArrowHeadGeometry head = ArrowIntoDestination(WayTo(v, id, i, d), v.style);
+        DrawArrowHead(v.canvas, head.tip, head.direction, head.length, RobotColor(i));
       }
     }
   }
@@ -400,17 +395,19 @@ std::vector<RouteLabel> RouteLabels(const PlanView& v, const std::vector<DrawnRo
   return labels;
 }
 
-// Robot starts and destinations (their names are labels).
+// Destinations and robot starts (their names are labels); a robot starting on its destination
+// stays visible on it.
 void DrawStartsAndDestinations(const PlanView& v) {
   const Scenario& s = v.s();
-  for (int i = 0; i < s.num_robots(); ++i) DrawStart(v, i, v.axes.ToScreen(s.robots[i].start));
   for (int j = 0; j < s.num_destinations(); ++j) {
     DrawDestinationMarker(v.canvas, v.style, v.Destination(j), v.style.destination_half);
   }
+  for (int i = 0; i < s.num_robots(); ++i) DrawStart(v, i, v.axes.ToScreen(s.robots[i].start));
 }
 
-// The labels' placer, with the markers of the starts and destinations blocked.
-LabelPlacer MarkerBlockingPlacer(const PlanView& v) {
+// The labels' placer, with the markers of the starts and destinations and the arrow heads
+// blocked.
+LabelPlacer MarkerBlockingPlacer(const PlanView& v, const std::vector<DrawnRoute>& routes) {
   LabelPlacer placer;
   for (const Robot& robot : v.s().robots) {
     const Eigen::Vector2d c = v.axes.ToScreen(robot.start);
@@ -419,6 +416,25 @@ LabelPlacer MarkerBlockingPlacer(const PlanView& v) {
   for (int j = 0; j < v.s().num_destinations(); ++j) {
     const Eigen::Vector2d c = v.Destination(j);
     placer.Block(Rect{c.x() - 8, c.y() - 8, 16, 16});
+  }
+  auto block = [&](const ArrowHeadGeometry& head) {
+    // The box around the triangle DrawArrowHead fills.
+    const Eigen::Vector2d base = head.tip - head.length * head.direction;
+    const Eigen::Vector2d side = 0.4 * head.length * Eigen::Vector2d(-head.direction.y(), head.direction.x());
+    const Eigen::Vector2d lo = head.tip.cwiseMin(base - side).cwiseMin(base + side);
+    const Eigen::Vector2d hi = head.tip.cwiseMax(base - side).cwiseMax(base + side);
+    placer.Block(Rect{lo.x(), lo.y(), hi.x() - lo.x(), hi.y() - lo.y()});
+  };
+  for (const DrawnRoute& route : routes) {
+    block(ArrowIntoDestination(WayTo(v, route.node, route.robot, route.destination), v.style));
+  }
+  for (int id : v.ShownNodes()) {
+    for (int i = 0; i < v.s().num_robots(); ++i) {
+      const int d = v.tree().FinishDestination(id, i);
+      if (Contains(v.tree().node(id).alive, i) && d >= 0) {
+        block(ArrowIntoDestination(WayTo(v, id, i, d), v.style));
+      }
+    }
   }
   return placer;
 }
@@ -431,7 +447,7 @@ class PlanLabeller {
  public:
   PlanLabeller(const PlanView& v, const std::vector<DrawnRoute>& routes,
                const std::vector<std::vector<int>>& branches)
-      : v_(v), placer_(MarkerBlockingPlacer(v)), routes_(RouteLabels(v, routes)) {
+      : v_(v), placer_(MarkerBlockingPlacer(v, routes)), routes_(RouteLabels(v, routes)) {
     for (const RouteLabel& label : routes_) lines_.emplace_back(label.from, label.to);
     for (int id : v.ShownNodes()) {
       for (int i = 0; i < v.s().num_robots(); ++i) {
