@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <numbers>
 #include <random>
 #include <string>
 #include <string_view>
@@ -926,6 +927,57 @@ TEST_CASE("ArrowIntoDestination: along the way's last segment, clear of both mar
     // ... and the way back onto the start: the start lies on the destination.
     check({b, {400, 100}, b}, {0, 1});
   }
+}
+
+TEST_CASE("SweepStartMarkers: robots sharing a start are both drawn, as slices of one marker") {
+  hedge::internal::Axes map;
+  map.area = {0, 0, 400, 400};
+  map.x_min = -20;
+  map.x_max = 20;
+  map.y_min = -20;
+  map.y_max = 20;
+  for (const char* file : {"thesis_exp2.yaml", "thesis_exp1.yaml"}) {
+    CAPTURE(file);
+    const hedge::Scenario scenario =
+        hedge::LoadScenarioFile((fs::path(HEDGE_SCENARIO_DIR) / file).string());
+    const bool shared = (scenario.robots[0].start - scenario.robots[1].start).norm() == 0;
+    const hedge::SweepResult sweep = hedge::RunSweep(scenario, QuickSweep(scenario), QuickPlanner());
+    const std::vector<hedge::internal::StartMarker> markers =
+        hedge::internal::SweepStartMarkers(sweep, map);
+    // The swept robot (r2) and the watched one (r1), each with its own marker.
+    REQUIRE(markers.size() == 2);
+    CHECK(markers[0].robot != markers[1].robot);
+    for (const hedge::internal::StartMarker& marker : markers) {
+      CHECK(marker.centre.isApprox(map.ToScreen(scenario.robots[marker.robot].start)));
+      CHECK(marker.radius > 5);
+      CHECK(marker.whole == !shared);
+    }
+    double covered = 0.0;
+    for (const hedge::internal::StartMarker& marker : markers) {
+      CHECK(marker.to_angle > marker.from_angle);
+      covered += marker.to_angle - marker.from_angle;
+    }
+    if (shared) {
+      // Two halves: disjoint, and one disc between them.
+      CHECK(covered == doctest::Approx(2 * std::numbers::pi));
+      CHECK((markers[0].to_angle <= markers[1].from_angle ||
+             markers[1].to_angle <= markers[0].from_angle));
+    } else {
+      CHECK(covered == doctest::Approx(4 * std::numbers::pi));
+    }
+  }
+  // A reward sweep draws the watched robot only.
+  const hedge::Scenario exp2 =
+      hedge::LoadScenarioFile((fs::path(HEDGE_SCENARIO_DIR) / "thesis_exp2.yaml").string());
+  hedge::SweepSpec reward;
+  reward.parameter = hedge::SweepParameter::kReward;
+  reward.target = "d2";
+  reward.range = {14.0, 16.0, 2};
+  reward.jump_bisections = 0;
+  const auto markers =
+      hedge::internal::SweepStartMarkers(hedge::RunSweep(exp2, reward, QuickPlanner()), map);
+  REQUIRE(markers.size() == 1);
+  CHECK(markers[0].whole);
 }
 
 TEST_CASE("RenderPlan: an empty title draws no title and no subtitle") {

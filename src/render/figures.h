@@ -7,6 +7,7 @@
 
 #include "hedge/render/render.h"
 #include "render/canvas.h"
+#include "render/layout.h"
 
 namespace hedge::internal {
 
@@ -28,6 +29,9 @@ struct PlanLabels {
 };
 PlanLabels PlacePlanLabels(const Canvas& canvas, const Plan& plan, const RenderOptions& options);
 void DrawSweepFigure(const Canvas& canvas, const SweepResult& sweep, const RenderOptions& options);
+// The starts the sweep's map draws on `map`: the watched robot's and, in a survival or rate
+// sweep, the swept robot's, sliced as in the plan figure when they share a point.
+std::vector<StartMarker> SweepStartMarkers(const SweepResult& sweep, const Axes& map);
 // Throws std::invalid_argument for no series, or an empty or disordered one.
 void CheckSeries(const std::vector<ConvergenceSeries>& series);
 void DrawConvergenceFigure(const Canvas& canvas, const std::vector<ConvergenceSeries>& series,

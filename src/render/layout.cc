@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 namespace hedge::internal {
 
@@ -77,6 +78,57 @@ void DrawDestinationMarker(const Canvas& canvas, const Style& style, const Eigen
   cairo_fill_preserve(cr);
   cairo_set_line_width(cr, 1.5);
   canvas.SetColor(Color{1, 1, 1});
+  cairo_stroke(cr);
+}
+
+std::vector<StartMarker> StartMarkers(const Scenario& s, const std::vector<int>& robots,
+                                      const Axes& axes, double radius) {
+  std::vector<StartMarker> markers;
+  for (int i : robots) {
+    std::vector<int> sharing;
+    for (int other : robots) {
+      if ((s.robots[other].start - s.robots[i].start).norm() <=
+          1e-9 * (1 + s.robots[i].start.norm())) {
+        sharing.push_back(other);
+      }
+    }
+    StartMarker marker;
+    marker.robot = i;
+    marker.centre = axes.ToScreen(s.robots[i].start);
+    marker.radius = radius;
+    if (sharing.size() > 1) {
+      const double slice = 2 * std::numbers::pi / static_cast<double>(sharing.size());
+      const auto k =
+          static_cast<double>(std::find(sharing.begin(), sharing.end(), i) - sharing.begin());
+      marker.whole = false;
+      marker.radius = radius + 1.5;
+      marker.from_angle = k * slice;
+      marker.to_angle = (k + 1) * slice;
+    } else {
+      marker.to_angle = 2 * std::numbers::pi;
+    }
+    markers.push_back(marker);
+  }
+  return markers;
+}
+
+void DrawStartMarker(const Canvas& canvas, const Style& style, const StartMarker& marker) {
+  const Eigen::Vector2d& c = marker.centre;
+  if (marker.whole) {
+    FillCircle(canvas, c, marker.radius, RobotColor(marker.robot), style.ink, 1.5);
+    return;
+  }
+  // Cairo's angles run clockwise on the page from the x axis.
+  cairo_t* cr = canvas.cr();
+  cairo_new_path(cr);
+  cairo_move_to(cr, c.x(), c.y());
+  cairo_arc(cr, c.x(), c.y(), marker.radius, -std::numbers::pi / 2 + marker.from_angle,
+            -std::numbers::pi / 2 + marker.to_angle);
+  cairo_close_path(cr);
+  canvas.SetColor(RobotColor(marker.robot));
+  cairo_fill_preserve(cr);
+  cairo_set_line_width(cr, 1.5);
+  canvas.SetColor(style.ink);
   cairo_stroke(cr);
 }
 

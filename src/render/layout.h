@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "hedge/scenario.h"
 #include "render/canvas.h"
 
 namespace hedge::internal {
@@ -63,6 +64,22 @@ double DrawTitle(const Canvas& canvas, const Style& style, const std::string& ti
 // A destination: a dark square with a white outline.
 void DrawDestinationMarker(const Canvas& canvas, const Style& style, const Eigen::Vector2d& c,
                            double half);
+
+// A robot's start marker (pixels): a disc, or its slice of one disc shared by the robots
+// drawn at the same start (so that none hides another), slightly larger so the slices read as
+// one marker. Angles in radians, clockwise on the page from straight up.
+struct StartMarker {
+  int robot = -1;
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+  double radius = 0.0;
+  bool whole = true;
+  double from_angle = 0.0;
+  double to_angle = 0.0;
+};
+// The markers of `robots` (indices into s.robots), each the size of a disc of `radius`.
+std::vector<StartMarker> StartMarkers(const Scenario& s, const std::vector<int>& robots,
+                                      const Axes& axes, double radius);
+void DrawStartMarker(const Canvas& canvas, const Style& style, const StartMarker& marker);
 
 // Where the map and its legend go: beside the map or under it, whichever leaves the map the
 // larger scale for data of `data` extent.

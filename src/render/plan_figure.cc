@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <numeric>
 #include <optional>
 
 #include "render/figures.h"
@@ -336,38 +337,6 @@ void DrawWaypointSegments(const PlanView& v) {
   }
 }
 
-// Robot i's start: a disc, or its slice of one shared with the robots that start there too
-// (robots at one start would otherwise hide each other).
-void DrawStart(const PlanView& v, int i, const Eigen::Vector2d& c) {
-  const Scenario& s = v.s();
-  std::vector<int> sharing;
-  for (int other = 0; other < s.num_robots(); ++other) {
-    if ((s.robots[other].start - s.robots[i].start).norm() <=
-        1e-9 * (1 + s.robots[i].start.norm())) {
-      sharing.push_back(other);
-    }
-  }
-  const double r = v.style.start_radius;
-  if (sharing.size() == 1) {
-    FillCircle(v.canvas, c, r, RobotColor(i), v.style.ink, 1.5);
-    return;
-  }
-  const double slice = 2 * std::numbers::pi / static_cast<double>(sharing.size());
-  const auto k = static_cast<double>(std::find(sharing.begin(), sharing.end(), i) - sharing.begin());
-  cairo_t* cr = v.canvas.cr();
-  cairo_new_path(cr);
-  cairo_move_to(cr, c.x(), c.y());
-  // Slightly larger, so the slices read as one marker split between the robots.
-  cairo_arc(cr, c.x(), c.y(), r + 1.5, -std::numbers::pi / 2 + k * slice,
-            -std::numbers::pi / 2 + (k + 1) * slice);
-  cairo_close_path(cr);
-  v.canvas.SetColor(RobotColor(i));
-  cairo_fill_preserve(cr);
-  cairo_set_line_width(cr, 1.5);
-  v.canvas.SetColor(v.style.ink);
-  cairo_stroke(cr);
-}
-
 // A completion probability to write on its route.
 struct RouteLabel {
   int robot;
@@ -402,7 +371,11 @@ void DrawStartsAndDestinations(const PlanView& v) {
   for (int j = 0; j < s.num_destinations(); ++j) {
     DrawDestinationMarker(v.canvas, v.style, v.Destination(j), v.style.destination_half);
   }
-  for (int i = 0; i < s.num_robots(); ++i) DrawStart(v, i, v.axes.ToScreen(s.robots[i].start));
+  std::vector<int> robots(s.num_robots());
+  std::iota(robots.begin(), robots.end(), 0);
+  for (const StartMarker& marker : StartMarkers(s, robots, v.axes, v.style.start_radius)) {
+    DrawStartMarker(v.canvas, v.style, marker);
+  }
 }
 
 // The labels' placer, with the markers of the starts and destinations and the arrow heads

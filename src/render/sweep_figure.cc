@@ -176,8 +176,6 @@ void DrawSweepDestinations(const SweepView& v, const Axes& map, const Eigen::Vec
 void DrawSweepMap(const SweepView& v, const Axes& map) {
   const Scenario& s = v.s();
   const int watched = v.sweep.watched;
-  const bool robot_swept = v.sweep.spec.parameter == SweepParameter::kSurvival ||
-                           v.sweep.spec.parameter == SweepParameter::kFailureRate;
   cairo_t* cr = v.canvas.cr();
   const double radius =
       s.num_checkpoints() > 0 ? s.robots[watched].speed * s.checkpoints.front() : 0.0;
@@ -195,13 +193,10 @@ void DrawSweepMap(const SweepView& v, const Axes& map) {
     DrawDestinationMarker(v.canvas, v.style, c, 6);
     placer.Block(Rect{c.x() - 7, c.y() - 7, 14, 14});
   }
-  if (robot_swept) {
-    const Eigen::Vector2d c = map.ToScreen(s.robots[v.sweep.target].start);
-    FillCircle(v.canvas, c, 6, RobotColor(v.sweep.target), v.style.ink, 1.2);
-    placer.Block(Rect{c.x() - 7, c.y() - 7, 14, 14});
+  for (const StartMarker& marker : SweepStartMarkers(v.sweep, map)) {
+    DrawStartMarker(v.canvas, v.style, marker);
+    placer.Block(Rect{marker.centre.x() - 7, marker.centre.y() - 7, 14, 14});
   }
-  FillCircle(v.canvas, start, 6.5, RobotColor(watched), v.style.ink, 1.2);
-  placer.Block(Rect{start.x() - 7, start.y() - 7, 14, 14});
   for (const SweepJump& jump : v.sweep.jumps) DrawJumpArrow(v, map, jump);
   for (const SweepPoint& point : v.sweep.points) {
     if (!point.first_waypoint.allFinite()) continue;
@@ -209,10 +204,11 @@ void DrawSweepMap(const SweepView& v, const Axes& map) {
                v.style.ink.WithAlpha(0.6), 0.6);
   }
   DrawSweepDestinations(v, map, start, &placer);
-  std::vector<int> named = {watched};
-  if (robot_swept) named.push_back(v.sweep.target);
-  for (int i : named) {
-    const Eigen::Vector2d c = map.ToScreen(s.robots[i].start);
+  // Named the watched robot first (it is drawn last).
+  const std::vector<StartMarker> markers = SweepStartMarkers(v.sweep, map);
+  for (auto marker = markers.rbegin(); marker != markers.rend(); ++marker) {
+    const int i = marker->robot;
+    const Eigen::Vector2d& c = marker->centre;
     if (!(c.x() >= map.area.x && c.x() <= map.area.right() && c.y() >= map.area.y &&
           c.y() <= map.area.bottom())) {
       continue;
@@ -348,6 +344,17 @@ void DrawJumpLabel(const SweepView& v, const Axes& angle_axes, const SweepJump& 
 }
 
 }  // namespace
+
+std::vector<StartMarker> SweepStartMarkers(const SweepResult& sweep, const Axes& map) {
+  // The swept robot's start is drawn too when it is a robot that is swept.
+  std::vector<int> robots = {sweep.watched};
+  if ((sweep.spec.parameter == SweepParameter::kSurvival ||
+       sweep.spec.parameter == SweepParameter::kFailureRate) &&
+      sweep.target != sweep.watched) {
+    robots.insert(robots.begin(), sweep.target);
+  }
+  return StartMarkers(sweep.scenario, robots, map, 6.5);
+}
 
 void DrawSweepFigure(const Canvas& canvas, const SweepResult& sweep, const RenderOptions& options) {
   const Style style = FigureStyle(options);
