@@ -331,3 +331,87 @@ TEST_CASE("TowardOptions: defaults are valid; nonsense is refused naming the fie
                        std::invalid_argument);
   CHECK_THROWS_WITH_AS(hedge::TowardPolicy(s, 5, 0), doctest::Contains("robot = 5"), std::invalid_argument);
 }
+
+namespace {
+
+// Two robots on a line, nobody fails, one checkpoint at t = 1, c = 1, both rewards 20:
+// psi(a, d1) = 20 - 21 = -1, psi(a, d2) = 20 - 31 = -11, psi(b, d1) = 20 - 4 = 16,
+// psi(b, d2) = 20 - 6 = 14. The one-to-one rule takes a -> d1, b -> d2 (13 beats 5); with
+// idling the best partial assignment is b -> d1 alone (16), which dropping the negative pair
+// of the one-to-one assignment (14) would miss.
+hedge::Scenario IdlingLine(bool may_idle) {
+  hedge::Scenario s;
+  s.name = "idling-line";
+  s.checkpoints = {1.0};
+  s.robots = {{.name = "a", .start = {-21, 0}}, {.name = "b", .start = {4, 0}}};
+  s.destinations = {{.name = "d1", .position = {0, 0}, .reward = 20},
+                    {.name = "d2", .position = {10, 0}, .reward = 20}};
+  s.robots_may_idle = may_idle;
+  return s;
+}
+
+// Issue 13's case: thesis experiment 1 with speeds 10 (r1) and 0.1 (r2).
+hedge::Scenario FastAndSlow(bool may_idle) {
+  hedge::Scenario s = LoadShipped("thesis_exp1.yaml");
+  s.robots[0].speed = 10.0;
+  s.robots[1].speed = 0.1;
+  s.robots_may_idle = may_idle;
+  return s;
+}
+
+// The destinations robot i completes with a positive chance, sorted, each once.
+std::vector<int> Completed(const hedge::Evaluation& evaluation, int i) {
+  std::vector<int> completed;
+  for (const auto* outcomes : {&evaluation.outcomes, &evaluation.finishes}) {
+    for (const hedge::Outcome& outcome : *outcomes) {
+      for (const hedge::Route& route : outcome.routes) {
+        if (route.robot == i && route.completion_probability > 0) {
+          completed.push_back(route.destination);
+        }
+      }
+    }
+  }
+  std::sort(completed.begin(), completed.end());
+  completed.erase(std::unique(completed.begin(), completed.end()), completed.end());
+  return completed;
+}
+
+}  // namespace
+
+TEST_CASE("FixedPolicy with robots_may_idle: the initial assignment may leave a robot idle") {
+  SUBCASE("the best partial assignment, not the one-to-one one with its negative pair dropped") {
+    const hedge::PolicyTree idle = hedge::FixedPolicy(IdlingLine(true));
+    const hedge::Evaluation with = hedge::Evaluate(IdlingLine(true), idle.tree, idle.policy);
+    CHECK(with.expected_reward == doctest::Approx(16.0).epsilon(1e-12));
+    CHECK(Completed(with, 0).empty());
+    CHECK(Completed(with, 1) == std::vector<int>{0});
+    // Without the option nothing changes: the thesis' one-to-one rule, 20 - 21 + 20 - 6.
+    const hedge::PolicyTree strict = hedge::FixedPolicy(IdlingLine(false));
+    const hedge::Evaluation without =
+        hedge::Evaluate(IdlingLine(false), strict.tree, strict.policy);
+    CHECK(without.expected_reward == doctest::Approx(13.0).epsilon(1e-12));
+    CHECK(Completed(without, 0) == std::vector<int>{0});
+    CHECK(Completed(without, 1) == std::vector<int>{1});
+  }
+  SUBCASE("speeds 10 and 0.1: the slow robot idles rather than earn 15 - 100 at d2") {
+    // r1 reaches d2 at sqrt(200) / 10 = sqrt(2) and reports at tau_1 = 5 if alive (1/2); r2
+    // idles, also as the lone survivor (d2 from its start at t = 5 pays 15 - 105).
+    const hedge::Scenario idle_scenario = FastAndSlow(true);
+    const hedge::PolicyTree idle = hedge::FixedPolicy(idle_scenario);
+    const hedge::Evaluation with = hedge::Evaluate(idle_scenario, idle.tree, idle.policy);
+    CHECK(with.expected_reward == doctest::Approx(0.5 * (15 - std::sqrt(2.0))).epsilon(1e-12));
+    CHECK(Completed(with, 1).empty());
+    // Without the option: from the starts r1 -> d1 (10 - sqrt(2)) and r2 -> d2 (15 - 100)
+    // beat the swap; r1 finishes at sqrt(2) and counts if alive at tau_1 (1/2); r2 alive at
+    // tau_1 (1/2) drives on to d2 (or, alone, chooses it again), arriving at t = 100 after the
+    // last checkpoint: counted whatever happens later.
+    const hedge::Scenario strict_scenario = FastAndSlow(false);
+    const hedge::PolicyTree strict = hedge::FixedPolicy(strict_scenario);
+    const hedge::Evaluation without =
+        hedge::Evaluate(strict_scenario, strict.tree, strict.policy);
+    CHECK(without.expected_reward ==
+          doctest::Approx(0.5 * (10 - std::sqrt(2.0)) + 0.5 * (15 - 100)).epsilon(1e-12));
+    CHECK(!Completed(without, 1).empty());
+    for (int d : Completed(without, 1)) CHECK(d == 1);
+  }
+}

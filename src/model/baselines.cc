@@ -186,6 +186,8 @@ PolicyTree FixedPolicy(const Scenario& scenario, const BeliefTree::Options& opti
     starts.push_back(scenario.robots[i].start);
   }
   const DestinationSet all = FullSet<DestinationSet>(scenario.num_destinations());
+  // With robots_may_idle the leaf rule's assignment is partial (docs/model.md, "Option: robots
+  // may idle"): a robot whose every task pays less than idling gets none and waits.
   const std::vector<int> initial = internal::BestAssignment(scenario, 0, robots, starts, all);
   return BuildWithRule(
       scenario, options,
