@@ -895,8 +895,9 @@ TEST_CASE("ArrowIntoDestination: along the way's last segment, clear of both mar
     CHECK(head.length >= 6.0);
     CHECK(head.length <= style.arrow_head);
     // The tip points at the destination from outside its square.
-    CHECK((b - head.tip).dot(head.direction) == doctest::Approx((b - head.tip).norm()));
-    CHECK((head.tip - b).cwiseAbs().maxCoeff() > style.destination_half + 1);
+    const Eigen::Vector2d& end = path.back();
+    CHECK((end - head.tip).dot(head.direction) == doctest::Approx((end - head.tip).norm()));
+    CHECK((head.tip - end).cwiseAbs().maxCoeff() > style.destination_half + 1);
     // Neither the tip nor any of the head is under the start marker.
     const Eigen::Vector2d base = head.tip - head.length * head.direction;
     const double start_radius = hedge::internal::StartMarkerRadius(style);
@@ -919,6 +920,31 @@ TEST_CASE("ArrowIntoDestination: along the way's last segment, clear of both mar
   SUBCASE("the start exactly at the destination: a head above it, pointing down at it") {
     check({b, b}, {0, 1});
     check({b}, {0, 1});
+  }
+  SUBCASE("in the plan figure: r2 of experiment 1 starting beside d2, or on it") {
+    for (double above : {3.0, 0.3, 1e-3, 1e-7, 0.0}) {
+      CAPTURE(above);
+      hedge::Scenario s =
+          hedge::LoadScenarioFile((fs::path(HEDGE_SCENARIO_DIR) / "thesis_exp1.yaml").string());
+      s.robots[1].start = s.destinations[1].position + Eigen::Vector2d(0.2 * above, above);
+      const hedge::Plan plan = hedge::Planner().Solve(s);
+      for (const auto& [width, height] : {std::pair{480, 360}, std::pair{900, 700}}) {
+        const auto canvas = hedge::internal::Canvas::Recording(width, height);
+        int heads = 0;
+        for (const hedge::internal::PlanArrow& arrow :
+             hedge::internal::PlacePlanArrows(*canvas, plan, {})) {
+          if (arrow.robot != 1) continue;
+          ++heads;
+          CHECK(arrow.destination == 1);
+          REQUIRE(arrow.way.size() >= 2);
+          // The page's y runs down; the axes have one scale.
+          const Eigen::Vector2d approach(-0.2 * above, above);
+          const auto head = check(arrow.way, above > 0 ? approach : Eigen::Vector2d(0, 1));
+          CHECK(head.tip.isApprox(arrow.head.tip));
+        }
+        CHECK(heads >= 1);  // r2 finishes at d2 (or drives there): its arrow is drawn
+      }
+    }
   }
   SUBCASE("a zero-length last segment: the head follows the segment before it") {
     // From the start right, then down to the destination, where the last waypoint already is.

@@ -28,6 +28,19 @@ struct PlanLabels {
   std::vector<PlacedLabel> labels;
 };
 PlanLabels PlacePlanLabels(const Canvas& canvas, const Plan& plan, const RenderOptions& options);
+// An arrow of the plan figure into a destination: a route at an outcome (dashed) or a finish
+// order (solid). `way` is the robot's way from its start through its positions at the
+// checkpoints to the destination (pixels), `head` the arrow head drawn on it.
+struct PlanArrow {
+  int robot = -1;
+  int destination = -1;
+  bool finish = false;
+  std::vector<Eigen::Vector2d> way;
+  ArrowHeadGeometry head;
+};
+// The arrows DrawPlanFigure draws on `canvas`.
+std::vector<PlanArrow> PlacePlanArrows(const Canvas& canvas, const Plan& plan,
+                                       const RenderOptions& options);
 void DrawSweepFigure(const Canvas& canvas, const SweepResult& sweep, const RenderOptions& options);
 // The starts the sweep's map draws on `map`: the watched robot's and, in a survival or rate
 // sweep, the swept robot's, sliced as in the plan figure when they share a point.

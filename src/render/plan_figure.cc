@@ -258,6 +258,24 @@ std::vector<Eigen::Vector2d> WayTo(const PlanView& v, int node, int i, int d) {
   return way;
 }
 
+// Every arrow into a destination: the routes', then the finish orders' of the shown nodes.
+std::vector<PlanArrow> Arrows(const PlanView& v, const std::vector<DrawnRoute>& routes) {
+  std::vector<PlanArrow> arrows;
+  auto add = [&](int node, int robot, int destination, bool finish) {
+    PlanArrow arrow{robot, destination, finish, WayTo(v, node, robot, destination), {}};
+    arrow.head = ArrowIntoDestination(arrow.way, v.style);
+    arrows.push_back(std::move(arrow));
+  };
+  for (const DrawnRoute& route : routes) add(route.node, route.robot, route.destination, false);
+  for (int id : v.ShownNodes()) {
+    for (int i = 0; i < v.s().num_robots(); ++i) {
+      const int d = v.tree().FinishDestination(id, i);
+      if (Contains(v.tree().node(id).alive, i) && d >= 0) add(id, i, d, true);
+    }
+  }
+  return arrows;
+}
+
 // Where each robot can be at the next checkpoint, from every decision node.
 void DrawReachCircles(const PlanView& v) {
   cairo_t* cr = v.canvas.cr();
@@ -281,13 +299,13 @@ void DrawReachCircles(const PlanView& v) {
 }
 
 // Routes at the outcomes: dashed arrows, the arrow head short of the destination marker.
-void DrawRoutes(const PlanView& v, const std::vector<DrawnRoute>& routes) {
+void DrawRoutes(const PlanView& v, const std::vector<PlanArrow>& arrows) {
   cairo_t* cr = v.canvas.cr();
-  for (const DrawnRoute& route : routes) {
-    const Color color = RobotColor(route.robot);
-    const Eigen::Vector2d a = v.axes.ToScreen(route.from);
-    const ArrowHeadGeometry head =
-        ArrowIntoDestination(WayTo(v, route.node, route.robot, route.destination), v.style);
+  for (const PlanArrow& arrow : arrows) {
+    if (arrow.finish) continue;
+    const Color color = RobotColor(arrow.robot);
+    const Eigen::Vector2d& a = arrow.way[arrow.way.size() - 2];  // where the route starts
+    const ArrowHeadGeometry& head = arrow.head;
     // The dashes run into the head; none when the head sits at or behind the route's start.
     if ((head.tip - a).dot(head.direction) > head.length) {
       const double dash[] = {6.0, 4.0};
@@ -304,9 +322,9 @@ void DrawRoutes(const PlanView& v, const std::vector<DrawnRoute>& routes) {
 }
 
 // One stroke per decision node and alive robot, width and opacity growing with the node's
-// probability, then a dot at every waypoint that is not a finish. The bevel join marks the
-// segments (see render.h).
-void DrawWaypointSegments(const PlanView& v) {
+// probability, the finish orders' arrow heads, then a dot at every waypoint that is not a
+// finish. The bevel join marks the segments (see render.h).
+void DrawWaypointSegments(const PlanView& v, const std::vector<PlanArrow>& arrows) {
   cairo_t* cr = v.canvas.cr();
   cairo_set_line_join(cr, CAIRO_LINE_JOIN_BEVEL);
   cairo_set_line_cap(cr, CAIRO_LINE_CAP_ROUND);
@@ -319,11 +337,12 @@ void DrawWaypointSegments(const PlanView& v) {
       cairo_set_line_width(cr, 1.2 + 3.3 * node.probability);
       v.canvas.SetColor(RobotColor(i).WithAlpha(0.35 + 0.65 * node.probability));
       StrokeLine(v.canvas, a, b);
-      if (const int d = v.tree().FinishDestination(id, i); d >= 0) {
-        const ArrowHeadGeometry head = ArrowIntoDestination(WayTo(v, id, i, d), v.style);
-        DrawArrowHead(v.canvas, head.tip, head.direction, head.length, RobotColor(i));
-      }
     }
+  }
+  for (const PlanArrow& arrow : arrows) {
+    if (!arrow.finish) continue;
+    DrawArrowHead(v.canvas, arrow.head.tip, arrow.head.direction, arrow.head.length,
+                  RobotColor(arrow.robot));
   }
   cairo_set_line_join(cr, CAIRO_LINE_JOIN_MITER);
   cairo_set_line_cap(cr, CAIRO_LINE_CAP_BUTT);
@@ -380,7 +399,7 @@ void DrawStartsAndDestinations(const PlanView& v) {
 
 // The labels' placer, with the markers of the starts and destinations and the arrow heads
 // blocked.
-LabelPlacer MarkerBlockingPlacer(const PlanView& v, const std::vector<DrawnRoute>& routes) {
+LabelPlacer MarkerBlockingPlacer(const PlanView& v, const std::vector<PlanArrow>& arrows) {
   LabelPlacer placer;
   for (const Robot& robot : v.s().robots) {
     const Eigen::Vector2d c = v.axes.ToScreen(robot.start);
@@ -390,24 +409,14 @@ LabelPlacer MarkerBlockingPlacer(const PlanView& v, const std::vector<DrawnRoute
     const Eigen::Vector2d c = v.Destination(j);
     placer.Block(Rect{c.x() - 8, c.y() - 8, 16, 16});
   }
-  auto block = [&](const ArrowHeadGeometry& head) {
+  for (const PlanArrow& arrow : arrows) {
     // The box around the triangle DrawArrowHead fills.
+    const ArrowHeadGeometry& head = arrow.head;
     const Eigen::Vector2d base = head.tip - head.length * head.direction;
     const Eigen::Vector2d side = 0.4 * head.length * Eigen::Vector2d(-head.direction.y(), head.direction.x());
     const Eigen::Vector2d lo = head.tip.cwiseMin(base - side).cwiseMin(base + side);
     const Eigen::Vector2d hi = head.tip.cwiseMax(base - side).cwiseMax(base + side);
     placer.Block(Rect{lo.x(), lo.y(), hi.x() - lo.x(), hi.y() - lo.y()});
-  };
-  for (const DrawnRoute& route : routes) {
-    block(ArrowIntoDestination(WayTo(v, route.node, route.robot, route.destination), v.style));
-  }
-  for (int id : v.ShownNodes()) {
-    for (int i = 0; i < v.s().num_robots(); ++i) {
-      const int d = v.tree().FinishDestination(id, i);
-      if (Contains(v.tree().node(id).alive, i) && d >= 0) {
-        block(ArrowIntoDestination(WayTo(v, id, i, d), v.style));
-      }
-    }
   }
   return placer;
 }
@@ -419,8 +428,8 @@ LabelPlacer MarkerBlockingPlacer(const PlanView& v, const std::vector<DrawnRoute
 class PlanLabeller {
  public:
   PlanLabeller(const PlanView& v, const std::vector<DrawnRoute>& routes,
-               const std::vector<std::vector<int>>& branches)
-      : v_(v), placer_(MarkerBlockingPlacer(v, routes)), routes_(RouteLabels(v, routes)) {
+               const std::vector<PlanArrow>& arrows, const std::vector<std::vector<int>>& branches)
+      : v_(v), placer_(MarkerBlockingPlacer(v, arrows)), routes_(RouteLabels(v, routes)) {
     for (const RouteLabel& label : routes_) lines_.emplace_back(label.from, label.to);
     for (int id : v.ShownNodes()) {
       for (int i = 0; i < v.s().num_robots(); ++i) {
@@ -604,7 +613,15 @@ PlanLabels PlacePlanLabels(const Canvas& canvas, const Plan& plan, const RenderO
   const Style style = FigureStyle(options);
   const PlanScene scene = LayOutPlan(canvas, plan, options, style);
   const PlanView v{plan, options, style, canvas, scene.axes};
-  return {scene.layout.map, PlanLabeller(v, scene.routes, scene.branches).Take()};
+  return {scene.layout.map,
+          PlanLabeller(v, scene.routes, Arrows(v, scene.routes), scene.branches).Take()};
+}
+
+std::vector<PlanArrow> PlacePlanArrows(const Canvas& canvas, const Plan& plan,
+                                       const RenderOptions& options) {
+  const Style style = FigureStyle(options);
+  const PlanScene scene = LayOutPlan(canvas, plan, options, style);
+  return Arrows(PlanView{plan, options, style, canvas, scene.axes}, scene.routes);
 }
 
 void DrawPlanFigure(const Canvas& canvas, const Plan& plan, const RenderOptions& options) {
@@ -622,11 +639,12 @@ void DrawPlanFigure(const Canvas& canvas, const Plan& plan, const RenderOptions&
   cairo_save(cr);
   cairo_rectangle(cr, map.x, map.y, map.w, map.h);
   cairo_clip(cr);
+  const std::vector<PlanArrow> arrows = Arrows(v, scene.routes);
   if (options.show_reach_circles) DrawReachCircles(v);
-  DrawRoutes(v, scene.routes);
-  DrawWaypointSegments(v);
+  DrawRoutes(v, arrows);
+  DrawWaypointSegments(v, arrows);
   DrawStartsAndDestinations(v);
-  DrawLabels(v, PlanLabeller(v, scene.routes, scene.branches).Take());
+  DrawLabels(v, PlanLabeller(v, scene.routes, arrows, scene.branches).Take());
   cairo_restore(cr);
   DrawFrame(canvas, v.axes, x_ticks, y_ticks, "x", "y");
 
