@@ -825,8 +825,10 @@ TEST_CASE("RenderPlan: the labels as placed never overlap and stay on the map, e
   std::vector<Case> cases;
   cases.push_back({"thesis_fig14 at k = 64, planned",
                    hedge::Planner().Solve(WithCheckpoints("thesis_fig14.yaml", 64))});
-  cases.push_back({"three_robots at k = 64", BaselinePlan(WithCheckpoints("three_robots.yaml", 64))});
-  cases.push_back({"three_robots, planned", PlanFor(fs::path(HEDGE_SCENARIO_DIR) / "three_robots.yaml")});
+  cases.push_back(
+      {"three_robots at k = 64", BaselinePlan(WithCheckpoints("three_robots.yaml", 64))});
+  cases.push_back(
+      {"three_robots, planned", PlanFor(fs::path(HEDGE_SCENARIO_DIR) / "three_robots.yaml")});
   cases.push_back({"experiment 2 (shared start)", ThesisPlan("thesis_exp2.yaml")});
   for (const Case& c : cases) {
     const hedge::Scenario& s = c.plan.scenario;
@@ -881,7 +883,7 @@ TEST_CASE("RenderPlan: the labels as placed never overlap and stay on the map, e
   }
 }
 
-TEST_CASE("ArrowIntoDestination: along the way's last segment, clear of both markers, never degenerate") {
+TEST_CASE("ArrowIntoDestination: along the last move, clear of both markers, never degenerate") {
   const hedge::internal::Style style;
   const Eigen::Vector2d b(400, 300);
   // The head as drawn: its tip, and its base's two corners (DrawArrowHead's triangle).
@@ -967,7 +969,8 @@ TEST_CASE("SweepStartMarkers: robots sharing a start are both drawn, as slices o
     const hedge::Scenario scenario =
         hedge::LoadScenarioFile((fs::path(HEDGE_SCENARIO_DIR) / file).string());
     const bool shared = (scenario.robots[0].start - scenario.robots[1].start).norm() == 0;
-    const hedge::SweepResult sweep = hedge::RunSweep(scenario, QuickSweep(scenario), QuickPlanner());
+    const hedge::SweepResult sweep =
+        hedge::RunSweep(scenario, QuickSweep(scenario), QuickPlanner());
     const std::vector<hedge::internal::StartMarker> markers =
         hedge::internal::SweepStartMarkers(sweep, map);
     // The swept robot (r2) and the watched one (r1), each with its own marker.

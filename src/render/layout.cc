@@ -164,7 +164,8 @@ MapLayout LayOutMapAndLegend(const Canvas& canvas, const Style& style,
 
 double StartMarkerRadius(const Style& style) { return style.start_radius + 1.5; }
 
-ArrowHeadGeometry ArrowIntoDestination(const std::vector<Eigen::Vector2d>& path, const Style& style) {
+ArrowHeadGeometry ArrowIntoDestination(const std::vector<Eigen::Vector2d>& path,
+                                       const Style& style) {
   constexpr double kGap = 3.0;      // between the tip and the destination marker's outline
   constexpr double kMinHead = 6.0;  // a shorter head does not read as an arrow
   constexpr double kClear = 1.0;    // between the head and the start marker

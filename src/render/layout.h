@@ -103,7 +103,8 @@ struct ArrowHeadGeometry {
 // segment of nonzero length (down the page when the whole path is one point), its tip just
 // outside the destination marker; the head keeps clear of the start marker: shortened to fit
 // between the two markers, or, when they nearly touch, behind the start, pointing across it.
-ArrowHeadGeometry ArrowIntoDestination(const std::vector<Eigen::Vector2d>& path, const Style& style);
+ArrowHeadGeometry ArrowIntoDestination(const std::vector<Eigen::Vector2d>& path,
+                                       const Style& style);
 // The radius that a robot's start marker covers, shared starts' larger slices included.
 double StartMarkerRadius(const Style& style);
 

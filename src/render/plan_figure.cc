@@ -413,7 +413,8 @@ LabelPlacer MarkerBlockingPlacer(const PlanView& v, const std::vector<PlanArrow>
     // The box around the triangle DrawArrowHead fills.
     const ArrowHeadGeometry& head = arrow.head;
     const Eigen::Vector2d base = head.tip - head.length * head.direction;
-    const Eigen::Vector2d side = 0.4 * head.length * Eigen::Vector2d(-head.direction.y(), head.direction.x());
+    const Eigen::Vector2d side =
+        0.4 * head.length * Eigen::Vector2d(-head.direction.y(), head.direction.x());
     const Eigen::Vector2d lo = head.tip.cwiseMin(base - side).cwiseMin(base + side);
     const Eigen::Vector2d hi = head.tip.cwiseMax(base - side).cwiseMax(base + side);
     placer.Block(Rect{lo.x(), lo.y(), hi.x() - lo.x(), hi.y() - lo.y()});
@@ -433,7 +434,9 @@ class PlanLabeller {
     for (const RouteLabel& label : routes_) lines_.emplace_back(label.from, label.to);
     for (int id : v.ShownNodes()) {
       for (int i = 0; i < v.s().num_robots(); ++i) {
-        if (Contains(v.tree().node(id).alive, i)) lines_.emplace_back(v.At(id, i), v.Waypoint(id, i));
+        if (Contains(v.tree().node(id).alive, i)) {
+          lines_.emplace_back(v.At(id, i), v.Waypoint(id, i));
+        }
       }
     }
     Names();
@@ -453,7 +456,8 @@ class PlanLabeller {
   static constexpr std::size_t kMaxLinesChecked = 4000;  // beyond, placement would get slow
 
   std::size_t Budget() const {
-    return std::min(routes_.size(), static_cast<std::size_t>(std::max(0, v_.options.max_route_labels)));
+    return std::min(routes_.size(),
+                    static_cast<std::size_t>(std::max(0, v_.options.max_route_labels)));
   }
 
   void Add(std::string text, const std::optional<Rect>& box, const Color& color,
