@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <numbers>
 #include <random>
 #include <string>
 #include <string_view>
@@ -20,6 +21,8 @@
 #include <vector>
 
 #include "analysis/preference_region.h"
+#include "hedge/baselines.h"
+#include "hedge/evaluate.h"
 #include "hedge/io/scenario_file.h"
 #include "render/canvas.h"
 #include "render/figures.h"
@@ -63,6 +66,28 @@ const hedge::Plan& PlanFor(const fs::path& path) {
              .first;
   }
   return it->second;
+}
+
+// `file`'s mission with `k` evenly spaced checkpoints ending at its last one.
+hedge::Scenario WithCheckpoints(std::string_view file, int k) {
+  hedge::Scenario scenario =
+      hedge::LoadScenarioFile((fs::path(HEDGE_SCENARIO_DIR) / file).string());
+  const double last = scenario.checkpoints.back();
+  scenario.checkpoints.clear();
+  for (int j = 1; j <= k; ++j) scenario.checkpoints.push_back(last * j / k);
+  return scenario;
+}
+
+// A plan of `scenario` under a baseline, as the figure would draw it: large trees are drawn
+// the same way whoever chose the waypoints, and the baseline needs no search.
+hedge::Plan BaselinePlan(const hedge::Scenario& scenario) {
+  hedge::PolicyTree chosen = hedge::ReactivePolicy(scenario);
+  hedge::Plan plan;
+  plan.scenario = scenario;
+  plan.evaluation = hedge::Evaluate(scenario, chosen.tree, chosen.policy);
+  plan.tree = std::move(chosen.tree);
+  plan.policy = std::move(chosen.policy);
+  return plan;
 }
 
 hedge::Plan ThesisPlan(std::string_view file) {
@@ -790,6 +815,198 @@ TEST_CASE("RenderPlan: at 480 x 360 nothing is drawn beyond the surface, for eve
   std::string why;
   CHECK_FALSE(column.IsValid(&why));
   CHECK(why.find("width = 200") != std::string::npos);
+}
+
+TEST_CASE("RenderPlan: the labels as placed never overlap and stay on the map, even at k = 64") {
+  struct Case {
+    std::string name;
+    hedge::Plan plan;
+  };
+  std::vector<Case> cases;
+  cases.push_back({"thesis_fig14 at k = 64, planned",
+                   hedge::Planner().Solve(WithCheckpoints("thesis_fig14.yaml", 64))});
+  cases.push_back(
+      {"three_robots at k = 64", BaselinePlan(WithCheckpoints("three_robots.yaml", 64))});
+  cases.push_back(
+      {"three_robots, planned", PlanFor(fs::path(HEDGE_SCENARIO_DIR) / "three_robots.yaml")});
+  cases.push_back({"experiment 2 (shared start)", ThesisPlan("thesis_exp2.yaml")});
+  for (const Case& c : cases) {
+    const hedge::Scenario& s = c.plan.scenario;
+    for (const auto& [width, height] : {std::pair{480, 360}, std::pair{900, 700}}) {
+      for (int every : {0, 1, 4}) {
+        CAPTURE(c.name);
+        CAPTURE(width);
+        CAPTURE(every);
+        hedge::RenderOptions options;
+        options.width = width;
+        options.height = height;
+        options.label_every = every;
+        const auto canvas = hedge::internal::Canvas::Recording(width, height);
+        const hedge::internal::PlanLabels placed =
+            hedge::internal::PlacePlanLabels(*canvas, c.plan, options);
+        const hedge::internal::Rect& map = placed.map;
+        CHECK(map.x >= 0);
+        CHECK(map.y >= 0);
+        CHECK(map.right() <= width);
+        CHECK(map.bottom() <= height);
+        int names = 0;
+        int waypoint_labels = 0;
+        int route_labels = 0;
+        for (std::size_t a = 0; a < placed.labels.size(); ++a) {
+          const hedge::internal::PlacedLabel& label = placed.labels[a];
+          CAPTURE(label.text);
+          // Inside the map, which the figure clips its labels to.
+          CHECK(label.box.w > 0);
+          CHECK(label.box.x >= map.x);
+          CHECK(label.box.y >= map.y);
+          CHECK(label.box.right() <= map.right());
+          CHECK(label.box.bottom() <= map.bottom());
+          for (std::size_t b = a + 1; b < placed.labels.size(); ++b) {
+            CAPTURE(placed.labels[b].text);
+            CHECK_FALSE(label.box.Overlaps(placed.labels[b].box));
+          }
+          if (label.frame) {
+            ++route_labels;
+          } else if (label.text.size() >= 2 && label.text[0] == 'P' &&
+                     std::isdigit(static_cast<unsigned char>(label.text[1]))) {
+            ++waypoint_labels;
+          } else {
+            ++names;
+          }
+        }
+        // Not by leaving labels out: every name, a route's chance and waypoints are written.
+        CHECK(names == s.num_robots() + s.num_destinations());
+        CHECK(route_labels >= 1);
+        CHECK(waypoint_labels >= s.num_robots());
+      }
+    }
+  }
+}
+
+TEST_CASE("ArrowIntoDestination: along the last move, clear of both markers, never degenerate") {
+  const hedge::internal::Style style;
+  const Eigen::Vector2d b(400, 300);
+  // The head as drawn: its tip, and its base's two corners (DrawArrowHead's triangle).
+  auto check = [&](const std::vector<Eigen::Vector2d>& path, const Eigen::Vector2d& along) {
+    const hedge::internal::ArrowHeadGeometry head =
+        hedge::internal::ArrowIntoDestination(path, style);
+    REQUIRE(head.tip.allFinite());
+    REQUIRE(head.direction.allFinite());
+    CHECK(head.direction.norm() == doctest::Approx(1.0));
+    CHECK(head.direction.dot(along.normalized()) == doctest::Approx(1.0));
+    CHECK(head.length >= 6.0);
+    CHECK(head.length <= style.arrow_head);
+    // The tip points at the destination from outside its square.
+    const Eigen::Vector2d& end = path.back();
+    CHECK((end - head.tip).dot(head.direction) == doctest::Approx((end - head.tip).norm()));
+    CHECK((head.tip - end).cwiseAbs().maxCoeff() > style.destination_half + 1);
+    // Neither the tip nor any of the head is under the start marker.
+    const Eigen::Vector2d base = head.tip - head.length * head.direction;
+    const double start_radius = hedge::internal::StartMarkerRadius(style);
+    CHECK((head.tip - path.front()).norm() >= start_radius);
+    CHECK(hedge::internal::DistanceToSegment(path.front(), base, head.tip) >= start_radius);
+    return head;
+  };
+  SUBCASE("far from the destination: a full head at the marker") {
+    const auto head = check({b + Eigen::Vector2d(0, -200), b}, {0, 1});
+    CHECK(head.length == style.arrow_head);
+    CHECK((b - head.tip).norm() == doctest::Approx(style.destination_half + 3));
+  }
+  SUBCASE("the start beside the destination, at a slant, a few pixels away or touching it") {
+    for (double distance : {30.0, 20.0, 12.0, 5.0, 1.0, 0.01, 1e-6}) {
+      CAPTURE(distance);
+      const Eigen::Vector2d along(3, -4);  // towards the destination, upwards and right
+      check({b - distance * along.normalized(), b}, along);
+    }
+  }
+  SUBCASE("the start exactly at the destination: a head above it, pointing down at it") {
+    check({b, b}, {0, 1});
+    check({b}, {0, 1});
+  }
+  SUBCASE("in the plan figure: r2 of experiment 1 starting beside d2, or on it") {
+    for (double above : {3.0, 0.3, 1e-3, 1e-7, 0.0}) {
+      CAPTURE(above);
+      hedge::Scenario s =
+          hedge::LoadScenarioFile((fs::path(HEDGE_SCENARIO_DIR) / "thesis_exp1.yaml").string());
+      s.robots[1].start = s.destinations[1].position + Eigen::Vector2d(0.2 * above, above);
+      const hedge::Plan plan = hedge::Planner().Solve(s);
+      for (const auto& [width, height] : {std::pair{480, 360}, std::pair{900, 700}}) {
+        const auto canvas = hedge::internal::Canvas::Recording(width, height);
+        int heads = 0;
+        for (const hedge::internal::PlanArrow& arrow :
+             hedge::internal::PlacePlanArrows(*canvas, plan, {})) {
+          if (arrow.robot != 1) continue;
+          ++heads;
+          CHECK(arrow.destination == 1);
+          REQUIRE(arrow.way.size() >= 2);
+          // The page's y runs down; the axes have one scale.
+          const Eigen::Vector2d approach(-0.2 * above, above);
+          const auto head = check(arrow.way, above > 0 ? approach : Eigen::Vector2d(0, 1));
+          CHECK(head.tip.isApprox(arrow.head.tip));
+        }
+        CHECK(heads >= 1);  // r2 finishes at d2 (or drives there): its arrow is drawn
+      }
+    }
+  }
+  SUBCASE("a zero-length last segment: the head follows the segment before it") {
+    // From the start right, then down to the destination, where the last waypoint already is.
+    check({{200, 100}, {400, 100}, b, b}, {0, 1});
+    check({{200, 100}, {400, 100}, {400, 100}, b, b, b}, {0, 1});
+    // ... and the way back onto the start: the start lies on the destination.
+    check({b, {400, 100}, b}, {0, 1});
+  }
+}
+
+TEST_CASE("SweepStartMarkers: robots sharing a start are both drawn, as slices of one marker") {
+  hedge::internal::Axes map;
+  map.area = {0, 0, 400, 400};
+  map.x_min = -20;
+  map.x_max = 20;
+  map.y_min = -20;
+  map.y_max = 20;
+  for (const char* file : {"thesis_exp2.yaml", "thesis_exp1.yaml"}) {
+    CAPTURE(file);
+    const hedge::Scenario scenario =
+        hedge::LoadScenarioFile((fs::path(HEDGE_SCENARIO_DIR) / file).string());
+    const bool shared = (scenario.robots[0].start - scenario.robots[1].start).norm() == 0;
+    const hedge::SweepResult sweep =
+        hedge::RunSweep(scenario, QuickSweep(scenario), QuickPlanner());
+    const std::vector<hedge::internal::StartMarker> markers =
+        hedge::internal::SweepStartMarkers(sweep, map);
+    // The swept robot (r2) and the watched one (r1), each with its own marker.
+    REQUIRE(markers.size() == 2);
+    CHECK(markers[0].robot != markers[1].robot);
+    for (const hedge::internal::StartMarker& marker : markers) {
+      CHECK(marker.centre.isApprox(map.ToScreen(scenario.robots[marker.robot].start)));
+      CHECK(marker.radius > 5);
+      CHECK(marker.whole == !shared);
+    }
+    double covered = 0.0;
+    for (const hedge::internal::StartMarker& marker : markers) {
+      CHECK(marker.to_angle > marker.from_angle);
+      covered += marker.to_angle - marker.from_angle;
+    }
+    if (shared) {
+      // Two halves: disjoint, and one disc between them.
+      CHECK(covered == doctest::Approx(2 * std::numbers::pi));
+      CHECK((markers[0].to_angle <= markers[1].from_angle ||
+             markers[1].to_angle <= markers[0].from_angle));
+    } else {
+      CHECK(covered == doctest::Approx(4 * std::numbers::pi));
+    }
+  }
+  // A reward sweep draws the watched robot only.
+  const hedge::Scenario exp2 =
+      hedge::LoadScenarioFile((fs::path(HEDGE_SCENARIO_DIR) / "thesis_exp2.yaml").string());
+  hedge::SweepSpec reward;
+  reward.parameter = hedge::SweepParameter::kReward;
+  reward.target = "d2";
+  reward.range = {14.0, 16.0, 2};
+  reward.jump_bisections = 0;
+  const auto markers =
+      hedge::internal::SweepStartMarkers(hedge::RunSweep(exp2, reward, QuickPlanner()), map);
+  REQUIRE(markers.size() == 1);
+  CHECK(markers[0].whole);
 }
 
 TEST_CASE("RenderPlan: an empty title draws no title and no subtitle") {
