@@ -533,3 +533,32 @@ TEST_CASE("Planner: a deadline in the stop condition is a time limit like max_so
   CHECK(hedge::CheckReachable(s, plan.tree, plan.policy).empty());
   CHECK(hedge::ParseTerminationType("cancelled") == hedge::TerminationType::kCancelled);
 }
+
+TEST_CASE("Planner: the progress callback hears every start and stage, one call at a time") {
+  const hedge::Scenario s = hedge::test::LoadShipped("three_robots.yaml");
+  std::vector<std::string> stages;
+  int starts_done = 0, starts_total = 0, in_callback = 0, overlapping = 0;
+  double best = -INFINITY;
+  hedge::Planner::Options options;
+  options.num_threads = 2;
+  const hedge::Plan plan = hedge::Planner(options).Solve(s, {}, [&](const hedge::Planner::Progress& p) {
+    overlapping += ++in_callback > 1;
+    if (stages.empty() || stages.back() != p.stage) stages.emplace_back(p.stage);
+    if (p.stage == "starts") {
+      starts_done = p.done;
+      starts_total = p.total;
+    }
+    CHECK(p.best_expected_reward >= best);  // the best so far never goes down
+    best = p.best_expected_reward;
+    --in_callback;
+  });
+  CHECK(overlapping == 0);
+  CHECK(starts_total == plan.summary.num_starts);
+  CHECK(starts_done == plan.summary.num_starts);
+  REQUIRE(!stages.empty());
+  CHECK(stages.front() == "starts");
+  // Three robots: the lone-survivor search and the subtree searches follow the starts.
+  CHECK(std::find(stages.begin(), stages.end(), "subtrees") != stages.end());
+  // The plan is at least the best value reported along the way.
+  CHECK(plan.evaluation.expected_reward >= best - 1e-12 * std::max(1.0, std::abs(best)));
+}

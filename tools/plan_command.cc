@@ -1,4 +1,5 @@
 // hedge plan: plan a scenario and print the plan (text, JSON, or a CSV of every leg).
+#include <cmath>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -255,8 +256,21 @@ int RunPlan(const PlanArguments& args) {
   const Planner planner(options);
   Plan plan;
   {
-    ElapsedProgress progress("planning", options.max_solve_seconds);
-    plan = planner.Solve(scenario);
+    // The planner says which stage it is in and how far; the bar shows it with the best value
+    // so far and the time against the limit.
+    ProgressBar bar("planning", "");
+    Planner::ProgressCallback report;
+    if (bar.enabled()) {
+      report = [&bar, budget = options.max_solve_seconds](const Planner::Progress& p) {
+        const std::string steps = p.total > 0 ? fmt::format(" {}/{}", p.done, p.total) : "";
+        const std::string best =
+            std::isfinite(p.best_expected_reward) ? fmt::format(", best {:.6f}", p.best_expected_reward) : "";
+        const std::string limit = budget > 0 ? fmt::format(" of at most {:g} s", budget) : "";
+        bar.Draw(p.total > 0 ? static_cast<double>(p.done) / p.total : 0.0,
+                 fmt::format("{}{}{}, {:.1f} s{}", p.stage, steps, best, bar.ElapsedSeconds(), limit));
+      };
+    }
+    plan = planner.Solve(scenario, {}, report);
   }
   // The CSV first: if it cannot be written, nothing has been printed as if all went well.
   if (!args.csv.empty()) WriteFileAtomically(args.csv, LegsCsv(plan));

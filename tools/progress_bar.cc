@@ -40,31 +40,4 @@ std::function<bool(std::int64_t, std::int64_t)> ProgressBar::Callback() {
   };
 }
 
-ElapsedProgress::ElapsedProgress(std::string label, double budget_seconds)
-    : bar_(std::move(label), ""), budget_seconds_(budget_seconds) {
-  if (!bar_.enabled()) return;
-  thread_ = std::thread([this] {
-    std::unique_lock lock(mutex_);
-    while (!stop_.wait_for(lock, std::chrono::milliseconds(200), [this] { return stopping_; })) {
-      const double elapsed = bar_.ElapsedSeconds();
-      if (budget_seconds_ > 0) {
-        bar_.Draw(elapsed / budget_seconds_,
-                  fmt::format("{:.1f} s of at most {:g} s", elapsed, budget_seconds_));
-      } else {
-        bar_.Draw(0.0, fmt::format("{:.1f} s", elapsed));
-      }
-    }
-  });
-}
-
-ElapsedProgress::~ElapsedProgress() {
-  if (!thread_.joinable()) return;
-  {
-    std::lock_guard lock(mutex_);
-    stopping_ = true;
-  }
-  stop_.notify_one();
-  thread_.join();
-}
-
 }  // namespace hedge::cli

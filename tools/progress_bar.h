@@ -4,13 +4,10 @@
 #pragma once
 
 #include <chrono>
-#include <condition_variable>
 #include <cstdint>
 #include <functional>
-#include <mutex>
 #include <string>
 #include <string_view>
-#include <thread>
 
 namespace hedge::cli {
 
@@ -35,25 +32,6 @@ class ProgressBar {
   bool enabled_;
   bool drawn_ = false;
   std::chrono::steady_clock::time_point start_;
-};
-
-// While it lives, a ProgressBar redrawn from a thread of its own, for a computation that does
-// not report progress: it fills with the elapsed time over `budget_seconds` (the time limit;
-// 0 = no limit, then it shows the elapsed time only).
-class ElapsedProgress {
- public:
-  ElapsedProgress(std::string label, double budget_seconds);
-  ~ElapsedProgress();
-  ElapsedProgress(const ElapsedProgress&) = delete;
-  ElapsedProgress& operator=(const ElapsedProgress&) = delete;
-
- private:
-  ProgressBar bar_;
-  double budget_seconds_;
-  std::mutex mutex_;
-  std::condition_variable stop_;
-  bool stopping_ = false;
-  std::thread thread_;
 };
 
 }  // namespace hedge::cli

@@ -1,7 +1,9 @@
 // Planner: chooses every waypoint of the belief tree to maximise the expected reward.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <string_view>
 
@@ -105,6 +107,18 @@ class Planner {
     std::string FullReport() const;
   };
 
+  // What Solve reports while it works, for progress bars: the stage, how far into it, and the
+  // best expected reward found so far.
+  struct Progress {
+    // "starts", "coarse levels", "finish orders", "lone survivors" or "subtrees".
+    std::string_view stage;
+    int done = 0;
+    int total = 0;  // 0 when not known in advance
+    double best_expected_reward = -INFINITY;  // of the steps done so far
+  };
+  // Called from the solving threads, one call at a time; keep it short.
+  using ProgressCallback = std::function<void(const Progress&)>;
+
   Planner() = default;
   explicit Planner(Options options);
   const Options& options() const { return options_; }
@@ -115,7 +129,9 @@ class Planner {
   // (whichever comes first): every loop checks it, down to each L-BFGS iteration, and the plan
   // is then the best drivable one found so far (termination kTimeLimit, or kCancelled when
   // the token was cancelled, from any thread). Building the tree is not interrupted.
-  Plan Solve(const Scenario& scenario, const StopCondition& stop = {}) const;
+  // `progress`, when set, hears of every start and search step as it ends.
+  Plan Solve(const Scenario& scenario, const StopCondition& stop = {},
+             const ProgressCallback& progress = {}) const;
 
  private:
   Options options_;

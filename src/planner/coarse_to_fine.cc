@@ -60,7 +60,7 @@ std::vector<PolicyTree> CoarseToFineStarts(const Planner::Options& options, cons
   coarse.checkpoints.clear();
   for (int j = k % 2 == 0 ? 2 : 1; j <= k; j += 2) coarse.checkpoints.push_back(scenario.CheckpointTime(j));
   std::vector<PolicyTree> coarse_chains;
-  SolvePlan(options, coarse, Clock::now(), stop, &coarse_chains);
+  SolvePlan(options, coarse, Clock::now(), stop, &coarse_chains, nullptr);
   std::vector<PolicyTree> starts;
   for (const PolicyTree& chain : coarse_chains) starts.push_back(FollowChain(scenario, options, coarse, chain));
   return starts;

@@ -40,7 +40,7 @@ struct Starts {
 // Every start heads straight for its assignment (finishing on arrival); robots a start leaves
 // unassigned (more robots than destinations) wait where they are.
 Starts MakeStarts(const Planner::Options& options, const Scenario& scenario,
-                  const StopCondition& stop) {
+                  const StopCondition& stop, ProgressReporter* progress) {
   const int n = scenario.num_robots();
   Starts starts;
   std::vector<Eigen::Vector2d> starts_at;
@@ -79,6 +79,7 @@ Starts MakeStarts(const Planner::Options& options, const Scenario& scenario,
   // worse off driving straight from where it is), so adding checkpoints between existing ones
   // never lowers the expected reward.
   if (starts.coarse) {
+    if (progress) progress->Stage("coarse levels", 0);
     for (PolicyTree& chain : CoarseToFineStarts(options, scenario, stop)) {
       starts.trees.push_back(std::move(chain));
       starts.held.push_back(-1);
@@ -133,7 +134,8 @@ std::vector<int> BestDistinct(const Scenario& scenario, const std::vector<Policy
 // thread takes every num_threads-th one and writes only its own slots, so the result does not
 // depend on the number of threads.
 std::vector<StartResult> RunStarts(const Planner::Options& options, const Scenario& scenario,
-                                   Starts* starts, const StopCondition& stop) {
+                                   Starts* starts, const StopCondition& stop,
+                                   ProgressReporter* progress) {
   const bool finishes = CanFinishEarly(scenario);
   // From a coarse plan only the nearby choices are in question: alternation finds them
   // without enumerating every combination.
@@ -142,12 +144,14 @@ std::vector<StartResult> RunStarts(const Planner::Options& options, const Scenar
   std::vector<StartResult> results(starts->trees.size());
   for (StartResult& r : results) r.stats.stop = stop;
   const int threads = ThreadCount(options.num_threads);
+  if (progress) progress->Stage("starts", static_cast<int>(results.size()));
   ParallelFor(static_cast<int>(results.size()), threads, [&](int s) {
     StartResult& r = results[s];
     if (s > 0 && r.stats.OutOfTime()) return;  // start 0 still gets its value
     PolicyTree& pt = starts->trees[s];
     r.value = Alternate(scenario, starts->coarse ? refine : options, starts->Held(s), pt.tree,
                         &pt.policy, &r.stats, &r.rounds, &r.converged, ScopeOf(pt.tree, 0));
+    if (progress) progress->Step(r.value);
   });
   if (!finishes || options.max_finish_search_starts == 0) return results;
   // Each finish-order trial alternates the whole tree, so the search ran in every start cost
@@ -155,9 +159,11 @@ std::vector<StartResult> RunStarts(const Planner::Options& options, const Scenar
   // the search from starts that had converged to the same plan: it runs from the best few
   // distinct plans only.
   const std::vector<int> best = BestDistinct(scenario, starts->trees, results, options.max_finish_search_starts);
+  if (progress) progress->Stage("finish orders", static_cast<int>(best.size()));
   ParallelFor(static_cast<int>(best.size()), threads, [&](int b) {
     StartResult& r = results[best[b]];
     r.value = SearchFinishOrders(scenario, options, &starts->trees[best[b]], r.value, &r.stats, &r.rounds);
+    if (progress) progress->Step(r.value);
   });
   return results;
 }
@@ -184,9 +190,10 @@ std::vector<PolicyTree> DistinctBest(const Scenario& scenario, const std::vector
 
 // Plans the scenario's decision nodes: the starts, then the subtree search on the best plan.
 void Optimise(const Planner::Options& options, const Scenario& scenario, Starts starts,
-              const StopCondition& stop, std::vector<PolicyTree>* chains, Planner::Plan* plan) {
+              const StopCondition& stop, std::vector<PolicyTree>* chains,
+              ProgressReporter* progress, Planner::Plan* plan) {
   Planner::Summary& summary = plan->summary;
-  const std::vector<StartResult> results = RunStarts(options, scenario, &starts, stop);
+  const std::vector<StartResult> results = RunStarts(options, scenario, &starts, stop, progress);
   SolveStats stats;
   stats.stop = stop;
   double best = -INFINITY;
@@ -211,17 +218,22 @@ void Optimise(const Planner::Options& options, const Scenario& scenario, Starts 
   // The bounded search over the lone survivors' choices, once, on the best plan: in every
   // start it would multiply the cost of the starts.
   if (options.max_lone_search_outcomes > 0) {
+    if (progress) progress->Stage("lone survivors", 1);
     bool converged = false;
     best = Alternate(scenario, options, nullptr, best_plan.tree, &best_plan.policy, &stats,
                      &summary.num_alternations, &converged, ScopeOf(best_plan.tree, 0),
                      /*search_lone=*/true);
+    if (progress) progress->Step(best);
   }
   // Two robots have a chain of decision nodes whose choices the enumeration (or the coarse
   // plan) already covers; a restart of a chain's tail would only repeat it.
   if (scenario.num_robots() > 2 &&
       best_plan.tree.num_decision_nodes() <= options.max_subtree_search_nodes) {
+    if (progress) progress->Stage("subtrees", 2);
     best = SearchFirstLevelJointly(scenario, options, &best_plan, best, &stats, &summary.num_alternations);
-    SearchSubtrees(scenario, options, &best_plan, best, &stats, &summary.num_alternations);
+    if (progress) progress->Step(best);
+    best = SearchSubtrees(scenario, options, &best_plan, best, &stats, &summary.num_alternations);
+    if (progress) progress->Step(best);
   }
   plan->tree = std::move(best_plan.tree);
   plan->policy = std::move(best_plan.policy);
@@ -274,12 +286,12 @@ void CheckDrivable(const Scenario& scenario, const Planner::Plan& plan) {
 
 Planner::Plan SolvePlan(const Planner::Options& options, const Scenario& scenario,
                         Clock::time_point start_time, const StopCondition& stop,
-                        std::vector<PolicyTree>* chains) {
+                        std::vector<PolicyTree>* chains, ProgressReporter* progress) {
   Planner::Plan plan;
   plan.scenario = scenario;
   Planner::Summary& summary = plan.summary;
   summary.options = options;
-  Starts starts = MakeStarts(options, scenario, stop);
+  Starts starts = MakeStarts(options, scenario, stop, progress);
   summary.tree_seconds = SecondsSince(start_time);
   const auto solve_start = Clock::now();
   if (starts.trees.front().tree.num_decision_nodes() == 0) {
@@ -288,7 +300,7 @@ Planner::Plan SolvePlan(const Planner::Options& options, const Scenario& scenari
     summary.termination = TerminationType::kNothingToOptimise;
     summary.message = "no decision node: every route is fixed at time 0";
   } else {
-    Optimise(options, scenario, std::move(starts), stop, chains, &plan);
+    Optimise(options, scenario, std::move(starts), stop, chains, progress, &plan);
   }
   CheckDrivable(scenario, plan);
   summary.num_decision_nodes = plan.tree.num_decision_nodes();
@@ -425,11 +437,13 @@ Planner::Planner(Options options) : options_(std::move(options)) {
   if (!options_.IsValid(&why)) throw std::invalid_argument("Planner::Options: " + why);
 }
 
-Planner::Plan Planner::Solve(const Scenario& scenario, const StopCondition& stop) const {
+Planner::Plan Planner::Solve(const Scenario& scenario, const StopCondition& stop,
+                            const ProgressCallback& progress) const {
   if (auto problems = scenario.Validate(); !problems.empty()) throw ScenarioError(problems);
   const auto start_time = internal::Clock::now();
+  internal::ProgressReporter reporter(&progress);
   return internal::SolvePlan(options_, scenario, start_time,
-                             stop.WithBudget(options_.max_solve_seconds), nullptr);
+                             stop.WithBudget(options_.max_solve_seconds), nullptr, &reporter);
 }
 
 }  // namespace hedge

@@ -7,6 +7,7 @@
 #include "hedge/planner.h"
 #include "hedge/policy.h"
 #include "hedge/scenario.h"
+#include "planner/progress.h"
 #include "planner/surrogate.h"
 
 namespace hedge::internal {
@@ -19,8 +20,9 @@ constexpr int kMaxChains = 4;
 
 // Solve's body. `chains`, when given, receives the best plan of every distinct set of
 // discrete choices the starts reached, best first: a finer level starts from each of them.
+// `progress` may be null (the coarse levels report as one stage of the finest).
 Planner::Plan SolvePlan(const Planner::Options& options, const Scenario& scenario,
                         Clock::time_point start_time, const StopCondition& stop,
-                        std::vector<PolicyTree>* chains);
+                        std::vector<PolicyTree>* chains, ProgressReporter* progress);
 
 }  // namespace hedge::internal
