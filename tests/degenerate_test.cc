@@ -41,7 +41,8 @@ Scenario Make(std::vector<double> checkpoints, std::vector<Robot> robots,
   s.checkpoints = std::move(checkpoints);
   s.robots = std::move(robots);
   s.destinations = std::move(destinations);
-  REQUIRE_MESSAGE(s.Validate().empty(), "test bug: invalid scenario: " << s.Validate().front());
+  std::string why;
+  REQUIRE_MESSAGE(s.IsValid(&why), "test bug: invalid scenario: " << why);
   return s;
 }
 
@@ -498,7 +499,7 @@ TEST_CASE("Degenerate: destinations at the same point") {
 
 TEST_CASE("Degenerate: coordinates of size 1e6 are valid") {
   const Scenario s = Translated(ThesisExperiment1(), {1e6, -1e6});
-  CHECK(s.Validate().empty());
+  CHECK(s.IsValid(nullptr));
   CHECK_NOTHROW(hedge::ParseScenario(R"(
 checkpoints: [5.0]
 robots:

@@ -199,10 +199,14 @@ TEST_CASE("Evaluate: a policy that does not fit its tree is an error naming the 
       }
     }
   };
-  CHECK(hedge::WhyPolicyDoesNotFit(s, tree, policy).empty());
+  CHECK(hedge::PolicyFits(s, tree, policy, nullptr));
 
   hedge::Policy short_policy = policy;
   short_policy.waypoints.pop_back();
+  std::string why;
+  CHECK_FALSE(hedge::PolicyFits(s, tree, short_policy, &why));
+  CHECK_MESSAGE(why.find("waypoints") != std::string::npos, why);
+  CHECK_FALSE(hedge::PolicyFits(s, tree, short_policy, nullptr));
   throws_naming(tree, short_policy, "waypoints");
 
   // A tree of one checkpoint less: the policy has waypoints for nodes it lacks.

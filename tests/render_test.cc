@@ -572,7 +572,7 @@ TEST_CASE("RunSweep: a checkpoint time is swept as if each value were in the fil
   spec.checkpoint = 2;
   spec.range = {2.5, 4.5, 3};
   spec.jump_bisections = 0;
-  CHECK(spec.Validate(scenario).empty());
+  CHECK(spec.IsValid(scenario, nullptr));
   const hedge::SweepResult sweep = hedge::RunSweep(scenario, spec);
   REQUIRE(sweep.points.size() == 3);
   CHECK(sweep.target == 1);
@@ -603,7 +603,7 @@ TEST_CASE("RunSweep: a checkpoint time is swept as if each value were in the fil
   hedge::SweepSpec last = spec;
   last.checkpoint = 4;
   last.range = {5.0, 60.0, 2};
-  CHECK(last.Validate(scenario).empty());
+  CHECK(last.IsValid(scenario, nullptr));
   CHECK(XmlProblem(hedge::RenderSweepToString(sweep, {}, hedge::ImageFormat::kSvg)) == "");
 }
 
@@ -632,7 +632,7 @@ TEST_CASE("SweepSpec: survival maps to a rate at the last checkpoint; bad specs 
       hedge::LoadScenarioFile((fs::path(HEDGE_SCENARIO_DIR) / "thesis_exp3.yaml").string());
   hedge::SweepSpec spec;
   spec.target = "r2";
-  CHECK(spec.Validate(scenario).empty());
+  CHECK(spec.IsValid(scenario, nullptr));
   CHECK(hedge::ApplySweepValue(scenario, spec, 0.5).robots[1].failure_rate ==
         doctest::Approx(std::log(2.0) / 6.0));
   CHECK(hedge::ApplySweepValue(scenario, spec, 1.0).robots[1].failure_rate == 0.0);
@@ -653,7 +653,7 @@ TEST_CASE("SweepSpec: survival maps to a rate at the last checkpoint; bad specs 
   reward.parameter = hedge::SweepParameter::kReward;
   reward.target = "d2";
   reward.range = {10.0, 30.0, 3};
-  CHECK(reward.Validate(scenario).empty());
+  CHECK(reward.IsValid(scenario, nullptr));
   CHECK(hedge::ApplySweepValue(scenario, reward, 30.0).destinations[1].reward == 30.0);
   hedge::Scenario no_checkpoints = scenario;
   no_checkpoints.checkpoints.clear();

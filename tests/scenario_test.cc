@@ -464,8 +464,11 @@ TEST_CASE("LoadScenarioFile: names a nameless scenario after the file and its er
   std::filesystem::remove(bad);
 }
 
-TEST_CASE("Scenario::Validate: an in-memory scenario is checked by the same rules") {
-  CHECK(ValidInMemory().Validate().empty());
+TEST_CASE("Scenario::IsValid: an in-memory scenario is checked by the same rules") {
+  std::string why = "stale";
+  CHECK(ValidInMemory().IsValid(&why));
+  CHECK(why.empty());
+  CHECK(ValidInMemory().IsValid(nullptr));
 
   hedge::Scenario s = ValidInMemory();
   s.time_cost = std::numeric_limits<double>::infinity();
@@ -475,7 +478,8 @@ TEST_CASE("Scenario::Validate: an in-memory scenario is checked by the same rule
   s.robots[1].name = "r1";
   s.destinations[0].name = "";
   s.destinations[1].reward = std::nan("");
-  const std::vector<std::string> problems = s.Validate();
+  CHECK_FALSE(s.IsValid(nullptr));
+  const std::vector<std::string> problems = hedge::test::ScenarioProblems(s);
   const std::vector<std::string> expected = {
       "time_cost = inf: must be finite",
       "checkpoints[1] = 3: must be greater than checkpoints[0] = 6",
@@ -489,7 +493,7 @@ TEST_CASE("Scenario::Validate: an in-memory scenario is checked by the same rule
   CHECK(problems.size() == expected.size());
 
   hedge::Scenario empty;
-  const std::vector<std::string> empty_problems = empty.Validate();
+  const std::vector<std::string> empty_problems = hedge::test::ScenarioProblems(empty);
   CHECK(empty_problems.size() == 2);
   CHECK(std::any_of(empty_problems.begin(), empty_problems.end(),
                     [](const std::string& p) { return p.starts_with("robots: must not be empty"); }));
@@ -497,7 +501,7 @@ TEST_CASE("Scenario::Validate: an in-memory scenario is checked by the same rule
   hedge::Scenario crowded = ValidInMemory();
   crowded.robots.resize(33);
   for (int i = 0; i < 33; ++i) crowded.robots[i].name = "r" + std::to_string(i);
-  CHECK(crowded.Validate() ==
+  CHECK(hedge::test::ScenarioProblems(crowded) ==
         std::vector<std::string>{"robots: 33 robots given, at most 32 are supported"});
 }
 

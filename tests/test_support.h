@@ -59,6 +59,26 @@ inline double BruteForceAssignment(const Scenario& s) {
   return best;
 }
 
+// The lines of `text`, e.g. the problems an IsValid wrote to its `why` one per line; none for "".
+inline std::vector<std::string> Lines(const std::string& text) {
+  std::vector<std::string> lines;
+  for (std::size_t begin = 0; begin < text.size();) {
+    std::size_t end = text.find('\n', begin);
+    if (end == std::string::npos) end = text.size();
+    lines.push_back(text.substr(begin, end - begin));
+    begin = end + 1;
+  }
+  return lines;
+}
+
+// Scenario::IsValid's problems, one entry each (none when valid).
+inline std::vector<std::string> ScenarioProblems(const Scenario& s) {
+  std::string why;
+  if (s.IsValid(&why)) return {};
+  REQUIRE_MESSAGE(!why.empty(), "IsValid refused the scenario without saying why");
+  return Lines(why);
+}
+
 // `text` with the first occurrence of `from` replaced by `to`.
 inline std::string Edit(std::string_view text, std::string_view from, std::string_view to) {
   std::string edited(text);

@@ -12,9 +12,11 @@
 
 #include <doctest/doctest.h>
 
+#include "hedge/belief_tree.h"
 #include "hedge/io/scenario_file.h"
 #include "hedge/planner.h"
 #include "hedge/scenario.h"
+#include "hedge/sweep.h"
 
 #include "test_support.h"
 
@@ -91,7 +93,7 @@ TEST_CASE("Validation: the library boundary applies the same bounds") {
   s.checkpoints = {1.0};
   s.robots = {{"r", {0, 0}, 1e-20, 0.0}};
   s.destinations = {{"d", {1e15, 0}, 1.0}};
-  CHECK(s.Validate() ==
+  CHECK(hedge::test::ScenarioProblems(s) ==
         std::vector<std::string>{
             "robots[0].speed = 1e-20: must be at least 1e-12",
             "destinations[0].position = [1000000000000000, 0]: coordinates must be between "
@@ -207,4 +209,35 @@ TEST_CASE("Resource limits: a tree with millions of leaves is refused or planned
     CHECK(std::string(e.what()).find("1048577") != std::string::npos);
   }
   CHECK(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() < 10.0);
+}
+
+// The one validation shape (README, "Library"): bool IsValid(..., std::string* why), every
+// problem in *why one per line, and why may be null.
+TEST_CASE("IsValid: a sweep spec reports every problem, one per line") {
+  const hedge::Scenario s = ParseScenario(kValid);
+  hedge::SweepSpec spec;
+  spec.parameter = hedge::SweepParameter::kFailureRate;
+  spec.target = "nobody";
+  spec.jump_bisections = -1;
+  std::string why;
+  CHECK_FALSE(spec.IsValid(s, &why));
+  const std::vector<std::string> lines = hedge::test::Lines(why);
+  REQUIRE(lines.size() == 2);
+  CHECK(lines[0].find("'nobody'") != std::string::npos);
+  CHECK(lines[1].find("jump_bisections = -1") != std::string::npos);
+  CHECK_FALSE(spec.IsValid(s, nullptr));
+  CHECK_THROWS_WITH_AS(hedge::ApplySweepValue(s, spec, 0.1), why.c_str(), std::invalid_argument);
+}
+
+TEST_CASE("IsValid: the belief tree's size limits name the size and the limit") {
+  // Two robots: the decision nodes are the chain where both are alive, one per checkpoint
+  // before the last (docs/model.md, "The belief tree"), so k checkpoints give k of them.
+  hedge::BeliefTree::Options options;
+  options.max_decision_nodes = 3;
+  std::string why;
+  CHECK(options.IsValid(2, 3, &why));
+  CHECK_FALSE(options.IsValid(2, 4, &why));
+  CHECK(why.find("4 decision nodes") != std::string::npos);
+  CHECK(why.find("limit of 3") != std::string::npos);
+  CHECK_FALSE(options.IsValid(2, 4, nullptr));
 }

@@ -230,9 +230,8 @@ int RunPlan(const PlanArguments& args) {
   const Planner::Options& options = args.options;
   if (args.dry_run) {
     const TreeSize size = EstimateTreeSize(scenario.num_robots(), scenario.num_checkpoints());
-    const std::string why =
-        options.tree.WhyTooLarge(scenario.num_robots(), scenario.num_checkpoints());
-    const bool fits = why.empty();
+    std::string why;
+    const bool fits = options.tree.IsValid(scenario.num_robots(), scenario.num_checkpoints(), &why);
     if (args.json) {
       nlohmann::json out = {{"scenario", scenario.name},
                             {"robots", scenario.num_robots()},

@@ -84,8 +84,9 @@ class BeliefTree {
     // than this; about 100 bytes each, and every one is visited by every solve.
     std::int64_t max_nodes = 1'000'000;
 
-    // The sizes the limits refuse, or an empty string when `size` fits.
-    std::string WhyTooLarge(int num_robots, int num_checkpoints) const;
+    // True if a tree for `num_robots` robots and `num_checkpoints` checkpoints fits both
+    // limits; if not, *why (unless null) names the size and the limit it exceeds.
+    bool IsValid(int num_robots, int num_checkpoints, std::string* why) const;
   };
 
   // Who is sent to finish where at a decision node. Called once per decision node, in

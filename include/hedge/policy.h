@@ -49,11 +49,13 @@ inline double ReachTolerance(const Eigen::Vector2d& a, const Eigen::Vector2d& b)
 // next one.
 double ReachRadius(const Scenario& scenario, const BeliefTree& tree, int node, int robot);
 
-// Empty if `policy` fits `tree` and `scenario` (the same robots and destinations, one waypoint
+// True if `policy` fits `tree` and `scenario` (the same robots and destinations, one waypoint
 // per alive robot per decision node, and routes, when given, one per robot per outcome, each
-// open there and distinct), else what does not, naming the field and its value. Everything
-// that reads a policy checks this first, so a mismatch is an error, never a read out of bounds.
-std::string WhyPolicyDoesNotFit(const Scenario& scenario, const BeliefTree& tree, const Policy& policy);
+// open there and distinct); if not, *why (unless null) says what does not, naming the field and
+// its value. Everything that reads a policy checks this first, so a mismatch is an error, never
+// a read out of bounds.
+bool PolicyFits(const Scenario& scenario, const BeliefTree& tree, const Policy& policy,
+                std::string* why);
 
 // Every waypoint outside its reach disc, and every finish order whose destination the robot
 // cannot reach before the next checkpoint (beyond `tolerance`), one message each. Empty if the

@@ -46,9 +46,10 @@ struct Scenario {
   // Probability that `robot`, alive at tau_from, is alive at tau_to (memoryless).
   double SurvivalProbability(int robot, int from, int to) const;
 
-  // Every problem with the scenario, one line each, naming the field and the offending
-  // value ("robots[1].failure_rate = -0.2: must be >= 0"). Empty when valid.
-  std::vector<std::string> Validate() const;
+  // True if the scenario obeys docs/model.md's value rules. If not, *why (unless null) gets
+  // every problem, one per line, each naming the field and the offending value
+  // ("robots[1].failure_rate = -0.2: must be >= 0"), so that a file can be fixed in one go.
+  bool IsValid(std::string* why) const;
 };
 
 // Thrown for an invalid scenario (by the loaders: malformed file, unknown or missing keys,

@@ -37,7 +37,7 @@ struct SweepRange {
   std::vector<double> Values() const;
 };
 // "LO:HI:N" (e.g. "0:1:51"); throws std::invalid_argument naming the text and what is wrong
-// with it. The values themselves are checked by SweepSpec::Validate.
+// with it. The values themselves are checked by SweepSpec::IsValid.
 SweepRange ParseSweepRange(std::string_view text);
 
 struct SweepSpec {
@@ -62,9 +62,9 @@ struct SweepSpec {
   // Raise it if steady but uneven moves get bisected in vain; lower it to check more steps.
   double spike_factor = 2.0;
 
-  // Every problem with the spec against `scenario`, naming the field and the value. Empty when
-  // the sweep can run.
-  std::vector<std::string> Validate(const Scenario& scenario) const;
+  // True if the sweep can run on `scenario`; if not, *why (unless null) gets every problem, one
+  // per line, naming the field and the value.
+  bool IsValid(const Scenario& scenario, std::string* why) const;
 };
 
 struct SweepPoint {

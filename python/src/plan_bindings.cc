@@ -288,7 +288,7 @@ PolicyTree Rebuild(const Scenario& scenario, const std::map<int, std::vector<Fin
     const auto it = orders.find(node.id);
     return it == orders.end() ? std::vector<FinishOrder>{} : it->second;
   });
-  if (const std::string why = WhyPolicyDoesNotFit(scenario, tree, policy); !why.empty()) {
+  if (std::string why; !PolicyFits(scenario, tree, policy, &why)) {
     throw std::invalid_argument("the policy does not fit the scenario: " + why);
   }
   return {std::move(tree), std::move(policy)};

@@ -19,6 +19,19 @@ namespace py = pybind11;
 namespace hedge::python {
 namespace {
 
+// Scenario::IsValid's problems as a list: it reports them one per line.
+std::vector<std::string> Problems(const Scenario& s) {
+  std::vector<std::string> problems;
+  std::string why;
+  if (s.IsValid(&why)) return problems;
+  for (std::size_t begin = 0;;) {
+    const std::size_t end = why.find('\n', begin);
+    problems.push_back(why.substr(begin, end - begin));
+    if (end == std::string::npos) return problems;
+    begin = end + 1;
+  }
+}
+
 py::tuple RobotState(const Robot& r) {
   return py::make_tuple(r.name, r.start.x(), r.start.y(), r.speed, r.failure_rate);
 }
@@ -106,11 +119,11 @@ void BindScenario(py::module_& m) {
       .def_property_readonly("num_robots", &Scenario::num_robots)
       .def_property_readonly("num_destinations", &Scenario::num_destinations)
       .def_property_readonly("num_checkpoints", &Scenario::num_checkpoints)
-      .def("validate", &Scenario::Validate,
+      .def("validate", &Problems,
            "every problem, one string each naming the field and value; empty when valid")
       .def("check",
            [](const Scenario& s) {
-             if (std::vector<std::string> problems = s.Validate(); !problems.empty()) {
+             if (std::vector<std::string> problems = Problems(s); !problems.empty()) {
                throw ScenarioError(std::move(problems));
              }
            },

@@ -12,6 +12,7 @@
 #include <fmt/ranges.h>
 
 #include "analysis/schedule_search.h"
+#include "model/scenario_rules.h"
 
 namespace hedge {
 
@@ -396,9 +397,7 @@ class Search {
 ScheduleOptimizer::Result ScheduleOptimizer::Optimize(const Scenario& scenario,
                                                       const StopCondition& stop) const {
   const auto start = std::chrono::steady_clock::now();
-  if (const std::vector<std::string> problems = scenario.Validate(); !problems.empty()) {
-    throw ScenarioError(problems);
-  }
+  internal::ThrowIfInvalid(scenario);
   const double horizon = ScheduleHorizon(scenario, options_.horizon);
   const int top = options_.max_checkpoints > 0 ? options_.max_checkpoints : options_.checkpoints;
   if (options_.min_gap * top > horizon * (1 + 1e-12)) {

@@ -15,6 +15,7 @@
 #include <fmt/format.h>
 
 #include "model/leaf_rules.h"
+#include "model/scenario_rules.h"
 
 namespace hedge {
 namespace internal {
@@ -186,7 +187,7 @@ std::string Simulator::Summary::FullReport() const {
 }
 
 Simulator::Simulator(const Scenario& scenario, const BeliefTree& tree, const Policy& policy) {
-  if (const auto problems = scenario.Validate(); !problems.empty()) {
+  if (const auto problems = internal::ScenarioProblems(scenario); !problems.empty()) {
     throw std::invalid_argument(fmt::format("Simulator: invalid scenario: {}", problems.front()));
   }
   const int n = scenario.num_robots();
@@ -201,7 +202,7 @@ Simulator::Simulator(const Scenario& scenario, const BeliefTree& tree, const Pol
         "robots and {} destinations",
         tree.num_robots(), tree.num_destinations(), tree.num_nodes(), n, m));
   }
-  if (std::string why = WhyPolicyDoesNotFit(scenario, tree, policy); !why.empty()) {
+  if (std::string why; !PolicyFits(scenario, tree, policy, &why)) {
     throw std::invalid_argument("Simulator: " + why);
   }
   // Robots cannot be where they cannot drive to; a tolerance for waypoints the optimiser put

@@ -51,8 +51,7 @@ std::string JoinLines(const std::vector<std::string>& lines) {
 }
 
 void ThrowUnlessValid(const Scenario& scenario, const SweepSpec& spec) {
-  const std::vector<std::string> problems = spec.Validate(scenario);
-  if (!problems.empty()) throw std::invalid_argument(JoinLines(problems));
+  if (std::string why; !spec.IsValid(scenario, &why)) throw std::invalid_argument(why);
 }
 
 double ParseNumber(std::string_view field, std::string_view whole, std::string_view what) {
@@ -216,7 +215,7 @@ SweepRange ParseSweepRange(std::string_view text) {
   return range;
 }
 
-std::vector<std::string> SweepSpec::Validate(const Scenario& scenario) const {
+bool SweepSpec::IsValid(const Scenario& scenario, std::string* why) const {
   std::vector<std::string> problems;
   const std::string_view what = ToString(parameter);
   int robot = -1;
@@ -279,7 +278,8 @@ std::vector<std::string> SweepSpec::Validate(const Scenario& scenario) const {
   if (problems.empty() && WatchedRobot(scenario, *this) < 0) {
     problems.push_back("sweep: the scenario has no other robot whose waypoint to watch");
   }
-  return problems;
+  if (why != nullptr) *why = JoinLines(problems);
+  return problems.empty();
 }
 
 Scenario ApplySweepValue(const Scenario& scenario, const SweepSpec& spec, double value) {

@@ -111,7 +111,7 @@ Scenario ReadInput(const Json& document) {
     scenario.robots_may_idle = it->get<bool>();
   }
   // The value rules name fields as the scenario file does; here they sit under "input".
-  const std::vector<std::string> problems = scenario.Validate();
+  const std::vector<std::string> problems = internal::ScenarioProblems(scenario);
   if (!problems.empty()) {
     throw PlanFileError(fmt::format("input.{}", fmt::join(problems, "; input.")));
   }

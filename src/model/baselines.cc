@@ -8,6 +8,7 @@
 
 #include "hedge/assignment.h"
 #include "model/leaf_rules.h"
+#include "model/scenario_rules.h"
 
 namespace hedge {
 namespace {
@@ -175,7 +176,7 @@ PolicyTree ReactivePolicy(const Scenario& scenario, const BeliefTree::Options& o
 }
 
 PolicyTree FixedPolicy(const Scenario& scenario, const BeliefTree::Options& options) {
-  if (const auto problems = scenario.Validate(); !problems.empty()) {
+  if (const auto problems = internal::ScenarioProblems(scenario); !problems.empty()) {
     throw std::invalid_argument(fmt::format("invalid scenario: {}", problems.front()));
   }
   const int n = scenario.num_robots();

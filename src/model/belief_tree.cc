@@ -4,8 +4,12 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <string>
+#include <utility>
 
 #include <fmt/format.h>
+
+#include "model/scenario_rules.h"
 
 namespace hedge {
 namespace {
@@ -50,21 +54,25 @@ NodeKind ParseNodeKind(std::string_view text) {
   throw std::invalid_argument(fmt::format("unknown node kind '{}'", text));
 }
 
-std::string BeliefTree::Options::WhyTooLarge(int num_robots, int num_checkpoints) const {
+bool BeliefTree::Options::IsValid(int num_robots, int num_checkpoints, std::string* why) const {
+  auto fail = [why](std::string message) {
+    if (why != nullptr) *why = std::move(message);
+    return false;
+  };
   const TreeSize size = EstimateTreeSize(num_robots, num_checkpoints);
   if (size.decision_nodes > max_decision_nodes) {
-    return fmt::format(
+    return fail(fmt::format(
         "belief tree too large: {} robots and {} checkpoints give {} decision nodes, "
         "more than the limit of {}",
-        num_robots, num_checkpoints, size.decision_nodes, max_decision_nodes);
+        num_robots, num_checkpoints, size.decision_nodes, max_decision_nodes));
   }
   if (size.nodes > max_nodes) {
-    return fmt::format(
+    return fail(fmt::format(
         "belief tree too large: {} robots and {} checkpoints give {} nodes, more than the "
         "limit of {}",
-        num_robots, num_checkpoints, size.nodes, max_nodes);
+        num_robots, num_checkpoints, size.nodes, max_nodes));
   }
-  return {};
+  return true;
 }
 
 TreeSize EstimateTreeSize(int num_robots, int num_checkpoints) {
@@ -98,14 +106,14 @@ TreeSize EstimateTreeSize(int num_robots, int num_checkpoints) {
 
 BeliefTree BeliefTree::Build(const Scenario& scenario, const Options& options,
                              const FinishRule& finish_rule) {
-  if (auto problems = scenario.Validate(); !problems.empty()) {
+  if (const auto problems = internal::ScenarioProblems(scenario); !problems.empty()) {
     throw std::invalid_argument(fmt::format("invalid scenario: {}", problems.front()));
   }
   const int n = scenario.num_robots();
   const int m = scenario.num_destinations();
   const int k = scenario.num_checkpoints();
   const TreeSize size = EstimateTreeSize(n, k);
-  if (std::string why = options.WhyTooLarge(n, k); !why.empty()) throw std::length_error(why);
+  if (std::string why; !options.IsValid(n, k, &why)) throw std::length_error(why);
   const DestinationSet all_destinations = FullSet<DestinationSet>(m);
 
   BeliefTree tree;

@@ -102,7 +102,7 @@ double EvaluatePolicy(const Scenario& scenario, const BeliefTree& tree, const Po
 namespace {
 void RequireFit(const char* caller, const Scenario& scenario, const BeliefTree& tree,
                 const Policy& policy) {
-  if (std::string why = WhyPolicyDoesNotFit(scenario, tree, policy); !why.empty()) {
+  if (std::string why; !PolicyFits(scenario, tree, policy, &why)) {
     throw std::invalid_argument(fmt::format("{}: {}", caller, why));
   }
 }

@@ -1,6 +1,8 @@
 #include "hedge/policy.h"
 
 #include <stdexcept>
+#include <string>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -18,30 +20,35 @@ double ReachRadius(const Scenario& scenario, const BeliefTree& tree, int node, i
   return scenario.robots[robot].speed * (scenario.CheckpointTime(j + 1) - scenario.CheckpointTime(j));
 }
 
-std::string WhyPolicyDoesNotFit(const Scenario& scenario, const BeliefTree& tree, const Policy& policy) {
+bool PolicyFits(const Scenario& scenario, const BeliefTree& tree, const Policy& policy,
+                std::string* why) {
+  auto fail = [why](std::string message) {
+    if (why != nullptr) *why = std::move(message);
+    return false;
+  };
   const int n = scenario.num_robots();
   const int m = scenario.num_destinations();
   if (tree.num_robots() != n || tree.num_destinations() != m) {
-    return fmt::format("the tree has {} robots and {} destinations; the scenario has {} and {}",
-                       tree.num_robots(), tree.num_destinations(), n, m);
+    return fail(fmt::format("the tree has {} robots and {} destinations; the scenario has {} and {}",
+                            tree.num_robots(), tree.num_destinations(), n, m));
   }
   const int k = scenario.num_checkpoints();
   for (const BeliefNode& node : tree.nodes()) {
     if (node.checkpoint < 0 || node.checkpoint > k || (node.kind == NodeKind::kDecision && node.checkpoint >= k)) {
-      return fmt::format("tree node {} is at checkpoint {}, but the scenario has {} checkpoints",
-                         node.id, node.checkpoint, k);
+      return fail(fmt::format("tree node {} is at checkpoint {}, but the scenario has {} checkpoints",
+                              node.id, node.checkpoint, k));
     }
   }
   const std::size_t num_waypoints = static_cast<std::size_t>(tree.num_decision_nodes()) * n;
   if (policy.num_robots != n || policy.waypoints.size() != num_waypoints) {
-    return fmt::format("policy.num_robots = {} with {} waypoints; the tree needs {} robots and {} waypoints",
-                       policy.num_robots, policy.waypoints.size(), n, num_waypoints);
+    return fail(fmt::format("policy.num_robots = {} with {} waypoints; the tree needs {} robots and {} waypoints",
+                            policy.num_robots, policy.waypoints.size(), n, num_waypoints));
   }
-  if (policy.routes.empty()) return "";
+  if (policy.routes.empty()) return true;
   const auto& outcomes = tree.outcome_nodes();
   if (policy.routes.size() != outcomes.size() * n) {
-    return fmt::format("policy.routes has {} entries; the tree needs 0 or {}", policy.routes.size(),
-                       outcomes.size() * n);
+    return fail(fmt::format("policy.routes has {} entries; the tree needs 0 or {}", policy.routes.size(),
+                            outcomes.size() * n));
   }
   for (std::size_t o = 0; o < outcomes.size(); ++o) {
     const BeliefNode& node = tree.node(outcomes[o]);
@@ -51,20 +58,20 @@ std::string WhyPolicyDoesNotFit(const Scenario& scenario, const BeliefTree& tree
       const int d = policy.routes[o * n + i];
       if (d == -1) continue;
       if (!Contains(node.alive, i) || d < 0 || d >= m || !Contains(open, d) || Contains(used, d)) {
-        return fmt::format(
+        return fail(fmt::format(
             "policy.routes[{}] = {} at outcome node {}: must be -1, or for an alive robot a "
             "destination open there and taken by one robot only",
-            o * n + i, d, node.id);
+            o * n + i, d, node.id));
       }
       used |= DestinationSet{1} << d;
     }
   }
-  return "";
+  return true;
 }
 
 std::vector<std::string> CheckReachable(const Scenario& scenario, const BeliefTree& tree,
                                         const Policy& policy, double tolerance) {
-  if (std::string why = WhyPolicyDoesNotFit(scenario, tree, policy); !why.empty()) {
+  if (std::string why; !PolicyFits(scenario, tree, policy, &why)) {
     throw std::invalid_argument("CheckReachable: " + why);
   }
   std::vector<std::string> problems;

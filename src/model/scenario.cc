@@ -225,6 +225,18 @@ std::vector<Problem> ValueProblems(const Scenario& scenario) {
   return problems;
 }
 
+std::vector<std::string> ScenarioProblems(const Scenario& scenario) {
+  std::vector<std::string> messages;
+  for (Problem& problem : ValueProblems(scenario)) messages.push_back(std::move(problem.message));
+  return messages;
+}
+
+void ThrowIfInvalid(const Scenario& scenario) {
+  if (std::vector<std::string> problems = ScenarioProblems(scenario); !problems.empty()) {
+    throw ScenarioError(std::move(problems));
+  }
+}
+
 }  // namespace internal
 
 double Scenario::SurvivalProbability(int robot, int from, int to) const {
@@ -237,10 +249,10 @@ double Scenario::SurvivalProbability(int robot, int from, int to) const {
   return std::exp(-robots[robot].failure_rate * (CheckpointTime(to) - CheckpointTime(from)));
 }
 
-std::vector<std::string> Scenario::Validate() const {
-  std::vector<std::string> messages;
-  for (internal::Problem& problem : internal::ValueProblems(*this)) messages.push_back(std::move(problem.message));
-  return messages;
+bool Scenario::IsValid(std::string* why) const {
+  const std::vector<std::string> problems = internal::ScenarioProblems(*this);
+  if (why != nullptr) *why = fmt::format("{}", fmt::join(problems, "\n"));
+  return problems.empty();
 }
 
 ScenarioError::ScenarioError(std::vector<std::string> problems)

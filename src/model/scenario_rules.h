@@ -18,8 +18,14 @@ struct Problem {
   std::string message;
 };
 
-// Every value-rule problem of `scenario` (Scenario::Validate gives their messages).
+// Every value-rule problem of `scenario` (Scenario::IsValid joins their messages).
 std::vector<Problem> ValueProblems(const Scenario& scenario);
+
+// Their messages, one entry each (what ScenarioError lists and Scenario::IsValid joins).
+std::vector<std::string> ScenarioProblems(const Scenario& scenario);
+
+// Throws ScenarioError with every problem unless `scenario` is valid.
+void ThrowIfInvalid(const Scenario& scenario);
 
 // `text` safe for a one-line message: valid UTF-8 is kept, control characters and bytes that
 // are not UTF-8 become escapes (\n, \t, \xNN).

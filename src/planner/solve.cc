@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 
 #include "hedge/baselines.h"
+#include "model/scenario_rules.h"
 #include "planner/alternation.h"
 #include "planner/parallel.h"
 #include "planner/searches.h"
@@ -377,7 +378,7 @@ Planner::Planner(Options options) : options_(std::move(options)) {
 }
 
 Planner::Plan Planner::Solve(const Scenario& scenario, const StopCondition& stop) const {
-  if (auto problems = scenario.Validate(); !problems.empty()) throw ScenarioError(problems);
+  internal::ThrowIfInvalid(scenario);
   const auto start_time = internal::Clock::now();
   return internal::SolvePlan(options_, scenario, start_time,
                              stop.WithBudget(options_.max_solve_seconds), nullptr);

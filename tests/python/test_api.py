@@ -173,7 +173,7 @@ def test_scenario_errors_have_the_cli_messages(tmp_path):
     with pytest.raises(hedge.ScenarioError) as e:
         hedge.Scenario.from_yaml(BAD, str(bad))
     assert e.value.problems == cli_errors(err, bad)
-    # A missing file, and the messages of Validate() on an edited scenario.
+    # A missing file, and the messages of IsValid on an edited scenario.
     status, _, err = run_cli("plan", tmp_path / "missing.yaml", check=False)
     with pytest.raises(hedge.ScenarioError) as e:
         hedge.plan(tmp_path / "missing.yaml")
