@@ -7,6 +7,8 @@
 
 #include <fmt/format.h>
 
+#include "enum_names.h"
+
 namespace hedge {
 
 StopCondition StopCondition::AfterSeconds(double seconds) { return StopCondition().WithBudget(seconds); }
@@ -45,13 +47,17 @@ double StopCondition::SecondsLeft() const {
   return std::chrono::duration<double>(*deadline_ - Clock::now()).count();
 }
 
+namespace {
+constexpr internal::EnumNames<StopCondition::Reason, 3> kReasonNames = {{
+    {StopCondition::Reason::kNone, "none"},
+    {StopCondition::Reason::kDeadline, "deadline"},
+    {StopCondition::Reason::kCancelled, "cancelled"},
+}};
+static_assert(internal::IsCompleteTable(kReasonNames));
+}  // namespace
+
 std::string_view ToString(StopCondition::Reason reason) {
-  switch (reason) {
-    case StopCondition::Reason::kNone: return "none";
-    case StopCondition::Reason::kDeadline: return "deadline";
-    case StopCondition::Reason::kCancelled: return "cancelled";
-  }
-  return "unknown";
+  return internal::NameOf(kReasonNames, reason);
 }
 
 }  // namespace hedge

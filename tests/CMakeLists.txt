@@ -23,6 +23,7 @@ set(HEDGE_TESTS
   validation_test
   stop_condition_test
   schedule_test
+  enum_names_test
 )
 foreach(name IN LISTS HEDGE_TESTS)
   add_executable(${name} ${name}.cc)

@@ -31,15 +31,6 @@ int Index(const hedge::Scenario& s, const std::string& robot) {
 
 }  // namespace
 
-TEST_CASE("BaselineKind: ToString and ParseBaselineKind round-trip") {
-  for (auto kind : {hedge::BaselineKind::kReactive, hedge::BaselineKind::kFixed,
-                    hedge::BaselineKind::kToward, hedge::BaselineKind::kCommitted}) {
-    CHECK(hedge::ParseBaselineKind(hedge::ToString(kind)) == kind);
-  }
-  CHECK_THROWS_WITH_AS(hedge::ParseBaselineKind("greedy"), doctest::Contains("'greedy'"),
-                       std::invalid_argument);
-}
-
 TEST_CASE("ParseBaseline: round-trips BaselineName and names what is wrong") {
   const hedge::Scenario s = LoadShipped("thesis_exp1.yaml");
   for (const char* text : {"reactive", "fixed", "committed:r1=d2", "committed:r2=d1", "toward:r1=d2"}) {

@@ -110,15 +110,6 @@ TEST_CASE("BeliefTree: the size estimate saturates instead of overflowing") {
   CHECK(size.decision_nodes == std::numeric_limits<std::int64_t>::max());
 }
 
-TEST_CASE("NodeKind: ToString and ParseNodeKind round-trip") {
-  for (auto kind : {hedge::NodeKind::kDecision, hedge::NodeKind::kLoneSurvivor,
-                    hedge::NodeKind::kFinal, hedge::NodeKind::kNoSurvivor}) {
-    CHECK(hedge::ParseNodeKind(hedge::ToString(kind)) == kind);
-  }
-  CHECK_THROWS_WITH_AS(hedge::ParseNodeKind("leaf"), doctest::Contains("'leaf'"),
-                       std::invalid_argument);
-}
-
 TEST_CASE("BeliefTree: refuses a tree with too many nodes in all, naming them") {
   // 3 robots, 2 checkpoints: 29 nodes (counted by hand above), 5 of them decisions.
   hedge::BeliefTree::Options options;

@@ -66,15 +66,6 @@ TEST_CASE("Options: defaults are valid, bad values are named") {
   CHECK_THROWS_WITH_AS(ScheduleOptimizer{options}, doctest::Contains("horizon = -2"), std::invalid_argument);
 }
 
-TEST_CASE("Termination: ToString and the parser round-trip") {
-  for (auto t : {hedge::ScheduleTermination::kConverged, hedge::ScheduleTermination::kTimeLimit,
-                 hedge::ScheduleTermination::kEvaluationLimit, hedge::ScheduleTermination::kCancelled}) {
-    CHECK(hedge::ParseScheduleTermination(hedge::ToString(t)) == t);
-  }
-  CHECK_THROWS_WITH_AS(hedge::ParseScheduleTermination("done"), doctest::Contains("'done'"),
-                       std::invalid_argument);
-}
-
 TEST_CASE("Box: the projection is the nearest allowed schedule") {
   hedge::internal::ScheduleBox box;
   box.horizon = 6;

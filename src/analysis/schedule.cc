@@ -12,28 +12,27 @@
 #include <fmt/ranges.h>
 
 #include "analysis/schedule_search.h"
+#include "enum_names.h"
 #include "model/scenario_rules.h"
 
 namespace hedge {
 
+namespace {
+constexpr internal::EnumNames<ScheduleTermination, 4> kScheduleTerminationNames = {{
+    {ScheduleTermination::kConverged, "converged"},
+    {ScheduleTermination::kTimeLimit, "time_limit"},
+    {ScheduleTermination::kEvaluationLimit, "evaluation_limit"},
+    {ScheduleTermination::kCancelled, "cancelled"},
+}};
+static_assert(internal::IsCompleteTable(kScheduleTerminationNames));
+}  // namespace
+
 std::string_view ToString(ScheduleTermination termination) {
-  switch (termination) {
-    case ScheduleTermination::kConverged: return "converged";
-    case ScheduleTermination::kTimeLimit: return "time_limit";
-    case ScheduleTermination::kEvaluationLimit: return "evaluation_limit";
-    case ScheduleTermination::kCancelled: return "cancelled";
-  }
-  return "unknown";
+  return internal::NameOf(kScheduleTerminationNames, termination);
 }
 
 ScheduleTermination ParseScheduleTermination(std::string_view text) {
-  for (ScheduleTermination t : {ScheduleTermination::kConverged, ScheduleTermination::kTimeLimit,
-                                ScheduleTermination::kEvaluationLimit, ScheduleTermination::kCancelled}) {
-    if (ToString(t) == text) return t;
-  }
-  throw std::invalid_argument(fmt::format(
-      "unknown schedule termination '{}' (expected converged, time_limit, evaluation_limit or "
-      "cancelled)", text));
+  return internal::ParseName(kScheduleTerminationNames, "schedule termination", text);
 }
 
 bool ScheduleOptimizer::Options::IsValid(std::string* why) const {

@@ -14,6 +14,7 @@
 
 #include <fmt/format.h>
 
+#include "enum_names.h"
 #include "model/leaf_rules.h"
 #include "model/scenario_rules.h"
 
@@ -130,13 +131,17 @@ std::vector<std::int64_t> LogSpacedPoints(std::int64_t trials, int count) {
 }  // namespace
 }  // namespace internal
 
+namespace {
+constexpr internal::EnumNames<SimulationTermination, 3> kSimulationTerminationNames = {{
+    {SimulationTermination::kCompleted, "completed"},
+    {SimulationTermination::kTimeLimit, "time_limit"},
+    {SimulationTermination::kCancelled, "cancelled"},
+}};
+static_assert(internal::IsCompleteTable(kSimulationTerminationNames));
+}  // namespace
+
 std::string_view ToString(SimulationTermination termination) {
-  switch (termination) {
-    case SimulationTermination::kCompleted: return "completed";
-    case SimulationTermination::kTimeLimit: return "time_limit";
-    case SimulationTermination::kCancelled: return "cancelled";
-  }
-  return "unknown";
+  return internal::NameOf(kSimulationTerminationNames, termination);
 }
 
 bool Simulator::Options::IsValid(std::string* why) const {

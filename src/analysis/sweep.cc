@@ -10,6 +10,8 @@
 #include <optional>
 #include <system_error>
 
+#include "enum_names.h"
+
 namespace hedge {
 namespace {
 
@@ -155,27 +157,22 @@ std::optional<SweepJump> Bisect(SweepPoint low, SweepPoint high, int steps, cons
 
 }  // namespace
 
+namespace {
+constexpr internal::EnumNames<SweepParameter, 4> kSweepParameterNames = {{
+    {SweepParameter::kSurvival, "survival"},
+    {SweepParameter::kFailureRate, "failure_rate"},
+    {SweepParameter::kReward, "reward"},
+    {SweepParameter::kCheckpoint, "checkpoint"},
+}};
+static_assert(internal::IsCompleteTable(kSweepParameterNames));
+}  // namespace
+
 std::string_view ToString(SweepParameter parameter) {
-  switch (parameter) {
-    case SweepParameter::kSurvival:
-      return "survival";
-    case SweepParameter::kFailureRate:
-      return "failure_rate";
-    case SweepParameter::kReward:
-      return "reward";
-    case SweepParameter::kCheckpoint:
-      return "checkpoint";
-  }
-  return "unknown";
+  return internal::NameOf(kSweepParameterNames, parameter);
 }
 
 SweepParameter ParseSweepParameter(std::string_view text) {
-  for (SweepParameter p : {SweepParameter::kSurvival, SweepParameter::kFailureRate,
-                           SweepParameter::kReward, SweepParameter::kCheckpoint}) {
-    if (text == ToString(p)) return p;
-  }
-  throw std::invalid_argument(fmt::format(
-      "unknown sweep parameter '{}' (want survival, failure_rate, reward or checkpoint)", text));
+  return internal::ParseName(kSweepParameterNames, "sweep parameter", text);
 }
 
 std::vector<double> SweepRange::Values() const {

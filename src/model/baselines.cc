@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "hedge/assignment.h"
+#include "enum_names.h"
 #include "model/leaf_rules.h"
 #include "model/scenario_rules.h"
 
@@ -79,23 +80,20 @@ PolicyTree BuildWithRule(const Scenario& scenario, const BeliefTree::Options& op
 
 }  // namespace
 
-std::string_view ToString(BaselineKind kind) {
-  switch (kind) {
-    case BaselineKind::kReactive: return "reactive";
-    case BaselineKind::kFixed: return "fixed";
-    case BaselineKind::kToward: return "toward";
-    case BaselineKind::kCommitted: return "committed";
-  }
-  return "unknown";
-}
+namespace {
+constexpr internal::EnumNames<BaselineKind, 4> kBaselineKindNames = {{
+    {BaselineKind::kReactive, "reactive"},
+    {BaselineKind::kFixed, "fixed"},
+    {BaselineKind::kToward, "toward"},
+    {BaselineKind::kCommitted, "committed"},
+}};
+static_assert(internal::IsCompleteTable(kBaselineKindNames));
+}  // namespace
+
+std::string_view ToString(BaselineKind kind) { return internal::NameOf(kBaselineKindNames, kind); }
 
 BaselineKind ParseBaselineKind(std::string_view text) {
-  for (BaselineKind kind : {BaselineKind::kReactive, BaselineKind::kFixed, BaselineKind::kToward,
-                            BaselineKind::kCommitted}) {
-    if (ToString(kind) == text) return kind;
-  }
-  throw std::invalid_argument(fmt::format(
-      "unknown baseline kind '{}' (expected reactive, fixed, toward or committed)", text));
+  return internal::ParseName(kBaselineKindNames, "baseline kind", text);
 }
 
 namespace {

@@ -9,6 +9,7 @@
 
 #include <fmt/format.h>
 
+#include "enum_names.h"
 #include "model/scenario_rules.h"
 
 namespace hedge {
@@ -35,23 +36,21 @@ NodeKind KindOf(int alive_count, int checkpoint, int num_checkpoints) {
 
 int Count(RobotSet set) { return std::popcount(set); }
 
-std::string_view ToString(NodeKind kind) {
-  switch (kind) {
-    case NodeKind::kDecision: return "decision";
-    case NodeKind::kLoneSurvivor: return "lone_survivor";
-    case NodeKind::kFinal: return "final";
-    case NodeKind::kNoSurvivor: return "no_survivor";
-    case NodeKind::kNoOpenDestination: return "no_open_destination";
-  }
-  return "unknown";
-}
+namespace {
+constexpr internal::EnumNames<NodeKind, 5> kNodeKindNames = {{
+    {NodeKind::kDecision, "decision"},
+    {NodeKind::kLoneSurvivor, "lone_survivor"},
+    {NodeKind::kFinal, "final"},
+    {NodeKind::kNoSurvivor, "no_survivor"},
+    {NodeKind::kNoOpenDestination, "no_open_destination"},
+}};
+static_assert(internal::IsCompleteTable(kNodeKindNames));
+}  // namespace
+
+std::string_view ToString(NodeKind kind) { return internal::NameOf(kNodeKindNames, kind); }
 
 NodeKind ParseNodeKind(std::string_view text) {
-  for (NodeKind kind : {NodeKind::kDecision, NodeKind::kLoneSurvivor, NodeKind::kFinal,
-                        NodeKind::kNoSurvivor, NodeKind::kNoOpenDestination}) {
-    if (ToString(kind) == text) return kind;
-  }
-  throw std::invalid_argument(fmt::format("unknown node kind '{}'", text));
+  return internal::ParseName(kNodeKindNames, "node kind", text);
 }
 
 bool BeliefTree::Options::IsValid(int num_robots, int num_checkpoints, std::string* why) const {

@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 
 #include "hedge/baselines.h"
+#include "enum_names.h"
 #include "model/scenario_rules.h"
 #include "planner/alternation.h"
 #include "planner/parallel.h"
@@ -258,24 +259,23 @@ Planner::Plan SolvePlan(const Planner::Options& options, const Scenario& scenari
 
 }  // namespace internal
 
+namespace {
+constexpr internal::EnumNames<TerminationType, 5> kTerminationTypeNames = {{
+    {TerminationType::kConverged, "converged"},
+    {TerminationType::kNoConvergence, "no_convergence"},
+    {TerminationType::kNothingToOptimise, "nothing_to_optimise"},
+    {TerminationType::kTimeLimit, "time_limit"},
+    {TerminationType::kCancelled, "cancelled"},
+}};
+static_assert(internal::IsCompleteTable(kTerminationTypeNames));
+}  // namespace
+
 std::string_view ToString(TerminationType type) {
-  switch (type) {
-    case TerminationType::kConverged: return "converged";
-    case TerminationType::kNoConvergence: return "no_convergence";
-    case TerminationType::kNothingToOptimise: return "nothing_to_optimise";
-    case TerminationType::kTimeLimit: return "time_limit";
-    case TerminationType::kCancelled: return "cancelled";
-  }
-  return "unknown";
+  return internal::NameOf(kTerminationTypeNames, type);
 }
 
 TerminationType ParseTerminationType(std::string_view text) {
-  for (TerminationType type : {TerminationType::kConverged, TerminationType::kNoConvergence,
-                               TerminationType::kNothingToOptimise, TerminationType::kTimeLimit,
-                               TerminationType::kCancelled}) {
-    if (ToString(type) == text) return type;
-  }
-  throw std::invalid_argument(fmt::format("unknown termination type '{}'", text));
+  return internal::ParseName(kTerminationTypeNames, "termination type", text);
 }
 
 bool Planner::Options::IsValid(std::string* why) const {

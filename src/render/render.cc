@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "hedge/io/atomic_file.h"
+#include "enum_names.h"
 #include "render/canvas.h"
 #include "render/figures.h"
 
@@ -34,24 +35,21 @@ std::string Render(ImageFormat format, const RenderOptions& options, const Draw&
 
 }  // namespace
 
+namespace {
+constexpr internal::EnumNames<ImageFormat, 3> kImageFormatNames = {{
+    {ImageFormat::kSvg, "svg"},
+    {ImageFormat::kPng, "png"},
+    {ImageFormat::kPdf, "pdf"},
+}};
+static_assert(internal::IsCompleteTable(kImageFormatNames));
+}  // namespace
+
 std::string_view ToString(ImageFormat format) {
-  switch (format) {
-    case ImageFormat::kSvg:
-      return "svg";
-    case ImageFormat::kPng:
-      return "png";
-    case ImageFormat::kPdf:
-      return "pdf";
-  }
-  return "unknown";
+  return internal::NameOf(kImageFormatNames, format);
 }
 
 ImageFormat ParseImageFormat(std::string_view text) {
-  for (ImageFormat format : {ImageFormat::kSvg, ImageFormat::kPng, ImageFormat::kPdf}) {
-    if (text == ToString(format)) return format;
-  }
-  throw std::invalid_argument(
-      fmt::format("unknown image format '{}' (want svg, png or pdf)", text));
+  return internal::ParseName(kImageFormatNames, "image format", text);
 }
 
 ImageFormat ImageFormatFromPath(const std::string& path) {

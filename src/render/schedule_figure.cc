@@ -8,6 +8,7 @@
 
 #include <fmt/format.h>
 
+#include "enum_names.h"
 #include "render/canvas.h"
 #include "hedge/io/atomic_file.h"
 
@@ -232,21 +233,21 @@ void DrawHeatMap(const Canvas& canvas, const ScheduleOptimizer::Result& result,
 
 }  // namespace
 
+namespace {
+constexpr internal::EnumNames<ScheduleFigure, 3> kScheduleFigureNames = {{
+    {ScheduleFigure::kValueByCount, "value_by_count"},
+    {ScheduleFigure::kLandscape, "landscape"},
+    {ScheduleFigure::kHeatMap, "heat_map"},
+}};
+static_assert(internal::IsCompleteTable(kScheduleFigureNames));
+}  // namespace
+
 std::string_view ToString(ScheduleFigure figure) {
-  switch (figure) {
-    case ScheduleFigure::kValueByCount: return "value_by_count";
-    case ScheduleFigure::kLandscape: return "landscape";
-    case ScheduleFigure::kHeatMap: return "heat_map";
-  }
-  return "unknown";
+  return internal::NameOf(kScheduleFigureNames, figure);
 }
 
 ScheduleFigure ParseScheduleFigure(std::string_view text) {
-  for (ScheduleFigure f : {ScheduleFigure::kValueByCount, ScheduleFigure::kLandscape, ScheduleFigure::kHeatMap}) {
-    if (ToString(f) == text) return f;
-  }
-  throw std::invalid_argument(
-      fmt::format("unknown schedule figure '{}' (expected value_by_count, landscape or heat_map)", text));
+  return internal::ParseName(kScheduleFigureNames, "schedule figure", text);
 }
 
 std::string RenderScheduleToString(const ScheduleOptimizer::Result& result, ScheduleFigure figure,
