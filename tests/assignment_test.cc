@@ -10,34 +10,11 @@
 
 #include <doctest/doctest.h>
 
+#include "test_support.h"
+
 namespace {
 
-// Independent reference: tries every injective map from the shorter side into the longer
-// side (rows may be skipped only when there are more rows than columns) and returns the best
-// total. Deliberately naive so it shares nothing with the solver.
-void BruteForceRecurse(const Eigen::MatrixXd& reward, Eigen::Index row, int skips_left,
-                       std::vector<bool>& column_used, double sum, double& best) {
-  if (row == reward.rows()) {
-    best = std::max(best, sum);
-    return;
-  }
-  for (Eigen::Index c = 0; c < reward.cols(); ++c) {
-    if (column_used[static_cast<std::size_t>(c)]) continue;
-    column_used[static_cast<std::size_t>(c)] = true;
-    BruteForceRecurse(reward, row + 1, skips_left, column_used, sum + reward(row, c), best);
-    column_used[static_cast<std::size_t>(c)] = false;
-  }
-  if (skips_left > 0) BruteForceRecurse(reward, row + 1, skips_left - 1, column_used, sum, best);
-}
-
-double BruteForceBest(const Eigen::MatrixXd& reward) {
-  if (reward.rows() == 0 || reward.cols() == 0) return 0.0;
-  const int skips = static_cast<int>(std::max<Eigen::Index>(0, reward.rows() - reward.cols()));
-  std::vector<bool> column_used(static_cast<std::size_t>(reward.cols()), false);
-  double best = -std::numeric_limits<double>::infinity();
-  BruteForceRecurse(reward, 0, skips, column_used, 0.0, best);
-  return best;
-}
+using hedge::test::BruteForceBest;
 
 // Checks shape, distinct in-range columns and cardinality min(rows, cols); returns the sum of
 // the chosen entries.
@@ -107,7 +84,7 @@ TEST_CASE("MaxRewardAssignment matches brute force on every shape up to 6x6") {
           CAPTURE(trial);
           const hedge::Assignment a = hedge::MaxRewardAssignment(reward);
           const double sum = CheckValidAndSum(reward, a);
-          const double best = BruteForceBest(reward);
+          const double best = BruteForceBest(reward).total;
           const double tolerance = 1e-9 * std::max(1.0, reward.cwiseAbs().maxCoeff());
           CHECK(std::abs(a.total_reward - sum) <= tolerance);
           CHECK(std::abs(a.total_reward - best) <= tolerance);
@@ -202,7 +179,7 @@ TEST_CASE("MaxRewardAssignment survives rewards near the double range") {
         const int c = a.column_of_row[static_cast<std::size_t>(r)];
         if (c >= 0) chosen += scaled(r, c);
       }
-      const double best = BruteForceBest(scaled);
+      const double best = BruteForceBest(scaled).total;
       CHECK(std::abs(chosen - best) <= 1e-9 * scaled.cwiseAbs().maxCoeff());
     }
   }

@@ -47,22 +47,7 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-std::string Describe(const hedge::Scenario& s) {
-  std::ostringstream out;
-  out.precision(17);
-  out << "scenario '" << s.name << "': c = " << s.time_cost << ", tau = (";
-  for (std::size_t j = 0; j < s.checkpoints.size(); ++j) out << (j ? ", " : "") << s.checkpoints[j];
-  out << ")";
-  for (const hedge::Robot& r : s.robots) {
-    out << "; robot " << r.name << " start (" << r.start.x() << ", " << r.start.y()
-        << ") speed " << r.speed << " rate " << r.failure_rate;
-  }
-  for (const hedge::Destination& d : s.destinations) {
-    out << "; dest " << d.name << " (" << d.position.x() << ", " << d.position.y()
-        << ") reward " << d.reward;
-  }
-  return out.str();
-}
+using hedge::test::Describe;
 
 // The probabilities of the formula above, straight from the rates.
 struct Weights {
@@ -381,49 +366,7 @@ void CheckScenario(const hedge::Scenario& s, std::mt19937& rng) {
 
 using hedge::test::LoadShipped;
 
-// Random two-robot scenario with k checkpoints and m destinations that no robot can reach by
-// tau_k (at its own speed).
-hedge::Scenario RandomScenario(std::mt19937& rng, int k, int m, int serial) {
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
-  auto uniform = [&](double lo, double hi) { return lo + (hi - lo) * unit(rng); };
-  hedge::Scenario s;
-  s.name = "random-" + std::to_string(serial);
-  s.time_cost = uniform(0.5, 2.0);
-  const double last = uniform(1.0, 6.0);
-  std::vector<double> cuts;
-  for (int j = 0; j + 1 < k; ++j) cuts.push_back(uniform(0.05, 0.95) * last);
-  std::sort(cuts.begin(), cuts.end());
-  cuts.push_back(last);
-  s.checkpoints = cuts;
-  const double mean_interval = last / k;
-  for (int i = 0; i < 2; ++i) {
-    hedge::Robot r;
-    r.name = "r" + std::to_string(i + 1);
-    r.speed = uniform(0.5, 2.0);
-    // Survival over a typical interval between 0.05 and 0.95.
-    r.failure_rate = -std::log(uniform(0.05, 0.95)) / mean_interval;
-    s.robots.push_back(r);
-  }
-  for (int d = 0; d < m; ++d) {
-    hedge::Destination dest;
-    dest.name = "d" + std::to_string(d + 1);
-    dest.reward = uniform(5.0, 25.0);
-    s.destinations.push_back(dest);
-  }
-  for (int attempt = 0;; ++attempt) {
-    REQUIRE(attempt < 100000);
-    for (hedge::Robot& r : s.robots) r.start = Eigen::Vector2d(uniform(-8, 8), uniform(8, 18));
-    for (hedge::Destination& d : s.destinations) d.position = Eigen::Vector2d(uniform(-14, 14), uniform(-4, 4));
-    bool ok = true;
-    for (const hedge::Robot& r : s.robots) {
-      for (const hedge::Destination& d : s.destinations) {
-        if ((d.position - r.start).norm() <= r.speed * last * 1.02) ok = false;
-      }
-    }
-    if (ok) break;
-  }
-  return s;
-}
+using hedge::test::RandomScenario;
 
 }  // namespace
 
@@ -436,7 +379,7 @@ TEST_CASE("Planner: matches a dense search over both reach discs for one checkpo
     CheckScenario(s, rng);
   }
   for (int t = 0; t < 10; ++t) {
-    const hedge::Scenario s = RandomScenario(rng, 1, 2 + t % 2, t);
+    const hedge::Scenario s = RandomScenario(rng, 2, 2 + t % 2, 1, t);
     CheckScenario(s, rng);
   }
 }
@@ -450,7 +393,7 @@ TEST_CASE("Planner: is at least as good as a multi-start search over each robot'
   }
   for (int t = 0; t < 24; ++t) {
     const int k = 2 + t % 3;
-    const hedge::Scenario s = RandomScenario(rng, k, 2 + (t / 3) % 2, 100 + t);
+    const hedge::Scenario s = RandomScenario(rng, 2, 2 + (t / 3) % 2, k, 100 + t);
     CheckScenario(s, rng);
   }
 }
@@ -459,7 +402,7 @@ TEST_CASE("Planner: handles extreme survival odds and unequal speeds like the se
   std::mt19937 rng(4242);
   for (int t = 0; t < 8; ++t) {
     const int k = 1 + t % 4;
-    hedge::Scenario s = RandomScenario(rng, k, 2 + t % 2, 200 + t);
+    hedge::Scenario s = RandomScenario(rng, 2, 2 + t % 2, k, 200 + t);
     // Per-interval survival pinned near the ends of [0.05, 0.95], and very different speeds.
     const double mean_interval = s.checkpoints.back() / k;
     s.robots[0].failure_rate = -std::log(t % 2 == 0 ? 0.05 : 0.95) / mean_interval;

@@ -18,6 +18,8 @@
 #include "hedge/policy.h"
 #include "hedge/scenario.h"
 
+#include "test_support.h"
+
 #ifndef HEDGE_SCENARIO_DIR
 #define HEDGE_SCENARIO_DIR "scenarios"
 #endif
@@ -106,23 +108,7 @@ double Straight(const Scenario& s, int robot, int destination) {
          s.robots[robot].speed;
 }
 
-// The plain optimal assignment with straight paths: the best total of M_d - c * T over
-// injective robot -> destination maps with exactly min(n, m) pairs, by enumeration.
-double BestAssignment(const Scenario& s, const std::vector<double>& weight) {
-  const int n = s.num_robots(), m = s.num_destinations();
-  std::vector<int> slot(std::max(n, m));
-  std::iota(slot.begin(), slot.end(), 0);
-  double best = -INFINITY;
-  do {
-    double total = 0.0;
-    for (int i = 0; i < n; ++i) {
-      if (slot[i] >= m) continue;  // padding: robot i gets no destination
-      total += weight[i] * (s.destinations[slot[i]].reward - s.time_cost * Straight(s, i, slot[i]));
-    }
-    best = std::max(best, total);
-  } while (std::next_permutation(slot.begin(), slot.end()));
-  return best;
-}
+using hedge::test::BruteForceAssignment;
 
 // One destination, every straight arrival after tau_k: whoever is alive at tau_k and closest
 // (earliest straight arrival T_i) completes it. No policy does better (a counted robot must be
@@ -329,7 +315,7 @@ TEST_CASE("Degenerate: k = 0 is the plain assignment, exactly min(n, m) pairs ev
                            {"r2", {5, 5}, 2.0, 0.1},
                            {"r3", {-4, 1}, 0.5, 0.0}},
                           {{"d1", {10, 0}, -1.0}, {"d2", {0, 10}, -3.0}}, 0.7);
-  const double want = BestAssignment(s, {1, 1, 1});
+  const double want = BruteForceAssignment(s, {1, 1, 1});
   CHECK(want < 0.0);
   const hedge::Plan plan = PlanChecked(s);
   CHECK_CLOSE(plan.evaluation.expected_reward, want, 1e-12);
@@ -355,7 +341,7 @@ TEST_CASE("Degenerate: all failure rates zero give the plain optimal assignment"
                            {"r2", {10, 0}, 1.5, 0.0},
                            {"r3", {0, 12}, 1.0, 0.0}},
                           {{"d1", {1, 1}, 5.0}, {"d2", {10, 3}, 8.0}, {"d3", {-6, 8}, 12.0}}, 1.3);
-  const double want = BestAssignment(s, {1, 1, 1});
+  const double want = BruteForceAssignment(s, {1, 1, 1});
   const hedge::Plan plan = PlanChecked(s);
   CHECK_CLOSE(plan.evaluation.expected_reward, want, 1e-9);
 }
@@ -402,7 +388,7 @@ TEST_CASE("Degenerate: a single checkpoint far beyond every arrival") {
   // 30 - 1000), so both robots finish: E = max over assignments of sum_i P_i (M - c T).
   const Scenario s = Make({1000.0}, {{"r1", {0, 0}, 1.0, 1e-3}, {"r2", {10, 10}, 1.0, 2e-3}},
                           {{"d1", {5, 0}, 10.0}, {"d2", {10, 0}, 20.0}, {"d3", {-20, 0}, 30.0}});
-  const double want = BestAssignment(s, {std::exp(-1.0), std::exp(-2.0)});
+  const double want = BruteForceAssignment(s, {std::exp(-1.0), std::exp(-2.0)});
   CHECK(TwoRobotsOneCheckpoint(s) == doctest::Approx(want).epsilon(1e-12));
   CHECK_CLOSE(PlanChecked(s).evaluation.expected_reward, want, 1e-9);
 

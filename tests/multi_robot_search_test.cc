@@ -61,22 +61,7 @@ constexpr int kMaxRobots = 8;
 constexpr int kMaxDestinations = 16;
 using Positions = std::array<Eigen::Vector2d, kMaxRobots>;
 
-std::string Describe(const hedge::Scenario& s) {
-  std::ostringstream out;
-  out.precision(17);
-  out << "scenario '" << s.name << "': c = " << s.time_cost << ", tau = (";
-  for (std::size_t j = 0; j < s.checkpoints.size(); ++j) out << (j ? ", " : "") << s.checkpoints[j];
-  out << ")";
-  for (const hedge::Robot& r : s.robots) {
-    out << "; robot " << r.name << " start (" << r.start.x() << ", " << r.start.y() << ") speed "
-        << r.speed << " rate " << r.failure_rate;
-  }
-  for (const hedge::Destination& d : s.destinations) {
-    out << "; dest " << d.name << " (" << d.position.x() << ", " << d.position.y() << ") reward "
-        << d.reward;
-  }
-  return out.str();
-}
+using hedge::test::Describe;
 
 int PopCount(std::uint32_t mask) { return static_cast<int>(std::popcount(mask)); }
 
@@ -499,81 +484,20 @@ CaseReport CheckScenario(const hedge::Scenario& s, std::mt19937& rng) {
 
 using hedge::test::LoadShipped;
 
-// Random scenario: n robots, m destinations, k checkpoints; every per-interval survival
-// probability in [0.2, 0.95]; speeds in [0.5, 2]; c in [0.5, 2]; nobody can reach any
-// destination by tau_k (5% margin).
-hedge::Scenario RandomScenario(std::mt19937& rng, int n, int m, int k, int serial) {
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
-  auto uniform = [&](double lo, double hi) { return lo + (hi - lo) * unit(rng); };
-  hedge::Scenario s;
-  s.name = "random-" + std::to_string(serial);
-  s.time_cost = uniform(0.5, 2.0);
-  const double last = uniform(1.5, 5.0);
-  std::vector<double> cuts;
-  for (int j = 1; j < k; ++j) cuts.push_back(last * (j + uniform(-0.3, 0.3)) / k);
-  std::sort(cuts.begin(), cuts.end());
-  cuts.push_back(last);
-  s.checkpoints = cuts;
-  double shortest = INFINITY, longest = 0.0;
-  for (int j = 0; j < k; ++j) {
-    const double dt = cuts[j] - (j ? cuts[j - 1] : 0.0);
-    shortest = std::min(shortest, dt);
-    longest = std::max(longest, dt);
-  }
-  // exp(-lambda dt) in [0.2, 0.95] for every interval dt.
-  const double lo = -std::log(0.95) / shortest, hi = -std::log(0.2) / longest;
-  REQUIRE(lo < hi);
-  for (int i = 0; i < n; ++i) {
-    hedge::Robot r;
-    r.name = "r" + std::to_string(i + 1);
-    r.speed = uniform(0.5, 2.0);
-    r.failure_rate = lo * std::pow(hi / lo, unit(rng));
-    s.robots.push_back(r);
-  }
-  for (int d = 0; d < m; ++d) {
-    s.destinations.push_back({"d" + std::to_string(d + 1), Eigen::Vector2d::Zero(), uniform(5.0, 25.0)});
-  }
-  for (int attempt = 0;; ++attempt) {
-    REQUIRE(attempt < 100000);
-    for (hedge::Robot& r : s.robots) {
-      r.start = Eigen::Vector2d(uniform(-10, 10), uniform(7, 14) + r.speed * last);
-    }
-    for (hedge::Destination& d : s.destinations) d.position = Eigen::Vector2d(uniform(-14, 14), uniform(-3, 3));
-    bool ok = true;
-    for (const hedge::Robot& r : s.robots) {
-      for (const hedge::Destination& d : s.destinations) {
-        if ((d.position - r.start).norm() <= r.speed * last * 1.05) ok = false;
-      }
-    }
-    if (ok) break;
-  }
-  return s;
-}
+using hedge::test::RandomScenario;
+// Every per-interval survival probability in [0.2, 0.95], starts above their reach, nobody
+// within 5% of reaching a destination by tau_k.
+constexpr hedge::test::RandomScenarioStyle kStyle{.min_horizon = 1.5,
+                                                  .max_horizon = 5.0,
+                                                  .jittered_checkpoints = true,
+                                                  .survival_in_every_interval = true,
+                                                  .start_half_width = 10.0,
+                                                  .start_low = 7.0,
+                                                  .start_high = 14.0,
+                                                  .start_above_reach = true,
+                                                  .destination_half_height = 3.0,
+                                                  .reach_margin = 1.05};
 
-// Plain optimal assignment with straight paths: best of M_d - c |d - r| / v over all
-// permutations (n = m).
-std::pair<double, std::vector<int>> BestStraightAssignment(const hedge::Scenario& s) {
-  REQUIRE(s.num_robots() == s.num_destinations());
-  std::vector<int> perm(s.num_robots());
-  std::iota(perm.begin(), perm.end(), 0);
-  double best = -INFINITY;
-  std::vector<int> arg;
-  int count = 0;
-  do {
-    ++count;
-    double total = 0.0;
-    for (int i = 0; i < s.num_robots(); ++i) {
-      const hedge::Destination& d = s.destinations[perm[i]];
-      total += d.reward - s.time_cost * (d.position - s.robots[i].start).norm() / s.robots[i].speed;
-    }
-    if (total > best) {
-      best = total;
-      arg = perm;
-    }
-  } while (std::next_permutation(perm.begin(), perm.end()));
-  REQUIRE(count == 120);
-  return {best, arg};
-}
 
 }  // namespace
 
@@ -598,7 +522,7 @@ TEST_CASE("Planner: three and four robots match or beat an independent multi-sta
   };
   int serial = 0;
   for (const Shape& shape : shapes) {
-    const hedge::Scenario s = RandomScenario(rng, shape.n, shape.m, shape.k, serial++);
+    const hedge::Scenario s = RandomScenario(rng, shape.n, shape.m, shape.k, serial++, kStyle);
     CheckScenario(s, rng);
   }
 }
@@ -613,7 +537,7 @@ TEST_CASE("Planner: m != n matches or beats an independent multi-start search") 
   };
   int serial = 100;
   for (const Shape& shape : shapes) {
-    const hedge::Scenario s = RandomScenario(rng, shape.n, shape.m, shape.k, serial++);
+    const hedge::Scenario s = RandomScenario(rng, shape.n, shape.m, shape.k, serial++, kStyle);
     CheckScenario(s, rng);
   }
 }
@@ -622,10 +546,10 @@ TEST_CASE("Planner: five robots that never fail take the plain optimal assignmen
   std::mt19937 rng(555);
   for (int k : {1, 2}) {
     CAPTURE(k);
-    hedge::Scenario s = RandomScenario(rng, 5, 5, k, 500 + k);
+    hedge::Scenario s = RandomScenario(rng, 5, 5, k, 500 + k, kStyle);
     for (hedge::Robot& r : s.robots) r.failure_rate = 0.0;
     INFO(Describe(s));
-    const auto [best, assignment] = BestStraightAssignment(s);
+    const auto [best, assignment] = hedge::test::BruteForceBest(hedge::test::StraightRewards(s));
     const auto started = std::chrono::steady_clock::now();
     const hedge::Plan plan = hedge::Planner().Solve(s);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();

@@ -20,21 +20,7 @@
 namespace {
 
 using hedge::test::BruteForceAssignment;
-
-
-hedge::Scenario RandomScenario(std::mt19937& rng, int n, int m, int k, double rate) {
-  std::uniform_real_distribution<double> coord(-10.0, 10.0), reward(0.0, 20.0), speed(0.5, 2.0);
-  hedge::Scenario s;
-  s.time_cost = 0.7;
-  for (int j = 1; j <= k; ++j) s.checkpoints.push_back(1.5 * j);
-  for (int i = 0; i < n; ++i) {
-    s.robots.push_back({"r" + std::to_string(i), {coord(rng), 30.0 + coord(rng)}, speed(rng), rate});
-  }
-  for (int d = 0; d < m; ++d) {
-    s.destinations.push_back({"d" + std::to_string(d), {3.0 * coord(rng), coord(rng)}, reward(rng)});
-  }
-  return s;
-}
+using hedge::test::RandomScenarioWithRate;
 
 }  // namespace
 
@@ -96,7 +82,7 @@ TEST_CASE("Planner: with every failure rate zero the plan is the plain optimal a
   std::mt19937 rng(5);
   for (int trial = 0; trial < 12; ++trial) {
     const int n = 2 + trial % 2, m = 2 + trial % 3, k = 1 + trial % 3;
-    const hedge::Scenario s = RandomScenario(rng, n, m, k, 0.0);
+    const hedge::Scenario s = RandomScenarioWithRate(rng, n, m, k, 0.0);
     CAPTURE(trial);
     const hedge::Plan plan = hedge::Planner().Solve(s);
     CHECK(plan.evaluation.expected_reward == doctest::Approx(BruteForceAssignment(s)).epsilon(1e-9));
@@ -121,7 +107,7 @@ TEST_CASE("Planner: with every failure rate zero the plan is the plain optimal a
 TEST_CASE("Planner: no checkpoint means the plain optimal assignment from the starts") {
   std::mt19937 rng(9);
   for (int trial = 0; trial < 10; ++trial) {
-    hedge::Scenario s = RandomScenario(rng, 1 + trial % 4, 1 + trial % 3, 0, 0.3);
+    hedge::Scenario s = RandomScenarioWithRate(rng, 1 + trial % 4, 1 + trial % 3, 0, 0.3);
     const hedge::Plan plan = hedge::Planner().Solve(s);
     CHECK(plan.summary.termination == hedge::TerminationType::kNothingToOptimise);
     CHECK(plan.evaluation.expected_reward == doctest::Approx(BruteForceAssignment(s)).epsilon(1e-12));
@@ -213,7 +199,7 @@ TEST_CASE("Planner: an invalid scenario throws ScenarioError naming the field") 
 
 TEST_CASE("Planner: the plan's waypoints are reachable and the summary describes the solve") {
   std::mt19937 rng(13);
-  const hedge::Scenario s = RandomScenario(rng, 3, 3, 2, 0.2);
+  const hedge::Scenario s = RandomScenarioWithRate(rng, 3, 3, 2, 0.2);
   const hedge::Plan plan = hedge::Planner().Solve(s);
   CHECK(hedge::CheckReachable(s, plan.tree, plan.policy).empty());
   CHECK(plan.summary.num_decision_nodes == plan.tree.num_decision_nodes());
@@ -273,7 +259,7 @@ TEST_CASE("Planner: more news never hurts: adding checkpoints between existing o
   std::mt19937 rng(21);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   for (int trial = 0; trial < 6; ++trial) {
-    hedge::Scenario s = RandomScenario(rng, 2, 2 + trial % 2, 2, 0.25);
+    hedge::Scenario s = RandomScenarioWithRate(rng, 2, 2 + trial % 2, 2, 0.25);
     const double before = hedge::Planner().Solve(s).evaluation.expected_reward;
     const double t = s.checkpoints.back() * unit(rng);
     s.checkpoints.insert(std::upper_bound(s.checkpoints.begin(), s.checkpoints.end(), t), t);
@@ -284,7 +270,7 @@ TEST_CASE("Planner: more news never hurts: adding checkpoints between existing o
 
 TEST_CASE("Planner: the plan does not depend on the number of threads") {
   std::mt19937 rng(17);
-  const hedge::Scenario s = RandomScenario(rng, 3, 3, 2, 0.2);
+  const hedge::Scenario s = RandomScenarioWithRate(rng, 3, 3, 2, 0.2);
   hedge::Planner::Options one;
   one.num_threads = 1;
   const hedge::Plan a = hedge::Planner(one).Solve(s);

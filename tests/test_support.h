@@ -1,5 +1,6 @@
-// Helpers shared by the tests: the shipped scenarios, a brute-force reference assignment, and
-// one-line edits of scenario text. Written from docs/model.md, independent of the library's code.
+// Helpers shared by the tests: the shipped scenarios, random scenarios, a one-line description
+// of a scenario, a brute-force reference assignment, and one-line edits of scenario text.
+// Written from docs/model.md, independent of the library's code.
 #pragma once
 
 #include <algorithm>
@@ -7,10 +8,13 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <random>
+#include <sstream>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include <Eigen/Core>
 #include <doctest/doctest.h>
 
 #include "hedge/io/scenario_file.h"
@@ -33,30 +37,196 @@ inline std::vector<std::string> ShippedScenarios() {
   return files;
 }
 
-// The best total of M_d - c |d - r| / v over every way to give min(n, m) robots distinct
-// destinations: the plain optimal assignment with straight paths, by exhaustive search.
-inline double BruteForceAssignment(const Scenario& s) {
-  const int n = s.num_robots(), m = s.num_destinations();
-  const int pairs = std::min(n, m);
-  double best = -INFINITY;
-  std::function<void(int, int, std::uint64_t, double)> search = [&](int i, int used,
-                                                                   std::uint64_t taken,
-                                                                   double total) {
-    if (i == n) {
-      if (used == pairs) best = std::max(best, total);
+// How RandomScenario draws a mission in which no robot can reach any destination by tau_k (so
+// nobody can finish before the last checkpoint). The defaults are brute_force_test's two-robot
+// missions; multi_robot_search_test sets every field.
+struct RandomScenarioStyle {
+  // tau_k is uniform in [min_horizon, max_horizon].
+  double min_horizon = 1.0;
+  double max_horizon = 6.0;
+  // false: the k - 1 earlier checkpoints are uniform in (0.05, 0.95) tau_k, sorted; true: tau_j
+  // is j tau_k / k moved by up to 0.3 tau_k / k either way, sorted.
+  bool jittered_checkpoints = false;
+  // false: each robot survives the mean interval tau_k / k with a probability uniform in
+  // (0.05, 0.95); true: its survival over every interval lies in [0.2, 0.95] (log-uniform rate).
+  bool survival_in_every_interval = false;
+  // Robots start at x uniform in [-start_half_width, start_half_width] and y uniform in
+  // [start_low, start_high], raised by their own reach v tau_k when start_above_reach.
+  double start_half_width = 8.0;
+  double start_low = 8.0;
+  double start_high = 18.0;
+  bool start_above_reach = false;
+  // Destinations at x uniform in [-14, 14], y in [-destination_half_height, ...height].
+  double destination_half_height = 4.0;
+  // Positions are redrawn until every destination is farther than margin * v tau_k from every
+  // robot.
+  double reach_margin = 1.02;
+};
+
+// A random mission "random-<serial>": n robots r1.., m destinations d1.. (rewards in [5, 25]),
+// k checkpoints, c and speeds in [0.5, 2], drawn from `rng` as `style` says.
+inline Scenario RandomScenario(std::mt19937& rng, int n, int m, int k, int serial,
+                               const RandomScenarioStyle& style = {}) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  auto uniform = [&](double lo, double hi) { return lo + (hi - lo) * unit(rng); };
+  Scenario s;
+  s.name = "random-" + std::to_string(serial);
+  s.time_cost = uniform(0.5, 2.0);
+  const double last = uniform(style.min_horizon, style.max_horizon);
+  std::vector<double> cuts;
+  if (style.jittered_checkpoints) {
+    for (int j = 1; j < k; ++j) cuts.push_back(last * (j + uniform(-0.3, 0.3)) / k);
+  } else {
+    for (int j = 0; j + 1 < k; ++j) cuts.push_back(uniform(0.05, 0.95) * last);
+  }
+  std::sort(cuts.begin(), cuts.end());
+  cuts.push_back(last);
+  s.checkpoints = cuts;
+  // Rates: exp(-lambda dt) in [0.2, 0.95] for every interval dt, or over the mean interval.
+  double lo = 0.0, hi = 0.0;
+  if (style.survival_in_every_interval) {
+    double shortest = INFINITY, longest = 0.0;
+    for (int j = 0; j < k; ++j) {
+      const double dt = cuts[j] - (j ? cuts[j - 1] : 0.0);
+      shortest = std::min(shortest, dt);
+      longest = std::max(longest, dt);
+    }
+    lo = -std::log(0.95) / shortest;
+    hi = -std::log(0.2) / longest;
+    REQUIRE(lo < hi);
+  }
+  const double mean_interval = last / k;
+  for (int i = 0; i < n; ++i) {
+    Robot r;
+    r.name = "r" + std::to_string(i + 1);
+    r.speed = uniform(0.5, 2.0);
+    r.failure_rate = style.survival_in_every_interval
+                         ? lo * std::pow(hi / lo, unit(rng))
+                         : -std::log(uniform(0.05, 0.95)) / mean_interval;
+    s.robots.push_back(r);
+  }
+  for (int d = 0; d < m; ++d) {
+    Destination dest;
+    dest.name = "d" + std::to_string(d + 1);
+    dest.reward = uniform(5.0, 25.0);
+    s.destinations.push_back(dest);
+  }
+  const double w = style.start_half_width, h = style.destination_half_height;
+  for (int attempt = 0;; ++attempt) {
+    REQUIRE(attempt < 100000);
+    for (Robot& r : s.robots) {
+      const double raise = style.start_above_reach ? r.speed * last : 0.0;
+      r.start = Eigen::Vector2d(uniform(-w, w), uniform(style.start_low, style.start_high) + raise);
+    }
+    for (Destination& d : s.destinations) {
+      d.position = Eigen::Vector2d(uniform(-14, 14), uniform(-h, h));
+    }
+    bool ok = true;
+    for (const Robot& r : s.robots) {
+      for (const Destination& d : s.destinations) {
+        if ((d.position - r.start).norm() <= r.speed * last * style.reach_margin) ok = false;
+      }
+    }
+    if (ok) break;
+  }
+  return s;
+}
+
+// A random mission with every robot failing at `failure_rate`: n robots r0.. starting near
+// y = 30, m destinations d0.. (x in [-30, 30], y in [-10, 10], rewards in [0, 20]), checkpoints
+// 1.5, 3, ..., 1.5 k, c = 0.7, speeds in [0.5, 2]. Destinations may be within reach.
+inline Scenario RandomScenarioWithRate(std::mt19937& rng, int n, int m, int k,
+                                       double failure_rate) {
+  std::uniform_real_distribution<double> coord(-10.0, 10.0), reward(0.0, 20.0), speed(0.5, 2.0);
+  Scenario s;
+  s.time_cost = 0.7;
+  for (int j = 1; j <= k; ++j) s.checkpoints.push_back(1.5 * j);
+  for (int i = 0; i < n; ++i) {
+    s.robots.push_back(
+        {"r" + std::to_string(i), {coord(rng), 30.0 + coord(rng)}, speed(rng), failure_rate});
+  }
+  for (int d = 0; d < m; ++d) {
+    s.destinations.push_back(
+        {"d" + std::to_string(d), {3.0 * coord(rng), coord(rng)}, reward(rng)});
+  }
+  return s;
+}
+
+// Every field of `s` at full precision, on one line, for failure messages.
+inline std::string Describe(const Scenario& s) {
+  std::ostringstream out;
+  out.precision(17);
+  out << "scenario '" << s.name << "': c = " << s.time_cost << ", tau = (";
+  for (std::size_t j = 0; j < s.checkpoints.size(); ++j) out << (j ? ", " : "") << s.checkpoints[j];
+  out << ")";
+  for (const Robot& r : s.robots) {
+    out << "; robot " << r.name << " start (" << r.start.x() << ", " << r.start.y() << ") speed "
+        << r.speed << " rate " << r.failure_rate;
+  }
+  for (const Destination& d : s.destinations) {
+    out << "; dest " << d.name << " (" << d.position.x() << ", " << d.position.y() << ") reward "
+        << d.reward;
+  }
+  return out.str();
+}
+
+// psi(i, d) = M_d - c |d - r_i| / v_i: what robot i earns driving straight from its start to d.
+inline Eigen::MatrixXd StraightRewards(const Scenario& s) {
+  Eigen::MatrixXd psi(s.num_robots(), s.num_destinations());
+  for (int i = 0; i < s.num_robots(); ++i) {
+    for (int d = 0; d < s.num_destinations(); ++d) {
+      const Destination& dest = s.destinations[d];
+      const Robot& robot = s.robots[i];
+      psi(i, d) = dest.reward - s.time_cost * (dest.position - robot.start).norm() / robot.speed;
+    }
+  }
+  return psi;
+}
+
+struct BruteForceResult {
+  double total = 0.0;
+  // The column given to each row, -1 for none; the first best in lexicographic order.
+  std::vector<int> column_of_row;
+};
+
+// The best total of reward(row, column) over every way to pair exactly min(rows, columns) rows
+// with distinct columns (rows are left out only when there are more rows than columns), by
+// exhaustive search: deliberately naive, so that it shares nothing with the solver.
+inline BruteForceResult BruteForceBest(const Eigen::MatrixXd& reward) {
+  const int rows = static_cast<int>(reward.rows()), columns = static_cast<int>(reward.cols());
+  if (rows == 0 || columns == 0) return {0.0, std::vector<int>(rows, -1)};
+  BruteForceResult best{-INFINITY, std::vector<int>(rows, -1)};
+  std::vector<int> column(rows, -1);
+  std::vector<bool> used(columns, false);
+  std::function<void(int, int, double)> search = [&](int row, int skips_left, double sum) {
+    if (row == rows) {
+      if (sum > best.total) best = {sum, column};
       return;
     }
-    search(i + 1, used, taken, total);  // robot i gets nothing
-    for (int d = 0; d < m; ++d) {
-      if ((taken >> d) & 1u) continue;
-      const double psi = s.destinations[d].reward - s.time_cost *
-                                                        (s.destinations[d].position - s.robots[i].start).norm() /
-                                                        s.robots[i].speed;
-      search(i + 1, used + 1, taken | (std::uint64_t{1} << d), total + psi);
+    for (int c = 0; c < columns; ++c) {
+      if (used[c]) continue;
+      used[c] = true;
+      column[row] = c;
+      search(row + 1, skips_left, sum + reward(row, c));
+      used[c] = false;
+      column[row] = -1;
     }
+    if (skips_left > 0) search(row + 1, skips_left - 1, sum);
   };
-  search(0, 0, 0, 0.0);
+  search(0, std::max(0, rows - columns), 0.0);
   return best;
+}
+
+// The plain optimal assignment with straight paths: the best total of psi(i, d) (times
+// weight[i], e.g. robot i's survival probability, when weights are given) over every way to
+// give min(n, m) robots distinct destinations, by exhaustive search.
+inline double BruteForceAssignment(const Scenario& s, const std::vector<double>& weight = {}) {
+  Eigen::MatrixXd psi = StraightRewards(s);
+  if (!weight.empty()) {
+    REQUIRE(weight.size() == static_cast<std::size_t>(s.num_robots()));
+    for (int i = 0; i < s.num_robots(); ++i) psi.row(i) *= weight[i];
+  }
+  return BruteForceBest(psi).total;
 }
 
 // The lines of `text`, e.g. the problems an IsValid wrote to its `why` one per line; none for "".
