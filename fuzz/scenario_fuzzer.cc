@@ -1,6 +1,6 @@
 // libFuzzer target over the scenario loader and a small budgeted plan (issue 7). Run it with
 // tools/fuzz. Arbitrary bytes go to hedge::ParseScenario; it must either return a scenario
-// that passes Scenario::Validate or throw ScenarioError with one non-empty line per problem,
+// that passes Scenario::IsValid or throw ScenarioError with one non-empty line per problem,
 // and nothing else. Scenarios small enough to plan in milliseconds (n, m, k <= 3) are then
 // planned with a reduced budget and the plan is checked: drivable, finite, consistent with a
 // fresh evaluation, and below the obvious upper bound. A violation aborts, which libFuzzer
@@ -124,9 +124,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     return 0;
   }
   // Any other exception escapes: libFuzzer reports it as a crash, with the input.
-  const std::vector<std::string> problems = scenario.Validate();
-  Require(problems.empty(), "ParseScenario returned an invalid scenario: " +
-                                (problems.empty() ? std::string() : problems.front()));
+  std::string why;
+  Require(scenario.IsValid(&why), "ParseScenario returned an invalid scenario: " + why);
   if (scenario.num_robots() > kMaxPlannedSize || scenario.num_destinations() > kMaxPlannedSize ||
       scenario.num_checkpoints() > kMaxPlannedSize) {
     return 0;
