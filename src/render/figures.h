@@ -1,15 +1,50 @@
 // hedge::internal: the figures render.cc dispatches to, one source file each.
 #pragma once
 
+#include <optional>
+#include <string>
 #include <vector>
 
 #include "hedge/render/render.h"
 #include "render/canvas.h"
+#include "render/layout.h"
 
 namespace hedge::internal {
 
 void DrawPlanFigure(const Canvas& canvas, const Plan& plan, const RenderOptions& options);
+
+// A label of the plan figure where it is drawn: `box` is the room the placer reserved (pixels
+// of the canvas), the text centred in it; route labels sit on a white box framed in `frame`.
+struct PlacedLabel {
+  std::string text;
+  Rect box;
+  Color color;
+  std::optional<Color> frame;
+};
+// The labels DrawPlanFigure draws on `canvas`, as it places them, and the map they are clipped
+// to (tests check that none overlaps another or is cut off).
+struct PlanLabels {
+  Rect map;
+  std::vector<PlacedLabel> labels;
+};
+PlanLabels PlacePlanLabels(const Canvas& canvas, const Plan& plan, const RenderOptions& options);
+// An arrow of the plan figure into a destination: a route at an outcome (dashed) or a finish
+// order (solid). `way` is the robot's way from its start through its positions at the
+// checkpoints to the destination (pixels), `head` the arrow head drawn on it.
+struct PlanArrow {
+  int robot = -1;
+  int destination = -1;
+  bool finish = false;
+  std::vector<Eigen::Vector2d> way;
+  ArrowHeadGeometry head;
+};
+// The arrows DrawPlanFigure draws on `canvas`.
+std::vector<PlanArrow> PlacePlanArrows(const Canvas& canvas, const Plan& plan,
+                                       const RenderOptions& options);
 void DrawSweepFigure(const Canvas& canvas, const SweepResult& sweep, const RenderOptions& options);
+// The starts the sweep's map draws on `map`: the watched robot's and, in a survival or rate
+// sweep, the swept robot's, sliced as in the plan figure when they share a point.
+std::vector<StartMarker> SweepStartMarkers(const SweepResult& sweep, const Axes& map);
 // Throws std::invalid_argument for no series, or an empty or disordered one.
 void CheckSeries(const std::vector<ConvergenceSeries>& series);
 void DrawConvergenceFigure(const Canvas& canvas, const std::vector<ConvergenceSeries>& series,

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 namespace hedge::internal {
 
@@ -80,6 +81,57 @@ void DrawDestinationMarker(const Canvas& canvas, const Style& style, const Eigen
   cairo_stroke(cr);
 }
 
+std::vector<StartMarker> StartMarkers(const Scenario& s, const std::vector<int>& robots,
+                                      const Axes& axes, double radius) {
+  std::vector<StartMarker> markers;
+  for (int i : robots) {
+    std::vector<int> sharing;
+    for (int other : robots) {
+      if ((s.robots[other].start - s.robots[i].start).norm() <=
+          1e-9 * (1 + s.robots[i].start.norm())) {
+        sharing.push_back(other);
+      }
+    }
+    StartMarker marker;
+    marker.robot = i;
+    marker.centre = axes.ToScreen(s.robots[i].start);
+    marker.radius = radius;
+    if (sharing.size() > 1) {
+      const double slice = 2 * std::numbers::pi / static_cast<double>(sharing.size());
+      const auto k =
+          static_cast<double>(std::find(sharing.begin(), sharing.end(), i) - sharing.begin());
+      marker.whole = false;
+      marker.radius = radius + 1.5;
+      marker.from_angle = k * slice;
+      marker.to_angle = (k + 1) * slice;
+    } else {
+      marker.to_angle = 2 * std::numbers::pi;
+    }
+    markers.push_back(marker);
+  }
+  return markers;
+}
+
+void DrawStartMarker(const Canvas& canvas, const Style& style, const StartMarker& marker) {
+  const Eigen::Vector2d& c = marker.centre;
+  if (marker.whole) {
+    FillCircle(canvas, c, marker.radius, RobotColor(marker.robot), style.ink, 1.5);
+    return;
+  }
+  // Cairo's angles run clockwise on the page from the x axis.
+  cairo_t* cr = canvas.cr();
+  cairo_new_path(cr);
+  cairo_move_to(cr, c.x(), c.y());
+  cairo_arc(cr, c.x(), c.y(), marker.radius, -std::numbers::pi / 2 + marker.from_angle,
+            -std::numbers::pi / 2 + marker.to_angle);
+  cairo_close_path(cr);
+  canvas.SetColor(RobotColor(marker.robot));
+  cairo_fill_preserve(cr);
+  cairo_set_line_width(cr, 1.5);
+  canvas.SetColor(style.ink);
+  cairo_stroke(cr);
+}
+
 MapLayout LayOutMapAndLegend(const Canvas& canvas, const Style& style,
                              const std::vector<LegendEntry>& legend, const Eigen::Vector2d& data) {
   // Wide missions like the thesis' gain a third from putting the legend under the map.
@@ -108,6 +160,52 @@ MapLayout LayOutMapAndLegend(const Canvas& canvas, const Style& style,
     layout.legend.h = LegendHeight(canvas, legend, side_width, 1);
   }
   return layout;
+}
+
+double StartMarkerRadius(const Style& style) { return style.start_radius + 1.5; }
+
+ArrowHeadGeometry ArrowIntoDestination(const std::vector<Eigen::Vector2d>& path,
+                                       const Style& style) {
+  constexpr double kGap = 3.0;      // between the tip and the destination marker's outline
+  constexpr double kMinHead = 6.0;  // a shorter head does not read as an arrow
+  constexpr double kClear = 1.0;    // between the head and the start marker
+  ArrowHeadGeometry head;
+  if (path.empty()) return head;
+  const Eigen::Vector2d b = path.back();
+  // Points closer than this are one: their difference has no direction worth drawing.
+  constexpr double kSamePoint = 1e-9;
+  for (auto it = path.rbegin() + 1; it != path.rend(); ++it) {
+    const Eigen::Vector2d d = b - *it;
+    if (d.norm() > kSamePoint) {
+      head.direction = d.normalized();
+      break;
+    }
+  }
+  const Eigen::Vector2d& u = head.direction;
+  // Going back from b along -u: where the ray leaves the destination's square, plus the gap.
+  const double s0 =
+      style.destination_half / std::max(std::abs(u.x()), std::abs(u.y())) + kGap;
+  // The stretch [near, far] of that ray the start marker covers, if any.
+  const Eigen::Vector2d w = b - path.front();
+  const double radius = StartMarkerRadius(style) + kClear;
+  const double along = w.dot(u);
+  const double across_sq = std::max(0.0, w.squaredNorm() - along * along);
+  double s = s0;
+  head.length = style.arrow_head;
+  if (across_sq < radius * radius) {
+    const double half_chord = std::sqrt(radius * radius - across_sq);
+    const double near = along - half_chord;
+    const double far = along + half_chord;
+    if (far <= s0) {
+      // The start marker lies on the destination's side of the tip: the head is clear of it.
+    } else if (near >= s0 + kMinHead) {
+      head.length = std::min(style.arrow_head, near - s0);
+    } else {
+      s = far;
+    }
+  }
+  head.tip = b - s * u;
+  return head;
 }
 
 std::vector<Rect> AlongSegment(const Eigen::Vector2d& a, const Eigen::Vector2d& b, double w,

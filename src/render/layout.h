@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "hedge/scenario.h"
 #include "render/canvas.h"
 
 namespace hedge::internal {
@@ -64,6 +65,22 @@ double DrawTitle(const Canvas& canvas, const Style& style, const std::string& ti
 void DrawDestinationMarker(const Canvas& canvas, const Style& style, const Eigen::Vector2d& c,
                            double half);
 
+// A robot's start marker (pixels): a disc, or its slice of one disc shared by the robots
+// drawn at the same start (so that none hides another), slightly larger so the slices read as
+// one marker. Angles in radians, clockwise on the page from straight up.
+struct StartMarker {
+  int robot = -1;
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+  double radius = 0.0;
+  bool whole = true;
+  double from_angle = 0.0;
+  double to_angle = 0.0;
+};
+// The markers of `robots` (indices into s.robots), each the size of a disc of `radius`.
+std::vector<StartMarker> StartMarkers(const Scenario& s, const std::vector<int>& robots,
+                                      const Axes& axes, double radius);
+void DrawStartMarker(const Canvas& canvas, const Style& style, const StartMarker& marker);
+
 // Where the map and its legend go: beside the map or under it, whichever leaves the map the
 // larger scale for data of `data` extent.
 struct MapLayout {
@@ -73,6 +90,23 @@ struct MapLayout {
 };
 MapLayout LayOutMapAndLegend(const Canvas& canvas, const Style& style,
                              const std::vector<LegendEntry>& legend, const Eigen::Vector2d& data);
+
+// An arrow head (pixels): a triangle with its tip at `tip`, pointing along the unit vector
+// `direction`, `length` long (DrawArrowHead draws it).
+struct ArrowHeadGeometry {
+  Eigen::Vector2d tip = Eigen::Vector2d::Zero();
+  Eigen::Vector2d direction = Eigen::Vector2d::UnitY();
+  double length = 0.0;
+};
+// The head of the arrow along a robot's way into the destination marker at `path.back()`
+// (pixels; `path.front()` is the robot's start marker). It points along the path's last
+// segment of nonzero length (down the page when the whole path is one point), its tip just
+// outside the destination marker; the head keeps clear of the start marker: shortened to fit
+// between the two markers, or, when they nearly touch, behind the start, pointing across it.
+ArrowHeadGeometry ArrowIntoDestination(const std::vector<Eigen::Vector2d>& path,
+                                       const Style& style);
+// The radius that a robot's start marker covers, shared starts' larger slices included.
+double StartMarkerRadius(const Style& style);
 
 // Candidate label boxes w x h for the segment a -> b (pixels), nearest the start first.
 std::vector<Rect> AlongSegment(const Eigen::Vector2d& a, const Eigen::Vector2d& b, double w,
