@@ -14,7 +14,9 @@
 
 #include <fmt/format.h>
 
+#include "enum_names.h"
 #include "model/leaf_rules.h"
+#include "model/scenario_rules.h"
 
 namespace hedge {
 namespace internal {
@@ -129,13 +131,17 @@ std::vector<std::int64_t> LogSpacedPoints(std::int64_t trials, int count) {
 }  // namespace
 }  // namespace internal
 
+namespace {
+constexpr internal::EnumNames<SimulationTermination, 3> kSimulationTerminationNames = {{
+    {SimulationTermination::kCompleted, "completed"},
+    {SimulationTermination::kTimeLimit, "time_limit"},
+    {SimulationTermination::kCancelled, "cancelled"},
+}};
+static_assert(internal::IsCompleteTable(kSimulationTerminationNames));
+}  // namespace
+
 std::string_view ToString(SimulationTermination termination) {
-  switch (termination) {
-    case SimulationTermination::kCompleted: return "completed";
-    case SimulationTermination::kTimeLimit: return "time_limit";
-    case SimulationTermination::kCancelled: return "cancelled";
-  }
-  return "unknown";
+  return internal::NameOf(kSimulationTerminationNames, termination);
 }
 
 bool Simulator::Options::IsValid(std::string* why) const {
@@ -186,7 +192,7 @@ std::string Simulator::Summary::FullReport() const {
 }
 
 Simulator::Simulator(const Scenario& scenario, const BeliefTree& tree, const Policy& policy) {
-  if (const auto problems = scenario.Validate(); !problems.empty()) {
+  if (const auto problems = internal::ScenarioProblems(scenario); !problems.empty()) {
     throw std::invalid_argument(fmt::format("Simulator: invalid scenario: {}", problems.front()));
   }
   const int n = scenario.num_robots();
@@ -201,7 +207,7 @@ Simulator::Simulator(const Scenario& scenario, const BeliefTree& tree, const Pol
         "robots and {} destinations",
         tree.num_robots(), tree.num_destinations(), tree.num_nodes(), n, m));
   }
-  if (std::string why = WhyPolicyDoesNotFit(scenario, tree, policy); !why.empty()) {
+  if (std::string why; !PolicyFits(scenario, tree, policy, &why)) {
     throw std::invalid_argument("Simulator: " + why);
   }
   // Robots cannot be where they cannot drive to; a tolerance for waypoints the optimiser put

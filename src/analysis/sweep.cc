@@ -10,6 +10,8 @@
 #include <optional>
 #include <system_error>
 
+#include "enum_names.h"
+
 namespace hedge {
 namespace {
 
@@ -51,8 +53,7 @@ std::string JoinLines(const std::vector<std::string>& lines) {
 }
 
 void ThrowUnlessValid(const Scenario& scenario, const SweepSpec& spec) {
-  const std::vector<std::string> problems = spec.Validate(scenario);
-  if (!problems.empty()) throw std::invalid_argument(JoinLines(problems));
+  if (std::string why; !spec.IsValid(scenario, &why)) throw std::invalid_argument(why);
 }
 
 double ParseNumber(std::string_view field, std::string_view whole, std::string_view what) {
@@ -156,27 +157,22 @@ std::optional<SweepJump> Bisect(SweepPoint low, SweepPoint high, int steps, cons
 
 }  // namespace
 
+namespace {
+constexpr internal::EnumNames<SweepParameter, 4> kSweepParameterNames = {{
+    {SweepParameter::kSurvival, "survival"},
+    {SweepParameter::kFailureRate, "failure_rate"},
+    {SweepParameter::kReward, "reward"},
+    {SweepParameter::kCheckpoint, "checkpoint"},
+}};
+static_assert(internal::IsCompleteTable(kSweepParameterNames));
+}  // namespace
+
 std::string_view ToString(SweepParameter parameter) {
-  switch (parameter) {
-    case SweepParameter::kSurvival:
-      return "survival";
-    case SweepParameter::kFailureRate:
-      return "failure_rate";
-    case SweepParameter::kReward:
-      return "reward";
-    case SweepParameter::kCheckpoint:
-      return "checkpoint";
-  }
-  return "unknown";
+  return internal::NameOf(kSweepParameterNames, parameter);
 }
 
 SweepParameter ParseSweepParameter(std::string_view text) {
-  for (SweepParameter p : {SweepParameter::kSurvival, SweepParameter::kFailureRate,
-                           SweepParameter::kReward, SweepParameter::kCheckpoint}) {
-    if (text == ToString(p)) return p;
-  }
-  throw std::invalid_argument(fmt::format(
-      "unknown sweep parameter '{}' (want survival, failure_rate, reward or checkpoint)", text));
+  return internal::ParseName(kSweepParameterNames, "sweep parameter", text);
 }
 
 std::vector<double> SweepRange::Values() const {
@@ -216,7 +212,7 @@ SweepRange ParseSweepRange(std::string_view text) {
   return range;
 }
 
-std::vector<std::string> SweepSpec::Validate(const Scenario& scenario) const {
+bool SweepSpec::IsValid(const Scenario& scenario, std::string* why) const {
   std::vector<std::string> problems;
   const std::string_view what = ToString(parameter);
   int robot = -1;
@@ -279,7 +275,8 @@ std::vector<std::string> SweepSpec::Validate(const Scenario& scenario) const {
   if (problems.empty() && WatchedRobot(scenario, *this) < 0) {
     problems.push_back("sweep: the scenario has no other robot whose waypoint to watch");
   }
-  return problems;
+  if (why != nullptr) *why = JoinLines(problems);
+  return problems.empty();
 }
 
 Scenario ApplySweepValue(const Scenario& scenario, const SweepSpec& spec, double value) {
