@@ -66,17 +66,20 @@ void SearchLoneChoices(const Scenario& scenario, const BeliefTree& tree,
   }
   const Policy start = *policy;
   Choices trial = *choices;
-  auto solve = [&](const std::vector<int>& pattern, const Policy& from, Policy* out) {
+  // Patterns are compared by screening solves; the best one is solved fully at the end.
+  const Planner::Options screening = ScreeningOptions(options);
+  auto solve = [&](const std::vector<int>& pattern, const Policy& from, Policy* out,
+                   const Planner::Options& with) {
     for (std::size_t l = 0; l < lone.size(); ++l) trial.destination[lone[l] * n + robot] = pattern[l];
     *out = from;
-    return SolveFixedChoices(scenario, tree, options, trial, free, scope, out, stats);
+    return SolveFixedChoices(scenario, tree, with, trial, free, scope, out, stats);
   };
   double best_value = -INFINITY;
   std::vector<int> best = given;
   Policy best_policy = start, candidate;
   for (const std::vector<int>& pattern : patterns) {
     if (stats->OutOfTime()) break;
-    const double value = solve(pattern, start, &candidate);
+    const double value = solve(pattern, start, &candidate, screening);
     if (value > best_value) {
       best_value = value;
       best = pattern;
@@ -90,7 +93,7 @@ void SearchLoneChoices(const Scenario& scenario, const BeliefTree& tree,
         if (d == best[l]) continue;
         std::vector<int> pattern = best;
         pattern[l] = d;
-        const double value = solve(pattern, best_policy, &candidate);
+        const double value = solve(pattern, best_policy, &candidate, screening);
         if (value > best_value + 1e-12 * std::max(1.0, std::abs(best_value))) {
           best_value = value;
           best = std::move(pattern);
@@ -101,11 +104,22 @@ void SearchLoneChoices(const Scenario& scenario, const BeliefTree& tree,
     }
     if (!improved) break;
   }
+  if (!stats->OutOfTime()) solve(best, best_policy, &best_policy, options);
   for (std::size_t l = 0; l < lone.size(); ++l) choices->destination[lone[l] * n + robot] = best[l];
   *policy = std::move(best_policy);
 }
 
 }  // namespace
+
+Planner::Options ScreeningOptions(const Planner::Options& options) {
+  constexpr double kScreeningTolerance = 1e-10;
+  constexpr int kScreeningIterations = 100;
+  Planner::Options screening = options;
+  screening.max_enumerated_choices = 1;
+  screening.function_tolerance = std::max(options.function_tolerance, kScreeningTolerance);
+  screening.max_lbfgs_iterations = std::min(options.max_lbfgs_iterations, kScreeningIterations);
+  return screening;
+}
 
 void ImproveRobot(const Scenario& scenario, const BeliefTree& tree, const Planner::Options& options,
                   int robot, const Scope& scope, Choices* choices, Policy* policy,

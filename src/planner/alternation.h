@@ -27,6 +27,13 @@ void ImproveRobot(const Scenario& scenario, const BeliefTree& tree, const Planne
                   int robot, const Scope& scope, Choices* choices, Policy* policy,
                   SolveStats* stats, bool search_lone = false);
 
+// The options of a screening solve, which only has to rank discrete candidates (lone-survivor
+// patterns, finish orders): no enumeration, solves to 1e-10 and at most 100 L-BFGS iterations.
+// The last digits cost most of the iterations (a waypoint held at a destination or on a
+// finish-reach bound is a kink L-BFGS crawls along), and no candidate worth having is better by
+// less than that; the winner is solved again with the full options.
+Planner::Options ScreeningOptions(const Planner::Options& options);
+
 // The survivor sets along the path from the root to `node`: the same knowledge state in two
 // trees built with different finish orders has the same key.
 std::vector<RobotSet> KeyOf(const BeliefTree& tree, int node);

@@ -10,18 +10,11 @@ namespace hedge::internal {
 
 double SearchFinishOrders(const Scenario& scenario, const Planner::Options& options,
                           PolicyTree* pt, double value, SolveStats* stats, int* rounds) {
-  // A trial is judged by plain alternation with looser solves: enumerating the lone survivors'
-  // choices in every trial multiplied the search's cost by up to max_enumerated_choices, and
-  // the last digits cost most of the L-BFGS iterations (a waypoint held at a destination or on
-  // a finish-reach bound is a kink L-BFGS crawls along) while no finish order is worth less
-  // than kTrialTolerance. The plan it keeps is alternated once more as the options say at the
-  // end. On 576 random two-robot scenarios (k = 1-40) the plans were the same to 1e-9.
-  constexpr double kTrialTolerance = 1e-10;
-  constexpr int kTrialIterations = 100;
-  Planner::Options trial_options = options;
-  trial_options.max_enumerated_choices = 1;
-  trial_options.function_tolerance = std::max(options.function_tolerance, kTrialTolerance);
-  trial_options.max_lbfgs_iterations = std::min(options.max_lbfgs_iterations, kTrialIterations);
+  // A trial is judged with screening solves (enumerating the lone survivors' choices in every
+  // trial multiplied the search's cost by up to max_enumerated_choices); the plan it keeps is
+  // alternated once more with the full options at the end. On 576 random two-robot scenarios
+  // (k = 1-40) the plans were the same as with full trials to 1e-9.
+  const Planner::Options trial_options = ScreeningOptions(options);
   bool changed = false;
   for (int pass = 0; pass < options.max_finish_passes; ++pass) {
     bool improved = false;
