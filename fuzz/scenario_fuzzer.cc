@@ -83,9 +83,9 @@ void CheckPlan(const hedge::Scenario& scenario) {
   Require(value <= bound + 1e-9 * std::max(1.0, std::abs(bound)),
           "expected reward " + std::to_string(value) + " above the upper bound " +
               std::to_string(bound));
-  const std::vector<std::string> unreachable =
-      hedge::CheckReachable(scenario, plan.tree, plan.policy, 1e-9 * Scale(scenario));
-  Require(unreachable.empty(), unreachable.empty() ? "" : unreachable.front());
+  std::string unreachable;
+  Require(hedge::IsDrivable(scenario, plan.tree, plan.policy, &unreachable, 1e-9 * Scale(scenario)),
+          unreachable);
   const hedge::Evaluation again = hedge::Evaluate(plan.scenario, plan.tree, plan.policy);
   Require(std::abs(again.expected_reward - value) <= 1e-9 * std::max(1.0, std::abs(value)),
           "re-evaluating the plan gives a different expected reward");

@@ -169,7 +169,7 @@ TEST_CASE("Baselines: at every outcome min(alive, open) robots get distinct open
       CAPTURE(file);
       CAPTURE(hedge::BaselineName(s, b));
       const hedge::PolicyTree pt = hedge::BuildBaseline(s, b);
-      CHECK(hedge::CheckReachable(s, pt.tree, pt.policy).empty());
+      CHECK(hedge::IsDrivable(s, pt.tree, pt.policy, nullptr));
       const int n = s.num_robots();
       // Explicit routes (reactive, fixed, committed) or the model's leaf rules (toward): the
       // evaluator's breakdown says who goes where either way.
@@ -242,7 +242,7 @@ TEST_CASE("TowardPolicy: the named robot's waypoints are the points of its reach
         CAPTURE(d);
         const hedge::PolicyTree pt = hedge::TowardPolicy(s, r, d);
         CHECK(pt.policy.routes.empty());  // the leaves follow the model's rules
-        CHECK(hedge::CheckReachable(s, pt.tree, pt.policy).empty());
+        CHECK(hedge::IsDrivable(s, pt.tree, pt.policy, nullptr));
         for (int id : pt.tree.decision_nodes()) {
           const hedge::BeliefNode& node = pt.tree.node(id);
           CHECK(node.finishing == 0);

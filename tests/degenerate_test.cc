@@ -56,8 +56,8 @@ hedge::Plan PlanChecked(const Scenario& s) {
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   CHECK(seconds < kMaxSolveSeconds);
-  const std::vector<std::string> unreachable = hedge::CheckReachable(s, plan.tree, plan.policy);
-  CHECK_MESSAGE(unreachable.empty(), (unreachable.empty() ? "" : unreachable.front()));
+  std::string unreachable;
+  CHECK_MESSAGE(hedge::IsDrivable(s, plan.tree, plan.policy, &unreachable), unreachable);
   CHECK(std::isfinite(plan.evaluation.expected_reward));
   CHECK(plan.evaluation.expected_reward == plan.summary.expected_reward);
   for (int id : plan.tree.decision_nodes()) {

@@ -161,7 +161,7 @@ TEST_CASE("StraightPolicy: heads for the target at full speed and stops on arriv
   hedge::Scenario s = Figure14();
   s.robots[1].speed = 3.0;  // reaches d2 (10 away) at 10/3, in the interval (3, 4.8]
   const auto [tree, policy] = hedge::StraightPolicy(s, {0, 1});
-  CHECK(hedge::CheckReachable(s, tree, policy).empty());
+  CHECK(hedge::IsDrivable(s, tree, policy, nullptr));
   // r2 is sent to finish at the node at tau_2 = 3 where both are alive, so the chain of
   // decision nodes stops there: 3 decision nodes (t = 0, 2, 3) instead of 4.
   CHECK(tree.num_decision_nodes() == 3);
@@ -174,14 +174,15 @@ TEST_CASE("StraightPolicy: heads for the target at full speed and stops on arriv
   CHECK((r1 - s.robots[0].start).norm() == doctest::Approx(travelled).epsilon(1e-12));
 }
 
-TEST_CASE("CheckReachable: names a waypoint outside its disc") {
+TEST_CASE("IsDrivable: names a waypoint outside its disc") {
   const hedge::Scenario s = Experiment1();
   auto [tree, policy] = hedge::StraightPolicy(s, {0, 1});
   policy.waypoint(0, 1) = Eigen::Vector2d(10.0, 4.0);  // 6 away, reach 5
-  const auto problems = hedge::CheckReachable(s, tree, policy);
-  REQUIRE(problems.size() == 1);
-  CHECK(problems[0].find("robot r2 moves to a waypoint 6 away but can reach only 5") !=
-        std::string::npos);
+  std::string why;
+  REQUIRE_FALSE(hedge::IsDrivable(s, tree, policy, &why));
+  CHECK(why.find('\n') == std::string::npos);  // one problem, one line
+  CHECK(why.find("robot r2 moves to a waypoint 6 away but can reach only 5") != std::string::npos);
+  CHECK_FALSE(hedge::IsDrivable(s, tree, policy, nullptr));
 }
 
 TEST_CASE("Evaluate: a policy that does not fit its tree is an error naming the mismatch") {
@@ -192,7 +193,7 @@ TEST_CASE("Evaluate: a policy that does not fit its tree is an error naming the 
       try {
         if (f == 0) hedge::Evaluate(s, t, p);
         if (f == 1) hedge::ExpectedRewardAndGradient(s, t, p);
-        if (f == 2) hedge::CheckReachable(s, t, p);
+        if (f == 2) hedge::IsDrivable(s, t, p, nullptr);
         FAIL("accepted a policy with " << what);
       } catch (const std::invalid_argument& e) {
         CHECK_MESSAGE(std::string(e.what()).find(what) != std::string::npos, e.what());

@@ -195,7 +195,7 @@ TEST_CASE("Repair: a waypoint pushed out of its disc comes back in; one inside s
     CAPTURE(file);
     const hedge::Scenario s = hedge::test::LoadShipped(file);
     hedge::PolicyTree pt = hedge::ReactivePolicy(s);
-    REQUIRE(hedge::CheckReachable(s, pt.tree, pt.policy).empty());
+    REQUIRE(hedge::IsDrivable(s, pt.tree, pt.policy, nullptr));
     const hedge::Policy drivable = pt.policy;
     // Every root waypoint (of robot 0) pushed to three times its reach in some direction.
     const int root = pt.tree.decision_nodes().front();
@@ -204,9 +204,9 @@ TEST_CASE("Repair: a waypoint pushed out of its disc comes back in; one inside s
     Eigen::Vector2d& w = pt.policy.waypoint(pt.tree.node(root).decision_index, 0);
     const Eigen::Vector2d direction = Eigen::Vector2d(0.6, 0.8);
     w = from + 3.0 * radius * direction;
-    REQUIRE_FALSE(hedge::CheckReachable(s, pt.tree, pt.policy).empty());
+    REQUIRE_FALSE(hedge::IsDrivable(s, pt.tree, pt.policy, nullptr));
     REQUIRE(hedge::internal::Repair(s, pt.tree, hedge::internal::ScopeOf(pt.tree, 0), &pt.policy));
-    CHECK(hedge::CheckReachable(s, pt.tree, pt.policy).empty());
+    CHECK(hedge::IsDrivable(s, pt.tree, pt.policy, nullptr));
     // The projection onto the disc: on the circle, in the direction it was pushed.
     const Eigen::Vector2d repaired = pt.policy.waypoint(pt.tree.node(root).decision_index, 0);
     CHECK((repaired - (from + radius * direction)).norm() <= 1e-12 * (1 + radius));

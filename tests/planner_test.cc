@@ -158,7 +158,7 @@ TEST_CASE("Planner: a robot that can finish before the first checkpoint does") {
   CHECK(finish.destination == 0);
   CHECK(finish.arrival == doctest::Approx(3.0));
   CHECK(finish.completion_probability == doctest::Approx(std::exp(-0.5)));
-  CHECK(hedge::CheckReachable(s, plan.tree, plan.policy).empty());
+  CHECK(hedge::IsDrivable(s, plan.tree, plan.policy, nullptr));
 }
 
 TEST_CASE("Planner: a destination whose finisher dies before reporting is completed by another") {
@@ -201,7 +201,7 @@ TEST_CASE("Planner: the plan's waypoints are reachable and the summary describes
   std::mt19937 rng(13);
   const hedge::Scenario s = RandomScenarioWithRate(rng, 3, 3, 2, 0.2);
   const hedge::Plan plan = hedge::Planner().Solve(s);
-  CHECK(hedge::CheckReachable(s, plan.tree, plan.policy).empty());
+  CHECK(hedge::IsDrivable(s, plan.tree, plan.policy, nullptr));
   CHECK(plan.summary.num_decision_nodes == plan.tree.num_decision_nodes());
   CHECK(plan.summary.expected_reward == plan.evaluation.expected_reward);
   CHECK(plan.summary.termination == hedge::TerminationType::kConverged);
@@ -252,7 +252,7 @@ TEST_CASE("Planner: more news never hurts: adding checkpoints between existing o
     const hedge::Plan plan = hedge::Planner().Solve(EvenlySpaced(k));
     CAPTURE(k);
     CHECK(plan.evaluation.expected_reward >= previous - 1e-9);
-    CHECK(hedge::CheckReachable(plan.scenario, plan.tree, plan.policy).empty());
+    CHECK(hedge::IsDrivable(plan.scenario, plan.tree, plan.policy, nullptr));
     previous = plan.evaluation.expected_reward;
   }
   // Inserting one checkpoint anywhere, in random two-robot scenarios.
@@ -287,7 +287,7 @@ TEST_CASE("Planner: a time limit stops the search with a drivable plan and says 
   CHECK(plan.summary.termination == hedge::TerminationType::kTimeLimit);
   CHECK(plan.summary.message.find("max_solve_seconds") != std::string::npos);
   CHECK_FALSE(plan.is_success());
-  CHECK(hedge::CheckReachable(s, plan.tree, plan.policy).empty());
+  CHECK(hedge::IsDrivable(s, plan.tree, plan.policy, nullptr));
   CHECK(plan.evaluation.expected_reward ==
         hedge::Evaluate(s, plan.tree, plan.policy).expected_reward);
   CHECK(std::isfinite(plan.evaluation.expected_reward));
@@ -508,7 +508,7 @@ TEST_CASE("Planner: a stop condition cancelled from another thread ends the sear
   CHECK_FALSE(plan.is_success());
   CHECK(plan.summary.message.find("cancelled") != std::string::npos);
   CHECK(plan.summary.num_continuous_solves < 49152);
-  CHECK(hedge::CheckReachable(s, plan.tree, plan.policy).empty());
+  CHECK(hedge::IsDrivable(s, plan.tree, plan.policy, nullptr));
   CHECK(plan.evaluation.expected_reward == hedge::Evaluate(s, plan.tree, plan.policy).expected_reward);
 }
 
@@ -516,7 +516,7 @@ TEST_CASE("Planner: a deadline in the stop condition is a time limit like max_so
   const hedge::Scenario s = hedge::test::LoadShipped("four_robots.yaml");
   const hedge::Plan plan = hedge::Planner().Solve(s, hedge::StopCondition::AfterSeconds(1e-6));
   CHECK(plan.summary.termination == hedge::TerminationType::kTimeLimit);
-  CHECK(hedge::CheckReachable(s, plan.tree, plan.policy).empty());
+  CHECK(hedge::IsDrivable(s, plan.tree, plan.policy, nullptr));
   CHECK(hedge::ParseTerminationType("cancelled") == hedge::TerminationType::kCancelled);
 }
 

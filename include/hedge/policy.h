@@ -57,11 +57,12 @@ double ReachRadius(const Scenario& scenario, const BeliefTree& tree, int node, i
 bool PolicyFits(const Scenario& scenario, const BeliefTree& tree, const Policy& policy,
                 std::string* why);
 
-// Every waypoint outside its reach disc, and every finish order whose destination the robot
-// cannot reach before the next checkpoint (beyond `tolerance`), one message each. Empty if the
-// policy can be driven. Throws std::invalid_argument if the policy does not fit the tree.
-std::vector<std::string> CheckReachable(const Scenario& scenario, const BeliefTree& tree,
-                                        const Policy& policy, double tolerance = 1e-9);
+// True if the policy can be driven: every waypoint inside its reach disc and every finish
+// order's destination reachable before the next checkpoint (beyond `tolerance`). Otherwise
+// false, with one line per problem in *why (when given). Throws std::invalid_argument if the
+// policy does not fit the tree.
+bool IsDrivable(const Scenario& scenario, const BeliefTree& tree, const Policy& policy,
+                std::string* why, double tolerance = 1e-9);
 
 // A tree together with a policy on it. Finish orders shape the tree (a finisher leaves it), so
 // policies that finish early are built with their tree.

@@ -221,7 +221,7 @@ std::optional<double> ValueWithOffsets(const Plan& plan, const std::vector<Eigen
           Contains(node.finishing, i) ? from : from + ReachRadius(scenario, tree, id, i) * offsets[at];
     }
   }
-  if (!CheckReachable(scenario, tree, policy).empty()) return std::nullopt;
+  if (!IsDrivable(scenario, tree, policy, nullptr)) return std::nullopt;
   return Evaluate(scenario, tree, policy).expected_reward;
 }
 

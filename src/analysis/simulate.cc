@@ -212,8 +212,9 @@ Simulator::Simulator(const Scenario& scenario, const BeliefTree& tree, const Pol
   }
   // Robots cannot be where they cannot drive to; a tolerance for waypoints the optimiser put
   // on the rim of their disc.
-  if (const auto problems = CheckReachable(scenario, tree, policy, 1e-6); !problems.empty()) {
-    throw std::invalid_argument(fmt::format("Simulator: the policy cannot be driven: {}", problems.front()));
+  if (std::string why; !IsDrivable(scenario, tree, policy, &why, 1e-6)) {
+    throw std::invalid_argument(
+        fmt::format("Simulator: the policy cannot be driven: {}", why.substr(0, why.find('\n'))));
   }
 
   auto program = std::make_shared<internal::SimulationProgram>();

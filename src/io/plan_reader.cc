@@ -249,9 +249,11 @@ Policy ReadPolicy(const Scenario& scenario, const BeliefTree& tree, const Json& 
   // Drivable: every waypoint within its reach disc (with rounding slack for the coordinates).
   double scale = 1.0;
   for (const Eigen::Vector2d& w : policy.waypoints) scale = std::max(scale, w.cwiseAbs().maxCoeff());
-  const std::vector<std::string> unreachable = CheckReachable(scenario, tree, policy, 1e-9 * scale);
-  if (!unreachable.empty()) {
-    throw PlanFileError(fmt::format("nodes: waypoints out of reach: {}", fmt::join(unreachable, "; ")));
+  if (std::string why; !IsDrivable(scenario, tree, policy, &why, 1e-9 * scale)) {
+    for (std::size_t at = why.find('\n'); at != std::string::npos; at = why.find('\n', at)) {
+      why.replace(at, 1, "; ");
+    }
+    throw PlanFileError(fmt::format("nodes: waypoints out of reach: {}", why));
   }
   return policy;
 }

@@ -69,10 +69,10 @@ bool PolicyFits(const Scenario& scenario, const BeliefTree& tree, const Policy& 
   return true;
 }
 
-std::vector<std::string> CheckReachable(const Scenario& scenario, const BeliefTree& tree,
-                                        const Policy& policy, double tolerance) {
-  if (std::string why; !PolicyFits(scenario, tree, policy, &why)) {
-    throw std::invalid_argument("CheckReachable: " + why);
+bool IsDrivable(const Scenario& scenario, const BeliefTree& tree, const Policy& policy,
+                std::string* why, double tolerance) {
+  if (std::string mismatch; !PolicyFits(scenario, tree, policy, &mismatch)) {
+    throw std::invalid_argument("IsDrivable: " + mismatch);
   }
   std::vector<std::string> problems;
   for (int id : tree.decision_nodes()) {
@@ -94,7 +94,8 @@ std::vector<std::string> CheckReachable(const Scenario& scenario, const BeliefTr
       }
     }
   }
-  return problems;
+  if (why) *why = fmt::format("{}", fmt::join(problems, "\n"));
+  return problems.empty();
 }
 
 PolicyTree BuildPolicy(const Scenario& scenario, const BeliefTree::Options& options,

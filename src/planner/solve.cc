@@ -272,15 +272,14 @@ void Optimise(const Planner::Options& options, const Scenario& scenario, Starts 
 
 // Every step of the search keeps the plan drivable; a plan that is not would be a planner bug,
 // and its expected reward would not mean anything. The slack is Repair's rounding allowance
-// (ReachTolerance) with room to spare, which far from the origin exceeds CheckReachable's
+// (ReachTolerance) with room to spare, which far from the origin exceeds IsDrivable's
 // default.
 void CheckDrivable(const Scenario& scenario, const Planner::Plan& plan) {
   double extent = 0.0;
   for (const Robot& robot : scenario.robots) extent = std::max(extent, robot.start.cwiseAbs().maxCoeff());
   for (const Destination& d : scenario.destinations) extent = std::max(extent, d.position.cwiseAbs().maxCoeff());
-  if (const auto problems = CheckReachable(scenario, plan.tree, plan.policy, 1e-9 + 1e-13 * extent);
-      !problems.empty()) {
-    throw std::logic_error("Planner: internal error, the plan cannot be driven: " + problems.front());
+  if (std::string why; !IsDrivable(scenario, plan.tree, plan.policy, &why, 1e-9 + 1e-13 * extent)) {
+    throw std::logic_error("Planner: internal error, the plan cannot be driven: " + why.substr(0, why.find('\n')));
   }
 }
 
