@@ -21,7 +21,11 @@ double ProgressBar::ElapsedSeconds() const {
 }
 
 void ProgressBar::Draw(double fraction, std::string_view detail) {
-  if (!enabled_ || ElapsedSeconds() < 1.0) return;
+  if (!enabled_) return;
+  // Ten redraws a second at most: a planner stage can report thousands of steps a second.
+  const double elapsed = ElapsedSeconds();
+  if (elapsed < 1.0 || (drawn_ && elapsed - last_draw_ < 0.1 && fraction < 1.0)) return;
+  last_draw_ = elapsed;
   constexpr int kWidth = 30;
   fraction = std::clamp(fraction, 0.0, 1.0);
   const int filled = static_cast<int>(fraction * kWidth);

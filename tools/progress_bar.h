@@ -21,7 +21,8 @@ class ProgressBar {
 
   // For computations that report (done, total); empty when stderr is not a terminal.
   std::function<bool(std::int64_t, std::int64_t)> Callback();
-  // Draws `fraction` filled with `detail` after it, once a second has passed.
+  // Draws `fraction` filled with `detail` after it, once a second has passed, at most ten times
+  // a second (and always when fraction reaches 1).
   void Draw(double fraction, std::string_view detail);
   bool enabled() const { return enabled_; }
   double ElapsedSeconds() const;
@@ -31,6 +32,7 @@ class ProgressBar {
   std::string unit_;
   bool enabled_;
   bool drawn_ = false;
+  double last_draw_ = 0.0;  // seconds after start_
   std::chrono::steady_clock::time_point start_;
 };
 

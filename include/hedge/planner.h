@@ -110,7 +110,8 @@ class Planner {
   // What Solve reports while it works, for progress bars: the stage, how far into it, and the
   // best expected reward found so far.
   struct Progress {
-    // "starts", "coarse levels", "finish orders", "lone survivors" or "subtrees".
+    // "starts", "coarse levels", "finish orders", "lone survivors", "first-level subtrees"
+    // or "subtrees" (once per pass, a step per decision node).
     std::string_view stage;
     int done = 0;
     int total = 0;  // 0 when not known in advance

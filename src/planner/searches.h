@@ -7,6 +7,7 @@
 #include "hedge/planner.h"
 #include "hedge/policy.h"
 #include "hedge/scenario.h"
+#include "planner/progress.h"
 #include "planner/surrogate.h"
 
 namespace hedge::internal {
@@ -16,8 +17,9 @@ namespace hedge::internal {
 // straight for its destination, the subtree alone is alternated (where the robots are at its
 // root stays fixed), and the result is kept if the whole plan improves. This finds discrete
 // choices deep in the tree that alternating from the root's starts does not reach.
+// `progress` (may be null) hears of each pass as a stage and of each node as a step.
 double SearchSubtrees(const Scenario& scenario, const Planner::Options& options, PolicyTree* pt,
-                      double value, SolveStats* stats, int* rounds);
+                      double value, SolveStats* stats, int* rounds, ProgressReporter* progress);
 
 // The discrete choices of the root's first-level subtrees jointly with the root's waypoints:
 // for each first-level decision node and each of its best few assignments, the subtree heads

@@ -231,11 +231,10 @@ void Optimise(const Planner::Options& options, const Scenario& scenario, Starts 
   // plan) already covers; a restart of a chain's tail would only repeat it.
   if (scenario.num_robots() > 2 &&
       best_plan.tree.num_decision_nodes() <= options.max_subtree_search_nodes) {
-    if (progress) progress->Stage("subtrees", 2);
+    if (progress) progress->Stage("first-level subtrees", 1);
     best = SearchFirstLevelJointly(scenario, options, &best_plan, best, &stats, &summary.num_alternations);
     if (progress) progress->Step(best);
-    best = SearchSubtrees(scenario, options, &best_plan, best, &stats, &summary.num_alternations);
-    if (progress) progress->Step(best);
+    SearchSubtrees(scenario, options, &best_plan, best, &stats, &summary.num_alternations, progress);
   }
   plan->tree = std::move(best_plan.tree);
   plan->policy = std::move(best_plan.policy);

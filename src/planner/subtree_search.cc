@@ -56,7 +56,7 @@ int BestRestart(const std::vector<double>& values, const std::vector<SolveStats>
 }  // namespace
 
 double SearchSubtrees(const Scenario& scenario, const Planner::Options& options, PolicyTree* pt,
-                      double value, SolveStats* stats, int* rounds) {
+                      double value, SolveStats* stats, int* rounds, ProgressReporter* progress) {
   const int n = scenario.num_robots();
   const BeliefTree& tree = pt->tree;
   std::vector<Eigen::Vector2d> positions(n, Eigen::Vector2d::Zero());
@@ -69,8 +69,10 @@ double SearchSubtrees(const Scenario& scenario, const Planner::Options& options,
   quick.gradient_tolerance = std::max(options.gradient_tolerance, 1e-8);
   for (int pass = 0; pass < options.max_subtree_passes; ++pass) {
     bool improved = false;
+    if (progress) progress->Stage("subtrees", tree.num_decision_nodes());
     for (int id : tree.decision_nodes()) {
       if (stats->OutOfTime()) return value;
+      if (progress) progress->Step(value);
       const BeliefNode& node = tree.node(id);
       if (node.parent < 0 || node.probability <= 0.0) continue;
       for (int i = 0; i < n; ++i) {
