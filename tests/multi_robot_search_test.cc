@@ -681,3 +681,348 @@ destinations:
   const CaseReport report = CheckScenario(s, rng);
   CHECK(report.planned >= 7.388380 - 1e-6);
 }
+
+// ---------------------------------------------------------------------------------------------
+// Issue 12's wider study: how often does a wider independent search still beat hedge on random
+// three- and four-robot scenarios? Off by default beyond a small smoke sample; set
+//   HEDGE_WIDE_SAMPLES (default 2)  random scenarios, and
+//   HEDGE_WIDE_STARTS  (default 26) starts of the independent search per scenario,
+// e.g. HEDGE_WIDE_SAMPLES=200 HEDGE_WIDE_STARTS=300 multi_robot_search_test -tc='*wider*'.
+// The search runs over the waypoints of hedge's tree, holding hedge's finish orders where it
+// gives any (a robot able to reach a destination by tau_k may be ordered to finish early; its
+// waypoint is then unused): a valid policy, so its value is a lower bound on the optimum, and if
+// it beats hedge, hedge missed a better plan. Where nobody can reach a destination by tau_k,
+// nobody finishes early and the search is judged by this file's Model alone (independent of
+// hedge's evaluator and planner; it must agree with hedge::Evaluate at the search's best plan);
+// elsewhere by hedge::Evaluate (docs/model.md's exact value, early arrivals included), a plan out
+// of reach counting as -infinity.
+
+#include <cstdlib>
+#include <limits>
+
+#include "hedge/evaluate.h"
+
+namespace {
+
+int EnvInt(const char* name, int fallback) {
+  const char* text = std::getenv(name);
+  if (text == nullptr || *text == '\0') return fallback;
+  const int value = std::atoi(text);
+  REQUIRE_MESSAGE(value >= 0, name << " = '" << text << "': must be a count >= 0");
+  return value;
+}
+
+// Scenario text in hedge's YAML, every number to 17 digits, so a reported case reloads exactly.
+std::string WideYaml(const hedge::Scenario& s) {
+  std::ostringstream out;
+  out.precision(17);
+  out << "name: " << s.name << "\ntime_cost: " << s.time_cost << "\ncheckpoints: [";
+  for (std::size_t j = 0; j < s.checkpoints.size(); ++j) out << (j ? ", " : "") << s.checkpoints[j];
+  out << "]\nrobots:\n";
+  for (const hedge::Robot& r : s.robots) {
+    out << "  - {name: " << r.name << ", start: [" << r.start.x() << ", " << r.start.y()
+        << "], speed: " << r.speed << ", failure_rate: " << r.failure_rate << "}\n";
+  }
+  out << "destinations:\n";
+  for (const hedge::Destination& d : s.destinations) {
+    out << "  - {name: " << d.name << ", position: [" << d.position.x() << ", " << d.position.y()
+        << "], reward: " << d.reward << "}\n";
+  }
+  return out.str();
+}
+
+// True when some robot can reach some destination by tau_k (the Model's scope excludes it).
+bool AnyEarlyArrival(const hedge::Scenario& s) {
+  for (const hedge::Robot& r : s.robots) {
+    for (const hedge::Destination& d : s.destinations) {
+      if ((d.position - r.start).norm() <= r.speed * s.checkpoints.back() * 1.01) return true;
+    }
+  }
+  return false;
+}
+
+// Issue 12's random three- and four-robot scenarios: 2-5 destinations, k = 1-3 (n = 3) or 1-2
+// (n = 4), speeds in [0.5, 2], per-interval survival in [0.2, 0.95], rewards in [5, 25], c in
+// [0.3, 2], tau_k in [1.5, 6]. A third have some robot able to reach some destination by tau_k
+// (early finishes possible), a third have none, and a third of each have robots sharing a start.
+hedge::Scenario WideRandomScenario(std::mt19937& rng, int serial) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  auto uniform = [&](double lo, double hi) { return lo + (hi - lo) * unit(rng); };
+  auto integer = [&](int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng); };
+  const int n = integer(3, 4);
+  const int m = integer(2, 5);
+  const int k = n == 3 ? integer(1, 3) : integer(1, 2);
+  const int early = integer(0, 2);  // 0: must arrive early somewhere, else: nobody can
+  const bool shared = integer(0, 2) == 0;
+  hedge::Scenario s;
+  s.name = "wide-" + std::to_string(serial);
+  s.time_cost = uniform(0.3, 2.0);
+  const double last = uniform(1.5, 6.0);
+  std::vector<double> cuts;
+  for (int j = 1; j < k; ++j) cuts.push_back(last * (j + uniform(-0.3, 0.3)) / k);
+  std::sort(cuts.begin(), cuts.end());
+  cuts.push_back(last);
+  s.checkpoints = cuts;
+  double shortest = INFINITY, longest = 0.0;
+  for (int j = 0; j < k; ++j) {
+    const double dt = cuts[j] - (j ? cuts[j - 1] : 0.0);
+    shortest = std::min(shortest, dt);
+    longest = std::max(longest, dt);
+  }
+  const double lo = -std::log(0.95) / shortest, hi = -std::log(0.2) / longest;
+  REQUIRE(lo < hi);
+  for (int i = 0; i < n; ++i) {
+    hedge::Robot r;
+    r.name = "r" + std::to_string(i + 1);
+    r.speed = uniform(0.5, 2.0);
+    r.failure_rate = lo * std::pow(hi / lo, unit(rng));
+    s.robots.push_back(r);
+  }
+  for (int d = 0; d < m; ++d) {
+    s.destinations.push_back({"d" + std::to_string(d + 1), Eigen::Vector2d::Zero(), uniform(5.0, 25.0)});
+  }
+  for (int attempt = 0;; ++attempt) {
+    REQUIRE(attempt < 100000);
+    for (hedge::Robot& r : s.robots) {
+      // Early: starts 2-9 above the destinations' band; else beyond everyone's reach.
+      const double above = early == 0 ? uniform(2.0, 9.0) : uniform(7.0, 14.0) + r.speed * last;
+      r.start = Eigen::Vector2d(uniform(-10, 10), above);
+    }
+    if (shared) s.robots[1].start = s.robots[0].start;
+    for (hedge::Destination& d : s.destinations) d.position = Eigen::Vector2d(uniform(-14, 14), uniform(-3, 3));
+    if (AnyEarlyArrival(s) == (early == 0)) break;
+  }
+  return s;
+}
+
+// The waypoints of `tree` as polar step parameters, as Model::Polar but on hedge's decision
+// nodes: q[offset[d] + 2 t], q[offset[d] + 2 t + 1] for the t-th alive robot of decision index d
+// that is not sent to finish.
+struct WideLayout {
+  std::vector<int> node;                 // decision index -> tree node id
+  std::vector<int> offset;               // decision index -> first parameter
+  std::vector<std::vector<int>> robots;  // decision index -> alive non-finishing robots
+  int num_params = 0;
+};
+
+WideLayout MakeWideLayout(const hedge::BeliefTree& tree) {
+  WideLayout layout;
+  for (int id : tree.decision_nodes()) {
+    const hedge::BeliefNode& node = tree.node(id);
+    REQUIRE(node.decision_index == static_cast<int>(layout.node.size()));
+    layout.node.push_back(id);
+    layout.offset.push_back(layout.num_params);
+    std::vector<int> alive;
+    for (int i = 0; i < tree.num_robots(); ++i) {
+      if (((node.alive & ~node.finishing) >> i) & 1u) alive.push_back(i);
+    }
+    layout.num_params += 2 * static_cast<int>(alive.size());
+    layout.robots.push_back(std::move(alive));
+  }
+  return layout;
+}
+
+// The policy of parameters q (decision nodes come parents first, so positions are known).
+void WidePolicy(const hedge::Scenario& s, const hedge::BeliefTree& tree, const WideLayout& layout,
+                const std::vector<double>& q, hedge::Policy& policy) {
+  for (std::size_t d = 0; d < layout.node.size(); ++d) {
+    const hedge::BeliefNode& node = tree.node(layout.node[d]);
+    const int parent_decision = node.parent < 0 ? -1 : tree.node(node.parent).decision_index;
+    for (int i = 0; i < tree.num_robots(); ++i) {  // finishers: unused, kept where they are
+      if ((node.finishing >> i) & 1u) {
+        policy.waypoint(static_cast<int>(d), i) =
+            parent_decision < 0 ? s.robots[i].start : policy.waypoint(parent_decision, i);
+      }
+    }
+    for (std::size_t t = 0; t < layout.robots[d].size(); ++t) {
+      const int i = layout.robots[d][t];
+      const Eigen::Vector2d from = parent_decision < 0 ? s.robots[i].start : policy.waypoint(parent_decision, i);
+      const int o = layout.offset[d] + 2 * static_cast<int>(t);
+      const double r = hedge::ReachRadius(s, tree, layout.node[d], i) * std::clamp(q[o], 0.0, 1.0);
+      policy.waypoint(static_cast<int>(d), i) = from + r * Eigen::Vector2d(std::cos(q[o + 1]), std::sin(q[o + 1]));
+    }
+  }
+}
+
+// PatternSearch's coordinate search on the whole expected reward `value(q)`: adaptive steps per
+// coordinate and a Hooke-Jeeves pattern move after each sweep.
+template <typename Value>
+double WidePatternSearch(int np, std::vector<double>& q, const Value& value, double initial_step,
+                         double min_step, int max_sweeps) {
+  auto clamp_q = [np](std::vector<double>& v) {
+    for (int c = 0; c < np; c += 2) v[c] = std::clamp(v[c], 0.0, 1.0);
+  };
+  clamp_q(q);
+  std::vector<double> step(np, initial_step);
+  double e = value(q);
+  for (int sweep = 0; sweep < max_sweeps; ++sweep) {
+    if (*std::max_element(step.begin(), step.end()) < min_step) break;
+    const std::vector<double> before = q;
+    for (int c = 0; c < np; ++c) {
+      bool moved = false;
+      for (double sign : {1.0, -1.0}) {
+        const double old = q[c];
+        q[c] += sign * step[c];
+        if (c % 2 == 0) q[c] = std::clamp(q[c], 0.0, 1.0);
+        if (q[c] == old) continue;
+        const double vy = value(q);
+        if (vy > e) {
+          e = vy;
+          moved = true;
+          break;
+        }
+        q[c] = old;
+      }
+      step[c] = moved ? std::min(step[c] * 2.0, 1.0) : step[c] * 0.5;
+    }
+    std::vector<double> y(np);
+    for (int c = 0; c < np; ++c) y[c] = 2.0 * q[c] - before[c];
+    clamp_q(y);
+    const double ey = value(y);
+    if (ey > e) {
+      q = std::move(y);
+      e = ey;
+    }
+  }
+  return e;
+}
+
+struct WideResult {
+  double best = -INFINITY;
+  std::vector<double> q;
+  int num_starts = 0;
+};
+
+// `num_starts` starts: the straight-line starts of StartAssignments first (every robot heading
+// for its destination in every knowledge state; shuffled, as many as fit), then random feasible
+// ones; each searched coarsely, the best four refined.
+template <typename Value>
+WideResult WideSearch(const hedge::Scenario& s, const hedge::BeliefTree& tree, const WideLayout& layout,
+                      const Value& value, int num_starts, std::mt19937& rng) {
+  const int np = layout.num_params;
+  std::vector<std::vector<int>> straight = StartAssignments(s.num_robots(), s.num_destinations());
+  std::shuffle(straight.begin(), straight.end(), rng);
+  std::vector<std::vector<double>> starts;
+  for (const std::vector<int>& a : straight) {
+    if (static_cast<int>(starts.size()) >= num_starts) break;
+    std::vector<double> q(np);
+    for (std::size_t d = 0; d < layout.node.size(); ++d) {
+      for (std::size_t t = 0; t < layout.robots[d].size(); ++t) {
+        const int i = layout.robots[d][t];
+        const Eigen::Vector2d to = s.destinations[a[i]].position - s.robots[i].start;
+        q[layout.offset[d] + 2 * t] = 1.0;
+        q[layout.offset[d] + 2 * t + 1] = std::atan2(to.y(), to.x());
+      }
+    }
+    starts.push_back(std::move(q));
+  }
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (int t = 0; static_cast<int>(starts.size()) < num_starts; ++t) {
+    std::vector<double> q(np);
+    for (int c = 0; c < np; c += 2) {
+      q[c] = t % 2 == 0 ? 1.0 : unit(rng);
+      q[c + 1] = 2.0 * kPi * unit(rng);
+    }
+    starts.push_back(std::move(q));
+  }
+  (void)tree;
+  std::vector<std::pair<double, std::vector<double>>> coarse;
+  for (std::vector<double>& q : starts) {
+    const double v = WidePatternSearch(np, q, value, 0.1, 1e-4, 3000);
+    coarse.push_back({v, q});
+  }
+  std::sort(coarse.begin(), coarse.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
+  WideResult result;
+  result.num_starts = static_cast<int>(starts.size());
+  for (std::size_t t = 0; t < coarse.size() && t < 4; ++t) {
+    std::vector<double> q = coarse[t].second;
+    const double v = WidePatternSearch(np, q, value, 1e-3, 1e-9, 20000);
+    if (v > result.best) {
+      result.best = v;
+      result.q = q;
+    }
+  }
+  return result;
+}
+
+}  // namespace
+
+TEST_CASE("Planner: a wider independent search on random three- and four-robot scenarios") {
+  const int samples = EnvInt("HEDGE_WIDE_SAMPLES", 1);
+  const int num_starts = std::max(1, EnvInt("HEDGE_WIDE_STARTS", 6));
+  const int first = EnvInt("HEDGE_WIDE_FIRST", 0);  // to rerun one sample: its serial
+  std::mt19937 scenarios(1212);
+  std::mt19937 rng(4242);
+  int lost = 0, early_count = 0, shared_count = 0;
+  double worst_gap = -INFINITY;  // (search - hedge) / max(1, |hedge|), the largest
+  std::string worst;              // its scenario
+  const auto started = std::chrono::steady_clock::now();
+  for (int serial = 0; serial < first + samples; ++serial) {
+    const hedge::Scenario s = WideRandomScenario(scenarios, serial);
+    if (serial < first) continue;
+    INFO(WideYaml(s));
+    const bool early = AnyEarlyArrival(s);
+    early_count += early;
+    shared_count += s.robots[0].start == s.robots[1].start;
+    // The YAML reloads to the same scenario, so a reported case can be rerun with `hedge plan`.
+    const hedge::Scenario reloaded = hedge::ParseScenario(WideYaml(s), s.name);
+    CHECK(reloaded.robots[2].failure_rate == s.robots[2].failure_rate);
+    CHECK(reloaded.checkpoints == s.checkpoints);
+
+    const hedge::Plan plan = hedge::Planner().Solve(s);
+    // Hedge's plan is drivable and its value is the exact evaluation of its policy.
+    CHECK(hedge::CheckReachable(s, plan.tree, plan.policy).empty());
+    const double planned = hedge::Evaluate(s, plan.tree, plan.policy).expected_reward;
+    CHECK(std::abs(planned - plan.evaluation.expected_reward) <= 1e-9 * std::max(1.0, std::abs(planned)));
+
+    const hedge::BeliefTree& tree = plan.tree;
+    const WideLayout layout = MakeWideLayout(tree);
+    hedge::Policy policy;
+    policy.num_robots = s.num_robots();
+    policy.waypoints.assign(static_cast<std::size_t>(layout.node.size()) * s.num_robots(), Eigen::Vector2d::Zero());
+    auto exact = [&](const std::vector<double>& q) {
+      WidePolicy(s, tree, layout, q, policy);
+      if (!hedge::CheckReachable(s, tree, policy).empty()) return -std::numeric_limits<double>::infinity();
+      return hedge::Evaluate(s, tree, policy).expected_reward;
+    };
+    WideResult search;
+    if (early) {
+      search = WideSearch(s, tree, layout, exact, num_starts, rng);
+    } else {
+      const Model model(s);
+      const std::vector<int> index = MapOntoPlannerTree(model, plan);
+      auto independent = [&](const std::vector<double>& q) {
+        WidePolicy(s, tree, layout, q, policy);
+        return model.Expected([&](int id, int, int robot, const Eigen::Vector2d&) {
+          return policy.waypoint(index[id], robot);
+        });
+      };
+      search = WideSearch(s, tree, layout, independent, num_starts, rng);
+      // Both evaluators are exact: they agree at the search's best plan.
+      CHECK(std::abs(exact(search.q) - search.best) <= 1e-9 * std::max(1.0, std::abs(search.best)));
+    }
+    // The search's best plan is drivable and exactly evaluated.
+    const double found = exact(search.q);
+    CHECK(std::abs(found - search.best) <= 1e-9 * std::max(1.0, std::abs(found)));
+    CHECK(hedge::CheckReachable(s, tree, policy).empty());
+
+    const double gap = (found - planned) / std::max(1.0, std::abs(planned));
+    if (gap > 1e-9) ++lost;
+    if (gap > worst_gap) {
+      worst_gap = gap;
+      worst = WideYaml(s);
+    }
+    MESSAGE(std::setprecision(12) << s.name << ": n = " << s.num_robots() << ", m = " << s.num_destinations()
+                                  << ", k = " << s.num_checkpoints() << std::string(early ? ", early" : "")
+                                  << std::string(s.robots[0].start == s.robots[1].start ? ", shared start" : "")
+                                  << ", " << plan.evaluation.finishes.size() << " finish nodes"
+                                  << ": hedge " << planned << " (" << hedge::ToString(plan.summary.termination)
+                                  << "), search " << found << " (" << search.num_starts
+                                  << " starts), relative gap " << gap);
+  }
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  MESSAGE("wider study: " << samples << " samples (" << early_count << " with early arrivals, " << shared_count
+                          << " with a shared start), " << num_starts << " starts: the search beat hedge by more than 1e-9 "
+                          << "relative on " << lost << ", worst gap " << worst_gap << ", in " << seconds
+                          << " s; the worst sample:\n" << worst);
+}
