@@ -855,7 +855,7 @@ double WidePatternSearch(int np, std::vector<double>& q, const Value& value, dou
   clamp_q(q);
   std::vector<double> step(np, initial_step);
   double e = value(q);
-  for (int sweep = 0; sweep < max_sweeps; ++sweep) {
+  for (int sweep = 0; sweep < max_sweeps && np > 0; ++sweep) {
     if (*std::max_element(step.begin(), step.end()) < min_step) break;
     const std::vector<double> before = q;
     for (int c = 0; c < np; ++c) {
@@ -934,6 +934,7 @@ WideResult WideSearch(const hedge::Scenario& s, const hedge::BeliefTree& tree, c
   std::sort(coarse.begin(), coarse.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
   WideResult result;
   result.num_starts = static_cast<int>(starts.size());
+  result.q = coarse.front().second;  // even if every start is out of reach
   for (std::size_t t = 0; t < coarse.size() && t < 4; ++t) {
     std::vector<double> q = coarse[t].second;
     const double v = WidePatternSearch(np, q, value, 1e-3, 1e-9, 20000);
@@ -977,6 +978,7 @@ TEST_CASE("Planner: a wider independent search on random three- and four-robot s
 
     const hedge::BeliefTree& tree = plan.tree;
     const WideLayout layout = MakeWideLayout(tree);
+    if (layout.num_params == 0) MESSAGE(s.name << ": hedge's tree leaves no waypoint to choose");
     hedge::Policy policy;
     policy.num_robots = s.num_robots();
     policy.waypoints.assign(static_cast<std::size_t>(layout.node.size()) * s.num_robots(), Eigen::Vector2d::Zero());
