@@ -1008,6 +1008,39 @@ TEST_CASE("Planner: a wider independent search on random three- and four-robot s
     CHECK(std::abs(found - search.best) <= 1e-9 * std::max(1.0, std::abs(found)));
     CHECK(hedge::CheckReachable(s, tree, policy).empty());
 
+    if (EnvInt("HEDGE_WIDE_DETAIL", 0) > 0) {
+      // Where the two plans differ: each outcome whose routes (who goes where) differ, with its
+      // share of each plan's value, and how far apart the waypoints are at each decision node.
+      const hedge::Evaluation ours = hedge::Evaluate(s, tree, policy);
+      std::ostringstream out;
+      out << std::setprecision(9) << s.name << " detail (outcome node: hedge's routes / the search's):";
+      for (std::size_t o = 0; o < ours.outcomes.size(); ++o) {
+        const hedge::Outcome& a = plan.evaluation.outcomes[o];
+        const hedge::Outcome& b = ours.outcomes[o];
+        auto routes = [](const hedge::Outcome& x) {
+          std::string text;
+          for (const hedge::Route& r : x.routes) {
+            text += " r" + std::to_string(r.robot + 1) + "->d" + std::to_string(r.destination + 1);
+          }
+          return text;
+        };
+        if (routes(a) != routes(b)) {
+          const hedge::BeliefNode& node = tree.node(a.node);
+          out << "\n  node " << a.node << " (t = " << node.time << ", p = " << node.probability << ", alive mask "
+              << node.alive << ", finished mask " << node.finished << "):" << routes(a) << " (" << a.contribution
+              << ") /" << routes(b) << " (" << b.contribution << ")";
+        }
+      }
+      for (std::size_t d = 0; d < layout.node.size(); ++d) {
+        double moved = 0.0;
+        for (int i : layout.robots[d]) {
+          moved = std::max(moved, (policy.waypoint(static_cast<int>(d), i) -
+                                   plan.policy.waypoint(static_cast<int>(d), i)).norm());
+        }
+        out << "\n  decision node " << layout.node[d] << ": waypoints differ by up to " << moved;
+      }
+      MESSAGE(out.str());
+    }
     const double gap = (found - planned) / std::max(1.0, std::abs(planned));
     if (gap > 1e-9) ++lost;
     if (gap > worst_gap) {
