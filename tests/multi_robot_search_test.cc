@@ -822,9 +822,12 @@ WideLayout MakeWideLayout(const hedge::BeliefTree& tree) {
   return layout;
 }
 
-// The policy of parameters q (decision nodes come parents first, so positions are known).
+// The policy of parameters q (decision nodes come parents first, so positions are known); the
+// decision nodes (tree ids) in `held` keep held_policy's waypoints instead (their parameters then
+// do nothing).
 void WidePolicy(const hedge::Scenario& s, const hedge::BeliefTree& tree, const WideLayout& layout,
-                const std::vector<double>& q, hedge::Policy& policy) {
+                const std::vector<double>& q, hedge::Policy& policy, const std::vector<int>& held = {},
+                const hedge::Policy* held_policy = nullptr) {
   for (std::size_t d = 0; d < layout.node.size(); ++d) {
     const hedge::BeliefNode& node = tree.node(layout.node[d]);
     const int parent_decision = node.parent < 0 ? -1 : tree.node(node.parent).decision_index;
@@ -840,6 +843,9 @@ void WidePolicy(const hedge::Scenario& s, const hedge::BeliefTree& tree, const W
       const int o = layout.offset[d] + 2 * static_cast<int>(t);
       const double r = hedge::ReachRadius(s, tree, layout.node[d], i) * std::clamp(q[o], 0.0, 1.0);
       policy.waypoint(static_cast<int>(d), i) = from + r * Eigen::Vector2d(std::cos(q[o + 1]), std::sin(q[o + 1]));
+      if (std::find(held.begin(), held.end(), layout.node[d]) != held.end()) {
+        policy.waypoint(static_cast<int>(d), i) = held_policy->waypoint(static_cast<int>(d), i);
+      }
     }
   }
 }
@@ -982,8 +988,15 @@ TEST_CASE("Planner: a wider independent search on random three- and four-robot s
     hedge::Policy policy;
     policy.num_robots = s.num_robots();
     policy.waypoints.assign(static_cast<std::size_t>(layout.node.size()) * s.num_robots(), Eigen::Vector2d::Zero());
+    // HEDGE_WIDE_HOLD="0 9": the search keeps hedge's waypoints at those decision nodes (tree ids;
+    // 0 is the root), to see which moves a gain needs.
+    std::vector<int> held;
+    if (const char* text = std::getenv("HEDGE_WIDE_HOLD")) {
+      std::istringstream in(text);
+      for (int id; in >> id;) held.push_back(id);
+    }
     auto exact = [&](const std::vector<double>& q) {
-      WidePolicy(s, tree, layout, q, policy);
+      WidePolicy(s, tree, layout, q, policy, held, &plan.policy);
       if (!hedge::CheckReachable(s, tree, policy).empty()) return -std::numeric_limits<double>::infinity();
       return hedge::Evaluate(s, tree, policy).expected_reward;
     };
@@ -994,7 +1007,7 @@ TEST_CASE("Planner: a wider independent search on random three- and four-robot s
       const Model model(s);
       const std::vector<int> index = MapOntoPlannerTree(model, plan);
       auto independent = [&](const std::vector<double>& q) {
-        WidePolicy(s, tree, layout, q, policy);
+        WidePolicy(s, tree, layout, q, policy, held, &plan.policy);
         return model.Expected([&](int id, int, int robot, const Eigen::Vector2d&) {
           return policy.waypoint(index[id], robot);
         });
@@ -1026,7 +1039,7 @@ TEST_CASE("Planner: a wider independent search on random three- and four-robot s
         };
         if (routes(a) != routes(b)) {
           const hedge::BeliefNode& node = tree.node(a.node);
-          out << "\n  node " << a.node << " (t = " << node.time << ", p = " << node.probability << ", alive mask "
+          out << "\n  node " << a.node << " (below node " << node.parent << ", t = " << node.time << ", p = " << node.probability << ", alive mask "
               << node.alive << ", finished mask " << node.finished << "):" << routes(a) << " (" << a.contribution
               << ") /" << routes(b) << " (" << b.contribution << ")";
         }
