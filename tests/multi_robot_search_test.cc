@@ -606,6 +606,30 @@ destinations:
   CHECK(report.planned >= 7.388380 - 1e-6);
 }
 
+// The worst case of the wider study below: one checkpoint, so the root's children are final
+// outcomes, and in "r3 died" (p 0.46) r1 and r2 should swap d1 and d3, which only pays with the
+// root's waypoints moved for it (up to 2.76). The study's independent 300-start search found
+// 15.611880 where hedge stopped at 15.388464; the joint first-level search now restarts the
+// root's final outcomes too.
+TEST_CASE("Planner: three robots, one checkpoint, a root outcome's assignment chosen jointly with the root") {
+  const hedge::Scenario s = hedge::ParseScenario(R"(
+name: wide-579
+time_cost: 1.6213493031993023
+checkpoints: [5.0021600896646579]
+robots:
+  - {name: r1, start: [-3.9897377751638698, 3.7004867166469486], speed: 1.6441286496079404, failure_rate: 0.027594007096582652}
+  - {name: r2, start: [-3.9897377751638698, 3.7004867166469486], speed: 1.4370335271534811, failure_rate: 0.048064192708854432}
+  - {name: r3, start: [-8.1849598076165631, 6.7216680940022977], speed: 0.56677396724729756, failure_rate: 0.21996791359608558}
+destinations:
+  - {name: d1, position: [-11.675379825500606, 2.421657986374143], reward: 22.906235777585643}
+  - {name: d2, position: [-8.9227344378515792, -0.016662995064355091], reward: 11.020671057815932}
+  - {name: d3, position: [-13.467247683237467, -2.0873921739630248], reward: 16.895484462108293}
+)", "wide-579");
+  const hedge::Plan plan = hedge::Planner().Solve(s);
+  CHECK(plan.evaluation.expected_reward >= 15.611880 - 1e-6);
+  CHECK(hedge::IsDrivable(s, plan.tree, plan.policy, nullptr));
+}
+
 // ---------------------------------------------------------------------------------------------
 // Issue 12's wider study: how often does a wider independent search still beat hedge on random
 // three- and four-robot scenarios? Off by default beyond a small smoke sample; set

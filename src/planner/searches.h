@@ -22,9 +22,9 @@ double SearchSubtrees(const Scenario& scenario, const Planner::Options& options,
                       double value, SolveStats* stats, int* rounds, ProgressReporter* progress);
 
 // The discrete choices of the root's first-level subtrees jointly with the root's waypoints:
-// for each first-level decision node and each of its best few assignments, the subtree heads
-// straight for it, its final outcomes hold it in the first round, and the whole tree is
-// alternated (the root's waypoints move with it, which re-planning the subtree alone cannot
+// for each first-level decision node (or, with one checkpoint, final outcome) and each of its
+// best few assignments, the subtree heads straight for it, its final outcomes hold it in the
+// first round, and the whole tree is alternated (the root's waypoints move with it, which re-planning the subtree alone cannot
 // do). Keeps the best restart if it improves the plan; returns the plan's value. Skipped when
 // restarts x decision nodes exceed 2,000 (its cost would then dominate the plan).
 double SearchFirstLevelJointly(const Scenario& scenario, const Planner::Options& options,

@@ -127,9 +127,15 @@ double SearchFirstLevelJointly(const Scenario& scenario, const Planner::Options&
   // (first-level node, its candidate assignment) pairs, each a restart of the whole tree.
   std::vector<std::pair<int, std::vector<int>>> restarts;
   std::vector<Eigen::Vector2d> positions(n, Eigen::Vector2d::Zero());
-  for (int id : tree.decision_nodes()) {
+  // The root's children: its decision nodes, and (one checkpoint) its final outcomes, whose
+  // assignment likewise only wins with the root's waypoints moved for it.
+  const BeliefNode& root = tree.node(0);
+  for (int id = root.first_child; id < root.first_child + root.num_children; ++id) {
     const BeliefNode& node = tree.node(id);
-    if (node.parent != 0 || node.probability <= 0.0) continue;
+    if (node.probability <= 0.0 ||
+        (node.kind != NodeKind::kDecision && node.kind != NodeKind::kFinal)) {
+      continue;
+    }
     for (int i = 0; i < n; ++i) {
       if (Contains(node.alive, i)) positions[i] = PositionAt(scenario, tree, pt->policy, id, i);
     }
