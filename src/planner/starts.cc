@@ -4,6 +4,7 @@
 #include <cstddef>
 
 #include "model/evaluate_internal.h"
+#include "model/leaf_rules.h"
 
 namespace hedge::internal {
 
@@ -14,12 +15,12 @@ std::vector<std::vector<int>> CandidateAssignments(const Scenario& scenario, Rob
   std::vector<int> members, columns;
   for (int i = 0; i < n; ++i) if (Contains(robots, i)) members.push_back(i);
   for (int d = 0; d < scenario.num_destinations(); ++d) if (Contains(open, d)) columns.push_back(d);
+  // Ranked by the total psi of driving straight there (docs/model.md), as from tau_0: the time
+  // the robots are at `positions` shifts every total by the same amount.
   auto value_of = [&](const std::vector<int>& target) {
     double total = 0.0;
     for (int i : members) {
-      if (target[i] < 0) continue;
-      const Destination& d = scenario.destinations[target[i]];
-      total += d.reward - scenario.time_cost * (d.position - positions[i]).norm() / scenario.robots[i].speed;
+      if (target[i] >= 0) total += DriveTo(scenario, i, 0, positions[i], target[i]).reward;
     }
     return total;
   };

@@ -6,6 +6,8 @@
 
 #include <ceres/ceres.h>
 
+#include "model/leaf_rules.h"
+
 namespace hedge::internal {
 namespace {
 
@@ -36,8 +38,7 @@ void ForEachOutcomeReport(const Scenario& scenario, const BeliefTree& tree, cons
       const int d = choices.destination[o * n + i];
       if (!Contains(node.alive, i) || d < 0) continue;
       const Eigen::Vector2d x = PositionAt(scenario, tree, policy, node.id, i);
-      const double arrival = node.time + (scenario.destinations[d].position - x).norm() / scenario.robots[i].speed;
-      visit(node, i, d, ReportProbability(scenario, i, node.checkpoint, arrival));
+      visit(node, i, d, DriveTo(scenario, i, node.checkpoint, x, d).report_probability);
     }
   }
 }
