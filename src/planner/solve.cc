@@ -113,7 +113,8 @@ std::vector<int> DiscreteKey(const Scenario& scenario, const PolicyTree& pt) {
 }
 
 // Indices of the best `count` starts with distinct discrete choices, best first (ties: lower
-// index first, so the result does not depend on the threads).
+// index first, so the result does not depend on the threads). A start the stop condition
+// skipped (value -infinity) comes last and is only listed when too few others are distinct.
 std::vector<int> BestDistinct(const Scenario& scenario, const std::vector<PolicyTree>& trees,
                               const std::vector<StartResult>& results, int count) {
   std::vector<int> order(trees.size());
@@ -123,7 +124,7 @@ std::vector<int> BestDistinct(const Scenario& scenario, const std::vector<Policy
   std::vector<std::vector<int>> seen;
   std::vector<int> best;
   for (int s : order) {
-    if (static_cast<int>(best.size()) == count || !std::isfinite(results[s].value)) break;
+    if (static_cast<int>(best.size()) == count) break;
     std::vector<int> key = DiscreteKey(scenario, trees[s]);
     if (std::find(seen.begin(), seen.end(), key) != seen.end()) continue;
     seen.push_back(std::move(key));
@@ -132,9 +133,9 @@ std::vector<int> BestDistinct(const Scenario& scenario, const std::vector<Policy
   return best;
 }
 
-// Alternates every start, then searches the finish orders of the best few. Starts are independent: each
-// thread takes every num_threads-th one and writes only its own slots, so the result does not
-// depend on the number of threads.
+// Alternates every start, then searches the finish orders of the best few. Starts are
+// independent: each thread takes every num_threads-th one and writes only its own slots, so the
+// result does not depend on the number of threads.
 std::vector<StartResult> RunStarts(const Planner::Options& options, const Scenario& scenario,
                                    Starts* starts, const StopCondition& stop,
                                    ProgressReporter* progress) {
@@ -174,19 +175,8 @@ std::vector<StartResult> RunStarts(const Planner::Options& options, const Scenar
 // to kMaxChains: what a finer level starts from.
 std::vector<PolicyTree> DistinctBest(const Scenario& scenario, const std::vector<PolicyTree>& trees,
                                      const std::vector<StartResult>& results) {
-  std::vector<int> order(trees.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(),
-                   [&](int a, int b) { return results[a].value > results[b].value; });
-  std::vector<std::vector<int>> seen;
   std::vector<PolicyTree> chains;
-  for (int s : order) {
-    if (static_cast<int>(chains.size()) == kMaxChains) break;
-    std::vector<int> key = ChoicesOf(scenario, trees[s].tree, trees[s].policy);
-    if (std::find(seen.begin(), seen.end(), key) != seen.end()) continue;
-    seen.push_back(std::move(key));
-    chains.push_back(trees[s]);
-  }
+  for (int s : BestDistinct(scenario, trees, results, kMaxChains)) chains.push_back(trees[s]);
   return chains;
 }
 
