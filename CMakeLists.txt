@@ -73,6 +73,7 @@ add_library(hedge_core
   src/model/assignment.cc
   src/model/leaf_rules.cc
   src/model/evaluate.cc
+  src/model/mission.cc
   src/planner/alternation.cc
   src/planner/coarse_to_fine.cc
   src/planner/disc_map.cc

@@ -1,0 +1,422 @@
+// The policy at execution time: mission states, the remaining mission, and the plan lookup.
+#include "hedge/mission.h"
+
+#include <algorithm>
+#include <cmath>
+#include <iterator>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include "enum_names.h"
+#include "hedge/evaluate.h"
+
+namespace hedge {
+namespace {
+
+constexpr internal::EnumNames<OrderKind, 4> kOrderKindNames = {{
+    {OrderKind::kWaypoint, "waypoint"},
+    {OrderKind::kFinish, "finish"},
+    {OrderKind::kDestination, "destination"},
+    {OrderKind::kIdle, "idle"},
+}};
+static_assert(internal::IsCompleteTable(kOrderKindNames));
+
+std::string Join(const std::vector<std::string>& lines) {
+  std::string out;
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    if (i > 0) out += '\n';
+    out += lines[i];
+  }
+  return out;
+}
+
+std::string RobotName(const Scenario& scenario, int r) { return scenario.robots[r].name; }
+std::string DestinationName(const Scenario& scenario, int d) {
+  return scenario.destinations[d].name;
+}
+
+// "{r1, r3}" / "none".
+template <typename NameOf>
+std::string NameList(const std::vector<int>& indices, NameOf name_of) {
+  if (indices.empty()) return "none";
+  std::string out;
+  for (std::size_t i = 0; i < indices.size(); ++i) {
+    if (i > 0) out += ", ";
+    out += name_of(indices[i]);
+  }
+  return out;
+}
+
+std::string FinishedList(const Scenario& scenario,
+                         const std::vector<std::pair<int, int>>& finished) {
+  if (finished.empty()) return "none";
+  std::string out;
+  for (std::size_t i = 0; i < finished.size(); ++i) {
+    if (i > 0) out += ", ";
+    out += RobotName(scenario, finished[i].first) + "=" +
+           DestinationName(scenario, finished[i].second);
+  }
+  return out;
+}
+
+std::string FormatPoint(const Eigen::Vector2d& p) { return fmt::format("({}, {})", p.x(), p.y()); }
+
+// What the state says of robot r: "alive", "finished at d1" or "dead".
+std::string RobotStatus(const Scenario& scenario, const std::vector<int>& alive,
+                        const std::vector<std::pair<int, int>>& finished, int r) {
+  if (std::binary_search(alive.begin(), alive.end(), r)) return "alive";
+  for (const auto& [robot, d] : finished) {
+    if (robot == r) return "finished at " + DestinationName(scenario, d);
+  }
+  return "dead";
+}
+
+// ScenarioError with one problem per line of `why`.
+[[noreturn]] void ThrowLines(const std::string& why) {
+  std::vector<std::string> problems;
+  std::size_t from = 0;
+  while (from <= why.size()) {
+    const std::size_t to = std::min(why.find('\n', from), why.size());
+    problems.push_back(why.substr(from, to - from));
+    from = to + 1;
+  }
+  throw ScenarioError(std::move(problems));
+}
+
+bool StrictlyAscending(const std::vector<int>& v) {
+  return std::adjacent_find(v.begin(), v.end(), [](int a, int b) { return a >= b; }) == v.end();
+}
+
+}  // namespace
+
+std::string_view ToString(OrderKind kind) { return internal::NameOf(kOrderKindNames, kind); }
+
+OrderKind ParseOrderKind(std::string_view text) {
+  return internal::ParseName(kOrderKindNames, "order kind", text);
+}
+
+bool MissionState::IsValid(const Scenario& scenario, std::string* why) const {
+  std::vector<std::string> problems;
+  const int n = scenario.num_robots();
+  const int m = scenario.num_destinations();
+  const int k = scenario.num_checkpoints();
+  if (checkpoint < 0 || checkpoint > k) {
+    problems.push_back(fmt::format("checkpoint = {}: must be from 0 to {} (the scenario has {} "
+                                   "checkpoints)", checkpoint, k, k));
+  }
+  auto robot_ok = [&](const std::string& field, int r) {
+    if (r >= 0 && r < n) return true;
+    problems.push_back(fmt::format("{} = {}: not a robot index (the scenario has {} robots)",
+                                   field, r, n));
+    return false;
+  };
+  auto destination_ok = [&](const std::string& field, int d) {
+    if (d >= 0 && d < m) return true;
+    problems.push_back(fmt::format("{} = {}: not a destination index (the scenario has {} "
+                                   "destinations)", field, d, m));
+    return false;
+  };
+  std::vector<int> status(n, 0);  // 1 alive, 2 finished
+  for (std::size_t i = 0; i < alive.size(); ++i) {
+    const std::string field = fmt::format("alive[{}]", i);
+    if (!robot_ok(field, alive[i])) continue;
+    if (status[alive[i]] != 0) {
+      problems.push_back(fmt::format("{} = {} ({}): listed twice", field, alive[i],
+                                     RobotName(scenario, alive[i])));
+    }
+    status[alive[i]] = 1;
+  }
+  if (!StrictlyAscending(alive)) problems.push_back("alive: must be strictly ascending");
+  std::vector<int> closed_by(m, -1);
+  std::vector<int> finished_robots;
+  for (std::size_t i = 0; i < finished.size(); ++i) {
+    const auto& [r, d] = finished[i];
+    const std::string field = fmt::format("finished[{}]", i);
+    const bool r_ok = robot_ok(field + ".robot", r);
+    const bool d_ok = destination_ok(field + ".destination", d);
+    if (r_ok) {
+      finished_robots.push_back(r);
+      if (status[r] == 1) {
+        problems.push_back(fmt::format("{}.robot = {} ({}): both alive and finished", field, r,
+                                       RobotName(scenario, r)));
+      } else if (status[r] == 2) {
+        problems.push_back(fmt::format("{}.robot = {} ({}): finished twice", field, r,
+                                       RobotName(scenario, r)));
+      }
+      status[r] = 2;
+    }
+    if (d_ok) {
+      if (closed_by[d] >= 0) {
+        problems.push_back(fmt::format("{}.destination = {} ({}): also finished by {}", field, d,
+                                       DestinationName(scenario, d),
+                                       RobotName(scenario, closed_by[d])));
+      } else if (r_ok) {
+        closed_by[d] = r;
+      }
+      if (!std::binary_search(closed.begin(), closed.end(), d)) {
+        problems.push_back(fmt::format("{}.destination = {} ({}): finished there but not in "
+                                       "closed", field, d, DestinationName(scenario, d)));
+      }
+    }
+  }
+  if (!StrictlyAscending(finished_robots)) {
+    problems.push_back("finished: must be strictly ascending by robot");
+  }
+  for (std::size_t i = 0; i < closed.size(); ++i) {
+    destination_ok(fmt::format("closed[{}]", i), closed[i]);
+  }
+  if (!StrictlyAscending(closed)) problems.push_back("closed: must be strictly ascending");
+  if (static_cast<int>(positions.size()) != n) {
+    problems.push_back(fmt::format("positions: {} given, the scenario has {} robots",
+                                   positions.size(), n));
+  } else {
+    for (int r : alive) {
+      if (r < 0 || r >= n) continue;
+      if (!positions[r].allFinite()) {
+        problems.push_back(fmt::format("positions[{}] ({}) = {}: must be finite", r,
+                                       RobotName(scenario, r), FormatPoint(positions[r])));
+      }
+    }
+  }
+  if (!problems.empty() && why != nullptr) *why = Join(problems);
+  return problems.empty();
+}
+
+MissionState InitialState(const Scenario& scenario) {
+  MissionState state;
+  for (int r = 0; r < scenario.num_robots(); ++r) {
+    state.alive.push_back(r);
+    state.positions.push_back(scenario.robots[r].start);
+  }
+  return state;
+}
+
+RemainingMission Remaining(const Scenario& scenario, const MissionState& state) {
+  if (std::string why; !state.IsValid(scenario, &why)) ThrowLines(why);
+  RemainingMission remaining;
+  const int j = state.checkpoint;
+  const double tau = scenario.CheckpointTime(j);
+  remaining.time_offset = tau;
+  remaining.checkpoint_offset = j;
+  Scenario& out = remaining.scenario;
+  out.name = fmt::format("{}@{}", scenario.name, tau);
+  out.time_cost = scenario.time_cost;
+  out.robots_may_idle = scenario.robots_may_idle;
+  for (int i = j; i < scenario.num_checkpoints(); ++i) {
+    out.checkpoints.push_back(scenario.checkpoints[i] - tau);
+  }
+  for (int r : state.alive) {
+    Robot robot = scenario.robots[r];
+    robot.start = state.positions[r];
+    out.robots.push_back(std::move(robot));
+    remaining.robots.push_back(r);
+  }
+  for (int d = 0; d < scenario.num_destinations(); ++d) {
+    if (std::binary_search(state.closed.begin(), state.closed.end(), d)) continue;
+    Destination destination = scenario.destinations[d];
+    destination.reward -= scenario.time_cost * tau;
+    out.destinations.push_back(std::move(destination));
+    remaining.destinations.push_back(d);
+  }
+  return remaining;
+}
+
+Orders ToOriginal(const Scenario& original, const RemainingMission& remaining,
+                  const Orders& orders) {
+  Orders out;
+  out.checkpoint = orders.checkpoint + remaining.checkpoint_offset;
+  out.time = orders.time + remaining.time_offset;
+  out.expected_reward = orders.expected_reward;
+  out.method = orders.method;
+  out.orders.assign(original.num_robots(), Order{});
+  for (std::size_t r = 0; r < remaining.robots.size() && r < orders.orders.size(); ++r) {
+    Order order = orders.orders[r];
+    if (order.destination >= 0) order.destination = remaining.destinations.at(order.destination);
+    out.orders[remaining.robots[r]] = order;
+  }
+  return out;
+}
+
+MissionState StateAt(const Scenario& scenario, const BeliefTree& tree, const Policy& policy,
+                     int node_id) {
+  const BeliefNode& node = tree.node(node_id);
+  MissionState state;
+  state.checkpoint = node.checkpoint;
+  for (int r = 0; r < scenario.num_robots(); ++r) {
+    if (Contains(node.alive, r)) {
+      state.alive.push_back(r);
+      state.positions.push_back(PositionAt(scenario, tree, policy, node_id, r));
+    } else {
+      state.positions.push_back(scenario.robots[r].start);
+    }
+    if (Contains(node.finished, r)) {
+      state.finished.emplace_back(r, tree.FinishedDestination(node_id, r));
+    }
+  }
+  for (int d = 0; d < scenario.num_destinations(); ++d) {
+    if (Contains(node.closed, d)) state.closed.push_back(d);
+  }
+  return state;
+}
+
+PlanPolicy::PlanPolicy(Scenario scenario, BeliefTree tree, Policy policy, Options options)
+    : scenario_(std::move(scenario)),
+      tree_(std::move(tree)),
+      policy_(std::move(policy)),
+      options_(std::move(options)) {
+  // Evaluate checks the fit, and its outcomes carry the leaf rules' routes: the one copy of
+  // those rules decides the leaves here too.
+  const Evaluation evaluation = Evaluate(scenario_, tree_, policy_);
+  const int num_nodes = tree_.num_nodes();
+  std::vector<double> contribution(num_nodes, 0.0);
+  route_.assign(num_nodes, {});
+  for (const Outcome& outcome : evaluation.outcomes) {
+    std::vector<int>& route = route_[outcome.node];
+    route.assign(scenario_.num_robots(), -1);
+    for (const Route& r : outcome.routes) route[r.robot] = r.destination;
+    for (int at = outcome.node; at >= 0; at = tree_.node(at).parent) {
+      contribution[at] += outcome.contribution;
+    }
+  }
+  for (const Outcome& finish : evaluation.finishes) {
+    for (int at = finish.node; at >= 0; at = tree_.node(at).parent) {
+      contribution[at] += finish.contribution;
+    }
+  }
+  value_from_.assign(num_nodes, 0.0);
+  for (int id = 0; id < num_nodes; ++id) {
+    const double p = tree_.node(id).probability;
+    value_from_[id] = p > 0 ? contribution[id] / p : 0.0;
+    const MissionState state = StateAt(scenario_, tree_, policy_, id);
+    nodes_by_key_[Key{state.checkpoint, state.alive, state.finished, state.closed}].push_back(id);
+  }
+}
+
+int PlanPolicy::NodeOf(const MissionState& state,
+                       const std::vector<bool>* compare_position) const {
+  if (std::string why; !state.IsValid(scenario_, &why)) ThrowLines(why);
+  const Scenario& s = scenario_;
+  auto robot = [&](int r) { return RobotName(s, r); };
+  auto destination = [&](int d) { return DestinationName(s, d); };
+  const auto found =
+      nodes_by_key_.find(Key{state.checkpoint, state.alive, state.finished, state.closed});
+  if (found == nodes_by_key_.end()) {
+    // The plan's knowledge state at this checkpoint nearest to the state (fewest robots and
+    // destinations that differ), to name what differs.
+    int best = -1;
+    int best_distance = 0;
+    MissionState best_state;
+    for (const auto& [key, ids] : nodes_by_key_) {
+      if (std::get<0>(key) != state.checkpoint) continue;
+      const MissionState candidate = StateAt(s, tree_, policy_, ids.front());
+      int distance = 0;
+      for (int r = 0; r < s.num_robots(); ++r) {
+        distance += RobotStatus(s, state.alive, state.finished, r) !=
+                    RobotStatus(s, candidate.alive, candidate.finished, r);
+      }
+      std::vector<int> sym;
+      std::set_symmetric_difference(state.closed.begin(), state.closed.end(),
+                                    candidate.closed.begin(), candidate.closed.end(),
+                                    std::back_inserter(sym));
+      distance += static_cast<int>(sym.size());
+      if (best < 0 || distance < best_distance) {
+        best = ids.front();
+        best_distance = distance;
+        best_state = candidate;
+      }
+    }
+    const std::string described =
+        fmt::format("checkpoint {} with alive {}, finished {}, closed {}", state.checkpoint,
+                    NameList(state.alive, robot), FinishedList(s, state.finished),
+                    NameList(state.closed, destination));
+    if (best < 0) {
+      throw ScenarioError({fmt::format("the plan has no node at checkpoint {} (state: {})",
+                                       state.checkpoint, described)});
+    }
+    std::vector<std::string> differences;
+    for (int r = 0; r < s.num_robots(); ++r) {
+      const std::string here = RobotStatus(s, state.alive, state.finished, r);
+      const std::string there = RobotStatus(s, best_state.alive, best_state.finished, r);
+      if (here != there) {
+        differences.push_back(fmt::format("{}: {} in the state, {} in the plan", robot(r), here,
+                                          there));
+      }
+    }
+    for (int d = 0; d < s.num_destinations(); ++d) {
+      const bool here = std::binary_search(state.closed.begin(), state.closed.end(), d);
+      const bool there = std::binary_search(best_state.closed.begin(), best_state.closed.end(), d);
+      if (here != there) {
+        differences.push_back(fmt::format("{}: {} in the state, {} in the plan", destination(d),
+                                          here ? "closed" : "open", there ? "closed" : "open"));
+      }
+    }
+    throw ScenarioError({fmt::format(
+        "the plan cannot reach the state ({}); its nearest node at checkpoint {} (alive {}, "
+        "finished {}, closed {}) differs: {}",
+        described, state.checkpoint, NameList(best_state.alive, robot),
+        FinishedList(s, best_state.finished), NameList(best_state.closed, destination),
+        fmt::join(differences, "; "))});
+  }
+  // Among the nodes of this knowledge state (deaths at different times), the first whose
+  // positions match.
+  std::string first_difference;
+  for (int id : found->second) {
+    std::string difference;
+    for (int r : state.alive) {
+      if (compare_position != nullptr && !(*compare_position)[r]) continue;
+      const Eigen::Vector2d plan = PositionAt(s, tree_, policy_, id, r);
+      const Eigen::Vector2d& given = state.positions[r];
+      if ((plan - given).norm() > options_.position_tolerance + ReachTolerance(plan, given)) {
+        difference = fmt::format("position of {} = {}: the plan has {} at checkpoint {}",
+                                 robot(r), FormatPoint(given), FormatPoint(plan),
+                                 state.checkpoint);
+        break;
+      }
+    }
+    if (difference.empty()) return id;
+    if (first_difference.empty()) first_difference = difference;
+  }
+  if (found->second.size() > 1) {
+    first_difference += fmt::format(" (and {} other plan nodes with this knowledge state, "
+                                    "after deaths at other times, differ too)",
+                                    found->second.size() - 1);
+  }
+  throw ScenarioError({first_difference});
+}
+
+Orders PlanPolicy::OrdersAt(int node_id) const {
+  const BeliefNode& node = tree_.node(node_id);
+  Orders orders;
+  orders.checkpoint = node.checkpoint;
+  orders.time = scenario_.CheckpointTime(node.checkpoint);
+  orders.expected_reward = value_from_[node_id];
+  orders.method = options_.method;
+  orders.orders.assign(scenario_.num_robots(), Order{});
+  for (int r = 0; r < scenario_.num_robots(); ++r) {
+    if (!Contains(node.alive, r)) continue;
+    Order& order = orders.orders[r];
+    if (node.kind == NodeKind::kDecision) {
+      const int d = tree_.FinishDestination(node_id, r);
+      if (d >= 0) {
+        order.kind = OrderKind::kFinish;
+        order.destination = d;
+      } else {
+        order.kind = OrderKind::kWaypoint;
+        order.position = policy_.waypoint(node.decision_index, r);
+      }
+    } else if (!route_[node_id].empty() && route_[node_id][r] >= 0) {
+      order.kind = OrderKind::kDestination;
+      order.destination = route_[node_id][r];
+    }
+  }
+  return orders;
+}
+
+Orders PlanPolicy::Next(const MissionState& state) const { return OrdersAt(NodeOf(state)); }
+
+}  // namespace hedge
