@@ -90,6 +90,7 @@ add_library(hedge_core
   src/analysis/preference_region.cc
   src/analysis/schedule.cc
   src/analysis/schedule_search.cc
+  src/analysis/bound.cc
   # Atomic file writes have no dependency and every layer that writes files uses them.
   src/io/atomic_file.cc
 )
