@@ -83,6 +83,7 @@ add_library(hedge_core
   src/planner/starts.cc
   src/planner/subtree_search.cc
   src/planner/surrogate.cc
+  src/planner/approximate.cc
   src/analysis/simulate.cc
   src/model/baselines.cc
   src/model/toward_policy.cc

@@ -26,6 +26,7 @@ set(HEDGE_TESTS
   enum_names_test
   plan_values_test
   bound_test
+  approximate_test
 )
 foreach(name IN LISTS HEDGE_TESTS)
   add_executable(${name} ${name}.cc)

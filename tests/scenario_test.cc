@@ -1,5 +1,6 @@
 #include "hedge/io/scenario_file.h"
 #include "hedge/scenario.h"
+#include "hedge/belief_tree.h"
 
 #include <algorithm>
 #include <cmath>
@@ -333,7 +334,15 @@ TEST_CASE("ParseScenario: duplicate names, duplicate keys and too many robots") 
     many += "  - {name: r" + std::to_string(i) + ", start: [0, 0], failure_rate: 0}\n";
   }
   many += "destinations:\n  - {name: d1, position: [1, 1], reward: 1}\n";
-  CHECK(OnlyProblemOf(many) == "robots: 40 robots given, at most 32 are supported");
+  // 40 robots are a valid scenario (the approximate method plans them); the exact belief
+  // tree refuses them, suggesting the approximate method.
+  const hedge::Scenario forty = ParseScenario(many);
+  CHECK(forty.num_robots() == 40);
+  CHECK_THROWS_WITH_AS(hedge::BeliefTree::Build(forty),
+                       doctest::Contains("40 robots, more than the 32 an exact belief tree holds"),
+                       std::length_error);
+  CHECK_THROWS_WITH_AS(hedge::BeliefTree::Build(forty),
+                       doctest::Contains("--method approximate"), std::length_error);
 }
 
 TEST_CASE("ParseScenario: 32 robots are accepted") {
@@ -499,10 +508,10 @@ TEST_CASE("Scenario::IsValid: an in-memory scenario is checked by the same rules
                     [](const std::string& p) { return p.starts_with("robots: must not be empty"); }));
 
   hedge::Scenario crowded = ValidInMemory();
-  crowded.robots.resize(33);
-  for (int i = 0; i < 33; ++i) crowded.robots[i].name = "r" + std::to_string(i);
+  crowded.robots.resize(10001);
+  for (int i = 0; i < 10001; ++i) crowded.robots[i].name = "r" + std::to_string(i);
   CHECK(hedge::test::ScenarioProblems(crowded) ==
-        std::vector<std::string>{"robots: 33 robots given, at most 32 are supported"});
+        std::vector<std::string>{"robots: 10001 robots given, at most 10000 are supported"});
 }
 
 TEST_CASE("scenarios/: the thesis setups load with their stated rates") {

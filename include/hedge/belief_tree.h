@@ -12,8 +12,11 @@
 
 namespace hedge {
 
-// A set of robots as a bit mask: bit i is robot i. Scenarios have at most 32 robots.
+// A set of robots as a bit mask: bit i is robot i. So a belief tree holds at most 32 robots
+// and 64 destinations (larger teams: the approximate method, hedge/approximate.h).
 using RobotSet = std::uint32_t;
+inline constexpr int kMaxTreeRobots = 32;
+inline constexpr int kMaxTreeDestinations = 64;
 
 inline bool Contains(RobotSet set, int robot) { return (set >> robot) & 1u; }
 int Count(RobotSet set);

@@ -4,10 +4,12 @@
 #include <cmath>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <string_view>
 
 #include "hedge/belief_tree.h"
+#include "hedge/bound.h"
 #include "hedge/evaluate.h"
 #include "hedge/policy.h"
 #include "hedge/scenario.h"
@@ -86,6 +88,8 @@ class Planner {
   struct Summary {
     TerminationType termination = TerminationType::kNothingToOptimise;
     std::string message;
+    // "exact" (this planner) or "approximate" (hedge/approximate.h's ApproximatePlan).
+    std::string method = "exact";
     int num_decision_nodes = 0;
     int num_waypoints = 0;
     int num_starts = 0;
@@ -144,6 +148,9 @@ struct Planner::Plan {
   Policy policy;
   Evaluation evaluation;
   Planner::Summary summary;
+  // An upper bound on every policy's expected reward (hedge/bound.h), when the caller computed
+  // one (`hedge plan` does); written to and read from the plan JSON as "bound".
+  std::optional<Bound> bound;
 
   // True when the search ran to its end (kConverged or kNothingToOptimise). Every plan is
   // drivable and its expected reward exact; after kNoConvergence or kTimeLimit it is the best

@@ -104,9 +104,24 @@ nlohmann::json NodeJson(const Plan& plan, const BeliefNode& node) {
   return j;
 }
 
+}  // namespace
+
+nlohmann::json BoundJson(const Bound& bound) {
+  return {{"value", bound.value},
+          {"method", bound.method},
+          {"confidence", bound.confidence ? nlohmann::json(*bound.confidence) : nlohmann::json()},
+          {"standard_error", bound.standard_error},
+          {"samples", bound.num_samples},
+          {"patterns", bound.num_patterns},
+          {"no_failure_value", bound.no_failure_value}};
+}
+
+namespace {
+
 nlohmann::json SummaryJson(const Planner::Summary& s) {
   return {{"termination", ToString(s.termination)},
           {"message", s.message},
+          {"method", s.method},
           {"iterations", s.iterations},
           {"decision_nodes", s.num_decision_nodes},
           {"waypoints", s.num_waypoints},
@@ -123,6 +138,9 @@ nlohmann::json SummaryJson(const Planner::Summary& s) {
 template <typename Member>
 void ForEachMember(const Plan& plan, Member&& member) {
   const Scenario& scenario = plan.scenario;
+  if (plan.bound) {
+    member("bound", [&](auto&& element) { element(BoundJson(*plan.bound)); }, false);
+  }
   member("expected_reward",
          [&](auto&& element) { element(nlohmann::json(plan.evaluation.expected_reward)); }, false);
   member("finishes", [&](auto&& element) {

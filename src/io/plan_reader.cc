@@ -268,6 +268,10 @@ Planner::Summary ReadSummary(const Json& document) {
     Fail("summary.termination", saved["termination"], "not a termination type of this hedge");
   }
   summary.message = String(Member(saved, "summary", "message"), "summary.message");
+  // Plans written before the approximate method have no "method": they are exact.
+  if (const auto it = saved.find("method"); it != saved.end()) {
+    summary.method = String(*it, "summary.method");
+  }
   // Counts and timings say how the plan was found; older or newer files may lack some.
   const auto count = [&](std::string_view key, int& field) {
     if (const auto it = saved.find(key); it != saved.end()) {

@@ -58,6 +58,12 @@ bool BeliefTree::Options::IsValid(int num_robots, int num_checkpoints, std::stri
     if (why != nullptr) *why = std::move(message);
     return false;
   };
+  if (num_robots > kMaxTreeRobots) {
+    return fail(fmt::format(
+        "belief tree too large: {} robots, more than the {} an exact belief tree holds (its "
+        "robot sets are bit masks); plan with --method approximate",
+        num_robots, kMaxTreeRobots));
+  }
   const TreeSize size = EstimateTreeSize(num_robots, num_checkpoints);
   if (size.decision_nodes > max_decision_nodes) {
     return fail(fmt::format(
@@ -113,6 +119,12 @@ BeliefTree BeliefTree::Build(const Scenario& scenario, const Options& options,
   const int k = scenario.num_checkpoints();
   const TreeSize size = EstimateTreeSize(n, k);
   if (std::string why; !options.IsValid(n, k, &why)) throw std::length_error(why);
+  if (m > kMaxTreeDestinations) {
+    throw std::length_error(fmt::format(
+        "belief tree too large: {} destinations, more than the {} an exact belief tree holds "
+        "(its destination sets are bit masks); plan with --method approximate",
+        m, kMaxTreeDestinations));
+  }
   const DestinationSet all_destinations = FullSet<DestinationSet>(m);
 
   BeliefTree tree;

@@ -22,9 +22,11 @@ namespace hedge {
 namespace internal {
 namespace {
 
-// Robot and destination sets are bit masks (belief_tree.h).
-constexpr int kMaxRobots = 32;
-constexpr int kMaxDestinations = 64;
+// A sanity bound on the input: the approximate method and the bound handle teams of 100
+// robots and more. (The exact belief tree's bit masks hold at most 32 robots and 64
+// destinations: BeliefTree checks those.)
+constexpr int kMaxRobots = 10000;
+constexpr int kMaxDestinations = 10000;
 // Magnitude bounds that keep every derived quantity finite and meaningful (README
 // "Robustness"): with |coordinates|, |rewards|, checkpoint times, time cost and speeds at most
 // 1e12 and speeds at least 1e-12, arrival times stay below 3e24 and time costs below 3e36, far

@@ -12,11 +12,15 @@
 
 namespace hedge {
 
-// {"expected_reward", "finishes", "input", "nodes", "outcomes", "scenario", "summary"}: the
+// {"bound" (when the plan has one), "expected_reward", "finishes", "input", "nodes", "outcomes", "scenario", "summary"}: the
 // scenario planned for (`input`, in the scenario file's schema), every node with its knowledge
 // state, positions and (decision nodes) waypoints, every outcome with who goes where, and the
 // planner's summary.
 nlohmann::json ToJson(const Plan& plan);
+
+// {"value", "method", "confidence" (null when exact), "standard_error", "samples", "patterns",
+// "no_failure_value"}: a plan's "bound" member.
+nlohmann::json BoundJson(const Bound& bound);
 
 // The same document written to `out` as it is built, one node or outcome per line: for large
 // plans (k = 1024 has 4,097 nodes) it needs a fraction of ToJson's memory and time.

@@ -1,0 +1,98 @@
+// The approximate method (docs/model.md "The approximate method"): one knowledge state at a
+// time, the team split into small interacting groups, each group planned exactly from that
+// state on its own destinations. Polynomial in robots, destinations and checkpoints, so it
+// serves teams of 100 robots, and usable at every n, so it can be measured against exact.
+#pragma once
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "hedge/belief_tree.h"
+#include "hedge/mission.h"
+#include "hedge/planner.h"
+#include "hedge/scenario.h"
+#include "hedge/stop_condition.h"
+
+namespace hedge {
+
+class ApproximatePolicy : public MissionPolicy {
+ public:
+  struct Options {
+    // Robots per exactly planned group. The cost grows as (k+1)^max_group_size per group.
+    int max_group_size = 2;
+    // A remaining team of at most this many robots (or max_group_size) is planned whole: the
+    // exact decision (a three-robot tree is still fast).
+    int max_whole_team = 3;
+    // Destinations a group gets beyond its members' no-failure assignment: the unassigned
+    // ones it values most (the ones worth hedging toward).
+    int max_spare_destinations = 2;
+    // Also pair the robots by what hedging could gain (the chance that one fails and the other
+    // survives, times what the survivor gains switching to the other's destination) and keep
+    // whichever partition's group plans are worth more: about twice the planning, fewer losses on
+    // teams with a few very risky robots.
+    bool compare_pairings = true;
+    // Each group's exact plan. Default: one thread and no time limit, so that the same state
+    // always gives the same orders (a time limit would make them depend on the machine).
+    Planner::Options planner = GroupPlannerOptions();
+
+    // Every problem, one per line, naming the field and value.
+    bool IsValid(std::string* why) const;
+    static Planner::Options GroupPlannerOptions();
+  };
+
+  // Throws ScenarioError for an invalid scenario, std::invalid_argument for bad options.
+  ApproximatePolicy(Scenario scenario, Options options);
+  explicit ApproximatePolicy(Scenario scenario) : ApproximatePolicy(std::move(scenario), {}) {}
+
+  // The orders from `state` (method "approximate"); expected_reward is the sum of the
+  // groups' exact plan values from the state (each group acting alone on its destinations),
+  // an estimate of what the policy earns from here. Throws ScenarioError for a bad state.
+  Orders Next(const MissionState& state) const override;
+
+  // The groups Next formed at `state`, as original robot indices (for reports and tests).
+  std::vector<std::vector<int>> Groups(const MissionState& state) const;
+
+  const Scenario& scenario() const { return scenario_; }
+  const Options& options() const { return options_; }
+
+ private:
+  Scenario scenario_;
+  Options options_;
+};
+
+// The full policy of the approximate method on the exact belief tree: the approximate
+// decision at every decision node (the leaves follow docs/model.md's rules), scored exactly by
+// the evaluator, in the planner's Plan format (summary.message says "approximate"). Throws
+// like BeliefTree::Build (std::length_error past options.tree's limits) and ScenarioError.
+// `stop` is checked between decision nodes: past it, throws std::runtime_error (a partial
+// policy is no policy).
+Plan ApproximatePlan(const Scenario& scenario, const ApproximatePolicy::Options& options = {},
+                     const BeliefTree::Options& tree_options = {}, const StopCondition& stop = {});
+
+// The approximate decisions along the branch where every robot survives: the orders at
+// tau_0, then at each later checkpoint from the state those orders lead to, until the routes
+// are fixed (the last checkpoint, or fewer than two robots left unfinished). For teams whose
+// tree is too large to list. `stop` is checked between checkpoints (the branch so far).
+std::vector<Orders> AllAliveBranch(const ApproximatePolicy& policy, const StopCondition& stop = {});
+
+// How a command plans: --method exact|approximate|auto.
+enum class PlanMethod { kExact, kApproximate, kAuto };
+// "exact", "approximate", "auto".
+std::string_view ToString(PlanMethod method);
+// Inverse of ToString; throws std::invalid_argument naming the text.
+PlanMethod ParsePlanMethod(std::string_view text);
+
+struct MethodChoice {
+  PlanMethod method = PlanMethod::kExact;  // kExact or kApproximate, never kAuto
+  // Why, for stderr: "exact: 3 robots x 2 checkpoints fit the tree limits (...)".
+  std::string reason;
+};
+// The one place where auto is decided (every command shares it): exact when the belief tree
+// fits options.tree's limits and the exact planner's time estimate fits
+// options.max_solve_seconds (0 = no limit), otherwise approximate. An explicit method is
+// returned as given (with its reason).
+MethodChoice ChooseMethod(const Scenario& scenario, PlanMethod requested,
+                          const Planner::Options& options);
+
+}  // namespace hedge
