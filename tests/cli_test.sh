@@ -57,7 +57,15 @@ destinations:
   - {name: d1, position: [3, 0], reward: 10}
 YAML
 expect 0 "r1 +-> d1 .*completes with probability  60.65%" -- "$HEDGE" plan "$tmp/early.yaml"
-expect 1 "more than the limit of 2" -- "$HEDGE" plan "$SCENARIOS/thesis_fig14.yaml" --max-decision-nodes 2
+expect 1 "more than the limit of 2" -- "$HEDGE" plan "$SCENARIOS/thesis_fig14.yaml" --method exact --max-decision-nodes 2
+# --method (issue 19): auto says which and why; every plan reports the bound and the gap.
+expect 0 "^hedge plan: method exact: 2 robots x 1 checkpoints fit" -- "$HEDGE" plan "$SCENARIOS/thesis_exp1.yaml"
+expect 0 "Upper bound on any policy: [0-9.]+ \(clairvoyant-exact\); gap" -- "$HEDGE" plan "$SCENARIOS/thesis_exp1.yaml"
+expect 0 '"bound": \{"confidence":null,"method":"clairvoyant-exact"' -- "$HEDGE" plan "$SCENARIOS/thesis_exp1.yaml" --json
+expect 0 '"method":"approximate"' -- "$HEDGE" plan "$SCENARIOS/four_robots.yaml" --method approximate --json
+expect 0 "Expected reward: [0-9.]+ \(approximate method\)" -- "$HEDGE" plan "$SCENARIOS/three_robots.yaml" --method approximate
+expect 2 "method: greedy not in" -- "$HEDGE" plan "$SCENARIOS/thesis_exp1.yaml" --method greedy
+expect 0 '"method": "approximate"' -- "$HEDGE" compare "$SCENARIOS/three_robots.yaml" --method approximate --trials 200 --json
 
 expect 2 "" -- "$HEDGE"
 expect 2 "" -- "$HEDGE" plan

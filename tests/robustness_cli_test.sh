@@ -149,7 +149,7 @@ python3 -c 'print("checkpoints: " + "[" * 5000 + "]" * 5000)' 2>/dev/null |
   broken deep_nesting 'nested more than 2000 levels deep'
 
 # The tree-size limit names the size and the limit, in plan and in --dry-run.
-"$HEDGE" plan "$SCENARIOS/thesis_fig14.yaml" --max-decision-nodes 3 >"$tmp/out" 2>"$tmp/err"
+"$HEDGE" plan "$SCENARIOS/thesis_fig14.yaml" --method exact --max-decision-nodes 3 >"$tmp/out" 2>"$tmp/err"
 status=$?
 if [ "$status" -ne 1 ] || [ -s "$tmp/out" ] ||
    ! grep -qE '^error: .*2 robots and 4 checkpoints give 4 decision nodes, more than the limit of 3$' "$tmp/err"; then
@@ -164,7 +164,7 @@ if [ "$status" -ne 1 ] || ! grep -qE '4 decision nodes \(limit 3\): too large to
 else
   echo "ok: dry-run over the limit"
 fi
-"$HEDGE" plan "$SCENARIOS/thesis_fig14.yaml" --max-nodes 10 >"$tmp/out" 2>"$tmp/err"
+"$HEDGE" plan "$SCENARIOS/thesis_fig14.yaml" --method exact --max-nodes 10 >"$tmp/out" 2>"$tmp/err"
 status=$?
 if [ "$status" -ne 1 ] || [ -s "$tmp/out" ] ||
    ! grep -qE '^error: .*2 robots and 4 checkpoints give 17 nodes, more than the limit of 10$' "$tmp/err"; then
@@ -179,12 +179,21 @@ fi
   for i in $(seq 1 20); do echo "  - {name: r$i, start: [0, $i], failure_rate: 0.1}"; done
   echo "destinations: [{name: d, position: [-10, 0], reward: 10}]"
 } >"$tmp/twenty.yaml"
-out=$(timeout 10 "$HEDGE" plan "$tmp/twenty.yaml" 2>&1)
+out=$(timeout 10 "$HEDGE" plan "$tmp/twenty.yaml" --method exact 2>&1)
 status=$?
 if [ "$status" -ne 1 ] || ! grep -qE '20 robots and 1 checkpoints give 1048577 nodes, more than the limit of' <<<"$out"; then
   fail "plan twenty.yaml: status $status (want 1 at once)"; echo "$out" | head -5
 else
   echo "ok: 2^20 leaves refused"
+fi
+# ... and planned by the approximate method under auto (the default), which says so and why.
+timeout 20 "$HEDGE" plan "$tmp/twenty.yaml" --json >"$tmp/out" 2>"$tmp/err"
+status=$?
+if [ "$status" -ne 0 ] || ! grep -qE '^hedge plan: method approximate: the exact belief tree does not fit: .*1048577 nodes' "$tmp/err" ||
+   ! grep -q '"method": "approximate"' "$tmp/out" || ! grep -q '"bound"' "$tmp/out"; then
+  fail "plan twenty.yaml (auto): status $status"; head -3 "$tmp/err"
+else
+  echo "ok: auto plans 2^20 leaves approximately"
 fi
 "$HEDGE" plan "$SCENARIOS/thesis_fig14.yaml" --max-decision-nodes 0 >/dev/null 2>&1
 status=$?

@@ -9,17 +9,26 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "hedge/approximate.h"
+#include "hedge/bound.h"
 #include "hedge/evaluate.h"
+#include "hedge/io/json.h"
+#include "plan_text.h"
 #include "simulation_common.h"
 
 namespace hedge::cli {
 namespace {
 
-int RunCompare(const SimulationArguments& args) {
+int RunCompare(const SimulationArguments& args, const std::string& method) {
   const Scenario scenario = LoadScenarioFile(args.file);
   const Simulator::Options options = WithRunningAverage(args);
   std::vector<Scored> rows;
-  const Plan plan = Planner().Solve(scenario);
+  // The "plan" row is the chosen method's plan, scored exactly on its tree like the baselines.
+  const MethodChoice choice = ChooseMethod(scenario, ParsePlanMethod(method), Planner::Options{});
+  fmt::print(stderr, "hedge compare: method {}\n", choice.reason);
+  const Plan plan = choice.method == PlanMethod::kExact ? Planner().Solve(scenario)
+                                                       : ApproximatePlan(scenario);
+  const Bound bound = UpperBound(scenario);
   // The plan is also a start for the toward baselines' optimisation of the other robots.
   const PolicyTree plan_tree{plan.tree, plan.policy};
   if (args.policies.empty()) {
@@ -57,6 +66,8 @@ int RunCompare(const SimulationArguments& args) {
                           {"gain_over_reactive", row.exact - reactive}});
     }
     const nlohmann::json out = {{"scenario", scenario.name},
+                                {"method", ToString(choice.method)},
+                                {"bound", BoundJson(bound)},
                                 {"trials", rows.front().summary.trials},
                                 {"seed", args.options.seed},
                                 {"threads", rows.front().summary.threads},
@@ -79,6 +90,8 @@ int RunCompare(const SimulationArguments& args) {
                fmt::format("{:.6f} +- {}", row.summary.mean, Text(row.summary.standard_error, 6)),
                Text(row.z, 2), shown);
   }
+  fmt::print("\nplan: {} method. {}\n", ToString(choice.method),
+             BoundLine(bound, plan.evaluation.expected_reward));
   return kExitOk;
 }
 
@@ -86,6 +99,7 @@ int RunCompare(const SimulationArguments& args) {
 
 Command AddCompareCommand(CLI::App& app) {
   auto args = std::make_shared<SimulationArguments>();
+  auto method = std::make_shared<std::string>("auto");
   args->options.running_average_points = 0;
   CLI::App* compare = app.add_subcommand(
       "compare", "the plan against the baselines: exact and simulated reward, gain over reactive");
@@ -94,9 +108,14 @@ Command AddCompareCommand(CLI::App& app) {
                       "compare (and, with --plot, draw) only these, comma-separated: plan or a "
                       "baseline, e.g. plan,toward:r1=d1,toward:r1=d2 for the thesis' Figures 6, 8, 10")
       ->delimiter(',');
-  return [compare, args]() -> int {
+  compare->add_option("--method", *method,
+                      "how the plan row is planned: exact, approximate or auto (exact when the "
+                      "tree and the time estimate fit)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"exact", "approximate", "auto"}));
+  return [compare, args, method]() -> int {
     if (!*compare) return -1;
-    return Guarded(args->file, [&] { return RunCompare(*args); });
+    return Guarded(args->file, [&] { return RunCompare(*args, *method); });
   };
 }
 

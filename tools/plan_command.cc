@@ -1,4 +1,5 @@
 // hedge plan: plan a scenario and print the plan (text, JSON, or a CSV of every leg).
+#include <chrono>
 #include <cmath>
 #include <iostream>
 #include <string>
@@ -8,6 +9,8 @@
 #include <fmt/ranges.h>
 
 #include "cli_common.h"
+#include "hedge/approximate.h"
+#include "hedge/bound.h"
 #include "hedge/evaluate.h"
 #include "hedge/io/json.h"
 #include "hedge/planner.h"
@@ -107,6 +110,15 @@ void PrintCompletionTable(const Plan& plan) {
 
 }  // namespace
 
+std::string BoundLine(const Bound& bound, double value) {
+  const double gap = bound.value - value;
+  return fmt::format("Upper bound on any policy: {:.6f} ({}{}); gap {:.6f} ({:.2f}% of the bound)",
+                     bound.value, bound.method,
+                     bound.confidence ? fmt::format(", {:g}% confidence", 100 * *bound.confidence)
+                                      : std::string(),
+                     gap, bound.value != 0.0 ? 100.0 * gap / std::abs(bound.value) : 0.0);
+}
+
 void PrintPlan(const Plan& plan, double min_probability) {
   const Scenario& s = plan.scenario;
   const BeliefTree& tree = plan.tree;
@@ -114,7 +126,10 @@ void PrintPlan(const Plan& plan, double min_probability) {
              s.name.empty() ? "(unnamed)" : s.name, s.num_robots(), s.num_destinations(),
              CheckpointList(s.checkpoints), s.time_cost,
              s.robots_may_idle ? ", robots may idle" : "");
-  fmt::print("Expected reward: {:.6f}\n\n", plan.evaluation.expected_reward);
+  fmt::print("Expected reward: {:.6f}{}\n", plan.evaluation.expected_reward,
+             plan.summary.method == "exact" ? "" : fmt::format(" ({} method)", plan.summary.method));
+  if (plan.bound) fmt::print("{}\n", BoundLine(*plan.bound, plan.evaluation.expected_reward));
+  fmt::print("\n");
   int hidden = 0;
   fmt::print("Decision nodes (where each alive robot is at the next checkpoint):\n");
   if (tree.num_decision_nodes() == 0) fmt::print("  none: every route is fixed at time 0\n");
@@ -218,6 +233,7 @@ std::string LegsCsv(const Plan& plan) {
 
 struct PlanArguments {
   std::string file;
+  std::string method = "auto";
   bool json = false;
   bool dry_run = false;
   bool report = false;
@@ -225,6 +241,107 @@ struct PlanArguments {
   double min_probability = 0.0;
   Planner::Options options;
 };
+
+// True if the exact belief tree of `scenario` can be built within `limits` (robot and
+// destination sets are bit masks; the size limits).
+bool FitsExactTree(const Scenario& scenario, const BeliefTree::Options& limits) {
+  return scenario.num_destinations() <= kMaxTreeDestinations &&
+         limits.IsValid(scenario.num_robots(), scenario.num_checkpoints(), nullptr);
+}
+
+// {"checkpoint", "time", "expected_reward", "method", "orders": {"r1": {"kind": "waypoint",
+// "position": [x, y]}, "r3": {"kind": "finish", "destination": "d2"}, ...}}: every robot with
+// something to do.
+nlohmann::json OrdersJson(const Scenario& scenario, const Orders& orders) {
+  nlohmann::json each = nlohmann::json::object();
+  for (int r = 0; r < scenario.num_robots(); ++r) {
+    const Order& order = orders.orders[r];
+    if (order.kind == OrderKind::kIdle) continue;
+    nlohmann::json o = {{"kind", ToString(order.kind)}};
+    if (order.kind == OrderKind::kWaypoint) {
+      o["position"] = {order.position.x(), order.position.y()};
+    } else {
+      o["destination"] = scenario.destinations[order.destination].name;
+    }
+    each[scenario.robots[r].name] = std::move(o);
+  }
+  return {{"checkpoint", orders.checkpoint},       {"time", orders.time},
+          {"expected_reward", orders.expected_reward}, {"method", orders.method},
+          {"orders", std::move(each)}};
+}
+
+std::string OrderText(const Scenario& scenario, const Order& order) {
+  switch (order.kind) {
+    case OrderKind::kWaypoint:
+      return fmt::format("waypoint ({:.4f}, {:.4f})", order.position.x(), order.position.y());
+    case OrderKind::kFinish:
+      return "finish at " + scenario.destinations[order.destination].name;
+    case OrderKind::kDestination:
+      return "drive to " + scenario.destinations[order.destination].name;
+    case OrderKind::kIdle:
+      break;
+  }
+  return "idle";
+}
+
+// A team too large for the exact tree: the root's orders, the all-alive branch and the bound
+// (docs/model.md "The approximate method").
+int RunLargeTeam(const PlanArguments& args, const Scenario& scenario, const StopCondition& stop) {
+  if (!args.csv.empty()) {
+    throw std::invalid_argument(
+        "--csv needs the whole belief tree, which this team is too large for; drop --csv");
+  }
+  const auto start = std::chrono::steady_clock::now();
+  const ApproximatePolicy policy(scenario);
+  const std::vector<Orders> branch = AllAliveBranch(policy, stop);
+  const double decide_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const Bound bound = UpperBound(scenario, {}, stop);
+  const double expected = branch.front().expected_reward;
+  if (args.json) {
+    nlohmann::json steps = nlohmann::json::array();
+    for (const Orders& orders : branch) steps.push_back(OrdersJson(scenario, orders));
+    const nlohmann::json out = {
+        {"scenario", scenario.name},
+        {"robots", scenario.num_robots()},
+        {"destinations", scenario.num_destinations()},
+        {"checkpoints", scenario.num_checkpoints()},
+        {"expected_reward", expected},
+        {"root", OrdersJson(scenario, branch.front())},
+        {"all_alive_branch", std::move(steps)},
+        {"bound", BoundJson(bound)},
+        {"gap", bound.value - expected},
+        {"summary",
+         {{"method", "approximate"},
+          {"message", "the team is too large for the exact belief tree: the root's orders "
+                      "and the all-alive branch, decided one state at a time"},
+          {"decide_seconds", decide_seconds},
+          {"bound_seconds", bound.seconds}}}};
+    PrintJson(out);
+    FlushStandardOutput();
+    return kExitOk;
+  }
+  fmt::print("Approximate orders for {}: {} robots, {} destinations, checkpoints {}, time cost {}{}\n",
+             scenario.name.empty() ? "(unnamed)" : scenario.name, scenario.num_robots(),
+             scenario.num_destinations(), CheckpointList(scenario.checkpoints), scenario.time_cost,
+             scenario.robots_may_idle ? ", robots may idle" : "");
+  fmt::print("Expected reward (estimate: the groups' exact plans): {:.6f}\n", expected);
+  fmt::print("{}\n", BoundLine(bound, expected));
+  for (const Orders& orders : branch) {
+    fmt::print("\n{} (t = {:g}){}:\n",
+               orders.checkpoint == 0 ? std::string("Root")
+                                      : fmt::format("Checkpoint {}", orders.checkpoint),
+               orders.time, orders.checkpoint == 0 ? "" : ", everybody alive");
+    for (int r = 0; r < scenario.num_robots(); ++r) {
+      if (orders.orders[r].kind == OrderKind::kIdle) continue;
+      fmt::print("  {:<8} {}\n", scenario.robots[r].name, OrderText(scenario, orders.orders[r]));
+    }
+  }
+  fmt::print("\nDecided in {:.3f} s, bound in {:.3f} s\n", decide_seconds, bound.seconds);
+  return kExitOk;
+}
+
+int WritePlan(const PlanArguments& args, const Plan& plan);
 
 int RunPlan(const PlanArguments& args) {
   const Scenario scenario = LoadScenarioFile(args.file);
@@ -252,6 +369,15 @@ int RunPlan(const PlanArguments& args) {
     }
     return fits ? kExitOk : kExitInvalidScenario;
   }
+  const MethodChoice choice = ChooseMethod(scenario, ParsePlanMethod(args.method), options);
+  fmt::print(stderr, "hedge plan: method {}\n", choice.reason);
+  const StopCondition stop = StopCondition::AfterSeconds(options.max_solve_seconds);
+  if (choice.method == PlanMethod::kApproximate) {
+    if (!FitsExactTree(scenario, options.tree)) return RunLargeTeam(args, scenario, stop);
+    Plan plan = ApproximatePlan(scenario, {}, options.tree, stop);
+    plan.bound = UpperBound(scenario, {}, stop);
+    return WritePlan(args, plan);
+  }
   const Planner planner(options);
   Plan plan;
   {
@@ -271,6 +397,11 @@ int RunPlan(const PlanArguments& args) {
     }
     plan = planner.Solve(scenario, {}, report);
   }
+  plan.bound = UpperBound(scenario, {}, stop);
+  return WritePlan(args, plan);
+}
+
+int WritePlan(const PlanArguments& args, const Plan& plan) {
   // The CSV first: if it cannot be written, nothing has been printed as if all went well.
   if (!args.csv.empty()) WriteFileAtomically(args.csv, LegsCsv(plan));
   if (args.json) {
@@ -297,6 +428,11 @@ Command AddPlanCommand(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1.0));
   plan->add_flag("--dry-run", args->dry_run, "print the belief tree's size without planning");
+  plan->add_option("--method", args->method,
+                   "exact, approximate (groups planned exactly, one state at a time) or auto "
+                   "(exact when the tree and the time estimate fit)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"exact", "approximate", "auto"}));
   plan->add_flag("--report", args->report, "append the planner's full report");
   plan->add_option("--max-nodes", args->options.tree.max_nodes,
                    "refuse trees with more nodes in all (leaves included) than this")

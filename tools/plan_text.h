@@ -2,6 +2,8 @@
 // plan too (schedule).
 #pragma once
 
+#include <string>
+
 #include "hedge/planner.h"
 
 namespace hedge::cli {
@@ -10,5 +12,9 @@ namespace hedge::cli {
 // robot completes each destination, and the brief summary; nodes and outcomes less likely than
 // `min_probability` are left out (and counted).
 void PrintPlan(const Plan& plan, double min_probability = 0.0);
+
+// "Upper bound on any policy: B (method[, 95% confidence]); gap G (P% of the bound)" for a
+// policy worth `value`.
+std::string BoundLine(const Bound& bound, double value);
 
 }  // namespace hedge::cli
