@@ -1,5 +1,6 @@
 find_package(benchmark REQUIRED)
-add_executable(hedge_bench planner_benchmark.cc simulate_benchmark.cc schedule_benchmark.cc)
+add_executable(hedge_bench planner_benchmark.cc simulate_benchmark.cc schedule_benchmark.cc
+  approximate_benchmark.cc)
 target_link_libraries(hedge_bench PRIVATE hedge::hedge benchmark::benchmark)
 target_compile_options(hedge_bench PRIVATE ${HEDGE_WARNINGS})
 target_compile_definitions(hedge_bench PRIVATE HEDGE_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
