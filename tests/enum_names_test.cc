@@ -13,6 +13,7 @@
 
 #include "hedge/baselines.h"
 #include "hedge/belief_tree.h"
+#include "hedge/mission.h"
 #include "hedge/planner.h"
 #include "hedge/render/render.h"
 #include "hedge/render/schedule_figure.h"
@@ -68,6 +69,13 @@ TEST_CASE("Enum names: every enumerator has its documented name, and the parsers
                         {BaselineKind::kCommitted, "committed"}},
                        hedge::ParseBaselineKind,
                        "reactive, fixed, toward or committed"});
+  Check<hedge::OrderKind>({"order kind",
+                           {{hedge::OrderKind::kWaypoint, "waypoint"},
+                            {hedge::OrderKind::kFinish, "finish"},
+                            {hedge::OrderKind::kDestination, "destination"},
+                            {hedge::OrderKind::kIdle, "idle"}},
+                           hedge::ParseOrderKind,
+                           "waypoint, finish, destination or idle"});
   Check<NodeKind>({"node kind",
                    {{NodeKind::kDecision, "decision"},
                     {NodeKind::kLoneSurvivor, "lone_survivor"},
