@@ -557,3 +557,45 @@ TEST_CASE("scenarios/: the thesis setups load with their stated rates") {
   CHECK(fig14.robots[0].failure_rate == doctest::Approx(exp3.robots[0].failure_rate));
   CHECK(fig14.destinations[1].reward == 15.0);
 }
+
+TEST_CASE("ScenarioToYaml: the loader reads back exactly the same scenario") {
+  std::mt19937 rng(7);
+  std::vector<hedge::Scenario> scenarios;
+  for (const std::string& file : hedge::test::ShippedScenarios()) {
+    scenarios.push_back(hedge::test::LoadShipped(file));
+  }
+  scenarios.push_back(hedge::test::RandomScenarioWithRate(rng, 3, 4, 2, 0.1));
+  hedge::Scenario awkward = scenarios.front();
+  awkward.name = "a: \"quoted\" name, # not a comment, caf\u00e9";
+  awkward.robots[0].name = "- r1";
+  awkward.destinations[0].name = "{d}";
+  awkward.destinations[0].reward = -1.0 / 3.0;
+  awkward.robots[0].start = Eigen::Vector2d(1e-300, -2.5e11);
+  awkward.time_cost = 1e-7;
+  awkward.robots_may_idle = true;
+  awkward.checkpoints.clear();
+  scenarios.push_back(awkward);
+  for (const hedge::Scenario& s : scenarios) {
+    CAPTURE(s.name);
+    const std::string text = hedge::ScenarioToYaml(s);
+    CAPTURE(text);
+    const hedge::Scenario back = hedge::ParseScenario(text);
+    CHECK(back.name == s.name);
+    CHECK(back.time_cost == s.time_cost);
+    CHECK(back.checkpoints == s.checkpoints);
+    CHECK(back.robots_may_idle == s.robots_may_idle);
+    REQUIRE(back.num_robots() == s.num_robots());
+    for (int r = 0; r < s.num_robots(); ++r) {
+      CHECK(back.robots[r].name == s.robots[r].name);
+      CHECK(back.robots[r].start == s.robots[r].start);
+      CHECK(back.robots[r].speed == s.robots[r].speed);
+      CHECK(back.robots[r].failure_rate == s.robots[r].failure_rate);
+    }
+    REQUIRE(back.num_destinations() == s.num_destinations());
+    for (int d = 0; d < s.num_destinations(); ++d) {
+      CHECK(back.destinations[d].name == s.destinations[d].name);
+      CHECK(back.destinations[d].position == s.destinations[d].position);
+      CHECK(back.destinations[d].reward == s.destinations[d].reward);
+    }
+  }
+}

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 #include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/yaml.h>
 
@@ -504,6 +505,29 @@ Scenario LoadScenarioFile(const std::string& path) {
   }
   return ParseScenarioWithDefaultName(text.str(), path,
                                       std::filesystem::path(path).stem().string());
+}
+
+std::string ScenarioToYaml(const Scenario& scenario) {
+  // Names as JSON strings (a JSON string is a YAML double-quoted scalar), numbers in their
+  // shortest exact form, so that the loader reads back the same doubles.
+  const auto quoted = [](const std::string& text) { return nlohmann::json(text).dump(); };
+  const auto point = [](const Eigen::Vector2d& p) { return fmt::format("[{}, {}]", p.x(), p.y()); };
+  std::string out = fmt::format("name: {}\ntime_cost: {}\ncheckpoints: [", quoted(scenario.name),
+                                scenario.time_cost);
+  for (std::size_t j = 0; j < scenario.checkpoints.size(); ++j) {
+    out += fmt::format("{}{}", j > 0 ? ", " : "", scenario.checkpoints[j]);
+  }
+  out += fmt::format("]\nrobots_may_idle: {}\nrobots:\n", scenario.robots_may_idle);
+  for (const Robot& robot : scenario.robots) {
+    out += fmt::format("  - {{name: {}, start: {}, speed: {}, failure_rate: {}}}\n",
+                       quoted(robot.name), point(robot.start), robot.speed, robot.failure_rate);
+  }
+  out += "destinations:\n";
+  for (const Destination& destination : scenario.destinations) {
+    out += fmt::format("  - {{name: {}, position: {}, reward: {}}}\n", quoted(destination.name),
+                       point(destination.position), destination.reward);
+  }
+  return out;
 }
 
 }  // namespace hedge

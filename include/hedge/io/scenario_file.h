@@ -22,4 +22,9 @@ inline constexpr std::string_view kStandardInputName = "<stdin>";
 // the file's stem (unnamed from standard input).
 Scenario LoadScenarioFile(const std::string& path);
 
+// The scenario as a file of this schema (failure rates rather than survival, every number in
+// its shortest exact form): ParseScenario reads it back to an equal scenario. Write it with
+// hedge/io/atomic_file.h.
+std::string ScenarioToYaml(const Scenario& scenario);
+
 }  // namespace hedge
