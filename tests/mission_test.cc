@@ -376,3 +376,40 @@ TEST_CASE("PlanPolicy: one knowledge state after deaths at different times is to
     CHECK(lookup.NodeOf(hedge::StateAt(s, plan.tree, plan.policy, id)) == id);
   }
 }
+
+TEST_CASE("PlanPolicy: a lone survivor keeps the route fixed at an earlier checkpoint") {
+  const Scenario s = hedge::test::LoadShipped("thesis_exp3.yaml");
+  const hedge::Plan plan = hedge::Planner(FastOptions()).Solve(s);
+  const hedge::PlanPolicy lookup(s, plan.tree, plan.policy);
+  // r2 died before tau_1 = 3: r1's route is fixed there.
+  const int leaf = plan.tree.ChildWithSurvivors(0, 0b01);
+  REQUIRE(plan.tree.node(leaf).kind == hedge::NodeKind::kLoneSurvivor);
+  const hedge::Orders at_leaf = lookup.Next(hedge::StateAt(s, plan.tree, plan.policy, leaf));
+  REQUIRE(at_leaf.orders[0].kind == OrderKind::kDestination);
+  const int d = at_leaf.orders[0].destination;
+  // At tau_2 = 6 it has driven 3 time units along the straight line (speed 1).
+  const Eigen::Vector2d from = plan.policy.waypoint(0, 0);
+  const Eigen::Vector2d to = s.destinations[d].position;
+  const double distance = (to - from).norm();
+  REQUIRE(distance > 3.0);  // still driving at tau_2
+  MissionState state = hedge::StateAt(s, plan.tree, plan.policy, leaf);
+  state.checkpoint = 2;
+  state.positions[0] = from + (to - from) * (3.0 / distance);
+  const hedge::Orders later = lookup.Next(state);
+  CHECK(later.orders[0].kind == OrderKind::kDestination);
+  CHECK(later.orders[0].destination == d);
+  CHECK(later.orders[1].kind == OrderKind::kIdle);
+  // It arrives after tau_k = 6 and reports then (nobody fails after tau_k): M_d - c * arrival.
+  const double arrival = 3.0 + distance / s.robots[0].speed;
+  CHECK(later.expected_reward ==
+        doctest::Approx(s.destinations[d].reward - s.time_cost * arrival).epsilon(1e-12));
+  // Elsewhere than on its route, refused.
+  state.positions[0] = from;
+  CHECK_THROWS_WITH_AS(lookup.Next(state), doctest::Contains("position of r1 = "),
+                       hedge::ScenarioError);
+  // Nobody alive, or nothing open: nothing to do, whatever the history.
+  state.alive.clear();
+  const hedge::Orders none = lookup.Next(state);
+  CHECK(none.expected_reward == 0.0);
+  CHECK(none.orders[0].kind == OrderKind::kIdle);
+}

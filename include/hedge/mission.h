@@ -118,7 +118,13 @@ class PlanPolicy : public MissionPolicy {
   PlanPolicy(Scenario scenario, BeliefTree tree, Policy policy)
       : PlanPolicy(std::move(scenario), std::move(tree), std::move(policy), Options{}) {}
 
+  // The orders of the plan node of `state` (NodeOf). A lone survivor whose route the plan
+  // fixed at an earlier checkpoint keeps it: its state at a later checkpoint (still driving,
+  // at the point of its route where it is then) gets that route again, worth the drive's
+  // expected reward from there. With nobody alive or nothing open, every order is kIdle.
   Orders Next(const MissionState& state) const override;
+  // As Next, comparing only the positions of the robots r with (*compare_position)[r].
+  Orders Next(const MissionState& state, const std::vector<bool>* compare_position) const;
 
   // The plan node of `state` (the knowledge state at its checkpoint, positions within the
   // tolerance); with `compare_position` given, only robots r with compare_position[r] have
@@ -144,6 +150,14 @@ class PlanPolicy : public MissionPolicy {
   std::map<Key, std::vector<int>> nodes_by_key_;  // several nodes when deaths came at other times
   std::vector<double> value_from_;                // per node
   std::vector<std::vector<int>> route_;           // per node: leaf routes per robot, else empty
+  // Lone-survivor leaves before the last checkpoint, by (alive, finished, closed).
+  std::map<std::tuple<std::vector<int>, std::vector<std::pair<int, int>>, std::vector<int>>,
+           std::vector<int>>
+      lone_leaves_;
+  // The orders of a lone survivor still on the route a leaf before state.checkpoint fixed;
+  // false if no such leaf matches.
+  bool FollowFixedRoute(const MissionState& state, const std::vector<bool>* compare_position,
+                        Orders* orders) const;
 };
 
 }  // namespace hedge

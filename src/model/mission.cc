@@ -14,6 +14,7 @@
 
 #include "enum_names.h"
 #include "hedge/evaluate.h"
+#include "model/leaf_rules.h"
 
 namespace hedge {
 namespace {
@@ -294,6 +295,10 @@ PlanPolicy::PlanPolicy(Scenario scenario, BeliefTree tree, Policy policy, Option
     value_from_[id] = p > 0 ? contribution[id] / p : 0.0;
     const MissionState state = StateAt(scenario_, tree_, policy_, id);
     nodes_by_key_[Key{state.checkpoint, state.alive, state.finished, state.closed}].push_back(id);
+    if (tree_.node(id).kind == NodeKind::kLoneSurvivor &&
+        state.checkpoint < scenario_.num_checkpoints()) {
+      lone_leaves_[{state.alive, state.finished, state.closed}].push_back(id);
+    }
   }
 }
 
@@ -417,6 +422,70 @@ Orders PlanPolicy::OrdersAt(int node_id) const {
   return orders;
 }
 
-Orders PlanPolicy::Next(const MissionState& state) const { return OrdersAt(NodeOf(state)); }
+Orders PlanPolicy::Next(const MissionState& state) const { return Next(state, nullptr); }
+
+Orders PlanPolicy::Next(const MissionState& state,
+                        const std::vector<bool>* compare_position) const {
+  if (std::string why; !state.IsValid(scenario_, &why)) ThrowLines(why);
+  if (state.alive.empty() || static_cast<int>(state.closed.size()) == scenario_.num_destinations()) {
+    // Nothing more can be earned, whatever the history.
+    Orders orders;
+    orders.checkpoint = state.checkpoint;
+    orders.time = scenario_.CheckpointTime(state.checkpoint);
+    orders.method = options_.method;
+    orders.orders.assign(scenario_.num_robots(), Order{});
+    return orders;
+  }
+  try {
+    return OrdersAt(NodeOf(state, compare_position));
+  } catch (const ScenarioError&) {
+    Orders orders;
+    if (FollowFixedRoute(state, compare_position, &orders)) return orders;
+    throw;
+  }
+}
+
+bool PlanPolicy::FollowFixedRoute(const MissionState& state,
+                                  const std::vector<bool>* compare_position,
+                                  Orders* orders) const {
+  if (state.alive.size() != 1) return false;
+  const auto found = lone_leaves_.find({state.alive, state.finished, state.closed});
+  if (found == lone_leaves_.end()) return false;
+  const int r = state.alive.front();
+  const int j = state.checkpoint;
+  const double now = scenario_.CheckpointTime(j);
+  for (int id : found->second) {
+    const BeliefNode& leaf = tree_.node(id);
+    if (leaf.checkpoint >= j) continue;
+    const int d = route_[id].empty() ? -1 : route_[id][r];
+    const Eigen::Vector2d from = PositionAt(scenario_, tree_, policy_, id, r);
+    Eigen::Vector2d at = from;
+    if (d >= 0) {
+      const Eigen::Vector2d to = scenario_.destinations[d].position;
+      const double distance = (to - from).norm();
+      const double driven = scenario_.robots[r].speed * (now - leaf.time);
+      // Arrived by now: it reported the finish at or before tau_j, so it is not alive here.
+      if (driven >= distance) continue;
+      at = from + (to - from) * (driven / distance);
+    }
+    const bool compared = compare_position == nullptr || (*compare_position)[r];
+    if (compared && (at - state.positions[r]).norm() >
+                        options_.position_tolerance + ReachTolerance(at, state.positions[r])) {
+      continue;
+    }
+    orders->checkpoint = j;
+    orders->time = now;
+    orders->method = options_.method;
+    orders->orders.assign(scenario_.num_robots(), Order{});
+    orders->expected_reward = 0.0;
+    if (d >= 0) {
+      orders->orders[r].kind = OrderKind::kDestination;
+      orders->orders[r].destination = d;
+      orders->expected_reward = internal::DriveTo(scenario_, r, j, at, d).ExpectedReward();
+    }
+    return true;
+  }
+  return false;
+}
 
 }  // namespace hedge
