@@ -157,6 +157,7 @@ add_executable(hedge_cli
   tools/render_command.cc
   tools/sweep_command.cc
   tools/schedule_command.cc
+  tools/next_command.cc
 )
 set_target_properties(hedge_cli PROPERTIES OUTPUT_NAME hedge)
 target_compile_options(hedge_cli PRIVATE ${HEDGE_WARNINGS})

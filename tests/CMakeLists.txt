@@ -66,6 +66,10 @@ if(HEDGE_INSTALL AND NOT HEDGE_SANITIZE)
             bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.sh)
 endif()
 # hedge schedule through the CLI: output, JSON, figures, bad input.
+# Issue 19's hedge next: orders from a plan and by planning again, bad input, every node.
+add_test(NAME next_cli_test
+  COMMAND ${CMAKE_COMMAND} -E env HEDGE=$<TARGET_FILE:hedge_cli> SCENARIOS=${PROJECT_SOURCE_DIR}/scenarios
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/next_cli_test.sh)
 add_test(NAME schedule_cli_test
   COMMAND ${CMAKE_COMMAND} -E env HEDGE=$<TARGET_FILE:hedge_cli> SCENARIOS=${PROJECT_SOURCE_DIR}/scenarios
           bash ${CMAKE_CURRENT_SOURCE_DIR}/schedule_cli_test.sh)

@@ -17,6 +17,7 @@
 
 #include "hedge/belief_tree.h"
 #include "hedge/evaluate.h"
+#include "hedge/exact_policy.h"
 #include "hedge/planner.h"
 #include "hedge/policy.h"
 
@@ -225,8 +226,9 @@ TEST_CASE("ToOriginal: indices, checkpoint and time map back") {
   CHECK(back.orders[2].destination == 2);
 }
 
-TEST_CASE("PlanPolicy: the orders at every node are the plan's, and the value its subtree's") {
-  for (const char* file : {"three_robots.yaml", "early_finish.yaml", "thesis_exp3.yaml"}) {
+TEST_CASE("PlanPolicy: the orders at every node of every shipped plan are the plan's, and the "
+          "value its subtree's") {
+  for (const std::string& file : hedge::test::ShippedScenarios()) {
     CAPTURE(file);
     const Scenario s = hedge::test::LoadShipped(file);
     const hedge::Plan plan = hedge::Planner(FastOptions()).Solve(s);
@@ -290,9 +292,10 @@ TEST_CASE("PlanPolicy: the orders at every node are the plan's, and the value it
 TEST_CASE("Remaining: the plan's decisions on the remaining mission are worth its subtree, and "
           "re-planning is worth at least that") {
   std::mt19937 rng(19);
-  std::vector<Scenario> scenarios = {hedge::test::LoadShipped("three_robots.yaml"),
-                                     hedge::test::LoadShipped("early_finish.yaml"),
-                                     hedge::test::LoadShipped("four_robots.yaml")};
+  std::vector<Scenario> scenarios;
+  for (const std::string& file : hedge::test::ShippedScenarios()) {
+    scenarios.push_back(hedge::test::LoadShipped(file));
+  }
   for (int i = 0; i < 3; ++i) scenarios.push_back(hedge::test::RandomScenarioWithRate(rng, 3, 3, 2, 0.15));
   for (const Scenario& s : scenarios) {
     CAPTURE(hedge::test::Describe(s));
@@ -313,9 +316,15 @@ TEST_CASE("Remaining: the plan's decisions on the remaining mission are worth it
       CHECK(transplanted == doctest::Approx(subtree).epsilon(1e-9));
       // Only the decision nodes' subtrees need a solve (the leaves' rules are closed-form).
       if (node.kind != hedge::NodeKind::kDecision) continue;
-      const double replanned =
-          hedge::Planner(FastOptions()).Solve(rest.scenario).evaluation.expected_reward;
-      CHECK(replanned >= subtree - 1e-9 * (1.0 + std::abs(subtree)));
+      // Through the policy `hedge next` uses without a plan: the remaining mission planned
+      // exactly, its root's orders mapped back.
+      const hedge::Orders replanned = hedge::ExactPolicy(s, FastOptions()).Next(state);
+      CHECK(replanned.method == "exact");
+      CHECK(replanned.checkpoint == node.checkpoint);
+      CHECK(replanned.expected_reward >= subtree - 1e-9 * (1.0 + std::abs(subtree)));
+      for (int r = 0; r < s.num_robots(); ++r) {
+        CHECK((replanned.orders[r].kind == OrderKind::kIdle) == !hedge::Contains(node.alive, r));
+      }
     }
   }
 }

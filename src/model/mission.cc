@@ -367,25 +367,37 @@ int PlanPolicy::NodeOf(const MissionState& state,
         FinishedList(s, best_state.finished), NameList(best_state.closed, destination),
         fmt::join(differences, "; "))});
   }
-  // Among the nodes of this knowledge state (deaths at different times), the first whose
-  // positions match.
+  // Among the nodes of this knowledge state (deaths at different times), the nearest within
+  // the tolerance (the largest distance of a robot from the plan's position), the first on ties.
   std::string first_difference;
+  int nearest = -1;
+  double nearest_distance = 0.0;
   for (int id : found->second) {
     std::string difference;
+    double distance = 0.0;
     for (int r : state.alive) {
       if (compare_position != nullptr && !(*compare_position)[r]) continue;
       const Eigen::Vector2d plan = PositionAt(s, tree_, policy_, id, r);
       const Eigen::Vector2d& given = state.positions[r];
-      if ((plan - given).norm() > options_.position_tolerance + ReachTolerance(plan, given)) {
+      const double off = (plan - given).norm();
+      distance = std::max(distance, off);
+      if (off > options_.position_tolerance + ReachTolerance(plan, given)) {
         difference = fmt::format("position of {} = {}: the plan has {} at checkpoint {}",
                                  robot(r), FormatPoint(given), FormatPoint(plan),
                                  state.checkpoint);
         break;
       }
     }
-    if (difference.empty()) return id;
-    if (first_difference.empty()) first_difference = difference;
+    if (difference.empty()) {
+      if (nearest < 0 || distance < nearest_distance) {
+        nearest = id;
+        nearest_distance = distance;
+      }
+    } else if (first_difference.empty()) {
+      first_difference = difference;
+    }
   }
+  if (nearest >= 0) return nearest;
   if (found->second.size() > 1) {
     first_difference += fmt::format(" (and {} other plan nodes with this knowledge state, "
                                     "after deaths at other times, differ too)",
