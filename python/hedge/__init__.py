@@ -15,6 +15,7 @@ Many scenarios at once, locally or on a Dask cluster: :mod:`hedge.campaign`.
 
 from __future__ import annotations
 
+import builtins
 import math
 import os
 from dataclasses import dataclass, field, asdict
@@ -337,7 +338,7 @@ class Comparison:
     rows: Tuple[SimulationResult, ...]
 
     def gain_over_reactive(self, row: SimulationResult) -> float:
-        reactive = next((r.exact_expected_reward for r in self.rows if r.policy == "reactive"), 0.0)
+        reactive = builtins.next((r.exact_expected_reward for r in self.rows if r.policy == "reactive"), 0.0)
         return row.exact_expected_reward - reactive
 
     def to_records(self) -> List[Dict[str, Any]]:
@@ -420,3 +421,138 @@ def schedule(scenario: ScenarioLike, checkpoints: Optional[int] = None, *,
         seconds=d["seconds"], plan=d["plan"])
 
 __all__ += ["ScheduleResult", "schedule"]
+
+
+# --- The mission at execution time ---------------------------------------------------------
+
+@dataclass(frozen=True)
+class MissionState:
+    """What the team knows at checkpoint tau_j (docs/model.md "The policy at execution time"),
+    by name: the robots alive and unfinished (None: every robot, at checkpoint 0 only), the
+    finished ones {robot: destination}, the closed destinations (a finished robot's is closed
+    anyway) and the alive robots' positions {robot: (x, y)} (default: the plan's, or the
+    starts at checkpoint 0). A dict with these keys is accepted wherever a state is."""
+    checkpoint: int = 0
+    alive: Optional[Tuple[str, ...]] = None
+    finished: Dict[str, str] = field(default_factory=dict)
+    closed: Tuple[str, ...] = ()
+    positions: Dict[str, Tuple[float, float]] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Orders:
+    """Every alive robot's order until the next checkpoint, as `hedge next --json` prints
+    them: orders[robot] = {"kind": "waypoint", "position": (x, y)}, {"kind": "finish" or
+    "destination", "destination": name} or {"kind": "idle"}; expected_reward is the expected
+    counted reward still to come under the method's policy."""
+    checkpoint: int
+    time: float
+    expected_reward: float
+    method: str
+    orders: Dict[str, Dict[str, Any]]
+
+
+@dataclass(frozen=True)
+class RemainingMission:
+    """The rest of the mission from a state, a scenario of its own (None when nothing remains:
+    nobody alive or nothing open). Its robot r is the original robot robots[r], its
+    destination d the original destinations[d] (indices); its times start at time_offset =
+    tau_j, its checkpoint i is the original checkpoint i + checkpoint_offset, and its rewards
+    are M_d - c tau_j."""
+    scenario: Optional[Scenario]
+    robots: Tuple[int, ...]
+    destinations: Tuple[int, ...]
+    time_offset: float
+    checkpoint_offset: int
+
+
+def _index_of(items: Sequence[Any], name: str, what: str, kind: str) -> int:
+    names = [item.name for item in items]
+    if name in names:
+        return names.index(name)
+    raise ScenarioError(f"{what}: unknown {kind} {name!r} (the scenario has {', '.join(names)})")
+
+
+def _resolve_state(s: Scenario, state: Union[MissionState, Dict[str, Any]]):
+    """The state's names as indices: (checkpoint, alive, finished, closed, positions, given)."""
+    if isinstance(state, dict):
+        state = MissionState(**state)
+    if not isinstance(state, MissionState):
+        raise TypeError(f"expected a hedge.MissionState or a dict, not {type(state).__name__}")
+    robots, destinations = list(s.robots), list(s.destinations)
+    if state.alive is None:
+        if state.checkpoint != 0:
+            raise ScenarioError(f"alive: must be given at checkpoint {state.checkpoint}")
+        alive = list(range(len(robots)))
+    else:
+        alive = sorted(_index_of(robots, name, "alive", "robot") for name in state.alive)
+    finished = sorted((_index_of(robots, r, "finished", "robot"),
+                       _index_of(destinations, d, "finished", "destination"))
+                      for r, d in state.finished.items())
+    closed = {_index_of(destinations, d, "closed", "destination") for d in state.closed}
+    closed |= {d for _, d in finished}
+    positions = [np.asarray(r.start, dtype=float) for r in robots]
+    given = [False] * len(robots)
+    for name, point in state.positions.items():
+        i = _index_of(robots, name, "positions", "robot")
+        if i not in alive:
+            raise ScenarioError(f"positions: {name} is not alive (only alive robots have positions)")
+        x, y = point
+        positions[i] = np.array([float(x), float(y)])
+        given[i] = True
+    return state.checkpoint, alive, finished, sorted(closed), positions, given
+
+
+def _orders_from(s: Scenario, alive: Sequence[int], d: Dict[str, Any]) -> Orders:
+    by_robot: Dict[str, Dict[str, Any]] = {}
+    for i in alive:
+        kind, position, destination = d["orders"][i]
+        entry: Dict[str, Any] = {"kind": kind}
+        if kind == "waypoint":
+            entry["position"] = tuple(position)
+        elif destination >= 0:
+            entry["destination"] = s.destinations[destination].name
+        by_robot[s.robots[i].name] = entry
+    return Orders(d["checkpoint"], d["time"], d["expected_reward"], d["method"], by_robot)
+
+
+def _plan_next(self: Plan, state: Union[MissionState, Dict[str, Any]], *,
+               position_tolerance: float = 1e-6) -> Orders:
+    """The plan's orders at `state` (as `hedge next --plan`): raises ScenarioError naming what
+    differs for a state or positions the plan cannot reach. Positions not given are the plan's."""
+    checkpoint, alive, finished, closed, positions, given = _resolve_state(self.scenario, state)
+    d = _hedge._next_plan(self, checkpoint, alive, finished, closed, positions, given,
+                          position_tolerance)
+    return _orders_from(self.scenario, alive, d)
+
+
+Plan.next = _plan_next
+
+
+def next(scenario: ScenarioLike, state: Union[MissionState, Dict[str, Any]],  # noqa: A001
+         **options: Any) -> Orders:
+    """The orders at `state` by planning the rest of the mission exactly (as `hedge next`
+    without --plan, method "exact"): every alive robot's position is needed after checkpoint
+    0. Options are hedge.plan's."""
+    s = _as_scenario(scenario)
+    checkpoint, alive, finished, closed, positions, given = _resolve_state(s, state)
+    if checkpoint > 0:
+        for i in alive:
+            if not given[i]:
+                raise ScenarioError(f"positions: {s.robots[i].name}'s position is needed at "
+                                    f"checkpoint {checkpoint} (without a plan)")
+    d = _hedge._next_exact(s, checkpoint, alive, finished, closed, positions, options)
+    return _orders_from(s, alive, d)
+
+
+def remaining(scenario: ScenarioLike, state: Union[MissionState, Dict[str, Any]]) -> RemainingMission:
+    """The remaining mission from `state` (as `hedge next --remaining-scenario`): edit its
+    scenario (a changed reward, a new destination) and plan it."""
+    s = _as_scenario(scenario)
+    checkpoint, alive, finished, closed, positions, _ = _resolve_state(s, state)
+    rest, robots, destinations, offset, checkpoint_offset = _hedge._remaining(
+        s, checkpoint, alive, finished, closed, positions)
+    return RemainingMission(rest, tuple(robots), tuple(destinations), offset, checkpoint_offset)
+
+
+__all__ += ["MissionState", "Orders", "RemainingMission", "next", "remaining"]

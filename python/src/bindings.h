@@ -32,6 +32,8 @@ struct BoundPolicy {
 
 void BindScenario(pybind11::module_& m);
 void BindPlan(pybind11::module_& m);
+// plan.next, hedge.next and hedge.remaining (python/src/mission_bindings.cc).
+void BindMission(pybind11::module_& m);
 // hedge.schedule, when the library has include/hedge/schedule.h (else registers nothing).
 void BindSchedule(pybind11::module_& m);
 

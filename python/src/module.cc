@@ -113,6 +113,7 @@ PYBIND11_MODULE(_hedge, m) {
 
   hp::BindScenario(m);
   hp::BindPlan(m);
+  hp::BindMission(m);
   hp::BindSchedule(m);
 
   m.def("_simulate", &hp::Simulate, py::arg("scenario"), py::arg("policy"), py::arg("trials"),
