@@ -297,6 +297,12 @@ TEST_CASE("Remaining: the plan's decisions on the remaining mission are worth it
     scenarios.push_back(hedge::test::LoadShipped(file));
   }
   for (int i = 0; i < 3; ++i) scenarios.push_back(hedge::test::RandomScenarioWithRate(rng, 3, 3, 2, 0.15));
+  // Idling allowed, with a destination not worth driving to and one within reach early.
+  Scenario idle = hedge::test::RandomScenarioWithRate(rng, 3, 3, 3, 0.2);
+  idle.robots_may_idle = true;
+  idle.destinations[0].reward = -5.0;
+  idle.destinations[1].position = idle.robots[1].start + Eigen::Vector2d(0.5, -0.5);
+  scenarios.push_back(idle);
   for (const Scenario& s : scenarios) {
     CAPTURE(hedge::test::Describe(s));
     const hedge::Plan plan = hedge::Planner(FastOptions()).Solve(s);
@@ -323,7 +329,11 @@ TEST_CASE("Remaining: the plan's decisions on the remaining mission are worth it
       CHECK(replanned.checkpoint == node.checkpoint);
       CHECK(replanned.expected_reward >= subtree - 1e-9 * (1.0 + std::abs(subtree)));
       for (int r = 0; r < s.num_robots(); ++r) {
-        CHECK((replanned.orders[r].kind == OrderKind::kIdle) == !hedge::Contains(node.alive, r));
+        if (!hedge::Contains(node.alive, r)) {
+          CHECK(replanned.orders[r].kind == OrderKind::kIdle);
+        } else if (!s.robots_may_idle) {
+          CHECK(replanned.orders[r].kind != OrderKind::kIdle);
+        }
       }
     }
   }
