@@ -63,7 +63,7 @@ pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 # Three libraries a consumer can pick from, and an umbrella (README "Library"):
 #   hedge::core    the model, planner, evaluator, simulator, baselines, analyses (Eigen, Ceres, fmt)
 #   hedge::io      scenario files, plan JSON, atomic files (yaml-cpp, nlohmann-json)
-#   hedge::render  the figures (Cairo)
+#   hedge::render  the figures (Cairo; writes them through hedge::io's atomic files)
 #   hedge::hedge   all three
 add_library(hedge_core
   src/model/scenario.cc
@@ -73,9 +73,9 @@ add_library(hedge_core
   src/model/assignment.cc
   src/model/leaf_rules.cc
   src/model/evaluate.cc
+  src/model/disc_map.cc
   src/planner/alternation.cc
   src/planner/coarse_to_fine.cc
-  src/planner/disc_map.cc
   src/planner/finish_search.cc
   src/planner/parallel.cc
   src/planner/solve.cc
@@ -89,14 +89,14 @@ add_library(hedge_core
   src/analysis/preference_region.cc
   src/analysis/schedule.cc
   src/analysis/schedule_search.cc
-  # Atomic file writes have no dependency and every layer that writes files uses them.
-  src/io/atomic_file.cc
 )
 add_library(hedge_io
   src/io/scenario_yaml.cc
   src/io/json.cc
   src/io/plan_reader.cc
   src/io/names.cc
+  # Atomic file writes (no dependency of their own): the CLI's outputs and render's figures.
+  src/io/atomic_file.cc
 )
 add_library(hedge_render
   src/render/canvas.cc
@@ -133,7 +133,7 @@ target_link_libraries(hedge_io
   PUBLIC hedge_core nlohmann_json::nlohmann_json
   PRIVATE yaml-cpp)
 target_link_libraries(hedge_render
-  PUBLIC hedge_core
+  PUBLIC hedge_core hedge_io
   PRIVATE PkgConfig::CAIRO)
 add_library(hedge INTERFACE)
 add_library(hedge::hedge ALIAS hedge)

@@ -38,7 +38,7 @@ endforeach()
 target_compile_definitions(plan_values_test PRIVATE HEDGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # leaf_rules_test checks the private leaf rules (src/model/leaf_rules.h) against tests/oracles/.
 target_include_directories(leaf_rules_test PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
-# planner_internals_test reaches the planner's private headers ("planner/disc_map.h").
+# planner_internals_test reaches the planner's private headers ("planner/surrogate.h").
 target_include_directories(planner_internals_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
 # render_test decodes the PNGs it makes with Cairo itself.
 target_link_libraries(render_test PRIVATE PkgConfig::CAIRO)

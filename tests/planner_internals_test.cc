@@ -12,7 +12,7 @@
 #include "hedge/planner.h"
 #include "hedge/policy.h"
 #include "planner/alternation.h"
-#include "planner/disc_map.h"
+#include "model/disc_map.h"
 #include "planner/surrogate.h"
 
 #include "test_support.h"

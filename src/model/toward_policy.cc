@@ -14,7 +14,7 @@
 
 #include "hedge/baselines.h"
 #include "model/evaluate_internal.h"
-#include "planner/disc_map.h"  // the toward robots' others are optimised like the planner's
+#include "model/disc_map.h"  // the toward robots' others are optimised like the planner's
 
 namespace hedge {
 namespace {
@@ -26,7 +26,7 @@ Eigen::Vector2d NearestInDisc(const Eigen::Vector2d& center, double radius, cons
   return distance <= radius ? target : Eigen::Vector2d(center + gap * (radius / distance));
 }
 
-// A disc parameter (planner/disc_map.h, the planner's map) for `offset`, kept off the rim,
+// A disc parameter (model/disc_map.h, shared with the planner) for `offset`, kept off the rim,
 // where the radial derivative vanishes and a start could not move inward.
 Eigen::Vector2d StartParameter(const Eigen::Vector2d& offset) {
   const double s = offset.norm();

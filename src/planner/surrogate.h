@@ -16,7 +16,7 @@
 #include "hedge/policy.h"
 #include "hedge/scenario.h"
 #include "hedge/stop_condition.h"
-#include "planner/disc_map.h"
+#include "model/disc_map.h"
 
 namespace hedge::internal {
 

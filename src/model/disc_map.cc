@@ -1,4 +1,4 @@
-#include "planner/disc_map.h"
+#include "model/disc_map.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,5 @@
-// The map that keeps a waypoint inside its reach disc while L-BFGS runs unconstrained.
+// The map that keeps a waypoint inside its reach disc while L-BFGS runs unconstrained. A model
+// fact (where a robot can be at the next checkpoint), used by the planner and by toward:R=D.
 //
 // Waypoints are parameterised as w = p + R * sin(|u|) * u / |u|, p the robot's position at the
 // node and R its reach: a smooth map of the whole plane onto the closed disc, so L-BFGS runs
