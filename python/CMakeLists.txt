@@ -10,6 +10,8 @@ pybind11_add_module(_hedge MODULE src/module.cc src/plan_bindings.cc src/scenari
   src/schedule_bindings.cc)
 target_link_libraries(_hedge PRIVATE hedge::hedge glog::glog)
 target_compile_options(_hedge PRIVATE -Wall -Wextra -Wpedantic)
+# The scenario's field tables (src/model/scenario_fields.h) drive its attributes and to_dict.
+target_include_directories(_hedge PRIVATE ${PROJECT_SOURCE_DIR}/src)
 set(HEDGE_PYTHON_PACKAGE_DIR ${PROJECT_BINARY_DIR}/python/hedge)
 set_target_properties(_hedge PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${HEDGE_PYTHON_PACKAGE_DIR})
 

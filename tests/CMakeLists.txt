@@ -25,6 +25,7 @@ set(HEDGE_TESTS
   schedule_test
   enum_names_test
   plan_values_test
+  scenario_fields_test
 )
 foreach(name IN LISTS HEDGE_TESTS)
   add_executable(${name} ${name}.cc)
@@ -32,6 +33,8 @@ foreach(name IN LISTS HEDGE_TESTS)
   # -Wno-restrict: GCC 12's false positive on `"literal" + std::string&&` (GCC bug 105651).
   target_compile_options(${name} PRIVATE ${HEDGE_WARNINGS} -Wno-restrict)
   target_compile_definitions(${name} PRIVATE HEDGE_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
+  # test_support.h writes scenario files from the private field tables (model/scenario_fields.h).
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src)
   add_test(NAME ${name} COMMAND ${name})
 endforeach()
 # plan_values_test reads tests/data/plan_sample/ and the shipped scenarios by path.

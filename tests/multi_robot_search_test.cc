@@ -652,33 +652,6 @@ destinations:
 
 namespace {
 
-int EnvInt(const char* name, int fallback) {
-  const char* text = std::getenv(name);
-  if (text == nullptr || *text == '\0') return fallback;
-  const int value = std::atoi(text);
-  REQUIRE_MESSAGE(value >= 0, name << " = '" << text << "': must be a count >= 0");
-  return value;
-}
-
-// Scenario text in hedge's YAML, every number to 17 digits, so a reported case reloads exactly.
-std::string WideYaml(const hedge::Scenario& s) {
-  std::ostringstream out;
-  out.precision(17);
-  out << "name: " << s.name << "\ntime_cost: " << s.time_cost << "\ncheckpoints: [";
-  for (std::size_t j = 0; j < s.checkpoints.size(); ++j) out << (j ? ", " : "") << s.checkpoints[j];
-  out << "]\nrobots:\n";
-  for (const hedge::Robot& r : s.robots) {
-    out << "  - {name: " << r.name << ", start: [" << r.start.x() << ", " << r.start.y()
-        << "], speed: " << r.speed << ", failure_rate: " << r.failure_rate << "}\n";
-  }
-  out << "destinations:\n";
-  for (const hedge::Destination& d : s.destinations) {
-    out << "  - {name: " << d.name << ", position: [" << d.position.x() << ", " << d.position.y()
-        << "], reward: " << d.reward << "}\n";
-  }
-  return out.str();
-}
-
 // True when some robot can reach some destination by tau_k (the Model's scope excludes it).
 bool AnyEarlyArrival(const hedge::Scenario& s) {
   for (const hedge::Robot& r : s.robots) {
@@ -903,9 +876,10 @@ WideResult WideSearch(const hedge::Scenario& s, const hedge::BeliefTree& tree, c
 }  // namespace
 
 TEST_CASE("Planner: a wider independent search on random three- and four-robot scenarios") {
-  const int samples = EnvInt("HEDGE_WIDE_SAMPLES", 1);
-  const int num_starts = std::max(1, EnvInt("HEDGE_WIDE_STARTS", 6));
-  const int first = EnvInt("HEDGE_WIDE_FIRST", 0);  // to rerun one sample: its serial
+  const int samples = hedge::test::EnvironmentCount("HEDGE_WIDE_SAMPLES", 1);
+  const int num_starts = std::max(1, hedge::test::EnvironmentCount("HEDGE_WIDE_STARTS", 6));
+  // To rerun one sample: its serial.
+  const int first = hedge::test::EnvironmentCount("HEDGE_WIDE_FIRST", 0);
   std::mt19937 scenarios(1212);
   std::mt19937 rng(4242);
   int lost = 0, early_count = 0, shared_count = 0;
@@ -915,12 +889,12 @@ TEST_CASE("Planner: a wider independent search on random three- and four-robot s
   for (int serial = 0; serial < first + samples; ++serial) {
     const hedge::Scenario s = WideRandomScenario(scenarios, serial);
     if (serial < first) continue;
-    INFO(WideYaml(s));
+    INFO(hedge::test::ScenarioYaml(s));
     const bool early = AnyEarlyArrival(s);
     early_count += early;
     shared_count += s.robots[0].start == s.robots[1].start;
     // The YAML reloads to the same scenario, so a reported case can be rerun with `hedge plan`.
-    const hedge::Scenario reloaded = hedge::ParseScenario(WideYaml(s), s.name);
+    const hedge::Scenario reloaded = hedge::ParseScenario(hedge::test::ScenarioYaml(s), s.name);
     CHECK(reloaded.robots[2].failure_rate == s.robots[2].failure_rate);
     CHECK(reloaded.checkpoints == s.checkpoints);
 
@@ -969,7 +943,7 @@ TEST_CASE("Planner: a wider independent search on random three- and four-robot s
     CHECK(std::abs(found - search.best) <= 1e-9 * std::max(1.0, std::abs(found)));
     CHECK(hedge::IsDrivable(s, tree, policy, nullptr));
 
-    if (EnvInt("HEDGE_WIDE_DETAIL", 0) > 0) {
+    if (hedge::test::EnvironmentCount("HEDGE_WIDE_DETAIL", 0) > 0) {
       // Where the two plans differ: each outcome whose routes (who goes where) differ, with its
       // share of each plan's value, and how far apart the waypoints are at each decision node.
       const hedge::Evaluation ours = hedge::Evaluate(s, tree, policy);
@@ -1006,7 +980,7 @@ TEST_CASE("Planner: a wider independent search on random three- and four-robot s
     if (gap > 1e-9) ++lost;
     if (gap > worst_gap) {
       worst_gap = gap;
-      worst = WideYaml(s);
+      worst = hedge::test::ScenarioYaml(s);
     }
     MESSAGE(std::setprecision(12) << s.name << ": n = " << s.num_robots() << ", m = " << s.num_destinations()
                                   << ", k = " << s.num_checkpoints() << std::string(early ? ", early" : "")

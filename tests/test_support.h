@@ -6,12 +6,14 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <filesystem>
 #include <functional>
 #include <random>
 #include <sstream>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <vector>
 
 #include <Eigen/Core>
@@ -19,8 +21,19 @@
 
 #include "hedge/io/scenario_file.h"
 #include "hedge/scenario.h"
+#include "model/scenario_fields.h"
 
 namespace hedge::test {
+
+// The count in environment variable `name` (a study's size, e.g. HEDGE_LONE_SAMPLES), or
+// `fallback` when it is unset or empty.
+inline int EnvironmentCount(const char* name, int fallback) {
+  const char* text = std::getenv(name);
+  if (text == nullptr || *text == '\0') return fallback;
+  const int value = std::atoi(text);
+  REQUIRE_MESSAGE(value >= 0, name << " = '" << text << "': must be a count >= 0");
+  return value;
+}
 
 // A shipped scenario, by file name (HEDGE_SCENARIO_DIR is a compile definition of every test).
 inline Scenario LoadShipped(const std::string& file) {
@@ -35,6 +48,35 @@ inline std::vector<std::string> ShippedScenarios() {
   }
   std::sort(files.begin(), files.end());
   return files;
+}
+
+// The same, as full paths.
+inline std::vector<std::filesystem::path> ShippedScenarioPaths() {
+  std::vector<std::filesystem::path> paths;
+  for (const std::string& file : ShippedScenarios()) {
+    paths.emplace_back(std::string(HEDGE_SCENARIO_DIR) + "/" + file);
+  }
+  return paths;
+}
+
+// Issue 13's cases for robots_may_idle: a fast and a very slow robot.
+// Thesis experiment 1 with speeds 10 (r1) and 0.1 (r2).
+inline Scenario FastAndSlowThesisExp1(bool may_idle) {
+  Scenario s = LoadShipped("thesis_exp1.yaml");
+  s.robots[0].speed = 10.0;
+  s.robots[1].speed = 0.1;
+  s.robots_may_idle = may_idle;
+  return s;
+}
+// Two destinations 10 away paying 15, nobody fails. One-to-one, the slow robot must take a task
+// it reaches at t = 100 (15 - 100 = -85).
+inline Scenario FastAndSlowPair(bool may_idle, std::vector<double> checkpoints) {
+  Scenario s;
+  s.checkpoints = std::move(checkpoints);
+  s.robots = {{"fast", {0, 0}, 10.0, 0.0}, {"slow", {0, 0}, 0.1, 0.0}};
+  s.destinations = {{"east", {10, 0}, 15.0}, {"west", {-10, 0}, 15.0}};
+  s.robots_may_idle = may_idle;
+  return s;
 }
 
 // How RandomScenario draws a mission in which no robot can reach any destination by tau_k (so
@@ -167,6 +209,52 @@ inline std::string Describe(const Scenario& s) {
     out << "; dest " << d.name << " (" << d.position.x() << ", " << d.position.y() << ") reward "
         << d.reward;
   }
+  return out.str();
+}
+
+// A scenario file (YAML flow style, numbers at full precision) for `s`, written from the field
+// tables (src/model/scenario_fields.h) so that it holds every field, new ones too: a reported
+// case can be rerun with `hedge plan`.
+template <typename T>
+void WriteYamlRecord(std::ostream& out, const T& record);
+inline void WriteYamlValue(std::ostream& out, const std::string& value) {
+  out << '"';
+  for (char c : value) out << (c == '"' || c == '\\' ? "\\" : "") << c;
+  out << '"';
+}
+inline void WriteYamlValue(std::ostream& out, double value) { out << value; }
+inline void WriteYamlValue(std::ostream& out, bool value) { out << (value ? "true" : "false"); }
+inline void WriteYamlValue(std::ostream& out, const Eigen::Vector2d& value) {
+  out << "[" << value.x() << ", " << value.y() << "]";
+}
+template <typename T>
+void WriteYamlValue(std::ostream& out, const std::vector<T>& values) {
+  out << "[";
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    out << (i ? ",\n  " : "");
+    if constexpr (std::is_same_v<T, double>) {
+      WriteYamlValue(out, values[i]);
+    } else {
+      WriteYamlRecord(out, values[i]);
+    }
+  }
+  out << "]";
+}
+template <typename T>
+void WriteYamlRecord(std::ostream& out, const T& record) {
+  const char* separator = "{";
+  internal::Fields<T>::Visit([&](const internal::FieldInfo& field, auto member) {
+    out << separator << field.key << ": ";
+    WriteYamlValue(out, record.*member);
+    separator = ", ";
+  });
+  out << "}";
+}
+inline std::string ScenarioYaml(const Scenario& s) {
+  std::ostringstream out;
+  out.precision(17);
+  WriteYamlRecord(out, s);
+  out << "\n";
   return out.str();
 }
 

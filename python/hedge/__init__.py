@@ -80,20 +80,6 @@ def _yaml_flow(value: Any) -> str:
     raise TypeError(f"cannot write {type(value).__name__} {value!r} into a scenario")
 
 
-def _to_dict(self: Scenario) -> Dict[str, Any]:
-    """The scenario as the YAML file's mapping (rates as failure_rate): from_dict's inverse."""
-    return {
-        "name": self.name,
-        "time_cost": self.time_cost,
-        "checkpoints": list(self.checkpoints),
-        "robots": [{"name": r.name, "start": [float(r.start[0]), float(r.start[1])],
-                    "speed": r.speed, "failure_rate": r.failure_rate} for r in self.robots],
-        "destinations": [{"name": d.name, "position": [float(d.position[0]), float(d.position[1])],
-                          "reward": d.reward} for d in self.destinations],
-        "robots_may_idle": self.robots_may_idle,
-    }
-
-
 def _from_dict(data: Dict[str, Any], source: str = "<dict>") -> Scenario:
     """A scenario from the YAML file's mapping (as to_dict gives, or survival: {probability,
     time} per robot), checked by the same loader as files: the CLI's messages on errors."""
@@ -106,7 +92,7 @@ def _from_dict(data: Dict[str, Any], source: str = "<dict>") -> Scenario:
 
 
 def _scenario_eq(self: Scenario, other: object) -> bool:
-    return isinstance(other, Scenario) and _to_dict(self) == _to_dict(other)
+    return isinstance(other, Scenario) and self.to_dict() == other.to_dict()
 
 
 def _scenario_repr(self: Scenario) -> str:
@@ -116,7 +102,6 @@ def _scenario_repr(self: Scenario) -> str:
 
 Scenario.from_yaml = staticmethod(_from_yaml)
 Scenario.from_dict = staticmethod(_from_dict)
-Scenario.to_dict = _to_dict
 Scenario.__eq__ = _scenario_eq
 Scenario.__hash__ = None
 Scenario.__repr__ = _scenario_repr

@@ -10,6 +10,7 @@
 
 #include "bindings.h"
 #include "hedge/io/scenario_file.h"
+#include "model/scenario_fields.h"
 
 PYBIND11_MAKE_OPAQUE(std::vector<hedge::Robot>)
 PYBIND11_MAKE_OPAQUE(std::vector<hedge::Destination>)
@@ -32,90 +33,119 @@ std::vector<std::string> Problems(const Scenario& s) {
   }
 }
 
-py::tuple RobotState(const Robot& r) {
-  return py::make_tuple(r.name, r.start.x(), r.start.y(), r.speed, r.failure_rate);
+// The scenario as the YAML file's mapping (to_dict, pickling), and back without the loader's
+// checks, one overload per field type of src/model/scenario_fields.h.
+template <typename T>
+py::dict RecordDict(const T& record);
+py::object ToPython(const std::string& value) { return py::str(value); }
+py::object ToPython(double value) { return py::float_(value); }
+py::object ToPython(bool value) { return py::bool_(value); }
+py::object ToPython(const Eigen::Vector2d& value) {
+  py::list point;
+  point.append(value.x());
+  point.append(value.y());
+  return point;
 }
-Robot RobotFromState(const py::tuple& t) {
-  Robot r;
-  r.name = t[0].cast<std::string>();
-  r.start = {t[1].cast<double>(), t[2].cast<double>()};
-  r.speed = t[3].cast<double>();
-  r.failure_rate = t[4].cast<double>();
-  return r;
+py::object ToPython(const std::vector<double>& values) { return py::cast(values); }
+template <typename T>
+py::object ToPython(const std::vector<T>& records) {
+  py::list list;
+  for (const T& record : records) list.append(RecordDict(record));
+  return list;
 }
-py::tuple DestinationState(const Destination& d) {
-  return py::make_tuple(d.name, d.position.x(), d.position.y(), d.reward);
+template <typename T>
+py::dict RecordDict(const T& record) {
+  py::dict dict;
+  internal::Fields<T>::Visit([&](const internal::FieldInfo& field, auto member) {
+    dict[py::str(std::string(field.key))] = ToPython(record.*member);
+  });
+  return dict;
 }
-Destination DestinationFromState(const py::tuple& t) {
-  Destination d;
-  d.name = t[0].cast<std::string>();
-  d.position = {t[1].cast<double>(), t[2].cast<double>()};
-  d.reward = t[3].cast<double>();
-  return d;
+
+template <typename T>
+T RecordFromDict(const py::dict& dict);
+template <typename V>
+void FromPython(py::handle value, V& field) {
+  field = value.cast<V>();
+}
+void FromPython(py::handle value, Eigen::Vector2d& field) {
+  const auto point = value.cast<std::vector<double>>();
+  if (point.size() != 2) throw std::invalid_argument("hedge: a point must be a list of 2 numbers");
+  field = {point[0], point[1]};
+}
+void FromPython(py::handle value, std::vector<double>& field) {
+  field = value.cast<std::vector<double>>();
+}
+template <typename T>
+void FromPython(py::handle value, std::vector<T>& records) {
+  for (py::handle element : value) records.push_back(RecordFromDict<T>(element.cast<py::dict>()));
+}
+// Keys the dict lacks keep the struct's defaults (pickles from before a field was added).
+template <typename T>
+T RecordFromDict(const py::dict& dict) {
+  T record;
+  internal::Fields<T>::Visit([&](const internal::FieldInfo& field, auto member) {
+    const py::str key(std::string(field.key));
+    if (dict.contains(key)) FromPython(dict[key], record.*member);
+  });
+  return record;
+}
+
+// Python attributes, one per field, with the tables' descriptions.
+template <typename T>
+void DefineFields(py::class_<T>& type) {
+  internal::Fields<T>::Visit([&](const internal::FieldInfo& field, auto member) {
+    // The keys are string literals (null-terminated, static).
+    if (field.doc.empty()) {
+      type.def_readwrite(field.key.data(), member);
+    } else {
+      type.def_readwrite(field.key.data(), member, field.doc.data());
+    }
+  });
 }
 
 }  // namespace
 
-py::tuple ScenarioState(const Scenario& s) {
-  py::list robots, destinations;
-  for (const Robot& r : s.robots) robots.append(RobotState(r));
-  for (const Destination& d : s.destinations) destinations.append(DestinationState(d));
-  return py::make_tuple(s.name, s.time_cost, s.checkpoints, robots, destinations, s.robots_may_idle);
-}
+py::tuple ScenarioState(const Scenario& s) { return py::make_tuple(RecordDict(s)); }
 
 Scenario ScenarioFromState(const py::tuple& t) {
-  if (t.size() != 6) throw std::invalid_argument("hedge.Scenario: pickled state has the wrong size");
-  Scenario s;
-  s.name = t[0].cast<std::string>();
-  s.time_cost = t[1].cast<double>();
-  s.checkpoints = t[2].cast<std::vector<double>>();
-  for (py::handle r : t[3]) s.robots.push_back(RobotFromState(r.cast<py::tuple>()));
-  for (py::handle d : t[4]) s.destinations.push_back(DestinationFromState(d.cast<py::tuple>()));
-  s.robots_may_idle = t[5].cast<bool>();
-  return s;
+  if (t.size() != 1) throw std::invalid_argument("hedge.Scenario: pickled state has the wrong size");
+  return RecordFromDict<Scenario>(t[0].cast<py::dict>());
 }
 
 void BindScenario(py::module_& m) {
-  py::class_<Robot>(m, "Robot")
-      .def(py::init([](std::string name, Eigen::Vector2d start, double speed, double failure_rate) {
+  py::class_<Robot> robot(m, "Robot");
+  robot.def(py::init([](std::string name, Eigen::Vector2d start, double speed, double failure_rate) {
              return Robot{std::move(name), start, speed, failure_rate};
            }),
            py::arg("name"), py::arg("start") = Eigen::Vector2d::Zero(), py::arg("speed") = 1.0,
            py::arg("failure_rate") = 0.0)
-      .def_readwrite("name", &Robot::name)
-      .def_readwrite("start", &Robot::start)
-      .def_readwrite("speed", &Robot::speed)
-      .def_readwrite("failure_rate", &Robot::failure_rate, "exponential failure rate per unit time")
       .def("__repr__", [](const Robot& r) {
         return py::str("Robot(name={!r}, start=[{}, {}], speed={}, failure_rate={})")
             .format(r.name, r.start.x(), r.start.y(), r.speed, r.failure_rate);
       })
-      .def(py::pickle(&RobotState, &RobotFromState));
-  py::class_<Destination>(m, "Destination")
+      .def(py::pickle(&RecordDict<Robot>, &RecordFromDict<Robot>));
+  DefineFields(robot);
+  py::class_<Destination> destination(m, "Destination");
+  destination
       .def(py::init([](std::string name, Eigen::Vector2d position, double reward) {
              return Destination{std::move(name), position, reward};
            }),
            py::arg("name"), py::arg("position") = Eigen::Vector2d::Zero(), py::arg("reward") = 0.0)
-      .def_readwrite("name", &Destination::name)
-      .def_readwrite("position", &Destination::position)
-      .def_readwrite("reward", &Destination::reward)
       .def("__repr__", [](const Destination& d) {
         return py::str("Destination(name={!r}, position=[{}, {}], reward={})")
             .format(d.name, d.position.x(), d.position.y(), d.reward);
       })
-      .def(py::pickle(&DestinationState, &DestinationFromState));
+      .def(py::pickle(&RecordDict<Destination>, &RecordFromDict<Destination>));
+  DefineFields(destination);
   py::bind_vector<std::vector<Robot>>(m, "RobotList");
   py::bind_vector<std::vector<Destination>>(m, "DestinationList");
 
-  py::class_<Scenario>(m, "Scenario")
-      .def(py::init<>())
-      .def_readwrite("name", &Scenario::name)
-      .def_readwrite("time_cost", &Scenario::time_cost, "phi(t) = time_cost * t")
-      .def_readwrite("checkpoints", &Scenario::checkpoints,
-                     "tau_1 < ... < tau_k (a copy: assign a new list to change them)")
-      .def_readwrite("robots", &Scenario::robots)
-      .def_readwrite("destinations", &Scenario::destinations)
-      .def_readwrite("robots_may_idle", &Scenario::robots_may_idle)
+  py::class_<Scenario> scenario(m, "Scenario");
+  DefineFields(scenario);
+  scenario.def(py::init<>())
+      .def("to_dict", &RecordDict<Scenario>,
+           "the scenario as the YAML file's mapping (rates as failure_rate): from_dict's inverse")
       .def_property_readonly("num_robots", &Scenario::num_robots)
       .def_property_readonly("num_destinations", &Scenario::num_destinations)
       .def_property_readonly("num_checkpoints", &Scenario::num_checkpoints)
@@ -131,7 +161,7 @@ void BindScenario(py::module_& m) {
       .def("copy", [](const Scenario& s) { return s; })
       .def("__copy__", [](const Scenario& s) { return s; })
       .def("__deepcopy__", [](const Scenario& s, py::dict) { return s; })
-      .def(py::pickle(&ScenarioState, &ScenarioFromState));
+      .def(py::pickle(&RecordDict<Scenario>, &RecordFromDict<Scenario>));
 
   m.def("_parse_scenario", &ParseScenario, py::arg("text"), py::arg("source") = "<string>");
   m.def("_load_scenario_file", &LoadScenarioFile, py::arg("path"));

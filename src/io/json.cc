@@ -1,35 +1,41 @@
 // JSON output of plans (README "JSON output"); the reader is src/io/plan_reader.cc.
 #include "hedge/io/json.h"
 
+#include <string>
+#include <vector>
+
+#include "model/scenario_fields.h"
+
 namespace hedge {
 namespace {
 
 nlohmann::json Point(const Eigen::Vector2d& p) { return nlohmann::json::array({p.x(), p.y()}); }
 
 // The scenario in the scenario file's schema (README "Scenario files"), failure rates rather
-// than survival, every number at full precision: what ReadPlanJson re-plans nothing from.
-nlohmann::json InputJson(const Scenario& scenario) {
-  nlohmann::json robots = nlohmann::json::array();
-  for (const Robot& robot : scenario.robots) {
-    robots.push_back({{"name", robot.name},
-                      {"start", Point(robot.start)},
-                      {"failure_rate", robot.failure_rate},
-                      {"speed", robot.speed}});
-  }
-  nlohmann::json destinations = nlohmann::json::array();
-  for (const Destination& destination : scenario.destinations) {
-    destinations.push_back({{"name", destination.name},
-                            {"position", Point(destination.position)},
-                            {"reward", destination.reward}});
-  }
-  return {{"name", scenario.name},
-          {"time_cost", scenario.time_cost},
-          {"checkpoints", scenario.checkpoints},
-          {"robots", std::move(robots)},
-          {"destinations", std::move(destinations)},
-          {"robots_may_idle", scenario.robots_may_idle}};
+// than survival, every number at full precision: what ReadPlanJson re-plans nothing from. Its
+// fields are those of src/model/scenario_fields.h (nlohmann::json sorts the keys).
+template <typename T>
+nlohmann::json RecordJson(const T& record);
+nlohmann::json ValueJson(const std::string& value) { return value; }
+nlohmann::json ValueJson(double value) { return value; }
+nlohmann::json ValueJson(bool value) { return value; }
+nlohmann::json ValueJson(const Eigen::Vector2d& value) { return Point(value); }
+nlohmann::json ValueJson(const std::vector<double>& value) { return value; }
+template <typename T>
+nlohmann::json ValueJson(const std::vector<T>& records) {
+  nlohmann::json array = nlohmann::json::array();
+  for (const T& record : records) array.push_back(RecordJson(record));
+  return array;
 }
-
+template <typename T>
+nlohmann::json RecordJson(const T& record) {
+  nlohmann::json object = nlohmann::json::object();
+  internal::Fields<T>::Visit([&](const internal::FieldInfo& field, auto member) {
+    object[std::string(field.key)] = ValueJson(record.*member);
+  });
+  return object;
+}
+nlohmann::json InputJson(const Scenario& scenario) { return RecordJson(scenario); }
 
 nlohmann::json Names(const Scenario& scenario, RobotSet set) {
   nlohmann::json names = nlohmann::json::array();

@@ -21,6 +21,7 @@
 
 #include "hedge/evaluate.h"
 #include "hedge/io/json.h"
+#include "model/scenario_fields.h"
 #include "model/scenario_rules.h"
 
 namespace hedge {
@@ -77,39 +78,52 @@ Eigen::Vector2d Point(const Json& value, const std::string& path) {
   return {value[0].get<double>(), value[1].get<double>()};
 }
 
+// One reader per field type (src/model/scenario_fields.h), each failing on the first problem.
+template <typename T>
+T ReadRecord(const Json& object, const std::string& path);
+void ReadValue(const Json& value, const std::string& path, std::string& field) {
+  field = String(value, path);
+}
+void ReadValue(const Json& value, const std::string& path, double& field) {
+  field = Number(value, path);
+}
+void ReadValue(const Json& value, const std::string& path, bool& field) {
+  if (!value.is_boolean()) Fail(path, value, "must be true or false");
+  field = value.get<bool>();
+}
+void ReadValue(const Json& value, const std::string& path, Eigen::Vector2d& field) {
+  field = Point(value, path);
+}
+void ReadValue(const Json& value, const std::string& path, std::vector<double>& field) {
+  const Json& list = Array(value, path);
+  for (std::size_t j = 0; j < list.size(); ++j) field.push_back(Number(list[j], Index(path, j)));
+}
+template <typename T>
+void ReadValue(const Json& value, const std::string& path, std::vector<T>& records) {
+  const Json& list = Array(value, path);
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    records.push_back(ReadRecord<T>(list[i], Index(path, i)));
+  }
+}
+
+template <typename T>
+T ReadRecord(const Json& object, const std::string& path) {
+  T record;
+  internal::Fields<T>::Visit([&](const internal::FieldInfo& field, auto member) {
+    if (field.in_plan == internal::Presence::kOptional) {
+      // Plan files written before the field existed lack it: the struct's default.
+      if (!object.is_object()) Fail(path, object, "must be an object");
+      if (!object.contains(field.key)) return;
+    }
+    ReadValue(Member(object, path, field.key), Child(path, field.key), record.*member);
+  });
+  return record;
+}
+
 Scenario ReadInput(const Json& document) {
   const Json& input = Member(document, "", "input");
   if (!input.is_object()) Fail("input", input, "must be an object (the scenario)");
-  Scenario scenario;
-  scenario.name = String(Member(input, "input", "name"), "input.name");
-  scenario.time_cost = Number(Member(input, "input", "time_cost"), "input.time_cost");
-  const Json& checkpoints = Array(Member(input, "input", "checkpoints"), "input.checkpoints");
-  for (std::size_t j = 0; j < checkpoints.size(); ++j) {
-    scenario.checkpoints.push_back(Number(checkpoints[j], Index("input.checkpoints", j)));
-  }
-  const Json& robots = Array(Member(input, "input", "robots"), "input.robots");
-  for (std::size_t i = 0; i < robots.size(); ++i) {
-    const std::string path = Index("input.robots", i);
-    Robot robot;
-    robot.name = String(Member(robots[i], path, "name"), Child(path, "name"));
-    robot.start = Point(Member(robots[i], path, "start"), Child(path, "start"));
-    robot.failure_rate = Number(Member(robots[i], path, "failure_rate"), Child(path, "failure_rate"));
-    robot.speed = Number(Member(robots[i], path, "speed"), Child(path, "speed"));
-    scenario.robots.push_back(std::move(robot));
-  }
-  const Json& destinations = Array(Member(input, "input", "destinations"), "input.destinations");
-  for (std::size_t d = 0; d < destinations.size(); ++d) {
-    const std::string path = Index("input.destinations", d);
-    Destination destination;
-    destination.name = String(Member(destinations[d], path, "name"), Child(path, "name"));
-    destination.position = Point(Member(destinations[d], path, "position"), Child(path, "position"));
-    destination.reward = Number(Member(destinations[d], path, "reward"), Child(path, "reward"));
-    scenario.destinations.push_back(std::move(destination));
-  }
-  if (const auto it = input.find("robots_may_idle"); it != input.end()) {
-    if (!it->is_boolean()) Fail("input.robots_may_idle", *it, "must be true or false");
-    scenario.robots_may_idle = it->get<bool>();
-  }
+  Scenario scenario = ReadRecord<Scenario>(input, "input");
   // The value rules name fields as the scenario file does; here they sit under "input".
   const std::vector<std::string> problems = internal::ScenarioProblems(scenario);
   if (!problems.empty()) {

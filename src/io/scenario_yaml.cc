@@ -18,6 +18,7 @@
 #include <sstream>
 #include <string>
 #include <system_error>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -26,6 +27,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "hedge/io/names.h"
+#include "model/scenario_fields.h"
 #include "model/scenario_rules.h"
 
 namespace hedge {
@@ -40,12 +42,20 @@ using internal::Problem;
 constexpr int kMaxYamlDepth = 2000;
 constexpr std::size_t kMaxShownValueLength = 60;
 
-constexpr std::array<std::string_view, 6> kTopKeys = {
-    "name", "time_cost", "checkpoints", "robots", "destinations", "robots_may_idle"};
-constexpr std::array<std::string_view, 5> kRobotKeys = {"name", "start", "failure_rate",
-                                                        "survival", "speed"};
+// The keys a scenario file may give for T (src/model/scenario_fields.h), in the tables' order.
+template <typename T>
+const std::vector<std::string_view>& FileKeys() {
+  static const std::vector<std::string_view> keys = [] {
+    std::vector<std::string_view> k;
+    internal::Fields<T>::Visit([&](const internal::FieldInfo& field, auto) {
+      k.push_back(field.key);
+      if (!field.file_alternative.empty()) k.push_back(field.file_alternative);
+    });
+    return k;
+  }();
+  return keys;
+}
 constexpr std::array<std::string_view, 2> kSurvivalKeys = {"probability", "time"};
-constexpr std::array<std::string_view, 3> kDestinationKeys = {"name", "position", "reward"};
 
 // True when `path` is `ancestor` or a field inside it ("robots[0].name" is inside "robots[0]").
 bool IsAtOrUnder(std::string_view path, std::string_view ancestor) {
@@ -95,30 +105,7 @@ class Parser {
   Scenario Parse(const YAML::Node& root, std::string default_name) {
     Scenario scenario;
     scenario.name = std::move(default_name);
-    const Fields fields = KnownFields(root, "", kTopKeys);
-    if (auto node = Optional(fields, "name")) {
-      if (auto name = String(*node, "name")) scenario.name = *name;
-    }
-    if (auto node = Optional(fields, "time_cost")) {
-      if (auto value = Number(*node, "time_cost")) scenario.time_cost = *value;
-    }
-    if (auto node = Optional(fields, "robots_may_idle")) {
-      if (auto value = Bool(*node, "robots_may_idle")) scenario.robots_may_idle = *value;
-    }
-    if (auto node = Required(fields, "", "checkpoints")) {
-      scenario.checkpoints = Checkpoints(*node, "checkpoints");
-    }
-    if (auto node = Required(fields, "", "robots")) {
-      ForEachElement(*node, "robots", "robots", [&](const YAML::Node& element, std::string path) {
-        scenario.robots.push_back(ParseRobot(element, path));
-      });
-    }
-    if (auto node = Required(fields, "", "destinations")) {
-      ForEachElement(*node, "destinations", "destinations",
-                     [&](const YAML::Node& element, std::string path) {
-                       scenario.destinations.push_back(ParseDestination(element, path));
-                     });
-    }
+    ReadFields(KnownFields(root, "", FileKeys<Scenario>()), "", scenario);
     return scenario;
   }
 
@@ -295,22 +282,61 @@ class Parser {
     for (std::size_t i = 0; i < node.size(); ++i) on_element(node[i], Index(path, i));
   }
 
-  Robot ParseRobot(const YAML::Node& node, const std::string& path) {
-    Robot robot;
+  // Every field of `record` that the scenario file gives, as the field tables list them.
+  template <typename T>
+  void ReadFields(const Fields& fields, const std::string& path, T& record) {
+    internal::Fields<T>::Visit([&](const internal::FieldInfo& field, auto member) {
+      // The one alternative form (survival for failure_rate) gives a number.
+      if constexpr (std::is_same_v<std::remove_reference_t<decltype(record.*member)>, double>) {
+        if (!field.file_alternative.empty()) {
+          ReadRate(fields, path, record.*member);
+          return;
+        }
+      }
+      const std::optional<YAML::Node> node = field.in_file == internal::Presence::kRequired
+                                                 ? Required(fields, path, field.key)
+                                                 : Optional(fields, field.key);
+      if (node) ReadValue(*node, Child(path, field.key), record.*member);
+    });
+  }
+
+  // One reader per field type (scenario_fields.h's step 2).
+  void ReadValue(const YAML::Node& node, const std::string& path, std::string& value) {
+    if (auto read = String(node, path)) value = *read;
+  }
+  void ReadValue(const YAML::Node& node, const std::string& path, double& value) {
+    if (auto read = Number(node, path)) value = *read;
+  }
+  void ReadValue(const YAML::Node& node, const std::string& path, bool& value) {
+    if (auto read = Bool(node, path)) value = *read;
+  }
+  void ReadValue(const YAML::Node& node, const std::string& path, Eigen::Vector2d& value) {
+    if (auto read = Point(node, path)) value = *read;
+  }
+  void ReadValue(const YAML::Node& node, const std::string& path, std::vector<double>& value) {
+    value = Checkpoints(node, path);
+  }
+  template <typename T>
+  void ReadValue(const YAML::Node& node, const std::string& path, std::vector<T>& records) {
+    ForEachElement(node, path, internal::Fields<T>::kWhat,
+                   [&](const YAML::Node& element, std::string element_path) {
+                     records.push_back(ParseRecord<T>(element, element_path));
+                   });
+  }
+
+  template <typename T>
+  T ParseRecord(const YAML::Node& node, const std::string& path) {
+    T record;
     if (!node.IsMap()) {
-      ReportValue(path, node, fmt::format("must be a map with keys {}", JoinKeys(kRobotKeys)));
-      return robot;
+      ReportValue(path, node, fmt::format("must be a map with keys {}", JoinKeys(FileKeys<T>())));
+      return record;
     }
-    const Fields fields = KnownFields(node, path, kRobotKeys);
-    if (auto n = Required(fields, path, "name")) {
-      if (auto name = String(*n, Child(path, "name"))) robot.name = *name;
-    }
-    if (auto n = Required(fields, path, "start")) {
-      if (auto start = Point(*n, Child(path, "start"))) robot.start = *start;
-    }
-    if (auto n = Optional(fields, "speed")) {
-      if (auto speed = Number(*n, Child(path, "speed"))) robot.speed = *speed;
-    }
+    ReadFields(KnownFields(node, path, FileKeys<T>()), path, record);
+    return record;
+  }
+
+  // A robot's failure_rate, given as such or as survival: {probability, time}.
+  void ReadRate(const Fields& fields, const std::string& path, double& failure_rate) {
     const std::string rate_path = Child(path, "failure_rate");
     auto rate_node = Optional(fields, "failure_rate");
     auto survival_node = Optional(fields, "survival");
@@ -324,16 +350,15 @@ class Parser {
     std::optional<double> survival_rate;
     if (survival_node) survival_rate = SurvivalRate(*survival_node, Child(path, "survival"));
     if (rate_node) {
-      if (auto rate = Number(*rate_node, rate_path)) robot.failure_rate = *rate;
+      if (auto rate = Number(*rate_node, rate_path)) failure_rate = *rate;
     } else if (survival_node) {
       if (survival_rate) {
-        robot.failure_rate = *survival_rate;
+        failure_rate = *survival_rate;
       } else {
         // The survival problem has been reported; the placeholder rate is not the user's.
         unusable_.push_back(rate_path);
       }
     }
-    return robot;
   }
 
   // The survival form is not stored in the Scenario, so its value rules live here.
@@ -365,26 +390,6 @@ class Parser {
       return std::nullopt;
     }
     return rate;
-  }
-
-  Destination ParseDestination(const YAML::Node& node, const std::string& path) {
-    Destination destination;
-    if (!node.IsMap()) {
-      ReportValue(path, node,
-                  fmt::format("must be a map with keys {}", JoinKeys(kDestinationKeys)));
-      return destination;
-    }
-    const Fields fields = KnownFields(node, path, kDestinationKeys);
-    if (auto n = Required(fields, path, "name")) {
-      if (auto name = String(*n, Child(path, "name"))) destination.name = *name;
-    }
-    if (auto n = Required(fields, path, "position")) {
-      if (auto position = Point(*n, Child(path, "position"))) destination.position = *position;
-    }
-    if (auto n = Required(fields, path, "reward")) {
-      if (auto reward = Number(*n, Child(path, "reward"))) destination.reward = *reward;
-    }
-    return destination;
   }
 
   std::vector<std::string> problems_;
@@ -449,7 +454,7 @@ Scenario ParseScenarioWithDefaultName(std::string_view yaml_text, std::string_vi
   const YAML::Node root = LoadYaml(yaml_text, source);
   if (!root.IsMap()) {
     throw ScenarioError({fmt::format("{}: the top level must be a map with keys {}, got {}",
-                                     source, JoinKeys(kTopKeys),
+                                     source, JoinKeys(FileKeys<Scenario>()),
                                      root.IsNull() ? std::string("an empty document")
                                                    : Describe(root))});
   }

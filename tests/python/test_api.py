@@ -72,6 +72,50 @@ def test_scenario_fields_dict_and_pickle_round_trip():
     assert s.num_checkpoints == 2
 
 
+def _perturbed(value):
+    """Every leaf moved away from where it was, staying valid (as scenario_fields_test.cc)."""
+    if isinstance(value, bool):
+        return not value
+    if isinstance(value, float):
+        return value * 1.25 + (0.125 if value == 0 else 0.0)
+    if isinstance(value, str):
+        return value + "x"
+    if isinstance(value, dict):
+        return {k: _perturbed(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_perturbed(v) for v in value]
+    raise TypeError(f"a scenario field of type {type(value).__name__}: teach this test its type")
+
+
+def _assert_attributes_match(obj, mapping):
+    for key, value in mapping.items():
+        attr = getattr(obj, key)
+        if isinstance(value, list) and value and isinstance(value[0], dict):
+            assert len(attr) == len(value)
+            for element, element_dict in zip(attr, value):
+                _assert_attributes_match(element, element_dict)
+        elif isinstance(value, list):
+            assert list(np.asarray(attr).tolist()) == value, key
+        else:
+            assert attr == value, key
+
+
+def test_every_scenario_field_round_trips_through_dict_yaml_and_pickle():
+    # to_dict walks the C++ field tables (src/model/scenario_fields.h), so a field added there
+    # is changed and checked here without editing this test.
+    base = hedge.load_scenario(SCENARIOS / "thesis_exp1.yaml").to_dict()
+    data = _perturbed(base)
+    s = hedge.Scenario.from_dict(data)  # through the YAML loader
+    assert s.to_dict() == data
+    _assert_attributes_match(s, data)
+    assert pickle.loads(pickle.dumps(s)).to_dict() == data
+    assert pickle.loads(pickle.dumps(s.robots[0])).name == data["robots"][0]["name"]
+    # At least the keys of the file schema (README "Scenario files").
+    assert {"name", "time_cost", "checkpoints", "robots", "destinations",
+            "robots_may_idle"} <= set(data)
+    assert {"name", "start", "failure_rate", "speed"} <= set(data["robots"][0])
+
+
 def test_plan_and_policy_pickle():
     plan = hedge.plan(SCENARIOS / "early_finish.yaml")
     copy = pickle.loads(pickle.dumps(plan))
