@@ -291,7 +291,7 @@ TEST_CASE("TowardPolicy on thesis experiment 2: toward d2 is close to the plan, 
   CHECK(toward_value[1] < optimum - 1e-6);
   CHECK(toward_value[1] > toward_value[0]);
   CHECK(toward_value[1] > optimum - 0.1 * std::abs(optimum));
-  // Free to switch at the checkpoint, toward d2 beats committing to d2 (0.181 in the README).
+  // Free to switch at the checkpoint, toward d2 beats committing to d2 (0.181 in docs/cli.md).
   CHECK(toward_value[1] > ValueOf(s, hedge::CommittedPolicy(s, r1, 1)) + 0.1);
 }
 

@@ -211,7 +211,7 @@ TEST_CASE("Resource limits: a tree with millions of leaves is refused or planned
   CHECK(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() < 10.0);
 }
 
-// The one validation shape (README, "Library"): bool IsValid(..., std::string* why), every
+// The one validation shape (docs/library.md): bool IsValid(..., std::string* why), every
 // problem in *why one per line, and why may be null.
 TEST_CASE("IsValid: a sweep spec reports every problem, one per line") {
   const hedge::Scenario s = ParseScenario(kValid);

@@ -17,7 +17,7 @@
 
 namespace hedge::cli {
 
-// Exit statuses (README "Command line").
+// Exit statuses (docs/cli.md).
 constexpr int kExitOk = 0;
 constexpr int kExitInvalidScenario = 1;
 constexpr int kExitUsage = 2;

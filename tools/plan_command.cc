@@ -175,7 +175,7 @@ std::string CsvField(std::string_view text) {
   return quoted + "\"";
 }
 
-// One row per leg a robot drives (README "CSV of the legs"): from where it is at a node's
+// One row per leg a robot drives (docs/cli.md, "--csv"): from where it is at a node's
 // checkpoint to its waypoint (kind waypoint), to the destination it is sent to finish at
 // (finish), or, once its route is fixed, to its destination (route).
 std::string LegsCsv(const Plan& plan) {

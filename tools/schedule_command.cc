@@ -1,5 +1,5 @@
 // hedge schedule: choose when to communicate, the best checkpoint times for a scenario
-// (README "When to communicate").
+// (docs/cli.md, "When to communicate").
 #include <cmath>
 #include <iostream>
 #include <memory>
@@ -45,7 +45,7 @@ std::string Times(const std::vector<double>& times) {
   return "[" + text + "]";
 }
 
-// Bad values are exit 1 naming the value (README); CLI11 only checks the syntax.
+// Bad values are exit 1 naming the value (docs/cli.md); CLI11 only checks the syntax.
 void CheckValues(const ScheduleArguments& args) {
   if (!args.max_given && args.checkpoints < 1) {
     throw std::invalid_argument(fmt::format("--checkpoints {}: must be >= 1", args.checkpoints));

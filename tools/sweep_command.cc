@@ -89,7 +89,7 @@ nlohmann::json Point(const Eigen::Vector2d& p) {
   return {p.x(), p.y()};
 }
 
-// The sweep as one JSON document (README "hedge sweep --json").
+// The sweep as one JSON document (docs/figures.md, "hedge sweep --json").
 nlohmann::json SweepJson(const SweepResult& sweep) {
   const Scenario& s = sweep.scenario;
   const SweepSpec& spec = sweep.spec;

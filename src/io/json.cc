@@ -1,4 +1,4 @@
-// JSON output of plans (README "JSON output"); the reader is src/io/plan_reader.cc.
+// JSON output of plans (docs/file-formats.md, "JSON output"); the reader is src/io/plan_reader.cc.
 #include "hedge/io/json.h"
 
 namespace hedge {
@@ -6,7 +6,7 @@ namespace {
 
 nlohmann::json Point(const Eigen::Vector2d& p) { return nlohmann::json::array({p.x(), p.y()}); }
 
-// The scenario in the scenario file's schema (README "Scenario files"), failure rates rather
+// The scenario in the scenario file's schema (docs/file-formats.md, "Scenario files"), failure rates rather
 // than survival, every number at full precision: what ReadPlanJson re-plans nothing from.
 nlohmann::json InputJson(const Scenario& scenario) {
   nlohmann::json robots = nlohmann::json::array();

@@ -1,4 +1,4 @@
-// Reading a saved plan back (README "JSON output", "Reusing a plan"): the scenario from
+// Reading a saved plan back (docs/file-formats.md, "JSON output", "Reusing a plan"): the scenario from
 // "input", the tree rebuilt from its finish orders, the policy from its waypoints, and the
 // exact expected reward recomputed and compared with the file's. Nothing is re-planned.
 #include <algorithm>
@@ -233,7 +233,7 @@ Policy ReadPolicy(const Scenario& scenario, const BeliefTree& tree, const Json& 
       if (!Contains(node.alive, i)) continue;
       const std::string& name = scenario.robots[i].name;
       const Eigen::Vector2d waypoint = Point(Member(waypoints, path, name), Child(path, name));
-      // README: a finisher's waypoint is its destination's position.
+      // docs/file-formats.md: a finisher's waypoint is its destination's position.
       if (const int d = tree.FinishDestination(id, i); d >= 0) {
         const Eigen::Vector2d& position = scenario.destinations[d].position;
         if ((waypoint - position).norm() > ReachTolerance(waypoint, position)) {

@@ -1,4 +1,4 @@
-// The scenario file's YAML schema (README "Scenario files") mapped one-to-one onto Scenario, with
+// The scenario file's YAML schema (docs/file-formats.md, "Scenario files") mapped one-to-one onto Scenario, with
 // every structural problem named; the value rules themselves are in src/model/scenario.cc.
 #include "hedge/io/scenario_file.h"
 

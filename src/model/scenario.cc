@@ -25,10 +25,10 @@ namespace {
 // Robot and destination sets are bit masks (belief_tree.h).
 constexpr int kMaxRobots = 32;
 constexpr int kMaxDestinations = 64;
-// Magnitude bounds that keep every derived quantity finite and meaningful (README
-// "Robustness"): with |coordinates|, |rewards|, checkpoint times, time cost and speeds at most
-// 1e12 and speeds at least 1e-12, arrival times stay below 3e24 and time costs below 3e36, far
-// from overflow, while real missions (coordinates of 1e6 and more) stay valid.
+// Magnitude bounds that keep every derived quantity finite and meaningful (docs/robustness.md):
+// with |coordinates|, |rewards|, checkpoint times, time cost and speeds at most 1e12 and speeds
+// at least 1e-12, arrival times stay below 3e24 and time costs below 3e36, far from overflow,
+// while real missions (coordinates of 1e6 and more) stay valid.
 constexpr double kMaxMagnitude = 1e12;
 constexpr double kMinSpeed = 1e-12;
 

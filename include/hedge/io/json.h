@@ -1,4 +1,4 @@
-// JSON plans (README "JSON output"): written for other programs to read, and read back so that a
+// JSON plans (docs/file-formats.md, "JSON output"): written for other programs to read, and read back so that a
 // saved plan can be simulated or drawn without planning again.
 #pragma once
 

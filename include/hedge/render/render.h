@@ -1,5 +1,5 @@
 // Figures of plans, sweeps and Monte Carlo convergence, drawn with Cairo: one drawing code gives
-// SVG, PNG and PDF (README "Figures").
+// SVG, PNG and PDF (docs/figures.md).
 #pragma once
 
 #include <cstdint>
