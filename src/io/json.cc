@@ -1,4 +1,4 @@
-// JSON output of plans (README "JSON output"); the reader is src/io/plan_reader.cc.
+// JSON output of plans (docs/file-formats.md, "JSON output"); the reader is src/io/plan_reader.cc.
 #include "hedge/io/json.h"
 
 #include <string>
@@ -11,9 +11,9 @@ namespace {
 
 nlohmann::json Point(const Eigen::Vector2d& p) { return nlohmann::json::array({p.x(), p.y()}); }
 
-// The scenario in the scenario file's schema (README "Scenario files"), failure rates rather
-// than survival, every number at full precision: what ReadPlanJson re-plans nothing from. Its
-// fields are those of src/model/scenario_fields.h (nlohmann::json sorts the keys).
+// The scenario in the scenario file's schema (docs/file-formats.md, "Scenario files"), failure
+// rates rather than survival, every number at full precision: what ReadPlanJson re-plans nothing
+// from. Its fields are those of src/model/scenario_fields.h (nlohmann::json sorts the keys).
 template <typename T>
 nlohmann::json RecordJson(const T& record);
 nlohmann::json ValueJson(const std::string& value) { return value; }
