@@ -175,7 +175,7 @@ TEST_CASE("a plan file from before an optional field existed reads with its defa
 
 TEST_CASE("the scenario file's valid keys are the tables' keys, with survival beside "
           "failure_rate") {
-  // Independent of the tables: the README's schema, in the order the messages list it.
+  // Independent of the tables: docs/file-formats.md's schema, in the order the messages list it.
   CHECK(hedge::test::OnlyProblemOf(hedge::test::Edit(hedge::test::ScenarioYaml(Base()),
                                                      "{name: \"fields\"", "{nme: \"fields\""),
                                    "f") ==

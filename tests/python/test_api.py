@@ -110,7 +110,7 @@ def test_every_scenario_field_round_trips_through_dict_yaml_and_pickle():
     _assert_attributes_match(s, data)
     assert pickle.loads(pickle.dumps(s)).to_dict() == data
     assert pickle.loads(pickle.dumps(s.robots[0])).name == data["robots"][0]["name"]
-    # At least the keys of the file schema (README "Scenario files").
+    # At least the keys of the file schema (docs/file-formats.md, "Scenario files").
     assert {"name", "time_cost", "checkpoints", "robots", "destinations",
             "robots_may_idle"} <= set(data)
     assert {"name", "start", "failure_rate", "speed"} <= set(data["robots"][0])
