@@ -512,26 +512,47 @@ Scenario LoadScenarioFile(const std::string& path) {
                                       std::filesystem::path(path).stem().string());
 }
 
+namespace {
+
+// Values as YAML flow text: names as JSON strings (a JSON string is a YAML double-quoted
+// scalar), numbers in their shortest exact form, so that the reader gets the same doubles.
+std::string YamlValue(const std::string& value) { return nlohmann::json(value).dump(); }
+std::string YamlValue(double value) { return fmt::format("{}", value); }
+std::string YamlValue(bool value) { return value ? "true" : "false"; }
+std::string YamlValue(const Eigen::Vector2d& value) {
+  return fmt::format("[{}, {}]", value.x(), value.y());
+}
+std::string YamlValue(const std::vector<double>& values) {
+  std::string out = "[";
+  for (std::size_t i = 0; i < values.size(); ++i) out += (i > 0 ? ", " : "") + YamlValue(values[i]);
+  return out + "]";
+}
+// A robot or destination on one line: {name: "r1", start: [0, 10], ...}.
+template <typename T>
+std::string YamlRecord(const T& record) {
+  std::string out;
+  internal::Fields<T>::Visit([&](const internal::FieldInfo& field, auto member) {
+    out += fmt::format("{}{}: {}", out.empty() ? "{" : ", ", field.key, YamlValue(record.*member));
+  });
+  return out + "}";
+}
+// The lists of records as block sequences, one record a line.
+template <typename T>
+std::string YamlValue(const std::vector<T>& records) {
+  std::string out;
+  for (const T& record : records) out += "\n  - " + YamlRecord(record);
+  return out;
+}
+
+}  // namespace
+
 std::string ScenarioToYaml(const Scenario& scenario) {
-  // Names as JSON strings (a JSON string is a YAML double-quoted scalar), numbers in their
-  // shortest exact form, so that the loader reads back the same doubles.
-  const auto quoted = [](const std::string& text) { return nlohmann::json(text).dump(); };
-  const auto point = [](const Eigen::Vector2d& p) { return fmt::format("[{}, {}]", p.x(), p.y()); };
-  std::string out = fmt::format("name: {}\ntime_cost: {}\ncheckpoints: [", quoted(scenario.name),
-                                scenario.time_cost);
-  for (std::size_t j = 0; j < scenario.checkpoints.size(); ++j) {
-    out += fmt::format("{}{}", j > 0 ? ", " : "", scenario.checkpoints[j]);
-  }
-  out += fmt::format("]\nrobots_may_idle: {}\nrobots:\n", scenario.robots_may_idle);
-  for (const Robot& robot : scenario.robots) {
-    out += fmt::format("  - {{name: {}, start: {}, speed: {}, failure_rate: {}}}\n",
-                       quoted(robot.name), point(robot.start), robot.speed, robot.failure_rate);
-  }
-  out += "destinations:\n";
-  for (const Destination& destination : scenario.destinations) {
-    out += fmt::format("  - {{name: {}, position: {}, reward: {}}}\n", quoted(destination.name),
-                       point(destination.position), destination.reward);
-  }
+  // The fields of src/model/scenario_fields.h, in its order.
+  std::string out;
+  internal::Fields<Scenario>::Visit([&](const internal::FieldInfo& field, auto member) {
+    const std::string value = YamlValue(scenario.*member);
+    out += fmt::format("{}:{}{}\n", field.key, value.starts_with('\n') ? "" : " ", value);
+  });
   return out;
 }
 
