@@ -174,6 +174,11 @@ print(f"{path}: {checked} nodes")
 PY
 done
 
+# --method approximate without --plan (issue 19 item 3): the approximate orders, said on stderr.
+expect 0 '"method": "approximate"' -- "$HEDGE" next "$SCENARIOS/four_robots.yaml" --method approximate --json
+expect 0 "^hedge next: method approximate: as requested" -- "$HEDGE" next "$SCENARIOS/four_robots.yaml" --method approximate
+expect 2 "greedy not in" -- "$HEDGE" next "$SCENARIOS/four_robots.yaml" --method greedy
+
 if [ "$failures" -ne 0 ]; then
   echo "$failures failure(s)"
   exit 1

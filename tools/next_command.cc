@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_common.h"
+#include "hedge/approximate.h"
 #include "hedge/exact_policy.h"
 #include "hedge/io/json.h"
 #include "hedge/io/names.h"
@@ -29,6 +30,7 @@ namespace {
 
 struct NextArguments {
   std::string file;
+  std::string method = "auto";
   std::string plan_file;
   int at = 0;
   std::vector<std::string> alive;
@@ -166,8 +168,15 @@ MissionState StateFromArguments(const Scenario& s, const NextArguments& args,
 }
 
 // THE place where the remaining mission is decided without a saved plan: the orders of
-// `remaining` (in its own indices) by the method asked for. Today the exact planner.
+// `remaining` (in its own indices) by the method asked for (auto: ChooseMethod, with its
+// reason on stderr).
 Orders DecideRemaining(const RemainingMission& remaining, const NextArguments& args) {
+  const MethodChoice choice =
+      ChooseMethod(remaining.scenario, ParsePlanMethod(args.method), args.options);
+  fmt::print(stderr, "hedge next: method {}\n", choice.reason);
+  if (choice.method == PlanMethod::kApproximate) {
+    return ApproximatePolicy(remaining.scenario).Next(InitialState(remaining.scenario));
+  }
   return PlanRootOrders(remaining.scenario, args.options);
 }
 
@@ -293,6 +302,11 @@ Command AddNextCommand(CLI::App& app) {
                    "ROBOT=X,Y: where an alive robot is (repeatable; default: the plan's, or the "
                    "start at --at 0)");
   next->add_flag("--json", args->json, "print the orders as JSON");
+  next->add_option("--method", args->method,
+                   "without --plan: exact, approximate or auto (exact when the remaining "
+                   "mission's tree and time estimate fit)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"exact", "approximate", "auto"}));
   next->add_option("--remaining-scenario", args->remaining_scenario,
                    "also write the remaining mission as a scenario file (hedge plan reads it)");
   next->add_option("--position-tolerance", args->position_tolerance,
