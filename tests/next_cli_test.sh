@@ -175,9 +175,14 @@ PY
 done
 
 # --method approximate without --plan (issue 19 item 3): the approximate orders, said on stderr.
-expect 0 '"method": "approximate"' -- "$HEDGE" next "$SCENARIOS/four_robots.yaml" --method approximate --json
-expect 0 "^hedge next: method approximate: as requested" -- "$HEDGE" next "$SCENARIOS/four_robots.yaml" --method approximate
-expect 2 "greedy not in" -- "$HEDGE" next "$SCENARIOS/four_robots.yaml" --method greedy
+"$HEDGE" next "$SCENARIOS/four_robots.yaml" --method approximate --json >"$tmp/out" 2>"$tmp/err"
+if [ $? -ne 0 ] || ! grep -q '"method": "approximate"' "$tmp/out" ||
+   ! grep -q '^hedge next: method approximate: as requested' "$tmp/err"; then
+  fail "next --method approximate: $(head -c 300 "$tmp/err")"
+else
+  echo "ok: next --method approximate"
+fi
+expect_error 2 "greedy not in" -- "$HEDGE" next "$SCENARIOS/four_robots.yaml" --method greedy
 
 if [ "$failures" -ne 0 ]; then
   echo "$failures failure(s)"
