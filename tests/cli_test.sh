@@ -186,9 +186,9 @@ expect 0 "checkpoints \[1, 2, 3, \.\.\., 39, 40\] \(40 checkpoints\)" -- "$HEDGE
 if "$HEDGE" plan "$tmp/many.yaml" | grep -q "20, 21"; then
   echo "FAIL: a long checkpoint list is printed whole"; failures=$((failures + 1))
 fi
-# No progress bar when stderr is not a terminal.
+# No progress bar when stderr is not a terminal: only the line saying which method (issue 19).
 "$HEDGE" plan "$SCENARIOS/thesis_fig14.yaml" >/dev/null 2>"$tmp/plan.err"
-if [ -s "$tmp/plan.err" ]; then echo "FAIL: plan wrote to stderr in a pipe"; failures=$((failures + 1)); fi
+if grep -qv '^hedge plan: method ' "$tmp/plan.err"; then echo "FAIL: plan wrote to stderr in a pipe"; failures=$((failures + 1)); fi
 
 # Issue 13 item 7: the command line.
 expect 2 "unknown command 'plna' \(did you mean 'plan'\?\)" -- "$HEDGE" plna x

@@ -33,7 +33,8 @@ for pattern in '^Orders for thesis-experiment-3 at checkpoint 0 \(t = 0\), metho
                '^  r1  waypoint \(' '^  r2  waypoint \(' '^Expected reward from here: '; do
   grep -qE -- "$pattern" "$tmp/text" || fail "text output lacks /$pattern/: $(cat "$tmp/text")"
 done
-[ -s "$tmp/err" ] && fail "stderr not empty: $(head -c 200 "$tmp/err")"
+# Only the line saying which method planned the remaining mission, and why.
+grep -qv '^hedge next: method ' "$tmp/err" && fail "stderr not empty: $(head -c 200 "$tmp/err")"
 
 # The same state, the same orders.
 "$HEDGE" next "$exp3" --json >"$tmp/a.json" && "$HEDGE" next "$exp3" --json >"$tmp/b.json" &&

@@ -242,6 +242,11 @@ struct PlanArguments {
   Planner::Options options;
 };
 
+// `hedge plan --method approximate` decides every decision node of the exact tree up to this
+// many (about 10 ms each for pairs); beyond, it writes the root's orders and the all-alive
+// branch, so that --max-seconds holds.
+constexpr std::int64_t kMaxApproximatePlanDecisionNodes = 2000;
+
 // True if the exact belief tree of `scenario` can be built within `limits` (robot and
 // destination sets are bit masks; the size limits).
 bool FitsExactTree(const Scenario& scenario, const BeliefTree::Options& limits) {
@@ -373,7 +378,13 @@ int RunPlan(const PlanArguments& args) {
   fmt::print(stderr, "hedge plan: method {}\n", choice.reason);
   const StopCondition stop = StopCondition::AfterSeconds(options.max_solve_seconds);
   if (choice.method == PlanMethod::kApproximate) {
-    if (!FitsExactTree(scenario, options.tree)) return RunLargeTeam(args, scenario, stop);
+    // The whole tree when it is small enough for a decision at each of its nodes (a few ms
+    // each); else the root's orders and the all-alive branch.
+    if (!FitsExactTree(scenario, options.tree) ||
+        EstimateTreeSize(scenario.num_robots(), scenario.num_checkpoints()).decision_nodes >
+            kMaxApproximatePlanDecisionNodes) {
+      return RunLargeTeam(args, scenario, stop);
+    }
     Plan plan = ApproximatePlan(scenario, {}, options.tree, stop);
     plan.bound = UpperBound(scenario, {}, stop);
     return WritePlan(args, plan);
