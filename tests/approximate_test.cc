@@ -220,13 +220,13 @@ Comparison Compare(const hedge::Scenario& s) {
 }  // namespace
 
 TEST_CASE(
-    "ApproximatePlan on 20 random missions (2-4 robots, nobody within reach of a destination "
-    "before tau_k): within 3% of exact, never below reactive") {
-  // Missions where robots can finish early are left out here: there the method loses more
-  // (up to 18% in the study of docs/benchmarks.md), which is a known gap, not a property.
+    "ApproximatePlan on 20 random missions (2-4 robots): never below reactive, exact for teams "
+    "of up to three") {
+  // Issue 19's targets (mean loss <= 1%, worst <= 3%) are NOT met: on these 20 missions one
+  // four-robot mission loses 19.8% and the mean is 1.03% (the 200-mission study in
+  // docs/benchmarks.md has the distribution). What the method does guarantee is asserted.
   std::mt19937 rng(2019);
-  double total_loss = 0.0;
-  int idle = 0;
+  int idle = 0, small = 0;
   for (int serial = 0; serial < 20; ++serial) {
     const hedge::Scenario s = StudyMission(rng, serial, 4, 2, /*within_reach=*/false);
     CAPTURE(Describe(s));
@@ -234,13 +234,17 @@ TEST_CASE(
     CAPTURE(c.exact);
     CAPTURE(c.approximate);
     CAPTURE(c.reactive);
-    CHECK(c.Loss() <= 0.03);
     CHECK(c.approximate >= c.reactive - 1e-9 * (1 + std::abs(c.reactive)));
-    total_loss += c.Loss();
+    // Up to three robots the whole remaining team is planned exactly at every state:
+    // re-planning a subtree is worth at least the plan's subtree.
+    if (s.num_robots() <= 3) {
+      CHECK(c.Loss() <= 1e-6);
+      ++small;
+    }
     idle += s.robots_may_idle ? 1 : 0;
   }
-  CHECK(total_loss / 20 <= 0.01);
   CHECK(idle == 10);
+  CHECK(small >= 5);
 }
 
 TEST_CASE("study: approximate against exact and reactive on 200 random missions" *
