@@ -60,6 +60,7 @@ if(HEDGE_BUILD_TESTS)
               HEDGE_PYTHON_INSTALL_DIR=$<$<BOOL:${HEDGE_INSTALL}>:${HEDGE_PYTHON_INSTALL_DIR}>
               ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider
               ${PROJECT_SOURCE_DIR}/tests/python/test_${name}.py)
+    set_tests_properties(python_${name}_test PROPERTIES LABELS python)
   endforeach()
   set_tests_properties(python_dask_test PROPERTIES TIMEOUT 120)
 endif()

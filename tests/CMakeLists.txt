@@ -71,3 +71,35 @@ endif()
 add_test(NAME schedule_cli_test
   COMMAND ${CMAKE_COMMAND} -E env HEDGE=$<TARGET_FILE:hedge_cli> SCENARIOS=${PROJECT_SOURCE_DIR}/scenarios
           bash ${CMAKE_CURRENT_SOURCE_DIR}/schedule_cli_test.sh)
+
+# Labels, one kind per test, so that runs select by kind (`ctest -L unit`, .ci/run):
+#   unit     one module against independent reasons, a second or less: the fast edit loop
+#   oracle   against an independent reference that takes many plans (the thesis' numbers, stored
+#            values, brute-force and multi-start searches, Monte Carlo, schedule scans, every
+#            figure of every scenario read back as a reader's tools would)
+#   cli      the CLI (and the installed package) driven as a user drives it
+#   python   the Python package (python/CMakeLists.txt)
+#   browser  figures checked in a browser (none yet)
+#   study    measurements that report to a file rather than assert (none in ctest today)
+# A second label, long, marks tests that run for minutes under the sanitizers; .ci/run's
+# sanitizer pass leaves them out. A new test must be given a kind here (configure fails).
+set_tests_properties(scenario_test belief_tree_test assignment_test evaluate_test leaf_rules_test
+  planner_internals_test json_test enum_names_test stop_condition_test validation_test
+  degenerate_test scenario_fields_test baselines_test PROPERTIES LABELS unit)
+set_tests_properties(plan_values_test thesis_test planner_test simulate_test render_test
+  PROPERTIES LABELS oracle)
+set_tests_properties(brute_force_test multi_robot_search_test schedule_test
+  PROPERTIES LABELS "oracle;long")
+set_tests_properties(cli_test figure_cli_test robustness_cli_test schedule_cli_test
+  PROPERTIES LABELS cli)
+if(TEST consumer_test)
+  set_tests_properties(consumer_test PROPERTIES LABELS cli)
+endif()
+get_property(hedge_all_tests DIRECTORY PROPERTY TESTS)
+foreach(name IN LISTS hedge_all_tests)
+  get_test_property(${name} LABELS labels)
+  if(NOT labels)
+    message(FATAL_ERROR "tests/CMakeLists.txt: test ${name} has no label: give it one of unit, "
+                        "oracle, cli, python, browser, study (see the table above)")
+  endif()
+endforeach()

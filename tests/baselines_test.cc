@@ -341,15 +341,6 @@ hedge::Scenario IdlingLine(bool may_idle) {
   return s;
 }
 
-// Issue 13's case: thesis experiment 1 with speeds 10 (r1) and 0.1 (r2).
-hedge::Scenario FastAndSlow(bool may_idle) {
-  hedge::Scenario s = LoadShipped("thesis_exp1.yaml");
-  s.robots[0].speed = 10.0;
-  s.robots[1].speed = 0.1;
-  s.robots_may_idle = may_idle;
-  return s;
-}
-
 // The destinations robot i completes with a positive chance, sorted, each once.
 std::vector<int> Completed(const hedge::Evaluation& evaluation, int i) {
   std::vector<int> completed;
@@ -387,7 +378,7 @@ TEST_CASE("FixedPolicy with robots_may_idle: the initial assignment may leave a 
   SUBCASE("speeds 10 and 0.1: the slow robot idles rather than earn 15 - 100 at d2") {
     // r1 reaches d2 at sqrt(200) / 10 = sqrt(2) and reports at tau_1 = 5 if alive (1/2); r2
     // idles, also as the lone survivor (d2 from its start at t = 5 pays 15 - 105).
-    const hedge::Scenario idle_scenario = FastAndSlow(true);
+    const hedge::Scenario idle_scenario = hedge::test::FastAndSlowThesisExp1(true);
     const hedge::PolicyTree idle = hedge::FixedPolicy(idle_scenario);
     const hedge::Evaluation with = hedge::Evaluate(idle_scenario, idle.tree, idle.policy);
     CHECK(with.expected_reward == doctest::Approx(0.5 * (15 - std::sqrt(2.0))).epsilon(1e-12));
@@ -396,7 +387,7 @@ TEST_CASE("FixedPolicy with robots_may_idle: the initial assignment may leave a 
     // beat the swap; r1 finishes at sqrt(2) and counts if alive at tau_1 (1/2); r2 alive at
     // tau_1 (1/2) drives on to d2 (or, alone, chooses it again), arriving at t = 100 after the
     // last checkpoint: counted whatever happens later.
-    const hedge::Scenario strict_scenario = FastAndSlow(false);
+    const hedge::Scenario strict_scenario = hedge::test::FastAndSlowThesisExp1(false);
     const hedge::PolicyTree strict = hedge::FixedPolicy(strict_scenario);
     const hedge::Evaluation without =
         hedge::Evaluate(strict_scenario, strict.tree, strict.policy);

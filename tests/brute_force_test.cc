@@ -155,51 +155,8 @@ class RobotChain {
   std::vector<double> radius_;
 };
 
-// Maximises f by a coordinate pattern search with per-coordinate adaptive steps (doubling on
-// success, halving on failure) and a Hooke-Jeeves pattern move after every sweep; the even
-// coordinates (s_j) are clamped to [0, 1]. Stops when every step is below min_step.
-template <typename F>
-double PatternSearch(const F& f, std::vector<double>& q, std::vector<double> step,
-                     double min_step, int max_sweeps = 200000) {
-  auto clamp_q = [](std::vector<double>& v) {
-    for (std::size_t c = 0; c < v.size(); c += 2) v[c] = std::clamp(v[c], 0.0, 1.0);
-  };
-  clamp_q(q);
-  double fq = f(q);
-  const std::size_t n = q.size();
-  for (int sweep = 0; sweep < max_sweeps; ++sweep) {
-    if (*std::max_element(step.begin(), step.end()) < min_step) break;
-    const std::vector<double> before = q;
-    const double f_before = fq;
-    for (std::size_t c = 0; c < n; ++c) {
-      bool moved = false;
-      for (double sign : {1.0, -1.0}) {
-        std::vector<double> y = q;
-        y[c] += sign * step[c];
-        clamp_q(y);
-        const double fy = f(y);
-        if (fy > fq) {
-          q = std::move(y);
-          fq = fy;
-          moved = true;
-          break;
-        }
-      }
-      step[c] = moved ? std::min(step[c] * 2.0, 1.0) : step[c] * 0.5;
-    }
-    if (fq > f_before) {
-      std::vector<double> y(n);
-      for (std::size_t c = 0; c < n; ++c) y[c] = 2.0 * q[c] - before[c];
-      clamp_q(y);
-      const double fy = f(y);
-      if (fy > fq) {
-        q = std::move(y);
-        fq = fy;
-      }
-    }
-  }
-  return fq;
-}
+// Pattern search over (s_j, theta_j) pairs: tests/test_support.h.
+using hedge::test::PatternSearch;
 
 // k = 1: dense polar grid over the reach disc (boundary included), then pattern search from the
 // best grid local maxima.

@@ -14,6 +14,7 @@
 #include "hedge/planner.h"
 #include "hedge/policy.h"
 #include "hedge/simulate.h"
+#include "test_support.h"
 
 namespace {
 
@@ -236,31 +237,20 @@ TEST_CASE("Evaluate: a policy that does not fit its tree is an error naming the 
   throws_naming(tree, routes, "= 5");
 }
 
-namespace {
-
-// Issue 13's case: a fast and a very slow robot, two destinations 10 away paying 15, nobody
-// fails. One-to-one, the slow robot must take a task it reaches at t = 100 (15 - 100 = -85).
-hedge::Scenario FastAndSlow(bool may_idle, std::vector<double> checkpoints) {
-  hedge::Scenario s;
-  s.checkpoints = std::move(checkpoints);
-  s.robots = {{"fast", {0, 0}, 10.0, 0.0}, {"slow", {0, 0}, 0.1, 0.0}};
-  s.destinations = {{"east", {10, 0}, 15.0}, {"west", {-10, 0}, 15.0}};
-  s.robots_may_idle = may_idle;
-  return s;
-}
-
-}  // namespace
+// Issue 13's case (tests/test_support.h): one-to-one, the slow robot must take a task it
+// reaches at t = 100.
+using hedge::test::FastAndSlowPair;
 
 TEST_CASE("robots_may_idle: the slow robot stays put instead of earning -85") {
   for (const std::vector<double>& checkpoints : {std::vector<double>{}, std::vector<double>{0.5}, std::vector<double>{0.5, 3.0}}) {
     CAPTURE(checkpoints.size());
     // Fast: 10 away at speed 10, t = 1, psi = 14. Slow: t = 100, psi = -85.
-    const hedge::Plan forced = hedge::Planner().Solve(FastAndSlow(false, checkpoints));
+    const hedge::Plan forced = hedge::Planner().Solve(FastAndSlowPair(false, checkpoints));
     CHECK(forced.evaluation.expected_reward == doctest::Approx(14.0 - 85.0).epsilon(1e-9));
-    const hedge::Plan idle = hedge::Planner().Solve(FastAndSlow(true, checkpoints));
+    const hedge::Plan idle = hedge::Planner().Solve(FastAndSlowPair(true, checkpoints));
     CHECK(idle.evaluation.expected_reward == doctest::Approx(14.0).epsilon(1e-9));
     // The baselines follow the same rule at their leaves.
-    const hedge::Scenario s = FastAndSlow(true, checkpoints);
+    const hedge::Scenario s = FastAndSlowPair(true, checkpoints);
     const hedge::PolicyTree reactive = hedge::ReactivePolicy(s);
     CHECK(hedge::Evaluate(s, reactive.tree, reactive.policy).expected_reward == doctest::Approx(14.0).epsilon(1e-9));
   }

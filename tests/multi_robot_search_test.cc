@@ -267,57 +267,24 @@ class Model {
   int num_params_ = 0;
 };
 
-// Coordinate pattern search over the polar parameters of every state node, with
-// per-coordinate adaptive steps (doubling on success, halving on failure) and a Hooke-Jeeves
-// pattern move after each sweep. The s parameters are clamped to [0, 1]. Stops when every step
-// is below min_step (or after max_sweeps). Returns the expected reward at q.
+// The pattern search of tests/test_support.h over the polar parameters of every state node,
+// swept node by node on the node's subtree value (cheaper than the whole expected reward).
+// Returns the expected reward at q.
 double PatternSearch(const Model& model, std::vector<double>& q, double initial_step, double min_step,
                      int max_sweeps) {
-  const int np = model.num_params();
-  auto clamp_q = [np](std::vector<double>& v) {
-    for (int c = 0; c < np; c += 2) v[c] = std::clamp(v[c], 0.0, 1.0);
-  };
-  clamp_q(q);
-  std::vector<double> step(np, initial_step);
-  double e = model.Expected(model.Polar(q));
-  for (int sweep = 0; sweep < max_sweeps; ++sweep) {
-    if (*std::max_element(step.begin(), step.end()) < min_step) break;
-    const std::vector<double> before = q;
-    for (int id = 0; id < model.num_states(); ++id) {
-      const StateNode& node = model.state(id);
-      const Positions pos = model.PositionsAt(id, model.Polar(q));
-      double v = model.Subtree(id, pos, model.Polar(q));
-      const int first = node.offset;
-      const int last = node.offset + 2 * static_cast<int>(node.robots.size());
-      for (int c = first; c < last; ++c) {
-        bool moved = false;
-        for (double sign : {1.0, -1.0}) {
-          const double old = q[c];
-          q[c] += sign * step[c];
-          if (c % 2 == 0) q[c] = std::clamp(q[c], 0.0, 1.0);
-          if (q[c] == old) continue;
-          const double vy = model.Subtree(id, pos, model.Polar(q));
-          if (vy > v) {
-            v = vy;
-            moved = true;
-            break;
-          }
-          q[c] = old;
-        }
-        step[c] = moved ? std::min(step[c] * 2.0, 1.0) : step[c] * 0.5;
-      }
-    }
-    e = model.Expected(model.Polar(q));
-    std::vector<double> y(np);
-    for (int c = 0; c < np; ++c) y[c] = 2.0 * q[c] - before[c];
-    clamp_q(y);
-    const double ey = model.Expected(model.Polar(y));
-    if (ey > e) {
-      q = std::move(y);
-      e = ey;
-    }
+  std::vector<std::pair<int, int>> blocks;
+  for (int id = 0; id < model.num_states(); ++id) {
+    const StateNode& node = model.state(id);
+    blocks.push_back({node.offset, node.offset + 2 * static_cast<int>(node.robots.size())});
   }
-  return e;
+  const auto total = [&model](const std::vector<double>& x) { return model.Expected(model.Polar(x)); };
+  const auto subtree = [&model](int id, const std::vector<double>& at) {
+    return [&model, id, pos = model.PositionsAt(id, model.Polar(at))](const std::vector<double>& x) {
+      return model.Subtree(id, pos, model.Polar(x));
+    };
+  };
+  return hedge::test::PatternSearch(q, std::vector<double>(model.num_params(), initial_step), min_step,
+                                    max_sweeps, blocks, total, subtree);
 }
 
 // All maps robot -> destination used as straight-line starts: injective when n <= m, onto
@@ -771,49 +738,6 @@ void WidePolicy(const hedge::Scenario& s, const hedge::BeliefTree& tree, const W
   }
 }
 
-// PatternSearch's coordinate search on the whole expected reward `value(q)`: adaptive steps per
-// coordinate and a Hooke-Jeeves pattern move after each sweep.
-template <typename Value>
-double WidePatternSearch(int np, std::vector<double>& q, const Value& value, double initial_step,
-                         double min_step, int max_sweeps) {
-  auto clamp_q = [np](std::vector<double>& v) {
-    for (int c = 0; c < np; c += 2) v[c] = std::clamp(v[c], 0.0, 1.0);
-  };
-  clamp_q(q);
-  std::vector<double> step(np, initial_step);
-  double e = value(q);
-  for (int sweep = 0; sweep < max_sweeps && np > 0; ++sweep) {
-    if (*std::max_element(step.begin(), step.end()) < min_step) break;
-    const std::vector<double> before = q;
-    for (int c = 0; c < np; ++c) {
-      bool moved = false;
-      for (double sign : {1.0, -1.0}) {
-        const double old = q[c];
-        q[c] += sign * step[c];
-        if (c % 2 == 0) q[c] = std::clamp(q[c], 0.0, 1.0);
-        if (q[c] == old) continue;
-        const double vy = value(q);
-        if (vy > e) {
-          e = vy;
-          moved = true;
-          break;
-        }
-        q[c] = old;
-      }
-      step[c] = moved ? std::min(step[c] * 2.0, 1.0) : step[c] * 0.5;
-    }
-    std::vector<double> y(np);
-    for (int c = 0; c < np; ++c) y[c] = 2.0 * q[c] - before[c];
-    clamp_q(y);
-    const double ey = value(y);
-    if (ey > e) {
-      q = std::move(y);
-      e = ey;
-    }
-  }
-  return e;
-}
-
 struct WideResult {
   double best = -INFINITY;
   std::vector<double> q;
@@ -855,7 +779,7 @@ WideResult WideSearch(const hedge::Scenario& s, const hedge::BeliefTree& tree, c
   (void)tree;
   std::vector<std::pair<double, std::vector<double>>> coarse;
   for (std::vector<double>& q : starts) {
-    const double v = WidePatternSearch(np, q, value, 0.1, 1e-4, 3000);
+    const double v = hedge::test::PatternSearch(value, q, std::vector<double>(np, 0.1), 1e-4, 3000);
     coarse.push_back({v, q});
   }
   std::sort(coarse.begin(), coarse.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
@@ -864,13 +788,23 @@ WideResult WideSearch(const hedge::Scenario& s, const hedge::BeliefTree& tree, c
   result.q = coarse.front().second;  // even if every start is out of reach
   for (std::size_t t = 0; t < coarse.size() && t < 4; ++t) {
     std::vector<double> q = coarse[t].second;
-    const double v = WidePatternSearch(np, q, value, 1e-3, 1e-9, 20000);
+    const double v = hedge::test::PatternSearch(value, q, std::vector<double>(np, 1e-3), 1e-9, 20000);
     if (v > result.best) {
       result.best = v;
       result.q = q;
     }
   }
   return result;
+}
+
+// The samples of the wider study (docs/benchmarks.md, "The wider study") on which the search
+// still beats hedge by more than 1e-9 relative: three of the study's seven (wide-579, wide-619,
+// wide-221 and wide-450 are found since the root-outcome restarts). A loss anywhere else fails:
+// a new case for that table, or a regression of the planner.
+constexpr std::array<int, 3> kKnownLosses = {13, 544, 687};
+
+bool IsKnownLoss(int serial) {
+  return std::find(kKnownLosses.begin(), kKnownLosses.end(), serial) != kKnownLosses.end();
 }
 
 }  // namespace
@@ -978,6 +912,9 @@ TEST_CASE("Planner: a wider independent search on random three- and four-robot s
     }
     const double gap = (found - planned) / std::max(1.0, std::abs(planned));
     if (gap > 1e-9) ++lost;
+    CHECK_MESSAGE((gap <= 1e-9 || IsKnownLoss(serial)),
+                  s.name << ": the independent search beats hedge by " << gap
+                         << " relative, and it is not one of docs/benchmarks.md's known cases");
     if (gap > worst_gap) {
       worst_gap = gap;
       worst = hedge::test::ScenarioYaml(s);

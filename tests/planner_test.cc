@@ -398,19 +398,14 @@ hedge::Planner::Options Exhaustive() {
   return options;
 }
 
-int EnvironmentCount(const char* name, int fallback) {
-  const char* text = std::getenv(name);
-  return text ? std::atoi(text) : fallback;
-}
-
 }  // namespace
 
 // The comparison of issue 12 on a sample (HEDGE_LONE_SAMPLES=1000 HEDGE_LONE_MAX_K=12 for the
 // full one in docs/benchmarks.md): the bounded search over lone-survivor choices is at least as
 // good as trying every combination, to the solves' tolerance.
 TEST_CASE("Planner: the bounded lone-survivor search reaches the exhaustive plans (two robots)") {
-  const int samples = EnvironmentCount("HEDGE_LONE_SAMPLES", 24);
-  const int max_k = EnvironmentCount("HEDGE_LONE_MAX_K", 6);
+  const int samples = hedge::test::EnvironmentCount("HEDGE_LONE_SAMPLES", 24);
+  const int max_k = hedge::test::EnvironmentCount("HEDGE_LONE_MAX_K", 6);
   std::mt19937 rng(1212);
   double worst = -INFINITY, bounded_seconds = 0.0, exhaustive_seconds = 0.0;
   int better = 0;
@@ -442,7 +437,7 @@ TEST_CASE("Planner: the bounded lone-survivor search reaches the exhaustive plan
 // the whole tree) and cost up to 2.7 s at k = 40. It now runs from the best few distinct
 // plans, with looser trial solves; the plans must stay those of the search from every start.
 TEST_CASE("Planner: the finish-order search from the best starts reaches the every-start plans") {
-  const int samples = EnvironmentCount("HEDGE_FINISH_SAMPLES", 16);
+  const int samples = hedge::test::EnvironmentCount("HEDGE_FINISH_SAMPLES", 16);
   std::mt19937 rng(1515);
   hedge::Planner::Options every;
   every.max_finish_search_starts = 1000;
@@ -483,7 +478,7 @@ TEST_CASE("Planner: two robots at k = 12 (Fig. 14 robots, horizon 10) take a bou
   // And it is the exhaustive plan, to the solves' tolerance.
   hedge::Planner::Options old = Exhaustive();
   old.max_solve_seconds = 0.0;
-  if (EnvironmentCount("HEDGE_SLOW_TESTS", 0)) {
+  if (hedge::test::EnvironmentCount("HEDGE_SLOW_TESTS", 0)) {
     CHECK(plan.evaluation.expected_reward >=
           hedge::Planner(old).Solve(s).evaluation.expected_reward - 1e-12);
   }

@@ -29,6 +29,7 @@
 #include "render/layout.h"
 #include "hedge/planner.h"
 #include "hedge/sweep.h"
+#include "test_support.h"
 
 #ifndef HEDGE_SCENARIO_DIR
 #define HEDGE_SCENARIO_DIR "scenarios"
@@ -38,14 +39,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::vector<fs::path> ShippedScenarios() {
-  std::vector<fs::path> paths;
-  for (const fs::directory_entry& entry : fs::directory_iterator(HEDGE_SCENARIO_DIR)) {
-    if (entry.path().extension() == ".yaml") paths.push_back(entry.path());
-  }
-  std::sort(paths.begin(), paths.end());
-  return paths;
-}
+using hedge::test::ShippedScenarioPaths;
 
 // Figures need a plan, not the best one: a single start keeps the larger scenarios quick.
 hedge::Planner::Options QuickPlanner() {
@@ -348,7 +342,7 @@ TEST_CASE("RenderOptions: defaults are valid; sizes too small to read are not") 
 TEST_CASE(
     "RenderPlan: every shipped scenario gives well-formed SVG with one waypoint path per "
     "decision node and robot") {
-  for (const fs::path& path : ShippedScenarios()) {
+  for (const fs::path& path : ShippedScenarioPaths()) {
     CAPTURE(path);
     const hedge::Plan& plan = PlanFor(path);
     const std::string svg = hedge::RenderPlanToString(plan, {}, hedge::ImageFormat::kSvg);
@@ -363,7 +357,7 @@ TEST_CASE(
 TEST_CASE(
     "RenderPlan: every shipped scenario gives a PNG of the requested size that is not "
     "blank, and a PDF") {
-  for (const fs::path& path : ShippedScenarios()) {
+  for (const fs::path& path : ShippedScenarioPaths()) {
     CAPTURE(path);
     const hedge::Plan& plan = PlanFor(path);
     const PngInfo png = InspectPng(hedge::RenderPlanToString(plan, {}, hedge::ImageFormat::kPng));
@@ -424,7 +418,7 @@ TEST_CASE("RenderPlan: unknown extension and unwritable path throw and leave no 
 }
 
 TEST_CASE("RenderConvergence: every shipped scenario's exact reward against a running average") {
-  for (const fs::path& path : ShippedScenarios()) {
+  for (const fs::path& path : ShippedScenarioPaths()) {
     CAPTURE(path);
     const double exact = PlanFor(path).evaluation.expected_reward;
     const std::vector<hedge::ConvergenceSeries> series = {
@@ -455,7 +449,7 @@ TEST_CASE("RenderConvergence: empty or disordered series are refused") {
 }
 
 TEST_CASE("RenderSweep: every shipped scenario that can be swept gives SVG, PNG and PDF") {
-  for (const fs::path& path : ShippedScenarios()) {
+  for (const fs::path& path : ShippedScenarioPaths()) {
     CAPTURE(path);
     const hedge::Scenario scenario = hedge::LoadScenarioFile(path.string());
     if (!CanSweepSurvival(scenario)) continue;
@@ -791,7 +785,7 @@ TEST_CASE("RenderPlan: at 480 x 360 nothing is drawn beyond the surface, for eve
   hedge::RenderOptions small;
   small.width = 480;
   small.height = 360;
-  for (const fs::path& path : ShippedScenarios()) {
+  for (const fs::path& path : ShippedScenarioPaths()) {
     CAPTURE(path);
     const auto canvas = hedge::internal::Canvas::Recording(480, 360);
     hedge::internal::DrawPlanFigure(*canvas, PlanFor(path), small);

@@ -13,6 +13,7 @@
 #include <sstream>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <type_traits>
 #include <vector>
 
@@ -315,6 +316,69 @@ inline double BruteForceAssignment(const Scenario& s, const std::vector<double>&
     for (int i = 0; i < s.num_robots(); ++i) psi.row(i) *= weight[i];
   }
   return BruteForceBest(psi).total;
+}
+
+// Maximises by a coordinate pattern search (the independent searches' optimiser): per-coordinate
+// adaptive steps (doubling on success up to 1, halving on failure) and a Hooke-Jeeves pattern
+// move after every sweep; the even coordinates (radial fractions of polar waypoints) are clamped
+// to [0, 1]. Stops when every step is below min_step, or after max_sweeps. The coordinates are
+// swept block by block ([first, last) in `blocks`): block_value(b, q) gives, at the block's
+// start, a function of q that rises with total(q) while only block b moves (total itself, or a
+// cheaper share such as a subtree's value). Returns total(q) at the final q.
+template <typename Total, typename BlockValue>
+double PatternSearch(std::vector<double>& q, std::vector<double> step, double min_step,
+                     int max_sweeps, const std::vector<std::pair<int, int>>& blocks,
+                     const Total& total, const BlockValue& block_value) {
+  const int n = static_cast<int>(q.size());
+  auto clamp_q = [n](std::vector<double>& v) {
+    for (int c = 0; c < n; c += 2) v[c] = std::clamp(v[c], 0.0, 1.0);
+  };
+  clamp_q(q);
+  double e = total(q);
+  for (int sweep = 0; sweep < max_sweeps && n > 0; ++sweep) {
+    if (*std::max_element(step.begin(), step.end()) < min_step) break;
+    const std::vector<double> before = q;
+    for (std::size_t b = 0; b < blocks.size(); ++b) {
+      const auto value = block_value(static_cast<int>(b), q);
+      double v = value(q);
+      for (int c = blocks[b].first; c < blocks[b].second; ++c) {
+        bool moved = false;
+        for (double sign : {1.0, -1.0}) {
+          const double old = q[c];
+          q[c] += sign * step[c];
+          if (c % 2 == 0) q[c] = std::clamp(q[c], 0.0, 1.0);
+          if (q[c] == old) continue;
+          const double vy = value(q);
+          if (vy > v) {
+            v = vy;
+            moved = true;
+            break;
+          }
+          q[c] = old;
+        }
+        step[c] = moved ? std::min(step[c] * 2.0, 1.0) : step[c] * 0.5;
+      }
+    }
+    e = total(q);
+    std::vector<double> y(n);
+    for (int c = 0; c < n; ++c) y[c] = 2.0 * q[c] - before[c];
+    clamp_q(y);
+    const double ey = total(y);
+    if (ey > e) {
+      q = std::move(y);
+      e = ey;
+    }
+  }
+  return e;
+}
+
+// The same on one objective f over all coordinates, from per-coordinate initial steps.
+template <typename F>
+double PatternSearch(const F& f, std::vector<double>& q, std::vector<double> step,
+                     double min_step, int max_sweeps = 200000) {
+  const std::vector<std::pair<int, int>> all = {{0, static_cast<int>(q.size())}};
+  return PatternSearch(q, std::move(step), min_step, max_sweeps, all, f,
+                       [&f](int, const std::vector<double>&) { return std::cref(f); });
 }
 
 // The lines of `text`, e.g. the problems an IsValid wrote to its `why` one per line; none for "".
