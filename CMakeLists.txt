@@ -12,10 +12,24 @@ option(HEDGE_BUILD_BENCHMARKS "Build hedge's Google Benchmark suite" ${HEDGE_MAS
 option(HEDGE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(HEDGE_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (needs clang; see tools/fuzz)" OFF)
 option(HEDGE_INSTALL "Generate hedge's install rules" ${HEDGE_MASTER_PROJECT})
-# The Python package (python/): on when pybind11 is found. Debian's /usr/bin/python3 is the
-# default interpreter (a pyenv python3 on PATH does not see Debian's numpy and dask).
-if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
-  set(Python_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter for the hedge package")
+# The CLI (tools/) and what only it needs (CLI11, glog); off, hedge builds its libraries alone.
+option(HEDGE_BUILD_CLI "Build the hedge command-line tool" ${HEDGE_MASTER_PROJECT})
+if(HEDGE_BUILD_TESTS AND NOT HEDGE_BUILD_CLI)
+  message(FATAL_ERROR "HEDGE_BUILD_TESTS needs HEDGE_BUILD_CLI (the CLI and Python tests run "
+                      "the tool): configure with -DHEDGE_BUILD_TESTS=OFF for the libraries alone")
+endif()
+# The Python package (python/): on when pybind11 is found. The interpreter is
+# -DPython_EXECUTABLE (FindPython's name, which pybind11 uses) or -DPython3_EXECUTABLE;
+# without either, Debian's /usr/bin/python3 (a pyenv python3 on PATH does not see Debian's numpy
+# and dask).
+if(NOT DEFINED Python_EXECUTABLE)
+  if(DEFINED Python3_EXECUTABLE)
+    set(Python_EXECUTABLE ${Python3_EXECUTABLE} CACHE FILEPATH
+        "Python interpreter for the hedge package")
+  elseif(EXISTS /usr/bin/python3)
+    set(Python_EXECUTABLE /usr/bin/python3 CACHE FILEPATH
+        "Python interpreter for the hedge package")
+  endif()
 endif()
 set(PYBIND11_FINDPYTHON ON)
 find_package(pybind11 CONFIG QUIET)
@@ -51,10 +65,15 @@ find_package(Ceres REQUIRED)
 find_package(fmt REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
-find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
-# The CLI quiets Ceres' logging through glog (Ceres links it but does not export it).
-find_package(glog REQUIRED)
+if(HEDGE_BUILD_CLI)
+  find_package(CLI11 REQUIRED)
+endif()
+# The CLI and the Python module quiet Ceres' logging through glog (Ceres links it but does not
+# export it); the libraries do not use it.
+if(HEDGE_BUILD_CLI OR HEDGE_BUILD_PYTHON)
+  find_package(glog REQUIRED)
+endif()
 # Cairo draws the figures (SVG, PNG and PDF from one drawing code); Debian ships no CMake
 # config for it, so it comes through pkg-config.
 find_package(PkgConfig REQUIRED)
@@ -144,21 +163,23 @@ if(HEDGE_SANITIZE)
   target_sources(hedge_core INTERFACE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src/sanitizer_defaults.cc>)
 endif()
 
-add_executable(hedge_cli
-  tools/hedge_main.cc
-  tools/cli_common.cc
-  tools/progress_bar.cc
-  tools/plan_command.cc
-  tools/simulation_common.cc
-  tools/simulate_command.cc
-  tools/compare_command.cc
-  tools/render_command.cc
-  tools/sweep_command.cc
-  tools/schedule_command.cc
-)
-set_target_properties(hedge_cli PROPERTIES OUTPUT_NAME hedge)
-target_compile_options(hedge_cli PRIVATE ${HEDGE_WARNINGS})
-target_link_libraries(hedge_cli PRIVATE hedge::hedge CLI11::CLI11 glog::glog)
+if(HEDGE_BUILD_CLI)
+  add_executable(hedge_cli
+    tools/hedge_main.cc
+    tools/cli_common.cc
+    tools/progress_bar.cc
+    tools/plan_command.cc
+    tools/simulation_common.cc
+    tools/simulate_command.cc
+    tools/compare_command.cc
+    tools/render_command.cc
+    tools/sweep_command.cc
+    tools/schedule_command.cc
+  )
+  set_target_properties(hedge_cli PROPERTIES OUTPUT_NAME hedge)
+  target_compile_options(hedge_cli PRIVATE ${HEDGE_WARNINGS})
+  target_link_libraries(hedge_cli PRIVATE hedge::hedge CLI11::CLI11 glog::glog)
+endif()
 
 if(HEDGE_INSTALL)
 include(GNUInstallDirs)
@@ -171,7 +192,9 @@ foreach(part IN ITEMS core io render)
     ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
   install(EXPORT hedge-${part}-targets NAMESPACE hedge:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/hedge)
 endforeach()
-install(TARGETS hedge_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+if(HEDGE_BUILD_CLI)
+  install(TARGETS hedge_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
 install(DIRECTORY include/hedge DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(FILES ${PROJECT_BINARY_DIR}/include/hedge/version.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/hedge)
 configure_package_config_file(cmake/hedge-config.cmake.in

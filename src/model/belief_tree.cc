@@ -221,9 +221,7 @@ int BeliefTree::ChildWithSurvivors(int node, RobotSet survivors) const {
 }
 
 DestinationSet BeliefTree::OpenDestinations(int node) const {
-  const DestinationSet all =
-      num_destinations_ == 64 ? ~DestinationSet{0} : (DestinationSet{1} << num_destinations_) - 1;
-  return all & ~nodes_[node].closed;
+  return FullSet<DestinationSet>(num_destinations_) & ~nodes_[node].closed;
 }
 
 }  // namespace hedge

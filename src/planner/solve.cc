@@ -49,7 +49,7 @@ Starts MakeStarts(const Planner::Options& options, const Scenario& scenario,
   for (const Robot& robot : scenario.robots) starts_at.push_back(robot.start);
   starts.assignments = CandidateAssignments(
       scenario, FullSet(n), starts_at,
-      n == 0 ? 0 : ~DestinationSet{0} >> (64 - scenario.num_destinations()), options.max_starts);
+      n == 0 ? 0 : FullSet<DestinationSet>(scenario.num_destinations()), options.max_starts);
   const int k = scenario.num_checkpoints();
   starts.coarse = n == 2 && k > options.coarse_to_fine_checkpoints && !CanFinishEarly(scenario);
   // With a coarse start the coarse levels have tried these too (and handed up the best plan

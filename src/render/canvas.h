@@ -46,7 +46,6 @@ struct Rect {
   bool Overlaps(const Rect& other) const {
     return x < other.right() && other.x < right() && y < other.bottom() && other.y < bottom();
   }
-  Rect Inflated(double by) const { return {x - by, y - by, w + 2 * by, h + 2 * by}; }
 };
 
 enum class HAlign { kLeft, kCenter, kRight };
