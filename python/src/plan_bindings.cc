@@ -322,7 +322,10 @@ PolicyTree RebuildOn(const Scenario& scenario, const BeliefTree& tree, const Pol
   return Rebuild(scenario, orders, policy, tree.num_nodes());
 }
 
-void BindPlan(py::module_& m) {
+namespace {
+
+// hedge.PlannerSummary: the planner's Summary, read-only.
+void BindPlannerSummary(py::module_& m) {
   py::class_<Planner::Summary>(m, "PlannerSummary")
       .def_property_readonly("termination",
                              [](const Planner::Summary& s) { return std::string(ToString(s.termination)); })
@@ -344,7 +347,10 @@ void BindPlan(py::module_& m) {
       .def("full_report", &Planner::Summary::FullReport)
       .def("__repr__", &Planner::Summary::BriefReport)
       .def(py::pickle(&SummaryState, &SummaryFromState));
+}
 
+// hedge.Policy: a policy with its tree and scenario (a plan's, or a baseline's).
+void BindPolicy(py::module_& m) {
   py::class_<BoundPolicy>(m, "Policy", "a policy on its belief tree: a plan's, or a baseline")
       .def_readonly("name", &BoundPolicy::name)
       .def_readonly("scenario", &BoundPolicy::scenario)
@@ -367,7 +373,10 @@ void BindPlan(py::module_& m) {
             p.policy = std::move(pt.policy);
             return p;
           }));
+}
 
+// hedge.Plan: the plan, its tree and evaluation as numpy arrays and dicts.
+void BindPlanType(py::module_& m) {
   py::class_<Plan>(m, "Plan")
       .def_property_readonly("expected_reward", [](const Plan& p) { return p.evaluation.expected_reward; })
       .def_readonly("summary", &Plan::summary)
@@ -418,7 +427,10 @@ void BindPlan(py::module_& m) {
             p.summary = SummaryFromState(t[2].cast<py::tuple>());
             return p;
           }));
+}
 
+// The module functions hedge/__init__.py wraps: _plan, _baseline, _evaluate ...
+void BindPlanFunctions(py::module_& m) {
   // Whether Ctrl-C cancels a running solve (else it is raised once the solve ends).
   m.attr("_plan_cancellable") = SolvesWithStopCondition<Planner>;
   m.def("_plan", [](const Scenario& scenario, const py::dict& options) {
@@ -441,6 +453,15 @@ void BindPlan(py::module_& m) {
     const PolicyTree pt = RebuildOn(scenario, policy.tree, policy.policy);
     return EvaluationDict(scenario, EvaluateOn(scenario, pt.tree, pt.policy));
   });
+}
+
+}  // namespace
+
+void BindPlan(py::module_& m) {
+  BindPlannerSummary(m);
+  BindPolicy(m);
+  BindPlanType(m);
+  BindPlanFunctions(m);
 }
 
 }  // namespace hedge::python

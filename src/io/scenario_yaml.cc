@@ -94,11 +94,138 @@ std::string Describe(const YAML::Node& node) {
 }
 
 
+// The value of `text` when it is a plain decimal number that strtod reads only with ERANGE
+// (+-inf past the largest double, 0 or subnormal below the smallest).
+std::optional<double> OutOfRangeDecimal(const std::string& text) {
+  std::size_t at = 0;
+  if (at < text.size() && (text[at] == '+' || text[at] == '-')) ++at;
+  const std::size_t digits_start = at;
+  while (at < text.size() && std::isdigit(static_cast<unsigned char>(text[at]))) ++at;
+  bool digits = at > digits_start;
+  if (at < text.size() && text[at] == '.') {
+    const std::size_t fraction_start = ++at;
+    while (at < text.size() && std::isdigit(static_cast<unsigned char>(text[at]))) ++at;
+    digits = digits || at > fraction_start;
+  }
+  if (!digits) return std::nullopt;
+  if (at < text.size() && (text[at] == 'e' || text[at] == 'E')) {
+    ++at;
+    if (at < text.size() && (text[at] == '+' || text[at] == '-')) ++at;
+    const std::size_t exponent_start = at;
+    while (at < text.size() && std::isdigit(static_cast<unsigned char>(text[at]))) ++at;
+    if (at == exponent_start) return std::nullopt;
+  }
+  if (at != text.size()) return std::nullopt;
+  errno = 0;
+  const double value = std::strtod(text.c_str(), nullptr);
+  if (errno != ERANGE) return std::nullopt;
+  return value;
+}
+
+// The problems found so far, and the fields whose values could not be read (they hold a
+// placeholder, so the value rules run afterwards must not report them a second time).
+class ProblemLog {
+ public:
+  const std::vector<std::string>& problems() const { return problems_; }
+  bool IsUnusable(std::string_view path) const {
+    return std::any_of(unusable_.begin(), unusable_.end(),
+                       [path](const std::string& u) { return IsAtOrUnder(path, u); });
+  }
+
+ protected:
+  void Report(std::string message) { problems_.push_back(std::move(message)); }
+  void ReportValue(const std::string& path, const YAML::Node& node, std::string_view rule) {
+    Report(fmt::format("{} = {}: {}", path, Describe(node), rule));
+    unusable_.push_back(path);
+  }
+
+  std::vector<std::string> problems_;
+  std::vector<std::string> unusable_;
+};
+
+// The schema's values (strings, YAML 1.2 booleans, numbers, points, number lists), each
+// refused with the rule it breaks.
+class ValueReader : public ProblemLog {
+ protected:
+  std::optional<std::string> String(const YAML::Node& node, const std::string& path) {
+    if (node.IsScalar()) return node.Scalar();
+    ReportValue(path, node, "must be a string");
+    return std::nullopt;
+  }
+
+  // YAML 1.2's core booleans only: "yes", "on" or 1 are a YAML 1.1 habit that reads as a
+  // string elsewhere, so they are refused rather than guessed.
+  std::optional<bool> Bool(const YAML::Node& node, const std::string& path) {
+    if (node.IsScalar() && node.Tag() != "!") {
+      const std::string& text = node.Scalar();
+      if (text == "true" || text == "True" || text == "TRUE") return true;
+      if (text == "false" || text == "False" || text == "FALSE") return false;
+    }
+    ReportValue(path, node, "must be true or false");
+    return std::nullopt;
+  }
+
+  std::optional<double> Number(const YAML::Node& node, const std::string& path) {
+    double value = 0.0;
+    // A quoted scalar is a string in YAML even when its text is numeric.
+    if (node.IsScalar() && node.Tag() != "!") {
+      if (YAML::convert<double>::decode(node, value)) return value;
+      // yaml-cpp refuses decimal numbers outside the range of a double: say so, rather than
+      // "must be a number". Too small to represent is as good as zero.
+      if (auto decimal = OutOfRangeDecimal(node.Scalar())) {
+        if (std::isfinite(*decimal)) return *decimal;
+        ReportValue(path, node, "must be finite (beyond the range of a double)");
+        return std::nullopt;
+      }
+    }
+    ReportValue(path, node, "must be a number");
+    return std::nullopt;
+  }
+
+  std::optional<Eigen::Vector2d> Point(const YAML::Node& node, const std::string& path) {
+    if (node.IsSequence() && node.size() == 2) {
+      Eigen::Vector2d p;
+      bool ok = true, beyond_range = false;
+      for (int i = 0; i < 2 && ok; ++i) {
+        const YAML::Node& element = node[i];
+        ok = element.IsScalar() && element.Tag() != "!";
+        if (!ok || YAML::convert<double>::decode(element, p[i])) continue;
+        const std::optional<double> decimal = OutOfRangeDecimal(element.Scalar());
+        ok = decimal.has_value();
+        if (ok) p[i] = *decimal;
+        beyond_range = beyond_range || (ok && !std::isfinite(*decimal));
+      }
+      if (ok && beyond_range) {
+        ReportValue(path, node, "must be finite (beyond the range of a double)");
+        return std::nullopt;
+      }
+      if (ok) return p;
+    }
+    ReportValue(path, node, "must be a list of 2 numbers");
+    return std::nullopt;
+  }
+
+  std::vector<double> Checkpoints(const YAML::Node& node, const std::string& path) {
+    std::vector<double> values;
+    if (!node.IsSequence()) {
+      ReportValue(path, node, "must be a list of numbers (use [] for none)");
+      return values;
+    }
+    for (std::size_t j = 0; j < node.size(); ++j) {
+      // NaN keeps later indices aligned with the file; the value rules skip non-finite
+      // neighbours when checking the order.
+      values.push_back(
+          Number(node[j], Index(path, j)).value_or(std::numeric_limits<double>::quiet_NaN()));
+    }
+    return values;
+  }
+};
+
 // Maps a YAML document onto a Scenario, collecting structural problems (unknown or missing
 // keys, wrong node types) instead of stopping at the first. Where a value cannot be read, the
 // Scenario keeps a placeholder and the field is remembered as unusable, so that the value rules
 // run afterwards do not report the same field a second time.
-class Parser {
+class Parser : public ValueReader {
  public:
   using Fields = std::map<std::string, YAML::Node, std::less<>>;
 
@@ -109,19 +236,7 @@ class Parser {
     return scenario;
   }
 
-  const std::vector<std::string>& problems() const { return problems_; }
-  bool IsUnusable(std::string_view path) const {
-    return std::any_of(unusable_.begin(), unusable_.end(),
-                       [path](const std::string& u) { return IsAtOrUnder(path, u); });
-  }
-
  private:
-  void Report(std::string message) { problems_.push_back(std::move(message)); }
-  void ReportValue(const std::string& path, const YAML::Node& node, std::string_view rule) {
-    Report(fmt::format("{} = {}: {}", path, Describe(node), rule));
-    unusable_.push_back(path);
-  }
-
   // The entries of a map whose key is one of `valid`; every other key is reported with the
   // valid key it most likely meant.
   Fields KnownFields(const YAML::Node& map, const std::string& path,
@@ -169,107 +284,6 @@ class Parser {
       unusable_.push_back(key_path);
     }
     return node;
-  }
-
-  std::optional<std::string> String(const YAML::Node& node, const std::string& path) {
-    if (node.IsScalar()) return node.Scalar();
-    ReportValue(path, node, "must be a string");
-    return std::nullopt;
-  }
-
-  // YAML 1.2's core booleans only: "yes", "on" or 1 are a YAML 1.1 habit that reads as a
-  // string elsewhere, so they are refused rather than guessed.
-  std::optional<bool> Bool(const YAML::Node& node, const std::string& path) {
-    if (node.IsScalar() && node.Tag() != "!") {
-      const std::string& text = node.Scalar();
-      if (text == "true" || text == "True" || text == "TRUE") return true;
-      if (text == "false" || text == "False" || text == "FALSE") return false;
-    }
-    ReportValue(path, node, "must be true or false");
-    return std::nullopt;
-  }
-
-  std::optional<double> Number(const YAML::Node& node, const std::string& path) {
-    double value = 0.0;
-    // A quoted scalar is a string in YAML even when its text is numeric.
-    if (node.IsScalar() && node.Tag() != "!") {
-      if (YAML::convert<double>::decode(node, value)) return value;
-      // yaml-cpp refuses decimal numbers outside the range of a double: say so, rather than
-      // "must be a number". Too small to represent is as good as zero.
-      if (auto decimal = OutOfRangeDecimal(node.Scalar())) {
-        if (std::isfinite(*decimal)) return *decimal;
-        ReportValue(path, node, "must be finite (beyond the range of a double)");
-        return std::nullopt;
-      }
-    }
-    ReportValue(path, node, "must be a number");
-    return std::nullopt;
-  }
-
-  // The value of `text` when it is a plain decimal number that strtod reads only with ERANGE
-  // (+-inf past the largest double, 0 or subnormal below the smallest).
-  static std::optional<double> OutOfRangeDecimal(const std::string& text) {
-    std::size_t at = 0;
-    if (at < text.size() && (text[at] == '+' || text[at] == '-')) ++at;
-    const std::size_t digits_start = at;
-    while (at < text.size() && std::isdigit(static_cast<unsigned char>(text[at]))) ++at;
-    bool digits = at > digits_start;
-    if (at < text.size() && text[at] == '.') {
-      const std::size_t fraction_start = ++at;
-      while (at < text.size() && std::isdigit(static_cast<unsigned char>(text[at]))) ++at;
-      digits = digits || at > fraction_start;
-    }
-    if (!digits) return std::nullopt;
-    if (at < text.size() && (text[at] == 'e' || text[at] == 'E')) {
-      ++at;
-      if (at < text.size() && (text[at] == '+' || text[at] == '-')) ++at;
-      const std::size_t exponent_start = at;
-      while (at < text.size() && std::isdigit(static_cast<unsigned char>(text[at]))) ++at;
-      if (at == exponent_start) return std::nullopt;
-    }
-    if (at != text.size()) return std::nullopt;
-    errno = 0;
-    const double value = std::strtod(text.c_str(), nullptr);
-    if (errno != ERANGE) return std::nullopt;
-    return value;
-  }
-
-  std::optional<Eigen::Vector2d> Point(const YAML::Node& node, const std::string& path) {
-    if (node.IsSequence() && node.size() == 2) {
-      Eigen::Vector2d p;
-      bool ok = true, beyond_range = false;
-      for (int i = 0; i < 2 && ok; ++i) {
-        const YAML::Node& element = node[i];
-        ok = element.IsScalar() && element.Tag() != "!";
-        if (!ok || YAML::convert<double>::decode(element, p[i])) continue;
-        const std::optional<double> decimal = OutOfRangeDecimal(element.Scalar());
-        ok = decimal.has_value();
-        if (ok) p[i] = *decimal;
-        beyond_range = beyond_range || (ok && !std::isfinite(*decimal));
-      }
-      if (ok && beyond_range) {
-        ReportValue(path, node, "must be finite (beyond the range of a double)");
-        return std::nullopt;
-      }
-      if (ok) return p;
-    }
-    ReportValue(path, node, "must be a list of 2 numbers");
-    return std::nullopt;
-  }
-
-  std::vector<double> Checkpoints(const YAML::Node& node, const std::string& path) {
-    std::vector<double> values;
-    if (!node.IsSequence()) {
-      ReportValue(path, node, "must be a list of numbers (use [] for none)");
-      return values;
-    }
-    for (std::size_t j = 0; j < node.size(); ++j) {
-      // NaN keeps later indices aligned with the file; the value rules skip non-finite
-      // neighbours when checking the order.
-      values.push_back(
-          Number(node[j], Index(path, j)).value_or(std::numeric_limits<double>::quiet_NaN()));
-    }
-    return values;
   }
 
   template <typename OnElement>
@@ -391,9 +405,6 @@ class Parser {
     }
     return rate;
   }
-
-  std::vector<std::string> problems_;
-  std::vector<std::string> unusable_;
 };
 
 // The line (from 1) where a second YAML document begins: content after a document marker
