@@ -92,9 +92,11 @@ add_library(hedge_core
   src/model/assignment.cc
   src/model/leaf_rules.cc
   src/model/evaluate.cc
+  src/model/mission.cc
   src/model/disc_map.cc
   src/planner/alternation.cc
   src/planner/coarse_to_fine.cc
+  src/planner/exact_policy.cc
   src/planner/finish_search.cc
   src/planner/parallel.cc
   src/planner/solve.cc
@@ -175,6 +177,7 @@ if(HEDGE_BUILD_CLI)
     tools/render_command.cc
     tools/sweep_command.cc
     tools/schedule_command.cc
+    tools/next_command.cc
   )
   set_target_properties(hedge_cli PROPERTIES OUTPUT_NAME hedge)
   target_compile_options(hedge_cli PRIVATE ${HEDGE_WARNINGS})

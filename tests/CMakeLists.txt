@@ -25,6 +25,7 @@ set(HEDGE_TESTS
   schedule_test
   enum_names_test
   plan_values_test
+  mission_test
   scenario_fields_test
 )
 foreach(name IN LISTS HEDGE_TESTS)
@@ -68,6 +69,10 @@ if(HEDGE_INSTALL AND NOT HEDGE_SANITIZE)
             bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.sh)
 endif()
 # hedge schedule through the CLI: output, JSON, figures, bad input.
+# Issue 19's hedge next: orders from a plan and by planning again, bad input, every node.
+add_test(NAME next_cli_test
+  COMMAND ${CMAKE_COMMAND} -E env HEDGE=$<TARGET_FILE:hedge_cli> SCENARIOS=${PROJECT_SOURCE_DIR}/scenarios
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/next_cli_test.sh)
 add_test(NAME schedule_cli_test
   COMMAND ${CMAKE_COMMAND} -E env HEDGE=$<TARGET_FILE:hedge_cli> SCENARIOS=${PROJECT_SOURCE_DIR}/scenarios
           bash ${CMAKE_CURRENT_SOURCE_DIR}/schedule_cli_test.sh)
@@ -87,10 +92,10 @@ set_tests_properties(scenario_test belief_tree_test assignment_test evaluate_tes
   planner_internals_test json_test enum_names_test stop_condition_test validation_test
   degenerate_test scenario_fields_test baselines_test PROPERTIES LABELS unit)
 set_tests_properties(plan_values_test thesis_test planner_test simulate_test render_test
-  PROPERTIES LABELS oracle)
+  mission_test PROPERTIES LABELS oracle)
 set_tests_properties(brute_force_test multi_robot_search_test schedule_test
   PROPERTIES LABELS "oracle;long")
-set_tests_properties(cli_test figure_cli_test robustness_cli_test schedule_cli_test
+set_tests_properties(cli_test figure_cli_test robustness_cli_test schedule_cli_test next_cli_test
   PROPERTIES LABELS cli)
 if(TEST consumer_test)
   set_tests_properties(consumer_test PROPERTIES LABELS cli)
