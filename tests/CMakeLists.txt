@@ -94,7 +94,7 @@ set_tests_properties(scenario_test belief_tree_test assignment_test evaluate_tes
   planner_internals_test json_test enum_names_test stop_condition_test validation_test
   degenerate_test scenario_fields_test baselines_test PROPERTIES LABELS unit)
 set_tests_properties(plan_values_test thesis_test planner_test simulate_test render_test
-  mission_test PROPERTIES LABELS oracle)
+  mission_test bound_test approximate_test PROPERTIES LABELS oracle)
 set_tests_properties(brute_force_test multi_robot_search_test schedule_test
   PROPERTIES LABELS "oracle;long")
 set_tests_properties(cli_test figure_cli_test robustness_cli_test schedule_cli_test next_cli_test
