@@ -76,6 +76,7 @@ add_library(hedge_core
   src/planner/alternation.cc
   src/planner/coarse_to_fine.cc
   src/planner/disc_map.cc
+  src/planner/estimate.cc
   src/planner/finish_search.cc
   src/planner/parallel.cc
   src/planner/solve.cc

@@ -27,6 +27,24 @@ std::string_view ToString(TerminationType type);
 // Inverse of ToString; throws std::invalid_argument naming the text.
 TerminationType ParseTerminationType(std::string_view text);
 
+// What Planner::Estimate expects a solve to cost, before building the tree.
+struct SolveEstimate {
+  // The belief tree's size (EstimateTreeSize; finish orders do not change it).
+  TreeSize tree;
+  // Expected solve seconds on the calibration machine (docs/benchmarks.md, "Time estimate"):
+  // cost model x measured seconds per unit of work. Within a factor of about 3 on the
+  // calibration set; a guide for choosing a method or a limit, not a promise.
+  double seconds = 0.0;
+  // What it is based on: the work units the model counts (continuous solves x tree nodes they
+  // touch) and the fitted seconds per unit.
+  double work = 0.0;
+  double seconds_per_unit = 0.0;
+  // False when the tree exceeds Options::tree's limits (Solve would throw std::length_error).
+  bool within_limits = true;
+  // One line: the inputs and the model ("12 robots, 1 checkpoint, 8,193 nodes: ...").
+  std::string basis;
+};
+
 class Planner {
  public:
   struct Options {
@@ -133,6 +151,11 @@ class Planner {
   // `progress`, when set, hears of every start and search step as it ends.
   Plan Solve(const Scenario& scenario, const StopCondition& stop = {},
              const ProgressCallback& progress = {}) const;
+
+  // The tree's size and the expected solve time, from a cost model calibrated on measured
+  // solves (docs/benchmarks.md); cheap (no tree is built). Throws ScenarioError for an invalid
+  // scenario.
+  SolveEstimate Estimate(const Scenario& scenario) const;
 
  private:
   Options options_;

@@ -16,25 +16,32 @@ std::vector<std::vector<int>> CandidateAssignments(const Scenario& scenario, Rob
   for (int i = 0; i < n; ++i) if (Contains(robots, i)) members.push_back(i);
   for (int d = 0; d < scenario.num_destinations(); ++d) if (Contains(open, d)) columns.push_back(d);
   // Ranked by the total psi of driving straight there (docs/model.md), as from tau_0: the time
-  // the robots are at `positions` shifts every total by the same amount.
-  auto value_of = [&](const std::vector<int>& target) {
-    double total = 0.0;
-    for (int i : members) {
-      if (target[i] >= 0) total += DriveTo(scenario, i, 0, positions[i], target[i]).reward;
+  // the robots are at `positions` shifts every total by the same amount. The psi of each pair
+  // is computed once (it was recomputed inside the sort's comparator: 12 robots x 4,096 root
+  // outcomes spent minutes there).
+  std::vector<double> psi(static_cast<std::size_t>(n) * columns.size(), 0.0);
+  for (int i : members) {
+    for (std::size_t c = 0; c < columns.size(); ++c) {
+      psi[i * columns.size() + c] = DriveTo(scenario, i, 0, positions[i], columns[c]).reward;
     }
-    return total;
-  };
+  }
   std::vector<std::vector<int>> maps;
+  std::vector<double> values;
   // Depth-first over injective maps with exactly min(#robots, #open) assigned robots.
   const int r = static_cast<int>(members.size());
   const int assigned = std::min<int>(r, static_cast<int>(columns.size()));
-  std::vector<int> target(n, -1);
+  std::vector<int> target(n, -1), column_of(n, -1);
   std::vector<bool> used(columns.size(), false);
-  constexpr std::size_t kMaxEnumerated = 5040;
   auto recurse = [&](auto&& self, int k, int count) -> void {
-    if (maps.size() >= kMaxEnumerated) return;
+    if (maps.size() >= kMaxEnumeratedAssignments) return;
     if (k == r) {
-      if (count == assigned) maps.push_back(target);
+      if (count != assigned) return;
+      maps.push_back(target);
+      double total = 0.0;  // in member order, as before
+      for (int i : members) {
+        if (target[i] >= 0) total += psi[i * columns.size() + column_of[i]];
+      }
+      values.push_back(total);
       return;
     }
     if (r - k > assigned - count) self(self, k + 1, count);  // this robot may go unassigned
@@ -42,17 +49,31 @@ std::vector<std::vector<int>> CandidateAssignments(const Scenario& scenario, Rob
       if (used[c]) continue;
       used[c] = true;
       target[members[k]] = columns[c];
+      column_of[members[k]] = static_cast<int>(c);
       self(self, k + 1, count + 1);
       target[members[k]] = -1;
+      column_of[members[k]] = -1;
       used[c] = false;
     }
   };
   recurse(recurse, 0, 0);
-  std::stable_sort(maps.begin(), maps.end(), [&](const auto& a, const auto& b) {
-    return value_of(a) > value_of(b);
-  });
-  if (static_cast<int>(maps.size()) > max_count) maps.resize(max_count);
-  return maps;
+  std::vector<int> order(maps.size());
+  for (std::size_t m = 0; m < order.size(); ++m) order[m] = static_cast<int>(m);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return values[a] > values[b]; });
+  if (static_cast<int>(order.size()) > max_count) order.resize(std::max(0, max_count));
+  std::vector<std::vector<int>> best;
+  best.reserve(order.size());
+  for (int m : order) best.push_back(std::move(maps[m]));
+  return best;
+}
+
+std::int64_t CountCandidateAssignments(int robots, int open, int max_count) {
+  // C(robots, a) * open! / (open - a)! maps with a = min(robots, open) assigned, capped.
+  const int a = std::min(robots, open);
+  const std::int64_t cap = std::min<std::int64_t>(max_count, kMaxEnumeratedAssignments);
+  double count = 1.0;
+  for (int t = 0; t < a; ++t) count *= static_cast<double>(robots - t) / (t + 1) * (open - t);
+  return std::min<std::int64_t>(cap, static_cast<std::int64_t>(std::min(count + 0.5, 1e18)));
 }
 
 bool CanFinishEarly(const Scenario& scenario) {

@@ -2,6 +2,7 @@
 // value first, and the facts about a scenario that decide which searches run.
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
 #include <Eigen/Core>
@@ -12,11 +13,18 @@
 
 namespace hedge::internal {
 
+// Injective maps CandidateAssignments enumerates at most (in depth-first order).
+constexpr std::size_t kMaxEnumeratedAssignments = 5040;
+
 // Candidate time-0 assignments (robot -> destination, -1 for none), best straight-line value
-// first. Every injective map when few, else the optimal one and its single swaps.
+// first: the best max_count of the first kMaxEnumeratedAssignments injective maps.
 std::vector<std::vector<int>> CandidateAssignments(const Scenario& scenario, RobotSet robots,
                                                    const std::vector<Eigen::Vector2d>& positions,
                                                    DestinationSet open, int max_count);
+
+// How many assignments CandidateAssignments returns for `robots` robots and `open` open
+// destinations, without making them: what a search checks its budget with first.
+std::int64_t CountCandidateAssignments(int robots, int open, int max_count);
 
 // Whether any robot could reach any destination by the last checkpoint: only then can finish
 // orders before it matter.

@@ -1,6 +1,7 @@
 #include "planner/searches.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <vector>
 
@@ -130,12 +131,25 @@ double SearchFirstLevelJointly(const Scenario& scenario, const Planner::Options&
   // The root's children: its decision nodes, and (one checkpoint) its final outcomes, whose
   // assignment likewise only wins with the root's waypoints moved for it.
   const BeliefNode& root = tree.node(0);
+  auto first_level = [&](const BeliefNode& node) {
+    return node.probability > 0.0 &&
+           (node.kind == NodeKind::kDecision || node.kind == NodeKind::kFinal);
+  };
+  // The budget check first, from the count alone: making every child's assignments costs
+  // more than the search itself when it is skipped (12 robots x 1 checkpoint: 4,096 outcomes).
+  std::size_t planned = 0;
   for (int id = root.first_child; id < root.first_child + root.num_children; ++id) {
     const BeliefNode& node = tree.node(id);
-    if (node.probability <= 0.0 ||
-        (node.kind != NodeKind::kDecision && node.kind != NodeKind::kFinal)) {
-      continue;
-    }
+    if (!first_level(node)) continue;
+    planned += static_cast<std::size_t>(
+        CountCandidateAssignments(Count(node.alive), std::popcount(tree.OpenDestinations(id)),
+                                  options.max_subtree_starts));
+  }
+  if (planned * tree.decision_nodes().size() > kMaxJointWork) return value;
+  for (int id = root.first_child; id < root.first_child + root.num_children; ++id) {
+    const BeliefNode& node = tree.node(id);
+    if (!first_level(node)) continue;
+    if (stats->OutOfTime()) return value;
     for (int i = 0; i < n; ++i) {
       if (Contains(node.alive, i)) positions[i] = PositionAt(scenario, tree, pt->policy, id, i);
     }
