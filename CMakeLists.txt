@@ -149,6 +149,7 @@ add_executable(hedge_cli
   tools/hedge_main.cc
   tools/cli_common.cc
   tools/progress_bar.cc
+  tools/interrupt.cc
   tools/plan_command.cc
   tools/simulation_common.cc
   tools/simulate_command.cc

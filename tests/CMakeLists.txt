@@ -25,6 +25,7 @@ set(HEDGE_TESTS
   schedule_test
   enum_names_test
   plan_values_test
+  limits_test
 )
 foreach(name IN LISTS HEDGE_TESTS)
   add_executable(${name} ${name}.cc)
@@ -68,3 +69,8 @@ endif()
 add_test(NAME schedule_cli_test
   COMMAND ${CMAKE_COMMAND} -E env HEDGE=$<TARGET_FILE:hedge_cli> SCENARIOS=${PROJECT_SOURCE_DIR}/scenarios
           bash ${CMAKE_CURRENT_SOURCE_DIR}/schedule_cli_test.sh)
+# Issue 20's limits through the CLI: --max-seconds, --dry-run's estimate, the up-front refusal,
+# plan -o, SIGINT in plan, schedule and sweep, the schedule with and without a figure.
+add_test(NAME limits_cli_test
+  COMMAND ${CMAKE_COMMAND} -E env HEDGE=$<TARGET_FILE:hedge_cli> DATA=${CMAKE_CURRENT_SOURCE_DIR}/data
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/limits_cli_test.sh)

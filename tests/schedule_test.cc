@@ -238,7 +238,10 @@ TEST_CASE("Stopping: a cancelled search and an evaluation budget still return a 
   const ScheduleOptimizer::Result cancelled =
       ScheduleOptimizer(WithCheckpoints(2)).Optimize(scenario, hedge::StopCondition().WithToken(token));
   CHECK(cancelled.summary.termination == hedge::ScheduleTermination::kCancelled);
-  CHECK(cancelled.best.expected_reward == PlannedValue(scenario, cancelled.best.checkpoints));
+  // The inner plans see the cancellation too (issue 20), so they are cut short: the value is
+  // that of the plan returned, exact, and no better than a full plan of the same schedule.
+  CHECK(cancelled.plan.evaluation.expected_reward == cancelled.best.expected_reward);
+  CHECK(cancelled.best.expected_reward <= PlannedValue(scenario, cancelled.best.checkpoints) + 1e-12);
   ScheduleOptimizer::Options budget = WithCheckpoints(2);
   budget.max_evaluations = 20;
   const ScheduleOptimizer::Result limited = ScheduleOptimizer(budget).Optimize(scenario);

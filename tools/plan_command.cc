@@ -1,6 +1,10 @@
 // hedge plan: plan a scenario and print the plan (text, JSON, or a CSV of every leg).
 #include <cmath>
+#include <cstdio>
+#include <iterator>
+#include <sstream>
 #include <iostream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -12,6 +16,7 @@
 #include "hedge/io/json.h"
 #include "hedge/planner.h"
 #include "plan_text.h"
+#include "interrupt.h"
 #include "progress_bar.h"
 
 namespace hedge::cli {
@@ -61,8 +66,8 @@ std::string NodeLine(const Plan& plan, const BeliefNode& node, double probabilit
                      ClosedNames(s, node));
 }
 
-void PrintRoute(const Scenario& s, const Route& route, std::string_view indent) {
-  fmt::print("{}{:<8} -> {:<8} arrives {:8.4f}  completes with probability {:6.2f}%  reward {:8.4f}\n",
+void PrintRoute(const Scenario& s, const Route& route, std::string_view indent, std::string& out) {
+  fmt::format_to(std::back_inserter(out), "{}{:<8} -> {:<8} arrives {:8.4f}  completes with probability {:6.2f}%  reward {:8.4f}\n",
              indent, s.robots[route.robot].name, s.destinations[route.destination].name,
              route.arrival, 100.0 * route.completion_probability, route.reward);
 }
@@ -83,86 +88,93 @@ std::vector<std::vector<double>> CompletionChances(const Plan& plan) {
   return chance;
 }
 
-void PrintCompletionTable(const Plan& plan) {
+void PrintCompletionTable(const Plan& plan, std::string& out) {
   const Scenario& s = plan.scenario;
   const std::vector<std::vector<double>> chance = CompletionChances(plan);
   std::size_t width = 8;
   for (const Robot& r : s.robots) width = std::max(width, r.name.size());
   for (const Destination& d : s.destinations) width = std::max(width, d.name.size());
-  fmt::print("\nChance that each robot completes each destination (and reports it):\n");
-  fmt::print("  {:<{}}", "robot", width);
-  for (const Destination& d : s.destinations) fmt::print("  {:>{}}", d.name, width);
-  fmt::print("  {:>{}}\n", "none", width);
+  fmt::format_to(std::back_inserter(out), "\nChance that each robot completes each destination (and reports it):\n");
+  fmt::format_to(std::back_inserter(out), "  {:<{}}", "robot", width);
+  for (const Destination& d : s.destinations) fmt::format_to(std::back_inserter(out), "  {:>{}}", d.name, width);
+  fmt::format_to(std::back_inserter(out), "  {:>{}}\n", "none", width);
   for (int i = 0; i < s.num_robots(); ++i) {
-    fmt::print("  {:<{}}", s.robots[i].name, width);
+    fmt::format_to(std::back_inserter(out), "  {:<{}}", s.robots[i].name, width);
     double total = 0.0;
     for (int d = 0; d < s.num_destinations(); ++d) {
-      fmt::print("  {:>{}.2f}%", 100.0 * chance[i][d], width - 1);
+      fmt::format_to(std::back_inserter(out), "  {:>{}.2f}%", 100.0 * chance[i][d], width - 1);
       total += chance[i][d];
     }
     // Rounding may take the total a few ulps past 1; "none" is then 0, not -0.00.
-    fmt::print("  {:>{}.2f}%\n", 100.0 * std::max(0.0, 1.0 - total), width - 1);
+    fmt::format_to(std::back_inserter(out), "  {:>{}.2f}%\n", 100.0 * std::max(0.0, 1.0 - total), width - 1);
   }
 }
 
 }  // namespace
 
-void PrintPlan(const Plan& plan, double min_probability) {
+std::string PlanText(const Plan& plan, double min_probability) {
+  std::string out;
   const Scenario& s = plan.scenario;
   const BeliefTree& tree = plan.tree;
-  fmt::print("Plan for {}: {} robots, {} destinations, checkpoints {}, time cost {}{}\n",
+  fmt::format_to(std::back_inserter(out), "Plan for {}: {} robots, {} destinations, checkpoints {}, time cost {}{}\n",
              s.name.empty() ? "(unnamed)" : s.name, s.num_robots(), s.num_destinations(),
              CheckpointList(s.checkpoints), s.time_cost,
              s.robots_may_idle ? ", robots may idle" : "");
-  fmt::print("Expected reward: {:.6f}\n\n", plan.evaluation.expected_reward);
+  fmt::format_to(std::back_inserter(out), "Expected reward: {:.6f}\n\n", plan.evaluation.expected_reward);
   int hidden = 0;
-  fmt::print("Decision nodes (where each alive robot is at the next checkpoint):\n");
-  if (tree.num_decision_nodes() == 0) fmt::print("  none: every route is fixed at time 0\n");
+  fmt::format_to(std::back_inserter(out), "Decision nodes (where each alive robot is at the next checkpoint):\n");
+  if (tree.num_decision_nodes() == 0) fmt::format_to(std::back_inserter(out), "  none: every route is fixed at time 0\n");
   for (int id : tree.decision_nodes()) {
     const BeliefNode& node = tree.node(id);
     if (node.probability < min_probability) {
       ++hidden;
       continue;
     }
-    fmt::print("{}\n", NodeLine(plan, node, node.probability));
+    fmt::format_to(std::back_inserter(out), "{}\n", NodeLine(plan, node, node.probability));
     for (int i = 0; i < s.num_robots(); ++i) {
       if (!Contains(node.alive, i)) continue;
       const Eigen::Vector2d from = PositionAt(s, tree, plan.policy, id, i);
       const int finish = tree.FinishDestination(id, i);
       const Eigen::Vector2d to =
           finish < 0 ? plan.policy.waypoint(node.decision_index, i) : s.destinations[finish].position;
-      fmt::print("    {:<8} ({:9.4f}, {:9.4f}) -> ({:9.4f}, {:9.4f}){}\n", s.robots[i].name, from.x(),
+      fmt::format_to(std::back_inserter(out), "    {:<8} ({:9.4f}, {:9.4f}) -> ({:9.4f}, {:9.4f}){}\n", s.robots[i].name, from.x(),
                  from.y(), to.x(), to.y(),
                  finish < 0 ? "" : fmt::format("  finishes at {}", s.destinations[finish].name));
     }
   }
   if (!plan.evaluation.finishes.empty()) {
-    fmt::print("\nFinishes before the last checkpoint:\n");
+    fmt::format_to(std::back_inserter(out), "\nFinishes before the last checkpoint:\n");
     for (const Outcome& finish : plan.evaluation.finishes) {
       if (tree.node(finish.node).probability < min_probability) {
         ++hidden;
         continue;
       }
       for (const Route& route : finish.routes) {
-        PrintRoute(s, route, fmt::format("  node {:<4} ", finish.node));
+        PrintRoute(s, route, fmt::format("  node {:<4} ", finish.node), out);
       }
     }
   }
-  fmt::print("\nOutcomes (routes fixed):\n");
+  fmt::format_to(std::back_inserter(out), "\nOutcomes (routes fixed):\n");
   for (const Outcome& outcome : plan.evaluation.outcomes) {
     if (outcome.probability < min_probability) {
       ++hidden;
       continue;
     }
     const BeliefNode& node = tree.node(outcome.node);
-    fmt::print("{}  ({})\n", NodeLine(plan, node, outcome.probability), ToString(node.kind));
-    for (const Route& route : outcome.routes) PrintRoute(s, route, "    ");
+    fmt::format_to(std::back_inserter(out), "{}  ({})\n", NodeLine(plan, node, outcome.probability), ToString(node.kind));
+    for (const Route& route : outcome.routes) PrintRoute(s, route, "    ", out);
   }
   if (hidden > 0) {
-    fmt::print("  ({} entries with probability below {:g} not shown)\n", hidden, min_probability);
+    fmt::format_to(std::back_inserter(out), "  ({} entries with probability below {:g} not shown)\n", hidden, min_probability);
   }
-  PrintCompletionTable(plan);
-  fmt::print("\n{}\n", plan.summary.BriefReport());
+  PrintCompletionTable(plan, out);
+  fmt::format_to(std::back_inserter(out), "\n{}\n", plan.summary.BriefReport());
+  return out;
+}
+
+void PrintPlan(const Plan& plan, double min_probability) {
+  const std::string text = PlanText(plan, min_probability);
+  std::fwrite(text.data(), 1, text.size(), stdout);
 }
 
 namespace {
@@ -222,37 +234,88 @@ struct PlanArguments {
   bool dry_run = false;
   bool report = false;
   std::string csv;
+  std::string output;
   double min_probability = 0.0;
   Planner::Options options;
 };
 
+// `plan` refuses to start when the estimate is more than this many times --max-seconds: the
+// search would stop long before its end, with a plan little better than its first start. The
+// estimate is within a factor of 2.5 on its calibration set; 50 leaves room for it.
+constexpr double kFarPastLimit = 50.0;
+
+std::string SecondsText(double seconds) {
+  return seconds < 10 ? fmt::format("{:.2g} s", seconds) : fmt::format("{:.0f} s", seconds);
+}
+
+int DryRun(const PlanArguments& args, const Scenario& scenario, const SolveEstimate& estimate) {
+  const Planner::Options& options = args.options;
+  std::string why;
+  const bool fits = options.tree.IsValid(scenario.num_robots(), scenario.num_checkpoints(), &why);
+  const double limit = options.max_solve_seconds;
+  const bool over = limit > 0 && estimate.seconds > limit;
+  if (args.json) {
+    nlohmann::json out = {{"scenario", scenario.name},
+                          {"robots", scenario.num_robots()},
+                          {"checkpoints", scenario.num_checkpoints()},
+                          {"nodes", estimate.tree.nodes},
+                          {"decision_nodes", estimate.tree.decision_nodes},
+                          {"max_decision_nodes", options.tree.max_decision_nodes},
+                          {"max_nodes", options.tree.max_nodes},
+                          {"within_limit", fits},
+                          {"estimated_seconds", estimate.seconds},
+                          {"estimate_basis", estimate.basis},
+                          {"max_seconds", limit},
+                          {"exceeds_max_seconds_by",
+                           over ? nlohmann::json(estimate.seconds - limit) : nlohmann::json(nullptr)}};
+    PrintJson(out);
+  } else {
+    fmt::print("{}: {} robots, {} checkpoints: {} tree nodes, {} decision nodes (limit {}){}\n",
+               args.file == kStandardInput ? kStandardInputName : args.file,
+               scenario.num_robots(), scenario.num_checkpoints(), estimate.tree.nodes,
+               estimate.tree.decision_nodes, options.tree.max_decision_nodes,
+               fits ? "" : ": too large to plan: " + why);
+    std::string against = limit > 0 ? fmt::format(", within --max-seconds {:g}", limit) : "";
+    if (over) {
+      against = fmt::format(", past --max-seconds {:g} by {}{}", limit,
+                            SecondsText(estimate.seconds - limit),
+                            estimate.seconds > kFarPastLimit * limit
+                                ? ": plan would refuse it"
+                                : ": the plan would stop at the limit with the best found so far");
+    }
+    fmt::print("estimated solve time: {}{} ({})\n", SecondsText(estimate.seconds), against,
+               estimate.basis);
+  }
+  return fits ? kExitOk : kExitInvalidScenario;
+}
+
+// The one stderr line of a plan that did not run to its end (README "Time limits"): the plan
+// is still printed, and the exit status stays 0 (130 after Ctrl-C).
+void ReportStop(const Plan& plan) {
+  const Planner::Summary& summary = plan.summary;
+  if (summary.termination == TerminationType::kTimeLimit) {
+    fmt::print(stderr, "hedge: stopped at the {:g} s limit after {:.2f} s; the plan is the best found so far\n",
+               summary.options.max_solve_seconds, summary.total_seconds);
+  } else if (summary.termination == TerminationType::kCancelled) {
+    fmt::print(stderr, "hedge: interrupted after {:.2f} s; the plan is the best found so far\n",
+               summary.total_seconds);
+  }
+}
+
 int RunPlan(const PlanArguments& args) {
   const Scenario scenario = LoadScenarioFile(args.file);
   const Planner::Options& options = args.options;
-  if (args.dry_run) {
-    const TreeSize size = EstimateTreeSize(scenario.num_robots(), scenario.num_checkpoints());
-    std::string why;
-    const bool fits = options.tree.IsValid(scenario.num_robots(), scenario.num_checkpoints(), &why);
-    if (args.json) {
-      nlohmann::json out = {{"scenario", scenario.name},
-                            {"robots", scenario.num_robots()},
-                            {"checkpoints", scenario.num_checkpoints()},
-                            {"nodes", size.nodes},
-                            {"decision_nodes", size.decision_nodes},
-                            {"max_decision_nodes", options.tree.max_decision_nodes},
-                            {"max_nodes", options.tree.max_nodes},
-                            {"within_limit", fits}};
-      PrintJson(out);
-    } else {
-      fmt::print("{}: {} robots, {} checkpoints: {} tree nodes, {} decision nodes (limit {}){}\n",
-                 args.file == kStandardInput ? kStandardInputName : args.file,
-                 scenario.num_robots(), scenario.num_checkpoints(), size.nodes,
-                 size.decision_nodes, options.tree.max_decision_nodes,
-                 fits ? "" : ": too large to plan: " + why);
-    }
-    return fits ? kExitOk : kExitInvalidScenario;
-  }
   const Planner planner(options);
+  const SolveEstimate estimate = planner.Estimate(scenario);
+  if (args.dry_run) return DryRun(args, scenario, estimate);
+  const double limit = options.max_solve_seconds;
+  if (limit > 0 && estimate.within_limits && estimate.seconds > kFarPastLimit * limit) {
+    throw std::runtime_error(fmt::format(
+        "the exact planner's estimated solve time, {}, is far past --max-seconds {:g} ({}): "
+        "raise --max-seconds (0: no limit), plan fewer robots or checkpoints, or use "
+        "--method approximate",
+        SecondsText(estimate.seconds), limit, estimate.basis));
+  }
   Plan plan;
   {
     // The planner says which stage it is in and how far; the bar shows it with the best value
@@ -269,18 +332,35 @@ int RunPlan(const PlanArguments& args) {
                  fmt::format("{}{}{}, {:.1f} s{}", p.stage, steps, best, bar.ElapsedSeconds(), limit));
       };
     }
-    plan = planner.Solve(scenario, {}, report);
+    // Ctrl-C cancels the search: the best plan so far is printed and the status is 130.
+    plan = planner.Solve(scenario, StopCondition().WithToken(InterruptToken()), report);
   }
   // The CSV first: if it cannot be written, nothing has been printed as if all went well.
   if (!args.csv.empty()) WriteFileAtomically(args.csv, LegsCsv(plan));
-  if (args.json) {
+  if (!args.output.empty()) {
+    std::string text;
+    if (args.json) {
+      std::ostringstream json;
+      WriteJson(plan, json);
+      text = std::move(json).str();
+    } else {
+      text = PlanText(plan, args.min_probability);
+      if (args.report) text += "\n" + plan.summary.FullReport();
+    }
+    WriteFileAtomically(args.output, text);
+    fmt::print("wrote {}\n", args.output);
+    FlushStandardOutput();
+  } else if (args.json) {
     WriteJson(plan, std::cout);
     FlushStandardOutput();
   } else {
     PrintPlan(plan, args.min_probability);
     if (args.report) fmt::print("\n{}", plan.summary.FullReport());
+    FlushStandardOutput();
   }
-  return kExitOk;
+  ReportStop(plan);
+  const bool interrupted = Interrupted() || plan.summary.termination == TerminationType::kCancelled;
+  return interrupted ? kExitInterrupted : kExitOk;
 }
 
 }  // namespace
@@ -290,13 +370,17 @@ Command AddPlanCommand(CLI::App& app) {
   CLI::App* plan = app.add_subcommand("plan", "plan a scenario and print the plan");
   plan->add_option("file", args->file, "scenario YAML file (- reads standard input)")->required();
   plan->add_flag("--json", args->json, "print the plan as JSON on stdout (reusable: --plan)");
+  plan->add_option("-o,--output", args->output,
+                   "write the plan (text, or JSON with --json) to this file instead of stdout, "
+                   "atomically");
   plan->add_option("--csv", args->csv,
                    "also write every leg (waypoints, finishes, routes) to this CSV file");
   plan->add_option("--min-probability", args->min_probability,
                    "do not list nodes and outcomes less likely than this")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1.0));
-  plan->add_flag("--dry-run", args->dry_run, "print the belief tree's size without planning");
+  plan->add_flag("--dry-run", args->dry_run,
+                 "print the belief tree's size and the estimated solve time without planning");
   plan->add_flag("--report", args->report, "append the planner's full report");
   plan->add_option("--max-nodes", args->options.tree.max_nodes,
                    "refuse trees with more nodes in all (leaves included) than this")
@@ -309,7 +393,8 @@ Command AddPlanCommand(CLI::App& app) {
       ->transform(WholeNumber())
       ->check(CLI::PositiveNumber);
   plan->add_option("--max-seconds", args->options.max_solve_seconds,
-                   "stop searching after this many seconds and print the best plan found (0: no limit)")
+                   "stop searching after this many seconds and print the best plan found, with a line on "
+                   "stderr (exit 0; 0: no limit); refuse trees estimated far past it")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   plan->add_option("--max-starts", args->options.max_starts, "starting assignments to try")

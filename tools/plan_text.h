@@ -2,6 +2,8 @@
 // plan too (schedule).
 #pragma once
 
+#include <string>
+
 #include "hedge/planner.h"
 
 namespace hedge::cli {
@@ -10,5 +12,7 @@ namespace hedge::cli {
 // robot completes each destination, and the brief summary; nodes and outcomes less likely than
 // `min_probability` are left out (and counted).
 void PrintPlan(const Plan& plan, double min_probability = 0.0);
+// The same text as one string (for `plan -o FILE`).
+std::string PlanText(const Plan& plan, double min_probability = 0.0);
 
 }  // namespace hedge::cli

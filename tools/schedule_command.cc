@@ -14,6 +14,7 @@
 #include "hedge/render/schedule_figure.h"
 #include "hedge/schedule.h"
 #include "plan_text.h"
+#include "interrupt.h"
 #include "progress_bar.h"
 
 namespace hedge::cli {
@@ -133,14 +134,23 @@ int RunSchedule(const ScheduleArguments& args) {
   options.min_gap = args.min_gap;
   options.max_seconds = args.max_seconds;
   options.num_threads = args.threads;
-  // The heat map of a figure wants a finer grid than the search needs.
-  if (!args.figure.empty() && args.checkpoints == 3 && args.max_checkpoints == 0) options.grid_points = 40;
+  // The figure draws the search's own evaluations (the K = 3 heat map is its grid), so the
+  // schedule found does not depend on whether a figure is asked for.
   ProgressBar bar("searching schedules", "plans");
   if (auto callback = bar.Callback()) {
     options.progress = [callback](std::int64_t done, std::int64_t total) { callback(done, total); };
   }
   ScheduleHorizon(scenario, options.horizon);  // no checkpoints and no --horizon: exit 1
-  const ScheduleOptimizer::Result result = ScheduleOptimizer(options).Optimize(scenario);
+  // Ctrl-C ends the search: the best schedule so far is printed and the status is 130.
+  const ScheduleOptimizer::Result result =
+      ScheduleOptimizer(options).Optimize(scenario, StopCondition().WithToken(InterruptToken()));
+  if (result.summary.termination == ScheduleTermination::kCancelled) {
+    fmt::print(stderr, "hedge: interrupted after {:.2f} s; the schedule is the best found so far\n",
+               result.summary.seconds);
+  } else if (result.summary.termination == ScheduleTermination::kTimeLimit) {
+    fmt::print(stderr, "hedge: stopped at the {:g} s limit after {:.2f} s; the schedule is the best found so far\n",
+               args.max_seconds, result.summary.seconds);
+  }
   const bool table = args.max_checkpoints > 0;
   if (!args.figure.empty()) {
     const ScheduleFigure kind = table || result.best_count < 2 || result.best_count > 3
@@ -155,7 +165,7 @@ int RunSchedule(const ScheduleArguments& args) {
     PrintText(scenario, result, table);
     FlushStandardOutput();
   }
-  return kExitOk;
+  return Interrupted() ? kExitInterrupted : kExitOk;
 }
 
 }  // namespace

@@ -14,6 +14,7 @@
 
 #include "cli_common.h"
 #include "figure_arguments.h"
+#include "interrupt.h"
 #include "progress_bar.h"
 #include "hedge/planner.h"
 #include "hedge/render/render.h"
@@ -153,23 +154,30 @@ int RunSweep(const SweepArguments& args) {
   SweepResult sweep;
   {
     ProgressBar bar("sweeping", "plans");  // on a terminal, once the sweep has taken a second
-    sweep = RunSweep(scenario, spec, args.figure.planner, bar.Callback());
+    // Ctrl-C ends the sweep: what it has so far is written and the status is 130.
+    sweep = RunSweep(scenario, spec, args.figure.planner, bar.Callback(),
+                     StopCondition().WithToken(InterruptToken()));
   }
+  if (sweep.stopped != StopCondition::Reason::kNone) {
+    fmt::print(stderr, "hedge: interrupted after {} of {} values; the sweep so far follows\n",
+               sweep.points.size(), spec.range.count);
+  }
+  const int status = Interrupted() ? kExitInterrupted : kExitOk;
   if (!args.csv.empty()) WriteFileAtomically(args.csv, ToCsv(sweep));
   if (!args.output.empty()) RenderSweep(sweep, args.figure.Options(), args.output);
   if (args.json) {
     PrintJson(SweepJson(sweep));
-    return kExitOk;
+    return status;
   }
   if (args.csv.empty() && args.output.empty()) {
     fmt::print("{}", ToCsv(sweep));
-    return kExitOk;
+    return status;
   }
   PrintJumps(sweep);
   for (const std::string& path : {args.csv, args.output}) {
     if (!path.empty()) fmt::print("wrote {}\n", path);
   }
-  return kExitOk;
+  return status;
 }
 
 }  // namespace

@@ -32,11 +32,11 @@ struct SolveEstimate {
   // The belief tree's size (EstimateTreeSize; finish orders do not change it).
   TreeSize tree;
   // Expected solve seconds on the calibration machine (docs/benchmarks.md, "Time estimate"):
-  // cost model x measured seconds per unit of work. Within a factor of about 3 on the
-  // calibration set; a guide for choosing a method or a limit, not a promise.
+  // work x fitted seconds per unit. Within a factor of 2.5 on the calibration set; a guide
+  // for choosing a method or a limit, not a promise. 0 when there is no decision node.
   double seconds = 0.0;
-  // What it is based on: the work units the model counts (continuous solves x tree nodes they
-  // touch) and the fitted seconds per unit.
+  // What it is based on: the model's work units (nodes^a x robots^b, fitted exponents) and the
+  // fitted seconds per unit.
   double work = 0.0;
   double seconds_per_unit = 0.0;
   // False when the tree exceeds Options::tree's limits (Solve would throw std::length_error).

@@ -14,6 +14,7 @@
 
 #include "hedge/planner.h"
 #include "hedge/scenario.h"
+#include "hedge/stop_condition.h"
 
 namespace hedge {
 
@@ -101,6 +102,9 @@ struct SweepResult {
   std::vector<SweepJump> jumps;
   // How many steps were bisected, jumps or not.
   int bisected_steps = 0;
+  // kNone when the sweep ran to its end; else why it stopped early (the points are then the
+  // values planned before the stop, the last of them planned with the search cut short).
+  StopCondition::Reason stopped = StopCondition::Reason::kNone;
 };
 
 // `scenario` with the swept parameter set to `value` (survival mapped to a failure rate as
@@ -114,9 +118,12 @@ using SweepProgress = std::function<bool(std::int64_t done, std::int64_t total)>
 
 // Plans the scenario at every value of spec.range, then bisects every suspicious step. Throws
 // std::invalid_argument with every problem of the spec (one per line), and whatever
-// Planner::Solve throws.
+// Planner::Solve throws. `stop` reaches every plan: once it fires (a deadline, or a
+// cancellation from another thread), the plan under way ends within a fraction of a second
+// and the sweep returns the points and jumps found so far, SweepResult::stopped saying why.
 SweepResult RunSweep(const Scenario& scenario, const SweepSpec& spec,
-                     const Planner::Options& options = {}, const SweepProgress& progress = {});
+                     const Planner::Options& options = {}, const SweepProgress& progress = {},
+                     const StopCondition& stop = {});
 
 // "parameter,expected_reward,waypoint_x,waypoint_y" and one row per point (full precision,
 // "nan" for a missing waypoint).

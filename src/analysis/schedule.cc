@@ -462,7 +462,7 @@ ScheduleOptimizer::Result ScheduleOptimizer::Optimize(const Scenario& scenario,
   }
   const int count = result.best_count;
   result.best = {evaluator.Checkpoints(chosen.times), chosen.value};
-  result.plan = std::move(*evaluator.Solve(chosen.times, true, true)->plan);
+  result.plan = *evaluator.PlanOf(chosen.times);
   const std::vector<double> even = EvenlySpacedSchedule(count, horizon);
   result.evenly_spaced = {even, evaluator.Solve(search.Free(even), false, true)->value};
   if (scenario.num_checkpoints() == count && scenario.checkpoints.back() == horizon) {

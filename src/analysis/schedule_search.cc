@@ -79,7 +79,9 @@ Plan ScheduleEvaluator::SolveWithPlanner(const FreeTimes& times, int threads) co
     options.max_solve_seconds =
         options.max_solve_seconds > 0 ? std::min(budget, options.max_solve_seconds) : budget;
   }
-  return Planner(options).Solve(scenario);
+  // The stop condition itself too, not only its time: a cancellation must end the plan under
+  // way, not wait for it.
+  return Planner(options).Solve(scenario, stop_);
 }
 
 std::optional<ScheduleTermination> ScheduleEvaluator::StopReason() const {
@@ -123,12 +125,29 @@ std::optional<ScheduleEvaluator::Evaluated> ScheduleEvaluator::Solve(const FreeT
   }
   auto plan = std::make_shared<const Plan>(SolveWithPlanner(times, threads_));
   const double value = plan->evaluation.expected_reward;
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    cache_.emplace(times, value);
-  }
+  Keep(times, plan);
   Report();
   return Evaluated{value, want_plan ? plan : nullptr};
+}
+
+void ScheduleEvaluator::Keep(const FreeTimes& times, std::shared_ptr<const Plan> plan) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const double value = plan->evaluation.expected_reward;
+  cache_.emplace(times, value);
+  // Ties keep the earlier schedule in order of times, so that threads' timing cannot choose.
+  if (!best_plan_ || value > best_plan_->evaluation.expected_reward ||
+      (value == best_plan_->evaluation.expected_reward && times < best_times_)) {
+    best_times_ = times;
+    best_plan_ = std::move(plan);
+  }
+}
+
+std::shared_ptr<const Plan> ScheduleEvaluator::PlanOf(const FreeTimes& times) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (best_plan_ && best_times_ == times) return best_plan_;
+  }
+  return Solve(times, true, true)->plan;
 }
 
 std::vector<std::optional<double>> ScheduleEvaluator::SolveAll(const std::vector<FreeTimes>& schedules) {
@@ -147,11 +166,9 @@ std::vector<std::optional<double>> ScheduleEvaluator::SolveAll(const std::vector
       }
       if (!TryReserve()) return;
       // One planner thread per concurrent solve: the scan is the parallel part.
-      const double value = SolveWithPlanner(schedules[i], threads == 1 ? threads_ : 1).evaluation.expected_reward;
-      {
-        std::lock_guard<std::mutex> lock(mutex_);
-        cache_.emplace(schedules[i], value);
-      }
+      auto plan = std::make_shared<const Plan>(SolveWithPlanner(schedules[i], threads == 1 ? threads_ : 1));
+      const double value = plan->evaluation.expected_reward;
+      Keep(schedules[i], std::move(plan));
       values[i] = value;
       Report();
     }

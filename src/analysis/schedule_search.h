@@ -50,6 +50,9 @@ class ScheduleEvaluator {
   // E* of `times` + H; nullopt once stopped or out of budget. `force` solves even then (the
   // result must have one plan).
   std::optional<Evaluated> Solve(const FreeTimes& times, bool want_plan, bool force = false);
+  // The plan of `times`: the one kept from its solve when it is the best schedule solved so
+  // far (after a stop a new solve would be cut short), else a new (forced) solve.
+  std::shared_ptr<const Plan> PlanOf(const FreeTimes& times);
   // Several at once on Options::num_threads threads (values only); nullopt where not solved.
   std::vector<std::optional<double>> SolveAll(const std::vector<FreeTimes>& schedules);
 
@@ -62,6 +65,8 @@ class ScheduleEvaluator {
 
  private:
   Plan SolveWithPlanner(const FreeTimes& times, int threads) const;
+  // Keeps `plan` if it is the best solved so far (ties: the first).
+  void Keep(const FreeTimes& times, std::shared_ptr<const Plan> plan);
   // Counts one solve, or false once stopped or out of budget.
   bool TryReserve();
   void Report();
@@ -76,6 +81,8 @@ class ScheduleEvaluator {
   std::atomic<std::int64_t> planned_work_{0};
   std::mutex mutex_;
   std::map<FreeTimes, double> cache_;
+  FreeTimes best_times_;
+  std::shared_ptr<const Plan> best_plan_;
 };
 
 // d E / d tau_j for the free checkpoints at the plan's optimal waypoints with their scaled

@@ -306,7 +306,8 @@ Scenario ApplySweepValue(const Scenario& scenario, const SweepSpec& spec, double
 }
 
 SweepResult RunSweep(const Scenario& scenario, const SweepSpec& spec,
-                     const Planner::Options& options, const SweepProgress& progress) {
+                     const Planner::Options& options, const SweepProgress& progress,
+                     const StopCondition& stop) {
   ThrowUnlessValid(scenario, spec);
   SweepResult result;
   result.scenario = scenario;
@@ -319,7 +320,7 @@ SweepResult RunSweep(const Scenario& scenario, const SweepSpec& spec,
   const std::vector<double> values = spec.range.Values();
   std::int64_t done = 0, total = static_cast<std::int64_t>(values.size());
   auto plan_at = [&](double value) {
-    const Plan plan = planner.Solve(ApplySweepValue(scenario, spec, value));
+    const Plan plan = planner.Solve(ApplySweepValue(scenario, spec, value), stop);
     if (progress) progress(++done, total);
     SweepPoint point;
     point.parameter = value;
@@ -327,18 +328,30 @@ SweepResult RunSweep(const Scenario& scenario, const SweepSpec& spec,
     point.first_waypoint = FirstWaypoint(plan, result.watched);
     return point;
   };
-  for (double value : values) result.points.push_back(plan_at(value));
+  for (double value : values) {
+    result.points.push_back(plan_at(value));
+    if ((result.stopped = stop.Check()) != StopCondition::Reason::kNone) return result;
+  }
 
   if (spec.jump_bisections > 0) {
     const std::vector<int> suspicious = SuspiciousSteps(result.points, spec.spike_factor);
     total += static_cast<std::int64_t>(suspicious.size()) * spec.jump_bisections;
+    // A plan the stop cut short ends the bisection (as a missing waypoint does): its waypoint
+    // may not be the optimum's.
+    auto bisect_at = [&](double value) {
+      SweepPoint point = plan_at(value);
+      if (stop.ShouldStop()) point.first_waypoint.setConstant(std::numeric_limits<double>::quiet_NaN());
+      return point;
+    };
     for (int i : suspicious) {
+      if ((result.stopped = stop.Check()) != StopCondition::Reason::kNone) return result;
       ++result.bisected_steps;
       const std::int64_t bisection_end = done + spec.jump_bisections;
       if (std::optional<SweepJump> jump =
-              Bisect(result.points[i], result.points[i + 1], spec.jump_bisections, plan_at)) {
+              Bisect(result.points[i], result.points[i + 1], spec.jump_bisections, bisect_at)) {
         result.jumps.push_back(*jump);
       }
+      if ((result.stopped = stop.Check()) != StopCondition::Reason::kNone) return result;
       // A bisection that ended early (a missing waypoint) no longer counts toward the total.
       total -= bisection_end - done;
     }

@@ -6,16 +6,18 @@
 
 #include "hedge/planner.h"
 #include "model/scenario_rules.h"
-#include "planner/starts.h"
 
 namespace hedge {
 namespace {
 
-// Seconds per work unit (one continuous solve's pass over one tree node), fitted on the
-// calibration set of docs/benchmarks.md ("Time estimate").
-constexpr double kSecondsPerUnit = 2e-7;
-// Alternation rounds per start, on average over the calibration set.
-constexpr double kRoundsPerStart = 4.0;
+// The cost model: seconds = kSecondsPerUnit x nodes^kNodesExponent x robots^kRobotsExponent,
+// a least-squares fit in logs on eight measured full solves of bench/'s ManyRobots family (7-12
+// robots x 1 checkpoint, 8 and 10 x 2, 6 x 4, 5 x 5, 3 x 40) on the 2-core development
+// machine, loaded (docs/benchmarks.md, "Time estimate"); every one within a factor of 2.5.
+// The search's cost grows far slower than the tree's: most of it is per start and robot.
+constexpr double kSecondsPerUnit = 0.135;
+constexpr double kNodesExponent = 0.534;
+constexpr double kRobotsExponent = 0.268;
 
 }  // namespace
 
@@ -27,20 +29,17 @@ SolveEstimate Planner::Estimate(const Scenario& scenario) const {
   SolveEstimate estimate;
   estimate.tree = EstimateTreeSize(n, k);
   estimate.within_limits = options_.tree.IsValid(n, k, nullptr);
-  // Starts, each alternated: every robot's solve per round, times its enumerated lone choices.
-  const double starts =
-      1.0 + static_cast<double>(internal::CountCandidateAssignments(n, m, options_.max_starts));
-  const double choices = std::min<double>(static_cast<double>(options_.max_enumerated_choices),
-                                          std::pow(std::max(1, m), std::min(k, 8)));
-  const double solves = estimate.tree.decision_nodes == 0 ? 0.0 : starts * kRoundsPerStart * n * choices;
-  estimate.work = solves * static_cast<double>(estimate.tree.nodes);
+  estimate.work = estimate.tree.decision_nodes == 0
+                      ? 0.0
+                      : std::pow(static_cast<double>(estimate.tree.nodes), kNodesExponent) *
+                            std::pow(static_cast<double>(n), kRobotsExponent);
   estimate.seconds_per_unit = kSecondsPerUnit;
   estimate.seconds = estimate.work * kSecondsPerUnit;
   estimate.basis = fmt::format(
-      "{} robots, {} destinations, {} checkpoints: {} tree nodes ({} decision nodes); about {:.3g} "
-      "continuous solves x {} nodes at {:.2g} s per solve-node (docs/benchmarks.md)",
-      n, m, k, estimate.tree.nodes, estimate.tree.decision_nodes, solves, estimate.tree.nodes,
-      kSecondsPerUnit);
+      "{} robots, {} destinations, {} checkpoints: {} tree nodes, {} decision nodes; model "
+      "{:.3g} s x nodes^{:.3g} x robots^{:.3g}, fitted on measured solves (docs/benchmarks.md)",
+      n, m, k, estimate.tree.nodes, estimate.tree.decision_nodes, kSecondsPerUnit,
+      kNodesExponent, kRobotsExponent);
   return estimate;
 }
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "model/evaluate_internal.h"
@@ -167,20 +168,37 @@ double SearchFirstLevelJointly(const Scenario& scenario, const Planner::Options&
   std::vector<double> values(restarts.size(), -INFINITY);
   std::vector<SolveStats> candidate_stats(restarts.size(), SolveStats{.stop = stats->stop});
   std::vector<int> candidate_rounds(restarts.size(), 0);
+  // A restart only has to show which choices win: it alternates without enumerating the lone
+  // survivors' choices, for a few rounds, to a looser tolerance (as the subtree search does),
+  // and the winner is polished with the full options. With every restart fully alternated, 8
+  // robots x 1 checkpoint took 115,328 continuous solves, nearly all of them here.
+  Planner::Options quick = options;
+  quick.max_enumerated_choices = 1;
+  quick.max_alternations = std::min(options.max_alternations, 4);
+  quick.function_tolerance = std::max(options.function_tolerance, 1e-9);
+  quick.gradient_tolerance = std::max(options.gradient_tolerance, 1e-8);
   ParallelFor(static_cast<int>(restarts.size()), ThreadCount(options.num_threads), [&](int c) {
     if (candidate_stats[c].OutOfTime()) return;
     const Scope below = ScopeOf(tree, restarts[c].first);
     HeadStraight(scenario, tree, below, restarts[c].second, &candidates[c]);
     if (!Repair(scenario, tree, below, &candidates[c])) return;
     bool converged = false;
-    values[c] = Alternate(scenario, options, &restarts[c].second, tree, &candidates[c],
+    values[c] = Alternate(scenario, quick, &restarts[c].second, tree, &candidates[c],
                           &candidate_stats[c], &candidate_rounds[c], &converged, whole,
                           /*search_lone=*/false, &below.outcomes);
   });
-  const int best = BestRestart(values, candidate_stats, candidate_rounds, value, stats, rounds);
-  if (best < 0) return value;
-  pt->policy = std::move(candidates[best]);
-  return values[best];
+  // Quick values are a little short of the polished ones: the plan's own value is compared
+  // after polishing.
+  const int best = BestRestart(values, candidate_stats, candidate_rounds,
+                               std::numeric_limits<double>::lowest(), stats, rounds);
+  if (best < 0 || stats->OutOfTime()) return value;
+  Policy polished = std::move(candidates[best]);
+  bool converged = false;
+  const double polished_value =
+      Alternate(scenario, options, nullptr, tree, &polished, stats, rounds, &converged, whole);
+  if (!(polished_value > value + kMinSubtreeGain * std::max(1.0, std::abs(value)))) return value;
+  pt->policy = std::move(polished);
+  return polished_value;
 }
 
 }  // namespace hedge::internal

@@ -1,0 +1,136 @@
+#!/usr/bin/env bash
+# Issue 20's limits through the CLI: --max-seconds stops the plan with one line on stderr and
+# exit 0, --dry-run estimates, plan refuses a tree estimated far past the limit, -o writes the
+# plan to a file, Ctrl-C (SIGINT) in plan, schedule and sweep prints the best so far and exits
+# 130, and the schedule does not depend on asking for a figure. No timing asserts beyond a
+# generous sanity bound (the machine may be loaded). Needs $HEDGE and $DATA.
+set -u
+failures=0
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+
+fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+
+# bench/planner_benchmark.cc's ManyRobots(n, k): n robots on y = 12 above n destinations on y = 0.
+many_robots() {
+  local n=$1 k=$2 i j
+  echo "name: n$n-k$k"
+  printf 'checkpoints: ['
+  for ((j = 1; j <= k; ++j)); do printf '%s%s' "$([ $j -gt 1 ] && echo ', ')" "$(python3 -c "print(6.0*$j/$k)")"; done
+  echo ']'
+  echo 'robots:'
+  for ((i = 0; i < n; ++i)); do
+    echo "  - {name: r$((i + 1)), start: [$((7 * i)).0, 12.0], speed: 1.0, failure_rate: $(python3 -c "print(0.05+0.03*$i)")}"
+  done
+  echo 'destinations:'
+  for ((i = 0; i < n; ++i)); do
+    echo "  - {name: d$((i + 1)), position: [$((9 * i - 4)).0, 0.0], reward: $(python3 -c "print(10.0+2.5*$i)")}"
+  done
+}
+many_robots 12 1 >"$tmp/n12k1.yaml"
+many_robots 10 2 >"$tmp/n10k2.yaml"
+
+termination() { python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['summary']['termination'])" "$1"; }
+
+# The time limit on a 12 x 1 and a 10 x 2 tree: termination time_limit, the plan written, one
+# line on stderr, exit 0.
+for case in "n12k1 2" "n10k2 2"; do
+  set -- $case
+  start=$(date +%s.%N)
+  "$HEDGE" plan "$tmp/$1.yaml" --max-seconds "$2" --json -o "$tmp/$1.json" >"$tmp/out" 2>"$tmp/err"
+  status=$?
+  elapsed=$(python3 -c "import sys; print(float(sys.argv[2]) - float(sys.argv[1]))" "$start" "$(date +%s.%N)")
+  [ "$status" -eq 0 ] || fail "$1 --max-seconds $2 exited $status: $(head -c 300 "$tmp/err")"
+  [ "$(termination "$tmp/$1.json")" = time_limit ] || fail "$1: termination $(termination "$tmp/$1.json")"
+  grep -qE "^hedge: stopped at the $2 s limit after [0-9.]+ s; the plan is the best found so far$" "$tmp/err" ||
+    fail "$1: stderr lacks the stop line: $(head -c 300 "$tmp/err")"
+  [ "$(wc -l <"$tmp/err")" -eq 1 ] || fail "$1: stderr has more than one line"
+  grep -q "^wrote $tmp/$1.json$" "$tmp/out" || fail "$1: stdout: $(head -c 200 "$tmp/out")"
+  # Sanity only (the bound under test is S + 1 s; a loaded machine gets room).
+  python3 -c "import sys; sys.exit(0 if float(sys.argv[1]) < 30 else 1)" "$elapsed" || fail "$1 took $elapsed s"
+  echo "ok: $1 --max-seconds $2 (${elapsed} s)"
+done
+
+# --dry-run: the size and the estimate on stdout, exit 0, and how far past the limit it is.
+"$HEDGE" plan "$tmp/n10k2.yaml" --dry-run --max-seconds 1 >"$tmp/out" 2>"$tmp/err" || fail "--dry-run exited $?"
+grep -qE "60053 tree nodes, 1014 decision nodes" "$tmp/out" || fail "--dry-run size: $(cat "$tmp/out")"
+grep -qE "^estimated solve time: [0-9.e+]+ s, past --max-seconds 1 by " "$tmp/out" || fail "--dry-run estimate: $(cat "$tmp/out")"
+"$HEDGE" plan "$tmp/n10k2.yaml" --dry-run --json >"$tmp/out" || fail "--dry-run --json exited $?"
+python3 -c "
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert d['nodes'] == 60053 and d['estimated_seconds'] > 0 and 'estimate_basis' in d, d
+" "$tmp/out" || fail "--dry-run --json: $(head -c 300 "$tmp/out")"
+
+# A tree estimated far past --max-seconds is refused up front: exit 1, naming the estimate, the
+# limit and what would help, nothing on stdout.
+"$HEDGE" plan "$tmp/n10k2.yaml" --max-seconds 0.001 >"$tmp/out" 2>"$tmp/err"
+status=$?
+if [ "$status" -ne 1 ] || [ -s "$tmp/out" ] ||
+   ! grep -qE "estimated solve time, .* is far past --max-seconds 0.001 .*raise --max-seconds.*--method approximate" "$tmp/err"; then
+  fail "refusal: status $status, stdout $(head -c 100 "$tmp/out"), stderr $(head -c 300 "$tmp/err")"
+else
+  echo "ok: refused far past the limit"
+fi
+
+# -o writes the same text as stdout would hold.
+"$HEDGE" plan "$DATA/field3.yaml" >"$tmp/stdout.txt" || fail "plan field3 exited $?"
+"$HEDGE" plan "$DATA/field3.yaml" -o "$tmp/file.txt" >/dev/null || fail "plan -o exited $?"
+# The brief report's seconds differ between runs.
+diff <(grep -v '^hedge: ' "$tmp/stdout.txt") <(grep -v '^hedge: ' "$tmp/file.txt") >/dev/null ||
+  fail "plan -o FILE differs from stdout"
+# An -o file that cannot be written: exit 1, no file left.
+"$HEDGE" plan "$DATA/field3.yaml" -o "$tmp/no/such/dir/p.txt" >"$tmp/out" 2>"$tmp/err"
+[ "$?" -eq 1 ] && [ ! -e "$tmp/no/such/dir/p.txt" ] || fail "plan -o into a missing directory"
+
+# interrupt NAME SECONDS -- command...: SIGINT after SECONDS; want exit 130 and the stderr line.
+interrupt() {
+  local name=$1 after=$2
+  shift 3
+  "$@" >"$tmp/$name.out" 2>"$tmp/$name.err" &
+  local pid=$!
+  sleep "$after"
+  kill -INT "$pid"
+  wait "$pid"
+  local status=$?
+  if [ "$status" -ne 130 ] || ! grep -q "^hedge: interrupted after" "$tmp/$name.err"; then
+    fail "$name: SIGINT -> status $status (want 130); stderr: $(head -c 300 "$tmp/$name.err")"
+    return 1
+  fi
+  echo "ok: $name interrupted"
+}
+
+# plan --json: the best plan so far, as JSON, termination cancelled.
+if interrupt plan 1.5 -- "$HEDGE" plan "$tmp/n10k2.yaml" --max-seconds 0 --json; then
+  [ "$(termination "$tmp/plan.out")" = cancelled ] || fail "plan SIGINT: termination $(termination "$tmp/plan.out")"
+fi
+# schedule: the best schedule so far, in text.
+if interrupt schedule 1.5 -- "$HEDGE" schedule "$tmp/n10k2.yaml" --checkpoints 2; then
+  grep -qE '^  best +[0-9.]+  \[' "$tmp/schedule.out" || fail "schedule SIGINT: no best schedule printed"
+  grep -q '^Schedule search: cancelled' "$tmp/schedule.out" || fail "schedule SIGINT: not reported cancelled"
+fi
+# sweep: the points so far, as CSV.
+if interrupt sweep 1.5 -- "$HEDGE" sweep "$tmp/n10k2.yaml" --robot r1 --survival 0:1:51; then
+  head -1 "$tmp/sweep.out" | grep -q '^parameter,expected_reward,waypoint_x,waypoint_y$' ||
+    fail "sweep SIGINT: no CSV header"
+  rows=$(($(wc -l <"$tmp/sweep.out") - 1))
+  [ "$rows" -ge 1 ] && [ "$rows" -lt 51 ] || fail "sweep SIGINT: $rows rows"
+fi
+
+# The schedule is the same with and without a figure (issue 20's field3.yaml).
+"$HEDGE" schedule "$DATA/field3.yaml" --checkpoints 3 --json >"$tmp/plain.json" || fail "schedule exited $?"
+"$HEDGE" schedule "$DATA/field3.yaml" --checkpoints 3 --json -o "$tmp/heat.svg" >"$tmp/figure.json" ||
+  fail "schedule -o exited $?"
+python3 - "$tmp/plain.json" "$tmp/figure.json" <<'PY' || fail "schedule with and without a figure differ"
+import json, sys
+a, b = (json.load(open(p)) for p in sys.argv[1:])
+assert a["best"] == b["best"], (a["best"], b["best"])
+assert a["summary"]["evaluations"] == b["summary"]["evaluations"], (a["summary"], b["summary"])
+PY
+[ -s "$tmp/heat.svg" ] || fail "schedule -o wrote no figure"
+
+if [ "$failures" -ne 0 ]; then
+  echo "$failures failure(s)"
+  exit 1
+fi
+echo "all limits CLI tests passed"

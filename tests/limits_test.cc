@@ -1,0 +1,121 @@
+// Issue 20's limits in the library: a cancellation from another thread stops the planner, a
+// schedule search and a sweep (each forwards the StopCondition to every plan), with the best
+// result so far; the estimate's tree size; the solve count of 10 robots x 1 checkpoint.
+#include <chrono>
+#include <cmath>
+#include <thread>
+
+#include <doctest/doctest.h>
+
+#include "hedge/planner.h"
+#include "hedge/schedule.h"
+#include "hedge/sweep.h"
+#include "test_support.h"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double SecondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// Runs `body(stop)` on this thread and cancels its token from another after `after` seconds;
+// returns the seconds from the cancellation to body's return.
+template <typename Body>
+double CancelAfter(double after, Body&& body) {
+  hedge::CancellationToken token;
+  Clock::time_point cancelled_at;
+  std::thread canceller([&] {
+    std::this_thread::sleep_for(std::chrono::duration<double>(after));
+    cancelled_at = Clock::now();
+    token.Cancel();
+  });
+  body(hedge::StopCondition().WithToken(token));
+  const auto returned = Clock::now();
+  canceller.join();
+  return std::chrono::duration<double>(returned - cancelled_at).count();
+}
+
+// Generous: the bound under test is 0.1 s, but the test machine may be loaded; a search that
+// ignored the token would run for tens of seconds.
+constexpr double kSanitySeconds = 5.0;
+
+}  // namespace
+
+TEST_CASE("A cancelled plan returns the best plan so far, drivable and exactly valued") {
+  const hedge::Scenario scenario = hedge::test::ManyRobots(10, 2);
+  hedge::Planner::Options options;
+  options.max_solve_seconds = 0.0;
+  hedge::Plan plan;
+  const double late = CancelAfter(0.5, [&](const hedge::StopCondition& stop) {
+    plan = hedge::Planner(options).Solve(scenario, stop);
+  });
+  CHECK(plan.summary.termination == hedge::TerminationType::kCancelled);
+  CHECK(late < kSanitySeconds);
+  CHECK(hedge::IsDrivable(scenario, plan.tree, plan.policy, nullptr, 1e-6));
+  CHECK(plan.evaluation.expected_reward ==
+        doctest::Approx(hedge::Evaluate(scenario, plan.tree, plan.policy).expected_reward).epsilon(1e-12));
+}
+
+TEST_CASE("A schedule search cancelled from another thread stops, with its inner plans") {
+  const hedge::Scenario scenario = hedge::test::ManyRobots(6, 2);
+  hedge::ScheduleOptimizer::Options options;
+  options.checkpoints = 3;
+  hedge::ScheduleOptimizer::Result result;
+  const double late = CancelAfter(0.5, [&](const hedge::StopCondition& stop) {
+    result = hedge::ScheduleOptimizer(options).Optimize(scenario, stop);
+  });
+  CHECK(result.summary.termination == hedge::ScheduleTermination::kCancelled);
+  CHECK(late < kSanitySeconds);
+  REQUIRE(result.best.checkpoints.size() == 3);
+  CHECK(std::isfinite(result.best.expected_reward));
+  CHECK(result.plan.evaluation.expected_reward <= result.best.expected_reward + 1e-12);
+}
+
+TEST_CASE("A sweep cancelled from another thread returns the points planned so far") {
+  const hedge::Scenario scenario = hedge::test::ManyRobots(6, 2);
+  hedge::SweepSpec spec;
+  spec.parameter = hedge::SweepParameter::kSurvival;
+  spec.target = "r1";
+  spec.range = {0.0, 1.0, 51};
+  hedge::SweepResult sweep;
+  const double late = CancelAfter(0.5, [&](const hedge::StopCondition& stop) {
+    sweep = hedge::RunSweep(scenario, spec, {}, {}, stop);
+  });
+  CHECK(sweep.stopped == hedge::StopCondition::Reason::kCancelled);
+  CHECK(late < kSanitySeconds);
+  CHECK(sweep.points.size() >= 1);
+  CHECK(sweep.points.size() < 51);
+  // Without a stop the sweep of a quick scenario runs to its end.
+  spec.range = {0.0, 1.0, 3};
+  spec.jump_bisections = 0;
+  const hedge::SweepResult full = hedge::RunSweep(hedge::test::ManyRobots(3, 1), spec);
+  CHECK(full.stopped == hedge::StopCondition::Reason::kNone);
+  CHECK(full.points.size() == 3);
+}
+
+TEST_CASE("Planner::Estimate: the tree's size without building it, and a positive time") {
+  for (const auto& [n, k] : {std::pair{3, 2}, {5, 3}, {12, 1}}) {
+    const hedge::Scenario scenario = hedge::test::ManyRobots(n, k);
+    const hedge::SolveEstimate estimate = hedge::Planner().Estimate(scenario);
+    const hedge::BeliefTree tree = hedge::BeliefTree::Build(scenario);
+    CHECK(estimate.tree.nodes == tree.num_nodes());
+    CHECK(estimate.tree.decision_nodes == tree.num_decision_nodes());
+    CHECK(estimate.seconds > 0.0);
+    CHECK(estimate.within_limits);
+    CHECK_FALSE(estimate.basis.empty());
+  }
+  // One robot: nothing to optimise.
+  CHECK(hedge::Planner().Estimate(hedge::test::ManyRobots(1, 3)).seconds == 0.0);
+}
+
+TEST_CASE("10 robots x 1 checkpoint: the solve count is pinned") {
+  // A count, not a time (bench/ measures the time): it moves only when the search changes,
+  // and then docs/benchmarks.md's table should be measured again.
+  hedge::Planner::Options options;
+  options.max_solve_seconds = 0.0;
+  const hedge::Plan plan = hedge::Planner(options).Solve(hedge::test::ManyRobots(10, 1));
+  CHECK(plan.summary.termination == hedge::TerminationType::kConverged);
+  CHECK(plan.summary.num_continuous_solves == 9200);
+}

@@ -1,0 +1,20 @@
+// Ctrl-C for the commands that plan (plan, schedule, sweep): the first SIGINT cancels a
+// token the command's StopCondition carries, so the search stops within a fraction of a second
+// and the command prints the best result so far and exits kExitInterrupted; a second SIGINT
+// kills the process as usual.
+#pragma once
+
+#include "hedge/stop_condition.h"
+
+namespace hedge::cli {
+
+// 128 + SIGINT, what a shell reports for a process ended by Ctrl-C.
+constexpr int kExitInterrupted = 130;
+
+// Installs the SIGINT handler (once) and returns the token it cancels.
+CancellationToken InterruptToken();
+
+// True once SIGINT has arrived.
+bool Interrupted();
+
+}  // namespace hedge::cli
