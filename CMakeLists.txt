@@ -63,7 +63,7 @@ pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 # Three libraries a consumer can pick from, and an umbrella (README "Library"):
 #   hedge::core    the model, planner, evaluator, simulator, baselines, analyses (Eigen, Ceres, fmt)
 #   hedge::io      scenario files, plan JSON, atomic files (yaml-cpp, nlohmann-json)
-#   hedge::render  the figures (Cairo)
+#   hedge::render  the figures (Cairo; writes them through hedge::io's atomic files)
 #   hedge::hedge   all three
 add_library(hedge_core
   src/model/scenario.cc
@@ -73,10 +73,12 @@ add_library(hedge_core
   src/model/assignment.cc
   src/model/leaf_rules.cc
   src/model/evaluate.cc
+  src/model/mission.cc
+  src/model/disc_map.cc
   src/planner/alternation.cc
   src/planner/coarse_to_fine.cc
-  src/planner/disc_map.cc
   src/planner/estimate.cc
+  src/planner/exact_policy.cc
   src/planner/finish_search.cc
   src/planner/parallel.cc
   src/planner/solve.cc
@@ -90,14 +92,14 @@ add_library(hedge_core
   src/analysis/preference_region.cc
   src/analysis/schedule.cc
   src/analysis/schedule_search.cc
-  # Atomic file writes have no dependency and every layer that writes files uses them.
-  src/io/atomic_file.cc
 )
 add_library(hedge_io
   src/io/scenario_yaml.cc
   src/io/json.cc
   src/io/plan_reader.cc
   src/io/names.cc
+  # Atomic file writes (no dependency of their own): the CLI's outputs and render's figures.
+  src/io/atomic_file.cc
 )
 add_library(hedge_render
   src/render/canvas.cc
@@ -134,7 +136,7 @@ target_link_libraries(hedge_io
   PUBLIC hedge_core nlohmann_json::nlohmann_json
   PRIVATE yaml-cpp)
 target_link_libraries(hedge_render
-  PUBLIC hedge_core
+  PUBLIC hedge_core hedge_io
   PRIVATE PkgConfig::CAIRO)
 add_library(hedge INTERFACE)
 add_library(hedge::hedge ALIAS hedge)
@@ -157,6 +159,7 @@ add_executable(hedge_cli
   tools/render_command.cc
   tools/sweep_command.cc
   tools/schedule_command.cc
+  tools/next_command.cc
 )
 set_target_properties(hedge_cli PROPERTIES OUTPUT_NAME hedge)
 target_compile_options(hedge_cli PRIVATE ${HEDGE_WARNINGS})
