@@ -96,6 +96,7 @@ add_library(hedge_core
   src/model/disc_map.cc
   src/planner/alternation.cc
   src/planner/coarse_to_fine.cc
+  src/planner/estimate.cc
   src/planner/exact_policy.cc
   src/planner/finish_search.cc
   src/planner/parallel.cc
@@ -172,6 +173,7 @@ if(HEDGE_BUILD_CLI)
     tools/hedge_main.cc
     tools/cli_common.cc
     tools/progress_bar.cc
+    tools/interrupt.cc
     tools/plan_command.cc
     tools/simulation_common.cc
     tools/simulate_command.cc

@@ -29,6 +29,7 @@ set(HEDGE_TESTS
   approximate_test
   mission_test
   scenario_fields_test
+  limits_test
 )
 foreach(name IN LISTS HEDGE_TESTS)
   add_executable(${name} ${name}.cc)
@@ -78,6 +79,11 @@ add_test(NAME next_cli_test
 add_test(NAME schedule_cli_test
   COMMAND ${CMAKE_COMMAND} -E env HEDGE=$<TARGET_FILE:hedge_cli> SCENARIOS=${PROJECT_SOURCE_DIR}/scenarios
           bash ${CMAKE_CURRENT_SOURCE_DIR}/schedule_cli_test.sh)
+# Issue 20's limits through the CLI: --max-seconds, --dry-run's estimate, the up-front refusal,
+# plan -o, SIGINT in plan, schedule and sweep, the schedule with and without a figure.
+add_test(NAME limits_cli_test
+  COMMAND ${CMAKE_COMMAND} -E env HEDGE=$<TARGET_FILE:hedge_cli> DATA=${CMAKE_CURRENT_SOURCE_DIR}/data
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/limits_cli_test.sh)
 
 # Labels, one kind per test, so that runs select by kind (`ctest -L unit`, .ci/run):
 #   unit     one module against independent reasons, a second or less: the fast edit loop
@@ -92,13 +98,13 @@ add_test(NAME schedule_cli_test
 # sanitizer pass leaves them out. A new test must be given a kind here (configure fails).
 set_tests_properties(scenario_test belief_tree_test assignment_test evaluate_test leaf_rules_test
   planner_internals_test json_test enum_names_test stop_condition_test validation_test
-  degenerate_test scenario_fields_test baselines_test PROPERTIES LABELS unit)
+  degenerate_test scenario_fields_test baselines_test limits_test PROPERTIES LABELS unit)
 set_tests_properties(plan_values_test thesis_test planner_test simulate_test render_test
   mission_test bound_test approximate_test PROPERTIES LABELS oracle)
 set_tests_properties(brute_force_test multi_robot_search_test schedule_test
   PROPERTIES LABELS "oracle;long")
 set_tests_properties(cli_test figure_cli_test robustness_cli_test schedule_cli_test next_cli_test
-  PROPERTIES LABELS cli)
+  limits_cli_test PROPERTIES LABELS cli)
 if(TEST consumer_test)
   set_tests_properties(consumer_test PROPERTIES LABELS cli)
 endif()

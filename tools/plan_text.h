@@ -12,6 +12,8 @@ namespace hedge::cli {
 // robot completes each destination, and the brief summary; nodes and outcomes less likely than
 // `min_probability` are left out (and counted).
 void PrintPlan(const Plan& plan, double min_probability = 0.0);
+// The same text as one string (for `plan -o FILE`).
+std::string PlanText(const Plan& plan, double min_probability = 0.0);
 
 // "Upper bound on any policy: B (method[, 95% confidence]); gap G (P% of the bound)" for a
 // policy worth `value`.

@@ -494,16 +494,10 @@ std::vector<Orders> AllAliveBranch(const ApproximatePolicy& policy, const StopCo
 
 namespace {
 
-// A rough time for the exact planner, fitted to issue 19's table on this 2-core machine (8
-// robots x 1 checkpoint 10 s, 10 x 1 25 s, 12 x 1 193 s, 8 x 2 12.7 s, 10 x 2 52 s): it
-// doubles with every robot and grows slowly with k. Deliberately on the high side: auto must
-// never start a tree it cannot finish.
-double EstimateSolveSeconds(const Scenario& scenario) {
-  const int n = scenario.num_robots(), k = scenario.num_checkpoints();
-  if (n < 2 || k == 0) return 0.0;
-  if (n == 2) return 0.05;
-  return 0.04 * std::ldexp(1.0, n) * (k + 1) / 2.0;
-}
+// Planner::Estimate is within this factor of the measured solve times on its calibration set
+// (docs/benchmarks.md, "Time estimate"): auto starts the exact planner only when even this
+// multiple of the estimate fits the time limit, so that it never starts a tree it cannot finish.
+constexpr double kEstimateMargin = 2.5;
 
 }  // namespace
 
@@ -524,12 +518,12 @@ MethodChoice ChooseMethod(const Scenario& scenario, PlanMethod requested,
     return {PlanMethod::kApproximate,
             fmt::format("approximate: the exact belief tree does not fit: {}", why)};
   }
-  const double estimate = EstimateSolveSeconds(scenario);
-  if (options.max_solve_seconds > 0 && estimate > options.max_solve_seconds) {
+  const double estimate = Planner(options).Estimate(scenario).seconds;
+  if (options.max_solve_seconds > 0 && kEstimateMargin * estimate > options.max_solve_seconds) {
     return {PlanMethod::kApproximate,
-            fmt::format("approximate: the exact planner would take about {:.3g} s, more than "
-                        "--max-seconds {:g}",
-                        estimate, options.max_solve_seconds)};
+            fmt::format("approximate: the exact planner would take about {:.3g} s (up to {:.3g} s), "
+                        "more than --max-seconds {:g}",
+                        estimate, kEstimateMargin * estimate, options.max_solve_seconds)};
   }
   return {PlanMethod::kExact,
           fmt::format("exact: {} robots x {} checkpoints fit the tree limits and the exact "

@@ -1,7 +1,9 @@
 #include "planner/searches.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "model/evaluate_internal.h"
@@ -130,12 +132,25 @@ double SearchFirstLevelJointly(const Scenario& scenario, const Planner::Options&
   // The root's children: its decision nodes, and (one checkpoint) its final outcomes, whose
   // assignment likewise only wins with the root's waypoints moved for it.
   const BeliefNode& root = tree.node(0);
+  auto first_level = [&](const BeliefNode& node) {
+    return node.probability > 0.0 &&
+           (node.kind == NodeKind::kDecision || node.kind == NodeKind::kFinal);
+  };
+  // The budget check first, from the count alone: making every child's assignments costs
+  // more than the search itself when it is skipped (12 robots x 1 checkpoint: 4,096 outcomes).
+  std::size_t planned = 0;
   for (int id = root.first_child; id < root.first_child + root.num_children; ++id) {
     const BeliefNode& node = tree.node(id);
-    if (node.probability <= 0.0 ||
-        (node.kind != NodeKind::kDecision && node.kind != NodeKind::kFinal)) {
-      continue;
-    }
+    if (!first_level(node)) continue;
+    planned += static_cast<std::size_t>(
+        CountCandidateAssignments(Count(node.alive), std::popcount(tree.OpenDestinations(id)),
+                                  options.max_subtree_starts));
+  }
+  if (planned * tree.decision_nodes().size() > kMaxJointWork) return value;
+  for (int id = root.first_child; id < root.first_child + root.num_children; ++id) {
+    const BeliefNode& node = tree.node(id);
+    if (!first_level(node)) continue;
+    if (stats->OutOfTime()) return value;
     for (int i = 0; i < n; ++i) {
       if (Contains(node.alive, i)) positions[i] = PositionAt(scenario, tree, pt->policy, id, i);
     }
@@ -153,20 +168,37 @@ double SearchFirstLevelJointly(const Scenario& scenario, const Planner::Options&
   std::vector<double> values(restarts.size(), -INFINITY);
   std::vector<SolveStats> candidate_stats(restarts.size(), SolveStats{.stop = stats->stop});
   std::vector<int> candidate_rounds(restarts.size(), 0);
+  // A restart only has to show which choices win: it alternates without enumerating the lone
+  // survivors' choices, for a few rounds, to a looser tolerance (as the subtree search does),
+  // and the winner is polished with the full options. With every restart fully alternated, 8
+  // robots x 1 checkpoint took 115,328 continuous solves, nearly all of them here.
+  Planner::Options quick = options;
+  quick.max_enumerated_choices = 1;
+  quick.max_alternations = std::min(options.max_alternations, 4);
+  quick.function_tolerance = std::max(options.function_tolerance, 1e-9);
+  quick.gradient_tolerance = std::max(options.gradient_tolerance, 1e-8);
   ParallelFor(static_cast<int>(restarts.size()), ThreadCount(options.num_threads), [&](int c) {
     if (candidate_stats[c].OutOfTime()) return;
     const Scope below = ScopeOf(tree, restarts[c].first);
     HeadStraight(scenario, tree, below, restarts[c].second, &candidates[c]);
     if (!Repair(scenario, tree, below, &candidates[c])) return;
     bool converged = false;
-    values[c] = Alternate(scenario, options, &restarts[c].second, tree, &candidates[c],
+    values[c] = Alternate(scenario, quick, &restarts[c].second, tree, &candidates[c],
                           &candidate_stats[c], &candidate_rounds[c], &converged, whole,
                           /*search_lone=*/false, &below.outcomes);
   });
-  const int best = BestRestart(values, candidate_stats, candidate_rounds, value, stats, rounds);
-  if (best < 0) return value;
-  pt->policy = std::move(candidates[best]);
-  return values[best];
+  // Quick values are a little short of the polished ones: the plan's own value is compared
+  // after polishing.
+  const int best = BestRestart(values, candidate_stats, candidate_rounds,
+                               std::numeric_limits<double>::lowest(), stats, rounds);
+  if (best < 0 || stats->OutOfTime()) return value;
+  Policy polished = std::move(candidates[best]);
+  bool converged = false;
+  const double polished_value =
+      Alternate(scenario, options, nullptr, tree, &polished, stats, rounds, &converged, whole);
+  if (!(polished_value > value + kMinSubtreeGain * std::max(1.0, std::abs(value)))) return value;
+  pt->policy = std::move(polished);
+  return polished_value;
 }
 
 }  // namespace hedge::internal
