@@ -144,6 +144,13 @@ if(HEDGE_SANITIZE)
   target_sources(hedge_core INTERFACE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src/sanitizer_defaults.cc>)
 endif()
 
+# hedge view's page (src/render/viewer.html) compiled in as bytes: edits to the page re-run
+# CMake (CMAKE_CONFIGURE_DEPENDS), and no C++ string literal holds HTML.
+set(HEDGE_VIEWER_HTML ${PROJECT_SOURCE_DIR}/src/render/viewer.html)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${HEDGE_VIEWER_HTML})
+file(READ ${HEDGE_VIEWER_HTML} VIEWER_HTML_HEX HEX)
+string(REGEX REPLACE "([0-9a-f][0-9a-f])" "0x\\1," VIEWER_HTML_BYTES "${VIEWER_HTML_HEX}")
+configure_file(cmake/viewer_html.cc.in ${PROJECT_BINARY_DIR}/generated/viewer_html.cc @ONLY)
 add_executable(hedge_cli
   tools/hedge_main.cc
   tools/cli_common.cc
@@ -155,6 +162,8 @@ add_executable(hedge_cli
   tools/render_command.cc
   tools/sweep_command.cc
   tools/schedule_command.cc
+  tools/view_command.cc
+  ${PROJECT_BINARY_DIR}/generated/viewer_html.cc
 )
 set_target_properties(hedge_cli PROPERTIES OUTPUT_NAME hedge)
 target_compile_options(hedge_cli PRIVATE ${HEDGE_WARNINGS})

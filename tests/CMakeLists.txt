@@ -68,3 +68,9 @@ endif()
 add_test(NAME schedule_cli_test
   COMMAND ${CMAKE_COMMAND} -E env HEDGE=$<TARGET_FILE:hedge_cli> SCENARIOS=${PROJECT_SOURCE_DIR}/scenarios
           bash ${CMAKE_CURRENT_SOURCE_DIR}/schedule_cli_test.sh)
+# hedge view in headless Chromium (issue 21): clicks, positions, probabilities, the time slider,
+# no console errors. Skipped (exit 77) only when Chromium cannot start.
+add_test(NAME viewer_test
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/viewer_test.py $<TARGET_FILE:hedge_cli>
+          ${PROJECT_SOURCE_DIR}/scenarios ${CMAKE_CURRENT_BINARY_DIR}/viewer_test)
+set_tests_properties(viewer_test PROPERTIES SKIP_RETURN_CODE 77)

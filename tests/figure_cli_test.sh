@@ -39,5 +39,24 @@ if [ ! -s "$tmp/two.png" ] || [ -e "$tmp/bad.png" ]; then
   echo "FAIL: compare --policies wrote the wrong files"; failures=$((failures + 1))
 fi
 
+# hedge view: a page from a saved plan; a scenario, a truncated plan or an unwritable path
+# exits 1 naming the problem and leaves no page behind.
+"$HEDGE" plan "$SCENARIOS/thesis_exp1.yaml" --json >"$tmp/plan.json" 2>/dev/null
+expect 0 "wrote .*view.html" -- "$HEDGE" view "$tmp/plan.json" -o "$tmp/view.html"
+if ! grep -q '"expected_reward"' "$tmp/view.html" || grep -q 'HEDGE_PLAN_JSON' "$tmp/view.html" ||
+   grep -qiE '(src|href)="https?:' "$tmp/view.html"; then
+  echo "FAIL: the page does not embed the plan, or links outside itself"; failures=$((failures + 1))
+fi
+expect 1 "thesis_exp1.yaml: not JSON.*is this a scenario file" -- "$HEDGE" view "$SCENARIOS/thesis_exp1.yaml" -o "$tmp/scenario.html"
+head -c 1500 "$tmp/plan.json" >"$tmp/truncated.json"
+expect 1 "truncated.json: not JSON" -- "$HEDGE" view "$tmp/truncated.json" -o "$tmp/truncated.html"
+expect 1 "no/such/dir/view.html" -- "$HEDGE" view "$tmp/plan.json" -o "$tmp/no/such/dir/view.html"
+expect 1 "missing.json: cannot read plan file" -- "$HEDGE" view "$tmp/missing.json" -o "$tmp/missing.html"
+expect 2 "required" -- "$HEDGE" view "$tmp/plan.json"
+if [ -e "$tmp/scenario.html" ] || [ -e "$tmp/truncated.html" ] || [ -e "$tmp/missing.html" ] ||
+   [ -n "$(ls "$tmp" | grep -E '\.tmp|view\.html\.' || true)" ]; then
+  echo "FAIL: a refused page left a file"; failures=$((failures + 1))
+fi
+
 echo "figure_cli_test: $failures failed"
 [ "$failures" -eq 0 ]
