@@ -39,6 +39,21 @@ if [ ! -s "$tmp/two.png" ] || [ -e "$tmp/bad.png" ]; then
   echo "FAIL: compare --policies wrote the wrong files"; failures=$((failures + 1))
 fi
 
+# One set of figure options for every command that draws (issue 21): compare --plot and
+# schedule -o take --width, --height, --font-scale and --title like render.
+expect 0 "plan" -- "$HEDGE" compare "$SCENARIOS/thesis_exp1.yaml" --trials 2000 --plot "$tmp/c.pdf" --width 252 --height 180 --font-scale 0.5 --title ""
+if ! grep -qa "/MediaBox \[ 0 0 252 180 \]" "$tmp/c.pdf"; then
+  echo "FAIL: compare --plot is not 252 x 180 pt"; failures=$((failures + 1))
+fi
+expect 0 "best" -- "$HEDGE" schedule "$SCENARIOS/thesis_exp1.yaml" --checkpoints 2 -o "$tmp/s.pdf" --width 252 --height 180 --font-scale 0.5 --title ""
+if ! grep -qa "/MediaBox \[ 0 0 252 180 \]" "$tmp/s.pdf"; then
+  echo "FAIL: schedule -o is not 252 x 180 pt"; failures=$((failures + 1))
+fi
+expect 2 "width = 252 must be in \[480" -- "$HEDGE" schedule "$SCENARIOS/thesis_exp1.yaml" --checkpoints 2 -o "$tmp/never.svg" --width 252
+expect 2 "width = 252 must be in \[480" -- "$HEDGE" simulate "$SCENARIOS/thesis_exp1.yaml" --plot "$tmp/never.svg" --width 252
+# --running-average gives the points it documents: 100 (issue 21: 89).
+expect 0 "running average \(100 points\)" -- "$HEDGE" simulate "$SCENARIOS/thesis_exp1.yaml" --trials 5000 --running-average "$tmp/ra.csv"
+
 # hedge view: a page from a saved plan; a scenario, a truncated plan or an unwritable path
 # exits 1 naming the problem and leaves no page behind.
 "$HEDGE" plan "$SCENARIOS/thesis_exp1.yaml" --json >"$tmp/plan.json" 2>/dev/null

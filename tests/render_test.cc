@@ -1044,6 +1044,26 @@ TEST_CASE("RenderPlan: --min-probability hides the segments of less probable kno
   }
 }
 
+TEST_CASE("RenderConvergence: identical series are drawn once, with one legend entry") {
+  // Issue 21: 5 of 11 policies in experiment 1 give the same curve; drawn 5 times on top of each
+  // other they read as one unexplained curve.
+  hedge::ConvergenceSeries a = SyntheticSeries("plan", 0.4289, 1);
+  hedge::ConvergenceSeries same = a;
+  same.label = "toward:r1=d2";
+  const hedge::ConvergenceSeries other = SyntheticSeries("reactive", 0.3, 2);
+  const std::string merged =
+      hedge::RenderConvergenceToString({a, same, other}, {}, hedge::ImageFormat::kSvg);
+  const std::string distinct =
+      hedge::RenderConvergenceToString({a, other}, {}, hedge::ImageFormat::kSvg);
+  // Two exact lines and two legend samples, as for the two distinct series alone.
+  CHECK(Occurrences(merged, "stroke-dasharray:1.5,3") == 4);
+  CHECK(Occurrences(distinct, "stroke-dasharray:1.5,3") == 4);
+  const std::string three =
+      hedge::RenderConvergenceToString({a, SyntheticSeries("x", 0.2, 3), other}, {},
+                                       hedge::ImageFormat::kSvg);
+  CHECK(Occurrences(three, "stroke-dasharray:1.5,3") == 6);
+}
+
 TEST_CASE("RenderConvergence: 16 series, each with its standard error band and its own look") {
   std::vector<hedge::ConvergenceSeries> series;
   for (int k = 0; k < 16; ++k) {
@@ -1053,14 +1073,112 @@ TEST_CASE("RenderConvergence: 16 series, each with its standard error band and i
   }
   const std::string svg = hedge::RenderConvergenceToString(series, {}, hedge::ImageFormat::kSvg);
   CHECK(XmlProblem(svg) == "");
-  // Four dash patterns besides solid lines: the exact lines' 8,4 and the curves' three.
-  CHECK(Occurrences(svg, "stroke-dasharray:10,3") > 0);
-  CHECK(Occurrences(svg, "stroke-dasharray:7,3,1.5,3") > 0);
-  CHECK(Occurrences(svg, "stroke-dasharray:2,2") > 0);
+  // The exact lines dotted (16 lines and 16 legend samples); the curves solid, but for the 4
+  // past the 12 colours, dash-dotted (curve and sample): no curve looks like an exact line.
+  CHECK(Occurrences(svg, "stroke-dasharray:1.5,3") == 32);
+  CHECK(Occurrences(svg, "stroke-dasharray:12,3,2,3") == 8);
+  CHECK(Occurrences(svg, "stroke-dasharray:") == 40);
   // Nothing beyond the surface, the legend included (it sits beside the plot, not on it).
   const auto canvas = hedge::internal::Canvas::Recording(900, 700);
   hedge::internal::DrawConvergenceFigure(*canvas, series, {});
   const hedge::internal::Rect ink = canvas->InkExtents();
   CHECK(ink.right() <= 900);
   CHECK(ink.bottom() <= 700);
+}
+
+// Issue 21: the figure as drawn at paper sizes, 2 to 6 robots.
+double BoxDistance(const hedge::internal::Rect& box, const Eigen::Vector2d& p) {
+  const double dx = std::max({box.x - p.x(), 0.0, p.x() - box.right()});
+  const double dy = std::max({box.y - p.y(), 0.0, p.y() - box.bottom()});
+  return std::hypot(dx, dy);
+}
+double PointToSegment(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  const Eigen::Vector2d ab = b - a;
+  const double t = ab.squaredNorm() > 0 ? std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0) : 0.0;
+  return (a + t * ab - p).norm();
+}
+
+TEST_CASE("RenderPlan: from 240 x 180 pt to the default, 2-6 robots, every label names its own mark") {
+  struct Case {
+    std::string name;
+    hedge::Plan plan;
+  };
+  std::vector<Case> cases;
+  cases.push_back({"thesis_fig14", PlanFor(fs::path(HEDGE_SCENARIO_DIR) / "thesis_fig14.yaml")});
+  cases.push_back({"thesis_exp3", ThesisPlan("thesis_exp3.yaml")});
+  cases.push_back({"three_robots", PlanFor(fs::path(HEDGE_SCENARIO_DIR) / "three_robots.yaml")});
+  cases.push_back({"four_robots", PlanFor(fs::path(HEDGE_SCENARIO_DIR) / "four_robots.yaml")});
+  std::string six = "name: six\ncheckpoints: [2.0, 4.0]\nrobots:\n";
+  for (int i = 0; i < 6; ++i) {
+    six += fmt::format("  - {{name: r{}, start: [{}, 12.0], survival: {{probability: {}, time: 6.0}}}}\n",
+                       i + 1, -15 + 6 * i, 0.5 + 0.08 * i);
+  }
+  six += "destinations:\n";
+  for (int j = 0; j < 6; ++j) {
+    six += fmt::format("  - {{name: d{}, position: [{}, 0.0], reward: {}}}\n", j + 1, -15 + 6 * j,
+                       8 + 2 * j);
+  }
+  cases.push_back({"six robots", hedge::Planner(QuickPlanner()).Solve(hedge::ParseScenario(six))});
+  struct Size {
+    int width, height;
+    double font_scale;
+  };
+  for (const Case& c : cases) {
+    for (const Size& size : {Size{240, 180, 0.5}, Size{252, 180, 0.5}, Size{360, 270, 0.75},
+                             Size{480, 360, 1.0}, Size{640, 480, 1.0}, Size{900, 700, 1.0}}) {
+      CAPTURE(c.name);
+      CAPTURE(size.width);
+      hedge::RenderOptions options;
+      options.width = size.width;
+      options.height = size.height;
+      options.font_scale = size.font_scale;
+      options.title = "";
+      // Drawn as RenderPlan draws it, on a canvas that records whatever leaves it.
+      const auto canvas = hedge::internal::Canvas::Recording(size.width, size.height);
+      canvas->Scale(size.font_scale);
+      hedge::internal::PlanLabels drawn;
+      hedge::internal::DrawPlanFigure(*canvas, c.plan, options, &drawn);
+      const hedge::internal::Rect ink = canvas->InkExtents();
+      CHECK(ink.x >= -0.5);
+      CHECK(ink.y >= -0.5);
+      CHECK(ink.right() <= size.width + 0.5);
+      CHECK(ink.bottom() <= size.height + 0.5);
+      // The legend: everything (the shading included) in at most a quarter of the figure.
+      CHECK(drawn.legend_entries == drawn.legend_wanted);
+      CHECK(drawn.legend.w * drawn.legend.h <= 0.25 * canvas->width() * canvas->height());
+      int waypoint_labels = 0;
+      int route_labels = 0;
+      for (const hedge::internal::PlacedLabel& label : drawn.labels) {
+        CAPTURE(label.text);
+        if (label.dot) {
+          ++waypoint_labels;
+          // Nearer its own dot than any other (dots a few pixels apart are one blot).
+          const double own = BoxDistance(label.box, *label.dot);
+          for (const Eigen::Vector2d& q : drawn.dots) {
+            if ((q - *label.dot).norm() > 4.0) CHECK(BoxDistance(label.box, q) > own);
+          }
+        }
+        if (label.arrow) {
+          ++route_labels;
+          const Eigen::Vector2d centre(label.box.x + label.box.w / 2, label.box.y + label.box.h / 2);
+          const double own = PointToSegment(centre, label.arrow->first, label.arrow->second);
+          for (const auto& [a, b] : drawn.arrows) {
+            if ((a - label.arrow->first).norm() < 1e-9 && (b - label.arrow->second).norm() < 1e-9) {
+              continue;
+            }
+            CHECK(PointToSegment(centre, a, b) > own);
+          }
+          // In its robot's colour.
+          REQUIRE(label.frame);
+          const hedge::internal::Color robot = hedge::internal::RobotColor(label.robot);
+          CHECK(label.frame->r == robot.r);
+          CHECK(label.frame->g == robot.g);
+          CHECK(label.frame->b == robot.b);
+        }
+      }
+      // Not by leaving everything out (six robots in a column figure keep too little map for
+      // any percentage box that reads as its own arrow's: they are left out).
+      if (c.plan.scenario.num_robots() <= 4) CHECK(route_labels >= 1);
+    }
+  }
 }

@@ -221,8 +221,8 @@ TEST_CASE("Simulator: the running average is log-spaced, exact at every point, a
   options.running_average_points = 40;
   const hedge::SimulationSummary summary = simulator.Run(options);
   const auto& points = summary.running_average;
-  REQUIRE(points.size() >= 20);
-  CHECK(points.size() <= 40);
+  // Exactly the points asked for (issue 21: 100 asked gave 89).
+  REQUIRE(points.size() == 40);
   CHECK(points.front().trial == 1);
   CHECK(points.back().trial == trials);
   CHECK(points.back().mean == summary.mean);
@@ -242,6 +242,15 @@ TEST_CASE("Simulator: the running average is log-spaced, exact at every point, a
   }
   options.running_average_points = 0;
   CHECK(simulator.Run(options).running_average.empty());
+  // 100 asked of 2,000 trials: 100; of 30 trials: every trial once.
+  options = Trials(2'000, 5);
+  options.running_average_points = 100;
+  CHECK(simulator.Run(options).running_average.size() == 100);
+  options = Trials(30, 5);
+  options.running_average_points = 100;
+  const auto all = simulator.Run(options).running_average;
+  REQUIRE(all.size() == 30);
+  for (std::size_t q = 0; q < all.size(); ++q) CHECK(all[q].trial == static_cast<std::int64_t>(q + 1));
 }
 
 TEST_CASE("Simulator: a cancelled or timed-out run reports the trials it ran, a deterministic prefix") {

@@ -34,7 +34,7 @@ int RunCompare(const SimulationArguments& args) {
   if (!args.plot.empty()) {
     std::vector<const Scored*> plotted;
     for (const Scored& row : rows) plotted.push_back(&row);
-    Plot(args.plot, scenario, plotted);
+    Plot(args.plot, scenario, plotted, args.figure);
   }
   const auto reactive_row = std::find_if(rows.begin(), rows.end(), [](const Scored& row) { return row.name == "reactive"; });
   double reactive = 0.0;
@@ -96,6 +96,7 @@ Command AddCompareCommand(CLI::App& app) {
       ->delimiter(',');
   return [compare, args]() -> int {
     if (!*compare) return -1;
+    if (!args->figure.Usable()) return kExitUsage;
     return Guarded(args->file, [&] { return RunCompare(*args); });
   };
 }

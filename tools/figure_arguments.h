@@ -1,9 +1,12 @@
-// The figure options that hedge render and hedge sweep share.
+// The figure options of every command that draws (render, sweep, simulate/compare --plot,
+// schedule -o): one definition of --width, --height, --font-scale and --title, and the plan
+// figures' own options for render and sweep.
 #pragma once
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -20,10 +23,27 @@ struct FigureArguments {
   bool no_reach_circles = false;
   Planner::Options planner;
 
-  void AddTo(CLI::App* command) {
+  // Figure kinds: a plan or sweep map (render, sweep) takes the drawing options and plans
+  // (--max-starts); the others (plots, schedule figures) take the size and title only.
+  enum class Kind { kMap, kPlot };
+
+  void AddTo(CLI::App* command, Kind kind = Kind::kMap) {
+    AddSizeAndTitle(command);
+    if (kind == Kind::kPlot) return;
     command->add_option("--max-starts", planner.max_starts, "starting assignments to try per plan")
         ->capture_default_str()
         ->check(CLI::PositiveNumber);
+    command->add_option("--min-probability", options.min_probability,
+                        "hide branches, routes and labels less probable than this")
+        ->capture_default_str();
+    command->add_option("--label-every", options.label_every,
+                        "write Pj at every n-th waypoint of a branch (0: automatic)")
+        ->capture_default_str();
+    command->add_flag("--no-hyperbola", no_hyperbola,
+                      "do not shade the no-failure preference regions (eq. 17)");
+    command->add_flag("--no-reach-circles", no_reach_circles, "do not draw the reach circles");
+  }
+  void AddSizeAndTitle(CLI::App* command) {
     command
         ->add_option("--width", options.width,
                      "image width in pixels (points for PDF), at least 480 x --font-scale")
@@ -39,19 +59,12 @@ struct FigureArguments {
                      "multiply fonts, lines and margins (0.5 fits a 252 x 180 pt PDF column)")
         ->capture_default_str();
     title_option = command->add_option(
-        "--title", title, "title (default: scenario and expected reward; \"\" for none)");
-    command->add_option("--min-probability", options.min_probability,
-                        "hide branches, routes and labels less probable than this")
-        ->capture_default_str();
-    command->add_option("--label-every", options.label_every,
-                        "write Pj at every n-th waypoint of a branch (0: automatic)")
-        ->capture_default_str();
-    command->add_flag("--no-hyperbola", no_hyperbola,
-                      "do not shade where a lone robot prefers each destination");
-    command->add_flag("--no-reach-circles", no_reach_circles, "do not draw the reach circles");
+        "--title", title, "title (default: the scenario and what is drawn; \"\" for none)");
   }
-  RenderOptions Options() const {
+  // The options given; `default_title` when no --title was (an empty --title: none).
+  RenderOptions Options(std::optional<std::string> default_title = std::nullopt) const {
     RenderOptions out = options;
+    out.title = std::move(default_title);
     if (title_option != nullptr && title_option->count() > 0) out.title = title;
     out.show_hyperbola = !no_hyperbola;
     out.show_reach_circles = !no_reach_circles;

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_common.h"
+#include "figure_arguments.h"
 #include "hedge/render/render.h"
 #include "hedge/render/schedule_figure.h"
 #include "hedge/schedule.h"
@@ -30,6 +31,7 @@ struct ScheduleArguments {
   int threads = 0;
   bool json = false;
   std::string figure;
+  FigureArguments figure_options;  // -o's size and title
   bool horizon_given = false;
   bool max_given = false;
 };
@@ -147,7 +149,7 @@ int RunSchedule(const ScheduleArguments& args) {
                                     ? ScheduleFigure::kValueByCount
                                     : (result.best_count == 2 ? ScheduleFigure::kLandscape
                                                               : ScheduleFigure::kHeatMap);
-    RenderSchedule(result, kind, RenderOptions{}, args.figure);
+    RenderSchedule(result, kind, args.figure_options.Options(), args.figure, scenario.name);
   }
   if (args.json) {
     PrintJsonResult(scenario, result, table);
@@ -182,8 +184,10 @@ Command AddScheduleCommand(CLI::App& app) {
   command->add_option("-o,--output", args->figure,
                       "draw the figure (.svg, .png or .pdf): E*(tau_1) for K = 2, a heat map for K = 3, "
                       "E*_K against K otherwise");
+  args->figure_options.AddTo(command, FigureArguments::Kind::kPlot);
   return [command, args, k, max_k, horizon]() -> int {
     if (!*command) return -1;
+    if (!args->figure_options.Usable()) return kExitUsage;
     if (k->count() == 0 && max_k->count() == 0) {
       fmt::print(stderr, "error: schedule: give --checkpoints K or --max-checkpoints K\n");
       return kExitUsage;

@@ -22,7 +22,7 @@ int RunSimulate(const SimulationArguments& args) {
                                 : MakePolicy(scenario, args.policy, saved ? &*saved : nullptr);
   const Scored scored = Score(scenario, named, WithRunningAverage(args));
   const SimulationSummary& s = scored.summary;
-  if (!args.plot.empty()) Plot(args.plot, scenario, {&scored});
+  if (!args.plot.empty()) Plot(args.plot, scenario, {&scored}, args.figure);
   if (!args.running_average.empty()) {
     std::string csv = "trial,mean\n";
     for (const auto& point : s.running_average) csv += fmt::format("{},{:.17g}\n", point.trial, point.mean);
@@ -79,6 +79,7 @@ Command AddSimulateCommand(CLI::App& app) {
                        "write the running average (CSV: trial,mean) at log-spaced points to this file");
   return [simulate, args]() -> int {
     if (!*simulate) return -1;
+    if (!args->figure.Usable()) return kExitUsage;
     if (args->file.empty() == args->plan_file.empty()) return MissingScenario("simulate");
     return Guarded(args->plan_file.empty() ? args->file : args->plan_file,
                    [&] { return RunSimulate(*args); });

@@ -57,7 +57,8 @@ Scored Score(const Scenario& scenario, const NamedPolicy& named, const Simulator
   return scored;
 }
 
-void Plot(const std::string& path, const Scenario& scenario, const std::vector<const Scored*>& rows) {
+void Plot(const std::string& path, const Scenario& scenario, const std::vector<const Scored*>& rows,
+          const FigureArguments& figure) {
   std::vector<ConvergenceSeries> series;
   for (const Scored* row : rows) {
     ConvergenceSeries one;
@@ -67,8 +68,8 @@ void Plot(const std::string& path, const Scenario& scenario, const std::vector<c
     for (const auto& point : row->summary.running_average) one.points.push_back({point.trial, point.mean});
     series.push_back(std::move(one));
   }
-  RenderOptions options;
-  options.title = fmt::format("{}: Monte Carlo convergence", scenario.name.empty() ? "scenario" : scenario.name);
+  const RenderOptions options = figure.Options(
+      fmt::format("{}: Monte Carlo convergence", scenario.name.empty() ? "scenario" : scenario.name));
   RenderConvergence(series, options, path);
 }
 
@@ -105,6 +106,7 @@ void AddSimulationOptions(CLI::App* command, SimulationArguments& args) {
   command->add_option("--plot", args.plot,
                       "draw the running average against the trials (thesis Figs. 6, 8, 10) to an "
                       ".svg, .png or .pdf file");
+  args.figure.AddTo(command, FigureArguments::Kind::kPlot);
 }
 
 }  // namespace hedge::cli

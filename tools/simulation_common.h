@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_common.h"
+#include "figure_arguments.h"
 #include "hedge/baselines.h"
 #include "hedge/planner.h"
 #include "hedge/simulate.h"
@@ -32,6 +33,7 @@ struct SimulationArguments {
   bool json = false;
   std::string running_average;
   std::string plot;
+  FigureArguments figure;  // --plot's size and title
   // compare only: the policies to compare (default: the plan and StandardBaselines).
   std::vector<std::string> policies;
 };
@@ -48,7 +50,8 @@ Scored Score(const Scenario& scenario, const NamedPolicy& named, const Simulator
 // The thesis' Figures 6, 8, 10: each policy's running average against the trials, with its
 // exact expected reward as a line.
 // With the scenario's name in the title and each policy's standard error band.
-void Plot(const std::string& path, const Scenario& scenario, const std::vector<const Scored*>& rows);
+void Plot(const std::string& path, const Scenario& scenario, const std::vector<const Scored*>& rows,
+          const FigureArguments& figure);
 
 // Running averages are needed for a plot or a CSV; a bad plot path fails before simulating.
 Simulator::Options WithRunningAverage(const SimulationArguments& args);

@@ -116,15 +116,20 @@ constexpr int kMaxRunningAveragePoints = 1'000'000;
 
 // Trial counts 1 = t_0 < ... < t_last = trials, evenly spaced in log(t).
 std::vector<std::int64_t> LogSpacedPoints(std::int64_t trials, int count) {
+  // Exactly min(count, trials) points (README: "at 100 log-spaced trial counts"): where the
+  // first log steps round to the same integer, the next integer is taken instead.
   std::vector<std::int64_t> points;
   if (count <= 0) return points;
+  const std::int64_t n = std::min<std::int64_t>(count, trials);
   const double log_trials = std::log(static_cast<double>(trials));
-  for (int p = 0; p < count; ++p) {
-    const double fraction = count == 1 ? 1.0 : static_cast<double>(p) / (count - 1);
-    const auto t = std::clamp<std::int64_t>(std::llround(std::exp(log_trials * fraction)), 1, trials);
-    if (points.empty() || t > points.back()) points.push_back(t);
+  for (std::int64_t p = 0; p < n; ++p) {
+    const double fraction = n == 1 ? 1.0 : static_cast<double>(p) / static_cast<double>(n - 1);
+    std::int64_t t = std::llround(std::exp(log_trials * fraction));
+    if (!points.empty()) t = std::max(t, points.back() + 1);
+    t = std::clamp<std::int64_t>(t, 1, trials - (n - 1 - p));
+    points.push_back(t);
   }
-  if (points.back() != trials) points.push_back(trials);
+  points.back() = trials;
   return points;
 }
 

@@ -545,6 +545,28 @@ std::optional<Rect> LabelPlacer::TryPlaceNear(const std::vector<Rect>& candidate
   return std::nullopt;
 }
 
+std::optional<Rect> LabelPlacer::TryPlaceStrict(const std::vector<Rect>& candidates,
+                                                const Rect& bounds,
+                                                const std::function<bool(const Rect&)>& acceptable) {
+  constexpr double kRing = 6.0;
+  constexpr int kRings = 6;
+  for (int ring = 0; ring <= kRings; ++ring) {
+    for (const Rect& candidate : candidates) {
+      for (const auto& [dx, dy] : {std::pair{0, 0}, {0, 1}, {0, -1}, {1, 0}, {-1, 0}, {1, 1},
+                                   {-1, 1}, {1, -1}, {-1, -1}}) {
+        if ((ring == 0) != (dx == 0 && dy == 0)) continue;
+        const Rect moved{candidate.x + dx * ring * kRing, candidate.y + dy * ring * kRing,
+                         candidate.w, candidate.h};
+        if (Crowding(moved, taken_, bounds) == 0.0 && acceptable(moved)) {
+          taken_.push_back(moved);
+          return moved;
+        }
+      }
+    }
+  }
+  return std::nullopt;
+}
+
 Rect LabelPlacer::Place(const std::vector<Rect>& candidates, const Rect& bounds,
                         const std::function<bool(const Rect&)>& acceptable) {
   if (std::optional<Rect> free = TryPlaceNear(candidates, bounds, acceptable)) return *free;

@@ -192,6 +192,10 @@ class LabelPlacer {
   // already placed or leaves `bounds`: a label left out reads better than two on each other.
   std::optional<Rect> TryPlaceNear(const std::vector<Rect>& candidates, const Rect& bounds,
                                    const std::function<bool(const Rect&)>& acceptable = {});
+  // As TryPlaceNear, but only ever returns a box that `acceptable` accepts (a label that would
+  // read as another mark's is left out instead).
+  std::optional<Rect> TryPlaceStrict(const std::vector<Rect>& candidates, const Rect& bounds,
+                                     const std::function<bool(const Rect&)>& acceptable);
 
  private:
   std::vector<Rect> taken_;

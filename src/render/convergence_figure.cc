@@ -1,8 +1,9 @@
 // The convergence figure (thesis Figures 6, 8, 10): running averages of simulated policies
-// against the number of trials on a log axis, each exact expected reward as a dashed line.
+// against the number of trials on a log axis, each exact expected reward as a dotted line.
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -47,17 +48,23 @@ Axes ConvergenceAxes(const std::vector<ConvergenceSeries>& series, const Rect& a
   return axes;
 }
 
-// Series k's colour and dash: 8 colours and 4 dashes, paired so that all 16 pairs differ and
-// neighbours differ in both (readable in greyscale too).
+// Series k's colour and line: the running averages are solid (the exact values are dotted, so
+// a curve never reads as an exact line) in 12 distinct colours; past 12 the colours repeat with
+// a long dash-dot that no exact line has.
 struct SeriesLook {
   Color color;
   std::vector<double> dash;  // empty: solid
 };
 SeriesLook LookOf(std::size_t k) {
-  static const std::vector<std::vector<double>> kDashes = {
-      {}, {10.0, 3.0}, {7.0, 3.0, 1.5, 3.0}, {2.0, 2.0}};
-  return {RobotColor(static_cast<int>((k + 2) % 8)), kDashes[(k + k / 8) % kDashes.size()]};
+  static const std::array<const char*, 12> kColors = {
+      "#0072b2", "#d55e00", "#009e73", "#cc79a7", "#7b4fa8", "#c98a00",
+      "#56a0d3", "#8c564b", "#d0337a", "#2ca02c", "#555555", "#17becf"};
+  std::vector<double> dash;
+  if (k >= kColors.size()) dash = {12.0, 3.0, 2.0, 3.0};
+  return {HexColor(kColors[k % kColors.size()]), dash};
 }
+// The exact values' line: thin dots in the series' colour, darkened.
+const double kExactDash[] = {1.5, 3.0};
 
 void SetDash(const Canvas& canvas, const std::vector<double>& dash) {
   cairo_set_dash(canvas.cr(), dash.empty() ? nullptr : dash.data(), static_cast<int>(dash.size()),
@@ -99,13 +106,12 @@ void DrawBand(const Canvas& canvas, const Axes& axes, const ConvergenceSeries& o
   cairo_fill(cr);
 }
 
-// The exact value's dashed line and the running average.
+// The exact value's dotted line and the running average.
 void DrawSeries(const Canvas& canvas, const Style& style, const Axes& axes,
                 const ConvergenceSeries& one, const SeriesLook& look) {
   cairo_t* cr = canvas.cr();
   if (one.exact) {
-    const double dash[] = {8.0, 4.0};
-    cairo_set_dash(cr, dash, 2, 0);
+    cairo_set_dash(cr, kExactDash, 2, 0);
     cairo_set_line_width(cr, 1.6);
     canvas.SetColor(look.color.Mix(style.ink, 0.3));
     StrokeLine(canvas, {axes.area.x, axes.Y(*one.exact)}, {axes.area.right(), axes.Y(*one.exact)});
@@ -142,8 +148,7 @@ void AddLegendEntry(const Style& style, const ConvergenceSeries& one, const Seri
                        }
                        StrokeLine(c, {x, y + 4}, {x + w, y + 4});
                        if (!has_exact) return;
-                       const double dash[] = {8.0, 4.0};
-                       cairo_set_dash(c.cr(), dash, 2, 0);
+                       cairo_set_dash(c.cr(), kExactDash, 2, 0);
                        cairo_set_line_width(c.cr(), 1.6);
                        c.SetColor(exact_color);
                        StrokeLine(c, {x, y + 11}, {x + w, y + 11});
@@ -203,9 +208,28 @@ void CheckSeries(const std::vector<ConvergenceSeries>& series) {
   }
 }
 
-void DrawConvergenceFigure(const Canvas& canvas, const std::vector<ConvergenceSeries>& series,
+std::vector<ConvergenceSeries> MergeIdentical(const std::vector<ConvergenceSeries>& series) {
+  std::vector<ConvergenceSeries> merged;
+  for (const ConvergenceSeries& one : series) {
+    const auto same = std::find_if(merged.begin(), merged.end(), [&](const ConvergenceSeries& m) {
+      return m.points == one.points && m.exact == one.exact &&
+             m.standard_deviation == one.standard_deviation;
+    });
+    if (same == merged.end()) {
+      merged.push_back(one);
+    } else {
+      same->label += " = " + one.label;
+    }
+  }
+  return merged;
+}
+
+void DrawConvergenceFigure(const Canvas& canvas, const std::vector<ConvergenceSeries>& given,
                            const RenderOptions& options) {
   const Style style = FigureStyle(options);
+  // Policies that behave identically (the same simulated rewards, the same exact value) would
+  // draw on top of each other: one curve, one legend entry naming them all.
+  const std::vector<ConvergenceSeries> series = MergeIdentical(given);
   std::vector<LegendEntry> legend;
   for (std::size_t k = 0; k < series.size(); ++k) {
     AddLegendEntry(style, series[k], LookOf(k), &legend);
@@ -230,7 +254,7 @@ void DrawConvergenceFigure(const Canvas& canvas, const std::vector<ConvergenceSe
   DrawFrame(canvas, axes, x_ticks, y_ticks, "number of trials (log scale)",
             "running average reward");
   DrawTitle(canvas, style, TitleText(options, "Monte Carlo convergence"),
-            "running average of simulated rewards ± one standard error; dashed: exact expected "
+            "running average of simulated rewards ± one standard error; dotted: exact expected "
             "reward");
   const int columns = ConvergenceColumns(canvas.width(), legend_box.w);
   DrawLegend(canvas, legend, legend_box.x, legend_box.y, legend_box.w, columns);

@@ -11,7 +11,10 @@
 
 namespace hedge::internal {
 
-void DrawPlanFigure(const Canvas& canvas, const Plan& plan, const RenderOptions& options);
+struct PlanLabels;
+// `drawn` (unless null) receives the labels, marks and legend exactly as drawn (tests).
+void DrawPlanFigure(const Canvas& canvas, const Plan& plan, const RenderOptions& options,
+                    PlanLabels* drawn = nullptr);
 
 // A label of the plan figure where it is drawn: `box` is the room the placer reserved (pixels
 // of the canvas), the text centred in it; route labels sit on a white box framed in `frame`.
@@ -20,12 +23,24 @@ struct PlacedLabel {
   Rect box;
   Color color;
   std::optional<Color> frame;
+  // The robot the label belongs to (-1: a destination's name).
+  int robot = -1;
+  // What it names: a waypoint label's dot, a route label's arrow (from, to).
+  std::optional<Eigen::Vector2d> dot;
+  std::optional<std::pair<Eigen::Vector2d, Eigen::Vector2d>> arrow;
 };
 // The labels DrawPlanFigure draws on `canvas`, as it places them, and the map they are clipped
-// to (tests check that none overlaps another or is cut off).
+// to (tests check that none overlaps another or is cut off, and that each names its own mark).
 struct PlanLabels {
   Rect map;
   std::vector<PlacedLabel> labels;
+  // Every waypoint dot drawn, and every route's arrow (from, to), in pixels.
+  std::vector<Eigen::Vector2d> dots;
+  std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> arrows;
+  // The legend's box and how many entries it has (of how many it would need).
+  Rect legend;
+  int legend_entries = 0;
+  int legend_wanted = 0;
 };
 PlanLabels PlacePlanLabels(const Canvas& canvas, const Plan& plan, const RenderOptions& options);
 // An arrow of the plan figure into a destination: a route at an outcome (dashed) or a finish

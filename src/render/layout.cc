@@ -133,7 +133,8 @@ void DrawStartMarker(const Canvas& canvas, const Style& style, const StartMarker
 }
 
 MapLayout LayOutMapAndLegend(const Canvas& canvas, const Style& style,
-                             const std::vector<LegendEntry>& legend, const Eigen::Vector2d& data) {
+                             const std::vector<LegendEntry>& legend, const Eigen::Vector2d& data,
+                             int force_columns) {
   // Wide missions like the thesis' gain a third from putting the legend under the map.
   constexpr double kLegendGap = 18.0;     // between the map and a legend beside it
   constexpr double kBottomGap = 8.0;      // under a legend under the map
@@ -143,14 +144,14 @@ MapLayout LayOutMapAndLegend(const Canvas& canvas, const Style& style,
   const double h = canvas.height();
   const double side_width = std::clamp(0.3 * w, 200.0, 340.0);
   const Rect side{m.left, m.top, w - m.left - side_width - kLegendGap - 16, h - m.top - m.bottom};
-  const int columns = w >= 800 ? 3 : 2;
+  const int columns = force_columns > 0 ? force_columns : (w >= 800 ? 3 : 2);
   const double under_width = w - m.left - m.right;
   const double under_height = LegendHeight(canvas, legend, under_width, columns);
   const Rect under{m.left, m.top, w - m.left - m.right,
                    h - m.top - m.bottom - under_height - (kBottomGap - 2)};
   auto scale = [&](const Rect& r) { return std::min(r.w / data.x(), r.h / data.y()); };
   MapLayout layout;
-  if (under.h > kMinUnderHeight && scale(under) > scale(side)) {
+  if (force_columns > 0 || (under.h > kMinUnderHeight && scale(under) > scale(side))) {
     layout.map = under;
     layout.legend = {under.x, h - under_height - kBottomGap, under_width, under_height};
     layout.legend_columns = columns;

@@ -88,8 +88,10 @@ struct MapLayout {
   Rect legend;  // the legend's top-left and width; its height is LegendHeight's
   int legend_columns = 1;
 };
+// force_columns > 0: the legend under the map in that many columns, whatever the map's scale.
 MapLayout LayOutMapAndLegend(const Canvas& canvas, const Style& style,
-                             const std::vector<LegendEntry>& legend, const Eigen::Vector2d& data);
+                             const std::vector<LegendEntry>& legend, const Eigen::Vector2d& data,
+                             int force_columns = 0);
 
 // An arrow head (pixels): a triangle with its tip at `tip`, pointing along the unit vector
 // `direction`, `length` long (DrawArrowHead draws it).

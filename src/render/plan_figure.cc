@@ -123,7 +123,9 @@ std::vector<LegendEntry> PlanLegend(const Plan& plan, const RenderOptions& optio
   const bool decides = plan.tree.num_decision_nodes() > 0;
   const Color ink = style.ink;
   std::vector<LegendEntry> legend;
-  for (int i = 0; i < s.num_robots(); ++i) {
+  // Compact legends leave the robots to their names on the map (in their colours): with 6
+  // robots their entries alone took a quarter of a column figure.
+  for (int i = 0; i < (compact ? 0 : s.num_robots()); ++i) {
     const Robot& robot = s.robots[i];
     legend.push_back({[i, ink](const Canvas& c, double x, double y) {
                         FillCircle(c, {x + 14, y + 7}, 6.5, RobotColor(i), ink, 1.2);
@@ -154,8 +156,8 @@ std::vector<LegendEntry> PlanLegend(const Plan& plan, const RenderOptions& optio
     legend.push_back({[ink](const Canvas& c, double x, double y) {
                         FillCircle(c, {x + 14, y + 7}, 4, ink, Color{1, 1, 1}, 1.0);
                       },
-                      pick("Pj: waypoint at checkpoint j+1 (most probable branch)",
-                           "Pj: waypoint at τ(j+1)")});
+                      pick("Pj: where the robot is at checkpoint τj (most probable branch)",
+                           "Pj: position at τj")});
   }
   if (options.show_reach_circles && decides) {
     legend.push_back({[ink](const Canvas& c, double x, double y) {
@@ -177,8 +179,9 @@ std::vector<LegendEntry> PlanLegend(const Plan& plan, const RenderOptions& optio
                       },
                       pick("sent to finish before the next checkpoint", "sent to finish")});
   }
-  if (shading && !compact) {
-    for (LegendEntry& entry : PreferenceLegend(style, s)) legend.push_back(std::move(entry));
+  // The shading is explained at every size (issue 21: the column legend dropped it).
+  if (shading) {
+    for (LegendEntry& entry : PreferenceLegend(style, s, compact)) legend.push_back(std::move(entry));
   }
   return legend;
 }
@@ -431,14 +434,21 @@ class PlanLabeller {
   PlanLabeller(const PlanView& v, const std::vector<DrawnRoute>& routes,
                const std::vector<PlanArrow>& arrows, const std::vector<std::vector<int>>& branches)
       : v_(v), placer_(MarkerBlockingPlacer(v, arrows)), routes_(RouteLabels(v, routes)) {
-    for (const RouteLabel& label : routes_) lines_.emplace_back(label.from, label.to);
+    for (const RouteLabel& label : routes_) {
+      lines_.emplace_back(label.from, label.to);
+      line_robots_.push_back(label.robot);
+    }
     for (int id : v.ShownNodes()) {
       for (int i = 0; i < v.s().num_robots(); ++i) {
         if (Contains(v.tree().node(id).alive, i)) {
           lines_.emplace_back(v.At(id, i), v.Waypoint(id, i));
+          line_robots_.push_back(i);
+          if (v.tree().FinishDestination(id, i) < 0) dots_.push_back(v.Waypoint(id, i));
         }
       }
     }
+    for (const Robot& robot : v.s().robots) marks_.push_back(v.axes.ToScreen(robot.start));
+    marks_.insert(marks_.end(), dots_.begin(), dots_.end());
     Names();
     const std::size_t first = std::min(kRoutesFirst, Budget());
     for (std::size_t k = 0; k < first; ++k) Route(k);
@@ -447,6 +457,10 @@ class PlanLabeller {
   }
 
   std::vector<PlacedLabel> Take() { return std::move(labels_); }
+  const std::vector<Eigen::Vector2d>& dots() const { return dots_; }
+  std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> arrows() const {
+    return {lines_.begin(), lines_.begin() + static_cast<std::ptrdiff_t>(routes_.size())};
+  }
 
  private:
   // The most probable routes come before the waypoints, so that crowded figures keep them.
@@ -460,9 +474,28 @@ class PlanLabeller {
                     static_cast<std::size_t>(std::max(0, v_.options.max_route_labels)));
   }
 
-  void Add(std::string text, const std::optional<Rect>& box, const Color& color,
-           std::optional<Color> frame = std::nullopt) {
-    if (box) labels_.push_back({std::move(text), *box, color, frame});
+  PlacedLabel* Add(std::string text, const std::optional<Rect>& box, const Color& color,
+                   std::optional<Color> frame = std::nullopt, int robot = -1) {
+    if (!box) return nullptr;
+    labels_.push_back({std::move(text), *box, color, frame, robot, std::nullopt, std::nullopt});
+    return &labels_.back();
+  }
+
+  // Distance from `p` to the nearest point of `box`.
+  static double BoxDistance(const Rect& box, const Eigen::Vector2d& p) {
+    const double dx = std::max({box.x - p.x(), 0.0, p.x() - box.right()});
+    const double dy = std::max({box.y - p.y(), 0.0, p.y() - box.bottom()});
+    return std::hypot(dx, dy);
+  }
+  // A waypoint's label must be nearer its own dot than any other start or dot (dots within a
+  // few pixels of it are one blot to the eye), or it names the wrong waypoint.
+  bool NearestToOwn(const Rect& box, const Eigen::Vector2d& own) const {
+    constexpr double kSamePlace = 4.0;
+    const double mine = BoxDistance(box, own);
+    for (const Eigen::Vector2d& q : marks_) {
+      if ((q - own).norm() > kSamePlace && BoxDistance(box, q) <= mine) return false;
+    }
+    return true;
   }
 
   void Names() {
@@ -473,7 +506,7 @@ class PlanLabeller {
       const std::string& name = s.robots[i].name;
       const Rect size = v_.TextSize(name);
       Add(name, placer_.TryPlaceNear(AroundPoint(c, size.w + 2, size.h, 8), v_.axes.area),
-          RobotColor(i).Mix(v_.style.ink, 0.35));
+          RobotColor(i).Mix(v_.style.ink, 0.35), std::nullopt, i);
     }
     for (int j = 0; j < s.num_destinations(); ++j) {
       const Destination& d = s.destinations[j];
@@ -488,7 +521,8 @@ class PlanLabeller {
     }
   }
 
-  // "P j" beside the waypoints of each robot's most probable branch (the thesis' P0, P1, ...):
+  // "P j" beside the waypoints of each robot's most probable branch, j the checkpoint the robot
+  // is there at (the thesis' P0 is P1 here: "P0 = waypoint at checkpoint 1" read as off by one):
   // every n-th and the last; robots take turns, each one's first and last before the others.
   void Branches(const std::vector<std::vector<int>>& branches) {
     // Automatic: about this many labels per robot, so that large k does not pile them up.
@@ -517,10 +551,15 @@ class PlanLabeller {
         if (rank >= queues[i].size()) continue;
         const int id = queues[i][rank];
         const Eigen::Vector2d c = v_.Waypoint(id, i);
-        std::string text = fmt::format("P{}", v_.tree().node(id).checkpoint);
+        std::string text = fmt::format("P{}", v_.tree().node(id).checkpoint + 1);
         const Rect size = v_.TextSize(text);
-        Add(std::move(text), placer_.TryPlaceNear(AroundPoint(c, size.w, size.h, 4), v_.axes.area),
-            RobotColor(i).Mix(v_.style.ink, 0.35));
+        const auto placed = placer_.TryPlaceStrict(
+            AroundPoint(c, size.w, size.h, 4), v_.axes.area,
+            [&](const Rect& box) { return NearestToOwn(box, c); });
+        if (PlacedLabel* label = Add(std::move(text), placed,
+                                     RobotColor(i).Mix(v_.style.ink, 0.35), std::nullopt, i)) {
+          label->dot = c;
+        }
       }
     }
   }
@@ -534,8 +573,10 @@ class PlanLabeller {
       const Eigen::Vector2d centre(box.x + box.w / 2, box.y + box.h / 2);
       const double own = DistanceToSegment(centre, label.from, label.to);
       for (std::size_t other = 0; other < lines_.size(); ++other) {
+        // The robot's own path into the route reads as the same robot's: not a rival.
+        if (other >= routes_.size() && line_robots_[other] == label.robot) continue;
         if (other != k &&
-            DistanceToSegment(centre, lines_[other].first, lines_[other].second) < own + 2) {
+            DistanceToSegment(centre, lines_[other].first, lines_[other].second) <= own) {
           return false;
         }
       }
@@ -544,11 +585,17 @@ class PlanLabeller {
     std::string text = Percent(label.probability);
     const Rect size = v_.TextSize(text);
     const std::vector<Rect> candidates = AlongSegment(label.from, label.to, size.w + 8, size.h + 3);
+    // Only where it reads as this route's (issue 21: at column size boxes drifted among other
+    // robots' arrows); the most probable may move a little off their route to find room.
     const std::optional<Rect> placed =
-        k < kAlwaysLabelled ? placer_.TryPlaceNear(candidates, v_.axes.area, unambiguous)
+        k < kAlwaysLabelled ? placer_.TryPlaceStrict(candidates, v_.axes.area, unambiguous)
                             : placer_.TryPlace(candidates, v_.axes.area, unambiguous);
+    if (placed && !unambiguous(*placed)) return;
     const Color color = RobotColor(label.robot);
-    Add(std::move(text), placed, color.Mix(v_.style.ink, 0.45), color.WithAlpha(0.8));
+    if (PlacedLabel* added = Add(std::move(text), placed, color.Mix(v_.style.ink, 0.45),
+                                 color.WithAlpha(0.8), label.robot)) {
+      added->arrow = std::pair{label.from, label.to};
+    }
   }
 
   const PlanView& v_;
@@ -556,6 +603,10 @@ class PlanLabeller {
   std::vector<RouteLabel> routes_;
   // Every line a route label could be mistaken for: the routes and the waypoint segments.
   std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> lines_;
+  std::vector<int> line_robots_;  // whose line each is
+  // The waypoint dots drawn; and those with the robots' starts (what a Pj could be taken for).
+  std::vector<Eigen::Vector2d> dots_;
+  std::vector<Eigen::Vector2d> marks_;
   std::vector<PlacedLabel> labels_;
 };
 
@@ -576,6 +627,7 @@ struct PlanScene {
   std::vector<std::vector<int>> branches;
   bool shading = false;
   std::vector<LegendEntry> legend;
+  int legend_wanted = 0;  // entries of the compact legend, before any were dropped to fit
   MapLayout layout;
   Axes axes;
 };
@@ -599,9 +651,24 @@ PlanScene LayOutPlan(const Canvas& canvas, const Plan& plan, const RenderOptions
   MapLayout& layout = scene.layout;
   layout = LayOutMapAndLegend(canvas, style, legend, extent);
   auto fits = [&] { return layout.legend.bottom() <= canvas.height() - 4.0; };
-  if (!fits()) {
+  // The full legend also gives way to the compact one when it would take over a quarter of the
+  // figure (issue 21).
+  const double quarter = 0.25 * static_cast<double>(canvas.width()) * canvas.height();
+  if (!fits() || layout.legend.w * layout.legend.h > quarter) {
     legend = PlanLegend(plan, options, style, scene.shading, has_branches, true);
     layout = LayOutMapAndLegend(canvas, style, legend, extent);
+  }
+  scene.legend_wanted = static_cast<int>(legend.size());
+  // At most a quarter of the figure for the legend (issue 21: 25-45% at column size): more
+  // columns under the map when the default layout takes more.
+  auto area = [](const MapLayout& l) { return l.legend.w * l.legend.h; };
+  for (int columns : {3, 4}) {
+    if (area(layout) <= quarter) break;
+    const MapLayout wider = LayOutMapAndLegend(canvas, style, legend, extent, columns);
+    if (wider.legend.bottom() <= canvas.height() - 4.0 && wider.map.h > 60 &&
+        area(wider) < area(layout)) {
+      layout = wider;
+    }
   }
   while (!fits() && legend.size() > 1) {
     legend.pop_back();
@@ -628,7 +695,8 @@ std::vector<PlanArrow> PlacePlanArrows(const Canvas& canvas, const Plan& plan,
   return Arrows(PlanView{plan, options, style, canvas, scene.axes}, scene.routes);
 }
 
-void DrawPlanFigure(const Canvas& canvas, const Plan& plan, const RenderOptions& options) {
+void DrawPlanFigure(const Canvas& canvas, const Plan& plan, const RenderOptions& options,
+                    PlanLabels* drawn) {
   const Style style = FigureStyle(options);
   const Scenario& s = plan.scenario;
   const PlanScene scene = LayOutPlan(canvas, plan, options, style);
@@ -648,7 +716,11 @@ void DrawPlanFigure(const Canvas& canvas, const Plan& plan, const RenderOptions&
   DrawRoutes(v, arrows);
   DrawWaypointSegments(v, arrows);
   DrawStartsAndDestinations(v);
-  DrawLabels(v, PlanLabeller(v, scene.routes, arrows, scene.branches).Take());
+  PlanLabeller labeller(v, scene.routes, arrows, scene.branches);
+  const std::vector<Eigen::Vector2d> dots = labeller.dots();
+  const auto route_arrows = labeller.arrows();
+  const std::vector<PlacedLabel> labels = labeller.Take();
+  DrawLabels(v, labels);
   cairo_restore(cr);
   DrawFrame(canvas, v.axes, x_ticks, y_ticks, "x", "y");
 
@@ -657,8 +729,13 @@ void DrawPlanFigure(const Canvas& canvas, const Plan& plan, const RenderOptions&
                                            s.name.empty() ? "plan" : s.name,
                                            plan.evaluation.expected_reward)),
             PlanSubtitle(s));
-  DrawLegend(canvas, scene.legend, scene.layout.legend.x, scene.layout.legend.y,
-             scene.layout.legend.w, scene.layout.legend_columns);
+  const Rect legend = DrawLegend(canvas, scene.legend, scene.layout.legend.x,
+                                 scene.layout.legend.y, scene.layout.legend.w,
+                                 scene.layout.legend_columns);
+  if (drawn != nullptr) {
+    *drawn = {map, labels, dots, route_arrows, legend, static_cast<int>(scene.legend.size()),
+              scene.legend_wanted};
+  }
 }
 
 }  // namespace hedge::internal

@@ -121,7 +121,8 @@ void DrawPreferenceShading(const Canvas& canvas, const Style& /*style*/, const A
   cairo_restore(cr);
 }
 
-std::vector<LegendEntry> PreferenceLegend(const Style& style, const Scenario& scenario) {
+std::vector<LegendEntry> PreferenceLegend(const Style& style, const Scenario& scenario,
+                                          bool compact) {
   if (scenario.num_destinations() < 2) return {};
   const std::string& n1 = scenario.destinations[0].name;
   const std::string& n2 = scenario.destinations[1].name;
@@ -141,29 +142,52 @@ std::vector<LegendEntry> PreferenceLegend(const Style& style, const Scenario& sc
       speed_note = fmt::format(" at {}'s speed", scenario.robots.front().name);
     }
   }
+  // What the tint says: the lone robot's preference with failures ignored (LoneReward).
+  auto region = [&](const std::string& name) {
+    return compact ? fmt::format("no-failure pref. {}", name)
+                   : fmt::format("no-failure preference: {}{} (lone robot, failures ignored)",
+                                 name, speed_note);
+  };
+  if (scenario.num_destinations() > 2 && compact) {
+    // One entry for all tints: a swatch striped in the first few.
+    const int m = std::min(scenario.num_destinations(), 4);
+    return {{[m, w = style.sample_width, h = style.sample_height](const Canvas& canvas, double x,
+                                                                    double y) {
+               for (int j = 0; j < m; ++j) {
+                 cairo_rectangle(canvas.cr(), x + j * w / m, y, w / m, h);
+                 canvas.SetColor(Color{1, 1, 1});
+                 cairo_fill_preserve(canvas.cr());
+                 const Color tint = RegionTint(j);
+                 canvas.SetColor(tint.WithAlpha(tint.a * 1.6));
+                 cairo_fill(canvas.cr());
+               }
+             },
+             "no-failure pref. (tints)"}};
+  }
   if (scenario.num_destinations() > 2) {
     std::vector<LegendEntry> legend;
     for (int j = 0; j < scenario.num_destinations(); ++j) {
-      legend.push_back({swatch(RegionTint(j)), fmt::format("lone robot prefers {}{}",
-                                                           scenario.destinations[j].name,
-                                                           speed_note)});
+      legend.push_back({swatch(RegionTint(j)), region(scenario.destinations[j].name)});
     }
     legend.push_back({[w = style.sample_width](const Canvas& canvas, double x, double y) {
                         cairo_set_line_width(canvas.cr(), 2.0);
                         canvas.SetColor(kBoundaryColor);
                         StrokeLine(canvas, {x, y + 7}, {x + w, y + 7});
                       },
-                      "indifference: equal M(d) − c|d−q|/v (eq. (17) for each pair)"});
+                      compact ? "indifference (eq. 17)"
+                              : "indifference: equal M(d) − c|d−q|/v (eq. (17) for each pair)"});
     return legend;
   }
   return {
-      {swatch(RegionTint(0)), fmt::format("lone robot prefers {}{}", n1, speed_note)},
-      {swatch(RegionTint(1)), fmt::format("lone robot prefers {}{}", n2, speed_note)},
+      {swatch(RegionTint(0)), region(n1)},
+      {swatch(RegionTint(1)), region(n2)},
       {[w = style.sample_width](const Canvas& canvas, double x, double y) {
          StrokeBoundaryStyle(canvas);
          StrokeLine(canvas, {x, y + 7}, {x + w, y + 7});
        },
-       fmt::format("indifference, eq. (17): |{0}−q| − |{1}−q| = v(M({0}) − M({1}))/c", n2, n1)},
+       compact ? std::string("indifference (eq. 17)")
+               : fmt::format("indifference, eq. (17): |{0}−q| − |{1}−q| = v(M({0}) − M({1}))/c",
+                             n2, n1)},
   };
 }
 

@@ -17,6 +17,11 @@ Color RegionTint(int destination);
 void DrawPreferenceShading(const Canvas& canvas, const Style& style, const Axes& axes,
                            const Scenario& scenario);
 // The legend entries that explain the shading.
-std::vector<LegendEntry> PreferenceLegend(const Style& style, const Scenario& scenario);
+// The regions are thesis eq. (17) without failures (analysis/preference_region.h LoneReward):
+// named "no-failure preference", since with failure rates the plan's lone survivor, which
+// weighs each destination by its chance to report, may choose otherwise. `compact`: short
+// labels for small figures.
+std::vector<LegendEntry> PreferenceLegend(const Style& style, const Scenario& scenario,
+                                          bool compact = false);
 
 }  // namespace hedge::internal

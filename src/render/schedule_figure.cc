@@ -24,7 +24,8 @@ using internal::Rect;
 const Color kInk = internal::HexColor("#222222");
 
 void Title(const Canvas& canvas, const RenderOptions& options, const std::string& fallback) {
-  // No title given: the figure's own; an empty one: none.
+  // No title given: the figure's own, after the scenario's name (put in options.title's place
+  // by RenderScheduleToString); an empty one: none.
   const std::string title = options.title.value_or(fallback);
   if (title.empty()) return;
   canvas.DrawText(title, canvas.width() / 2.0, 36,
@@ -130,9 +131,9 @@ void DrawLandscape(const Canvas& canvas, const ScheduleOptimizer::Result& result
   internal::NiceRange(&lo, &hi);
   const Color curve = internal::RobotColor(0), mark = internal::RobotColor(1);
   std::vector<LegendEntry> legend = {
-      LineEntry(curve, false, "E*(tau_1): planned expected reward with checkpoints (tau_1, H)"),
+      LineEntry(curve, false, "E*(τ1): planned expected reward with checkpoints (τ1, H)"),
       {[mark](const Canvas& c, double x, double y) { Marker(c, x + 14, y + 7, mark); },
-       fmt::format("best: tau_1 = {:.4f}, E* = {:.6f}", result.best.checkpoints.front(),
+       fmt::format("best: τ1 = {:.4f}, E* = {:.6f}", result.best.checkpoints.front(),
                    result.best.expected_reward)}};
   const double legend_width = options.width - 84 - 30.0;
   const double legend_height = internal::LegendHeight(canvas, legend, legend_width, 1) + 12;
@@ -161,7 +162,7 @@ void DrawLandscape(const Canvas& canvas, const ScheduleOptimizer::Result& result
     canvas.DrawText("scenario's own", x + 4, axes.area.y + 16, internal::kTickFont, kInk);
   }
   Marker(canvas, axes.X(result.best.checkpoints.front()), axes.Y(result.best.expected_reward), mark);
-  internal::DrawFrame(canvas, axes, x_ticks, y_ticks, fmt::format("first checkpoint tau_1 (H = {:g})", result.horizon),
+  internal::DrawFrame(canvas, axes, x_ticks, y_ticks, fmt::format("first checkpoint τ1 (H = {:g})", result.horizon),
                       "E*: planned expected reward");
   internal::DrawLegend(canvas, legend, axes.area.x, axes.area.bottom() + 50, legend_width, 1);
   Title(canvas, options, "When to communicate: one free checkpoint");
@@ -217,7 +218,7 @@ void DrawHeatMap(const Canvas& canvas, const ScheduleOptimizer::Result& result,
                               result.best.checkpoints[1], result.best.expected_reward),
                   axes.area.right() - 10, axes.area.bottom() - 14, internal::kLabelFont, kInk,
                   internal::HAlign::kRight);  // in the empty half below the diagonal
-  internal::DrawFrame(canvas, axes, ticks, ticks, "first checkpoint tau_1", "second checkpoint tau_2");
+  internal::DrawFrame(canvas, axes, ticks, ticks, "first checkpoint τ1", "second checkpoint τ2");
   // Colour bar.
   const Rect strip{axes.area.right() + 24, axes.area.y, 18, axes.area.h};
   for (int p = 0; p < static_cast<int>(strip.h); ++p) {
@@ -251,7 +252,23 @@ ScheduleFigure ParseScheduleFigure(std::string_view text) {
 }
 
 std::string RenderScheduleToString(const ScheduleOptimizer::Result& result, ScheduleFigure figure,
-                                   const RenderOptions& options, ImageFormat format) {
+                                   const RenderOptions& given, ImageFormat format,
+                                   const std::string& scenario_name) {
+  RenderOptions options = given;
+  if (!options.title && !scenario_name.empty()) {
+    std::string fallback;
+    switch (figure) {
+      case ScheduleFigure::kValueByCount:
+        fallback = fmt::format("The value of communication: best count {}", result.best_count);
+        break;
+      case ScheduleFigure::kLandscape: fallback = "When to communicate: one free checkpoint"; break;
+      case ScheduleFigure::kHeatMap:
+        fallback = fmt::format("When to communicate: two free checkpoints (H = {:g})",
+                               result.horizon);
+        break;
+    }
+    options.title = scenario_name + ": " + fallback;
+  }
   std::string why;
   if (!options.IsValid(&why)) throw std::invalid_argument("RenderOptions: " + why);
   switch (figure) {
@@ -270,6 +287,7 @@ std::string RenderScheduleToString(const ScheduleOptimizer::Result& result, Sche
       break;
   }
   Canvas canvas(format, options.width, options.height);
+  if (options.font_scale != 1.0) canvas.Scale(options.font_scale);
   switch (figure) {
     case ScheduleFigure::kValueByCount: DrawValueByCount(canvas, result, options); break;
     case ScheduleFigure::kLandscape: DrawLandscape(canvas, result, options); break;
@@ -279,9 +297,10 @@ std::string RenderScheduleToString(const ScheduleOptimizer::Result& result, Sche
 }
 
 void RenderSchedule(const ScheduleOptimizer::Result& result, ScheduleFigure figure,
-                    const RenderOptions& options, const std::string& path) {
+                    const RenderOptions& options, const std::string& path,
+                    const std::string& scenario_name) {
   const ImageFormat format = ImageFormatFromPath(path);
-  WriteFileAtomically(path, RenderScheduleToString(result, figure, options, format));
+  WriteFileAtomically(path, RenderScheduleToString(result, figure, options, format, scenario_name));
 }
 
 }  // namespace hedge

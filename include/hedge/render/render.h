@@ -89,8 +89,10 @@ struct ConvergenceSeries {
 };
 
 // Running averages against the number of trials on a log-scaled axis, each exact expected
-// reward as a horizontal line (thesis Figures 6, 8, 10), each series in its own colour and dash
-// (16 distinct), with its standard error band; the legend sits beside or under the plot. The first trials are wildly noisy: the
+// reward as a dotted horizontal line (thesis Figures 6, 8, 10), each series solid in its own
+// colour (12; beyond, dash-dotted), with its standard error band; series with the same points
+// and exact value are drawn once, their labels joined by " = " in one legend entry; the legend
+// sits beside or under the plot. The first trials are wildly noisy: the
 // y axis is fitted to the exact values and the points from trial max(10, N / 1000) on (N the
 // longest series), earlier points are clipped. Long series are thinned to what a pixel shows.
 // Throws std::invalid_argument for no series, an empty or non-increasing series, or invalid

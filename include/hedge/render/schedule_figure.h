@@ -20,11 +20,14 @@ std::string_view ToString(ScheduleFigure figure);
 ScheduleFigure ParseScheduleFigure(std::string_view text);
 
 // Throws std::invalid_argument when the result lacks what the figure needs (no per-count
-// rows, no landscape, no heat map) or the options are invalid.
+// rows, no landscape, no heat map) or the options are invalid. Without options.title the title
+// is the figure's own, after `scenario_name` when one is given.
 std::string RenderScheduleToString(const ScheduleOptimizer::Result& result, ScheduleFigure figure,
-                                   const RenderOptions& options, ImageFormat format);
+                                   const RenderOptions& options, ImageFormat format,
+                                   const std::string& scenario_name = "");
 // As above, written atomically to `path` in the format of its extension.
 void RenderSchedule(const ScheduleOptimizer::Result& result, ScheduleFigure figure,
-                    const RenderOptions& options, const std::string& path);
+                    const RenderOptions& options, const std::string& path,
+                    const std::string& scenario_name = "");
 
 }  // namespace hedge
