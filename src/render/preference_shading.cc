@@ -162,7 +162,13 @@ std::vector<LegendEntry> PreferenceLegend(const Style& style, const Scenario& sc
                  cairo_fill(canvas.cr());
                }
              },
-             "no-failure pref. (tints)"}};
+             "no-failure pref. (tints)"},
+            {[w = style.sample_width](const Canvas& canvas, double x, double y) {
+               cairo_set_line_width(canvas.cr(), 2.0);
+               canvas.SetColor(kBoundaryColor);
+               StrokeLine(canvas, {x, y + 7}, {x + w, y + 7});
+             },
+             "indifference (eq. 17)"}};
   }
   if (scenario.num_destinations() > 2) {
     std::vector<LegendEntry> legend;
