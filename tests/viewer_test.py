@@ -50,7 +50,8 @@ def start_browser():
         print("SKIP: python3-selenium is not installed:", e)
         sys.exit(SKIP)
     options = webdriver.ChromeOptions()
-    options.binary_location = "/usr/bin/chromium"
+    # HEDGE_CHROMIUM names another binary (a missing one shows the skip).
+    options.binary_location = os.environ.get("HEDGE_CHROMIUM", "/usr/bin/chromium")
     for flag in ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
                  "--no-first-run", "--disable-background-networking",
                  "--disable-component-update", "--disable-sync", "--window-size=1400,900",
@@ -146,18 +147,26 @@ def check_state(driver, plan, node_id, what):
 
 def click_tree_node(driver, node_id):
     """Scrolls the (virtual) tree list from the top, a page at a time, as a user would, until the
-    node's row exists, and clicks it."""
+    node's row exists, brings it to the middle and clicks it. The list redraws its rows on every
+    scroll, so a row found may be replaced before the click: then it is found again."""
+    from selenium.common.exceptions import StaleElementReferenceException
     from selenium.webdriver.common.by import By
     selector = f'#tree .row[data-node="{node_id}"]'
     driver.execute_script("document.getElementById('tree').scrollTop = 0")
     for _ in range(10000):
-        rows = driver.find_elements(By.CSS_SELECTOR, selector)
-        if rows:
-            # Into the middle of the list (the rows are redrawn on scroll), then click it.
-            driver.execute_script("arguments[0].scrollIntoView({block: 'center'})", rows[0])
-            time.sleep(0.2)
-            driver.find_element(By.CSS_SELECTOR, selector).click()
-            return
+        # In one script, so no redraw comes between finding the row and scrolling to it.
+        found = driver.execute_script(
+            "const r = document.querySelector(arguments[0]);"
+            "if (r) r.scrollIntoView({block: 'center'}); return !!r", selector)
+        if found:
+            for _ in range(20):
+                time.sleep(0.1)  # the scroll event's redraw
+                try:
+                    driver.find_element(By.CSS_SELECTOR, selector).click()
+                    return
+                except StaleElementReferenceException:
+                    continue
+            break
         moved = driver.execute_script(
             "const t = document.getElementById('tree'); const before = t.scrollTop;"
             "t.scrollTop += t.clientHeight * 0.8; t.dispatchEvent(new Event('scroll'));"
