@@ -85,6 +85,13 @@ add_test(NAME limits_cli_test
   COMMAND ${CMAKE_COMMAND} -E env HEDGE=$<TARGET_FILE:hedge_cli> DATA=${CMAKE_CURRENT_SOURCE_DIR}/data
           bash ${CMAKE_CURRENT_SOURCE_DIR}/limits_cli_test.sh)
 
+# hedge view in headless Chromium (issue 21): clicks, positions, probabilities, the time slider,
+# no console errors. Skipped (exit 77) only when Chromium cannot start.
+add_test(NAME viewer_test
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/viewer_test.py $<TARGET_FILE:hedge_cli>
+          ${PROJECT_SOURCE_DIR}/scenarios ${CMAKE_CURRENT_BINARY_DIR}/viewer_test)
+set_tests_properties(viewer_test PROPERTIES SKIP_RETURN_CODE 77)
+
 # Labels, one kind per test, so that runs select by kind (`ctest -L unit`, .ci/run):
 #   unit     one module against independent reasons, a second or less: the fast edit loop
 #   oracle   against an independent reference that takes many plans (the thesis' numbers, stored
@@ -92,7 +99,7 @@ add_test(NAME limits_cli_test
 #            figure of every scenario read back as a reader's tools would)
 #   cli      the CLI (and the installed package) driven as a user drives it
 #   python   the Python package (python/CMakeLists.txt)
-#   browser  figures checked in a browser (none yet)
+#   browser  pages checked in a real browser (hedge view in headless Chromium)
 #   study    measurements that report to a file rather than assert (none in ctest today)
 # A second label, long, marks tests that run for minutes under the sanitizers; .ci/run's
 # sanitizer pass leaves them out. A new test must be given a kind here (configure fails).
@@ -105,6 +112,7 @@ set_tests_properties(brute_force_test multi_robot_search_test schedule_test
   PROPERTIES LABELS "oracle;long")
 set_tests_properties(cli_test figure_cli_test robustness_cli_test schedule_cli_test next_cli_test
   limits_cli_test PROPERTIES LABELS cli)
+set_tests_properties(viewer_test PROPERTIES LABELS browser)
 if(TEST consumer_test)
   set_tests_properties(consumer_test PROPERTIES LABELS cli)
 endif()

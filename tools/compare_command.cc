@@ -43,7 +43,7 @@ int RunCompare(const SimulationArguments& args, const std::string& method) {
   if (!args.plot.empty()) {
     std::vector<const Scored*> plotted;
     for (const Scored& row : rows) plotted.push_back(&row);
-    Plot(args.plot, scenario, plotted);
+    Plot(args.plot, scenario, plotted, args.figure);
   }
   const auto reactive_row = std::find_if(rows.begin(), rows.end(), [](const Scored& row) { return row.name == "reactive"; });
   double reactive = 0.0;
@@ -115,6 +115,7 @@ Command AddCompareCommand(CLI::App& app) {
       ->check(CLI::IsMember({"exact", "approximate", "auto"}));
   return [compare, args, method]() -> int {
     if (!*compare) return -1;
+    if (!args->figure.Usable()) return kExitUsage;
     return Guarded(args->file, [&] { return RunCompare(*args, *method); });
   };
 }
