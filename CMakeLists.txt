@@ -193,6 +193,8 @@ endif()
 if(HEDGE_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
-if(HEDGE_BUILD_FUZZERS)
+# The fuzz targets: libFuzzer executables in fuzzer builds, replays of their committed inputs
+# (ctest) in every build with tests.
+if(HEDGE_BUILD_FUZZERS OR HEDGE_BUILD_TESTS)
   add_subdirectory(fuzz)
 endif()

@@ -1,7 +1,43 @@
-# libFuzzer targets (README "Robustness"); built with -DHEDGE_BUILD_FUZZERS=ON and clang, run
-# with tools/fuzz. The top-level CMakeLists.txt compiles everything with coverage feedback
-# (-fsanitize=fuzzer-no-link); these executables add libFuzzer's driver.
-add_executable(scenario_fuzzer scenario_fuzzer.cc)
-target_compile_options(scenario_fuzzer PRIVATE -Wall -Wextra -fsanitize=fuzzer)
-target_link_options(scenario_fuzzer PRIVATE -fsanitize=fuzzer)
-target_link_libraries(scenario_fuzzer PRIVATE hedge::hedge)
+# Fuzz targets (README "Robustness", docs/robustness.md): one LLVMFuzzerTestOneInput per reader
+# and depth. With -DHEDGE_BUILD_FUZZERS=ON (clang; tools/fuzz) each is a libFuzzer executable
+# TARGET_fuzzer; the top-level CMakeLists.txt then compiles everything with coverage feedback
+# (-fsanitize=fuzzer-no-link) and these add libFuzzer's driver. Otherwise each is TARGET_replay,
+# the target with replay_main.cc, which any compiler builds. Either way the ctest entry
+# fuzz_replay_TARGET runs every committed corpus and regression input through it once.
+set(HEDGE_FUZZ_TARGETS
+  scenario_parse
+  scenario_deep
+  plan_parse
+  plan_deep
+)
+if(NOT HEDGE_BUILD_FUZZERS)
+  add_library(hedge_fuzz_replay_main OBJECT replay_main.cc)
+  target_compile_options(hedge_fuzz_replay_main PRIVATE ${HEDGE_WARNINGS})
+endif()
+foreach(target IN LISTS HEDGE_FUZZ_TARGETS)
+  set(inputs)
+  foreach(dir IN ITEMS corpus regressions)
+    if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/${target})
+      list(APPEND inputs ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/${target})
+    endif()
+  endforeach()
+  if(HEDGE_BUILD_FUZZERS)
+    set(exe ${target}_fuzzer)
+    add_executable(${exe} ${target}.cc)
+    target_compile_options(${exe} PRIVATE ${HEDGE_WARNINGS} -fsanitize=fuzzer)
+    target_link_options(${exe} PRIVATE -fsanitize=fuzzer)
+    # -runs=0: run the given inputs once and stop, no fuzzing.
+    set(replay_command ${exe} -runs=0 ${inputs})
+  else()
+    set(exe ${target}_replay)
+    add_executable(${exe} ${target}.cc $<TARGET_OBJECTS:hedge_fuzz_replay_main>)
+    target_compile_options(${exe} PRIVATE ${HEDGE_WARNINGS})
+    set(replay_command ${exe} ${inputs})
+  endif()
+  target_link_libraries(${exe} PRIVATE hedge::hedge)
+  if(HEDGE_BUILD_TESTS AND inputs)
+    add_test(NAME fuzz_replay_${target} COMMAND ${replay_command})
+    # Ceres' glog warnings are noise in the log.
+    set_tests_properties(fuzz_replay_${target} PROPERTIES ENVIRONMENT GLOG_minloglevel=2)
+  endif()
+endforeach()
