@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <string_view>
 
 #include <nlohmann/json.hpp>
 
@@ -15,9 +16,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   using hedge::fuzz::Require;
   hedge::Plan plan;
   try {
-    plan = hedge::ReadPlanJson(nlohmann::json::parse(data, data + size));
-  } catch (const nlohmann::json::parse_error&) {
-    return 0;
+    plan = hedge::ReadPlanJsonText(std::string_view(reinterpret_cast<const char*>(data), size));
   } catch (const hedge::PlanFileError&) {
     return 0;
   }

@@ -1,5 +1,5 @@
-// libFuzzer target: the plan reader (tools/fuzz plan_parse). Arbitrary bytes are parsed as
-// JSON, as hedge::ReadPlanJsonFile does, and given to hedge::ReadPlanJson: it must either
+// libFuzzer target: the plan reader (tools/fuzz plan_parse). Arbitrary bytes go to
+// hedge::ReadPlanJsonText, what hedge::ReadPlanJsonFile reads a file with: it must either
 // return a plan or throw PlanFileError with a one-line message naming where in the document
 // ("nodes[3].waypoints.r1 = ...", "input: missing", "expected_reward in file = ..."), and
 // nothing else. Accepted plans are only checked to be what their documents say; plan_deep
@@ -9,24 +9,14 @@
 #include <string>
 #include <string_view>
 
-#include <nlohmann/json.hpp>
-
 #include "fuzz_support.h"
 #include "hedge/io/json.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using hedge::fuzz::Require;
-  nlohmann::json document;
-  try {
-    document = nlohmann::json::parse(data, data + size);
-  } catch (const nlohmann::json::parse_error& e) {
-    // ReadPlanJsonFile's "not JSON: " message.
-    hedge::fuzz::RequireOneLine(e.what(), "a JSON parse error");
-    return 0;
-  }
   hedge::Plan plan;
   try {
-    plan = hedge::ReadPlanJson(document);
+    plan = hedge::ReadPlanJsonText(std::string_view(reinterpret_cast<const char*>(data), size));
   } catch (const hedge::PlanFileError& e) {
     hedge::fuzz::RequireOneLine(e.what(), "a PlanFileError");
     return 0;

@@ -273,3 +273,14 @@ TEST_CASE("ReadPlanJsonFile: names the file, and says when it is not JSON") {
   CHECK_THROWS_WITH_AS(hedge::ReadPlanJsonFile(std::string(HEDGE_SCENARIO_DIR) + "/thesis_exp1.yaml"),
                        doctest::Contains("thesis_exp1.yaml: not JSON: "), hedge::PlanFileError);
 }
+
+TEST_CASE("ReadPlanJsonText: a number beyond a double is 'not JSON', a PlanFileError") {
+  // Found by fuzz/plan_parse (fuzz/regressions/plan_parse/): nlohmann::json reports it as
+  // out_of_range, not parse_error, and it escaped the reader as a foreign exception.
+  CHECK_THROWS_WITH_AS(hedge::ReadPlanJsonText(R"({"expected_reward": -1e400})"),
+                       doctest::Contains("not JSON: [json.exception.out_of_range.406] number "
+                                         "overflow parsing '-1e400'"),
+                       hedge::PlanFileError);
+  CHECK_THROWS_WITH_AS(hedge::ReadPlanJsonText("{"), doctest::Contains("not JSON: "),
+                       hedge::PlanFileError);
+}

@@ -236,5 +236,47 @@ if [ -w /dev/full ]; then
   if [ "$status" -ne 1 ]; then fail "simulate --json >/dev/full: status $status (want 1)"; fi
 fi
 
+# Issue 24: a plan file (--plan) that cannot be used exits 1 from every command that reads one,
+# with a message naming the file, the path in the document and the value; nothing on stdout,
+# no image. Each broken file is a good `hedge plan --json` document with one edit.
+"$HEDGE" plan --json "$SCENARIOS/thesis_exp1.yaml" >"$tmp/good.json" 2>/dev/null ||
+  fail "plan --json thesis_exp1.yaml"
+# broken_plan NAME EDIT PATTERN: EDIT is Python on the document `j`.
+broken_plan() {
+  local name=$1 edit=$2 pattern=$3 before=$failures
+  local file="$tmp/$name.json"
+  python3 - "$tmp/good.json" "$file" "$edit" <<'PY' || { fail "editing $name"; return; }
+import json, sys
+j = json.load(open(sys.argv[1]))
+exec(sys.argv[3])
+open(sys.argv[2], "w").write(j if isinstance(j, str) else json.dumps(j))
+PY
+  for sub in simulate render; do
+    local args=("$sub" --plan "$file") image="$tmp/$name.$sub.svg"
+    if [ "$sub" = render ]; then args+=(-o "$image"); else args+=(--trials 100); fi
+    "$HEDGE" "${args[@]}" >"$tmp/out" 2>"$tmp/err"
+    local status=$?
+    if [ "$status" -ne 1 ]; then fail "$sub --plan $name: status $status (want 1)"; head -3 "$tmp/err"; fi
+    if [ -s "$tmp/out" ]; then fail "$sub --plan $name: wrote to stdout on error"; fi
+    if [ -e "$image" ] || ls -A "$tmp" | grep -q '\.tmp'; then fail "$sub --plan $name: left a file"; fi
+    if [ "$(wc -l <"$tmp/err")" -ne 1 ] || ! grep -qF -- "error: $file: " "$tmp/err" ||
+       ! grep -qE -- "$pattern" "$tmp/err"; then
+      fail "$sub --plan $name: want one 'error: $file: ' line matching '$pattern'"; head -3 "$tmp/err"
+    fi
+  done
+  if [ "$failures" -eq "$before" ]; then echo "ok: broken plan $name"; fi
+}
+broken_plan not_json 'j = "{\"nodes\": ["' 'not JSON: '
+broken_plan top_level_list 'j = [j]' '\(top level\) = \[\{.*: must be an object'
+broken_plan negative_speed 'j["input"]["robots"][0]["speed"] = -1' 'input\.robots\[0\]\.speed = -1: must be > 0'
+broken_plan waypoint_text 'j["nodes"][0]["waypoints"]["r1"] = "x"' 'nodes\[0\]\.waypoints\.r1 = "x": must be a list of 2 numbers'
+broken_plan stale_reward 'j["expected_reward"] = 1.5' 'expected_reward in file = 1\.5, recomputed = 0\.659'
+broken_plan stale_rate 'j["input"]["robots"][1]["failure_rate"] = 0.3' 'expected_reward in file = 0\.659.*recomputed'
+broken_plan node_probability 'j["nodes"][1]["probability"] = 0.5' 'nodes\[1\]\.probability = 0\.5: the input.s plan has 0\.'
+broken_plan outcome_contribution 'j["outcomes"][0]["contribution"] = 7' 'outcomes\[0\]\.contribution = 7: the input.s plan has '
+broken_plan route_arrival 'j["outcomes"][0]["routes"][0]["arrival"] = "soon"' 'outcomes\[0\]\.routes\[0\]\.arrival = "soon": the input.s plan has '
+broken_plan number_overflow 'j = json.dumps(j).replace("\"reward\": 10.0", "\"reward\": 1e400")' 'not JSON: .*number overflow parsing .1e400.'
+broken_plan missing_nodes 'del j["nodes"]' '(^|: )nodes: missing'
+
 echo "robustness_cli_test: $failures failed"
 [ "$failures" -eq 0 ]

@@ -293,6 +293,62 @@ Planner::Summary ReadSummary(const Json& document) {
   return summary;
 }
 
+// What the file says about the plan beyond its inputs and waypoints (node times,
+// probabilities, positions and closed destinations, the outcomes and finishes with their
+// routes) must be what they give: a program reading the file trusts those numbers as much as
+// expected_reward. Numbers agree to `tolerance` relative, everything else exactly.
+void CheckDerived(const Json& saved, const Json& recomputed, const std::string& path,
+                  double tolerance) {
+  const auto differs = [&] {
+    Fail(path, saved, fmt::format("the input's plan has {} there", Describe(recomputed)));
+  };
+  if (recomputed.is_number()) {
+    if (!saved.is_number()) differs();
+    const double want = recomputed.get<double>();
+    if (recomputed.is_number_integer() ? saved.get<double>() != want
+                                       : !(std::abs(saved.get<double>() - want) <=
+                                           tolerance * std::max(1.0, std::abs(want)))) {
+      differs();
+    }
+  } else if (recomputed.is_array()) {
+    if (!saved.is_array() || saved.size() != recomputed.size()) {
+      Fail(path, saved, fmt::format("the input's plan has {} elements there", recomputed.size()));
+    }
+    for (std::size_t i = 0; i < saved.size(); ++i) {
+      CheckDerived(saved[i], recomputed[i], Index(path, i), tolerance);
+    }
+  } else if (recomputed.is_object()) {
+    if (!saved.is_object()) differs();
+    for (const auto& [key, value] : saved.items()) {
+      if (!recomputed.contains(key)) Fail(Child(path, key), value, "not in the input's plan");
+    }
+    for (const auto& [key, value] : recomputed.items()) {
+      CheckDerived(Member(saved, path, key), value, Child(path, key), tolerance);
+    }
+  } else if (saved != recomputed) {
+    differs();
+  }
+}
+
+void CheckDerivedMembers(const Json& document, const Plan& plan, double tolerance) {
+  const Json recomputed = ToJson(plan);
+  const Json& nodes = document["nodes"];
+  const Json& recomputed_nodes = recomputed["nodes"];
+  for (std::size_t id = 0; id < nodes.size(); ++id) {
+    for (const char* key : {"time", "probability", "positions", "closed"}) {
+      // Optional: a program writing plans may leave them out, never get them wrong.
+      if (const auto it = nodes[id].find(key); it != nodes[id].end()) {
+        CheckDerived(*it, recomputed_nodes[id][key], Child(Index("nodes", id), key), tolerance);
+      }
+    }
+  }
+  for (const char* key : {"outcomes", "finishes", "scenario"}) {
+    if (const auto it = document.find(key); it != document.end()) {
+      CheckDerived(*it, recomputed[key], key, tolerance);
+    }
+  }
+}
+
 }  // namespace
 
 Plan ReadPlanJson(const Json& document, double tolerance) {
@@ -312,6 +368,7 @@ Plan ReadPlanJson(const Json& document, double tolerance) {
         recomputed));
   }
   plan.summary.expected_reward = recomputed;
+  CheckDerivedMembers(document, plan, tolerance);
   return plan;
 }
 
@@ -328,17 +385,22 @@ Plan ReadPlanJsonFile(const std::string& path, double tolerance) {
   }
   std::ostringstream text;
   text << in.rdbuf();
-  Json document;
   try {
-    document = Json::parse(text.str());
-  } catch (const Json::parse_error& e) {
-    throw PlanFileError(fmt::format("{}: not JSON: {}", path, e.what()));
-  }
-  try {
-    return ReadPlanJson(document, tolerance);
+    return ReadPlanJsonText(text.str(), tolerance);
   } catch (const PlanFileError& e) {
     throw PlanFileError(fmt::format("{}: {}", path, e.what()));
   }
+}
+
+Plan ReadPlanJsonText(std::string_view text, double tolerance) {
+  Json document;
+  try {
+    document = Json::parse(text);
+  } catch (const Json::exception& e) {
+    // Not only parse_error: a number beyond a double ("1e400") is out_of_range (406).
+    throw PlanFileError(fmt::format("not JSON: {}", e.what()));
+  }
+  return ReadPlanJson(document, tolerance);
 }
 
 }  // namespace hedge

@@ -5,6 +5,7 @@
 #include <ostream>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 #include <nlohmann/json.hpp>
 
@@ -35,10 +36,17 @@ class PlanFileError : public std::runtime_error {
 // waypoints, the summary from "summary"; then recomputes the exact expected reward with
 // hedge::Evaluate. Throws PlanFileError when the document is malformed or the recomputed value
 // differs from the file's by more than tolerance * max(1, |recomputed|): "expected_reward in
-// file = X, recomputed = Y".
+// file = X, recomputed = Y". What the file derives from its input and waypoints (nodes' time,
+// probability, positions and closed, the outcomes and finishes) may be left out but, when
+// there, must agree to the same tolerance: "outcomes[2].contribution = X: the input's plan has
+// Y there". Only the summary's counts and timings are taken as written.
 Plan ReadPlanJson(const nlohmann::json& document, double tolerance = 1e-9);
 
-// ReadPlanJson of the file at `path`; every message starts with the path.
+// ReadPlanJson of the JSON text `text`: PlanFileError "not JSON: ..." when it does not parse
+// (a number beyond a double's range, "1e400", included).
+Plan ReadPlanJsonText(std::string_view text, double tolerance = 1e-9);
+
+// ReadPlanJsonText of the file at `path`; every message starts with the path.
 Plan ReadPlanJsonFile(const std::string& path, double tolerance = 1e-9);
 
 }  // namespace hedge
