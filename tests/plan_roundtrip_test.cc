@@ -2,8 +2,10 @@
 // bit; with any one number of its document changed, it is refused or read as what the changed
 // document says (re-evaluated), never taken with the stale expected reward. Random plans of 2-5
 // robots, some with early finishes, some with robots_may_idle.
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <functional>
 #include <random>
 #include <string>
@@ -39,18 +41,26 @@ struct RandomPlan {
   std::string description;
 };
 
-// Plan s of n robots: destinations within reach (reach_margin 0, so robots may finish early)
-// in every other plan, robots_may_idle in every third.
+// Odd serials: 2-4 robots starting among the destinations with two checkpoints, so that some
+// can finish before the last one; even serials: 2-5 robots out of reach (a fifth robot only
+// with one checkpoint, its tree grows as 32 children per decision node). robots_may_idle in
+// every third plan.
 std::vector<RandomPlan> RandomPlans(int count) {
   std::mt19937 rng(24);
   std::vector<RandomPlan> plans;
   for (int serial = 0; serial < count; ++serial) {
-    const int n = 2 + serial % 4;
-    const int m = 2 + serial % 2;
-    // Five robots' trees grow as 32 children per decision node: one checkpoint keeps them small.
-    const int k = n >= 4 ? 1 : 1 + serial % 3;
+    const bool early = serial % 2 == 1;
+    const int n = early ? 2 + (serial / 2) % 3 : 2 + (serial / 2) % 4;
+    const int m = 2 + serial % 3 / 2;
+    const int k = early ? 2 : (n >= 4 ? 1 : 1 + serial % 3);
     hedge::test::RandomScenarioStyle style;
-    if (serial % 2 == 1) style.reach_margin = 0.0;
+    if (early) {
+      style.reach_margin = 0.0;
+      style.start_low = -4.0;
+      style.start_high = 4.0;
+      style.min_horizon = 6.0;
+      style.max_horizon = 10.0;
+    }
     hedge::Scenario scenario = hedge::test::RandomScenario(rng, n, m, k, serial, style);
     scenario.robots_may_idle = serial % 3 == 2;
     plans.push_back({hedge::Planner(SmallBudget()).Solve(scenario),
@@ -130,7 +140,8 @@ TEST_CASE("plan file: any one number changed is refused or re-evaluated, never t
     const Json document = hedge::ToJson(random.plan);
     ForEachNumber(document, Json::json_pointer(), [&](const Json::json_pointer& at,
                                                       const Json& value) {
-      CAPTURE(at.to_string());
+      const std::string where = at.to_string();
+      CAPTURE(where);
       Json edited = document;
       const Json changed = Perturbed(value);
       edited[at] = changed;
@@ -146,7 +157,7 @@ TEST_CASE("plan file: any one number changed is refused or re-evaluated, never t
       // there), and the file's expected reward is within the reader's tolerance of that plan's
       // exact value, computed afresh.
       const Json written = hedge::ToJson(read);
-      CHECK(written[at] == changed);
+      CHECK(written.at(at) == changed);
       const double exact = hedge::Evaluate(read.scenario, read.tree, read.policy).expected_reward;
       CHECK(read.evaluation.expected_reward == exact);
       CHECK(std::abs(edited["expected_reward"].get<double>() - exact) <=

@@ -333,11 +333,11 @@ void CheckDerived(const Json& saved, const Json& recomputed, const std::string& 
     }
   } else if (recomputed.is_object()) {
     if (!saved.is_object()) differs();
+    // A member may be left out (older and other writers), never added or wrong.
     for (const auto& [key, value] : saved.items()) {
-      if (!recomputed.contains(key)) Fail(Child(path, key), value, "not in the input's plan");
-    }
-    for (const auto& [key, value] : recomputed.items()) {
-      CheckDerived(Member(saved, path, key), value, Child(path, key), tolerance);
+      const auto it = recomputed.find(key);
+      if (it == recomputed.end()) Fail(Child(path, key), value, "not in the input's plan");
+      CheckDerived(value, *it, Child(path, key), tolerance);
     }
   } else if (saved != recomputed) {
     differs();
