@@ -30,6 +30,7 @@ set(HEDGE_TESTS
   mission_test
   scenario_fields_test
   limits_test
+  plan_roundtrip_test
 )
 foreach(name IN LISTS HEDGE_TESTS)
   add_executable(${name} ${name}.cc)
@@ -100,6 +101,7 @@ set_tests_properties(viewer_test PROPERTIES SKIP_RETURN_CODE 77)
 #   cli      the CLI (and the installed package) driven as a user drives it
 #   python   the Python package (python/CMakeLists.txt)
 #   browser  pages checked in a real browser (hedge view in headless Chromium)
+#   fuzz     the fuzz targets' committed corpora and regressions replayed (fuzz/CMakeLists.txt)
 #   study    measurements that report to a file rather than assert (none in ctest today)
 # A second label, long, marks tests that run for minutes under the sanitizers; .ci/run's
 # sanitizer pass leaves them out. A new test must be given a kind here (configure fails).
@@ -107,7 +109,7 @@ set_tests_properties(scenario_test belief_tree_test assignment_test evaluate_tes
   planner_internals_test json_test enum_names_test stop_condition_test validation_test
   degenerate_test scenario_fields_test baselines_test limits_test PROPERTIES LABELS unit)
 set_tests_properties(plan_values_test thesis_test planner_test simulate_test render_test
-  mission_test bound_test approximate_test PROPERTIES LABELS oracle)
+  mission_test bound_test approximate_test plan_roundtrip_test PROPERTIES LABELS oracle)
 set_tests_properties(brute_force_test multi_robot_search_test schedule_test
   PROPERTIES LABELS "oracle;long")
 set_tests_properties(cli_test figure_cli_test robustness_cli_test schedule_cli_test next_cli_test
@@ -121,6 +123,6 @@ foreach(name IN LISTS hedge_all_tests)
   get_test_property(${name} LABELS labels)
   if(NOT labels)
     message(FATAL_ERROR "tests/CMakeLists.txt: test ${name} has no label: give it one of unit, "
-                        "oracle, cli, python, browser, study (see the table above)")
+                        "oracle, cli, python, browser, fuzz, study (see the table above)")
   endif()
 endforeach()
