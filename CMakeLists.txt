@@ -55,6 +55,10 @@ find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 # The CLI quiets Ceres' logging through glog (Ceres links it but does not export it).
 find_package(glog REQUIRED)
+# GeographicLib projects geodetic scenarios onto the plane (hedge/frame.h). Debian ships only a
+# find module outside CMake's path, so the library and header are found directly.
+find_library(GEOGRAPHICLIB_LIBRARY GeographicLib REQUIRED)
+find_path(GEOGRAPHICLIB_INCLUDE_DIR GeographicLib/LocalCartesian.hpp REQUIRED)
 # Cairo draws the figures (SVG, PNG and PDF from one drawing code); Debian ships no CMake
 # config for it, so it comes through pkg-config.
 find_package(PkgConfig REQUIRED)
@@ -67,6 +71,7 @@ pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 #   hedge::hedge   all three
 add_library(hedge_core
   src/model/scenario.cc
+  src/model/frame.cc
   src/stop_condition.cc
   src/model/belief_tree.cc
   src/model/policy.cc
@@ -97,6 +102,7 @@ add_library(hedge_io
   src/io/json.cc
   src/io/plan_reader.cc
   src/io/names.cc
+  src/io/export.cc
 )
 add_library(hedge_render
   src/render/canvas.cc
@@ -128,7 +134,8 @@ foreach(part IN ITEMS core io render)
 endforeach()
 target_link_libraries(hedge_core
   PUBLIC Eigen3::Eigen fmt::fmt
-  PRIVATE Ceres::ceres Threads::Threads)
+  PRIVATE Ceres::ceres Threads::Threads ${GEOGRAPHICLIB_LIBRARY})
+target_include_directories(hedge_core SYSTEM PRIVATE ${GEOGRAPHICLIB_INCLUDE_DIR})
 target_link_libraries(hedge_io
   PUBLIC hedge_core nlohmann_json::nlohmann_json
   PRIVATE yaml-cpp)
@@ -155,6 +162,7 @@ add_executable(hedge_cli
   tools/render_command.cc
   tools/sweep_command.cc
   tools/schedule_command.cc
+  tools/export_command.cc
 )
 set_target_properties(hedge_cli PROPERTIES OUTPUT_NAME hedge)
 target_compile_options(hedge_cli PRIVATE ${HEDGE_WARNINGS})

@@ -68,3 +68,7 @@ endif()
 add_test(NAME schedule_cli_test
   COMMAND ${CMAKE_COMMAND} -E env HEDGE=$<TARGET_FILE:hedge_cli> SCENARIOS=${PROJECT_SOURCE_DIR}/scenarios
           bash ${CMAKE_CURRENT_SOURCE_DIR}/schedule_cli_test.sh)
+# hedge export read back by the libraries users read it with (python3-geojson, python3-yaml).
+add_test(NAME export_test
+  COMMAND ${CMAKE_COMMAND} -E env HEDGE=$<TARGET_FILE:hedge_cli> SCENARIOS=${PROJECT_SOURCE_DIR}/scenarios
+          /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/export_test.py)

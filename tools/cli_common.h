@@ -59,5 +59,6 @@ Command AddCompareCommand(CLI::App& app);   // tools/compare_command.cc
 Command AddRenderCommand(CLI::App& app);  // tools/render_command.cc
 Command AddSweepCommand(CLI::App& app);   // tools/sweep_command.cc
 Command AddScheduleCommand(CLI::App& app);  // tools/schedule_command.cc
+Command AddExportCommand(CLI::App& app);    // tools/export_command.cc
 
 }  // namespace hedge::cli

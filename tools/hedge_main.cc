@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
       cli::AddRenderCommand(app),
       cli::AddSweepCommand(app),
       cli::AddScheduleCommand(app),
+      cli::AddExportCommand(app),
   };
   // CLI11 takes an unknown first word for an extra argument and asks for a subcommand; say
   // what was typed and what was probably meant instead.

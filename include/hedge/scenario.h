@@ -8,6 +8,8 @@
 
 #include <Eigen/Core>
 
+#include "hedge/frame.h"
+
 namespace hedge {
 
 struct Robot {
@@ -26,6 +28,9 @@ struct Destination {
 
 struct Scenario {
   std::string name;
+  // How positions are written in files and outputs; inside hedge they are plane points (for a
+  // geodetic frame: metres east and north of its origin).
+  Frame frame;
   // phi(t) = time_cost * t.
   double time_cost = 1.0;
   // tau_1 < ... < tau_k; tau_0 = 0 is implicit.
