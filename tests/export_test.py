@@ -201,7 +201,88 @@ def check_ros_path(path, doc, name, rate):
         check(abs(last - end) < 1e-6, f"{name} {robot}: path ends at {last}, motion at {end}")
 
 
+# --- geodetic frames ---------------------------------------------------------------------
+
+def enu(lat, lon, origin):
+    """WGS84 [lat, lon] (height 0) in metres east and north of `origin`: the ECEF difference
+    rotated into the origin's east-north-up axes, written here from the textbook formulas."""
+    a, f = 6378137.0, 1 / 298.257223563
+    e2 = f * (2 - f)
+
+    def ecef(phi, lam):
+        phi, lam = math.radians(phi), math.radians(lam)
+        n = a / math.sqrt(1 - e2 * math.sin(phi) ** 2)
+        return (n * math.cos(phi) * math.cos(lam), n * math.cos(phi) * math.sin(lam),
+                n * (1 - e2) * math.sin(phi))
+
+    x, y, z = ecef(lat, lon)
+    x0, y0, z0 = ecef(*origin)
+    dx, dy, dz = x - x0, y - y0, z - z0
+    phi0, lam0 = math.radians(origin[0]), math.radians(origin[1])
+    east = -math.sin(lam0) * dx + math.cos(lam0) * dy
+    north = (-math.sin(phi0) * math.cos(lam0) * dx - math.sin(phi0) * math.sin(lam0) * dy
+             + math.cos(phi0) * dz)
+    return east, north
+
+
+def check_geodetic(directory):
+    name = "field_mdrs.yaml"
+    scenario_path = os.path.join(SCENARIOS, name)
+    scenario = yaml.safe_load(open(scenario_path))
+    origin = scenario["frame"]["origin"]
+    path, doc = plan(scenario_path, directory)
+    check(doc["input"]["frame"] == {"type": "geodetic", "origin": origin}, f"{name}: input.frame")
+    # The plan JSON and the text print positions as the file does: [lat, lon].
+    for robot, given in zip(doc["input"]["robots"], scenario["robots"]):
+        check(math.dist(robot["start"], given["start"]) < 1e-11,
+              f"{name}: input start {robot['start']} vs {given['start']}")
+    text = run("plan", scenario_path).stdout
+    check("( 38.40" in text and "-110.7" in text, f"{name}: plan text in degrees:\n{text[:600]}")
+    # GeoJSON: valid, [lon, lat] order, the starts where the file puts them (within 1 mm).
+    raw = run("export", path, "--format", "geojson").stdout
+    check(geojson.loads(raw).is_valid, f"{name}: GeoJSON invalid")
+    features = json.loads(raw)["features"]
+    for f in features:
+        if f["properties"]["feature"] == "start":
+            lon, lat = f["geometry"]["coordinates"]
+            given = [r["start"] for r in scenario["robots"] if r["name"] == f["properties"]["robot"]][0]
+            check(math.dist(enu(lat, lon, origin), enu(*given, origin)) < 1e-3,
+                  f"{name}: GeoJSON start {lat, lon} vs {given}")
+    # The trajectory's degrees, projected here, are the ROS path's metres (within 1 mm).
+    best = max(leaves(doc), key=lambda n: n["probability"])["id"]
+    rows = list(csv.DictReader(io.StringIO(run(
+        "export", path, "--format", "trajectory", "--rate", "0.1", "--branch", str(best)).stdout)))
+    check(rows and "lat" in rows[0], f"{name}: trajectory columns lat, lon")
+    paths = [d for d in yaml.safe_load_all(run("export", path, "--format", "ros-path", "--rate",
+                                                "0.1").stdout) if d is not None]
+    robots = [r["name"] for r in doc["input"]["robots"]]
+    worst = 0.0
+    for robot, message in zip(robots, paths):
+        track = [r for r in rows if r["robot"] == robot]
+        check(len(track) == len(message["poses"]), f"{name} {robot}: as many poses as rows")
+        for row, pose in zip(track, message["poses"]):
+            e, n = enu(float(row["lat"]), float(row["lon"]), origin)
+            p = pose["pose"]["position"]
+            worst = max(worst, math.dist((e, n), (p["x"], p["y"])))
+    check(worst < 1e-3, f"{name}: trajectory degrees vs ROS metres differ by {worst} m")
+    # The saved plan reads back (simulate --plan recomputes its exact value).
+    run("simulate", "--plan", path, "--trials", "2000")
+    # Bad frames and positions: exit 1 naming the value.
+    for edit, words in (("origin: [38.40640, -110.79190]", "origin: [95.0, -110.79190]"),
+                        ("start: [38.40640, -110.79190]", "start: [38.40640, -190.5]"),
+                        ("type: geodetic", "type: utm")):
+        bad = os.path.join(directory, "bad_frame.yaml")
+        open(bad, "w").write(open(scenario_path).read().replace(edit, words))
+        result = run("plan", bad, status=1)
+        expected = {"origin: [95.0, -110.79190]": "latitude 95 out of range",
+                    "start: [38.40640, -190.5]": "robots[0].start = [38.4064, -190.5]: longitude -190.5",
+                    "type: utm": "frame.type = utm: must be plane or geodetic"}[words]
+        check(expected in result.stderr and result.stdout == "",
+              f"{words}: stderr {result.stderr!r}")
+
+
 with tempfile.TemporaryDirectory() as directory:
+    check_geodetic(directory)
     for scenario, rate in (("early_finish.yaml", 10), ("three_robots.yaml", 4),
                            ("thesis_exp1.yaml", 3)):
         path, doc = check_trajectory(os.path.join(SCENARIOS, scenario), directory, rate)

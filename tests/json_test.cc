@@ -253,10 +253,23 @@ TEST_CASE("ReadPlanJson: a malformed document is refused naming the JSON path an
         "nodes[0].waypoints.r2 = \"x\": must be a list of 2 numbers");
   CHECK(edited([](nlohmann::json& j) { j["nodes"][0]["waypoints"].erase("r1"); }) ==
         "nodes[0].waypoints.r1: missing");
-  CHECK(edited([](nlohmann::json& j) { j["nodes"].erase(j["nodes"].size() - 1); })
-            .starts_with("nodes: the file has"));
-  CHECK(edited([](nlohmann::json& j) { j["nodes"][1]["alive"] = nlohmann::json::array(); })
-            .starts_with("nodes[1].alive = []: the input's tree has ["));
+  // A tree that is not its input's says so first, then names the first difference.
+  const std::string mismatch = "the plan's tree no longer matches its input";
+  const std::string first = "; first difference: ";
+  const std::string shorter = edited([](nlohmann::json& j) { j["nodes"].erase(j["nodes"].size() - 1); });
+  CHECK(shorter.starts_with(mismatch));
+  CHECK(shorter.find(first + "nodes: the file has") != std::string::npos);
+  const std::string alive = edited([](nlohmann::json& j) { j["nodes"][1]["alive"] = nlohmann::json::array(); });
+  CHECK(alive.starts_with(mismatch));
+  CHECK(alive.find(first + "nodes[1].alive = []: the input's tree has [") != std::string::npos);
+  // Issue 22: editing the checkpoints used to give "nodes[1].finishing: missing".
+  const std::string moved = edited([](nlohmann::json& j) { j["input"]["checkpoints"][0] = 1.5; });
+  CHECK(moved.starts_with(mismatch));
+  CHECK(moved.find(first + "nodes[1].time = 2.0: the input's tree has 1.5") != std::string::npos);
+  // Without its last checkpoint this tree is the same (every robot is finished or dead by
+  // tau_3), so it is the recomputed value that tells.
+  const std::string fewer = edited([](nlohmann::json& j) { j["input"]["checkpoints"].erase(3); });
+  CHECK(fewer.find("the plan does not match its input") != std::string::npos);
   CHECK(edited([](nlohmann::json& j) { j["summary"]["termination"] = "done"; }) ==
         "summary.termination = \"done\": not a termination type of this hedge");
   CHECK(edited([](nlohmann::json& j) { j["nodes"][0]["waypoints"]["r1"] = {1e6, 0.0}; })

@@ -25,13 +25,19 @@ using hedge::internal::Fields;
 // points move, booleans flip.
 template <typename T>
 void PerturbRecord(T& record);
+void Perturb(hedge::FrameType& value);
 void Perturb(std::string& value) { value += "x"; }
 void Perturb(double& value) { value = value * 1.25 + (value == 0 ? 0.125 : 0.0); }
 void Perturb(bool& value) { value = !value; }
 void Perturb(Eigen::Vector2d& value) { value += Eigen::Vector2d(0.5, -0.25); }
+// The plane becomes a geodetic frame (whose positions then pass through degrees and back).
+void Perturb(hedge::FrameType& value) {
+  value = value == hedge::FrameType::kPlane ? hedge::FrameType::kGeodetic : hedge::FrameType::kPlane;
+}
 void Perturb(std::vector<double>& values) {
   for (double& v : values) Perturb(v);
 }
+void Perturb(hedge::Frame& frame) { PerturbRecord(frame); }
 template <typename T>
 void Perturb(std::vector<T>& records) {
   for (T& record : records) PerturbRecord(record);
@@ -49,6 +55,12 @@ template <typename V>
 void CheckSame(const V& got, const V& want, const std::string& path) {
   CHECK_MESSAGE(got == want, path);
 }
+// Positions of a geodetic scenario go through degrees and back: equal to nanometres.
+void CheckSame(const Eigen::Vector2d& got, const Eigen::Vector2d& want, const std::string& path) {
+  CHECK_MESSAGE((got - want).norm() <= 1e-8, path << ": " << got.transpose() << " vs "
+                                                  << want.transpose());
+}
+void CheckSame(const hedge::Frame& got, const hedge::Frame& want, const std::string& path);
 template <typename T>
 void CheckSame(const std::vector<T>& got, const std::vector<T>& want, const std::string& path) {
   REQUIRE_MESSAGE(got.size() == want.size(), path);
@@ -66,6 +78,9 @@ void CheckSameRecord(const T& got, const T& want, const std::string& path) {
     CheckSame(got.*member, want.*member, path + "." + std::string(field.key));
   });
 }
+void CheckSame(const hedge::Frame& got, const hedge::Frame& want, const std::string& path) {
+  CheckSameRecord(got, want, path);
+}
 
 // Every field of `a` differs from `b`'s: the perturbation reached each one.
 template <typename T>
@@ -74,6 +89,7 @@ template <typename V>
 int CountSame(const V& a, const V& b) {
   return a == b ? 1 : 0;
 }
+int CountSame(const hedge::Frame& a, const hedge::Frame& b);
 template <typename T>
 int CountSame(const std::vector<T>& a, const std::vector<T>& b) {
   int same = 0;
@@ -92,6 +108,7 @@ int CountSameFields(const T& a, const T& b) {
   Fields<T>::Visit([&](const FieldInfo&, auto member) { same += CountSame(a.*member, b.*member); });
   return same;
 }
+int CountSame(const hedge::Frame& a, const hedge::Frame& b) { return CountSameFields(a, b); }
 
 // Two robots, two destinations, one checkpoint, no robot within reach of a destination by
 // tau_1 (a small tree), idling allowed so that the flip to false is a change too.

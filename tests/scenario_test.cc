@@ -362,7 +362,7 @@ TEST_CASE("ParseScenario: unknown keys suggest the nearest valid key") {
   // Nothing close: list what is valid instead of a far-fetched guess.
   CHECK(OnlyProblemOf("colour: blue\n" + std::string(kValid)) ==
         "colour: unknown key (valid keys: name, time_cost, checkpoints, robots, destinations, "
-        "robots_may_idle)");
+        "robots_may_idle, frame)");
   CHECK(OnlyProblemOf("robots_may_idel: true\n" + std::string(kValid)) ==
         "robots_may_idel: unknown key (did you mean 'robots_may_idle'?)");
 }

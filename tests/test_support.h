@@ -22,6 +22,7 @@
 #include "hedge/io/scenario_file.h"
 #include "hedge/scenario.h"
 #include "model/scenario_fields.h"
+#include "model/scenario_rules.h"
 
 namespace hedge::test {
 
@@ -227,6 +228,8 @@ inline void WriteYamlValue(std::ostream& out, bool value) { out << (value ? "tru
 inline void WriteYamlValue(std::ostream& out, const Eigen::Vector2d& value) {
   out << "[" << value.x() << ", " << value.y() << "]";
 }
+inline void WriteYamlValue(std::ostream& out, FrameType value) { out << ToString(value); }
+inline void WriteYamlValue(std::ostream& out, const Frame& value) { WriteYamlRecord(out, value); }
 template <typename T>
 void WriteYamlValue(std::ostream& out, const std::vector<T>& values) {
   out << "[";
@@ -253,7 +256,8 @@ void WriteYamlRecord(std::ostream& out, const T& record) {
 inline std::string ScenarioYaml(const Scenario& s) {
   std::ostringstream out;
   out.precision(17);
-  WriteYamlRecord(out, s);
+  // Positions as the file writes them: [lat, lon] in a geodetic frame.
+  WriteYamlRecord(out, internal::WrittenInFrame(s));
   out << "\n";
   return out.str();
 }

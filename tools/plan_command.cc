@@ -8,6 +8,7 @@
 #include <fmt/ranges.h>
 
 #include "cli_common.h"
+#include "hedge/io/names.h"
 #include "hedge/evaluate.h"
 #include "hedge/io/json.h"
 #include "hedge/planner.h"
@@ -107,11 +108,19 @@ void PrintCompletionTable(const Plan& plan) {
 
 }  // namespace
 
+std::string PositionText(const Scenario& scenario, const Eigen::Vector2d& planned) {
+  const Eigen::Vector2d p = scenario.frame.FromPlane(planned);
+  // Geodetic: 7 decimals of a degree are about a centimetre.
+  if (scenario.frame.is_geodetic()) return fmt::format("({:11.7f}, {:12.7f})", p.x(), p.y());
+  return fmt::format("({:9.4f}, {:9.4f})", p.x(), p.y());
+}
+
 void PrintPlan(const Plan& plan, double min_probability) {
   const Scenario& s = plan.scenario;
   const BeliefTree& tree = plan.tree;
-  fmt::print("Plan for {}: {} robots, {} destinations, checkpoints {}, time cost {}{}\n",
-             s.name.empty() ? "(unnamed)" : s.name, s.num_robots(), s.num_destinations(),
+  fmt::print("Plan for {}: {}, {}, checkpoints {}, time cost {}{}\n",
+             s.name.empty() ? "(unnamed)" : s.name, Counted(s.num_robots(), "robot"),
+             Counted(s.num_destinations(), "destination"),
              CheckpointList(s.checkpoints), s.time_cost,
              s.robots_may_idle ? ", robots may idle" : "");
   fmt::print("Expected reward: {:.6f}\n\n", plan.evaluation.expected_reward);
@@ -131,8 +140,8 @@ void PrintPlan(const Plan& plan, double min_probability) {
       const int finish = tree.FinishDestination(id, i);
       const Eigen::Vector2d to =
           finish < 0 ? plan.policy.waypoint(node.decision_index, i) : s.destinations[finish].position;
-      fmt::print("    {:<8} ({:9.4f}, {:9.4f}) -> ({:9.4f}, {:9.4f}){}\n", s.robots[i].name, from.x(),
-                 from.y(), to.x(), to.y(),
+      fmt::print("    {:<8} {} -> {}{}\n", s.robots[i].name, PositionText(s, from),
+                 PositionText(s, to),
                  finish < 0 ? "" : fmt::format("  finishes at {}", s.destinations[finish].name));
     }
   }
@@ -181,16 +190,20 @@ std::string CsvField(std::string_view text) {
 std::string LegsCsv(const Plan& plan) {
   const Scenario& s = plan.scenario;
   const BeliefTree& tree = plan.tree;
-  std::string csv =
-      "node,robot,kind,time,x,y,probability,from_time,from_x,from_y,destination,"
-      "completion_probability,reward\n";
+  // Positions in the scenario's frame: latitude and longitude in a geodetic one.
+  std::string csv = s.frame.is_geodetic()
+                        ? "node,robot,kind,time,lat,lon,probability,from_time,from_lat,from_lon,"
+                          "destination,completion_probability,reward\n"
+                        : "node,robot,kind,time,x,y,probability,from_time,from_x,from_y,"
+                          "destination,completion_probability,reward\n";
   const auto row = [&](int id, int robot, std::string_view kind, double time,
-                       const Eigen::Vector2d& at, const std::string& destination,
+                       const Eigen::Vector2d& planned, const std::string& destination,
                        const Route* route) {
     const BeliefNode& node = tree.node(id);
-    const Eigen::Vector2d from = PositionAt(s, tree, plan.policy, id, robot);
+    const Eigen::Vector2d from = s.frame.FromPlane(PositionAt(s, tree, plan.policy, id, robot));
+    const Eigen::Vector2d to = s.frame.FromPlane(planned);
     csv += fmt::format("{},{},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{},{},{}\n",
-                       id, CsvField(s.robots[robot].name), kind, time, at.x(), at.y(),
+                       id, CsvField(s.robots[robot].name), kind, time, to.x(), to.y(),
                        node.probability, node.time, from.x(), from.y(), CsvField(destination),
                        route ? fmt::format("{:.17g}", route->completion_probability) : "",
                        route ? fmt::format("{:.17g}", route->reward) : "");

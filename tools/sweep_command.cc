@@ -84,8 +84,10 @@ SweepSpec SpecFrom(const SweepArguments& args) {
   return spec;
 }
 
-nlohmann::json Point(const Eigen::Vector2d& p) {
-  if (!p.allFinite()) return nullptr;
+// A first waypoint in the scenario's frame ([lat, lon] in a geodetic one); null when none.
+nlohmann::json Point(const Frame& frame, const Eigen::Vector2d& planned) {
+  if (!planned.allFinite()) return nullptr;
+  const Eigen::Vector2d p = frame.FromPlane(planned);
   return {p.x(), p.y()};
 }
 
@@ -103,15 +105,15 @@ nlohmann::json SweepJson(const SweepResult& sweep) {
   for (const SweepPoint& point : sweep.points) {
     points.push_back({{"parameter", point.parameter},
                       {"expected_reward", point.expected_reward},
-                      {"first_waypoint", Point(point.first_waypoint)}});
+                      {"first_waypoint", Point(s.frame, point.first_waypoint)}});
   }
   nlohmann::json jumps = nlohmann::json::array();
   for (const SweepJump& jump : sweep.jumps) {
     jumps.push_back({{"parameter", jump.parameter()},
                      {"low", jump.low},
                      {"high", jump.high},
-                     {"before", Point(jump.before)},
-                     {"after", Point(jump.after)},
+                     {"before", Point(s.frame, jump.before)},
+                     {"after", Point(s.frame, jump.after)},
                      {"distance", (jump.after - jump.before).norm()}});
   }
   return {{"scenario", s.name},
@@ -124,22 +126,28 @@ nlohmann::json SweepJson(const SweepResult& sweep) {
           {"bisected_steps", sweep.bisected_steps}};
 }
 
-void PrintJumps(const SweepResult& sweep) {
+// "(x, y)" with 4 decimals, or "(lat, lon)" with 7 (a centimetre) in a geodetic frame.
+std::string Compact(const Scenario& scenario, const Eigen::Vector2d& planned) {
+  const Eigen::Vector2d p = scenario.frame.FromPlane(planned);
+  return scenario.frame.is_geodetic() ? fmt::format("({:.7f}, {:.7f})", p.x(), p.y())
+                                      : fmt::format("({:.4f}, {:.4f})", p.x(), p.y());
+}
+
+void PrintJumps(const SweepResult& sweep, std::FILE* out = stdout) {
   const std::string& watched = sweep.scenario.robots[sweep.watched].name;
   for (const SweepJump& jump : sweep.jumps) {
-    fmt::print(
-        "{}'s first waypoint jumps from ({:.4f}, {:.4f}) to ({:.4f}, {:.4f}) at {} = "
-        "{:.6f} (located to within {:.1e})\n",
-        watched, jump.before.x(), jump.before.y(), jump.after.x(), jump.after.y(),
+    fmt::print(out,
+        "{}'s first waypoint jumps from {} to {} at {} = {:.6f} (located to within {:.1e})\n",
+        watched, Compact(sweep.scenario, jump.before), Compact(sweep.scenario, jump.after),
         ToString(sweep.spec.parameter), jump.parameter(), jump.high - jump.low);
   }
   if (!sweep.jumps.empty()) return;
   if (std::any_of(sweep.points.begin(), sweep.points.end(),
                   [](const SweepPoint& p) { return p.first_waypoint.allFinite(); })) {
-    fmt::print("{}'s first waypoint moves without a jump over the range ({} steps bisected)\n",
+    fmt::print(out, "{}'s first waypoint moves without a jump over the range ({} steps bisected)\n",
                watched, sweep.bisected_steps);
   } else {
-    fmt::print(
+    fmt::print(out,
         "{} has no first waypoint: the root is not a decision node (one robot alive, or "
         "no checkpoint)\n",
         watched);
@@ -163,6 +171,8 @@ int RunSweep(const SweepArguments& args) {
   }
   if (args.csv.empty() && args.output.empty()) {
     fmt::print("{}", ToCsv(sweep));
+    // The CSV owns stdout; the jumps (what the sweep found) still reach the user.
+    PrintJumps(sweep, stderr);
     return kExitOk;
   }
   PrintJumps(sweep);

@@ -47,6 +47,10 @@ py::object ToPython(const Eigen::Vector2d& value) {
   return point;
 }
 py::object ToPython(const std::vector<double>& values) { return py::cast(values); }
+py::object ToPython(FrameType value) { return py::str(std::string(ToString(value))); }
+template <typename T>
+py::dict RecordDict(const T& record);
+py::object ToPython(const Frame& value) { return RecordDict(value); }
 template <typename T>
 py::object ToPython(const std::vector<T>& records) {
   py::list list;
@@ -76,6 +80,10 @@ void FromPython(py::handle value, Eigen::Vector2d& field) {
 void FromPython(py::handle value, std::vector<double>& field) {
   field = value.cast<std::vector<double>>();
 }
+void FromPython(py::handle value, FrameType& field) {
+  field = ParseFrameType(value.cast<std::string>());
+}
+void FromPython(py::handle value, Frame& field) { field = RecordFromDict<Frame>(value.cast<py::dict>()); }
 template <typename T>
 void FromPython(py::handle value, std::vector<T>& records) {
   for (py::handle element : value) records.push_back(RecordFromDict<T>(element.cast<py::dict>()));
@@ -141,6 +149,12 @@ void BindScenario(py::module_& m) {
   py::bind_vector<std::vector<Robot>>(m, "RobotList");
   py::bind_vector<std::vector<Destination>>(m, "DestinationList");
 
+  py::enum_<FrameType>(m, "FrameType")
+      .value("plane", FrameType::kPlane)
+      .value("geodetic", FrameType::kGeodetic);
+  py::class_<Frame> frame(m, "Frame", "how a scenario's positions are written (hedge/frame.h)");
+  frame.def(py::init<>());
+  DefineFields(frame);
   py::class_<Scenario> scenario(m, "Scenario");
   DefineFields(scenario);
   scenario.def(py::init<>())

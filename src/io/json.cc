@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "model/scenario_fields.h"
+#include "model/scenario_rules.h"
 
 namespace hedge {
 namespace {
@@ -21,6 +22,8 @@ nlohmann::json ValueJson(double value) { return value; }
 nlohmann::json ValueJson(bool value) { return value; }
 nlohmann::json ValueJson(const Eigen::Vector2d& value) { return Point(value); }
 nlohmann::json ValueJson(const std::vector<double>& value) { return value; }
+nlohmann::json ValueJson(FrameType value) { return ToString(value); }
+nlohmann::json ValueJson(const Frame& value) { return RecordJson(value); }
 template <typename T>
 nlohmann::json ValueJson(const std::vector<T>& records) {
   nlohmann::json array = nlohmann::json::array();
@@ -35,7 +38,10 @@ nlohmann::json RecordJson(const T& record) {
   });
   return object;
 }
-nlohmann::json InputJson(const Scenario& scenario) { return RecordJson(scenario); }
+// Positions as the scenario file writes them (its frame).
+nlohmann::json InputJson(const Scenario& scenario) {
+  return RecordJson(internal::WrittenInFrame(scenario));
+}
 
 nlohmann::json Names(const Scenario& scenario, RobotSet set) {
   nlohmann::json names = nlohmann::json::array();
@@ -83,7 +89,8 @@ nlohmann::json NodeJson(const Plan& plan, const BeliefNode& node) {
   nlohmann::json positions = nlohmann::json::object();
   for (int i = 0; i < scenario.num_robots(); ++i) {
     if (Contains(node.alive, i)) {
-      positions[scenario.robots[i].name] = Point(PositionAt(scenario, tree, plan.policy, node.id, i));
+      positions[scenario.robots[i].name] =
+          Point(scenario.frame.FromPlane(PositionAt(scenario, tree, plan.policy, node.id, i)));
     }
   }
   j["positions"] = std::move(positions);
@@ -94,9 +101,8 @@ nlohmann::json NodeJson(const Plan& plan, const BeliefNode& node) {
       if (!Contains(node.alive, i)) continue;
       // A finisher's waypoint is its destination's position: where it is at the next checkpoint.
       const int d = tree.FinishDestination(node.id, i);
-      waypoints[scenario.robots[i].name] =
-          Point(d >= 0 ? scenario.destinations[d].position
-                       : plan.policy.waypoint(node.decision_index, i));
+      waypoints[scenario.robots[i].name] = Point(scenario.frame.FromPlane(
+          d >= 0 ? scenario.destinations[d].position : plan.policy.waypoint(node.decision_index, i)));
       if (d >= 0) finishing[scenario.robots[i].name] = scenario.destinations[d].name;
     }
     j["waypoints"] = std::move(waypoints);

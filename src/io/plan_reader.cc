@@ -32,6 +32,10 @@ using internal::Child;
 using internal::Index;
 
 constexpr std::size_t kMaxShownValueLength = 60;
+// Before the first node that differs: a plan whose input was edited after planning.
+constexpr std::string_view kTreeMismatch =
+    "the plan's tree no longer matches its input (was the input edited after planning? plan "
+    "it again); first difference: ";
 
 // The value as the file holds it, short enough for a one-line message.
 std::string Describe(const Json& value) {
@@ -98,6 +102,16 @@ void ReadValue(const Json& value, const std::string& path, std::vector<double>& 
   const Json& list = Array(value, path);
   for (std::size_t j = 0; j < list.size(); ++j) field.push_back(Number(list[j], Index(path, j)));
 }
+void ReadValue(const Json& value, const std::string& path, FrameType& field) {
+  try {
+    field = ParseFrameType(String(value, path));
+  } catch (const std::invalid_argument&) {
+    Fail(path, value, "must be plane or geodetic");
+  }
+}
+void ReadValue(const Json& value, const std::string& path, Frame& field) {
+  field = ReadRecord<Frame>(value, path);
+}
 template <typename T>
 void ReadValue(const Json& value, const std::string& path, std::vector<T>& records) {
   const Json& list = Array(value, path);
@@ -124,6 +138,10 @@ Scenario ReadInput(const Json& document) {
   const Json& input = Member(document, "", "input");
   if (!input.is_object()) Fail("input", input, "must be an object (the scenario)");
   Scenario scenario = ReadRecord<Scenario>(input, "input");
+  if (std::string why; !scenario.frame.IsValid(&why)) throw PlanFileError("input." + why);
+  if (const auto problems = internal::ProjectToPlane(scenario); !problems.empty()) {
+    throw PlanFileError("input." + problems.front().message);
+  }
   // The value rules name fields as the scenario file does; here they sit under "input".
   const std::vector<std::string> problems = internal::ScenarioProblems(scenario);
   if (!problems.empty()) {
@@ -161,6 +179,7 @@ void CheckNode(const Scenario& scenario, const BeliefNode& node, const Json& sav
   expect("id", node.id);
   expect("parent", node.parent < 0 ? Json(nullptr) : Json(node.parent));
   expect("checkpoint", node.checkpoint);
+  expect("time", node.time);
   expect("kind", ToString(node.kind));
   expect("alive", RobotNames(scenario, node.alive));
   expect("dead", RobotNames(scenario, node.dead));
@@ -186,8 +205,14 @@ std::vector<FinishOrder> ReadFinishOrders(const Scenario& scenario, const Belief
                                           const Json& nodes) {
   const std::string path = Index("nodes", static_cast<std::size_t>(node.id));
   if (static_cast<std::size_t>(node.id) >= nodes.size()) {
-    throw PlanFileError(fmt::format("nodes: the file has {} nodes, the input's tree has more",
-                                    nodes.size()));
+    throw PlanFileError(fmt::format("{}nodes: the file has {} nodes, the input's tree has more",
+                                    kTreeMismatch, nodes.size()));
+  }
+  // The file's node must be this decision node before its finish orders mean anything.
+  try {
+    CheckNode(scenario, node, nodes[node.id], path);
+  } catch (const PlanFileError& e) {
+    throw PlanFileError(fmt::format("{}{}", kTreeMismatch, e.what()));
   }
   const Json& finishing = Member(nodes[node.id], path, "finishing");
   if (!finishing.is_object()) Fail(Child(path, "finishing"), finishing, "must be an object");
@@ -223,12 +248,17 @@ BeliefTree RebuildTree(const Scenario& scenario, const Json& nodes) {
     // A finish order the model does not allow (two robots to one destination, a closed one).
     throw PlanFileError(fmt::format("nodes: finish orders: {}", e.what()));
   }
-  if (static_cast<std::size_t>(tree.num_nodes()) != nodes.size()) {
-    throw PlanFileError(fmt::format("nodes: the file has {} nodes, the input's tree has {}",
-                                    nodes.size(), tree.num_nodes()));
-  }
-  for (const BeliefNode& node : tree.nodes()) {
-    CheckNode(scenario, node, nodes[node.id], Index("nodes", static_cast<std::size_t>(node.id)));
+  try {
+    for (const BeliefNode& node : tree.nodes()) {
+      if (static_cast<std::size_t>(node.id) >= nodes.size()) break;
+      CheckNode(scenario, node, nodes[node.id], Index("nodes", static_cast<std::size_t>(node.id)));
+    }
+    if (static_cast<std::size_t>(tree.num_nodes()) != nodes.size()) {
+      throw PlanFileError(fmt::format("nodes: the file has {} nodes, the input's tree has {}",
+                                      nodes.size(), tree.num_nodes()));
+    }
+  } catch (const PlanFileError& e) {
+    throw PlanFileError(fmt::format("{}{}", kTreeMismatch, e.what()));
   }
   return tree;
 }
@@ -246,16 +276,23 @@ Policy ReadPolicy(const Scenario& scenario, const BeliefTree& tree, const Json& 
     for (int i = 0; i < n; ++i) {
       if (!Contains(node.alive, i)) continue;
       const std::string& name = scenario.robots[i].name;
-      const Eigen::Vector2d waypoint = Point(Member(waypoints, path, name), Child(path, name));
+      const Eigen::Vector2d written = Point(Member(waypoints, path, name), Child(path, name));
+      if (std::string why; !IsValidPosition(scenario.frame, written, &why)) {
+        Fail(Child(path, name), waypoints[name], why);
+      }
+      Eigen::Vector2d waypoint = scenario.frame.ToPlane(written);
       // docs/file-formats.md: a finisher's waypoint is its destination's position.
       if (const int d = tree.FinishDestination(id, i); d >= 0) {
         const Eigen::Vector2d& position = scenario.destinations[d].position;
-        if ((waypoint - position).norm() > ReachTolerance(waypoint, position)) {
+        // Through degrees and back a geodetic position moves by nanometres.
+        const double slack = scenario.frame.is_geodetic() ? 1e-6 : ReachTolerance(waypoint, position);
+        if ((waypoint - position).norm() > slack) {
           Fail(Child(path, name), waypoints[name],
                fmt::format("{} finishes at {}, so its waypoint must be that destination's position "
                            "[{}, {}]",
                            name, scenario.destinations[d].name, position.x(), position.y()));
         }
+        if (scenario.frame.is_geodetic()) waypoint = position;
       }
       policy.waypoint(node.decision_index, i) = waypoint;
     }

@@ -274,3 +274,34 @@ double FailureRateFromSurvival(double probability, double time) {
 }
 
 }  // namespace hedge
+
+namespace hedge::internal {
+
+std::vector<Problem> ProjectToPlane(Scenario& scenario) {
+  std::vector<Problem> problems;
+  const auto project = [&](Eigen::Vector2d& position, const std::string& path) {
+    std::string why;
+    if (!IsValidPosition(scenario.frame, position, &why)) {
+      problems.push_back({path, fmt::format("{} = {}: {}", path, FormatPoint(position), why)});
+      return;
+    }
+    position = scenario.frame.ToPlane(position);
+  };
+  if (!scenario.frame.is_geodetic()) return problems;
+  for (std::size_t i = 0; i < scenario.robots.size(); ++i) {
+    project(scenario.robots[i].start, Child(Index("robots", i), "start"));
+  }
+  for (std::size_t d = 0; d < scenario.destinations.size(); ++d) {
+    project(scenario.destinations[d].position, Child(Index("destinations", d), "position"));
+  }
+  return problems;
+}
+
+Scenario WrittenInFrame(const Scenario& scenario) {
+  Scenario written = scenario;
+  for (Robot& robot : written.robots) robot.start = scenario.frame.FromPlane(robot.start);
+  for (Destination& d : written.destinations) d.position = scenario.frame.FromPlane(d.position);
+  return written;
+}
+
+}  // namespace hedge::internal

@@ -74,6 +74,18 @@ struct Fields<Destination> {
 };
 
 template <>
+struct Fields<Frame> {
+  static constexpr std::string_view kWhat = "frame";
+  template <typename F>
+  static void Visit(F&& field) {
+    field(FieldInfo{.key = "type", .doc = "plane or geodetic"}, &Frame::type);
+    field(FieldInfo{.key = "origin", .in_file = Presence::kOptional,
+                    .doc = "geodetic: [latitude, longitude] of the plane's (0, 0)"},
+          &Frame::origin);
+  }
+};
+
+template <>
 struct Fields<Scenario> {
   template <typename F>
   static void Visit(F&& field) {
@@ -90,6 +102,11 @@ struct Fields<Scenario> {
     field(FieldInfo{.key = "robots_may_idle", .in_file = Presence::kOptional,
                     .in_plan = Presence::kOptional},
           &Scenario::robots_may_idle);
+    // Positions are read and written in this frame; inside hedge they are plane points.
+    field(FieldInfo{.key = "frame", .in_file = Presence::kOptional,
+                    .in_plan = Presence::kOptional,
+                    .doc = "how positions are written (hedge/frame.h)"},
+          &Scenario::frame);
   }
 };
 

@@ -21,6 +21,13 @@ struct Problem {
 // Every value-rule problem of `scenario` (Scenario::IsValid joins their messages).
 std::vector<Problem> ValueProblems(const Scenario& scenario);
 
+// A geodetic scenario as read (positions [lat, lon]) onto the plane: each position in range is
+// projected, each out of range is named ("robots[1].start = [95, 10]: latitude 95 out of
+// range ..."). Nothing to do for the plane.
+std::vector<Problem> ProjectToPlane(Scenario& scenario);
+// The scenario with its positions as its file writes them (the inverse of ProjectToPlane).
+Scenario WrittenInFrame(const Scenario& scenario);
+
 // Their messages, one entry each (what ScenarioError lists and Scenario::IsValid joins).
 std::vector<std::string> ScenarioProblems(const Scenario& scenario);
 

@@ -80,6 +80,10 @@ def _perturbed(value):
         return value * 1.25 + (0.125 if value == 0 else 0.0)
     if isinstance(value, str):
         return value + "x"
+    if isinstance(value, dict) and value.get("type") == "plane":
+        # The frame: Python keeps positions in the plane (a geodetic frame's round trip through
+        # degrees is C++'s, tests/scenario_fields_test.cc).
+        return value
     if isinstance(value, dict):
         return {k: _perturbed(v) for k, v in value.items()}
     if isinstance(value, list):
