@@ -8,6 +8,7 @@
 #include <string>
 
 #include "cli_common.h"
+#include "hedge/io/names.h"
 #include "figure_arguments.h"
 #include "hedge/planner.h"
 #include "hedge/render/render.h"
@@ -30,8 +31,9 @@ int RunRender(const RenderArguments& args) {
                         : ReadPlanJsonFile(args.plan_file);
   const Scenario& scenario = plan.scenario;
   RenderPlan(plan, args.figure.Options(), args.output);
-  fmt::print("wrote {} ({}: expected reward {:.6f}, {} decision nodes)\n", args.output,
-             scenario.name, plan.evaluation.expected_reward, plan.tree.num_decision_nodes());
+  fmt::print("wrote {} ({}: expected reward {:.6f}, {})\n", args.output, scenario.name,
+             plan.evaluation.expected_reward,
+             Counted(plan.tree.num_decision_nodes(), "decision node"));
   return kExitOk;
 }
 

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "hedge/io/json.h"
+#include "hedge/io/names.h"
 #include "simulation_common.h"
 
 namespace hedge::cli {
@@ -46,9 +47,9 @@ int RunSimulate(const SimulationArguments& args) {
     PrintJson(out);
     return kExitOk;
   }
-  fmt::print("Simulated {} under policy {}: {} trials, seed {}, {} threads\n",
-             scenario.name.empty() ? "(unnamed)" : scenario.name, scored.name, s.trials, s.seed,
-             s.threads);
+  fmt::print("Simulated {} under policy {}: {}, seed {}, {}\n",
+             scenario.name.empty() ? "(unnamed)" : scenario.name, scored.name,
+             Counted(s.trials, "trial"), s.seed, Counted(s.threads, "thread"));
   fmt::print("  mean                    {:.6f}\n", s.mean);
   fmt::print("  standard error          {}\n", Text(s.standard_error, 6));
   fmt::print("  95% interval            [{}, {}]\n", Text(s.ci95[0], 6), Text(s.ci95[1], 6));

@@ -316,6 +316,18 @@ class Parser {
   void ReadValue(const YAML::Node& node, const std::string& path, std::vector<double>& value) {
     value = Checkpoints(node, path);
   }
+  void ReadValue(const YAML::Node& node, const std::string& path, FrameType& value) {
+    if (auto read = String(node, path)) {
+      try {
+        value = ParseFrameType(*read);
+      } catch (const std::invalid_argument&) {
+        ReportValue(path, node, "must be plane or geodetic");
+      }
+    }
+  }
+  void ReadValue(const YAML::Node& node, const std::string& path, Frame& value) {
+    value = ParseRecord<Frame>(node, path);
+  }
   template <typename T>
   void ReadValue(const YAML::Node& node, const std::string& path, std::vector<T>& records) {
     ForEachElement(node, path, internal::Fields<T>::kWhat,
@@ -458,6 +470,13 @@ Scenario ParseScenarioWithDefaultName(std::string_view yaml_text, std::string_vi
                                      root.IsNull() ? std::string("an empty document")
                                                    : Describe(root))});
   }
+  // A saved plan (hedge plan --json) is YAML too, and would get an "unknown key" per member.
+  if (root["input"] && root["nodes"] && root["expected_reward"]) {
+    throw ScenarioError({fmt::format(
+        "{}: this is a plan (hedge plan --json), not a scenario: use --plan {} (hedge simulate, "
+        "compare, render), hedge export {}, or plan its scenario again", source, source,
+        source)});
+  }
   Parser parser;
   Scenario scenario;
   try {
@@ -469,6 +488,14 @@ Scenario ParseScenarioWithDefaultName(std::string_view yaml_text, std::string_vi
         {fmt::format("{}: cannot read scenario: {}", source, Printable(e.what()))});
   }
   std::vector<std::string> problems = parser.problems();
+  // Geodetic positions: in range, then onto the plane the value rules and the planner use.
+  if (std::string why; !scenario.frame.IsValid(&why)) {
+    problems.push_back(why);
+  } else if (scenario.frame.is_geodetic()) {
+    for (Problem& problem : internal::ProjectToPlane(scenario)) {
+      problems.push_back(std::move(problem.message));
+    }
+  }
   for (Problem& problem : internal::ValueProblems(scenario)) {
     if (!parser.IsUnusable(problem.path)) problems.push_back(std::move(problem.message));
   }

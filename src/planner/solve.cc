@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 
 #include "hedge/baselines.h"
+#include "hedge/io/names.h"
 #include "enum_names.h"
 #include "model/scenario_rules.h"
 #include "planner/alternation.h"
@@ -379,8 +380,9 @@ bool Planner::Options::IsValid(std::string* why) const {
 }
 
 std::string Planner::Summary::BriefReport() const {
-  return fmt::format("hedge: {}, expected reward {:.6f}, {} decision nodes, {} iterations, {:.3f} s",
-                     ToString(termination), expected_reward, num_decision_nodes, iterations,
+  return fmt::format("hedge: {}, expected reward {:.6f}, {}, {}, {:.3f} s",
+                     ToString(termination), expected_reward,
+                     Counted(num_decision_nodes, "decision node"), Counted(iterations, "iteration"),
                      total_seconds);
 }
 

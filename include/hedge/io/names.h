@@ -3,7 +3,10 @@
 
 #include <optional>
 #include <span>
+#include <string>
 #include <string_view>
+
+#include <fmt/format.h>
 
 namespace hedge {
 
@@ -12,5 +15,14 @@ namespace hedge {
 // case), or containing it / contained in it ("rate" for "failure_rate"). None otherwise.
 std::optional<std::string_view> NearestName(std::string_view typed,
                                             std::span<const std::string_view> valid);
+
+// "1 robot", "2 robots", "0 robots": a count with its noun in the right number. `plural`
+// defaults to singular + "s".
+inline std::string Counted(long long count, std::string_view singular,
+                           std::string_view plural = {}) {
+  if (count == 1) return fmt::format("1 {}", singular);
+  if (plural.empty()) return fmt::format("{} {}s", count, singular);
+  return fmt::format("{} {}", count, plural);
+}
 
 }  // namespace hedge
