@@ -323,5 +323,17 @@ with tempfile.TemporaryDirectory() as directory:
     check("early_finish.yaml" in result.stderr and result.stdout == "",
           f"a scenario instead of a plan: {result.stderr!r}")
 
+    # Issue 22's rough edges: a plan given to `hedge plan`, and counts of one.
+    result = run("plan", path, status=1)
+    check("this is a plan" in result.stderr and "--plan" in result.stderr and result.stdout == "",
+          f"plan PLAN.json: {result.stderr!r}")
+    lone = os.path.join(directory, "lone.yaml")
+    open(lone, "w").write("checkpoints: [1.0]\nrobots:\n  - {name: r1, start: [0, 0], "
+                          "failure_rate: 0.1}\ndestinations:\n  - {name: d, position: [1, 0], "
+                          "reward: 5}\n")
+    text = run("plan", lone).stdout
+    check("1 robot, 1 destination," in text and "0 decision nodes" in text,
+          f"plurals: {text!r}")
+
 print(f"{len(failures)} failures")
 sys.exit(1 if failures else 0)

@@ -24,7 +24,10 @@ def test_plan_matches_cli_json(path):
     cli = without_timings(out)
     assert plan.expected_reward == cli["expected_reward"]
     assert without_timings(plan.to_json()) == cli
-    # The numpy views hold the document's numbers.
+    # The numpy views hold the document's numbers (in the plane: Python's views stay in the
+    # planning plane, metres east and north, while the JSON writes a geodetic frame's degrees).
+    if cli["input"]["frame"]["type"] == "geodetic":
+        return
     for node, doc in zip(plan.nodes, cli["nodes"]):
         assert node.id == doc["id"] and node.kind == doc["kind"]
         for robot, xy in doc["positions"].items():
@@ -98,10 +101,13 @@ def _assert_attributes_match(obj, mapping):
             assert len(attr) == len(value)
             for element, element_dict in zip(attr, value):
                 _assert_attributes_match(element, element_dict)
+        elif isinstance(value, dict):  # a record held by value (the frame)
+            _assert_attributes_match(attr, value)
         elif isinstance(value, list):
             assert list(np.asarray(attr).tolist()) == value, key
         else:
-            assert attr == value, key
+            # Enumerations (the frame's type) compare by their name.
+            assert attr == value or getattr(attr, "name", None) == value, key
 
 
 def test_every_scenario_field_round_trips_through_dict_yaml_and_pickle():
