@@ -580,6 +580,12 @@ TEST_CASE("ScenarioToYaml: the loader reads back exactly the same scenario") {
     const std::string text = hedge::ScenarioToYaml(s);
     CAPTURE(text);
     const hedge::Scenario back = hedge::ParseScenario(text);
+    // A geodetic scenario's positions go through degrees and back: equal to nanometres.
+    const auto same = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+      return s.frame.is_geodetic() ? (a - b).norm() <= 1e-8 : a == b;
+    };
+    CHECK(back.frame.type == s.frame.type);
+    CHECK(back.frame.origin == s.frame.origin);
     CHECK(back.name == s.name);
     CHECK(back.time_cost == s.time_cost);
     CHECK(back.checkpoints == s.checkpoints);
@@ -587,14 +593,14 @@ TEST_CASE("ScenarioToYaml: the loader reads back exactly the same scenario") {
     REQUIRE(back.num_robots() == s.num_robots());
     for (int r = 0; r < s.num_robots(); ++r) {
       CHECK(back.robots[r].name == s.robots[r].name);
-      CHECK(back.robots[r].start == s.robots[r].start);
+      CHECK(same(back.robots[r].start, s.robots[r].start));
       CHECK(back.robots[r].speed == s.robots[r].speed);
       CHECK(back.robots[r].failure_rate == s.robots[r].failure_rate);
     }
     REQUIRE(back.num_destinations() == s.num_destinations());
     for (int d = 0; d < s.num_destinations(); ++d) {
       CHECK(back.destinations[d].name == s.destinations[d].name);
-      CHECK(back.destinations[d].position == s.destinations[d].position);
+      CHECK(same(back.destinations[d].position, s.destinations[d].position));
       CHECK(back.destinations[d].reward == s.destinations[d].reward);
     }
   }

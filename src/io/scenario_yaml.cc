@@ -554,6 +554,7 @@ std::string YamlValue(const std::vector<double>& values) {
   for (std::size_t i = 0; i < values.size(); ++i) out += (i > 0 ? ", " : "") + YamlValue(values[i]);
   return out + "]";
 }
+std::string YamlValue(FrameType value) { return std::string(ToString(value)); }
 // A robot or destination on one line: {name: "r1", start: [0, 10], ...}.
 template <typename T>
 std::string YamlRecord(const T& record) {
@@ -563,6 +564,7 @@ std::string YamlRecord(const T& record) {
   });
   return out + "}";
 }
+std::string YamlValue(const Frame& value) { return YamlRecord(value); }
 // The lists of records as block sequences, one record a line.
 template <typename T>
 std::string YamlValue(const std::vector<T>& records) {
@@ -575,9 +577,12 @@ std::string YamlValue(const std::vector<T>& records) {
 
 std::string ScenarioToYaml(const Scenario& scenario) {
   // The fields of src/model/scenario_fields.h, in its order.
+  // Positions as the file writes them ([lat, lon] in a geodetic frame; through degrees and
+  // back they move by nanometres).
+  const Scenario written = internal::WrittenInFrame(scenario);
   std::string out;
   internal::Fields<Scenario>::Visit([&](const internal::FieldInfo& field, auto member) {
-    const std::string value = YamlValue(scenario.*member);
+    const std::string value = YamlValue(written.*member);
     out += fmt::format("{}:{}{}\n", field.key, value.starts_with('\n') ? "" : " ", value);
   });
   return out;
