@@ -159,7 +159,12 @@ MissionState StateFromArguments(const Scenario& s, const NextArguments& args,
     if ((*given)[r]) {
       throw std::invalid_argument(fmt::format("--position {}: {} is given twice", item, robot));
     }
-    state.positions[r] = ParsePoint(point, item);
+    // In the scenario's frame: [lat, lon] for a geodetic one.
+    const Eigen::Vector2d written = ParsePoint(point, item);
+    if (std::string why; !IsValidPosition(s.frame, written, &why)) {
+      throw std::invalid_argument(fmt::format("--position {}: {}", item, why));
+    }
+    state.positions[r] = s.frame.ToPlane(written);
     (*given)[r] = true;
   }
   return state;
@@ -174,7 +179,9 @@ Orders DecideRemaining(const RemainingMission& remaining, const NextArguments& a
 std::string OrderText(const Scenario& s, const Order& order) {
   switch (order.kind) {
     case OrderKind::kWaypoint:
-      return fmt::format("waypoint ({:.6f}, {:.6f})", order.position.x(), order.position.y());
+      return fmt::format("waypoint ({:.{}f}, {:.{}f})", s.frame.FromPlane(order.position).x(),
+                         s.frame.is_geodetic() ? 8 : 6, s.frame.FromPlane(order.position).y(),
+                         s.frame.is_geodetic() ? 8 : 6);
     case OrderKind::kFinish:
       return fmt::format("finish at {}", s.destinations[order.destination].name);
     case OrderKind::kDestination:
@@ -191,7 +198,8 @@ nlohmann::json OrdersJson(const Scenario& s, const MissionState& state, const Or
     const Order& order = orders.orders[r];
     nlohmann::json entry = {{"kind", ToString(order.kind)}};
     if (order.kind == OrderKind::kWaypoint) {
-      entry["position"] = {order.position.x(), order.position.y()};
+      const Eigen::Vector2d written = s.frame.FromPlane(order.position);
+      entry["position"] = {written.x(), written.y()};
     } else if (order.destination >= 0) {
       entry["destination"] = s.destinations[order.destination].name;
     }
