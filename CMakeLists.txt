@@ -74,6 +74,10 @@ endif()
 if(HEDGE_BUILD_CLI OR HEDGE_BUILD_PYTHON)
   find_package(glog REQUIRED)
 endif()
+# GeographicLib projects geodetic scenarios onto the plane (hedge/frame.h). Debian ships only a
+# find module outside CMake's path, so the library and header are found directly.
+find_library(GEOGRAPHICLIB_LIBRARY GeographicLib REQUIRED)
+find_path(GEOGRAPHICLIB_INCLUDE_DIR GeographicLib/LocalCartesian.hpp REQUIRED)
 # Cairo draws the figures (SVG, PNG and PDF from one drawing code); Debian ships no CMake
 # config for it, so it comes through pkg-config.
 find_package(PkgConfig REQUIRED)
@@ -86,6 +90,7 @@ pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 #   hedge::hedge   all three
 add_library(hedge_core
   src/model/scenario.cc
+  src/model/frame.cc
   src/stop_condition.cc
   src/model/belief_tree.cc
   src/model/policy.cc
@@ -119,6 +124,7 @@ add_library(hedge_io
   src/io/json.cc
   src/io/plan_reader.cc
   src/io/names.cc
+  src/io/export.cc
   # Atomic file writes (no dependency of their own): the CLI's outputs and render's figures.
   src/io/atomic_file.cc
 )
@@ -152,7 +158,8 @@ foreach(part IN ITEMS core io render)
 endforeach()
 target_link_libraries(hedge_core
   PUBLIC Eigen3::Eigen fmt::fmt
-  PRIVATE Ceres::ceres Threads::Threads)
+  PRIVATE Ceres::ceres Threads::Threads ${GEOGRAPHICLIB_LIBRARY})
+target_include_directories(hedge_core SYSTEM PRIVATE ${GEOGRAPHICLIB_INCLUDE_DIR})
 target_link_libraries(hedge_io
   PUBLIC hedge_core nlohmann_json::nlohmann_json
   PRIVATE yaml-cpp)
@@ -189,6 +196,7 @@ if(HEDGE_BUILD_CLI)
     tools/sweep_command.cc
     tools/schedule_command.cc
     tools/view_command.cc
+    tools/export_command.cc
     ${PROJECT_BINARY_DIR}/generated/viewer_html.cc
     tools/next_command.cc
   )

@@ -93,6 +93,11 @@ add_test(NAME viewer_test
           ${PROJECT_SOURCE_DIR}/scenarios ${CMAKE_CURRENT_BINARY_DIR}/viewer_test)
 set_tests_properties(viewer_test PROPERTIES SKIP_RETURN_CODE 77)
 
+# hedge export read back by the libraries users read it with (python3-geojson, python3-yaml).
+add_test(NAME export_test
+  COMMAND ${CMAKE_COMMAND} -E env HEDGE=$<TARGET_FILE:hedge_cli> SCENARIOS=${PROJECT_SOURCE_DIR}/scenarios
+          /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/export_test.py)
+
 # Labels, one kind per test, so that runs select by kind (`ctest -L unit`, .ci/run):
 #   unit     one module against independent reasons, a second or less: the fast edit loop
 #   oracle   against an independent reference that takes many plans (the thesis' numbers, stored
@@ -115,6 +120,7 @@ set_tests_properties(brute_force_test multi_robot_search_test schedule_test
 set_tests_properties(cli_test figure_cli_test robustness_cli_test schedule_cli_test next_cli_test
   limits_cli_test PROPERTIES LABELS cli)
 set_tests_properties(viewer_test PROPERTIES LABELS browser)
+set_tests_properties(export_test PROPERTIES LABELS cli)
 if(TEST consumer_test)
   set_tests_properties(consumer_test PROPERTIES LABELS cli)
 endif()

@@ -60,6 +60,7 @@ Command AddRenderCommand(CLI::App& app);  // tools/render_command.cc
 Command AddSweepCommand(CLI::App& app);   // tools/sweep_command.cc
 Command AddScheduleCommand(CLI::App& app);  // tools/schedule_command.cc
 Command AddViewCommand(CLI::App& app);      // tools/view_command.cc
+Command AddExportCommand(CLI::App& app);    // tools/export_command.cc
 Command AddNextCommand(CLI::App& app);      // tools/next_command.cc
 
 }  // namespace hedge::cli

@@ -32,6 +32,7 @@ int main(int argc, char** argv) {
       cli::AddSweepCommand(app),
       cli::AddScheduleCommand(app),
       cli::AddViewCommand(app),
+      cli::AddExportCommand(app),
       cli::AddNextCommand(app),
   };
   // CLI11 takes an unknown first word for an extra argument and asks for a subcommand; say

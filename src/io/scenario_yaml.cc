@@ -331,6 +331,18 @@ class Parser : public ValueReader {
   void ReadValue(const YAML::Node& node, const std::string& path, std::vector<double>& value) {
     value = Checkpoints(node, path);
   }
+  void ReadValue(const YAML::Node& node, const std::string& path, FrameType& value) {
+    if (auto read = String(node, path)) {
+      try {
+        value = ParseFrameType(*read);
+      } catch (const std::invalid_argument&) {
+        ReportValue(path, node, "must be plane or geodetic");
+      }
+    }
+  }
+  void ReadValue(const YAML::Node& node, const std::string& path, Frame& value) {
+    value = ParseRecord<Frame>(node, path);
+  }
   template <typename T>
   void ReadValue(const YAML::Node& node, const std::string& path, std::vector<T>& records) {
     ForEachElement(node, path, internal::Fields<T>::kWhat,
@@ -470,6 +482,13 @@ Scenario ParseScenarioWithDefaultName(std::string_view yaml_text, std::string_vi
                                      root.IsNull() ? std::string("an empty document")
                                                    : Describe(root))});
   }
+  // A saved plan (hedge plan --json) is YAML too, and would get an "unknown key" per member.
+  if (root["input"] && root["nodes"] && root["expected_reward"]) {
+    throw ScenarioError({fmt::format(
+        "{}: this is a plan (hedge plan --json), not a scenario: use --plan {} (hedge simulate, "
+        "compare, render), hedge export {}, or plan its scenario again", source, source,
+        source)});
+  }
   Parser parser;
   Scenario scenario;
   try {
@@ -481,6 +500,14 @@ Scenario ParseScenarioWithDefaultName(std::string_view yaml_text, std::string_vi
         {fmt::format("{}: cannot read scenario: {}", source, Printable(e.what()))});
   }
   std::vector<std::string> problems = parser.problems();
+  // Geodetic positions: in range, then onto the plane the value rules and the planner use.
+  if (std::string why; !scenario.frame.IsValid(&why)) {
+    problems.push_back(why);
+  } else if (scenario.frame.is_geodetic()) {
+    for (Problem& problem : internal::ProjectToPlane(scenario)) {
+      problems.push_back(std::move(problem.message));
+    }
+  }
   for (Problem& problem : internal::ValueProblems(scenario)) {
     if (!parser.IsUnusable(problem.path)) problems.push_back(std::move(problem.message));
   }
@@ -538,6 +565,7 @@ std::string YamlValue(const std::vector<double>& values) {
   for (std::size_t i = 0; i < values.size(); ++i) out += (i > 0 ? ", " : "") + YamlValue(values[i]);
   return out + "]";
 }
+std::string YamlValue(FrameType value) { return std::string(ToString(value)); }
 // A robot or destination on one line: {name: "r1", start: [0, 10], ...}.
 template <typename T>
 std::string YamlRecord(const T& record) {
@@ -547,6 +575,7 @@ std::string YamlRecord(const T& record) {
   });
   return out + "}";
 }
+std::string YamlValue(const Frame& value) { return YamlRecord(value); }
 // The lists of records as block sequences, one record a line.
 template <typename T>
 std::string YamlValue(const std::vector<T>& records) {
@@ -559,9 +588,12 @@ std::string YamlValue(const std::vector<T>& records) {
 
 std::string ScenarioToYaml(const Scenario& scenario) {
   // The fields of src/model/scenario_fields.h, in its order.
+  // Positions as the file writes them ([lat, lon] in a geodetic frame; through degrees and
+  // back they move by nanometres).
+  const Scenario written = internal::WrittenInFrame(scenario);
   std::string out;
   internal::Fields<Scenario>::Visit([&](const internal::FieldInfo& field, auto member) {
-    const std::string value = YamlValue(scenario.*member);
+    const std::string value = YamlValue(written.*member);
     out += fmt::format("{}:{}{}\n", field.key, value.starts_with('\n') ? "" : " ", value);
   });
   return out;
