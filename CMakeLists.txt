@@ -97,6 +97,7 @@ add_library(hedge_io
   src/io/json.cc
   src/io/plan_reader.cc
   src/io/names.cc
+  src/io/failure_times.cc
 )
 add_library(hedge_render
   src/render/canvas.cc

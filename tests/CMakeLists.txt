@@ -25,6 +25,7 @@ set(HEDGE_TESTS
   schedule_test
   enum_names_test
   plan_values_test
+  failure_times_test
 )
 foreach(name IN LISTS HEDGE_TESTS)
   add_executable(${name} ${name}.cc)

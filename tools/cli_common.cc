@@ -12,6 +12,8 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include "hedge/io/failure_times.h"
+
 namespace hedge::cli {
 
 int Guarded(const std::string& file, const std::function<int()>& body) {
@@ -29,6 +31,9 @@ int Guarded(const std::string& file, const std::function<int()>& body) {
     return body();
   } catch (const ScenarioError& e) {
     for (const std::string& problem : e.problems()) print(problem);
+  } catch (const FailureTimesError& e) {
+    // Each problem names the failure-times file and its line.
+    for (const std::string& problem : e.problems()) fmt::print(stderr, "error: {}\n", problem);
   } catch (const PlanFileError& e) {
     // Names the plan file itself.
     fmt::print(stderr, "error: {}\n", e.what());

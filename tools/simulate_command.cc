@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "hedge/io/failure_times.h"
 #include "hedge/io/json.h"
 #include "simulation_common.h"
 
@@ -20,7 +21,11 @@ int RunSimulate(const SimulationArguments& args) {
   const NamedPolicy named = saved && args.policy == "plan"
                                 ? NamedPolicy{"plan", {std::move(saved->tree), std::move(saved->policy)}}
                                 : MakePolicy(scenario, args.policy, saved ? &*saved : nullptr);
-  const Scored scored = Score(scenario, named, WithRunningAverage(args));
+  // Read before simulating: a bad file fails fast, and names its line.
+  const std::vector<std::vector<double>> failure_times =
+      args.failure_times_file.empty() ? std::vector<std::vector<double>>{}
+                                      : ReadFailureTimesFile(args.failure_times_file, scenario);
+  const Scored scored = Score(scenario, named, WithRunningAverage(args), failure_times);
   const SimulationSummary& s = scored.summary;
   if (!args.plot.empty()) Plot(args.plot, scenario, {&scored});
   if (!args.running_average.empty()) {
@@ -32,7 +37,9 @@ int RunSimulate(const SimulationArguments& args) {
     const nlohmann::json out = {{"scenario", scenario.name},
                                 {"policy", scored.name},
                                 {"trials", s.trials},
-                                {"seed", s.seed},
+                                {"seed", failure_times.empty() ? nlohmann::json(s.seed) : nlohmann::json(nullptr)},
+                                {"failure_times", failure_times.empty() ? nlohmann::json(nullptr)
+                                                                        : nlohmann::json(args.failure_times_file)},
                                 {"threads", s.threads},
                                 {"mean", s.mean},
                                 {"standard_error", Number(s.standard_error)},
@@ -46,9 +53,15 @@ int RunSimulate(const SimulationArguments& args) {
     PrintJson(out);
     return kExitOk;
   }
-  fmt::print("Simulated {} under policy {}: {} trials, seed {}, {} threads\n",
-             scenario.name.empty() ? "(unnamed)" : scenario.name, scored.name, s.trials, s.seed,
-             s.threads);
+  if (failure_times.empty()) {
+    fmt::print("Simulated {} under policy {}: {} trials, seed {}, {} threads\n",
+               scenario.name.empty() ? "(unnamed)" : scenario.name, scored.name, s.trials, s.seed,
+               s.threads);
+  } else {
+    fmt::print("Replayed {} under policy {}: {} trials of failure times from {}\n",
+               scenario.name.empty() ? "(unnamed)" : scenario.name, scored.name, s.trials,
+               args.failure_times_file);
+  }
   fmt::print("  mean                    {:.6f}\n", s.mean);
   fmt::print("  standard error          {}\n", Text(s.standard_error, 6));
   fmt::print("  95% interval            [{}, {}]\n", Text(s.ci95[0], 6), Text(s.ci95[1], 6));
@@ -75,6 +88,9 @@ Command AddSimulateCommand(CLI::App& app) {
   CLI::Option* plan_file = simulate->add_option(
       "--plan", args->plan_file, "simulate this saved plan (hedge plan --json) instead of planning");
   simulate->get_option("file")->required(false)->excludes(plan_file);
+  simulate->add_option("--failure-times", args->failure_times_file,
+                       "replay these failure times (CSV: trial,robot,time; empty or inf: "
+                       "survives) instead of sampling");
   simulate->add_option("--running-average", args->running_average,
                        "write the running average (CSV: trial,mean) at log-spaced points to this file");
   return [simulate, args]() -> int {

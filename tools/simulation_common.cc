@@ -44,7 +44,8 @@ NamedPolicy MakePolicy(const Scenario& scenario, const std::string& text, const 
   return {BaselineName(scenario, baseline), BuildBaseline(scenario, baseline, {}, plan ? &plan_tree : nullptr)};
 }
 
-Scored Score(const Scenario& scenario, const NamedPolicy& named, const Simulator::Options& base) {
+Scored Score(const Scenario& scenario, const NamedPolicy& named, const Simulator::Options& base,
+             const std::vector<std::vector<double>>& failure_times) {
   Scored scored;
   scored.name = named.name;
   const PolicyTree& pt = named.policy_tree;
@@ -52,7 +53,9 @@ Scored Score(const Scenario& scenario, const NamedPolicy& named, const Simulator
   Simulator::Options options = base;
   ProgressBar bar(fmt::format("simulating {}", named.name));
   options.progress = bar.Callback();
-  scored.summary = Simulator(scenario, pt.tree, pt.policy).Run(options);
+  const Simulator simulator(scenario, pt.tree, pt.policy);
+  scored.summary = failure_times.empty() ? simulator.Run(options)
+                                         : simulator.Replay(failure_times, options);
   scored.z = ZScore(scored.summary.mean, scored.exact, scored.summary.standard_error);
   return scored;
 }

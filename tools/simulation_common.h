@@ -32,6 +32,9 @@ struct SimulationArguments {
   bool json = false;
   std::string running_average;
   std::string plot;
+  // --failure-times: replay these trials (times[trial][robot]) instead of sampling.
+  std::string failure_times_file;
+  std::vector<std::vector<double>> failure_times;
   // compare only: the policies to compare (default: the plan and StandardBaselines).
   std::vector<std::string> policies;
 };
@@ -43,7 +46,9 @@ struct Scored {
   SimulationSummary summary;
   double z = 0.0;
 };
-Scored Score(const Scenario& scenario, const NamedPolicy& named, const Simulator::Options& base);
+// With failure_times (times[trial][robot]) the trials are those, replayed, not sampled.
+Scored Score(const Scenario& scenario, const NamedPolicy& named, const Simulator::Options& base,
+             const std::vector<std::vector<double>>& failure_times = {});
 
 // The thesis' Figures 6, 8, 10: each policy's running average against the trials, with its
 // exact expected reward as a line.

@@ -124,6 +124,11 @@ class Simulator {
   // Run(options)'s summary (but seconds, threads and message) from shares that cover every
   // block exactly once, in any order; throws std::invalid_argument naming what does not fit.
   static Summary Combine(const Options& options, const std::vector<Share>& shares);
+  // Run(options)'s summary (but seconds, threads and message) when trial t's reward is
+  // rewards[t]: the same blocks, pilot shift and order of additions, so bit for bit the same
+  // numbers for the same rewards. For trials computed another way (OnlineSimulator). Throws
+  // std::invalid_argument unless rewards.size() == options.trials.
+  static Summary SummariseAsRun(const Options& options, std::span<const double> rewards);
 
   // The counted reward of trial `trial` of a run with `seed`: one term of Run's mean.
   double Trial(std::uint64_t seed, std::int64_t trial) const;
@@ -133,12 +138,25 @@ class Simulator {
   // The counted reward when robot i fails at failure_times[i] (infinity: never), by the same
   // walk as a trial. For hand-made cases; throws std::invalid_argument on a size mismatch.
   double Reward(std::span<const double> failure_times) const;
+  // Replays given failure times instead of sampling (hedge simulate --failure-times): trial t
+  // is Reward(failure_times[t]). options.trials and seed are not used (the summary's trials
+  // are failure_times.size(), its seed 0), nor threads, max_seconds and progress (a replay is
+  // as fast as reading its file). Throws std::invalid_argument for no trials or a trial of the
+  // wrong size.
+  Summary Replay(std::span<const std::vector<double>> failure_times, const Options& options) const;
 
  private:
   std::shared_ptr<const internal::SimulationProgram> program_;
 };
 
 using SimulationSummary = Simulator::Summary;
+
+// The summary of the given per-trial rewards, in trial order: mean = their sum in order over
+// their number, the two-pass sample deviation, running averages at options'
+// running_average_points log-spaced points; trials and requested_trials = rewards.size(),
+// seed = options.seed. Termination kCompleted; timing and threads are the caller's.
+// Throws std::invalid_argument for no rewards.
+SimulationSummary SummariseRewards(std::span<const double> rewards, const Simulator::Options& options);
 
 // Simulator(scenario, tree, policy).Run(options).
 SimulationSummary Simulate(const Scenario& scenario, const BeliefTree& tree, const Policy& policy,

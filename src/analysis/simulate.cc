@@ -17,6 +17,7 @@
 #include "enum_names.h"
 #include "model/leaf_rules.h"
 #include "model/scenario_rules.h"
+#include "analysis/trial_draws.h"
 
 namespace hedge {
 namespace internal {
@@ -57,9 +58,7 @@ struct SimulationProgram {
   std::vector<Payout> payouts;
 
   Test MakeTest(int robot, int checkpoint) const {
-    const double survival = std::exp(-failure_rates[robot] * checkpoint_times[checkpoint]);
-    // Exactly 2^63 for survival 1, which every 63-bit draw is below.
-    return {static_cast<std::uint64_t>(std::ldexp(std::clamp(survival, 0.0, 1.0), 63)), robot,
+    return {SurvivalThreshold(failure_rates[robot], checkpoint_times[checkpoint]), robot,
             checkpoint};
   }
 
@@ -332,19 +331,36 @@ double Simulator::Trial(std::uint64_t seed, std::int64_t trial) const {
 
 std::vector<double> Simulator::FailureTimes(std::uint64_t seed, std::int64_t trial) const {
   const internal::SimulationProgram& p = *program_;
-  const std::uint64_t key = internal::StreamKey(seed);
-  const double last = p.checkpoint_times.back();
-  std::vector<double> times(p.num_robots, std::numeric_limits<double>::infinity());
-  for (int i = 0; i < p.num_robots; ++i) {
-    if (p.failure_rates[i] == 0.0) continue;
+  return internal::TrialFailureTimes(p.failure_rates, p.checkpoint_times.back(), seed, trial);
+}
+
+namespace internal {
+
+std::uint64_t TrialDraw(std::uint64_t seed, std::int64_t trial, int num_robots, int robot) {
+  return Draw(StreamKey(seed), trial, num_robots, robot);
+}
+
+std::uint64_t SurvivalThreshold(double failure_rate, double time) {
+  const double survival = std::exp(-failure_rate * time);
+  return static_cast<std::uint64_t>(std::ldexp(std::clamp(survival, 0.0, 1.0), 63));
+}
+
+std::vector<double> TrialFailureTimes(std::span<const double> failure_rates, double last,
+                                      std::uint64_t seed, std::int64_t trial) {
+  const std::uint64_t key = StreamKey(seed);
+  const int n = static_cast<int>(failure_rates.size());
+  std::vector<double> times(n, std::numeric_limits<double>::infinity());
+  for (int i = 0; i < n; ++i) {
+    if (failure_rates[i] == 0.0) continue;
     // The draw's midpoint in (0, 1): T > tau iff u < exp(-lambda * tau), as in Trial.
-    const double u =
-        std::ldexp(static_cast<double>(internal::Draw(key, trial, p.num_robots, i)) + 0.5, -63);
-    const double t = -std::log(u) / p.failure_rates[i];
+    const double u = std::ldexp(static_cast<double>(Draw(key, trial, n, i)) + 0.5, -63);
+    const double t = -std::log(u) / failure_rates[i];
     if (t <= last) times[i] = t;
   }
   return times;
 }
+
+}  // namespace internal
 
 double Simulator::Reward(std::span<const double> failure_times) const {
   const internal::SimulationProgram& p = *program_;
@@ -360,6 +376,60 @@ double Simulator::Reward(std::span<const double> failure_times) const {
   return p.Walk([&](const internal::SimulationProgram::Test& test) {
     return test.checkpoint == 0 || failure_times[test.robot] > p.checkpoint_times[test.checkpoint];
   });
+}
+
+SimulationSummary SummariseRewards(std::span<const double> rewards,
+                                   const Simulator::Options& options) {
+  if (rewards.empty()) throw std::invalid_argument("SummariseRewards: no rewards");
+  const auto trials = static_cast<std::int64_t>(rewards.size());
+  SimulationSummary summary;
+  summary.trials = trials;
+  summary.requested_trials = trials;
+  summary.seed = options.seed;
+  const std::vector<std::int64_t> points =
+      internal::LogSpacedPoints(trials, options.running_average_points);
+  double sum = 0.0;
+  std::size_t q = 0;
+  for (std::int64_t t = 0; t < trials; ++t) {
+    sum += rewards[t];
+    for (; q < points.size() && points[q] == t + 1; ++q) {
+      summary.running_average.push_back({t + 1, sum / static_cast<double>(t + 1)});
+    }
+  }
+  const double count = static_cast<double>(trials);
+  summary.mean = sum / count;
+  if (trials > 1) {
+    double squares = 0.0;  // two passes: no cancellation
+    for (double reward : rewards) squares += (reward - summary.mean) * (reward - summary.mean);
+    summary.standard_deviation = std::sqrt(squares / (count - 1.0));
+    summary.standard_error = summary.standard_deviation / std::sqrt(count);
+  } else {
+    summary.standard_deviation = std::numeric_limits<double>::quiet_NaN();
+    summary.standard_error = std::numeric_limits<double>::quiet_NaN();
+  }
+  constexpr double kZ95 = 1.959963984540054;
+  summary.ci95 = {summary.mean - kZ95 * summary.standard_error,
+                  summary.mean + kZ95 * summary.standard_error};
+  summary.termination = SimulationTermination::kCompleted;
+  summary.message = fmt::format("{} trials replayed", trials);
+  return summary;
+}
+
+Simulator::Summary Simulator::Replay(std::span<const std::vector<double>> failure_times,
+                                     const Options& options) const {
+  const auto start = internal::Clock::now();
+  if (failure_times.empty()) throw std::invalid_argument("Simulator::Replay: no trials");
+  std::vector<double> rewards;
+  rewards.reserve(failure_times.size());
+  for (const std::vector<double>& times : failure_times) rewards.push_back(Reward(times));
+  Simulator::Options summary_options = options;
+  summary_options.seed = 0;
+  Summary summary = SummariseRewards(rewards, summary_options);
+  summary.threads = 1;
+  summary.seconds = internal::SecondsSince(start);
+  summary.trials_per_second =
+      summary.seconds > 0.0 ? static_cast<double>(summary.trials) / summary.seconds : 0.0;
+  return summary;
 }
 
 namespace internal {
@@ -661,6 +731,54 @@ Simulator::Summary Simulator::Combine(const Options& options, const std::vector<
   Summary summary = internal::Summarise(options, shift, block_size, num_blocks, sums, squares, points, partial);
   summary.termination = SimulationTermination::kCompleted;
   summary.message = fmt::format("{} trials in {} shares", trials, shares.size());
+  return summary;
+}
+
+Simulator::Summary Simulator::SummariseAsRun(const Options& options,
+                                             std::span<const double> rewards) {
+  internal::CheckOptions(options);
+  const std::int64_t trials = options.trials;
+  if (static_cast<std::int64_t>(rewards.size()) != trials) {
+    throw std::invalid_argument(fmt::format(
+        "Simulator::SummariseAsRun: {} rewards for a run of {} trials", rewards.size(), trials));
+  }
+  const std::int64_t block_size = internal::BlockSize(trials);
+  const std::int64_t num_blocks = NumBlocks(trials);
+  const std::vector<std::int64_t> points =
+      internal::LogSpacedPoints(trials, options.running_average_points);
+  // As PilotShift and BlockRunner add them.
+  double shift = 0.0;
+  const std::int64_t pilot = std::min<std::int64_t>(trials, 256);
+  for (std::int64_t t = 0; t < pilot; ++t) shift += rewards[t];
+  shift /= static_cast<double>(pilot);
+  std::vector<double> sums(static_cast<std::size_t>(num_blocks), 0.0);
+  std::vector<double> squares(static_cast<std::size_t>(num_blocks), 0.0);
+  std::vector<double> partial(points.size(), 0.0);
+  for (std::int64_t b = 0; b < num_blocks; ++b) {
+    const std::int64_t begin = b * block_size;
+    const std::int64_t end = std::min(trials, (b + 1) * block_size);
+    double sum = 0.0, square = 0.0;
+    auto add = [&](std::int64_t from, std::int64_t to) {
+      for (std::int64_t t = from; t < to; ++t) {
+        const double x = rewards[t] - shift;
+        sum += x;
+        square += x * x;
+      }
+    };
+    std::int64_t at = begin;
+    auto q = std::upper_bound(points.begin(), points.end(), begin);
+    for (; q != points.end() && *q <= end; ++q) {
+      add(at, *q);
+      at = *q;
+      partial[q - points.begin()] = sum;
+    }
+    add(at, end);
+    sums[b] = sum;
+    squares[b] = square;
+  }
+  Summary summary =
+      internal::Summarise(options, shift, block_size, num_blocks, sums, squares, points, partial);
+  summary.termination = SimulationTermination::kCompleted;
   return summary;
 }
 

@@ -1,0 +1,21 @@
+// The random failures of a Monte Carlo trial, shared by Simulator and OnlineSimulator so that
+// trial t of a run with one seed has the same failures in both (and in every thread).
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace hedge::internal {
+
+// Robot `robot`'s 63-bit uniform draw in trial `trial` of a run with `seed` (counter-based: any
+// trial can be drawn alone).
+std::uint64_t TrialDraw(std::uint64_t seed, std::int64_t trial, int num_robots, int robot);
+// A robot with rate `failure_rate` is alive at `time` iff its draw is below this
+// (exp(-rate * time) * 2^63; exactly 2^63, which every draw is below, at survival 1).
+std::uint64_t SurvivalThreshold(double failure_rate, double time);
+// The failure times of a trial, one per robot: infinity for a robot alive at `last` (tau_k).
+std::vector<double> TrialFailureTimes(std::span<const double> failure_rates, double last,
+                                      std::uint64_t seed, std::int64_t trial);
+
+}  // namespace hedge::internal
