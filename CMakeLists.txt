@@ -73,9 +73,11 @@ add_library(hedge_core
   src/model/assignment.cc
   src/model/leaf_rules.cc
   src/model/evaluate.cc
+  src/model/mission.cc
   src/planner/alternation.cc
   src/planner/coarse_to_fine.cc
   src/planner/disc_map.cc
+  src/planner/exact_policy.cc
   src/planner/finish_search.cc
   src/planner/parallel.cc
   src/planner/solve.cc
