@@ -85,7 +85,9 @@ add_library(hedge_core
   src/planner/subtree_search.cc
   src/planner/surrogate.cc
   src/analysis/simulate.cc
+  src/analysis/online_simulate.cc
   src/model/baselines.cc
+  src/model/online_baselines.cc
   src/model/toward_policy.cc
   src/analysis/sweep.cc
   src/analysis/preference_region.cc

@@ -27,6 +27,7 @@ set(HEDGE_TESTS
   plan_values_test
   mission_test
   failure_times_test
+  online_simulate_test
 )
 foreach(name IN LISTS HEDGE_TESTS)
   add_executable(${name} ${name}.cc)

@@ -36,21 +36,43 @@ Drive DriveTo(const Scenario& scenario, int robot, int j, const Eigen::Vector2d&
   return drive;
 }
 
-int BestLoneDestination(const Scenario& scenario, int robot, int j, const Eigen::Vector2d& from,
-                        DestinationSet open) {
+namespace {
+
+// The lone survivor's choice over the destinations `for_each_open` visits (ascending).
+template <typename ForEachOpen>
+int BestLone(const Scenario& scenario, int robot, int j, const Eigen::Vector2d& from,
+             ForEachOpen for_each_open) {
   int best = -1;
   double best_value = -std::numeric_limits<double>::infinity();
-  for (int d = 0; d < scenario.num_destinations(); ++d) {
-    if (!Contains(open, d)) continue;
+  for_each_open([&](int d) {
     const double value = DriveTo(scenario, robot, j, from, d).ExpectedReward();
     if (best < 0 || value > best_value) {
       best = d;
       best_value = value;
     }
-  }
+  });
   // Idling earns 0: better only than a negative expectation.
   if (scenario.robots_may_idle && best >= 0 && best_value < 0.0) return -1;
   return best;
+}
+
+}  // namespace
+
+int BestLoneDestination(const Scenario& scenario, int robot, int j, const Eigen::Vector2d& from,
+                        DestinationSet open) {
+  // No list is built: the evaluator calls this in its hot loop.
+  return BestLone(scenario, robot, j, from, [&](auto visit) {
+    for (int d = 0; d < scenario.num_destinations(); ++d) {
+      if (Contains(open, d)) visit(d);
+    }
+  });
+}
+
+int BestLoneDestination(const Scenario& scenario, int robot, int j, const Eigen::Vector2d& from,
+                        const std::vector<int>& open) {
+  return BestLone(scenario, robot, j, from, [&](auto visit) {
+    for (int d : open) visit(d);
+  });
 }
 
 std::vector<int> BestAssignment(const Scenario& scenario, int j, const std::vector<int>& robots,
@@ -60,6 +82,12 @@ std::vector<int> BestAssignment(const Scenario& scenario, int j, const std::vect
   for (int d = 0; d < scenario.num_destinations(); ++d) {
     if (Contains(open, d)) columns.push_back(d);
   }
+  return BestAssignment(scenario, j, robots, positions, columns);
+}
+
+std::vector<int> BestAssignment(const Scenario& scenario, int j, const std::vector<int>& robots,
+                                const std::vector<Eigen::Vector2d>& positions,
+                                const std::vector<int>& columns) {
   std::vector<int> destination(robots.size(), -1);
   if (robots.empty() || columns.empty()) return destination;
   Eigen::MatrixXd reward(static_cast<Eigen::Index>(robots.size()),

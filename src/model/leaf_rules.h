@@ -52,5 +52,12 @@ int BestLoneDestination(const Scenario& scenario, int robot, int j, const Eigen:
 std::vector<int> BestAssignment(const Scenario& scenario, int j, const std::vector<int>& robots,
                                 const std::vector<Eigen::Vector2d>& positions,
                                 DestinationSet open);
+// The same with the open destinations listed (ascending): for scenarios past 64 destinations,
+// which the bit masks cannot hold (the approximate method's remaining missions).
+std::vector<int> BestAssignment(const Scenario& scenario, int j, const std::vector<int>& robots,
+                                const std::vector<Eigen::Vector2d>& positions,
+                                const std::vector<int>& open);
+int BestLoneDestination(const Scenario& scenario, int robot, int j, const Eigen::Vector2d& from,
+                        const std::vector<int>& open);
 
 }  // namespace hedge::internal

@@ -1,0 +1,553 @@
+#include "hedge/online_simulate.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <exception>
+#include <limits>
+#include <mutex>
+#include <shared_mutex>
+#include <stdexcept>
+#include <thread>
+#include <unordered_map>
+
+#include <fmt/format.h>
+
+#include "analysis/trial_draws.h"
+#include "model/leaf_rules.h"
+#include "model/scenario_rules.h"
+
+namespace hedge {
+namespace internal {
+
+struct OnlineProgram {
+  Scenario scenario;
+  const MissionPolicy* policy = nullptr;
+  OnlineSimulator::Options options;
+  int n = 0;
+  int k = 0;
+  std::vector<double> tau;                  // tau_0 = 0, ..., tau_k
+  std::vector<double> rates;                // per robot
+  std::vector<std::uint64_t> thresholds;    // [robot * (k + 1) + checkpoint]
+
+  // Decisions by state (the policy is deterministic, so memory never changes a number).
+  mutable std::shared_mutex cache_mutex;
+  mutable std::unordered_map<std::string, std::shared_ptr<const Orders>> cache;
+  mutable std::atomic<std::int64_t> calls{0};
+
+  std::uint64_t Threshold(int robot, int checkpoint) const {
+    return thresholds[static_cast<std::size_t>(robot) * (k + 1) + checkpoint];
+  }
+
+  static std::string KeyOf(const MissionState& state) {
+    std::string key;
+    auto put = [&](const void* data, std::size_t size) {
+      key.append(static_cast<const char*>(data), size);
+    };
+    put(&state.checkpoint, sizeof state.checkpoint);
+    const auto count = static_cast<int>(state.alive.size());
+    put(&count, sizeof count);
+    for (int r : state.alive) {
+      put(&r, sizeof r);
+      put(state.positions[r].data(), 2 * sizeof(double));
+    }
+    const auto finished = static_cast<int>(state.finished.size());
+    put(&finished, sizeof finished);
+    for (const auto& [r, d] : state.finished) {
+      put(&r, sizeof r);
+      put(&d, sizeof d);
+    }
+    for (int d : state.closed) put(&d, sizeof d);
+    return key;
+  }
+
+  std::shared_ptr<const Orders> Decide(const MissionState& state) const {
+    if (options.max_cached_decisions == 0) {
+      ++calls;
+      return std::make_shared<const Orders>(policy->Next(state));
+    }
+    std::string key = KeyOf(state);
+    {
+      const std::shared_lock lock(cache_mutex);
+      const auto found = cache.find(key);
+      if (found != cache.end()) return found->second;
+    }
+    ++calls;
+    auto orders = std::make_shared<const Orders>(policy->Next(state));
+    const std::unique_lock lock(cache_mutex);
+    if (static_cast<std::int64_t>(cache.size()) < options.max_cached_decisions) {
+      cache.emplace(std::move(key), orders);
+    }
+    return orders;
+  }
+
+  // A policy's order the model does not allow: the trial, checkpoint and robot named.
+  [[noreturn]] void Refuse(std::int64_t trial, int j, int robot, const std::string& what) const {
+    throw std::invalid_argument(fmt::format(
+        "online simulation, trial {}, checkpoint {}: the policy's order for {} {}", trial, j,
+        scenario.robots[robot].name, what));
+  }
+
+  // Runs one trial: alive(robot, checkpoint) says whether the robot is alive at tau_checkpoint;
+  // failure_time(robot) (only called when tracing) when it fails, for which arrivals happened.
+  template <typename Alive, typename FailureTime>
+  double RunTrial(std::int64_t trial, const Alive& alive, const FailureTime& failure_time,
+                  TrialTrace* trace) const {
+    const Scenario& s = scenario;
+    const int m = s.num_destinations();
+    MissionState state = InitialState(s);
+    // Robots on a route fixed by a kDestination order: they drive on whatever they learn.
+    struct Route {
+      int destination = -1;
+      int from_checkpoint = 0;
+      Eigen::Vector2d from = Eigen::Vector2d::Zero();
+      Drive drive;
+    };
+    std::vector<Route> route(n);
+    std::vector<char> closed(m, 0);
+    std::vector<char> taken(m, 0);  // targeted by a finish or a route in flight
+    std::vector<int> reported;      // destinations reported at tau_{j+1}, closed from then on
+    double total = 0.0;
+    if (trace != nullptr) trace->trial = trial;
+
+    auto record = [&](int robot, int destination, const Drive& drive, int report, bool counted) {
+      if (trace == nullptr || !(failure_time(robot) > drive.arrival)) return;
+      trace->completions.push_back({robot, destination, drive.arrival, tau[report], counted,
+                                    drive.reward});
+    };
+
+    for (;;) {
+      const int j = state.checkpoint;
+      bool deciding = false;
+      for (int r : state.alive) deciding |= route[r].destination < 0;
+      if (!deciding) break;
+      int num_open = 0;
+      for (int d = 0; d < m; ++d) num_open += !closed[d];
+      // docs/model.md: the orders are final at tau_k, for a lone survivor, and when nothing is
+      // open; otherwise they last one interval.
+      const bool final = j == k || state.alive.size() == 1 || num_open == 0;
+      const std::shared_ptr<const Orders> orders = Decide(state);
+      if (static_cast<int>(orders->orders.size()) != n) {
+        throw std::invalid_argument(fmt::format(
+            "online simulation, trial {}, checkpoint {}: the policy gave {} orders for {} robots",
+            trial, j, orders->orders.size(), n));
+      }
+      if (trace != nullptr) {
+        TrialTrace::Checkpoint& c = trace->checkpoints.emplace_back();
+        c.checkpoint = j;
+        c.time = tau[j];
+        for (int r : state.alive) c.positions.emplace_back(r, state.positions[r]);
+      }
+      MissionState next;
+      next.checkpoint = j + 1;
+      next.finished = state.finished;
+      next.positions = state.positions;
+      const double interval = j < k ? tau[j + 1] - tau[j] : 0.0;
+      for (int r : state.alive) {
+        if (route[r].destination >= 0) {
+          // On its fixed route: reports at drive.report, or is still on the way at tau_{j+1}.
+          const Route& on = route[r];
+          if (j + 1 > k || !alive(r, j + 1)) continue;
+          if (on.drive.report == j + 1) {
+            next.finished.emplace_back(r, on.destination);
+            reported.push_back(on.destination);
+            continue;
+          }
+          const Eigen::Vector2d to = s.destinations[on.destination].position;
+          const double covered = s.robots[r].speed * (tau[j + 1] - tau[on.from_checkpoint]);
+          const double distance = (to - on.from).norm();
+          next.positions[r] =
+              covered >= distance ? to : Eigen::Vector2d(on.from + (to - on.from) * (covered / distance));
+          next.alive.push_back(r);
+          continue;
+        }
+        const Order& order = orders->orders[r];
+        const Eigen::Vector2d& at = state.positions[r];
+        const bool drives = order.kind == OrderKind::kDestination ||
+                            (final && order.kind == OrderKind::kFinish);
+        if (drives || order.kind == OrderKind::kFinish) {
+          const int d = order.destination;
+          if (d < 0 || d >= m) Refuse(trial, j, r, fmt::format("names destination {}", d));
+          if (closed[d]) {
+            Refuse(trial, j, r, fmt::format("sends it to {}, which is closed",
+                                            s.destinations[d].name));
+          }
+          if (taken[d]) {
+            Refuse(trial, j, r, fmt::format("sends it to {}, which another robot is ordered to",
+                                            s.destinations[d].name));
+          }
+          taken[d] = 1;
+          const Drive drive = DriveTo(s, r, j, at, d);
+          if (drives) {
+            // A final route (docs/model.md, Reward): counted iff alive at its report.
+            const bool counted = alive(r, drive.report);
+            if (counted) total += drive.reward;
+            record(r, d, drive, drive.report, counted);
+            route[r] = {d, j, at, drive};
+            if (j < k && alive(r, j + 1)) {
+              // Still alive and unfinished at tau_{j+1} unless it reports there.
+              if (drive.report == j + 1) {
+                next.finished.emplace_back(r, d);
+                reported.push_back(d);
+              } else {
+                const Eigen::Vector2d to = s.destinations[d].position;
+                const double covered = s.robots[r].speed * interval;
+                const double distance = (to - at).norm();
+                next.positions[r] = covered >= distance
+                                        ? to
+                                        : Eigen::Vector2d(at + (to - at) * (covered / distance));
+                next.alive.push_back(r);
+              }
+            }
+            continue;
+          }
+          // A finish before tau_{j+1}, reported there iff the robot lives to it.
+          const double reach = s.robots[r].speed * interval;
+          const double distance = (s.destinations[d].position - at).norm();
+          if (distance > reach + options.reach_tolerance * std::max(1.0, reach)) {
+            Refuse(trial, j, r, fmt::format("finishes at {}, {:.9g} away, beyond its reach {:.9g} "
+                                            "before tau_{}", s.destinations[d].name, distance,
+                                            reach, j + 1));
+          }
+          const bool counted = alive(r, j + 1);
+          if (counted) {
+            total += drive.reward;
+            next.finished.emplace_back(r, d);
+            reported.push_back(d);
+          }
+          record(r, d, drive, j + 1, counted);
+          continue;
+        }
+        if (order.kind == OrderKind::kWaypoint) {
+          if (final) {
+            Refuse(trial, j, r, "is a waypoint where the model fixes the routes (at tau_k, for a "
+                                "lone survivor, or with nothing open)");
+          }
+          const double reach = s.robots[r].speed * interval;
+          const double distance = (order.position - at).norm();
+          if (!order.position.allFinite() ||
+              distance > reach + options.reach_tolerance * std::max(1.0, reach)) {
+            Refuse(trial, j, r, fmt::format("is a waypoint ({:.9g}, {:.9g}), {:.9g} away, beyond "
+                                            "its reach {:.9g}", order.position.x(),
+                                            order.position.y(), distance, reach));
+          }
+          if (alive(r, j + 1)) {
+            next.positions[r] = order.position;
+            next.alive.push_back(r);
+          }
+          continue;
+        }
+        // kIdle: it stays where it is (for good when the orders are final).
+        if (!final && alive(r, j + 1)) next.alive.push_back(r);
+      }
+      if (j == k) break;
+      // A finisher that died before reporting leaves its destination open: only the
+      // reported ones were closed above.
+      for (int d : reported) closed[d] = 1;
+      reported.clear();
+      // Still taken: the destinations of routes whose robots are alive and on the way.
+      std::fill(taken.begin(), taken.end(), 0);
+      for (int r : next.alive) {
+        if (route[r].destination >= 0) taken[route[r].destination] = 1;
+      }
+      std::sort(next.alive.begin(), next.alive.end());
+      std::sort(next.finished.begin(), next.finished.end());
+      for (int d = 0; d < m; ++d) {
+        if (closed[d]) next.closed.push_back(d);
+      }
+      state = std::move(next);
+    }
+    if (trace != nullptr) trace->reward = total;
+    return total;
+  }
+
+  double Sampled(std::uint64_t seed, std::int64_t trial, TrialTrace* trace) const {
+    std::vector<std::uint64_t> draw(n);
+    for (int i = 0; i < n; ++i) draw[i] = TrialDraw(seed, trial, n, i);
+    std::vector<double> times;
+    if (trace != nullptr) times = TrialFailureTimes(rates, tau.back(), seed, trial);
+    return RunTrial(
+        trial, [&](int robot, int c) { return draw[robot] < Threshold(robot, c); },
+        [&](int robot) { return times[robot]; }, trace);
+  }
+
+  double Given(std::span<const double> times, std::int64_t trial, TrialTrace* trace) const {
+    if (static_cast<int>(times.size()) != n) {
+      throw std::invalid_argument(fmt::format(
+          "OnlineSimulator: {} failure times given for {} robots", times.size(), n));
+    }
+    for (std::size_t i = 0; i < times.size(); ++i) {
+      if (std::isnan(times[i])) {
+        throw std::invalid_argument(fmt::format("OnlineSimulator: failure_times[{}] is NaN", i));
+      }
+    }
+    // As Simulator::Reward: alive at tau_c iff it fails after it (everyone is alive at 0).
+    return RunTrial(
+        trial, [&](int robot, int c) { return c == 0 || times[robot] > tau[c]; },
+        [&](int robot) { return times[robot]; }, trace);
+  }
+};
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double SecondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+int ThreadCount(int requested, std::int64_t work) {
+  const int threads = requested > 0 ? requested
+                                    : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  return static_cast<int>(std::clamp<std::int64_t>(work, 1, threads));
+}
+
+// reward(t) for t in [first, end) on `threads` threads, trials claimed in order; stops claiming
+// when should_stop() turns true (checked by the caller's thread through `poll`). Returns the
+// number of leading trials done (all of them unless stopped).
+template <typename Reward>
+std::int64_t ParallelTrials(std::int64_t first, std::int64_t end, int threads, const Reward& reward,
+                            std::vector<double>& out,
+                            const std::function<bool(std::int64_t done)>& keep_going) {
+  const std::int64_t count = end - first;
+  out.assign(static_cast<std::size_t>(count), 0.0);
+  std::vector<char> done(static_cast<std::size_t>(count), 0);
+  std::atomic<std::int64_t> next{0};
+  std::atomic<std::int64_t> finished{0};
+  std::atomic<bool> stop{false};
+  std::exception_ptr error;
+  std::mutex error_mutex;
+  auto worker = [&] {
+    for (;;) {
+      const std::int64_t i = next.fetch_add(1);
+      if (i >= count || stop.load()) return;
+      try {
+        out[i] = reward(first + i);
+      } catch (...) {
+        const std::lock_guard<std::mutex> lock(error_mutex);
+        if (!error) error = std::current_exception();
+        stop = true;
+        return;
+      }
+      done[i] = 1;
+      finished.fetch_add(1);
+    }
+  };
+  {
+    std::vector<std::jthread> pool;
+    for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
+    // A worker that fails sets stop; the others finish their trial and leave.
+    auto last_poll = Clock::now();
+    while (finished.load() < count && !stop.load()) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      if (keep_going && Clock::now() - last_poll > std::chrono::milliseconds(100)) {
+        last_poll = Clock::now();
+        if (!stop.load() && !keep_going(finished.load())) stop = true;
+      }
+    }
+  }
+  if (error) std::rethrow_exception(error);
+  std::int64_t leading = 0;
+  while (leading < count && done[leading]) ++leading;
+  return leading;
+}
+
+}  // namespace
+}  // namespace internal
+
+bool OnlineSimulator::Options::IsValid(std::string* why) const {
+  auto fail = [why](std::string message) {
+    if (why) *why = std::move(message);
+    return false;
+  };
+  if (max_cached_decisions < 0) {
+    return fail(fmt::format("max_cached_decisions = {}: must be >= 0", max_cached_decisions));
+  }
+  if (!std::isfinite(reach_tolerance) || reach_tolerance < 0.0) {
+    return fail(fmt::format("reach_tolerance = {}: must be finite and >= 0", reach_tolerance));
+  }
+  return true;
+}
+
+OnlineSimulator::OnlineSimulator(const Scenario& scenario, const MissionPolicy& policy,
+                                 const Options& options)
+    : program_(std::make_shared<internal::OnlineProgram>()) {
+  if (const auto problems = internal::ScenarioProblems(scenario); !problems.empty()) {
+    throw std::invalid_argument(fmt::format("OnlineSimulator: invalid scenario: {}", problems.front()));
+  }
+  if (std::string why; !options.IsValid(&why)) {
+    throw std::invalid_argument("OnlineSimulator::Options: " + why);
+  }
+  internal::OnlineProgram& p = *program_;
+  p.scenario = scenario;
+  p.policy = &policy;
+  p.options = options;
+  p.n = scenario.num_robots();
+  p.k = scenario.num_checkpoints();
+  for (int c = 0; c <= p.k; ++c) p.tau.push_back(scenario.CheckpointTime(c));
+  for (const Robot& robot : scenario.robots) p.rates.push_back(robot.failure_rate);
+  for (int i = 0; i < p.n; ++i) {
+    for (int c = 0; c <= p.k; ++c) {
+      p.thresholds.push_back(internal::SurvivalThreshold(p.rates[i], p.tau[c]));
+    }
+  }
+}
+
+double OnlineSimulator::Trial(std::uint64_t seed, std::int64_t trial) const {
+  return program_->Sampled(seed, trial, nullptr);
+}
+
+TrialTrace OnlineSimulator::Trace(std::uint64_t seed, std::int64_t trial) const {
+  TrialTrace trace;
+  program_->Sampled(seed, trial, &trace);
+  return trace;
+}
+
+double OnlineSimulator::Reward(std::span<const double> failure_times) const {
+  return program_->Given(failure_times, 0, nullptr);
+}
+
+TrialTrace OnlineSimulator::TraceOf(std::span<const double> failure_times,
+                                    std::int64_t trial) const {
+  TrialTrace trace;
+  program_->Given(failure_times, trial, &trace);
+  return trace;
+}
+
+std::vector<double> OnlineSimulator::FailureTimes(std::uint64_t seed, std::int64_t trial) const {
+  return internal::TrialFailureTimes(program_->rates, program_->tau.back(), seed, trial);
+}
+
+std::int64_t OnlineSimulator::policy_calls() const { return program_->calls.load(); }
+
+std::vector<double> OnlineSimulator::Rewards(std::uint64_t seed, std::int64_t first,
+                                             std::int64_t end, int threads) const {
+  if (first < 0 || end <= first) {
+    throw std::invalid_argument(fmt::format(
+        "OnlineSimulator::Rewards: trials [{}, {}) are not a non-empty range", first, end));
+  }
+  std::vector<double> rewards;
+  internal::ParallelTrials(first, end, internal::ThreadCount(threads, end - first),
+                           [&](std::int64_t t) { return Trial(seed, t); }, rewards, {});
+  return rewards;
+}
+
+Simulator::Summary OnlineSimulator::Run(const Simulator::Options& options) const {
+  const auto start = internal::Clock::now();
+  if (std::string why; !options.IsValid(&why)) {
+    throw std::invalid_argument("Simulator::Options: " + why);
+  }
+  const int threads = internal::ThreadCount(options.threads, options.trials);
+  SimulationTermination termination = SimulationTermination::kCompleted;
+  std::vector<double> rewards;
+  const std::int64_t done = internal::ParallelTrials(
+      0, options.trials, threads, [&](std::int64_t t) { return Trial(options.seed, t); }, rewards,
+      [&](std::int64_t finished) {
+        if (options.max_seconds > 0.0 && internal::SecondsSince(start) > options.max_seconds) {
+          termination = SimulationTermination::kTimeLimit;
+          return false;
+        }
+        if (options.progress && !options.progress(finished, options.trials)) {
+          termination = SimulationTermination::kCancelled;
+          return false;
+        }
+        return true;
+      });
+  Simulator::Summary summary;
+  if (done == options.trials) {
+    summary = Simulator::SummariseAsRun(options, rewards);
+    summary.message = fmt::format("{} trials on {} threads, {} decisions", done, threads,
+                                  policy_calls());
+  } else {
+    // Stopped early: at least the first trial, so that there is a number.
+    if (done == 0) rewards[0] = Trial(options.seed, 0);
+    const std::int64_t kept = std::max<std::int64_t>(done, 1);
+    summary = SummariseRewards(std::span<const double>(rewards).first(kept), options);
+    summary.requested_trials = options.trials;
+    summary.termination = termination;
+    summary.message = termination == SimulationTermination::kTimeLimit
+                          ? fmt::format("stopped at the time limit of {} s after {} of {} trials",
+                                        options.max_seconds, kept, options.trials)
+                          : fmt::format("cancelled after {} of {} trials", kept, options.trials);
+  }
+  summary.threads = threads;
+  summary.seconds = internal::SecondsSince(start);
+  summary.trials_per_second =
+      summary.seconds > 0.0 ? static_cast<double>(summary.trials) / summary.seconds : 0.0;
+  return summary;
+}
+
+Simulator::Summary OnlineSimulator::Replay(std::span<const std::vector<double>> failure_times,
+                                           const Simulator::Options& options) const {
+  const auto start = internal::Clock::now();
+  if (failure_times.empty()) throw std::invalid_argument("OnlineSimulator::Replay: no trials");
+  const auto trials = static_cast<std::int64_t>(failure_times.size());
+  const int threads = internal::ThreadCount(options.threads, trials);
+  std::vector<double> rewards;
+  internal::ParallelTrials(0, trials, threads,
+                           [&](std::int64_t t) { return program_->Given(failure_times[t], t, nullptr); },
+                           rewards, {});
+  Simulator::Options summary_options = options;
+  summary_options.seed = 0;
+  Simulator::Summary summary = SummariseRewards(rewards, summary_options);
+  summary.threads = threads;
+  summary.seconds = internal::SecondsSince(start);
+  summary.trials_per_second =
+      summary.seconds > 0.0 ? static_cast<double>(trials) / summary.seconds : 0.0;
+  return summary;
+}
+
+namespace {
+
+std::string JsonString(std::string_view text) {
+  std::string out = "\"";
+  for (char c : text) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      out += fmt::format("\\u{:04x}", static_cast<unsigned char>(c));
+    } else {
+      out += c;
+    }
+  }
+  return out + "\"";
+}
+
+// JSON has no infinity or NaN: null.
+std::string JsonNumber(double value) {
+  return std::isfinite(value) ? fmt::format("{:.17g}", value) : std::string("null");
+}
+
+}  // namespace
+
+std::string TraceJsonLine(const Scenario& scenario, const TrialTrace& trace) {
+  std::string line = fmt::format("{{\"trial\": {}, \"reward\": {}, \"checkpoints\": [", trace.trial,
+                                 JsonNumber(trace.reward));
+  for (std::size_t c = 0; c < trace.checkpoints.size(); ++c) {
+    const TrialTrace::Checkpoint& checkpoint = trace.checkpoints[c];
+    line += fmt::format("{}{{\"time\": {}, \"positions\": {{", c ? ", " : "",
+                        JsonNumber(checkpoint.time));
+    for (std::size_t r = 0; r < checkpoint.positions.size(); ++r) {
+      const auto& [robot, at] = checkpoint.positions[r];
+      line += fmt::format("{}{}: [{}, {}]", r ? ", " : "", JsonString(scenario.robots.at(robot).name),
+                          JsonNumber(at.x()), JsonNumber(at.y()));
+    }
+    line += "}}";
+  }
+  line += "], \"completions\": [";
+  for (std::size_t i = 0; i < trace.completions.size(); ++i) {
+    const TrialTrace::Completion& done = trace.completions[i];
+    line += fmt::format(
+        "{}{{\"robot\": {}, \"destination\": {}, \"time\": {}, \"reported_at\": {}, "
+        "\"counted\": {}, \"reward\": {}}}",
+        i ? ", " : "", JsonString(scenario.robots.at(done.robot).name),
+        JsonString(scenario.destinations.at(done.destination).name), JsonNumber(done.time),
+        JsonNumber(done.reported_at), done.counted ? "true" : "false", JsonNumber(done.reward));
+  }
+  return line + "]}";
+}
+
+}  // namespace hedge
