@@ -71,3 +71,7 @@ endif()
 add_test(NAME schedule_cli_test
   COMMAND ${CMAKE_COMMAND} -E env HEDGE=$<TARGET_FILE:hedge_cli> SCENARIOS=${PROJECT_SOURCE_DIR}/scenarios
           bash ${CMAKE_CURRENT_SOURCE_DIR}/schedule_cli_test.sh)
+# hedge simulate --failure-times, --trace and --method through the CLI (issue 19).
+add_test(NAME simulate_cli_test
+  COMMAND ${CMAKE_COMMAND} -E env HEDGE=$<TARGET_FILE:hedge_cli> SCENARIOS=${PROJECT_SOURCE_DIR}/scenarios
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/simulate_cli_test.sh)

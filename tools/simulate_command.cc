@@ -1,31 +1,232 @@
 // hedge simulate: Monte Carlo runs of a plan or a baseline against the exact expected reward
-// of the same policy.
+// of the same policy; with --method approximate, the approximate policy (or reactive, fixed)
+// decided online at every checkpoint of every trial, compared with the baselines on the same
+// failure times and with the upper bound.
+#include <cmath>
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "hedge/io/failure_times.h"
 #include "hedge/io/json.h"
+#include "hedge/mission.h"
+#include "hedge/online_baselines.h"
+#include "hedge/online_simulate.h"
 #include "simulation_common.h"
 
 namespace hedge::cli {
 namespace {
 
+using FailureTimes = std::vector<std::vector<double>>;
+
+// The trials of one online policy: sampled (seed, trials) or the given failure times.
+struct OnlineRun {
+  std::string name;
+  std::vector<double> rewards;
+  SimulationSummary summary;
+};
+
+OnlineRun RunOnline(const Scenario& scenario, const std::string& name, const MissionPolicy& policy,
+                    const SimulationArguments& args, const FailureTimes& failure_times,
+                    const std::string& trace_file) {
+  const OnlineSimulator simulator(scenario, policy);
+  const Simulator::Options options = WithRunningAverage(args);
+  OnlineRun run;
+  run.name = name;
+  const auto start = std::chrono::steady_clock::now();
+  if (!trace_file.empty()) {
+    const std::vector<TrialTrace> traces =
+        failure_times.empty()
+            ? simulator.Traces(options.seed, 0, options.trials, options.threads)
+            : simulator.Traces(failure_times, options.threads);
+    std::string lines;
+    for (const TrialTrace& trace : traces) {
+      run.rewards.push_back(trace.reward);
+      lines += TraceJsonLine(scenario, trace);
+      lines += '\n';
+    }
+    WriteFileAtomically(trace_file, lines);
+  } else {
+    run.rewards = failure_times.empty()
+                      ? simulator.Rewards(options.seed, 0, options.trials, options.threads)
+                      : simulator.Rewards(failure_times, options.threads);
+  }
+  if (failure_times.empty()) {
+    run.summary = Simulator::SummariseAsRun(options, run.rewards);
+    run.summary.message = fmt::format("{} trials online", run.rewards.size());
+  } else {
+    Simulator::Options replay = options;
+    replay.seed = 0;
+    run.summary = SummariseRewards(run.rewards, replay);
+  }
+  run.summary.threads = options.threads;
+  run.summary.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  run.summary.trials_per_second =
+      run.summary.seconds > 0.0 ? static_cast<double>(run.rewards.size()) / run.summary.seconds : 0.0;
+  return run;
+}
+
+// The trace of a tree policy (a plan or a baseline): the same trials walked online with the
+// tree looked up (exact positions: the walk's are the plan's own waypoints).
+void TraceTreePolicy(const Scenario& scenario, const NamedPolicy& named,
+                     const SimulationArguments& args, const FailureTimes& failure_times) {
+  PlanPolicy::Options lookup;
+  lookup.position_tolerance = 0.0;
+  lookup.method = named.name;
+  const PlanPolicy policy(scenario, named.policy_tree.tree, named.policy_tree.policy, lookup);
+  RunOnline(scenario, named.name, policy, args, failure_times, args.trace);
+}
+
+nlohmann::json SummaryJson(const SimulationSummary& s) {
+  return {{"trials", s.trials},
+          {"mean", s.mean},
+          {"standard_error", Number(s.standard_error)},
+          {"standard_deviation", Number(s.standard_deviation)},
+          {"ci95", {Number(s.ci95[0]), Number(s.ci95[1])}}};
+}
+
+// --method approximate: the policy online, then reactive and fixed on the same trials.
+int RunApproximate(const Scenario& scenario, const SimulationArguments& args,
+                   const FailureTimes& failure_times, const std::string& reason) {
+  std::unique_ptr<MissionPolicy> policy;
+  std::string name = args.policy;
+  if (args.policy == "plan") {
+    policy = MakeApproximatePolicy(scenario);
+    name = "approximate";
+  } else {
+    Baseline baseline;
+    try {
+      baseline = ParseBaseline(scenario, args.policy);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(fmt::format("--policy {}: {}", args.policy, e.what()));
+    }
+    try {
+      policy = MakeOnlineBaseline(scenario, baseline);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(fmt::format("--policy {} with --method approximate: {}",
+                                              args.policy, e.what()));
+    }
+    name = BaselineName(scenario, baseline);
+  }
+  const OnlineRun main = RunOnline(scenario, name, *policy, args, failure_times, args.trace);
+  const SimulationSummary& s = main.summary;
+  if (!args.running_average.empty()) {
+    std::string csv = "trial,mean\n";
+    for (const auto& point : s.running_average) csv += fmt::format("{},{:.17g}\n", point.trial, point.mean);
+    WriteFileAtomically(args.running_average, csv);
+  }
+  // Common random numbers: the baselines on the very same trials.
+  std::vector<OnlineRun> others;
+  if (args.policy == "plan" && args.compare) {
+    for (const BaselineKind kind : {BaselineKind::kReactive, BaselineKind::kFixed}) {
+      const auto baseline = MakeOnlineBaseline(scenario, {.kind = kind});
+      others.push_back(RunOnline(scenario, std::string(ToString(kind)), *baseline, args,
+                                 failure_times, ""));
+    }
+  }
+  const std::optional<BoundReport> bound =
+      args.policy == "plan" && args.compare ? std::optional(ComputeBound(scenario)) : std::nullopt;
+  if (args.json) {
+    nlohmann::json out = {{"scenario", scenario.name},
+                          {"policy", name},
+                          {"method", "approximate"},
+                          {"method_reason", reason},
+                          {"trials", s.trials},
+                          {"seed", failure_times.empty() ? nlohmann::json(s.seed) : nlohmann::json(nullptr)},
+                          {"failure_times", failure_times.empty() ? nlohmann::json(nullptr)
+                                                                  : nlohmann::json(args.failure_times_file)},
+                          {"threads", s.threads},
+                          {"mean", s.mean},
+                          {"standard_error", Number(s.standard_error)},
+                          {"standard_deviation", Number(s.standard_deviation)},
+                          {"ci95", {Number(s.ci95[0]), Number(s.ci95[1])}},
+                          {"exact_expected_reward", nullptr},
+                          {"z", nullptr},
+                          {"termination", ToString(s.termination)},
+                          {"seconds", s.seconds},
+                          {"trials_per_second", s.trials_per_second}};
+    if (bound) {
+      out["bound"] = {{"value", bound->value},
+                      {"method", bound->method},
+                      {"confidence", bound->confidence ? nlohmann::json(*bound->confidence)
+                                                       : nlohmann::json(nullptr)}};
+      out["gap_to_bound"] = bound->value - s.mean;
+    }
+    if (!others.empty()) {
+      nlohmann::json comparison = nlohmann::json::array();
+      for (const OnlineRun& other : others) {
+        const PairedDifference paired = Paired(main.rewards, other.rewards);
+        nlohmann::json row = SummaryJson(other.summary);
+        row["policy"] = other.name;
+        row["difference"] = paired.mean;
+        row["difference_standard_error"] = Number(paired.standard_error);
+        if (bound) row["gap_to_bound"] = bound->value - other.summary.mean;
+        comparison.push_back(std::move(row));
+      }
+      out["comparison"] = std::move(comparison);
+    }
+    PrintJson(out);
+    return kExitOk;
+  }
+  if (failure_times.empty()) {
+    fmt::print("Simulated {} online under policy {} (method approximate: {}): {} trials, seed {}, "
+               "{} threads\n",
+               scenario.name.empty() ? "(unnamed)" : scenario.name, name, reason, s.trials, s.seed,
+               s.threads);
+  } else {
+    fmt::print("Replayed {} online under policy {} (method approximate: {}): {} trials of failure "
+               "times from {}\n",
+               scenario.name.empty() ? "(unnamed)" : scenario.name, name, reason, s.trials,
+               args.failure_times_file);
+  }
+  fmt::print("  mean                    {:.6f}\n", s.mean);
+  fmt::print("  standard error          {}\n", Text(s.standard_error, 6));
+  fmt::print("  95% interval            [{}, {}]\n", Text(s.ci95[0], 6), Text(s.ci95[1], 6));
+  fmt::print("  exact expected reward   not computed (no belief tree)\n");
+  if (bound) {
+    fmt::print("  upper bound             {:.6f} ({}{}), gap {:.6f}\n", bound->value, bound->method,
+               bound->confidence ? fmt::format(", {:.0f}% confidence", 100 * *bound->confidence) : "",
+               bound->value - s.mean);
+  }
+  fmt::print("  {:.3f} s, {:.4g} trials/s\n", s.seconds, s.trials_per_second);
+  if (!others.empty()) {
+    fmt::print("Paired with the baselines on the same failure times ({} trials):\n", s.trials);
+    fmt::print("  {:<10} {:>12} {:>14} {:>10}{}\n", "policy", "mean", "approx - it", "paired se",
+               bound ? fmt::format(" {:>12}", "gap to bound") : "");
+    for (const OnlineRun& other : others) {
+      const PairedDifference paired = Paired(main.rewards, other.rewards);
+      fmt::print("  {:<10} {:>12.6f} {:>14.6f} {:>10}{}\n", other.name, other.summary.mean,
+                 paired.mean, Text(paired.standard_error, 6),
+                 bound ? fmt::format(" {:>12.6f}", bound->value - other.summary.mean) : "");
+    }
+  }
+  if (!args.trace.empty()) fmt::print("  trace ({} trials) written to {}\n", s.trials, args.trace);
+  return kExitOk;
+}
+
 int RunSimulate(const SimulationArguments& args) {
   std::optional<Plan> saved;
   if (!args.plan_file.empty()) saved = ReadPlanJsonFile(args.plan_file);
   const Scenario scenario = saved ? saved->scenario : LoadScenarioFile(args.file);
+  // Read before simulating: a bad file fails fast, and names its line.
+  const FailureTimes failure_times =
+      args.failure_times_file.empty() ? FailureTimes{}
+                                      : ReadFailureTimesFile(args.failure_times_file, scenario);
+  const SimulationMethod method = ChooseSimulationMethod(scenario, args, saved.has_value());
+  if (method.approximate) {
+    fmt::print(stderr, "method approximate: {}\n", method.reason);
+    return RunApproximate(scenario, args, failure_times, method.reason);
+  }
   const NamedPolicy named = saved && args.policy == "plan"
                                 ? NamedPolicy{"plan", {std::move(saved->tree), std::move(saved->policy)}}
                                 : MakePolicy(scenario, args.policy, saved ? &*saved : nullptr);
-  // Read before simulating: a bad file fails fast, and names its line.
-  const std::vector<std::vector<double>> failure_times =
-      args.failure_times_file.empty() ? std::vector<std::vector<double>>{}
-                                      : ReadFailureTimesFile(args.failure_times_file, scenario);
   const Scored scored = Score(scenario, named, WithRunningAverage(args), failure_times);
+  if (!args.trace.empty()) TraceTreePolicy(scenario, named, args, failure_times);
   const SimulationSummary& s = scored.summary;
   if (!args.plot.empty()) Plot(args.plot, scenario, {&scored});
   if (!args.running_average.empty()) {
@@ -36,6 +237,8 @@ int RunSimulate(const SimulationArguments& args) {
   if (args.json) {
     const nlohmann::json out = {{"scenario", scenario.name},
                                 {"policy", scored.name},
+                                {"method", "exact"},
+                                {"method_reason", method.reason},
                                 {"trials", s.trials},
                                 {"seed", failure_times.empty() ? nlohmann::json(s.seed) : nlohmann::json(nullptr)},
                                 {"failure_times", failure_times.empty() ? nlohmann::json(nullptr)
@@ -72,6 +275,7 @@ int RunSimulate(const SimulationArguments& args) {
     fmt::print("  running average ({} points) written to {}\n", s.running_average.size(),
                args.running_average);
   }
+  if (!args.trace.empty()) fmt::print("  trace ({} trials) written to {}\n", s.trials, args.trace);
   return kExitOk;
 }
 
@@ -88,11 +292,22 @@ Command AddSimulateCommand(CLI::App& app) {
   CLI::Option* plan_file = simulate->add_option(
       "--plan", args->plan_file, "simulate this saved plan (hedge plan --json) instead of planning");
   simulate->get_option("file")->required(false)->excludes(plan_file);
+  simulate->add_option("--running-average", args->running_average,
+                       "write the running average (CSV: trial,mean) at log-spaced points to this file");
   simulate->add_option("--failure-times", args->failure_times_file,
                        "replay these failure times (CSV: trial,robot,time; empty or inf: "
                        "survives) instead of sampling");
-  simulate->add_option("--running-average", args->running_average,
-                       "write the running average (CSV: trial,mean) at log-spaced points to this file");
+  simulate->add_option("--trace", args->trace,
+                       "write every trial (JSON lines: checkpoints with positions, completions "
+                       "with their reports) to this file");
+  simulate->add_option("--method", args->method,
+                       "exact (the belief tree), approximate (decided online at every "
+                       "checkpoint of every trial) or auto")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"exact", "approximate", "auto"}));
+  simulate->add_flag("!--no-compare", args->compare,
+                     "approximate: skip the paired comparison with reactive and fixed and the "
+                     "bound");
   return [simulate, args]() -> int {
     if (!*simulate) return -1;
     if (args->file.empty() == args->plan_file.empty()) return MissingScenario("simulate");

@@ -110,4 +110,30 @@ void AddSimulationOptions(CLI::App* command, SimulationArguments& args) {
                       ".svg, .png or .pdf file");
 }
 
+// --- The approximate method's wiring (branch approx) --------------------------------------
+
+SimulationMethod ChooseSimulationMethod(const Scenario& scenario, const SimulationArguments& args,
+                                        bool have_plan) {
+  if (have_plan) return {false, "a saved plan is simulated on its belief tree"};
+  if (args.method == "exact") return {false, "--method exact"};
+  if (args.method == "approximate") return {true, "--method approximate"};
+  // auto: exact where the belief tree fits its limits.
+  std::string why;
+  if (scenario.num_robots() <= 32 && scenario.num_destinations() <= 64 &&
+      BeliefTree::Options{}.IsValid(scenario.num_robots(), scenario.num_checkpoints(), &why)) {
+    return {false, "auto: the belief tree fits its limits"};
+  }
+  return {true, "auto: " + (why.empty() ? std::string("the team is too large for a belief tree") : why)};
+}
+
+std::unique_ptr<MissionPolicy> MakeApproximatePolicy(const Scenario&) {
+  throw std::invalid_argument(
+      "the approximate policy is not in this build yet (branch approx); --policy reactive or "
+      "fixed run online with --method approximate");
+}
+
+BoundReport ComputeBound(const Scenario&) {
+  throw std::invalid_argument("the upper bound is not in this build yet (branch approx)");
+}
+
 }  // namespace hedge::cli

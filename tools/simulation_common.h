@@ -2,6 +2,8 @@
 // exactly and by simulation, the convergence plot, and the common options.
 #pragma once
 
+#include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -9,6 +11,7 @@
 
 #include "cli_common.h"
 #include "hedge/baselines.h"
+#include "hedge/mission.h"
 #include "hedge/planner.h"
 #include "hedge/simulate.h"
 
@@ -32,6 +35,10 @@ struct SimulationArguments {
   bool json = false;
   std::string running_average;
   std::string plot;
+  // simulate only: --trace FILE.jsonl, --method, and (approximate) the paired comparison.
+  std::string trace;
+  std::string method = "auto";
+  bool compare = true;
   // --failure-times: replay these trials (times[trial][robot]) instead of sampling.
   std::string failure_times_file;
   std::vector<std::vector<double>> failure_times;
@@ -64,5 +71,25 @@ nlohmann::json Number(double value);
 std::string Text(double value, int decimals);
 
 void AddSimulationOptions(CLI::App* command, SimulationArguments& args);
+
+// --- The approximate method's wiring: the one place that uses branch approx's API. ---------
+// Which simulator `hedge simulate` runs: the tree Simulator (exact: a plan or a baseline on
+// the belief tree) or the OnlineSimulator (approximate: decided at every checkpoint), and why
+// (for stderr and the JSON). A saved --plan is always simulated exactly.
+struct SimulationMethod {
+  bool approximate = false;
+  std::string reason;
+};
+SimulationMethod ChooseSimulationMethod(const Scenario& scenario, const SimulationArguments& args,
+                                        bool have_plan);
+// The approximate method's policy for `scenario`.
+std::unique_ptr<MissionPolicy> MakeApproximatePolicy(const Scenario& scenario);
+// The upper bound on any checkpoint policy's expected reward.
+struct BoundReport {
+  double value = 0.0;
+  std::string method;
+  std::optional<double> confidence;
+};
+BoundReport ComputeBound(const Scenario& scenario);
 
 }  // namespace hedge::cli

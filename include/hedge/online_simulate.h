@@ -81,6 +81,15 @@ class OnlineSimulator {
   // of them in order is Run's summary.
   std::vector<double> Rewards(std::uint64_t seed, std::int64_t first, std::int64_t end,
                               int threads) const;
+  // The rewards of the given failure times' trials, in order.
+  std::vector<double> Rewards(std::span<const std::vector<double>> failure_times,
+                              int threads) const;
+  // Traces of trials [first, end) of a run with `seed`, or of the given failure times' trials,
+  // in order, on `threads` threads (0: all).
+  std::vector<TrialTrace> Traces(std::uint64_t seed, std::int64_t first, std::int64_t end,
+                                 int threads) const;
+  std::vector<TrialTrace> Traces(std::span<const std::vector<double>> failure_times,
+                                 int threads) const;
   // Replays given failure times (times[trial][robot], infinity: survives): summary as
   // SummariseRewards (seed 0), on options.threads threads.
   Simulator::Summary Replay(std::span<const std::vector<double>> failure_times,
@@ -101,6 +110,16 @@ class OnlineSimulator {
  private:
   std::shared_ptr<internal::OnlineProgram> program_;
 };
+
+// Two policies on the same trials (common random numbers): the mean of a[t] - b[t] and its
+// standard error (the paired one: the deviation of the differences over sqrt(trials); NaN
+// for one trial). Throws std::invalid_argument unless both have the same non-zero size.
+struct PairedDifference {
+  std::int64_t trials = 0;
+  double mean = 0.0;
+  double standard_error = 0.0;
+};
+PairedDifference Paired(std::span<const double> a, std::span<const double> b);
 
 // One line of a --trace file, without the newline: {"trial": 0, "reward": 12.3,
 // "checkpoints": [{"time": 0.0, "positions": {"r1": [x, y], ...}}, ...], "completions":

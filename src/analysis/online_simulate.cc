@@ -307,12 +307,12 @@ int ThreadCount(int requested, std::int64_t work) {
 // reward(t) for t in [first, end) on `threads` threads, trials claimed in order; stops claiming
 // when should_stop() turns true (checked by the caller's thread through `poll`). Returns the
 // number of leading trials done (all of them unless stopped).
-template <typename Reward>
+template <typename Reward, typename Result>
 std::int64_t ParallelTrials(std::int64_t first, std::int64_t end, int threads, const Reward& reward,
-                            std::vector<double>& out,
+                            std::vector<Result>& out,
                             const std::function<bool(std::int64_t done)>& keep_going) {
   const std::int64_t count = end - first;
-  out.assign(static_cast<std::size_t>(count), 0.0);
+  out.assign(static_cast<std::size_t>(count), Result{});
   std::vector<char> done(static_cast<std::size_t>(count), 0);
   std::atomic<std::int64_t> next{0};
   std::atomic<std::int64_t> finished{0};
@@ -432,6 +432,64 @@ std::vector<double> OnlineSimulator::Rewards(std::uint64_t seed, std::int64_t fi
   internal::ParallelTrials(first, end, internal::ThreadCount(threads, end - first),
                            [&](std::int64_t t) { return Trial(seed, t); }, rewards, {});
   return rewards;
+}
+
+std::vector<double> OnlineSimulator::Rewards(std::span<const std::vector<double>> failure_times,
+                                             int threads) const {
+  std::vector<double> rewards;
+  if (failure_times.empty()) return rewards;
+  const auto trials = static_cast<std::int64_t>(failure_times.size());
+  internal::ParallelTrials(
+      0, trials, internal::ThreadCount(threads, trials),
+      [&](std::int64_t t) { return program_->Given(failure_times[t], t, nullptr); }, rewards, {});
+  return rewards;
+}
+
+std::vector<TrialTrace> OnlineSimulator::Traces(std::uint64_t seed, std::int64_t first,
+                                                std::int64_t end, int threads) const {
+  if (first < 0 || end <= first) {
+    throw std::invalid_argument(fmt::format(
+        "OnlineSimulator::Traces: trials [{}, {}) are not a non-empty range", first, end));
+  }
+  std::vector<TrialTrace> traces;
+  internal::ParallelTrials(first, end, internal::ThreadCount(threads, end - first),
+                           [&](std::int64_t t) { return Trace(seed, t); }, traces, {});
+  return traces;
+}
+
+std::vector<TrialTrace> OnlineSimulator::Traces(
+    std::span<const std::vector<double>> failure_times, int threads) const {
+  std::vector<TrialTrace> traces;
+  if (failure_times.empty()) return traces;
+  const auto trials = static_cast<std::int64_t>(failure_times.size());
+  internal::ParallelTrials(0, trials, internal::ThreadCount(threads, trials),
+                           [&](std::int64_t t) { return TraceOf(failure_times[t], t); }, traces,
+                           {});
+  return traces;
+}
+
+PairedDifference Paired(std::span<const double> a, std::span<const double> b) {
+  if (a.size() != b.size() || a.empty()) {
+    throw std::invalid_argument(fmt::format(
+        "Paired: {} and {} rewards: need the same non-zero number of trials", a.size(), b.size()));
+  }
+  PairedDifference paired;
+  paired.trials = static_cast<std::int64_t>(a.size());
+  const double count = static_cast<double>(a.size());
+  double sum = 0.0;
+  for (std::size_t t = 0; t < a.size(); ++t) sum += a[t] - b[t];
+  paired.mean = sum / count;
+  if (a.size() < 2) {
+    paired.standard_error = std::numeric_limits<double>::quiet_NaN();
+    return paired;
+  }
+  double squares = 0.0;
+  for (std::size_t t = 0; t < a.size(); ++t) {
+    const double x = a[t] - b[t] - paired.mean;
+    squares += x * x;
+  }
+  paired.standard_error = std::sqrt(squares / (count - 1.0) / count);
+  return paired;
 }
 
 Simulator::Summary OnlineSimulator::Run(const Simulator::Options& options) const {
