@@ -7,7 +7,7 @@ if(NOT pybind11_FOUND)
 endif()
 
 pybind11_add_module(_hedge MODULE src/module.cc src/plan_bindings.cc src/scenario_bindings.cc
-  src/schedule_bindings.cc)
+  src/schedule_bindings.cc src/online_bindings.cc)
 target_link_libraries(_hedge PRIVATE hedge::hedge glog::glog)
 target_compile_options(_hedge PRIVATE -Wall -Wextra -Wpedantic)
 set(HEDGE_PYTHON_PACKAGE_DIR ${PROJECT_BINARY_DIR}/python/hedge)

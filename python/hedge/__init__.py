@@ -319,15 +319,42 @@ class SimulationResult:
 
 def simulate(scenario: ScenarioLike, policy: PolicyLike = "plan", *, trials: int = 1_000_000,
              seed: int = 1, threads: int = 0, running_average_points: int = 0,
-             max_seconds: float = 0.0) -> SimulationResult:
+             max_seconds: float = 0.0, method: str = "exact") -> SimulationResult:
     """Simulates `policy` (a Plan, a Policy, or a name: "plan", "reactive", "fixed",
     "straight:ROBOT=DESTINATION") on `scenario` and scores it exactly. Trial t's failures
-    depend only on (seed, t): the numbers never depend on `threads` (0: every hardware thread)."""
+    depend only on (seed, t): the numbers never depend on `threads` (0: every hardware thread).
+
+    method="approximate": the policy is decided online at every checkpoint of every trial (no
+    belief tree, so any team size): "plan" is the approximate policy, "reactive" and "fixed"
+    their online forms; exact_expected_reward is then NaN (not computed)."""
     s = _as_scenario(scenario)
+    if method == "approximate":
+        return _simulate_online(s, policy, trials, seed, threads, running_average_points)
+    if method != "exact":
+        raise ValueError(f"hedge.simulate: method = {method!r}: must be 'exact' or 'approximate'")
     p = _as_policy(s, policy)
     exact = _hedge._evaluate(s, p)["expected_reward"]
     d = _hedge._simulate(s, p, trials, seed, threads, running_average_points, max_seconds)
     return SimulationResult._from(s, p.name, exact, d)
+
+
+def _online_name(scenario: Scenario, policy: Any) -> str:
+    if not isinstance(policy, str):
+        raise TypeError("method='approximate' takes a policy name ('plan', 'reactive', 'fixed'), "
+                        f"not {type(policy).__name__}")
+    return "approximate" if policy == "plan" else policy
+
+
+def _simulate_online(s: Scenario, policy: Any, trials: int, seed: int, threads: int,
+                     running_average_points: int) -> SimulationResult:
+    name = _online_name(s, policy)
+    if not 1 <= trials <= _hedge._max_trials:
+        raise ValueError(f"hedge.simulate: trials = {trials}: must be between 1 and "
+                         f"{_hedge._max_trials}")
+    rewards = _hedge._online_rewards(s, name, seed, 0, trials, threads)
+    d = _hedge._online_summary(trials, seed, running_average_points, rewards)
+    d["threads"] = threads
+    return SimulationResult._from(s, _hedge._online_policy_name(s, name), math.nan, d)
 
 
 @dataclass(frozen=True)

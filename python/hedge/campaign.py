@@ -17,6 +17,7 @@ from __future__ import annotations
 import concurrent.futures
 import copy
 import itertools
+import math
 import multiprocessing
 import os
 import re
@@ -189,18 +190,66 @@ def _split(num_blocks: int, shares: int) -> List[Tuple[int, int]]:
     return [(bounds[i], bounds[i + 1]) for i in range(shares)]
 
 
+def _online_share_task(scenario: Scenario, policy: str, seed: int, first: int,
+                       end: int) -> List[float]:
+    # One thread per task: the cluster's workers are the parallelism.
+    return _hedge._online_rewards(scenario, policy, seed, first, end, 1)
+
+
+def _simulate_many_online(cases: List[Case], policy: Any, trials: int, seed_list: List[int],
+                          shares: Optional[int], running_average_points: int, client: Any,
+                          max_workers: Optional[int]) -> Results:
+    if not isinstance(policy, str):
+        raise TypeError("method='approximate' takes a policy name ('plan', 'reactive', 'fixed'), "
+                        f"not {type(policy).__name__}")
+    name = "approximate" if policy == "plan" else policy
+    if not 1 <= trials <= _MAX_TRIALS:
+        raise ValueError(f"hedge.simulate: trials = {trials}: must be between 1 and {_MAX_TRIALS}")
+    # Shares of trials (an online trial costs decisions, so finer than the simulator's blocks):
+    # each is the rewards of its trials, in order; all of them in order are the run's.
+    ranges = _split(trials, shares or _workers(client, max_workers))
+    tasks, runs = [], []
+    for c, case in enumerate(cases):
+        for seed in seed_list:
+            runs.append((c, seed, len(tasks), len(ranges)))
+            for first, end in ranges:
+                tasks.append((case.scenario, name, seed, first, end))
+    parts = _run(_online_share_task, tasks, client, max_workers)
+    results, run_cases, run_seeds = [], [], []
+    for c, seed, begin, count in runs:
+        scenario = cases[c].scenario
+        rewards = [r for part in parts[begin:begin + count] for r in part]
+        summary = _hedge._online_summary(trials, seed, running_average_points, rewards)
+        summary["threads"] = 0
+        results.append(SimulationResult._from(scenario, _hedge._online_policy_name(scenario, name),
+                                              math.nan, summary))
+        run_cases.append(cases[c])
+        run_seeds.append(seed)
+    return Results(results, run_cases, run_seeds)
+
+
 def simulate_many(scenarios: Any, policy: Any = "plan", *, trials: int = 1_000_000,
                   seeds: Union[int, Sequence[int]] = 1, shares: Optional[int] = None,
                   running_average_points: int = 0, client: Any = None,
                   max_workers: Optional[int] = None,
-                  plan_options: Optional[Dict[str, Any]] = None) -> Results:
+                  plan_options: Optional[Dict[str, Any]] = None,
+                  method: str = "exact") -> Results:
     """hedge.simulate for every scenario and seed (one result per (scenario, seed), scenarios
     outer). `policy` is a name ("plan": each scenario is planned first, one task each;
     "reactive", "fixed", "straight:R=D"), or a Plan or Policy used for every scenario. Each run
     is split into `shares` tasks (default: one per worker) of the simulator's blocks of trials;
-    the shares combine to exactly `hedge.simulate(scenario, policy, trials=, seed=)`."""
+    the shares combine to exactly `hedge.simulate(scenario, policy, trials=, seed=)`.
+
+    method="approximate": the policy decided online at every checkpoint of every trial
+    ("plan": the approximate policy; "reactive", "fixed"), in shares of trials that combine to
+    exactly `hedge.simulate(scenario, policy, trials=, seed=, method="approximate")`."""
     cases = _cases(scenarios)
     seed_list = [seeds] if isinstance(seeds, int) else list(seeds)
+    if method == "approximate":
+        return _simulate_many_online(cases, policy, trials, seed_list, shares,
+                                     running_average_points, client, max_workers)
+    if method != "exact":
+        raise ValueError(f"simulate_many: method = {method!r}: must be 'exact' or 'approximate'")
     if isinstance(policy, (Plan, Policy)):
         policies = [policy.policy if isinstance(policy, Plan) else policy] * len(cases)
     elif policy == "plan":

@@ -6,6 +6,7 @@
 #include <functional>
 #include <future>
 #include <map>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -13,6 +14,8 @@
 #include <pybind11/pybind11.h>
 
 #include "hedge/belief_tree.h"
+#include "hedge/mission.h"
+#include "hedge/simulate.h"
 #include "hedge/io/scenario_file.h"
 #include "hedge/planner.h"
 #include "hedge/policy.h"
@@ -34,6 +37,13 @@ void BindScenario(pybind11::module_& m);
 void BindPlan(pybind11::module_& m);
 // hedge.schedule, when the library has include/hedge/schedule.h (else registers nothing).
 void BindSchedule(pybind11::module_& m);
+// The online Monte Carlo (python/src/online_bindings.cc).
+void BindOnline(pybind11::module_& m);
+// Simulator::Summary as the dict hedge.SimulationResult reads (python/src/module.cc).
+pybind11::dict SummaryDict(const Simulator::Summary& s);
+// The approximate method's MissionPolicy: the one place the bindings wire branch approx's
+// ApproximatePolicy (python/src/online_bindings.cc).
+std::unique_ptr<MissionPolicy> MakeApproximateMissionPolicy(const Scenario& scenario);
 
 // Setters of an Options struct's fields by name.
 using OptionSetters = std::map<std::string, std::function<void(pybind11::handle)>>;

@@ -29,6 +29,8 @@ Simulator::Options SimulatorOptions(std::int64_t trials, std::uint64_t seed, int
   return o;
 }
 
+}  // namespace
+
 py::dict SummaryDict(const Simulator::Summary& s) {
   py::dict d;
   d["termination"] = std::string(ToString(s.termination));
@@ -48,6 +50,8 @@ py::dict SummaryDict(const Simulator::Summary& s) {
   d["trials_per_second"] = s.trials_per_second;
   return d;
 }
+
+namespace {
 
 Simulator MakeSimulator(const Scenario& scenario, const BoundPolicy& policy) {
   const PolicyTree pt = RebuildOn(scenario, policy.tree, policy.policy);
@@ -114,6 +118,7 @@ PYBIND11_MODULE(_hedge, m) {
   hp::BindScenario(m);
   hp::BindPlan(m);
   hp::BindSchedule(m);
+  hp::BindOnline(m);
 
   m.def("_simulate", &hp::Simulate, py::arg("scenario"), py::arg("policy"), py::arg("trials"),
         py::arg("seed"), py::arg("threads"), py::arg("running_average_points"), py::arg("max_seconds"));

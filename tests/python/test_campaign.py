@@ -91,3 +91,25 @@ def test_schedule_many_equals_serial():
     results = campaign.schedule_many(files, checkpoints=2)
     assert [r.numbers() for r in results] == [hedge.schedule(f, checkpoints=2).numbers() for f in files]
     assert [r["checkpoints"] for r in results.to_records()] == [list(r.checkpoints) for r in results]
+
+
+def test_simulate_many_online_shares_are_one_run():
+    # The online simulator (method="approximate") in shares of trials: exactly one run's
+    # numbers, which for reactive and fixed are also the tree simulator's (the online baselines
+    # give the tree baselines' orders at every node).
+    files = [SCENARIOS / "early_finish.yaml", SCENARIOS / "three_robots.yaml"]
+    for policy in ("reactive", "fixed"):
+        results = campaign.simulate_many(files, policy, trials=5001, seeds=[2, 9], shares=3,
+                                         running_average_points=10, method="approximate")
+        for r, (f, seed) in zip(results, [(f, s) for f in files for s in (2, 9)]):
+            one = hedge.simulate(f, policy, trials=5001, seed=seed, running_average_points=10,
+                                 method="approximate", threads=2)
+            tree = hedge.simulate(f, policy, trials=5001, seed=seed, running_average_points=10)
+            for key in ("mean", "standard_error", "standard_deviation", "running_average",
+                        "trials", "seed"):
+                assert getattr(r, key) == getattr(one, key) == getattr(tree, key), key
+            assert r.policy == policy
+    with pytest.raises(TypeError, match="policy name"):
+        campaign.simulate_many(files, hedge.policy(files[0], "fixed"), method="approximate")
+    with pytest.raises(ValueError, match="method = 'fast'"):
+        campaign.simulate_many(files, "fixed", method="fast")

@@ -108,3 +108,15 @@ def test_errors_on_the_cluster_are_the_local_ones(client):
     with pytest.raises(ValueError) as remote:
         campaign.plan_many([path], client=client, max_nodes=2)
     assert str(remote.value) == str(local.value)
+
+
+def test_online_simulation_on_dask_equals_one_machine(client):
+    # method="approximate" (the online simulator) in shares of trials on the cluster: exactly
+    # the one-machine run's numbers for the seed.
+    path = SCENARIOS / "three_robots.yaml"
+    remote = campaign.simulate_many([path], "reactive", trials=3001, seeds=[4], client=client,
+                                    running_average_points=10, method="approximate")
+    one = hedge.simulate(path, "reactive", trials=3001, seed=4, running_average_points=10,
+                         method="approximate")
+    for key in ("mean", "standard_error", "standard_deviation", "running_average", "trials"):
+        assert getattr(remote[0], key) == getattr(one, key), key
