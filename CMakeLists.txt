@@ -63,7 +63,7 @@ pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 # Three libraries a consumer can pick from, and an umbrella (README "Library"):
 #   hedge::core    the model, planner, evaluator, simulator, baselines, analyses (Eigen, Ceres, fmt)
 #   hedge::io      scenario files, plan JSON, atomic files (yaml-cpp, nlohmann-json)
-#   hedge::render  the figures (Cairo)
+#   hedge::render  the figures (Cairo; writes them through hedge::io's atomic files)
 #   hedge::hedge   all three
 add_library(hedge_core
   src/model/scenario.cc
@@ -74,9 +74,9 @@ add_library(hedge_core
   src/model/leaf_rules.cc
   src/model/evaluate.cc
   src/model/mission.cc
+  src/model/disc_map.cc
   src/planner/alternation.cc
   src/planner/coarse_to_fine.cc
-  src/planner/disc_map.cc
   src/planner/exact_policy.cc
   src/planner/finish_search.cc
   src/planner/parallel.cc
@@ -84,6 +84,7 @@ add_library(hedge_core
   src/planner/starts.cc
   src/planner/subtree_search.cc
   src/planner/surrogate.cc
+  src/planner/approximate.cc
   src/analysis/simulate.cc
   src/analysis/online_simulate.cc
   src/model/baselines.cc
@@ -93,8 +94,7 @@ add_library(hedge_core
   src/analysis/preference_region.cc
   src/analysis/schedule.cc
   src/analysis/schedule_search.cc
-  # Atomic file writes have no dependency and every layer that writes files uses them.
-  src/io/atomic_file.cc
+  src/analysis/bound.cc
 )
 add_library(hedge_io
   src/io/scenario_yaml.cc
@@ -102,6 +102,8 @@ add_library(hedge_io
   src/io/plan_reader.cc
   src/io/names.cc
   src/io/failure_times.cc
+  # Atomic file writes (no dependency of their own): the CLI's outputs and render's figures.
+  src/io/atomic_file.cc
 )
 add_library(hedge_render
   src/render/canvas.cc
@@ -138,7 +140,7 @@ target_link_libraries(hedge_io
   PUBLIC hedge_core nlohmann_json::nlohmann_json
   PRIVATE yaml-cpp)
 target_link_libraries(hedge_render
-  PUBLIC hedge_core
+  PUBLIC hedge_core hedge_io
   PRIVATE PkgConfig::CAIRO)
 add_library(hedge INTERFACE)
 add_library(hedge::hedge ALIAS hedge)
@@ -160,6 +162,7 @@ add_executable(hedge_cli
   tools/render_command.cc
   tools/sweep_command.cc
   tools/schedule_command.cc
+  tools/next_command.cc
 )
 set_target_properties(hedge_cli PROPERTIES OUTPUT_NAME hedge)
 target_compile_options(hedge_cli PRIVATE ${HEDGE_WARNINGS})

@@ -7,9 +7,11 @@ if(NOT pybind11_FOUND)
 endif()
 
 pybind11_add_module(_hedge MODULE src/module.cc src/plan_bindings.cc src/scenario_bindings.cc
-  src/schedule_bindings.cc src/online_bindings.cc)
+  src/schedule_bindings.cc src/mission_bindings.cc src/online_bindings.cc)
 target_link_libraries(_hedge PRIVATE hedge::hedge glog::glog)
 target_compile_options(_hedge PRIVATE -Wall -Wextra -Wpedantic)
+# The scenario's field tables (src/model/scenario_fields.h) drive its attributes and to_dict.
+target_include_directories(_hedge PRIVATE ${PROJECT_SOURCE_DIR}/src)
 set(HEDGE_PYTHON_PACKAGE_DIR ${PROJECT_BINARY_DIR}/python/hedge)
 set_target_properties(_hedge PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${HEDGE_PYTHON_PACKAGE_DIR})
 
@@ -50,7 +52,7 @@ endif()
 
 if(HEDGE_BUILD_TESTS)
   # pytest, one ctest entry per file so that `ctest -j` runs them side by side.
-  foreach(name api campaign dask)
+  foreach(name api campaign dask mission)
     add_test(NAME python_${name}_test
       COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${PROJECT_BINARY_DIR}/python
               HEDGE=$<TARGET_FILE:hedge_cli> SCENARIOS=${PROJECT_SOURCE_DIR}/scenarios

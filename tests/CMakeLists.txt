@@ -25,7 +25,10 @@ set(HEDGE_TESTS
   schedule_test
   enum_names_test
   plan_values_test
+  bound_test
+  approximate_test
   mission_test
+  scenario_fields_test
   failure_times_test
   online_simulate_test
 )
@@ -35,13 +38,15 @@ foreach(name IN LISTS HEDGE_TESTS)
   # -Wno-restrict: GCC 12's false positive on `"literal" + std::string&&` (GCC bug 105651).
   target_compile_options(${name} PRIVATE ${HEDGE_WARNINGS} -Wno-restrict)
   target_compile_definitions(${name} PRIVATE HEDGE_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
+  # test_support.h writes scenario files from the private field tables (model/scenario_fields.h).
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src)
   add_test(NAME ${name} COMMAND ${name})
 endforeach()
 # plan_values_test reads tests/data/plan_sample/ and the shipped scenarios by path.
 target_compile_definitions(plan_values_test PRIVATE HEDGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # leaf_rules_test checks the private leaf rules (src/model/leaf_rules.h) against tests/oracles/.
 target_include_directories(leaf_rules_test PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
-# planner_internals_test reaches the planner's private headers ("planner/disc_map.h").
+# planner_internals_test reaches the planner's private headers ("planner/surrogate.h").
 target_include_directories(planner_internals_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
 # render_test decodes the PNGs it makes with Cairo itself.
 target_link_libraries(render_test PRIVATE PkgConfig::CAIRO)
@@ -68,6 +73,10 @@ if(HEDGE_INSTALL AND NOT HEDGE_SANITIZE)
             bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.sh)
 endif()
 # hedge schedule through the CLI: output, JSON, figures, bad input.
+# Issue 19's hedge next: orders from a plan and by planning again, bad input, every node.
+add_test(NAME next_cli_test
+  COMMAND ${CMAKE_COMMAND} -E env HEDGE=$<TARGET_FILE:hedge_cli> SCENARIOS=${PROJECT_SOURCE_DIR}/scenarios
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/next_cli_test.sh)
 add_test(NAME schedule_cli_test
   COMMAND ${CMAKE_COMMAND} -E env HEDGE=$<TARGET_FILE:hedge_cli> SCENARIOS=${PROJECT_SOURCE_DIR}/scenarios
           bash ${CMAKE_CURRENT_SOURCE_DIR}/schedule_cli_test.sh)

@@ -17,7 +17,7 @@
 
 namespace hedge::cli {
 
-// Exit statuses (README "Command line").
+// Exit statuses (docs/cli.md).
 constexpr int kExitOk = 0;
 constexpr int kExitInvalidScenario = 1;
 constexpr int kExitUsage = 2;
@@ -59,5 +59,6 @@ Command AddCompareCommand(CLI::App& app);   // tools/compare_command.cc
 Command AddRenderCommand(CLI::App& app);  // tools/render_command.cc
 Command AddSweepCommand(CLI::App& app);   // tools/sweep_command.cc
 Command AddScheduleCommand(CLI::App& app);  // tools/schedule_command.cc
+Command AddNextCommand(CLI::App& app);      // tools/next_command.cc
 
 }  // namespace hedge::cli

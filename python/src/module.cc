@@ -117,6 +117,7 @@ PYBIND11_MODULE(_hedge, m) {
 
   hp::BindScenario(m);
   hp::BindPlan(m);
+  hp::BindMission(m);
   hp::BindSchedule(m);
   hp::BindOnline(m);
 
