@@ -44,7 +44,6 @@ expect 1 "cannot read failure times" -- "$HEDGE" simulate "$SCENARIOS/thesis_exp
 # whose mean is the summary's.
 for method in exact approximate; do
   for policy in plan reactive; do
-    [ "$method/$policy" = approximate/plan ] && continue  # needs branch approx's policy
     "$HEDGE" simulate "$SCENARIOS/early_finish.yaml" --trials 3000 --seed 5 --policy "$policy" \
       --method "$method" --trace "$tmp/trace.jsonl" --json >"$tmp/summary.json" 2>/dev/null
     if ! python3 - "$tmp/trace.jsonl" "$tmp/summary.json" <<'PY'
@@ -66,6 +65,9 @@ PY
     fi
   done
 done
+# The approximate policy paired with the baselines on the same trials, and the bound.
+expect 0 "reactive .* fixed " -- "$HEDGE" simulate "$SCENARIOS/three_robots.yaml" --trials 500 --method approximate
+expect 0 '"difference_standard_error"' -- "$HEDGE" simulate "$SCENARIOS/three_robots.yaml" --trials 500 --method approximate --json
 expect 1 "cannot write" -- "$HEDGE" simulate "$SCENARIOS/early_finish.yaml" --trials 10 --trace "$tmp/no-such-dir/t.jsonl"
 expect 1 "no online form" -- "$HEDGE" simulate "$SCENARIOS/early_finish.yaml" --trials 10 --method approximate --policy committed:r1=near
 expect 2 "" -- "$HEDGE" simulate "$SCENARIOS/early_finish.yaml" --method fast

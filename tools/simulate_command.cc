@@ -174,12 +174,12 @@ int RunApproximate(const Scenario& scenario, const SimulationArguments& args,
     return kExitOk;
   }
   if (failure_times.empty()) {
-    fmt::print("Simulated {} online under policy {} (method approximate: {}): {} trials, seed {}, "
+    fmt::print("Simulated {} online under policy {} (method {}): {} trials, seed {}, "
                "{} threads\n",
                scenario.name.empty() ? "(unnamed)" : scenario.name, name, reason, s.trials, s.seed,
                s.threads);
   } else {
-    fmt::print("Replayed {} online under policy {} (method approximate: {}): {} trials of failure "
+    fmt::print("Replayed {} online under policy {} (method {}): {} trials of failure "
                "times from {}\n",
                scenario.name.empty() ? "(unnamed)" : scenario.name, name, reason, s.trials,
                args.failure_times_file);
@@ -219,7 +219,7 @@ int RunSimulate(const SimulationArguments& args) {
                                       : ReadFailureTimesFile(args.failure_times_file, scenario);
   const SimulationMethod method = ChooseSimulationMethod(scenario, args, saved.has_value());
   if (method.approximate) {
-    fmt::print(stderr, "method approximate: {}\n", method.reason);
+    fmt::print(stderr, "hedge simulate: method {}\n", method.reason);
     return RunApproximate(scenario, args, failure_times, method.reason);
   }
   const NamedPolicy named = saved && args.policy == "plan"

@@ -9,6 +9,8 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include "hedge/approximate.h"
+#include "hedge/bound.h"
 #include "hedge/evaluate.h"
 #include "progress_bar.h"
 #include "hedge/render/render.h"
@@ -115,25 +117,18 @@ void AddSimulationOptions(CLI::App* command, SimulationArguments& args) {
 SimulationMethod ChooseSimulationMethod(const Scenario& scenario, const SimulationArguments& args,
                                         bool have_plan) {
   if (have_plan) return {false, "a saved plan is simulated on its belief tree"};
-  if (args.method == "exact") return {false, "--method exact"};
-  if (args.method == "approximate") return {true, "--method approximate"};
-  // auto: exact where the belief tree fits its limits.
-  std::string why;
-  if (scenario.num_robots() <= 32 && scenario.num_destinations() <= 64 &&
-      BeliefTree::Options{}.IsValid(scenario.num_robots(), scenario.num_checkpoints(), &why)) {
-    return {false, "auto: the belief tree fits its limits"};
-  }
-  return {true, "auto: " + (why.empty() ? std::string("the team is too large for a belief tree") : why)};
+  // approx's ChooseMethod, shared by every command: exact where the tree fits.
+  const MethodChoice choice = ChooseMethod(scenario, ParsePlanMethod(args.method), Planner::Options{});
+  return {choice.method == PlanMethod::kApproximate, choice.reason};
 }
 
-std::unique_ptr<MissionPolicy> MakeApproximatePolicy(const Scenario&) {
-  throw std::invalid_argument(
-      "the approximate policy is not in this build yet (branch approx); --policy reactive or "
-      "fixed run online with --method approximate");
+std::unique_ptr<MissionPolicy> MakeApproximatePolicy(const Scenario& scenario) {
+  return std::make_unique<ApproximatePolicy>(scenario);
 }
 
-BoundReport ComputeBound(const Scenario&) {
-  throw std::invalid_argument("the upper bound is not in this build yet (branch approx)");
+BoundReport ComputeBound(const Scenario& scenario) {
+  const Bound bound = UpperBound(scenario);
+  return {bound.value, bound.method, bound.confidence};
 }
 
 }  // namespace hedge::cli

@@ -10,6 +10,7 @@
 #include <pybind11/stl.h>
 
 #include "bindings.h"
+#include "hedge/approximate.h"
 #include "hedge/baselines.h"
 #include "hedge/online_baselines.h"
 #include "hedge/online_simulate.h"
@@ -34,8 +35,8 @@ std::unique_ptr<MissionPolicy> OnlinePolicy(const Scenario& scenario, const std:
 }  // namespace
 
 // --- The approximate method's wiring (branch approx) ---------------------------------------
-std::unique_ptr<MissionPolicy> MakeApproximateMissionPolicy(const Scenario&) {
-  throw std::invalid_argument("the approximate policy is not in this build yet (branch approx)");
+std::unique_ptr<MissionPolicy> MakeApproximateMissionPolicy(const Scenario& scenario) {
+  return std::make_unique<ApproximatePolicy>(scenario);
 }
 
 void BindOnline(py::module_& m) {

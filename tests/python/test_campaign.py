@@ -109,6 +109,12 @@ def test_simulate_many_online_shares_are_one_run():
                         "trials", "seed"):
                 assert getattr(r, key) == getattr(one, key) == getattr(tree, key), key
             assert r.policy == policy
+    # The approximate policy itself ("plan" with method="approximate").
+    results = campaign.simulate_many(files[:1], "plan", trials=600, seeds=3, shares=4,
+                                     method="approximate")
+    one = hedge.simulate(files[0], "plan", trials=600, seed=3, method="approximate")
+    assert results[0].policy == one.policy == "approximate"
+    assert (results[0].mean, results[0].standard_error) == (one.mean, one.standard_error)
     with pytest.raises(TypeError, match="policy name"):
         campaign.simulate_many(files, hedge.policy(files[0], "fixed"), method="approximate")
     with pytest.raises(ValueError, match="method = 'fast'"):
