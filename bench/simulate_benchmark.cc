@@ -4,14 +4,21 @@
 #include <ctime>
 #include <map>
 #include <string>
+#include <vector>
 
 #include <benchmark/benchmark.h>
 
+#include "hedge/approximate.h"
 #include "hedge/baselines.h"
+#include "hedge/bound.h"
+#include "hedge/online_baselines.h"
+#include "hedge/online_simulate.h"
 #include "hedge/io/scenario_file.h"
 #include "hedge/planner.h"
 #include "hedge/scenario.h"
 #include "hedge/simulate.h"
+
+#include "field_trial.h"
 
 namespace {
 
@@ -75,5 +82,86 @@ void BM_SimulateOneTrial(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_SimulateOneTrial)->Arg(0)->Arg(1)->ArgName("scenario");
+
+// Online Monte Carlo (docs/benchmarks.md "Online Monte Carlo"): trials of the approximate
+// policy decided at every checkpoint of every trial, on the field trials of issue 19. range(0):
+// robots, range(1): checkpoints, range(2): trials; 2 threads. One iteration: the decisions are
+// remembered across iterations (the cache is the simulator's), so a second one would not be the
+// same work.
+void BM_OnlineApproximate(benchmark::State& state) {
+  const hedge::Scenario s =
+      hedge::bench::FieldTrial(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  const hedge::ApproximatePolicy policy(s);
+  hedge::Simulator::Options options;
+  options.trials = state.range(2);
+  options.threads = 2;
+  options.seed = 1;
+  options.running_average_points = 0;
+  hedge::SimulationSummary summary;
+  std::int64_t decisions = 0;
+  for (auto _ : state) {
+    const hedge::OnlineSimulator simulator(s, policy);
+    summary = simulator.Run(options);
+    decisions = simulator.policy_calls();
+  }
+  state.counters["mean"] = summary.mean;
+  state.counters["se"] = summary.standard_error;
+  state.counters["decisions"] = static_cast<double>(decisions);
+  state.SetItemsProcessed(state.iterations() * options.trials);
+}
+BENCHMARK(BM_OnlineApproximate)
+    ->Args({20, 3, 1000})
+    ->ArgNames({"robots", "checkpoints", "trials"})
+    ->Iterations(1)
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime();
+
+// The paired comparison: approximate, reactive and fixed on the same trials (common random
+// numbers), each difference with its paired standard error, and each policy's gap to the
+// bound. Counters only: the numbers of docs/benchmarks.md's table.
+void BM_OnlineComparison(benchmark::State& state) {
+  const hedge::Scenario s =
+      hedge::bench::FieldTrial(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  const std::int64_t trials = state.range(2);
+  const hedge::ApproximatePolicy approximate(s);
+  const hedge::ReactiveMissionPolicy reactive(s);
+  const hedge::FixedMissionPolicy fixed(s);
+  std::vector<double> a, r, f;
+  hedge::Bound bound;
+  for (auto _ : state) {
+    a = hedge::OnlineSimulator(s, approximate).Rewards(1, 0, trials, 2);
+    r = hedge::OnlineSimulator(s, reactive).Rewards(1, 0, trials, 2);
+    f = hedge::OnlineSimulator(s, fixed).Rewards(1, 0, trials, 2);
+    bound = hedge::UpperBound(s);
+  }
+  auto mean = [](const std::vector<double>& x) {
+    double sum = 0.0;
+    for (double v : x) sum += v;
+    return sum / static_cast<double>(x.size());
+  };
+  const hedge::PairedDifference vs_reactive = hedge::Paired(a, r);
+  const hedge::PairedDifference vs_fixed = hedge::Paired(a, f);
+  state.counters["approximate"] = mean(a);
+  state.counters["approximate_se"] = hedge::Paired(a, std::vector<double>(a.size(), 0.0)).standard_error;
+  state.counters["reactive"] = mean(r);
+  state.counters["fixed"] = mean(f);
+  state.counters["minus_reactive"] = vs_reactive.mean;
+  state.counters["minus_reactive_se"] = vs_reactive.standard_error;
+  state.counters["minus_fixed"] = vs_fixed.mean;
+  state.counters["minus_fixed_se"] = vs_fixed.standard_error;
+  state.counters["bound"] = bound.value;
+  state.counters["bound_se"] = bound.standard_error;
+}
+BENCHMARK(BM_OnlineComparison)
+    ->Args({20, 3, 1000})
+    ->Args({20, 5, 1000})
+    ->Args({50, 3, 300})
+    ->Args({50, 5, 300})
+    ->Args({100, 3, 200})
+    ->Args({100, 5, 200})
+    ->ArgNames({"robots", "checkpoints", "trials"})
+    ->Iterations(1)
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime();
 
 }  // namespace

@@ -66,7 +66,7 @@ PY
   done
 done
 # The approximate policy paired with the baselines on the same trials, and the bound.
-expect 0 "reactive .* fixed " -- "$HEDGE" simulate "$SCENARIOS/three_robots.yaml" --trials 500 --method approximate
+expect 0 "fixed +[0-9.]+ +[0-9.-]+ +0\.[0-9]+" -- "$HEDGE" simulate "$SCENARIOS/three_robots.yaml" --trials 500 --method approximate
 expect 0 '"difference_standard_error"' -- "$HEDGE" simulate "$SCENARIOS/three_robots.yaml" --trials 500 --method approximate --json
 expect 1 "cannot write" -- "$HEDGE" simulate "$SCENARIOS/early_finish.yaml" --trials 10 --trace "$tmp/no-such-dir/t.jsonl"
 expect 1 "no online form" -- "$HEDGE" simulate "$SCENARIOS/early_finish.yaml" --trials 10 --method approximate --policy committed:r1=near

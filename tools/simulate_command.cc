@@ -2,7 +2,10 @@
 // of the same policy; with --method approximate, the approximate policy (or reactive, fixed)
 // decided online at every checkpoint of every trial, compared with the baselines on the same
 // failure times and with the upper bound.
+#include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <thread>
 #include <memory>
 #include <optional>
 #include <string>
@@ -63,7 +66,9 @@ OnlineRun RunOnline(const Scenario& scenario, const std::string& name, const Mis
     replay.seed = 0;
     run.summary = SummariseRewards(run.rewards, replay);
   }
-  run.summary.threads = options.threads;
+  run.summary.threads = options.threads > 0
+                            ? options.threads
+                            : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   run.summary.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   run.summary.trials_per_second =
