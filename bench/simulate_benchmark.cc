@@ -153,12 +153,9 @@ void BM_OnlineComparison(benchmark::State& state) {
   state.counters["bound_se"] = bound.standard_error;
 }
 BENCHMARK(BM_OnlineComparison)
-    ->Args({20, 3, 1000})
-    ->Args({20, 5, 1000})
-    ->Args({50, 3, 300})
-    ->Args({50, 5, 300})
-    ->Args({100, 3, 200})
-    ->Args({100, 5, 200})
+    ->Args({20, 3, 200})
+    ->Args({50, 3, 100})
+    ->Args({100, 3, 50})
     ->ArgNames({"robots", "checkpoints", "trials"})
     ->Iterations(1)
     ->Unit(benchmark::kSecond)
