@@ -111,7 +111,9 @@ add_library(hedge_core
   src/planner/surrogate.cc
   src/planner/approximate.cc
   src/analysis/simulate.cc
+  src/analysis/online_simulate.cc
   src/model/baselines.cc
+  src/model/online_baselines.cc
   src/model/toward_policy.cc
   src/analysis/sweep.cc
   src/analysis/preference_region.cc
@@ -125,6 +127,7 @@ add_library(hedge_io
   src/io/plan_reader.cc
   src/io/names.cc
   src/io/export.cc
+  src/io/failure_times.cc
   # Atomic file writes (no dependency of their own): the CLI's outputs and render's figures.
   src/io/atomic_file.cc
 )

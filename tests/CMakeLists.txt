@@ -31,6 +31,8 @@ set(HEDGE_TESTS
   scenario_fields_test
   limits_test
   plan_roundtrip_test
+  failure_times_test
+  online_simulate_test
 )
 foreach(name IN LISTS HEDGE_TESTS)
   add_executable(${name} ${name}.cc)
@@ -98,6 +100,11 @@ add_test(NAME export_test
   COMMAND ${CMAKE_COMMAND} -E env HEDGE=$<TARGET_FILE:hedge_cli> SCENARIOS=${PROJECT_SOURCE_DIR}/scenarios
           /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/export_test.py)
 
+# hedge simulate --failure-times, --trace and --method through the CLI (issue 19).
+add_test(NAME simulate_cli_test
+  COMMAND ${CMAKE_COMMAND} -E env HEDGE=$<TARGET_FILE:hedge_cli> SCENARIOS=${PROJECT_SOURCE_DIR}/scenarios
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/simulate_cli_test.sh)
+
 # Labels, one kind per test, so that runs select by kind (`ctest -L unit`, .ci/run):
 #   unit     one module against independent reasons, a second or less: the fast edit loop
 #   oracle   against an independent reference that takes many plans (the thesis' numbers, stored
@@ -112,13 +119,15 @@ add_test(NAME export_test
 # sanitizer pass leaves them out. A new test must be given a kind here (configure fails).
 set_tests_properties(scenario_test belief_tree_test assignment_test evaluate_test leaf_rules_test
   planner_internals_test json_test enum_names_test stop_condition_test validation_test
-  degenerate_test scenario_fields_test baselines_test limits_test PROPERTIES LABELS unit)
+  degenerate_test scenario_fields_test baselines_test limits_test
+  failure_times_test PROPERTIES LABELS unit)
 set_tests_properties(plan_values_test thesis_test planner_test simulate_test render_test
-  mission_test bound_test approximate_test plan_roundtrip_test PROPERTIES LABELS oracle)
+  mission_test bound_test approximate_test plan_roundtrip_test
+  online_simulate_test PROPERTIES LABELS oracle)
 set_tests_properties(brute_force_test multi_robot_search_test schedule_test
   PROPERTIES LABELS "oracle;long")
 set_tests_properties(cli_test figure_cli_test robustness_cli_test schedule_cli_test next_cli_test
-  limits_cli_test PROPERTIES LABELS cli)
+  limits_cli_test simulate_cli_test PROPERTIES LABELS cli)
 set_tests_properties(viewer_test PROPERTIES LABELS browser)
 set_tests_properties(export_test PROPERTIES LABELS cli)
 if(TEST consumer_test)

@@ -9,6 +9,8 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include "hedge/approximate.h"
+#include "hedge/bound.h"
 #include "hedge/evaluate.h"
 #include "progress_bar.h"
 #include "hedge/render/render.h"
@@ -44,7 +46,8 @@ NamedPolicy MakePolicy(const Scenario& scenario, const std::string& text, const 
   return {BaselineName(scenario, baseline), BuildBaseline(scenario, baseline, {}, plan ? &plan_tree : nullptr)};
 }
 
-Scored Score(const Scenario& scenario, const NamedPolicy& named, const Simulator::Options& base) {
+Scored Score(const Scenario& scenario, const NamedPolicy& named, const Simulator::Options& base,
+             const std::vector<std::vector<double>>& failure_times) {
   Scored scored;
   scored.name = named.name;
   const PolicyTree& pt = named.policy_tree;
@@ -52,7 +55,9 @@ Scored Score(const Scenario& scenario, const NamedPolicy& named, const Simulator
   Simulator::Options options = base;
   ProgressBar bar(fmt::format("simulating {}", named.name));
   options.progress = bar.Callback();
-  scored.summary = Simulator(scenario, pt.tree, pt.policy).Run(options);
+  const Simulator simulator(scenario, pt.tree, pt.policy);
+  scored.summary = failure_times.empty() ? simulator.Run(options)
+                                         : simulator.Replay(failure_times, options);
   scored.z = ZScore(scored.summary.mean, scored.exact, scored.summary.standard_error);
   return scored;
 }
@@ -107,6 +112,25 @@ void AddSimulationOptions(CLI::App* command, SimulationArguments& args) {
                       "draw the running average against the trials (thesis Figs. 6, 8, 10) to an "
                       ".svg, .png or .pdf file");
   args.figure.AddTo(command, FigureArguments::Kind::kPlot);
+}
+
+// --- The approximate method's wiring (branch approx) --------------------------------------
+
+SimulationMethod ChooseSimulationMethod(const Scenario& scenario, const SimulationArguments& args,
+                                        bool have_plan) {
+  if (have_plan) return {false, "a saved plan is simulated on its belief tree"};
+  // approx's ChooseMethod, shared by every command: exact where the tree fits.
+  const MethodChoice choice = ChooseMethod(scenario, ParsePlanMethod(args.method), Planner::Options{});
+  return {choice.method == PlanMethod::kApproximate, choice.reason};
+}
+
+std::unique_ptr<MissionPolicy> MakeApproximatePolicy(const Scenario& scenario) {
+  return std::make_unique<ApproximatePolicy>(scenario);
+}
+
+BoundReport ComputeBound(const Scenario& scenario) {
+  const Bound bound = UpperBound(scenario);
+  return {bound.value, bound.method, bound.confidence};
 }
 
 }  // namespace hedge::cli

@@ -2,6 +2,8 @@
 // exactly and by simulation, the convergence plot, and the common options.
 #pragma once
 
+#include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -10,6 +12,7 @@
 #include "cli_common.h"
 #include "figure_arguments.h"
 #include "hedge/baselines.h"
+#include "hedge/mission.h"
 #include "hedge/planner.h"
 #include "hedge/simulate.h"
 
@@ -34,6 +37,13 @@ struct SimulationArguments {
   std::string running_average;
   std::string plot;
   FigureArguments figure;  // --plot's size and title
+  // simulate only: --trace FILE.jsonl, --method, and (approximate) the paired comparison.
+  std::string trace;
+  std::string method = "auto";
+  bool compare = true;
+  // --failure-times: replay these trials (times[trial][robot]) instead of sampling.
+  std::string failure_times_file;
+  std::vector<std::vector<double>> failure_times;
   // compare only: the policies to compare (default: the plan and StandardBaselines).
   std::vector<std::string> policies;
 };
@@ -45,7 +55,9 @@ struct Scored {
   SimulationSummary summary;
   double z = 0.0;
 };
-Scored Score(const Scenario& scenario, const NamedPolicy& named, const Simulator::Options& base);
+// With failure_times (times[trial][robot]) the trials are those, replayed, not sampled.
+Scored Score(const Scenario& scenario, const NamedPolicy& named, const Simulator::Options& base,
+             const std::vector<std::vector<double>>& failure_times = {});
 
 // The thesis' Figures 6, 8, 10: each policy's running average against the trials, with its
 // exact expected reward as a line.
@@ -62,5 +74,25 @@ nlohmann::json Number(double value);
 std::string Text(double value, int decimals);
 
 void AddSimulationOptions(CLI::App* command, SimulationArguments& args);
+
+// --- The approximate method's wiring: the one place that uses branch approx's API. ---------
+// Which simulator `hedge simulate` runs: the tree Simulator (exact: a plan or a baseline on
+// the belief tree) or the OnlineSimulator (approximate: decided at every checkpoint), and why
+// (for stderr and the JSON). A saved --plan is always simulated exactly.
+struct SimulationMethod {
+  bool approximate = false;
+  std::string reason;
+};
+SimulationMethod ChooseSimulationMethod(const Scenario& scenario, const SimulationArguments& args,
+                                        bool have_plan);
+// The approximate method's policy for `scenario`.
+std::unique_ptr<MissionPolicy> MakeApproximatePolicy(const Scenario& scenario);
+// The upper bound on any checkpoint policy's expected reward.
+struct BoundReport {
+  double value = 0.0;
+  std::string method;
+  std::optional<double> confidence;
+};
+BoundReport ComputeBound(const Scenario& scenario);
 
 }  // namespace hedge::cli
