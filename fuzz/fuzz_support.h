@@ -66,7 +66,7 @@ inline Planner::Options SmallBudget() {
 }
 
 // No plan can earn more than the sum of the min(n, m) largest positive rewards.
-inline double UpperBound(const Scenario& s) {
+inline double ObviousBound(const Scenario& s) {
   std::vector<double> rewards;
   for (const Destination& d : s.destinations) rewards.push_back(std::max(0.0, d.reward));
   std::sort(rewards.rbegin(), rewards.rend());
@@ -95,7 +95,7 @@ inline void CheckPlan(const Plan& plan) {
   const Scenario& scenario = plan.scenario;
   const double value = plan.evaluation.expected_reward;
   Require(std::isfinite(value), "expected reward is not finite");
-  const double bound = UpperBound(scenario);
+  const double bound = ObviousBound(scenario);
   Require(value <= bound + 1e-9 * std::max(1.0, std::abs(bound)),
           "expected reward " + std::to_string(value) + " above the upper bound " +
               std::to_string(bound));
