@@ -133,8 +133,9 @@ TEST_CASE("Simulator::Replay: hand-chosen failure times give docs/model.md's rew
   CHECK(summary.standard_deviation == doctest::Approx(std::sqrt(squares / 4.0)).epsilon(1e-12));
   CHECK(summary.standard_error ==
         doctest::Approx(std::sqrt(squares / 4.0) / std::sqrt(5.0)).epsilon(1e-12));
-  // Five log-spaced points over five trials: 1, 1.5, 2.2, 3.3, 5, rounded and deduplicated.
-  REQUIRE(summary.running_average.size() == 4);
+  // Exactly min(points, trials) log-spaced points (docs/cli.md, --running-average): five points
+  // over five trials are every trial, 1 to 5.
+  REQUIRE(summary.running_average.size() == 5);
   CHECK(summary.running_average[1].trial == 2);
   CHECK(summary.running_average[1].mean == doctest::Approx((7.0 + backup) / 2.0));
   CHECK(summary.running_average.back().mean == summary.mean);

@@ -169,7 +169,21 @@ for node in nodes:
         for robot in node["alive"]:
             want[robot] = ({"kind": "destination", "destination": routes[robot]} if robot in routes
                            else {"kind": "idle"})
-    assert got["orders"] == want, (node["id"], got["orders"], want)
+    # Positions to 1e-12 relative: a geodetic plan's degrees go through the projection twice
+    # (the JSON's and next's), which may move the last digit.
+    def same(a, b):
+        if a.keys() != b.keys():
+            return False
+        for robot, order in a.items():
+            other = dict(b[robot])
+            if "position" in order:
+                p, q = order["position"], other.pop("position", None)
+                if q is None or any(abs(u - v) > 1e-12 * max(1.0, abs(v)) for u, v in zip(p, q)):
+                    return False
+            if {k: v for k, v in order.items() if k != "position"} != other:
+                return False
+        return True
+    assert same(got["orders"], want), (node["id"], got["orders"], want)
     checked += 1
 print(f"{path}: {checked} nodes")
 PY

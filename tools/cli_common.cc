@@ -67,7 +67,8 @@ void PrintJson(const nlohmann::json& json) {
 
 void FlushStandardOutput() {
   std::cout.flush();
-  if (!std::cout || std::fflush(stdout) != 0) {
+  // ferror too: a large fwrite that already failed mid-way leaves nothing for fflush to fail on.
+  if (!std::cout || std::fflush(stdout) != 0 || std::ferror(stdout)) {
     throw std::runtime_error(fmt::format("cannot write standard output: {}", std::strerror(errno)));
   }
 }

@@ -15,6 +15,7 @@
 
 #include "bindings.h"
 #include "hedge/baselines.h"
+#include "hedge/bound.h"
 #include "hedge/evaluate.h"
 #include "hedge/io/json.h"
 #include "hedge/stop_condition.h"
@@ -414,8 +415,16 @@ void BindPlanType(py::module_& m) {
       })
       .def(py::pickle(
           [](const Plan& p) {
+            // The bound travels as its fields (it is a measurement: recomputing it could differ
+            // when the original was stopped early).
+            py::object bound = py::none();
+            if (p.bound) {
+              const Bound& b = *p.bound;
+              bound = py::make_tuple(b.value, b.method, b.confidence, b.mean, b.standard_error,
+                                     b.num_patterns, b.num_samples, b.no_failure_value, b.seconds);
+            }
             return py::make_tuple(ScenarioState(p.scenario), TreePolicyState(p.tree, p.policy),
-                                  SummaryState(p.summary));
+                                  SummaryState(p.summary), bound);
           },
           [](const py::tuple& t) {
             Plan p;
@@ -425,6 +434,13 @@ void BindPlanType(py::module_& m) {
             p.policy = std::move(pt.policy);
             p.evaluation = EvaluateOn(p.scenario, p.tree, p.policy);
             p.summary = SummaryFromState(t[2].cast<py::tuple>());
+            if (t.size() > 3 && !t[3].is_none()) {
+              const py::tuple b = t[3].cast<py::tuple>();
+              p.bound = Bound{b[0].cast<double>(), b[1].cast<std::string>(),
+                              b[2].cast<std::optional<double>>(), b[3].cast<double>(),
+                              b[4].cast<double>(), b[5].cast<std::int64_t>(),
+                              b[6].cast<std::int64_t>(), b[7].cast<double>(), b[8].cast<double>()};
+            }
             return p;
           }));
 }
@@ -435,7 +451,12 @@ void BindPlanFunctions(py::module_& m) {
   m.attr("_plan_cancellable") = SolvesWithStopCondition<Planner>;
   m.def("_plan", [](const Scenario& scenario, const py::dict& options) {
     const Planner planner(PlannerOptionsFrom(options));
-    return RunInterruptibly([&](const CancellationToken& token) { return Solve(planner, scenario, token); });
+    return RunInterruptibly([&](const CancellationToken& token) {
+      Plan plan = Solve(planner, scenario, token);
+      // As `hedge plan` does: every plan reports the bound on any policy (docs/model.md).
+      plan.bound = UpperBound(scenario, {}, StopCondition().WithToken(token));
+      return plan;
+    });
   });
   m.def("_baseline", [](const Scenario& scenario, const std::string& text) {
     const Baseline baseline = ParseBaseline(scenario, text);

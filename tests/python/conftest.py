@@ -30,6 +30,8 @@ def without_timings(document):
     """A plan's JSON document without what depends on the clock."""
     doc = json.loads(document) if isinstance(document, str) else document
     doc["summary"] = {k: v for k, v in doc["summary"].items() if not k.endswith("_seconds")}
+    if "bound" in doc:
+        doc["bound"] = {k: v for k, v in doc["bound"].items() if k != "seconds"}
     return doc
 
 

@@ -249,10 +249,12 @@ def test_other_errors_have_the_cli_messages():
         with pytest.raises(ValueError) as e:
             hedge.simulate(path, policy, trials=10)
         assert status == 1 and err.strip() == f"error: {path}: {e.value}"
-    status, _, err = run_cli("plan", path, "--max-nodes", 2, check=False)
+    # hedge.plan is the exact planner; the CLI's default (auto) would plan approximately.
+    status, _, err = run_cli("plan", path, "--method", "exact", "--max-nodes", 2, check=False)
     with pytest.raises(ValueError) as e:
         hedge.plan(path, max_nodes=2)
-    assert status == 1 and err.strip() == f"error: {path}: {e.value}"
+    # The CLI's stderr starts with the line that says which method it used.
+    assert status == 1 and err.strip().splitlines()[-1] == f"error: {path}: {e.value}"
     with pytest.raises(TypeError, match="unknown option 'max_strats'"):
         hedge.plan(path, max_strats=3)
     with pytest.raises(ValueError, match="trials = 0"):
