@@ -19,31 +19,6 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// r1 finishes d1 (3 away, reward 10, c = 1) in the first interval and reports at tau_1 = 5;
-// r2 (sqrt(73) away) heads for d1 too and, if r1 died before reporting, completes it at
-// t = sqrt(73), reporting at tau_2 = 10.
-hedge::Scenario FinisherAndBackup() {
-  hedge::Scenario s;
-  s.checkpoints = {5.0, 10.0};
-  s.robots = {{"r1", {0.0, 0.0}, 1.0, 0.1}, {"r2", {0.0, 8.0}, 1.0, 0.05}};
-  s.destinations = {{"d1", {3.0, 0.0}, 10.0}};
-  return s;
-}
-
-hedge::PolicyTree HeadForD1(const hedge::Scenario& s) {
-  return hedge::BuildPolicy(
-      s, {},
-      [&](const hedge::BeliefTree& tree, const hedge::BeliefNode& node,
-          const std::vector<Eigen::Vector2d>& positions, std::vector<hedge::Move>& moves) {
-        hedge::DestinationSet taken = node.closed;
-        for (int i = 0; i < s.num_robots(); ++i) {
-          if (hedge::Contains(node.alive, i)) {
-            moves[i] = hedge::HeadFor(s, tree, node, i, positions[i], 0, &taken);
-          }
-        }
-      });
-}
-
 // The error's problems joined, for CHECKs on their text.
 std::string ErrorOf(const std::string& csv, const hedge::Scenario& s) {
   try {
@@ -57,7 +32,7 @@ std::string ErrorOf(const std::string& csv, const hedge::Scenario& s) {
 }  // namespace
 
 TEST_CASE("ParseFailureTimes: rows in any order, empty and inf survive, spaces and CRLF allowed") {
-  const hedge::Scenario s = FinisherAndBackup();
+  const hedge::Scenario s = hedge::test::FinisherAndBackup();
   const auto times = hedge::ParseFailureTimes(
       "trial,robot,time\r\n1,r2,inf\r\n0,r1, 4.5\n0,r2,\n1,r1,0.25\n\n", s);
   REQUIRE(times.size() == 2);
@@ -69,7 +44,7 @@ TEST_CASE("ParseFailureTimes: rows in any order, empty and inf survive, spaces a
 }
 
 TEST_CASE("ParseFailureTimes: each malformed file is refused naming the line and the value") {
-  const hedge::Scenario s = FinisherAndBackup();
+  const hedge::Scenario s = hedge::test::FinisherAndBackup();
   CHECK(ErrorOf("", s) == "f.csv: empty: expected the header 'trial,robot,time'");
   CHECK(ErrorOf("trial,robot\n0,r1\n", s) ==
         "f.csv:1: header 'trial,robot': must be 'trial,robot,time'");
@@ -104,8 +79,8 @@ TEST_CASE("ParseFailureTimes: each malformed file is refused naming the line and
 }
 
 TEST_CASE("Simulator::Replay: hand-chosen failure times give docs/model.md's rewards") {
-  const hedge::Scenario s = FinisherAndBackup();
-  const hedge::PolicyTree pt = HeadForD1(s);
+  const hedge::Scenario s = hedge::test::FinisherAndBackup();
+  const hedge::PolicyTree pt = hedge::test::HeadForD1(s);
   const hedge::Simulator simulator(s, pt.tree, pt.policy);
   // By hand (docs/model.md, Reward): r1 completes d1 at t = 3 for 10 - 3 = 7, counted iff it is
   // alive at tau_1 = 5. If not, r2 (the lone survivor at tau_1) completes d1 at t = sqrt(73)

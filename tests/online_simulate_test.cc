@@ -58,32 +58,6 @@ void CheckSameNumbers(const hedge::SimulationSummary& a, const hedge::Simulation
   }
 }
 
-// r1 finishes d1 (3 away, reward 10, c = 1) in the first interval and reports at tau_1 = 5;
-// r2 (sqrt(73) away) heads for d1 too and, if r1 died before reporting, completes it at
-// t = sqrt(73), reporting at tau_2 = 10.
-hedge::Scenario FinisherAndBackup() {
-  hedge::Scenario s;
-  s.name = "finisher_and_backup";
-  s.checkpoints = {5.0, 10.0};
-  s.robots = {{"r1", {0.0, 0.0}, 1.0, 0.1}, {"r2", {0.0, 8.0}, 1.0, 0.05}};
-  s.destinations = {{"d1", {3.0, 0.0}, 10.0}};
-  return s;
-}
-
-hedge::PolicyTree HeadForD1(const hedge::Scenario& s) {
-  return hedge::BuildPolicy(
-      s, {},
-      [&](const hedge::BeliefTree& tree, const hedge::BeliefNode& node,
-          const std::vector<Eigen::Vector2d>& positions, std::vector<hedge::Move>& moves) {
-        hedge::DestinationSet taken = node.closed;
-        for (int i = 0; i < s.num_robots(); ++i) {
-          if (hedge::Contains(node.alive, i)) {
-            moves[i] = hedge::HeadFor(s, tree, node, i, positions[i], 0, &taken);
-          }
-        }
-      });
-}
-
 hedge::PlanPolicy::Options ExactLookup() {
   hedge::PlanPolicy::Options options;
   options.position_tolerance = 0.0;
@@ -127,8 +101,8 @@ TEST_CASE("OnlineSimulator with PlanPolicy: the tree Simulator's numbers on rand
     CheckPlanPolicyMatches(s, {plan.tree, plan.policy}, 40 + iteration, 5000);
   }
   // A finisher that dies before reporting leaves its destination to the backup.
-  const hedge::Scenario s = FinisherAndBackup();
-  CheckPlanPolicyMatches(s, HeadForD1(s), 3, 6000);
+  const hedge::Scenario s = hedge::test::FinisherAndBackup();
+  CheckPlanPolicyMatches(s, hedge::test::HeadForD1(s), 3, 6000);
 }
 
 TEST_CASE("Online reactive and fixed: the tree baselines' numbers for the same seed") {
@@ -176,8 +150,8 @@ TEST_CASE("OnlineSimulator: the numbers do not depend on the threads or on remem
 }
 
 TEST_CASE("OnlineSimulator: a trace of hand-chosen failure times follows docs/model.md") {
-  const hedge::Scenario s = FinisherAndBackup();
-  const hedge::PolicyTree pt = HeadForD1(s);
+  const hedge::Scenario s = hedge::test::FinisherAndBackup();
+  const hedge::PolicyTree pt = hedge::test::HeadForD1(s);
   const hedge::PlanPolicy policy(s, pt.tree, pt.policy);
   const hedge::OnlineSimulator online(s, policy);
   // r1 completes d1 at 3 and dies at 4, before reporting at 5: not counted, d1 stays open;

@@ -52,30 +52,6 @@ hedge::Scenario LoneEarlyFinisher() {
   return s;
 }
 
-// r1 finishes d1 (3 away) in the first interval; r2 (sqrt(73) away) heads for d1 too and, if
-// r1 dies before reporting at tau_1 = 5, completes it at sqrt(73), reporting at tau_2 = 10.
-hedge::Scenario FinisherAndBackup() {
-  hedge::Scenario s;
-  s.checkpoints = {5.0, 10.0};
-  s.robots = {{"r1", {0.0, 0.0}, 1.0, 0.1}, {"r2", {0.0, 8.0}, 1.0, 0.05}};
-  s.destinations = {{"d1", {3.0, 0.0}, 10.0}};
-  return s;
-}
-
-hedge::PolicyTree FinisherAndBackupPolicy(const hedge::Scenario& s) {
-  return hedge::BuildPolicy(
-      s, {},
-      [&](const hedge::BeliefTree& tree, const hedge::BeliefNode& node,
-          const std::vector<Eigen::Vector2d>& positions, std::vector<hedge::Move>& moves) {
-        hedge::DestinationSet taken = node.closed;
-        for (int i = 0; i < s.num_robots(); ++i) {
-          if (hedge::Contains(node.alive, i)) {
-            moves[i] = hedge::HeadFor(s, tree, node, i, positions[i], 0, &taken);
-          }
-        }
-      });
-}
-
 }  // namespace
 
 TEST_CASE("Simulator::Options: the defaults are valid and bad values are named") {
@@ -148,8 +124,8 @@ TEST_CASE("Simulator: a lone survivor weighs each destination by its chance to r
 }
 
 TEST_CASE("Simulator: a finisher that dies before reporting leaves its destination to another") {
-  const hedge::Scenario s = FinisherAndBackup();
-  const hedge::PolicyTree pt = FinisherAndBackupPolicy(s);
+  const hedge::Scenario s = hedge::test::FinisherAndBackup();
+  const hedge::PolicyTree pt = hedge::test::HeadForD1(s);
   REQUIRE(pt.tree.FinishDestination(0, 0) == 0);
   REQUIRE(pt.tree.FinishDestination(0, 1) == -1);
   const hedge::Simulator simulator(s, pt.tree, pt.policy);

@@ -21,11 +21,39 @@
 #include <doctest/doctest.h>
 
 #include "hedge/io/scenario_file.h"
+#include "hedge/policy.h"
 #include "hedge/scenario.h"
 #include "model/scenario_fields.h"
 #include "model/scenario_rules.h"
 
 namespace hedge::test {
+
+// r1 finishes d1 (3 away, reward 10, c = 1) in the first interval and reports at tau_1 = 5;
+// r2 (sqrt(73) away) heads for d1 too and, if r1 died before reporting, completes it at
+// t = sqrt(73), reporting at tau_2 = 10: a finisher that dies before reporting leaves its
+// destination open (docs/model.md, "Reward").
+inline Scenario FinisherAndBackup() {
+  Scenario s;
+  s.name = "finisher_and_backup";
+  s.checkpoints = {5.0, 10.0};
+  s.robots = {{"r1", {0.0, 0.0}, 1.0, 0.1}, {"r2", {0.0, 8.0}, 1.0, 0.05}};
+  s.destinations = {{"d1", {3.0, 0.0}, 10.0}};
+  return s;
+}
+
+// Every robot heads straight for d1 (destination 0) and finishes there on arrival.
+inline PolicyTree HeadForD1(const Scenario& s) {
+  return BuildPolicy(s, {},
+                     [&](const BeliefTree& tree, const BeliefNode& node,
+                         const std::vector<Eigen::Vector2d>& positions, std::vector<Move>& moves) {
+                       DestinationSet taken = node.closed;
+                       for (int i = 0; i < s.num_robots(); ++i) {
+                         if (Contains(node.alive, i)) {
+                           moves[i] = HeadFor(s, tree, node, i, positions[i], 0, &taken);
+                         }
+                       }
+                     });
+}
 
 // bench/planner_benchmark.cc's ManyRobots: n robots spread along y = 12 above n destinations
 // on y = 0, k checkpoints in (0, 6].
