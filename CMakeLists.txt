@@ -99,6 +99,7 @@ add_library(hedge_core
   src/model/evaluate.cc
   src/model/mission.cc
   src/model/disc_map.cc
+  src/model/bound.cc
   src/planner/alternation.cc
   src/planner/coarse_to_fine.cc
   src/planner/estimate.cc
@@ -119,7 +120,6 @@ add_library(hedge_core
   src/analysis/preference_region.cc
   src/analysis/schedule.cc
   src/analysis/schedule_search.cc
-  src/analysis/bound.cc
 )
 add_library(hedge_io
   src/io/scenario_yaml.cc
