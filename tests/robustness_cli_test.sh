@@ -2,15 +2,7 @@
 # Issue 7 through the CLI: every broken scenario exits 1 with one "error: " line per problem
 # naming the field, prints nothing on stdout and writes no file; resource limits name the size
 # and the limit; degenerate but valid scenarios plan. Needs $HEDGE and $SCENARIOS.
-set -u
-failures=0
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-
-fail() {
-  echo "FAIL: $*"
-  failures=$((failures + 1))
-}
+source "$(dirname "${BASH_SOURCE[0]}")/cli_expect.sh"
 
 # Subcommands that read a scenario, when this build has them (others are added over time).
 readers=(plan)
@@ -181,7 +173,7 @@ fi
 } >"$tmp/twenty.yaml"
 out=$(timeout 10 "$HEDGE" plan "$tmp/twenty.yaml" --method exact 2>&1)
 status=$?
-if [ "$status" -ne 1 ] || ! grep -qE '20 robots and 1 checkpoints give 1048577 nodes, more than the limit of' <<<"$out"; then
+if [ "$status" -ne 1 ] || ! grep -qE '20 robots and 1 checkpoint give 1048577 nodes, more than the limit of' <<<"$out"; then
   fail "plan twenty.yaml: status $status (want 1 at once)"; echo "$out" | head -5
 else
   echo "ok: 2^20 leaves refused"
@@ -287,5 +279,4 @@ broken_plan route_arrival 'j["outcomes"][0]["routes"][0]["arrival"] = "soon"' 'o
 broken_plan number_overflow 'j = json.dumps(j).replace("\"reward\": 10.0", "\"reward\": 1e400")' 'not JSON: .*number overflow parsing .1e400.'
 broken_plan missing_nodes 'del j["nodes"]' '(^|: )nodes: missing'
 
-echo "robustness_cli_test: $failures failed"
-[ "$failures" -eq 0 ]
+finish robustness_cli_test

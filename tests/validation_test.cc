@@ -12,8 +12,11 @@
 
 #include <doctest/doctest.h>
 
+#include "hedge/baselines.h"
 #include "hedge/belief_tree.h"
 #include "hedge/io/scenario_file.h"
+#include "hedge/online_baselines.h"
+#include "hedge/online_simulate.h"
 #include "hedge/planner.h"
 #include "hedge/scenario.h"
 #include "hedge/sweep.h"
@@ -100,6 +103,33 @@ TEST_CASE("Validation: the library boundary applies the same bounds") {
             "-1e12 and 1e12"});
   CHECK_THROWS_WITH_AS(hedge::Planner().Solve(s), doctest::Contains("robots[0].speed = 1e-20"),
                        hedge::ScenarioError);
+}
+
+TEST_CASE("Validation: every entry point that takes a scenario reports all of its problems") {
+  // Two independent problems: each entry point must name both (ScenarioError, not the first
+  // problem alone), so that a file can be fixed in one go whichever call found it.
+  hedge::Scenario s;
+  s.checkpoints = {1.0};
+  s.robots = {{"r", {0, 0}, -0.5, 1.0}};
+  s.destinations = {{"d", {1, 0}, std::nan("")}};
+  const std::vector<std::string> expected = hedge::test::ScenarioProblems(s);
+  REQUIRE(expected.size() == 2);
+  const auto check = [&](const char* who, const auto& call) {
+    INFO(who);
+    try {
+      call();
+      FAIL("accepted an invalid scenario");
+    } catch (const hedge::ScenarioError& e) {
+      CHECK(e.problems() == expected);
+    }
+  };
+  check("BeliefTree::Build", [&] { hedge::BeliefTree::Build(s); });
+  check("ReactivePolicy", [&] { hedge::ReactivePolicy(s); });
+  check("FixedPolicy", [&] { hedge::FixedPolicy(s); });
+  check("ReactiveMissionPolicy", [&] { hedge::ReactiveMissionPolicy{s}; });
+  check("FixedMissionPolicy", [&] { hedge::FixedMissionPolicy{s}; });
+  const hedge::ReactiveMissionPolicy valid_policy(hedge::test::FinisherAndBackup());
+  check("OnlineSimulator", [&] { hedge::OnlineSimulator(s, valid_policy); });
 }
 
 TEST_CASE("Validation: numbers beyond the range of a double") {

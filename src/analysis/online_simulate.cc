@@ -374,9 +374,7 @@ bool OnlineSimulator::Options::IsValid(std::string* why) const {
 OnlineSimulator::OnlineSimulator(const Scenario& scenario, const MissionPolicy& policy,
                                  const Options& options)
     : program_(std::make_shared<internal::OnlineProgram>()) {
-  if (const auto problems = internal::ScenarioProblems(scenario); !problems.empty()) {
-    throw std::invalid_argument(fmt::format("OnlineSimulator: invalid scenario: {}", problems.front()));
-  }
+  internal::ThrowIfInvalid(scenario);
   if (std::string why; !options.IsValid(&why)) {
     throw std::invalid_argument("OnlineSimulator::Options: " + why);
   }

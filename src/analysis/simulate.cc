@@ -196,9 +196,7 @@ std::string Simulator::Summary::FullReport() const {
 }
 
 Simulator::Simulator(const Scenario& scenario, const BeliefTree& tree, const Policy& policy) {
-  if (const auto problems = internal::ScenarioProblems(scenario); !problems.empty()) {
-    throw std::invalid_argument(fmt::format("Simulator: invalid scenario: {}", problems.front()));
-  }
+  internal::ThrowIfInvalid(scenario);
   const int n = scenario.num_robots();
   const int m = scenario.num_destinations();
   const int k = scenario.num_checkpoints();

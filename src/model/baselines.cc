@@ -174,9 +174,7 @@ PolicyTree ReactivePolicy(const Scenario& scenario, const BeliefTree::Options& o
 }
 
 PolicyTree FixedPolicy(const Scenario& scenario, const BeliefTree::Options& options) {
-  if (const auto problems = internal::ScenarioProblems(scenario); !problems.empty()) {
-    throw std::invalid_argument(fmt::format("invalid scenario: {}", problems.front()));
-  }
+  internal::ThrowIfInvalid(scenario);
   const int n = scenario.num_robots();
   std::vector<Eigen::Vector2d> starts;
   std::vector<int> robots;

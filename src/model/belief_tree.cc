@@ -53,6 +53,15 @@ NodeKind ParseNodeKind(std::string_view text) {
   return internal::ParseName(kNodeKindNames, "node kind", text);
 }
 
+namespace {
+
+// "1 checkpoint", "3 checkpoints" (a tree too large has at least 2 robots, so only this plural varies).
+std::string Checkpoints(int count) {
+  return fmt::format("{} checkpoint{}", count, count == 1 ? "" : "s");
+}
+
+}  // namespace
+
 bool BeliefTree::Options::IsValid(int num_robots, int num_checkpoints, std::string* why) const {
   auto fail = [why](std::string message) {
     if (why != nullptr) *why = std::move(message);
@@ -67,15 +76,14 @@ bool BeliefTree::Options::IsValid(int num_robots, int num_checkpoints, std::stri
   const TreeSize size = EstimateTreeSize(num_robots, num_checkpoints);
   if (size.decision_nodes > max_decision_nodes) {
     return fail(fmt::format(
-        "belief tree too large: {} robots and {} checkpoints give {} decision nodes, "
-        "more than the limit of {}",
-        num_robots, num_checkpoints, size.decision_nodes, max_decision_nodes));
+        "belief tree too large: {} robots and {} give {} decision nodes, more than the limit "
+        "of {}",
+        num_robots, Checkpoints(num_checkpoints), size.decision_nodes, max_decision_nodes));
   }
   if (size.nodes > max_nodes) {
     return fail(fmt::format(
-        "belief tree too large: {} robots and {} checkpoints give {} nodes, more than the "
-        "limit of {}",
-        num_robots, num_checkpoints, size.nodes, max_nodes));
+        "belief tree too large: {} robots and {} give {} nodes, more than the limit of {}",
+        num_robots, Checkpoints(num_checkpoints), size.nodes, max_nodes));
   }
   return true;
 }
@@ -111,9 +119,7 @@ TreeSize EstimateTreeSize(int num_robots, int num_checkpoints) {
 
 BeliefTree BeliefTree::Build(const Scenario& scenario, const Options& options,
                              const FinishRule& finish_rule) {
-  if (const auto problems = internal::ScenarioProblems(scenario); !problems.empty()) {
-    throw std::invalid_argument(fmt::format("invalid scenario: {}", problems.front()));
-  }
+  internal::ThrowIfInvalid(scenario);
   const int n = scenario.num_robots();
   const int m = scenario.num_destinations();
   const int k = scenario.num_checkpoints();

@@ -13,12 +13,6 @@
 namespace hedge {
 namespace {
 
-void CheckScenario(const Scenario& scenario, std::string_view who) {
-  if (const auto problems = internal::ScenarioProblems(scenario); !problems.empty()) {
-    throw std::invalid_argument(fmt::format("{}: invalid scenario: {}", who, problems.front()));
-  }
-}
-
 std::vector<int> OpenDestinations(const Scenario& scenario, const MissionState& state) {
   std::vector<int> open;
   for (int d = 0; d < scenario.num_destinations(); ++d) {
@@ -86,7 +80,7 @@ void CheckState(const Scenario& scenario, const MissionState& state) {
 }  // namespace
 
 ReactiveMissionPolicy::ReactiveMissionPolicy(Scenario scenario) : scenario_(std::move(scenario)) {
-  CheckScenario(scenario_, "ReactiveMissionPolicy");
+  internal::ThrowIfInvalid(scenario_);
 }
 
 Orders ReactiveMissionPolicy::Next(const MissionState& state) const {
@@ -98,7 +92,7 @@ Orders ReactiveMissionPolicy::Next(const MissionState& state) const {
 }
 
 FixedMissionPolicy::FixedMissionPolicy(Scenario scenario) : scenario_(std::move(scenario)) {
-  CheckScenario(scenario_, "FixedMissionPolicy");
+  internal::ThrowIfInvalid(scenario_);
   std::vector<int> robots;
   std::vector<Eigen::Vector2d> starts;
   std::vector<int> all;
