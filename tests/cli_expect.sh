@@ -1,4 +1,5 @@
-# Sourced by the CLI test scripts: a scratch directory, a failure count, and `expect`.
+# Sourced by the CLI test scripts: a scratch directory, a failure count, `fail`, `expect`,
+# `expect_error` and `finish`.
 set -u
 failures=0
 tmp=$(mktemp -d)
@@ -18,4 +19,25 @@ expect() {
   else
     echo "ok: $*"
   fi
+}
+
+fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+
+# expect_error STATUS PATTERN -- command...: exits with STATUS, stderr matches, stdout empty.
+expect_error() {
+  local status=$1 pattern=$2
+  shift 3
+  "$@" >"$tmp/out" 2>"$tmp/err"
+  local got=$?
+  if [ "$got" -ne "$status" ] || ! grep -qE -- "$pattern" "$tmp/err" || [ -s "$tmp/out" ]; then
+    fail "$* -> status $got (want $status); stdout: $(head -c 200 "$tmp/out"); stderr: $(head -c 300 "$tmp/err")"
+  else
+    echo "ok: $*"
+  fi
+}
+
+# finish NAME: the script's last line; reports the count and fails the test on any failure.
+finish() {
+  echo "$1: $failures failed"
+  [ "$failures" -eq 0 ]
 }

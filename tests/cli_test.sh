@@ -13,7 +13,7 @@ expect 2 "max-seconds" -- "$HEDGE" plan "$SCENARIOS/thesis_exp1.yaml" --max-seco
 # The JSON on stdout parses and stderr stays out of it.
 "$HEDGE" plan "$SCENARIOS/thesis_exp1.yaml" --json >"$tmp/plan.json" 2>/dev/null
 if [ "$(head -c1 "$tmp/plan.json")" != "{" ] || ! grep -qE '"expected_reward": 0\.6598' "$tmp/plan.json"; then
-  echo "FAIL: --json output is not the plan's JSON object"; failures=$((failures + 1))
+  fail "--json output is not the plan's JSON object"
 fi
 
 cat >"$tmp/negative_rate.yaml" <<'YAML'
@@ -78,7 +78,7 @@ expect 0 "wrote .*plan.png" -- "$HEDGE" render "$SCENARIOS/thesis_fig14.yaml" -o
 expect 0 "wrote .*plan.pdf" -- "$HEDGE" render "$SCENARIOS/thesis_exp3.yaml" -o "$tmp/plan.pdf"
 if [ "$(head -c5 "$tmp/plan.svg")" != "<?xml" ] || [ "$(head -c4 "$tmp/plan.png" | tail -c3)" != "PNG" ] ||
    [ "$(head -c5 "$tmp/plan.pdf")" != "%PDF-" ]; then
-  echo "FAIL: render wrote files that are not SVG, PNG and PDF"; failures=$((failures + 1))
+  fail "render wrote files that are not SVG, PNG and PDF"
 fi
 expect 1 "unknown image extension '.jpg'" -- "$HEDGE" render "$SCENARIOS/thesis_exp1.yaml" -o "$tmp/plan.jpg"
 expect 1 "cannot write .*no-such-dir/plan.svg" -- "$HEDGE" render "$SCENARIOS/thesis_exp1.yaml" -o "$tmp/no-such-dir/plan.svg"
@@ -86,13 +86,13 @@ expect 1 "robots\[0\]\.failure_rate = -0.2" -- "$HEDGE" render "$tmp/negative_ra
 expect 2 "" -- "$HEDGE" render "$SCENARIOS/thesis_exp1.yaml"
 expect 2 "" -- "$HEDGE" render "$SCENARIOS/thesis_exp1.yaml" -o "$tmp/small.png" --width 10
 if [ -e "$tmp/plan.jpg" ] || [ -e "$tmp/bad.svg" ] || [ -e "$tmp/small.png" ] || ls -A "$tmp" | grep -q '^\.'; then
-  echo "FAIL: a failed render left a file behind"; failures=$((failures + 1))
+  fail "a failed render left a file behind"
 fi
 
 expect 0 "r1's first waypoint jumps .* at survival = 0\.65" -- "$HEDGE" sweep "$SCENARIOS/thesis_exp1.yaml" --robot r2 --survival 0:1:11 -o "$tmp/sweep.svg" --csv "$tmp/sweep.csv"
 if [ "$(head -1 "$tmp/sweep.csv")" != "parameter,expected_reward,waypoint_x,waypoint_y" ] ||
    [ "$(wc -l <"$tmp/sweep.csv")" -ne 12 ] || [ "$(head -c5 "$tmp/sweep.svg")" != "<?xml" ]; then
-  echo "FAIL: sweep CSV or SVG malformed"; failures=$((failures + 1))
+  fail "sweep CSV or SVG malformed"
 fi
 expect 0 "^0\.5,0\.6598" -- "$HEDGE" sweep "$SCENARIOS/thesis_exp1.yaml" --robot r2 --survival 0:1:3
 expect 0 "wrote .*rate.csv" -- "$HEDGE" sweep "$SCENARIOS/thesis_exp1.yaml" --robot r1 --rate 0:0.5:3 --csv "$tmp/rate.csv"
@@ -104,7 +104,7 @@ expect 1 "sweep robot 'r9'" -- "$HEDGE" sweep "$SCENARIOS/thesis_exp1.yaml" --ro
 expect 1 "sweep destination 'd9'" -- "$HEDGE" sweep "$SCENARIOS/thesis_exp1.yaml" --reward d9:0:1:5
 expect 1 "unknown image extension '.gif'" -- "$HEDGE" sweep "$SCENARIOS/thesis_exp1.yaml" --robot r2 --survival 0:1:5 -o "$tmp/sweep.gif" --csv "$tmp/never.csv"
 if [ -e "$tmp/sweep.gif" ] || [ -e "$tmp/never.csv" ]; then
-  echo "FAIL: a failed sweep left a file behind"; failures=$((failures + 1))
+  fail "a failed sweep left a file behind"
 fi
 expect 2 "one of --survival, --rate or --reward" -- "$HEDGE" sweep "$SCENARIOS/thesis_exp1.yaml" --robot r2
 expect 2 "need --robot" -- "$HEDGE" sweep "$SCENARIOS/thesis_exp1.yaml" --survival 0:1:5
@@ -128,18 +128,18 @@ for threads in 1 2; do
 done
 for key in policy trials seed mean standard_error ci95 exact_expected_reward z trials_per_second threads; do
   if ! grep -q "\"$key\":" "$tmp/simulate1.json"; then
-    echo "FAIL: simulate --json lacks \"$key\""; failures=$((failures + 1))
+    fail "simulate --json lacks \"$key\""
   fi
 done
 if [ "$(grep -E '"(mean|standard_error)"' "$tmp/simulate1.json")" != "$(grep -E '"(mean|standard_error)"' "$tmp/simulate2.json")" ]; then
-  echo "FAIL: simulate gives different numbers on 1 and 2 threads"; failures=$((failures + 1))
+  fail "simulate gives different numbers on 1 and 2 threads"
 fi
 if [ -s "$tmp/simulate1.err" ]; then
   echo "FAIL: simulate wrote to stderr in a pipe:"; head -3 "$tmp/simulate1.err"; failures=$((failures + 1))
 fi
 expect 0 "running average" -- "$HEDGE" simulate "$SCENARIOS/thesis_exp1.yaml" --trials 50000 --running-average "$tmp/running.csv"
 if [ "$(head -1 "$tmp/running.csv")" != "trial,mean" ] || ! tail -1 "$tmp/running.csv" | grep -q "^50000,"; then
-  echo "FAIL: --running-average CSV is not trial,mean ending at trial 50000"; failures=$((failures + 1))
+  fail "--running-average CSV is not trial,mean ending at trial 50000"
 fi
 expect 1 "cannot write" -- "$HEDGE" simulate "$SCENARIOS/thesis_exp1.yaml" --trials 1000 --running-average "$tmp/no-such-dir/running.csv"
 expect 0 "gain over reactive" -- "$HEDGE" compare "$SCENARIOS/thesis_exp1.yaml" --trials 50000
@@ -156,10 +156,10 @@ expect 2 "" -- "$HEDGE" compare "$SCENARIOS/thesis_exp1.yaml" --trials -5
 # Convergence plot (thesis Figs. 6, 8, 10): written whole, or not at all.
 expect 0 "exact expected reward" -- "$HEDGE" simulate "$SCENARIOS/thesis_exp1.yaml" --trials 20000 --plot "$tmp/convergence.png"
 if [ "$(head -c 8 "$tmp/convergence.png" | od -An -tx1 | tr -d ' \n')" != "89504e470d0a1a0a" ]; then
-  echo "FAIL: simulate --plot did not write a PNG"; failures=$((failures + 1))
+  fail "simulate --plot did not write a PNG"
 fi
 expect 1 "unknown image extension" -- "$HEDGE" compare "$SCENARIOS/thesis_exp1.yaml" --trials 1000 --plot "$tmp/convergence.bmp"
-if [ -e "$tmp/convergence.bmp" ]; then echo "FAIL: a rejected --plot left a file"; failures=$((failures + 1)); fi
+if [ -e "$tmp/convergence.bmp" ]; then fail "a rejected --plot left a file"; fi
 
 # Issue 13 item 6: text output. The completion table of experiment 1 from the model: r1 and r2
 # each die before tau_1 = 5 with probability 1/2 (survival 0.5 over 5); both alive (1/4): r1 takes
@@ -170,13 +170,13 @@ expect 0 "r2 +0\.00% +50\.00% +50\.00%" -- "$HEDGE" plan "$SCENARIOS/thesis_exp1
 "$HEDGE" plan "$SCENARIOS/four_robots.yaml" >"$tmp/four.txt" 2>&1
 if ! awk '/^Chance that each robot/ {t = 1; getline; next} t && /%/ {s = 0; for (i = 2; i < NF; ++i) s += $i; if (s > 100.005 || s + $NF < 99.99 || s + $NF > 100.01) bad = 1; rows++}
           t && !/%/ {t = 0} END {exit bad || rows != 4}' "$tmp/four.txt"; then
-  echo "FAIL: completion table rows of four_robots.yaml do not sum to 100%"; failures=$((failures + 1))
+  fail "completion table rows of four_robots.yaml do not sum to 100%"
 fi
 # Finished robots and closed destinations at each node (early.yaml above: r1 finishes d1 by t = 3).
 expect 0 "alive: r2  dead: -  finished: r1->d1  closed: d1" -- "$HEDGE" plan "$tmp/early.yaml"
 expect 0 "\(3 entries with probability below 0\.3 not shown\)" -- "$HEDGE" plan "$SCENARIOS/thesis_exp1.yaml" --min-probability 0.3
 if "$HEDGE" plan "$SCENARIOS/thesis_exp1.yaml" --min-probability 0.3 | grep -q "probability 0\.250000"; then
-  echo "FAIL: --min-probability 0.3 still lists the 0.25 outcomes"; failures=$((failures + 1))
+  fail "--min-probability 0.3 still lists the 0.25 outcomes"
 fi
 expect 2 "" -- "$HEDGE" plan "$SCENARIOS/thesis_exp1.yaml" --min-probability 2
 { echo "checkpoints: [$(seq -s ', ' 1 40)]"
@@ -184,11 +184,11 @@ expect 2 "" -- "$HEDGE" plan "$SCENARIOS/thesis_exp1.yaml" --min-probability 2
   echo "destinations: [{name: d1, position: [5, 0], reward: 10}]"; } >"$tmp/many.yaml"
 expect 0 "checkpoints \[1, 2, 3, \.\.\., 39, 40\] \(40 checkpoints\)" -- "$HEDGE" plan "$tmp/many.yaml"
 if "$HEDGE" plan "$tmp/many.yaml" | grep -q "20, 21"; then
-  echo "FAIL: a long checkpoint list is printed whole"; failures=$((failures + 1))
+  fail "a long checkpoint list is printed whole"
 fi
 # No progress bar when stderr is not a terminal: only the line saying which method (issue 19).
 "$HEDGE" plan "$SCENARIOS/thesis_fig14.yaml" >/dev/null 2>"$tmp/plan.err"
-if grep -qv '^hedge plan: method ' "$tmp/plan.err"; then echo "FAIL: plan wrote to stderr in a pipe"; failures=$((failures + 1)); fi
+if grep -qv '^hedge plan: method ' "$tmp/plan.err"; then fail "plan wrote to stderr in a pipe"; fi
 
 # Issue 13 item 7: the command line.
 expect 2 "unknown command 'plna' \(did you mean 'plan'\?\)" -- "$HEDGE" plna x
@@ -206,7 +206,7 @@ expect 1 "^error: .*negative_rate\.yaml: robots\[0\]\.failure_rate = -0.2" -- "$
 
 # Issue 13 item 2: plans are reusable. The JSON says what it was planned for ...
 "$HEDGE" plan "$SCENARIOS/thesis_exp1.yaml" --json >"$tmp/exp1.json"
-if ! grep -q '"input": {' "$tmp/exp1.json"; then echo "FAIL: plan --json has no input"; failures=$((failures + 1)); fi
+if ! grep -q '"input": {' "$tmp/exp1.json"; then fail "plan --json has no input"; fi
 # ... and simulate and render use it without planning (the exact value is the file's).
 expect 0 "exact expected reward +0\.65983" -- "$HEDGE" simulate --plan "$tmp/exp1.json" --trials 20000
 expect 0 "wrote .*saved.svg .*expected reward 0\.65983" -- "$HEDGE" render --plan "$tmp/exp1.json" -o "$tmp/saved.svg"
@@ -218,7 +218,7 @@ expect 1 "tampered\.json: expected_reward in file = 0\.7" -- "$HEDGE" render --p
 sed 's/"time_cost":1\.0/"time_cost":"one"/' "$tmp/exp1.json" >"$tmp/malformed.json"
 expect 1 "malformed\.json: input\.time_cost = \"one\": must be a number" -- "$HEDGE" simulate --plan "$tmp/malformed.json"
 expect 1 "no-plan\.json: cannot read plan file" -- "$HEDGE" simulate --plan "$tmp/no-plan.json"
-if [ -e "$tmp/tampered.svg" ]; then echo "FAIL: a refused plan was drawn"; failures=$((failures + 1)); fi
+if [ -e "$tmp/tampered.svg" ]; then fail "a refused plan was drawn"; fi
 
 # The CSV of every leg: experiment 1 has 2 waypoints and 4 routes (1 + 1 + 2 in the outcomes).
 expect 0 "Expected reward" -- "$HEDGE" plan "$SCENARIOS/thesis_exp1.yaml" --csv "$tmp/legs.csv"
@@ -228,7 +228,6 @@ if [ "$(head -1 "$tmp/legs.csv")" != "node,robot,kind,time,x,y,probability,from_
   echo "FAIL: plan --csv rows:"; cat "$tmp/legs.csv"; failures=$((failures + 1))
 fi
 expect 1 "cannot write .*no-such-dir/legs.csv" -- "$HEDGE" plan "$SCENARIOS/thesis_exp1.yaml" --csv "$tmp/no-such-dir/legs.csv"
-if ls -A "$tmp" | grep -q '\.tmp'; then echo "FAIL: a failed --csv left a file"; failures=$((failures + 1)); fi
+if ls -A "$tmp" | grep -q '\.tmp'; then fail "a failed --csv left a file"; fi
 
-echo "cli_test: $failures failed"
-[ "$failures" -eq 0 ]
+finish cli_test

@@ -9,7 +9,7 @@ expect 0 "at survival = 0\.6797" -- "$HEDGE" sweep "$SCENARIOS/thesis_fig14.yaml
 "$HEDGE" sweep "$SCENARIOS/thesis_fig14.yaml" --robot r2 --survival 0:1:101 --json >"$tmp/sweep.json" 2>/dev/null
 if [ "$(head -c1 "$tmp/sweep.json")" != "{" ] || [ "$(grep -cE '"parameter": 0\.(5175|6797)' "$tmp/sweep.json")" -ne 2 ] ||
    ! grep -qE '"jumps": \[' "$tmp/sweep.json" || ! grep -qE '"watched": "r1"' "$tmp/sweep.json"; then
-  echo "FAIL: sweep --json lacks the two jumps"; failures=$((failures + 1))
+  fail "sweep --json lacks the two jumps"
 fi
 
 # Checkpoint sweeps: a value that breaks the strict increase is named, exit 1.
@@ -23,31 +23,31 @@ expect 2 "excludes" -- "$HEDGE" sweep "$SCENARIOS/thesis_fig14.yaml" --checkpoin
 expect 0 "wrote" -- "$HEDGE" render "$SCENARIOS/thesis_exp1.yaml" -o "$tmp/untitled.png" --title "" --width 480 --height 360
 expect 0 "wrote" -- "$HEDGE" render "$SCENARIOS/thesis_exp1.yaml" -o "$tmp/column.pdf" --width 252 --height 180 --font-scale 0.5
 if ! grep -qa "/MediaBox \[ 0 0 252 180 \]" "$tmp/column.pdf"; then
-  echo "FAIL: the PDF is not 252 x 180 pt"; failures=$((failures + 1))
+  fail "the PDF is not 252 x 180 pt"
 fi
 expect 2 "width = 252 must be in \[480" -- "$HEDGE" render "$SCENARIOS/thesis_exp1.yaml" -o "$tmp/never.pdf" --width 252 --height 180
 expect 2 "min_probability = 2" -- "$HEDGE" render "$SCENARIOS/thesis_exp1.yaml" -o "$tmp/never.png" --min-probability 2
 expect 0 "wrote" -- "$HEDGE" render "$SCENARIOS/thesis_fig14.yaml" -o "$tmp/some.svg" --min-probability 0.1 --label-every 2
 if [ -e "$tmp/never.pdf" ] || [ -e "$tmp/never.png" ]; then
-  echo "FAIL: a refused figure left a file"; failures=$((failures + 1))
+  fail "a refused figure left a file"
 fi
 
 # Convergence plots: chosen curves; an unknown name is named with the ones there are.
 expect 0 "reactive" -- "$HEDGE" compare "$SCENARIOS/thesis_exp1.yaml" --trials 2000 --plot "$tmp/two.png" --policies plan,reactive
 expect 1 "unknown policy 'nope'" -- "$HEDGE" compare "$SCENARIOS/thesis_exp1.yaml" --trials 2000 --plot "$tmp/bad.png" --policies plan,nope
 if [ ! -s "$tmp/two.png" ] || [ -e "$tmp/bad.png" ]; then
-  echo "FAIL: compare --policies wrote the wrong files"; failures=$((failures + 1))
+  fail "compare --policies wrote the wrong files"
 fi
 
 # One set of figure options for every command that draws (issue 21): compare --plot and
 # schedule -o take --width, --height, --font-scale and --title like render.
 expect 0 "plan" -- "$HEDGE" compare "$SCENARIOS/thesis_exp1.yaml" --trials 2000 --plot "$tmp/c.pdf" --width 252 --height 180 --font-scale 0.5 --title ""
 if ! grep -qa "/MediaBox \[ 0 0 252 180 \]" "$tmp/c.pdf"; then
-  echo "FAIL: compare --plot is not 252 x 180 pt"; failures=$((failures + 1))
+  fail "compare --plot is not 252 x 180 pt"
 fi
 expect 0 "best" -- "$HEDGE" schedule "$SCENARIOS/thesis_exp1.yaml" --checkpoints 2 -o "$tmp/s.pdf" --width 252 --height 180 --font-scale 0.5 --title ""
 if ! grep -qa "/MediaBox \[ 0 0 252 180 \]" "$tmp/s.pdf"; then
-  echo "FAIL: schedule -o is not 252 x 180 pt"; failures=$((failures + 1))
+  fail "schedule -o is not 252 x 180 pt"
 fi
 expect 2 "width = 252 must be in \[480" -- "$HEDGE" schedule "$SCENARIOS/thesis_exp1.yaml" --checkpoints 2 -o "$tmp/never.svg" --width 252
 expect 2 "width = 252 must be in \[480" -- "$HEDGE" simulate "$SCENARIOS/thesis_exp1.yaml" --plot "$tmp/never.svg" --width 252
@@ -60,7 +60,7 @@ expect 0 "running average \(100 points\)" -- "$HEDGE" simulate "$SCENARIOS/thesi
 expect 0 "wrote .*view.html" -- "$HEDGE" view "$tmp/plan.json" -o "$tmp/view.html"
 if ! grep -q '"expected_reward"' "$tmp/view.html" || grep -q 'HEDGE_PLAN_JSON' "$tmp/view.html" ||
    grep -qiE '(src|href)="https?:' "$tmp/view.html"; then
-  echo "FAIL: the page does not embed the plan, or links outside itself"; failures=$((failures + 1))
+  fail "the page does not embed the plan, or links outside itself"
 fi
 expect 1 "thesis_exp1.yaml: not JSON.*is this a scenario file" -- "$HEDGE" view "$SCENARIOS/thesis_exp1.yaml" -o "$tmp/scenario.html"
 head -c 1500 "$tmp/plan.json" >"$tmp/truncated.json"
@@ -70,8 +70,7 @@ expect 1 "missing.json: cannot read plan file" -- "$HEDGE" view "$tmp/missing.js
 expect 2 "required" -- "$HEDGE" view "$tmp/plan.json"
 if [ -e "$tmp/scenario.html" ] || [ -e "$tmp/truncated.html" ] || [ -e "$tmp/missing.html" ] ||
    [ -n "$(ls "$tmp" | grep -E '\.tmp|view\.html\.' || true)" ]; then
-  echo "FAIL: a refused page left a file"; failures=$((failures + 1))
+  fail "a refused page left a file"
 fi
 
-echo "figure_cli_test: $failures failed"
-[ "$failures" -eq 0 ]
+finish figure_cli_test

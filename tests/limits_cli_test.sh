@@ -4,12 +4,7 @@
 # plan to a file, Ctrl-C (SIGINT) in plan, schedule and sweep prints the best so far and exits
 # 130, and the schedule does not depend on asking for a figure. No timing asserts beyond a
 # generous sanity bound (the machine may be loaded). Needs $HEDGE and $DATA.
-set -u
-failures=0
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-
-fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+source "$(dirname "${BASH_SOURCE[0]}")/cli_expect.sh"
 
 # bench/planner_benchmark.cc's ManyRobots(n, k): n robots on y = 12 above n destinations on y = 0.
 many_robots() {
@@ -130,8 +125,4 @@ assert a["summary"]["evaluations"] == b["summary"]["evaluations"], (a["summary"]
 PY
 [ -s "$tmp/heat.svg" ] || fail "schedule -o wrote no figure"
 
-if [ "$failures" -ne 0 ]; then
-  echo "$failures failure(s)"
-  exit 1
-fi
-echo "all limits CLI tests passed"
+finish limits_cli_test

@@ -4,25 +4,7 @@
 # the value with nothing on stdout; usage errors exit 2). Then, for every shipped scenario,
 # `next --plan` at every node of its plan gives that node's orders as the plan JSON lists them.
 # Needs $HEDGE and $SCENARIOS.
-set -u
-failures=0
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-
-fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
-
-# expect_error STATUS PATTERN -- command...: exits with STATUS, stderr matches, stdout empty.
-expect_error() {
-  local status=$1 pattern=$2
-  shift 3
-  "$@" >"$tmp/out" 2>"$tmp/err"
-  local got=$?
-  if [ "$got" -ne "$status" ] || ! grep -qE -- "$pattern" "$tmp/err" || [ -s "$tmp/out" ]; then
-    fail "$* -> status $got (want $status); stdout: $(head -c 200 "$tmp/out"); stderr: $(head -c 300 "$tmp/err")"
-  else
-    echo "ok: $*"
-  fi
-}
+source "$(dirname "${BASH_SOURCE[0]}")/cli_expect.sh"
 
 exp3="$SCENARIOS/thesis_exp3.yaml"
 "$HEDGE" plan "$exp3" --json >"$tmp/exp3.json" || fail "plan exp3 exited $?"
@@ -199,8 +181,4 @@ else
 fi
 expect_error 2 "greedy not in" -- "$HEDGE" next "$SCENARIOS/four_robots.yaml" --method greedy
 
-if [ "$failures" -ne 0 ]; then
-  echo "$failures failure(s)"
-  exit 1
-fi
-echo "all next CLI tests passed"
+finish next_cli_test

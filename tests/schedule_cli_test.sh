@@ -1,25 +1,7 @@
 #!/usr/bin/env bash
 # hedge schedule as a user runs it: output, JSON shape, figures, and bad input (exit 1 naming
 # the value with nothing on stdout; usage errors exit 2). Needs $HEDGE and $SCENARIOS.
-set -u
-failures=0
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-
-fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
-
-# expect_error STATUS PATTERN -- command...: exits with STATUS, stderr matches, stdout empty.
-expect_error() {
-  local status=$1 pattern=$2
-  shift 3
-  "$@" >"$tmp/out" 2>"$tmp/err"
-  local got=$?
-  if [ "$got" -ne "$status" ] || ! grep -qE -- "$pattern" "$tmp/err" || [ -s "$tmp/out" ]; then
-    fail "$* -> status $got (want $status); stdout: $(head -c 200 "$tmp/out"); stderr: $(head -c 300 "$tmp/err")"
-  else
-    echo "ok: $*"
-  fi
-}
+source "$(dirname "${BASH_SOURCE[0]}")/cli_expect.sh"
 
 exp3="$SCENARIOS/thesis_exp3.yaml"
 
@@ -98,8 +80,4 @@ expect_error 2 "" -- "$HEDGE" schedule "$exp3" --checkpoints two
 expect_error 2 "" -- "$HEDGE" schedule "$exp3" --checkpoints 2 --max-checkpoints 3
 expect_error 2 "" -- "$HEDGE" schedule "$exp3" --checkpoints 2 --cost 1
 
-if [ "$failures" -ne 0 ]; then
-  echo "$failures failure(s)"
-  exit 1
-fi
-echo "all schedule CLI checks passed"
+finish schedule_cli_test

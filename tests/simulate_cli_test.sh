@@ -28,7 +28,7 @@ bad() {
   printf "$1" >"$tmp/bad.csv"
   expect 1 "$2" -- "$HEDGE" simulate "$SCENARIOS/thesis_exp3.yaml" --failure-times "$tmp/bad.csv"
   if [ -n "$("$HEDGE" simulate "$SCENARIOS/thesis_exp3.yaml" --failure-times "$tmp/bad.csv" 2>/dev/null)" ]; then
-    echo "FAIL: a bad failure-times file printed on stdout"; failures=$((failures + 1))
+    fail "a bad failure-times file printed on stdout"
   fi
 }
 bad 'trial,robot,time\n0,r1,1\n' "bad.csv: trial 0 has no row for robot r2"
@@ -59,7 +59,7 @@ mean = sum(l["reward"] for l in lines) / len(lines)
 assert abs(mean - summary["mean"]) <= 1e-12 * max(1, abs(mean)), (mean, summary["mean"])
 PY
     then
-      echo "FAIL: the $method/$policy trace does not add up"; failures=$((failures + 1))
+      fail "the $method/$policy trace does not add up"
     else
       echo "ok: $method/$policy trace adds up"
     fi
@@ -71,4 +71,4 @@ expect 0 '"difference_standard_error"' -- "$HEDGE" simulate "$SCENARIOS/three_ro
 expect 1 "cannot write" -- "$HEDGE" simulate "$SCENARIOS/early_finish.yaml" --trials 10 --trace "$tmp/no-such-dir/t.jsonl"
 expect 1 "no online form" -- "$HEDGE" simulate "$SCENARIOS/early_finish.yaml" --trials 10 --method approximate --policy committed:r1=near
 expect 2 "" -- "$HEDGE" simulate "$SCENARIOS/early_finish.yaml" --method fast
-exit $((failures > 0))
+finish simulate_cli_test
