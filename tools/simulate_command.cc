@@ -5,10 +5,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <thread>
 #include <memory>
+#include <thread>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <fmt/format.h>
@@ -96,6 +97,36 @@ nlohmann::json SummaryJson(const SimulationSummary& s) {
           {"ci95", {Number(s.ci95[0]), Number(s.ci95[1])}}};
 }
 
+// The --json summary of one run, the same keys for both methods (docs/cli.md); `exact` and `z`
+// are null when there is no belief tree to evaluate.
+nlohmann::json RunJson(const Scenario& scenario, const std::string& policy, std::string_view method,
+                       const std::string& reason, const SimulationSummary& s,
+                       const SimulationArguments& args, const FailureTimes& failure_times,
+                       std::optional<double> exact, std::optional<double> z) {
+  nlohmann::json out = SummaryJson(s);
+  out["scenario"] = scenario.name;
+  out["policy"] = policy;
+  out["method"] = method;
+  out["method_reason"] = reason;
+  out["seed"] = failure_times.empty() ? nlohmann::json(s.seed) : nlohmann::json(nullptr);
+  out["failure_times"] = failure_times.empty() ? nlohmann::json(nullptr)
+                                               : nlohmann::json(args.failure_times_file);
+  out["threads"] = s.threads;
+  out["exact_expected_reward"] = exact ? nlohmann::json(*exact) : nlohmann::json(nullptr);
+  out["z"] = z ? Number(*z) : nlohmann::json(nullptr);
+  out["termination"] = ToString(s.termination);
+  out["seconds"] = s.seconds;
+  out["trials_per_second"] = s.trials_per_second;
+  return out;
+}
+
+void WriteRunningAverage(const std::string& path, const SimulationSummary& s) {
+  if (path.empty()) return;
+  std::string csv = "trial,mean\n";
+  for (const auto& point : s.running_average) csv += fmt::format("{},{:.17g}\n", point.trial, point.mean);
+  WriteFileAtomically(path, csv);
+}
+
 // --method approximate: the policy online, then reactive and fixed on the same trials.
 int RunApproximate(const Scenario& scenario, const SimulationArguments& args,
                    const FailureTimes& failure_times, const std::string& reason) {
@@ -121,11 +152,7 @@ int RunApproximate(const Scenario& scenario, const SimulationArguments& args,
   }
   const OnlineRun main = RunOnline(scenario, name, *policy, args, failure_times, args.trace);
   const SimulationSummary& s = main.summary;
-  if (!args.running_average.empty()) {
-    std::string csv = "trial,mean\n";
-    for (const auto& point : s.running_average) csv += fmt::format("{},{:.17g}\n", point.trial, point.mean);
-    WriteFileAtomically(args.running_average, csv);
-  }
+  WriteRunningAverage(args.running_average, s);
   // Common random numbers: the baselines on the very same trials.
   std::vector<OnlineRun> others;
   if (args.policy == "plan" && args.compare) {
@@ -138,24 +165,8 @@ int RunApproximate(const Scenario& scenario, const SimulationArguments& args,
   const std::optional<BoundReport> bound =
       args.policy == "plan" && args.compare ? std::optional(ComputeBound(scenario)) : std::nullopt;
   if (args.json) {
-    nlohmann::json out = {{"scenario", scenario.name},
-                          {"policy", name},
-                          {"method", "approximate"},
-                          {"method_reason", reason},
-                          {"trials", s.trials},
-                          {"seed", failure_times.empty() ? nlohmann::json(s.seed) : nlohmann::json(nullptr)},
-                          {"failure_times", failure_times.empty() ? nlohmann::json(nullptr)
-                                                                  : nlohmann::json(args.failure_times_file)},
-                          {"threads", s.threads},
-                          {"mean", s.mean},
-                          {"standard_error", Number(s.standard_error)},
-                          {"standard_deviation", Number(s.standard_deviation)},
-                          {"ci95", {Number(s.ci95[0]), Number(s.ci95[1])}},
-                          {"exact_expected_reward", nullptr},
-                          {"z", nullptr},
-                          {"termination", ToString(s.termination)},
-                          {"seconds", s.seconds},
-                          {"trials_per_second", s.trials_per_second}};
+    nlohmann::json out = RunJson(scenario, name, "approximate", reason, s, args, failure_times,
+                                 std::nullopt, std::nullopt);
     if (bound) {
       out["bound"] = {{"value", bound->value},
                       {"method", bound->method},
@@ -235,30 +246,10 @@ int RunSimulate(const SimulationArguments& args) {
   if (!args.trace.empty()) TraceTreePolicy(scenario, named, args, failure_times);
   const SimulationSummary& s = scored.summary;
   if (!args.plot.empty()) Plot(args.plot, scenario, {&scored}, args.figure);
-  if (!args.running_average.empty()) {
-    std::string csv = "trial,mean\n";
-    for (const auto& point : s.running_average) csv += fmt::format("{},{:.17g}\n", point.trial, point.mean);
-    WriteFileAtomically(args.running_average, csv);
-  }
+  WriteRunningAverage(args.running_average, s);
   if (args.json) {
-    const nlohmann::json out = {{"scenario", scenario.name},
-                                {"policy", scored.name},
-                                {"method", "exact"},
-                                {"method_reason", method.reason},
-                                {"trials", s.trials},
-                                {"seed", failure_times.empty() ? nlohmann::json(s.seed) : nlohmann::json(nullptr)},
-                                {"failure_times", failure_times.empty() ? nlohmann::json(nullptr)
-                                                                        : nlohmann::json(args.failure_times_file)},
-                                {"threads", s.threads},
-                                {"mean", s.mean},
-                                {"standard_error", Number(s.standard_error)},
-                                {"standard_deviation", Number(s.standard_deviation)},
-                                {"ci95", {Number(s.ci95[0]), Number(s.ci95[1])}},
-                                {"exact_expected_reward", scored.exact},
-                                {"z", Number(scored.z)},
-                                {"termination", ToString(s.termination)},
-                                {"seconds", s.seconds},
-                                {"trials_per_second", s.trials_per_second}};
+    const nlohmann::json out = RunJson(scenario, scored.name, "exact", method.reason, s, args,
+                                       failure_times, scored.exact, scored.z);
     PrintJson(out);
     return kExitOk;
   }
