@@ -393,6 +393,37 @@ class Search {
 }  // namespace
 }  // namespace internal
 
+namespace {
+
+// Rough work estimate for the progress bar: a scan, its refinement, starts and descents.
+std::int64_t PlannedWork(const ScheduleOptimizer::Options& options, int top) {
+  std::int64_t work = 0;
+  for (int k = 2; k <= top; ++k) {
+    const bool coarse = k < top && options.max_checkpoints == 0;
+    work += k == 2 ? (coarse ? options.coarse_scan_points + 15 : options.scan_points + 80)
+                   : (k == 3 ? options.grid_points * options.grid_points / 2 : options.random_starts) +
+                         k + options.refined_starts * 30;
+  }
+  return work;
+}
+
+std::string TerminationMessage(ScheduleTermination termination,
+                               const ScheduleOptimizer::Options& options) {
+  switch (termination) {
+    case ScheduleTermination::kConverged: return "every refinement converged";
+    case ScheduleTermination::kTimeLimit:
+      return fmt::format("stopped by the time limit (max_seconds = {}): the best schedule found so far",
+                         options.max_seconds);
+    case ScheduleTermination::kEvaluationLimit:
+      return fmt::format("stopped after max_evaluations = {} planner solves: the best schedule found so far",
+                         options.max_evaluations);
+    case ScheduleTermination::kCancelled: return "cancelled: the best schedule found so far";
+  }
+  return "";
+}
+
+}  // namespace
+
 ScheduleOptimizer::Result ScheduleOptimizer::Optimize(const Scenario& scenario,
                                                       const StopCondition& stop) const {
   const auto start = std::chrono::steady_clock::now();
@@ -408,17 +439,7 @@ ScheduleOptimizer::Result ScheduleOptimizer::Optimize(const Scenario& scenario,
   result.horizon = horizon;
   internal::Search search(scenario, horizon, options_, stop, result);
   internal::ScheduleEvaluator& evaluator = search.evaluator();
-  {
-    // Rough work estimate for the progress bar: a scan, its refinement, starts and descents.
-    std::int64_t work = 0;
-    for (int k = 2; k <= top; ++k) {
-      const bool coarse = k < top && options_.max_checkpoints == 0;
-      work += k == 2 ? (coarse ? options_.coarse_scan_points + 15 : options_.scan_points + 80)
-                     : (k == 3 ? options_.grid_points * options_.grid_points / 2 : options_.random_starts) +
-                           k + options_.refined_starts * 30;
-    }
-    evaluator.SetPlannedWork(work);
-  }
+  evaluator.SetPlannedWork(PlannedWork(options_, top));
   std::vector<std::string> notes;
   internal::FreeTimes coarser;
   double coarser_value = -std::numeric_limits<double>::infinity();
@@ -473,18 +494,7 @@ ScheduleOptimizer::Result ScheduleOptimizer::Optimize(const Scenario& scenario,
   summary.evaluations = evaluator.evaluations();
   const std::optional<ScheduleTermination> stopped = evaluator.StopReason();
   summary.termination = stopped.value_or(ScheduleTermination::kConverged);
-  switch (summary.termination) {
-    case ScheduleTermination::kConverged: summary.message = "every refinement converged"; break;
-    case ScheduleTermination::kTimeLimit:
-      summary.message = fmt::format("stopped by the time limit (max_seconds = {}): the best schedule found so far",
-                                    options_.max_seconds);
-      break;
-    case ScheduleTermination::kEvaluationLimit:
-      summary.message = fmt::format("stopped after max_evaluations = {} planner solves: the best schedule found so far",
-                                    options_.max_evaluations);
-      break;
-    case ScheduleTermination::kCancelled: summary.message = "cancelled: the best schedule found so far"; break;
-  }
+  summary.message = TerminationMessage(summary.termination, options_);
   for (const std::string& note : notes) summary.message += "; " + note;
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
