@@ -86,7 +86,7 @@ hedge::Planner::Options Exhaustive() {
   hedge::Planner::Options options;
   options.max_enumerated_choices = 4096;
   options.max_lone_search_outcomes = 0;
-  options.max_solve_seconds = 0.0;
+  options.max_seconds = 0.0;
   return options;
 }
 

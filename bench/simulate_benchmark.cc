@@ -42,7 +42,7 @@ void BM_SimulatePlan(benchmark::State& state) {
   const hedge::Simulator& simulator = PlannedSimulator(static_cast<int>(state.range(0)));
   hedge::Simulator::Options options;
   options.trials = std::int64_t{1} << 23;
-  options.threads = static_cast<int>(state.range(1));
+  options.num_threads = static_cast<int>(state.range(1));
   options.running_average_points = 0;
   hedge::SimulationSummary summary;
   // Process CPU time over all threads: trials per CPU second is the per-core speed even when
@@ -57,7 +57,7 @@ void BM_SimulatePlan(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * options.trials);
   state.counters["trials_per_cpu_second"] =
       static_cast<double>(state.iterations() * options.trials) / cpu_seconds;
-  state.counters["threads"] = static_cast<double>(summary.threads);
+  state.counters["threads"] = static_cast<double>(summary.num_threads);
   state.counters["mean"] = summary.mean;
 }
 BENCHMARK(BM_SimulatePlan)
@@ -94,7 +94,7 @@ void BM_OnlineApproximate(benchmark::State& state) {
   const hedge::ApproximatePolicy policy(s);
   hedge::Simulator::Options options;
   options.trials = state.range(2);
-  options.threads = 2;
+  options.num_threads = 2;
   options.seed = 1;
   options.running_average_points = 0;
   hedge::SimulationSummary summary;

@@ -128,7 +128,7 @@ inline void CheckPlan(const Plan& plan) {
   // trial's reward is bounded by the best min(n, m) rewards like the expectation.
   Simulator::Options simulation;
   simulation.trials = 16;
-  simulation.threads = 1;
+  simulation.num_threads = 1;
   simulation.running_average_points = 4;
   const SimulationSummary summary = Simulate(scenario, plan.tree, plan.policy, simulation);
   Require(summary.trials == simulation.trials, "the simulation ran fewer trials than asked");

@@ -53,7 +53,7 @@ hedge::Scenario StudyMission(std::mt19937& rng, int serial, int max_robots, int 
 hedge::Planner::Options ExactOptions() {
   hedge::Planner::Options options;
   options.num_threads = 1;
-  options.max_solve_seconds = 0.0;
+  options.max_seconds = 0.0;
   return options;
 }
 
@@ -185,7 +185,7 @@ TEST_CASE(
         hedge::PlanMethod::kApproximate);
   std::mt19937 rng(2);
   const hedge::Scenario twelve = hedge::test::RandomScenarioWithRate(rng, 12, 12, 1, 0.1);
-  options.max_solve_seconds = 5;
+  options.max_seconds = 5;
   const hedge::MethodChoice choice = hedge::ChooseMethod(twelve, hedge::PlanMethod::kAuto, options);
   CHECK(choice.method == hedge::PlanMethod::kApproximate);
   CHECK(choice.reason.find("--max-seconds 5") != std::string::npos);

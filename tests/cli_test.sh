@@ -123,7 +123,7 @@ expect 2 "" -- "$HEDGE" simulate "$SCENARIOS/thesis_exp1.yaml" --threads -1
 expect 2 "" -- "$HEDGE" simulate
 # JSON keys; the same seed gives the same numbers on 1 and 2 threads; no progress bar in a pipe.
 for threads in 1 2; do
-  "$HEDGE" simulate "$SCENARIOS/thesis_fig14.yaml" --trials 100001 --seed 9 --threads "$threads" --json \
+  "$HEDGE" simulate "$SCENARIOS/thesis_fig14.yaml" --trials 100001 --seed 9 --num-threads "$threads" --json \
     >"$tmp/simulate$threads.json" 2>"$tmp/simulate$threads.err"
 done
 for key in policy trials seed mean standard_error ci95 exact_expected_reward z trials_per_second threads; do

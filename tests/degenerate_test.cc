@@ -300,7 +300,7 @@ TEST_CASE("Degenerate: n = 1, the lone robot takes its best reported destination
   REQUIRE(plan.evaluation.outcomes[0].routes.size() == 1);
   CHECK(plan.evaluation.outcomes[0].routes[0].destination == 1);
   CHECK(plan.evaluation.outcomes[0].routes[0].arrival == doctest::Approx(3.0));
-  CHECK(plan.summary.termination == hedge::TerminationType::kNothingToOptimise);
+  CHECK(plan.summary.termination == hedge::PlanTermination::kNothingToOptimise);
 
   // Without checkpoints nothing can fail: the best M - c T, here d3's 12.5.
   Scenario no_checkpoints = s;

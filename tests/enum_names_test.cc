@@ -6,6 +6,7 @@
 #include <functional>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -57,7 +58,7 @@ void Check(const Names<Enum>& table) {
 }  // namespace
 
 TEST_CASE("Enum names: every enumerator has its documented name, and the parsers invert ToString") {
-  using hedge::BaselineKind, hedge::NodeKind, hedge::TerminationType, hedge::ScheduleTermination,
+  using hedge::BaselineKind, hedge::NodeKind, hedge::PlanTermination, hedge::ScheduleTermination,
       hedge::SimulationTermination, hedge::SweepParameter, hedge::ImageFormat,
       hedge::ScheduleFigure;
   using Reason = hedge::StopCondition::Reason;
@@ -84,13 +85,13 @@ TEST_CASE("Enum names: every enumerator has its documented name, and the parsers
                     {NodeKind::kNoOpenDestination, "no_open_destination"}},
                    hedge::ParseNodeKind,
                    "decision, lone_survivor, final, no_survivor or no_open_destination"});
-  Check<TerminationType>({"termination type",
-                          {{TerminationType::kConverged, "converged"},
-                           {TerminationType::kNoConvergence, "no_convergence"},
-                           {TerminationType::kNothingToOptimise, "nothing_to_optimise"},
-                           {TerminationType::kTimeLimit, "time_limit"},
-                           {TerminationType::kCancelled, "cancelled"}},
-                          hedge::ParseTerminationType,
+  Check<PlanTermination>({"termination type",
+                          {{PlanTermination::kConverged, "converged"},
+                           {PlanTermination::kNoConvergence, "no_convergence"},
+                           {PlanTermination::kNothingToOptimise, "nothing_to_optimise"},
+                           {PlanTermination::kTimeLimit, "time_limit"},
+                           {PlanTermination::kCancelled, "cancelled"}},
+                          hedge::ParsePlanTermination,
                           "converged, no_convergence, nothing_to_optimise, time_limit or "
                           "cancelled"});
   Check<ScheduleTermination>({"schedule termination",
@@ -132,3 +133,27 @@ TEST_CASE("Enum names: every enumerator has its documented name, and the parsers
                          hedge::ParseScheduleFigure,
                          "value_by_count, landscape or heat_map"});
 }
+
+// The spellings before issue 23's renames stay usable for one release: the old names are the
+// same storage (or the same type) as the new ones, so code written against either agrees.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wdeprecated-declarations"
+TEST_CASE("Deprecated spellings are aliases of the new names") {
+  hedge::Planner::Options planner;
+  CHECK(planner.max_solve_seconds == 60.0);
+  planner.max_solve_seconds = 7.5;
+  CHECK(planner.max_seconds == 7.5);
+  const hedge::Planner::Options copied = planner;
+  CHECK(copied.max_seconds == 7.5);
+
+  hedge::Simulator::Options simulator;
+  simulator.threads = 3;
+  CHECK(simulator.num_threads == 3);
+  hedge::Simulator::Summary summary;
+  summary.num_threads = 4;
+  CHECK(summary.threads == 4);
+
+  static_assert(std::is_same_v<hedge::TerminationType, hedge::PlanTermination>);
+  CHECK(hedge::ParseTerminationType("time_limit") == hedge::PlanTermination::kTimeLimit);
+}
+#pragma GCC diagnostic pop

@@ -141,7 +141,7 @@ TEST_CASE("Simulator::Replay: a plan's sampled failure times replay to its sampl
       hedge::Simulator::Options options;
       options.trials = kTrials;
       options.seed = 11;
-      options.threads = 1;
+      options.num_threads = 1;
       CHECK(simulator.Run(options).mean == doctest::Approx(replayed.mean).epsilon(1e-12));
     }
   }

@@ -46,12 +46,12 @@ constexpr double kSanitySeconds = 5.0;
 TEST_CASE("A cancelled plan returns the best plan so far, drivable and exactly valued") {
   const hedge::Scenario scenario = hedge::test::ManyRobots(10, 2);
   hedge::Planner::Options options;
-  options.max_solve_seconds = 0.0;
+  options.max_seconds = 0.0;
   hedge::Plan plan;
   const double late = CancelAfter(0.5, [&](const hedge::StopCondition& stop) {
     plan = hedge::Planner(options).Solve(scenario, stop);
   });
-  CHECK(plan.summary.termination == hedge::TerminationType::kCancelled);
+  CHECK(plan.summary.termination == hedge::PlanTermination::kCancelled);
   CHECK(late < kSanitySeconds);
   CHECK(hedge::IsDrivable(scenario, plan.tree, plan.policy, nullptr, 1e-6));
   CHECK(plan.evaluation.expected_reward ==
@@ -114,8 +114,8 @@ TEST_CASE("10 robots x 1 checkpoint: the solve count is pinned") {
   // A count, not a time (bench/ measures the time): it moves only when the search changes,
   // and then docs/benchmarks.md's table should be measured again.
   hedge::Planner::Options options;
-  options.max_solve_seconds = 0.0;
+  options.max_seconds = 0.0;
   const hedge::Plan plan = hedge::Planner(options).Solve(hedge::test::ManyRobots(10, 1));
-  CHECK(plan.summary.termination == hedge::TerminationType::kConverged);
+  CHECK(plan.summary.termination == hedge::PlanTermination::kConverged);
   CHECK(plan.summary.num_continuous_solves == 9200);
 }

@@ -33,7 +33,7 @@ using hedge::Scenario;
 
 hedge::Planner::Options FastOptions() {
   hedge::Planner::Options options;
-  options.max_solve_seconds = 0.0;
+  options.max_seconds = 0.0;
   return options;
 }
 

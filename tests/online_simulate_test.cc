@@ -40,7 +40,7 @@ hedge::Simulator::Options Trials(std::int64_t trials, std::uint64_t seed, int th
   hedge::Simulator::Options options;
   options.trials = trials;
   options.seed = seed;
-  options.threads = threads;
+  options.num_threads = threads;
   options.running_average_points = 20;
   return options;
 }

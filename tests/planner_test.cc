@@ -37,19 +37,19 @@ TEST_CASE("Planner::Options: the defaults are valid and bad values are named") {
 
 TEST_CASE("Planner::Options: 0 means no time limit and every hardware thread") {
   hedge::Planner::Options options;
-  options.max_solve_seconds = 0.0;
+  options.max_seconds = 0.0;
   options.num_threads = 0;
   std::string why;
   CHECK(options.IsValid(&why));
   const hedge::Scenario s = hedge::test::LoadShipped("three_robots.yaml");
   const hedge::Plan unlimited = hedge::Planner(options).Solve(s);
-  CHECK(unlimited.summary.termination == hedge::TerminationType::kConverged);
+  CHECK(unlimited.summary.termination == hedge::PlanTermination::kConverged);
   // The thread count does not change the plan (see below), nor does an unreached limit.
   CHECK(unlimited.evaluation.expected_reward == hedge::Planner().Solve(s).evaluation.expected_reward);
-  options.max_solve_seconds = -1.0;
+  options.max_seconds = -1.0;
   CHECK_FALSE(options.IsValid(&why));
-  CHECK(why == "max_solve_seconds = -1: must be >= 0 (0 = no limit)");
-  options.max_solve_seconds = 0.0;
+  CHECK(why == "max_seconds = -1: must be >= 0 (0 = no limit)");
+  options.max_seconds = 0.0;
   options.num_threads = -2;
   CHECK_FALSE(options.IsValid(&why));
   CHECK(why == "num_threads = -2: must be >= 0 (0 = every hardware thread)");
@@ -75,7 +75,7 @@ TEST_CASE("Planner::Summary: holds the options used and counts the unconverged s
   hedge::Scenario one = s;
   one.robots.resize(1);
   CHECK(hedge::Planner().Solve(one).is_success());
-  CHECK(hedge::Planner().Solve(one).summary.termination == hedge::TerminationType::kNothingToOptimise);
+  CHECK(hedge::Planner().Solve(one).summary.termination == hedge::PlanTermination::kNothingToOptimise);
 }
 
 TEST_CASE("Planner: with every failure rate zero the plan is the plain optimal assignment") {
@@ -109,7 +109,7 @@ TEST_CASE("Planner: no checkpoint means the plain optimal assignment from the st
   for (int trial = 0; trial < 10; ++trial) {
     hedge::Scenario s = RandomScenarioWithRate(rng, 1 + trial % 4, 1 + trial % 3, 0, 0.3);
     const hedge::Plan plan = hedge::Planner().Solve(s);
-    CHECK(plan.summary.termination == hedge::TerminationType::kNothingToOptimise);
+    CHECK(plan.summary.termination == hedge::PlanTermination::kNothingToOptimise);
     CHECK(plan.evaluation.expected_reward == doctest::Approx(BruteForceAssignment(s)).epsilon(1e-12));
   }
 }
@@ -204,7 +204,7 @@ TEST_CASE("Planner: the plan's waypoints are reachable and the summary describes
   CHECK(hedge::IsDrivable(s, plan.tree, plan.policy, nullptr));
   CHECK(plan.summary.num_decision_nodes == plan.tree.num_decision_nodes());
   CHECK(plan.summary.expected_reward == plan.evaluation.expected_reward);
-  CHECK(plan.summary.termination == hedge::TerminationType::kConverged);
+  CHECK(plan.summary.termination == hedge::PlanTermination::kConverged);
   CHECK(plan.summary.iterations > 0);
   CHECK(plan.summary.BriefReport().find("converged") != std::string::npos);
   CHECK(plan.summary.FullReport().find("continuous solves") != std::string::npos);
@@ -221,12 +221,12 @@ TEST_CASE("Planner: the plan's waypoints are reachable and the summary describes
   }
 }
 
-TEST_CASE("TerminationType: ToString and ParseTerminationType round-trip") {
-  for (auto t : {hedge::TerminationType::kConverged, hedge::TerminationType::kNoConvergence,
-                 hedge::TerminationType::kNothingToOptimise, hedge::TerminationType::kTimeLimit}) {
-    CHECK(hedge::ParseTerminationType(hedge::ToString(t)) == t);
+TEST_CASE("PlanTermination: ToString and ParsePlanTermination round-trip") {
+  for (auto t : {hedge::PlanTermination::kConverged, hedge::PlanTermination::kNoConvergence,
+                 hedge::PlanTermination::kNothingToOptimise, hedge::PlanTermination::kTimeLimit}) {
+    CHECK(hedge::ParsePlanTermination(hedge::ToString(t)) == t);
   }
-  CHECK_THROWS_AS(hedge::ParseTerminationType("done"), std::invalid_argument);
+  CHECK_THROWS_AS(hedge::ParsePlanTermination("done"), std::invalid_argument);
 }
 
 namespace {
@@ -282,10 +282,10 @@ TEST_CASE("Planner: the plan does not depend on the number of threads") {
 TEST_CASE("Planner: a time limit stops the search with a drivable plan and says so") {
   const hedge::Scenario s = hedge::LoadScenarioFile(std::string(HEDGE_SCENARIO_DIR) + "/four_robots.yaml");
   hedge::Planner::Options options;
-  options.max_solve_seconds = 1e-6;
+  options.max_seconds = 1e-6;
   const hedge::Plan plan = hedge::Planner(options).Solve(s);
-  CHECK(plan.summary.termination == hedge::TerminationType::kTimeLimit);
-  CHECK(plan.summary.message.find("max_solve_seconds") != std::string::npos);
+  CHECK(plan.summary.termination == hedge::PlanTermination::kTimeLimit);
+  CHECK(plan.summary.message.find("max_seconds") != std::string::npos);
   CHECK_FALSE(plan.is_success());
   CHECK(hedge::IsDrivable(s, plan.tree, plan.policy, nullptr));
   CHECK(plan.evaluation.expected_reward ==
@@ -470,14 +470,14 @@ TEST_CASE("Planner: two robots at k = 12 (Fig. 14 robots, horizon 10) take a bou
   s.robots[0].failure_rate = -std::log(0.5) / 10.0;
   s.robots[1].failure_rate = -std::log(0.3) / 10.0;
   const hedge::Plan plan = hedge::Planner().Solve(s);
-  CHECK(plan.summary.termination == hedge::TerminationType::kConverged);
+  CHECK(plan.summary.termination == hedge::PlanTermination::kConverged);
   CHECK(plan.summary.num_continuous_solves < 49152 / 10);
   // Deterministic: the same count again (so the bound above is a count, not a time).
   CHECK(hedge::Planner().Solve(s).summary.num_continuous_solves == plan.summary.num_continuous_solves);
   MESSAGE("continuous solves at k = 12: " << plan.summary.num_continuous_solves);
   // And it is the exhaustive plan, to the solves' tolerance.
   hedge::Planner::Options old = Exhaustive();
-  old.max_solve_seconds = 0.0;
+  old.max_seconds = 0.0;
   if (hedge::test::EnvironmentCount("HEDGE_SLOW_TESTS", 0)) {
     CHECK(plan.evaluation.expected_reward >=
           hedge::Planner(old).Solve(s).evaluation.expected_reward - 1e-12);
@@ -491,7 +491,7 @@ TEST_CASE("Planner: a stop condition cancelled from another thread ends the sear
   s.checkpoints.clear();
   for (int j = 1; j <= 12; ++j) s.checkpoints.push_back(10.0 * j / 12);
   hedge::Planner::Options options = Exhaustive();
-  options.max_solve_seconds = 0.0;
+  options.max_seconds = 0.0;
   hedge::CancellationToken token;
   std::thread canceller([token] {
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
@@ -499,7 +499,7 @@ TEST_CASE("Planner: a stop condition cancelled from another thread ends the sear
   });
   const hedge::Plan plan = hedge::Planner(options).Solve(s, hedge::StopCondition().WithToken(token));
   canceller.join();
-  CHECK(plan.summary.termination == hedge::TerminationType::kCancelled);
+  CHECK(plan.summary.termination == hedge::PlanTermination::kCancelled);
   CHECK_FALSE(plan.is_success());
   CHECK(plan.summary.message.find("cancelled") != std::string::npos);
   CHECK(plan.summary.num_continuous_solves < 49152);
@@ -507,12 +507,12 @@ TEST_CASE("Planner: a stop condition cancelled from another thread ends the sear
   CHECK(plan.evaluation.expected_reward == hedge::Evaluate(s, plan.tree, plan.policy).expected_reward);
 }
 
-TEST_CASE("Planner: a deadline in the stop condition is a time limit like max_solve_seconds") {
+TEST_CASE("Planner: a deadline in the stop condition is a time limit like max_seconds") {
   const hedge::Scenario s = hedge::test::LoadShipped("four_robots.yaml");
   const hedge::Plan plan = hedge::Planner().Solve(s, hedge::StopCondition::AfterSeconds(1e-6));
-  CHECK(plan.summary.termination == hedge::TerminationType::kTimeLimit);
+  CHECK(plan.summary.termination == hedge::PlanTermination::kTimeLimit);
   CHECK(hedge::IsDrivable(s, plan.tree, plan.policy, nullptr));
-  CHECK(hedge::ParseTerminationType("cancelled") == hedge::TerminationType::kCancelled);
+  CHECK(hedge::ParsePlanTermination("cancelled") == hedge::PlanTermination::kCancelled);
 }
 
 TEST_CASE("Planner: the progress callback hears every start and stage, one call at a time") {

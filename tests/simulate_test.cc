@@ -39,7 +39,7 @@ hedge::Simulator::Options Trials(std::int64_t trials, std::uint64_t seed = 7, in
   hedge::Simulator::Options options;
   options.trials = trials;
   options.seed = seed;
-  options.threads = threads;
+  options.num_threads = threads;
   return options;
 }
 
@@ -62,7 +62,7 @@ TEST_CASE("Simulator::Options: the defaults are valid and bad values are named")
   CHECK_FALSE(options.IsValid(&why));
   CHECK(why.find("trials = 0") != std::string::npos);
   options = {};
-  options.threads = -3;
+  options.num_threads = -3;
   CHECK_FALSE(options.IsValid(&why));
   CHECK(why.find("threads = -3") != std::string::npos);
   options = {};
@@ -171,8 +171,8 @@ TEST_CASE("Simulator: the same seed gives identical results with 1 and 2 threads
   // Not a multiple of the block size, so the last block is partial.
   const hedge::SimulationSummary one = simulator.Run(Trials(300'001, 42, 1));
   const hedge::SimulationSummary two = simulator.Run(Trials(300'001, 42, 2));
-  CHECK(one.threads == 1);
-  CHECK(two.threads == 2);
+  CHECK(one.num_threads == 1);
+  CHECK(two.num_threads == 2);
   CHECK(one.mean == two.mean);
   CHECK(one.standard_error == two.standard_error);
   CHECK(one.ci95 == two.ci95);

@@ -321,7 +321,7 @@ Command AddNextCommand(CLI::App& app) {
                    "with --plan: how far a position may be from the plan's")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
-  next->add_option("--max-seconds", args->options.max_solve_seconds,
+  next->add_option("--max-seconds", args->options.max_seconds,
                    "without --plan: stop planning after this many seconds, take the best plan "
                    "found (0: no limit)")
       ->capture_default_str()

@@ -389,7 +389,7 @@ int DryRun(const PlanArguments& args, const Scenario& scenario, const SolveEstim
   const Planner::Options& options = args.options;
   std::string why;
   const bool fits = options.tree.IsValid(scenario.num_robots(), scenario.num_checkpoints(), &why);
-  const double limit = options.max_solve_seconds;
+  const double limit = options.max_seconds;
   const bool over = limit > 0 && estimate.seconds > limit;
   if (args.json) {
     nlohmann::json out = {{"scenario", scenario.name},
@@ -430,10 +430,10 @@ int DryRun(const PlanArguments& args, const Scenario& scenario, const SolveEstim
 // is still printed, and the exit status stays 0 (130 after Ctrl-C).
 void ReportStop(const Plan& plan) {
   const Planner::Summary& summary = plan.summary;
-  if (summary.termination == TerminationType::kTimeLimit) {
+  if (summary.termination == PlanTermination::kTimeLimit) {
     fmt::print(stderr, "hedge: stopped at the {:g} s limit after {:.2f} s; the plan is the best found so far\n",
-               summary.options.max_solve_seconds, summary.total_seconds);
-  } else if (summary.termination == TerminationType::kCancelled) {
+               summary.options.max_seconds, summary.total_seconds);
+  } else if (summary.termination == PlanTermination::kCancelled) {
     fmt::print(stderr, "hedge: interrupted after {:.2f} s; the plan is the best found so far\n",
                summary.total_seconds);
   }
@@ -452,12 +452,12 @@ int RunPlan(const PlanArguments& args) {
   // The bound after the plan gets a short budget of its own, so that the command stays within
   // --max-seconds plus a little (issue 20); stopped early it is still valid, only looser.
   const StopCondition bound_stop =
-      options.max_solve_seconds > 0 ? StopCondition::AfterSeconds(0.5).WithToken(InterruptToken())
+      options.max_seconds > 0 ? StopCondition::AfterSeconds(0.5).WithToken(InterruptToken())
                                     : interrupt;
   if (choice.method == PlanMethod::kApproximate) {
     const StopCondition stop =
-        options.max_solve_seconds > 0
-            ? StopCondition::AfterSeconds(options.max_solve_seconds).WithToken(InterruptToken())
+        options.max_seconds > 0
+            ? StopCondition::AfterSeconds(options.max_seconds).WithToken(InterruptToken())
             : interrupt;
     // The whole tree when it is small enough for a decision at each of its nodes (a few ms
     // each); else the root's orders and the all-alive branch.
@@ -469,7 +469,7 @@ int RunPlan(const PlanArguments& args) {
     plan.bound = UpperBound(scenario, {}, bound_stop);
     return WritePlan(args, plan);
   }
-  const double limit = options.max_solve_seconds;
+  const double limit = options.max_seconds;
   if (limit > 0 && estimate.within_limits && estimate.seconds > kFarPastLimit * limit) {
     throw std::runtime_error(fmt::format(
         "the exact planner's estimated solve time, {}, is far past --max-seconds {:g} ({}): "
@@ -484,7 +484,7 @@ int RunPlan(const PlanArguments& args) {
     ProgressBar bar("planning", "");
     Planner::ProgressCallback report;
     if (bar.enabled()) {
-      report = [&bar, budget = options.max_solve_seconds](const Planner::Progress& p) {
+      report = [&bar, budget = options.max_seconds](const Planner::Progress& p) {
         const std::string steps = p.total > 0 ? fmt::format(" {}/{}", p.done, p.total) : "";
         const std::string best =
             std::isfinite(p.best_expected_reward) ? fmt::format(", best {:.6f}", p.best_expected_reward) : "";
@@ -525,7 +525,7 @@ int WritePlan(const PlanArguments& args, const Plan& plan) {
     FlushStandardOutput();
   }
   ReportStop(plan);
-  const bool interrupted = Interrupted() || plan.summary.termination == TerminationType::kCancelled;
+  const bool interrupted = Interrupted() || plan.summary.termination == PlanTermination::kCancelled;
   return interrupted ? kExitInterrupted : kExitOk;
 }
 
@@ -563,7 +563,7 @@ Command AddPlanCommand(CLI::App& app) {
       ->capture_default_str()
       ->transform(WholeNumber())
       ->check(CLI::PositiveNumber);
-  plan->add_option("--max-seconds", args->options.max_solve_seconds,
+  plan->add_option("--max-seconds", args->options.max_seconds,
                    "stop searching after this many seconds and print the best plan found, with a line on "
                    "stderr (exit 0; 0: no limit); refuse trees estimated far past it")
       ->capture_default_str()

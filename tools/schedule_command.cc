@@ -29,7 +29,7 @@ struct ScheduleArguments {
   double horizon = 0.0;
   double min_gap = 0.0;
   double max_seconds = 0.0;
-  int threads = 0;
+  int num_threads = 0;
   bool json = false;
   std::string figure;
   FigureArguments figure_options;  // -o's size and title
@@ -135,7 +135,7 @@ int RunSchedule(const ScheduleArguments& args) {
   options.horizon = args.horizon;
   options.min_gap = args.min_gap;
   options.max_seconds = args.max_seconds;
-  options.num_threads = args.threads;
+  options.num_threads = args.num_threads;
   // The figure draws the search's own evaluations (the K = 3 heat map is its grid), so the
   // schedule found does not depend on whether a figure is asked for.
   ProgressBar bar("searching schedules", "plans");
@@ -188,7 +188,8 @@ Command AddScheduleCommand(CLI::App& app) {
       "--horizon", args->horizon, "the last checkpoint H (default: the scenario's last checkpoint)");
   command->add_option("--min-gap", args->min_gap, "minimum time between checkpoints (and before the first)");
   command->add_option("--max-seconds", args->max_seconds, "stop searching after this many seconds (0: no limit)");
-  command->add_option("--threads", args->threads, "concurrent planner solves (0: all hardware threads)")
+  command->add_option("--num-threads,--threads", args->num_threads,
+                      "concurrent planner solves (0: all hardware threads; --threads is the old spelling)")
       ->check(CLI::Range(0, 1024));
   command->add_flag("--json", args->json, "print JSON on stdout");
   command->add_option("-o,--output", args->figure,

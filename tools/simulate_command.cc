@@ -46,8 +46,8 @@ OnlineRun RunOnline(const Scenario& scenario, const std::string& name, const Mis
   if (!trace_file.empty()) {
     const std::vector<TrialTrace> traces =
         failure_times.empty()
-            ? simulator.Traces(options.seed, 0, options.trials, options.threads)
-            : simulator.Traces(failure_times, options.threads);
+            ? simulator.Traces(options.seed, 0, options.trials, options.num_threads)
+            : simulator.Traces(failure_times, options.num_threads);
     std::string lines;
     for (const TrialTrace& trace : traces) {
       run.rewards.push_back(trace.reward);
@@ -57,8 +57,8 @@ OnlineRun RunOnline(const Scenario& scenario, const std::string& name, const Mis
     WriteFileAtomically(trace_file, lines);
   } else {
     run.rewards = failure_times.empty()
-                      ? simulator.Rewards(options.seed, 0, options.trials, options.threads)
-                      : simulator.Rewards(failure_times, options.threads);
+                      ? simulator.Rewards(options.seed, 0, options.trials, options.num_threads)
+                      : simulator.Rewards(failure_times, options.num_threads);
   }
   if (failure_times.empty()) {
     run.summary = Simulator::SummariseAsRun(options, run.rewards);
@@ -68,8 +68,8 @@ OnlineRun RunOnline(const Scenario& scenario, const std::string& name, const Mis
     replay.seed = 0;
     run.summary = SummariseRewards(run.rewards, replay);
   }
-  run.summary.threads = options.threads > 0
-                            ? options.threads
+  run.summary.num_threads = options.num_threads > 0
+                            ? options.num_threads
                             : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   run.summary.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -111,7 +111,7 @@ nlohmann::json RunJson(const Scenario& scenario, const std::string& policy, std:
   out["seed"] = failure_times.empty() ? nlohmann::json(s.seed) : nlohmann::json(nullptr);
   out["failure_times"] = failure_times.empty() ? nlohmann::json(nullptr)
                                                : nlohmann::json(args.failure_times_file);
-  out["threads"] = s.threads;
+  out["threads"] = s.num_threads;
   out["exact_expected_reward"] = exact ? nlohmann::json(*exact) : nlohmann::json(nullptr);
   out["z"] = z ? Number(*z) : nlohmann::json(nullptr);
   out["termination"] = ToString(s.termination);
@@ -194,7 +194,7 @@ int RunApproximate(const Scenario& scenario, const SimulationArguments& args,
     fmt::print("Simulated {} online under policy {} (method {}): {} trials, seed {}, "
                "{} threads\n",
                scenario.name.empty() ? "(unnamed)" : scenario.name, name, reason, s.trials, s.seed,
-               s.threads);
+               s.num_threads);
   } else {
     fmt::print("Replayed {} online under policy {} (method {}): {} trials of failure "
                "times from {}\n",
@@ -256,7 +256,7 @@ int RunSimulate(const SimulationArguments& args) {
   if (failure_times.empty()) {
     fmt::print("Simulated {} under policy {}: {}, seed {}, {}\n",
                scenario.name.empty() ? "(unnamed)" : scenario.name, scored.name,
-               Counted(s.trials, "trial"), s.seed, Counted(s.threads, "thread"));
+               Counted(s.trials, "trial"), s.seed, Counted(s.num_threads, "thread"));
   } else {
     fmt::print("Replayed {} under policy {}: {} of failure times from {}\n",
                scenario.name.empty() ? "(unnamed)" : scenario.name, scored.name,

@@ -104,7 +104,8 @@ void AddSimulationOptions(CLI::App* command, SimulationArguments& args) {
   command->add_option("--seed", args.options.seed,
                       "random seed: the same seed gives the same numbers on any thread count")
       ->capture_default_str();
-  command->add_option("--threads", args.options.threads, "worker threads (0: all hardware threads)")
+  command->add_option("--num-threads,--threads", args.options.num_threads,
+                      "worker threads (0: all hardware threads; --threads is the old spelling)")
       ->capture_default_str()
       ->check(CLI::Range(0, 1024));
   command->add_flag("--json", args.json, "print JSON on stdout");

@@ -90,7 +90,7 @@ struct MethodChoice {
 };
 // The one place where auto is decided (every command shares it): exact when the belief tree
 // fits options.tree's limits and the exact planner's time estimate fits
-// options.max_solve_seconds (0 = no limit), otherwise approximate. An explicit method is
+// options.max_seconds (0 = no limit), otherwise approximate. An explicit method is
 // returned as given (with its reason).
 MethodChoice ChooseMethod(const Scenario& scenario, PlanMethod requested,
                           const Planner::Options& options);

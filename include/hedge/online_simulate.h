@@ -69,7 +69,7 @@ class OnlineSimulator {
   OnlineSimulator(const Scenario& scenario, const MissionPolicy& policy)
       : OnlineSimulator(scenario, policy, Options{}) {}
 
-  // options.trials trials on options.threads threads, trial t's failures those of the tree
+  // options.trials trials on options.num_threads threads, trial t's failures those of the tree
   // Simulator's trial t for options.seed. A completed run's summary is
   // Simulator::SummariseAsRun of the trials' rewards (so it never depends on the threads); a
   // run stopped by max_seconds or progress summarises the leading trials done, in order. Throws
@@ -91,7 +91,7 @@ class OnlineSimulator {
   std::vector<TrialTrace> Traces(std::span<const std::vector<double>> failure_times,
                                  int threads) const;
   // Replays given failure times (times[trial][robot], infinity: survives): summary as
-  // SummariseRewards (seed 0), on options.threads threads.
+  // SummariseRewards (seed 0), on options.num_threads threads.
   Simulator::Summary Replay(std::span<const std::vector<double>> failure_times,
                             const Simulator::Options& options) const;
 

@@ -17,17 +17,24 @@
 
 namespace hedge {
 
-enum class TerminationType {
+// How a plan's search ended (Plan::Summary::termination).
+enum class PlanTermination {
   kConverged,          // every start reached a fixed point of its discrete choices
   kNoConvergence,      // some start hit Options::max_alternations; the plan is the best found
   kNothingToOptimise,  // no decision node (one robot, or no checkpoint): the plan is closed-form
-  kTimeLimit,          // Options::max_solve_seconds or the stop condition's deadline stopped the
+  kTimeLimit,          // Options::max_seconds or the stop condition's deadline stopped the
                        // search; the plan is the best found so far
   kCancelled,          // the stop condition's token was cancelled; the plan is the best found so far
 };
-std::string_view ToString(TerminationType type);
+std::string_view ToString(PlanTermination type);
 // Inverse of ToString; throws std::invalid_argument naming the text.
-TerminationType ParseTerminationType(std::string_view text);
+PlanTermination ParsePlanTermination(std::string_view text);
+// The names before each long-running call had its own termination enum; kept for one release.
+using TerminationType [[deprecated("use PlanTermination")]] = PlanTermination;
+[[deprecated("use ParsePlanTermination")]] inline PlanTermination ParseTerminationType(
+    std::string_view text) {
+  return ParsePlanTermination(text);
+}
 
 // What Planner::Estimate expects a solve to cost, before building the tree.
 struct SolveEstimate {
@@ -87,7 +94,11 @@ class Planner {
     // Wall-clock budget: past it the search stops (inside every loop and every L-BFGS run) and
     // returns the best plan found (still drivable, its expected reward still exact), with
     // termination kTimeLimit. 0 = no limit.
-    double max_solve_seconds = 60.0;
+    // (`max_solve_seconds` is the deprecated spelling, kept for one release: the same storage.)
+    union {
+      double max_seconds = 60.0;
+      [[deprecated("use max_seconds")]] double max_solve_seconds;
+    };
     // Threads for independent starts and subtree restarts (0 = every hardware thread); the
     // plan does not depend on it.
     int num_threads = 2;
@@ -104,7 +115,7 @@ class Planner {
   };
 
   struct Summary {
-    TerminationType termination = TerminationType::kNothingToOptimise;
+    PlanTermination termination = PlanTermination::kNothingToOptimise;
     std::string message;
     // "exact" (this planner) or "approximate" (hedge/approximate.h's ApproximatePlan).
     std::string method = "exact";
@@ -148,7 +159,7 @@ class Planner {
 
   struct Plan;
   // Throws ScenarioError for an invalid scenario and std::length_error when the tree exceeds
-  // options.tree.max_decision_nodes. `stop` ends the search early, with max_solve_seconds
+  // options.tree.max_decision_nodes. `stop` ends the search early, with max_seconds
   // (whichever comes first): every loop checks it, down to each L-BFGS iteration, and the plan
   // is then the best drivable one found so far (termination kTimeLimit, or kCancelled when
   // the token was cancelled, from any thread). Building the tree is not interrupted.
@@ -179,8 +190,8 @@ struct Planner::Plan {
   // drivable and its expected reward exact; after kNoConvergence or kTimeLimit it is the best
   // found so far, and more time or alternations may improve it.
   bool is_success() const {
-    return summary.termination == TerminationType::kConverged ||
-           summary.termination == TerminationType::kNothingToOptimise;
+    return summary.termination == PlanTermination::kConverged ||
+           summary.termination == PlanTermination::kNothingToOptimise;
   }
 };
 using Plan = Planner::Plan;

@@ -42,8 +42,12 @@ class Simulator {
     // Trial t's failure times depend only on (seed, t): the same seed gives the same numbers
     // whatever `threads` is, and two policies run with one seed see the same failures.
     std::uint64_t seed = 1;
-    // Worker threads; 0 uses every hardware thread. Never changes the numbers.
-    int threads = 0;
+    // Worker threads; 0 uses every hardware thread. Never changes the numbers. (`threads` is the
+    // deprecated spelling, kept for one release: both names are the same storage.)
+    union {
+      int num_threads = 0;
+      [[deprecated("use num_threads")]] int threads;
+    };
     // Log-spaced points of the running average (trial 1 to the last), for convergence plots;
     // 0 records none.
     int running_average_points = 100;
@@ -71,7 +75,10 @@ class Simulator {
     std::int64_t trials = 0;
     std::int64_t requested_trials = 0;
     std::uint64_t seed = 0;
-    int threads = 0;
+    union {
+      int num_threads = 0;
+      [[deprecated("use num_threads")]] int threads;
+    };
     // Mean counted reward per trial, the sample standard deviation of one trial's reward, and
     // the standard error of the mean (standard_deviation / sqrt(trials)); both NaN (undefined)
     // after a single trial, and so is ci95.
@@ -97,7 +104,7 @@ class Simulator {
   // threads at once.
   Simulator(const Scenario& scenario, const BeliefTree& tree, const Policy& policy);
 
-  // Runs options.trials trials on options.threads threads. Throws std::invalid_argument when
+  // Runs options.trials trials on options.num_threads threads. Throws std::invalid_argument when
   // !options.IsValid.
   Summary Run(const Options& options) const;
 
@@ -117,7 +124,7 @@ class Simulator {
   };
   // The number of blocks a run of `trials` trials is added up in.
   static std::int64_t NumBlocks(std::int64_t trials);
-  // Blocks [first_block, end_block) of Run(options), on the calling thread (options.threads,
+  // Blocks [first_block, end_block) of Run(options), on the calling thread (options.num_threads,
   // max_seconds and progress are not used). Throws std::invalid_argument for an empty range or
   // one outside the run.
   Share RunShare(const Options& options, std::int64_t first_block, std::int64_t end_block) const;

@@ -192,7 +192,7 @@ Plan.segments = _plan_segments
 
 def plan(scenario: ScenarioLike, **options: Any) -> Plan:
     """Plans `scenario` (a Scenario or a file). Options are Planner::Options' fields:
-    max_starts, max_alternations, max_solve_seconds (or max_seconds), num_threads (or threads),
+    max_starts, max_alternations, max_seconds (or the old max_solve_seconds), num_threads (or threads),
     max_nodes, max_decision_nodes, max_subtree_passes, ... The GIL is released while it runs;
     Ctrl-C raises KeyboardInterrupt."""
     return _hedge._plan(_as_scenario(scenario), options)

@@ -22,7 +22,7 @@ Simulator::Options SimulatorOptions(std::int64_t trials, std::uint64_t seed, int
   Simulator::Options o;
   o.trials = trials;
   o.seed = seed;
-  o.threads = threads;
+  o.num_threads = threads;
   o.running_average_points = running_average_points;
   o.max_seconds = max_seconds;
   if (std::string why; !o.IsValid(&why)) throw std::invalid_argument("hedge.simulate: " + why);
@@ -38,7 +38,7 @@ py::dict SummaryDict(const Simulator::Summary& s) {
   d["trials"] = s.trials;
   d["requested_trials"] = s.requested_trials;
   d["seed"] = s.seed;
-  d["threads"] = s.threads;
+  d["threads"] = s.num_threads;
   d["mean"] = s.mean;
   d["standard_deviation"] = s.standard_deviation;
   d["standard_error"] = s.standard_error;

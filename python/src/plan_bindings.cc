@@ -167,7 +167,7 @@ py::dict PlannerOptionsDict(const Planner::Options& o) {
   d["max_subtree_starts"] = o.max_subtree_starts;
   d["max_subtree_search_nodes"] = o.max_subtree_search_nodes;
   d["coarse_to_fine_checkpoints"] = o.coarse_to_fine_checkpoints;
-  d["max_solve_seconds"] = o.max_solve_seconds;
+  d["max_seconds"] = o.max_seconds;
   d["num_threads"] = o.num_threads;
   d["max_lbfgs_iterations"] = o.max_lbfgs_iterations;
   d["function_tolerance"] = o.function_tolerance;
@@ -184,7 +184,7 @@ py::tuple SummaryState(const Planner::Summary& s) {
 Planner::Summary SummaryFromState(const py::tuple& t) {
   if (t.size() != 14) throw std::invalid_argument("hedge.PlannerSummary: pickled state has the wrong size");
   Planner::Summary s;
-  s.termination = ParseTerminationType(t[0].cast<std::string>());
+  s.termination = ParsePlanTermination(t[0].cast<std::string>());
   s.message = t[1].cast<std::string>();
   s.num_decision_nodes = t[2].cast<int>();
   s.num_waypoints = t[3].cast<int>();
@@ -233,8 +233,8 @@ Planner::Options PlannerOptionsFrom(const py::dict& kwargs) {
       {"max_subtree_starts", [&](py::handle v) { o.max_subtree_starts = v.cast<int>(); }},
       {"max_subtree_search_nodes", [&](py::handle v) { o.max_subtree_search_nodes = v.cast<int>(); }},
       {"coarse_to_fine_checkpoints", [&](py::handle v) { o.coarse_to_fine_checkpoints = v.cast<int>(); }},
-      {"max_solve_seconds", [&](py::handle v) { o.max_solve_seconds = v.cast<double>(); }},
-      {"max_seconds", [&](py::handle v) { o.max_solve_seconds = v.cast<double>(); }},
+      {"max_seconds", [&](py::handle v) { o.max_seconds = v.cast<double>(); }},
+      {"max_solve_seconds", [&](py::handle v) { o.max_seconds = v.cast<double>(); }},
       {"num_threads", [&](py::handle v) { o.num_threads = v.cast<int>(); }},
       {"threads", [&](py::handle v) { o.num_threads = v.cast<int>(); }},
       {"max_lbfgs_iterations", [&](py::handle v) { o.max_lbfgs_iterations = v.cast<int>(); }},

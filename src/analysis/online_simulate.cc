@@ -495,7 +495,7 @@ Simulator::Summary OnlineSimulator::Run(const Simulator::Options& options) const
   if (std::string why; !options.IsValid(&why)) {
     throw std::invalid_argument("Simulator::Options: " + why);
   }
-  const int threads = internal::ThreadCount(options.threads, options.trials);
+  const int threads = internal::ThreadCount(options.num_threads, options.trials);
   SimulationTermination termination = SimulationTermination::kCompleted;
   std::vector<double> rewards;
   const std::int64_t done = internal::ParallelTrials(
@@ -528,7 +528,7 @@ Simulator::Summary OnlineSimulator::Run(const Simulator::Options& options) const
                                         options.max_seconds, kept, options.trials)
                           : fmt::format("cancelled after {} of {} trials", kept, options.trials);
   }
-  summary.threads = threads;
+  summary.num_threads = threads;
   summary.seconds = internal::SecondsSince(start);
   summary.trials_per_second =
       summary.seconds > 0.0 ? static_cast<double>(summary.trials) / summary.seconds : 0.0;
@@ -540,7 +540,7 @@ Simulator::Summary OnlineSimulator::Replay(std::span<const std::vector<double>> 
   const auto start = internal::Clock::now();
   if (failure_times.empty()) throw std::invalid_argument("OnlineSimulator::Replay: no trials");
   const auto trials = static_cast<std::int64_t>(failure_times.size());
-  const int threads = internal::ThreadCount(options.threads, trials);
+  const int threads = internal::ThreadCount(options.num_threads, trials);
   std::vector<double> rewards;
   internal::ParallelTrials(0, trials, threads,
                            [&](std::int64_t t) { return program_->Given(failure_times[t], t, nullptr); },
@@ -548,7 +548,7 @@ Simulator::Summary OnlineSimulator::Replay(std::span<const std::vector<double>> 
   Simulator::Options summary_options = options;
   summary_options.seed = 0;
   Simulator::Summary summary = SummariseRewards(rewards, summary_options);
-  summary.threads = threads;
+  summary.num_threads = threads;
   summary.seconds = internal::SecondsSince(start);
   summary.trials_per_second =
       summary.seconds > 0.0 ? static_cast<double>(trials) / summary.seconds : 0.0;

@@ -76,8 +76,8 @@ Plan ScheduleEvaluator::SolveWithPlanner(const FreeTimes& times, int threads) co
   if (std::isfinite(left)) {
     const double budget = std::max(left, 1e-3);
     // A planner budget of 0 means no limit.
-    options.max_solve_seconds =
-        options.max_solve_seconds > 0 ? std::min(budget, options.max_solve_seconds) : budget;
+    options.max_seconds =
+        options.max_seconds > 0 ? std::min(budget, options.max_seconds) : budget;
   }
   // The stop condition itself too, not only its time: a cancellation must end the plan under
   // way, not wait for it.

@@ -156,8 +156,8 @@ bool Simulator::Options::IsValid(std::string* why) const {
   if (trials < 1 || trials > kMaxTrials) {
     return fail(fmt::format("trials = {}: must be between 1 and {}", trials, kMaxTrials));
   }
-  if (threads < 0 || threads > internal::kMaxThreads) {
-    return fail(fmt::format("threads = {}: must be between 0 (all hardware threads) and {}", threads,
+  if (num_threads < 0 || num_threads > internal::kMaxThreads) {
+    return fail(fmt::format("num_threads = {}: must be between 0 (all hardware threads) and {}", num_threads,
                             internal::kMaxThreads));
   }
   if (running_average_points < 0 || running_average_points > internal::kMaxRunningAveragePoints) {
@@ -191,7 +191,7 @@ std::string Simulator::Summary::FullReport() const {
       "  95% interval         [{:.9f}, {:.9f}]\n"
       "  seconds              {:.6f}\n"
       "  trials per second    {:.4g}\n",
-      ToString(termination), message, trials, requested_trials, seed, threads, mean,
+      ToString(termination), message, trials, requested_trials, seed, num_threads, mean,
       standard_deviation, standard_error, ci95[0], ci95[1], seconds, trials_per_second);
 }
 
@@ -428,7 +428,7 @@ Simulator::Summary Simulator::Replay(std::span<const std::vector<double>> failur
   Simulator::Options summary_options = options;
   summary_options.seed = 0;
   Summary summary = SummariseRewards(rewards, summary_options);
-  summary.threads = 1;
+  summary.num_threads = 1;
   summary.seconds = internal::SecondsSince(start);
   summary.trials_per_second =
       summary.seconds > 0.0 ? static_cast<double>(summary.trials) / summary.seconds : 0.0;
@@ -553,7 +553,7 @@ Simulator::Summary Simulator::Run(const Options& options) const {
   const std::int64_t trials = options.trials;
   const std::int64_t block_size = internal::BlockSize(trials);
   const std::int64_t num_blocks = NumBlocks(trials);
-  int threads = options.threads > 0 ? options.threads
+  int threads = options.num_threads > 0 ? options.num_threads
                                     : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   threads = static_cast<int>(std::min<std::int64_t>(threads, num_blocks));
 
@@ -628,7 +628,7 @@ Simulator::Summary Simulator::Run(const Options& options) const {
   const std::int64_t ran = summary.trials;
   if (ran == trials) termination = SimulationTermination::kCompleted;
   summary.termination = termination;
-  summary.threads = threads;
+  summary.num_threads = threads;
   summary.seconds = internal::SecondsSince(start);
   summary.trials_per_second = summary.seconds > 0.0 ? static_cast<double>(ran) / summary.seconds : 0.0;
   switch (termination) {

@@ -314,7 +314,7 @@ Planner::Summary ReadSummary(const Json& document) {
   const Json& saved = Member(document, "", "summary");
   const std::string& termination = String(Member(saved, "summary", "termination"), "summary.termination");
   try {
-    summary.termination = ParseTerminationType(termination);
+    summary.termination = ParsePlanTermination(termination);
   } catch (const std::invalid_argument&) {
     Fail("summary.termination", saved["termination"], "not a termination type of this hedge");
   }

@@ -295,7 +295,7 @@ PlanMethod ParsePlanMethod(std::string_view text) {
 Planner::Options ApproximatePolicy::Options::GroupPlannerOptions() {
   Planner::Options options;
   options.num_threads = 1;
-  options.max_solve_seconds = 0.0;
+  options.max_seconds = 0.0;
   return options;
 }
 
@@ -439,8 +439,8 @@ Plan ApproximatePlan(const Scenario& scenario, const ApproximatePolicy::Options&
   plan.evaluation = Evaluate(plan.scenario, plan.tree, plan.policy);
   Planner::Summary& summary = plan.summary;
   summary.method = "approximate";
-  summary.termination = plan.tree.num_decision_nodes() > 0 ? TerminationType::kConverged
-                                                           : TerminationType::kNothingToOptimise;
+  summary.termination = plan.tree.num_decision_nodes() > 0 ? PlanTermination::kConverged
+                                                           : PlanTermination::kNothingToOptimise;
   summary.message = fmt::format(
       "approximate: groups of at most {} robots planned exactly at each of {} decision nodes",
       options.max_group_size, plan.tree.num_decision_nodes());
@@ -519,18 +519,18 @@ MethodChoice ChooseMethod(const Scenario& scenario, PlanMethod requested,
             fmt::format("approximate: the exact belief tree does not fit: {}", why)};
   }
   const double estimate = Planner(options).Estimate(scenario).seconds;
-  if (options.max_solve_seconds > 0 && kEstimateMargin * estimate > options.max_solve_seconds) {
+  if (options.max_seconds > 0 && kEstimateMargin * estimate > options.max_seconds) {
     return {PlanMethod::kApproximate,
             fmt::format("approximate: the exact planner would take about {:.3g} s (up to {:.3g} s), "
                         "more than --max-seconds {:g}",
-                        estimate, kEstimateMargin * estimate, options.max_solve_seconds)};
+                        estimate, kEstimateMargin * estimate, options.max_seconds)};
   }
   return {PlanMethod::kExact,
           fmt::format("exact: {} robots x {} checkpoints fit the tree limits and the exact "
                       "planner's estimate ({:.3g} s) fits {}",
                       n, k, estimate,
-                      options.max_solve_seconds > 0
-                          ? fmt::format("--max-seconds {:g}", options.max_solve_seconds)
+                      options.max_seconds > 0
+                          ? fmt::format("--max-seconds {:g}", options.max_seconds)
                           : std::string("no time limit"))};
 }
 

@@ -232,25 +232,25 @@ void Optimise(const Planner::Options& options, const Scenario& scenario, Starts 
   summary.num_continuous_solves = stats.solves;
   summary.num_unconverged_solves = stats.unconverged;
   summary.iterations = stats.iterations;
-  summary.termination = all_converged ? TerminationType::kConverged : TerminationType::kNoConvergence;
+  summary.termination = all_converged ? PlanTermination::kConverged : PlanTermination::kNoConvergence;
   switch (stats.stop.Check()) {
     case StopCondition::Reason::kNone: break;
-    case StopCondition::Reason::kDeadline: summary.termination = TerminationType::kTimeLimit; break;
-    case StopCondition::Reason::kCancelled: summary.termination = TerminationType::kCancelled; break;
+    case StopCondition::Reason::kDeadline: summary.termination = PlanTermination::kTimeLimit; break;
+    case StopCondition::Reason::kCancelled: summary.termination = PlanTermination::kCancelled; break;
   }
   switch (summary.termination) {
-    case TerminationType::kTimeLimit:
+    case PlanTermination::kTimeLimit:
       summary.message = fmt::format(
-          "stopped by the time limit (max_solve_seconds = {}, or the caller's deadline): the plan "
+          "stopped by the time limit (max_seconds = {}, or the caller's deadline): the plan "
           "is the best found so far (drivable, its expected reward exact)",
-          options.max_solve_seconds);
+          options.max_seconds);
       break;
-    case TerminationType::kCancelled:
+    case PlanTermination::kCancelled:
       summary.message =
           "cancelled through the stop condition's token: the plan is the best found so far "
           "(drivable, its expected reward exact)";
       break;
-    case TerminationType::kConverged:
+    case PlanTermination::kConverged:
       summary.message = fmt::format(
           "every one of {} starts reached a fixed point of its discrete choices", results.size());
       break;
@@ -288,7 +288,7 @@ Planner::Plan SolvePlan(const Planner::Options& options, const Scenario& scenari
   if (starts.trees.front().tree.num_decision_nodes() == 0) {
     plan.tree = std::move(starts.trees.front().tree);
     plan.policy = std::move(starts.trees.front().policy);
-    summary.termination = TerminationType::kNothingToOptimise;
+    summary.termination = PlanTermination::kNothingToOptimise;
     summary.message = "no decision node: every route is fixed at time 0";
   } else {
     Optimise(options, scenario, std::move(starts), stop, chains, progress, &plan);
@@ -306,21 +306,21 @@ Planner::Plan SolvePlan(const Planner::Options& options, const Scenario& scenari
 }  // namespace internal
 
 namespace {
-constexpr internal::EnumNames<TerminationType, 5> kTerminationTypeNames = {{
-    {TerminationType::kConverged, "converged"},
-    {TerminationType::kNoConvergence, "no_convergence"},
-    {TerminationType::kNothingToOptimise, "nothing_to_optimise"},
-    {TerminationType::kTimeLimit, "time_limit"},
-    {TerminationType::kCancelled, "cancelled"},
+constexpr internal::EnumNames<PlanTermination, 5> kTerminationTypeNames = {{
+    {PlanTermination::kConverged, "converged"},
+    {PlanTermination::kNoConvergence, "no_convergence"},
+    {PlanTermination::kNothingToOptimise, "nothing_to_optimise"},
+    {PlanTermination::kTimeLimit, "time_limit"},
+    {PlanTermination::kCancelled, "cancelled"},
 }};
 static_assert(internal::IsCompleteTable(kTerminationTypeNames));
 }  // namespace
 
-std::string_view ToString(TerminationType type) {
+std::string_view ToString(PlanTermination type) {
   return internal::NameOf(kTerminationTypeNames, type);
 }
 
-TerminationType ParseTerminationType(std::string_view text) {
+PlanTermination ParsePlanTermination(std::string_view text) {
   return internal::ParseName(kTerminationTypeNames, "termination type", text);
 }
 
@@ -349,8 +349,8 @@ bool Planner::Options::IsValid(std::string* why) const {
   if (max_finish_search_starts < 0) {
     return fail(fmt::format("max_finish_search_starts = {}: must be >= 0", max_finish_search_starts));
   }
-  if (!(max_solve_seconds >= 0.0)) {
-    return fail(fmt::format("max_solve_seconds = {}: must be >= 0 (0 = no limit)", max_solve_seconds));
+  if (!(max_seconds >= 0.0)) {
+    return fail(fmt::format("max_seconds = {}: must be >= 0 (0 = no limit)", max_seconds));
   }
   if (num_threads < 0) {
     return fail(fmt::format("num_threads = {}: must be >= 0 (0 = every hardware thread)", num_threads));
@@ -417,8 +417,8 @@ std::string Planner::Summary::FullReport() const {
       options.max_enumerated_choices, options.max_lone_search_outcomes, options.max_finish_passes,
       options.max_finish_search_starts, options.max_subtree_passes,
       options.max_subtree_starts, options.max_subtree_search_nodes,
-      options.coarse_to_fine_checkpoints, options.max_solve_seconds,
-      options.max_solve_seconds == 0.0 ? " (no limit)" : "", options.num_threads,
+      options.coarse_to_fine_checkpoints, options.max_seconds,
+      options.max_seconds == 0.0 ? " (no limit)" : "", options.num_threads,
       options.num_threads == 0 ? " (every hardware thread)" : "", options.max_lbfgs_iterations,
       options.function_tolerance, options.gradient_tolerance);
 }
@@ -434,7 +434,7 @@ Planner::Plan Planner::Solve(const Scenario& scenario, const StopCondition& stop
   const auto start_time = internal::Clock::now();
   internal::ProgressReporter reporter(&progress);
   return internal::SolvePlan(options_, scenario, start_time,
-                             stop.WithBudget(options_.max_solve_seconds), nullptr, &reporter);
+                             stop.WithBudget(options_.max_seconds), nullptr, &reporter);
 }
 
 }  // namespace hedge

@@ -169,7 +169,7 @@ struct SolveStats {
   int iterations = 0;
   // Solves that stopped before converging (max_lbfgs_iterations, or a failed line search).
   int unconverged = 0;
-  // When the search must stop (Options::max_solve_seconds and the caller's condition): every
+  // When the search must stop (Options::max_seconds and the caller's condition): every
   // loop checks it, and so does every L-BFGS iteration.
   StopCondition stop;
   bool OutOfTime() const { return stop.ShouldStop(); }
