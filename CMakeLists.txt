@@ -128,6 +128,7 @@ add_library(hedge_io
   src/io/names.cc
   src/io/export.cc
   src/io/failure_times.cc
+  src/io/mission_state.cc
   # Atomic file writes (no dependency of their own): the CLI's outputs and render's figures.
   src/io/atomic_file.cc
 )

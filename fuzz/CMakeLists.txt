@@ -9,6 +9,8 @@ set(HEDGE_FUZZ_TARGETS
   scenario_deep
   plan_parse
   plan_deep
+  failure_times_parse
+  mission_parse
 )
 if(NOT HEDGE_BUILD_FUZZERS)
   add_library(hedge_fuzz_replay_main OBJECT replay_main.cc)
@@ -34,7 +36,12 @@ foreach(target IN LISTS HEDGE_FUZZ_TARGETS)
     target_compile_options(${exe} PRIVATE ${HEDGE_WARNINGS})
     set(replay_command ${exe} ${inputs})
   endif()
-  target_link_libraries(${exe} PRIVATE hedge::hedge)
+  # The parse targets of readers below the figures need only the model and the readers.
+  if(target MATCHES "^(failure_times|mission)_parse$")
+    target_link_libraries(${exe} PRIVATE hedge::io)
+  else()
+    target_link_libraries(${exe} PRIVATE hedge::hedge)
+  endif()
   if(HEDGE_BUILD_TESTS AND inputs)
     add_test(NAME fuzz_replay_${target} COMMAND ${replay_command})
     # Ceres' glog warnings are noise in the log.

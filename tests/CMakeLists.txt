@@ -32,6 +32,7 @@ set(HEDGE_TESTS
   limits_test
   plan_roundtrip_test
   failure_times_test
+  mission_state_test
   online_simulate_test
 )
 foreach(name IN LISTS HEDGE_TESTS)
@@ -120,7 +121,7 @@ add_test(NAME simulate_cli_test
 set_tests_properties(scenario_test belief_tree_test assignment_test evaluate_test leaf_rules_test
   planner_internals_test json_test enum_names_test stop_condition_test validation_test
   degenerate_test scenario_fields_test baselines_test limits_test
-  failure_times_test PROPERTIES LABELS unit)
+  failure_times_test mission_state_test PROPERTIES LABELS unit)
 set_tests_properties(plan_values_test thesis_test planner_test simulate_test render_test
   mission_test bound_test approximate_test plan_roundtrip_test
   online_simulate_test PROPERTIES LABELS oracle)

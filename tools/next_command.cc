@@ -21,6 +21,7 @@
 #include "hedge/approximate.h"
 #include "hedge/exact_policy.h"
 #include "hedge/io/json.h"
+#include "hedge/io/mission_state.h"
 #include "hedge/io/names.h"
 #include "hedge/mission.h"
 #include "hedge/planner.h"
@@ -43,133 +44,17 @@ struct NextArguments {
   Planner::Options options;
 };
 
-// The index of `name` among `names`; throws naming the option, the name and the known ones.
-template <typename Named>
-int IndexOf(const std::vector<Named>& items, std::string_view name, std::string_view option,
-            std::string_view value, std::string_view kind) {
-  std::vector<std::string_view> names;
-  for (std::size_t i = 0; i < items.size(); ++i) {
-    if (items[i].name == name) return static_cast<int>(i);
-    names.push_back(items[i].name);
-  }
-  const auto nearest = NearestName(name, names);
-  throw std::invalid_argument(fmt::format("{} {}: unknown {} '{}'{} (the scenario has {})", option,
-                                          value, kind, name,
-                                          nearest ? fmt::format(", did you mean '{}'?", *nearest) : "",
-                                          fmt::join(names, ", ")));
-}
-
-// "X,Y" as a point; throws naming the option's value.
-Eigen::Vector2d ParsePoint(const std::string& text, const std::string& value) {
-  const std::size_t comma = text.find(',');
-  auto number = [&](const std::string& part) {
-    char* end = nullptr;
-    errno = 0;
-    const double x = std::strtod(part.c_str(), &end);
-    if (part.empty() || end != part.c_str() + part.size() || errno != 0 || !std::isfinite(x)) {
-      throw std::invalid_argument(
-          fmt::format("--position {}: '{}' is not X,Y (two finite numbers)", value, text));
-    }
-    return x;
-  };
-  if (comma == std::string::npos || text.find(',', comma + 1) != std::string::npos) {
-    throw std::invalid_argument(
-        fmt::format("--position {}: '{}' is not X,Y (two finite numbers)", value, text));
-  }
-  return {number(text.substr(0, comma)), number(text.substr(comma + 1))};
-}
-
-// "NAME=VALUE" split at the first '='; throws naming the option and the text.
-std::pair<std::string, std::string> SplitAssignment(const std::string& text,
-                                                    std::string_view option,
-                                                    std::string_view form) {
-  const std::size_t equals = text.find('=');
-  if (equals == std::string::npos || equals == 0) {
-    throw std::invalid_argument(fmt::format("{} {}: expected {}", option, text, form));
-  }
-  return {text.substr(0, equals), text.substr(equals + 1)};
-}
-
-// The mission state the options describe; given[r] says whether --position named robot r.
+// The mission state the options describe (hedge/io/mission_state.h); given[r] says whether
+// --position named robot r.
 MissionState StateFromArguments(const Scenario& s, const NextArguments& args,
                                 std::vector<bool>* given) {
-  const int k = s.num_checkpoints();
-  if (args.at > k) {
-    throw std::invalid_argument(fmt::format("--at {}: past the last checkpoint (the scenario has "
-                                            "{}: --at 0 to {})", args.at, k, k));
-  }
-  MissionState state;
-  state.checkpoint = args.at;
-  const int n = s.num_robots();
-  std::vector<int> status(n, 0);  // 0 dead, 1 alive, 2 finished
-  std::vector<bool> closed(s.num_destinations(), false);
-  if (args.alive.empty()) {
-    if (args.at != 0) {
-      throw std::invalid_argument(fmt::format(
-          "--at {}: give --alive (the robots alive and unfinished, or - for none)", args.at));
-    }
-    std::fill(status.begin(), status.end(), 1);
-  }
-  for (const std::string& name : args.alive) {
-    if (name == "-") continue;
-    const int r = IndexOf(s.robots, name, "--alive", name, "robot");
-    if (status[r] == 1) throw std::invalid_argument(fmt::format("--alive {}: listed twice", name));
-    status[r] = 1;
-  }
-  std::vector<int> finished_at(n, -1);
-  for (const std::string& item : args.finished) {
-    const auto [robot, destination] = SplitAssignment(item, "--finished", "ROBOT=DESTINATION");
-    const int r = IndexOf(s.robots, robot, "--finished", item, "robot");
-    const int d = IndexOf(s.destinations, destination, "--finished", item, "destination");
-    if (status[r] == 1) {
-      throw std::invalid_argument(
-          fmt::format("--finished {}: {} is also in --alive (alive means unfinished)", item, robot));
-    }
-    if (status[r] == 2) {
-      throw std::invalid_argument(fmt::format("--finished {}: {} finished twice", item, robot));
-    }
-    for (int other = 0; other < n; ++other) {
-      if (finished_at[other] == d) {
-        throw std::invalid_argument(fmt::format("--finished {}: {} was finished by {} already",
-                                                item, destination, s.robots[other].name));
-      }
-    }
-    status[r] = 2;
-    finished_at[r] = d;
-    closed[d] = true;  // a finished destination is closed
-  }
-  for (const std::string& name : args.closed) {
-    closed[IndexOf(s.destinations, name, "--closed", name, "destination")] = true;
-  }
-  for (int r = 0; r < n; ++r) {
-    if (status[r] == 1) state.alive.push_back(r);
-    if (status[r] == 2) state.finished.emplace_back(r, finished_at[r]);
-  }
-  for (int d = 0; d < s.num_destinations(); ++d) {
-    if (closed[d]) state.closed.push_back(d);
-  }
-  given->assign(n, false);
-  for (const Robot& robot : s.robots) state.positions.push_back(robot.start);
-  for (const std::string& item : args.positions) {
-    const auto [robot, point] = SplitAssignment(item, "--position", "ROBOT=X,Y");
-    const int r = IndexOf(s.robots, robot, "--position", item, "robot");
-    if (status[r] != 1) {
-      throw std::invalid_argument(
-          fmt::format("--position {}: {} is not in --alive (only alive robots have positions)",
-                      item, robot));
-    }
-    if ((*given)[r]) {
-      throw std::invalid_argument(fmt::format("--position {}: {} is given twice", item, robot));
-    }
-    // In the scenario's frame: [lat, lon] for a geodetic one.
-    const Eigen::Vector2d written = ParsePoint(point, item);
-    if (std::string why; !IsValidPosition(s.frame, written, &why)) {
-      throw std::invalid_argument(fmt::format("--position {}: {}", item, why));
-    }
-    state.positions[r] = s.frame.ToPlane(written);
-    (*given)[r] = true;
-  }
-  return state;
+  MissionStateText text;
+  text.at = args.at;
+  text.alive = args.alive;
+  text.finished = args.finished;
+  text.closed = args.closed;
+  text.positions = args.positions;
+  return ParseMissionState(s, text, given);
 }
 
 // THE place where the remaining mission is decided without a saved plan: the orders of
