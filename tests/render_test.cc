@@ -1142,37 +1142,233 @@ TEST_CASE("RenderPlan: from 240 x 180 pt to the default, 2-6 robots, every label
       CHECK(drawn.legend.w * drawn.legend.h <= 0.25 * canvas->width() * canvas->height());
       int waypoint_labels = 0;
       int route_labels = 0;
-      for (const hedge::internal::PlacedLabel& label : drawn.labels) {
-        CAPTURE(label.text);
-        if (label.dot) {
-          ++waypoint_labels;
-          // Nearer its own dot than any other (dots a few pixels apart are one blot).
-          const double own = BoxDistance(label.box, *label.dot);
-          for (const Eigen::Vector2d& q : drawn.dots) {
-            if ((q - *label.dot).norm() > 4.0) CHECK(BoxDistance(label.box, q) > own);
-          }
-        }
-        if (label.arrow) {
-          ++route_labels;
-          const Eigen::Vector2d centre(label.box.x + label.box.w / 2, label.box.y + label.box.h / 2);
-          const double own = PointToSegment(centre, label.arrow->first, label.arrow->second);
-          for (const auto& [a, b] : drawn.arrows) {
-            if ((a - label.arrow->first).norm() < 1e-9 && (b - label.arrow->second).norm() < 1e-9) {
-              continue;
+      // Each label names a mark of its own map (one map, or one per robot).
+      REQUIRE(!drawn.panels.empty());
+      for (const hedge::internal::PlanPanel& panel : drawn.panels) {
+        CAPTURE(panel.robot);
+        for (const hedge::internal::PlacedLabel& label : panel.labels) {
+          CAPTURE(label.text);
+          // On its map: no label leaves it for a neighbour's.
+          CHECK(label.box.x >= panel.map.x - 1e-9);
+          CHECK(label.box.right() <= panel.map.right() + 1e-9);
+          CHECK(label.box.y >= panel.map.y - 1e-9);
+          CHECK(label.box.bottom() <= panel.map.bottom() + 1e-9);
+          if (panel.robot >= 0) CHECK((label.robot == panel.robot || label.robot == -1));
+          if (label.dot) {
+            ++waypoint_labels;
+            // Nearer its own dot than any other (dots a few pixels apart are one blot).
+            const double own = BoxDistance(label.box, *label.dot);
+            for (const Eigen::Vector2d& q : panel.dots) {
+              if ((q - *label.dot).norm() > 4.0) CHECK(BoxDistance(label.box, q) > own);
             }
-            CHECK(PointToSegment(centre, a, b) > own);
           }
-          // In its robot's colour.
-          REQUIRE(label.frame);
-          const hedge::internal::Color robot = hedge::internal::RobotColor(label.robot);
-          CHECK(label.frame->r == robot.r);
-          CHECK(label.frame->g == robot.g);
-          CHECK(label.frame->b == robot.b);
+          if (label.arrow) {
+            ++route_labels;
+            const Eigen::Vector2d centre(label.box.x + label.box.w / 2,
+                                         label.box.y + label.box.h / 2);
+            const double own = PointToSegment(centre, label.arrow->first, label.arrow->second);
+            for (const auto& [a, b] : panel.arrows) {
+              if ((a - label.arrow->first).norm() < 1e-9 &&
+                  (b - label.arrow->second).norm() < 1e-9) {
+                continue;
+              }
+              CHECK(PointToSegment(centre, a, b) > own);
+            }
+            // In its robot's colour.
+            REQUIRE(label.frame);
+            const hedge::internal::Color robot = hedge::internal::RobotColor(label.robot);
+            CHECK(label.frame->r == robot.r);
+            CHECK(label.frame->g == robot.g);
+            CHECK(label.frame->b == robot.b);
+          }
         }
       }
-      // Not by leaving everything out (six robots in a column figure keep too little map for
-      // any percentage box that reads as its own arrow's: they are left out).
-      if (c.plan.scenario.num_robots() <= 4) CHECK(route_labels >= 1);
+      // Not by leaving everything out: a route's chance is written at every size, six robots
+      // in a column figure included (one map per robot: on one map no box read as its own).
+      CHECK(route_labels >= 1);
+      CHECK(waypoint_labels >= 1);
     }
+  }
+}
+
+TEST_CASE("RenderPlan: k = 1,024, two robots: one arrow per robot and destination, path solid") {
+  const hedge::Plan plan = BaselinePlan(WithCheckpoints("thesis_exp1.yaml", 1024));
+  const int n = plan.scenario.num_robots();
+  const int m = plan.scenario.num_destinations();
+  // Independently: each robot's completion chance at each destination, summed over the
+  // outcomes (the routes the figure aggregates).
+  std::map<std::pair<int, int>, double> summed;
+  for (const hedge::Outcome& outcome : plan.evaluation.outcomes) {
+    for (const hedge::Route& route : outcome.routes) {
+      summed[{route.robot, route.destination}] += route.completion_probability;
+    }
+  }
+  REQUIRE(plan.evaluation.outcomes.size() > 1000);  // a route from (nearly) every checkpoint
+  // The all-alive path: from the root, the decision child where nobody has failed.
+  std::vector<bool> all_alive(plan.tree.num_nodes(), false);
+  for (int id = 0; id >= 0;) {
+    all_alive[id] = true;
+    const hedge::BeliefNode& node = plan.tree.node(id);
+    int next = -1;
+    for (int c = node.first_child; c < node.first_child + node.num_children; ++c) {
+      if (plan.tree.node(c).kind == hedge::NodeKind::kDecision &&
+          plan.tree.node(c).alive == plan.tree.node(0).alive) {
+        next = c;
+      }
+    }
+    id = next;
+  }
+  struct Size {
+    int width, height;
+    double font_scale;
+  };
+  for (const Size& size : {Size{240, 180, 0.5}, Size{900, 700, 1.0}}) {
+    CAPTURE(size.width);
+    hedge::RenderOptions options;
+    options.width = size.width;
+    options.height = size.height;
+    options.font_scale = size.font_scale;
+    options.title = "";
+    const auto canvas = hedge::internal::Canvas::Recording(size.width, size.height);
+    canvas->Scale(size.font_scale);
+    hedge::internal::PlanLabels drawn;
+    hedge::internal::DrawPlanFigure(*canvas, plan, options, &drawn);
+    CHECK(drawn.routes_aggregated);
+    REQUIRE(drawn.panels.size() == 1);
+    const hedge::internal::PlanPanel& panel = drawn.panels[0];
+    // At most one arrow per robot and destination (and the finish orders' own).
+    std::size_t finish_routes = 0;
+    for (const hedge::Outcome& finish : plan.evaluation.finishes) {
+      finish_routes += finish.routes.size();
+    }
+    CHECK(panel.arrows.size() <= static_cast<std::size_t>(n * m) + finish_routes);
+    // Each robot's percentage is its summed chance at that destination, >= the 1% default.
+    int route_labels = 0;
+    for (const hedge::internal::PlacedLabel& label : panel.labels) {
+      if (!label.arrow) continue;
+      ++route_labels;
+      bool names_a_sum = false;
+      for (int d = 0; d < m; ++d) {
+        const double p = summed[{label.robot, d}];
+        if (label.text == hedge::internal::Percent(p)) names_a_sum = p >= 0.01;
+      }
+      // (or a finish order's own chance: those are not aggregated)
+      for (const hedge::Outcome& finish : plan.evaluation.finishes) {
+        for (const hedge::Route& route : finish.routes) {
+          if (route.robot == label.robot &&
+              label.text == hedge::internal::Percent(route.completion_probability)) {
+            names_a_sum = true;
+          }
+        }
+      }
+      CAPTURE(label.text);
+      CHECK(names_a_sum);
+    }
+    CHECK(route_labels >= 1);
+    // The all-alive path: one solid stroke per node and robot, at least 2.4 wide.
+    int solid = 0;
+    for (const hedge::internal::DrawnSegment& segment : panel.segments) {
+      if (!all_alive[segment.node]) continue;
+      ++solid;
+      CHECK(segment.width >= 2.4);
+      CHECK(segment.alpha == 1.0);
+    }
+    CHECK(solid >= 1000 * n);
+  }
+  // Asked for, every route gets its own arrow again.
+  hedge::RenderOptions each;
+  each.route_arrows = hedge::RenderOptions::RouteArrows::kEach;
+  const auto canvas = hedge::internal::Canvas::Recording(each.width, each.height);
+  hedge::internal::PlanLabels drawn;
+  hedge::internal::DrawPlanFigure(*canvas, plan, each, &drawn);
+  CHECK_FALSE(drawn.routes_aggregated);
+  CHECK(drawn.arrows.size() > 1000);
+}
+
+TEST_CASE("RenderPlan: from kPerRobotFrom robots on, one map per robot by default") {
+  for (int n : {2, 4, 5, 6}) {
+    CAPTURE(n);
+    std::string yaml = "checkpoints: [2.0, 4.0]\nrobots:\n";
+    for (int i = 0; i < n; ++i) {
+      yaml += fmt::format("  - {{name: r{}, start: [{}, 12.0], failure_rate: 0.1}}\n", i + 1,
+                          -15 + 6 * i);
+    }
+    yaml += "destinations:\n";
+    for (int j = 0; j < n; ++j) {
+      yaml += fmt::format("  - {{name: d{}, position: [{}, 0.0], reward: {}}}\n", j + 1,
+                          -15 + 6 * j, 8 + 2 * j);
+    }
+    const hedge::Plan plan = BaselinePlan(hedge::ParseScenario(yaml));
+    for (const auto layout : {hedge::RenderOptions::PlanLayout::kAuto,
+                              hedge::RenderOptions::PlanLayout::kSingle,
+                              hedge::RenderOptions::PlanLayout::kPerRobot}) {
+      CAPTURE(static_cast<int>(layout));
+      hedge::RenderOptions options;
+      options.layout = layout;
+      const auto canvas = hedge::internal::Canvas::Recording(options.width, options.height);
+      hedge::internal::PlanLabels drawn;
+      hedge::internal::DrawPlanFigure(*canvas, plan, options, &drawn);
+      const bool per_robot =
+          layout == hedge::RenderOptions::PlanLayout::kPerRobot ||
+          (layout == hedge::RenderOptions::PlanLayout::kAuto &&
+           n >= hedge::RenderOptions::kPerRobotFrom);
+      REQUIRE(drawn.panels.size() == (per_robot ? static_cast<std::size_t>(n) : 1u));
+      for (std::size_t p = 0; p < drawn.panels.size(); ++p) {
+        const hedge::internal::PlanPanel& panel = drawn.panels[p];
+        CHECK(panel.robot == (per_robot ? static_cast<int>(p) : -1));
+        // The maps do not overlap, and each draws only its robot's segments.
+        for (std::size_t q = p + 1; q < drawn.panels.size(); ++q) {
+          CHECK_FALSE(panel.map.Overlaps(drawn.panels[q].map));
+        }
+        for (const hedge::internal::DrawnSegment& segment : panel.segments) {
+          if (per_robot) CHECK(segment.robot == panel.robot);
+        }
+      }
+    }
+  }
+}
+
+// The measurement behind RenderOptions::kPerRobotFrom (docs/figures.md): at column size, how
+// many route percentages and waypoint labels one map and one map per robot write, 2-6 robots.
+// One map per robot must write at least one percentage at every count from kPerRobotFrom on.
+TEST_CASE("RenderPlan: labels written at column size, one map against one per robot") {
+  for (int n = 2; n <= 6; ++n) {
+    std::string yaml = "checkpoints: [2.0, 4.0]\nrobots:\n";
+    for (int i = 0; i < n; ++i) {
+      yaml += fmt::format("  - {{name: r{}, start: [{}, 12.0], survival: {{probability: {}, "
+                          "time: 6.0}}}}\n",
+                          i + 1, -15 + 6 * i, 0.5 + 0.08 * i);
+    }
+    yaml += "destinations:\n";
+    for (int j = 0; j < n; ++j) {
+      yaml += fmt::format("  - {{name: d{}, position: [{}, 0.0], reward: {}}}\n", j + 1,
+                          -15 + 6 * j, 8 + 2 * j);
+    }
+    const hedge::Plan plan = hedge::Planner(QuickPlanner()).Solve(hedge::ParseScenario(yaml));
+    std::string line = fmt::format("n = {}:", n);
+    for (const auto layout :
+         {hedge::RenderOptions::PlanLayout::kSingle, hedge::RenderOptions::PlanLayout::kPerRobot}) {
+      hedge::RenderOptions options;
+      options.width = 252;
+      options.height = 180;
+      options.font_scale = 0.5;
+      options.title = "";
+      options.layout = layout;
+      const auto canvas = hedge::internal::Canvas::Recording(options.width, options.height);
+      canvas->Scale(options.font_scale);
+      hedge::internal::PlanLabels drawn;
+      hedge::internal::DrawPlanFigure(*canvas, plan, options, &drawn);
+      int routes = 0;
+      int waypoints = 0;
+      for (const hedge::internal::PlacedLabel& label : drawn.labels) {
+        routes += label.arrow ? 1 : 0;
+        waypoints += label.dot ? 1 : 0;
+      }
+      const bool single = layout == hedge::RenderOptions::PlanLayout::kSingle;
+      line += fmt::format("  {}: {} of {} route %, {} Pj", single ? "one map" : "per robot", routes,
+                          drawn.arrows.size(), waypoints);
+      if (!single && n >= hedge::RenderOptions::kPerRobotFrom) CHECK(routes >= 1);
+    }
+    MESSAGE(line);
   }
 }

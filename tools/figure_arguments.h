@@ -21,6 +21,8 @@ struct FigureArguments {
   CLI::Option* title_option = nullptr;
   bool no_hyperbola = false;
   bool no_reach_circles = false;
+  std::string routes = "auto";  // --routes (render)
+  std::string layout = "auto";  // --layout (render)
   Planner::Options planner;
 
   // Figure kinds: a plan or sweep map (render, sweep) takes the drawing options and plans
@@ -42,6 +44,27 @@ struct FigureArguments {
     command->add_flag("--no-hyperbola", no_hyperbola,
                       "do not shade the no-failure preference regions (eq. 17)");
     command->add_flag("--no-reach-circles", no_reach_circles, "do not draw the reach circles");
+  }
+  // The plan figure's own: how routes are drawn and whether each robot gets its own map.
+  void AddPlanOptions(CLI::App* command) {
+    command
+        ->add_option("--routes", routes,
+                     "route arrows: each (one per robot, start and destination), "
+                     "per-destination (one per robot and destination, summed) or auto "
+                     "(per-destination past " +
+                         std::to_string(RenderOptions::kMaxEachRouteArrows) + " arrows)")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"auto", "each", "per-destination"}));
+    command
+        ->add_option("--min-route-probability", options.min_route_probability,
+                     "per-destination arrows: leave out those completed less often than this")
+        ->capture_default_str();
+    command
+        ->add_option("--layout", layout,
+                     "single (one map), per-robot (one small map per robot) or auto (per-robot "
+                     "from " + std::to_string(RenderOptions::kPerRobotFrom) + " robots)")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"auto", "single", "per-robot"}));
   }
   void AddSizeAndTitle(CLI::App* command) {
     command
@@ -66,6 +89,12 @@ struct FigureArguments {
     RenderOptions out = options;
     out.title = std::move(default_title);
     if (title_option != nullptr && title_option->count() > 0) out.title = title;
+    out.route_arrows = routes == "each"              ? RenderOptions::RouteArrows::kEach
+                       : routes == "per-destination" ? RenderOptions::RouteArrows::kPerDestination
+                                                     : RenderOptions::RouteArrows::kAuto;
+    out.layout = layout == "single"      ? RenderOptions::PlanLayout::kSingle
+                 : layout == "per-robot" ? RenderOptions::PlanLayout::kPerRobot
+                                         : RenderOptions::PlanLayout::kAuto;
     out.show_hyperbola = !no_hyperbola;
     out.show_reach_circles = !no_reach_circles;
     return out;

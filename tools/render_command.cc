@@ -49,6 +49,7 @@ Command AddRenderCommand(CLI::App& app) {
   render->add_option("-o,--output", args->output, "image to write: plan.svg, plan.png or plan.pdf")
       ->required();
   args->figure.AddTo(render);
+  args->figure.AddPlanOptions(render);
   return [render, args]() -> int {
     if (!*render) return -1;
     if (!args->figure.Usable()) return kExitUsage;

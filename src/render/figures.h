@@ -29,14 +29,36 @@ struct PlacedLabel {
   std::optional<Eigen::Vector2d> dot;
   std::optional<std::pair<Eigen::Vector2d, Eigen::Vector2d>> arrow;
 };
-// The labels DrawPlanFigure draws on `canvas`, as it places them, and the map they are clipped
-// to (tests check that none overlaps another or is cut off, and that each names its own mark).
-struct PlanLabels {
+// One map of the plan figure as drawn: the whole plan, or one robot's (RenderOptions::layout
+// kPerRobot), with the labels clipped to it and the marks they may name.
+// A waypoint segment as stroked: decision node, robot, line width and opacity.
+struct DrawnSegment {
+  int node = -1;
+  int robot = -1;
+  double width = 0.0;
+  double alpha = 0.0;
+};
+struct PlanPanel {
+  int robot = -1;  // -1: every robot
   Rect map;
   std::vector<PlacedLabel> labels;
   // Every waypoint dot drawn, and every route's arrow (from, to), in pixels.
   std::vector<Eigen::Vector2d> dots;
   std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> arrows;
+  std::vector<DrawnSegment> segments;
+};
+// The labels DrawPlanFigure draws on `canvas`, as it places them, and the map they are clipped
+// to (tests check that none overlaps another or is cut off, and that each names its own mark).
+// `map`, `labels`, `dots` and `arrows` are every panel's together (`map`: the area of all);
+// a label names a mark of its own panel.
+struct PlanLabels {
+  Rect map;
+  std::vector<PlacedLabel> labels;
+  std::vector<Eigen::Vector2d> dots;
+  std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> arrows;
+  std::vector<PlanPanel> panels;
+  // Route arrows drawn one per robot and destination (RenderOptions::route_arrows).
+  bool routes_aggregated = false;
   // The legend's box and how many entries it has (of how many it would need).
   Rect legend;
   int legend_entries = 0;

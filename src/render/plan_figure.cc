@@ -27,7 +27,25 @@ struct DrawnRoute {
   double completion_probability = 0.0;
 };
 
-std::vector<DrawnRoute> MergedRoutes(const Plan& plan, double min_probability) {
+// Whether the routes are drawn one arrow per robot and destination (RenderOptions::route_arrows),
+// given how many arrows drawing each would take.
+bool AggregateRoutes(const RenderOptions& options, std::size_t each_arrows) {
+  switch (options.route_arrows) {
+    case RenderOptions::RouteArrows::kEach:
+      return false;
+    case RenderOptions::RouteArrows::kPerDestination:
+      return true;
+    case RenderOptions::RouteArrows::kAuto:
+      break;
+  }
+  return each_arrows > static_cast<std::size_t>(RenderOptions::kMaxEachRouteArrows);
+}
+
+// The routes to draw; *aggregated (unless null) says whether they are one per robot and
+// destination.
+std::vector<DrawnRoute> MergedRoutes(const Plan& plan, const RenderOptions& options,
+                                     bool* aggregated = nullptr) {
+  const double min_probability = options.min_probability;
   std::vector<DrawnRoute> routes;
   for (const Outcome& outcome : plan.evaluation.outcomes) {
     for (const Route& route : outcome.routes) {
@@ -45,10 +63,56 @@ std::vector<DrawnRoute> MergedRoutes(const Plan& plan, double min_probability) {
       }
     }
   }
-  std::erase_if(routes, [&](const DrawnRoute& r) {
-    return r.completion_probability < min_probability;
-  });
-  return routes;
+  const bool per_destination = AggregateRoutes(options, routes.size());
+  if (aggregated != nullptr) *aggregated = per_destination;
+  if (!per_destination) {
+    std::erase_if(routes, [&](const DrawnRoute& r) {
+      return r.completion_probability < min_probability;
+    });
+    return routes;
+  }
+  // One arrow per robot and destination: the sum, drawn from its most probable route's start.
+  std::vector<DrawnRoute> summed;
+  std::vector<double> largest;
+  for (const DrawnRoute& route : routes) {
+    auto same = std::find_if(summed.begin(), summed.end(), [&](const DrawnRoute& r) {
+      return r.robot == route.robot && r.destination == route.destination;
+    });
+    if (same == summed.end()) {
+      summed.push_back(route);
+      largest.push_back(route.completion_probability);
+      continue;
+    }
+    const std::size_t at = static_cast<std::size_t>(same - summed.begin());
+    same->completion_probability += route.completion_probability;
+    if (route.completion_probability > largest[at]) {
+      largest[at] = route.completion_probability;
+      same->node = route.node;
+      same->from = route.from;
+    }
+  }
+  const double threshold = std::max(min_probability, options.min_route_probability);
+  std::erase_if(summed, [&](const DrawnRoute& r) { return r.completion_probability < threshold; });
+  return summed;
+}
+
+// The decision nodes where every robot of the root is still alive and deciding: the path the
+// plan is about, drawn solid whatever its probability (with many checkpoints that probability
+// falls toward 0 and the path faded under the routes).
+std::vector<bool> AllAliveChain(const BeliefTree& tree) {
+  std::vector<bool> on(tree.num_nodes(), false);
+  if (tree.num_nodes() == 0 || tree.node(0).kind != NodeKind::kDecision) return on;
+  const RobotSet all = tree.node(0).alive;
+  for (int id = 0; id >= 0;) {
+    on[id] = true;
+    const BeliefNode& node = tree.node(id);
+    int next = -1;
+    for (int c = node.first_child; c < node.first_child + node.num_children; ++c) {
+      if (tree.node(c).kind == NodeKind::kDecision && tree.node(c).alive == all) next = c;
+    }
+    id = next;
+  }
+  return on;
 }
 
 // Per robot, the decision nodes of its most probable branch: from the root, always the most
@@ -114,10 +178,20 @@ void RouteSample(const Canvas& c, const Style& style, double x, double y, bool d
   DrawArrowHead(c, {x + style.sample_width, mid}, {1, 0}, 9, style.ink);
 }
 
+// What the legend must explain beyond the plan and options.
+struct LegendNeeds {
+  bool shading = false;
+  bool has_branches = false;
+  bool aggregated = false;  // routes drawn one per robot and destination
+  bool per_robot = false;   // one map per robot, each titled with its robot
+};
+
 // `compact`: short labels, for figures too small for the full ones.
 std::vector<LegendEntry> PlanLegend(const Plan& plan, const RenderOptions& options,
-                                    const Style& style, bool shading, bool has_branches,
+                                    const Style& style, const LegendNeeds& needs,
                                     bool compact) {
+  const bool shading = needs.shading;
+  const bool has_branches = needs.has_branches;
   auto pick = [compact](const char* full, const char* brief) { return compact ? brief : full; };
   const Scenario& s = plan.scenario;
   const bool decides = plan.tree.num_decision_nodes() > 0;
@@ -125,7 +199,8 @@ std::vector<LegendEntry> PlanLegend(const Plan& plan, const RenderOptions& optio
   std::vector<LegendEntry> legend;
   // Compact legends leave the robots to their names on the map (in their colours): with 6
   // robots their entries alone took a quarter of a column figure.
-  for (int i = 0; i < (compact ? 0 : s.num_robots()); ++i) {
+  // Per-robot maps name their robot in their titles.
+  for (int i = 0; i < (compact || needs.per_robot ? 0 : s.num_robots()); ++i) {
     const Robot& robot = s.robots[i];
     legend.push_back({[i, ink](const Canvas& c, double x, double y) {
                         FillCircle(c, {x + 14, y + 7}, 6.5, RobotColor(i), ink, 1.2);
@@ -171,8 +246,12 @@ std::vector<LegendEntry> PlanLegend(const Plan& plan, const RenderOptions& optio
   legend.push_back({[&style](const Canvas& c, double x, double y) {
                       RouteSample(c, style, x, y, true);
                     },
-                    pick("route at an outcome; % = chance it is completed and reported",
-                         "route, % completed")});
+                    needs.aggregated
+                        ? pick("a robot's routes to a destination, as one; % = summed chance "
+                               "completed and reported",
+                               "routes, % summed")
+                        : pick("route at an outcome; % = chance it is completed and reported",
+                               "route, % completed")});
   if (!plan.evaluation.finishes.empty()) {
     legend.push_back({[&style](const Canvas& c, double x, double y) {
                         RouteSample(c, style, x, y, false);
@@ -226,7 +305,10 @@ struct PlanView {
   const Style& style;
   const Canvas& canvas;
   Axes axes;
+  // The robot this map is about (RenderOptions::layout kPerRobot); -1: every robot.
+  int robot = -1;
 
+  bool Shows(int i) const { return robot < 0 || robot == i; }
   const Scenario& s() const { return plan.scenario; }
   const BeliefTree& tree() const { return plan.tree; }
   // Decision nodes at least options.min_probability likely.
@@ -269,11 +351,13 @@ std::vector<PlanArrow> Arrows(const PlanView& v, const std::vector<DrawnRoute>& 
     arrow.head = ArrowIntoDestination(arrow.way, v.style);
     arrows.push_back(std::move(arrow));
   };
-  for (const DrawnRoute& route : routes) add(route.node, route.robot, route.destination, false);
+  for (const DrawnRoute& route : routes) {
+    if (v.Shows(route.robot)) add(route.node, route.robot, route.destination, false);
+  }
   for (int id : v.ShownNodes()) {
     for (int i = 0; i < v.s().num_robots(); ++i) {
       const int d = v.tree().FinishDestination(id, i);
-      if (Contains(v.tree().node(id).alive, i) && d >= 0) add(id, i, d, true);
+      if (v.Shows(i) && Contains(v.tree().node(id).alive, i) && d >= 0) add(id, i, d, true);
     }
   }
   return arrows;
@@ -286,7 +370,9 @@ void DrawReachCircles(const PlanView& v) {
   for (int id : v.ShownNodes()) {
     const BeliefNode& node = v.tree().node(id);
     for (int i = 0; i < v.s().num_robots(); ++i) {
-      if (!Contains(node.alive, i) || v.tree().FinishDestination(id, i) >= 0) continue;
+      if (!v.Shows(i) || !Contains(node.alive, i) || v.tree().FinishDestination(id, i) >= 0) {
+        continue;
+      }
       const Eigen::Vector2d c = v.At(id, i);
       cairo_new_sub_path(cr);
       cairo_arc(cr, c.x(), c.y(), ReachRadius(v.s(), v.tree(), id, i) * unit, 0,
@@ -327,41 +413,83 @@ void DrawRoutes(const PlanView& v, const std::vector<PlanArrow>& arrows) {
 // One stroke per decision node and alive robot, width and opacity growing with the node's
 // probability, the finish orders' arrow heads, then a dot at every waypoint that is not a
 // finish. The bevel join marks the segments (see render.h).
-void DrawWaypointSegments(const PlanView& v, const std::vector<PlanArrow>& arrows) {
+std::vector<DrawnSegment> DrawWaypointSegments(const PlanView& v,
+                                               const std::vector<PlanArrow>& arrows) {
+  std::vector<DrawnSegment> drawn;
   cairo_t* cr = v.canvas.cr();
   cairo_set_line_join(cr, CAIRO_LINE_JOIN_BEVEL);
   cairo_set_line_cap(cr, CAIRO_LINE_CAP_ROUND);
+  const std::vector<bool> all_alive = AllAliveChain(v.tree());
   for (int id : v.ShownNodes()) {
     const BeliefNode& node = v.tree().node(id);
     for (int i = 0; i < v.s().num_robots(); ++i) {
-      if (!Contains(node.alive, i)) continue;
+      if (!v.Shows(i) || !Contains(node.alive, i)) continue;
       const Eigen::Vector2d a = v.At(id, i);
       const Eigen::Vector2d b = v.Waypoint(id, i);
-      cairo_set_line_width(cr, 1.2 + 3.3 * node.probability);
-      v.canvas.SetColor(RobotColor(i).WithAlpha(0.35 + 0.65 * node.probability));
+      // The all-alive path solid and at least mid-width, however improbable it gets.
+      const double p = node.probability;
+      const double width = all_alive[id] ? std::max(2.4, 1.2 + 3.3 * p) : 1.2 + 3.3 * p;
+      const double alpha = all_alive[id] ? 1.0 : 0.35 + 0.65 * p;
+      cairo_set_line_width(cr, width);
+      v.canvas.SetColor(RobotColor(i).WithAlpha(alpha));
       StrokeLine(v.canvas, a, b);
+      drawn.push_back({id, i, width, alpha});
     }
   }
   for (const PlanArrow& arrow : arrows) {
-    if (!arrow.finish) continue;
+    if (!arrow.finish) continue;  // (the arrows are this map's robots' already)
     DrawArrowHead(v.canvas, arrow.head.tip, arrow.head.direction, arrow.head.length,
                   RobotColor(arrow.robot));
   }
   cairo_set_line_join(cr, CAIRO_LINE_JOIN_MITER);
   cairo_set_line_cap(cr, CAIRO_LINE_CAP_BUTT);
+  return drawn;
+}
+
+// A dot at every waypoint that is not a finish: those with a Pj label always, the others
+// unless they would touch an earlier dot of the same robot (with many checkpoints the dots
+// overlap, and their white outlines had covered the path).
+void DrawWaypointDots(const PlanView& v, const std::vector<PlacedLabel>& labels) {
+  struct Dot {
+    Eigen::Vector2d at;
+    int robot;
+    double radius;
+  };
+  std::vector<Dot> drawn;
+  auto draw = [&](const Dot& dot) {
+    FillCircle(v.canvas, dot.at, dot.radius, RobotColor(dot.robot), Color{1, 1, 1}, 1.0);
+    drawn.push_back(dot);
+  };
+  std::vector<Dot> others;
   for (int id : v.ShownNodes()) {
     const BeliefNode& node = v.tree().node(id);
     for (int i = 0; i < v.s().num_robots(); ++i) {
-      if (!Contains(node.alive, i) || v.tree().FinishDestination(id, i) >= 0) continue;
-      FillCircle(v.canvas, v.Waypoint(id, i), 2.5 + 2.0 * node.probability, RobotColor(i),
-                 Color{1, 1, 1}, 1.0);
+      if (!v.Shows(i) || !Contains(node.alive, i) || v.tree().FinishDestination(id, i) >= 0) {
+        continue;
+      }
+      const Dot dot{v.Waypoint(id, i), i, 2.5 + 2.0 * node.probability};
+      const bool labelled = std::any_of(labels.begin(), labels.end(), [&](const PlacedLabel& l) {
+        return l.robot == i && l.dot && (*l.dot - dot.at).norm() < 1e-9;
+      });
+      if (labelled) {
+        draw(dot);
+      } else {
+        others.push_back(dot);
+      }
     }
+  }
+  for (const Dot& dot : others) {
+    const bool touches = std::any_of(drawn.begin(), drawn.end(), [&](const Dot& d) {
+      return d.robot == dot.robot && (d.at - dot.at).norm() < d.radius + dot.radius + 1.0;
+    });
+    if (!touches) draw(dot);
   }
 }
 
 // A completion probability to write on its route.
 struct RouteLabel {
   int robot;
+  int destination;
   Eigen::Vector2d from, to;
   double probability;
 };
@@ -370,13 +498,16 @@ struct RouteLabel {
 std::vector<RouteLabel> RouteLabels(const PlanView& v, const std::vector<DrawnRoute>& routes) {
   std::vector<RouteLabel> labels;
   for (const DrawnRoute& route : routes) {
-    labels.push_back({route.robot, v.axes.ToScreen(route.from), v.Destination(route.destination),
-                      route.completion_probability});
+    if (!v.Shows(route.robot)) continue;
+    labels.push_back({route.robot, route.destination, v.axes.ToScreen(route.from),
+                      v.Destination(route.destination), route.completion_probability});
   }
   for (const Outcome& finish : v.plan.evaluation.finishes) {
     for (const Route& route : finish.routes) {
-      if (route.completion_probability < v.options.min_probability) continue;
-      labels.push_back({route.robot, v.At(finish.node, route.robot),
+      if (!v.Shows(route.robot) || route.completion_probability < v.options.min_probability) {
+        continue;
+      }
+      labels.push_back({route.robot, route.destination, v.At(finish.node, route.robot),
                         v.Destination(route.destination), route.completion_probability});
     }
   }
@@ -393,8 +524,10 @@ void DrawStartsAndDestinations(const PlanView& v) {
   for (int j = 0; j < s.num_destinations(); ++j) {
     DrawDestinationMarker(v.canvas, v.style, v.Destination(j), v.style.destination_half);
   }
-  std::vector<int> robots(s.num_robots());
-  std::iota(robots.begin(), robots.end(), 0);
+  std::vector<int> robots;
+  for (int i = 0; i < s.num_robots(); ++i) {
+    if (v.Shows(i)) robots.push_back(i);
+  }
   for (const StartMarker& marker : StartMarkers(s, robots, v.axes, v.style.start_radius)) {
     DrawStartMarker(v.canvas, v.style, marker);
   }
@@ -404,8 +537,9 @@ void DrawStartsAndDestinations(const PlanView& v) {
 // blocked.
 LabelPlacer MarkerBlockingPlacer(const PlanView& v, const std::vector<PlanArrow>& arrows) {
   LabelPlacer placer;
-  for (const Robot& robot : v.s().robots) {
-    const Eigen::Vector2d c = v.axes.ToScreen(robot.start);
+  for (int i = 0; i < v.s().num_robots(); ++i) {
+    if (!v.Shows(i)) continue;
+    const Eigen::Vector2d c = v.axes.ToScreen(v.s().robots[i].start);
     placer.Block(Rect{c.x() - 8, c.y() - 8, 16, 16});
   }
   for (int j = 0; j < v.s().num_destinations(); ++j) {
@@ -440,14 +574,16 @@ class PlanLabeller {
     }
     for (int id : v.ShownNodes()) {
       for (int i = 0; i < v.s().num_robots(); ++i) {
-        if (Contains(v.tree().node(id).alive, i)) {
+        if (v.Shows(i) && Contains(v.tree().node(id).alive, i)) {
           lines_.emplace_back(v.At(id, i), v.Waypoint(id, i));
           line_robots_.push_back(i);
           if (v.tree().FinishDestination(id, i) < 0) dots_.push_back(v.Waypoint(id, i));
         }
       }
     }
-    for (const Robot& robot : v.s().robots) marks_.push_back(v.axes.ToScreen(robot.start));
+    for (int i = 0; i < v.s().num_robots(); ++i) {
+      if (v.Shows(i)) marks_.push_back(v.axes.ToScreen(v.s().robots[i].start));
+    }
     marks_.insert(marks_.end(), dots_.begin(), dots_.end());
     Names();
     const std::size_t first = std::min(kRoutesFirst, Budget());
@@ -501,7 +637,10 @@ class PlanLabeller {
   void Names() {
     const Scenario& s = v_.s();
     const double half = v_.style.destination_half;
-    for (int i = 0; i < s.num_robots(); ++i) {
+    // A robot's own map is titled with its name; it names only the destinations its routes
+    // go to, by name (the small maps have no room for every name and reward).
+    const bool own_map = v_.robot >= 0;
+    for (int i = 0; i < (own_map ? 0 : s.num_robots()); ++i) {
       const Eigen::Vector2d c = v_.axes.ToScreen(s.robots[i].start);
       const std::string& name = s.robots[i].name;
       const Rect size = v_.TextSize(name);
@@ -510,8 +649,12 @@ class PlanLabeller {
     }
     for (int j = 0; j < s.num_destinations(); ++j) {
       const Destination& d = s.destinations[j];
+      if (own_map && std::none_of(routes_.begin(), routes_.end(),
+                                  [&](const RouteLabel& r) { return r.destination == j; })) {
+        continue;
+      }
       const Eigen::Vector2d c = v_.Destination(j);
-      std::string text = fmt::format("{}  M = {}", d.name, Trimmed(d.reward));
+      std::string text = own_map ? d.name : fmt::format("{}  M = {}", d.name, Trimmed(d.reward));
       const Rect size = v_.TextSize(text);
       std::vector<Rect> candidates = {
           {c.x() - size.w / 2, c.y() + half + 4, size.w, size.h},
@@ -530,6 +673,7 @@ class PlanLabeller {
     std::vector<std::vector<int>> queues(v_.s().num_robots());
     std::size_t longest = 0;
     for (int i = 0; i < v_.s().num_robots(); ++i) {
+      if (!v_.Shows(i)) continue;
       const std::size_t n = branches[i].size();
       const std::size_t every = v_.options.label_every > 0
                                     ? static_cast<std::size_t>(v_.options.label_every)
@@ -624,30 +768,93 @@ void DrawLabels(const PlanView& v, const std::vector<PlacedLabel>& labels) {
 // Everything the map is laid out from: what is drawn, the legend, where the map goes.
 struct PlanScene {
   std::vector<DrawnRoute> routes;
+  bool aggregated = false;  // routes one per robot and destination
   std::vector<std::vector<int>> branches;
   bool shading = false;
   std::vector<LegendEntry> legend;
   int legend_wanted = 0;  // entries of the compact legend, before any were dropped to fit
   MapLayout layout;
-  Axes axes;
+  // One map per panel: the whole plan (robot -1), or one per robot in `columns` columns.
+  std::vector<int> panel_robots;
+  std::vector<Axes> panel_axes;
+  int columns = 1;
 };
+
+bool PerRobotLayout(const Plan& plan, const RenderOptions& options) {
+  const int n = plan.scenario.num_robots();
+  switch (options.layout) {
+    case RenderOptions::PlanLayout::kSingle:
+      return false;
+    case RenderOptions::PlanLayout::kPerRobot:
+      return n > 1;
+    case RenderOptions::PlanLayout::kAuto:
+      break;
+  }
+  return n >= RenderOptions::kPerRobotFrom;
+}
+
+// Room above each per-robot map for its title, and between the maps.
+constexpr double kPanelTitle = 16.0;
+constexpr double kPanelGap = 10.0;
+
+// `count` maps of data extent `extent` in `area`: the number of columns that draws them at the
+// largest scale, and the maps (titles above each).
+std::pair<int, std::vector<Rect>> PanelGrid(const Rect& area, int count,
+                                            const Eigen::Vector2d& extent) {
+  int best_columns = 1;
+  double best_scale = -1.0;
+  for (int columns = 1; columns <= count; ++columns) {
+    const int rows = (count + columns - 1) / columns;
+    const double w = (area.w - (columns - 1) * kPanelGap) / columns;
+    const double h = (area.h - (rows - 1) * kPanelGap) / rows - kPanelTitle;
+    const double scale = std::min(w / extent.x(), h / extent.y());
+    if (scale > best_scale) {
+      best_scale = scale;
+      best_columns = columns;
+    }
+  }
+  const int rows = (count + best_columns - 1) / best_columns;
+  const double w = (area.w - (best_columns - 1) * kPanelGap) / best_columns;
+  const double h = (area.h - (rows - 1) * kPanelGap) / rows - kPanelTitle;
+  std::vector<Rect> panels;
+  for (int k = 0; k < count; ++k) {
+    const int row = k / best_columns;
+    const int column = k % best_columns;
+    panels.push_back({area.x + column * (w + kPanelGap),
+                      area.y + row * (h + kPanelTitle + kPanelGap) + kPanelTitle, w, h});
+  }
+  return {best_columns, panels};
+}
 
 // `style` must outlive the scene (its legend draws with it).
 PlanScene LayOutPlan(const Canvas& canvas, const Plan& plan, const RenderOptions& options,
                      const Style& style) {
   const Scenario& s = plan.scenario;
   PlanScene scene;
-  scene.routes = MergedRoutes(plan, options.min_probability);
+  scene.routes = MergedRoutes(plan, options, &scene.aggregated);
   scene.branches = MostProbableBranches(plan);
   const auto [lo, hi] = PlanBounds(plan, options);
   scene.shading = options.show_hyperbola && s.num_destinations() >= 2 && s.num_robots() > 0;
-  const bool has_branches =
-      std::any_of(scene.branches.begin(), scene.branches.end(),
-                  [](const std::vector<int>& b) { return !b.empty(); });
+  LegendNeeds needs;
+  needs.shading = scene.shading;
+  needs.has_branches = std::any_of(scene.branches.begin(), scene.branches.end(),
+                                   [](const std::vector<int>& b) { return !b.empty(); });
+  needs.aggregated = scene.aggregated;
+  needs.per_robot = PerRobotLayout(plan, options);
   // The full legend if it fits on the canvas, else the compact one, else as much of it as fits.
   std::vector<LegendEntry>& legend = scene.legend;
-  legend = PlanLegend(plan, options, style, scene.shading, has_branches, false);
-  const Eigen::Vector2d extent = (hi - lo).cwiseMax(1e-9);
+  legend = PlanLegend(plan, options, style, needs, false);
+  const Eigen::Vector2d data = (hi - lo).cwiseMax(1e-9);
+  // Per robot, the legend goes where it leaves the grid of maps the most room.
+  Eigen::Vector2d extent = data;
+  if (needs.per_robot) {
+    const Rect guess{0, 0, canvas.width() - style.plan.left - style.plan.right,
+                     canvas.height() - style.plan.top - style.plan.bottom};
+    const auto [columns, panels] = PanelGrid(guess, s.num_robots(), data);
+    const int rows = (s.num_robots() + columns - 1) / columns;
+    // (a tenth more for the gaps and titles)
+    extent = 1.1 * Eigen::Vector2d(columns * data.x(), rows * data.y());
+  }
   MapLayout& layout = scene.layout;
   layout = LayOutMapAndLegend(canvas, style, legend, extent);
   auto fits = [&] { return layout.legend.bottom() <= canvas.height() - 4.0; };
@@ -655,7 +862,7 @@ PlanScene LayOutPlan(const Canvas& canvas, const Plan& plan, const RenderOptions
   // figure (issue 21).
   const double quarter = 0.25 * static_cast<double>(canvas.width()) * canvas.height();
   if (!fits() || layout.legend.w * layout.legend.h > quarter) {
-    legend = PlanLegend(plan, options, style, scene.shading, has_branches, true);
+    legend = PlanLegend(plan, options, style, needs, true);
     layout = LayOutMapAndLegend(canvas, style, legend, extent);
   }
   scene.legend_wanted = static_cast<int>(legend.size());
@@ -674,7 +881,17 @@ PlanScene LayOutPlan(const Canvas& canvas, const Plan& plan, const RenderOptions
     legend.pop_back();
     layout = LayOutMapAndLegend(canvas, style, legend, extent);
   }
-  scene.axes = EqualScaleAxes(layout.map, lo, hi);
+  if (!needs.per_robot) {
+    scene.panel_robots = {-1};
+    scene.panel_axes = {EqualScaleAxes(layout.map, lo, hi)};
+    return scene;
+  }
+  const auto [columns, panels] = PanelGrid(layout.map, s.num_robots(), data);
+  scene.columns = columns;
+  for (int i = 0; i < s.num_robots(); ++i) {
+    scene.panel_robots.push_back(i);
+    scene.panel_axes.push_back(EqualScaleAxes(panels[i], lo, hi));
+  }
   return scene;
 }
 
@@ -683,16 +900,28 @@ PlanScene LayOutPlan(const Canvas& canvas, const Plan& plan, const RenderOptions
 PlanLabels PlacePlanLabels(const Canvas& canvas, const Plan& plan, const RenderOptions& options) {
   const Style style = FigureStyle(options);
   const PlanScene scene = LayOutPlan(canvas, plan, options, style);
-  const PlanView v{plan, options, style, canvas, scene.axes};
-  return {scene.layout.map,
-          PlanLabeller(v, scene.routes, Arrows(v, scene.routes), scene.branches).Take()};
+  PlanLabels placed;
+  placed.map = scene.layout.map;
+  placed.routes_aggregated = scene.aggregated;
+  for (std::size_t p = 0; p < scene.panel_robots.size(); ++p) {
+    const PlanView v{plan, options, style, canvas, scene.panel_axes[p], scene.panel_robots[p]};
+    std::vector<PlacedLabel> labels =
+        PlanLabeller(v, scene.routes, Arrows(v, scene.routes), scene.branches).Take();
+    placed.labels.insert(placed.labels.end(), labels.begin(), labels.end());
+  }
+  return placed;
 }
 
 std::vector<PlanArrow> PlacePlanArrows(const Canvas& canvas, const Plan& plan,
                                        const RenderOptions& options) {
   const Style style = FigureStyle(options);
   const PlanScene scene = LayOutPlan(canvas, plan, options, style);
-  return Arrows(PlanView{plan, options, style, canvas, scene.axes}, scene.routes);
+  std::vector<PlanArrow> arrows;
+  for (std::size_t p = 0; p < scene.panel_robots.size(); ++p) {
+    const PlanView v{plan, options, style, canvas, scene.panel_axes[p], scene.panel_robots[p]};
+    for (PlanArrow& arrow : Arrows(v, scene.routes)) arrows.push_back(std::move(arrow));
+  }
+  return arrows;
 }
 
 void DrawPlanFigure(const Canvas& canvas, const Plan& plan, const RenderOptions& options,
@@ -700,42 +929,63 @@ void DrawPlanFigure(const Canvas& canvas, const Plan& plan, const RenderOptions&
   const Style style = FigureStyle(options);
   const Scenario& s = plan.scenario;
   const PlanScene scene = LayOutPlan(canvas, plan, options, style);
-  const PlanView v{plan, options, style, canvas, scene.axes};
-  const Rect& map = scene.layout.map;
-  const std::vector<double> x_ticks = NiceTicks(v.axes.x_min, v.axes.x_max, 8);
-  const std::vector<double> y_ticks = NiceTicks(v.axes.y_min, v.axes.y_max, 8);
-
-  if (scene.shading) DrawPreferenceShading(canvas, style, v.axes, s);
-  DrawGrid(canvas, v.axes, x_ticks, y_ticks);
+  PlanLabels all;
+  all.map = scene.layout.map;
+  all.routes_aggregated = scene.aggregated;
+  const int count = static_cast<int>(scene.panel_robots.size());
   cairo_t* cr = canvas.cr();
-  cairo_save(cr);
-  cairo_rectangle(cr, map.x, map.y, map.w, map.h);
-  cairo_clip(cr);
-  const std::vector<PlanArrow> arrows = Arrows(v, scene.routes);
-  if (options.show_reach_circles) DrawReachCircles(v);
-  DrawRoutes(v, arrows);
-  DrawWaypointSegments(v, arrows);
-  DrawStartsAndDestinations(v);
-  PlanLabeller labeller(v, scene.routes, arrows, scene.branches);
-  const std::vector<Eigen::Vector2d> dots = labeller.dots();
-  const auto route_arrows = labeller.arrows();
-  const std::vector<PlacedLabel> labels = labeller.Take();
-  DrawLabels(v, labels);
-  cairo_restore(cr);
-  DrawFrame(canvas, v.axes, x_ticks, y_ticks, "x", "y");
+  for (int p = 0; p < count; ++p) {
+    const PlanView v{plan, options, style, canvas, scene.panel_axes[p], scene.panel_robots[p]};
+    const Rect& map = v.axes.area;
+    // Small maps get fewer ticks; only the outer ones are written.
+    const int ticks = count > 1 ? 4 : 8;
+    const std::vector<double> x_ticks = NiceTicks(v.axes.x_min, v.axes.x_max, ticks);
+    const std::vector<double> y_ticks = NiceTicks(v.axes.y_min, v.axes.y_max, ticks);
+    const bool bottom_row = p + scene.columns >= count;
+    const bool left_column = p % scene.columns == 0;
+
+    if (scene.shading) DrawPreferenceShading(canvas, style, v.axes, s);
+    DrawGrid(canvas, v.axes, x_ticks, y_ticks);
+    cairo_save(cr);
+    cairo_rectangle(cr, map.x, map.y, map.w, map.h);
+    cairo_clip(cr);
+    const std::vector<PlanArrow> arrows = Arrows(v, scene.routes);
+    if (options.show_reach_circles) DrawReachCircles(v);
+    DrawRoutes(v, arrows);
+    std::vector<DrawnSegment> segments = DrawWaypointSegments(v, arrows);
+    PlanLabeller labeller(v, scene.routes, arrows, scene.branches);
+    PlanPanel panel{v.robot, map, {}, labeller.dots(), labeller.arrows(), std::move(segments)};
+    panel.labels = labeller.Take();
+    DrawWaypointDots(v, panel.labels);
+    DrawStartsAndDestinations(v);
+    DrawLabels(v, panel.labels);
+    cairo_restore(cr);
+    DrawFrame(canvas, v.axes, bottom_row ? x_ticks : std::vector<double>{},
+              left_column ? y_ticks : std::vector<double>{}, bottom_row ? "x" : "",
+              left_column ? "y" : "");
+    if (v.robot >= 0) {
+      const Robot& robot = s.robots[v.robot];
+      canvas.DrawText(fmt::format("{}  (λ = {})", robot.name, Trimmed(robot.failure_rate)),
+                      map.x + 2, map.y - 3, style.label_font,
+                      RobotColor(v.robot).Mix(style.ink, 0.35), HAlign::kLeft, VAlign::kBottom,
+                      true);
+    }
+    all.labels.insert(all.labels.end(), panel.labels.begin(), panel.labels.end());
+    all.dots.insert(all.dots.end(), panel.dots.begin(), panel.dots.end());
+    all.arrows.insert(all.arrows.end(), panel.arrows.begin(), panel.arrows.end());
+    all.panels.push_back(std::move(panel));
+  }
 
   DrawTitle(canvas, style,
             TitleText(options, fmt::format("{}: expected reward {:.4f}",
                                            s.name.empty() ? "plan" : s.name,
                                            plan.evaluation.expected_reward)),
             PlanSubtitle(s));
-  const Rect legend = DrawLegend(canvas, scene.legend, scene.layout.legend.x,
-                                 scene.layout.legend.y, scene.layout.legend.w,
-                                 scene.layout.legend_columns);
-  if (drawn != nullptr) {
-    *drawn = {map, labels, dots, route_arrows, legend, static_cast<int>(scene.legend.size()),
-              scene.legend_wanted};
-  }
+  all.legend = DrawLegend(canvas, scene.legend, scene.layout.legend.x, scene.layout.legend.y,
+                          scene.layout.legend.w, scene.layout.legend_columns);
+  all.legend_entries = static_cast<int>(scene.legend.size());
+  all.legend_wanted = scene.legend_wanted;
+  if (drawn != nullptr) *drawn = std::move(all);
 }
 
 }  // namespace hedge::internal

@@ -94,6 +94,10 @@ bool RenderOptions::IsValid(std::string* why) const {
   if (max_route_labels < 0) {
     return fail(fmt::format("max_route_labels = {} must be >= 0", max_route_labels));
   }
+  if (!(min_route_probability >= 0 && min_route_probability <= 1)) {
+    return fail(
+        fmt::format("min_route_probability = {} must be in [0, 1]", min_route_probability));
+  }
   return true;
 }
 

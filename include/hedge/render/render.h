@@ -54,6 +54,24 @@ struct RenderOptions {
   // 0: as many as keep about 8 labels per robot, so that large k does not pile them up.
   int label_every = 0;
 
+  // Plans: how the routes at the outcomes are drawn. kEach: one dashed arrow per robot, start
+  // and destination (routes sharing all three are one arrow). kPerDestination: one arrow per
+  // robot and destination, labelled with the summed completion chance, drawn from the start
+  // of its most probable route; those summing to less than min_route_probability are left
+  // out. kAuto: kEach up to kMaxEachRouteArrows arrows, else kPerDestination (a 1,024-checkpoint
+  // plan has a route from every checkpoint: 1,024 arrows hid the path under them).
+  enum class RouteArrows { kAuto, kEach, kPerDestination };
+  RouteArrows route_arrows = RouteArrows::kAuto;
+  static constexpr int kMaxEachRouteArrows = 32;
+  double min_route_probability = 0.01;
+  // Plans: kSingle draws one map; kPerRobot one small map per robot (its segments, reach
+  // circles, routes and labels over every destination), same scale, one legend; kAuto is
+  // kPerRobot from kPerRobotFrom robots on (at 6 robots one map left no route label that reads
+  // as its own arrow's at column size; docs/figures.md has the measurement).
+  enum class PlanLayout { kAuto, kSingle, kPerRobot };
+  PlanLayout layout = PlanLayout::kAuto;
+  static constexpr int kPerRobotFrom = 6;
+
   // False (with the reason in *why) if some option is out of range.
   bool IsValid(std::string* why) const;
 };
