@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <tuple>
 
 #include "render/figures.h"
 #include "render/layout.h"
@@ -131,14 +132,33 @@ void DrawSeries(const Canvas& canvas, const Style& style, const Axes& axes,
 }
 
 // One entry per series (so that 16 fit): its line, and its exact value's dashes beside it.
+// `brevity` 0: the full text; 1: without the number of trials; 2: also merged names cut to the
+// first and a count; 3: the name and one value, the exact one when known (small figures with
+// many policies, whose full legend left the canvas).
 void AddLegendEntry(const Style& style, const ConvergenceSeries& one, const SeriesLook& look,
-                    std::vector<LegendEntry>* legend) {
+                    std::vector<LegendEntry>* legend, int brevity = 0) {
   const double w = style.sample_width;
   const Color exact_color = look.color.Mix(style.ink, 0.3);
   const bool has_exact = one.exact.has_value();
-  std::string label = fmt::format("{}: {:.4f} after {} trials", one.label,
-                                  one.points.back().second, one.points.back().first);
+  std::string name = one.label;
+  if (brevity >= 2) {
+    const std::size_t first = name.find(" = ");
+    if (first != std::string::npos) {
+      std::size_t others = 0;
+      for (std::size_t at = first; at != std::string::npos; at = name.find(" = ", at + 3)) {
+        ++others;
+      }
+      name = fmt::format("{} (+{} same)", name.substr(0, first), others);
+    }
+  }
+  std::string label = brevity >= 1 ? fmt::format("{}: {:.4f}", name, one.points.back().second)
+                                   : fmt::format("{}: {:.4f} after {} trials", name,
+                                                 one.points.back().second,
+                                                 one.points.back().first);
   if (has_exact) label += fmt::format("; exact {:.4f}", *one.exact);
+  if (brevity >= 3) {
+    label = fmt::format("{} {:.3f}", name, has_exact ? *one.exact : one.points.back().second);
+  }
   legend->push_back({[look, w, exact_color, has_exact](const Canvas& c, double x, double y) {
                        cairo_set_line_width(c.cr(), 1.8);
                        c.SetColor(look.color);
@@ -156,14 +176,15 @@ void AddLegendEntry(const Style& style, const ConvergenceSeries& one, const Seri
                      std::move(label)});
 }
 
-int ConvergenceColumns(double canvas_width, double legend_width) {
-  return legend_width >= 0.5 * canvas_width && canvas_width >= 640 ? 2 : 1;
+int ConvergenceColumns(double canvas_width, double legend_width, bool brief = false) {
+  return legend_width >= 0.5 * canvas_width && (canvas_width >= 640 || brief) ? 2 : 1;
 }
 
 // The plot area and the legend's box: the legend beside the plot on wide figures, under it
 // (below the x axis' label) on narrow ones, never over the data.
 std::pair<Rect, Rect> ConvergenceLayout(const Canvas& canvas, const Style& style,
-                                        const std::vector<LegendEntry>& legend) {
+                                        const std::vector<LegendEntry>& legend,
+                                        bool brief = false) {
   const Margins& m = style.convergence;
   const double w = canvas.width();
   const double h = canvas.height();
@@ -176,9 +197,11 @@ std::pair<Rect, Rect> ConvergenceLayout(const Canvas& canvas, const Style& style
     if (box.bottom() <= h - 8) return {area, box};
   }
   const double width = w - m.left - m.right;
-  const int columns = ConvergenceColumns(w, width);
+  const int columns = ConvergenceColumns(w, width, brief);
   const double legend_h = LegendHeight(canvas, legend, width, columns);
-  const double plot_h = std::max(kMinPlotHeight, h - m.top - m.bottom - legend_h - 8);
+  // (brief legends are for small figures: there a shorter plot is better than a cut legend)
+  const double plot_h =
+      std::max(brief ? 0.3 * h : kMinPlotHeight, h - m.top - m.bottom - legend_h - 8);
   const Rect area{m.left, m.top, width, plot_h};
   return {area, {m.left, area.bottom() + m.bottom - 4, width, legend_h}};
 }
@@ -230,11 +253,21 @@ void DrawConvergenceFigure(const Canvas& canvas, const std::vector<ConvergenceSe
   // Policies that behave identically (the same simulated rewards, the same exact value) would
   // draw on top of each other: one curve, one legend entry naming them all.
   const std::vector<ConvergenceSeries> series = MergeIdentical(given);
+  // The full legend when it fits under or beside a plot of useful height, else shorter ones
+  // (at column size 11 policies' full legend ran off the canvas).
   std::vector<LegendEntry> legend;
-  for (std::size_t k = 0; k < series.size(); ++k) {
-    AddLegendEntry(style, series[k], LookOf(k), &legend);
+  Rect area;
+  Rect legend_box;
+  int brevity = 0;
+  for (; brevity <= 3; ++brevity) {
+    legend.clear();
+    for (std::size_t k = 0; k < series.size(); ++k) {
+      AddLegendEntry(style, series[k], LookOf(k), &legend, brevity);
+    }
+    std::tie(area, legend_box) = ConvergenceLayout(canvas, style, legend, brevity >= 2);
+    if (legend_box.bottom() <= canvas.height() - 4.0) break;
   }
-  const auto [area, legend_box] = ConvergenceLayout(canvas, style, legend);
+  brevity = std::min(brevity, 3);
   const Axes axes = ConvergenceAxes(series, area);
   const std::vector<double> x_ticks = DecadeTicks(axes.x_min, axes.x_max);
   const std::vector<double> y_ticks = NiceTicks(axes.y_min, axes.y_max, 8);
@@ -256,7 +289,7 @@ void DrawConvergenceFigure(const Canvas& canvas, const std::vector<ConvergenceSe
   DrawTitle(canvas, style, TitleText(options, "Monte Carlo convergence"),
             "running average of simulated rewards ± one standard error; dotted: exact expected "
             "reward");
-  const int columns = ConvergenceColumns(canvas.width(), legend_box.w);
+  const int columns = ConvergenceColumns(canvas.width(), legend_box.w, brevity >= 2);
   DrawLegend(canvas, legend, legend_box.x, legend_box.y, legend_box.w, columns);
 }
 

@@ -326,19 +326,25 @@ Axes DrawSweepPanel(const SweepView& v, const Rect& area, const std::vector<doub
 void DrawJumpLabel(const SweepView& v, const Axes& angle_axes, const SweepJump& jump,
                    LabelPlacer& corners) {
   const double jump_at = jump.parameter();
-  const std::string text = fmt::format("jump at {} ≈ {:.3f}", SweepSymbol(v.sweep), jump_at);
+  const Rect& area = angle_axes.area;
+  std::string text = fmt::format("jump at {} ≈ {:.3f}", SweepSymbol(v.sweep), jump_at);
+  if (v.TextSize(text).w + 8 > 0.45 * area.w) {
+    text = fmt::format("{} ≈ {:.3f}", SweepSymbol(v.sweep), jump_at);
+  }
   const Rect size = v.TextSize(text);
   const double w = size.w + 8;
   const double h = size.h + 4;
   const double x = angle_axes.X(jump_at);
   const Rect& panel = angle_axes.area;
-  const Rect box = corners.Place({{x + 6, panel.y + 6, w, h},
+  Rect box = corners.Place({{x + 6, panel.y + 6, w, h},
                                   {x - 6 - w, panel.y + 6, w, h},
                                   {x + 6, panel.bottom() - 6 - h, w, h},
                                   {x - 6 - w, panel.bottom() - 6 - h, w, h},
                                   {x + 6, panel.y + (panel.h - h) / 2, w, h},
                                   {x - 6 - w, panel.y + (panel.h - h) / 2, w, h}},
                                  panel);
+  // On the panel, even when both sides of the jump line are too narrow for it.
+  box.x = std::clamp(box.x, panel.x, std::max(panel.x, panel.right() - box.w));
   v.canvas.DrawLabel(text, box, v.style.label_font, HexColor("#b01c1c"),
                      v.style.alert.WithAlpha(0.8));
 }
@@ -358,8 +364,15 @@ std::vector<StartMarker> SweepStartMarkers(const SweepResult& sweep, const Axes&
 
 void DrawSweepFigure(const Canvas& canvas, const SweepResult& sweep, const RenderOptions& options) {
   const Style style = FigureStyle(options);
+  // Narrow figures (a journal column) get short axis labels: the long ones ran off the panels.
+  const bool narrow = canvas.width() < 640;
+  const std::string short_label =
+      sweep.spec.parameter == SweepParameter::kSurvival ||
+              sweep.spec.parameter == SweepParameter::kFailureRate
+          ? fmt::format("{} of {}", SweepSymbol(sweep), sweep.scenario.robots[sweep.target].name)
+          : SweepSymbol(sweep);
   const SweepView v{sweep,   options, style, canvas, sweep.points.front().parameter,
-                    sweep.points.back().parameter, SweepAxisLabel(sweep)};
+                    sweep.points.back().parameter, narrow ? short_label : SweepAxisLabel(sweep)};
   const Scenario& s = sweep.scenario;
   const std::string& watched_name = s.robots[sweep.watched].name;
 
@@ -395,10 +408,12 @@ void DrawSweepFigure(const Canvas& canvas, const SweepResult& sweep, const Rende
   const Rect bottom{right_x, m.top + panel_h + kPanelGap, right_w, panel_h};
   std::vector<double> rewards;
   for (const SweepPoint& point : sweep.points) rewards.push_back(point.expected_reward);
-  DrawSweepPanel(v, top, rewards, "expected reward", false, false);
+  DrawSweepPanel(v, top, rewards, narrow ? "reward" : "expected reward", false, false);
   const std::vector<double> angles = WaypointAngles(sweep);
   const Axes angle_axes = DrawSweepPanel(
-      v, bottom, angles, fmt::format("{}'s first waypoint: angle (°)", watched_name), true, true);
+      v, bottom, angles,
+      narrow ? std::string("angle (°)") : fmt::format("{}'s first waypoint: angle (°)", watched_name),
+      true, true);
   LabelPlacer corners;
   for (std::size_t k = 0; k < angles.size(); ++k) {
     if (!std::isfinite(angles[k])) continue;
@@ -410,7 +425,8 @@ void DrawSweepFigure(const Canvas& canvas, const SweepResult& sweep, const Rende
 
   DrawTitle(canvas, style,
             TitleText(options,
-                      fmt::format("{}: sweeping {}", s.name.empty() ? "sweep" : s.name, v.x_label)),
+                      fmt::format("{}: sweeping {}", s.name.empty() ? "sweep" : s.name,
+                                  SweepAxisLabel(sweep))),
             fmt::format("{} values; {}'s first waypoint {}", sweep.points.size(), watched_name,
                         !jumps_at.empty() ? fmt::format("jumps at {}", fmt::join(jumps_at, ", "))
                         : HasFirstWaypoint(sweep) ? "moves without a jump"
