@@ -1372,3 +1372,43 @@ TEST_CASE("RenderPlan: labels written at column size, one map against one per ro
     MESSAGE(line);
   }
 }
+
+TEST_CASE("RenderConvergence and RenderSweep: nothing leaves a 240 x 180 pt figure") {
+  hedge::RenderOptions column;
+  column.width = 240;
+  column.height = 180;
+  column.font_scale = 0.5;
+  column.title = "";
+  auto inside = [&](const hedge::internal::Canvas& canvas) {
+    const hedge::internal::Rect ink = canvas.InkExtents();
+    CHECK(ink.x >= -0.5);
+    CHECK(ink.y >= -0.5);
+    CHECK(ink.right() <= column.width + 0.5);
+    CHECK(ink.bottom() <= column.height + 0.5);
+  };
+  // Eleven policies with long merged names, as `hedge compare` draws them (issue 21: their
+  // legend ran off the bottom of a column figure).
+  std::vector<hedge::ConvergenceSeries> series;
+  for (int k = 0; k < 11; ++k) {
+    series.push_back(SyntheticSeries(
+        fmt::format("toward:r{}=d{} = committed:r{}=d{}", k, k + 1, k + 1, k), 0.4 + 0.1 * k,
+        static_cast<unsigned>(k + 1)));
+  }
+  {
+    const auto canvas = hedge::internal::Canvas::Recording(column.width, column.height);
+    canvas->Scale(column.font_scale);
+    hedge::internal::DrawConvergenceFigure(*canvas, series, column);
+    inside(*canvas);
+  }
+  const hedge::Scenario scenario =
+      hedge::LoadScenarioFile((fs::path(HEDGE_SCENARIO_DIR) / "thesis_exp1.yaml").string());
+  hedge::SweepSpec spec;
+  spec.target = "r2";
+  spec.range = {0.0, 1.0, 11};
+  const hedge::SweepResult sweep = hedge::RunSweep(scenario, spec, QuickPlanner());
+  REQUIRE(!sweep.jumps.empty());  // its label must stay on the panel too
+  const auto canvas = hedge::internal::Canvas::Recording(column.width, column.height);
+  canvas->Scale(column.font_scale);
+  hedge::internal::DrawSweepFigure(*canvas, sweep, column);
+  inside(*canvas);
+}

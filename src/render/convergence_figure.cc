@@ -159,6 +159,12 @@ void AddLegendEntry(const Style& style, const ConvergenceSeries& one, const Seri
   if (brevity >= 3) {
     label = fmt::format("{} {:.3f}", name, has_exact ? *one.exact : one.points.back().second);
   }
+  if (brevity >= 4 && name.size() > 16) {
+    // Still too many: the first name alone, its value, three columns.
+    const std::size_t cut = one.label.find(" = ");
+    label = fmt::format("{} {:.3f}", one.label.substr(0, std::min<std::size_t>(cut, 16)),
+                        has_exact ? *one.exact : one.points.back().second);
+  }
   legend->push_back({[look, w, exact_color, has_exact](const Canvas& c, double x, double y) {
                        cairo_set_line_width(c.cr(), 1.8);
                        c.SetColor(look.color);
@@ -176,15 +182,17 @@ void AddLegendEntry(const Style& style, const ConvergenceSeries& one, const Seri
                      std::move(label)});
 }
 
-int ConvergenceColumns(double canvas_width, double legend_width, bool brief = false) {
-  return legend_width >= 0.5 * canvas_width && (canvas_width >= 640 || brief) ? 2 : 1;
+int ConvergenceColumns(double canvas_width, double legend_width, int brevity = 0) {
+  if (brevity >= 4) return 3;
+  return legend_width >= 0.5 * canvas_width && (canvas_width >= 640 || brevity >= 2) ? 2 : 1;
 }
 
 // The plot area and the legend's box: the legend beside the plot on wide figures, under it
 // (below the x axis' label) on narrow ones, never over the data.
 std::pair<Rect, Rect> ConvergenceLayout(const Canvas& canvas, const Style& style,
                                         const std::vector<LegendEntry>& legend,
-                                        bool brief = false) {
+                                        int brevity = 0) {
+  const bool brief = brevity >= 2;
   const Margins& m = style.convergence;
   const double w = canvas.width();
   const double h = canvas.height();
@@ -197,7 +205,7 @@ std::pair<Rect, Rect> ConvergenceLayout(const Canvas& canvas, const Style& style
     if (box.bottom() <= h - 8) return {area, box};
   }
   const double width = w - m.left - m.right;
-  const int columns = ConvergenceColumns(w, width, brief);
+  const int columns = ConvergenceColumns(w, width, brevity);
   const double legend_h = LegendHeight(canvas, legend, width, columns);
   // (brief legends are for small figures: there a shorter plot is better than a cut legend)
   const double plot_h =
@@ -259,15 +267,15 @@ void DrawConvergenceFigure(const Canvas& canvas, const std::vector<ConvergenceSe
   Rect area;
   Rect legend_box;
   int brevity = 0;
-  for (; brevity <= 3; ++brevity) {
+  for (; brevity <= 4; ++brevity) {
     legend.clear();
     for (std::size_t k = 0; k < series.size(); ++k) {
       AddLegendEntry(style, series[k], LookOf(k), &legend, brevity);
     }
-    std::tie(area, legend_box) = ConvergenceLayout(canvas, style, legend, brevity >= 2);
+    std::tie(area, legend_box) = ConvergenceLayout(canvas, style, legend, brevity);
     if (legend_box.bottom() <= canvas.height() - 4.0) break;
   }
-  brevity = std::min(brevity, 3);
+  brevity = std::min(brevity, 4);
   const Axes axes = ConvergenceAxes(series, area);
   const std::vector<double> x_ticks = DecadeTicks(axes.x_min, axes.x_max);
   const std::vector<double> y_ticks = NiceTicks(axes.y_min, axes.y_max, 8);
@@ -284,12 +292,19 @@ void DrawConvergenceFigure(const Canvas& canvas, const std::vector<ConvergenceSe
     DrawSeries(canvas, style, axes, series[k], LookOf(k));
   }
   cairo_restore(cr);
-  DrawFrame(canvas, axes, x_ticks, y_ticks, "number of trials (log scale)",
-            "running average reward");
+  // The longest y label that the plot's height holds (a short plot under a long legend).
+  std::string y_label = "running average reward";
+  for (const char* shorter : {"average reward", "reward"}) {
+    if (canvas.MeasureText(y_label, 0, 0, kLabelFont, HAlign::kLeft, VAlign::kTop).w <= area.h) {
+      break;
+    }
+    y_label = shorter;
+  }
+  DrawFrame(canvas, axes, x_ticks, y_ticks, "number of trials (log scale)", y_label);
   DrawTitle(canvas, style, TitleText(options, "Monte Carlo convergence"),
             "running average of simulated rewards ± one standard error; dotted: exact expected "
             "reward");
-  const int columns = ConvergenceColumns(canvas.width(), legend_box.w, brevity >= 2);
+  const int columns = ConvergenceColumns(canvas.width(), legend_box.w, brevity);
   DrawLegend(canvas, legend, legend_box.x, legend_box.y, legend_box.w, columns);
 }
 

@@ -238,10 +238,15 @@ void DrawColourBar(const SweepView& v, const Rect& map_area) {
                     HAlign::kRight, VAlign::kMiddle);
   v.canvas.DrawText(Trimmed(v.p_hi), bar.right() + 6, bar.y + bar.h / 2, font, v.style.ink,
                     HAlign::kLeft, VAlign::kMiddle);
-  v.canvas.DrawText(fmt::format("{}'s first waypoint, coloured by the swept value",
-                                v.s().robots[v.sweep.watched].name),
-                    bar.x + bar.w / 2, bar.bottom() + 5, font, v.style.ink, HAlign::kCenter,
-                    VAlign::kTop);
+  // The short caption when the long one would leave the canvas (a column figure).
+  std::string caption = fmt::format("{}'s first waypoint, coloured by the swept value",
+                                    v.s().robots[v.sweep.watched].name);
+  if (v.canvas.MeasureText(caption, 0, 0, font, HAlign::kLeft, VAlign::kTop).w >
+      2 * std::min(bar.x + bar.w / 2, v.canvas.width() - bar.x - bar.w / 2) - 4) {
+    caption = fmt::format("{}'s first waypoint by value", v.s().robots[v.sweep.watched].name);
+  }
+  v.canvas.DrawText(caption, bar.x + bar.w / 2, bar.bottom() + 5, font, v.style.ink,
+                    HAlign::kCenter, VAlign::kTop);
 }
 
 // One panel of values against the swept parameter; `break_at_jump` lifts the pen across the
