@@ -11,11 +11,14 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <random>
 #include <string>
 #include <vector>
 
 #include "hedge/baselines.h"
+#include "hedge/bound.h"
 #include "hedge/evaluate.h"
 #include "hedge/mission.h"
 #include "hedge/planner.h"
@@ -220,79 +223,112 @@ Comparison Compare(const hedge::Scenario& s) {
 }  // namespace
 
 TEST_CASE(
-    "ApproximatePlan on 20 random missions (2-4 robots): never below reactive, exact for teams "
-    "of up to three") {
-  // Issue 19's targets (mean loss <= 1%, worst <= 3%) are NOT met: on these 20 missions one
-  // four-robot mission loses 19.8% and the mean is 1.03% (the 200-mission study in
-  // docs/benchmarks.md has the distribution). What the method does guarantee is asserted.
+    "ApproximatePlan on 20 random missions (2-5 robots): within issue 19's 1% mean and 3% worst "
+    "loss of the exact plan, never below reactive, exact for teams of up to three") {
+  // The exact plan (the multi-start planner) is the reference; the 200-mission study of
+  // docs/benchmarks.md has the distribution on 2-6 robots.
   std::mt19937 rng(2019);
-  int idle = 0, small = 0;
+  int idle = 0, small = 0, large = 0;
+  double total_loss = 0.0, worst = 0.0;
   for (int serial = 0; serial < 20; ++serial) {
-    const hedge::Scenario s = StudyMission(rng, serial, 4, 2, /*within_reach=*/false);
+    const hedge::Scenario s = StudyMission(rng, serial, 5, 2, /*within_reach=*/serial % 2 == 0);
     CAPTURE(Describe(s));
     const Comparison c = Compare(s);
     CAPTURE(c.exact);
     CAPTURE(c.approximate);
     CAPTURE(c.reactive);
+    // A rollout of reactive (every candidate scored by "it, then reactive", reactive's own
+    // decision among them) is never worth less than reactive.
     CHECK(c.approximate >= c.reactive - 1e-9 * (1 + std::abs(c.reactive)));
     // Up to three robots the whole remaining team is planned exactly at every state:
     // re-planning a subtree is worth at least the plan's subtree.
     if (s.num_robots() <= 3) {
       CHECK(c.Loss() <= 1e-6);
       ++small;
+    } else {
+      ++large;
     }
+    CHECK(c.Loss() <= 0.03);
+    total_loss += c.Loss();
+    worst = std::max(worst, c.Loss());
     idle += s.robots_may_idle ? 1 : 0;
   }
+  CHECK(total_loss / 20 <= 0.01);
+  MESSAGE("mean loss " << 100 * total_loss / 20 << "%, worst " << 100 * worst << "%");
   CHECK(idle == 10);
   CHECK(small >= 5);
+  CHECK(large >= 5);
 }
 
-TEST_CASE("study: approximate against exact and reactive on 200 random missions" *
+TEST_CASE("ApproximatePolicy: remembered group plans change no order, and are reused") {
+  std::mt19937 rng(77);
+  hedge::Scenario s = StudyMission(rng, 3, 5, 2);
+  s = hedge::test::RandomScenario(rng, 5, 5, 2, 3);
+  hedge::ApproximatePolicy::Options fresh;
+  fresh.max_cached_group_plans = 0;
+  const hedge::Plan remembered = hedge::ApproximatePlan(s);
+  const hedge::Plan planned = hedge::ApproximatePlan(s, fresh);
+  REQUIRE(remembered.tree.num_nodes() == planned.tree.num_nodes());
+  CHECK(remembered.policy.waypoints == planned.policy.waypoints);
+  CHECK(remembered.evaluation.expected_reward == planned.evaluation.expected_reward);
+  // The same group (its robots where they stand, the same destinations and checkpoints) recurs
+  // across the states of one tree: a death in one group leaves the others as they were.
+  const hedge::ApproximatePolicy with_cache(s), without_cache(s, fresh);
+  const hedge::MissionState start = hedge::InitialState(s);
+  with_cache.Next(start);
+  const std::int64_t once = with_cache.group_plans();
+  with_cache.Next(start);
+  CHECK(with_cache.group_plans() == once);
+  without_cache.Next(start);
+  const std::int64_t afresh = without_cache.group_plans();
+  CHECK(once <= afresh);  // pairs and triples can propose the same group
+  without_cache.Next(start);
+  CHECK(without_cache.group_plans() == 2 * afresh);
+}
+
+// The study of docs/benchmarks.md, opt-in (minutes): missions [HEDGE_STUDY_FIRST,
+// HEDGE_STUDY_END) of the 200 (so that shards run side by side), one CSV row each to
+// HEDGE_STUDY_CSV (default approximate_study.csv; tools/approximate_study_summary.py
+// summarises and draws it):
+//   HEDGE_STUDY_FIRST=0 HEDGE_STUDY_END=100 nice -n 10 build/tests/approximate_test \
+//     -tc='study*' --no-skip
+TEST_CASE("study: approximate against exact, reactive and fixed on 200 random missions" *
           doctest::skip()) {
+  const auto env = [](const char* name, const char* fallback) {
+    const char* value = std::getenv(name);
+    return std::string(value != nullptr ? value : fallback);
+  };
+  const int first = std::stoi(env("HEDGE_STUDY_FIRST", "0"));
+  const int end = std::stoi(env("HEDGE_STUDY_END", "200"));
+  const std::string path = env("HEDGE_STUDY_CSV", "approximate_study.csv");
+  std::FILE* csv = std::fopen(path.c_str(), "w");
+  REQUIRE(csv != nullptr);
+  fmt::print(csv,
+             "serial,robots,destinations,checkpoints,robots_may_idle,within_reach,exact,"
+             "approximate,reactive,fixed,bound,exact_seconds,approximate_seconds,"
+             "early_finishes\n");
   std::mt19937 rng(19);
-  std::vector<double> losses, over_reactive;
-  int below_reactive = 0, with_finishes = 0, idle = 0;
-  double exact_seconds = 0, approximate_seconds = 0;
-  for (int serial = 0; serial < 200; ++serial) {
+  for (int serial = 0; serial < end; ++serial) {
     const hedge::Scenario s = StudyMission(rng, serial, 6, 3);
+    if (serial < first) continue;
     const auto t0 = std::chrono::steady_clock::now();
     const hedge::Plan exact = hedge::Planner(ExactOptions()).Solve(s);
     const auto t1 = std::chrono::steady_clock::now();
     const hedge::Plan approximate = hedge::ApproximatePlan(s);
     const auto t2 = std::chrono::steady_clock::now();
-    exact_seconds += std::chrono::duration<double>(t1 - t0).count();
-    approximate_seconds += std::chrono::duration<double>(t2 - t1).count();
-    const hedge::PolicyTree reactive_tree = hedge::ReactivePolicy(s);
-    const double reactive =
-        hedge::Evaluate(s, reactive_tree.tree, reactive_tree.policy).expected_reward;
-    const Comparison c{exact.evaluation.expected_reward, approximate.evaluation.expected_reward,
-                       reactive};
-    losses.push_back(c.Loss());
-    over_reactive.push_back(c.approximate - c.reactive);
-    if (c.approximate < c.reactive - 1e-9 * (1 + std::abs(c.reactive))) ++below_reactive;
-    with_finishes +=
-        exact.evaluation.finishes.empty() && approximate.evaluation.finishes.empty() ? 0 : 1;
-    idle += s.robots_may_idle ? 1 : 0;
-    fmt::print(
-        "{:3} n={} m={} k={} idle={} exact={:.6f} approximate={:.6f} reactive={:.6f} "
-        "loss={:.4f}%\n",
-        serial, s.num_robots(), s.num_destinations(), s.num_checkpoints(), s.robots_may_idle,
-        c.exact, c.approximate, c.reactive, 100 * c.Loss());
-    std::fflush(stdout);
+    const hedge::PolicyTree reactive = hedge::ReactivePolicy(s);
+    const hedge::PolicyTree fixed = hedge::FixedPolicy(s);
+    const bool finishes =
+        !exact.evaluation.finishes.empty() || !approximate.evaluation.finishes.empty();
+    fmt::print(csv, "{},{},{},{},{},{},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{:.3f},{:.3f},{}\n",
+               serial, s.num_robots(), s.num_destinations(), s.num_checkpoints(),
+               s.robots_may_idle ? 1 : 0, serial % 3 == 0 ? 1 : 0,
+               exact.evaluation.expected_reward, approximate.evaluation.expected_reward,
+               hedge::Evaluate(s, reactive.tree, reactive.policy).expected_reward,
+               hedge::Evaluate(s, fixed.tree, fixed.policy).expected_reward,
+               hedge::UpperBound(s).value, std::chrono::duration<double>(t1 - t0).count(),
+               std::chrono::duration<double>(t2 - t1).count(), finishes ? 1 : 0);
+    std::fflush(csv);
   }
-  std::vector<double> sorted = losses;
-  std::sort(sorted.begin(), sorted.end());
-  double mean = 0;
-  for (double l : losses) mean += l;
-  mean /= losses.size();
-  const auto at = [&](double q) {
-    return sorted[static_cast<std::size_t>(q * (sorted.size() - 1))];
-  };
-  fmt::print("missions {} (with early finishes in a plan: {}, robots_may_idle: {})\n",
-             losses.size(), with_finishes, idle);
-  fmt::print(
-      "loss vs exact: mean {:.4f}%  median {:.4f}%  p90 {:.4f}%  worst {:.4f}%  best {:.4f}%\n",
-      100 * mean, 100 * at(0.5), 100 * at(0.9), 100 * sorted.back(), 100 * sorted.front());
-  fmt::print("below reactive: {}   seconds: exact {:.1f}, approximate {:.1f}\n", below_reactive,
-             exact_seconds, approximate_seconds);
+  std::fclose(csv);
 }

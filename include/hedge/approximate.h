@@ -4,6 +4,8 @@
 // serves teams of 100 robots, and usable at every n, so it can be measured against exact.
 #pragma once
 
+#include <cstdint>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -32,6 +34,25 @@ class ApproximatePolicy : public MissionPolicy {
     // whichever partition's group plans are worth more: about twice the planning, fewer losses on
     // teams with a few very risky robots.
     bool compare_pairings = true;
+    // Teams of at most this many robots (beyond max_whole_team) also try groups of three,
+    // formed as the pairs are: a third robot can hedge a pair's destinations (robots that
+    // outnumber destinations, early finishes). A three-robot plan costs tens of times a pair's,
+    // so large teams keep to pairs.
+    int max_triple_team = 6;
+    // When the remaining mission's belief tree has at most this many nodes, every candidate
+    // decision (each partition's orders, and reactive's) is scored by the exact value of
+    // "this decision now, reactive afterwards" on that tree, and the best one is taken. That
+    // is a rollout of reactive, so the policy is never worth less than reactive from any
+    // state whose tree is this small. 0: partitions are compared by their groups' values only.
+    std::int64_t max_rollout_tree_nodes = 20'000;
+    // Passes of the search that then changes one robot's order at a time (to heading for each
+    // destination, or to its order in another candidate), kept when that score rises: about
+    // robots x (destinations + candidates) scorings per pass. 0: the best candidate as it is.
+    int rollout_passes = 1;
+    // Group plans remembered, by the group's exact numbers (the planner is deterministic, so
+    // memory never changes an order): states of one mission share most of their groups
+    // (a death regroups only its neighbours). 0 remembers none.
+    std::int64_t max_cached_group_plans = 100'000;
     // Each group's exact plan. Default: one thread and no time limit, so that the same state
     // always gives the same orders (a time limit would make them depend on the machine).
     Planner::Options planner = GroupPlannerOptions();
@@ -55,10 +76,15 @@ class ApproximatePolicy : public MissionPolicy {
 
   const Scenario& scenario() const { return scenario_; }
   const Options& options() const { return options_; }
+  // Exact group plans computed so far (those not answered from memory), for benchmarks.
+  std::int64_t group_plans() const;
+
+  struct GroupCache;  // shared by copies and threads (Next is const and thread-safe)
 
  private:
   Scenario scenario_;
   Options options_;
+  std::shared_ptr<GroupCache> cache_;
 };
 
 // The full policy of the approximate method on the exact belief tree: the approximate

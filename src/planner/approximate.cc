@@ -10,17 +10,23 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <atomic>
+#include <cstring>
 #include <map>
+#include <mutex>
 #include <numeric>
+#include <shared_mutex>
 #include <stdexcept>
 #include <string>
 #include <tuple>
+#include <unordered_map>
 #include <utility>
 #include <vector>
 
 #include "enum_names.h"
 #include "hedge/assignment.h"
 #include "hedge/evaluate.h"
+#include "hedge/policy.h"
 #include "model/leaf_rules.h"
 
 namespace hedge {
@@ -57,9 +63,9 @@ enum class Pairing {
 
 // The groups of `s` (a remaining mission at its time 0, two or more robots, checkpoints left).
 std::vector<Group> FormGroups(const Scenario& s, const ApproximatePolicy::Options& options,
-                              Pairing pairing) {
+                              Pairing pairing, int max_group_size) {
   const int n = s.num_robots(), m = s.num_destinations();
-  if (n <= std::max(options.max_group_size, options.max_whole_team)) {
+  if (n <= std::max(max_group_size, options.max_whole_team)) {
     return {Group{Iota(n), Iota(m)}};
   }
   // psi(i, d) from where the robot stands, and the no-failure assignment sigma.
@@ -118,7 +124,7 @@ std::vector<Group> FormGroups(const Scenario& s, const ApproximatePolicy::Option
   for (const Candidate& c : candidates) {
     const int a = group_of[c.i], b = group_of[c.j];
     if (a == b) continue;
-    if (static_cast<int>(members[a].size() + members[b].size()) > options.max_group_size) continue;
+    if (static_cast<int>(members[a].size() + members[b].size()) > max_group_size) continue;
     const int keep = std::min(a, b), gone = std::max(a, b);
     for (int r : members[gone]) group_of[r] = keep;
     members[keep].insert(members[keep].end(), members[gone].begin(), members[gone].end());
@@ -206,27 +212,26 @@ Order HeadFor(const Scenario& s, int robot, int d, std::vector<bool>& taken) {
 }
 
 // What one group does from the state: its exact plan's root orders (or, alone, its best
-// destination to head for) and that plan's value.
+// destination to head for) and that plan's value. Destinations are the group's own indices
+// (into its scenario), so that states whose groups have the same numbers share the decision.
 struct GroupDecision {
   double value = 0.0;
-  std::vector<Order> orders;  // per member; kFinish and kWaypoint (remaining indices)
+  std::vector<Order> orders;  // per member; kFinish and kWaypoint
   std::vector<int> head;      // per member: a destination to head for, or -1
 };
 
-GroupDecision DecideGroup(const Scenario& s, const Group& group, const Planner& planner) {
-  const Scenario gs = GroupScenario(s, group);
-  const int size = static_cast<int>(group.robots.size());
+GroupDecision DecideGroup(const Scenario& gs, const Planner& planner) {
+  const int size = gs.num_robots();
   GroupDecision decision;
   decision.orders.assign(size, Order{});
   decision.head.assign(size, -1);
   if (size == 1) {
-    const int i = group.robots[0];
     const int q =
         internal::BestLoneDestination(gs, 0, 0, gs.robots[0].start, Iota(gs.num_destinations()));
     if (q < 0) {
-      decision.orders[0] = {OrderKind::kWaypoint, s.robots[i].start, -1};  // idles where it is
+      decision.orders[0] = {OrderKind::kWaypoint, gs.robots[0].start, -1};  // idles where it is
     } else {
-      decision.head[0] = group.destinations[q];
+      decision.head[0] = q;
       decision.value = internal::DriveTo(gs, 0, 0, gs.robots[0].start, q).ExpectedReward();
     }
     return decision;
@@ -236,9 +241,8 @@ GroupDecision DecideGroup(const Scenario& s, const Group& group, const Planner& 
   if (plan.tree.node(0).kind == NodeKind::kDecision) {
     for (int q = 0; q < size; ++q) {
       const int f = plan.tree.FinishDestination(0, q);
-      decision.orders[q] =
-          f >= 0 ? Order{OrderKind::kFinish, Eigen::Vector2d::Zero(), group.destinations[f]}
-                 : Order{OrderKind::kWaypoint, plan.policy.waypoint(0, q), -1};
+      decision.orders[q] = f >= 0 ? Order{OrderKind::kFinish, Eigen::Vector2d::Zero(), f}
+                                  : Order{OrderKind::kWaypoint, plan.policy.waypoint(0, q), -1};
     }
     return decision;
   }
@@ -246,45 +250,248 @@ GroupDecision DecideGroup(const Scenario& s, const Group& group, const Planner& 
   // fixed routes if it happens.
   for (const Outcome& outcome : plan.evaluation.outcomes) {
     if (outcome.node != 0) continue;
-    for (const Route& route : outcome.routes) {
-      decision.head[route.robot] = group.destinations[route.destination];
-    }
+    for (const Route& route : outcome.routes) decision.head[route.robot] = route.destination;
   }
   return decision;
 }
 
-// The groups and their decisions at a state.
+// The group plan's key: every number its scenario is made of, bit for bit (not the names).
+std::string GroupKey(const Scenario& gs) {
+  std::string key;
+  const auto put = [&](double x) {
+    char bytes[sizeof(double)];
+    std::memcpy(bytes, &x, sizeof x);
+    key.append(bytes, sizeof bytes);
+  };
+  put(gs.time_cost);
+  put(gs.robots_may_idle ? 1.0 : 0.0);
+  put(gs.num_robots());
+  for (const Robot& r : gs.robots) put(r.start.x()), put(r.start.y()), put(r.speed), put(r.failure_rate);
+  put(gs.num_destinations());
+  for (const Destination& d : gs.destinations) put(d.position.x()), put(d.position.y()), put(d.reward);
+  for (double t : gs.checkpoints) put(t);
+  return key;
+}
+
+}  // namespace
+
+struct ApproximatePolicy::GroupCache {
+  std::shared_mutex mutex;
+  std::unordered_map<std::string, std::shared_ptr<const GroupDecision>> plans;
+  std::atomic<std::int64_t> computed{0};
+};
+
+namespace {
+
+// One group's decision, from the cache when its numbers were planned before.
+std::shared_ptr<const GroupDecision> CachedDecision(const Scenario& gs, const Planner& planner,
+                                                    ApproximatePolicy::GroupCache& cache,
+                                                    std::int64_t capacity) {
+  if (gs.num_robots() == 1) return std::make_shared<const GroupDecision>(DecideGroup(gs, planner));
+  std::string key;
+  if (capacity > 0) {
+    key = GroupKey(gs);
+    const std::shared_lock lock(cache.mutex);
+    const auto found = cache.plans.find(key);
+    if (found != cache.plans.end()) return found->second;
+  }
+  auto decision = std::make_shared<const GroupDecision>(DecideGroup(gs, planner));
+  ++cache.computed;
+  if (capacity > 0) {
+    const std::unique_lock lock(cache.mutex);
+    if (static_cast<std::int64_t>(cache.plans.size()) < capacity) cache.plans.emplace(key, decision);
+  }
+  return decision;
+}
+
+// The groups of one candidate partition and their decisions at a state.
 struct Partition {
   std::vector<Group> groups;
-  std::vector<GroupDecision> decisions;
+  std::vector<std::shared_ptr<const GroupDecision>> decisions;
   double value = 0.0;  // the sum of the groups' plan values
 };
 
-Partition ChosenPartition(const Scenario& s, const ApproximatePolicy::Options& options) {
-  // Each pairing rule proposes a partition; the one whose groups' exact plans are worth more
-  // in total wins (the first on ties). A group both propose is planned once.
+// The candidate partitions at a state: one per pairing rule (pairs), and for small teams the
+// same rules with groups of three; duplicates dropped.
+std::vector<Partition> CandidatePartitions(const Scenario& s,
+                                           const ApproximatePolicy::Options& options,
+                                           ApproximatePolicy::GroupCache& cache) {
   const Planner planner(options.planner);
-  std::map<std::pair<std::vector<int>, std::vector<int>>, GroupDecision> planned;
-  Partition best;
-  best.value = -INFINITY;
-  std::vector<Pairing> pairings = {Pairing::kInterchangeable};
-  if (options.compare_pairings) pairings.push_back(Pairing::kRiskWeighted);
-  for (Pairing pairing : pairings) {
+  std::vector<std::pair<Pairing, int>> rules = {{Pairing::kInterchangeable, options.max_group_size}};
+  if (options.compare_pairings) rules.push_back({Pairing::kRiskWeighted, options.max_group_size});
+  if (s.num_robots() <= options.max_triple_team && options.max_group_size < 3) {
+    rules.push_back({Pairing::kInterchangeable, 3});
+    if (options.compare_pairings) rules.push_back({Pairing::kRiskWeighted, 3});
+  }
+  std::vector<Partition> partitions;
+  std::vector<std::vector<std::vector<int>>> seen;
+  for (const auto& [pairing, size] : rules) {
     Partition candidate;
-    for (const Group& group : FormGroups(s, options, pairing)) {
-      const auto key = std::make_pair(group.robots, group.destinations);
-      auto it = planned.find(key);
-      if (it == planned.end()) it = planned.emplace(key, DecideGroup(s, group, planner)).first;
-      candidate.groups.push_back(group);
-      candidate.decisions.push_back(it->second);
-      candidate.value += it->second.value;
+    candidate.groups = FormGroups(s, options, pairing, size);
+    std::vector<std::vector<int>> signature;
+    for (const Group& g : candidate.groups) {
+      signature.push_back(g.robots);
+      signature.back().push_back(-1);
+      signature.back().insert(signature.back().end(), g.destinations.begin(), g.destinations.end());
     }
+    if (std::find(seen.begin(), seen.end(), signature) != seen.end()) continue;
+    seen.push_back(signature);
+    for (const Group& group : candidate.groups) {
+      candidate.decisions.push_back(CachedDecision(GroupScenario(s, group), planner, cache,
+                                                   options.max_cached_group_plans));
+      candidate.value += candidate.decisions.back()->value;
+    }
+    partitions.push_back(std::move(candidate));
+  }
+  return partitions;
+}
+
+// A partition's orders for the team (remaining indices): the planned finishes first (groups
+// share no destination), then the robots heading for a destination finish there only if
+// nobody else does in this interval.
+std::vector<Order> TeamOrders(const Scenario& s, const Partition& partition) {
+  std::vector<Order> orders(s.num_robots());
+  std::vector<bool> taken(s.num_destinations(), false);
+  for (std::size_t g = 0; g < partition.groups.size(); ++g) {
+    const Group& group = partition.groups[g];
+    for (std::size_t q = 0; q < group.robots.size(); ++q) {
+      Order order = partition.decisions[g]->orders[q];
+      if (order.kind == OrderKind::kFinish) {
+        order.destination = group.destinations[order.destination];
+        taken[order.destination] = true;
+      }
+      orders[group.robots[q]] = order;
+    }
+  }
+  for (std::size_t g = 0; g < partition.groups.size(); ++g) {
+    const Group& group = partition.groups[g];
+    for (std::size_t q = 0; q < group.robots.size(); ++q) {
+      const int d = partition.decisions[g]->head[q];
+      if (d >= 0) orders[group.robots[q]] = HeadFor(s, group.robots[q], group.destinations[d], taken);
+    }
+  }
+  return orders;
+}
+
+// The exact value of the remaining mission `s` (two or more robots, checkpoints left) when
+// the team follows `first` at its root (null: reactive's decision there too) and reactive's at
+// every later decision node (docs/model.md "Comparison strategies"); the leaves follow the
+// leaf rules. *root gets the root's orders.
+double RolloutValue(const Scenario& s, const std::vector<Order>* first, std::vector<Order>* root) {
+  const int n = s.num_robots();
+  const PolicyTree built = BuildPolicy(
+      s, BeliefTree::Options{},
+      [&](const BeliefTree& tree, const BeliefNode& node,
+          const std::vector<Eigen::Vector2d>& positions, std::vector<Move>& moves) {
+        if (node.id == 0 && first != nullptr) {
+          for (int i = 0; i < n; ++i) {
+            if (!Contains(node.alive, i)) continue;
+            const Order& o = (*first)[i];
+            moves[i].waypoint = o.kind == OrderKind::kWaypoint ? o.position : positions[i];
+            if (o.kind == OrderKind::kFinish) {
+              moves[i].finish_destination = o.destination;
+              moves[i].waypoint = s.destinations[o.destination].position;
+            }
+          }
+          return;
+        }
+        std::vector<int> rows;
+        std::vector<Eigen::Vector2d> at;
+        for (int i = 0; i < n; ++i) {
+          if (!Contains(node.alive, i)) continue;
+          rows.push_back(i);
+          at.push_back(positions[i]);
+        }
+        const std::vector<int> target =
+            internal::BestAssignment(s, node.checkpoint, rows, at, tree.OpenDestinations(node.id));
+        DestinationSet taken = node.closed;
+        for (std::size_t r = 0; r < rows.size(); ++r) {
+          moves[rows[r]] = hedge::HeadFor(s, tree, node, rows[r], at[r], target[r], &taken);
+        }
+      });
+  if (root != nullptr) {
+    root->assign(n, Order{});
+    for (int i = 0; i < n; ++i) {
+      const int f = built.tree.FinishDestination(0, i);
+      (*root)[i] = f >= 0 ? Order{OrderKind::kFinish, Eigen::Vector2d::Zero(), f}
+                          : Order{OrderKind::kWaypoint, built.policy.waypoint(0, i), -1};
+    }
+  }
+  return Evaluate(s, built.tree, built.policy).expected_reward;
+}
+
+// The decision at a state with two or more robots and checkpoints left.
+struct Decision {
+  std::vector<Order> orders;  // remaining indices
+  double value = 0.0;
+  std::vector<Group> groups;  // the partition used (empty: reactive's decision)
+};
+
+Decision Decide(const Scenario& s, const ApproximatePolicy::Options& options,
+                ApproximatePolicy::GroupCache& cache) {
+  std::vector<Partition> partitions = CandidatePartitions(s, options, cache);
+  const bool whole = partitions.size() == 1 && partitions[0].groups.size() == 1;
+  const TreeSize size = EstimateTreeSize(s.num_robots(), s.num_checkpoints());
+  const bool rollout = !whole && options.max_rollout_tree_nodes > 0 &&
+                       s.num_destinations() <= kMaxTreeDestinations &&
+                       s.num_robots() <= kMaxTreeRobots &&
+                       size.nodes <= options.max_rollout_tree_nodes;
+  Decision best;
+  best.value = -INFINITY;
+  for (const Partition& p : partitions) {
+    Decision candidate{TeamOrders(s, p), p.value, p.groups};
+    if (rollout) candidate.value = RolloutValue(s, &candidate.orders, nullptr);
     if (candidate.value > best.value) best = std::move(candidate);
+  }
+  if (!rollout) return best;
+  // Reactive's own decision is a candidate: with the same score, the policy is a rollout of
+  // reactive and never worth less than it (its value from every state at least the score).
+  Decision reactive;
+  reactive.value = RolloutValue(s, nullptr, &reactive.orders);
+  if (reactive.value > best.value) best = std::move(reactive);
+  // Then one robot at a time, its order replaced by heading for each destination or by its
+  // order in another candidate, kept when the score rises (the groups cannot see a robot
+  // outside them that should back up their destinations, nor which spare to hedge toward).
+  const int n = s.num_robots(), m = s.num_destinations();
+  for (int pass = 0; pass < options.rollout_passes; ++pass) {
+    bool improved = false;
+    for (int i = 0; i < n; ++i) {
+      std::vector<bool> taken(m, false);
+      for (int j = 0; j < n; ++j) {
+        if (j != i && best.orders[j].kind == OrderKind::kFinish) taken[best.orders[j].destination] = true;
+      }
+      std::vector<Order> tries;
+      for (int d = 0; d < m; ++d) {
+        std::vector<bool> t = taken;
+        tries.push_back(HeadFor(s, i, d, t));
+      }
+      for (const Partition& p : partitions) {
+        const Order o = TeamOrders(s, p)[i];
+        if (o.kind != OrderKind::kFinish || !taken[o.destination]) tries.push_back(o);
+      }
+      for (const Order& o : tries) {
+        const Order& now = best.orders[i];
+        if (o.kind == now.kind && o.destination == now.destination &&
+            (o.kind != OrderKind::kWaypoint || o.position == now.position)) {
+          continue;
+        }
+        std::vector<Order> orders = best.orders;
+        orders[i] = o;
+        const double value = RolloutValue(s, &orders, nullptr);
+        if (value > best.value + 1e-12 * (1 + std::abs(value))) {
+          best.orders = std::move(orders);
+          best.value = value;
+          improved = true;
+        }
+      }
+    }
+    if (!improved) break;
   }
   return best;
 }
 
 }  // namespace
+
 
 std::string_view ToString(PlanMethod method) { return internal::NameOf(kPlanMethodNames, method); }
 
@@ -311,6 +518,20 @@ bool ApproximatePolicy::Options::IsValid(std::string* why) const {
     problems.push_back(
         fmt::format("max_spare_destinations = {}: must be >= 0", max_spare_destinations));
   }
+  if (max_triple_team < 0) {
+    problems.push_back(fmt::format("max_triple_team = {}: must be >= 0", max_triple_team));
+  }
+  if (rollout_passes < 0) {
+    problems.push_back(fmt::format("rollout_passes = {}: must be >= 0", rollout_passes));
+  }
+  if (max_rollout_tree_nodes < 0) {
+    problems.push_back(
+        fmt::format("max_rollout_tree_nodes = {}: must be >= 0", max_rollout_tree_nodes));
+  }
+  if (max_cached_group_plans < 0) {
+    problems.push_back(
+        fmt::format("max_cached_group_plans = {}: must be >= 0", max_cached_group_plans));
+  }
   std::string planner_why;
   if (!planner.IsValid(&planner_why)) problems.push_back("planner." + planner_why);
   if (why != nullptr) {
@@ -325,7 +546,10 @@ ApproximatePolicy::ApproximatePolicy(Scenario scenario, Options options)
   std::string why;
   if (!scenario_.IsValid(&why)) throw ScenarioError({why});
   if (!options_.IsValid(&why)) throw std::invalid_argument("ApproximatePolicy::Options: " + why);
+  cache_ = std::make_shared<GroupCache>();
 }
+
+std::int64_t ApproximatePolicy::group_plans() const { return cache_->computed.load(); }
 
 std::vector<std::vector<int>> ApproximatePolicy::Groups(const MissionState& state) const {
   const RemainingMission remaining = Remaining(scenario_, state);
@@ -336,7 +560,12 @@ std::vector<std::vector<int>> ApproximatePolicy::Groups(const MissionState& stat
     groups.push_back(remaining.robots);
     return groups;
   }
-  for (const Group& g : ChosenPartition(s, options_).groups) {
+  const Decision decision = Decide(s, options_, *cache_);
+  if (decision.groups.empty()) {  // reactive's decision: the team as one
+    groups.push_back(remaining.robots);
+    return groups;
+  }
+  for (const Group& g : decision.groups) {
     std::vector<int> robots;
     for (int r : g.robots) robots.push_back(remaining.robots[r]);
     groups.push_back(robots);
@@ -373,26 +602,9 @@ Orders ApproximatePolicy::Next(const MissionState& state) const {
     return ToOriginal(scenario_, remaining, local);
   }
 
-  const Partition chosen = ChosenPartition(s, options_);
-  local.expected_reward = chosen.value;
-  std::vector<bool> taken(s.num_destinations(), false);
-  // The planned finishes first (groups share no destination), then the robots heading for a
-  // destination finish there only if nobody else does in this interval.
-  for (std::size_t g = 0; g < chosen.groups.size(); ++g) {
-    const std::vector<int>& robots = chosen.groups[g].robots;
-    for (std::size_t q = 0; q < robots.size(); ++q) {
-      const Order& order = chosen.decisions[g].orders[q];
-      local.orders[robots[q]] = order;
-      if (order.kind == OrderKind::kFinish) taken[order.destination] = true;
-    }
-  }
-  for (std::size_t g = 0; g < chosen.groups.size(); ++g) {
-    const std::vector<int>& robots = chosen.groups[g].robots;
-    for (std::size_t q = 0; q < robots.size(); ++q) {
-      const int d = chosen.decisions[g].head[q];
-      if (d >= 0) local.orders[robots[q]] = HeadFor(s, robots[q], d, taken);
-    }
-  }
+  Decision decision = Decide(s, options_, *cache_);
+  local.expected_reward = decision.value;
+  local.orders = std::move(decision.orders);
   return ToOriginal(scenario_, remaining, local);
 }
 
