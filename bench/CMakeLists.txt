@@ -9,3 +9,10 @@ target_compile_definitions(hedge_bench PRIVATE HEDGE_SCENARIO_DIR="${PROJECT_SOU
 add_executable(plot_scaling plot_scaling.cc)
 target_compile_options(plot_scaling PRIVATE ${HEDGE_WARNINGS})
 target_link_libraries(plot_scaling PRIVATE fmt::fmt nlohmann_json::nlohmann_json PkgConfig::CAIRO)
+
+# The README's mission figure's data (docs/mission_growth.png): the field trial as the team
+# grows, exact where the tree can be listed, online Monte Carlo beyond; drawn by
+# bench/approximate_study.py.
+add_executable(team_growth team_growth.cc)
+target_link_libraries(team_growth PRIVATE hedge::hedge)
+target_compile_options(team_growth PRIVATE ${HEDGE_WARNINGS})

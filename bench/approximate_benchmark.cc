@@ -5,6 +5,7 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <cstdint>
 #include <random>
 #include <string>
 
@@ -16,20 +17,24 @@
 
 namespace {
 
-// One Next() at the start: every robot's orders until tau_1.
+// One Next() at the start: every robot's orders until tau_1, by a fresh policy each time (its
+// group plans are remembered, so a second Next of the same state would cost nothing).
 void BM_ApproximateRootDecision(benchmark::State& state) {
   const hedge::Scenario s =
       hedge::bench::FieldTrial(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
-  const hedge::ApproximatePolicy policy(s);
   const hedge::MissionState start = hedge::InitialState(s);
   double expected = 0.0;
+  std::int64_t group_plans = 0;
   for (auto _ : state) {
+    const hedge::ApproximatePolicy policy(s);
     const hedge::Orders orders = policy.Next(start);
     expected = orders.expected_reward;
+    group_plans = policy.group_plans();
     benchmark::DoNotOptimize(orders);
   }
   state.counters["expected"] = expected;
-  state.counters["groups"] = static_cast<double>(policy.Groups(start).size());
+  state.counters["group_plans"] = static_cast<double>(group_plans);
+  state.counters["groups"] = static_cast<double>(hedge::ApproximatePolicy(s).Groups(start).size());
 }
 BENCHMARK(BM_ApproximateRootDecision)
     ->ArgsProduct({{20, 50, 100}, {3, 5}})

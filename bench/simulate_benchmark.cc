@@ -85,13 +85,17 @@ BENCHMARK(BM_SimulateOneTrial)->Arg(0)->Arg(1)->ArgName("scenario");
 
 // Online Monte Carlo (docs/benchmarks.md "Online Monte Carlo"): trials of the approximate
 // policy decided at every checkpoint of every trial, on the field trials of issue 19. range(0):
-// robots, range(1): checkpoints, range(2): trials; 2 threads. One iteration: the decisions are
-// remembered across iterations (the cache is the simulator's), so a second one would not be the
-// same work.
+// robots, range(1): checkpoints, range(2): trials, range(3): 1 = the policy remembers its group
+// plans (ApproximatePolicy::Options::max_cached_group_plans), 0 = it does not (the method before
+// that cache: the same orders, each state's groups planned afresh); 2 threads. One iteration:
+// the decisions are remembered across iterations (the cache is the simulator's), so a second one
+// would not be the same work. "group_plans" counts the exact group plans computed.
 void BM_OnlineApproximate(benchmark::State& state) {
   const hedge::Scenario s =
       hedge::bench::FieldTrial(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
-  const hedge::ApproximatePolicy policy(s);
+  hedge::ApproximatePolicy::Options policy_options;
+  if (state.range(3) == 0) policy_options.max_cached_group_plans = 0;
+  const hedge::ApproximatePolicy policy(s, policy_options);
   hedge::Simulator::Options options;
   options.trials = state.range(2);
   options.threads = 2;
@@ -107,11 +111,15 @@ void BM_OnlineApproximate(benchmark::State& state) {
   state.counters["mean"] = summary.mean;
   state.counters["se"] = summary.standard_error;
   state.counters["decisions"] = static_cast<double>(decisions);
+  state.counters["group_plans"] = static_cast<double>(policy.group_plans());
   state.SetItemsProcessed(state.iterations() * options.trials);
 }
 BENCHMARK(BM_OnlineApproximate)
-    ->Args({20, 3, 1000})
-    ->ArgNames({"robots", "checkpoints", "trials"})
+    ->Args({20, 3, 1000, 1})
+    ->Args({20, 3, 1000, 0})
+    ->Args({20, 3, 100, 1})
+    ->Args({20, 3, 100, 0})
+    ->ArgNames({"robots", "checkpoints", "trials", "cache"})
     ->Iterations(1)
     ->Unit(benchmark::kSecond)
     ->UseRealTime();

@@ -66,6 +66,23 @@ expect 0 '"method":"approximate"' -- "$HEDGE" plan "$SCENARIOS/four_robots.yaml"
 expect 0 "Expected reward: [0-9.]+ \(approximate method\)" -- "$HEDGE" plan "$SCENARIOS/three_robots.yaml" --method approximate
 expect 2 "method: greedy not in" -- "$HEDGE" plan "$SCENARIOS/thesis_exp1.yaml" --method greedy
 expect 0 '"method": "approximate"' -- "$HEDGE" compare "$SCENARIOS/three_robots.yaml" --method approximate --trials 200 --json
+# A geodetic team too large for the whole approximate tree: its orders in [lat, lon], as the
+# rest of the output (not the plane's metres).
+{
+  echo "name: geodetic-eight"
+  echo "frame: {type: geodetic, origin: [38.40640, -110.79190]}"
+  echo "checkpoints: [600.0, 1200.0, 1800.0]"
+  echo "robots:"
+  for i in 1 2 3 4 5 6 7 8; do
+    echo "  - {name: rover_$i, start: [38.406$i, -110.79$i], speed: 1.0, survival: {probability: 0.8, time: 1800.0}}"
+  done
+  echo "destinations:"
+  for i in 1 2 3 4 5 6 7 8; do
+    echo "  - {name: site_$i, position: [38.41$i, -110.78$i], reward: 4000.0}"
+  done
+} > "$tmp/geodetic_eight.yaml"
+expect 0 "rover_1 +waypoint \( *38\.[0-9]{7}, -110\.[0-9]{7}\)" -- "$HEDGE" plan "$tmp/geodetic_eight.yaml" --method approximate
+expect 0 '^ +38\.[0-9]+,$' -- "$HEDGE" plan "$tmp/geodetic_eight.yaml" --method approximate --json
 
 expect 2 "" -- "$HEDGE"
 expect 2 "" -- "$HEDGE" plan

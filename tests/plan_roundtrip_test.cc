@@ -14,6 +14,7 @@
 #include <doctest/doctest.h>
 #include <nlohmann/json.hpp>
 
+#include "hedge/bound.h"
 #include "hedge/evaluate.h"
 #include "hedge/io/json.h"
 #include "hedge/planner.h"
@@ -131,6 +132,44 @@ TEST_CASE("plan file round trip: ReadPlanJson(ToJson(plan)) is the plan, to the 
   // The sample covers what the issue asks for (else the style above needs changing).
   CHECK(with_finishes >= 3);
   CHECK(with_idle >= 3);
+}
+
+TEST_CASE("plan file round trip: the bound is read back as written, and a bad one is named") {
+  const hedge::Plan planned = RandomPlans(2).front().plan;
+  for (const bool sampled : {false, true}) {
+    CAPTURE(sampled);
+    hedge::Plan plan = planned;
+    hedge::BoundOptions options;
+    if (sampled) options.max_exact_patterns = 1;  // forces the sampled bound
+    plan.bound = hedge::UpperBound(plan.scenario, options);
+    REQUIRE(plan.bound->method == (sampled ? "clairvoyant-sampled" : "clairvoyant-exact"));
+    const hedge::Plan read = hedge::ReadPlanJson(Json::parse(hedge::ToJson(plan).dump()));
+    REQUIRE(read.bound.has_value());
+    CHECK(read.bound->value == plan.bound->value);
+    CHECK(read.bound->method == plan.bound->method);
+    CHECK(read.bound->confidence == plan.bound->confidence);
+    CHECK(read.bound->standard_error == plan.bound->standard_error);
+    CHECK(read.bound->num_samples == plan.bound->num_samples);
+    CHECK(read.bound->num_patterns == plan.bound->num_patterns);
+    CHECK(read.bound->no_failure_value == plan.bound->no_failure_value);
+    CHECK(read.bound->mean == doctest::Approx(plan.bound->mean).epsilon(1e-12));
+    // And again: what was read writes the same document.
+    CHECK(hedge::ToJson(read)["bound"] == hedge::ToJson(plan)["bound"]);
+  }
+  // Written without one: read without one.
+  CHECK_FALSE(hedge::ReadPlanJson(Json::parse(hedge::ToJson(planned).dump())).bound.has_value());
+  hedge::Plan plan = planned;
+  plan.bound = hedge::UpperBound(plan.scenario);
+  Json document = hedge::ToJson(plan);
+  document["bound"]["method"] = "psychic";
+  CHECK_THROWS_WITH_AS(hedge::ReadPlanJson(document),
+                       doctest::Contains("bound.method = \"psychic\": not a bound method"),
+                       hedge::PlanFileError);
+  document = hedge::ToJson(plan);
+  document["bound"]["confidence"] = 1.5;
+  CHECK_THROWS_WITH_AS(hedge::ReadPlanJson(document),
+                       doctest::Contains("bound.confidence = 1.5: must be null or in (0, 1)"),
+                       hedge::PlanFileError);
 }
 
 TEST_CASE("plan file: any one number changed is refused or re-evaluated, never taken stale") {

@@ -292,7 +292,9 @@ nlohmann::json OrdersJson(const Scenario& scenario, const Orders& orders) {
     if (order.kind == OrderKind::kIdle) continue;
     nlohmann::json o = {{"kind", ToString(order.kind)}};
     if (order.kind == OrderKind::kWaypoint) {
-      o["position"] = {order.position.x(), order.position.y()};
+      // In the scenario's frame ([lat, lon] for a geodetic one), as hedge next writes it.
+      const Eigen::Vector2d written = scenario.frame.FromPlane(order.position);
+      o["position"] = {written.x(), written.y()};
     } else {
       o["destination"] = scenario.destinations[order.destination].name;
     }
@@ -306,7 +308,7 @@ nlohmann::json OrdersJson(const Scenario& scenario, const Orders& orders) {
 std::string OrderText(const Scenario& scenario, const Order& order) {
   switch (order.kind) {
     case OrderKind::kWaypoint:
-      return fmt::format("waypoint ({:.4f}, {:.4f})", order.position.x(), order.position.y());
+      return "waypoint " + PositionText(scenario, order.position);
     case OrderKind::kFinish:
       return "finish at " + scenario.destinations[order.destination].name;
     case OrderKind::kDestination:

@@ -39,15 +39,20 @@ class ApproximatePolicy : public MissionPolicy {
     // outnumber destinations, early finishes). A three-robot plan costs tens of times a pair's,
     // so large teams keep to pairs.
     int max_triple_team = 6;
-    // When the remaining mission's belief tree has at most this many nodes, every candidate
-    // decision (each partition's orders, and reactive's) is scored by the exact value of
-    // "this decision now, reactive afterwards" on that tree, and the best one is taken. That
-    // is a rollout of reactive, so the policy is never worth less than reactive from any
-    // state whose tree is this small. 0: partitions are compared by their groups' values only.
-    std::int64_t max_rollout_tree_nodes = 20'000;
+    // Where the remaining mission's belief tree is small, every candidate decision (each
+    // partition's orders, and reactive's) is scored by the exact value of "this decision now,
+    // reactive afterwards" on that tree, and the best one is taken. That is a rollout of
+    // reactive, so the policy is never worth less than reactive from such a state. The work
+    // of one scoring is counted as tree nodes x robots x destinations (one assignment per
+    // node); scoring runs when the candidates' total fits this budget (about a second on one
+    // core), the search below when its scorings fit too. 0: partitions are compared by their
+    // groups' values only.
+    double max_rollout_work = 2e7;
     // Passes of the search that then changes one robot's order at a time (to heading for each
-    // destination, or to its order in another candidate), kept when that score rises: about
-    // robots x (destinations + candidates) scorings per pass. 0: the best candidate as it is.
+    // destination, or to its order in another candidate), kept when the score rises: about
+    // robots x (destinations + candidates) scorings per pass. It finds the backups the groups
+    // cannot see (a robot outside a group that should hedge toward its destination). 0: the
+    // best candidate as it is.
     int rollout_passes = 1;
     // Group plans remembered, by the group's exact numbers (the planner is deterministic, so
     // memory never changes an order): states of one mission share most of their groups

@@ -190,12 +190,16 @@ Plan.finishes = property(lambda self: [Outcome._from(d) for d in self._finishes(
 Plan.segments = _plan_segments
 
 
-def plan(scenario: ScenarioLike, **options: Any) -> Plan:
-    """Plans `scenario` (a Scenario or a file). Options are Planner::Options' fields:
+def plan(scenario: ScenarioLike, method: str = "exact", **options: Any) -> Plan:
+    """Plans `scenario` (a Scenario or a file). `method` is "exact" (the planner),
+    "approximate" (the approximate method's decision at every node of the exact tree, scored
+    exactly: docs/model.md "The approximate method") or "auto" (exact when the tree and the
+    time estimate fit, as `hedge plan --method auto`); plan.method says which was used and
+    plan.bound holds the upper bound on any policy. Options are Planner::Options' fields:
     max_starts, max_alternations, max_solve_seconds (or max_seconds), num_threads (or threads),
     max_nodes, max_decision_nodes, max_subtree_passes, ... The GIL is released while it runs;
     Ctrl-C raises KeyboardInterrupt."""
-    return _hedge._plan(_as_scenario(scenario), options)
+    return _hedge._plan(_as_scenario(scenario), options, method)
 
 
 # --- Policies, evaluation ------------------------------------------------------------------

@@ -14,6 +14,7 @@
 #include <pybind11/stl.h>
 
 #include "bindings.h"
+#include "hedge/approximate.h"
 #include "hedge/baselines.h"
 #include "hedge/bound.h"
 #include "hedge/evaluate.h"
@@ -409,6 +410,28 @@ void BindPlanType(py::module_& m) {
       .def_property_readonly("policy", [](const Plan& p) {
         return BoundPolicy{"plan", p.scenario, p.tree, p.policy};
       })
+      .def_property_readonly(
+          "bound",
+          [](const Plan& p) -> py::object {
+            if (!p.bound) return py::none();
+            const Bound& b = *p.bound;
+            py::dict d;
+            d["value"] = b.value;
+            d["method"] = b.method;
+            d["confidence"] = b.confidence ? py::cast(*b.confidence) : py::none();
+            d["gap"] = b.value - p.evaluation.expected_reward;
+            d["mean"] = b.mean;
+            d["standard_error"] = b.standard_error;
+            d["num_patterns"] = b.num_patterns;
+            d["num_samples"] = b.num_samples;
+            d["no_failure_value"] = b.no_failure_value;
+            d["seconds"] = b.seconds;
+            return d;
+          },
+          "the upper bound on any policy's expected reward (docs/model.md \"An upper bound\") as "
+          "a dict (value, method, confidence, gap = value - expected_reward, ...), or None")
+      .def_property_readonly("method", [](const Plan& p) { return p.summary.method; },
+                             "\"exact\" or \"approximate\": how the plan was made")
       .def("__repr__", [](const Plan& p) {
         return py::str("Plan({!r}, expected_reward={}, {})")
             .format(p.scenario.name, p.evaluation.expected_reward, ToString(p.summary.termination));
@@ -449,10 +472,18 @@ void BindPlanType(py::module_& m) {
 void BindPlanFunctions(py::module_& m) {
   // Whether Ctrl-C cancels a running solve (else it is raised once the solve ends).
   m.attr("_plan_cancellable") = SolvesWithStopCondition<Planner>;
-  m.def("_plan", [](const Scenario& scenario, const py::dict& options) {
-    const Planner planner(PlannerOptionsFrom(options));
+  m.def("_plan", [](const Scenario& scenario, const py::dict& options, const std::string& method) {
+    const Planner::Options planner_options = PlannerOptionsFrom(options);
+    const Planner planner(planner_options);
+    const PlanMethod chosen =
+        ChooseMethod(scenario, ParsePlanMethod(method), planner_options).method;
     return RunInterruptibly([&](const CancellationToken& token) {
-      Plan plan = Solve(planner, scenario, token);
+      // The approximate plan: its decision at every decision node of the exact tree, scored
+      // by the exact evaluator (std::length_error when the tree is past options' limits).
+      Plan plan = chosen == PlanMethod::kApproximate
+                      ? ApproximatePlan(scenario, {}, planner_options.tree,
+                                        StopCondition().WithToken(token))
+                      : Solve(planner, scenario, token);
       // As `hedge plan` does: every plan reports the bound on any policy (docs/model.md).
       plan.bound = UpperBound(scenario, {}, StopCondition().WithToken(token));
       return plan;

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -19,6 +20,7 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include "hedge/bound.h"
 #include "hedge/evaluate.h"
 #include "hedge/io/json.h"
 #include "model/scenario_fields.h"
@@ -309,6 +311,60 @@ Policy ReadPolicy(const Scenario& scenario, const BeliefTree& tree, const Json& 
   return policy;
 }
 
+// The bound the plan was written with ("bound": {"value", "method", "confidence", ...}): a
+// measurement, kept as read (recomputing a sampled or stopped bound could differ). Plans
+// written without one have none.
+std::optional<Bound> ReadBound(const Json& document) {
+  const auto found = document.find("bound");
+  if (found == document.end() || found->is_null()) return std::nullopt;
+  const Json& saved = *found;
+  if (!saved.is_object()) Fail("bound", saved, "must be an object");
+  Bound bound;
+  bound.value = Number(Member(saved, "bound", "value"), "bound.value");
+  if (!std::isfinite(bound.value)) Fail("bound.value", saved["value"], "must be finite");
+  bound.method = String(Member(saved, "bound", "method"), "bound.method");
+  if (bound.method != "clairvoyant-exact" && bound.method != "clairvoyant-sampled" &&
+      bound.method != "no-failure") {
+    Fail("bound.method", saved["method"],
+         "not a bound method of this hedge (clairvoyant-exact, clairvoyant-sampled or "
+         "no-failure)");
+  }
+  if (const auto it = saved.find("confidence"); it != saved.end() && !it->is_null()) {
+    const double confidence = Number(*it, "bound.confidence");
+    if (!(confidence > 0.0 && confidence < 1.0)) {
+      Fail("bound.confidence", *it, "must be null or in (0, 1)");
+    }
+    bound.confidence = confidence;
+  }
+  if (const auto it = saved.find("standard_error"); it != saved.end()) {
+    bound.standard_error = Number(*it, "bound.standard_error");
+    if (!(bound.standard_error >= 0.0) || !std::isfinite(bound.standard_error)) {
+      Fail("bound.standard_error", *it, "must be a finite number >= 0");
+    }
+  }
+  const auto count = [&](std::string_view key, std::int64_t& field) {
+    if (const auto it = saved.find(key); it != saved.end()) {
+      field = Integer(*it, Child("bound", key));
+      if (field < 0) Fail(Child("bound", key), *it, "must be a count");
+    }
+  };
+  count("samples", bound.num_samples);
+  count("patterns", bound.num_patterns);
+  if (const auto it = saved.find("no_failure_value"); it != saved.end()) {
+    bound.no_failure_value = Number(*it, "bound.no_failure_value");
+    if (!std::isfinite(bound.no_failure_value)) {
+      Fail("bound.no_failure_value", *it, "must be finite");
+    }
+  }
+  // The file has no mean: a sampled bound is its mean plus z = 1.645 standard errors unless
+  // capped at the no-failure matching (docs/model.md "An upper bound"); the others are means.
+  bound.mean = bound.value;
+  if (bound.method == "clairvoyant-sampled" && bound.value < bound.no_failure_value) {
+    bound.mean = bound.value - 1.6448536269514722 * bound.standard_error;
+  }
+  return bound;
+}
+
 Planner::Summary ReadSummary(const Json& document) {
   Planner::Summary summary;
   const Json& saved = Member(document, "", "summary");
@@ -423,6 +479,7 @@ Plan ReadPlanJson(const Json& document, double tolerance) {
         recomputed));
   }
   plan.summary.expected_reward = recomputed;
+  plan.bound = ReadBound(document);
   CheckDerivedMembers(document, plan, tolerance);
   return plan;
 }

@@ -432,10 +432,12 @@ Decision Decide(const Scenario& s, const ApproximatePolicy::Options& options,
   std::vector<Partition> partitions = CandidatePartitions(s, options, cache);
   const bool whole = partitions.size() == 1 && partitions[0].groups.size() == 1;
   const TreeSize size = EstimateTreeSize(s.num_robots(), s.num_checkpoints());
-  const bool rollout = !whole && options.max_rollout_tree_nodes > 0 &&
-                       s.num_destinations() <= kMaxTreeDestinations &&
-                       s.num_robots() <= kMaxTreeRobots &&
-                       size.nodes <= options.max_rollout_tree_nodes;
+  const int n = s.num_robots(), m = s.num_destinations();
+  // One scoring's work: an assignment of the robots to the destinations at every tree node.
+  const double scoring = static_cast<double>(size.nodes) * n * m;
+  const double candidates = static_cast<double>(partitions.size()) + 1;
+  const bool rollout = !whole && n <= kMaxTreeRobots && m <= kMaxTreeDestinations &&
+                       candidates * scoring <= options.max_rollout_work;
   Decision best;
   best.value = -INFINITY;
   for (const Partition& p : partitions) {
@@ -452,8 +454,9 @@ Decision Decide(const Scenario& s, const ApproximatePolicy::Options& options,
   // Then one robot at a time, its order replaced by heading for each destination or by its
   // order in another candidate, kept when the score rises (the groups cannot see a robot
   // outside them that should back up their destinations, nor which spare to hedge toward).
-  const int n = s.num_robots(), m = s.num_destinations();
-  for (int pass = 0; pass < options.rollout_passes; ++pass) {
+  const double search = options.rollout_passes * n * (m + candidates) * scoring;
+  const int passes = candidates * scoring + search <= options.max_rollout_work ? options.rollout_passes : 0;
+  for (int pass = 0; pass < passes; ++pass) {
     bool improved = false;
     for (int i = 0; i < n; ++i) {
       std::vector<bool> taken(m, false);
@@ -524,9 +527,8 @@ bool ApproximatePolicy::Options::IsValid(std::string* why) const {
   if (rollout_passes < 0) {
     problems.push_back(fmt::format("rollout_passes = {}: must be >= 0", rollout_passes));
   }
-  if (max_rollout_tree_nodes < 0) {
-    problems.push_back(
-        fmt::format("max_rollout_tree_nodes = {}: must be >= 0", max_rollout_tree_nodes));
+  if (!(max_rollout_work >= 0) || !std::isfinite(max_rollout_work)) {
+    problems.push_back(fmt::format("max_rollout_work = {}: must be finite and >= 0", max_rollout_work));
   }
   if (max_cached_group_plans < 0) {
     problems.push_back(

@@ -79,3 +79,23 @@ def test_bad_states_name_the_value():
         hedge.remaining(scenario, {"checkpoint": 1, "alive": ["r1"], "finished": {"r1": "d1"}})
     with pytest.raises(hedge.ScenarioError, match="checkpoint = 3: must be from 0 to 2"):
         hedge.remaining(scenario, {"checkpoint": 3, "alive": ["r1"]})
+
+
+def test_approximate_plan_and_bound_match_the_cli():
+    path = SCENARIOS / "three_robots.yaml"
+    exact = hedge.plan(path)
+    approximate = hedge.plan(path, method="approximate")
+    assert exact.method == "exact" and approximate.method == "approximate"
+    # Three robots are planned whole at every state: the exact decisions, to the planner's search.
+    assert approximate.expected_reward == pytest.approx(exact.expected_reward, rel=1e-6)
+    for p in (exact, approximate):
+        b = p.bound
+        assert b["method"] in ("clairvoyant-exact", "clairvoyant-sampled")
+        assert b["value"] >= p.expected_reward - 1e-9
+        assert b["gap"] == pytest.approx(b["value"] - p.expected_reward)
+    _, out, _ = run_cli("plan", path, "--method", "approximate", "--json")
+    doc = json.loads(out)
+    assert doc["expected_reward"] == pytest.approx(approximate.expected_reward, rel=1e-12)
+    assert doc["bound"]["value"] == pytest.approx(approximate.bound["value"], rel=1e-12)
+    with pytest.raises(ValueError, match="greedy"):
+        hedge.plan(path, method="greedy")
