@@ -91,11 +91,13 @@ def growth(path, figure):
         ax.errorbar([p[0] for p in points], [p[1] for p in points],
                     yerr=[2 * p[2] for p in points], color=color, marker=marker, label=label,
                     capsize=2, linewidth=1.2, markersize=5)
+    top = ax.get_ylim()[1] * 1.25
+    ax.set_ylim(top=top)
     small = max(n for n, _, _ in series.get("exact", [(0, 0, 0)]))
     if small:
         ax.axvspan(1.5, small + 0.5, color="0.93", zorder=0)
-        ax.text(2, ax.get_ylim()[1] * 0.95, "exact evaluation", va="top", fontsize=8, color="0.35")
-        ax.text(small + 1, ax.get_ylim()[1] * 0.95, "online Monte Carlo (+-2 se)", va="top",
+        ax.text(1.6, top * 0.97, "exact evaluation", va="top", fontsize=8, color="0.35")
+        ax.text(small + 0.7, top * 0.97, "online Monte Carlo (+-2 se)", va="top",
                 fontsize=8, color="0.35")
     ax.set_xscale("log")
     ticks = sorted(bounds)
@@ -104,9 +106,9 @@ def growth(path, figure):
     ax.minorticks_off()
     ax.set_xlabel("robots (field trial, 3 checkpoints)")
     ax.set_ylabel("gap to the clairvoyant bound (% of the bound)")
-    ax.set_title("Expected reward against the bound as the team grows")
+    ax.set_title("Expected reward against the bound as the team grows (one mission per size)")
     ax.grid(True, alpha=0.3)
-    ax.legend(loc="upper left", bbox_to_anchor=(0.0, 0.88), fontsize=8)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, 0.91), ncol=4, fontsize=8)
     fig.tight_layout()
     fig.savefig(figure)
     print(f"wrote {figure}")

@@ -5,8 +5,9 @@
 // and fixed baselines, all by the exact evaluator. Larger teams, where no tree can be listed,
 // by the online Monte Carlo on common failure times (approximate, reactive, fixed), with the
 // standard error of the mean. One CSV row per (robots, policy):
-//   nice -n 10 build/bench/team_growth > team_growth.csv
-//   /usr/bin/python3 bench/approximate_study.py --growth team_growth.csv --figure docs/mission_growth.png
+//   nice -n 10 build/bench/team_growth > docs/mission_growth.csv
+//   /usr/bin/python3 bench/approximate_study.py --growth docs/mission_growth.csv \
+//     --figure docs/mission_growth.png
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
