@@ -31,10 +31,7 @@ std::string_view ToString(PlanTermination type);
 PlanTermination ParsePlanTermination(std::string_view text);
 // The names before each long-running call had its own termination enum; kept for one release.
 using TerminationType [[deprecated("use PlanTermination")]] = PlanTermination;
-[[deprecated("use ParsePlanTermination")]] inline PlanTermination ParseTerminationType(
-    std::string_view text) {
-  return ParsePlanTermination(text);
-}
+[[deprecated("use ParsePlanTermination")]] PlanTermination ParseTerminationType(std::string_view text);
 
 // What Planner::Estimate expects a solve to cost, before building the tree.
 struct SolveEstimate {

@@ -324,6 +324,8 @@ PlanTermination ParsePlanTermination(std::string_view text) {
   return internal::ParseName(kTerminationTypeNames, "termination type", text);
 }
 
+PlanTermination ParseTerminationType(std::string_view text) { return ParsePlanTermination(text); }
+
 bool Planner::Options::IsValid(std::string* why) const {
   auto fail = [&](std::string message) {
     if (why) *why = std::move(message);
