@@ -37,14 +37,7 @@ hedge::Scenario StudyMission(std::mt19937& rng, int serial, int max_robots, int 
   const int n = robots(rng), m = robots(rng), k = checkpoints(rng);
   hedge::Scenario s;
   if (within_reach && serial % 3 == 0) {
-    // Robots among the destinations: many within reach before tau_k (early finishes).
-    hedge::test::RandomScenarioStyle style;
-    style.min_horizon = 4.0;
-    style.max_horizon = 10.0;
-    style.start_low = -3.0;
-    style.start_high = 5.0;
-    style.reach_margin = 0.0;
-    s = hedge::test::RandomScenario(rng, n, m, k, serial, style);
+    s = hedge::test::RandomScenario(rng, n, m, k, serial, hedge::test::WithinReachStyle());
     s.name = "within-reach-" + std::to_string(serial);
   } else {
     s = hedge::test::RandomScenario(rng, n, m, k, serial);

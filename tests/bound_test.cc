@@ -19,16 +19,8 @@ using hedge::test::BruteForceBest;
 using hedge::test::Describe;
 using hedge::test::RandomScenario;
 
-// Robots among the destinations: many are within reach before tau_k (early finishes, and
-// pairs reported at different checkpoints).
 hedge::Scenario ReachableMission(std::mt19937& rng, int n, int m, int k, int serial) {
-  hedge::test::RandomScenarioStyle style;
-  style.min_horizon = 4.0;
-  style.max_horizon = 10.0;
-  style.start_low = -3.0;
-  style.start_high = 5.0;
-  style.reach_margin = 0.0;
-  hedge::Scenario s = RandomScenario(rng, n, m, k, serial, style);
+  hedge::Scenario s = RandomScenario(rng, n, m, k, serial, hedge::test::WithinReachStyle());
   s.name = "reachable-" + std::to_string(serial);
   return s;
 }

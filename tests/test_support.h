@@ -148,6 +148,18 @@ struct RandomScenarioStyle {
   double reach_margin = 1.02;
 };
 
+// Robots among the destinations: many are within reach before tau_k (early finishes, and pairs
+// reported at different checkpoints).
+inline RandomScenarioStyle WithinReachStyle() {
+  RandomScenarioStyle style;
+  style.min_horizon = 4.0;
+  style.max_horizon = 10.0;
+  style.start_low = -3.0;
+  style.start_high = 5.0;
+  style.reach_margin = 0.0;
+  return style;
+}
+
 // A random mission "random-<serial>": n robots r1.., m destinations d1.. (rewards in [5, 25]),
 // k checkpoints, c and speeds in [0.5, 2], drawn from `rng` as `style` says.
 inline Scenario RandomScenario(std::mt19937& rng, int n, int m, int k, int serial,
