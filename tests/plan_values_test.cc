@@ -22,13 +22,17 @@ struct Stored {
   const char* file;  // relative to the source tree
   double expected_reward;
   double simulated_mean;  // 20,000 trials, seed 7
+  // The scenario is its own mirror image (x -> -x swaps its robots and its destinations): the
+  // mirrored plan is as good, and which of the two a search reaches depends on rounding, so
+  // its simulated mean is checked against the stored one within Monte Carlo error only.
+  bool mirror_tie = false;
 };
 
 constexpr Stored kStored[] = {
     {"scenarios/early_finish.yaml", 9.4448548015877574, 9.4393564565929875},
     {"scenarios/four_robots.yaml", 2.2524598211336064, 2.2417538592865935},
     {"scenarios/more_destinations_than_robots.yaml", 4, 4.0278},
-    {"scenarios/more_robots_than_destinations.yaml", 21.606118245243234, 21.599004621705909},
+    {"scenarios/more_robots_than_destinations.yaml", 21.606118245243234, 21.599004621705909, true},
     {"scenarios/thesis_exp1.yaml", 0.65983005625052549, 0.68671531116647544},
     {"scenarios/thesis_exp2.yaml", 1.0000805634395638, 1.0148908031103614},
     {"scenarios/thesis_exp3.yaml", 0.35789529582071755, 0.37870172793131568},
@@ -67,6 +71,10 @@ TEST_CASE("plan values: every sampled plan has the expected reward and simulated
     const hedge::Simulator::Summary run = hedge::Simulator(scenario, plan.tree, plan.policy).Run(options);
     // The same failure times (seed 7) on the same waypoints give the same rewards; only the
     // waypoints' last digits may differ.
-    CHECK(std::abs(run.mean - stored.simulated_mean) <= 1e-9 * std::max(1.0, std::abs(stored.simulated_mean)));
+    if (stored.mirror_tie) {
+      CHECK(std::abs(run.mean - stored.simulated_mean) <= 4.0 * run.standard_error);
+    } else {
+      CHECK(std::abs(run.mean - stored.simulated_mean) <= 1e-9 * std::max(1.0, std::abs(stored.simulated_mean)));
+    }
   }
 }

@@ -1,5 +1,6 @@
 #include "hedge/evaluate.h"
 
+#include <algorithm>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -14,7 +15,18 @@ double EvaluatePolicy(const Scenario& scenario, const BeliefTree& tree, const Po
                       const EvaluateRequest& request) {
   const int n = scenario.num_robots();
   const auto& outcome_nodes = tree.outcome_nodes();
-  if (request.chosen) request.chosen->destination.assign(outcome_nodes.size() * n, -1);
+  if (request.chosen) {
+    // Over a part of the tree only its outcomes are reset (the rest is left as it was): the
+    // planner evaluates small subtrees of large trees thousands of times.
+    std::vector<int>& chosen = request.chosen->destination;
+    if (request.only_outcomes && chosen.size() == outcome_nodes.size() * n) {
+      for (const int o : *request.only_outcomes) {
+        std::fill_n(chosen.begin() + static_cast<std::ptrdiff_t>(o) * n, n, -1);
+      }
+    } else {
+      chosen.assign(outcome_nodes.size() * n, -1);
+    }
+  }
   if (request.gradient) request.gradient->assign(policy.waypoints.size(), Eigen::Vector2d::Zero());
   if (request.outcomes) request.outcomes->clear();
   if (request.finishes) request.finishes->clear();
@@ -57,6 +69,14 @@ double EvaluatePolicy(const Scenario& scenario, const BeliefTree& tree, const Po
   std::vector<int> robots;
   std::vector<Eigen::Vector2d> positions;
   std::vector<int> destination;
+  // The final assignment's rewards psi(i, d) from where the robots are at one parent node,
+  // shared by all its outcomes (their positions are its waypoints): computed once per row.
+  const int m = scenario.num_destinations();
+  Eigen::MatrixXd parent_psi(n, m);
+  std::vector<char> psi_ready(n, 0);
+  int psi_parent = -2;
+  std::vector<int> columns;
+  Eigen::MatrixXd psi;
   const std::size_t num_outcomes =
       request.only_outcomes ? request.only_outcomes->size() : outcome_nodes.size();
   for (std::size_t index = 0; index < num_outcomes; ++index) {
@@ -77,7 +97,26 @@ double EvaluatePolicy(const Scenario& scenario, const BeliefTree& tree, const Po
     } else if (a == 1) {
       destination.assign(1, BestLoneDestination(scenario, robots[0], node.checkpoint, positions[0], open));
     } else {
-      destination = BestAssignment(scenario, node.checkpoint, robots, positions, open);
+      if (node.parent != psi_parent) {
+        psi_parent = node.parent;
+        std::fill(psi_ready.begin(), psi_ready.end(), 0);
+      }
+      columns.clear();
+      for (int d = 0; d < m; ++d) {
+        if (Contains(open, d)) columns.push_back(d);
+      }
+      psi.resize(a, static_cast<Eigen::Index>(columns.size()));
+      for (int r = 0; r < a; ++r) {
+        const int i = robots[r];
+        if (!psi_ready[i]) {
+          for (int d = 0; d < m; ++d) {
+            parent_psi(i, d) = DriveTo(scenario, i, node.checkpoint, positions[r], d).reward;
+          }
+          psi_ready[i] = 1;
+        }
+        for (std::size_t c = 0; c < columns.size(); ++c) psi(r, c) = parent_psi(i, columns[c]);
+      }
+      destination = AssignmentFromRewards(scenario, psi, columns);
     }
 
     Outcome outcome;

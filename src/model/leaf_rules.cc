@@ -88,26 +88,28 @@ std::vector<int> BestAssignment(const Scenario& scenario, int j, const std::vect
 std::vector<int> BestAssignment(const Scenario& scenario, int j, const std::vector<int>& robots,
                                 const std::vector<Eigen::Vector2d>& positions,
                                 const std::vector<int>& columns) {
-  std::vector<int> destination(robots.size(), -1);
-  if (robots.empty() || columns.empty()) return destination;
-  Eigen::MatrixXd reward(static_cast<Eigen::Index>(robots.size()),
-                         static_cast<Eigen::Index>(columns.size()));
+  if (robots.empty() || columns.empty()) return std::vector<int>(robots.size(), -1);
+  Eigen::MatrixXd psi(static_cast<Eigen::Index>(robots.size()),
+                      static_cast<Eigen::Index>(columns.size()));
   for (std::size_t r = 0; r < robots.size(); ++r) {
     for (std::size_t c = 0; c < columns.size(); ++c) {
-      const double psi = DriveTo(scenario, robots[r], j, positions[r], columns[c]).reward;
-      // A partial assignment is a rectangular one on max(psi, 0) with the clipped pairs left
-      // out: any partial assignment extends to a rectangular one that is at least as good.
-      reward(r, c) = scenario.robots_may_idle ? std::max(psi, 0.0) : psi;
+      psi(r, c) = DriveTo(scenario, robots[r], j, positions[r], columns[c]).reward;
     }
   }
-  const Assignment assignment = MaxRewardAssignment(reward);
-  for (std::size_t r = 0; r < robots.size(); ++r) {
+  return AssignmentFromRewards(scenario, psi, columns);
+}
+
+std::vector<int> AssignmentFromRewards(const Scenario& scenario, const Eigen::MatrixXd& psi,
+                                       const std::vector<int>& columns) {
+  std::vector<int> destination(psi.rows(), -1);
+  if (psi.rows() == 0 || psi.cols() == 0) return destination;
+  // A partial assignment is a rectangular one on max(psi, 0) with the clipped pairs left
+  // out: any partial assignment extends to a rectangular one that is at least as good.
+  const Assignment assignment =
+      MaxRewardAssignment(scenario.robots_may_idle ? Eigen::MatrixXd(psi.cwiseMax(0.0)) : psi);
+  for (Eigen::Index r = 0; r < psi.rows(); ++r) {
     const int c = assignment.column_of_row[r];
-    if (c < 0) continue;
-    if (scenario.robots_may_idle &&
-        DriveTo(scenario, robots[r], j, positions[r], columns[c]).reward < 0.0) {
-      continue;
-    }
+    if (c < 0 || (scenario.robots_may_idle && psi(r, c) < 0.0)) continue;
     destination[r] = columns[c];
   }
   return destination;

@@ -60,4 +60,11 @@ std::vector<int> BestAssignment(const Scenario& scenario, int j, const std::vect
 int BestLoneDestination(const Scenario& scenario, int robot, int j, const Eigen::Vector2d& from,
                         const std::vector<int>& open);
 
+// The final assignment's rule from the rewards already computed: psi(r, c) is
+// DriveTo(...).reward of the r-th robot to destination columns[c]. The evaluator computes
+// them once per decision node for all of its outcomes (with one checkpoint, 2^n outcomes share
+// the root's waypoints).
+std::vector<int> AssignmentFromRewards(const Scenario& scenario, const Eigen::MatrixXd& psi,
+                                       const std::vector<int>& columns);
+
 }  // namespace hedge::internal

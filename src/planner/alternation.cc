@@ -150,29 +150,46 @@ void ImproveRobot(const Scenario& scenario, const BeliefTree& tree, const Planne
     }
     return;
   }
-  const Policy start = *policy;
+  // Only this robot's free waypoints and its lone outcomes' choices change: those are saved
+  // and restored, not the whole policy and choices (the subtree search calls this in scopes
+  // far smaller than the tree; whole copies made 8 robots x 2 checkpoints mostly memmove).
+  std::vector<Eigen::Vector2d> start_x(free.index.size());
+  for (std::size_t v = 0; v < free.index.size(); ++v) start_x[v] = policy->waypoints[free.index[v]];
+  std::vector<int> given(lone.size());
+  for (std::size_t l = 0; l < lone.size(); ++l) given[l] = choices->destination[lone[l] * n + robot];
+  auto set_lone = [&](const std::vector<int>& picks) {
+    for (std::size_t l = 0; l < lone.size(); ++l) choices->destination[lone[l] * n + robot] = picks[l];
+  };
+  auto set_x = [&](const std::vector<Eigen::Vector2d>& x) {
+    for (std::size_t v = 0; v < free.index.size(); ++v) policy->waypoints[free.index[v]] = x[v];
+  };
+  // Every combination starts from the same waypoints, so only its lone outcomes' terms differ:
+  // the rest (with one checkpoint, 2^(n-1) outcomes against one lone one) is built once.
+  set_lone(std::vector<int>(lone.size(), -1));
+  const std::vector<Term> shared = TermsOf(scenario, tree, *policy, *choices, free, scope);
+  const Scope lone_scope{.decision_nodes = {}, .outcomes = lone};  // no finish terms again
   double best_value = -INFINITY;
-  Policy best_policy = start;
-  Choices best_choices = *choices;
-  Choices trial = *choices;
+  std::vector<int> best_pick = given, pick(lone.size());
+  std::vector<Eigen::Vector2d> best_x = start_x;
   std::vector<int> digit(lone.size(), 0);
   for (std::int64_t c = 0; c < combinations && !stats->OutOfTime(); ++c) {
-    for (std::size_t l = 0; l < lone.size(); ++l) {
-      trial.destination[lone[l] * n + robot] = open[l][digit[l]];
-    }
-    Policy candidate = start;
-    const double value = SolveFixedChoices(scenario, tree, options, trial, free, scope, &candidate, stats);
+    for (std::size_t l = 0; l < lone.size(); ++l) pick[l] = open[l][digit[l]];
+    set_lone(pick);
+    set_x(start_x);
+    std::vector<Term> terms = shared;
+    for (const Term& term : TermsOf(scenario, tree, *policy, *choices, free, lone_scope)) terms.push_back(term);
+    const double value = SolveTerms(options, free, std::move(terms), policy, stats);
     if (value > best_value) {
       best_value = value;
-      best_policy = std::move(candidate);
-      best_choices = trial;
+      best_pick = pick;
+      for (std::size_t v = 0; v < free.index.size(); ++v) best_x[v] = policy->waypoints[free.index[v]];
     }
     for (std::size_t l = 0; l < lone.size() && ++digit[l] == static_cast<int>(open[l].size()); ++l) {
       digit[l] = 0;
     }
   }
-  *policy = std::move(best_policy);
-  *choices = std::move(best_choices);
+  set_x(best_x);
+  set_lone(best_pick);
 }
 
 std::vector<RobotSet> KeyOf(const BeliefTree& tree, int node) {
@@ -272,6 +289,40 @@ PolicyTree Rebuild(const Scenario& scenario, const Planner::Options& options, co
       });
 }
 
+namespace {
+
+// What one alternation round can change, saved and put back at the scope's size: a subtree
+// search alternates thousands of small scopes of a large tree, and whole-policy copies per
+// round made 8 robots x 2 checkpoints spend a quarter of its time in memmove.
+std::vector<Eigen::Vector2d> ScopeWaypoints(const BeliefTree& tree, const Policy& policy,
+                                            const Scope& scope) {
+  std::vector<Eigen::Vector2d> saved;
+  saved.reserve(scope.decision_nodes.size() * policy.num_robots);
+  for (const int id : scope.decision_nodes) {
+    for (int i = 0; i < policy.num_robots; ++i) saved.push_back(policy.waypoint(tree.node(id).decision_index, i));
+  }
+  return saved;
+}
+
+void SetScopeWaypoints(const BeliefTree& tree, const std::vector<Eigen::Vector2d>& saved,
+                       const Scope& scope, Policy* policy) {
+  std::size_t next = 0;
+  for (const int id : scope.decision_nodes) {
+    for (int i = 0; i < policy->num_robots; ++i) policy->waypoint(tree.node(id).decision_index, i) = saved[next++];
+  }
+}
+
+std::vector<int> ScopeChoices(const Choices& choices, const Scope& scope, int n) {
+  std::vector<int> in_scope;
+  in_scope.reserve(scope.outcomes.size() * n);
+  for (const int o : scope.outcomes) {
+    for (int i = 0; i < n; ++i) in_scope.push_back(choices.destination[static_cast<std::size_t>(o) * n + i]);
+  }
+  return in_scope;
+}
+
+}  // namespace
+
 double Alternate(const Scenario& scenario, const Planner::Options& options,
                  const std::vector<int>* held, const BeliefTree& tree, Policy* policy,
                  SolveStats* stats, int* rounds, bool* converged, const Scope& scope,
@@ -285,7 +336,7 @@ double Alternate(const Scenario& scenario, const Planner::Options& options,
   double value = EvaluatePolicy(scenario, tree, *policy, derive);
   // Holding an assignment in the first round may lose value; the start itself is kept if
   // nothing beats it.
-  const Policy start = *policy;
+  const std::vector<Eigen::Vector2d> start = ScopeWaypoints(tree, *policy, scope);
   const double start_value = value;
   if (held) {
     const auto& outcomes = tree.outcome_nodes();
@@ -305,21 +356,26 @@ double Alternate(const Scenario& scenario, const Planner::Options& options,
   *converged = false;
   for (int round = 0; round < options.max_alternations && !stats->OutOfTime(); ++round) {
     ++*rounds;
-    Policy before = *policy;
+    const std::vector<Eigen::Vector2d> before = ScopeWaypoints(tree, *policy, scope);
     const int unconverged_before = stats->unconverged;
-    const std::vector<int> derived = choices.destination;
+    const std::vector<int> derived = ScopeChoices(choices, scope, n);
     for (int i = 0; i < n; ++i) {
       ImproveRobot(scenario, tree, options, i, scope, &choices, policy, stats, search_lone);
     }
+    // The choices as used (enumeration may have changed them).
+    const std::vector<int> used = ScopeChoices(choices, scope, n);
     // The lone search costs hundreds of solves a round; once it keeps every choice the
     // round derived, the later rounds' small moves are what plain alternation re-derives.
-    if (search_lone && choices.destination == derived) search_lone = false;
-    // The problems this round solved: the choices as used (enumeration may have changed them)
-    // and the report chances at the positions each robot's solve started from.
-    const Choices used = choices;
-    const std::vector<double> used_reports = ReportsOf(scenario, tree, before, used, scope);
+    if (search_lone && used == derived) search_lone = false;
+    // The problems this round solved: the choices as used and the report chances at the
+    // positions each robot's solve started from (the waypoints before the round, put back for
+    // the moment).
+    std::vector<Eigen::Vector2d> after = ScopeWaypoints(tree, *policy, scope);
+    SetScopeWaypoints(tree, before, scope, policy);
+    const std::vector<double> used_reports = ReportsOf(scenario, tree, *policy, choices, scope);
+    SetScopeWaypoints(tree, after, scope, policy);
     if (!Repair(scenario, tree, scope, policy)) {
-      *policy = std::move(before);  // keep the drivable policy
+      SetScopeWaypoints(tree, before, scope, policy);  // keep the drivable policy
       *converged = true;
       break;
     }
@@ -327,10 +383,10 @@ double Alternate(const Scenario& scenario, const Planner::Options& options,
     // Only a fixed point if the solves reached their optima: a solve cut short would go on
     // from where it stopped.
     const bool same_problems = stats->unconverged == unconverged_before &&
-                               choices.destination == used.destination &&
+                               ScopeChoices(choices, scope, n) == used &&
                                ReportsOf(scenario, tree, *policy, choices, scope) == used_reports;
     if (improved < value && !held) {
-      *policy = std::move(before);
+      SetScopeWaypoints(tree, before, scope, policy);
       EvaluatePolicy(scenario, tree, *policy, derive);
       *converged = true;
       break;
@@ -346,7 +402,7 @@ double Alternate(const Scenario& scenario, const Planner::Options& options,
   // `value` is always the current policy's: every exit above either evaluated it last or
   // restored the policy it had evaluated.
   if (value < start_value) {
-    *policy = start;
+    SetScopeWaypoints(tree, start, scope, policy);
     return start_value;
   }
   return value;

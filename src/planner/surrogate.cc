@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <unordered_map>
+#include <utility>
 
 #include <ceres/ceres.h>
 
@@ -27,16 +29,21 @@ class StopCallback final : public ceres::IterationCallback {
 // Calls visit(node, robot, destination, report) for every survivor of every outcome in the
 // scope that `choices` sends somewhere, with its chance of reporting from where `policy`
 // has it: the lone survivors' report checkpoints the surrogate freezes.
+// Only the survivors in `robots` are visited: a solve of one robot's waypoints needs only its
+// own terms.
 template <typename Visit>
 void ForEachOutcomeReport(const Scenario& scenario, const BeliefTree& tree, const Policy& policy,
-                          const Choices& choices, const Scope& scope, Visit&& visit) {
+                          const Choices& choices, const Scope& scope, RobotSet robots,
+                          Visit&& visit) {
   const int n = scenario.num_robots();
   const auto& outcomes = tree.outcome_nodes();
   for (const int o : scope.outcomes) {
     const BeliefNode& node = tree.node(outcomes[o]);
+    const RobotSet visited = node.alive & robots;
+    if (visited == 0) continue;
     for (int i = 0; i < n; ++i) {
       const int d = choices.destination[o * n + i];
-      if (!Contains(node.alive, i) || d < 0) continue;
+      if (!Contains(visited, i) || d < 0) continue;
       const Eigen::Vector2d x = PositionAt(scenario, tree, policy, node.id, i);
       visit(node, i, d, DriveTo(scenario, i, node.checkpoint, x, d).report_probability);
     }
@@ -75,7 +82,13 @@ FreeWaypoints FreeWaypointsOf(const Scenario& scenario, const BeliefTree& tree,
                               const Scope& scope) {
   const int n = scenario.num_robots();
   FreeWaypoints free;
-  std::vector<int> slot(static_cast<std::size_t>(tree.num_decision_nodes()) * n, -1);
+  // Keyed by waypoint index: a scope is often a small part of a large tree, and a whole-tree
+  // table per call cost more than the solve.
+  std::unordered_map<int, int> slot;
+  auto slot_of = [&](int w) {
+    const auto it = slot.find(w);
+    return it == slot.end() ? -1 : it->second;
+  };
   for (int id : scope.decision_nodes) {
     const BeliefNode& node = tree.node(id);
     for (int i : robots) {
@@ -85,7 +98,7 @@ FreeWaypoints FreeWaypointsOf(const Scenario& scenario, const BeliefTree& tree,
       slot[w] = static_cast<int>(free.index.size());
       free.index.push_back(w);
       free.radius.push_back(ReachRadius(scenario, tree, id, i));
-      const int parent = node.parent < 0 ? -1 : slot[tree.node(node.parent).decision_index * n + i];
+      const int parent = node.parent < 0 ? -1 : slot_of(tree.node(node.parent).decision_index * n + i);
       free.parent.push_back(parent);
       // Outside the scope the robot's position at the node is fixed.
       free.origin.push_back(parent < 0 ? PositionAt(scenario, tree, policy, id, i)
@@ -96,9 +109,9 @@ FreeWaypoints FreeWaypointsOf(const Scenario& scenario, const BeliefTree& tree,
     if (node.parent < 0) continue;
     for (int i : robots) {
       if (!Contains(node.finishing, i)) continue;
-      const int w = tree.node(node.parent).decision_index * n + i;
-      if (slot[w] < 0) continue;
-      free.finish_reach.push_back({slot[w], scenario.destinations[tree.FinishDestination(id, i)].position,
+      const int v = slot_of(tree.node(node.parent).decision_index * n + i);
+      if (v < 0) continue;
+      free.finish_reach.push_back({v, scenario.destinations[tree.FinishDestination(id, i)].position,
                                    ReachRadius(scenario, tree, id, i)});
     }
   }
@@ -111,19 +124,41 @@ FreeWaypoints FreeWaypointsOf(const Scenario& scenario, const BeliefTree& tree,
 std::vector<Term> TermsOf(const Scenario& scenario, const BeliefTree& tree, const Policy& policy,
                           const Choices& choices, const FreeWaypoints& free, const Scope& scope) {
   const int n = scenario.num_robots();
-  std::vector<int> slot(policy.waypoints.size(), -1);
-  for (std::size_t v = 0; v < free.index.size(); ++v) slot[free.index[v]] = static_cast<int>(v);
+  // (waypoint index, position in `free`), sorted: looked up by bisection, not through a
+  // whole-tree table (see FreeWaypointsOf).
+  std::vector<std::pair<int, int>> slots(free.index.size());
+  for (std::size_t v = 0; v < free.index.size(); ++v) slots[v] = {free.index[v], static_cast<int>(v)};
+  std::sort(slots.begin(), slots.end());
+  auto slot_of = [&](int w) {
+    const auto it = std::lower_bound(slots.begin(), slots.end(), std::pair<int, int>{w, -1});
+    return it != slots.end() && it->first == w ? it->second : -1;
+  };
   std::vector<Term> terms;
+  // Terms of one waypoint toward one destination are one term: their weights and constants
+  // add. With one checkpoint a waypoint has a term in each of 2^(n-1) outcomes but at most m
+  // distinct ones, so each L-BFGS step costs (waypoints x destinations), not outcomes.
+  const int m = scenario.num_destinations();
+  std::vector<int> merged(free.index.size() * static_cast<std::size_t>(m), -1);
   auto add = [&](const BeliefNode& node, int i, int d, double report) {
     if (node.parent < 0 || d < 0) return;
-    const int v = slot[static_cast<std::size_t>(tree.node(node.parent).decision_index) * n + i];
+    const int v = slot_of(tree.node(node.parent).decision_index * n + i);
     if (v < 0) return;
     const double weight = node.probability * report * scenario.time_cost / scenario.robots[i].speed;
     const double constant =
         node.probability * report * (scenario.destinations[d].reward - scenario.time_cost * node.time);
-    if (weight > 0.0) terms.push_back({v, scenario.destinations[d].position, weight, constant});
+    if (!(weight > 0.0)) return;
+    int& at = merged[static_cast<std::size_t>(v) * m + d];
+    if (at >= 0) {
+      terms[at].weight += weight;
+      terms[at].constant += constant;
+      return;
+    }
+    at = static_cast<int>(terms.size());
+    terms.push_back({v, scenario.destinations[d].position, weight, constant});
   };
-  ForEachOutcomeReport(scenario, tree, policy, choices, scope, add);
+  RobotSet robots = 0;
+  for (const int w : free.index) robots |= RobotSet{1} << (w % n);
+  ForEachOutcomeReport(scenario, tree, policy, choices, scope, robots, add);
   for (int id : scope.decision_nodes) {
     const BeliefNode& node = tree.node(id);
     for (int i = 0; i < n; ++i) {
@@ -141,7 +176,7 @@ std::vector<Term> TermsOf(const Scenario& scenario, const BeliefTree& tree, cons
 std::vector<double> ReportsOf(const Scenario& scenario, const BeliefTree& tree, const Policy& policy,
                               const Choices& choices, const Scope& scope) {
   std::vector<double> reports;
-  ForEachOutcomeReport(scenario, tree, policy, choices, scope,
+  ForEachOutcomeReport(scenario, tree, policy, choices, scope, ~RobotSet{0},
                        [&](const BeliefNode&, int, int, double report) { reports.push_back(report); });
   return reports;
 }
@@ -153,7 +188,12 @@ double SolveFixedChoices(const Scenario& scenario, const BeliefTree& tree,
                          const Planner::Options& options, const Choices& choices,
                          const FreeWaypoints& free, const Scope& scope, Policy* policy,
                          SolveStats* stats) {
-  auto* objective = new FixedChoiceObjective(free, TermsOf(scenario, tree, *policy, choices, free, scope));
+  return SolveTerms(options, free, TermsOf(scenario, tree, *policy, choices, free, scope), policy, stats);
+}
+
+double SolveTerms(const Planner::Options& options, const FreeWaypoints& free, std::vector<Term> terms,
+                  Policy* policy, SolveStats* stats) {
+  auto* objective = new FixedChoiceObjective(free, std::move(terms));
   ceres::GradientProblem problem(objective);  // takes ownership
   std::vector<double> parameters(2 * free.index.size());
   for (std::size_t v = 0; v < free.index.size(); ++v) {

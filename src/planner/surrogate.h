@@ -183,4 +183,9 @@ double SolveFixedChoices(const Scenario& scenario, const BeliefTree& tree,
                          const FreeWaypoints& free, const Scope& scope, Policy* policy,
                          SolveStats* stats);
 
+// The same with the terms given (TermsOf's, for `free` at `policy`): a search that changes only
+// a few outcomes' choices builds the rest of the terms once.
+double SolveTerms(const Planner::Options& options, const FreeWaypoints& free, std::vector<Term> terms,
+                  Policy* policy, SolveStats* stats);
+
 }  // namespace hedge::internal
