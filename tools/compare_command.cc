@@ -13,6 +13,7 @@
 #include "hedge/bound.h"
 #include "hedge/evaluate.h"
 #include "hedge/io/json.h"
+#include "interrupt.h"
 #include "plan_text.h"
 #include "simulation_common.h"
 
@@ -26,7 +27,7 @@ int RunCompare(const SimulationArguments& args, const std::string& method) {
   // The "plan" row is the chosen method's plan, scored exactly on its tree like the baselines.
   const MethodChoice choice = ChooseMethod(scenario, ParsePlanMethod(method), Planner::Options{});
   fmt::print(stderr, "hedge compare: method {}\n", choice.reason);
-  const Plan plan = choice.method == PlanMethod::kExact ? Planner().Solve(scenario)
+  const Plan plan = choice.method == PlanMethod::kExact ? SolveInterruptibly(Planner(), scenario)
                                                        : ApproximatePlan(scenario);
   const Bound bound = UpperBound(scenario);
   // The plan is also a start for the toward baselines' optimisation of the other robots.
@@ -73,7 +74,7 @@ int RunCompare(const SimulationArguments& args, const std::string& method) {
                                 {"threads", rows.front().summary.threads},
                                 {"policies", policies}};
     PrintJson(out);
-    return kExitOk;
+    return ExitStatus();
   }
   fmt::print("Policies on {}: {} trials each, seed {} (every policy sees the same failures)\n\n",
              scenario.name.empty() ? "(unnamed)" : scenario.name, rows.front().summary.trials,
@@ -92,7 +93,7 @@ int RunCompare(const SimulationArguments& args, const std::string& method) {
   }
   fmt::print("\nplan: {} method. {}\n", ToString(choice.method),
              BoundLine(bound, plan.evaluation.expected_reward));
-  return kExitOk;
+  return ExitStatus();
 }
 
 }  // namespace

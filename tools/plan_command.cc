@@ -426,19 +426,6 @@ int DryRun(const PlanArguments& args, const Scenario& scenario, const SolveEstim
   return fits ? kExitOk : kExitInvalidScenario;
 }
 
-// The one stderr line of a plan that did not run to its end (README "Time limits"): the plan
-// is still printed, and the exit status stays 0 (130 after Ctrl-C).
-void ReportStop(const Plan& plan) {
-  const Planner::Summary& summary = plan.summary;
-  if (summary.termination == TerminationType::kTimeLimit) {
-    fmt::print(stderr, "hedge: stopped at the {:g} s limit after {:.2f} s; the plan is the best found so far\n",
-               summary.options.max_solve_seconds, summary.total_seconds);
-  } else if (summary.termination == TerminationType::kCancelled) {
-    fmt::print(stderr, "hedge: interrupted after {:.2f} s; the plan is the best found so far\n",
-               summary.total_seconds);
-  }
-}
-
 int RunPlan(const PlanArguments& args) {
   const Scenario scenario = LoadScenarioFile(args.file);
   const Planner::Options& options = args.options;

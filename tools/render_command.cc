@@ -10,6 +10,7 @@
 #include "cli_common.h"
 #include "hedge/io/names.h"
 #include "figure_arguments.h"
+#include "interrupt.h"
 #include "hedge/planner.h"
 #include "hedge/render/render.h"
 
@@ -27,14 +28,14 @@ int RunRender(const RenderArguments& args) {
   // Fail on a bad extension before spending time planning.
   ImageFormatFromPath(args.output);
   const Plan plan = args.plan_file.empty()
-                        ? Planner(args.figure.planner).Solve(LoadScenarioFile(args.file))
+                        ? SolveInterruptibly(Planner(args.figure.planner), LoadScenarioFile(args.file))
                         : ReadPlanJsonFile(args.plan_file);
   const Scenario& scenario = plan.scenario;
   RenderPlan(plan, args.figure.Options(), args.output);
   fmt::print("wrote {} ({}: expected reward {:.6f}, {})\n", args.output, scenario.name,
              plan.evaluation.expected_reward,
              Counted(plan.tree.num_decision_nodes(), "decision node"));
-  return kExitOk;
+  return ExitStatus();
 }
 
 }  // namespace

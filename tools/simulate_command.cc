@@ -20,6 +20,7 @@
 #include "hedge/mission.h"
 #include "hedge/online_baselines.h"
 #include "hedge/online_simulate.h"
+#include "interrupt.h"
 #include "simulation_common.h"
 
 namespace hedge::cli {
@@ -177,7 +178,7 @@ int RunApproximate(const Scenario& scenario, const SimulationArguments& args,
       out["comparison"] = std::move(comparison);
     }
     PrintJson(out);
-    return kExitOk;
+    return ExitStatus();
   }
   if (failure_times.empty()) {
     fmt::print("Simulated {} online under policy {} (method {}): {} trials, seed {}, "
@@ -212,7 +213,7 @@ int RunApproximate(const Scenario& scenario, const SimulationArguments& args,
     }
   }
   if (!args.trace.empty()) fmt::print("  trace ({} trials) written to {}\n", s.trials, args.trace);
-  return kExitOk;
+  return ExitStatus();
 }
 
 int RunSimulate(const SimulationArguments& args) {
@@ -260,7 +261,7 @@ int RunSimulate(const SimulationArguments& args) {
                                 {"seconds", s.seconds},
                                 {"trials_per_second", s.trials_per_second}};
     PrintJson(out);
-    return kExitOk;
+    return ExitStatus();
   }
   if (failure_times.empty()) {
     fmt::print("Simulated {} under policy {}: {}, seed {}, {}\n",
@@ -282,7 +283,7 @@ int RunSimulate(const SimulationArguments& args) {
                args.running_average);
   }
   if (!args.trace.empty()) fmt::print("  trace ({} trials) written to {}\n", s.trials, args.trace);
-  return kExitOk;
+  return ExitStatus();
 }
 
 }  // namespace

@@ -12,6 +12,7 @@
 #include "hedge/approximate.h"
 #include "hedge/bound.h"
 #include "hedge/evaluate.h"
+#include "interrupt.h"
 #include "progress_bar.h"
 #include "hedge/render/render.h"
 
@@ -32,7 +33,7 @@ double ZScore(double mean, double exact, double standard_error) {
 
 NamedPolicy MakePolicy(const Scenario& scenario, const std::string& text, const Plan* plan) {
   if (text == "plan") {
-    Plan made = plan ? *plan : Planner().Solve(scenario);
+    Plan made = plan ? *plan : SolveInterruptibly(Planner(), scenario);
     return {"plan", {std::move(made.tree), std::move(made.policy)}};
   }
   Baseline baseline;
@@ -54,7 +55,11 @@ Scored Score(const Scenario& scenario, const NamedPolicy& named, const Simulator
   scored.exact = Evaluate(scenario, pt.tree, pt.policy).expected_reward;
   Simulator::Options options = base;
   ProgressBar bar(fmt::format("simulating {}", named.name));
-  options.progress = bar.Callback();
+  // Ctrl-C ends the trials too: the summary covers those that ran, and the command exits 130.
+  options.progress = [draw = bar.Callback()](std::int64_t done, std::int64_t total) {
+    if (draw) draw(done, total);
+    return !Interrupted();
+  };
   const Simulator simulator(scenario, pt.tree, pt.policy);
   scored.summary = failure_times.empty() ? simulator.Run(options)
                                          : simulator.Replay(failure_times, options);
