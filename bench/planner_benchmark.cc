@@ -162,6 +162,17 @@ BENCHMARK(BM_PlanManyRobots)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
 
+// Issue 20's table: 7-14 robots x 1 checkpoint, 8 and 10 x 2, 6 x 3, 6 x 4, 5 x 5, 3 x 40
+// (targets: 12 x 1 under 2 s, 14 x 1 under 10 s, 8 and 10 x 2, 6 x 4 and 5 x 5 under 5 s,
+// 3 x 40 under 2 s). Minutes in all: run it with --benchmark_filter=Issue20.
+BENCHMARK(BM_PlanManyRobots)
+    ->Name("BM_PlanManyRobotsIssue20")
+    ->Args({7, 1})->Args({8, 1})->Args({10, 1})->Args({12, 1})->Args({14, 1})
+    ->Args({8, 2})->Args({10, 2})->Args({6, 3})->Args({6, 4})->Args({5, 5})->Args({3, 40})
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->Iterations(1);
+
 // One exact evaluation with gradient, per tree node.
 void BM_EvaluateWithGradient(benchmark::State& state) {
   const hedge::Scenario s = TwoRobots(static_cast<int>(state.range(0)));

@@ -185,10 +185,12 @@ TEST_CASE(
         hedge::PlanMethod::kApproximate);
   std::mt19937 rng(2);
   const hedge::Scenario twelve = hedge::test::RandomScenarioWithRate(rng, 12, 12, 1, 0.1);
-  options.max_solve_seconds = 5;
+  // 12 x 1 is estimated at about 1.3 s (src/planner/estimate.cc): with the 2.5x margin it does
+  // not fit 2 s.
+  options.max_solve_seconds = 2;
   const hedge::MethodChoice choice = hedge::ChooseMethod(twelve, hedge::PlanMethod::kAuto, options);
   CHECK(choice.method == hedge::PlanMethod::kApproximate);
-  CHECK(choice.reason.find("--max-seconds 5") != std::string::npos);
+  CHECK(choice.reason.find("--max-seconds 2") != std::string::npos);
   const hedge::Scenario forty = hedge::test::RandomScenarioWithRate(rng, 40, 40, 3, 0.1);
   const hedge::MethodChoice big = hedge::ChooseMethod(forty, hedge::PlanMethod::kAuto, options);
   CHECK(big.method == hedge::PlanMethod::kApproximate);

@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # Issue 20's limits through the CLI: --max-seconds stops the plan with one line on stderr and
 # exit 0, --dry-run estimates, plan refuses a tree estimated far past the limit, -o writes the
-# plan to a file, Ctrl-C (SIGINT) in plan, schedule and sweep prints the best so far and exits
-# 130, and the schedule does not depend on asking for a figure. No timing asserts beyond a
-# generous sanity bound (the machine may be loaded). Needs $HEDGE and $DATA.
+# plan to a file, Ctrl-C (SIGINT) in plan, schedule, sweep, simulate, compare and render prints
+# the best so far and exits 130, and the schedule does not depend on asking for a figure. No
+# timing asserts beyond a generous sanity bound (the machine may be loaded). Needs $HEDGE and $DATA.
 set -u
 failures=0
 tmp=$(mktemp -d)
@@ -34,7 +34,8 @@ termination() { python3 -c "import json,sys; print(json.load(open(sys.argv[1]))[
 
 # The time limit on a 12 x 1 and a 10 x 2 tree: termination time_limit, the plan written, one
 # line on stderr, exit 0.
-for case in "n12k1 2" "n10k2 2"; do
+# (12 x 1 plans in about a second now: its limit is 0.5 s, so that it still stops at it.)
+for case in "n12k1 0.5" "n10k2 2"; do
   set -- $case
   start=$(date +%s.%N)
   "$HEDGE" plan "$tmp/$1.yaml" --method exact --max-seconds "$2" --json -o "$tmp/$1.json" >"$tmp/out" 2>"$tmp/err"
@@ -116,6 +117,20 @@ if interrupt sweep 1.5 -- "$HEDGE" sweep "$tmp/n10k2.yaml" --robot r1 --survival
     fail "sweep SIGINT: no CSV header"
   rows=$(($(wc -l <"$tmp/sweep.out") - 1))
   [ "$rows" -ge 1 ] && [ "$rows" -lt 51 ] || fail "sweep SIGINT: $rows rows"
+fi
+
+# simulate, compare and render plan on the way: Ctrl-C stops the plan (its line on stderr),
+# the Monte Carlo stops too, what they have is printed, and they exit 130.
+if interrupt simulate 1.5 -- "$HEDGE" simulate "$tmp/n10k2.yaml" --method exact --trials 100000000 --json; then
+  python3 -c "
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert 0 < d['trials'] < 100000000, d['trials']
+" "$tmp/simulate.out" || fail "simulate SIGINT: $(head -c 300 "$tmp/simulate.out")"
+fi
+interrupt compare 1.5 -- "$HEDGE" compare "$tmp/n10k2.yaml" --method exact --trials 1000
+if interrupt render 1.5 -- "$HEDGE" render "$tmp/n10k2.yaml" -o "$tmp/render.svg"; then
+  [ -s "$tmp/render.svg" ] || fail "render SIGINT: no figure"
 fi
 
 # The schedule is the same with and without a figure (issue 20's field3.yaml).

@@ -21,6 +21,8 @@ namespace hedge::cli {
 namespace {
 
 int RunCompare(const SimulationArguments& args, const std::string& method) {
+  // Ctrl-C from the start: before the plan it cancels the plan's token at once.
+  InterruptToken();
   const Scenario scenario = LoadScenarioFile(args.file);
   const Simulator::Options options = WithRunningAverage(args);
   std::vector<Scored> rows;

@@ -25,6 +25,8 @@ struct RenderArguments {
 };
 
 int RunRender(const RenderArguments& args) {
+  // Ctrl-C from the start: before the plan it cancels the plan's token at once.
+  InterruptToken();
   // Fail on a bad extension before spending time planning.
   ImageFormatFromPath(args.output);
   const Plan plan = args.plan_file.empty()

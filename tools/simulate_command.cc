@@ -217,6 +217,8 @@ int RunApproximate(const Scenario& scenario, const SimulationArguments& args,
 }
 
 int RunSimulate(const SimulationArguments& args) {
+  // Ctrl-C from the start: before the plan it cancels the plan's token at once.
+  InterruptToken();
   std::optional<Plan> saved;
   if (!args.plan_file.empty()) saved = ReadPlanJsonFile(args.plan_file);
   const Scenario scenario = saved ? saved->scenario : LoadScenarioFile(args.file);

@@ -282,29 +282,44 @@ class Search {
     // Evenly spaced first and always: every count has a value even when stopped at once.
     const FreeTimes even = box.Project(Free(EvenlySpacedSchedule(count, horizon_)));
     search.Offer(even, evaluator_.Solve(even, false, true)->value);
-    if (count == 2) {
-      std::vector<FreeTimes> points;
-      const int n = effort.scan_points;
-      for (int i = 0; i < n; ++i) {
-        points.push_back({box.Lower(0) + (box.Upper(0) - box.Lower(0)) * i / (n - 1)});
-      }
-      const std::vector<Scored> scan = search.ValueAll(points);
-      int refined = 0;
-      for (int i : LocalMaxima(scan)) {
-        if (refined++ >= effort.refined_starts) break;
-        const double lo = i > 0 ? scan[i - 1].times[0] : box.Lower(0);
-        const double hi = i + 1 < static_cast<int>(scan.size()) ? scan[i + 1].times[0] : box.Upper(0);
-        search.GoldenSection(lo, hi);
-      }
-      if (record_landscape) {
-        for (const Scored& s : scan) result_.landscape.push_back({s.times[0], s.value});
-        result_.landscape.push_back({search.best().times[0], search.best().value});
-        std::sort(result_.landscape.begin(), result_.landscape.end());
-      }
-      return search.best();
+    if (count == 2) return ScanOneTime(&search, effort, box, record_landscape);
+    std::vector<Scored> scored = search.ValueAll(NestedStarts(box, coarser, count));
+    const std::vector<Scored> grid_scored = search.ValueAll(ScanPoints(box, count));
+    if (count == 3 && options_.grid_points > 0 && record_landscape) RecordHeatMap(box, grid_scored);
+    scored.insert(scored.end(), grid_scored.begin(), grid_scored.end());
+    scored.push_back({even, search.best().value});
+    RefineDistinct(&search, std::move(scored), box, effort.refined_starts);
+    return search.best();
+  }
+
+  // Two checkpoints, one free time: a scan of it, each local maximum refined by golden section
+  // (at most effort.refined_starts of them).
+  Scored ScanOneTime(CountSearch* search, const ScheduleOptimizer::Options& effort,
+                     const ScheduleBox& box, bool record_landscape) {
+    std::vector<FreeTimes> points;
+    const int n = effort.scan_points;
+    for (int i = 0; i < n; ++i) {
+      points.push_back({box.Lower(0) + (box.Upper(0) - box.Lower(0)) * i / (n - 1)});
     }
-    // Starts: the coarser best with one checkpoint inserted in every gap, the scenario's own
-    // schedule, a grid (K = 3) or random schedules (K > 3).
+    const std::vector<Scored> scan = search->ValueAll(points);
+    int refined = 0;
+    for (int i : LocalMaxima(scan)) {
+      if (refined++ >= effort.refined_starts) break;
+      const double lo = i > 0 ? scan[i - 1].times[0] : box.Lower(0);
+      const double hi = i + 1 < static_cast<int>(scan.size()) ? scan[i + 1].times[0] : box.Upper(0);
+      search->GoldenSection(lo, hi);
+    }
+    if (record_landscape) {
+      for (const Scored& s : scan) result_.landscape.push_back({s.times[0], s.value});
+      result_.landscape.push_back({search->best().times[0], search->best().value});
+      std::sort(result_.landscape.begin(), result_.landscape.end());
+    }
+    return search->best();
+  }
+
+  // Starts from what is known: the coarser best with one checkpoint inserted in every gap, and
+  // the scenario's own schedule.
+  std::vector<FreeTimes> NestedStarts(const ScheduleBox& box, const FreeTimes& coarser, int count) const {
     std::vector<FreeTimes> starts;
     for (int gap = 0; gap <= static_cast<int>(coarser.size()); ++gap) {
       const double before = gap == 0 ? 0.0 : coarser[gap - 1];
@@ -317,6 +332,11 @@ class Search {
       const FreeTimes given = Free(scenario_.checkpoints);
       if (box.Allows(given)) starts.push_back(given);
     }
+    return starts;
+  }
+
+  // Starts from nothing: a grid (K = 3, the heat map's points) or random schedules (K > 3).
+  std::vector<FreeTimes> ScanPoints(const ScheduleBox& box, int count) const {
     std::vector<FreeTimes> grid;
     if (count == 3 && options_.grid_points > 0) {
       const int n = options_.grid_points;
@@ -327,30 +347,30 @@ class Search {
           if (box.Allows(t)) grid.push_back(t);
         }
       }
-    } else {
-      std::mt19937_64 random(static_cast<std::uint64_t>(count));
-      std::uniform_real_distribution<double> uniform(box.Lower(0), box.Upper(0) + 0.0);
-      for (int r = 0; r < options_.random_starts; ++r) {
-        // Sorted uniform times in the gap-shifted box are uniform over the allowed schedules.
-        FreeTimes y(box.free);
-        std::uniform_real_distribution<double> shifted(box.gap, horizon_ - box.gap * box.free);
-        for (double& t : y) t = shifted(random);
-        std::sort(y.begin(), y.end());
-        for (int j = 0; j < box.free; ++j) y[j] += box.gap * j;
-        grid.push_back(box.Project(y));
-      }
+      return grid;
     }
-    std::vector<Scored> scored = search.ValueAll(starts);
-    const std::vector<Scored> grid_scored = search.ValueAll(grid);
-    if (count == 3 && options_.grid_points > 0 && record_landscape) RecordHeatMap(box, grid_scored);
-    scored.insert(scored.end(), grid_scored.begin(), grid_scored.end());
-    scored.push_back({even, search.best().value});
+    std::mt19937_64 random(static_cast<std::uint64_t>(count));
+    for (int r = 0; r < options_.random_starts; ++r) {
+      // Sorted uniform times in the gap-shifted box are uniform over the allowed schedules.
+      FreeTimes y(box.free);
+      std::uniform_real_distribution<double> shifted(box.gap, horizon_ - box.gap * box.free);
+      for (double& t : y) t = shifted(random);
+      std::sort(y.begin(), y.end());
+      for (int j = 0; j < box.free; ++j) y[j] += box.gap * j;
+      grid.push_back(box.Project(y));
+    }
+    return grid;
+  }
+
+  // Refines the best `count` distinct starts (more than 1% of H apart in some checkpoint) by
+  // gradient ascent.
+  void RefineDistinct(CountSearch* search, std::vector<Scored> scored, const ScheduleBox& box,
+                      int count) const {
     std::stable_sort(scored.begin(), scored.end(),
                      [](const Scored& a, const Scored& b) { return a.value > b.value; });
-    // Refine the best distinct starts (more than 1% of H apart in some checkpoint).
     std::vector<FreeTimes> refined;
     for (const Scored& s : scored) {
-      if (static_cast<int>(refined.size()) >= effort.refined_starts) break;
+      if (static_cast<int>(refined.size()) >= count) break;
       bool distinct = true;
       for (const FreeTimes& r : refined) {
         double apart = 0.0;
@@ -359,9 +379,8 @@ class Search {
       }
       if (!distinct) continue;
       refined.push_back(s.times);
-      search.GradientAscent(s.times);
+      search->GradientAscent(s.times);
     }
-    return search.best();
   }
 
   FreeTimes Free(const std::vector<double>& checkpoints) const {
