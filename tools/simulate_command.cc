@@ -21,6 +21,7 @@
 #include "hedge/mission.h"
 #include "hedge/online_baselines.h"
 #include "hedge/online_simulate.h"
+#include "interrupt.h"
 #include "simulation_common.h"
 
 namespace hedge::cli {
@@ -188,7 +189,7 @@ int RunApproximate(const Scenario& scenario, const SimulationArguments& args,
       out["comparison"] = std::move(comparison);
     }
     PrintJson(out);
-    return kExitOk;
+    return ExitStatus();
   }
   if (failure_times.empty()) {
     fmt::print("Simulated {} online under policy {} (method {}): {} trials, seed {}, "
@@ -223,10 +224,12 @@ int RunApproximate(const Scenario& scenario, const SimulationArguments& args,
     }
   }
   if (!args.trace.empty()) fmt::print("  trace ({} trials) written to {}\n", s.trials, args.trace);
-  return kExitOk;
+  return ExitStatus();
 }
 
 int RunSimulate(const SimulationArguments& args) {
+  // Ctrl-C from the start: before the plan it cancels the plan's token at once.
+  InterruptToken();
   std::optional<Plan> saved;
   if (!args.plan_file.empty()) saved = ReadPlanJsonFile(args.plan_file);
   const Scenario scenario = saved ? saved->scenario : LoadScenarioFile(args.file);
@@ -251,7 +254,7 @@ int RunSimulate(const SimulationArguments& args) {
     const nlohmann::json out = RunJson(scenario, scored.name, "exact", method.reason, s, args,
                                        failure_times, scored.exact, scored.z);
     PrintJson(out);
-    return kExitOk;
+    return ExitStatus();
   }
   if (failure_times.empty()) {
     fmt::print("Simulated {} under policy {}: {}, seed {}, {}\n",
@@ -273,7 +276,7 @@ int RunSimulate(const SimulationArguments& args) {
                args.running_average);
   }
   if (!args.trace.empty()) fmt::print("  trace ({} trials) written to {}\n", s.trials, args.trace);
-  return kExitOk;
+  return ExitStatus();
 }
 
 }  // namespace
