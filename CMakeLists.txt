@@ -89,6 +89,7 @@ pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 #   hedge::render  the figures (Cairo; writes them through hedge::io's atomic files)
 #   hedge::hedge   all three
 add_library(hedge_core
+  src/model/failure_rate.cc
   src/model/scenario.cc
   src/model/frame.cc
   src/stop_condition.cc

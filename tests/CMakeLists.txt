@@ -33,6 +33,7 @@ set(HEDGE_TESTS
   plan_roundtrip_test
   failure_times_test
   online_simulate_test
+  failure_rate_test
 )
 foreach(name IN LISTS HEDGE_TESTS)
   add_executable(${name} ${name}.cc)
@@ -123,7 +124,7 @@ set_tests_properties(scenario_test belief_tree_test assignment_test evaluate_tes
   failure_times_test PROPERTIES LABELS unit)
 set_tests_properties(plan_values_test thesis_test planner_test simulate_test render_test
   mission_test bound_test approximate_test plan_roundtrip_test
-  online_simulate_test PROPERTIES LABELS oracle)
+  online_simulate_test failure_rate_test PROPERTIES LABELS oracle)
 set_tests_properties(brute_force_test multi_robot_search_test schedule_test
   PROPERTIES LABELS "oracle;long")
 set_tests_properties(cli_test figure_cli_test robustness_cli_test schedule_cli_test next_cli_test

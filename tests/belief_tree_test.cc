@@ -76,7 +76,7 @@ TEST_CASE("BeliefTree: children's probabilities are memoryless products and sum 
       const double dt = s.CheckpointTime(child.checkpoint) - s.CheckpointTime(node.checkpoint);
       for (int i = 0; i < 3; ++i) {
         if (!hedge::Contains(node.alive, i)) continue;
-        const double p = std::exp(-s.robots[i].failure_rate * dt);
+        const double p = std::exp(-s.robots[i].failure_rate.rate() * dt);
         expected *= hedge::Contains(child.alive, i) ? p : 1.0 - p;
       }
       CHECK(child.probability == doctest::Approx(expected).epsilon(1e-14));

@@ -136,7 +136,7 @@ TEST_CASE(
   for (int t = 0; t < trials; ++t) {
     Eigen::MatrixXd w(s.num_robots(), s.num_destinations());
     for (int i = 0; i < s.num_robots(); ++i) {
-      std::exponential_distribution<double> failure(s.robots[i].failure_rate);
+      std::exponential_distribution<double> failure(s.robots[i].failure_rate.rate());
       const double dies = failure(times);
       for (int d = 0; d < s.num_destinations(); ++d) {
         const double arrival =

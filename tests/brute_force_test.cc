@@ -68,7 +68,7 @@ Weights MakeWeights(const hedge::Scenario& s) {
   for (int i = 0; i < 2; ++i) {
     w.p[i].assign(k + 1, 1.0);
     for (int j = 1; j <= k; ++j) {
-      w.p[i][j] = std::exp(-s.robots[i].failure_rate * (w.tau[j] - w.tau[j - 1]));
+      w.p[i][j] = hedge::test::IntervalSurvival(s.robots[i].failure_rate, w.tau[j - 1], w.tau[j]);
     }
     w.to_end[i].assign(k + 1, 1.0);
     for (int j = k - 1; j >= 0; --j) w.to_end[i][j] = w.to_end[i][j + 1] * w.p[i][j + 1];

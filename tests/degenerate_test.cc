@@ -126,7 +126,7 @@ double SingleDestinationValue(const Scenario& s) {
   double value = 0.0, nobody_closer = 1.0;
   for (int i : order) {
     REQUIRE_MESSAGE(Straight(s, i, 0) > last, "test bug: robot " << i << " can finish early");
-    const double alive = std::exp(-s.robots[i].failure_rate * last);
+    const double alive = std::exp(-s.robots[i].failure_rate.rate() * last);
     value += (s.destinations[0].reward - s.time_cost * Straight(s, i, 0)) * alive * nobody_closer;
     nobody_closer *= 1.0 - alive;
   }
@@ -146,7 +146,7 @@ double LoneRobotValue(const Scenario& s) {
       report = tau;
       if (tau >= t) break;
     }
-    const double alive = std::exp(-s.robots[0].failure_rate * report);
+    const double alive = std::exp(-s.robots[0].failure_rate.rate() * report);
     best = std::max(best, alive * (s.destinations[d].reward - s.time_cost * t));
   }
   return best;
@@ -205,8 +205,8 @@ double TwoRobotsOneCheckpoint(const Scenario& s) {
   REQUIRE(s.num_checkpoints() == 1);
   const int m = s.num_destinations();
   const double tau = s.checkpoints[0], c = s.time_cost;
-  const double p[2] = {std::exp(-s.robots[0].failure_rate * tau),
-                       std::exp(-s.robots[1].failure_rate * tau)};
+  const double p[2] = {std::exp(-s.robots[0].failure_rate.rate() * tau),
+                       std::exp(-s.robots[1].failure_rate.rate() * tau)};
   // Best over robot i's waypoint of sum over (destination, probability) of
   // probability * (M_d - c (tau + |d - w| / v_i)); destination -1 earns nothing.
   auto waypoint_value = [&](int i, const std::vector<std::pair<int, double>>& legs) {
@@ -468,7 +468,7 @@ TEST_CASE("Degenerate: destinations at the same point") {
       double probability = 1.0, value = 0.0;
       int count = 0;
       for (int i = 0; i < 3; ++i) {
-        const double alive = std::exp(-s.robots[i].failure_rate * 4.0);
+        const double alive = std::exp(-s.robots[i].failure_rate.rate() * 4.0);
         if (set & (1u << i)) {
           probability *= alive;
           value -= s.time_cost * Straight(s, i, 0);

@@ -81,8 +81,8 @@ TEST_CASE("Evaluate: one checkpoint equals the best of the thesis' four strategi
   const hedge::Scenario s = Experiment1();
   const hedge::BeliefTree tree = hedge::BeliefTree::Build(s);
   std::mt19937 rng(7);
-  const double p1 = std::exp(-s.robots[0].failure_rate * 5.0);
-  const double p2 = std::exp(-s.robots[1].failure_rate * 5.0);
+  const double p1 = std::exp(-s.robots[0].failure_rate.rate() * 5.0);
+  const double p2 = std::exp(-s.robots[1].failure_rate.rate() * 5.0);
   for (int trial = 0; trial < 200; ++trial) {
     const hedge::Policy policy = RandomPolicy(s, tree, rng);
     const Eigen::Vector2d q1 = policy.waypoint(0, 0), q2 = policy.waypoint(0, 1);
@@ -141,7 +141,7 @@ TEST_CASE("Evaluate: outcomes are the leaves with survivors and add up to the ex
     double contribution = 0.0;
     for (const hedge::Route& route : outcome.routes) {
       // Counted iff alive at tau_k: survival from the node's checkpoint to the last.
-      const double report = std::exp(-s.robots[route.robot].failure_rate * (6.0 - node.time));
+      const double report = std::exp(-s.robots[route.robot].failure_rate.rate() * (6.0 - node.time));
       CHECK(route.completion_probability ==
             doctest::Approx(node.probability * report).epsilon(1e-12));
       const Eigen::Vector2d x = hedge::PositionAt(s, tree, policy, node.id, route.robot);

@@ -96,7 +96,9 @@ class Model {
     p_.assign(n_, std::vector<double>(k_ + 1, 1.0));
     to_end_.assign(n_, std::vector<double>(k_ + 1, 1.0));
     for (int i = 0; i < n_; ++i) {
-      for (int j = 1; j <= k_; ++j) p_[i][j] = std::exp(-s.robots[i].failure_rate * (tau_[j] - tau_[j - 1]));
+      for (int j = 1; j <= k_; ++j) {
+        p_[i][j] = hedge::test::IntervalSurvival(s.robots[i].failure_rate, tau_[j - 1], tau_[j]);
+      }
       for (int j = k_ - 1; j >= 0; --j) to_end_[i][j] = to_end_[i][j + 1] * p_[i][j + 1];
     }
     const std::uint32_t everyone = (1u << n_) - 1u;

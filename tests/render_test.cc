@@ -652,10 +652,10 @@ TEST_CASE("SweepSpec: survival maps to a rate at the last checkpoint; bad specs 
   hedge::SweepSpec spec;
   spec.target = "r2";
   CHECK(spec.IsValid(scenario, nullptr));
-  CHECK(hedge::ApplySweepValue(scenario, spec, 0.5).robots[1].failure_rate ==
+  CHECK(hedge::ApplySweepValue(scenario, spec, 0.5).robots[1].failure_rate.rate() ==
         doctest::Approx(std::log(2.0) / 6.0));
   CHECK(hedge::ApplySweepValue(scenario, spec, 1.0).robots[1].failure_rate == 0.0);
-  CHECK(hedge::ApplySweepValue(scenario, spec, 0.0).robots[1].failure_rate ==
+  CHECK(hedge::ApplySweepValue(scenario, spec, 0.0).robots[1].failure_rate.rate() ==
         doctest::Approx(-std::log(1e-9) / 6.0));
   CHECK(hedge::ApplySweepValue(scenario, spec, 0.0).robots[0].failure_rate ==
         scenario.robots[0].failure_rate);

@@ -2,6 +2,7 @@
 // JSON's writer and reader: every field, set away from its default, must come back unchanged
 // through each. The fields are walked from the tables themselves, so a field added to them is
 // covered without editing this test (tests/python/test_api.py does the same for Python).
+#include <limits>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -29,6 +30,16 @@ void Perturb(hedge::FrameType& value);
 void Perturb(std::string& value) { value += "x"; }
 void Perturb(double& value) { value = value * 1.25 + (value == 0 ? 0.125 : 0.0); }
 void Perturb(bool& value) { value = !value; }
+// A constant rate becomes a two-piece schedule (changing at t = 1.5), a schedule gets larger
+// rates: both file forms are covered.
+void Perturb(hedge::FailureRate& value) {
+  if (value.IsConstant()) {
+    const double rate = value.rate();
+    value = hedge::FailureRate({{1.5, rate * 1.25 + 0.125}, {std::numeric_limits<double>::infinity(), rate}});
+  } else {
+    for (hedge::RatePiece& piece : value.pieces) Perturb(piece.rate);
+  }
+}
 void Perturb(Eigen::Vector2d& value) { value += Eigen::Vector2d(0.5, -0.25); }
 // The plane becomes a geodetic frame (whose positions then pass through degrees and back).
 void Perturb(hedge::FrameType& value) {

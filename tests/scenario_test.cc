@@ -120,12 +120,12 @@ TEST_CASE("ParseScenario: the survival form gives failure rate -ln(p)/t") {
   const hedge::Scenario s = ParseScenario(
       Edit("failure_rate: 0.1", "survival: {probability: 0.5, time: 5}"));
   // ln(2)/5 is the thesis' rate for "survives 5 time units with probability 0.5".
-  CHECK(s.robots[0].failure_rate == doctest::Approx(std::log(2.0) / 5.0).epsilon(1e-15));
+  CHECK(s.robots[0].failure_rate.rate() == doctest::Approx(std::log(2.0) / 5.0).epsilon(1e-15));
   CHECK(s.robots[1].failure_rate == 0.2);
 
   const hedge::Scenario t = ParseScenario(
       Edit("failure_rate: 0.2", "survival:\n      probability: 0.3\n      time: 6.0"));
-  CHECK(t.robots[1].failure_rate == doctest::Approx(std::log(10.0 / 3.0) / 6.0).epsilon(1e-15));
+  CHECK(t.robots[1].failure_rate.rate() == doctest::Approx(std::log(10.0 / 3.0) / 6.0).epsilon(1e-15));
 
   const hedge::Scenario certain = ParseScenario(
       Edit("failure_rate: 0.1", "survival: {probability: 1, time: 5}"));
@@ -527,7 +527,7 @@ TEST_CASE("scenarios/: the thesis setups load with their stated rates") {
   CHECK(exp1.destinations[0].reward == 10.0);
   CHECK(exp1.destinations[1].reward == 15.0);
   for (const hedge::Robot& r : exp1.robots) {
-    CHECK(r.failure_rate == doctest::Approx(std::log(2.0) / 5.0).epsilon(1e-15));
+    CHECK(r.failure_rate.rate() == doctest::Approx(std::log(2.0) / 5.0).epsilon(1e-15));
   }
   // Thesis: r1 ends at d2 after seeing r2 dead with probability 25.0%.
   CHECK(exp1.SurvivalProbability(0, 0, 1) * (1 - exp1.SurvivalProbability(1, 0, 1)) ==
@@ -538,8 +538,8 @@ TEST_CASE("scenarios/: the thesis setups load with their stated rates") {
   REQUIRE(exp2.num_robots() == 2);
   CHECK(exp2.robots[0].start == Eigen::Vector2d(7, 10));
   CHECK(exp2.robots[1].start == Eigen::Vector2d(7, 10));
-  CHECK(exp2.robots[0].failure_rate == doctest::Approx(std::log(10.0) / 5.0).epsilon(1e-15));
-  CHECK(exp2.robots[1].failure_rate == doctest::Approx(std::log(5.0) / 5.0).epsilon(1e-15));
+  CHECK(exp2.robots[0].failure_rate.rate() == doctest::Approx(std::log(10.0) / 5.0).epsilon(1e-15));
+  CHECK(exp2.robots[1].failure_rate.rate() == doctest::Approx(std::log(5.0) / 5.0).epsilon(1e-15));
   // Thesis: r1 goes to d1 2.0% of the time (both alive) and switches 8.0% (r2 dead).
   CHECK(exp2.SurvivalProbability(0, 0, 1) * exp2.SurvivalProbability(1, 0, 1) ==
         doctest::Approx(0.02));
@@ -551,8 +551,8 @@ TEST_CASE("scenarios/: the thesis setups load with their stated rates") {
   CHECK(exp3.checkpoints == std::vector<double>{3.0, 6.0});
   REQUIRE(exp3.num_robots() == 2);
   CHECK(exp3.robots[0].start == Eigen::Vector2d(0, 10));
-  CHECK(exp3.robots[0].failure_rate == doctest::Approx(std::log(2.0) / 6.0).epsilon(1e-15));
-  CHECK(exp3.robots[1].failure_rate == doctest::Approx(std::log(10.0 / 3.0) / 6.0).epsilon(1e-15));
+  CHECK(exp3.robots[0].failure_rate.rate() == doctest::Approx(std::log(2.0) / 6.0).epsilon(1e-15));
+  CHECK(exp3.robots[1].failure_rate.rate() == doctest::Approx(std::log(10.0 / 3.0) / 6.0).epsilon(1e-15));
   // Thesis: r1 survives to tau_1, sees r2 dead, survives to tau_2: 22.61%.
   CHECK(exp3.SurvivalProbability(0, 0, 1) * (1 - exp3.SurvivalProbability(1, 0, 1)) *
             exp3.SurvivalProbability(0, 1, 2) ==
@@ -562,8 +562,8 @@ TEST_CASE("scenarios/: the thesis setups load with their stated rates") {
   CHECK(fig14.name == "thesis-figure-14");
   CHECK(fig14.checkpoints == std::vector<double>{2.0, 3.0, 4.8, 6.0});
   REQUIRE(fig14.num_robots() == 2);
-  CHECK(fig14.robots[1].failure_rate == doctest::Approx(exp3.robots[1].failure_rate));
-  CHECK(fig14.robots[0].failure_rate == doctest::Approx(exp3.robots[0].failure_rate));
+  CHECK(fig14.robots[1].failure_rate.rate() == doctest::Approx(exp3.robots[1].failure_rate.rate()));
+  CHECK(fig14.robots[0].failure_rate.rate() == doctest::Approx(exp3.robots[0].failure_rate.rate()));
   CHECK(fig14.destinations[1].reward == 15.0);
 }
 

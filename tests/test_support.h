@@ -41,6 +41,22 @@ inline Scenario FinisherAndBackup() {
   return s;
 }
 
+// exp(-integral of `rate` over (a, b]), written from docs/model.md ("Failure rates over time")
+// without FailureRate's functions: a constant rate as exp(-lambda (b - a)), a schedule through
+// its cumulative hazard Lambda(t), summed piece by piece.
+inline double IntervalSurvival(const FailureRate& rate, double a, double b) {
+  if (rate.pieces.size() == 1) return std::exp(-rate.pieces[0].rate * (b - a));
+  const auto cumulative = [&](double t) {
+    double total = 0.0, start = 0.0;
+    for (const RatePiece& piece : rate.pieces) {
+      if (t > start) total += piece.rate * (std::min(t, piece.until) - start);
+      start = piece.until;
+    }
+    return total;
+  };
+  return std::exp(-(cumulative(b) - cumulative(a)));
+}
+
 // Every robot heads straight for d1 (destination 0) and finishes there on arrival.
 inline PolicyTree HeadForD1(const Scenario& s) {
   return BuildPolicy(s, {},
@@ -246,7 +262,7 @@ inline std::string Describe(const Scenario& s) {
   out << ")";
   for (const Robot& r : s.robots) {
     out << "; robot " << r.name << " start (" << r.start.x() << ", " << r.start.y() << ") speed "
-        << r.speed << " rate " << r.failure_rate;
+        << r.speed << " rate " << hedge::ToString(r.failure_rate);
   }
   for (const Destination& d : s.destinations) {
     out << "; dest " << d.name << " (" << d.position.x() << ", " << d.position.y() << ") reward "
@@ -271,6 +287,19 @@ inline void WriteYamlValue(std::ostream& out, const Eigen::Vector2d& value) {
   out << "[" << value.x() << ", " << value.y() << "]";
 }
 inline void WriteYamlValue(std::ostream& out, FrameType value) { out << ToString(value); }
+inline void WriteYamlValue(std::ostream& out, const FailureRate& value) {
+  if (value.pieces.size() == 1 && std::isinf(value.pieces[0].until)) {
+    out << value.pieces[0].rate;
+    return;
+  }
+  out << "[";
+  for (std::size_t p = 0; p < value.pieces.size(); ++p) {
+    out << (p ? ", {" : "{");
+    if (std::isfinite(value.pieces[p].until)) out << "until: " << value.pieces[p].until << ", ";
+    out << "rate: " << value.pieces[p].rate << "}";
+  }
+  out << "]";
+}
 inline void WriteYamlValue(std::ostream& out, const Frame& value) { WriteYamlRecord(out, value); }
 template <typename T>
 void WriteYamlValue(std::ostream& out, const std::vector<T>& values) {

@@ -65,8 +65,8 @@ double MaxOnCircle(const Eigen::Vector2d& center, double radius,
 // objective function maxima").
 double BestOfFourStrategies(const hedge::Scenario& s) {
   const double tau = s.checkpoints.at(0);
-  const double p1 = std::exp(-s.robots[0].failure_rate * tau);
-  const double p2 = std::exp(-s.robots[1].failure_rate * tau);
+  const double p1 = std::exp(-s.robots[0].failure_rate.rate() * tau);
+  const double p2 = std::exp(-s.robots[1].failure_rate.rate() * tau);
   const Eigen::Vector2d r1 = s.robots[0].start, r2 = s.robots[1].start;
   const Eigen::Vector2d d1 = s.destinations[0].position, d2 = s.destinations[1].position;
   auto psi = [&](int d, double t) { return s.destinations[d].reward - t; };

@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 
+#include "hedge/failure_rate.h"
 #include "hedge/frame.h"
 
 namespace hedge {
@@ -16,8 +17,9 @@ struct Robot {
   std::string name;
   Eigen::Vector2d start = Eigen::Vector2d::Zero();
   double speed = 1.0;
-  // Exponential failure rate per unit time; 0 means the robot never fails.
-  double failure_rate = 0.0;
+  // Failure rate per unit time, constant (a number) or a schedule over absolute time; 0 means
+  // the robot never fails.
+  FailureRate failure_rate = 0.0;
 };
 
 struct Destination {
@@ -48,7 +50,8 @@ struct Scenario {
   int num_checkpoints() const { return static_cast<int>(checkpoints.size()); }
   // tau_j, with tau_0 = 0.
   double CheckpointTime(int j) const { return j == 0 ? 0.0 : checkpoints.at(j - 1); }
-  // Probability that `robot`, alive at tau_from, is alive at tau_to (memoryless).
+  // Probability that `robot`, alive at tau_from, is alive at tau_to: exp(-integral of its rate
+  // over (tau_from, tau_to]) (memoryless given the time).
   double SurvivalProbability(int robot, int from, int to) const;
 
   // True if the scenario obeys docs/model.md's value rules. If not, *why (unless null) gets

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <functional>
 #include <future>
+#include <limits>
 #include <map>
 #include <memory>
 #include <string>
@@ -21,6 +22,70 @@
 #include "hedge/policy.h"
 #include "hedge/scenario.h"
 #include "hedge/stop_condition.h"
+
+// A failure rate is a float in Python when constant and the file's list of pieces
+// ([{"until": 20.0, "rate": 0.01}, {"rate": 0.05}]) when it changes over time; both ways, so
+// that attributes, constructors, to_dict and pickles speak the scenario file's language.
+namespace pybind11::detail {
+template <>
+struct type_caster<hedge::FailureRate> {
+  PYBIND11_TYPE_CASTER(hedge::FailureRate, const_name("float | list[dict]"));
+
+  bool load(handle src, bool convert) {
+    if (PyFloat_Check(src.ptr()) || PyLong_Check(src.ptr()) ||
+        (convert && PyNumber_Check(src.ptr()) && !PySequence_Check(src.ptr()))) {
+      const double rate = PyFloat_AsDouble(src.ptr());
+      if (rate == -1.0 && PyErr_Occurred()) {
+        PyErr_Clear();
+        return false;
+      }
+      value = rate;
+      return true;
+    }
+    if (!PyList_Check(src.ptr()) && !PyTuple_Check(src.ptr())) return false;
+    std::vector<hedge::RatePiece> pieces;
+    const auto list = reinterpret_borrow<sequence>(src);
+    for (std::size_t p = 0; p < list.size(); ++p) {
+      const object element = list[p];
+      if (!isinstance<dict>(element)) {
+        throw value_error("failure_rate[" + std::to_string(p) +
+                          "]: a piece must be a dict {'until': t, 'rate': a} (the last one "
+                          "without 'until')");
+      }
+      const auto piece = reinterpret_borrow<dict>(element);
+      for (auto item : piece) {
+        const std::string key = str(item.first);
+        if (key != "until" && key != "rate") {
+          throw value_error("failure_rate[" + std::to_string(p) + "]." + key +
+                            ": unknown key (valid keys: until, rate)");
+        }
+      }
+      if (!piece.contains("rate")) {
+        throw value_error("failure_rate[" + std::to_string(p) + "].rate: missing");
+      }
+      hedge::RatePiece& out = pieces.emplace_back();
+      out.rate = piece["rate"].cast<double>();
+      if (piece.contains("until")) out.until = piece["until"].cast<double>();
+    }
+    value = hedge::FailureRate(std::move(pieces));
+    return true;
+  }
+
+  static handle cast(const hedge::FailureRate& src, return_value_policy, handle) {
+    if (src.IsConstant() && src.pieces[0].until == std::numeric_limits<double>::infinity()) {
+      return PyFloat_FromDouble(src.pieces[0].rate);
+    }
+    list pieces;
+    for (const hedge::RatePiece& piece : src.pieces) {
+      dict p;
+      if (piece.until != std::numeric_limits<double>::infinity()) p["until"] = piece.until;
+      p["rate"] = piece.rate;
+      pieces.append(std::move(p));
+    }
+    return pieces.release();
+  }
+};
+}  // namespace pybind11::detail
 
 namespace hedge::python {
 

@@ -40,6 +40,7 @@ py::dict RecordDict(const T& record);
 py::object ToPython(const std::string& value) { return py::str(value); }
 py::object ToPython(double value) { return py::float_(value); }
 py::object ToPython(bool value) { return py::bool_(value); }
+py::object ToPython(const FailureRate& value) { return py::cast(value); }
 py::object ToPython(const Eigen::Vector2d& value) {
   py::list point;
   point.append(value.x());
@@ -123,14 +124,15 @@ Scenario ScenarioFromState(const py::tuple& t) {
 
 void BindScenario(py::module_& m) {
   py::class_<Robot> robot(m, "Robot");
-  robot.def(py::init([](std::string name, Eigen::Vector2d start, double speed, double failure_rate) {
-             return Robot{std::move(name), start, speed, failure_rate};
+  robot.def(py::init([](std::string name, Eigen::Vector2d start, double speed,
+                        FailureRate failure_rate) {
+             return Robot{std::move(name), start, speed, std::move(failure_rate)};
            }),
            py::arg("name"), py::arg("start") = Eigen::Vector2d::Zero(), py::arg("speed") = 1.0,
            py::arg("failure_rate") = 0.0)
       .def("__repr__", [](const Robot& r) {
         return py::str("Robot(name={!r}, start=[{}, {}], speed={}, failure_rate={})")
-            .format(r.name, r.start.x(), r.start.y(), r.speed, r.failure_rate);
+            .format(r.name, r.start.x(), r.start.y(), r.speed, py::cast(r.failure_rate));
       })
       .def(py::pickle(&RecordDict<Robot>, &RecordFromDict<Robot>));
   DefineFields(robot);

@@ -29,7 +29,7 @@ struct OnlineProgram {
   int n = 0;
   int k = 0;
   std::vector<double> tau;                  // tau_0 = 0, ..., tau_k
-  std::vector<double> rates;                // per robot
+  std::vector<FailureRate> rates;           // per robot
   std::vector<std::uint64_t> thresholds;    // [robot * (k + 1) + checkpoint]
 
   // Decisions by state (the policy is deterministic, so memory never changes a number).

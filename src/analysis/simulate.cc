@@ -28,10 +28,11 @@ struct SimulationProgram {
   int num_robots = 0;
   int num_checkpoints = 0;
   std::vector<double> checkpoint_times;  // tau_0 = 0, ..., tau_k
-  std::vector<double> failure_rates;
+  std::vector<FailureRate> failure_rates;
 
   // "Is `robot` alive at tau_checkpoint?": in a trial, iff its 63-bit uniform draw is below
-  // `threshold` = exp(-lambda * tau_checkpoint) * 2^63, so a trial needs no logarithm.
+  // `threshold` = exp(-Lambda(tau_checkpoint)) * 2^63 (Lambda the cumulative hazard), so a
+  // trial needs no logarithm.
   struct Test {
     std::uint64_t threshold = 0;
     int robot = 0;
@@ -345,21 +346,21 @@ std::uint64_t TrialDraw(std::uint64_t seed, std::int64_t trial, int num_robots, 
   return Draw(StreamKey(seed), trial, num_robots, robot);
 }
 
-std::uint64_t SurvivalThreshold(double failure_rate, double time) {
-  const double survival = std::exp(-failure_rate * time);
+std::uint64_t SurvivalThreshold(const FailureRate& failure_rate, double time) {
+  const double survival = failure_rate.Survival(0.0, time);
   return static_cast<std::uint64_t>(std::ldexp(std::clamp(survival, 0.0, 1.0), 63));
 }
 
-std::vector<double> TrialFailureTimes(std::span<const double> failure_rates, double last,
+std::vector<double> TrialFailureTimes(std::span<const FailureRate> failure_rates, double last,
                                       std::uint64_t seed, std::int64_t trial) {
   const std::uint64_t key = StreamKey(seed);
   const int n = static_cast<int>(failure_rates.size());
   std::vector<double> times(n, std::numeric_limits<double>::infinity());
   for (int i = 0; i < n; ++i) {
-    if (failure_rates[i] == 0.0) continue;
-    // The draw's midpoint in (0, 1): T > tau iff u < exp(-lambda * tau), as in Trial.
+    // The draw's midpoint in (0, 1): T > tau iff u < exp(-Lambda(tau)), as in Trial, so
+    // T = Lambda^-1(-ln u) (for a constant rate -ln(u) / lambda; never for a zero rate).
     const double u = std::ldexp(static_cast<double>(Draw(key, trial, n, i)) + 0.5, -63);
-    const double t = -std::log(u) / failure_rates[i];
+    const double t = failure_rates[i].TimeAtHazard(-std::log(u));
     if (t <= last) times[i] = t;
   }
   return times;

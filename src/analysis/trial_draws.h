@@ -6,16 +6,21 @@
 #include <span>
 #include <vector>
 
+#include "hedge/failure_rate.h"
+
 namespace hedge::internal {
 
 // Robot `robot`'s 63-bit uniform draw in trial `trial` of a run with `seed` (counter-based: any
 // trial can be drawn alone).
 std::uint64_t TrialDraw(std::uint64_t seed, std::int64_t trial, int num_robots, int robot);
 // A robot with rate `failure_rate` is alive at `time` iff its draw is below this
-// (exp(-rate * time) * 2^63; exactly 2^63, which every draw is below, at survival 1).
-std::uint64_t SurvivalThreshold(double failure_rate, double time);
-// The failure times of a trial, one per robot: infinity for a robot alive at `last` (tau_k).
-std::vector<double> TrialFailureTimes(std::span<const double> failure_rates, double last,
+// (exp(-integral of the rate over (0, time]) * 2^63; exactly 2^63, which every draw is below,
+// at survival 1).
+std::uint64_t SurvivalThreshold(const FailureRate& failure_rate, double time);
+// The failure times of a trial, one per robot, by inverting each robot's cumulative hazard at
+// its draw (the same draw as the thresholds: T > tau iff the draw is below tau's threshold):
+// infinity for a robot alive at `last` (tau_k).
+std::vector<double> TrialFailureTimes(std::span<const FailureRate> failure_rates, double last,
                                       std::uint64_t seed, std::int64_t trial);
 
 }  // namespace hedge::internal

@@ -1,6 +1,7 @@
 // JSON output of plans (docs/file-formats.md, "JSON output"); the reader is src/io/plan_reader.cc.
 #include "hedge/io/json.h"
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,17 @@ nlohmann::json RecordJson(const T& record);
 nlohmann::json ValueJson(const std::string& value) { return value; }
 nlohmann::json ValueJson(double value) { return value; }
 nlohmann::json ValueJson(bool value) { return value; }
+// A number for a constant rate (as plan files always had), else the file's list of pieces.
+nlohmann::json ValueJson(const FailureRate& value) {
+  if (value.IsConstant() && !std::isfinite(value.pieces[0].until)) return value.pieces[0].rate;
+  nlohmann::json pieces = nlohmann::json::array();
+  for (const RatePiece& piece : value.pieces) {
+    nlohmann::json p = {{"rate", piece.rate}};
+    if (std::isfinite(piece.until)) p["until"] = piece.until;
+    pieces.push_back(std::move(p));
+  }
+  return pieces;
+}
 nlohmann::json ValueJson(const Eigen::Vector2d& value) { return Point(value); }
 nlohmann::json ValueJson(const std::vector<double>& value) { return value; }
 nlohmann::json ValueJson(FrameType value) { return ToString(value); }

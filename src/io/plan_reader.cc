@@ -91,6 +91,20 @@ void ReadValue(const Json& value, const std::string& path, std::string& field) {
 void ReadValue(const Json& value, const std::string& path, double& field) {
   field = Number(value, path);
 }
+void ReadValue(const Json& value, const std::string& path, FailureRate& field) {
+  if (value.is_number()) {
+    field = value.get<double>();
+    return;
+  }
+  const Json& list = Array(value, path);
+  field.pieces.clear();
+  for (std::size_t p = 0; p < list.size(); ++p) {
+    const std::string piece_path = Index(path, p);
+    RatePiece& piece = field.pieces.emplace_back();
+    piece.rate = Number(Member(list[p], piece_path, "rate"), Child(piece_path, "rate"));
+    if (list[p].contains("until")) piece.until = Number(list[p]["until"], Child(piece_path, "until"));
+  }
+}
 void ReadValue(const Json& value, const std::string& path, bool& field) {
   if (!value.is_boolean()) Fail(path, value, "must be true or false");
   field = value.get<bool>();

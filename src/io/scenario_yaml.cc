@@ -57,6 +57,7 @@ const std::vector<std::string_view>& FileKeys() {
   return keys;
 }
 constexpr std::array<std::string_view, 2> kSurvivalKeys = {"probability", "time"};
+constexpr std::array<std::string_view, 2> kPieceKeys = {"until", "rate"};
 
 // True when `path` is `ancestor` or a field inside it ("robots[0].name" is inside "robots[0]").
 bool IsAtOrUnder(std::string_view path, std::string_view ancestor) {
@@ -301,8 +302,9 @@ class Parser : public ValueReader {
   template <typename T>
   void ReadFields(const Fields& fields, const std::string& path, T& record) {
     internal::Fields<T>::Visit([&](const internal::FieldInfo& field, auto member) {
-      // The one alternative form (survival for failure_rate) gives a number.
-      if constexpr (std::is_same_v<std::remove_reference_t<decltype(record.*member)>, double>) {
+      // The one alternative form (survival for failure_rate) gives a constant rate.
+      if constexpr (std::is_same_v<std::remove_reference_t<decltype(record.*member)>,
+                                   FailureRate>) {
         if (!field.file_alternative.empty()) {
           ReadRate(fields, path, record.*member);
           return;
@@ -321,6 +323,16 @@ class Parser : public ValueReader {
   }
   void ReadValue(const YAML::Node& node, const std::string& path, double& value) {
     if (auto read = Number(node, path)) value = *read;
+  }
+  void ReadValue(const YAML::Node& node, const std::string& path, FailureRate& value) {
+    if (node.IsSequence()) {
+      value = RateSchedule(node, path);
+    } else if (node.IsMap()) {
+      ReportValue(path, node,
+                  "must be a number or a list of pieces [{until: t, rate: a}, ..., {rate: a}]");
+    } else if (auto rate = Number(node, path)) {
+      value = *rate;
+    }
   }
   void ReadValue(const YAML::Node& node, const std::string& path, bool& value) {
     if (auto read = Bool(node, path)) value = *read;
@@ -362,8 +374,9 @@ class Parser : public ValueReader {
     return record;
   }
 
-  // A robot's failure_rate, given as such or as survival: {probability, time}.
-  void ReadRate(const Fields& fields, const std::string& path, double& failure_rate) {
+  // A robot's failure_rate, given as such (a number or a schedule) or as survival:
+  // {probability, time} (a constant rate).
+  void ReadRate(const Fields& fields, const std::string& path, FailureRate& failure_rate) {
     const std::string rate_path = Child(path, "failure_rate");
     auto rate_node = Optional(fields, "failure_rate");
     auto survival_node = Optional(fields, "survival");
@@ -377,7 +390,7 @@ class Parser : public ValueReader {
     std::optional<double> survival_rate;
     if (survival_node) survival_rate = SurvivalRate(*survival_node, Child(path, "survival"));
     if (rate_node) {
-      if (auto rate = Number(*rate_node, rate_path)) failure_rate = *rate;
+      ReadValue(*rate_node, rate_path, failure_rate);
     } else if (survival_node) {
       if (survival_rate) {
         failure_rate = *survival_rate;
@@ -386,6 +399,36 @@ class Parser : public ValueReader {
         unusable_.push_back(rate_path);
       }
     }
+  }
+
+  // [{until: t_1, rate: a_1}, ..., {rate: a_last}] (docs/file-formats.md, "Failure rates over
+  // time"); the order and value rules are the Scenario's (src/model/scenario.cc).
+  FailureRate RateSchedule(const YAML::Node& node, const std::string& path) {
+    FailureRate schedule{std::vector<RatePiece>{}};
+    for (std::size_t p = 0; p < node.size(); ++p) {
+      const std::string piece_path = Index(path, p);
+      RatePiece& piece = schedule.pieces.emplace_back();
+      const YAML::Node& element = node[p];
+      if (!element.IsMap()) {
+        ReportValue(piece_path, element,
+                    p + 1 == node.size() ? "must be a map {rate: a} (the last piece)"
+                                         : "must be a map {until: t, rate: a}");
+        continue;
+      }
+      const Fields fields = KnownFields(element, piece_path, kPieceKeys);
+      if (auto n = Required(fields, piece_path, "rate")) {
+        if (auto rate = Number(*n, Child(piece_path, "rate"))) piece.rate = *rate;
+      }
+      const std::string until_path = Child(piece_path, "until");
+      if (auto n = Optional(fields, "until")) {
+        if (auto until = Number(*n, until_path)) piece.until = *until;
+      } else if (p + 1 < node.size()) {
+        Report(fmt::format("{}: missing (only the last piece runs to the end of the mission)",
+                           until_path));
+        unusable_.push_back(until_path);
+      }
+    }
+    return schedule;
   }
 
   // The survival form is not stored in the Scenario, so its value rules live here.
@@ -566,6 +609,18 @@ std::string YamlValue(const std::vector<double>& values) {
   return out + "]";
 }
 std::string YamlValue(FrameType value) { return std::string(ToString(value)); }
+// A number for a constant rate, else the schedule as a flow list of pieces.
+std::string YamlValue(const FailureRate& value) {
+  if (value.IsConstant() && std::isinf(value.pieces[0].until)) return YamlValue(value.pieces[0].rate);
+  std::string out = "[";
+  for (std::size_t p = 0; p < value.pieces.size(); ++p) {
+    const RatePiece& piece = value.pieces[p];
+    out += p > 0 ? ", {" : "{";
+    if (std::isfinite(piece.until)) out += "until: " + YamlValue(piece.until) + ", ";
+    out += "rate: " + YamlValue(piece.rate) + "}";
+  }
+  return out + "]";
+}
 // A robot or destination on one line: {name: "r1", start: [0, 10], ...}.
 template <typename T>
 std::string YamlRecord(const T& record) {

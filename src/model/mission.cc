@@ -214,6 +214,8 @@ RemainingMission Remaining(const Scenario& scenario, const MissionState& state) 
   for (int r : state.alive) {
     Robot robot = scenario.robots[r];
     robot.start = state.positions[r];
+    // Its rate belongs to absolute time: the remaining mission's time 0 is tau_j.
+    robot.failure_rate = robot.failure_rate.From(tau);
     out.robots.push_back(std::move(robot));
     remaining.robots.push_back(r);
   }

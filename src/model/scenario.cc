@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstddef>
 #include <functional>
+#include <limits>
 #include <map>
 #include <optional>
 #include <stdexcept>
@@ -113,118 +114,186 @@ std::string Child(const std::string& path, std::string_view key) {
 
 std::string Index(std::string_view path, std::size_t i) { return fmt::format("{}[{}]", path, i); }
 
-std::vector<Problem> ValueProblems(const Scenario& scenario) {
-  std::vector<Problem> problems;
-  auto add = [&problems](std::string path, std::string message) {
-    problems.push_back({std::move(path), std::move(message)});
-  };
-  // The rules shared by every number field: finite first, since NaN fails every comparison
-  // and "must be finite" is the message that explains it.
-  auto check_positive = [&add](const std::string& path, double value) {
+namespace {
+
+// The problems found so far, and the rules shared by several fields, each adding the message
+// that names the field and the value.
+class ProblemList {
+ public:
+  std::vector<Problem> Take() { return std::move(problems_); }
+
+  void Add(std::string path, std::string message) {
+    problems_.push_back({std::move(path), std::move(message)});
+  }
+  // Finite first, since NaN fails every comparison and "must be finite" is the message that
+  // explains it.
+  void CheckPositive(const std::string& path, double value) {
     if (!std::isfinite(value)) {
-      add(path, fmt::format("{} = {}: must be finite", path, value));
+      Add(path, fmt::format("{} = {}: must be finite", path, value));
     } else if (!(value > 0)) {
-      add(path, fmt::format("{} = {}: must be > 0", path, value));
+      Add(path, fmt::format("{} = {}: must be > 0", path, value));
     } else if (value > kMaxMagnitude) {
-      add(path, fmt::format("{} = {}: must be at most 1e12", path, value));
+      Add(path, fmt::format("{} = {}: must be at most 1e12", path, value));
     }
-  };
-  auto check_finite = [&add](const std::string& path, double value) {
+  }
+  void CheckFinite(const std::string& path, double value) {
     if (!std::isfinite(value)) {
-      add(path, fmt::format("{} = {}: must be finite", path, value));
+      Add(path, fmt::format("{} = {}: must be finite", path, value));
     } else if (std::abs(value) > kMaxMagnitude) {
-      add(path, fmt::format("{} = {}: must be between -1e12 and 1e12", path, value));
+      Add(path, fmt::format("{} = {}: must be between -1e12 and 1e12", path, value));
     }
-  };
-  auto check_point = [&add](const std::string& path, const Eigen::Vector2d& p) {
+  }
+  void CheckRate(const std::string& path, double value) {
+    if (!std::isfinite(value)) {
+      Add(path, fmt::format("{} = {}: must be finite", path, value));
+    } else if (!(value >= 0)) {
+      Add(path, fmt::format("{} = {}: must be >= 0", path, value));
+    }
+  }
+  void CheckPoint(const std::string& path, const Eigen::Vector2d& p) {
     if (!p.allFinite()) {
-      add(path, fmt::format("{} = {}: must be finite", path, FormatPoint(p)));
+      Add(path, fmt::format("{} = {}: must be finite", path, FormatPoint(p)));
     } else if (p.cwiseAbs().maxCoeff() > kMaxMagnitude) {
-      add(path, fmt::format("{} = {}: coordinates must be between -1e12 and 1e12", path,
+      Add(path, fmt::format("{} = {}: coordinates must be between -1e12 and 1e12", path,
                             FormatPoint(p)));
     }
-  };
+  }
   // Names identify robots and destinations in plans and reports, so they must be usable keys.
-  auto check_names = [&add](std::string_view list, const auto& items) {
+  template <typename Items>
+  void CheckNames(std::string_view list, const Items& items) {
     std::map<std::string, std::size_t, std::less<>> first_index;
     for (std::size_t i = 0; i < items.size(); ++i) {
       const std::string path = Child(Index(list, i), "name");
       const std::string& name = items[i].name;
       if (name.empty()) {
-        add(path, fmt::format("{}: must not be empty", path));
+        Add(path, fmt::format("{}: must not be empty", path));
         continue;
       }
       if (!IsPrintableUtf8(name)) {
-        add(path, fmt::format("{} = {:?}: must be printable UTF-8 text (no control characters)",
+        Add(path, fmt::format("{} = {:?}: must be printable UTF-8 text (no control characters)",
                               path, name));
       }
       auto [it, inserted] = first_index.emplace(name, i);
       if (!inserted) {
-        add(path, fmt::format("{} = {}: duplicate of {}", path, Printable(name),
+        Add(path, fmt::format("{} = {}: duplicate of {}", path, Printable(name),
                               Child(Index(list, it->second), "name")));
       }
     }
-  };
-
-  if (!IsPrintableUtf8(scenario.name)) {
-    add("name", fmt::format("name = {:?}: must be printable UTF-8 text (no control characters)",
-                            scenario.name));
   }
-  check_positive("time_cost", scenario.time_cost);
 
-  const std::vector<double>& tau = scenario.checkpoints;
-  // Order is checked against the last finite checkpoint: a non-finite one is reported on its
-  // own and must not hide an ordering mistake around it.
+ private:
+  std::vector<Problem> problems_;
+};
+
+// Order is checked against the last finite checkpoint: a non-finite one is reported on its own
+// and must not hide an ordering mistake around it.
+void CheckCheckpoints(const std::vector<double>& tau, ProblemList& problems) {
   std::optional<std::size_t> last_finite;
   for (std::size_t j = 0; j < tau.size(); ++j) {
     const std::string path = Index("checkpoints", j);
-    check_positive(path, tau[j]);
+    problems.CheckPositive(path, tau[j]);
     if (!std::isfinite(tau[j])) continue;
     if (last_finite && !(tau[j] > tau[*last_finite])) {
-      add(path, fmt::format("{} = {}: must be greater than {} = {}", path, tau[j],
-                            Index("checkpoints", *last_finite), tau[*last_finite]));
+      problems.Add(path, fmt::format("{} = {}: must be greater than {} = {}", path, tau[j],
+                                     Index("checkpoints", *last_finite), tau[*last_finite]));
     }
     last_finite = j;
   }
+}
 
-  if (scenario.robots.empty()) {
-    add("robots", "robots: must not be empty (at least one robot is required)");
-  } else if (scenario.num_robots() > kMaxRobots) {
-    add("robots", fmt::format("robots: {} robots given, at most {} are supported",
-                              scenario.num_robots(), kMaxRobots));
+// A number (one piece) is named as the field itself; a schedule's pieces by their index
+// (docs/model.md, "Failure rates over time").
+void CheckFailureRate(const std::string& path, const FailureRate& rate, ProblemList& problems) {
+  const std::vector<RatePiece>& pieces = rate.pieces;
+  if (pieces.empty()) {
+    problems.Add(path, fmt::format("{} = []: the schedule must not be empty (give a number, or "
+                                   "pieces {{until, rate}} ending with {{rate}})",
+                                   path));
+    return;
   }
-  check_names("robots", scenario.robots);
-  for (std::size_t i = 0; i < scenario.robots.size(); ++i) {
-    const Robot& robot = scenario.robots[i];
+  if (rate.IsConstant() && !std::isfinite(pieces[0].until)) {
+    problems.CheckRate(path, pieces[0].rate);
+    return;
+  }
+  std::optional<std::size_t> last_finite;
+  for (std::size_t p = 0; p < pieces.size(); ++p) {
+    const std::string piece_path = Index(path, p);
+    problems.CheckRate(Child(piece_path, "rate"), pieces[p].rate);
+    const std::string until_path = Child(piece_path, "until");
+    const double until = pieces[p].until;
+    if (p + 1 == pieces.size()) {
+      if (until != std::numeric_limits<double>::infinity()) {
+        problems.Add(until_path, fmt::format("{} = {}: the last piece runs to the end of the "
+                                             "mission and has no until (add a piece after it)",
+                                             until_path, until));
+      }
+      continue;
+    }
+    problems.CheckPositive(until_path, until);
+    if (!std::isfinite(until)) continue;
+    if (last_finite && !(until > pieces[*last_finite].until)) {
+      problems.Add(until_path,
+                   fmt::format("{} = {}: must be greater than {} = {}", until_path, until,
+                               Child(Index(path, *last_finite), "until"),
+                               pieces[*last_finite].until));
+    }
+    last_finite = p;
+  }
+}
+
+void CheckRobots(const std::vector<Robot>& robots, ProblemList& problems) {
+  if (robots.empty()) {
+    problems.Add("robots", "robots: must not be empty (at least one robot is required)");
+  } else if (robots.size() > static_cast<std::size_t>(kMaxRobots)) {
+    problems.Add("robots", fmt::format("robots: {} robots given, at most {} are supported",
+                                       robots.size(), kMaxRobots));
+  }
+  problems.CheckNames("robots", robots);
+  for (std::size_t i = 0; i < robots.size(); ++i) {
+    const Robot& robot = robots[i];
     const std::string path = Index("robots", i);
-    check_point(Child(path, "start"), robot.start);
-    check_positive(Child(path, "speed"), robot.speed);
+    problems.CheckPoint(Child(path, "start"), robot.start);
+    problems.CheckPositive(Child(path, "speed"), robot.speed);
     if (std::isfinite(robot.speed) && robot.speed > 0 && robot.speed < kMinSpeed) {
-      add(Child(path, "speed"),
-          fmt::format("{} = {}: must be at least 1e-12", Child(path, "speed"), robot.speed));
+      problems.Add(Child(path, "speed"),
+                   fmt::format("{} = {}: must be at least 1e-12", Child(path, "speed"),
+                               robot.speed));
     }
-    const std::string rate_path = Child(path, "failure_rate");
-    if (!std::isfinite(robot.failure_rate)) {
-      add(rate_path, fmt::format("{} = {}: must be finite", rate_path, robot.failure_rate));
-    } else if (!(robot.failure_rate >= 0)) {
-      add(rate_path, fmt::format("{} = {}: must be >= 0", rate_path, robot.failure_rate));
-    }
+    CheckFailureRate(Child(path, "failure_rate"), robot.failure_rate, problems);
   }
+}
 
-  if (scenario.destinations.empty()) {
-    add("destinations", "destinations: must not be empty (at least one destination is required)");
-  } else if (scenario.num_destinations() > kMaxDestinations) {
-    add("destinations", fmt::format("destinations: {} destinations given, at most {} are supported",
-                                    scenario.num_destinations(), kMaxDestinations));
+void CheckDestinations(const std::vector<Destination>& destinations, ProblemList& problems) {
+  if (destinations.empty()) {
+    problems.Add("destinations",
+                 "destinations: must not be empty (at least one destination is required)");
+  } else if (destinations.size() > static_cast<std::size_t>(kMaxDestinations)) {
+    problems.Add("destinations",
+                 fmt::format("destinations: {} destinations given, at most {} are supported",
+                             destinations.size(), kMaxDestinations));
   }
-  check_names("destinations", scenario.destinations);
-  for (std::size_t j = 0; j < scenario.destinations.size(); ++j) {
-    const Destination& destination = scenario.destinations[j];
+  problems.CheckNames("destinations", destinations);
+  for (std::size_t j = 0; j < destinations.size(); ++j) {
     const std::string path = Index("destinations", j);
-    check_point(Child(path, "position"), destination.position);
-    check_finite(Child(path, "reward"), destination.reward);
+    problems.CheckPoint(Child(path, "position"), destinations[j].position);
+    problems.CheckFinite(Child(path, "reward"), destinations[j].reward);
   }
-  return problems;
+}
+
+}  // namespace
+
+std::vector<Problem> ValueProblems(const Scenario& scenario) {
+  ProblemList problems;
+  if (!IsPrintableUtf8(scenario.name)) {
+    problems.Add("name", fmt::format("name = {:?}: must be printable UTF-8 text (no control "
+                                     "characters)",
+                                     scenario.name));
+  }
+  problems.CheckPositive("time_cost", scenario.time_cost);
+  CheckCheckpoints(scenario.checkpoints, problems);
+  CheckRobots(scenario.robots, problems);
+  CheckDestinations(scenario.destinations, problems);
+  return problems.Take();
 }
 
 std::vector<std::string> ScenarioProblems(const Scenario& scenario) {
@@ -248,7 +317,7 @@ double Scenario::SurvivalProbability(int robot, int from, int to) const {
         "0 <= from <= to <= {}",
         robot, from, to, num_robots(), num_checkpoints()));
   }
-  return std::exp(-robots[robot].failure_rate * (CheckpointTime(to) - CheckpointTime(from)));
+  return robots[robot].failure_rate.Survival(CheckpointTime(from), CheckpointTime(to));
 }
 
 bool Scenario::IsValid(std::string* why) const {

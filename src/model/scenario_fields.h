@@ -8,7 +8,7 @@
 // ADDING A FIELD is one edit here (after the member itself in hedge/scenario.h):
 //   1. add one line to the table of its struct below, in the place its key should appear in
 //      the messages that list the valid keys;
-//   2. if its type is not one of std::string, double, bool, Eigen::Vector2d, std::vector<double>
+//   2. if its type is not one of std::string, double, bool, Eigen::Vector2d, std::vector<double>, FailureRate
 //      (or the record lists), teach the visitors its type: each has one overload per type and
 //      fails to compile without one (grep "VisitValue");
 //   3. its value rules (if any) go to src/model/scenario.cc's ValueProblems as before.
@@ -56,7 +56,8 @@ struct Fields<Robot> {
     field(FieldInfo{.key = "start"}, &Robot::start);
     field(FieldInfo{.key = "failure_rate",
                     .file_alternative = "survival",
-                    .doc = "exponential failure rate per unit time"},
+                    .doc = "failure rate per unit time: a float, or a list of pieces "
+                           "[{'until': t, 'rate': a}, ..., {'rate': a}] over absolute time"},
           &Robot::failure_rate);
     field(FieldInfo{.key = "speed", .in_file = Presence::kOptional}, &Robot::speed);
   }

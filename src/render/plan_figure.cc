@@ -17,6 +17,17 @@
 namespace hedge::internal {
 namespace {
 
+// "0.05", or a schedule as "0.01 to t = 20, then 0.05".
+std::string RateLabel(const FailureRate& rate) {
+  std::string label;
+  for (std::size_t p = 0; p < rate.pieces.size(); ++p) {
+    if (p > 0) label += ", then ";
+    label += Trimmed(rate.pieces[p].rate);
+    if (p + 1 < rate.pieces.size()) label += " to t = " + Trimmed(rate.pieces[p].until);
+  }
+  return label;
+}
+
 // A route drawn once: routes that share robot, start and destination are one arrow.
 struct DrawnRoute {
   int robot = -1;
@@ -130,10 +141,10 @@ std::vector<LegendEntry> PlanLegend(const Plan& plan, const RenderOptions& optio
     legend.push_back({[i, ink](const Canvas& c, double x, double y) {
                         FillCircle(c, {x + 14, y + 7}, 6.5, RobotColor(i), ink, 1.2);
                       },
-                      compact ? fmt::format("{}: λ = {}", robot.name, Trimmed(robot.failure_rate))
+                      compact ? fmt::format("{}: λ = {}", robot.name, RateLabel(robot.failure_rate))
                               : fmt::format("{}: start ({}, {}), λ = {}", robot.name,
                                             Trimmed(robot.start.x()), Trimmed(robot.start.y()),
-                                            Trimmed(robot.failure_rate))});
+                                            RateLabel(robot.failure_rate))});
   }
   legend.push_back({[&style](const Canvas& c, double x, double y) {
                       DrawDestinationMarker(c, style, {x + 14, y + 7}, 6);

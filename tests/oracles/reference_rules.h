@@ -4,6 +4,7 @@
 // instead of a binary search, and exhaustive search instead of an assignment algorithm.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <functional>
@@ -37,12 +38,27 @@ inline int ReportAt(const Scenario& s, int ordered_at, double arrival) {
   return k;
 }
 
+// The cumulative hazard Lambda(t) of a rate schedule (docs/model.md, "Failure rates over
+// time"), summed piece by piece as rate * (time spent in the piece by t).
+inline double CumulativeHazard(const FailureRate& rate, double t) {
+  double total = 0.0, start = 0.0;
+  for (const RatePiece& piece : rate.pieces) {
+    if (t > start) total += piece.rate * (std::min(t, piece.until) - start);
+    start = piece.until;
+  }
+  return total;
+}
+
 // Chance of being alive at tau_to given alive at tau_from: a product of per-interval
-// survivals p_ij = exp(-lambda_i (tau_j - tau_{j-1})).
+// survivals p_ij = exp(-lambda_i (tau_j - tau_{j-1})), for a schedule
+// exp(-(Lambda(tau_j) - Lambda(tau_{j-1}))).
 inline double Survive(const Scenario& s, int robot, int from, int to) {
+  const FailureRate& rate = s.robots[robot].failure_rate;
   double p = 1.0;
   for (int j = from + 1; j <= to; ++j) {
-    p *= std::exp(-s.robots[robot].failure_rate * (Tau(s, j) - Tau(s, j - 1)));
+    p *= rate.IsConstant()
+             ? std::exp(-rate.pieces[0].rate * (Tau(s, j) - Tau(s, j - 1)))
+             : std::exp(-(CumulativeHazard(rate, Tau(s, j)) - CumulativeHazard(rate, Tau(s, j - 1))));
   }
   return p;
 }
