@@ -343,7 +343,7 @@ TEST_CASE("Planner: matches a dense search over both reach discs for one checkpo
 
 TEST_CASE("Planner: is at least as good as a multi-start search over each robot's checkpoint chain") {
   std::mt19937 rng(777);
-  for (const char* file : {"thesis_exp3.yaml", "thesis_fig14.yaml"}) {
+  for (const char* file : {"thesis_exp3.yaml", "thesis_fig14.yaml", "wear_out.yaml"}) {
     CAPTURE(file);
     const hedge::Scenario s = LoadShipped(file);
     CheckScenario(s, rng);

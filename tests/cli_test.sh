@@ -26,6 +26,25 @@ destinations:
 YAML
 expect 1 "robots\[0\]\.failure_rate = -0.2" -- "$HEDGE" plan "$tmp/negative_rate.yaml"
 
+# A failure-rate schedule (docs/file-formats.md): the wear-out example plans and simulates;
+# each bad schedule is exit 1 naming the piece and the value, with nothing on stdout.
+expect 0 "Expected reward: 0\.692" -- "$HEDGE" plan "$SCENARIOS/wear_out.yaml"
+expect 0 "exact expected reward   0\.692" -- "$HEDGE" simulate "$SCENARIOS/wear_out.yaml" --trials 20000
+bad_schedule() {
+  local rate=$1 pattern=$2
+  printf 'checkpoints: [10, 30]\nrobots:\n  - {name: r1, start: [0, 0], failure_rate: %s}\ndestinations:\n  - {name: d1, position: [5, 0], reward: 10}\n' "$rate" >"$tmp/schedule.yaml"
+  expect 1 "$pattern" -- "$HEDGE" plan "$tmp/schedule.yaml"
+  if [ -n "$("$HEDGE" plan "$tmp/schedule.yaml" 2>/dev/null)" ]; then
+    echo "FAIL: a bad schedule ($rate) wrote to stdout"; failures=$((failures + 1))
+  fi
+}
+bad_schedule "[]" "robots\[0\]\.failure_rate = \[\]: the schedule must not be empty"
+bad_schedule "[{until: 20, rate: 0.01}, {until: 10, rate: 0.02}, {rate: 0.05}]" "failure_rate\[1\]\.until = 10: must be greater than robots\[0\]\.failure_rate\[0\]\.until = 20"
+bad_schedule "[{until: 0, rate: 0.01}, {rate: 0.05}]" "failure_rate\[0\]\.until = 0: must be > 0"
+bad_schedule "[{until: 20, rate: -0.01}, {rate: 0.05}]" "failure_rate\[0\]\.rate = -0.01: must be >= 0"
+bad_schedule "[{until: 20}, {rate: 0.05}]" "failure_rate\[0\]\.rate: missing"
+bad_schedule "[{until: 20, rate: 0.01}, {until: 30, rate: 0.05}]" "failure_rate\[1\]\.until = 30: the last piece runs to the end"
+
 cat >"$tmp/unsorted.yaml" <<'YAML'
 checkpoints: [5.0, 3.0]
 robots:

@@ -75,6 +75,34 @@ def test_scenario_fields_dict_and_pickle_round_trip():
     assert s.num_checkpoints == 2
 
 
+def test_failure_rate_schedules_in_python():
+    # A constant rate is a float, a schedule the file's list of pieces (docs/python.md).
+    s = hedge.load_scenario(SCENARIOS / "wear_out.yaml")
+    assert s.robots[0].failure_rate == [{"until": 2.0, "rate": 0.25}, {"rate": 0.02}]
+    assert s.to_dict()["robots"][1]["failure_rate"][1] == {"until": 5.0, "rate": 0.1}
+    assert hedge.Scenario.from_dict(s.to_dict()) == s
+    assert pickle.loads(pickle.dumps(s)) == s
+    # Set from Python: a schedule, then a constant; the plan's value follows the integral.
+    one = hedge.Scenario.from_dict({
+        "checkpoints": [10.0, 30.0, 40.0],
+        "robots": [{"name": "r1", "start": [0.0, 0.0], "failure_rate": 0.0}],
+        "destinations": [{"name": "far", "position": [25.0, 0.0], "reward": 100.0}]})
+    one.robots[0].failure_rate = [{"until": 20.0, "rate": 0.01}, {"rate": 0.05}]
+    # Arrives at 25, reports at tau_2 = 30: (100 - 25) exp(-(0.01 * 20 + 0.05 * 10)).
+    assert hedge.plan(one).expected_reward == pytest.approx(75 * math.exp(-0.7), rel=1e-12)
+    one.robots[0].failure_rate = 0.02
+    assert one.robots[0].failure_rate == 0.02
+    assert hedge.plan(one).expected_reward == pytest.approx(75 * math.exp(-0.6), rel=1e-12)
+    robot = hedge.Robot("r9", failure_rate=[{"until": 1.0, "rate": 0.5}, {"rate": 0.0}])
+    assert robot.failure_rate[0] == {"until": 1.0, "rate": 0.5}
+    with pytest.raises(ValueError, match=r"failure_rate\[0\]\.rate: missing"):
+        one.robots[0].failure_rate = [{"until": 1.0}, {"rate": 0.1}]
+    one.robots[0].failure_rate = [{"until": 30.0, "rate": 0.1}, {"until": 20.0, "rate": 0.1}, {"rate": 0.0}]
+    with pytest.raises(hedge.ScenarioError,
+                       match=r"robots\[0\]\.failure_rate\[1\]\.until = 20: must be greater than"):
+        hedge.plan(one)
+
+
 def _perturbed(value):
     """Every leaf moved away from where it was, staying valid (as scenario_fields_test.cc)."""
     if isinstance(value, bool):
