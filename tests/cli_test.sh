@@ -45,6 +45,29 @@ bad_schedule "[{until: 20, rate: -0.01}, {rate: 0.05}]" "failure_rate\[0\]\.rate
 bad_schedule "[{until: 20}, {rate: 0.05}]" "failure_rate\[0\]\.rate: missing"
 bad_schedule "[{until: 20, rate: 0.01}, {until: 30, rate: 0.05}]" "failure_rate\[1\]\.until = 30: the last piece runs to the end"
 
+# A robot forced to a losing destination: a warning on stderr naming it and robots_may_idle,
+# none once idling is allowed (issue 22, item 4).
+cat >"$tmp/unreach.yaml" <<'YAML'
+checkpoints: [5.0]
+robots:
+  - {name: r1, start: [0, 0], failure_rate: 0.2}
+  - {name: r2, start: [1, 0], failure_rate: 0.2}
+destinations:
+  - {name: far, position: [1000000000, 0], reward: 10}
+  - {name: d2, position: [3, 0], reward: 10}
+YAML
+"$HEDGE" plan "$tmp/unreach.yaml" >"$tmp/unreach.out" 2>"$tmp/unreach.err"
+if [ $? -ne 0 ] || ! grep -qE "^hedge plan: warning: r1 is sent to far at a loss in every branch .*robots_may_idle: true" "$tmp/unreach.err" ||
+   grep -q warning "$tmp/unreach.out"; then
+  echo "FAIL: no forced-loss warning on stderr"; cat "$tmp/unreach.err"; failures=$((failures + 1))
+fi
+{ echo "robots_may_idle: true"; cat "$tmp/unreach.yaml"; } >"$tmp/unreach_idle.yaml"
+if "$HEDGE" plan "$tmp/unreach_idle.yaml" 2>&1 >/dev/null | grep -q warning; then
+  echo "FAIL: a forced-loss warning although robots may idle"; failures=$((failures + 1))
+fi
+# --dry-run over a size limit: a report on stdout, exit 0, naming the limit and by how much.
+expect 0 "too large to plan: .*more than the limit of 2 by 2" -- "$HEDGE" plan "$SCENARIOS/thesis_fig14.yaml" --dry-run --max-decision-nodes 2
+
 cat >"$tmp/unsorted.yaml" <<'YAML'
 checkpoints: [5.0, 3.0]
 robots:

@@ -152,14 +152,14 @@ python3 -c 'print("checkpoints: " + "[" * 5000 + "]" * 5000)' 2>/dev/null |
 "$HEDGE" plan "$SCENARIOS/thesis_fig14.yaml" --method exact --max-decision-nodes 3 >"$tmp/out" 2>"$tmp/err"
 status=$?
 if [ "$status" -ne 1 ] || [ -s "$tmp/out" ] ||
-   ! grep -qE '^error: .*2 robots and 4 checkpoints give 4 decision nodes, more than the limit of 3$' "$tmp/err"; then
+   ! grep -qE '^error: .*2 robots and 4 checkpoints give 4 decision nodes, more than the limit of 3 by 1$' "$tmp/err"; then
   fail "plan --max-decision-nodes 3: status $status"; cat "$tmp/err"
 else
   echo "ok: tree-size limit"
 fi
 "$HEDGE" plan "$SCENARIOS/thesis_fig14.yaml" --dry-run --max-decision-nodes 3 >"$tmp/out" 2>&1
 status=$?
-if [ "$status" -ne 1 ] || ! grep -qE '4 decision nodes \(limit 3\): too large to plan' "$tmp/out"; then
+if [ "$status" -ne 0 ] || ! grep -qE '4 decision nodes \(limit 3\): too large to plan: .*more than the limit of 3 by 1$' "$tmp/out"; then
   fail "plan --dry-run --max-decision-nodes 3: status $status"; cat "$tmp/out"
 else
   echo "ok: dry-run over the limit"
@@ -167,7 +167,7 @@ fi
 "$HEDGE" plan "$SCENARIOS/thesis_fig14.yaml" --method exact --max-nodes 10 >"$tmp/out" 2>"$tmp/err"
 status=$?
 if [ "$status" -ne 1 ] || [ -s "$tmp/out" ] ||
-   ! grep -qE '^error: .*2 robots and 4 checkpoints give 17 nodes, more than the limit of 10$' "$tmp/err"; then
+   ! grep -qE '^error: .*2 robots and 4 checkpoints give 17 nodes, more than the limit of 10 by 7$' "$tmp/err"; then
   fail "plan --max-nodes 10: status $status"; cat "$tmp/err"
 else
   echo "ok: node limit"

@@ -1,10 +1,12 @@
 // hedge plan: plan a scenario and print the plan (text, JSON, or a CSV of every leg).
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <iterator>
 #include <sstream>
 #include <iostream>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -423,7 +425,9 @@ int DryRun(const PlanArguments& args, const Scenario& scenario, const SolveEstim
     fmt::print("estimated solve time: {}{} ({})\n", SecondsText(estimate.seconds), against,
                estimate.basis);
   }
-  return fits ? kExitOk : kExitInvalidScenario;
+  // A report, not a plan: exit 0 whether or not the tree fits (the size, the limit and by how
+  // much are on stdout).
+  return kExitOk;
 }
 
 // The one stderr line of a plan that did not run to its end (README "Time limits"): the plan
@@ -500,6 +504,39 @@ int RunPlan(const PlanArguments& args) {
   return WritePlan(args, plan);
 }
 
+// docs/model.md's one-to-one rule sends a robot to a destination even at a loss. When the
+// whole plan loses in expectation, say so on stderr for each robot and destination whose every
+// route loses, with what it costs, and name the option that lets the robot stay idle instead.
+// (A plan that gains overall, like the thesis' experiments, stays quiet: its stderr is the
+// method line only.)
+void WarnAboutForcedLosses(const Plan& plan) {
+  const Scenario& s = plan.scenario;
+  if (s.robots_may_idle || !(plan.evaluation.expected_reward < 0)) return;
+  for (int i = 0; i < s.num_robots(); ++i) {
+    for (int d = 0; d < s.num_destinations(); ++d) {
+      bool routed = false, every_loss = true;
+      double best = -std::numeric_limits<double>::infinity(), expected = 0.0;
+      for (const auto* outcomes : {&plan.evaluation.outcomes, &plan.evaluation.finishes}) {
+        for (const Outcome& outcome : *outcomes) {
+          for (const Route& route : outcome.routes) {
+            if (route.robot != i || route.destination != d) continue;
+            routed = true;
+            every_loss = every_loss && route.reward < 0;
+            best = std::max(best, route.reward);
+            expected += route.completion_probability * route.reward;
+          }
+        }
+      }
+      if (!routed || !every_loss) continue;
+      fmt::print(stderr,
+                 "hedge plan: warning: {} is sent to {} at a loss in every branch that sends it "
+                 "there (reward at best {:g}, {:g} of the expected reward); with robots_may_idle: "
+                 "true in the scenario it may stay idle and earn 0 instead\n",
+                 s.robots[i].name, s.destinations[d].name, best, expected);
+    }
+  }
+}
+
 int WritePlan(const PlanArguments& args, const Plan& plan) {
   // The CSV first: if it cannot be written, nothing has been printed as if all went well.
   if (!args.csv.empty()) WriteFileAtomically(args.csv, LegsCsv(plan));
@@ -525,6 +562,7 @@ int WritePlan(const PlanArguments& args, const Plan& plan) {
     FlushStandardOutput();
   }
   ReportStop(plan);
+  WarnAboutForcedLosses(plan);
   const bool interrupted = Interrupted() || plan.summary.termination == TerminationType::kCancelled;
   return interrupted ? kExitInterrupted : kExitOk;
 }

@@ -81,8 +81,10 @@ class BeliefTree {
  public:
   struct Options {
     // Refuse to build trees with more decision nodes than this (memory and solve time grow
-    // with it); raise it for large n or k on a bigger machine.
-    std::int64_t max_decision_nodes = 2'000'000;
+    // with it); raise it for large n or k on a bigger machine. A tree has at least 4 nodes
+    // per decision node (exactly about 4 with two robots), so with max_nodes' default this
+    // binds first for long two-robot trees and max_nodes for larger teams.
+    std::int64_t max_decision_nodes = 200'000;
     // Refuse trees with more nodes in all (leaves included: they grow as 2^n per checkpoint)
     // than this; about 100 bytes each, and every one is visited by every solve.
     std::int64_t max_nodes = 1'000'000;

@@ -568,3 +568,12 @@ def remaining(scenario: ScenarioLike, state: Union[MissionState, Dict[str, Any]]
 
 
 __all__ += ["MissionState", "Orders", "RemainingMission", "next", "remaining"]
+
+# The project version (CMakeLists.txt's project(), through include/hedge/version.h).
+__version__ = _hedge.__version__
+
+# `import hedge` gives hedge.campaign too (it needs nothing beyond the standard library until a
+# Dask client is passed in).
+from . import campaign  # noqa: E402  (needs everything above)
+
+__all__ += ["campaign"]

@@ -9,6 +9,7 @@
 #include <pybind11/stl.h>
 
 #include "bindings.h"
+#include "hedge/version.h"
 #include "hedge/render/render.h"
 #include "hedge/simulate.h"
 
@@ -99,6 +100,7 @@ Simulator::Share ShareFromState(const py::tuple& t) {
 PYBIND11_MODULE(_hedge, m) {
   namespace hp = hedge::python;
   m.doc() = "hedge's C++ library; use the hedge package, not this module";
+  m.attr("__version__") = HEDGE_VERSION_STRING;
   // Ceres logs through glog; its line-search warnings are not the user's concern (as in the CLI).
   FLAGS_minloglevel = google::GLOG_ERROR;
   if (!google::IsGoogleLoggingInitialized()) google::InitGoogleLogging("hedge");

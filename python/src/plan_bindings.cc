@@ -14,6 +14,7 @@
 #include <pybind11/stl.h>
 
 #include "bindings.h"
+#include "hedge/io/names.h"
 #include "hedge/baselines.h"
 #include "hedge/bound.h"
 #include "hedge/evaluate.h"
@@ -208,6 +209,14 @@ void SetOptions(const char* function, const py::dict& kwargs, const OptionSetter
     const std::string name = key.cast<std::string>();
     const auto setter = setters.find(name);
     if (setter == setters.end()) {
+      // The nearest name, as the scenario loader suggests keys (hedge/io/names.h); every
+      // name only when none is near.
+      std::vector<std::string_view> names;
+      for (const auto& [k, unused] : setters) names.push_back(k);
+      if (const auto nearest = NearestName(name, names)) {
+        throw py::type_error(std::string(function) + ": unknown option '" + name +
+                             "' (did you mean '" + std::string(*nearest) + "'?)");
+      }
       std::string known;
       for (const auto& [k, unused] : setters) known += (known.empty() ? "" : ", ") + k;
       throw py::type_error(std::string(function) + ": unknown option '" + name +

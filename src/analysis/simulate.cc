@@ -114,6 +114,22 @@ inline std::uint64_t Draw(std::uint64_t key, std::int64_t trial, int num_robots,
 constexpr int kMaxThreads = 1024;
 constexpr int kMaxRunningAveragePoints = 1'000'000;
 
+// The spread of `count` trials' rewards from their sample variance, and the 95% interval of
+// summary.mean: Run's blocks and Replay's rewards alike. One trial says nothing about the
+// spread: undefined, not 0 (which would claim certainty); `variance` is then not read.
+void SetSpread(SimulationSummary& summary, double count, double variance) {
+  if (count > 1) {
+    summary.standard_deviation = std::sqrt(variance);
+    summary.standard_error = summary.standard_deviation / std::sqrt(count);
+  } else {
+    summary.standard_deviation = std::numeric_limits<double>::quiet_NaN();
+    summary.standard_error = std::numeric_limits<double>::quiet_NaN();
+  }
+  constexpr double kZ95 = 1.959963984540054;
+  summary.ci95 = {summary.mean - kZ95 * summary.standard_error,
+                  summary.mean + kZ95 * summary.standard_error};
+}
+
 // Trial counts 1 = t_0 < ... < t_last = trials, evenly spaced in log(t).
 std::vector<std::int64_t> LogSpacedPoints(std::int64_t trials, int count) {
   // Exactly min(count, trials) points (README: "at 100 log-spaced trial counts"): where the
@@ -404,18 +420,9 @@ SimulationSummary SummariseRewards(std::span<const double> rewards,
   }
   const double count = static_cast<double>(trials);
   summary.mean = sum / count;
-  if (trials > 1) {
-    double squares = 0.0;  // two passes: no cancellation
-    for (double reward : rewards) squares += (reward - summary.mean) * (reward - summary.mean);
-    summary.standard_deviation = std::sqrt(squares / (count - 1.0));
-    summary.standard_error = summary.standard_deviation / std::sqrt(count);
-  } else {
-    summary.standard_deviation = std::numeric_limits<double>::quiet_NaN();
-    summary.standard_error = std::numeric_limits<double>::quiet_NaN();
-  }
-  constexpr double kZ95 = 1.959963984540054;
-  summary.ci95 = {summary.mean - kZ95 * summary.standard_error,
-                  summary.mean + kZ95 * summary.standard_error};
+  double squares = 0.0;  // two passes: no cancellation
+  for (double reward : rewards) squares += (reward - summary.mean) * (reward - summary.mean);
+  internal::SetSpread(summary, count, trials > 1 ? squares / (count - 1.0) : 0.0);
   summary.termination = SimulationTermination::kCompleted;
   summary.message = fmt::format("{} trials replayed", trials);
   return summary;
@@ -522,18 +529,8 @@ Simulator::Summary Summarise(const Simulator::Options& options, double shift, st
   }
   const double count = static_cast<double>(ran);
   summary.mean = shift + sum / count;
-  if (ran > 1) {
-    const double variance = std::max(0.0, (squares - sum * sum / count) / (count - 1.0));
-    summary.standard_deviation = std::sqrt(variance);
-    summary.standard_error = summary.standard_deviation / std::sqrt(count);
-  } else {
-    // One trial says nothing about the spread: undefined, not 0 (which would claim certainty).
-    summary.standard_deviation = std::numeric_limits<double>::quiet_NaN();
-    summary.standard_error = std::numeric_limits<double>::quiet_NaN();
-  }
-  constexpr double kZ95 = 1.959963984540054;
-  summary.ci95 = {summary.mean - kZ95 * summary.standard_error,
-                  summary.mean + kZ95 * summary.standard_error};
+  SetSpread(summary, count,
+            ran > 1 ? std::max(0.0, (squares - sum * sum / count) / (count - 1.0)) : 0.0);
   if (options.running_average_points > 0 &&
       (summary.running_average.empty() || summary.running_average.back().trial != ran)) {
     summary.running_average.push_back({ran, summary.mean});

@@ -65,17 +65,20 @@ bool BeliefTree::Options::IsValid(int num_robots, int num_checkpoints, std::stri
         num_robots, kMaxTreeRobots));
   }
   const TreeSize size = EstimateTreeSize(num_robots, num_checkpoints);
+  // Named with how far past the limit the tree is, so that one can tell a nudge of the limit
+  // from a hopeless case.
   if (size.decision_nodes > max_decision_nodes) {
     return fail(fmt::format(
         "belief tree too large: {} robots and {} checkpoints give {} decision nodes, "
-        "more than the limit of {}",
-        num_robots, num_checkpoints, size.decision_nodes, max_decision_nodes));
+        "more than the limit of {} by {}",
+        num_robots, num_checkpoints, size.decision_nodes, max_decision_nodes,
+        size.decision_nodes - max_decision_nodes));
   }
   if (size.nodes > max_nodes) {
     return fail(fmt::format(
         "belief tree too large: {} robots and {} checkpoints give {} nodes, more than the "
-        "limit of {}",
-        num_robots, num_checkpoints, size.nodes, max_nodes));
+        "limit of {} by {}",
+        num_robots, num_checkpoints, size.nodes, max_nodes, size.nodes - max_nodes));
   }
   return true;
 }

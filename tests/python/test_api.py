@@ -283,7 +283,7 @@ def test_other_errors_have_the_cli_messages():
         hedge.plan(path, max_nodes=2)
     # The CLI's stderr starts with the line that says which method it used.
     assert status == 1 and err.strip().splitlines()[-1] == f"error: {path}: {e.value}"
-    with pytest.raises(TypeError, match="unknown option 'max_strats'"):
+    with pytest.raises(TypeError, match="unknown option 'max_strats' \\(did you mean 'max_starts'\\?\\)"):
         hedge.plan(path, max_strats=3)
     with pytest.raises(ValueError, match="trials = 0"):
         hedge.simulate(path, "reactive", trials=0)
@@ -364,3 +364,12 @@ def test_schedule_matches_cli_and_its_own_plan():
     assert pickle.loads(pickle.dumps(r)) == r
     with pytest.raises(TypeError, match="unknown option 'chekpoints'"):
         hedge.schedule(path, chekpoints=2)
+
+
+def test_version_and_campaign_come_with_import_hedge():
+    # The version is project()'s in CMakeLists.txt; hedge.campaign needs no import of its own.
+    root = os.path.join(os.path.dirname(__file__), "..", "..", "CMakeLists.txt")
+    with open(root) as f:
+        project = next(line for line in f if line.startswith("project("))
+    assert hedge.__version__ and f"VERSION {hedge.__version__} " in project
+    assert callable(hedge.campaign.plan_many)
