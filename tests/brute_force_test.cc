@@ -68,7 +68,7 @@ Weights MakeWeights(const hedge::Scenario& s) {
   for (int i = 0; i < 2; ++i) {
     w.p[i].assign(k + 1, 1.0);
     for (int j = 1; j <= k; ++j) {
-      w.p[i][j] = std::exp(-s.robots[i].failure_rate * (w.tau[j] - w.tau[j - 1]));
+      w.p[i][j] = hedge::test::IntervalSurvival(s.robots[i].failure_rate, w.tau[j - 1], w.tau[j]);
     }
     w.to_end[i].assign(k + 1, 1.0);
     for (int j = k - 1; j >= 0; --j) w.to_end[i][j] = w.to_end[i][j + 1] * w.p[i][j + 1];
@@ -343,7 +343,7 @@ TEST_CASE("Planner: matches a dense search over both reach discs for one checkpo
 
 TEST_CASE("Planner: is at least as good as a multi-start search over each robot's checkpoint chain") {
   std::mt19937 rng(777);
-  for (const char* file : {"thesis_exp3.yaml", "thesis_fig14.yaml"}) {
+  for (const char* file : {"thesis_exp3.yaml", "thesis_fig14.yaml", "wear_out.yaml"}) {
     CAPTURE(file);
     const hedge::Scenario s = LoadShipped(file);
     CheckScenario(s, rng);

@@ -28,10 +28,11 @@ struct SimulationProgram {
   int num_robots = 0;
   int num_checkpoints = 0;
   std::vector<double> checkpoint_times;  // tau_0 = 0, ..., tau_k
-  std::vector<double> failure_rates;
+  std::vector<FailureRate> failure_rates;
 
   // "Is `robot` alive at tau_checkpoint?": in a trial, iff its 63-bit uniform draw is below
-  // `threshold` = exp(-lambda * tau_checkpoint) * 2^63, so a trial needs no logarithm.
+  // `threshold` = exp(-Lambda(tau_checkpoint)) * 2^63 (Lambda the cumulative hazard), so a
+  // trial needs no logarithm.
   struct Test {
     std::uint64_t threshold = 0;
     int robot = 0;
@@ -112,6 +113,22 @@ inline std::uint64_t Draw(std::uint64_t key, std::int64_t trial, int num_robots,
 
 constexpr int kMaxThreads = 1024;
 constexpr int kMaxRunningAveragePoints = 1'000'000;
+
+// The spread of `count` trials' rewards from their sample variance, and the 95% interval of
+// summary.mean: Run's blocks and Replay's rewards alike. One trial says nothing about the
+// spread: undefined, not 0 (which would claim certainty); `variance` is then not read.
+void SetSpread(SimulationSummary& summary, double count, double variance) {
+  if (count > 1) {
+    summary.standard_deviation = std::sqrt(variance);
+    summary.standard_error = summary.standard_deviation / std::sqrt(count);
+  } else {
+    summary.standard_deviation = std::numeric_limits<double>::quiet_NaN();
+    summary.standard_error = std::numeric_limits<double>::quiet_NaN();
+  }
+  constexpr double kZ95 = 1.959963984540054;
+  summary.ci95 = {summary.mean - kZ95 * summary.standard_error,
+                  summary.mean + kZ95 * summary.standard_error};
+}
 
 // Trial counts 1 = t_0 < ... < t_last = trials, evenly spaced in log(t).
 std::vector<std::int64_t> LogSpacedPoints(std::int64_t trials, int count) {
@@ -343,21 +360,21 @@ std::uint64_t TrialDraw(std::uint64_t seed, std::int64_t trial, int num_robots, 
   return Draw(StreamKey(seed), trial, num_robots, robot);
 }
 
-std::uint64_t SurvivalThreshold(double failure_rate, double time) {
-  const double survival = std::exp(-failure_rate * time);
+std::uint64_t SurvivalThreshold(const FailureRate& failure_rate, double time) {
+  const double survival = failure_rate.Survival(0.0, time);
   return static_cast<std::uint64_t>(std::ldexp(std::clamp(survival, 0.0, 1.0), 63));
 }
 
-std::vector<double> TrialFailureTimes(std::span<const double> failure_rates, double last,
+std::vector<double> TrialFailureTimes(std::span<const FailureRate> failure_rates, double last,
                                       std::uint64_t seed, std::int64_t trial) {
   const std::uint64_t key = StreamKey(seed);
   const int n = static_cast<int>(failure_rates.size());
   std::vector<double> times(n, std::numeric_limits<double>::infinity());
   for (int i = 0; i < n; ++i) {
-    if (failure_rates[i] == 0.0) continue;
-    // The draw's midpoint in (0, 1): T > tau iff u < exp(-lambda * tau), as in Trial.
+    // The draw's midpoint in (0, 1): T > tau iff u < exp(-Lambda(tau)), as in Trial, so
+    // T = Lambda^-1(-ln u) (for a constant rate -ln(u) / lambda; never for a zero rate).
     const double u = std::ldexp(static_cast<double>(Draw(key, trial, n, i)) + 0.5, -63);
-    const double t = -std::log(u) / failure_rates[i];
+    const double t = failure_rates[i].TimeAtHazard(-std::log(u));
     if (t <= last) times[i] = t;
   }
   return times;
@@ -401,18 +418,9 @@ SimulationSummary SummariseRewards(std::span<const double> rewards,
   }
   const double count = static_cast<double>(trials);
   summary.mean = sum / count;
-  if (trials > 1) {
-    double squares = 0.0;  // two passes: no cancellation
-    for (double reward : rewards) squares += (reward - summary.mean) * (reward - summary.mean);
-    summary.standard_deviation = std::sqrt(squares / (count - 1.0));
-    summary.standard_error = summary.standard_deviation / std::sqrt(count);
-  } else {
-    summary.standard_deviation = std::numeric_limits<double>::quiet_NaN();
-    summary.standard_error = std::numeric_limits<double>::quiet_NaN();
-  }
-  constexpr double kZ95 = 1.959963984540054;
-  summary.ci95 = {summary.mean - kZ95 * summary.standard_error,
-                  summary.mean + kZ95 * summary.standard_error};
+  double squares = 0.0;  // two passes: no cancellation
+  for (double reward : rewards) squares += (reward - summary.mean) * (reward - summary.mean);
+  internal::SetSpread(summary, count, trials > 1 ? squares / (count - 1.0) : 0.0);
   summary.termination = SimulationTermination::kCompleted;
   summary.message = fmt::format("{} trials replayed", trials);
   return summary;
@@ -519,18 +527,8 @@ Simulator::Summary Summarise(const Simulator::Options& options, double shift, st
   }
   const double count = static_cast<double>(ran);
   summary.mean = shift + sum / count;
-  if (ran > 1) {
-    const double variance = std::max(0.0, (squares - sum * sum / count) / (count - 1.0));
-    summary.standard_deviation = std::sqrt(variance);
-    summary.standard_error = summary.standard_deviation / std::sqrt(count);
-  } else {
-    // One trial says nothing about the spread: undefined, not 0 (which would claim certainty).
-    summary.standard_deviation = std::numeric_limits<double>::quiet_NaN();
-    summary.standard_error = std::numeric_limits<double>::quiet_NaN();
-  }
-  constexpr double kZ95 = 1.959963984540054;
-  summary.ci95 = {summary.mean - kZ95 * summary.standard_error,
-                  summary.mean + kZ95 * summary.standard_error};
+  SetSpread(summary, count,
+            ran > 1 ? std::max(0.0, (squares - sum * sum / count) / (count - 1.0)) : 0.0);
   if (options.running_average_points > 0 &&
       (summary.running_average.empty() || summary.running_average.back().trial != ran)) {
     summary.running_average.push_back({ran, summary.mean});
