@@ -168,7 +168,12 @@ TEST_CASE("plan file round trip: the bound is read back as written, and a bad on
   document = hedge::ToJson(plan);
   document["bound"]["confidence"] = 1.5;
   CHECK_THROWS_WITH_AS(hedge::ReadPlanJson(document),
-                       doctest::Contains("bound.confidence = 1.5: must be null or in (0, 1)"),
+                       doctest::Contains("bound.confidence = 1.5: must be null or 0.95"),
+                       hedge::PlanFileError);
+  // A level hedge does not sample at would make the rebuilt mean wrong (value - z se).
+  document["bound"]["confidence"] = 0.99;
+  CHECK_THROWS_WITH_AS(hedge::ReadPlanJson(document),
+                       doctest::Contains("bound.confidence = 0.99: must be null or 0.95"),
                        hedge::PlanFileError);
 }
 

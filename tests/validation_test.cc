@@ -112,15 +112,15 @@ TEST_CASE("Validation: every entry point that takes a scenario reports all of it
   s.checkpoints = {1.0};
   s.robots = {{"r", {0, 0}, -0.5, 1.0}};
   s.destinations = {{"d", {1, 0}, std::nan("")}};
-  const std::vector<std::string> expected = hedge::test::ScenarioProblems(s);
-  REQUIRE(expected.size() == 2);
   const auto check = [&](const char* who, const auto& call) {
     INFO(who);
     try {
       call();
       FAIL("accepted an invalid scenario");
     } catch (const hedge::ScenarioError& e) {
-      CHECK(e.problems() == expected);
+      REQUIRE(e.problems().size() == 2);
+      CHECK(e.problems()[0].starts_with("robots[0].speed = -0.5: "));
+      CHECK(e.problems()[1].starts_with("destinations[0].reward = nan: "));
     }
   };
   check("BeliefTree::Build", [&] { hedge::BeliefTree::Build(s); });
@@ -130,6 +130,7 @@ TEST_CASE("Validation: every entry point that takes a scenario reports all of it
   check("FixedMissionPolicy", [&] { hedge::FixedMissionPolicy{s}; });
   const hedge::ReactiveMissionPolicy valid_policy(hedge::test::FinisherAndBackup());
   check("OnlineSimulator", [&] { hedge::OnlineSimulator(s, valid_policy); });
+  check("Planner::Solve", [&] { hedge::Planner().Solve(s); });
 }
 
 TEST_CASE("Validation: numbers beyond the range of a double") {

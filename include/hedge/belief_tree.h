@@ -100,7 +100,8 @@ class BeliefTree {
   using FinishRule =
       std::function<std::vector<FinishOrder>(const BeliefTree& partial, const BeliefNode& node)>;
 
-  // Throws std::invalid_argument if the scenario is invalid or a finish order is not allowed,
+  // Throws ScenarioError (every problem) if the scenario is invalid, std::invalid_argument if a
+  // finish order is not allowed,
   // and std::length_error with the size and the limit when the tree would exceed
   // options.max_decision_nodes. Without a rule nobody finishes before the last checkpoint.
   static BeliefTree Build(const Scenario& scenario, const Options& options,

@@ -12,6 +12,10 @@
 
 namespace hedge {
 
+// A sampled bound's one-sided confidence level and its standard normal quantile.
+inline constexpr double kSampledBoundConfidence = 0.95;
+inline constexpr double kSampledBoundZ = 1.6448536269514722;
+
 struct Bound {
   // E[clairvoyant reward] (exact), or its sample mean plus z * standard error (sampled), or
   // the all-alive matching (when too few samples were drawn): never below any policy's

@@ -17,7 +17,7 @@ namespace hedge {
 // nobody could fail, and drive straight for it (finishing when they get there in time).
 class ReactiveMissionPolicy : public MissionPolicy {
  public:
-  // Throws std::invalid_argument for an invalid scenario.
+  // Throws ScenarioError (every problem) for an invalid scenario.
   explicit ReactiveMissionPolicy(Scenario scenario);
   // expected_reward is NaN: the strategy does not estimate its own value.
   Orders Next(const MissionState& state) const override;

@@ -63,8 +63,8 @@ class OnlineSimulator {
   };
 
   // Keeps a copy of the scenario and a reference to `policy`, which must outlive the
-  // simulator and answer Next from several threads at once. Throws std::invalid_argument for
-  // an invalid scenario or options.
+  // simulator and answer Next from several threads at once. Throws ScenarioError for an invalid
+  // scenario, std::invalid_argument for invalid options.
   OnlineSimulator(const Scenario& scenario, const MissionPolicy& policy, const Options& options);
   OnlineSimulator(const Scenario& scenario, const MissionPolicy& policy)
       : OnlineSimulator(scenario, policy, Options{}) {}

@@ -97,9 +97,10 @@ class Simulator {
   };
 
   // Compiles what a trial needs (every knowledge state's survivors-to-child table, every
-  // finish and leaf route with its reward and report checkpoint) once. Throws
-  // std::invalid_argument, naming the problem, if the scenario is invalid, the tree or policy
-  // does not belong to it, a waypoint or finish is out of reach, or a fixed route is not allowed.
+  // finish and leaf route with its reward and report checkpoint) once. Throws ScenarioError
+  // (every problem) if the scenario is invalid, and std::invalid_argument, naming the problem,
+  // if the tree or policy does not belong to it, a waypoint or finish is out of reach, or a
+  // fixed route is not allowed.
   // Copies share the compiled program, which never changes: one Simulator may Run on several
   // threads at once.
   Simulator(const Scenario& scenario, const BeliefTree& tree, const Policy& policy);

@@ -345,8 +345,9 @@ std::optional<Bound> ReadBound(const Json& document) {
   }
   if (const auto it = saved.find("confidence"); it != saved.end() && !it->is_null()) {
     const double confidence = Number(*it, "bound.confidence");
-    if (!(confidence > 0.0 && confidence < 1.0)) {
-      Fail("bound.confidence", *it, "must be null or in (0, 1)");
+    // The only level hedge samples at: another would mean a different z below.
+    if (confidence != kSampledBoundConfidence) {
+      Fail("bound.confidence", *it, fmt::format("must be null or {}", kSampledBoundConfidence));
     }
     bound.confidence = confidence;
   }
@@ -374,7 +375,7 @@ std::optional<Bound> ReadBound(const Json& document) {
   // capped at the no-failure matching (docs/model.md "An upper bound"); the others are means.
   bound.mean = bound.value;
   if (bound.method == "clairvoyant-sampled" && bound.value < bound.no_failure_value) {
-    bound.mean = bound.value - 1.6448536269514722 * bound.standard_error;
+    bound.mean = bound.value - kSampledBoundZ * bound.standard_error;
   }
   return bound;
 }

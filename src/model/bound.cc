@@ -20,9 +20,8 @@
 namespace hedge {
 namespace {
 
-// One-sided 95% quantile of the standard normal distribution.
-constexpr double kConfidence = 0.95;
-constexpr double kZ95 = 1.6448536269514722;
+constexpr double kConfidence = kSampledBoundConfidence;
+constexpr double kZ95 = kSampledBoundZ;
 
 // For every robot and destination: the largest reward of a completion, M_d - c * t_min with
 // t_min = |d - r_i| / v_i, clipped at 0 (idling earns 0, and a bound may leave any pair out),

@@ -266,7 +266,12 @@ std::string GroupKey(const Scenario& gs) {
   put(gs.time_cost);
   put(gs.robots_may_idle ? 1.0 : 0.0);
   put(gs.num_robots());
-  for (const Robot& r : gs.robots) put(r.start.x()), put(r.start.y()), put(r.speed), put(r.failure_rate);
+  for (const Robot& r : gs.robots) {
+    put(r.start.x()), put(r.start.y()), put(r.speed);
+    // The whole schedule: two groups that differ only in a later piece plan differently.
+    put(static_cast<double>(r.failure_rate.pieces.size()));
+    for (const RatePiece& piece : r.failure_rate.pieces) put(piece.until), put(piece.rate);
+  }
   put(gs.num_destinations());
   for (const Destination& d : gs.destinations) put(d.position.x()), put(d.position.y()), put(d.reward);
   for (double t : gs.checkpoints) put(t);
@@ -436,8 +441,11 @@ Decision Decide(const Scenario& s, const ApproximatePolicy::Options& options,
   // One scoring's work: an assignment of the robots to the destinations at every tree node.
   const double scoring = static_cast<double>(size.nodes) * n * m;
   const double candidates = static_cast<double>(partitions.size()) + 1;
+  // RolloutValue builds the tree with the default limits, which a long horizon can pass even
+  // within the work budget (5 robots, 2 destinations, 17 checkpoints).
   const bool rollout = !whole && n <= kMaxTreeRobots && m <= kMaxTreeDestinations &&
-                       candidates * scoring <= options.max_rollout_work;
+                       candidates * scoring <= options.max_rollout_work &&
+                       BeliefTree::Options{}.IsValid(n, s.num_checkpoints(), nullptr);
   Decision best;
   best.value = -INFINITY;
   for (const Partition& p : partitions) {
@@ -656,8 +664,10 @@ Plan ApproximatePlan(const Scenario& scenario, const ApproximatePolicy::Options&
   summary.termination = plan.tree.num_decision_nodes() > 0 ? PlanTermination::kConverged
                                                            : PlanTermination::kNothingToOptimise;
   summary.message = fmt::format(
-      "approximate: groups of at most {} robots planned exactly at each of {} decision nodes",
-      options.max_group_size, plan.tree.num_decision_nodes());
+      "approximate: groups of at most {} robots ({} in teams of at most {}) planned exactly at "
+      "each of {} decision nodes",
+      options.max_group_size, std::max(options.max_group_size, 3), options.max_triple_team,
+      plan.tree.num_decision_nodes());
   summary.num_decision_nodes = plan.tree.num_decision_nodes();
   for (int id : plan.tree.decision_nodes())
     summary.num_waypoints += Count(plan.tree.node(id).alive);

@@ -324,7 +324,7 @@ PlanTermination ParsePlanTermination(std::string_view text) {
   return internal::ParseName(kTerminationTypeNames, "termination type", text);
 }
 
-PlanTermination ParsePlanTermination(std::string_view text) { return ParsePlanTermination(text); }
+PlanTermination ParseTerminationType(std::string_view text) { return ParsePlanTermination(text); }  // deprecated alias
 
 bool Planner::Options::IsValid(std::string* why) const {
   auto fail = [&](std::string message) {

@@ -74,6 +74,8 @@ std::vector<DrawnRoute> MergedRoutes(const Plan& plan, const RenderOptions& opti
       }
     }
   }
+  // Counted before the probability floor: many routes that are each below it still add up to
+  // chances worth an arrow per destination.
   const bool per_destination = AggregateRoutes(options, routes.size());
   if (aggregated != nullptr) *aggregated = per_destination;
   if (!per_destination) {
@@ -976,7 +978,7 @@ void DrawPlanFigure(const Canvas& canvas, const Plan& plan, const RenderOptions&
               left_column ? "y" : "");
     if (v.robot >= 0) {
       const Robot& robot = s.robots[v.robot];
-      canvas.DrawText(fmt::format("{}  (λ = {})", robot.name, Trimmed(robot.failure_rate)),
+      canvas.DrawText(fmt::format("{}  (λ = {})", robot.name, RateLabel(robot.failure_rate)),
                       map.x + 2, map.y - 3, style.label_font,
                       RobotColor(v.robot).Mix(style.ink, 0.35), HAlign::kLeft, VAlign::kBottom,
                       true);
