@@ -10,6 +10,10 @@ Every task is deterministic: one task plans one scenario; a simulation of (scena
 split into shares of the simulator's fixed blocks of trials, and the shares combine to exactly
 the numbers of one `hedge.simulate` run on one machine. Results come back in input order and
 equal a serial run's (apart from timings).
+
+An error names the item ("scenarios[2] (bad.yaml): ..."). With errors="raise" (the default)
+the first failed item's error is raised; with errors="record" a failed item comes back in its
+place as a `Failure` (its index, parameters, error type and message) and the rest still run.
 """
 
 from __future__ import annotations
@@ -21,13 +25,14 @@ import math
 import multiprocessing
 import os
 import re
+import time
 from dataclasses import dataclass, field
 from typing import Any, Callable, Dict, Iterable, List, Optional, Sequence, Tuple, Union
 
 from . import _hedge
 from . import (Plan, Policy, Scenario, SimulationResult, _as_scenario, plan, policy as _policy)
 
-__all__ = ["Case", "Results", "grid", "plan_many", "simulate_many"]
+__all__ = ["Case", "Failure", "Results", "grid", "plan_many", "simulate_many"]
 
 _MAX_TRIALS = _hedge._max_trials
 
@@ -37,6 +42,42 @@ class Case:
     """One scenario of a campaign, with the parameters that made it (for the records)."""
     scenario: Scenario
     params: Dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Failure:
+    """An item that failed in a campaign run with errors="record", in the item's place."""
+    index: int                     # the item's position in the input
+    params: Dict[str, Any]         # its parameters (the file, the grid point), as a Case's
+    error: str                     # the exception's type name ("ScenarioError", "OSError", ...)
+    message: str                   # "scenarios[INDEX] (FILE): the exception's message"
+
+
+_ERRORS = ("raise", "record")
+
+
+def _check_errors(errors: str) -> None:
+    if errors not in _ERRORS:
+        raise ValueError(f"errors = {errors!r}: must be 'raise' or 'record'")
+
+
+def _named(error: BaseException, where: str) -> BaseException:
+    """`error` again, its message prefixed with the item it came from (and its problems too)."""
+    try:
+        named = type(error)(f"{where}: {error}")
+    except Exception:  # an exception type that takes other arguments
+        named = RuntimeError(f"{where}: {type(error).__name__}: {error}")
+    if hasattr(error, "problems"):
+        named.problems = [f"{where}: {p}" for p in error.problems]
+    return named
+
+
+def _where(index: int, item: Any) -> str:
+    if isinstance(item, (str, os.PathLike)):
+        return f"scenarios[{index}] ({os.fspath(item)})"
+    if isinstance(item, Case) and "file" in item.params:
+        return f"scenarios[{index}] ({item.params['file']})"
+    return f"scenarios[{index}]"
 
 
 _PATH_PART = re.compile(r"([A-Za-z_]+)(?:\[(\d+)\])?$")
@@ -87,18 +128,51 @@ def grid(scenario: Union[Scenario, str, "os.PathLike[str]"],
     return cases
 
 
-def _cases(scenarios: Any) -> List[Case]:
+def _cases(scenarios: Any, errors: str = "raise") -> List[Union[Case, Failure]]:
+    """The items as Cases; an item that cannot be read raises, named, or (errors="record")
+    becomes a Failure in its place."""
+    _check_errors(errors)
     if isinstance(scenarios, (Scenario, Case, str, os.PathLike)):
         scenarios = [scenarios]
-    cases = []
-    for item in scenarios:
-        if isinstance(item, Case):
-            cases.append(item)
-        elif isinstance(item, (str, os.PathLike)):
-            cases.append(Case(_as_scenario(item), {"file": os.fspath(item)}))
-        else:
-            cases.append(Case(_as_scenario(item), {}))
+    cases: List[Union[Case, Failure]] = []
+    for index, item in enumerate(scenarios):
+        params = {"file": os.fspath(item)} if isinstance(item, (str, os.PathLike)) else {}
+        try:
+            cases.append(item if isinstance(item, Case) else Case(_as_scenario(item), params))
+        except Exception as error:
+            named = _named(error, _where(index, item))
+            if errors == "raise":
+                raise named from error
+            cases.append(Failure(index, params, type(error).__name__, str(named)))
     return cases
+
+
+class _TaskError:
+    """What a task returns instead of raising: the exception travels back to be named."""
+
+    def __init__(self, error: BaseException):
+        self.error = error
+
+
+def _guarded(fn: Callable[..., Any], *args: Any) -> Any:
+    try:
+        return fn(*args)
+    except Exception as error:
+        return _TaskError(error)
+
+
+def _failed(task: _TaskError, index: int, case: Union[Case, Failure], errors: str) -> Failure:
+    """The error of item `index`, named: raised (errors="raise") or returned as its Failure."""
+    named = _named(task.error, _where(index, case))
+    if errors == "raise":
+        raise named from task.error
+    return Failure(index, case.params, type(task.error).__name__, str(named))
+
+
+def _settle(results: List[Any], cases: Sequence[Union[Case, Failure]], errors: str) -> List[Any]:
+    """Per item: its result, or its error named (raised, or recorded as a Failure)."""
+    return [_failed(r, i, c, errors) if isinstance(r, _TaskError) else r
+            for i, (r, c) in enumerate(zip(results, cases))]
 
 
 class Results(list):
@@ -113,6 +187,9 @@ class Results(list):
         """One row (a flat dict) per result: its parameters, then its numbers."""
         rows = []
         for result, case in zip(self, self.cases):
+            if isinstance(result, Failure):
+                rows.append({**result.params, "error": result.error, "message": result.message})
+                continue
             row: Dict[str, Any] = {"scenario": case.scenario.name, **case.params}
             if isinstance(result, Plan):
                 s = result.summary
@@ -169,18 +246,31 @@ def _plan_task(scenario: Scenario, options: Dict[str, Any]) -> Plan:
 
 def _share_task(scenario: Scenario, policy: Policy, trials: int, seed: int,
                 running_average_points: int, first_block: int, end_block: int) -> tuple:
-    return _hedge._run_share(scenario, policy, trials, seed, running_average_points, first_block,
-                             end_block)
+    start = time.perf_counter()
+    state = _hedge._run_share(scenario, policy, trials, seed, running_average_points, first_block,
+                              end_block)
+    return state, time.perf_counter() - start
 
 
 # --- Campaigns -----------------------------------------------------------------------------
 
+def _run_items(fn: Callable[..., Any], cases: List[Union[Case, Failure]], args: Tuple[Any, ...],
+               client: Any, max_workers: Optional[int], errors: str) -> List[Any]:
+    """fn(case.scenario, *args) for every readable item, one task each; Failures stay in place."""
+    live = [i for i, c in enumerate(cases) if isinstance(c, Case)]
+    done = _run(_guarded, [(fn, cases[i].scenario, *args) for i in live], client, max_workers)
+    results: List[Any] = list(cases)
+    for i, result in zip(live, done):
+        results[i] = result
+    return _settle(results, cases, errors)
+
+
 def plan_many(scenarios: Any, *, client: Any = None, max_workers: Optional[int] = None,
-              **options: Any) -> Results:
+              errors: str = "raise", **options: Any) -> Results:
     """hedge.plan for every scenario (files, Scenario objects, Cases from grid()), one task
-    each; `options` as hedge.plan's. Returns the Plans in input order."""
-    cases = _cases(scenarios)
-    plans = _run(_plan_task, [(c.scenario, options) for c in cases], client, max_workers)
+    each; `options` as hedge.plan's. Returns the Plans in input order (errors: module text)."""
+    cases = _cases(scenarios, errors)
+    plans = _run_items(_plan_task, cases, (options,), client, max_workers, errors)
     return Results(plans, cases, [None] * len(cases))
 
 
@@ -191,14 +281,25 @@ def _split(num_blocks: int, shares: int) -> List[Tuple[int, int]]:
 
 
 def _online_share_task(scenario: Scenario, policy: str, seed: int, first: int,
-                       end: int) -> List[float]:
+                       end: int) -> Tuple[List[float], float]:
     # One thread per task: the cluster's workers are the parallelism.
-    return _hedge._online_rewards(scenario, policy, seed, first, end, 1)
+    start = time.perf_counter()
+    rewards = _hedge._online_rewards(scenario, policy, seed, first, end, 1)
+    return rewards, time.perf_counter() - start
 
 
-def _simulate_many_online(cases: List[Case], policy: Any, trials: int, seed_list: List[int],
-                          shares: Optional[int], running_average_points: int, client: Any,
-                          max_workers: Optional[int]) -> Results:
+def _timed(summary: Dict[str, Any], trials: int, share_seconds: Sequence[float]) -> None:
+    """A combined run's timings: `seconds` is the worker time its shares took, summed (what one
+    worker alone would have taken), `threads` the number of shares it ran as."""
+    seconds = sum(share_seconds)
+    summary["seconds"] = seconds
+    summary["trials_per_second"] = summary["trials"] / seconds if seconds > 0 else 0.0
+    summary["threads"] = len(share_seconds)
+
+
+def _simulate_many_online(cases: List[Union[Case, Failure]], policy: Any, trials: int,
+                          seed_list: List[int], shares: Optional[int], running_average_points: int,
+                          client: Any, max_workers: Optional[int], errors: str) -> Results:
     if not isinstance(policy, str):
         raise TypeError("method='approximate' takes a policy name ('plan', 'reactive', 'fixed'), "
                         f"not {type(policy).__name__}")
@@ -211,21 +312,25 @@ def _simulate_many_online(cases: List[Case], policy: Any, trials: int, seed_list
     tasks, runs = [], []
     for c, case in enumerate(cases):
         for seed in seed_list:
-            runs.append((c, seed, len(tasks), len(ranges)))
-            for first, end in ranges:
-                tasks.append((case.scenario, name, seed, first, end))
-    parts = _run(_online_share_task, tasks, client, max_workers)
-    results, run_cases, run_seeds = [], [], []
-    for c, seed, begin, count in runs:
+            live = isinstance(case, Case)
+            runs.append((c, seed, len(tasks), len(ranges) if live else 0))
+            for first, end in ranges if live else []:
+                tasks.append((_online_share_task, case.scenario, name, seed, first, end))
+    parts = _run(_guarded, tasks, client, max_workers)
+
+    def one_run(c: int, seed: int, shares_done: List[Any]) -> Any:
+        if isinstance(cases[c], Failure):
+            return cases[c]
+        if failed := next((s for s in shares_done if isinstance(s, _TaskError)), None):
+            return failed
         scenario = cases[c].scenario
-        rewards = [r for part in parts[begin:begin + count] for r in part]
+        rewards = [r for part, _ in shares_done for r in part]
         summary = _hedge._online_summary(trials, seed, running_average_points, rewards)
-        summary["threads"] = 0
-        results.append(SimulationResult._from(scenario, _hedge._online_policy_name(scenario, name),
-                                              math.nan, summary))
-        run_cases.append(cases[c])
-        run_seeds.append(seed)
-    return Results(results, run_cases, run_seeds)
+        _timed(summary, trials, [seconds for _, seconds in shares_done])
+        return SimulationResult._from(scenario, _hedge._online_policy_name(scenario, name),
+                                      math.nan, summary)
+
+    return _runs_results(runs, cases, parts, one_run, errors)
 
 
 def simulate_many(scenarios: Any, policy: Any = "plan", *, trials: int = 1_000_000,
@@ -233,7 +338,7 @@ def simulate_many(scenarios: Any, policy: Any = "plan", *, trials: int = 1_000_0
                   running_average_points: int = 0, client: Any = None,
                   max_workers: Optional[int] = None,
                   plan_options: Optional[Dict[str, Any]] = None,
-                  method: str = "exact") -> Results:
+                  method: str = "exact", errors: str = "raise") -> Results:
     """hedge.simulate for every scenario and seed (one result per (scenario, seed), scenarios
     outer). `policy` is a name ("plan": each scenario is planned first, one task each;
     "reactive", "fixed", "straight:R=D"), or a Plan or Policy used for every scenario. Each run
@@ -242,21 +347,26 @@ def simulate_many(scenarios: Any, policy: Any = "plan", *, trials: int = 1_000_0
 
     method="approximate": the policy decided online at every checkpoint of every trial
     ("plan": the approximate policy; "reactive", "fixed"), in shares of trials that combine to
-    exactly `hedge.simulate(scenario, policy, trials=, seed=, method="approximate")`."""
-    cases = _cases(scenarios)
+    exactly `hedge.simulate(scenario, policy, trials=, seed=, method="approximate")`.
+
+    errors: as the module text says; an item that fails (to load, to plan, to simulate) gives
+    one Failure per seed in its place."""
+    cases = _cases(scenarios, errors)
     seed_list = [seeds] if isinstance(seeds, int) else list(seeds)
     if method == "approximate":
         return _simulate_many_online(cases, policy, trials, seed_list, shares,
-                                     running_average_points, client, max_workers)
+                                     running_average_points, client, max_workers, errors)
     if method != "exact":
         raise ValueError(f"simulate_many: method = {method!r}: must be 'exact' or 'approximate'")
     if isinstance(policy, (Plan, Policy)):
-        policies = [policy.policy if isinstance(policy, Plan) else policy] * len(cases)
+        one = policy.policy if isinstance(policy, Plan) else policy
+        policies = [one if isinstance(c, Case) else c for c in cases]
     elif policy == "plan":
-        plans = _run(_plan_task, [(c.scenario, plan_options or {}) for c in cases], client, max_workers)
-        policies = [p.policy for p in plans]
+        plans = _run_items(_plan_task, cases, (plan_options or {},), client, max_workers, errors)
+        policies = [p.policy if isinstance(p, Plan) else p for p in plans]
     elif isinstance(policy, str):
-        policies = [_policy(c.scenario, policy) for c in cases]
+        policies = _settle([_guarded(_policy, c.scenario, policy) if isinstance(c, Case) else c
+                            for c in cases], cases, errors)
     else:
         raise TypeError(f"policy must be a name, a hedge.Plan or a hedge.Policy, not {type(policy).__name__}")
     # Refused here, with the simulator's message, before any task is sent.
@@ -266,21 +376,42 @@ def simulate_many(scenarios: Any, policy: Any = "plan", *, trials: int = 1_000_0
     sent: List[Any] = policies
     if _is_dask(client):
         # Each policy travels to the cluster once, not once per share.
-        sent = [client.scatter(p, broadcast=False) for p in policies]
+        sent = [p if isinstance(p, Failure) else client.scatter(p, broadcast=False) for p in policies]
     tasks, runs = [], []
     for c, (case, p) in enumerate(zip(cases, sent)):
         for seed in seed_list:
-            runs.append((c, seed, len(tasks), len(ranges)))
-            for first, end in ranges:
-                tasks.append((case.scenario, p, trials, seed, running_average_points, first, end))
-    states = _run(_share_task, tasks, client, max_workers)
+            live = not isinstance(policies[c], Failure)
+            runs.append((c, seed, len(tasks), len(ranges) if live else 0))
+            for first, end in ranges if live else []:
+                tasks.append((_share_task, case.scenario, p, trials, seed, running_average_points,
+                              first, end))
+    states = _run(_guarded, tasks, client, max_workers)
+
+    def one_run(c: int, seed: int, shares_done: List[Any]) -> Any:
+        if isinstance(policies[c], Failure):
+            return policies[c]
+        if failed := next((s for s in shares_done if isinstance(s, _TaskError)), None):
+            return failed
+        scenario, p = cases[c].scenario, policies[c]
+        summary = _hedge._combine_shares(trials, seed, running_average_points,
+                                         [state for state, _ in shares_done])
+        _timed(summary, trials, [seconds for _, seconds in shares_done])
+        exact = _hedge._evaluate(scenario, p)["expected_reward"]
+        return SimulationResult._from(scenario, p.name, exact, summary)
+
+    return _runs_results(runs, cases, states, one_run, errors)
+
+
+def _runs_results(runs: List[Tuple[int, int, int, int]], cases: List[Union[Case, Failure]],
+                  parts: List[Any], one_run: Callable[[int, int, List[Any]], Any],
+                  errors: str) -> Results:
+    """One result per (item, seed) run, from its shares; a failed share fails its run."""
     results, run_cases, run_seeds = [], [], []
     for c, seed, begin, count in runs:
-        scenario, p = cases[c].scenario, policies[c]
-        summary = _hedge._combine_shares(trials, seed, running_average_points, states[begin:begin + count])
-        summary["threads"] = 0
-        exact = _hedge._evaluate(scenario, p)["expected_reward"]
-        results.append(SimulationResult._from(scenario, p.name, exact, summary))
+        result = one_run(c, seed, parts[begin:begin + count])
+        if isinstance(result, _TaskError):
+            result = _failed(result, c, cases[c], errors)
+        results.append(result)
         run_cases.append(cases[c])
         run_seeds.append(seed)
     return Results(results, run_cases, run_seeds)
@@ -292,11 +423,12 @@ def _schedule_task(scenario: Scenario, options: Dict[str, Any]) -> Any:
     return _schedule(scenario, **options)
 
 def schedule_many(scenarios: Any, *, client: Any = None, max_workers: Optional[int] = None,
-                  **options: Any) -> Results:
+                  errors: str = "raise", **options: Any) -> Results:
     """hedge.schedule for every scenario, one task each; `options` as hedge.schedule's
-    (checkpoints=K, planner={...}, ...). Returns the ScheduleResults in input order."""
-    cases = _cases(scenarios)
-    results = _run(_schedule_task, [(c.scenario, options) for c in cases], client, max_workers)
+    (checkpoints=K, planner={...}, ...). Returns the ScheduleResults in input order (errors:
+    module text)."""
+    cases = _cases(scenarios, errors)
+    results = _run_items(_schedule_task, cases, (options,), client, max_workers, errors)
     return Results(results, cases, [None] * len(cases))
 
 __all__ += ["schedule_many"]

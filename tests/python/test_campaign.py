@@ -119,3 +119,50 @@ def test_simulate_many_online_shares_are_one_run():
         campaign.simulate_many(files, hedge.policy(files[0], "fixed"), method="approximate")
     with pytest.raises(ValueError, match="method = 'fast'"):
         campaign.simulate_many(files, "fixed", method="fast")
+
+
+def test_campaign_errors_name_the_item_and_can_be_recorded(tmp_path):
+    # bad.yaml has one known problem; huge.yaml is valid but its tree is over the size limit
+    # (20 robots, one checkpoint: 2^20 + 1 nodes), so it fails when planned, not when loaded.
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("checkpoints: [1.0]\nrobots:\n  - {name: r1, start: [0.0, 5.0], failure_rate: -0.1}\n"
+                   "destinations:\n  - {name: d1, position: [0.0, 0.0], reward: 10.0}\n")
+    huge = tmp_path / "huge.yaml"
+    rows = "\n".join(f"  - {{name: r{i}, start: [{i}.0, 5.0], failure_rate: 0.1}}" for i in range(20))
+    huge.write_text(f"checkpoints: [1.0]\nrobots:\n{rows}\ndestinations:\n"
+                    "  - {name: d1, position: [0.0, 0.0], reward: 10.0}\n")
+    good = SCENARIOS / "thesis_exp1.yaml"
+    items = [good, bad, good, huge]
+
+    with pytest.raises(hedge.ScenarioError, match=r"scenarios\[1\] \(.*bad\.yaml\): .*failure_rate = -0\.1") as raised:
+        campaign.plan_many(items, max_workers=1)
+    assert all(p.startswith("scenarios[1] (") for p in raised.value.problems)
+    with pytest.raises(ValueError, match=r"errors = 'ignore'"):
+        campaign.plan_many(items, errors="ignore")
+
+    for workers in (1, 2):  # in process, and through a process pool (errors travel back pickled)
+        results = campaign.plan_many(items, max_workers=workers, errors="record")
+        assert [type(r).__name__ for r in results] == ["Plan", "Failure", "Plan", "Failure"]
+        assert results[0].expected_reward == hedge.plan(good).expected_reward == results[2].expected_reward
+        assert (results[1].index, results[1].error) == (1, "ScenarioError")
+        assert results[1].params == {"file": str(bad)}
+        assert "failure_rate = -0.1" in results[1].message
+        assert results[3].index == 3 and results[3].message.startswith(f"scenarios[3] ({huge}): ")
+        assert "belief tree too large" in results[3].message
+        records = results.to_records()
+        assert records[1] == {"file": str(bad), "error": "ScenarioError", "message": results[1].message}
+
+    runs = campaign.simulate_many([good, bad], "reactive", trials=2000, seeds=[1, 2],
+                                  max_workers=1, errors="record")
+    assert [type(r).__name__ for r in runs] == ["SimulationResult", "SimulationResult", "Failure", "Failure"]
+    assert runs[0].mean == hedge.simulate(good, "reactive", trials=2000, seed=1).mean
+
+
+def test_simulate_many_records_real_timings():
+    good = SCENARIOS / "thesis_exp1.yaml"
+    for method in ("exact", "approximate"):
+        (run,) = campaign.simulate_many([good], "reactive", trials=20000, shares=3, max_workers=1,
+                                        method=method)
+        # Worker time summed over the shares: positive, and the rate is what it implies.
+        assert run.seconds > 0 and run.threads == 3
+        assert run.trials_per_second == pytest.approx(run.trials / run.seconds)

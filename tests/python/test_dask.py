@@ -107,7 +107,11 @@ def test_errors_on_the_cluster_are_the_local_ones(client):
         hedge.plan(path, max_nodes=2)
     with pytest.raises(ValueError) as remote:
         campaign.plan_many([path], client=client, max_nodes=2)
-    assert str(remote.value) == str(local.value)
+    # The same error, named by the item it came from.
+    assert type(remote.value) is type(local.value)
+    assert str(remote.value) == f"scenarios[0] ({path}): {local.value}"
+    recorded = campaign.plan_many([path, path], client=client, errors="record", max_nodes=2)
+    assert [r.message for r in recorded] == [f"scenarios[{i}] ({path}): {local.value}" for i in (0, 1)]
 
 
 def test_online_simulation_on_dask_equals_one_machine(client):
