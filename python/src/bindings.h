@@ -9,6 +9,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -114,6 +115,53 @@ std::unique_ptr<MissionPolicy> MakeApproximateMissionPolicy(const Scenario& scen
 
 // Setters of an Options struct's fields by name.
 using OptionSetters = std::map<std::string, std::function<void(pybind11::handle)>>;
+
+// One field of an Options struct as Python sees it: its name (the C++ field's, a nested one by
+// its last part), how to set it from a Python value and how to read it back. One table per
+// struct serves both directions, so the keyword arguments and the options a result reports
+// cannot drift apart (tests/python/test_api.py compares each table with the header's fields).
+template <typename Options>
+struct OptionField {
+  const char* name;
+  std::function<void(Options&, pybind11::handle)> set;
+  std::function<pybind11::object(const Options&)> get;
+};
+
+template <typename Options, typename Struct, typename T>
+OptionField<Options> Field(const char* name, T Struct::*member, Struct Options::*outer = nullptr) {
+  const auto at = [member, outer](auto& o) -> auto& {
+    if constexpr (std::is_same_v<Struct, Options>) {
+      return o.*member;
+    } else {
+      return (o.*outer).*member;
+    }
+  };
+  return {name, [at](Options& o, pybind11::handle v) { at(o) = v.cast<T>(); },
+          [at](const Options& o) { return pybind11::cast(at(o)); }};
+}
+
+// The setters of `table` on `options`, plus `aliases` (old name -> field name).
+template <typename Options>
+OptionSetters SettersOf(const std::vector<OptionField<Options>>& table, Options& options,
+                        const std::map<std::string, std::string>& aliases = {}) {
+  OptionSetters setters;
+  for (const OptionField<Options>& field : table) {
+    setters[field.name] = [&options, set = field.set](pybind11::handle v) { set(options, v); };
+  }
+  for (const auto& [alias, name] : aliases) setters[alias] = setters.at(name);
+  return setters;
+}
+
+// Every field of `options` by the table's names.
+template <typename Options>
+pybind11::dict DictOf(const std::vector<OptionField<Options>>& table, const Options& options) {
+  pybind11::dict d;
+  for (const OptionField<Options>& field : table) d[field.name] = field.get(options);
+  return d;
+}
+
+// The field tables (python/src/plan_bindings.cc, schedule_bindings.cc).
+const std::vector<OptionField<Planner::Options>>& PlannerOptionFields();
 // Calls the setter of every keyword argument; TypeError naming `function`, the unknown key and
 // the known ones for a key without a setter.
 void SetOptions(const char* function, const pybind11::dict& kwargs, const OptionSetters& setters);

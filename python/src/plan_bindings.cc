@@ -156,26 +156,7 @@ py::array_t<double> PositionArray(const Scenario& s, const BeliefTree& tree, con
 }
 
 // The options by PlannerOptionsFrom's names: what the plan was made with.
-py::dict PlannerOptionsDict(const Planner::Options& o) {
-  py::dict d;
-  d["max_nodes"] = o.tree.max_nodes;
-  d["max_decision_nodes"] = o.tree.max_decision_nodes;
-  d["max_enumerated_choices"] = o.max_enumerated_choices;
-  d["max_starts"] = o.max_starts;
-  d["max_alternations"] = o.max_alternations;
-  d["max_finish_passes"] = o.max_finish_passes;
-  d["max_finish_search_starts"] = o.max_finish_search_starts;
-  d["max_subtree_passes"] = o.max_subtree_passes;
-  d["max_subtree_starts"] = o.max_subtree_starts;
-  d["max_subtree_search_nodes"] = o.max_subtree_search_nodes;
-  d["coarse_to_fine_checkpoints"] = o.coarse_to_fine_checkpoints;
-  d["max_seconds"] = o.max_seconds;
-  d["num_threads"] = o.num_threads;
-  d["max_lbfgs_iterations"] = o.max_lbfgs_iterations;
-  d["function_tolerance"] = o.function_tolerance;
-  d["gradient_tolerance"] = o.gradient_tolerance;
-  return d;
-}
+py::dict PlannerOptionsDict(const Planner::Options& o) { return DictOf(PlannerOptionFields(), o); }
 
 py::tuple SummaryState(const Planner::Summary& s) {
   return py::make_tuple(std::string(ToString(s.termination)), s.message, s.num_decision_nodes,
@@ -227,31 +208,38 @@ void SetOptions(const char* function, const py::dict& kwargs, const OptionSetter
   }
 }
 
-// Planner::Options from keyword arguments, by the field names (plus the CLI's --max-seconds,
-// --max-nodes and --max-decision-nodes, and `threads`).
+const std::vector<OptionField<Planner::Options>>& PlannerOptionFields() {
+  using O = Planner::Options;
+  // The tree's limits by their own names, as the CLI's --max-nodes and --max-decision-nodes.
+  static const std::vector<OptionField<O>> fields = {
+      Field<O>("max_nodes", &BeliefTree::Options::max_nodes, &O::tree),
+      Field<O>("max_decision_nodes", &BeliefTree::Options::max_decision_nodes, &O::tree),
+      Field<O>("max_enumerated_choices", &O::max_enumerated_choices),
+      Field<O>("max_lone_search_outcomes", &O::max_lone_search_outcomes),
+      Field<O>("max_starts", &O::max_starts),
+      Field<O>("max_alternations", &O::max_alternations),
+      Field<O>("max_finish_passes", &O::max_finish_passes),
+      Field<O>("max_finish_search_starts", &O::max_finish_search_starts),
+      Field<O>("max_subtree_passes", &O::max_subtree_passes),
+      Field<O>("max_subtree_starts", &O::max_subtree_starts),
+      Field<O>("max_subtree_search_nodes", &O::max_subtree_search_nodes),
+      Field<O>("coarse_to_fine_checkpoints", &O::coarse_to_fine_checkpoints),
+      Field<O>("max_seconds", &O::max_seconds),
+      Field<O>("num_threads", &O::num_threads),
+      Field<O>("max_lbfgs_iterations", &O::max_lbfgs_iterations),
+      Field<O>("function_tolerance", &O::function_tolerance),
+      Field<O>("gradient_tolerance", &O::gradient_tolerance),
+  };
+  return fields;
+}
+
+// Planner::Options from keyword arguments, by the field table's names (and the deprecated
+// max_solve_seconds and threads).
 Planner::Options PlannerOptionsFrom(const py::dict& kwargs) {
   Planner::Options o;
-  const OptionSetters fields = {
-      {"max_nodes", [&](py::handle v) { o.tree.max_nodes = v.cast<std::int64_t>(); }},
-      {"max_decision_nodes", [&](py::handle v) { o.tree.max_decision_nodes = v.cast<std::int64_t>(); }},
-      {"max_enumerated_choices", [&](py::handle v) { o.max_enumerated_choices = v.cast<std::int64_t>(); }},
-      {"max_starts", [&](py::handle v) { o.max_starts = v.cast<int>(); }},
-      {"max_alternations", [&](py::handle v) { o.max_alternations = v.cast<int>(); }},
-      {"max_finish_passes", [&](py::handle v) { o.max_finish_passes = v.cast<int>(); }},
-      {"max_finish_search_starts", [&](py::handle v) { o.max_finish_search_starts = v.cast<int>(); }},
-      {"max_subtree_passes", [&](py::handle v) { o.max_subtree_passes = v.cast<int>(); }},
-      {"max_subtree_starts", [&](py::handle v) { o.max_subtree_starts = v.cast<int>(); }},
-      {"max_subtree_search_nodes", [&](py::handle v) { o.max_subtree_search_nodes = v.cast<int>(); }},
-      {"coarse_to_fine_checkpoints", [&](py::handle v) { o.coarse_to_fine_checkpoints = v.cast<int>(); }},
-      {"max_seconds", [&](py::handle v) { o.max_seconds = v.cast<double>(); }},
-      {"max_solve_seconds", [&](py::handle v) { o.max_seconds = v.cast<double>(); }},
-      {"num_threads", [&](py::handle v) { o.num_threads = v.cast<int>(); }},
-      {"threads", [&](py::handle v) { o.num_threads = v.cast<int>(); }},
-      {"max_lbfgs_iterations", [&](py::handle v) { o.max_lbfgs_iterations = v.cast<int>(); }},
-      {"function_tolerance", [&](py::handle v) { o.function_tolerance = v.cast<double>(); }},
-      {"gradient_tolerance", [&](py::handle v) { o.gradient_tolerance = v.cast<double>(); }},
-  };
-  SetOptions("hedge.plan", kwargs, fields);
+  SetOptions("hedge.plan", kwargs,
+             SettersOf(PlannerOptionFields(), o,
+                       {{"max_solve_seconds", "max_seconds"}, {"threads", "num_threads"}}));
   if (std::string why; !o.IsValid(&why)) throw std::invalid_argument("hedge.plan: " + why);
   return o;
 }
@@ -479,6 +467,12 @@ void BindPlanType(py::module_& m) {
 
 // The module functions hedge/__init__.py wraps: _plan, _baseline, _evaluate ...
 void BindPlanFunctions(py::module_& m) {
+  // The field table's names, for the test that compares them with planner.h's fields.
+  m.def("_plan_option_names", [] {
+    std::vector<std::string> names;
+    for (const auto& field : PlannerOptionFields()) names.push_back(field.name);
+    return names;
+  });
   // Whether Ctrl-C cancels a running solve (else it is raised once the solve ends).
   m.attr("_plan_cancellable") = SolvesWithStopCondition<Planner>;
   m.def("_plan", [](const Scenario& scenario, const py::dict& options, const std::string& method) {

@@ -20,24 +20,33 @@ py::dict ValueDict(const ScheduleValue& v) {
   return d;
 }
 
+// The schedule search's options but `planner` (hedge.schedule's planner={...}).
+const std::vector<OptionField<ScheduleOptimizer::Options>>& ScheduleOptionFields() {
+  using O = ScheduleOptimizer::Options;
+  static const std::vector<OptionField<O>> fields = {
+      Field<O>("checkpoints", &O::checkpoints),
+      Field<O>("max_checkpoints", &O::max_checkpoints),
+      Field<O>("cost", &O::cost),
+      Field<O>("horizon", &O::horizon),
+      Field<O>("min_gap", &O::min_gap),
+      Field<O>("max_seconds", &O::max_seconds),
+      Field<O>("max_evaluations", &O::max_evaluations),
+      Field<O>("scan_points", &O::scan_points),
+      Field<O>("coarse_scan_points", &O::coarse_scan_points),
+      Field<O>("grid_points", &O::grid_points),
+      Field<O>("random_starts", &O::random_starts),
+      Field<O>("refined_starts", &O::refined_starts),
+      Field<O>("max_gradient_iterations", &O::max_gradient_iterations),
+      Field<O>("time_tolerance", &O::time_tolerance),
+      Field<O>("num_threads", &O::num_threads),
+  };
+  return fields;
+}
+
 ScheduleOptimizer::Options ScheduleOptions(const py::dict& kwargs, const py::dict& planner) {
   ScheduleOptimizer::Options o;
-  const OptionSetters fields = {
-      {"checkpoints", [&](py::handle v) { o.checkpoints = v.cast<int>(); }},
-      {"max_checkpoints", [&](py::handle v) { o.max_checkpoints = v.cast<int>(); }},
-      {"cost", [&](py::handle v) { o.cost = v.cast<double>(); }},
-      {"horizon", [&](py::handle v) { o.horizon = v.cast<double>(); }},
-      {"min_gap", [&](py::handle v) { o.min_gap = v.cast<double>(); }},
-      {"max_seconds", [&](py::handle v) { o.max_seconds = v.cast<double>(); }},
-      {"max_evaluations", [&](py::handle v) { o.max_evaluations = v.cast<std::int64_t>(); }},
-      {"scan_points", [&](py::handle v) { o.scan_points = v.cast<int>(); }},
-      {"grid_points", [&](py::handle v) { o.grid_points = v.cast<int>(); }},
-      {"random_starts", [&](py::handle v) { o.random_starts = v.cast<int>(); }},
-      {"refined_starts", [&](py::handle v) { o.refined_starts = v.cast<int>(); }},
-      {"num_threads", [&](py::handle v) { o.num_threads = v.cast<int>(); }},
-      {"threads", [&](py::handle v) { o.num_threads = v.cast<int>(); }},
-  };
-  SetOptions("hedge.schedule", kwargs, fields);
+  SetOptions("hedge.schedule", kwargs,
+             SettersOf(ScheduleOptionFields(), o, {{"threads", "num_threads"}}));
   o.planner = PlannerOptionsFrom(planner);
   if (std::string why; !o.IsValid(&why)) throw std::invalid_argument("hedge.schedule: " + why);
   return o;
@@ -78,6 +87,11 @@ py::dict Optimize(const Scenario& scenario, const py::dict& kwargs, const py::di
 
 void BindSchedule(py::module_& m) {
   m.def("_schedule", &Optimize);
+  m.def("_schedule_option_names", [] {
+    std::vector<std::string> names;
+    for (const auto& field : ScheduleOptionFields()) names.push_back(field.name);
+    return names;
+  });
 }
 
 }  // namespace hedge::python

@@ -4,6 +4,7 @@ import json
 import math
 import os
 import pickle
+import re
 import signal
 import subprocess
 import sys
@@ -14,7 +15,8 @@ import numpy as np
 import pytest
 
 import hedge
-from conftest import SCENARIOS, SMALL, run_cli, scenario_files, without_timings
+from hedge import _hedge
+from conftest import ROOT, SCENARIOS, SMALL, run_cli, scenario_files, without_timings
 
 
 @pytest.mark.parametrize("path", scenario_files(), ids=lambda p: p.stem)
@@ -373,3 +375,36 @@ def test_version_and_campaign_come_with_import_hedge():
         project = next(line for line in f if line.startswith("project("))
     assert hedge.__version__ and f"VERSION {hedge.__version__} " in project
     assert callable(hedge.campaign.plan_many)
+
+
+def _header_fields(header, struct, stop_at="bool IsValid("):
+    """The scalar fields (`type name = default;`) of `struct Options {` in a public header, read
+    from the header itself: a field added there and not to the Python table fails below."""
+    text = (ROOT / "include" / "hedge" / header).read_text()
+    body = text[text.index(struct):]
+    body = body[:body.index(stop_at)]
+    return re.findall(r"^\s+(?:int|double|bool|std::int64_t)\s+(\w+)\s*=", body, re.M)
+
+
+def test_every_option_field_is_reachable_from_python():
+    planner = _header_fields("planner.h", "struct Options {")
+    tree = _header_fields("belief_tree.h", "struct Options {")
+    assert {"max_seconds", "max_lone_search_outcomes"} <= set(planner) and set(tree) == {"max_decision_nodes", "max_nodes"}
+    assert sorted(_hedge._plan_option_names()) == sorted(planner + tree)
+    schedule = _header_fields("schedule.h", "struct Options {")
+    assert {"coarse_scan_points", "max_gradient_iterations", "time_tolerance"} <= set(schedule)
+    assert sorted(_hedge._schedule_option_names()) == sorted(schedule)
+
+    # Each planner field set from Python is the one the plan reports (read back by the same
+    # table), and the deprecated spellings set the same fields.
+    s = hedge.load_scenario(SCENARIOS / "thesis_exp1.yaml")
+    defaults = hedge.plan(s).summary.options
+    assert sorted(defaults) == sorted(planner + tree)
+    for name, value in defaults.items():
+        changed = value * 2 if name not in ("num_threads",) else 1
+        if name in ("function_tolerance", "gradient_tolerance"):
+            changed = value * 10
+        assert hedge.plan(s, **{name: changed}).summary.options[name] == changed, name
+    assert hedge.plan(s, max_solve_seconds=7.0).summary.options["max_seconds"] == 7.0
+    assert hedge.plan(s, threads=1).summary.options["num_threads"] == 1
+    assert hedge.plan(s, max_lone_search_outcomes=0).summary.options["max_lone_search_outcomes"] == 0
