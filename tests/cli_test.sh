@@ -185,7 +185,7 @@ for threads in 1 2; do
   "$HEDGE" simulate "$SCENARIOS/thesis_fig14.yaml" --trials 100001 --seed 9 --num-threads "$threads" --json \
     >"$tmp/simulate$threads.json" 2>"$tmp/simulate$threads.err"
 done
-for key in policy trials seed mean standard_error ci95 exact_expected_reward z trials_per_second threads; do
+for key in policy trials seed mean standard_error ci95 exact_expected_reward z trials_per_second num_threads; do
   if ! grep -q "\"$key\":" "$tmp/simulate1.json"; then
     fail "simulate --json lacks \"$key\""
   fi

@@ -73,7 +73,7 @@ int RunCompare(const SimulationArguments& args, const std::string& method) {
                                 {"bound", BoundJson(bound)},
                                 {"trials", rows.front().summary.trials},
                                 {"seed", args.options.seed},
-                                {"threads", rows.front().summary.num_threads},
+                                {"num_threads", rows.front().summary.num_threads},
                                 {"policies", policies}};
     PrintJson(out);
     return ExitStatus();

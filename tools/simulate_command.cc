@@ -112,7 +112,7 @@ nlohmann::json RunJson(const Scenario& scenario, const std::string& policy, std:
   out["seed"] = failure_times.empty() ? nlohmann::json(s.seed) : nlohmann::json(nullptr);
   out["failure_times"] = failure_times.empty() ? nlohmann::json(nullptr)
                                                : nlohmann::json(args.failure_times_file);
-  out["threads"] = s.num_threads;
+  out["num_threads"] = s.num_threads;
   out["exact_expected_reward"] = exact ? nlohmann::json(*exact) : nlohmann::json(nullptr);
   out["z"] = z ? Number(*z) : nlohmann::json(nullptr);
   out["termination"] = ToString(s.termination);

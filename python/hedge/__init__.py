@@ -18,6 +18,7 @@ from __future__ import annotations
 import builtins
 import math
 import os
+import warnings
 from dataclasses import dataclass, field, asdict
 from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
@@ -274,7 +275,7 @@ class SimulationResult:
     z: float
     termination: str
     message: str
-    threads: int = 0
+    num_threads: int = 0
     seconds: float = 0.0
     trials_per_second: float = 0.0
     running_average: Tuple[Tuple[int, float], ...] = field(default=(), repr=False)
@@ -283,6 +284,12 @@ class SimulationResult:
     _NUMBERS = ("scenario", "policy", "trials", "requested_trials", "seed", "mean",
                 "standard_deviation", "standard_error", "ci95", "exact_expected_reward", "z",
                 "termination", "running_average")
+
+    @property
+    def threads(self) -> int:
+        """Deprecated: num_threads."""
+        warnings.warn("SimulationResult.threads is deprecated; use num_threads", DeprecationWarning, 2)
+        return self.num_threads
 
     def numbers(self) -> Dict[str, Any]:
         """Every field that must agree between two runs of the same work (not the timing)."""
@@ -302,30 +309,40 @@ class SimulationResult:
             standard_deviation=d["standard_deviation"], standard_error=d["standard_error"],
             ci95=tuple(d["ci95"]), exact_expected_reward=exact,
             z=_z_score(d["mean"], exact, d["standard_error"]), termination=d["termination"],
-            message=d["message"], threads=d["threads"], seconds=d["seconds"],
+            message=d["message"], num_threads=d["threads"], seconds=d["seconds"],
             trials_per_second=d["trials_per_second"],
             running_average=tuple(tuple(p) for p in d["running_average"]))
 
 
 def simulate(scenario: ScenarioLike, policy: PolicyLike = "plan", *, trials: int = 1_000_000,
-             seed: int = 1, threads: int = 0, running_average_points: int = 0,
-             max_seconds: float = 0.0, method: str = "exact") -> SimulationResult:
+             seed: int = 1, num_threads: int = 0, running_average_points: int = 0,
+             max_seconds: float = 0.0, method: str = "exact",
+             threads: Optional[int] = None) -> SimulationResult:
     """Simulates `policy` (a Plan, a Policy, or a name: "plan", "reactive", "fixed",
     "straight:ROBOT=DESTINATION") on `scenario` and scores it exactly. Trial t's failures
-    depend only on (seed, t): the numbers never depend on `threads` (0: every hardware thread).
+    depend only on (seed, t): the numbers never depend on `num_threads` (0: every hardware
+    thread; `threads` is its deprecated spelling).
 
     method="approximate": the policy is decided online at every checkpoint of every trial (no
     belief tree, so any team size): "plan" is the approximate policy, "reactive" and "fixed"
     their online forms; exact_expected_reward is then NaN (not computed)."""
+    num_threads = _deprecated_threads(num_threads, threads)
     s = _as_scenario(scenario)
     if method == "approximate":
-        return _simulate_online(s, policy, trials, seed, threads, running_average_points)
+        return _simulate_online(s, policy, trials, seed, num_threads, running_average_points)
     if method != "exact":
         raise ValueError(f"hedge.simulate: method = {method!r}: must be 'exact' or 'approximate'")
     p = _as_policy(s, policy)
     exact = _hedge._evaluate(s, p)["expected_reward"]
-    d = _hedge._simulate(s, p, trials, seed, threads, running_average_points, max_seconds)
+    d = _hedge._simulate(s, p, trials, seed, num_threads, running_average_points, max_seconds)
     return SimulationResult._from(s, p.name, exact, d)
+
+
+def _deprecated_threads(num_threads: int, threads: Optional[int]) -> int:
+    if threads is None:
+        return num_threads
+    warnings.warn("threads= is deprecated; use num_threads=", DeprecationWarning, 3)
+    return threads
 
 
 def _online_name(scenario: Scenario, policy: Any) -> str:
@@ -361,12 +378,13 @@ class Comparison:
         return [{**r.to_record(), "gain_over_reactive": self.gain_over_reactive(r)} for r in self.rows]
 
 
-def compare(scenario: ScenarioLike, *, trials: int = 1_000_000, seed: int = 1, threads: int = 0,
-            **plan_options: Any) -> Comparison:
+def compare(scenario: ScenarioLike, *, trials: int = 1_000_000, seed: int = 1, num_threads: int = 0,
+            threads: Optional[int] = None, **plan_options: Any) -> Comparison:
     """The plan against the baselines (reactive, fixed, straight:...), as `hedge compare`."""
+    num_threads = _deprecated_threads(num_threads, threads)
     s = _as_scenario(scenario)
     policies = [plan(s, **plan_options).policy] + [_hedge._baseline(s, n) for n in _hedge._standard_baselines(s)]
-    return Comparison(s.name, tuple(simulate(s, p, trials=trials, seed=seed, threads=threads)
+    return Comparison(s.name, tuple(simulate(s, p, trials=trials, seed=seed, num_threads=num_threads)
                                     for p in policies))
 
 

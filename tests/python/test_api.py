@@ -174,7 +174,7 @@ def test_simulate_matches_cli_and_the_exact_value():
         _, out, _ = run_cli("simulate", path, "--policy", policy, "--trials", 200000, "--seed", 5,
                             "--json")
         cli = json.loads(out)
-        r = hedge.simulate(path, policy, trials=200000, seed=5, threads=1)
+        r = hedge.simulate(path, policy, trials=200000, seed=5, num_threads=1)
         for key in ("mean", "standard_error", "standard_deviation", "exact_expected_reward", "z",
                     "trials", "seed"):
             assert getattr(r, key) == cli[key], key
@@ -186,9 +186,16 @@ def test_simulate_matches_cli_and_the_exact_value():
 def test_simulate_does_not_depend_on_threads():
     s = hedge.load_scenario(SCENARIOS / "three_robots.yaml")
     p = hedge.policy(s, "reactive")
-    one = hedge.simulate(s, p, trials=50000, seed=9, threads=1, running_average_points=20)
-    two = hedge.simulate(s, p, trials=50000, seed=9, threads=2, running_average_points=20)
+    one = hedge.simulate(s, p, trials=50000, seed=9, num_threads=1, running_average_points=20)
+    two = hedge.simulate(s, p, trials=50000, seed=9, num_threads=2, running_average_points=20)
     assert one.numbers() == two.numbers()
+    assert (one.num_threads, two.num_threads) == (1, 2)
+    # The old spelling still works for one release, and says so.
+    with pytest.warns(DeprecationWarning, match="num_threads"):
+        old = hedge.simulate(s, p, trials=50000, seed=9, threads=2, running_average_points=20)
+    assert old.num_threads == 2 and old.numbers() == two.numbers()
+    with pytest.warns(DeprecationWarning, match="num_threads"):
+        assert old.threads == 2
 
 
 def test_evaluate_a_plan_on_changed_rates_agrees_with_simulation():

@@ -103,7 +103,7 @@ def test_simulate_many_online_shares_are_one_run():
                                          running_average_points=10, method="approximate")
         for r, (f, seed) in zip(results, [(f, s) for f in files for s in (2, 9)]):
             one = hedge.simulate(f, policy, trials=5001, seed=seed, running_average_points=10,
-                                 method="approximate", threads=2)
+                                 method="approximate", num_threads=2)
             tree = hedge.simulate(f, policy, trials=5001, seed=seed, running_average_points=10)
             for key in ("mean", "standard_error", "standard_deviation", "running_average",
                         "trials", "seed"):
@@ -164,5 +164,5 @@ def test_simulate_many_records_real_timings():
         (run,) = campaign.simulate_many([good], "reactive", trials=20000, shares=3, max_workers=1,
                                         method=method)
         # Worker time summed over the shares: positive, and the rate is what it implies.
-        assert run.seconds > 0 and run.threads == 3
+        assert run.seconds > 0 and run.num_threads == 3
         assert run.trials_per_second == pytest.approx(run.trials / run.seconds)
