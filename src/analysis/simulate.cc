@@ -212,11 +212,14 @@ std::string Simulator::Summary::FullReport() const {
       standard_deviation, standard_error, ci95[0], ci95[1], seconds, trials_per_second);
 }
 
-Simulator::Simulator(const Scenario& scenario, const BeliefTree& tree, const Policy& policy) {
+namespace {
+
+// What the simulator needs of its input before compiling it: a valid scenario, and a tree and
+// a policy that belong to it and can be driven.
+void CheckSimulatorInput(const Scenario& scenario, const BeliefTree& tree, const Policy& policy) {
   internal::ThrowIfInvalid(scenario);
   const int n = scenario.num_robots();
   const int m = scenario.num_destinations();
-  const int k = scenario.num_checkpoints();
   if (n > 32) {  // RobotSet's width; a trial keeps one draw per robot on the stack
     throw std::invalid_argument(fmt::format("Simulator: {} robots; at most 32 are supported", n));
   }
@@ -235,7 +238,104 @@ Simulator::Simulator(const Scenario& scenario, const BeliefTree& tree, const Pol
     throw std::invalid_argument(
         fmt::format("Simulator: the policy cannot be driven: {}", why.substr(0, why.find('\n'))));
   }
+}
 
+// A decision node's program: the finishers' payouts, one survival test per alive robot, and the
+// table from survivor bits to child.
+void CompileDecisionNode(internal::SimulationProgram& p, const Scenario& scenario,
+                         const BeliefTree& tree, const BeliefNode& node,
+                         const std::vector<int>& alive,
+                         const std::vector<Eigen::Vector2d>& positions) {
+  internal::SimulationProgram::Node& out = p.nodes[node.id];
+  const int j = node.checkpoint;
+  if (alive.size() > 30) {
+    throw std::invalid_argument(fmt::format(
+        "Simulator: node {} has {} alive robots; at most 30 are supported", node.id, alive.size()));
+  }
+  // A finisher's reward counts iff it survives the interval, to report at tau_{j+1}.
+  for (std::size_t r = 0; r < alive.size(); ++r) {
+    const int d = tree.FinishDestination(node.id, alive[r]);
+    if (d < 0) continue;
+    const internal::Drive drive = internal::DriveTo(scenario, alive[r], j, positions[r], d);
+    p.payouts.push_back({p.MakeTest(alive[r], j + 1), drive.reward});
+  }
+  out.tests_begin = static_cast<int>(p.tests.size());
+  out.tests_count = static_cast<int>(alive.size());
+  for (int i : alive) p.tests.push_back(p.MakeTest(i, j + 1));
+  // Survivor bits -> child, from the children's own knowledge states.
+  out.children_begin = static_cast<int>(p.children.size());
+  const std::size_t table = std::size_t{1} << alive.size();
+  p.children.resize(p.children.size() + table, -1);
+  for (int c = node.first_child; c < node.first_child + node.num_children; ++c) {
+    const BeliefNode& child = tree.node(c);
+    const RobotSet survivors = child.alive | (child.finished & ~node.finished);
+    unsigned bits = 0;
+    for (std::size_t r = 0; r < alive.size(); ++r) {
+      bits |= static_cast<unsigned>(Contains(survivors, alive[r])) << r;
+    }
+    int& slot = p.children[out.children_begin + bits];
+    if (slot >= 0 || (survivors & ~node.alive) != 0) {
+      throw std::invalid_argument(
+          fmt::format("Simulator: tree node {} has inconsistent children", node.id));
+    }
+    slot = c;
+  }
+  for (std::size_t b = 0; b < table; ++b) {
+    if (p.children[out.children_begin + b] < 0) {
+      throw std::invalid_argument(fmt::format(
+          "Simulator: tree node {} lacks the child for survivor pattern {}", node.id, b));
+    }
+  }
+}
+
+// An outcome node's program: the payouts of its survivors' final routes (the policy's, or the
+// leaf rules').
+void CompileOutcomeNode(internal::SimulationProgram& p, const Scenario& scenario,
+                        const BeliefTree& tree, const Policy& policy, const BeliefNode& node,
+                        int o, const std::vector<int>& alive,
+                        const std::vector<Eigen::Vector2d>& positions) {
+  const int n = scenario.num_robots();
+  const int m = scenario.num_destinations();
+  const int j = node.checkpoint;
+  if (o < 0) {
+    throw std::invalid_argument(
+        fmt::format("Simulator: tree node {} has survivors but is not an outcome", node.id));
+  }
+  const DestinationSet open = tree.OpenDestinations(node.id);
+  std::vector<int> destination(alive.size(), -1);
+  if (!policy.routes.empty()) {
+    DestinationSet used = 0;
+    for (std::size_t r = 0; r < alive.size(); ++r) {
+      const int d = policy.routes[static_cast<std::size_t>(o) * n + alive[r]];
+      if (d < 0) continue;
+      if (d >= m || !Contains(open, d) || Contains(used, d)) {
+        throw std::invalid_argument(fmt::format(
+            "Simulator: policy.routes[{}] = {} at outcome node {}: the destination must be "
+            "open there and taken by one robot only",
+            static_cast<std::size_t>(o) * n + alive[r], d, node.id));
+      }
+      used |= DestinationSet{1} << d;
+      destination[r] = d;
+    }
+  } else if (alive.size() == 1) {
+    destination[0] = internal::BestLoneDestination(scenario, alive[0], j, positions[0], open);
+  } else {
+    destination = internal::BestAssignment(scenario, j, alive, positions, open);
+  }
+  for (std::size_t r = 0; r < alive.size(); ++r) {
+    if (destination[r] < 0) continue;
+    const internal::Drive drive =
+        internal::DriveTo(scenario, alive[r], j, positions[r], destination[r]);
+    p.payouts.push_back({p.MakeTest(alive[r], drive.report), drive.reward});
+  }
+}
+
+}  // namespace
+
+Simulator::Simulator(const Scenario& scenario, const BeliefTree& tree, const Policy& policy) {
+  CheckSimulatorInput(scenario, tree, policy);
+  const int n = scenario.num_robots();
+  const int k = scenario.num_checkpoints();
   auto program = std::make_shared<internal::SimulationProgram>();
   internal::SimulationProgram& p = *program;
   p.num_robots = n;
@@ -260,79 +360,10 @@ Simulator::Simulator(const Scenario& scenario, const BeliefTree& tree, const Pol
       alive.push_back(i);
       positions.push_back(PositionAt(scenario, tree, policy, node.id, i));
     }
-    const int j = node.checkpoint;
     if (node.kind == NodeKind::kDecision) {
-      if (alive.size() > 30) {
-        throw std::invalid_argument(fmt::format(
-            "Simulator: node {} has {} alive robots; at most 30 are supported", node.id, alive.size()));
-      }
-      // A finisher's reward counts iff it survives the interval, to report at tau_{j+1}.
-      for (std::size_t r = 0; r < alive.size(); ++r) {
-        const int d = tree.FinishDestination(node.id, alive[r]);
-        if (d < 0) continue;
-        const internal::Drive drive = internal::DriveTo(scenario, alive[r], j, positions[r], d);
-        p.payouts.push_back({p.MakeTest(alive[r], j + 1), drive.reward});
-      }
-      out.tests_begin = static_cast<int>(p.tests.size());
-      out.tests_count = static_cast<int>(alive.size());
-      for (int i : alive) p.tests.push_back(p.MakeTest(i, j + 1));
-      // Survivor bits -> child, from the children's own knowledge states.
-      out.children_begin = static_cast<int>(p.children.size());
-      const std::size_t table = std::size_t{1} << alive.size();
-      p.children.resize(p.children.size() + table, -1);
-      for (int c = node.first_child; c < node.first_child + node.num_children; ++c) {
-        const BeliefNode& child = tree.node(c);
-        const RobotSet survivors = child.alive | (child.finished & ~node.finished);
-        unsigned bits = 0;
-        for (std::size_t r = 0; r < alive.size(); ++r) {
-          bits |= static_cast<unsigned>(Contains(survivors, alive[r])) << r;
-        }
-        int& slot = p.children[out.children_begin + bits];
-        if (slot >= 0 || (survivors & ~node.alive) != 0) {
-          throw std::invalid_argument(
-              fmt::format("Simulator: tree node {} has inconsistent children", node.id));
-        }
-        slot = c;
-      }
-      for (std::size_t b = 0; b < table; ++b) {
-        if (p.children[out.children_begin + b] < 0) {
-          throw std::invalid_argument(fmt::format(
-              "Simulator: tree node {} lacks the child for survivor pattern {}", node.id, b));
-        }
-      }
+      CompileDecisionNode(p, scenario, tree, node, alive, positions);
     } else if (!alive.empty()) {
-      const int o = outcome_index[node.id];
-      if (o < 0) {
-        throw std::invalid_argument(
-            fmt::format("Simulator: tree node {} has survivors but is not an outcome", node.id));
-      }
-      const DestinationSet open = tree.OpenDestinations(node.id);
-      std::vector<int> destination(alive.size(), -1);
-      if (!policy.routes.empty()) {
-        DestinationSet used = 0;
-        for (std::size_t r = 0; r < alive.size(); ++r) {
-          const int d = policy.routes[static_cast<std::size_t>(o) * n + alive[r]];
-          if (d < 0) continue;
-          if (d >= m || !Contains(open, d) || Contains(used, d)) {
-            throw std::invalid_argument(fmt::format(
-                "Simulator: policy.routes[{}] = {} at outcome node {}: the destination must be "
-                "open there and taken by one robot only",
-                static_cast<std::size_t>(o) * n + alive[r], d, node.id));
-          }
-          used |= DestinationSet{1} << d;
-          destination[r] = d;
-        }
-      } else if (alive.size() == 1) {
-        destination[0] = internal::BestLoneDestination(scenario, alive[0], j, positions[0], open);
-      } else {
-        destination = internal::BestAssignment(scenario, j, alive, positions, open);
-      }
-      for (std::size_t r = 0; r < alive.size(); ++r) {
-        if (destination[r] < 0) continue;
-        const internal::Drive drive =
-            internal::DriveTo(scenario, alive[r], j, positions[r], destination[r]);
-        p.payouts.push_back({p.MakeTest(alive[r], drive.report), drive.reward});
-      }
+      CompileOutcomeNode(p, scenario, tree, policy, node, outcome_index[node.id], alive, positions);
     }
     out.payouts_count = static_cast<int>(p.payouts.size()) - out.payouts_begin;
   }
@@ -545,15 +576,38 @@ void CheckOptions(const Simulator::Options& options) {
 }  // namespace
 }  // namespace internal
 
+namespace internal {
+namespace {
+
+// Worker threads of a run: `requested` (0: every hardware thread), never more than its blocks.
+int WorkerThreads(int requested, std::int64_t num_blocks) {
+  const int threads = requested > 0 ? requested
+                                    : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  return static_cast<int>(std::min<std::int64_t>(threads, num_blocks));
+}
+
+std::string RunMessage(SimulationTermination termination, double max_seconds, std::int64_t ran,
+                       std::int64_t trials, int threads) {
+  switch (termination) {
+    case SimulationTermination::kCompleted: return fmt::format("{} trials on {} threads", ran, threads);
+    case SimulationTermination::kTimeLimit:
+      return fmt::format("stopped at the time limit of {} s after {} of {} trials", max_seconds, ran,
+                         trials);
+    case SimulationTermination::kCancelled: return fmt::format("cancelled after {} of {} trials", ran, trials);
+  }
+  return "";
+}
+
+}  // namespace
+}  // namespace internal
+
 Simulator::Summary Simulator::Run(const Options& options) const {
   const auto start = internal::Clock::now();
   internal::CheckOptions(options);
   const std::int64_t trials = options.trials;
   const std::int64_t block_size = internal::BlockSize(trials);
   const std::int64_t num_blocks = NumBlocks(trials);
-  int threads = options.num_threads > 0 ? options.num_threads
-                                    : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  threads = static_cast<int>(std::min<std::int64_t>(threads, num_blocks));
+  const int threads = internal::WorkerThreads(options.num_threads, num_blocks);
 
   const double shift = internal::PilotShift(*this, options.seed, trials);
   const std::vector<std::int64_t> points = internal::LogSpacedPoints(trials, options.running_average_points);
@@ -629,18 +683,7 @@ Simulator::Summary Simulator::Run(const Options& options) const {
   summary.num_threads = threads;
   summary.seconds = internal::SecondsSince(start);
   summary.trials_per_second = summary.seconds > 0.0 ? static_cast<double>(ran) / summary.seconds : 0.0;
-  switch (termination) {
-    case SimulationTermination::kCompleted:
-      summary.message = fmt::format("{} trials on {} threads", ran, threads);
-      break;
-    case SimulationTermination::kTimeLimit:
-      summary.message = fmt::format("stopped at the time limit of {} s after {} of {} trials",
-                                    options.max_seconds, ran, trials);
-      break;
-    case SimulationTermination::kCancelled:
-      summary.message = fmt::format("cancelled after {} of {} trials", ran, trials);
-      break;
-  }
+  summary.message = internal::RunMessage(termination, options.max_seconds, ran, trials, threads);
   return summary;
 }
 
