@@ -10,23 +10,74 @@
 
 namespace hedge {
 namespace internal {
+namespace {
+
+// Resets the final destinations the request will fill: only the outcomes evaluated when the
+// request names them (the planner evaluates small subtrees of large trees thousands of times).
+void ResetChosen(const EvaluateRequest& request, std::size_t num_outcomes, int n) {
+  std::vector<int>& chosen = request.chosen->destination;
+  if (request.only_outcomes && chosen.size() == num_outcomes * n) {
+    for (const int o : *request.only_outcomes) {
+      std::fill_n(chosen.begin() + static_cast<std::ptrdiff_t>(o) * n, n, -1);
+    }
+  } else {
+    chosen.assign(num_outcomes * n, -1);
+  }
+}
+
+// The final assignment at outcome nodes, with the rewards psi(i, d) from where the robots are
+// at one parent node shared by all its outcomes (their positions are its waypoints): each row
+// is computed once per parent, as the outcomes come in tree order.
+class FinalAssignments {
+ public:
+  explicit FinalAssignments(const Scenario& scenario)
+      : scenario_(scenario),
+        m_(scenario.num_destinations()),
+        parent_psi_(scenario.num_robots(), m_),
+        ready_(scenario.num_robots(), 0) {}
+
+  std::vector<int> Of(const BeliefNode& node, const std::vector<int>& robots,
+                      const std::vector<Eigen::Vector2d>& positions, DestinationSet open) {
+    if (node.parent != parent_) {
+      parent_ = node.parent;
+      std::fill(ready_.begin(), ready_.end(), 0);
+    }
+    columns_.clear();
+    for (int d = 0; d < m_; ++d) {
+      if (Contains(open, d)) columns_.push_back(d);
+    }
+    const int a = static_cast<int>(robots.size());
+    psi_.resize(a, static_cast<Eigen::Index>(columns_.size()));
+    for (int r = 0; r < a; ++r) {
+      const int i = robots[r];
+      if (!ready_[i]) {
+        for (int d = 0; d < m_; ++d) {
+          parent_psi_(i, d) = DriveTo(scenario_, i, node.checkpoint, positions[r], d).reward;
+        }
+        ready_[i] = 1;
+      }
+      for (std::size_t c = 0; c < columns_.size(); ++c) psi_(r, c) = parent_psi_(i, columns_[c]);
+    }
+    return AssignmentFromRewards(scenario_, psi_, columns_);
+  }
+
+ private:
+  const Scenario& scenario_;
+  int m_;
+  Eigen::MatrixXd parent_psi_;
+  std::vector<char> ready_;
+  int parent_ = -2;
+  std::vector<int> columns_;
+  Eigen::MatrixXd psi_;
+};
+
+}  // namespace
 
 double EvaluatePolicy(const Scenario& scenario, const BeliefTree& tree, const Policy& policy,
                       const EvaluateRequest& request) {
   const int n = scenario.num_robots();
   const auto& outcome_nodes = tree.outcome_nodes();
-  if (request.chosen) {
-    // Over a part of the tree only its outcomes are reset (the rest is left as it was): the
-    // planner evaluates small subtrees of large trees thousands of times.
-    std::vector<int>& chosen = request.chosen->destination;
-    if (request.only_outcomes && chosen.size() == outcome_nodes.size() * n) {
-      for (const int o : *request.only_outcomes) {
-        std::fill_n(chosen.begin() + static_cast<std::ptrdiff_t>(o) * n, n, -1);
-      }
-    } else {
-      chosen.assign(outcome_nodes.size() * n, -1);
-    }
-  }
+  if (request.chosen) ResetChosen(request, outcome_nodes.size(), n);
   if (request.gradient) request.gradient->assign(policy.waypoints.size(), Eigen::Vector2d::Zero());
   if (request.outcomes) request.outcomes->clear();
   if (request.finishes) request.finishes->clear();
@@ -69,14 +120,7 @@ double EvaluatePolicy(const Scenario& scenario, const BeliefTree& tree, const Po
   std::vector<int> robots;
   std::vector<Eigen::Vector2d> positions;
   std::vector<int> destination;
-  // The final assignment's rewards psi(i, d) from where the robots are at one parent node,
-  // shared by all its outcomes (their positions are its waypoints): computed once per row.
-  const int m = scenario.num_destinations();
-  Eigen::MatrixXd parent_psi(n, m);
-  std::vector<char> psi_ready(n, 0);
-  int psi_parent = -2;
-  std::vector<int> columns;
-  Eigen::MatrixXd psi;
+  FinalAssignments final_assignments(scenario);
   const std::size_t num_outcomes =
       request.only_outcomes ? request.only_outcomes->size() : outcome_nodes.size();
   for (std::size_t index = 0; index < num_outcomes; ++index) {
@@ -97,26 +141,7 @@ double EvaluatePolicy(const Scenario& scenario, const BeliefTree& tree, const Po
     } else if (a == 1) {
       destination.assign(1, BestLoneDestination(scenario, robots[0], node.checkpoint, positions[0], open));
     } else {
-      if (node.parent != psi_parent) {
-        psi_parent = node.parent;
-        std::fill(psi_ready.begin(), psi_ready.end(), 0);
-      }
-      columns.clear();
-      for (int d = 0; d < m; ++d) {
-        if (Contains(open, d)) columns.push_back(d);
-      }
-      psi.resize(a, static_cast<Eigen::Index>(columns.size()));
-      for (int r = 0; r < a; ++r) {
-        const int i = robots[r];
-        if (!psi_ready[i]) {
-          for (int d = 0; d < m; ++d) {
-            parent_psi(i, d) = DriveTo(scenario, i, node.checkpoint, positions[r], d).reward;
-          }
-          psi_ready[i] = 1;
-        }
-        for (std::size_t c = 0; c < columns.size(); ++c) psi(r, c) = parent_psi(i, columns[c]);
-      }
-      destination = AssignmentFromRewards(scenario, psi, columns);
+      destination = final_assignments.Of(node, robots, positions, open);
     }
 
     Outcome outcome;
