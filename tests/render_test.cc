@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <numbers>
 #include <random>
 #include <string>
@@ -308,6 +309,27 @@ struct TemporaryDirectory {
     fs::remove_all(path, ignored);
   }
 };
+
+// A figure size in points and its font scale, as the paper recipes use them.
+struct FigureSize {
+  int width, height;
+  double font_scale;
+};
+
+// `plan` drawn as RenderPlan draws it at `size` (no title), on a canvas that records whatever
+// leaves it; *drawn gets the positions the renderer used.
+std::unique_ptr<hedge::internal::Canvas> DrawRecorded(const hedge::Plan& plan, const FigureSize& size,
+                                                      hedge::internal::PlanLabels* drawn) {
+  hedge::RenderOptions options;
+  options.width = size.width;
+  options.height = size.height;
+  options.font_scale = size.font_scale;
+  options.title = "";
+  auto canvas = hedge::internal::Canvas::Recording(size.width, size.height);
+  canvas->Scale(size.font_scale);
+  hedge::internal::DrawPlanFigure(*canvas, plan, options, drawn);
+  return canvas;
+}
 
 }  // namespace
 
@@ -1113,25 +1135,14 @@ TEST_CASE("RenderPlan: from 240 x 180 pt to the default, 2-6 robots, every label
                        8 + 2 * j);
   }
   cases.push_back({"six robots", hedge::Planner(QuickPlanner()).Solve(hedge::ParseScenario(six))});
-  struct Size {
-    int width, height;
-    double font_scale;
-  };
   for (const Case& c : cases) {
-    for (const Size& size : {Size{240, 180, 0.5}, Size{252, 180, 0.5}, Size{360, 270, 0.75},
-                             Size{480, 360, 1.0}, Size{640, 480, 1.0}, Size{900, 700, 1.0}}) {
+    for (const FigureSize& size : {FigureSize{240, 180, 0.5}, FigureSize{252, 180, 0.5},
+                                   FigureSize{360, 270, 0.75}, FigureSize{480, 360, 1.0},
+                                   FigureSize{640, 480, 1.0}, FigureSize{900, 700, 1.0}}) {
       CAPTURE(c.name);
       CAPTURE(size.width);
-      hedge::RenderOptions options;
-      options.width = size.width;
-      options.height = size.height;
-      options.font_scale = size.font_scale;
-      options.title = "";
-      // Drawn as RenderPlan draws it, on a canvas that records whatever leaves it.
-      const auto canvas = hedge::internal::Canvas::Recording(size.width, size.height);
-      canvas->Scale(size.font_scale);
       hedge::internal::PlanLabels drawn;
-      hedge::internal::DrawPlanFigure(*canvas, c.plan, options, &drawn);
+      const auto canvas = DrawRecorded(c.plan, size, &drawn);
       const hedge::internal::Rect ink = canvas->InkExtents();
       CHECK(ink.x >= -0.5);
       CHECK(ink.y >= -0.5);
@@ -1218,21 +1229,10 @@ TEST_CASE("RenderPlan: k = 1,024, two robots: one arrow per robot and destinatio
     }
     id = next;
   }
-  struct Size {
-    int width, height;
-    double font_scale;
-  };
-  for (const Size& size : {Size{240, 180, 0.5}, Size{900, 700, 1.0}}) {
+  for (const FigureSize& size : {FigureSize{240, 180, 0.5}, FigureSize{900, 700, 1.0}}) {
     CAPTURE(size.width);
-    hedge::RenderOptions options;
-    options.width = size.width;
-    options.height = size.height;
-    options.font_scale = size.font_scale;
-    options.title = "";
-    const auto canvas = hedge::internal::Canvas::Recording(size.width, size.height);
-    canvas->Scale(size.font_scale);
     hedge::internal::PlanLabels drawn;
-    hedge::internal::DrawPlanFigure(*canvas, plan, options, &drawn);
+    const auto canvas = DrawRecorded(plan, size, &drawn);
     CHECK(drawn.routes_aggregated);
     REQUIRE(drawn.panels.size() == 1);
     const hedge::internal::PlanPanel& panel = drawn.panels[0];
