@@ -288,7 +288,7 @@ def _online_share_task(scenario: Scenario, policy: str, seed: int, first: int,
     return rewards, time.perf_counter() - start
 
 
-def _timed(summary: Dict[str, Any], trials: int, share_seconds: Sequence[float]) -> None:
+def _timed(summary: Dict[str, Any], share_seconds: Sequence[float]) -> None:
     """A combined run's timings: `seconds` is the worker time its shares took, summed (what one
     worker alone would have taken), `threads` the number of shares it ran as."""
     seconds = sum(share_seconds)
@@ -326,7 +326,7 @@ def _simulate_many_online(cases: List[Union[Case, Failure]], policy: Any, trials
         scenario = cases[c].scenario
         rewards = [r for part, _ in shares_done for r in part]
         summary = _hedge._online_summary(trials, seed, running_average_points, rewards)
-        _timed(summary, trials, [seconds for _, seconds in shares_done])
+        _timed(summary, [seconds for _, seconds in shares_done])
         return SimulationResult._from(scenario, _hedge._online_policy_name(scenario, name),
                                       math.nan, summary)
 
@@ -395,7 +395,7 @@ def simulate_many(scenarios: Any, policy: Any = "plan", *, trials: int = 1_000_0
         scenario, p = cases[c].scenario, policies[c]
         summary = _hedge._combine_shares(trials, seed, running_average_points,
                                          [state for state, _ in shares_done])
-        _timed(summary, trials, [seconds for _, seconds in shares_done])
+        _timed(summary, [seconds for _, seconds in shares_done])
         exact = _hedge._evaluate(scenario, p)["expected_reward"]
         return SimulationResult._from(scenario, p.name, exact, summary)
 
