@@ -25,10 +25,12 @@ inline hedge::Scenario FieldTrial(int n, int k) {
   for (int j = 1; j <= k; ++j) s.checkpoints.push_back(horizon * j / k);
   for (int i = 0; i < n; ++i) {
     const double rate = -std::log(uniform(0.4, 0.95)) / horizon;
-    s.robots.push_back({"r" + std::to_string(i + 1), {4.0 * i + uniform(-6, 6), uniform(14, 22)},
-                        uniform(0.8, 1.2), rate});
-    s.destinations.push_back({"d" + std::to_string(i + 1),
-                              {4.0 * i + uniform(-6, 6), uniform(-2, 2)}, uniform(10, 30)});
+    s.robots.push_back({"r" + std::to_string(i + 1),
+                        {4.0 * i + uniform(-6, 6), uniform(14, 22)},
+                        uniform(0.8, 1.2),
+                        rate});
+    s.destinations.push_back(
+        {"d" + std::to_string(i + 1), {4.0 * i + uniform(-6, 6), uniform(-2, 2)}, uniform(10, 30)});
   }
   return s;
 }

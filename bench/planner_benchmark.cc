@@ -62,13 +62,16 @@ hedge::Scenario RandomTwoRobots(int serial, int k) {
   const double horizon = uniform(2.0, 12.0);
   for (int j = 1; j <= k; ++j) s.checkpoints.push_back(horizon * j / k);
   for (int i = 0; i < 2; ++i) {
-    s.robots.push_back({"r" + std::to_string(i + 1), {uniform(-8, 8), uniform(6, 16)}, uniform(0.5, 2.0),
+    s.robots.push_back({"r" + std::to_string(i + 1),
+                        {uniform(-8, 8), uniform(6, 16)},
+                        uniform(0.5, 2.0),
                         -std::log(uniform(0.2, 0.95)) / horizon});
   }
   const int m = 2 + serial % 3;
   const double y = serial % 2 ? uniform(-4, 4) : uniform(-4, 4) - 3 * horizon;
   for (int d = 0; d < m; ++d) {
-    s.destinations.push_back({"d" + std::to_string(d + 1), {uniform(-14, 14), y + uniform(-2, 2)}, uniform(5, 25)});
+    s.destinations.push_back(
+        {"d" + std::to_string(d + 1), {uniform(-14, 14), y + uniform(-2, 2)}, uniform(5, 25)});
   }
   return s;
 }
@@ -101,15 +104,24 @@ void PlanEach(benchmark::State& state, const Make& make, const hedge::Planner& p
   Report(state, plan);
 }
 
-void BM_PlanFig14Horizon10(benchmark::State& state) { PlanEach(state, Fig14Horizon10, hedge::Planner()); }
-BENCHMARK(BM_PlanFig14Horizon10)->DenseRange(1, 64)->Arg(128)->Arg(1024)->Unit(benchmark::kMillisecond);
+void BM_PlanFig14Horizon10(benchmark::State& state) {
+  PlanEach(state, Fig14Horizon10, hedge::Planner());
+}
+BENCHMARK(BM_PlanFig14Horizon10)
+    ->DenseRange(1, 64)
+    ->Arg(128)
+    ->Arg(1024)
+    ->Unit(benchmark::kMillisecond);
 
 // Before: the same scenarios with the old exhaustive search (k <= 12: 2^12 solves per robot
 // and round at k = 12).
 void BM_PlanFig14Horizon10Exhaustive(benchmark::State& state) {
   PlanEach(state, Fig14Horizon10, hedge::Planner(Exhaustive()));
 }
-BENCHMARK(BM_PlanFig14Horizon10Exhaustive)->DenseRange(1, 12)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_PlanFig14Horizon10Exhaustive)
+    ->DenseRange(1, 12)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
 
 // Random two-robot scenarios: 16 serials at each k of 1, 2, 4, 8, 16, 40; the time is per plan.
 void BM_PlanRandomTwoRobots(benchmark::State& state) {
@@ -128,8 +140,15 @@ void BM_PlanRandomTwoRobots(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * scenarios.size());
   state.counters["worst_ms"] = 1e3 * worst;
 }
-BENCHMARK(BM_PlanRandomTwoRobots)->Arg(1)->Arg(2)->Arg(4)->Arg(8)->Arg(16)->Arg(40)
-    ->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_PlanRandomTwoRobots)
+    ->Arg(1)
+    ->Arg(2)
+    ->Arg(4)
+    ->Arg(8)
+    ->Arg(16)
+    ->Arg(40)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
 
 void BM_PlanTwoRobots(benchmark::State& state) {
   const hedge::Scenario s = TwoRobots(static_cast<int>(state.range(0)));
@@ -167,8 +186,17 @@ BENCHMARK(BM_PlanManyRobots)
 // 3 x 40 under 2 s). Minutes in all: run it with --benchmark_filter=Issue20.
 BENCHMARK(BM_PlanManyRobots)
     ->Name("BM_PlanManyRobotsIssue20")
-    ->Args({7, 1})->Args({8, 1})->Args({10, 1})->Args({12, 1})->Args({14, 1})
-    ->Args({8, 2})->Args({10, 2})->Args({6, 3})->Args({6, 4})->Args({5, 5})->Args({3, 40})
+    ->Args({7, 1})
+    ->Args({8, 1})
+    ->Args({10, 1})
+    ->Args({12, 1})
+    ->Args({14, 1})
+    ->Args({8, 2})
+    ->Args({10, 2})
+    ->Args({6, 3})
+    ->Args({6, 4})
+    ->Args({5, 5})
+    ->Args({3, 40})
     ->Unit(benchmark::kMillisecond)
     ->MeasureProcessCPUTime()
     ->Iterations(1);

@@ -33,13 +33,16 @@ void Panel(cairo_t* cr, double left, double top, double w, double h,
   double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
   for (const Series& line : series) {
     for (const Point& p : line.data) {
-      x0 = std::min(x0, p.x), x1 = std::max(x1, p.x), y0 = std::min(y0, p.y), y1 = std::max(y1, p.y);
+      x0 = std::min(x0, p.x), x1 = std::max(x1, p.x), y0 = std::min(y0, p.y),
+      y1 = std::max(y1, p.y);
     }
   }
   const double lx0 = std::floor(std::log10(x0)), lx1 = std::ceil(std::log10(x1));
   const double ly0 = std::floor(std::log10(y0)), ly1 = std::ceil(std::log10(y1 * 1.01));
   auto sx = [&](double x) { return left + w * (std::log10(x) - lx0) / std::max(lx1 - lx0, 1.0); };
-  auto sy = [&](double y) { return top + h - h * (std::log10(y) - ly0) / std::max(ly1 - ly0, 1.0); };
+  auto sy = [&](double y) {
+    return top + h - h * (std::log10(y) - ly0) / std::max(ly1 - ly0, 1.0);
+  };
   cairo_set_source_rgb(cr, 0, 0, 0);
   cairo_set_line_width(cr, 1.0);
   cairo_rectangle(cr, left, top, w, h);
@@ -123,7 +126,8 @@ int main(int argc, char** argv) {
   std::vector<Point> by_k, by_nodes, many_by_nodes, horizon10, exhaustive;
   for (const auto& b : j.at("benchmarks")) {
     // With --benchmark_repetitions, plot the medians only.
-    if (b.value("run_type", "") == "aggregate" && b.value("aggregate_name", "") != "median") continue;
+    if (b.value("run_type", "") == "aggregate" && b.value("aggregate_name", "") != "median")
+      continue;
     const std::string name = b.at("name");
     if (name.rfind("BM_PlanManyRobots/", 0) == 0 && name.rfind("BM_PlanManyRobots/2/", 0) != 0) {
       many_by_nodes.push_back({b.at("tree_nodes").get<double>(), Milliseconds(b)});
@@ -140,7 +144,8 @@ int main(int argc, char** argv) {
     by_k.push_back({k, Milliseconds(b)});
     by_nodes.push_back({b.at("tree_nodes").get<double>(), Milliseconds(b)});
   }
-  std::sort(many_by_nodes.begin(), many_by_nodes.end(), [](const Point& a, const Point& b) { return a.x < b.x; });
+  std::sort(many_by_nodes.begin(), many_by_nodes.end(),
+            [](const Point& a, const Point& b) { return a.x < b.x; });
   if (by_k.size() < 2) {
     std::fprintf(stderr, "error: %s has fewer than two BM_PlanTwoRobots results\n", argv[1]);
     return 1;
@@ -160,7 +165,8 @@ int main(int argc, char** argv) {
   std::sort(horizon10.begin(), horizon10.end(), by_x);
   std::sort(exhaustive.begin(), exhaustive.end(), by_x);
   if (!horizon10.empty()) left.push_back({horizon10, 0.1, 0.6, 0.2, "horizon 10, bounded search"});
-  if (!exhaustive.empty()) left.push_back({exhaustive, 0.8, 0.1, 0.1, "horizon 10, old exhaustive"});
+  if (!exhaustive.empty())
+    left.push_back({exhaustive, 0.8, 0.1, 0.1, "horizon 10, old exhaustive"});
   Panel(cr, 80, 50, 370, 320, left, "checkpoints k (two robots, Fig. 14 setup)");
   std::vector<Series> right = {{by_nodes, 0.0, 0.35, 0.75, "two robots, k = 1..1024"}};
   if (!many_by_nodes.empty()) {

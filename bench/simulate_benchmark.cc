@@ -150,7 +150,8 @@ void BM_OnlineComparison(benchmark::State& state) {
   const hedge::PairedDifference vs_reactive = hedge::Paired(a, r);
   const hedge::PairedDifference vs_fixed = hedge::Paired(a, f);
   state.counters["approximate"] = mean(a);
-  state.counters["approximate_se"] = hedge::Paired(a, std::vector<double>(a.size(), 0.0)).standard_error;
+  state.counters["approximate_se"] =
+      hedge::Paired(a, std::vector<double>(a.size(), 0.0)).standard_error;
   state.counters["reactive"] = mean(r);
   state.counters["fixed"] = mean(f);
   state.counters["minus_reactive"] = vs_reactive.mean;

@@ -43,16 +43,20 @@ int main(int argc, char** argv) {
   int threads = 2;
   for (int a = 1; a + 1 < argc; a += 2) {
     const std::string flag = argv[a];
-    if (flag == "--max-exact") max_exact = std::atoi(argv[a + 1]);
-    else if (flag == "--trials") trials = std::atoll(argv[a + 1]);
-    else if (flag == "--threads") threads = std::atoi(argv[a + 1]);
+    if (flag == "--max-exact")
+      max_exact = std::atoi(argv[a + 1]);
+    else if (flag == "--trials")
+      trials = std::atoll(argv[a + 1]);
+    else if (flag == "--threads")
+      threads = std::atoi(argv[a + 1]);
     else {
       fmt::print(stderr, "usage: team_growth [--max-exact N] [--trials T] [--threads H]\n");
       return 2;
     }
   }
   const int k = 3;
-  fmt::print("robots,policy,expected_reward,standard_error,bound,bound_standard_error,bound_method\n");
+  fmt::print(
+      "robots,policy,expected_reward,standard_error,bound,bound_standard_error,bound_method\n");
   for (int n = 2; n <= max_exact; ++n) {
     const hedge::Scenario s = hedge::bench::FieldTrial(n, k);
     const hedge::Bound bound = hedge::UpperBound(s);
@@ -75,7 +79,8 @@ int main(int argc, char** argv) {
     const hedge::FixedMissionPolicy fixed(s);
     const std::vector<double> zero(static_cast<std::size_t>(trials), 0.0);
     const auto row = [&](const char* name, const hedge::MissionPolicy& policy) {
-      const std::vector<double> r = hedge::OnlineSimulator(s, policy).Rewards(1, 0, trials, threads);
+      const std::vector<double> r =
+          hedge::OnlineSimulator(s, policy).Rewards(1, 0, trials, threads);
       const hedge::PairedDifference d = hedge::Paired(r, zero);
       Row(n, name, d.mean, d.standard_error, bound);
     };

@@ -57,8 +57,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   Require(reread.size() == times.size(), "the written CSV reads back to other trials");
   for (std::size_t t = 0; t < times.size(); ++t) {
     for (std::size_t r = 0; r < times[t].size(); ++r) {
-      Require(reread[t][r] == times[t][r] ||
-                  (std::isinf(reread[t][r]) && std::isinf(times[t][r])),
+      Require(reread[t][r] == times[t][r] || (std::isinf(reread[t][r]) && std::isinf(times[t][r])),
               "the written CSV reads back to other times");
     }
   }

@@ -132,9 +132,9 @@ inline void CheckPlan(const Plan& plan) {
   simulation.running_average_points = 4;
   const SimulationSummary summary = Simulate(scenario, plan.tree, plan.policy, simulation);
   Require(summary.trials == simulation.trials, "the simulation ran fewer trials than asked");
-  Require(std::isfinite(summary.mean) &&
-              summary.mean <= bound + 1e-9 * std::max(1.0, std::abs(bound)),
-          "simulated mean " + std::to_string(summary.mean) + " not finite or above the bound");
+  Require(
+      std::isfinite(summary.mean) && summary.mean <= bound + 1e-9 * std::max(1.0, std::abs(bound)),
+      "simulated mean " + std::to_string(summary.mean) + " not finite or above the bound");
 
   // Drawn to memory: SVG is the cheapest format and exercises the same layout code.
   RenderOptions render;

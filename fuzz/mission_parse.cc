@@ -111,8 +111,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   } catch (const hedge::ScenarioError& e) {
     Require(e.problems().size() == 1, "ParseMissionState refused with other than one problem");
     hedge::fuzz::RequireOneLine(e.problems().front(), "a problem");
-    Require(e.problems().front().starts_with("--"), "the problem does not name the option: " +
-                                                        e.problems().front());
+    Require(e.problems().front().starts_with("--"),
+            "the problem does not name the option: " + e.problems().front());
     return 0;
   }
   // Any other exception escapes: libFuzzer reports it as a crash, with the input.

@@ -11,7 +11,9 @@
 
 namespace hedge {
 
-StopCondition StopCondition::AfterSeconds(double seconds) { return StopCondition().WithBudget(seconds); }
+StopCondition StopCondition::AfterSeconds(double seconds) {
+  return StopCondition().WithBudget(seconds);
+}
 
 StopCondition StopCondition::WithDeadline(Clock::time_point deadline) const {
   StopCondition result = *this;

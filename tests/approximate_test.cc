@@ -317,8 +317,8 @@ TEST_CASE("study: approximate against exact, reactive and fixed on 200 random mi
         !exact.evaluation.finishes.empty() || !approximate.evaluation.finishes.empty();
     fmt::print(csv, "{},{},{},{},{},{},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{:.3f},{:.3f},{}\n",
                serial, s.num_robots(), s.num_destinations(), s.num_checkpoints(),
-               s.robots_may_idle ? 1 : 0, serial % 3 == 0 ? 1 : 0,
-               exact.evaluation.expected_reward, approximate.evaluation.expected_reward,
+               s.robots_may_idle ? 1 : 0, serial % 3 == 0 ? 1 : 0, exact.evaluation.expected_reward,
+               approximate.evaluation.expected_reward,
                hedge::Evaluate(s, reactive.tree, reactive.policy).expected_reward,
                hedge::Evaluate(s, fixed.tree, fixed.policy).expected_reward,
                hedge::UpperBound(s).value, std::chrono::duration<double>(t1 - t0).count(),

@@ -53,10 +53,18 @@ Eigen::MatrixXd RandomMatrix(int rows, int cols, Fill fill, std::mt19937& rng) {
   for (int r = 0; r < rows; ++r) {
     for (int c = 0; c < cols; ++c) {
       switch (fill) {
-        case Fill::kUniform: m(r, c) = uniform(rng); break;
-        case Fill::kSmallIntegers: m(r, c) = small(rng); break;  // Many ties.
-        case Fill::kNegative: m(r, c) = negative(rng); break;
-        case Fill::kConstant: m(r, c) = constant; break;
+        case Fill::kUniform:
+          m(r, c) = uniform(rng);
+          break;
+        case Fill::kSmallIntegers:
+          m(r, c) = small(rng);
+          break;  // Many ties.
+        case Fill::kNegative:
+          m(r, c) = negative(rng);
+          break;
+        case Fill::kConstant:
+          m(r, c) = constant;
+          break;
         case Fill::kWideRange:
           m(r, c) = (small(rng) >= 0 ? 1.0 : -1.0) * std::pow(10.0, exponent(rng));
           break;
@@ -111,34 +119,28 @@ TEST_CASE("MaxRewardAssignment is deterministic") {
 TEST_CASE("MaxRewardAssignment hand examples") {
   SUBCASE("square 3x3 with a unique optimum") {
     Eigen::MatrixXd reward(3, 3);
-    reward << 4, 1, 3,
-              2, 0, 5,
-              3, 2, 2;
+    reward << 4, 1, 3, 2, 0, 5, 3, 2, 2;
     const hedge::Assignment a = hedge::MaxRewardAssignment(reward);
     CHECK(a.column_of_row == std::vector<int>{0, 2, 1});
     CHECK(a.total_reward == doctest::Approx(11.0));
   }
   SUBCASE("wide 2x3 leaves one column free") {
     Eigen::MatrixXd reward(2, 3);
-    reward << 1, 5, 3,
-              4, 7, 2;
+    reward << 1, 5, 3, 4, 7, 2;
     const hedge::Assignment a = hedge::MaxRewardAssignment(reward);
     CHECK(a.column_of_row == std::vector<int>{2, 1});
     CHECK(a.total_reward == doctest::Approx(10.0));
   }
   SUBCASE("tall 3x2 with all-negative rewards still fills every column") {
     Eigen::MatrixXd reward(3, 2);
-    reward << -1, -2,
-              -3, -5,
-              -10, -10;
+    reward << -1, -2, -3, -5, -10, -10;
     const hedge::Assignment a = hedge::MaxRewardAssignment(reward);
     CHECK(a.column_of_row == std::vector<int>{1, 0, -1});
     CHECK(a.total_reward == doctest::Approx(-5.0));
   }
   SUBCASE("2x2 picks the anti-diagonal when it is better") {
     Eigen::MatrixXd reward(2, 2);
-    reward << 1, 3,
-              4, 1;
+    reward << 1, 3, 4, 1;
     const hedge::Assignment a = hedge::MaxRewardAssignment(reward);
     CHECK(a.column_of_row == std::vector<int>{1, 0});
     CHECK(a.total_reward == doctest::Approx(7.0));

@@ -18,14 +18,13 @@
 
 namespace {
 
+using hedge::test::BruteForceAssignment;
 using hedge::test::LoadShipped;
 using hedge::test::ShippedScenarios;
-using hedge::test::BruteForceAssignment;
-
-
 
 int Index(const hedge::Scenario& s, const std::string& robot) {
-  for (int i = 0; i < s.num_robots(); ++i) if (s.robots[i].name == robot) return i;
+  for (int i = 0; i < s.num_robots(); ++i)
+    if (s.robots[i].name == robot) return i;
   return -1;
 }
 
@@ -33,7 +32,8 @@ int Index(const hedge::Scenario& s, const std::string& robot) {
 
 TEST_CASE("ParseBaseline: round-trips BaselineName and names what is wrong") {
   const hedge::Scenario s = LoadShipped("thesis_exp1.yaml");
-  for (const char* text : {"reactive", "fixed", "committed:r1=d2", "committed:r2=d1", "toward:r1=d2"}) {
+  for (const char* text :
+       {"reactive", "fixed", "committed:r1=d2", "committed:r2=d1", "toward:r1=d2"}) {
     const hedge::Baseline parsed = hedge::ParseBaseline(s, text);
     CHECK(hedge::BaselineName(s, parsed) == text);
     CHECK(parsed.deprecation.empty());
@@ -67,8 +67,8 @@ TEST_CASE("ParseBaseline: round-trips BaselineName and names what is wrong") {
   }
   CHECK_THROWS_WITH_AS(hedge::ParseBaseline(s, "fixed:r1"), doctest::Contains("takes no argument"),
                        std::invalid_argument);
-  CHECK_THROWS_WITH_AS(hedge::ParseBaseline(s, "greedy"), doctest::Contains("unknown policy 'greedy'"),
-                       std::invalid_argument);
+  CHECK_THROWS_WITH_AS(hedge::ParseBaseline(s, "greedy"),
+                       doctest::Contains("unknown policy 'greedy'"), std::invalid_argument);
 }
 
 TEST_CASE("StandardBaselines: toward and committed for every pair only while the pairs are few") {
@@ -77,7 +77,8 @@ TEST_CASE("StandardBaselines: toward and committed for every pair only while the
   CHECK(hedge::StandardBaselines(two, 3).size() == 2);
 }
 
-TEST_CASE("Thesis experiment 1: never-switch is equation (11) and the plan beats reactive and fixed") {
+TEST_CASE(
+    "Thesis experiment 1: never-switch is equation (11) and the plan beats reactive and fixed") {
   const hedge::Scenario s = LoadShipped("thesis_exp1.yaml");
   // Equation (11) with p = 0.5 (survive tau = 5 at rate log(2)/5), psi(d, t) = M_d - t.
   const Eigen::Vector2d r1(0, 10), r2(10, 10), d1(-10, 0), d2(10, 0);
@@ -103,8 +104,8 @@ TEST_CASE("ReactivePolicy: when nobody can fail it earns the plain optimal assig
   square.checkpoints = {2.0, 4.0, 7.0};
   square.time_cost = 0.7;
   square.robots = {{"a", {0, 0}, 1.0, 0.0}, {"b", {10, 0}, 2.0, 0.0}, {"c", {5, 9}, 0.5, 0.0}};
-  square.destinations = {{"x", {1, 5}, 9.0}, {"y", {12, 3}, 14.0}, {"z", {6, 6}, 11.0},
-                         {"w", {-4, 2}, 6.0}};
+  square.destinations = {
+      {"x", {1, 5}, 9.0}, {"y", {12, 3}, 14.0}, {"z", {6, 6}, 11.0}, {"w", {-4, 2}, 6.0}};
   hedge::Scenario spare = square;
   spare.destinations.resize(2);
   for (const hedge::Scenario& s : {square, spare}) {
@@ -203,7 +204,8 @@ namespace {
 
 // The point of the disc around `from` of radius `reach` nearest `target`, from the definition:
 // along the line to the target, at most `reach` away.
-Eigen::Vector2d NearestPointOfDisc(const Eigen::Vector2d& from, double reach, const Eigen::Vector2d& target) {
+Eigen::Vector2d NearestPointOfDisc(const Eigen::Vector2d& from, double reach,
+                                   const Eigen::Vector2d& target) {
   const double distance = (target - from).norm();
   if (distance == 0.0) return target;
   return from + std::min(reach, distance) / distance * (target - from);
@@ -224,8 +226,8 @@ hedge::PolicyTree TowardWithOthersStraight(const hedge::Scenario& s, int robot, 
         for (int i = 0; i < s.num_robots(); ++i) {
           if (!hedge::Contains(node.alive, i)) continue;
           const int d = i == robot ? destination : heading[i];
-          moves[i].waypoint = NearestPointOfDisc(positions[i], hedge::ReachRadius(s, tree, node.id, i),
-                                                 s.destinations[d].position);
+          moves[i].waypoint = NearestPointOfDisc(
+              positions[i], hedge::ReachRadius(s, tree, node.id, i), s.destinations[d].position);
         }
       });
 }
@@ -257,7 +259,9 @@ TEST_CASE("TowardPolicy: the named robot's waypoints are the points of its reach
   }
 }
 
-TEST_CASE("TowardPolicy on thesis experiment 2: toward d2 is close to the plan, below it, above its starts") {
+TEST_CASE(
+    "TowardPolicy on thesis experiment 2: toward d2 is close to the plan, below it, above its "
+    "starts") {
   const hedge::Scenario s = LoadShipped("thesis_exp2.yaml");
   const int r1 = Index(s, "r1"), r2 = Index(s, "r2");
   const hedge::Plan plan = hedge::Planner().Solve(s);
@@ -320,7 +324,8 @@ TEST_CASE("TowardOptions: defaults are valid; nonsense is refused naming the fie
   const hedge::Scenario s = LoadShipped("thesis_exp1.yaml");
   CHECK_THROWS_WITH_AS(hedge::TowardPolicy(s, 0, 0, {}, bad), doctest::Contains("max_starts"),
                        std::invalid_argument);
-  CHECK_THROWS_WITH_AS(hedge::TowardPolicy(s, 5, 0), doctest::Contains("robot = 5"), std::invalid_argument);
+  CHECK_THROWS_WITH_AS(hedge::TowardPolicy(s, 5, 0), doctest::Contains("robot = 5"),
+                       std::invalid_argument);
 }
 
 namespace {
@@ -389,8 +394,7 @@ TEST_CASE("FixedPolicy with robots_may_idle: the initial assignment may leave a 
     // last checkpoint: counted whatever happens later.
     const hedge::Scenario strict_scenario = hedge::test::FastAndSlowThesisExp1(false);
     const hedge::PolicyTree strict = hedge::FixedPolicy(strict_scenario);
-    const hedge::Evaluation without =
-        hedge::Evaluate(strict_scenario, strict.tree, strict.policy);
+    const hedge::Evaluation without = hedge::Evaluate(strict_scenario, strict.tree, strict.policy);
     CHECK(without.expected_reward ==
           doctest::Approx(0.5 * (10 - std::sqrt(2.0)) + 0.5 * (15 - 100)).epsilon(1e-12));
     CHECK(!Completed(without, 1).empty());

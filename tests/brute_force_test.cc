@@ -12,7 +12,8 @@
 //   P_j    = prod_{l <= j} p_1l p_2l                     (both alive at tau_j)
 //   S_i(j) = prod_{j < l <= k} p_il                      (alive at tau_j -> alive at tau_k)
 //   L_i(j, x) = max_d M_d - c (tau_j + |d - x| / v_i)    (lone survivor from x at tau_j)
-//   A(x_1, x_2) = max_{d != d'} [M_d - c(tau_k + |d - x_1|/v_1)] + [M_d' - c(tau_k + |d' - x_2|/v_2)]
+//   A(x_1, x_2) = max_{d != d'} [M_d - c(tau_k + |d - x_1|/v_1)] + [M_d' - c(tau_k + |d' -
+//   x_2|/v_2)]
 // the expected counted reward is
 //   E = sum_j P_{j-1} [p_1j (1 - p_2j) S_1(j) L_1(j, x_1^j) + (1 - p_1j) p_2j S_2(j) L_2(j, x_2^j)]
 //       + P_k A(x_1^k, x_2^k).
@@ -52,11 +53,11 @@ using hedge::test::Describe;
 // The probabilities of the formula above, straight from the rates.
 struct Weights {
   int k = 0;
-  std::vector<double> tau;                        // tau[0] = 0, ..., tau[k]
-  std::array<std::vector<double>, 2> p;           // p[i][j], j = 1..k
-  std::vector<double> both;                       // P_j, j = 0..k
-  std::array<std::vector<double>, 2> to_end;      // S_i(j), j = 0..k
-  std::array<std::vector<double>, 2> lone;        // weight of L_i(j, .), j = 1..k
+  std::vector<double> tau;                    // tau[0] = 0, ..., tau[k]
+  std::array<std::vector<double>, 2> p;       // p[i][j], j = 1..k
+  std::vector<double> both;                   // P_j, j = 0..k
+  std::array<std::vector<double>, 2> to_end;  // S_i(j), j = 0..k
+  std::array<std::vector<double>, 2> lone;    // weight of L_i(j, .), j = 1..k
 };
 
 Weights MakeWeights(const hedge::Scenario& s) {
@@ -110,7 +111,8 @@ double FullExpectedReward(const hedge::Scenario& s, const Weights& w,
   for (int d = 0; d < s.num_destinations(); ++d) {
     for (int e2 = 0; e2 < s.num_destinations(); ++e2) {
       if (d == e2) continue;
-      best_pair = std::max(best_pair, Psi(s, 0, d, x[0][k], w.tau[k]) + Psi(s, 1, e2, x[1][k], w.tau[k]));
+      best_pair =
+          std::max(best_pair, Psi(s, 0, d, x[0][k], w.tau[k]) + Psi(s, 1, e2, x[1][k], w.tau[k]));
     }
   }
   return e + w.both[k] * best_pair;
@@ -190,7 +192,8 @@ double MaximiseOneStep(const RobotChain& chain) {
       if (peak) peaks.push_back({v, {r, a}});
     }
   }
-  std::sort(peaks.begin(), peaks.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
+  std::sort(peaks.begin(), peaks.end(),
+            [](const auto& x, const auto& y) { return x.first > y.first; });
   if (peaks.size() > 12) peaks.resize(12);
   double best = -INFINITY;
   for (const auto& peak : peaks) {
@@ -236,7 +239,8 @@ double MaximiseChain(const hedge::Scenario& s, const RobotChain& chain, int k, s
     const double v = PatternSearch(chain, q, std::vector<double>(2 * k, 0.1), 1e-4);
     coarse.push_back({v, q});
   }
-  std::sort(coarse.begin(), coarse.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
+  std::sort(coarse.begin(), coarse.end(),
+            [](const auto& x, const auto& y) { return x.first > y.first; });
   double best = -INFINITY;
   for (std::size_t t = 0; t < coarse.size() && t < 6; ++t) {
     std::vector<double> q = coarse[t].second;
@@ -267,7 +271,7 @@ double ReferenceExpectedReward(const hedge::Scenario& s, std::mt19937& rng) {
 
 // The planner's positions x[i][0..k] along the both-alive chain, with structural checks.
 std::array<std::vector<Eigen::Vector2d>, 2> PlannerPositions(const hedge::Scenario& s,
-                                                            const hedge::Plan& plan) {
+                                                             const hedge::Plan& plan) {
   const int k = s.num_checkpoints();
   std::array<std::vector<Eigen::Vector2d>, 2> x;
   for (int i = 0; i < 2; ++i) x[i].assign(k + 1, s.robots[i].start);
@@ -341,7 +345,8 @@ TEST_CASE("Planner: matches a dense search over both reach discs for one checkpo
   }
 }
 
-TEST_CASE("Planner: is at least as good as a multi-start search over each robot's checkpoint chain") {
+TEST_CASE(
+    "Planner: is at least as good as a multi-start search over each robot's checkpoint chain") {
   std::mt19937 rng(777);
   for (const char* file : {"thesis_exp3.yaml", "thesis_fig14.yaml", "wear_out.yaml"}) {
     CAPTURE(file);
@@ -370,7 +375,8 @@ TEST_CASE("Planner: handles extreme survival odds and unequal speeds like the se
     bool reachable = false;
     for (const hedge::Robot& r : s.robots) {
       for (const hedge::Destination& d : s.destinations) {
-        if ((d.position - r.start).norm() <= r.speed * s.checkpoints.back() * 1.02) reachable = true;
+        if ((d.position - r.start).norm() <= r.speed * s.checkpoints.back() * 1.02)
+          reachable = true;
       }
     }
     if (reachable) {

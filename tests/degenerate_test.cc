@@ -1,6 +1,7 @@
 // Degenerate but valid inputs (issue 7): every plan is drivable, finite, fast, and matches a
 // value derived here independently of the planner and the evaluator: a closed form from
-// docs/model.md (the derivation is next to each case), or a brute-force search written in this file.
+// docs/model.md (the derivation is next to each case), or a brute-force search written in this
+// file.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -26,10 +27,10 @@
 
 namespace {
 
+using Eigen::Vector2d;
 using hedge::Destination;
 using hedge::Robot;
 using hedge::Scenario;
-using Eigen::Vector2d;
 
 // Each case must plan in well under a second in Release; the bound is loose so that the
 // sanitizer build (about 10x slower) passes too. A hang fails here rather than timing out.
@@ -81,8 +82,7 @@ hedge::Plan PlanChecked(const Scenario& s) {
       }
     }
   }
-  CHECK(std::abs(total - plan.evaluation.expected_reward) <=
-        1e-9 * std::max(1.0, std::abs(total)));
+  CHECK(std::abs(total - plan.evaluation.expected_reward) <= 1e-9 * std::max(1.0, std::abs(total)));
   return plan;
 }
 
@@ -96,11 +96,10 @@ std::string Describe(double got, double want) {
   return out.str();
 }
 // Evaluates each argument once (an exception from the planner fails the test case).
-#define CHECK_CLOSE(got, want, tolerance)                                  \
-  do {                                                                     \
-    const double got_value = (got), want_value = (want);                   \
-    CHECK_MESSAGE(Close(got_value, want_value, (tolerance)),               \
-                  Describe(got_value, want_value));                        \
+#define CHECK_CLOSE(got, want, tolerance)                                                      \
+  do {                                                                                         \
+    const double got_value = (got), want_value = (want);                                       \
+    CHECK_MESSAGE(Close(got_value, want_value, (tolerance)), Describe(got_value, want_value)); \
   } while (false)
 
 double Straight(const Scenario& s, int robot, int destination) {
@@ -310,11 +309,9 @@ TEST_CASE("Degenerate: n = 1, the lone robot takes its best reported destination
 
 TEST_CASE("Degenerate: k = 0 is the plain assignment, exactly min(n, m) pairs even at a loss") {
   // Three robots, two destinations, every reward negative: two robots must still complete.
-  const Scenario s = Make({},
-                          {{"r1", {0, 0}, 1.0, 0.3},
-                           {"r2", {5, 5}, 2.0, 0.1},
-                           {"r3", {-4, 1}, 0.5, 0.0}},
-                          {{"d1", {10, 0}, -1.0}, {"d2", {0, 10}, -3.0}}, 0.7);
+  const Scenario s =
+      Make({}, {{"r1", {0, 0}, 1.0, 0.3}, {"r2", {5, 5}, 2.0, 0.1}, {"r3", {-4, 1}, 0.5, 0.0}},
+           {{"d1", {10, 0}, -1.0}, {"d2", {0, 10}, -3.0}}, 0.7);
   const double want = BruteForceAssignment(s, {1, 1, 1});
   CHECK(want < 0.0);
   const hedge::Plan plan = PlanChecked(s);
@@ -323,11 +320,9 @@ TEST_CASE("Degenerate: k = 0 is the plain assignment, exactly min(n, m) pairs ev
 }
 
 TEST_CASE("Degenerate: m = 1, the closest survivor completes the only destination") {
-  const Scenario s = Make({5.0},
-                          {{"r1", {20, 0}, 1.0, 0.1},
-                           {"r2", {0, 30}, 2.0, 0.2},
-                           {"r3", {-40, 0}, 1.0, 0.05}},
-                          {{"d", {0, 0}, 50.0}});
+  const Scenario s = Make(
+      {5.0}, {{"r1", {20, 0}, 1.0, 0.1}, {"r2", {0, 30}, 2.0, 0.2}, {"r3", {-40, 0}, 1.0, 0.05}},
+      {{"d", {0, 0}, 50.0}});
   const double want = SingleDestinationValue(s);
   const hedge::Plan plan = PlanChecked(s);
   CHECK_CLOSE(plan.evaluation.expected_reward, want, 1e-9);
@@ -336,11 +331,9 @@ TEST_CASE("Degenerate: m = 1, the closest survivor completes the only destinatio
 TEST_CASE("Degenerate: all failure rates zero give the plain optimal assignment") {
   // Failures cannot happen, so every robot's reward counts: M - c * arrival, at best the
   // straight arrival. Some robots can finish before the first checkpoint, some cannot.
-  const Scenario s = Make({2.0, 4.0},
-                          {{"r1", {0, 0}, 1.0, 0.0},
-                           {"r2", {10, 0}, 1.5, 0.0},
-                           {"r3", {0, 12}, 1.0, 0.0}},
-                          {{"d1", {1, 1}, 5.0}, {"d2", {10, 3}, 8.0}, {"d3", {-6, 8}, 12.0}}, 1.3);
+  const Scenario s = Make(
+      {2.0, 4.0}, {{"r1", {0, 0}, 1.0, 0.0}, {"r2", {10, 0}, 1.5, 0.0}, {"r3", {0, 12}, 1.0, 0.0}},
+      {{"d1", {1, 1}, 5.0}, {"d2", {10, 3}, 8.0}, {"d3", {-6, 8}, 12.0}}, 1.3);
   const double want = BruteForceAssignment(s, {1, 1, 1});
   const hedge::Plan plan = PlanChecked(s);
   CHECK_CLOSE(plan.evaluation.expected_reward, want, 1e-9);
@@ -354,8 +347,8 @@ TEST_CASE("Degenerate: very large failure rates") {
     CHECK(std::abs(PlanChecked(s).evaluation.expected_reward) <= 1e-300);
   }
   SUBCASE("rate 1e3 over short intervals: survival e^-10 and e^-20") {
-    const Scenario one = Make({0.01}, {{"r1", {0, 20}, 1.0, 1e3}, {"r2", {25, 0}, 1.0, 1e3}},
-                              {{"d", {0, 0}, 40.0}});
+    const Scenario one =
+        Make({0.01}, {{"r1", {0, 20}, 1.0, 1e3}, {"r2", {25, 0}, 1.0, 1e3}}, {{"d", {0, 0}, 40.0}});
     CHECK_CLOSE(PlanChecked(one).evaluation.expected_reward, SingleDestinationValue(one), 1e-9);
     const Scenario two = Make({0.01, 0.02}, one.robots, one.destinations);
     CHECK_CLOSE(PlanChecked(two).evaluation.expected_reward, SingleDestinationValue(two), 1e-9);
@@ -364,9 +357,9 @@ TEST_CASE("Degenerate: very large failure rates") {
 
 TEST_CASE("Degenerate: checkpoints 1e-9 apart") {
   SUBCASE("one destination: the closed form holds for any checkpoints") {
-    const Scenario s = Make({5.0, 5.0 + 1e-9, 5.0 + 2e-9},
-                            {{"r1", {0, 20}, 1.0, 0.1}, {"r2", {30, 0}, 1.5, 0.2}},
-                            {{"d", {0, 0}, 40.0}});
+    const Scenario s =
+        Make({5.0, 5.0 + 1e-9, 5.0 + 2e-9}, {{"r1", {0, 20}, 1.0, 0.1}, {"r2", {30, 0}, 1.5, 0.2}},
+             {{"d", {0, 0}, 40.0}});
     CHECK_CLOSE(PlanChecked(s).evaluation.expected_reward, SingleDestinationValue(s), 1e-9);
   }
   SUBCASE("experiment 1 with a second checkpoint 1e-9 after the first, or before it") {
@@ -457,11 +450,10 @@ TEST_CASE("Degenerate: destinations at the same point") {
     // Every robot heads for the one point and arrives after tau_k; those alive at tau_k
     // complete the best rewards, a counted robot pays c T_i: E = sum over survivor sets S at
     // tau_k of P(S) (sum of the |S| largest rewards - c sum_{i in S} T_i).
-    const Scenario s = Make({2.0, 4.0},
-                            {{"r1", {0, 10}, 1.0, 0.1},
-                             {"r2", {12, 0}, 2.0, 0.3},
-                             {"r3", {-9, -9}, 1.0, 0.05}},
-                            {{"d1", {0, 0}, 5.0}, {"d2", {0, 0}, 20.0}, {"d3", {0, 0}, 12.0}}, 0.5);
+    const Scenario s =
+        Make({2.0, 4.0},
+             {{"r1", {0, 10}, 1.0, 0.1}, {"r2", {12, 0}, 2.0, 0.3}, {"r3", {-9, -9}, 1.0, 0.05}},
+             {{"d1", {0, 0}, 5.0}, {"d2", {0, 0}, 20.0}, {"d3", {0, 0}, 12.0}}, 0.5);
     std::vector<double> rewards = {20.0, 12.0, 5.0};
     double want = 0.0;
     for (unsigned set = 0; set < 8; ++set) {

@@ -120,12 +120,11 @@ TEST_CASE("Enum names: every enumerator has its documented name, and the parsers
                           {SweepParameter::kCheckpoint, "checkpoint"}},
                          hedge::ParseSweepParameter,
                          "survival, failure_rate, reward or checkpoint"});
-  Check<ImageFormat>({"image format",
-                      {{ImageFormat::kSvg, "svg"},
-                       {ImageFormat::kPng, "png"},
-                       {ImageFormat::kPdf, "pdf"}},
-                      hedge::ParseImageFormat,
-                      "svg, png or pdf"});
+  Check<ImageFormat>(
+      {"image format",
+       {{ImageFormat::kSvg, "svg"}, {ImageFormat::kPng, "png"}, {ImageFormat::kPdf, "pdf"}},
+       hedge::ParseImageFormat,
+       "svg, png or pdf"});
   Check<ScheduleFigure>({"schedule figure",
                          {{ScheduleFigure::kValueByCount, "value_by_count"},
                           {ScheduleFigure::kLandscape, "landscape"},

@@ -52,8 +52,8 @@ hedge::Policy RandomPolicy(const hedge::Scenario& s, const hedge::BeliefTree& tr
     const hedge::BeliefNode& node = tree.node(id);
     for (int i = 0; i < s.num_robots(); ++i) {
       if (!hedge::Contains(node.alive, i)) continue;
-      policy.waypoint(node.decision_index, i) =
-          RandomInDisc(rng, hedge::PositionAt(s, tree, policy, id, i), hedge::ReachRadius(s, tree, id, i));
+      policy.waypoint(node.decision_index, i) = RandomInDisc(
+          rng, hedge::PositionAt(s, tree, policy, id, i), hedge::ReachRadius(s, tree, id, i));
     }
   }
   return policy;
@@ -75,7 +75,8 @@ TEST_CASE("Evaluate: never-switch on experiment 1 is the thesis' equation (11)")
   CHECK(eq11 == doctest::Approx(0.4289).epsilon(1e-4));  // the issue's "about 0.429"
 }
 
-TEST_CASE("Evaluate: one checkpoint equals the best of the thesis' four strategies at any waypoints") {
+TEST_CASE(
+    "Evaluate: one checkpoint equals the best of the thesis' four strategies at any waypoints") {
   // For k = 1 the expected reward at waypoints (q1, q2) is the best, over the final assignment
   // and each lone survivor's destination, of equations (11)-(14) generalised to any q.
   const hedge::Scenario s = Experiment1();
@@ -105,7 +106,8 @@ TEST_CASE("Evaluate: the gradient matches central finite differences") {
   for (int trial = 0; trial < 20; ++trial) {
     hedge::Policy policy = RandomPolicy(s, tree, rng);
     const hedge::ValueAndGradient vg = hedge::ExpectedRewardAndGradient(s, tree, policy);
-    CHECK(vg.value == doctest::Approx(hedge::Evaluate(s, tree, policy).expected_reward).epsilon(1e-14));
+    CHECK(vg.value ==
+          doctest::Approx(hedge::Evaluate(s, tree, policy).expected_reward).epsilon(1e-14));
     REQUIRE(vg.gradient.size() == policy.waypoints.size());
     const double h = 1e-6;
     for (std::size_t w = 0; w < policy.waypoints.size(); ++w) {
@@ -141,7 +143,8 @@ TEST_CASE("Evaluate: outcomes are the leaves with survivors and add up to the ex
     double contribution = 0.0;
     for (const hedge::Route& route : outcome.routes) {
       // Counted iff alive at tau_k: survival from the node's checkpoint to the last.
-      const double report = std::exp(-s.robots[route.robot].failure_rate.rate() * (6.0 - node.time));
+      const double report =
+          std::exp(-s.robots[route.robot].failure_rate.rate() * (6.0 - node.time));
       CHECK(route.completion_probability ==
             doctest::Approx(node.probability * report).epsilon(1e-12));
       const Eigen::Vector2d x = hedge::PositionAt(s, tree, policy, node.id, route.robot);
@@ -189,7 +192,8 @@ TEST_CASE("IsDrivable: names a waypoint outside its disc") {
 TEST_CASE("Evaluate: a policy that does not fit its tree is an error naming the mismatch") {
   const hedge::Scenario s = Figure14();
   const auto [tree, policy] = hedge::StraightPolicy(s, {0, 1});
-  auto throws_naming = [&](const hedge::BeliefTree& t, const hedge::Policy& p, const std::string& what) {
+  auto throws_naming = [&](const hedge::BeliefTree& t, const hedge::Policy& p,
+                           const std::string& what) {
     for (int f = 0; f < 3; ++f) {
       try {
         if (f == 0) hedge::Evaluate(s, t, p);
@@ -242,7 +246,8 @@ TEST_CASE("Evaluate: a policy that does not fit its tree is an error naming the 
 using hedge::test::FastAndSlowPair;
 
 TEST_CASE("robots_may_idle: the slow robot stays put instead of earning -85") {
-  for (const std::vector<double>& checkpoints : {std::vector<double>{}, std::vector<double>{0.5}, std::vector<double>{0.5, 3.0}}) {
+  for (const std::vector<double>& checkpoints :
+       {std::vector<double>{}, std::vector<double>{0.5}, std::vector<double>{0.5, 3.0}}) {
     CAPTURE(checkpoints.size());
     // Fast: 10 away at speed 10, t = 1, psi = 14. Slow: t = 100, psi = -85.
     const hedge::Plan forced = hedge::Planner().Solve(FastAndSlowPair(false, checkpoints));
@@ -252,11 +257,13 @@ TEST_CASE("robots_may_idle: the slow robot stays put instead of earning -85") {
     // The baselines follow the same rule at their leaves.
     const hedge::Scenario s = FastAndSlowPair(true, checkpoints);
     const hedge::PolicyTree reactive = hedge::ReactivePolicy(s);
-    CHECK(hedge::Evaluate(s, reactive.tree, reactive.policy).expected_reward == doctest::Approx(14.0).epsilon(1e-9));
+    CHECK(hedge::Evaluate(s, reactive.tree, reactive.policy).expected_reward ==
+          doctest::Approx(14.0).epsilon(1e-9));
   }
 }
 
-TEST_CASE("robots_may_idle: a lone survivor idles when every destination's expected reward is negative") {
+TEST_CASE(
+    "robots_may_idle: a lone survivor idles when every destination's expected reward is negative") {
   // One robot, 20 from a destination paying 10 (psi = -10), reported at tau_1 = 5 if it
   // survives (it arrives after tau_k): -10 p one-to-one, 0 when it may idle. Paying 30 instead
   // (psi = +10), it goes either way: 10 p.

@@ -34,8 +34,9 @@ FailureRate TwoPieces() { return FailureRate({{20.0, 0.01}, {kForever, 0.05}}); 
 
 // The problems of the scenario text with robot r1's failure_rate replaced by `rate` (YAML).
 std::string ProblemsWithRate(const std::string& rate) {
-  const std::string text = "checkpoints: [10, 30]\nrobots:\n  - {name: r1, start: [0, 0], failure_rate: " +
-                           rate + "}\ndestinations:\n  - {name: d1, position: [5, 0], reward: 10}\n";
+  const std::string text =
+      "checkpoints: [10, 30]\nrobots:\n  - {name: r1, start: [0, 0], failure_rate: " + rate +
+      "}\ndestinations:\n  - {name: d1, position: [5, 0], reward: 10}\n";
   try {
     hedge::ParseScenario(text);
   } catch (const hedge::ScenarioError& e) {
@@ -65,8 +66,8 @@ TEST_CASE("FailureRate: a constant rate is the one-piece schedule, bit for bit")
     const FailureRate r = rate;
     CHECK(r.IsConstant());
     CHECK(r.rate() == rate);
-    for (auto [a, b] : {std::pair{0.0, 5.0}, std::pair{3.0, 6.0}, std::pair{2.0, 2.0},
-                        std::pair{4.8, 6.0}}) {
+    for (auto [a, b] :
+         {std::pair{0.0, 5.0}, std::pair{3.0, 6.0}, std::pair{2.0, 2.0}, std::pair{4.8, 6.0}}) {
       CHECK(r.Hazard(a, b) == rate * (b - a));
       CHECK(r.Survival(a, b) == std::exp(-rate * (b - a)));
     }
@@ -153,7 +154,8 @@ TEST_CASE("Planner: a one-robot mission's expected reward is its closed form und
     CAPTURE(hedge::ToString(c.rate));
     s.robots = {{"r1", {0.0, 0.0}, 1.0, c.rate}};
     const hedge::Plan plan = hedge::Planner().Solve(s);
-    CHECK(plan.evaluation.expected_reward == doctest::Approx(std::max(c.far, c.near)).epsilon(1e-12));
+    CHECK(plan.evaluation.expected_reward ==
+          doctest::Approx(std::max(c.far, c.near)).epsilon(1e-12));
     REQUIRE(plan.evaluation.outcomes.size() == 1);
     REQUIRE(plan.evaluation.outcomes[0].routes.size() == 1);
     CHECK(plan.evaluation.outcomes[0].routes[0].destination == (c.far > c.near ? 0 : 1));
@@ -169,7 +171,8 @@ TEST_CASE("Simulator: plans and baselines under schedules simulate to their exac
   std::uniform_real_distribution<double> rate(0.0, 0.4);
   for (hedge::Robot& r : random.robots) {
     const double tau_k = random.checkpoints.back();
-    r.failure_rate = FailureRate({{0.3 * tau_k, rate(rng)}, {0.8 * tau_k, rate(rng)}, {kForever, rate(rng)}});
+    r.failure_rate =
+        FailureRate({{0.3 * tau_k, rate(rng)}, {0.8 * tau_k, rate(rng)}, {kForever, rate(rng)}});
   }
   scenarios.push_back(random);
   for (const Scenario& s : scenarios) {
@@ -242,7 +245,8 @@ TEST_CASE("Remaining: a schedule in absolute time is shifted by tau_j") {
   }
   // r1's rough ground ended at t = 2: from tau_1 on it has the road's rate only.
   CHECK(rest.scenario.robots[0].failure_rate == FailureRate(0.02));
-  CHECK(rest.scenario.robots[1].failure_rate == FailureRate({{1.0, 0.01}, {3.0, 0.1}, {kForever, 0.3}}));
+  CHECK(rest.scenario.robots[1].failure_rate ==
+        FailureRate({{1.0, 0.01}, {3.0, 0.1}, {kForever, 0.3}}));
 }
 
 TEST_CASE("Plan JSON: a schedule is written as its pieces and read back, a constant as a number") {
@@ -256,7 +260,8 @@ TEST_CASE("Plan JSON: a schedule is written as its pieces and read back, a const
   CHECK(rate[0].at("rate") == 0.01);
   CHECK_FALSE(rate[2].contains("until"));
   const hedge::Plan back = hedge::ReadPlanJson(j);
-  for (int i = 0; i < 2; ++i) CHECK(back.scenario.robots[i].failure_rate == s.robots[i].failure_rate);
+  for (int i = 0; i < 2; ++i)
+    CHECK(back.scenario.robots[i].failure_rate == s.robots[i].failure_rate);
   CHECK(back.evaluation.expected_reward == plan.evaluation.expected_reward);
   const hedge::Plan constant = hedge::Planner().Solve(hedge::test::LoadShipped("thesis_exp1.yaml"));
   CHECK(hedge::ToJson(constant).at("input").at("robots").at(0).at("failure_rate").is_number());
@@ -269,7 +274,8 @@ TEST_CASE("Scenario files: every bad schedule is named with its path and value")
         "robots[0].failure_rate = []: the schedule must not be empty (give a number, or pieces "
         "{until, rate} ending with {rate})");
   CHECK(ProblemsWithRate("[{until: 20, rate: 0.01}, {until: 10, rate: 0.02}, {rate: 0.05}]") ==
-        "robots[0].failure_rate[1].until = 10: must be greater than robots[0].failure_rate[0].until = 20");
+        "robots[0].failure_rate[1].until = 10: must be greater than "
+        "robots[0].failure_rate[0].until = 20");
   CHECK(ProblemsWithRate("[{until: 0, rate: 0.01}, {rate: 0.05}]") ==
         "robots[0].failure_rate[0].until = 0: must be > 0");
   CHECK(ProblemsWithRate("[{until: -3, rate: 0.01}, {rate: 0.05}]") ==
@@ -278,9 +284,11 @@ TEST_CASE("Scenario files: every bad schedule is named with its path and value")
         "robots[0].failure_rate[0].rate = -0.01: must be >= 0");
   CHECK(ProblemsWithRate("[{until: 20, rate: .nan}, {rate: 0.05}]") ==
         "robots[0].failure_rate[0].rate = nan: must be finite");
-  CHECK(ProblemsWithRate("[{until: 20}, {rate: 0.05}]") == "robots[0].failure_rate[0].rate: missing");
+  CHECK(ProblemsWithRate("[{until: 20}, {rate: 0.05}]") ==
+        "robots[0].failure_rate[0].rate: missing");
   CHECK(ProblemsWithRate("[{rate: 0.01}, {rate: 0.05}]") ==
-        "robots[0].failure_rate[0].until: missing (only the last piece runs to the end of the mission)");
+        "robots[0].failure_rate[0].until: missing (only the last piece runs to the end of the "
+        "mission)");
   CHECK(ProblemsWithRate("[{until: 20, rate: 0.01}, {until: 30, rate: 0.05}]") ==
         "robots[0].failure_rate[1].until = 30: the last piece runs to the end of the mission and "
         "has no until (add a piece after it)");

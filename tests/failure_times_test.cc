@@ -88,11 +88,11 @@ TEST_CASE("Simulator::Replay: hand-chosen failure times give docs/model.md's rew
   const double backup = 10.0 - std::sqrt(73.0);
   const auto times = hedge::ParseFailureTimes(
       "trial,robot,time\n"
-      "0,r1,\n0,r2,\n"         // both survive: 7
-      "1,r1,4\n1,r2,inf\n"     // r1 dies before reporting; r2 completes: backup
-      "2,r1,4\n2,r2,9\n"       // r2 dies at 9, before reporting at 10: 0
-      "3,r1,4\n3,r2,3\n"       // both dead by tau_1: 0
-      "4,r1,6\n4,r2,2\n",      // r1 reported at 5, then died: 7
+      "0,r1,\n0,r2,\n"      // both survive: 7
+      "1,r1,4\n1,r2,inf\n"  // r1 dies before reporting; r2 completes: backup
+      "2,r1,4\n2,r2,9\n"    // r2 dies at 9, before reporting at 10: 0
+      "3,r1,4\n3,r2,3\n"    // both dead by tau_1: 0
+      "4,r1,6\n4,r2,2\n",   // r1 reported at 5, then died: 7
       s);
   const std::vector<double> by_hand = {7.0, backup, 0.0, 0.0, 7.0};
   hedge::Simulator::Options options;

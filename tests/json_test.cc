@@ -165,14 +165,15 @@ TEST_CASE("ToJson: finished names each finisher's destination; a finisher's wayp
   CHECK(finishing_seen > 0);
 }
 
-TEST_CASE("ToJson: a node with nothing left open before the last checkpoint is no_open_destination") {
+TEST_CASE(
+    "ToJson: a node with nothing left open before the last checkpoint is no_open_destination") {
   // r1 reaches the only destination at t = 3 < tau_1 = 5 and reports it; r2 and r3 are then
   // alive with nothing open, one checkpoint before the last: not "final" (that is tau_k).
   hedge::Scenario s;
   s.name = "closed-early";
   s.checkpoints = {5.0, 10.0};
-  s.robots = {{"r1", {0.0, 0.0}, 1.0, 0.1}, {"r2", {0.0, 30.0}, 1.0, 0.1},
-              {"r3", {0.0, -30.0}, 1.0, 0.1}};
+  s.robots = {
+      {"r1", {0.0, 0.0}, 1.0, 0.1}, {"r2", {0.0, 30.0}, 1.0, 0.1}, {"r3", {0.0, -30.0}, 1.0, 0.1}};
   s.destinations = {{"d1", {3.0, 0.0}, 10.0}};
   hedge::PolicyTree pt = hedge::StraightPolicy(s, {0, -1, -1});
   hedge::Plan plan{s, pt.tree, pt.policy, hedge::Evaluate(s, pt.tree, pt.policy), {}};
@@ -191,8 +192,8 @@ TEST_CASE("ToJson: a node with nothing left open before the last checkpoint is n
 }
 
 TEST_CASE("ReadPlanJson: rebuilds the plan from the document without planning") {
-  for (const char* file : {"thesis_exp1.yaml", "thesis_fig14.yaml", "early_finish.yaml",
-                           "three_robots.yaml"}) {
+  for (const char* file :
+       {"thesis_exp1.yaml", "thesis_fig14.yaml", "early_finish.yaml", "three_robots.yaml"}) {
     CAPTURE(file);
     const hedge::Plan plan = PlanOf(file);
     std::ostringstream text;
@@ -256,10 +257,12 @@ TEST_CASE("ReadPlanJson: a malformed document is refused naming the JSON path an
   // A tree that is not its input's says so first, then names the first difference.
   const std::string mismatch = "the plan's tree no longer matches its input";
   const std::string first = "; first difference: ";
-  const std::string shorter = edited([](nlohmann::json& j) { j["nodes"].erase(j["nodes"].size() - 1); });
+  const std::string shorter =
+      edited([](nlohmann::json& j) { j["nodes"].erase(j["nodes"].size() - 1); });
   CHECK(shorter.starts_with(mismatch));
   CHECK(shorter.find(first + "nodes: the file has") != std::string::npos);
-  const std::string alive = edited([](nlohmann::json& j) { j["nodes"][1]["alive"] = nlohmann::json::array(); });
+  const std::string alive =
+      edited([](nlohmann::json& j) { j["nodes"][1]["alive"] = nlohmann::json::array(); });
   CHECK(alive.starts_with(mismatch));
   CHECK(alive.find(first + "nodes[1].alive = []: the input's tree has [") != std::string::npos);
   // Issue 22: editing the checkpoints used to give "nodes[1].finishing: missing".
@@ -272,8 +275,9 @@ TEST_CASE("ReadPlanJson: a malformed document is refused naming the JSON path an
   CHECK(fewer.find("the plan does not match its input") != std::string::npos);
   CHECK(edited([](nlohmann::json& j) { j["summary"]["termination"] = "done"; }) ==
         "summary.termination = \"done\": not a termination type of this hedge");
-  CHECK(edited([](nlohmann::json& j) { j["nodes"][0]["waypoints"]["r1"] = {1e6, 0.0}; })
-            .starts_with("nodes: waypoints out of reach: node 0: robot r1 moves to a waypoint"));
+  CHECK(edited([](nlohmann::json& j) {
+          j["nodes"][0]["waypoints"]["r1"] = {1e6, 0.0};
+        }).starts_with("nodes: waypoints out of reach: node 0: robot r1 moves to a waypoint"));
   // A finish order naming a robot that is not there.
   CHECK(edited([](nlohmann::json& j) { j["nodes"][0]["finishing"]["r9"] = "near"; }) ==
         "nodes[0].finishing.r9 = \"near\": 'r9' is not a robot alive at this node");
@@ -283,8 +287,9 @@ TEST_CASE("ReadPlanJsonFile: names the file, and says when it is not JSON") {
   CHECK_THROWS_WITH_AS(hedge::ReadPlanJsonFile("/no/such/plan.json"),
                        "/no/such/plan.json: cannot read plan file: No such file or directory",
                        hedge::PlanFileError);
-  CHECK_THROWS_WITH_AS(hedge::ReadPlanJsonFile(std::string(HEDGE_SCENARIO_DIR) + "/thesis_exp1.yaml"),
-                       doctest::Contains("thesis_exp1.yaml: not JSON: "), hedge::PlanFileError);
+  CHECK_THROWS_WITH_AS(
+      hedge::ReadPlanJsonFile(std::string(HEDGE_SCENARIO_DIR) + "/thesis_exp1.yaml"),
+      doctest::Contains("thesis_exp1.yaml: not JSON: "), hedge::PlanFileError);
 }
 
 TEST_CASE("ReadPlanJsonText: a number beyond a double is 'not JSON', a PlanFileError") {

@@ -33,13 +33,16 @@ Case RandomCase(std::mt19937_64& rng, bool may_idle) {
   s.time_cost = cost(rng);
   const int k = checkpoints(rng);
   double t = 0.0;
-  for (int j = 0; j < k; ++j) s.checkpoints.push_back(t += std::uniform_real_distribution<double>(0.5, 6.0)(rng));
+  for (int j = 0; j < k; ++j)
+    s.checkpoints.push_back(t += std::uniform_real_distribution<double>(0.5, 6.0)(rng));
   const int n = robots(rng), m = destinations(rng);
   for (int i = 0; i < n; ++i) {
-    s.robots.push_back({"r" + std::to_string(i), {coordinate(rng), coordinate(rng)}, speed(rng), rate(rng)});
+    s.robots.push_back(
+        {"r" + std::to_string(i), {coordinate(rng), coordinate(rng)}, speed(rng), rate(rng)});
   }
   for (int d = 0; d < m; ++d) {
-    s.destinations.push_back({"d" + std::to_string(d), {coordinate(rng), coordinate(rng)}, reward(rng)});
+    s.destinations.push_back(
+        {"d" + std::to_string(d), {coordinate(rng), coordinate(rng)}, reward(rng)});
   }
   c.j = std::uniform_int_distribution<int>(0, k)(rng);
   for (int i = 0; i < n; ++i) {
@@ -60,7 +63,8 @@ Case RandomCase(std::mt19937_64& rng, bool may_idle) {
 
 }  // namespace
 
-TEST_CASE("DriveTo: arrival, psi, report checkpoint and report chance as docs/model.md defines them") {
+TEST_CASE(
+    "DriveTo: arrival, psi, report checkpoint and report chance as docs/model.md defines them") {
   std::mt19937_64 rng(1);
   for (int trial = 0; trial < 2000; ++trial) {
     const Case c = RandomCase(rng, false);
@@ -72,7 +76,8 @@ TEST_CASE("DriveTo: arrival, psi, report checkpoint and report chance as docs/mo
         const hedge::internal::Drive drive = hedge::internal::DriveTo(s, i, c.j, c.positions[r], d);
         const double arrival = hedge::oracle::Arrival(s, i, c.j, c.positions[r], d);
         CHECK(drive.arrival == doctest::Approx(arrival).epsilon(1e-13));
-        CHECK(drive.reward == doctest::Approx(hedge::oracle::Psi(s, i, c.j, c.positions[r], d)).epsilon(1e-12));
+        CHECK(drive.reward ==
+              doctest::Approx(hedge::oracle::Psi(s, i, c.j, c.positions[r], d)).epsilon(1e-12));
         CHECK(drive.report == hedge::oracle::ReportAt(s, c.j, arrival));
         CHECK(drive.report_probability ==
               doctest::Approx(hedge::oracle::Survive(s, i, c.j, drive.report)).epsilon(1e-12));
@@ -84,7 +89,9 @@ TEST_CASE("DriveTo: arrival, psi, report checkpoint and report chance as docs/mo
           Eigen::Vector2d plus = c.positions[r], minus = c.positions[r];
           plus[axis] += h;
           minus[axis] -= h;
-          const double numeric = (hedge::oracle::Psi(s, i, c.j, plus, d) - hedge::oracle::Psi(s, i, c.j, minus, d)) / (2 * h);
+          const double numeric =
+              (hedge::oracle::Psi(s, i, c.j, plus, d) - hedge::oracle::Psi(s, i, c.j, minus, d)) /
+              (2 * h);
           CHECK(drive.d_reward_d_from[axis] == doctest::Approx(numeric).epsilon(1e-6));
         }
       }
@@ -92,7 +99,8 @@ TEST_CASE("DriveTo: arrival, psi, report checkpoint and report chance as docs/mo
   }
 }
 
-TEST_CASE("BestLoneDestination: the best expected counted reward, idling only when allowed and better") {
+TEST_CASE(
+    "BestLoneDestination: the best expected counted reward, idling only when allowed and better") {
   std::mt19937_64 rng(2);
   int idled = 0;
   for (int trial = 0; trial < 4000; ++trial) {
@@ -103,7 +111,9 @@ TEST_CASE("BestLoneDestination: the best expected counted reward, idling only wh
     const int i = c.robots[0];
     const int d = hedge::internal::BestLoneDestination(s, i, c.j, c.positions[0], c.open);
     const double value = d < 0 ? 0.0 : hedge::oracle::Counted(s, i, c.j, c.positions[0], d);
-    CHECK(value == doctest::Approx(hedge::oracle::LoneValue(s, i, c.j, c.positions[0], c.open_flags)).epsilon(1e-12));
+    CHECK(value ==
+          doctest::Approx(hedge::oracle::LoneValue(s, i, c.j, c.positions[0], c.open_flags))
+              .epsilon(1e-12));
     if (d >= 0) CHECK(c.open_flags[d]);
     if (c.open != 0 && !may_idle) CHECK(d >= 0);
     idled += d < 0 && c.open != 0 ? 1 : 0;
@@ -111,7 +121,8 @@ TEST_CASE("BestLoneDestination: the best expected counted reward, idling only wh
   CHECK(idled > 100);  // the cases do exercise idling
 }
 
-TEST_CASE("BestAssignment: the best total psi over one-to-one (or, with idling, partial) assignments") {
+TEST_CASE(
+    "BestAssignment: the best total psi over one-to-one (or, with idling, partial) assignments") {
   std::mt19937_64 rng(3);
   int idled = 0;
   for (int trial = 0; trial < 4000; ++trial) {
@@ -119,7 +130,8 @@ TEST_CASE("BestAssignment: the best total psi over one-to-one (or, with idling, 
     const Case c = RandomCase(rng, may_idle);
     const hedge::Scenario& s = c.scenario;
     CAPTURE(trial);
-    const std::vector<int> destination = hedge::internal::BestAssignment(s, c.j, c.robots, c.positions, c.open);
+    const std::vector<int> destination =
+        hedge::internal::BestAssignment(s, c.j, c.robots, c.positions, c.open);
     REQUIRE(destination.size() == c.robots.size());
     double total = 0.0;
     int pairs = 0;
@@ -137,7 +149,8 @@ TEST_CASE("BestAssignment: the best total psi over one-to-one (or, with idling, 
     const int full = std::min(static_cast<int>(c.robots.size()), open);
     if (!may_idle) CHECK(pairs == full);
     idled += pairs < full ? 1 : 0;
-    const double expected = hedge::oracle::AssignmentValue(s, c.j, c.robots, c.positions, c.open_flags);
+    const double expected =
+        hedge::oracle::AssignmentValue(s, c.j, c.robots, c.positions, c.open_flags);
     if (pairs == 0 && open == 0) continue;
     CHECK(total == doctest::Approx(expected).epsilon(1e-11));
   }

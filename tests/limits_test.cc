@@ -55,7 +55,8 @@ TEST_CASE("A cancelled plan returns the best plan so far, drivable and exactly v
   CHECK(late < kSanitySeconds);
   CHECK(hedge::IsDrivable(scenario, plan.tree, plan.policy, nullptr, 1e-6));
   CHECK(plan.evaluation.expected_reward ==
-        doctest::Approx(hedge::Evaluate(scenario, plan.tree, plan.policy).expected_reward).epsilon(1e-12));
+        doctest::Approx(hedge::Evaluate(scenario, plan.tree, plan.policy).expected_reward)
+            .epsilon(1e-12));
 }
 
 TEST_CASE("A schedule search cancelled from another thread stops, with its inner plans") {

@@ -80,22 +80,26 @@ TEST_CASE("ParseMissionState: every refusal is a ScenarioError naming the option
   CHECK(ProblemOf(with([](auto& t) { t.alive = {"r1", "r1"}; }), s) == "--alive r1: listed twice");
   CHECK(ProblemOf(with([](auto& t) { t.finished = {"r2"}; }), s) ==
         "--finished r2: expected ROBOT=DESTINATION");
-  CHECK(ProblemOf(with([](auto& t) { t.finished = {"r1=d1"}; }), s).starts_with(
-        "--finished r1=d1: r1 is also in --alive"));
-  CHECK(ProblemOf(with([](auto& t) { t.finished = {"r2=d1", "r3=d1"}; }), s) ==
-        "--finished r3=d1: d1 was finished by r2 already");
-  CHECK(ProblemOf(with([](auto& t) { t.closed = {"d9"}; }), s).starts_with(
-        "--closed d9: unknown destination 'd9'"));
-  CHECK(ProblemOf(with([](auto& t) { t.positions = {"r2=1,1"}; }), s).starts_with(
-        "--position r2=1,1: r2 is not in --alive"));
-  for (const char* bad : {"r1=1", "r1=1,2,3", "r1=a,2", "r1=1,inf", "r1=nan,0", "r1=1e400,0",
-                          "r1=,"}) {
+  CHECK(ProblemOf(with([](auto& t) { t.finished = {"r1=d1"}; }), s)
+            .starts_with("--finished r1=d1: r1 is also in --alive"));
+  CHECK(ProblemOf(with([](auto& t) {
+                    t.finished = {"r2=d1", "r3=d1"};
+                  }),
+                  s) == "--finished r3=d1: d1 was finished by r2 already");
+  CHECK(ProblemOf(with([](auto& t) { t.closed = {"d9"}; }), s)
+            .starts_with("--closed d9: unknown destination 'd9'"));
+  CHECK(ProblemOf(with([](auto& t) { t.positions = {"r2=1,1"}; }), s)
+            .starts_with("--position r2=1,1: r2 is not in --alive"));
+  for (const char* bad :
+       {"r1=1", "r1=1,2,3", "r1=a,2", "r1=1,inf", "r1=nan,0", "r1=1e400,0", "r1=,"}) {
     CAPTURE(bad);
-    CHECK(ProblemOf(with([&](auto& t) { t.positions = {bad}; }), s).starts_with(
-        std::string("--position ") + bad + ": '"));
+    CHECK(ProblemOf(with([&](auto& t) { t.positions = {bad}; }), s)
+              .starts_with(std::string("--position ") + bad + ": '"));
   }
-  CHECK(ProblemOf(with([](auto& t) { t.positions = {"r1=1,1", "r1=2,2"}; }), s) ==
-        "--position r1=2,2: r1 is given twice");
+  CHECK(ProblemOf(with([](auto& t) {
+                    t.positions = {"r1=1,1", "r1=2,2"};
+                  }),
+                  s) == "--position r1=2,2: r1 is given twice");
 }
 
 TEST_CASE("ParseMissionState: a geodetic scenario's positions are [lat, lon], range-checked") {

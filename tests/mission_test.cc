@@ -45,7 +45,8 @@ hedge::PolicyTree Transplant(const Scenario& original, const BeliefTree& tree,
   auto to_original = [&](hedge::RobotSet set) {
     hedge::RobotSet out = 0;
     for (std::size_t r = 0; r < remaining.robots.size(); ++r) {
-      if (hedge::Contains(set, static_cast<int>(r))) out |= hedge::RobotSet{1} << remaining.robots[r];
+      if (hedge::Contains(set, static_cast<int>(r)))
+        out |= hedge::RobotSet{1} << remaining.robots[r];
     }
     return out;
   };
@@ -155,7 +156,8 @@ TEST_CASE("Remaining: at the start it is the scenario itself") {
   CHECK(rest.time_offset == 0.0);
   // The same plan value: planning it is planning the scenario.
   const double plan = hedge::Planner().Solve(s).evaluation.expected_reward;
-  CHECK(hedge::Planner().Solve(rest.scenario).evaluation.expected_reward == doctest::Approx(plan).epsilon(1e-12));
+  CHECK(hedge::Planner().Solve(rest.scenario).evaluation.expected_reward ==
+        doctest::Approx(plan).epsilon(1e-12));
 }
 
 TEST_CASE("Remaining: the dead, the finished and the closed are gone; rewards shift by -c tau_j") {
@@ -226,8 +228,9 @@ TEST_CASE("ToOriginal: indices, checkpoint and time map back") {
   CHECK(back.orders[2].destination == 2);
 }
 
-TEST_CASE("PlanPolicy: the orders at every node of every shipped plan are the plan's, and the "
-          "value its subtree's") {
+TEST_CASE(
+    "PlanPolicy: the orders at every node of every shipped plan are the plan's, and the "
+    "value its subtree's") {
   for (const std::string& file : hedge::test::ShippedScenarios()) {
     CAPTURE(file);
     const Scenario s = hedge::test::LoadShipped(file);
@@ -289,14 +292,16 @@ TEST_CASE("PlanPolicy: the orders at every node of every shipped plan are the pl
   }
 }
 
-TEST_CASE("Remaining: the plan's decisions on the remaining mission are worth its subtree, and "
-          "re-planning is worth at least that") {
+TEST_CASE(
+    "Remaining: the plan's decisions on the remaining mission are worth its subtree, and "
+    "re-planning is worth at least that") {
   std::mt19937 rng(19);
   std::vector<Scenario> scenarios;
   for (const std::string& file : hedge::test::ShippedScenarios()) {
     scenarios.push_back(hedge::test::LoadShipped(file));
   }
-  for (int i = 0; i < 3; ++i) scenarios.push_back(hedge::test::RandomScenarioWithRate(rng, 3, 3, 2, 0.15));
+  for (int i = 0; i < 3; ++i)
+    scenarios.push_back(hedge::test::RandomScenarioWithRate(rng, 3, 3, 2, 0.15));
   // Idling allowed, with a destination not worth driving to and one within reach early.
   Scenario idle = hedge::test::RandomScenarioWithRate(rng, 3, 3, 3, 0.2);
   idle.robots_may_idle = true;
@@ -318,7 +323,8 @@ TEST_CASE("Remaining: the plan's decisions on the remaining mission are worth it
       }
       const double subtree = lookup.ValueFrom(node.id);
       const hedge::PolicyTree same = Transplant(s, plan.tree, plan.policy, node.id, rest);
-      const double transplanted = hedge::Evaluate(rest.scenario, same.tree, same.policy).expected_reward;
+      const double transplanted =
+          hedge::Evaluate(rest.scenario, same.tree, same.policy).expected_reward;
       CHECK(transplanted == doctest::Approx(subtree).epsilon(1e-9));
       // Only the decision nodes' subtrees need a solve (the leaves' rules are closed-form).
       if (node.kind != hedge::NodeKind::kDecision) continue;
@@ -380,8 +386,9 @@ TEST_CASE("PlanPolicy: refuses a state the plan cannot reach, naming what differ
                        hedge::ScenarioError);
 }
 
-TEST_CASE("PlanPolicy: one knowledge state after deaths at different times is told apart by "
-          "the positions") {
+TEST_CASE(
+    "PlanPolicy: one knowledge state after deaths at different times is told apart by "
+    "the positions") {
   const Scenario s = hedge::test::LoadShipped("three_robots.yaml");
   const hedge::Plan plan = hedge::Planner(FastOptions()).Solve(s);
   const hedge::PlanPolicy lookup(s, plan.tree, plan.policy);

@@ -68,17 +68,17 @@ int PopCount(std::uint32_t mask) { return static_cast<int>(std::popcount(mask));
 // One knowledge state with two or more robots alive before tau_k.
 struct StateNode {
   int parent = -1;
-  int j = 0;                            // at tau_j
+  int j = 0;  // at tau_j
   std::uint32_t alive = 0;
-  std::vector<std::uint32_t> history;   // alive sets at tau_0..tau_j
-  std::vector<int> robots;              // the alive robots, increasing
-  int offset = 0;                       // first polar parameter: (s, a) per alive robot
+  std::vector<std::uint32_t> history;  // alive sets at tau_0..tau_j
+  std::vector<int> robots;             // the alive robots, increasing
+  int offset = 0;                      // first polar parameter: (s, a) per alive robot
   struct Child {
     std::uint32_t survivors = 0;
-    double probability = 0.0;           // given this state
-    int state = -1;                     // a StateNode, or -1 for a leaf
+    double probability = 0.0;  // given this state
+    int state = -1;            // a StateNode, or -1 for a leaf
   };
-  std::vector<Child> children;          // non-empty survivor sets only
+  std::vector<Child> children;  // non-empty survivor sets only
 };
 
 class Model {
@@ -272,21 +272,22 @@ class Model {
 // The pattern search of tests/test_support.h over the polar parameters of every state node,
 // swept node by node on the node's subtree value (cheaper than the whole expected reward).
 // Returns the expected reward at q.
-double PatternSearch(const Model& model, std::vector<double>& q, double initial_step, double min_step,
-                     int max_sweeps) {
+double PatternSearch(const Model& model, std::vector<double>& q, double initial_step,
+                     double min_step, int max_sweeps) {
   std::vector<std::pair<int, int>> blocks;
   for (int id = 0; id < model.num_states(); ++id) {
     const StateNode& node = model.state(id);
     blocks.push_back({node.offset, node.offset + 2 * static_cast<int>(node.robots.size())});
   }
-  const auto total = [&model](const std::vector<double>& x) { return model.Expected(model.Polar(x)); };
-  const auto subtree = [&model](int id, const std::vector<double>& at) {
-    return [&model, id, pos = model.PositionsAt(id, model.Polar(at))](const std::vector<double>& x) {
-      return model.Subtree(id, pos, model.Polar(x));
-    };
+  const auto total = [&model](const std::vector<double>& x) {
+    return model.Expected(model.Polar(x));
   };
-  return hedge::test::PatternSearch(q, std::vector<double>(model.num_params(), initial_step), min_step,
-                                    max_sweeps, blocks, total, subtree);
+  const auto subtree = [&model](int id, const std::vector<double>& at) {
+    return [&model, id, pos = model.PositionsAt(id, model.Polar(at))](
+               const std::vector<double>& x) { return model.Subtree(id, pos, model.Polar(x)); };
+  };
+  return hedge::test::PatternSearch(q, std::vector<double>(model.num_params(), initial_step),
+                                    min_step, max_sweeps, blocks, total, subtree);
 }
 
 // All maps robot -> destination used as straight-line starts: injective when n <= m, onto
@@ -344,7 +345,8 @@ SearchResult ReferenceSearch(const hedge::Scenario& s, const Model& model, std::
     const double v = PatternSearch(model, q, 0.1, 1e-4, 3000);
     coarse.push_back({v, q});
   }
-  std::sort(coarse.begin(), coarse.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
+  std::sort(coarse.begin(), coarse.end(),
+            [](const auto& x, const auto& y) { return x.first > y.first; });
   SearchResult result;
   result.num_starts = static_cast<int>(starts.size());
   for (std::size_t t = 0; t < coarse.size() && t < 4; ++t) {
@@ -442,12 +444,14 @@ CaseReport CheckScenario(const hedge::Scenario& s, std::mt19937& rng) {
     MESSAGE("planner beats the reference search by " << report.planned - search.best << " on "
                                                      << Describe(s));
   }
-  MESSAGE(std::setprecision(12) << s.name << ": n = " << s.num_robots() << ", m = " << s.num_destinations()
-                 << ", k = " << s.num_checkpoints() << ", " << model.num_states()
-                 << " decision nodes, planner " << report.planned << " in "
-                 << report.planner_seconds << " s, search " << search.best << " in "
-                 << search_seconds << " s (" << search.num_starts << " starts, planner - search = "
-                 << report.planned - search.best << ")");
+  MESSAGE(std::setprecision(12) << s.name << ": n = " << s.num_robots()
+                                << ", m = " << s.num_destinations()
+                                << ", k = " << s.num_checkpoints() << ", " << model.num_states()
+                                << " decision nodes, planner " << report.planned << " in "
+                                << report.planner_seconds << " s, search " << search.best << " in "
+                                << search_seconds << " s (" << search.num_starts
+                                << " starts, planner - search = " << report.planned - search.best
+                                << ")");
   return report;
 }
 
@@ -467,10 +471,10 @@ constexpr hedge::test::RandomScenarioStyle kStyle{.min_horizon = 1.5,
                                                   .destination_half_height = 3.0,
                                                   .reach_margin = 1.05};
 
-
 }  // namespace
 
-TEST_CASE("Planner: shipped multi-robot scenarios match or beat an independent multi-start search") {
+TEST_CASE(
+    "Planner: shipped multi-robot scenarios match or beat an independent multi-start search") {
   std::mt19937 rng(31337);
   for (const char* file : {"three_robots.yaml", "more_robots_than_destinations.yaml",
                            "more_destinations_than_robots.yaml"}) {
@@ -511,7 +515,8 @@ TEST_CASE("Planner: m != n matches or beats an independent multi-start search") 
   }
 }
 
-TEST_CASE("Planner: five robots that never fail take the plain optimal assignment on straight paths") {
+TEST_CASE(
+    "Planner: five robots that never fail take the plain optimal assignment on straight paths") {
   std::mt19937 rng(555);
   for (int k : {1, 2}) {
     CAPTURE(k);
@@ -521,9 +526,10 @@ TEST_CASE("Planner: five robots that never fail take the plain optimal assignmen
     const auto [best, assignment] = hedge::test::BruteForceBest(hedge::test::StraightRewards(s));
     const auto started = std::chrono::steady_clock::now();
     const hedge::Plan plan = hedge::Planner().Solve(s);
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-    MESSAGE("n = 5, k = " << k << ": planner " << plan.evaluation.expected_reward << " in " << seconds
-                          << " s, optimal assignment " << best);
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    MESSAGE("n = 5, k = " << k << ": planner " << plan.evaluation.expected_reward << " in "
+                          << seconds << " s, optimal assignment " << best);
     CHECK(std::abs(plan.evaluation.expected_reward - best) <= 1e-9);
     // Our evaluator agrees, and the all-alive chain follows the straight full-speed paths.
     const Model model(s);
@@ -557,7 +563,8 @@ TEST_CASE("Planner: five robots that never fail take the plain optimal assignmen
 // root's waypoints to move with it. An independent multi-start search over the waypoints (exact
 // evaluation, 300 starts; issue 12) found 7.388380 where hedge used to stop at 7.381094; this
 // file's search and evaluator check the planner's value and waypoints independently as well.
-TEST_CASE("Planner: three robots, a first-level subtree's assignment chosen jointly with the root") {
+TEST_CASE(
+    "Planner: three robots, a first-level subtree's assignment chosen jointly with the root") {
   const hedge::Scenario s = hedge::ParseScenario(R"(
 name: h6-three-k2-samestart
 checkpoints: [2.5, 5.0]
@@ -569,7 +576,8 @@ destinations:
   - {name: d1, position: [-10.0, 0.0], reward: 14.0}
   - {name: d2, position: [0.0, -1.0], reward: 18.0}
   - {name: d3, position: [10.0, 0.0], reward: 16.0}
-)", "h6");
+)",
+                                                 "h6");
   std::mt19937 rng(6);
   const CaseReport report = CheckScenario(s, rng);
   CHECK(report.planned >= 7.388380 - 1e-6);
@@ -580,7 +588,9 @@ destinations:
 // root's waypoints moved for it (up to 2.76). The study's independent 300-start search found
 // 15.611880 where hedge stopped at 15.388464; the joint first-level search now restarts the
 // root's final outcomes too.
-TEST_CASE("Planner: three robots, one checkpoint, a root outcome's assignment chosen jointly with the root") {
+TEST_CASE(
+    "Planner: three robots, one checkpoint, a root outcome's assignment chosen jointly with the "
+    "root") {
   const hedge::Scenario s = hedge::ParseScenario(R"(
 name: wide-579
 time_cost: 1.6213493031993023
@@ -593,7 +603,8 @@ destinations:
   - {name: d1, position: [-11.675379825500606, 2.421657986374143], reward: 22.906235777585643}
   - {name: d2, position: [-8.9227344378515792, -0.016662995064355091], reward: 11.020671057815932}
   - {name: d3, position: [-13.467247683237467, -2.0873921739630248], reward: 16.895484462108293}
-)", "wide-579");
+)",
+                                                 "wide-579");
   const hedge::Plan plan = hedge::Planner().Solve(s);
   CHECK(plan.evaluation.expected_reward >= 15.611880 - 1e-6);
   CHECK(hedge::IsDrivable(s, plan.tree, plan.policy, nullptr));
@@ -669,7 +680,8 @@ hedge::Scenario WideRandomScenario(std::mt19937& rng, int serial) {
     s.robots.push_back(r);
   }
   for (int d = 0; d < m; ++d) {
-    s.destinations.push_back({"d" + std::to_string(d + 1), Eigen::Vector2d::Zero(), uniform(5.0, 25.0)});
+    s.destinations.push_back(
+        {"d" + std::to_string(d + 1), Eigen::Vector2d::Zero(), uniform(5.0, 25.0)});
   }
   for (int attempt = 0;; ++attempt) {
     REQUIRE(attempt < 100000);
@@ -679,7 +691,8 @@ hedge::Scenario WideRandomScenario(std::mt19937& rng, int serial) {
       r.start = Eigen::Vector2d(uniform(-10, 10), above);
     }
     if (shared) s.robots[1].start = s.robots[0].start;
-    for (hedge::Destination& d : s.destinations) d.position = Eigen::Vector2d(uniform(-14, 14), uniform(-3, 3));
+    for (hedge::Destination& d : s.destinations)
+      d.position = Eigen::Vector2d(uniform(-14, 14), uniform(-3, 3));
     if (AnyEarlyArrival(s) == (early == 0)) break;
   }
   return s;
@@ -716,8 +729,8 @@ WideLayout MakeWideLayout(const hedge::BeliefTree& tree) {
 // decision nodes (tree ids) in `held` keep held_policy's waypoints instead (their parameters then
 // do nothing).
 void WidePolicy(const hedge::Scenario& s, const hedge::BeliefTree& tree, const WideLayout& layout,
-                const std::vector<double>& q, hedge::Policy& policy, const std::vector<int>& held = {},
-                const hedge::Policy* held_policy = nullptr) {
+                const std::vector<double>& q, hedge::Policy& policy,
+                const std::vector<int>& held = {}, const hedge::Policy* held_policy = nullptr) {
   for (std::size_t d = 0; d < layout.node.size(); ++d) {
     const hedge::BeliefNode& node = tree.node(layout.node[d]);
     const int parent_decision = node.parent < 0 ? -1 : tree.node(node.parent).decision_index;
@@ -729,10 +742,12 @@ void WidePolicy(const hedge::Scenario& s, const hedge::BeliefTree& tree, const W
     }
     for (std::size_t t = 0; t < layout.robots[d].size(); ++t) {
       const int i = layout.robots[d][t];
-      const Eigen::Vector2d from = parent_decision < 0 ? s.robots[i].start : policy.waypoint(parent_decision, i);
+      const Eigen::Vector2d from =
+          parent_decision < 0 ? s.robots[i].start : policy.waypoint(parent_decision, i);
       const int o = layout.offset[d] + 2 * static_cast<int>(t);
       const double r = hedge::ReachRadius(s, tree, layout.node[d], i) * std::clamp(q[o], 0.0, 1.0);
-      policy.waypoint(static_cast<int>(d), i) = from + r * Eigen::Vector2d(std::cos(q[o + 1]), std::sin(q[o + 1]));
+      policy.waypoint(static_cast<int>(d), i) =
+          from + r * Eigen::Vector2d(std::cos(q[o + 1]), std::sin(q[o + 1]));
       if (std::find(held.begin(), held.end(), layout.node[d]) != held.end()) {
         policy.waypoint(static_cast<int>(d), i) = held_policy->waypoint(static_cast<int>(d), i);
       }
@@ -750,8 +765,9 @@ struct WideResult {
 // for its destination in every knowledge state; shuffled, as many as fit), then random feasible
 // ones; each searched coarsely, the best four refined.
 template <typename Value>
-WideResult WideSearch(const hedge::Scenario& s, const hedge::BeliefTree& tree, const WideLayout& layout,
-                      const Value& value, int num_starts, std::mt19937& rng) {
+WideResult WideSearch(const hedge::Scenario& s, const hedge::BeliefTree& tree,
+                      const WideLayout& layout, const Value& value, int num_starts,
+                      std::mt19937& rng) {
   const int np = layout.num_params;
   std::vector<std::vector<int>> straight = StartAssignments(s.num_robots(), s.num_destinations());
   std::shuffle(straight.begin(), straight.end(), rng);
@@ -784,13 +800,15 @@ WideResult WideSearch(const hedge::Scenario& s, const hedge::BeliefTree& tree, c
     const double v = hedge::test::PatternSearch(value, q, std::vector<double>(np, 0.1), 1e-4, 3000);
     coarse.push_back({v, q});
   }
-  std::sort(coarse.begin(), coarse.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
+  std::sort(coarse.begin(), coarse.end(),
+            [](const auto& x, const auto& y) { return x.first > y.first; });
   WideResult result;
   result.num_starts = static_cast<int>(starts.size());
   result.q = coarse.front().second;  // even if every start is out of reach
   for (std::size_t t = 0; t < coarse.size() && t < 4; ++t) {
     std::vector<double> q = coarse[t].second;
-    const double v = hedge::test::PatternSearch(value, q, std::vector<double>(np, 1e-3), 1e-9, 20000);
+    const double v =
+        hedge::test::PatternSearch(value, q, std::vector<double>(np, 1e-3), 1e-9, 20000);
     if (v > result.best) {
       result.best = v;
       result.q = q;
@@ -820,7 +838,7 @@ TEST_CASE("Planner: a wider independent search on random three- and four-robot s
   std::mt19937 rng(4242);
   int lost = 0, early_count = 0, shared_count = 0;
   double worst_gap = -INFINITY;  // (search - hedge) / max(1, |hedge|), the largest
-  std::string worst;              // its scenario
+  std::string worst;             // its scenario
   const auto started = std::chrono::steady_clock::now();
   for (int serial = 0; serial < first + samples; ++serial) {
     const hedge::Scenario s = WideRandomScenario(scenarios, serial);
@@ -838,14 +856,16 @@ TEST_CASE("Planner: a wider independent search on random three- and four-robot s
     // Hedge's plan is drivable and its value is the exact evaluation of its policy.
     CHECK(hedge::IsDrivable(s, plan.tree, plan.policy, nullptr));
     const double planned = hedge::Evaluate(s, plan.tree, plan.policy).expected_reward;
-    CHECK(std::abs(planned - plan.evaluation.expected_reward) <= 1e-9 * std::max(1.0, std::abs(planned)));
+    CHECK(std::abs(planned - plan.evaluation.expected_reward) <=
+          1e-9 * std::max(1.0, std::abs(planned)));
 
     const hedge::BeliefTree& tree = plan.tree;
     const WideLayout layout = MakeWideLayout(tree);
     if (layout.num_params == 0) MESSAGE(s.name << ": hedge's tree leaves no waypoint to choose");
     hedge::Policy policy;
     policy.num_robots = s.num_robots();
-    policy.waypoints.assign(static_cast<std::size_t>(layout.node.size()) * s.num_robots(), Eigen::Vector2d::Zero());
+    policy.waypoints.assign(static_cast<std::size_t>(layout.node.size()) * s.num_robots(),
+                            Eigen::Vector2d::Zero());
     // HEDGE_WIDE_HOLD="0 9": the search keeps hedge's waypoints at those decision nodes (tree ids;
     // 0 is the root), to see which moves a gain needs.
     std::vector<int> held;
@@ -855,7 +875,8 @@ TEST_CASE("Planner: a wider independent search on random three- and four-robot s
     }
     auto exact = [&](const std::vector<double>& q) {
       WidePolicy(s, tree, layout, q, policy, held, &plan.policy);
-      if (!hedge::IsDrivable(s, tree, policy, nullptr)) return -std::numeric_limits<double>::infinity();
+      if (!hedge::IsDrivable(s, tree, policy, nullptr))
+        return -std::numeric_limits<double>::infinity();
       return hedge::Evaluate(s, tree, policy).expected_reward;
     };
     WideResult search;
@@ -884,7 +905,8 @@ TEST_CASE("Planner: a wider independent search on random three- and four-robot s
       // share of each plan's value, and how far apart the waypoints are at each decision node.
       const hedge::Evaluation ours = hedge::Evaluate(s, tree, policy);
       std::ostringstream out;
-      out << std::setprecision(9) << s.name << " detail (outcome node: hedge's routes / the search's):";
+      out << std::setprecision(9) << s.name
+          << " detail (outcome node: hedge's routes / the search's):";
       for (std::size_t o = 0; o < ours.outcomes.size(); ++o) {
         const hedge::Outcome& a = plan.evaluation.outcomes[o];
         const hedge::Outcome& b = ours.outcomes[o];
@@ -897,16 +919,18 @@ TEST_CASE("Planner: a wider independent search on random three- and four-robot s
         };
         if (routes(a) != routes(b)) {
           const hedge::BeliefNode& node = tree.node(a.node);
-          out << "\n  node " << a.node << " (below node " << node.parent << ", t = " << node.time << ", p = " << node.probability << ", alive mask "
-              << node.alive << ", finished mask " << node.finished << "):" << routes(a) << " (" << a.contribution
-              << ") /" << routes(b) << " (" << b.contribution << ")";
+          out << "\n  node " << a.node << " (below node " << node.parent << ", t = " << node.time
+              << ", p = " << node.probability << ", alive mask " << node.alive << ", finished mask "
+              << node.finished << "):" << routes(a) << " (" << a.contribution << ") /" << routes(b)
+              << " (" << b.contribution << ")";
         }
       }
       for (std::size_t d = 0; d < layout.node.size(); ++d) {
         double moved = 0.0;
         for (int i : layout.robots[d]) {
           moved = std::max(moved, (policy.waypoint(static_cast<int>(d), i) -
-                                   plan.policy.waypoint(static_cast<int>(d), i)).norm());
+                                   plan.policy.waypoint(static_cast<int>(d), i))
+                                      .norm());
         }
         out << "\n  decision node " << layout.node[d] << ": waypoints differ by up to " << moved;
       }
@@ -921,17 +945,21 @@ TEST_CASE("Planner: a wider independent search on random three- and four-robot s
       worst_gap = gap;
       worst = hedge::test::ScenarioYaml(s);
     }
-    MESSAGE(std::setprecision(12) << s.name << ": n = " << s.num_robots() << ", m = " << s.num_destinations()
-                                  << ", k = " << s.num_checkpoints() << std::string(early ? ", early" : "")
-                                  << std::string(s.robots[0].start == s.robots[1].start ? ", shared start" : "")
-                                  << ", " << plan.evaluation.finishes.size() << " finish nodes"
-                                  << ": hedge " << planned << " (" << hedge::ToString(plan.summary.termination)
-                                  << "), search " << found << " (" << search.num_starts
-                                  << " starts), relative gap " << gap);
+    MESSAGE(std::setprecision(12)
+            << s.name << ": n = " << s.num_robots() << ", m = " << s.num_destinations()
+            << ", k = " << s.num_checkpoints() << std::string(early ? ", early" : "")
+            << std::string(s.robots[0].start == s.robots[1].start ? ", shared start" : "") << ", "
+            << plan.evaluation.finishes.size() << " finish nodes"
+            << ": hedge " << planned << " (" << hedge::ToString(plan.summary.termination)
+            << "), search " << found << " (" << search.num_starts << " starts), relative gap "
+            << gap);
   }
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-  MESSAGE("wider study: " << samples << " samples (" << early_count << " with early arrivals, " << shared_count
-                          << " with a shared start), " << num_starts << " starts: the search beat hedge by more than 1e-9 "
-                          << "relative on " << lost << ", worst gap " << worst_gap << ", in " << seconds
-                          << " s; the worst sample:\n" << worst);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  MESSAGE("wider study: " << samples << " samples (" << early_count << " with early arrivals, "
+                          << shared_count << " with a shared start), " << num_starts
+                          << " starts: the search beat hedge by more than 1e-9 "
+                          << "relative on " << lost << ", worst gap " << worst_gap << ", in "
+                          << seconds << " s; the worst sample:\n"
+                          << worst);
 }

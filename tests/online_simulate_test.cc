@@ -81,7 +81,8 @@ void CheckPlanPolicyMatches(const hedge::Scenario& s, const hedge::PolicyTree& p
 
 }  // namespace
 
-TEST_CASE("OnlineSimulator with PlanPolicy: the tree Simulator's numbers on every shipped scenario") {
+TEST_CASE(
+    "OnlineSimulator with PlanPolicy: the tree Simulator's numbers on every shipped scenario") {
   for (const std::string& file : hedge::test::ShippedScenarios()) {
     CAPTURE(file);
     const hedge::Plan& plan = PlanOf(file);
@@ -118,7 +119,8 @@ TEST_CASE("Online reactive and fixed: the tree baselines' numbers for the same s
   scenarios.back().robots_may_idle = true;
   scenarios[scenarios.size() - 2].robots_may_idle = true;
   for (const hedge::Scenario& s : scenarios) {
-    for (const hedge::BaselineKind kind : {hedge::BaselineKind::kReactive, hedge::BaselineKind::kFixed}) {
+    for (const hedge::BaselineKind kind :
+         {hedge::BaselineKind::kReactive, hedge::BaselineKind::kFixed}) {
       CAPTURE(s.name);
       CAPTURE(hedge::ToString(kind));
       const hedge::PolicyTree pt = hedge::BuildBaseline(s, {.kind = kind});
@@ -127,9 +129,10 @@ TEST_CASE("Online reactive and fixed: the tree baselines' numbers for the same s
                        hedge::OnlineSimulator(s, *policy).Run(Trials(5000, 9)));
     }
   }
-  CHECK_THROWS_WITH_AS(hedge::MakeOnlineBaseline(scenarios[0], {.kind = hedge::BaselineKind::kCommitted,
-                                                                .robot = 0, .destination = 0}),
-                       doctest::Contains("no online form"), std::invalid_argument);
+  CHECK_THROWS_WITH_AS(
+      hedge::MakeOnlineBaseline(
+          scenarios[0], {.kind = hedge::BaselineKind::kCommitted, .robot = 0, .destination = 0}),
+      doctest::Contains("no online form"), std::invalid_argument);
 }
 
 TEST_CASE("OnlineSimulator: the numbers do not depend on the threads or on remembered decisions") {
@@ -167,7 +170,8 @@ TEST_CASE("OnlineSimulator: a trace of hand-chosen failure times follows docs/mo
   CHECK(trace.checkpoints[1].time == 5.0);
   REQUIRE(trace.checkpoints[1].positions.size() == 1);
   CHECK(trace.checkpoints[1].positions[0].first == 1);
-  const Eigen::Vector2d r2 = Eigen::Vector2d(0.0, 8.0) + 5.0 * Eigen::Vector2d(3.0, -8.0) / std::sqrt(73.0);
+  const Eigen::Vector2d r2 =
+      Eigen::Vector2d(0.0, 8.0) + 5.0 * Eigen::Vector2d(3.0, -8.0) / std::sqrt(73.0);
   CHECK((trace.checkpoints[1].positions[0].second - r2).norm() < 1e-12);
   REQUIRE(trace.completions.size() == 2);
   const auto& first = trace.completions[0];
@@ -188,8 +192,7 @@ TEST_CASE("OnlineSimulator: a trace of hand-chosen failure times follows docs/mo
   CHECK(early.completions[0].robot == 1);
   CHECK_FALSE(early.completions[0].counted);  // r2 dies at 9, before reporting at 10
   CHECK(early.reward == 0.0);
-  CHECK(hedge::TraceJsonLine(s, trace).starts_with(
-      "{\"trial\": 3, \"reward\": 1.45599625"));
+  CHECK(hedge::TraceJsonLine(s, trace).starts_with("{\"trial\": 3, \"reward\": 1.45599625"));
 }
 
 TEST_CASE("OnlineSimulator: traces add up to the trials and their mean is the run's") {
@@ -241,7 +244,8 @@ class TooFar : public hedge::MissionPolicy {
     hedge::Orders orders;
     orders.orders.assign(s_.num_robots(), hedge::Order{});
     for (int r : state.alive) {
-      orders.orders[r] = {hedge::OrderKind::kWaypoint, state.positions[r] + Eigen::Vector2d(100, 0), -1};
+      orders.orders[r] = {hedge::OrderKind::kWaypoint, state.positions[r] + Eigen::Vector2d(100, 0),
+                          -1};
     }
     return orders;
   }
@@ -255,7 +259,8 @@ TEST_CASE("OnlineSimulator: an order the model does not allow is refused, naming
   const hedge::Scenario s = hedge::test::LoadShipped("thesis_exp1.yaml");
   const TooFar policy(s);
   const hedge::OnlineSimulator online(s, policy);
-  CHECK_THROWS_WITH_AS(online.Run(Trials(10, 1, 1)),
-                       doctest::Contains("trial 0, checkpoint 0: the policy's order for r1 is a waypoint"),
-                       std::invalid_argument);
+  CHECK_THROWS_WITH_AS(
+      online.Run(Trials(10, 1, 1)),
+      doctest::Contains("trial 0, checkpoint 0: the policy's order for r1 is a waypoint"),
+      std::invalid_argument);
 }

@@ -64,19 +64,19 @@ std::vector<RandomPlan> RandomPlans(int count) {
     }
     hedge::Scenario scenario = hedge::test::RandomScenario(rng, n, m, k, serial, style);
     scenario.robots_may_idle = serial % 3 == 2;
-    plans.push_back({hedge::Planner(SmallBudget()).Solve(scenario),
-                     hedge::test::Describe(scenario) +
-                         (scenario.robots_may_idle ? " (robots may idle)" : "")});
+    plans.push_back(
+        {hedge::Planner(SmallBudget()).Solve(scenario),
+         hedge::test::Describe(scenario) + (scenario.robots_may_idle ? " (robots may idle)" : "")});
   }
   return plans;
 }
 
 bool SameNode(const hedge::BeliefNode& a, const hedge::BeliefNode& b) {
-  return a.id == b.id && a.parent == b.parent && a.checkpoint == b.checkpoint &&
-         a.time == b.time && a.probability == b.probability && a.alive == b.alive &&
-         a.dead == b.dead && a.finished == b.finished && a.finishing == b.finishing &&
-         a.closed == b.closed && a.kind == b.kind && a.first_child == b.first_child &&
-         a.num_children == b.num_children && a.decision_index == b.decision_index;
+  return a.id == b.id && a.parent == b.parent && a.checkpoint == b.checkpoint && a.time == b.time &&
+         a.probability == b.probability && a.alive == b.alive && a.dead == b.dead &&
+         a.finished == b.finished && a.finishing == b.finishing && a.closed == b.closed &&
+         a.kind == b.kind && a.first_child == b.first_child && a.num_children == b.num_children &&
+         a.decision_index == b.decision_index;
 }
 
 // Every number of `document` with its JSON pointer, depth first.
@@ -182,31 +182,32 @@ TEST_CASE("plan file: any one number changed is refused or re-evaluated, never t
   for (const RandomPlan& random : RandomPlans(8)) {
     CAPTURE(random.description);
     const Json document = hedge::ToJson(random.plan);
-    ForEachNumber(document, Json::json_pointer(), [&](const Json::json_pointer& at,
-                                                      const Json& value) {
-      const std::string where = at.to_string();
-      CAPTURE(where);
-      Json edited = document;
-      const Json changed = Perturbed(value);
-      edited[at] = changed;
-      hedge::Plan read;
-      try {
-        read = hedge::ReadPlanJson(edited);
-      } catch (const hedge::PlanFileError&) {
-        ++refused;
-        return;
-      }
-      ++accepted;
-      // Accepted: the plan read is the edited document's (written back, the changed number is
-      // there), and the file's expected reward is within the reader's tolerance of that plan's
-      // exact value, computed afresh.
-      const Json written = hedge::ToJson(read);
-      CHECK(written.at(at) == changed);
-      const double exact = hedge::Evaluate(read.scenario, read.tree, read.policy).expected_reward;
-      CHECK(read.evaluation.expected_reward == exact);
-      CHECK(std::abs(edited["expected_reward"].get<double>() - exact) <=
-            1e-9 * std::max(1.0, std::abs(exact)));
-    });
+    ForEachNumber(document, Json::json_pointer(),
+                  [&](const Json::json_pointer& at, const Json& value) {
+                    const std::string where = at.to_string();
+                    CAPTURE(where);
+                    Json edited = document;
+                    const Json changed = Perturbed(value);
+                    edited[at] = changed;
+                    hedge::Plan read;
+                    try {
+                      read = hedge::ReadPlanJson(edited);
+                    } catch (const hedge::PlanFileError&) {
+                      ++refused;
+                      return;
+                    }
+                    ++accepted;
+                    // Accepted: the plan read is the edited document's (written back, the changed
+                    // number is there), and the file's expected reward is within the reader's
+                    // tolerance of that plan's exact value, computed afresh.
+                    const Json written = hedge::ToJson(read);
+                    CHECK(written.at(at) == changed);
+                    const double exact =
+                        hedge::Evaluate(read.scenario, read.tree, read.policy).expected_reward;
+                    CHECK(read.evaluation.expected_reward == exact);
+                    CHECK(std::abs(edited["expected_reward"].get<double>() - exact) <=
+                          1e-9 * std::max(1.0, std::abs(exact)));
+                  });
   }
   MESSAGE(refused << " edited documents refused, " << accepted << " accepted");
   CHECK(refused > 0);

@@ -60,7 +60,8 @@ constexpr Stored kStored[] = {
 TEST_CASE("plan values: every sampled plan has the expected reward and simulated mean of b94646c") {
   for (const Stored& stored : kStored) {
     CAPTURE(stored.file);
-    const hedge::Scenario scenario = hedge::LoadScenarioFile(std::string(HEDGE_SOURCE_DIR) + "/" + stored.file);
+    const hedge::Scenario scenario =
+        hedge::LoadScenarioFile(std::string(HEDGE_SOURCE_DIR) + "/" + stored.file);
     const hedge::Plan plan = hedge::Planner().Solve(scenario);
     // The solves stop at a relative change of 1e-14; the two implementations agreed to 2e-15.
     const double scale = std::max(1.0, std::abs(stored.expected_reward));
@@ -68,13 +69,15 @@ TEST_CASE("plan values: every sampled plan has the expected reward and simulated
     hedge::Simulator::Options options;
     options.trials = 20000;
     options.seed = 7;
-    const hedge::Simulator::Summary run = hedge::Simulator(scenario, plan.tree, plan.policy).Run(options);
+    const hedge::Simulator::Summary run =
+        hedge::Simulator(scenario, plan.tree, plan.policy).Run(options);
     // The same failure times (seed 7) on the same waypoints give the same rewards; only the
     // waypoints' last digits may differ.
     if (stored.mirror_tie) {
       CHECK(std::abs(run.mean - stored.simulated_mean) <= 4.0 * run.standard_error);
     } else {
-      CHECK(std::abs(run.mean - stored.simulated_mean) <= 1e-9 * std::max(1.0, std::abs(stored.simulated_mean)));
+      CHECK(std::abs(run.mean - stored.simulated_mean) <=
+            1e-9 * std::max(1.0, std::abs(stored.simulated_mean)));
     }
   }
 }

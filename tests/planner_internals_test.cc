@@ -76,8 +76,8 @@ TEST_CASE("DiscPointJacobianTimes: matches central finite differences of DiscPoi
   std::mt19937 rng(3);
   const double h = 1e-6;
   for (const Eigen::Vector2d& u : SampleParameters(rng)) {
-    for (const Eigen::Vector2d& g : {Eigen::Vector2d(1.0, 0.0), Eigen::Vector2d(0.0, 1.0),
-                                     Eigen::Vector2d(0.3, -2.0)}) {
+    for (const Eigen::Vector2d& g :
+         {Eigen::Vector2d(1.0, 0.0), Eigen::Vector2d(0.0, 1.0), Eigen::Vector2d(0.3, -2.0)}) {
       CAPTURE(u.transpose());
       CAPTURE(g.transpose());
       // (J^T g)_a = g . d DiscPoint / d u_a.
@@ -85,10 +85,12 @@ TEST_CASE("DiscPointJacobianTimes: matches central finite differences of DiscPoi
       for (int a = 0; a < 2; ++a) {
         Eigen::Vector2d step = Eigen::Vector2d::Zero();
         step[a] = h;
-        expected[a] = g.dot(hedge::internal::DiscPoint(u + step) - hedge::internal::DiscPoint(u - step)) /
-                      (2 * h);
+        expected[a] =
+            g.dot(hedge::internal::DiscPoint(u + step) - hedge::internal::DiscPoint(u - step)) /
+            (2 * h);
       }
-      CHECK((hedge::internal::DiscPointJacobianTimes(u, g) - expected).norm() <= 1e-8 * (1 + g.norm()));
+      CHECK((hedge::internal::DiscPointJacobianTimes(u, g) - expected).norm() <=
+            1e-8 * (1 + g.norm()));
     }
   }
 }
@@ -102,7 +104,8 @@ struct Surrogate {
   std::vector<hedge::internal::Term> terms;
 };
 
-Surrogate SurrogateOf(const hedge::Scenario& s, const hedge::BeliefTree& tree, const hedge::Policy& policy) {
+Surrogate SurrogateOf(const hedge::Scenario& s, const hedge::BeliefTree& tree,
+                      const hedge::Policy& policy) {
   Surrogate out;
   out.scope = hedge::internal::ScopeOf(tree, 0);
   std::vector<int> robots(s.num_robots());
@@ -121,7 +124,8 @@ Surrogate SurrogateOf(const hedge::Scenario& s, const hedge::BeliefTree& tree, c
 TEST_CASE("FixedChoiceObjective: its gradient matches central finite differences of its cost") {
   // Two, three and four robots, with and without finish orders (early_finish has them, so the
   // finish-reach penalty is in the cost too).
-  for (const char* file : {"thesis_fig14.yaml", "three_robots.yaml", "four_robots.yaml", "early_finish.yaml"}) {
+  for (const char* file :
+       {"thesis_fig14.yaml", "three_robots.yaml", "four_robots.yaml", "early_finish.yaml"}) {
     CAPTURE(file);
     const hedge::Scenario s = hedge::test::LoadShipped(file);
     const hedge::PolicyTree pt = hedge::ReactivePolicy(s);
@@ -164,8 +168,8 @@ TEST_CASE("FixedChoiceObjective: its gradient matches central finite differences
       CHECK(objective.Value(positions) == doctest::Approx(constants - distances).epsilon(1e-12));
       bool finishes_in_reach = true;
       for (const auto& reach : sur.free.finish_reach) {
-        finishes_in_reach = finishes_in_reach &&
-                            (positions[reach.var] - reach.destination).norm() <= reach.radius;
+        finishes_in_reach =
+            finishes_in_reach && (positions[reach.var] - reach.destination).norm() <= reach.radius;
       }
       if (finishes_in_reach) CHECK(cost == doctest::Approx(distances).epsilon(1e-12));
     }
@@ -214,7 +218,8 @@ TEST_CASE("Repair: a waypoint pushed out of its disc comes back in; one inside s
     // may be pulled along only if they left their discs, which they did not: each is stored
     // absolutely and its disc is centred on the repaired parent).
     for (std::size_t v = 0; v < drivable.waypoints.size(); ++v) {
-      if (v == static_cast<std::size_t>(pt.tree.node(root).decision_index * s.num_robots())) continue;
+      if (v == static_cast<std::size_t>(pt.tree.node(root).decision_index * s.num_robots()))
+        continue;
       const bool robot0 = v % s.num_robots() == 0;
       if (!robot0) CHECK(pt.policy.waypoints[v] == drivable.waypoints[v]);
     }

@@ -45,7 +45,8 @@ TEST_CASE("Planner::Options: 0 means no time limit and every hardware thread") {
   const hedge::Plan unlimited = hedge::Planner(options).Solve(s);
   CHECK(unlimited.summary.termination == hedge::PlanTermination::kConverged);
   // The thread count does not change the plan (see below), nor does an unreached limit.
-  CHECK(unlimited.evaluation.expected_reward == hedge::Planner().Solve(s).evaluation.expected_reward);
+  CHECK(unlimited.evaluation.expected_reward ==
+        hedge::Planner().Solve(s).evaluation.expected_reward);
   options.max_seconds = -1.0;
   CHECK_FALSE(options.IsValid(&why));
   CHECK(why == "max_seconds = -1: must be >= 0 (0 = no limit)");
@@ -69,13 +70,14 @@ TEST_CASE("Planner::Summary: holds the options used and counts the unconverged s
   options.max_lbfgs_iterations = 1;
   const hedge::Plan cut = hedge::Planner(options).Solve(s);
   CHECK(cut.summary.num_unconverged_solves > 0);
-  CHECK(cut.summary.FullReport().find(fmt::format("({} unconverged)", cut.summary.num_unconverged_solves)) !=
-        std::string::npos);
+  CHECK(cut.summary.FullReport().find(fmt::format(
+            "({} unconverged)", cut.summary.num_unconverged_solves)) != std::string::npos);
   // No decision node (one robot): nothing to optimise counts as success.
   hedge::Scenario one = s;
   one.robots.resize(1);
   CHECK(hedge::Planner().Solve(one).is_success());
-  CHECK(hedge::Planner().Solve(one).summary.termination == hedge::PlanTermination::kNothingToOptimise);
+  CHECK(hedge::Planner().Solve(one).summary.termination ==
+        hedge::PlanTermination::kNothingToOptimise);
 }
 
 TEST_CASE("Planner: with every failure rate zero the plan is the plain optimal assignment") {
@@ -85,7 +87,8 @@ TEST_CASE("Planner: with every failure rate zero the plan is the plain optimal a
     const hedge::Scenario s = RandomScenarioWithRate(rng, n, m, k, 0.0);
     CAPTURE(trial);
     const hedge::Plan plan = hedge::Planner().Solve(s);
-    CHECK(plan.evaluation.expected_reward == doctest::Approx(BruteForceAssignment(s)).epsilon(1e-9));
+    CHECK(plan.evaluation.expected_reward ==
+          doctest::Approx(BruteForceAssignment(s)).epsilon(1e-9));
     // Straight paths at full speed: every waypoint of the all-alive chain is on the line from
     // the start to the destination the robot is finally assigned.
     const auto everyone = std::find_if(
@@ -110,7 +113,8 @@ TEST_CASE("Planner: no checkpoint means the plain optimal assignment from the st
     hedge::Scenario s = RandomScenarioWithRate(rng, 1 + trial % 4, 1 + trial % 3, 0, 0.3);
     const hedge::Plan plan = hedge::Planner().Solve(s);
     CHECK(plan.summary.termination == hedge::PlanTermination::kNothingToOptimise);
-    CHECK(plan.evaluation.expected_reward == doctest::Approx(BruteForceAssignment(s)).epsilon(1e-12));
+    CHECK(plan.evaluation.expected_reward ==
+          doctest::Approx(BruteForceAssignment(s)).epsilon(1e-12));
   }
 }
 
@@ -193,8 +197,8 @@ TEST_CASE("Planner: an invalid scenario throws ScenarioError naming the field") 
   s.checkpoints = {5.0};
   s.robots = {{"r1", {0.0, 10.0}, 1.0, -0.2}};
   s.destinations = {{"d1", {10.0, 0.0}, 1.0}};
-  CHECK_THROWS_WITH_AS(hedge::Planner().Solve(s), doctest::Contains("robots[0].failure_rate = -0.2"),
-                       hedge::ScenarioError);
+  CHECK_THROWS_WITH_AS(hedge::Planner().Solve(s),
+                       doctest::Contains("robots[0].failure_rate = -0.2"), hedge::ScenarioError);
 }
 
 TEST_CASE("Planner: the plan's waypoints are reachable and the summary describes the solve") {
@@ -280,7 +284,8 @@ TEST_CASE("Planner: the plan does not depend on the number of threads") {
 }
 
 TEST_CASE("Planner: a time limit stops the search with a drivable plan and says so") {
-  const hedge::Scenario s = hedge::LoadScenarioFile(std::string(HEDGE_SCENARIO_DIR) + "/four_robots.yaml");
+  const hedge::Scenario s =
+      hedge::LoadScenarioFile(std::string(HEDGE_SCENARIO_DIR) + "/four_robots.yaml");
   hedge::Planner::Options options;
   options.max_seconds = 1e-6;
   const hedge::Plan plan = hedge::Planner(options).Solve(s);
@@ -366,7 +371,8 @@ hedge::Scenario RandomTwoRobots(std::mt19937& rng, int k, bool reachable) {
   hedge::Scenario s;
   s.time_cost = uniform(0.3, 2.0);
   const double horizon = uniform(2.0, 12.0);
-  for (int j = 1; j <= k; ++j) s.checkpoints.push_back(horizon * (j - 0.5 * (j < k) * unit(rng)) / k);
+  for (int j = 1; j <= k; ++j)
+    s.checkpoints.push_back(horizon * (j - 0.5 * (j < k) * unit(rng)) / k);
   std::sort(s.checkpoints.begin(), s.checkpoints.end());
   for (int i = 0; i < 2; ++i) {
     hedge::Robot r;
@@ -376,13 +382,16 @@ hedge::Scenario RandomTwoRobots(std::mt19937& rng, int k, bool reachable) {
     s.robots.push_back(r);
   }
   const int m = 2 + static_cast<int>(unit(rng) * 3);
-  for (int d = 0; d < m; ++d) s.destinations.push_back({"d" + std::to_string(d + 1), {}, uniform(5.0, 25.0)});
+  for (int d = 0; d < m; ++d)
+    s.destinations.push_back({"d" + std::to_string(d + 1), {}, uniform(5.0, 25.0)});
   for (int attempt = 0;; ++attempt) {
     for (hedge::Robot& r : s.robots) r.start = Eigen::Vector2d(uniform(-8, 8), uniform(6, 16));
-    for (hedge::Destination& d : s.destinations) d.position = Eigen::Vector2d(uniform(-14, 14), uniform(-4, 4));
+    for (hedge::Destination& d : s.destinations)
+      d.position = Eigen::Vector2d(uniform(-14, 14), uniform(-4, 4));
     bool far = true;
     for (const hedge::Robot& r : s.robots) {
-      for (const hedge::Destination& d : s.destinations) far = far && (d.position - r.start).norm() > r.speed * horizon;
+      for (const hedge::Destination& d : s.destinations)
+        far = far && (d.position - r.start).norm() > r.speed * horizon;
     }
     if (reachable || far || attempt > 1000) break;
   }
@@ -428,9 +437,10 @@ TEST_CASE("Planner: the bounded lone-survivor search reaches the exhaustive plan
     }
     if (loss < -1e-9 * scale) ++better;
   }
-  MESSAGE(fmt::format("{} samples, k <= {}: worst relative loss {:.3g} at {}; bounded better on {}; "
-                      "seconds bounded {:.3f}, exhaustive {:.3f}",
-                      samples, max_k, worst, worst_case, better, bounded_seconds, exhaustive_seconds));
+  MESSAGE(
+      fmt::format("{} samples, k <= {}: worst relative loss {:.3g} at {}; bounded better on {}; "
+                  "seconds bounded {:.3f}, exhaustive {:.3f}",
+                  samples, max_k, worst, worst_case, better, bounded_seconds, exhaustive_seconds));
 }
 
 // Issue 12's other cost: the finish-order search ran from every start (each trial alternating
@@ -463,7 +473,8 @@ TEST_CASE("Planner: the finish-order search from the best starts reaches the eve
 // solved 49,152 continuous problems (2^12 per robot and round of each start). The bounded
 // search costs m + J m (m - 1) + 2 L (m - 1) = 2 + 24 + 24 solves per robot and round, once;
 // the starts (3 here) alternate without it.
-TEST_CASE("Planner: two robots at k = 12 (Fig. 14 robots, horizon 10) take a bounded number of solves") {
+TEST_CASE(
+    "Planner: two robots at k = 12 (Fig. 14 robots, horizon 10) take a bounded number of solves") {
   hedge::Scenario s = hedge::test::LoadShipped("thesis_fig14.yaml");
   s.checkpoints.clear();
   for (int j = 1; j <= 12; ++j) s.checkpoints.push_back(10.0 * j / 12);
@@ -473,7 +484,8 @@ TEST_CASE("Planner: two robots at k = 12 (Fig. 14 robots, horizon 10) take a bou
   CHECK(plan.summary.termination == hedge::PlanTermination::kConverged);
   CHECK(plan.summary.num_continuous_solves < 49152 / 10);
   // Deterministic: the same count again (so the bound above is a count, not a time).
-  CHECK(hedge::Planner().Solve(s).summary.num_continuous_solves == plan.summary.num_continuous_solves);
+  CHECK(hedge::Planner().Solve(s).summary.num_continuous_solves ==
+        plan.summary.num_continuous_solves);
   MESSAGE("continuous solves at k = 12: " << plan.summary.num_continuous_solves);
   // And it is the exhaustive plan, to the solves' tolerance.
   hedge::Planner::Options old = Exhaustive();
@@ -497,14 +509,16 @@ TEST_CASE("Planner: a stop condition cancelled from another thread ends the sear
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
     token.Cancel();
   });
-  const hedge::Plan plan = hedge::Planner(options).Solve(s, hedge::StopCondition().WithToken(token));
+  const hedge::Plan plan =
+      hedge::Planner(options).Solve(s, hedge::StopCondition().WithToken(token));
   canceller.join();
   CHECK(plan.summary.termination == hedge::PlanTermination::kCancelled);
   CHECK_FALSE(plan.is_success());
   CHECK(plan.summary.message.find("cancelled") != std::string::npos);
   CHECK(plan.summary.num_continuous_solves < 49152);
   CHECK(hedge::IsDrivable(s, plan.tree, plan.policy, nullptr));
-  CHECK(plan.evaluation.expected_reward == hedge::Evaluate(s, plan.tree, plan.policy).expected_reward);
+  CHECK(plan.evaluation.expected_reward ==
+        hedge::Evaluate(s, plan.tree, plan.policy).expected_reward);
 }
 
 TEST_CASE("Planner: a deadline in the stop condition is a time limit like max_seconds") {
@@ -522,17 +536,18 @@ TEST_CASE("Planner: the progress callback hears every start and stage, one call 
   double best = -INFINITY;
   hedge::Planner::Options options;
   options.num_threads = 2;
-  const hedge::Plan plan = hedge::Planner(options).Solve(s, {}, [&](const hedge::Planner::Progress& p) {
-    overlapping += ++in_callback > 1;
-    if (stages.empty() || stages.back() != p.stage) stages.emplace_back(p.stage);
-    if (p.stage == "starts") {
-      starts_done = p.done;
-      starts_total = p.total;
-    }
-    CHECK(p.best_expected_reward >= best);  // the best so far never goes down
-    best = p.best_expected_reward;
-    --in_callback;
-  });
+  const hedge::Plan plan =
+      hedge::Planner(options).Solve(s, {}, [&](const hedge::Planner::Progress& p) {
+        overlapping += ++in_callback > 1;
+        if (stages.empty() || stages.back() != p.stage) stages.emplace_back(p.stage);
+        if (p.stage == "starts") {
+          starts_done = p.done;
+          starts_total = p.total;
+        }
+        CHECK(p.best_expected_reward >= best);  // the best so far never goes down
+        best = p.best_expected_reward;
+        --in_callback;
+      });
   CHECK(overlapping == 0);
   CHECK(starts_total == plan.summary.num_starts);
   CHECK(starts_done == plan.summary.num_starts);

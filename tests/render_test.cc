@@ -318,7 +318,8 @@ struct FigureSize {
 
 // `plan` drawn as RenderPlan draws it at `size` (no title), on a canvas that records whatever
 // leaves it; *drawn gets the positions the renderer used.
-std::unique_ptr<hedge::internal::Canvas> DrawRecorded(const hedge::Plan& plan, const FigureSize& size,
+std::unique_ptr<hedge::internal::Canvas> DrawRecorded(const hedge::Plan& plan,
+                                                      const FigureSize& size,
                                                       hedge::internal::PlanLabels* drawn) {
   hedge::RenderOptions options;
   options.width = size.width;
@@ -464,8 +465,8 @@ TEST_CASE("RenderConvergence: empty or disordered series are refused") {
   hedge::ConvergenceSeries empty{"empty", {}, 1.0, std::nullopt};
   CHECK_THROWS_WITH_AS(hedge::RenderConvergenceToString({empty}, {}, hedge::ImageFormat::kSvg),
                        doctest::Contains("'empty' has no points"), std::invalid_argument);
-  hedge::ConvergenceSeries backwards{"backwards", {{1, 0.5}, {3, 0.4}, {2, 0.45}}, std::nullopt,
-                                     std::nullopt};
+  hedge::ConvergenceSeries backwards{
+      "backwards", {{1, 0.5}, {3, 0.4}, {2, 0.45}}, std::nullopt, std::nullopt};
   CHECK_THROWS_WITH_AS(hedge::RenderConvergenceToString({backwards}, {}, hedge::ImageFormat::kSvg),
                        doctest::Contains("trials > 3"), std::invalid_argument);
 }
@@ -776,9 +777,8 @@ TEST_CASE("PreferredDestination: three destinations, each point given the larges
       hedge::LoadScenarioFile((fs::path(HEDGE_SCENARIO_DIR) / "thesis_exp1.yaml").string());
   for (const Eigen::Vector2d& q : {Eigen::Vector2d(0, 5), Eigen::Vector2d(-6, 0),
                                    Eigen::Vector2d(-2, 10), Eigen::Vector2d(8, -3)}) {
-    const bool second = (two.destinations[1].position - q).norm() -
-                            (two.destinations[0].position - q).norm() <
-                        5.0;
+    const bool second =
+        (two.destinations[1].position - q).norm() - (two.destinations[0].position - q).norm() < 5.0;
     CHECK(hedge::internal::PreferredDestination(two, 1.0, q) == (second ? 1 : 0));
   }
 }
@@ -803,7 +803,8 @@ TEST_CASE("LabelPlacer: boxes it places as free are pairwise disjoint and inside
   }
 }
 
-TEST_CASE("RenderPlan: at 480 x 360 nothing is drawn beyond the surface, for every shipped scenario") {
+TEST_CASE(
+    "RenderPlan: at 480 x 360 nothing is drawn beyond the surface, for every shipped scenario") {
   hedge::RenderOptions small;
   small.width = 480;
   small.height = 360;
@@ -824,8 +825,8 @@ TEST_CASE("RenderPlan: at 480 x 360 nothing is drawn beyond the surface, for eve
   column.height = 180;
   column.font_scale = 0.5;
   CHECK(column.IsValid(nullptr));
-  const std::string pdf = hedge::RenderPlanToString(ThesisPlan("thesis_exp1.yaml"), column,
-                                                    hedge::ImageFormat::kPdf);
+  const std::string pdf =
+      hedge::RenderPlanToString(ThesisPlan("thesis_exp1.yaml"), column, hedge::ImageFormat::kPdf);
   CHECK(pdf.find("/MediaBox [ 0 0 252 180 ]") != std::string::npos);
   column.width = 200;
   std::string why;
@@ -1074,9 +1075,8 @@ TEST_CASE("RenderConvergence: identical series are drawn once, with one legend e
   // Two exact lines and two legend samples, as for the two distinct series alone.
   CHECK(Occurrences(merged, "stroke-dasharray:1.5,3") == 4);
   CHECK(Occurrences(distinct, "stroke-dasharray:1.5,3") == 4);
-  const std::string three =
-      hedge::RenderConvergenceToString({a, SyntheticSeries("x", 0.2, 3), other}, {},
-                                       hedge::ImageFormat::kSvg);
+  const std::string three = hedge::RenderConvergenceToString(
+      {a, SyntheticSeries("x", 0.2, 3), other}, {}, hedge::ImageFormat::kSvg);
   CHECK(Occurrences(three, "stroke-dasharray:1.5,3") == 6);
 }
 
@@ -1108,13 +1108,16 @@ double BoxDistance(const hedge::internal::Rect& box, const Eigen::Vector2d& p) {
   const double dy = std::max({box.y - p.y(), 0.0, p.y() - box.bottom()});
   return std::hypot(dx, dy);
 }
-double PointToSegment(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+double PointToSegment(const Eigen::Vector2d& p, const Eigen::Vector2d& a,
+                      const Eigen::Vector2d& b) {
   const Eigen::Vector2d ab = b - a;
-  const double t = ab.squaredNorm() > 0 ? std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0) : 0.0;
+  const double t =
+      ab.squaredNorm() > 0 ? std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0) : 0.0;
   return (a + t * ab - p).norm();
 }
 
-TEST_CASE("RenderPlan: from 240 x 180 pt to the default, 2-6 robots, every label names its own mark") {
+TEST_CASE(
+    "RenderPlan: from 240 x 180 pt to the default, 2-6 robots, every label names its own mark") {
   struct Case {
     std::string name;
     hedge::Plan plan;
@@ -1126,8 +1129,9 @@ TEST_CASE("RenderPlan: from 240 x 180 pt to the default, 2-6 robots, every label
   cases.push_back({"four_robots", PlanFor(fs::path(HEDGE_SCENARIO_DIR) / "four_robots.yaml")});
   std::string six = "name: six\ncheckpoints: [2.0, 4.0]\nrobots:\n";
   for (int i = 0; i < 6; ++i) {
-    six += fmt::format("  - {{name: r{}, start: [{}, 12.0], survival: {{probability: {}, time: 6.0}}}}\n",
-                       i + 1, -15 + 6 * i, 0.5 + 0.08 * i);
+    six += fmt::format(
+        "  - {{name: r{}, start: [{}, 12.0], survival: {{probability: {}, time: 6.0}}}}\n", i + 1,
+        -15 + 6 * i, 0.5 + 0.08 * i);
   }
   six += "destinations:\n";
   for (int j = 0; j < 6; ++j) {
@@ -1136,9 +1140,9 @@ TEST_CASE("RenderPlan: from 240 x 180 pt to the default, 2-6 robots, every label
   }
   cases.push_back({"six robots", hedge::Planner(QuickPlanner()).Solve(hedge::ParseScenario(six))});
   for (const Case& c : cases) {
-    for (const FigureSize& size : {FigureSize{240, 180, 0.5}, FigureSize{252, 180, 0.5},
-                                   FigureSize{360, 270, 0.75}, FigureSize{480, 360, 1.0},
-                                   FigureSize{640, 480, 1.0}, FigureSize{900, 700, 1.0}}) {
+    for (const FigureSize& size :
+         {FigureSize{240, 180, 0.5}, FigureSize{252, 180, 0.5}, FigureSize{360, 270, 0.75},
+          FigureSize{480, 360, 1.0}, FigureSize{640, 480, 1.0}, FigureSize{900, 700, 1.0}}) {
       CAPTURE(c.name);
       CAPTURE(size.width);
       hedge::internal::PlanLabels drawn;
@@ -1299,19 +1303,18 @@ TEST_CASE("RenderPlan: from kPerRobotFrom robots on, one map per robot by defaul
                           -15 + 6 * j, 8 + 2 * j);
     }
     const hedge::Plan plan = BaselinePlan(hedge::ParseScenario(yaml));
-    for (const auto layout : {hedge::RenderOptions::PlanLayout::kAuto,
-                              hedge::RenderOptions::PlanLayout::kSingle,
-                              hedge::RenderOptions::PlanLayout::kPerRobot}) {
+    for (const auto layout :
+         {hedge::RenderOptions::PlanLayout::kAuto, hedge::RenderOptions::PlanLayout::kSingle,
+          hedge::RenderOptions::PlanLayout::kPerRobot}) {
       CAPTURE(static_cast<int>(layout));
       hedge::RenderOptions options;
       options.layout = layout;
       const auto canvas = hedge::internal::Canvas::Recording(options.width, options.height);
       hedge::internal::PlanLabels drawn;
       hedge::internal::DrawPlanFigure(*canvas, plan, options, &drawn);
-      const bool per_robot =
-          layout == hedge::RenderOptions::PlanLayout::kPerRobot ||
-          (layout == hedge::RenderOptions::PlanLayout::kAuto &&
-           n >= hedge::RenderOptions::kPerRobotFrom);
+      const bool per_robot = layout == hedge::RenderOptions::PlanLayout::kPerRobot ||
+                             (layout == hedge::RenderOptions::PlanLayout::kAuto &&
+                              n >= hedge::RenderOptions::kPerRobotFrom);
       REQUIRE(drawn.panels.size() == (per_robot ? static_cast<std::size_t>(n) : 1u));
       for (std::size_t p = 0; p < drawn.panels.size(); ++p) {
         const hedge::internal::PlanPanel& panel = drawn.panels[p];
@@ -1335,9 +1338,10 @@ TEST_CASE("RenderPlan: labels written at column size, one map against one per ro
   for (int n = 2; n <= 6; ++n) {
     std::string yaml = "checkpoints: [2.0, 4.0]\nrobots:\n";
     for (int i = 0; i < n; ++i) {
-      yaml += fmt::format("  - {{name: r{}, start: [{}, 12.0], survival: {{probability: {}, "
-                          "time: 6.0}}}}\n",
-                          i + 1, -15 + 6 * i, 0.5 + 0.08 * i);
+      yaml += fmt::format(
+          "  - {{name: r{}, start: [{}, 12.0], survival: {{probability: {}, "
+          "time: 6.0}}}}\n",
+          i + 1, -15 + 6 * i, 0.5 + 0.08 * i);
     }
     yaml += "destinations:\n";
     for (int j = 0; j < n; ++j) {
@@ -1390,9 +1394,9 @@ TEST_CASE("RenderConvergence and RenderSweep: nothing leaves a 240 x 180 pt figu
   // legend ran off the bottom of a column figure).
   std::vector<hedge::ConvergenceSeries> series;
   for (int k = 0; k < 11; ++k) {
-    series.push_back(SyntheticSeries(
-        fmt::format("toward:r{}=d{} = committed:r{}=d{}", k, k + 1, k + 1, k), 0.4 + 0.1 * k,
-        static_cast<unsigned>(k + 1)));
+    series.push_back(
+        SyntheticSeries(fmt::format("toward:r{}=d{} = committed:r{}=d{}", k, k + 1, k + 1, k),
+                        0.4 + 0.1 * k, static_cast<unsigned>(k + 1)));
   }
   {
     const auto canvas = hedge::internal::Canvas::Recording(column.width, column.height);

@@ -35,7 +35,8 @@ void Perturb(bool& value) { value = !value; }
 void Perturb(hedge::FailureRate& value) {
   if (value.IsConstant()) {
     const double rate = value.rate();
-    value = hedge::FailureRate({{1.5, rate * 1.25 + 0.125}, {std::numeric_limits<double>::infinity(), rate}});
+    value = hedge::FailureRate(
+        {{1.5, rate * 1.25 + 0.125}, {std::numeric_limits<double>::infinity(), rate}});
   } else {
     for (hedge::RatePiece& piece : value.pieces) Perturb(piece.rate);
   }
@@ -43,7 +44,8 @@ void Perturb(hedge::FailureRate& value) {
 void Perturb(Eigen::Vector2d& value) { value += Eigen::Vector2d(0.5, -0.25); }
 // The plane becomes a geodetic frame (whose positions then pass through degrees and back).
 void Perturb(hedge::FrameType& value) {
-  value = value == hedge::FrameType::kPlane ? hedge::FrameType::kGeodetic : hedge::FrameType::kPlane;
+  value =
+      value == hedge::FrameType::kPlane ? hedge::FrameType::kGeodetic : hedge::FrameType::kPlane;
 }
 void Perturb(std::vector<double>& values) {
   for (double& v : values) Perturb(v);
@@ -68,8 +70,8 @@ void CheckSame(const V& got, const V& want, const std::string& path) {
 }
 // Positions of a geodetic scenario go through degrees and back: equal to nanometres.
 void CheckSame(const Eigen::Vector2d& got, const Eigen::Vector2d& want, const std::string& path) {
-  CHECK_MESSAGE((got - want).norm() <= 1e-8, path << ": " << got.transpose() << " vs "
-                                                  << want.transpose());
+  CHECK_MESSAGE((got - want).norm() <= 1e-8,
+                path << ": " << got.transpose() << " vs " << want.transpose());
 }
 void CheckSame(const hedge::Frame& got, const hedge::Frame& want, const std::string& path);
 template <typename T>
@@ -201,16 +203,17 @@ TEST_CASE("a plan file from before an optional field existed reads with its defa
                        hedge::PlanFileError);
 }
 
-TEST_CASE("the scenario file's valid keys are the tables' keys, with survival beside "
-          "failure_rate") {
+TEST_CASE(
+    "the scenario file's valid keys are the tables' keys, with survival beside "
+    "failure_rate") {
   // Independent of the tables: docs/file-formats.md's schema, in the order the messages list it.
   CHECK(hedge::test::OnlyProblemOf(hedge::test::Edit(hedge::test::ScenarioYaml(Base()),
                                                      "{name: \"fields\"", "{nme: \"fields\""),
-                                   "f") ==
-        "nme: unknown key (did you mean 'name'?)");
-  const std::vector<std::string> problems = hedge::test::ProblemsOf(
-      hedge::test::Edit(hedge::test::ScenarioYaml(Base()), "{name: \"r1\"", "{colour: 1, name: \"r1\""),
-      "f");
+                                   "f") == "nme: unknown key (did you mean 'name'?)");
+  const std::vector<std::string> problems =
+      hedge::test::ProblemsOf(hedge::test::Edit(hedge::test::ScenarioYaml(Base()), "{name: \"r1\"",
+                                                "{colour: 1, name: \"r1\""),
+                              "f");
   REQUIRE(problems.size() == 1);
   CHECK(problems[0] ==
         "robots[0].colour: unknown key (valid keys: name, start, failure_rate, survival, speed)");

@@ -56,9 +56,6 @@ std::string OnlyProblemOf(const std::string& text) {
   return hedge::test::OnlyProblemOf(text, "<string>");
 }
 
-
-
-
 bool Contains(const std::vector<std::string>& problems, std::string_view message) {
   return std::find(problems.begin(), problems.end(), message) != problems.end();
 }
@@ -117,18 +114,19 @@ TEST_CASE("ParseScenario: accepts no checkpoints and a zero failure rate") {
 }
 
 TEST_CASE("ParseScenario: the survival form gives failure rate -ln(p)/t") {
-  const hedge::Scenario s = ParseScenario(
-      Edit("failure_rate: 0.1", "survival: {probability: 0.5, time: 5}"));
+  const hedge::Scenario s =
+      ParseScenario(Edit("failure_rate: 0.1", "survival: {probability: 0.5, time: 5}"));
   // ln(2)/5 is the thesis' rate for "survives 5 time units with probability 0.5".
   CHECK(s.robots[0].failure_rate.rate() == doctest::Approx(std::log(2.0) / 5.0).epsilon(1e-15));
   CHECK(s.robots[1].failure_rate == 0.2);
 
   const hedge::Scenario t = ParseScenario(
       Edit("failure_rate: 0.2", "survival:\n      probability: 0.3\n      time: 6.0"));
-  CHECK(t.robots[1].failure_rate.rate() == doctest::Approx(std::log(10.0 / 3.0) / 6.0).epsilon(1e-15));
+  CHECK(t.robots[1].failure_rate.rate() ==
+        doctest::Approx(std::log(10.0 / 3.0) / 6.0).epsilon(1e-15));
 
-  const hedge::Scenario certain = ParseScenario(
-      Edit("failure_rate: 0.1", "survival: {probability: 1, time: 5}"));
+  const hedge::Scenario certain =
+      ParseScenario(Edit("failure_rate: 0.1", "survival: {probability: 1, time: 5}"));
   CHECK(certain.robots[0].failure_rate == 0.0);
 }
 
@@ -206,11 +204,12 @@ TEST_CASE("ParseScenario: missing required fields are named") {
 
 TEST_CASE("ParseScenario: missing or empty robot and destination lists") {
   const std::string robots_part = "robots:\n  - name: r1\n    start: [0, 0]\n    failure_rate: 0\n";
-  const std::string destinations_part = "destinations:\n  - {name: d1, position: [1, 1], reward: 1}\n";
+  const std::string destinations_part =
+      "destinations:\n  - {name: d1, position: [1, 1], reward: 1}\n";
   CHECK(OnlyProblemOf("checkpoints: []\n" + destinations_part) == "robots: missing");
   CHECK(OnlyProblemOf("checkpoints: []\n" + robots_part) == "destinations: missing");
-  CHECK(OnlyProblemOf("checkpoints: []\nrobots: []\n" + destinations_part).starts_with(
-      "robots: must not be empty"));
+  CHECK(OnlyProblemOf("checkpoints: []\nrobots: []\n" + destinations_part)
+            .starts_with("robots: must not be empty"));
   CHECK(OnlyProblemOf("checkpoints: []\ndestinations: []\n" + robots_part)
             .starts_with("destinations: must not be empty"));
 }
@@ -237,8 +236,8 @@ TEST_CASE("ParseScenario: wrong node types are reported, never crash") {
         "destinations[1].reward = true: must be a number");
   CHECK(OnlyProblemOf(Edit("checkpoints: [5.0]", "checkpoints: [1, abc, 7]")) ==
         "checkpoints[1] = abc: must be a number");
-  CHECK(OnlyProblemOf(Edit("checkpoints: [5.0]", "checkpoints: 5")).starts_with(
-      "checkpoints = 5: must be a list of numbers"));
+  CHECK(OnlyProblemOf(Edit("checkpoints: [5.0]", "checkpoints: 5"))
+            .starts_with("checkpoints = 5: must be a list of numbers"));
   CHECK(OnlyProblemOf(Edit("name: r1", "name: [a, b]")) ==
         "robots[0].name = [a, b]: must be a string");
 
@@ -304,16 +303,16 @@ TEST_CASE("ParseScenario: survival form rules") {
         "robots[0].survival.time = 0: must be finite and > 0");
   CHECK(OnlyProblemOf(Edit("failure_rate: 0.1", "survival: {probability: 0.5}")) ==
         "robots[0].survival.time: missing");
-  CHECK(OnlyProblemOf(Edit("failure_rate: 0.1", "survival: 0.5")).starts_with(
-      "robots[0].survival = 0.5: must be a map"));
+  CHECK(OnlyProblemOf(Edit("failure_rate: 0.1", "survival: 0.5"))
+            .starts_with("robots[0].survival = 0.5: must be a map"));
   // A typo of a required key is both unknown and missing; both are true and worth saying.
   const std::vector<std::string> typo =
       ProblemsOf(Edit("failure_rate: 0.1", "survival: {probablity: 0.5, time: 5}"));
   CHECK(typo == std::vector<std::string>{
                     "robots[0].survival.probablity: unknown key (did you mean 'probability'?)",
                     "robots[0].survival.probability: missing"});
-  const std::string both =
-      OnlyProblemOf(Edit("failure_rate: 0.1", "failure_rate: 0.1\n    survival: {probability: "
+  const std::string both = OnlyProblemOf(Edit("failure_rate: 0.1",
+                                              "failure_rate: 0.1\n    survival: {probability: "
                                               "0.5, time: 5}"));
   CHECK(both == "robots[0]: give failure_rate or survival, not both");
 }
@@ -341,8 +340,8 @@ TEST_CASE("ParseScenario: duplicate names, duplicate keys and too many robots") 
   CHECK_THROWS_WITH_AS(hedge::BeliefTree::Build(forty),
                        doctest::Contains("40 robots, more than the 32 an exact belief tree holds"),
                        std::length_error);
-  CHECK_THROWS_WITH_AS(hedge::BeliefTree::Build(forty),
-                       doctest::Contains("--method approximate"), std::length_error);
+  CHECK_THROWS_WITH_AS(hedge::BeliefTree::Build(forty), doctest::Contains("--method approximate"),
+                       std::length_error);
 }
 
 TEST_CASE("ParseScenario: 32 robots are accepted") {
@@ -457,7 +456,8 @@ TEST_CASE("LoadScenarioFile: an unreadable file is an error naming the path") {
                        hedge::ScenarioError);
 }
 
-TEST_CASE("LoadScenarioFile: names a nameless scenario after the file and its errors after the path") {
+TEST_CASE(
+    "LoadScenarioFile: names a nameless scenario after the file and its errors after the path") {
   const std::filesystem::path dir = std::filesystem::temp_directory_path();
   const std::filesystem::path good = dir / "hedge_scenario_test_unnamed.yaml";
   const std::filesystem::path bad = dir / "hedge_scenario_test_broken.yaml";
@@ -504,8 +504,9 @@ TEST_CASE("Scenario::IsValid: an in-memory scenario is checked by the same rules
   hedge::Scenario empty;
   const std::vector<std::string> empty_problems = hedge::test::ScenarioProblems(empty);
   CHECK(empty_problems.size() == 2);
-  CHECK(std::any_of(empty_problems.begin(), empty_problems.end(),
-                    [](const std::string& p) { return p.starts_with("robots: must not be empty"); }));
+  CHECK(std::any_of(empty_problems.begin(), empty_problems.end(), [](const std::string& p) {
+    return p.starts_with("robots: must not be empty");
+  }));
 
   hedge::Scenario crowded = ValidInMemory();
   crowded.robots.resize(10001);
@@ -552,7 +553,8 @@ TEST_CASE("scenarios/: the thesis setups load with their stated rates") {
   REQUIRE(exp3.num_robots() == 2);
   CHECK(exp3.robots[0].start == Eigen::Vector2d(0, 10));
   CHECK(exp3.robots[0].failure_rate.rate() == doctest::Approx(std::log(2.0) / 6.0).epsilon(1e-15));
-  CHECK(exp3.robots[1].failure_rate.rate() == doctest::Approx(std::log(10.0 / 3.0) / 6.0).epsilon(1e-15));
+  CHECK(exp3.robots[1].failure_rate.rate() ==
+        doctest::Approx(std::log(10.0 / 3.0) / 6.0).epsilon(1e-15));
   // Thesis: r1 survives to tau_1, sees r2 dead, survives to tau_2: 22.61%.
   CHECK(exp3.SurvivalProbability(0, 0, 1) * (1 - exp3.SurvivalProbability(1, 0, 1)) *
             exp3.SurvivalProbability(0, 1, 2) ==

@@ -63,7 +63,8 @@ TEST_CASE("Options: defaults are valid, bad values are named") {
   options.horizon = -2;
   CHECK_FALSE(options.IsValid(&why));
   CHECK(why.find("horizon = -2") != std::string::npos);
-  CHECK_THROWS_WITH_AS(ScheduleOptimizer{options}, doctest::Contains("horizon = -2"), std::invalid_argument);
+  CHECK_THROWS_WITH_AS(ScheduleOptimizer{options}, doctest::Contains("horizon = -2"),
+                       std::invalid_argument);
 }
 
 TEST_CASE("Box: the projection is the nearest allowed schedule") {
@@ -104,8 +105,10 @@ TEST_CASE("K = 2: the scan and its refinement match a dense brute-force scan, ne
   // The landscape is the scan, increasing in tau_1, with the optimum on it.
   REQUIRE(result.landscape.size() >= 399);
   CHECK(std::is_sorted(result.landscape.begin(), result.landscape.end()));
-  const double top = std::max_element(result.landscape.begin(), result.landscape.end(),
-                                      [](auto& a, auto& b) { return a.second < b.second; })->second;
+  const double top =
+      std::max_element(result.landscape.begin(), result.landscape.end(), [](auto& a, auto& b) {
+        return a.second < b.second;
+      })->second;
   CHECK(top == result.best.expected_reward);
 }
 
@@ -113,12 +116,14 @@ TEST_CASE("The reported expected reward is exactly a fresh plan of the reported 
   const Scenario scenario = hedge::test::LoadShipped("thesis_fig14.yaml");
   for (int k : {2, 4}) {
     CAPTURE(k);
-    const ScheduleOptimizer::Result result = ScheduleOptimizer(WithCheckpoints(k)).Optimize(scenario);
+    const ScheduleOptimizer::Result result =
+        ScheduleOptimizer(WithCheckpoints(k)).Optimize(scenario);
     REQUIRE(static_cast<int>(result.best.checkpoints.size()) == k);
     CHECK(result.best.expected_reward == PlannedValue(scenario, result.best.checkpoints));
     CHECK(result.plan.evaluation.expected_reward == result.best.expected_reward);
     CHECK(result.plan.scenario.checkpoints == result.best.checkpoints);
-    if (k == 4) CHECK(result.evenly_spaced.expected_reward == PlannedValue(scenario, {1.5, 3.0, 4.5, 6.0}));
+    if (k == 4)
+      CHECK(result.evenly_spaced.expected_reward == PlannedValue(scenario, {1.5, 3.0, 4.5, 6.0}));
     CHECK(result.best.expected_reward >= result.evenly_spaced.expected_reward);
     if (k == 4) {
       // The thesis' Figure 14 schedule (2, 3, 4.8, 6) is a start, so the best is at least it.
@@ -138,7 +143,8 @@ TEST_CASE("E*_K never decreases with K, and a large cost keeps one checkpoint") 
   for (std::size_t k = 1; k < result.by_count.size(); ++k) {
     CAPTURE(k);
     CHECK(result.by_count[k].best.expected_reward >= result.by_count[k - 1].best.expected_reward);
-    CHECK(result.by_count[k].best.expected_reward >= result.by_count[k].evenly_spaced.expected_reward);
+    CHECK(result.by_count[k].best.expected_reward >=
+          result.by_count[k].evenly_spaced.expected_reward);
   }
   // Experiment 1 (one checkpoint at 5, H = 5): one more, placed well, gains far more than the
   // first few hundredths.
@@ -150,7 +156,8 @@ TEST_CASE("E*_K never decreases with K, and a large cost keeps one checkpoint") 
   const ScheduleOptimizer::Result costly = ScheduleOptimizer(options).Optimize(scenario);
   CHECK(costly.best_count == 1);
   CHECK(costly.best.checkpoints == std::vector<double>{5.0});
-  CHECK(costly.by_count[2].net_reward == doctest::Approx(costly.by_count[2].best.expected_reward - 200));
+  CHECK(costly.by_count[2].net_reward ==
+        doctest::Approx(costly.by_count[2].best.expected_reward - 200));
 }
 
 TEST_CASE("Gradient: the envelope derivative matches finite differences of E* (re-planned)") {
@@ -158,7 +165,8 @@ TEST_CASE("Gradient: the envelope derivative matches finite differences of E* (r
   scenario.checkpoints = {2.2, 3.7, 6.0};
   const hedge::Plan plan = Planner().Solve(scenario);
   // Moving the waypoints with the times at fixed scaled offsets changes nothing at the times.
-  const std::optional<double> same = hedge::internal::ValueAtFixedOffsets(plan, scenario.checkpoints);
+  const std::optional<double> same =
+      hedge::internal::ValueAtFixedOffsets(plan, scenario.checkpoints);
   REQUIRE(same);
   CHECK(*same == doctest::Approx(plan.evaluation.expected_reward).epsilon(1e-12));
   hedge::internal::ScheduleBox box;
@@ -218,8 +226,8 @@ TEST_CASE("Min gap, horizon and bad schedules") {
     previous = t;
   }
   options.min_gap = 2.5;  // three gaps of 2.5 do not fit in 6
-  CHECK_THROWS_WITH_AS(ScheduleOptimizer(options).Optimize(scenario), doctest::Contains("min_gap = 2.5"),
-                       std::invalid_argument);
+  CHECK_THROWS_WITH_AS(ScheduleOptimizer(options).Optimize(scenario),
+                       doctest::Contains("min_gap = 2.5"), std::invalid_argument);
   scenario.checkpoints.clear();
   CHECK_THROWS_WITH_AS(ScheduleOptimizer(WithCheckpoints(2)).Optimize(scenario),
                        doctest::Contains("no checkpoints"), std::invalid_argument);
@@ -236,12 +244,14 @@ TEST_CASE("Stopping: a cancelled search and an evaluation budget still return a 
   hedge::CancellationToken token;
   token.Cancel();
   const ScheduleOptimizer::Result cancelled =
-      ScheduleOptimizer(WithCheckpoints(2)).Optimize(scenario, hedge::StopCondition().WithToken(token));
+      ScheduleOptimizer(WithCheckpoints(2))
+          .Optimize(scenario, hedge::StopCondition().WithToken(token));
   CHECK(cancelled.summary.termination == hedge::ScheduleTermination::kCancelled);
   // The inner plans see the cancellation too (issue 20), so they are cut short: the value is
   // that of the plan returned, exact, and no better than a full plan of the same schedule.
   CHECK(cancelled.plan.evaluation.expected_reward == cancelled.best.expected_reward);
-  CHECK(cancelled.best.expected_reward <= PlannedValue(scenario, cancelled.best.checkpoints) + 1e-12);
+  CHECK(cancelled.best.expected_reward <=
+        PlannedValue(scenario, cancelled.best.checkpoints) + 1e-12);
   ScheduleOptimizer::Options budget = WithCheckpoints(2);
   budget.max_evaluations = 20;
   const ScheduleOptimizer::Result limited = ScheduleOptimizer(budget).Optimize(scenario);
@@ -258,13 +268,18 @@ TEST_CASE("Figures: each kind renders, and a result without its data is refused"
   const std::string svg = hedge::RenderScheduleToString(two, hedge::ScheduleFigure::kLandscape, {},
                                                         hedge::ImageFormat::kSvg);
   CHECK(svg.find("<svg") != std::string::npos);
-  CHECK(!hedge::RenderScheduleToString(two, hedge::ScheduleFigure::kValueByCount, {}, hedge::ImageFormat::kPng).empty());
-  CHECK_THROWS_AS(hedge::RenderScheduleToString(two, hedge::ScheduleFigure::kHeatMap, {}, hedge::ImageFormat::kSvg),
+  CHECK(!hedge::RenderScheduleToString(two, hedge::ScheduleFigure::kValueByCount, {},
+                                       hedge::ImageFormat::kPng)
+             .empty());
+  CHECK_THROWS_AS(hedge::RenderScheduleToString(two, hedge::ScheduleFigure::kHeatMap, {},
+                                                hedge::ImageFormat::kSvg),
                   std::invalid_argument);
   options.checkpoints = 3;
   options.grid_points = 6;
   const ScheduleOptimizer::Result three = ScheduleOptimizer(options).Optimize(scenario);
   CHECK(three.heat_map.tau.size() == 6);
-  CHECK(!hedge::RenderScheduleToString(three, hedge::ScheduleFigure::kHeatMap, {}, hedge::ImageFormat::kPdf).empty());
+  CHECK(!hedge::RenderScheduleToString(three, hedge::ScheduleFigure::kHeatMap, {},
+                                       hedge::ImageFormat::kPdf)
+             .empty());
   CHECK(hedge::ParseScheduleFigure("heat_map") == hedge::ScheduleFigure::kHeatMap);
 }

@@ -26,7 +26,6 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 using hedge::test::LoadShipped;
 using hedge::test::ShippedScenarios;
 
-
 // Planning is the slow part; each scenario is planned once per test run.
 const hedge::Plan& PlanOf(const std::string& file) {
   static std::map<std::string, hedge::Plan> plans;
@@ -103,7 +102,8 @@ TEST_CASE("Simulator: a lone robot finishing early counts iff it survives to rep
   const double expected = std::exp(-0.5) * 7.0;
   // A Bernoulli(p) times 7: se = 7 sqrt(p (1 - p) / N).
   const double p = std::exp(-0.5);
-  CHECK(summary.standard_error == doctest::Approx(7.0 * std::sqrt(p * (1 - p) / 1e6)).epsilon(0.01));
+  CHECK(summary.standard_error ==
+        doctest::Approx(7.0 * std::sqrt(p * (1 - p) / 1e6)).epsilon(0.01));
   CHECK(std::abs(summary.mean - expected) < 4.0 * summary.standard_error);
   CHECK(summary.termination == hedge::SimulationTermination::kCompleted);
   CHECK(summary.trials == 1'000'000);
@@ -144,7 +144,8 @@ TEST_CASE("Simulator: a finisher that dies before reporting leaves its destinati
   const double expected = p1 * 7.0 + (1.0 - p1) * q2 * backup;
   const hedge::SimulationSummary summary = simulator.Run(Trials(1'000'000));
   CHECK(std::abs(summary.mean - expected) < 4.0 * summary.standard_error);
-  CHECK(hedge::Evaluate(s, pt.tree, pt.policy).expected_reward == doctest::Approx(expected).epsilon(1e-12));
+  CHECK(hedge::Evaluate(s, pt.tree, pt.policy).expected_reward ==
+        doctest::Approx(expected).epsilon(1e-12));
 }
 
 TEST_CASE("Simulator: a trial's reward is the walk of its own failure times") {
@@ -189,7 +190,8 @@ TEST_CASE("Simulator: the same seed gives identical results with 1 and 2 threads
   CHECK(one.mean == doctest::Approx(sum / 300'001).epsilon(1e-12));
 }
 
-TEST_CASE("Simulator: the running average is log-spaced, exact at every point, and ends at the mean") {
+TEST_CASE(
+    "Simulator: the running average is log-spaced, exact at every point, and ends at the mean") {
   const hedge::Plan& plan = PlanOf("thesis_exp1.yaml");
   const hedge::Simulator simulator(plan.scenario, plan.tree, plan.policy);
   const std::int64_t trials = 50'000;
@@ -207,7 +209,8 @@ TEST_CASE("Simulator: the running average is log-spaced, exact at every point, a
   for (std::int64_t t = 0; t < trials; ++t) prefix[t + 1] = prefix[t] + simulator.Trial(5, t);
   for (std::size_t q = 0; q < points.size(); ++q) {
     CAPTURE(points[q].trial);
-    CHECK(points[q].mean == doctest::Approx(prefix[points[q].trial] / points[q].trial).epsilon(1e-9));
+    CHECK(points[q].mean ==
+          doctest::Approx(prefix[points[q].trial] / points[q].trial).epsilon(1e-9));
     if (q == 0) continue;
     CHECK(points[q].trial > points[q - 1].trial);
     // Past the first integers, consecutive points are one log step apart (up to rounding).
@@ -226,10 +229,12 @@ TEST_CASE("Simulator: the running average is log-spaced, exact at every point, a
   options.running_average_points = 100;
   const auto all = simulator.Run(options).running_average;
   REQUIRE(all.size() == 30);
-  for (std::size_t q = 0; q < all.size(); ++q) CHECK(all[q].trial == static_cast<std::int64_t>(q + 1));
+  for (std::size_t q = 0; q < all.size(); ++q)
+    CHECK(all[q].trial == static_cast<std::int64_t>(q + 1));
 }
 
-TEST_CASE("Simulator: a cancelled or timed-out run reports the trials it ran, a deterministic prefix") {
+TEST_CASE(
+    "Simulator: a cancelled or timed-out run reports the trials it ran, a deterministic prefix") {
   const hedge::Plan& plan = PlanOf("thesis_exp1.yaml");
   const hedge::Simulator simulator(plan.scenario, plan.tree, plan.policy);
   hedge::Simulator::Options options = Trials(1'000'000'000, 3);
@@ -257,11 +262,14 @@ TEST_CASE("Simulator: a cancelled or timed-out run reports the trials it ran, a 
   CHECK(timed.message.find("time limit") != std::string::npos);
 }
 
-TEST_CASE("Simulator: an exception from the progress callback stops the run and reaches the caller") {
+TEST_CASE(
+    "Simulator: an exception from the progress callback stops the run and reaches the caller") {
   const hedge::Plan& plan = PlanOf("thesis_exp1.yaml");
   const hedge::Simulator simulator(plan.scenario, plan.tree, plan.policy);
   hedge::Simulator::Options options = Trials(1'000'000'000, 3);
-  options.progress = [](std::int64_t, std::int64_t) -> bool { throw std::runtime_error("interrupted"); };
+  options.progress = [](std::int64_t, std::int64_t) -> bool {
+    throw std::runtime_error("interrupted");
+  };
   CHECK_THROWS_WITH_AS(simulator.Run(options), "interrupted", std::runtime_error);
 }
 
@@ -285,7 +293,8 @@ TEST_CASE("Simulator: refuses a policy that does not fit the tree or cannot be d
                        doctest::Contains("the tree has 2 robots"), std::invalid_argument);
 }
 
-TEST_CASE("Shipped scenarios: every policy's simulated mean is within 4 standard errors of Evaluate") {
+TEST_CASE(
+    "Shipped scenarios: every policy's simulated mean is within 4 standard errors of Evaluate") {
   for (const std::string& file : ShippedScenarios()) {
     const hedge::Plan& plan = PlanOf(file);
     const hedge::Scenario& s = plan.scenario;
@@ -304,7 +313,8 @@ TEST_CASE("Shipped scenarios: every policy's simulated mean is within 4 standard
       CAPTURE(exact);
       CAPTURE(summary.standard_error);
       // A policy whose reward never varies (nobody can fail) must match to rounding.
-      CHECK(std::abs(summary.mean - exact) <= 4.0 * summary.standard_error + 1e-9 * (1 + std::abs(exact)));
+      CHECK(std::abs(summary.mean - exact) <=
+            4.0 * summary.standard_error + 1e-9 * (1 + std::abs(exact)));
       CHECK(summary.ci95[0] < summary.mean + 1e-12);
       CHECK(summary.ci95[1] > summary.mean - 1e-12);
     }
@@ -325,7 +335,9 @@ TEST_CASE("Shipped scenarios: the plan's exact expected reward is at least every
   }
 }
 
-TEST_CASE("Random scenarios: the simulator agrees with Evaluate under explicit and docs/model.md leaf rules") {
+TEST_CASE(
+    "Random scenarios: the simulator agrees with Evaluate under explicit and docs/model.md leaf "
+    "rules") {
   // Baselines give policies with finish orders without planning; without their routes the
   // leaves follow docs/model.md's rules (lone survivor, final assignment) in both implementations.
   std::mt19937 rng(20240601);
@@ -338,12 +350,15 @@ TEST_CASE("Random scenarios: the simulator agrees with Evaluate under explicit a
     for (int j = 0; j < k; ++j) s.checkpoints.push_back(t += 0.5 + 4.0 * unit(rng));
     s.time_cost = 0.3 + unit(rng);
     for (int i = 0; i < n; ++i) {
-      s.robots.push_back({"r" + std::to_string(i), {20 * unit(rng) - 10, 20 * unit(rng) - 10},
-                          0.5 + 2.0 * unit(rng), 0.4 * unit(rng)});
+      s.robots.push_back({"r" + std::to_string(i),
+                          {20 * unit(rng) - 10, 20 * unit(rng) - 10},
+                          0.5 + 2.0 * unit(rng),
+                          0.4 * unit(rng)});
     }
     for (int d = 0; d < m; ++d) {
-      s.destinations.push_back(
-          {"d" + std::to_string(d), {20 * unit(rng) - 10, 20 * unit(rng) - 10}, 5.0 + 20.0 * unit(rng)});
+      s.destinations.push_back({"d" + std::to_string(d),
+                                {20 * unit(rng) - 10, 20 * unit(rng) - 10},
+                                5.0 + 20.0 * unit(rng)});
     }
     for (const hedge::Baseline& b : hedge::StandardBaselines(s)) {
       for (const bool model_leaves : {false, true}) {
@@ -355,7 +370,8 @@ TEST_CASE("Random scenarios: the simulator agrees with Evaluate under explicit a
         const double exact = hedge::Evaluate(s, pt.tree, pt.policy).expected_reward;
         const hedge::SimulationSummary summary =
             hedge::Simulate(s, pt.tree, pt.policy, Trials(100'000, 100 + iteration));
-        CHECK(std::abs(summary.mean - exact) <= 4.0 * summary.standard_error + 1e-9 * (1 + std::abs(exact)));
+        CHECK(std::abs(summary.mean - exact) <=
+              4.0 * summary.standard_error + 1e-9 * (1 + std::abs(exact)));
       }
     }
   }

@@ -15,7 +15,8 @@ TEST_CASE("StopCondition: the default never stops") {
 
 TEST_CASE("StopCondition: a deadline in the past stops, the earlier deadline wins") {
   const auto now = hedge::StopCondition::Clock::now();
-  const hedge::StopCondition late = hedge::StopCondition().WithDeadline(now + std::chrono::hours(1));
+  const hedge::StopCondition late =
+      hedge::StopCondition().WithDeadline(now + std::chrono::hours(1));
   CHECK_FALSE(late.ShouldStop());
   const hedge::StopCondition early = late.WithDeadline(now - std::chrono::seconds(1));
   CHECK(early.Check() == hedge::StopCondition::Reason::kDeadline);

@@ -460,8 +460,8 @@ double PatternSearch(std::vector<double>& q, std::vector<double> step, double mi
 
 // The same on one objective f over all coordinates, from per-coordinate initial steps.
 template <typename F>
-double PatternSearch(const F& f, std::vector<double>& q, std::vector<double> step,
-                     double min_step, int max_sweeps = 200000) {
+double PatternSearch(const F& f, std::vector<double>& q, std::vector<double> step, double min_step,
+                     int max_sweeps = 200000) {
   const std::vector<std::pair<int, int>> all = {{0, static_cast<int>(q.size())}};
   return PatternSearch(q, std::move(step), min_step, max_sweeps, all, f,
                        [&f](int, const std::vector<double>&) { return std::cref(f); });

@@ -1,4 +1,5 @@
-// The thesis' own numbers and figures (docs/model.md "Cases with known answers"), on the shipped scenarios.
+// The thesis' own numbers and figures (docs/model.md "Cases with known answers"), on the shipped
+// scenarios.
 #include <algorithm>
 #include <cmath>
 #include <functional>
@@ -16,13 +17,15 @@ namespace {
 using hedge::test::LoadShipped;
 
 int RobotIndex(const hedge::Scenario& s, const std::string& name) {
-  for (int i = 0; i < s.num_robots(); ++i) if (s.robots[i].name == name) return i;
+  for (int i = 0; i < s.num_robots(); ++i)
+    if (s.robots[i].name == name) return i;
   FAIL("no robot " << name);
   return -1;
 }
 
 int DestinationIndex(const hedge::Scenario& s, const std::string& name) {
-  for (int d = 0; d < s.num_destinations(); ++d) if (s.destinations[d].name == name) return d;
+  for (int d = 0; d < s.num_destinations(); ++d)
+    if (s.destinations[d].name == name) return d;
   FAIL("no destination " << name);
   return -1;
 }
@@ -38,7 +41,8 @@ const hedge::Outcome& OutcomeWith(const hedge::Plan& plan, hedge::RobotSet alive
 }
 
 const hedge::Route& RouteOf(const hedge::Outcome& o, int robot) {
-  for (const hedge::Route& r : o.routes) if (r.robot == robot) return r;
+  for (const hedge::Route& r : o.routes)
+    if (r.robot == robot) return r;
   FAIL("robot has no route");
   return o.routes.front();
 }
@@ -47,10 +51,13 @@ const hedge::Route& RouteOf(const hedge::Outcome& o, int robot) {
 // golden-section refinement, the thesis' polar reduction (section 2.2.2).
 double MaxOnCircle(const Eigen::Vector2d& center, double radius,
                    const std::function<double(const Eigen::Vector2d&)>& f) {
-  auto at = [&](double a) { return f(center + radius * Eigen::Vector2d(std::cos(a), std::sin(a))); };
+  auto at = [&](double a) {
+    return f(center + radius * Eigen::Vector2d(std::cos(a), std::sin(a)));
+  };
   const int samples = 20000;
   int best = 0;
-  for (int s = 1; s < samples; ++s) if (at(2 * M_PI * s / samples) > at(2 * M_PI * best / samples)) best = s;
+  for (int s = 1; s < samples; ++s)
+    if (at(2 * M_PI * s / samples) > at(2 * M_PI * best / samples)) best = s;
   double lo = 2 * M_PI * (best - 1) / samples, hi = 2 * M_PI * (best + 1) / samples;
   const double g = (std::sqrt(5.0) - 1) / 2;
   while (hi - lo > 1e-13) {

@@ -51,9 +51,6 @@ std::string OnlyProblemOf(const std::string& text) {
   return hedge::test::OnlyProblemOf(text, "test.yaml");
 }
 
-
-
-
 bool Accepted(const std::string& text) {
   try {
     ParseScenario(text);
@@ -169,8 +166,7 @@ TEST_CASE("Validation: exactly one YAML document") {
 
 TEST_CASE("Validation: nesting deeper than yaml-cpp reads is named, never a stack overflow") {
   const std::string deep = "checkpoints: " + std::string(100000, '[') + std::string(100000, ']');
-  CHECK(OnlyProblemOf(deep) ==
-        "test.yaml: malformed YAML: nested more than 2000 levels deep");
+  CHECK(OnlyProblemOf(deep) == "test.yaml: malformed YAML: nested more than 2000 levels deep");
   std::string nested_maps = "name: ";
   for (int i = 0; i < 3000; ++i) nested_maps += "{a: ";
   nested_maps += "1" + std::string(3000, '}');
@@ -208,15 +204,15 @@ TEST_CASE("Validation: every message is one line of valid text, whatever the inp
   // Found by the fuzzer: yaml-cpp's message quoted the offending character, here a NUL.
   check_lines(std::string("checkpoints: []\nrobo\0\n  \"\\\0\"", 28));
   // Found by the fuzzer: yaml-cpp's LoadAll never returned on this (its Load does).
-  check_lines("# Three robots ( 5decisio# Thesisn nodes#\n,  The middle robot is  -z {name: r3, "
-              "start:l: {probab expe");
+  check_lines(
+      "# Three robots ( 5decisio# Thesisn nodes#\n,  The middle robot is  -z {name: r3, "
+      "start:l: {probab expe");
 }
 
 TEST_CASE("Validation: long values are cut on a character boundary") {
   const std::string long_name(100, 'x');
-  const std::string problem =
-      OnlyProblemOf(Edit("failure_rate: 0.1", "failure_rate: [\"" + std::string(55, 'a') +
-                                                  "ééééé\"]"));
+  const std::string problem = OnlyProblemOf(
+      Edit("failure_rate: 0.1", "failure_rate: [\"" + std::string(55, 'a') + "ééééé\"]"));
   CHECK(problem.find("...") != std::string::npos);
   // Still valid UTF-8: no lone continuation byte before the "...".
   const std::size_t dots = problem.find("...");

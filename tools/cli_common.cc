@@ -44,8 +44,9 @@ int Guarded(const std::string& file, const std::function<int()>& body) {
 }
 
 int MissingScenario(std::string_view command) {
-  fmt::print(stderr, "error: hedge {}: give a scenario FILE or --plan PLAN.json (one of them)\n"
-                     "Run with --help for more information.\n",
+  fmt::print(stderr,
+             "error: hedge {}: give a scenario FILE or --plan PLAN.json (one of them)\n"
+             "Run with --help for more information.\n",
              command);
   return kExitUsage;
 }

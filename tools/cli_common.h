@@ -56,8 +56,8 @@ CLI::Validator WholeNumber();
 Command AddPlanCommand(CLI::App& app);
 Command AddSimulateCommand(CLI::App& app);  // tools/simulate_command.cc
 Command AddCompareCommand(CLI::App& app);   // tools/compare_command.cc
-Command AddRenderCommand(CLI::App& app);  // tools/render_command.cc
-Command AddSweepCommand(CLI::App& app);   // tools/sweep_command.cc
+Command AddRenderCommand(CLI::App& app);    // tools/render_command.cc
+Command AddSweepCommand(CLI::App& app);     // tools/sweep_command.cc
 Command AddScheduleCommand(CLI::App& app);  // tools/schedule_command.cc
 Command AddViewCommand(CLI::App& app);      // tools/view_command.cc
 Command AddExportCommand(CLI::App& app);    // tools/export_command.cc

@@ -30,7 +30,7 @@ int RunCompare(const SimulationArguments& args, const std::string& method) {
   const MethodChoice choice = ChooseMethod(scenario, ParsePlanMethod(method), Planner::Options{});
   fmt::print(stderr, "hedge compare: method {}\n", choice.reason);
   const Plan plan = choice.method == PlanMethod::kExact ? SolveInterruptibly(Planner(), scenario)
-                                                       : ApproximatePlan(scenario);
+                                                        : ApproximatePlan(scenario);
   const Bound bound = UpperBound(scenario);
   // The plan is also a start for the toward baselines' optimisation of the other robots.
   const PolicyTree plan_tree{plan.tree, plan.policy};
@@ -38,17 +38,21 @@ int RunCompare(const SimulationArguments& args, const std::string& method) {
     rows.push_back(Score(scenario, {"plan", plan_tree}, options));
     for (const Baseline& baseline : StandardBaselines(scenario)) {
       rows.push_back(Score(
-          scenario, {BaselineName(scenario, baseline), BuildBaseline(scenario, baseline, {}, &plan_tree)}, options));
+          scenario,
+          {BaselineName(scenario, baseline), BuildBaseline(scenario, baseline, {}, &plan_tree)},
+          options));
     }
   } else {
-    for (const std::string& text : args.policies) rows.push_back(Score(scenario, MakePolicy(scenario, text, &plan), options));
+    for (const std::string& text : args.policies)
+      rows.push_back(Score(scenario, MakePolicy(scenario, text, &plan), options));
   }
   if (!args.plot.empty()) {
     std::vector<const Scored*> plotted;
     for (const Scored& row : rows) plotted.push_back(&row);
     Plot(args.plot, scenario, plotted, args.figure);
   }
-  const auto reactive_row = std::find_if(rows.begin(), rows.end(), [](const Scored& row) { return row.name == "reactive"; });
+  const auto reactive_row = std::find_if(rows.begin(), rows.end(),
+                                         [](const Scored& row) { return row.name == "reactive"; });
   double reactive = 0.0;
   if (reactive_row != rows.end()) {
     reactive = reactive_row->exact;
@@ -68,13 +72,11 @@ int RunCompare(const SimulationArguments& args, const std::string& method) {
                           {"z", Number(row.z)},
                           {"gain_over_reactive", row.exact - reactive}});
     }
-    const nlohmann::json out = {{"scenario", scenario.name},
-                                {"method", ToString(choice.method)},
-                                {"bound", BoundJson(bound)},
-                                {"trials", rows.front().summary.trials},
-                                {"seed", args.options.seed},
-                                {"num_threads", rows.front().summary.num_threads},
-                                {"policies", policies}};
+    const nlohmann::json out = {
+        {"scenario", scenario.name}, {"method", ToString(choice.method)},
+        {"bound", BoundJson(bound)}, {"trials", rows.front().summary.trials},
+        {"seed", args.options.seed}, {"num_threads", rows.front().summary.num_threads},
+        {"policies", policies}};
     PrintJson(out);
     return ExitStatus();
   }
@@ -83,8 +85,8 @@ int RunCompare(const SimulationArguments& args, const std::string& method) {
              args.options.seed);
   std::size_t width = 8;
   for (const Scored& row : rows) width = std::max(width, row.name.size());
-  fmt::print("  {:<{}}  {:>11}  {:>24}  {:>6}  {:>18}\n", "policy", width, "exact", "simulated +- se",
-             "z", "gain over reactive");
+  fmt::print("  {:<{}}  {:>11}  {:>24}  {:>6}  {:>18}\n", "policy", width, "exact",
+             "simulated +- se", "z", "gain over reactive");
   for (const Scored& row : rows) {
     // Rounding noise between equal policies prints as 0, not -0.000000.
     const double gain = row.exact - reactive;
@@ -107,13 +109,15 @@ Command AddCompareCommand(CLI::App& app) {
   CLI::App* compare = app.add_subcommand(
       "compare", "the plan against the baselines: exact and simulated reward, gain over reactive");
   AddSimulationOptions(compare, *args);
-  compare->add_option("--policies", args->policies,
-                      "compare (and, with --plot, draw) only these, comma-separated: plan or a "
-                      "baseline, e.g. plan,toward:r1=d1,toward:r1=d2 for the thesis' Figures 6, 8, 10")
+  compare
+      ->add_option("--policies", args->policies,
+                   "compare (and, with --plot, draw) only these, comma-separated: plan or a "
+                   "baseline, e.g. plan,toward:r1=d1,toward:r1=d2 for the thesis' Figures 6, 8, 10")
       ->delimiter(',');
-  compare->add_option("--method", *method,
-                      "how the plan row is planned: exact, approximate or auto (exact when the "
-                      "tree and the time estimate fit)")
+  compare
+      ->add_option("--method", *method,
+                   "how the plan row is planned: exact, approximate or auto (exact when the "
+                   "tree and the time estimate fit)")
       ->capture_default_str()
       ->check(CLI::IsMember({"exact", "approximate", "auto"}));
   return [compare, args, method]() -> int {

@@ -52,11 +52,13 @@ Command AddExportCommand(CLI::App& app) {
   command->add_option("plan", args->plan_file, "saved plan (hedge plan --json)")->required();
   command->add_option("--format", args->format, "geojson, trajectory or ros-path")->required();
   command->add_option("-o,--output", args->output, "file to write (default: standard output)");
-  command->add_option("--rate", args->options.rate,
-                      "samples per unit time (Hz) of the trajectory and ROS paths")
+  command
+      ->add_option("--rate", args->options.rate,
+                   "samples per unit time (Hz) of the trajectory and ROS paths")
       ->capture_default_str();
-  command->add_option("--min-probability", args->options.min_probability,
-                      "trajectory: only the branches at least this likely")
+  command
+      ->add_option("--min-probability", args->options.min_probability,
+                   "trajectory: only the branches at least this likely")
       ->capture_default_str();
   command->add_option("--branch", args->options.branch,
                       "the branch (a leaf's node id in the plan JSON): for ros-path (default: the "

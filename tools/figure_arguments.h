@@ -35,11 +35,13 @@ struct FigureArguments {
     command->add_option("--max-starts", planner.max_starts, "starting assignments to try per plan")
         ->capture_default_str()
         ->check(CLI::PositiveNumber);
-    command->add_option("--min-probability", options.min_probability,
-                        "hide branches, routes and labels less probable than this")
+    command
+        ->add_option("--min-probability", options.min_probability,
+                     "hide branches, routes and labels less probable than this")
         ->capture_default_str();
-    command->add_option("--label-every", options.label_every,
-                        "write Pj at every n-th waypoint of a branch (0: automatic)")
+    command
+        ->add_option("--label-every", options.label_every,
+                     "write Pj at every n-th waypoint of a branch (0: automatic)")
         ->capture_default_str();
     command->add_flag("--no-hyperbola", no_hyperbola,
                       "do not shade the no-failure preference regions (eq. 17)");
@@ -62,7 +64,8 @@ struct FigureArguments {
     command
         ->add_option("--layout", layout,
                      "single (one map), per-robot (one small map per robot) or auto (per-robot "
-                     "from " + std::to_string(RenderOptions::kPerRobotFrom) + " robots)")
+                     "from " +
+                         std::to_string(RenderOptions::kPerRobotFrom) + " robots)")
         ->capture_default_str()
         ->check(CLI::IsMember({"auto", "single", "per-robot"}));
   }

@@ -20,20 +20,15 @@ int main(int argc, char** argv) {
   // not the user's concern, and stderr is for hedge's own messages.
   FLAGS_minloglevel = google::GLOG_ERROR;
   google::InitGoogleLogging(argv[0]);
-  CLI::App app{"hedge: plans proactive hedging paths for robot teams that may fail and talk only "
-               "at checkpoints"};
+  CLI::App app{
+      "hedge: plans proactive hedging paths for robot teams that may fail and talk only "
+      "at checkpoints"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "hedge " HEDGE_VERSION_STRING);
   const std::vector<cli::Command> commands = {
-      cli::AddPlanCommand(app),
-      cli::AddSimulateCommand(app),
-      cli::AddCompareCommand(app),
-      cli::AddRenderCommand(app),
-      cli::AddSweepCommand(app),
-      cli::AddScheduleCommand(app),
-      cli::AddViewCommand(app),
-      cli::AddExportCommand(app),
-      cli::AddNextCommand(app),
+      cli::AddPlanCommand(app),   cli::AddSimulateCommand(app), cli::AddCompareCommand(app),
+      cli::AddRenderCommand(app), cli::AddSweepCommand(app),    cli::AddScheduleCommand(app),
+      cli::AddViewCommand(app),   cli::AddExportCommand(app),   cli::AddNextCommand(app),
   };
   // CLI11 takes an unknown first word for an extra argument and asks for a subcommand; say
   // what was typed and what was probably meant instead.

@@ -37,8 +37,10 @@ bool Interrupted() { return interrupted.load(std::memory_order_relaxed); }
 void ReportStop(const Plan& plan) {
   const Planner::Summary& summary = plan.summary;
   if (summary.termination == PlanTermination::kTimeLimit) {
-    fmt::print(stderr, "hedge: stopped at the {:g} s limit after {:.2f} s; the plan is the best found so far\n",
-               summary.options.max_seconds, summary.total_seconds);
+    fmt::print(
+        stderr,
+        "hedge: stopped at the {:g} s limit after {:.2f} s; the plan is the best found so far\n",
+        summary.options.max_seconds, summary.total_seconds);
   } else if (summary.termination == PlanTermination::kCancelled) {
     fmt::print(stderr, "hedge: interrupted after {:.2f} s; the plan is the best found so far\n",
                summary.total_seconds);

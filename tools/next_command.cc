@@ -117,7 +117,8 @@ int RunNext(const NextArguments& args) {
       if (!given[r]) {
         throw std::invalid_argument(fmt::format(
             "--position {0}=X,Y is required: without --plan every alive robot's position is "
-            "needed after the start (--at {1})", scenario.robots[r].name, state.checkpoint));
+            "needed after the start (--at {1})",
+            scenario.robots[r].name, state.checkpoint));
       }
     }
   }

@@ -65,25 +65,27 @@ std::string ClosedNames(const Scenario& s, const BeliefNode& node) {
 
 std::string NodeLine(const Plan& plan, const BeliefNode& node, double probability) {
   const Scenario& s = plan.scenario;
-  return fmt::format("  node {:<4} t = {:<6g} probability {:.6f}  alive: {}  dead: {}  finished: {}"
-                     "  closed: {}",
-                     node.id, node.time, probability, RobotNames(s, node.alive),
-                     RobotNames(s, node.dead), FinishedNames(s, plan.tree, node.id),
-                     ClosedNames(s, node));
+  return fmt::format(
+      "  node {:<4} t = {:<6g} probability {:.6f}  alive: {}  dead: {}  finished: {}"
+      "  closed: {}",
+      node.id, node.time, probability, RobotNames(s, node.alive), RobotNames(s, node.dead),
+      FinishedNames(s, plan.tree, node.id), ClosedNames(s, node));
 }
 
 void PrintRoute(const Scenario& s, const Route& route, std::string_view indent, std::string& out) {
-  fmt::format_to(std::back_inserter(out), "{}{:<8} -> {:<8} arrives {:8.4f}  completes with probability {:6.2f}%  reward {:8.4f}\n",
-             indent, s.robots[route.robot].name, s.destinations[route.destination].name,
-             route.arrival, 100.0 * route.completion_probability, route.reward);
+  fmt::format_to(
+      std::back_inserter(out),
+      "{}{:<8} -> {:<8} arrives {:8.4f}  completes with probability {:6.2f}%  reward {:8.4f}\n",
+      indent, s.robots[route.robot].name, s.destinations[route.destination].name, route.arrival,
+      100.0 * route.completion_probability, route.reward);
 }
 
 // completion[i][d]: the chance that robot i completes destination d and is alive to report it.
 // Outcomes are disjoint knowledge states, and a finisher that reports leaves the tree (it is in
 // no outcome below), so the routes' chances add up.
 std::vector<std::vector<double>> CompletionChances(const Plan& plan) {
-  std::vector<std::vector<double>> chance(plan.scenario.num_robots(),
-                                          std::vector<double>(plan.scenario.num_destinations(), 0.0));
+  std::vector<std::vector<double>> chance(
+      plan.scenario.num_robots(), std::vector<double>(plan.scenario.num_destinations(), 0.0));
   for (const auto* outcomes : {&plan.evaluation.outcomes, &plan.evaluation.finishes}) {
     for (const Outcome& outcome : *outcomes) {
       for (const Route& route : outcome.routes) {
@@ -100,9 +102,11 @@ void PrintCompletionTable(const Plan& plan, std::string& out) {
   std::size_t width = 8;
   for (const Robot& r : s.robots) width = std::max(width, r.name.size());
   for (const Destination& d : s.destinations) width = std::max(width, d.name.size());
-  fmt::format_to(std::back_inserter(out), "\nChance that each robot completes each destination (and reports it):\n");
+  fmt::format_to(std::back_inserter(out),
+                 "\nChance that each robot completes each destination (and reports it):\n");
   fmt::format_to(std::back_inserter(out), "  {:<{}}", "robot", width);
-  for (const Destination& d : s.destinations) fmt::format_to(std::back_inserter(out), "  {:>{}}", d.name, width);
+  for (const Destination& d : s.destinations)
+    fmt::format_to(std::back_inserter(out), "  {:>{}}", d.name, width);
   fmt::format_to(std::back_inserter(out), "  {:>{}}\n", "none", width);
   for (int i = 0; i < s.num_robots(); ++i) {
     fmt::format_to(std::back_inserter(out), "  {:<{}}", s.robots[i].name, width);
@@ -112,7 +116,8 @@ void PrintCompletionTable(const Plan& plan, std::string& out) {
       total += chance[i][d];
     }
     // Rounding may take the total a few ulps past 1; "none" is then 0, not -0.00.
-    fmt::format_to(std::back_inserter(out), "  {:>{}.2f}%\n", 100.0 * std::max(0.0, 1.0 - total), width - 1);
+    fmt::format_to(std::back_inserter(out), "  {:>{}.2f}%\n", 100.0 * std::max(0.0, 1.0 - total),
+                   width - 1);
   }
 }
 
@@ -120,11 +125,11 @@ void PrintCompletionTable(const Plan& plan, std::string& out) {
 
 std::string BoundLine(const Bound& bound, double value) {
   const double gap = bound.value - value;
-  return fmt::format("Upper bound on any policy: {:.6f} ({}{}); gap {:.6f} ({:.2f}% of the bound)",
-                     bound.value, bound.method,
-                     bound.confidence ? fmt::format(", {:g}% confidence", 100 * *bound.confidence)
-                                      : std::string(),
-                     gap, bound.value != 0.0 ? 100.0 * gap / std::abs(bound.value) : 0.0);
+  return fmt::format(
+      "Upper bound on any policy: {:.6f} ({}{}); gap {:.6f} ({:.2f}% of the bound)", bound.value,
+      bound.method,
+      bound.confidence ? fmt::format(", {:g}% confidence", 100 * *bound.confidence) : std::string(),
+      gap, bound.value != 0.0 ? 100.0 * gap / std::abs(bound.value) : 0.0);
 }
 
 std::string PositionText(const Scenario& scenario, const Eigen::Vector2d& planned) {
@@ -139,19 +144,22 @@ std::string PlanText(const Plan& plan, double min_probability) {
   const Scenario& s = plan.scenario;
   const BeliefTree& tree = plan.tree;
   fmt::format_to(std::back_inserter(out), "Plan for {}: {}, {}, checkpoints {}, time cost {}{}\n",
-             s.name.empty() ? "(unnamed)" : s.name, Counted(s.num_robots(), "robot"),
-             Counted(s.num_destinations(), "destination"),
-             CheckpointList(s.checkpoints), s.time_cost,
-             s.robots_may_idle ? ", robots may idle" : "");
-  fmt::format_to(std::back_inserter(out), "Expected reward: {:.6f}{}\n", plan.evaluation.expected_reward,
-                 plan.summary.method == "exact" ? "" : fmt::format(" ({} method)", plan.summary.method));
+                 s.name.empty() ? "(unnamed)" : s.name, Counted(s.num_robots(), "robot"),
+                 Counted(s.num_destinations(), "destination"), CheckpointList(s.checkpoints),
+                 s.time_cost, s.robots_may_idle ? ", robots may idle" : "");
+  fmt::format_to(
+      std::back_inserter(out), "Expected reward: {:.6f}{}\n", plan.evaluation.expected_reward,
+      plan.summary.method == "exact" ? "" : fmt::format(" ({} method)", plan.summary.method));
   if (plan.bound) {
-    fmt::format_to(std::back_inserter(out), "{}\n", BoundLine(*plan.bound, plan.evaluation.expected_reward));
+    fmt::format_to(std::back_inserter(out), "{}\n",
+                   BoundLine(*plan.bound, plan.evaluation.expected_reward));
   }
   fmt::format_to(std::back_inserter(out), "\n");
   int hidden = 0;
-  fmt::format_to(std::back_inserter(out), "Decision nodes (where each alive robot is at the next checkpoint):\n");
-  if (tree.num_decision_nodes() == 0) fmt::format_to(std::back_inserter(out), "  none: every route is fixed at time 0\n");
+  fmt::format_to(std::back_inserter(out),
+                 "Decision nodes (where each alive robot is at the next checkpoint):\n");
+  if (tree.num_decision_nodes() == 0)
+    fmt::format_to(std::back_inserter(out), "  none: every route is fixed at time 0\n");
   for (int id : tree.decision_nodes()) {
     const BeliefNode& node = tree.node(id);
     if (node.probability < min_probability) {
@@ -163,11 +171,12 @@ std::string PlanText(const Plan& plan, double min_probability) {
       if (!Contains(node.alive, i)) continue;
       const Eigen::Vector2d from = PositionAt(s, tree, plan.policy, id, i);
       const int finish = tree.FinishDestination(id, i);
-      const Eigen::Vector2d to =
-          finish < 0 ? plan.policy.waypoint(node.decision_index, i) : s.destinations[finish].position;
-      fmt::format_to(std::back_inserter(out), "    {:<8} {} -> {}{}\n", s.robots[i].name,
-                     PositionText(s, from), PositionText(s, to),
-                 finish < 0 ? "" : fmt::format("  finishes at {}", s.destinations[finish].name));
+      const Eigen::Vector2d to = finish < 0 ? plan.policy.waypoint(node.decision_index, i)
+                                            : s.destinations[finish].position;
+      fmt::format_to(
+          std::back_inserter(out), "    {:<8} {} -> {}{}\n", s.robots[i].name,
+          PositionText(s, from), PositionText(s, to),
+          finish < 0 ? "" : fmt::format("  finishes at {}", s.destinations[finish].name));
     }
   }
   if (!plan.evaluation.finishes.empty()) {
@@ -189,11 +198,14 @@ std::string PlanText(const Plan& plan, double min_probability) {
       continue;
     }
     const BeliefNode& node = tree.node(outcome.node);
-    fmt::format_to(std::back_inserter(out), "{}  ({})\n", NodeLine(plan, node, outcome.probability), ToString(node.kind));
+    fmt::format_to(std::back_inserter(out), "{}  ({})\n", NodeLine(plan, node, outcome.probability),
+                   ToString(node.kind));
     for (const Route& route : outcome.routes) PrintRoute(s, route, "    ", out);
   }
   if (hidden > 0) {
-    fmt::format_to(std::back_inserter(out), "  ({} entries with probability below {:g} not shown)\n", hidden, min_probability);
+    fmt::format_to(std::back_inserter(out),
+                   "  ({} entries with probability below {:g} not shown)\n", hidden,
+                   min_probability);
   }
   PrintCompletionTable(plan, out);
   fmt::format_to(std::back_inserter(out), "\n{}\n", plan.summary.BriefReport());
@@ -233,11 +245,12 @@ std::string LegsCsv(const Plan& plan) {
     const BeliefNode& node = tree.node(id);
     const Eigen::Vector2d from = s.frame.FromPlane(PositionAt(s, tree, plan.policy, id, robot));
     const Eigen::Vector2d to = s.frame.FromPlane(planned);
-    csv += fmt::format("{},{},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{},{},{}\n",
-                       id, CsvField(s.robots[robot].name), kind, time, to.x(), to.y(),
-                       node.probability, node.time, from.x(), from.y(), CsvField(destination),
-                       route ? fmt::format("{:.17g}", route->completion_probability) : "",
-                       route ? fmt::format("{:.17g}", route->reward) : "");
+    csv +=
+        fmt::format("{},{},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{},{},{}\n",
+                    id, CsvField(s.robots[robot].name), kind, time, to.x(), to.y(),
+                    node.probability, node.time, from.x(), from.y(), CsvField(destination),
+                    route ? fmt::format("{:.17g}", route->completion_probability) : "",
+                    route ? fmt::format("{:.17g}", route->reward) : "");
   };
   for (int id : tree.decision_nodes()) {
     const BeliefNode& node = tree.node(id);
@@ -302,8 +315,10 @@ nlohmann::json OrdersJson(const Scenario& scenario, const Orders& orders) {
     }
     each[scenario.robots[r].name] = std::move(o);
   }
-  return {{"checkpoint", orders.checkpoint},       {"time", orders.time},
-          {"expected_reward", orders.expected_reward}, {"method", orders.method},
+  return {{"checkpoint", orders.checkpoint},
+          {"time", orders.time},
+          {"expected_reward", orders.expected_reward},
+          {"method", orders.method},
           {"orders", std::move(each)}};
 }
 
@@ -350,18 +365,20 @@ int RunLargeTeam(const PlanArguments& args, const Scenario& scenario, const Stop
         {"gap", bound.value - expected},
         {"summary",
          {{"method", "approximate"},
-          {"message", "the team is too large for the exact belief tree: the root's orders "
-                      "and the all-alive branch, decided one state at a time"},
+          {"message",
+           "the team is too large for the exact belief tree: the root's orders "
+           "and the all-alive branch, decided one state at a time"},
           {"decide_seconds", decide_seconds},
           {"bound_seconds", bound.seconds}}}};
     PrintJson(out);
     FlushStandardOutput();
     return kExitOk;
   }
-  fmt::print("Approximate orders for {}: {} robots, {} destinations, checkpoints {}, time cost {}{}\n",
-             scenario.name.empty() ? "(unnamed)" : scenario.name, scenario.num_robots(),
-             scenario.num_destinations(), CheckpointList(scenario.checkpoints), scenario.time_cost,
-             scenario.robots_may_idle ? ", robots may idle" : "");
+  fmt::print(
+      "Approximate orders for {}: {} robots, {} destinations, checkpoints {}, time cost {}{}\n",
+      scenario.name.empty() ? "(unnamed)" : scenario.name, scenario.num_robots(),
+      scenario.num_destinations(), CheckpointList(scenario.checkpoints), scenario.time_cost,
+      scenario.robots_may_idle ? ", robots may idle" : "");
   fmt::print("Expected reward (estimate: the groups' exact plans): {:.6f}\n", expected);
   fmt::print("{}\n", BoundLine(bound, expected));
   for (const Orders& orders : branch) {
@@ -407,15 +424,14 @@ int DryRun(const PlanArguments& args, const Scenario& scenario, const SolveEstim
                           {"estimated_seconds", estimate.seconds},
                           {"estimate_basis", estimate.basis},
                           {"max_seconds", limit},
-                          {"exceeds_max_seconds_by",
-                           over ? nlohmann::json(estimate.seconds - limit) : nlohmann::json(nullptr)}};
+                          {"exceeds_max_seconds_by", over ? nlohmann::json(estimate.seconds - limit)
+                                                          : nlohmann::json(nullptr)}};
     PrintJson(out);
   } else {
     fmt::print("{}: {} robots, {} checkpoints: {} tree nodes, {} decision nodes (limit {}){}\n",
-               args.file == kStandardInput ? kStandardInputName : args.file,
-               scenario.num_robots(), scenario.num_checkpoints(), estimate.tree.nodes,
-               estimate.tree.decision_nodes, options.tree.max_decision_nodes,
-               fits ? "" : ": too large to plan: " + why);
+               args.file == kStandardInput ? kStandardInputName : args.file, scenario.num_robots(),
+               scenario.num_checkpoints(), estimate.tree.nodes, estimate.tree.decision_nodes,
+               options.tree.max_decision_nodes, fits ? "" : ": too large to plan: " + why);
     std::string against = limit > 0 ? fmt::format(", within --max-seconds {:g}", limit) : "";
     if (over) {
       against = fmt::format(", past --max-seconds {:g} by {}{}", limit,
@@ -446,7 +462,7 @@ int RunPlan(const PlanArguments& args) {
   // --max-seconds plus a little (issue 20); stopped early it is still valid, only looser.
   const StopCondition bound_stop =
       options.max_seconds > 0 ? StopCondition::AfterSeconds(0.5).WithToken(InterruptToken())
-                                    : interrupt;
+                              : interrupt;
   if (choice.method == PlanMethod::kApproximate) {
     const StopCondition stop =
         options.max_seconds > 0
@@ -479,11 +495,13 @@ int RunPlan(const PlanArguments& args) {
     if (bar.enabled()) {
       report = [&bar, budget = options.max_seconds](const Planner::Progress& p) {
         const std::string steps = p.total > 0 ? fmt::format(" {}/{}", p.done, p.total) : "";
-        const std::string best =
-            std::isfinite(p.best_expected_reward) ? fmt::format(", best {:.6f}", p.best_expected_reward) : "";
+        const std::string best = std::isfinite(p.best_expected_reward)
+                                     ? fmt::format(", best {:.6f}", p.best_expected_reward)
+                                     : "";
         const std::string limit = budget > 0 ? fmt::format(" of at most {:g} s", budget) : "";
-        bar.Draw(p.total > 0 ? static_cast<double>(p.done) / p.total : 0.0,
-                 fmt::format("{}{}{}, {:.1f} s{}", p.stage, steps, best, bar.ElapsedSeconds(), limit));
+        bar.Draw(
+            p.total > 0 ? static_cast<double>(p.done) / p.total : 0.0,
+            fmt::format("{}{}{}, {:.1f} s{}", p.stage, steps, best, bar.ElapsedSeconds(), limit));
       };
     }
     // Ctrl-C cancels the search: the best plan so far is printed and the status is 130.
@@ -590,9 +608,10 @@ Command AddPlanCommand(CLI::App& app) {
       ->capture_default_str()
       ->transform(WholeNumber())
       ->check(CLI::PositiveNumber);
-  plan->add_option("--max-seconds", args->options.max_seconds,
-                   "stop searching after this many seconds and print the best plan found, with a line on "
-                   "stderr (exit 0; 0: no limit); refuse trees estimated far past it")
+  plan->add_option(
+          "--max-seconds", args->options.max_seconds,
+          "stop searching after this many seconds and print the best plan found, with a line on "
+          "stderr (exit 0; 0: no limit); refuse trees estimated far past it")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   plan->add_option("--max-starts", args->options.max_starts, "starting assignments to try")

@@ -9,7 +9,9 @@
 namespace hedge::cli {
 
 ProgressBar::ProgressBar(std::string label, std::string unit)
-    : label_(std::move(label)), unit_(std::move(unit)), enabled_(::isatty(STDERR_FILENO) == 1),
+    : label_(std::move(label)),
+      unit_(std::move(unit)),
+      enabled_(::isatty(STDERR_FILENO) == 1),
       start_(std::chrono::steady_clock::now()) {}
 
 ProgressBar::~ProgressBar() {
@@ -38,7 +40,8 @@ void ProgressBar::Draw(double fraction, std::string_view detail) {
 std::function<bool(std::int64_t, std::int64_t)> ProgressBar::Callback() {
   if (!enabled_) return {};
   return [this](std::int64_t done, std::int64_t total) {
-    const double fraction = total > 0 ? static_cast<double>(done) / static_cast<double>(total) : 0.0;
+    const double fraction =
+        total > 0 ? static_cast<double>(done) / static_cast<double>(total) : 0.0;
     Draw(fraction, fmt::format("{}/{} {}", done, total, unit_));
     return true;
   };

@@ -29,9 +29,9 @@ int RunRender(const RenderArguments& args) {
   InterruptToken();
   // Fail on a bad extension before spending time planning.
   ImageFormatFromPath(args.output);
-  const Plan plan = args.plan_file.empty()
-                        ? SolveInterruptibly(Planner(args.figure.planner), LoadScenarioFile(args.file))
-                        : ReadPlanJsonFile(args.plan_file);
+  const Plan plan = args.plan_file.empty() ? SolveInterruptibly(Planner(args.figure.planner),
+                                                                LoadScenarioFile(args.file))
+                                           : ReadPlanJsonFile(args.plan_file);
   const Scenario& scenario = plan.scenario;
   RenderPlan(plan, args.figure.Options(), args.output);
   fmt::print("wrote {} ({}: expected reward {:.6f}, {})\n", args.output, scenario.name,
@@ -47,7 +47,9 @@ Command AddRenderCommand(CLI::App& app) {
   CLI::App* render = app.add_subcommand(
       "render", "plan a scenario and draw the plan (.svg, .png or .pdf, from the extension)");
   CLI::Option* file = render->add_option("file", args->file, "scenario YAML file");
-  render->add_option("--plan", args->plan_file, "draw this saved plan (hedge plan --json) instead of planning")
+  render
+      ->add_option("--plan", args->plan_file,
+                   "draw this saved plan (hedge plan --json) instead of planning")
       ->excludes(file);
   render->add_option("-o,--output", args->output, "image to write: plan.svg, plan.png or plan.pdf")
       ->required();

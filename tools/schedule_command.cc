@@ -54,7 +54,8 @@ void CheckValues(const ScheduleArguments& args) {
     throw std::invalid_argument(fmt::format("--checkpoints {}: must be >= 1", args.checkpoints));
   }
   if (args.max_given && args.max_checkpoints < 1) {
-    throw std::invalid_argument(fmt::format("--max-checkpoints {}: must be >= 1", args.max_checkpoints));
+    throw std::invalid_argument(
+        fmt::format("--max-checkpoints {}: must be >= 1", args.max_checkpoints));
   }
   if (args.horizon_given && !(args.horizon > 0 && std::isfinite(args.horizon))) {
     throw std::invalid_argument(fmt::format("--horizon {}: must be > 0", args.horizon));
@@ -63,9 +64,11 @@ void CheckValues(const ScheduleArguments& args) {
     throw std::invalid_argument(fmt::format("--min-gap {}: must be >= 0", args.min_gap));
   }
   if (!(args.max_seconds >= 0 && std::isfinite(args.max_seconds))) {
-    throw std::invalid_argument(fmt::format("--max-seconds {}: must be >= 0 (0: no limit)", args.max_seconds));
+    throw std::invalid_argument(
+        fmt::format("--max-seconds {}: must be >= 0 (0: no limit)", args.max_seconds));
   }
-  if (!std::isfinite(args.cost)) throw std::invalid_argument(fmt::format("--cost {}: must be finite", args.cost));
+  if (!std::isfinite(args.cost))
+    throw std::invalid_argument(fmt::format("--cost {}: must be finite", args.cost));
 }
 
 void PrintText(const Scenario& scenario, const ScheduleOptimizer::Result& result, bool table) {
@@ -73,18 +76,21 @@ void PrintText(const Scenario& scenario, const ScheduleOptimizer::Result& result
   fmt::print("Checkpoint schedule for {}: {} checkpoints, horizon {}\n",
              scenario.name.empty() ? "(unnamed)" : scenario.name, count, result.horizon);
   if (table) {
-    fmt::print("\n  {:>3}  {:>12}  {:>12}  {:>14}  best schedule\n", "K", "E*_K", "net", "evenly spaced");
+    fmt::print("\n  {:>3}  {:>12}  {:>12}  {:>14}  best schedule\n", "K", "E*_K", "net",
+               "evenly spaced");
     for (const ScheduleCount& row : result.by_count) {
-      fmt::print("  {:>3}  {:>12.6f}  {:>12.6f}  {:>14.6f}  {}{}\n", row.count, row.best.expected_reward,
-                 row.net_reward, row.evenly_spaced.expected_reward, Times(row.best.checkpoints),
-                 row.nested ? "  (nested schedule)" : "");
+      fmt::print("  {:>3}  {:>12.6f}  {:>12.6f}  {:>14.6f}  {}{}\n", row.count,
+                 row.best.expected_reward, row.net_reward, row.evenly_spaced.expected_reward,
+                 Times(row.best.checkpoints), row.nested ? "  (nested schedule)" : "");
     }
     fmt::print("  best count: {}\n\n", count);
   }
-  fmt::print("  {:<16} {:>12.6f}  {}\n", "best", result.best.expected_reward, Times(result.best.checkpoints));
+  fmt::print("  {:<16} {:>12.6f}  {}\n", "best", result.best.expected_reward,
+             Times(result.best.checkpoints));
   if (result.given) {
-    fmt::print("  {:<16} {:>12.6f}  {}  (best gains {:+.6f})\n", "scenario's own", result.given->expected_reward,
-               Times(result.given->checkpoints), result.best.expected_reward - result.given->expected_reward);
+    fmt::print("  {:<16} {:>12.6f}  {}  (best gains {:+.6f})\n", "scenario's own",
+               result.given->expected_reward, Times(result.given->checkpoints),
+               result.best.expected_reward - result.given->expected_reward);
   }
   fmt::print("  {:<16} {:>12.6f}  {}  (best gains {:+.6f})\n\n", "evenly spaced",
              result.evenly_spaced.expected_reward, Times(result.evenly_spaced.checkpoints),
@@ -94,7 +100,8 @@ void PrintText(const Scenario& scenario, const ScheduleOptimizer::Result& result
   if (!result.summary.message.empty()) fmt::print("  {}\n", result.summary.message);
 }
 
-void PrintJsonResult(const Scenario& scenario, const ScheduleOptimizer::Result& result, bool table) {
+void PrintJsonResult(const Scenario& scenario, const ScheduleOptimizer::Result& result,
+                     bool table) {
   nlohmann::json out = {{"scenario", scenario.name},
                         {"horizon", result.horizon},
                         {"best", ToJson(result.best)},
@@ -150,15 +157,17 @@ int RunSchedule(const ScheduleArguments& args) {
     fmt::print(stderr, "hedge: interrupted after {:.2f} s; the schedule is the best found so far\n",
                result.summary.seconds);
   } else if (result.summary.termination == ScheduleTermination::kTimeLimit) {
-    fmt::print(stderr, "hedge: stopped at the {:g} s limit after {:.2f} s; the schedule is the best found so far\n",
+    fmt::print(stderr,
+               "hedge: stopped at the {:g} s limit after {:.2f} s; the schedule is the best found "
+               "so far\n",
                args.max_seconds, result.summary.seconds);
   }
   const bool table = args.max_checkpoints > 0;
   if (!args.figure.empty()) {
-    const ScheduleFigure kind = table || result.best_count < 2 || result.best_count > 3
-                                    ? ScheduleFigure::kValueByCount
-                                    : (result.best_count == 2 ? ScheduleFigure::kLandscape
-                                                              : ScheduleFigure::kHeatMap);
+    const ScheduleFigure kind =
+        table || result.best_count < 2 || result.best_count > 3
+            ? ScheduleFigure::kValueByCount
+            : (result.best_count == 2 ? ScheduleFigure::kLandscape : ScheduleFigure::kHeatMap);
     RenderSchedule(result, kind, args.figure_options.Options(), args.figure, scenario.name);
   }
   if (args.json) {
@@ -177,24 +186,34 @@ Command AddScheduleCommand(CLI::App& app) {
   CLI::App* command = app.add_subcommand(
       "schedule", "choose when to communicate: the best checkpoint times and what each is worth");
   command->add_option("file", args->file, "scenario YAML file")->required();
-  CLI::Option* k = command->add_option("--checkpoints", args->checkpoints,
-                                       "number of checkpoints K (the last one, the horizon, included)");
-  CLI::Option* max_k = command->add_option("--max-checkpoints", args->max_checkpoints,
-                                           "optimise every count 1..K and choose the best net reward");
+  CLI::Option* k =
+      command->add_option("--checkpoints", args->checkpoints,
+                          "number of checkpoints K (the last one, the horizon, included)");
+  CLI::Option* max_k =
+      command->add_option("--max-checkpoints", args->max_checkpoints,
+                          "optimise every count 1..K and choose the best net reward");
   k->excludes(max_k);
-  command->add_option("--cost", args->cost, "cost of each checkpoint before the horizon (with --max-checkpoints)")
+  command
+      ->add_option("--cost", args->cost,
+                   "cost of each checkpoint before the horizon (with --max-checkpoints)")
       ->needs(max_k);
-  CLI::Option* horizon = command->add_option(
-      "--horizon", args->horizon, "the last checkpoint H (default: the scenario's last checkpoint)");
-  command->add_option("--min-gap", args->min_gap, "minimum time between checkpoints (and before the first)");
-  command->add_option("--max-seconds", args->max_seconds, "stop searching after this many seconds (0: no limit)");
-  command->add_option("--num-threads,--threads", args->num_threads,
-                      "concurrent planner solves (0: all hardware threads; --threads is the old spelling)")
+  CLI::Option* horizon =
+      command->add_option("--horizon", args->horizon,
+                          "the last checkpoint H (default: the scenario's last checkpoint)");
+  command->add_option("--min-gap", args->min_gap,
+                      "minimum time between checkpoints (and before the first)");
+  command->add_option("--max-seconds", args->max_seconds,
+                      "stop searching after this many seconds (0: no limit)");
+  command
+      ->add_option(
+          "--num-threads,--threads", args->num_threads,
+          "concurrent planner solves (0: all hardware threads; --threads is the old spelling)")
       ->check(CLI::Range(0, 1024));
   command->add_flag("--json", args->json, "print JSON on stdout");
-  command->add_option("-o,--output", args->figure,
-                      "draw the figure (.svg, .png or .pdf): E*(tau_1) for K = 2, a heat map for K = 3, "
-                      "E*_K against K otherwise");
+  command->add_option(
+      "-o,--output", args->figure,
+      "draw the figure (.svg, .png or .pdf): E*(tau_1) for K = 2, a heat map for K = 3, "
+      "E*_K against K otherwise");
   args->figure_options.AddTo(command, FigureArguments::Kind::kPlot);
   return [command, args, k, max_k, horizon]() -> int {
     if (!*command) return -1;

@@ -69,13 +69,14 @@ OnlineRun RunOnline(const Scenario& scenario, const std::string& name, const Mis
     replay.seed = 0;
     run.summary = SummariseRewards(run.rewards, replay);
   }
-  run.summary.num_threads = options.num_threads > 0
-                            ? options.num_threads
-                            : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  run.summary.num_threads =
+      options.num_threads > 0 ? options.num_threads
+                              : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   run.summary.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   run.summary.trials_per_second =
-      run.summary.seconds > 0.0 ? static_cast<double>(run.rewards.size()) / run.summary.seconds : 0.0;
+      run.summary.seconds > 0.0 ? static_cast<double>(run.rewards.size()) / run.summary.seconds
+                                : 0.0;
   return run;
 }
 
@@ -110,8 +111,8 @@ nlohmann::json RunJson(const Scenario& scenario, const std::string& policy, std:
   out["method"] = method;
   out["method_reason"] = reason;
   out["seed"] = failure_times.empty() ? nlohmann::json(s.seed) : nlohmann::json(nullptr);
-  out["failure_times"] = failure_times.empty() ? nlohmann::json(nullptr)
-                                               : nlohmann::json(args.failure_times_file);
+  out["failure_times"] =
+      failure_times.empty() ? nlohmann::json(nullptr) : nlohmann::json(args.failure_times_file);
   out["num_threads"] = s.num_threads;
   out["exact_expected_reward"] = exact ? nlohmann::json(*exact) : nlohmann::json(nullptr);
   out["z"] = z ? Number(*z) : nlohmann::json(nullptr);
@@ -124,7 +125,8 @@ nlohmann::json RunJson(const Scenario& scenario, const std::string& policy, std:
 void WriteRunningAverage(const std::string& path, const SimulationSummary& s) {
   if (path.empty()) return;
   std::string csv = "trial,mean\n";
-  for (const auto& point : s.running_average) csv += fmt::format("{},{:.17g}\n", point.trial, point.mean);
+  for (const auto& point : s.running_average)
+    csv += fmt::format("{},{:.17g}\n", point.trial, point.mean);
   WriteFileAtomically(path, csv);
 }
 
@@ -146,8 +148,8 @@ int RunApproximate(const Scenario& scenario, const SimulationArguments& args,
     try {
       policy = MakeOnlineBaseline(scenario, baseline);
     } catch (const std::invalid_argument& e) {
-      throw std::invalid_argument(fmt::format("--policy {} with --method approximate: {}",
-                                              args.policy, e.what()));
+      throw std::invalid_argument(
+          fmt::format("--policy {} with --method approximate: {}", args.policy, e.what()));
     }
     name = BaselineName(scenario, baseline);
   }
@@ -159,8 +161,8 @@ int RunApproximate(const Scenario& scenario, const SimulationArguments& args,
   if (args.policy == "plan" && args.compare) {
     for (const BaselineKind kind : {BaselineKind::kReactive, BaselineKind::kFixed}) {
       const auto baseline = MakeOnlineBaseline(scenario, {.kind = kind});
-      others.push_back(RunOnline(scenario, std::string(ToString(kind)), *baseline, args,
-                                 failure_times, ""));
+      others.push_back(
+          RunOnline(scenario, std::string(ToString(kind)), *baseline, args, failure_times, ""));
     }
   }
   const std::optional<BoundReport> bound =
@@ -192,24 +194,27 @@ int RunApproximate(const Scenario& scenario, const SimulationArguments& args,
     return ExitStatus();
   }
   if (failure_times.empty()) {
-    fmt::print("Simulated {} online under policy {} (method {}): {} trials, seed {}, "
-               "{} threads\n",
-               scenario.name.empty() ? "(unnamed)" : scenario.name, name, reason, s.trials, s.seed,
-               s.num_threads);
+    fmt::print(
+        "Simulated {} online under policy {} (method {}): {} trials, seed {}, "
+        "{} threads\n",
+        scenario.name.empty() ? "(unnamed)" : scenario.name, name, reason, s.trials, s.seed,
+        s.num_threads);
   } else {
-    fmt::print("Replayed {} online under policy {} (method {}): {} trials of failure "
-               "times from {}\n",
-               scenario.name.empty() ? "(unnamed)" : scenario.name, name, reason, s.trials,
-               args.failure_times_file);
+    fmt::print(
+        "Replayed {} online under policy {} (method {}): {} trials of failure "
+        "times from {}\n",
+        scenario.name.empty() ? "(unnamed)" : scenario.name, name, reason, s.trials,
+        args.failure_times_file);
   }
   fmt::print("  mean                    {:.6f}\n", s.mean);
   fmt::print("  standard error          {}\n", Text(s.standard_error, 6));
   fmt::print("  95% interval            [{}, {}]\n", Text(s.ci95[0], 6), Text(s.ci95[1], 6));
   fmt::print("  exact expected reward   not computed (no belief tree)\n");
   if (bound) {
-    fmt::print("  upper bound             {:.6f} ({}{}), gap {:.6f}\n", bound->value, bound->method,
-               bound->confidence ? fmt::format(", {:.0f}% confidence", 100 * *bound->confidence) : "",
-               bound->value - s.mean);
+    fmt::print(
+        "  upper bound             {:.6f} ({}{}), gap {:.6f}\n", bound->value, bound->method,
+        bound->confidence ? fmt::format(", {:.0f}% confidence", 100 * *bound->confidence) : "",
+        bound->value - s.mean);
   }
   fmt::print("  {:.3f} s, {:.4g} trials/s\n", s.seconds, s.trials_per_second);
   if (!others.empty()) {
@@ -234,17 +239,18 @@ int RunSimulate(const SimulationArguments& args) {
   if (!args.plan_file.empty()) saved = ReadPlanJsonFile(args.plan_file);
   const Scenario scenario = saved ? saved->scenario : LoadScenarioFile(args.file);
   // Read before simulating: a bad file fails fast, and names its line.
-  const FailureTimes failure_times =
-      args.failure_times_file.empty() ? FailureTimes{}
-                                      : ReadFailureTimesFile(args.failure_times_file, scenario);
+  const FailureTimes failure_times = args.failure_times_file.empty()
+                                         ? FailureTimes{}
+                                         : ReadFailureTimesFile(args.failure_times_file, scenario);
   const SimulationMethod method = ChooseSimulationMethod(scenario, args, saved.has_value());
   if (method.approximate) {
     fmt::print(stderr, "hedge simulate: method {}\n", method.reason);
     return RunApproximate(scenario, args, failure_times, method.reason);
   }
-  const NamedPolicy named = saved && args.policy == "plan"
-                                ? NamedPolicy{"plan", {std::move(saved->tree), std::move(saved->policy)}}
-                                : MakePolicy(scenario, args.policy, saved ? &*saved : nullptr);
+  const NamedPolicy named =
+      saved && args.policy == "plan"
+          ? NamedPolicy{"plan", {std::move(saved->tree), std::move(saved->policy)}}
+          : MakePolicy(scenario, args.policy, saved ? &*saved : nullptr);
   const Scored scored = Score(scenario, named, WithRunningAverage(args), failure_times);
   if (!args.trace.empty()) TraceTreePolicy(scenario, named, args, failure_times);
   const SimulationSummary& s = scored.summary;
@@ -284,25 +290,30 @@ int RunSimulate(const SimulationArguments& args) {
 Command AddSimulateCommand(CLI::App& app) {
   auto args = std::make_shared<SimulationArguments>();
   args->options.running_average_points = 0;
-  CLI::App* simulate =
-      app.add_subcommand("simulate", "simulate a plan or a baseline and compare with its exact value");
+  CLI::App* simulate = app.add_subcommand(
+      "simulate", "simulate a plan or a baseline and compare with its exact value");
   AddSimulationOptions(simulate, *args);
-  simulate->add_option("--policy", args->policy, fmt::format("plan or a baseline: {}", kBaselineSyntax))->capture_default_str();
+  simulate
+      ->add_option("--policy", args->policy, fmt::format("plan or a baseline: {}", kBaselineSyntax))
+      ->capture_default_str();
   // FILE or --plan (whose "input" is the scenario), not both.
-  CLI::Option* plan_file = simulate->add_option(
-      "--plan", args->plan_file, "simulate this saved plan (hedge plan --json) instead of planning");
+  CLI::Option* plan_file =
+      simulate->add_option("--plan", args->plan_file,
+                           "simulate this saved plan (hedge plan --json) instead of planning");
   simulate->get_option("file")->required(false)->excludes(plan_file);
-  simulate->add_option("--running-average", args->running_average,
-                       "write the running average (CSV: trial,mean) at log-spaced points to this file");
+  simulate->add_option(
+      "--running-average", args->running_average,
+      "write the running average (CSV: trial,mean) at log-spaced points to this file");
   simulate->add_option("--failure-times", args->failure_times_file,
                        "replay these failure times (CSV: trial,robot,time; empty or inf: "
                        "survives) instead of sampling");
   simulate->add_option("--trace", args->trace,
                        "write every trial (JSON lines: checkpoints with positions, completions "
                        "with their reports) to this file");
-  simulate->add_option("--method", args->method,
-                       "exact (the belief tree), approximate (decided online at every "
-                       "checkpoint of every trial) or auto")
+  simulate
+      ->add_option("--method", args->method,
+                   "exact (the belief tree), approximate (decided online at every "
+                   "checkpoint of every trial) or auto")
       ->capture_default_str()
       ->check(CLI::IsMember({"exact", "approximate", "auto"}));
   simulate->add_flag("!--no-compare", args->compare,

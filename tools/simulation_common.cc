@@ -44,7 +44,8 @@ NamedPolicy MakePolicy(const Scenario& scenario, const std::string& text, const 
   }
   if (!baseline.deprecation.empty()) fmt::print(stderr, "note: {}\n", baseline.deprecation);
   const PolicyTree plan_tree = plan ? PolicyTree{plan->tree, plan->policy} : PolicyTree{};
-  return {BaselineName(scenario, baseline), BuildBaseline(scenario, baseline, {}, plan ? &plan_tree : nullptr)};
+  return {BaselineName(scenario, baseline),
+          BuildBaseline(scenario, baseline, {}, plan ? &plan_tree : nullptr)};
 }
 
 Scored Score(const Scenario& scenario, const NamedPolicy& named, const Simulator::Options& base,
@@ -61,8 +62,8 @@ Scored Score(const Scenario& scenario, const NamedPolicy& named, const Simulator
     return !Interrupted();
   };
   const Simulator simulator(scenario, pt.tree, pt.policy);
-  scored.summary = failure_times.empty() ? simulator.Run(options)
-                                         : simulator.Replay(failure_times, options);
+  scored.summary =
+      failure_times.empty() ? simulator.Run(options) : simulator.Replay(failure_times, options);
   scored.z = ZScore(scored.summary.mean, scored.exact, scored.summary.standard_error);
   return scored;
 }
@@ -74,19 +75,22 @@ void Plot(const std::string& path, const Scenario& scenario, const std::vector<c
     ConvergenceSeries one;
     one.label = row->name;
     one.exact = row->exact;
-    if (std::isfinite(row->summary.standard_deviation)) one.standard_deviation = row->summary.standard_deviation;
-    for (const auto& point : row->summary.running_average) one.points.push_back({point.trial, point.mean});
+    if (std::isfinite(row->summary.standard_deviation))
+      one.standard_deviation = row->summary.standard_deviation;
+    for (const auto& point : row->summary.running_average)
+      one.points.push_back({point.trial, point.mean});
     series.push_back(std::move(one));
   }
-  const RenderOptions options = figure.Options(
-      fmt::format("{}: Monte Carlo convergence", scenario.name.empty() ? "scenario" : scenario.name));
+  const RenderOptions options = figure.Options(fmt::format(
+      "{}: Monte Carlo convergence", scenario.name.empty() ? "scenario" : scenario.name));
   RenderConvergence(series, options, path);
 }
 
 Simulator::Options WithRunningAverage(const SimulationArguments& args) {
   if (!args.plot.empty()) ImageFormatFromPath(args.plot);
   Simulator::Options options = args.options;
-  if ((!args.running_average.empty() || !args.plot.empty()) && options.running_average_points == 0) {
+  if ((!args.running_average.empty() || !args.plot.empty()) &&
+      options.running_average_points == 0) {
     options.running_average_points = 100;
   }
   return options;
@@ -106,11 +110,13 @@ void AddSimulationOptions(CLI::App* command, SimulationArguments& args) {
       ->capture_default_str()
       ->transform(WholeNumber())
       ->check(CLI::Range(std::int64_t{1}, Simulator::kMaxTrials));
-  command->add_option("--seed", args.options.seed,
-                      "random seed: the same seed gives the same numbers on any thread count")
+  command
+      ->add_option("--seed", args.options.seed,
+                   "random seed: the same seed gives the same numbers on any thread count")
       ->capture_default_str();
-  command->add_option("--num-threads,--threads", args.options.num_threads,
-                      "worker threads (0: all hardware threads; --threads is the old spelling)")
+  command
+      ->add_option("--num-threads,--threads", args.options.num_threads,
+                   "worker threads (0: all hardware threads; --threads is the old spelling)")
       ->capture_default_str()
       ->check(CLI::Range(0, 1024));
   command->add_flag("--json", args.json, "print JSON on stdout");
@@ -126,7 +132,8 @@ SimulationMethod ChooseSimulationMethod(const Scenario& scenario, const Simulati
                                         bool have_plan) {
   if (have_plan) return {false, "a saved plan is simulated on its belief tree"};
   // approx's ChooseMethod, shared by every command: exact where the tree fits.
-  const MethodChoice choice = ChooseMethod(scenario, ParsePlanMethod(args.method), Planner::Options{});
+  const MethodChoice choice =
+      ChooseMethod(scenario, ParsePlanMethod(args.method), Planner::Options{});
   return {choice.method == PlanMethod::kApproximate, choice.reason};
 }
 

@@ -26,7 +26,8 @@ struct NamedPolicy {
 
 // "plan" or a baseline (ParseBaseline's syntax); a deprecated spelling is noted on stderr.
 // `plan`, when given, is the plan already made (reused for "plan", a start for toward).
-NamedPolicy MakePolicy(const Scenario& scenario, const std::string& text, const Plan* plan = nullptr);
+NamedPolicy MakePolicy(const Scenario& scenario, const std::string& text,
+                       const Plan* plan = nullptr);
 
 struct SimulationArguments {
   std::string file;

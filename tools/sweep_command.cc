@@ -74,9 +74,9 @@ SweepSpec SpecFrom(const SweepArguments& args) {
     int index = 0;
     const auto [end, error] = std::from_chars(j.data(), j.data() + j.size(), index);
     if (error != std::errc() || end != j.data() + j.size()) {
-      throw std::invalid_argument(fmt::format(
-          "--checkpoint '{}': J = '{}' is not a checkpoint number (1 for tau_1, ...)",
-          args.checkpoint, j));
+      throw std::invalid_argument(
+          fmt::format("--checkpoint '{}': J = '{}' is not a checkpoint number (1 for tau_1, ...)",
+                      args.checkpoint, j));
     }
     spec.checkpoint = index;
     spec.range = range;
@@ -117,14 +117,15 @@ nlohmann::json SweepJson(const SweepResult& sweep) {
                      {"after", Point(s.frame, jump.after)},
                      {"distance", (jump.after - jump.before).norm()}});
   }
-  return {{"scenario", s.name},
-          {"parameter", ToString(spec.parameter)},
-          {"target", target},
-          {"watched", s.robots[sweep.watched].name},
-          {"range", {{"low", spec.range.low}, {"high", spec.range.high}, {"count", spec.range.count}}},
-          {"points", points},
-          {"jumps", jumps},
-          {"bisected_steps", sweep.bisected_steps}};
+  return {
+      {"scenario", s.name},
+      {"parameter", ToString(spec.parameter)},
+      {"target", target},
+      {"watched", s.robots[sweep.watched].name},
+      {"range", {{"low", spec.range.low}, {"high", spec.range.high}, {"count", spec.range.count}}},
+      {"points", points},
+      {"jumps", jumps},
+      {"bisected_steps", sweep.bisected_steps}};
 }
 
 // "(x, y)" with 4 decimals, or "(lat, lon)" with 7 (a centimetre) in a geodetic frame.
@@ -137,8 +138,8 @@ std::string Compact(const Scenario& scenario, const Eigen::Vector2d& planned) {
 void PrintJumps(const SweepResult& sweep, std::FILE* out = stdout) {
   const std::string& watched = sweep.scenario.robots[sweep.watched].name;
   for (const SweepJump& jump : sweep.jumps) {
-    fmt::print(out,
-        "{}'s first waypoint jumps from {} to {} at {} = {:.6f} (located to within {:.1e})\n",
+    fmt::print(
+        out, "{}'s first waypoint jumps from {} to {} at {} = {:.6f} (located to within {:.1e})\n",
         watched, Compact(sweep.scenario, jump.before), Compact(sweep.scenario, jump.after),
         ToString(sweep.spec.parameter), jump.parameter(), jump.high - jump.low);
   }
@@ -149,9 +150,9 @@ void PrintJumps(const SweepResult& sweep, std::FILE* out = stdout) {
                watched, sweep.bisected_steps);
   } else {
     fmt::print(out,
-        "{} has no first waypoint: the root is not a decision node (one robot alive, or "
-        "no checkpoint)\n",
-        watched);
+               "{} has no first waypoint: the root is not a decision node (one robot alive, or "
+               "no checkpoint)\n",
+               watched);
   }
 }
 

@@ -1,5 +1,5 @@
-// BeliefTree: the knowledge states of docs/model.md ("The belief tree"), built once from a scenario.
-// Pure data: no optimisation happens here.
+// BeliefTree: the knowledge states of docs/model.md ("The belief tree"), built once from a
+// scenario. Pure data: no optimisation happens here.
 #pragma once
 
 #include <cstdint>
@@ -40,10 +40,10 @@ struct FinishOrder {
 };
 
 enum class NodeKind {
-  kDecision,      // two or more robots alive before the last checkpoint: waypoints are chosen
-  kLoneSurvivor,  // exactly one robot alive: it drives to its best destination
-  kFinal,         // two or more alive at the last checkpoint: the optimal assignment
-  kNoSurvivor,    // nobody alive: nothing more is earned
+  kDecision,           // two or more robots alive before the last checkpoint: waypoints are chosen
+  kLoneSurvivor,       // exactly one robot alive: it drives to its best destination
+  kFinal,              // two or more alive at the last checkpoint: the optimal assignment
+  kNoSurvivor,         // nobody alive: nothing more is earned
   kNoOpenDestination,  // two or more alive before the last checkpoint but every destination
                        // closed: nothing more is earned
 };

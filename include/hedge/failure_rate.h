@@ -26,7 +26,8 @@ struct FailureRate {
 
   FailureRate() = default;
   // A constant rate: the one-piece schedule. Implicit, as in the files, where a number is one.
-  FailureRate(double rate) : pieces{RatePiece{.rate = rate}} {}  // NOLINT(google-explicit-constructor)
+  // NOLINTNEXTLINE(google-explicit-constructor)
+  FailureRate(double rate) : pieces{RatePiece{.rate = rate}} {}
   explicit FailureRate(std::vector<RatePiece> schedule) : pieces(std::move(schedule)) {}
 
   bool IsConstant() const { return pieces.size() == 1; }

@@ -24,14 +24,16 @@ enum class PlanTermination {
   kNothingToOptimise,  // no decision node (one robot, or no checkpoint): the plan is closed-form
   kTimeLimit,          // Options::max_seconds or the stop condition's deadline stopped the
                        // search; the plan is the best found so far
-  kCancelled,          // the stop condition's token was cancelled; the plan is the best found so far
+  kCancelled,          // the stop condition's token was cancelled; the plan is the best found
+                       // so far
 };
 std::string_view ToString(PlanTermination type);
 // Inverse of ToString; throws std::invalid_argument naming the text.
 PlanTermination ParsePlanTermination(std::string_view text);
 // The names before each long-running call had its own termination enum; kept for one release.
 using TerminationType [[deprecated("use PlanTermination")]] = PlanTermination;
-[[deprecated("use ParsePlanTermination")]] PlanTermination ParseTerminationType(std::string_view text);
+[[deprecated("use ParsePlanTermination")]] PlanTermination ParseTerminationType(
+    std::string_view text);
 
 // What Planner::Estimate expects a solve to cost, before building the tree.
 struct SolveEstimate {
@@ -144,7 +146,7 @@ class Planner {
     // or "subtrees" (once per pass, a step per decision node).
     std::string_view stage;
     int done = 0;
-    int total = 0;  // 0 when not known in advance
+    int total = 0;                            // 0 when not known in advance
     double best_expected_reward = -INFINITY;  // of the steps done so far
   };
   // Called from the solving threads, one call at a time; keep it short.

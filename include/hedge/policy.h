@@ -81,9 +81,9 @@ struct Move {
 
 // Decides the moves at one decision node. `positions[robot]` is where each alive robot is at the
 // node's checkpoint; `moves` has one entry per robot, only alive robots' entries are read.
-using MoveRule = std::function<void(const BeliefTree& tree, const BeliefNode& node,
-                                    const std::vector<Eigen::Vector2d>& positions,
-                                    std::vector<Move>& moves)>;
+using MoveRule =
+    std::function<void(const BeliefTree& tree, const BeliefNode& node,
+                       const std::vector<Eigen::Vector2d>& positions, std::vector<Move>& moves)>;
 
 // Builds the tree and the policy together, calling `rule` at every decision node, parents
 // first. Throws like BeliefTree::Build, and std::invalid_argument for a move out of reach.

@@ -1,7 +1,7 @@
-// Simulator: Monte Carlo execution of a policy exactly as the robots would drive it (docs/model.md),
-// the independent check of Evaluate. It never calls the evaluator: it draws failure times,
-// walks the belief tree along the knowledge states the robots actually reach, and totals the
-// counted reward.
+// Simulator: Monte Carlo execution of a policy exactly as the robots would drive it
+// (docs/model.md), the independent check of Evaluate. It never calls the evaluator: it draws
+// failure times, walks the belief tree along the knowledge states the robots actually reach, and
+// totals the counted reward.
 #pragma once
 
 #include <array>
@@ -164,7 +164,8 @@ using SimulationSummary = Simulator::Summary;
 // running_average_points log-spaced points; trials and requested_trials = rewards.size(),
 // seed = options.seed. Termination kCompleted; timing and threads are the caller's.
 // Throws std::invalid_argument for no rewards.
-SimulationSummary SummariseRewards(std::span<const double> rewards, const Simulator::Options& options);
+SimulationSummary SummariseRewards(std::span<const double> rewards,
+                                   const Simulator::Options& options);
 
 // Simulator(scenario, tree, policy).Run(options).
 SimulationSummary Simulate(const Scenario& scenario, const BeliefTree& tree, const Policy& policy,

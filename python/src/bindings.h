@@ -129,7 +129,7 @@ struct OptionField {
 
 template <typename Options, typename Struct, typename T>
 OptionField<Options> Field(const char* name, T Struct::*member, Struct Options::*outer = nullptr) {
-  const auto at = [member, outer](auto& o) -> auto& {
+  const auto at = [ member, outer ](auto& o) -> auto& {
     if constexpr (std::is_same_v<Struct, Options>) {
       return o.*member;
     } else {

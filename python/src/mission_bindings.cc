@@ -62,33 +62,31 @@ void BindMission(py::module_& m) {
                                                std::move(closed), std::move(positions));
           return OrdersDict(policy.Next(state, &compare));
         });
-  m.def("_next_exact",
-        [](const Scenario& scenario, int checkpoint, std::vector<int> alive,
-           std::vector<std::pair<int, int>> finished, std::vector<int> closed,
-           std::vector<Eigen::Vector2d> positions, const py::dict& options) {
-          const ExactPolicy policy(scenario, PlannerOptionsFrom(options));
-          const MissionState state = StateFrom(checkpoint, std::move(alive), std::move(finished),
-                                               std::move(closed), std::move(positions));
-          Orders orders;
-          {
-            py::gil_scoped_release release;
-            orders = policy.Next(state);
-          }
-          return OrdersDict(orders);
-        });
-  m.def("_remaining",
-        [](const Scenario& scenario, int checkpoint, std::vector<int> alive,
-           std::vector<std::pair<int, int>> finished, std::vector<int> closed,
-           std::vector<Eigen::Vector2d> positions) {
-          const RemainingMission rest =
-              Remaining(scenario, StateFrom(checkpoint, std::move(alive), std::move(finished),
-                                            std::move(closed), std::move(positions)));
-          // Nothing remains: no scenario (it would not be a valid one).
-          py::object remaining_scenario = py::none();
-          if (!rest.Empty()) remaining_scenario = py::cast(rest.scenario);
-          return py::make_tuple(remaining_scenario, rest.robots, rest.destinations,
-                                rest.time_offset, rest.checkpoint_offset);
-        });
+  m.def("_next_exact", [](const Scenario& scenario, int checkpoint, std::vector<int> alive,
+                          std::vector<std::pair<int, int>> finished, std::vector<int> closed,
+                          std::vector<Eigen::Vector2d> positions, const py::dict& options) {
+    const ExactPolicy policy(scenario, PlannerOptionsFrom(options));
+    const MissionState state = StateFrom(checkpoint, std::move(alive), std::move(finished),
+                                         std::move(closed), std::move(positions));
+    Orders orders;
+    {
+      py::gil_scoped_release release;
+      orders = policy.Next(state);
+    }
+    return OrdersDict(orders);
+  });
+  m.def("_remaining", [](const Scenario& scenario, int checkpoint, std::vector<int> alive,
+                         std::vector<std::pair<int, int>> finished, std::vector<int> closed,
+                         std::vector<Eigen::Vector2d> positions) {
+    const RemainingMission rest =
+        Remaining(scenario, StateFrom(checkpoint, std::move(alive), std::move(finished),
+                                      std::move(closed), std::move(positions)));
+    // Nothing remains: no scenario (it would not be a valid one).
+    py::object remaining_scenario = py::none();
+    if (!rest.Empty()) remaining_scenario = py::cast(rest.scenario);
+    return py::make_tuple(remaining_scenario, rest.robots, rest.destinations, rest.time_offset,
+                          rest.checkpoint_offset);
+  });
 }
 
 }  // namespace hedge::python

@@ -124,7 +124,8 @@ PYBIND11_MODULE(_hedge, m) {
   hp::BindOnline(m);
 
   m.def("_simulate", &hp::Simulate, py::arg("scenario"), py::arg("policy"), py::arg("trials"),
-        py::arg("seed"), py::arg("threads"), py::arg("running_average_points"), py::arg("max_seconds"));
+        py::arg("seed"), py::arg("threads"), py::arg("running_average_points"),
+        py::arg("max_seconds"));
   m.attr("_max_trials") = hedge::Simulator::kMaxTrials;
   m.def("_num_blocks", &hedge::Simulator::NumBlocks, py::arg("trials"));
   m.def("_run_share", [](const hedge::Scenario& scenario, const hp::BoundPolicy& policy,

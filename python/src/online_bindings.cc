@@ -41,15 +41,17 @@ std::unique_ptr<MissionPolicy> MakeApproximateMissionPolicy(const Scenario& scen
 
 void BindOnline(py::module_& m) {
   // Rewards of trials [first, end) of a run with `seed`, in order.
-  m.def("_online_rewards", [](const Scenario& scenario, const std::string& policy_name,
-                              std::uint64_t seed, std::int64_t first, std::int64_t end,
-                              int threads) {
-    const std::unique_ptr<MissionPolicy> policy = OnlinePolicy(scenario, policy_name);
-    const OnlineSimulator simulator(scenario, *policy);
-    py::gil_scoped_release release;
-    return simulator.Rewards(seed, first, end, threads);
-  }, py::arg("scenario"), py::arg("policy"), py::arg("seed"), py::arg("first"), py::arg("end"),
-     py::arg("threads"));
+  m.def(
+      "_online_rewards",
+      [](const Scenario& scenario, const std::string& policy_name, std::uint64_t seed,
+         std::int64_t first, std::int64_t end, int threads) {
+        const std::unique_ptr<MissionPolicy> policy = OnlinePolicy(scenario, policy_name);
+        const OnlineSimulator simulator(scenario, *policy);
+        py::gil_scoped_release release;
+        return simulator.Rewards(seed, first, end, threads);
+      },
+      py::arg("scenario"), py::arg("policy"), py::arg("seed"), py::arg("first"), py::arg("end"),
+      py::arg("threads"));
   // The run's summary from every trial's reward, in order (Simulator::SummariseAsRun).
   m.def("_online_summary", [](std::int64_t trials, std::uint64_t seed, int running_average_points,
                               const std::vector<double>& rewards) {

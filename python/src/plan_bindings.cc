@@ -146,8 +146,9 @@ py::array_t<double> PositionArray(const Scenario& s, const BeliefTree& tree, con
   for (const BeliefNode& node : tree.nodes()) {
     for (int i = 0; i < n; ++i) {
       const bool alive = Contains(node.alive, i);
-      const Eigen::Vector2d p = alive ? PositionAt(s, tree, policy, node.id, i)
-                                      : Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
+      const Eigen::Vector2d p =
+          alive ? PositionAt(s, tree, policy, node.id, i)
+                : Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
       w(node.id, i, 0) = p.x();
       w(node.id, i, 1) = p.y();
     }
@@ -165,7 +166,8 @@ py::tuple SummaryState(const Planner::Summary& s) {
                         s.total_seconds, s.num_unconverged_solves, PlannerOptionsDict(s.options));
 }
 Planner::Summary SummaryFromState(const py::tuple& t) {
-  if (t.size() != 14) throw std::invalid_argument("hedge.PlannerSummary: pickled state has the wrong size");
+  if (t.size() != 14)
+    throw std::invalid_argument("hedge.PlannerSummary: pickled state has the wrong size");
   Planner::Summary s;
   s.termination = ParsePlanTermination(t[0].cast<std::string>());
   s.message = t[1].cast<std::string>();
@@ -265,7 +267,8 @@ py::tuple TreePolicyState(const BeliefTree& tree, const Policy& policy) {
   py::list finishes;
   for (int id : tree.decision_nodes()) {
     for (int i = 0; i < tree.num_robots(); ++i) {
-      if (const int d = tree.FinishDestination(id, i); d >= 0) finishes.append(py::make_tuple(id, i, d));
+      if (const int d = tree.FinishDestination(id, i); d >= 0)
+        finishes.append(py::make_tuple(id, i, d));
     }
   }
   std::vector<double> waypoints;
@@ -285,10 +288,11 @@ PolicyTree Rebuild(const Scenario& scenario, const std::map<int, std::vector<Fin
   options.max_nodes = std::max(options.max_nodes, num_nodes);
   options.max_decision_nodes = std::max(options.max_decision_nodes, num_nodes);
   // Node ids follow from the finish orders alone, so the same orders rebuild the same tree.
-  BeliefTree tree = BeliefTree::Build(scenario, options, [&](const BeliefTree&, const BeliefNode& node) {
-    const auto it = orders.find(node.id);
-    return it == orders.end() ? std::vector<FinishOrder>{} : it->second;
-  });
+  BeliefTree tree =
+      BeliefTree::Build(scenario, options, [&](const BeliefTree&, const BeliefNode& node) {
+        const auto it = orders.find(node.id);
+        return it == orders.end() ? std::vector<FinishOrder>{} : it->second;
+      });
   if (std::string why; !PolicyFits(scenario, tree, policy, &why)) {
     throw std::invalid_argument("the policy does not fit the scenario: " + why);
   }
@@ -306,7 +310,8 @@ PolicyTree TreePolicyFromState(const Scenario& scenario, const py::tuple& t) {
   Policy policy;
   policy.num_robots = t[0].cast<int>();
   const auto xy = t[2].cast<std::vector<double>>();
-  for (std::size_t i = 0; i + 1 < xy.size(); i += 2) policy.waypoints.emplace_back(xy[i], xy[i + 1]);
+  for (std::size_t i = 0; i + 1 < xy.size(); i += 2)
+    policy.waypoints.emplace_back(xy[i], xy[i + 1]);
   policy.routes = t[3].cast<std::vector<int>>();
   return Rebuild(scenario, orders, std::move(policy), std::numeric_limits<int>::max());
 }
@@ -326,8 +331,9 @@ namespace {
 // hedge.PlannerSummary: the planner's Summary, read-only.
 void BindPlannerSummary(py::module_& m) {
   py::class_<Planner::Summary>(m, "PlannerSummary")
-      .def_property_readonly("termination",
-                             [](const Planner::Summary& s) { return std::string(ToString(s.termination)); })
+      .def_property_readonly(
+          "termination",
+          [](const Planner::Summary& s) { return std::string(ToString(s.termination)); })
       .def_readonly("message", &Planner::Summary::message)
       .def_readonly("num_decision_nodes", &Planner::Summary::num_decision_nodes)
       .def_readonly("num_waypoints", &Planner::Summary::num_waypoints)
@@ -336,8 +342,9 @@ void BindPlannerSummary(py::module_& m) {
       .def_readonly("num_continuous_solves", &Planner::Summary::num_continuous_solves)
       .def_readonly("num_unconverged_solves", &Planner::Summary::num_unconverged_solves)
       .def_readonly("iterations", &Planner::Summary::iterations)
-      .def_property_readonly("options", [](const Planner::Summary& s) { return PlannerOptionsDict(s.options); },
-                             "the options the plan was made with, by hedge.plan's names")
+      .def_property_readonly(
+          "options", [](const Planner::Summary& s) { return PlannerOptionsDict(s.options); },
+          "the options the plan was made with, by hedge.plan's names")
       .def_readonly("expected_reward", &Planner::Summary::expected_reward)
       .def_readonly("tree_seconds", &Planner::Summary::tree_seconds)
       .def_readonly("solve_seconds", &Planner::Summary::solve_seconds)
@@ -355,13 +362,17 @@ void BindPolicy(py::module_& m) {
       .def_readonly("scenario", &BoundPolicy::scenario)
       .def_property_readonly("num_decision_nodes",
                              [](const BoundPolicy& p) { return p.tree.num_decision_nodes(); })
-      .def_property_readonly("waypoints", [](const BoundPolicy& p) { return WaypointArray(p.tree, p.policy); })
-      .def("__repr__", [](const BoundPolicy& p) {
-        return py::str("Policy({!r}, {} decision nodes)").format(p.name, p.tree.num_decision_nodes());
-      })
+      .def_property_readonly("waypoints",
+                             [](const BoundPolicy& p) { return WaypointArray(p.tree, p.policy); })
+      .def("__repr__",
+           [](const BoundPolicy& p) {
+             return py::str("Policy({!r}, {} decision nodes)")
+                 .format(p.name, p.tree.num_decision_nodes());
+           })
       .def(py::pickle(
           [](const BoundPolicy& p) {
-            return py::make_tuple(p.name, ScenarioState(p.scenario), TreePolicyState(p.tree, p.policy));
+            return py::make_tuple(p.name, ScenarioState(p.scenario),
+                                  TreePolicyState(p.tree, p.policy));
           },
           [](const py::tuple& t) {
             BoundPolicy p;
@@ -377,36 +388,45 @@ void BindPolicy(py::module_& m) {
 // hedge.Plan: the plan, its tree and evaluation as numpy arrays and dicts.
 void BindPlanType(py::module_& m) {
   py::class_<Plan>(m, "Plan")
-      .def_property_readonly("expected_reward", [](const Plan& p) { return p.evaluation.expected_reward; })
+      .def_property_readonly("expected_reward",
+                             [](const Plan& p) { return p.evaluation.expected_reward; })
       .def_readonly("summary", &Plan::summary)
       .def_property_readonly("is_success", &Plan::is_success,
                              "the search ran to its end (converged, or nothing to optimise)")
       .def_readonly("scenario", &Plan::scenario)
-      .def("to_json",
-           [](const Plan& p) {
-             std::ostringstream out;
-             WriteJson(p, out);
-             return out.str();
-           },
-           "the document `hedge plan --json` prints")
+      .def(
+          "to_json",
+          [](const Plan& p) {
+            std::ostringstream out;
+            WriteJson(p, out);
+            return out.str();
+          },
+          "the document `hedge plan --json` prints")
       .def("_nodes", [](const Plan& p) { return NodeDicts(p.scenario, p.tree, p.policy); })
-      .def("_outcomes", [](const Plan& p) { return OutcomeDicts(p.scenario, p.evaluation.outcomes); })
-      .def("_finishes", [](const Plan& p) { return OutcomeDicts(p.scenario, p.evaluation.finishes); })
-      .def_property_readonly("waypoints", [](const Plan& p) { return WaypointArray(p.tree, p.policy); },
-                             "waypoints[decision, robot] = (x, y); NaN where the robot is not alive")
-      .def_property_readonly("positions",
-                             [](const Plan& p) { return PositionArray(p.scenario, p.tree, p.policy); },
-                             "positions[node, robot] = (x, y) at the node's checkpoint; NaN where "
-                             "the robot is not alive")
-      .def_property_readonly("decision_nodes", [](const Plan& p) { return p.tree.decision_nodes(); })
-      .def_property_readonly("parents", [](const Plan& p) {
-        std::vector<int> parents;
-        for (const BeliefNode& node : p.tree.nodes()) parents.push_back(node.parent);
-        return parents;
-      })
-      .def_property_readonly("policy", [](const Plan& p) {
-        return BoundPolicy{"plan", p.scenario, p.tree, p.policy};
-      })
+      .def("_outcomes",
+           [](const Plan& p) { return OutcomeDicts(p.scenario, p.evaluation.outcomes); })
+      .def("_finishes",
+           [](const Plan& p) { return OutcomeDicts(p.scenario, p.evaluation.finishes); })
+      .def_property_readonly(
+          "waypoints", [](const Plan& p) { return WaypointArray(p.tree, p.policy); },
+          "waypoints[decision, robot] = (x, y); NaN where the robot is not alive")
+      .def_property_readonly(
+          "positions", [](const Plan& p) { return PositionArray(p.scenario, p.tree, p.policy); },
+          "positions[node, robot] = (x, y) at the node's checkpoint; NaN where "
+          "the robot is not alive")
+      .def_property_readonly("decision_nodes",
+                             [](const Plan& p) { return p.tree.decision_nodes(); })
+      .def_property_readonly("parents",
+                             [](const Plan& p) {
+                               std::vector<int> parents;
+                               for (const BeliefNode& node : p.tree.nodes())
+                                 parents.push_back(node.parent);
+                               return parents;
+                             })
+      .def_property_readonly("policy",
+                             [](const Plan& p) {
+                               return BoundPolicy{"plan", p.scenario, p.tree, p.policy};
+                             })
       .def_property_readonly(
           "bound",
           [](const Plan& p) -> py::object {
@@ -427,12 +447,15 @@ void BindPlanType(py::module_& m) {
           },
           "the upper bound on any policy's expected reward (docs/model.md \"An upper bound\") as "
           "a dict (value, method, confidence, gap = value - expected_reward, ...), or None")
-      .def_property_readonly("method", [](const Plan& p) { return p.summary.method; },
-                             "\"exact\" or \"approximate\": how the plan was made")
-      .def("__repr__", [](const Plan& p) {
-        return py::str("Plan({!r}, expected_reward={}, {})")
-            .format(p.scenario.name, p.evaluation.expected_reward, ToString(p.summary.termination));
-      })
+      .def_property_readonly(
+          "method", [](const Plan& p) { return p.summary.method; },
+          "\"exact\" or \"approximate\": how the plan was made")
+      .def("__repr__",
+           [](const Plan& p) {
+             return py::str("Plan({!r}, expected_reward={}, {})")
+                 .format(p.scenario.name, p.evaluation.expected_reward,
+                         ToString(p.summary.termination));
+           })
       .def(py::pickle(
           [](const Plan& p) {
             // The bound travels as its fields (it is a measurement: recomputing it could differ
@@ -456,10 +479,15 @@ void BindPlanType(py::module_& m) {
             p.summary = SummaryFromState(t[2].cast<py::tuple>());
             if (t.size() > 3 && !t[3].is_none()) {
               const py::tuple b = t[3].cast<py::tuple>();
-              p.bound = Bound{b[0].cast<double>(), b[1].cast<std::string>(),
-                              b[2].cast<std::optional<double>>(), b[3].cast<double>(),
-                              b[4].cast<double>(), b[5].cast<std::int64_t>(),
-                              b[6].cast<std::int64_t>(), b[7].cast<double>(), b[8].cast<double>()};
+              p.bound = Bound{b[0].cast<double>(),
+                              b[1].cast<std::string>(),
+                              b[2].cast<std::optional<double>>(),
+                              b[3].cast<double>(),
+                              b[4].cast<double>(),
+                              b[5].cast<std::int64_t>(),
+                              b[6].cast<std::int64_t>(),
+                              b[7].cast<double>(),
+                              b[8].cast<double>()};
             }
             return p;
           }));
@@ -495,11 +523,13 @@ void BindPlanFunctions(py::module_& m) {
   m.def("_baseline", [](const Scenario& scenario, const std::string& text) {
     const Baseline baseline = ParseBaseline(scenario, text);
     PolicyTree pt = BuildBaseline(scenario, baseline);
-    return BoundPolicy{BaselineName(scenario, baseline), scenario, std::move(pt.tree), std::move(pt.policy)};
+    return BoundPolicy{BaselineName(scenario, baseline), scenario, std::move(pt.tree),
+                       std::move(pt.policy)};
   });
   m.def("_standard_baselines", [](const Scenario& scenario) {
     std::vector<std::string> names;
-    for (const Baseline& b : StandardBaselines(scenario)) names.push_back(BaselineName(scenario, b));
+    for (const Baseline& b : StandardBaselines(scenario))
+      names.push_back(BaselineName(scenario, b));
     return names;
   });
   // The exact evaluation of `policy` on `scenario` (which may differ from the scenario it was

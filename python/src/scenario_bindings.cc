@@ -84,7 +84,9 @@ void FromPython(py::handle value, std::vector<double>& field) {
 void FromPython(py::handle value, FrameType& field) {
   field = ParseFrameType(value.cast<std::string>());
 }
-void FromPython(py::handle value, Frame& field) { field = RecordFromDict<Frame>(value.cast<py::dict>()); }
+void FromPython(py::handle value, Frame& field) {
+  field = RecordFromDict<Frame>(value.cast<py::dict>());
+}
 template <typename T>
 void FromPython(py::handle value, std::vector<T>& records) {
   for (py::handle element : value) records.push_back(RecordFromDict<T>(element.cast<py::dict>()));
@@ -118,22 +120,25 @@ void DefineFields(py::class_<T>& type) {
 py::tuple ScenarioState(const Scenario& s) { return py::make_tuple(RecordDict(s)); }
 
 Scenario ScenarioFromState(const py::tuple& t) {
-  if (t.size() != 1) throw std::invalid_argument("hedge.Scenario: pickled state has the wrong size");
+  if (t.size() != 1)
+    throw std::invalid_argument("hedge.Scenario: pickled state has the wrong size");
   return RecordFromDict<Scenario>(t[0].cast<py::dict>());
 }
 
 void BindScenario(py::module_& m) {
   py::class_<Robot> robot(m, "Robot");
-  robot.def(py::init([](std::string name, Eigen::Vector2d start, double speed,
-                        FailureRate failure_rate) {
-             return Robot{std::move(name), start, speed, std::move(failure_rate)};
-           }),
+  robot
+      .def(py::init(
+               [](std::string name, Eigen::Vector2d start, double speed, FailureRate failure_rate) {
+                 return Robot{std::move(name), start, speed, std::move(failure_rate)};
+               }),
            py::arg("name"), py::arg("start") = Eigen::Vector2d::Zero(), py::arg("speed") = 1.0,
            py::arg("failure_rate") = 0.0)
-      .def("__repr__", [](const Robot& r) {
-        return py::str("Robot(name={!r}, start=[{}, {}], speed={}, failure_rate={})")
-            .format(r.name, r.start.x(), r.start.y(), r.speed, py::cast(r.failure_rate));
-      })
+      .def("__repr__",
+           [](const Robot& r) {
+             return py::str("Robot(name={!r}, start=[{}, {}], speed={}, failure_rate={})")
+                 .format(r.name, r.start.x(), r.start.y(), r.speed, py::cast(r.failure_rate));
+           })
       .def(py::pickle(&RecordDict<Robot>, &RecordFromDict<Robot>));
   DefineFields(robot);
   py::class_<Destination> destination(m, "Destination");
@@ -142,10 +147,11 @@ void BindScenario(py::module_& m) {
              return Destination{std::move(name), position, reward};
            }),
            py::arg("name"), py::arg("position") = Eigen::Vector2d::Zero(), py::arg("reward") = 0.0)
-      .def("__repr__", [](const Destination& d) {
-        return py::str("Destination(name={!r}, position=[{}, {}], reward={})")
-            .format(d.name, d.position.x(), d.position.y(), d.reward);
-      })
+      .def("__repr__",
+           [](const Destination& d) {
+             return py::str("Destination(name={!r}, position=[{}, {}], reward={})")
+                 .format(d.name, d.position.x(), d.position.y(), d.reward);
+           })
       .def(py::pickle(&RecordDict<Destination>, &RecordFromDict<Destination>));
   DefineFields(destination);
   py::bind_vector<std::vector<Robot>>(m, "RobotList");
@@ -167,13 +173,14 @@ void BindScenario(py::module_& m) {
       .def_property_readonly("num_checkpoints", &Scenario::num_checkpoints)
       .def("validate", &Problems,
            "every problem, one string each naming the field and value; empty when valid")
-      .def("check",
-           [](const Scenario& s) {
-             if (std::vector<std::string> problems = Problems(s); !problems.empty()) {
-               throw ScenarioError(std::move(problems));
-             }
-           },
-           "raises hedge.ScenarioError listing every problem")
+      .def(
+          "check",
+          [](const Scenario& s) {
+            if (std::vector<std::string> problems = Problems(s); !problems.empty()) {
+              throw ScenarioError(std::move(problems));
+            }
+          },
+          "raises hedge.ScenarioError listing every problem")
       .def("copy", [](const Scenario& s) { return s; })
       .def("__copy__", [](const Scenario& s) { return s; })
       .def("__deepcopy__", [](const Scenario& s, py::dict) { return s; })
@@ -182,7 +189,8 @@ void BindScenario(py::module_& m) {
   m.def("_parse_scenario", &ParseScenario, py::arg("text"), py::arg("source") = "<string>");
   m.def("_load_scenario_file", &LoadScenarioFile, py::arg("path"));
   m.def("failure_rate_from_survival", &FailureRateFromSurvival, py::arg("probability"),
-        py::arg("time"), "-ln(probability) / time: the rate at which a robot survives `time` with "
+        py::arg("time"),
+        "-ln(probability) / time: the rate at which a robot survives `time` with "
         "`probability`");
 }
 

@@ -28,9 +28,9 @@ struct OnlineProgram {
   OnlineSimulator::Options options;
   int n = 0;
   int k = 0;
-  std::vector<double> tau;                  // tau_0 = 0, ..., tau_k
-  std::vector<FailureRate> rates;           // per robot
-  std::vector<std::uint64_t> thresholds;    // [robot * (k + 1) + checkpoint]
+  std::vector<double> tau;                // tau_0 = 0, ..., tau_k
+  std::vector<FailureRate> rates;         // per robot
+  std::vector<std::uint64_t> thresholds;  // [robot * (k + 1) + checkpoint]
 
   // Decisions by state (the policy is deterministic, so memory never changes a number).
   mutable std::shared_mutex cache_mutex;
@@ -85,9 +85,9 @@ struct OnlineProgram {
 
   // A policy's order the model does not allow: the trial, checkpoint and robot named.
   [[noreturn]] void Refuse(std::int64_t trial, int j, int robot, const std::string& what) const {
-    throw std::invalid_argument(fmt::format(
-        "online simulation, trial {}, checkpoint {}: the policy's order for {} {}", trial, j,
-        scenario.robots[robot].name, what));
+    throw std::invalid_argument(
+        fmt::format("online simulation, trial {}, checkpoint {}: the policy's order for {} {}",
+                    trial, j, scenario.robots[robot].name, what));
   }
 
   // Runs one trial: alive(robot, checkpoint) says whether the robot is alive at tau_checkpoint;
@@ -114,8 +114,8 @@ struct OnlineProgram {
 
     auto record = [&](int robot, int destination, const Drive& drive, int report, bool counted) {
       if (trace == nullptr || !(failure_time(robot) > drive.arrival)) return;
-      trace->completions.push_back({robot, destination, drive.arrival, tau[report], counted,
-                                    drive.reward});
+      trace->completions.push_back(
+          {robot, destination, drive.arrival, tau[report], counted, drive.reward});
     };
 
     for (;;) {
@@ -159,24 +159,27 @@ struct OnlineProgram {
           const double covered = s.robots[r].speed * (tau[j + 1] - tau[on.from_checkpoint]);
           const double distance = (to - on.from).norm();
           next.positions[r] =
-              covered >= distance ? to : Eigen::Vector2d(on.from + (to - on.from) * (covered / distance));
+              covered >= distance
+                  ? to
+                  : Eigen::Vector2d(on.from + (to - on.from) * (covered / distance));
           next.alive.push_back(r);
           continue;
         }
         const Order& order = orders->orders[r];
         const Eigen::Vector2d& at = state.positions[r];
-        const bool drives = order.kind == OrderKind::kDestination ||
-                            (final && order.kind == OrderKind::kFinish);
+        const bool drives =
+            order.kind == OrderKind::kDestination || (final && order.kind == OrderKind::kFinish);
         if (drives || order.kind == OrderKind::kFinish) {
           const int d = order.destination;
           if (d < 0 || d >= m) Refuse(trial, j, r, fmt::format("names destination {}", d));
           if (closed[d]) {
-            Refuse(trial, j, r, fmt::format("sends it to {}, which is closed",
-                                            s.destinations[d].name));
+            Refuse(trial, j, r,
+                   fmt::format("sends it to {}, which is closed", s.destinations[d].name));
           }
           if (taken[d]) {
-            Refuse(trial, j, r, fmt::format("sends it to {}, which another robot is ordered to",
-                                            s.destinations[d].name));
+            Refuse(trial, j, r,
+                   fmt::format("sends it to {}, which another robot is ordered to",
+                               s.destinations[d].name));
           }
           taken[d] = 1;
           const Drive drive = DriveTo(s, r, j, at, d);
@@ -207,9 +210,10 @@ struct OnlineProgram {
           const double reach = s.robots[r].speed * interval;
           const double distance = (s.destinations[d].position - at).norm();
           if (distance > reach + options.reach_tolerance * std::max(1.0, reach)) {
-            Refuse(trial, j, r, fmt::format("finishes at {}, {:.9g} away, beyond its reach {:.9g} "
-                                            "before tau_{}", s.destinations[d].name, distance,
-                                            reach, j + 1));
+            Refuse(trial, j, r,
+                   fmt::format("finishes at {}, {:.9g} away, beyond its reach {:.9g} "
+                               "before tau_{}",
+                               s.destinations[d].name, distance, reach, j + 1));
           }
           const bool counted = alive(r, j + 1);
           if (counted) {
@@ -222,16 +226,18 @@ struct OnlineProgram {
         }
         if (order.kind == OrderKind::kWaypoint) {
           if (final) {
-            Refuse(trial, j, r, "is a waypoint where the model fixes the routes (at tau_k, for a "
-                                "lone survivor, or with nothing open)");
+            Refuse(trial, j, r,
+                   "is a waypoint where the model fixes the routes (at tau_k, for a "
+                   "lone survivor, or with nothing open)");
           }
           const double reach = s.robots[r].speed * interval;
           const double distance = (order.position - at).norm();
           if (!order.position.allFinite() ||
               distance > reach + options.reach_tolerance * std::max(1.0, reach)) {
-            Refuse(trial, j, r, fmt::format("is a waypoint ({:.9g}, {:.9g}), {:.9g} away, beyond "
-                                            "its reach {:.9g}", order.position.x(),
-                                            order.position.y(), distance, reach));
+            Refuse(trial, j, r,
+                   fmt::format("is a waypoint ({:.9g}, {:.9g}), {:.9g} away, beyond "
+                               "its reach {:.9g}",
+                               order.position.x(), order.position.y(), distance, reach));
           }
           if (alive(r, j + 1)) {
             next.positions[r] = order.position;
@@ -275,8 +281,8 @@ struct OnlineProgram {
 
   double Given(std::span<const double> times, std::int64_t trial, TrialTrace* trace) const {
     if (static_cast<int>(times.size()) != n) {
-      throw std::invalid_argument(fmt::format(
-          "OnlineSimulator: {} failure times given for {} robots", times.size(), n));
+      throw std::invalid_argument(
+          fmt::format("OnlineSimulator: {} failure times given for {} robots", times.size(), n));
     }
     for (std::size_t i = 0; i < times.size(); ++i) {
       if (std::isnan(times[i])) {
@@ -299,8 +305,9 @@ double SecondsSince(Clock::time_point start) {
 }
 
 int ThreadCount(int requested, std::int64_t work) {
-  const int threads = requested > 0 ? requested
-                                    : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int threads = requested > 0
+                          ? requested
+                          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   return static_cast<int>(std::clamp<std::int64_t>(work, 1, threads));
 }
 
@@ -455,8 +462,8 @@ std::vector<TrialTrace> OnlineSimulator::Traces(std::uint64_t seed, std::int64_t
   return traces;
 }
 
-std::vector<TrialTrace> OnlineSimulator::Traces(
-    std::span<const std::vector<double>> failure_times, int threads) const {
+std::vector<TrialTrace> OnlineSimulator::Traces(std::span<const std::vector<double>> failure_times,
+                                                int threads) const {
   std::vector<TrialTrace> traces;
   if (failure_times.empty()) return traces;
   const auto trials = static_cast<std::int64_t>(failure_times.size());
@@ -514,8 +521,8 @@ Simulator::Summary OnlineSimulator::Run(const Simulator::Options& options) const
   Simulator::Summary summary;
   if (done == options.trials) {
     summary = Simulator::SummariseAsRun(options, rewards);
-    summary.message = fmt::format("{} trials on {} threads, {} decisions", done, threads,
-                                  policy_calls());
+    summary.message =
+        fmt::format("{} trials on {} threads, {} decisions", done, threads, policy_calls());
   } else {
     // Stopped early: at least the first trial, so that there is a number.
     if (done == 0) rewards[0] = Trial(options.seed, 0);
@@ -542,9 +549,9 @@ Simulator::Summary OnlineSimulator::Replay(std::span<const std::vector<double>> 
   const auto trials = static_cast<std::int64_t>(failure_times.size());
   const int threads = internal::ThreadCount(options.num_threads, trials);
   std::vector<double> rewards;
-  internal::ParallelTrials(0, trials, threads,
-                           [&](std::int64_t t) { return program_->Given(failure_times[t], t, nullptr); },
-                           rewards, {});
+  internal::ParallelTrials(
+      0, trials, threads,
+      [&](std::int64_t t) { return program_->Given(failure_times[t], t, nullptr); }, rewards, {});
   Simulator::Options summary_options = options;
   summary_options.seed = 0;
   Simulator::Summary summary = SummariseRewards(rewards, summary_options);
@@ -588,8 +595,9 @@ std::string TraceJsonLine(const Scenario& scenario, const TrialTrace& trace) {
                         JsonNumber(checkpoint.time));
     for (std::size_t r = 0; r < checkpoint.positions.size(); ++r) {
       const auto& [robot, at] = checkpoint.positions[r];
-      line += fmt::format("{}{}: [{}, {}]", r ? ", " : "", JsonString(scenario.robots.at(robot).name),
-                          JsonNumber(at.x()), JsonNumber(at.y()));
+      line +=
+          fmt::format("{}{}: [{}, {}]", r ? ", " : "", JsonString(scenario.robots.at(robot).name),
+                      JsonNumber(at.x()), JsonNumber(at.y()));
     }
     line += "}}";
   }

@@ -42,11 +42,13 @@ bool ScheduleOptimizer::Options::IsValid(std::string* why) const {
   };
   if (checkpoints < 1) return fail(fmt::format("checkpoints = {}: must be >= 1", checkpoints));
   if (max_checkpoints < 0) {
-    return fail(fmt::format("max_checkpoints = {}: must be >= 0 (0: one count only)", max_checkpoints));
+    return fail(
+        fmt::format("max_checkpoints = {}: must be >= 0 (0: one count only)", max_checkpoints));
   }
   if (!std::isfinite(cost)) return fail(fmt::format("cost = {}: must be finite", cost));
   if (!(std::isfinite(horizon) && horizon >= 0)) {
-    return fail(fmt::format("horizon = {}: must be > 0 (0: the scenario's last checkpoint)", horizon));
+    return fail(
+        fmt::format("horizon = {}: must be > 0 (0: the scenario's last checkpoint)", horizon));
   }
   if (!(std::isfinite(min_gap) && min_gap >= 0)) {
     return fail(fmt::format("min_gap = {}: must be >= 0", min_gap));
@@ -62,15 +64,18 @@ bool ScheduleOptimizer::Options::IsValid(std::string* why) const {
     return fail(fmt::format("coarse_scan_points = {}: must be >= 3", coarse_scan_points));
   }
   if (grid_points < 0) return fail(fmt::format("grid_points = {}: must be >= 0", grid_points));
-  if (random_starts < 0) return fail(fmt::format("random_starts = {}: must be >= 0", random_starts));
-  if (refined_starts < 1) return fail(fmt::format("refined_starts = {}: must be >= 1", refined_starts));
+  if (random_starts < 0)
+    return fail(fmt::format("random_starts = {}: must be >= 0", random_starts));
+  if (refined_starts < 1)
+    return fail(fmt::format("refined_starts = {}: must be >= 1", refined_starts));
   if (max_gradient_iterations < 0) {
     return fail(fmt::format("max_gradient_iterations = {}: must be >= 0", max_gradient_iterations));
   }
   if (!(time_tolerance > 0 && time_tolerance < 1)) {
     return fail(fmt::format("time_tolerance = {}: must be in (0, 1)", time_tolerance));
   }
-  if (num_threads < 0) return fail(fmt::format("num_threads = {}: must be >= 0 (0: all)", num_threads));
+  if (num_threads < 0)
+    return fail(fmt::format("num_threads = {}: must be >= 0 (0: all)", num_threads));
   std::string planner_why;
   if (!planner.IsValid(&planner_why)) return fail("planner." + planner_why);
   return true;
@@ -100,7 +105,8 @@ double ScheduleHorizon(const Scenario& scenario, double horizon_option) {
   if (horizon_option > 0) return horizon_option;
   if (scenario.checkpoints.empty()) {
     throw std::invalid_argument(
-        "the scenario has no checkpoints and no horizon was given: the last checkpoint H is needed");
+        "the scenario has no checkpoints and no horizon was given: the last checkpoint H is "
+        "needed");
   }
   return scenario.checkpoints.back();
 }
@@ -194,8 +200,8 @@ class CountSearch {
     double scale = 0.05 * box_.horizon / std::max(1, box_.free);  // first step's largest move
     for (int iteration = 0; iteration < options_.max_gradient_iterations; ++iteration) {
       if (evaluator_.StopReason()) return;
-      const std::vector<double> gradient =
-          ScheduleGradient(*current->plan, box_, 1e-6 * box_.horizon, &summary_.gradient_evaluations);
+      const std::vector<double> gradient = ScheduleGradient(
+          *current->plan, box_, 1e-6 * box_.horizon, &summary_.gradient_evaluations);
       double largest = 0.0;
       for (double g : gradient) largest = std::max(largest, std::abs(g));
       if (!(largest > 0) || !std::isfinite(largest)) return;
@@ -251,8 +257,11 @@ class Search {
  public:
   Search(const Scenario& scenario, double horizon, const ScheduleOptimizer::Options& options,
          const StopCondition& stop, ScheduleOptimizer::Result& result)
-      : scenario_(scenario), horizon_(horizon), options_(options),
-        evaluator_(scenario, horizon, options, stop), result_(result) {}
+      : scenario_(scenario),
+        horizon_(horizon),
+        options_(options),
+        evaluator_(scenario, horizon, options, stop),
+        result_(result) {}
 
   ScheduleEvaluator& evaluator() { return evaluator_; }
 
@@ -319,7 +328,8 @@ class Search {
 
   // Starts from what is known: the coarser best with one checkpoint inserted in every gap, and
   // the scenario's own schedule.
-  std::vector<FreeTimes> NestedStarts(const ScheduleBox& box, const FreeTimes& coarser, int count) const {
+  std::vector<FreeTimes> NestedStarts(const ScheduleBox& box, const FreeTimes& coarser,
+                                      int count) const {
     std::vector<FreeTimes> starts;
     for (int gap = 0; gap <= static_cast<int>(coarser.size()); ++gap) {
       const double before = gap == 0 ? 0.0 : coarser[gap - 1];
@@ -419,9 +429,10 @@ std::int64_t PlannedWork(const ScheduleOptimizer::Options& options, int top) {
   std::int64_t work = 0;
   for (int k = 2; k <= top; ++k) {
     const bool coarse = k < top && options.max_checkpoints == 0;
-    work += k == 2 ? (coarse ? options.coarse_scan_points + 15 : options.scan_points + 80)
-                   : (k == 3 ? options.grid_points * options.grid_points / 2 : options.random_starts) +
-                         k + options.refined_starts * 30;
+    work += k == 2
+                ? (coarse ? options.coarse_scan_points + 15 : options.scan_points + 80)
+                : (k == 3 ? options.grid_points * options.grid_points / 2 : options.random_starts) +
+                      k + options.refined_starts * 30;
   }
   return work;
 }
@@ -429,14 +440,18 @@ std::int64_t PlannedWork(const ScheduleOptimizer::Options& options, int top) {
 std::string TerminationMessage(ScheduleTermination termination,
                                const ScheduleOptimizer::Options& options) {
   switch (termination) {
-    case ScheduleTermination::kConverged: return "every refinement converged";
+    case ScheduleTermination::kConverged:
+      return "every refinement converged";
     case ScheduleTermination::kTimeLimit:
-      return fmt::format("stopped by the time limit (max_seconds = {}): the best schedule found so far",
-                         options.max_seconds);
+      return fmt::format(
+          "stopped by the time limit (max_seconds = {}): the best schedule found so far",
+          options.max_seconds);
     case ScheduleTermination::kEvaluationLimit:
-      return fmt::format("stopped after max_evaluations = {} planner solves: the best schedule found so far",
-                         options.max_evaluations);
-    case ScheduleTermination::kCancelled: return "cancelled: the best schedule found so far";
+      return fmt::format(
+          "stopped after max_evaluations = {} planner solves: the best schedule found so far",
+          options.max_evaluations);
+    case ScheduleTermination::kCancelled:
+      return "cancelled: the best schedule found so far";
   }
   return "";
 }
@@ -477,7 +492,8 @@ ScheduleOptimizer::Result ScheduleOptimizer::Optimize(const Scenario& scenario,
       const auto solved = evaluator.Solve(nested, false, true);
       notes.push_back(fmt::format(
           "count {}: the search ended at {:.9g}, below count {}'s {:.9g}; took the nested schedule "
-          "({:.9g})", count, best.value, count - 1, coarser_value, solved->value));
+          "({:.9g})",
+          count, best.value, count - 1, coarser_value, solved->value));
       if (solved->value > best.value) best = {nested, solved->value};
       row.nested = true;
     }
@@ -506,8 +522,9 @@ ScheduleOptimizer::Result ScheduleOptimizer::Optimize(const Scenario& scenario,
   const std::vector<double> even = EvenlySpacedSchedule(count, horizon);
   result.evenly_spaced = {even, evaluator.Solve(search.Free(even), false, true)->value};
   if (scenario.num_checkpoints() == count && scenario.checkpoints.back() == horizon) {
-    result.given = ScheduleValue{scenario.checkpoints,
-                                 evaluator.Solve(search.Free(scenario.checkpoints), false, true)->value};
+    result.given =
+        ScheduleValue{scenario.checkpoints,
+                      evaluator.Solve(search.Free(scenario.checkpoints), false, true)->value};
   }
   Summary& summary = result.summary;
   summary.evaluations = evaluator.evaluations();

@@ -54,7 +54,9 @@ bool ScheduleBox::Allows(const FreeTimes& times) const {
 ScheduleEvaluator::ScheduleEvaluator(const Scenario& scenario, double horizon,
                                      const ScheduleOptimizer::Options& options,
                                      const StopCondition& stop)
-    : scenario_(scenario), horizon_(horizon), options_(options),
+    : scenario_(scenario),
+      horizon_(horizon),
+      options_(options),
       stop_(stop.WithBudget(options.max_seconds)),
       threads_(options.num_threads > 0
                    ? options.num_threads
@@ -76,8 +78,7 @@ Plan ScheduleEvaluator::SolveWithPlanner(const FreeTimes& times, int threads) co
   if (std::isfinite(left)) {
     const double budget = std::max(left, 1e-3);
     // A planner budget of 0 means no limit.
-    options.max_seconds =
-        options.max_seconds > 0 ? std::min(budget, options.max_seconds) : budget;
+    options.max_seconds = options.max_seconds > 0 ? std::min(budget, options.max_seconds) : budget;
   }
   // The stop condition itself too, not only its time: a cancellation must end the plan under
   // way, not wait for it.
@@ -86,9 +87,12 @@ Plan ScheduleEvaluator::SolveWithPlanner(const FreeTimes& times, int threads) co
 
 std::optional<ScheduleTermination> ScheduleEvaluator::StopReason() const {
   switch (stop_.Check()) {
-    case StopCondition::Reason::kCancelled: return ScheduleTermination::kCancelled;
-    case StopCondition::Reason::kDeadline: return ScheduleTermination::kTimeLimit;
-    case StopCondition::Reason::kNone: break;
+    case StopCondition::Reason::kCancelled:
+      return ScheduleTermination::kCancelled;
+    case StopCondition::Reason::kDeadline:
+      return ScheduleTermination::kTimeLimit;
+    case StopCondition::Reason::kNone:
+      break;
   }
   if (budget_spent_.load()) return ScheduleTermination::kEvaluationLimit;
   return std::nullopt;
@@ -113,7 +117,7 @@ void ScheduleEvaluator::Report() {
 }
 
 std::optional<ScheduleEvaluator::Evaluated> ScheduleEvaluator::Solve(const FreeTimes& times,
-                                                                    bool want_plan, bool force) {
+                                                                     bool want_plan, bool force) {
   if (!want_plan) {
     std::lock_guard<std::mutex> lock(mutex_);
     if (const auto hit = cache_.find(times); hit != cache_.end()) return Evaluated{hit->second, {}};
@@ -150,7 +154,8 @@ std::shared_ptr<const Plan> ScheduleEvaluator::PlanOf(const FreeTimes& times) {
   return Solve(times, true, true)->plan;
 }
 
-std::vector<std::optional<double>> ScheduleEvaluator::SolveAll(const std::vector<FreeTimes>& schedules) {
+std::vector<std::optional<double>> ScheduleEvaluator::SolveAll(
+    const std::vector<FreeTimes>& schedules) {
   std::vector<std::optional<double>> values(schedules.size());
   const int count = static_cast<int>(schedules.size());
   const int threads = std::max(1, std::min(threads_, count));
@@ -166,7 +171,8 @@ std::vector<std::optional<double>> ScheduleEvaluator::SolveAll(const std::vector
       }
       if (!TryReserve()) return;
       // One planner thread per concurrent solve: the scan is the parallel part.
-      auto plan = std::make_shared<const Plan>(SolveWithPlanner(schedules[i], threads == 1 ? threads_ : 1));
+      auto plan =
+          std::make_shared<const Plan>(SolveWithPlanner(schedules[i], threads == 1 ? threads_ : 1));
       const double value = plan->evaluation.expected_reward;
       Keep(schedules[i], std::move(plan));
       values[i] = value;
@@ -204,7 +210,8 @@ std::vector<Eigen::Vector2d> ScaledOffsets(const Plan& plan) {
   return offsets;
 }
 
-std::optional<double> ValueWithOffsets(const Plan& plan, const std::vector<Eigen::Vector2d>& offsets,
+std::optional<double> ValueWithOffsets(const Plan& plan,
+                                       const std::vector<Eigen::Vector2d>& offsets,
                                        const std::vector<double>& checkpoints) {
   Scenario scenario = plan.scenario;
   scenario.checkpoints = checkpoints;
@@ -231,11 +238,13 @@ std::optional<double> ValueWithOffsets(const Plan& plan, const std::vector<Eigen
     const BeliefNode& node = tree.node(id);
     for (int i = 0; i < scenario.num_robots(); ++i) {
       if (!Contains(node.alive, i)) continue;
-      const std::size_t at = static_cast<std::size_t>(node.decision_index) * scenario.num_robots() + i;
+      const std::size_t at =
+          static_cast<std::size_t>(node.decision_index) * scenario.num_robots() + i;
       // Parents come first, so the position uses the already moved waypoint above.
       const Eigen::Vector2d from = PositionAt(scenario, tree, policy, id, i);
-      policy.waypoints[at] =
-          Contains(node.finishing, i) ? from : from + ReachRadius(scenario, tree, id, i) * offsets[at];
+      policy.waypoints[at] = Contains(node.finishing, i)
+                                 ? from
+                                 : from + ReachRadius(scenario, tree, id, i) * offsets[at];
     }
   }
   if (!IsDrivable(scenario, tree, policy, nullptr)) return std::nullopt;
@@ -244,7 +253,8 @@ std::optional<double> ValueWithOffsets(const Plan& plan, const std::vector<Eigen
 
 }  // namespace
 
-std::optional<double> ValueAtFixedOffsets(const Plan& plan, const std::vector<double>& checkpoints) {
+std::optional<double> ValueAtFixedOffsets(const Plan& plan,
+                                          const std::vector<double>& checkpoints) {
   return ValueWithOffsets(plan, ScaledOffsets(plan), checkpoints);
 }
 

@@ -174,24 +174,26 @@ bool Simulator::Options::IsValid(std::string* why) const {
     return fail(fmt::format("trials = {}: must be between 1 and {}", trials, kMaxTrials));
   }
   if (num_threads < 0 || num_threads > internal::kMaxThreads) {
-    return fail(fmt::format("num_threads = {}: must be between 0 (all hardware threads) and {}", num_threads,
-                            internal::kMaxThreads));
+    return fail(fmt::format("num_threads = {}: must be between 0 (all hardware threads) and {}",
+                            num_threads, internal::kMaxThreads));
   }
   if (running_average_points < 0 || running_average_points > internal::kMaxRunningAveragePoints) {
     return fail(fmt::format("running_average_points = {}: must be between 0 and {}",
                             running_average_points, internal::kMaxRunningAveragePoints));
   }
   if (!std::isfinite(max_seconds) || max_seconds < 0.0) {
-    return fail(fmt::format("max_seconds = {}: must be finite and >= 0 (0: no limit)", max_seconds));
+    return fail(
+        fmt::format("max_seconds = {}: must be finite and >= 0 (0: no limit)", max_seconds));
   }
   return true;
 }
 
 std::string Simulator::Summary::BriefReport() const {
-  return fmt::format("hedge simulate: {}, {} trials, mean {:.6f} +- {:.6f} (95% [{:.6f}, {:.6f}]), "
-                     "{:.3f} s, {:.3g} trials/s",
-                     ToString(termination), trials, mean, standard_error, ci95[0], ci95[1], seconds,
-                     trials_per_second);
+  return fmt::format(
+      "hedge simulate: {}, {} trials, mean {:.6f} +- {:.6f} (95% [{:.6f}, {:.6f}]), "
+      "{:.3f} s, {:.3g} trials/s",
+      ToString(termination), trials, mean, standard_error, ci95[0], ci95[1], seconds,
+      trials_per_second);
 }
 
 std::string Simulator::Summary::FullReport() const {
@@ -291,8 +293,8 @@ void CompileDecisionNode(internal::SimulationProgram& p, const Scenario& scenari
 // An outcome node's program: the payouts of its survivors' final routes (the policy's, or the
 // leaf rules').
 void CompileOutcomeNode(internal::SimulationProgram& p, const Scenario& scenario,
-                        const BeliefTree& tree, const Policy& policy, const BeliefNode& node,
-                        int o, const std::vector<int>& alive,
+                        const BeliefTree& tree, const Policy& policy, const BeliefNode& node, int o,
+                        const std::vector<int>& alive,
                         const std::vector<Eigen::Vector2d>& positions) {
   const int n = scenario.num_robots();
   const int m = scenario.num_destinations();
@@ -416,8 +418,9 @@ std::vector<double> TrialFailureTimes(std::span<const FailureRate> failure_rates
 double Simulator::Reward(std::span<const double> failure_times) const {
   const internal::SimulationProgram& p = *program_;
   if (static_cast<int>(failure_times.size()) != p.num_robots) {
-    throw std::invalid_argument(fmt::format("Simulator::Reward: {} failure times given for {} robots",
-                                            failure_times.size(), p.num_robots));
+    throw std::invalid_argument(
+        fmt::format("Simulator::Reward: {} failure times given for {} robots", failure_times.size(),
+                    p.num_robots));
   }
   for (std::size_t i = 0; i < failure_times.size(); ++i) {
     if (std::isnan(failure_times[i])) {
@@ -534,8 +537,9 @@ struct BlockRunner {
 
 // The summary of the first `leading` blocks (every trial when leading == number of blocks),
 // from the blocks' sums combined in block order. Timing and message are the caller's.
-Simulator::Summary Summarise(const Simulator::Options& options, double shift, std::int64_t block_size,
-                             std::int64_t leading, std::span<const double> sums,
+Simulator::Summary Summarise(const Simulator::Options& options, double shift,
+                             std::int64_t block_size, std::int64_t leading,
+                             std::span<const double> sums,
                              std::span<const double> squares_of_blocks,
                              const std::vector<std::int64_t>& points,
                              const std::vector<double>& partial) {
@@ -581,19 +585,22 @@ namespace {
 
 // Worker threads of a run: `requested` (0: every hardware thread), never more than its blocks.
 int WorkerThreads(int requested, std::int64_t num_blocks) {
-  const int threads = requested > 0 ? requested
-                                    : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int threads = requested > 0
+                          ? requested
+                          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   return static_cast<int>(std::min<std::int64_t>(threads, num_blocks));
 }
 
 std::string RunMessage(SimulationTermination termination, double max_seconds, std::int64_t ran,
                        std::int64_t trials, int threads) {
   switch (termination) {
-    case SimulationTermination::kCompleted: return fmt::format("{} trials on {} threads", ran, threads);
+    case SimulationTermination::kCompleted:
+      return fmt::format("{} trials on {} threads", ran, threads);
     case SimulationTermination::kTimeLimit:
-      return fmt::format("stopped at the time limit of {} s after {} of {} trials", max_seconds, ran,
-                         trials);
-    case SimulationTermination::kCancelled: return fmt::format("cancelled after {} of {} trials", ran, trials);
+      return fmt::format("stopped at the time limit of {} s after {} of {} trials", max_seconds,
+                         ran, trials);
+    case SimulationTermination::kCancelled:
+      return fmt::format("cancelled after {} of {} trials", ran, trials);
   }
   return "";
 }
@@ -610,9 +617,10 @@ Simulator::Summary Simulator::Run(const Options& options) const {
   const int threads = internal::WorkerThreads(options.num_threads, num_blocks);
 
   const double shift = internal::PilotShift(*this, options.seed, trials);
-  const std::vector<std::int64_t> points = internal::LogSpacedPoints(trials, options.running_average_points);
-  const internal::BlockRunner runner{*program_, internal::StreamKey(options.seed), shift, trials,
-                                     block_size, points};
+  const std::vector<std::int64_t> points =
+      internal::LogSpacedPoints(trials, options.running_average_points);
+  const internal::BlockRunner runner{
+      *program_, internal::StreamKey(options.seed), shift, trials, block_size, points};
   std::vector<double> sums(static_cast<std::size_t>(num_blocks), 0.0);
   std::vector<double> squares(static_cast<std::size_t>(num_blocks), 0.0);
   std::vector<char> done(static_cast<std::size_t>(num_blocks), 0);
@@ -676,13 +684,15 @@ Simulator::Summary Simulator::Run(const Options& options) const {
 
   std::int64_t leading = 0;
   while (leading < num_blocks && done[leading]) ++leading;
-  Summary summary = internal::Summarise(options, shift, block_size, leading, sums, squares, points, partial);
+  Summary summary =
+      internal::Summarise(options, shift, block_size, leading, sums, squares, points, partial);
   const std::int64_t ran = summary.trials;
   if (ran == trials) termination = SimulationTermination::kCompleted;
   summary.termination = termination;
   summary.num_threads = threads;
   summary.seconds = internal::SecondsSince(start);
-  summary.trials_per_second = summary.seconds > 0.0 ? static_cast<double>(ran) / summary.seconds : 0.0;
+  summary.trials_per_second =
+      summary.seconds > 0.0 ? static_cast<double>(ran) / summary.seconds : 0.0;
   summary.message = internal::RunMessage(termination, options.max_seconds, ran, trials, threads);
   return summary;
 }
@@ -697,17 +707,19 @@ Simulator::Share Simulator::RunShare(const Options& options, std::int64_t first_
   internal::CheckOptions(options);
   const std::int64_t num_blocks = NumBlocks(options.trials);
   if (first_block < 0 || first_block >= end_block || end_block > num_blocks) {
-    throw std::invalid_argument(fmt::format(
-        "Simulator::RunShare: blocks [{}, {}) are not a non-empty range of the {} blocks of {} trials",
-        first_block, end_block, num_blocks, options.trials));
+    throw std::invalid_argument(
+        fmt::format("Simulator::RunShare: blocks [{}, {}) are not a non-empty range of the {} "
+                    "blocks of {} trials",
+                    first_block, end_block, num_blocks, options.trials));
   }
   const std::vector<std::int64_t> points =
       internal::LogSpacedPoints(options.trials, options.running_average_points);
   Share share;
   share.first_block = first_block;
   share.shift = internal::PilotShift(*this, options.seed, options.trials);
-  const internal::BlockRunner runner{*program_, internal::StreamKey(options.seed), share.shift,
-                                     options.trials, internal::BlockSize(options.trials), points};
+  const internal::BlockRunner runner{
+      *program_,      internal::StreamKey(options.seed),   share.shift,
+      options.trials, internal::BlockSize(options.trials), points};
   std::vector<double> partial(points.size(), 0.0);
   for (std::int64_t b = first_block; b < end_block; ++b) {
     double sum = 0.0, squares = 0.0;
@@ -728,7 +740,8 @@ Simulator::Summary Simulator::Combine(const Options& options, const std::vector<
   const std::int64_t trials = options.trials;
   const std::int64_t block_size = internal::BlockSize(trials);
   const std::int64_t num_blocks = NumBlocks(trials);
-  const std::vector<std::int64_t> points = internal::LogSpacedPoints(trials, options.running_average_points);
+  const std::vector<std::int64_t> points =
+      internal::LogSpacedPoints(trials, options.running_average_points);
   std::vector<double> sums(static_cast<std::size_t>(num_blocks), 0.0);
   std::vector<double> squares(static_cast<std::size_t>(num_blocks), 0.0);
   std::vector<char> covered(static_cast<std::size_t>(num_blocks), 0);
@@ -741,13 +754,15 @@ Simulator::Summary Simulator::Combine(const Options& options, const std::vector<
         share.squares.size() != share.sums.size() || (s > 0 && share.shift != shift)) {
       throw std::invalid_argument(fmt::format(
           "Simulator::Combine: share {} (blocks from {}, {} sums) is not a share of this run of {} "
-          "trials ({} blocks)", s, share.first_block, count, trials, num_blocks));
+          "trials ({} blocks)",
+          s, share.first_block, count, trials, num_blocks));
     }
     shift = share.shift;
     for (std::int64_t i = 0; i < count; ++i) {
       const std::int64_t b = share.first_block + i;
       if (covered[b]) {
-        throw std::invalid_argument(fmt::format("Simulator::Combine: block {} is in two shares", b));
+        throw std::invalid_argument(
+            fmt::format("Simulator::Combine: block {} is in two shares", b));
       }
       covered[b] = 1;
       sums[b] = share.sums[i];
@@ -768,11 +783,12 @@ Simulator::Summary Simulator::Combine(const Options& options, const std::vector<
   }
   for (std::int64_t b = 0; b < num_blocks; ++b) {
     if (!covered[b]) {
-      throw std::invalid_argument(fmt::format(
-          "Simulator::Combine: block {} of {} is in no share", b, num_blocks));
+      throw std::invalid_argument(
+          fmt::format("Simulator::Combine: block {} of {} is in no share", b, num_blocks));
     }
   }
-  Summary summary = internal::Summarise(options, shift, block_size, num_blocks, sums, squares, points, partial);
+  Summary summary =
+      internal::Summarise(options, shift, block_size, num_blocks, sums, squares, points, partial);
   summary.termination = SimulationTermination::kCompleted;
   summary.message = fmt::format("{} trials in {} shares", trials, shares.size());
   return summary;

@@ -75,15 +75,15 @@ std::string CheckpointProblem(const Scenario& scenario, const SweepSpec& spec) {
     return fmt::format("checkpoint sweep: J = {} must name a checkpoint in [1, {}]", j, k);
   }
   const double before = j >= 2 ? scenario.checkpoints[j - 2] : 0.0;
-  const double after =
-      j < k ? scenario.checkpoints[j] : std::numeric_limits<double>::infinity();
+  const double after = j < k ? scenario.checkpoints[j] : std::numeric_limits<double>::infinity();
   for (double value : spec.range.Values()) {
     if (!(value > before && value < after)) {
       return fmt::format(
           "checkpoint sweep: tau_{} = {} breaks the strict increase of the checkpoints (it must "
           "lie in ({}, {}){})",
-          j, value, before, after, j >= 2 ? fmt::format(" between tau_{} and tau_{}", j - 1, j + 1)
-                                          : std::string(" above 0"));
+          j, value, before, after,
+          j >= 2 ? fmt::format(" between tau_{} and tau_{}", j - 1, j + 1)
+                 : std::string(" above 0"));
     }
   }
   return "";
@@ -312,9 +312,10 @@ SweepResult RunSweep(const Scenario& scenario, const SweepSpec& spec,
   SweepResult result;
   result.scenario = scenario;
   result.spec = spec;
-  result.target = SweepsRobot(spec.parameter)                      ? FindRobot(scenario, spec.target)
-                  : spec.parameter == SweepParameter::kCheckpoint ? spec.checkpoint - 1
-                                                                  : FindDestination(scenario, spec.target);
+  result.target = SweepsRobot(spec.parameter) ? FindRobot(scenario, spec.target)
+                  : spec.parameter == SweepParameter::kCheckpoint
+                      ? spec.checkpoint - 1
+                      : FindDestination(scenario, spec.target);
   result.watched = WatchedRobot(scenario, spec);
   const Planner planner(options);
   const std::vector<double> values = spec.range.Values();
@@ -340,7 +341,8 @@ SweepResult RunSweep(const Scenario& scenario, const SweepSpec& spec,
     // may not be the optimum's.
     auto bisect_at = [&](double value) {
       SweepPoint point = plan_at(value);
-      if (stop.ShouldStop()) point.first_waypoint.setConstant(std::numeric_limits<double>::quiet_NaN());
+      if (stop.ShouldStop())
+        point.first_waypoint.setConstant(std::numeric_limits<double>::quiet_NaN());
       return point;
     };
     for (int i : suspicious) {

@@ -56,7 +56,8 @@ void CheckLeaf(const Plan& plan, int leaf) {
   if (leaf < 0 || leaf >= plan.tree.num_nodes() || !IsLeaf(plan.tree.node(leaf))) {
     throw std::invalid_argument(fmt::format(
         "branch = {}: not a leaf of the plan's tree (its leaves are nodes without children, "
-        "listed in the plan JSON's \"nodes\"; {} nodes)", leaf, plan.tree.num_nodes()));
+        "listed in the plan JSON's \"nodes\"; {} nodes)",
+        leaf, plan.tree.num_nodes()));
   }
 }
 
@@ -114,8 +115,8 @@ std::string Trajectory(const Plan& plan, const ExportOptions& options) {
     if (samples > kMaxSamples) {
       throw std::invalid_argument(fmt::format(
           "the trajectory would have more than {} rows ({} branches at rate {}): lower --rate, "
-          "raise --min-probability or pick one --branch", kMaxSamples, leaves.size(),
-          options.rate));
+          "raise --min-probability or pick one --branch",
+          kMaxSamples, leaves.size(), options.rate));
     }
   }
   std::string csv = frame.is_geodetic() ? "branch,robot,t,lat,lon\n" : "branch,robot,t,x,y\n";
@@ -140,7 +141,8 @@ Json GeoPosition(const Frame& frame, const Eigen::Vector2d& planned) {
 }
 
 Json Feature(Json geometry, Json properties) {
-  return {{"type", "Feature"}, {"geometry", std::move(geometry)},
+  return {{"type", "Feature"},
+          {"geometry", std::move(geometry)},
           {"properties", std::move(properties)}};
 }
 
@@ -195,14 +197,15 @@ std::string GeoJson(const Plan& plan) {
   const Frame& frame = scenario.frame;
   Json features = Json::array();
   for (const Robot& robot : scenario.robots) {
-    features.push_back(Feature(PointGeometry(frame, robot.start),
-                               {{"feature", "start"}, {"robot", robot.name},
-                                {"speed", robot.speed}}));
+    features.push_back(
+        Feature(PointGeometry(frame, robot.start),
+                {{"feature", "start"}, {"robot", robot.name}, {"speed", robot.speed}}));
   }
   for (const Destination& destination : scenario.destinations) {
-    features.push_back(Feature(PointGeometry(frame, destination.position),
-                               {{"feature", "destination"}, {"destination", destination.name},
-                                {"reward", destination.reward}}));
+    features.push_back(
+        Feature(PointGeometry(frame, destination.position), {{"feature", "destination"},
+                                                             {"destination", destination.name},
+                                                             {"reward", destination.reward}}));
   }
   const std::vector<double> expected = ExpectedRewardFrom(plan);
   for (int id : tree.decision_nodes()) {
@@ -212,8 +215,8 @@ std::string GeoJson(const Plan& plan) {
       if (!Contains(node.alive, i)) continue;
       const int d = tree.FinishDestination(id, i);
       const Eigen::Vector2d from = PositionAt(scenario, tree, plan.policy, id, i);
-      const Eigen::Vector2d to = d >= 0 ? scenario.destinations[d].position
-                                        : plan.policy.waypoint(node.decision_index, i);
+      const Eigen::Vector2d to =
+          d >= 0 ? scenario.destinations[d].position : plan.policy.waypoint(node.decision_index, i);
       Json properties = KnowledgeState(plan, node);
       properties["feature"] = d >= 0 ? "finish" : "waypoint";
       properties["robot"] = scenario.robots[i].name;
@@ -235,9 +238,9 @@ std::string GeoJson(const Plan& plan) {
       properties["reward"] = route.reward;
       properties["completion_probability"] = route.completion_probability;
       properties["expected_reward"] = expected[node.id];
-      features.push_back(Feature(
-          LineGeometry(frame, from, scenario.destinations[route.destination].position),
-          std::move(properties)));
+      features.push_back(
+          Feature(LineGeometry(frame, from, scenario.destinations[route.destination].position),
+                  std::move(properties)));
     }
   }
   const Json collection = {{"type", "FeatureCollection"},
@@ -271,9 +274,9 @@ std::string RosPaths(const Plan& plan, const ExportOptions& options) {
   for (const RobotMotion& motion : BranchMotion(plan, leaf)) {
     const std::vector<double> times = SampleTimes(motion.end_time, options.rate);
     if (static_cast<std::int64_t>(times.size()) > kMaxSamples) {
-      throw std::invalid_argument(fmt::format(
-          "the path of {} would have {} poses (more than {}): lower --rate",
-          scenario.robots[motion.robot].name, times.size(), kMaxSamples));
+      throw std::invalid_argument(
+          fmt::format("the path of {} would have {} poses (more than {}): lower --rate",
+                      scenario.robots[motion.robot].name, times.size(), kMaxSamples));
     }
     std::vector<Eigen::Vector2d> points;
     for (double t : times) points.push_back(PositionAtTime(plan, motion, t));
@@ -293,8 +296,8 @@ std::string RosPaths(const Plan& plan, const ExportOptions& options) {
     out += fmt::format("# robot {}, branch {} (probability {}), frame {}\n",
                        scenario.robots[motion.robot].name, leaf, plan.tree.node(leaf).probability,
                        ToString(scenario.frame.type));
-    out += "header:\n" + RosStamp(0.0, "  ") + fmt::format("  frame_id: {}\nposes:\n",
-                                                            options.ros_frame_id);
+    out += "header:\n" + RosStamp(0.0, "  ") +
+           fmt::format("  frame_id: {}\nposes:\n", options.ros_frame_id);
     for (std::size_t s = 0; s < points.size(); ++s) {
       out += "- header:\n" + RosStamp(times[s], "    ") +
              fmt::format("    frame_id: {}\n", options.ros_frame_id);
@@ -332,8 +335,10 @@ bool ExportOptions::IsValid(std::string* why) const {
   }
   if (branch < -1) return fail(fmt::format("branch = {}: must be a node id (>= 0)", branch));
   if (ros_frame_id.empty() || ros_frame_id.find_first_of(" \n\t:#") != std::string::npos) {
-    return fail(fmt::format("ros_frame_id = '{}': must be a non-empty name without spaces, "
-                            "':' or '#'", ros_frame_id));
+    return fail(
+        fmt::format("ros_frame_id = '{}': must be a non-empty name without spaces, "
+                    "':' or '#'",
+                    ros_frame_id));
   }
   return true;
 }
@@ -360,8 +365,8 @@ std::vector<RobotMotion> BranchMotion(const Plan& plan, int leaf) {
       if (!Contains(node.alive, i)) break;
       const Eigen::Vector2d from = PositionAt(scenario, tree, plan.policy, node.id, i);
       const int d = tree.FinishDestination(node.id, i);
-      const Eigen::Vector2d to = d >= 0 ? scenario.destinations[d].position
-                                        : plan.policy.waypoint(node.decision_index, i);
+      const Eigen::Vector2d to =
+          d >= 0 ? scenario.destinations[d].position : plan.policy.waypoint(node.decision_index, i);
       if (Contains(child.dead, i)) {  // it failed during this interval
         motion.end_time = node.time;
         ended = true;

@@ -79,13 +79,14 @@ std::vector<std::vector<double>> ParseFailureTimes(std::string_view csv, const S
     std::vector<std::string_view> fields;
     for (std::size_t from = 0;;) {
       const std::size_t comma = line.find(',', from);
-      fields.push_back(Trim(line.substr(from, comma == std::string_view::npos ? comma : comma - from)));
+      fields.push_back(
+          Trim(line.substr(from, comma == std::string_view::npos ? comma : comma - from)));
       if (comma == std::string_view::npos) break;
       from = comma + 1;
     }
     if (fields.size() != 3) {
-      problem(line_number, fmt::format("'{}': {} fields, expected 3 (trial,robot,time)", line,
-                                       fields.size()));
+      problem(line_number,
+              fmt::format("'{}': {} fields, expected 3 (trial,robot,time)", line, fields.size()));
       continue;
     }
     std::int64_t trial = -1;
@@ -93,15 +94,14 @@ std::vector<std::vector<double>> ParseFailureTimes(std::string_view csv, const S
       const auto [ptr, ec] =
           std::from_chars(fields[0].data(), fields[0].data() + fields[0].size(), trial);
       if (ec != std::errc() || ptr != fields[0].data() + fields[0].size() || trial < 0) {
-        problem(line_number,
-                fmt::format("trial = '{}': must be a whole number >= 0", fields[0]));
+        problem(line_number, fmt::format("trial = '{}': must be a whole number >= 0", fields[0]));
         continue;
       }
     }
     const auto robot = robot_index.find(fields[1]);
     if (robot == robot_index.end()) {
-      problem(line_number, fmt::format("robot = '{}': the scenario has no robot of that name",
-                                       fields[1]));
+      problem(line_number,
+              fmt::format("robot = '{}': the scenario has no robot of that name", fields[1]));
       continue;
     }
     double time = kInfinity;
@@ -109,14 +109,14 @@ std::vector<std::vector<double>> ParseFailureTimes(std::string_view csv, const S
       const auto [ptr, ec] =
           std::from_chars(fields[2].data(), fields[2].data() + fields[2].size(), time);
       if (ec != std::errc() || ptr != fields[2].data() + fields[2].size()) {
-        problem(line_number, fmt::format("time = '{}': must be a number, empty or inf (survives)",
-                                         fields[2]));
+        problem(line_number,
+                fmt::format("time = '{}': must be a number, empty or inf (survives)", fields[2]));
         continue;
       }
       // Failures happen in (0, tau_k] (docs/model.md, Failures); at 0 everyone is alive.
       if (std::isnan(time) || !(time > 0.0)) {
-        problem(line_number, fmt::format("time = {}: must be > 0 (empty or inf: survives)",
-                                         fields[2]));
+        problem(line_number,
+                fmt::format("time = {}: must be > 0 (empty or inf: survives)", fields[2]));
         continue;
       }
     }
@@ -130,7 +130,8 @@ std::vector<std::vector<double>> ParseFailureTimes(std::string_view csv, const S
     }
     slot = {time, line_number};
   }
-  if (!header_seen) problems.push_back(fmt::format("{}: empty: expected the header 'trial,robot,time'", source));
+  if (!header_seen)
+    problems.push_back(fmt::format("{}: empty: expected the header 'trial,robot,time'", source));
   if (problems.empty() && rows.empty()) {
     problems.push_back(fmt::format("{}: no trials: expected rows after the header", source));
   }
@@ -141,7 +142,8 @@ std::vector<std::vector<double>> ParseFailureTimes(std::string_view csv, const S
       if (trial != expected) {
         problems.push_back(fmt::format(
             "{}: trial {} is missing: trials must be numbered 0, 1, ... without gaps (next "
-            "trial found: {})", source, expected, trial));
+            "trial found: {})",
+            source, expected, trial));
         break;
       }
       ++expected;
@@ -176,7 +178,8 @@ std::vector<std::vector<double>> ReadFailureTimesFile(const std::string& path,
   }
   std::ostringstream text;
   text << in.rdbuf();
-  if (in.bad()) throw FailureTimesError({fmt::format("{}: cannot read failure times: read error", path)});
+  if (in.bad())
+    throw FailureTimesError({fmt::format("{}: cannot read failure times: read error", path)});
   return ParseFailureTimes(text.str(), scenario, path);
 }
 

@@ -94,8 +94,8 @@ nlohmann::json NodeJson(const Plan& plan, const BeliefNode& node) {
   for (int i = 0; i < scenario.num_robots(); ++i) {
     if (!Contains(node.finished, i)) continue;
     const int d = tree.FinishedDestination(node.id, i);
-    finished[scenario.robots[i].name] = d >= 0 ? nlohmann::json(scenario.destinations[d].name)
-                                               : nlohmann::json(nullptr);
+    finished[scenario.robots[i].name] =
+        d >= 0 ? nlohmann::json(scenario.destinations[d].name) : nlohmann::json(nullptr);
   }
   j["finished"] = std::move(finished);
   nlohmann::json positions = nlohmann::json::object();
@@ -113,8 +113,9 @@ nlohmann::json NodeJson(const Plan& plan, const BeliefNode& node) {
       if (!Contains(node.alive, i)) continue;
       // A finisher's waypoint is its destination's position: where it is at the next checkpoint.
       const int d = tree.FinishDestination(node.id, i);
-      waypoints[scenario.robots[i].name] = Point(scenario.frame.FromPlane(
-          d >= 0 ? scenario.destinations[d].position : plan.policy.waypoint(node.decision_index, i)));
+      waypoints[scenario.robots[i].name] =
+          Point(scenario.frame.FromPlane(d >= 0 ? scenario.destinations[d].position
+                                                : plan.policy.waypoint(node.decision_index, i)));
       if (d >= 0) finishing[scenario.robots[i].name] = scenario.destinations[d].name;
     }
     j["waypoints"] = std::move(waypoints);
@@ -163,22 +164,38 @@ template <typename Member>
 void ForEachMember(const Plan& plan, Member&& member) {
   const Scenario& scenario = plan.scenario;
   if (plan.bound) {
-    member("bound", [&](auto&& element) { element(BoundJson(*plan.bound)); }, false);
+    member(
+        "bound", [&](auto&& element) { element(BoundJson(*plan.bound)); }, false);
   }
-  member("expected_reward",
-         [&](auto&& element) { element(nlohmann::json(plan.evaluation.expected_reward)); }, false);
-  member("finishes", [&](auto&& element) {
-    for (const Outcome& outcome : plan.evaluation.finishes) element(OutcomeJson(scenario, outcome));
-  }, true);
-  member("input", [&](auto&& element) { element(InputJson(scenario)); }, false);
-  member("nodes", [&](auto&& element) {
-    for (const BeliefNode& node : plan.tree.nodes()) element(NodeJson(plan, node));
-  }, true);
-  member("outcomes", [&](auto&& element) {
-    for (const Outcome& outcome : plan.evaluation.outcomes) element(OutcomeJson(scenario, outcome));
-  }, true);
-  member("scenario", [&](auto&& element) { element(nlohmann::json(scenario.name)); }, false);
-  member("summary", [&](auto&& element) { element(SummaryJson(plan.summary)); }, false);
+  member(
+      "expected_reward",
+      [&](auto&& element) { element(nlohmann::json(plan.evaluation.expected_reward)); }, false);
+  member(
+      "finishes",
+      [&](auto&& element) {
+        for (const Outcome& outcome : plan.evaluation.finishes)
+          element(OutcomeJson(scenario, outcome));
+      },
+      true);
+  member(
+      "input", [&](auto&& element) { element(InputJson(scenario)); }, false);
+  member(
+      "nodes",
+      [&](auto&& element) {
+        for (const BeliefNode& node : plan.tree.nodes()) element(NodeJson(plan, node));
+      },
+      true);
+  member(
+      "outcomes",
+      [&](auto&& element) {
+        for (const Outcome& outcome : plan.evaluation.outcomes)
+          element(OutcomeJson(scenario, outcome));
+      },
+      true);
+  member(
+      "scenario", [&](auto&& element) { element(nlohmann::json(scenario.name)); }, false);
+  member(
+      "summary", [&](auto&& element) { element(SummaryJson(plan.summary)); }, false);
 }
 
 }  // namespace

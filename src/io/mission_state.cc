@@ -84,8 +84,8 @@ MissionState ParseMissionState(const Scenario& s, const MissionStateText& text,
   std::vector<bool> closed(s.num_destinations(), false);
   if (text.alive.empty()) {
     if (text.at != 0) {
-      Refuse(fmt::format(
-          "--at {}: give --alive (the robots alive and unfinished, or - for none)", text.at));
+      Refuse(fmt::format("--at {}: give --alive (the robots alive and unfinished, or - for none)",
+                         text.at));
     }
     std::fill(status.begin(), status.end(), 1);
   }
@@ -131,8 +131,8 @@ MissionState ParseMissionState(const Scenario& s, const MissionStateText& text,
     const auto [robot, point] = SplitAssignment(item, "--position", "ROBOT=X,Y");
     const int r = IndexOf(s.robots, robot, "--position", item, "robot");
     if (status[r] != 1) {
-      Refuse(fmt::format(
-          "--position {}: {} is not in --alive (only alive robots have positions)", item, robot));
+      Refuse(fmt::format("--position {}: {} is not in --alive (only alive robots have positions)",
+                         item, robot));
     }
     if (named[r]) Refuse(fmt::format("--position {}: {} is given twice", item, robot));
     // In the scenario's frame: [lat, lon] for a geodetic one.

@@ -1,5 +1,5 @@
-// Reading a saved plan back (docs/file-formats.md, "JSON output", "Reusing a plan"): the scenario from
-// "input", the tree rebuilt from its finish orders, the policy from its waypoints, and the
+// Reading a saved plan back (docs/file-formats.md, "JSON output", "Reusing a plan"): the scenario
+// from "input", the tree rebuilt from its finish orders, the policy from its waypoints, and the
 // exact expected reward recomputed and compared with the file's. Nothing is re-planned.
 #include <algorithm>
 #include <cerrno>
@@ -104,7 +104,8 @@ void ReadValue(const Json& value, const std::string& path, FailureRate& field) {
     const std::string piece_path = Index(path, p);
     RatePiece& piece = field.pieces.emplace_back();
     piece.rate = Number(Member(list[p], piece_path, "rate"), Child(piece_path, "rate"));
-    if (list[p].contains("until")) piece.until = Number(list[p]["until"], Child(piece_path, "until"));
+    if (list[p].contains("until"))
+      piece.until = Number(list[p]["until"], Child(piece_path, "until"));
   }
 }
 void ReadValue(const Json& value, const std::string& path, bool& field) {
@@ -189,7 +190,8 @@ void CheckNode(const Scenario& scenario, const BeliefNode& node, const Json& sav
   const auto expect = [&](std::string_view key, const Json& recomputed) {
     const Json& value = Member(saved, path, key);
     if (value != recomputed) {
-      Fail(Child(path, key), value, fmt::format("the input's tree has {} there", Describe(recomputed)));
+      Fail(Child(path, key), value,
+           fmt::format("the input's tree has {} there", Describe(recomputed)));
     }
   };
   expect("id", node.id);
@@ -205,7 +207,8 @@ void CheckNode(const Scenario& scenario, const BeliefNode& node, const Json& sav
   if (!finished.is_object()) Fail(Child(path, "finished"), finished, "must be an object");
   Json finished_names = Json::array();
   for (int i = 0; i < scenario.num_robots(); ++i) {
-    if (finished.contains(scenario.robots[i].name)) finished_names.push_back(scenario.robots[i].name);
+    if (finished.contains(scenario.robots[i].name))
+      finished_names.push_back(scenario.robots[i].name);
   }
   if (finished_names != RobotNames(scenario, node.finished) ||
       finished.size() != finished_names.size()) {
@@ -288,7 +291,8 @@ Policy ReadPolicy(const Scenario& scenario, const BeliefTree& tree, const Json& 
   for (int id : tree.decision_nodes()) {
     const BeliefNode& node = tree.node(id);
     const std::string path = Child(Index("nodes", static_cast<std::size_t>(id)), "waypoints");
-    const Json& waypoints = Member(nodes[id], Index("nodes", static_cast<std::size_t>(id)), "waypoints");
+    const Json& waypoints =
+        Member(nodes[id], Index("nodes", static_cast<std::size_t>(id)), "waypoints");
     for (int i = 0; i < n; ++i) {
       if (!Contains(node.alive, i)) continue;
       const std::string& name = scenario.robots[i].name;
@@ -301,7 +305,8 @@ Policy ReadPolicy(const Scenario& scenario, const BeliefTree& tree, const Json& 
       if (const int d = tree.FinishDestination(id, i); d >= 0) {
         const Eigen::Vector2d& position = scenario.destinations[d].position;
         // Through degrees and back a geodetic position moves by nanometres.
-        const double slack = scenario.frame.is_geodetic() ? 1e-6 : ReachTolerance(waypoint, position);
+        const double slack =
+            scenario.frame.is_geodetic() ? 1e-6 : ReachTolerance(waypoint, position);
         if ((waypoint - position).norm() > slack) {
           Fail(Child(path, name), waypoints[name],
                fmt::format("{} finishes at {}, so its waypoint must be that destination's position "
@@ -315,7 +320,8 @@ Policy ReadPolicy(const Scenario& scenario, const BeliefTree& tree, const Json& 
   }
   // Drivable: every waypoint within its reach disc (with rounding slack for the coordinates).
   double scale = 1.0;
-  for (const Eigen::Vector2d& w : policy.waypoints) scale = std::max(scale, w.cwiseAbs().maxCoeff());
+  for (const Eigen::Vector2d& w : policy.waypoints)
+    scale = std::max(scale, w.cwiseAbs().maxCoeff());
   if (std::string why; !IsDrivable(scenario, tree, policy, &why, 1e-9 * scale)) {
     for (std::size_t at = why.find('\n'); at != std::string::npos; at = why.find('\n', at)) {
       why.replace(at, 1, "; ");
@@ -383,7 +389,8 @@ std::optional<Bound> ReadBound(const Json& document) {
 Planner::Summary ReadSummary(const Json& document) {
   Planner::Summary summary;
   const Json& saved = Member(document, "", "summary");
-  const std::string& termination = String(Member(saved, "summary", "termination"), "summary.termination");
+  const std::string& termination =
+      String(Member(saved, "summary", "termination"), "summary.termination");
   try {
     summary.termination = ParsePlanTermination(termination);
   } catch (const std::invalid_argument&) {
@@ -405,7 +412,8 @@ Planner::Summary ReadSummary(const Json& document) {
     }
   };
   const auto seconds = [&](std::string_view key, double& field) {
-    if (const auto it = saved.find(key); it != saved.end()) field = Number(*it, Child("summary", key));
+    if (const auto it = saved.find(key); it != saved.end())
+      field = Number(*it, Child("summary", key));
   };
   count("iterations", summary.iterations);
   count("decision_nodes", summary.num_decision_nodes);
@@ -490,8 +498,8 @@ Plan ReadPlanJson(const Json& document, double tolerance) {
   const double recomputed = plan.evaluation.expected_reward;
   if (!(std::abs(saved_reward - recomputed) <= tolerance * std::max(1.0, std::abs(recomputed)))) {
     throw PlanFileError(fmt::format(
-        "expected_reward in file = {}, recomputed = {}: the plan does not match its input", saved_reward,
-        recomputed));
+        "expected_reward in file = {}, recomputed = {}: the plan does not match its input",
+        saved_reward, recomputed));
   }
   plan.summary.expected_reward = recomputed;
   plan.bound = ReadBound(document);
@@ -507,8 +515,8 @@ Plan ReadPlanJsonFile(const std::string& path, double tolerance) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     const int error = errno;
-    throw PlanFileError(fmt::format("{}: cannot read plan file: {}", path,
-                                    std::generic_category().message(error)));
+    throw PlanFileError(
+        fmt::format("{}: cannot read plan file: {}", path, std::generic_category().message(error)));
   }
   std::ostringstream text;
   text << in.rdbuf();

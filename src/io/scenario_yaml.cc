@@ -1,5 +1,6 @@
-// The scenario file's YAML schema (docs/file-formats.md, "Scenario files") mapped one-to-one onto Scenario, with
-// every structural problem named; the value rules themselves are in src/model/scenario.cc.
+// The scenario file's YAML schema (docs/file-formats.md, "Scenario files") mapped one-to-one onto
+// Scenario, with every structural problem named; the value rules themselves are in
+// src/model/scenario.cc.
 #include "hedge/io/scenario_file.h"
 
 #include <algorithm>
@@ -71,7 +72,6 @@ std::string JoinKeys(std::span<const std::string_view> keys) {
   return fmt::format("{}", fmt::join(keys, ", "));
 }
 
-
 // The node as the user wrote it, short enough for a one-line message. Quoted scalars keep
 // their quotes so that `"5"` does not look like the number it is not.
 std::string Describe(const YAML::Node& node) {
@@ -94,7 +94,6 @@ std::string Describe(const YAML::Node& node) {
   }
   return text;
 }
-
 
 // The value of `text` when it is a plain decimal number that strtod reads only with ERANGE
 // (+-inf past the largest double, 0 or subnormal below the smallest).
@@ -454,9 +453,10 @@ class Parser : public ValueReader {
     if (!p || !t) return std::nullopt;
     const double rate = FailureRateFromSurvival(*p, *t);
     if (!std::isfinite(rate)) {
-      Report(fmt::format("{} = {{probability: {}, time: {}}}: failure rate -ln(p)/t = {} is not "
-                         "finite",
-                         path, *p, *t, rate));
+      Report(
+          fmt::format("{} = {{probability: {}, time: {}}}: failure rate -ln(p)/t = {} is not "
+                      "finite",
+                      path, *p, *t, rate));
       return std::nullopt;
     }
     return rate;
@@ -499,15 +499,16 @@ YAML::Node LoadYaml(std::string_view yaml_text, std::string_view source) {
     // YAML::Load reads the first document only; a second one would be silently ignored (most
     // likely two files pasted together).
     if (const std::optional<std::size_t> line = SecondDocumentLine(yaml_text)) {
-      throw ScenarioError({fmt::format("{}: a second YAML document starts at line {}: expected "
-                                       "one scenario per file",
-                                       source, *line)});
+      throw ScenarioError(
+          {fmt::format("{}: a second YAML document starts at line {}: expected "
+                       "one scenario per file",
+                       source, *line)});
     }
     return YAML::Load(std::string(yaml_text));
   } catch (const YAML::DeepRecursion& e) {
     // Its mark is where yaml-cpp noticed, not where the nesting went too deep: not shown.
-    throw ScenarioError({fmt::format("{}: malformed YAML: nested more than {} levels deep",
-                                     source, kMaxYamlDepth)});
+    throw ScenarioError({fmt::format("{}: malformed YAML: nested more than {} levels deep", source,
+                                     kMaxYamlDepth)});
   } catch (const YAML::ParserException& e) {
     throw ScenarioError({fmt::format("{}: malformed YAML at line {}, column {}: {}", source,
                                      e.mark.line + 1, e.mark.column + 1, Printable(e.msg))});
@@ -520,17 +521,17 @@ Scenario ParseScenarioWithDefaultName(std::string_view yaml_text, std::string_vi
                                       std::string default_name) {
   const YAML::Node root = LoadYaml(yaml_text, source);
   if (!root.IsMap()) {
-    throw ScenarioError({fmt::format("{}: the top level must be a map with keys {}, got {}",
-                                     source, JoinKeys(FileKeys<Scenario>()),
-                                     root.IsNull() ? std::string("an empty document")
-                                                   : Describe(root))});
+    throw ScenarioError(
+        {fmt::format("{}: the top level must be a map with keys {}, got {}", source,
+                     JoinKeys(FileKeys<Scenario>()),
+                     root.IsNull() ? std::string("an empty document") : Describe(root))});
   }
   // A saved plan (hedge plan --json) is YAML too, and would get an "unknown key" per member.
   if (root["input"] && root["nodes"] && root["expected_reward"]) {
     throw ScenarioError({fmt::format(
         "{}: this is a plan (hedge plan --json), not a scenario: use --plan {} (hedge simulate, "
-        "compare, render), hedge export {}, or plan its scenario again", source, source,
-        source)});
+        "compare, render), hedge export {}, or plan its scenario again",
+        source, source, source)});
   }
   Parser parser;
   Scenario scenario;
@@ -539,8 +540,7 @@ Scenario ParseScenarioWithDefaultName(std::string_view yaml_text, std::string_vi
   } catch (const YAML::Exception& e) {
     // Every access above checks the node type first; this is a last guard so that a yaml-cpp
     // surprise still becomes a user-facing message rather than a crash.
-    throw ScenarioError(
-        {fmt::format("{}: cannot read scenario: {}", source, Printable(e.what()))});
+    throw ScenarioError({fmt::format("{}: cannot read scenario: {}", source, Printable(e.what()))});
   }
   std::vector<std::string> problems = parser.problems();
   // Geodetic positions: in range, then onto the plane the value rules and the planner use.
@@ -560,7 +560,6 @@ Scenario ParseScenarioWithDefaultName(std::string_view yaml_text, std::string_vi
 
 }  // namespace
 
-
 Scenario ParseScenario(std::string_view yaml_text, std::string_view source) {
   return ParseScenarioWithDefaultName(yaml_text, source, "");
 }
@@ -570,7 +569,8 @@ Scenario LoadScenarioFile(const std::string& path) {
     std::ostringstream text;
     text << std::cin.rdbuf();
     if (std::cin.bad()) {
-      throw ScenarioError({fmt::format("{}: cannot read scenario: read error", kStandardInputName)});
+      throw ScenarioError(
+          {fmt::format("{}: cannot read scenario: read error", kStandardInputName)});
     }
     return ParseScenarioWithDefaultName(text.str(), kStandardInputName, "");
   }
@@ -611,7 +611,8 @@ std::string YamlValue(const std::vector<double>& values) {
 std::string YamlValue(FrameType value) { return std::string(ToString(value)); }
 // A number for a constant rate, else the schedule as a flow list of pieces.
 std::string YamlValue(const FailureRate& value) {
-  if (value.IsConstant() && std::isinf(value.pieces[0].until)) return YamlValue(value.pieces[0].rate);
+  if (value.IsConstant() && std::isinf(value.pieces[0].until))
+    return YamlValue(value.pieces[0].rate);
   std::string out = "[";
   for (std::size_t p = 0; p < value.pieces.size(); ++p) {
     const RatePiece& piece = value.pieces[p];

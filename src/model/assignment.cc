@@ -177,8 +177,8 @@ Assignment MaxRewardAssignment(const Eigen::MatrixXd& reward) {
   } else if (rows == 2 && cols == 2) {
     // Only two perfect matchings; prefer the identity on ties. Scaled so the sums can't
     // overflow into a false tie.
-    const bool identity = scale * reward(0, 0) + scale * reward(1, 1) >=
-                          scale * reward(0, 1) + scale * reward(1, 0);
+    const bool identity =
+        scale * reward(0, 0) + scale * reward(1, 1) >= scale * reward(0, 1) + scale * reward(1, 0);
     result.column_of_row[0] = identity ? 0 : 1;
     result.column_of_row[1] = identity ? 1 : 0;
   } else {

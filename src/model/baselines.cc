@@ -16,9 +16,9 @@ namespace {
 
 // Where each alive robot is headed in one knowledge state: target[i] is robot i's destination
 // (-1: none). Called at decision nodes (the robots head for it) and at outcomes (their routes).
-using TargetRule = std::function<void(const BeliefNode& node, DestinationSet open,
-                                      const std::vector<Eigen::Vector2d>& positions,
-                                      std::vector<int>& target)>;
+using TargetRule =
+    std::function<void(const BeliefNode& node, DestinationSet open,
+                       const std::vector<Eigen::Vector2d>& positions, std::vector<int>& target)>;
 
 // The optimal assignment of `robots` (all alive, at `positions` indexed by robot) to `open`,
 // as if nobody will fail, written into target.
@@ -97,7 +97,9 @@ BaselineKind ParseBaselineKind(std::string_view text) {
 }
 
 namespace {
-bool HasPair(BaselineKind kind) { return kind == BaselineKind::kToward || kind == BaselineKind::kCommitted; }
+bool HasPair(BaselineKind kind) {
+  return kind == BaselineKind::kToward || kind == BaselineKind::kCommitted;
+}
 }  // namespace
 
 std::string BaselineName(const Scenario& scenario, const Baseline& baseline) {
@@ -114,12 +116,14 @@ Baseline ParseBaseline(const Scenario& scenario, std::string_view text) {
   Baseline baseline;
   if (kind_text == "straight") {
     baseline.kind = BaselineKind::kCommitted;
-    baseline.deprecation = fmt::format("'{}': 'straight' is deprecated; it is now called 'committed'", text);
+    baseline.deprecation =
+        fmt::format("'{}': 'straight' is deprecated; it is now called 'committed'", text);
   } else {
     try {
       baseline.kind = ParseBaselineKind(kind_text);
     } catch (const std::invalid_argument&) {
-      throw std::invalid_argument(fmt::format("unknown policy '{}' (expected {})", text, kBaselineSyntax));
+      throw std::invalid_argument(
+          fmt::format("unknown policy '{}' (expected {})", text, kBaselineSyntax));
     }
   }
   if (!HasPair(baseline.kind)) {
@@ -133,10 +137,10 @@ Baseline ParseBaseline(const Scenario& scenario, std::string_view text) {
       colon == std::string_view::npos ? std::string_view{} : text.substr(colon + 1);
   const std::size_t equals = argument.find('=');
   if (equals == std::string_view::npos || equals == 0 || equals + 1 == argument.size()) {
-    throw std::invalid_argument(fmt::format(
-        "policy '{}' needs ROBOT=DESTINATION, as in {}:{}={}", text, kind_text,
-        scenario.robots.empty() ? "r1" : scenario.robots.front().name,
-        scenario.destinations.empty() ? "d1" : scenario.destinations.front().name));
+    throw std::invalid_argument(
+        fmt::format("policy '{}' needs ROBOT=DESTINATION, as in {}:{}={}", text, kind_text,
+                    scenario.robots.empty() ? "r1" : scenario.robots.front().name,
+                    scenario.destinations.empty() ? "d1" : scenario.destinations.front().name));
   }
   const std::string_view robot = argument.substr(0, equals);
   const std::string_view destination = argument.substr(equals + 1);
@@ -154,11 +158,13 @@ Baseline ParseBaseline(const Scenario& scenario, std::string_view text) {
 }
 
 std::vector<Baseline> StandardBaselines(const Scenario& scenario, int max_pairs) {
-  std::vector<Baseline> baselines = {{.kind = BaselineKind::kReactive}, {.kind = BaselineKind::kFixed}};
+  std::vector<Baseline> baselines = {{.kind = BaselineKind::kReactive},
+                                     {.kind = BaselineKind::kFixed}};
   if (scenario.num_robots() * scenario.num_destinations() <= max_pairs) {
     for (BaselineKind kind : {BaselineKind::kToward, BaselineKind::kCommitted}) {
       for (int i = 0; i < scenario.num_robots(); ++i) {
-        for (int d = 0; d < scenario.num_destinations(); ++d) baselines.push_back({.kind = kind, .robot = i, .destination = d});
+        for (int d = 0; d < scenario.num_destinations(); ++d)
+          baselines.push_back({.kind = kind, .robot = i, .destination = d});
       }
     }
   }
@@ -166,11 +172,12 @@ std::vector<Baseline> StandardBaselines(const Scenario& scenario, int max_pairs)
 }
 
 PolicyTree ReactivePolicy(const Scenario& scenario, const BeliefTree::Options& options) {
-  return BuildWithRule(scenario, options,
-                       [&](const BeliefNode& node, DestinationSet open,
-                           const std::vector<Eigen::Vector2d>& positions, std::vector<int>& target) {
-                         AssignReactively(scenario, node.checkpoint, node.alive, open, positions, target);
-                       });
+  return BuildWithRule(
+      scenario, options,
+      [&](const BeliefNode& node, DestinationSet open,
+          const std::vector<Eigen::Vector2d>& positions, std::vector<int>& target) {
+        AssignReactively(scenario, node.checkpoint, node.alive, open, positions, target);
+      });
 }
 
 PolicyTree FixedPolicy(const Scenario& scenario, const BeliefTree::Options& options) {
@@ -188,11 +195,12 @@ PolicyTree FixedPolicy(const Scenario& scenario, const BeliefTree::Options& opti
   const std::vector<int> initial = internal::BestAssignment(scenario, 0, robots, starts, all);
   return BuildWithRule(
       scenario, options,
-      [&](const BeliefNode& node, DestinationSet open, const std::vector<Eigen::Vector2d>& positions,
-          std::vector<int>& target) {
+      [&](const BeliefNode& node, DestinationSet open,
+          const std::vector<Eigen::Vector2d>& positions, std::vector<int>& target) {
         if (node.kind == NodeKind::kLoneSurvivor) {
           const int i = std::countr_zero(node.alive);
-          target[i] = internal::BestLoneDestination(scenario, i, node.checkpoint, positions[i], open);
+          target[i] =
+              internal::BestLoneDestination(scenario, i, node.checkpoint, positions[i], open);
           return;
         }
         RobotSet unassigned = 0;
@@ -219,16 +227,16 @@ PolicyTree CommittedPolicy(const Scenario& scenario, int robot, int destination,
                            const BeliefTree::Options& options) {
   if (robot < 0 || robot >= scenario.num_robots() || destination < 0 ||
       destination >= scenario.num_destinations()) {
-    throw std::invalid_argument(fmt::format(
-        "CommittedPolicy: robot = {}, destination = {}: need 0 <= robot < {} and "
-        "0 <= destination < {}",
-        robot, destination, scenario.num_robots(), scenario.num_destinations()));
+    throw std::invalid_argument(
+        fmt::format("CommittedPolicy: robot = {}, destination = {}: need 0 <= robot < {} and "
+                    "0 <= destination < {}",
+                    robot, destination, scenario.num_robots(), scenario.num_destinations()));
   }
   const DestinationSet mine = DestinationSet{1} << destination;
   return BuildWithRule(
       scenario, options,
-      [&](const BeliefNode& node, DestinationSet open, const std::vector<Eigen::Vector2d>& positions,
-          std::vector<int>& target) {
+      [&](const BeliefNode& node, DestinationSet open,
+          const std::vector<Eigen::Vector2d>& positions, std::vector<int>& target) {
         // Only the committed robot can close its destination, so while it is alive the
         // destination is open; the fallback keeps the rule total all the same.
         if (Contains(node.alive, robot) && (open & mine) != 0) {
@@ -244,8 +252,10 @@ PolicyTree CommittedPolicy(const Scenario& scenario, int robot, int destination,
 PolicyTree BuildBaseline(const Scenario& scenario, const Baseline& baseline,
                          const BeliefTree::Options& options, const PolicyTree* plan) {
   switch (baseline.kind) {
-    case BaselineKind::kReactive: return ReactivePolicy(scenario, options);
-    case BaselineKind::kFixed: return FixedPolicy(scenario, options);
+    case BaselineKind::kReactive:
+      return ReactivePolicy(scenario, options);
+    case BaselineKind::kFixed:
+      return FixedPolicy(scenario, options);
     case BaselineKind::kToward: {
       TowardOptions toward;
       toward.extra_start = plan;

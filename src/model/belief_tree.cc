@@ -55,7 +55,8 @@ NodeKind ParseNodeKind(std::string_view text) {
 
 namespace {
 
-// "1 checkpoint", "3 checkpoints" (a tree too large has at least 2 robots, so only this plural varies).
+// "1 checkpoint", "3 checkpoints" (a tree too large has at least 2 robots, so only this plural
+// varies).
 std::string Checkpoints(int count) {
   return fmt::format("{} checkpoint{}", count, count == 1 ? "" : "s");
 }
@@ -111,8 +112,8 @@ TreeSize EstimateTreeSize(int num_robots, int num_checkpoints) {
       here[s].decision_nodes = 1;
       for (int t = 0; t <= s; ++t) {
         here[s].nodes = SaturatingAdd(here[s].nodes, SaturatingMul(binom[s][t], below[t].nodes));
-        here[s].decision_nodes = SaturatingAdd(
-            here[s].decision_nodes, SaturatingMul(binom[s][t], below[t].decision_nodes));
+        here[s].decision_nodes = SaturatingAdd(here[s].decision_nodes,
+                                               SaturatingMul(binom[s][t], below[t].decision_nodes));
       }
     }
     below = std::move(here);
@@ -165,7 +166,8 @@ BeliefTree BeliefTree::Build(const Scenario& scenario, const Options& options,
   std::vector<double> survive(n);
   for (std::size_t id = 0; id < tree.nodes_.size(); ++id) {
     if (tree.nodes_[id].kind != NodeKind::kDecision) continue;
-    if (finish_rule) tree.ApplyFinishOrders(static_cast<int>(id), finish_rule(tree, tree.nodes_[id]));
+    if (finish_rule)
+      tree.ApplyFinishOrders(static_cast<int>(id), finish_rule(tree, tree.nodes_[id]));
     const BeliefNode parent = tree.nodes_[id];
     const int j = parent.checkpoint + 1;
     for (int i = 0; i < n; ++i) survive[i] = scenario.SurvivalProbability(i, j - 1, j);
@@ -202,8 +204,9 @@ void BeliefTree::ApplyFinishOrders(int id, const std::vector<FinishOrder>& order
   for (const FinishOrder& order : orders) {
     if (order.robot < 0 || order.robot >= num_robots_ || !Contains(node.alive, order.robot) ||
         Contains(node.finishing, order.robot)) {
-      throw std::invalid_argument(fmt::format(
-          "finish order at node {}: robot {} is not alive there or has two orders", id, order.robot));
+      throw std::invalid_argument(
+          fmt::format("finish order at node {}: robot {} is not alive there or has two orders", id,
+                      order.robot));
     }
     if (order.destination < 0 || order.destination >= num_destinations_ ||
         Contains(node.closed | taken, order.destination)) {

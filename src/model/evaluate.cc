@@ -99,7 +99,8 @@ double EvaluatePolicy(const Scenario& scenario, const BeliefTree& tree, const Po
   double total = 0.0;
   // Finishes before the last checkpoint: counted iff the finisher survives to report at the
   // next checkpoint (docs/model.md, "Reward": the order came after the exchange at tau_j).
-  for (int id : request.only_decision_nodes ? *request.only_decision_nodes : tree.decision_nodes()) {
+  for (int id :
+       request.only_decision_nodes ? *request.only_decision_nodes : tree.decision_nodes()) {
     const BeliefNode& node = tree.node(id);
     if (node.finishing == 0) continue;
     Outcome finish;
@@ -139,7 +140,8 @@ double EvaluatePolicy(const Scenario& scenario, const BeliefTree& tree, const Po
       destination.resize(a);
       for (int r = 0; r < a; ++r) destination[r] = policy.routes[o * n + robots[r]];
     } else if (a == 1) {
-      destination.assign(1, BestLoneDestination(scenario, robots[0], node.checkpoint, positions[0], open));
+      destination.assign(
+          1, BestLoneDestination(scenario, robots[0], node.checkpoint, positions[0], open));
     } else {
       destination = final_assignments.Of(node, robots, positions, open);
     }

@@ -13,9 +13,9 @@ namespace hedge {
 
 double FailureRate::rate() const {
   if (!IsConstant()) {
-    throw std::logic_error(fmt::format(
-        "FailureRate::rate(): a schedule of {} pieces ({}) has no single rate", pieces.size(),
-        ToString(*this)));
+    throw std::logic_error(
+        fmt::format("FailureRate::rate(): a schedule of {} pieces ({}) has no single rate",
+                    pieces.size(), ToString(*this)));
   }
   return pieces.front().rate;
 }

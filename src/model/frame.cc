@@ -30,12 +30,16 @@ bool CheckLatLon(const Eigen::Vector2d& p, std::string* why) {
     return false;
   };
   if (!(std::isfinite(p.x()) && p.x() >= -90 && p.x() <= 90)) {
-    return fail(fmt::format("latitude {} out of range: must be in [-90, 90] degrees "
-                            "(positions are [latitude, longitude])", p.x()));
+    return fail(
+        fmt::format("latitude {} out of range: must be in [-90, 90] degrees "
+                    "(positions are [latitude, longitude])",
+                    p.x()));
   }
   if (!(std::isfinite(p.y()) && p.y() >= -180 && p.y() <= 180)) {
-    return fail(fmt::format("longitude {} out of range: must be in [-180, 180] degrees "
-                            "(positions are [latitude, longitude])", p.y()));
+    return fail(
+        fmt::format("longitude {} out of range: must be in [-180, 180] degrees "
+                    "(positions are [latitude, longitude])",
+                    p.y()));
   }
   return true;
 }
@@ -75,8 +79,8 @@ bool Frame::IsValid(std::string* why) const {
   if (!is_geodetic()) return true;
   std::string problem;
   if (!CheckLatLon(origin, &problem)) {
-    if (why != nullptr) *why = fmt::format("frame.origin = [{}, {}]: {}", origin.x(), origin.y(),
-                                           problem);
+    if (why != nullptr)
+      *why = fmt::format("frame.origin = [{}, {}]: {}", origin.x(), origin.y(), problem);
     return false;
   }
   return true;

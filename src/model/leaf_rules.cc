@@ -14,7 +14,8 @@ int ReportCheckpoint(const Scenario& scenario, int j, double arrival) {
   // arrival comes after the last one.
   const auto& tau = scenario.checkpoints;
   const int k = scenario.num_checkpoints();
-  const int first = static_cast<int>(std::lower_bound(tau.begin(), tau.end(), arrival) - tau.begin()) + 1;
+  const int first =
+      static_cast<int>(std::lower_bound(tau.begin(), tau.end(), arrival) - tau.begin()) + 1;
   return std::clamp(first, std::min(j + 1, k), k);
 }
 

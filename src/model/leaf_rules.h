@@ -50,8 +50,7 @@ int BestLoneDestination(const Scenario& scenario, int robot, int j, const Eigen:
 // with scenario.robots_may_idle, partial: a pair with negative psi is left out. Returns the
 // destination of each listed robot, -1 for one left without.
 std::vector<int> BestAssignment(const Scenario& scenario, int j, const std::vector<int>& robots,
-                                const std::vector<Eigen::Vector2d>& positions,
-                                DestinationSet open);
+                                const std::vector<Eigen::Vector2d>& positions, DestinationSet open);
 // The same with the open destinations listed (ascending): for scenarios past 64 destinations,
 // which the bit masks cannot hold (the approximate method's remaining missions).
 std::vector<int> BestAssignment(const Scenario& scenario, int j, const std::vector<int>& robots,

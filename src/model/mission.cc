@@ -107,19 +107,23 @@ bool MissionState::IsValid(const Scenario& scenario, std::string* why) const {
   const int m = scenario.num_destinations();
   const int k = scenario.num_checkpoints();
   if (checkpoint < 0 || checkpoint > k) {
-    problems.push_back(fmt::format("checkpoint = {}: must be from 0 to {} (the scenario has {} "
-                                   "checkpoints)", checkpoint, k, k));
+    problems.push_back(
+        fmt::format("checkpoint = {}: must be from 0 to {} (the scenario has {} "
+                    "checkpoints)",
+                    checkpoint, k, k));
   }
   auto robot_ok = [&](const std::string& field, int r) {
     if (r >= 0 && r < n) return true;
-    problems.push_back(fmt::format("{} = {}: not a robot index (the scenario has {} robots)",
-                                   field, r, n));
+    problems.push_back(
+        fmt::format("{} = {}: not a robot index (the scenario has {} robots)", field, r, n));
     return false;
   };
   auto destination_ok = [&](const std::string& field, int d) {
     if (d >= 0 && d < m) return true;
-    problems.push_back(fmt::format("{} = {}: not a destination index (the scenario has {} "
-                                   "destinations)", field, d, m));
+    problems.push_back(
+        fmt::format("{} = {}: not a destination index (the scenario has {} "
+                    "destinations)",
+                    field, d, m));
     return false;
   };
   std::vector<int> status(n, 0);  // 1 alive, 2 finished
@@ -146,8 +150,8 @@ bool MissionState::IsValid(const Scenario& scenario, std::string* why) const {
         problems.push_back(fmt::format("{}.robot = {} ({}): both alive and finished", field, r,
                                        RobotName(scenario, r)));
       } else if (status[r] == 2) {
-        problems.push_back(fmt::format("{}.robot = {} ({}): finished twice", field, r,
-                                       RobotName(scenario, r)));
+        problems.push_back(
+            fmt::format("{}.robot = {} ({}): finished twice", field, r, RobotName(scenario, r)));
       }
       status[r] = 2;
     }
@@ -160,8 +164,10 @@ bool MissionState::IsValid(const Scenario& scenario, std::string* why) const {
         closed_by[d] = r;
       }
       if (!std::binary_search(closed.begin(), closed.end(), d)) {
-        problems.push_back(fmt::format("{}.destination = {} ({}): finished there but not in "
-                                       "closed", field, d, DestinationName(scenario, d)));
+        problems.push_back(
+            fmt::format("{}.destination = {} ({}): finished there but not in "
+                        "closed",
+                        field, d, DestinationName(scenario, d)));
       }
     }
   }
@@ -173,8 +179,8 @@ bool MissionState::IsValid(const Scenario& scenario, std::string* why) const {
   }
   if (!StrictlyAscending(closed)) problems.push_back("closed: must be strictly ascending");
   if (static_cast<int>(positions.size()) != n) {
-    problems.push_back(fmt::format("positions: {} given, the scenario has {} robots",
-                                   positions.size(), n));
+    problems.push_back(
+        fmt::format("positions: {} given, the scenario has {} robots", positions.size(), n));
   } else {
     for (int r : alive) {
       if (r < 0 || r >= n) continue;
@@ -304,8 +310,7 @@ PlanPolicy::PlanPolicy(Scenario scenario, BeliefTree tree, Policy policy, Option
   }
 }
 
-int PlanPolicy::NodeOf(const MissionState& state,
-                       const std::vector<bool>* compare_position) const {
+int PlanPolicy::NodeOf(const MissionState& state, const std::vector<bool>* compare_position) const {
   if (std::string why; !state.IsValid(scenario_, &why)) ThrowLines(why);
   const Scenario& s = scenario_;
   auto robot = [&](int r) { return RobotName(s, r); };
@@ -350,8 +355,8 @@ int PlanPolicy::NodeOf(const MissionState& state,
       const std::string here = RobotStatus(s, state.alive, state.finished, r);
       const std::string there = RobotStatus(s, best_state.alive, best_state.finished, r);
       if (here != there) {
-        differences.push_back(fmt::format("{}: {} in the state, {} in the plan", robot(r), here,
-                                          there));
+        differences.push_back(
+            fmt::format("{}: {} in the state, {} in the plan", robot(r), here, there));
       }
     }
     for (int d = 0; d < s.num_destinations(); ++d) {
@@ -384,9 +389,8 @@ int PlanPolicy::NodeOf(const MissionState& state,
       const double off = (plan - given).norm();
       distance = std::max(distance, off);
       if (off > options_.position_tolerance + ReachTolerance(plan, given)) {
-        difference = fmt::format("position of {} = {}: the plan has {} at checkpoint {}",
-                                 robot(r), FormatPoint(given), FormatPoint(plan),
-                                 state.checkpoint);
+        difference = fmt::format("position of {} = {}: the plan has {} at checkpoint {}", robot(r),
+                                 FormatPoint(given), FormatPoint(plan), state.checkpoint);
         break;
       }
     }
@@ -401,9 +405,10 @@ int PlanPolicy::NodeOf(const MissionState& state,
   }
   if (nearest >= 0) return nearest;
   if (found->second.size() > 1) {
-    first_difference += fmt::format(" (and {} other plan nodes with this knowledge state, "
-                                    "after deaths at other times, differ too)",
-                                    found->second.size() - 1);
+    first_difference += fmt::format(
+        " (and {} other plan nodes with this knowledge state, "
+        "after deaths at other times, differ too)",
+        found->second.size() - 1);
   }
   throw ScenarioError({first_difference});
 }
@@ -441,7 +446,8 @@ Orders PlanPolicy::Next(const MissionState& state) const { return Next(state, nu
 Orders PlanPolicy::Next(const MissionState& state,
                         const std::vector<bool>* compare_position) const {
   if (std::string why; !state.IsValid(scenario_, &why)) ThrowLines(why);
-  if (state.alive.empty() || static_cast<int>(state.closed.size()) == scenario_.num_destinations()) {
+  if (state.alive.empty() ||
+      static_cast<int>(state.closed.size()) == scenario_.num_destinations()) {
     // Nothing more can be earned, whatever the history.
     Orders orders;
     orders.checkpoint = state.checkpoint;
@@ -460,8 +466,7 @@ Orders PlanPolicy::Next(const MissionState& state,
 }
 
 bool PlanPolicy::FollowFixedRoute(const MissionState& state,
-                                  const std::vector<bool>* compare_position,
-                                  Orders* orders) const {
+                                  const std::vector<bool>* compare_position, Orders* orders) const {
   if (state.alive.size() != 1) return false;
   const auto found = lone_leaves_.find({state.alive, state.finished, state.closed});
   if (found == lone_leaves_.end()) return false;

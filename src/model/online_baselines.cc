@@ -34,8 +34,7 @@ Orders HeadForTargets(const Scenario& scenario, const MissionState& state,
   orders.expected_reward = std::numeric_limits<double>::quiet_NaN();
   orders.method = std::move(method);
   orders.orders.assign(scenario.num_robots(), Order{});
-  const bool final =
-      j == scenario.num_checkpoints() || state.alive.size() == 1 || num_open == 0;
+  const bool final = j == scenario.num_checkpoints() || state.alive.size() == 1 || num_open == 0;
   std::vector<char> taken(scenario.num_destinations(), 0);
   for (int d : state.closed) taken[d] = 1;
   for (int r : state.alive) {
@@ -57,7 +56,8 @@ Orders HeadForTargets(const Scenario& scenario, const MissionState& state,
       taken[d] = 1;
       order = {OrderKind::kFinish, Eigen::Vector2d::Zero(), d};
     } else {
-      order.position = distance <= radius ? to : Eigen::Vector2d(from + (to - from) * (radius / distance));
+      order.position =
+          distance <= radius ? to : Eigen::Vector2d(from + (to - from) * (radius / distance));
     }
   }
   return orders;
@@ -110,7 +110,8 @@ Orders FixedMissionPolicy::Next(const MissionState& state) const {
   std::vector<int> target(scenario_.num_robots(), -1);
   if (state.alive.size() == 1) {
     const int r = state.alive.front();
-    target[r] = internal::BestLoneDestination(scenario_, r, state.checkpoint, state.positions[r], open);
+    target[r] =
+        internal::BestLoneDestination(scenario_, r, state.checkpoint, state.positions[r], open);
   } else {
     std::vector<char> is_open(scenario_.num_destinations(), 0);
     for (int d : open) is_open[d] = 1;
@@ -139,8 +140,10 @@ Orders FixedMissionPolicy::Next(const MissionState& state) const {
 std::unique_ptr<MissionPolicy> MakeOnlineBaseline(const Scenario& scenario,
                                                   const Baseline& baseline) {
   switch (baseline.kind) {
-    case BaselineKind::kReactive: return std::make_unique<ReactiveMissionPolicy>(scenario);
-    case BaselineKind::kFixed: return std::make_unique<FixedMissionPolicy>(scenario);
+    case BaselineKind::kReactive:
+      return std::make_unique<ReactiveMissionPolicy>(scenario);
+    case BaselineKind::kFixed:
+      return std::make_unique<FixedMissionPolicy>(scenario);
     default:
       throw std::invalid_argument(fmt::format(
           "policy '{}' has no online form (it needs a belief tree): use reactive or fixed",

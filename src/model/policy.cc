@@ -17,7 +17,8 @@ Eigen::Vector2d PositionAt(const Scenario& scenario, const BeliefTree& tree, con
 
 double ReachRadius(const Scenario& scenario, const BeliefTree& tree, int node, int robot) {
   const int j = tree.node(node).checkpoint;
-  return scenario.robots[robot].speed * (scenario.CheckpointTime(j + 1) - scenario.CheckpointTime(j));
+  return scenario.robots[robot].speed *
+         (scenario.CheckpointTime(j + 1) - scenario.CheckpointTime(j));
 }
 
 bool PolicyFits(const Scenario& scenario, const BeliefTree& tree, const Policy& policy,
@@ -29,26 +30,30 @@ bool PolicyFits(const Scenario& scenario, const BeliefTree& tree, const Policy& 
   const int n = scenario.num_robots();
   const int m = scenario.num_destinations();
   if (tree.num_robots() != n || tree.num_destinations() != m) {
-    return fail(fmt::format("the tree has {} robots and {} destinations; the scenario has {} and {}",
-                            tree.num_robots(), tree.num_destinations(), n, m));
+    return fail(
+        fmt::format("the tree has {} robots and {} destinations; the scenario has {} and {}",
+                    tree.num_robots(), tree.num_destinations(), n, m));
   }
   const int k = scenario.num_checkpoints();
   for (const BeliefNode& node : tree.nodes()) {
-    if (node.checkpoint < 0 || node.checkpoint > k || (node.kind == NodeKind::kDecision && node.checkpoint >= k)) {
-      return fail(fmt::format("tree node {} is at checkpoint {}, but the scenario has {} checkpoints",
-                              node.id, node.checkpoint, k));
+    if (node.checkpoint < 0 || node.checkpoint > k ||
+        (node.kind == NodeKind::kDecision && node.checkpoint >= k)) {
+      return fail(
+          fmt::format("tree node {} is at checkpoint {}, but the scenario has {} checkpoints",
+                      node.id, node.checkpoint, k));
     }
   }
   const std::size_t num_waypoints = static_cast<std::size_t>(tree.num_decision_nodes()) * n;
   if (policy.num_robots != n || policy.waypoints.size() != num_waypoints) {
-    return fail(fmt::format("policy.num_robots = {} with {} waypoints; the tree needs {} robots and {} waypoints",
-                            policy.num_robots, policy.waypoints.size(), n, num_waypoints));
+    return fail(fmt::format(
+        "policy.num_robots = {} with {} waypoints; the tree needs {} robots and {} waypoints",
+        policy.num_robots, policy.waypoints.size(), n, num_waypoints));
   }
   if (policy.routes.empty()) return true;
   const auto& outcomes = tree.outcome_nodes();
   if (policy.routes.size() != outcomes.size() * n) {
-    return fail(fmt::format("policy.routes has {} entries; the tree needs 0 or {}", policy.routes.size(),
-                            outcomes.size() * n));
+    return fail(fmt::format("policy.routes has {} entries; the tree needs 0 or {}",
+                            policy.routes.size(), outcomes.size() * n));
   }
   for (std::size_t o = 0; o < outcomes.size(); ++o) {
     const BeliefNode& node = tree.node(outcomes[o]);
@@ -81,16 +86,15 @@ bool IsDrivable(const Scenario& scenario, const BeliefTree& tree, const Policy& 
       if (!Contains(node.alive, i)) continue;
       const Eigen::Vector2d from = PositionAt(scenario, tree, policy, id, i);
       const int finish = tree.FinishDestination(id, i);
-      const Eigen::Vector2d to =
-          finish >= 0 ? scenario.destinations[finish].position : policy.waypoint(node.decision_index, i);
+      const Eigen::Vector2d to = finish >= 0 ? scenario.destinations[finish].position
+                                             : policy.waypoint(node.decision_index, i);
       const double step = (to - from).norm();
       const double radius = ReachRadius(scenario, tree, id, i);
       if (!(step <= radius + tolerance)) {
-        problems.push_back(fmt::format("node {}: robot {} {} {} away but can reach only {}", id,
-                                       scenario.robots[i].name,
-                                       finish >= 0 ? "is sent to finish at a destination"
-                                                   : "moves to a waypoint",
-                                       step, radius));
+        problems.push_back(fmt::format(
+            "node {}: robot {} {} {} away but can reach only {}", id, scenario.robots[i].name,
+            finish >= 0 ? "is sent to finish at a destination" : "moves to a waypoint", step,
+            radius));
       }
     }
   }
@@ -110,9 +114,8 @@ PolicyTree BuildPolicy(const Scenario& scenario, const BeliefTree::Options& opti
   auto finish_rule = [&](const BeliefTree& partial, const BeliefNode& node) {
     for (int i = 0; i < n; ++i) {
       if (!Contains(node.alive, i)) continue;
-      positions[i] = node.parent < 0
-                         ? scenario.robots[i].start
-                         : policy.waypoint(partial.node(node.parent).decision_index, i);
+      positions[i] = node.parent < 0 ? scenario.robots[i].start
+                                     : policy.waypoint(partial.node(node.parent).decision_index, i);
     }
     std::fill(moves.begin(), moves.end(), Move{});
     rule(partial, node, positions, moves);
@@ -127,9 +130,9 @@ PolicyTree BuildPolicy(const Scenario& scenario, const BeliefTree::Options& opti
                                      ? scenario.destinations.at(move.finish_destination).position
                                      : move.waypoint;
       if (!((to - positions[i]).norm() <= radius + ReachTolerance(to, positions[i]))) {
-        throw std::invalid_argument(fmt::format(
-            "BuildPolicy: at node {} robot {} is sent {} away but can reach only {}", node.id,
-            scenario.robots[i].name, (to - positions[i]).norm(), radius));
+        throw std::invalid_argument(
+            fmt::format("BuildPolicy: at node {} robot {} is sent {} away but can reach only {}",
+                        node.id, scenario.robots[i].name, (to - positions[i]).norm(), radius));
       }
       // A finisher's entry records its destination, so that positions below stay defined.
       policy.waypoint(node.decision_index, i) = to;
@@ -156,7 +159,8 @@ PolicyTree StraightPolicy(const Scenario& scenario, const std::vector<int>& targ
                        DestinationSet taken = node.closed;
                        for (int i = 0; i < n; ++i) {
                          if (!Contains(node.alive, i)) continue;
-                         moves[i] = HeadFor(scenario, tree, node, i, positions[i], target[i], &taken);
+                         moves[i] =
+                             HeadFor(scenario, tree, node, i, positions[i], target[i], &taken);
                        }
                      });
 }
@@ -174,7 +178,8 @@ Move HeadFor(const Scenario& scenario, const BeliefTree& tree, const BeliefNode&
     *taken |= DestinationSet{1} << destination;
     move.waypoint = to;
   } else {
-    move.waypoint = distance <= radius ? to : Eigen::Vector2d(from + (to - from) * (radius / distance));
+    move.waypoint =
+        distance <= radius ? to : Eigen::Vector2d(from + (to - from) * (radius / distance));
   }
   return move;
 }

@@ -154,8 +154,8 @@ class ProblemList {
     if (!p.allFinite()) {
       Add(path, fmt::format("{} = {}: must be finite", path, FormatPoint(p)));
     } else if (p.cwiseAbs().maxCoeff() > kMaxMagnitude) {
-      Add(path, fmt::format("{} = {}: coordinates must be between -1e12 and 1e12", path,
-                            FormatPoint(p)));
+      Add(path,
+          fmt::format("{} = {}: coordinates must be between -1e12 and 1e12", path, FormatPoint(p)));
     }
   }
   // Names identify robots and destinations in plans and reports, so they must be usable keys.
@@ -232,10 +232,9 @@ void CheckFailureRate(const std::string& path, const FailureRate& rate, ProblemL
     problems.CheckPositive(until_path, until);
     if (!std::isfinite(until)) continue;
     if (last_finite && !(until > pieces[*last_finite].until)) {
-      problems.Add(until_path,
-                   fmt::format("{} = {}: must be greater than {} = {}", until_path, until,
-                               Child(Index(path, *last_finite), "until"),
-                               pieces[*last_finite].until));
+      problems.Add(until_path, fmt::format("{} = {}: must be greater than {} = {}", until_path,
+                                           until, Child(Index(path, *last_finite), "until"),
+                                           pieces[*last_finite].until));
     }
     last_finite = p;
   }
@@ -255,9 +254,8 @@ void CheckRobots(const std::vector<Robot>& robots, ProblemList& problems) {
     problems.CheckPoint(Child(path, "start"), robot.start);
     problems.CheckPositive(Child(path, "speed"), robot.speed);
     if (std::isfinite(robot.speed) && robot.speed > 0 && robot.speed < kMinSpeed) {
-      problems.Add(Child(path, "speed"),
-                   fmt::format("{} = {}: must be at least 1e-12", Child(path, "speed"),
-                               robot.speed));
+      problems.Add(Child(path, "speed"), fmt::format("{} = {}: must be at least 1e-12",
+                                                     Child(path, "speed"), robot.speed));
     }
     CheckFailureRate(Child(path, "failure_rate"), robot.failure_rate, problems);
   }
@@ -312,10 +310,10 @@ void ThrowIfInvalid(const Scenario& scenario) {
 
 double Scenario::SurvivalProbability(int robot, int from, int to) const {
   if (robot < 0 || robot >= num_robots() || from < 0 || from > to || to > num_checkpoints()) {
-    throw std::invalid_argument(fmt::format(
-        "SurvivalProbability(robot = {}, from = {}, to = {}): need 0 <= robot < {} and "
-        "0 <= from <= to <= {}",
-        robot, from, to, num_robots(), num_checkpoints()));
+    throw std::invalid_argument(
+        fmt::format("SurvivalProbability(robot = {}, from = {}, to = {}): need 0 <= robot < {} and "
+                    "0 <= from <= to <= {}",
+                    robot, from, to, num_robots(), num_checkpoints()));
   }
   return robots[robot].failure_rate.Survival(CheckpointTime(from), CheckpointTime(to));
 }
@@ -332,8 +330,8 @@ ScenarioError::ScenarioError(std::vector<std::string> problems)
 
 double FailureRateFromSurvival(double probability, double time) {
   if (!(probability > 0 && probability <= 1)) {
-    throw std::invalid_argument(fmt::format(
-        "FailureRateFromSurvival: probability = {} must be in (0, 1]", probability));
+    throw std::invalid_argument(
+        fmt::format("FailureRateFromSurvival: probability = {} must be in (0, 1]", probability));
   }
   if (!(std::isfinite(time) && time > 0)) {
     throw std::invalid_argument(

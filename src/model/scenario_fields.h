@@ -8,7 +8,8 @@
 // ADDING A FIELD is one edit here (after the member itself in hedge/scenario.h):
 //   1. add one line to the table of its struct below, in the place its key should appear in
 //      the messages that list the valid keys;
-//   2. if its type is not one of std::string, double, bool, Eigen::Vector2d, std::vector<double>, FailureRate
+//   2. if its type is not one of std::string, double, bool, Eigen::Vector2d, std::vector<double>,
+//   FailureRate
 //      (or the record lists), teach the visitors its type: each has one overload per type and
 //      fails to compile without one (grep "VisitValue");
 //   3. its value rules (if any) go to src/model/scenario.cc's ValueProblems as before.
@@ -80,7 +81,8 @@ struct Fields<Frame> {
   template <typename F>
   static void Visit(F&& field) {
     field(FieldInfo{.key = "type", .doc = "plane or geodetic"}, &Frame::type);
-    field(FieldInfo{.key = "origin", .in_file = Presence::kOptional,
+    field(FieldInfo{.key = "origin",
+                    .in_file = Presence::kOptional,
                     .doc = "geodetic: [latitude, longitude] of the plane's (0, 0)"},
           &Frame::origin);
   }
@@ -92,19 +94,22 @@ struct Fields<Scenario> {
   static void Visit(F&& field) {
     // A file without a name takes its file name's stem (src/io/scenario_yaml.cc).
     field(FieldInfo{.key = "name", .in_file = Presence::kOptional}, &Scenario::name);
-    field(FieldInfo{.key = "time_cost", .in_file = Presence::kOptional,
-                    .doc = "phi(t) = time_cost * t"},
-          &Scenario::time_cost);
+    field(
+        FieldInfo{
+            .key = "time_cost", .in_file = Presence::kOptional, .doc = "phi(t) = time_cost * t"},
+        &Scenario::time_cost);
     field(FieldInfo{.key = "checkpoints",
                     .doc = "tau_1 < ... < tau_k (a copy: assign a new list to change them)"},
           &Scenario::checkpoints);
     field(FieldInfo{.key = "robots"}, &Scenario::robots);
     field(FieldInfo{.key = "destinations"}, &Scenario::destinations);
-    field(FieldInfo{.key = "robots_may_idle", .in_file = Presence::kOptional,
+    field(FieldInfo{.key = "robots_may_idle",
+                    .in_file = Presence::kOptional,
                     .in_plan = Presence::kOptional},
           &Scenario::robots_may_idle);
     // Positions are read and written in this frame; inside hedge they are plane points.
-    field(FieldInfo{.key = "frame", .in_file = Presence::kOptional,
+    field(FieldInfo{.key = "frame",
+                    .in_file = Presence::kOptional,
                     .in_plan = Presence::kOptional,
                     .doc = "how positions are written (hedge/frame.h)"},
           &Scenario::frame);

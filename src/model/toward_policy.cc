@@ -20,7 +20,8 @@ namespace hedge {
 namespace {
 
 // The point of the disc (center, radius) nearest `target`: full speed toward it, stopping on it.
-Eigen::Vector2d NearestInDisc(const Eigen::Vector2d& center, double radius, const Eigen::Vector2d& target) {
+Eigen::Vector2d NearestInDisc(const Eigen::Vector2d& center, double radius,
+                              const Eigen::Vector2d& target) {
   const Eigen::Vector2d gap = target - center;
   const double distance = gap.norm();
   return distance <= radius ? target : Eigen::Vector2d(center + gap * (radius / distance));
@@ -38,11 +39,15 @@ class TowardObjective : public ceres::FirstOrderFunction {
  public:
   TowardObjective(const Scenario& scenario, const BeliefTree& tree, int robot, int destination,
                   const StopCondition& stop)
-      : scenario_(scenario), tree_(tree), robot_(robot), stop_(stop),
+      : scenario_(scenario),
+        tree_(tree),
+        robot_(robot),
+        stop_(stop),
         target_(scenario.destinations[destination].position) {
     const int n = scenario.num_robots();
     policy_.num_robots = n;
-    policy_.waypoints.assign(static_cast<std::size_t>(tree.num_decision_nodes()) * n, Eigen::Vector2d::Zero());
+    policy_.waypoints.assign(static_cast<std::size_t>(tree.num_decision_nodes()) * n,
+                             Eigen::Vector2d::Zero());
     slot_.assign(policy_.waypoints.size(), -1);
     for (int id : tree.decision_nodes()) {
       const BeliefNode& node = tree.node(id);
@@ -58,8 +63,9 @@ class TowardObjective : public ceres::FirstOrderFunction {
   // Sets every waypoint from u, parents first (a waypoint's disc is centred on the parent's).
   const Policy& Apply(const double* u) const {
     ForEachWaypoint([&](std::size_t w, const Eigen::Vector2d& from, double radius) {
-      policy_.waypoints[w] = slot_[w] < 0 ? NearestInDisc(from, radius, target_)
-                                          : Eigen::Vector2d(from + radius * internal::DiscPoint(Slot(u, slot_[w])));
+      policy_.waypoints[w] =
+          slot_[w] < 0 ? NearestInDisc(from, radius, target_)
+                       : Eigen::Vector2d(from + radius * internal::DiscPoint(Slot(u, slot_[w])));
     });
     return policy_;
   }
@@ -90,9 +96,11 @@ class TowardObjective : public ceres::FirstOrderFunction {
       const BeliefNode& node = tree_.node(id);
       for (int i = 0; i < n; ++i) {
         if (!Contains(node.alive, i)) continue;
-        const Eigen::Vector2d to = i == robot_ ? target_ : scenario_.destinations[heading[i]].position;
-        straight.waypoint(node.decision_index, i) = NearestInDisc(
-            PositionAt(scenario_, tree_, straight, id, i), ReachRadius(scenario_, tree_, id, i), to);
+        const Eigen::Vector2d to =
+            i == robot_ ? target_ : scenario_.destinations[heading[i]].position;
+        straight.waypoint(node.decision_index, i) =
+            NearestInDisc(PositionAt(scenario_, tree_, straight, id, i),
+                          ReachRadius(scenario_, tree_, id, i), to);
       }
     }
     return straight.waypoints;
@@ -146,8 +154,8 @@ class TowardObjective : public ceres::FirstOrderFunction {
       const BeliefNode& node = tree_.node(id);
       for (int i = 0; i < n; ++i) {
         if (!Contains(node.alive, i)) continue;
-        visit(static_cast<std::size_t>(node.decision_index) * n + i, PositionAt(scenario_, tree_, policy_, id, i),
-              ReachRadius(scenario_, tree_, id, i));
+        visit(static_cast<std::size_t>(node.decision_index) * n + i,
+              PositionAt(scenario_, tree_, policy_, id, i), ReachRadius(scenario_, tree_, id, i));
       }
     }
   }
@@ -161,20 +169,22 @@ class TowardObjective : public ceres::FirstOrderFunction {
   Eigen::Vector2d target_;
   std::vector<int> slot_;  // per Policy::waypoints entry: its parameter pair, -1 for R's
   int num_slots_ = 0;
-  mutable Policy policy_;                       // Ceres calls Evaluate from one thread
+  mutable Policy policy_;                        // Ceres calls Evaluate from one thread
   mutable std::vector<Eigen::Vector2d> direct_;  // the evaluator's per-waypoint gradient
 };
 
 // True when `other` has the same decision nodes as `tree` (the same knowledge states in the
 // same order), so that its waypoints can start the toward solve.
 bool SameShape(const BeliefTree& tree, const BeliefTree& other) {
-  if (tree.num_decision_nodes() != other.num_decision_nodes() || tree.num_robots() != other.num_robots()) {
+  if (tree.num_decision_nodes() != other.num_decision_nodes() ||
+      tree.num_robots() != other.num_robots()) {
     return false;
   }
   for (int d = 0; d < tree.num_decision_nodes(); ++d) {
     const BeliefNode& a = tree.node(tree.decision_nodes()[d]);
     const BeliefNode& b = other.node(other.decision_nodes()[d]);
-    if (a.checkpoint != b.checkpoint || a.alive != b.alive || a.dead != b.dead || b.finishing != 0) return false;
+    if (a.checkpoint != b.checkpoint || a.alive != b.alive || a.dead != b.dead || b.finishing != 0)
+      return false;
   }
   return true;
 }
@@ -186,7 +196,8 @@ bool TowardOptions::IsValid(std::string* why) const {
     if (why) *why = std::move(message);
     return false;
   };
-  if (max_iterations < 0) return fail(fmt::format("max_iterations = {}: must be >= 0", max_iterations));
+  if (max_iterations < 0)
+    return fail(fmt::format("max_iterations = {}: must be >= 0", max_iterations));
   if (max_starts < 1) return fail(fmt::format("max_starts = {}: must be >= 1", max_starts));
   return true;
 }
@@ -198,9 +209,10 @@ PolicyTree TowardPolicy(const Scenario& scenario, int robot, int destination,
   }
   if (robot < 0 || robot >= scenario.num_robots() || destination < 0 ||
       destination >= scenario.num_destinations()) {
-    throw std::invalid_argument(fmt::format(
-        "TowardPolicy: robot = {}, destination = {}: need 0 <= robot < {} and 0 <= destination < {}",
-        robot, destination, scenario.num_robots(), scenario.num_destinations()));
+    throw std::invalid_argument(
+        fmt::format("TowardPolicy: robot = {}, destination = {}: need 0 <= robot < {} and 0 <= "
+                    "destination < {}",
+                    robot, destination, scenario.num_robots(), scenario.num_destinations()));
   }
   PolicyTree result{BeliefTree::Build(scenario, options), {}};
   const BeliefTree& tree = result.tree;

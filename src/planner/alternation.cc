@@ -13,8 +13,8 @@ std::vector<int> LoneOutcomesOf(const BeliefTree& tree, int robot, const Scope& 
   const auto& outcomes = tree.outcome_nodes();
   for (const int o : scope.outcomes) {
     const BeliefNode& node = tree.node(outcomes[o]);
-    if (node.parent >= 0 && node.kind == NodeKind::kLoneSurvivor &&
-        Contains(node.alive, robot) && tree.OpenDestinations(node.id) != 0) {
+    if (node.parent >= 0 && node.kind == NodeKind::kLoneSurvivor && Contains(node.alive, robot) &&
+        tree.OpenDestinations(node.id) != 0) {
       lone.push_back(o);
     }
   }
@@ -70,7 +70,8 @@ void SearchLoneChoices(const Scenario& scenario, const BeliefTree& tree,
   const Planner::Options screening = ScreeningOptions(options);
   auto solve = [&](const std::vector<int>& pattern, const Policy& from, Policy* out,
                    const Planner::Options& with) {
-    for (std::size_t l = 0; l < lone.size(); ++l) trial.destination[lone[l] * n + robot] = pattern[l];
+    for (std::size_t l = 0; l < lone.size(); ++l)
+      trial.destination[lone[l] * n + robot] = pattern[l];
     *out = from;
     return SolveFixedChoices(scenario, tree, with, trial, free, scope, out, stats);
   };
@@ -144,7 +145,8 @@ void ImproveRobot(const Scenario& scenario, const BeliefTree& tree, const Planne
   if (combinations > options.max_enumerated_choices) {
     if (search_lone && !lone.empty() &&
         static_cast<int>(lone.size()) <= options.max_lone_search_outcomes) {
-      SearchLoneChoices(scenario, tree, options, robot, scope, free, lone, open, choices, policy, stats);
+      SearchLoneChoices(scenario, tree, options, robot, scope, free, lone, open, choices, policy,
+                        stats);
     } else {
       SolveFixedChoices(scenario, tree, options, *choices, free, scope, policy, stats);
     }
@@ -156,9 +158,11 @@ void ImproveRobot(const Scenario& scenario, const BeliefTree& tree, const Planne
   std::vector<Eigen::Vector2d> start_x(free.index.size());
   for (std::size_t v = 0; v < free.index.size(); ++v) start_x[v] = policy->waypoints[free.index[v]];
   std::vector<int> given(lone.size());
-  for (std::size_t l = 0; l < lone.size(); ++l) given[l] = choices->destination[lone[l] * n + robot];
+  for (std::size_t l = 0; l < lone.size(); ++l)
+    given[l] = choices->destination[lone[l] * n + robot];
   auto set_lone = [&](const std::vector<int>& picks) {
-    for (std::size_t l = 0; l < lone.size(); ++l) choices->destination[lone[l] * n + robot] = picks[l];
+    for (std::size_t l = 0; l < lone.size(); ++l)
+      choices->destination[lone[l] * n + robot] = picks[l];
   };
   auto set_x = [&](const std::vector<Eigen::Vector2d>& x) {
     for (std::size_t v = 0; v < free.index.size(); ++v) policy->waypoints[free.index[v]] = x[v];
@@ -177,14 +181,17 @@ void ImproveRobot(const Scenario& scenario, const BeliefTree& tree, const Planne
     set_lone(pick);
     set_x(start_x);
     std::vector<Term> terms = shared;
-    for (const Term& term : TermsOf(scenario, tree, *policy, *choices, free, lone_scope)) terms.push_back(term);
+    for (const Term& term : TermsOf(scenario, tree, *policy, *choices, free, lone_scope))
+      terms.push_back(term);
     const double value = SolveTerms(options, free, std::move(terms), policy, stats);
     if (value > best_value) {
       best_value = value;
       best_pick = pick;
-      for (std::size_t v = 0; v < free.index.size(); ++v) best_x[v] = policy->waypoints[free.index[v]];
+      for (std::size_t v = 0; v < free.index.size(); ++v)
+        best_x[v] = policy->waypoints[free.index[v]];
     }
-    for (std::size_t l = 0; l < lone.size() && ++digit[l] == static_cast<int>(open[l].size()); ++l) {
+    for (std::size_t l = 0; l < lone.size() && ++digit[l] == static_cast<int>(open[l].size());
+         ++l) {
       digit[l] = 0;
     }
   }
@@ -256,8 +263,8 @@ bool Repair(const Scenario& scenario, const BeliefTree& tree, const Scope& scope
   return true;
 }
 
-PolicyTree Rebuild(const Scenario& scenario, const Planner::Options& options, const PolicyTree& from,
-                   const OrdersByKey& orders) {
+PolicyTree Rebuild(const Scenario& scenario, const Planner::Options& options,
+                   const PolicyTree& from, const OrdersByKey& orders) {
   std::map<std::vector<RobotSet>, int> old_nodes;
   for (int id : from.tree.decision_nodes()) old_nodes[KeyOf(from.tree, id)] = id;
   return BuildPolicy(
@@ -276,11 +283,14 @@ PolicyTree Rebuild(const Scenario& scenario, const Planner::Options& options, co
             target = from.policy.waypoint(from.tree.node(old->second).decision_index, i);
           }
           const Eigen::Vector2d step = target - positions[i];
-          moves[i].waypoint = step.norm() <= radius ? target : Eigen::Vector2d(positions[i] + step * (radius / step.norm()));
+          moves[i].waypoint = step.norm() <= radius
+                                  ? target
+                                  : Eigen::Vector2d(positions[i] + step * (radius / step.norm()));
           if (wanted == orders.end()) continue;
           for (const FinishOrder& order : wanted->second) {
             if (order.robot != i || Contains(taken, order.destination)) continue;
-            if ((scenario.destinations[order.destination].position - positions[i]).norm() <= radius) {
+            if ((scenario.destinations[order.destination].position - positions[i]).norm() <=
+                radius) {
               moves[i].finish_destination = order.destination;
               taken |= DestinationSet{1} << order.destination;
             }
@@ -299,7 +309,8 @@ std::vector<Eigen::Vector2d> ScopeWaypoints(const BeliefTree& tree, const Policy
   std::vector<Eigen::Vector2d> saved;
   saved.reserve(scope.decision_nodes.size() * policy.num_robots);
   for (const int id : scope.decision_nodes) {
-    for (int i = 0; i < policy.num_robots; ++i) saved.push_back(policy.waypoint(tree.node(id).decision_index, i));
+    for (int i = 0; i < policy.num_robots; ++i)
+      saved.push_back(policy.waypoint(tree.node(id).decision_index, i));
   }
   return saved;
 }
@@ -308,7 +319,8 @@ void SetScopeWaypoints(const BeliefTree& tree, const std::vector<Eigen::Vector2d
                        const Scope& scope, Policy* policy) {
   std::size_t next = 0;
   for (const int id : scope.decision_nodes) {
-    for (int i = 0; i < policy->num_robots; ++i) policy->waypoint(tree.node(id).decision_index, i) = saved[next++];
+    for (int i = 0; i < policy->num_robots; ++i)
+      policy->waypoint(tree.node(id).decision_index, i) = saved[next++];
   }
 }
 
@@ -316,7 +328,8 @@ std::vector<int> ScopeChoices(const Choices& choices, const Scope& scope, int n)
   std::vector<int> in_scope;
   in_scope.reserve(scope.outcomes.size() * n);
   for (const int o : scope.outcomes) {
-    for (int i = 0; i < n; ++i) in_scope.push_back(choices.destination[static_cast<std::size_t>(o) * n + i]);
+    for (int i = 0; i < n; ++i)
+      in_scope.push_back(choices.destination[static_cast<std::size_t>(o) * n + i]);
   }
   return in_scope;
 }
@@ -345,7 +358,8 @@ double Alternate(const Scenario& scenario, const Planner::Options& options,
       if (node.kind != NodeKind::kFinal) continue;
       bool usable = true;  // the held destinations must be open and given to survivors only
       for (int i = 0; i < n; ++i) {
-        if (Contains(node.alive, i) && (*held)[i] >= 0) usable = usable && !Contains(node.closed, (*held)[i]);
+        if (Contains(node.alive, i) && (*held)[i] >= 0)
+          usable = usable && !Contains(node.closed, (*held)[i]);
       }
       if (!usable) continue;
       for (int i = 0; i < n; ++i) {

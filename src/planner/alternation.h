@@ -50,8 +50,8 @@ bool Repair(const Scenario& scenario, const BeliefTree& tree, const Scope& scope
 
 // Rebuilds the tree with `orders` (dropping any that is out of reach), carrying over the
 // waypoints of every knowledge state that both trees have.
-PolicyTree Rebuild(const Scenario& scenario, const Planner::Options& options, const PolicyTree& from,
-                   const OrdersByKey& orders);
+PolicyTree Rebuild(const Scenario& scenario, const Planner::Options& options,
+                   const PolicyTree& from, const OrdersByKey& orders);
 
 // Alternates "fix the discrete choices, optimise the waypoints, re-derive the choices" on a
 // fixed tree until the expected reward stops increasing. `held`, when given, is the time-0

@@ -273,7 +273,8 @@ std::string GroupKey(const Scenario& gs) {
     for (const RatePiece& piece : r.failure_rate.pieces) put(piece.until), put(piece.rate);
   }
   put(gs.num_destinations());
-  for (const Destination& d : gs.destinations) put(d.position.x()), put(d.position.y()), put(d.reward);
+  for (const Destination& d : gs.destinations)
+    put(d.position.x()), put(d.position.y()), put(d.reward);
   for (double t : gs.checkpoints) put(t);
   return key;
 }
@@ -304,7 +305,8 @@ std::shared_ptr<const GroupDecision> CachedDecision(const Scenario& gs, const Pl
   ++cache.computed;
   if (capacity > 0) {
     const std::unique_lock lock(cache.mutex);
-    if (static_cast<std::int64_t>(cache.plans.size()) < capacity) cache.plans.emplace(key, decision);
+    if (static_cast<std::int64_t>(cache.plans.size()) < capacity)
+      cache.plans.emplace(key, decision);
   }
   return decision;
 }
@@ -322,7 +324,8 @@ std::vector<Partition> CandidatePartitions(const Scenario& s,
                                            const ApproximatePolicy::Options& options,
                                            ApproximatePolicy::GroupCache& cache) {
   const Planner planner(options.planner);
-  std::vector<std::pair<Pairing, int>> rules = {{Pairing::kInterchangeable, options.max_group_size}};
+  std::vector<std::pair<Pairing, int>> rules = {
+      {Pairing::kInterchangeable, options.max_group_size}};
   if (options.compare_pairings) rules.push_back({Pairing::kRiskWeighted, options.max_group_size});
   if (s.num_robots() <= options.max_triple_team && options.max_group_size < 3) {
     rules.push_back({Pairing::kInterchangeable, 3});
@@ -342,8 +345,8 @@ std::vector<Partition> CandidatePartitions(const Scenario& s,
     if (std::find(seen.begin(), seen.end(), signature) != seen.end()) continue;
     seen.push_back(signature);
     for (const Group& group : candidate.groups) {
-      candidate.decisions.push_back(CachedDecision(GroupScenario(s, group), planner, cache,
-                                                   options.max_cached_group_plans));
+      candidate.decisions.push_back(
+          CachedDecision(GroupScenario(s, group), planner, cache, options.max_cached_group_plans));
       candidate.value += candidate.decisions.back()->value;
     }
     partitions.push_back(std::move(candidate));
@@ -372,7 +375,8 @@ std::vector<Order> TeamOrders(const Scenario& s, const Partition& partition) {
     const Group& group = partition.groups[g];
     for (std::size_t q = 0; q < group.robots.size(); ++q) {
       const int d = partition.decisions[g]->head[q];
-      if (d >= 0) orders[group.robots[q]] = HeadFor(s, group.robots[q], group.destinations[d], taken);
+      if (d >= 0)
+        orders[group.robots[q]] = HeadFor(s, group.robots[q], group.destinations[d], taken);
     }
   }
   return orders;
@@ -463,13 +467,15 @@ Decision Decide(const Scenario& s, const ApproximatePolicy::Options& options,
   // order in another candidate, kept when the score rises (the groups cannot see a robot
   // outside them that should back up their destinations, nor which spare to hedge toward).
   const double search = options.rollout_passes * n * (m + candidates) * scoring;
-  const int passes = candidates * scoring + search <= options.max_rollout_work ? options.rollout_passes : 0;
+  const int passes =
+      candidates * scoring + search <= options.max_rollout_work ? options.rollout_passes : 0;
   for (int pass = 0; pass < passes; ++pass) {
     bool improved = false;
     for (int i = 0; i < n; ++i) {
       std::vector<bool> taken(m, false);
       for (int j = 0; j < n; ++j) {
-        if (j != i && best.orders[j].kind == OrderKind::kFinish) taken[best.orders[j].destination] = true;
+        if (j != i && best.orders[j].kind == OrderKind::kFinish)
+          taken[best.orders[j].destination] = true;
       }
       std::vector<Order> tries;
       for (int d = 0; d < m; ++d) {
@@ -503,7 +509,6 @@ Decision Decide(const Scenario& s, const ApproximatePolicy::Options& options,
 
 }  // namespace
 
-
 std::string_view ToString(PlanMethod method) { return internal::NameOf(kPlanMethodNames, method); }
 
 PlanMethod ParsePlanMethod(std::string_view text) {
@@ -536,7 +541,8 @@ bool ApproximatePolicy::Options::IsValid(std::string* why) const {
     problems.push_back(fmt::format("rollout_passes = {}: must be >= 0", rollout_passes));
   }
   if (!(max_rollout_work >= 0) || !std::isfinite(max_rollout_work)) {
-    problems.push_back(fmt::format("max_rollout_work = {}: must be finite and >= 0", max_rollout_work));
+    problems.push_back(
+        fmt::format("max_rollout_work = {}: must be finite and >= 0", max_rollout_work));
   }
   if (max_cached_group_plans < 0) {
     problems.push_back(
@@ -744,18 +750,19 @@ MethodChoice ChooseMethod(const Scenario& scenario, PlanMethod requested,
   }
   const double estimate = Planner(options).Estimate(scenario).seconds;
   if (options.max_seconds > 0 && kEstimateMargin * estimate > options.max_seconds) {
-    return {PlanMethod::kApproximate,
-            fmt::format("approximate: the exact planner would take about {:.3g} s (up to {:.3g} s), "
-                        "more than --max-seconds {:g}",
-                        estimate, kEstimateMargin * estimate, options.max_seconds)};
+    return {
+        PlanMethod::kApproximate,
+        fmt::format("approximate: the exact planner would take about {:.3g} s (up to {:.3g} s), "
+                    "more than --max-seconds {:g}",
+                    estimate, kEstimateMargin * estimate, options.max_seconds)};
   }
-  return {PlanMethod::kExact,
-          fmt::format("exact: {} robots x {} checkpoints fit the tree limits and the exact "
-                      "planner's estimate ({:.3g} s) fits {}",
-                      n, k, estimate,
-                      options.max_seconds > 0
-                          ? fmt::format("--max-seconds {:g}", options.max_seconds)
-                          : std::string("no time limit"))};
+  return {
+      PlanMethod::kExact,
+      fmt::format("exact: {} robots x {} checkpoints fit the tree limits and the exact "
+                  "planner's estimate ({:.3g} s) fits {}",
+                  n, k, estimate,
+                  options.max_seconds > 0 ? fmt::format("--max-seconds {:g}", options.max_seconds)
+                                          : std::string("no time limit"))};
 }
 
 }  // namespace hedge

@@ -44,25 +44,28 @@ PolicyTree FollowChain(const Scenario& scenario, const Planner::Options& options
                          // Clamped, since rounding may put the target a hair out of reach.
                          const Eigen::Vector2d step = at(i, t) - positions[i];
                          const double radius = ReachRadius(scenario, tree, node.id, i);
-                         moves[i].waypoint = step.norm() <= radius
-                                                 ? at(i, t)
-                                                 : Eigen::Vector2d(positions[i] + step * (radius / step.norm()));
+                         moves[i].waypoint =
+                             step.norm() <= radius
+                                 ? at(i, t)
+                                 : Eigen::Vector2d(positions[i] + step * (radius / step.norm()));
                        }
                      });
 }
 
 }  // namespace
 
-std::vector<PolicyTree> CoarseToFineStarts(const Planner::Options& options, const Scenario& scenario,
-                                           const StopCondition& stop) {
+std::vector<PolicyTree> CoarseToFineStarts(const Planner::Options& options,
+                                           const Scenario& scenario, const StopCondition& stop) {
   const int k = scenario.num_checkpoints();
   Scenario coarse = scenario;
   coarse.checkpoints.clear();
-  for (int j = k % 2 == 0 ? 2 : 1; j <= k; j += 2) coarse.checkpoints.push_back(scenario.CheckpointTime(j));
+  for (int j = k % 2 == 0 ? 2 : 1; j <= k; j += 2)
+    coarse.checkpoints.push_back(scenario.CheckpointTime(j));
   std::vector<PolicyTree> coarse_chains;
   SolvePlan(options, coarse, Clock::now(), stop, &coarse_chains, nullptr);
   std::vector<PolicyTree> starts;
-  for (const PolicyTree& chain : coarse_chains) starts.push_back(FollowChain(scenario, options, coarse, chain));
+  for (const PolicyTree& chain : coarse_chains)
+    starts.push_back(FollowChain(scenario, options, coarse, chain));
   return starts;
 }
 

@@ -39,8 +39,8 @@ SolveEstimate Planner::Estimate(const Scenario& scenario) const {
   estimate.basis = fmt::format(
       "{} robots, {} destinations, {} checkpoints: {} tree nodes, {} decision nodes; model "
       "{:.3g} s x nodes^{:.3g} x robots^{:.3g}, fitted on measured solves (docs/benchmarks.md)",
-      n, m, k, estimate.tree.nodes, estimate.tree.decision_nodes, kSecondsPerUnit,
-      kNodesExponent, kRobotsExponent);
+      n, m, k, estimate.tree.nodes, estimate.tree.decision_nodes, kSecondsPerUnit, kNodesExponent,
+      kRobotsExponent);
   return estimate;
 }
 

@@ -21,7 +21,8 @@ Orders PlanRootOrders(const Scenario& scenario, const Planner::Options& options,
 ExactPolicy::ExactPolicy(Scenario scenario, Planner::Options options)
     : scenario_(std::move(scenario)), options_(std::move(options)) {
   internal::ThrowIfInvalid(scenario_);
-  if (std::string why; !options_.IsValid(&why)) throw std::invalid_argument("Planner::Options: " + why);
+  if (std::string why; !options_.IsValid(&why))
+    throw std::invalid_argument("Planner::Options: " + why);
 }
 
 Orders ExactPolicy::Next(const MissionState& state) const {

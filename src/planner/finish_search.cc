@@ -8,8 +8,8 @@
 
 namespace hedge::internal {
 
-double SearchFinishOrders(const Scenario& scenario, const Planner::Options& options,
-                          PolicyTree* pt, double value, SolveStats* stats, int* rounds) {
+double SearchFinishOrders(const Scenario& scenario, const Planner::Options& options, PolicyTree* pt,
+                          double value, SolveStats* stats, int* rounds) {
   // A trial is judged with screening solves (enumerating the lone survivors' choices in every
   // trial multiplied the search's cost by up to max_enumerated_choices); the plan it keeps is
   // alternated once more with the full options at the end. On 576 random two-robot scenarios
@@ -38,13 +38,15 @@ double SearchFinishOrders(const Scenario& scenario, const Planner::Options& opti
           }
           OrdersByKey trial = current;
           auto& list = trial[key];
-          std::erase_if(list, [&](const FinishOrder& o) { return o.robot == i || o.destination == d; });
+          std::erase_if(list,
+                        [&](const FinishOrder& o) { return o.robot == i || o.destination == d; });
           if (d >= 0) list.push_back({i, d});
           if (list.empty()) trial.erase(key);
           PolicyTree candidate = Rebuild(scenario, options, *pt, trial);
           bool converged = false;
-          const double v = Alternate(scenario, trial_options, nullptr, candidate.tree, &candidate.policy,
-                                     stats, rounds, &converged, ScopeOf(candidate.tree, 0));
+          const double v =
+              Alternate(scenario, trial_options, nullptr, candidate.tree, &candidate.policy, stats,
+                        rounds, &converged, ScopeOf(candidate.tree, 0));
           if (v > value + 1e-12 * std::max(1.0, std::abs(value))) {
             value = v;
             *pt = std::move(candidate);

@@ -24,21 +24,22 @@ double SearchSubtrees(const Scenario& scenario, const Planner::Options& options,
 // The discrete choices of the root's first-level subtrees jointly with the root's waypoints:
 // for each first-level decision node (or, with one checkpoint, final outcome) and each of its
 // best few assignments, the subtree heads straight for it, its final outcomes hold it in the
-// first round, and the whole tree is alternated (the root's waypoints move with it, which re-planning the subtree alone cannot
-// do). Keeps the best restart if it improves the plan; returns the plan's value. Skipped when
-// restarts x decision nodes exceed 2,000 (its cost would then dominate the plan).
+// first round, and the whole tree is alternated (the root's waypoints move with it, which
+// re-planning the subtree alone cannot do). Keeps the best restart if it improves the plan; returns
+// the plan's value. Skipped when restarts x decision nodes exceed 2,000 (its cost would then
+// dominate the plan).
 double SearchFirstLevelJointly(const Scenario& scenario, const Planner::Options& options,
                                PolicyTree* pt, double value, SolveStats* stats, int* rounds);
 
 // Local search over finish orders: toggles one robot's order at one decision node (finish at a
 // reachable open destination, another one, or not at all), re-optimises, keeps improvements.
-double SearchFinishOrders(const Scenario& scenario, const Planner::Options& options,
-                          PolicyTree* pt, double value, SolveStats* stats, int* rounds);
+double SearchFinishOrders(const Scenario& scenario, const Planner::Options& options, PolicyTree* pt,
+                          double value, SolveStats* stats, int* rounds);
 
 // Two robots with many checkpoints: the plans for every other checkpoint (recursively), the
 // best few with distinct discrete choices, give the starts, their both-alive paths followed at
 // the same pace (so within reach).
-std::vector<PolicyTree> CoarseToFineStarts(const Planner::Options& options, const Scenario& scenario,
-                                           const StopCondition& stop);
+std::vector<PolicyTree> CoarseToFineStarts(const Planner::Options& options,
+                                           const Scenario& scenario, const StopCondition& stop);
 
 }  // namespace hedge::internal

@@ -162,11 +162,13 @@ std::vector<StartResult> RunStarts(const Planner::Options& options, const Scenar
   // (starts x decision nodes x robots x destinations) alternations, most of them repeating
   // the search from starts that had converged to the same plan: it runs from the best few
   // distinct plans only.
-  const std::vector<int> best = BestDistinct(scenario, starts->trees, results, options.max_finish_search_starts);
+  const std::vector<int> best =
+      BestDistinct(scenario, starts->trees, results, options.max_finish_search_starts);
   if (progress) progress->Stage("finish orders", static_cast<int>(best.size()));
   ParallelFor(static_cast<int>(best.size()), threads, [&](int b) {
     StartResult& r = results[best[b]];
-    r.value = SearchFinishOrders(scenario, options, &starts->trees[best[b]], r.value, &r.stats, &r.rounds);
+    r.value = SearchFinishOrders(scenario, options, &starts->trees[best[b]], r.value, &r.stats,
+                                 &r.rounds);
     if (progress) progress->Step(r.value);
   });
   return results;
@@ -223,20 +225,28 @@ void Optimise(const Planner::Options& options, const Scenario& scenario, Starts 
   if (scenario.num_robots() > 2 &&
       best_plan.tree.num_decision_nodes() <= options.max_subtree_search_nodes) {
     if (progress) progress->Stage("first-level subtrees", 1);
-    best = SearchFirstLevelJointly(scenario, options, &best_plan, best, &stats, &summary.num_alternations);
+    best = SearchFirstLevelJointly(scenario, options, &best_plan, best, &stats,
+                                   &summary.num_alternations);
     if (progress) progress->Step(best);
-    SearchSubtrees(scenario, options, &best_plan, best, &stats, &summary.num_alternations, progress);
+    SearchSubtrees(scenario, options, &best_plan, best, &stats, &summary.num_alternations,
+                   progress);
   }
   plan->tree = std::move(best_plan.tree);
   plan->policy = std::move(best_plan.policy);
   summary.num_continuous_solves = stats.solves;
   summary.num_unconverged_solves = stats.unconverged;
   summary.iterations = stats.iterations;
-  summary.termination = all_converged ? PlanTermination::kConverged : PlanTermination::kNoConvergence;
+  summary.termination =
+      all_converged ? PlanTermination::kConverged : PlanTermination::kNoConvergence;
   switch (stats.stop.Check()) {
-    case StopCondition::Reason::kNone: break;
-    case StopCondition::Reason::kDeadline: summary.termination = PlanTermination::kTimeLimit; break;
-    case StopCondition::Reason::kCancelled: summary.termination = PlanTermination::kCancelled; break;
+    case StopCondition::Reason::kNone:
+      break;
+    case StopCondition::Reason::kDeadline:
+      summary.termination = PlanTermination::kTimeLimit;
+      break;
+    case StopCondition::Reason::kCancelled:
+      summary.termination = PlanTermination::kCancelled;
+      break;
   }
   switch (summary.termination) {
     case PlanTermination::kTimeLimit:
@@ -255,8 +265,8 @@ void Optimise(const Planner::Options& options, const Scenario& scenario, Starts 
           "every one of {} starts reached a fixed point of its discrete choices", results.size());
       break;
     default:
-      summary.message =
-          fmt::format("some start hit max_alternations = {}; best plan kept", options.max_alternations);
+      summary.message = fmt::format("some start hit max_alternations = {}; best plan kept",
+                                    options.max_alternations);
   }
 }
 
@@ -266,10 +276,13 @@ void Optimise(const Planner::Options& options, const Scenario& scenario, Starts 
 // default.
 void CheckDrivable(const Scenario& scenario, const Planner::Plan& plan) {
   double extent = 0.0;
-  for (const Robot& robot : scenario.robots) extent = std::max(extent, robot.start.cwiseAbs().maxCoeff());
-  for (const Destination& d : scenario.destinations) extent = std::max(extent, d.position.cwiseAbs().maxCoeff());
+  for (const Robot& robot : scenario.robots)
+    extent = std::max(extent, robot.start.cwiseAbs().maxCoeff());
+  for (const Destination& d : scenario.destinations)
+    extent = std::max(extent, d.position.cwiseAbs().maxCoeff());
   if (std::string why; !IsDrivable(scenario, plan.tree, plan.policy, &why, 1e-9 + 1e-13 * extent)) {
-    throw std::logic_error("Planner: internal error, the plan cannot be driven: " + why.substr(0, why.find('\n')));
+    throw std::logic_error("Planner: internal error, the plan cannot be driven: " +
+                           why.substr(0, why.find('\n')));
   }
 }
 
@@ -295,7 +308,8 @@ Planner::Plan SolvePlan(const Planner::Options& options, const Scenario& scenari
   }
   CheckDrivable(scenario, plan);
   summary.num_decision_nodes = plan.tree.num_decision_nodes();
-  for (int id : plan.tree.decision_nodes()) summary.num_waypoints += Count(plan.tree.node(id).alive);
+  for (int id : plan.tree.decision_nodes())
+    summary.num_waypoints += Count(plan.tree.node(id).alive);
   summary.solve_seconds = SecondsSince(solve_start);
   plan.evaluation = Evaluate(scenario, plan.tree, plan.policy);
   summary.expected_reward = plan.evaluation.expected_reward;
@@ -324,14 +338,17 @@ PlanTermination ParsePlanTermination(std::string_view text) {
   return internal::ParseName(kTerminationTypeNames, "termination type", text);
 }
 
-PlanTermination ParseTerminationType(std::string_view text) { return ParsePlanTermination(text); }  // deprecated alias
+PlanTermination ParseTerminationType(std::string_view text) {
+  return ParsePlanTermination(text);
+}  // deprecated alias
 
 bool Planner::Options::IsValid(std::string* why) const {
   auto fail = [&](std::string message) {
     if (why) *why = std::move(message);
     return false;
   };
-  if (tree.max_nodes < 1) return fail(fmt::format("tree.max_nodes = {}: must be >= 1", tree.max_nodes));
+  if (tree.max_nodes < 1)
+    return fail(fmt::format("tree.max_nodes = {}: must be >= 1", tree.max_nodes));
   if (tree.max_decision_nodes < 1) {
     return fail(fmt::format("tree.max_decision_nodes = {}: must be >= 1", tree.max_decision_nodes));
   }
@@ -339,7 +356,8 @@ bool Planner::Options::IsValid(std::string* why) const {
     return fail(fmt::format("max_enumerated_choices = {}: must be >= 1", max_enumerated_choices));
   }
   if (max_lone_search_outcomes < 0) {
-    return fail(fmt::format("max_lone_search_outcomes = {}: must be >= 0", max_lone_search_outcomes));
+    return fail(
+        fmt::format("max_lone_search_outcomes = {}: must be >= 0", max_lone_search_outcomes));
   }
   if (max_starts < 1) return fail(fmt::format("max_starts = {}: must be >= 1", max_starts));
   if (max_alternations < 1) {
@@ -349,13 +367,15 @@ bool Planner::Options::IsValid(std::string* why) const {
     return fail(fmt::format("max_finish_passes = {}: must be >= 0", max_finish_passes));
   }
   if (max_finish_search_starts < 0) {
-    return fail(fmt::format("max_finish_search_starts = {}: must be >= 0", max_finish_search_starts));
+    return fail(
+        fmt::format("max_finish_search_starts = {}: must be >= 0", max_finish_search_starts));
   }
   if (!(max_seconds >= 0.0)) {
     return fail(fmt::format("max_seconds = {}: must be >= 0 (0 = no limit)", max_seconds));
   }
   if (num_threads < 0) {
-    return fail(fmt::format("num_threads = {}: must be >= 0 (0 = every hardware thread)", num_threads));
+    return fail(
+        fmt::format("num_threads = {}: must be >= 0 (0 = every hardware thread)", num_threads));
   }
   if (max_subtree_passes < 0) {
     return fail(fmt::format("max_subtree_passes = {}: must be >= 0", max_subtree_passes));
@@ -364,10 +384,12 @@ bool Planner::Options::IsValid(std::string* why) const {
     return fail(fmt::format("max_subtree_starts = {}: must be >= 1", max_subtree_starts));
   }
   if (max_subtree_search_nodes < 0) {
-    return fail(fmt::format("max_subtree_search_nodes = {}: must be >= 0", max_subtree_search_nodes));
+    return fail(
+        fmt::format("max_subtree_search_nodes = {}: must be >= 0", max_subtree_search_nodes));
   }
   if (coarse_to_fine_checkpoints < 1) {
-    return fail(fmt::format("coarse_to_fine_checkpoints = {}: must be >= 1", coarse_to_fine_checkpoints));
+    return fail(
+        fmt::format("coarse_to_fine_checkpoints = {}: must be >= 1", coarse_to_fine_checkpoints));
   }
   if (max_lbfgs_iterations < 1) {
     return fail(fmt::format("max_lbfgs_iterations = {}: must be >= 1", max_lbfgs_iterations));
@@ -382,10 +404,9 @@ bool Planner::Options::IsValid(std::string* why) const {
 }
 
 std::string Planner::Summary::BriefReport() const {
-  return fmt::format("hedge: {}, expected reward {:.6f}, {}, {}, {:.3f} s",
-                     ToString(termination), expected_reward,
-                     Counted(num_decision_nodes, "decision node"), Counted(iterations, "iteration"),
-                     total_seconds);
+  return fmt::format("hedge: {}, expected reward {:.6f}, {}, {}, {:.3f} s", ToString(termination),
+                     expected_reward, Counted(num_decision_nodes, "decision node"),
+                     Counted(iterations, "iteration"), total_seconds);
 }
 
 std::string Planner::Summary::FullReport() const {
@@ -417,9 +438,8 @@ std::string Planner::Summary::FullReport() const {
       num_starts, num_alternations, num_continuous_solves, num_unconverged_solves, iterations,
       tree_seconds, solve_seconds, total_seconds, options.max_starts, options.max_alternations,
       options.max_enumerated_choices, options.max_lone_search_outcomes, options.max_finish_passes,
-      options.max_finish_search_starts, options.max_subtree_passes,
-      options.max_subtree_starts, options.max_subtree_search_nodes,
-      options.coarse_to_fine_checkpoints, options.max_seconds,
+      options.max_finish_search_starts, options.max_subtree_passes, options.max_subtree_starts,
+      options.max_subtree_search_nodes, options.coarse_to_fine_checkpoints, options.max_seconds,
       options.max_seconds == 0.0 ? " (no limit)" : "", options.num_threads,
       options.num_threads == 0 ? " (every hardware thread)" : "", options.max_lbfgs_iterations,
       options.function_tolerance, options.gradient_tolerance);
@@ -431,12 +451,12 @@ Planner::Planner(Options options) : options_(std::move(options)) {
 }
 
 Planner::Plan Planner::Solve(const Scenario& scenario, const StopCondition& stop,
-                            const ProgressCallback& progress) const {
+                             const ProgressCallback& progress) const {
   internal::ThrowIfInvalid(scenario);
   const auto start_time = internal::Clock::now();
   internal::ProgressReporter reporter(&progress);
-  return internal::SolvePlan(options_, scenario, start_time,
-                             stop.WithBudget(options_.max_seconds), nullptr, &reporter);
+  return internal::SolvePlan(options_, scenario, start_time, stop.WithBudget(options_.max_seconds),
+                             nullptr, &reporter);
 }
 
 }  // namespace hedge

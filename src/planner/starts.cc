@@ -13,8 +13,10 @@ std::vector<std::vector<int>> CandidateAssignments(const Scenario& scenario, Rob
                                                    DestinationSet open, int max_count) {
   const int n = scenario.num_robots();
   std::vector<int> members, columns;
-  for (int i = 0; i < n; ++i) if (Contains(robots, i)) members.push_back(i);
-  for (int d = 0; d < scenario.num_destinations(); ++d) if (Contains(open, d)) columns.push_back(d);
+  for (int i = 0; i < n; ++i)
+    if (Contains(robots, i)) members.push_back(i);
+  for (int d = 0; d < scenario.num_destinations(); ++d)
+    if (Contains(open, d)) columns.push_back(d);
   // Ranked by the total psi of driving straight there (docs/model.md), as from tau_0: the time
   // the robots are at `positions` shifts every total by the same amount. The psi of each pair
   // is computed once (it was recomputed inside the sort's comparator: 12 robots x 4,096 root

@@ -29,7 +29,8 @@ void HeadStraight(const Scenario& scenario, const BeliefTree& tree, const Scope&
       if (!Contains(below.alive, i) || Contains(below.finishing, i)) continue;
       DestinationSet none = ~DestinationSet{0};  // heading only: finish orders stay as they are
       policy->waypoint(below.decision_index, i) =
-          HeadFor(scenario, tree, below, i, PositionAt(scenario, tree, *policy, d, i), target[i], &none)
+          HeadFor(scenario, tree, below, i, PositionAt(scenario, tree, *policy, d, i), target[i],
+                  &none)
               .waypoint;
     }
   }
@@ -40,7 +41,8 @@ void HeadStraight(const Scenario& scenario, const BeliefTree& tree, const Scope&
 // than kMinSubtreeGain are the continuous solves' tolerance, not a better choice, and would only
 // buy another pass.
 int BestRestart(const std::vector<double>& values, const std::vector<SolveStats>& restart_stats,
-                const std::vector<int>& restart_rounds, double value, SolveStats* stats, int* rounds) {
+                const std::vector<int>& restart_rounds, double value, SolveStats* stats,
+                int* rounds) {
   int best = -1;
   for (std::size_t c = 0; c < values.size(); ++c) {
     stats->solves += restart_stats[c].solves;
@@ -142,9 +144,8 @@ double SearchFirstLevelJointly(const Scenario& scenario, const Planner::Options&
   for (int id = root.first_child; id < root.first_child + root.num_children; ++id) {
     const BeliefNode& node = tree.node(id);
     if (!first_level(node)) continue;
-    planned += static_cast<std::size_t>(
-        CountCandidateAssignments(Count(node.alive), std::popcount(tree.OpenDestinations(id)),
-                                  options.max_subtree_starts));
+    planned += static_cast<std::size_t>(CountCandidateAssignments(
+        Count(node.alive), std::popcount(tree.OpenDestinations(id)), options.max_subtree_starts));
   }
   if (planned * tree.decision_nodes().size() > kMaxJointWork) return value;
   for (int id = root.first_child; id < root.first_child + root.num_children; ++id) {
@@ -154,9 +155,9 @@ double SearchFirstLevelJointly(const Scenario& scenario, const Planner::Options&
     for (int i = 0; i < n; ++i) {
       if (Contains(node.alive, i)) positions[i] = PositionAt(scenario, tree, pt->policy, id, i);
     }
-    for (std::vector<int>& target : CandidateAssignments(scenario, node.alive, positions,
-                                                         tree.OpenDestinations(id),
-                                                         options.max_subtree_starts)) {
+    for (std::vector<int>& target :
+         CandidateAssignments(scenario, node.alive, positions, tree.OpenDestinations(id),
+                              options.max_subtree_starts)) {
       restarts.emplace_back(id, std::move(target));
     }
   }

@@ -68,7 +68,8 @@ Scope ScopeOf(const BeliefTree& tree, int root) {
     const BeliefNode& node = tree.node(queue[q]);
     if (node.kind == NodeKind::kDecision) {
       scope.decision_nodes.push_back(node.id);
-      for (int c = node.first_child; c < node.first_child + node.num_children; ++c) queue.push_back(c);
+      for (int c = node.first_child; c < node.first_child + node.num_children; ++c)
+        queue.push_back(c);
     } else if (const auto it = std::lower_bound(outcomes.begin(), outcomes.end(), node.id);
                it != outcomes.end() && *it == node.id) {
       scope.outcomes.push_back(static_cast<int>(it - outcomes.begin()));
@@ -98,7 +99,8 @@ FreeWaypoints FreeWaypointsOf(const Scenario& scenario, const BeliefTree& tree,
       slot[w] = static_cast<int>(free.index.size());
       free.index.push_back(w);
       free.radius.push_back(ReachRadius(scenario, tree, id, i));
-      const int parent = node.parent < 0 ? -1 : slot_of(tree.node(node.parent).decision_index * n + i);
+      const int parent =
+          node.parent < 0 ? -1 : slot_of(tree.node(node.parent).decision_index * n + i);
       free.parent.push_back(parent);
       // Outside the scope the robot's position at the node is fixed.
       free.origin.push_back(parent < 0 ? PositionAt(scenario, tree, policy, id, i)
@@ -127,7 +129,8 @@ std::vector<Term> TermsOf(const Scenario& scenario, const BeliefTree& tree, cons
   // (waypoint index, position in `free`), sorted: looked up by bisection, not through a
   // whole-tree table (see FreeWaypointsOf).
   std::vector<std::pair<int, int>> slots(free.index.size());
-  for (std::size_t v = 0; v < free.index.size(); ++v) slots[v] = {free.index[v], static_cast<int>(v)};
+  for (std::size_t v = 0; v < free.index.size(); ++v)
+    slots[v] = {free.index[v], static_cast<int>(v)};
   std::sort(slots.begin(), slots.end());
   auto slot_of = [&](int w) {
     const auto it = std::lower_bound(slots.begin(), slots.end(), std::pair<int, int>{w, -1});
@@ -144,8 +147,8 @@ std::vector<Term> TermsOf(const Scenario& scenario, const BeliefTree& tree, cons
     const int v = slot_of(tree.node(node.parent).decision_index * n + i);
     if (v < 0) return;
     const double weight = node.probability * report * scenario.time_cost / scenario.robots[i].speed;
-    const double constant =
-        node.probability * report * (scenario.destinations[d].reward - scenario.time_cost * node.time);
+    const double constant = node.probability * report *
+                            (scenario.destinations[d].reward - scenario.time_cost * node.time);
     if (!(weight > 0.0)) return;
     int& at = merged[static_cast<std::size_t>(v) * m + d];
     if (at >= 0) {
@@ -173,11 +176,12 @@ std::vector<Term> TermsOf(const Scenario& scenario, const BeliefTree& tree, cons
 // Each survivor's chance of reporting at every outcome under `choices`, as TermsOf freezes it:
 // with the choices, these fix every term of the surrogate, so when neither changes over an
 // alternation round the next round would solve the same problems again.
-std::vector<double> ReportsOf(const Scenario& scenario, const BeliefTree& tree, const Policy& policy,
-                              const Choices& choices, const Scope& scope) {
+std::vector<double> ReportsOf(const Scenario& scenario, const BeliefTree& tree,
+                              const Policy& policy, const Choices& choices, const Scope& scope) {
   std::vector<double> reports;
-  ForEachOutcomeReport(scenario, tree, policy, choices, scope, ~RobotSet{0},
-                       [&](const BeliefNode&, int, int, double report) { reports.push_back(report); });
+  ForEachOutcomeReport(
+      scenario, tree, policy, choices, scope, ~RobotSet{0},
+      [&](const BeliefNode&, int, int, double report) { reports.push_back(report); });
   return reports;
 }
 
@@ -188,11 +192,12 @@ double SolveFixedChoices(const Scenario& scenario, const BeliefTree& tree,
                          const Planner::Options& options, const Choices& choices,
                          const FreeWaypoints& free, const Scope& scope, Policy* policy,
                          SolveStats* stats) {
-  return SolveTerms(options, free, TermsOf(scenario, tree, *policy, choices, free, scope), policy, stats);
+  return SolveTerms(options, free, TermsOf(scenario, tree, *policy, choices, free, scope), policy,
+                    stats);
 }
 
-double SolveTerms(const Planner::Options& options, const FreeWaypoints& free, std::vector<Term> terms,
-                  Policy* policy, SolveStats* stats) {
+double SolveTerms(const Planner::Options& options, const FreeWaypoints& free,
+                  std::vector<Term> terms, Policy* policy, SolveStats* stats) {
   auto* objective = new FixedChoiceObjective(free, std::move(terms));
   ceres::GradientProblem problem(objective);  // takes ownership
   std::vector<double> parameters(2 * free.index.size());
@@ -202,7 +207,8 @@ double SolveTerms(const Planner::Options& options, const FreeWaypoints& free, st
     const Eigen::Vector2d offset = (policy->waypoints[free.index[v]] - base) / free.radius[v];
     // Start just inside the circle: on it, the radial derivative vanishes and L-BFGS could not
     // leave the circle when the optimum is inside.
-    const Eigen::Vector2d u = DiscParameter(offset * std::min(1.0, 0.98 / std::max(offset.norm(), 1e-300)));
+    const Eigen::Vector2d u =
+        DiscParameter(offset * std::min(1.0, 0.98 / std::max(offset.norm(), 1e-300)));
     parameters[2 * v] = u.x() * objective->scale(v);
     parameters[2 * v + 1] = u.y() * objective->scale(v);
   }

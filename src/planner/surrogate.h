@@ -24,9 +24,9 @@ using Clock = std::chrono::steady_clock;
 
 // The waypoints one continuous solve moves: (decision node, robot) pairs, parents first.
 struct FreeWaypoints {
-  std::vector<int> index;          // into Policy::waypoints
-  std::vector<int> parent;         // position in this list of the same robot's previous waypoint, or -1
-  std::vector<double> radius;      // reach radius
+  std::vector<int> index;      // into Policy::waypoints
+  std::vector<int> parent;     // position in this list of the same robot's previous waypoint, or -1
+  std::vector<double> radius;  // reach radius
   std::vector<Eigen::Vector2d> origin;  // the robot's position when parent == -1 (its start)
   // |destination - waypoint of var| <= radius, for finish orders one step below.
   struct FinishReach {
@@ -77,15 +77,18 @@ std::vector<Term> TermsOf(const Scenario& scenario, const BeliefTree& tree, cons
 // Each survivor's chance of reporting at every outcome under `choices`, as TermsOf freezes it:
 // with the choices, these fix every term of the surrogate, so when neither changes over an
 // alternation round the next round would solve the same problems again.
-std::vector<double> ReportsOf(const Scenario& scenario, const BeliefTree& tree, const Policy& policy,
-                              const Choices& choices, const Scope& scope);
+std::vector<double> ReportsOf(const Scenario& scenario, const BeliefTree& tree,
+                              const Policy& policy, const Choices& choices, const Scope& scope);
 
 // The weighted distance sum of TermsOf (to minimise) as a function of the free waypoints'
 // disc parameters, with the finish-reach penalty.
 class FixedChoiceObjective final : public ceres::FirstOrderFunction {
  public:
   FixedChoiceObjective(const FreeWaypoints& free, std::vector<Term> terms)
-      : free_(free), terms_(std::move(terms)), x_(free.index.size()), dx_(free.index.size()),
+      : free_(free),
+        terms_(std::move(terms)),
+        x_(free.index.size()),
+        dx_(free.index.size()),
         scale_(free.index.size(), 0.0) {
     // Diagonal preconditioning: a waypoint moves every later waypoint of its robot, so the
     // curvature in its parameters grows with the weight of all the terms below it (times its
@@ -139,7 +142,8 @@ class FixedChoiceObjective final : public ceres::FirstOrderFunction {
       // Reverse accumulation: a waypoint moves every later waypoint of the same robot with it.
       for (int v = static_cast<int>(free_.index.size()) - 1; v >= 0; --v) {
         if (free_.parent[v] >= 0) dx_[free_.parent[v]] += dx_[v];
-        const Eigen::Vector2d u = Eigen::Vector2d(parameters[2 * v], parameters[2 * v + 1]) / scale_[v];
+        const Eigen::Vector2d u =
+            Eigen::Vector2d(parameters[2 * v], parameters[2 * v + 1]) / scale_[v];
         const Eigen::Vector2d g = (free_.radius[v] / scale_[v]) * DiscPointJacobianTimes(u, dx_[v]);
         gradient[2 * v] = g.x();
         gradient[2 * v + 1] = g.y();
@@ -151,7 +155,8 @@ class FixedChoiceObjective final : public ceres::FirstOrderFunction {
   void Positions(const double* parameters, std::vector<Eigen::Vector2d>* x) const {
     for (std::size_t v = 0; v < free_.index.size(); ++v) {
       const Eigen::Vector2d base = free_.parent[v] < 0 ? free_.origin[v] : (*x)[free_.parent[v]];
-      const Eigen::Vector2d u = Eigen::Vector2d(parameters[2 * v], parameters[2 * v + 1]) / scale_[v];
+      const Eigen::Vector2d u =
+          Eigen::Vector2d(parameters[2 * v], parameters[2 * v + 1]) / scale_[v];
       (*x)[v] = base + free_.radius[v] * DiscPoint(u);
     }
   }
@@ -185,7 +190,7 @@ double SolveFixedChoices(const Scenario& scenario, const BeliefTree& tree,
 
 // The same with the terms given (TermsOf's, for `free` at `policy`): a search that changes only
 // a few outcomes' choices builds the rest of the terms once.
-double SolveTerms(const Planner::Options& options, const FreeWaypoints& free, std::vector<Term> terms,
-                  Policy* policy, SolveStats* stats);
+double SolveTerms(const Planner::Options& options, const FreeWaypoints& free,
+                  std::vector<Term> terms, Policy* policy, SolveStats* stats);
 
 }  // namespace hedge::internal

@@ -531,8 +531,8 @@ std::optional<Rect> LabelPlacer::TryPlaceNear(const std::vector<Rect>& candidate
   constexpr int kRings = 6;
   for (const Rect& candidate : candidates) {
     for (int ring = 1; ring <= kRings; ++ring) {
-      for (const auto& [dx, dy] : {std::pair{0, 1}, {0, -1}, {1, 0}, {-1, 0}, {1, 1}, {-1, 1},
-                                   {1, -1}, {-1, -1}}) {
+      for (const auto& [dx, dy] :
+           {std::pair{0, 1}, {0, -1}, {1, 0}, {-1, 0}, {1, 1}, {-1, 1}, {1, -1}, {-1, -1}}) {
         const Rect moved{candidate.x + dx * ring * kRing, candidate.y + dy * ring * kRing,
                          candidate.w, candidate.h};
         if (Crowding(moved, taken_, bounds) == 0.0) {
@@ -545,15 +545,22 @@ std::optional<Rect> LabelPlacer::TryPlaceNear(const std::vector<Rect>& candidate
   return std::nullopt;
 }
 
-std::optional<Rect> LabelPlacer::TryPlaceStrict(const std::vector<Rect>& candidates,
-                                                const Rect& bounds,
-                                                const std::function<bool(const Rect&)>& acceptable) {
+std::optional<Rect> LabelPlacer::TryPlaceStrict(
+    const std::vector<Rect>& candidates, const Rect& bounds,
+    const std::function<bool(const Rect&)>& acceptable) {
   constexpr double kRing = 6.0;
   constexpr int kRings = 6;
   for (int ring = 0; ring <= kRings; ++ring) {
     for (const Rect& candidate : candidates) {
-      for (const auto& [dx, dy] : {std::pair{0, 0}, {0, 1}, {0, -1}, {1, 0}, {-1, 0}, {1, 1},
-                                   {-1, 1}, {1, -1}, {-1, -1}}) {
+      for (const auto& [dx, dy] : {std::pair{0, 0},
+                                   {0, 1},
+                                   {0, -1},
+                                   {1, 0},
+                                   {-1, 0},
+                                   {1, 1},
+                                   {-1, 1},
+                                   {1, -1},
+                                   {-1, -1}}) {
         if ((ring == 0) != (dx == 0 && dy == 0)) continue;
         const Rect moved{candidate.x + dx * ring * kRing, candidate.y + dy * ring * kRing,
                          candidate.w, candidate.h};

@@ -1,5 +1,5 @@
-// hedge::internal drawing helpers for the figures in src/render/: a Cairo surface that draws into memory in
-// any of the three formats, text with alignment, data-to-screen axes, ticks and legends.
+// hedge::internal drawing helpers for the figures in src/render/: a Cairo surface that draws into
+// memory in any of the three formats, text with alignment, data-to-screen axes, ticks and legends.
 #pragma once
 
 #include <cairo.h>

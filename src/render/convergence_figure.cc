@@ -57,9 +57,9 @@ struct SeriesLook {
   std::vector<double> dash;  // empty: solid
 };
 SeriesLook LookOf(std::size_t k) {
-  static const std::array<const char*, 12> kColors = {
-      "#0072b2", "#d55e00", "#009e73", "#cc79a7", "#7b4fa8", "#c98a00",
-      "#56a0d3", "#8c564b", "#d0337a", "#2ca02c", "#555555", "#17becf"};
+  static const std::array<const char*, 12> kColors = {"#0072b2", "#d55e00", "#009e73", "#cc79a7",
+                                                      "#7b4fa8", "#c98a00", "#56a0d3", "#8c564b",
+                                                      "#d0337a", "#2ca02c", "#555555", "#17becf"};
   std::vector<double> dash;
   if (k >= kColors.size()) dash = {12.0, 3.0, 2.0, 3.0};
   return {HexColor(kColors[k % kColors.size()]), dash};
@@ -153,8 +153,7 @@ void AddLegendEntry(const Style& style, const ConvergenceSeries& one, const Seri
   }
   std::string label = brevity >= 1 ? fmt::format("{}: {:.4f}", name, one.points.back().second)
                                    : fmt::format("{}: {:.4f} after {} trials", name,
-                                                 one.points.back().second,
-                                                 one.points.back().first);
+                                                 one.points.back().second, one.points.back().first);
   if (has_exact) label += fmt::format("; exact {:.4f}", *one.exact);
   if (brevity >= 3) {
     label = fmt::format("{} {:.3f}", name, has_exact ? *one.exact : one.points.back().second);
@@ -190,8 +189,7 @@ int ConvergenceColumns(double canvas_width, double legend_width, int brevity = 0
 // The plot area and the legend's box: the legend beside the plot on wide figures, under it
 // (below the x axis' label) on narrow ones, never over the data.
 std::pair<Rect, Rect> ConvergenceLayout(const Canvas& canvas, const Style& style,
-                                        const std::vector<LegendEntry>& legend,
-                                        int brevity = 0) {
+                                        const std::vector<LegendEntry>& legend, int brevity = 0) {
   const bool brief = brevity >= 2;
   const Margins& m = style.convergence;
   const double w = canvas.width();

@@ -34,8 +34,8 @@ namespace {
 
 // `text` centred at the top of the canvas at `size`, shrunk (to 60% at most) and then cut with
 // an ellipsis so that it fits the canvas' width: narrow figures lose nothing off their edges.
-Rect DrawFitted(const Canvas& canvas, std::string text, double top, double size,
-                const Color& color, bool bold) {
+Rect DrawFitted(const Canvas& canvas, std::string text, double top, double size, const Color& color,
+                bool bold) {
   constexpr double kSideRoom = 8.0;
   const double room = canvas.width() - 2 * kSideRoom;
   auto width = [&](const std::string& t, double at) {
@@ -45,7 +45,8 @@ Rect DrawFitted(const Canvas& canvas, std::string text, double top, double size,
   if (natural > room) size *= std::max(0.6, room / natural);
   while (text.size() > 1 && width(text, size) > room) {
     // Drop whole UTF-8 characters (and a trailing ellipsis) from the end.
-    if (text.size() >= 3 && text.compare(text.size() - 3, 3, "…") == 0) text.resize(text.size() - 3);
+    if (text.size() >= 3 && text.compare(text.size() - 3, 3, "…") == 0)
+      text.resize(text.size() - 3);
     do {
       text.pop_back();
     } while (!text.empty() && (static_cast<unsigned char>(text.back()) & 0xC0) == 0x80);
@@ -61,11 +62,11 @@ Rect DrawFitted(const Canvas& canvas, std::string text, double top, double size,
 double DrawTitle(const Canvas& canvas, const Style& style, const std::string& title,
                  const std::string& subtitle) {
   if (title.empty()) return 0.0;
-  double bottom = DrawFitted(canvas, title, style.title_top, style.title_font, style.ink, true).bottom();
+  double bottom =
+      DrawFitted(canvas, title, style.title_top, style.title_font, style.ink, true).bottom();
   if (!subtitle.empty()) {
-    bottom =
-        DrawFitted(canvas, subtitle, style.subtitle_top, style.label_font, style.muted, false)
-            .bottom();
+    bottom = DrawFitted(canvas, subtitle, style.subtitle_top, style.label_font, style.muted, false)
+                 .bottom();
   }
   return bottom;
 }
@@ -136,8 +137,8 @@ MapLayout LayOutMapAndLegend(const Canvas& canvas, const Style& style,
                              const std::vector<LegendEntry>& legend, const Eigen::Vector2d& data,
                              int force_columns) {
   // Wide missions like the thesis' gain a third from putting the legend under the map.
-  constexpr double kLegendGap = 18.0;     // between the map and a legend beside it
-  constexpr double kBottomGap = 8.0;      // under a legend under the map
+  constexpr double kLegendGap = 18.0;      // between the map and a legend beside it
+  constexpr double kBottomGap = 8.0;       // under a legend under the map
   constexpr double kMinUnderHeight = 120;  // a map squeezed flatter than this is no use
   const Margins& m = style.plan;
   const double w = canvas.width();
@@ -184,8 +185,7 @@ ArrowHeadGeometry ArrowIntoDestination(const std::vector<Eigen::Vector2d>& path,
   }
   const Eigen::Vector2d& u = head.direction;
   // Going back from b along -u: where the ray leaves the destination's square, plus the gap.
-  const double s0 =
-      style.destination_half / std::max(std::abs(u.x()), std::abs(u.y())) + kGap;
+  const double s0 = style.destination_half / std::max(std::abs(u.x()), std::abs(u.y())) + kGap;
   // The stretch [near, far] of that ray the start marker covers, if any.
   const Eigen::Vector2d w = b - path.front();
   const double radius = StartMarkerRadius(style) + kClear;

@@ -79,9 +79,8 @@ std::vector<DrawnRoute> MergedRoutes(const Plan& plan, const RenderOptions& opti
   const bool per_destination = AggregateRoutes(options, routes.size());
   if (aggregated != nullptr) *aggregated = per_destination;
   if (!per_destination) {
-    std::erase_if(routes, [&](const DrawnRoute& r) {
-      return r.completion_probability < min_probability;
-    });
+    std::erase_if(routes,
+                  [&](const DrawnRoute& r) { return r.completion_probability < min_probability; });
     return routes;
   }
   // One arrow per robot and destination: the sum, drawn from its most probable route's start.
@@ -201,8 +200,7 @@ struct LegendNeeds {
 
 // `compact`: short labels, for figures too small for the full ones.
 std::vector<LegendEntry> PlanLegend(const Plan& plan, const RenderOptions& options,
-                                    const Style& style, const LegendNeeds& needs,
-                                    bool compact) {
+                                    const Style& style, const LegendNeeds& needs, bool compact) {
   const bool shading = needs.shading;
   const bool has_branches = needs.has_branches;
   auto pick = [compact](const char* full, const char* brief) { return compact ? brief : full; };
@@ -215,30 +213,30 @@ std::vector<LegendEntry> PlanLegend(const Plan& plan, const RenderOptions& optio
   // Per-robot maps name their robot in their titles.
   for (int i = 0; i < (compact || needs.per_robot ? 0 : s.num_robots()); ++i) {
     const Robot& robot = s.robots[i];
-    legend.push_back({[i, ink](const Canvas& c, double x, double y) {
-                        FillCircle(c, {x + 14, y + 7}, 6.5, RobotColor(i), ink, 1.2);
-                      },
-                      compact ? fmt::format("{}: λ = {}", robot.name, RateLabel(robot.failure_rate))
-                              : fmt::format("{}: start ({}, {}), λ = {}", robot.name,
-                                            Trimmed(robot.start.x()), Trimmed(robot.start.y()),
-                                            RateLabel(robot.failure_rate))});
+    legend.push_back(
+        {[i, ink](const Canvas& c, double x, double y) {
+           FillCircle(c, {x + 14, y + 7}, 6.5, RobotColor(i), ink, 1.2);
+         },
+         compact ? fmt::format("{}: λ = {}", robot.name, RateLabel(robot.failure_rate))
+                 : fmt::format("{}: start ({}, {}), λ = {}", robot.name, Trimmed(robot.start.x()),
+                               Trimmed(robot.start.y()), RateLabel(robot.failure_rate))});
   }
   legend.push_back({[&style](const Canvas& c, double x, double y) {
                       DrawDestinationMarker(c, style, {x + 14, y + 7}, 6);
                     },
                     pick("destination, reward M", "destination")});
   if (decides) {
-    legend.push_back({[ink](const Canvas& c, double x, double y) {
-                        cairo_set_line_cap(c.cr(), CAIRO_LINE_CAP_ROUND);
-                        cairo_set_line_width(c.cr(), 4.5);
-                        c.SetColor(ink);
-                        StrokeLine(c, {x + 2, y + 7}, {x + 12, y + 7});
-                        cairo_set_line_width(c.cr(), 1.5);
-                        c.SetColor(ink.WithAlpha(0.45));
-                        StrokeLine(c, {x + 17, y + 7}, {x + 27, y + 7});
-                      },
-                      pick("waypoint path; thicker = more probable knowledge state",
-                           "waypoint path")});
+    legend.push_back(
+        {[ink](const Canvas& c, double x, double y) {
+           cairo_set_line_cap(c.cr(), CAIRO_LINE_CAP_ROUND);
+           cairo_set_line_width(c.cr(), 4.5);
+           c.SetColor(ink);
+           StrokeLine(c, {x + 2, y + 7}, {x + 12, y + 7});
+           cairo_set_line_width(c.cr(), 1.5);
+           c.SetColor(ink.WithAlpha(0.45));
+           StrokeLine(c, {x + 17, y + 7}, {x + 27, y + 7});
+         },
+         pick("waypoint path; thicker = more probable knowledge state", "waypoint path")});
   }
   if (has_branches) {
     legend.push_back({[ink](const Canvas& c, double x, double y) {
@@ -256,24 +254,22 @@ std::vector<LegendEntry> PlanLegend(const Plan& plan, const RenderOptions& optio
                       },
                       pick("reach circle until the next checkpoint", "reach circle")});
   }
-  legend.push_back({[&style](const Canvas& c, double x, double y) {
-                      RouteSample(c, style, x, y, true);
-                    },
-                    needs.aggregated
-                        ? pick("a robot's routes to a destination, as one; % = summed chance "
+  legend.push_back(
+      {[&style](const Canvas& c, double x, double y) { RouteSample(c, style, x, y, true); },
+       needs.aggregated ? pick("a robot's routes to a destination, as one; % = summed chance "
                                "completed and reported",
                                "routes, % summed")
                         : pick("route at an outcome; % = chance it is completed and reported",
                                "route, % completed")});
   if (!plan.evaluation.finishes.empty()) {
-    legend.push_back({[&style](const Canvas& c, double x, double y) {
-                        RouteSample(c, style, x, y, false);
-                      },
-                      pick("sent to finish before the next checkpoint", "sent to finish")});
+    legend.push_back(
+        {[&style](const Canvas& c, double x, double y) { RouteSample(c, style, x, y, false); },
+         pick("sent to finish before the next checkpoint", "sent to finish")});
   }
   // The shading is explained at every size (issue 21: the column legend dropped it).
   if (shading) {
-    for (LegendEntry& entry : PreferenceLegend(style, s, compact)) legend.push_back(std::move(entry));
+    for (LegendEntry& entry : PreferenceLegend(style, s, compact))
+      legend.push_back(std::move(entry));
   }
   return legend;
 }
@@ -415,8 +411,7 @@ void DrawRoutes(const PlanView& v, const std::vector<PlanArrow>& arrows) {
       cairo_set_line_width(cr, 1.5);
       cairo_set_line_cap(cr, CAIRO_LINE_CAP_BUTT);
       v.canvas.SetColor(color.WithAlpha(0.85));
-      StrokeLine(v.canvas, a,
-                 head.tip - head.direction * (6 * head.length / v.style.arrow_head));
+      StrokeLine(v.canvas, a, head.tip - head.direction * (6 * head.length / v.style.arrow_head));
       cairo_set_dash(cr, nullptr, 0, 0);
     }
     DrawArrowHead(v.canvas, head.tip, head.direction, head.length, color.WithAlpha(0.9));
@@ -688,10 +683,10 @@ class PlanLabeller {
     for (int i = 0; i < v_.s().num_robots(); ++i) {
       if (!v_.Shows(i)) continue;
       const std::size_t n = branches[i].size();
-      const std::size_t every = v_.options.label_every > 0
-                                    ? static_cast<std::size_t>(v_.options.label_every)
-                                    : std::max<std::size_t>(1, (n + kAutomaticLabels - 1) /
-                                                                   kAutomaticLabels);
+      const std::size_t every =
+          v_.options.label_every > 0
+              ? static_cast<std::size_t>(v_.options.label_every)
+              : std::max<std::size_t>(1, (n + kAutomaticLabels - 1) / kAutomaticLabels);
       std::vector<int>& queue = queues[i];
       for (std::size_t at = 0; at < n; ++at) {
         const int id = branches[i][at];
@@ -710,11 +705,11 @@ class PlanLabeller {
         const Eigen::Vector2d c = v_.Waypoint(id, i);
         std::string text = fmt::format("P{}", v_.tree().node(id).checkpoint + 1);
         const Rect size = v_.TextSize(text);
-        const auto placed = placer_.TryPlaceStrict(
-            AroundPoint(c, size.w, size.h, 4), v_.axes.area,
-            [&](const Rect& box) { return NearestToOwn(box, c); });
-        if (PlacedLabel* label = Add(std::move(text), placed,
-                                     RobotColor(i).Mix(v_.style.ink, 0.35), std::nullopt, i)) {
+        const auto placed =
+            placer_.TryPlaceStrict(AroundPoint(c, size.w, size.h, 4), v_.axes.area,
+                                   [&](const Rect& box) { return NearestToOwn(box, c); });
+        if (PlacedLabel* label = Add(std::move(text), placed, RobotColor(i).Mix(v_.style.ink, 0.35),
+                                     std::nullopt, i)) {
           label->dot = c;
         }
       }
@@ -989,11 +984,11 @@ void DrawPlanFigure(const Canvas& canvas, const Plan& plan, const RenderOptions&
     all.panels.push_back(std::move(panel));
   }
 
-  DrawTitle(canvas, style,
-            TitleText(options, fmt::format("{}: expected reward {:.4f}",
-                                           s.name.empty() ? "plan" : s.name,
-                                           plan.evaluation.expected_reward)),
-            PlanSubtitle(s));
+  DrawTitle(
+      canvas, style,
+      TitleText(options, fmt::format("{}: expected reward {:.4f}", s.name.empty() ? "plan" : s.name,
+                                     plan.evaluation.expected_reward)),
+      PlanSubtitle(s));
   all.legend = DrawLegend(canvas, scene.legend, scene.layout.legend.x, scene.layout.legend.y,
                           scene.layout.legend.w, scene.layout.legend_columns);
   all.legend_entries = static_cast<int>(scene.legend.size());

@@ -80,7 +80,8 @@ void DrawPreferenceRaster(const Canvas& canvas, const Axes& axes, const Scenario
     auto* row = reinterpret_cast<std::uint32_t*>(data + static_cast<std::ptrdiff_t>(r) * stride);
     for (int c = 0; c < columns; ++c) {
       const int j = at(c, g);
-      const bool edge = (c + 1 < columns && at(c + 1, g) != j) || (g + 1 < rows && at(c, g + 1) != j);
+      const bool edge =
+          (c + 1 < columns && at(c + 1, g) != j) || (g + 1 < rows && at(c, g + 1) != j);
       const Color tint = RegionTint(j);
       Color pixel = white.Mix(tint.WithAlpha(1), tint.a);
       if (edge) pixel = pixel.Mix(kBoundaryColor.WithAlpha(1), 0.6);
@@ -145,14 +146,14 @@ std::vector<LegendEntry> PreferenceLegend(const Style& style, const Scenario& sc
   // What the tint says: the lone robot's preference with failures ignored (LoneReward).
   auto region = [&](const std::string& name) {
     return compact ? fmt::format("no-failure pref. {}", name)
-                   : fmt::format("no-failure preference: {}{} (lone robot, failures ignored)",
-                                 name, speed_note);
+                   : fmt::format("no-failure preference: {}{} (lone robot, failures ignored)", name,
+                                 speed_note);
   };
   if (scenario.num_destinations() > 2 && compact) {
     // One entry for all tints: a swatch striped in the first few.
     const int m = std::min(scenario.num_destinations(), 4);
     return {{[m, w = style.sample_width, h = style.sample_height](const Canvas& canvas, double x,
-                                                                    double y) {
+                                                                  double y) {
                for (int j = 0; j < m; ++j) {
                  cairo_rectangle(canvas.cr(), x + j * w / m, y, w / m, h);
                  canvas.SetColor(Color{1, 1, 1});
@@ -192,8 +193,8 @@ std::vector<LegendEntry> PreferenceLegend(const Style& style, const Scenario& sc
          StrokeLine(canvas, {x, y + 7}, {x + w, y + 7});
        },
        compact ? std::string("indifference (eq. 17)")
-               : fmt::format("indifference, eq. (17): |{0}−q| − |{1}−q| = v(M({0}) − M({1}))/c",
-                             n2, n1)},
+               : fmt::format("indifference, eq. (17): |{0}−q| − |{1}−q| = v(M({0}) − M({1}))/c", n2,
+                             n1)},
   };
 }
 

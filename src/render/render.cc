@@ -95,8 +95,7 @@ bool RenderOptions::IsValid(std::string* why) const {
     return fail(fmt::format("max_route_labels = {} must be >= 0", max_route_labels));
   }
   if (!(min_route_probability >= 0 && min_route_probability <= 1)) {
-    return fail(
-        fmt::format("min_route_probability = {} must be in [0, 1]", min_route_probability));
+    return fail(fmt::format("min_route_probability = {} must be in [0, 1]", min_route_probability));
   }
   return true;
 }
@@ -114,8 +113,9 @@ void RenderPlan(const Plan& plan, const RenderOptions& options, const std::strin
 std::string RenderConvergenceToString(const std::vector<ConvergenceSeries>& series,
                                       const RenderOptions& options, ImageFormat format) {
   internal::CheckSeries(series);
-  return Render(format, options,
-                [&](const Canvas& canvas) { internal::DrawConvergenceFigure(canvas, series, options); });
+  return Render(format, options, [&](const Canvas& canvas) {
+    internal::DrawConvergenceFigure(canvas, series, options);
+  });
 }
 
 void RenderConvergence(const std::vector<ConvergenceSeries>& series, const RenderOptions& options,

@@ -28,8 +28,8 @@ void Title(const Canvas& canvas, const RenderOptions& options, const std::string
   // by RenderScheduleToString); an empty one: none.
   const std::string title = options.title.value_or(fallback);
   if (title.empty()) return;
-  canvas.DrawText(title, canvas.width() / 2.0, 36,
-                  internal::kTitleFont, kInk, internal::HAlign::kCenter, internal::VAlign::kBaseline, true);
+  canvas.DrawText(title, canvas.width() / 2.0, 36, internal::kTitleFont, kInk,
+                  internal::HAlign::kCenter, internal::VAlign::kBaseline, true);
 }
 
 void Marker(const Canvas& canvas, double x, double y, const Color& color) {
@@ -54,8 +54,9 @@ LegendEntry LineEntry(const Color& color, bool dashed, std::string label) {
 }
 
 // A polyline through (x, y) pairs with a dot at each, optionally dashed.
-void Curve(const Canvas& canvas, const Axes& axes, const std::vector<std::pair<double, double>>& points,
-           const Color& color, bool dashed, bool dots) {
+void Curve(const Canvas& canvas, const Axes& axes,
+           const std::vector<std::pair<double, double>>& points, const Color& color, bool dashed,
+           bool dots) {
   cairo_t* cr = canvas.cr();
   const double dash[] = {7.0, 4.0};
   cairo_set_dash(cr, dash, dashed ? 2 : 0, 0);
@@ -63,7 +64,10 @@ void Curve(const Canvas& canvas, const Axes& axes, const std::vector<std::pair<d
   canvas.SetColor(color);
   for (std::size_t i = 0; i < points.size(); ++i) {
     const double x = axes.X(points[i].first), y = axes.Y(points[i].second);
-    if (i == 0) cairo_move_to(cr, x, y); else cairo_line_to(cr, x, y);
+    if (i == 0)
+      cairo_move_to(cr, x, y);
+    else
+      cairo_line_to(cr, x, y);
   }
   cairo_stroke(cr);
   cairo_set_dash(cr, nullptr, 0, 0);
@@ -94,7 +98,8 @@ void DrawValueByCount(const Canvas& canvas, const ScheduleOptimizer::Result& res
     for (const auto& p : *series) lo = std::min(lo, p.second), hi = std::max(hi, p.second);
   }
   internal::NiceRange(&lo, &hi);
-  const Color optimal = internal::RobotColor(0), spaced = internal::RobotColor(1), netc = internal::RobotColor(2);
+  const Color optimal = internal::RobotColor(0), spaced = internal::RobotColor(1),
+              netc = internal::RobotColor(2);
   std::vector<LegendEntry> legend = {LineEntry(optimal, false, "best schedule E*_K"),
                                      LineEntry(spaced, true, "K evenly spaced checkpoints")};
   if (has_cost) legend.push_back(LineEntry(netc, false, "net: E*_K - cost (K - 1)"));
@@ -118,10 +123,11 @@ void DrawValueByCount(const Canvas& canvas, const ScheduleOptimizer::Result& res
     Marker(canvas, axes.X(row.count), axes.Y(has_cost ? row.net_reward : row.best.expected_reward),
            has_cost ? netc : optimal);
   }
-  internal::DrawFrame(canvas, axes, x_ticks, y_ticks, "number of checkpoints K (the last at H included)",
-                      "expected reward");
+  internal::DrawFrame(canvas, axes, x_ticks, y_ticks,
+                      "number of checkpoints K (the last at H included)", "expected reward");
   internal::DrawLegend(canvas, legend, axes.area.x, axes.area.bottom() + 50, legend_width, 3);
-  Title(canvas, options, fmt::format("The value of communication: best count {}", result.best_count));
+  Title(canvas, options,
+        fmt::format("The value of communication: best count {}", result.best_count));
 }
 
 void DrawLandscape(const Canvas& canvas, const ScheduleOptimizer::Result& result,
@@ -161,8 +167,10 @@ void DrawLandscape(const Canvas& canvas, const ScheduleOptimizer::Result& result
     cairo_set_dash(canvas.cr(), nullptr, 0, 0);
     canvas.DrawText("scenario's own", x + 4, axes.area.y + 16, internal::kTickFont, kInk);
   }
-  Marker(canvas, axes.X(result.best.checkpoints.front()), axes.Y(result.best.expected_reward), mark);
-  internal::DrawFrame(canvas, axes, x_ticks, y_ticks, fmt::format("first checkpoint τ1 (H = {:g})", result.horizon),
+  Marker(canvas, axes.X(result.best.checkpoints.front()), axes.Y(result.best.expected_reward),
+         mark);
+  internal::DrawFrame(canvas, axes, x_ticks, y_ticks,
+                      fmt::format("first checkpoint τ1 (H = {:g})", result.horizon),
                       "E*: planned expected reward");
   internal::DrawLegend(canvas, legend, axes.area.x, axes.area.bottom() + 50, legend_width, 1);
   Title(canvas, options, "When to communicate: one free checkpoint");
@@ -210,7 +218,8 @@ void DrawHeatMap(const Canvas& canvas, const ScheduleOptimizer::Result& result,
     canvas.SetColor(internal::HexColor("#ffffff"));
     internal::StrokeLine(canvas, {x - 6, y - 6}, {x + 6, y + 6});
     internal::StrokeLine(canvas, {x - 6, y + 6}, {x + 6, y - 6});
-    canvas.DrawText("scenario's own", x + 8, y - 8, internal::kTickFont, internal::HexColor("#ffffff"));
+    canvas.DrawText("scenario's own", x + 8, y - 8, internal::kTickFont,
+                    internal::HexColor("#ffffff"));
   }
   Marker(canvas, axes.X(result.best.checkpoints[0]), axes.Y(result.best.checkpoints[1]),
          internal::HexColor("#ff4040"));
@@ -226,10 +235,13 @@ void DrawHeatMap(const Canvas& canvas, const ScheduleOptimizer::Result& result,
     cairo_rectangle(canvas.cr(), strip.x, strip.y + p, strip.w, 1.5);
     cairo_fill(canvas.cr());
   }
-  canvas.DrawText(fmt::format("{:.4f}", hi), strip.right() + 4, strip.y + 10, internal::kTickFont, kInk);
-  canvas.DrawText(fmt::format("{:.4f}", lo), strip.right() + 4, strip.bottom(), internal::kTickFont, kInk);
+  canvas.DrawText(fmt::format("{:.4f}", hi), strip.right() + 4, strip.y + 10, internal::kTickFont,
+                  kInk);
+  canvas.DrawText(fmt::format("{:.4f}", lo), strip.right() + 4, strip.bottom(), internal::kTickFont,
+                  kInk);
   canvas.DrawText("E*", strip.x, strip.y - 8, internal::kLabelFont, kInk);
-  Title(canvas, options, fmt::format("When to communicate: two free checkpoints (H = {:g})", result.horizon));
+  Title(canvas, options,
+        fmt::format("When to communicate: two free checkpoints (H = {:g})", result.horizon));
 }
 
 }  // namespace
@@ -261,10 +273,12 @@ std::string RenderScheduleToString(const ScheduleOptimizer::Result& result, Sche
       case ScheduleFigure::kValueByCount:
         fallback = fmt::format("The value of communication: best count {}", result.best_count);
         break;
-      case ScheduleFigure::kLandscape: fallback = "When to communicate: one free checkpoint"; break;
+      case ScheduleFigure::kLandscape:
+        fallback = "When to communicate: one free checkpoint";
+        break;
       case ScheduleFigure::kHeatMap:
-        fallback = fmt::format("When to communicate: two free checkpoints (H = {:g})",
-                               result.horizon);
+        fallback =
+            fmt::format("When to communicate: two free checkpoints (H = {:g})", result.horizon);
         break;
     }
     options.title = scenario_name + ": " + fallback;
@@ -282,16 +296,23 @@ std::string RenderScheduleToString(const ScheduleOptimizer::Result& result, Sche
       break;
     case ScheduleFigure::kHeatMap:
       if (result.heat_map.tau.size() < 2 || result.best.checkpoints.size() != 3) {
-        throw std::invalid_argument("RenderSchedule: the heat map needs a K = 3 result with a grid");
+        throw std::invalid_argument(
+            "RenderSchedule: the heat map needs a K = 3 result with a grid");
       }
       break;
   }
   Canvas canvas(format, options.width, options.height);
   if (options.font_scale != 1.0) canvas.Scale(options.font_scale);
   switch (figure) {
-    case ScheduleFigure::kValueByCount: DrawValueByCount(canvas, result, options); break;
-    case ScheduleFigure::kLandscape: DrawLandscape(canvas, result, options); break;
-    case ScheduleFigure::kHeatMap: DrawHeatMap(canvas, result, options); break;
+    case ScheduleFigure::kValueByCount:
+      DrawValueByCount(canvas, result, options);
+      break;
+    case ScheduleFigure::kLandscape:
+      DrawLandscape(canvas, result, options);
+      break;
+    case ScheduleFigure::kHeatMap:
+      DrawHeatMap(canvas, result, options);
+      break;
   }
   return canvas.Finish();
 }

@@ -83,9 +83,7 @@ struct SweepView {
   std::string x_label;
 
   const Scenario& s() const { return sweep.scenario; }
-  Color Shade(double p) const {
-    return Colormap(p_hi > p_lo ? (p - p_lo) / (p_hi - p_lo) : 0.5);
-  }
+  Color Shade(double p) const { return Colormap(p_hi > p_lo ? (p - p_lo) / (p_hi - p_lo) : 0.5); }
   Rect TextSize(const std::string& text) const {
     return canvas.MeasureText(text, 0, 0, style.label_font, HAlign::kLeft, VAlign::kTop, true);
   }
@@ -342,12 +340,12 @@ void DrawJumpLabel(const SweepView& v, const Axes& angle_axes, const SweepJump& 
   const double x = angle_axes.X(jump_at);
   const Rect& panel = angle_axes.area;
   Rect box = corners.Place({{x + 6, panel.y + 6, w, h},
-                                  {x - 6 - w, panel.y + 6, w, h},
-                                  {x + 6, panel.bottom() - 6 - h, w, h},
-                                  {x - 6 - w, panel.bottom() - 6 - h, w, h},
-                                  {x + 6, panel.y + (panel.h - h) / 2, w, h},
-                                  {x - 6 - w, panel.y + (panel.h - h) / 2, w, h}},
-                                 panel);
+                            {x - 6 - w, panel.y + 6, w, h},
+                            {x + 6, panel.bottom() - 6 - h, w, h},
+                            {x - 6 - w, panel.bottom() - 6 - h, w, h},
+                            {x + 6, panel.y + (panel.h - h) / 2, w, h},
+                            {x - 6 - w, panel.y + (panel.h - h) / 2, w, h}},
+                           panel);
   // On the panel, even when both sides of the jump line are too narrow for it.
   box.x = std::clamp(box.x, panel.x, std::max(panel.x, panel.right() - box.w));
   v.canvas.DrawLabel(text, box, v.style.label_font, HexColor("#b01c1c"),
@@ -376,8 +374,13 @@ void DrawSweepFigure(const Canvas& canvas, const SweepResult& sweep, const Rende
               sweep.spec.parameter == SweepParameter::kFailureRate
           ? fmt::format("{} of {}", SweepSymbol(sweep), sweep.scenario.robots[sweep.target].name)
           : SweepSymbol(sweep);
-  const SweepView v{sweep,   options, style, canvas, sweep.points.front().parameter,
-                    sweep.points.back().parameter, narrow ? short_label : SweepAxisLabel(sweep)};
+  const SweepView v{sweep,
+                    options,
+                    style,
+                    canvas,
+                    sweep.points.front().parameter,
+                    sweep.points.back().parameter,
+                    narrow ? short_label : SweepAxisLabel(sweep)};
   const Scenario& s = sweep.scenario;
   const std::string& watched_name = s.robots[sweep.watched].name;
 
@@ -415,23 +418,25 @@ void DrawSweepFigure(const Canvas& canvas, const SweepResult& sweep, const Rende
   for (const SweepPoint& point : sweep.points) rewards.push_back(point.expected_reward);
   DrawSweepPanel(v, top, rewards, narrow ? "reward" : "expected reward", false, false);
   const std::vector<double> angles = WaypointAngles(sweep);
-  const Axes angle_axes = DrawSweepPanel(
-      v, bottom, angles,
-      narrow ? std::string("angle (°)") : fmt::format("{}'s first waypoint: angle (°)", watched_name),
-      true, true);
+  const Axes angle_axes =
+      DrawSweepPanel(v, bottom, angles,
+                     narrow ? std::string("angle (°)")
+                            : fmt::format("{}'s first waypoint: angle (°)", watched_name),
+                     true, true);
   LabelPlacer corners;
   for (std::size_t k = 0; k < angles.size(); ++k) {
     if (!std::isfinite(angles[k])) continue;
-    corners.Block({angle_axes.X(sweep.points[k].parameter) - 5, angle_axes.Y(angles[k]) - 5, 10, 10});
+    corners.Block(
+        {angle_axes.X(sweep.points[k].parameter) - 5, angle_axes.Y(angles[k]) - 5, 10, 10});
   }
   for (const SweepJump& jump : sweep.jumps) DrawJumpLabel(v, angle_axes, jump, corners);
   std::vector<std::string> jumps_at;
-  for (const SweepJump& jump : sweep.jumps) jumps_at.push_back(fmt::format("{:.4f}", jump.parameter()));
+  for (const SweepJump& jump : sweep.jumps)
+    jumps_at.push_back(fmt::format("{:.4f}", jump.parameter()));
 
   DrawTitle(canvas, style,
-            TitleText(options,
-                      fmt::format("{}: sweeping {}", s.name.empty() ? "sweep" : s.name,
-                                  SweepAxisLabel(sweep))),
+            TitleText(options, fmt::format("{}: sweeping {}", s.name.empty() ? "sweep" : s.name,
+                                           SweepAxisLabel(sweep))),
             fmt::format("{} values; {}'s first waypoint {}", sweep.points.size(), watched_name,
                         !jumps_at.empty() ? fmt::format("jumps at {}", fmt::join(jumps_at, ", "))
                         : HasFirstWaypoint(sweep) ? "moves without a jump"

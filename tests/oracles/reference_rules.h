@@ -56,9 +56,9 @@ inline double Survive(const Scenario& s, int robot, int from, int to) {
   const FailureRate& rate = s.robots[robot].failure_rate;
   double p = 1.0;
   for (int j = from + 1; j <= to; ++j) {
-    p *= rate.IsConstant()
-             ? std::exp(-rate.pieces[0].rate * (Tau(s, j) - Tau(s, j - 1)))
-             : std::exp(-(CumulativeHazard(rate, Tau(s, j)) - CumulativeHazard(rate, Tau(s, j - 1))));
+    p *= rate.IsConstant() ? std::exp(-rate.pieces[0].rate * (Tau(s, j) - Tau(s, j - 1)))
+                           : std::exp(-(CumulativeHazard(rate, Tau(s, j)) -
+                                        CumulativeHazard(rate, Tau(s, j - 1))));
   }
   return p;
 }

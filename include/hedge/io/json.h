@@ -1,5 +1,5 @@
-// JSON plans (docs/file-formats.md, "JSON output"): written for other programs to read, and read back so that a
-// saved plan can be simulated or drawn without planning again.
+// JSON plans (docs/file-formats.md, "JSON output"): written for other programs to read, and read
+// back so that a saved plan can be simulated or drawn without planning again.
 #pragma once
 
 #include <ostream>
@@ -13,10 +13,10 @@
 
 namespace hedge {
 
-// {"bound" (when the plan has one), "expected_reward", "finishes", "input", "nodes", "outcomes", "scenario", "summary"}: the
-// scenario planned for (`input`, in the scenario file's schema), every node with its knowledge
-// state, positions and (decision nodes) waypoints, every outcome with who goes where, and the
-// planner's summary.
+// {"bound" (when the plan has one), "expected_reward", "finishes", "input", "nodes", "outcomes",
+// "scenario", "summary"}: the scenario planned for (`input`, in the scenario file's schema), every
+// node with its knowledge state, positions and (decision nodes) waypoints, every outcome with who
+// goes where, and the planner's summary.
 nlohmann::json ToJson(const Plan& plan);
 
 // {"value", "method", "confidence" (null when exact), "standard_error", "samples", "patterns",

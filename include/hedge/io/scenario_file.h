@@ -1,4 +1,5 @@
-// Scenario files: the YAML schema of docs/file-formats.md ("Scenario files"), loaded onto hedge::Scenario.
+// Scenario files: the YAML schema of docs/file-formats.md ("Scenario files"), loaded onto
+// hedge::Scenario.
 #pragma once
 
 #include <string>
@@ -8,8 +9,8 @@
 
 namespace hedge {
 
-// Parses the YAML schema of docs/file-formats.md. `source` names the input in messages. The result is
-// validated: on any problem a ScenarioError lists them all, each prefixed or named as in the
+// Parses the YAML schema of docs/file-formats.md. `source` names the input in messages. The result
+// is validated: on any problem a ScenarioError lists them all, each prefixed or named as in the
 // file.
 Scenario ParseScenario(std::string_view yaml_text, std::string_view source = "<string>");
 
