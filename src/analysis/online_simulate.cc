@@ -94,180 +94,7 @@ struct OnlineProgram {
   // failure_time(robot) (only called when tracing) when it fails, for which arrivals happened.
   template <typename Alive, typename FailureTime>
   double RunTrial(std::int64_t trial, const Alive& alive, const FailureTime& failure_time,
-                  TrialTrace* trace) const {
-    const Scenario& s = scenario;
-    const int m = s.num_destinations();
-    MissionState state = InitialState(s);
-    // Robots on a route fixed by a kDestination order: they drive on whatever they learn.
-    struct Route {
-      int destination = -1;
-      int from_checkpoint = 0;
-      Eigen::Vector2d from = Eigen::Vector2d::Zero();
-      Drive drive;
-    };
-    std::vector<Route> route(n);
-    std::vector<char> closed(m, 0);
-    std::vector<char> taken(m, 0);  // targeted by a finish or a route in flight
-    std::vector<int> reported;      // destinations reported at tau_{j+1}, closed from then on
-    double total = 0.0;
-    if (trace != nullptr) trace->trial = trial;
-
-    auto record = [&](int robot, int destination, const Drive& drive, int report, bool counted) {
-      if (trace == nullptr || !(failure_time(robot) > drive.arrival)) return;
-      trace->completions.push_back(
-          {robot, destination, drive.arrival, tau[report], counted, drive.reward});
-    };
-
-    for (;;) {
-      const int j = state.checkpoint;
-      bool deciding = false;
-      for (int r : state.alive) deciding |= route[r].destination < 0;
-      if (!deciding) break;
-      int num_open = 0;
-      for (int d = 0; d < m; ++d) num_open += !closed[d];
-      // docs/model.md: the orders are final at tau_k, for a lone survivor, and when nothing is
-      // open; otherwise they last one interval.
-      const bool final = j == k || state.alive.size() == 1 || num_open == 0;
-      const std::shared_ptr<const Orders> orders = Decide(state);
-      if (static_cast<int>(orders->orders.size()) != n) {
-        throw std::invalid_argument(fmt::format(
-            "online simulation, trial {}, checkpoint {}: the policy gave {} orders for {} robots",
-            trial, j, orders->orders.size(), n));
-      }
-      if (trace != nullptr) {
-        TrialTrace::Checkpoint& c = trace->checkpoints.emplace_back();
-        c.checkpoint = j;
-        c.time = tau[j];
-        for (int r : state.alive) c.positions.emplace_back(r, state.positions[r]);
-      }
-      MissionState next;
-      next.checkpoint = j + 1;
-      next.finished = state.finished;
-      next.positions = state.positions;
-      const double interval = j < k ? tau[j + 1] - tau[j] : 0.0;
-      for (int r : state.alive) {
-        if (route[r].destination >= 0) {
-          // On its fixed route: reports at drive.report, or is still on the way at tau_{j+1}.
-          const Route& on = route[r];
-          if (j + 1 > k || !alive(r, j + 1)) continue;
-          if (on.drive.report == j + 1) {
-            next.finished.emplace_back(r, on.destination);
-            reported.push_back(on.destination);
-            continue;
-          }
-          const Eigen::Vector2d to = s.destinations[on.destination].position;
-          const double covered = s.robots[r].speed * (tau[j + 1] - tau[on.from_checkpoint]);
-          const double distance = (to - on.from).norm();
-          next.positions[r] =
-              covered >= distance
-                  ? to
-                  : Eigen::Vector2d(on.from + (to - on.from) * (covered / distance));
-          next.alive.push_back(r);
-          continue;
-        }
-        const Order& order = orders->orders[r];
-        const Eigen::Vector2d& at = state.positions[r];
-        const bool drives =
-            order.kind == OrderKind::kDestination || (final && order.kind == OrderKind::kFinish);
-        if (drives || order.kind == OrderKind::kFinish) {
-          const int d = order.destination;
-          if (d < 0 || d >= m) Refuse(trial, j, r, fmt::format("names destination {}", d));
-          if (closed[d]) {
-            Refuse(trial, j, r,
-                   fmt::format("sends it to {}, which is closed", s.destinations[d].name));
-          }
-          if (taken[d]) {
-            Refuse(trial, j, r,
-                   fmt::format("sends it to {}, which another robot is ordered to",
-                               s.destinations[d].name));
-          }
-          taken[d] = 1;
-          const Drive drive = DriveTo(s, r, j, at, d);
-          if (drives) {
-            // A final route (docs/model.md, Reward): counted iff alive at its report.
-            const bool counted = alive(r, drive.report);
-            if (counted) total += drive.reward;
-            record(r, d, drive, drive.report, counted);
-            route[r] = {d, j, at, drive};
-            if (j < k && alive(r, j + 1)) {
-              // Still alive and unfinished at tau_{j+1} unless it reports there.
-              if (drive.report == j + 1) {
-                next.finished.emplace_back(r, d);
-                reported.push_back(d);
-              } else {
-                const Eigen::Vector2d to = s.destinations[d].position;
-                const double covered = s.robots[r].speed * interval;
-                const double distance = (to - at).norm();
-                next.positions[r] = covered >= distance
-                                        ? to
-                                        : Eigen::Vector2d(at + (to - at) * (covered / distance));
-                next.alive.push_back(r);
-              }
-            }
-            continue;
-          }
-          // A finish before tau_{j+1}, reported there iff the robot lives to it.
-          const double reach = s.robots[r].speed * interval;
-          const double distance = (s.destinations[d].position - at).norm();
-          if (distance > reach + options.reach_tolerance * std::max(1.0, reach)) {
-            Refuse(trial, j, r,
-                   fmt::format("finishes at {}, {:.9g} away, beyond its reach {:.9g} "
-                               "before tau_{}",
-                               s.destinations[d].name, distance, reach, j + 1));
-          }
-          const bool counted = alive(r, j + 1);
-          if (counted) {
-            total += drive.reward;
-            next.finished.emplace_back(r, d);
-            reported.push_back(d);
-          }
-          record(r, d, drive, j + 1, counted);
-          continue;
-        }
-        if (order.kind == OrderKind::kWaypoint) {
-          if (final) {
-            Refuse(trial, j, r,
-                   "is a waypoint where the model fixes the routes (at tau_k, for a "
-                   "lone survivor, or with nothing open)");
-          }
-          const double reach = s.robots[r].speed * interval;
-          const double distance = (order.position - at).norm();
-          if (!order.position.allFinite() ||
-              distance > reach + options.reach_tolerance * std::max(1.0, reach)) {
-            Refuse(trial, j, r,
-                   fmt::format("is a waypoint ({:.9g}, {:.9g}), {:.9g} away, beyond "
-                               "its reach {:.9g}",
-                               order.position.x(), order.position.y(), distance, reach));
-          }
-          if (alive(r, j + 1)) {
-            next.positions[r] = order.position;
-            next.alive.push_back(r);
-          }
-          continue;
-        }
-        // kIdle: it stays where it is (for good when the orders are final).
-        if (!final && alive(r, j + 1)) next.alive.push_back(r);
-      }
-      if (j == k) break;
-      // A finisher that died before reporting leaves its destination open: only the
-      // reported ones were closed above.
-      for (int d : reported) closed[d] = 1;
-      reported.clear();
-      // Still taken: the destinations of routes whose robots are alive and on the way.
-      std::fill(taken.begin(), taken.end(), 0);
-      for (int r : next.alive) {
-        if (route[r].destination >= 0) taken[route[r].destination] = 1;
-      }
-      std::sort(next.alive.begin(), next.alive.end());
-      std::sort(next.finished.begin(), next.finished.end());
-      for (int d = 0; d < m; ++d) {
-        if (closed[d]) next.closed.push_back(d);
-      }
-      state = std::move(next);
-    }
-    if (trace != nullptr) trace->reward = total;
-    return total;
-  }
+                  TrialTrace* trace) const;
 
   double Sampled(std::uint64_t seed, std::int64_t trial, TrialTrace* trace) const {
     std::vector<std::uint64_t> draw(n);
@@ -295,6 +122,253 @@ struct OnlineProgram {
         [&](int robot) { return times[robot]; }, trace);
   }
 };
+
+// One trial of OnlineProgram::RunTrial: the team's knowledge between checkpoints, and what each
+// robot does with its order for one interval (docs/model.md, "Reward").
+template <typename Alive, typename FailureTime>
+class Trial {
+ public:
+  Trial(const OnlineProgram& program, std::int64_t trial, const Alive& alive,
+        const FailureTime& failure_time, TrialTrace* trace)
+      : p_(program),
+        s_(program.scenario),
+        trial_(trial),
+        alive_(alive),
+        failure_time_(failure_time),
+        trace_(trace),
+        state_(InitialState(program.scenario)),
+        route_(program.n),
+        closed_(program.scenario.num_destinations(), 0),
+        taken_(program.scenario.num_destinations(), 0) {}
+
+  double Run() {
+    if (trace_ != nullptr) trace_->trial = trial_;
+    while (Deciding()) {
+      const int j = state_.checkpoint;
+      const bool final = OrdersAreFinal();
+      const std::shared_ptr<const Orders> orders = p_.Decide(state_);
+      if (static_cast<int>(orders->orders.size()) != p_.n) {
+        throw std::invalid_argument(fmt::format(
+            "online simulation, trial {}, checkpoint {}: the policy gave {} orders for {} robots",
+            trial_, j, orders->orders.size(), p_.n));
+      }
+      RecordCheckpoint();
+      MissionState next;
+      next.checkpoint = j + 1;
+      next.finished = state_.finished;
+      next.positions = state_.positions;
+      for (int r : state_.alive) {
+        if (route_[r].destination >= 0) {
+          KeepDriving(r, next);
+        } else {
+          Obey(r, orders->orders[r], final, next);
+        }
+      }
+      if (j == p_.k) break;
+      state_ = Reported(std::move(next));
+    }
+    if (trace_ != nullptr) trace_->reward = total_;
+    return total_;
+  }
+
+ private:
+  // A robot on a route fixed by a kDestination order (or a final finish): it drives on whatever
+  // it learns.
+  struct Route {
+    int destination = -1;
+    int from_checkpoint = 0;
+    Eigen::Vector2d from = Eigen::Vector2d::Zero();
+    Drive drive;
+  };
+
+  // Whether some alive robot still takes orders (the others are on fixed routes).
+  bool Deciding() const {
+    for (int r : state_.alive) {
+      if (route_[r].destination < 0) return true;
+    }
+    return false;
+  }
+
+  // docs/model.md: the orders are final at tau_k, for a lone survivor, and when nothing is
+  // open; otherwise they last one interval.
+  bool OrdersAreFinal() const {
+    int num_open = 0;
+    for (char closed : closed_) num_open += !closed;
+    return state_.checkpoint == p_.k || state_.alive.size() == 1 || num_open == 0;
+  }
+
+  double Interval() const {
+    const int j = state_.checkpoint;
+    return j < p_.k ? p_.tau[j + 1] - p_.tau[j] : 0.0;
+  }
+
+  bool BeyondReach(double distance, double reach) const {
+    return distance > reach + p_.options.reach_tolerance * std::max(1.0, reach);
+  }
+
+  // Where a robot driving straight from `from` to `to` is after covering `covered`.
+  static Eigen::Vector2d Along(const Eigen::Vector2d& from, const Eigen::Vector2d& to,
+                               double covered) {
+    const double distance = (to - from).norm();
+    return covered >= distance ? to : Eigen::Vector2d(from + (to - from) * (covered / distance));
+  }
+
+  void RecordCheckpoint() {
+    if (trace_ == nullptr) return;
+    TrialTrace::Checkpoint& c = trace_->checkpoints.emplace_back();
+    c.checkpoint = state_.checkpoint;
+    c.time = p_.tau[state_.checkpoint];
+    for (int r : state_.alive) c.positions.emplace_back(r, state_.positions[r]);
+  }
+
+  void Record(int robot, int destination, const Drive& drive, int report, bool counted) {
+    if (trace_ == nullptr || !(failure_time_(robot) > drive.arrival)) return;
+    trace_->completions.push_back(
+        {robot, destination, drive.arrival, p_.tau[report], counted, drive.reward});
+  }
+
+  // Robot r's finish at d is reported at tau_{j+1}: d closes from then on.
+  void Report(int r, int d, MissionState& next) {
+    next.finished.emplace_back(r, d);
+    reported_.push_back(d);
+  }
+
+  // On its fixed route: reports at drive.report, or is still on the way at tau_{j+1}.
+  void KeepDriving(int r, MissionState& next) {
+    const Route& on = route_[r];
+    const int j = state_.checkpoint;
+    if (j + 1 > p_.k || !alive_(r, j + 1)) return;
+    if (on.drive.report == j + 1) {
+      Report(r, on.destination, next);
+      return;
+    }
+    const double covered = s_.robots[r].speed * (p_.tau[j + 1] - p_.tau[on.from_checkpoint]);
+    next.positions[r] = Along(on.from, s_.destinations[on.destination].position, covered);
+    next.alive.push_back(r);
+  }
+
+  void Obey(int r, const Order& order, bool final, MissionState& next) {
+    const bool drives =
+        order.kind == OrderKind::kDestination || (final && order.kind == OrderKind::kFinish);
+    if (drives || order.kind == OrderKind::kFinish) {
+      Head(r, order.destination, drives, next);
+    } else if (order.kind == OrderKind::kWaypoint) {
+      MoveTo(r, order.position, final, next);
+    } else if (!final && alive_(r, state_.checkpoint + 1)) {
+      // kIdle: it stays where it is (for good when the orders are final).
+      next.alive.push_back(r);
+    }
+  }
+
+  // A route to d (`drives`) or a finish there before tau_{j+1}.
+  void Head(int r, int d, bool drives, MissionState& next) {
+    const int j = state_.checkpoint;
+    if (d < 0 || d >= s_.num_destinations()) {
+      p_.Refuse(trial_, j, r, fmt::format("names destination {}", d));
+    }
+    if (closed_[d]) {
+      p_.Refuse(trial_, j, r,
+                fmt::format("sends it to {}, which is closed", s_.destinations[d].name));
+    }
+    if (taken_[d]) {
+      p_.Refuse(trial_, j, r,
+                fmt::format("sends it to {}, which another robot is ordered to",
+                            s_.destinations[d].name));
+    }
+    taken_[d] = 1;
+    const Eigen::Vector2d& at = state_.positions[r];
+    const Drive drive = DriveTo(s_, r, j, at, d);
+    if (drives) {
+      // A final route (docs/model.md, Reward): counted iff alive at its report.
+      const bool counted = alive_(r, drive.report);
+      if (counted) total_ += drive.reward;
+      Record(r, d, drive, drive.report, counted);
+      route_[r] = {d, j, at, drive};
+      // Still alive and unfinished at tau_{j+1} unless it reports there.
+      if (j < p_.k && alive_(r, j + 1)) {
+        if (drive.report == j + 1) {
+          Report(r, d, next);
+        } else {
+          next.positions[r] =
+              Along(at, s_.destinations[d].position, s_.robots[r].speed * Interval());
+          next.alive.push_back(r);
+        }
+      }
+      return;
+    }
+    // A finish before tau_{j+1}, reported there iff the robot lives to it.
+    const double reach = s_.robots[r].speed * Interval();
+    const double distance = (s_.destinations[d].position - at).norm();
+    if (BeyondReach(distance, reach)) {
+      p_.Refuse(trial_, j, r,
+                fmt::format("finishes at {}, {:.9g} away, beyond its reach {:.9g} before tau_{}",
+                            s_.destinations[d].name, distance, reach, j + 1));
+    }
+    const bool counted = alive_(r, j + 1);
+    if (counted) {
+      total_ += drive.reward;
+      Report(r, d, next);
+    }
+    Record(r, d, drive, j + 1, counted);
+  }
+
+  void MoveTo(int r, const Eigen::Vector2d& position, bool final, MissionState& next) {
+    const int j = state_.checkpoint;
+    if (final) {
+      p_.Refuse(trial_, j, r,
+                "is a waypoint where the model fixes the routes (at tau_k, for a lone survivor, "
+                "or with nothing open)");
+    }
+    const double reach = s_.robots[r].speed * Interval();
+    const double distance = (position - state_.positions[r]).norm();
+    if (!position.allFinite() || BeyondReach(distance, reach)) {
+      p_.Refuse(trial_, j, r,
+                fmt::format("is a waypoint ({:.9g}, {:.9g}), {:.9g} away, beyond its reach {:.9g}",
+                            position.x(), position.y(), distance, reach));
+    }
+    if (alive_(r, j + 1)) {
+      next.positions[r] = position;
+      next.alive.push_back(r);
+    }
+  }
+
+  // The knowledge state at tau_{j+1}. A finisher that died before reporting leaves its
+  // destination open: only the reported ones close.
+  MissionState Reported(MissionState next) {
+    for (int d : reported_) closed_[d] = 1;
+    reported_.clear();
+    // Still taken: the destinations of routes whose robots are alive and on the way.
+    std::fill(taken_.begin(), taken_.end(), 0);
+    for (int r : next.alive) {
+      if (route_[r].destination >= 0) taken_[route_[r].destination] = 1;
+    }
+    std::sort(next.alive.begin(), next.alive.end());
+    std::sort(next.finished.begin(), next.finished.end());
+    for (int d = 0; d < s_.num_destinations(); ++d) {
+      if (closed_[d]) next.closed.push_back(d);
+    }
+    return next;
+  }
+
+  const OnlineProgram& p_;
+  const Scenario& s_;
+  const std::int64_t trial_;
+  const Alive& alive_;
+  const FailureTime& failure_time_;
+  TrialTrace* const trace_;
+  MissionState state_;
+  std::vector<Route> route_;
+  std::vector<char> closed_;
+  std::vector<char> taken_;    // targeted by a finish or a route in flight
+  std::vector<int> reported_;  // destinations reported at tau_{j+1}, closed from then on
+  double total_ = 0.0;
+};
+
+template <typename Alive, typename FailureTime>
+double OnlineProgram::RunTrial(std::int64_t trial, const Alive& alive,
+                               const FailureTime& failure_time, TrialTrace* trace) const {
+  return Trial<Alive, FailureTime>(*this, trial, alive, failure_time, trace).Run();
+}
 
 namespace {
 
