@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iterator>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -101,95 +102,134 @@ OrderKind ParseOrderKind(std::string_view text) {
   return internal::ParseName(kOrderKindNames, "order kind", text);
 }
 
-bool MissionState::IsValid(const Scenario& scenario, std::string* why) const {
-  std::vector<std::string> problems;
-  const int n = scenario.num_robots();
-  const int m = scenario.num_destinations();
-  const int k = scenario.num_checkpoints();
-  if (checkpoint < 0 || checkpoint > k) {
-    problems.push_back(
-        fmt::format("checkpoint = {}: must be from 0 to {} (the scenario has {} "
-                    "checkpoints)",
-                    checkpoint, k, k));
-  }
-  auto robot_ok = [&](const std::string& field, int r) {
-    if (r >= 0 && r < n) return true;
-    problems.push_back(
-        fmt::format("{} = {}: not a robot index (the scenario has {} robots)", field, r, n));
-    return false;
-  };
-  auto destination_ok = [&](const std::string& field, int d) {
-    if (d >= 0 && d < m) return true;
-    problems.push_back(
-        fmt::format("{} = {}: not a destination index (the scenario has {} "
-                    "destinations)",
-                    field, d, m));
-    return false;
-  };
-  std::vector<int> status(n, 0);  // 1 alive, 2 finished
-  for (std::size_t i = 0; i < alive.size(); ++i) {
-    const std::string field = fmt::format("alive[{}]", i);
-    if (!robot_ok(field, alive[i])) continue;
-    if (status[alive[i]] != 0) {
-      problems.push_back(fmt::format("{} = {} ({}): listed twice", field, alive[i],
-                                     RobotName(scenario, alive[i])));
+namespace {
+
+// MissionState::IsValid's checks, one part of the state each, collecting every problem.
+class StateCheck {
+ public:
+  StateCheck(const MissionState& state, const Scenario& scenario)
+      : state_(state),
+        scenario_(scenario),
+        n_(scenario.num_robots()),
+        m_(scenario.num_destinations()),
+        status_(n_, 0) {}
+
+  std::vector<std::string> Problems() && {
+    const int k = scenario_.num_checkpoints();
+    if (state_.checkpoint < 0 || state_.checkpoint > k) {
+      problems_.push_back(
+          fmt::format("checkpoint = {}: must be from 0 to {} (the scenario has {} checkpoints)",
+                      state_.checkpoint, k, k));
     }
-    status[alive[i]] = 1;
+    Alive();
+    Finished();
+    for (std::size_t i = 0; i < state_.closed.size(); ++i) {
+      DestinationOk(fmt::format("closed[{}]", i), state_.closed[i]);
+    }
+    if (!StrictlyAscending(state_.closed))
+      problems_.push_back("closed: must be strictly ascending");
+    Positions();
+    return std::move(problems_);
   }
-  if (!StrictlyAscending(alive)) problems.push_back("alive: must be strictly ascending");
-  std::vector<int> closed_by(m, -1);
-  std::vector<int> finished_robots;
-  for (std::size_t i = 0; i < finished.size(); ++i) {
-    const auto& [r, d] = finished[i];
-    const std::string field = fmt::format("finished[{}]", i);
-    const bool r_ok = robot_ok(field + ".robot", r);
-    const bool d_ok = destination_ok(field + ".destination", d);
-    if (r_ok) {
-      finished_robots.push_back(r);
-      if (status[r] == 1) {
-        problems.push_back(fmt::format("{}.robot = {} ({}): both alive and finished", field, r,
-                                       RobotName(scenario, r)));
-      } else if (status[r] == 2) {
-        problems.push_back(
-            fmt::format("{}.robot = {} ({}): finished twice", field, r, RobotName(scenario, r)));
+
+ private:
+  bool RobotOk(const std::string& field, int r) {
+    if (r >= 0 && r < n_) return true;
+    problems_.push_back(
+        fmt::format("{} = {}: not a robot index (the scenario has {} robots)", field, r, n_));
+    return false;
+  }
+
+  bool DestinationOk(const std::string& field, int d) {
+    if (d >= 0 && d < m_) return true;
+    problems_.push_back(fmt::format(
+        "{} = {}: not a destination index (the scenario has {} destinations)", field, d, m_));
+    return false;
+  }
+
+  void Alive() {
+    const std::vector<int>& alive = state_.alive;
+    for (std::size_t i = 0; i < alive.size(); ++i) {
+      const std::string field = fmt::format("alive[{}]", i);
+      if (!RobotOk(field, alive[i])) continue;
+      if (status_[alive[i]] != 0) {
+        problems_.push_back(fmt::format("{} = {} ({}): listed twice", field, alive[i],
+                                        RobotName(scenario_, alive[i])));
       }
-      status[r] = 2;
+      status_[alive[i]] = kAlive;
     }
-    if (d_ok) {
+    if (!StrictlyAscending(alive)) problems_.push_back("alive: must be strictly ascending");
+  }
+
+  void Finished() {
+    std::vector<int> closed_by(m_, -1);
+    std::vector<int> finished_robots;
+    for (std::size_t i = 0; i < state_.finished.size(); ++i) {
+      const auto& [r, d] = state_.finished[i];
+      const std::string field = fmt::format("finished[{}]", i);
+      const bool r_ok = RobotOk(field + ".robot", r);
+      const bool d_ok = DestinationOk(field + ".destination", d);
+      if (r_ok) {
+        finished_robots.push_back(r);
+        if (status_[r] == kAlive) {
+          problems_.push_back(fmt::format("{}.robot = {} ({}): both alive and finished", field, r,
+                                          RobotName(scenario_, r)));
+        } else if (status_[r] == kFinished) {
+          problems_.push_back(
+              fmt::format("{}.robot = {} ({}): finished twice", field, r, RobotName(scenario_, r)));
+        }
+        status_[r] = kFinished;
+      }
+      if (!d_ok) continue;
       if (closed_by[d] >= 0) {
-        problems.push_back(fmt::format("{}.destination = {} ({}): also finished by {}", field, d,
-                                       DestinationName(scenario, d),
-                                       RobotName(scenario, closed_by[d])));
+        problems_.push_back(fmt::format("{}.destination = {} ({}): also finished by {}", field, d,
+                                        DestinationName(scenario_, d),
+                                        RobotName(scenario_, closed_by[d])));
       } else if (r_ok) {
         closed_by[d] = r;
       }
-      if (!std::binary_search(closed.begin(), closed.end(), d)) {
-        problems.push_back(
-            fmt::format("{}.destination = {} ({}): finished there but not in "
-                        "closed",
-                        field, d, DestinationName(scenario, d)));
+      if (!std::binary_search(state_.closed.begin(), state_.closed.end(), d)) {
+        problems_.push_back(
+            fmt::format("{}.destination = {} ({}): finished there but not in closed", field, d,
+                        DestinationName(scenario_, d)));
       }
     }
+    if (!StrictlyAscending(finished_robots)) {
+      problems_.push_back("finished: must be strictly ascending by robot");
+    }
   }
-  if (!StrictlyAscending(finished_robots)) {
-    problems.push_back("finished: must be strictly ascending by robot");
-  }
-  for (std::size_t i = 0; i < closed.size(); ++i) {
-    destination_ok(fmt::format("closed[{}]", i), closed[i]);
-  }
-  if (!StrictlyAscending(closed)) problems.push_back("closed: must be strictly ascending");
-  if (static_cast<int>(positions.size()) != n) {
-    problems.push_back(
-        fmt::format("positions: {} given, the scenario has {} robots", positions.size(), n));
-  } else {
-    for (int r : alive) {
-      if (r < 0 || r >= n) continue;
+
+  void Positions() {
+    const auto& positions = state_.positions;
+    if (static_cast<int>(positions.size()) != n_) {
+      problems_.push_back(
+          fmt::format("positions: {} given, the scenario has {} robots", positions.size(), n_));
+      return;
+    }
+    for (int r : state_.alive) {
+      if (r < 0 || r >= n_) continue;
       if (!positions[r].allFinite()) {
-        problems.push_back(fmt::format("positions[{}] ({}) = {}: must be finite", r,
-                                       RobotName(scenario, r), FormatPoint(positions[r])));
+        problems_.push_back(fmt::format("positions[{}] ({}) = {}: must be finite", r,
+                                        RobotName(scenario_, r), FormatPoint(positions[r])));
       }
     }
   }
+
+  static constexpr int kAlive = 1;
+  static constexpr int kFinished = 2;
+
+  const MissionState& state_;
+  const Scenario& scenario_;
+  const int n_;
+  const int m_;
+  std::vector<int> status_;  // per robot: 0, kAlive or kFinished
+  std::vector<std::string> problems_;
+};
+
+}  // namespace
+
+bool MissionState::IsValid(const Scenario& scenario, std::string* why) const {
+  const std::vector<std::string> problems = StateCheck(*this, scenario).Problems();
   if (!problems.empty() && why != nullptr) *why = Join(problems);
   return problems.empty();
 }
@@ -310,69 +350,87 @@ PlanPolicy::PlanPolicy(Scenario scenario, BeliefTree tree, Policy policy, Option
   }
 }
 
+namespace {
+
+// The plan's knowledge state at the state's checkpoint nearest to it: the fewest robots and
+// destinations whose status differs (the first on ties); nullopt when the plan has no node at
+// that checkpoint.
+template <typename NodesByKey>
+std::optional<MissionState> NearestKnowledgeState(const Scenario& s, const BeliefTree& tree,
+                                                  const Policy& policy,
+                                                  const NodesByKey& nodes_by_key,
+                                                  const MissionState& state) {
+  std::optional<MissionState> best;
+  int best_distance = 0;
+  for (const auto& [key, ids] : nodes_by_key) {
+    if (std::get<0>(key) != state.checkpoint) continue;
+    MissionState candidate = StateAt(s, tree, policy, ids.front());
+    int distance = 0;
+    for (int r = 0; r < s.num_robots(); ++r) {
+      distance += RobotStatus(s, state.alive, state.finished, r) !=
+                  RobotStatus(s, candidate.alive, candidate.finished, r);
+    }
+    std::vector<int> sym;
+    std::set_symmetric_difference(state.closed.begin(), state.closed.end(),
+                                  candidate.closed.begin(), candidate.closed.end(),
+                                  std::back_inserter(sym));
+    distance += static_cast<int>(sym.size());
+    if (!best || distance < best_distance) {
+      best = std::move(candidate);
+      best_distance = distance;
+    }
+  }
+  return best;
+}
+
+// A state no plan node has: names the plan's nearest knowledge state and what differs.
+[[noreturn]] void ThrowUnreachable(const Scenario& s, const MissionState& state,
+                                   const std::optional<MissionState>& nearest) {
+  auto robot = [&](int r) { return RobotName(s, r); };
+  auto destination = [&](int d) { return DestinationName(s, d); };
+  const std::string described =
+      fmt::format("checkpoint {} with alive {}, finished {}, closed {}", state.checkpoint,
+                  NameList(state.alive, robot), FinishedList(s, state.finished),
+                  NameList(state.closed, destination));
+  if (!nearest) {
+    throw ScenarioError({fmt::format("the plan has no node at checkpoint {} (state: {})",
+                                     state.checkpoint, described)});
+  }
+  const MissionState& there = *nearest;
+  std::vector<std::string> differences;
+  for (int r = 0; r < s.num_robots(); ++r) {
+    const std::string in_state = RobotStatus(s, state.alive, state.finished, r);
+    const std::string in_plan = RobotStatus(s, there.alive, there.finished, r);
+    if (in_state != in_plan) {
+      differences.push_back(
+          fmt::format("{}: {} in the state, {} in the plan", robot(r), in_state, in_plan));
+    }
+  }
+  for (int d = 0; d < s.num_destinations(); ++d) {
+    const bool in_state = std::binary_search(state.closed.begin(), state.closed.end(), d);
+    const bool in_plan = std::binary_search(there.closed.begin(), there.closed.end(), d);
+    if (in_state != in_plan) {
+      differences.push_back(fmt::format("{}: {} in the state, {} in the plan", destination(d),
+                                        in_state ? "closed" : "open", in_plan ? "closed" : "open"));
+    }
+  }
+  throw ScenarioError({fmt::format(
+      "the plan cannot reach the state ({}); its nearest node at checkpoint {} (alive {}, "
+      "finished {}, closed {}) differs: {}",
+      described, state.checkpoint, NameList(there.alive, robot), FinishedList(s, there.finished),
+      NameList(there.closed, destination), fmt::join(differences, "; "))});
+}
+
+}  // namespace
+
 int PlanPolicy::NodeOf(const MissionState& state, const std::vector<bool>* compare_position) const {
   if (std::string why; !state.IsValid(scenario_, &why)) ThrowLines(why);
   const Scenario& s = scenario_;
   auto robot = [&](int r) { return RobotName(s, r); };
-  auto destination = [&](int d) { return DestinationName(s, d); };
   const auto found =
       nodes_by_key_.find(Key{state.checkpoint, state.alive, state.finished, state.closed});
   if (found == nodes_by_key_.end()) {
-    // The plan's knowledge state at this checkpoint nearest to the state (fewest robots and
-    // destinations that differ), to name what differs.
-    int best = -1;
-    int best_distance = 0;
-    MissionState best_state;
-    for (const auto& [key, ids] : nodes_by_key_) {
-      if (std::get<0>(key) != state.checkpoint) continue;
-      const MissionState candidate = StateAt(s, tree_, policy_, ids.front());
-      int distance = 0;
-      for (int r = 0; r < s.num_robots(); ++r) {
-        distance += RobotStatus(s, state.alive, state.finished, r) !=
-                    RobotStatus(s, candidate.alive, candidate.finished, r);
-      }
-      std::vector<int> sym;
-      std::set_symmetric_difference(state.closed.begin(), state.closed.end(),
-                                    candidate.closed.begin(), candidate.closed.end(),
-                                    std::back_inserter(sym));
-      distance += static_cast<int>(sym.size());
-      if (best < 0 || distance < best_distance) {
-        best = ids.front();
-        best_distance = distance;
-        best_state = candidate;
-      }
-    }
-    const std::string described =
-        fmt::format("checkpoint {} with alive {}, finished {}, closed {}", state.checkpoint,
-                    NameList(state.alive, robot), FinishedList(s, state.finished),
-                    NameList(state.closed, destination));
-    if (best < 0) {
-      throw ScenarioError({fmt::format("the plan has no node at checkpoint {} (state: {})",
-                                       state.checkpoint, described)});
-    }
-    std::vector<std::string> differences;
-    for (int r = 0; r < s.num_robots(); ++r) {
-      const std::string here = RobotStatus(s, state.alive, state.finished, r);
-      const std::string there = RobotStatus(s, best_state.alive, best_state.finished, r);
-      if (here != there) {
-        differences.push_back(
-            fmt::format("{}: {} in the state, {} in the plan", robot(r), here, there));
-      }
-    }
-    for (int d = 0; d < s.num_destinations(); ++d) {
-      const bool here = std::binary_search(state.closed.begin(), state.closed.end(), d);
-      const bool there = std::binary_search(best_state.closed.begin(), best_state.closed.end(), d);
-      if (here != there) {
-        differences.push_back(fmt::format("{}: {} in the state, {} in the plan", destination(d),
-                                          here ? "closed" : "open", there ? "closed" : "open"));
-      }
-    }
-    throw ScenarioError({fmt::format(
-        "the plan cannot reach the state ({}); its nearest node at checkpoint {} (alive {}, "
-        "finished {}, closed {}) differs: {}",
-        described, state.checkpoint, NameList(best_state.alive, robot),
-        FinishedList(s, best_state.finished), NameList(best_state.closed, destination),
-        fmt::join(differences, "; "))});
+    ThrowUnreachable(s, state, NearestKnowledgeState(s, tree_, policy_, nodes_by_key_, state));
   }
   // Among the nodes of this knowledge state (deaths at different times), the nearest within
   // the tolerance (the largest distance of a robot from the plan's position), the first on ties.
