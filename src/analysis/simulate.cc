@@ -7,6 +7,7 @@
 #include <cmath>
 #include <condition_variable>
 #include <exception>
+#include <functional>
 #include <limits>
 #include <mutex>
 #include <stdexcept>
@@ -605,6 +606,70 @@ std::string RunMessage(SimulationTermination termination, double max_seconds, st
   return "";
 }
 
+// Runs run_block(b) for every b in [0, num_blocks) on `threads` workers, blocks claimed in
+// order; this thread meanwhile watches the time limit and the progress callback. run_block
+// returns the trials it ran. done[b] marks the blocks that ran: block 0 always does, so that a
+// stopped run still has trials; a block claimed after a stop is dropped.
+SimulationTermination RunBlocks(std::int64_t num_blocks, int threads,
+                                const Simulator::Options& options, Clock::time_point start,
+                                const std::function<std::int64_t(std::int64_t)>& run_block,
+                                std::vector<char>& done) {
+  done.assign(static_cast<std::size_t>(num_blocks), 0);
+  std::atomic<std::int64_t> next_block{0};
+  std::atomic<std::int64_t> trials_done{0};
+  std::atomic<bool> stop{false};
+  std::atomic<int> workers_left{threads};
+  std::mutex mutex;
+  std::condition_variable finished;
+
+  auto worker = [&]() {
+    for (;;) {
+      const std::int64_t b = next_block.fetch_add(1, std::memory_order_relaxed);
+      if (b >= num_blocks || (b > 0 && stop.load(std::memory_order_relaxed))) break;
+      const std::int64_t ran = run_block(b);
+      done[b] = 1;
+      trials_done.fetch_add(ran, std::memory_order_relaxed);
+    }
+    if (workers_left.fetch_sub(1) == 1) {
+      const std::lock_guard<std::mutex> lock(mutex);
+      finished.notify_all();
+    }
+  };
+
+  SimulationTermination termination = SimulationTermination::kCompleted;
+  std::exception_ptr callback_error;
+  {
+    std::vector<std::jthread> pool;
+    pool.reserve(threads);
+    for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
+    std::unique_lock<std::mutex> lock(mutex);
+    while (workers_left.load() > 0) {
+      finished.wait_for(lock, std::chrono::milliseconds(100));
+      if (workers_left.load() == 0 || stop.load()) continue;
+      if (options.max_seconds > 0.0 && SecondsSince(start) > options.max_seconds) {
+        termination = SimulationTermination::kTimeLimit;
+        stop = true;
+      } else if (options.progress) {
+        lock.unlock();
+        bool go_on = false;
+        try {
+          go_on = options.progress(trials_done.load(), options.trials);
+        } catch (...) {
+          // Stop the workers first: the pool's destructor waits for them.
+          callback_error = std::current_exception();
+        }
+        lock.lock();
+        if (!go_on) {
+          termination = SimulationTermination::kCancelled;
+          stop = true;
+        }
+      }
+    }
+  }  // joins
+  if (callback_error) std::rethrow_exception(callback_error);
+  return termination;
+}
+
 }  // namespace
 }  // namespace internal
 
@@ -623,64 +688,16 @@ Simulator::Summary Simulator::Run(const Options& options) const {
       *program_, internal::StreamKey(options.seed), shift, trials, block_size, points};
   std::vector<double> sums(static_cast<std::size_t>(num_blocks), 0.0);
   std::vector<double> squares(static_cast<std::size_t>(num_blocks), 0.0);
-  std::vector<char> done(static_cast<std::size_t>(num_blocks), 0);
   // partial[q]: block-local sum up to running-average point q, inside the block holding it.
   std::vector<double> partial(points.size(), 0.0);
-
-  std::atomic<std::int64_t> next_block{0};
-  std::atomic<std::int64_t> trials_done{0};
-  std::atomic<bool> stop{false};
-  std::atomic<int> workers_left{threads};
-  std::mutex mutex;
-  std::condition_variable finished;
-
-  auto worker = [&]() {
-    for (;;) {
-      const std::int64_t b = next_block.fetch_add(1, std::memory_order_relaxed);
-      // Block 0 always runs, so that a stopped run still has trials; a block claimed after a
-      // stop is dropped, and only the leading run of finished blocks is reported.
-      if (b >= num_blocks || (b > 0 && stop.load(std::memory_order_relaxed))) break;
-      runner.RunBlock(b, sums[b], squares[b], partial);
-      done[b] = 1;
-      trials_done.fetch_add(runner.BlockEnd(b) - b * block_size, std::memory_order_relaxed);
-    }
-    if (workers_left.fetch_sub(1) == 1) {
-      const std::lock_guard<std::mutex> lock(mutex);
-      finished.notify_all();
-    }
-  };
-
-  SimulationTermination termination = SimulationTermination::kCompleted;
-  std::exception_ptr callback_error;
-  {
-    std::vector<std::jthread> pool;
-    pool.reserve(threads);
-    for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
-    std::unique_lock<std::mutex> lock(mutex);
-    while (workers_left.load() > 0) {
-      finished.wait_for(lock, std::chrono::milliseconds(100));
-      if (workers_left.load() == 0 || stop.load()) continue;
-      if (options.max_seconds > 0.0 && internal::SecondsSince(start) > options.max_seconds) {
-        termination = SimulationTermination::kTimeLimit;
-        stop = true;
-      } else if (options.progress) {
-        lock.unlock();
-        bool go_on = false;
-        try {
-          go_on = options.progress(trials_done.load(), trials);
-        } catch (...) {
-          // Stop the workers first: the pool's destructor waits for them.
-          callback_error = std::current_exception();
-        }
-        lock.lock();
-        if (!go_on) {
-          termination = SimulationTermination::kCancelled;
-          stop = true;
-        }
-      }
-    }
-  }  // joins
-  if (callback_error) std::rethrow_exception(callback_error);
+  std::vector<char> done;
+  SimulationTermination termination = internal::RunBlocks(
+      num_blocks, threads, options, start,
+      [&](std::int64_t b) {
+        runner.RunBlock(b, sums[b], squares[b], partial);
+        return runner.BlockEnd(b) - b * block_size;
+      },
+      done);
 
   std::int64_t leading = 0;
   while (leading < num_blocks && done[leading]) ++leading;
