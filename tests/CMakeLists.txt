@@ -107,6 +107,11 @@ add_test(NAME simulate_cli_test
   COMMAND ${CMAKE_COMMAND} -E env HEDGE=$<TARGET_FILE:hedge_cli> SCENARIOS=${PROJECT_SOURCE_DIR}/scenarios
           bash ${CMAKE_CURRENT_SOURCE_DIR}/simulate_cli_test.sh)
 
+# The code's layout is .clang-format's (issue 23: one style throughout).
+add_test(NAME format_check
+  COMMAND ${CMAKE_COMMAND} -E env SOURCE=${PROJECT_SOURCE_DIR} bash ${CMAKE_CURRENT_SOURCE_DIR}/format_check.sh)
+set_tests_properties(format_check PROPERTIES SKIP_RETURN_CODE 77)
+
 # Labels, one kind per test, so that runs select by kind (`ctest -L unit`, .ci/run):
 #   unit     one module against independent reasons, a second or less: the fast edit loop
 #   oracle   against an independent reference that takes many plans (the thesis' numbers, stored
@@ -117,6 +122,7 @@ add_test(NAME simulate_cli_test
 #   browser  pages checked in a real browser (hedge view in headless Chromium)
 #   fuzz     the fuzz targets' committed corpora and regressions replayed (fuzz/CMakeLists.txt)
 #   study    measurements that report to a file rather than assert (none in ctest today)
+#   lint     the sources themselves (format_check)
 # A second label, long, marks tests that run for minutes under the sanitizers; .ci/run's
 # sanitizer pass leaves them out. A new test must be given a kind here (configure fails).
 set_tests_properties(scenario_test belief_tree_test assignment_test evaluate_test leaf_rules_test
@@ -131,6 +137,7 @@ set_tests_properties(brute_force_test multi_robot_search_test schedule_test
 set_tests_properties(cli_test figure_cli_test robustness_cli_test schedule_cli_test next_cli_test
   limits_cli_test simulate_cli_test PROPERTIES LABELS cli)
 set_tests_properties(viewer_test PROPERTIES LABELS browser)
+set_tests_properties(format_check PROPERTIES LABELS lint)
 set_tests_properties(export_test PROPERTIES LABELS cli)
 if(TEST consumer_test)
   set_tests_properties(consumer_test PROPERTIES LABELS cli)
@@ -140,6 +147,6 @@ foreach(name IN LISTS hedge_all_tests)
   get_test_property(${name} LABELS labels)
   if(NOT labels)
     message(FATAL_ERROR "tests/CMakeLists.txt: test ${name} has no label: give it one of unit, "
-                        "oracle, cli, python, browser, fuzz, study (see the table above)")
+                        "oracle, cli, python, browser, fuzz, study, lint (see the table above)")
   endif()
 endforeach()
