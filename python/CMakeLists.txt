@@ -7,7 +7,7 @@ if(NOT pybind11_FOUND)
 endif()
 
 pybind11_add_module(_hedge MODULE src/module.cc src/plan_bindings.cc src/scenario_bindings.cc
-  src/schedule_bindings.cc src/mission_bindings.cc src/online_bindings.cc)
+  src/schedule_bindings.cc src/mission_bindings.cc src/online_bindings.cc src/sweep_bindings.cc)
 target_link_libraries(_hedge PRIVATE hedge::hedge glog::glog)
 target_compile_options(_hedge PRIVATE -Wall -Wextra -Wpedantic)
 # The scenario's field tables (src/model/scenario_fields.h) drive its attributes and to_dict.
@@ -52,7 +52,7 @@ endif()
 
 if(HEDGE_BUILD_TESTS)
   # pytest, one ctest entry per file so that `ctest -j` runs them side by side.
-  foreach(name api campaign dask mission)
+  foreach(name api campaign dask mission sweep)
     add_test(NAME python_${name}_test
       COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${PROJECT_BINARY_DIR}/python
               HEDGE=$<TARGET_FILE:hedge_cli> SCENARIOS=${PROJECT_SOURCE_DIR}/scenarios

@@ -457,6 +457,110 @@ def schedule(scenario: ScenarioLike, checkpoints: Optional[int] = None, *,
 __all__ += ["ScheduleResult", "schedule"]
 
 
+# --- Parameter sweeps (`hedge sweep`) ------------------------------------------------------
+
+@dataclass(frozen=True)
+class SweepPoint:
+    """One swept value: the plan's expected reward and where the watched robot is sent at time 0
+    (in the scenario's frame: (lat, lon) in a geodetic one; None when the root is not a
+    decision node)."""
+    parameter: float
+    expected_reward: float
+    first_waypoint: Optional[Tuple[float, float]]
+
+
+@dataclass(frozen=True)
+class SweepJump:
+    """The watched robot's first waypoint leaps from `before` to `after` between `low` and
+    `high` (bisected); `parameter` = (low + high) / 2, `distance` in the plane (metres in a
+    geodetic frame)."""
+    parameter: float
+    low: float
+    high: float
+    before: Tuple[float, float]
+    after: Tuple[float, float]
+    distance: float
+
+
+@dataclass(frozen=True)
+class SweepResult:
+    """`hedge sweep`: the scenario re-planned at every value of a range, and the jumps of a
+    robot's first waypoint (the thesis' Figure 13)."""
+    scenario: str
+    parameter: str
+    target: Union[str, int]        # the robot or destination by name; J for a checkpoint sweep
+    watched: str
+    range: Tuple[float, float, int]
+    points: Tuple[SweepPoint, ...]
+    jumps: Tuple[SweepJump, ...]
+    bisected_steps: int
+    stopped: str                   # "none" when the sweep ran to its end
+    options: Dict[str, Any] = field(repr=False)
+    seconds: float = 0.0
+    csv: str = field(default="", repr=False)   # the text `hedge sweep` prints (its CSV)
+
+    @property
+    def parameters(self) -> np.ndarray:
+        return np.array([p.parameter for p in self.points])
+
+    @property
+    def expected_rewards(self) -> np.ndarray:
+        return np.array([p.expected_reward for p in self.points])
+
+    @property
+    def first_waypoints(self) -> np.ndarray:
+        """first_waypoints[i] = the watched robot's first waypoint at points[i], NaN for none."""
+        nan = (math.nan, math.nan)
+        return np.array([p.first_waypoint or nan for p in self.points]).reshape(-1, 2)
+
+    def numbers(self) -> Dict[str, Any]:
+        """Every field that must agree between two runs of the same sweep (not the timing)."""
+        return {k: getattr(self, k) for k in ("scenario", "parameter", "target", "watched",
+                                              "range", "points", "jumps", "bisected_steps",
+                                              "stopped")}
+
+    def to_record(self) -> Dict[str, Any]:
+        first = self.jumps[0] if self.jumps else None
+        return {"parameter": self.parameter, "target": self.target, "watched": self.watched,
+                "points": len(self.points), "jumps": len(self.jumps),
+                "first_jump": first.parameter if first else math.nan,
+                "first_jump_distance": first.distance if first else math.nan,
+                "bisected_steps": self.bisected_steps, "stopped": self.stopped,
+                "seconds": self.seconds}
+
+
+def sweep(scenario: ScenarioLike, parameter: str, target: Union[str, int, None] = None,
+          range: Any = None, *, planner: Optional[Dict[str, Any]] = None,  # noqa: A002
+          **options: Any) -> SweepResult:
+    """Re-plans `scenario` at `range` = (low, high, count) (or "LO:HI:N") values of
+    `parameter`, as `hedge sweep`: "survival" or "failure_rate" of the robot `target`,
+    "reward" of the destination `target`, or "checkpoint" J = `target` (an int). Other options
+    are SweepSpec's fields (watched, jump_bisections, spike_factor, min_survival); `planner`
+    holds hedge.plan's options for every plan. Ctrl-C ends the sweep (KeyboardInterrupt)."""
+    s = _as_scenario(scenario)
+    options["parameter"] = parameter
+    if target is not None:
+        if parameter == "checkpoint" and isinstance(target, (int, np.integer)) \
+                and not isinstance(target, bool):
+            options["checkpoint"] = int(target)
+        else:
+            options["target"] = target
+    if range is not None:
+        options["range"] = range
+    d = _hedge._sweep(s, options, planner or {})
+    return SweepResult(
+        scenario=s.name, parameter=d["options"]["parameter"], target=d["target"],
+        watched=d["watched"], range=tuple(d["options"]["range"]),
+        points=tuple(SweepPoint(p, e, None if w is None else tuple(w)) for p, e, w in d["points"]),
+        jumps=tuple(SweepJump(j["parameter"], j["low"], j["high"], tuple(j["before"]),
+                              tuple(j["after"]), j["distance"]) for j in d["jumps"]),
+        bisected_steps=d["bisected_steps"], stopped=d["stopped"], options=d["options"],
+        seconds=d["seconds"], csv=d["csv"])
+
+
+__all__ += ["SweepJump", "SweepPoint", "SweepResult", "sweep"]
+
+
 # --- The mission at execution time ---------------------------------------------------------
 
 @dataclass(frozen=True)

@@ -3,6 +3,7 @@
     from hedge import campaign
     cases = campaign.grid(scenario, {"robots[0].failure_rate": [0.05, 0.1, 0.2]})
     plans = campaign.plan_many(cases)                          # a process pool over the cores
+    sweeps = campaign.sweep_many(cases, "survival", "r2", (0, 1, 51))   # hedge.sweep of each
     runs = campaign.simulate_many(cases, trials=10**7, client=dask_client)   # a Dask cluster
     runs.to_records()                                          # rows for a table (pandas, csv)
 
@@ -432,3 +433,27 @@ def schedule_many(scenarios: Any, *, client: Any = None, max_workers: Optional[i
     return Results(results, cases, [None] * len(cases))
 
 __all__ += ["schedule_many"]
+
+
+from . import sweep as _sweep
+
+
+def _sweep_task(scenario: Scenario, parameter: str, target: Any, values: Any,
+                options: Dict[str, Any]) -> Any:
+    return _sweep(scenario, parameter, target, values, **options)
+
+
+def sweep_many(scenarios: Any, parameter: str, target: Any = None, range: Any = None, *,  # noqa: A002
+               client: Any = None, max_workers: Optional[int] = None, errors: str = "raise",
+               **options: Any) -> Results:
+    """hedge.sweep of every scenario over the same parameter, one task each; `parameter`,
+    `target`, `range` and `options` (planner={...}, watched=, jump_bisections=, ...) as
+    hedge.sweep's. Returns the SweepResults in input order (errors: module text); each
+    result's `seconds` is the time its task took."""
+    cases = _cases(scenarios, errors)
+    results = _run_items(_sweep_task, cases, (parameter, target, range, options), client,
+                         max_workers, errors)
+    return Results(results, cases, [None] * len(cases))
+
+
+__all__ += ["sweep_many"]

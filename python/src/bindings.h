@@ -107,6 +107,8 @@ void BindMission(pybind11::module_& m);
 void BindSchedule(pybind11::module_& m);
 // The online Monte Carlo (python/src/online_bindings.cc).
 void BindOnline(pybind11::module_& m);
+// hedge.sweep (python/src/sweep_bindings.cc).
+void BindSweep(pybind11::module_& m);
 // Simulator::Summary as the dict hedge.SimulationResult reads (python/src/module.cc).
 pybind11::dict SummaryDict(const Simulator::Summary& s);
 // The approximate method's MissionPolicy: the one place the bindings wire branch approx's

@@ -122,6 +122,7 @@ PYBIND11_MODULE(_hedge, m) {
   hp::BindMission(m);
   hp::BindSchedule(m);
   hp::BindOnline(m);
+  hp::BindSweep(m);
 
   m.def("_simulate", &hp::Simulate, py::arg("scenario"), py::arg("policy"), py::arg("trials"),
         py::arg("seed"), py::arg("threads"), py::arg("running_average_points"),

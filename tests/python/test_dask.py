@@ -124,3 +124,17 @@ def test_online_simulation_on_dask_equals_one_machine(client):
                          method="approximate")
     for key in ("mean", "standard_error", "standard_deviation", "running_average", "trials"):
         assert getattr(remote[0], key) == getattr(one, key), key
+
+
+def test_sweep_many_on_dask_equals_local(client):
+    files = [SCENARIOS / "thesis_exp1.yaml", SCENARIOS / "thesis_fig14.yaml"]
+    remote = campaign.sweep_many(files, "survival", "r2", (0, 1, 11), client=client)
+    local = campaign.sweep_many(files, "survival", "r2", (0, 1, 11))
+    assert [r.numbers() for r in remote] == [r.numbers() for r in local]
+    assert remote[0].jumps and all(r.seconds > 0 for r in remote)
+    # A remote error is the local one, named.
+    recorded = campaign.sweep_many(files, "survival", "r9", (0, 1, 3), client=client,
+                                   errors="record")
+    assert [r.message for r in recorded] == [
+        f"scenarios[{i}] ({f}): hedge.sweep: sweep robot 'r9': no such robot in the scenario"
+        for i, f in enumerate(files)]
