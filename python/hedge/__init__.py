@@ -148,7 +148,8 @@ class Outcome:
 @dataclass(frozen=True)
 class Node:
     """A knowledge state of the belief tree; positions and waypoints map robot names to numpy
-    (x, y) arrays (waypoints only at decision nodes)."""
+    (x, y) arrays in the scenario's frame ((lat, lon) in a geodetic one; waypoints only at
+    decision nodes)."""
     id: int
     parent: Optional[int]
     checkpoint: int
@@ -568,8 +569,9 @@ class MissionState:
     """What the team knows at checkpoint tau_j (docs/model.md "The policy at execution time"),
     by name: the robots alive and unfinished (None: every robot, at checkpoint 0 only), the
     finished ones {robot: destination}, the closed destinations (a finished robot's is closed
-    anyway) and the alive robots' positions {robot: (x, y)} (default: the plan's, or the
-    starts at checkpoint 0). A dict with these keys is accepted wherever a state is."""
+    anyway) and the alive robots' positions {robot: (x, y)}, in the scenario's frame ((lat, lon)
+    in a geodetic one, as `hedge next --position`; default: the plan's, or the starts at
+    checkpoint 0). A dict with these keys is accepted wherever a state is."""
     checkpoint: int = 0
     alive: Optional[Tuple[str, ...]] = None
     finished: Dict[str, str] = field(default_factory=dict)
@@ -580,7 +582,8 @@ class MissionState:
 @dataclass(frozen=True)
 class Orders:
     """Every alive robot's order until the next checkpoint, as `hedge next --json` prints
-    them: orders[robot] = {"kind": "waypoint", "position": (x, y)}, {"kind": "finish" or
+    them: orders[robot] = {"kind": "waypoint", "position": (x, y)} (in the scenario's frame:
+    (lat, lon) in a geodetic one), {"kind": "finish" or
     "destination", "destination": name} or {"kind": "idle"}; expected_reward is the expected
     counted reward still to come under the method's policy."""
     checkpoint: int
@@ -636,7 +639,12 @@ def _resolve_state(s: Scenario, state: Union[MissionState, Dict[str, Any]]):
         if i not in alive:
             raise ScenarioError(f"positions: {name} is not alive (only alive robots have positions)")
         x, y = point
-        positions[i] = np.array([float(x), float(y)])
+        # Given in the scenario's frame ([lat, lon] in a geodetic one), as `hedge next
+        # --position`; the library works in the plane.
+        try:
+            positions[i] = s.frame.to_plane(np.array([float(x), float(y)]))
+        except ValueError as e:
+            raise ScenarioError(f"positions: {name} = {e}") from None
         given[i] = True
     return state.checkpoint, alive, finished, sorted(closed), positions, given
 

@@ -31,8 +31,8 @@ MissionState StateFrom(int checkpoint, std::vector<int> alive,
 }
 
 // {"checkpoint", "time", "expected_reward", "method", "orders": [(kind, (x, y), destination)]},
-// one order per robot of the scenario.
-py::dict OrdersDict(const Orders& orders) {
+// one order per robot of the scenario, positions in the scenario's frame (as `hedge next`).
+py::dict OrdersDict(const Frame& frame, const Orders& orders) {
   py::dict d;
   d["checkpoint"] = orders.checkpoint;
   d["time"] = orders.time;
@@ -40,8 +40,8 @@ py::dict OrdersDict(const Orders& orders) {
   d["method"] = orders.method;
   py::list list;
   for (const Order& order : orders.orders) {
-    list.append(py::make_tuple(std::string(ToString(order.kind)),
-                               py::make_tuple(order.position.x(), order.position.y()),
+    const Eigen::Vector2d p = frame.FromPlane(order.position);
+    list.append(py::make_tuple(std::string(ToString(order.kind)), py::make_tuple(p.x(), p.y()),
                                order.destination));
   }
   d["orders"] = list;
@@ -60,7 +60,7 @@ void BindMission(py::module_& m) {
           const PlanPolicy policy(plan.scenario, plan.tree, plan.policy, options);
           const MissionState state = StateFrom(checkpoint, std::move(alive), std::move(finished),
                                                std::move(closed), std::move(positions));
-          return OrdersDict(policy.Next(state, &compare));
+          return OrdersDict(plan.scenario.frame, policy.Next(state, &compare));
         });
   m.def("_next_exact", [](const Scenario& scenario, int checkpoint, std::vector<int> alive,
                           std::vector<std::pair<int, int>> finished, std::vector<int> closed,
@@ -73,7 +73,7 @@ void BindMission(py::module_& m) {
       py::gil_scoped_release release;
       orders = policy.Next(state);
     }
-    return OrdersDict(orders);
+    return OrdersDict(scenario.frame, orders);
   });
   m.def("_remaining", [](const Scenario& scenario, int checkpoint, std::vector<int> alive,
                          std::vector<std::pair<int, int>> finished, std::vector<int> closed,

@@ -78,14 +78,18 @@ py::list OutcomeDicts(const Scenario& s, const std::vector<Outcome>& outcomes) {
   return out;
 }
 
-py::array_t<double> Point(const Eigen::Vector2d& p) {
+// A planned point as the scenario's frame writes it ([lat, lon] in a geodetic one), as the
+// CLI's JSON does.
+py::array_t<double> Point(const Frame& frame, const Eigen::Vector2d& planned) {
+  const Eigen::Vector2d p = frame.FromPlane(planned);
   py::array_t<double> a(2);
   a.mutable_at(0) = p.x();
   a.mutable_at(1) = p.y();
   return a;
 }
 
-// One dict per node, the fields of the CLI's JSON node with points as numpy arrays.
+// One dict per node, the fields of the CLI's JSON node with points as numpy arrays (in the
+// scenario's frame).
 py::list NodeDicts(const Scenario& s, const BeliefTree& tree, const Policy& policy) {
   py::list out;
   for (const BeliefNode& node : tree.nodes()) {
@@ -102,9 +106,10 @@ py::list NodeDicts(const Scenario& s, const BeliefTree& tree, const Policy& poli
     py::dict positions, waypoints, finishing;
     for (int i = 0; i < s.num_robots(); ++i) {
       if (!Contains(node.alive, i)) continue;
-      positions[py::str(s.robots[i].name)] = Point(PositionAt(s, tree, policy, node.id, i));
+      positions[py::str(s.robots[i].name)] =
+          Point(s.frame, PositionAt(s, tree, policy, node.id, i));
       if (node.kind != NodeKind::kDecision) continue;
-      waypoints[py::str(s.robots[i].name)] = Point(policy.waypoint(node.decision_index, i));
+      waypoints[py::str(s.robots[i].name)] = Point(s.frame, policy.waypoint(node.decision_index, i));
       if (const int f = tree.FinishDestination(node.id, i); f >= 0) {
         finishing[py::str(s.robots[i].name)] = s.destinations[f].name;
       }
@@ -122,8 +127,10 @@ py::list NodeDicts(const Scenario& s, const BeliefTree& tree, const Policy& poli
   return out;
 }
 
-// waypoints[decision_index, robot, :], NaN for robots not alive at the node.
-py::array_t<double> WaypointArray(const BeliefTree& tree, const Policy& policy) {
+// waypoints[decision_index, robot, :] in the scenario's frame, NaN for robots not alive at the
+// node.
+py::array_t<double> WaypointArray(const Frame& frame, const BeliefTree& tree,
+                                  const Policy& policy) {
   const int n = tree.num_robots();
   py::array_t<double> a({tree.num_decision_nodes(), n, 2});
   auto w = a.mutable_unchecked<3>();
@@ -131,14 +138,18 @@ py::array_t<double> WaypointArray(const BeliefTree& tree, const Policy& policy) 
     const BeliefNode& node = tree.node(tree.decision_nodes()[k]);
     for (int i = 0; i < n; ++i) {
       const bool alive = Contains(node.alive, i);
-      w(k, i, 0) = alive ? policy.waypoint(k, i).x() : std::numeric_limits<double>::quiet_NaN();
-      w(k, i, 1) = alive ? policy.waypoint(k, i).y() : std::numeric_limits<double>::quiet_NaN();
+      const Eigen::Vector2d p =
+          alive ? frame.FromPlane(policy.waypoint(k, i))
+                : Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
+      w(k, i, 0) = p.x();
+      w(k, i, 1) = p.y();
     }
   }
   return a;
 }
 
-// positions[node, robot, :] at every node's checkpoint, NaN for robots not alive there.
+// positions[node, robot, :] at every node's checkpoint in the scenario's frame, NaN for robots
+// not alive there.
 py::array_t<double> PositionArray(const Scenario& s, const BeliefTree& tree, const Policy& policy) {
   const int n = tree.num_robots();
   py::array_t<double> a({tree.num_nodes(), n, 2});
@@ -147,7 +158,7 @@ py::array_t<double> PositionArray(const Scenario& s, const BeliefTree& tree, con
     for (int i = 0; i < n; ++i) {
       const bool alive = Contains(node.alive, i);
       const Eigen::Vector2d p =
-          alive ? PositionAt(s, tree, policy, node.id, i)
+          alive ? s.frame.FromPlane(PositionAt(s, tree, policy, node.id, i))
                 : Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
       w(node.id, i, 0) = p.x();
       w(node.id, i, 1) = p.y();
@@ -363,7 +374,9 @@ void BindPolicy(py::module_& m) {
       .def_property_readonly("num_decision_nodes",
                              [](const BoundPolicy& p) { return p.tree.num_decision_nodes(); })
       .def_property_readonly("waypoints",
-                             [](const BoundPolicy& p) { return WaypointArray(p.tree, p.policy); })
+                             [](const BoundPolicy& p) {
+                               return WaypointArray(p.scenario.frame, p.tree, p.policy);
+                             })
       .def("__repr__",
            [](const BoundPolicy& p) {
              return py::str("Policy({!r}, {} decision nodes)")
@@ -408,12 +421,14 @@ void BindPlanType(py::module_& m) {
       .def("_finishes",
            [](const Plan& p) { return OutcomeDicts(p.scenario, p.evaluation.finishes); })
       .def_property_readonly(
-          "waypoints", [](const Plan& p) { return WaypointArray(p.tree, p.policy); },
-          "waypoints[decision, robot] = (x, y); NaN where the robot is not alive")
+          "waypoints",
+          [](const Plan& p) { return WaypointArray(p.scenario.frame, p.tree, p.policy); },
+          "waypoints[decision, robot] = (x, y), or (lat, lon) in a geodetic frame; NaN where "
+          "the robot is not alive")
       .def_property_readonly(
           "positions", [](const Plan& p) { return PositionArray(p.scenario, p.tree, p.policy); },
-          "positions[node, robot] = (x, y) at the node's checkpoint; NaN where "
-          "the robot is not alive")
+          "positions[node, robot] = (x, y), or (lat, lon) in a geodetic frame, at the node's "
+          "checkpoint; NaN where the robot is not alive")
       .def_property_readonly("decision_nodes",
                              [](const Plan& p) { return p.tree.decision_nodes(); })
       .def_property_readonly("parents",

@@ -5,12 +5,14 @@
 #include <vector>
 
 #include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 #include <pybind11/stl_bind.h>
 
 #include "bindings.h"
 #include "hedge/io/scenario_file.h"
 #include "model/scenario_fields.h"
+#include "model/scenario_rules.h"
 
 PYBIND11_MAKE_OPAQUE(std::vector<hedge::Robot>)
 PYBIND11_MAKE_OPAQUE(std::vector<hedge::Destination>)
@@ -115,6 +117,28 @@ void DefineFields(py::class_<T>& type) {
   });
 }
 
+// points[..., 2] mapped one by one by `map`; NaN points stay NaN (robots not alive).
+template <typename Map>
+py::array_t<double> MapPoints(const py::array_t<double, py::array::forcecast>& points, Map map) {
+  if (points.ndim() < 1 || points.shape(points.ndim() - 1) != 2) {
+    throw std::invalid_argument("hedge.Frame: points must have shape (..., 2), not " +
+                                py::repr(py::tuple(py::cast(std::vector<py::ssize_t>(
+                                                       points.shape(), points.shape() + points.ndim()))))
+                                    .cast<std::string>());
+  }
+  py::array_t<double> out(std::vector<py::ssize_t>(points.shape(), points.shape() + points.ndim()));
+  const double* in = points.data();
+  double* to = out.mutable_data();
+  for (py::ssize_t k = 0; k < points.size(); k += 2) {
+    const Eigen::Vector2d p(in[k], in[k + 1]);
+    const Eigen::Vector2d q =
+        p.array().isNaN().any() ? Eigen::Vector2d::Constant(std::nan("")) : map(p);
+    to[k] = q.x();
+    to[k + 1] = q.y();
+  }
+  return out;
+}
+
 }  // namespace
 
 py::tuple ScenarioState(const Scenario& s) { return py::make_tuple(RecordDict(s)); }
@@ -163,11 +187,36 @@ void BindScenario(py::module_& m) {
   py::class_<Frame> frame(m, "Frame", "how a scenario's positions are written (hedge/frame.h)");
   frame.def(py::init<>());
   DefineFields(frame);
+  frame
+      .def(
+          "to_plane",
+          [](const Frame& f, const py::array_t<double, py::array::forcecast>& points) {
+            return MapPoints(points, [&](const Eigen::Vector2d& written) {
+              if (std::string why; !IsValidPosition(f, written, &why)) {
+                throw std::invalid_argument(
+                    py::str("[{}, {}]: ").format(written.x(), written.y()).cast<std::string>() +
+                    why);
+              }
+              return f.ToPlane(written);
+            });
+          },
+          py::arg("points"),
+          "points written in this frame ([lat, lon] degrees in a geodetic one), shape (..., 2), "
+          "as the plane hedge plans in (metres east and north of the origin); ValueError for "
+          "a latitude or longitude out of range")
+      .def(
+          "from_plane",
+          [](const Frame& f, const py::array_t<double, py::array::forcecast>& points) {
+            return MapPoints(points, [&](const Eigen::Vector2d& p) { return f.FromPlane(p); });
+          },
+          py::arg("points"), "the inverse of to_plane: plane points as this frame writes them");
   py::class_<Scenario> scenario(m, "Scenario");
   DefineFields(scenario);
   scenario.def(py::init<>())
-      .def("to_dict", &RecordDict<Scenario>,
-           "the scenario as the YAML file's mapping (rates as failure_rate): from_dict's inverse")
+      .def(
+          "to_dict", [](const Scenario& s) { return RecordDict(internal::WrittenInFrame(s)); },
+          "the scenario as the YAML file's mapping (rates as failure_rate, positions in its "
+          "frame: [lat, lon] in a geodetic one): from_dict's inverse")
       .def_property_readonly("num_robots", &Scenario::num_robots)
       .def_property_readonly("num_destinations", &Scenario::num_destinations)
       .def_property_readonly("num_checkpoints", &Scenario::num_checkpoints)

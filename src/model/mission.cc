@@ -214,6 +214,8 @@ RemainingMission Remaining(const Scenario& scenario, const MissionState& state) 
   out.name = fmt::format("{}@{}", scenario.name, tau);
   out.time_cost = scenario.time_cost;
   out.robots_may_idle = scenario.robots_may_idle;
+  // The same plane, so the same frame: a geodetic mission's rest is written in [lat, lon] too.
+  out.frame = scenario.frame;
   for (int i = j; i < scenario.num_checkpoints(); ++i) {
     out.checkpoints.push_back(scenario.checkpoints[i] - tau);
   }

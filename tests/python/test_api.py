@@ -26,10 +26,8 @@ def test_plan_matches_cli_json(path):
     cli = without_timings(out)
     assert plan.expected_reward == cli["expected_reward"]
     assert without_timings(plan.to_json()) == cli
-    # The numpy views hold the document's numbers (in the plane: Python's views stay in the
-    # planning plane, metres east and north, while the JSON writes a geodetic frame's degrees).
-    if cli["input"]["frame"]["type"] == "geodetic":
-        return
+    # The numpy views hold the document's numbers, in the scenario's frame as the JSON writes
+    # them (a geodetic frame's [lat, lon] too).
     for node, doc in zip(plan.nodes, cli["nodes"]):
         assert node.id == doc["id"] and node.kind == doc["kind"]
         for robot, xy in doc["positions"].items():
