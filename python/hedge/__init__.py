@@ -315,28 +315,38 @@ class SimulationResult:
             running_average=tuple(tuple(p) for p in d["running_average"]))
 
 
-def simulate(scenario: ScenarioLike, policy: PolicyLike = "plan", *, trials: int = 1_000_000,
-             seed: int = 1, num_threads: int = 0, running_average_points: int = 0,
-             max_seconds: float = 0.0, method: str = "exact",
-             threads: Optional[int] = None) -> SimulationResult:
+def simulate(scenario: ScenarioLike, policy: PolicyLike = "plan", *, method: str = "exact",
+             threads: Optional[int] = None, **options: Any) -> SimulationResult:
     """Simulates `policy` (a Plan, a Policy, or a name: "plan", "reactive", "fixed",
-    "straight:ROBOT=DESTINATION") on `scenario` and scores it exactly. Trial t's failures
-    depend only on (seed, t): the numbers never depend on `num_threads` (0: every hardware
-    thread; `threads` is its deprecated spelling).
+    "straight:ROBOT=DESTINATION") on `scenario` and scores it exactly. Options are
+    Simulator::Options' fields: trials (1,000,000), seed (1), num_threads (0: every hardware
+    thread; `threads` is its deprecated spelling), running_average_points (0 here), max_seconds
+    (0: no limit) and progress (a callable (done, total), called about ten times a second; a
+    falsy return other than None stops the run). Trial t's failures depend only on (seed, t):
+    the numbers never depend on num_threads.
 
     method="approximate": the policy is decided online at every checkpoint of every trial (no
     belief tree, so any team size): "plan" is the approximate policy, "reactive" and "fixed"
-    their online forms; exact_expected_reward is then NaN (not computed)."""
-    num_threads = _deprecated_threads(num_threads, threads)
+    their online forms; exact_expected_reward is then NaN (not computed). The online
+    simulator's own options (OnlineSimulator::Options: max_cached_decisions,
+    reach_tolerance) are keywords too, for this method only."""
+    if threads is not None:
+        options["num_threads"] = _deprecated_threads(options.get("num_threads", 0), threads)
+    options.setdefault("running_average_points", 0)
+    online = {k: options.pop(k) for k in _hedge._online_simulator_option_names() if k in options}
     s = _as_scenario(scenario)
     if method == "approximate":
-        return _simulate_online(s, policy, trials, seed, num_threads, running_average_points)
+        name = _online_name(s, policy)
+        d = _hedge._simulate_online(s, name, options, online)
+        return SimulationResult._from(s, _hedge._online_policy_name(s, name), math.nan, d)
     if method != "exact":
         raise ValueError(f"hedge.simulate: method = {method!r}: must be 'exact' or 'approximate'")
+    if online:
+        raise TypeError(f"hedge.simulate: {', '.join(online)}: an option of the online simulator "
+                        "(method='approximate'), not of method='exact'")
     p = _as_policy(s, policy)
     exact = _hedge._evaluate(s, p)["expected_reward"]
-    d = _hedge._simulate(s, p, trials, seed, num_threads, running_average_points, max_seconds)
-    return SimulationResult._from(s, p.name, exact, d)
+    return SimulationResult._from(s, p.name, exact, _hedge._simulate(s, p, options))
 
 
 def _deprecated_threads(num_threads: int, threads: Optional[int]) -> int:
@@ -351,18 +361,6 @@ def _online_name(scenario: Scenario, policy: Any) -> str:
         raise TypeError("method='approximate' takes a policy name ('plan', 'reactive', 'fixed'), "
                         f"not {type(policy).__name__}")
     return "approximate" if policy == "plan" else policy
-
-
-def _simulate_online(s: Scenario, policy: Any, trials: int, seed: int, threads: int,
-                     running_average_points: int) -> SimulationResult:
-    name = _online_name(s, policy)
-    if not 1 <= trials <= _hedge._max_trials:
-        raise ValueError(f"hedge.simulate: trials = {trials}: must be between 1 and "
-                         f"{_hedge._max_trials}")
-    rewards = _hedge._online_rewards(s, name, seed, 0, trials, threads)
-    d = _hedge._online_summary(trials, seed, running_average_points, rewards)
-    d["threads"] = threads
-    return SimulationResult._from(s, _hedge._online_policy_name(s, name), math.nan, d)
 
 
 @dataclass(frozen=True)

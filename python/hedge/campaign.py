@@ -281,11 +281,11 @@ def _split(num_blocks: int, shares: int) -> List[Tuple[int, int]]:
     return [(bounds[i], bounds[i + 1]) for i in range(shares)]
 
 
-def _online_share_task(scenario: Scenario, policy: str, seed: int, first: int,
-                       end: int) -> Tuple[List[float], float]:
+def _online_share_task(scenario: Scenario, policy: str, seed: int, first: int, end: int,
+                       options: Dict[str, Any]) -> Tuple[List[float], float]:
     # One thread per task: the cluster's workers are the parallelism.
     start = time.perf_counter()
-    rewards = _hedge._online_rewards(scenario, policy, seed, first, end, 1)
+    rewards = _hedge._online_rewards(scenario, policy, seed, first, end, 1, options)
     return rewards, time.perf_counter() - start
 
 
@@ -300,7 +300,8 @@ def _timed(summary: Dict[str, Any], share_seconds: Sequence[float]) -> None:
 
 def _simulate_many_online(cases: List[Union[Case, Failure]], policy: Any, trials: int,
                           seed_list: List[int], shares: Optional[int], running_average_points: int,
-                          client: Any, max_workers: Optional[int], errors: str) -> Results:
+                          client: Any, max_workers: Optional[int], errors: str,
+                          online_options: Dict[str, Any]) -> Results:
     if not isinstance(policy, str):
         raise TypeError("method='approximate' takes a policy name ('plan', 'reactive', 'fixed'), "
                         f"not {type(policy).__name__}")
@@ -316,7 +317,8 @@ def _simulate_many_online(cases: List[Union[Case, Failure]], policy: Any, trials
             live = isinstance(case, Case)
             runs.append((c, seed, len(tasks), len(ranges) if live else 0))
             for first, end in ranges if live else []:
-                tasks.append((_online_share_task, case.scenario, name, seed, first, end))
+                tasks.append((_online_share_task, case.scenario, name, seed, first, end,
+                              online_options))
     parts = _run(_guarded, tasks, client, max_workers)
 
     def one_run(c: int, seed: int, shares_done: List[Any]) -> Any:
@@ -339,7 +341,8 @@ def simulate_many(scenarios: Any, policy: Any = "plan", *, trials: int = 1_000_0
                   running_average_points: int = 0, client: Any = None,
                   max_workers: Optional[int] = None,
                   plan_options: Optional[Dict[str, Any]] = None,
-                  method: str = "exact", errors: str = "raise") -> Results:
+                  method: str = "exact", errors: str = "raise",
+                  online_options: Optional[Dict[str, Any]] = None) -> Results:
     """hedge.simulate for every scenario and seed (one result per (scenario, seed), scenarios
     outer). `policy` is a name ("plan": each scenario is planned first, one task each;
     "reactive", "fixed", "straight:R=D"), or a Plan or Policy used for every scenario. Each run
@@ -348,7 +351,8 @@ def simulate_many(scenarios: Any, policy: Any = "plan", *, trials: int = 1_000_0
 
     method="approximate": the policy decided online at every checkpoint of every trial
     ("plan": the approximate policy; "reactive", "fixed"), in shares of trials that combine to
-    exactly `hedge.simulate(scenario, policy, trials=, seed=, method="approximate")`.
+    exactly `hedge.simulate(scenario, policy, trials=, seed=, method="approximate")`;
+    `online_options` holds the online simulator's (max_cached_decisions, reach_tolerance).
 
     errors: as the module text says; an item that fails (to load, to plan, to simulate) gives
     one Failure per seed in its place."""
@@ -356,7 +360,8 @@ def simulate_many(scenarios: Any, policy: Any = "plan", *, trials: int = 1_000_0
     seed_list = [seeds] if isinstance(seeds, int) else list(seeds)
     if method == "approximate":
         return _simulate_many_online(cases, policy, trials, seed_list, shares,
-                                     running_average_points, client, max_workers, errors)
+                                     running_average_points, client, max_workers, errors,
+                                     online_options or {})
     if method != "exact":
         raise ValueError(f"simulate_many: method = {method!r}: must be 'exact' or 'approximate'")
     if isinstance(policy, (Plan, Policy)):

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <chrono>
+#include <exception>
 #include <functional>
 #include <future>
 #include <limits>
@@ -142,6 +143,66 @@ OptionField<Options> Field(const char* name, T Struct::*member, Struct Options::
           [at](const Options& o) { return pybind11::cast(at(o)); }};
 }
 
+// A Python callable as an Options' progress callback (Simulator's, the schedule search's),
+// called with (done, total) and the GIL held, from whichever thread the run calls it on; a
+// falsy return (not None) asks a run that can stop to stop. The first exception it raises is
+// kept, the run is asked to stop, and RethrowIfFailed raises it once the run is over. Copies
+// share the callable and the failure, so copies of the options need no GIL.
+struct PythonProgress {
+  std::shared_ptr<pybind11::object> function;
+  std::shared_ptr<std::exception_ptr> failure = std::make_shared<std::exception_ptr>();
+
+  explicit PythonProgress(pybind11::handle callable)
+      : function(new pybind11::object(pybind11::reinterpret_borrow<pybind11::object>(callable)),
+                 [](pybind11::object* f) {
+                   pybind11::gil_scoped_acquire gil;
+                   delete f;
+                 }) {}
+
+  bool operator()(std::int64_t done, std::int64_t total) const {
+    pybind11::gil_scoped_acquire gil;
+    if (*failure) return false;
+    try {
+      const pybind11::object keep_going = (*function)(done, total);
+      return keep_going.is_none() || keep_going.cast<bool>();
+    } catch (...) {
+      *failure = std::current_exception();
+      return false;
+    }
+  }
+  void RethrowIfFailed() const {
+    if (*failure) std::rethrow_exception(*failure);
+  }
+};
+
+// The field of a progress callback: a callable or None; reads back the callable (or None).
+template <typename Options, typename Fn>
+OptionField<Options> ProgressField(const char* name, Fn Options::*member) {
+  return {name,
+          [member, name](Options& o, pybind11::handle v) {
+            if (v.is_none()) {
+              o.*member = nullptr;
+              return;
+            }
+            if (PyCallable_Check(v.ptr()) == 0) {
+              throw pybind11::type_error(std::string(name) + " = " +
+                                         pybind11::repr(v).cast<std::string>() +
+                                         ": must be a callable (done, total) or None");
+            }
+            o.*member = PythonProgress(v);
+          },
+          [member](const Options& o) -> pybind11::object {
+            if (const auto* p = (o.*member).template target<PythonProgress>()) return *p->function;
+            return pybind11::none();
+          }};
+}
+
+// Raises what a PythonProgress in `progress` raised during the run, if anything.
+template <typename Fn>
+void RethrowProgressFailure(const Fn& progress) {
+  if (const auto* p = progress.template target<PythonProgress>()) p->RethrowIfFailed();
+}
+
 // The setters of `table` on `options`, plus `aliases` (old name -> field name).
 template <typename Options>
 OptionSetters SettersOf(const std::vector<OptionField<Options>>& table, Options& options,
@@ -162,11 +223,39 @@ pybind11::dict DictOf(const std::vector<OptionField<Options>>& table, const Opti
   return d;
 }
 
-// The field tables (python/src/plan_bindings.cc, schedule_bindings.cc).
+// The field tables (python/src/plan_bindings.cc, schedule_bindings.cc, module.cc,
+// online_bindings.cc).
 const std::vector<OptionField<Planner::Options>>& PlannerOptionFields();
 // Calls the setter of every keyword argument; TypeError naming `function`, the unknown key and
 // the known ones for a key without a setter.
 void SetOptions(const char* function, const pybind11::dict& kwargs, const OptionSetters& setters);
+
+const std::vector<OptionField<Simulator::Options>>& SimulatorOptionFields();
+// Simulator::Options from keyword arguments named as its fields (TypeError for others, and the
+// deprecated `threads`); std::invalid_argument naming `function` when they are out of range.
+Simulator::Options SimulatorOptionsFrom(const char* function, const pybind11::dict& kwargs);
+
+// Runs run(options) with the GIL released, `options.progress` (called on this thread about ten
+// times a second) also checking for Ctrl-C, which stops the run and raises KeyboardInterrupt;
+// an exception of the caller's progress callable is raised after the run.
+template <typename Run>
+pybind11::dict RunWithProgress(Simulator::Options options, Run run) {
+  const auto user = options.progress;
+  bool interrupted = false;
+  options.progress = [&](std::int64_t done, std::int64_t total) {
+    pybind11::gil_scoped_acquire acquire;
+    if (PyErr_CheckSignals() != 0) interrupted = true;
+    return !interrupted && (!user || user(done, total));
+  };
+  Simulator::Summary summary;
+  {
+    pybind11::gil_scoped_release release;
+    summary = run(options);
+  }
+  if (interrupted) throw pybind11::error_already_set();
+  RethrowProgressFailure(user);
+  return SummaryDict(summary);
+}
 
 // Planner::Options from keyword arguments named as its fields (TypeError for others).
 Planner::Options PlannerOptionsFrom(const pybind11::dict& kwargs);

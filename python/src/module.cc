@@ -32,6 +32,27 @@ Simulator::Options SimulatorOptions(std::int64_t trials, std::uint64_t seed, int
 
 }  // namespace
 
+const std::vector<OptionField<Simulator::Options>>& SimulatorOptionFields() {
+  using O = Simulator::Options;
+  static const std::vector<OptionField<O>> fields = {
+      Field<O>("trials", &O::trials),
+      Field<O>("seed", &O::seed),
+      Field<O>("num_threads", &O::num_threads),
+      Field<O>("running_average_points", &O::running_average_points),
+      Field<O>("max_seconds", &O::max_seconds),
+      ProgressField<O>("progress", &O::progress),
+  };
+  return fields;
+}
+
+Simulator::Options SimulatorOptionsFrom(const char* function, const py::dict& kwargs) {
+  Simulator::Options o;
+  SetOptions(function, kwargs, SettersOf(SimulatorOptionFields(), o, {{"threads", "num_threads"}}));
+  if (std::string why; !o.IsValid(&why))
+    throw std::invalid_argument(std::string(function) + ": " + why);
+  return o;
+}
+
 py::dict SummaryDict(const Simulator::Summary& s) {
   py::dict d;
   d["termination"] = std::string(ToString(s.termination));
@@ -59,26 +80,10 @@ Simulator MakeSimulator(const Scenario& scenario, const BoundPolicy& policy) {
   return Simulator(scenario, pt.tree, pt.policy);
 }
 
-py::dict Simulate(const Scenario& scenario, const BoundPolicy& policy, std::int64_t trials,
-                  std::uint64_t seed, int threads, int running_average_points, double max_seconds) {
-  const Simulator::Options base =
-      SimulatorOptions(trials, seed, threads, running_average_points, max_seconds);
+py::dict Simulate(const Scenario& scenario, const BoundPolicy& policy, const py::dict& kwargs) {
+  const Simulator::Options options = SimulatorOptionsFrom("hedge.simulate", kwargs);
   const Simulator simulator = MakeSimulator(scenario, policy);
-  bool interrupted = false;
-  Simulator::Options options = base;
-  // Called on this thread about ten times a second: Ctrl-C stops the run.
-  options.progress = [&](std::int64_t, std::int64_t) {
-    py::gil_scoped_acquire acquire;
-    if (PyErr_CheckSignals() != 0) interrupted = true;
-    return !interrupted;
-  };
-  Simulator::Summary summary;
-  {
-    py::gil_scoped_release release;
-    summary = simulator.Run(options);
-  }
-  if (interrupted) throw py::error_already_set();
-  return SummaryDict(summary);
+  return RunWithProgress(options, [&](const Simulator::Options& o) { return simulator.Run(o); });
 }
 
 py::tuple ShareState(const Simulator::Share& s) {
@@ -124,9 +129,12 @@ PYBIND11_MODULE(_hedge, m) {
   hp::BindOnline(m);
   hp::BindSweep(m);
 
-  m.def("_simulate", &hp::Simulate, py::arg("scenario"), py::arg("policy"), py::arg("trials"),
-        py::arg("seed"), py::arg("threads"), py::arg("running_average_points"),
-        py::arg("max_seconds"));
+  m.def("_simulate", &hp::Simulate, py::arg("scenario"), py::arg("policy"), py::arg("options"));
+  m.def("_simulator_option_names", [] {
+    std::vector<std::string> names;
+    for (const auto& field : hp::SimulatorOptionFields()) names.push_back(field.name);
+    return names;
+  });
   m.attr("_max_trials") = hedge::Simulator::kMaxTrials;
   m.def("_num_blocks", &hedge::Simulator::NumBlocks, py::arg("trials"));
   m.def("_run_share", [](const hedge::Scenario& scenario, const hp::BoundPolicy& policy,

@@ -32,6 +32,22 @@ std::unique_ptr<MissionPolicy> OnlinePolicy(const Scenario& scenario, const std:
   return MakeOnlineBaseline(scenario, baseline);
 }
 
+const std::vector<OptionField<OnlineSimulator::Options>>& OnlineSimulatorOptionFields() {
+  using O = OnlineSimulator::Options;
+  static const std::vector<OptionField<O>> fields = {
+      Field<O>("max_cached_decisions", &O::max_cached_decisions),
+      Field<O>("reach_tolerance", &O::reach_tolerance),
+  };
+  return fields;
+}
+
+OnlineSimulator::Options OnlineOptionsFrom(const py::dict& kwargs) {
+  OnlineSimulator::Options o;
+  SetOptions("hedge.simulate", kwargs, SettersOf(OnlineSimulatorOptionFields(), o));
+  if (std::string why; !o.IsValid(&why)) throw std::invalid_argument("hedge.simulate: " + why);
+  return o;
+}
+
 }  // namespace
 
 // --- The approximate method's wiring (branch approx) ---------------------------------------
@@ -44,14 +60,28 @@ void BindOnline(py::module_& m) {
   m.def(
       "_online_rewards",
       [](const Scenario& scenario, const std::string& policy_name, std::uint64_t seed,
-         std::int64_t first, std::int64_t end, int threads) {
+         std::int64_t first, std::int64_t end, int threads, const py::dict& options) {
         const std::unique_ptr<MissionPolicy> policy = OnlinePolicy(scenario, policy_name);
-        const OnlineSimulator simulator(scenario, *policy);
+        const OnlineSimulator simulator(scenario, *policy, OnlineOptionsFrom(options));
         py::gil_scoped_release release;
         return simulator.Rewards(seed, first, end, threads);
       },
       py::arg("scenario"), py::arg("policy"), py::arg("seed"), py::arg("first"), py::arg("end"),
-      py::arg("threads"));
+      py::arg("threads"), py::arg("options") = py::dict());
+  // A whole online run (hedge.simulate(..., method="approximate")): Simulator::Options' and
+  // OnlineSimulator::Options' fields, each through its table.
+  m.def("_simulate_online", [](const Scenario& scenario, const std::string& policy_name,
+                               const py::dict& options, const py::dict& online) {
+    const Simulator::Options run = SimulatorOptionsFrom("hedge.simulate", options);
+    const std::unique_ptr<MissionPolicy> policy = OnlinePolicy(scenario, policy_name);
+    const OnlineSimulator simulator(scenario, *policy, OnlineOptionsFrom(online));
+    return RunWithProgress(run, [&](const Simulator::Options& o) { return simulator.Run(o); });
+  });
+  m.def("_online_simulator_option_names", [] {
+    std::vector<std::string> names;
+    for (const auto& field : OnlineSimulatorOptionFields()) names.push_back(field.name);
+    return names;
+  });
   // The run's summary from every trial's reward, in order (Simulator::SummariseAsRun).
   m.def("_online_summary", [](std::int64_t trials, std::uint64_t seed, int running_average_points,
                               const std::vector<double>& rewards) {

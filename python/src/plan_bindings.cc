@@ -109,7 +109,8 @@ py::list NodeDicts(const Scenario& s, const BeliefTree& tree, const Policy& poli
       positions[py::str(s.robots[i].name)] =
           Point(s.frame, PositionAt(s, tree, policy, node.id, i));
       if (node.kind != NodeKind::kDecision) continue;
-      waypoints[py::str(s.robots[i].name)] = Point(s.frame, policy.waypoint(node.decision_index, i));
+      waypoints[py::str(s.robots[i].name)] =
+          Point(s.frame, policy.waypoint(node.decision_index, i));
       if (const int f = tree.FinishDestination(node.id, i); f >= 0) {
         finishing[py::str(s.robots[i].name)] = s.destinations[f].name;
       }
@@ -373,10 +374,9 @@ void BindPolicy(py::module_& m) {
       .def_readonly("scenario", &BoundPolicy::scenario)
       .def_property_readonly("num_decision_nodes",
                              [](const BoundPolicy& p) { return p.tree.num_decision_nodes(); })
-      .def_property_readonly("waypoints",
-                             [](const BoundPolicy& p) {
-                               return WaypointArray(p.scenario.frame, p.tree, p.policy);
-                             })
+      .def_property_readonly(
+          "waypoints",
+          [](const BoundPolicy& p) { return WaypointArray(p.scenario.frame, p.tree, p.policy); })
       .def("__repr__",
            [](const BoundPolicy& p) {
              return py::str("Policy({!r}, {} decision nodes)")

@@ -123,7 +123,7 @@ py::array_t<double> MapPoints(const py::array_t<double, py::array::forcecast>& p
   if (points.ndim() < 1 || points.shape(points.ndim() - 1) != 2) {
     throw std::invalid_argument("hedge.Frame: points must have shape (..., 2), not " +
                                 py::repr(py::tuple(py::cast(std::vector<py::ssize_t>(
-                                                       points.shape(), points.shape() + points.ndim()))))
+                                             points.shape(), points.shape() + points.ndim()))))
                                     .cast<std::string>());
   }
   py::array_t<double> out(std::vector<py::ssize_t>(points.shape(), points.shape() + points.ndim()));

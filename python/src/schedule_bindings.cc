@@ -39,6 +39,7 @@ const std::vector<OptionField<ScheduleOptimizer::Options>>& ScheduleOptionFields
       Field<O>("max_gradient_iterations", &O::max_gradient_iterations),
       Field<O>("time_tolerance", &O::time_tolerance),
       Field<O>("num_threads", &O::num_threads),
+      ProgressField<O>("progress", &O::progress),
   };
   return fields;
 }
@@ -57,6 +58,7 @@ py::dict Optimize(const Scenario& scenario, const py::dict& kwargs, const py::di
   ScheduleOptimizer::Result r = RunInterruptibly([&](const CancellationToken& token) {
     return optimizer.Optimize(scenario, StopCondition().WithToken(token));
   });
+  RethrowProgressFailure(optimizer.options().progress);
   py::dict d;
   d["horizon"] = r.horizon;
   d["best"] = ValueDict(r.best);

@@ -93,8 +93,9 @@ py::dict Sweep(const Scenario& scenario, const py::dict& kwargs, const py::dict&
   }
   py::dict d;
   d["options"] = DictOf(SweepOptionFields(), r.spec);
-  d["target"] = spec.parameter == SweepParameter::kCheckpoint ? py::object(py::int_(spec.checkpoint))
-                                                               : py::object(py::str(spec.target));
+  d["target"] = spec.parameter == SweepParameter::kCheckpoint
+                    ? py::object(py::int_(spec.checkpoint))
+                    : py::object(py::str(spec.target));
   d["watched"] = r.scenario.robots[r.watched].name;
   d["points"] = points;
   d["jumps"] = jumps;

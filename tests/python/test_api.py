@@ -383,22 +383,35 @@ def test_version_and_campaign_come_with_import_hedge():
 
 
 def _header_fields(header, struct, stop_at="bool IsValid("):
-    """The scalar fields (`type name = default;`) of `struct Options {` in a public header, read
-    from the header itself: a field added there and not to the Python table fails below."""
+    """Every field (`type name = default;` or `type name;`, of any type: numbers, strings,
+    callbacks, nested structs) of `struct` in a public header, read from the header itself: a
+    field added there and not to the Python table fails below. (A deprecated alias, which
+    starts with [[deprecated]], is not a field of its own.)"""
     text = (ROOT / "include" / "hedge" / header).read_text()
     body = text[text.index(struct):]
     body = body[:body.index(stop_at)]
-    return re.findall(r"^\s+(?:int|double|bool|std::int64_t)\s+(\w+)\s*=", body, re.M)
+    return re.findall(r"^\s+(?:const\s+)?[\w:]+(?:<[^;]*>)?\s+(\w+)\s*(?:=[^;]*)?;", body, re.M)
 
 
 def test_every_option_field_is_reachable_from_python():
-    planner = _header_fields("planner.h", "struct Options {")
+    # The nested structs: the planner's tree limits are keywords of their own, and the schedule
+    # search's planner options are hedge.schedule's planner={...}.
+    planner = [f for f in _header_fields("planner.h", "struct Options {") if f != "tree"]
     tree = _header_fields("belief_tree.h", "struct Options {")
     assert {"max_seconds", "max_lone_search_outcomes"} <= set(planner) and set(tree) == {"max_decision_nodes", "max_nodes"}
     assert sorted(_hedge._plan_option_names()) == sorted(planner + tree)
     schedule = _header_fields("schedule.h", "struct Options {")
-    assert {"coarse_scan_points", "max_gradient_iterations", "time_tolerance"} <= set(schedule)
-    assert sorted(_hedge._schedule_option_names()) == sorted(schedule)
+    assert {"coarse_scan_points", "max_gradient_iterations", "time_tolerance", "planner", "progress"} <= set(schedule)
+    assert sorted(_hedge._schedule_option_names() + ["planner"]) == sorted(schedule)
+    simulator = _header_fields("simulate.h", "struct Options {")
+    assert {"trials", "seed", "progress"} <= set(simulator) and "threads" not in simulator
+    assert sorted(_hedge._simulator_option_names()) == sorted(simulator)
+    online = _header_fields("online_simulate.h", "struct Options {")
+    assert sorted(_hedge._online_simulator_option_names()) == sorted(online) == \
+        ["max_cached_decisions", "reach_tolerance"]
+    sweep = _header_fields("sweep.h", "struct SweepSpec {")
+    assert {"parameter", "range", "spike_factor"} <= set(sweep)
+    assert sorted(_hedge._sweep_option_names()) == sorted(sweep)
 
     # Each planner field set from Python is the one the plan reports (read back by the same
     # table), and the deprecated spellings set the same fields.
@@ -413,3 +426,64 @@ def test_every_option_field_is_reachable_from_python():
     assert hedge.plan(s, max_solve_seconds=7.0).summary.options["max_seconds"] == 7.0
     assert hedge.plan(s, threads=1).summary.options["num_threads"] == 1
     assert hedge.plan(s, max_lone_search_outcomes=0).summary.options["max_lone_search_outcomes"] == 0
+
+
+def test_every_simulator_option_does_what_it_says():
+    s = hedge.load_scenario(SCENARIOS / "thesis_exp1.yaml")
+    plan = hedge.plan(s)
+    run = hedge.simulate(s, plan, trials=5000, seed=3, num_threads=2, running_average_points=7,
+                         max_seconds=1000.0)
+    assert (run.trials, run.seed, run.num_threads, len(run.running_average)) == (5000, 3, 2, 7)
+    assert run.termination == "completed"
+    # A billion trials never end before the first call (a tenth of a second in): returning
+    # False there stops the run with the trials done so far.
+    calls = []
+
+    def first_call_stops(done, total):
+        calls.append((done, total))
+        return len(calls) < 2
+
+    stopped = hedge.simulate(s, plan, trials=10**9, progress=first_call_stops)
+    assert stopped.termination == "cancelled" and stopped.trials < 10**9
+    assert len(calls) == 2 and all(total == 10**9 and 0 <= done <= total for done, total in calls)
+
+    class Stop(Exception):
+        pass
+
+    def fails(done, total):
+        raise Stop(f"at {done}")
+
+    with pytest.raises(Stop):
+        hedge.simulate(s, plan, trials=10**9, progress=fails)
+    with pytest.raises(TypeError, match="progress = 3: must be a callable"):
+        hedge.simulate(s, plan, trials=10, progress=3)
+    with pytest.raises(TypeError, match=r"unknown option 'trial' \(did you mean 'trials'\?\)"):
+        hedge.simulate(s, plan, trial=10)
+    with pytest.raises(ValueError, match="hedge.simulate: .*trials = 0"):
+        hedge.simulate(s, plan, trials=0)
+
+    # The online simulator's options: remembering no decisions changes nothing (the policy is
+    # deterministic), and they belong to method="approximate" only.
+    path = SCENARIOS / "three_robots.yaml"
+    a = hedge.simulate(path, "reactive", trials=400, seed=2, method="approximate")
+    b = hedge.simulate(path, "reactive", trials=400, seed=2, method="approximate",
+                       max_cached_decisions=0, reach_tolerance=1e-5)
+    for key in ("mean", "standard_error", "trials", "seed", "termination"):
+        assert getattr(a, key) == getattr(b, key), key
+    with pytest.raises(TypeError, match="max_cached_decisions: an option of the online simulator"):
+        hedge.simulate(path, "reactive", trials=10, max_cached_decisions=0)
+    with pytest.raises(ValueError, match="reach_tolerance"):
+        hedge.simulate(path, "reactive", trials=10, method="approximate", reach_tolerance=-1.0)
+    calls.clear()
+    stopped = hedge.simulate(path, "reactive", trials=10**8, method="approximate",
+                             progress=first_call_stops)
+    assert stopped.termination == "cancelled" and stopped.trials < 10**8
+    assert len(calls) == 2 and all(total == 10**8 for _, total in calls)
+
+
+def test_schedule_progress_is_called():
+    calls = []
+    hedge.schedule(SCENARIOS / "thesis_exp1.yaml", 2, scan_points=5, coarse_scan_points=3,
+                   random_starts=1, refined_starts=1, grid_points=0,
+                   progress=lambda done, total: calls.append((done, total)))
+    assert calls and all(0 <= done <= total for done, total in calls)
