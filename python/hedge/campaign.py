@@ -311,29 +311,21 @@ def _simulate_many_online(cases: List[Union[Case, Failure]], policy: Any, trials
     # Shares of trials (an online trial costs decisions, so finer than the simulator's blocks):
     # each is the rewards of its trials, in order; all of them in order are the run's.
     ranges = _split(trials, shares or _workers(client, max_workers))
-    tasks, runs = [], []
-    for c, case in enumerate(cases):
-        for seed in seed_list:
-            live = isinstance(case, Case)
-            runs.append((c, seed, len(tasks), len(ranges) if live else 0))
-            for first, end in ranges if live else []:
-                tasks.append((_online_share_task, case.scenario, name, seed, first, end,
-                              online_options))
+    tasks, runs = _share_tasks(
+        cases, seed_list, ranges, lambda c, seed, first, end: (
+            _online_share_task, cases[c].scenario, name, seed, first, end, online_options))
     parts = _run(_guarded, tasks, client, max_workers)
 
-    def one_run(c: int, seed: int, shares_done: List[Any]) -> Any:
-        if isinstance(cases[c], Failure):
-            return cases[c]
-        if failed := next((s for s in shares_done if isinstance(s, _TaskError)), None):
-            return failed
+    def summarise(c: int, seed: int, payloads: List[List[float]]) -> Dict[str, Any]:
+        rewards = [r for part in payloads for r in part]
+        return _hedge._online_summary(trials, seed, running_average_points, rewards)
+
+    def result(c: int, summary: Dict[str, Any]) -> SimulationResult:
         scenario = cases[c].scenario
-        rewards = [r for part, _ in shares_done for r in part]
-        summary = _hedge._online_summary(trials, seed, running_average_points, rewards)
-        _timed(summary, [seconds for _, seconds in shares_done])
         return SimulationResult._from(scenario, _hedge._online_policy_name(scenario, name),
                                       math.nan, summary)
 
-    return _runs_results(runs, cases, parts, one_run, errors)
+    return _runs_results(runs, cases, cases, parts, summarise, result, errors)
 
 
 def simulate_many(scenarios: Any, policy: Any = "plan", *, trials: int = 1_000_000,
@@ -383,41 +375,58 @@ def simulate_many(scenarios: Any, policy: Any = "plan", *, trials: int = 1_000_0
     if _is_dask(client):
         # Each policy travels to the cluster once, not once per share.
         sent = [p if isinstance(p, Failure) else client.scatter(p, broadcast=False) for p in policies]
-    tasks, runs = [], []
-    for c, (case, p) in enumerate(zip(cases, sent)):
-        for seed in seed_list:
-            live = not isinstance(policies[c], Failure)
-            runs.append((c, seed, len(tasks), len(ranges) if live else 0))
-            for first, end in ranges if live else []:
-                tasks.append((_share_task, case.scenario, p, trials, seed, running_average_points,
-                              first, end))
+    tasks, runs = _share_tasks(
+        policies, seed_list, ranges, lambda c, seed, first, end: (
+            _share_task, cases[c].scenario, sent[c], trials, seed, running_average_points,
+            first, end))
     states = _run(_guarded, tasks, client, max_workers)
 
-    def one_run(c: int, seed: int, shares_done: List[Any]) -> Any:
-        if isinstance(policies[c], Failure):
-            return policies[c]
-        if failed := next((s for s in shares_done if isinstance(s, _TaskError)), None):
-            return failed
+    def summarise(c: int, seed: int, payloads: List[tuple]) -> Dict[str, Any]:
+        return _hedge._combine_shares(trials, seed, running_average_points, payloads)
+
+    def result(c: int, summary: Dict[str, Any]) -> SimulationResult:
         scenario, p = cases[c].scenario, policies[c]
-        summary = _hedge._combine_shares(trials, seed, running_average_points,
-                                         [state for state, _ in shares_done])
-        _timed(summary, [seconds for _, seconds in shares_done])
         exact = _hedge._evaluate(scenario, p)["expected_reward"]
         return SimulationResult._from(scenario, p.name, exact, summary)
 
-    return _runs_results(runs, cases, states, one_run, errors)
+    return _runs_results(runs, cases, policies, states, summarise, result, errors)
+
+
+def _share_tasks(items: Sequence[Any], seed_list: Sequence[int], ranges: List[Tuple[int, int]],
+                 make_task: Callable[[int, int, int, int], Tuple[Any, ...]]):
+    """The tasks of every (item, seed) run, items outer: make_task(item, seed, first, end) for
+    each share's range; an item that already failed (a Failure) gets none. Also each run's
+    (item, seed, its first task, its number of tasks), for _runs_results."""
+    tasks: List[Tuple[Any, ...]] = []
+    runs: List[Tuple[int, int, int, int]] = []
+    for c, item in enumerate(items):
+        live = not isinstance(item, Failure)
+        for seed in seed_list:
+            runs.append((c, seed, len(tasks), len(ranges) if live else 0))
+            if live:
+                tasks.extend(make_task(c, seed, first, end) for first, end in ranges)
+    return tasks, runs
 
 
 def _runs_results(runs: List[Tuple[int, int, int, int]], cases: List[Union[Case, Failure]],
-                  parts: List[Any], one_run: Callable[[int, int, List[Any]], Any],
-                  errors: str) -> Results:
-    """One result per (item, seed) run, from its shares; a failed share fails its run."""
+                  items: Sequence[Any], parts: List[Any],
+                  summarise: Callable[[int, int, List[Any]], Dict[str, Any]],
+                  result: Callable[[int, Dict[str, Any]], Any], errors: str) -> Results:
+    """One result per (item, seed) run from its shares' (payload, seconds): a failed item
+    (`items[c]` a Failure) stays failed and a failed share fails its run; else
+    result(item, summary) with summary = summarise(item, seed, payloads) and its timings."""
     results, run_cases, run_seeds = [], [], []
     for c, seed, begin, count in runs:
-        result = one_run(c, seed, parts[begin:begin + count])
-        if isinstance(result, _TaskError):
-            result = _failed(result, c, cases[c], errors)
-        results.append(result)
+        shares = parts[begin:begin + count]
+        if isinstance(items[c], Failure):
+            outcome = items[c]
+        elif failed := next((s for s in shares if isinstance(s, _TaskError)), None):
+            outcome = _failed(failed, c, cases[c], errors)
+        else:
+            summary = summarise(c, seed, [payload for payload, _ in shares])
+            _timed(summary, [seconds for _, seconds in shares])
+            outcome = result(c, summary)
+        results.append(outcome)
         run_cases.append(cases[c])
         run_seeds.append(seed)
     return Results(results, run_cases, run_seeds)

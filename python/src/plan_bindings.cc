@@ -168,6 +168,24 @@ py::array_t<double> PositionArray(const Scenario& s, const BeliefTree& tree, con
   return a;
 }
 
+// The bound's fields (hedge/bound.h), read and written by one table: plan.bound's dict and the
+// pickle's tuple (in this order, which is also the order pickles had before the table).
+const std::vector<OptionField<Bound>>& BoundFields() {
+  using B = Bound;
+  static const std::vector<OptionField<B>> fields = {
+      Field<B>("value", &B::value),
+      Field<B>("method", &B::method),
+      Field<B>("confidence", &B::confidence),
+      Field<B>("mean", &B::mean),
+      Field<B>("standard_error", &B::standard_error),
+      Field<B>("num_patterns", &B::num_patterns),
+      Field<B>("num_samples", &B::num_samples),
+      Field<B>("no_failure_value", &B::no_failure_value),
+      Field<B>("seconds", &B::seconds),
+  };
+  return fields;
+}
+
 // The options by PlannerOptionsFrom's names: what the plan was made with.
 py::dict PlannerOptionsDict(const Planner::Options& o) { return DictOf(PlannerOptionFields(), o); }
 
@@ -446,18 +464,8 @@ void BindPlanType(py::module_& m) {
           "bound",
           [](const Plan& p) -> py::object {
             if (!p.bound) return py::none();
-            const Bound& b = *p.bound;
-            py::dict d;
-            d["value"] = b.value;
-            d["method"] = b.method;
-            d["confidence"] = b.confidence ? py::cast(*b.confidence) : py::none();
-            d["gap"] = b.value - p.evaluation.expected_reward;
-            d["mean"] = b.mean;
-            d["standard_error"] = b.standard_error;
-            d["num_patterns"] = b.num_patterns;
-            d["num_samples"] = b.num_samples;
-            d["no_failure_value"] = b.no_failure_value;
-            d["seconds"] = b.seconds;
+            py::dict d = DictOf(BoundFields(), *p.bound);
+            d["gap"] = p.bound->value - p.evaluation.expected_reward;
             return d;
           },
           "the upper bound on any policy's expected reward (docs/model.md \"An upper bound\") as "
@@ -477,9 +485,9 @@ void BindPlanType(py::module_& m) {
             // when the original was stopped early).
             py::object bound = py::none();
             if (p.bound) {
-              const Bound& b = *p.bound;
-              bound = py::make_tuple(b.value, b.method, b.confidence, b.mean, b.standard_error,
-                                     b.num_patterns, b.num_samples, b.no_failure_value, b.seconds);
+              py::list values;
+              for (const auto& field : BoundFields()) values.append(field.get(*p.bound));
+              bound = py::tuple(values);
             }
             return py::make_tuple(ScenarioState(p.scenario), TreePolicyState(p.tree, p.policy),
                                   SummaryState(p.summary), bound);
@@ -494,15 +502,11 @@ void BindPlanType(py::module_& m) {
             p.summary = SummaryFromState(t[2].cast<py::tuple>());
             if (t.size() > 3 && !t[3].is_none()) {
               const py::tuple b = t[3].cast<py::tuple>();
-              p.bound = Bound{b[0].cast<double>(),
-                              b[1].cast<std::string>(),
-                              b[2].cast<std::optional<double>>(),
-                              b[3].cast<double>(),
-                              b[4].cast<double>(),
-                              b[5].cast<std::int64_t>(),
-                              b[6].cast<std::int64_t>(),
-                              b[7].cast<double>(),
-                              b[8].cast<double>()};
+              const auto& fields = BoundFields();
+              if (b.size() != fields.size())
+                throw std::invalid_argument("hedge.Plan: pickled bound has the wrong size");
+              Bound& bound = p.bound.emplace();
+              for (std::size_t f = 0; f < fields.size(); ++f) fields[f].set(bound, b[f]);
             }
             return p;
           }));
@@ -514,6 +518,11 @@ void BindPlanFunctions(py::module_& m) {
   m.def("_plan_option_names", [] {
     std::vector<std::string> names;
     for (const auto& field : PlannerOptionFields()) names.push_back(field.name);
+    return names;
+  });
+  m.def("_bound_field_names", [] {
+    std::vector<std::string> names;
+    for (const auto& field : BoundFields()) names.push_back(field.name);
     return names;
   });
   // Whether Ctrl-C cancels a running solve (else it is raised once the solve ends).

@@ -409,6 +409,13 @@ def test_every_option_field_is_reachable_from_python():
     online = _header_fields("online_simulate.h", "struct Options {")
     assert sorted(_hedge._online_simulator_option_names()) == sorted(online) == \
         ["max_cached_decisions", "reach_tolerance"]
+    # Results by a table too: plan.bound (and its pickle) carries every field of Bound.
+    bound = _header_fields("bound.h", "struct Bound {", stop_at="};")
+    assert sorted(_hedge._bound_field_names()) == sorted(bound)
+    bounded = hedge.plan(SCENARIOS / "thesis_exp1.yaml")
+    b = bounded.bound
+    assert sorted(b) == sorted(bound + ["gap"]) and b["gap"] == b["value"] - 0.6598300562505255
+    assert pickle.loads(pickle.dumps(bounded)).bound == b
     sweep = _header_fields("sweep.h", "struct SweepSpec {")
     assert {"parameter", "range", "spike_factor"} <= set(sweep)
     assert sorted(_hedge._sweep_option_names()) == sorted(sweep)
