@@ -18,8 +18,11 @@ Usage (Debian's Python, which has python3-scipy and python3-yaml):
     /usr/bin/python3 bench/scipy_reference.py SCENARIO.yaml \
         --compare-hedge build/hedge --ks 1,2,4,8,16,32,64
 
-Only scenarios where no robot can reach a destination before the last
-checkpoint are accepted: then no robot can be sent to finish early and the
+Failure rates may be constant (failure_rate: a or survival: {...}) or change
+over time ([{until: t, rate: a}, ..., {rate: a}]): every survival is
+exp(-integral of the rate), the schedule's pieces integrated here. Only plane
+scenarios (no geodetic frame) and only scenarios where no robot can reach a
+destination before the last checkpoint are accepted: then no robot can be sent to finish early and the
 both-alive chain holds waypoints only.
 
 Timing: "seconds" is the SLSQP solve in this process (all starts, without
@@ -70,11 +73,48 @@ def with_even_checkpoints(raw, k):
     return out
 
 
-def failure_rate(robot):
-    if "failure_rate" in robot:
-        return float(robot["failure_rate"])
-    survival = robot["survival"]
-    return -math.log(float(survival["probability"])) / float(survival["time"])
+def failure_rate(robot, where):
+    """The robot's failure rate as pieces [(until, rate)], the last until = inf: a constant
+    rate (or survival) is one piece; a schedule [{until: t, rate: a}, ..., {rate: a}]
+    (docs/file-formats.md) is checked here, as this reference reads the YAML itself."""
+    if "failure_rate" not in robot:
+        survival = robot["survival"]
+        return [(math.inf,
+                 -math.log(float(survival["probability"])) / float(survival["time"]))]
+    value = robot["failure_rate"]
+    if not isinstance(value, list):
+        return [(math.inf, float(value))]
+    if not value:
+        raise ScenarioError(f"{where}.failure_rate = []: the schedule must not be empty")
+    pieces, previous = [], 0.0
+    for n, piece in enumerate(value):
+        at = f"{where}.failure_rate[{n}]"
+        if not isinstance(piece, dict) or "rate" not in piece:
+            raise ScenarioError(f"{at} = {piece!r}: want {{until: t, rate: a}} "
+                                "(the last piece without until)")
+        rate = float(piece["rate"])
+        if not rate >= 0 or math.isinf(rate):
+            raise ScenarioError(f"{at}.rate = {rate}: must be finite and >= 0")
+        last = n == len(value) - 1
+        if last != ("until" not in piece):
+            raise ScenarioError(f"{at}: only the last piece runs to the end (without until)")
+        until = math.inf if last else float(piece["until"])
+        if not until > previous:
+            raise ScenarioError(f"{at}.until = {until}: must be greater than {previous}")
+        pieces.append((until, rate))
+        previous = until
+    return pieces
+
+
+def cumulative_hazard(pieces, t):
+    """H(t) = the integral of the rate from 0 to t (t an array), piece by piece."""
+    t = np.asarray(t, dtype=float)
+    total, begin = np.zeros_like(t), 0.0
+    for until, rate in pieces:
+        if rate > 0:
+            total += rate * np.clip(np.minimum(t, until) - begin, 0.0, None)
+        begin = until
+    return total
 
 
 class TwoRobotProblem:
@@ -91,7 +131,10 @@ class TwoRobotProblem:
         self.names = [r["name"] for r in robots]
         self.start = np.array([r["start"] for r in robots], dtype=float)
         self.speed = np.array([float(r.get("speed", 1.0)) for r in robots])
-        self.rate = np.array([failure_rate(r) for r in robots])
+        if (raw.get("frame") or {}).get("type", "plane") != "plane":
+            raise ScenarioError("frame: only plane scenarios (positions [x, y]) are modelled "
+                                "here, not a geodetic frame's [lat, lon]")
+        self.rates = [failure_rate(r, f"robots[{i}]") for i, r in enumerate(robots)]
         dests = raw["destinations"]
         self.dest = np.array([d["position"] for d in dests], dtype=float)
         self.reward = np.array([float(d["reward"]) for d in dests])
@@ -113,7 +156,9 @@ class TwoRobotProblem:
                     "possible, which this reference does not model")
 
         # p[i, j - 1]: robot i survives (tau_{j-1}, tau_j].
-        self.p = np.exp(-self.rate[:, None] * dt[None, :])
+        # H[i, j]: robot i's cumulative hazard at tau_j (rates may change over time).
+        self.hazard = np.array([cumulative_hazard(r, self.tau) for r in self.rates])
+        self.p = np.exp(-np.diff(self.hazard, axis=1))
         both = self.p[0] * self.p[1]
         self.alive_before = np.concatenate(([1.0], np.cumprod(both)[:-1]))
         self.alive_last = float(np.prod(both)) if self.k else 1.0
@@ -133,7 +178,7 @@ class TwoRobotProblem:
         # Report at the first checkpoint at or after arrival, else at tau_k.
         report = np.minimum(np.searchsorted(self.tau, arrival, side="left"),
                             self.k)
-        q = np.exp(-self.rate[i] * (self.tau[report] - tau_j))
+        q = np.exp(-(self.hazard[i][report] - self.hazard[i][1:, None]))
         value = q * (self.reward[None, :] - self.cost * arrival)
         best = np.argmax(value, axis=1)
         rows = np.arange(self.k)
