@@ -219,7 +219,8 @@ Command AddSweepCommand(CLI::App& app) {
                     "--robot)");
   sweep->add_option("-o,--output", args->output, "figure to write (.svg, .png or .pdf)");
   sweep->add_option("--csv", args->csv,
-                    "CSV to write: parameter,expected_reward,waypoint_x,waypoint_y");
+                    "CSV to write: parameter,expected_reward,waypoint_x,waypoint_y (waypoint_lat,"
+                    "waypoint_lon in a geodetic frame)");
   sweep->add_flag("--json", args->json,
                   "print the sweep (points and jumps) as JSON on stdout instead of text");
   args->figure.AddTo(sweep);

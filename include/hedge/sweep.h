@@ -126,7 +126,7 @@ SweepResult RunSweep(const Scenario& scenario, const SweepSpec& spec,
                      const StopCondition& stop = {});
 
 // "parameter,expected_reward,waypoint_x,waypoint_y" and one row per point (full precision,
-// "nan" for a missing waypoint).
+// "nan" for a missing waypoint); in a geodetic frame "waypoint_lat,waypoint_lon" in degrees.
 std::string ToCsv(const SweepResult& sweep);
 
 }  // namespace hedge

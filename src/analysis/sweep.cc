@@ -362,11 +362,16 @@ SweepResult RunSweep(const Scenario& scenario, const SweepSpec& spec,
 }
 
 std::string ToCsv(const SweepResult& sweep) {
-  std::string out = "parameter,expected_reward,waypoint_x,waypoint_y\n";
+  // Positions in the scenario's frame, as every other output writes them.
+  const Frame& frame = sweep.scenario.frame;
+  std::string out = frame.is_geodetic() ? "parameter,expected_reward,waypoint_lat,waypoint_lon\n"
+                                        : "parameter,expected_reward,waypoint_x,waypoint_y\n";
   for (const SweepPoint& point : sweep.points) {
+    const Eigen::Vector2d w = point.first_waypoint.allFinite()
+                                  ? frame.FromPlane(point.first_waypoint)
+                                  : point.first_waypoint;
     // {} prints the shortest text that reads back to the same double, and "nan" for NaN.
-    out += fmt::format("{},{},{},{}\n", point.parameter, point.expected_reward,
-                       point.first_waypoint.x(), point.first_waypoint.y());
+    out += fmt::format("{},{},{},{}\n", point.parameter, point.expected_reward, w.x(), w.y());
   }
   return out;
 }

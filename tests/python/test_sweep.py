@@ -98,6 +98,13 @@ def test_sweep_in_a_geodetic_frame_gives_latitude_and_longitude():
                              "--json")[1])
     assert [list(p.first_waypoint) for p in r.points] == \
         [p["first_waypoint"] for p in cli["points"]]
+    # The CSV too (it wrote metres in a geodetic frame), as the CLI prints it.
+    lines = r.csv.splitlines()
+    assert lines[0] == "parameter,expected_reward,waypoint_lat,waypoint_lon"
+    assert [tuple(map(float, line.split(",")[2:])) for line in lines[1:]] == \
+        [p.first_waypoint for p in r.points]
+    assert r.csv == run_cli("sweep", path, "--robot", "rover_a", "--rate", "1e-5:1e-4:2",
+                            "--watch", r.watched)[1]
     for p in r.points:
         lat, lon = p.first_waypoint
         assert abs(lat - 38.406) < 0.05 and abs(lon + 110.79) < 0.05
