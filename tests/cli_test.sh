@@ -101,7 +101,17 @@ YAML
 expect 0 "r1 +-> d1 .*completes with probability  60.65%" -- "$HEDGE" plan "$tmp/early.yaml"
 expect 1 "more than the limit of 2" -- "$HEDGE" plan "$SCENARIOS/thesis_fig14.yaml" --method exact --max-decision-nodes 2
 # --method (issue 19): auto says which and why; every plan reports the bound and the gap.
-expect 0 "^hedge plan: method exact: 2 robots x 1 checkpoints fit" -- "$HEDGE" plan "$SCENARIOS/thesis_exp1.yaml"
+expect 0 "^hedge plan: method exact: 2 robots x 1 checkpoint fit" -- "$HEDGE" plan "$SCENARIOS/thesis_exp1.yaml"
+# Plurals (issue 22): one robot, one checkpoint, one node are singular.
+cat > "$tmp/one.yaml" <<'YAML'
+checkpoints: [5]
+robots:
+  - {name: r1, start: [0, 0], failure_rate: 0.1}
+destinations:
+  - {name: d1, position: [3, 0], reward: 10}
+YAML
+expect 0 "one.yaml: 1 robot, 1 checkpoint: 1 tree node, 0 decision nodes \(limit" -- "$HEDGE" plan "$tmp/one.yaml" --dry-run
+expect 0 "\(1 robot, 1 destination, 1 checkpoint: 1 tree node, 0 decision nodes; model" -- "$HEDGE" plan "$tmp/one.yaml" --dry-run
 expect 0 "Upper bound on any policy: [0-9.]+ \(clairvoyant-exact\); gap" -- "$HEDGE" plan "$SCENARIOS/thesis_exp1.yaml"
 expect 0 '"bound": \{"confidence":null,"method":"clairvoyant-exact"' -- "$HEDGE" plan "$SCENARIOS/thesis_exp1.yaml" --json
 expect 0 '"method":"approximate"' -- "$HEDGE" plan "$SCENARIOS/four_robots.yaml" --method approximate --json

@@ -428,9 +428,12 @@ int DryRun(const PlanArguments& args, const Scenario& scenario, const SolveEstim
                                                           : nlohmann::json(nullptr)}};
     PrintJson(out);
   } else {
-    fmt::print("{}: {} robots, {} checkpoints: {} tree nodes, {} decision nodes (limit {}){}\n",
-               args.file == kStandardInput ? kStandardInputName : args.file, scenario.num_robots(),
-               scenario.num_checkpoints(), estimate.tree.nodes, estimate.tree.decision_nodes,
+    fmt::print("{}: {}, {}: {}, {} (limit {}){}\n",
+               args.file == kStandardInput ? kStandardInputName : args.file,
+               Counted(scenario.num_robots(), "robot"),
+               Counted(scenario.num_checkpoints(), "checkpoint"),
+               Counted(estimate.tree.nodes, "tree node"),
+               Counted(estimate.tree.decision_nodes, "decision node"),
                options.tree.max_decision_nodes, fits ? "" : ": too large to plan: " + why);
     std::string against = limit > 0 ? fmt::format(", within --max-seconds {:g}", limit) : "";
     if (over) {

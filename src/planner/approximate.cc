@@ -26,6 +26,7 @@
 #include "enum_names.h"
 #include "hedge/assignment.h"
 #include "hedge/evaluate.h"
+#include "hedge/io/names.h"
 #include "hedge/policy.h"
 #include "model/leaf_rules.h"
 
@@ -758,9 +759,9 @@ MethodChoice ChooseMethod(const Scenario& scenario, PlanMethod requested,
   }
   return {
       PlanMethod::kExact,
-      fmt::format("exact: {} robots x {} checkpoints fit the tree limits and the exact "
+      fmt::format("exact: {} x {} fit the tree limits and the exact "
                   "planner's estimate ({:.3g} s) fits {}",
-                  n, k, estimate,
+                  Counted(n, "robot"), Counted(k, "checkpoint"), estimate,
                   options.max_seconds > 0 ? fmt::format("--max-seconds {:g}", options.max_seconds)
                                           : std::string("no time limit"))};
 }

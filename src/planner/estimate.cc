@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include "hedge/io/names.h"
 #include "hedge/planner.h"
 #include "model/scenario_rules.h"
 
@@ -37,9 +38,11 @@ SolveEstimate Planner::Estimate(const Scenario& scenario) const {
   estimate.seconds_per_unit = kSecondsPerUnit;
   estimate.seconds = estimate.work * kSecondsPerUnit;
   estimate.basis = fmt::format(
-      "{} robots, {} destinations, {} checkpoints: {} tree nodes, {} decision nodes; model "
+      "{}, {}, {}: {}, {}; model "
       "{:.3g} s x nodes^{:.3g} x robots^{:.3g}, fitted on measured solves (docs/benchmarks.md)",
-      n, m, k, estimate.tree.nodes, estimate.tree.decision_nodes, kSecondsPerUnit, kNodesExponent,
+      Counted(n, "robot"), Counted(m, "destination"), Counted(k, "checkpoint"),
+      Counted(estimate.tree.nodes, "tree node"),
+      Counted(estimate.tree.decision_nodes, "decision node"), kSecondsPerUnit, kNodesExponent,
       kRobotsExponent);
   return estimate;
 }
