@@ -391,8 +391,10 @@ int PlanPolicy::NodeOf(const MissionState& state, const std::vector<bool>* compa
       const double off = (plan - given).norm();
       distance = std::max(distance, off);
       if (off > options_.position_tolerance + ReachTolerance(plan, given)) {
+        // In the scenario's frame, as the positions were given ([lat, lon] in a geodetic one).
         difference = fmt::format("position of {} = {}: the plan has {} at checkpoint {}", robot(r),
-                                 FormatPoint(given), FormatPoint(plan), state.checkpoint);
+                                 FormatPoint(s.frame.FromPlane(given)),
+                                 FormatPoint(s.frame.FromPlane(plan)), state.checkpoint);
         break;
       }
     }

@@ -187,6 +187,10 @@ def test_geodetic_positions_are_latitude_longitude_everywhere():
     assert written["robots"][0]["start"] == pytest.approx([38.4005, -110.7954], abs=1e-12)
     assert hedge.plan(rest.scenario).expected_reward == pytest.approx(exact.expected_reward, rel=1e-9)
 
+    # A position off the plan is refused in degrees, as it was given (it said metres).
+    with pytest.raises(hedge.ScenarioError, match=r"position of rover_a = \(38.4005\d*, -110.7954\d*\): "
+                                                  r"the plan has \(38.40055\d*, -110.79546"):
+        plan.next({"checkpoint": 1, "alive": ["rover_a"], "positions": {"rover_a": (38.4005, -110.7954)}})
     # Bad positions name the robot and the value.
     with pytest.raises(hedge.ScenarioError, match=r"positions: rover_a = \[95.0, 0.0\]: latitude 95 out of range"):
         plan.next({"checkpoint": 1, "alive": ["rover_a"], "positions": {"rover_a": (95, 0)}})
