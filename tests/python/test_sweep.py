@@ -29,8 +29,11 @@ def test_sweep_equals_the_cli_and_finds_the_jump():
             for j in r.jumps] == \
         [(j["parameter"], j["low"], j["high"], j["before"], j["after"], j["distance"])
          for j in cli["jumps"]]
-    # The CSV is the one the CLI prints when nothing else is asked for.
-    assert r.csv == run_cli("sweep", EXP1, "--robot", "r2", "--survival", "0:1:21")[1]
+    # The CSV is the one the CLI prints when nothing else is asked for; the jump it found is
+    # then reported on stderr (issue 22: it was dropped when the CSV had stdout).
+    _, out, err = run_cli("sweep", EXP1, "--robot", "r2", "--survival", "0:1:21")
+    assert r.csv == out
+    assert "r1's first waypoint jumps from" in err and f"at survival = {r.jumps[0].parameter:.6f}" in err
     assert r.stopped == "none" and r.seconds > 0
     assert r.parameters.shape == (21,) and r.first_waypoints.shape == (21, 2)
 
