@@ -148,7 +148,8 @@ class Outcome:
 @dataclass(frozen=True)
 class Node:
     """A knowledge state of the belief tree; positions and waypoints map robot names to numpy
-    (x, y) arrays (waypoints only at decision nodes)."""
+    (x, y) arrays in the scenario's frame ((lat, lon) in a geodetic one; waypoints only at
+    decision nodes)."""
     id: int
     parent: Optional[int]
     checkpoint: int
@@ -314,28 +315,38 @@ class SimulationResult:
             running_average=tuple(tuple(p) for p in d["running_average"]))
 
 
-def simulate(scenario: ScenarioLike, policy: PolicyLike = "plan", *, trials: int = 1_000_000,
-             seed: int = 1, num_threads: int = 0, running_average_points: int = 0,
-             max_seconds: float = 0.0, method: str = "exact",
-             threads: Optional[int] = None) -> SimulationResult:
+def simulate(scenario: ScenarioLike, policy: PolicyLike = "plan", *, method: str = "exact",
+             threads: Optional[int] = None, **options: Any) -> SimulationResult:
     """Simulates `policy` (a Plan, a Policy, or a name: "plan", "reactive", "fixed",
-    "straight:ROBOT=DESTINATION") on `scenario` and scores it exactly. Trial t's failures
-    depend only on (seed, t): the numbers never depend on `num_threads` (0: every hardware
-    thread; `threads` is its deprecated spelling).
+    "straight:ROBOT=DESTINATION") on `scenario` and scores it exactly. Options are
+    Simulator::Options' fields: trials (1,000,000), seed (1), num_threads (0: every hardware
+    thread; `threads` is its deprecated spelling), running_average_points (0 here), max_seconds
+    (0: no limit) and progress (a callable (done, total), called about ten times a second; a
+    falsy return other than None stops the run). Trial t's failures depend only on (seed, t):
+    the numbers never depend on num_threads.
 
     method="approximate": the policy is decided online at every checkpoint of every trial (no
     belief tree, so any team size): "plan" is the approximate policy, "reactive" and "fixed"
-    their online forms; exact_expected_reward is then NaN (not computed)."""
-    num_threads = _deprecated_threads(num_threads, threads)
+    their online forms; exact_expected_reward is then NaN (not computed). The online
+    simulator's own options (OnlineSimulator::Options: max_cached_decisions,
+    reach_tolerance) are keywords too, for this method only."""
+    if threads is not None:
+        options["num_threads"] = _deprecated_threads(options.get("num_threads", 0), threads)
+    options.setdefault("running_average_points", 0)
+    online = {k: options.pop(k) for k in _hedge._online_simulator_option_names() if k in options}
     s = _as_scenario(scenario)
     if method == "approximate":
-        return _simulate_online(s, policy, trials, seed, num_threads, running_average_points)
+        name = _online_name(s, policy)
+        d = _hedge._simulate_online(s, name, options, online)
+        return SimulationResult._from(s, _hedge._online_policy_name(s, name), math.nan, d)
     if method != "exact":
         raise ValueError(f"hedge.simulate: method = {method!r}: must be 'exact' or 'approximate'")
+    if online:
+        raise TypeError(f"hedge.simulate: {', '.join(online)}: an option of the online simulator "
+                        "(method='approximate'), not of method='exact'")
     p = _as_policy(s, policy)
     exact = _hedge._evaluate(s, p)["expected_reward"]
-    d = _hedge._simulate(s, p, trials, seed, num_threads, running_average_points, max_seconds)
-    return SimulationResult._from(s, p.name, exact, d)
+    return SimulationResult._from(s, p.name, exact, _hedge._simulate(s, p, options))
 
 
 def _deprecated_threads(num_threads: int, threads: Optional[int]) -> int:
@@ -350,18 +361,6 @@ def _online_name(scenario: Scenario, policy: Any) -> str:
         raise TypeError("method='approximate' takes a policy name ('plan', 'reactive', 'fixed'), "
                         f"not {type(policy).__name__}")
     return "approximate" if policy == "plan" else policy
-
-
-def _simulate_online(s: Scenario, policy: Any, trials: int, seed: int, threads: int,
-                     running_average_points: int) -> SimulationResult:
-    name = _online_name(s, policy)
-    if not 1 <= trials <= _hedge._max_trials:
-        raise ValueError(f"hedge.simulate: trials = {trials}: must be between 1 and "
-                         f"{_hedge._max_trials}")
-    rewards = _hedge._online_rewards(s, name, seed, 0, trials, threads)
-    d = _hedge._online_summary(trials, seed, running_average_points, rewards)
-    d["threads"] = threads
-    return SimulationResult._from(s, _hedge._online_policy_name(s, name), math.nan, d)
 
 
 @dataclass(frozen=True)
@@ -457,6 +456,110 @@ def schedule(scenario: ScenarioLike, checkpoints: Optional[int] = None, *,
 __all__ += ["ScheduleResult", "schedule"]
 
 
+# --- Parameter sweeps (`hedge sweep`) ------------------------------------------------------
+
+@dataclass(frozen=True)
+class SweepPoint:
+    """One swept value: the plan's expected reward and where the watched robot is sent at time 0
+    (in the scenario's frame: (lat, lon) in a geodetic one; None when the root is not a
+    decision node)."""
+    parameter: float
+    expected_reward: float
+    first_waypoint: Optional[Tuple[float, float]]
+
+
+@dataclass(frozen=True)
+class SweepJump:
+    """The watched robot's first waypoint leaps from `before` to `after` between `low` and
+    `high` (bisected); `parameter` = (low + high) / 2, `distance` in the plane (metres in a
+    geodetic frame)."""
+    parameter: float
+    low: float
+    high: float
+    before: Tuple[float, float]
+    after: Tuple[float, float]
+    distance: float
+
+
+@dataclass(frozen=True)
+class SweepResult:
+    """`hedge sweep`: the scenario re-planned at every value of a range, and the jumps of a
+    robot's first waypoint (the thesis' Figure 13)."""
+    scenario: str
+    parameter: str
+    target: Union[str, int]        # the robot or destination by name; J for a checkpoint sweep
+    watched: str
+    range: Tuple[float, float, int]
+    points: Tuple[SweepPoint, ...]
+    jumps: Tuple[SweepJump, ...]
+    bisected_steps: int
+    stopped: str                   # "none" when the sweep ran to its end
+    options: Dict[str, Any] = field(repr=False)
+    seconds: float = 0.0
+    csv: str = field(default="", repr=False)   # the text `hedge sweep` prints (its CSV)
+
+    @property
+    def parameters(self) -> np.ndarray:
+        return np.array([p.parameter for p in self.points])
+
+    @property
+    def expected_rewards(self) -> np.ndarray:
+        return np.array([p.expected_reward for p in self.points])
+
+    @property
+    def first_waypoints(self) -> np.ndarray:
+        """first_waypoints[i] = the watched robot's first waypoint at points[i], NaN for none."""
+        nan = (math.nan, math.nan)
+        return np.array([p.first_waypoint or nan for p in self.points]).reshape(-1, 2)
+
+    def numbers(self) -> Dict[str, Any]:
+        """Every field that must agree between two runs of the same sweep (not the timing)."""
+        return {k: getattr(self, k) for k in ("scenario", "parameter", "target", "watched",
+                                              "range", "points", "jumps", "bisected_steps",
+                                              "stopped")}
+
+    def to_record(self) -> Dict[str, Any]:
+        first = self.jumps[0] if self.jumps else None
+        return {"parameter": self.parameter, "target": self.target, "watched": self.watched,
+                "points": len(self.points), "jumps": len(self.jumps),
+                "first_jump": first.parameter if first else math.nan,
+                "first_jump_distance": first.distance if first else math.nan,
+                "bisected_steps": self.bisected_steps, "stopped": self.stopped,
+                "seconds": self.seconds}
+
+
+def sweep(scenario: ScenarioLike, parameter: str, target: Union[str, int, None] = None,
+          range: Any = None, *, planner: Optional[Dict[str, Any]] = None,  # noqa: A002
+          **options: Any) -> SweepResult:
+    """Re-plans `scenario` at `range` = (low, high, count) (or "LO:HI:N") values of
+    `parameter`, as `hedge sweep`: "survival" or "failure_rate" of the robot `target`,
+    "reward" of the destination `target`, or "checkpoint" J = `target` (an int). Other options
+    are SweepSpec's fields (watched, jump_bisections, spike_factor, min_survival); `planner`
+    holds hedge.plan's options for every plan. Ctrl-C ends the sweep (KeyboardInterrupt)."""
+    s = _as_scenario(scenario)
+    options["parameter"] = parameter
+    if target is not None:
+        if parameter == "checkpoint" and isinstance(target, (int, np.integer)) \
+                and not isinstance(target, bool):
+            options["checkpoint"] = int(target)
+        else:
+            options["target"] = target
+    if range is not None:
+        options["range"] = range
+    d = _hedge._sweep(s, options, planner or {})
+    return SweepResult(
+        scenario=s.name, parameter=d["options"]["parameter"], target=d["target"],
+        watched=d["watched"], range=tuple(d["options"]["range"]),
+        points=tuple(SweepPoint(p, e, None if w is None else tuple(w)) for p, e, w in d["points"]),
+        jumps=tuple(SweepJump(j["parameter"], j["low"], j["high"], tuple(j["before"]),
+                              tuple(j["after"]), j["distance"]) for j in d["jumps"]),
+        bisected_steps=d["bisected_steps"], stopped=d["stopped"], options=d["options"],
+        seconds=d["seconds"], csv=d["csv"])
+
+
+__all__ += ["SweepJump", "SweepPoint", "SweepResult", "sweep"]
+
+
 # --- The mission at execution time ---------------------------------------------------------
 
 @dataclass(frozen=True)
@@ -464,8 +567,9 @@ class MissionState:
     """What the team knows at checkpoint tau_j (docs/model.md "The policy at execution time"),
     by name: the robots alive and unfinished (None: every robot, at checkpoint 0 only), the
     finished ones {robot: destination}, the closed destinations (a finished robot's is closed
-    anyway) and the alive robots' positions {robot: (x, y)} (default: the plan's, or the
-    starts at checkpoint 0). A dict with these keys is accepted wherever a state is."""
+    anyway) and the alive robots' positions {robot: (x, y)}, in the scenario's frame ((lat, lon)
+    in a geodetic one, as `hedge next --position`; default: the plan's, or the starts at
+    checkpoint 0). A dict with these keys is accepted wherever a state is."""
     checkpoint: int = 0
     alive: Optional[Tuple[str, ...]] = None
     finished: Dict[str, str] = field(default_factory=dict)
@@ -476,7 +580,8 @@ class MissionState:
 @dataclass(frozen=True)
 class Orders:
     """Every alive robot's order until the next checkpoint, as `hedge next --json` prints
-    them: orders[robot] = {"kind": "waypoint", "position": (x, y)}, {"kind": "finish" or
+    them: orders[robot] = {"kind": "waypoint", "position": (x, y)} (in the scenario's frame:
+    (lat, lon) in a geodetic one), {"kind": "finish" or
     "destination", "destination": name} or {"kind": "idle"}; expected_reward is the expected
     counted reward still to come under the method's policy."""
     checkpoint: int
@@ -532,7 +637,12 @@ def _resolve_state(s: Scenario, state: Union[MissionState, Dict[str, Any]]):
         if i not in alive:
             raise ScenarioError(f"positions: {name} is not alive (only alive robots have positions)")
         x, y = point
-        positions[i] = np.array([float(x), float(y)])
+        # Given in the scenario's frame ([lat, lon] in a geodetic one), as `hedge next
+        # --position`; the library works in the plane.
+        try:
+            positions[i] = s.frame.to_plane(np.array([float(x), float(y)]))
+        except ValueError as e:
+            raise ScenarioError(f"positions: {name} = {e}") from None
         given[i] = True
     return state.checkpoint, alive, finished, sorted(closed), positions, given
 

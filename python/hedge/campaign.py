@@ -3,6 +3,7 @@
     from hedge import campaign
     cases = campaign.grid(scenario, {"robots[0].failure_rate": [0.05, 0.1, 0.2]})
     plans = campaign.plan_many(cases)                          # a process pool over the cores
+    sweeps = campaign.sweep_many(cases, "survival", "r2", (0, 1, 51))   # hedge.sweep of each
     runs = campaign.simulate_many(cases, trials=10**7, client=dask_client)   # a Dask cluster
     runs.to_records()                                          # rows for a table (pandas, csv)
 
@@ -280,11 +281,11 @@ def _split(num_blocks: int, shares: int) -> List[Tuple[int, int]]:
     return [(bounds[i], bounds[i + 1]) for i in range(shares)]
 
 
-def _online_share_task(scenario: Scenario, policy: str, seed: int, first: int,
-                       end: int) -> Tuple[List[float], float]:
+def _online_share_task(scenario: Scenario, policy: str, seed: int, first: int, end: int,
+                       options: Dict[str, Any]) -> Tuple[List[float], float]:
     # One thread per task: the cluster's workers are the parallelism.
     start = time.perf_counter()
-    rewards = _hedge._online_rewards(scenario, policy, seed, first, end, 1)
+    rewards = _hedge._online_rewards(scenario, policy, seed, first, end, 1, options)
     return rewards, time.perf_counter() - start
 
 
@@ -299,7 +300,8 @@ def _timed(summary: Dict[str, Any], share_seconds: Sequence[float]) -> None:
 
 def _simulate_many_online(cases: List[Union[Case, Failure]], policy: Any, trials: int,
                           seed_list: List[int], shares: Optional[int], running_average_points: int,
-                          client: Any, max_workers: Optional[int], errors: str) -> Results:
+                          client: Any, max_workers: Optional[int], errors: str,
+                          online_options: Dict[str, Any]) -> Results:
     if not isinstance(policy, str):
         raise TypeError("method='approximate' takes a policy name ('plan', 'reactive', 'fixed'), "
                         f"not {type(policy).__name__}")
@@ -309,28 +311,21 @@ def _simulate_many_online(cases: List[Union[Case, Failure]], policy: Any, trials
     # Shares of trials (an online trial costs decisions, so finer than the simulator's blocks):
     # each is the rewards of its trials, in order; all of them in order are the run's.
     ranges = _split(trials, shares or _workers(client, max_workers))
-    tasks, runs = [], []
-    for c, case in enumerate(cases):
-        for seed in seed_list:
-            live = isinstance(case, Case)
-            runs.append((c, seed, len(tasks), len(ranges) if live else 0))
-            for first, end in ranges if live else []:
-                tasks.append((_online_share_task, case.scenario, name, seed, first, end))
+    tasks, runs = _share_tasks(
+        cases, seed_list, ranges, lambda c, seed, first, end: (
+            _online_share_task, cases[c].scenario, name, seed, first, end, online_options))
     parts = _run(_guarded, tasks, client, max_workers)
 
-    def one_run(c: int, seed: int, shares_done: List[Any]) -> Any:
-        if isinstance(cases[c], Failure):
-            return cases[c]
-        if failed := next((s for s in shares_done if isinstance(s, _TaskError)), None):
-            return failed
+    def summarise(c: int, seed: int, payloads: List[List[float]]) -> Dict[str, Any]:
+        rewards = [r for part in payloads for r in part]
+        return _hedge._online_summary(trials, seed, running_average_points, rewards)
+
+    def result(c: int, summary: Dict[str, Any]) -> SimulationResult:
         scenario = cases[c].scenario
-        rewards = [r for part, _ in shares_done for r in part]
-        summary = _hedge._online_summary(trials, seed, running_average_points, rewards)
-        _timed(summary, [seconds for _, seconds in shares_done])
         return SimulationResult._from(scenario, _hedge._online_policy_name(scenario, name),
                                       math.nan, summary)
 
-    return _runs_results(runs, cases, parts, one_run, errors)
+    return _runs_results(runs, cases, cases, parts, summarise, result, errors)
 
 
 def simulate_many(scenarios: Any, policy: Any = "plan", *, trials: int = 1_000_000,
@@ -338,7 +333,8 @@ def simulate_many(scenarios: Any, policy: Any = "plan", *, trials: int = 1_000_0
                   running_average_points: int = 0, client: Any = None,
                   max_workers: Optional[int] = None,
                   plan_options: Optional[Dict[str, Any]] = None,
-                  method: str = "exact", errors: str = "raise") -> Results:
+                  method: str = "exact", errors: str = "raise",
+                  online_options: Optional[Dict[str, Any]] = None) -> Results:
     """hedge.simulate for every scenario and seed (one result per (scenario, seed), scenarios
     outer). `policy` is a name ("plan": each scenario is planned first, one task each;
     "reactive", "fixed", "straight:R=D"), or a Plan or Policy used for every scenario. Each run
@@ -347,7 +343,8 @@ def simulate_many(scenarios: Any, policy: Any = "plan", *, trials: int = 1_000_0
 
     method="approximate": the policy decided online at every checkpoint of every trial
     ("plan": the approximate policy; "reactive", "fixed"), in shares of trials that combine to
-    exactly `hedge.simulate(scenario, policy, trials=, seed=, method="approximate")`.
+    exactly `hedge.simulate(scenario, policy, trials=, seed=, method="approximate")`;
+    `online_options` holds the online simulator's (max_cached_decisions, reach_tolerance).
 
     errors: as the module text says; an item that fails (to load, to plan, to simulate) gives
     one Failure per seed in its place."""
@@ -355,7 +352,8 @@ def simulate_many(scenarios: Any, policy: Any = "plan", *, trials: int = 1_000_0
     seed_list = [seeds] if isinstance(seeds, int) else list(seeds)
     if method == "approximate":
         return _simulate_many_online(cases, policy, trials, seed_list, shares,
-                                     running_average_points, client, max_workers, errors)
+                                     running_average_points, client, max_workers, errors,
+                                     online_options or {})
     if method != "exact":
         raise ValueError(f"simulate_many: method = {method!r}: must be 'exact' or 'approximate'")
     if isinstance(policy, (Plan, Policy)):
@@ -377,41 +375,58 @@ def simulate_many(scenarios: Any, policy: Any = "plan", *, trials: int = 1_000_0
     if _is_dask(client):
         # Each policy travels to the cluster once, not once per share.
         sent = [p if isinstance(p, Failure) else client.scatter(p, broadcast=False) for p in policies]
-    tasks, runs = [], []
-    for c, (case, p) in enumerate(zip(cases, sent)):
-        for seed in seed_list:
-            live = not isinstance(policies[c], Failure)
-            runs.append((c, seed, len(tasks), len(ranges) if live else 0))
-            for first, end in ranges if live else []:
-                tasks.append((_share_task, case.scenario, p, trials, seed, running_average_points,
-                              first, end))
+    tasks, runs = _share_tasks(
+        policies, seed_list, ranges, lambda c, seed, first, end: (
+            _share_task, cases[c].scenario, sent[c], trials, seed, running_average_points,
+            first, end))
     states = _run(_guarded, tasks, client, max_workers)
 
-    def one_run(c: int, seed: int, shares_done: List[Any]) -> Any:
-        if isinstance(policies[c], Failure):
-            return policies[c]
-        if failed := next((s for s in shares_done if isinstance(s, _TaskError)), None):
-            return failed
+    def summarise(c: int, seed: int, payloads: List[tuple]) -> Dict[str, Any]:
+        return _hedge._combine_shares(trials, seed, running_average_points, payloads)
+
+    def result(c: int, summary: Dict[str, Any]) -> SimulationResult:
         scenario, p = cases[c].scenario, policies[c]
-        summary = _hedge._combine_shares(trials, seed, running_average_points,
-                                         [state for state, _ in shares_done])
-        _timed(summary, [seconds for _, seconds in shares_done])
         exact = _hedge._evaluate(scenario, p)["expected_reward"]
         return SimulationResult._from(scenario, p.name, exact, summary)
 
-    return _runs_results(runs, cases, states, one_run, errors)
+    return _runs_results(runs, cases, policies, states, summarise, result, errors)
+
+
+def _share_tasks(items: Sequence[Any], seed_list: Sequence[int], ranges: List[Tuple[int, int]],
+                 make_task: Callable[[int, int, int, int], Tuple[Any, ...]]):
+    """The tasks of every (item, seed) run, items outer: make_task(item, seed, first, end) for
+    each share's range; an item that already failed (a Failure) gets none. Also each run's
+    (item, seed, its first task, its number of tasks), for _runs_results."""
+    tasks: List[Tuple[Any, ...]] = []
+    runs: List[Tuple[int, int, int, int]] = []
+    for c, item in enumerate(items):
+        live = not isinstance(item, Failure)
+        for seed in seed_list:
+            runs.append((c, seed, len(tasks), len(ranges) if live else 0))
+            if live:
+                tasks.extend(make_task(c, seed, first, end) for first, end in ranges)
+    return tasks, runs
 
 
 def _runs_results(runs: List[Tuple[int, int, int, int]], cases: List[Union[Case, Failure]],
-                  parts: List[Any], one_run: Callable[[int, int, List[Any]], Any],
-                  errors: str) -> Results:
-    """One result per (item, seed) run, from its shares; a failed share fails its run."""
+                  items: Sequence[Any], parts: List[Any],
+                  summarise: Callable[[int, int, List[Any]], Dict[str, Any]],
+                  result: Callable[[int, Dict[str, Any]], Any], errors: str) -> Results:
+    """One result per (item, seed) run from its shares' (payload, seconds): a failed item
+    (`items[c]` a Failure) stays failed and a failed share fails its run; else
+    result(item, summary) with summary = summarise(item, seed, payloads) and its timings."""
     results, run_cases, run_seeds = [], [], []
     for c, seed, begin, count in runs:
-        result = one_run(c, seed, parts[begin:begin + count])
-        if isinstance(result, _TaskError):
-            result = _failed(result, c, cases[c], errors)
-        results.append(result)
+        shares = parts[begin:begin + count]
+        if isinstance(items[c], Failure):
+            outcome = items[c]
+        elif failed := next((s for s in shares if isinstance(s, _TaskError)), None):
+            outcome = _failed(failed, c, cases[c], errors)
+        else:
+            summary = summarise(c, seed, [payload for payload, _ in shares])
+            _timed(summary, [seconds for _, seconds in shares])
+            outcome = result(c, summary)
+        results.append(outcome)
         run_cases.append(cases[c])
         run_seeds.append(seed)
     return Results(results, run_cases, run_seeds)
@@ -432,3 +447,27 @@ def schedule_many(scenarios: Any, *, client: Any = None, max_workers: Optional[i
     return Results(results, cases, [None] * len(cases))
 
 __all__ += ["schedule_many"]
+
+
+from . import sweep as _sweep
+
+
+def _sweep_task(scenario: Scenario, parameter: str, target: Any, values: Any,
+                options: Dict[str, Any]) -> Any:
+    return _sweep(scenario, parameter, target, values, **options)
+
+
+def sweep_many(scenarios: Any, parameter: str, target: Any = None, range: Any = None, *,  # noqa: A002
+               client: Any = None, max_workers: Optional[int] = None, errors: str = "raise",
+               **options: Any) -> Results:
+    """hedge.sweep of every scenario over the same parameter, one task each; `parameter`,
+    `target`, `range` and `options` (planner={...}, watched=, jump_bisections=, ...) as
+    hedge.sweep's. Returns the SweepResults in input order (errors: module text); each
+    result's `seconds` is the time its task took."""
+    cases = _cases(scenarios, errors)
+    results = _run_items(_sweep_task, cases, (parameter, target, range, options), client,
+                         max_workers, errors)
+    return Results(results, cases, [None] * len(cases))
+
+
+__all__ += ["sweep_many"]

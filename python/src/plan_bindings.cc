@@ -78,14 +78,18 @@ py::list OutcomeDicts(const Scenario& s, const std::vector<Outcome>& outcomes) {
   return out;
 }
 
-py::array_t<double> Point(const Eigen::Vector2d& p) {
+// A planned point as the scenario's frame writes it ([lat, lon] in a geodetic one), as the
+// CLI's JSON does.
+py::array_t<double> Point(const Frame& frame, const Eigen::Vector2d& planned) {
+  const Eigen::Vector2d p = frame.FromPlane(planned);
   py::array_t<double> a(2);
   a.mutable_at(0) = p.x();
   a.mutable_at(1) = p.y();
   return a;
 }
 
-// One dict per node, the fields of the CLI's JSON node with points as numpy arrays.
+// One dict per node, the fields of the CLI's JSON node with points as numpy arrays (in the
+// scenario's frame).
 py::list NodeDicts(const Scenario& s, const BeliefTree& tree, const Policy& policy) {
   py::list out;
   for (const BeliefNode& node : tree.nodes()) {
@@ -102,9 +106,11 @@ py::list NodeDicts(const Scenario& s, const BeliefTree& tree, const Policy& poli
     py::dict positions, waypoints, finishing;
     for (int i = 0; i < s.num_robots(); ++i) {
       if (!Contains(node.alive, i)) continue;
-      positions[py::str(s.robots[i].name)] = Point(PositionAt(s, tree, policy, node.id, i));
+      positions[py::str(s.robots[i].name)] =
+          Point(s.frame, PositionAt(s, tree, policy, node.id, i));
       if (node.kind != NodeKind::kDecision) continue;
-      waypoints[py::str(s.robots[i].name)] = Point(policy.waypoint(node.decision_index, i));
+      waypoints[py::str(s.robots[i].name)] =
+          Point(s.frame, policy.waypoint(node.decision_index, i));
       if (const int f = tree.FinishDestination(node.id, i); f >= 0) {
         finishing[py::str(s.robots[i].name)] = s.destinations[f].name;
       }
@@ -122,8 +128,10 @@ py::list NodeDicts(const Scenario& s, const BeliefTree& tree, const Policy& poli
   return out;
 }
 
-// waypoints[decision_index, robot, :], NaN for robots not alive at the node.
-py::array_t<double> WaypointArray(const BeliefTree& tree, const Policy& policy) {
+// waypoints[decision_index, robot, :] in the scenario's frame, NaN for robots not alive at the
+// node.
+py::array_t<double> WaypointArray(const Frame& frame, const BeliefTree& tree,
+                                  const Policy& policy) {
   const int n = tree.num_robots();
   py::array_t<double> a({tree.num_decision_nodes(), n, 2});
   auto w = a.mutable_unchecked<3>();
@@ -131,14 +139,18 @@ py::array_t<double> WaypointArray(const BeliefTree& tree, const Policy& policy) 
     const BeliefNode& node = tree.node(tree.decision_nodes()[k]);
     for (int i = 0; i < n; ++i) {
       const bool alive = Contains(node.alive, i);
-      w(k, i, 0) = alive ? policy.waypoint(k, i).x() : std::numeric_limits<double>::quiet_NaN();
-      w(k, i, 1) = alive ? policy.waypoint(k, i).y() : std::numeric_limits<double>::quiet_NaN();
+      const Eigen::Vector2d p =
+          alive ? frame.FromPlane(policy.waypoint(k, i))
+                : Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
+      w(k, i, 0) = p.x();
+      w(k, i, 1) = p.y();
     }
   }
   return a;
 }
 
-// positions[node, robot, :] at every node's checkpoint, NaN for robots not alive there.
+// positions[node, robot, :] at every node's checkpoint in the scenario's frame, NaN for robots
+// not alive there.
 py::array_t<double> PositionArray(const Scenario& s, const BeliefTree& tree, const Policy& policy) {
   const int n = tree.num_robots();
   py::array_t<double> a({tree.num_nodes(), n, 2});
@@ -147,13 +159,31 @@ py::array_t<double> PositionArray(const Scenario& s, const BeliefTree& tree, con
     for (int i = 0; i < n; ++i) {
       const bool alive = Contains(node.alive, i);
       const Eigen::Vector2d p =
-          alive ? PositionAt(s, tree, policy, node.id, i)
+          alive ? s.frame.FromPlane(PositionAt(s, tree, policy, node.id, i))
                 : Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
       w(node.id, i, 0) = p.x();
       w(node.id, i, 1) = p.y();
     }
   }
   return a;
+}
+
+// The bound's fields (hedge/bound.h), read and written by one table: plan.bound's dict and the
+// pickle's tuple (in this order, which is also the order pickles had before the table).
+const std::vector<OptionField<Bound>>& BoundFields() {
+  using B = Bound;
+  static const std::vector<OptionField<B>> fields = {
+      Field<B>("value", &B::value),
+      Field<B>("method", &B::method),
+      Field<B>("confidence", &B::confidence),
+      Field<B>("mean", &B::mean),
+      Field<B>("standard_error", &B::standard_error),
+      Field<B>("num_patterns", &B::num_patterns),
+      Field<B>("num_samples", &B::num_samples),
+      Field<B>("no_failure_value", &B::no_failure_value),
+      Field<B>("seconds", &B::seconds),
+  };
+  return fields;
 }
 
 // The options by PlannerOptionsFrom's names: what the plan was made with.
@@ -362,8 +392,9 @@ void BindPolicy(py::module_& m) {
       .def_readonly("scenario", &BoundPolicy::scenario)
       .def_property_readonly("num_decision_nodes",
                              [](const BoundPolicy& p) { return p.tree.num_decision_nodes(); })
-      .def_property_readonly("waypoints",
-                             [](const BoundPolicy& p) { return WaypointArray(p.tree, p.policy); })
+      .def_property_readonly(
+          "waypoints",
+          [](const BoundPolicy& p) { return WaypointArray(p.scenario.frame, p.tree, p.policy); })
       .def("__repr__",
            [](const BoundPolicy& p) {
              return py::str("Policy({!r}, {} decision nodes)")
@@ -408,12 +439,14 @@ void BindPlanType(py::module_& m) {
       .def("_finishes",
            [](const Plan& p) { return OutcomeDicts(p.scenario, p.evaluation.finishes); })
       .def_property_readonly(
-          "waypoints", [](const Plan& p) { return WaypointArray(p.tree, p.policy); },
-          "waypoints[decision, robot] = (x, y); NaN where the robot is not alive")
+          "waypoints",
+          [](const Plan& p) { return WaypointArray(p.scenario.frame, p.tree, p.policy); },
+          "waypoints[decision, robot] = (x, y), or (lat, lon) in a geodetic frame; NaN where "
+          "the robot is not alive")
       .def_property_readonly(
           "positions", [](const Plan& p) { return PositionArray(p.scenario, p.tree, p.policy); },
-          "positions[node, robot] = (x, y) at the node's checkpoint; NaN where "
-          "the robot is not alive")
+          "positions[node, robot] = (x, y), or (lat, lon) in a geodetic frame, at the node's "
+          "checkpoint; NaN where the robot is not alive")
       .def_property_readonly("decision_nodes",
                              [](const Plan& p) { return p.tree.decision_nodes(); })
       .def_property_readonly("parents",
@@ -431,18 +464,8 @@ void BindPlanType(py::module_& m) {
           "bound",
           [](const Plan& p) -> py::object {
             if (!p.bound) return py::none();
-            const Bound& b = *p.bound;
-            py::dict d;
-            d["value"] = b.value;
-            d["method"] = b.method;
-            d["confidence"] = b.confidence ? py::cast(*b.confidence) : py::none();
-            d["gap"] = b.value - p.evaluation.expected_reward;
-            d["mean"] = b.mean;
-            d["standard_error"] = b.standard_error;
-            d["num_patterns"] = b.num_patterns;
-            d["num_samples"] = b.num_samples;
-            d["no_failure_value"] = b.no_failure_value;
-            d["seconds"] = b.seconds;
+            py::dict d = DictOf(BoundFields(), *p.bound);
+            d["gap"] = p.bound->value - p.evaluation.expected_reward;
             return d;
           },
           "the upper bound on any policy's expected reward (docs/model.md \"An upper bound\") as "
@@ -462,9 +485,9 @@ void BindPlanType(py::module_& m) {
             // when the original was stopped early).
             py::object bound = py::none();
             if (p.bound) {
-              const Bound& b = *p.bound;
-              bound = py::make_tuple(b.value, b.method, b.confidence, b.mean, b.standard_error,
-                                     b.num_patterns, b.num_samples, b.no_failure_value, b.seconds);
+              py::list values;
+              for (const auto& field : BoundFields()) values.append(field.get(*p.bound));
+              bound = py::tuple(values);
             }
             return py::make_tuple(ScenarioState(p.scenario), TreePolicyState(p.tree, p.policy),
                                   SummaryState(p.summary), bound);
@@ -479,15 +502,11 @@ void BindPlanType(py::module_& m) {
             p.summary = SummaryFromState(t[2].cast<py::tuple>());
             if (t.size() > 3 && !t[3].is_none()) {
               const py::tuple b = t[3].cast<py::tuple>();
-              p.bound = Bound{b[0].cast<double>(),
-                              b[1].cast<std::string>(),
-                              b[2].cast<std::optional<double>>(),
-                              b[3].cast<double>(),
-                              b[4].cast<double>(),
-                              b[5].cast<std::int64_t>(),
-                              b[6].cast<std::int64_t>(),
-                              b[7].cast<double>(),
-                              b[8].cast<double>()};
+              const auto& fields = BoundFields();
+              if (b.size() != fields.size())
+                throw std::invalid_argument("hedge.Plan: pickled bound has the wrong size");
+              Bound& bound = p.bound.emplace();
+              for (std::size_t f = 0; f < fields.size(); ++f) fields[f].set(bound, b[f]);
             }
             return p;
           }));
@@ -499,6 +518,11 @@ void BindPlanFunctions(py::module_& m) {
   m.def("_plan_option_names", [] {
     std::vector<std::string> names;
     for (const auto& field : PlannerOptionFields()) names.push_back(field.name);
+    return names;
+  });
+  m.def("_bound_field_names", [] {
+    std::vector<std::string> names;
+    for (const auto& field : BoundFields()) names.push_back(field.name);
     return names;
   });
   // Whether Ctrl-C cancels a running solve (else it is raised once the solve ends).

@@ -254,6 +254,8 @@ RemainingMission Remaining(const Scenario& scenario, const MissionState& state) 
   out.name = fmt::format("{}@{}", scenario.name, tau);
   out.time_cost = scenario.time_cost;
   out.robots_may_idle = scenario.robots_may_idle;
+  // The same plane, so the same frame: a geodetic mission's rest is written in [lat, lon] too.
+  out.frame = scenario.frame;
   for (int i = j; i < scenario.num_checkpoints(); ++i) {
     out.checkpoints.push_back(scenario.checkpoints[i] - tau);
   }
@@ -447,8 +449,10 @@ int PlanPolicy::NodeOf(const MissionState& state, const std::vector<bool>* compa
       const double off = (plan - given).norm();
       distance = std::max(distance, off);
       if (off > options_.position_tolerance + ReachTolerance(plan, given)) {
+        // In the scenario's frame, as the positions were given ([lat, lon] in a geodetic one).
         difference = fmt::format("position of {} = {}: the plan has {} at checkpoint {}", robot(r),
-                                 FormatPoint(given), FormatPoint(plan), state.checkpoint);
+                                 FormatPoint(s.frame.FromPlane(given)),
+                                 FormatPoint(s.frame.FromPlane(plan)), state.checkpoint);
         break;
       }
     }
