@@ -268,7 +268,11 @@ TEST_CASE("ApproximatePolicy: remembered group plans change no order, and are re
   CHECK(remembered.evaluation.expected_reward == planned.evaluation.expected_reward);
   // The same group (its robots where they stand, the same destinations and checkpoints) recurs
   // across the states of one tree: a death in one group leaves the others as they were.
-  const hedge::ApproximatePolicy with_cache(s), without_cache(s, fresh);
+  // Decisions not remembered, so that Next decides again and the group memory alone answers.
+  fresh.max_cached_decisions = 0;
+  hedge::ApproximatePolicy::Options groups_only;
+  groups_only.max_cached_decisions = 0;
+  const hedge::ApproximatePolicy with_cache(s, groups_only), without_cache(s, fresh);
   const hedge::MissionState start = hedge::InitialState(s);
   with_cache.Next(start);
   const std::int64_t once = with_cache.group_plans();
@@ -279,6 +283,33 @@ TEST_CASE("ApproximatePolicy: remembered group plans change no order, and are re
   CHECK(once <= afresh);  // pairs and triples can propose the same group
   without_cache.Next(start);
   CHECK(without_cache.group_plans() == 2 * afresh);
+}
+
+TEST_CASE(
+    "ApproximatePolicy: where the search's result is compared by the policy's own value, the "
+    "root's expected reward is the exact value of the whole approximate plan") {
+  // 4 robots, 2 destinations within reach, 2 checkpoints: the search changes the root's best
+  // candidate, so both are scored by "this decision, then the policy" -- which, for the one
+  // kept, is the policy's value from the root, as the exact evaluator of the full plan says.
+  std::mt19937 rng(18);
+  const hedge::Scenario s = StudyMission(rng, 18, 5, 3);
+  REQUIRE(s.num_robots() == 4);
+  REQUIRE(s.num_checkpoints() == 2);
+  hedge::ApproximatePolicy::Options off;
+  off.compare_by_own_policy = false;
+  const hedge::MissionState start = hedge::InitialState(s);
+  const hedge::Orders compared = hedge::ApproximatePolicy(s).Next(start);
+  const hedge::Orders searched = hedge::ApproximatePolicy(s, off).Next(start);
+  // Without the comparison the score is "then reactive", a different number.
+  CHECK(compared.expected_reward != doctest::Approx(searched.expected_reward).epsilon(1e-6));
+  const hedge::Plan plan = hedge::ApproximatePlan(s);
+  CHECK(compared.expected_reward == doctest::Approx(plan.evaluation.expected_reward).epsilon(1e-9));
+  // Remembered decisions change no order.
+  hedge::ApproximatePolicy::Options forgetful;
+  forgetful.max_cached_decisions = 0;
+  const hedge::Plan afresh = hedge::ApproximatePlan(s, forgetful);
+  CHECK(afresh.policy.waypoints == plan.policy.waypoints);
+  CHECK(afresh.evaluation.expected_reward == plan.evaluation.expected_reward);
 }
 
 // The study of docs/benchmarks.md, opt-in (minutes): missions [HEDGE_STUDY_FIRST,
@@ -302,27 +333,61 @@ TEST_CASE("study: approximate against exact, reactive and fixed on 200 random mi
              "serial,robots,destinations,checkpoints,robots_may_idle,within_reach,exact,"
              "approximate,reactive,fixed,bound,exact_seconds,approximate_seconds,"
              "early_finishes\n");
+  // HEDGE_STUDY_EXACT: an earlier study CSV whose exact values (and times) are taken for the
+  // missions it has with the same sizes, so that a change to the approximate method is measured
+  // without solving every mission exactly again (the exact planner's time dominates).
+  struct Exact {
+    int robots, destinations, checkpoints;
+    double value, seconds;
+  };
+  std::vector<Exact> earlier;
+  if (const std::string from = env("HEDGE_STUDY_EXACT", ""); !from.empty()) {
+    std::FILE* in = std::fopen(from.c_str(), "r");
+    REQUIRE(in != nullptr);
+    char line[1024];
+    REQUIRE(std::fgets(line, sizeof line, in) != nullptr);  // the header
+    while (std::fgets(line, sizeof line, in) != nullptr) {
+      int serial, n, m, k, idle, reach;
+      Exact e{};
+      if (std::sscanf(line, "%d,%d,%d,%d,%d,%d,%lf,%*f,%*f,%*f,%*f,%lf", &serial, &n, &m, &k, &idle,
+                      &reach, &e.value, &e.seconds) != 8) {
+        continue;
+      }
+      e.robots = n, e.destinations = m, e.checkpoints = k;
+      if (serial >= static_cast<int>(earlier.size())) earlier.resize(serial + 1, Exact{-1});
+      earlier[serial] = e;
+    }
+    std::fclose(in);
+  }
   std::mt19937 rng(19);
   for (int serial = 0; serial < end; ++serial) {
     const hedge::Scenario s = StudyMission(rng, serial, 6, 3);
     if (serial < first) continue;
     const auto t0 = std::chrono::steady_clock::now();
-    const hedge::Plan exact = hedge::Planner(ExactOptions()).Solve(s);
+    double exact = 0.0, exact_seconds = 0.0;
+    if (serial < static_cast<int>(earlier.size()) && earlier[serial].robots == s.num_robots() &&
+        earlier[serial].destinations == s.num_destinations() &&
+        earlier[serial].checkpoints == s.num_checkpoints()) {
+      exact = earlier[serial].value;
+      exact_seconds = earlier[serial].seconds;
+    } else {
+      exact = hedge::Planner(ExactOptions()).Solve(s).evaluation.expected_reward;
+      exact_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    }
     const auto t1 = std::chrono::steady_clock::now();
     const hedge::Plan approximate = hedge::ApproximatePlan(s);
     const auto t2 = std::chrono::steady_clock::now();
     const hedge::PolicyTree reactive = hedge::ReactivePolicy(s);
     const hedge::PolicyTree fixed = hedge::FixedPolicy(s);
-    const bool finishes =
-        !exact.evaluation.finishes.empty() || !approximate.evaluation.finishes.empty();
-    fmt::print(csv, "{},{},{},{},{},{},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{:.3f},{:.3f},{}\n",
-               serial, s.num_robots(), s.num_destinations(), s.num_checkpoints(),
-               s.robots_may_idle ? 1 : 0, serial % 3 == 0 ? 1 : 0, exact.evaluation.expected_reward,
-               approximate.evaluation.expected_reward,
-               hedge::Evaluate(s, reactive.tree, reactive.policy).expected_reward,
-               hedge::Evaluate(s, fixed.tree, fixed.policy).expected_reward,
-               hedge::UpperBound(s).value, std::chrono::duration<double>(t1 - t0).count(),
-               std::chrono::duration<double>(t2 - t1).count(), finishes ? 1 : 0);
+    // Early finishes in the approximate plan (the exact plan's are not kept when reused).
+    const bool finishes = !approximate.evaluation.finishes.empty();
+    fmt::print(
+        csv, "{},{},{},{},{},{},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{:.3f},{:.3f},{}\n", serial,
+        s.num_robots(), s.num_destinations(), s.num_checkpoints(), s.robots_may_idle ? 1 : 0,
+        serial % 3 == 0 ? 1 : 0, exact, approximate.evaluation.expected_reward,
+        hedge::Evaluate(s, reactive.tree, reactive.policy).expected_reward,
+        hedge::Evaluate(s, fixed.tree, fixed.policy).expected_reward, hedge::UpperBound(s).value,
+        exact_seconds, std::chrono::duration<double>(t2 - t1).count(), finishes ? 1 : 0);
     std::fflush(csv);
   }
   std::fclose(csv);

@@ -54,10 +54,21 @@ class ApproximatePolicy : public MissionPolicy {
     // cannot see (a robot outside a group that should hedge toward its destination). 0: the
     // best candidate as it is.
     int rollout_passes = 1;
+    // Where two or more checkpoints are left and the search changed the best candidate, the
+    // two (the search's result and the best candidate before it) are compared by the exact
+    // value of "this decision now, this policy at every later state": reactive afterwards
+    // undervalues hedging at the later checkpoints, which the search can trade away. That
+    // decides the later states too (remembered, so the plan reuses them): at most twice the
+    // work per checkpoint left. false: the search's result as it is.
+    bool compare_by_own_policy = true;
     // Group plans remembered, by the group's exact numbers (the planner is deterministic, so
     // memory never changes an order): states of one mission share most of their groups
     // (a death regroups only its neighbours). 0 remembers none.
     std::int64_t max_cached_group_plans = 100'000;
+    // Decisions remembered, by the mission state (checkpoint, who is alive or finished where,
+    // what is closed, the alive robots' positions bit for bit): compare_by_own_policy decides
+    // later states that the plan or a trial then asks for again. 0 remembers none.
+    std::int64_t max_cached_decisions = 100'000;
     // Each group's exact plan. Default: one thread and no time limit, so that the same state
     // always gives the same orders (a time limit would make them depend on the machine).
     Planner::Options planner = GroupPlannerOptions();
@@ -86,10 +97,17 @@ class ApproximatePolicy : public MissionPolicy {
 
   struct GroupCache;  // shared by copies and threads (Next is const and thread-safe)
 
+  // Next's decision at a state with two or more robots and checkpoints left, in the
+  // remaining mission's indices (the memory's entry).
+  struct Decision;
+
  private:
   Scenario scenario_;
   Options options_;
   std::shared_ptr<GroupCache> cache_;
+
+  std::shared_ptr<const Decision> DecideAt(const MissionState& state,
+                                           const RemainingMission& remaining) const;
 };
 
 // The full policy of the approximate method on the exact belief tree: the approximate

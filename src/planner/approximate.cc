@@ -285,6 +285,9 @@ struct ApproximatePolicy::GroupCache {
   std::shared_mutex mutex;
   std::unordered_map<std::string, std::shared_ptr<const GroupDecision>> plans;
   std::atomic<std::int64_t> computed{0};
+  // Decisions by StateKey (Decision is defined further down).
+  std::shared_mutex decisions_mutex;
+  std::unordered_map<std::string, std::shared_ptr<const Decision>> decisions;
 };
 
 namespace {
@@ -429,15 +432,78 @@ double RolloutValue(const Scenario& s, const std::vector<Order>* first, std::vec
   return Evaluate(s, built.tree, built.policy).expected_reward;
 }
 
+// The exact value of the remaining mission when the team follows `first` (remaining indices)
+// at its root and `policy` at every later decision node, each asked with the original
+// scenario's mission state there (so that a plan or a trial asking for that state later gets
+// the remembered decision, bit for bit); the leaves follow the leaf rules.
+double OwnPolicyValue(const ApproximatePolicy& policy, const MissionState& state,
+                      const RemainingMission& remaining, const std::vector<Order>& first) {
+  const Scenario& s = remaining.scenario;
+  const int n = s.num_robots();
+  std::vector<int> local(policy.scenario().num_destinations(), -1);
+  for (std::size_t d = 0; d < remaining.destinations.size(); ++d)
+    local[remaining.destinations[d]] = static_cast<int>(d);
+  const PolicyTree built = BuildPolicy(
+      s, BeliefTree::Options{},
+      [&](const BeliefTree& tree, const BeliefNode& node,
+          const std::vector<Eigen::Vector2d>& positions, std::vector<Move>& moves) {
+        if (node.id == 0) {
+          for (int i = 0; i < n; ++i) {
+            const Order& o = first[i];
+            moves[i].waypoint = o.kind == OrderKind::kWaypoint ? o.position : positions[i];
+            if (o.kind == OrderKind::kFinish) moves[i].finish_destination = o.destination;
+          }
+          return;
+        }
+        MissionState child;
+        child.checkpoint = state.checkpoint + node.checkpoint;
+        child.positions = state.positions;
+        child.finished = state.finished;
+        child.closed = state.closed;
+        for (int i = 0; i < n; ++i) {
+          const int r = remaining.robots[i];
+          if (Contains(node.alive, i)) {
+            child.alive.push_back(r);
+            child.positions[r] = positions[i];
+          }
+          if (Contains(node.finished, i)) {
+            child.finished.emplace_back(
+                r, remaining.destinations[tree.FinishedDestination(node.id, i)]);
+          }
+        }
+        for (int d = 0; d < s.num_destinations(); ++d) {
+          if (Contains(node.closed, d)) child.closed.push_back(remaining.destinations[d]);
+        }
+        std::sort(child.finished.begin(), child.finished.end());
+        std::sort(child.closed.begin(), child.closed.end());
+        const Orders orders = policy.Next(child);
+        for (int i = 0; i < n; ++i) {
+          if (!Contains(node.alive, i)) continue;
+          const Order& o = orders.orders[remaining.robots[i]];
+          moves[i].waypoint = o.kind == OrderKind::kWaypoint ? o.position : positions[i];
+          if (o.kind == OrderKind::kFinish) moves[i].finish_destination = local[o.destination];
+        }
+      });
+  return Evaluate(s, built.tree, built.policy).expected_reward;
+}
+
+}  // namespace
+
 // The decision at a state with two or more robots and checkpoints left.
-struct Decision {
+struct ApproximatePolicy::Decision {
   std::vector<Order> orders;  // remaining indices
   double value = 0.0;
   std::vector<Group> groups;  // the partition used (empty: reactive's decision)
 };
 
-Decision Decide(const Scenario& s, const ApproximatePolicy::Options& options,
-                ApproximatePolicy::GroupCache& cache) {
+namespace {
+
+using Decision = ApproximatePolicy::Decision;
+
+Decision Decide(const ApproximatePolicy& policy, const MissionState& state,
+                const RemainingMission& remaining, ApproximatePolicy::GroupCache& cache) {
+  const Scenario& s = remaining.scenario;
+  const ApproximatePolicy::Options& options = policy.options();
   std::vector<Partition> partitions = CandidatePartitions(s, options, cache);
   const bool whole = partitions.size() == 1 && partitions[0].groups.size() == 1;
   const TreeSize size = EstimateTreeSize(s.num_robots(), s.num_checkpoints());
@@ -469,6 +535,8 @@ Decision Decide(const Scenario& s, const ApproximatePolicy::Options& options,
   const double search = options.rollout_passes * n * (m + candidates) * scoring;
   const int passes =
       candidates * scoring + search <= options.max_rollout_work ? options.rollout_passes : 0;
+  const Decision before = best;
+  bool changed = false;
   for (int pass = 0; pass < passes; ++pass) {
     bool improved = false;
     for (int i = 0; i < n; ++i) {
@@ -498,13 +566,43 @@ Decision Decide(const Scenario& s, const ApproximatePolicy::Options& options,
         if (value > best.value + 1e-12 * (1 + std::abs(value))) {
           best.orders = std::move(orders);
           best.value = value;
-          improved = true;
+          improved = changed = true;
         }
       }
     }
     if (!improved) break;
   }
+  // At the last checkpoint but one, "then reactive" is "then this policy" (the leaf rules
+  // follow), so the search's score is already the value.
+  if (changed && options.compare_by_own_policy && s.num_checkpoints() >= 2) {
+    const double searched = OwnPolicyValue(policy, state, remaining, best.orders);
+    const double kept = OwnPolicyValue(policy, state, remaining, before.orders);
+    if (kept > searched + 1e-12 * (1 + std::abs(kept))) {
+      best = before;
+      best.value = kept;
+    } else {
+      best.value = searched;
+    }
+  }
   return best;
+}
+
+// The memory's key of a state: everything Next reads from it, bit for bit.
+std::string StateKey(const MissionState& state) {
+  std::string key;
+  const auto put = [&](double x) {
+    char bytes[sizeof(double)];
+    std::memcpy(bytes, &x, sizeof x);
+    key.append(bytes, sizeof bytes);
+  };
+  put(state.checkpoint);
+  put(static_cast<double>(state.alive.size()));
+  for (int r : state.alive) put(r), put(state.positions[r].x()), put(state.positions[r].y());
+  put(static_cast<double>(state.finished.size()));
+  for (const auto& [r, d] : state.finished) put(r), put(d);
+  put(static_cast<double>(state.closed.size()));
+  for (int d : state.closed) put(d);
+  return key;
 }
 
 }  // namespace
@@ -548,6 +646,10 @@ bool ApproximatePolicy::Options::IsValid(std::string* why) const {
     problems.push_back(
         fmt::format("max_cached_group_plans = {}: must be >= 0", max_cached_group_plans));
   }
+  if (max_cached_decisions < 0) {
+    problems.push_back(
+        fmt::format("max_cached_decisions = {}: must be >= 0", max_cached_decisions));
+  }
   std::string planner_why;
   if (!planner.IsValid(&planner_why)) problems.push_back("planner." + planner_why);
   if (why != nullptr) {
@@ -576,12 +678,12 @@ std::vector<std::vector<int>> ApproximatePolicy::Groups(const MissionState& stat
     groups.push_back(remaining.robots);
     return groups;
   }
-  const Decision decision = Decide(s, options_, *cache_);
-  if (decision.groups.empty()) {  // reactive's decision: the team as one
+  const std::shared_ptr<const Decision> decision = DecideAt(state, remaining);
+  if (decision->groups.empty()) {  // reactive's decision: the team as one
     groups.push_back(remaining.robots);
     return groups;
   }
-  for (const Group& g : decision.groups) {
+  for (const Group& g : decision->groups) {
     std::vector<int> robots;
     for (int r : g.robots) robots.push_back(remaining.robots[r]);
     groups.push_back(robots);
@@ -618,10 +720,29 @@ Orders ApproximatePolicy::Next(const MissionState& state) const {
     return ToOriginal(scenario_, remaining, local);
   }
 
-  Decision decision = Decide(s, options_, *cache_);
-  local.expected_reward = decision.value;
-  local.orders = std::move(decision.orders);
+  const std::shared_ptr<const Decision> decision = DecideAt(state, remaining);
+  local.expected_reward = decision->value;
+  local.orders = decision->orders;
   return ToOriginal(scenario_, remaining, local);
+}
+
+std::shared_ptr<const ApproximatePolicy::Decision> ApproximatePolicy::DecideAt(
+    const MissionState& state, const RemainingMission& remaining) const {
+  const std::int64_t capacity = options_.max_cached_decisions;
+  std::string key;
+  if (capacity > 0) {
+    key = StateKey(state);
+    const std::shared_lock lock(cache_->decisions_mutex);
+    const auto found = cache_->decisions.find(key);
+    if (found != cache_->decisions.end()) return found->second;
+  }
+  auto decision = std::make_shared<const Decision>(Decide(*this, state, remaining, *cache_));
+  if (capacity > 0) {
+    const std::unique_lock lock(cache_->decisions_mutex);
+    if (static_cast<std::int64_t>(cache_->decisions.size()) < capacity)
+      cache_->decisions.emplace(key, decision);
+  }
+  return decision;
 }
 
 Plan ApproximatePlan(const Scenario& scenario, const ApproximatePolicy::Options& options,
