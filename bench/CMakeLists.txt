@@ -16,3 +16,9 @@ target_link_libraries(plot_scaling PRIVATE fmt::fmt nlohmann_json::nlohmann_json
 add_executable(team_growth team_growth.cc)
 target_link_libraries(team_growth PRIVATE hedge::hedge)
 target_compile_options(team_growth PRIVATE ${HEDGE_WARNINGS})
+
+# The field trial as a scenario file, for the CLI and Python measurements (docs/benchmarks.md
+# "Online Monte Carlo").
+add_executable(field_trial_scenario field_trial_scenario.cc)
+target_link_libraries(field_trial_scenario PRIVATE hedge::hedge fmt::fmt)
+target_compile_options(field_trial_scenario PRIVATE ${HEDGE_WARNINGS})
