@@ -7,6 +7,9 @@ The study (docs/benchmarks.md "Small teams"), two shards side by side:
   HEDGE_STUDY_FIRST=100 HEDGE_STUDY_END=200 HEDGE_STUDY_CSV=s1.csv \
     nice -n 10 build/tests/approximate_test -tc='study*' --no-skip
   /usr/bin/python3 bench/approximate_study.py --study s0.csv s1.csv
+(HEDGE_STUDY_EXACT=docs/approximate_study.csv takes the exact values from the committed rows
+where the sizes match: a change to the approximate method is then measured in minutes. The
+early_finishes column says whether the approximate plan has early finishes.)
 
 The README's figure (docs/mission_growth.png) from build/bench/team_growth's CSV:
   /usr/bin/python3 bench/approximate_study.py --growth team_growth.csv \
@@ -48,7 +51,7 @@ def study(paths):
     describe([r for r in rows if r["within_reach"]], "  within reach (every 3rd)")
     describe([r for r in rows if not r["within_reach"]], "  out of reach")
     describe([r for r in rows if r["robots_may_idle"]], "  robots_may_idle")
-    describe([r for r in rows if r["early_finishes"]], "  early finishes in a plan")
+    describe([r for r in rows if r["early_finishes"]], "  early finishes in the approximate plan")
     describe([r for r in rows if r["robots"] > r["destinations"]], "  more robots than destinations")
     for n in range(2, 7):
         describe([r for r in rows if r["robots"] == n], f"  n={n}")

@@ -82,9 +82,10 @@ class ApproximatePolicy : public MissionPolicy {
   ApproximatePolicy(Scenario scenario, Options options);
   explicit ApproximatePolicy(Scenario scenario) : ApproximatePolicy(std::move(scenario), {}) {}
 
-  // The orders from `state` (method "approximate"); expected_reward is the sum of the
-  // groups' exact plan values from the state (each group acting alone on its destinations),
-  // an estimate of what the policy earns from here. Throws ScenarioError for a bad state.
+  // The orders from `state` (method "approximate"); expected_reward is the chosen decision's
+  // score (docs/model.md "The approximate method": the policy's exact value from the state,
+  // the decision then reactive, or the groups' plan values), a value from below of what the
+  // policy earns from here. Throws ScenarioError for a bad state.
   Orders Next(const MissionState& state) const override;
 
   // The groups Next formed at `state`, as original robot indices (for reports and tests).
