@@ -66,8 +66,10 @@ class ApproximatePolicy : public MissionPolicy {
     // (a death regroups only its neighbours). 0 remembers none.
     std::int64_t max_cached_group_plans = 100'000;
     // Decisions remembered, by the mission state (checkpoint, who is alive or finished where,
-    // what is closed, the alive robots' positions bit for bit): compare_by_own_policy decides
-    // later states that the plan or a trial then asks for again. 0 remembers none.
+    // what is closed, the alive robots' positions bit for bit), at the states small enough to
+    // be scored on their tree: compare_by_own_policy decides later states that the plan or a
+    // trial then asks for again (the decision depends only on the state, so memory changes no
+    // order). 0 remembers none.
     std::int64_t max_cached_decisions = 100'000;
     // Each group's exact plan. Default: one thread and no time limit, so that the same state
     // always gives the same orders (a time limit would make them depend on the machine).

@@ -494,6 +494,7 @@ struct ApproximatePolicy::Decision {
   std::vector<Order> orders;  // remaining indices
   double value = 0.0;
   std::vector<Group> groups;  // the partition used (empty: reactive's decision)
+  bool scored = false;        // by the tree (then remembered: the comparison re-asks these)
 };
 
 namespace {
@@ -584,6 +585,7 @@ Decision Decide(const ApproximatePolicy& policy, const MissionState& state,
       best.value = searched;
     }
   }
+  best.scored = true;
   return best;
 }
 
@@ -737,7 +739,9 @@ std::shared_ptr<const ApproximatePolicy::Decision> ApproximatePolicy::DecideAt(
     if (found != cache_->decisions.end()) return found->second;
   }
   auto decision = std::make_shared<const Decision>(Decide(*this, state, remaining, *cache_));
-  if (capacity > 0) {
+  // Only the states small enough to be scored: the comparison by the policy's own value asks
+  // for no others, and large teams' decisions are many and big (the simulator remembers those).
+  if (capacity > 0 && decision->scored) {
     const std::unique_lock lock(cache_->decisions_mutex);
     if (static_cast<std::int64_t>(cache_->decisions.size()) < capacity)
       cache_->decisions.emplace(key, decision);
