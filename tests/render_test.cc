@@ -2,6 +2,8 @@
 // tools would check them (SVG parses as XML, PNG has the requested size and is not blank), and
 // the sweep that shows the thesis' Figure 13 jump.
 #include "hedge/render/render.h"
+#include "hedge/render/schedule_figure.h"
+#include "hedge/schedule.h"
 
 #include <cairo.h>
 #include <fmt/format.h>
@@ -1202,6 +1204,13 @@ TEST_CASE(
       // in a column figure included (one map per robot: on one map no box read as its own).
       CHECK(route_labels >= 1);
       CHECK(waypoint_labels >= 1);
+      {
+        std::string texts;
+        for (const auto& l : drawn.labels)
+          if (l.arrow) texts += l.text + " ";
+        MESSAGE(c.name << " " << size.width << " panels=" << drawn.panels.size() << " arrows="
+                       << drawn.arrows.size() << " routes: " << texts << " Pj=" << waypoint_labels);
+      }
     }
   }
 }
@@ -1377,7 +1386,55 @@ TEST_CASE("RenderPlan: labels written at column size, one map against one per ro
   }
 }
 
-TEST_CASE("RenderConvergence and RenderSweep: nothing leaves a 240 x 180 pt figure") {
+TEST_CASE("RenderSweep: from 240 x 180 pt to the default, the map's names clear the waypoints") {
+  for (const char* file : {"thesis_exp1.yaml", "thesis_fig14.yaml"}) {
+    const hedge::Scenario scenario =
+        hedge::LoadScenarioFile((fs::path(HEDGE_SCENARIO_DIR) / file).string());
+    hedge::SweepSpec spec;
+    spec.target = "r2";
+    spec.range = {0.0, 1.0, 26};
+    spec.jump_bisections = 0;
+    const hedge::SweepResult sweep = hedge::RunSweep(scenario, spec, QuickPlanner());
+    for (const FigureSize& size :
+         {FigureSize{240, 180, 0.5}, FigureSize{252, 180, 0.5}, FigureSize{360, 270, 0.75},
+          FigureSize{480, 360, 1.0}, FigureSize{900, 700, 1.0}}) {
+      CAPTURE(file);
+      CAPTURE(size.width);
+      hedge::RenderOptions options;
+      options.width = size.width;
+      options.height = size.height;
+      options.font_scale = size.font_scale;
+      options.title = "";
+      const auto canvas = hedge::internal::Canvas::Recording(size.width, size.height);
+      canvas->Scale(size.font_scale);
+      hedge::internal::SweepLabels drawn;
+      hedge::internal::DrawSweepFigure(*canvas, sweep, options, &drawn);
+      REQUIRE(drawn.names.size() >= static_cast<std::size_t>(scenario.num_destinations()));
+      REQUIRE(drawn.dots.size() == sweep.points.size());
+      for (const hedge::internal::SweepLabels::Name& name : drawn.names) {
+        CAPTURE(name.text);
+        // On the map, clear of every waypoint dot (a disc of dot_radius).
+        CHECK(name.box.x >= drawn.map.x);
+        CHECK(name.box.right() <= drawn.map.right());
+        CHECK(name.box.y >= drawn.map.y);
+        CHECK(name.box.bottom() <= drawn.map.bottom());
+        for (const Eigen::Vector2d& dot : drawn.dots) {
+          CHECK(BoxDistance(name.box, dot) > drawn.dot_radius);
+        }
+        // A destination's name nearer its own marker than any other destination's.
+        if (name.text[0] != 'd') continue;
+        const double own = BoxDistance(name.box, name.mark);
+        for (const hedge::internal::SweepLabels::Name& other : drawn.names) {
+          if (other.text[0] == 'd' && (other.mark - name.mark).norm() > 4.0) {
+            CHECK(BoxDistance(name.box, other.mark) > own);
+          }
+        }
+      }
+    }
+  }
+}
+
+TEST_CASE("RenderConvergence, RenderSweep, RenderSchedule: nothing leaves a 240 x 180 pt figure") {
   hedge::RenderOptions column;
   column.width = 240;
   column.height = 180;
@@ -1415,4 +1472,38 @@ TEST_CASE("RenderConvergence and RenderSweep: nothing leaves a 240 x 180 pt figu
   canvas->Scale(column.font_scale);
   hedge::internal::DrawSweepFigure(*canvas, sweep, column);
   inside(*canvas);
+  // The three schedule figures (issue 21: laid out in points, not the canvas' units, they were
+  // drawn off the top of a column figure).
+  const hedge::Scenario exp3 =
+      hedge::LoadScenarioFile((fs::path(HEDGE_SCENARIO_DIR) / "thesis_exp3.yaml").string());
+  hedge::ScheduleOptimizer::Options search;
+  search.scan_points = 40;
+  search.grid_points = 6;
+  search.num_threads = 2;
+  search.planner = QuickPlanner();
+  hedge::ScheduleOptimizer::Options by_count = search;
+  by_count.max_checkpoints = 3;
+  hedge::ScheduleOptimizer::Options three = search;
+  three.checkpoints = 3;
+  const std::pair<hedge::ScheduleFigure, hedge::ScheduleOptimizer::Options> figures[] = {
+      {hedge::ScheduleFigure::kLandscape, search},
+      {hedge::ScheduleFigure::kValueByCount, by_count},
+      {hedge::ScheduleFigure::kHeatMap, three}};
+  for (const auto& [figure, options] : figures) {
+    CAPTURE(hedge::ToString(figure));
+    const hedge::ScheduleOptimizer::Result result =
+        hedge::ScheduleOptimizer(options).Optimize(exp3);
+    for (const std::optional<std::string>& title :
+         {std::optional<std::string>(""), std::optional<std::string>()}) {
+      hedge::RenderOptions titled = column;
+      titled.title = title;
+      const auto drawn = hedge::internal::Canvas::Recording(column.width, column.height);
+      drawn->Scale(column.font_scale);
+      hedge::internal::DrawScheduleFigure(*drawn, result, figure, titled);
+      inside(*drawn);
+      // and it fills the figure rather than a corner of it
+      CHECK(drawn->InkExtents().w > 0.6 * column.width);
+      CHECK(drawn->InkExtents().h > 0.6 * column.height);
+    }
+  }
 }

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "hedge/render/render.h"
+#include "hedge/render/schedule_figure.h"
 #include "render/canvas.h"
 #include "render/layout.h"
 
@@ -78,12 +79,28 @@ struct PlanArrow {
 // The arrows DrawPlanFigure draws on `canvas`.
 std::vector<PlanArrow> PlacePlanArrows(const Canvas& canvas, const Plan& plan,
                                        const RenderOptions& options);
-void DrawSweepFigure(const Canvas& canvas, const SweepResult& sweep, const RenderOptions& options);
+// The sweep map's names as drawn (the box reserved, the marker it names) and the waypoint dots.
+struct SweepLabels {
+  struct Name {
+    std::string text;
+    Rect box;
+    Eigen::Vector2d mark;
+  };
+  Rect map;
+  std::vector<Name> names;
+  std::vector<Eigen::Vector2d> dots;
+  double dot_radius = 0.0;
+};
+void DrawSweepFigure(const Canvas& canvas, const SweepResult& sweep, const RenderOptions& options,
+                     SweepLabels* drawn = nullptr);
 // The starts the sweep's map draws on `map`: the watched robot's and, in a survival or rate
 // sweep, the swept robot's, sliced as in the plan figure when they share a point.
 std::vector<StartMarker> SweepStartMarkers(const SweepResult& sweep, const Axes& map);
 // Throws std::invalid_argument for no series, or an empty or disordered one.
 void CheckSeries(const std::vector<ConvergenceSeries>& series);
+// The schedule figure, checked against what its figure needs by RenderScheduleToString.
+void DrawScheduleFigure(const Canvas& canvas, const ScheduleOptimizer::Result& result,
+                        ScheduleFigure figure, const RenderOptions& options);
 void DrawConvergenceFigure(const Canvas& canvas, const std::vector<ConvergenceSeries>& series,
                            const RenderOptions& options);
 

@@ -519,6 +519,8 @@ std::vector<RouteLabel> RouteLabels(const PlanView& v, const std::vector<DrawnRo
                         v.Destination(route.destination), route.completion_probability});
     }
   }
+  // A chance that rounds to "0.0%" says nothing: its arrow is drawn, unlabelled.
+  std::erase_if(labels, [](const RouteLabel& l) { return Percent(l.probability) == "0.0%"; });
   std::stable_sort(labels.begin(), labels.end(), [](const RouteLabel& a, const RouteLabel& b) {
     return a.probability > b.probability;
   });

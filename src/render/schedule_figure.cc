@@ -10,6 +10,8 @@
 
 #include "enum_names.h"
 #include "render/canvas.h"
+#include "render/figures.h"
+#include "render/layout.h"
 #include "hedge/io/atomic_file.h"
 
 namespace hedge {
@@ -26,10 +28,9 @@ const Color kInk = internal::HexColor("#222222");
 void Title(const Canvas& canvas, const RenderOptions& options, const std::string& fallback) {
   // No title given: the figure's own, after the scenario's name (put in options.title's place
   // by RenderScheduleToString); an empty one: none.
-  const std::string title = options.title.value_or(fallback);
-  if (title.empty()) return;
-  canvas.DrawText(title, canvas.width() / 2.0, 36, internal::kTitleFont, kInk,
-                  internal::HAlign::kCenter, internal::VAlign::kBaseline, true);
+  // Shrunk, then cut, to fit the width, as the other figures' titles (a column figure's ran
+  // off both sides).
+  internal::DrawTitle(canvas, internal::FigureStyle(options), options.title.value_or(fallback), "");
 }
 
 void Marker(const Canvas& canvas, double x, double y, const Color& color) {
@@ -78,8 +79,10 @@ void Curve(const Canvas& canvas, const Axes& axes,
   }
 }
 
-Rect PlotArea(const RenderOptions& options, double legend_height) {
-  return {84, 60, options.width - 84 - 30.0, options.height - 60 - 62.0 - legend_height};
+// In the canvas' own units: with font_scale 0.5 a 240 x 180 pt figure is laid out at 480 x 360
+// (laying out at options.width, in points, drew a column figure off its top).
+Rect PlotArea(const Canvas& canvas, double legend_height) {
+  return {84, 60, canvas.width() - 84 - 30.0, canvas.height() - 60 - 62.0 - legend_height};
 }
 
 void DrawValueByCount(const Canvas& canvas, const ScheduleOptimizer::Result& result,
@@ -103,10 +106,12 @@ void DrawValueByCount(const Canvas& canvas, const ScheduleOptimizer::Result& res
   std::vector<LegendEntry> legend = {LineEntry(optimal, false, "best schedule E*_K"),
                                      LineEntry(spaced, true, "K evenly spaced checkpoints")};
   if (has_cost) legend.push_back(LineEntry(netc, false, "net: E*_K - cost (K - 1)"));
-  const double legend_width = options.width - 84 - 30.0;
-  const double legend_height = internal::LegendHeight(canvas, legend, legend_width, 3) + 12;
+  const double legend_width = canvas.width() - 84 - 30.0;
+  // As many columns as entries (three empty-handed columns wrapped two entries to three lines).
+  const int columns = static_cast<int>(legend.size());
+  const double legend_height = internal::LegendHeight(canvas, legend, legend_width, columns) + 12;
   Axes axes;
-  axes.area = PlotArea(options, legend_height);
+  axes.area = PlotArea(canvas, legend_height);
   axes.x_min = 0.5;
   axes.x_max = best.back().first + 0.5;
   axes.y_min = lo;
@@ -125,7 +130,7 @@ void DrawValueByCount(const Canvas& canvas, const ScheduleOptimizer::Result& res
   }
   internal::DrawFrame(canvas, axes, x_ticks, y_ticks,
                       "number of checkpoints K (the last at H included)", "expected reward");
-  internal::DrawLegend(canvas, legend, axes.area.x, axes.area.bottom() + 50, legend_width, 3);
+  internal::DrawLegend(canvas, legend, axes.area.x, axes.area.bottom() + 50, legend_width, columns);
   Title(canvas, options,
         fmt::format("The value of communication: best count {}", result.best_count));
 }
@@ -141,10 +146,10 @@ void DrawLandscape(const Canvas& canvas, const ScheduleOptimizer::Result& result
       {[mark](const Canvas& c, double x, double y) { Marker(c, x + 14, y + 7, mark); },
        fmt::format("best: τ1 = {:.4f}, E* = {:.6f}", result.best.checkpoints.front(),
                    result.best.expected_reward)}};
-  const double legend_width = options.width - 84 - 30.0;
+  const double legend_width = canvas.width() - 84 - 30.0;
   const double legend_height = internal::LegendHeight(canvas, legend, legend_width, 1) + 12;
   Axes axes;
-  axes.area = PlotArea(options, legend_height);
+  axes.area = PlotArea(canvas, legend_height);
   axes.x_min = 0;
   axes.x_max = result.horizon;
   axes.y_min = lo;
@@ -186,7 +191,7 @@ void DrawHeatMap(const Canvas& canvas, const ScheduleOptimizer::Result& result,
   }
   if (!(hi > lo)) hi = lo + 1;
   const double bar = 90;  // colour bar and its labels on the right
-  const double side = std::min(options.width - 84 - 30.0 - bar, options.height - 60 - 70.0);
+  const double side = std::min(canvas.width() - 84 - 30.0 - bar, canvas.height() - 60 - 70.0);
   Axes axes;
   axes.area = {84, 60, side, side};
   axes.x_min = 0;
@@ -246,6 +251,23 @@ void DrawHeatMap(const Canvas& canvas, const ScheduleOptimizer::Result& result,
 
 }  // namespace
 
+namespace internal {
+void DrawScheduleFigure(const Canvas& canvas, const ScheduleOptimizer::Result& result,
+                        ScheduleFigure figure, const RenderOptions& options) {
+  switch (figure) {
+    case ScheduleFigure::kValueByCount:
+      DrawValueByCount(canvas, result, options);
+      break;
+    case ScheduleFigure::kLandscape:
+      DrawLandscape(canvas, result, options);
+      break;
+    case ScheduleFigure::kHeatMap:
+      DrawHeatMap(canvas, result, options);
+      break;
+  }
+}
+}  // namespace internal
+
 namespace {
 constexpr internal::EnumNames<ScheduleFigure, 3> kScheduleFigureNames = {{
     {ScheduleFigure::kValueByCount, "value_by_count"},
@@ -303,17 +325,7 @@ std::string RenderScheduleToString(const ScheduleOptimizer::Result& result, Sche
   }
   Canvas canvas(format, options.width, options.height);
   if (options.font_scale != 1.0) canvas.Scale(options.font_scale);
-  switch (figure) {
-    case ScheduleFigure::kValueByCount:
-      DrawValueByCount(canvas, result, options);
-      break;
-    case ScheduleFigure::kLandscape:
-      DrawLandscape(canvas, result, options);
-      break;
-    case ScheduleFigure::kHeatMap:
-      DrawHeatMap(canvas, result, options);
-      break;
-  }
+  internal::DrawScheduleFigure(canvas, result, figure, options);
   return canvas.Finish();
 }
 

@@ -16,6 +16,8 @@
 namespace hedge::internal {
 namespace {
 
+constexpr double kSweepDot = 4.2;  // radius of a swept value's waypoint dot
+
 std::string SweepAxisLabel(const SweepResult& sweep) {
   const Scenario& s = sweep.scenario;
   switch (sweep.spec.parameter) {
@@ -81,6 +83,7 @@ struct SweepView {
   double p_lo = 0.0;
   double p_hi = 1.0;
   std::string x_label;
+  SweepLabels* drawn = nullptr;  // receives the map's names and dots as drawn (tests)
 
   const Scenario& s() const { return sweep.scenario; }
   Color Shade(double p) const { return Colormap(p_hi > p_lo ? (p - p_lo) / (p_hi - p_lo) : 0.5); }
@@ -129,6 +132,30 @@ void DrawJumpArrow(const SweepView& v, const Axes& map, const SweepJump& jump) {
   DrawArrowHead(v.canvas, b - (b - a).normalized() * 2, b - a, 10, v.style.alert);
 }
 
+// Where the line from `start` towards `c` leaves `area` (inset): a destination outside the view
+// is drawn there as an arrow.
+Eigen::Vector2d EdgePoint(const Rect& area, const Eigen::Vector2d& start,
+                          const Eigen::Vector2d& c) {
+  const Eigen::Vector2d dir = c - start;
+  double t = 1.0;
+  constexpr double kInset = 14;
+  if (dir.x() != 0) {
+    t = std::min(t,
+                 ((dir.x() > 0 ? area.right() - kInset : area.x + kInset) - start.x()) / dir.x());
+  }
+  if (dir.y() != 0) {
+    t = std::min(t,
+                 ((dir.y() > 0 ? area.bottom() - kInset : area.y + kInset) - start.y()) / dir.y());
+  }
+  return start + std::max(t, 0.0) * dir;
+}
+
+double BoxDistance(const Rect& box, const Eigen::Vector2d& p) {
+  const double dx = std::max({box.x - p.x(), 0.0, p.x() - box.right()});
+  const double dy = std::max({box.y - p.y(), 0.0, p.y() - box.bottom()});
+  return std::hypot(dx, dy);
+}
+
 // Destinations, named; one outside the view is an arrow at the edge pointing at it.
 void DrawSweepDestinations(const SweepView& v, const Axes& map, const Eigen::Vector2d& start,
                            LabelPlacer* placer) {
@@ -137,23 +164,18 @@ void DrawSweepDestinations(const SweepView& v, const Axes& map, const Eigen::Vec
   auto in_view = [&](const Eigen::Vector2d& p) {
     return p.x() >= area.x && p.x() <= area.right() && p.y() >= area.y && p.y() <= area.bottom();
   };
+  // Where each destination is marked: its marker, or the arrow at the edge pointing at it.
+  std::vector<Eigen::Vector2d> marks;
+  for (int j = 0; j < s.num_destinations(); ++j) {
+    const Eigen::Vector2d c = map.ToScreen(s.destinations[j].position);
+    marks.push_back(in_view(c) ? c : EdgePoint(area, start, c));
+  }
   for (int j = 0; j < s.num_destinations(); ++j) {
     const Destination& d = s.destinations[j];
     Eigen::Vector2d c = map.ToScreen(d.position);
     if (!in_view(c)) {
-      // Where the line from the start towards d leaves the view (inset).
       const Eigen::Vector2d dir = c - start;
-      double t = 1.0;
-      constexpr double kInset = 14;
-      if (dir.x() != 0) {
-        t = std::min(
-            t, ((dir.x() > 0 ? area.right() - kInset : area.x + kInset) - start.x()) / dir.x());
-      }
-      if (dir.y() != 0) {
-        t = std::min(
-            t, ((dir.y() > 0 ? area.bottom() - kInset : area.y + kInset) - start.y()) / dir.y());
-      }
-      c = start + std::max(t, 0.0) * dir;
+      c = marks[j];
       DrawArrowHead(v.canvas, c, dir, 14, v.style.ink);
       placer->Block(Rect{c.x() - 8, c.y() - 8, 16, 16});
     }
@@ -162,11 +184,21 @@ void DrawSweepDestinations(const SweepView& v, const Axes& map, const Eigen::Vec
         swept ? fmt::format("{}  M = {} … {}", d.name, Trimmed(v.p_lo), Trimmed(v.p_hi))
               : fmt::format("{}  M = {}", d.name, Trimmed(d.reward));
     const Rect size = v.TextSize(text);
-    std::vector<Rect> candidates = {{c.x() - size.w / 2, c.y() + 10, size.w, size.h}};
+    std::vector<Rect> candidates = {{c.x() - size.w / 2, c.y() + 10, size.w, size.h},
+                                    {c.x() - size.w / 2, c.y() - 10 - size.h, size.w, size.h}};
     for (const Rect& r : AroundPoint(c, size.w, size.h, 9)) candidates.push_back(r);
-    const Rect box = placer->Place(candidates, area);
+    // Nearer its own marker than any other destination's, or it names the wrong one.
+    auto own = [&](const Rect& box) {
+      const double mine = BoxDistance(box, c);
+      for (const Eigen::Vector2d& q : marks) {
+        if ((q - c).norm() > 4.0 && BoxDistance(box, q) <= mine) return false;
+      }
+      return true;
+    };
+    const Rect box = placer->Place(candidates, area, own);
     v.canvas.DrawText(text, box.x, box.y, v.style.label_font, v.style.ink, HAlign::kLeft,
                       VAlign::kTop, true);
+    if (v.drawn != nullptr) v.drawn->names.push_back({text, box, c});
   }
 }
 
@@ -196,10 +228,14 @@ void DrawSweepMap(const SweepView& v, const Axes& map) {
     placer.Block(Rect{marker.centre.x() - 7, marker.centre.y() - 7, 14, 14});
   }
   for (const SweepJump& jump : v.sweep.jumps) DrawJumpArrow(v, map, jump);
+  // The waypoints are blocked for the names (issue 21: at column size "d1  M = 10" sat on them).
   for (const SweepPoint& point : v.sweep.points) {
     if (!point.first_waypoint.allFinite()) continue;
-    FillCircle(v.canvas, map.ToScreen(point.first_waypoint), 4.2, v.Shade(point.parameter),
-               v.style.ink.WithAlpha(0.6), 0.6);
+    const Eigen::Vector2d c = map.ToScreen(point.first_waypoint);
+    FillCircle(v.canvas, c, kSweepDot, v.Shade(point.parameter), v.style.ink.WithAlpha(0.6), 0.6);
+    const double r = kSweepDot + 0.6;
+    placer.Block(Rect{c.x() - r, c.y() - r, 2 * r, 2 * r});
+    if (v.drawn != nullptr) v.drawn->dots.push_back(c);
   }
   DrawSweepDestinations(v, map, start, &placer);
   // Named the watched robot first (it is drawn last).
@@ -213,6 +249,7 @@ void DrawSweepMap(const SweepView& v, const Axes& map) {
     }
     const Rect size = v.TextSize(s.robots[i].name);
     const Rect box = placer.Place(AroundPoint(c, size.w, size.h, 8), map.area);
+    if (v.drawn != nullptr) v.drawn->names.push_back({s.robots[i].name, box, c});
     v.canvas.DrawText(s.robots[i].name, box.x, box.y, v.style.label_font,
                       RobotColor(i).Mix(v.style.ink, 0.35), HAlign::kLeft, VAlign::kTop, true);
   }
@@ -365,7 +402,8 @@ std::vector<StartMarker> SweepStartMarkers(const SweepResult& sweep, const Axes&
   return StartMarkers(sweep.scenario, robots, map, 6.5);
 }
 
-void DrawSweepFigure(const Canvas& canvas, const SweepResult& sweep, const RenderOptions& options) {
+void DrawSweepFigure(const Canvas& canvas, const SweepResult& sweep, const RenderOptions& options,
+                     SweepLabels* drawn) {
   const Style style = FigureStyle(options);
   // Narrow figures (a journal column) get short axis labels: the long ones ran off the panels.
   const bool narrow = canvas.width() < 640;
@@ -380,7 +418,8 @@ void DrawSweepFigure(const Canvas& canvas, const SweepResult& sweep, const Rende
                     canvas,
                     sweep.points.front().parameter,
                     sweep.points.back().parameter,
-                    narrow ? short_label : SweepAxisLabel(sweep)};
+                    narrow ? short_label : SweepAxisLabel(sweep),
+                    drawn};
   const Scenario& s = sweep.scenario;
   const std::string& watched_name = s.robots[sweep.watched].name;
 
@@ -391,6 +430,11 @@ void DrawSweepFigure(const Canvas& canvas, const SweepResult& sweep, const Rende
   const double map_width = std::floor(width * 0.5);
   const Rect map_area{m.left, m.top, map_width - m.left - m.right, height - m.top - m.bottom};
   const Axes map = SweepMapAxes(v, map_area);
+  if (drawn != nullptr) {
+    *drawn = {};
+    drawn->map = map_area;
+    drawn->dot_radius = kSweepDot;
+  }
   const std::vector<double> mx_ticks = NiceTicks(map.x_min, map.x_max, 6);
   const std::vector<double> my_ticks = NiceTicks(map.y_min, map.y_max, 6);
   // A reward sweep moves the hyperbola itself: no single shading is right then.
