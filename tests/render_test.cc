@@ -1157,12 +1157,36 @@ TEST_CASE(
       // The legend: everything (the shading included) in at most a quarter of the figure.
       CHECK(drawn.legend_entries == drawn.legend_wanted);
       CHECK(drawn.legend.w * drawn.legend.h <= 0.25 * canvas->width() * canvas->height());
+      // What is drawn, read off the plan and the marks as drawn, each has its legend entry.
+      const hedge::Scenario& s = c.plan.scenario;
+      auto explained = [&](std::string_view what) {
+        return std::any_of(drawn.legend_labels.begin(), drawn.legend_labels.end(),
+                           [&](const std::string& l) { return l.find(what) != std::string::npos; });
+      };
+      CHECK(explained("destination"));
+      if (s.num_destinations() >= 2) {
+        CHECK(explained("no-failure pref"));  // the shading (RenderOptions::show_hyperbola)
+        CHECK(explained("indifference"));     // the eq. (17) border
+      }
+      if (c.plan.tree.num_decision_nodes() > 0) {
+        CHECK(explained("waypoint path"));
+        CHECK(explained("reach circle"));
+      }
+      if (!drawn.arrows.empty()) CHECK(explained("route"));
+      if (!c.plan.evaluation.finishes.empty()) CHECK(explained("sent to finish"));
       int waypoint_labels = 0;
       int route_labels = 0;
+      int names = 0;
       // Each label names a mark of its own map (one map, or one per robot).
       REQUIRE(!drawn.panels.empty());
       for (const hedge::internal::PlanPanel& panel : drawn.panels) {
         CAPTURE(panel.robot);
+        // From 640 x 480 on, every map writes a percentage (at column size one per robot leaves
+        // some maps' short arrows without room: not guaranteed there).
+        if (size.width >= 640 && !panel.arrows.empty()) {
+          CHECK(std::any_of(panel.labels.begin(), panel.labels.end(),
+                            [](const hedge::internal::PlacedLabel& l) { return l.arrow; }));
+        }
         for (const hedge::internal::PlacedLabel& label : panel.labels) {
           CAPTURE(label.text);
           // On its map: no label leaves it for a neighbour's.
@@ -1171,12 +1195,22 @@ TEST_CASE(
           CHECK(label.box.y >= panel.map.y - 1e-9);
           CHECK(label.box.bottom() <= panel.map.bottom() + 1e-9);
           if (panel.robot >= 0) CHECK((label.robot == panel.robot || label.robot == -1));
+          // A chance that rounds to 0.0% says nothing: never written.
+          CHECK(label.text != "0.0%");
           if (label.dot) {
             ++waypoint_labels;
             // Nearer its own dot than any other (dots a few pixels apart are one blot).
             const double own = BoxDistance(label.box, *label.dot);
             for (const Eigen::Vector2d& q : panel.dots) {
               if ((q - *label.dot).norm() > 4.0) CHECK(BoxDistance(label.box, q) > own);
+            }
+          }
+          if (label.mark) {
+            ++names;
+            // A name nearer its own marker than any other start or destination.
+            const double own = BoxDistance(label.box, *label.mark);
+            for (const Eigen::Vector2d& q : panel.markers) {
+              if ((q - *label.mark).norm() > 4.0) CHECK(BoxDistance(label.box, q) > own);
             }
           }
           if (label.arrow) {
@@ -1200,16 +1234,20 @@ TEST_CASE(
           }
         }
       }
-      // Not by leaving everything out: a route's chance is written at every size, six robots
-      // in a column figure included (one map per robot: on one map no box read as its own).
+      // Not by leaving everything out: a meaningful route chance (never 0.0%) is written at
+      // every size, six robots in a column figure included (one map per robot: on one map no
+      // box read as its own), and every destination a route goes to is named on some map.
       CHECK(route_labels >= 1);
       CHECK(waypoint_labels >= 1);
+      CHECK(names >= 1);
       {
         std::string texts;
-        for (const auto& l : drawn.labels)
+        for (const auto& l : drawn.labels) {
           if (l.arrow) texts += l.text + " ";
-        MESSAGE(c.name << " " << size.width << " panels=" << drawn.panels.size() << " arrows="
-                       << drawn.arrows.size() << " routes: " << texts << " Pj=" << waypoint_labels);
+        }
+        MESSAGE(c.name << " at " << size.width << ": " << drawn.panels.size() << " map(s), "
+                       << drawn.arrows.size() << " arrows, route % written: " << texts << "; Pj "
+                       << waypoint_labels << ", names " << names);
       }
     }
   }

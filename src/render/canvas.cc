@@ -545,11 +545,12 @@ std::optional<Rect> LabelPlacer::TryPlaceNear(const std::vector<Rect>& candidate
   return std::nullopt;
 }
 
-std::optional<Rect> LabelPlacer::TryPlaceStrict(
-    const std::vector<Rect>& candidates, const Rect& bounds,
-    const std::function<bool(const Rect&)>& acceptable) {
+std::optional<Rect> LabelPlacer::TryPlaceStrict(const std::vector<Rect>& candidates,
+                                                const Rect& bounds,
+                                                const std::function<bool(const Rect&)>& acceptable,
+                                                int rings) {
   constexpr double kRing = 6.0;
-  constexpr int kRings = 6;
+  const int kRings = rings;
   for (int ring = 0; ring <= kRings; ++ring) {
     for (const Rect& candidate : candidates) {
       for (const auto& [dx, dy] : {std::pair{0, 0},

@@ -193,8 +193,10 @@ class LabelPlacer {
                                    const std::function<bool(const Rect&)>& acceptable = {});
   // As TryPlaceNear, but only ever returns a box that `acceptable` accepts (a label that would
   // read as another mark's is left out instead).
+  // The candidates are moved outward up to `rings` times 6 px.
   std::optional<Rect> TryPlaceStrict(const std::vector<Rect>& candidates, const Rect& bounds,
-                                     const std::function<bool(const Rect&)>& acceptable);
+                                     const std::function<bool(const Rect&)>& acceptable,
+                                     int rings = 6);
 
  private:
   std::vector<Rect> taken_;

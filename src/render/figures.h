@@ -29,6 +29,8 @@ struct PlacedLabel {
   // What it names: a waypoint label's dot, a route label's arrow (from, to).
   std::optional<Eigen::Vector2d> dot;
   std::optional<std::pair<Eigen::Vector2d, Eigen::Vector2d>> arrow;
+  // A name's marker: its robot's start or its destination.
+  std::optional<Eigen::Vector2d> mark;
 };
 // One map of the plan figure as drawn: the whole plan, or one robot's (RenderOptions::layout
 // kPerRobot), with the labels clipped to it and the marks they may name.
@@ -47,6 +49,8 @@ struct PlanPanel {
   std::vector<Eigen::Vector2d> dots;
   std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> arrows;
   std::vector<DrawnSegment> segments;
+  // Every start and destination marker on the map (what a name could be taken for).
+  std::vector<Eigen::Vector2d> markers;
 };
 // The labels DrawPlanFigure draws on `canvas`, as it places them, and the map they are clipped
 // to (tests check that none overlaps another or is cut off, and that each names its own mark).
@@ -64,6 +68,7 @@ struct PlanLabels {
   Rect legend;
   int legend_entries = 0;
   int legend_wanted = 0;
+  std::vector<std::string> legend_labels;  // the entries' texts, as drawn
 };
 PlanLabels PlacePlanLabels(const Canvas& canvas, const Plan& plan, const RenderOptions& options);
 // An arrow of the plan figure into a destination: a route at an outcome (dashed) or a finish

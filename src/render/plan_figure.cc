@@ -595,6 +595,10 @@ class PlanLabeller {
       if (v.Shows(i)) marks_.push_back(v.axes.ToScreen(v.s().robots[i].start));
     }
     marks_.insert(marks_.end(), dots_.begin(), dots_.end());
+    for (int i = 0; i < v.s().num_robots(); ++i) {
+      if (v.Shows(i)) markers_.push_back(v.axes.ToScreen(v.s().robots[i].start));
+    }
+    for (int j = 0; j < v.s().num_destinations(); ++j) markers_.push_back(v.Destination(j));
     Names();
     const std::size_t first = std::min(kRoutesFirst, Budget());
     for (std::size_t k = 0; k < first; ++k) Route(k);
@@ -604,6 +608,7 @@ class PlanLabeller {
 
   std::vector<PlacedLabel> Take() { return std::move(labels_); }
   const std::vector<Eigen::Vector2d>& dots() const { return dots_; }
+  const std::vector<Eigen::Vector2d>& markers() const { return markers_; }
   std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> arrows() const {
     return {lines_.begin(), lines_.begin() + static_cast<std::ptrdiff_t>(routes_.size())};
   }
@@ -623,7 +628,8 @@ class PlanLabeller {
   PlacedLabel* Add(std::string text, const std::optional<Rect>& box, const Color& color,
                    std::optional<Color> frame = std::nullopt, int robot = -1) {
     if (!box) return nullptr;
-    labels_.push_back({std::move(text), *box, color, frame, robot, std::nullopt, std::nullopt});
+    labels_.push_back(
+        {std::move(text), *box, color, frame, robot, std::nullopt, std::nullopt, std::nullopt});
     return &labels_.back();
   }
 
@@ -644,6 +650,17 @@ class PlanLabeller {
     return true;
   }
 
+  // A name must be nearer its own marker than any other start or destination (markers within a
+  // few pixels of it are one place).
+  bool NearestToOwnMarker(const Rect& box, const Eigen::Vector2d& own) const {
+    constexpr double kSamePlace = 4.0;
+    const double mine = BoxDistance(box, own);
+    for (const Eigen::Vector2d& q : markers_) {
+      if ((q - own).norm() > kSamePlace && BoxDistance(box, q) <= mine) return false;
+    }
+    return true;
+  }
+
   void Names() {
     const Scenario& s = v_.s();
     const double half = v_.style.destination_half;
@@ -654,8 +671,15 @@ class PlanLabeller {
       const Eigen::Vector2d c = v_.axes.ToScreen(s.robots[i].start);
       const std::string& name = s.robots[i].name;
       const Rect size = v_.TextSize(name);
-      Add(name, placer_.TryPlaceNear(AroundPoint(c, size.w + 2, size.h, 8), v_.axes.area),
-          RobotColor(i).Mix(v_.style.ink, 0.35), std::nullopt, i);
+      std::vector<Rect> candidates = {
+          {c.x() - size.w / 2 - 1, c.y() - v_.style.start_radius - 4 - size.h, size.w + 2, size.h}};
+      for (const Rect& r : AroundPoint(c, size.w + 2, size.h, 8)) candidates.push_back(r);
+      std::optional<Rect> box = placer_.TryPlaceStrict(
+          candidates, v_.axes.area, [&](const Rect& b) { return NearestToOwnMarker(b, c); });
+      if (PlacedLabel* label =
+              Add(name, box, RobotColor(i).Mix(v_.style.ink, 0.35), std::nullopt, i)) {
+        label->mark = c;
+      }
     }
     for (int j = 0; j < s.num_destinations(); ++j) {
       const Destination& d = s.destinations[j];
@@ -670,7 +694,10 @@ class PlanLabeller {
           {c.x() - size.w / 2, c.y() + half + 4, size.w, size.h},
           {c.x() - size.w / 2, c.y() - half - 4 - size.h, size.w, size.h}};
       for (const Rect& r : AroundPoint(c, size.w, size.h, 10)) candidates.push_back(r);
-      Add(std::move(text), placer_.TryPlaceNear(candidates, v_.axes.area), v_.style.ink);
+      // Nearest its own marker, or it names another (issue 21: names drifted between markers).
+      std::optional<Rect> box = placer_.TryPlaceStrict(
+          candidates, v_.axes.area, [&](const Rect& b) { return NearestToOwnMarker(b, c); });
+      if (PlacedLabel* label = Add(std::move(text), box, v_.style.ink)) label->mark = c;
     }
   }
 
@@ -741,9 +768,12 @@ class PlanLabeller {
     const std::vector<Rect> candidates = AlongSegment(label.from, label.to, size.w + 8, size.h + 3);
     // Only where it reads as this route's (issue 21: at column size boxes drifted among other
     // robots' arrows); the most probable may move a little off their route to find room.
+    // A map's most probable route searches farther (a small per-robot map had no room on its
+    // short arrows, and wrote no percentage at all).
     const std::optional<Rect> placed =
-        k < kAlwaysLabelled ? placer_.TryPlaceStrict(candidates, v_.axes.area, unambiguous)
-                            : placer_.TryPlace(candidates, v_.axes.area, unambiguous);
+        k < kAlwaysLabelled
+            ? placer_.TryPlaceStrict(candidates, v_.axes.area, unambiguous, k == 0 ? 14 : 6)
+            : placer_.TryPlace(candidates, v_.axes.area, unambiguous);
     if (placed && !unambiguous(*placed)) return;
     const Color color = RobotColor(label.robot);
     if (PlacedLabel* added = Add(std::move(text), placed, color.Mix(v_.style.ink, 0.45),
@@ -761,6 +791,8 @@ class PlanLabeller {
   // The waypoint dots drawn; and those with the robots' starts (what a Pj could be taken for).
   std::vector<Eigen::Vector2d> dots_;
   std::vector<Eigen::Vector2d> marks_;
+  // The starts and destinations drawn (what a name could be taken for).
+  std::vector<Eigen::Vector2d> markers_;
   std::vector<PlacedLabel> labels_;
 };
 
@@ -803,19 +835,25 @@ bool PerRobotLayout(const Plan& plan, const RenderOptions& options) {
   return n >= RenderOptions::kPerRobotFrom;
 }
 
+std::string PanelTitle(const Robot& robot) {
+  return fmt::format("{}  (λ = {})", robot.name, RateLabel(robot.failure_rate));
+}
+
 // Room above each per-robot map for its title, and between the maps.
 constexpr double kPanelTitle = 16.0;
 constexpr double kPanelGap = 10.0;
 
 // `count` maps of data extent `extent` in `area`: the number of columns that draws them at the
 // largest scale, and the maps (titles above each).
+// Maps narrower than `min_width` (their titles) are not considered.
 std::pair<int, std::vector<Rect>> PanelGrid(const Rect& area, int count,
-                                            const Eigen::Vector2d& extent) {
+                                            const Eigen::Vector2d& extent, double min_width) {
   int best_columns = 1;
   double best_scale = -1.0;
   for (int columns = 1; columns <= count; ++columns) {
     const int rows = (count + columns - 1) / columns;
     const double w = (area.w - (columns - 1) * kPanelGap) / columns;
+    if (columns > 1 && w < min_width) break;
     const double h = (area.h - (rows - 1) * kPanelGap) / rows - kPanelTitle;
     const double scale = std::min(w / extent.x(), h / extent.y());
     if (scale > best_scale) {
@@ -834,6 +872,40 @@ std::pair<int, std::vector<Rect>> PanelGrid(const Rect& area, int count,
                       area.y + row * (h + kPanelTitle + kPanelGap) + kPanelTitle, w, h});
   }
   return {best_columns, panels};
+}
+
+// Data bounds [lo, hi] grown so that, on maps of `area`'s size, a name fits under every
+// destination and above every start (issue 21: on small maps the names had no room by their
+// markers and drifted between them).
+// Per-robot maps name no robot (their titles do), so they need no room above the starts. The
+// room costs at most a third of the scale (a name left out reads better than a squashed map).
+std::pair<Eigen::Vector2d, Eigen::Vector2d> RoomForNames(const Canvas& canvas, const Style& style,
+                                                         const Scenario& s, const Rect& area,
+                                                         bool robot_names,
+                                                         const std::vector<int>& named,
+                                                         Eigen::Vector2d lo, Eigen::Vector2d hi) {
+  if (s.num_destinations() == 0 && s.num_robots() == 0) return {lo, hi};
+  const double text_h =
+      canvas.MeasureText("d1", 0, 0, style.label_font, HAlign::kLeft, VAlign::kTop, true).h;
+  const double below = style.destination_half + 4 + text_h + 2;  // pixels under a destination
+  const double above = style.start_radius + 4 + text_h + 2;      // and over a start
+  double lowest = std::numeric_limits<double>::infinity();
+  double highest = -lowest;
+  for (int j : named) lowest = std::min(lowest, s.destinations[j].position.y());
+  if (robot_names) {
+    for (const Robot& r : s.robots) highest = std::max(highest, r.start.y());
+  }
+  const double natural = EqualScaleAxes(area, lo, hi).XScale();  // pixels per unit
+  Eigen::Vector2d grown_lo = lo;
+  Eigen::Vector2d grown_hi = hi;
+  // The scale shrinks as the bounds grow: a few rounds settle it.
+  for (int round = 0; round < 4; ++round) {
+    const double scale =
+        std::max(EqualScaleAxes(area, grown_lo, grown_hi).XScale(), (2.0 / 3.0) * natural);
+    if (std::isfinite(lowest)) grown_lo.y() = std::min(lo.y(), lowest - below / scale);
+    if (std::isfinite(highest)) grown_hi.y() = std::max(hi.y(), highest + above / scale);
+  }
+  return {grown_lo, grown_hi};
 }
 
 // `style` must outlive the scene (its legend draws with it).
@@ -855,25 +927,47 @@ PlanScene LayOutPlan(const Canvas& canvas, const Plan& plan, const RenderOptions
   std::vector<LegendEntry>& legend = scene.legend;
   legend = PlanLegend(plan, options, style, needs, false);
   const Eigen::Vector2d data = (hi - lo).cwiseMax(1e-9);
+  // The maps are at least as wide as their robots' names (a title without its rate when the
+  // rate does not fit), and half again as a percentage box (narrower maps had no room for one
+  // beside its arrow).
+  double title_width = 0.0;
+  if (needs.per_robot) {
+    for (int i = 0; i < s.num_robots(); ++i) {
+      title_width =
+          std::max(title_width, canvas.MeasureText(s.robots[i].name, 0, 0, style.label_font,
+                                                   HAlign::kLeft, VAlign::kTop, true)
+                                        .w +
+                                    6);
+    }
+    title_width = std::max(
+        title_width,
+        1.5 *
+            (canvas.MeasureText("00.00%", 0, 0, style.label_font, HAlign::kLeft, VAlign::kTop, true)
+                 .w +
+             8));
+  }
   // Per robot, the legend goes where it leaves the grid of maps the most room.
   Eigen::Vector2d extent = data;
   if (needs.per_robot) {
     const Rect guess{0, 0, canvas.width() - style.plan.left - style.plan.right,
                      canvas.height() - style.plan.top - style.plan.bottom};
-    const auto [columns, panels] = PanelGrid(guess, s.num_robots(), data);
+    const auto [columns, panels] = PanelGrid(guess, s.num_robots(), data, title_width);
     const int rows = (s.num_robots() + columns - 1) / columns;
     // (a tenth more for the gaps and titles)
     extent = 1.1 * Eigen::Vector2d(columns * data.x(), rows * data.y());
   }
+  // Per robot the legend goes under the grid: beside it, it left a column too narrow for
+  // more than one map.
+  const int under = needs.per_robot ? (canvas.width() >= 800 ? 3 : 2) : 0;
   MapLayout& layout = scene.layout;
-  layout = LayOutMapAndLegend(canvas, style, legend, extent);
+  layout = LayOutMapAndLegend(canvas, style, legend, extent, under);
   auto fits = [&] { return layout.legend.bottom() <= canvas.height() - 4.0; };
   // The full legend also gives way to the compact one when it would take over a quarter of the
   // figure (issue 21).
   const double quarter = 0.25 * static_cast<double>(canvas.width()) * canvas.height();
   if (!fits() || layout.legend.w * layout.legend.h > quarter) {
     legend = PlanLegend(plan, options, style, needs, true);
-    layout = LayOutMapAndLegend(canvas, style, legend, extent);
+    layout = LayOutMapAndLegend(canvas, style, legend, extent, under);
   }
   scene.legend_wanted = static_cast<int>(legend.size());
   // At most a quarter of the figure for the legend (issue 21: 25-45% at column size): more
@@ -889,18 +983,28 @@ PlanScene LayOutPlan(const Canvas& canvas, const Plan& plan, const RenderOptions
   }
   while (!fits() && legend.size() > 1) {
     legend.pop_back();
-    layout = LayOutMapAndLegend(canvas, style, legend, extent);
+    layout = LayOutMapAndLegend(canvas, style, legend, extent, under);
   }
   if (!needs.per_robot) {
+    std::vector<int> all(s.num_destinations());
+    std::iota(all.begin(), all.end(), 0);
+    const auto [room_lo, room_hi] = RoomForNames(canvas, style, s, layout.map, true, all, lo, hi);
     scene.panel_robots = {-1};
-    scene.panel_axes = {EqualScaleAxes(layout.map, lo, hi)};
+    scene.panel_axes = {EqualScaleAxes(layout.map, room_lo, room_hi)};
     return scene;
   }
-  const auto [columns, panels] = PanelGrid(layout.map, s.num_robots(), data);
+  const auto [columns, panels] = PanelGrid(layout.map, s.num_robots(), data, title_width);
   scene.columns = columns;
+  // Every map shows the whole plane at one scale (maps cropped to their robot's part had
+  // arrows too short to carry a percentage at column size), with room for the names of the
+  // destinations any robot's routes go to.
+  std::vector<int> named;
+  for (const DrawnRoute& route : scene.routes) named.push_back(route.destination);
+  const auto [room_lo, room_hi] =
+      RoomForNames(canvas, style, s, panels.front(), false, named, lo, hi);
   for (int i = 0; i < s.num_robots(); ++i) {
     scene.panel_robots.push_back(i);
-    scene.panel_axes.push_back(EqualScaleAxes(panels[i], lo, hi));
+    scene.panel_axes.push_back(EqualScaleAxes(panels[i], room_lo, room_hi));
   }
   return scene;
 }
@@ -964,7 +1068,9 @@ void DrawPlanFigure(const Canvas& canvas, const Plan& plan, const RenderOptions&
     DrawRoutes(v, arrows);
     std::vector<DrawnSegment> segments = DrawWaypointSegments(v, arrows);
     PlanLabeller labeller(v, scene.routes, arrows, scene.branches);
-    PlanPanel panel{v.robot, map, {}, labeller.dots(), labeller.arrows(), std::move(segments)};
+    PlanPanel panel{
+        v.robot,           map, {}, labeller.dots(), labeller.arrows(), std::move(segments),
+        labeller.markers()};
     panel.labels = labeller.Take();
     DrawWaypointDots(v, panel.labels);
     DrawStartsAndDestinations(v);
@@ -975,8 +1081,11 @@ void DrawPlanFigure(const Canvas& canvas, const Plan& plan, const RenderOptions&
               left_column ? "y" : "");
     if (v.robot >= 0) {
       const Robot& robot = s.robots[v.robot];
-      canvas.DrawText(fmt::format("{}  (λ = {})", robot.name, RateLabel(robot.failure_rate)),
-                      map.x + 2, map.y - 3, style.label_font,
+      const std::string full = PanelTitle(robot);
+      const bool fits =
+          canvas.MeasureText(full, 0, 0, style.label_font, HAlign::kLeft, VAlign::kTop, true).w <=
+          map.w - 4;
+      canvas.DrawText(fits ? full : robot.name, map.x + 2, map.y - 3, style.label_font,
                       RobotColor(v.robot).Mix(style.ink, 0.35), HAlign::kLeft, VAlign::kBottom,
                       true);
     }
@@ -995,6 +1104,7 @@ void DrawPlanFigure(const Canvas& canvas, const Plan& plan, const RenderOptions&
                           scene.layout.legend.w, scene.layout.legend_columns);
   all.legend_entries = static_cast<int>(scene.legend.size());
   all.legend_wanted = scene.legend_wanted;
+  for (const LegendEntry& entry : scene.legend) all.legend_labels.push_back(entry.label);
   if (drawn != nullptr) *drawn = std::move(all);
 }
 
