@@ -52,7 +52,7 @@ endif()
 
 if(HEDGE_BUILD_TESTS)
   # pytest, one ctest entry per file so that `ctest -j` runs them side by side.
-  foreach(name api campaign dask mission)
+  foreach(name api campaign dask mission render)
     add_test(NAME python_${name}_test
       COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${PROJECT_BINARY_DIR}/python
               HEDGE=$<TARGET_FILE:hedge_cli> SCENARIOS=${PROJECT_SOURCE_DIR}/scenarios

@@ -390,14 +390,31 @@ def compare(scenario: ScenarioLike, *, trials: int = 1_000_000, seed: int = 1, n
 
 # --- Figures -------------------------------------------------------------------------------
 
+_ROUTES = ("auto", "each", "per-destination")
+_LAYOUTS = ("auto", "single", "per-robot")
+
+
 def render(plan: Plan, path: Union[str, "os.PathLike[str]"], *, width: int = 900, height: int = 700,
-           title: str = "", show_hyperbola: bool = True, show_reach_circles: bool = True,
-           max_route_labels: int = 24) -> str:
-    """Draws the plan figure (as `hedge render`) to an .svg, .png or .pdf file, written
-    atomically; returns the path."""
+           font_scale: float = 1.0, title: Optional[str] = None, show_hyperbola: bool = True,
+           show_reach_circles: bool = True, min_probability: float = 0.0,
+           max_route_labels: int = 24, label_every: int = 0, routes: str = "auto",
+           min_route_probability: float = 0.01, layout: str = "auto") -> str:
+    """Draws the plan figure (as `hedge render`, with its options: docs/figures.md) to an .svg,
+    .png or .pdf file, written atomically; returns the path. `title=None` is the scenario's
+    name and expected reward, `""` no title. `routes` is "auto", "each" or "per-destination",
+    `layout` "auto", "single" or "per-robot". Options out of range raise ValueError naming them
+    (e.g. a width under 480 x font_scale)."""
     path = os.fspath(path)
-    _hedge._render(plan, path, width, height, title, show_hyperbola, show_reach_circles,
-                   max_route_labels)
+    if routes not in _ROUTES:
+        raise ValueError(f"render: routes = {routes!r} must be one of {', '.join(_ROUTES)}")
+    if layout not in _LAYOUTS:
+        raise ValueError(f"render: layout = {layout!r} must be one of {', '.join(_LAYOUTS)}")
+    _hedge._render(plan, path, dict(
+        width=width, height=height, font_scale=font_scale, title=title,
+        show_hyperbola=show_hyperbola, show_reach_circles=show_reach_circles,
+        min_probability=min_probability, max_route_labels=max_route_labels,
+        label_every=label_every, routes=routes, min_route_probability=min_route_probability,
+        layout=layout))
     return path
 
 

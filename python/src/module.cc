@@ -150,16 +150,46 @@ PYBIND11_MODULE(_hedge, m) {
     return hp::SummaryDict(hedge::Simulator::Combine(options, shares));
   });
 
-  m.def("_render", [](const hedge::Plan& plan, const std::string& path, int width, int height,
-                      const std::string& title, bool show_hyperbola, bool show_reach_circles,
-                      int max_route_labels) {
+  // The figure options by name (hedge.render checks the names and the enum texts).
+  m.def("_render", [](const hedge::Plan& plan, const std::string& path, const py::dict& given) {
     hedge::RenderOptions options;
-    options.width = width;
-    options.height = height;
-    options.title = title;
-    options.show_hyperbola = show_hyperbola;
-    options.show_reach_circles = show_reach_circles;
-    options.max_route_labels = max_route_labels;
+    for (const auto& [key, value] : given) {
+      const std::string name = py::cast<std::string>(key);
+      if (name == "width") {
+        options.width = py::cast<int>(value);
+      } else if (name == "height") {
+        options.height = py::cast<int>(value);
+      } else if (name == "font_scale") {
+        options.font_scale = py::cast<double>(value);
+      } else if (name == "title") {
+        if (!value.is_none()) options.title = py::cast<std::string>(value);
+      } else if (name == "show_hyperbola") {
+        options.show_hyperbola = py::cast<bool>(value);
+      } else if (name == "show_reach_circles") {
+        options.show_reach_circles = py::cast<bool>(value);
+      } else if (name == "min_probability") {
+        options.min_probability = py::cast<double>(value);
+      } else if (name == "max_route_labels") {
+        options.max_route_labels = py::cast<int>(value);
+      } else if (name == "label_every") {
+        options.label_every = py::cast<int>(value);
+      } else if (name == "min_route_probability") {
+        options.min_route_probability = py::cast<double>(value);
+      } else if (name == "routes") {
+        const std::string text = py::cast<std::string>(value);
+        options.route_arrows = text == "each" ? hedge::RenderOptions::RouteArrows::kEach
+                               : text == "per-destination"
+                                   ? hedge::RenderOptions::RouteArrows::kPerDestination
+                                   : hedge::RenderOptions::RouteArrows::kAuto;
+      } else if (name == "layout") {
+        const std::string text = py::cast<std::string>(value);
+        options.layout = text == "single"      ? hedge::RenderOptions::PlanLayout::kSingle
+                         : text == "per-robot" ? hedge::RenderOptions::PlanLayout::kPerRobot
+                                               : hedge::RenderOptions::PlanLayout::kAuto;
+      } else {
+        throw py::type_error("render: unknown option '" + name + "'");
+      }
+    }
     py::gil_scoped_release release;
     hedge::RenderPlan(plan, options, path);
   });
