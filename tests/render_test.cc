@@ -1499,6 +1499,27 @@ TEST_CASE("RenderConvergence, RenderSweep, RenderSchedule: nothing leaves a 240 
     hedge::internal::DrawConvergenceFigure(*canvas, series, column);
     inside(*canvas);
   }
+  {
+    // `hedge compare` on experiment 1: its 11 policies, 5 of them identical (one curve, one
+    // entry). The legend in at most a quarter of the figure (issue 21: it took 45%). (The
+    // eleven long merged names above are not held to it: NOT guaranteed there.)
+    std::vector<hedge::ConvergenceSeries> compare;
+    const char* names[] = {
+        "plan",           "reactive",     "fixed",           "toward:r1=d1",    "toward:r1=d2",
+        "toward:r2=d1",   "toward:r2=d2", "committed:r1=d1", "committed:r1=d2", "committed:r2=d1",
+        "committed:r2=d2"};
+    const unsigned seeds[] = {1, 2, 2, 2, 3, 4, 5, 2, 6, 7, 2};
+    for (int k = 0; k < 11; ++k) {
+      compare.push_back(SyntheticSeries(names[k], -2.0 + 0.5 * seeds[k], seeds[k]));
+    }
+    const auto canvas = hedge::internal::Canvas::Recording(column.width, column.height);
+    canvas->Scale(column.font_scale);
+    hedge::internal::Rect legend;
+    hedge::internal::DrawConvergenceFigure(*canvas, compare, column, &legend);
+    inside(*canvas);
+    CHECK(legend.w * legend.h <= 0.25 * canvas->width() * canvas->height());
+    CHECK(legend.w * legend.h > 0);
+  }
   const hedge::Scenario scenario =
       hedge::LoadScenarioFile((fs::path(HEDGE_SCENARIO_DIR) / "thesis_exp1.yaml").string());
   hedge::SweepSpec spec;

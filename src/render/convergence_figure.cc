@@ -196,8 +196,20 @@ std::pair<Rect, Rect> ConvergenceLayout(const Canvas& canvas, const Style& style
   const double h = canvas.height();
   constexpr double kGap = 20.0;  // between the plot and a legend beside it
   constexpr double kMinPlotHeight = 140.0;
-  if (w >= 800) {
-    const double side = std::clamp(0.3 * w, 220.0, 380.0);
+  // Wide figures, and narrow ones once the entries are short ("plan 0.660"): beside the plot
+  // (under it, a column figure's legend took 45% of the figure).
+  if (w >= 800 || brevity >= 3) {
+    // Narrow: as wide as the longest short entry on one line, at most 40% of the width.
+    double longest = 0.0;
+    for (const LegendEntry& entry : legend) {
+      longest = std::max(
+          longest,
+          canvas.MeasureText(entry.label, 0, 0, kLabelFont, HAlign::kLeft, VAlign::kTop).w);
+    }
+    const double side = w >= 800 ? std::clamp(0.3 * w, 220.0, 380.0)
+                                 : std::clamp(longest + 3 * 8.0 + 28.0 + 2,  // DrawLegend's padding
+                                              0.25 * w, 0.45 * w);           // and sample
+
     const Rect area{m.left, m.top, w - m.left - side - kGap - 12, h - m.top - m.bottom};
     const Rect box{area.right() + kGap, area.y, side, LegendHeight(canvas, legend, side, 1)};
     if (box.bottom() <= h - 8) return {area, box};
@@ -254,7 +266,7 @@ std::vector<ConvergenceSeries> MergeIdentical(const std::vector<ConvergenceSerie
 }
 
 void DrawConvergenceFigure(const Canvas& canvas, const std::vector<ConvergenceSeries>& given,
-                           const RenderOptions& options) {
+                           const RenderOptions& options, Rect* legend_drawn) {
   const Style style = FigureStyle(options);
   // Policies that behave identically (the same simulated rewards, the same exact value) would
   // draw on top of each other: one curve, one legend entry naming them all.
@@ -271,11 +283,22 @@ void DrawConvergenceFigure(const Canvas& canvas, const std::vector<ConvergenceSe
       AddLegendEntry(style, series[k], LookOf(k), &legend, brevity);
     }
     std::tie(area, legend_box) = ConvergenceLayout(canvas, style, legend, brevity);
-    if (legend_box.bottom() <= canvas.height() - 4.0) break;
+    // On the canvas, in at most a quarter of the figure (issue 21).
+    if (legend_box.bottom() <= canvas.height() - 4.0 &&
+        legend_box.w * legend_box.h <= 0.25 * canvas.width() * canvas.height()) {
+      break;
+    }
   }
   brevity = std::min(brevity, 4);
   const Axes axes = ConvergenceAxes(series, area);
-  const std::vector<double> x_ticks = DecadeTicks(axes.x_min, axes.x_max);
+  std::vector<double> x_ticks = DecadeTicks(axes.x_min, axes.x_max);
+  // Every other decade while they are too close to write ("1000" ran into "10000" on a
+  // column figure with the legend beside the plot).
+  while (x_ticks.size() > 2 && area.w / static_cast<double>(x_ticks.size() - 1) < 48) {
+    std::vector<double> thinned;
+    for (std::size_t k = 0; k < x_ticks.size(); k += 2) thinned.push_back(x_ticks[k]);
+    x_ticks = std::move(thinned);
+  }
   const std::vector<double> y_ticks = NiceTicks(axes.y_min, axes.y_max, 8);
   DrawGrid(canvas, axes, x_ticks, y_ticks);
 
@@ -302,8 +325,10 @@ void DrawConvergenceFigure(const Canvas& canvas, const std::vector<ConvergenceSe
   DrawTitle(canvas, style, TitleText(options, "Monte Carlo convergence"),
             "running average of simulated rewards ± one standard error; dotted: exact expected "
             "reward");
-  const int columns = ConvergenceColumns(canvas.width(), legend_box.w, brevity);
-  DrawLegend(canvas, legend, legend_box.x, legend_box.y, legend_box.w, columns);
+  const bool beside = legend_box.x > area.right();
+  const int columns = beside ? 1 : ConvergenceColumns(canvas.width(), legend_box.w, brevity);
+  const Rect drawn = DrawLegend(canvas, legend, legend_box.x, legend_box.y, legend_box.w, columns);
+  if (legend_drawn != nullptr) *legend_drawn = drawn;
 }
 
 }  // namespace hedge::internal

@@ -106,7 +106,8 @@ void CheckSeries(const std::vector<ConvergenceSeries>& series);
 // The schedule figure, checked against what its figure needs by RenderScheduleToString.
 void DrawScheduleFigure(const Canvas& canvas, const ScheduleOptimizer::Result& result,
                         ScheduleFigure figure, const RenderOptions& options);
+// `legend` (unless null) receives the legend's box as drawn.
 void DrawConvergenceFigure(const Canvas& canvas, const std::vector<ConvergenceSeries>& series,
-                           const RenderOptions& options);
+                           const RenderOptions& options, Rect* legend = nullptr);
 
 }  // namespace hedge::internal
