@@ -170,7 +170,8 @@ void DrawLandscape(const Canvas& canvas, const ScheduleOptimizer::Result& result
     canvas.SetColor(kInk.WithAlpha(0.6));
     internal::StrokeLine(canvas, {x, axes.area.y}, {x, axes.area.bottom()});
     cairo_set_dash(canvas.cr(), nullptr, 0, 0);
-    canvas.DrawText("scenario's own", x + 4, axes.area.y + 16, internal::kTickFont, kInk);
+    // At the foot of the line: at its top it ran into the optimum's marker.
+    canvas.DrawText("scenario's own", x + 4, axes.area.bottom() - 6, internal::kTickFont, kInk);
   }
   Marker(canvas, axes.X(result.best.checkpoints.front()), axes.Y(result.best.expected_reward),
          mark);
