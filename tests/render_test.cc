@@ -1141,6 +1141,19 @@ TEST_CASE(
                        8 + 2 * j);
   }
   cases.push_back({"six robots", hedge::Planner(QuickPlanner()).Solve(hedge::ParseScenario(six))});
+  // Five: the last count drawn on one map by default.
+  std::string five = "name: five\ncheckpoints: [2.0, 4.0]\nrobots:\n";
+  for (int i = 0; i < 5; ++i) {
+    five += fmt::format(
+        "  - {{name: r{}, start: [{}, 12.0], survival: {{probability: {}, time: 6.0}}}}\n", i + 1,
+        -12 + 6 * i, 0.5 + 0.08 * i);
+  }
+  five += "destinations:\n";
+  for (int j = 0; j < 5; ++j) {
+    five += fmt::format("  - {{name: d{}, position: [{}, 0.0], reward: {}}}\n", j + 1, -12 + 6 * j,
+                        8 + 2 * j);
+  }
+  cases.push_back({"five robots", BaselinePlan(hedge::ParseScenario(five))});
   for (const Case& c : cases) {
     for (const FigureSize& size :
          {FigureSize{240, 180, 0.5}, FigureSize{252, 180, 0.5}, FigureSize{360, 270, 0.75},
