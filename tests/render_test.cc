@@ -2,6 +2,8 @@
 // tools would check them (SVG parses as XML, PNG has the requested size and is not blank), and
 // the sweep that shows the thesis' Figure 13 jump.
 #include "hedge/render/render.h"
+#include "hedge/render/schedule_figure.h"
+#include "hedge/schedule.h"
 
 #include <cairo.h>
 #include <fmt/format.h>
@@ -1139,6 +1141,19 @@ TEST_CASE(
                        8 + 2 * j);
   }
   cases.push_back({"six robots", hedge::Planner(QuickPlanner()).Solve(hedge::ParseScenario(six))});
+  // Five: the last count drawn on one map by default.
+  std::string five = "name: five\ncheckpoints: [2.0, 4.0]\nrobots:\n";
+  for (int i = 0; i < 5; ++i) {
+    five += fmt::format(
+        "  - {{name: r{}, start: [{}, 12.0], survival: {{probability: {}, time: 6.0}}}}\n", i + 1,
+        -12 + 6 * i, 0.5 + 0.08 * i);
+  }
+  five += "destinations:\n";
+  for (int j = 0; j < 5; ++j) {
+    five += fmt::format("  - {{name: d{}, position: [{}, 0.0], reward: {}}}\n", j + 1, -12 + 6 * j,
+                        8 + 2 * j);
+  }
+  cases.push_back({"five robots", BaselinePlan(hedge::ParseScenario(five))});
   for (const Case& c : cases) {
     for (const FigureSize& size :
          {FigureSize{240, 180, 0.5}, FigureSize{252, 180, 0.5}, FigureSize{360, 270, 0.75},
@@ -1155,12 +1170,36 @@ TEST_CASE(
       // The legend: everything (the shading included) in at most a quarter of the figure.
       CHECK(drawn.legend_entries == drawn.legend_wanted);
       CHECK(drawn.legend.w * drawn.legend.h <= 0.25 * canvas->width() * canvas->height());
+      // What is drawn, read off the plan and the marks as drawn, each has its legend entry.
+      const hedge::Scenario& s = c.plan.scenario;
+      auto explained = [&](std::string_view what) {
+        return std::any_of(drawn.legend_labels.begin(), drawn.legend_labels.end(),
+                           [&](const std::string& l) { return l.find(what) != std::string::npos; });
+      };
+      CHECK(explained("destination"));
+      if (s.num_destinations() >= 2) {
+        CHECK(explained("no-failure pref"));  // the shading (RenderOptions::show_hyperbola)
+        CHECK(explained("indifference"));     // the eq. (17) border
+      }
+      if (c.plan.tree.num_decision_nodes() > 0) {
+        CHECK(explained("waypoint path"));
+        CHECK(explained("reach circle"));
+      }
+      if (!drawn.arrows.empty()) CHECK(explained("route"));
+      if (!c.plan.evaluation.finishes.empty()) CHECK(explained("sent to finish"));
       int waypoint_labels = 0;
       int route_labels = 0;
+      int names = 0;
       // Each label names a mark of its own map (one map, or one per robot).
       REQUIRE(!drawn.panels.empty());
       for (const hedge::internal::PlanPanel& panel : drawn.panels) {
         CAPTURE(panel.robot);
+        // From 640 x 480 on, every map writes a percentage (at column size one per robot leaves
+        // some maps' short arrows without room: not guaranteed there).
+        if (size.width >= 640 && !panel.arrows.empty()) {
+          CHECK(std::any_of(panel.labels.begin(), panel.labels.end(),
+                            [](const hedge::internal::PlacedLabel& l) { return l.arrow; }));
+        }
         for (const hedge::internal::PlacedLabel& label : panel.labels) {
           CAPTURE(label.text);
           // On its map: no label leaves it for a neighbour's.
@@ -1169,12 +1208,22 @@ TEST_CASE(
           CHECK(label.box.y >= panel.map.y - 1e-9);
           CHECK(label.box.bottom() <= panel.map.bottom() + 1e-9);
           if (panel.robot >= 0) CHECK((label.robot == panel.robot || label.robot == -1));
+          // A chance that rounds to 0.0% says nothing: never written.
+          CHECK(label.text != "0.0%");
           if (label.dot) {
             ++waypoint_labels;
             // Nearer its own dot than any other (dots a few pixels apart are one blot).
             const double own = BoxDistance(label.box, *label.dot);
             for (const Eigen::Vector2d& q : panel.dots) {
               if ((q - *label.dot).norm() > 4.0) CHECK(BoxDistance(label.box, q) > own);
+            }
+          }
+          if (label.mark) {
+            ++names;
+            // A name nearer its own marker than any other start or destination.
+            const double own = BoxDistance(label.box, *label.mark);
+            for (const Eigen::Vector2d& q : panel.markers) {
+              if ((q - *label.mark).norm() > 4.0) CHECK(BoxDistance(label.box, q) > own);
             }
           }
           if (label.arrow) {
@@ -1198,10 +1247,21 @@ TEST_CASE(
           }
         }
       }
-      // Not by leaving everything out: a route's chance is written at every size, six robots
-      // in a column figure included (one map per robot: on one map no box read as its own).
+      // Not by leaving everything out: a meaningful route chance (never 0.0%) is written at
+      // every size, six robots in a column figure included (one map per robot: on one map no
+      // box read as its own), and every destination a route goes to is named on some map.
       CHECK(route_labels >= 1);
       CHECK(waypoint_labels >= 1);
+      CHECK(names >= 1);
+      {
+        std::string texts;
+        for (const auto& l : drawn.labels) {
+          if (l.arrow) texts += l.text + " ";
+        }
+        MESSAGE(c.name << " at " << size.width << ": " << drawn.panels.size() << " map(s), "
+                       << drawn.arrows.size() << " arrows, route % written: " << texts << "; Pj "
+                       << waypoint_labels << ", names " << names);
+      }
     }
   }
 }
@@ -1377,7 +1437,55 @@ TEST_CASE("RenderPlan: labels written at column size, one map against one per ro
   }
 }
 
-TEST_CASE("RenderConvergence and RenderSweep: nothing leaves a 240 x 180 pt figure") {
+TEST_CASE("RenderSweep: from 240 x 180 pt to the default, the map's names clear the waypoints") {
+  for (const char* file : {"thesis_exp1.yaml", "thesis_fig14.yaml"}) {
+    const hedge::Scenario scenario =
+        hedge::LoadScenarioFile((fs::path(HEDGE_SCENARIO_DIR) / file).string());
+    hedge::SweepSpec spec;
+    spec.target = "r2";
+    spec.range = {0.0, 1.0, 26};
+    spec.jump_bisections = 0;
+    const hedge::SweepResult sweep = hedge::RunSweep(scenario, spec, QuickPlanner());
+    for (const FigureSize& size :
+         {FigureSize{240, 180, 0.5}, FigureSize{252, 180, 0.5}, FigureSize{360, 270, 0.75},
+          FigureSize{480, 360, 1.0}, FigureSize{900, 700, 1.0}}) {
+      CAPTURE(file);
+      CAPTURE(size.width);
+      hedge::RenderOptions options;
+      options.width = size.width;
+      options.height = size.height;
+      options.font_scale = size.font_scale;
+      options.title = "";
+      const auto canvas = hedge::internal::Canvas::Recording(size.width, size.height);
+      canvas->Scale(size.font_scale);
+      hedge::internal::SweepLabels drawn;
+      hedge::internal::DrawSweepFigure(*canvas, sweep, options, &drawn);
+      REQUIRE(drawn.names.size() >= static_cast<std::size_t>(scenario.num_destinations()));
+      REQUIRE(drawn.dots.size() == sweep.points.size());
+      for (const hedge::internal::SweepLabels::Name& name : drawn.names) {
+        CAPTURE(name.text);
+        // On the map, clear of every waypoint dot (a disc of dot_radius).
+        CHECK(name.box.x >= drawn.map.x);
+        CHECK(name.box.right() <= drawn.map.right());
+        CHECK(name.box.y >= drawn.map.y);
+        CHECK(name.box.bottom() <= drawn.map.bottom());
+        for (const Eigen::Vector2d& dot : drawn.dots) {
+          CHECK(BoxDistance(name.box, dot) > drawn.dot_radius);
+        }
+        // A destination's name nearer its own marker than any other destination's.
+        if (name.text[0] != 'd') continue;
+        const double own = BoxDistance(name.box, name.mark);
+        for (const hedge::internal::SweepLabels::Name& other : drawn.names) {
+          if (other.text[0] == 'd' && (other.mark - name.mark).norm() > 4.0) {
+            CHECK(BoxDistance(name.box, other.mark) > own);
+          }
+        }
+      }
+    }
+  }
+}
+
+TEST_CASE("RenderConvergence, RenderSweep, RenderSchedule: nothing leaves a 240 x 180 pt figure") {
   hedge::RenderOptions column;
   column.width = 240;
   column.height = 180;
@@ -1404,6 +1512,27 @@ TEST_CASE("RenderConvergence and RenderSweep: nothing leaves a 240 x 180 pt figu
     hedge::internal::DrawConvergenceFigure(*canvas, series, column);
     inside(*canvas);
   }
+  {
+    // `hedge compare` on experiment 1: its 11 policies, 5 of them identical (one curve, one
+    // entry). The legend in at most a quarter of the figure (issue 21: it took 45%). (The
+    // eleven long merged names above are not held to it: NOT guaranteed there.)
+    std::vector<hedge::ConvergenceSeries> compare;
+    const char* names[] = {
+        "plan",           "reactive",     "fixed",           "toward:r1=d1",    "toward:r1=d2",
+        "toward:r2=d1",   "toward:r2=d2", "committed:r1=d1", "committed:r1=d2", "committed:r2=d1",
+        "committed:r2=d2"};
+    const unsigned seeds[] = {1, 2, 2, 2, 3, 4, 5, 2, 6, 7, 2};
+    for (int k = 0; k < 11; ++k) {
+      compare.push_back(SyntheticSeries(names[k], -2.0 + 0.5 * seeds[k], seeds[k]));
+    }
+    const auto canvas = hedge::internal::Canvas::Recording(column.width, column.height);
+    canvas->Scale(column.font_scale);
+    hedge::internal::Rect legend;
+    hedge::internal::DrawConvergenceFigure(*canvas, compare, column, &legend);
+    inside(*canvas);
+    CHECK(legend.w * legend.h <= 0.25 * canvas->width() * canvas->height());
+    CHECK(legend.w * legend.h > 0);
+  }
   const hedge::Scenario scenario =
       hedge::LoadScenarioFile((fs::path(HEDGE_SCENARIO_DIR) / "thesis_exp1.yaml").string());
   hedge::SweepSpec spec;
@@ -1415,4 +1544,38 @@ TEST_CASE("RenderConvergence and RenderSweep: nothing leaves a 240 x 180 pt figu
   canvas->Scale(column.font_scale);
   hedge::internal::DrawSweepFigure(*canvas, sweep, column);
   inside(*canvas);
+  // The three schedule figures (issue 21: laid out in points, not the canvas' units, they were
+  // drawn off the top of a column figure).
+  const hedge::Scenario exp3 =
+      hedge::LoadScenarioFile((fs::path(HEDGE_SCENARIO_DIR) / "thesis_exp3.yaml").string());
+  hedge::ScheduleOptimizer::Options search;
+  search.scan_points = 40;
+  search.grid_points = 6;
+  search.num_threads = 2;
+  search.planner = QuickPlanner();
+  hedge::ScheduleOptimizer::Options by_count = search;
+  by_count.max_checkpoints = 3;
+  hedge::ScheduleOptimizer::Options three = search;
+  three.checkpoints = 3;
+  const std::pair<hedge::ScheduleFigure, hedge::ScheduleOptimizer::Options> figures[] = {
+      {hedge::ScheduleFigure::kLandscape, search},
+      {hedge::ScheduleFigure::kValueByCount, by_count},
+      {hedge::ScheduleFigure::kHeatMap, three}};
+  for (const auto& [figure, options] : figures) {
+    CAPTURE(hedge::ToString(figure));
+    const hedge::ScheduleOptimizer::Result result =
+        hedge::ScheduleOptimizer(options).Optimize(exp3);
+    for (const std::optional<std::string>& title :
+         {std::optional<std::string>(""), std::optional<std::string>()}) {
+      hedge::RenderOptions titled = column;
+      titled.title = title;
+      const auto drawn = hedge::internal::Canvas::Recording(column.width, column.height);
+      drawn->Scale(column.font_scale);
+      hedge::internal::DrawScheduleFigure(*drawn, result, figure, titled);
+      inside(*drawn);
+      // and it fills the figure rather than a corner of it
+      CHECK(drawn->InkExtents().w > 0.6 * column.width);
+      CHECK(drawn->InkExtents().h > 0.6 * column.height);
+    }
+  }
 }

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "hedge/render/render.h"
+#include "hedge/render/schedule_figure.h"
 #include "render/canvas.h"
 #include "render/layout.h"
 
@@ -28,6 +29,8 @@ struct PlacedLabel {
   // What it names: a waypoint label's dot, a route label's arrow (from, to).
   std::optional<Eigen::Vector2d> dot;
   std::optional<std::pair<Eigen::Vector2d, Eigen::Vector2d>> arrow;
+  // A name's marker: its robot's start or its destination.
+  std::optional<Eigen::Vector2d> mark;
 };
 // One map of the plan figure as drawn: the whole plan, or one robot's (RenderOptions::layout
 // kPerRobot), with the labels clipped to it and the marks they may name.
@@ -46,6 +49,8 @@ struct PlanPanel {
   std::vector<Eigen::Vector2d> dots;
   std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> arrows;
   std::vector<DrawnSegment> segments;
+  // Every start and destination marker on the map (what a name could be taken for).
+  std::vector<Eigen::Vector2d> markers;
 };
 // The labels DrawPlanFigure draws on `canvas`, as it places them, and the map they are clipped
 // to (tests check that none overlaps another or is cut off, and that each names its own mark).
@@ -63,6 +68,7 @@ struct PlanLabels {
   Rect legend;
   int legend_entries = 0;
   int legend_wanted = 0;
+  std::vector<std::string> legend_labels;  // the entries' texts, as drawn
 };
 PlanLabels PlacePlanLabels(const Canvas& canvas, const Plan& plan, const RenderOptions& options);
 // An arrow of the plan figure into a destination: a route at an outcome (dashed) or a finish
@@ -78,13 +84,30 @@ struct PlanArrow {
 // The arrows DrawPlanFigure draws on `canvas`.
 std::vector<PlanArrow> PlacePlanArrows(const Canvas& canvas, const Plan& plan,
                                        const RenderOptions& options);
-void DrawSweepFigure(const Canvas& canvas, const SweepResult& sweep, const RenderOptions& options);
+// The sweep map's names as drawn (the box reserved, the marker it names) and the waypoint dots.
+struct SweepLabels {
+  struct Name {
+    std::string text;
+    Rect box;
+    Eigen::Vector2d mark;
+  };
+  Rect map;
+  std::vector<Name> names;
+  std::vector<Eigen::Vector2d> dots;
+  double dot_radius = 0.0;
+};
+void DrawSweepFigure(const Canvas& canvas, const SweepResult& sweep, const RenderOptions& options,
+                     SweepLabels* drawn = nullptr);
 // The starts the sweep's map draws on `map`: the watched robot's and, in a survival or rate
 // sweep, the swept robot's, sliced as in the plan figure when they share a point.
 std::vector<StartMarker> SweepStartMarkers(const SweepResult& sweep, const Axes& map);
 // Throws std::invalid_argument for no series, or an empty or disordered one.
 void CheckSeries(const std::vector<ConvergenceSeries>& series);
+// The schedule figure, checked against what its figure needs by RenderScheduleToString.
+void DrawScheduleFigure(const Canvas& canvas, const ScheduleOptimizer::Result& result,
+                        ScheduleFigure figure, const RenderOptions& options);
+// `legend` (unless null) receives the legend's box as drawn.
 void DrawConvergenceFigure(const Canvas& canvas, const std::vector<ConvergenceSeries>& series,
-                           const RenderOptions& options);
+                           const RenderOptions& options, Rect* legend = nullptr);
 
 }  // namespace hedge::internal
