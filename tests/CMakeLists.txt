@@ -107,6 +107,11 @@ add_test(NAME simulate_cli_test
   COMMAND ${CMAKE_COMMAND} -E env HEDGE=$<TARGET_FILE:hedge_cli> SCENARIOS=${PROJECT_SOURCE_DIR}/scenarios
           bash ${CMAKE_CURRENT_SOURCE_DIR}/simulate_cli_test.sh)
 
+# The progress bars on a terminal never move back (issue 22): hedge sweep under a pseudo-terminal.
+add_test(NAME progress_cli_test
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/progress_cli_test.py $<TARGET_FILE:hedge_cli>
+          ${PROJECT_SOURCE_DIR}/scenarios)
+
 # The code's layout is .clang-format's (issue 23: one style throughout).
 add_test(NAME format_check
   COMMAND ${CMAKE_COMMAND} -E env SOURCE=${PROJECT_SOURCE_DIR} bash ${CMAKE_CURRENT_SOURCE_DIR}/format_check.sh)
@@ -135,7 +140,7 @@ set_tests_properties(plan_values_test thesis_test planner_test simulate_test ren
 set_tests_properties(brute_force_test multi_robot_search_test schedule_test
   PROPERTIES LABELS "oracle;long")
 set_tests_properties(cli_test figure_cli_test robustness_cli_test schedule_cli_test next_cli_test
-  limits_cli_test simulate_cli_test PROPERTIES LABELS cli)
+  limits_cli_test simulate_cli_test progress_cli_test PROPERTIES LABELS cli)
 set_tests_properties(viewer_test PROPERTIES LABELS browser)
 set_tests_properties(format_check PROPERTIES LABELS lint)
 set_tests_properties(export_test PROPERTIES LABELS cli)

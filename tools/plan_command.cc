@@ -504,7 +504,8 @@ int RunPlan(const PlanArguments& args) {
         const std::string limit = budget > 0 ? fmt::format(" of at most {:g} s", budget) : "";
         bar.Draw(
             p.total > 0 ? static_cast<double>(p.done) / p.total : 0.0,
-            fmt::format("{}{}{}, {:.1f} s{}", p.stage, steps, best, bar.ElapsedSeconds(), limit));
+            fmt::format("{}{}{}, {:.1f} s{}", p.stage, steps, best, bar.ElapsedSeconds(), limit),
+            p.stage);
       };
     }
     // Ctrl-C cancels the search: the best plan so far is printed and the status is 130.
