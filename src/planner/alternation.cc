@@ -299,11 +299,6 @@ PolicyTree Rebuild(const Scenario& scenario, const Planner::Options& options,
       });
 }
 
-namespace {
-
-// What one alternation round can change, saved and put back at the scope's size: a subtree
-// search alternates thousands of small scopes of a large tree, and whole-policy copies per
-// round made 8 robots x 2 checkpoints spend a quarter of its time in memmove.
 std::vector<Eigen::Vector2d> ScopeWaypoints(const BeliefTree& tree, const Policy& policy,
                                             const Scope& scope) {
   std::vector<Eigen::Vector2d> saved;
@@ -323,6 +318,8 @@ void SetScopeWaypoints(const BeliefTree& tree, const std::vector<Eigen::Vector2d
       policy->waypoint(tree.node(id).decision_index, i) = saved[next++];
   }
 }
+
+namespace {
 
 std::vector<int> ScopeChoices(const Choices& choices, const Scope& scope, int n) {
   std::vector<int> in_scope;

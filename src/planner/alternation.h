@@ -48,6 +48,14 @@ OrdersByKey OrdersOf(const BeliefTree& tree);
 // below (alternating projections onto the discs). False if some finish order cannot be kept.
 bool Repair(const Scenario& scenario, const BeliefTree& tree, const Scope& scope, Policy* policy);
 
+// What one alternation round or subtree restart can change, saved and put back at the scope's
+// size: a subtree search alternates thousands of small scopes of a large tree, and whole-policy
+// copies per round made 8 robots x 2 checkpoints spend a quarter of its time in memmove.
+std::vector<Eigen::Vector2d> ScopeWaypoints(const BeliefTree& tree, const Policy& policy,
+                                            const Scope& scope);
+void SetScopeWaypoints(const BeliefTree& tree, const std::vector<Eigen::Vector2d>& saved,
+                       const Scope& scope, Policy* policy);
+
 // Rebuilds the tree with `orders` (dropping any that is out of reach), carrying over the
 // waypoints of every knowledge state that both trees have.
 PolicyTree Rebuild(const Scenario& scenario, const Planner::Options& options,

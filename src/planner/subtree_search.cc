@@ -71,9 +71,16 @@ double SearchSubtrees(const Scenario& scenario, const Planner::Options& options,
   quick.max_alternations = std::min(options.max_alternations, 4);
   quick.function_tolerance = std::max(options.function_tolerance, 1e-9);
   quick.gradient_tolerance = std::max(options.gradient_tolerance, 1e-8);
+  const int threads = ThreadCount(options.num_threads);
   for (int pass = 0; pass < options.max_subtree_passes; ++pass) {
     bool improved = false;
     if (progress) progress->Stage("subtrees", tree.num_decision_nodes());
+    // One working copy of the plan per thread, made once a pass: a restart changes only its
+    // scope's waypoints, which are kept as its result and then put back to the incumbent's.
+    // A whole copy per candidate and node cost 3 robots x 40 checkpoints 9,520 copies of
+    // 7,140 waypoints a pass (page faults and memmove).
+    std::vector<Policy> work(std::max(1, std::min(threads, options.max_subtree_starts)),
+                             pt->policy);
     for (int id : tree.decision_nodes()) {
       if (stats->OutOfTime()) return value;
       if (progress) progress->Step(value);
@@ -91,27 +98,36 @@ double SearchSubtrees(const Scenario& scenario, const Planner::Options& options,
       const double rest = value - EvaluatePolicy(scenario, tree, pt->policy, inside);
       const std::vector<std::vector<int>> targets = CandidateAssignments(
           scenario, node.alive, positions, tree.OpenDestinations(id), options.max_subtree_starts);
-      // Candidates restart from the same plan, in parallel; the best one (lowest index on ties)
-      // is kept, so the result does not depend on the number of threads.
-      std::vector<Policy> candidates(targets.size(), pt->policy);
-      std::vector<double> values(targets.size(), -INFINITY);
-      std::vector<SolveStats> candidate_stats(targets.size(), SolveStats{.stop = stats->stop});
-      std::vector<int> candidate_rounds(targets.size(), 0);
-      ParallelFor(static_cast<int>(targets.size()), ThreadCount(options.num_threads), [&](int c) {
+      const int count = static_cast<int>(targets.size());
+      const std::vector<Eigen::Vector2d> incumbent = ScopeWaypoints(tree, pt->policy, scope);
+      // Candidates restart from the same plan, in parallel (candidate c on thread c % used,
+      // as ParallelFor runs them); the best one (lowest index on ties) is kept, so the result
+      // does not depend on the number of threads.
+      const int used = std::max(1, std::min({threads, count, static_cast<int>(work.size())}));
+      std::vector<std::vector<Eigen::Vector2d>> results(count);
+      std::vector<double> values(count, -INFINITY);
+      std::vector<SolveStats> candidate_stats(count, SolveStats{.stop = stats->stop});
+      std::vector<int> candidate_rounds(count, 0);
+      ParallelFor(count, used, [&](int c) {
         if (candidate_stats[c].OutOfTime()) return;
-        Policy& candidate = candidates[c];
+        Policy& candidate = work[c % used];
         HeadStraight(scenario, tree, scope, targets[c], &candidate);
         // Heading straight may leave a finish order below out of reach; such a start is
         // made drivable first (Alternate keeps its start when nothing beats it).
-        if (!Repair(scenario, tree, scope, &candidate)) return;
-        bool converged = false;
-        values[c] = rest + Alternate(scenario, quick, &targets[c], tree, &candidate,
-                                     &candidate_stats[c], &candidate_rounds[c], &converged, scope);
+        if (Repair(scenario, tree, scope, &candidate)) {
+          bool converged = false;
+          values[c] =
+              rest + Alternate(scenario, quick, &targets[c], tree, &candidate, &candidate_stats[c],
+                               &candidate_rounds[c], &converged, scope);
+          results[c] = ScopeWaypoints(tree, candidate, scope);
+        }
+        SetScopeWaypoints(tree, incumbent, scope, &candidate);
       });
       const int best = BestRestart(values, candidate_stats, candidate_rounds, value, stats, rounds);
       if (best >= 0) {
         value = values[best];
-        pt->policy = std::move(candidates[best]);
+        SetScopeWaypoints(tree, results[best], scope, &pt->policy);
+        for (Policy& copy : work) SetScopeWaypoints(tree, results[best], scope, &copy);
         improved = true;
       }
     }
