@@ -2,6 +2,7 @@
 // Run: build/bench/hedge_bench   (Release build)
 #include <algorithm>
 #include <cmath>
+#include <ctime>
 #include <random>
 #include <vector>
 #include <string>
@@ -76,6 +77,34 @@ hedge::Scenario RandomTwoRobots(int serial, int k) {
   return s;
 }
 
+// Issue 20's second family (serial s of size n x k): robots among 2 + s % 5 destinations (2-6),
+// many within reach before the horizon (early finishes), rewards from 1 to 25 against a time
+// cost of 0.5-2 with robots_may_idle (so a robot whose best trip loses stays put), evenly spaced
+// checkpoints over a horizon of 4-10, survival over the horizon 0.2-0.95, speeds 0.5-2.
+hedge::Scenario RandomFamily(int n, int k, int serial) {
+  std::mt19937 rng(1000 * n + 10 * k + serial);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  auto uniform = [&](double lo, double hi) { return lo + (hi - lo) * unit(rng); };
+  hedge::Scenario s;
+  s.name = "family-n" + std::to_string(n) + "-k" + std::to_string(k) + "-" + std::to_string(serial);
+  s.time_cost = uniform(0.5, 2.0);
+  s.robots_may_idle = true;
+  const double horizon = uniform(4.0, 10.0);
+  for (int j = 1; j <= k; ++j) s.checkpoints.push_back(horizon * j / k);
+  for (int i = 0; i < n; ++i) {
+    s.robots.push_back({"r" + std::to_string(i + 1),
+                        {uniform(-12, 12), uniform(-3, 8)},
+                        uniform(0.5, 2.0),
+                        -std::log(uniform(0.2, 0.95)) / horizon});
+  }
+  const int m = 2 + serial % 5;
+  for (int d = 0; d < m; ++d) {
+    s.destinations.push_back(
+        {"d" + std::to_string(d + 1), {uniform(-14, 14), uniform(-4, 4)}, uniform(1, 25)});
+  }
+  return s;
+}
+
 void Report(benchmark::State& state, const hedge::Plan& plan) {
   state.counters["tree_nodes"] = plan.tree.num_nodes();
   state.counters["decision_nodes"] = plan.summary.num_decision_nodes;
@@ -107,11 +136,15 @@ void PlanEach(benchmark::State& state, const Make& make, const hedge::Planner& p
 void BM_PlanFig14Horizon10(benchmark::State& state) {
   PlanEach(state, Fig14Horizon10, hedge::Planner());
 }
+// Issue 20's two(k) targets: every k <= 64 under 25 ms, k = 1024 under 20 ms. The CPU column
+// counts every thread (the starts run in parallel), so it is the figure a loaded machine does
+// not inflate much.
 BENCHMARK(BM_PlanFig14Horizon10)
     ->DenseRange(1, 64)
     ->Arg(128)
     ->Arg(1024)
-    ->Unit(benchmark::kMillisecond);
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime();
 
 // Before: the same scenarios with the old exhaustive search (k <= 12: 2^12 solves per robot
 // and round at k = 12).
@@ -186,6 +219,45 @@ BENCHMARK(BM_PlanManyRobots)
 // 3 x 40 under 2 s). Minutes in all: run it with --benchmark_filter=Issue20.
 BENCHMARK(BM_PlanManyRobots)
     ->Name("BM_PlanManyRobotsIssue20")
+    ->Args({7, 1})
+    ->Args({8, 1})
+    ->Args({10, 1})
+    ->Args({12, 1})
+    ->Args({14, 1})
+    ->Args({8, 2})
+    ->Args({10, 2})
+    ->Args({6, 3})
+    ->Args({6, 4})
+    ->Args({5, 5})
+    ->Args({3, 40})
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->Iterations(1);
+
+// Issue 20's sizes on RandomFamily: five scenarios a size (2, 3, 4, 5 and 6 destinations), one
+// plan each; the time is the five's, `slowest` the slowest one's CPU seconds (the whole
+// process's, as for the other issue-20 cases). Minutes in all: --benchmark_filter=Family.
+void BM_PlanRandomFamily(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0)), k = static_cast<int>(state.range(1));
+  std::vector<hedge::Scenario> scenarios;
+  for (int serial = 0; serial < 5; ++serial) scenarios.push_back(RandomFamily(n, k, serial));
+  const hedge::Planner planner;
+  double slowest = 0.0, solves = 0.0, decision_nodes = 0.0;
+  for (auto _ : state) {
+    for (const hedge::Scenario& s : scenarios) {
+      const std::clock_t start = std::clock();
+      const hedge::Plan plan = planner.Solve(s);
+      benchmark::DoNotOptimize(plan);
+      slowest = std::max(slowest, static_cast<double>(std::clock() - start) / CLOCKS_PER_SEC);
+      solves += plan.summary.num_continuous_solves;
+      decision_nodes = std::max(decision_nodes, 1.0 * plan.summary.num_decision_nodes);
+    }
+  }
+  state.counters["slowest_cpu_s"] = slowest;
+  state.counters["solves"] = solves;
+  state.counters["max_decision_nodes"] = decision_nodes;
+}
+BENCHMARK(BM_PlanRandomFamily)
     ->Args({7, 1})
     ->Args({8, 1})
     ->Args({10, 1})

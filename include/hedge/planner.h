@@ -80,7 +80,8 @@ class Planner {
     int max_finish_search_starts = 3;
     // Passes of the subtree search (re-plan one knowledge state's subtree from fresh starts,
     // keep improvements), and the assignments tried per subtree, best straight-line value
-    // first. 0 passes plans from the root's starts only.
+    // first. 0 passes plans from the root's starts only. The passes also end once one gains
+    // less than 1e-6 of the plan's value (each pass gains less than the one before).
     int max_subtree_passes = 3;
     int max_subtree_starts = 4;
     // The subtree search runs only on trees with at most this many decision nodes: it costs

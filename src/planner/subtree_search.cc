@@ -15,6 +15,11 @@
 namespace hedge::internal {
 
 constexpr double kMinSubtreeGain = 1e-8;  // relative
+// A pass (with its polish) that gained less than this, relative, ends the search. Each pass
+// gains less than the one before (6 robots x 4 checkpoints: 0.113, 0.0053, 0.0012; 10 x 2:
+// 0.246, 0.042, 0.0039), so what a pass after such a one could find is below it too, and a
+// pass costs the whole search again (3 x 40: 5.9e-7 in the first pass, nothing in the second).
+constexpr double kMinPassGain = 1e-6;  // relative
 // Restarts times decision nodes above which the joint first-level search is skipped.
 constexpr std::size_t kMaxJointWork = 2000;
 
@@ -73,6 +78,7 @@ double SearchSubtrees(const Scenario& scenario, const Planner::Options& options,
   quick.gradient_tolerance = std::max(options.gradient_tolerance, 1e-8);
   const int threads = ThreadCount(options.num_threads);
   for (int pass = 0; pass < options.max_subtree_passes; ++pass) {
+    const double pass_start = value;
     bool improved = false;
     if (progress) progress->Stage("subtrees", tree.num_decision_nodes());
     // One working copy of the plan per thread, made once a pass: a restart changes only its
@@ -135,6 +141,7 @@ double SearchSubtrees(const Scenario& scenario, const Planner::Options& options,
     bool converged = false;
     value = Alternate(scenario, options, nullptr, tree, &pt->policy, stats, rounds, &converged,
                       ScopeOf(tree, 0));
+    if (!(value > pass_start + kMinPassGain * std::max(1.0, std::abs(pass_start)))) break;
   }
   return value;
 }
