@@ -316,7 +316,7 @@ TEST_CASE(
 // HEDGE_STUDY_END) of the 200 (so that shards run side by side), one CSV row each to
 // HEDGE_STUDY_CSV (default approximate_study.csv; tools/approximate_study_summary.py
 // summarises and draws it):
-//   HEDGE_STUDY_FIRST=0 HEDGE_STUDY_END=100 nice -n 10 build/tests/approximate_test \
+//   HEDGE_STUDY_FIRST=0 HEDGE_STUDY_END=100 nice -n 10 build/tests/approximate_test
 //     -tc='study*' --no-skip
 TEST_CASE("study: approximate against exact, reactive and fixed on 200 random missions" *
           doctest::skip()) {
@@ -354,7 +354,11 @@ TEST_CASE("study: approximate against exact, reactive and fixed on 200 random mi
         continue;
       }
       e.robots = n, e.destinations = m, e.checkpoints = k;
-      if (serial >= static_cast<int>(earlier.size())) earlier.resize(serial + 1, Exact{-1});
+      if (serial >= static_cast<int>(earlier.size())) {
+        Exact none{};
+        none.robots = -1;
+        earlier.resize(serial + 1, none);
+      }
       earlier[serial] = e;
     }
     std::fclose(in);

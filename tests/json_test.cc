@@ -176,7 +176,7 @@ TEST_CASE(
       {"r1", {0.0, 0.0}, 1.0, 0.1}, {"r2", {0.0, 30.0}, 1.0, 0.1}, {"r3", {0.0, -30.0}, 1.0, 0.1}};
   s.destinations = {{"d1", {3.0, 0.0}, 10.0}};
   hedge::PolicyTree pt = hedge::StraightPolicy(s, {0, -1, -1});
-  hedge::Plan plan{s, pt.tree, pt.policy, hedge::Evaluate(s, pt.tree, pt.policy), {}};
+  hedge::Plan plan{s, pt.tree, pt.policy, hedge::Evaluate(s, pt.tree, pt.policy), {}, {}};
   const nlohmann::json j = hedge::ToJson(plan);
   int found = 0;
   for (const nlohmann::json& node : j.at("nodes")) {

@@ -16,10 +16,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double SecondsSince(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
-
 // Runs `body(stop)` on this thread and cancels its token from another after `after` seconds;
 // returns the seconds from the cancellation to body's return.
 template <typename Body>
