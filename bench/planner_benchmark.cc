@@ -13,6 +13,8 @@
 #include "hedge/evaluate.h"
 #include "hedge/planner.h"
 
+#include "families.h"
+
 namespace {
 
 // Figure 14's two robots with k evenly spaced checkpoints in (0, 6].
@@ -26,17 +28,7 @@ hedge::Scenario TwoRobots(int k) {
   return s;
 }
 
-// n robots spread along y = 12 above n destinations on y = 0, k checkpoints in (0, 6].
-hedge::Scenario ManyRobots(int n, int k) {
-  hedge::Scenario s;
-  s.name = "n" + std::to_string(n) + "-k" + std::to_string(k);
-  for (int j = 1; j <= k; ++j) s.checkpoints.push_back(6.0 * j / k);
-  for (int i = 0; i < n; ++i) {
-    s.robots.push_back({"r" + std::to_string(i + 1), {7.0 * i, 12.0}, 1.0, 0.05 + 0.03 * i});
-    s.destinations.push_back({"d" + std::to_string(i + 1), {9.0 * i - 4.0, 0.0}, 10.0 + 2.5 * i});
-  }
-  return s;
-}
+using hedge::bench::ManyRobots;
 
 // Issue 12's case: Figure 14's robots (survival 0.5 and 0.3 over 10 time units), k evenly
 // spaced checkpoints in (0, 10]: r2 can reach d2 by the end, so finish orders are searched

@@ -56,6 +56,8 @@ target_include_directories(planner_internals_test PRIVATE ${PROJECT_SOURCE_DIR}/
 target_link_libraries(render_test PRIVATE PkgConfig::CAIRO)
 # ... and draws figures on recording canvases, through the private render/ headers.
 target_include_directories(render_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
+# limits_test plans BM_PlanManyRobots' own scenarios (bench/families.h, header-only).
+target_include_directories(limits_test PRIVATE ${PROJECT_SOURCE_DIR}/bench)
 
 # The CLI is tested as a user runs it: exit codes and messages on good and bad files.
 add_test(NAME cli_test

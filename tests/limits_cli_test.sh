@@ -6,7 +6,7 @@
 # timing asserts beyond a generous sanity bound (the machine may be loaded). Needs $HEDGE and $DATA.
 source "$(dirname "${BASH_SOURCE[0]}")/cli_expect.sh"
 
-# bench/planner_benchmark.cc's ManyRobots(n, k): n robots on y = 12 above n destinations on y = 0.
+# bench/families.h ManyRobots(n, k): n robots on y = 12 above n destinations on y = 0.
 many_robots() {
   local n=$1 k=$2 i j
   echo "name: n$n-k$k"

@@ -10,6 +10,7 @@
 #include "hedge/planner.h"
 #include "hedge/schedule.h"
 #include "hedge/sweep.h"
+#include "families.h"  // bench/: the benchmarks' own family
 #include "test_support.h"
 
 namespace {
@@ -40,7 +41,7 @@ constexpr double kSanitySeconds = 5.0;
 }  // namespace
 
 TEST_CASE("A cancelled plan returns the best plan so far, drivable and exactly valued") {
-  const hedge::Scenario scenario = hedge::test::ManyRobots(10, 2);
+  const hedge::Scenario scenario = hedge::bench::ManyRobots(10, 2);
   hedge::Planner::Options options;
   options.max_seconds = 0.0;
   hedge::Plan plan;
@@ -56,7 +57,7 @@ TEST_CASE("A cancelled plan returns the best plan so far, drivable and exactly v
 }
 
 TEST_CASE("A schedule search cancelled from another thread stops, with its inner plans") {
-  const hedge::Scenario scenario = hedge::test::ManyRobots(6, 2);
+  const hedge::Scenario scenario = hedge::bench::ManyRobots(6, 2);
   hedge::ScheduleOptimizer::Options options;
   options.checkpoints = 3;
   hedge::ScheduleOptimizer::Result result;
@@ -71,7 +72,7 @@ TEST_CASE("A schedule search cancelled from another thread stops, with its inner
 }
 
 TEST_CASE("A sweep cancelled from another thread returns the points planned so far") {
-  const hedge::Scenario scenario = hedge::test::ManyRobots(6, 2);
+  const hedge::Scenario scenario = hedge::bench::ManyRobots(6, 2);
   hedge::SweepSpec spec;
   spec.parameter = hedge::SweepParameter::kSurvival;
   spec.target = "r1";
@@ -87,14 +88,14 @@ TEST_CASE("A sweep cancelled from another thread returns the points planned so f
   // Without a stop the sweep of a quick scenario runs to its end.
   spec.range = {0.0, 1.0, 3};
   spec.jump_bisections = 0;
-  const hedge::SweepResult full = hedge::RunSweep(hedge::test::ManyRobots(3, 1), spec);
+  const hedge::SweepResult full = hedge::RunSweep(hedge::bench::ManyRobots(3, 1), spec);
   CHECK(full.stopped == hedge::StopCondition::Reason::kNone);
   CHECK(full.points.size() == 3);
 }
 
 TEST_CASE("Planner::Estimate: the tree's size without building it, and a positive time") {
   for (const auto& [n, k] : {std::pair{3, 2}, {5, 3}, {12, 1}}) {
-    const hedge::Scenario scenario = hedge::test::ManyRobots(n, k);
+    const hedge::Scenario scenario = hedge::bench::ManyRobots(n, k);
     const hedge::SolveEstimate estimate = hedge::Planner().Estimate(scenario);
     const hedge::BeliefTree tree = hedge::BeliefTree::Build(scenario);
     CHECK(estimate.tree.nodes == tree.num_nodes());
@@ -104,7 +105,7 @@ TEST_CASE("Planner::Estimate: the tree's size without building it, and a positiv
     CHECK_FALSE(estimate.basis.empty());
   }
   // One robot: nothing to optimise.
-  CHECK(hedge::Planner().Estimate(hedge::test::ManyRobots(1, 3)).seconds == 0.0);
+  CHECK(hedge::Planner().Estimate(hedge::bench::ManyRobots(1, 3)).seconds == 0.0);
 }
 
 TEST_CASE("10 robots x 1 checkpoint: the solve count is pinned") {
@@ -112,7 +113,7 @@ TEST_CASE("10 robots x 1 checkpoint: the solve count is pinned") {
   // and then docs/benchmarks.md's table should be measured again.
   hedge::Planner::Options options;
   options.max_seconds = 0.0;
-  const hedge::Plan plan = hedge::Planner(options).Solve(hedge::test::ManyRobots(10, 1));
+  const hedge::Plan plan = hedge::Planner(options).Solve(hedge::bench::ManyRobots(10, 1));
   CHECK(plan.summary.termination == hedge::PlanTermination::kConverged);
   CHECK(plan.summary.num_continuous_solves == 9200);
 }
