@@ -1579,3 +1579,21 @@ TEST_CASE("RenderConvergence, RenderSweep, RenderSchedule: nothing leaves a 240 
     }
   }
 }
+
+TEST_CASE("RenderPlan: a geodetic scenario's legend names each start in latitude and longitude") {
+  // scenarios/field_mdrs.yaml gives rover_a's start as [38.4064, -110.7919]; the plan works in
+  // metres about the origin, and the legend writes the file's degrees back (the full legend,
+  // with the starts, needs a large figure).
+  const hedge::Plan plan = hedge::Planner().Solve(hedge::test::LoadShipped("field_mdrs.yaml"));
+  hedge::internal::PlanLabels drawn;
+  DrawRecorded(plan, FigureSize{1800, 1400, 1.0}, &drawn);
+  const auto& labels = drawn.legend_labels;
+  CAPTURE(labels.size());
+  CHECK(std::any_of(labels.begin(), labels.end(), [](const std::string& label) {
+    return label.rfind("rover_a: start (38.406400, -110.791900), λ = ", 0) == 0;
+  }));
+  for (const std::string& label : labels) {
+    CAPTURE(label);
+    CHECK(label.find("start (0, 0)") == std::string::npos);  // metres about the origin
+  }
+}

@@ -213,13 +213,18 @@ std::vector<LegendEntry> PlanLegend(const Plan& plan, const RenderOptions& optio
   // Per-robot maps name their robot in their titles.
   for (int i = 0; i < (compact || needs.per_robot ? 0 : s.num_robots()); ++i) {
     const Robot& robot = s.robots[i];
-    legend.push_back(
-        {[i, ink](const Canvas& c, double x, double y) {
-           FillCircle(c, {x + 14, y + 7}, 6.5, RobotColor(i), ink, 1.2);
-         },
-         compact ? fmt::format("{}: λ = {}", robot.name, RateLabel(robot.failure_rate))
-                 : fmt::format("{}: start ({}, {}), λ = {}", robot.name, Trimmed(robot.start.x()),
-                               Trimmed(robot.start.y()), RateLabel(robot.failure_rate))});
+    // The start in the scenario's frame, as every output prints positions (lat, lon: 1e-6 deg
+    // is 0.1 m).
+    const Eigen::Vector2d start = s.frame.FromPlane(robot.start);
+    const std::string at = s.frame.is_geodetic()
+                               ? fmt::format("{:.6f}, {:.6f}", start.x(), start.y())
+                               : fmt::format("{}, {}", Trimmed(start.x()), Trimmed(start.y()));
+    legend.push_back({[i, ink](const Canvas& c, double x, double y) {
+                        FillCircle(c, {x + 14, y + 7}, 6.5, RobotColor(i), ink, 1.2);
+                      },
+                      compact ? fmt::format("{}: λ = {}", robot.name, RateLabel(robot.failure_rate))
+                              : fmt::format("{}: start ({}), λ = {}", robot.name, at,
+                                            RateLabel(robot.failure_rate))});
   }
   legend.push_back({[&style](const Canvas& c, double x, double y) {
                       DrawDestinationMarker(c, style, {x + 14, y + 7}, 6);
