@@ -7,6 +7,7 @@ import io
 import json
 import math
 import os
+import re
 import subprocess
 import sys
 import tempfile
@@ -265,6 +266,19 @@ def check_geodetic(directory):
             p = pose["pose"]["position"]
             worst = max(worst, math.dist((e, n), (p["x"], p["y"])))
     check(worst < 1e-3, f"{name}: trajectory degrees vs ROS metres differ by {worst} m")
+    # hedge view draws lengths (reach discs), so its page holds the plan in metres, said so:
+    # every node's positions are the plan's degrees projected here (within 1 mm).
+    page = os.path.join(directory, "mdrs.html")
+    run("view", path, "-o", page)
+    embedded = re.search(r'<script id="plan-data" type="application/json">(.*?)</script>',
+                         open(page).read(), re.S)
+    viewed = json.loads(embedded.group(1))
+    check("metres east and north of" in viewed.get("plane", ""), f"{name}: view says its plane")
+    far = 0.0
+    for node, shown in zip(doc["nodes"], viewed["nodes"]):
+        for robot, at in node.get("positions", {}).items():
+            far = max(far, math.dist(enu(*at, origin), shown["positions"][robot]))
+    check(far < 1e-3, f"{name}: the viewer's metres differ from the plan's degrees by {far} m")
     # The saved plan reads back (simulate --plan recomputes its exact value).
     run("simulate", "--plan", path, "--trials", "2000")
     # Bad frames and positions: exit 1 naming the value.

@@ -26,8 +26,21 @@ struct ViewArguments {
 
 // The plan as JSON that can sit inside <script>: every '<' (only ever inside strings) written
 // as \u003c, so no name can close the script element.
+// A geodetic plan is embedded in the plane it was planned in (metres east and north of the
+// origin), since the page draws positions and reach discs as lengths; "plane" says so.
 std::string EmbeddableJson(const Plan& plan) {
-  const std::string json = ToJson(plan).dump(-1, ' ', /*ensure_ascii=*/true);
+  nlohmann::json j;
+  if (plan.scenario.frame.is_geodetic()) {
+    Plan in_plane = plan;
+    in_plane.scenario.frame = Frame{};
+    j = ToJson(in_plane);
+    const Eigen::Vector2d origin = plan.scenario.frame.origin;
+    j["plane"] = fmt::format("metres east and north of ({:.7f}, {:.7f}), the scenario's origin",
+                             origin.x(), origin.y());
+  } else {
+    j = ToJson(plan);
+  }
+  const std::string json = j.dump(-1, ' ', /*ensure_ascii=*/true);
   std::string out;
   out.reserve(json.size() + 64);
   for (char c : json) {
