@@ -141,6 +141,11 @@ MissionState ParseMissionState(const Scenario& s, const MissionStateText& text,
       Refuse(fmt::format("--position {}: {}", item, why));
     }
     state.positions[r] = s.frame.ToPlane(written);
+    // The scenario's coordinate rule (docs/robustness.md, "Magnitudes"): the remaining mission
+    // starts the robot there, and must be a valid scenario.
+    if (state.positions[r].cwiseAbs().maxCoeff() > 1e12) {
+      Refuse(fmt::format("--position {}: coordinates must be between -1e12 and 1e12", item));
+    }
     named[r] = true;
   }
   if (given != nullptr) *given = std::move(named);

@@ -211,6 +211,11 @@ class StateCheck {
       if (!positions[r].allFinite()) {
         problems_.push_back(fmt::format("positions[{}] ({}) = {}: must be finite", r,
                                         RobotName(scenario_, r), FormatPoint(positions[r])));
+      } else if (positions[r].cwiseAbs().maxCoeff() > 1e12) {
+        // As a scenario's coordinates (docs/robustness.md): the remaining mission starts there.
+        problems_.push_back(
+            fmt::format("positions[{}] ({}) = {}: coordinates must be between -1e12 and 1e12", r,
+                        RobotName(scenario_, r), FormatPoint(positions[r])));
       }
     }
   }
