@@ -63,37 +63,22 @@ enum class Pairing {
 };
 
 // The groups of `s` (a remaining mission at its time 0, two or more robots, checkpoints left).
-std::vector<Group> FormGroups(const Scenario& s, const ApproximatePolicy::Options& options,
-                              Pairing pairing, int max_group_size) {
-  const int n = s.num_robots(), m = s.num_destinations();
-  if (n <= std::max(max_group_size, options.max_whole_team)) {
-    return {Group{Iota(n), Iota(m)}};
-  }
-  // psi(i, d) from where the robot stands, and the no-failure assignment sigma.
-  Eigen::MatrixXd psi(n, m);
-  for (int i = 0; i < n; ++i) {
-    for (int d = 0; d < m; ++d) psi(i, d) = internal::DriveTo(s, i, 0, s.robots[i].start, d).reward;
-  }
-  std::vector<int> sigma = internal::BestAssignment(
-      s, 0, Iota(n),
-      [&] {
-        std::vector<Eigen::Vector2d> starts;
-        for (const Robot& r : s.robots) starts.push_back(r.start);
-        return starts;
-      }(),
-      Iota(m));
-  const auto value = [&](int i, int d) { return d < 0 ? 0.0 : psi(i, d); };
+// A pair of robots that could stand in for each other, and how much that is worth.
+struct PairCandidate {
+  double score;
+  int i, j;
+};
 
+// Every pair that can stand in for each other (a robot without a destination stands in for
+// anyone at no loss of its own), the best score first. psi(i, d) is robot i's reward at d from
+// its start, sigma the no-failure assignment.
+std::vector<PairCandidate> PairCandidates(const Scenario& s, const Eigen::MatrixXd& psi,
+                                          const std::vector<int>& sigma, Pairing pairing) {
+  const int n = s.num_robots();
+  const auto value = [&](int i, int d) { return d < 0 ? 0.0 : psi(i, d); };
   std::vector<double> failure(n);
   for (int i = 0; i < n; ++i) failure[i] = 1.0 - s.SurvivalProbability(i, 0, s.num_checkpoints());
-
-  // Pairs that can stand in for each other (a robot without a destination stands in for
-  // anyone at no loss of its own), merged greedily, the best score first.
-  struct Candidate {
-    double score;
-    int i, j;
-  };
-  std::vector<Candidate> candidates;
+  std::vector<PairCandidate> candidates;
   candidates.reserve(static_cast<std::size_t>(n) * (n - 1) / 2);
   for (int i = 0; i < n; ++i) {
     for (int j = i + 1; j < n; ++j) {
@@ -116,13 +101,22 @@ std::vector<Group> FormGroups(const Scenario& s, const ApproximatePolicy::Option
       if (std::isfinite(score)) candidates.push_back({score, i, j});
     }
   }
-  std::sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) {
-    return std::tie(b.score, a.i, a.j) < std::tie(a.score, b.i, b.j);
-  });
-  std::vector<int> group_of = Iota(n);
-  std::vector<std::vector<int>> members(n);
+  std::sort(candidates.begin(), candidates.end(),
+            [](const PairCandidate& a, const PairCandidate& b) {
+              return std::tie(b.score, a.i, a.j) < std::tie(a.score, b.i, b.j);
+            });
+  return candidates;
+}
+
+// The candidates merged greedily into groups of at most max_group_size robots: group_of[i] is
+// robot i's group's lowest original index, members[g] its robots (empty for merged-away g).
+void MergePairs(const std::vector<PairCandidate>& candidates, int max_group_size,
+                std::vector<int>& group_of, std::vector<std::vector<int>>& members) {
+  const int n = static_cast<int>(group_of.size());
+  group_of = Iota(n);
+  members.assign(n, {});
   for (int i = 0; i < n; ++i) members[i] = {i};
-  for (const Candidate& c : candidates) {
+  for (const PairCandidate& c : candidates) {
     const int a = group_of[c.i], b = group_of[c.j];
     if (a == b) continue;
     if (static_cast<int>(members[a].size() + members[b].size()) > max_group_size) continue;
@@ -132,21 +126,21 @@ std::vector<Group> FormGroups(const Scenario& s, const ApproximatePolicy::Option
     std::sort(members[keep].begin(), members[keep].end());
     members[gone].clear();
   }
-  std::vector<Group> groups;
-  std::vector<int> index_of(n, -1);
-  for (int g = 0; g < n; ++g) {
-    if (members[g].empty()) continue;
-    index_of[g] = static_cast<int>(groups.size());
-    groups.push_back(Group{members[g], {}});
-  }
+}
+
+// Each group's destinations: its robots' sigma ones, then spares (each unassigned destination
+// to the group that values it most, the first on ties, each group keeping its
+// max_spare_destinations best); index_of maps a group_of value to its place in `groups`.
+void AssignDestinations(const Eigen::MatrixXd& psi, const std::vector<int>& sigma,
+                        const std::vector<int>& group_of, const std::vector<int>& index_of,
+                        int max_spare_destinations, std::vector<Group>& groups) {
+  const int n = static_cast<int>(psi.rows()), m = static_cast<int>(psi.cols());
   std::vector<bool> assigned(m, false);
   for (int i = 0; i < n; ++i) {
     if (sigma[i] < 0) continue;
     groups[index_of[group_of[i]]].destinations.push_back(sigma[i]);
     assigned[sigma[i]] = true;
   }
-  // Spares: each unassigned destination to the group that values it most (the first on
-  // ties), each group keeping its max_spare_destinations best.
   std::vector<std::vector<std::pair<double, int>>> spares(groups.size());
   for (int d = 0; d < m; ++d) {
     if (assigned[d]) continue;
@@ -159,8 +153,7 @@ std::vector<Group> FormGroups(const Scenario& s, const ApproximatePolicy::Option
   }
   for (std::size_t g = 0; g < groups.size(); ++g) {
     std::sort(spares[g].begin(), spares[g].end());
-    const int keep =
-        std::min<int>(options.max_spare_destinations, static_cast<int>(spares[g].size()));
+    const int keep = std::min<int>(max_spare_destinations, static_cast<int>(spares[g].size()));
     for (int q = 0; q < keep; ++q) groups[g].destinations.push_back(spares[g][q].second);
     // A group left without any (more robots than destinations, none spare): each member's
     // best destination, shared with the group that holds it (no joint plan for it).
@@ -176,6 +169,34 @@ std::vector<Group> FormGroups(const Scenario& s, const ApproximatePolicy::Option
         std::unique(groups[g].destinations.begin(), groups[g].destinations.end()),
         groups[g].destinations.end());
   }
+}
+
+std::vector<Group> FormGroups(const Scenario& s, const ApproximatePolicy::Options& options,
+                              Pairing pairing, int max_group_size) {
+  const int n = s.num_robots(), m = s.num_destinations();
+  if (n <= std::max(max_group_size, options.max_whole_team)) {
+    return {Group{Iota(n), Iota(m)}};
+  }
+  // psi(i, d) from where the robot stands, and the no-failure assignment sigma.
+  Eigen::MatrixXd psi(n, m);
+  for (int i = 0; i < n; ++i) {
+    for (int d = 0; d < m; ++d) psi(i, d) = internal::DriveTo(s, i, 0, s.robots[i].start, d).reward;
+  }
+  std::vector<Eigen::Vector2d> starts;
+  for (const Robot& r : s.robots) starts.push_back(r.start);
+  const std::vector<int> sigma = internal::BestAssignment(s, 0, Iota(n), starts, Iota(m));
+
+  std::vector<int> group_of(n);
+  std::vector<std::vector<int>> members;
+  MergePairs(PairCandidates(s, psi, sigma, pairing), max_group_size, group_of, members);
+  std::vector<Group> groups;
+  std::vector<int> index_of(n, -1);
+  for (int g = 0; g < n; ++g) {
+    if (members[g].empty()) continue;
+    index_of[g] = static_cast<int>(groups.size());
+    groups.push_back(Group{members[g], {}});
+  }
+  AssignDestinations(psi, sigma, group_of, index_of, options.max_spare_destinations, groups);
   return groups;
 }
 
