@@ -131,79 +131,81 @@ void WriteRunningAverage(const std::string& path, const SimulationSummary& s) {
 }
 
 // --method approximate: the policy online, then reactive and fixed on the same trials.
-int RunApproximate(const Scenario& scenario, const SimulationArguments& args,
-                   const FailureTimes& failure_times, const std::string& reason) {
-  std::unique_ptr<MissionPolicy> policy;
-  std::string name = args.policy;
+// The online policy `--policy` names for --method approximate, and its printed name.
+std::unique_ptr<MissionPolicy> OnlinePolicy(const Scenario& scenario,
+                                            const SimulationArguments& args, std::string& name) {
   if (args.policy == "plan") {
-    policy = MakeApproximatePolicy(scenario);
     name = "approximate";
-  } else {
-    Baseline baseline;
-    try {
-      baseline = ParseBaseline(scenario, args.policy);
-    } catch (const std::invalid_argument& e) {
-      throw std::invalid_argument(fmt::format("--policy {}: {}", args.policy, e.what()));
-    }
-    try {
-      policy = MakeOnlineBaseline(scenario, baseline);
-    } catch (const std::invalid_argument& e) {
-      throw std::invalid_argument(
-          fmt::format("--policy {} with --method approximate: {}", args.policy, e.what()));
-    }
-    name = BaselineName(scenario, baseline);
+    return MakeApproximatePolicy(scenario);
   }
-  const OnlineRun main = RunOnline(scenario, name, *policy, args, failure_times, args.trace);
-  const SimulationSummary& s = main.summary;
-  WriteRunningAverage(args.running_average, s);
-  // Common random numbers: the baselines on the very same trials.
+  Baseline baseline;
+  try {
+    baseline = ParseBaseline(scenario, args.policy);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(fmt::format("--policy {}: {}", args.policy, e.what()));
+  }
+  name = BaselineName(scenario, baseline);
+  try {
+    return MakeOnlineBaseline(scenario, baseline);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(
+        fmt::format("--policy {} with --method approximate: {}", args.policy, e.what()));
+  }
+}
+
+// An online run, with the baselines on the very same trials and the bound when compared.
+struct OnlineComparison {
+  std::string name;
+  OnlineRun main;
   std::vector<OnlineRun> others;
-  if (args.policy == "plan" && args.compare) {
-    for (const BaselineKind kind : {BaselineKind::kReactive, BaselineKind::kFixed}) {
-      const auto baseline = MakeOnlineBaseline(scenario, {.kind = kind});
-      others.push_back(
-          RunOnline(scenario, std::string(ToString(kind)), *baseline, args, failure_times, ""));
-    }
+  std::optional<BoundReport> bound;
+};
+
+void PrintOnlineJson(const Scenario& scenario, const SimulationArguments& args,
+                     const FailureTimes& failure_times, const std::string& reason,
+                     const OnlineComparison& run) {
+  const SimulationSummary& s = run.main.summary;
+  nlohmann::json out = RunJson(scenario, run.name, "approximate", reason, s, args, failure_times,
+                               std::nullopt, std::nullopt);
+  if (const auto& bound = run.bound) {
+    out["bound"] = {{"value", bound->value},
+                    {"method", bound->method},
+                    {"confidence", bound->confidence ? nlohmann::json(*bound->confidence)
+                                                     : nlohmann::json(nullptr)}};
+    out["gap_to_bound"] = bound->value - s.mean;
   }
-  const std::optional<BoundReport> bound =
-      args.policy == "plan" && args.compare ? std::optional(ComputeBound(scenario)) : std::nullopt;
-  if (args.json) {
-    nlohmann::json out = RunJson(scenario, name, "approximate", reason, s, args, failure_times,
-                                 std::nullopt, std::nullopt);
-    if (bound) {
-      out["bound"] = {{"value", bound->value},
-                      {"method", bound->method},
-                      {"confidence", bound->confidence ? nlohmann::json(*bound->confidence)
-                                                       : nlohmann::json(nullptr)}};
-      out["gap_to_bound"] = bound->value - s.mean;
+  if (!run.others.empty()) {
+    nlohmann::json comparison = nlohmann::json::array();
+    for (const OnlineRun& other : run.others) {
+      const PairedDifference paired = Paired(run.main.rewards, other.rewards);
+      nlohmann::json row = SummaryJson(other.summary);
+      row["policy"] = other.name;
+      row["difference"] = paired.mean;
+      row["difference_standard_error"] = Number(paired.standard_error);
+      if (run.bound) row["gap_to_bound"] = run.bound->value - other.summary.mean;
+      comparison.push_back(std::move(row));
     }
-    if (!others.empty()) {
-      nlohmann::json comparison = nlohmann::json::array();
-      for (const OnlineRun& other : others) {
-        const PairedDifference paired = Paired(main.rewards, other.rewards);
-        nlohmann::json row = SummaryJson(other.summary);
-        row["policy"] = other.name;
-        row["difference"] = paired.mean;
-        row["difference_standard_error"] = Number(paired.standard_error);
-        if (bound) row["gap_to_bound"] = bound->value - other.summary.mean;
-        comparison.push_back(std::move(row));
-      }
-      out["comparison"] = std::move(comparison);
-    }
-    PrintJson(out);
-    return ExitStatus();
+    out["comparison"] = std::move(comparison);
   }
+  PrintJson(out);
+}
+
+void PrintOnlineText(const Scenario& scenario, const SimulationArguments& args,
+                     const FailureTimes& failure_times, const std::string& reason,
+                     const OnlineComparison& run) {
+  const SimulationSummary& s = run.main.summary;
+  const std::optional<BoundReport>& bound = run.bound;
   if (failure_times.empty()) {
     fmt::print(
         "Simulated {} online under policy {} (method {}): {} trials, seed {}, "
         "{} threads\n",
-        scenario.name.empty() ? "(unnamed)" : scenario.name, name, reason, s.trials, s.seed,
+        scenario.name.empty() ? "(unnamed)" : scenario.name, run.name, reason, s.trials, s.seed,
         s.num_threads);
   } else {
     fmt::print(
         "Replayed {} online under policy {} (method {}): {} trials of failure "
         "times from {}\n",
-        scenario.name.empty() ? "(unnamed)" : scenario.name, name, reason, s.trials,
+        scenario.name.empty() ? "(unnamed)" : scenario.name, run.name, reason, s.trials,
         args.failure_times_file);
   }
   fmt::print("  mean                    {:.6f}\n", s.mean);
@@ -217,18 +219,40 @@ int RunApproximate(const Scenario& scenario, const SimulationArguments& args,
         bound->value - s.mean);
   }
   fmt::print("  {:.3f} s, {:.4g} trials/s\n", s.seconds, s.trials_per_second);
-  if (!others.empty()) {
+  if (!run.others.empty()) {
     fmt::print("Paired with the baselines on the same failure times ({} trials):\n", s.trials);
     fmt::print("  {:<10} {:>12} {:>14} {:>10}{}\n", "policy", "mean", "approx - it", "paired se",
                bound ? fmt::format(" {:>12}", "gap to bound") : "");
-    for (const OnlineRun& other : others) {
-      const PairedDifference paired = Paired(main.rewards, other.rewards);
+    for (const OnlineRun& other : run.others) {
+      const PairedDifference paired = Paired(run.main.rewards, other.rewards);
       fmt::print("  {:<10} {:>12.6f} {:>14.6f} {:>10}{}\n", other.name, other.summary.mean,
                  paired.mean, Text(paired.standard_error, 6),
                  bound ? fmt::format(" {:>12.6f}", bound->value - other.summary.mean) : "");
     }
   }
   if (!args.trace.empty()) fmt::print("  trace ({} trials) written to {}\n", s.trials, args.trace);
+}
+
+int RunApproximate(const Scenario& scenario, const SimulationArguments& args,
+                   const FailureTimes& failure_times, const std::string& reason) {
+  OnlineComparison run;
+  const std::unique_ptr<MissionPolicy> policy = OnlinePolicy(scenario, args, run.name);
+  run.main = RunOnline(scenario, run.name, *policy, args, failure_times, args.trace);
+  WriteRunningAverage(args.running_average, run.main.summary);
+  // Common random numbers: the baselines on the very same trials.
+  if (args.policy == "plan" && args.compare) {
+    for (const BaselineKind kind : {BaselineKind::kReactive, BaselineKind::kFixed}) {
+      const auto baseline = MakeOnlineBaseline(scenario, {.kind = kind});
+      run.others.push_back(
+          RunOnline(scenario, std::string(ToString(kind)), *baseline, args, failure_times, ""));
+    }
+    run.bound = ComputeBound(scenario);
+  }
+  if (args.json) {
+    PrintOnlineJson(scenario, args, failure_times, reason, run);
+  } else {
+    PrintOnlineText(scenario, args, failure_times, reason, run);
+  }
   return ExitStatus();
 }
 
