@@ -4,6 +4,7 @@
 #include <cmath>
 #include <ctime>
 #include <random>
+#include <utility>
 #include <vector>
 #include <string>
 
@@ -208,20 +209,27 @@ BENCHMARK(BM_PlanManyRobots)
 
 // Issue 20's table: 7-14 robots x 1 checkpoint, 8 and 10 x 2, 6 x 3, 6 x 4, 5 x 5, 3 x 40
 // (targets: 12 x 1 under 2 s, 14 x 1 under 10 s, 8 and 10 x 2, 6 x 4 and 5 x 5 under 5 s,
-// 3 x 40 under 2 s). Minutes in all: run it with --benchmark_filter=Issue20.
+// 3 x 40 under 2 s), for the benchmark family and the random one.
+void Issue20Sizes(benchmark::internal::Benchmark* b) {
+  for (const auto& [n, k] : {std::pair{7, 1},
+                             {8, 1},
+                             {10, 1},
+                             {12, 1},
+                             {14, 1},
+                             {8, 2},
+                             {10, 2},
+                             {6, 3},
+                             {6, 4},
+                             {5, 5},
+                             {3, 40}}) {
+    b->Args({n, k});
+  }
+}
+
+// Minutes in all: run it with --benchmark_filter=Issue20.
 BENCHMARK(BM_PlanManyRobots)
     ->Name("BM_PlanManyRobotsIssue20")
-    ->Args({7, 1})
-    ->Args({8, 1})
-    ->Args({10, 1})
-    ->Args({12, 1})
-    ->Args({14, 1})
-    ->Args({8, 2})
-    ->Args({10, 2})
-    ->Args({6, 3})
-    ->Args({6, 4})
-    ->Args({5, 5})
-    ->Args({3, 40})
+    ->Apply(Issue20Sizes)
     ->Unit(benchmark::kMillisecond)
     ->MeasureProcessCPUTime()
     ->Iterations(1);
@@ -250,17 +258,7 @@ void BM_PlanRandomFamily(benchmark::State& state) {
   state.counters["max_decision_nodes"] = decision_nodes;
 }
 BENCHMARK(BM_PlanRandomFamily)
-    ->Args({7, 1})
-    ->Args({8, 1})
-    ->Args({10, 1})
-    ->Args({12, 1})
-    ->Args({14, 1})
-    ->Args({8, 2})
-    ->Args({10, 2})
-    ->Args({6, 3})
-    ->Args({6, 4})
-    ->Args({5, 5})
-    ->Args({3, 40})
+    ->Apply(Issue20Sizes)
     ->Unit(benchmark::kMillisecond)
     ->MeasureProcessCPUTime()
     ->Iterations(1);
