@@ -17,6 +17,7 @@
 
 #include "analysis/trial_draws.h"
 #include "model/leaf_rules.h"
+#include "model/state_key.h"
 #include "model/scenario_rules.h"
 
 namespace hedge {
@@ -41,34 +42,12 @@ struct OnlineProgram {
     return thresholds[static_cast<std::size_t>(robot) * (k + 1) + checkpoint];
   }
 
-  static std::string KeyOf(const MissionState& state) {
-    std::string key;
-    auto put = [&](const void* data, std::size_t size) {
-      key.append(static_cast<const char*>(data), size);
-    };
-    put(&state.checkpoint, sizeof state.checkpoint);
-    const auto count = static_cast<int>(state.alive.size());
-    put(&count, sizeof count);
-    for (int r : state.alive) {
-      put(&r, sizeof r);
-      put(state.positions[r].data(), 2 * sizeof(double));
-    }
-    const auto finished = static_cast<int>(state.finished.size());
-    put(&finished, sizeof finished);
-    for (const auto& [r, d] : state.finished) {
-      put(&r, sizeof r);
-      put(&d, sizeof d);
-    }
-    for (int d : state.closed) put(&d, sizeof d);
-    return key;
-  }
-
   std::shared_ptr<const Orders> Decide(const MissionState& state) const {
     if (options.max_cached_decisions == 0) {
       ++calls;
       return std::make_shared<const Orders>(policy->Next(state));
     }
-    std::string key = KeyOf(state);
+    std::string key = MissionStateKey(state);
     {
       const std::shared_lock lock(cache_mutex);
       const auto found = cache.find(key);

@@ -29,6 +29,7 @@
 #include "hedge/io/names.h"
 #include "hedge/policy.h"
 #include "model/leaf_rules.h"
+#include "model/state_key.h"
 
 namespace hedge {
 namespace {
@@ -280,11 +281,7 @@ GroupDecision DecideGroup(const Scenario& gs, const Planner& planner) {
 // The group plan's key: every number its scenario is made of, bit for bit (not the names).
 std::string GroupKey(const Scenario& gs) {
   std::string key;
-  const auto put = [&](double x) {
-    char bytes[sizeof(double)];
-    std::memcpy(bytes, &x, sizeof x);
-    key.append(bytes, sizeof bytes);
-  };
+  const auto put = [&](double x) { internal::AppendBits(key, x); };
   put(gs.time_cost);
   put(gs.robots_may_idle ? 1.0 : 0.0);
   put(gs.num_robots());
@@ -307,7 +304,7 @@ struct ApproximatePolicy::GroupCache {
   std::shared_mutex mutex;
   std::unordered_map<std::string, std::shared_ptr<const GroupDecision>> plans;
   std::atomic<std::int64_t> computed{0};
-  // Decisions by StateKey (Decision is defined further down).
+  // Decisions by MissionStateKey (Decision is defined further down).
   std::shared_mutex decisions_mutex;
   std::unordered_map<std::string, std::shared_ptr<const Decision>> decisions;
 };
@@ -611,24 +608,6 @@ Decision Decide(const ApproximatePolicy& policy, const MissionState& state,
   return best;
 }
 
-// The memory's key of a state: everything Next reads from it, bit for bit.
-std::string StateKey(const MissionState& state) {
-  std::string key;
-  const auto put = [&](double x) {
-    char bytes[sizeof(double)];
-    std::memcpy(bytes, &x, sizeof x);
-    key.append(bytes, sizeof bytes);
-  };
-  put(state.checkpoint);
-  put(static_cast<double>(state.alive.size()));
-  for (int r : state.alive) put(r), put(state.positions[r].x()), put(state.positions[r].y());
-  put(static_cast<double>(state.finished.size()));
-  for (const auto& [r, d] : state.finished) put(r), put(d);
-  put(static_cast<double>(state.closed.size()));
-  for (int d : state.closed) put(d);
-  return key;
-}
-
 }  // namespace
 
 std::string_view ToString(PlanMethod method) { return internal::NameOf(kPlanMethodNames, method); }
@@ -755,7 +734,7 @@ std::shared_ptr<const ApproximatePolicy::Decision> ApproximatePolicy::DecideAt(
   const std::int64_t capacity = options_.max_cached_decisions;
   std::string key;
   if (capacity > 0) {
-    key = StateKey(state);
+    key = internal::MissionStateKey(state);
     const std::shared_lock lock(cache_->decisions_mutex);
     const auto found = cache_->decisions.find(key);
     if (found != cache_->decisions.end()) return found->second;
