@@ -1129,30 +1129,25 @@ TEST_CASE(
   cases.push_back({"thesis_exp3", ThesisPlan("thesis_exp3.yaml")});
   cases.push_back({"three_robots", PlanFor(fs::path(HEDGE_SCENARIO_DIR) / "three_robots.yaml")});
   cases.push_back({"four_robots", PlanFor(fs::path(HEDGE_SCENARIO_DIR) / "four_robots.yaml")});
-  std::string six = "name: six\ncheckpoints: [2.0, 4.0]\nrobots:\n";
-  for (int i = 0; i < 6; ++i) {
-    six += fmt::format(
-        "  - {{name: r{}, start: [{}, 12.0], survival: {{probability: {}, time: 6.0}}}}\n", i + 1,
-        -15 + 6 * i, 0.5 + 0.08 * i);
-  }
-  six += "destinations:\n";
-  for (int j = 0; j < 6; ++j) {
-    six += fmt::format("  - {{name: d{}, position: [{}, 0.0], reward: {}}}\n", j + 1, -15 + 6 * j,
-                       8 + 2 * j);
-  }
+  // n robots on y = 12 above n destinations on y = 0, 6 apart from x = first.
+  const auto row = [](const std::string& name, int n, int first) {
+    std::string text = "name: " + name + "\ncheckpoints: [2.0, 4.0]\nrobots:\n";
+    for (int i = 0; i < n; ++i) {
+      text += fmt::format(
+          "  - {{name: r{}, start: [{}, 12.0], survival: {{probability: {}, time: 6.0}}}}\n", i + 1,
+          first + 6 * i, 0.5 + 0.08 * i);
+    }
+    text += "destinations:\n";
+    for (int j = 0; j < n; ++j) {
+      text += fmt::format("  - {{name: d{}, position: [{}, 0.0], reward: {}}}\n", j + 1,
+                          first + 6 * j, 8 + 2 * j);
+    }
+    return text;
+  };
+  const std::string six = row("six", 6, -15);
   cases.push_back({"six robots", hedge::Planner(QuickPlanner()).Solve(hedge::ParseScenario(six))});
   // Five: the last count drawn on one map by default.
-  std::string five = "name: five\ncheckpoints: [2.0, 4.0]\nrobots:\n";
-  for (int i = 0; i < 5; ++i) {
-    five += fmt::format(
-        "  - {{name: r{}, start: [{}, 12.0], survival: {{probability: {}, time: 6.0}}}}\n", i + 1,
-        -12 + 6 * i, 0.5 + 0.08 * i);
-  }
-  five += "destinations:\n";
-  for (int j = 0; j < 5; ++j) {
-    five += fmt::format("  - {{name: d{}, position: [{}, 0.0], reward: {}}}\n", j + 1, -12 + 6 * j,
-                        8 + 2 * j);
-  }
+  const std::string five = row("five", 5, -12);
   cases.push_back({"five robots", BaselinePlan(hedge::ParseScenario(five))});
   for (const Case& c : cases) {
     for (const FigureSize& size :
