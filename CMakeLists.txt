@@ -83,7 +83,7 @@ find_path(GEOGRAPHICLIB_INCLUDE_DIR GeographicLib/LocalCartesian.hpp REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 
-# Three libraries a consumer can pick from, and an umbrella (README "Library"):
+# Three libraries a consumer can pick from, and an umbrella (docs/library.md):
 #   hedge::core    the model, planner, evaluator, simulator, baselines, analyses (Eigen, Ceres, fmt)
 #   hedge::io      scenario files, plan JSON, atomic files (yaml-cpp, nlohmann-json)
 #   hedge::render  the figures (Cairo; writes them through hedge::io's atomic files)

@@ -1,4 +1,4 @@
-# Fuzz targets (README "Robustness", docs/robustness.md): one LLVMFuzzerTestOneInput per reader
+# Fuzz targets (docs/robustness.md): one LLVMFuzzerTestOneInput per reader
 # and depth. With -DHEDGE_BUILD_FUZZERS=ON (clang; tools/fuzz) each is a libFuzzer executable
 # TARGET_fuzzer; the top-level CMakeLists.txt then compiles everything with coverage feedback
 # (-fsanitize=fuzzer-no-link) and these add libFuzzer's driver. Otherwise each is TARGET_replay,

@@ -1,4 +1,4 @@
-// What the fuzz targets share (README "Robustness", docs/robustness.md): failing with the
+// What the fuzz targets share (docs/robustness.md): failing with the
 // input, a planner budget small enough for thousands of inputs, and the checks every accepted
 // plan must pass whichever reader made it.
 #pragma once

@@ -292,7 +292,7 @@ destinations:
 
 def run_big(driver, hedge, work):
     """Large trees stay usable: the deepest state is reached by clicks, its numbers are the
-    plan's; the load and selection times are printed (README "Viewer")."""
+    plan's; the load and selection times are printed (docs/figures.md, "Viewer")."""
     from selenium.webdriver.common.by import By
     for scenario in write_big_scenarios(work):
         name = os.path.splitext(os.path.basename(scenario))[0]

@@ -1,4 +1,4 @@
-// hedge view: one self-contained HTML page to browse a saved plan (README "Viewer").
+// hedge view: one self-contained HTML page to browse a saved plan (docs/figures.md, "Viewer").
 #include <fmt/format.h>
 
 #include <filesystem>

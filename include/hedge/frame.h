@@ -1,4 +1,4 @@
-// Frames: how a scenario's positions are written (README "Field trials"). Inside hedge every
+// Frames: how a scenario's positions are written (docs/field-trials.md). Inside hedge every
 // position is a point of the plane, in the scenario's length unit; a geodetic frame maps
 // [latitude, longitude] in degrees onto that plane in metres (east, north) about an origin,
 // with GeographicLib's LocalCartesian, and every output maps them back.

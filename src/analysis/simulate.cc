@@ -133,7 +133,7 @@ void SetSpread(SimulationSummary& summary, double count, double variance) {
 
 // Trial counts 1 = t_0 < ... < t_last = trials, evenly spaced in log(t).
 std::vector<std::int64_t> LogSpacedPoints(std::int64_t trials, int count) {
-  // Exactly min(count, trials) points (README: "at 100 log-spaced trial counts"): where the
+  // Exactly min(count, trials) points (docs/cli.md: "at 100 log-spaced trial counts"): where the
   // first log steps round to the same integer, the next integer is taken instead.
   std::vector<std::int64_t> points;
   if (count <= 0) return points;

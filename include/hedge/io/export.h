@@ -1,4 +1,4 @@
-// Exports of a plan for the software that drives robots (README "Field trials"): GeoJSON for
+// Exports of a plan for the software that drives robots (docs/field-trials.md): GeoJSON for
 // GIS and ground-control stations, a time-stamped trajectory CSV for controllers, and
 // nav_msgs/msg/Path documents for ROS. Positions are in the scenario's frame (hedge/frame.h).
 #pragma once
