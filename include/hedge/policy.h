@@ -64,6 +64,13 @@ bool PolicyFits(const Scenario& scenario, const BeliefTree& tree, const Policy& 
 bool IsDrivable(const Scenario& scenario, const BeliefTree& tree, const Policy& policy,
                 std::string* why, double tolerance = 1e-9);
 
+// How far past its reach disc a waypoint may lie and still count as drivable outside the
+// planner: the rounding of coordinates written to a file and read back (relative 1e-9 of the
+// largest waypoint coordinate), and at least 1e-6 for waypoints put on the rim of their disc.
+// The plan reader and the simulator both use it, so that a plan the reader accepts is one the
+// simulator drives.
+double DrivingSlack(const Policy& policy);
+
 // A tree together with a policy on it. Finish orders shape the tree (a finisher leaves it), so
 // policies that finish early are built with their tree.
 struct PolicyTree {

@@ -235,9 +235,8 @@ void CheckSimulatorInput(const Scenario& scenario, const BeliefTree& tree, const
   if (std::string why; !PolicyFits(scenario, tree, policy, &why)) {
     throw std::invalid_argument("Simulator: " + why);
   }
-  // Robots cannot be where they cannot drive to; a tolerance for waypoints the optimiser put
-  // on the rim of their disc.
-  if (std::string why; !IsDrivable(scenario, tree, policy, &why, 1e-6)) {
+  // Robots cannot be where they cannot drive to, to the slack the plan reader allows.
+  if (std::string why; !IsDrivable(scenario, tree, policy, &why, DrivingSlack(policy))) {
     throw std::invalid_argument(
         fmt::format("Simulator: the policy cannot be driven: {}", why.substr(0, why.find('\n'))));
   }

@@ -318,11 +318,8 @@ Policy ReadPolicy(const Scenario& scenario, const BeliefTree& tree, const Json& 
       policy.waypoint(node.decision_index, i) = waypoint;
     }
   }
-  // Drivable: every waypoint within its reach disc (with rounding slack for the coordinates).
-  double scale = 1.0;
-  for (const Eigen::Vector2d& w : policy.waypoints)
-    scale = std::max(scale, w.cwiseAbs().maxCoeff());
-  if (std::string why; !IsDrivable(scenario, tree, policy, &why, 1e-9 * scale)) {
+  // Drivable: every waypoint within its reach disc, to the slack the simulator allows.
+  if (std::string why; !IsDrivable(scenario, tree, policy, &why, DrivingSlack(policy))) {
     for (std::size_t at = why.find('\n'); at != std::string::npos; at = why.find('\n', at)) {
       why.replace(at, 1, "; ");
     }

@@ -1,5 +1,6 @@
 #include "hedge/policy.h"
 
+#include <algorithm>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -72,6 +73,13 @@ bool PolicyFits(const Scenario& scenario, const BeliefTree& tree, const Policy& 
     }
   }
   return true;
+}
+
+double DrivingSlack(const Policy& policy) {
+  double scale = 1.0;
+  for (const Eigen::Vector2d& w : policy.waypoints)
+    scale = std::max(scale, w.cwiseAbs().maxCoeff());
+  return std::max(1e-6, 1e-9 * scale);
 }
 
 bool IsDrivable(const Scenario& scenario, const BeliefTree& tree, const Policy& policy,
