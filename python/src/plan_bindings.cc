@@ -416,6 +416,40 @@ void BindPolicy(py::module_& m) {
           }));
 }
 
+// A Plan's pickled state: the scenario, tree and policy, summary and bound; the evaluation is
+// recomputed on unpickling (it follows from the rest).
+py::tuple PlanState(const Plan& p) {
+  // The bound travels as its fields (it is a measurement: recomputing it could differ
+  // when the original was stopped early).
+  py::object bound = py::none();
+  if (p.bound) {
+    py::list values;
+    for (const auto& field : BoundFields()) values.append(field.get(*p.bound));
+    bound = py::tuple(values);
+  }
+  return py::make_tuple(ScenarioState(p.scenario), TreePolicyState(p.tree, p.policy),
+                        SummaryState(p.summary), bound);
+}
+
+Plan PlanFromState(const py::tuple& t) {
+  Plan p;
+  p.scenario = ScenarioFromState(t[0].cast<py::tuple>());
+  PolicyTree pt = TreePolicyFromState(p.scenario, t[1].cast<py::tuple>());
+  p.tree = std::move(pt.tree);
+  p.policy = std::move(pt.policy);
+  p.evaluation = EvaluateOn(p.scenario, p.tree, p.policy);
+  p.summary = SummaryFromState(t[2].cast<py::tuple>());
+  if (t.size() > 3 && !t[3].is_none()) {
+    const py::tuple b = t[3].cast<py::tuple>();
+    const auto& fields = BoundFields();
+    if (b.size() != fields.size())
+      throw std::invalid_argument("hedge.Plan: pickled bound has the wrong size");
+    Bound& bound = p.bound.emplace();
+    for (std::size_t f = 0; f < fields.size(); ++f) fields[f].set(bound, b[f]);
+  }
+  return p;
+}
+
 // hedge.Plan: the plan, its tree and evaluation as numpy arrays and dicts.
 void BindPlanType(py::module_& m) {
   py::class_<Plan>(m, "Plan")
@@ -479,37 +513,7 @@ void BindPlanType(py::module_& m) {
                  .format(p.scenario.name, p.evaluation.expected_reward,
                          ToString(p.summary.termination));
            })
-      .def(py::pickle(
-          [](const Plan& p) {
-            // The bound travels as its fields (it is a measurement: recomputing it could differ
-            // when the original was stopped early).
-            py::object bound = py::none();
-            if (p.bound) {
-              py::list values;
-              for (const auto& field : BoundFields()) values.append(field.get(*p.bound));
-              bound = py::tuple(values);
-            }
-            return py::make_tuple(ScenarioState(p.scenario), TreePolicyState(p.tree, p.policy),
-                                  SummaryState(p.summary), bound);
-          },
-          [](const py::tuple& t) {
-            Plan p;
-            p.scenario = ScenarioFromState(t[0].cast<py::tuple>());
-            PolicyTree pt = TreePolicyFromState(p.scenario, t[1].cast<py::tuple>());
-            p.tree = std::move(pt.tree);
-            p.policy = std::move(pt.policy);
-            p.evaluation = EvaluateOn(p.scenario, p.tree, p.policy);
-            p.summary = SummaryFromState(t[2].cast<py::tuple>());
-            if (t.size() > 3 && !t[3].is_none()) {
-              const py::tuple b = t[3].cast<py::tuple>();
-              const auto& fields = BoundFields();
-              if (b.size() != fields.size())
-                throw std::invalid_argument("hedge.Plan: pickled bound has the wrong size");
-              Bound& bound = p.bound.emplace();
-              for (std::size_t f = 0; f < fields.size(); ++f) fields[f].set(bound, b[f]);
-            }
-            return p;
-          }));
+      .def(py::pickle(&PlanState, &PlanFromState));
 }
 
 // The module functions hedge/__init__.py wraps: _plan, _baseline, _evaluate ...
