@@ -149,7 +149,10 @@ Scenario ScenarioFromState(const py::tuple& t) {
   return RecordFromDict<Scenario>(t[0].cast<py::dict>());
 }
 
-void BindScenario(py::module_& m) {
+namespace {
+
+// Robot and Destination, and their lists bound by reference (see the file comment).
+void BindRecords(py::module_& m) {
   py::class_<Robot> robot(m, "Robot");
   robot
       .def(py::init(
@@ -180,7 +183,10 @@ void BindScenario(py::module_& m) {
   DefineFields(destination);
   py::bind_vector<std::vector<Robot>>(m, "RobotList");
   py::bind_vector<std::vector<Destination>>(m, "DestinationList");
+}
 
+// FrameType and Frame, with the conversions between a frame's positions and the plane.
+void BindFrame(py::module_& m) {
   py::enum_<FrameType>(m, "FrameType")
       .value("plane", FrameType::kPlane)
       .value("geodetic", FrameType::kGeodetic);
@@ -210,6 +216,10 @@ void BindScenario(py::module_& m) {
             return MapPoints(points, [&](const Eigen::Vector2d& p) { return f.FromPlane(p); });
           },
           py::arg("points"), "the inverse of to_plane: plane points as this frame writes them");
+}
+
+// Scenario: its fields, validation, copies and pickling.
+void BindScenarioType(py::module_& m) {
   py::class_<Scenario> scenario(m, "Scenario");
   DefineFields(scenario);
   scenario.def(py::init<>())
@@ -234,13 +244,26 @@ void BindScenario(py::module_& m) {
       .def("__copy__", [](const Scenario& s) { return s; })
       .def("__deepcopy__", [](const Scenario& s, py::dict) { return s; })
       .def(py::pickle(&RecordDict<Scenario>, &RecordFromDict<Scenario>));
+}
 
+// Reading scenarios (hedge/__init__.py wraps these) and the survival conversion.
+void BindScenarioFunctions(py::module_& m) {
   m.def("_parse_scenario", &ParseScenario, py::arg("text"), py::arg("source") = "<string>");
   m.def("_load_scenario_file", &LoadScenarioFile, py::arg("path"));
   m.def("failure_rate_from_survival", &FailureRateFromSurvival, py::arg("probability"),
         py::arg("time"),
         "-ln(probability) / time: the rate at which a robot survives `time` with "
         "`probability`");
+}
+
+}  // namespace
+
+void BindScenario(py::module_& m) {
+  // In this order: pybind11 names a type in a signature only once it is bound.
+  BindRecords(m);
+  BindFrame(m);
+  BindScenarioType(m);
+  BindScenarioFunctions(m);
 }
 
 }  // namespace hedge::python
