@@ -71,20 +71,17 @@ class FinalAssignments {
   Eigen::MatrixXd psi_;
 };
 
-}  // namespace
-
-double EvaluatePolicy(const Scenario& scenario, const BeliefTree& tree, const Policy& policy,
-                      const EvaluateRequest& request) {
-  const int n = scenario.num_robots();
-  const auto& outcome_nodes = tree.outcome_nodes();
-  if (request.chosen) ResetChosen(request, outcome_nodes.size(), n);
-  if (request.gradient) request.gradient->assign(policy.waypoints.size(), Eigen::Vector2d::Zero());
-  if (request.outcomes) request.outcomes->clear();
-  if (request.finishes) request.finishes->clear();
+// One evaluation's inputs and the outputs its request asks for, shared by its two sums.
+struct Pass {
+  const Scenario& scenario;
+  const BeliefTree& tree;
+  const Policy& policy;
+  const EvaluateRequest& request;
+  int n;
 
   // Adds one robot's counted reward for driving from its position at `node` to `d`.
-  auto add_drive = [&](const BeliefNode& node, int i, int d, double report, const Drive& drive,
-                       Outcome* outcome) {
+  void AddDrive(const BeliefNode& node, int i, int d, double report, const Drive& drive,
+                Outcome* outcome) const {
     const double weight = node.probability * report;
     outcome->contribution += weight * drive.reward;
     if (request.gradient && node.parent >= 0) {
@@ -94,11 +91,14 @@ double EvaluatePolicy(const Scenario& scenario, const BeliefTree& tree, const Po
     if (request.outcomes || request.finishes) {
       outcome->routes.push_back({i, d, drive.arrival, weight, drive.reward});
     }
-  };
+  }
+};
 
+// Finishes before the last checkpoint: counted iff the finisher survives to report at the
+// next checkpoint (docs/model.md, "Reward": the order came after the exchange at tau_j).
+double FinishesReward(const Pass& pass) {
+  const auto& [scenario, tree, policy, request, n] = pass;
   double total = 0.0;
-  // Finishes before the last checkpoint: counted iff the finisher survives to report at the
-  // next checkpoint (docs/model.md, "Reward": the order came after the exchange at tau_j).
   for (int id :
        request.only_decision_nodes ? *request.only_decision_nodes : tree.decision_nodes()) {
     const BeliefNode& node = tree.node(id);
@@ -112,12 +112,19 @@ double EvaluatePolicy(const Scenario& scenario, const BeliefTree& tree, const Po
       const Eigen::Vector2d x = PositionAt(scenario, tree, policy, id, i);
       const Drive drive = DriveTo(scenario, i, node.checkpoint, x, d);
       const double report = scenario.SurvivalProbability(i, node.checkpoint, node.checkpoint + 1);
-      add_drive(node, i, d, report, drive, &finish);
+      pass.AddDrive(node, i, d, report, drive, &finish);
     }
     total += finish.contribution;
     if (request.finishes) request.finishes->push_back(std::move(finish));
   }
+  return total;
+}
 
+// The outcomes' final drives (docs/model.md, "Final assignment" and "Lone survivor"), added
+// outcome by outcome to `total` (the finishes' sum) so that the sum runs in one order.
+double AddOutcomesReward(const Pass& pass, double total) {
+  const auto& [scenario, tree, policy, request, n] = pass;
+  const auto& outcome_nodes = tree.outcome_nodes();
   std::vector<int> robots;
   std::vector<Eigen::Vector2d> positions;
   std::vector<int> destination;
@@ -134,6 +141,7 @@ double EvaluatePolicy(const Scenario& scenario, const BeliefTree& tree, const Po
       robots.push_back(i);
       positions.push_back(PositionAt(scenario, tree, policy, node.id, i));
     }
+    // Who drives where: the policy's routes when it fixes them, else the leaf rules.
     const DestinationSet open = tree.OpenDestinations(node.id);
     const int a = static_cast<int>(robots.size());
     if (!policy.routes.empty()) {
@@ -155,12 +163,25 @@ double EvaluatePolicy(const Scenario& scenario, const BeliefTree& tree, const Po
       if (request.chosen) request.chosen->destination[o * n + i] = d;
       if (d < 0) continue;
       const Drive drive = DriveTo(scenario, i, node.checkpoint, positions[r], d);
-      add_drive(node, i, d, drive.report_probability, drive, &outcome);
+      pass.AddDrive(node, i, d, drive.report_probability, drive, &outcome);
     }
     total += outcome.contribution;
     if (request.outcomes) request.outcomes->push_back(std::move(outcome));
   }
   return total;
+}
+
+}  // namespace
+
+double EvaluatePolicy(const Scenario& scenario, const BeliefTree& tree, const Policy& policy,
+                      const EvaluateRequest& request) {
+  const int n = scenario.num_robots();
+  if (request.chosen) ResetChosen(request, tree.outcome_nodes().size(), n);
+  if (request.gradient) request.gradient->assign(policy.waypoints.size(), Eigen::Vector2d::Zero());
+  if (request.outcomes) request.outcomes->clear();
+  if (request.finishes) request.finishes->clear();
+  const Pass pass{scenario, tree, policy, request, n};
+  return AddOutcomesReward(pass, FinishesReward(pass));
 }
 
 }  // namespace internal
