@@ -520,6 +520,72 @@ namespace {
 
 using Decision = ApproximatePolicy::Decision;
 
+// The orders robot i could take instead of its order in `orders`: heading for each destination,
+// or its order in each candidate partition (finishes only at destinations nobody else takes).
+std::vector<Order> AlternativeOrders(const Scenario& s, const std::vector<Partition>& partitions,
+                                     const std::vector<Order>& orders, int i) {
+  const int n = s.num_robots(), m = s.num_destinations();
+  std::vector<bool> taken(m, false);
+  for (int j = 0; j < n; ++j) {
+    if (j != i && orders[j].kind == OrderKind::kFinish) taken[orders[j].destination] = true;
+  }
+  std::vector<Order> tries;
+  for (int d = 0; d < m; ++d) {
+    std::vector<bool> t = taken;
+    tries.push_back(HeadFor(s, i, d, t));
+  }
+  for (const Partition& p : partitions) {
+    const Order o = TeamOrders(s, p)[i];
+    if (o.kind != OrderKind::kFinish || !taken[o.destination]) tries.push_back(o);
+  }
+  return tries;
+}
+
+// Up to `passes` rounds of one robot at a time, its order replaced by each alternative, kept
+// when the rollout score rises (the groups cannot see a robot outside them that should back up
+// their destinations, nor which spare to hedge toward). True when an order changed.
+bool ImproveRobotByRobot(const Scenario& s, const std::vector<Partition>& partitions, int passes,
+                         Decision& best) {
+  bool changed = false;
+  for (int pass = 0; pass < passes; ++pass) {
+    bool improved = false;
+    for (int i = 0; i < s.num_robots(); ++i) {
+      for (const Order& o : AlternativeOrders(s, partitions, best.orders, i)) {
+        const Order& now = best.orders[i];
+        if (o.kind == now.kind && o.destination == now.destination &&
+            (o.kind != OrderKind::kWaypoint || o.position == now.position)) {
+          continue;
+        }
+        std::vector<Order> orders = best.orders;
+        orders[i] = o;
+        const double value = RolloutValue(s, &orders, nullptr);
+        if (value > best.value + 1e-12 * (1 + std::abs(value))) {
+          best.orders = std::move(orders);
+          best.value = value;
+          improved = changed = true;
+        }
+      }
+    }
+    if (!improved) break;
+  }
+  return changed;
+}
+
+// The rollout scores "then reactive"; the policy itself follows later. Keeps whichever of the
+// searched decision and the one before the search is worth more when the policy follows.
+void KeepBetterByOwnPolicy(const ApproximatePolicy& policy, const MissionState& state,
+                           const RemainingMission& remaining, const Decision& before,
+                           Decision& best) {
+  const double searched = OwnPolicyValue(policy, state, remaining, best.orders);
+  const double kept = OwnPolicyValue(policy, state, remaining, before.orders);
+  if (kept > searched + 1e-12 * (1 + std::abs(kept))) {
+    best = before;
+    best.value = kept;
+  } else {
+    best.value = searched;
+  }
+}
+
 Decision Decide(const ApproximatePolicy& policy, const MissionState& state,
                 const RemainingMission& remaining, ApproximatePolicy::GroupCache& cache) {
   const Scenario& s = remaining.scenario;
@@ -549,60 +615,16 @@ Decision Decide(const ApproximatePolicy& policy, const MissionState& state,
   Decision reactive;
   reactive.value = RolloutValue(s, nullptr, &reactive.orders);
   if (reactive.value > best.value) best = std::move(reactive);
-  // Then one robot at a time, its order replaced by heading for each destination or by its
-  // order in another candidate, kept when the score rises (the groups cannot see a robot
-  // outside them that should back up their destinations, nor which spare to hedge toward).
+  // Then the robot-by-robot search, when its work fits the budget too.
   const double search = options.rollout_passes * n * (m + candidates) * scoring;
   const int passes =
       candidates * scoring + search <= options.max_rollout_work ? options.rollout_passes : 0;
   const Decision before = best;
-  bool changed = false;
-  for (int pass = 0; pass < passes; ++pass) {
-    bool improved = false;
-    for (int i = 0; i < n; ++i) {
-      std::vector<bool> taken(m, false);
-      for (int j = 0; j < n; ++j) {
-        if (j != i && best.orders[j].kind == OrderKind::kFinish)
-          taken[best.orders[j].destination] = true;
-      }
-      std::vector<Order> tries;
-      for (int d = 0; d < m; ++d) {
-        std::vector<bool> t = taken;
-        tries.push_back(HeadFor(s, i, d, t));
-      }
-      for (const Partition& p : partitions) {
-        const Order o = TeamOrders(s, p)[i];
-        if (o.kind != OrderKind::kFinish || !taken[o.destination]) tries.push_back(o);
-      }
-      for (const Order& o : tries) {
-        const Order& now = best.orders[i];
-        if (o.kind == now.kind && o.destination == now.destination &&
-            (o.kind != OrderKind::kWaypoint || o.position == now.position)) {
-          continue;
-        }
-        std::vector<Order> orders = best.orders;
-        orders[i] = o;
-        const double value = RolloutValue(s, &orders, nullptr);
-        if (value > best.value + 1e-12 * (1 + std::abs(value))) {
-          best.orders = std::move(orders);
-          best.value = value;
-          improved = changed = true;
-        }
-      }
-    }
-    if (!improved) break;
-  }
+  const bool changed = ImproveRobotByRobot(s, partitions, passes, best);
   // At the last checkpoint but one, "then reactive" is "then this policy" (the leaf rules
   // follow), so the search's score is already the value.
   if (changed && options.compare_by_own_policy && s.num_checkpoints() >= 2) {
-    const double searched = OwnPolicyValue(policy, state, remaining, best.orders);
-    const double kept = OwnPolicyValue(policy, state, remaining, before.orders);
-    if (kept > searched + 1e-12 * (1 + std::abs(kept))) {
-      best = before;
-      best.value = kept;
-    } else {
-      best.value = searched;
-    }
+    KeepBetterByOwnPolicy(policy, state, remaining, before, best);
   }
   best.scored = true;
   return best;
