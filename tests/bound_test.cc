@@ -169,3 +169,21 @@ TEST_CASE(
   CHECK(stopped.value == sampled.no_failure_value);
   CHECK_FALSE(stopped.confidence.has_value());
 }
+
+TEST_CASE(
+    "UpperBound: a stopped enumeration is a partial bound, the patterns not reached at the "
+    "no-failure matching") {
+  std::mt19937 rng(7);
+  const hedge::Scenario s = ReachableMission(rng, 4, 4, 2, 0);
+  const hedge::Bound exact = hedge::UpperBound(s);
+  REQUIRE(exact.method == "clairvoyant-exact");
+  hedge::CancellationToken token;
+  token.Cancel();
+  const hedge::Bound stopped = hedge::UpperBound(s, {}, hedge::StopCondition().WithToken(token));
+  // Stopped before the first pattern: every pattern is counted at the no-failure matching.
+  CHECK(stopped.method == "clairvoyant-partial");
+  CHECK(stopped.num_patterns == 0);
+  CHECK(stopped.value == exact.no_failure_value);
+  CHECK(stopped.value >= exact.value);
+  CHECK_FALSE(stopped.confidence.has_value());
+}

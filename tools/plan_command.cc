@@ -462,10 +462,12 @@ int RunPlan(const PlanArguments& args) {
   // Ctrl-C cancels every stage through this token: the best result so far is printed, status 130.
   const StopCondition interrupt = StopCondition().WithToken(InterruptToken());
   // The bound after the plan gets a short budget of its own, so that the command stays within
-  // --max-seconds plus a little (issue 20); stopped early it is still valid, only looser.
-  const StopCondition bound_stop =
-      options.max_seconds > 0 ? StopCondition::AfterSeconds(0.5).WithToken(InterruptToken())
-                              : interrupt;
+  // --max-seconds plus a little (issue 20); stopped early it is still valid, only looser. The
+  // budget starts when the bound does (made before the plan, it would be spent by the plan).
+  const auto bound_stop = [&] {
+    return options.max_seconds > 0 ? StopCondition::AfterSeconds(0.5).WithToken(InterruptToken())
+                                   : interrupt;
+  };
   if (choice.method == PlanMethod::kApproximate) {
     const StopCondition stop =
         options.max_seconds > 0
@@ -478,7 +480,7 @@ int RunPlan(const PlanArguments& args) {
       return RunLargeTeam(args, scenario, stop);
     }
     Plan plan = ApproximatePlan(scenario, {}, options.tree, stop);
-    plan.bound = UpperBound(scenario, {}, bound_stop);
+    plan.bound = UpperBound(scenario, {}, bound_stop());
     return WritePlan(args, plan);
   }
   const double limit = options.max_seconds;
@@ -511,7 +513,7 @@ int RunPlan(const PlanArguments& args) {
     // Ctrl-C cancels the search: the best plan so far is printed and the status is 130.
     plan = planner.Solve(scenario, interrupt, report);
   }
-  plan.bound = UpperBound(scenario, {}, bound_stop);
+  plan.bound = UpperBound(scenario, {}, bound_stop());
   return WritePlan(args, plan);
 }
 

@@ -21,8 +21,10 @@ struct Bound {
   // the all-alive matching (when too few samples were drawn): never below any policy's
   // expected reward (with probability `confidence` when sampled).
   double value = 0.0;
-  // "clairvoyant-exact", "clairvoyant-sampled" or "no-failure" (the all-alive matching,
-  // which bounds every trial: the deterministic fallback when sampling was stopped early).
+  // "clairvoyant-exact", "clairvoyant-sampled", "clairvoyant-partial" (the enumeration was
+  // stopped: the patterns enumerated, the rest of the probability at the all-alive matching)
+  // or "no-failure" (the all-alive matching, which bounds every trial: the deterministic
+  // fallback when sampling was stopped early).
   std::string method;
   // The one-sided confidence level of a sampled bound; empty for the exact ones.
   std::optional<double> confidence;
@@ -51,8 +53,9 @@ struct BoundOptions {
 };
 
 // The clairvoyant bound of docs/model.md. Throws ScenarioError for an invalid scenario and
-// std::invalid_argument for invalid options. `stop` ends the sampling early (the bound then
-// uses the samples drawn; with fewer than 2 it is the no-failure matching).
+// std::invalid_argument for invalid options. `stop` ends the enumeration or the sampling early,
+// within 64 patterns or 16 samples; the result is still a bound, looser: "clairvoyant-partial",
+// or the samples drawn (with fewer than 2, the no-failure matching).
 Bound UpperBound(const Scenario& scenario, const BoundOptions& options = {},
                  const StopCondition& stop = {});
 

@@ -344,10 +344,10 @@ std::optional<Bound> ReadBound(const Json& document) {
   if (!std::isfinite(bound.value)) Fail("bound.value", saved["value"], "must be finite");
   bound.method = String(Member(saved, "bound", "method"), "bound.method");
   if (bound.method != "clairvoyant-exact" && bound.method != "clairvoyant-sampled" &&
-      bound.method != "no-failure") {
+      bound.method != "clairvoyant-partial" && bound.method != "no-failure") {
     Fail("bound.method", saved["method"],
-         "not a bound method of this hedge (clairvoyant-exact, clairvoyant-sampled or "
-         "no-failure)");
+         "not a bound method of this hedge (clairvoyant-exact, clairvoyant-sampled, "
+         "clairvoyant-partial or no-failure)");
   }
   if (const auto it = saved.find("confidence"); it != saved.end() && !it->is_null()) {
     const double confidence = Number(*it, "bound.confidence");

@@ -88,6 +88,86 @@ double PatternValue(const PairTable& pairs, const std::vector<RobotClasses>& cla
   return MaxRewardAssignment(scratch).total_reward;
 }
 
+// Every class pattern with its probability (clairvoyant-exact); stopped early, the patterns
+// not reached count at the no-failure matching (clairvoyant-partial).
+void EnumeratePatterns(const PairTable& pairs, const std::vector<RobotClasses>& classes,
+                       const StopCondition& stop, Bound& bound) {
+  const int n = static_cast<int>(classes.size());
+  Eigen::MatrixXd scratch;
+  // Odometer over the classes; patterns of probability 0 (a robot that never fails has
+  // only its last class) are skipped.
+  std::vector<int> cls(n, 0);
+  double total = 0.0, enumerated = 0.0;  // sum of p * value and of p so far
+  bool stopped = false;
+  for (;;) {
+    // 64 patterns are well under a millisecond even at 16 robots.
+    if (bound.num_patterns % 64 == 0 && stop.ShouldStop()) {
+      stopped = true;
+      break;
+    }
+    double probability = 1.0;
+    for (int i = 0; i < n && probability > 0.0; ++i) probability *= classes[i].probability[cls[i]];
+    if (probability > 0.0) total += probability * PatternValue(pairs, classes, cls, scratch);
+    enumerated += probability;
+    ++bound.num_patterns;
+    int i = 0;
+    while (i < n && ++cls[i] == static_cast<int>(classes[i].probability.size())) cls[i++] = 0;
+    if (i == n) break;
+  }
+  if (stopped) {
+    // Every pattern not enumerated is worth at most the no-failure matching: still a bound.
+    total += std::max(0.0, 1.0 - enumerated) * bound.no_failure_value;
+    bound.value = bound.mean = std::min(total, bound.no_failure_value);
+    bound.method = "clairvoyant-partial";
+  } else {
+    bound.value = bound.mean = total;
+    bound.method = "clairvoyant-exact";
+  }
+}
+
+// options.num_samples class patterns drawn at random (clairvoyant-sampled); stopped before two,
+// the no-failure matching.
+void SamplePatterns(const PairTable& pairs, const std::vector<RobotClasses>& classes,
+                    const BoundOptions& options, const StopCondition& stop, Bound& bound) {
+  const int n = static_cast<int>(classes.size());
+  Eigen::MatrixXd scratch;
+  // Each trial draws every robot's class from its probabilities (the interval its failure
+  // time falls in is all that matters).
+  std::mt19937_64 rng(options.seed);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::vector<int> cls(n, 0);
+  double sum = 0.0, sum_squares = 0.0;
+  std::int64_t drawn = 0;
+  for (; drawn < options.num_samples; ++drawn) {
+    if (drawn % 16 == 0 && stop.ShouldStop()) break;
+    for (int i = 0; i < n; ++i) {
+      double u = unit(rng);
+      const std::vector<double>& p = classes[i].probability;
+      int c = 0;
+      while (c + 1 < static_cast<int>(p.size()) && u >= p[c]) u -= p[c++];
+      cls[i] = c;
+    }
+    const double value = PatternValue(pairs, classes, cls, scratch);
+    sum += value;
+    sum_squares += value * value;
+  }
+  bound.num_samples = drawn;
+  if (drawn < 2) {
+    bound.value = bound.mean = bound.no_failure_value;
+    bound.method = "no-failure";
+  } else {
+    const double mean = sum / drawn;
+    const double variance = std::max(0.0, (sum_squares - drawn * mean * mean) / (drawn - 1));
+    bound.mean = mean;
+    bound.standard_error = std::sqrt(variance / drawn);
+    bound.method = "clairvoyant-sampled";
+    bound.confidence = kConfidence;
+    // Every trial is at most the no-failure matching, so the smaller of the two is still a
+    // bound at the same confidence.
+    bound.value = std::min(mean + kZ95 * bound.standard_error, bound.no_failure_value);
+  }
+}
+
 }  // namespace
 
 bool BoundOptions::IsValid(std::string* why) const {
@@ -117,7 +197,6 @@ Bound UpperBound(const Scenario& scenario, const BoundOptions& options, const St
 
   Bound bound;
   bound.no_failure_value = MaxRewardAssignment(pairs.reward).total_reward;
-  Eigen::MatrixXd scratch;
 
   // Patterns: the product of the class counts, saturating past the limit.
   std::int64_t patterns = 1;
@@ -127,58 +206,9 @@ Bound UpperBound(const Scenario& scenario, const BoundOptions& options, const St
                                                              : patterns * count;
   }
   if (patterns <= options.max_exact_patterns) {
-    // Odometer over the classes; patterns of probability 0 (a robot that never fails has
-    // only its last class) are skipped.
-    std::vector<int> cls(n, 0);
-    double total = 0.0;
-    for (;;) {
-      double probability = 1.0;
-      for (int i = 0; i < n && probability > 0.0; ++i)
-        probability *= classes[i].probability[cls[i]];
-      if (probability > 0.0) total += probability * PatternValue(pairs, classes, cls, scratch);
-      ++bound.num_patterns;
-      int i = 0;
-      while (i < n && ++cls[i] == static_cast<int>(classes[i].probability.size())) cls[i++] = 0;
-      if (i == n) break;
-    }
-    bound.value = bound.mean = total;
-    bound.method = "clairvoyant-exact";
+    EnumeratePatterns(pairs, classes, stop, bound);
   } else {
-    // Each trial draws every robot's class from its probabilities (the interval its failure
-    // time falls in is all that matters).
-    std::mt19937_64 rng(options.seed);
-    std::uniform_real_distribution<double> unit(0.0, 1.0);
-    std::vector<int> cls(n, 0);
-    double sum = 0.0, sum_squares = 0.0;
-    std::int64_t drawn = 0;
-    for (; drawn < options.num_samples; ++drawn) {
-      if (drawn % 16 == 0 && stop.ShouldStop()) break;
-      for (int i = 0; i < n; ++i) {
-        double u = unit(rng);
-        const std::vector<double>& p = classes[i].probability;
-        int c = 0;
-        while (c + 1 < static_cast<int>(p.size()) && u >= p[c]) u -= p[c++];
-        cls[i] = c;
-      }
-      const double value = PatternValue(pairs, classes, cls, scratch);
-      sum += value;
-      sum_squares += value * value;
-    }
-    bound.num_samples = drawn;
-    if (drawn < 2) {
-      bound.value = bound.mean = bound.no_failure_value;
-      bound.method = "no-failure";
-    } else {
-      const double mean = sum / drawn;
-      const double variance = std::max(0.0, (sum_squares - drawn * mean * mean) / (drawn - 1));
-      bound.mean = mean;
-      bound.standard_error = std::sqrt(variance / drawn);
-      bound.method = "clairvoyant-sampled";
-      bound.confidence = kConfidence;
-      // Every trial is at most the no-failure matching, so the smaller of the two is still a
-      // bound at the same confidence.
-      bound.value = std::min(mean + kZ95 * bound.standard_error, bound.no_failure_value);
-    }
+    SamplePatterns(pairs, classes, options, stop, bound);
   }
   bound.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return bound;
