@@ -401,3 +401,51 @@ TEST_CASE("FixedPolicy with robots_may_idle: the initial assignment may leave a 
     for (int d : Completed(without, 1)) CHECK(d == 1);
   }
 }
+
+TEST_CASE(
+    "TowardPolicy stopped before its first solve is its best start: the same policy as no "
+    "iterations, termination cancelled or time_limit, no solve and no evaluation counted") {
+  const hedge::Scenario s = LoadShipped("three_robots.yaml");
+  // TowardOptions::max_starts' rule: 3 destinations ^ 2 other robots = 9 <= 16 combinations.
+  const int starts = 9;
+  hedge::TowardOptions no_iterations;
+  no_iterations.max_iterations = 0;
+  hedge::TowardSummary unstopped;
+  const hedge::PolicyTree best_start = hedge::TowardPolicy(s, 0, 1, {}, no_iterations, &unstopped);
+  CHECK(unstopped.termination == hedge::TowardTermination::kCompleted);
+  CHECK(unstopped.num_starts == starts);
+  CHECK(unstopped.num_solves == starts);
+
+  hedge::CancellationToken token;
+  token.Cancel();
+  const hedge::StopCondition cancelled = hedge::StopCondition().WithToken(token);
+  const hedge::StopCondition expired =
+      hedge::StopCondition().WithDeadline(hedge::StopCondition::Clock::now());
+  for (const auto& [stop, termination] :
+       {std::pair{cancelled, hedge::TowardTermination::kCancelled},
+        std::pair{expired, hedge::TowardTermination::kTimeLimit}}) {
+    CAPTURE(hedge::ToString(termination));
+    hedge::TowardOptions options;
+    options.stop = stop;
+    hedge::TowardSummary summary;
+    const hedge::PolicyTree stopped = hedge::TowardPolicy(s, 0, 1, {}, options, &summary);
+    CHECK(summary.termination == termination);
+    CHECK(summary.num_starts == starts);
+    CHECK(summary.num_solves == 0);
+    CHECK(summary.num_evaluations == 0);
+    CHECK(stopped.policy.waypoints == best_start.policy.waypoints);
+    CHECK(summary.expected_reward == ValueOf(s, stopped));
+  }
+  // BuildBaseline hands its stop to the toward optimisation.
+  const hedge::PolicyTree built =
+      hedge::BuildBaseline(s, hedge::ParseBaseline(s, "toward:r1=centre"), {}, nullptr, cancelled);
+  CHECK(built.policy.waypoints == best_start.policy.waypoints);
+
+  // Unstopped, the solves improve on the best start (or keep it).
+  hedge::TowardSummary full;
+  const hedge::PolicyTree optimised = hedge::TowardPolicy(s, 0, 1, {}, {}, &full);
+  CHECK(full.termination == hedge::TowardTermination::kCompleted);
+  CHECK(full.num_solves == starts);
+  CHECK(full.num_evaluations > 0);
+  CHECK(ValueOf(s, optimised) >= ValueOf(s, best_start) - 1e-12);
+}

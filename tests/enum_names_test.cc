@@ -107,6 +107,12 @@ TEST_CASE("Enum names: every enumerator has its documented name, and the parsers
                                  {SimulationTermination::kCancelled, "cancelled"}},
                                 {},
                                 {}});
+  Check<hedge::TowardTermination>({"toward termination",
+                                   {{hedge::TowardTermination::kCompleted, "completed"},
+                                    {hedge::TowardTermination::kTimeLimit, "time_limit"},
+                                    {hedge::TowardTermination::kCancelled, "cancelled"}},
+                                   {},
+                                   {}});
   Check<Reason>({"stop reason",
                  {{Reason::kNone, "none"},
                   {Reason::kDeadline, "deadline"},

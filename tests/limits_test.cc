@@ -1,12 +1,15 @@
 // Issue 20's limits in the library: a cancellation from another thread stops the planner, a
-// schedule search and a sweep (each forwards the StopCondition to every plan), with the best
-// result so far; the estimate's tree size; the solve count of 10 robots x 1 checkpoint.
+// schedule search and a sweep (each forwards the StopCondition to every plan), the toward
+// baselines' optimisation and the upper bound's enumeration, with the best result so far; the
+// estimate's tree size; the solve count of 10 robots x 1 checkpoint.
 #include <chrono>
 #include <cmath>
 #include <thread>
 
 #include <doctest/doctest.h>
 
+#include "hedge/baselines.h"
+#include "hedge/bound.h"
 #include "hedge/planner.h"
 #include "hedge/schedule.h"
 #include "hedge/sweep.h"
@@ -91,6 +94,47 @@ TEST_CASE("A sweep cancelled from another thread returns the points planned so f
   const hedge::SweepResult full = hedge::RunSweep(hedge::bench::ManyRobots(3, 1), spec);
   CHECK(full.stopped == hedge::StopCondition::Reason::kNone);
   CHECK(full.points.size() == 3);
+}
+
+TEST_CASE("A toward baseline cancelled from another thread returns its best policy so far") {
+  // 8 robots x 2 checkpoints: its 8 starts' solves take several CPU seconds.
+  const hedge::Scenario scenario = hedge::bench::ManyRobots(8, 2);
+  hedge::TowardSummary summary;
+  hedge::PolicyTree toward;
+  const double late = CancelAfter(0.5, [&](const hedge::StopCondition& stop) {
+    hedge::TowardOptions options;
+    options.stop = stop;
+    toward = hedge::TowardPolicy(scenario, 0, 0, {}, options, &summary);
+  });
+  CHECK(summary.termination == hedge::TowardTermination::kCancelled);
+  CHECK(late < kSanitySeconds);
+  CHECK(summary.num_starts == 8);  // 8^7 combinations > max_starts: each destination for all
+  CHECK(summary.num_solves < summary.num_starts);
+  CHECK(hedge::IsDrivable(scenario, toward.tree, toward.policy, nullptr, 1e-6));
+  CHECK(summary.expected_reward ==
+        doctest::Approx(hedge::Evaluate(scenario, toward.tree, toward.policy).expected_reward)
+            .epsilon(1e-12));
+}
+
+TEST_CASE("An upper bound cancelled from another thread is a partial bound, above the exact one") {
+  // 17 robots x 1 checkpoint: 2^17 failure patterns, each an assignment of 17 robots.
+  const hedge::Scenario scenario = hedge::bench::ManyRobots(17, 1);
+  hedge::BoundOptions options;
+  options.max_exact_patterns = std::int64_t{1} << 17;
+  const hedge::Bound exact = hedge::UpperBound(scenario, options);
+  REQUIRE(exact.method == "clairvoyant-exact");
+  REQUIRE(exact.num_patterns == options.max_exact_patterns);
+  hedge::Bound partial;
+  const double late = CancelAfter(0.05, [&](const hedge::StopCondition& stop) {
+    partial = hedge::UpperBound(scenario, options, stop);
+  });
+  CHECK(late < kSanitySeconds);
+  CHECK(partial.method == "clairvoyant-partial");
+  CHECK(partial.num_patterns < exact.num_patterns);
+  CHECK(partial.num_patterns % 64 == 0);  // checked every 64 patterns
+  // Still a bound: the patterns not reached count at the no-failure matching, above each one.
+  CHECK(partial.value >= exact.value - 1e-9);
+  CHECK(partial.value <= exact.no_failure_value);
 }
 
 TEST_CASE("Planner::Estimate: the tree's size without building it, and a positive time") {

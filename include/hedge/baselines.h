@@ -2,6 +2,7 @@
 // on a belief tree so that both Evaluate and the Simulator score them.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -79,16 +80,40 @@ struct TowardOptions {
   // When set and shaped like the toward tree (e.g. the planner's plan without early finishes),
   // its waypoints of the other robots are one more start.
   const PolicyTree* extra_start = nullptr;
-  // Stops between and inside the solves; the best policy found so far is returned.
+  // Checked at every evaluation of the objective (one tree evaluation) and between the solves:
+  // a stop ends the optimisation at once, and the best policy found so far is returned.
   StopCondition stop;
 
   bool IsValid(std::string* why) const;
 };
-PolicyTree TowardPolicy(const Scenario& scenario, int robot, int destination,
-                        const BeliefTree::Options& options = {}, const TowardOptions& toward = {});
 
-// `plan`, when given, is an extra start for kToward (TowardOptions::extra_start).
+// How the toward optimisation ended (TowardSummary::termination).
+enum class TowardTermination {
+  kCompleted,  // every start's solve ran to its end (converged or TowardOptions::max_iterations)
+  kTimeLimit,  // the stop condition's deadline stopped it; the policy is the best found so far
+  kCancelled,  // the stop condition's token was cancelled; the policy is the best found so far
+};
+// "completed", "time_limit", "cancelled" (printed only, so no parser).
+std::string_view ToString(TowardTermination termination);
+
+struct TowardSummary {
+  TowardTermination termination = TowardTermination::kCompleted;
+  int num_starts = 0;                // starting points, each valued once
+  int num_solves = 0;                // L-BFGS solves begun (a stopped one included)
+  std::int64_t num_evaluations = 0;  // the solves' objective evaluations (one tree pass each)
+  double expected_reward = 0.0;      // of the returned policy
+  double seconds = 0.0;
+};
+
+// `summary`, when given, says how the optimisation ended and what it cost.
+PolicyTree TowardPolicy(const Scenario& scenario, int robot, int destination,
+                        const BeliefTree::Options& options = {}, const TowardOptions& toward = {},
+                        TowardSummary* summary = nullptr);
+
+// `plan`, when given, is an extra start for kToward (TowardOptions::extra_start); `stop` is
+// kToward's TowardOptions::stop (the other baselines are one assignment per node and ignore it).
 PolicyTree BuildBaseline(const Scenario& scenario, const Baseline& baseline,
-                         const BeliefTree::Options& options = {}, const PolicyTree* plan = nullptr);
+                         const BeliefTree::Options& options = {}, const PolicyTree* plan = nullptr,
+                         const StopCondition& stop = {});
 
 }  // namespace hedge

@@ -250,7 +250,8 @@ PolicyTree CommittedPolicy(const Scenario& scenario, int robot, int destination,
 }
 
 PolicyTree BuildBaseline(const Scenario& scenario, const Baseline& baseline,
-                         const BeliefTree::Options& options, const PolicyTree* plan) {
+                         const BeliefTree::Options& options, const PolicyTree* plan,
+                         const StopCondition& stop) {
   switch (baseline.kind) {
     case BaselineKind::kReactive:
       return ReactivePolicy(scenario, options);
@@ -259,6 +260,7 @@ PolicyTree BuildBaseline(const Scenario& scenario, const Baseline& baseline,
     case BaselineKind::kToward: {
       TowardOptions toward;
       toward.extra_start = plan;
+      toward.stop = stop;
       return TowardPolicy(scenario, baseline.robot, baseline.destination, options, toward);
     }
     case BaselineKind::kCommitted:

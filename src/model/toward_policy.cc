@@ -2,7 +2,9 @@
 // its reach disc nearest D), the other robots' waypoints are optimised on the exact evaluator
 // with Ceres' L-BFGS from several starts, and the best result is kept.
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -13,6 +15,7 @@
 #include <fmt/format.h>
 
 #include "hedge/baselines.h"
+#include "enum_names.h"
 #include "model/evaluate_internal.h"
 #include "model/disc_map.h"  // the toward robots' others are optimised like the planner's
 
@@ -111,7 +114,8 @@ class TowardObjective : public ceres::FirstOrderFunction {
   }
 
   bool Evaluate(const double* u, double* cost, double* gradient) const override {
-    if (stop_.ShouldStop()) return false;  // Ceres then ends the solve
+    if (Stopped() != StopCondition::Reason::kNone) return false;  // Ceres then ends the solve
+    ++num_evaluations_;
     const int n = scenario_.num_robots();
     internal::EvaluateRequest request;
     request.gradient = gradient ? &direct_ : nullptr;
@@ -144,6 +148,16 @@ class TowardObjective : public ceres::FirstOrderFunction {
     return true;
   }
 
+  // Why the solves must stop, kNone to go on: checked at every evaluation and between solves,
+  // and kept once seen.
+  StopCondition::Reason Stopped() const {
+    if (stopped_ == StopCondition::Reason::kNone) stopped_ = stop_.Check();
+    return stopped_;
+  }
+  // The stop seen so far, without checking again (kNone: the solves ran to their end).
+  StopCondition::Reason stop_seen() const { return stopped_; }
+  std::int64_t num_evaluations() const { return num_evaluations_; }
+
  private:
   // visit(w, from, radius) for every alive robot's waypoint entry w, parents first, `from`
   // where the robot is by the waypoints set so far.
@@ -171,6 +185,9 @@ class TowardObjective : public ceres::FirstOrderFunction {
   int num_slots_ = 0;
   mutable Policy policy_;                        // Ceres calls Evaluate from one thread
   mutable std::vector<Eigen::Vector2d> direct_;  // the evaluator's per-waypoint gradient
+  // The first stop seen (once stopped, every later evaluation fails at once).
+  mutable StopCondition::Reason stopped_ = StopCondition::Reason::kNone;
+  mutable std::int64_t num_evaluations_ = 0;
 };
 
 // True when `other` has the same decision nodes as `tree` (the same knowledge states in the
@@ -202,8 +219,57 @@ bool TowardOptions::IsValid(std::string* why) const {
   return true;
 }
 
+namespace {
+
+// Starts: every combination of the other robots heading for a destination while few, else all
+// of them heading for the same one; then the extra start.
+std::vector<std::vector<Eigen::Vector2d>> Starts(const Scenario& scenario, const BeliefTree& tree,
+                                                 int robot, const TowardObjective& objective,
+                                                 const TowardOptions& toward) {
+  const int n = scenario.num_robots(), m = scenario.num_destinations();
+  std::vector<std::vector<Eigen::Vector2d>> starts;
+  double combinations = std::pow(static_cast<double>(m), n - 1);
+  std::vector<int> heading(n, 0);
+  if (combinations <= toward.max_starts) {
+    for (long c = 0; c < static_cast<long>(combinations); ++c) {
+      long rest = c;
+      for (int i = 0; i < n; ++i) {
+        if (i == robot) continue;
+        heading[i] = static_cast<int>(rest % m);
+        rest /= m;
+      }
+      starts.push_back(objective.Straight(heading));
+    }
+  } else {
+    for (int d = 0; d < m; ++d) {
+      std::fill(heading.begin(), heading.end(), d);
+      starts.push_back(objective.Straight(heading));
+    }
+  }
+  if (toward.extra_start && SameShape(tree, toward.extra_start->tree) &&
+      toward.extra_start->policy.waypoints.size() == starts.front().size()) {
+    starts.push_back(toward.extra_start->policy.waypoints);
+  }
+  return starts;
+}
+
+constexpr internal::EnumNames<TowardTermination, 3> kTowardTerminationNames = {{
+    {TowardTermination::kCompleted, "completed"},
+    {TowardTermination::kTimeLimit, "time_limit"},
+    {TowardTermination::kCancelled, "cancelled"},
+}};
+static_assert(internal::IsCompleteTable(kTowardTerminationNames));
+
+}  // namespace
+
+std::string_view ToString(TowardTermination termination) {
+  return internal::NameOf(kTowardTerminationNames, termination);
+}
+
 PolicyTree TowardPolicy(const Scenario& scenario, int robot, int destination,
-                        const BeliefTree::Options& options, const TowardOptions& toward) {
+                        const BeliefTree::Options& options, const TowardOptions& toward,
+                        TowardSummary* summary) {
+  const auto start_time = std::chrono::steady_clock::now();
   if (std::string why; !toward.IsValid(&why)) {
     throw std::invalid_argument(fmt::format("TowardPolicy: TowardOptions: {}", why));
   }
@@ -221,33 +287,8 @@ PolicyTree TowardPolicy(const Scenario& scenario, int robot, int destination,
   // Ceres owns the objective once there is something to optimise (it refuses 0 parameters).
   std::optional<ceres::GradientProblem> problem;
   if (objective->NumParameters() > 0) problem.emplace(owned.release());
-
-  // Starts: every combination of the other robots heading for a destination while few, else
-  // all of them heading for the same one; then the extra start.
-  const int n = scenario.num_robots(), m = scenario.num_destinations();
-  std::vector<std::vector<Eigen::Vector2d>> starts;
-  double combinations = std::pow(static_cast<double>(m), n - 1);
-  std::vector<int> heading(n, 0);
-  if (combinations <= toward.max_starts) {
-    for (long c = 0; c < static_cast<long>(combinations); ++c) {
-      long rest = c;
-      for (int i = 0; i < n; ++i) {
-        if (i == robot) continue;
-        heading[i] = static_cast<int>(rest % m);
-        rest /= m;
-      }
-      starts.push_back(objective->Straight(heading));
-    }
-  } else {
-    for (int d = 0; d < m; ++d) {
-      std::fill(heading.begin(), heading.end(), d);
-      starts.push_back(objective->Straight(heading));
-    }
-  }
-  if (toward.extra_start && SameShape(tree, toward.extra_start->tree) &&
-      toward.extra_start->policy.waypoints.size() == starts.front().size()) {
-    starts.push_back(toward.extra_start->policy.waypoints);
-  }
+  const std::vector<std::vector<Eigen::Vector2d>> starts =
+      Starts(scenario, tree, robot, *objective, toward);
 
   ceres::GradientProblemSolver::Options solver;
   solver.max_num_iterations = toward.max_iterations;
@@ -257,6 +298,7 @@ PolicyTree TowardPolicy(const Scenario& scenario, int robot, int destination,
   solver.logging_type = ceres::SILENT;
   std::vector<double> best;
   double best_value = -std::numeric_limits<double>::infinity();
+  int num_solves = 0;
   for (const auto& start : starts) {
     std::vector<double> u = objective->ParametersFor(start);
     const double start_value = objective->Value(u.data());
@@ -264,9 +306,10 @@ PolicyTree TowardPolicy(const Scenario& scenario, int robot, int destination,
       best_value = start_value;
       best = u;
     }
-    if (toward.stop.ShouldStop() || u.empty()) continue;
-    ceres::GradientProblemSolver::Summary summary;
-    ceres::Solve(solver, *problem, u.data(), &summary);
+    if (objective->Stopped() != StopCondition::Reason::kNone || u.empty()) continue;
+    ++num_solves;
+    ceres::GradientProblemSolver::Summary ceres_summary;
+    ceres::Solve(solver, *problem, u.data(), &ceres_summary);
     const double value = objective->Value(u.data());
     if (value > best_value) {
       best_value = value;
@@ -274,6 +317,19 @@ PolicyTree TowardPolicy(const Scenario& scenario, int robot, int destination,
     }
   }
   result.policy = objective->Apply(best.data());
+  if (summary != nullptr) {
+    const StopCondition::Reason stopped = objective->stop_seen();
+    summary->termination =
+        stopped == StopCondition::Reason::kCancelled  ? TowardTermination::kCancelled
+        : stopped == StopCondition::Reason::kDeadline ? TowardTermination::kTimeLimit
+                                                      : TowardTermination::kCompleted;
+    summary->num_starts = static_cast<int>(starts.size());
+    summary->num_solves = num_solves;
+    summary->num_evaluations = objective->num_evaluations();
+    summary->expected_reward = best_value;
+    summary->seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
+  }
   return result;
 }
 
