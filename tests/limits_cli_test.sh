@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Issue 20's limits through the CLI: --max-seconds stops the plan with one line on stderr and
 # exit 0, --dry-run estimates, plan refuses a tree estimated far past the limit, -o writes the
-# plan to a file, Ctrl-C (SIGINT) in plan, schedule, sweep, simulate, compare and render prints
-# the best so far and exits 130, and the schedule does not depend on asking for a figure. No
-# timing asserts beyond a generous sanity bound (the machine may be loaded). Needs $HEDGE and $DATA.
+# plan to a file, Ctrl-C (SIGINT) in plan, schedule, sweep, simulate, compare, render and a
+# toward baseline prints the best so far and exits 130, and the schedule does not depend on
+# asking for a figure. No timing asserts beyond a generous sanity bound (the machine may be
+# loaded). Needs $HEDGE and $DATA.
 source "$(dirname "${BASH_SOURCE[0]}")/cli_expect.sh"
 
 # bench/families.h ManyRobots(n, k): n robots on y = 12 above n destinations on y = 0.
@@ -43,6 +44,10 @@ for case in "n12k1 0.5" "n10k2 2"; do
   # Besides the stop line, only the method line (issue 19: stderr says which method and why).
   [ "$(grep -vc '^hedge plan: method ' "$tmp/err")" -eq 1 ] || fail "$1: stderr has more than one line"
   grep -q "^wrote $tmp/$1.json$" "$tmp/out" || fail "$1: stdout: $(head -c 200 "$tmp/out")"
+  # The bound's own 0.5 s budget starts after the plan: 2^12 and 3^10 patterns, each a few
+  # microseconds, are enumerated to the end (a budget spent by the plan would cut it short).
+  method=$(python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['bound']['method'])" "$tmp/$1.json")
+  [ "$method" = clairvoyant-exact ] || fail "$1: bound method $method"
   # Sanity only (the bound under test is S + 1 s; a loaded machine gets room).
   python3 -c "import sys; sys.exit(0 if float(sys.argv[1]) < 30 else 1)" "$elapsed" || fail "$1 took $elapsed s"
   echo "ok: $1 --max-seconds $2 (${elapsed} s)"
@@ -124,6 +129,22 @@ assert 0 < d['trials'] < 100000000, d['trials']
 " "$tmp/simulate.out" || fail "simulate SIGINT: $(head -c 300 "$tmp/simulate.out")"
 fi
 interrupt compare 1.5 -- "$HEDGE" compare "$tmp/n10k2.yaml" --method exact --trials 1000
+# A toward baseline's optimisation stops at Ctrl-C too (8 x 2: several CPU seconds unstopped),
+# with its own stderr line, within a generous sanity bound of the signal.
+many_robots 8 2 >"$tmp/n8k2.yaml"
+started=$(date +%s.%N)
+if interrupt toward 1.5 -- "$HEDGE" simulate "$tmp/n8k2.yaml" --method exact --policy toward:r1=d1 --trials 1000000; then
+  python3 -c "import sys; sys.exit(float(sys.argv[2]) - float(sys.argv[1]) > 1.5 + 5)" "$started" "$(date +%s.%N)" ||
+    fail "toward SIGINT: did not stop within 5 s of the signal"
+  grep -q "^hedge: interrupted after [0-9.]* s of toward:r1=d1; it is the best found so far" "$tmp/toward.err" ||
+    fail "toward SIGINT: no line for the baseline: $(head -c 300 "$tmp/toward.err")"
+fi
+# compare --method approximate: Ctrl-C in its plan (or, on a fast machine, in the toward row)
+# stops it with a line, and nothing half-done on stdout.
+if interrupt compare_approximate 1 -- "$HEDGE" compare "$tmp/n8k2.yaml" --method approximate --policies plan,toward:r1=d1; then
+  grep -q "no plan to compare\|toward:r1=d1; it is the best" "$tmp/compare_approximate.err" ||
+    fail "compare --method approximate SIGINT: $(head -c 300 "$tmp/compare_approximate.err")"
+fi
 if interrupt render 1.5 -- "$HEDGE" render "$tmp/n10k2.yaml" -o "$tmp/render.svg"; then
   [ -s "$tmp/render.svg" ] || fail "render SIGINT: no figure"
 fi

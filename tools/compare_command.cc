@@ -1,8 +1,11 @@
 // hedge compare: the plan against the baselines (docs/model.md "Comparison strategies"),
 // each scored exactly and simulated on the same failures.
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <memory>
+#include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -20,6 +23,22 @@
 namespace hedge::cli {
 namespace {
 
+// The approximate plan with Ctrl-C's token; interrupted, it has no policy to compare (a partial
+// policy is no policy): one stderr line, and nothing.
+std::optional<Plan> ApproximatePlanInterruptibly(const Scenario& scenario) {
+  const auto start = std::chrono::steady_clock::now();
+  try {
+    return ApproximatePlan(scenario, {}, {}, StopCondition().WithToken(InterruptToken()));
+  } catch (const std::runtime_error&) {
+    if (!Interrupted()) throw;
+    fmt::print(stderr,
+               "hedge: interrupted after {:.2f} s of the approximate plan; no plan to "
+               "compare\n",
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    return std::nullopt;
+  }
+}
+
 int RunCompare(const SimulationArguments& args, const std::string& method) {
   // Ctrl-C from the start: before the plan it cancels the plan's token at once.
   InterruptToken();
@@ -29,18 +48,22 @@ int RunCompare(const SimulationArguments& args, const std::string& method) {
   // The "plan" row is the chosen method's plan, scored exactly on its tree like the baselines.
   const MethodChoice choice = ChooseMethod(scenario, ParsePlanMethod(method), Planner::Options{});
   fmt::print(stderr, "hedge compare: method {}\n", choice.reason);
-  const Plan plan = choice.method == PlanMethod::kExact ? SolveInterruptibly(Planner(), scenario)
-                                                        : ApproximatePlan(scenario);
-  const Bound bound = UpperBound(scenario);
+  const std::optional<Plan> made = choice.method == PlanMethod::kExact
+                                       ? SolveInterruptibly(Planner(), scenario)
+                                       : ApproximatePlanInterruptibly(scenario);
+  if (!made) return ExitStatus();
+  const Plan& plan = *made;
+  // Ctrl-C stops the bound and the toward baselines too, with what they have.
+  const Bound bound = UpperBound(scenario, {}, StopCondition().WithToken(InterruptToken()));
   // The plan is also a start for the toward baselines' optimisation of the other robots.
   const PolicyTree plan_tree{plan.tree, plan.policy};
   if (args.policies.empty()) {
     rows.push_back(Score(scenario, {"plan", plan_tree}, options));
     for (const Baseline& baseline : StandardBaselines(scenario)) {
-      rows.push_back(Score(
-          scenario,
-          {BaselineName(scenario, baseline), BuildBaseline(scenario, baseline, {}, &plan_tree)},
-          options));
+      rows.push_back(Score(scenario,
+                           {BaselineName(scenario, baseline),
+                            BuildBaselineInterruptibly(scenario, baseline, &plan_tree)},
+                           options));
     }
   } else {
     for (const std::string& text : args.policies)

@@ -45,7 +45,21 @@ NamedPolicy MakePolicy(const Scenario& scenario, const std::string& text, const 
   if (!baseline.deprecation.empty()) fmt::print(stderr, "note: {}\n", baseline.deprecation);
   const PolicyTree plan_tree = plan ? PolicyTree{plan->tree, plan->policy} : PolicyTree{};
   return {BaselineName(scenario, baseline),
-          BuildBaseline(scenario, baseline, {}, plan ? &plan_tree : nullptr)};
+          BuildBaselineInterruptibly(scenario, baseline, plan ? &plan_tree : nullptr)};
+}
+
+PolicyTree BuildBaselineInterruptibly(const Scenario& scenario, const Baseline& baseline,
+                                      const PolicyTree* plan) {
+  const auto start = std::chrono::steady_clock::now();
+  PolicyTree built =
+      BuildBaseline(scenario, baseline, {}, plan, StopCondition().WithToken(InterruptToken()));
+  // Interrupted before or during it, the toward optimisation stopped with what it had.
+  if (Interrupted() && baseline.kind == BaselineKind::kToward) {
+    fmt::print(stderr, "hedge: interrupted after {:.2f} s of {}; it is the best found so far\n",
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+               BaselineName(scenario, baseline));
+  }
+  return built;
 }
 
 Scored Score(const Scenario& scenario, const NamedPolicy& named, const Simulator::Options& base,
@@ -142,7 +156,7 @@ std::unique_ptr<MissionPolicy> MakeApproximatePolicy(const Scenario& scenario) {
 }
 
 BoundReport ComputeBound(const Scenario& scenario) {
-  const Bound bound = UpperBound(scenario);
+  const Bound bound = UpperBound(scenario, {}, StopCondition().WithToken(InterruptToken()));
   return {bound.value, bound.method, bound.confidence};
 }
 

@@ -29,6 +29,11 @@ struct NamedPolicy {
 NamedPolicy MakePolicy(const Scenario& scenario, const std::string& text,
                        const Plan* plan = nullptr);
 
+// BuildBaseline with Ctrl-C's token: a toward baseline interrupted is the best found so far,
+// said in one stderr line like ReportStop's for a plan (the others take no time to speak of).
+PolicyTree BuildBaselineInterruptibly(const Scenario& scenario, const Baseline& baseline,
+                                      const PolicyTree* plan);
+
 struct SimulationArguments {
   std::string file;
   std::string plan_file;  // --plan: a saved `hedge plan --json`, used instead of planning
@@ -88,7 +93,8 @@ SimulationMethod ChooseSimulationMethod(const Scenario& scenario, const Simulati
                                         bool have_plan);
 // The approximate method's policy for `scenario`.
 std::unique_ptr<MissionPolicy> MakeApproximatePolicy(const Scenario& scenario);
-// The upper bound on any checkpoint policy's expected reward.
+// The upper bound on any checkpoint policy's expected reward (Ctrl-C stops it early: still a
+// bound, looser).
 struct BoundReport {
   double value = 0.0;
   std::string method;
