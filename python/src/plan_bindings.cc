@@ -550,7 +550,10 @@ void BindPlanFunctions(py::module_& m) {
   });
   m.def("_baseline", [](const Scenario& scenario, const std::string& text) {
     const Baseline baseline = ParseBaseline(scenario, text);
-    PolicyTree pt = BuildBaseline(scenario, baseline);
+    // Ctrl-C stops a toward baseline's optimisation (and raises KeyboardInterrupt).
+    PolicyTree pt = RunInterruptibly([&](const CancellationToken& token) {
+      return BuildBaseline(scenario, baseline, {}, nullptr, StopCondition().WithToken(token));
+    });
     return BoundPolicy{BaselineName(scenario, baseline), scenario, std::move(pt.tree),
                        std::move(pt.policy)};
   });

@@ -336,6 +336,47 @@ def test_ctrl_c_interrupts_a_plan():
         assert stopped_after < budget / 2
 
 
+SLOW_TOWARD = textwrap.dedent("""
+    import hedge
+    # bench/families.h ManyRobots(8, 2): toward:r1=d1 optimises 7 robots from 8 starts, several
+    # CPU seconds unstopped.
+    s = hedge.Scenario.from_dict({
+        "checkpoints": [3.0, 6.0],
+        "robots": [{"name": f"r{i + 1}", "start": [7.0 * i, 12.0], "speed": 1.0,
+                    "failure_rate": 0.05 + 0.03 * i} for i in range(8)],
+        "destinations": [{"name": f"d{i + 1}", "position": [9.0 * i - 4.0, 0.0],
+                          "reward": 10.0 + 2.5 * i} for i in range(8)]})
+    print("building", flush=True)
+    try:
+        hedge.policy(s, "toward:r1=d1")
+    except KeyboardInterrupt:
+        print("interrupted", flush=True)
+        raise SystemExit(3)
+    print("finished", flush=True)
+""")
+
+
+def test_ctrl_c_interrupts_a_toward_baseline():
+    # The toward optimisation takes the interrupt's token: it stops at its next evaluation, far
+    # sooner than it would end (a generous sanity bound, the machine may be loaded).
+    p = subprocess.Popen([sys.executable, "-c", SLOW_TOWARD], stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True)
+    try:
+        assert p.stdout.readline().strip() == "building"
+        time.sleep(1.0)
+        start = time.monotonic()
+        p.send_signal(signal.SIGINT)
+        out, err = p.communicate(timeout=120)
+        stopped_after = time.monotonic() - start
+    finally:
+        if p.poll() is None:
+            p.kill()
+            p.wait()
+    assert "interrupted" in out, err
+    assert p.returncode == 3
+    assert stopped_after < 5.0
+
+
 @pytest.mark.skipif(not os.environ.get("HEDGE_PYTHON_INSTALL_DIR"), reason="no install rules")
 def test_cmake_install_gives_an_importable_package(tmp_path):
     prefix = tmp_path / "prefix"
