@@ -39,12 +39,42 @@ std::optional<Plan> ApproximatePlanInterruptibly(const Scenario& scenario) {
   }
 }
 
+// The rows: the plan and the standard baselines, or the --policies, each scored exactly and
+// simulated on the same failures.
+std::vector<Scored> ScoreRows(const Scenario& scenario, const SimulationArguments& args,
+                              const Plan& plan, const Simulator::Options& options) {
+  std::vector<Scored> rows;
+  if (!args.policies.empty()) {
+    for (const std::string& text : args.policies)
+      rows.push_back(Score(scenario, MakePolicy(scenario, text, &plan), options));
+    return rows;
+  }
+  // The plan is also a start for the toward baselines' optimisation of the other robots.
+  const PolicyTree plan_tree{plan.tree, plan.policy};
+  rows.push_back(Score(scenario, {"plan", plan_tree}, options));
+  for (const Baseline& baseline : StandardBaselines(scenario)) {
+    rows.push_back(Score(scenario,
+                         {BaselineName(scenario, baseline),
+                          BuildBaselineInterruptibly(scenario, baseline, &plan_tree)},
+                         options));
+  }
+  return rows;
+}
+
+// The reactive baseline's exact value, the gains' reference: its row's, or computed.
+double ReactiveValue(const Scenario& scenario, const std::vector<Scored>& rows) {
+  const auto reactive_row = std::find_if(rows.begin(), rows.end(),
+                                         [](const Scored& row) { return row.name == "reactive"; });
+  if (reactive_row != rows.end()) return reactive_row->exact;
+  const PolicyTree pt = ReactivePolicy(scenario);
+  return Evaluate(scenario, pt.tree, pt.policy).expected_reward;
+}
+
 int RunCompare(const SimulationArguments& args, const std::string& method) {
   // Ctrl-C from the start: before the plan it cancels the plan's token at once.
   InterruptToken();
   const Scenario scenario = LoadScenarioFile(args.file);
   const Simulator::Options options = WithRunningAverage(args);
-  std::vector<Scored> rows;
   // The "plan" row is the chosen method's plan, scored exactly on its tree like the baselines.
   const MethodChoice choice = ChooseMethod(scenario, ParsePlanMethod(method), Planner::Options{});
   fmt::print(stderr, "hedge compare: method {}\n", choice.reason);
@@ -55,34 +85,13 @@ int RunCompare(const SimulationArguments& args, const std::string& method) {
   const Plan& plan = *made;
   // Ctrl-C stops the bound and the toward baselines too, with what they have.
   const Bound bound = UpperBound(scenario, {}, StopCondition().WithToken(InterruptToken()));
-  // The plan is also a start for the toward baselines' optimisation of the other robots.
-  const PolicyTree plan_tree{plan.tree, plan.policy};
-  if (args.policies.empty()) {
-    rows.push_back(Score(scenario, {"plan", plan_tree}, options));
-    for (const Baseline& baseline : StandardBaselines(scenario)) {
-      rows.push_back(Score(scenario,
-                           {BaselineName(scenario, baseline),
-                            BuildBaselineInterruptibly(scenario, baseline, &plan_tree)},
-                           options));
-    }
-  } else {
-    for (const std::string& text : args.policies)
-      rows.push_back(Score(scenario, MakePolicy(scenario, text, &plan), options));
-  }
+  const std::vector<Scored> rows = ScoreRows(scenario, args, plan, options);
   if (!args.plot.empty()) {
     std::vector<const Scored*> plotted;
     for (const Scored& row : rows) plotted.push_back(&row);
     Plot(args.plot, scenario, plotted, args.figure);
   }
-  const auto reactive_row = std::find_if(rows.begin(), rows.end(),
-                                         [](const Scored& row) { return row.name == "reactive"; });
-  double reactive = 0.0;
-  if (reactive_row != rows.end()) {
-    reactive = reactive_row->exact;
-  } else {
-    const PolicyTree pt = ReactivePolicy(scenario);
-    reactive = Evaluate(scenario, pt.tree, pt.policy).expected_reward;
-  }
+  const double reactive = ReactiveValue(scenario, rows);
   if (args.json) {
     nlohmann::json policies = nlohmann::json::array();
     for (const Scored& row : rows) {
