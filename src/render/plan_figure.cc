@@ -913,58 +913,48 @@ std::pair<Eigen::Vector2d, Eigen::Vector2d> RoomForNames(const Canvas& canvas, c
   return {grown_lo, grown_hi};
 }
 
-// `style` must outlive the scene (its legend draws with it).
-PlanScene LayOutPlan(const Canvas& canvas, const Plan& plan, const RenderOptions& options,
-                     const Style& style) {
-  const Scenario& s = plan.scenario;
-  PlanScene scene;
-  scene.routes = MergedRoutes(plan, options, &scene.aggregated);
-  scene.branches = MostProbableBranches(plan);
-  const auto [lo, hi] = PlanBounds(plan, options);
-  scene.shading = options.show_hyperbola && s.num_destinations() >= 2 && s.num_robots() > 0;
-  LegendNeeds needs;
-  needs.shading = scene.shading;
-  needs.has_branches = std::any_of(scene.branches.begin(), scene.branches.end(),
-                                   [](const std::vector<int>& b) { return !b.empty(); });
-  needs.aggregated = scene.aggregated;
-  needs.per_robot = PerRobotLayout(plan, options);
-  // The full legend if it fits on the canvas, else the compact one, else as much of it as fits.
-  std::vector<LegendEntry>& legend = scene.legend;
-  legend = PlanLegend(plan, options, style, needs, false);
-  const Eigen::Vector2d data = (hi - lo).cwiseMax(1e-9);
-  // The maps are at least as wide as their robots' names (a title without its rate when the
-  // rate does not fit), and half again as a percentage box (narrower maps had no room for one
-  // beside its arrow).
+// The maps are at least as wide as their robots' names (a title without its rate when the rate
+// does not fit), and half again as a percentage box (narrower maps had no room for one beside
+// its arrow).
+double MinPanelWidth(const Canvas& canvas, const Style& style, const Scenario& s) {
   double title_width = 0.0;
-  if (needs.per_robot) {
-    for (int i = 0; i < s.num_robots(); ++i) {
-      title_width =
-          std::max(title_width, canvas.MeasureText(s.robots[i].name, 0, 0, style.label_font,
-                                                   HAlign::kLeft, VAlign::kTop, true)
-                                        .w +
-                                    6);
-    }
-    title_width = std::max(
-        title_width,
-        1.5 *
-            (canvas.MeasureText("00.00%", 0, 0, style.label_font, HAlign::kLeft, VAlign::kTop, true)
+  for (int i = 0; i < s.num_robots(); ++i) {
+    title_width = std::max(title_width, canvas.MeasureText(s.robots[i].name, 0, 0, style.label_font,
+                                                           HAlign::kLeft, VAlign::kTop, true)
+                                                .w +
+                                            6);
+  }
+  return std::max(
+      title_width,
+      1.5 * (canvas.MeasureText("00.00%", 0, 0, style.label_font, HAlign::kLeft, VAlign::kTop, true)
                  .w +
              8));
-  }
-  // Per robot, the legend goes where it leaves the grid of maps the most room.
-  Eigen::Vector2d extent = data;
-  if (needs.per_robot) {
-    const Rect guess{0, 0, canvas.width() - style.plan.left - style.plan.right,
-                     canvas.height() - style.plan.top - style.plan.bottom};
-    const auto [columns, panels] = PanelGrid(guess, s.num_robots(), data, title_width);
-    const int rows = (s.num_robots() + columns - 1) / columns;
-    // (a tenth more for the gaps and titles)
-    extent = 1.1 * Eigen::Vector2d(columns * data.x(), rows * data.y());
-  }
+}
+
+// The extent the legend is placed against: the data's, or per robot the grid of maps' (the
+// legend goes where it leaves the grid the most room).
+Eigen::Vector2d LegendExtent(const Canvas& canvas, const Style& style, const Scenario& s,
+                             const Eigen::Vector2d& data, bool per_robot, double min_width) {
+  if (!per_robot) return data;
+  const Rect guess{0, 0, canvas.width() - style.plan.left - style.plan.right,
+                   canvas.height() - style.plan.top - style.plan.bottom};
+  const auto [columns, panels] = PanelGrid(guess, s.num_robots(), data, min_width);
+  const int rows = (s.num_robots() + columns - 1) / columns;
+  // (a tenth more for the gaps and titles)
+  return 1.1 * Eigen::Vector2d(columns * data.x(), rows * data.y());
+}
+
+// The legend and where it and the map go: the full legend if it fits on the canvas, else the
+// compact one, else as much of it as fits.
+void FitPlanLegend(const Canvas& canvas, const Plan& plan, const RenderOptions& options,
+                   const Style& style, const LegendNeeds& needs, const Eigen::Vector2d& extent,
+                   PlanScene* scene) {
+  std::vector<LegendEntry>& legend = scene->legend;
+  legend = PlanLegend(plan, options, style, needs, false);
   // Per robot the legend goes under the grid: beside it, it left a column too narrow for
   // more than one map.
   const int under = needs.per_robot ? (canvas.width() >= 800 ? 3 : 2) : 0;
-  MapLayout& layout = scene.layout;
+  MapLayout& layout = scene->layout;
   layout = LayOutMapAndLegend(canvas, style, legend, extent, under);
   auto fits = [&] { return layout.legend.bottom() <= canvas.height() - 4.0; };
   // The full legend also gives way to the compact one when it would take over a quarter of the
@@ -974,7 +964,7 @@ PlanScene LayOutPlan(const Canvas& canvas, const Plan& plan, const RenderOptions
     legend = PlanLegend(plan, options, style, needs, true);
     layout = LayOutMapAndLegend(canvas, style, legend, extent, under);
   }
-  scene.legend_wanted = static_cast<int>(legend.size());
+  scene->legend_wanted = static_cast<int>(legend.size());
   // At most a quarter of the figure for the legend (issue 21: 25-45% at column size): more
   // columns under the map when the default layout takes more.
   auto area = [](const MapLayout& l) { return l.legend.w * l.legend.h; };
@@ -990,27 +980,57 @@ PlanScene LayOutPlan(const Canvas& canvas, const Plan& plan, const RenderOptions
     legend.pop_back();
     layout = LayOutMapAndLegend(canvas, style, legend, extent, under);
   }
-  if (!needs.per_robot) {
+}
+
+// The maps' axes: one map of the whole plan, or one per robot in a grid.
+void PlaceMaps(const Canvas& canvas, const Style& style, const Scenario& s, bool per_robot,
+               const Eigen::Vector2d& lo, const Eigen::Vector2d& hi, double min_width,
+               PlanScene* scene) {
+  const Rect& map = scene->layout.map;
+  if (!per_robot) {
     std::vector<int> all(s.num_destinations());
     std::iota(all.begin(), all.end(), 0);
-    const auto [room_lo, room_hi] = RoomForNames(canvas, style, s, layout.map, true, all, lo, hi);
-    scene.panel_robots = {-1};
-    scene.panel_axes = {EqualScaleAxes(layout.map, room_lo, room_hi)};
-    return scene;
+    const auto [room_lo, room_hi] = RoomForNames(canvas, style, s, map, true, all, lo, hi);
+    scene->panel_robots = {-1};
+    scene->panel_axes = {EqualScaleAxes(map, room_lo, room_hi)};
+    return;
   }
-  const auto [columns, panels] = PanelGrid(layout.map, s.num_robots(), data, title_width);
-  scene.columns = columns;
+  const Eigen::Vector2d data = (hi - lo).cwiseMax(1e-9);
+  const auto [columns, panels] = PanelGrid(map, s.num_robots(), data, min_width);
+  scene->columns = columns;
   // Every map shows the whole plane at one scale (maps cropped to their robot's part had
   // arrows too short to carry a percentage at column size), with room for the names of the
   // destinations any robot's routes go to.
   std::vector<int> named;
-  for (const DrawnRoute& route : scene.routes) named.push_back(route.destination);
+  for (const DrawnRoute& route : scene->routes) named.push_back(route.destination);
   const auto [room_lo, room_hi] =
       RoomForNames(canvas, style, s, panels.front(), false, named, lo, hi);
   for (int i = 0; i < s.num_robots(); ++i) {
-    scene.panel_robots.push_back(i);
-    scene.panel_axes.push_back(EqualScaleAxes(panels[i], room_lo, room_hi));
+    scene->panel_robots.push_back(i);
+    scene->panel_axes.push_back(EqualScaleAxes(panels[i], room_lo, room_hi));
   }
+}
+
+// `style` must outlive the scene (its legend draws with it).
+PlanScene LayOutPlan(const Canvas& canvas, const Plan& plan, const RenderOptions& options,
+                     const Style& style) {
+  const Scenario& s = plan.scenario;
+  PlanScene scene;
+  scene.routes = MergedRoutes(plan, options, &scene.aggregated);
+  scene.branches = MostProbableBranches(plan);
+  const auto [lo, hi] = PlanBounds(plan, options);
+  scene.shading = options.show_hyperbola && s.num_destinations() >= 2 && s.num_robots() > 0;
+  LegendNeeds needs;
+  needs.shading = scene.shading;
+  needs.has_branches = std::any_of(scene.branches.begin(), scene.branches.end(),
+                                   [](const std::vector<int>& b) { return !b.empty(); });
+  needs.aggregated = scene.aggregated;
+  needs.per_robot = PerRobotLayout(plan, options);
+  const Eigen::Vector2d data = (hi - lo).cwiseMax(1e-9);
+  const double min_width = needs.per_robot ? MinPanelWidth(canvas, style, s) : 0.0;
+  const Eigen::Vector2d extent = LegendExtent(canvas, style, s, data, needs.per_robot, min_width);
+  FitPlanLegend(canvas, plan, options, style, needs, extent, &scene);
+  PlaceMaps(canvas, style, s, needs.per_robot, lo, hi, min_width, &scene);
   return scene;
 }
 

@@ -389,6 +389,88 @@ void DrawJumpLabel(const SweepView& v, const Axes& angle_axes, const SweepJump& 
                      v.style.alert.WithAlpha(0.8));
 }
 
+// The value axis' label: narrow figures (a journal column) get the short one (the long ones ran
+// off the panels).
+std::string SweepValueLabel(const SweepResult& sweep, bool narrow) {
+  if (!narrow) return SweepAxisLabel(sweep);
+  return sweep.spec.parameter == SweepParameter::kSurvival ||
+                 sweep.spec.parameter == SweepParameter::kFailureRate
+             ? fmt::format("{} of {}", SweepSymbol(sweep), sweep.scenario.robots[sweep.target].name)
+             : SweepSymbol(sweep);
+}
+
+// Left: the map, framed, with the colour bar under it.
+void DrawSweepLeft(const SweepView& v, const Rect& map_area) {
+  const Scenario& s = v.s();
+  const Canvas& canvas = v.canvas;
+  const Axes map = SweepMapAxes(v, map_area);
+  if (v.drawn != nullptr) {
+    *v.drawn = {};
+    v.drawn->map = map_area;
+    v.drawn->dot_radius = kSweepDot;
+  }
+  const std::vector<double> mx_ticks = NiceTicks(map.x_min, map.x_max, 6);
+  const std::vector<double> my_ticks = NiceTicks(map.y_min, map.y_max, 6);
+  // A reward sweep moves the hyperbola itself: no single shading is right then.
+  const bool shading = v.options.show_hyperbola && s.num_destinations() >= 2 &&
+                       v.sweep.spec.parameter != SweepParameter::kReward;
+  if (shading) DrawPreferenceShading(canvas, v.style, map, s);
+  DrawGrid(canvas, map, mx_ticks, my_ticks);
+  cairo_t* cr = canvas.cr();
+  cairo_save(cr);
+  cairo_rectangle(cr, map_area.x, map_area.y, map_area.w, map_area.h);
+  cairo_clip(cr);
+  DrawSweepMap(v, map);
+  cairo_restore(cr);
+  DrawFrame(canvas, map, mx_ticks, my_ticks, "x", "y");
+  DrawColourBar(v, map_area);
+}
+
+// Right: expected reward (top) and the waypoint's angle (bottom) against the value, the jumps
+// labelled.
+void DrawSweepRight(const SweepView& v, double map_width, bool narrow) {
+  const SweepResult& sweep = v.sweep;
+  const Margins& m = v.style.sweep;
+  constexpr double kPanelGap = 58;  // between the panels, for the upper one's axis labels
+  const double right_x = map_width + 64;
+  const double right_w = v.canvas.width() - right_x - 24;
+  const double panel_h = (v.canvas.height() - m.top - 60 - kPanelGap) / 2.0;
+  const Rect top{right_x, m.top, right_w, panel_h};
+  const Rect bottom{right_x, m.top + panel_h + kPanelGap, right_w, panel_h};
+  std::vector<double> rewards;
+  for (const SweepPoint& point : sweep.points) rewards.push_back(point.expected_reward);
+  DrawSweepPanel(v, top, rewards, narrow ? "reward" : "expected reward", false, false);
+  const std::vector<double> angles = WaypointAngles(sweep);
+  const Axes angle_axes = DrawSweepPanel(
+      v, bottom, angles,
+      narrow ? std::string("angle (°)")
+             : fmt::format("{}'s first waypoint: angle (°)", v.s().robots[sweep.watched].name),
+      true, true);
+  LabelPlacer corners;
+  for (std::size_t k = 0; k < angles.size(); ++k) {
+    if (!std::isfinite(angles[k])) continue;
+    corners.Block(
+        {angle_axes.X(sweep.points[k].parameter) - 5, angle_axes.Y(angles[k]) - 5, 10, 10});
+  }
+  for (const SweepJump& jump : sweep.jumps) DrawJumpLabel(v, angle_axes, jump, corners);
+}
+
+void DrawSweepTitle(const SweepView& v) {
+  const SweepResult& sweep = v.sweep;
+  const Scenario& s = v.s();
+  std::vector<std::string> jumps_at;
+  for (const SweepJump& jump : sweep.jumps)
+    jumps_at.push_back(fmt::format("{:.4f}", jump.parameter()));
+  DrawTitle(v.canvas, v.style,
+            TitleText(v.options, fmt::format("{}: sweeping {}", s.name.empty() ? "sweep" : s.name,
+                                             SweepAxisLabel(sweep))),
+            fmt::format("{} values; {}'s first waypoint {}", sweep.points.size(),
+                        s.robots[sweep.watched].name,
+                        !jumps_at.empty() ? fmt::format("jumps at {}", fmt::join(jumps_at, ", "))
+                        : HasFirstWaypoint(sweep) ? "moves without a jump"
+                                                  : "does not exist (no decision at time 0)"));
+}
+
 }  // namespace
 
 std::vector<StartMarker> SweepStartMarkers(const SweepResult& sweep, const Axes& map) {
@@ -405,86 +487,21 @@ std::vector<StartMarker> SweepStartMarkers(const SweepResult& sweep, const Axes&
 void DrawSweepFigure(const Canvas& canvas, const SweepResult& sweep, const RenderOptions& options,
                      SweepLabels* drawn) {
   const Style style = FigureStyle(options);
-  // Narrow figures (a journal column) get short axis labels: the long ones ran off the panels.
   const bool narrow = canvas.width() < 640;
-  const std::string short_label =
-      sweep.spec.parameter == SweepParameter::kSurvival ||
-              sweep.spec.parameter == SweepParameter::kFailureRate
-          ? fmt::format("{} of {}", SweepSymbol(sweep), sweep.scenario.robots[sweep.target].name)
-          : SweepSymbol(sweep);
   const SweepView v{sweep,
                     options,
                     style,
                     canvas,
                     sweep.points.front().parameter,
                     sweep.points.back().parameter,
-                    narrow ? short_label : SweepAxisLabel(sweep),
+                    SweepValueLabel(sweep, narrow),
                     drawn};
-  const Scenario& s = sweep.scenario;
-  const std::string& watched_name = s.robots[sweep.watched].name;
-
-  // Left: the map.
   const Margins& m = style.sweep;
-  const double width = canvas.width();
-  const double height = canvas.height();
-  const double map_width = std::floor(width * 0.5);
-  const Rect map_area{m.left, m.top, map_width - m.left - m.right, height - m.top - m.bottom};
-  const Axes map = SweepMapAxes(v, map_area);
-  if (drawn != nullptr) {
-    *drawn = {};
-    drawn->map = map_area;
-    drawn->dot_radius = kSweepDot;
-  }
-  const std::vector<double> mx_ticks = NiceTicks(map.x_min, map.x_max, 6);
-  const std::vector<double> my_ticks = NiceTicks(map.y_min, map.y_max, 6);
-  // A reward sweep moves the hyperbola itself: no single shading is right then.
-  const bool shading = options.show_hyperbola && s.num_destinations() >= 2 &&
-                       sweep.spec.parameter != SweepParameter::kReward;
-  if (shading) DrawPreferenceShading(canvas, style, map, s);
-  DrawGrid(canvas, map, mx_ticks, my_ticks);
-  cairo_t* cr = canvas.cr();
-  cairo_save(cr);
-  cairo_rectangle(cr, map_area.x, map_area.y, map_area.w, map_area.h);
-  cairo_clip(cr);
-  DrawSweepMap(v, map);
-  cairo_restore(cr);
-  DrawFrame(canvas, map, mx_ticks, my_ticks, "x", "y");
-  DrawColourBar(v, map_area);
-
-  // Right: expected reward (top) and the waypoint's angle (bottom) against the value.
-  constexpr double kPanelGap = 58;  // between the panels, for the upper one's axis labels
-  const double right_x = map_width + 64;
-  const double right_w = width - right_x - 24;
-  const double panel_h = (height - m.top - 60 - kPanelGap) / 2.0;
-  const Rect top{right_x, m.top, right_w, panel_h};
-  const Rect bottom{right_x, m.top + panel_h + kPanelGap, right_w, panel_h};
-  std::vector<double> rewards;
-  for (const SweepPoint& point : sweep.points) rewards.push_back(point.expected_reward);
-  DrawSweepPanel(v, top, rewards, narrow ? "reward" : "expected reward", false, false);
-  const std::vector<double> angles = WaypointAngles(sweep);
-  const Axes angle_axes =
-      DrawSweepPanel(v, bottom, angles,
-                     narrow ? std::string("angle (°)")
-                            : fmt::format("{}'s first waypoint: angle (°)", watched_name),
-                     true, true);
-  LabelPlacer corners;
-  for (std::size_t k = 0; k < angles.size(); ++k) {
-    if (!std::isfinite(angles[k])) continue;
-    corners.Block(
-        {angle_axes.X(sweep.points[k].parameter) - 5, angle_axes.Y(angles[k]) - 5, 10, 10});
-  }
-  for (const SweepJump& jump : sweep.jumps) DrawJumpLabel(v, angle_axes, jump, corners);
-  std::vector<std::string> jumps_at;
-  for (const SweepJump& jump : sweep.jumps)
-    jumps_at.push_back(fmt::format("{:.4f}", jump.parameter()));
-
-  DrawTitle(canvas, style,
-            TitleText(options, fmt::format("{}: sweeping {}", s.name.empty() ? "sweep" : s.name,
-                                           SweepAxisLabel(sweep))),
-            fmt::format("{} values; {}'s first waypoint {}", sweep.points.size(), watched_name,
-                        !jumps_at.empty() ? fmt::format("jumps at {}", fmt::join(jumps_at, ", "))
-                        : HasFirstWaypoint(sweep) ? "moves without a jump"
-                                                  : "does not exist (no decision at time 0)"));
+  const double map_width = std::floor(canvas.width() * 0.5);
+  DrawSweepLeft(v,
+                {m.left, m.top, map_width - m.left - m.right, canvas.height() - m.top - m.bottom});
+  DrawSweepRight(v, map_width, narrow);
+  DrawSweepTitle(v);
 }
 
 }  // namespace hedge::internal
