@@ -1522,11 +1522,11 @@ TEST_CASE("RenderConvergence, RenderSweep, RenderSchedule: nothing leaves a 240 
     }
     const auto canvas = hedge::internal::Canvas::Recording(column.width, column.height);
     canvas->Scale(column.font_scale);
-    hedge::internal::Rect legend;
+    hedge::internal::DrawnLegend legend;
     hedge::internal::DrawConvergenceFigure(*canvas, compare, column, &legend);
     inside(*canvas);
-    CHECK(legend.w * legend.h <= 0.25 * canvas->width() * canvas->height());
-    CHECK(legend.w * legend.h > 0);
+    CHECK(legend.box.w * legend.box.h <= 0.25 * canvas->width() * canvas->height());
+    CHECK(legend.box.w * legend.box.h > 0);
   }
   const hedge::Scenario scenario =
       hedge::LoadScenarioFile((fs::path(HEDGE_SCENARIO_DIR) / "thesis_exp1.yaml").string());
@@ -1590,5 +1590,141 @@ TEST_CASE("RenderPlan: a geodetic scenario's legend names each start in latitude
   for (const std::string& label : labels) {
     CAPTURE(label);
     CHECK(label.find("start (0, 0)") == std::string::npos);  // metres about the origin
+  }
+}
+
+// Issue 21: every figure's legend explains what it draws in at most a quarter of the figure and
+// stays on the canvas, from 240 x 180 pt to the default (the plan figures are held to it above).
+// Read off the figures as drawn.
+namespace {
+const FigureSize kLegendSizes[] = {{240, 180, 0.5}, {252, 180, 0.5}, {360, 270, 0.75},
+                                   {480, 360, 1.0}, {504, 300, 0.8}, {640, 480, 1.0},
+                                   {900, 700, 1.0}};
+
+hedge::RenderOptions SizedOptions(const FigureSize& size) {
+  hedge::RenderOptions options;
+  options.width = size.width;
+  options.height = size.height;
+  options.font_scale = size.font_scale;
+  options.title = "";
+  return options;
+}
+
+// The legend on the canvas (whose units are the layout's: W / S x H / S), in at most a quarter
+// of it, and the figure's ink inside the canvas.
+void CheckLegendRule(const hedge::internal::Canvas& canvas, const FigureSize& size,
+                     const hedge::internal::DrawnLegend& legend) {
+  const hedge::internal::Rect& box = legend.box;
+  CHECK(box.w * box.h > 0);
+  CHECK(box.x >= 0);
+  CHECK(box.y >= 0);
+  CHECK(box.right() <= canvas.width());
+  CHECK(box.bottom() <= canvas.height());
+  CHECK(box.w * box.h <= 0.25 * canvas.width() * canvas.height());
+  const hedge::internal::Rect ink = canvas.InkExtents();
+  CHECK(ink.x >= -0.5);
+  CHECK(ink.y >= -0.5);
+  CHECK(ink.right() <= size.width + 0.5);
+  CHECK(ink.bottom() <= size.height + 0.5);
+}
+
+bool Explains(const hedge::internal::DrawnLegend& legend, std::string_view what) {
+  return std::any_of(legend.labels.begin(), legend.labels.end(),
+                     [&](const std::string& l) { return l.find(what) != std::string::npos; });
+}
+}  // namespace
+
+TEST_CASE(
+    "RenderSweep: from 240 x 180 pt to the default, the legend explains the map in a quarter") {
+  struct Sweep {
+    const char* file;
+    hedge::SweepParameter parameter;
+    const char* target;
+    hedge::SweepRange range;
+  };
+  const Sweep sweeps[] = {
+      {"thesis_exp1.yaml", hedge::SweepParameter::kSurvival, "r2", {0.0, 1.0, 11}},
+      {"thesis_fig14.yaml", hedge::SweepParameter::kSurvival, "r2", {0.0, 1.0, 11}},
+      {"more_destinations_than_robots.yaml", hedge::SweepParameter::kSurvival, "r2", {0.0, 1.0, 6}},
+      {"thesis_exp2.yaml", hedge::SweepParameter::kReward, "d2", {10.0, 20.0, 6}}};
+  for (const Sweep& one : sweeps) {
+    const hedge::Scenario scenario =
+        hedge::LoadScenarioFile((fs::path(HEDGE_SCENARIO_DIR) / one.file).string());
+    hedge::SweepSpec spec;
+    spec.parameter = one.parameter;
+    spec.target = one.target;
+    spec.range = one.range;
+    spec.jump_bisections = 8;
+    const hedge::SweepResult sweep = hedge::RunSweep(scenario, spec, QuickPlanner());
+    for (const FigureSize& size : kLegendSizes) {
+      CAPTURE(std::string(one.file));
+      CAPTURE(size.width);
+      const hedge::RenderOptions options = SizedOptions(size);
+      const auto canvas = hedge::internal::Canvas::Recording(size.width, size.height);
+      canvas->Scale(size.font_scale);
+      hedge::internal::SweepLabels drawn;
+      hedge::internal::DrawSweepFigure(*canvas, sweep, options, &drawn);
+      CheckLegendRule(*canvas, size, drawn.legend);
+      MESSAGE(std::string(one.file) << " at " << size.width << ": legend "
+                                    << std::lround(100 * drawn.legend.box.w * drawn.legend.box.h /
+                                                   (canvas->width() * canvas->height()))
+                                    << "% of the figure");
+      // What the map draws, each explained: the waypoints' colours, the reach circle, the
+      // shading and its border (not in a reward sweep, which moves them), the jumps' arrows.
+      CHECK(Explains(drawn.legend, "first waypoint"));
+      CHECK(Explains(drawn.legend, "reach circle"));
+      if (one.parameter != hedge::SweepParameter::kReward) {
+        CHECK(Explains(drawn.legend, "no-failure pref"));
+        if (scenario.num_destinations() == 2) CHECK(Explains(drawn.legend, "indifference"));
+      }
+      if (!sweep.jumps.empty()) CHECK(Explains(drawn.legend, "jump"));
+    }
+  }
+}
+
+TEST_CASE("RenderSchedule: from 240 x 180 pt to the default, the legend explains it in a quarter") {
+  const hedge::Scenario exp3 =
+      hedge::LoadScenarioFile((fs::path(HEDGE_SCENARIO_DIR) / "thesis_exp3.yaml").string());
+  hedge::ScheduleOptimizer::Options search;
+  search.scan_points = 40;
+  search.grid_points = 6;
+  search.num_threads = 2;
+  search.planner = QuickPlanner();
+  hedge::ScheduleOptimizer::Options by_count = search;
+  by_count.max_checkpoints = 3;
+  by_count.cost = 0.01;  // the net reward's curve and entry too
+  hedge::ScheduleOptimizer::Options three = search;
+  three.checkpoints = 3;
+  struct Figure {
+    hedge::ScheduleFigure figure;
+    hedge::ScheduleOptimizer::Options options;
+    std::vector<const char*> explained;
+  };
+  const Figure figures[] = {
+      {hedge::ScheduleFigure::kLandscape, search, {"E*(τ1)", "best: τ1 ="}},
+      {hedge::ScheduleFigure::kValueByCount, by_count, {"best schedule", "evenly spaced", "net"}},
+      {hedge::ScheduleFigure::kHeatMap, three, {"E*"}}};
+  for (const Figure& f : figures) {
+    const hedge::ScheduleOptimizer::Result result =
+        hedge::ScheduleOptimizer(f.options).Optimize(exp3);
+    for (const FigureSize& size : kLegendSizes) {
+      for (const std::optional<std::string>& title :
+           {std::optional<std::string>(""), std::optional<std::string>("a title")}) {
+        CAPTURE(hedge::ToString(f.figure));
+        CAPTURE(size.width);
+        CAPTURE(title->size());
+        hedge::RenderOptions options = SizedOptions(size);
+        options.title = title;
+        const auto canvas = hedge::internal::Canvas::Recording(size.width, size.height);
+        canvas->Scale(size.font_scale);
+        hedge::internal::DrawnLegend legend;
+        hedge::internal::DrawScheduleFigure(*canvas, result, f.figure, options, &legend);
+        CheckLegendRule(*canvas, size, legend);
+        for (const char* what : f.explained) {
+          CAPTURE(what);
+          CHECK(Explains(legend, what));
+        }
+      }
+    }
   }
 }

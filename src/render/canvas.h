@@ -5,6 +5,7 @@
 #include <cairo.h>
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -45,6 +46,13 @@ struct Rect {
   double bottom() const { return y + h; }
   bool Overlaps(const Rect& other) const {
     return x < other.right() && other.x < right() && y < other.bottom() && other.y < bottom();
+  }
+  // The smallest rectangle holding both.
+  Rect Union(const Rect& other) const {
+    const double left = std::min(x, other.x);
+    const double top = std::min(y, other.y);
+    return {left, top, std::max(right(), other.right()) - left,
+            std::max(bottom(), other.bottom()) - top};
   }
 };
 

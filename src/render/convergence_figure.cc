@@ -266,7 +266,7 @@ std::vector<ConvergenceSeries> MergeIdentical(const std::vector<ConvergenceSerie
 }
 
 void DrawConvergenceFigure(const Canvas& canvas, const std::vector<ConvergenceSeries>& given,
-                           const RenderOptions& options, Rect* legend_drawn) {
+                           const RenderOptions& options, DrawnLegend* legend_drawn) {
   const Style style = FigureStyle(options);
   // Policies that behave identically (the same simulated rewards, the same exact value) would
   // draw on top of each other: one curve, one legend entry naming them all.
@@ -328,7 +328,11 @@ void DrawConvergenceFigure(const Canvas& canvas, const std::vector<ConvergenceSe
   const bool beside = legend_box.x > area.right();
   const int columns = beside ? 1 : ConvergenceColumns(canvas.width(), legend_box.w, brevity);
   const Rect drawn = DrawLegend(canvas, legend, legend_box.x, legend_box.y, legend_box.w, columns);
-  if (legend_drawn != nullptr) *legend_drawn = drawn;
+  if (legend_drawn != nullptr) {
+    legend_drawn->box = drawn;
+    legend_drawn->labels.clear();
+    for (const LegendEntry& entry : legend) legend_drawn->labels.push_back(entry.label);
+  }
 }
 
 }  // namespace hedge::internal

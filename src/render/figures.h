@@ -84,6 +84,11 @@ struct PlanArrow {
 // The arrows DrawPlanFigure draws on `canvas`.
 std::vector<PlanArrow> PlacePlanArrows(const Canvas& canvas, const Plan& plan,
                                        const RenderOptions& options);
+// A figure's legend as drawn: its box (the canvas' units) and its entries' texts (tests).
+struct DrawnLegend {
+  Rect box;
+  std::vector<std::string> labels;
+};
 // The sweep map's names as drawn (the box reserved, the marker it names) and the waypoint dots.
 struct SweepLabels {
   struct Name {
@@ -95,6 +100,7 @@ struct SweepLabels {
   std::vector<Name> names;
   std::vector<Eigen::Vector2d> dots;
   double dot_radius = 0.0;
+  DrawnLegend legend;
 };
 void DrawSweepFigure(const Canvas& canvas, const SweepResult& sweep, const RenderOptions& options,
                      SweepLabels* drawn = nullptr);
@@ -104,10 +110,12 @@ std::vector<StartMarker> SweepStartMarkers(const SweepResult& sweep, const Axes&
 // Throws std::invalid_argument for no series, or an empty or disordered one.
 void CheckSeries(const std::vector<ConvergenceSeries>& series);
 // The schedule figure, checked against what its figure needs by RenderScheduleToString.
+// `legend` (unless null) receives the legend as drawn.
 void DrawScheduleFigure(const Canvas& canvas, const ScheduleOptimizer::Result& result,
-                        ScheduleFigure figure, const RenderOptions& options);
-// `legend` (unless null) receives the legend's box as drawn.
+                        ScheduleFigure figure, const RenderOptions& options,
+                        DrawnLegend* legend = nullptr);
+// `legend` (unless null) receives the legend as drawn.
 void DrawConvergenceFigure(const Canvas& canvas, const std::vector<ConvergenceSeries>& series,
-                           const RenderOptions& options, Rect* legend = nullptr);
+                           const RenderOptions& options, DrawnLegend* legend = nullptr);
 
 }  // namespace hedge::internal

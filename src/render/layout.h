@@ -35,7 +35,7 @@ struct Style {
   // Around the plan map, the convergence plot and the sweep's map.
   Margins plan{70, 70, 20, 52};
   Margins convergence{80, 70, 30, 62};
-  Margins sweep{68, 70, 16, 110};
+  Margins sweep{68, 70, 16, 0};  // (the sweep's bottom is its legend's: DrawSweepFigure)
   // Half the side of a destination's square, a robot start's radius, an arrow head's length.
   double destination_half = 7.0;
   double start_radius = 7.5;

@@ -79,6 +79,14 @@ void Curve(const Canvas& canvas, const Axes& axes,
   }
 }
 
+// What a test reads off the legend as drawn.
+void Record(const Rect& box, const std::vector<LegendEntry>& legend, internal::DrawnLegend* drawn) {
+  if (drawn == nullptr) return;
+  drawn->box = box;
+  drawn->labels.clear();
+  for (const LegendEntry& entry : legend) drawn->labels.push_back(entry.label);
+}
+
 // In the canvas' own units: with font_scale 0.5 a 240 x 180 pt figure is laid out at 480 x 360
 // (laying out at options.width, in points, drew a column figure off its top).
 Rect PlotArea(const Canvas& canvas, double legend_height) {
@@ -86,7 +94,7 @@ Rect PlotArea(const Canvas& canvas, double legend_height) {
 }
 
 void DrawValueByCount(const Canvas& canvas, const ScheduleOptimizer::Result& result,
-                      const RenderOptions& options) {
+                      const RenderOptions& options, internal::DrawnLegend* drawn) {
   std::vector<std::pair<double, double>> best, even, net;
   bool has_cost = false;
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
@@ -130,13 +138,15 @@ void DrawValueByCount(const Canvas& canvas, const ScheduleOptimizer::Result& res
   }
   internal::DrawFrame(canvas, axes, x_ticks, y_ticks,
                       "number of checkpoints K (the last at H included)", "expected reward");
-  internal::DrawLegend(canvas, legend, axes.area.x, axes.area.bottom() + 50, legend_width, columns);
+  Record(internal::DrawLegend(canvas, legend, axes.area.x, axes.area.bottom() + 50, legend_width,
+                              columns),
+         legend, drawn);
   Title(canvas, options,
         fmt::format("The value of communication: best count {}", result.best_count));
 }
 
 void DrawLandscape(const Canvas& canvas, const ScheduleOptimizer::Result& result,
-                   const RenderOptions& options) {
+                   const RenderOptions& options, internal::DrawnLegend* drawn) {
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
   for (const auto& p : result.landscape) lo = std::min(lo, p.second), hi = std::max(hi, p.second);
   internal::NiceRange(&lo, &hi);
@@ -178,12 +188,14 @@ void DrawLandscape(const Canvas& canvas, const ScheduleOptimizer::Result& result
   internal::DrawFrame(canvas, axes, x_ticks, y_ticks,
                       fmt::format("first checkpoint τ1 (H = {:g})", result.horizon),
                       "E*: planned expected reward");
-  internal::DrawLegend(canvas, legend, axes.area.x, axes.area.bottom() + 50, legend_width, 1);
+  Record(
+      internal::DrawLegend(canvas, legend, axes.area.x, axes.area.bottom() + 50, legend_width, 1),
+      legend, drawn);
   Title(canvas, options, "When to communicate: one free checkpoint");
 }
 
 void DrawHeatMap(const Canvas& canvas, const ScheduleOptimizer::Result& result,
-                 const RenderOptions& options) {
+                 const RenderOptions& options, internal::DrawnLegend* drawn) {
   const ScheduleOptimizer::HeatMap& map = result.heat_map;
   const int n = static_cast<int>(map.tau.size());
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
@@ -241,11 +253,20 @@ void DrawHeatMap(const Canvas& canvas, const ScheduleOptimizer::Result& result,
     cairo_rectangle(canvas.cr(), strip.x, strip.y + p, strip.w, 1.5);
     cairo_fill(canvas.cr());
   }
-  canvas.DrawText(fmt::format("{:.4f}", hi), strip.right() + 4, strip.y + 10, internal::kTickFont,
-                  kInk);
-  canvas.DrawText(fmt::format("{:.4f}", lo), strip.right() + 4, strip.bottom(), internal::kTickFont,
-                  kInk);
-  canvas.DrawText("E*", strip.x, strip.y - 8, internal::kLabelFont, kInk);
+  // The colour bar is this figure's legend: its box holds the strip and its three texts.
+  Rect key = strip;
+  const std::pair<std::string, Rect> texts[] = {
+      {fmt::format("{:.4f}", hi), canvas.DrawText(fmt::format("{:.4f}", hi), strip.right() + 4,
+                                                  strip.y + 10, internal::kTickFont, kInk)},
+      {fmt::format("{:.4f}", lo), canvas.DrawText(fmt::format("{:.4f}", lo), strip.right() + 4,
+                                                  strip.bottom(), internal::kTickFont, kInk)},
+      {"E*", canvas.DrawText("E*", strip.x, strip.y - 8, internal::kLabelFont, kInk)}};
+  for (const auto& [text, box] : texts) key = key.Union(box);
+  if (drawn != nullptr) {
+    drawn->box = key;
+    drawn->labels.clear();
+    for (const auto& [text, box] : texts) drawn->labels.push_back(text);
+  }
   Title(canvas, options,
         fmt::format("When to communicate: two free checkpoints (H = {:g})", result.horizon));
 }
@@ -254,16 +275,16 @@ void DrawHeatMap(const Canvas& canvas, const ScheduleOptimizer::Result& result,
 
 namespace internal {
 void DrawScheduleFigure(const Canvas& canvas, const ScheduleOptimizer::Result& result,
-                        ScheduleFigure figure, const RenderOptions& options) {
+                        ScheduleFigure figure, const RenderOptions& options, DrawnLegend* legend) {
   switch (figure) {
     case ScheduleFigure::kValueByCount:
-      DrawValueByCount(canvas, result, options);
+      DrawValueByCount(canvas, result, options, legend);
       break;
     case ScheduleFigure::kLandscape:
-      DrawLandscape(canvas, result, options);
+      DrawLandscape(canvas, result, options, legend);
       break;
     case ScheduleFigure::kHeatMap:
-      DrawHeatMap(canvas, result, options);
+      DrawHeatMap(canvas, result, options, legend);
       break;
   }
 }

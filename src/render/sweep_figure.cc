@@ -16,7 +16,9 @@
 namespace hedge::internal {
 namespace {
 
-constexpr double kSweepDot = 4.2;  // radius of a swept value's waypoint dot
+constexpr double kSweepDot = 4.2;          // radius of a swept value's waypoint dot
+constexpr double kSweepLegendSide = 10.0;  // between the legend and the canvas' sides
+constexpr double kSweepAxisRoom = 44.0;    // under a panel, for its ticks and axis label
 
 std::string SweepAxisLabel(const SweepResult& sweep) {
   const Scenario& s = sweep.scenario;
@@ -255,33 +257,86 @@ void DrawSweepMap(const SweepView& v, const Axes& map) {
   }
 }
 
-// The colour bar under the map: which colour is which swept value.
-void DrawColourBar(const SweepView& v, const Rect& map_area) {
-  cairo_t* cr = v.canvas.cr();
-  const Rect bar{map_area.x + 40, map_area.bottom() + 50, map_area.w - 80, 12};
-  cairo_pattern_t* gradient = cairo_pattern_create_linear(bar.x, 0, bar.right(), 0);
-  for (int k = 0; k <= 8; ++k) {
-    const Color c = Colormap(k / 8.0);
-    cairo_pattern_add_color_stop_rgb(gradient, k / 8.0, c.r, c.g, c.b);
+// The legend under the figure: what each mark of the map is (issue 21: the shading, its border,
+// the reach circle and the jump arrow were unexplained). The waypoints' colour scale is its
+// first entry, a gradient from the first value to the last. `compact`: short labels.
+std::vector<LegendEntry> SweepLegend(const SweepView& v, bool shading, bool compact) {
+  const Scenario& s = v.s();
+  const int watched = v.sweep.watched;
+  const Style& style = v.style;
+  std::vector<LegendEntry> legend;
+  legend.push_back(
+      {[&style](const Canvas& c, double x, double y) {
+         cairo_pattern_t* gradient = cairo_pattern_create_linear(x, 0, x + style.sample_width, 0);
+         for (int k = 0; k <= 8; ++k) {
+           const Color color = Colormap(k / 8.0);
+           cairo_pattern_add_color_stop_rgb(gradient, k / 8.0, color.r, color.g, color.b);
+         }
+         cairo_rectangle(c.cr(), x, y + 2, style.sample_width, style.sample_height - 4);
+         cairo_set_source(c.cr(), gradient);
+         cairo_fill(c.cr());
+         cairo_pattern_destroy(gradient);
+       },
+       compact ? fmt::format("first waypoint: {} {} → {}", SweepSymbol(v.sweep), Trimmed(v.p_lo),
+                             Trimmed(v.p_hi))
+               : fmt::format("{}'s first waypoint, coloured by the swept value {} = {} → {}",
+                             s.robots[watched].name, SweepSymbol(v.sweep), Trimmed(v.p_lo),
+                             Trimmed(v.p_hi))});
+  if (v.options.show_reach_circles && s.num_checkpoints() > 0) {
+    legend.push_back(
+        {[watched](const Canvas& c, double x, double y) {
+           cairo_new_sub_path(c.cr());
+           cairo_arc(c.cr(), x + 14, y + 7, 6.5, 0, 2 * std::numbers::pi);
+           cairo_set_line_width(c.cr(), 1.2);
+           c.SetColor(RobotColor(watched).WithAlpha(0.7));
+           cairo_stroke(c.cr());
+         },
+         compact ? std::string("reach circle")
+                 : fmt::format("reach circle until τ1 = {}", Trimmed(s.checkpoints.front()))});
   }
-  cairo_rectangle(cr, bar.x, bar.y, bar.w, bar.h);
-  cairo_set_source(cr, gradient);
-  cairo_fill(cr);
-  cairo_pattern_destroy(gradient);
-  const double font = v.style.tick_font;
-  v.canvas.DrawText(Trimmed(v.p_lo), bar.x - 6, bar.y + bar.h / 2, font, v.style.ink,
-                    HAlign::kRight, VAlign::kMiddle);
-  v.canvas.DrawText(Trimmed(v.p_hi), bar.right() + 6, bar.y + bar.h / 2, font, v.style.ink,
-                    HAlign::kLeft, VAlign::kMiddle);
-  // The short caption when the long one would leave the canvas (a column figure).
-  std::string caption = fmt::format("{}'s first waypoint, coloured by the swept value",
-                                    v.s().robots[v.sweep.watched].name);
-  if (v.canvas.MeasureText(caption, 0, 0, font, HAlign::kLeft, VAlign::kTop).w >
-      2 * std::min(bar.x + bar.w / 2, v.canvas.width() - bar.x - bar.w / 2) - 4) {
-    caption = fmt::format("{}'s first waypoint by value", v.s().robots[v.sweep.watched].name);
+  if (!v.sweep.jumps.empty()) {
+    legend.push_back({[&style](const Canvas& c, double x, double y) {
+                        const double dash[] = {5.0, 3.0};
+                        cairo_set_dash(c.cr(), dash, 2, 0);
+                        cairo_set_line_width(c.cr(), 1.6);
+                        c.SetColor(style.alert);
+                        StrokeLine(c, {x, y + 7}, {x + 20, y + 7});
+                        cairo_set_dash(c.cr(), nullptr, 0, 0);
+                        DrawArrowHead(c, {x + style.sample_width, y + 7}, {1, 0}, 9, style.alert);
+                      },
+                      compact ? "jump" : "jump of the waypoint between two values"});
   }
-  v.canvas.DrawText(caption, bar.x + bar.w / 2, bar.bottom() + 5, font, v.style.ink,
-                    HAlign::kCenter, VAlign::kTop);
+  if (shading) {
+    for (LegendEntry& entry : PreferenceLegend(style, s, compact)) {
+      legend.push_back(std::move(entry));
+    }
+  }
+  return legend;
+}
+
+// The legend's entries, columns and height: the full labels in as few rows as they need when
+// that keeps the legend within a fifth of the figure's height, else the compact ones.
+struct SweepLegendLayout {
+  std::vector<LegendEntry> entries;
+  int columns = 1;
+  double width = 0.0;
+  double height = 0.0;
+};
+SweepLegendLayout LayOutSweepLegend(const SweepView& v, bool shading) {
+  const double width = v.canvas.width() - 2 * kSweepLegendSide;
+  SweepLegendLayout best;
+  for (const bool compact : {false, true}) {
+    std::vector<LegendEntry> entries = SweepLegend(v, shading, compact);
+    SweepLegendLayout lowest;
+    for (int columns = 1; columns <= static_cast<int>(entries.size()); ++columns) {
+      const double height = LegendHeight(v.canvas, entries, width, columns);
+      if (columns == 1 || height < lowest.height) lowest = {{}, columns, width, height};
+    }
+    lowest.entries = std::move(entries);
+    if (best.entries.empty() || lowest.height < best.height) best = std::move(lowest);
+    if (best.height <= 0.2 * v.canvas.height()) break;
+  }
+  return best;
 }
 
 // One panel of values against the swept parameter; `break_at_jump` lifts the pen across the
@@ -399,21 +454,13 @@ std::string SweepValueLabel(const SweepResult& sweep, bool narrow) {
              : SweepSymbol(sweep);
 }
 
-// Left: the map, framed, with the colour bar under it.
-void DrawSweepLeft(const SweepView& v, const Rect& map_area) {
+// Left: the map, framed.
+void DrawSweepLeft(const SweepView& v, const Rect& map_area, bool shading) {
   const Scenario& s = v.s();
   const Canvas& canvas = v.canvas;
   const Axes map = SweepMapAxes(v, map_area);
-  if (v.drawn != nullptr) {
-    *v.drawn = {};
-    v.drawn->map = map_area;
-    v.drawn->dot_radius = kSweepDot;
-  }
   const std::vector<double> mx_ticks = NiceTicks(map.x_min, map.x_max, 6);
   const std::vector<double> my_ticks = NiceTicks(map.y_min, map.y_max, 6);
-  // A reward sweep moves the hyperbola itself: no single shading is right then.
-  const bool shading = v.options.show_hyperbola && s.num_destinations() >= 2 &&
-                       v.sweep.spec.parameter != SweepParameter::kReward;
   if (shading) DrawPreferenceShading(canvas, v.style, map, s);
   DrawGrid(canvas, map, mx_ticks, my_ticks);
   cairo_t* cr = canvas.cr();
@@ -423,18 +470,17 @@ void DrawSweepLeft(const SweepView& v, const Rect& map_area) {
   DrawSweepMap(v, map);
   cairo_restore(cr);
   DrawFrame(canvas, map, mx_ticks, my_ticks, "x", "y");
-  DrawColourBar(v, map_area);
 }
 
 // Right: expected reward (top) and the waypoint's angle (bottom) against the value, the jumps
 // labelled.
-void DrawSweepRight(const SweepView& v, double map_width, bool narrow) {
+void DrawSweepRight(const SweepView& v, double map_width, double bottom_of_panels, bool narrow) {
   const SweepResult& sweep = v.sweep;
   const Margins& m = v.style.sweep;
   constexpr double kPanelGap = 58;  // between the panels, for the upper one's axis labels
   const double right_x = map_width + 64;
   const double right_w = v.canvas.width() - right_x - 24;
-  const double panel_h = (v.canvas.height() - m.top - 60 - kPanelGap) / 2.0;
+  const double panel_h = (bottom_of_panels - m.top - kPanelGap) / 2.0;
   const Rect top{right_x, m.top, right_w, panel_h};
   const Rect bottom{right_x, m.top + panel_h + kPanelGap, right_w, panel_h};
   std::vector<double> rewards;
@@ -496,11 +542,29 @@ void DrawSweepFigure(const Canvas& canvas, const SweepResult& sweep, const Rende
                     sweep.points.back().parameter,
                     SweepValueLabel(sweep, narrow),
                     drawn};
+  if (drawn != nullptr) *drawn = {};
+  // A reward sweep moves the hyperbola itself: no single shading is right then.
+  const bool shading = options.show_hyperbola && sweep.scenario.num_destinations() >= 2 &&
+                       sweep.spec.parameter != SweepParameter::kReward;
+  // Under the map and the panels, across the figure: the legend.
+  const SweepLegendLayout legend = LayOutSweepLegend(v, shading);
+  const double legend_y = canvas.height() - 8 - legend.height;
+  const double bottom = legend_y - kSweepAxisRoom;  // of the map and the lower panel
   const Margins& m = style.sweep;
   const double map_width = std::floor(canvas.width() * 0.5);
-  DrawSweepLeft(v,
-                {m.left, m.top, map_width - m.left - m.right, canvas.height() - m.top - m.bottom});
-  DrawSweepRight(v, map_width, narrow);
+  const Rect map_area{m.left, m.top, map_width - m.left - m.right, bottom - m.top};
+  if (drawn != nullptr) {
+    drawn->map = map_area;
+    drawn->dot_radius = kSweepDot;
+  }
+  DrawSweepLeft(v, map_area, shading);
+  DrawSweepRight(v, map_width, bottom, narrow);
+  const Rect box =
+      DrawLegend(canvas, legend.entries, kSweepLegendSide, legend_y, legend.width, legend.columns);
+  if (drawn != nullptr) {
+    drawn->legend.box = box;
+    for (const LegendEntry& entry : legend.entries) drawn->legend.labels.push_back(entry.label);
+  }
   DrawSweepTitle(v);
 }
 
