@@ -1509,8 +1509,8 @@ TEST_CASE("RenderConvergence, RenderSweep, RenderSchedule: nothing leaves a 240 
   }
   {
     // `hedge compare` on experiment 1: its 11 policies, 5 of them identical (one curve, one
-    // entry). The legend in at most a quarter of the figure (issue 21: it took 45%). (The
-    // eleven long merged names above are not held to it: NOT guaranteed there.)
+    // entry). The legend in at most a quarter of the figure (issue 21: it took 45%; every size
+    // and eleven long merged names: "every curve has its entry" below).
     std::vector<hedge::ConvergenceSeries> compare;
     const char* names[] = {
         "plan",           "reactive",     "fixed",           "toward:r1=d1",    "toward:r1=d2",
@@ -1723,6 +1723,84 @@ TEST_CASE("RenderSchedule: from 240 x 180 pt to the default, the legend explains
         for (const char* what : f.explained) {
           CAPTURE(what);
           CHECK(Explains(legend, what));
+        }
+      }
+    }
+  }
+}
+
+TEST_CASE(
+    "RenderConvergence: from 240 x 180 pt to the default, every curve has its entry in a quarter "
+    "of the figure, eleven long names too") {
+  // Eleven curves with long merged names, each two identical policies (issue 21: at column
+  // size their legend took more than a quarter), and `hedge compare`'s eleven policies on
+  // experiment 1, five of them one curve.
+  std::vector<hedge::ConvergenceSeries> merged_names;
+  for (int k = 0; k < 11; ++k) {
+    const hedge::ConvergenceSeries one = SyntheticSeries(
+        fmt::format("toward:r{}=d{}", k, k + 1), 0.4 + 0.1 * k, static_cast<unsigned>(k + 1));
+    merged_names.push_back(one);
+    merged_names.push_back(one);
+    merged_names.back().label = fmt::format("committed:r{}=d{}", k + 1, k);
+  }
+  std::vector<hedge::ConvergenceSeries> compare;
+  const char* names[] = {
+      "plan",           "reactive",     "fixed",           "toward:r1=d1",    "toward:r1=d2",
+      "toward:r2=d1",   "toward:r2=d2", "committed:r1=d1", "committed:r1=d2", "committed:r2=d1",
+      "committed:r2=d2"};
+  const unsigned seeds[] = {1, 2, 2, 2, 3, 4, 5, 2, 6, 7, 2};
+  for (int k = 0; k < 11; ++k) {
+    compare.push_back(SyntheticSeries(names[k], -2.0 + 0.5 * seeds[k], seeds[k]));
+  }
+  // The curves drawn, each with the policies it stands for (identical ones are one curve).
+  auto curves = [](const std::vector<hedge::ConvergenceSeries>& series) {
+    std::vector<std::vector<std::string>> out;
+    std::vector<const hedge::ConvergenceSeries*> firsts;
+    for (const hedge::ConvergenceSeries& one : series) {
+      const auto same = std::find_if(firsts.begin(), firsts.end(), [&](const auto* f) {
+        return f->points == one.points && f->exact == one.exact;
+      });
+      if (same == firsts.end()) {
+        firsts.push_back(&one);
+        out.push_back({one.label});
+      } else {
+        out[same - firsts.begin()].push_back(one.label);
+      }
+    }
+    return out;
+  };
+  for (const auto* set : {&merged_names, &compare}) {
+    const std::vector<std::vector<std::string>> drawn_curves = curves(*set);
+    for (const FigureSize& size : kLegendSizes) {
+      CAPTURE(set->front().label);
+      CAPTURE(size.width);
+      const auto canvas = hedge::internal::Canvas::Recording(size.width, size.height);
+      canvas->Scale(size.font_scale);
+      hedge::internal::DrawnLegend legend;
+      hedge::internal::DrawConvergenceFigure(*canvas, *set, SizedOptions(size), &legend);
+      CheckLegendRule(*canvas, size, legend);
+      MESSAGE(set->front().label << " at " << size.width << ": legend "
+                                 << std::lround(100 * legend.box.w * legend.box.h /
+                                                (canvas->width() * canvas->height()))
+                                 << "% of the figure, entry 1: " << legend.labels.front());
+      // One entry per curve, in the curves' order, naming its first policy in full; and, when
+      // it stands for more, saying how many (the full list when there is room).
+      REQUIRE(legend.labels.size() == drawn_curves.size());
+      for (std::size_t k = 0; k < drawn_curves.size(); ++k) {
+        const std::string& label = legend.labels[k];
+        CAPTURE(label);
+        const std::vector<std::string>& policies = drawn_curves[k];
+        // The label's first name, exactly: "toward:r1=d1" must not pass as "toward:r1=d10".
+        CHECK(label.rfind(policies.front(), 0) == 0);
+        CHECK((label.size() == policies.front().size() ||
+               std::string(" :(").find(label[policies.front().size()]) != std::string::npos));
+        if (policies.size() > 1) {
+          const bool all_named = std::all_of(policies.begin(), policies.end(), [&](const auto& p) {
+            return label.find(p) != std::string::npos;
+          });
+          const bool counted =
+              label.find(fmt::format("+{}", policies.size() - 1)) != std::string::npos;
+          CHECK((all_named || counted));
         }
       }
     }

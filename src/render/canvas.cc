@@ -394,6 +394,8 @@ constexpr double kLegendPad = 8.0;
 constexpr double kLegendSample = 28.0;
 constexpr double kLegendLine = 17.0;
 constexpr double kLegendGap = 5.0;
+constexpr double kDenseLine = 16.0;  // still room for a sample 14 high
+constexpr double kDenseGap = 1.0;
 
 // Each label wrapped at spaces to `text_width`.
 std::vector<std::vector<std::string>> WrapLabels(const Canvas& canvas,
@@ -425,6 +427,7 @@ std::vector<std::vector<std::string>> WrapLabels(const Canvas& canvas,
 }
 
 struct LegendLayout {
+  double line = kLegendLine;
   std::vector<std::vector<std::string>> lines;
   // Row r holds entries [r * columns, (r + 1) * columns); its height is its tallest entry's.
   std::vector<double> row_heights;
@@ -432,8 +435,10 @@ struct LegendLayout {
 };
 
 LegendLayout LayOutLegend(const Canvas& canvas, const std::vector<LegendEntry>& entries,
-                          double width, int columns) {
+                          double width, int columns, bool dense) {
   LegendLayout layout;
+  layout.line = dense ? kDenseLine : kLegendLine;
+  const double gap = dense ? kDenseGap : kLegendGap;
   const double column_width = (width - kLegendPad) / columns;
   layout.lines = WrapLabels(canvas, entries, column_width - 2 * kLegendPad - kLegendSample);
   layout.height = kLegendPad;
@@ -442,23 +447,23 @@ LegendLayout LayOutLegend(const Canvas& canvas, const std::vector<LegendEntry>& 
     for (std::size_t i = first; i < std::min(entries.size(), first + columns); ++i) {
       tallest = std::max(tallest, layout.lines[i].size());
     }
-    layout.row_heights.push_back(kLegendLine * tallest + kLegendGap);
+    layout.row_heights.push_back(layout.line * tallest + gap);
     layout.height += layout.row_heights.back();
   }
-  layout.height += kLegendPad - kLegendGap;
+  layout.height += kLegendPad - gap;
   return layout;
 }
 
 }  // namespace
 
 double LegendHeight(const Canvas& canvas, const std::vector<LegendEntry>& entries, double width,
-                    int columns) {
-  return LayOutLegend(canvas, entries, width, columns).height;
+                    int columns, bool dense) {
+  return LayOutLegend(canvas, entries, width, columns, dense).height;
 }
 
 Rect DrawLegend(const Canvas& canvas, const std::vector<LegendEntry>& entries, double x, double y,
-                double width, int columns) {
-  const LegendLayout layout = LayOutLegend(canvas, entries, width, columns);
+                double width, int columns, bool dense) {
+  const LegendLayout layout = LayOutLegend(canvas, entries, width, columns, dense);
   const Rect box{x, y, width, layout.height};
   cairo_t* cr = canvas.cr();
   cairo_rectangle(cr, box.x, box.y, box.w, box.h);
@@ -473,11 +478,11 @@ Rect DrawLegend(const Canvas& canvas, const std::vector<LegendEntry>& entries, d
     const std::size_t row = i / columns;
     const double left = x + kLegendPad + column_width * static_cast<double>(i % columns);
     cairo_save(cr);
-    entries[i].sample(canvas, left, top + (kLegendLine - 14) / 2);
+    entries[i].sample(canvas, left, top + (layout.line - 14) / 2);
     cairo_restore(cr);
     const auto& lines = layout.lines[i];
     for (std::size_t l = 0; l < lines.size(); ++l) {
-      canvas.DrawText(lines[l], left + kLegendPad + kLegendSample, top + kLegendLine * (l + 0.5),
+      canvas.DrawText(lines[l], left + kLegendPad + kLegendSample, top + layout.line * (l + 0.5),
                       kLabelFont, Color{0.1, 0.1, 0.1}, HAlign::kLeft, VAlign::kMiddle);
     }
     if (i % columns == static_cast<std::size_t>(columns) - 1 || i + 1 == entries.size()) {

@@ -176,12 +176,13 @@ struct LegendEntry {
   std::string label;
 };
 // Draws the entries in a framed box with its top-left at (x, y), `width` wide, in `columns`
-// columns filled row by row (labels wrap at spaces); returns the box.
+// columns filled row by row (labels wrap at spaces); returns the box. `dense`: rows 17 apart
+// instead of 22 (one-line entries of a crowded small figure).
 Rect DrawLegend(const Canvas& canvas, const std::vector<LegendEntry>& entries, double x, double y,
-                double width, int columns = 1);
+                double width, int columns = 1, bool dense = false);
 // The height DrawLegend would use.
 double LegendHeight(const Canvas& canvas, const std::vector<LegendEntry>& entries, double width,
-                    int columns = 1);
+                    int columns = 1, bool dense = false);
 
 // Places text boxes so they do not overlap: Place() takes candidate boxes in order of
 // preference and returns the first that is free, inside `bounds` and `acceptable` (e.g. not

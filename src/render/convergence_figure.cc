@@ -134,23 +134,23 @@ void DrawSeries(const Canvas& canvas, const Style& style, const Axes& axes,
 // One entry per series (so that 16 fit): its line, and its exact value's dashes beside it.
 // `brevity` 0: the full text; 1: without the number of trials; 2: also merged names cut to the
 // first and a count; 3: the name and one value, the exact one when known (small figures with
-// many policies, whose full legend left the canvas).
+// many policies, whose full legend left the canvas); 4: the first name alone, whole, and how
+// many more policies the curve stands for ("toward:r1=d1 (+1)").
 void AddLegendEntry(const Style& style, const ConvergenceSeries& one, const SeriesLook& look,
                     std::vector<LegendEntry>* legend, int brevity = 0) {
   const double w = style.sample_width;
   const Color exact_color = look.color.Mix(style.ink, 0.3);
   const bool has_exact = one.exact.has_value();
   std::string name = one.label;
-  if (brevity >= 2) {
-    const std::size_t first = name.find(" = ");
-    if (first != std::string::npos) {
-      std::size_t others = 0;
-      for (std::size_t at = first; at != std::string::npos; at = name.find(" = ", at + 3)) {
-        ++others;
-      }
-      name = fmt::format("{} (+{} same)", name.substr(0, first), others);
+  std::string first = one.label;
+  std::size_t others = 0;
+  if (const std::size_t at = name.find(" = "); at != std::string::npos) {
+    first = name.substr(0, at);
+    for (std::size_t next = at; next != std::string::npos; next = name.find(" = ", next + 3)) {
+      ++others;
     }
   }
+  if (brevity >= 2 && others > 0) name = fmt::format("{} (+{} same)", first, others);
   std::string label = brevity >= 1 ? fmt::format("{}: {:.4f}", name, one.points.back().second)
                                    : fmt::format("{}: {:.4f} after {} trials", name,
                                                  one.points.back().second, one.points.back().first);
@@ -158,11 +158,9 @@ void AddLegendEntry(const Style& style, const ConvergenceSeries& one, const Seri
   if (brevity >= 3) {
     label = fmt::format("{} {:.3f}", name, has_exact ? *one.exact : one.points.back().second);
   }
-  if (brevity >= 4 && name.size() > 16) {
-    // Still too many: the first name alone, its value, three columns.
-    const std::size_t cut = one.label.find(" = ");
-    label = fmt::format("{} {:.3f}", one.label.substr(0, std::min<std::size_t>(cut, 16)),
-                        has_exact ? *one.exact : one.points.back().second);
+  if (brevity >= 4) {
+    // Still too many: the value is the dotted line's on the axis; the name is kept whole.
+    label = others > 0 ? fmt::format("{} (+{})", first, others) : first;
   }
   legend->push_back({[look, w, exact_color, has_exact](const Canvas& c, double x, double y) {
                        cairo_set_line_width(c.cr(), 1.8);
@@ -182,37 +180,74 @@ void AddLegendEntry(const Style& style, const ConvergenceSeries& one, const Seri
 }
 
 int ConvergenceColumns(double canvas_width, double legend_width, int brevity = 0) {
-  if (brevity >= 4) return 3;
   return legend_width >= 0.5 * canvas_width && (canvas_width >= 640 || brevity >= 2) ? 2 : 1;
+}
+
+// Where the plot and the legend go, and the legend's columns.
+struct ConvergencePlacement {
+  Rect area;
+  Rect legend;
+  int columns = 1;
+  bool dense = false;  // DrawLegend's
+};
+constexpr double kLegendBeside = 20.0;  // between the plot and a legend beside it
+
+double LongestEntry(const Canvas& canvas, const std::vector<LegendEntry>& legend) {
+  double longest = 0.0;
+  for (const LegendEntry& entry : legend) {
+    longest = std::max(
+        longest, canvas.MeasureText(entry.label, 0, 0, kLabelFont, HAlign::kLeft, VAlign::kTop).w);
+  }
+  return longest;
+}
+
+// The shortest entries (brevity 4), each on one line, rows close together: beside the plot in one
+// or two columns when they fit its height and leave it a third of the width, else under it in as many
+// columns as the width holds.
+ConvergencePlacement OneLineEntries(const Canvas& canvas, const Style& style,
+                                    const std::vector<LegendEntry>& legend) {
+  const Margins& m = style.convergence;
+  const double w = canvas.width();
+  const double h = canvas.height();
+  // DrawLegend's padding (8 on each side of the sample, 28 wide), and a little slack.
+  const double column = LongestEntry(canvas, legend) + 2 * 8.0 + 28.0 + 4;
+  for (const int columns : {1, 2}) {
+    const double side = columns * column + 8.0;
+    const double height = LegendHeight(canvas, legend, side, columns, true);
+    const Rect area{m.left, m.top, w - m.left - side - kLegendBeside - 12, h - m.top - m.bottom};
+    if (m.top + height <= h - 8 && area.w >= w / 3) {
+      return {area, {area.right() + kLegendBeside, area.y, side, height}, columns, true};
+    }
+  }
+  const double room = w - m.left - m.right;
+  const int columns = std::max(1, static_cast<int>((room - 8.0) / column));
+  const double width = std::min(room, columns * column + 8.0);
+  const double legend_h = LegendHeight(canvas, legend, width, columns, true);
+  const Rect area{m.left, m.top, room, std::max(0.3 * h, h - m.top - m.bottom - legend_h - 8)};
+  return {area, {m.left, area.bottom() + m.bottom - 4, width, legend_h}, columns, true};
 }
 
 // The plot area and the legend's box: the legend beside the plot on wide figures, under it
 // (below the x axis' label) on narrow ones, never over the data.
-std::pair<Rect, Rect> ConvergenceLayout(const Canvas& canvas, const Style& style,
-                                        const std::vector<LegendEntry>& legend, int brevity = 0) {
+ConvergencePlacement ConvergenceLayout(const Canvas& canvas, const Style& style,
+                                       const std::vector<LegendEntry>& legend, int brevity = 0) {
+  if (brevity >= 4) return OneLineEntries(canvas, style, legend);
   const bool brief = brevity >= 2;
   const Margins& m = style.convergence;
   const double w = canvas.width();
   const double h = canvas.height();
-  constexpr double kGap = 20.0;  // between the plot and a legend beside it
   constexpr double kMinPlotHeight = 140.0;
   // Wide figures, and narrow ones once the entries are short ("plan 0.660"): beside the plot
   // (under it, a column figure's legend took 45% of the figure).
   if (w >= 800 || brevity >= 3) {
     // Narrow: as wide as the longest short entry on one line, at most 40% of the width.
-    double longest = 0.0;
-    for (const LegendEntry& entry : legend) {
-      longest = std::max(
-          longest,
-          canvas.MeasureText(entry.label, 0, 0, kLabelFont, HAlign::kLeft, VAlign::kTop).w);
-    }
     const double side = w >= 800 ? std::clamp(0.3 * w, 220.0, 380.0)
-                                 : std::clamp(longest + 3 * 8.0 + 28.0 + 2,  // DrawLegend's padding
-                                              0.25 * w, 0.45 * w);           // and sample
-
-    const Rect area{m.left, m.top, w - m.left - side - kGap - 12, h - m.top - m.bottom};
-    const Rect box{area.right() + kGap, area.y, side, LegendHeight(canvas, legend, side, 1)};
-    if (box.bottom() <= h - 8) return {area, box};
+                                 : std::clamp(LongestEntry(canvas, legend) + 3 * 8.0 + 28.0 + 2,
+                                              0.25 * w, 0.45 * w);  // DrawLegend's padding, sample
+    const Rect area{m.left, m.top, w - m.left - side - kLegendBeside - 12, h - m.top - m.bottom};
+    const Rect box{area.right() + kLegendBeside, area.y, side,
+                   LegendHeight(canvas, legend, side, 1)};
+    if (box.bottom() <= h - 8) return {area, box, 1};
   }
   const double width = w - m.left - m.right;
   const int columns = ConvergenceColumns(w, width, brevity);
@@ -221,7 +256,7 @@ std::pair<Rect, Rect> ConvergenceLayout(const Canvas& canvas, const Style& style
   const double plot_h =
       std::max(brief ? 0.3 * h : kMinPlotHeight, h - m.top - m.bottom - legend_h - 8);
   const Rect area{m.left, m.top, width, plot_h};
-  return {area, {m.left, area.bottom() + m.bottom - 4, width, legend_h}};
+  return {area, {m.left, area.bottom() + m.bottom - 4, width, legend_h}, columns};
 }
 }  // namespace
 
@@ -274,22 +309,21 @@ void DrawConvergenceFigure(const Canvas& canvas, const std::vector<ConvergenceSe
   // The full legend when it fits under or beside a plot of useful height, else shorter ones
   // (at column size 11 policies' full legend ran off the canvas).
   std::vector<LegendEntry> legend;
-  Rect area;
-  Rect legend_box;
-  int brevity = 0;
-  for (; brevity <= 4; ++brevity) {
+  ConvergencePlacement placement;
+  for (int brevity = 0; brevity <= 4; ++brevity) {
     legend.clear();
     for (std::size_t k = 0; k < series.size(); ++k) {
       AddLegendEntry(style, series[k], LookOf(k), &legend, brevity);
     }
-    std::tie(area, legend_box) = ConvergenceLayout(canvas, style, legend, brevity);
+    placement = ConvergenceLayout(canvas, style, legend, brevity);
     // On the canvas, in at most a quarter of the figure (issue 21).
-    if (legend_box.bottom() <= canvas.height() - 4.0 &&
-        legend_box.w * legend_box.h <= 0.25 * canvas.width() * canvas.height()) {
+    const Rect& box = placement.legend;
+    if (box.bottom() <= canvas.height() - 4.0 &&
+        box.w * box.h <= 0.25 * canvas.width() * canvas.height()) {
       break;
     }
   }
-  brevity = std::min(brevity, 4);
+  const Rect& area = placement.area;
   const Axes axes = ConvergenceAxes(series, area);
   std::vector<double> x_ticks = DecadeTicks(axes.x_min, axes.x_max);
   // Every other decade while they are too close to write ("1000" ran into "10000" on a
@@ -325,9 +359,8 @@ void DrawConvergenceFigure(const Canvas& canvas, const std::vector<ConvergenceSe
   DrawTitle(canvas, style, TitleText(options, "Monte Carlo convergence"),
             "running average of simulated rewards ± one standard error; dotted: exact expected "
             "reward");
-  const bool beside = legend_box.x > area.right();
-  const int columns = beside ? 1 : ConvergenceColumns(canvas.width(), legend_box.w, brevity);
-  const Rect drawn = DrawLegend(canvas, legend, legend_box.x, legend_box.y, legend_box.w, columns);
+  const Rect drawn = DrawLegend(canvas, legend, placement.legend.x, placement.legend.y,
+                                placement.legend.w, placement.columns, placement.dense);
   if (legend_drawn != nullptr) {
     legend_drawn->box = drawn;
     legend_drawn->labels.clear();
