@@ -202,8 +202,8 @@ double LongestEntry(const Canvas& canvas, const std::vector<LegendEntry>& legend
 }
 
 // The shortest entries (brevity 4), each on one line, rows close together: beside the plot in one
-// or two columns when they fit its height and leave it a third of the width, else under it in as many
-// columns as the width holds.
+// or two columns when they fit its height and leave it a third of the width, else under it in as
+// many columns as the width holds.
 ConvergencePlacement OneLineEntries(const Canvas& canvas, const Style& style,
                                     const std::vector<LegendEntry>& legend) {
   const Margins& m = style.convergence;
