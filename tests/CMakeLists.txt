@@ -52,6 +52,10 @@ target_compile_definitions(plan_values_test PRIVATE HEDGE_SOURCE_DIR="${PROJECT_
 target_include_directories(leaf_rules_test PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
 # planner_internals_test reaches the planner's private headers ("planner/surrogate.h").
 target_include_directories(planner_internals_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
+# The measurement behind RenderOptions::kPerRobotFrom (docs/figures.md): minutes long, so
+# render_test skips it and this entry runs it alone.
+add_test(NAME render_threshold_test
+         COMMAND render_test --no-skip "--test-case=RenderPlan: the per-robot threshold*")
 # render_test decodes the PNGs it makes with Cairo itself.
 target_link_libraries(render_test PRIVATE PkgConfig::CAIRO)
 # ... and draws figures on recording canvases, through the private render/ headers.
@@ -139,7 +143,7 @@ set_tests_properties(scenario_test belief_tree_test assignment_test evaluate_tes
 set_tests_properties(plan_values_test thesis_test planner_test simulate_test render_test
   mission_test bound_test approximate_test plan_roundtrip_test
   online_simulate_test failure_rate_test PROPERTIES LABELS oracle)
-set_tests_properties(brute_force_test multi_robot_search_test schedule_test
+set_tests_properties(brute_force_test multi_robot_search_test schedule_test render_threshold_test
   PROPERTIES LABELS "oracle;long")
 set_tests_properties(cli_test figure_cli_test robustness_cli_test schedule_cli_test next_cli_test
   limits_cli_test simulate_cli_test progress_cli_test PROPERTIES LABELS cli)

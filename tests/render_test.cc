@@ -320,10 +320,11 @@ struct FigureSize {
 
 // `plan` drawn as RenderPlan draws it at `size` (no title), on a canvas that records whatever
 // leaves it; *drawn gets the positions the renderer used.
-std::unique_ptr<hedge::internal::Canvas> DrawRecorded(const hedge::Plan& plan,
-                                                      const FigureSize& size,
-                                                      hedge::internal::PlanLabels* drawn) {
+std::unique_ptr<hedge::internal::Canvas> DrawRecorded(
+    const hedge::Plan& plan, const FigureSize& size, hedge::internal::PlanLabels* drawn,
+    hedge::RenderOptions::PlanLayout layout = hedge::RenderOptions::PlanLayout::kAuto) {
   hedge::RenderOptions options;
+  options.layout = layout;
   options.width = size.width;
   options.height = size.height;
   options.font_scale = size.font_scale;
@@ -840,6 +841,7 @@ TEST_CASE("RenderPlan: the labels as placed never overlap and stay on the map, e
   struct Case {
     std::string name;
     hedge::Plan plan;
+    hedge::RenderOptions::PlanLayout layout = hedge::RenderOptions::PlanLayout::kAuto;
   };
   std::vector<Case> cases;
   cases.push_back({"thesis_fig14 at k = 64, planned",
@@ -1123,6 +1125,7 @@ TEST_CASE(
   struct Case {
     std::string name;
     hedge::Plan plan;
+    hedge::RenderOptions::PlanLayout layout = hedge::RenderOptions::PlanLayout::kAuto;
   };
   std::vector<Case> cases;
   cases.push_back({"thesis_fig14", PlanFor(fs::path(HEDGE_SCENARIO_DIR) / "thesis_fig14.yaml")});
@@ -1146,7 +1149,9 @@ TEST_CASE(
   };
   const std::string six = row("six", 6, -15);
   cases.push_back({"six robots", hedge::Planner(QuickPlanner()).Solve(hedge::ParseScenario(six))});
-  // Five: the last count drawn on one map by default.
+  // ... and as one map per robot (the default from kPerRobotFrom robots, drawn here at 6).
+  cases.push_back(
+      {"six robots, per robot", cases.back().plan, hedge::RenderOptions::PlanLayout::kPerRobot});
   const std::string five = row("five", 5, -12);
   cases.push_back({"five robots", BaselinePlan(hedge::ParseScenario(five))});
   for (const Case& c : cases) {
@@ -1156,7 +1161,7 @@ TEST_CASE(
       CAPTURE(c.name);
       CAPTURE(size.width);
       hedge::internal::PlanLabels drawn;
-      const auto canvas = DrawRecorded(c.plan, size, &drawn);
+      const auto canvas = DrawRecorded(c.plan, size, &drawn, c.layout);
       const hedge::internal::Rect ink = canvas->InkExtents();
       CHECK(ink.x >= -0.5);
       CHECK(ink.y >= -0.5);
@@ -1243,8 +1248,8 @@ TEST_CASE(
         }
       }
       // Not by leaving everything out: a meaningful route chance (never 0.0%) is written at
-      // every size, six robots in a column figure included (one map per robot: on one map no
-      // box read as its own), and every destination a route goes to is named on some map.
+      // every size, six robots in a column figure included (on one map and on one per robot),
+      // and every destination a route goes to is named on some map.
       CHECK(route_labels >= 1);
       CHECK(waypoint_labels >= 1);
       CHECK(names >= 1);
@@ -1345,7 +1350,7 @@ TEST_CASE("RenderPlan: k = 1,024, two robots: one arrow per robot and destinatio
 }
 
 TEST_CASE("RenderPlan: from kPerRobotFrom robots on, one map per robot by default") {
-  for (int n : {2, 4, 5, 6}) {
+  for (int n : {2, 4, 6, 8, 9, 10}) {
     CAPTURE(n);
     std::string yaml = "checkpoints: [2.0, 4.0]\nrobots:\n";
     for (int i = 0; i < n; ++i) {
@@ -1805,4 +1810,140 @@ TEST_CASE(
       }
     }
   }
+}
+
+// How much of the route arrows a reader can follow: their drawn length (canvas units) that is
+// more than 4 units (a line's width and a gap) from every other robot's arrow on the same map.
+double ClearRouteLength(const hedge::internal::PlanLabels& drawn) {
+  double clear = 0.0;
+  for (const hedge::internal::PlanPanel& panel : drawn.panels) {
+    if (panel.arrow_robots.size() != panel.arrows.size()) {
+      FAIL_CHECK("each arrow needs its robot");
+      continue;
+    }
+    for (std::size_t k = 0; k < panel.arrows.size(); ++k) {
+      const auto& [a, b] = panel.arrows[k];
+      const int steps = std::max(1, static_cast<int>((b - a).norm()));
+      const double step = (b - a).norm() / steps;
+      for (int s = 0; s < steps; ++s) {
+        const Eigen::Vector2d p = a + (s + 0.5) / steps * (b - a);
+        bool apart = true;
+        for (std::size_t o = 0; o < panel.arrows.size() && apart; ++o) {
+          if (panel.arrow_robots[o] == panel.arrow_robots[k]) continue;
+          apart = PointToSegment(p, panel.arrows[o].first, panel.arrows[o].second) > 4.0;
+        }
+        if (apart) clear += step;
+      }
+    }
+  }
+  return clear;
+}
+
+// The measurement behind RenderOptions::kPerRobotFrom (docs/figures.md): over random scenarios
+// of n = 3-8 robots (starts and destinations uniform in a 20 x 20 square, 2-n destinations,
+// rewards 5-20, survival 0.4-0.95 at t = 6, checkpoints 2 and 4), one map against one map per
+// robot at column, two-column and default size, read off the figures as drawn:
+// - the route arrows' length clear of other robots' arrows (ClearRouteLength): one map draws
+//   them longer, per robot none crosses another robot's;
+// - the share of the wanted labels written (a percentage on every arrow, a Pj at every waypoint
+//   of each robot's most probable branch).
+// Per robot is the default from the first n from which its clear length is at least one map's
+// at every size, up to 8; if there is none, from the first n whose robot colours repeat.
+// Minutes long: skipped in render_test, run by its own ctest entry (render_threshold_test).
+TEST_CASE("RenderPlan: the per-robot threshold is where per-robot maps show more clear route" *
+          doctest::skip()) {
+  constexpr int kScenarios = 8;
+  const FigureSize sizes[] = {{252, 180, 0.5}, {504, 300, 0.8}, {900, 700, 1.0}};
+  std::mt19937 rng(2026);
+  std::uniform_real_distribution<double> coordinate(-10.0, 10.0);
+  std::uniform_real_distribution<double> reward(5.0, 20.0);
+  std::uniform_real_distribution<double> survival(0.4, 0.95);
+  // [n][size][layout]: clear route length and labels written; [n][size]: labels wanted.
+  std::map<int, std::array<std::array<double, 2>, 3>> clear;
+  std::map<int, std::array<std::array<double, 2>, 3>> written;
+  std::map<int, std::array<double, 3>> wanted;
+  for (int n = 3; n <= 8; ++n) {
+    for (int r = 0; r < kScenarios; ++r) {
+      const int m = std::uniform_int_distribution<int>(2, n)(rng);
+      std::string yaml = fmt::format("name: random{}\ncheckpoints: [2.0, 4.0]\nrobots:\n", r);
+      for (int i = 0; i < n; ++i) {
+        yaml += fmt::format(
+            "  - {{name: r{}, start: [{:.2f}, {:.2f}], survival: {{probability: {:.2f}, time: "
+            "6.0}}}}\n",
+            i + 1, coordinate(rng), coordinate(rng), survival(rng));
+      }
+      yaml += "destinations:\n";
+      for (int j = 0; j < m; ++j) {
+        yaml += fmt::format("  - {{name: d{}, position: [{:.2f}, {:.2f}], reward: {:.1f}}}\n",
+                            j + 1, coordinate(rng), coordinate(rng), reward(rng));
+      }
+      const hedge::Plan plan = hedge::Planner(QuickPlanner()).Solve(hedge::ParseScenario(yaml));
+      // Each robot's most probable branch: from the root the most probable decision child in
+      // which it is alive (and not sent to finish), as far as it goes.
+      int waypoints = 0;
+      for (int i = 0; i < n; ++i) {
+        for (int id = 0; id >= 0 && plan.tree.node(id).kind == hedge::NodeKind::kDecision &&
+                         hedge::Contains(plan.tree.node(id).alive, i) &&
+                         plan.tree.FinishDestination(id, i) < 0;) {
+          ++waypoints;
+          const hedge::BeliefNode& node = plan.tree.node(id);
+          int best = -1;
+          for (int c = node.first_child; c < node.first_child + node.num_children; ++c) {
+            const hedge::BeliefNode& child = plan.tree.node(c);
+            if (child.kind != hedge::NodeKind::kDecision || !hedge::Contains(child.alive, i)) {
+              continue;
+            }
+            if (best < 0 || child.probability > plan.tree.node(best).probability) best = c;
+          }
+          id = best;
+        }
+      }
+      for (std::size_t z = 0; z < 3; ++z) {
+        for (int layout = 0; layout < 2; ++layout) {
+          hedge::RenderOptions options = SizedOptions(sizes[z]);
+          options.layout = layout == 0 ? hedge::RenderOptions::PlanLayout::kSingle
+                                       : hedge::RenderOptions::PlanLayout::kPerRobot;
+          const auto canvas = hedge::internal::Canvas::Recording(sizes[z].width, sizes[z].height);
+          canvas->Scale(sizes[z].font_scale);
+          hedge::internal::PlanLabels drawn;
+          hedge::internal::DrawPlanFigure(*canvas, plan, options, &drawn);
+          int labels = 0;
+          for (const hedge::internal::PlacedLabel& label : drawn.labels) {
+            labels += (label.arrow || label.dot) ? 1 : 0;
+          }
+          written[n][z][layout] += labels;
+          clear[n][z][layout] += ClearRouteLength(drawn) / kScenarios;
+          if (layout == 0) wanted[n][z] += static_cast<double>(drawn.arrows.size()) + waypoints;
+        }
+      }
+    }
+  }
+  int threshold = 0;  // the first n from which per robot shows at least as much, up to 8
+  for (int n = 3; n <= 8; ++n) {
+    std::string line = fmt::format("n = {}: one map / per robot:", n);
+    bool per_robot_as_good = true;
+    for (std::size_t z = 0; z < 3; ++z) {
+      line +=
+          fmt::format("  {}x{}: clear route {:.0f} / {:.0f}, labels {:.0f}% / {:.0f}%;",
+                      sizes[z].width, sizes[z].height, clear[n][z][0], clear[n][z][1],
+                      100 * written[n][z][0] / wanted[n][z], 100 * written[n][z][1] / wanted[n][z]);
+      per_robot_as_good = per_robot_as_good && clear[n][z][1] >= clear[n][z][0];
+    }
+    MESSAGE(line);
+    if (!per_robot_as_good) {
+      threshold = 0;
+    } else if (threshold == 0) {
+      threshold = n;
+    }
+  }
+  MESSAGE("per robot shows at least as much clear route at every size from n = " << threshold);
+  // None up to 8: then per robot from the first count whose robots one map cannot tell apart,
+  // when the robot colours repeat.
+  int colours = 1;
+  while (!(hedge::internal::RobotColor(colours).r == hedge::internal::RobotColor(0).r &&
+           hedge::internal::RobotColor(colours).g == hedge::internal::RobotColor(0).g &&
+           hedge::internal::RobotColor(colours).b == hedge::internal::RobotColor(0).b)) {
+    ++colours;
+  }
+  CHECK(hedge::RenderOptions::kPerRobotFrom == (threshold > 0 ? threshold : colours + 1));
 }

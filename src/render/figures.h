@@ -51,6 +51,7 @@ struct PlanPanel {
   std::vector<DrawnSegment> segments;
   // Every start and destination marker on the map (what a name could be taken for).
   std::vector<Eigen::Vector2d> markers;
+  std::vector<int> arrow_robots;  // whose each of `arrows` is
 };
 // The labels DrawPlanFigure draws on `canvas`, as it places them, and the map they are clipped
 // to (tests check that none overlaps another or is cut off, and that each names its own mark).

@@ -617,6 +617,10 @@ class PlanLabeller {
   std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> arrows() const {
     return {lines_.begin(), lines_.begin() + static_cast<std::ptrdiff_t>(routes_.size())};
   }
+  std::vector<int> arrow_robots() const {
+    return {line_robots_.begin(),
+            line_robots_.begin() + static_cast<std::ptrdiff_t>(routes_.size())};
+  }
 
  private:
   // The most probable routes come before the waypoints, so that crowded figures keep them.
@@ -1096,6 +1100,7 @@ void DrawPlanFigure(const Canvas& canvas, const Plan& plan, const RenderOptions&
     PlanPanel panel{
         v.robot,           map, {}, labeller.dots(), labeller.arrows(), std::move(segments),
         labeller.markers()};
+    panel.arrow_robots = labeller.arrow_robots();
     panel.labels = labeller.Take();
     DrawWaypointDots(v, panel.labels);
     DrawStartsAndDestinations(v);

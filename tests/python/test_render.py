@@ -72,7 +72,7 @@ def test_layout_per_robot_draws_every_segment_once(fig14, tmp_path):
     a = open(hedge.render(fig14, tmp_path / "single.png", layout="single"), "rb").read()
     b = open(hedge.render(fig14, tmp_path / "per_robot.png", layout="per-robot"), "rb").read()
     assert a != b
-    # auto is one map below 6 robots.
+    # auto is one map below RenderOptions::kPerRobotFrom (9) robots.
     assert open(hedge.render(fig14, tmp_path / "auto.png"), "rb").read() == a
 
 

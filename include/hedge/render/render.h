@@ -66,11 +66,13 @@ struct RenderOptions {
   double min_route_probability = 0.01;
   // Plans: kSingle draws one map; kPerRobot one small map per robot (its segments, reach
   // circles, routes and labels over every destination), same scale, one legend; kAuto is
-  // kPerRobot from kPerRobotFrom robots on (at 6 robots one map left no route label that reads
-  // as its own arrow's at column size; docs/figures.md has the measurement).
+  // kPerRobot from kPerRobotFrom robots on: measured over random plans of 3-8 robots, one map
+  // writes as many labels and shows 1.3-5.2 times the route length clear of other robots' at
+  // column, two-column and default size (docs/figures.md); from 9 robots the 8 robot colours
+  // repeat, and on one map two robots' routes would read as one's.
   enum class PlanLayout { kAuto, kSingle, kPerRobot };
   PlanLayout layout = PlanLayout::kAuto;
-  static constexpr int kPerRobotFrom = 6;
+  static constexpr int kPerRobotFrom = 9;
 
   // False (with the reason in *why) if some option is out of range.
   bool IsValid(std::string* why) const;
