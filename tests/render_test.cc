@@ -320,10 +320,11 @@ struct FigureSize {
 
 // `plan` drawn as RenderPlan draws it at `size` (no title), on a canvas that records whatever
 // leaves it; *drawn gets the positions the renderer used.
-std::unique_ptr<hedge::internal::Canvas> DrawRecorded(const hedge::Plan& plan,
-                                                      const FigureSize& size,
-                                                      hedge::internal::PlanLabels* drawn) {
+std::unique_ptr<hedge::internal::Canvas> DrawRecorded(
+    const hedge::Plan& plan, const FigureSize& size, hedge::internal::PlanLabels* drawn,
+    hedge::RenderOptions::PlanLayout layout = hedge::RenderOptions::PlanLayout::kAuto) {
   hedge::RenderOptions options;
+  options.layout = layout;
   options.width = size.width;
   options.height = size.height;
   options.font_scale = size.font_scale;
@@ -840,6 +841,7 @@ TEST_CASE("RenderPlan: the labels as placed never overlap and stay on the map, e
   struct Case {
     std::string name;
     hedge::Plan plan;
+    hedge::RenderOptions::PlanLayout layout = hedge::RenderOptions::PlanLayout::kAuto;
   };
   std::vector<Case> cases;
   cases.push_back({"thesis_fig14 at k = 64, planned",
@@ -1123,6 +1125,7 @@ TEST_CASE(
   struct Case {
     std::string name;
     hedge::Plan plan;
+    hedge::RenderOptions::PlanLayout layout = hedge::RenderOptions::PlanLayout::kAuto;
   };
   std::vector<Case> cases;
   cases.push_back({"thesis_fig14", PlanFor(fs::path(HEDGE_SCENARIO_DIR) / "thesis_fig14.yaml")});
@@ -1146,7 +1149,9 @@ TEST_CASE(
   };
   const std::string six = row("six", 6, -15);
   cases.push_back({"six robots", hedge::Planner(QuickPlanner()).Solve(hedge::ParseScenario(six))});
-  // Five: the last count drawn on one map by default.
+  // ... and as one map per robot (the default from kPerRobotFrom robots, drawn here at 6).
+  cases.push_back(
+      {"six robots, per robot", cases.back().plan, hedge::RenderOptions::PlanLayout::kPerRobot});
   const std::string five = row("five", 5, -12);
   cases.push_back({"five robots", BaselinePlan(hedge::ParseScenario(five))});
   for (const Case& c : cases) {
@@ -1156,7 +1161,7 @@ TEST_CASE(
       CAPTURE(c.name);
       CAPTURE(size.width);
       hedge::internal::PlanLabels drawn;
-      const auto canvas = DrawRecorded(c.plan, size, &drawn);
+      const auto canvas = DrawRecorded(c.plan, size, &drawn, c.layout);
       const hedge::internal::Rect ink = canvas->InkExtents();
       CHECK(ink.x >= -0.5);
       CHECK(ink.y >= -0.5);
@@ -1243,8 +1248,8 @@ TEST_CASE(
         }
       }
       // Not by leaving everything out: a meaningful route chance (never 0.0%) is written at
-      // every size, six robots in a column figure included (one map per robot: on one map no
-      // box read as its own), and every destination a route goes to is named on some map.
+      // every size, six robots in a column figure included (on one map and on one per robot),
+      // and every destination a route goes to is named on some map.
       CHECK(route_labels >= 1);
       CHECK(waypoint_labels >= 1);
       CHECK(names >= 1);
@@ -1345,7 +1350,7 @@ TEST_CASE("RenderPlan: k = 1,024, two robots: one arrow per robot and destinatio
 }
 
 TEST_CASE("RenderPlan: from kPerRobotFrom robots on, one map per robot by default") {
-  for (int n : {2, 4, 5, 6}) {
+  for (int n : {2, 4, 6, 8, 9, 10}) {
     CAPTURE(n);
     std::string yaml = "checkpoints: [2.0, 4.0]\nrobots:\n";
     for (int i = 0; i < n; ++i) {
@@ -1509,8 +1514,8 @@ TEST_CASE("RenderConvergence, RenderSweep, RenderSchedule: nothing leaves a 240 
   }
   {
     // `hedge compare` on experiment 1: its 11 policies, 5 of them identical (one curve, one
-    // entry). The legend in at most a quarter of the figure (issue 21: it took 45%). (The
-    // eleven long merged names above are not held to it: NOT guaranteed there.)
+    // entry). The legend in at most a quarter of the figure (issue 21: it took 45%; every size
+    // and eleven long merged names: "every curve has its entry" below).
     std::vector<hedge::ConvergenceSeries> compare;
     const char* names[] = {
         "plan",           "reactive",     "fixed",           "toward:r1=d1",    "toward:r1=d2",
@@ -1522,11 +1527,11 @@ TEST_CASE("RenderConvergence, RenderSweep, RenderSchedule: nothing leaves a 240 
     }
     const auto canvas = hedge::internal::Canvas::Recording(column.width, column.height);
     canvas->Scale(column.font_scale);
-    hedge::internal::Rect legend;
+    hedge::internal::DrawnLegend legend;
     hedge::internal::DrawConvergenceFigure(*canvas, compare, column, &legend);
     inside(*canvas);
-    CHECK(legend.w * legend.h <= 0.25 * canvas->width() * canvas->height());
-    CHECK(legend.w * legend.h > 0);
+    CHECK(legend.box.w * legend.box.h <= 0.25 * canvas->width() * canvas->height());
+    CHECK(legend.box.w * legend.box.h > 0);
   }
   const hedge::Scenario scenario =
       hedge::LoadScenarioFile((fs::path(HEDGE_SCENARIO_DIR) / "thesis_exp1.yaml").string());
@@ -1591,4 +1596,354 @@ TEST_CASE("RenderPlan: a geodetic scenario's legend names each start in latitude
     CAPTURE(label);
     CHECK(label.find("start (0, 0)") == std::string::npos);  // metres about the origin
   }
+}
+
+// Issue 21: every figure's legend explains what it draws in at most a quarter of the figure and
+// stays on the canvas, from 240 x 180 pt to the default (the plan figures are held to it above).
+// Read off the figures as drawn.
+namespace {
+const FigureSize kLegendSizes[] = {{240, 180, 0.5}, {252, 180, 0.5}, {360, 270, 0.75},
+                                   {480, 360, 1.0}, {504, 300, 0.8}, {640, 480, 1.0},
+                                   {900, 700, 1.0}};
+
+hedge::RenderOptions SizedOptions(const FigureSize& size) {
+  hedge::RenderOptions options;
+  options.width = size.width;
+  options.height = size.height;
+  options.font_scale = size.font_scale;
+  options.title = "";
+  return options;
+}
+
+// The legend on the canvas (whose units are the layout's: W / S x H / S), in at most a quarter
+// of it, and the figure's ink inside the canvas.
+void CheckLegendRule(const hedge::internal::Canvas& canvas, const FigureSize& size,
+                     const hedge::internal::DrawnLegend& legend) {
+  const hedge::internal::Rect& box = legend.box;
+  CHECK(box.w * box.h > 0);
+  CHECK(box.x >= 0);
+  CHECK(box.y >= 0);
+  CHECK(box.right() <= canvas.width());
+  CHECK(box.bottom() <= canvas.height());
+  CHECK(box.w * box.h <= 0.25 * canvas.width() * canvas.height());
+  const hedge::internal::Rect ink = canvas.InkExtents();
+  CHECK(ink.x >= -0.5);
+  CHECK(ink.y >= -0.5);
+  CHECK(ink.right() <= size.width + 0.5);
+  CHECK(ink.bottom() <= size.height + 0.5);
+}
+
+bool Explains(const hedge::internal::DrawnLegend& legend, std::string_view what) {
+  return std::any_of(legend.labels.begin(), legend.labels.end(),
+                     [&](const std::string& l) { return l.find(what) != std::string::npos; });
+}
+}  // namespace
+
+TEST_CASE(
+    "RenderSweep: from 240 x 180 pt to the default, the legend explains the map in a quarter") {
+  struct Sweep {
+    const char* file;
+    hedge::SweepParameter parameter;
+    const char* target;
+    hedge::SweepRange range;
+  };
+  const Sweep sweeps[] = {
+      {"thesis_exp1.yaml", hedge::SweepParameter::kSurvival, "r2", {0.0, 1.0, 11}},
+      {"thesis_fig14.yaml", hedge::SweepParameter::kSurvival, "r2", {0.0, 1.0, 11}},
+      {"more_destinations_than_robots.yaml", hedge::SweepParameter::kSurvival, "r2", {0.0, 1.0, 6}},
+      {"thesis_exp2.yaml", hedge::SweepParameter::kReward, "d2", {10.0, 20.0, 6}}};
+  for (const Sweep& one : sweeps) {
+    const hedge::Scenario scenario =
+        hedge::LoadScenarioFile((fs::path(HEDGE_SCENARIO_DIR) / one.file).string());
+    hedge::SweepSpec spec;
+    spec.parameter = one.parameter;
+    spec.target = one.target;
+    spec.range = one.range;
+    spec.jump_bisections = 8;
+    const hedge::SweepResult sweep = hedge::RunSweep(scenario, spec, QuickPlanner());
+    for (const FigureSize& size : kLegendSizes) {
+      CAPTURE(std::string(one.file));
+      CAPTURE(size.width);
+      const hedge::RenderOptions options = SizedOptions(size);
+      const auto canvas = hedge::internal::Canvas::Recording(size.width, size.height);
+      canvas->Scale(size.font_scale);
+      hedge::internal::SweepLabels drawn;
+      hedge::internal::DrawSweepFigure(*canvas, sweep, options, &drawn);
+      CheckLegendRule(*canvas, size, drawn.legend);
+      MESSAGE(std::string(one.file) << " at " << size.width << ": legend "
+                                    << std::lround(100 * drawn.legend.box.w * drawn.legend.box.h /
+                                                   (canvas->width() * canvas->height()))
+                                    << "% of the figure");
+      // What the map draws, each explained: the waypoints' colours, the reach circle, the
+      // shading and its border (not in a reward sweep, which moves them), the jumps' arrows.
+      CHECK(Explains(drawn.legend, "first waypoint"));
+      CHECK(Explains(drawn.legend, "reach circle"));
+      if (one.parameter != hedge::SweepParameter::kReward) {
+        CHECK(Explains(drawn.legend, "no-failure pref"));
+        if (scenario.num_destinations() == 2) CHECK(Explains(drawn.legend, "indifference"));
+      }
+      if (!sweep.jumps.empty()) CHECK(Explains(drawn.legend, "jump"));
+    }
+  }
+}
+
+TEST_CASE("RenderSchedule: from 240 x 180 pt to the default, the legend explains it in a quarter") {
+  const hedge::Scenario exp3 =
+      hedge::LoadScenarioFile((fs::path(HEDGE_SCENARIO_DIR) / "thesis_exp3.yaml").string());
+  hedge::ScheduleOptimizer::Options search;
+  search.scan_points = 40;
+  search.grid_points = 6;
+  search.num_threads = 2;
+  search.planner = QuickPlanner();
+  hedge::ScheduleOptimizer::Options by_count = search;
+  by_count.max_checkpoints = 3;
+  by_count.cost = 0.01;  // the net reward's curve and entry too
+  hedge::ScheduleOptimizer::Options three = search;
+  three.checkpoints = 3;
+  struct Figure {
+    hedge::ScheduleFigure figure;
+    hedge::ScheduleOptimizer::Options options;
+    std::vector<const char*> explained;
+  };
+  const Figure figures[] = {
+      {hedge::ScheduleFigure::kLandscape, search, {"E*(τ1)", "best: τ1 ="}},
+      {hedge::ScheduleFigure::kValueByCount, by_count, {"best schedule", "evenly spaced", "net"}},
+      {hedge::ScheduleFigure::kHeatMap, three, {"E*"}}};
+  for (const Figure& f : figures) {
+    const hedge::ScheduleOptimizer::Result result =
+        hedge::ScheduleOptimizer(f.options).Optimize(exp3);
+    for (const FigureSize& size : kLegendSizes) {
+      for (const std::optional<std::string>& title :
+           {std::optional<std::string>(""), std::optional<std::string>("a title")}) {
+        CAPTURE(hedge::ToString(f.figure));
+        CAPTURE(size.width);
+        CAPTURE(title->size());
+        hedge::RenderOptions options = SizedOptions(size);
+        options.title = title;
+        const auto canvas = hedge::internal::Canvas::Recording(size.width, size.height);
+        canvas->Scale(size.font_scale);
+        hedge::internal::DrawnLegend legend;
+        hedge::internal::DrawScheduleFigure(*canvas, result, f.figure, options, &legend);
+        CheckLegendRule(*canvas, size, legend);
+        for (const char* what : f.explained) {
+          CAPTURE(what);
+          CHECK(Explains(legend, what));
+        }
+      }
+    }
+  }
+}
+
+TEST_CASE(
+    "RenderConvergence: from 240 x 180 pt to the default, every curve has its entry in a quarter "
+    "of the figure, eleven long names too") {
+  // Eleven curves with long merged names, each two identical policies (issue 21: at column
+  // size their legend took more than a quarter), and `hedge compare`'s eleven policies on
+  // experiment 1, five of them one curve.
+  std::vector<hedge::ConvergenceSeries> merged_names;
+  for (int k = 0; k < 11; ++k) {
+    const hedge::ConvergenceSeries one = SyntheticSeries(
+        fmt::format("toward:r{}=d{}", k, k + 1), 0.4 + 0.1 * k, static_cast<unsigned>(k + 1));
+    merged_names.push_back(one);
+    merged_names.push_back(one);
+    merged_names.back().label = fmt::format("committed:r{}=d{}", k + 1, k);
+  }
+  std::vector<hedge::ConvergenceSeries> compare;
+  const char* names[] = {
+      "plan",           "reactive",     "fixed",           "toward:r1=d1",    "toward:r1=d2",
+      "toward:r2=d1",   "toward:r2=d2", "committed:r1=d1", "committed:r1=d2", "committed:r2=d1",
+      "committed:r2=d2"};
+  const unsigned seeds[] = {1, 2, 2, 2, 3, 4, 5, 2, 6, 7, 2};
+  for (int k = 0; k < 11; ++k) {
+    compare.push_back(SyntheticSeries(names[k], -2.0 + 0.5 * seeds[k], seeds[k]));
+  }
+  // The curves drawn, each with the policies it stands for (identical ones are one curve).
+  auto curves = [](const std::vector<hedge::ConvergenceSeries>& series) {
+    std::vector<std::vector<std::string>> out;
+    std::vector<const hedge::ConvergenceSeries*> firsts;
+    for (const hedge::ConvergenceSeries& one : series) {
+      const auto same = std::find_if(firsts.begin(), firsts.end(), [&](const auto* f) {
+        return f->points == one.points && f->exact == one.exact;
+      });
+      if (same == firsts.end()) {
+        firsts.push_back(&one);
+        out.push_back({one.label});
+      } else {
+        out[same - firsts.begin()].push_back(one.label);
+      }
+    }
+    return out;
+  };
+  for (const auto* set : {&merged_names, &compare}) {
+    const std::vector<std::vector<std::string>> drawn_curves = curves(*set);
+    for (const FigureSize& size : kLegendSizes) {
+      CAPTURE(set->front().label);
+      CAPTURE(size.width);
+      const auto canvas = hedge::internal::Canvas::Recording(size.width, size.height);
+      canvas->Scale(size.font_scale);
+      hedge::internal::DrawnLegend legend;
+      hedge::internal::DrawConvergenceFigure(*canvas, *set, SizedOptions(size), &legend);
+      CheckLegendRule(*canvas, size, legend);
+      MESSAGE(set->front().label << " at " << size.width << ": legend "
+                                 << std::lround(100 * legend.box.w * legend.box.h /
+                                                (canvas->width() * canvas->height()))
+                                 << "% of the figure, entry 1: " << legend.labels.front());
+      // One entry per curve, in the curves' order, naming its first policy in full; and, when
+      // it stands for more, saying how many (the full list when there is room).
+      REQUIRE(legend.labels.size() == drawn_curves.size());
+      for (std::size_t k = 0; k < drawn_curves.size(); ++k) {
+        const std::string& label = legend.labels[k];
+        CAPTURE(label);
+        const std::vector<std::string>& policies = drawn_curves[k];
+        // The label's first name, exactly: "toward:r1=d1" must not pass as "toward:r1=d10".
+        CHECK(label.rfind(policies.front(), 0) == 0);
+        CHECK((label.size() == policies.front().size() ||
+               std::string(" :(").find(label[policies.front().size()]) != std::string::npos));
+        if (policies.size() > 1) {
+          const bool all_named = std::all_of(policies.begin(), policies.end(), [&](const auto& p) {
+            return label.find(p) != std::string::npos;
+          });
+          const bool counted =
+              label.find(fmt::format("+{}", policies.size() - 1)) != std::string::npos;
+          CHECK((all_named || counted));
+        }
+      }
+    }
+  }
+}
+
+// How much of the route arrows a reader can follow: their drawn length (canvas units) that is
+// more than 4 units (a line's width and a gap) from every other robot's arrow on the same map.
+double ClearRouteLength(const hedge::internal::PlanLabels& drawn) {
+  double clear = 0.0;
+  for (const hedge::internal::PlanPanel& panel : drawn.panels) {
+    if (panel.arrow_robots.size() != panel.arrows.size()) {
+      FAIL_CHECK("each arrow needs its robot");
+      continue;
+    }
+    for (std::size_t k = 0; k < panel.arrows.size(); ++k) {
+      const auto& [a, b] = panel.arrows[k];
+      const int steps = std::max(1, static_cast<int>((b - a).norm()));
+      const double step = (b - a).norm() / steps;
+      for (int s = 0; s < steps; ++s) {
+        const Eigen::Vector2d p = a + (s + 0.5) / steps * (b - a);
+        bool apart = true;
+        for (std::size_t o = 0; o < panel.arrows.size() && apart; ++o) {
+          if (panel.arrow_robots[o] == panel.arrow_robots[k]) continue;
+          apart = PointToSegment(p, panel.arrows[o].first, panel.arrows[o].second) > 4.0;
+        }
+        if (apart) clear += step;
+      }
+    }
+  }
+  return clear;
+}
+
+// The measurement behind RenderOptions::kPerRobotFrom (docs/figures.md): over random scenarios
+// of n = 3-8 robots (starts and destinations uniform in a 20 x 20 square, 2-n destinations,
+// rewards 5-20, survival 0.4-0.95 at t = 6, checkpoints 2 and 4), one map against one map per
+// robot at column, two-column and default size, read off the figures as drawn:
+// - the route arrows' length clear of other robots' arrows (ClearRouteLength): one map draws
+//   them longer, per robot none crosses another robot's;
+// - the share of the wanted labels written (a percentage on every arrow, a Pj at every waypoint
+//   of each robot's most probable branch).
+// Per robot is the default from the first n from which its clear length is at least one map's
+// at every size, up to 8; if there is none, from the first n whose robot colours repeat.
+// Minutes long: skipped in render_test, run by its own ctest entry (render_threshold_test).
+TEST_CASE("RenderPlan: the per-robot threshold is where per-robot maps show more clear route" *
+          doctest::skip()) {
+  constexpr int kScenarios = 8;
+  const FigureSize sizes[] = {{252, 180, 0.5}, {504, 300, 0.8}, {900, 700, 1.0}};
+  std::mt19937 rng(2026);
+  std::uniform_real_distribution<double> coordinate(-10.0, 10.0);
+  std::uniform_real_distribution<double> reward(5.0, 20.0);
+  std::uniform_real_distribution<double> survival(0.4, 0.95);
+  // [n][size][layout]: clear route length and labels written; [n][size]: labels wanted.
+  std::map<int, std::array<std::array<double, 2>, 3>> clear;
+  std::map<int, std::array<std::array<double, 2>, 3>> written;
+  std::map<int, std::array<double, 3>> wanted;
+  for (int n = 3; n <= 8; ++n) {
+    for (int r = 0; r < kScenarios; ++r) {
+      const int m = std::uniform_int_distribution<int>(2, n)(rng);
+      std::string yaml = fmt::format("name: random{}\ncheckpoints: [2.0, 4.0]\nrobots:\n", r);
+      for (int i = 0; i < n; ++i) {
+        yaml += fmt::format(
+            "  - {{name: r{}, start: [{:.2f}, {:.2f}], survival: {{probability: {:.2f}, time: "
+            "6.0}}}}\n",
+            i + 1, coordinate(rng), coordinate(rng), survival(rng));
+      }
+      yaml += "destinations:\n";
+      for (int j = 0; j < m; ++j) {
+        yaml += fmt::format("  - {{name: d{}, position: [{:.2f}, {:.2f}], reward: {:.1f}}}\n",
+                            j + 1, coordinate(rng), coordinate(rng), reward(rng));
+      }
+      const hedge::Plan plan = hedge::Planner(QuickPlanner()).Solve(hedge::ParseScenario(yaml));
+      // Each robot's most probable branch: from the root the most probable decision child in
+      // which it is alive (and not sent to finish), as far as it goes.
+      int waypoints = 0;
+      for (int i = 0; i < n; ++i) {
+        for (int id = 0; id >= 0 && plan.tree.node(id).kind == hedge::NodeKind::kDecision &&
+                         hedge::Contains(plan.tree.node(id).alive, i) &&
+                         plan.tree.FinishDestination(id, i) < 0;) {
+          ++waypoints;
+          const hedge::BeliefNode& node = plan.tree.node(id);
+          int best = -1;
+          for (int c = node.first_child; c < node.first_child + node.num_children; ++c) {
+            const hedge::BeliefNode& child = plan.tree.node(c);
+            if (child.kind != hedge::NodeKind::kDecision || !hedge::Contains(child.alive, i)) {
+              continue;
+            }
+            if (best < 0 || child.probability > plan.tree.node(best).probability) best = c;
+          }
+          id = best;
+        }
+      }
+      for (std::size_t z = 0; z < 3; ++z) {
+        for (int layout = 0; layout < 2; ++layout) {
+          hedge::RenderOptions options = SizedOptions(sizes[z]);
+          options.layout = layout == 0 ? hedge::RenderOptions::PlanLayout::kSingle
+                                       : hedge::RenderOptions::PlanLayout::kPerRobot;
+          const auto canvas = hedge::internal::Canvas::Recording(sizes[z].width, sizes[z].height);
+          canvas->Scale(sizes[z].font_scale);
+          hedge::internal::PlanLabels drawn;
+          hedge::internal::DrawPlanFigure(*canvas, plan, options, &drawn);
+          int labels = 0;
+          for (const hedge::internal::PlacedLabel& label : drawn.labels) {
+            labels += (label.arrow || label.dot) ? 1 : 0;
+          }
+          written[n][z][layout] += labels;
+          clear[n][z][layout] += ClearRouteLength(drawn) / kScenarios;
+          if (layout == 0) wanted[n][z] += static_cast<double>(drawn.arrows.size()) + waypoints;
+        }
+      }
+    }
+  }
+  int threshold = 0;  // the first n from which per robot shows at least as much, up to 8
+  for (int n = 3; n <= 8; ++n) {
+    std::string line = fmt::format("n = {}: one map / per robot:", n);
+    bool per_robot_as_good = true;
+    for (std::size_t z = 0; z < 3; ++z) {
+      line +=
+          fmt::format("  {}x{}: clear route {:.0f} / {:.0f}, labels {:.0f}% / {:.0f}%;",
+                      sizes[z].width, sizes[z].height, clear[n][z][0], clear[n][z][1],
+                      100 * written[n][z][0] / wanted[n][z], 100 * written[n][z][1] / wanted[n][z]);
+      per_robot_as_good = per_robot_as_good && clear[n][z][1] >= clear[n][z][0];
+    }
+    MESSAGE(line);
+    if (!per_robot_as_good) {
+      threshold = 0;
+    } else if (threshold == 0) {
+      threshold = n;
+    }
+  }
+  MESSAGE("per robot shows at least as much clear route at every size from n = " << threshold);
+  // None up to 8: then per robot from the first count whose robots one map cannot tell apart,
+  // when the robot colours repeat.
+  int colours = 1;
+  while (!(hedge::internal::RobotColor(colours).r == hedge::internal::RobotColor(0).r &&
+           hedge::internal::RobotColor(colours).g == hedge::internal::RobotColor(0).g &&
+           hedge::internal::RobotColor(colours).b == hedge::internal::RobotColor(0).b)) {
+    ++colours;
+  }
+  CHECK(hedge::RenderOptions::kPerRobotFrom == (threshold > 0 ? threshold : colours + 1));
 }
