@@ -103,6 +103,9 @@ void Report(benchmark::State& state, const hedge::Plan& plan) {
   state.counters["decision_nodes"] = plan.summary.num_decision_nodes;
   state.counters["iterations"] = plan.summary.iterations;
   state.counters["solves"] = plan.summary.num_continuous_solves;
+  // Solves that hit max_lbfgs_iterations: where the random family's iterations go (a waypoint
+  // whose best place is a destination is a kink that L-BFGS creeps toward, docs/benchmarks.md).
+  state.counters["unconverged"] = plan.summary.num_unconverged_solves;
   state.counters["expected_reward"] = plan.evaluation.expected_reward;
 }
 
@@ -242,7 +245,7 @@ void BM_PlanRandomFamily(benchmark::State& state) {
   std::vector<hedge::Scenario> scenarios;
   for (int serial = 0; serial < 5; ++serial) scenarios.push_back(RandomFamily(n, k, serial));
   const hedge::Planner planner;
-  double slowest = 0.0, solves = 0.0, decision_nodes = 0.0;
+  double slowest = 0.0, solves = 0.0, iterations = 0.0, unconverged = 0.0, decision_nodes = 0.0;
   for (auto _ : state) {
     for (const hedge::Scenario& s : scenarios) {
       const std::clock_t start = std::clock();
@@ -250,11 +253,15 @@ void BM_PlanRandomFamily(benchmark::State& state) {
       benchmark::DoNotOptimize(plan);
       slowest = std::max(slowest, static_cast<double>(std::clock() - start) / CLOCKS_PER_SEC);
       solves += plan.summary.num_continuous_solves;
+      iterations += plan.summary.iterations;
+      unconverged += plan.summary.num_unconverged_solves;
       decision_nodes = std::max(decision_nodes, 1.0 * plan.summary.num_decision_nodes);
     }
   }
   state.counters["slowest_cpu_s"] = slowest;
   state.counters["solves"] = solves;
+  state.counters["iterations"] = iterations;
+  state.counters["unconverged"] = unconverged;
   state.counters["max_decision_nodes"] = decision_nodes;
 }
 BENCHMARK(BM_PlanRandomFamily)
