@@ -196,221 +196,40 @@ double SolveFixedChoices(const Scenario& scenario, const BeliefTree& tree,
                     stats);
 }
 
-namespace {
-
-// A waypoint whose best place is one of its terms' destinations (a robot that can get there
-// before the checkpoint and should wait there) is a kink of the surrogate: L-BFGS creeps toward
-// it and never meets its tolerances. The random family's solves mostly ran to the iteration cap
-// that way, 6 x 3 with 5,464 of 11,094 solves at the cap. From kKinkCheckFrom iterations on,
-// every kKinkCheckEvery, a waypoint within kKinkSnap of its reach radius from a destination
-// ends the run: the waypoint is put on the destination (RestOf), the rest solved without it, and
-// the result kept only if it meets the kink's optimality condition (KinkOptimal); if not, the
-// solve is run again from its start without the checks, as it was before them.
-constexpr int kKinkCheckFrom = 10;
-constexpr int kKinkCheckEvery = 5;
-constexpr double kKinkSnap = 1e-3;
-constexpr int kMaxKinkDepth = 8;
-constexpr double kKinkOffset = 1e-10;
-
-// For each variable, the destination of its nearest term within kKinkSnap of its radius (and
-// reachable from where its parent is), or -1.
-std::vector<int> KinksAt(const FreeWaypoints& free, const std::vector<Term>& terms,
-                         const std::vector<Eigen::Vector2d>& x) {
-  std::vector<int> kink(free.index.size(), -1);
-  std::vector<double> nearest(free.index.size(), INFINITY);
-  for (std::size_t t = 0; t < terms.size(); ++t) {
-    const int v = terms[t].var;
-    const double distance = (x[v] - terms[t].destination).norm();
-    if (distance >= kKinkSnap * free.radius[v] || distance >= nearest[v]) continue;
-    const Eigen::Vector2d base = free.parent[v] < 0 ? free.origin[v] : x[free.parent[v]];
-    if ((terms[t].destination - base).norm() >= free.radius[v]) continue;
-    nearest[v] = distance;
-    kink[v] = static_cast<int>(t);
-  }
-  return kink;
-}
-
-// Ends a run when KinksAt finds a kink (the parameters are read every iteration).
-class KinkCallback final : public ceres::IterationCallback {
- public:
-  KinkCallback(const FixedChoiceObjective& objective, const FreeWaypoints& free,
-               const std::vector<Term>& terms, const double* parameters)
-      : objective_(objective), free_(free), terms_(terms), parameters_(parameters) {}
-  ceres::CallbackReturnType operator()(const ceres::IterationSummary& summary) override {
-    if (summary.iteration < kKinkCheckFrom || summary.iteration % kKinkCheckEvery != 0)
-      return ceres::SOLVER_CONTINUE;
-    std::vector<Eigen::Vector2d> x(free_.index.size());
-    objective_.Positions(parameters_, &x);
-    const std::vector<int> kink = KinksAt(free_, terms_, x);
-    fired_ = std::any_of(kink.begin(), kink.end(), [](int t) { return t >= 0; });
-    return fired_ ? ceres::SOLVER_TERMINATE_SUCCESSFULLY : ceres::SOLVER_CONTINUE;
-  }
-  bool fired() const { return fired_; }
-
- private:
-  const FixedChoiceObjective& objective_;
-  const FreeWaypoints& free_;
-  const std::vector<Term>& terms_;
-  const double* parameters_;
-  bool fired_ = false;
-};
-
-// Whether x, with the variables kink[v] >= 0 on their terms' destinations, maximises the
-// surrogate: every such variable's parent can reach it, its finish reaches hold, and the pull
-// of everything else on it (its own other terms and its subtree's, with the kinks below
-// cancelled) is at most its kink term's weight, so that zero is in the superdifferential. The
-// other variables come from a solve of the rest, which is concave, so their own gradients are
-// that solve's concern.
-bool KinkOptimal(const FreeWaypoints& free, const std::vector<Term>& terms,
-                 const std::vector<int>& kink, const std::vector<Eigen::Vector2d>& x) {
-  std::vector<Eigen::Vector2d> pull(free.index.size(), Eigen::Vector2d::Zero());
-  for (std::size_t t = 0; t < terms.size(); ++t) {
-    if (kink[terms[t].var] == static_cast<int>(t)) continue;  // at (about) its destination
-    const Eigen::Vector2d delta = x[terms[t].var] - terms[t].destination;
-    const double distance = delta.norm();
-    if (distance > 0.0) pull[terms[t].var] += (terms[t].weight / distance) * delta;
-  }
-  for (const FreeWaypoints::FinishReach& reach : free.finish_reach) {
-    const Eigen::Vector2d delta = x[reach.var] - reach.destination;
-    const double excess = delta.norm() - reach.radius;
-    if (excess <= 0.0) continue;
-    if (kink[reach.var] >= 0) return false;
-    pull[reach.var] += 2.0 * kFinishPenalty * excess * delta.normalized();
-  }
-  for (int v = static_cast<int>(free.index.size()) - 1; v >= 0; --v) {
-    if (kink[v] >= 0) {
-      const Eigen::Vector2d base = free.parent[v] < 0 ? free.origin[v] : x[free.parent[v]];
-      if ((x[v] - base).norm() >= free.radius[v]) return false;
-      if (pull[v].norm() > terms[kink[v]].weight) return false;
-      pull[v].setZero();
-    }
-    if (free.parent[v] >= 0) pull[free.parent[v]] += pull[v];
-  }
-  return true;
-}
-
-// The problem without the waypoints at kinks: those go (almost) on their destinations, and
-// their later waypoints start from there. Exactly on them, 6 x 3's serial 1 of the random
-// family planned another tree (126 decision nodes against 124) worth 0.09% less; kKinkOffset of
-// the reach radius short, the same tree as without kinks (the cause is not known).
-struct Rest {
-  FreeWaypoints free;
-  std::vector<Term> terms;
-  std::vector<Eigen::Vector2d> x;   // the rest's start
-  std::vector<int> renumber;        // variable -> the rest's, or -1 at a kink
-  std::vector<Eigen::Vector2d> at;  // every variable: the kinks' places, the rest's start
-};
-
-Rest RestOf(const FreeWaypoints& free, const std::vector<Term>& terms, const std::vector<int>& kink,
-            const std::vector<Eigen::Vector2d>& x) {
-  Rest rest;
-  rest.renumber.assign(free.index.size(), -1);
-  rest.at = x;
-  for (std::size_t v = 0; v < free.index.size(); ++v) {
-    if (kink[v] >= 0) {
-      const Eigen::Vector2d off = x[v] - terms[kink[v]].destination;
-      rest.at[v] = terms[kink[v]].destination;
-      if (off.norm() > 0.0) rest.at[v] += off * (kKinkOffset * free.radius[v] / off.norm());
-      continue;
-    }
-    const int parent = free.parent[v];
-    rest.renumber[v] = static_cast<int>(rest.free.index.size());
-    rest.free.index.push_back(free.index[v]);
-    rest.free.radius.push_back(free.radius[v]);
-    rest.free.parent.push_back(parent < 0 ? -1 : rest.renumber[parent]);
-    rest.free.origin.push_back(parent < 0 ? free.origin[v] : rest.at[parent]);
-    rest.x.push_back(x[v]);
-  }
-  for (const FreeWaypoints::FinishReach& reach : free.finish_reach) {
-    if (rest.renumber[reach.var] >= 0)
-      rest.free.finish_reach.push_back({rest.renumber[reach.var], reach.destination, reach.radius});
-  }
-  for (const Term& term : terms) {
-    if (rest.renumber[term.var] >= 0)
-      rest.terms.push_back({rest.renumber[term.var], term.destination, term.weight, term.constant});
-  }
-  return rest;
-}
-
-struct Run {
-  std::vector<Eigen::Vector2d> x;
-  bool converged = false;
-};
-
-// Minimises the terms' weighted distances over `free` from positions x (L-BFGS through the disc
-// map), at most max_iterations; kinks as above, to kMaxKinkDepth levels.
-Run Minimise(const Planner::Options& options, const FreeWaypoints& free,
-             const std::vector<Term>& terms, const std::vector<Eigen::Vector2d>& x,
-             int max_iterations, int depth, SolveStats* stats) {
-  auto* objective_owned = new FixedChoiceObjective(free, terms);
-  const FixedChoiceObjective& objective = *objective_owned;
-  ceres::GradientProblem problem(objective_owned);  // takes ownership
+double SolveTerms(const Planner::Options& options, const FreeWaypoints& free,
+                  std::vector<Term> terms, Policy* policy, SolveStats* stats) {
+  auto* objective = new FixedChoiceObjective(free, std::move(terms));
+  ceres::GradientProblem problem(objective);  // takes ownership
   std::vector<double> parameters(2 * free.index.size());
   for (std::size_t v = 0; v < free.index.size(); ++v) {
-    const Eigen::Vector2d base = free.parent[v] < 0 ? free.origin[v] : x[free.parent[v]];
-    const Eigen::Vector2d offset = (x[v] - base) / free.radius[v];
+    const Eigen::Vector2d base =
+        free.parent[v] < 0 ? free.origin[v] : policy->waypoints[free.index[free.parent[v]]];
+    const Eigen::Vector2d offset = (policy->waypoints[free.index[v]] - base) / free.radius[v];
     // Start just inside the circle: on it, the radial derivative vanishes and L-BFGS could not
     // leave the circle when the optimum is inside.
     const Eigen::Vector2d u =
         DiscParameter(offset * std::min(1.0, 0.98 / std::max(offset.norm(), 1e-300)));
-    parameters[2 * v] = u.x() * objective.scale(v);
-    parameters[2 * v + 1] = u.y() * objective.scale(v);
+    parameters[2 * v] = u.x() * objective->scale(v);
+    parameters[2 * v + 1] = u.y() * objective->scale(v);
   }
-  KinkCallback watch(objective, free, terms, parameters.data());
+  ceres::GradientProblemSolver::Options solver_options;
+  solver_options.line_search_direction_type = ceres::LBFGS;
+  solver_options.max_num_iterations = options.max_lbfgs_iterations;
+  solver_options.function_tolerance = options.function_tolerance;
+  solver_options.gradient_tolerance = options.gradient_tolerance;
+  solver_options.parameter_tolerance = 1e-14;
+  solver_options.logging_type = ceres::SILENT;
   StopCallback stop(stats->stop);
+  solver_options.callbacks.push_back(&stop);
   ceres::GradientProblemSolver::Summary summary;
-  auto solve = [&](int iterations, bool watch_kinks) {
-    ceres::GradientProblemSolver::Options solver_options;
-    solver_options.line_search_direction_type = ceres::LBFGS;
-    solver_options.max_num_iterations = iterations;
-    solver_options.function_tolerance = options.function_tolerance;
-    solver_options.gradient_tolerance = options.gradient_tolerance;
-    solver_options.parameter_tolerance = 1e-14;
-    solver_options.logging_type = ceres::SILENT;
-    solver_options.callbacks.push_back(&stop);
-    if (watch_kinks) {
-      solver_options.update_state_every_iteration = true;
-      solver_options.callbacks.push_back(&watch);
-    }
-    ceres::Solve(solver_options, problem, parameters.data(), &summary);
-    stats->iterations += static_cast<int>(summary.iterations.size());
-    return static_cast<int>(summary.iterations.size());
-  };
-  solve(max_iterations, depth < kMaxKinkDepth);
-  auto finish = [&] {
-    Run run;
-    run.x.resize(free.index.size());
-    objective.Positions(parameters.data(), &run.x);
-    run.converged = summary.termination_type == ceres::CONVERGENCE;
-    return run;
-  };
-  if (!watch.fired() || stats->OutOfTime()) return finish();
-  const Run run = finish();
-  const std::vector<int> kink = KinksAt(free, terms, run.x);
-  Rest rest = RestOf(free, terms, kink, run.x);
-  const Run solved = rest.free.index.empty() ? Run{{}, true}
-                                             : Minimise(options, rest.free, rest.terms, rest.x,
-                                                        max_iterations, depth + 1, stats);
-  for (std::size_t v = 0; v < free.index.size(); ++v) {
-    if (rest.renumber[v] >= 0) rest.at[v] = solved.x[rest.renumber[v]];
-  }
-  if (KinkOptimal(free, terms, kink, rest.at)) return {std::move(rest.at), solved.converged};
-  // Not a kink after all: the run again from the start without stopping for kinks, the same run
-  // as without this.
-  return Minimise(options, free, terms, x, max_iterations, kMaxKinkDepth, stats);
-}
-
-}  // namespace
-
-double SolveTerms(const Planner::Options& options, const FreeWaypoints& free,
-                  std::vector<Term> terms, Policy* policy, SolveStats* stats) {
+  ceres::Solve(solver_options, problem, parameters.data(), &summary);
   std::vector<Eigen::Vector2d> x(free.index.size());
-  for (std::size_t v = 0; v < free.index.size(); ++v) x[v] = policy->waypoints[free.index[v]];
-  const Run run = Minimise(options, free, terms, x, options.max_lbfgs_iterations, 0, stats);
-  for (std::size_t v = 0; v < free.index.size(); ++v) policy->waypoints[free.index[v]] = run.x[v];
+  objective->Positions(parameters.data(), &x);
+  for (std::size_t v = 0; v < free.index.size(); ++v) policy->waypoints[free.index[v]] = x[v];
   ++stats->solves;
-  if (!run.converged) ++stats->unconverged;
-  return FixedChoiceObjective(free, std::move(terms)).Value(run.x);
+  stats->iterations += static_cast<int>(summary.iterations.size());
+  if (summary.termination_type != ceres::CONVERGENCE) ++stats->unconverged;
+  return objective->Value(x);
 }
 
 }  // namespace hedge::internal
