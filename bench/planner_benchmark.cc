@@ -239,12 +239,18 @@ BENCHMARK(BM_PlanManyRobots)
 
 // Issue 20's sizes on RandomFamily: five scenarios a size (2, 3, 4, 5 and 6 destinations), one
 // plan each; the time is the five's, `slowest` the slowest one's CPU seconds (the whole
-// process's, as for the other issue-20 cases). Minutes in all: --benchmark_filter=Family.
+// process's, as for the other issue-20 cases). Tens of CPU minutes in all (6 x 3 alone about
+// 70 s): --benchmark_filter=Family.
 void BM_PlanRandomFamily(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0)), k = static_cast<int>(state.range(1));
   std::vector<hedge::Scenario> scenarios;
   for (int serial = 0; serial < 5; ++serial) scenarios.push_back(RandomFamily(n, k, serial));
-  const hedge::Planner planner;
+  // No time limit: with the default 60 s (wall) the slow missions stopped early under load, so
+  // the counts and CPU times depended on the machine's load (6 x 3: 98,948 solves in a loaded
+  // run against 162,922 to the end).
+  hedge::Planner::Options options;
+  options.max_seconds = 0.0;
+  const hedge::Planner planner(options);
   double slowest = 0.0, solves = 0.0, iterations = 0.0, unconverged = 0.0, decision_nodes = 0.0;
   for (auto _ : state) {
     for (const hedge::Scenario& s : scenarios) {
