@@ -103,6 +103,9 @@ void Report(benchmark::State& state, const hedge::Plan& plan) {
   state.counters["decision_nodes"] = plan.summary.num_decision_nodes;
   state.counters["iterations"] = plan.summary.iterations;
   state.counters["solves"] = plan.summary.num_continuous_solves;
+  // Solves that hit max_lbfgs_iterations: where the random family's iterations go (a waypoint
+  // whose best place is a destination is a kink that L-BFGS creeps toward, docs/benchmarks.md).
+  state.counters["unconverged"] = plan.summary.num_unconverged_solves;
   state.counters["expected_reward"] = plan.evaluation.expected_reward;
 }
 
@@ -236,13 +239,19 @@ BENCHMARK(BM_PlanManyRobots)
 
 // Issue 20's sizes on RandomFamily: five scenarios a size (2, 3, 4, 5 and 6 destinations), one
 // plan each; the time is the five's, `slowest` the slowest one's CPU seconds (the whole
-// process's, as for the other issue-20 cases). Minutes in all: --benchmark_filter=Family.
+// process's, as for the other issue-20 cases). Tens of CPU minutes in all (6 x 3 alone about
+// 70 s): --benchmark_filter=Family.
 void BM_PlanRandomFamily(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0)), k = static_cast<int>(state.range(1));
   std::vector<hedge::Scenario> scenarios;
   for (int serial = 0; serial < 5; ++serial) scenarios.push_back(RandomFamily(n, k, serial));
-  const hedge::Planner planner;
-  double slowest = 0.0, solves = 0.0, decision_nodes = 0.0;
+  // No time limit: with the default 60 s (wall) the slow missions stopped early under load, so
+  // the counts and CPU times depended on the machine's load (6 x 3: 98,948 solves in a loaded
+  // run against 162,922 to the end).
+  hedge::Planner::Options options;
+  options.max_seconds = 0.0;
+  const hedge::Planner planner(options);
+  double slowest = 0.0, solves = 0.0, iterations = 0.0, unconverged = 0.0, decision_nodes = 0.0;
   for (auto _ : state) {
     for (const hedge::Scenario& s : scenarios) {
       const std::clock_t start = std::clock();
@@ -250,11 +259,15 @@ void BM_PlanRandomFamily(benchmark::State& state) {
       benchmark::DoNotOptimize(plan);
       slowest = std::max(slowest, static_cast<double>(std::clock() - start) / CLOCKS_PER_SEC);
       solves += plan.summary.num_continuous_solves;
+      iterations += plan.summary.iterations;
+      unconverged += plan.summary.num_unconverged_solves;
       decision_nodes = std::max(decision_nodes, 1.0 * plan.summary.num_decision_nodes);
     }
   }
   state.counters["slowest_cpu_s"] = slowest;
   state.counters["solves"] = solves;
+  state.counters["iterations"] = iterations;
+  state.counters["unconverged"] = unconverged;
   state.counters["max_decision_nodes"] = decision_nodes;
 }
 BENCHMARK(BM_PlanRandomFamily)
