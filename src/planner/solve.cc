@@ -183,6 +183,45 @@ std::vector<PolicyTree> DistinctBest(const Scenario& scenario, const std::vector
   return chains;
 }
 
+// The plan's termination and its message: a stop (deadline or token) outranks how the starts
+// ended, since the plan is then the best found so far.
+void SetTermination(const Planner::Options& options, bool all_converged, const StopCondition& stop,
+                    int num_starts, Planner::Summary* out) {
+  Planner::Summary& summary = *out;
+  summary.termination =
+      all_converged ? PlanTermination::kConverged : PlanTermination::kNoConvergence;
+  switch (stop.Check()) {
+    case StopCondition::Reason::kNone:
+      break;
+    case StopCondition::Reason::kDeadline:
+      summary.termination = PlanTermination::kTimeLimit;
+      break;
+    case StopCondition::Reason::kCancelled:
+      summary.termination = PlanTermination::kCancelled;
+      break;
+  }
+  switch (summary.termination) {
+    case PlanTermination::kTimeLimit:
+      summary.message = fmt::format(
+          "stopped by the time limit (max_seconds = {}, or the caller's deadline): the plan "
+          "is the best found so far (drivable, its expected reward exact)",
+          options.max_seconds);
+      break;
+    case PlanTermination::kCancelled:
+      summary.message =
+          "cancelled through the stop condition's token: the plan is the best found so far "
+          "(drivable, its expected reward exact)";
+      break;
+    case PlanTermination::kConverged:
+      summary.message = fmt::format(
+          "every one of {} starts reached a fixed point of its discrete choices", num_starts);
+      break;
+    default:
+      summary.message = fmt::format("some start hit max_alternations = {}; best plan kept",
+                                    options.max_alternations);
+  }
+}
+
 // Plans the scenario's decision nodes: the starts, then the subtree search on the best plan.
 void Optimise(const Planner::Options& options, const Scenario& scenario, Starts starts,
               const StopCondition& stop, std::vector<PolicyTree>* chains,
@@ -236,38 +275,7 @@ void Optimise(const Planner::Options& options, const Scenario& scenario, Starts 
   summary.num_continuous_solves = stats.solves;
   summary.num_unconverged_solves = stats.unconverged;
   summary.iterations = stats.iterations;
-  summary.termination =
-      all_converged ? PlanTermination::kConverged : PlanTermination::kNoConvergence;
-  switch (stats.stop.Check()) {
-    case StopCondition::Reason::kNone:
-      break;
-    case StopCondition::Reason::kDeadline:
-      summary.termination = PlanTermination::kTimeLimit;
-      break;
-    case StopCondition::Reason::kCancelled:
-      summary.termination = PlanTermination::kCancelled;
-      break;
-  }
-  switch (summary.termination) {
-    case PlanTermination::kTimeLimit:
-      summary.message = fmt::format(
-          "stopped by the time limit (max_seconds = {}, or the caller's deadline): the plan "
-          "is the best found so far (drivable, its expected reward exact)",
-          options.max_seconds);
-      break;
-    case PlanTermination::kCancelled:
-      summary.message =
-          "cancelled through the stop condition's token: the plan is the best found so far "
-          "(drivable, its expected reward exact)";
-      break;
-    case PlanTermination::kConverged:
-      summary.message = fmt::format(
-          "every one of {} starts reached a fixed point of its discrete choices", results.size());
-      break;
-    default:
-      summary.message = fmt::format("some start hit max_alternations = {}; best plan kept",
-                                    options.max_alternations);
-  }
+  SetTermination(options, all_converged, stats.stop, static_cast<int>(results.size()), &summary);
 }
 
 // Every step of the search keeps the plan drivable; a plan that is not would be a planner bug,

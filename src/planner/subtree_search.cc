@@ -62,6 +62,17 @@ int BestRestart(const std::vector<double>& values, const std::vector<SolveStats>
   return best;
 }
 
+// A restart only needs to find which choices win; alternation without enumeration does that
+// cheaply, and the final alternation over the whole tree polishes.
+Planner::Options QuickRestartOptions(const Planner::Options& options) {
+  Planner::Options quick = options;
+  quick.max_enumerated_choices = 1;
+  quick.max_alternations = std::min(options.max_alternations, 4);
+  quick.function_tolerance = std::max(options.function_tolerance, 1e-9);
+  quick.gradient_tolerance = std::max(options.gradient_tolerance, 1e-8);
+  return quick;
+}
+
 }  // namespace
 
 double SearchSubtrees(const Scenario& scenario, const Planner::Options& options, PolicyTree* pt,
@@ -69,13 +80,7 @@ double SearchSubtrees(const Scenario& scenario, const Planner::Options& options,
   const int n = scenario.num_robots();
   const BeliefTree& tree = pt->tree;
   std::vector<Eigen::Vector2d> positions(n, Eigen::Vector2d::Zero());
-  // A restart only needs to find which choices win; alternation without enumeration does that
-  // cheaply, and the final alternation over the whole tree polishes.
-  Planner::Options quick = options;
-  quick.max_enumerated_choices = 1;
-  quick.max_alternations = std::min(options.max_alternations, 4);
-  quick.function_tolerance = std::max(options.function_tolerance, 1e-9);
-  quick.gradient_tolerance = std::max(options.gradient_tolerance, 1e-8);
+  const Planner::Options quick = QuickRestartOptions(options);
   const int threads = ThreadCount(options.num_threads);
   for (int pass = 0; pass < options.max_subtree_passes; ++pass) {
     const double pass_start = value;
