@@ -331,6 +331,27 @@ std::vector<int> ScopeChoices(const Choices& choices, const Scope& scope, int n)
   return in_scope;
 }
 
+// The first round's choices at the final outcomes: each survivor takes its destination in
+// `held` (one per robot, -1 for none) wherever those destinations are all open.
+void HoldAssignment(const BeliefTree& tree, const Scope& scope, const std::vector<int>& held,
+                    const std::vector<int>* held_outcomes, Choices* choices) {
+  const int n = tree.num_robots();
+  const auto& outcomes = tree.outcome_nodes();
+  for (const int o : held_outcomes ? *held_outcomes : scope.outcomes) {
+    const BeliefNode& node = tree.node(outcomes[o]);
+    if (node.kind != NodeKind::kFinal) continue;
+    bool usable = true;  // the held destinations must be open and given to survivors only
+    for (int i = 0; i < n; ++i) {
+      if (Contains(node.alive, i) && held[i] >= 0)
+        usable = usable && !Contains(node.closed, held[i]);
+    }
+    if (!usable) continue;
+    for (int i = 0; i < n; ++i) {
+      if (Contains(node.alive, i)) choices->destination[o * n + i] = held[i];
+    }
+  }
+}
+
 }  // namespace
 
 double Alternate(const Scenario& scenario, const Planner::Options& options,
@@ -348,22 +369,7 @@ double Alternate(const Scenario& scenario, const Planner::Options& options,
   // nothing beats it.
   const std::vector<Eigen::Vector2d> start = ScopeWaypoints(tree, *policy, scope);
   const double start_value = value;
-  if (held) {
-    const auto& outcomes = tree.outcome_nodes();
-    for (const int o : held_outcomes ? *held_outcomes : scope.outcomes) {
-      const BeliefNode& node = tree.node(outcomes[o]);
-      if (node.kind != NodeKind::kFinal) continue;
-      bool usable = true;  // the held destinations must be open and given to survivors only
-      for (int i = 0; i < n; ++i) {
-        if (Contains(node.alive, i) && (*held)[i] >= 0)
-          usable = usable && !Contains(node.closed, (*held)[i]);
-      }
-      if (!usable) continue;
-      for (int i = 0; i < n; ++i) {
-        if (Contains(node.alive, i)) choices.destination[o * n + i] = (*held)[i];
-      }
-    }
-  }
+  if (held) HoldAssignment(tree, scope, *held, held_outcomes, &choices);
   *converged = false;
   for (int round = 0; round < options.max_alternations && !stats->OutOfTime(); ++round) {
     ++*rounds;
