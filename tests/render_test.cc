@@ -53,6 +53,16 @@ hedge::Planner::Options QuickPlanner() {
   return options;
 }
 
+// A schedule search small enough for a figure test: its numbers are not under test here.
+hedge::ScheduleOptimizer::Options QuickSchedule() {
+  hedge::ScheduleOptimizer::Options search;
+  search.scan_points = 40;
+  search.grid_points = 6;
+  search.num_threads = 2;
+  search.planner = QuickPlanner();
+  return search;
+}
+
 const hedge::Plan& PlanFor(const fs::path& path) {
   static std::map<fs::path, hedge::Plan> plans;
   auto it = plans.find(path);
@@ -1548,11 +1558,7 @@ TEST_CASE("RenderConvergence, RenderSweep, RenderSchedule: nothing leaves a 240 
   // drawn off the top of a column figure).
   const hedge::Scenario exp3 =
       hedge::LoadScenarioFile((fs::path(HEDGE_SCENARIO_DIR) / "thesis_exp3.yaml").string());
-  hedge::ScheduleOptimizer::Options search;
-  search.scan_points = 40;
-  search.grid_points = 6;
-  search.num_threads = 2;
-  search.planner = QuickPlanner();
+  const hedge::ScheduleOptimizer::Options search = QuickSchedule();
   hedge::ScheduleOptimizer::Options by_count = search;
   by_count.max_checkpoints = 3;
   hedge::ScheduleOptimizer::Options three = search;
@@ -1690,11 +1696,7 @@ TEST_CASE(
 TEST_CASE("RenderSchedule: from 240 x 180 pt to the default, the legend explains it in a quarter") {
   const hedge::Scenario exp3 =
       hedge::LoadScenarioFile((fs::path(HEDGE_SCENARIO_DIR) / "thesis_exp3.yaml").string());
-  hedge::ScheduleOptimizer::Options search;
-  search.scan_points = 40;
-  search.grid_points = 6;
-  search.num_threads = 2;
-  search.planner = QuickPlanner();
+  const hedge::ScheduleOptimizer::Options search = QuickSchedule();
   hedge::ScheduleOptimizer::Options by_count = search;
   by_count.max_checkpoints = 3;
   by_count.cost = 0.01;  // the net reward's curve and entry too

@@ -310,21 +310,18 @@ SLOW_PLAN = textwrap.dedent("""
 """)
 
 
-def test_ctrl_c_interrupts_a_plan():
-    # Four robots over sixteen checkpoints take far longer than the budget (over 60 s here). With the planner's
-    # cancellation SIGINT stops the solve itself, well before a 40 s budget; without it
-    # (Planner::Solve without a StopCondition) the interrupt is raised when a 3 s budget ends.
-    # Either way it becomes KeyboardInterrupt, never lost.
-    cancellable = hedge._hedge._plan_cancellable
-    budget = 40.0 if cancellable else 3.0
-    p = subprocess.Popen([sys.executable, "-c", SLOW_PLAN, str(SCENARIOS / "four_robots.yaml"),
-                          str(budget)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+def interrupted_after(script_and_args, started, timeout):
+    """Runs a Python script that prints `started` and then works, sends it SIGINT a second
+    later, checks that it caught KeyboardInterrupt (it prints "interrupted", exits 3) and
+    returns the seconds from the signal to its exit."""
+    p = subprocess.Popen([sys.executable, "-c", *script_and_args], stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True)
     try:
-        assert p.stdout.readline().strip() == "planning"
+        assert p.stdout.readline().strip() == started
         time.sleep(1.0)
         start = time.monotonic()
         p.send_signal(signal.SIGINT)
-        out, err = p.communicate(timeout=budget + 60)
+        out, err = p.communicate(timeout=timeout)
         stopped_after = time.monotonic() - start
     finally:
         if p.poll() is None:
@@ -332,6 +329,18 @@ def test_ctrl_c_interrupts_a_plan():
             p.wait()
     assert "interrupted" in out, err
     assert p.returncode == 3
+    return stopped_after
+
+
+def test_ctrl_c_interrupts_a_plan():
+    # Four robots over sixteen checkpoints take far longer than the budget (over 60 s here). With the planner's
+    # cancellation SIGINT stops the solve itself, well before a 40 s budget; without it
+    # (Planner::Solve without a StopCondition) the interrupt is raised when a 3 s budget ends.
+    # Either way it becomes KeyboardInterrupt, never lost.
+    cancellable = hedge._hedge._plan_cancellable
+    budget = 40.0 if cancellable else 3.0
+    stopped_after = interrupted_after([SLOW_PLAN, str(SCENARIOS / "four_robots.yaml"), str(budget)],
+                                      "planning", timeout=budget + 60)
     if cancellable:
         assert stopped_after < budget / 2
 
@@ -359,22 +368,7 @@ SLOW_TOWARD = textwrap.dedent("""
 def test_ctrl_c_interrupts_a_toward_baseline():
     # The toward optimisation takes the interrupt's token: it stops at its next evaluation, far
     # sooner than it would end (a generous sanity bound, the machine may be loaded).
-    p = subprocess.Popen([sys.executable, "-c", SLOW_TOWARD], stdout=subprocess.PIPE,
-                         stderr=subprocess.PIPE, text=True)
-    try:
-        assert p.stdout.readline().strip() == "building"
-        time.sleep(1.0)
-        start = time.monotonic()
-        p.send_signal(signal.SIGINT)
-        out, err = p.communicate(timeout=120)
-        stopped_after = time.monotonic() - start
-    finally:
-        if p.poll() is None:
-            p.kill()
-            p.wait()
-    assert "interrupted" in out, err
-    assert p.returncode == 3
-    assert stopped_after < 5.0
+    assert interrupted_after([SLOW_TOWARD], "building", timeout=120) < 5.0
 
 
 @pytest.mark.skipif(not os.environ.get("HEDGE_PYTHON_INSTALL_DIR"), reason="no install rules")
