@@ -286,6 +286,21 @@ hedge::ConvergenceSeries SyntheticSeries(const std::string& label, double exact,
   return series;
 }
 
+// `hedge compare` on experiment 1 as the convergence figure gets it: its 11 policies, the 5
+// that share seed 2 identical (one curve, one entry).
+std::vector<hedge::ConvergenceSeries> CompareSeries() {
+  std::vector<hedge::ConvergenceSeries> compare;
+  const char* names[] = {
+      "plan",           "reactive",     "fixed",           "toward:r1=d1",    "toward:r1=d2",
+      "toward:r2=d1",   "toward:r2=d2", "committed:r1=d1", "committed:r1=d2", "committed:r2=d1",
+      "committed:r2=d2"};
+  const unsigned seeds[] = {1, 2, 2, 2, 3, 4, 5, 2, 6, 7, 2};
+  for (int k = 0; k < 11; ++k) {
+    compare.push_back(SyntheticSeries(names[k], -2.0 + 0.5 * seeds[k], seeds[k]));
+  }
+  return compare;
+}
+
 hedge::SweepSpec QuickSweep(const hedge::Scenario& scenario) {
   hedge::SweepSpec spec;
   spec.parameter = hedge::SweepParameter::kSurvival;
@@ -1526,15 +1541,7 @@ TEST_CASE("RenderConvergence, RenderSweep, RenderSchedule: nothing leaves a 240 
     // `hedge compare` on experiment 1: its 11 policies, 5 of them identical (one curve, one
     // entry). The legend in at most a quarter of the figure (issue 21: it took 45%; every size
     // and eleven long merged names: "every curve has its entry" below).
-    std::vector<hedge::ConvergenceSeries> compare;
-    const char* names[] = {
-        "plan",           "reactive",     "fixed",           "toward:r1=d1",    "toward:r1=d2",
-        "toward:r2=d1",   "toward:r2=d2", "committed:r1=d1", "committed:r1=d2", "committed:r2=d1",
-        "committed:r2=d2"};
-    const unsigned seeds[] = {1, 2, 2, 2, 3, 4, 5, 2, 6, 7, 2};
-    for (int k = 0; k < 11; ++k) {
-      compare.push_back(SyntheticSeries(names[k], -2.0 + 0.5 * seeds[k], seeds[k]));
-    }
+    const std::vector<hedge::ConvergenceSeries> compare = CompareSeries();
     const auto canvas = hedge::internal::Canvas::Recording(column.width, column.height);
     canvas->Scale(column.font_scale);
     hedge::internal::DrawnLegend legend;
@@ -1750,15 +1757,7 @@ TEST_CASE(
     merged_names.push_back(one);
     merged_names.back().label = fmt::format("committed:r{}=d{}", k + 1, k);
   }
-  std::vector<hedge::ConvergenceSeries> compare;
-  const char* names[] = {
-      "plan",           "reactive",     "fixed",           "toward:r1=d1",    "toward:r1=d2",
-      "toward:r2=d1",   "toward:r2=d2", "committed:r1=d1", "committed:r1=d2", "committed:r2=d1",
-      "committed:r2=d2"};
-  const unsigned seeds[] = {1, 2, 2, 2, 3, 4, 5, 2, 6, 7, 2};
-  for (int k = 0; k < 11; ++k) {
-    compare.push_back(SyntheticSeries(names[k], -2.0 + 0.5 * seeds[k], seeds[k]));
-  }
+  std::vector<hedge::ConvergenceSeries> compare = CompareSeries();
   // The curves drawn, each with the policies it stands for (identical ones are one curve).
   auto curves = [](const std::vector<hedge::ConvergenceSeries>& series) {
     std::vector<std::vector<std::string>> out;
