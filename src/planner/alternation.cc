@@ -321,14 +321,26 @@ void SetScopeWaypoints(const BeliefTree& tree, const std::vector<Eigen::Vector2d
 
 namespace {
 
-std::vector<int> ScopeChoices(const Choices& choices, const Scope& scope, int n) {
-  std::vector<int> in_scope;
-  in_scope.reserve(scope.outcomes.size() * n);
+// The choices at the scope's outcomes, into `in_scope`, whose storage is reused: a round's fresh
+// copies were a third of 10 robots x 2 checkpoints' page faults.
+void ScopeChoices(const Choices& choices, const Scope& scope, int n, std::vector<int>* in_scope) {
+  in_scope->clear();
   for (const int o : scope.outcomes) {
     for (int i = 0; i < n; ++i)
-      in_scope.push_back(choices.destination[static_cast<std::size_t>(o) * n + i]);
+      in_scope->push_back(choices.destination[static_cast<std::size_t>(o) * n + i]);
   }
-  return in_scope;
+}
+
+bool SameScopeChoices(const Choices& choices, const Scope& scope, int n,
+                      const std::vector<int>& in_scope) {
+  std::size_t next = 0;
+  for (const int o : scope.outcomes) {
+    for (int i = 0; i < n; ++i) {
+      if (choices.destination[static_cast<std::size_t>(o) * n + i] != in_scope[next++])
+        return false;
+    }
+  }
+  return true;
 }
 
 // The first round's choices at the final outcomes: each survivor takes its destination in
@@ -371,37 +383,42 @@ double Alternate(const Scenario& scenario, const Planner::Options& options,
   const double start_value = value;
   if (held) HoldAssignment(tree, scope, *held, held_outcomes, &choices);
   *converged = false;
+  std::vector<int> derived, used;
+  std::vector<double> used_reports, reports;
   for (int round = 0; round < options.max_alternations && !stats->OutOfTime(); ++round) {
     ++*rounds;
     const std::vector<Eigen::Vector2d> before = ScopeWaypoints(tree, *policy, scope);
     const int unconverged_before = stats->unconverged;
-    const std::vector<int> derived = ScopeChoices(choices, scope, n);
+    if (search_lone) ScopeChoices(choices, scope, n, &derived);
     for (int i = 0; i < n; ++i) {
       ImproveRobot(scenario, tree, options, i, scope, &choices, policy, stats, search_lone);
     }
     // The choices as used (enumeration may have changed them).
-    const std::vector<int> used = ScopeChoices(choices, scope, n);
+    ScopeChoices(choices, scope, n, &used);
     // The lone search costs hundreds of solves a round; once it keeps every choice the
     // round derived, the later rounds' small moves are what plain alternation re-derives.
     if (search_lone && used == derived) search_lone = false;
-    // The problems this round solved: the choices as used and the report chances at the
-    // positions each robot's solve started from (the waypoints before the round, put back for
-    // the moment).
-    std::vector<Eigen::Vector2d> after = ScopeWaypoints(tree, *policy, scope);
-    SetScopeWaypoints(tree, before, scope, policy);
-    const std::vector<double> used_reports = ReportsOf(scenario, tree, *policy, choices, scope);
-    SetScopeWaypoints(tree, after, scope, policy);
     if (!Repair(scenario, tree, scope, policy)) {
       SetScopeWaypoints(tree, before, scope, policy);  // keep the drivable policy
       *converged = true;
       break;
     }
     const double improved = EvaluatePolicy(scenario, tree, *policy, derive);
-    // Only a fixed point if the solves reached their optima: a solve cut short would go on
-    // from where it stopped.
-    const bool same_problems = stats->unconverged == unconverged_before &&
-                               ScopeChoices(choices, scope, n) == used &&
-                               ReportsOf(scenario, tree, *policy, choices, scope) == used_reports;
+    // Only a fixed point if the solves reached their optima (a solve cut short would go on
+    // from where it stopped) and the next round's problems are this round's: the same choices
+    // and the same report chances as at the positions each robot's solve started from (the
+    // waypoints before the round, put back for the moment). The reports, a pass over the
+    // whole scope, are only compared when the rest holds.
+    bool same_problems =
+        stats->unconverged == unconverged_before && SameScopeChoices(choices, scope, n, used);
+    if (same_problems) {
+      const std::vector<Eigen::Vector2d> after = ScopeWaypoints(tree, *policy, scope);
+      SetScopeWaypoints(tree, before, scope, policy);
+      ReportsOf(scenario, tree, *policy, choices, scope, &used_reports);
+      SetScopeWaypoints(tree, after, scope, policy);
+      ReportsOf(scenario, tree, *policy, choices, scope, &reports);
+      same_problems = reports == used_reports;
+    }
     if (improved < value && !held) {
       SetScopeWaypoints(tree, before, scope, policy);
       EvaluatePolicy(scenario, tree, *policy, derive);

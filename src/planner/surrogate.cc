@@ -176,13 +176,12 @@ std::vector<Term> TermsOf(const Scenario& scenario, const BeliefTree& tree, cons
 // Each survivor's chance of reporting at every outcome under `choices`, as TermsOf freezes it:
 // with the choices, these fix every term of the surrogate, so when neither changes over an
 // alternation round the next round would solve the same problems again.
-std::vector<double> ReportsOf(const Scenario& scenario, const BeliefTree& tree,
-                              const Policy& policy, const Choices& choices, const Scope& scope) {
-  std::vector<double> reports;
+void ReportsOf(const Scenario& scenario, const BeliefTree& tree, const Policy& policy,
+               const Choices& choices, const Scope& scope, std::vector<double>* reports) {
+  reports->clear();
   ForEachOutcomeReport(
       scenario, tree, policy, choices, scope, ~RobotSet{0},
-      [&](const BeliefNode&, int, int, double report) { reports.push_back(report); });
-  return reports;
+      [&](const BeliefNode&, int, int, double report) { reports->push_back(report); });
 }
 
 // Maximises the expected reward over `free` with `choices` held fixed, starting from `policy`

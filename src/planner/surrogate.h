@@ -76,9 +76,10 @@ std::vector<Term> TermsOf(const Scenario& scenario, const BeliefTree& tree, cons
 
 // Each survivor's chance of reporting at every outcome under `choices`, as TermsOf freezes it:
 // with the choices, these fix every term of the surrogate, so when neither changes over an
-// alternation round the next round would solve the same problems again.
-std::vector<double> ReportsOf(const Scenario& scenario, const BeliefTree& tree,
-                              const Policy& policy, const Choices& choices, const Scope& scope);
+// alternation round the next round would solve the same problems again. Into `reports`, whose
+// storage is reused (at 10 robots x 2 checkpoints, 590,490 of them a round).
+void ReportsOf(const Scenario& scenario, const BeliefTree& tree, const Policy& policy,
+               const Choices& choices, const Scope& scope, std::vector<double>* reports);
 
 // The weighted distance sum of TermsOf (to minimise) as a function of the free waypoints'
 // disc parameters, with the finish-reach penalty.
