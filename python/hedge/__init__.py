@@ -382,7 +382,9 @@ def compare(scenario: ScenarioLike, *, trials: int = 1_000_000, seed: int = 1, n
     """The plan against the baselines (reactive, fixed, straight:...), as `hedge compare`."""
     num_threads = _deprecated_threads(num_threads, threads)
     s = _as_scenario(scenario)
-    policies = [plan(s, **plan_options).policy] + [_hedge._baseline(s, n) for n in _hedge._standard_baselines(s)]
+    planned = plan(s, **plan_options).policy
+    # The plan is the toward baselines' extra start, as in `hedge compare`.
+    policies = [planned] + [_hedge._baseline(s, n, planned) for n in _hedge._standard_baselines(s)]
     return Comparison(s.name, tuple(simulate(s, p, trials=trials, seed=seed, num_threads=num_threads)
                                     for p in policies))
 

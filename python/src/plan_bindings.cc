@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -548,15 +549,22 @@ void BindPlanFunctions(py::module_& m) {
       return plan;
     });
   });
-  m.def("_baseline", [](const Scenario& scenario, const std::string& text) {
-    const Baseline baseline = ParseBaseline(scenario, text);
-    // Ctrl-C stops a toward baseline's optimisation (and raises KeyboardInterrupt).
-    PolicyTree pt = RunInterruptibly([&](const CancellationToken& token) {
-      return BuildBaseline(scenario, baseline, {}, nullptr, StopCondition().WithToken(token));
-    });
-    return BoundPolicy{BaselineName(scenario, baseline), scenario, std::move(pt.tree),
-                       std::move(pt.policy)};
-  });
+  // `plan`, when given, is the toward baselines' extra start, as in `hedge compare`.
+  m.def(
+      "_baseline",
+      [](const Scenario& scenario, const std::string& text, const BoundPolicy* plan) {
+        const Baseline baseline = ParseBaseline(scenario, text);
+        std::optional<PolicyTree> start;
+        if (plan) start = PolicyTree{plan->tree, plan->policy};
+        // Ctrl-C stops a toward baseline's optimisation (and raises KeyboardInterrupt).
+        PolicyTree pt = RunInterruptibly([&](const CancellationToken& token) {
+          return BuildBaseline(scenario, baseline, {}, start ? &*start : nullptr,
+                               StopCondition().WithToken(token));
+        });
+        return BoundPolicy{BaselineName(scenario, baseline), scenario, std::move(pt.tree),
+                           std::move(pt.policy)};
+      },
+      py::arg("scenario"), py::arg("text"), py::arg("plan") = nullptr);
   m.def("_standard_baselines", [](const Scenario& scenario) {
     std::vector<std::string> names;
     for (const Baseline& b : StandardBaselines(scenario))
