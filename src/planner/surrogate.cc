@@ -218,6 +218,12 @@ double SolveTerms(const Planner::Options& options, const FreeWaypoints& free,
   solver_options.gradient_tolerance = options.gradient_tolerance;
   solver_options.parameter_tolerance = 1e-14;
   solver_options.logging_type = ceres::SILENT;
+  // Each L-BFGS step starts from the inverse Hessian scaled by s'y / y'y (Nocedal and Wright,
+  // eq. 7.20) rather than the identity: the diagonal preconditioning above evens the
+  // curvatures out enough for one scalar, and the solves converge instead of creeping (two
+  // robots at k = 12: 9,037 iterations and 64 of 154 solves at the cap -> 1,959 and none;
+  // 6 robots x 4 checkpoints: 1.43 million iterations -> 0.73 million).
+  solver_options.use_approximate_eigenvalue_bfgs_scaling = true;
   StopCallback stop(stats->stop);
   solver_options.callbacks.push_back(&stop);
   ceres::GradientProblemSolver::Summary summary;
