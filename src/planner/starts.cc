@@ -27,23 +27,37 @@ std::vector<std::vector<int>> CandidateAssignments(const Scenario& scenario, Rob
       psi[i * columns.size() + c] = DriveTo(scenario, i, 0, positions[i], columns[c]).reward;
     }
   }
-  std::vector<std::vector<int>> maps;
-  std::vector<double> values;
+  // The best max_count so far, best first (ties: the earlier map first, as a stable sort of
+  // every map would put them), so that only those are kept: 10 robots x 2 checkpoints asked for
+  // the best few of 5,040 maps at each of 1,024 first-level subtrees, and building and sorting
+  // every map was an eighth of its time.
+  struct Ranked {
+    double value;
+    std::vector<int> map;
+  };
+  std::vector<Ranked> best;
+  const std::size_t keep = static_cast<std::size_t>(std::max(0, max_count));
+  std::size_t enumerated = 0;
   // Depth-first over injective maps with exactly min(#robots, #open) assigned robots.
   const int r = static_cast<int>(members.size());
   const int assigned = std::min<int>(r, static_cast<int>(columns.size()));
   std::vector<int> target(n, -1), column_of(n, -1);
   std::vector<bool> used(columns.size(), false);
   auto recurse = [&](auto&& self, int k, int count) -> void {
-    if (maps.size() >= kMaxEnumeratedAssignments) return;
+    if (enumerated >= kMaxEnumeratedAssignments) return;
     if (k == r) {
       if (count != assigned) return;
-      maps.push_back(target);
+      ++enumerated;
       double total = 0.0;  // in member order, as before
       for (int i : members) {
         if (target[i] >= 0) total += psi[i * columns.size() + column_of[i]];
       }
-      values.push_back(total);
+      if (best.size() == keep && (keep == 0 || !(total > best.back().value))) return;
+      // After every kept map of at least this value: the earlier of equal ones stays first.
+      const auto at = std::upper_bound(best.begin(), best.end(), total,
+                                       [](double v, const Ranked& b) { return v > b.value; });
+      best.insert(at, Ranked{total, target});
+      if (best.size() > keep) best.pop_back();
       return;
     }
     if (r - k > assigned - count) self(self, k + 1, count);  // this robot may go unassigned
@@ -59,14 +73,10 @@ std::vector<std::vector<int>> CandidateAssignments(const Scenario& scenario, Rob
     }
   };
   recurse(recurse, 0, 0);
-  std::vector<int> order(maps.size());
-  for (std::size_t m = 0; m < order.size(); ++m) order[m] = static_cast<int>(m);
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return values[a] > values[b]; });
-  if (static_cast<int>(order.size()) > max_count) order.resize(std::max(0, max_count));
-  std::vector<std::vector<int>> best;
-  best.reserve(order.size());
-  for (int m : order) best.push_back(std::move(maps[m]));
-  return best;
+  std::vector<std::vector<int>> maps;
+  maps.reserve(best.size());
+  for (Ranked& ranked : best) maps.push_back(std::move(ranked.map));
+  return maps;
 }
 
 std::int64_t CountCandidateAssignments(int robots, int open, int max_count) {
