@@ -5,6 +5,8 @@
 #include <cmath>
 #include <sstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <doctest/doctest.h>
 #include <fmt/format.h>
@@ -75,20 +77,54 @@ TEST_CASE("ToJson: round-trips through text") {
 }
 
 TEST_CASE("WriteJson: writes the same document as ToJson, one node per line") {
-  // Experiment 1 has no finishes before the last checkpoint; early_finish.yaml has some.
-  for (const char* file : {"thesis_exp1.yaml", "early_finish.yaml"}) {
-    const hedge::Plan plan = hedge::Planner().Solve(
-        hedge::LoadScenarioFile(std::string(HEDGE_SCENARIO_DIR) + "/" + file));
+  // Experiment 1 has no finishes before the last checkpoint; early_finish.yaml has some;
+  // field_mdrs.yaml is geodetic. The last team's names are out of order, one needs escaping and
+  // one is not ASCII, so that the objects keyed by name are sorted as nlohmann::json sorts them.
+  const std::vector<std::pair<std::string, hedge::Scenario>> scenarios = {
+      {"thesis_exp1",
+       hedge::LoadScenarioFile(std::string(HEDGE_SCENARIO_DIR) + "/thesis_exp1.yaml")},
+      {"early_finish",
+       hedge::LoadScenarioFile(std::string(HEDGE_SCENARIO_DIR) + "/early_finish.yaml")},
+      {"field_mdrs", hedge::LoadScenarioFile(std::string(HEDGE_SCENARIO_DIR) + "/field_mdrs.yaml")},
+      {"names", hedge::ParseScenario(R"(
+checkpoints: [2.0, 4.0]
+robots:
+  - {name: zed, start: [0.0, 0.0], failure_rate: 0.1}
+  - {name: "Q\"uote\\d", start: [3.0, 0.0], failure_rate: 0.2}
+  - {name: "\u00e9t\u00e9", start: [6.0, 0.0], failure_rate: 0.15}
+  - {name: alpha, start: [1.0, 1.0], failure_rate: 0.05}
+destinations:
+  - {name: "d\"1", position: [0.0, 3.0], reward: 10.0}
+  - {name: d0, position: [5.0, 3.0], reward: 12.0}
+  - {name: d2, position: [9.0, 4.0], reward: 8.0}
+)")}};
+  for (const auto& [name, scenario] : scenarios) {
+    CAPTURE(name);
+    const hedge::Plan plan = hedge::Planner().Solve(scenario);
     std::ostringstream text;
     hedge::WriteJson(plan, text);
-    CHECK_MESSAGE(nlohmann::json::parse(text.str()) == hedge::ToJson(plan), file);
-    // Each node and outcome on a line of its own.
+    const nlohmann::json document = hedge::ToJson(plan);
+    CHECK(nlohmann::json::parse(text.str()) == document);
+    // Each node and outcome on a line of its own, as nlohmann::json's dump() writes it (WriteJson
+    // writes them without it).
+    std::vector<std::string> expected;
+    for (const char* key : {"finishes", "nodes", "outcomes"}) {
+      for (const nlohmann::json& element : document.at(key)) expected.push_back(element.dump());
+    }
+    std::vector<std::string> written;
     std::istringstream lines(text.str());
-    std::size_t element_lines = 0;
-    for (std::string line; std::getline(lines, line);) element_lines += line.rfind("    {", 0) == 0;
-    CHECK(element_lines == plan.tree.nodes().size() + plan.evaluation.outcomes.size() +
-                               plan.evaluation.finishes.size());
-    if (std::string(file) == "early_finish.yaml") CHECK_FALSE(plan.evaluation.finishes.empty());
+    for (std::string line; std::getline(lines, line);) {
+      if (line.rfind("    {", 0) != 0) continue;
+      if (line.back() == ',') line.pop_back();
+      written.push_back(line.substr(4));
+    }
+    REQUIRE(written.size() == plan.tree.nodes().size() + plan.evaluation.outcomes.size() +
+                                  plan.evaluation.finishes.size());
+    for (std::size_t e = 0; e < written.size(); ++e) {
+      CAPTURE(e);
+      CHECK(written[e] == expected[e]);
+    }
+    if (name == "early_finish") CHECK_FALSE(plan.evaluation.finishes.empty());
   }
 }
 

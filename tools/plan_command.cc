@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstdio>
 #include <iterator>
-#include <sstream>
 #include <iostream>
 #include <limits>
 #include <stdexcept>
@@ -554,16 +553,14 @@ int WritePlan(const PlanArguments& args, const Plan& plan) {
   // The CSV first: if it cannot be written, nothing has been printed as if all went well.
   if (!args.csv.empty()) WriteFileAtomically(args.csv, LegsCsv(plan));
   if (!args.output.empty()) {
-    std::string text;
     if (args.json) {
-      std::ostringstream json;
-      WriteJson(plan, json);
-      text = std::move(json).str();
+      // Straight to the file: a 10^5-node plan is tens of megabytes of JSON.
+      WriteFileAtomically(args.output, [&](std::ostream& out) { WriteJson(plan, out); });
     } else {
-      text = PlanText(plan, args.min_probability);
+      std::string text = PlanText(plan, args.min_probability);
       if (args.report) text += "\n" + plan.summary.FullReport();
+      WriteFileAtomically(args.output, text);
     }
-    WriteFileAtomically(args.output, text);
     fmt::print("wrote {}\n", args.output);
     FlushStandardOutput();
   } else if (args.json) {

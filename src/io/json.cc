@@ -1,7 +1,12 @@
 // JSON output of plans (docs/file-formats.md, "JSON output"); the reader is src/io/plan_reader.cc.
 #include "hedge/io/json.h"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <numeric>
+#include <string_view>
+#include <type_traits>
 #include <string>
 #include <vector>
 
@@ -159,7 +164,8 @@ nlohmann::json SummaryJson(const Planner::Summary& s) {
 }
 
 // The top-level members in the order nlohmann::json (a sorted map) prints them, so that
-// ToJson(plan).dump() and WriteJson hold the same text apart from whitespace.
+// ToJson(plan).dump() and WriteJson hold the same text apart from whitespace. The arrays' elements
+// are handed over as the plan's nodes and outcomes, the other members as JSON values.
 template <typename Member>
 void ForEachMember(const Plan& plan, Member&& member) {
   const Scenario& scenario = plan.scenario;
@@ -173,8 +179,7 @@ void ForEachMember(const Plan& plan, Member&& member) {
   member(
       "finishes",
       [&](auto&& element) {
-        for (const Outcome& outcome : plan.evaluation.finishes)
-          element(OutcomeJson(scenario, outcome));
+        for (const Outcome& outcome : plan.evaluation.finishes) element(outcome);
       },
       true);
   member(
@@ -182,14 +187,13 @@ void ForEachMember(const Plan& plan, Member&& member) {
   member(
       "nodes",
       [&](auto&& element) {
-        for (const BeliefNode& node : plan.tree.nodes()) element(NodeJson(plan, node));
+        for (const BeliefNode& node : plan.tree.nodes()) element(node);
       },
       true);
   member(
       "outcomes",
       [&](auto&& element) {
-        for (const Outcome& outcome : plan.evaluation.outcomes)
-          element(OutcomeJson(scenario, outcome));
+        for (const Outcome& outcome : plan.evaluation.outcomes) element(outcome);
       },
       true);
   member(
@@ -198,6 +202,14 @@ void ForEachMember(const Plan& plan, Member&& member) {
       "summary", [&](auto&& element) { element(SummaryJson(plan.summary)); }, false);
 }
 
+nlohmann::json ElementJson(const Plan& plan, const BeliefNode& node) {
+  return NodeJson(plan, node);
+}
+nlohmann::json ElementJson(const Plan& plan, const Outcome& outcome) {
+  return OutcomeJson(plan.scenario, outcome);
+}
+nlohmann::json ElementJson(const Plan&, const nlohmann::json& value) { return value; }
+
 }  // namespace
 
 nlohmann::json ToJson(const Plan& plan) {
@@ -205,40 +217,218 @@ nlohmann::json ToJson(const Plan& plan) {
   ForEachMember(plan, [&](const char* key, auto&& elements, bool is_array) {
     nlohmann::json& value = out[key];
     if (is_array) value = nlohmann::json::array();
-    elements([&](nlohmann::json element) {
+    elements([&](const auto& element) {
       if (is_array) {
-        value.push_back(std::move(element));
+        value.push_back(ElementJson(plan, element));
       } else {
-        value = std::move(element);
+        value = ElementJson(plan, element);
       }
     });
   });
   return out;
 }
 
-void WriteJson(const Plan& plan, std::ostream& out) {
-  // One member, or one array element, at a time: the whole document of a large plan would
-  // take megabytes of small allocations before the first byte is written.
-  out << "{";
-  const char* separator = "\n";
-  ForEachMember(plan, [&](const char* key, auto&& elements, bool is_array) {
-    out << separator << "  \"" << key << "\": ";
-    separator = ",\n";
-    if (!is_array) {
-      elements([&](const nlohmann::json& value) { out << value.dump(); });
+namespace {
+
+// The text nlohmann::json's dump() gives a node's and an outcome's object (NodeJson, OutcomeJson),
+// written without building them: for a tree of 10^5 nodes the objects' small allocations were
+// most of `hedge plan --json`'s time after the plan (issue 20: the whole command within the
+// limit plus a second). Keys in nlohmann's order (sorted, and robot names sorted as its map
+// sorts them); json_test checks that every element's text is ToJson's dump() byte for byte.
+class ElementWriter {
+ public:
+  explicit ElementWriter(const Plan& plan) : plan_(plan) {
+    const Scenario& scenario = plan.scenario;
+    // Names as dump() quotes and escapes them (and rejects them: invalid UTF-8 throws here).
+    for (const Robot& robot : scenario.robots) robots_.push_back(nlohmann::json(robot.name).dump());
+    for (const Destination& d : scenario.destinations)
+      destinations_.push_back(nlohmann::json(d.name).dump());
+    by_name_.resize(robots_.size());
+    std::iota(by_name_.begin(), by_name_.end(), 0);
+    std::stable_sort(by_name_.begin(), by_name_.end(), [&](int a, int b) {
+      return scenario.robots[a].name < scenario.robots[b].name;
+    });
+  }
+
+  void Node(const BeliefNode& node, std::string* out) const {
+    const Scenario& scenario = plan_.scenario;
+    const BeliefTree& tree = plan_.tree;
+    const int n = scenario.num_robots();
+    out->append("{\"alive\":");
+    Names(node.alive, out);
+    out->append(",\"checkpoint\":");
+    Integer(node.checkpoint, out);
+    out->append(",\"closed\":[");
+    const char* comma = "";
+    for (int d = 0; d < scenario.num_destinations(); ++d) {
+      if (!Contains(node.closed, d)) continue;
+      out->append(comma).append(destinations_[d]);
+      comma = ",";
+    }
+    out->append("],\"dead\":");
+    Names(node.dead, out);
+    out->append(",\"finished\":");
+    ObjectOf(node.finished, out, [&](int i) {
+      const int d = tree.FinishedDestination(node.id, i);
+      out->append(d >= 0 ? std::string_view(destinations_[d]) : std::string_view("null"));
+    });
+    const bool decision = node.kind == NodeKind::kDecision;
+    if (decision) {
+      RobotSet finishing = 0;
+      for (int i = 0; i < n; ++i) {
+        if (Contains(node.alive, i) && tree.FinishDestination(node.id, i) >= 0)
+          finishing |= RobotSet{1} << i;
+      }
+      out->append(",\"finishing\":");
+      ObjectOf(finishing, out,
+               [&](int i) { out->append(destinations_[tree.FinishDestination(node.id, i)]); });
+    }
+    out->append(",\"id\":");
+    Integer(node.id, out);
+    out->append(",\"kind\":").append(nlohmann::json(ToString(node.kind)).dump());
+    out->append(",\"parent\":");
+    if (node.parent < 0) {
+      out->append("null");
+    } else {
+      Integer(node.parent, out);
+    }
+    out->append(",\"positions\":");
+    ObjectOf(node.alive, out, [&](int i) {
+      Point(scenario.frame.FromPlane(PositionAt(scenario, tree, plan_.policy, node.id, i)), out);
+    });
+    out->append(",\"probability\":");
+    Number(node.probability, out);
+    out->append(",\"time\":");
+    Number(node.time, out);
+    if (decision) {
+      out->append(",\"waypoints\":");
+      ObjectOf(node.alive, out, [&](int i) {
+        // A finisher's waypoint is its destination's position, as in NodeJson.
+        const int d = tree.FinishDestination(node.id, i);
+        Point(scenario.frame.FromPlane(d >= 0 ? scenario.destinations[d].position
+                                              : plan_.policy.waypoint(node.decision_index, i)),
+              out);
+      });
+    }
+    out->push_back('}');
+  }
+
+  void Outcome(const hedge::Outcome& outcome, std::string* out) const {
+    out->append("{\"contribution\":");
+    Number(outcome.contribution, out);
+    out->append(",\"node\":");
+    Integer(outcome.node, out);
+    out->append(",\"probability\":");
+    Number(outcome.probability, out);
+    out->append(",\"routes\":[");
+    const char* comma = "";
+    for (const Route& route : outcome.routes) {
+      out->append(comma).append("{\"arrival\":");
+      comma = ",";
+      Number(route.arrival, out);
+      out->append(",\"completion_probability\":");
+      Number(route.completion_probability, out);
+      out->append(",\"destination\":").append(destinations_[route.destination]);
+      out->append(",\"reward\":");
+      Number(route.reward, out);
+      out->append(",\"robot\":").append(robots_[route.robot]).push_back('}');
+    }
+    out->append("]}");
+  }
+
+ private:
+  // As dump() writes a double: the shortest text that reads back the same, "null" when not
+  // finite.
+  static void Number(double value, std::string* out) {
+    if (!std::isfinite(value)) {
+      out->append("null");
       return;
     }
-    out << "[";
+    std::array<char, 64> buffer;
+    const char* end =
+        nlohmann::detail::to_chars(buffer.data(), buffer.data() + buffer.size(), value);
+    out->append(buffer.data(), static_cast<std::size_t>(end - buffer.data()));
+  }
+  static void Integer(int value, std::string* out) { out->append(std::to_string(value)); }
+  static void Point(const Eigen::Vector2d& p, std::string* out) {
+    out->push_back('[');
+    Number(p.x(), out);
+    out->push_back(',');
+    Number(p.y(), out);
+    out->push_back(']');
+  }
+  // The names of `set`'s robots, in robot order (Names).
+  void Names(RobotSet set, std::string* out) const {
+    out->push_back('[');
+    const char* comma = "";
+    for (std::size_t i = 0; i < robots_.size(); ++i) {
+      if (!Contains(set, static_cast<int>(i))) continue;
+      out->append(comma).append(robots_[i]);
+      comma = ",";
+    }
+    out->push_back(']');
+  }
+  // {name: value, ...} for `set`'s robots, keyed (and so ordered) by name.
+  template <typename Value>
+  void ObjectOf(RobotSet set, std::string* out, Value&& value) const {
+    out->push_back('{');
+    const char* comma = "";
+    for (int i : by_name_) {
+      if (!Contains(set, i)) continue;
+      out->append(comma).append(robots_[i]).push_back(':');
+      comma = ",";
+      value(i);
+    }
+    out->push_back('}');
+  }
+
+  const Plan& plan_;
+  std::vector<std::string> robots_, destinations_;
+  std::vector<int> by_name_;
+};
+
+}  // namespace
+
+void WriteJson(const Plan& plan, std::ostream& out) {
+  // One member, or one array element, at a time into a buffer that is written out every
+  // megabyte: the whole document of a large plan is tens of megabytes.
+  constexpr std::size_t kChunk = 1 << 20;
+  const ElementWriter writer(plan);
+  std::string text = "{";
+  const auto flush = [&] {
+    if (text.size() < kChunk) return;
+    out.write(text.data(), static_cast<std::streamsize>(text.size()));
+    text.clear();
+  };
+  const char* separator = "\n";
+  ForEachMember(plan, [&](const char* key, auto&& elements, bool is_array) {
+    text.append(separator).append("  \"").append(key).append("\": ");
+    separator = ",\n";
+    if (!is_array) {
+      elements([&](const auto& value) { text.append(ElementJson(plan, value).dump()); });
+      return;
+    }
+    text.append("[");
     const char* item = "\n    ";
     bool any = false;
-    elements([&](const nlohmann::json& element) {
-      out << item << element.dump();
+    elements([&](const auto& element) {
+      text.append(item);
+      using Element = std::decay_t<decltype(element)>;
+      if constexpr (std::is_same_v<Element, BeliefNode>) {
+        writer.Node(element, &text);
+      } else if constexpr (std::is_same_v<Element, Outcome>) {
+        writer.Outcome(element, &text);
+      } else {
+        text.append(element.dump());  // an array of values: none so far
+      }
       item = ",\n    ";
       any = true;
+      flush();
     });
-    out << (any ? "\n  ]" : "]");
+    text.append(any ? "\n  ]" : "]");
   });
-  out << "\n}\n";
+  text.append("\n}\n");
+  out.write(text.data(), static_cast<std::streamsize>(text.size()));
 }
 
 }  // namespace hedge
