@@ -13,6 +13,7 @@
 #include "hedge/policy.h"
 #include "planner/alternation.h"
 #include "model/disc_map.h"
+#include "model/policy_rules.h"
 #include "planner/surrogate.h"
 
 #include "test_support.h"
@@ -232,4 +233,36 @@ TEST_CASE("Repair: a drivable policy is left exactly as it is") {
   const hedge::Policy before = pt.policy;
   REQUIRE(hedge::internal::Repair(s, pt.tree, hedge::internal::ScopeOf(pt.tree, 0), &pt.policy));
   CHECK(pt.policy.waypoints == before.waypoints);
+}
+
+TEST_CASE("PolicyOnTree: a rule-built policy on the shared tree is BuildPolicy's, or refused") {
+  // thesis_exp1: nobody can reach a destination before the last checkpoint, so the straight and
+  // reactive policies build the tree without finish rules; early_finish: they send robots to
+  // finish, so their trees differ and PolicyOnTree must refuse.
+  for (const char* file : {"thesis_exp1.yaml", "four_robots.yaml", "early_finish.yaml"}) {
+    CAPTURE(file);
+    const hedge::Scenario s = hedge::LoadScenarioFile(std::string(HEDGE_SCENARIO_DIR) + "/" + file);
+    const hedge::BeliefTree shared = hedge::BeliefTree::Build(s, {});
+    std::vector<int> target(s.num_robots());
+    for (int i = 0; i < s.num_robots(); ++i) target[i] = i % s.num_destinations();
+    hedge::PolicyTree reactive = hedge::ReactivePolicy(s);
+    reactive.policy.routes.clear();  // the rule decides waypoints only
+    const std::pair<hedge::PolicyTree, hedge::MoveRule> cases[] = {
+        {hedge::StraightPolicy(s, target), hedge::internal::StraightRule(s, target)},
+        {reactive, hedge::internal::ReactiveRule(s)}};
+    for (const auto& [built, rule] : cases) {
+      bool finishes = false;
+      for (const hedge::BeliefNode& node : built.tree.nodes()) finishes |= node.finishing != 0;
+      hedge::Policy policy;
+      const bool on_shared = hedge::internal::PolicyOnTree(s, shared, rule, &policy);
+      CHECK(on_shared == !finishes);
+      CHECK(finishes == (std::string(file) == "early_finish.yaml"));
+      if (!on_shared) continue;
+      CHECK(built.tree.num_nodes() == shared.num_nodes());
+      CHECK(built.tree.decision_nodes() == shared.decision_nodes());
+      CHECK(built.tree.outcome_nodes() == shared.outcome_nodes());
+      CHECK(policy.num_robots == built.policy.num_robots);
+      CHECK(policy.waypoints == built.policy.waypoints);
+    }
+  }
 }

@@ -9,6 +9,7 @@
 #include "hedge/assignment.h"
 #include "enum_names.h"
 #include "model/leaf_rules.h"
+#include "model/policy_rules.h"
 #include "model/scenario_rules.h"
 
 namespace hedge {
@@ -35,23 +36,35 @@ void AssignReactively(const Scenario& scenario, int j, RobotSet robots, Destinat
   for (std::size_t r = 0; r < rows.size(); ++r) target[rows[r]] = destination[r];
 }
 
+// The moves of a target rule at decision nodes: each alive robot heads for its target.
+MoveRule MovesOf(const Scenario& scenario, TargetRule rule) {
+  const int n = scenario.num_robots();
+  return [&scenario, rule = std::move(rule), n, target = std::vector<int>(n, -1)](
+             const BeliefTree& tree, const BeliefNode& node,
+             const std::vector<Eigen::Vector2d>& positions, std::vector<Move>& moves) mutable {
+    std::fill(target.begin(), target.end(), -1);
+    rule(node, tree.OpenDestinations(node.id), positions, target);
+    DestinationSet taken = node.closed;
+    for (int i = 0; i < n; ++i) {
+      if (Contains(node.alive, i)) {
+        moves[i] = HeadFor(scenario, tree, node, i, positions[i], target[i], &taken);
+      }
+    }
+  };
+}
+
+TargetRule ReactiveTargets(const Scenario& scenario) {
+  return [&scenario](const BeliefNode& node, DestinationSet open,
+                     const std::vector<Eigen::Vector2d>& positions, std::vector<int>& target) {
+    AssignReactively(scenario, node.checkpoint, node.alive, open, positions, target);
+  };
+}
+
 PolicyTree BuildWithRule(const Scenario& scenario, const BeliefTree::Options& options,
                          const TargetRule& rule) {
   const int n = scenario.num_robots();
   std::vector<int> target(n, -1);
-  PolicyTree result = BuildPolicy(
-      scenario, options,
-      [&](const BeliefTree& tree, const BeliefNode& node,
-          const std::vector<Eigen::Vector2d>& positions, std::vector<Move>& moves) {
-        std::fill(target.begin(), target.end(), -1);
-        rule(node, tree.OpenDestinations(node.id), positions, target);
-        DestinationSet taken = node.closed;
-        for (int i = 0; i < n; ++i) {
-          if (Contains(node.alive, i)) {
-            moves[i] = HeadFor(scenario, tree, node, i, positions[i], target[i], &taken);
-          }
-        }
-      });
+  PolicyTree result = BuildPolicy(scenario, options, MovesOf(scenario, rule));
   // The leaves: the same rule from where the robots are, as explicit routes.
   const BeliefTree& tree = result.tree;
   Policy& policy = result.policy;
@@ -172,12 +185,11 @@ std::vector<Baseline> StandardBaselines(const Scenario& scenario, int max_pairs)
 }
 
 PolicyTree ReactivePolicy(const Scenario& scenario, const BeliefTree::Options& options) {
-  return BuildWithRule(
-      scenario, options,
-      [&](const BeliefNode& node, DestinationSet open,
-          const std::vector<Eigen::Vector2d>& positions, std::vector<int>& target) {
-        AssignReactively(scenario, node.checkpoint, node.alive, open, positions, target);
-      });
+  return BuildWithRule(scenario, options, ReactiveTargets(scenario));
+}
+
+MoveRule internal::ReactiveRule(const Scenario& scenario) {
+  return MovesOf(scenario, ReactiveTargets(scenario));
 }
 
 PolicyTree FixedPolicy(const Scenario& scenario, const BeliefTree::Options& options) {

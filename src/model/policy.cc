@@ -7,6 +7,8 @@
 
 #include <fmt/format.h>
 
+#include "model/policy_rules.h"
+
 namespace hedge {
 
 Eigen::Vector2d PositionAt(const Scenario& scenario, const BeliefTree& tree, const Policy& policy,
@@ -110,6 +112,47 @@ bool IsDrivable(const Scenario& scenario, const BeliefTree& tree, const Policy& 
   return problems.empty();
 }
 
+namespace {
+
+// One decision node of BuildPolicy and PolicyOnTree: the rule's moves from where the alive
+// robots are (their parent's waypoints, already decided), checked against their reach and
+// written into the policy; returns the node's finish orders.
+std::vector<FinishOrder> DecideNode(const Scenario& scenario, const BeliefTree& tree,
+                                    const BeliefNode& node, const MoveRule& rule,
+                                    std::vector<Eigen::Vector2d>& positions,
+                                    std::vector<Move>& moves, Policy& policy) {
+  const int n = scenario.num_robots();
+  for (int i = 0; i < n; ++i) {
+    if (!Contains(node.alive, i)) continue;
+    positions[i] = node.parent < 0 ? scenario.robots[i].start
+                                   : policy.waypoint(tree.node(node.parent).decision_index, i);
+  }
+  std::fill(moves.begin(), moves.end(), Move{});
+  rule(tree, node, positions, moves);
+  policy.waypoints.resize(static_cast<std::size_t>(node.decision_index + 1) * n,
+                          Eigen::Vector2d::Zero());
+  std::vector<FinishOrder> orders;
+  for (int i = 0; i < n; ++i) {
+    if (!Contains(node.alive, i)) continue;
+    const Move& move = moves[i];
+    const double radius = ReachRadius(scenario, tree, node.id, i);
+    const Eigen::Vector2d to = move.finish_destination >= 0
+                                   ? scenario.destinations.at(move.finish_destination).position
+                                   : move.waypoint;
+    if (!((to - positions[i]).norm() <= radius + ReachTolerance(to, positions[i]))) {
+      throw std::invalid_argument(
+          fmt::format("BuildPolicy: at node {} robot {} is sent {} away but can reach only {}",
+                      node.id, scenario.robots[i].name, (to - positions[i]).norm(), radius));
+    }
+    // A finisher's entry records its destination, so that positions below stay defined.
+    policy.waypoint(node.decision_index, i) = to;
+    if (move.finish_destination >= 0) orders.push_back({i, move.finish_destination});
+  }
+  return orders;
+}
+
+}  // namespace
+
 PolicyTree BuildPolicy(const Scenario& scenario, const BeliefTree::Options& options,
                        const MoveRule& rule) {
   const int n = scenario.num_robots();
@@ -120,33 +163,7 @@ PolicyTree BuildPolicy(const Scenario& scenario, const BeliefTree::Options& opti
   // The tree calls this at every decision node, parents first, so the positions at the node
   // (its parent's waypoints) are already decided.
   auto finish_rule = [&](const BeliefTree& partial, const BeliefNode& node) {
-    for (int i = 0; i < n; ++i) {
-      if (!Contains(node.alive, i)) continue;
-      positions[i] = node.parent < 0 ? scenario.robots[i].start
-                                     : policy.waypoint(partial.node(node.parent).decision_index, i);
-    }
-    std::fill(moves.begin(), moves.end(), Move{});
-    rule(partial, node, positions, moves);
-    policy.waypoints.resize(static_cast<std::size_t>(node.decision_index + 1) * n,
-                            Eigen::Vector2d::Zero());
-    std::vector<FinishOrder> orders;
-    for (int i = 0; i < n; ++i) {
-      if (!Contains(node.alive, i)) continue;
-      const Move& move = moves[i];
-      const double radius = ReachRadius(scenario, partial, node.id, i);
-      const Eigen::Vector2d to = move.finish_destination >= 0
-                                     ? scenario.destinations.at(move.finish_destination).position
-                                     : move.waypoint;
-      if (!((to - positions[i]).norm() <= radius + ReachTolerance(to, positions[i]))) {
-        throw std::invalid_argument(
-            fmt::format("BuildPolicy: at node {} robot {} is sent {} away but can reach only {}",
-                        node.id, scenario.robots[i].name, (to - positions[i]).norm(), radius));
-      }
-      // A finisher's entry records its destination, so that positions below stay defined.
-      policy.waypoint(node.decision_index, i) = to;
-      if (move.finish_destination >= 0) orders.push_back({i, move.finish_destination});
-    }
-    return orders;
+    return DecideNode(scenario, partial, node, rule, positions, moves, policy);
   };
   BeliefTree tree = BeliefTree::Build(scenario, options, finish_rule);
   policy.waypoints.resize(static_cast<std::size_t>(tree.num_decision_nodes()) * n,
@@ -154,23 +171,47 @@ PolicyTree BuildPolicy(const Scenario& scenario, const BeliefTree::Options& opti
   return {std::move(tree), std::move(policy)};
 }
 
-PolicyTree StraightPolicy(const Scenario& scenario, const std::vector<int>& target,
-                          const BeliefTree::Options& options) {
+namespace internal {
+
+bool PolicyOnTree(const Scenario& scenario, const BeliefTree& tree, const MoveRule& rule,
+                  Policy* policy) {
+  const int n = scenario.num_robots();
+  *policy = Policy{};
+  policy->num_robots = n;
+  std::vector<Eigen::Vector2d> positions(n, Eigen::Vector2d::Zero());
+  std::vector<Move> moves(n);
+  // In decision_index order, as BeliefTree::Build calls a finish rule: parents first.
+  for (int id : tree.decision_nodes()) {
+    if (!DecideNode(scenario, tree, tree.node(id), rule, positions, moves, *policy).empty())
+      return false;
+  }
+  policy->waypoints.resize(static_cast<std::size_t>(tree.num_decision_nodes()) * n,
+                           Eigen::Vector2d::Zero());
+  return true;
+}
+
+MoveRule StraightRule(const Scenario& scenario, std::vector<int> target) {
   const int n = scenario.num_robots();
   if (static_cast<int>(target.size()) != n) {
     throw std::invalid_argument(
         fmt::format("StraightPolicy: {} targets given for {} robots", target.size(), n));
   }
-  return BuildPolicy(scenario, options,
-                     [&](const BeliefTree& tree, const BeliefNode& node,
-                         const std::vector<Eigen::Vector2d>& positions, std::vector<Move>& moves) {
-                       DestinationSet taken = node.closed;
-                       for (int i = 0; i < n; ++i) {
-                         if (!Contains(node.alive, i)) continue;
-                         moves[i] =
-                             HeadFor(scenario, tree, node, i, positions[i], target[i], &taken);
-                       }
-                     });
+  return [&scenario, target = std::move(target), n](const BeliefTree& tree, const BeliefNode& node,
+                                                    const std::vector<Eigen::Vector2d>& positions,
+                                                    std::vector<Move>& moves) {
+    DestinationSet taken = node.closed;
+    for (int i = 0; i < n; ++i) {
+      if (!Contains(node.alive, i)) continue;
+      moves[i] = HeadFor(scenario, tree, node, i, positions[i], target[i], &taken);
+    }
+  };
+}
+
+}  // namespace internal
+
+PolicyTree StraightPolicy(const Scenario& scenario, const std::vector<int>& target,
+                          const BeliefTree::Options& options) {
+  return BuildPolicy(scenario, options, internal::StraightRule(scenario, target));
 }
 
 Move HeadFor(const Scenario& scenario, const BeliefTree& tree, const BeliefNode& node, int robot,

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <numeric>
+#include <optional>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -11,6 +12,7 @@
 #include "hedge/baselines.h"
 #include "hedge/io/names.h"
 #include "enum_names.h"
+#include "model/policy_rules.h"
 #include "model/scenario_rules.h"
 #include "planner/alternation.h"
 #include "planner/parallel.h"
@@ -29,7 +31,15 @@ double SecondsSince(Clock::time_point start) {
 // The starts of one solve, each with the assignment it holds in its first round (none for the
 // reactive and coarse-to-fine starts).
 struct Starts {
+  // A start on the shared tree has an empty tree of its own here (only its policy).
   std::vector<PolicyTree> trees;
+  std::vector<bool> on_shared;
+  // When nobody can reach a destination before the last checkpoint, no start sends anyone to
+  // finish, so every start's tree is this one: built once, and not copied for each start (at
+  // 10 robots x 2 checkpoints, 60,053 nodes, building or copying it for each of the 26 starts
+  // took a quarter of a 2 s budget). Finish orders are then never searched, so no start's
+  // tree changes.
+  std::optional<BeliefTree> shared;
   std::vector<std::vector<int>> assignments;
   std::vector<int> held;  // index into assignments, or -1
   // Whether the coarse levels gave starts: then only nearby choices are in question.
@@ -37,6 +47,12 @@ struct Starts {
 
   const std::vector<int>* Held(std::size_t s) const {
     return held[s] < 0 ? nullptr : &assignments[held[s]];
+  }
+  const BeliefTree& Tree(std::size_t s) const { return on_shared[s] ? *shared : trees[s].tree; }
+  PolicyTree Copy(std::size_t s) const { return {Tree(s), trees[s].policy}; }
+  void Add(PolicyTree pt, bool shares) {
+    trees.push_back(std::move(pt));
+    on_shared.push_back(shares);
   }
 };
 
@@ -59,18 +75,32 @@ Starts MakeStarts(const Planner::Options& options, const Scenario& scenario,
   // milliseconds, the straight starts run here as well.
   const bool straight_starts = !starts.coarse || k <= kStraightStartsUpTo;
   if (straight_starts) {
+    // Each start decides its waypoints on the shared tree; one that does send someone to
+    // finish (rounding at the rim of a reach) builds its own.
+    if (!CanFinishEarly(scenario)) starts.shared = BeliefTree::Build(scenario, options.tree);
+    const auto start_from = [&](const MoveRule& rule, auto&& build) {
+      PolicyTree pt;
+      if (starts.shared && PolicyOnTree(scenario, *starts.shared, rule, &pt.policy)) {
+        starts.Add(std::move(pt), true);
+      } else {
+        starts.Add(build(), false);
+      }
+    };
     for (std::size_t s = 0; s < starts.assignments.size(); ++s) {
-      // Each start builds a whole tree: past the stop condition one is enough.
+      // Past the stop condition one start is enough.
       if (s > 0 && stop.ShouldStop()) break;
-      starts.trees.push_back(StraightPolicy(scenario, starts.assignments[s], options.tree));
+      start_from(StraightRule(scenario, starts.assignments[s]),
+                 [&] { return StraightPolicy(scenario, starts.assignments[s], options.tree); });
       starts.held.push_back(static_cast<int>(s));
     }
     // The usual replan-on-news policy is a start too, so that the plan is never worse than it.
     // Its leaves follow docs/model.md's rules here, which can only raise its value.
     if (starts.trees.empty() || !stop.ShouldStop()) {
-      PolicyTree reactive = ReactivePolicy(scenario, options.tree);
-      reactive.policy.routes.clear();
-      starts.trees.push_back(std::move(reactive));
+      start_from(ReactiveRule(scenario), [&] {
+        PolicyTree reactive = ReactivePolicy(scenario, options.tree);
+        reactive.policy.routes.clear();
+        return reactive;
+      });
       starts.held.push_back(-1);
     }
   }
@@ -84,7 +114,7 @@ Starts MakeStarts(const Planner::Options& options, const Scenario& scenario,
   if (starts.coarse) {
     if (progress) progress->Stage("coarse levels", 0);
     for (PolicyTree& chain : CoarseToFineStarts(options, scenario, stop)) {
-      starts.trees.push_back(std::move(chain));
+      starts.Add(std::move(chain), false);
       starts.held.push_back(-1);
     }
   }
@@ -100,9 +130,10 @@ struct StartResult {
 
 // The discrete choices of a plan: its leaves' destinations and its finish orders. Two starts
 // that reach the same key hold the same plan (the continuous part is concave).
-std::vector<int> DiscreteKey(const Scenario& scenario, const PolicyTree& pt) {
-  std::vector<int> key = ChoicesOf(scenario, pt.tree, pt.policy);
-  for (const auto& [state, orders] : OrdersOf(pt.tree)) {
+std::vector<int> DiscreteKey(const Scenario& scenario, const BeliefTree& tree,
+                             const Policy& policy) {
+  std::vector<int> key = ChoicesOf(scenario, tree, policy);
+  for (const auto& [state, orders] : OrdersOf(tree)) {
     key.push_back(-1);
     for (RobotSet alive : state) key.push_back(static_cast<int>(alive));
     for (const FinishOrder& order : orders) {
@@ -116,9 +147,9 @@ std::vector<int> DiscreteKey(const Scenario& scenario, const PolicyTree& pt) {
 // Indices of the best `count` starts with distinct discrete choices, best first (ties: lower
 // index first, so the result does not depend on the threads). A start the stop condition
 // skipped (value -infinity) comes last and is only listed when too few others are distinct.
-std::vector<int> BestDistinct(const Scenario& scenario, const std::vector<PolicyTree>& trees,
+std::vector<int> BestDistinct(const Scenario& scenario, const Starts& starts,
                               const std::vector<StartResult>& results, int count) {
-  std::vector<int> order(trees.size());
+  std::vector<int> order(starts.trees.size());
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(),
                    [&](int a, int b) { return results[a].value > results[b].value; });
@@ -126,7 +157,7 @@ std::vector<int> BestDistinct(const Scenario& scenario, const std::vector<Policy
   std::vector<int> best;
   for (int s : order) {
     if (static_cast<int>(best.size()) == count) break;
-    std::vector<int> key = DiscreteKey(scenario, trees[s]);
+    std::vector<int> key = DiscreteKey(scenario, starts.Tree(s), starts.trees[s].policy);
     if (std::find(seen.begin(), seen.end(), key) != seen.end()) continue;
     seen.push_back(std::move(key));
     best.push_back(s);
@@ -152,18 +183,20 @@ std::vector<StartResult> RunStarts(const Planner::Options& options, const Scenar
   ParallelFor(static_cast<int>(results.size()), threads, [&](int s) {
     StartResult& r = results[s];
     if (s > 0 && r.stats.OutOfTime()) return;  // start 0 still gets its value
-    PolicyTree& pt = starts->trees[s];
-    r.value = Alternate(scenario, starts->coarse ? refine : options, starts->Held(s), pt.tree,
-                        &pt.policy, &r.stats, &r.rounds, &r.converged, ScopeOf(pt.tree, 0));
+    const BeliefTree& tree = starts->Tree(s);
+    r.value =
+        Alternate(scenario, starts->coarse ? refine : options, starts->Held(s), tree,
+                  &starts->trees[s].policy, &r.stats, &r.rounds, &r.converged, ScopeOf(tree, 0));
     if (progress) progress->Step(r.value);
   });
   if (!finishes || options.max_finish_search_starts == 0) return results;
   // Each finish-order trial alternates the whole tree, so the search ran in every start cost
   // (starts x decision nodes x robots x destinations) alternations, most of them repeating
   // the search from starts that had converged to the same plan: it runs from the best few
-  // distinct plans only.
+  // distinct plans only. (No start is on the shared tree here: it is only made when nobody can
+  // finish early.)
   const std::vector<int> best =
-      BestDistinct(scenario, starts->trees, results, options.max_finish_search_starts);
+      BestDistinct(scenario, *starts, results, options.max_finish_search_starts);
   if (progress) progress->Stage("finish orders", static_cast<int>(best.size()));
   ParallelFor(static_cast<int>(best.size()), threads, [&](int b) {
     StartResult& r = results[best[b]];
@@ -176,10 +209,11 @@ std::vector<StartResult> RunStarts(const Planner::Options& options, const Scenar
 
 // The best plan of every distinct set of discrete choices the starts reached, best first, up
 // to kMaxChains: what a finer level starts from.
-std::vector<PolicyTree> DistinctBest(const Scenario& scenario, const std::vector<PolicyTree>& trees,
+std::vector<PolicyTree> DistinctBest(const Scenario& scenario, const Starts& starts,
                                      const std::vector<StartResult>& results) {
   std::vector<PolicyTree> chains;
-  for (int s : BestDistinct(scenario, trees, results, kMaxChains)) chains.push_back(trees[s]);
+  for (int s : BestDistinct(scenario, starts, results, kMaxChains))
+    chains.push_back(starts.Copy(s));
   return chains;
 }
 
@@ -245,10 +279,13 @@ void Optimise(const Planner::Options& options, const Scenario& scenario, Starts 
     }
   }
   summary.num_starts = static_cast<int>(results.size());
-  if (chains) *chains = DistinctBest(scenario, starts.trees, results);
+  if (chains) *chains = DistinctBest(scenario, starts, results);
   // The subtree search is the expensive part: run it once, on the best plan, and only on
   // trees of moderate size.
-  PolicyTree best_plan = std::move(starts.trees[best_start]);
+  PolicyTree best_plan;
+  best_plan.policy = std::move(starts.trees[best_start].policy);
+  best_plan.tree = starts.on_shared[best_start] ? std::move(*starts.shared)
+                                                : std::move(starts.trees[best_start].tree);
   // The bounded search over the lone survivors' choices, once, on the best plan: in every
   // start it would multiply the cost of the starts.
   if (options.max_lone_search_outcomes > 0) {
@@ -306,9 +343,10 @@ Planner::Plan SolvePlan(const Planner::Options& options, const Scenario& scenari
   Starts starts = MakeStarts(options, scenario, stop, progress);
   summary.tree_seconds = SecondsSince(start_time);
   const auto solve_start = Clock::now();
-  if (starts.trees.front().tree.num_decision_nodes() == 0) {
-    plan.tree = std::move(starts.trees.front().tree);
-    plan.policy = std::move(starts.trees.front().policy);
+  if (starts.Tree(0).num_decision_nodes() == 0) {
+    PolicyTree only = starts.Copy(0);
+    plan.tree = std::move(only.tree);
+    plan.policy = std::move(only.policy);
     summary.termination = PlanTermination::kNothingToOptimise;
     summary.message = "no decision node: every route is fixed at time 0";
   } else {
