@@ -12,6 +12,7 @@
 #include "hedge/baselines.h"
 #include "hedge/io/names.h"
 #include "enum_names.h"
+#include "model/evaluate_internal.h"
 #include "model/policy_rules.h"
 #include "model/scenario_rules.h"
 #include "planner/alternation.h"
@@ -256,6 +257,26 @@ void SetTermination(const Planner::Options& options, bool all_converged, const S
   }
 }
 
+// After a stop the search finishes the round each start is in (the rest of its robots' terms,
+// the repair and the round's evaluations: up to about five passes over the tree), and the plan
+// is checked and evaluated in full once more (two or three). Searching up to the deadline itself
+// put a plan of 10 robots x 2 checkpoints (60,053 nodes) with a 2 s limit at 2.13-2.25 s, past
+// the limit's tolerance of max(0.05 S, 0.1 s); the search stops this many passes early instead.
+constexpr int kTailPasses = 8;
+// Below this size a pass takes microseconds: not worth timing.
+constexpr int kTimedTreeNodes = 10'000;
+
+// The search's stop: the caller's, with its deadline moved kTailPasses passes over the tree
+// earlier (one pass, timed on the first start).
+StopCondition SearchStop(const Scenario& scenario, const Starts& starts,
+                         const StopCondition& stop) {
+  if (!stop.deadline() || starts.Tree(0).num_nodes() < kTimedTreeNodes) return stop;
+  const auto begin = Clock::now();
+  EvaluatePolicy(scenario, starts.Tree(0), starts.trees[0].policy, EvaluateRequest{});
+  const auto pass = Clock::now() - begin;
+  return stop.WithDeadline(*stop.deadline() - kTailPasses * pass);
+}
+
 // Plans the scenario's decision nodes: the starts, then the subtree search on the best plan.
 void Optimise(const Planner::Options& options, const Scenario& scenario, Starts starts,
               const StopCondition& stop, std::vector<PolicyTree>* chains,
@@ -288,7 +309,8 @@ void Optimise(const Planner::Options& options, const Scenario& scenario, Starts 
                                                 : std::move(starts.trees[best_start].tree);
   // The bounded search over the lone survivors' choices, once, on the best plan: in every
   // start it would multiply the cost of the starts.
-  if (options.max_lone_search_outcomes > 0) {
+  // (Once stopped it would only evaluate the plan again.)
+  if (options.max_lone_search_outcomes > 0 && !stats.OutOfTime()) {
     if (progress) progress->Stage("lone survivors", 1);
     bool converged = false;
     best = Alternate(scenario, options, nullptr, best_plan.tree, &best_plan.policy, &stats,
@@ -350,7 +372,8 @@ Planner::Plan SolvePlan(const Planner::Options& options, const Scenario& scenari
     summary.termination = PlanTermination::kNothingToOptimise;
     summary.message = "no decision node: every route is fixed at time 0";
   } else {
-    Optimise(options, scenario, std::move(starts), stop, chains, progress, &plan);
+    const StopCondition search = SearchStop(scenario, starts, stop);
+    Optimise(options, scenario, std::move(starts), search, chains, progress, &plan);
   }
   CheckDrivable(scenario, plan);
   summary.num_decision_nodes = plan.tree.num_decision_nodes();
