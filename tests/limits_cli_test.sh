@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # Issue 20's limits through the CLI: --max-seconds stops the plan with one line on stderr and
 # exit 0, --dry-run estimates, plan refuses a tree estimated far past the limit, -o writes the
-# plan to a file, Ctrl-C (SIGINT) in plan, schedule, sweep, simulate, compare, render and a
-# toward baseline prints the best so far and exits 130, and the schedule does not depend on
-# asking for a figure. No timing asserts beyond a generous sanity bound (the machine may be
-# loaded). Needs $HEDGE and $DATA.
+# plan to a file, Ctrl-C (SIGINT) in plan (exact and approximate), schedule, sweep, simulate,
+# compare, render and a toward baseline prints the best so far and exits 130, and the schedule
+# does not depend on asking for a figure. No timing asserts beyond a generous sanity bound (the
+# machine may be loaded). Needs $HEDGE and $DATA.
 source "$(dirname "${BASH_SOURCE[0]}")/cli_expect.sh"
 
 # bench/families.h ManyRobots(n, k): n robots on y = 12 above n destinations on y = 0.
@@ -28,29 +28,45 @@ many_robots 10 2 >"$tmp/n10k2.yaml"
 
 termination() { python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['summary']['termination'])" "$1"; }
 
-# The time limit on a 12 x 1 and a 10 x 2 tree: termination time_limit, the plan written, one
-# line on stderr, exit 0.
+# The time limit on a 12 x 1 and a 10 x 2 tree: termination time_limit, the plan written (JSON
+# to a file, and 10 x 2's 26 MB of text to stdout as well), one line on stderr, exit 0.
 # (12 x 1 plans in about a second now: its limit is 0.5 s, so that it still stops at it.)
-for case in "n12k1 0.5" "n10k2 2"; do
+for case in "n12k1 0.5 json" "n10k2 2 json" "n10k2 2 text"; do
   set -- $case
+  if [ "$3" = json ]; then
+    output=("--json" "-o" "$tmp/$1.json")
+  else
+    output=()
+  fi
   start=$(date +%s.%N)
-  "$HEDGE" plan "$tmp/$1.yaml" --method exact --max-seconds "$2" --json -o "$tmp/$1.json" >"$tmp/out" 2>"$tmp/err"
+  "$HEDGE" plan "$tmp/$1.yaml" --method exact --max-seconds "$2" "${output[@]}" >"$tmp/out" 2>"$tmp/err"
   status=$?
   elapsed=$(python3 -c "import sys; print(float(sys.argv[2]) - float(sys.argv[1]))" "$start" "$(date +%s.%N)")
   [ "$status" -eq 0 ] || fail "$1 --max-seconds $2 exited $status: $(head -c 300 "$tmp/err")"
-  [ "$(termination "$tmp/$1.json")" = time_limit ] || fail "$1: termination $(termination "$tmp/$1.json")"
   grep -qE "^hedge: stopped at the $2 s limit after [0-9.]+ s; the plan is the best found so far$" "$tmp/err" ||
-    fail "$1: stderr lacks the stop line: $(head -c 300 "$tmp/err")"
+    fail "$1 $3: stderr lacks the stop line: $(head -c 300 "$tmp/err")"
   # Besides the stop line, only the method line (issue 19: stderr says which method and why).
-  [ "$(grep -vc '^hedge plan: method ' "$tmp/err")" -eq 1 ] || fail "$1: stderr has more than one line"
-  grep -q "^wrote $tmp/$1.json$" "$tmp/out" || fail "$1: stdout: $(head -c 200 "$tmp/out")"
-  # The bound's own 0.5 s budget starts after the plan: 2^12 and 3^10 patterns, each a few
-  # microseconds, are enumerated to the end (a budget spent by the plan would cut it short).
-  method=$(python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['bound']['method'])" "$tmp/$1.json")
-  [ "$method" = clairvoyant-exact ] || fail "$1: bound method $method"
-  # Sanity only (the bound under test is S + 1 s; a loaded machine gets room).
-  python3 -c "import sys; sys.exit(0 if float(sys.argv[1]) < 30 else 1)" "$elapsed" || fail "$1 took $elapsed s"
-  echo "ok: $1 --max-seconds $2 (${elapsed} s)"
+  [ "$(grep -vc '^hedge plan: method ' "$tmp/err")" -eq 1 ] || fail "$1 $3: stderr has more than one line"
+  if [ "$3" = text ]; then
+    tail -1 "$tmp/out" | grep -q "^hedge: time_limit, expected reward " || fail "$1 text: last line $(tail -1 "$tmp/out")"
+    solve=$(tail -1 "$tmp/out" | sed -E 's/.*, ([0-9.]+) s$/\1/')
+  else
+    [ "$(termination "$tmp/$1.json")" = time_limit ] || fail "$1: termination $(termination "$tmp/$1.json")"
+    grep -q "^wrote $tmp/$1.json$" "$tmp/out" || fail "$1: stdout: $(head -c 200 "$tmp/out")"
+    # The bound's own 0.5 s budget starts after the plan: 2^12 and 3^10 patterns, each a few
+    # microseconds, are enumerated to the end (a budget spent by the plan would cut it short).
+    method=$(python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['bound']['method'])" "$tmp/$1.json")
+    [ "$method" = clairvoyant-exact ] || fail "$1: bound method $method"
+    solve=$(python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['summary']['total_seconds'])" "$tmp/$1.json")
+  fi
+  # The bounds are S + max(0.05 S, 0.1 s) for the solve and S + 1 s for the whole command (tree
+  # building and output included); a loaded machine gets the file's 5 s of room on top.
+  python3 -c "
+import sys
+limit, solve, whole = map(float, sys.argv[1:])
+sys.exit(0 if solve < limit + max(0.05 * limit, 0.1) + 5 and whole < limit + 1 + 5 else 1)" "$2" "$solve" "$elapsed" ||
+    fail "$1 $3: solve $solve s, command $elapsed s, against --max-seconds $2"
+  echo "ok: $1 --max-seconds $2 $3 (solve $solve s, command $elapsed s)"
 done
 
 # --dry-run: the size and the estimate on stdout, exit 0, and how far past the limit it is.
@@ -106,6 +122,24 @@ interrupt() {
 if interrupt plan 1.5 -- "$HEDGE" plan "$tmp/n10k2.yaml" --method exact --max-seconds 0 --json; then
   [ "$(termination "$tmp/plan.out")" = cancelled ] || fail "plan SIGINT: termination $(termination "$tmp/plan.out")"
 fi
+# plan --method approximate, and auto when it chooses approximate: the rest of the tree follows
+# the reactive rule, so the plan is whole, printed as asked (termination cancelled; time_limit
+# with --max-seconds, exit 0 and the stop line).
+if interrupt plan_approximate 1.5 -- "$HEDGE" plan "$tmp/n10k2.yaml" --method approximate --json; then
+  [ "$(termination "$tmp/plan_approximate.out")" = cancelled ] ||
+    fail "plan --method approximate SIGINT: termination $(termination "$tmp/plan_approximate.out")"
+fi
+for method in approximate auto; do
+  "$HEDGE" plan "$tmp/n10k2.yaml" --method $method --max-seconds 0.5 --json -o "$tmp/approximate.json" >"$tmp/out" 2>"$tmp/err"
+  status=$?
+  if [ "$status" -ne 0 ] || ! grep -q "^hedge plan: method approximate" "$tmp/err" ||
+     ! grep -qE "^hedge: stopped at the 0.5 s limit after [0-9.]+ s; the plan is the best found so far$" "$tmp/err" ||
+     [ "$(termination "$tmp/approximate.json")" != time_limit ]; then
+    fail "plan --method $method --max-seconds 0.5: status $status, stderr $(head -c 300 "$tmp/err")"
+  else
+    echo "ok: plan --method $method stopped at its limit"
+  fi
+done
 # schedule: the best schedule so far, in text.
 if interrupt schedule 1.5 -- "$HEDGE" schedule "$tmp/n10k2.yaml" --checkpoints 2; then
   grep -qE '^  best +[0-9.]+  \[' "$tmp/schedule.out" || fail "schedule SIGINT: no best schedule printed"
@@ -140,10 +174,12 @@ if interrupt toward 1.5 -- "$HEDGE" simulate "$tmp/n8k2.yaml" --method exact --p
     fail "toward SIGINT: no line for the baseline: $(head -c 300 "$tmp/toward.err")"
 fi
 # compare --method approximate: Ctrl-C in its plan (or, on a fast machine, in the toward row)
-# stops it with a line, and nothing half-done on stdout.
+# stops it with a line; the rows are printed with the best plan so far, as with --method exact.
 if interrupt compare_approximate 1 -- "$HEDGE" compare "$tmp/n8k2.yaml" --method approximate --policies plan,toward:r1=d1; then
-  grep -q "no plan to compare\|toward:r1=d1; it is the best" "$tmp/compare_approximate.err" ||
+  grep -q "the plan is the best found so far\|toward:r1=d1; it is the best" "$tmp/compare_approximate.err" ||
     fail "compare --method approximate SIGINT: $(head -c 300 "$tmp/compare_approximate.err")"
+  grep -q "^  plan " "$tmp/compare_approximate.out" ||
+    fail "compare --method approximate SIGINT: no plan row: $(head -c 300 "$tmp/compare_approximate.out")"
 fi
 if interrupt render 1.5 -- "$HEDGE" render "$tmp/n10k2.yaml" -o "$tmp/render.svg"; then
   [ -s "$tmp/render.svg" ] || fail "render SIGINT: no figure"

@@ -1,13 +1,16 @@
-// Issue 20's limits in the library: a cancellation from another thread stops the planner, a
-// schedule search and a sweep (each forwards the StopCondition to every plan), the toward
-// baselines' optimisation and the upper bound's enumeration, with the best result so far; the
-// estimate's tree size; the solve count of 10 robots x 1 checkpoint.
+// Issue 20's limits in the library: a cancellation from another thread stops the planner, the
+// approximate plan, a schedule search and a sweep (each forwards the StopCondition to every plan),
+// the toward baselines' optimisation and the upper bound's enumeration, with the best result so
+// far; the estimate's tree size; the solve count of 10 robots x 1 checkpoint.
 #include <chrono>
 #include <cmath>
+#include <string>
 #include <thread>
+#include <utility>
 
 #include <doctest/doctest.h>
 
+#include "hedge/approximate.h"
 #include "hedge/baselines.h"
 #include "hedge/bound.h"
 #include "hedge/planner.h"
@@ -57,6 +60,45 @@ TEST_CASE("A cancelled plan returns the best plan so far, drivable and exactly v
   CHECK(plan.evaluation.expected_reward ==
         doctest::Approx(hedge::Evaluate(scenario, plan.tree, plan.policy).expected_reward)
             .epsilon(1e-12));
+}
+
+TEST_CASE("An approximate plan cancelled from another thread is whole: reactive past the stop") {
+  const hedge::Scenario scenario = hedge::bench::ManyRobots(10, 2);
+  hedge::Plan plan;
+  const double late = CancelAfter(0.5, [&](const hedge::StopCondition& stop) {
+    plan = hedge::ApproximatePlan(scenario, {}, {}, stop);
+  });
+  CHECK(plan.summary.termination == hedge::PlanTermination::kCancelled);
+  CHECK(plan.summary.message.find("the others follow the reactive rule") != std::string::npos);
+  CHECK(late < kSanitySeconds);
+  CHECK(plan.tree.num_decision_nodes() == 1014);  // the whole tree (60,053 nodes)
+  CHECK(hedge::IsDrivable(scenario, plan.tree, plan.policy, nullptr, 1e-6));
+  CHECK(plan.evaluation.expected_reward ==
+        doctest::Approx(hedge::Evaluate(scenario, plan.tree, plan.policy).expected_reward)
+            .epsilon(1e-12));
+}
+
+TEST_CASE("An approximate plan stopped before its first decision is the reactive policy") {
+  // Every decision node follows the reactive rule: the reactive baseline's waypoints on its own
+  // tree (its leaves' routes aside), by an expired deadline and by a cancelled token.
+  const hedge::Scenario scenario = hedge::bench::ManyRobots(5, 2);
+  const hedge::PolicyTree reactive = hedge::ReactivePolicy(scenario);
+  hedge::CancellationToken token;
+  token.Cancel();
+  for (const auto& [stop, termination] :
+       {std::pair{hedge::StopCondition().WithToken(token), hedge::PlanTermination::kCancelled},
+        std::pair{hedge::StopCondition().WithDeadline(Clock::now()),
+                  hedge::PlanTermination::kTimeLimit}}) {
+    const hedge::Plan plan = hedge::ApproximatePlan(scenario, {}, {}, stop);
+    CHECK(plan.summary.termination == termination);
+    CHECK(plan.summary.message.find("after 0 of ") != std::string::npos);
+    CHECK(plan.tree.num_nodes() == reactive.tree.num_nodes());
+    CHECK(plan.policy.waypoints == reactive.policy.waypoints);
+  }
+  // Not stopped, it decides every node itself (and differs from reactive: it hedges).
+  const hedge::Plan planned = hedge::ApproximatePlan(scenario);
+  CHECK(planned.summary.termination == hedge::PlanTermination::kConverged);
+  CHECK(planned.policy.waypoints != reactive.policy.waypoints);
 }
 
 TEST_CASE("A schedule search cancelled from another thread stops, with its inner plans") {

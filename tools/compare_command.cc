@@ -1,10 +1,8 @@
 // hedge compare: the plan against the baselines (docs/model.md "Comparison strategies"),
 // each scored exactly and simulated on the same failures.
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <memory>
-#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -23,20 +21,12 @@
 namespace hedge::cli {
 namespace {
 
-// The approximate plan with Ctrl-C's token; interrupted, it has no policy to compare (a partial
-// policy is no policy): one stderr line, and nothing.
-std::optional<Plan> ApproximatePlanInterruptibly(const Scenario& scenario) {
-  const auto start = std::chrono::steady_clock::now();
-  try {
-    return ApproximatePlan(scenario, {}, {}, StopCondition().WithToken(InterruptToken()));
-  } catch (const std::runtime_error&) {
-    if (!Interrupted()) throw;
-    fmt::print(stderr,
-               "hedge: interrupted after {:.2f} s of the approximate plan; no plan to "
-               "compare\n",
-               std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-    return std::nullopt;
-  }
+// The approximate plan with Ctrl-C's token, as SolveInterruptibly plans exactly: interrupted,
+// the rest of its tree follows the reactive rule, the plan is the best so far, and stderr says so.
+Plan ApproximatePlanInterruptibly(const Scenario& scenario) {
+  Plan plan = ApproximatePlan(scenario, {}, {}, StopCondition().WithToken(InterruptToken()));
+  ReportStop(plan);
+  return plan;
 }
 
 // The rows: the plan and the standard baselines, or the --policies, each scored exactly and
@@ -78,11 +68,8 @@ int RunCompare(const SimulationArguments& args, const std::string& method) {
   // The "plan" row is the chosen method's plan, scored exactly on its tree like the baselines.
   const MethodChoice choice = ChooseMethod(scenario, ParsePlanMethod(method), Planner::Options{});
   fmt::print(stderr, "hedge compare: method {}\n", choice.reason);
-  const std::optional<Plan> made = choice.method == PlanMethod::kExact
-                                       ? SolveInterruptibly(Planner(), scenario)
-                                       : ApproximatePlanInterruptibly(scenario);
-  if (!made) return ExitStatus();
-  const Plan& plan = *made;
+  const Plan plan = choice.method == PlanMethod::kExact ? SolveInterruptibly(Planner(), scenario)
+                                                        : ApproximatePlanInterruptibly(scenario);
   // Ctrl-C stops the bound and the toward baselines too, with what they have.
   const Bound bound = UpperBound(scenario, {}, StopCondition().WithToken(InterruptToken()));
   const std::vector<Scored> rows = ScoreRows(scenario, args, plan, options);

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <iterator>
 #include <iostream>
 #include <limits>
@@ -336,8 +337,25 @@ std::string OrderText(const Scenario& scenario, const Order& order) {
 }
 
 // A team too large for the exact tree: the root's orders, the all-alive branch and the bound
-// (docs/model.md "The approximate method").
-int RunLargeTeam(const PlanArguments& args, const Scenario& scenario, const StopCondition& stop) {
+// (docs/model.md "The approximate method"). Stopped (the limit or Ctrl-C), the branch ends
+// where it was: printed as asked, with a line on stderr, status 0 (130 after Ctrl-C).
+// The stderr line of a branch that stopped (as ReportStop's for a plan) and the exit status.
+int ReportBranchStop(const PlanArguments& args, StopCondition::Reason stopped, double seconds) {
+  if (stopped == StopCondition::Reason::kDeadline) {
+    fmt::print(stderr,
+               "hedge: stopped at the {:g} s limit after {:.2f} s; the orders are the ones "
+               "decided so far\n",
+               args.options.max_seconds, seconds);
+  } else if (stopped == StopCondition::Reason::kCancelled) {
+    fmt::print(stderr,
+               "hedge: interrupted after {:.2f} s; the orders are the ones decided so far\n",
+               seconds);
+  }
+  return ExitStatus();
+}
+
+int RunLargeTeam(const PlanArguments& args, const Scenario& scenario, const StopCondition& stop,
+                 const std::function<StopCondition()>& bound_stop) {
   if (!args.csv.empty()) {
     throw std::invalid_argument(
         "--csv needs the whole belief tree, which this team is too large for; drop --csv");
@@ -347,7 +365,8 @@ int RunLargeTeam(const PlanArguments& args, const Scenario& scenario, const Stop
   const std::vector<Orders> branch = AllAliveBranch(policy, stop);
   const double decide_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  const Bound bound = UpperBound(scenario, {}, stop);
+  const StopCondition::Reason stopped = stop.Check();
+  const Bound bound = UpperBound(scenario, {}, bound_stop());
   const double expected = branch.front().expected_reward;
   if (args.json) {
     nlohmann::json steps = nlohmann::json::array();
@@ -371,7 +390,7 @@ int RunLargeTeam(const PlanArguments& args, const Scenario& scenario, const Stop
           {"bound_seconds", bound.seconds}}}};
     PrintJson(out);
     FlushStandardOutput();
-    return kExitOk;
+    return ReportBranchStop(args, stopped, decide_seconds);
   }
   fmt::print(
       "Approximate orders for {}: {} robots, {} destinations, checkpoints {}, time cost {}{}\n",
@@ -391,7 +410,8 @@ int RunLargeTeam(const PlanArguments& args, const Scenario& scenario, const Stop
     }
   }
   fmt::print("\nDecided in {:.3f} s, bound in {:.3f} s\n", decide_seconds, bound.seconds);
-  return kExitOk;
+  FlushStandardOutput();
+  return ReportBranchStop(args, stopped, decide_seconds);
 }
 
 int WritePlan(const PlanArguments& args, const Plan& plan);
@@ -476,9 +496,13 @@ int RunPlan(const PlanArguments& args) {
     // each); else the root's orders and the all-alive branch.
     if (!FitsExactTree(scenario, options.tree) ||
         estimate.tree.decision_nodes > kMaxApproximatePlanDecisionNodes) {
-      return RunLargeTeam(args, scenario, stop);
+      return RunLargeTeam(args, scenario, stop, bound_stop);
     }
+    // Stopped (the limit or Ctrl-C), the rest of the tree follows the reactive rule: the best
+    // plan so far, written as asked, with the stop line (WritePlan).
     Plan plan = ApproximatePlan(scenario, {}, options.tree, stop);
+    // The limit the plan ran under, for the stop line (the groups' plans have none of their own).
+    plan.summary.options.max_seconds = options.max_seconds;
     plan.bound = UpperBound(scenario, {}, bound_stop());
     return WritePlan(args, plan);
   }

@@ -117,8 +117,10 @@ class ApproximatePolicy : public MissionPolicy {
 // decision at every decision node (the leaves follow docs/model.md's rules), scored exactly by
 // the evaluator, in the planner's Plan format (summary.message says "approximate"). Throws
 // like BeliefTree::Build (std::length_error past options.tree's limits) and ScenarioError.
-// `stop` is checked between decision nodes: past it, throws std::runtime_error (a partial
-// policy is no policy).
+// `stop` is checked between decision nodes: past it, the remaining decision nodes follow the
+// reactive rule (ReactivePolicy's moves, one assignment each), so that the plan is whole, drivable
+// and exactly valued, and summary.termination is kTimeLimit or kCancelled (the message says after
+// how many of the decision nodes). A decision already started is finished first.
 Plan ApproximatePlan(const Scenario& scenario, const ApproximatePolicy::Options& options = {},
                      const BeliefTree::Options& tree_options = {}, const StopCondition& stop = {});
 

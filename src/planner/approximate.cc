@@ -29,6 +29,7 @@
 #include "hedge/io/names.h"
 #include "hedge/policy.h"
 #include "model/leaf_rules.h"
+#include "model/policy_rules.h"
 #include "model/state_key.h"
 
 namespace hedge {
@@ -778,13 +779,18 @@ Plan ApproximatePlan(const Scenario& scenario, const ApproximatePolicy::Options&
   const ApproximatePolicy policy(scenario, options);
   const int n = scenario.num_robots();
   int decisions = 0;
+  // Past the stop the other decision nodes follow the reactive rule (one assignment each): the
+  // plan stays whole, drivable and exactly valued, the best found so far.
+  StopCondition::Reason stopped = StopCondition::Reason::kNone;
+  const MoveRule reactive = internal::ReactiveRule(scenario);
   PolicyTree built = BuildPolicy(
       scenario, tree_options,
       [&](const BeliefTree& tree, const BeliefNode& node,
           const std::vector<Eigen::Vector2d>& positions, std::vector<Move>& moves) {
-        if (stop.ShouldStop()) {
-          throw std::runtime_error(fmt::format(
-              "the approximate plan was stopped after {} of its decision nodes", decisions));
+        if (stopped == StopCondition::Reason::kNone) stopped = stop.Check();
+        if (stopped != StopCondition::Reason::kNone) {
+          reactive(tree, node, positions, moves);
+          return;
         }
         MissionState state;
         state.checkpoint = node.checkpoint;
@@ -822,6 +828,15 @@ Plan ApproximatePlan(const Scenario& scenario, const ApproximatePolicy::Options&
       "each of {} decision nodes",
       options.max_group_size, std::max(options.max_group_size, 3), options.max_triple_team,
       plan.tree.num_decision_nodes());
+  if (stopped != StopCondition::Reason::kNone) {
+    summary.termination = stopped == StopCondition::Reason::kDeadline ? PlanTermination::kTimeLimit
+                                                                      : PlanTermination::kCancelled;
+    summary.message = fmt::format(
+        "approximate: {} after {} of {} decision nodes, the others follow the reactive rule: "
+        "the plan is the best found so far (drivable, its expected reward exact)",
+        stopped == StopCondition::Reason::kDeadline ? "stopped by the time limit" : "cancelled",
+        decisions, plan.tree.num_decision_nodes());
+  }
   summary.num_decision_nodes = plan.tree.num_decision_nodes();
   for (int id : plan.tree.decision_nodes())
     summary.num_waypoints += Count(plan.tree.node(id).alive);
