@@ -167,11 +167,17 @@ interrupt compare 1.5 -- "$HEDGE" compare "$tmp/n10k2.yaml" --method exact --tri
 # with its own stderr line, within a generous sanity bound of the signal.
 many_robots 8 2 >"$tmp/n8k2.yaml"
 started=$(date +%s.%N)
-if interrupt toward 1.5 -- "$HEDGE" simulate "$tmp/n8k2.yaml" --method exact --policy toward:r1=d1 --trials 1000000; then
+if interrupt toward 1.5 -- "$HEDGE" simulate "$tmp/n8k2.yaml" --method exact --policy toward:r1=d1 --trials 1000000 --json; then
   python3 -c "import sys; sys.exit(float(sys.argv[2]) - float(sys.argv[1]) > 1.5 + 5)" "$started" "$(date +%s.%N)" ||
     fail "toward SIGINT: did not stop within 5 s of the signal"
   grep -q "^hedge: interrupted after [0-9.]* s of toward:r1=d1; it is the best found so far" "$tmp/toward.err" ||
     fail "toward SIGINT: no line for the baseline: $(head -c 300 "$tmp/toward.err")"
+  # The Monte Carlo after it stops at once too (before its second block of trials), cancelled.
+  python3 -c "
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert d['termination'] == 'cancelled' and 0 < d['trials'] < 1000000, (d['termination'], d['trials'])
+" "$tmp/toward.out" || fail "toward SIGINT: the trials went on: $(head -c 300 "$tmp/toward.out")"
 fi
 # compare --method approximate: Ctrl-C in its plan (or, on a fast machine, in the toward row)
 # stops it with a line; the rows are printed with the best plan so far, as with --method exact.

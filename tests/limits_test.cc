@@ -15,6 +15,7 @@
 #include "hedge/bound.h"
 #include "hedge/planner.h"
 #include "hedge/schedule.h"
+#include "hedge/simulate.h"
 #include "hedge/sweep.h"
 #include "families.h"  // bench/: the benchmarks' own family
 #include "test_support.h"
@@ -99,6 +100,47 @@ TEST_CASE("An approximate plan stopped before its first decision is the reactive
   const hedge::Plan planned = hedge::ApproximatePlan(scenario);
   CHECK(planned.summary.termination == hedge::PlanTermination::kConverged);
   CHECK(planned.policy.waypoints != reactive.policy.waypoints);
+}
+
+TEST_CASE("A Monte Carlo run stops at its caller's stop condition, with the trials done") {
+  const hedge::Scenario scenario = hedge::bench::ManyRobots(8, 2);
+  const hedge::PolicyTree reactive = hedge::ReactivePolicy(scenario);
+  const hedge::Simulator simulator(scenario, reactive.tree, reactive.policy);
+  hedge::Simulator::Options options;
+  // 2^28 trials in 65,536 blocks of 4,096 (tens of seconds, unstopped).
+  options.trials = std::int64_t{1} << 28;
+  options.num_threads = 2;
+  // Stopped before it starts (a Ctrl-C during the plan or a baseline): only the first block,
+  // by a cancelled token and by an expired deadline; the trials are Run's first ones.
+  hedge::CancellationToken token;
+  token.Cancel();
+  const std::int64_t block = options.trials / hedge::Simulator::NumBlocks(options.trials);
+  for (const auto& [stop, termination] :
+       {std::pair{hedge::StopCondition().WithToken(token),
+                  hedge::SimulationTermination::kCancelled},
+        std::pair{hedge::StopCondition().WithDeadline(Clock::now()),
+                  hedge::SimulationTermination::kTimeLimit}}) {
+    const hedge::Simulator::Summary summary = simulator.Run(options, stop);
+    CHECK(summary.termination == termination);
+    CHECK(summary.trials == block);
+    hedge::Simulator::Options first = options;
+    first.trials = block;
+    CHECK(summary.mean == simulator.Run(first).mean);
+  }
+  // From another thread, mid-run.
+  hedge::Simulator::Summary summary;
+  const double late = CancelAfter(
+      0.3, [&](const hedge::StopCondition& stop) { summary = simulator.Run(options, stop); });
+  CHECK(summary.termination == hedge::SimulationTermination::kCancelled);
+  CHECK(summary.trials > block);
+  CHECK(summary.trials % block == 0);
+  CHECK(late < kSanitySeconds);
+  // No stop: the same numbers as before (the stop changes which trials run, not what they give).
+  options.trials = 3 * block;
+  const hedge::Simulator::Summary whole = simulator.Run(options);
+  const hedge::Simulator::Summary checked = simulator.Run(options, hedge::StopCondition());
+  CHECK(whole.termination == hedge::SimulationTermination::kCompleted);
+  CHECK(whole.mean == checked.mean);
 }
 
 TEST_CASE("A schedule search cancelled from another thread stops, with its inner plans") {

@@ -76,8 +76,12 @@ Scored Score(const Scenario& scenario, const NamedPolicy& named, const Simulator
     return !Interrupted();
   };
   const Simulator simulator(scenario, pt.tree, pt.policy);
-  scored.summary =
-      failure_times.empty() ? simulator.Run(options) : simulator.Replay(failure_times, options);
+  // The token too, checked before every block of trials: after a Ctrl-C that came earlier (in
+  // the plan or a baseline) the run stops after its first block, not at the first progress
+  // check (a tenth of a second of trials).
+  scored.summary = failure_times.empty()
+                       ? simulator.Run(options, StopCondition().WithToken(InterruptToken()))
+                       : simulator.Replay(failure_times, options);
   scored.z = ZScore(scored.summary.mean, scored.exact, scored.summary.standard_error);
   return scored;
 }

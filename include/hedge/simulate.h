@@ -16,6 +16,7 @@
 #include "hedge/belief_tree.h"
 #include "hedge/policy.h"
 #include "hedge/scenario.h"
+#include "hedge/stop_condition.h"
 
 namespace hedge {
 
@@ -105,9 +106,11 @@ class Simulator {
   // threads at once.
   Simulator(const Scenario& scenario, const BeliefTree& tree, const Policy& policy);
 
-  // Runs options.trials trials on options.num_threads threads. Throws std::invalid_argument when
-  // !options.IsValid.
-  Summary Run(const Options& options) const;
+  // Runs options.trials trials on options.num_threads threads. `stop` is checked before each
+  // block of trials (a few milliseconds of them): past it the run ends with the trials done, as
+  // at max_seconds or a progress callback's false (termination kTimeLimit or kCancelled). Throws
+  // std::invalid_argument when !options.IsValid.
+  Summary Run(const Options& options, const StopCondition& stop = {}) const;
 
   // One run split over processes or machines (python/hedge/campaign.py). Run adds the trials up
   // in blocks fixed by options.trials alone, so blocks run anywhere and combined in order give

@@ -597,6 +597,8 @@ std::string RunMessage(SimulationTermination termination, double max_seconds, st
     case SimulationTermination::kCompleted:
       return fmt::format("{} trials on {} threads", ran, threads);
     case SimulationTermination::kTimeLimit:
+      if (max_seconds == 0.0)  // the caller's stop condition's deadline
+        return fmt::format("stopped at the deadline after {} of {} trials", ran, trials);
       return fmt::format("stopped at the time limit of {} s after {} of {} trials", max_seconds,
                          ran, trials);
     case SimulationTermination::kCancelled:
@@ -606,17 +608,22 @@ std::string RunMessage(SimulationTermination termination, double max_seconds, st
 }
 
 // Runs run_block(b) for every b in [0, num_blocks) on `threads` workers, blocks claimed in
-// order; this thread meanwhile watches the time limit and the progress callback. run_block
-// returns the trials it ran. done[b] marks the blocks that ran: block 0 always does, so that a
-// stopped run still has trials; a block claimed after a stop is dropped.
+// order; this thread meanwhile watches the time limit and the progress callback, and the
+// workers check the caller's stop before each block (a block is a few milliseconds, the
+// watcher's round 100 ms). run_block returns the trials it ran. done[b] marks the blocks that
+// ran: block 0 always does, so that a stopped run still has trials; a block claimed after a
+// stop is dropped.
 SimulationTermination RunBlocks(std::int64_t num_blocks, int threads,
-                                const Simulator::Options& options, Clock::time_point start,
+                                const Simulator::Options& options, const StopCondition& caller,
+                                Clock::time_point start,
                                 const std::function<std::int64_t(std::int64_t)>& run_block,
                                 std::vector<char>& done) {
   done.assign(static_cast<std::size_t>(num_blocks), 0);
   std::atomic<std::int64_t> next_block{0};
   std::atomic<std::int64_t> trials_done{0};
   std::atomic<bool> stop{false};
+  // The first stop the workers saw from the caller's condition (a StopCondition::Reason).
+  std::atomic<int> stopped_by{static_cast<int>(StopCondition::Reason::kNone)};
   std::atomic<int> workers_left{threads};
   std::mutex mutex;
   std::condition_variable finished;
@@ -625,6 +632,15 @@ SimulationTermination RunBlocks(std::int64_t num_blocks, int threads,
     for (;;) {
       const std::int64_t b = next_block.fetch_add(1, std::memory_order_relaxed);
       if (b >= num_blocks || (b > 0 && stop.load(std::memory_order_relaxed))) break;
+      if (b > 0) {
+        if (const StopCondition::Reason reason = caller.Check();
+            reason != StopCondition::Reason::kNone) {
+          int none = static_cast<int>(StopCondition::Reason::kNone);
+          stopped_by.compare_exchange_strong(none, static_cast<int>(reason));
+          stop = true;
+          break;
+        }
+      }
       const std::int64_t ran = run_block(b);
       done[b] = 1;
       trials_done.fetch_add(ran, std::memory_order_relaxed);
@@ -666,13 +682,26 @@ SimulationTermination RunBlocks(std::int64_t num_blocks, int threads,
     }
   }  // joins
   if (callback_error) std::rethrow_exception(callback_error);
+  // The caller's stop when it came first (the watcher did not stop the run itself).
+  if (termination == SimulationTermination::kCompleted) {
+    switch (static_cast<StopCondition::Reason>(stopped_by.load())) {
+      case StopCondition::Reason::kDeadline:
+        termination = SimulationTermination::kTimeLimit;
+        break;
+      case StopCondition::Reason::kCancelled:
+        termination = SimulationTermination::kCancelled;
+        break;
+      case StopCondition::Reason::kNone:
+        break;
+    }
+  }
   return termination;
 }
 
 }  // namespace
 }  // namespace internal
 
-Simulator::Summary Simulator::Run(const Options& options) const {
+Simulator::Summary Simulator::Run(const Options& options, const StopCondition& stop) const {
   const auto start = internal::Clock::now();
   internal::CheckOptions(options);
   const std::int64_t trials = options.trials;
@@ -691,7 +720,7 @@ Simulator::Summary Simulator::Run(const Options& options) const {
   std::vector<double> partial(points.size(), 0.0);
   std::vector<char> done;
   SimulationTermination termination = internal::RunBlocks(
-      num_blocks, threads, options, start,
+      num_blocks, threads, options, stop, start,
       [&](std::int64_t b) {
         runner.RunBlock(b, sums[b], squares[b], partial);
         return runner.BlockEnd(b) - b * block_size;
