@@ -1,9 +1,11 @@
 // Issue 20's limits in the library: a cancellation from another thread stops the planner, the
 // approximate plan, a schedule search and a sweep (each forwards the StopCondition to every plan),
-// the toward baselines' optimisation and the upper bound's enumeration, with the best result so
-// far; the estimate's tree size; the solve count of 10 robots x 1 checkpoint.
+// the toward baselines' optimisation, the upper bound's enumeration and the Monte Carlo, with
+// the best result so far, and the rule-based baselines, with StoppedError; the estimate's tree
+// size; the solve count of 10 robots x 1 checkpoint.
 #include <chrono>
 #include <cmath>
+#include <optional>
 #include <string>
 #include <thread>
 #include <utility>
@@ -141,6 +143,41 @@ TEST_CASE("A Monte Carlo run stops at its caller's stop condition, with the tria
   const hedge::Simulator::Summary checked = simulator.Run(options, hedge::StopCondition());
   CHECK(whole.termination == hedge::SimulationTermination::kCompleted);
   CHECK(whole.mean == checked.mean);
+}
+
+TEST_CASE("A rule-based baseline stopped from another thread throws StoppedError") {
+  // 17 robots x 1 checkpoint: 131,073 nodes, each leaf one assignment (about half a second).
+  const hedge::Scenario scenario = hedge::bench::ManyRobots(17, 1);
+  for (const hedge::BaselineKind kind :
+       {hedge::BaselineKind::kReactive, hedge::BaselineKind::kFixed,
+        hedge::BaselineKind::kCommitted}) {
+    const hedge::Baseline baseline{.kind = kind, .robot = 0, .destination = 0};
+    CAPTURE(hedge::BaselineName(scenario, baseline));
+    std::optional<hedge::StopCondition::Reason> reason;
+    const double late = CancelAfter(0.005, [&](const hedge::StopCondition& stop) {
+      try {
+        hedge::BuildBaseline(scenario, baseline, {}, nullptr, stop);
+      } catch (const hedge::StoppedError& e) {
+        reason = e.reason();
+        CHECK(std::string(e.what()).find(std::string(hedge::ToString(kind))) != std::string::npos);
+      }
+    });
+    CHECK(late < kSanitySeconds);
+    // Stopped within its first few milliseconds (building the tree alone takes longer).
+    REQUIRE(reason.has_value());
+    CHECK(*reason == hedge::StopCondition::Reason::kCancelled);
+    // An expired deadline stops it before its first node.
+    CHECK_THROWS_AS(hedge::BuildBaseline(scenario, baseline, {}, nullptr,
+                                         hedge::StopCondition().WithDeadline(Clock::now())),
+                    hedge::StoppedError);
+  }
+  // A stop that never comes changes nothing.
+  const hedge::Scenario small = hedge::bench::ManyRobots(5, 2);
+  const hedge::PolicyTree plain = hedge::ReactivePolicy(small);
+  const hedge::PolicyTree watched = hedge::ReactivePolicy(
+      small, {}, hedge::StopCondition().WithToken(hedge::CancellationToken()));
+  CHECK(watched.policy.waypoints == plain.policy.waypoints);
+  CHECK(watched.policy.routes == plain.policy.routes);
 }
 
 TEST_CASE("A schedule search cancelled from another thread stops, with its inner plans") {

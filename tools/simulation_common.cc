@@ -51,8 +51,13 @@ NamedPolicy MakePolicy(const Scenario& scenario, const std::string& text, const 
 PolicyTree BuildBaselineInterruptibly(const Scenario& scenario, const Baseline& baseline,
                                       const PolicyTree* plan) {
   const auto start = std::chrono::steady_clock::now();
-  PolicyTree built =
-      BuildBaseline(scenario, baseline, {}, plan, StopCondition().WithToken(InterruptToken()));
+  // Only the toward optimisation gets Ctrl-C's token: it keeps its best policy so far, while a
+  // rule-based baseline has no part worth printing (it would throw StoppedError) and takes at
+  // most tenths of a second, so after a Ctrl-C the command still prints its rows.
+  const StopCondition stop = baseline.kind == BaselineKind::kToward
+                                 ? StopCondition().WithToken(InterruptToken())
+                                 : StopCondition();
+  PolicyTree built = BuildBaseline(scenario, baseline, {}, plan, stop);
   // Interrupted before or during it, the toward optimisation stopped with what it had.
   if (Interrupted() && baseline.kind == BaselineKind::kToward) {
     fmt::print(stderr, "hedge: interrupted after {:.2f} s of {}; it is the best found so far\n",

@@ -65,11 +65,15 @@ std::vector<Baseline> StandardBaselines(const Scenario& scenario, int max_pairs 
 
 // Each returns the policy with the tree it shapes (robots finish on arrival, so finish orders
 // are part of it). Throw like BuildPolicy, and std::invalid_argument for a robot or
-// destination out of range.
-PolicyTree ReactivePolicy(const Scenario& scenario, const BeliefTree::Options& options = {});
-PolicyTree FixedPolicy(const Scenario& scenario, const BeliefTree::Options& options = {});
+// destination out of range. `stop` is checked at every decision node and every 64 leaves (one
+// assignment each: a tree of 10^5 nodes takes tenths of a second); past it they throw
+// StoppedError, since a rule applied to part of the tree is no baseline.
+PolicyTree ReactivePolicy(const Scenario& scenario, const BeliefTree::Options& options = {},
+                          const StopCondition& stop = {});
+PolicyTree FixedPolicy(const Scenario& scenario, const BeliefTree::Options& options = {},
+                       const StopCondition& stop = {});
 PolicyTree CommittedPolicy(const Scenario& scenario, int robot, int destination,
-                           const BeliefTree::Options& options = {});
+                           const BeliefTree::Options& options = {}, const StopCondition& stop = {});
 
 struct TowardOptions {
   // Iterations of each L-BFGS solve of the other robots' waypoints; raise for deep trees.
@@ -111,7 +115,8 @@ PolicyTree TowardPolicy(const Scenario& scenario, int robot, int destination,
                         TowardSummary* summary = nullptr);
 
 // `plan`, when given, is an extra start for kToward (TowardOptions::extra_start); `stop` is
-// kToward's TowardOptions::stop (the other baselines are one assignment per node and ignore it).
+// kToward's TowardOptions::stop (its best policy so far when stopped) and the others' `stop`
+// (StoppedError when stopped).
 PolicyTree BuildBaseline(const Scenario& scenario, const Baseline& baseline,
                          const BeliefTree::Options& options = {}, const PolicyTree* plan = nullptr,
                          const StopCondition& stop = {});

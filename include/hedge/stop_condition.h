@@ -8,6 +8,8 @@
 #include <chrono>
 #include <memory>
 #include <optional>
+#include <stdexcept>
+#include <string>
 #include <string_view>
 
 namespace hedge {
@@ -59,5 +61,18 @@ class StopCondition {
 };
 
 std::string_view ToString(StopCondition::Reason reason);
+
+// Thrown by a call that has no result short of its end when its StopCondition stops it: a
+// rule-based baseline is its rule at every node, so a part of it is no baseline. (Searches
+// return their best result so far instead.) what() names the call and the reason.
+class StoppedError : public std::runtime_error {
+ public:
+  StoppedError(const std::string& what, StopCondition::Reason reason)
+      : std::runtime_error(what), reason_(reason) {}
+  StopCondition::Reason reason() const { return reason_; }
+
+ private:
+  StopCondition::Reason reason_;
+};
 
 }  // namespace hedge

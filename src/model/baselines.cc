@@ -36,12 +36,24 @@ void AssignReactively(const Scenario& scenario, int j, RobotSet robots, Destinat
   for (std::size_t r = 0; r < rows.size(); ++r) target[rows[r]] = destination[r];
 }
 
-// The moves of a target rule at decision nodes: each alive robot heads for its target.
-MoveRule MovesOf(const Scenario& scenario, TargetRule rule) {
+// Throws StoppedError naming the baseline when `stop` says so.
+void ThrowIfStopped(const StopCondition& stop, std::string_view name) {
+  if (const StopCondition::Reason reason = stop.Check(); reason != StopCondition::Reason::kNone) {
+    throw StoppedError(
+        fmt::format("the {} baseline was stopped ({}) before its end", name, ToString(reason)),
+        reason);
+  }
+}
+
+// The moves of a target rule at decision nodes: each alive robot heads for its target. `stop`
+// is checked at every node (named `name` when it throws).
+MoveRule MovesOf(const Scenario& scenario, TargetRule rule, const StopCondition& stop = {},
+                 std::string_view name = {}) {
   const int n = scenario.num_robots();
-  return [&scenario, rule = std::move(rule), n, target = std::vector<int>(n, -1)](
+  return [&scenario, rule = std::move(rule), n, target = std::vector<int>(n, -1), stop, name](
              const BeliefTree& tree, const BeliefNode& node,
              const std::vector<Eigen::Vector2d>& positions, std::vector<Move>& moves) mutable {
+    ThrowIfStopped(stop, name);
     std::fill(target.begin(), target.end(), -1);
     rule(node, tree.OpenDestinations(node.id), positions, target);
     DestinationSet taken = node.closed;
@@ -60,17 +72,22 @@ TargetRule ReactiveTargets(const Scenario& scenario) {
   };
 }
 
+// Checked every this many leaves: each is one assignment (a 65,537-node tree's leaves took
+// 0.3 s), so a stop is seen within a millisecond.
+constexpr std::size_t kLeavesPerStopCheck = 64;
+
 PolicyTree BuildWithRule(const Scenario& scenario, const BeliefTree::Options& options,
-                         const TargetRule& rule) {
+                         const TargetRule& rule, const StopCondition& stop, std::string_view name) {
   const int n = scenario.num_robots();
   std::vector<int> target(n, -1);
-  PolicyTree result = BuildPolicy(scenario, options, MovesOf(scenario, rule));
+  PolicyTree result = BuildPolicy(scenario, options, MovesOf(scenario, rule, stop, name));
   // The leaves: the same rule from where the robots are, as explicit routes.
   const BeliefTree& tree = result.tree;
   Policy& policy = result.policy;
   policy.routes.assign(tree.outcome_nodes().size() * n, -1);
   std::vector<Eigen::Vector2d> positions(n, Eigen::Vector2d::Zero());
   for (std::size_t o = 0; o < tree.outcome_nodes().size(); ++o) {
+    if (o % kLeavesPerStopCheck == 0) ThrowIfStopped(stop, name);
     const BeliefNode& node = tree.node(tree.outcome_nodes()[o]);
     for (int i = 0; i < n; ++i) {
       if (Contains(node.alive, i)) positions[i] = PositionAt(scenario, tree, policy, node.id, i);
@@ -184,15 +201,17 @@ std::vector<Baseline> StandardBaselines(const Scenario& scenario, int max_pairs)
   return baselines;
 }
 
-PolicyTree ReactivePolicy(const Scenario& scenario, const BeliefTree::Options& options) {
-  return BuildWithRule(scenario, options, ReactiveTargets(scenario));
+PolicyTree ReactivePolicy(const Scenario& scenario, const BeliefTree::Options& options,
+                          const StopCondition& stop) {
+  return BuildWithRule(scenario, options, ReactiveTargets(scenario), stop, "reactive");
 }
 
 MoveRule internal::ReactiveRule(const Scenario& scenario) {
   return MovesOf(scenario, ReactiveTargets(scenario));
 }
 
-PolicyTree FixedPolicy(const Scenario& scenario, const BeliefTree::Options& options) {
+PolicyTree FixedPolicy(const Scenario& scenario, const BeliefTree::Options& options,
+                       const StopCondition& stop) {
   internal::ThrowIfInvalid(scenario);
   const int n = scenario.num_robots();
   std::vector<Eigen::Vector2d> starts;
@@ -232,11 +251,12 @@ PolicyTree FixedPolicy(const Scenario& scenario, const BeliefTree::Options& opti
         if (node.kind == NodeKind::kFinal) {
           AssignReactively(scenario, node.checkpoint, unassigned, left, positions, target);
         }
-      });
+      },
+      stop, "fixed");
 }
 
 PolicyTree CommittedPolicy(const Scenario& scenario, int robot, int destination,
-                           const BeliefTree::Options& options) {
+                           const BeliefTree::Options& options, const StopCondition& stop) {
   if (robot < 0 || robot >= scenario.num_robots() || destination < 0 ||
       destination >= scenario.num_destinations()) {
     throw std::invalid_argument(
@@ -258,7 +278,8 @@ PolicyTree CommittedPolicy(const Scenario& scenario, int robot, int destination,
         } else {
           AssignReactively(scenario, node.checkpoint, node.alive, open, positions, target);
         }
-      });
+      },
+      stop, "committed");
 }
 
 PolicyTree BuildBaseline(const Scenario& scenario, const Baseline& baseline,
@@ -266,9 +287,9 @@ PolicyTree BuildBaseline(const Scenario& scenario, const Baseline& baseline,
                          const StopCondition& stop) {
   switch (baseline.kind) {
     case BaselineKind::kReactive:
-      return ReactivePolicy(scenario, options);
+      return ReactivePolicy(scenario, options, stop);
     case BaselineKind::kFixed:
-      return FixedPolicy(scenario, options);
+      return FixedPolicy(scenario, options, stop);
     case BaselineKind::kToward: {
       TowardOptions toward;
       toward.extra_start = plan;
@@ -276,7 +297,7 @@ PolicyTree BuildBaseline(const Scenario& scenario, const Baseline& baseline,
       return TowardPolicy(scenario, baseline.robot, baseline.destination, options, toward);
     }
     case BaselineKind::kCommitted:
-      return CommittedPolicy(scenario, baseline.robot, baseline.destination, options);
+      return CommittedPolicy(scenario, baseline.robot, baseline.destination, options, stop);
   }
   throw std::invalid_argument("BuildBaseline: unknown baseline kind");
 }
