@@ -162,6 +162,16 @@ d = json.load(open(sys.argv[1]))
 assert 0 < d['trials'] < 100000000, d['trials']
 " "$tmp/simulate.out" || fail "simulate SIGINT: $(head -c 300 "$tmp/simulate.out")"
 fi
+# simulate --method approximate (online): its trials stop too, and the baselines it is paired
+# with run on the same trials.
+if interrupt simulate_approximate 1.5 -- "$HEDGE" simulate "$tmp/n10k2.yaml" --method approximate --trials 100000000 --json; then
+  python3 -c "
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert d['termination'] == 'cancelled' and 0 < d['trials'] < 100000000, (d['termination'], d['trials'])
+assert [c['trials'] for c in d['comparison']] == [d['trials']] * 2, d['comparison']
+" "$tmp/simulate_approximate.out" || fail "simulate --method approximate SIGINT: $(head -c 300 "$tmp/simulate_approximate.out")"
+fi
 interrupt compare 1.5 -- "$HEDGE" compare "$tmp/n10k2.yaml" --method exact --trials 1000
 # A toward baseline's optimisation stops at Ctrl-C too (8 x 2: several CPU seconds unstopped),
 # with its own stderr line, within a generous sanity bound of the signal.

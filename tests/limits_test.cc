@@ -4,17 +4,21 @@
 // the best result so far, and the rule-based baselines, with StoppedError; the estimate's tree
 // size; the solve count of 10 robots x 1 checkpoint.
 #include <chrono>
+#include <algorithm>
 #include <cmath>
 #include <optional>
 #include <string>
 #include <thread>
 #include <utility>
+#include <vector>
 
 #include <doctest/doctest.h>
 
 #include "hedge/approximate.h"
 #include "hedge/baselines.h"
 #include "hedge/bound.h"
+#include "hedge/online_baselines.h"
+#include "hedge/online_simulate.h"
 #include "hedge/planner.h"
 #include "hedge/schedule.h"
 #include "hedge/simulate.h"
@@ -143,6 +147,30 @@ TEST_CASE("A Monte Carlo run stops at its caller's stop condition, with the tria
   const hedge::Simulator::Summary checked = simulator.Run(options, hedge::StopCondition());
   CHECK(whole.termination == hedge::SimulationTermination::kCompleted);
   CHECK(whole.mean == checked.mean);
+}
+
+TEST_CASE("Online trials stop at the caller's stop condition: the leading rewards") {
+  const hedge::Scenario scenario = hedge::bench::ManyRobots(6, 2);
+  const hedge::ReactiveMissionPolicy policy(scenario);
+  const hedge::OnlineSimulator simulator(scenario, policy);
+  const std::int64_t trials = std::int64_t{1} << 22;  // tens of seconds, unstopped
+  hedge::CancellationToken token;
+  token.Cancel();
+  const std::vector<double> first =
+      simulator.Rewards(1, 0, trials, 2, hedge::StopCondition().WithToken(token));
+  REQUIRE(first.size() == 1);
+  CHECK(first[0] == simulator.Rewards(1, 0, 1, 1)[0]);
+  std::vector<double> some;
+  const double late = CancelAfter(0.3, [&](const hedge::StopCondition& stop) {
+    some = simulator.Rewards(1, 0, trials, 2, stop);
+  });
+  CHECK(late < kSanitySeconds);
+  CHECK(some.size() > 1);
+  CHECK(static_cast<std::int64_t>(some.size()) < trials);
+  // The leading trials, the same as unstopped.
+  const std::vector<double> again = simulator.Rewards(1, 0, 100, 2);
+  for (std::size_t t = 0; t < std::min<std::size_t>(100, some.size()); ++t)
+    CHECK(some[t] == again[t]);
 }
 
 TEST_CASE("A rule-based baseline stopped from another thread throws StoppedError") {

@@ -36,11 +36,16 @@ struct OnlineRun {
   SimulationSummary summary;
 };
 
+// `trials`, when given, replaces args' (the baselines run on the trials the main run did);
+// `stoppable` runs sampled trials with Ctrl-C's token: stopped, the summary covers the leading
+// trials done.
 OnlineRun RunOnline(const Scenario& scenario, const std::string& name, const MissionPolicy& policy,
                     const SimulationArguments& args, const FailureTimes& failure_times,
-                    const std::string& trace_file) {
+                    const std::string& trace_file, std::optional<std::int64_t> trials = {},
+                    bool stoppable = false) {
   const OnlineSimulator simulator(scenario, policy);
-  const Simulator::Options options = WithRunningAverage(args);
+  Simulator::Options options = WithRunningAverage(args);
+  if (trials) options.trials = *trials;
   OnlineRun run;
   run.name = name;
   const auto start = std::chrono::steady_clock::now();
@@ -57,11 +62,25 @@ OnlineRun RunOnline(const Scenario& scenario, const std::string& name, const Mis
     }
     WriteFileAtomically(trace_file, lines);
   } else {
-    run.rewards = failure_times.empty()
-                      ? simulator.Rewards(options.seed, 0, options.trials, options.num_threads)
-                      : simulator.Rewards(failure_times, options.num_threads);
+    const StopCondition stop =
+        stoppable ? StopCondition().WithToken(InterruptToken()) : StopCondition();
+    run.rewards = failure_times.empty() ? simulator.Rewards(options.seed, 0, options.trials,
+                                                            options.num_threads, stop)
+                                        : simulator.Rewards(failure_times, options.num_threads);
   }
-  if (failure_times.empty()) {
+  const auto done = static_cast<std::int64_t>(run.rewards.size());
+  if (failure_times.empty() && done < options.trials) {
+    run.summary = SummariseRewards(run.rewards, options);
+    run.summary.requested_trials = options.trials;
+    run.summary.termination = SimulationTermination::kCancelled;
+    run.summary.message =
+        fmt::format("cancelled after {} of {} trials online", done, options.trials);
+    fmt::print(stderr,
+               "hedge: interrupted after {:.2f} s of {}'s trials; the summary covers the {} that "
+               "ran\n",
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+               name, done);
+  } else if (failure_times.empty()) {
     run.summary = Simulator::SummariseAsRun(options, run.rewards);
     run.summary.message = fmt::format("{} trials online", run.rewards.size());
   } else {
@@ -237,14 +256,18 @@ int RunApproximate(const Scenario& scenario, const SimulationArguments& args,
                    const FailureTimes& failure_times, const std::string& reason) {
   OnlineComparison run;
   const std::unique_ptr<MissionPolicy> policy = OnlinePolicy(scenario, args, run.name);
-  run.main = RunOnline(scenario, run.name, *policy, args, failure_times, args.trace);
+  // Ctrl-C stops the sampled trials (not a trace or given failure times, which are written or
+  // compared whole).
+  run.main = RunOnline(scenario, run.name, *policy, args, failure_times, args.trace, {},
+                       /*stoppable=*/true);
   WriteRunningAverage(args.running_average, run.main.summary);
-  // Common random numbers: the baselines on the very same trials.
+  // Common random numbers: the baselines on the very same trials (those the run did).
   if (args.policy == "plan" && args.compare) {
     for (const BaselineKind kind : {BaselineKind::kReactive, BaselineKind::kFixed}) {
       const auto baseline = MakeOnlineBaseline(scenario, {.kind = kind});
-      run.others.push_back(
-          RunOnline(scenario, std::string(ToString(kind)), *baseline, args, failure_times, ""));
+      run.others.push_back(RunOnline(scenario, std::string(ToString(kind)), *baseline, args,
+                                     failure_times, "",
+                                     static_cast<std::int64_t>(run.main.rewards.size())));
     }
     run.bound = ComputeBound(scenario);
   }

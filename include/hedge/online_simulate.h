@@ -17,6 +17,7 @@
 #include "hedge/mission.h"
 #include "hedge/scenario.h"
 #include "hedge/simulate.h"
+#include "hedge/stop_condition.h"
 
 namespace hedge {
 
@@ -78,9 +79,10 @@ class OnlineSimulator {
   Simulator::Summary Run(const Simulator::Options& options) const;
   // The rewards of trials [first, end) of a run with `seed`, in order, on `threads` threads (0:
   // all): shares of a run for other processes or machines; Simulator::SummariseAsRun of all
-  // of them in order is Run's summary.
-  std::vector<double> Rewards(std::uint64_t seed, std::int64_t first, std::int64_t end,
-                              int threads) const;
+  // of them in order is Run's summary. `stop` is checked first and then about ten times a
+  // second: past it the rewards are those of the leading trials done (at least the first).
+  std::vector<double> Rewards(std::uint64_t seed, std::int64_t first, std::int64_t end, int threads,
+                              const StopCondition& stop = {}) const;
   // The rewards of the given failure times' trials, in order.
   std::vector<double> Rewards(std::span<const std::vector<double>> failure_times,
                               int threads) const;

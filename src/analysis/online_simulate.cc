@@ -481,14 +481,24 @@ std::vector<double> OnlineSimulator::FailureTimes(std::uint64_t seed, std::int64
 std::int64_t OnlineSimulator::policy_calls() const { return program_->calls.load(); }
 
 std::vector<double> OnlineSimulator::Rewards(std::uint64_t seed, std::int64_t first,
-                                             std::int64_t end, int threads) const {
+                                             std::int64_t end, int threads,
+                                             const StopCondition& stop) const {
   if (first < 0 || end <= first) {
     throw std::invalid_argument(fmt::format(
         "OnlineSimulator::Rewards: trials [{}, {}) are not a non-empty range", first, end));
   }
+  // Already stopped (a Ctrl-C during the plan): the first trial only, not a tenth of a second's.
+  if (stop.ShouldStop()) return {Trial(seed, first)};
   std::vector<double> rewards;
-  internal::ParallelTrials(first, end, internal::ThreadCount(threads, end - first),
-                           [&](std::int64_t t) { return Trial(seed, t); }, rewards, {});
+  const std::int64_t done = internal::ParallelTrials(
+      first, end, internal::ThreadCount(threads, end - first),
+      [&](std::int64_t t) { return Trial(seed, t); }, rewards,
+      [&](std::int64_t) { return !stop.ShouldStop(); });
+  if (done < end - first) {
+    // Stopped early: at least the first trial, so that there is a number.
+    if (done == 0) rewards[0] = Trial(seed, first);
+    rewards.resize(static_cast<std::size_t>(std::max<std::int64_t>(done, 1)));
+  }
   return rewards;
 }
 
