@@ -1,17 +1,27 @@
-// Issue 20's limits in the library: a cancellation from another thread stops the planner, a
-// schedule search and a sweep (each forwards the StopCondition to every plan), the toward
-// baselines' optimisation and the upper bound's enumeration, with the best result so far; the
-// estimate's tree size; the solve count of 10 robots x 1 checkpoint.
+// Issue 20's limits in the library: a cancellation from another thread stops the planner, the
+// approximate plan, a schedule search and a sweep (each forwards the StopCondition to every plan),
+// the toward baselines' optimisation, the upper bound's enumeration and the Monte Carlo, with
+// the best result so far, and the rule-based baselines, with StoppedError; the estimate's tree
+// size; the solve count of 10 robots x 1 checkpoint.
 #include <chrono>
+#include <algorithm>
 #include <cmath>
+#include <optional>
+#include <string>
 #include <thread>
+#include <utility>
+#include <vector>
 
 #include <doctest/doctest.h>
 
+#include "hedge/approximate.h"
 #include "hedge/baselines.h"
 #include "hedge/bound.h"
+#include "hedge/online_baselines.h"
+#include "hedge/online_simulate.h"
 #include "hedge/planner.h"
 #include "hedge/schedule.h"
+#include "hedge/simulate.h"
 #include "hedge/sweep.h"
 #include "families.h"  // bench/: the benchmarks' own family
 #include "test_support.h"
@@ -57,6 +67,145 @@ TEST_CASE("A cancelled plan returns the best plan so far, drivable and exactly v
   CHECK(plan.evaluation.expected_reward ==
         doctest::Approx(hedge::Evaluate(scenario, plan.tree, plan.policy).expected_reward)
             .epsilon(1e-12));
+}
+
+TEST_CASE("An approximate plan cancelled from another thread is whole: reactive past the stop") {
+  const hedge::Scenario scenario = hedge::bench::ManyRobots(10, 2);
+  hedge::Plan plan;
+  const double late = CancelAfter(0.5, [&](const hedge::StopCondition& stop) {
+    plan = hedge::ApproximatePlan(scenario, {}, {}, stop);
+  });
+  CHECK(plan.summary.termination == hedge::PlanTermination::kCancelled);
+  CHECK(plan.summary.message.find("the others follow the reactive rule") != std::string::npos);
+  CHECK(late < kSanitySeconds);
+  CHECK(plan.tree.num_decision_nodes() == 1014);  // the whole tree (60,053 nodes)
+  CHECK(hedge::IsDrivable(scenario, plan.tree, plan.policy, nullptr, 1e-6));
+  CHECK(plan.evaluation.expected_reward ==
+        doctest::Approx(hedge::Evaluate(scenario, plan.tree, plan.policy).expected_reward)
+            .epsilon(1e-12));
+}
+
+TEST_CASE("An approximate plan stopped before its first decision is the reactive policy") {
+  // Every decision node follows the reactive rule: the reactive baseline's waypoints on its own
+  // tree (its leaves' routes aside), by an expired deadline and by a cancelled token.
+  const hedge::Scenario scenario = hedge::bench::ManyRobots(5, 2);
+  const hedge::PolicyTree reactive = hedge::ReactivePolicy(scenario);
+  hedge::CancellationToken token;
+  token.Cancel();
+  for (const auto& [stop, termination] :
+       {std::pair{hedge::StopCondition().WithToken(token), hedge::PlanTermination::kCancelled},
+        std::pair{hedge::StopCondition().WithDeadline(Clock::now()),
+                  hedge::PlanTermination::kTimeLimit}}) {
+    const hedge::Plan plan = hedge::ApproximatePlan(scenario, {}, {}, stop);
+    CHECK(plan.summary.termination == termination);
+    CHECK(plan.summary.message.find("after 0 of ") != std::string::npos);
+    CHECK(plan.tree.num_nodes() == reactive.tree.num_nodes());
+    CHECK(plan.policy.waypoints == reactive.policy.waypoints);
+  }
+  // Not stopped, it decides every node itself (and differs from reactive: it hedges).
+  const hedge::Plan planned = hedge::ApproximatePlan(scenario);
+  CHECK(planned.summary.termination == hedge::PlanTermination::kConverged);
+  CHECK(planned.policy.waypoints != reactive.policy.waypoints);
+}
+
+TEST_CASE("A Monte Carlo run stops at its caller's stop condition, with the trials done") {
+  const hedge::Scenario scenario = hedge::bench::ManyRobots(8, 2);
+  const hedge::PolicyTree reactive = hedge::ReactivePolicy(scenario);
+  const hedge::Simulator simulator(scenario, reactive.tree, reactive.policy);
+  hedge::Simulator::Options options;
+  // 2^28 trials in 65,536 blocks of 4,096 (tens of seconds, unstopped).
+  options.trials = std::int64_t{1} << 28;
+  options.num_threads = 2;
+  // Stopped before it starts (a Ctrl-C during the plan or a baseline): only the first block,
+  // by a cancelled token and by an expired deadline; the trials are Run's first ones.
+  hedge::CancellationToken token;
+  token.Cancel();
+  const std::int64_t block = options.trials / hedge::Simulator::NumBlocks(options.trials);
+  for (const auto& [stop, termination] :
+       {std::pair{hedge::StopCondition().WithToken(token),
+                  hedge::SimulationTermination::kCancelled},
+        std::pair{hedge::StopCondition().WithDeadline(Clock::now()),
+                  hedge::SimulationTermination::kTimeLimit}}) {
+    const hedge::Simulator::Summary summary = simulator.Run(options, stop);
+    CHECK(summary.termination == termination);
+    CHECK(summary.trials == block);
+    hedge::Simulator::Options first = options;
+    first.trials = block;
+    CHECK(summary.mean == simulator.Run(first).mean);
+  }
+  // From another thread, mid-run.
+  hedge::Simulator::Summary summary;
+  const double late = CancelAfter(
+      0.3, [&](const hedge::StopCondition& stop) { summary = simulator.Run(options, stop); });
+  CHECK(summary.termination == hedge::SimulationTermination::kCancelled);
+  CHECK(summary.trials > block);
+  CHECK(summary.trials % block == 0);
+  CHECK(late < kSanitySeconds);
+  // No stop: the same numbers as before (the stop changes which trials run, not what they give).
+  options.trials = 3 * block;
+  const hedge::Simulator::Summary whole = simulator.Run(options);
+  const hedge::Simulator::Summary checked = simulator.Run(options, hedge::StopCondition());
+  CHECK(whole.termination == hedge::SimulationTermination::kCompleted);
+  CHECK(whole.mean == checked.mean);
+}
+
+TEST_CASE("Online trials stop at the caller's stop condition: the leading rewards") {
+  const hedge::Scenario scenario = hedge::bench::ManyRobots(6, 2);
+  const hedge::ReactiveMissionPolicy policy(scenario);
+  const hedge::OnlineSimulator simulator(scenario, policy);
+  const std::int64_t trials = std::int64_t{1} << 22;  // tens of seconds, unstopped
+  hedge::CancellationToken token;
+  token.Cancel();
+  const std::vector<double> first =
+      simulator.Rewards(1, 0, trials, 2, hedge::StopCondition().WithToken(token));
+  REQUIRE(first.size() == 1);
+  CHECK(first[0] == simulator.Rewards(1, 0, 1, 1)[0]);
+  std::vector<double> some;
+  const double late = CancelAfter(0.3, [&](const hedge::StopCondition& stop) {
+    some = simulator.Rewards(1, 0, trials, 2, stop);
+  });
+  CHECK(late < kSanitySeconds);
+  CHECK(some.size() > 1);
+  CHECK(static_cast<std::int64_t>(some.size()) < trials);
+  // The leading trials, the same as unstopped.
+  const std::vector<double> again = simulator.Rewards(1, 0, 100, 2);
+  for (std::size_t t = 0; t < std::min<std::size_t>(100, some.size()); ++t)
+    CHECK(some[t] == again[t]);
+}
+
+TEST_CASE("A rule-based baseline stopped from another thread throws StoppedError") {
+  // 17 robots x 1 checkpoint: 131,073 nodes, each leaf one assignment (about half a second).
+  const hedge::Scenario scenario = hedge::bench::ManyRobots(17, 1);
+  for (const hedge::BaselineKind kind :
+       {hedge::BaselineKind::kReactive, hedge::BaselineKind::kFixed,
+        hedge::BaselineKind::kCommitted}) {
+    const hedge::Baseline baseline{.kind = kind, .robot = 0, .destination = 0};
+    CAPTURE(hedge::BaselineName(scenario, baseline));
+    std::optional<hedge::StopCondition::Reason> reason;
+    const double late = CancelAfter(0.005, [&](const hedge::StopCondition& stop) {
+      try {
+        hedge::BuildBaseline(scenario, baseline, {}, nullptr, stop);
+      } catch (const hedge::StoppedError& e) {
+        reason = e.reason();
+        CHECK(std::string(e.what()).find(std::string(hedge::ToString(kind))) != std::string::npos);
+      }
+    });
+    CHECK(late < kSanitySeconds);
+    // Stopped within its first few milliseconds (building the tree alone takes longer).
+    REQUIRE(reason.has_value());
+    CHECK(*reason == hedge::StopCondition::Reason::kCancelled);
+    // An expired deadline stops it before its first node.
+    CHECK_THROWS_AS(hedge::BuildBaseline(scenario, baseline, {}, nullptr,
+                                         hedge::StopCondition().WithDeadline(Clock::now())),
+                    hedge::StoppedError);
+  }
+  // A stop that never comes changes nothing.
+  const hedge::Scenario small = hedge::bench::ManyRobots(5, 2);
+  const hedge::PolicyTree plain = hedge::ReactivePolicy(small);
+  const hedge::PolicyTree watched = hedge::ReactivePolicy(
+      small, {}, hedge::StopCondition().WithToken(hedge::CancellationToken()));
+  CHECK(watched.policy.waypoints == plain.policy.waypoints);
+  CHECK(watched.policy.routes == plain.policy.routes);
 }
 
 TEST_CASE("A schedule search cancelled from another thread stops, with its inner plans") {

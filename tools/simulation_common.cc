@@ -51,8 +51,13 @@ NamedPolicy MakePolicy(const Scenario& scenario, const std::string& text, const 
 PolicyTree BuildBaselineInterruptibly(const Scenario& scenario, const Baseline& baseline,
                                       const PolicyTree* plan) {
   const auto start = std::chrono::steady_clock::now();
-  PolicyTree built =
-      BuildBaseline(scenario, baseline, {}, plan, StopCondition().WithToken(InterruptToken()));
+  // Only the toward optimisation gets Ctrl-C's token: it keeps its best policy so far, while a
+  // rule-based baseline has no part worth printing (it would throw StoppedError) and takes at
+  // most tenths of a second, so after a Ctrl-C the command still prints its rows.
+  const StopCondition stop = baseline.kind == BaselineKind::kToward
+                                 ? StopCondition().WithToken(InterruptToken())
+                                 : StopCondition();
+  PolicyTree built = BuildBaseline(scenario, baseline, {}, plan, stop);
   // Interrupted before or during it, the toward optimisation stopped with what it had.
   if (Interrupted() && baseline.kind == BaselineKind::kToward) {
     fmt::print(stderr, "hedge: interrupted after {:.2f} s of {}; it is the best found so far\n",
@@ -76,8 +81,12 @@ Scored Score(const Scenario& scenario, const NamedPolicy& named, const Simulator
     return !Interrupted();
   };
   const Simulator simulator(scenario, pt.tree, pt.policy);
-  scored.summary =
-      failure_times.empty() ? simulator.Run(options) : simulator.Replay(failure_times, options);
+  // The token too, checked before every block of trials: after a Ctrl-C that came earlier (in
+  // the plan or a baseline) the run stops after its first block, not at the first progress
+  // check (a tenth of a second of trials).
+  scored.summary = failure_times.empty()
+                       ? simulator.Run(options, StopCondition().WithToken(InterruptToken()))
+                       : simulator.Replay(failure_times, options);
   scored.z = ZScore(scored.summary.mean, scored.exact, scored.summary.standard_error);
   return scored;
 }
