@@ -30,8 +30,8 @@ termination() { python3 -c "import json,sys; print(json.load(open(sys.argv[1]))[
 
 # The time limit on a 12 x 1 and a 10 x 2 tree: termination time_limit, the plan written (JSON
 # to a file, and 10 x 2's 26 MB of text to stdout as well), one line on stderr, exit 0.
-# (12 x 1 plans in about a second now: its limit is 0.5 s, so that it still stops at it.)
-for case in "n12k1 0.5 json" "n10k2 2 json" "n10k2 2 text"; do
+# (12 x 1 plans in about half a second now: its limit is 0.2 s, so that it still stops at it.)
+for case in "n12k1 0.2 json" "n10k2 2 json" "n10k2 2 text"; do
   set -- $case
   if [ "$3" = json ]; then
     output=("--json" "-o" "$tmp/$1.json")

@@ -390,8 +390,14 @@ double Alternate(const Scenario& scenario, const Planner::Options& options,
     const std::vector<Eigen::Vector2d> before = ScopeWaypoints(tree, *policy, scope);
     const int unconverged_before = stats->unconverged;
     if (search_lone) ScopeChoices(choices, scope, n, &derived);
-    for (int i = 0; i < n; ++i) {
+    for (int i = 0; i < n && !stats->OutOfTime(); ++i) {
       ImproveRobot(scenario, tree, options, i, scope, &choices, policy, stats, search_lone);
+    }
+    // Stopped during the round: the policy `value` was evaluated at is kept, without the passes
+    // over the tree that judging the round's moves takes (tens of ms at 10^5 nodes).
+    if (stats->OutOfTime()) {
+      SetScopeWaypoints(tree, before, scope, policy);
+      break;
     }
     // The choices as used (enumeration may have changed them).
     ScopeChoices(choices, scope, n, &used);

@@ -257,12 +257,12 @@ void SetTermination(const Planner::Options& options, bool all_converged, const S
   }
 }
 
-// After a stop the search finishes the round each start is in (the rest of its robots' terms,
-// the repair and the round's evaluations: up to about five passes over the tree), and the plan
-// is checked and evaluated in full once more (two or three). Searching up to the deadline itself
-// put a plan of 10 robots x 2 checkpoints (60,053 nodes) with a 2 s limit at 2.13-2.25 s, past
-// the limit's tolerance of max(0.05 S, 0.1 s); the search stops this many passes early instead.
-constexpr int kTailPasses = 8;
+// After a stop each start ends its solve and drops the round it was in (Alternate keeps the
+// round's start), and the plan is checked and evaluated in full once more (two or three passes
+// over the tree). Searching up to the deadline itself put a plan of 10 robots x 2 checkpoints
+// (60,053 nodes) with a 2 s limit at 2.13-2.25 s, past the limit's tolerance of
+// max(0.05 S, 0.1 s); the search stops this many passes early instead.
+constexpr int kTailPasses = 4;
 // Below this size a pass takes microseconds: not worth timing.
 constexpr int kTimedTreeNodes = 10'000;
 
