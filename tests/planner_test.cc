@@ -409,12 +409,14 @@ hedge::Planner::Options Exhaustive() {
 
 }  // namespace
 
-// The comparison of issue 12 on a sample (HEDGE_LONE_SAMPLES=1000 HEDGE_LONE_MAX_K=12 for the
+// The comparison of issue 12 on a sample (HEDGE_LONE_SAMPLES=1000 HEDGE_LONE_MAX_K=6 for the
 // full one in docs/benchmarks.md): the bounded search over lone-survivor choices is at least as
-// good as trying every combination, to the solves' tolerance.
+// good as trying every combination, to the solves' tolerance. HEDGE_LONE_FIRST=t starts the
+// comparison at sample t (the earlier ones are drawn, not planned), to look at one again.
 TEST_CASE("Planner: the bounded lone-survivor search reaches the exhaustive plans (two robots)") {
   const int samples = hedge::test::EnvironmentCount("HEDGE_LONE_SAMPLES", 24);
   const int max_k = hedge::test::EnvironmentCount("HEDGE_LONE_MAX_K", 6);
+  const int first = hedge::test::EnvironmentCount("HEDGE_LONE_FIRST", 0);
   std::mt19937 rng(1212);
   double worst = -INFINITY, bounded_seconds = 0.0, exhaustive_seconds = 0.0;
   int better = 0;
@@ -422,8 +424,10 @@ TEST_CASE("Planner: the bounded lone-survivor search reaches the exhaustive plan
   for (int t = 0; t < samples; ++t) {
     const int k = 1 + static_cast<int>(rng() % max_k);
     const hedge::Scenario s = RandomTwoRobots(rng, k, t % 2 == 0);
+    if (t < first) continue;
     CAPTURE(t);
     CAPTURE(k);
+    INFO(hedge::test::ScenarioYaml(s));
     const hedge::Plan bounded = hedge::Planner().Solve(s);
     const hedge::Plan exhaustive = hedge::Planner(Exhaustive()).Solve(s);
     bounded_seconds += bounded.summary.total_seconds;

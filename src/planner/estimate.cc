@@ -14,12 +14,13 @@ namespace {
 // The cost model: seconds = kSecondsPerUnit x nodes^kNodesExponent x robots^kRobotsExponent,
 // a least-squares fit in logs on eleven measured full solves of bench/'s ManyRobots family (7-14
 // robots x 1 checkpoint, 8 and 10 x 2, 6 x 3, 6 x 4, 5 x 5, 3 x 40), their CPU seconds on the
-// 2-core development machine (docs/benchmarks.md, "Time estimate"); every one within a factor
-// of 2.5. Since the search's cost follows the tree (issue 20), the robots' exponent is
-// negative: at the same size, more robots means fewer checkpoints, hence fewer decision nodes.
-constexpr double kSecondsPerUnit = 0.0269;
-constexpr double kNodesExponent = 0.733;
-constexpr double kRobotsExponent = -0.907;
+// 2-core development machine (docs/benchmarks.md, "Time estimate"; refitted when the solver got
+// faster); every one within a factor of 2.5. Since the search's cost follows the tree (issue 20),
+// the robots' exponent is negative: at the same size, more robots means fewer checkpoints, hence
+// fewer decision nodes.
+constexpr double kSecondsPerUnit = 0.0209;
+constexpr double kNodesExponent = 0.569;
+constexpr double kRobotsExponent = -0.238;
 
 }  // namespace
 
