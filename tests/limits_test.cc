@@ -51,6 +51,17 @@ double CancelAfter(double after, Body&& body) {
 // ignored the token would run for tens of seconds.
 constexpr double kSanitySeconds = 5.0;
 
+// A plan stopped `late` seconds after its cancellation: cancelled, soon enough, drivable and
+// valued exactly on its own tree.
+void CheckCancelledPlan(const hedge::Scenario& scenario, const hedge::Plan& plan, double late) {
+  CHECK(plan.summary.termination == hedge::PlanTermination::kCancelled);
+  CHECK(late < kSanitySeconds);
+  CHECK(hedge::IsDrivable(scenario, plan.tree, plan.policy, nullptr, 1e-6));
+  CHECK(plan.evaluation.expected_reward ==
+        doctest::Approx(hedge::Evaluate(scenario, plan.tree, plan.policy).expected_reward)
+            .epsilon(1e-12));
+}
+
 }  // namespace
 
 TEST_CASE("A cancelled plan returns the best plan so far, drivable and exactly valued") {
@@ -61,12 +72,7 @@ TEST_CASE("A cancelled plan returns the best plan so far, drivable and exactly v
   const double late = CancelAfter(0.5, [&](const hedge::StopCondition& stop) {
     plan = hedge::Planner(options).Solve(scenario, stop);
   });
-  CHECK(plan.summary.termination == hedge::PlanTermination::kCancelled);
-  CHECK(late < kSanitySeconds);
-  CHECK(hedge::IsDrivable(scenario, plan.tree, plan.policy, nullptr, 1e-6));
-  CHECK(plan.evaluation.expected_reward ==
-        doctest::Approx(hedge::Evaluate(scenario, plan.tree, plan.policy).expected_reward)
-            .epsilon(1e-12));
+  CheckCancelledPlan(scenario, plan, late);
 }
 
 TEST_CASE("An approximate plan cancelled from another thread is whole: reactive past the stop") {
@@ -75,14 +81,9 @@ TEST_CASE("An approximate plan cancelled from another thread is whole: reactive 
   const double late = CancelAfter(0.5, [&](const hedge::StopCondition& stop) {
     plan = hedge::ApproximatePlan(scenario, {}, {}, stop);
   });
-  CHECK(plan.summary.termination == hedge::PlanTermination::kCancelled);
+  CheckCancelledPlan(scenario, plan, late);
   CHECK(plan.summary.message.find("the others follow the reactive rule") != std::string::npos);
-  CHECK(late < kSanitySeconds);
   CHECK(plan.tree.num_decision_nodes() == 1014);  // the whole tree (60,053 nodes)
-  CHECK(hedge::IsDrivable(scenario, plan.tree, plan.policy, nullptr, 1e-6));
-  CHECK(plan.evaluation.expected_reward ==
-        doctest::Approx(hedge::Evaluate(scenario, plan.tree, plan.policy).expected_reward)
-            .epsilon(1e-12));
 }
 
 TEST_CASE("An approximate plan stopped before its first decision is the reactive policy") {

@@ -607,6 +607,19 @@ std::string RunMessage(SimulationTermination termination, double max_seconds, st
   return "";
 }
 
+// How a run the caller's stop condition ended (kNone: it did not) is reported.
+SimulationTermination TerminationOf(StopCondition::Reason reason) {
+  switch (reason) {
+    case StopCondition::Reason::kDeadline:
+      return SimulationTermination::kTimeLimit;
+    case StopCondition::Reason::kCancelled:
+      return SimulationTermination::kCancelled;
+    case StopCondition::Reason::kNone:
+      break;
+  }
+  return SimulationTermination::kCompleted;
+}
+
 // Runs run_block(b) for every b in [0, num_blocks) on `threads` workers, blocks claimed in
 // order; this thread meanwhile watches the time limit and the progress callback, and the
 // workers check the caller's stop before each block (a block is a few milliseconds, the
@@ -684,16 +697,7 @@ SimulationTermination RunBlocks(std::int64_t num_blocks, int threads,
   if (callback_error) std::rethrow_exception(callback_error);
   // The caller's stop when it came first (the watcher did not stop the run itself).
   if (termination == SimulationTermination::kCompleted) {
-    switch (static_cast<StopCondition::Reason>(stopped_by.load())) {
-      case StopCondition::Reason::kDeadline:
-        termination = SimulationTermination::kTimeLimit;
-        break;
-      case StopCondition::Reason::kCancelled:
-        termination = SimulationTermination::kCancelled;
-        break;
-      case StopCondition::Reason::kNone:
-        break;
-    }
+    termination = TerminationOf(static_cast<StopCondition::Reason>(stopped_by.load()));
   }
   return termination;
 }

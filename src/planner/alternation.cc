@@ -1,6 +1,7 @@
 #include "planner/alternation.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 
@@ -364,6 +365,23 @@ void HoldAssignment(const BeliefTree& tree, const Scope& scope, const std::vecto
   }
 }
 
+// Whether the next round would solve this round's problems again: the same choices as `used`
+// and the same report chances as at the positions each robot's solve started from (`before`,
+// put back for the moment). The reports, a pass over the whole scope, are only compared when
+// the choices are the same.
+bool SameProblems(const Scenario& scenario, const BeliefTree& tree, const Choices& choices,
+                  const Scope& scope, const std::vector<int>& used,
+                  const std::vector<Eigen::Vector2d>& before, Policy* policy,
+                  std::array<std::vector<double>, 2>* reports) {
+  if (!SameScopeChoices(choices, scope, scenario.num_robots(), used)) return false;
+  const std::vector<Eigen::Vector2d> after = ScopeWaypoints(tree, *policy, scope);
+  SetScopeWaypoints(tree, before, scope, policy);
+  ReportsOf(scenario, tree, *policy, choices, scope, &(*reports)[0]);
+  SetScopeWaypoints(tree, after, scope, policy);
+  ReportsOf(scenario, tree, *policy, choices, scope, &(*reports)[1]);
+  return (*reports)[0] == (*reports)[1];
+}
+
 }  // namespace
 
 double Alternate(const Scenario& scenario, const Planner::Options& options,
@@ -384,7 +402,7 @@ double Alternate(const Scenario& scenario, const Planner::Options& options,
   if (held) HoldAssignment(tree, scope, *held, held_outcomes, &choices);
   *converged = false;
   std::vector<int> derived, used;
-  std::vector<double> used_reports, reports;
+  std::array<std::vector<double>, 2> reports;  // SameProblems' storage, kept between rounds
   for (int round = 0; round < options.max_alternations && !stats->OutOfTime(); ++round) {
     ++*rounds;
     const std::vector<Eigen::Vector2d> before = ScopeWaypoints(tree, *policy, scope);
@@ -411,20 +429,10 @@ double Alternate(const Scenario& scenario, const Planner::Options& options,
     }
     const double improved = EvaluatePolicy(scenario, tree, *policy, derive);
     // Only a fixed point if the solves reached their optima (a solve cut short would go on
-    // from where it stopped) and the next round's problems are this round's: the same choices
-    // and the same report chances as at the positions each robot's solve started from (the
-    // waypoints before the round, put back for the moment). The reports, a pass over the
-    // whole scope, are only compared when the rest holds.
-    bool same_problems =
-        stats->unconverged == unconverged_before && SameScopeChoices(choices, scope, n, used);
-    if (same_problems) {
-      const std::vector<Eigen::Vector2d> after = ScopeWaypoints(tree, *policy, scope);
-      SetScopeWaypoints(tree, before, scope, policy);
-      ReportsOf(scenario, tree, *policy, choices, scope, &used_reports);
-      SetScopeWaypoints(tree, after, scope, policy);
-      ReportsOf(scenario, tree, *policy, choices, scope, &reports);
-      same_problems = reports == used_reports;
-    }
+    // from where it stopped) and the next round's problems are this round's.
+    const bool same_problems =
+        stats->unconverged == unconverged_before &&
+        SameProblems(scenario, tree, choices, scope, used, before, policy, &reports);
     if (improved < value && !held) {
       SetScopeWaypoints(tree, before, scope, policy);
       EvaluatePolicy(scenario, tree, *policy, derive);
