@@ -69,7 +69,8 @@ Starts MakeStarts(const Planner::Options& options, const Scenario& scenario,
       scenario, FullSet(n), starts_at,
       n == 0 ? 0 : FullSet<DestinationSet>(scenario.num_destinations()), options.max_starts);
   const int k = scenario.num_checkpoints();
-  starts.coarse = n == 2 && k > options.coarse_to_fine_checkpoints && !CanFinishEarly(scenario);
+  const bool finishes = CanFinishEarly(scenario);
+  starts.coarse = n == 2 && k > options.coarse_to_fine_checkpoints && !finishes;
   // With a coarse start the coarse levels have tried these too (and handed up the best plan
   // of each set of choices they reached), but a plan that only wins with this level's news
   // can be out of their reach: up to kStraightStartsUpTo checkpoints, where they cost
@@ -78,7 +79,7 @@ Starts MakeStarts(const Planner::Options& options, const Scenario& scenario,
   if (straight_starts) {
     // Each start decides its waypoints on the shared tree; one that does send someone to
     // finish (rounding at the rim of a reach) builds its own.
-    if (!CanFinishEarly(scenario)) starts.shared = BeliefTree::Build(scenario, options.tree);
+    if (!finishes) starts.shared = BeliefTree::Build(scenario, options.tree);
     const auto start_from = [&](const MoveRule& rule, auto&& build) {
       PolicyTree pt;
       if (starts.shared && PolicyOnTree(scenario, *starts.shared, rule, &pt.policy)) {
