@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <limits>
 #include <random>
 #include <stdexcept>
@@ -215,4 +216,110 @@ TEST_CASE("MaxRewardAssignment rejects non-finite rewards, naming the entry") {
                        std::invalid_argument);
   CHECK_THROWS_WITH_AS(hedge::MaxRewardAssignment(tiny), doctest::Contains("inf"),
                        std::invalid_argument);
+}
+
+namespace {
+
+// MaxRewardAssignment of the rows of `reward` in `rows` (bit r: row r), the reference.
+hedge::Assignment SubsetReference(const Eigen::MatrixXd& reward, std::uint32_t rows) {
+  std::vector<Eigen::Index> selected;
+  for (Eigen::Index r = 0; r < reward.rows(); ++r) {
+    if ((rows >> r) & 1u) selected.push_back(r);
+  }
+  Eigen::MatrixXd sub(static_cast<Eigen::Index>(selected.size()), reward.cols());
+  for (std::size_t t = 0; t < selected.size(); ++t) {
+    sub.row(static_cast<Eigen::Index>(t)) = reward.row(selected[t]);
+  }
+  return hedge::MaxRewardAssignment(sub);
+}
+
+// Every subset of the rows, in `order`, on one object: each result must be the reference's
+// bit for bit (the same columns on ties, the same total).
+void CheckEverySubset(hedge::RowSubsetAssignment& subsets, const Eigen::MatrixXd& reward,
+                      const std::vector<std::uint32_t>& order) {
+  subsets.Reset(reward);
+  for (const std::uint32_t rows : order) {
+    CAPTURE(rows);
+    const hedge::Assignment expected = SubsetReference(reward, rows);
+    const hedge::Assignment& got = subsets.Solve(rows);
+    CHECK(got.column_of_row == expected.column_of_row);
+    CHECK(got.total_reward == expected.total_reward);
+  }
+}
+
+}  // namespace
+
+TEST_CASE("RowSubsetAssignment is MaxRewardAssignment of every row subset, ties included") {
+  std::mt19937 rng(20261221u);
+  hedge::RowSubsetAssignment subsets;  // one object throughout: stale states must not leak
+  const Fill fills[] = {Fill::kUniform, Fill::kSmallIntegers, Fill::kNegative, Fill::kConstant,
+                        Fill::kWideRange};
+  for (int rows = 0; rows <= 7; ++rows) {
+    for (int cols = 0; cols <= 8; ++cols) {
+      for (const Fill fill : fills) {
+        CAPTURE(rows);
+        CAPTURE(cols);
+        CAPTURE(static_cast<int>(fill));
+        const Eigen::MatrixXd reward = RandomMatrix(rows, cols, fill, rng);
+        std::vector<std::uint32_t> order(std::size_t{1} << rows);
+        for (std::size_t s = 0; s < order.size(); ++s) order[s] = static_cast<std::uint32_t>(s);
+        CheckEverySubset(subsets, reward, order);
+        std::reverse(order.begin(), order.end());
+        CheckEverySubset(subsets, reward, order);
+        std::shuffle(order.begin(), order.end(), rng);
+        CheckEverySubset(subsets, reward, order);
+      }
+    }
+  }
+}
+
+TEST_CASE("RowSubsetAssignment adds each kept state's row once") {
+  // n x n, n >= 3: the subsets of two or more rows are solved from kept states; the states
+  // needed are theirs and their first rows' (every single row but the last), 2^n - 2 in all,
+  // each one row addition. Solving each subset on its own takes n 2^(n-1) - n of them.
+  std::mt19937 rng(5u);
+  hedge::RowSubsetAssignment subsets;
+  for (int n = 3; n <= 10; ++n) {
+    CAPTURE(n);
+    subsets.Reset(RandomMatrix(n, n, Fill::kUniform, rng));
+    std::vector<std::uint32_t> order(std::size_t{1} << n);
+    for (std::size_t s = 0; s < order.size(); ++s) order[s] = static_cast<std::uint32_t>(s);
+    std::shuffle(order.begin(), order.end(), rng);
+    for (const std::uint32_t rows : order) subsets.Solve(rows);
+    CHECK(subsets.num_row_additions() == (std::int64_t{1} << n) - 2);
+    for (const std::uint32_t rows : order) subsets.Solve(rows);  // all kept: nothing added
+    CHECK(subsets.num_row_additions() == (std::int64_t{1} << n) - 2);
+  }
+}
+
+TEST_CASE("RowSubsetAssignment past its kept rows, at huge rewards and with non-finite ones") {
+  std::mt19937 rng(11u);
+  hedge::RowSubsetAssignment subsets;
+  SUBCASE("more rows than it keeps states for") {
+    const int n = hedge::RowSubsetAssignment::kMaxKeptRows + 2;
+    const Eigen::MatrixXd reward = RandomMatrix(n, n + 1, Fill::kSmallIntegers, rng);
+    std::uniform_int_distribution<std::uint32_t> mask(0, (1u << n) - 1);
+    std::vector<std::uint32_t> order(200);
+    for (std::uint32_t& rows : order) rows = mask(rng);
+    CheckEverySubset(subsets, reward, order);
+    CHECK(subsets.num_row_additions() == 0);
+  }
+  SUBCASE("rewards the solver rescales") {
+    Eigen::MatrixXd reward = RandomMatrix(5, 6, Fill::kUniform, rng) * 1.7e307;
+    std::vector<std::uint32_t> order(32);
+    for (std::size_t s = 0; s < order.size(); ++s) order[s] = static_cast<std::uint32_t>(s);
+    CheckEverySubset(subsets, reward, order);
+  }
+  SUBCASE("a NaN is named for the subsets that hold it, and only for them") {
+    Eigen::MatrixXd reward = RandomMatrix(4, 4, Fill::kUniform, rng);
+    reward(2, 1) = std::numeric_limits<double>::quiet_NaN();
+    subsets.Reset(reward);
+    CHECK_THROWS_WITH_AS(subsets.Solve(0b0111), doctest::Contains("row 2, column 1"),
+                         std::invalid_argument);
+    const hedge::Assignment expected = SubsetReference(reward, 0b1011);
+    CHECK(subsets.Solve(0b1011).column_of_row == expected.column_of_row);
+  }
+  SUBCASE("more than 32 rows") {
+    CHECK_THROWS_AS(subsets.Reset(Eigen::MatrixXd::Zero(33, 2)), std::invalid_argument);
+  }
 }

@@ -25,50 +25,91 @@ void ResetChosen(const EvaluateRequest& request, std::size_t num_outcomes, int n
   }
 }
 
-// The final assignment at outcome nodes, with the rewards psi(i, d) from where the robots are
-// at one parent node shared by all its outcomes (their positions are its waypoints): each row
-// is computed once per parent, as the outcomes come in tree order.
+// The final assignment at outcome nodes, from where the robots are at their parent node
+// (its waypoints): the outcomes come in tree order, so one parent's drives and rewards psi(i, d)
+// are computed once for all of its outcomes, whose survivors are subsets of the same robots
+// (FinalAssignmentRule shares the assignments' work).
 class FinalAssignments {
  public:
-  explicit FinalAssignments(const Scenario& scenario)
+  FinalAssignments(const Scenario& scenario, const BeliefTree& tree, const Policy& policy)
       : scenario_(scenario),
+        tree_(tree),
+        policy_(policy),
         m_(scenario.num_destinations()),
-        parent_psi_(scenario.num_robots(), m_),
-        ready_(scenario.num_robots(), 0) {}
+        row_of_(scenario.num_robots(), -1) {}
 
-  std::vector<int> Of(const BeliefNode& node, const std::vector<int>& robots,
-                      const std::vector<Eigen::Vector2d>& positions, DestinationSet open) {
-    if (node.parent != parent_) {
-      parent_ = node.parent;
-      std::fill(ready_.begin(), ready_.end(), 0);
+  // The destination of each of `robots` (alive at `node`, ascending), -1 for none.
+  const std::vector<int>& Of(const BeliefNode& node, const std::vector<int>& robots,
+                             DestinationSet open) {
+    if (node.parent != parent_) StartParent(node);
+    // Below a finisher the open destinations depend on whether it reported.
+    if (!columns_ready_ || open != open_) StartColumns(open);
+    RobotSet rows = 0;
+    for (const int i : robots) rows |= RobotSet{1} << row_of_[i];
+    return rule_.Of(rows);
+  }
+
+  // The drive of robot i, alive at the last node Of was asked about, to destination d.
+  const Drive& DriveOf(int i, int d) const {
+    return drives_[static_cast<std::size_t>(row_of_[i]) * m_ + d];
+  }
+
+ private:
+  // The robots that may survive the parent's interval (alive there and not sent to finish)
+  // are the rows; their drives to every destination are the parent's.
+  void StartParent(const BeliefNode& node) {
+    parent_ = node.parent;
+    columns_ready_ = false;
+    const RobotSet candidates =
+        node.parent < 0 ? node.alive
+                        : tree_.node(node.parent).alive & ~tree_.node(node.parent).finishing;
+    std::fill(row_of_.begin(), row_of_.end(), -1);
+    rows_ = 0;
+    for (int i = 0; i < scenario_.num_robots(); ++i) {
+      if (Contains(candidates, i)) row_of_[i] = rows_++;
     }
+    drives_.resize(static_cast<std::size_t>(rows_) * m_);
+    for (int i = 0; i < scenario_.num_robots(); ++i) {
+      if (row_of_[i] < 0) continue;
+      const Eigen::Vector2d from = PositionAt(scenario_, tree_, policy_, node.id, i);
+      for (int d = 0; d < m_; ++d) {
+        drives_[static_cast<std::size_t>(row_of_[i]) * m_ + d] =
+            DriveTo(scenario_, i, node.checkpoint, from, d);
+      }
+    }
+  }
+
+  // The open destinations are the columns.
+  void StartColumns(DestinationSet open) {
+    open_ = open;
     columns_.clear();
     for (int d = 0; d < m_; ++d) {
       if (Contains(open, d)) columns_.push_back(d);
     }
-    const int a = static_cast<int>(robots.size());
-    psi_.resize(a, static_cast<Eigen::Index>(columns_.size()));
-    for (int r = 0; r < a; ++r) {
-      const int i = robots[r];
-      if (!ready_[i]) {
-        for (int d = 0; d < m_; ++d) {
-          parent_psi_(i, d) = DriveTo(scenario_, i, node.checkpoint, positions[r], d).reward;
-        }
-        ready_[i] = 1;
+    const auto cols = static_cast<Eigen::Index>(columns_.size());
+    psi_.resize(rows_, cols);
+    for (int r = 0; r < rows_; ++r) {
+      for (Eigen::Index c = 0; c < cols; ++c) {
+        psi_(r, c) = drives_[static_cast<std::size_t>(r) * m_ + columns_[c]].reward;
       }
-      for (std::size_t c = 0; c < columns_.size(); ++c) psi_(r, c) = parent_psi_(i, columns_[c]);
     }
-    return AssignmentFromRewards(scenario_, psi_, columns_);
+    rule_.Reset(scenario_, psi_, columns_);
+    columns_ready_ = true;
   }
 
- private:
   const Scenario& scenario_;
+  const BeliefTree& tree_;
+  const Policy& policy_;
   int m_;
-  Eigen::MatrixXd parent_psi_;
-  std::vector<char> ready_;
   int parent_ = -2;
+  int rows_ = 0;
+  bool columns_ready_ = false;
+  DestinationSet open_ = 0;
+  std::vector<int> row_of_;
+  std::vector<Drive> drives_;  // [row * m + destination]
   std::vector<int> columns_;
   Eigen::MatrixXd psi_;
+  FinalAssignmentRule rule_;
 };
 
 // One evaluation's inputs and the outputs its request asks for, shared by its two sums.
@@ -126,32 +167,31 @@ double AddOutcomesReward(const Pass& pass, double total) {
   const auto& [scenario, tree, policy, request, n] = pass;
   const auto& outcome_nodes = tree.outcome_nodes();
   std::vector<int> robots;
-  std::vector<Eigen::Vector2d> positions;
   std::vector<int> destination;
-  FinalAssignments final_assignments(scenario);
+  FinalAssignments final_assignments(scenario, tree, policy);
   const std::size_t num_outcomes =
       request.only_outcomes ? request.only_outcomes->size() : outcome_nodes.size();
   for (std::size_t index = 0; index < num_outcomes; ++index) {
     const std::size_t o = request.only_outcomes ? (*request.only_outcomes)[index] : index;
     const BeliefNode& node = tree.node(outcome_nodes[o]);
     robots.clear();
-    positions.clear();
     for (int i = 0; i < n; ++i) {
-      if (!Contains(node.alive, i)) continue;
-      robots.push_back(i);
-      positions.push_back(PositionAt(scenario, tree, policy, node.id, i));
+      if (Contains(node.alive, i)) robots.push_back(i);
     }
+    // Where a robot is (FinalAssignments knows it for the assigned ones).
+    const auto at = [&](int i) { return PositionAt(scenario, tree, policy, node.id, i); };
     // Who drives where: the policy's routes when it fixes them, else the leaf rules.
     const DestinationSet open = tree.OpenDestinations(node.id);
     const int a = static_cast<int>(robots.size());
+    const bool assigned = policy.routes.empty() && a > 1;
     if (!policy.routes.empty()) {
       destination.resize(a);
       for (int r = 0; r < a; ++r) destination[r] = policy.routes[o * n + robots[r]];
     } else if (a == 1) {
       destination.assign(
-          1, BestLoneDestination(scenario, robots[0], node.checkpoint, positions[0], open));
+          1, BestLoneDestination(scenario, robots[0], node.checkpoint, at(robots[0]), open));
     } else {
-      destination = final_assignments.Of(node, robots, positions, open);
+      destination = final_assignments.Of(node, robots, open);
     }
 
     Outcome outcome;
@@ -162,7 +202,8 @@ double AddOutcomesReward(const Pass& pass, double total) {
       const int d = destination[r];
       if (request.chosen) request.chosen->destination[o * n + i] = d;
       if (d < 0) continue;
-      const Drive drive = DriveTo(scenario, i, node.checkpoint, positions[r], d);
+      const Drive drive = assigned ? final_assignments.DriveOf(i, d)
+                                   : DriveTo(scenario, i, node.checkpoint, at(i), d);
       pass.AddDrive(node, i, d, drive.report_probability, drive, &outcome);
     }
     total += outcome.contribution;

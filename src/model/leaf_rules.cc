@@ -1,9 +1,9 @@
 #include "model/leaf_rules.h"
 
 #include <algorithm>
+#include <bit>
+#include <cstdint>
 #include <limits>
-
-#include "hedge/assignment.h"
 
 namespace hedge::internal {
 
@@ -57,6 +57,13 @@ int BestLone(const Scenario& scenario, int robot, int j, const Eigen::Vector2d& 
   return best;
 }
 
+// The destination a robot takes from its column c of an assignment on max(psi, 0) (when
+// robots may idle) or psi: none when unassigned or, idling allowed, when psi is negative there.
+int AssignedDestination(bool may_idle, const Eigen::MatrixXd& psi, Eigen::Index r, int c,
+                        const std::vector<int>& columns) {
+  return c < 0 || (may_idle && psi(r, c) < 0.0) ? -1 : columns[c];
+}
+
 }  // namespace
 
 int BestLoneDestination(const Scenario& scenario, int robot, int j, const Eigen::Vector2d& from,
@@ -97,23 +104,40 @@ std::vector<int> BestAssignment(const Scenario& scenario, int j, const std::vect
       psi(r, c) = DriveTo(scenario, robots[r], j, positions[r], columns[c]).reward;
     }
   }
-  return AssignmentFromRewards(scenario, psi, columns);
-}
-
-std::vector<int> AssignmentFromRewards(const Scenario& scenario, const Eigen::MatrixXd& psi,
-                                       const std::vector<int>& columns) {
-  std::vector<int> destination(psi.rows(), -1);
-  if (psi.rows() == 0 || psi.cols() == 0) return destination;
   // A partial assignment is a rectangular one on max(psi, 0) with the clipped pairs left
   // out: any partial assignment extends to a rectangular one that is at least as good.
   const Assignment assignment =
       MaxRewardAssignment(scenario.robots_may_idle ? Eigen::MatrixXd(psi.cwiseMax(0.0)) : psi);
+  std::vector<int> destination(robots.size());
   for (Eigen::Index r = 0; r < psi.rows(); ++r) {
-    const int c = assignment.column_of_row[r];
-    if (c < 0 || (scenario.robots_may_idle && psi(r, c) < 0.0)) continue;
-    destination[r] = columns[c];
+    destination[r] =
+        AssignedDestination(scenario.robots_may_idle, psi, r, assignment.column_of_row[r], columns);
   }
   return destination;
+}
+
+void FinalAssignmentRule::Reset(const Scenario& scenario, const Eigen::MatrixXd& psi,
+                                const std::vector<int>& columns) {
+  may_idle_ = scenario.robots_may_idle;
+  psi_ = psi;
+  columns_ = columns;
+  assignment_.Reset(may_idle_ ? Eigen::MatrixXd(psi.cwiseMax(0.0)) : psi);
+}
+
+const std::vector<int>& FinalAssignmentRule::Of(std::uint32_t rows) {
+  destination_.clear();
+  if (psi_.cols() == 0) {
+    destination_.assign(std::popcount(rows), -1);
+    return destination_;
+  }
+  const Assignment& assignment = assignment_.Solve(rows);
+  int t = 0;
+  for (int r = 0; r < psi_.rows(); ++r) {
+    if (!((rows >> r) & 1u)) continue;
+    destination_.push_back(
+        AssignedDestination(may_idle_, psi_, r, assignment.column_of_row[t++], columns_));
+  }
+  return destination_;
 }
 
 }  // namespace hedge::internal

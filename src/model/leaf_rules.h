@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 
+#include "hedge/assignment.h"
 #include "hedge/belief_tree.h"
 #include "hedge/scenario.h"
 
@@ -59,11 +60,25 @@ std::vector<int> BestAssignment(const Scenario& scenario, int j, const std::vect
 int BestLoneDestination(const Scenario& scenario, int robot, int j, const Eigen::Vector2d& from,
                         const std::vector<int>& open);
 
-// The final assignment's rule from the rewards already computed: psi(r, c) is
-// DriveTo(...).reward of the r-th robot to destination columns[c]. The evaluator computes
-// them once per decision node for all of its outcomes (with one checkpoint, 2^n outcomes share
-// the root's waypoints).
-std::vector<int> AssignmentFromRewards(const Scenario& scenario, const Eigen::MatrixXd& psi,
-                                       const std::vector<int>& columns);
+// The final assignment's rule from the rewards already computed, for the outcomes of one
+// decision node: psi(r, c) is DriveTo(...).reward of its r-th robot (of those that may survive
+// the interval) to destination columns[c], and each outcome's survivors are a subset of them.
+// Subsets that start with the same robots share their work (RowSubsetAssignment): with one
+// checkpoint, the root's 2^n outcomes cost 2^n - 1 steps of the assignment solver.
+class FinalAssignmentRule {
+ public:
+  // Copies psi (at most 32 rows) and the columns; storage is kept for the next node.
+  void Reset(const Scenario& scenario, const Eigen::MatrixXd& psi, const std::vector<int>& columns);
+  // The destination of each robot in `rows` (bit r: the r-th robot), in order: BestAssignment's
+  // for those robots. -1 for one left without. Valid until the next call.
+  const std::vector<int>& Of(std::uint32_t rows);
+
+ private:
+  bool may_idle_ = false;
+  Eigen::MatrixXd psi_;
+  std::vector<int> columns_;
+  RowSubsetAssignment assignment_;
+  std::vector<int> destination_;
+};
 
 }  // namespace hedge::internal

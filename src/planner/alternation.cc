@@ -322,24 +322,12 @@ void SetScopeWaypoints(const BeliefTree& tree, const std::vector<Eigen::Vector2d
 
 namespace {
 
-// The choices at the scope's outcomes, into `in_scope`, whose storage is reused: a round's fresh
-// copies were a third of 10 robots x 2 checkpoints' page faults.
-void ScopeChoices(const Choices& choices, const Scope& scope, int n, std::vector<int>* in_scope) {
-  in_scope->clear();
+// Whether two sets of choices agree at the scope's outcomes (the only ones a call reads).
+bool SameScopeChoices(const Choices& a, const Choices& b, const Scope& scope, int n) {
   for (const int o : scope.outcomes) {
-    for (int i = 0; i < n; ++i)
-      in_scope->push_back(choices.destination[static_cast<std::size_t>(o) * n + i]);
-  }
-}
-
-bool SameScopeChoices(const Choices& choices, const Scope& scope, int n,
-                      const std::vector<int>& in_scope) {
-  std::size_t next = 0;
-  for (const int o : scope.outcomes) {
-    for (int i = 0; i < n; ++i) {
-      if (choices.destination[static_cast<std::size_t>(o) * n + i] != in_scope[next++])
-        return false;
-    }
+    const auto at = a.destination.begin() + static_cast<std::ptrdiff_t>(o) * n;
+    if (!std::equal(at, at + n, b.destination.begin() + static_cast<std::ptrdiff_t>(o) * n))
+      return false;
   }
   return true;
 }
@@ -365,15 +353,15 @@ void HoldAssignment(const BeliefTree& tree, const Scope& scope, const std::vecto
   }
 }
 
-// Whether the next round would solve this round's problems again: the same choices as `used`
-// and the same report chances as at the positions each robot's solve started from (`before`,
-// put back for the moment). The reports, a pass over the whole scope, are only compared when
-// the choices are the same.
+// Whether the next round would solve this round's problems again: `choices` (derived after
+// the round) the same as `used`, and the same report chances as at the positions each robot's
+// solve started from (`before`, put back for the moment). The reports, a pass over the whole
+// scope, are only compared when the choices are the same.
 bool SameProblems(const Scenario& scenario, const BeliefTree& tree, const Choices& choices,
-                  const Scope& scope, const std::vector<int>& used,
+                  const Scope& scope, const Choices& used,
                   const std::vector<Eigen::Vector2d>& before, Policy* policy,
                   std::array<std::vector<double>, 2>* reports) {
-  if (!SameScopeChoices(choices, scope, scenario.num_robots(), used)) return false;
+  if (!SameScopeChoices(choices, used, scope, scenario.num_robots())) return false;
   const std::vector<Eigen::Vector2d> after = ScopeWaypoints(tree, *policy, scope);
   SetScopeWaypoints(tree, before, scope, policy);
   ReportsOf(scenario, tree, *policy, choices, scope, &(*reports)[0]);
@@ -382,6 +370,15 @@ bool SameProblems(const Scenario& scenario, const BeliefTree& tree, const Choice
   return (*reports)[0] == (*reports)[1];
 }
 
+// The storage of Alternate's choices: the whole tree's, of which a call reads and writes its
+// scope's only. Kept per thread (moved out, so a nested call would get its own): allocating and
+// clearing 590,490 of them (10 robots x 2 checkpoints) for each of 1,013 first-level subtrees
+// took a tenth of the plan.
+struct AlternationChoices {
+  Choices choices;  // as the round uses them
+  Choices derived;  // as the evaluator derives them after the round
+};
+
 }  // namespace
 
 double Alternate(const Scenario& scenario, const Planner::Options& options,
@@ -389,7 +386,9 @@ double Alternate(const Scenario& scenario, const Planner::Options& options,
                  SolveStats* stats, int* rounds, bool* converged, const Scope& scope,
                  bool search_lone, const std::vector<int>* held_outcomes) {
   const int n = scenario.num_robots();
-  Choices choices;
+  thread_local AlternationChoices kept;
+  AlternationChoices storage = std::move(kept);
+  Choices& choices = storage.choices;
   EvaluateRequest derive;
   derive.chosen = &choices;
   derive.only_decision_nodes = &scope.decision_nodes;
@@ -401,13 +400,15 @@ double Alternate(const Scenario& scenario, const Planner::Options& options,
   const double start_value = value;
   if (held) HoldAssignment(tree, scope, *held, held_outcomes, &choices);
   *converged = false;
-  std::vector<int> derived, used;
+  EvaluateRequest derive_after = derive;
+  derive_after.chosen = &storage.derived;
+  Choices given;  // the round's choices before its solves, kept while the lone search runs
   std::array<std::vector<double>, 2> reports;  // SameProblems' storage, kept between rounds
   for (int round = 0; round < options.max_alternations && !stats->OutOfTime(); ++round) {
     ++*rounds;
     const std::vector<Eigen::Vector2d> before = ScopeWaypoints(tree, *policy, scope);
     const int unconverged_before = stats->unconverged;
-    if (search_lone) ScopeChoices(choices, scope, n, &derived);
+    if (search_lone) given = choices;
     for (int i = 0; i < n && !stats->OutOfTime(); ++i) {
       ImproveRobot(scenario, tree, options, i, scope, &choices, policy, stats, search_lone);
     }
@@ -417,28 +418,27 @@ double Alternate(const Scenario& scenario, const Planner::Options& options,
       SetScopeWaypoints(tree, before, scope, policy);
       break;
     }
-    // The choices as used (enumeration may have changed them).
-    ScopeChoices(choices, scope, n, &used);
-    // The lone search costs hundreds of solves a round; once it keeps every choice the
-    // round derived, the later rounds' small moves are what plain alternation re-derives.
-    if (search_lone && used == derived) search_lone = false;
+    // `choices` are now as used (enumeration may have changed them). The lone search costs
+    // hundreds of solves a round; once it keeps every choice the round derived, the later
+    // rounds' small moves are what plain alternation re-derives.
+    if (search_lone && SameScopeChoices(choices, given, scope, n)) search_lone = false;
     if (!Repair(scenario, tree, scope, policy)) {
       SetScopeWaypoints(tree, before, scope, policy);  // keep the drivable policy
       *converged = true;
       break;
     }
-    const double improved = EvaluatePolicy(scenario, tree, *policy, derive);
+    const double improved = EvaluatePolicy(scenario, tree, *policy, derive_after);
     // Only a fixed point if the solves reached their optima (a solve cut short would go on
     // from where it stopped) and the next round's problems are this round's.
     const bool same_problems =
         stats->unconverged == unconverged_before &&
-        SameProblems(scenario, tree, choices, scope, used, before, policy, &reports);
+        SameProblems(scenario, tree, storage.derived, scope, choices, before, policy, &reports);
     if (improved < value && !held) {
-      SetScopeWaypoints(tree, before, scope, policy);
-      EvaluatePolicy(scenario, tree, *policy, derive);
+      SetScopeWaypoints(tree, before, scope, policy);  // the choices are not needed any more
       *converged = true;
       break;
     }
+    std::swap(choices, storage.derived);  // the next round uses what this one derived
     const bool stalled = improved <= value + 1e-12 * std::max(1.0, std::abs(value));
     value = improved;
     if ((round > 0 && stalled) || same_problems) {
@@ -449,6 +449,8 @@ double Alternate(const Scenario& scenario, const Planner::Options& options,
   }
   // `value` is always the current policy's: every exit above either evaluated it last or
   // restored the policy it had evaluated.
+  constexpr std::size_t kKeptChoices = std::size_t{1} << 21;  // 8 MB each
+  if (choices.destination.size() <= kKeptChoices) kept = std::move(storage);
   if (value < start_value) {
     SetScopeWaypoints(tree, start, scope, policy);
     return start_value;

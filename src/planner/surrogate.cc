@@ -36,7 +36,13 @@ void ForEachOutcomeReport(const Scenario& scenario, const BeliefTree& tree, cons
                           const Choices& choices, const Scope& scope, RobotSet robots,
                           Visit&& visit) {
   const int n = scenario.num_robots();
+  const int m = scenario.num_destinations();
   const auto& outcomes = tree.outcome_nodes();
+  // The outcomes of one parent come together and see each robot at the same waypoint, so a
+  // robot's chance of reporting from there is worked out once per parent and destination
+  // (with one checkpoint, once per destination instead of once for each of 2^(n-1) outcomes).
+  std::vector<int> parent_of(n, -2);
+  std::vector<double> report(static_cast<std::size_t>(n) * m, -1.0);  // -1: not yet known
   for (const int o : scope.outcomes) {
     const BeliefNode& node = tree.node(outcomes[o]);
     const RobotSet visited = node.alive & robots;
@@ -44,8 +50,16 @@ void ForEachOutcomeReport(const Scenario& scenario, const BeliefTree& tree, cons
     for (int i = 0; i < n; ++i) {
       const int d = choices.destination[o * n + i];
       if (!Contains(visited, i) || d < 0) continue;
-      const Eigen::Vector2d x = PositionAt(scenario, tree, policy, node.id, i);
-      visit(node, i, d, DriveTo(scenario, i, node.checkpoint, x, d).report_probability);
+      double* const known = &report[static_cast<std::size_t>(i) * m];
+      if (parent_of[i] != node.parent) {
+        parent_of[i] = node.parent;
+        std::fill_n(known, m, -1.0);
+      }
+      if (known[d] < 0.0) {
+        const Eigen::Vector2d x = PositionAt(scenario, tree, policy, node.id, i);
+        known[d] = DriveTo(scenario, i, node.checkpoint, x, d).report_probability;
+      }
+      visit(node, i, d, known[d]);
     }
   }
 }
@@ -142,9 +156,15 @@ std::vector<Term> TermsOf(const Scenario& scenario, const BeliefTree& tree, cons
   // distinct ones, so each L-BFGS step costs (waypoints x destinations), not outcomes.
   const int m = scenario.num_destinations();
   std::vector<int> merged(free.index.size() * static_cast<std::size_t>(m), -1);
+  // Each robot's slot at the parent last seen: the outcomes of a parent come together.
+  std::vector<std::pair<int, int>> last_slot(n, {-2, -1});
   auto add = [&](const BeliefNode& node, int i, int d, double report) {
     if (node.parent < 0 || d < 0) return;
-    const int v = slot_of(tree.node(node.parent).decision_index * n + i);
+    auto& [parent, v] = last_slot[i];
+    if (parent != node.parent) {
+      parent = node.parent;
+      v = slot_of(tree.node(node.parent).decision_index * n + i);
+    }
     if (v < 0) return;
     const double weight = node.probability * report * scenario.time_cost / scenario.robots[i].speed;
     const double constant = node.probability * report *
