@@ -6,6 +6,7 @@
 #include <chrono>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <optional>
 #include <string>
 #include <thread>
@@ -172,6 +173,47 @@ TEST_CASE("Online trials stop at the caller's stop condition: the leading reward
   const std::vector<double> again = simulator.Rewards(1, 0, 100, 2);
   for (std::size_t t = 0; t < std::min<std::size_t>(100, some.size()); ++t)
     CHECK(some[t] == again[t]);
+}
+
+TEST_CASE("Online runs, replays and traces stop at the caller's stop condition") {
+  const hedge::Scenario scenario = hedge::bench::ManyRobots(6, 2);
+  const hedge::ReactiveMissionPolicy policy(scenario);
+  const hedge::OnlineSimulator simulator(scenario, policy);
+  hedge::Simulator::Options options;
+  options.trials = std::int64_t{1} << 22;  // tens of seconds, unstopped
+  options.num_threads = 2;
+  hedge::Simulator::Summary summary;
+  const double late = CancelAfter(
+      0.3, [&](const hedge::StopCondition& stop) { summary = simulator.Run(options, stop); });
+  CHECK(late < kSanitySeconds);
+  CHECK(summary.termination == hedge::SimulationTermination::kCancelled);
+  CHECK(summary.requested_trials == options.trials);
+  REQUIRE(summary.trials >= 1);
+  CHECK(summary.trials < options.trials);
+  // The summary is of the leading trials, as the unstopped rewards give them.
+  const std::vector<double> leading = simulator.Rewards(options.seed, 0, summary.trials, 2);
+  double sum = 0.0;
+  for (const double reward : leading) sum += reward;
+  CHECK(summary.mean == doctest::Approx(sum / static_cast<double>(leading.size())).epsilon(1e-12));
+
+  hedge::CancellationToken token;
+  token.Cancel();
+  const hedge::StopCondition cancelled = hedge::StopCondition().WithToken(token);
+  const std::vector<std::vector<double>> failure_times(
+      1000, std::vector<double>(6, std::numeric_limits<double>::infinity()));
+  const hedge::Simulator::Summary replay = simulator.Replay(failure_times, options, cancelled);
+  CHECK(replay.termination == hedge::SimulationTermination::kCancelled);
+  CHECK(replay.trials == 1);
+  CHECK(replay.mean == simulator.Reward(failure_times[0]));
+  CHECK(simulator.Rewards(failure_times, 2, cancelled).size() == 1);
+  const std::vector<hedge::TrialTrace> traces = simulator.Traces(1, 0, 1000, 2, cancelled);
+  REQUIRE(traces.size() == 1);
+  CHECK(traces[0].reward == simulator.Trial(1, 0));
+  CHECK(simulator.Traces(failure_times, 2, cancelled).size() == 1);
+  // Unstopped, a replay runs every trial.
+  const hedge::Simulator::Summary whole = simulator.Replay(failure_times, options);
+  CHECK(whole.termination == hedge::SimulationTermination::kCompleted);
+  CHECK(whole.trials == 1000);
 }
 
 TEST_CASE("A rule-based baseline stopped from another thread throws StoppedError") {

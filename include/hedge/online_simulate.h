@@ -73,29 +73,31 @@ class OnlineSimulator {
   // options.trials trials on options.num_threads threads, trial t's failures those of the tree
   // Simulator's trial t for options.seed. A completed run's summary is
   // Simulator::SummariseAsRun of the trials' rewards (so it never depends on the threads); a
-  // run stopped by max_seconds or progress summarises the leading trials done, in order. Throws
+  // run stopped by max_seconds, progress or `stop` (checked about ten times a second)
+  // summarises the leading trials done, in order (at least the first). Throws
   // std::invalid_argument for invalid options and for orders the model does not allow
   // (naming the trial, checkpoint, robot and order).
-  Simulator::Summary Run(const Simulator::Options& options) const;
+  Simulator::Summary Run(const Simulator::Options& options, const StopCondition& stop = {}) const;
   // The rewards of trials [first, end) of a run with `seed`, in order, on `threads` threads (0:
   // all): shares of a run for other processes or machines; Simulator::SummariseAsRun of all
   // of them in order is Run's summary. `stop` is checked first and then about ten times a
   // second: past it the rewards are those of the leading trials done (at least the first).
   std::vector<double> Rewards(std::uint64_t seed, std::int64_t first, std::int64_t end, int threads,
                               const StopCondition& stop = {}) const;
-  // The rewards of the given failure times' trials, in order.
-  std::vector<double> Rewards(std::span<const std::vector<double>> failure_times,
-                              int threads) const;
+  // The rewards of the given failure times' trials, in order (past `stop`, as above).
+  std::vector<double> Rewards(std::span<const std::vector<double>> failure_times, int threads,
+                              const StopCondition& stop = {}) const;
   // Traces of trials [first, end) of a run with `seed`, or of the given failure times' trials,
-  // in order, on `threads` threads (0: all).
+  // in order, on `threads` threads (0: all); past `stop`, the leading ones done (at least one).
   std::vector<TrialTrace> Traces(std::uint64_t seed, std::int64_t first, std::int64_t end,
-                                 int threads) const;
-  std::vector<TrialTrace> Traces(std::span<const std::vector<double>> failure_times,
-                                 int threads) const;
+                                 int threads, const StopCondition& stop = {}) const;
+  std::vector<TrialTrace> Traces(std::span<const std::vector<double>> failure_times, int threads,
+                                 const StopCondition& stop = {}) const;
   // Replays given failure times (times[trial][robot], infinity: survives): summary as
-  // SummariseRewards (seed 0), on options.num_threads threads.
+  // SummariseRewards (seed 0), on options.num_threads threads; stopped as Run is.
   Simulator::Summary Replay(std::span<const std::vector<double>> failure_times,
-                            const Simulator::Options& options) const;
+                            const Simulator::Options& options,
+                            const StopCondition& stop = {}) const;
 
   // Trial `trial` of a run with `seed`: its reward, and its trace.
   double Trial(std::uint64_t seed, std::int64_t trial) const;

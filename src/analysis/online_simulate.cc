@@ -414,6 +414,61 @@ std::int64_t ParallelTrials(std::int64_t first, std::int64_t end, int threads, c
   return leading;
 }
 
+// make(t) for t in [first, end), in order; past `stop` the leading ones done, at least the first
+// (already stopped, as after a Ctrl-C during the plan: the first only, not a tenth of a
+// second's).
+template <typename Result, typename Make>
+std::vector<Result> LeadingTrials(std::int64_t first, std::int64_t end, int threads,
+                                  const Make& make, const StopCondition& stop) {
+  if (stop.ShouldStop()) return {make(first)};
+  std::vector<Result> out;
+  const std::int64_t done = ParallelTrials(first, end, threads, make, out,
+                                           [&](std::int64_t) { return !stop.ShouldStop(); });
+  if (done < end - first) {
+    if (done == 0) out[0] = make(first);
+    out.resize(static_cast<std::size_t>(std::max<std::int64_t>(done, 1)));
+  }
+  return out;
+}
+
+// The rewards of a run (Run, Replay) of trials [0, trials): ParallelTrials watched by the
+// options' time limit and progress callback and by the caller's stop, the first to fire naming
+// *termination. Stopped, the leading rewards done (at least the first).
+template <typename Reward>
+std::vector<double> RunRewards(std::int64_t trials, int threads, const Reward& reward,
+                               const Simulator::Options& options, const StopCondition& stop,
+                               SimulationTermination* termination) {
+  const auto start = Clock::now();
+  // Already stopped: the first trial only (ParallelTrials first asks after a tenth of a second).
+  if (const StopCondition::Reason reason = stop.Check();
+      reason != StopCondition::Reason::kNone && trials > 1) {
+    *termination = TerminationOf(reason);
+    return {reward(0)};
+  }
+  std::vector<double> rewards;
+  const std::int64_t done =
+      ParallelTrials(0, trials, threads, reward, rewards, [&](std::int64_t finished) {
+        if (options.max_seconds > 0.0 && SecondsSince(start) > options.max_seconds) {
+          *termination = SimulationTermination::kTimeLimit;
+        } else if (const StopCondition::Reason reason = stop.Check();
+                   reason != StopCondition::Reason::kNone) {
+          *termination = TerminationOf(reason);
+        } else if (options.progress && !options.progress(finished, trials)) {
+          *termination = SimulationTermination::kCancelled;
+        } else {
+          return true;
+        }
+        return false;
+      });
+  if (done == trials) {
+    *termination = SimulationTermination::kCompleted;  // a stop that came with the last trial
+  } else {
+    if (done == 0) rewards[0] = reward(0);
+    rewards.resize(static_cast<std::size_t>(std::max<std::int64_t>(done, 1)));
+  }
+  return rewards;
+}
+
 }  // namespace
 }  // namespace internal
 
@@ -487,53 +542,39 @@ std::vector<double> OnlineSimulator::Rewards(std::uint64_t seed, std::int64_t fi
     throw std::invalid_argument(fmt::format(
         "OnlineSimulator::Rewards: trials [{}, {}) are not a non-empty range", first, end));
   }
-  // Already stopped (a Ctrl-C during the plan): the first trial only, not a tenth of a second's.
-  if (stop.ShouldStop()) return {Trial(seed, first)};
-  std::vector<double> rewards;
-  const std::int64_t done = internal::ParallelTrials(
+  return internal::LeadingTrials<double>(
       first, end, internal::ThreadCount(threads, end - first),
-      [&](std::int64_t t) { return Trial(seed, t); }, rewards,
-      [&](std::int64_t) { return !stop.ShouldStop(); });
-  if (done < end - first) {
-    // Stopped early: at least the first trial, so that there is a number.
-    if (done == 0) rewards[0] = Trial(seed, first);
-    rewards.resize(static_cast<std::size_t>(std::max<std::int64_t>(done, 1)));
-  }
-  return rewards;
+      [&](std::int64_t t) { return Trial(seed, t); }, stop);
 }
 
 std::vector<double> OnlineSimulator::Rewards(std::span<const std::vector<double>> failure_times,
-                                             int threads) const {
-  std::vector<double> rewards;
-  if (failure_times.empty()) return rewards;
+                                             int threads, const StopCondition& stop) const {
+  if (failure_times.empty()) return {};
   const auto trials = static_cast<std::int64_t>(failure_times.size());
-  internal::ParallelTrials(
+  return internal::LeadingTrials<double>(
       0, trials, internal::ThreadCount(threads, trials),
-      [&](std::int64_t t) { return program_->Given(failure_times[t], t, nullptr); }, rewards, {});
-  return rewards;
+      [&](std::int64_t t) { return program_->Given(failure_times[t], t, nullptr); }, stop);
 }
 
 std::vector<TrialTrace> OnlineSimulator::Traces(std::uint64_t seed, std::int64_t first,
-                                                std::int64_t end, int threads) const {
+                                                std::int64_t end, int threads,
+                                                const StopCondition& stop) const {
   if (first < 0 || end <= first) {
     throw std::invalid_argument(fmt::format(
         "OnlineSimulator::Traces: trials [{}, {}) are not a non-empty range", first, end));
   }
-  std::vector<TrialTrace> traces;
-  internal::ParallelTrials(first, end, internal::ThreadCount(threads, end - first),
-                           [&](std::int64_t t) { return Trace(seed, t); }, traces, {});
-  return traces;
+  return internal::LeadingTrials<TrialTrace>(
+      first, end, internal::ThreadCount(threads, end - first),
+      [&](std::int64_t t) { return Trace(seed, t); }, stop);
 }
 
 std::vector<TrialTrace> OnlineSimulator::Traces(std::span<const std::vector<double>> failure_times,
-                                                int threads) const {
-  std::vector<TrialTrace> traces;
-  if (failure_times.empty()) return traces;
+                                                int threads, const StopCondition& stop) const {
+  if (failure_times.empty()) return {};
   const auto trials = static_cast<std::int64_t>(failure_times.size());
-  internal::ParallelTrials(0, trials, internal::ThreadCount(threads, trials),
-                           [&](std::int64_t t) { return TraceOf(failure_times[t], t); }, traces,
-                           {});
-  return traces;
+  return internal::LeadingTrials<TrialTrace>(
+      0, trials, internal::ThreadCount(threads, trials),
+      [&](std::int64_t t) { return TraceOf(failure_times[t], t); }, stop);
 }
 
 PairedDifference Paired(std::span<const double> a, std::span<const double> b) {
@@ -560,43 +601,29 @@ PairedDifference Paired(std::span<const double> a, std::span<const double> b) {
   return paired;
 }
 
-Simulator::Summary OnlineSimulator::Run(const Simulator::Options& options) const {
+Simulator::Summary OnlineSimulator::Run(const Simulator::Options& options,
+                                        const StopCondition& stop) const {
   const auto start = internal::Clock::now();
   if (std::string why; !options.IsValid(&why)) {
     throw std::invalid_argument("Simulator::Options: " + why);
   }
   const int threads = internal::ThreadCount(options.num_threads, options.trials);
   SimulationTermination termination = SimulationTermination::kCompleted;
-  std::vector<double> rewards;
-  const std::int64_t done = internal::ParallelTrials(
-      0, options.trials, threads, [&](std::int64_t t) { return Trial(options.seed, t); }, rewards,
-      [&](std::int64_t finished) {
-        if (options.max_seconds > 0.0 && internal::SecondsSince(start) > options.max_seconds) {
-          termination = SimulationTermination::kTimeLimit;
-          return false;
-        }
-        if (options.progress && !options.progress(finished, options.trials)) {
-          termination = SimulationTermination::kCancelled;
-          return false;
-        }
-        return true;
-      });
+  const std::vector<double> rewards = internal::RunRewards(
+      options.trials, threads, [&](std::int64_t t) { return Trial(options.seed, t); }, options,
+      stop, &termination);
+  const auto ran = static_cast<std::int64_t>(rewards.size());
   Simulator::Summary summary;
-  if (done == options.trials) {
+  if (termination == SimulationTermination::kCompleted) {
     summary = Simulator::SummariseAsRun(options, rewards);
     summary.message =
-        fmt::format("{} trials on {} threads, {} decisions", done, threads, policy_calls());
+        fmt::format("{} trials on {} threads, {} decisions", ran, threads, policy_calls());
   } else {
-    // Stopped early: at least the first trial, so that there is a number.
-    if (done == 0) rewards[0] = Trial(options.seed, 0);
-    const std::int64_t kept = std::max<std::int64_t>(done, 1);
-    summary = SummariseRewards(std::span<const double>(rewards).first(kept), options);
+    summary = SummariseRewards(rewards, options);
     summary.requested_trials = options.trials;
     summary.termination = termination;
-    summary.message = termination == SimulationTermination::kTimeLimit
-                          ? fmt::format("stopped at the time limit of {} s after {} of {} trials",
-                                        options.max_seconds, kept, options.trials)
-                          : fmt::format("cancelled after {} of {} trials", kept, options.trials);
+    summary.message =
+        internal::RunMessage(termination, options.max_seconds, ran, options.trials, threads);
   }
   summary.num_threads = threads;
   summary.seconds = internal::SecondsSince(start);
@@ -606,22 +633,31 @@ Simulator::Summary OnlineSimulator::Run(const Simulator::Options& options) const
 }
 
 Simulator::Summary OnlineSimulator::Replay(std::span<const std::vector<double>> failure_times,
-                                           const Simulator::Options& options) const {
+                                           const Simulator::Options& options,
+                                           const StopCondition& stop) const {
   const auto start = internal::Clock::now();
   if (failure_times.empty()) throw std::invalid_argument("OnlineSimulator::Replay: no trials");
   const auto trials = static_cast<std::int64_t>(failure_times.size());
   const int threads = internal::ThreadCount(options.num_threads, trials);
-  std::vector<double> rewards;
-  internal::ParallelTrials(
-      0, trials, threads,
-      [&](std::int64_t t) { return program_->Given(failure_times[t], t, nullptr); }, rewards, {});
+  SimulationTermination termination = SimulationTermination::kCompleted;
+  const std::vector<double> rewards = internal::RunRewards(
+      trials, threads,
+      [&](std::int64_t t) { return program_->Given(failure_times[t], t, nullptr); }, options, stop,
+      &termination);
   Simulator::Options summary_options = options;
   summary_options.seed = 0;
   Simulator::Summary summary = SummariseRewards(rewards, summary_options);
+  if (termination != SimulationTermination::kCompleted) {
+    summary.requested_trials = trials;
+    summary.termination = termination;
+    summary.message =
+        internal::RunMessage(termination, options.max_seconds,
+                             static_cast<std::int64_t>(rewards.size()), trials, threads);
+  }
   summary.num_threads = threads;
   summary.seconds = internal::SecondsSince(start);
   summary.trials_per_second =
-      summary.seconds > 0.0 ? static_cast<double>(trials) / summary.seconds : 0.0;
+      summary.seconds > 0.0 ? static_cast<double>(summary.trials) / summary.seconds : 0.0;
   return summary;
 }
 

@@ -578,18 +578,6 @@ void CheckOptions(const Simulator::Options& options) {
 }
 
 }  // namespace
-}  // namespace internal
-
-namespace internal {
-namespace {
-
-// Worker threads of a run: `requested` (0: every hardware thread), never more than its blocks.
-int WorkerThreads(int requested, std::int64_t num_blocks) {
-  const int threads = requested > 0
-                          ? requested
-                          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  return static_cast<int>(std::min<std::int64_t>(threads, num_blocks));
-}
 
 std::string RunMessage(SimulationTermination termination, double max_seconds, std::int64_t ran,
                        std::int64_t trials, int threads) {
@@ -618,6 +606,16 @@ SimulationTermination TerminationOf(StopCondition::Reason reason) {
       break;
   }
   return SimulationTermination::kCompleted;
+}
+
+namespace {
+
+// Worker threads of a run: `requested` (0: every hardware thread), never more than its blocks.
+int WorkerThreads(int requested, std::int64_t num_blocks) {
+  const int threads = requested > 0
+                          ? requested
+                          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  return static_cast<int>(std::min<std::int64_t>(threads, num_blocks));
 }
 
 // Runs run_block(b) for every b in [0, num_blocks) on `threads` workers, blocks claimed in

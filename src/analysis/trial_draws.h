@@ -1,12 +1,16 @@
-// The random failures of a Monte Carlo trial, shared by Simulator and OnlineSimulator so that
-// trial t of a run with one seed has the same failures in both (and in every thread).
+// What Simulator and OnlineSimulator share: the random failures of a Monte Carlo trial, so that
+// trial t of a run with one seed has the same failures in both (and in every thread), and how
+// a run that stopped early is reported.
 #pragma once
 
 #include <cstdint>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "hedge/failure_rate.h"
+#include "hedge/simulate.h"
+#include "hedge/stop_condition.h"
 
 namespace hedge::internal {
 
@@ -22,5 +26,12 @@ std::uint64_t SurvivalThreshold(const FailureRate& failure_rate, double time);
 // infinity for a robot alive at `last` (tau_k).
 std::vector<double> TrialFailureTimes(std::span<const FailureRate> failure_rates, double last,
                                       std::uint64_t seed, std::int64_t trial);
+
+// A run's Summary::message: `ran` of `trials` trials on `threads` threads, or where it stopped
+// (max_seconds 0 with kTimeLimit: the caller's deadline).
+std::string RunMessage(SimulationTermination termination, double max_seconds, std::int64_t ran,
+                       std::int64_t trials, int threads);
+// How a run the caller's stop condition ended (kNone: it did not) is reported.
+SimulationTermination TerminationOf(StopCondition::Reason reason);
 
 }  // namespace hedge::internal
