@@ -6,8 +6,8 @@
 // by the online Monte Carlo on common failure times (approximate, reactive, fixed), with the
 // standard error of the mean. One CSV row per (robots, policy):
 //   nice -n 10 build/bench/team_growth > docs/mission_growth.csv
-//   /usr/bin/python3 bench/approximate_study.py --growth docs/mission_growth.csv \
-//     --figure docs/mission_growth.png
+//   /usr/bin/python3 bench/approximate_study.py --growth docs/mission_growth.csv
+//       --figure docs/mission_growth.png   (one command)
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
