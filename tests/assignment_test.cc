@@ -319,7 +319,9 @@ TEST_CASE("RowSubsetAssignment past its kept rows, at huge rewards and with non-
     const hedge::Assignment expected = SubsetReference(reward, 0b1011);
     CHECK(subsets.Solve(0b1011).column_of_row == expected.column_of_row);
   }
-  SUBCASE("more than 32 rows") {
+  SUBCASE("more than 32 rows, or a row past the matrix's") {
     CHECK_THROWS_AS(subsets.Reset(Eigen::MatrixXd::Zero(33, 2)), std::invalid_argument);
+    subsets.Reset(Eigen::MatrixXd::Zero(3, 3));
+    CHECK_THROWS_AS(subsets.Solve(0b1001), std::invalid_argument);
   }
 }

@@ -1,6 +1,7 @@
 #include "hedge/assignment.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstddef>
 #include <limits>
@@ -256,9 +257,12 @@ void RowSubsetAssignment::Keep(std::uint32_t prefix, int num_rows) {
 }
 
 const Assignment& RowSubsetAssignment::Solve(std::uint32_t rows) {
+  if (reward_.rows() < 32 && (rows >> reward_.rows()) != 0) {
+    throw std::invalid_argument("RowSubsetAssignment::Solve: a row past the matrix's");
+  }
   selected_.clear();
-  for (int r = 0; r < reward_.rows(); ++r) {
-    if ((rows >> r) & 1u) selected_.push_back(r);
+  for (std::uint32_t left = rows; left != 0; left &= left - 1) {
+    selected_.push_back(std::countr_zero(left));
   }
   const int s = static_cast<int>(selected_.size());
   const int m = static_cast<int>(reward_.cols());

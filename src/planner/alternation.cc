@@ -9,17 +9,30 @@
 
 namespace hedge::internal {
 
-std::vector<int> LoneOutcomesOf(const BeliefTree& tree, int robot, const Scope& scope) {
-  std::vector<int> lone;
+std::vector<std::vector<int>> LoneOutcomesOf(const BeliefTree& tree, const Scope& scope) {
+  std::vector<std::vector<int>> lone(tree.num_robots());
   const auto& outcomes = tree.outcome_nodes();
   for (const int o : scope.outcomes) {
     const BeliefNode& node = tree.node(outcomes[o]);
-    if (node.parent >= 0 && node.kind == NodeKind::kLoneSurvivor && Contains(node.alive, robot) &&
+    if (node.parent >= 0 && node.kind == NodeKind::kLoneSurvivor &&
         tree.OpenDestinations(node.id) != 0) {
-      lone.push_back(o);
+      for (int i = 0; i < tree.num_robots(); ++i) {
+        if (Contains(node.alive, i)) lone[i].push_back(o);
+      }
     }
   }
   return lone;
+}
+
+std::vector<RobotScope> RobotScopesOf(const Scenario& scenario, const BeliefTree& tree,
+                                      const Policy& policy, const Scope& scope) {
+  std::vector<std::vector<int>> lone = LoneOutcomesOf(tree, scope);
+  std::vector<RobotScope> robots(scenario.num_robots());
+  for (int i = 0; i < scenario.num_robots(); ++i) {
+    robots[i].free = FreeWaypointsOf(scenario, tree, policy, {i}, scope);
+    robots[i].lone = std::move(lone[i]);
+  }
+  return robots;
 }
 
 namespace {
@@ -124,12 +137,12 @@ Planner::Options ScreeningOptions(const Planner::Options& options) {
 }
 
 void ImproveRobot(const Scenario& scenario, const BeliefTree& tree, const Planner::Options& options,
-                  int robot, const Scope& scope, Choices* choices, Policy* policy,
-                  SolveStats* stats, bool search_lone) {
+                  int robot, const RobotScope& mine, const Scope& scope, Choices* choices,
+                  Policy* policy, SolveStats* stats, bool search_lone) {
   const int n = scenario.num_robots();
-  const FreeWaypoints free = FreeWaypointsOf(scenario, tree, *policy, {robot}, scope);
+  const FreeWaypoints& free = mine.free;
   if (free.index.empty()) return;
-  const std::vector<int> lone = LoneOutcomesOf(tree, robot, scope);
+  const std::vector<int>& lone = mine.lone;
   // Each lone outcome's choices: its open destinations.
   std::vector<std::vector<int>> open(lone.size());
   std::int64_t combinations = 1;
@@ -404,13 +417,15 @@ double Alternate(const Scenario& scenario, const Planner::Options& options,
   derive_after.chosen = &storage.derived;
   Choices given;  // the round's choices before its solves, kept while the lone search runs
   std::array<std::vector<double>, 2> reports;  // SameProblems' storage, kept between rounds
+  const std::vector<RobotScope> robot_scopes = RobotScopesOf(scenario, tree, *policy, scope);
   for (int round = 0; round < options.max_alternations && !stats->OutOfTime(); ++round) {
     ++*rounds;
     const std::vector<Eigen::Vector2d> before = ScopeWaypoints(tree, *policy, scope);
     const int unconverged_before = stats->unconverged;
     if (search_lone) given = choices;
     for (int i = 0; i < n && !stats->OutOfTime(); ++i) {
-      ImproveRobot(scenario, tree, options, i, scope, &choices, policy, stats, search_lone);
+      ImproveRobot(scenario, tree, options, i, robot_scopes[i], scope, &choices, policy, stats,
+                   search_lone);
     }
     // Stopped during the round: the policy `value` was evaluated at is kept, without the passes
     // over the tree that judging the round's moves takes (tens of ms at 10^5 nodes).

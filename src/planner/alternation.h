@@ -15,17 +15,28 @@
 
 namespace hedge::internal {
 
-// Outcomes in the scope in which `robot` is the lone survivor: there its destination is a free
-// choice among the open ones.
-std::vector<int> LoneOutcomesOf(const BeliefTree& tree, int robot, const Scope& scope);
+// For each robot, the outcomes in the scope in which it is the lone survivor: there its
+// destination is a free choice among the open ones.
+std::vector<std::vector<int>> LoneOutcomesOf(const BeliefTree& tree, const Scope& scope);
+
+// What one robot's improvement step works on in a scope, which no round changes: its free
+// waypoints (FreeWaypointsOf; where the scope's root has it is outside the scope) and its
+// lone-survivor outcomes. Made once for an alternation, not in every round (each is a pass over
+// the scope).
+struct RobotScope {
+  FreeWaypoints free;
+  std::vector<int> lone;
+};
+std::vector<RobotScope> RobotScopesOf(const Scenario& scenario, const BeliefTree& tree,
+                                      const Policy& policy, const Scope& scope);
 
 // One robot's best waypoints with the choices of every outcome shared with others held fixed.
 // Its own lone-survivor choices are enumerated when few (Options::max_enumerated_choices),
 // else searched with bounded cost when `search_lone`, else taken from `choices` as given.
 // Updates policy and choices; returns nothing (the caller re-evaluates).
 void ImproveRobot(const Scenario& scenario, const BeliefTree& tree, const Planner::Options& options,
-                  int robot, const Scope& scope, Choices* choices, Policy* policy,
-                  SolveStats* stats, bool search_lone = false);
+                  int robot, const RobotScope& mine, const Scope& scope, Choices* choices,
+                  Policy* policy, SolveStats* stats, bool search_lone = false);
 
 // The options of a screening solve, which only has to rank discrete candidates (lone-survivor
 // patterns, finish orders): no enumeration, solves to 1e-10 and at most 100 L-BFGS iterations.

@@ -41,17 +41,15 @@ std::vector<std::vector<int>> CandidateAssignments(const Scenario& scenario, Rob
   // Depth-first over injective maps with exactly min(#robots, #open) assigned robots.
   const int r = static_cast<int>(members.size());
   const int assigned = std::min<int>(r, static_cast<int>(columns.size()));
-  std::vector<int> target(n, -1), column_of(n, -1);
+  std::vector<int> target(n, -1);
   std::vector<bool> used(columns.size(), false);
-  auto recurse = [&](auto&& self, int k, int count) -> void {
+  // `total` is the map's psi so far, added in member order as the depth-first search goes (one
+  // addition per step, not a sum over the members at every leaf).
+  auto recurse = [&](auto&& self, int k, int count, double total) -> void {
     if (enumerated >= kMaxEnumeratedAssignments) return;
     if (k == r) {
       if (count != assigned) return;
       ++enumerated;
-      double total = 0.0;  // in member order, as before
-      for (int i : members) {
-        if (target[i] >= 0) total += psi[i * columns.size() + column_of[i]];
-      }
       if (best.size() == keep && (keep == 0 || !(total > best.back().value))) return;
       // After every kept map of at least this value: the earlier of equal ones stays first.
       const auto at = std::upper_bound(best.begin(), best.end(), total,
@@ -60,19 +58,19 @@ std::vector<std::vector<int>> CandidateAssignments(const Scenario& scenario, Rob
       if (best.size() > keep) best.pop_back();
       return;
     }
-    if (r - k > assigned - count) self(self, k + 1, count);  // this robot may go unassigned
+    // This robot may go unassigned.
+    if (r - k > assigned - count) self(self, k + 1, count, total);
+    const int i = members[k];
     for (std::size_t c = 0; c < columns.size(); ++c) {
       if (used[c]) continue;
       used[c] = true;
-      target[members[k]] = columns[c];
-      column_of[members[k]] = static_cast<int>(c);
-      self(self, k + 1, count + 1);
-      target[members[k]] = -1;
-      column_of[members[k]] = -1;
+      target[i] = columns[c];
+      self(self, k + 1, count + 1, total + psi[i * columns.size() + c]);
+      target[i] = -1;
       used[c] = false;
     }
   };
-  recurse(recurse, 0, 0);
+  recurse(recurse, 0, 0, 0.0);
   std::vector<std::vector<int>> maps;
   maps.reserve(best.size());
   for (Ranked& ranked : best) maps.push_back(std::move(ranked.map));

@@ -26,9 +26,10 @@ class StopCallback final : public ceres::IterationCallback {
   const StopCondition& stop_;
 };
 
-// Calls visit(node, robot, destination, report) for every survivor of every outcome in the
-// scope that `choices` sends somewhere, with its chance of reporting from where `policy`
-// has it: the lone survivors' report checkpoints the surrogate freezes.
+// Calls visit(node, robot, destination, report, fresh) for every survivor of every outcome in
+// the scope that `choices` sends somewhere, with its chance of reporting from where `policy`
+// has it: the lone survivors' report checkpoints the surrogate freezes. `fresh` marks the
+// first visit of a (parent, robot, destination), where the chance is worked out.
 // Only the survivors in `robots` are visited: a solve of one robot's waypoints needs only its
 // own terms.
 template <typename Visit>
@@ -55,11 +56,12 @@ void ForEachOutcomeReport(const Scenario& scenario, const BeliefTree& tree, cons
         parent_of[i] = node.parent;
         std::fill_n(known, m, -1.0);
       }
-      if (known[d] < 0.0) {
+      const bool fresh = known[d] < 0.0;
+      if (fresh) {
         const Eigen::Vector2d x = PositionAt(scenario, tree, policy, node.id, i);
         known[d] = DriveTo(scenario, i, node.checkpoint, x, d).report_probability;
       }
-      visit(node, i, d, known[d]);
+      visit(node, i, d, known[d], fresh);
     }
   }
 }
@@ -158,7 +160,7 @@ std::vector<Term> TermsOf(const Scenario& scenario, const BeliefTree& tree, cons
   std::vector<int> merged(free.index.size() * static_cast<std::size_t>(m), -1);
   // Each robot's slot at the parent last seen: the outcomes of a parent come together.
   std::vector<std::pair<int, int>> last_slot(n, {-2, -1});
-  auto add = [&](const BeliefNode& node, int i, int d, double report) {
+  auto add = [&](const BeliefNode& node, int i, int d, double report, bool = false) {
     if (node.parent < 0 || d < 0) return;
     auto& [parent, v] = last_slot[i];
     if (parent != node.parent) {
@@ -199,9 +201,12 @@ std::vector<Term> TermsOf(const Scenario& scenario, const BeliefTree& tree, cons
 void ReportsOf(const Scenario& scenario, const BeliefTree& tree, const Policy& policy,
                const Choices& choices, const Scope& scope, std::vector<double>* reports) {
   reports->clear();
-  ForEachOutcomeReport(
-      scenario, tree, policy, choices, scope, ~RobotSet{0},
-      [&](const BeliefNode&, int, int, double report) { reports->push_back(report); });
+  // Only the chances worked out (once per parent, robot and destination): under the same
+  // choices every outcome's is one of them, in the same order.
+  ForEachOutcomeReport(scenario, tree, policy, choices, scope, ~RobotSet{0},
+                       [&](const BeliefNode&, int, int, double report, bool fresh) {
+                         if (fresh) reports->push_back(report);
+                       });
 }
 
 // Maximises the expected reward over `free` with `choices` held fixed, starting from `policy`

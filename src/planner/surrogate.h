@@ -74,10 +74,11 @@ struct Term {
 std::vector<Term> TermsOf(const Scenario& scenario, const BeliefTree& tree, const Policy& policy,
                           const Choices& choices, const FreeWaypoints& free, const Scope& scope);
 
-// Each survivor's chance of reporting at every outcome under `choices`, as TermsOf freezes it:
-// with the choices, these fix every term of the surrogate, so when neither changes over an
-// alternation round the next round would solve the same problems again. Into `reports`, whose
-// storage is reused (at 10 robots x 2 checkpoints, 590,490 of them a round).
+// The survivors' chances of reporting under `choices`, as TermsOf freezes them, once for each
+// parent, robot and destination the outcomes use (every outcome's is one of these): with the
+// choices, these fix every term of the surrogate, so when neither changes over an alternation
+// round the next round would solve the same problems again. Two lists are comparable only under
+// the same choices. Into `reports`, whose storage is reused.
 void ReportsOf(const Scenario& scenario, const BeliefTree& tree, const Policy& policy,
                const Choices& choices, const Scope& scope, std::vector<double>* reports);
 
