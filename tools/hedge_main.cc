@@ -9,6 +9,9 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 #include <glog/logging.h>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 #include "cli_common.h"
 #include "hedge/io/names.h"
@@ -20,6 +23,14 @@ int main(int argc, char** argv) {
   // not the user's concern, and stderr is for hedge's own messages.
   FLAGS_minloglevel = google::GLOG_ERROR;
   google::InitGoogleLogging(argv[0]);
+#if defined(__GLIBC__)
+  // The planner's inner loops allocate and free buffers of hundreds of kB (Ceres' L-BFGS
+  // memory, per-scope vectors), which glibc hands back to the kernel and faults in again each
+  // time: 3 robots x 40 checkpoints took 51,024 page faults, 2,390 with these. A command that
+  // exits loses nothing by keeping freed memory (the library leaves the choice to its users).
+  mallopt(M_MMAP_THRESHOLD, 64 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+#endif
   CLI::App app{
       "hedge: plans proactive hedging paths for robot teams that may fail and talk only "
       "at checkpoints"};
