@@ -20,8 +20,6 @@ constexpr double kMinSubtreeGain = 1e-8;  // relative
 // 0.246, 0.042, 0.0039), so what a pass after such a one could find is below it too, and a
 // pass costs the whole search again (3 x 40: 5.9e-7 in the first pass, nothing in the second).
 constexpr double kMinPassGain = 1e-6;  // relative
-// Subtrees with fewer outcomes than this run their restarts on the calling thread.
-constexpr std::size_t kMinParallelScope = 128;
 // Restarts times decision nodes above which the joint first-level search is skipped.
 constexpr std::size_t kMaxJointWork = 2000;
 
@@ -116,11 +114,7 @@ double SearchSubtrees(const Scenario& scenario, const Planner::Options& options,
       // Candidates restart from the same plan, in parallel (candidate c on thread c % used,
       // as ParallelFor runs them); the best one (lowest index on ties) is kept, so the result
       // does not depend on the number of threads.
-      // A small subtree's restarts take less than handing them to another thread (3 robots x
-      // 40 checkpoints: thousands of two-robot chains near the leaves); they run here.
-      const int used = scope.outcomes.size() < kMinParallelScope
-                           ? 1
-                           : std::max(1, std::min({threads, count, static_cast<int>(work.size())}));
+      const int used = std::max(1, std::min({threads, count, static_cast<int>(work.size())}));
       std::vector<std::vector<Eigen::Vector2d>> results(count);
       std::vector<double> values(count, -INFINITY);
       std::vector<SolveStats> candidate_stats(count, SolveStats{.stop = stats->stop});
