@@ -179,7 +179,10 @@ double AddOutcomesReward(const Pass& pass, double total) {
       if (Contains(node.alive, i)) robots.push_back(i);
     }
     // Where a robot is (FinalAssignments knows it for the assigned ones).
-    const auto at = [&](int i) { return PositionAt(scenario, tree, policy, node.id, i); };
+    // (Through `pass`: clang before 16 cannot capture structured bindings.)
+    const auto at = [&pass, &node](int i) {
+      return PositionAt(pass.scenario, pass.tree, pass.policy, node.id, i);
+    };
     // Who drives where: the policy's routes when it fixes them, else the leaf rules.
     const DestinationSet open = tree.OpenDestinations(node.id);
     const int a = static_cast<int>(robots.size());
