@@ -121,6 +121,7 @@ void FinalAssignmentRule::Reset(const Scenario& scenario, const Eigen::MatrixXd&
   may_idle_ = scenario.robots_may_idle;
   psi_ = psi;
   columns_ = columns;
+  // Clipped at 0 when robots may idle, as BestAssignment's.
   assignment_.Reset(may_idle_ ? Eigen::MatrixXd(psi.cwiseMax(0.0)) : psi);
 }
 

@@ -64,7 +64,7 @@ int BestLoneDestination(const Scenario& scenario, int robot, int j, const Eigen:
 // decision node: psi(r, c) is DriveTo(...).reward of its r-th robot (of those that may survive
 // the interval) to destination columns[c], and each outcome's survivors are a subset of them.
 // Subsets that start with the same robots share their work (RowSubsetAssignment): with one
-// checkpoint, the root's 2^n outcomes cost 2^n - 1 steps of the assignment solver.
+// checkpoint, the root's 2^n outcomes cost 2^n - 2 row additions of the assignment solver.
 class FinalAssignmentRule {
  public:
   // Copies psi (at most 32 rows) and the columns; storage is kept for the next node.
