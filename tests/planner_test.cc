@@ -500,6 +500,35 @@ TEST_CASE(
   }
 }
 
+// Figure 14's r2 is exactly 10 from d2 at speed 1, and horizon 10 ends at tau_k = 10: it can
+// only arrive at the last checkpoint, where the final assignment (with tau_k's news) does at
+// least as well as any finish order. So past 64 checkpoints the coarse levels give the starts,
+// as with no finish at all, and the plan must be at least the one of the straight starts and
+// the finish-order search (coarse_to_fine_checkpoints past k turns the coarse levels off).
+TEST_CASE("Planner: robots that can only arrive at tau_k plan from the coarse levels past k = 64") {
+  hedge::Scenario s = hedge::test::LoadShipped("thesis_fig14.yaml");
+  s.checkpoints.clear();
+  const int k = 100;
+  for (int j = 1; j <= k; ++j) s.checkpoints.push_back(10.0 * j / k);
+  s.robots[0].failure_rate = -std::log(0.5) / 10.0;
+  s.robots[1].failure_rate = -std::log(0.3) / 10.0;
+  REQUIRE((s.destinations[1].position - s.robots[1].start).norm() / s.robots[1].speed == 10.0);
+  hedge::Planner::Options direct;
+  direct.coarse_to_fine_checkpoints = k;
+  const hedge::Plan reference = hedge::Planner(direct).Solve(s);
+  const hedge::Plan plan = hedge::Planner().Solve(s);
+  CHECK(plan.evaluation.expected_reward >= reference.evaluation.expected_reward - 1e-12);
+  // The fine level refines the coarse plans: fewer solves than the direct search (a count).
+  CHECK(plan.summary.num_continuous_solves < reference.summary.num_continuous_solves);
+  MESSAGE(fmt::format("k = {}: {} solves from the coarse levels, {} direct", k,
+                      plan.summary.num_continuous_solves, reference.summary.num_continuous_solves));
+  // One step closer, so that r2 can finish before tau_k: then the direct search is the plan.
+  s.robots[1].start.y() -= 1e-6;
+  const hedge::Plan early = hedge::Planner().Solve(s);
+  CHECK(early.summary.num_continuous_solves ==
+        hedge::Planner(direct).Solve(s).summary.num_continuous_solves);
+}
+
 TEST_CASE("Planner: a stop condition cancelled from another thread ends the search, drivable") {
   // The old exhaustive search at k = 12 needs 49,152 continuous solves; cancelled after a
   // moment it must stop far short of them.

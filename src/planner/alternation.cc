@@ -4,6 +4,8 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <set>
+#include <unordered_map>
 
 #include "hedge/baselines.h"
 
@@ -213,12 +215,19 @@ void ImproveRobot(const Scenario& scenario, const BeliefTree& tree, const Planne
   set_lone(best_pick);
 }
 
+namespace {
+
+// A key's entry for a non-root node: who is alive, and who finished in the interval to it.
+RobotSet KeyEntry(const BeliefTree& tree, const BeliefNode& child) {
+  return child.alive | (child.finished & ~tree.node(child.parent).finished);
+}
+
+}  // namespace
+
 std::vector<RobotSet> KeyOf(const BeliefTree& tree, int node) {
   std::vector<RobotSet> key;
-  for (int id = node; tree.node(id).parent >= 0; id = tree.node(id).parent) {
-    const BeliefNode& child = tree.node(id);
-    key.push_back(child.alive | (child.finished & ~tree.node(child.parent).finished));
-  }
+  for (int id = node; tree.node(id).parent >= 0; id = tree.node(id).parent)
+    key.push_back(KeyEntry(tree, tree.node(id)));
   std::reverse(key.begin(), key.end());
   return key;
 }
@@ -279,22 +288,44 @@ bool Repair(const Scenario& scenario, const BeliefTree& tree, const Scope& scope
 
 PolicyTree Rebuild(const Scenario& scenario, const Planner::Options& options,
                    const PolicyTree& from, const OrdersByKey& orders) {
-  std::map<std::vector<RobotSet>, int> old_nodes;
-  for (int id : from.tree.decision_nodes()) old_nodes[KeyOf(from.tree, id)] = id;
+  // The old tree's node with the same key as each new decision node (-1: none), found from the
+  // parent's counterpart, since parents are decided first: keys of whole paths, built and
+  // compared at every node, made this quadratic in the depth (k = 1,024 two robots: a tenth of
+  // the plan).
+  std::unordered_map<std::uint64_t, int> old_children;  // (old parent, key entry) -> old child
+  for (int id : from.tree.decision_nodes()) {
+    const BeliefNode& node = from.tree.node(id);
+    if (node.parent < 0) continue;
+    old_children.emplace(
+        std::uint64_t{static_cast<std::uint32_t>(node.parent)} << 32 | KeyEntry(from.tree, node),
+        id);
+  }
+  std::unordered_map<int, int> counterpart;  // new decision node -> old one, or -1
+  std::set<std::size_t> order_depths;        // only keys this long can have wanted orders
+  for (const auto& entry : orders) order_depths.insert(entry.first.size());
   return BuildPolicy(
       scenario, options.tree,
       [&](const BeliefTree& tree, const BeliefNode& node,
           const std::vector<Eigen::Vector2d>& positions, std::vector<Move>& moves) {
-        const std::vector<RobotSet> key = KeyOf(tree, node.id);
-        const auto old = old_nodes.find(key);
-        const auto wanted = orders.find(key);
+        int old = node.parent < 0 && from.tree.node(0).decision_index >= 0 ? 0 : -1;  // the roots
+        if (const auto parent = counterpart.find(node.parent);
+            node.parent >= 0 && parent != counterpart.end() && parent->second >= 0) {
+          const auto child =
+              old_children.find(std::uint64_t{static_cast<std::uint32_t>(parent->second)} << 32 |
+                                KeyEntry(tree, node));
+          if (child != old_children.end()) old = child->second;
+        }
+        counterpart[node.id] = old;
+        const auto wanted = order_depths.contains(static_cast<std::size_t>(node.checkpoint))
+                                ? orders.find(KeyOf(tree, node.id))
+                                : orders.end();
         DestinationSet taken = node.closed;
         for (int i = 0; i < tree.num_robots(); ++i) {
           if (!Contains(node.alive, i)) continue;
           const double radius = ReachRadius(scenario, tree, node.id, i);
           Eigen::Vector2d target = positions[i];
-          if (old != old_nodes.end() && Contains(from.tree.node(old->second).alive, i)) {
-            target = from.policy.waypoint(from.tree.node(old->second).decision_index, i);
+          if (old >= 0 && Contains(from.tree.node(old).alive, i)) {
+            target = from.policy.waypoint(from.tree.node(old).decision_index, i);
           }
           const Eigen::Vector2d step = target - positions[i];
           moves[i].waypoint = step.norm() <= radius

@@ -1,5 +1,7 @@
 #include "planner/searches.h"
 
+#include <algorithm>
+#include <cstddef>
 #include <vector>
 
 #include <Eigen/Core>
@@ -26,14 +28,13 @@ PolicyTree FollowChain(const Scenario& scenario, const Planner::Options& options
       path[i].push_back(coarse.policy.waypoint(node.decision_index, i));
     }
   }
+  // The first coarse time at or after t, by bisection (a scan made k = 1,024 quadratic).
   auto at = [&](int i, double t) -> Eigen::Vector2d {
-    for (std::size_t j = 1; j < times.size(); ++j) {
-      if (t <= times[j]) {
-        const double f = (t - times[j - 1]) / (times[j] - times[j - 1]);
-        return path[i][j - 1] + f * (path[i][j] - path[i][j - 1]);
-      }
-    }
-    return path[i].back();
+    const auto after = std::lower_bound(times.begin() + 1, times.end(), t);
+    if (after == times.end()) return path[i].back();
+    const std::size_t j = static_cast<std::size_t>(after - times.begin());
+    const double f = (t - times[j - 1]) / (times[j] - times[j - 1]);
+    return path[i][j - 1] + f * (path[i][j] - path[i][j - 1]);
   };
   return BuildPolicy(scenario, options.tree,
                      [&](const BeliefTree& tree, const BeliefNode& node,

@@ -23,7 +23,7 @@ double SearchFinishOrders(const Scenario& scenario, const Planner::Options& opti
       if (stats->OutOfTime()) return value;
       const BeliefNode& node = pt->tree.node(id);
       if (node.probability <= 0.0) continue;
-      const std::vector<RobotSet> key = KeyOf(pt->tree, id);
+      std::vector<RobotSet> key;  // made at the node's first trial: most nodes have none
       for (int i = 0; i < scenario.num_robots() && !improved; ++i) {
         if (!Contains(node.alive, i)) continue;
         const Eigen::Vector2d x = PositionAt(scenario, pt->tree, pt->policy, id, i);
@@ -36,6 +36,7 @@ double SearchFinishOrders(const Scenario& scenario, const Planner::Options& opti
                          (scenario.destinations[d].position - x).norm() > radius)) {
             continue;
           }
+          if (key.empty()) key = KeyOf(pt->tree, id);
           OrdersByKey trial = current;
           auto& list = trial[key];
           std::erase_if(list,

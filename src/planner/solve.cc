@@ -70,7 +70,12 @@ Starts MakeStarts(const Planner::Options& options, const Scenario& scenario,
       n == 0 ? 0 : FullSet<DestinationSet>(scenario.num_destinations()), options.max_starts);
   const int k = scenario.num_checkpoints();
   const bool finishes = CanFinishEarly(scenario);
-  starts.coarse = n == 2 && k > options.coarse_to_fine_checkpoints && !finishes;
+  // Robots that can only arrive at the last checkpoint itself (Figure 14's r2 over horizon 10)
+  // gain nothing from finish orders, so past kStraightStartsUpTo the coarse levels apply to
+  // them too (k = 1,024: 136 -> 31 ms, the same plan to 1e-14). Below, the straight starts and
+  // the finish search stay: there they took 2-5 ms where the coarse levels took 5-31 ms.
+  starts.coarse = n == 2 && k > options.coarse_to_fine_checkpoints &&
+                  (!finishes || (k > kStraightStartsUpTo && !CanFinishBeforeLast(scenario)));
   // With a coarse start the coarse levels have tried these too (and handed up the best plan
   // of each set of choices they reached), but a plan that only wins with this level's news
   // can be out of their reach: up to kStraightStartsUpTo checkpoints, where they cost

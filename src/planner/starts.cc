@@ -86,15 +86,26 @@ std::int64_t CountCandidateAssignments(int robots, int open, int max_count) {
   return std::min<std::int64_t>(cap, static_cast<std::int64_t>(std::min(count + 0.5, 1e18)));
 }
 
-bool CanFinishEarly(const Scenario& scenario) {
+namespace {
+
+// Whether some robot could reach some destination by (or, `strictly`, before) the last
+// checkpoint.
+bool CanReachBy(const Scenario& scenario, bool strictly) {
   const double last = scenario.CheckpointTime(scenario.num_checkpoints());
   for (const Robot& robot : scenario.robots) {
     for (const Destination& destination : scenario.destinations) {
-      if ((destination.position - robot.start).norm() / robot.speed <= last) return true;
+      const double arrival = (destination.position - robot.start).norm() / robot.speed;
+      if (strictly ? arrival < last : arrival <= last) return true;
     }
   }
   return false;
 }
+
+}  // namespace
+
+bool CanFinishEarly(const Scenario& scenario) { return CanReachBy(scenario, false); }
+
+bool CanFinishBeforeLast(const Scenario& scenario) { return CanReachBy(scenario, true); }
 
 std::vector<int> ChoicesOf(const Scenario& scenario, const BeliefTree& tree, const Policy& policy) {
   Choices chosen;

@@ -30,6 +30,11 @@ std::int64_t CountCandidateAssignments(int robots, int open, int max_count);
 // orders before it matter.
 bool CanFinishEarly(const Scenario& scenario);
 
+// Whether any robot could reach any destination strictly before the last checkpoint. If not, a
+// finish order can only complete at tau_k, where the final assignment, with tau_k's news, does
+// at least as well (docs/model.md): finish orders cannot raise the plan.
+bool CanFinishBeforeLast(const Scenario& scenario);
+
 // Every discrete choice of a plan (who goes where at each outcome): two plans that agree on
 // them took the same branch of the search.
 std::vector<int> ChoicesOf(const Scenario& scenario, const BeliefTree& tree, const Policy& policy);
