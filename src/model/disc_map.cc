@@ -11,17 +11,27 @@ Eigen::Vector2d DiscPoint(const Eigen::Vector2d& u) {
   return sinc * u;
 }
 
-Eigen::Vector2d DiscPointJacobianTimes(const Eigen::Vector2d& u, const Eigen::Vector2d& g) {
+DiscMapAt DiscMapOf(const Eigen::Vector2d& u) {
   const double r = u.norm();
-  double sinc, radial;  // J = sinc * I + radial * u u^T
+  DiscMapAt at;
   if (r < 1e-4) {
-    sinc = 1.0 - r * r / 6.0;
-    radial = -1.0 / 3.0 + r * r / 30.0;
+    at.sinc = 1.0 - r * r / 6.0;
+    at.radial = -1.0 / 3.0 + r * r / 30.0;
   } else {
-    sinc = std::sin(r) / r;
-    radial = (std::cos(r) - sinc) / (r * r);
+    at.sinc = std::sin(r) / r;  // the compiler makes one sincos call of the two
+    at.radial = (std::cos(r) - at.sinc) / (r * r);
   }
-  return sinc * g + radial * u * u.dot(g);
+  at.point = at.sinc * u;
+  return at;
+}
+
+Eigen::Vector2d DiscJacobianTimes(const DiscMapAt& at, const Eigen::Vector2d& u,
+                                  const Eigen::Vector2d& g) {
+  return at.sinc * g + at.radial * u * u.dot(g);
+}
+
+Eigen::Vector2d DiscPointJacobianTimes(const Eigen::Vector2d& u, const Eigen::Vector2d& g) {
+  return DiscJacobianTimes(DiscMapOf(u), u, g);
 }
 
 Eigen::Vector2d DiscParameter(const Eigen::Vector2d& offset) {

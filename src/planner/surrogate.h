@@ -123,7 +123,7 @@ class FixedChoiceObjective final : public ceres::FirstOrderFunction {
   }
 
   bool Evaluate(const double* parameters, double* cost, double* gradient) const override {
-    Positions(parameters, &x_);
+    Positions(parameters, &x_, gradient ? &maps_ : nullptr);
     *cost = 0.0;
     std::fill(dx_.begin(), dx_.end(), Eigen::Vector2d::Zero());
     for (const Term& term : terms_) {
@@ -146,7 +146,8 @@ class FixedChoiceObjective final : public ceres::FirstOrderFunction {
         if (free_.parent[v] >= 0) dx_[free_.parent[v]] += dx_[v];
         const Eigen::Vector2d u =
             Eigen::Vector2d(parameters[2 * v], parameters[2 * v + 1]) / scale_[v];
-        const Eigen::Vector2d g = (free_.radius[v] / scale_[v]) * DiscPointJacobianTimes(u, dx_[v]);
+        const Eigen::Vector2d g =
+            (free_.radius[v] / scale_[v]) * DiscJacobianTimes(maps_[v], u, dx_[v]);
         gradient[2 * v] = g.x();
         gradient[2 * v + 1] = g.y();
       }
@@ -155,19 +156,34 @@ class FixedChoiceObjective final : public ceres::FirstOrderFunction {
   }
 
   void Positions(const double* parameters, std::vector<Eigen::Vector2d>* x) const {
+    Positions(parameters, x, nullptr);
+  }
+
+ private:
+  // With `maps`, each waypoint's disc map is kept for the gradient.
+  void Positions(const double* parameters, std::vector<Eigen::Vector2d>* x,
+                 std::vector<DiscMapAt>* maps) const {
+    if (maps) maps->resize(free_.index.size());
     for (std::size_t v = 0; v < free_.index.size(); ++v) {
       const Eigen::Vector2d base = free_.parent[v] < 0 ? free_.origin[v] : (*x)[free_.parent[v]];
       const Eigen::Vector2d u =
           Eigen::Vector2d(parameters[2 * v], parameters[2 * v + 1]) / scale_[v];
-      (*x)[v] = base + free_.radius[v] * DiscPoint(u);
+      Eigen::Vector2d offset;
+      if (maps) {
+        (*maps)[v] = DiscMapOf(u);
+        offset = (*maps)[v].point;
+      } else {
+        offset = DiscPoint(u);
+      }
+      (*x)[v] = base + free_.radius[v] * offset;
     }
   }
 
- private:
   const FreeWaypoints& free_;
   const std::vector<Term> terms_;
   mutable std::vector<Eigen::Vector2d> x_;
   mutable std::vector<Eigen::Vector2d> dx_;
+  mutable std::vector<DiscMapAt> maps_;
   std::vector<double> scale_;
 };
 
