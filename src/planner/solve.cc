@@ -178,7 +178,8 @@ std::vector<int> BestDistinct(const Scenario& scenario, const Starts& starts,
 std::vector<StartResult> RunStarts(const Planner::Options& options, const Scenario& scenario,
                                    Starts* starts, const StopCondition& stop,
                                    ProgressReporter* progress) {
-  const bool finishes = CanFinishEarly(scenario);
+  // Finish orders that can only complete at tau_k cannot raise the plan (CanFinishBeforeLast).
+  const bool finishes = CanFinishBeforeLast(scenario);
   // From a coarse plan only the nearby choices are in question: alternation finds them
   // without enumerating every combination.
   Planner::Options refine = options;
