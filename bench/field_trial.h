@@ -6,6 +6,8 @@
 #include <random>
 #include <string>
 
+#include <fmt/format.h>
+
 #include "hedge/scenario.h"
 
 namespace hedge::bench {
@@ -20,17 +22,18 @@ inline hedge::Scenario FieldTrial(int n, int k) {
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   auto uniform = [&](double lo, double hi) { return lo + (hi - lo) * unit(rng); };
   hedge::Scenario s;
-  s.name = "field-n" + std::to_string(n) + "-k" + std::to_string(k);
+  // fmt, not "r" + std::to_string: GCC 12 warns (-Wrestrict) on that inlined insert, wrongly.
+  s.name = fmt::format("field-n{}-k{}", n, k);
   const double horizon = 12.0;
   for (int j = 1; j <= k; ++j) s.checkpoints.push_back(horizon * j / k);
   for (int i = 0; i < n; ++i) {
     const double rate = -std::log(uniform(0.4, 0.95)) / horizon;
-    s.robots.push_back({"r" + std::to_string(i + 1),
+    s.robots.push_back({fmt::format("r{}", i + 1),
                         {4.0 * i + uniform(-6, 6), uniform(14, 22)},
                         uniform(0.8, 1.2),
                         rate});
     s.destinations.push_back(
-        {"d" + std::to_string(i + 1), {4.0 * i + uniform(-6, 6), uniform(-2, 2)}, uniform(10, 30)});
+        {fmt::format("d{}", i + 1), {4.0 * i + uniform(-6, 6), uniform(-2, 2)}, uniform(10, 30)});
   }
   return s;
 }

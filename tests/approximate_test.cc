@@ -181,12 +181,17 @@ TEST_CASE(
         hedge::PlanMethod::kApproximate);
   std::mt19937 rng(2);
   const hedge::Scenario twelve = hedge::test::RandomScenarioWithRate(rng, 12, 12, 1, 0.1);
-  // 12 x 1 is estimated at about 1.3 s (src/planner/estimate.cc): with the 2.5x margin it does
-  // not fit 2 s.
-  options.max_seconds = 2;
+  // auto allows the estimate a 2.5x margin: a limit of twice the estimate does not fit, three
+  // times does.
+  const double estimate = hedge::Planner(options).Estimate(twelve).seconds;
+  options.max_seconds = 3 * estimate;
+  CHECK(hedge::ChooseMethod(twelve, hedge::PlanMethod::kAuto, options).method ==
+        hedge::PlanMethod::kExact);
+  options.max_seconds = 2 * estimate;
   const hedge::MethodChoice choice = hedge::ChooseMethod(twelve, hedge::PlanMethod::kAuto, options);
   CHECK(choice.method == hedge::PlanMethod::kApproximate);
-  CHECK(choice.reason.find("--max-seconds 2") != std::string::npos);
+  CHECK(choice.reason.find(fmt::format("--max-seconds {:g}", options.max_seconds)) !=
+        std::string::npos);
   const hedge::Scenario forty = hedge::test::RandomScenarioWithRate(rng, 40, 40, 3, 0.1);
   const hedge::MethodChoice big = hedge::ChooseMethod(forty, hedge::PlanMethod::kAuto, options);
   CHECK(big.method == hedge::PlanMethod::kApproximate);

@@ -340,6 +340,9 @@ TEST_CASE("Planner::Estimate: the tree's size without building it, and a positiv
     CHECK(estimate.within_limits);
     CHECK_FALSE(estimate.basis.empty());
   }
+  // Two robots have their own fit (they plan from coarser levels).
+  CHECK(hedge::Planner().Estimate(hedge::bench::ManyRobots(2, 64)).basis.find("of two robots") !=
+        std::string::npos);
   // One robot: nothing to optimise.
   CHECK(hedge::Planner().Estimate(hedge::bench::ManyRobots(1, 3)).seconds == 0.0);
 }

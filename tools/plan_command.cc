@@ -418,7 +418,8 @@ int WritePlan(const PlanArguments& args, const Plan& plan);
 
 // `plan` refuses to start when the estimate is more than this many times --max-seconds: the
 // search would stop long before its end, with a plan little better than its first start. The
-// estimate is within a factor of 2.5 on its calibration set; 50 leaves room for it.
+// estimate is within a factor of 2 on its calibration set of teams and 15 on two robots'; 50
+// leaves room for it.
 constexpr double kFarPastLimit = 50.0;
 
 std::string SecondsText(double seconds) {

@@ -40,8 +40,9 @@ struct SolveEstimate {
   // The belief tree's size (EstimateTreeSize; finish orders do not change it).
   TreeSize tree;
   // Expected solve seconds on the calibration machine (docs/benchmarks.md, "Time estimate"):
-  // work x fitted seconds per unit. Within a factor of 2.5 on the calibration set; a guide
-  // for choosing a method or a limit, not a promise. 0 when there is no decision node.
+  // work x fitted seconds per unit. Within a factor of 2 on the calibration set of larger teams;
+  // two robots spread more (90% within 2.6, the worst 15 times: their finish-order searches).
+  // A guide for choosing a method or a limit, not a promise. 0 when there is no decision node.
   double seconds = 0.0;
   // What it is based on: the model's work units (nodes^a x robots^b, fitted exponents) and the
   // fitted seconds per unit.

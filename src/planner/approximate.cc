@@ -887,9 +887,11 @@ std::vector<Orders> AllAliveBranch(const ApproximatePolicy& policy, const StopCo
 
 namespace {
 
-// Planner::Estimate is within this factor of the measured solve times on its calibration set
-// (docs/benchmarks.md, "Time estimate"): auto starts the exact planner only when even this
-// multiple of the estimate fits the time limit, so that it never starts a tree it cannot finish.
+// Planner::Estimate is within this factor of the measured solve times on its calibration sets
+// (docs/benchmarks.md, "Time estimate": every team of three or more, 90% of two-robot missions):
+// auto starts the exact planner only when even this multiple of the estimate fits the time
+// limit, so that it does not start a tree it cannot finish (a two-robot mission that does stops
+// at the limit with the best plan found).
 constexpr double kEstimateMargin = 2.5;
 
 }  // namespace

@@ -1097,10 +1097,14 @@ void DrawPlanFigure(const Canvas& canvas, const Plan& plan, const RenderOptions&
     DrawRoutes(v, arrows);
     std::vector<DrawnSegment> segments = DrawWaypointSegments(v, arrows);
     PlanLabeller labeller(v, scene.routes, arrows, scene.branches);
-    PlanPanel panel{
-        v.robot,           map, {}, labeller.dots(), labeller.arrows(), std::move(segments),
-        labeller.markers()};
-    panel.arrow_robots = labeller.arrow_robots();
+    PlanPanel panel{v.robot,
+                    map,
+                    {},
+                    labeller.dots(),
+                    labeller.arrows(),
+                    std::move(segments),
+                    labeller.markers(),
+                    labeller.arrow_robots()};
     panel.labels = labeller.Take();
     DrawWaypointDots(v, panel.labels);
     DrawStartsAndDestinations(v);
