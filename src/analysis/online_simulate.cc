@@ -414,16 +414,16 @@ std::int64_t ParallelTrials(std::int64_t first, std::int64_t end, int threads, c
   return leading;
 }
 
-// make(t) for t in [first, end), in order; past `stop` the leading ones done, at least the first
-// (already stopped, as after a Ctrl-C during the plan: the first only, not a tenth of a
-// second's).
-template <typename Result, typename Make>
-std::vector<Result> LeadingTrials(std::int64_t first, std::int64_t end, int threads,
-                                  const Make& make, const StopCondition& stop) {
-  if (stop.ShouldStop()) return {make(first)};
+// make(t) for t in [first, end), in order, while keep_going(finished) holds (ParallelTrials asks
+// it every tenth of a second); stopped, the leading ones done, at least the first. *all (unless
+// null) says whether every one was done.
+template <typename Result, typename Make, typename KeepGoing>
+std::vector<Result> LeadingTrialsWhile(std::int64_t first, std::int64_t end, int threads,
+                                       const Make& make, const KeepGoing& keep_going,
+                                       bool* all = nullptr) {
   std::vector<Result> out;
-  const std::int64_t done = ParallelTrials(first, end, threads, make, out,
-                                           [&](std::int64_t) { return !stop.ShouldStop(); });
+  const std::int64_t done = ParallelTrials(first, end, threads, make, out, keep_going);
+  if (all) *all = done == end - first;
   if (done < end - first) {
     if (done == 0) out[0] = make(first);
     out.resize(static_cast<std::size_t>(std::max<std::int64_t>(done, 1)));
@@ -431,23 +431,34 @@ std::vector<Result> LeadingTrials(std::int64_t first, std::int64_t end, int thre
   return out;
 }
 
-// The rewards of a run (Run, Replay) of trials [0, trials): ParallelTrials watched by the
-// options' time limit and progress callback and by the caller's stop, the first to fire naming
-// *termination. Stopped, the leading rewards done (at least the first).
+// LeadingTrialsWhile until `stop`; already stopped (as after a Ctrl-C during the plan), the first
+// only, not a tenth of a second's.
+template <typename Result, typename Make>
+std::vector<Result> LeadingTrials(std::int64_t first, std::int64_t end, int threads,
+                                  const Make& make, const StopCondition& stop) {
+  if (stop.ShouldStop()) return {make(first)};
+  return LeadingTrialsWhile<Result>(first, end, threads, make,
+                                    [&](std::int64_t) { return !stop.ShouldStop(); });
+}
+
+// The rewards of a run (Run, Replay) of trials [0, trials): watched by the options' time limit
+// and progress callback and by the caller's stop, the first to fire naming *termination.
+// Stopped, the leading rewards done (at least the first).
 template <typename Reward>
 std::vector<double> RunRewards(std::int64_t trials, int threads, const Reward& reward,
                                const Simulator::Options& options, const StopCondition& stop,
                                SimulationTermination* termination) {
   const auto start = Clock::now();
-  // Already stopped: the first trial only (ParallelTrials first asks after a tenth of a second).
+  // Already stopped: the first trial only.
   if (const StopCondition::Reason reason = stop.Check();
       reason != StopCondition::Reason::kNone && trials > 1) {
     *termination = TerminationOf(reason);
     return {reward(0)};
   }
-  std::vector<double> rewards;
-  const std::int64_t done =
-      ParallelTrials(0, trials, threads, reward, rewards, [&](std::int64_t finished) {
+  bool all = false;
+  std::vector<double> rewards = LeadingTrialsWhile<double>(
+      0, trials, threads, reward,
+      [&](std::int64_t finished) {
         if (options.max_seconds > 0.0 && SecondsSince(start) > options.max_seconds) {
           *termination = SimulationTermination::kTimeLimit;
         } else if (const StopCondition::Reason reason = stop.Check();
@@ -459,13 +470,9 @@ std::vector<double> RunRewards(std::int64_t trials, int threads, const Reward& r
           return true;
         }
         return false;
-      });
-  if (done == trials) {
-    *termination = SimulationTermination::kCompleted;  // a stop that came with the last trial
-  } else {
-    if (done == 0) rewards[0] = reward(0);
-    rewards.resize(static_cast<std::size_t>(std::max<std::int64_t>(done, 1)));
-  }
+      },
+      &all);
+  if (all) *termination = SimulationTermination::kCompleted;  // a stop that came with the last
   return rewards;
 }
 

@@ -201,11 +201,7 @@ double SearchFirstLevelJointly(const Scenario& scenario, const Planner::Options&
   // survivors' choices, for a few rounds, to a looser tolerance (as the subtree search does),
   // and the winner is polished with the full options. With every restart fully alternated, 8
   // robots x 1 checkpoint took 115,328 continuous solves, nearly all of them here.
-  Planner::Options quick = options;
-  quick.max_enumerated_choices = 1;
-  quick.max_alternations = std::min(options.max_alternations, 4);
-  quick.function_tolerance = std::max(options.function_tolerance, 1e-9);
-  quick.gradient_tolerance = std::max(options.gradient_tolerance, 1e-8);
+  const Planner::Options quick = QuickRestartOptions(options);
   ParallelFor(static_cast<int>(restarts.size()), ThreadCount(options.num_threads), [&](int c) {
     if (candidate_stats[c].OutOfTime()) return;
     const Scope below = ScopeOf(tree, restarts[c].first);
