@@ -110,6 +110,49 @@ TEST_CASE("An approximate plan stopped before its first decision is the reactive
   CHECK(planned.policy.waypoints != reactive.policy.waypoints);
 }
 
+TEST_CASE("One approximate decision stops at its caller's stop condition") {
+  // Six robots planned as one group: the decision is one exact 6 x 5 plan (about 11 s on one
+  // thread, unstopped), which must stop inside.
+  const hedge::Scenario scenario = hedge::bench::ManyRobots(6, 5);
+  hedge::ApproximatePolicy::Options whole;
+  whole.max_whole_team = 6;
+  const hedge::ApproximatePolicy policy(scenario, whole);
+  hedge::Orders orders;
+  const double late = CancelAfter(0.05, [&](const hedge::StopCondition& stop) {
+    orders = policy.Next(hedge::InitialState(scenario), stop);
+  });
+  CHECK(late < kSanitySeconds);
+  REQUIRE(orders.orders.size() == 6);
+  for (const hedge::Order& order : orders.orders)
+    CHECK((order.kind == hedge::OrderKind::kWaypoint || order.kind == hedge::OrderKind::kFinish));
+}
+
+TEST_CASE("A stopped approximate decision is not remembered: the next call decides in full") {
+  // Rollout scoring and the search run here (four robots in pairs); stopped before it starts,
+  // the decision is the first partition's group plans as they stood, which differ from the
+  // whole decision. Had the policy remembered them (its group plans or its decision), the call
+  // without a stop would give them again instead of a fresh policy's.
+  const hedge::Scenario scenario = hedge::bench::ManyRobots(4, 3);
+  const hedge::MissionState root = hedge::InitialState(scenario);
+  const hedge::ApproximatePolicy policy(scenario);
+  hedge::CancellationToken token;
+  token.Cancel();
+  const hedge::Orders stopped = policy.Next(root, hedge::StopCondition().WithToken(token));
+  const hedge::Orders whole = policy.Next(root);
+  const hedge::Orders fresh = hedge::ApproximatePolicy(scenario).Next(root);
+  REQUIRE(stopped.orders.size() == fresh.orders.size());
+  bool differs = false;
+  for (std::size_t r = 0; r < fresh.orders.size(); ++r) {
+    CHECK(whole.orders[r].kind == fresh.orders[r].kind);
+    CHECK(whole.orders[r].position == fresh.orders[r].position);
+    CHECK(whole.orders[r].destination == fresh.orders[r].destination);
+    differs = differs || stopped.orders[r].position != fresh.orders[r].position ||
+              stopped.orders[r].kind != fresh.orders[r].kind;
+  }
+  CHECK(whole.expected_reward == fresh.expected_reward);
+  CHECK(differs);  // else the check above could not tell
+}
+
 TEST_CASE("A Monte Carlo run stops at its caller's stop condition, with the trials done") {
   const hedge::Scenario scenario = hedge::bench::ManyRobots(8, 2);
   const hedge::PolicyTree reactive = hedge::ReactivePolicy(scenario);

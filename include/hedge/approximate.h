@@ -89,6 +89,11 @@ class ApproximatePolicy : public MissionPolicy {
   // the decision then reactive, or the groups' plan values), a value from below of what the
   // policy earns from here. Throws ScenarioError for a bad state.
   Orders Next(const MissionState& state) const override;
+  // As Next, cut short once `stop` fires: then the best candidate scored so far (drivable orders;
+  // the first partition's when none was scored), not remembered, so a later call still gets the
+  // whole decision. Checked between group plans (which stop inside too) and between scorings
+  // (each builds and values the remaining tree once).
+  Orders Next(const MissionState& state, const StopCondition& stop) const;
 
   // The groups Next formed at `state`, as original robot indices (for reports and tests).
   std::vector<std::vector<int>> Groups(const MissionState& state) const;
@@ -110,7 +115,8 @@ class ApproximatePolicy : public MissionPolicy {
   std::shared_ptr<GroupCache> cache_;
 
   std::shared_ptr<const Decision> DecideAt(const MissionState& state,
-                                           const RemainingMission& remaining) const;
+                                           const RemainingMission& remaining,
+                                           const StopCondition& stop) const;
 };
 
 // The full policy of the approximate method on the exact belief tree: the approximate
@@ -120,14 +126,15 @@ class ApproximatePolicy : public MissionPolicy {
 // `stop` is checked between decision nodes: past it, the remaining decision nodes follow the
 // reactive rule (ReactivePolicy's moves, one assignment each), so that the plan is whole, drivable
 // and exactly valued, and summary.termination is kTimeLimit or kCancelled (the message says after
-// how many of the decision nodes). A decision already started is finished first.
+// how many of the decision nodes). A decision in progress is cut short too (Next with the stop).
 Plan ApproximatePlan(const Scenario& scenario, const ApproximatePolicy::Options& options = {},
                      const BeliefTree::Options& tree_options = {}, const StopCondition& stop = {});
 
 // The approximate decisions along the branch where every robot survives: the orders at
 // tau_0, then at each later checkpoint from the state those orders lead to, until the routes
 // are fixed (the last checkpoint, or fewer than two robots left unfinished). For teams whose
-// tree is too large to list. `stop` is checked between checkpoints (the branch so far).
+// tree is too large to list. `stop` is checked between checkpoints (the branch so far) and
+// inside each decision (Next with the stop: the last one may be cut short).
 std::vector<Orders> AllAliveBranch(const ApproximatePolicy& policy, const StopCondition& stop = {});
 
 // How a command plans: --method exact|approximate|auto.

@@ -244,7 +244,7 @@ struct GroupDecision {
   std::vector<int> head;      // per member: a destination to head for, or -1
 };
 
-GroupDecision DecideGroup(const Scenario& gs, const Planner& planner) {
+GroupDecision DecideGroup(const Scenario& gs, const Planner& planner, const StopCondition& stop) {
   const int size = gs.num_robots();
   GroupDecision decision;
   decision.orders.assign(size, Order{});
@@ -260,7 +260,7 @@ GroupDecision DecideGroup(const Scenario& gs, const Planner& planner) {
     }
     return decision;
   }
-  const Plan plan = planner.Solve(gs);
+  const Plan plan = planner.Solve(gs, stop);
   decision.value = plan.evaluation.expected_reward;
   if (plan.tree.node(0).kind == NodeKind::kDecision) {
     for (int q = 0; q < size; ++q) {
@@ -312,11 +312,15 @@ struct ApproximatePolicy::GroupCache {
 
 namespace {
 
-// One group's decision, from the cache when its numbers were planned before.
+// One group's decision, from the cache when its numbers were planned before. A plan the stop
+// cut short is not remembered: the memory must give what a whole plan gives.
 std::shared_ptr<const GroupDecision> CachedDecision(const Scenario& gs, const Planner& planner,
                                                     ApproximatePolicy::GroupCache& cache,
-                                                    std::int64_t capacity) {
-  if (gs.num_robots() == 1) return std::make_shared<const GroupDecision>(DecideGroup(gs, planner));
+                                                    std::int64_t capacity,
+                                                    const StopCondition& stop) {
+  if (gs.num_robots() == 1) {
+    return std::make_shared<const GroupDecision>(DecideGroup(gs, planner, stop));
+  }
   std::string key;
   if (capacity > 0) {
     key = GroupKey(gs);
@@ -324,9 +328,9 @@ std::shared_ptr<const GroupDecision> CachedDecision(const Scenario& gs, const Pl
     const auto found = cache.plans.find(key);
     if (found != cache.plans.end()) return found->second;
   }
-  auto decision = std::make_shared<const GroupDecision>(DecideGroup(gs, planner));
+  auto decision = std::make_shared<const GroupDecision>(DecideGroup(gs, planner, stop));
   ++cache.computed;
-  if (capacity > 0) {
+  if (capacity > 0 && !stop.ShouldStop()) {
     const std::unique_lock lock(cache.mutex);
     if (static_cast<std::int64_t>(cache.plans.size()) < capacity)
       cache.plans.emplace(key, decision);
@@ -345,7 +349,8 @@ struct Partition {
 // same rules with groups of three; duplicates dropped.
 std::vector<Partition> CandidatePartitions(const Scenario& s,
                                            const ApproximatePolicy::Options& options,
-                                           ApproximatePolicy::GroupCache& cache) {
+                                           ApproximatePolicy::GroupCache& cache,
+                                           const StopCondition& stop) {
   const Planner planner(options.planner);
   std::vector<std::pair<Pairing, int>> rules = {
       {Pairing::kInterchangeable, options.max_group_size}};
@@ -368,8 +373,8 @@ std::vector<Partition> CandidatePartitions(const Scenario& s,
     if (std::find(seen.begin(), seen.end(), signature) != seen.end()) continue;
     seen.push_back(signature);
     for (const Group& group : candidate.groups) {
-      candidate.decisions.push_back(
-          CachedDecision(GroupScenario(s, group), planner, cache, options.max_cached_group_plans));
+      candidate.decisions.push_back(CachedDecision(GroupScenario(s, group), planner, cache,
+                                                   options.max_cached_group_plans, stop));
       candidate.value += candidate.decisions.back()->value;
     }
     partitions.push_back(std::move(candidate));
@@ -457,7 +462,8 @@ double RolloutValue(const Scenario& s, const std::vector<Order>* first, std::vec
 // scenario's mission state there (so that a plan or a trial asking for that state later gets
 // the remembered decision, bit for bit); the leaves follow the leaf rules.
 double OwnPolicyValue(const ApproximatePolicy& policy, const MissionState& state,
-                      const RemainingMission& remaining, const std::vector<Order>& first) {
+                      const RemainingMission& remaining, const std::vector<Order>& first,
+                      const StopCondition& stop) {
   const Scenario& s = remaining.scenario;
   const int n = s.num_robots();
   std::vector<int> local(policy.scenario().num_destinations(), -1);
@@ -496,7 +502,7 @@ double OwnPolicyValue(const ApproximatePolicy& policy, const MissionState& state
         }
         std::sort(child.finished.begin(), child.finished.end());
         std::sort(child.closed.begin(), child.closed.end());
-        const Orders orders = policy.Next(child);
+        const Orders orders = policy.Next(child, stop);
         for (int i = 0; i < n; ++i) {
           if (!Contains(node.alive, i)) continue;
           const Order& o = orders.orders[remaining.robots[i]];
@@ -515,6 +521,7 @@ struct ApproximatePolicy::Decision {
   double value = 0.0;
   std::vector<Group> groups;  // the partition used (empty: reactive's decision)
   bool scored = false;        // by the tree (then remembered: the comparison re-asks these)
+  bool stopped = false;       // cut short by the stop: the best so far, never remembered
 };
 
 namespace {
@@ -546,12 +553,13 @@ std::vector<Order> AlternativeOrders(const Scenario& s, const std::vector<Partit
 // when the rollout score rises (the groups cannot see a robot outside them that should back up
 // their destinations, nor which spare to hedge toward). True when an order changed.
 bool ImproveRobotByRobot(const Scenario& s, const std::vector<Partition>& partitions, int passes,
-                         Decision& best) {
+                         const StopCondition& stop, Decision& best) {
   bool changed = false;
   for (int pass = 0; pass < passes; ++pass) {
     bool improved = false;
     for (int i = 0; i < s.num_robots(); ++i) {
       for (const Order& o : AlternativeOrders(s, partitions, best.orders, i)) {
+        if (stop.ShouldStop()) return changed;
         const Order& now = best.orders[i];
         if (o.kind == now.kind && o.destination == now.destination &&
             (o.kind != OrderKind::kWaypoint || o.position == now.position)) {
@@ -576,9 +584,9 @@ bool ImproveRobotByRobot(const Scenario& s, const std::vector<Partition>& partit
 // searched decision and the one before the search is worth more when the policy follows.
 void KeepBetterByOwnPolicy(const ApproximatePolicy& policy, const MissionState& state,
                            const RemainingMission& remaining, const Decision& before,
-                           Decision& best) {
-  const double searched = OwnPolicyValue(policy, state, remaining, best.orders);
-  const double kept = OwnPolicyValue(policy, state, remaining, before.orders);
+                           const StopCondition& stop, Decision& best) {
+  const double searched = OwnPolicyValue(policy, state, remaining, best.orders, stop);
+  const double kept = OwnPolicyValue(policy, state, remaining, before.orders, stop);
   if (kept > searched + 1e-12 * (1 + std::abs(kept))) {
     best = before;
     best.value = kept;
@@ -587,11 +595,14 @@ void KeepBetterByOwnPolicy(const ApproximatePolicy& policy, const MissionState& 
   }
 }
 
+// Once `stop` fires the decision is the best candidate scored so far (the first partition's when
+// none is), marked stopped; the group plans stop inside too.
 Decision Decide(const ApproximatePolicy& policy, const MissionState& state,
-                const RemainingMission& remaining, ApproximatePolicy::GroupCache& cache) {
+                const RemainingMission& remaining, ApproximatePolicy::GroupCache& cache,
+                const StopCondition& stop) {
   const Scenario& s = remaining.scenario;
   const ApproximatePolicy::Options& options = policy.options();
-  std::vector<Partition> partitions = CandidatePartitions(s, options, cache);
+  std::vector<Partition> partitions = CandidatePartitions(s, options, cache, stop);
   const bool whole = partitions.size() == 1 && partitions[0].groups.size() == 1;
   const TreeSize size = EstimateTreeSize(s.num_robots(), s.num_checkpoints());
   const int n = s.num_robots(), m = s.num_destinations();
@@ -605,12 +616,25 @@ Decision Decide(const ApproximatePolicy& policy, const MissionState& state,
                        BeliefTree::Options{}.IsValid(n, s.num_checkpoints(), nullptr);
   Decision best;
   best.value = -INFINITY;
+  const auto stopped = [&] {
+    best.stopped = stop.ShouldStop();
+    return best.stopped;
+  };
   for (const Partition& p : partitions) {
     Decision candidate{TeamOrders(s, p), p.value, p.groups};
-    if (rollout) candidate.value = RolloutValue(s, &candidate.orders, nullptr);
+    if (rollout) {
+      if (stopped()) {
+        if (best.orders.empty()) {
+          best = std::move(candidate);
+          best.stopped = true;
+        }
+        return best;
+      }
+      candidate.value = RolloutValue(s, &candidate.orders, nullptr);
+    }
     if (candidate.value > best.value) best = std::move(candidate);
   }
-  if (!rollout) return best;
+  if (stopped() || !rollout) return best;
   // Reactive's own decision is a candidate: with the same score, the policy is a rollout of
   // reactive and never worth less than it (its value from every state at least the score).
   Decision reactive;
@@ -621,13 +645,14 @@ Decision Decide(const ApproximatePolicy& policy, const MissionState& state,
   const int passes =
       candidates * scoring + search <= options.max_rollout_work ? options.rollout_passes : 0;
   const Decision before = best;
-  const bool changed = ImproveRobotByRobot(s, partitions, passes, best);
+  const bool changed = ImproveRobotByRobot(s, partitions, passes, stop, best);
   // At the last checkpoint but one, "then reactive" is "then this policy" (the leaf rules
   // follow), so the search's score is already the value.
-  if (changed && options.compare_by_own_policy && s.num_checkpoints() >= 2) {
-    KeepBetterByOwnPolicy(policy, state, remaining, before, best);
+  if (!stopped() && changed && options.compare_by_own_policy && s.num_checkpoints() >= 2) {
+    KeepBetterByOwnPolicy(policy, state, remaining, before, stop, best);
   }
   best.scored = true;
+  stopped();
   return best;
 }
 
@@ -704,7 +729,7 @@ std::vector<std::vector<int>> ApproximatePolicy::Groups(const MissionState& stat
     groups.push_back(remaining.robots);
     return groups;
   }
-  const std::shared_ptr<const Decision> decision = DecideAt(state, remaining);
+  const std::shared_ptr<const Decision> decision = DecideAt(state, remaining, {});
   if (decision->groups.empty()) {  // reactive's decision: the team as one
     groups.push_back(remaining.robots);
     return groups;
@@ -717,7 +742,9 @@ std::vector<std::vector<int>> ApproximatePolicy::Groups(const MissionState& stat
   return groups;
 }
 
-Orders ApproximatePolicy::Next(const MissionState& state) const {
+Orders ApproximatePolicy::Next(const MissionState& state) const { return Next(state, {}); }
+
+Orders ApproximatePolicy::Next(const MissionState& state, const StopCondition& stop) const {
   const RemainingMission remaining = Remaining(scenario_, state);
   Orders local;
   local.method = "approximate";
@@ -746,14 +773,14 @@ Orders ApproximatePolicy::Next(const MissionState& state) const {
     return ToOriginal(scenario_, remaining, local);
   }
 
-  const std::shared_ptr<const Decision> decision = DecideAt(state, remaining);
+  const std::shared_ptr<const Decision> decision = DecideAt(state, remaining, stop);
   local.expected_reward = decision->value;
   local.orders = decision->orders;
   return ToOriginal(scenario_, remaining, local);
 }
 
 std::shared_ptr<const ApproximatePolicy::Decision> ApproximatePolicy::DecideAt(
-    const MissionState& state, const RemainingMission& remaining) const {
+    const MissionState& state, const RemainingMission& remaining, const StopCondition& stop) const {
   const std::int64_t capacity = options_.max_cached_decisions;
   std::string key;
   if (capacity > 0) {
@@ -762,10 +789,11 @@ std::shared_ptr<const ApproximatePolicy::Decision> ApproximatePolicy::DecideAt(
     const auto found = cache_->decisions.find(key);
     if (found != cache_->decisions.end()) return found->second;
   }
-  auto decision = std::make_shared<const Decision>(Decide(*this, state, remaining, *cache_));
+  auto decision = std::make_shared<const Decision>(Decide(*this, state, remaining, *cache_, stop));
   // Only the states small enough to be scored: the comparison by the policy's own value asks
   // for no others, and large teams' decisions are many and big (the simulator remembers those).
-  if (capacity > 0 && decision->scored) {
+  // Nor one the stop cut short: the memory must give what a whole decision gives.
+  if (capacity > 0 && decision->scored && !decision->stopped) {
     const std::unique_lock lock(cache_->decisions_mutex);
     if (static_cast<std::int64_t>(cache_->decisions.size()) < capacity)
       cache_->decisions.emplace(key, decision);
@@ -805,7 +833,7 @@ Plan ApproximatePlan(const Scenario& scenario, const ApproximatePolicy::Options&
         for (int d = 0; d < scenario.num_destinations(); ++d) {
           if (Contains(node.closed, d)) state.closed.push_back(d);
         }
-        const Orders orders = policy.Next(state);
+        const Orders orders = policy.Next(state, stop);
         for (int r : state.alive) {
           const Order& order = orders.orders[r];
           moves[r].waypoint = order.kind == OrderKind::kWaypoint ? order.position : positions[r];
@@ -855,7 +883,7 @@ std::vector<Orders> AllAliveBranch(const ApproximatePolicy& policy, const StopCo
   MissionState state = InitialState(s);
   for (;;) {
     if (!branch.empty() && stop.ShouldStop()) break;
-    Orders orders = policy.Next(state);
+    Orders orders = policy.Next(state, stop);
     const bool fixed = std::none_of(orders.orders.begin(), orders.orders.end(), [](const Order& o) {
       return o.kind == OrderKind::kWaypoint || o.kind == OrderKind::kFinish;
     });
