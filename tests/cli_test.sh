@@ -135,6 +135,15 @@ expect 0 '"method": "approximate"' -- "$HEDGE" compare "$SCENARIOS/three_robots.
 } > "$tmp/geodetic_eight.yaml"
 expect 0 "rover_1 +waypoint \( *38\.[0-9]{7}, -110\.[0-9]{7}\)" -- "$HEDGE" plan "$tmp/geodetic_eight.yaml" --method approximate
 expect 0 '^ +38\.[0-9]+,$' -- "$HEDGE" plan "$tmp/geodetic_eight.yaml" --method approximate --json
+# -o writes that output to the file (stdout says so), with how the branch ended.
+expect 0 "^wrote $tmp/eight.json$" -- "$HEDGE" plan "$tmp/geodetic_eight.yaml" --method approximate --json -o "$tmp/eight.json"
+python3 -c "
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert d['summary']['termination'] == 'converged' and len(d['all_alive_branch']) >= 1, d['summary']
+" "$tmp/eight.json" || fail "large-team plan -o: $(head -c 300 "$tmp/eight.json")"
+expect 0 "^wrote $tmp/eight.txt$" -- "$HEDGE" plan "$tmp/geodetic_eight.yaml" --method approximate -o "$tmp/eight.txt"
+grep -q "^Decided in .* (converged)$" "$tmp/eight.txt" || fail "large-team plan -o text: $(tail -c 200 "$tmp/eight.txt")"
 
 expect 2 "" -- "$HEDGE"
 expect 2 "" -- "$HEDGE" plan

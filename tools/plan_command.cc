@@ -368,6 +368,12 @@ int RunLargeTeam(const PlanArguments& args, const Scenario& scenario, const Stop
   const StopCondition::Reason stopped = stop.Check();
   const Bound bound = UpperBound(scenario, {}, bound_stop());
   const double expected = branch.front().expected_reward;
+  // How the branch ended, named as a plan's termination is.
+  const PlanTermination termination =
+      stopped == StopCondition::Reason::kDeadline    ? PlanTermination::kTimeLimit
+      : stopped == StopCondition::Reason::kCancelled ? PlanTermination::kCancelled
+                                                     : PlanTermination::kConverged;
+  std::string text;
   if (args.json) {
     nlohmann::json steps = nlohmann::json::array();
     for (const Orders& orders : branch) steps.push_back(OrdersJson(scenario, orders));
@@ -383,33 +389,44 @@ int RunLargeTeam(const PlanArguments& args, const Scenario& scenario, const Stop
         {"gap", bound.value - expected},
         {"summary",
          {{"method", "approximate"},
+          {"termination", ToString(termination)},
           {"message",
            "the team is too large for the exact belief tree: the root's orders "
            "and the all-alive branch, decided one state at a time"},
           {"decide_seconds", decide_seconds},
           {"bound_seconds", bound.seconds}}}};
-    PrintJson(out);
-    FlushStandardOutput();
-    return ReportBranchStop(args, stopped, decide_seconds);
-  }
-  fmt::print(
-      "Approximate orders for {}: {} robots, {} destinations, checkpoints {}, time cost {}{}\n",
-      scenario.name.empty() ? "(unnamed)" : scenario.name, scenario.num_robots(),
-      scenario.num_destinations(), CheckpointList(scenario.checkpoints), scenario.time_cost,
-      scenario.robots_may_idle ? ", robots may idle" : "");
-  fmt::print("Expected reward (estimate: the groups' exact plans): {:.6f}\n", expected);
-  fmt::print("{}\n", BoundLine(bound, expected));
-  for (const Orders& orders : branch) {
-    fmt::print("\n{} (t = {:g}){}:\n",
-               orders.checkpoint == 0 ? std::string("Root")
-                                      : fmt::format("Checkpoint {}", orders.checkpoint),
-               orders.time, orders.checkpoint == 0 ? "" : ", everybody alive");
-    for (int r = 0; r < scenario.num_robots(); ++r) {
-      if (orders.orders[r].kind == OrderKind::kIdle) continue;
-      fmt::print("  {:<8} {}\n", scenario.robots[r].name, OrderText(scenario, orders.orders[r]));
+    text = out.dump(2) + "\n";
+  } else {
+    auto line = std::back_inserter(text);
+    fmt::format_to(
+        line,
+        "Approximate orders for {}: {} robots, {} destinations, checkpoints {}, time cost {}{}\n",
+        scenario.name.empty() ? "(unnamed)" : scenario.name, scenario.num_robots(),
+        scenario.num_destinations(), CheckpointList(scenario.checkpoints), scenario.time_cost,
+        scenario.robots_may_idle ? ", robots may idle" : "");
+    fmt::format_to(line, "Expected reward (estimate: the groups' exact plans): {:.6f}\n", expected);
+    fmt::format_to(line, "{}\n", BoundLine(bound, expected));
+    for (const Orders& orders : branch) {
+      fmt::format_to(line, "\n{} (t = {:g}){}:\n",
+                     orders.checkpoint == 0 ? std::string("Root")
+                                            : fmt::format("Checkpoint {}", orders.checkpoint),
+                     orders.time, orders.checkpoint == 0 ? "" : ", everybody alive");
+      for (int r = 0; r < scenario.num_robots(); ++r) {
+        if (orders.orders[r].kind == OrderKind::kIdle) continue;
+        fmt::format_to(line, "  {:<8} {}\n", scenario.robots[r].name,
+                       OrderText(scenario, orders.orders[r]));
+      }
     }
+    fmt::format_to(line, "\nDecided in {:.3f} s, bound in {:.3f} s ({})\n", decide_seconds,
+                   bound.seconds, ToString(termination));
   }
-  fmt::print("\nDecided in {:.3f} s, bound in {:.3f} s\n", decide_seconds, bound.seconds);
+  // As WritePlan: into the file (atomically) when -o names one, else on stdout.
+  if (!args.output.empty()) {
+    WriteFileAtomically(args.output, text);
+    fmt::print("wrote {}\n", args.output);
+  } else {
+    fmt::print("{}", text);
+  }
   FlushStandardOutput();
   return ReportBranchStop(args, stopped, decide_seconds);
 }
