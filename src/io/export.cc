@@ -33,8 +33,6 @@ constexpr std::int64_t kMaxSamples = 20'000'000;
 
 using Json = nlohmann::json;
 
-const std::vector<Leg> kNoLegs;
-
 Json Names(const Scenario& scenario, RobotSet set) {
   Json names = Json::array();
   for (int i = 0; i < scenario.num_robots(); ++i) {
