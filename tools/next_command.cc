@@ -65,11 +65,10 @@ Orders DecideRemaining(const RemainingMission& remaining, const NextArguments& a
       ChooseMethod(remaining.scenario, ParsePlanMethod(args.method), args.options);
   fmt::print(stderr, "hedge next: method {}\n", choice.reason);
   if (choice.method == PlanMethod::kApproximate) {
-    // --max-seconds holds here as in the exact planner: the decision stops inside.
-    const double limit = args.options.max_seconds;
+    // --max-seconds holds here as in the exact planner: the decision stops inside (0: no limit).
     return ApproximatePolicy(remaining.scenario)
         .Next(InitialState(remaining.scenario),
-              limit > 0 ? StopCondition::AfterSeconds(limit) : StopCondition());
+              StopCondition::AfterSeconds(args.options.max_seconds));
   }
   return PlanRootOrders(remaining.scenario, args.options);
 }

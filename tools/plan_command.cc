@@ -369,10 +369,7 @@ int RunLargeTeam(const PlanArguments& args, const Scenario& scenario, const Stop
   const Bound bound = UpperBound(scenario, {}, bound_stop());
   const double expected = branch.front().expected_reward;
   // How the branch ended, named as a plan's termination is.
-  const PlanTermination termination =
-      stopped == StopCondition::Reason::kDeadline    ? PlanTermination::kTimeLimit
-      : stopped == StopCondition::Reason::kCancelled ? PlanTermination::kCancelled
-                                                     : PlanTermination::kConverged;
+  const PlanTermination termination = PlanTerminationOf(stopped, PlanTermination::kConverged);
   std::string text;
   if (args.json) {
     nlohmann::json steps = nlohmann::json::array();
@@ -506,10 +503,7 @@ int RunPlan(const PlanArguments& args) {
                                    : interrupt;
   };
   if (choice.method == PlanMethod::kApproximate) {
-    const StopCondition stop =
-        options.max_seconds > 0
-            ? StopCondition::AfterSeconds(options.max_seconds).WithToken(InterruptToken())
-            : interrupt;
+    const StopCondition stop = interrupt.WithBudget(options.max_seconds);
     // The whole tree when it is small enough for a decision at each of its nodes (a few ms
     // each); else the root's orders and the all-alive branch.
     if (!FitsExactTree(scenario, options.tree) ||

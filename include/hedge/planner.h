@@ -30,6 +30,9 @@ enum class PlanTermination {
 std::string_view ToString(PlanTermination type);
 // Inverse of ToString; throws std::invalid_argument naming the text.
 PlanTermination ParsePlanTermination(std::string_view text);
+// The termination of a search its stop condition ended for `reason`: kTimeLimit for a deadline,
+// kCancelled for a token, `otherwise` when it did not stop.
+PlanTermination PlanTerminationOf(StopCondition::Reason reason, PlanTermination otherwise);
 // The names before each long-running call had its own termination enum; kept for one release.
 using TerminationType [[deprecated("use PlanTermination")]] = PlanTermination;
 [[deprecated("use ParsePlanTermination")]] PlanTermination ParseTerminationType(

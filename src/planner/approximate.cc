@@ -521,7 +521,6 @@ struct ApproximatePolicy::Decision {
   double value = 0.0;
   std::vector<Group> groups;  // the partition used (empty: reactive's decision)
   bool scored = false;        // by the tree (then remembered: the comparison re-asks these)
-  bool stopped = false;       // cut short by the stop: the best so far, never remembered
 };
 
 namespace {
@@ -596,7 +595,7 @@ void KeepBetterByOwnPolicy(const ApproximatePolicy& policy, const MissionState& 
 }
 
 // Once `stop` fires the decision is the best candidate scored so far (the first partition's when
-// none is), marked stopped; the group plans stop inside too.
+// none is); the group plans stop inside too. A stop stays fired, so the caller can tell.
 Decision Decide(const ApproximatePolicy& policy, const MissionState& state,
                 const RemainingMission& remaining, ApproximatePolicy::GroupCache& cache,
                 const StopCondition& stop) {
@@ -616,25 +615,18 @@ Decision Decide(const ApproximatePolicy& policy, const MissionState& state,
                        BeliefTree::Options{}.IsValid(n, s.num_checkpoints(), nullptr);
   Decision best;
   best.value = -INFINITY;
-  const auto stopped = [&] {
-    best.stopped = stop.ShouldStop();
-    return best.stopped;
-  };
   for (const Partition& p : partitions) {
     Decision candidate{TeamOrders(s, p), p.value, p.groups};
     if (rollout) {
-      if (stopped()) {
-        if (best.orders.empty()) {
-          best = std::move(candidate);
-          best.stopped = true;
-        }
+      if (stop.ShouldStop()) {
+        if (best.orders.empty()) best = std::move(candidate);
         return best;
       }
       candidate.value = RolloutValue(s, &candidate.orders, nullptr);
     }
     if (candidate.value > best.value) best = std::move(candidate);
   }
-  if (stopped() || !rollout) return best;
+  if (!rollout || stop.ShouldStop()) return best;
   // Reactive's own decision is a candidate: with the same score, the policy is a rollout of
   // reactive and never worth less than it (its value from every state at least the score).
   Decision reactive;
@@ -648,11 +640,10 @@ Decision Decide(const ApproximatePolicy& policy, const MissionState& state,
   const bool changed = ImproveRobotByRobot(s, partitions, passes, stop, best);
   // At the last checkpoint but one, "then reactive" is "then this policy" (the leaf rules
   // follow), so the search's score is already the value.
-  if (!stopped() && changed && options.compare_by_own_policy && s.num_checkpoints() >= 2) {
+  if (!stop.ShouldStop() && changed && options.compare_by_own_policy && s.num_checkpoints() >= 2) {
     KeepBetterByOwnPolicy(policy, state, remaining, before, stop, best);
   }
   best.scored = true;
-  stopped();
   return best;
 }
 
@@ -792,8 +783,8 @@ std::shared_ptr<const ApproximatePolicy::Decision> ApproximatePolicy::DecideAt(
   auto decision = std::make_shared<const Decision>(Decide(*this, state, remaining, *cache_, stop));
   // Only the states small enough to be scored: the comparison by the policy's own value asks
   // for no others, and large teams' decisions are many and big (the simulator remembers those).
-  // Nor one the stop cut short: the memory must give what a whole decision gives.
-  if (capacity > 0 && decision->scored && !decision->stopped) {
+  // Nor one the stop may have cut short: the memory must give what a whole decision gives.
+  if (capacity > 0 && decision->scored && !stop.ShouldStop()) {
     const std::unique_lock lock(cache_->decisions_mutex);
     if (static_cast<std::int64_t>(cache_->decisions.size()) < capacity)
       cache_->decisions.emplace(key, decision);
@@ -857,8 +848,7 @@ Plan ApproximatePlan(const Scenario& scenario, const ApproximatePolicy::Options&
       options.max_group_size, std::max(options.max_group_size, 3), options.max_triple_team,
       plan.tree.num_decision_nodes());
   if (stopped != StopCondition::Reason::kNone) {
-    summary.termination = stopped == StopCondition::Reason::kDeadline ? PlanTermination::kTimeLimit
-                                                                      : PlanTermination::kCancelled;
+    summary.termination = PlanTerminationOf(stopped, summary.termination);
     summary.message = fmt::format(
         "approximate: {} after {} of {} decision nodes, the others follow the reactive rule: "
         "the plan is the best found so far (drivable, its expected reward exact)",

@@ -230,18 +230,8 @@ std::vector<PolicyTree> DistinctBest(const Scenario& scenario, const Starts& sta
 void SetTermination(const Planner::Options& options, bool all_converged, const StopCondition& stop,
                     int num_starts, Planner::Summary* out) {
   Planner::Summary& summary = *out;
-  summary.termination =
-      all_converged ? PlanTermination::kConverged : PlanTermination::kNoConvergence;
-  switch (stop.Check()) {
-    case StopCondition::Reason::kNone:
-      break;
-    case StopCondition::Reason::kDeadline:
-      summary.termination = PlanTermination::kTimeLimit;
-      break;
-    case StopCondition::Reason::kCancelled:
-      summary.termination = PlanTermination::kCancelled;
-      break;
-  }
+  summary.termination = PlanTerminationOf(
+      stop.Check(), all_converged ? PlanTermination::kConverged : PlanTermination::kNoConvergence);
   switch (summary.termination) {
     case PlanTermination::kTimeLimit:
       summary.message = fmt::format(
@@ -405,6 +395,18 @@ constexpr internal::EnumNames<PlanTermination, 5> kTerminationTypeNames = {{
 }};
 static_assert(internal::IsCompleteTable(kTerminationTypeNames));
 }  // namespace
+
+PlanTermination PlanTerminationOf(StopCondition::Reason reason, PlanTermination otherwise) {
+  switch (reason) {
+    case StopCondition::Reason::kDeadline:
+      return PlanTermination::kTimeLimit;
+    case StopCondition::Reason::kCancelled:
+      return PlanTermination::kCancelled;
+    case StopCondition::Reason::kNone:
+      break;
+  }
+  return otherwise;
+}
 
 std::string_view ToString(PlanTermination type) {
   return internal::NameOf(kTerminationTypeNames, type);
