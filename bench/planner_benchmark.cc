@@ -9,6 +9,7 @@
 #include <string>
 
 #include <benchmark/benchmark.h>
+#include <fmt/format.h>
 
 #include "hedge/belief_tree.h"
 #include "hedge/evaluate.h"
@@ -21,7 +22,7 @@ namespace {
 // Figure 14's two robots with k evenly spaced checkpoints in (0, 6].
 hedge::Scenario TwoRobots(int k) {
   hedge::Scenario s;
-  s.name = "fig14-k" + std::to_string(k);
+  s.name = fmt::format("fig14-k{}", k);
   for (int j = 1; j <= k; ++j) s.checkpoints.push_back(6.0 * j / k);
   s.robots = {{"r1", {0.0, 10.0}, 1.0, std::log(2.0) / 6.0},
               {"r2", {10.0, 10.0}, 1.0, std::log(10.0 / 3.0) / 6.0}};
@@ -36,7 +37,7 @@ using hedge::bench::ManyRobots;
 // and the coarse-to-fine start does not apply.
 hedge::Scenario Fig14Horizon10(int k) {
   hedge::Scenario s = TwoRobots(k);
-  s.name = "fig14-h10-k" + std::to_string(k);
+  s.name = fmt::format("fig14-h10-k{}", k);
   s.checkpoints.clear();
   for (int j = 1; j <= k; ++j) s.checkpoints.push_back(10.0 * j / k);
   s.robots[0].failure_rate = -std::log(0.5) / 10.0;
@@ -51,12 +52,12 @@ hedge::Scenario RandomTwoRobots(int serial, int k) {
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   auto uniform = [&](double lo, double hi) { return lo + (hi - lo) * unit(rng); };
   hedge::Scenario s;
-  s.name = "random-" + std::to_string(serial);
+  s.name = fmt::format("random-{}", serial);
   s.time_cost = uniform(0.3, 2.0);
   const double horizon = uniform(2.0, 12.0);
   for (int j = 1; j <= k; ++j) s.checkpoints.push_back(horizon * j / k);
   for (int i = 0; i < 2; ++i) {
-    s.robots.push_back({"r" + std::to_string(i + 1),
+    s.robots.push_back({fmt::format("r{}", i + 1),
                         {uniform(-8, 8), uniform(6, 16)},
                         uniform(0.5, 2.0),
                         -std::log(uniform(0.2, 0.95)) / horizon});
@@ -65,7 +66,7 @@ hedge::Scenario RandomTwoRobots(int serial, int k) {
   const double y = serial % 2 ? uniform(-4, 4) : uniform(-4, 4) - 3 * horizon;
   for (int d = 0; d < m; ++d) {
     s.destinations.push_back(
-        {"d" + std::to_string(d + 1), {uniform(-14, 14), y + uniform(-2, 2)}, uniform(5, 25)});
+        {fmt::format("d{}", d + 1), {uniform(-14, 14), y + uniform(-2, 2)}, uniform(5, 25)});
   }
   return s;
 }
@@ -79,13 +80,13 @@ hedge::Scenario RandomFamily(int n, int k, int serial) {
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   auto uniform = [&](double lo, double hi) { return lo + (hi - lo) * unit(rng); };
   hedge::Scenario s;
-  s.name = "family-n" + std::to_string(n) + "-k" + std::to_string(k) + "-" + std::to_string(serial);
+  s.name = fmt::format("family-n{}-k{}-{}", n, k, serial);
   s.time_cost = uniform(0.5, 2.0);
   s.robots_may_idle = true;
   const double horizon = uniform(4.0, 10.0);
   for (int j = 1; j <= k; ++j) s.checkpoints.push_back(horizon * j / k);
   for (int i = 0; i < n; ++i) {
-    s.robots.push_back({"r" + std::to_string(i + 1),
+    s.robots.push_back({fmt::format("r{}", i + 1),
                         {uniform(-12, 12), uniform(-3, 8)},
                         uniform(0.5, 2.0),
                         -std::log(uniform(0.2, 0.95)) / horizon});
@@ -93,7 +94,7 @@ hedge::Scenario RandomFamily(int n, int k, int serial) {
   const int m = 2 + serial % 5;
   for (int d = 0; d < m; ++d) {
     s.destinations.push_back(
-        {"d" + std::to_string(d + 1), {uniform(-14, 14), uniform(-4, 4)}, uniform(1, 25)});
+        {fmt::format("d{}", d + 1), {uniform(-14, 14), uniform(-4, 4)}, uniform(1, 25)});
   }
   return s;
 }
