@@ -3,6 +3,7 @@
 // the toward baselines' optimisation, the upper bound's enumeration and the Monte Carlo, with
 // the best result so far, and the rule-based baselines, with StoppedError; the estimate's tree
 // size; the solve count of 10 robots x 1 checkpoint.
+#include <atomic>
 #include <chrono>
 #include <algorithm>
 #include <cmath>
@@ -257,6 +258,81 @@ TEST_CASE("Online runs, replays and traces stop at the caller's stop condition")
   const hedge::Simulator::Summary whole = simulator.Replay(failure_times, options);
   CHECK(whole.termination == hedge::SimulationTermination::kCompleted);
   CHECK(whole.trials == 1000);
+}
+
+namespace {
+// The reactive orders, after waiting up to wait_seconds at every state where someone has failed;
+// cut short by its stop, every robot idles instead, so that a cut decision counted in a result or
+// remembered by the simulator would change a reward.
+class WaitingPolicy : public hedge::MissionPolicy {
+ public:
+  explicit WaitingPolicy(const hedge::Scenario& scenario)
+      : reactive_(scenario), robots_(scenario.num_robots()) {}
+  hedge::Orders Next(const hedge::MissionState& state) const override {
+    return Next(state, hedge::StopCondition());
+  }
+  hedge::Orders Next(const hedge::MissionState& state,
+                     const hedge::StopCondition& stop) const override {
+    if (static_cast<int>(state.alive.size() + state.finished.size()) < robots_) {
+      const auto until = Clock::now() + std::chrono::duration<double>(wait_seconds.load());
+      while (Clock::now() < until) {
+        if (stop.ShouldStop()) {
+          ++cut;
+          hedge::Orders idle = reactive_.Next(state);
+          for (hedge::Order& order : idle.orders) order = hedge::Order{};
+          return idle;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      }
+    }
+    return reactive_.Next(state);
+  }
+  mutable std::atomic<double> wait_seconds{2.0 * kSanitySeconds};
+  mutable std::atomic<int> cut{0};
+
+ private:
+  hedge::ReactiveMissionPolicy reactive_;
+  int robots_;
+};
+}  // namespace
+
+TEST_CASE("Online trials in progress at a stop are cut and dropped, the first kept") {
+  const hedge::Scenario scenario = hedge::bench::ManyRobots(4, 2);
+  const WaitingPolicy policy(scenario);
+  const hedge::OnlineSimulator simulator(scenario, policy);
+  // Trial 0: nobody fails (no waiting). Every later trial: robot 0 fails before tau_1, so each of
+  // them waits at tau_1 until its cut, far longer than the sanity bound without one.
+  const double inf = std::numeric_limits<double>::infinity();
+  std::vector<std::vector<double>> failure_times(1000,
+                                                 {0.5 * scenario.CheckpointTime(1), inf, inf, inf});
+  failure_times[0].assign(4, inf);
+
+  std::vector<double> rewards;
+  const double late = CancelAfter(0.3, [&](const hedge::StopCondition& stop) {
+    rewards = simulator.Rewards(failure_times, 2, stop);
+  });
+  CHECK(late < kSanitySeconds);
+  CHECK(policy.cut.load() >= 1);  // the stop reached the decisions in progress
+  REQUIRE(rewards.size() == 1);   // and their trials were dropped
+  CHECK(rewards[0] == simulator.Reward(failure_times[0]));
+
+  // The time limit cuts them too.
+  hedge::Simulator::Options options;
+  options.num_threads = 2;
+  options.max_seconds = 0.3;
+  const auto start = Clock::now();
+  const hedge::Simulator::Summary replay = simulator.Replay(failure_times, options);
+  CHECK(std::chrono::duration<double>(Clock::now() - start).count() < kSanitySeconds);
+  CHECK(replay.termination == hedge::SimulationTermination::kTimeLimit);
+  CHECK(replay.trials == 1);
+
+  // No cut decision was remembered: trial 1, now decided in full, asks the policy again at tau_1
+  // and gives what a fresh simulator gives, not the idle orders of its cut.
+  policy.wait_seconds = 0.0;
+  const std::int64_t calls = simulator.policy_calls();
+  const double again = simulator.Reward(failure_times[1]);
+  CHECK(simulator.policy_calls() > calls);
+  CHECK(again == hedge::OnlineSimulator(scenario, policy).Reward(failure_times[1]));
 }
 
 TEST_CASE("A rule-based baseline stopped from another thread throws StoppedError") {

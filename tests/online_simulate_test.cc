@@ -240,6 +240,7 @@ namespace {
 class TooFar : public hedge::MissionPolicy {
  public:
   explicit TooFar(const hedge::Scenario& s) : s_(s) {}
+  using hedge::MissionPolicy::Next;
   hedge::Orders Next(const hedge::MissionState& state) const override {
     hedge::Orders orders;
     orders.orders.assign(s_.num_robots(), hedge::Order{});

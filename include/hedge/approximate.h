@@ -93,7 +93,7 @@ class ApproximatePolicy : public MissionPolicy {
   // the first partition's when none was scored), not remembered, so a later call still gets the
   // whole decision. Checked between group plans (which stop inside too) and between scorings
   // (each builds and values the remaining tree once).
-  Orders Next(const MissionState& state, const StopCondition& stop) const;
+  Orders Next(const MissionState& state, const StopCondition& stop) const override;
 
   // The groups Next formed at `state`, as original robot indices (for reports and tests).
   std::vector<std::vector<int>> Groups(const MissionState& state) const;

@@ -25,6 +25,8 @@ class ExactPolicy : public MissionPolicy {
   // Plans Remaining(scenario, state) from scratch (so the same state gives the same orders);
   // when nothing remains (nobody alive or nothing open) every order is kIdle, worth 0.
   Orders Next(const MissionState& state) const override;
+  // As Next, the plan stopped at `stop` (the best found so far).
+  Orders Next(const MissionState& state, const StopCondition& stop) const override;
 
  private:
   Scenario scenario_;

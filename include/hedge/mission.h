@@ -16,6 +16,7 @@
 #include "hedge/belief_tree.h"
 #include "hedge/policy.h"
 #include "hedge/scenario.h"
+#include "hedge/stop_condition.h"
 
 namespace hedge {
 
@@ -99,6 +100,14 @@ class MissionPolicy {
   // Orders from `state` until the next checkpoint. Throws ScenarioError for a state the
   // policy cannot answer (naming what differs).
   virtual Orders Next(const MissionState& state) const = 0;
+  // As Next, a policy that searches (the exact and approximate methods) cutting its search short
+  // once `stop` fires, so that a caller who no longer needs the decision (a simulation being
+  // stopped) is not kept waiting; orders returned after `stop` fired may be worse than Next's.
+  // By default the whole of Next.
+  virtual Orders Next(const MissionState& state, const StopCondition& stop) const {
+    static_cast<void>(stop);
+    return Next(state);
+  }
 };
 
 // Looks a state up in a saved plan (tree + policy); refuses states / positions the plan
@@ -122,6 +131,7 @@ class PlanPolicy : public MissionPolicy {
   // fixed at an earlier checkpoint keeps it: its state at a later checkpoint (still driving,
   // at the point of its route where it is then) gets that route again, worth the drive's
   // expected reward from there. With nobody alive or nothing open, every order is kIdle.
+  using MissionPolicy::Next;
   Orders Next(const MissionState& state) const override;
   // As Next, comparing only the positions of the robots r with (*compare_position)[r].
   Orders Next(const MissionState& state, const std::vector<bool>* compare_position) const;

@@ -19,6 +19,7 @@ class ReactiveMissionPolicy : public MissionPolicy {
  public:
   // Throws ScenarioError (every problem) for an invalid scenario.
   explicit ReactiveMissionPolicy(Scenario scenario);
+  using MissionPolicy::Next;
   // expected_reward is NaN: the strategy does not estimate its own value.
   Orders Next(const MissionState& state) const override;
 
@@ -32,6 +33,7 @@ class ReactiveMissionPolicy : public MissionPolicy {
 class FixedMissionPolicy : public MissionPolicy {
  public:
   explicit FixedMissionPolicy(Scenario scenario);
+  using MissionPolicy::Next;
   Orders Next(const MissionState& state) const override;
 
  private:

@@ -74,7 +74,9 @@ class OnlineSimulator {
   // Simulator's trial t for options.seed. A completed run's summary is
   // Simulator::SummariseAsRun of the trials' rewards (so it never depends on the threads); a
   // run stopped by max_seconds, progress or `stop` (checked about ten times a second)
-  // summarises the leading trials done, in order (at least the first). Throws
+  // summarises the leading trials done, in order (at least the first). The trials in progress
+  // then, except the first, are dropped: their decisions get the stop (MissionPolicy::Next with
+  // a StopCondition), so a policy that searches returns at once. Throws
   // std::invalid_argument for invalid options and for orders the model does not allow
   // (naming the trial, checkpoint, robot and order).
   Simulator::Summary Run(const Simulator::Options& options, const StopCondition& stop = {}) const;

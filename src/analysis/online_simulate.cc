@@ -23,6 +23,10 @@
 namespace hedge {
 namespace internal {
 
+// Thrown out of a trial whose decision `cut` stopped: its orders may not be the policy's, so the
+// trial is dropped rather than counted.
+struct TrialCut {};
+
 struct OnlineProgram {
   Scenario scenario;
   const MissionPolicy* policy = nullptr;
@@ -42,19 +46,23 @@ struct OnlineProgram {
     return thresholds[static_cast<std::size_t>(robot) * (k + 1) + checkpoint];
   }
 
-  std::shared_ptr<const Orders> Decide(const MissionState& state) const {
-    if (options.max_cached_decisions == 0) {
+  // The policy's orders at `state`, from memory when it has them; throws TrialCut when `cut`
+  // fired during the decision (which is then not remembered).
+  std::shared_ptr<const Orders> Decide(const MissionState& state, const StopCondition& cut) const {
+    const auto ask = [&] {
       ++calls;
-      return std::make_shared<const Orders>(policy->Next(state));
-    }
+      auto orders = std::make_shared<const Orders>(policy->Next(state, cut));
+      if (cut.ShouldStop()) throw TrialCut{};
+      return orders;
+    };
+    if (options.max_cached_decisions == 0) return ask();
     std::string key = MissionStateKey(state);
     {
       const std::shared_lock lock(cache_mutex);
       const auto found = cache.find(key);
       if (found != cache.end()) return found->second;
     }
-    ++calls;
-    auto orders = std::make_shared<const Orders>(policy->Next(state));
+    auto orders = ask();
     const std::unique_lock lock(cache_mutex);
     if (static_cast<std::int64_t>(cache.size()) < options.max_cached_decisions) {
       cache.emplace(std::move(key), orders);
@@ -71,21 +79,24 @@ struct OnlineProgram {
 
   // Runs one trial: alive(robot, checkpoint) says whether the robot is alive at tau_checkpoint;
   // failure_time(robot) (only called when tracing) when it fails, for which arrivals happened.
+  // Throws TrialCut once `cut` stops a decision.
   template <typename Alive, typename FailureTime>
   double RunTrial(std::int64_t trial, const Alive& alive, const FailureTime& failure_time,
-                  TrialTrace* trace) const;
+                  TrialTrace* trace, const StopCondition& cut) const;
 
-  double Sampled(std::uint64_t seed, std::int64_t trial, TrialTrace* trace) const {
+  double Sampled(std::uint64_t seed, std::int64_t trial, TrialTrace* trace,
+                 const StopCondition& cut = {}) const {
     std::vector<std::uint64_t> draw(n);
     for (int i = 0; i < n; ++i) draw[i] = TrialDraw(seed, trial, n, i);
     std::vector<double> times;
     if (trace != nullptr) times = TrialFailureTimes(rates, tau.back(), seed, trial);
     return RunTrial(
         trial, [&](int robot, int c) { return draw[robot] < Threshold(robot, c); },
-        [&](int robot) { return times[robot]; }, trace);
+        [&](int robot) { return times[robot]; }, trace, cut);
   }
 
-  double Given(std::span<const double> times, std::int64_t trial, TrialTrace* trace) const {
+  double Given(std::span<const double> times, std::int64_t trial, TrialTrace* trace,
+               const StopCondition& cut = {}) const {
     if (static_cast<int>(times.size()) != n) {
       throw std::invalid_argument(
           fmt::format("OnlineSimulator: {} failure times given for {} robots", times.size(), n));
@@ -98,7 +109,20 @@ struct OnlineProgram {
     // As Simulator::Reward: alive at tau_c iff it fails after it (everyone is alive at 0).
     return RunTrial(
         trial, [&](int robot, int c) { return c == 0 || times[robot] > tau[c]; },
-        [&](int robot) { return times[robot]; }, trace);
+        [&](int robot) { return times[robot]; }, trace, cut);
+  }
+
+  // The traces of Sampled and Given.
+  TrialTrace SampledTrace(std::uint64_t seed, std::int64_t trial, const StopCondition& cut) const {
+    TrialTrace trace;
+    Sampled(seed, trial, &trace, cut);
+    return trace;
+  }
+  TrialTrace GivenTrace(std::span<const double> times, std::int64_t trial,
+                        const StopCondition& cut) const {
+    TrialTrace trace;
+    Given(times, trial, &trace, cut);
+    return trace;
   }
 };
 
@@ -108,13 +132,14 @@ template <typename Alive, typename FailureTime>
 class Trial {
  public:
   Trial(const OnlineProgram& program, std::int64_t trial, const Alive& alive,
-        const FailureTime& failure_time, TrialTrace* trace)
+        const FailureTime& failure_time, TrialTrace* trace, const StopCondition& cut)
       : p_(program),
         s_(program.scenario),
         trial_(trial),
         alive_(alive),
         failure_time_(failure_time),
         trace_(trace),
+        cut_(cut),
         state_(InitialState(program.scenario)),
         route_(program.n),
         closed_(program.scenario.num_destinations(), 0),
@@ -125,7 +150,7 @@ class Trial {
     while (Deciding()) {
       const int j = state_.checkpoint;
       const bool final = OrdersAreFinal();
-      const std::shared_ptr<const Orders> orders = p_.Decide(state_);
+      const std::shared_ptr<const Orders> orders = p_.Decide(state_, cut_);
       if (static_cast<int>(orders->orders.size()) != p_.n) {
         throw std::invalid_argument(fmt::format(
             "online simulation, trial {}, checkpoint {}: the policy gave {} orders for {} robots",
@@ -335,6 +360,7 @@ class Trial {
   const Alive& alive_;
   const FailureTime& failure_time_;
   TrialTrace* const trace_;
+  const StopCondition& cut_;
   MissionState state_;
   std::vector<Route> route_;
   std::vector<char> closed_;
@@ -345,8 +371,9 @@ class Trial {
 
 template <typename Alive, typename FailureTime>
 double OnlineProgram::RunTrial(std::int64_t trial, const Alive& alive,
-                               const FailureTime& failure_time, TrialTrace* trace) const {
-  return Trial<Alive, FailureTime>(*this, trial, alive, failure_time, trace).Run();
+                               const FailureTime& failure_time, TrialTrace* trace,
+                               const StopCondition& cut) const {
+  return Trial<Alive, FailureTime>(*this, trial, alive, failure_time, trace, cut).Run();
 }
 
 namespace {
@@ -364,8 +391,10 @@ int ThreadCount(int requested, std::int64_t work) {
   return static_cast<int>(std::clamp<std::int64_t>(work, 1, threads));
 }
 
-// reward(t) for t in [first, end) on `threads` threads, trials claimed in order; stops claiming
-// when should_stop() turns true (checked by the caller's thread through `poll`). Returns the
+// reward(t, cut) for t in [first, end) on `threads` threads, trials claimed in order; stops
+// claiming when keep_going(finished) turns false (asked by the caller's thread every tenth of a
+// second) or a trial throws, and then cuts the trials in progress (`cut` fires; a cut trial
+// throws TrialCut and is dropped), except the first, which always runs to its end. Returns the
 // number of leading trials done (all of them unless stopped).
 template <typename Reward, typename Result>
 std::int64_t ParallelTrials(std::int64_t first, std::int64_t end, int threads, const Reward& reward,
@@ -377,6 +406,12 @@ std::int64_t ParallelTrials(std::int64_t first, std::int64_t end, int threads, c
   std::atomic<std::int64_t> next{0};
   std::atomic<std::int64_t> finished{0};
   std::atomic<bool> stop{false};
+  const CancellationToken cutting;
+  const StopCondition cut = StopCondition{}.WithToken(cutting);
+  const auto stop_all = [&] {
+    stop = true;
+    cutting.Cancel();
+  };
   std::exception_ptr error;
   std::mutex error_mutex;
   auto worker = [&] {
@@ -384,11 +419,13 @@ std::int64_t ParallelTrials(std::int64_t first, std::int64_t end, int threads, c
       const std::int64_t i = next.fetch_add(1);
       if (i >= count || stop.load()) return;
       try {
-        out[i] = reward(first + i);
+        out[i] = reward(first + i, i == 0 ? StopCondition{} : cut);
+      } catch (const TrialCut&) {
+        return;
       } catch (...) {
         const std::lock_guard<std::mutex> lock(error_mutex);
         if (!error) error = std::current_exception();
-        stop = true;
+        stop_all();
         return;
       }
       done[i] = 1;
@@ -398,13 +435,12 @@ std::int64_t ParallelTrials(std::int64_t first, std::int64_t end, int threads, c
   {
     std::vector<std::jthread> pool;
     for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
-    // A worker that fails sets stop; the others finish their trial and leave.
     auto last_poll = Clock::now();
     while (finished.load() < count && !stop.load()) {
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
       if (keep_going && Clock::now() - last_poll > std::chrono::milliseconds(100)) {
         last_poll = Clock::now();
-        if (!stop.load() && !keep_going(finished.load())) stop = true;
+        if (!stop.load() && !keep_going(finished.load())) stop_all();
       }
     }
   }
@@ -414,9 +450,9 @@ std::int64_t ParallelTrials(std::int64_t first, std::int64_t end, int threads, c
   return leading;
 }
 
-// make(t) for t in [first, end), in order, while keep_going(finished) holds (ParallelTrials asks
-// it every tenth of a second); stopped, the leading ones done, at least the first. *all (unless
-// null) says whether every one was done.
+// make(t, cut) for t in [first, end), in order, while keep_going(finished) holds (ParallelTrials
+// asks it every tenth of a second); stopped, the leading ones done, at least the first (never
+// cut). *all (unless null) says whether every one was done.
 template <typename Result, typename Make, typename KeepGoing>
 std::vector<Result> LeadingTrialsWhile(std::int64_t first, std::int64_t end, int threads,
                                        const Make& make, const KeepGoing& keep_going,
@@ -425,7 +461,7 @@ std::vector<Result> LeadingTrialsWhile(std::int64_t first, std::int64_t end, int
   const std::int64_t done = ParallelTrials(first, end, threads, make, out, keep_going);
   if (all) *all = done == end - first;
   if (done < end - first) {
-    if (done == 0) out[0] = make(first);
+    if (done == 0) out[0] = make(first, StopCondition{});
     out.resize(static_cast<std::size_t>(std::max<std::int64_t>(done, 1)));
   }
   return out;
@@ -436,7 +472,7 @@ std::vector<Result> LeadingTrialsWhile(std::int64_t first, std::int64_t end, int
 template <typename Result, typename Make>
 std::vector<Result> LeadingTrials(std::int64_t first, std::int64_t end, int threads,
                                   const Make& make, const StopCondition& stop) {
-  if (stop.ShouldStop()) return {make(first)};
+  if (stop.ShouldStop()) return {make(first, StopCondition{})};
   return LeadingTrialsWhile<Result>(first, end, threads, make,
                                     [&](std::int64_t) { return !stop.ShouldStop(); });
 }
@@ -453,7 +489,7 @@ std::vector<double> RunRewards(std::int64_t trials, int threads, const Reward& r
   if (const StopCondition::Reason reason = stop.Check();
       reason != StopCondition::Reason::kNone && trials > 1) {
     *termination = TerminationOf(reason);
-    return {reward(0)};
+    return {reward(0, StopCondition{})};
   }
   bool all = false;
   std::vector<double> rewards = LeadingTrialsWhile<double>(
@@ -520,9 +556,7 @@ double OnlineSimulator::Trial(std::uint64_t seed, std::int64_t trial) const {
 }
 
 TrialTrace OnlineSimulator::Trace(std::uint64_t seed, std::int64_t trial) const {
-  TrialTrace trace;
-  program_->Sampled(seed, trial, &trace);
-  return trace;
+  return program_->SampledTrace(seed, trial, StopCondition{});
 }
 
 double OnlineSimulator::Reward(std::span<const double> failure_times) const {
@@ -531,9 +565,7 @@ double OnlineSimulator::Reward(std::span<const double> failure_times) const {
 
 TrialTrace OnlineSimulator::TraceOf(std::span<const double> failure_times,
                                     std::int64_t trial) const {
-  TrialTrace trace;
-  program_->Given(failure_times, trial, &trace);
-  return trace;
+  return program_->GivenTrace(failure_times, trial, StopCondition{});
 }
 
 std::vector<double> OnlineSimulator::FailureTimes(std::uint64_t seed, std::int64_t trial) const {
@@ -551,7 +583,10 @@ std::vector<double> OnlineSimulator::Rewards(std::uint64_t seed, std::int64_t fi
   }
   return internal::LeadingTrials<double>(
       first, end, internal::ThreadCount(threads, end - first),
-      [&](std::int64_t t) { return Trial(seed, t); }, stop);
+      [&](std::int64_t t, const StopCondition& cut) {
+        return program_->Sampled(seed, t, nullptr, cut);
+      },
+      stop);
 }
 
 std::vector<double> OnlineSimulator::Rewards(std::span<const std::vector<double>> failure_times,
@@ -560,7 +595,10 @@ std::vector<double> OnlineSimulator::Rewards(std::span<const std::vector<double>
   const auto trials = static_cast<std::int64_t>(failure_times.size());
   return internal::LeadingTrials<double>(
       0, trials, internal::ThreadCount(threads, trials),
-      [&](std::int64_t t) { return program_->Given(failure_times[t], t, nullptr); }, stop);
+      [&](std::int64_t t, const StopCondition& cut) {
+        return program_->Given(failure_times[t], t, nullptr, cut);
+      },
+      stop);
 }
 
 std::vector<TrialTrace> OnlineSimulator::Traces(std::uint64_t seed, std::int64_t first,
@@ -572,7 +610,10 @@ std::vector<TrialTrace> OnlineSimulator::Traces(std::uint64_t seed, std::int64_t
   }
   return internal::LeadingTrials<TrialTrace>(
       first, end, internal::ThreadCount(threads, end - first),
-      [&](std::int64_t t) { return Trace(seed, t); }, stop);
+      [&](std::int64_t t, const StopCondition& cut) {
+        return program_->SampledTrace(seed, t, cut);
+      },
+      stop);
 }
 
 std::vector<TrialTrace> OnlineSimulator::Traces(std::span<const std::vector<double>> failure_times,
@@ -581,7 +622,10 @@ std::vector<TrialTrace> OnlineSimulator::Traces(std::span<const std::vector<doub
   const auto trials = static_cast<std::int64_t>(failure_times.size());
   return internal::LeadingTrials<TrialTrace>(
       0, trials, internal::ThreadCount(threads, trials),
-      [&](std::int64_t t) { return TraceOf(failure_times[t], t); }, stop);
+      [&](std::int64_t t, const StopCondition& cut) {
+        return program_->GivenTrace(failure_times[t], t, cut);
+      },
+      stop);
 }
 
 PairedDifference Paired(std::span<const double> a, std::span<const double> b) {
@@ -617,8 +661,11 @@ Simulator::Summary OnlineSimulator::Run(const Simulator::Options& options,
   const int threads = internal::ThreadCount(options.num_threads, options.trials);
   SimulationTermination termination = SimulationTermination::kCompleted;
   const std::vector<double> rewards = internal::RunRewards(
-      options.trials, threads, [&](std::int64_t t) { return Trial(options.seed, t); }, options,
-      stop, &termination);
+      options.trials, threads,
+      [&](std::int64_t t, const StopCondition& cut) {
+        return program_->Sampled(options.seed, t, nullptr, cut);
+      },
+      options, stop, &termination);
   const auto ran = static_cast<std::int64_t>(rewards.size());
   Simulator::Summary summary;
   if (termination == SimulationTermination::kCompleted) {
@@ -649,8 +696,10 @@ Simulator::Summary OnlineSimulator::Replay(std::span<const std::vector<double>> 
   SimulationTermination termination = SimulationTermination::kCompleted;
   const std::vector<double> rewards = internal::RunRewards(
       trials, threads,
-      [&](std::int64_t t) { return program_->Given(failure_times[t], t, nullptr); }, options, stop,
-      &termination);
+      [&](std::int64_t t, const StopCondition& cut) {
+        return program_->Given(failure_times[t], t, nullptr, cut);
+      },
+      options, stop, &termination);
   Simulator::Options summary_options = options;
   summary_options.seed = 0;
   Simulator::Summary summary = SummariseRewards(rewards, summary_options);

@@ -25,11 +25,13 @@ ExactPolicy::ExactPolicy(Scenario scenario, Planner::Options options)
     throw std::invalid_argument("Planner::Options: " + why);
 }
 
-Orders ExactPolicy::Next(const MissionState& state) const {
+Orders ExactPolicy::Next(const MissionState& state) const { return Next(state, StopCondition{}); }
+
+Orders ExactPolicy::Next(const MissionState& state, const StopCondition& stop) const {
   const RemainingMission remaining = Remaining(scenario_, state);
   Orders orders;
   orders.method = "exact";
-  if (!remaining.Empty()) orders = PlanRootOrders(remaining.scenario, options_);
+  if (!remaining.Empty()) orders = PlanRootOrders(remaining.scenario, options_, stop);
   return ToOriginal(scenario_, remaining, orders);
 }
 
