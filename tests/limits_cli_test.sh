@@ -30,8 +30,9 @@ termination() { python3 -c "import json,sys; print(json.load(open(sys.argv[1]))[
 
 # The time limit on a 12 x 1 and a 10 x 2 tree: termination time_limit, the plan written (JSON
 # to a file, and 10 x 2's 26 MB of text to stdout as well), one line on stderr, exit 0.
-# (12 x 1 plans in about half a second now: its limit is 0.2 s, so that it still stops at it.)
-for case in "n12k1 0.2 json" "n10k2 2 json" "n10k2 2 text"; do
+# (12 x 1 plans in about 0.3 s now with the default 24 starts, too close to any limit to stop at
+# it reliably; with 1,000 starts it takes about 9 s, so --max-seconds 2 stops it.)
+for case in "n12k1 2 json --max-starts=1000" "n10k2 2 json" "n10k2 2 text"; do
   set -- $case
   if [ "$3" = json ]; then
     output=("--json" "-o" "$tmp/$1.json")
@@ -39,7 +40,7 @@ for case in "n12k1 0.2 json" "n10k2 2 json" "n10k2 2 text"; do
     output=()
   fi
   start=$(date +%s.%N)
-  "$HEDGE" plan "$tmp/$1.yaml" --method exact --max-seconds "$2" "${output[@]}" >"$tmp/out" 2>"$tmp/err"
+  "$HEDGE" plan "$tmp/$1.yaml" --method exact --max-seconds "$2" "${@:4}" "${output[@]}" >"$tmp/out" 2>"$tmp/err"
   status=$?
   elapsed=$(python3 -c "import sys; print(float(sys.argv[2]) - float(sys.argv[1]))" "$start" "$(date +%s.%N)")
   [ "$status" -eq 0 ] || fail "$1 --max-seconds $2 exited $status: $(head -c 300 "$tmp/err")"
