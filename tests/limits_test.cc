@@ -1,8 +1,9 @@
 // Issue 20's limits in the library: a cancellation from another thread stops the planner, the
-// approximate plan, a schedule search and a sweep (each forwards the StopCondition to every plan),
-// the toward baselines' optimisation, the upper bound's enumeration and the Monte Carlo, with
-// the best result so far, and the rule-based baselines, with StoppedError; the estimate's tree
-// size; the solve count of 10 robots x 1 checkpoint.
+// approximate plan, one exact or approximate decision, a schedule search and a sweep (each
+// forwards the StopCondition to every plan), the toward baselines' optimisation, the upper
+// bound's enumeration and the Monte Carlo (tree and online, cutting the online trials in
+// progress), with the best result so far, and the rule-based baselines, with StoppedError; the
+// estimate's tree size; the solve count of 10 robots x 1 checkpoint.
 #include <atomic>
 #include <chrono>
 #include <algorithm>
@@ -19,6 +20,7 @@
 #include "hedge/approximate.h"
 #include "hedge/baselines.h"
 #include "hedge/bound.h"
+#include "hedge/exact_policy.h"
 #include "hedge/online_baselines.h"
 #include "hedge/online_simulate.h"
 #include "hedge/planner.h"
@@ -126,6 +128,25 @@ TEST_CASE("One approximate decision stops at its caller's stop condition") {
   REQUIRE(orders.orders.size() == 6);
   for (const hedge::Order& order : orders.orders)
     CHECK((order.kind == hedge::OrderKind::kWaypoint || order.kind == hedge::OrderKind::kFinish));
+}
+
+TEST_CASE("An exact decision stops at its caller's stop condition, called as a MissionPolicy") {
+  // 10 robots x 2 checkpoints (60,053 nodes: the tree builds in well under the cancellation
+  // even under the sanitizers) from 200 starts: about 25 s of wall time without a limit.
+  const hedge::Scenario scenario = hedge::bench::ManyRobots(10, 2);
+  hedge::Planner::Options options;
+  options.max_seconds = 0.0;
+  options.max_starts = 200;
+  const hedge::ExactPolicy exact(scenario, options);
+  const hedge::MissionPolicy& policy = exact;  // as the online simulator calls it
+  hedge::Orders orders;
+  const double late = CancelAfter(0.3, [&](const hedge::StopCondition& stop) {
+    orders = policy.Next(hedge::InitialState(scenario), stop);
+  });
+  CHECK(late < kSanitySeconds);
+  REQUIRE(orders.orders.size() == 10);
+  for (const hedge::Order& order : orders.orders) CHECK(order.kind == hedge::OrderKind::kWaypoint);
+  CHECK(std::isfinite(orders.expected_reward));
 }
 
 TEST_CASE("A stopped approximate decision is not remembered: the next call decides in full") {
