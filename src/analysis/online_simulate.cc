@@ -408,6 +408,7 @@ std::int64_t ParallelTrials(std::int64_t first, std::int64_t end, int threads, c
   std::atomic<bool> stop{false};
   const CancellationToken cutting;
   const StopCondition cut = StopCondition{}.WithToken(cutting);
+  const StopCondition whole;  // the first trial's: never cut
   const auto stop_all = [&] {
     stop = true;
     cutting.Cancel();
@@ -419,7 +420,7 @@ std::int64_t ParallelTrials(std::int64_t first, std::int64_t end, int threads, c
       const std::int64_t i = next.fetch_add(1);
       if (i >= count || stop.load()) return;
       try {
-        out[i] = reward(first + i, i == 0 ? StopCondition{} : cut);
+        out[i] = reward(first + i, i == 0 ? whole : cut);  // a reference, not a copy per trial
       } catch (const TrialCut&) {
         return;
       } catch (...) {
