@@ -193,6 +193,7 @@ if(HEDGE_BUILD_CLI)
     tools/cli_common.cc
     tools/progress_bar.cc
     tools/interrupt.cc
+    tools/planning.cc
     tools/plan_command.cc
     tools/simulation_common.cc
     tools/simulate_command.cc

@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
-# Issue 20's limits through the CLI: --max-seconds stops the plan with one line on stderr and
-# exit 0, --dry-run estimates, plan refuses a tree estimated far past the limit, -o writes the
-# plan to a file, Ctrl-C (SIGINT) in plan (exact and approximate), schedule, sweep, simulate,
-# compare, render and a toward baseline prints the best so far and exits 130, and the schedule
-# does not depend on asking for a figure. No timing asserts beyond a generous sanity bound (the
-# machine may be loaded). Needs $HEDGE and $DATA.
+# Issue 20's limits through the CLI: --max-seconds stops the plan (in plan, render, sweep,
+# simulate and compare) with one line on stderr and exit 0, --dry-run estimates, plan (render,
+# sweep) refuses a tree estimated far past the limit, -o writes the plan to a file, Ctrl-C
+# (SIGINT) in plan (exact and approximate), schedule, sweep, simulate, compare, render and a
+# toward baseline prints the best so far and exits 130, and the schedule does not depend on
+# asking for a figure. No timing asserts beyond a generous sanity bound (the machine may be
+# loaded). Needs $HEDGE and $DATA.
 source "$(dirname "${BASH_SOURCE[0]}")/cli_expect.sh"
 
 # bench/families.h ManyRobots(n, k): n robots on y = 12 above n destinations on y = 0.
@@ -25,6 +26,7 @@ many_robots() {
 }
 many_robots 12 1 >"$tmp/n12k1.yaml"
 many_robots 10 2 >"$tmp/n10k2.yaml"
+many_robots 8 2 >"$tmp/n8k2.yaml"
 
 termination() { python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['summary']['termination'])" "$1"; }
 
@@ -69,6 +71,52 @@ sys.exit(0 if solve < limit + max(0.05 * limit, 0.1) + 5 and whole < limit + 1 +
     fail "$1 $3: solve $solve s, command $elapsed s, against --max-seconds $2"
   echo "ok: $1 --max-seconds $2 $3 (solve $solve s, command $elapsed s)"
 done
+
+# The commands that plan on the way to something else stop at the same limit, with the same
+# line: render (the figure of the best plan so far), sweep (the values planned so far: the limit
+# is the whole sweep's), simulate and compare (their plan and the rows after it). Exit 0, and the
+# whole command within S + 1 s (plus the room above).
+for case in "render|-o|$tmp/limit.svg" "sweep|--robot|r1|--survival|0:1:21" \
+            "simulate|--method|exact|--trials|1000" "compare|--method|exact|--trials|1000|--policies|plan,reactive"; do
+  IFS='|' read -r -a words <<<"$case"
+  command=${words[0]}
+  starts=(--max-starts 1000)
+  [ "$command" = sweep ] && starts=()
+  start=$(date +%s.%N)
+  "$HEDGE" "$command" "$tmp/n12k1.yaml" "${words[@]:1}" "${starts[@]}" --max-seconds 2 >"$tmp/out" 2>"$tmp/err"
+  status=$?
+  elapsed=$(python3 -c "import sys; print(float(sys.argv[2]) - float(sys.argv[1]))" "$start" "$(date +%s.%N)")
+  if [ "$status" -ne 0 ]; then
+    fail "$command --max-seconds 2 exited $status: $(head -c 300 "$tmp/err")"
+    continue
+  fi
+  if [ "$command" = sweep ]; then
+    line="^hedge: stopped at the 2 s limit after [0-9]+ of 21 values; the sweep so far follows$"
+  else
+    line="^hedge: stopped at the 2 s limit after [0-9.]+ s; the plan is the best found so far$"
+  fi
+  grep -qE "$line" "$tmp/err" || fail "$command: stderr lacks the stop line: $(head -c 300 "$tmp/err")"
+  python3 -c "import sys; sys.exit(0 if float(sys.argv[1]) < 2 + 1 + 5 else 1)" "$elapsed" ||
+    fail "$command: $elapsed s against --max-seconds 2"
+  echo "ok: $command --max-seconds 2 (command $elapsed s)"
+done
+[ -s "$tmp/limit.svg" ] || fail "render --max-seconds: no figure"
+# A toward baseline is an optimisation too (8 x 2: several CPU seconds unstopped): it stops at
+# the limit and keeps its best policy so far, with its own line.
+"$HEDGE" simulate "$tmp/n8k2.yaml" --method exact --policy toward:r1=d1 --max-seconds 0.5 --trials 1000 --json >"$tmp/out" 2>"$tmp/err" ||
+  fail "simulate toward --max-seconds exited $?"
+grep -qE "^hedge: stopped at the 0.5 s limit after [0-9.]+ s of toward:r1=d1; it is the best found so far$" "$tmp/err" ||
+  fail "toward --max-seconds: no stop line: $(head -c 300 "$tmp/err")"
+# Far past the limit, render and sweep refuse up front as plan does (a sweep counts its plans),
+# naming no --method they do not have, and write nothing.
+"$HEDGE" render "$tmp/n10k2.yaml" -o "$tmp/refused.svg" --max-seconds 0.001 >"$tmp/out" 2>"$tmp/err"
+status=$?
+[ "$status" -eq 1 ] && [ ! -e "$tmp/refused.svg" ] && grep -q "is far past --max-seconds 0.001" "$tmp/err" &&
+  ! grep -q -- "--method" "$tmp/err" || fail "render refusal: status $status, stderr $(head -c 300 "$tmp/err")"
+"$HEDGE" sweep "$tmp/n10k2.yaml" --robot r1 --survival 0:1:21 --max-seconds 0.1 >"$tmp/out" 2>"$tmp/err"
+status=$?
+[ "$status" -eq 1 ] && [ ! -s "$tmp/out" ] && grep -qE "the estimated time of 21 exact plans, .* is far past --max-seconds 0.1" "$tmp/err" ||
+  fail "sweep refusal: status $status, stderr $(head -c 300 "$tmp/err")"
 
 # --dry-run: the size and the estimate on stdout, exit 0, and how far past the limit it is.
 "$HEDGE" plan "$tmp/n10k2.yaml" --dry-run --max-seconds 1 >"$tmp/out" 2>"$tmp/err" || fail "--dry-run exited $?"
@@ -176,7 +224,6 @@ fi
 interrupt compare 1.5 -- "$HEDGE" compare "$tmp/n10k2.yaml" --method exact --trials 1000
 # A toward baseline's optimisation stops at Ctrl-C too (8 x 2: several CPU seconds unstopped),
 # with its own stderr line, within a generous sanity bound of the signal.
-many_robots 8 2 >"$tmp/n8k2.yaml"
 started=$(date +%s.%N)
 if interrupt toward 1.5 -- "$HEDGE" simulate "$tmp/n8k2.yaml" --method exact --policy toward:r1=d1 --trials 1000000 --json; then
   python3 -c "import sys; sys.exit(float(sys.argv[2]) - float(sys.argv[1]) > 1.5 + 5)" "$started" "$(date +%s.%N)" ||

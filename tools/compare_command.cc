@@ -15,19 +15,12 @@
 #include "hedge/evaluate.h"
 #include "hedge/io/json.h"
 #include "interrupt.h"
+#include "planning.h"
 #include "plan_text.h"
 #include "simulation_common.h"
 
 namespace hedge::cli {
 namespace {
-
-// The approximate plan with Ctrl-C's token, as SolveInterruptibly plans exactly: interrupted,
-// the rest of its tree follows the reactive rule, the plan is the best so far, and stderr says so.
-Plan ApproximatePlanInterruptibly(const Scenario& scenario) {
-  Plan plan = ApproximatePlan(scenario, {}, {}, StopCondition().WithToken(InterruptToken()));
-  ReportStop(plan);
-  return plan;
-}
 
 // The rows: the plan and the standard baselines, or the --policies, each scored exactly and
 // simulated on the same failures.
@@ -36,7 +29,7 @@ std::vector<Scored> ScoreRows(const Scenario& scenario, const SimulationArgument
   std::vector<Scored> rows;
   if (!args.policies.empty()) {
     for (const std::string& text : args.policies)
-      rows.push_back(Score(scenario, MakePolicy(scenario, text, &plan), options));
+      rows.push_back(Score(scenario, MakePolicy(scenario, text, args.planner, &plan), options));
     return rows;
   }
   // The plan is also a start for the toward baselines' optimisation of the other robots.
@@ -45,7 +38,7 @@ std::vector<Scored> ScoreRows(const Scenario& scenario, const SimulationArgument
   for (const Baseline& baseline : StandardBaselines(scenario)) {
     rows.push_back(Score(scenario,
                          {BaselineName(scenario, baseline),
-                          BuildBaselineInterruptibly(scenario, baseline, &plan_tree)},
+                          BuildBaselineWithinLimit(scenario, baseline, args.planner, &plan_tree)},
                          options));
   }
   return rows;
@@ -66,12 +59,14 @@ int RunCompare(const SimulationArguments& args, const std::string& method) {
   const Scenario scenario = LoadScenarioFile(args.file);
   const Simulator::Options options = WithRunningAverage(args);
   // The "plan" row is the chosen method's plan, scored exactly on its tree like the baselines.
-  const MethodChoice choice = ChooseMethod(scenario, ParsePlanMethod(method), Planner::Options{});
+  const MethodChoice choice = ChooseMethod(scenario, ParsePlanMethod(method), args.planner);
   fmt::print(stderr, "hedge compare: method {}\n", choice.reason);
-  const Plan plan = choice.method == PlanMethod::kExact ? SolveInterruptibly(Planner(), scenario)
-                                                        : ApproximatePlanInterruptibly(scenario);
-  // Ctrl-C stops the bound and the toward baselines too, with what they have.
-  const Bound bound = UpperBound(scenario, {}, StopCondition().WithToken(InterruptToken()));
+  // Either stops at --max-seconds or Ctrl-C with the best plan so far (the approximate one's
+  // unreached decision nodes follow the reactive rule).
+  const Plan plan = choice.method == PlanMethod::kExact ? PlanExactly(scenario, args.planner)
+                                                        : PlanApproximately(scenario, args.planner);
+  // The bound and the toward baselines stop too, with what they have, as in hedge plan.
+  const Bound bound = UpperBound(scenario, {}, BoundStop(args.planner));
   const std::vector<Scored> rows = ScoreRows(scenario, args, plan, options);
   if (!args.plot.empty()) {
     std::vector<const Scored*> plotted;

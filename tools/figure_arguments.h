@@ -10,7 +10,6 @@
 #include <stdexcept>
 #include <string>
 
-#include "hedge/planner.h"
 #include "hedge/render/render.h"
 
 namespace hedge::cli {
@@ -23,18 +22,14 @@ struct FigureArguments {
   bool no_reach_circles = false;
   std::string routes = "auto";  // --routes (render)
   std::string layout = "auto";  // --layout (render)
-  Planner::Options planner;
 
-  // Figure kinds: a plan or sweep map (render, sweep) takes the drawing options and plans
-  // (--max-starts); the others (plots, schedule figures) take the size and title only.
+  // Figure kinds: a plan or sweep map (render, sweep) takes the drawing options; the others
+  // (plots, schedule figures) take the size and title only.
   enum class Kind { kMap, kPlot };
 
   void AddTo(CLI::App* command, Kind kind = Kind::kMap) {
     AddSizeAndTitle(command);
     if (kind == Kind::kPlot) return;
-    command->add_option("--max-starts", planner.max_starts, "starting assignments to try per plan")
-        ->capture_default_str()
-        ->check(CLI::PositiveNumber);
     command
         ->add_option("--min-probability", options.min_probability,
                      "hide branches, routes and labels less probable than this")

@@ -2,9 +2,6 @@
 
 #include <atomic>
 #include <csignal>
-#include <cstdio>
-
-#include <fmt/format.h>
 
 namespace hedge::cli {
 namespace {
@@ -33,26 +30,6 @@ CancellationToken InterruptToken() {
 }
 
 bool Interrupted() { return interrupted.load(std::memory_order_relaxed); }
-
-void ReportStop(const Plan& plan) {
-  const Planner::Summary& summary = plan.summary;
-  if (summary.termination == PlanTermination::kTimeLimit) {
-    fmt::print(
-        stderr,
-        "hedge: stopped at the {:g} s limit after {:.2f} s; the plan is the best found so far\n",
-        summary.options.max_seconds, summary.total_seconds);
-  } else if (summary.termination == PlanTermination::kCancelled) {
-    fmt::print(stderr, "hedge: interrupted after {:.2f} s; the plan is the best found so far\n",
-               summary.total_seconds);
-  }
-}
-
-Plan SolveInterruptibly(const Planner& planner, const Scenario& scenario,
-                        const Planner::ProgressCallback& progress) {
-  Plan plan = planner.Solve(scenario, StopCondition().WithToken(InterruptToken()), progress);
-  ReportStop(plan);
-  return plan;
-}
 
 int ExitStatus() { return Interrupted() ? kExitInterrupted : 0; }
 

@@ -1,11 +1,9 @@
 // Ctrl-C for the commands that plan (plan, schedule, sweep, simulate, compare, render): the
-// first SIGINT cancels a
-// token the command's StopCondition carries, so the search stops within a fraction of a second
-// and the command prints the best result so far and exits kExitInterrupted; a second SIGINT
-// kills the process as usual.
+// first SIGINT cancels a token the command's StopCondition carries, so the search stops within
+// a fraction of a second and the command prints the best result so far and exits
+// kExitInterrupted; a second SIGINT kills the process as usual.
 #pragma once
 
-#include "hedge/planner.h"
 #include "hedge/stop_condition.h"
 
 namespace hedge::cli {
@@ -18,16 +16,6 @@ CancellationToken InterruptToken();
 
 // True once SIGINT has arrived.
 bool Interrupted();
-
-// The one stderr line of a plan that did not run to its end (docs/cli.md "Time limits"): the
-// plan is still used, and the exit status stays 0 (130 after Ctrl-C). Nothing otherwise.
-void ReportStop(const Plan& plan);
-
-// planner.Solve with Ctrl-C's token (on top of the planner's own max_seconds), then
-// ReportStop: how every command that plans on the way to something else (simulate, compare,
-// render) plans.
-Plan SolveInterruptibly(const Planner& planner, const Scenario& scenario,
-                        const Planner::ProgressCallback& progress = {});
 
 // kExitInterrupted once SIGINT has arrived, else 0: a command's status after it printed what it
 // had.

@@ -3,7 +3,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <functional>
 #include <iterator>
 #include <iostream>
 #include <limits>
@@ -23,6 +22,7 @@
 #include "hedge/planner.h"
 #include "plan_text.h"
 #include "interrupt.h"
+#include "planning.h"
 #include "progress_bar.h"
 
 namespace hedge::cli {
@@ -354,8 +354,7 @@ int ReportBranchStop(const PlanArguments& args, StopCondition::Reason stopped, d
   return ExitStatus();
 }
 
-int RunLargeTeam(const PlanArguments& args, const Scenario& scenario, const StopCondition& stop,
-                 const std::function<StopCondition()>& bound_stop) {
+int RunLargeTeam(const PlanArguments& args, const Scenario& scenario, const StopCondition& stop) {
   if (!args.csv.empty()) {
     throw std::invalid_argument(
         "--csv needs the whole belief tree, which this team is too large for; drop --csv");
@@ -366,7 +365,7 @@ int RunLargeTeam(const PlanArguments& args, const Scenario& scenario, const Stop
   const double decide_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const StopCondition::Reason stopped = stop.Check();
-  const Bound bound = UpperBound(scenario, {}, bound_stop());
+  const Bound bound = UpperBound(scenario, {}, BoundStop(args.options));
   const double expected = branch.front().expected_reward;
   // How the branch ended, named as a plan's termination is.
   const PlanTermination termination = PlanTerminationOf(stopped, PlanTermination::kConverged);
@@ -430,16 +429,6 @@ int RunLargeTeam(const PlanArguments& args, const Scenario& scenario, const Stop
 
 int WritePlan(const PlanArguments& args, const Plan& plan);
 
-// `plan` refuses to start when the estimate is more than this many times --max-seconds: the
-// search would stop long before its end, with a plan little better than its first start. The
-// estimate is within a factor of 2 on its calibration set of teams and 15 on two robots'; 50
-// leaves room for it.
-constexpr double kFarPastLimit = 50.0;
-
-std::string SecondsText(double seconds) {
-  return seconds < 10 ? fmt::format("{:.2g} s", seconds) : fmt::format("{:.0f} s", seconds);
-}
-
 int DryRun(const PlanArguments& args, const Scenario& scenario, const SolveEstimate& estimate) {
   const Planner::Options& options = args.options;
   std::string why;
@@ -493,62 +482,23 @@ int RunPlan(const PlanArguments& args) {
   if (args.dry_run) return DryRun(args, scenario, estimate);
   const MethodChoice choice = ChooseMethod(scenario, ParsePlanMethod(args.method), options);
   fmt::print(stderr, "hedge plan: method {}\n", choice.reason);
-  // Ctrl-C cancels every stage through this token: the best result so far is printed, status 130.
-  const StopCondition interrupt = StopCondition().WithToken(InterruptToken());
-  // The bound after the plan gets a short budget of its own, so that the command stays within
-  // --max-seconds plus a little (issue 20); stopped early it is still valid, only looser. The
-  // budget starts when the bound does (made before the plan, it would be spent by the plan).
-  const auto bound_stop = [&] {
-    return options.max_seconds > 0 ? StopCondition::AfterSeconds(0.5).WithToken(InterruptToken())
-                                   : interrupt;
-  };
   if (choice.method == PlanMethod::kApproximate) {
-    const StopCondition stop = interrupt.WithBudget(options.max_seconds);
     // The whole tree when it is small enough for a decision at each of its nodes (a few ms
-    // each); else the root's orders and the all-alive branch.
+    // each); else the root's orders and the all-alive branch. Ctrl-C cancels either.
     if (!FitsExactTree(scenario, options.tree) ||
         estimate.tree.decision_nodes > kMaxApproximatePlanDecisionNodes) {
-      return RunLargeTeam(args, scenario, stop, bound_stop);
+      return RunLargeTeam(
+          args, scenario,
+          StopCondition().WithToken(InterruptToken()).WithBudget(options.max_seconds));
     }
     // Stopped (the limit or Ctrl-C), the rest of the tree follows the reactive rule: the best
-    // plan so far, written as asked, with the stop line (WritePlan).
-    Plan plan = ApproximatePlan(scenario, {}, options.tree, stop);
-    // The limit the plan ran under, for the stop line (the groups' plans have none of their own).
-    plan.summary.options.max_seconds = options.max_seconds;
-    plan.bound = UpperBound(scenario, {}, bound_stop());
+    // plan so far, written as asked, with the stop line.
+    Plan plan = PlanApproximately(scenario, options);
+    plan.bound = UpperBound(scenario, {}, BoundStop(options));
     return WritePlan(args, plan);
   }
-  const double limit = options.max_seconds;
-  if (limit > 0 && estimate.within_limits && estimate.seconds > kFarPastLimit * limit) {
-    throw std::runtime_error(fmt::format(
-        "the exact planner's estimated solve time, {}, is far past --max-seconds {:g} ({}): "
-        "raise --max-seconds (0: no limit), plan fewer robots or checkpoints, or use "
-        "--method approximate",
-        SecondsText(estimate.seconds), limit, estimate.basis));
-  }
-  Plan plan;
-  {
-    // The planner says which stage it is in and how far; the bar shows it with the best value
-    // so far and the time against the limit.
-    ProgressBar bar("planning", "");
-    Planner::ProgressCallback report;
-    if (bar.enabled()) {
-      report = [&bar, budget = options.max_seconds](const Planner::Progress& p) {
-        const std::string steps = p.total > 0 ? fmt::format(" {}/{}", p.done, p.total) : "";
-        const std::string best = std::isfinite(p.best_expected_reward)
-                                     ? fmt::format(", best {:.6f}", p.best_expected_reward)
-                                     : "";
-        const std::string limit = budget > 0 ? fmt::format(" of at most {:g} s", budget) : "";
-        bar.Draw(
-            p.total > 0 ? static_cast<double>(p.done) / p.total : 0.0,
-            fmt::format("{}{}{}, {:.1f} s{}", p.stage, steps, best, bar.ElapsedSeconds(), limit),
-            p.stage);
-      };
-    }
-    // Ctrl-C cancels the search: the best plan so far is printed and the status is 130.
-    plan = planner.Solve(scenario, interrupt, report);
-  }
-  plan.bound = UpperBound(scenario, {}, bound_stop());
+  Plan plan = PlanExactly(scenario, options);
+  plan.bound = UpperBound(scenario, {}, BoundStop(options));
   return WritePlan(args, plan);
 }
 
@@ -607,7 +557,6 @@ int WritePlan(const PlanArguments& args, const Plan& plan) {
     if (args.report) fmt::print("\n{}", plan.summary.FullReport());
     FlushStandardOutput();
   }
-  ReportStop(plan);
   WarnAboutForcedLosses(plan);
   const bool interrupted = Interrupted() || plan.summary.termination == PlanTermination::kCancelled;
   return interrupted ? kExitInterrupted : kExitOk;
@@ -647,16 +596,9 @@ Command AddPlanCommand(CLI::App& app) {
       ->capture_default_str()
       ->transform(WholeNumber())
       ->check(CLI::PositiveNumber);
-  plan->add_option(
-          "--max-seconds", args->options.max_seconds,
-          "stop searching after this many seconds and print the best plan found, with a line on "
-          "stderr (exit 0; 0: no limit); refuse trees estimated far past it")
-      ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
-  plan->add_option("--max-starts", args->options.max_starts, "starting assignments to try")
-      ->capture_default_str()
-      ->transform(WholeNumber())
-      ->check(CLI::PositiveNumber);
+  AddPlanningOptions(plan, args->options,
+                     "stop searching after this many seconds and print the best plan found, with "
+                     "a line on stderr (exit 0; 0: no limit); refuse trees estimated far past it");
   return [plan, args]() -> int {
     if (!*plan) return -1;
     return Guarded(args->file, [&] { return RunPlan(*args); });

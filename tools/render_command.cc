@@ -11,6 +11,7 @@
 #include "hedge/io/names.h"
 #include "figure_arguments.h"
 #include "interrupt.h"
+#include "planning.h"
 #include "hedge/planner.h"
 #include "hedge/render/render.h"
 
@@ -22,6 +23,7 @@ struct RenderArguments {
   std::string plan_file;  // --plan: a saved `hedge plan --json`, drawn without planning
   std::string output;
   FigureArguments figure;
+  Planner::Options planner;
 };
 
 int RunRender(const RenderArguments& args) {
@@ -29,9 +31,10 @@ int RunRender(const RenderArguments& args) {
   InterruptToken();
   // Fail on a bad extension before spending time planning.
   ImageFormatFromPath(args.output);
-  const Plan plan = args.plan_file.empty() ? SolveInterruptibly(Planner(args.figure.planner),
-                                                                LoadScenarioFile(args.file))
-                                           : ReadPlanJsonFile(args.plan_file);
+  // The figure needs the whole tree: the exact plan (a saved --plan for others).
+  const Plan plan = args.plan_file.empty()
+                        ? PlanExactly(LoadScenarioFile(args.file), args.planner, "")
+                        : ReadPlanJsonFile(args.plan_file);
   const Scenario& scenario = plan.scenario;
   RenderPlan(plan, args.figure.Options(), args.output);
   fmt::print("wrote {} ({}: expected reward {:.6f}, {})\n", args.output, scenario.name,
@@ -55,6 +58,10 @@ Command AddRenderCommand(CLI::App& app) {
       ->required();
   args->figure.AddTo(render);
   args->figure.AddPlanOptions(render);
+  AddPlanningOptions(render, args->planner,
+                     "stop the plan's search after this many seconds and draw the best plan "
+                     "found, with a line on stderr (exit 0; 0: no limit); refuse trees estimated "
+                     "far past it");
   return [render, args]() -> int {
     if (!*render) return -1;
     if (!args->figure.Usable()) return kExitUsage;

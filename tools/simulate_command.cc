@@ -297,7 +297,7 @@ int RunSimulate(const SimulationArguments& args) {
   const NamedPolicy named =
       saved && args.policy == "plan"
           ? NamedPolicy{"plan", {std::move(saved->tree), std::move(saved->policy)}}
-          : MakePolicy(scenario, args.policy, saved ? &*saved : nullptr);
+          : MakePolicy(scenario, args.policy, args.planner, saved ? &*saved : nullptr);
   const Scored scored = Score(scenario, named, WithRunningAverage(args), failure_times);
   if (!args.trace.empty()) TraceTreePolicy(scenario, named, args, failure_times);
   const SimulationSummary& s = scored.summary;

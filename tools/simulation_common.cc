@@ -1,7 +1,6 @@
 // Shared by hedge simulate and hedge compare (tools/simulation_common.h).
 #include "simulation_common.h"
 
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -13,6 +12,7 @@
 #include "hedge/bound.h"
 #include "hedge/evaluate.h"
 #include "interrupt.h"
+#include "planning.h"
 #include "progress_bar.h"
 #include "hedge/render/render.h"
 
@@ -31,9 +31,10 @@ double ZScore(double mean, double exact, double standard_error) {
 
 }  // namespace
 
-NamedPolicy MakePolicy(const Scenario& scenario, const std::string& text, const Plan* plan) {
+NamedPolicy MakePolicy(const Scenario& scenario, const std::string& text,
+                       const Planner::Options& planner, const Plan* plan) {
   if (text == "plan") {
-    Plan made = plan ? *plan : SolveInterruptibly(Planner(), scenario);
+    Plan made = plan ? *plan : PlanExactly(scenario, planner);
     return {"plan", {std::move(made.tree), std::move(made.policy)}};
   }
   Baseline baseline;
@@ -45,26 +46,7 @@ NamedPolicy MakePolicy(const Scenario& scenario, const std::string& text, const 
   if (!baseline.deprecation.empty()) fmt::print(stderr, "note: {}\n", baseline.deprecation);
   const PolicyTree plan_tree = plan ? PolicyTree{plan->tree, plan->policy} : PolicyTree{};
   return {BaselineName(scenario, baseline),
-          BuildBaselineInterruptibly(scenario, baseline, plan ? &plan_tree : nullptr)};
-}
-
-PolicyTree BuildBaselineInterruptibly(const Scenario& scenario, const Baseline& baseline,
-                                      const PolicyTree* plan) {
-  const auto start = std::chrono::steady_clock::now();
-  // Only the toward optimisation gets Ctrl-C's token: it keeps its best policy so far, while a
-  // rule-based baseline has no part worth printing (it would throw StoppedError) and takes at
-  // most tenths of a second, so after a Ctrl-C the command still prints its rows.
-  const StopCondition stop = baseline.kind == BaselineKind::kToward
-                                 ? StopCondition().WithToken(InterruptToken())
-                                 : StopCondition();
-  PolicyTree built = BuildBaseline(scenario, baseline, {}, plan, stop);
-  // Interrupted before or during it, the toward optimisation stopped with what it had.
-  if (Interrupted() && baseline.kind == BaselineKind::kToward) {
-    fmt::print(stderr, "hedge: interrupted after {:.2f} s of {}; it is the best found so far\n",
-               std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
-               BaselineName(scenario, baseline));
-  }
-  return built;
+          BuildBaselineWithinLimit(scenario, baseline, planner, plan ? &plan_tree : nullptr)};
 }
 
 Scored Score(const Scenario& scenario, const NamedPolicy& named, const Simulator::Options& base,
@@ -147,6 +129,10 @@ void AddSimulationOptions(CLI::App* command, SimulationArguments& args) {
                       "draw the running average against the trials (thesis Figs. 6, 8, 10) to an "
                       ".svg, .png or .pdf file");
   args.figure.AddTo(command, FigureArguments::Kind::kPlot);
+  AddPlanningOptions(command, args.planner,
+                     "stop each optimisation (the plan, a toward baseline) after this many "
+                     "seconds and go on with the best found, with a line on stderr (exit 0; 0: no "
+                     "limit); refuse plans estimated far past it (the trials are --trials)");
 }
 
 // --- The approximate method's wiring (branch approx) --------------------------------------
@@ -155,8 +141,7 @@ SimulationMethod ChooseSimulationMethod(const Scenario& scenario, const Simulati
                                         bool have_plan) {
   if (have_plan) return {false, "a saved plan is simulated on its belief tree"};
   // approx's ChooseMethod, shared by every command: exact where the tree fits.
-  const MethodChoice choice =
-      ChooseMethod(scenario, ParsePlanMethod(args.method), Planner::Options{});
+  const MethodChoice choice = ChooseMethod(scenario, ParsePlanMethod(args.method), args.planner);
   return {choice.method == PlanMethod::kApproximate, choice.reason};
 }
 

@@ -25,18 +25,16 @@ struct NamedPolicy {
 };
 
 // "plan" or a baseline (ParseBaseline's syntax); a deprecated spelling is noted on stderr.
-// `plan`, when given, is the plan already made (reused for "plan", a start for toward).
+// `plan`, when given, is the plan already made (reused for "plan", a start for toward); else
+// "plan" is planned exactly within `planner`'s limits (PlanExactly), as a toward baseline is.
 NamedPolicy MakePolicy(const Scenario& scenario, const std::string& text,
-                       const Plan* plan = nullptr);
-
-// BuildBaseline with Ctrl-C's token: a toward baseline interrupted is the best found so far,
-// said in one stderr line like ReportStop's for a plan (the others take no time to speak of).
-PolicyTree BuildBaselineInterruptibly(const Scenario& scenario, const Baseline& baseline,
-                                      const PolicyTree* plan);
+                       const Planner::Options& planner, const Plan* plan = nullptr);
 
 struct SimulationArguments {
   std::string file;
   std::string plan_file;  // --plan: a saved `hedge plan --json`, used instead of planning
+  // --max-seconds and --max-starts: the plan's and each toward baseline's (AddPlanningOptions).
+  Planner::Options planner;
   std::string policy = "plan";
   Simulator::Options options;
   bool json = false;

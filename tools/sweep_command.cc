@@ -15,6 +15,7 @@
 #include "cli_common.h"
 #include "figure_arguments.h"
 #include "interrupt.h"
+#include "planning.h"
 #include "progress_bar.h"
 #include "hedge/planner.h"
 #include "hedge/render/render.h"
@@ -35,6 +36,9 @@ struct SweepArguments {
   std::string csv;
   bool json = false;
   FigureArguments figure;
+  // max_seconds is the whole sweep's limit (--max-seconds, default none); each plan keeps the
+  // planner's own default limit under it.
+  Planner::Options planner;
 };
 
 // "NAME:LO:HI:N" split into NAME and the range: NAME is everything before the last three fields.
@@ -146,8 +150,13 @@ void PrintJumps(const SweepResult& sweep, std::FILE* out = stdout) {
   if (!sweep.jumps.empty()) return;
   if (std::any_of(sweep.points.begin(), sweep.points.end(),
                   [](const SweepPoint& p) { return p.first_waypoint.allFinite(); })) {
-    fmt::print(out, "{}'s first waypoint moves without a jump over the range ({} steps bisected)\n",
-               watched, sweep.bisected_steps);
+    // A stopped sweep has seen only part of the range.
+    const std::string over =
+        sweep.stopped == StopCondition::Reason::kNone
+            ? std::string("the range")
+            : fmt::format("the {} values planned before the stop", sweep.points.size());
+    fmt::print(out, "{}'s first waypoint moves without a jump over {} ({} steps bisected)\n",
+               watched, over, sweep.bisected_steps);
   } else {
     fmt::print(out,
                "{} has no first waypoint: the root is not a decision node (one robot alive, or "
@@ -160,14 +169,24 @@ int RunSweep(const SweepArguments& args) {
   const SweepSpec spec = SpecFrom(args);
   if (!args.output.empty()) ImageFormatFromPath(args.output);
   const Scenario scenario = LoadScenarioFile(args.file);
+  const double limit = args.planner.max_seconds;
+  Planner::Options each = args.planner;
+  each.max_seconds = Planner::Options{}.max_seconds;
+  RefuseFarPastLimit(Planner(each).Estimate(scenario), limit, spec.range.count, "");
   SweepResult sweep;
   {
     ProgressBar bar("sweeping", "plans");  // on a terminal, once the sweep has taken a second
-    // Ctrl-C ends the sweep: what it has so far is written and the status is 130.
-    sweep = RunSweep(scenario, spec, args.figure.planner, bar.Callback(),
-                     StopCondition().WithToken(InterruptToken()));
+    // The limit or Ctrl-C ends the sweep within a fraction of a second (the plan under way
+    // stops inside): what it has so far is written, and the status is 0 (130 after Ctrl-C).
+    sweep = RunSweep(scenario, spec, each, bar.Callback(),
+                     StopCondition().WithToken(InterruptToken()).WithBudget(limit));
   }
-  if (sweep.stopped != StopCondition::Reason::kNone) {
+  if (sweep.stopped == StopCondition::Reason::kDeadline) {
+    fmt::print(stderr,
+               "hedge: stopped at the {:g} s limit after {} of {} values; the sweep so far "
+               "follows\n",
+               limit, sweep.points.size(), spec.range.count);
+  } else if (sweep.stopped == StopCondition::Reason::kCancelled) {
     fmt::print(stderr, "hedge: interrupted after {} of {} values; the sweep so far follows\n",
                sweep.points.size(), spec.range.count);
   }
@@ -224,6 +243,12 @@ Command AddSweepCommand(CLI::App& app) {
   sweep->add_flag("--json", args->json,
                   "print the sweep (points and jumps) as JSON on stdout instead of text");
   args->figure.AddTo(sweep);
+  args->planner.max_seconds = 0.0;
+  AddPlanningOptions(sweep, args->planner,
+                     fmt::format("stop the whole sweep after this many seconds and write the "
+                                 "values planned so far, with a line on stderr (exit 0; 0: no "
+                                 "limit; each plan stops at {:g} s)",
+                                 Planner::Options{}.max_seconds));
   return [sweep, survival, rate, reward, checkpoint, args]() -> int {
     if (!*sweep) return -1;
     if (!args->figure.Usable()) return kExitUsage;
