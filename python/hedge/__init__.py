@@ -549,12 +549,14 @@ class SweepResult:
 
 def sweep(scenario: ScenarioLike, parameter: str, target: Union[str, int, None] = None,
           range: Any = None, *, planner: Optional[Dict[str, Any]] = None,  # noqa: A002
-          **options: Any) -> SweepResult:
+          max_seconds: float = 0.0, **options: Any) -> SweepResult:
     """Re-plans `scenario` at `range` = (low, high, count) (or "LO:HI:N") values of
     `parameter`, as `hedge sweep`: "survival" or "failure_rate" of the robot `target`,
     "reward" of the destination `target`, or "checkpoint" J = `target` (an int). Other options
     are SweepSpec's fields (watched, jump_bisections, spike_factor, min_survival); `planner`
-    holds hedge.plan's options for every plan. Ctrl-C ends the sweep (KeyboardInterrupt)."""
+    holds hedge.plan's options for every plan. `max_seconds` (0: none) stops the whole sweep
+    there with the values planned so far (`stopped` "deadline"), as `hedge sweep
+    --max-seconds`. Ctrl-C ends the sweep (KeyboardInterrupt)."""
     s = _as_scenario(scenario)
     options["parameter"] = parameter
     if target is not None:
@@ -565,7 +567,7 @@ def sweep(scenario: ScenarioLike, parameter: str, target: Union[str, int, None] 
             options["target"] = target
     if range is not None:
         options["range"] = range
-    d = _hedge._sweep(s, options, planner or {})
+    d = _hedge._sweep(s, options, planner or {}, float(max_seconds))
     return SweepResult(
         scenario=s.name, parameter=d["options"]["parameter"], target=d["target"],
         watched=d["watched"], range=tuple(d["options"]["range"]),

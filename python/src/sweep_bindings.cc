@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include <fmt/format.h>
 #include <pybind11/stl.h>
 
 #include "bindings.h"
@@ -59,7 +60,9 @@ const std::vector<OptionField<SweepSpec>>& SweepOptionFields() {
   return fields;
 }
 
-py::dict Sweep(const Scenario& scenario, const py::dict& kwargs, const py::dict& planner) {
+// `max_seconds` (0: none) is the whole sweep's limit, as `hedge sweep --max-seconds`.
+py::dict Sweep(const Scenario& scenario, const py::dict& kwargs, const py::dict& planner,
+               double max_seconds) {
   SweepSpec spec;
   SetOptions("hedge.sweep", kwargs, SettersOf(SweepOptionFields(), spec));
   const Planner::Options planner_options = PlannerOptionsFrom(planner);
@@ -67,9 +70,15 @@ py::dict Sweep(const Scenario& scenario, const py::dict& kwargs, const py::dict&
   if (std::string why; !spec.IsValid(scenario, &why)) {
     throw std::invalid_argument("hedge.sweep: " + why);
   }
+  // Checked before the clock starts: AfterSeconds' own message would not name the keyword.
+  if (!(max_seconds >= 0)) {
+    throw std::invalid_argument(
+        fmt::format("hedge.sweep: max_seconds {}: must be >= 0 (0: no limit)", max_seconds));
+  }
   const auto start = std::chrono::steady_clock::now();
   const SweepResult r = RunInterruptibly([&](const CancellationToken& token) {
-    return RunSweep(scenario, spec, planner_options, {}, StopCondition().WithToken(token));
+    return RunSweep(scenario, spec, planner_options, {},
+                    StopCondition().WithToken(token).WithBudget(max_seconds));
   });
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -77,6 +77,20 @@ def test_sweep_takes_every_parameter_kind():
                    max_starts=1).expected_reward, rel=1e-12)
 
 
+def test_max_seconds_stops_the_whole_sweep_with_the_values_so_far():
+    # 41 plans of four robots x 4 checkpoints take about 2.5 s; the limit stops the sweep early.
+    four = SCENARIOS / "four_robots.yaml"
+    whole = hedge.sweep(four, "survival", "r1", (0.0, 1.0, 41), jump_bisections=0)
+    cut = hedge.sweep(four, "survival", "r1", (0.0, 1.0, 41), jump_bisections=0, max_seconds=0.3)
+    assert whole.stopped == "none" and len(whole.points) == 41
+    assert cut.stopped == "deadline" and 1 <= len(cut.points) < 41
+    # The plans before the stop are whole: the same as the unlimited sweep's (the last one may
+    # have been cut short).
+    assert cut.points[:-1] == whole.points[:len(cut.points) - 1]
+    with pytest.raises(ValueError, match="max_seconds -1"):
+        hedge.sweep(EXP1, "survival", "r2", (0.0, 1.0, 3), max_seconds=-1)
+
+
 def test_bad_sweeps_say_what_is_wrong():
     with pytest.raises(TypeError, match=r"unknown option 'jump_bisection' \(did you mean 'jump_bisections'\?\)"):
         hedge.sweep(EXP1, "survival", "r2", (0, 1, 5), jump_bisection=3)
