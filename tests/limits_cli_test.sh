@@ -213,13 +213,29 @@ assert 0 < d['trials'] < 100000000, d['trials']
 fi
 # simulate --method approximate (online): its trials stop too, and the baselines it is paired
 # with run on the same trials.
-if interrupt simulate_approximate 1.5 -- "$HEDGE" simulate "$tmp/n10k2.yaml" --method approximate --trials 100000000 --json; then
+if interrupt simulate_approximate 1.5 -- "$HEDGE" simulate "$tmp/n10k2.yaml" --method approximate --trials 1000000 --json; then
   python3 -c "
 import json, sys
 d = json.load(open(sys.argv[1]))
-assert d['termination'] == 'cancelled' and 0 < d['trials'] < 100000000, (d['termination'], d['trials'])
+assert d['termination'] == 'cancelled' and 0 < d['trials'] < 1000000, (d['termination'], d['trials'])
 assert [c['trials'] for c in d['comparison']] == [d['trials']] * 2, d['comparison']
 " "$tmp/simulate_approximate.out" || fail "simulate --method approximate SIGINT: $(head -c 300 "$tmp/simulate_approximate.out")"
+fi
+# One online trial of 6 robots x 30 checkpoints takes about 13 s: a Ctrl-C before the first ends
+# cuts it too, and the summary has no trials (mean null), at once rather than 13 s later.
+many_robots 6 30 >"$tmp/n6k30.yaml"
+started=$(date +%s.%N)
+if interrupt simulate_first 1.5 -- "$HEDGE" simulate "$tmp/n6k30.yaml" --method approximate --trials 1000 --json; then
+  python3 -c "import sys; sys.exit(float(sys.argv[2]) - float(sys.argv[1]) > 1.5 + 5)" "$started" "$(date +%s.%N)" ||
+    fail "simulate_first SIGINT: did not stop within 5 s of the signal"
+  python3 -c "
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert d['termination'] == 'cancelled' and d['trials'] == 0 and d['mean'] is None, d
+assert 'comparison' not in d, d
+" "$tmp/simulate_first.out" || fail "simulate_first SIGINT: $(head -c 300 "$tmp/simulate_first.out")"
+  grep -q "none had ended, so the summary has none" "$tmp/simulate_first.err" ||
+    fail "simulate_first SIGINT: stderr $(head -c 300 "$tmp/simulate_first.err")"
 fi
 interrupt compare 1.5 -- "$HEDGE" compare "$tmp/n10k2.yaml" --method exact --trials 1000
 # A toward baseline's optimisation stops at Ctrl-C too (8 x 2: several CPU seconds unstopped),

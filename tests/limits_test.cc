@@ -223,10 +223,8 @@ TEST_CASE("Online trials stop at the caller's stop condition: the leading reward
   const std::int64_t trials = std::int64_t{1} << 22;  // tens of seconds, unstopped
   hedge::CancellationToken token;
   token.Cancel();
-  const std::vector<double> first =
-      simulator.Rewards(1, 0, trials, 2, hedge::StopCondition().WithToken(token));
-  REQUIRE(first.size() == 1);
-  CHECK(first[0] == simulator.Rewards(1, 0, 1, 1)[0]);
+  // Already stopped: none (a trial of a large team can take seconds).
+  CHECK(simulator.Rewards(1, 0, trials, 2, hedge::StopCondition().WithToken(token)).empty());
   std::vector<double> some;
   const double late = CancelAfter(0.3, [&](const hedge::StopCondition& stop) {
     some = simulator.Rewards(1, 0, trials, 2, stop);
@@ -266,15 +264,21 @@ TEST_CASE("Online runs, replays and traces stop at the caller's stop condition")
   const hedge::StopCondition cancelled = hedge::StopCondition().WithToken(token);
   const std::vector<std::vector<double>> failure_times(
       1000, std::vector<double>(6, std::numeric_limits<double>::infinity()));
+  // Already stopped: no trial, and a summary that says so (mean undefined).
   const hedge::Simulator::Summary replay = simulator.Replay(failure_times, options, cancelled);
   CHECK(replay.termination == hedge::SimulationTermination::kCancelled);
-  CHECK(replay.trials == 1);
-  CHECK(replay.mean == simulator.Reward(failure_times[0]));
-  CHECK(simulator.Rewards(failure_times, 2, cancelled).size() == 1);
-  const std::vector<hedge::TrialTrace> traces = simulator.Traces(1, 0, 1000, 2, cancelled);
-  REQUIRE(traces.size() == 1);
-  CHECK(traces[0].reward == simulator.Trial(1, 0));
-  CHECK(simulator.Traces(failure_times, 2, cancelled).size() == 1);
+  CHECK(replay.trials == 0);
+  CHECK(replay.requested_trials == 1000);
+  CHECK(std::isnan(replay.mean));
+  CHECK(std::isnan(replay.standard_error));
+  CHECK(replay.running_average.empty());
+  CHECK(replay.message == "cancelled after 0 of 1000 trials");
+  CHECK(simulator.Rewards(failure_times, 2, cancelled).empty());
+  CHECK(simulator.Traces(1, 0, 1000, 2, cancelled).empty());
+  CHECK(simulator.Traces(failure_times, 2, cancelled).empty());
+  const hedge::Simulator::Summary run = simulator.Run(options, cancelled);
+  CHECK(run.trials == 0);
+  CHECK(run.termination == hedge::SimulationTermination::kCancelled);
   // Unstopped, a replay runs every trial.
   const hedge::Simulator::Summary whole = simulator.Replay(failure_times, options);
   CHECK(whole.termination == hedge::SimulationTermination::kCompleted);
@@ -317,7 +321,7 @@ class WaitingPolicy : public hedge::MissionPolicy {
 };
 }  // namespace
 
-TEST_CASE("Online trials in progress at a stop are cut and dropped, the first kept") {
+TEST_CASE("Online trials in progress at a stop are cut and dropped, the first too") {
   const hedge::Scenario scenario = hedge::bench::ManyRobots(4, 2);
   const WaitingPolicy policy(scenario);
   const hedge::OnlineSimulator simulator(scenario, policy);
@@ -346,6 +350,24 @@ TEST_CASE("Online trials in progress at a stop are cut and dropped, the first ke
   CHECK(std::chrono::duration<double>(Clock::now() - start).count() < kSanitySeconds);
   CHECK(replay.termination == hedge::SimulationTermination::kTimeLimit);
   CHECK(replay.trials == 1);
+
+  // The first trial is cut as well: one that waits (robot 0 fails in it too) leaves none.
+  failure_times[0] = failure_times[1];
+  std::vector<double> none = {1.0};
+  const int cuts = policy.cut.load();
+  const double first_late = CancelAfter(0.3, [&](const hedge::StopCondition& stop) {
+    none = simulator.Rewards(failure_times, 2, stop);
+  });
+  CHECK(first_late < kSanitySeconds);
+  CHECK(policy.cut.load() > cuts);
+  CHECK(none.empty());
+  options.max_seconds = 0.3;
+  const auto first_start = Clock::now();
+  const hedge::Simulator::Summary empty = simulator.Replay(failure_times, options);
+  CHECK(std::chrono::duration<double>(Clock::now() - first_start).count() < kSanitySeconds);
+  CHECK(empty.termination == hedge::SimulationTermination::kTimeLimit);
+  CHECK(empty.trials == 0);
+  CHECK(std::isnan(empty.mean));
 
   // No cut decision was remembered: trial 1, now decided in full, asks the policy again at tau_1
   // and gives what a fresh simulator gives, not the idle orders of its cut.

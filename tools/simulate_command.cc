@@ -75,11 +75,12 @@ OnlineRun RunOnline(const Scenario& scenario, const std::string& name, const Mis
     run.summary.termination = SimulationTermination::kCancelled;
     run.summary.message =
         fmt::format("cancelled after {} of {} trials online", done, options.trials);
-    fmt::print(stderr,
-               "hedge: interrupted after {:.2f} s of {}'s trials; the summary covers the {} that "
-               "ran\n",
+    // One online trial can take seconds: a stop may come before the first ended.
+    fmt::print(stderr, "hedge: interrupted after {:.2f} s of {}'s trials; {}\n",
                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
-               name, done);
+               name,
+               done > 0 ? fmt::format("the summary covers the {} that ran", done)
+                        : std::string("none had ended, so the summary has none"));
   } else if (failure_times.empty()) {
     run.summary = Simulator::SummariseAsRun(options, run.rewards);
     run.summary.message = fmt::format("{} trials online", run.rewards.size());
@@ -227,15 +228,15 @@ void PrintOnlineText(const Scenario& scenario, const SimulationArguments& args,
         scenario.name.empty() ? "(unnamed)" : scenario.name, run.name, reason, s.trials,
         args.failure_times_file);
   }
-  fmt::print("  mean                    {:.6f}\n", s.mean);
+  fmt::print("  mean                    {}\n", Text(s.mean, 6));
   fmt::print("  standard error          {}\n", Text(s.standard_error, 6));
   fmt::print("  95% interval            [{}, {}]\n", Text(s.ci95[0], 6), Text(s.ci95[1], 6));
   fmt::print("  exact expected reward   not computed (no belief tree)\n");
   if (bound) {
     fmt::print(
-        "  upper bound             {:.6f} ({}{}), gap {:.6f}\n", bound->value, bound->method,
+        "  upper bound             {:.6f} ({}{}), gap {}\n", bound->value, bound->method,
         bound->confidence ? fmt::format(", {:.0f}% confidence", 100 * *bound->confidence) : "",
-        bound->value - s.mean);
+        Text(bound->value - s.mean, 6));
   }
   fmt::print("  {:.3f} s, {:.4g} trials/s\n", s.seconds, s.trials_per_second);
   if (!run.others.empty()) {
@@ -261,9 +262,11 @@ int RunApproximate(const Scenario& scenario, const SimulationArguments& args,
   run.main = RunOnline(scenario, run.name, *policy, args, failure_times, args.trace, {},
                        /*stoppable=*/true);
   WriteRunningAverage(args.running_average, run.main.summary);
-  // Common random numbers: the baselines on the very same trials (those the run did).
+  // Common random numbers: the baselines on the very same trials (those the run did; none when
+  // it was stopped before its first trial ended).
   if (args.policy == "plan" && args.compare) {
     for (const BaselineKind kind : {BaselineKind::kReactive, BaselineKind::kFixed}) {
+      if (run.main.rewards.empty()) break;
       const auto baseline = MakeOnlineBaseline(scenario, {.kind = kind});
       run.others.push_back(RunOnline(scenario, std::string(ToString(kind)), *baseline, args,
                                      failure_times, "",

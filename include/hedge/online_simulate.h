@@ -74,23 +74,24 @@ class OnlineSimulator {
   // Simulator's trial t for options.seed. A completed run's summary is
   // Simulator::SummariseAsRun of the trials' rewards (so it never depends on the threads); a
   // run stopped by max_seconds, progress or `stop` (checked about ten times a second)
-  // summarises the leading trials done, in order (at least the first). The trials in progress
-  // then, except the first, are dropped: their decisions get the stop (MissionPolicy::Next with
-  // a StopCondition), so a policy that searches returns at once. Throws
+  // summarises the leading trials done, in order. The trials in progress then are dropped: their
+  // decisions get the stop (MissionPolicy::Next with a StopCondition), so a policy that searches
+  // returns at once. A stop before the first trial ended leaves none: trials 0, and the mean,
+  // the spread and ci95 NaN (undefined). Throws
   // std::invalid_argument for invalid options and for orders the model does not allow
   // (naming the trial, checkpoint, robot and order).
   Simulator::Summary Run(const Simulator::Options& options, const StopCondition& stop = {}) const;
   // The rewards of trials [first, end) of a run with `seed`, in order, on `threads` threads (0:
   // all): shares of a run for other processes or machines; Simulator::SummariseAsRun of all
   // of them in order is Run's summary. `stop` is checked first and then about ten times a
-  // second: past it the rewards are those of the leading trials done (at least the first).
+  // second: past it the rewards are those of the leading trials done (possibly none).
   std::vector<double> Rewards(std::uint64_t seed, std::int64_t first, std::int64_t end, int threads,
                               const StopCondition& stop = {}) const;
   // The rewards of the given failure times' trials, in order (past `stop`, as above).
   std::vector<double> Rewards(std::span<const std::vector<double>> failure_times, int threads,
                               const StopCondition& stop = {}) const;
   // Traces of trials [first, end) of a run with `seed`, or of the given failure times' trials,
-  // in order, on `threads` threads (0: all); past `stop`, the leading ones done (at least one).
+  // in order, on `threads` threads (0: all); past `stop`, the leading ones done (possibly none).
   std::vector<TrialTrace> Traces(std::uint64_t seed, std::int64_t first, std::int64_t end,
                                  int threads, const StopCondition& stop = {}) const;
   std::vector<TrialTrace> Traces(std::span<const std::vector<double>> failure_times, int threads,

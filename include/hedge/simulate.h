@@ -165,8 +165,9 @@ using SimulationSummary = Simulator::Summary;
 // The summary of the given per-trial rewards, in trial order: mean = their sum in order over
 // their number, the two-pass sample deviation, running averages at options'
 // running_average_points log-spaced points; trials and requested_trials = rewards.size(),
-// seed = options.seed. Termination kCompleted; timing and threads are the caller's.
-// Throws std::invalid_argument for no rewards.
+// seed = options.seed. Termination kCompleted; timing and threads are the caller's. No rewards
+// (a run stopped before its first trial ended) give trials 0 and a NaN (undefined) mean,
+// spread and ci95.
 SimulationSummary SummariseRewards(std::span<const double> rewards,
                                    const Simulator::Options& options);
 

@@ -394,8 +394,9 @@ int ThreadCount(int requested, std::int64_t work) {
 // reward(t, cut) for t in [first, end) on `threads` threads, trials claimed in order; stops
 // claiming when keep_going(finished) turns false (asked by the caller's thread every tenth of a
 // second) or a trial throws, and then cuts the trials in progress (`cut` fires; a cut trial
-// throws TrialCut and is dropped), except the first, which always runs to its end. Returns the
-// number of leading trials done (all of them unless stopped).
+// throws TrialCut and is dropped), the first too: one online trial can take longer than the
+// time a caller may wait (6 robots x 30 checkpoints: 13 s). Returns the number of leading
+// trials done (all of them unless stopped; possibly none).
 template <typename Reward, typename Result>
 std::int64_t ParallelTrials(std::int64_t first, std::int64_t end, int threads, const Reward& reward,
                             std::vector<Result>& out,
@@ -408,7 +409,6 @@ std::int64_t ParallelTrials(std::int64_t first, std::int64_t end, int threads, c
   std::atomic<bool> stop{false};
   const CancellationToken cutting;
   const StopCondition cut = StopCondition{}.WithToken(cutting);
-  const StopCondition whole;  // the first trial's: never cut
   const auto stop_all = [&] {
     stop = true;
     cutting.Cancel();
@@ -420,7 +420,7 @@ std::int64_t ParallelTrials(std::int64_t first, std::int64_t end, int threads, c
       const std::int64_t i = next.fetch_add(1);
       if (i >= count || stop.load()) return;
       try {
-        out[i] = reward(first + i, i == 0 ? whole : cut);  // a reference, not a copy per trial
+        out[i] = reward(first + i, cut);
       } catch (const TrialCut&) {
         return;
       } catch (...) {
@@ -452,8 +452,8 @@ std::int64_t ParallelTrials(std::int64_t first, std::int64_t end, int threads, c
 }
 
 // make(t, cut) for t in [first, end), in order, while keep_going(finished) holds (ParallelTrials
-// asks it every tenth of a second); stopped, the leading ones done, at least the first (never
-// cut). *all (unless null) says whether every one was done.
+// asks it every tenth of a second); stopped, the leading ones done (possibly none). *all
+// (unless null) says whether every one was done.
 template <typename Result, typename Make, typename KeepGoing>
 std::vector<Result> LeadingTrialsWhile(std::int64_t first, std::int64_t end, int threads,
                                        const Make& make, const KeepGoing& keep_going,
@@ -461,36 +461,32 @@ std::vector<Result> LeadingTrialsWhile(std::int64_t first, std::int64_t end, int
   std::vector<Result> out;
   const std::int64_t done = ParallelTrials(first, end, threads, make, out, keep_going);
   if (all) *all = done == end - first;
-  if (done < end - first) {
-    if (done == 0) out[0] = make(first, StopCondition{});
-    out.resize(static_cast<std::size_t>(std::max<std::int64_t>(done, 1)));
-  }
+  out.resize(static_cast<std::size_t>(done));
   return out;
 }
 
-// LeadingTrialsWhile until `stop`; already stopped (as after a Ctrl-C during the plan), the first
-// only, not a tenth of a second's.
+// LeadingTrialsWhile until `stop`; already stopped (as after a Ctrl-C during the plan), none,
+// not a tenth of a second's.
 template <typename Result, typename Make>
 std::vector<Result> LeadingTrials(std::int64_t first, std::int64_t end, int threads,
                                   const Make& make, const StopCondition& stop) {
-  if (stop.ShouldStop()) return {make(first, StopCondition{})};
+  if (stop.ShouldStop()) return {};
   return LeadingTrialsWhile<Result>(first, end, threads, make,
                                     [&](std::int64_t) { return !stop.ShouldStop(); });
 }
 
 // The rewards of a run (Run, Replay) of trials [0, trials): watched by the options' time limit
 // and progress callback and by the caller's stop, the first to fire naming *termination.
-// Stopped, the leading rewards done (at least the first).
+// Stopped, the leading rewards done (possibly none).
 template <typename Reward>
 std::vector<double> RunRewards(std::int64_t trials, int threads, const Reward& reward,
                                const Simulator::Options& options, const StopCondition& stop,
                                SimulationTermination* termination) {
   const auto start = Clock::now();
-  // Already stopped: the first trial only.
-  if (const StopCondition::Reason reason = stop.Check();
-      reason != StopCondition::Reason::kNone && trials > 1) {
+  // Already stopped: none.
+  if (const StopCondition::Reason reason = stop.Check(); reason != StopCondition::Reason::kNone) {
     *termination = TerminationOf(reason);
-    return {reward(0, StopCondition{})};
+    return {};
   }
   bool all = false;
   std::vector<double> rewards = LeadingTrialsWhile<double>(
@@ -511,6 +507,21 @@ std::vector<double> RunRewards(std::int64_t trials, int threads, const Reward& r
       &all);
   if (all) *termination = SimulationTermination::kCompleted;  // a stop that came with the last
   return rewards;
+}
+
+// The summary of a stopped run's `rewards` (Run: `options`' seed; Replay: seed 0), the leading
+// trials done of `requested` on `threads` threads (none when the stop came before the first
+// ended: then the mean and the spread are NaN, undefined).
+Simulator::Summary RunSummary(std::span<const double> rewards, const Simulator::Options& options,
+                              std::int64_t requested, SimulationTermination termination,
+                              int threads) {
+  Simulator::Summary summary = SummariseRewards(rewards, options);
+  summary.requested_trials = requested;
+  summary.termination = termination;
+  summary.message = RunMessage(termination, options.max_seconds,
+                               static_cast<std::int64_t>(rewards.size()), requested, threads);
+  summary.num_threads = threads;
+  return summary;
 }
 
 }  // namespace
@@ -667,20 +678,15 @@ Simulator::Summary OnlineSimulator::Run(const Simulator::Options& options,
         return program_->Sampled(options.seed, t, nullptr, cut);
       },
       options, stop, &termination);
-  const auto ran = static_cast<std::int64_t>(rewards.size());
   Simulator::Summary summary;
   if (termination == SimulationTermination::kCompleted) {
     summary = Simulator::SummariseAsRun(options, rewards);
-    summary.message =
-        fmt::format("{} trials on {} threads, {} decisions", ran, threads, policy_calls());
+    summary.message = fmt::format("{} trials on {} threads, {} decisions", rewards.size(), threads,
+                                  policy_calls());
+    summary.num_threads = threads;
   } else {
-    summary = SummariseRewards(rewards, options);
-    summary.requested_trials = options.trials;
-    summary.termination = termination;
-    summary.message =
-        internal::RunMessage(termination, options.max_seconds, ran, options.trials, threads);
+    summary = internal::RunSummary(rewards, options, options.trials, termination, threads);
   }
-  summary.num_threads = threads;
   summary.seconds = internal::SecondsSince(start);
   summary.trials_per_second =
       summary.seconds > 0.0 ? static_cast<double>(summary.trials) / summary.seconds : 0.0;
@@ -703,15 +709,13 @@ Simulator::Summary OnlineSimulator::Replay(std::span<const std::vector<double>> 
       options, stop, &termination);
   Simulator::Options summary_options = options;
   summary_options.seed = 0;
-  Simulator::Summary summary = SummariseRewards(rewards, summary_options);
-  if (termination != SimulationTermination::kCompleted) {
-    summary.requested_trials = trials;
-    summary.termination = termination;
-    summary.message =
-        internal::RunMessage(termination, options.max_seconds,
-                             static_cast<std::int64_t>(rewards.size()), trials, threads);
+  Simulator::Summary summary;
+  if (termination == SimulationTermination::kCompleted) {
+    summary = SummariseRewards(rewards, summary_options);
+    summary.num_threads = threads;
+  } else {
+    summary = internal::RunSummary(rewards, summary_options, trials, termination, threads);
   }
-  summary.num_threads = threads;
   summary.seconds = internal::SecondsSince(start);
   summary.trials_per_second =
       summary.seconds > 0.0 ? static_cast<double>(summary.trials) / summary.seconds : 0.0;

@@ -434,12 +434,18 @@ double Simulator::Reward(std::span<const double> failure_times) const {
 
 SimulationSummary SummariseRewards(std::span<const double> rewards,
                                    const Simulator::Options& options) {
-  if (rewards.empty()) throw std::invalid_argument("SummariseRewards: no rewards");
   const auto trials = static_cast<std::int64_t>(rewards.size());
   SimulationSummary summary;
   summary.trials = trials;
   summary.requested_trials = trials;
   summary.seed = options.seed;
+  if (trials == 0) {  // a run stopped before its first trial ended
+    const double undefined = std::numeric_limits<double>::quiet_NaN();
+    summary.mean = summary.standard_deviation = summary.standard_error = undefined;
+    summary.ci95 = {undefined, undefined};
+    summary.message = "no trials";
+    return summary;
+  }
   const std::vector<std::int64_t> points =
       internal::LogSpacedPoints(trials, options.running_average_points);
   double sum = 0.0;
