@@ -236,6 +236,14 @@ TEST_CASE("Online trials stop at the caller's stop condition: the leading reward
   const std::vector<double> again = simulator.Rewards(1, 0, 100, 2);
   for (std::size_t t = 0; t < std::min<std::size_t>(100, some.size()); ++t)
     CHECK(some[t] == again[t]);
+  // Memory follows the trials done, not those asked: 10^11 (800 GB of rewards) runs and stops.
+  std::vector<double> many;
+  const double many_late = CancelAfter(0.3, [&](const hedge::StopCondition& stop) {
+    many = simulator.Rewards(1, 0, std::int64_t{100'000'000'000}, 2, stop);
+  });
+  CHECK(many_late < kSanitySeconds);
+  REQUIRE(many.size() > 100);
+  for (std::size_t t = 0; t < 100; ++t) CHECK(many[t] == again[t]);
 }
 
 TEST_CASE("Online runs, replays and traces stop at the caller's stop condition") {

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <cstring>
 #include <exception>
+#include <functional>
+#include <iterator>
 #include <limits>
 #include <mutex>
 #include <shared_mutex>
@@ -452,16 +454,32 @@ std::int64_t ParallelTrials(std::int64_t first, std::int64_t end, int threads, c
 }
 
 // make(t, cut) for t in [first, end), in order, while keep_going(finished) holds (ParallelTrials
-// asks it every tenth of a second); stopped, the leading ones done (possibly none). *all
-// (unless null) says whether every one was done.
+// asks it every tenth of a second, and it is asked between chunks); stopped, the leading ones
+// done (possibly none). *all (unless null) says whether every one was done. In growing chunks,
+// so that memory follows the trials done, not the trials asked: 10^8 asked allocated 900 MB
+// before the first trial, and 10^11 failed with std::bad_alloc.
 template <typename Result, typename Make, typename KeepGoing>
 std::vector<Result> LeadingTrialsWhile(std::int64_t first, std::int64_t end, int threads,
                                        const Make& make, const KeepGoing& keep_going,
                                        bool* all = nullptr) {
+  constexpr std::int64_t kChunk = std::int64_t{1} << 16;  // the first chunk
   std::vector<Result> out;
-  const std::int64_t done = ParallelTrials(first, end, threads, make, out, keep_going);
-  if (all) *all = done == end - first;
-  out.resize(static_cast<std::size_t>(done));
+  std::vector<Result> chunk;
+  for (std::int64_t from = first; from < end;) {
+    const auto before = static_cast<std::int64_t>(out.size());
+    if (from > first && !keep_going(before)) break;
+    // Doubling: few chunks (each end waits for its slowest trial), at most twice the memory.
+    const std::int64_t to = std::min(end, from + std::max(kChunk, before));
+    const std::int64_t done =
+        ParallelTrials(from, to, threads, make, chunk,
+                       std::function<bool(std::int64_t)>(
+                           [&](std::int64_t finished) { return keep_going(before + finished); }));
+    out.insert(out.end(), std::make_move_iterator(chunk.begin()),
+               std::make_move_iterator(chunk.begin() + done));
+    if (done < to - from) break;
+    from = to;
+  }
+  if (all) *all = static_cast<std::int64_t>(out.size()) == end - first;
   return out;
 }
 
