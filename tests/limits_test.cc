@@ -340,42 +340,33 @@ TEST_CASE("Online trials in progress at a stop are cut and dropped, the first to
                                                  {0.5 * scenario.CheckpointTime(1), inf, inf, inf});
   failure_times[0].assign(4, inf);
 
-  std::vector<double> rewards;
-  const double late = CancelAfter(0.3, [&](const hedge::StopCondition& stop) {
-    rewards = simulator.Rewards(failure_times, 2, stop);
-  });
-  CHECK(late < kSanitySeconds);
-  CHECK(policy.cut.load() >= 1);  // the stop reached the decisions in progress
-  REQUIRE(rewards.size() == 1);   // and their trials were dropped
-  CHECK(rewards[0] == simulator.Reward(failure_times[0]));
-
-  // The time limit cuts them too.
+  // Trial 0 without a failure is kept. With robot 0 failing in it too, it waits like the rest
+  // and is cut as well, and none is left.
   hedge::Simulator::Options options;
   options.num_threads = 2;
   options.max_seconds = 0.3;
-  const auto start = Clock::now();
-  const hedge::Simulator::Summary replay = simulator.Replay(failure_times, options);
-  CHECK(std::chrono::duration<double>(Clock::now() - start).count() < kSanitySeconds);
-  CHECK(replay.termination == hedge::SimulationTermination::kTimeLimit);
-  CHECK(replay.trials == 1);
+  for (const bool first_waits : {false, true}) {
+    CAPTURE(first_waits);
+    if (first_waits) failure_times[0] = failure_times[1];
+    const std::size_t kept = first_waits ? 0 : 1;
+    const int cuts = policy.cut.load();
+    std::vector<double> rewards;
+    const double late = CancelAfter(0.3, [&](const hedge::StopCondition& stop) {
+      rewards = simulator.Rewards(failure_times, 2, stop);
+    });
+    CHECK(late < kSanitySeconds);
+    CHECK(policy.cut.load() > cuts);  // the stop reached the decisions in progress
+    REQUIRE(rewards.size() == kept);  // and their trials were dropped
+    if (kept == 1) CHECK(rewards[0] == simulator.Reward(failure_times[0]));
 
-  // The first trial is cut as well: one that waits (robot 0 fails in it too) leaves none.
-  failure_times[0] = failure_times[1];
-  std::vector<double> none = {1.0};
-  const int cuts = policy.cut.load();
-  const double first_late = CancelAfter(0.3, [&](const hedge::StopCondition& stop) {
-    none = simulator.Rewards(failure_times, 2, stop);
-  });
-  CHECK(first_late < kSanitySeconds);
-  CHECK(policy.cut.load() > cuts);
-  CHECK(none.empty());
-  options.max_seconds = 0.3;
-  const auto first_start = Clock::now();
-  const hedge::Simulator::Summary empty = simulator.Replay(failure_times, options);
-  CHECK(std::chrono::duration<double>(Clock::now() - first_start).count() < kSanitySeconds);
-  CHECK(empty.termination == hedge::SimulationTermination::kTimeLimit);
-  CHECK(empty.trials == 0);
-  CHECK(std::isnan(empty.mean));
+    // The time limit cuts them too.
+    const auto start = Clock::now();
+    const hedge::Simulator::Summary replay = simulator.Replay(failure_times, options);
+    CHECK(std::chrono::duration<double>(Clock::now() - start).count() < kSanitySeconds);
+    CHECK(replay.termination == hedge::SimulationTermination::kTimeLimit);
+    CHECK(replay.trials == static_cast<std::int64_t>(kept));
+    if (kept == 0) CHECK(std::isnan(replay.mean));
+  }
 
   // No cut decision was remembered: trial 1, now decided in full, asks the policy again at tau_1
   // and gives what a fresh simulator gives, not the idle orders of its cut.
