@@ -210,13 +210,15 @@ PolicyLike = Union[Plan, Policy, str]
 
 
 def policy(scenario: ScenarioLike, name: str = "plan", **plan_options: Any) -> Policy:
-    """A policy by the CLI's name: "plan" (plans the scenario), "reactive", "fixed" or
-    "straight:ROBOT=DESTINATION"."""
+    """A policy by the CLI's name: "plan" (plans the scenario), "reactive", "fixed",
+    "toward:ROBOT=DESTINATION" or "committed:ROBOT=DESTINATION". `plan_options` are hedge.plan's;
+    their max_seconds (default 60) also limits a toward baseline's optimisation of the other
+    robots, as `hedge simulate --max-seconds` does (stopped: the best found so far)."""
     s = _as_scenario(scenario)
     if name == "plan":
         return plan(s, **plan_options).policy
     try:
-        return _hedge._baseline(s, name)
+        return _hedge._baseline(s, name, None, plan_options)
     except ValueError as e:
         # The library's one parser words every message; the CLI only adds where it came from.
         raise ValueError(f"--policy {name}: {e}") from None
@@ -383,8 +385,10 @@ def compare(scenario: ScenarioLike, *, trials: int = 1_000_000, seed: int = 1, n
     num_threads = _deprecated_threads(num_threads, threads)
     s = _as_scenario(scenario)
     planned = plan(s, **plan_options).policy
-    # The plan is the toward baselines' extra start, as in `hedge compare`.
-    policies = [planned] + [_hedge._baseline(s, n, planned) for n in _hedge._standard_baselines(s)]
+    # The plan is the toward baselines' extra start, and its limit theirs, as in `hedge compare`.
+    limits = {k: v for k, v in plan_options.items() if k != "method"}
+    policies = [planned] + [_hedge._baseline(s, n, planned, limits)
+                            for n in _hedge._standard_baselines(s)]
     return Comparison(s.name, tuple(simulate(s, p, trials=trials, seed=seed, num_threads=num_threads)
                                     for p in policies))
 

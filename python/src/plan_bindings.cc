@@ -549,22 +549,27 @@ void BindPlanFunctions(py::module_& m) {
       return plan;
     });
   });
-  // `plan`, when given, is the toward baselines' extra start, as in `hedge compare`.
+  // `plan`, when given, is the toward baselines' extra start, as in `hedge compare`; `planner`
+  // holds hedge.plan's options, whose max_seconds (default 60) limits a toward baseline's
+  // optimisation as `hedge compare --max-seconds` does (stopped: the best found so far).
   m.def(
       "_baseline",
-      [](const Scenario& scenario, const std::string& text, const BoundPolicy* plan) {
+      [](const Scenario& scenario, const std::string& text, const BoundPolicy* plan,
+         const py::dict& planner) {
         const Baseline baseline = ParseBaseline(scenario, text);
+        const double limit = PlannerOptionsFrom(planner).max_seconds;
         std::optional<PolicyTree> start;
         if (plan) start = PolicyTree{plan->tree, plan->policy};
         // Ctrl-C stops a toward baseline's optimisation (and raises KeyboardInterrupt).
         PolicyTree pt = RunInterruptibly([&](const CancellationToken& token) {
           return BuildBaseline(scenario, baseline, {}, start ? &*start : nullptr,
-                               StopCondition().WithToken(token));
+                               StopCondition().WithToken(token).WithBudget(limit));
         });
         return BoundPolicy{BaselineName(scenario, baseline), scenario, std::move(pt.tree),
                            std::move(pt.policy)};
       },
-      py::arg("scenario"), py::arg("text"), py::arg("plan") = nullptr);
+      py::arg("scenario"), py::arg("text"), py::arg("plan") = nullptr,
+      py::arg("planner") = py::dict());
   m.def("_standard_baselines", [](const Scenario& scenario) {
     std::vector<std::string> names;
     for (const Baseline& b : StandardBaselines(scenario))

@@ -371,6 +371,24 @@ def test_ctrl_c_interrupts_a_toward_baseline():
     assert interrupted_after([SLOW_TOWARD], "building", timeout=120) < 5.0
 
 
+def test_a_toward_baseline_stops_at_max_seconds_with_the_best_so_far():
+    # ManyRobots(8, 2) as above: about 4.6 s unstopped. Stopped at 0.3 s, the search has run a
+    # prefix of the same starts and solves, so its best is at most the whole search's.
+    s = hedge.Scenario.from_dict({
+        "checkpoints": [3.0, 6.0],
+        "robots": [{"name": f"r{i + 1}", "start": [7.0 * i, 12.0], "speed": 1.0,
+                    "failure_rate": 0.05 + 0.03 * i} for i in range(8)],
+        "destinations": [{"name": f"d{i + 1}", "position": [9.0 * i - 4.0, 0.0],
+                          "reward": 10.0 + 2.5 * i} for i in range(8)]})
+    start = time.monotonic()
+    cut = hedge.policy(s, "toward:r1=d1", max_seconds=0.3)
+    assert time.monotonic() - start < 5.0
+    whole = hedge.policy(s, "toward:r1=d1", max_seconds=0)
+    cut_value = hedge.evaluate(s, cut).expected_reward
+    whole_value = hedge.evaluate(s, whole).expected_reward
+    assert cut_value < whole_value
+
+
 @pytest.mark.skipif(not os.environ.get("HEDGE_PYTHON_INSTALL_DIR"), reason="no install rules")
 def test_cmake_install_gives_an_importable_package(tmp_path):
     prefix = tmp_path / "prefix"
