@@ -76,7 +76,7 @@ done
 # line: render (the figure of the best plan so far), sweep (the values planned so far: the limit
 # is the whole sweep's), simulate and compare (their plan and the rows after it). Exit 0, and the
 # whole command within S + 1 s (plus the room above).
-for case in "render|-o|$tmp/limit.svg" "sweep|--robot|r1|--survival|0:1:21" \
+for case in "render|-o|$tmp/limit.svg" "sweep|--robot|r1|--survival|0:1:61" \
             "simulate|--method|exact|--trials|1000" "compare|--method|exact|--trials|1000|--policies|plan,reactive"; do
   IFS='|' read -r -a words <<<"$case"
   command=${words[0]}
@@ -91,7 +91,7 @@ for case in "render|-o|$tmp/limit.svg" "sweep|--robot|r1|--survival|0:1:21" \
     continue
   fi
   if [ "$command" = sweep ]; then
-    line="^hedge: stopped at the 2 s limit after [0-9]+ of 21 values; the sweep so far follows$"
+    line="^hedge: stopped at the 2 s limit after [0-9]+ of 61 values; the sweep so far follows$"
   else
     line="^hedge: stopped at the 2 s limit after [0-9.]+ s; the plan is the best found so far$"
   fi
@@ -107,6 +107,11 @@ done
   fail "simulate toward --max-seconds exited $?"
 grep -qE "^hedge: stopped at the 0.5 s limit after [0-9.]+ s of toward:r1=d1; it is the best found so far$" "$tmp/err" ||
   fail "toward --max-seconds: no stop line: $(head -c 300 "$tmp/err")"
+# compare's toward rows share the limit: two rows get half of it each (each about 4.6 s unstopped).
+"$HEDGE" compare "$tmp/n8k2.yaml" --method exact --trials 1000 --policies plan,toward:r1=d1,toward:r1=d2 --max-seconds 1 >"$tmp/out" 2>"$tmp/err" ||
+  fail "compare toward --max-seconds exited $?"
+[ "$(grep -cE "^hedge: stopped at the 0.5 s limit after [0-9.]+ s of toward:r1=d[12]; it is the best found so far$" "$tmp/err")" -eq 2 ] ||
+  fail "compare toward rows: not two half-limit stop lines: $(head -c 400 "$tmp/err")"
 # Far past the limit, render and sweep refuse up front as plan does (a sweep counts its plans),
 # naming no --method they do not have, and write nothing.
 "$HEDGE" render "$tmp/n10k2.yaml" -o "$tmp/refused.svg" --max-seconds 0.001 >"$tmp/out" 2>"$tmp/err"

@@ -22,24 +22,49 @@
 namespace hedge::cli {
 namespace {
 
+// The planner options of the toward rows: they share --max-seconds equally, so that compare
+// stays within about twice it (the plan's and theirs) and the trials, however many rows it has.
+Planner::Options TowardShare(const Scenario& scenario, const SimulationArguments& args,
+                             const std::vector<Baseline>& standard) {
+  int towards = 0;
+  if (args.policies.empty()) {
+    for (const Baseline& baseline : standard) towards += baseline.kind == BaselineKind::kToward;
+  } else {
+    for (const std::string& text : args.policies) {
+      if (text == "plan") continue;
+      try {
+        towards += ParseBaseline(scenario, text).kind == BaselineKind::kToward;
+      } catch (const std::invalid_argument&) {
+        // MakePolicy names the bad policy when it comes to it.
+      }
+    }
+  }
+  Planner::Options shared = args.planner;
+  if (towards > 1) shared.max_seconds /= towards;
+  return shared;
+}
+
 // The rows: the plan and the standard baselines, or the --policies, each scored exactly and
 // simulated on the same failures.
 std::vector<Scored> ScoreRows(const Scenario& scenario, const SimulationArguments& args,
                               const Plan& plan, const Simulator::Options& options) {
   std::vector<Scored> rows;
+  const std::vector<Baseline> standard = StandardBaselines(scenario);
+  const Planner::Options shared = TowardShare(scenario, args, standard);
   if (!args.policies.empty()) {
     for (const std::string& text : args.policies)
-      rows.push_back(Score(scenario, MakePolicy(scenario, text, args.planner, &plan), options));
+      rows.push_back(Score(scenario, MakePolicy(scenario, text, shared, &plan), options));
     return rows;
   }
   // The plan is also a start for the toward baselines' optimisation of the other robots.
   const PolicyTree plan_tree{plan.tree, plan.policy};
   rows.push_back(Score(scenario, {"plan", plan_tree}, options));
-  for (const Baseline& baseline : StandardBaselines(scenario)) {
-    rows.push_back(Score(scenario,
-                         {BaselineName(scenario, baseline),
-                          BuildBaselineWithinLimit(scenario, baseline, args.planner, &plan_tree)},
-                         options));
+  for (const Baseline& baseline : standard) {
+    rows.push_back(
+        Score(scenario,
+              {BaselineName(scenario, baseline),
+               BuildBaselineWithinLimit(scenario, baseline, shared.max_seconds, &plan_tree)},
+              options));
   }
   return rows;
 }
@@ -65,6 +90,7 @@ int RunCompare(const SimulationArguments& args, const std::string& method) {
   // unreached decision nodes follow the reactive rule).
   const Plan plan = choice.method == PlanMethod::kExact ? PlanExactly(scenario, args.planner)
                                                         : PlanApproximately(scenario, args.planner);
+  ReportStop(plan);
   // The bound and the toward baselines stop too, with what they have, as in hedge plan.
   const Bound bound = UpperBound(scenario, {}, BoundStop(args.planner));
   const std::vector<Scored> rows = ScoreRows(scenario, args, plan, options);

@@ -23,7 +23,6 @@
 #include "plan_text.h"
 #include "interrupt.h"
 #include "planning.h"
-#include "progress_bar.h"
 
 namespace hedge::cli {
 namespace {
@@ -557,6 +556,7 @@ int WritePlan(const PlanArguments& args, const Plan& plan) {
     if (args.report) fmt::print("\n{}", plan.summary.FullReport());
     FlushStandardOutput();
   }
+  ReportStop(plan);  // after the plan, so that a long plan does not scroll it away
   WarnAboutForcedLosses(plan);
   const bool interrupted = Interrupted() || plan.summary.termination == PlanTermination::kCancelled;
   return interrupted ? kExitInterrupted : kExitOk;

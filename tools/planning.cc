@@ -1,7 +1,7 @@
 // How every command that plans plans (tools/planning.h).
 #include "planning.h"
 
-#include <chrono>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -32,13 +32,16 @@ std::string SecondsText(double seconds) {
 
 void RefuseFarPastLimit(const SolveEstimate& estimate, double limit, int plans,
                         std::string_view also) {
-  const double seconds = plans * estimate.seconds;
+  // Each plan stops at the planner's own limit, so no plan counts for more.
+  const double each =
+      plans == 1 ? estimate.seconds : std::min(estimate.seconds, Planner::Options{}.max_seconds);
+  const double seconds = plans * each;
   if (!(limit > 0 && estimate.within_limits && seconds > kFarPastLimit * limit)) return;
   const std::string what =
       plans == 1
           ? fmt::format("the exact planner's estimated solve time, {},", SecondsText(seconds))
           : fmt::format("the estimated time of {} exact plans, {} ({} each),", plans,
-                        SecondsText(seconds), SecondsText(estimate.seconds));
+                        SecondsText(seconds), SecondsText(each));
   throw std::runtime_error(
       fmt::format("{} is far past --max-seconds {:g} ({}): raise --max-seconds (0: no limit), "
                   "plan fewer robots or checkpoints{}",
@@ -70,7 +73,6 @@ Plan PlanExactly(const Scenario& scenario, const Planner::Options& options, std:
     // Ctrl-C cancels the search: the best plan so far is used and the status is 130.
     plan = planner.Solve(scenario, StopCondition().WithToken(InterruptToken()), report);
   }
-  ReportStop(plan);
   return plan;
 }
 
@@ -80,7 +82,6 @@ Plan PlanApproximately(const Scenario& scenario, const Planner::Options& options
   Plan plan = ApproximatePlan(scenario, {}, options.tree, stop);
   // The limit the plan ran under, for the stop line (the groups' plans have none of their own).
   plan.summary.options.max_seconds = options.max_seconds;
-  ReportStop(plan);
   return plan;
 }
 
@@ -103,24 +104,23 @@ StopCondition BoundStop(const Planner::Options& options) {
 }
 
 PolicyTree BuildBaselineWithinLimit(const Scenario& scenario, const Baseline& baseline,
-                                    const Planner::Options& options, const PolicyTree* plan) {
+                                    double seconds, const PolicyTree* plan) {
   if (baseline.kind != BaselineKind::kToward) return BuildBaseline(scenario, baseline, {}, plan);
-  const auto start = std::chrono::steady_clock::now();
-  const StopCondition stop =
-      StopCondition().WithToken(InterruptToken()).WithBudget(options.max_seconds);
-  PolicyTree built = BuildBaseline(scenario, baseline, {}, plan, stop);
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  // Stopped before or during it, the optimisation kept what it had.
-  const StopCondition::Reason stopped = stop.Check();
-  if (stopped == StopCondition::Reason::kCancelled) {
+  TowardOptions toward;
+  toward.extra_start = plan;
+  toward.stop = StopCondition().WithToken(InterruptToken()).WithBudget(seconds);
+  TowardSummary summary;
+  PolicyTree built =
+      TowardPolicy(scenario, baseline.robot, baseline.destination, {}, toward, &summary);
+  // Stopped before or during it, the optimisation kept what it had (its summary says which).
+  if (summary.termination == TowardTermination::kCancelled) {
     fmt::print(stderr, "hedge: interrupted after {:.2f} s of {}; it is the best found so far\n",
-               seconds, BaselineName(scenario, baseline));
-  } else if (stopped == StopCondition::Reason::kDeadline) {
+               summary.seconds, BaselineName(scenario, baseline));
+  } else if (summary.termination == TowardTermination::kTimeLimit) {
     fmt::print(stderr,
                "hedge: stopped at the {:g} s limit after {:.2f} s of {}; it is the best found so "
                "far\n",
-               options.max_seconds, seconds, BaselineName(scenario, baseline));
+               seconds, summary.seconds, BaselineName(scenario, baseline));
   }
   return built;
 }

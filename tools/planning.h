@@ -40,13 +40,13 @@ void RefuseFarPastLimit(const SolveEstimate& estimate, double limit, int plans =
                         std::string_view also = kOrApproximate);
 
 // The exact plan within options.max_seconds and Ctrl-C: refused up front when far past the
-// limit (RefuseFarPastLimit's `also`), a bar on a terminal, and ReportStop's line when it
-// stopped early.
+// limit (RefuseFarPastLimit's `also`), with a bar on a terminal. The caller prints ReportStop's
+// line where it fits (hedge plan: after the plan, so that it is not scrolled away).
 Plan PlanExactly(const Scenario& scenario, const Planner::Options& options,
                  std::string_view also = kOrApproximate);
 
 // The approximate method's plan on the whole tree within the same limit and Ctrl-C (the
-// decision nodes not reached follow the reactive rule), with ReportStop's line.
+// decision nodes not reached follow the reactive rule).
 Plan PlanApproximately(const Scenario& scenario, const Planner::Options& options);
 
 // The one stderr line of a plan that did not run to its end: the plan is still used, and the
@@ -58,10 +58,11 @@ void ReportStop(const Plan& plan);
 // and Ctrl-C. Made when the bound starts (made before the plan, the plan would spend it).
 StopCondition BoundStop(const Planner::Options& options);
 
-// BuildBaseline within options.max_seconds and Ctrl-C for a toward baseline (an optimisation
-// of the other robots; stopped, the best policy found so far, said in one stderr line); the
-// rule-based baselines take tenths of a second at most and have no part worth printing.
+// BuildBaseline within `seconds` (0: no limit) and Ctrl-C for a toward baseline (an
+// optimisation of the other robots; stopped, the best policy found so far, said in one stderr
+// line); the rule-based baselines take tenths of a second at most and have no part worth
+// printing.
 PolicyTree BuildBaselineWithinLimit(const Scenario& scenario, const Baseline& baseline,
-                                    const Planner::Options& options, const PolicyTree* plan);
+                                    double seconds, const PolicyTree* plan);
 
 }  // namespace hedge::cli

@@ -35,6 +35,7 @@ int RunRender(const RenderArguments& args) {
   const Plan plan = args.plan_file.empty()
                         ? PlanExactly(LoadScenarioFile(args.file), args.planner, "")
                         : ReadPlanJsonFile(args.plan_file);
+  ReportStop(plan);
   const Scenario& scenario = plan.scenario;
   RenderPlan(plan, args.figure.Options(), args.output);
   fmt::print("wrote {} ({}: expected reward {:.6f}, {})\n", args.output, scenario.name,

@@ -35,6 +35,7 @@ NamedPolicy MakePolicy(const Scenario& scenario, const std::string& text,
                        const Planner::Options& planner, const Plan* plan) {
   if (text == "plan") {
     Plan made = plan ? *plan : PlanExactly(scenario, planner);
+    if (!plan) ReportStop(made);
     return {"plan", {std::move(made.tree), std::move(made.policy)}};
   }
   Baseline baseline;
@@ -46,7 +47,8 @@ NamedPolicy MakePolicy(const Scenario& scenario, const std::string& text,
   if (!baseline.deprecation.empty()) fmt::print(stderr, "note: {}\n", baseline.deprecation);
   const PolicyTree plan_tree = plan ? PolicyTree{plan->tree, plan->policy} : PolicyTree{};
   return {BaselineName(scenario, baseline),
-          BuildBaselineWithinLimit(scenario, baseline, planner, plan ? &plan_tree : nullptr)};
+          BuildBaselineWithinLimit(scenario, baseline, planner.max_seconds,
+                                   plan ? &plan_tree : nullptr)};
 }
 
 Scored Score(const Scenario& scenario, const NamedPolicy& named, const Simulator::Options& base,

@@ -172,7 +172,8 @@ int RunSweep(const SweepArguments& args) {
   const double limit = args.planner.max_seconds;
   Planner::Options each = args.planner;
   each.max_seconds = Planner::Options{}.max_seconds;
-  RefuseFarPastLimit(Planner(each).Estimate(scenario), limit, spec.range.count, "");
+  RefuseFarPastLimit(Planner(each).Estimate(scenario), limit, spec.range.count,
+                     ", or sweep fewer values");
   SweepResult sweep;
   {
     ProgressBar bar("sweeping", "plans");  // on a terminal, once the sweep has taken a second

@@ -218,7 +218,8 @@ def policy(scenario: ScenarioLike, name: str = "plan", **plan_options: Any) -> P
     if name == "plan":
         return plan(s, **plan_options).policy
     try:
-        return _hedge._baseline(s, name, None, plan_options)
+        return _hedge._baseline(s, name, None,
+                                {k: v for k, v in plan_options.items() if k != "method"})
     except ValueError as e:
         # The library's one parser words every message; the CLI only adds where it came from.
         raise ValueError(f"--policy {name}: {e}") from None
@@ -253,7 +254,10 @@ def evaluate(scenario: ScenarioLike, plan_or_policy: PolicyLike) -> Evaluation:
 # --- Simulation ----------------------------------------------------------------------------
 
 def _z_score(mean: float, exact: float, standard_error: float) -> float:
-    """(mean - exact) / se, as `hedge simulate` prints it; 0 or +-inf when se is 0."""
+    """(mean - exact) / se, as `hedge simulate` prints it; 0 or +-inf when se is 0, NaN
+    (undefined) when any of them is (one trial, none, or no exact value)."""
+    if math.isnan(mean) or math.isnan(exact) or math.isnan(standard_error):
+        return math.nan
     if standard_error > 0.0:
         return (mean - exact) / standard_error
     difference = mean - exact

@@ -557,7 +557,10 @@ void BindPlanFunctions(py::module_& m) {
       [](const Scenario& scenario, const std::string& text, const BoundPolicy* plan,
          const py::dict& planner) {
         const Baseline baseline = ParseBaseline(scenario, text);
-        const double limit = PlannerOptionsFrom(planner).max_seconds;
+        // The limit is a toward baseline's only (its optimisation); a rule-based one has no
+        // part worth returning (it would throw StoppedError), as in the CLI.
+        const double limit =
+            baseline.kind == BaselineKind::kToward ? PlannerOptionsFrom(planner).max_seconds : 0.0;
         std::optional<PolicyTree> start;
         if (plan) start = PolicyTree{plan->tree, plan->policy};
         // Ctrl-C stops a toward baseline's optimisation (and raises KeyboardInterrupt).

@@ -465,15 +465,21 @@ std::vector<Result> LeadingTrialsWhile(std::int64_t first, std::int64_t end, int
   constexpr std::int64_t kChunk = std::int64_t{1} << 16;  // the first chunk
   std::vector<Result> out;
   std::vector<Result> chunk;
-  for (std::int64_t from = first; from < end;) {
+  bool stopped = false;  // keep_going said no once: never asked again (a progress callback)
+  const auto ask = [&](std::int64_t finished) {
+    stopped = stopped || !keep_going(finished);
+    return !stopped;
+  };
+  for (std::int64_t from = first; from < end && !stopped;) {
     const auto before = static_cast<std::int64_t>(out.size());
-    if (from > first && !keep_going(before)) break;
+    if (from > first && !ask(before)) break;
     // Doubling: few chunks (each end waits for its slowest trial), at most twice the memory.
     const std::int64_t to = std::min(end, from + std::max(kChunk, before));
     const std::int64_t done =
         ParallelTrials(from, to, threads, make, chunk,
                        std::function<bool(std::int64_t)>(
-                           [&](std::int64_t finished) { return keep_going(before + finished); }));
+                           [&](std::int64_t finished) { return ask(before + finished); }));
+    out.reserve(static_cast<std::size_t>(to - first));
     out.insert(out.end(), std::make_move_iterator(chunk.begin()),
                std::make_move_iterator(chunk.begin() + done));
     if (done < to - from) break;

@@ -345,16 +345,18 @@ def test_ctrl_c_interrupts_a_plan():
         assert stopped_after < budget / 2
 
 
+# bench/families.h ManyRobots(8, 2): toward:r1=d1 optimises 7 robots from 8 starts, about 4.6 s
+# unstopped.
+MANY_ROBOTS_8X2 = {
+    "checkpoints": [3.0, 6.0],
+    "robots": [{"name": f"r{i + 1}", "start": [7.0 * i, 12.0], "speed": 1.0,
+                "failure_rate": 0.05 + 0.03 * i} for i in range(8)],
+    "destinations": [{"name": f"d{i + 1}", "position": [9.0 * i - 4.0, 0.0],
+                      "reward": 10.0 + 2.5 * i} for i in range(8)]}
+
 SLOW_TOWARD = textwrap.dedent("""
-    import hedge
-    # bench/families.h ManyRobots(8, 2): toward:r1=d1 optimises 7 robots from 8 starts, several
-    # CPU seconds unstopped.
-    s = hedge.Scenario.from_dict({
-        "checkpoints": [3.0, 6.0],
-        "robots": [{"name": f"r{i + 1}", "start": [7.0 * i, 12.0], "speed": 1.0,
-                    "failure_rate": 0.05 + 0.03 * i} for i in range(8)],
-        "destinations": [{"name": f"d{i + 1}", "position": [9.0 * i - 4.0, 0.0],
-                          "reward": 10.0 + 2.5 * i} for i in range(8)]})
+    import json, sys, hedge
+    s = hedge.Scenario.from_dict(json.loads(sys.argv[1]))
     print("building", flush=True)
     try:
         hedge.policy(s, "toward:r1=d1")
@@ -368,25 +370,27 @@ SLOW_TOWARD = textwrap.dedent("""
 def test_ctrl_c_interrupts_a_toward_baseline():
     # The toward optimisation takes the interrupt's token: it stops at its next evaluation, far
     # sooner than it would end (a generous sanity bound, the machine may be loaded).
-    assert interrupted_after([SLOW_TOWARD], "building", timeout=120) < 5.0
+    assert interrupted_after([SLOW_TOWARD, json.dumps(MANY_ROBOTS_8X2)], "building",
+                             timeout=120) < 5.0
 
 
 def test_a_toward_baseline_stops_at_max_seconds_with_the_best_so_far():
-    # ManyRobots(8, 2) as above: about 4.6 s unstopped. Stopped at 0.3 s, the search has run a
-    # prefix of the same starts and solves, so its best is at most the whole search's.
-    s = hedge.Scenario.from_dict({
-        "checkpoints": [3.0, 6.0],
-        "robots": [{"name": f"r{i + 1}", "start": [7.0 * i, 12.0], "speed": 1.0,
-                    "failure_rate": 0.05 + 0.03 * i} for i in range(8)],
-        "destinations": [{"name": f"d{i + 1}", "position": [9.0 * i - 4.0, 0.0],
-                          "reward": 10.0 + 2.5 * i} for i in range(8)]})
+    # Stopped at 0.05 s, the search has run a prefix of the same starts and solves, so its best is
+    # at most the whole search's (and below it, unless the limit were not applied).
+    s = hedge.Scenario.from_dict(MANY_ROBOTS_8X2)
     start = time.monotonic()
-    cut = hedge.policy(s, "toward:r1=d1", max_seconds=0.3)
+    cut = hedge.policy(s, "toward:r1=d1", max_seconds=0.05)
     assert time.monotonic() - start < 5.0
     whole = hedge.policy(s, "toward:r1=d1", max_seconds=0)
     cut_value = hedge.evaluate(s, cut).expected_reward
     whole_value = hedge.evaluate(s, whole).expected_reward
     assert cut_value < whole_value
+    # The limit is the toward optimisation's only: a rule-based baseline, which has no part
+    # worth returning, is made whole under any limit (stopped, it would raise).
+    four = SCENARIOS / "four_robots.yaml"
+    for name in ("reactive", "fixed", "committed:r1=d1"):
+        assert hedge.evaluate(four, hedge.policy(four, name, max_seconds=1e-6)).expected_reward == \
+            hedge.evaluate(four, hedge.policy(four, name)).expected_reward
 
 
 @pytest.mark.skipif(not os.environ.get("HEDGE_PYTHON_INSTALL_DIR"), reason="no install rules")
