@@ -217,15 +217,21 @@ assert 0 < d['trials'] < 100000000, d['trials']
 " "$tmp/simulate.out" || fail "simulate SIGINT: $(head -c 300 "$tmp/simulate.out")"
 fi
 # simulate --method approximate (online): its trials stop too, and the baselines it is paired
-# with run on the same trials.
-if interrupt simulate_approximate 1.5 -- "$HEDGE" simulate "$tmp/n10k2.yaml" --method approximate --trials 1000000 --json; then
+# with run on the same trials. A signal before the first trial ended leaves none (the case
+# below): the first trial of 10 x 2 takes 0.15 s here and over a second under the sanitizers,
+# so the signal comes later until one trial has ended.
+for after in 1.5 4 10; do
+  interrupt simulate_approximate "$after" -- "$HEDGE" simulate "$tmp/n10k2.yaml" --method approximate --trials 1000000 --json || break
+  trials=$(python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['trials'])" "$tmp/simulate_approximate.out")
+  [ "$trials" = 0 ] && [ "$after" != 10 ] && continue
   python3 -c "
 import json, sys
 d = json.load(open(sys.argv[1]))
 assert d['termination'] == 'cancelled' and 0 < d['trials'] < 1000000, (d['termination'], d['trials'])
 assert [c['trials'] for c in d['comparison']] == [d['trials']] * 2, d['comparison']
 " "$tmp/simulate_approximate.out" || fail "simulate --method approximate SIGINT: $(head -c 300 "$tmp/simulate_approximate.out")"
-fi
+  break
+done
 # One online trial of 6 robots x 30 checkpoints takes about 13 s: a Ctrl-C before the first ends
 # cuts it too, and the summary has no trials (mean null), at once rather than 13 s later.
 many_robots 6 30 >"$tmp/n6k30.yaml"

@@ -1,7 +1,8 @@
 // How every command that plans (plan, simulate, compare, render, sweep) plans: the limit
 // options they share with `hedge plan`, the refusal of a tree estimated far past the limit,
 // Ctrl-C's token, the progress bar, and the one stderr line of an optimisation that stopped
-// early (docs/cli.md "Time limits"). One place, so that a limit means the same in every command.
+// early (docs/cli.md, `--max-seconds`). One place, so that a limit means the same in each.
+// (`next` and `schedule` have limits of their own: a decision's, and the schedule search's.)
 #pragma once
 
 #include <string>
@@ -16,8 +17,8 @@
 namespace hedge::cli {
 
 // Adds --max-starts and --max-seconds (default options.max_seconds; 0: no limit) to `options`:
-// one definition for every command that plans. `limit_help` says what the limit stops and what
-// the command then prints.
+// one definition for the commands above. `limit_help` says what the limit stops and what the
+// command then prints.
 void AddPlanningOptions(CLI::App* command, Planner::Options& options, std::string_view limit_help);
 
 // A tree whose estimated solve time is more than this many times the limit is refused up
