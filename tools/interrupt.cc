@@ -29,6 +29,10 @@ CancellationToken InterruptToken() {
   return *token;
 }
 
+StopCondition InterruptStop(double seconds) {
+  return StopCondition().WithToken(InterruptToken()).WithBudget(seconds);
+}
+
 bool Interrupted() { return interrupted.load(std::memory_order_relaxed); }
 
 int ExitStatus() { return Interrupted() ? kExitInterrupted : 0; }

@@ -14,6 +14,10 @@ constexpr int kExitInterrupted = 130;
 // Installs the SIGINT handler (once) and returns the token it cancels.
 CancellationToken InterruptToken();
 
+// Ctrl-C's stop condition (the token above), also stopping `seconds` from now (0: no limit):
+// what every long call of a command is given.
+StopCondition InterruptStop(double seconds = 0.0);
+
 // True once SIGINT has arrived.
 bool Interrupted();
 

@@ -486,9 +486,7 @@ int RunPlan(const PlanArguments& args) {
     // each); else the root's orders and the all-alive branch. Ctrl-C cancels either.
     if (!FitsExactTree(scenario, options.tree) ||
         estimate.tree.decision_nodes > kMaxApproximatePlanDecisionNodes) {
-      return RunLargeTeam(
-          args, scenario,
-          StopCondition().WithToken(InterruptToken()).WithBudget(options.max_seconds));
+      return RunLargeTeam(args, scenario, InterruptStop(options.max_seconds));
     }
     // Stopped (the limit or Ctrl-C), the rest of the tree follows the reactive rule: the best
     // plan so far, written as asked, with the stop line.

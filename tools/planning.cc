@@ -71,14 +71,13 @@ Plan PlanExactly(const Scenario& scenario, const Planner::Options& options, std:
       };
     }
     // Ctrl-C cancels the search: the best plan so far is used and the status is 130.
-    plan = planner.Solve(scenario, StopCondition().WithToken(InterruptToken()), report);
+    plan = planner.Solve(scenario, InterruptStop(), report);
   }
   return plan;
 }
 
 Plan PlanApproximately(const Scenario& scenario, const Planner::Options& options) {
-  const StopCondition stop =
-      StopCondition().WithToken(InterruptToken()).WithBudget(options.max_seconds);
+  const StopCondition stop = InterruptStop(options.max_seconds);
   Plan plan = ApproximatePlan(scenario, {}, options.tree, stop);
   // The limit the plan ran under, for the stop line (the groups' plans have none of their own).
   plan.summary.options.max_seconds = options.max_seconds;
@@ -99,8 +98,7 @@ void ReportStop(const Plan& plan) {
 }
 
 StopCondition BoundStop(const Planner::Options& options) {
-  const StopCondition interrupt = StopCondition().WithToken(InterruptToken());
-  return options.max_seconds > 0 ? interrupt.WithBudget(0.5) : interrupt;
+  return InterruptStop(options.max_seconds > 0 ? 0.5 : 0.0);
 }
 
 PolicyTree BuildBaselineWithinLimit(const Scenario& scenario, const Baseline& baseline,
@@ -108,7 +106,7 @@ PolicyTree BuildBaselineWithinLimit(const Scenario& scenario, const Baseline& ba
   if (baseline.kind != BaselineKind::kToward) return BuildBaseline(scenario, baseline, {}, plan);
   TowardOptions toward;
   toward.extra_start = plan;
-  toward.stop = StopCondition().WithToken(InterruptToken()).WithBudget(seconds);
+  toward.stop = InterruptStop(seconds);
   TowardSummary summary;
   PolicyTree built =
       TowardPolicy(scenario, baseline.robot, baseline.destination, {}, toward, &summary);

@@ -152,7 +152,7 @@ int RunSchedule(const ScheduleArguments& args) {
   ScheduleHorizon(scenario, options.horizon);  // no checkpoints and no --horizon: exit 1
   // Ctrl-C ends the search: the best schedule so far is printed and the status is 130.
   const ScheduleOptimizer::Result result =
-      ScheduleOptimizer(options).Optimize(scenario, StopCondition().WithToken(InterruptToken()));
+      ScheduleOptimizer(options).Optimize(scenario, InterruptStop());
   if (result.summary.termination == ScheduleTermination::kCancelled) {
     fmt::print(stderr, "hedge: interrupted after {:.2f} s; the schedule is the best found so far\n",
                result.summary.seconds);

@@ -62,8 +62,7 @@ OnlineRun RunOnline(const Scenario& scenario, const std::string& name, const Mis
     }
     WriteFileAtomically(trace_file, lines);
   } else {
-    const StopCondition stop =
-        stoppable ? StopCondition().WithToken(InterruptToken()) : StopCondition();
+    const StopCondition stop = stoppable ? InterruptStop() : StopCondition();
     run.rewards = failure_times.empty() ? simulator.Rewards(options.seed, 0, options.trials,
                                                             options.num_threads, stop)
                                         : simulator.Rewards(failure_times, options.num_threads);

@@ -68,9 +68,8 @@ Scored Score(const Scenario& scenario, const NamedPolicy& named, const Simulator
   // The token too, checked before every block of trials: after a Ctrl-C that came earlier (in
   // the plan or a baseline) the run stops after its first block, not at the first progress
   // check (a tenth of a second of trials).
-  scored.summary = failure_times.empty()
-                       ? simulator.Run(options, StopCondition().WithToken(InterruptToken()))
-                       : simulator.Replay(failure_times, options);
+  scored.summary = failure_times.empty() ? simulator.Run(options, InterruptStop())
+                                         : simulator.Replay(failure_times, options);
   scored.z = ZScore(scored.summary.mean, scored.exact, scored.summary.standard_error);
   return scored;
 }
@@ -152,7 +151,7 @@ std::unique_ptr<MissionPolicy> MakeApproximatePolicy(const Scenario& scenario) {
 }
 
 BoundReport ComputeBound(const Scenario& scenario) {
-  const Bound bound = UpperBound(scenario, {}, StopCondition().WithToken(InterruptToken()));
+  const Bound bound = UpperBound(scenario, {}, InterruptStop());
   return {bound.value, bound.method, bound.confidence};
 }
 

@@ -179,8 +179,7 @@ int RunSweep(const SweepArguments& args) {
     ProgressBar bar("sweeping", "plans");  // on a terminal, once the sweep has taken a second
     // The limit or Ctrl-C ends the sweep within a fraction of a second (the plan under way
     // stops inside): what it has so far is written, and the status is 0 (130 after Ctrl-C).
-    sweep = RunSweep(scenario, spec, each, bar.Callback(),
-                     StopCondition().WithToken(InterruptToken()).WithBudget(limit));
+    sweep = RunSweep(scenario, spec, each, bar.Callback(), InterruptStop(limit));
   }
   if (sweep.stopped == StopCondition::Reason::kDeadline) {
     fmt::print(stderr,
