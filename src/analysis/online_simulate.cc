@@ -544,7 +544,6 @@ Simulator::Summary RunSummary(std::span<const double> rewards, const Simulator::
   summary.termination = termination;
   summary.message = RunMessage(termination, options.max_seconds,
                                static_cast<std::int64_t>(rewards.size()), requested, threads);
-  summary.num_threads = threads;
   return summary;
 }
 
@@ -707,10 +706,10 @@ Simulator::Summary OnlineSimulator::Run(const Simulator::Options& options,
     summary = Simulator::SummariseAsRun(options, rewards);
     summary.message = fmt::format("{} trials on {} threads, {} decisions", rewards.size(), threads,
                                   policy_calls());
-    summary.num_threads = threads;
   } else {
     summary = internal::RunSummary(rewards, options, options.trials, termination, threads);
   }
+  summary.num_threads = threads;
   summary.seconds = internal::SecondsSince(start);
   summary.trials_per_second =
       summary.seconds > 0.0 ? static_cast<double>(summary.trials) / summary.seconds : 0.0;
@@ -733,13 +732,11 @@ Simulator::Summary OnlineSimulator::Replay(std::span<const std::vector<double>> 
       options, stop, &termination);
   Simulator::Options summary_options = options;
   summary_options.seed = 0;
-  Simulator::Summary summary;
-  if (termination == SimulationTermination::kCompleted) {
-    summary = SummariseRewards(rewards, summary_options);
-    summary.num_threads = threads;
-  } else {
-    summary = internal::RunSummary(rewards, summary_options, trials, termination, threads);
-  }
+  Simulator::Summary summary =
+      termination == SimulationTermination::kCompleted
+          ? SummariseRewards(rewards, summary_options)
+          : internal::RunSummary(rewards, summary_options, trials, termination, threads);
+  summary.num_threads = threads;
   summary.seconds = internal::SecondsSince(start);
   summary.trials_per_second =
       summary.seconds > 0.0 ? static_cast<double>(summary.trials) / summary.seconds : 0.0;
