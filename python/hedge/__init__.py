@@ -209,6 +209,11 @@ def plan(scenario: ScenarioLike, method: str = "exact", **options: Any) -> Plan:
 PolicyLike = Union[Plan, Policy, str]
 
 
+def _planner_options(plan_options: Dict[str, Any]) -> Dict[str, Any]:
+    """hedge.plan's keywords without `method`: the planner's options (a toward baseline's limit)."""
+    return {k: v for k, v in plan_options.items() if k != "method"}
+
+
 def policy(scenario: ScenarioLike, name: str = "plan", **plan_options: Any) -> Policy:
     """A policy by the CLI's name: "plan" (plans the scenario), "reactive", "fixed",
     "toward:ROBOT=DESTINATION" or "committed:ROBOT=DESTINATION". `plan_options` are hedge.plan's;
@@ -218,8 +223,7 @@ def policy(scenario: ScenarioLike, name: str = "plan", **plan_options: Any) -> P
     if name == "plan":
         return plan(s, **plan_options).policy
     try:
-        return _hedge._baseline(s, name, None,
-                                {k: v for k, v in plan_options.items() if k != "method"})
+        return _hedge._baseline(s, name, None, _planner_options(plan_options))
     except ValueError as e:
         # The library's one parser words every message; the CLI only adds where it came from.
         raise ValueError(f"--policy {name}: {e}") from None
@@ -390,7 +394,7 @@ def compare(scenario: ScenarioLike, *, trials: int = 1_000_000, seed: int = 1, n
     s = _as_scenario(scenario)
     planned = plan(s, **plan_options).policy
     # The plan is the toward baselines' extra start, and its limit theirs, as in `hedge compare`.
-    limits = {k: v for k, v in plan_options.items() if k != "method"}
+    limits = _planner_options(plan_options)
     policies = [planned] + [_hedge._baseline(s, n, planned, limits)
                             for n in _hedge._standard_baselines(s)]
     return Comparison(s.name, tuple(simulate(s, p, trials=trials, seed=seed, num_threads=num_threads)
