@@ -32,7 +32,8 @@ std::string SecondsText(double seconds) {
 
 void RefuseFarPastLimit(const SolveEstimate& estimate, double limit, int plans,
                         std::string_view also) {
-  // Each plan stops at the planner's own limit, so no plan counts for more.
+  // A sweep's plans each stop at the planner's default limit, so none counts for more; a single
+  // plan's own limit is `limit` itself.
   const double each =
       plans == 1 ? estimate.seconds : std::min(estimate.seconds, Planner::Options{}.max_seconds);
   const double seconds = plans * each;
