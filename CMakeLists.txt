@@ -111,6 +111,7 @@ add_library(hedge_core
   src/planner/starts.cc
   src/planner/subtree_search.cc
   src/planner/surrogate.cc
+  src/planner/interior.cc
   src/planner/approximate.cc
   src/analysis/simulate.cc
   src/analysis/online_simulate.cc

@@ -12,6 +12,7 @@
 #include "hedge/planner.h"
 #include "hedge/policy.h"
 #include "planner/alternation.h"
+#include "planner/interior.h"
 #include "model/disc_map.h"
 #include "model/policy_rules.h"
 #include "planner/surrogate.h"
@@ -175,6 +176,191 @@ TEST_CASE("FixedChoiceObjective: its gradient matches central finite differences
       if (finishes_in_reach) CHECK(cost == doctest::Approx(distances).epsilon(1e-12));
     }
   }
+}
+
+namespace {
+
+using hedge::internal::FreeWaypoints;
+using hedge::internal::Term;
+
+double ValueOf(const std::vector<Term>& terms, const std::vector<Eigen::Vector2d>& x) {
+  double value = 0.0;
+  for (const Term& term : terms)
+    value += term.constant - term.weight * (x[term.var] - term.destination).norm();
+  return value;
+}
+
+// Every waypoint strictly within its reach of its parent (or origin) and every finish reach.
+bool StrictlyInside(const FreeWaypoints& free, const std::vector<Eigen::Vector2d>& x) {
+  for (std::size_t v = 0; v < x.size(); ++v) {
+    const Eigen::Vector2d base = free.parent[v] < 0 ? free.origin[v] : x[free.parent[v]];
+    if (!((x[v] - base).norm() < free.radius[v])) return false;
+  }
+  for (const auto& reach : free.finish_reach) {
+    if (!((x[reach.var] - reach.destination).norm() < reach.radius)) return false;
+  }
+  return true;
+}
+
+// The largest value any single waypoint finds by a small move (its subtree moving with it, so
+// that the rest stays feasible), over random directions: a convex problem has no better point
+// nearby exactly when it has none at all.
+double BestNearby(const FreeWaypoints& free, const std::vector<Term>& terms,
+                  const std::vector<Eigen::Vector2d>& x, std::mt19937& rng) {
+  std::uniform_real_distribution<double> angle(-M_PI, M_PI);
+  double best = ValueOf(terms, x);
+  for (std::size_t v = 0; v < x.size(); ++v) {
+    for (int k = 0; k < 24; ++k) {
+      for (const double step : {1e-3, 1e-5}) {
+        const double a = angle(rng);
+        const Eigen::Vector2d move =
+            step * free.radius[v] * Eigen::Vector2d(std::cos(a), std::sin(a));
+        std::vector<Eigen::Vector2d> y = x;
+        // The waypoint alone moves; its children's offsets change accordingly.
+        y[v] += move;
+        if (StrictlyInside(free, y)) best = std::max(best, ValueOf(terms, y));
+      }
+    }
+  }
+  return best;
+}
+
+FreeWaypoints OneWaypoint(double radius) {
+  FreeWaypoints free;
+  free.index = {0};
+  free.parent = {-1};
+  free.radius = {radius};
+  free.origin = {Eigen::Vector2d::Zero()};
+  return free;
+}
+
+}  // namespace
+
+TEST_CASE(
+    "SolveTermsInterior: one waypoint goes to its destination, or as near as its reach allows") {
+  // A destination within reach is the optimum itself (the kink L-BFGS creeps toward); one out
+  // of reach gives the rim point on the straight line to it.
+  const FreeWaypoints free = OneWaypoint(1.0);
+  const std::vector<Eigen::Vector2d> start = {{0.3, 0.4}};
+  for (const Eigen::Vector2d d :
+       {Eigen::Vector2d(0.5, 0.0), Eigen::Vector2d(-0.2, 0.7), Eigen::Vector2d(2.0, 0.0),
+        Eigen::Vector2d(3.0, -4.0), Eigen::Vector2d(1.0, 0.0)}) {
+    CAPTURE(d.transpose());
+    const std::vector<Term> terms = {{0, d, 0.01, 0.0}};
+    const auto result = hedge::internal::SolveTermsInterior(free, terms, start, 100, 1e-12);
+    REQUIRE(result.ok);
+    CHECK(result.converged);
+    CHECK(result.iterations <= 40);
+    const Eigen::Vector2d expected = d.norm() <= 1.0 ? d : Eigen::Vector2d(d.normalized());
+    CHECK((result.x[0] - expected).norm() < 1e-7);
+    CHECK(result.x[0].norm() < 1.0);
+  }
+}
+
+TEST_CASE(
+    "SolveTermsInterior: the Fermat point of a triangle, and a vertex that outweighs the rest") {
+  // Equal weights to three vertices with every angle below 120 degrees: the optimum is where
+  // the three unit vectors to them sum to zero. A vertex whose weight is at least the pull of
+  // the others' unit vectors there is the optimum itself.
+  const FreeWaypoints free = OneWaypoint(100.0);
+  const std::vector<Eigen::Vector2d> vertices = {{0.0, 0.0}, {4.0, 0.0}, {1.0, 3.0}};
+  std::vector<Term> terms;
+  for (int a = 0; a < 3; ++a) terms.push_back({0, vertices[a], 1.0, 0.0});
+  auto result = hedge::internal::SolveTermsInterior(free, terms, {{2.0, 5.0}}, 100, 1e-12);
+  REQUIRE(result.ok);
+  CHECK(result.converged);
+  Eigen::Vector2d pull = Eigen::Vector2d::Zero();
+  for (const Eigen::Vector2d& d : vertices) pull += (d - result.x[0]).normalized();
+  CHECK(pull.norm() < 1e-6);
+
+  terms[0].weight = 2.5;  // the unit vectors from (0, 0) to the others sum to 1.9 in length
+  result = hedge::internal::SolveTermsInterior(free, terms, {{2.0, 5.0}}, 100, 1e-12);
+  REQUIRE(result.ok);
+  CHECK(result.converged);
+  CHECK(result.x[0].norm() < 1e-8);
+}
+
+TEST_CASE(
+    "SolveTermsInterior: on shipped surrogates, at least L-BFGS's value and no better point "
+    "nearby") {
+  for (const char* file : {"thesis_fig14.yaml", "three_robots.yaml", "four_robots.yaml",
+                           "early_finish.yaml", "more_destinations_than_robots.yaml"}) {
+    CAPTURE(file);
+    const hedge::Scenario s = hedge::test::LoadShipped(file);
+    const hedge::PolicyTree pt = hedge::ReactivePolicy(s);
+    const Surrogate sur = SurrogateOf(s, pt.tree, pt.policy);
+    REQUIRE(!sur.terms.empty());
+    std::vector<Eigen::Vector2d> start(sur.free.index.size());
+    for (std::size_t v = 0; v < start.size(); ++v)
+      start[v] = pt.policy.waypoints[sur.free.index[v]];
+    const auto result = hedge::internal::SolveTermsInterior(sur.free, sur.terms, start, 100, 1e-12);
+    if (!result.ok) {
+      // Only a finish reach that leaves no interior may refuse.
+      CHECK(!sur.free.finish_reach.empty());
+      continue;
+    }
+    CHECK(result.converged);
+    CHECK(StrictlyInside(sur.free, result.x));
+    double size = 0.0;
+    for (const Term& term : sur.terms)
+      size += std::abs(term.constant) + term.weight * sur.free.radius[term.var];
+    const double value = ValueOf(sur.terms, result.x);
+    // L-BFGS from the same start, with the planner's options.
+    hedge::Policy lbfgs = pt.policy;
+    hedge::internal::SolveStats stats;
+    const double lbfgs_value =
+        hedge::internal::SolveTerms(hedge::Planner::Options(), sur.free, sur.terms, &lbfgs, &stats);
+    CHECK(value >= lbfgs_value - 1e-9 * size);
+    std::mt19937 rng(7);
+    CHECK(BestNearby(sur.free, sur.terms, result.x, rng) <= value + 1e-9 * size);
+  }
+}
+
+TEST_CASE("SolveTermsInterior: random trees of waypoints, no better point nearby") {
+  // Robots' waypoint trees of up to 12 waypoints, 0-3 terms each, destinations near and far:
+  // kinks (a waypoint on its destination), rims and interiors all occur.
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  int kinks = 0, rims = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    CAPTURE(trial);
+    FreeWaypoints free;
+    const int n = 1 + static_cast<int>(unit(rng) * 12);
+    std::vector<Term> terms;
+    std::vector<Eigen::Vector2d> start(n);
+    for (int v = 0; v < n; ++v) {
+      free.index.push_back(v);
+      free.parent.push_back(v == 0 ? -1 : static_cast<int>(unit(rng) * v));
+      free.radius.push_back(0.5 + 2.0 * unit(rng));
+      free.origin.push_back(v == 0 ? Eigen::Vector2d(4 * unit(rng), 4 * unit(rng))
+                                   : Eigen::Vector2d::Zero());
+      const Eigen::Vector2d base = free.parent[v] < 0 ? free.origin[v] : start[free.parent[v]];
+      start[v] = base + 0.9 * free.radius[v] * Eigen::Vector2d(unit(rng) - 0.5, unit(rng) - 0.5);
+      const int count = static_cast<int>(unit(rng) * 4);
+      for (int k = 0; k < count; ++k) {
+        terms.push_back({v, Eigen::Vector2d(-8 + 16 * unit(rng), -8 + 16 * unit(rng)),
+                         std::pow(10.0, -3 * unit(rng)), unit(rng)});
+      }
+    }
+    if (terms.empty()) continue;
+    const auto result = hedge::internal::SolveTermsInterior(free, terms, start, 100, 1e-12);
+    REQUIRE(result.ok);
+    CHECK(result.converged);
+    REQUIRE(StrictlyInside(free, result.x));
+    double size = 0.0;
+    for (const Term& term : terms)
+      size += std::abs(term.constant) + term.weight * free.radius[term.var];
+    const double value = ValueOf(terms, result.x);
+    CHECK(BestNearby(free, terms, result.x, rng) <= value + 1e-9 * size);
+    for (const Term& term : terms) kinks += (result.x[term.var] - term.destination).norm() < 1e-6;
+    for (int v = 0; v < n; ++v) {
+      const Eigen::Vector2d base = free.parent[v] < 0 ? free.origin[v] : result.x[free.parent[v]];
+      rims += (result.x[v] - base).norm() > free.radius[v] * (1 - 1e-6);
+    }
+  }
+  // The cases the solve is for did occur.
+  CHECK(kinks > 0);
+  CHECK(rims > 0);
 }
 
 TEST_CASE("FixedChoiceObjective: every waypoint it gives is within its robot's reach") {
