@@ -274,6 +274,10 @@ expect 2 "unknown command 'smiulate' \(did you mean 'simulate'\?\)" -- "$HEDGE" 
 expect 2 "commands \(plan, simulate" -- "$HEDGE" frobnicate
 expect 0 "Expected reward: 0.6598" -- "$HEDGE" plan "$SCENARIOS/thesis_exp1.yaml" --max-starts 1e1 --max-nodes 1e6
 expect 2 "" -- "$HEDGE" plan "$SCENARIOS/thesis_exp1.yaml" --max-starts 1.5
+# --interior-point reaches the planner (its report says so) and plans the thesis' 0.6598 too.
+expect 0 "interior point +first, L-BFGS where it does not finish" -- \
+  "$HEDGE" plan "$SCENARIOS/thesis_exp1.yaml" --interior-point --report
+expect 0 "Expected reward: 0.6598" -- "$HEDGE" plan "$SCENARIOS/thesis_exp1.yaml" --interior-point
 expect 0 "2000 trials" -- "$HEDGE" simulate "$SCENARIOS/thesis_exp1.yaml" --trials 2e3
 expect 2 "" -- "$HEDGE" simulate "$SCENARIOS/thesis_exp1.yaml" --trials 2.5e0
 expect 2 "" -- "$HEDGE" plan "$SCENARIOS/thesis_exp1.yaml" --max-starts 1e400

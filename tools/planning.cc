@@ -24,6 +24,9 @@ void AddPlanningOptions(CLI::App* command, Planner::Options& options, std::strin
   command->add_option("--max-seconds", options.max_seconds, std::string(limit_help))
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  command->add_flag("--interior-point", options.interior_point,
+                    "solve each continuous problem by the interior-point method first, L-BFGS "
+                    "where it does not finish (often faster and better; docs/cli.md)");
 }
 
 std::string SecondsText(double seconds) {

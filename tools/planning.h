@@ -16,7 +16,8 @@
 
 namespace hedge::cli {
 
-// Adds --max-starts and --max-seconds (default options.max_seconds; 0: no limit) to `options`:
+// Adds --max-starts, --max-seconds (default options.max_seconds; 0: no limit) and
+// --interior-point to `options`:
 // one definition for the commands above. `limit_help` says what the limit stops and what the
 // command then prints.
 void AddPlanningOptions(CLI::App* command, Planner::Options& options, std::string_view limit_help);

@@ -113,6 +113,13 @@ class Planner {
     // and at 1e-12 two-robot plans stopped up to 1e-10 short of it.
     double function_tolerance = 1e-14;
     double gradient_tolerance = 1e-10;
+    // Solve each continuous problem by a primal-dual interior-point method first, and by
+    // L-BFGS only where it does not finish (docs/planner.md, "The continuous solve"). It
+    // converges where L-BFGS creeps (a waypoint whose best place is a destination) and where
+    // L-BFGS stops short on a rim, so plans are often better and faster to find (3.2x less CPU
+    // on 80 random missions, 11 plans higher); off by default because one of those 80 plans was
+    // 0.65% lower (docs/benchmarks.md).
+    bool interior_point = false;
 
     // False (with the reason in *why) if some option is out of range.
     bool IsValid(std::string* why) const;
@@ -131,7 +138,8 @@ class Planner {
     // Continuous solves that stopped before converging (max_lbfgs_iterations, a failed line
     // search): their waypoints are drivable but may be short of the fixed choices' optimum.
     int num_unconverged_solves = 0;
-    // Total L-BFGS iterations over every continuous solve.
+    // Total iterations over every continuous solve: L-BFGS's, and with
+    // Options::interior_point the interior-point method's too.
     int iterations = 0;
     double expected_reward = 0.0;
     double tree_seconds = 0.0;

@@ -262,6 +262,7 @@ const std::vector<OptionField<Planner::Options>>& PlannerOptionFields() {
       Field<O>("max_lbfgs_iterations", &O::max_lbfgs_iterations),
       Field<O>("function_tolerance", &O::function_tolerance),
       Field<O>("gradient_tolerance", &O::gradient_tolerance),
+      Field<O>("interior_point", &O::interior_point),
   };
   return fields;
 }

@@ -62,24 +62,22 @@ class InteriorSolve {
 
   // From `start`, pulled strictly inside every disc; false if no such start was found.
   bool Start(const std::vector<Vector2d>& start) {
-    // Each offset pulled in, halfway if the waypoint's finish reaches allow it, else less
-    // (parents first, so that each sees its parent's new place).
-    std::vector<std::vector<int>> finishes_of(N_);
-    for (int f = 0; f < F_; ++f) finishes_of[free_.finish_reach[f].var].push_back(f);
-    for (int v = 0; v < N_; ++v) {
-      const Vector2d b = Base(x_, v);
-      const Vector2d z =
-          start[v] - (free_.parent[v] < 0 ? free_.origin[v] : start[free_.parent[v]]);
-      const double norm = z.norm();
-      bool placed = false;
-      for (const double pull : {0.5, 0.9, 0.99, 0.999}) {
-        x_[v] = b + (norm > pull * free_.radius[v] ? z * (pull * free_.radius[v] / norm) : z);
-        placed = std::all_of(finishes_of[v].begin(), finishes_of[v].end(),
-                             [&](int f) { return FinishG(x_, f) < 0.0; });
-        if (placed) break;
+    // Every offset pulled in by the same factor, halfway if the finish reaches allow it,
+    // else less: a waypoint moves every waypoint below it, so the factor is the whole tree's.
+    bool placed = false;
+    for (const double pull : {0.5, 0.9, 0.99, 0.999}) {
+      for (int v = 0; v < N_; ++v) {
+        const Vector2d z =
+            start[v] - (free_.parent[v] < 0 ? free_.origin[v] : start[free_.parent[v]]);
+        const double norm = z.norm();
+        x_[v] =
+            Base(x_, v) + (norm > pull * free_.radius[v] ? z * (pull * free_.radius[v] / norm) : z);
       }
-      if (!placed) return false;
+      placed = true;
+      for (int f = 0; f < F_ && placed; ++f) placed = FinishG(x_, f) < 0.0;
+      if (placed) break;
     }
+    if (!placed) return false;
     // t_j a little above its distance; lambda_j makes t_j's own equation hold (w_j = lambda_j
     // (1 + |z|^2 / t_j^2)); the discs' multipliers start at the terms' mean s lambda.
     double mean = 0.0;

@@ -498,7 +498,7 @@ std::string Planner::Summary::FullReport() const {
       "  starts               {}\n"
       "  alternations         {}\n"
       "  continuous solves    {} ({} unconverged)\n"
-      "  L-BFGS iterations    {}\n"
+      "  solver iterations    {}\n"
       "  tree seconds         {:.6f}\n"
       "  solve seconds        {:.6f}\n"
       "  total seconds        {:.6f}\n"
@@ -511,7 +511,8 @@ std::string Planner::Summary::FullReport() const {
       "  coarse-to-fine above {} checkpoints\n"
       "  max solve seconds    {}{}\n"
       "  threads              {}{}\n"
-      "  L-BFGS               {} iterations, function tolerance {}, gradient tolerance {}\n",
+      "  L-BFGS               {} iterations, function tolerance {}, gradient tolerance {}\n"
+      "  interior point       {}\n",
       ToString(termination), message, expected_reward, num_decision_nodes, num_waypoints,
       num_starts, num_alternations, num_continuous_solves, num_unconverged_solves, iterations,
       tree_seconds, solve_seconds, total_seconds, options.max_starts, options.max_alternations,
@@ -520,7 +521,8 @@ std::string Planner::Summary::FullReport() const {
       options.max_subtree_search_nodes, options.coarse_to_fine_checkpoints, options.max_seconds,
       options.max_seconds == 0.0 ? " (no limit)" : "", options.num_threads,
       options.num_threads == 0 ? " (every hardware thread)" : "", options.max_lbfgs_iterations,
-      options.function_tolerance, options.gradient_tolerance);
+      options.function_tolerance, options.gradient_tolerance,
+      options.interior_point ? "first, L-BFGS where it does not finish" : "off (L-BFGS only)");
 }
 
 Planner::Planner(Options options) : options_(std::move(options)) {

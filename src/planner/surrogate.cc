@@ -9,6 +9,7 @@
 #include <ceres/ceres.h>
 
 #include "model/leaf_rules.h"
+#include "planner/interior.h"
 
 namespace hedge::internal {
 namespace {
@@ -220,8 +221,45 @@ double SolveFixedChoices(const Scenario& scenario, const BeliefTree& tree,
                     stats);
 }
 
+double TermsValue(const std::vector<Term>& terms, const std::vector<Eigen::Vector2d>& x) {
+  double value = 0.0;
+  for (const Term& term : terms) {
+    value += term.constant - term.weight * (x[term.var] - term.destination).norm();
+  }
+  return value;
+}
+
+namespace {
+
+// The interior-point solve's limits (Options::interior_point): it converges in 15-50
+// iterations, or stalls near a gap of 1e-12 in double precision on trees of a thousand
+// waypoints; a gap of 1e-9 of the terms' size is closer to the optimum than L-BFGS gets where
+// it creeps, so L-BFGS is run only where the gap stays above that.
+constexpr int kInteriorIterations = 100;
+constexpr double kInteriorTolerance = 1e-12;
+constexpr double kInteriorEnough = 1e-9;
+
+}  // namespace
+
 double SolveTerms(const Planner::Options& options, const FreeWaypoints& free,
                   std::vector<Term> terms, Policy* policy, SolveStats* stats) {
+  InteriorResult interior;
+  if (options.interior_point) {
+    std::vector<Eigen::Vector2d> start(free.index.size());
+    for (std::size_t v = 0; v < start.size(); ++v) start[v] = policy->waypoints[free.index[v]];
+    interior =
+        SolveTermsInterior(free, terms, start, kInteriorIterations,
+                           std::max(options.function_tolerance, kInteriorTolerance), stats->stop);
+    stats->iterations += interior.iterations;
+    if (interior.ok && interior.relative_gap <= kInteriorEnough) {
+      for (std::size_t v = 0; v < start.size(); ++v)
+        policy->waypoints[free.index[v]] = interior.x[v];
+      ++stats->solves;
+      return TermsValue(terms, interior.x);
+    }
+  }
+  // L-BFGS keeps the interior-point solve's point where that is better (it stopped early).
+  const double interior_value = interior.ok ? TermsValue(terms, interior.x) : -INFINITY;
   auto* objective = new FixedChoiceObjective(free, std::move(terms));
   ceres::GradientProblem problem(objective);  // takes ownership
   std::vector<double> parameters(2 * free.index.size());
@@ -255,11 +293,16 @@ double SolveTerms(const Planner::Options& options, const FreeWaypoints& free,
   ceres::Solve(solver_options, problem, parameters.data(), &summary);
   std::vector<Eigen::Vector2d> x(free.index.size());
   objective->Positions(parameters.data(), &x);
-  for (std::size_t v = 0; v < free.index.size(); ++v) policy->waypoints[free.index[v]] = x[v];
   ++stats->solves;
   stats->iterations += static_cast<int>(summary.iterations.size());
   if (summary.termination_type != ceres::CONVERGENCE) ++stats->unconverged;
-  return objective->Value(x);
+  double value = objective->Value(x);
+  if (interior_value > value) {
+    x = std::move(interior.x);
+    value = interior_value;
+  }
+  for (std::size_t v = 0; v < free.index.size(); ++v) policy->waypoints[free.index[v]] = x[v];
+  return value;
 }
 
 }  // namespace hedge::internal

@@ -82,6 +82,10 @@ std::vector<Term> TermsOf(const Scenario& scenario, const BeliefTree& tree, cons
 void ReportsOf(const Scenario& scenario, const BeliefTree& tree, const Policy& policy,
                const Choices& choices, const Scope& scope, std::vector<double>* reports);
 
+// The expected reward of `terms` at positions x of their waypoints: sum of constant - weight
+// |x - destination|.
+double TermsValue(const std::vector<Term>& terms, const std::vector<Eigen::Vector2d>& x);
+
 // The weighted distance sum of TermsOf (to minimise) as a function of the free waypoints'
 // disc parameters, with the finish-reach penalty.
 class FixedChoiceObjective final : public ceres::FirstOrderFunction {
@@ -114,13 +118,7 @@ class FixedChoiceObjective final : public ceres::FirstOrderFunction {
 
   // The expected reward of the free waypoints' terms at positions x (the rest of the tree adds
   // a constant): comparable between choices for the same waypoints.
-  double Value(const std::vector<Eigen::Vector2d>& x) const {
-    double value = 0.0;
-    for (const Term& term : terms_) {
-      value += term.constant - term.weight * (x[term.var] - term.destination).norm();
-    }
-    return value;
-  }
+  double Value(const std::vector<Eigen::Vector2d>& x) const { return TermsValue(terms_, x); }
 
   bool Evaluate(const double* parameters, double* cost, double* gradient) const override {
     Positions(parameters, &x_, gradient ? &maps_ : nullptr);

@@ -486,6 +486,8 @@ def test_every_option_field_is_reachable_from_python():
         changed = value * 2 if name not in ("num_threads",) else 1
         if name in ("function_tolerance", "gradient_tolerance"):
             changed = value * 10
+        if isinstance(value, bool):
+            changed = not value
         assert hedge.plan(s, **{name: changed}).summary.options[name] == changed, name
     assert hedge.plan(s, max_solve_seconds=7.0).summary.options["max_seconds"] == 7.0
     assert hedge.plan(s, threads=1).summary.options["num_threads"] == 1
