@@ -116,9 +116,9 @@ class Planner {
     // Solve each continuous problem by a primal-dual interior-point method first, and by
     // L-BFGS only where it does not finish (docs/planner.md, "The continuous solve"). It
     // converges where L-BFGS creeps (a waypoint whose best place is a destination) and where
-    // L-BFGS stops short on a rim, so plans are often better and faster to find (3.2x less CPU
-    // on 80 random missions, 11 plans higher); off by default because one of those 80 plans was
-    // 0.65% lower (docs/benchmarks.md).
+    // L-BFGS stops short on a rim, so plans are often better and faster to find (80 random
+    // missions: 3.2x less CPU, 11 plans higher); off by default because two of 100 random
+    // missions planned lower (by 0.65% and 0.084%; docs/benchmarks.md).
     bool interior_point = false;
 
     // False (with the reason in *why) if some option is out of range.
