@@ -228,21 +228,18 @@ void Issue20Sizes(benchmark::internal::Benchmark* b) {
                              {3, 40}}) {
     b->Args({n, k});
   }
+  // One plan of each, timed in the whole process's CPU (the starts run on both threads).
+  b->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->Iterations(1);
 }
 
 // Minutes in all: run it with --benchmark_filter=Issue20.
-BENCHMARK(BM_PlanManyRobots)
-    ->Name("BM_PlanManyRobotsIssue20")
-    ->Apply(Issue20Sizes)
-    ->Unit(benchmark::kMillisecond)
-    ->MeasureProcessCPUTime()
-    ->Iterations(1);
+BENCHMARK(BM_PlanManyRobots)->Name("BM_PlanManyRobotsIssue20")->Apply(Issue20Sizes);
 
 // Issue 20's sizes on RandomFamily: five scenarios a size (2, 3, 4, 5 and 6 destinations), one
 // plan each; the time is the five's, `slowest` the slowest one's CPU seconds (the whole
 // process's, as for the other issue-20 cases). Tens of CPU minutes in all (6 x 3 alone about
 // 70 s): --benchmark_filter=Family.
-void BM_PlanRandomFamily(benchmark::State& state) {
+void PlanRandomFamily(benchmark::State& state, bool interior_point) {
   const int n = static_cast<int>(state.range(0)), k = static_cast<int>(state.range(1));
   std::vector<hedge::Scenario> scenarios;
   for (int serial = 0; serial < 5; ++serial) scenarios.push_back(RandomFamily(n, k, serial));
@@ -251,8 +248,10 @@ void BM_PlanRandomFamily(benchmark::State& state) {
   // run against 162,922 to the end).
   hedge::Planner::Options options;
   options.max_seconds = 0.0;
+  options.interior_point = interior_point;
   const hedge::Planner planner(options);
   double slowest = 0.0, solves = 0.0, iterations = 0.0, unconverged = 0.0, decision_nodes = 0.0;
+  double rewards = 0.0;
   for (auto _ : state) {
     for (const hedge::Scenario& s : scenarios) {
       const std::clock_t start = std::clock();
@@ -263,19 +262,21 @@ void BM_PlanRandomFamily(benchmark::State& state) {
       iterations += plan.summary.iterations;
       unconverged += plan.summary.num_unconverged_solves;
       decision_nodes = std::max(decision_nodes, 1.0 * plan.summary.num_decision_nodes);
+      rewards += plan.evaluation.expected_reward;
     }
   }
   state.counters["slowest_cpu_s"] = slowest;
+  state.counters["expected_rewards"] = rewards;  // the five's sum, to compare plans by
   state.counters["solves"] = solves;
   state.counters["iterations"] = iterations;
   state.counters["unconverged"] = unconverged;
   state.counters["max_decision_nodes"] = decision_nodes;
 }
-BENCHMARK(BM_PlanRandomFamily)
-    ->Apply(Issue20Sizes)
-    ->Unit(benchmark::kMillisecond)
-    ->MeasureProcessCPUTime()
-    ->Iterations(1);
+void BM_PlanRandomFamily(benchmark::State& state) { PlanRandomFamily(state, false); }
+BENCHMARK(BM_PlanRandomFamily)->Apply(Issue20Sizes);
+// The same with Options::interior_point (docs/benchmarks.md, "An interior-point solve").
+void BM_PlanRandomFamilyInteriorPoint(benchmark::State& state) { PlanRandomFamily(state, true); }
+BENCHMARK(BM_PlanRandomFamilyInteriorPoint)->Apply(Issue20Sizes);
 
 // One exact evaluation with gradient, per tree node.
 void BM_EvaluateWithGradient(benchmark::State& state) {

@@ -202,23 +202,42 @@ bool StrictlyInside(const FreeWaypoints& free, const std::vector<Eigen::Vector2d
   return true;
 }
 
-// The largest value any single waypoint finds by a small move (its subtree moving with it, so
-// that the rest stays feasible), over random directions: a convex problem has no better point
-// nearby exactly when it has none at all.
+// The largest value found by small moves of one waypoint: alone (its children's offsets
+// change), with its whole subtree (their offsets kept), and turning its subtree about its
+// parent, over random directions. A necessary condition of optimality only, which the
+// comparisons with L-BFGS and the geometric optima complement.
 double BestNearby(const FreeWaypoints& free, const std::vector<Term>& terms,
                   const std::vector<Eigen::Vector2d>& x, std::mt19937& rng) {
   std::uniform_real_distribution<double> angle(-M_PI, M_PI);
   double best = ValueOf(terms, x);
-  for (std::size_t v = 0; v < x.size(); ++v) {
+  const int n = static_cast<int>(x.size());
+  auto try_point = [&](const std::vector<Eigen::Vector2d>& y) {
+    if (StrictlyInside(free, y)) best = std::max(best, ValueOf(terms, y));
+  };
+  for (int v = 0; v < n; ++v) {
+    std::vector<char> below(n, 0);  // v and every waypoint under it (parents come first)
+    below[v] = 1;
+    for (int w = v + 1; w < n; ++w) below[w] = free.parent[w] >= 0 && below[free.parent[w]];
+    const Eigen::Vector2d pivot = free.parent[v] < 0 ? free.origin[v] : x[free.parent[v]];
     for (int k = 0; k < 24; ++k) {
       for (const double step : {1e-3, 1e-5}) {
         const double a = angle(rng);
         const Eigen::Vector2d move =
             step * free.radius[v] * Eigen::Vector2d(std::cos(a), std::sin(a));
-        std::vector<Eigen::Vector2d> y = x;
-        // The waypoint alone moves; its children's offsets change accordingly.
-        y[v] += move;
-        if (StrictlyInside(free, y)) best = std::max(best, ValueOf(terms, y));
+        std::vector<Eigen::Vector2d> alone = x, subtree = x, turned = x;
+        alone[v] += move;
+        const double turn = k % 2 ? step : -step;
+        const Eigen::Matrix2d rotation =
+            (Eigen::Matrix2d() << std::cos(turn), -std::sin(turn), std::sin(turn), std::cos(turn))
+                .finished();
+        for (int w = 0; w < n; ++w) {
+          if (!below[w]) continue;
+          subtree[w] += move;
+          turned[w] = pivot + rotation * (x[w] - pivot);
+        }
+        try_point(alone);
+        try_point(subtree);
+        try_point(turned);
       }
     }
   }
@@ -314,6 +333,25 @@ TEST_CASE(
     std::mt19937 rng(7);
     CHECK(BestNearby(sur.free, sur.terms, result.x, rng) <= value + 1e-9 * size);
   }
+}
+
+TEST_CASE("SolveTermsInterior: the nearby check itself finds a chain that is off its optimum") {
+  // A straight chain along x whose first waypoint is pulled toward (0, 5): moving either
+  // waypoint alone loses, turning the chain about its origin gains. The solve finds better.
+  FreeWaypoints free;
+  free.index = {0, 1};
+  free.parent = {-1, 0};
+  free.radius = {1.0, 1.0};
+  free.origin = {Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};
+  const std::vector<Term> terms = {{1, {5.0, 0.0}, 1.0, 0.0}, {0, {0.0, 5.0}, 0.1, 0.0}};
+  const std::vector<Eigen::Vector2d> chain = {{1.0 - 1e-9, 0.0}, {2.0 - 2e-9, 0.0}};
+  std::mt19937 rng(3);
+  CHECK(BestNearby(free, terms, chain, rng) > ValueOf(terms, chain) + 1e-6);
+  const auto result = hedge::internal::SolveTermsInterior(free, terms, chain, 100, 1e-12);
+  REQUIRE(result.ok);
+  CHECK(result.converged);
+  CHECK(ValueOf(terms, result.x) > ValueOf(terms, chain) + 1e-6);
+  CHECK(BestNearby(free, terms, result.x, rng) <= ValueOf(terms, result.x) + 1e-9);
 }
 
 TEST_CASE("SolveTermsInterior: random trees of waypoints, no better point nearby") {

@@ -103,9 +103,9 @@ class InteriorSolve {
   // Until the duality gap is below tolerance times the terms' size; the iterations taken.
   int Run(int max_iterations, double tolerance, const StopCondition& stop, bool* converged,
           double* relative_gap) {
-    // The gap is measured against the terms' size (their constants and their weights times
-    // the reach), not the distance sum, which is 0 when every waypoint can sit on its
-    // destination.
+    // The gap is measured against the terms' size (sum of |constant| + weight x reach: the
+    // scale of their value), not the distance sum, which is 0 when every waypoint can sit on
+    // its destination.
     double size = 0.0;
     for (const Term& term : terms_)
       size += std::abs(term.constant) + term.weight * free_.radius[term.var];
@@ -114,14 +114,20 @@ class InteriorSolve {
     double sigma_floor = 1e-6;
     *converged = false;
     int iterations = 0;
-    *relative_gap = Gap() / size;
-    for (; iterations < max_iterations; ++iterations) {
+    if (!(size > 0.0)) {
+      // No term (only finish reaches): any feasible point is optimal, and the start is one.
+      *converged = true;
+      *relative_gap = 0.0;
+      return 0;
+    }
+    for (;; ++iterations) {
       const double mu = Gap() / M;
       *relative_gap = mu * M / size;
       if (mu * M <= tolerance * size) {
         *converged = true;
         break;
       }
+      if (iterations == max_iterations) break;
       if (stop.ShouldStop()) break;
       Factor();
       Direction(0.0, false);
@@ -338,8 +344,8 @@ InteriorResult SolveTermsInterior(const FreeWaypoints& free, const std::vector<T
                                   const std::vector<Vector2d>& start, int max_iterations,
                                   double tolerance, const StopCondition& stop) {
   // Waypoints with no term and no finish reach in their subtree do not change the objective:
-  // they keep their offsets from their parents (as under L-BFGS, where their gradient is 0),
-  // and leaving them out keeps the Newton systems nonsingular.
+  // they keep their offsets from their parents (below), and leaving them out keeps the Newton
+  // systems nonsingular.
   const int N = static_cast<int>(free.index.size());
   std::vector<char> active(N, 0);
   for (const Term& term : terms) active[term.var] = 1;
@@ -384,9 +390,13 @@ InteriorResult SolveTermsInterior(const FreeWaypoints& free, const std::vector<T
       x[v] = result.x[slot[v]];
       continue;
     }
+    // Clipped to 0.98 of the reach, as L-BFGS's start clips it (its gradient there is 0, so
+    // L-BFGS returns it so), so that every waypoint returned is strictly inside its disc.
     const Vector2d old_base = free.parent[v] < 0 ? free.origin[v] : start[free.parent[v]];
     const Vector2d base = free.parent[v] < 0 ? free.origin[v] : x[free.parent[v]];
-    x[v] = base + (start[v] - old_base);
+    const Vector2d offset = start[v] - old_base;
+    const double most = 0.98 * free.radius[v];
+    x[v] = base + (offset.norm() > most ? Vector2d(offset * (most / offset.norm())) : offset);
   }
   result.x = std::move(x);
   return result;

@@ -5,9 +5,10 @@
 // through the disc map creeps or stops short: at a waypoint whose optimum is a destination (a
 // kink) and on a rim where the disc map's radial derivative vanishes.
 //
-// Not yet the planner's solve (docs/benchmarks.md, "An interior-point solve"): it needs a
-// strictly feasible start, which some finish reaches do not leave, and from a cold start it
-// takes 15-50 iterations where a warm L-BFGS takes a few.
+// The planner runs it with Planner::Options::interior_point (off by default: docs/benchmarks.md,
+// "An interior-point solve"). It needs a strictly feasible start, which it looks for only by
+// pulling the start's offsets in, and from a cold start it takes 15-50 iterations where a warm
+// L-BFGS takes a few.
 #pragma once
 
 #include <cmath>
@@ -26,8 +27,9 @@ struct InteriorResult {
   bool ok = false;
   bool converged = false;  // the duality gap met the tolerance
   int iterations = 0;
-  // The duality gap over the terms' size (sum of |constant| + weight x reach) where it stopped:
-  // once the dual residual has vanished, a bound on how far the value is below the optimum.
+  // The duality gap over the terms' size (sum of |constant| + weight x reach, the scale of their
+  // value) where it stopped: once the dual residual has vanished, a bound on how far the value
+  // is below the optimum. (The planner passes its function tolerance, or 1e-12 if smaller.)
   double relative_gap = INFINITY;
   std::vector<Eigen::Vector2d> x;  // the free waypoints' positions, strictly inside every disc
 };

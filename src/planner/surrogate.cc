@@ -295,12 +295,14 @@ double SolveTerms(const Planner::Options& options, const FreeWaypoints& free,
   objective->Positions(parameters.data(), &x);
   ++stats->solves;
   stats->iterations += static_cast<int>(summary.iterations.size());
-  if (summary.termination_type != ceres::CONVERGENCE) ++stats->unconverged;
+  bool converged = summary.termination_type == ceres::CONVERGENCE;
   double value = objective->Value(x);
   if (interior_value > value) {
     x = std::move(interior.x);
     value = interior_value;
+    converged = interior.converged;
   }
+  if (!converged) ++stats->unconverged;
   for (std::size_t v = 0; v < free.index.size(); ++v) policy->waypoints[free.index[v]] = x[v];
   return value;
 }
