@@ -118,7 +118,7 @@ class Planner {
     // converges where L-BFGS creeps (a waypoint whose best place is a destination) and where
     // L-BFGS stops short on a rim, so plans are often better and faster to find (80 random
     // missions: 3.2x less CPU, 11 plans higher); off by default because two of 100 random
-    // missions planned lower (by 0.65% and 0.084%; docs/benchmarks.md).
+    // missions planned lower (by 0.67% and 0.084%; docs/benchmarks.md).
     bool interior_point = false;
 
     // False (with the reason in *why) if some option is out of range.
