@@ -1,6 +1,7 @@
 // Unit tests of the planner's internals (hedge::internal): the disc map, the surrogate
 // objective's gradient, Repair. The planner tests check them only end to end; here each is
 // checked against an independent reason (finite differences, the map's definition, geometry).
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -489,4 +490,101 @@ TEST_CASE("PolicyOnTree: a rule-built policy on the shared tree is BuildPolicy's
       CHECK(policy.waypoints == built.policy.waypoints);
     }
   }
+}
+
+// The finish-order search re-plans only the subtree of the knowledge state whose order a trial
+// changes, and counts the rest of the plan at its old value. That holds when Rebuild applies the
+// trial's orders (looked up through a trie of the keys) and leaves every other knowledge state
+// as it was: checked here for every trial the search would make on planned missions with early
+// finishes, against a whole evaluation and keys compared in full.
+TEST_CASE("Rebuild: an order changed at one knowledge state changes only its subtree") {
+  using hedge::internal::KeyOf;
+  using hedge::internal::OrdersByKey;
+  using hedge::internal::OrdersOf;
+  std::mt19937 rng(2026);
+  std::vector<hedge::Scenario> missions = {hedge::test::LoadShipped("early_finish.yaml")};
+  for (int serial = 0; serial < 4; ++serial) {
+    missions.push_back(
+        hedge::test::RandomScenario(rng, 3, 3, 3, serial, hedge::test::WithinReachStyle()));
+  }
+  const hedge::Planner::Options options;
+  int trials = 0, changed_orders = 0;
+  for (const hedge::Scenario& s : missions) {
+    CAPTURE(s.name);
+    const hedge::Planner::Plan plan = hedge::Planner(options).Solve(s);
+    const hedge::PolicyTree pt{plan.tree, plan.policy};
+    const OrdersByKey orders = OrdersOf(pt.tree);
+    const hedge::internal::EvaluateRequest whole;
+    const double value = hedge::internal::EvaluatePolicy(s, pt.tree, pt.policy, whole);
+    auto share = [&](const hedge::PolicyTree& of, int node) {
+      const hedge::internal::Scope scope = hedge::internal::ScopeOf(of.tree, node);
+      hedge::internal::EvaluateRequest inside;
+      inside.only_decision_nodes = &scope.decision_nodes;
+      inside.only_outcomes = &scope.outcomes;
+      return hedge::internal::EvaluatePolicy(s, of.tree, of.policy, inside);
+    };
+    for (int id : pt.tree.decision_nodes()) {
+      const hedge::BeliefNode& node = pt.tree.node(id);
+      if (node.probability <= 0.0) continue;
+      const std::vector<hedge::RobotSet> key = KeyOf(pt.tree, id);
+      for (int i = 0; i < s.num_robots(); ++i) {
+        if (!hedge::Contains(node.alive, i)) continue;
+        const Eigen::Vector2d x = hedge::PositionAt(s, pt.tree, pt.policy, id, i);
+        const double radius = hedge::ReachRadius(s, pt.tree, id, i);
+        for (int d = -1; d < s.num_destinations(); ++d) {
+          if (d == pt.tree.FinishDestination(id, i)) continue;
+          if (d >= 0 && (hedge::Contains(node.closed, d) ||
+                         (s.destinations[d].position - x).norm() > radius)) {
+            continue;
+          }
+          OrdersByKey trial = orders;
+          auto& list = trial[key];
+          std::erase_if(list, [&](const hedge::FinishOrder& o) {
+            return o.robot == i || o.destination == d;
+          });
+          if (d >= 0) list.push_back({i, d});
+          if (list.empty()) trial.erase(key);
+          const hedge::PolicyTree candidate = hedge::internal::Rebuild(s, options, pt, trial);
+          ++trials;
+          // The same knowledge state in the new tree, by its whole key.
+          int at = -1;
+          for (int c : candidate.tree.decision_nodes()) {
+            if (KeyOf(candidate.tree, c) == key) at = c;
+          }
+          REQUIRE(at >= 0);
+          // Every order outside the subtree is kept, and the trial's own order is applied.
+          const OrdersByKey rebuilt = OrdersOf(candidate.tree);
+          auto below = [&](const std::vector<hedge::RobotSet>& other) {
+            return other.size() > key.size() && std::equal(key.begin(), key.end(), other.begin());
+          };
+          for (const auto& [k, want] : trial) {
+            if (below(k)) continue;
+            const auto got = rebuilt.find(k);
+            REQUIRE(got != rebuilt.end());
+            CHECK(got->second.size() == want.size());
+            for (const hedge::FinishOrder& o : want) {
+              CHECK(std::any_of(got->second.begin(), got->second.end(), [&](const auto& g) {
+                return g.robot == o.robot && g.destination == o.destination;
+              }));
+            }
+          }
+          for (const auto& entry : rebuilt) {
+            if (!below(entry.first)) CHECK(trial.contains(entry.first));
+          }
+          // The rest of the plan is worth what it was.
+          const double rest = value - share(pt, id);
+          const double new_rest =
+              hedge::internal::EvaluatePolicy(s, candidate.tree, candidate.policy, whole) -
+              share(candidate, at);
+          CHECK(new_rest == doctest::Approx(rest).epsilon(1e-12));
+          changed_orders += d >= 0;
+        }
+      }
+    }
+  }
+  // Trials of both kinds were made (sending a robot to finish, and stopping one).
+  MESSAGE(trials, " trials, ", changed_orders, " sending a robot to finish");
+  CHECK(trials > 20);
+  CHECK(changed_orders > 0);
+  CHECK(trials > changed_orders);
 }

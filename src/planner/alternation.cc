@@ -4,7 +4,6 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
-#include <set>
 #include <unordered_map>
 
 #include "hedge/baselines.h"
@@ -293,6 +292,7 @@ PolicyTree Rebuild(const Scenario& scenario, const Planner::Options& options,
   // compared at every node, made this quadratic in the depth (k = 1,024 two robots: a tenth of
   // the plan).
   std::unordered_map<std::uint64_t, int> old_children;  // (old parent, key entry) -> old child
+  old_children.reserve(from.tree.decision_nodes().size());
   for (int id : from.tree.decision_nodes()) {
     const BeliefNode& node = from.tree.node(id);
     if (node.parent < 0) continue;
@@ -300,25 +300,49 @@ PolicyTree Rebuild(const Scenario& scenario, const Planner::Options& options,
         std::uint64_t{static_cast<std::uint32_t>(node.parent)} << 32 | KeyEntry(from.tree, node),
         id);
   }
-  std::unordered_map<int, int> counterpart;  // new decision node -> old one, or -1
-  std::set<std::size_t> order_depths;        // only keys this long can have wanted orders
-  for (const auto& entry : orders) order_depths.insert(entry.first.size());
+  // By new node: its old counterpart and its key's trie node (-1: none).
+  std::vector<int> counterpart(from.tree.num_nodes(), -1), trie_at(from.tree.num_nodes(), -1);
+  // The wanted orders' keys as a trie, walked like the counterparts: KeyOf and a map lookup at
+  // every node were most of a rebuild, and the finish-order search rebuilds once a trial.
+  std::unordered_map<std::uint64_t, int> trie_children;  // (trie node, key entry) -> trie node
+  std::vector<const std::vector<FinishOrder>*> trie_orders = {nullptr};  // 0: the empty key
+  for (const auto& [key, list] : orders) {
+    int at = 0;
+    for (const RobotSet entry : key) {
+      const auto [child, added] =
+          trie_children.try_emplace(std::uint64_t{static_cast<std::uint32_t>(at)} << 32 | entry,
+                                    static_cast<int>(trie_orders.size()));
+      if (added) trie_orders.push_back(nullptr);
+      at = child->second;
+    }
+    trie_orders[at] = &list;
+  }
   return BuildPolicy(
       scenario, options.tree,
       [&](const BeliefTree& tree, const BeliefNode& node,
           const std::vector<Eigen::Vector2d>& positions, std::vector<Move>& moves) {
+        if (node.id >= static_cast<int>(counterpart.size())) {
+          counterpart.resize(2 * node.id + 1, -1);
+          trie_at.resize(2 * node.id + 1, -1);
+        }
         int old = node.parent < 0 && from.tree.node(0).decision_index >= 0 ? 0 : -1;  // the roots
-        if (const auto parent = counterpart.find(node.parent);
-            node.parent >= 0 && parent != counterpart.end() && parent->second >= 0) {
-          const auto child =
-              old_children.find(std::uint64_t{static_cast<std::uint32_t>(parent->second)} << 32 |
-                                KeyEntry(tree, node));
-          if (child != old_children.end()) old = child->second;
+        int at = node.parent < 0 ? 0 : -1;
+        if (node.parent >= 0) {
+          const std::uint64_t entry = KeyEntry(tree, node);
+          if (counterpart[node.parent] >= 0) {
+            const auto child = old_children.find(
+                std::uint64_t{static_cast<std::uint32_t>(counterpart[node.parent])} << 32 | entry);
+            if (child != old_children.end()) old = child->second;
+          }
+          if (trie_at[node.parent] >= 0) {
+            const auto child = trie_children.find(
+                std::uint64_t{static_cast<std::uint32_t>(trie_at[node.parent])} << 32 | entry);
+            if (child != trie_children.end()) at = child->second;
+          }
         }
         counterpart[node.id] = old;
-        const auto wanted = order_depths.contains(static_cast<std::size_t>(node.checkpoint))
-                                ? orders.find(KeyOf(tree, node.id))
-                                : orders.end();
+        trie_at[node.id] = at;
+        const std::vector<FinishOrder>* wanted = at >= 0 ? trie_orders[at] : nullptr;
         DestinationSet taken = node.closed;
         for (int i = 0; i < tree.num_robots(); ++i) {
           if (!Contains(node.alive, i)) continue;
@@ -331,8 +355,8 @@ PolicyTree Rebuild(const Scenario& scenario, const Planner::Options& options,
           moves[i].waypoint = step.norm() <= radius
                                   ? target
                                   : Eigen::Vector2d(positions[i] + step * (radius / step.norm()));
-          if (wanted == orders.end()) continue;
-          for (const FinishOrder& order : wanted->second) {
+          if (!wanted) continue;
+          for (const FinishOrder& order : *wanted) {
             if (order.robot != i || Contains(taken, order.destination)) continue;
             if ((scenario.destinations[order.destination].position - positions[i]).norm() <=
                 radius) {

@@ -4,9 +4,23 @@
 #include <cmath>
 #include <vector>
 
+#include "model/evaluate_internal.h"
 #include "planner/alternation.h"
 
 namespace hedge::internal {
+
+namespace {
+
+// The decision node of `tree` with knowledge state `key` (KeyOf), or -1.
+int NodeOfKey(const BeliefTree& tree, const std::vector<RobotSet>& key) {
+  int id = 0;
+  for (const RobotSet entry : key) {
+    if ((id = tree.ChildWithSurvivors(id, entry)) < 0) return -1;
+  }
+  return tree.node(id).kind == NodeKind::kDecision ? id : -1;
+}
+
+}  // namespace
 
 double SearchFinishOrders(const Scenario& scenario, const Planner::Options& options, PolicyTree* pt,
                           double value, SolveStats* stats, int* rounds) {
@@ -16,46 +30,81 @@ double SearchFinishOrders(const Scenario& scenario, const Planner::Options& opti
   // (k = 1-40) the plans were the same as with full trials to 1e-9.
   const Planner::Options trial_options = ScreeningOptions(options);
   bool changed = false;
+  OrdersByKey current = OrdersOf(pt->tree);
   for (int pass = 0; pass < options.max_finish_passes; ++pass) {
     bool improved = false;
-    const OrdersByKey current = OrdersOf(pt->tree);
-    for (int id : pt->tree.decision_nodes()) {
+    // The tree changes under the scan (a kept trial rebuilds it), so nodes are visited by
+    // position; a kept trial visits its node again, for another robot's order there.
+    for (int p = 0; p < pt->tree.num_decision_nodes(); ++p) {
       if (stats->OutOfTime()) return value;
+      const int id = pt->tree.decision_nodes()[p];
       const BeliefNode& node = pt->tree.node(id);
       if (node.probability <= 0.0) continue;
-      std::vector<RobotSet> key;  // made at the node's first trial: most nodes have none
-      for (int i = 0; i < scenario.num_robots() && !improved; ++i) {
+      // An order at the node changes only its subtree: a trial re-plans the subtree, with the
+      // waypoints above held (the robots' positions at the node are then the same, so every
+      // order tried stays reachable), and the plan's value is the rest's plus the subtree's.
+      // Re-planning the whole tree for each trial cost (trials x tree) alternations, the plan's
+      // largest part (6 robots x 4 checkpoints: 168 of 169 s); the final alternation below
+      // moves the waypoints above for the orders kept. Made at the node's first trial: most
+      // nodes have none.
+      std::vector<RobotSet> key;
+      double rest = 0.0;
+      bool kept = false;
+      for (int i = 0; i < scenario.num_robots() && !kept; ++i) {
         if (!Contains(node.alive, i)) continue;
         const Eigen::Vector2d x = PositionAt(scenario, pt->tree, pt->policy, id, i);
         const double radius = ReachRadius(scenario, pt->tree, id, i);
         const int now = pt->tree.FinishDestination(id, i);
-        for (int d = -1; d < scenario.num_destinations() && !improved; ++d) {
+        for (int d = -1; d < scenario.num_destinations() && !kept; ++d) {
           if (d == now) continue;
           if (stats->OutOfTime()) return value;
           if (d >= 0 && (Contains(node.closed, d) ||
                          (scenario.destinations[d].position - x).norm() > radius)) {
             continue;
           }
-          if (key.empty()) key = KeyOf(pt->tree, id);
-          OrdersByKey trial = current;
-          auto& list = trial[key];
+          if (key.empty()) {
+            key = KeyOf(pt->tree, id);
+            const Scope scope = ScopeOf(pt->tree, id);
+            EvaluateRequest inside;
+            inside.only_decision_nodes = &scope.decision_nodes;
+            inside.only_outcomes = &scope.outcomes;
+            rest = value - EvaluatePolicy(scenario, pt->tree, pt->policy, inside);
+          }
+          // The trial's orders: the plan's, changed at the key and put back after the rebuild
+          // (a copy of every order per trial was a fifth of the search).
+          const auto found = current.find(key);
+          std::vector<FinishOrder> list;
+          if (found != current.end()) list = found->second;
+          const std::vector<FinishOrder> before = list;
           std::erase_if(list,
                         [&](const FinishOrder& o) { return o.robot == i || o.destination == d; });
           if (d >= 0) list.push_back({i, d});
-          if (list.empty()) trial.erase(key);
-          PolicyTree candidate = Rebuild(scenario, options, *pt, trial);
+          if (list.empty()) {
+            current.erase(key);
+          } else {
+            current[key] = std::move(list);
+          }
+          PolicyTree candidate = Rebuild(scenario, options, *pt, current);
+          if (before.empty()) {
+            current.erase(key);
+          } else {
+            current[key] = before;
+          }
+          const int at = NodeOfKey(candidate.tree, key);
+          if (at < 0) continue;
           bool converged = false;
           const double v =
-              Alternate(scenario, trial_options, nullptr, candidate.tree, &candidate.policy, stats,
-                        rounds, &converged, ScopeOf(candidate.tree, 0));
+              rest + Alternate(scenario, trial_options, nullptr, candidate.tree, &candidate.policy,
+                               stats, rounds, &converged, ScopeOf(candidate.tree, at));
           if (v > value + 1e-12 * std::max(1.0, std::abs(value))) {
             value = v;
             *pt = std::move(candidate);
-            improved = changed = true;
+            current = OrdersOf(pt->tree);
+            kept = improved = changed = true;
           }
         }
       }
-      if (improved) break;  // the tree changed: scan it again
+      if (kept) --p;  // the same knowledge state again, in the rebuilt tree
     }
     if (!improved) break;
   }
