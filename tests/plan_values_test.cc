@@ -62,7 +62,11 @@ TEST_CASE("plan values: every sampled plan has the expected reward and simulated
     CAPTURE(stored.file);
     const hedge::Scenario scenario =
         hedge::LoadScenarioFile(std::string(HEDGE_SOURCE_DIR) + "/" + stored.file);
-    const hedge::Plan plan = hedge::Planner().Solve(scenario);
+    // b94646c solved with L-BFGS only; teams now use the interior-point solve by default (the
+    // next test).
+    hedge::Planner::Options lbfgs;
+    lbfgs.interior_point = false;
+    const hedge::Plan plan = hedge::Planner(lbfgs).Solve(scenario);
     // The solves stop at a relative change of 1e-14; the two implementations agreed to 2e-15.
     const double scale = std::max(1.0, std::abs(stored.expected_reward));
     CHECK(std::abs(plan.evaluation.expected_reward - stored.expected_reward) <= 1e-12 * scale);
@@ -96,7 +100,7 @@ TEST_CASE("plan values: with the interior-point solve, no sampled plan is below 
     const hedge::Plan plan = hedge::Planner(planner).Solve(scenario);
     const double scale = std::max(1.0, std::abs(stored.expected_reward));
     CHECK(plan.evaluation.expected_reward >= stored.expected_reward - 1e-10 * scale);
-    CHECK(plan.summary.options.interior_point);
+    CHECK(plan.summary.options.interior_point == true);
     hedge::Simulator::Options options;
     options.trials = 20000;
     options.seed = 7;

@@ -24,9 +24,16 @@ void AddPlanningOptions(CLI::App* command, Planner::Options& options, std::strin
   command->add_option("--max-seconds", options.max_seconds, std::string(limit_help))
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
-  command->add_flag("--interior-point", options.interior_point,
-                    "solve each continuous problem by the interior-point method first, L-BFGS "
-                    "where it does not finish (often faster and better; docs/cli.md)");
+  // Unset unless given: the planner then decides (for teams of three or more).
+  CLI::Option* on = command->add_flag_callback(
+      "--interior-point", [&options] { options.interior_point = true; },
+      "solve each continuous problem by the interior-point method first, L-BFGS where it does "
+      "not finish (the default for teams of three or more; docs/cli.md)");
+  command
+      ->add_flag_callback(
+          "--no-interior-point", [&options] { options.interior_point = false; },
+          "L-BFGS only (the default for two robots)")
+      ->excludes(on);
 }
 
 std::string SecondsText(double seconds) {

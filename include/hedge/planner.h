@@ -116,10 +116,13 @@ class Planner {
     // Solve each continuous problem by a primal-dual interior-point method first, and by
     // L-BFGS only where it does not finish (docs/planner.md, "The continuous solve"). It
     // converges where L-BFGS creeps (a waypoint whose best place is a destination) and where
-    // L-BFGS stops short on a rim, so plans are often better and faster to find (80 random
-    // missions: 3.2x less CPU, 11 plans higher); off by default because two of 100 random
-    // missions planned lower (by 0.67% and 0.084%; docs/benchmarks.md).
-    bool interior_point = false;
+    // L-BFGS stops short on a rim. Unset (the default) means for teams of three or more: on
+    // 98 random missions of 3-6 robots plans took 2.6x less CPU than with L-BFGS alone, 18
+    // higher and 2 lower (docs/benchmarks.md), while two robots' long chains of waypoints,
+    // which L-BFGS solves in a few iterations from its warm starts, took up to 8x longer
+    // (k = 1,024: 12 -> 95 ms) for the same plans. true or false forces it; the plan's
+    // summary.options says which was used.
+    std::optional<bool> interior_point;
 
     // False (with the reason in *why) if some option is out of range.
     bool IsValid(std::string* why) const;

@@ -352,9 +352,12 @@ void CheckDrivable(const Scenario& scenario, const Planner::Plan& plan) {
 
 }  // namespace
 
-Planner::Plan SolvePlan(const Planner::Options& options, const Scenario& scenario,
+Planner::Plan SolvePlan(const Planner::Options& requested, const Scenario& scenario,
                         Clock::time_point start_time, const StopCondition& stop,
                         std::vector<PolicyTree>* chains, ProgressReporter* progress) {
+  Planner::Options options = requested;
+  // Unset: the interior-point solve for teams (Options::interior_point says why).
+  if (!options.interior_point) options.interior_point = scenario.num_robots() >= 3;
   Planner::Plan plan;
   plan.scenario = scenario;
   Planner::Summary& summary = plan.summary;
@@ -522,7 +525,9 @@ std::string Planner::Summary::FullReport() const {
       options.max_seconds == 0.0 ? " (no limit)" : "", options.num_threads,
       options.num_threads == 0 ? " (every hardware thread)" : "", options.max_lbfgs_iterations,
       options.function_tolerance, options.gradient_tolerance,
-      options.interior_point ? "first, L-BFGS where it does not finish" : "off (L-BFGS only)");
+      !options.interior_point   ? "for teams of three or more"
+      : *options.interior_point ? "first, L-BFGS where it does not finish"
+                                : "off (L-BFGS only)");
 }
 
 Planner::Planner(Options options) : options_(std::move(options)) {

@@ -244,7 +244,7 @@ constexpr double kInteriorEnough = 1e-9;
 double SolveTerms(const Planner::Options& options, const FreeWaypoints& free,
                   std::vector<Term> terms, Policy* policy, SolveStats* stats) {
   InteriorResult interior;
-  if (options.interior_point) {
+  if (options.interior_point.value_or(false)) {
     std::vector<Eigen::Vector2d> start(free.index.size());
     for (std::size_t v = 0; v < start.size(); ++v) start[v] = policy->waypoints[free.index[v]];
     interior =
