@@ -2,6 +2,7 @@
 // Run: build/bench/hedge_bench   (Release build)
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <ctime>
 #include <random>
 #include <utility>
@@ -239,7 +240,7 @@ BENCHMARK(BM_PlanManyRobots)->Name("BM_PlanManyRobotsIssue20")->Apply(Issue20Siz
 // plan each; the time is the five's, `slowest` the slowest one's CPU seconds (the whole
 // process's, as for the other issue-20 cases). Tens of CPU minutes in all (6 x 3 alone about
 // 70 s): --benchmark_filter=Family.
-void PlanRandomFamily(benchmark::State& state, bool interior_point) {
+void PlanRandomFamily(benchmark::State& state, std::optional<bool> interior_point) {
   const int n = static_cast<int>(state.range(0)), k = static_cast<int>(state.range(1));
   std::vector<hedge::Scenario> scenarios;
   for (int serial = 0; serial < 5; ++serial) scenarios.push_back(RandomFamily(n, k, serial));
@@ -272,11 +273,12 @@ void PlanRandomFamily(benchmark::State& state, bool interior_point) {
   state.counters["unconverged"] = unconverged;
   state.counters["max_decision_nodes"] = decision_nodes;
 }
-void BM_PlanRandomFamily(benchmark::State& state) { PlanRandomFamily(state, false); }
+void BM_PlanRandomFamily(benchmark::State& state) { PlanRandomFamily(state, std::nullopt); }
 BENCHMARK(BM_PlanRandomFamily)->Apply(Issue20Sizes);
-// The same with Options::interior_point (docs/benchmarks.md, "An interior-point solve").
-void BM_PlanRandomFamilyInteriorPoint(benchmark::State& state) { PlanRandomFamily(state, true); }
-BENCHMARK(BM_PlanRandomFamilyInteriorPoint)->Apply(Issue20Sizes);
+// The same with L-BFGS alone (Options::interior_point = false; the default uses the
+// interior-point solve for these teams: docs/benchmarks.md, "Issue 20, session 15").
+void BM_PlanRandomFamilyLbfgs(benchmark::State& state) { PlanRandomFamily(state, false); }
+BENCHMARK(BM_PlanRandomFamilyLbfgs)->Apply(Issue20Sizes);
 
 // One exact evaluation with gradient, per tree node.
 void BM_EvaluateWithGradient(benchmark::State& state) {

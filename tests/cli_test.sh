@@ -278,13 +278,14 @@ expect 2 "" -- "$HEDGE" plan "$SCENARIOS/thesis_exp1.yaml" --max-starts 1.5
 expect 0 "interior point +first, L-BFGS where it does not finish" -- \
   "$HEDGE" plan "$SCENARIOS/thesis_exp1.yaml" --interior-point --report
 expect 0 "Expected reward: 0.6598" -- "$HEDGE" plan "$SCENARIOS/thesis_exp1.yaml" --interior-point
-# Unset, it is off for two robots and on for teams; --no-interior-point turns it off, and the two
-# flags together are a usage error.
+# Unset, it is off for two robots and for teams that cannot finish early, on for teams that can
+# (field_mdrs); --no-interior-point turns it off, and the two flags together are a usage error.
 expect 0 "interior point +off \(L-BFGS only\)" -- "$HEDGE" plan "$SCENARIOS/thesis_exp1.yaml" --report
+expect 0 "interior point +off \(L-BFGS only\)" -- "$HEDGE" plan "$SCENARIOS/three_robots.yaml" --report
 expect 0 "interior point +first, L-BFGS where it does not finish" -- \
-  "$HEDGE" plan "$SCENARIOS/three_robots.yaml" --report
+  "$HEDGE" plan "$SCENARIOS/field_mdrs.yaml" --report
 expect 0 "interior point +off \(L-BFGS only\)" -- \
-  "$HEDGE" plan "$SCENARIOS/three_robots.yaml" --no-interior-point --report
+  "$HEDGE" plan "$SCENARIOS/field_mdrs.yaml" --no-interior-point --report
 expect 2 "excludes" -- "$HEDGE" plan "$SCENARIOS/three_robots.yaml" --interior-point --no-interior-point
 expect 0 "2000 trials" -- "$HEDGE" simulate "$SCENARIOS/thesis_exp1.yaml" --trials 2e3
 expect 2 "" -- "$HEDGE" simulate "$SCENARIOS/thesis_exp1.yaml" --trials 2.5e0

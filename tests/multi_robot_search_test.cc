@@ -616,6 +616,9 @@ destinations:
 //   HEDGE_WIDE_SAMPLES (default 2)  random scenarios, and
 //   HEDGE_WIDE_STARTS  (default 26) starts of the independent search per scenario,
 // e.g. HEDGE_WIDE_SAMPLES=200 HEDGE_WIDE_STARTS=300 multi_robot_search_test -tc='*wider*'.
+// HEDGE_WIDE_EARLY_ONLY=1 skips the samples in which nobody can reach a destination by tau_k:
+// for a change to the finish-order search or to what runs only where robots can finish early,
+// whose plans there cannot change (the search's random starts then differ from a full run's).
 // The search runs over the waypoints of hedge's tree, holding hedge's finish orders where it
 // gives any (a robot able to reach a destination by tau_k may be ordered to finish early; its
 // waypoint is then unused): a valid policy, so its value is a lower bound on the optimum, and if
@@ -845,6 +848,7 @@ TEST_CASE("Planner: a wider independent search on random three- and four-robot s
     if (serial < first) continue;
     INFO(hedge::test::ScenarioYaml(s));
     const bool early = AnyEarlyArrival(s);
+    if (!early && hedge::test::EnvironmentCount("HEDGE_WIDE_EARLY_ONLY", 0) > 0) continue;
     early_count += early;
     shared_count += s.robots[0].start == s.robots[1].start;
     // The YAML reloads to the same scenario, so a reported case can be rerun with `hedge plan`.

@@ -66,12 +66,16 @@ TEST_CASE("Planner::Summary: holds the options used and counts the unconverged s
   CHECK(plan.summary.num_unconverged_solves >= 0);
   CHECK(plan.summary.num_unconverged_solves <= plan.summary.num_continuous_solves);
   CHECK(plan.summary.FullReport().find("max starts           3") != std::string::npos);
-  // The interior-point solve, left unset, is used for teams of three or more only, and the
-  // summary says which; set, it is used as set.
+  // The interior-point solve, left unset, is used for teams of three or more that can finish
+  // early only (field_mdrs: three rovers, some destinations within reach before the end), and
+  // the summary says which; set, it is used as set.
   CHECK(plan.summary.options.interior_point == false);
   CHECK(hedge::Planner()
-            .Solve(hedge::test::LoadShipped("three_robots.yaml"))
+            .Solve(hedge::test::LoadShipped("field_mdrs.yaml"))
             .summary.options.interior_point == true);
+  CHECK(hedge::Planner()
+            .Solve(hedge::test::LoadShipped("three_robots.yaml"))
+            .summary.options.interior_point == false);
   hedge::Planner::Options forced = options;
   forced.interior_point = true;
   CHECK(hedge::Planner(forced).Solve(s).summary.options.interior_point == true);

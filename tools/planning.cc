@@ -24,15 +24,15 @@ void AddPlanningOptions(CLI::App* command, Planner::Options& options, std::strin
   command->add_option("--max-seconds", options.max_seconds, std::string(limit_help))
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
-  // Unset unless given: the planner then decides (for teams of three or more).
+  // Unset unless given: the planner then decides (on for teams that can finish early).
   CLI::Option* on = command->add_flag_callback(
       "--interior-point", [&options] { options.interior_point = true; },
       "solve each continuous problem by the interior-point method first, L-BFGS where it does "
-      "not finish (the default for teams of three or more; docs/cli.md)");
+      "not finish (the default for teams that can finish early; docs/cli.md)");
   command
       ->add_flag_callback(
           "--no-interior-point", [&options] { options.interior_point = false; },
-          "L-BFGS only (the default for two robots)")
+          "L-BFGS only (the default elsewhere)")
       ->excludes(on);
 }
 

@@ -5,10 +5,10 @@
 // through the disc map creeps or stops short: at a waypoint whose optimum is a destination (a
 // kink) and on a rim where the disc map's radial derivative vanishes.
 //
-// The planner runs it with Planner::Options::interior_point (off by default: docs/benchmarks.md,
-// "An interior-point solve"). It needs a strictly feasible start, which it looks for only by
-// pulling the start's offsets in, and from a cold start it takes 15-50 iterations where a warm
-// L-BFGS takes a few.
+// The planner runs it with Planner::Options::interior_point (unset, for teams that can finish
+// early: docs/benchmarks.md, "An interior-point solve"). It needs a strictly feasible start, which
+// it looks for only by pulling the start's offsets in, and from a cold start it takes 15-50
+// iterations where a warm L-BFGS takes a few.
 #pragma once
 
 #include <cmath>

@@ -356,8 +356,11 @@ Planner::Plan SolvePlan(const Planner::Options& requested, const Scenario& scena
                         Clock::time_point start_time, const StopCondition& stop,
                         std::vector<PolicyTree>* chains, ProgressReporter* progress) {
   Planner::Options options = requested;
-  // Unset: the interior-point solve for teams (Options::interior_point says why).
-  if (!options.interior_point) options.interior_point = scenario.num_robots() >= 3;
+  // Unset: the interior-point solve for teams that can finish early (Options::interior_point
+  // says why).
+  if (!options.interior_point) {
+    options.interior_point = scenario.num_robots() >= 3 && CanFinishBeforeLast(scenario);
+  }
   Planner::Plan plan;
   plan.scenario = scenario;
   Planner::Summary& summary = plan.summary;
@@ -525,7 +528,7 @@ std::string Planner::Summary::FullReport() const {
       options.max_seconds == 0.0 ? " (no limit)" : "", options.num_threads,
       options.num_threads == 0 ? " (every hardware thread)" : "", options.max_lbfgs_iterations,
       options.function_tolerance, options.gradient_tolerance,
-      !options.interior_point   ? "for teams of three or more"
+      !options.interior_point   ? "for teams that can finish early"
       : *options.interior_point ? "first, L-BFGS where it does not finish"
                                 : "off (L-BFGS only)");
 }
