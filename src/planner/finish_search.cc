@@ -45,9 +45,8 @@ double SearchFinishOrders(const Scenario& scenario, const Planner::Options& opti
       // order tried stays reachable), and the plan's value is the rest's plus the subtree's.
       // Re-planning the whole tree for each trial cost (trials x tree) alternations, the plan's
       // largest part (6 robots x 4 checkpoints: 168 of 169 s); the final alternation below
-      // moves the waypoints above for the orders kept. Made at the node's first trial: most
-      // nodes have none.
-      std::vector<RobotSet> key;
+      // moves the waypoints above for the orders kept.
+      std::vector<RobotSet> key;  // with `rest`, made at the node's first trial: most have none
       double rest = 0.0;
       bool kept = false;
       for (int i = 0; i < scenario.num_robots() && !kept; ++i) {

@@ -32,7 +32,8 @@ double SearchFirstLevelJointly(const Scenario& scenario, const Planner::Options&
                                PolicyTree* pt, double value, SolveStats* stats, int* rounds);
 
 // Local search over finish orders: toggles one robot's order at one decision node (finish at a
-// reachable open destination, another one, or not at all), re-optimises, keeps improvements.
+// reachable open destination, another one, or not at all), re-optimises that node's subtree
+// with the waypoints above held, keeps improvements, and alternates the whole tree at the end.
 double SearchFinishOrders(const Scenario& scenario, const Planner::Options& options, PolicyTree* pt,
                           double value, SolveStats* stats, int* rounds);
 
