@@ -76,8 +76,9 @@ class Planner {
     // Rounds of "fix the discrete choices, optimise the waypoints, re-derive the choices" per
     // start; each round can only increase the expected reward.
     int max_alternations = 50;
-    // Passes of the local search over finish orders (who finishes where before the last
-    // checkpoint); only run when some robot can reach a destination by then.
+    // Sweeps of the local search over finish orders (who finishes where before the last
+    // checkpoint) over every decision node; it ends after a sweep that keeps no change. Only
+    // run when some robot can reach a destination by then.
     int max_finish_passes = 20;
     // The finish-order search runs from the best this many starts with distinct discrete
     // choices (after their alternation); 0 turns it off.
