@@ -262,7 +262,7 @@ TEST_CASE(
   // of reach gives the rim point on the straight line to it.
   const FreeWaypoints free = OneWaypoint(1.0);
   const std::vector<Eigen::Vector2d> start = {{0.3, 0.4}};
-  for (const Eigen::Vector2d d :
+  for (const Eigen::Vector2d& d :
        {Eigen::Vector2d(0.5, 0.0), Eigen::Vector2d(-0.2, 0.7), Eigen::Vector2d(2.0, 0.0),
         Eigen::Vector2d(3.0, -4.0), Eigen::Vector2d(1.0, 0.0)}) {
     CAPTURE(d.transpose());
