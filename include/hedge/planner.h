@@ -118,9 +118,9 @@ class Planner {
     // L-BFGS only where it does not finish (docs/planner.md, "The continuous solve"). It
     // converges where L-BFGS creeps (a waypoint whose best place is a destination) and where
     // L-BFGS stops short on a rim. Unset (the default) means for teams of three or more in
-    // which some robot can finish before the last checkpoint, where those kinks arise: on 98
+    // which some robot can finish before the last checkpoint, where those kinks arise: on 80
     // such random missions of 3-6 robots plans took 12x less CPU than before (2.6x less than
-    // with L-BFGS alone), 18 higher and 2 lower (docs/benchmarks.md). Elsewhere L-BFGS from
+    // with L-BFGS alone), 17 higher and 2 lower (docs/benchmarks.md). Elsewhere L-BFGS from
     // its warm starts converges in a few iterations and the interior-point method, starting
     // afresh, was slower for the same plans (two robots, k = 1,024: 12 -> 95 ms; ManyRobots
     // 5 x 5, nobody early: 2.8 -> 6.8 CPU s). true or false forces it; the plan's
