@@ -517,11 +517,8 @@ TEST_CASE("Rebuild: an order changed at one knowledge state changes only its sub
     const hedge::internal::EvaluateRequest whole;
     const double value = hedge::internal::EvaluatePolicy(s, pt.tree, pt.policy, whole);
     auto share = [&](const hedge::PolicyTree& of, int node) {
-      const hedge::internal::Scope scope = hedge::internal::ScopeOf(of.tree, node);
-      hedge::internal::EvaluateRequest inside;
-      inside.only_decision_nodes = &scope.decision_nodes;
-      inside.only_outcomes = &scope.outcomes;
-      return hedge::internal::EvaluatePolicy(s, of.tree, of.policy, inside);
+      return hedge::internal::ScopeValue(s, of.tree, of.policy,
+                                         hedge::internal::ScopeOf(of.tree, node));
     };
     for (int id : pt.tree.decision_nodes()) {
       const hedge::BeliefNode& node = pt.tree.node(id);

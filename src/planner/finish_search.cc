@@ -4,7 +4,6 @@
 #include <cmath>
 #include <vector>
 
-#include "model/evaluate_internal.h"
 #include "planner/alternation.h"
 
 namespace hedge::internal {
@@ -63,32 +62,18 @@ double SearchFinishOrders(const Scenario& scenario, const Planner::Options& opti
           }
           if (key.empty()) {
             key = KeyOf(pt->tree, id);
-            const Scope scope = ScopeOf(pt->tree, id);
-            EvaluateRequest inside;
-            inside.only_decision_nodes = &scope.decision_nodes;
-            inside.only_outcomes = &scope.outcomes;
-            rest = value - EvaluatePolicy(scenario, pt->tree, pt->policy, inside);
+            rest = value - ScopeValue(scenario, pt->tree, pt->policy, ScopeOf(pt->tree, id));
           }
           // The trial's orders: the plan's, changed at the key and put back after the rebuild
-          // (a copy of every order per trial was a fifth of the search).
-          const auto found = current.find(key);
-          std::vector<FinishOrder> list;
-          if (found != current.end()) list = found->second;
+          // (a copy of every order per trial was a fifth of the search). An empty list asks
+          // Rebuild for no order, as no entry does.
+          std::vector<FinishOrder>& list = current[key];
           const std::vector<FinishOrder> before = list;
           std::erase_if(list,
                         [&](const FinishOrder& o) { return o.robot == i || o.destination == d; });
           if (d >= 0) list.push_back({i, d});
-          if (list.empty()) {
-            current.erase(key);
-          } else {
-            current[key] = std::move(list);
-          }
           PolicyTree candidate = Rebuild(scenario, options, *pt, current);
-          if (before.empty()) {
-            current.erase(key);
-          } else {
-            current[key] = before;
-          }
+          list = before;
           const int at = NodeOfKey(candidate.tree, key);
           if (at < 0) continue;
           bool converged = false;

@@ -6,7 +6,6 @@
 #include <limits>
 #include <vector>
 
-#include "model/evaluate_internal.h"
 #include "hedge/baselines.h"
 #include "planner/alternation.h"
 #include "planner/parallel.h"
@@ -103,10 +102,7 @@ double SearchSubtrees(const Scenario& scenario, const Planner::Options& options,
       const Scope scope = ScopeOf(tree, id);
       // Outside the subtree nothing changes: the whole plan's value is the rest's plus the
       // subtree's, and only the subtree is evaluated again.
-      EvaluateRequest inside;
-      inside.only_decision_nodes = &scope.decision_nodes;
-      inside.only_outcomes = &scope.outcomes;
-      const double rest = value - EvaluatePolicy(scenario, tree, pt->policy, inside);
+      const double rest = value - ScopeValue(scenario, tree, pt->policy, scope);
       const std::vector<std::vector<int>> targets = CandidateAssignments(
           scenario, node.alive, positions, tree.OpenDestinations(id), options.max_subtree_starts);
       const int count = static_cast<int>(targets.size());

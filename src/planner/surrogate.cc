@@ -95,6 +95,14 @@ Scope ScopeOf(const BeliefTree& tree, int root) {
   return scope;
 }
 
+double ScopeValue(const Scenario& scenario, const BeliefTree& tree, const Policy& policy,
+                  const Scope& scope) {
+  EvaluateRequest inside;
+  inside.only_decision_nodes = &scope.decision_nodes;
+  inside.only_outcomes = &scope.outcomes;
+  return EvaluatePolicy(scenario, tree, policy, inside);
+}
+
 FreeWaypoints FreeWaypointsOf(const Scenario& scenario, const BeliefTree& tree,
                               const Policy& policy, const std::vector<int>& robots,
                               const Scope& scope) {

@@ -53,6 +53,12 @@ struct Scope {
 // The scope of the subtree rooted at decision node `root` (the whole tree for 0).
 Scope ScopeOf(const BeliefTree& tree, int root);
 
+// The scope's share of the policy's expected reward (its decision nodes' finishes and its
+// outcomes), at a cost in proportion to its size: a search that re-plans a subtree counts the
+// rest of the plan as the whole value less this.
+double ScopeValue(const Scenario& scenario, const BeliefTree& tree, const Policy& policy,
+                  const Scope& scope);
+
 // The waypoints of `robots` in the scope, with where they start from under `policy`.
 FreeWaypoints FreeWaypointsOf(const Scenario& scenario, const BeliefTree& tree,
                               const Policy& policy, const std::vector<int>& robots,
