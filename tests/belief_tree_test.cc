@@ -120,3 +120,70 @@ TEST_CASE("BeliefTree: refuses a tree with too many nodes in all, naming them") 
   options.max_nodes = 29;
   CHECK(hedge::BeliefTree::Build(MakeScenario(3, {1.0, 2.0}), options).num_nodes() == 29);
 }
+
+namespace {
+
+// Every field of every node, the orders and the outcome list: what SetLastFinishOrders must
+// reproduce of Build.
+void CheckSameTree(const hedge::BeliefTree& a, const hedge::BeliefTree& b) {
+  REQUIRE(a.num_nodes() == b.num_nodes());
+  CHECK(a.outcome_nodes() == b.outcome_nodes());
+  CHECK(a.decision_nodes() == b.decision_nodes());
+  for (int id = 0; id < a.num_nodes(); ++id) {
+    CAPTURE(id);
+    const hedge::BeliefNode &x = a.node(id), &y = b.node(id);
+    CHECK(x.parent == y.parent);
+    CHECK(x.probability == y.probability);
+    CHECK(x.alive == y.alive);
+    CHECK(x.dead == y.dead);
+    CHECK(x.finished == y.finished);
+    CHECK(x.finishing == y.finishing);
+    CHECK(x.closed == y.closed);
+    CHECK(x.kind == y.kind);
+    CHECK(x.first_child == y.first_child);
+    CHECK(x.num_children == y.num_children);
+    for (int i = 0; i < a.num_robots(); ++i) {
+      CHECK(a.FinishDestination(id, i) == b.FinishDestination(id, i));
+      CHECK(a.FinishedDestination(id, i) == b.FinishedDestination(id, i));
+    }
+  }
+}
+
+}  // namespace
+
+TEST_CASE("BeliefTree: finish orders changed in place at the last interval are Build's") {
+  // 3 robots, 2 checkpoints: node 1 is "everyone alive at tau_1", node 2 "robots 1 and 2 (of 0-2)".
+  const hedge::Scenario s = MakeScenario(3, {1.0, 2.0});
+  auto orders_at = [](int node) -> std::vector<hedge::FinishOrder> {
+    if (node == 1) return {{0, 0}, {2, 1}};
+    if (node == 2) return {{1, 1}};
+    return {};
+  };
+  const hedge::BeliefTree built = hedge::BeliefTree::Build(
+      s, {},
+      [&](const hedge::BeliefTree&, const hedge::BeliefNode& node) { return orders_at(node.id); });
+  REQUIRE(built.node(1).checkpoint == 1);
+  REQUIRE(built.node(2).alive == 0b110u);
+  const hedge::BeliefTree plain = hedge::BeliefTree::Build(s);
+  hedge::BeliefTree tree = plain;
+  tree.SetLastFinishOrders(1, orders_at(1));
+  tree.SetLastFinishOrders(2, orders_at(2));
+  CheckSameTree(tree, built);
+  // Back to no orders: the tree without a rule. A finisher dying before it reports leaves its
+  // destination open, so some children keep survivors and others lose them both ways.
+  tree.SetLastFinishOrders(1, {});
+  tree.SetLastFinishOrders(2, {});
+  CheckSameTree(tree, plain);
+
+  // Refused, leaving the tree as it was: the root (not the last interval), a leaf, a robot
+  // given two orders, a dead robot, a destination given twice.
+  tree = built;
+  CHECK_THROWS_WITH_AS(tree.SetLastFinishOrders(0, {}),
+                       doctest::Contains("node 0 is not a decision node of the last interval"),
+                       std::invalid_argument);
+  CHECK_THROWS_AS(tree.SetLastFinishOrders(tree.node(1).first_child, {}), std::invalid_argument);
+  CHECK_THROWS_AS(tree.SetLastFinishOrders(1, {{0, 0}, {0, 1}}), std::invalid_argument);
+  CHECK_THROWS_AS(tree.SetLastFinishOrders(2, {{0, 0}}), std::invalid_argument);
+  CHECK_THROWS_AS(tree.SetLastFinishOrders(1, {{0, 1}, {1, 1}}), std::invalid_argument);
+  CheckSameTree(tree, built);
+}

@@ -112,6 +112,7 @@ class BeliefTree {
   const BeliefNode& node(int id) const { return nodes_[id]; }
   int num_nodes() const { return static_cast<int>(nodes_.size()); }
   int num_robots() const { return num_robots_; }
+  int num_checkpoints() const { return num_checkpoints_; }
   // Decision node ids in order of decision_index (parents before children).
   const std::vector<int>& decision_nodes() const { return decision_nodes_; }
   int num_decision_nodes() const { return static_cast<int>(decision_nodes_.size()); }
@@ -130,9 +131,19 @@ class BeliefTree {
   DestinationSet OpenDestinations(int node) const;
   int num_destinations() const { return num_destinations_; }
 
+  // Replaces the finish orders at decision node `node` of the last interval. Its children are
+  // leaves whatever the orders, so the tree keeps its shape and every node its id; only the
+  // children's fields change, and outcome_nodes() (the indices of outcomes after the node's
+  // children shift when a child gains or loses its survivors). A search over finish orders
+  // changes one node per trial, where rebuilding the whole tree cost O(tree) a trial (10 robots
+  // x 2 checkpoints: two thirds of the plan). Throws std::invalid_argument, leaving the tree as
+  // it was, for a node before the last interval or an order Build would refuse.
+  void SetLastFinishOrders(int node, const std::vector<FinishOrder>& orders);
+
  private:
   int num_robots_ = 0;
   int num_destinations_ = 0;
+  int num_checkpoints_ = 0;
   void ApplyFinishOrders(int node, const std::vector<FinishOrder>& orders);
   // finish_destination_[decision_index * num_robots + robot], -1 when not finishing.
   std::vector<int> finish_destination_;

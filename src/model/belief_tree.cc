@@ -1,5 +1,6 @@
 #include "hedge/belief_tree.h"
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <limits>
@@ -140,6 +141,7 @@ BeliefTree BeliefTree::Build(const Scenario& scenario, const Options& options,
   BeliefTree tree;
   tree.num_robots_ = n;
   tree.num_destinations_ = m;
+  tree.num_checkpoints_ = k;
   if (!finish_rule) tree.nodes_.reserve(static_cast<std::size_t>(size.nodes));
   // A node with survivors but nothing left open is a leaf: nobody can earn anything more.
   auto add = [&](BeliefNode node) {
@@ -219,6 +221,50 @@ void BeliefTree::ApplyFinishOrders(int id, const std::vector<FinishOrder>& order
     finish_destination_[static_cast<std::size_t>(node.decision_index) * num_robots_ + order.robot] =
         order.destination;
   }
+}
+
+void BeliefTree::SetLastFinishOrders(int id, const std::vector<FinishOrder>& orders) {
+  if (id < 0 || id >= num_nodes() || nodes_[id].kind != NodeKind::kDecision ||
+      nodes_[id].checkpoint != num_checkpoints_ - 1) {
+    throw std::invalid_argument(fmt::format(
+        "SetLastFinishOrders: node {} is not a decision node of the last interval", id));
+  }
+  BeliefNode& parent = nodes_[id];
+  const auto entries = finish_destination_.begin() +
+                       static_cast<std::ptrdiff_t>(parent.decision_index) * num_robots_;
+  const std::vector<int> old_entries(entries, entries + num_robots_);
+  const RobotSet old_finishing = parent.finishing;
+  parent.finishing = 0;
+  std::fill(entries, entries + num_robots_, -1);
+  try {
+    ApplyFinishOrders(id, orders);
+  } catch (...) {
+    parent.finishing = old_finishing;
+    std::copy(old_entries.begin(), old_entries.end(), entries);
+    throw;
+  }
+  // The children as Build makes them: their survivor sets do not depend on the orders.
+  const int first = parent.first_child, last = parent.first_child + parent.num_children;
+  for (int c = first; c < last; ++c) {
+    BeliefNode& child = nodes_[c];
+    const RobotSet survivors = child.alive | (child.finished & ~parent.finished);
+    child.alive = survivors & ~parent.finishing;
+    child.finished = parent.finished | (survivors & parent.finishing);
+    child.closed = parent.closed;
+    for (int i = 0; i < num_robots_; ++i) {
+      if (Contains(survivors & parent.finishing, i))
+        child.closed |= DestinationSet{1} << FinishDestination(id, i);
+    }
+    child.kind = KindOf(Count(child.alive), child.checkpoint, num_checkpoints_);
+  }
+  const auto begin = std::lower_bound(outcome_nodes_.begin(), outcome_nodes_.end(), first);
+  const auto end = std::lower_bound(begin, outcome_nodes_.end(), last);
+  std::vector<int> outcomes;
+  for (int c = first; c < last; ++c) {
+    if (nodes_[c].kind != NodeKind::kNoSurvivor) outcomes.push_back(c);
+  }
+  const auto at = outcome_nodes_.erase(begin, end);
+  outcome_nodes_.insert(at, outcomes.begin(), outcomes.end());
 }
 
 int BeliefTree::FinishedDestination(int node, int robot) const {

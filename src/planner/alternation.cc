@@ -285,6 +285,57 @@ bool Repair(const Scenario& scenario, const BeliefTree& tree, const Scope& scope
   return true;
 }
 
+void CarriedMoves(const Scenario& scenario, const BeliefTree& tree, const BeliefNode& node,
+                  const std::vector<Eigen::Vector2d>& positions,
+                  const std::vector<Eigen::Vector2d>& targets,
+                  const std::vector<FinishOrder>* wanted, std::vector<Move>& moves) {
+  DestinationSet taken = node.closed;
+  for (int i = 0; i < tree.num_robots(); ++i) {
+    if (!Contains(node.alive, i)) continue;
+    const double radius = ReachRadius(scenario, tree, node.id, i);
+    const Eigen::Vector2d step = targets[i] - positions[i];
+    moves[i].waypoint = step.norm() <= radius
+                            ? targets[i]
+                            : Eigen::Vector2d(positions[i] + step * (radius / step.norm()));
+    if (!wanted) continue;
+    for (const FinishOrder& order : *wanted) {
+      if (order.robot != i || Contains(taken, order.destination)) continue;
+      if ((scenario.destinations[order.destination].position - positions[i]).norm() <= radius) {
+        moves[i].finish_destination = order.destination;
+        taken |= DestinationSet{1} << order.destination;
+      }
+    }
+  }
+}
+
+void SetLastOrders(const Scenario& scenario, int id, const std::vector<FinishOrder>& wanted,
+                   PolicyTree* pt) {
+  const int n = scenario.num_robots();
+  const BeliefNode& node = pt->tree.node(id);
+  std::vector<Eigen::Vector2d> positions(n, Eigen::Vector2d::Zero()), targets(positions);
+  for (int i = 0; i < n; ++i) {
+    if (!Contains(node.alive, i)) continue;
+    positions[i] = PositionAt(scenario, pt->tree, pt->policy, id, i);
+    targets[i] = pt->policy.waypoint(node.decision_index, i);
+  }
+  std::vector<Move> moves(n);
+  CarriedMoves(scenario, pt->tree, node, positions, targets, &wanted, moves);
+  std::vector<FinishOrder> orders;
+  for (int i = 0; i < n; ++i) {
+    if (Contains(node.alive, i) && moves[i].finish_destination >= 0)
+      orders.push_back({i, moves[i].finish_destination});
+  }
+  pt->tree.SetLastFinishOrders(id, orders);
+  // As BuildPolicy records them: a finisher's entry is its destination.
+  for (int i = 0; i < n; ++i) {
+    if (!Contains(node.alive, i)) continue;
+    pt->policy.waypoint(node.decision_index, i) =
+        moves[i].finish_destination >= 0
+            ? scenario.destinations[moves[i].finish_destination].position
+            : moves[i].waypoint;
+  }
+}
+
 PolicyTree Rebuild(const Scenario& scenario, const Planner::Options& options,
                    const PolicyTree& from, const OrdersByKey& orders) {
   // The old tree's node with the same key as each new decision node (-1: none), found from the
@@ -317,6 +368,7 @@ PolicyTree Rebuild(const Scenario& scenario, const Planner::Options& options,
     }
     trie_orders[at] = &list;
   }
+  std::vector<Eigen::Vector2d> targets(scenario.num_robots());
   return BuildPolicy(
       scenario, options.tree,
       [&](const BeliefTree& tree, const BeliefNode& node,
@@ -343,28 +395,12 @@ PolicyTree Rebuild(const Scenario& scenario, const Planner::Options& options,
         counterpart[node.id] = old;
         trie_at[node.id] = at;
         const std::vector<FinishOrder>* wanted = at >= 0 ? trie_orders[at] : nullptr;
-        DestinationSet taken = node.closed;
         for (int i = 0; i < tree.num_robots(); ++i) {
-          if (!Contains(node.alive, i)) continue;
-          const double radius = ReachRadius(scenario, tree, node.id, i);
-          Eigen::Vector2d target = positions[i];
-          if (old >= 0 && Contains(from.tree.node(old).alive, i)) {
-            target = from.policy.waypoint(from.tree.node(old).decision_index, i);
-          }
-          const Eigen::Vector2d step = target - positions[i];
-          moves[i].waypoint = step.norm() <= radius
-                                  ? target
-                                  : Eigen::Vector2d(positions[i] + step * (radius / step.norm()));
-          if (!wanted) continue;
-          for (const FinishOrder& order : *wanted) {
-            if (order.robot != i || Contains(taken, order.destination)) continue;
-            if ((scenario.destinations[order.destination].position - positions[i]).norm() <=
-                radius) {
-              moves[i].finish_destination = order.destination;
-              taken |= DestinationSet{1} << order.destination;
-            }
-          }
+          targets[i] = old >= 0 && Contains(from.tree.node(old).alive, i)
+                           ? from.policy.waypoint(from.tree.node(old).decision_index, i)
+                           : positions[i];
         }
+        CarriedMoves(scenario, tree, node, positions, targets, wanted, moves);
       });
 }
 

@@ -67,6 +67,19 @@ std::vector<Eigen::Vector2d> ScopeWaypoints(const BeliefTree& tree, const Policy
 void SetScopeWaypoints(const BeliefTree& tree, const std::vector<Eigen::Vector2d>& saved,
                        const Scope& scope, Policy* policy);
 
+// The moves Rebuild gives the alive robots at decision node `node` (at `positions`): each
+// heads for targets[robot], moved into its reach disc, unless `wanted` (when given) sends it to
+// finish at a destination in reach that no earlier order there took.
+void CarriedMoves(const Scenario& scenario, const BeliefTree& tree, const BeliefNode& node,
+                  const std::vector<Eigen::Vector2d>& positions,
+                  const std::vector<Eigen::Vector2d>& targets,
+                  const std::vector<FinishOrder>* wanted, std::vector<Move>& moves);
+
+// What Rebuild does to decision node `id` of the last interval when its orders become `wanted`,
+// done in place (BeliefTree::SetLastFinishOrders): the tree and the other waypoints stay.
+void SetLastOrders(const Scenario& scenario, int id, const std::vector<FinishOrder>& wanted,
+                   PolicyTree* pt);
+
 // Rebuilds the tree with `orders` (dropping any that is out of reach), carrying over the
 // waypoints of every knowledge state that both trees have.
 PolicyTree Rebuild(const Scenario& scenario, const Planner::Options& options,

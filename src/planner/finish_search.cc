@@ -45,8 +45,13 @@ double SearchFinishOrders(const Scenario& scenario, const Planner::Options& opti
       // Re-planning the whole tree for each trial cost (trials x tree) alternations, the plan's
       // largest part (6 robots x 4 checkpoints: 168 of 169 s); the final alternation below
       // moves the waypoints above for the orders kept.
-      std::vector<RobotSet> key;  // with `rest`, made at the node's first trial: most have none
+      // With `rest`, the scope and the node's orders, made at its first trial: most have none.
+      bool made = false;
+      std::vector<RobotSet> key;
+      Scope scope;
+      std::vector<FinishOrder> here;
       double rest = 0.0;
+      const bool last_interval = node.checkpoint == pt->tree.num_checkpoints() - 1;
       bool kept = false;
       for (int i = 0; i < scenario.num_robots() && !kept; ++i) {
         if (!Contains(node.alive, i)) continue;
@@ -60,9 +65,14 @@ double SearchFinishOrders(const Scenario& scenario, const Planner::Options& opti
                          (scenario.destinations[d].position - x).norm() > radius)) {
             continue;
           }
-          if (key.empty()) {
+          if (!made) {
+            made = true;
             key = KeyOf(pt->tree, id);
-            rest = value - ScopeValue(scenario, pt->tree, pt->policy, ScopeOf(pt->tree, id));
+            scope = ScopeOf(pt->tree, id);
+            rest = value - ScopeValue(scenario, pt->tree, pt->policy, scope);
+            for (int r = 0; r < scenario.num_robots(); ++r) {
+              if (const int e = pt->tree.FinishDestination(id, r); e >= 0) here.push_back({r, e});
+            }
           }
           // The trial's orders: the plan's, changed at the key and put back after the rebuild
           // (a copy of every order per trial was a fifth of the search). An empty list asks
@@ -72,11 +82,34 @@ double SearchFinishOrders(const Scenario& scenario, const Planner::Options& opti
           std::erase_if(list,
                         [&](const FinishOrder& o) { return o.robot == i || o.destination == d; });
           if (d >= 0) list.push_back({i, d});
+          bool converged = false;
+          if (last_interval) {
+            // Its children are leaves: the orders change in place, and are put back with the
+            // node's waypoints if the trial loses (a whole rebuild per trial was two thirds of
+            // 10 robots x 2 checkpoints).
+            const std::vector<Eigen::Vector2d> saved = ScopeWaypoints(pt->tree, pt->policy, scope);
+            SetLastOrders(scenario, id, list, pt);
+            const double v =
+                rest + Alternate(scenario, trial_options, nullptr, pt->tree, &pt->policy, stats,
+                                 rounds, &converged, ScopeOf(pt->tree, id));
+            if (v > value + 1e-12 * std::max(1.0, std::abs(value))) {
+              value = v;
+              kept = improved = changed = true;
+              list.clear();  // as applied
+              for (int r = 0; r < scenario.num_robots(); ++r) {
+                if (const int e = pt->tree.FinishDestination(id, r); e >= 0) list.push_back({r, e});
+              }
+              continue;
+            }
+            list = before;
+            pt->tree.SetLastFinishOrders(id, here);
+            SetScopeWaypoints(pt->tree, saved, scope, &pt->policy);
+            continue;
+          }
           PolicyTree candidate = Rebuild(scenario, options, *pt, current);
           list = before;
           const int at = NodeOfKey(candidate.tree, key);
           if (at < 0) continue;
-          bool converged = false;
           const double v =
               rest + Alternate(scenario, trial_options, nullptr, candidate.tree, &candidate.policy,
                                stats, rounds, &converged, ScopeOf(candidate.tree, at));
