@@ -497,6 +497,38 @@ TEST_CASE("PolicyOnTree: a rule-built policy on the shared tree is BuildPolicy's
 // trial's orders (looked up through a trie of the keys) and leaves every other knowledge state
 // as it was: checked here for every trial the search would make on planned missions with early
 // finishes, against a whole evaluation and keys compared in full.
+namespace {
+
+// The subtree of `a` at decision nodes `a_nodes` (ScopeOf's order) and that of `b` at `b_nodes`
+// are the same knowledge states with the same waypoints, orders and share of the reward.
+void CheckSameSubtree(const hedge::Scenario& a_scenario, const hedge::PolicyTree& a,
+                      const std::vector<int>& a_nodes, const hedge::Scenario& b_scenario,
+                      const hedge::PolicyTree& b, const std::vector<int>& b_nodes) {
+  REQUIRE(a_nodes.size() == b_nodes.size());
+  for (std::size_t w = 0; w < a_nodes.size(); ++w) {
+    const hedge::BeliefNode &x = a.tree.node(a_nodes[w]), &y = b.tree.node(b_nodes[w]);
+    CHECK(x.checkpoint == y.checkpoint);
+    CHECK(x.probability == y.probability);
+    CHECK(x.alive == y.alive);
+    CHECK(x.finished == y.finished);
+    CHECK(x.finishing == y.finishing);
+    CHECK(x.closed == y.closed);
+    CHECK(x.num_children == y.num_children);
+    for (int i = 0; i < a.tree.num_robots(); ++i) {
+      if (!hedge::Contains(x.alive, i)) continue;
+      CHECK(a.tree.FinishDestination(x.id, i) == b.tree.FinishDestination(y.id, i));
+      CHECK(a.policy.waypoint(x.decision_index, i) == b.policy.waypoint(y.decision_index, i));
+    }
+  }
+  const double a_share = hedge::internal::ScopeValue(a_scenario, a.tree, a.policy,
+                                                     hedge::internal::ScopeOf(a.tree, a_nodes[0]));
+  const double b_share = hedge::internal::ScopeValue(b_scenario, b.tree, b.policy,
+                                                     hedge::internal::ScopeOf(b.tree, b_nodes[0]));
+  CHECK(b_share == doctest::Approx(a_share).epsilon(1e-12));
+}
+
+}  // namespace
+
 TEST_CASE("Rebuild: an order changed at one knowledge state changes only its subtree") {
   using hedge::internal::KeyOf;
   using hedge::internal::OrdersByKey;
@@ -507,8 +539,10 @@ TEST_CASE("Rebuild: an order changed at one knowledge state changes only its sub
     missions.push_back(
         hedge::test::RandomScenario(rng, 3, 3, 3, serial, hedge::test::WithinReachStyle()));
   }
+  // Two checkpoints: most trials are at the last interval.
+  missions.push_back(hedge::test::RandomScenario(rng, 4, 3, 2, 0, hedge::test::WithinReachStyle()));
   const hedge::Planner::Options options;
-  int trials = 0, changed_orders = 0;
+  int trials = 0, changed_orders = 0, in_place_trials = 0, own_tree_trials = 0;
   for (const hedge::Scenario& s : missions) {
     CAPTURE(s.name);
     const hedge::Planner::Plan plan = hedge::Planner(options).Solve(s);
@@ -540,6 +574,7 @@ TEST_CASE("Rebuild: an order changed at one knowledge state changes only its sub
             return o.robot == i || o.destination == d;
           });
           if (d >= 0) list.push_back({i, d});
+          const std::vector<hedge::FinishOrder> wanted = list;
           if (list.empty()) trial.erase(key);
           const hedge::PolicyTree candidate = hedge::internal::Rebuild(s, options, pt, trial);
           ++trials;
@@ -574,14 +609,34 @@ TEST_CASE("Rebuild: an order changed at one knowledge state changes only its sub
               hedge::internal::EvaluatePolicy(s, candidate.tree, candidate.policy, whole) -
               share(candidate, at);
           CHECK(new_rest == doctest::Approx(rest).epsilon(1e-12));
+          // The search's cheaper trials give Rebuild's subtree: in place at the last interval,
+          // as a tree of its own deeper.
+          const std::vector<int> subtree =
+              hedge::internal::ScopeOf(candidate.tree, at).decision_nodes;
+          if (node.checkpoint == s.num_checkpoints() - 1) {
+            hedge::PolicyTree in_place = pt;
+            hedge::internal::SetLastOrders(s, id, wanted, &in_place);
+            CheckSameSubtree(s, candidate, subtree, s, in_place,
+                             hedge::internal::ScopeOf(in_place.tree, id).decision_nodes);
+            ++in_place_trials;
+          } else {
+            const hedge::Scenario at_node = hedge::internal::ScenarioBelow(s, pt, id);
+            const hedge::PolicyTree own =
+                hedge::internal::RebuildBelow(at_node, options, pt, trial, id);
+            CheckSameSubtree(s, candidate, subtree, at_node, own, own.tree.decision_nodes());
+            ++own_tree_trials;
+          }
           changed_orders += d >= 0;
         }
       }
     }
   }
   // Trials of both kinds were made (sending a robot to finish, and stopping one).
-  MESSAGE(trials, " trials, ", changed_orders, " sending a robot to finish");
+  MESSAGE(trials, " trials, ", changed_orders, " sending a robot to finish, ", in_place_trials,
+          " in place");
   CHECK(trials > 20);
+  CHECK(in_place_trials > 0);
+  CHECK(own_tree_trials > 0);
   CHECK(changed_orders > 0);
   CHECK(trials > changed_orders);
 }

@@ -107,6 +107,13 @@ class BeliefTree {
   static BeliefTree Build(const Scenario& scenario, const Options& options,
                           const FinishRule& finish_rule = {});
   static BeliefTree Build(const Scenario& scenario) { return Build(scenario, Options{}); }
+  // The subtree below knowledge state `state` (a node of a tree of `scenario`) as a tree of its
+  // own: its root has the state's checkpoint, probability and robot and destination sets, and
+  // its nodes are numbered afresh. So a search can re-plan one subtree without building the
+  // whole tree (a robot finished above `state` has no FinishedDestination here). Throws like
+  // Build.
+  static BeliefTree BuildBelow(const Scenario& scenario, const Options& options,
+                               const BeliefNode& state, const FinishRule& finish_rule = {});
 
   const std::vector<BeliefNode>& nodes() const { return nodes_; }
   const BeliefNode& node(int id) const { return nodes_[id]; }
@@ -145,6 +152,8 @@ class BeliefTree {
   int num_destinations_ = 0;
   int num_checkpoints_ = 0;
   void ApplyFinishOrders(int node, const std::vector<FinishOrder>& orders);
+  static BeliefTree BuildFrom(const Scenario& scenario, const Options& options, BeliefNode root,
+                              const FinishRule& finish_rule);
   // finish_destination_[decision_index * num_robots + robot], -1 when not finishing.
   std::vector<int> finish_destination_;
   std::vector<BeliefNode> nodes_;

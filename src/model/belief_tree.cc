@@ -124,6 +124,26 @@ TreeSize EstimateTreeSize(int num_robots, int num_checkpoints) {
 
 BeliefTree BeliefTree::Build(const Scenario& scenario, const Options& options,
                              const FinishRule& finish_rule) {
+  BeliefNode root;
+  root.alive = FullSet(scenario.num_robots());
+  return BuildFrom(scenario, options, root, finish_rule);
+}
+
+BeliefTree BeliefTree::BuildBelow(const Scenario& scenario, const Options& options,
+                                  const BeliefNode& state, const FinishRule& finish_rule) {
+  BeliefNode root;
+  root.checkpoint = state.checkpoint;
+  root.time = state.time;
+  root.probability = state.probability;
+  root.alive = state.alive;
+  root.dead = state.dead;
+  root.finished = state.finished;
+  root.closed = state.closed;
+  return BuildFrom(scenario, options, root, finish_rule);
+}
+
+BeliefTree BeliefTree::BuildFrom(const Scenario& scenario, const Options& options, BeliefNode root,
+                                 const FinishRule& finish_rule) {
   internal::ThrowIfInvalid(scenario);
   const int n = scenario.num_robots();
   const int m = scenario.num_destinations();
@@ -142,7 +162,9 @@ BeliefTree BeliefTree::Build(const Scenario& scenario, const Options& options,
   tree.num_robots_ = n;
   tree.num_destinations_ = m;
   tree.num_checkpoints_ = k;
-  if (!finish_rule) tree.nodes_.reserve(static_cast<std::size_t>(size.nodes));
+  if (!finish_rule && root.checkpoint == 0) {
+    tree.nodes_.reserve(static_cast<std::size_t>(size.nodes));
+  }
   // A node with survivors but nothing left open is a leaf: nobody can earn anything more.
   auto add = [&](BeliefNode node) {
     node.id = static_cast<int>(tree.nodes_.size());
@@ -160,8 +182,6 @@ BeliefTree BeliefTree::Build(const Scenario& scenario, const Options& options,
     }
     tree.nodes_.push_back(node);
   };
-  BeliefNode root;
-  root.alive = FullSet(n);
   add(root);
 
   // Breadth-first, so that children are contiguous and every parent precedes its children.

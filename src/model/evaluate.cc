@@ -13,10 +13,13 @@ namespace internal {
 namespace {
 
 // Resets the final destinations the request will fill: only the outcomes evaluated when the
-// request names them (the planner evaluates small subtrees of large trees thousands of times).
+// request names them (the planner evaluates small subtrees of large trees thousands of times,
+// and the finish-order search changes the number of outcomes between them: a whole reset per
+// evaluation was a sixth of 10 robots x 2 checkpoints).
 void ResetChosen(const EvaluateRequest& request, std::size_t num_outcomes, int n) {
   std::vector<int>& chosen = request.chosen->destination;
-  if (request.only_outcomes && chosen.size() == num_outcomes * n) {
+  if (request.only_outcomes) {
+    chosen.resize(num_outcomes * n, -1);
     for (const int o : *request.only_outcomes) {
       std::fill_n(chosen.begin() + static_cast<std::ptrdiff_t>(o) * n, n, -1);
     }

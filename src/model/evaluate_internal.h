@@ -27,8 +27,9 @@ struct EvaluateRequest {
   // proportion to its size.
   const std::vector<int>* only_decision_nodes = nullptr;
   const std::vector<int>* only_outcomes = nullptr;
-  // Outputs, each filled when non-null. With only_outcomes, `chosen` (when already sized for
-  // the whole tree) is rewritten at those outcomes only.
+  // Outputs, each filled when non-null. With only_outcomes, `chosen` is sized for the whole
+  // tree and rewritten at those outcomes only: its other entries are left as they were, and
+  // mean nothing to this tree.
   Choices* chosen = nullptr;
   std::vector<Eigen::Vector2d>* gradient = nullptr;
   std::vector<Outcome>* outcomes = nullptr;

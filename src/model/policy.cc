@@ -153,8 +153,11 @@ std::vector<FinishOrder> DecideNode(const Scenario& scenario, const BeliefTree& 
 
 }  // namespace
 
-PolicyTree BuildPolicy(const Scenario& scenario, const BeliefTree::Options& options,
-                       const MoveRule& rule) {
+namespace {
+
+// BuildPolicy with the tree built by `build` (from the root or below a knowledge state).
+template <typename BuildTree>
+PolicyTree BuildPolicyWith(const Scenario& scenario, const MoveRule& rule, BuildTree&& build) {
   const int n = scenario.num_robots();
   Policy policy;
   policy.num_robots = n;
@@ -165,13 +168,29 @@ PolicyTree BuildPolicy(const Scenario& scenario, const BeliefTree::Options& opti
   auto finish_rule = [&](const BeliefTree& partial, const BeliefNode& node) {
     return DecideNode(scenario, partial, node, rule, positions, moves, policy);
   };
-  BeliefTree tree = BeliefTree::Build(scenario, options, finish_rule);
+  BeliefTree tree = build(finish_rule);
   policy.waypoints.resize(static_cast<std::size_t>(tree.num_decision_nodes()) * n,
                           Eigen::Vector2d::Zero());
   return {std::move(tree), std::move(policy)};
 }
 
+}  // namespace
+
+PolicyTree BuildPolicy(const Scenario& scenario, const BeliefTree::Options& options,
+                       const MoveRule& rule) {
+  return BuildPolicyWith(scenario, rule, [&](const BeliefTree::FinishRule& finish_rule) {
+    return BeliefTree::Build(scenario, options, finish_rule);
+  });
+}
+
 namespace internal {
+
+PolicyTree BuildPolicyBelow(const Scenario& scenario, const BeliefTree::Options& options,
+                            const BeliefNode& state, const MoveRule& rule) {
+  return BuildPolicyWith(scenario, rule, [&](const BeliefTree::FinishRule& finish_rule) {
+    return BeliefTree::BuildBelow(scenario, options, state, finish_rule);
+  });
+}
 
 bool PolicyOnTree(const Scenario& scenario, const BeliefTree& tree, const MoveRule& rule,
                   Policy* policy) {

@@ -17,6 +17,12 @@ namespace hedge::internal {
 bool PolicyOnTree(const Scenario& scenario, const BeliefTree& tree, const MoveRule& rule,
                   Policy* policy);
 
+// BuildPolicy on the subtree below knowledge state `state` (BeliefTree::BuildBelow), for a
+// scenario whose robots start where they are at the state: its root's positions are the
+// robots' starts, as everything that reads a policy takes them.
+PolicyTree BuildPolicyBelow(const Scenario& scenario, const BeliefTree::Options& options,
+                            const BeliefNode& state, const MoveRule& rule);
+
 // StraightPolicy's rule: each alive robot heads straight for target[robot] (HeadFor).
 MoveRule StraightRule(const Scenario& scenario, std::vector<int> target);
 

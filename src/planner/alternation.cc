@@ -7,6 +7,7 @@
 #include <unordered_map>
 
 #include "hedge/baselines.h"
+#include "model/policy_rules.h"
 
 namespace hedge::internal {
 
@@ -336,72 +337,110 @@ void SetLastOrders(const Scenario& scenario, int id, const std::vector<FinishOrd
   }
 }
 
-PolicyTree Rebuild(const Scenario& scenario, const Planner::Options& options,
-                   const PolicyTree& from, const OrdersByKey& orders) {
+namespace {
+
+// Rebuild's work, for the whole tree (root 0) or below decision node `root` of `from`.
+PolicyTree RebuildFrom(const Scenario& scenario, const Planner::Options& options,
+                       const PolicyTree& from, const OrdersByKey& orders, int root) {
   // The old tree's node with the same key as each new decision node (-1: none), found from the
   // parent's counterpart, since parents are decided first: keys of whole paths, built and
   // compared at every node, made this quadratic in the depth (k = 1,024 two robots: a tenth of
-  // the plan).
+  // the plan). Below a node, only its subtree's nodes and orders are looked at, so that a
+  // subtree's rebuild costs in proportion to it.
+  const Scope old_scope = root == 0 ? Scope{} : ScopeOf(from.tree, root);
+  const std::vector<int>& old_decisions =
+      root == 0 ? from.tree.decision_nodes() : old_scope.decision_nodes;
   std::unordered_map<std::uint64_t, int> old_children;  // (old parent, key entry) -> old child
-  old_children.reserve(from.tree.decision_nodes().size());
-  for (int id : from.tree.decision_nodes()) {
+  old_children.reserve(old_decisions.size());
+  for (int id : old_decisions) {
     const BeliefNode& node = from.tree.node(id);
-    if (node.parent < 0) continue;
+    if (id == root || node.parent < 0) continue;
     old_children.emplace(
         std::uint64_t{static_cast<std::uint32_t>(node.parent)} << 32 | KeyEntry(from.tree, node),
         id);
   }
   // By new node: its old counterpart and its key's trie node (-1: none).
-  std::vector<int> counterpart(from.tree.num_nodes(), -1), trie_at(from.tree.num_nodes(), -1);
-  // The wanted orders' keys as a trie, walked like the counterparts: KeyOf and a map lookup at
-  // every node were most of a rebuild, and the finish-order search rebuilds once a trial.
+  const std::size_t size = root == 0 ? from.tree.num_nodes() : 4 * old_decisions.size() + 1;
+  std::vector<int> counterpart(size, -1), trie_at(size, -1);
+  // The wanted orders' keys (after the root's) as a trie, walked like the counterparts: KeyOf
+  // and a map lookup at every node were most of a rebuild, and the finish-order search
+  // rebuilds once a trial.
   std::unordered_map<std::uint64_t, int> trie_children;  // (trie node, key entry) -> trie node
-  std::vector<const std::vector<FinishOrder>*> trie_orders = {nullptr};  // 0: the empty key
-  for (const auto& [key, list] : orders) {
+  std::vector<const std::vector<FinishOrder>*> trie_orders = {nullptr};  // 0: the root's key
+  const std::vector<RobotSet> prefix = root == 0 ? std::vector<RobotSet>{} : KeyOf(from.tree, root);
+  // Keys that extend `prefix` follow it in the map's (lexicographic) order.
+  for (auto it = orders.lower_bound(prefix);
+       it != orders.end() && it->first.size() >= prefix.size() &&
+       std::equal(prefix.begin(), prefix.end(), it->first.begin());
+       ++it) {
     int at = 0;
-    for (const RobotSet entry : key) {
+    for (auto entry = it->first.begin() + static_cast<std::ptrdiff_t>(prefix.size());
+         entry != it->first.end(); ++entry) {
       const auto [child, added] =
-          trie_children.try_emplace(std::uint64_t{static_cast<std::uint32_t>(at)} << 32 | entry,
+          trie_children.try_emplace(std::uint64_t{static_cast<std::uint32_t>(at)} << 32 | *entry,
                                     static_cast<int>(trie_orders.size()));
       if (added) trie_orders.push_back(nullptr);
       at = child->second;
     }
-    trie_orders[at] = &list;
+    trie_orders[at] = &it->second;
   }
   std::vector<Eigen::Vector2d> targets(scenario.num_robots());
-  return BuildPolicy(
-      scenario, options.tree,
-      [&](const BeliefTree& tree, const BeliefNode& node,
-          const std::vector<Eigen::Vector2d>& positions, std::vector<Move>& moves) {
-        if (node.id >= static_cast<int>(counterpart.size())) {
-          counterpart.resize(2 * node.id + 1, -1);
-          trie_at.resize(2 * node.id + 1, -1);
-        }
-        int old = node.parent < 0 && from.tree.node(0).decision_index >= 0 ? 0 : -1;  // the roots
-        int at = node.parent < 0 ? 0 : -1;
-        if (node.parent >= 0) {
-          const std::uint64_t entry = KeyEntry(tree, node);
-          if (counterpart[node.parent] >= 0) {
-            const auto child = old_children.find(
-                std::uint64_t{static_cast<std::uint32_t>(counterpart[node.parent])} << 32 | entry);
-            if (child != old_children.end()) old = child->second;
-          }
-          if (trie_at[node.parent] >= 0) {
-            const auto child = trie_children.find(
-                std::uint64_t{static_cast<std::uint32_t>(trie_at[node.parent])} << 32 | entry);
-            if (child != trie_children.end()) at = child->second;
-          }
-        }
-        counterpart[node.id] = old;
-        trie_at[node.id] = at;
-        const std::vector<FinishOrder>* wanted = at >= 0 ? trie_orders[at] : nullptr;
-        for (int i = 0; i < tree.num_robots(); ++i) {
-          targets[i] = old >= 0 && Contains(from.tree.node(old).alive, i)
-                           ? from.policy.waypoint(from.tree.node(old).decision_index, i)
-                           : positions[i];
-        }
-        CarriedMoves(scenario, tree, node, positions, targets, wanted, moves);
-      });
+  const MoveRule rule = [&](const BeliefTree& tree, const BeliefNode& node,
+                            const std::vector<Eigen::Vector2d>& positions,
+                            std::vector<Move>& moves) {
+    if (node.id >= static_cast<int>(counterpart.size())) {
+      counterpart.resize(2 * node.id + 1, -1);
+      trie_at.resize(2 * node.id + 1, -1);
+    }
+    int old = -1;  // the roots: `root`, or the old root if it is a decision node
+    if (node.parent < 0) old = root > 0 || from.tree.node(0).decision_index >= 0 ? root : -1;
+    int at = node.parent < 0 ? 0 : -1;
+    if (node.parent >= 0) {
+      const std::uint64_t entry = KeyEntry(tree, node);
+      if (counterpart[node.parent] >= 0) {
+        const auto child = old_children.find(
+            std::uint64_t{static_cast<std::uint32_t>(counterpart[node.parent])} << 32 | entry);
+        if (child != old_children.end()) old = child->second;
+      }
+      if (trie_at[node.parent] >= 0) {
+        const auto child = trie_children.find(
+            std::uint64_t{static_cast<std::uint32_t>(trie_at[node.parent])} << 32 | entry);
+        if (child != trie_children.end()) at = child->second;
+      }
+    }
+    counterpart[node.id] = old;
+    trie_at[node.id] = at;
+    const std::vector<FinishOrder>* wanted = at >= 0 ? trie_orders[at] : nullptr;
+    for (int i = 0; i < tree.num_robots(); ++i) {
+      targets[i] = old >= 0 && Contains(from.tree.node(old).alive, i)
+                       ? from.policy.waypoint(from.tree.node(old).decision_index, i)
+                       : positions[i];
+    }
+    CarriedMoves(scenario, tree, node, positions, targets, wanted, moves);
+  };
+  return root == 0 ? BuildPolicy(scenario, options.tree, rule)
+                   : BuildPolicyBelow(scenario, options.tree, from.tree.node(root), rule);
+}
+
+}  // namespace
+
+PolicyTree Rebuild(const Scenario& scenario, const Planner::Options& options,
+                   const PolicyTree& from, const OrdersByKey& orders) {
+  return RebuildFrom(scenario, options, from, orders, 0);
+}
+
+PolicyTree RebuildBelow(const Scenario& scenario_below, const Planner::Options& options,
+                        const PolicyTree& from, const OrdersByKey& orders, int node) {
+  return RebuildFrom(scenario_below, options, from, orders, node);
+}
+
+Scenario ScenarioBelow(const Scenario& scenario, const PolicyTree& pt, int node) {
+  Scenario below = scenario;
+  for (int i = 0; i < scenario.num_robots(); ++i) {
+    if (Contains(pt.tree.node(node).alive, i))
+      below.robots[i].start = PositionAt(scenario, pt.tree, pt.policy, node, i);
+  }
+  return below;
 }
 
 std::vector<Eigen::Vector2d> ScopeWaypoints(const BeliefTree& tree, const Policy& policy,

@@ -85,6 +85,18 @@ void SetLastOrders(const Scenario& scenario, int id, const std::vector<FinishOrd
 PolicyTree Rebuild(const Scenario& scenario, const Planner::Options& options,
                    const PolicyTree& from, const OrdersByKey& orders);
 
+// The scenario with the robots alive at decision node `node` of `pt` starting where they are
+// there: the scenario of a tree built below the node (BeliefTree::BuildBelow).
+Scenario ScenarioBelow(const Scenario& scenario, const PolicyTree& pt, int node);
+
+// Rebuild of only the subtree below decision node `node` of `from`, as a tree of its own
+// (BeliefTree::BuildBelow) of `scenario_below` (ScenarioBelow), with the orders of `orders`
+// whose keys extend the node's: its decision nodes come in the order ScopeOf gives the same
+// subtree in Rebuild's tree, with the same waypoints. A trial of the finish-order search costs
+// its subtree's size, not the tree's.
+PolicyTree RebuildBelow(const Scenario& scenario_below, const Planner::Options& options,
+                        const PolicyTree& from, const OrdersByKey& orders, int node);
+
 // Alternates "fix the discrete choices, optimise the waypoints, re-derive the choices" on a
 // fixed tree until the expected reward stops increasing. `held`, when given, is the time-0
 // assignment held wherever several robots survive to the end in the first round. Only the

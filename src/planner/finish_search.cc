@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
+#include <stdexcept>
 #include <vector>
 
 #include "planner/alternation.h"
@@ -50,6 +52,7 @@ double SearchFinishOrders(const Scenario& scenario, const Planner::Options& opti
       std::vector<RobotSet> key;
       Scope scope;
       std::vector<FinishOrder> here;
+      std::optional<Scenario> below;  // ScenarioBelow, at the node's first deeper trial
       double rest = 0.0;
       const bool last_interval = node.checkpoint == pt->tree.num_checkpoints() - 1;
       bool kept = false;
@@ -106,19 +109,35 @@ double SearchFinishOrders(const Scenario& scenario, const Planner::Options& opti
             SetScopeWaypoints(pt->tree, saved, scope, &pt->policy);
             continue;
           }
-          PolicyTree candidate = Rebuild(scenario, options, *pt, current);
-          list = before;
-          const int at = NodeOfKey(candidate.tree, key);
-          if (at < 0) continue;
+          // Deeper, a trial changes the subtree's shape: it is built as a tree of its own, and
+          // the whole tree only for a kept trial (a whole rebuild per trial was half of 6
+          // robots x 4 checkpoints).
+          if (!below) below = ScenarioBelow(scenario, *pt, id);
+          PolicyTree trial = RebuildBelow(*below, options, *pt, current, id);
           const double v =
-              rest + Alternate(scenario, trial_options, nullptr, candidate.tree, &candidate.policy,
-                               stats, rounds, &converged, ScopeOf(candidate.tree, at));
-          if (v > value + 1e-12 * std::max(1.0, std::abs(value))) {
-            value = v;
-            *pt = std::move(candidate);
-            current = OrdersOf(pt->tree);
-            kept = improved = changed = true;
+              rest + Alternate(*below, trial_options, nullptr, trial.tree, &trial.policy, stats,
+                               rounds, &converged, ScopeOf(trial.tree, 0));
+          if (!(v > value + 1e-12 * std::max(1.0, std::abs(value)))) {
+            list = before;
+            continue;
           }
+          PolicyTree candidate = Rebuild(scenario, options, *pt, current);
+          const int at = NodeOfKey(candidate.tree, key);
+          if (at < 0) throw std::logic_error("SearchFinishOrders: a kept trial's node is gone");
+          // The trial's subtree is the candidate's, node for node (RebuildBelow).
+          const std::vector<int>& mine = ScopeOf(candidate.tree, at).decision_nodes;
+          for (std::size_t w = 0; w < mine.size(); ++w) {
+            const BeliefNode& to = candidate.tree.node(mine[w]);
+            for (int r = 0; r < scenario.num_robots(); ++r) {
+              if (!Contains(to.alive, r)) continue;
+              candidate.policy.waypoint(to.decision_index, r) =
+                  trial.policy.waypoint(static_cast<int>(w), r);
+            }
+          }
+          value = v;
+          *pt = std::move(candidate);
+          current = OrdersOf(pt->tree);
+          kept = improved = changed = true;
         }
       }
       if (kept) --p;  // the same knowledge state again, in the rebuilt tree
