@@ -2,6 +2,8 @@
 // objective's gradient, Repair. The planner tests check them only end to end; here each is
 // checked against an independent reason (finite differences, the map's definition, geometry).
 #include <algorithm>
+#include <atomic>
+#include <stdexcept>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -14,6 +16,7 @@
 #include "hedge/policy.h"
 #include "planner/alternation.h"
 #include "planner/interior.h"
+#include "planner/parallel.h"
 #include "model/disc_map.h"
 #include "model/policy_rules.h"
 #include "planner/surrogate.h"
@@ -639,4 +642,23 @@ TEST_CASE("Rebuild: an order changed at one knowledge state changes only its sub
   CHECK(own_tree_trials > 0);
   CHECK(changed_orders > 0);
   CHECK(trials > changed_orders);
+}
+
+TEST_CASE("ParallelFor: an exception in any share reaches the caller once every share has ended") {
+  // Index i runs on thread i % 2; the throwing index ends its own share only.
+  for (const int throwing : {0, 3}) {
+    CAPTURE(throwing);
+    std::vector<std::atomic<int>> ran(10);
+    auto body = [&](int i) {
+      ++ran[i];
+      if (i == throwing) throw std::runtime_error("share failed");
+    };
+    CHECK_THROWS_WITH_AS(hedge::internal::ParallelFor(10, 2, body), "share failed",
+                         std::runtime_error);
+    for (int i = 0; i < 10; ++i) {
+      CAPTURE(i);
+      const bool same_share = i % 2 == throwing % 2;
+      CHECK(ran[i] == (!same_share || i <= throwing ? 1 : 0));
+    }
+  }
 }

@@ -1,6 +1,7 @@
 #include "planner/parallel.h"
 
 #include <algorithm>
+#include <exception>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -42,25 +43,36 @@ int ThreadCount(int num_threads) {
 
 void ParallelFor(int count, int threads, const std::function<void(int)>& body) {
   threads = std::max(1, std::min(threads, count));
+  // The first exception of any share, rethrown here once every share has ended: thrown on a
+  // worker it would terminate the process, and thrown on the caller before the wait it would
+  // leave the workers running on this frame.
+  std::mutex failed_mutex;
+  std::exception_ptr failed;
   auto share = [&](int t) {
-    for (int i = t; i < count; i += threads) body(i);
+    try {
+      for (int i = t; i < count; i += threads) body(i);
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(failed_mutex);
+      if (!failed) failed = std::current_exception();
+    }
   };
   Eigen::ThreadPool* pool = threads == 1 ? nullptr : PoolOf(threads - 1);
   // On one of the pool's own workers (a nested call) the shares run here: waiting for the
   // pool from inside it could wait for ever.
   if (pool == nullptr || pool->CurrentThreadId() != -1) {
     for (int t = 0; t < threads; ++t) share(t);
-    return;
+  } else {
+    Eigen::Barrier done(static_cast<unsigned>(threads - 1));
+    for (int t = 1; t < threads; ++t) {
+      pool->Schedule([&share, &done, t] {
+        share(t);
+        done.Notify();
+      });
+    }
+    share(0);  // the caller takes the first share
+    done.Wait();
   }
-  Eigen::Barrier done(static_cast<unsigned>(threads - 1));
-  for (int t = 1; t < threads; ++t) {
-    pool->Schedule([&share, &done, t] {
-      share(t);
-      done.Notify();
-    });
-  }
-  share(0);  // the caller takes the first share
-  done.Wait();
+  if (failed) std::rethrow_exception(failed);
 }
 
 }  // namespace hedge::internal
