@@ -604,3 +604,36 @@ TEST_CASE("Planner: the progress callback hears every start and stage, one call 
   // The plan is at least the best value reported along the way.
   CHECK(plan.evaluation.expected_reward >= best - 1e-12 * std::max(1.0, std::abs(best)));
 }
+
+// Screened starts (Options::max_refined_starts): the starts ranked by their first round, the
+// best few alternated to the end. On these missions the plan must be the one every start's
+// full alternation gives (the oracle), for fewer solves; with one checkpoint nothing is
+// screened.
+TEST_CASE("Planner: screened starts reach the plans of every start's full alternation") {
+  std::mt19937 rng(2216);
+  hedge::Planner::Options every;
+  every.max_refined_starts = 0;
+  int screened = 0;
+  for (int serial = 0; serial < 6; ++serial) {
+    const int k = 1 + serial % 3;
+    const hedge::Scenario s = hedge::test::RandomScenario(rng, 4, 4, k, serial);
+    CAPTURE(serial);
+    CAPTURE(k);
+    const hedge::Plan plan = hedge::Planner().Solve(s);
+    const hedge::Plan all = hedge::Planner(every).Solve(s);
+    const double scale = std::max(1.0, std::abs(all.evaluation.expected_reward));
+    CHECK(plan.evaluation.expected_reward >= all.evaluation.expected_reward - 1e-9 * scale);
+    if (plan.summary.num_starts > hedge::Planner::Options{}.max_refined_starts && k >= 2) {
+      ++screened;
+      CHECK(plan.summary.num_continuous_solves < all.summary.num_continuous_solves);
+      CHECK(plan.summary.message.find("ranked by their first alternation round") !=
+            std::string::npos);
+    } else {
+      CHECK(plan.summary.num_continuous_solves == all.summary.num_continuous_solves);
+    }
+  }
+  CHECK(screened >= 3);
+  every.max_refined_starts = -1;
+  CHECK_THROWS_WITH_AS(hedge::Planner{every}, doctest::Contains("max_refined_starts = -1"),
+                       std::invalid_argument);
+}

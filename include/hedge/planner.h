@@ -73,6 +73,12 @@ class Planner {
     // Starting assignments (robot -> destination at time 0) tried, best straight-line value
     // first; raise it to search harder for many robots.
     int max_starts = 24;
+    // With three or more robots, two or more checkpoints and more starts than this, each start
+    // is first ranked by one alternation round, and only the best this many with distinct
+    // discrete choices are alternated to the end (the others keep their first round); 0
+    // alternates every start to the end. Most of the starts' cost was in starts that end far
+    // below the best; what it gives up is measured in docs/benchmarks.md ("Screened starts").
+    int max_refined_starts = 8;
     // Rounds of "fix the discrete choices, optimise the waypoints, re-derive the choices" per
     // start; each round can only increase the expected reward.
     int max_alternations = 50;

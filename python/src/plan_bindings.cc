@@ -250,6 +250,7 @@ const std::vector<OptionField<Planner::Options>>& PlannerOptionFields() {
       Field<O>("max_enumerated_choices", &O::max_enumerated_choices),
       Field<O>("max_lone_search_outcomes", &O::max_lone_search_outcomes),
       Field<O>("max_starts", &O::max_starts),
+      Field<O>("max_refined_starts", &O::max_refined_starts),
       Field<O>("max_alternations", &O::max_alternations),
       Field<O>("max_finish_passes", &O::max_finish_passes),
       Field<O>("max_finish_search_starts", &O::max_finish_search_starts),

@@ -77,7 +77,7 @@ double SearchFinishOrders(const Scenario& scenario, const Planner::Options& opti
               if (const int e = pt->tree.FinishDestination(id, r); e >= 0) here.push_back({r, e});
             }
           }
-          // The trial's orders: the plan's, changed at the key and put back after the rebuild
+          // The trial's orders: the plan's, changed at the key and put back after the trial
           // (a copy of every order per trial was a fifth of the search). An empty list asks
           // Rebuild for no order, as no entry does.
           std::vector<FinishOrder>& list = current[key];
@@ -125,9 +125,9 @@ double SearchFinishOrders(const Scenario& scenario, const Planner::Options& opti
           const int at = NodeOfKey(candidate.tree, key);
           if (at < 0) throw std::logic_error("SearchFinishOrders: a kept trial's node is gone");
           // The trial's subtree is the candidate's, node for node (RebuildBelow).
-          const std::vector<int>& mine = ScopeOf(candidate.tree, at).decision_nodes;
-          for (std::size_t w = 0; w < mine.size(); ++w) {
-            const BeliefNode& to = candidate.tree.node(mine[w]);
+          const Scope mine = ScopeOf(candidate.tree, at);
+          for (std::size_t w = 0; w < mine.decision_nodes.size(); ++w) {
+            const BeliefNode& to = candidate.tree.node(mine.decision_nodes[w]);
             for (int r = 0; r < scenario.num_robots(); ++r) {
               if (!Contains(to.alive, r)) continue;
               candidate.policy.waypoint(to.decision_index, r) =

@@ -155,7 +155,8 @@ std::vector<int> DiscreteKey(const Scenario& scenario, const BeliefTree& tree,
 // index first, so the result does not depend on the threads). A start the stop condition
 // skipped (value -infinity) comes last and is only listed when too few others are distinct.
 std::vector<int> BestDistinct(const Scenario& scenario, const Starts& starts,
-                              const std::vector<StartResult>& results, int count) {
+                              const std::vector<StartResult>& results, int count,
+                              const std::vector<Policy>* policies = nullptr) {
   std::vector<int> order(starts.trees.size());
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(),
@@ -164,12 +165,23 @@ std::vector<int> BestDistinct(const Scenario& scenario, const Starts& starts,
   std::vector<int> best;
   for (int s : order) {
     if (static_cast<int>(best.size()) == count) break;
-    std::vector<int> key = DiscreteKey(scenario, starts.Tree(s), starts.trees[s].policy);
+    std::vector<int> key =
+        DiscreteKey(scenario, starts.Tree(s), policies ? (*policies)[s] : starts.trees[s].policy);
     if (std::find(seen.begin(), seen.end(), key) != seen.end()) continue;
     seen.push_back(std::move(key));
     best.push_back(s);
   }
   return best;
+}
+
+// Whether RunStarts screens its starts (Options::max_refined_starts): teams of three or more,
+// two or more checkpoints, more starts than it refines. Two robots keep every start's full
+// alternation, whose plans the thesis' numbers and the two-robot comparisons rest on. With one
+// checkpoint the first round did not rank the starts well (12 and 14 robots: two plans 0.5%
+// lower of 15), and the starts cost little there.
+bool UsesScreening(const Planner::Options& options, const Scenario& scenario, int num_starts) {
+  return options.max_refined_starts > 0 && scenario.num_robots() >= 3 &&
+         scenario.num_checkpoints() >= 2 && num_starts > options.max_refined_starts;
 }
 
 // Alternates every start, then searches the finish orders of the best few. Starts are
@@ -187,14 +199,57 @@ std::vector<StartResult> RunStarts(const Planner::Options& options, const Scenar
   std::vector<StartResult> results(starts->trees.size());
   for (StartResult& r : results) r.stats.stop = stop;
   const int threads = ThreadCount(options.num_threads);
-  if (progress) progress->Stage("starts", static_cast<int>(results.size()));
-  ParallelFor(static_cast<int>(results.size()), threads, [&](int s) {
+  const Planner::Options& full = starts->coarse ? refine : options;
+  const int num = static_cast<int>(results.size());
+  if (progress) progress->Stage("starts", num);
+  std::vector<int> refined(num);
+  std::iota(refined.begin(), refined.end(), 0);
+  // Screening: each start's first round, on a copy, ranks it; the best few distinct ones are
+  // then alternated in full from where they began (the same plans as before for those), the
+  // rest keep their first round. A start that ranks low after its first round seldom wins, and
+  // the rounds of the slow starts were most of the starts' cost (random 3 x 40 serial 2: 7.2 of
+  // 7.2 CPU s, 0.7 with 8 refined, the same plan).
+  std::vector<Policy> screened;
+  if (UsesScreening(options, scenario, num)) {
+    screened.resize(num);
+    Planner::Options first = full;
+    first.max_alternations = 1;
+    ParallelFor(num, threads, [&](int s) {
+      StartResult& r = results[s];
+      screened[s] = starts->trees[s].policy;
+      if (s > 0 && r.stats.OutOfTime()) return;  // start 0 still gets its value
+      const BeliefTree& tree = starts->Tree(s);
+      r.value = Alternate(scenario, first, starts->Held(s), tree, &screened[s], &r.stats, &r.rounds,
+                          &r.converged, ScopeOf(tree, 0));
+      r.converged = true;  // ended by the screening, not by max_alternations
+      if (progress) progress->Step(r.value);
+    });
+    refined = BestDistinct(scenario, *starts, results, options.max_refined_starts, &screened);
+    std::vector<char> is_refined(num, 0);
+    for (int s : refined) is_refined[s] = 1;
+    for (int s = 0; s < num; ++s) {
+      if (!is_refined[s]) starts->trees[s].policy = std::move(screened[s]);
+    }
+    if (progress) progress->Stage("refined starts", static_cast<int>(refined.size()));
+  }
+  ParallelFor(static_cast<int>(refined.size()), threads, [&](int c) {
+    const int s = refined[c];
     StartResult& r = results[s];
-    if (s > 0 && r.stats.OutOfTime()) return;  // start 0 still gets its value
+    const bool was_screened = !screened.empty();
+    if ((s > 0 || was_screened) && r.stats.OutOfTime()) {
+      // Start 0 still gets its value: its screened one, or its alternation below.
+      if (was_screened) starts->trees[s].policy = std::move(screened[s]);
+      return;
+    }
+    const double screened_value = r.value;
     const BeliefTree& tree = starts->Tree(s);
-    r.value =
-        Alternate(scenario, starts->coarse ? refine : options, starts->Held(s), tree,
-                  &starts->trees[s].policy, &r.stats, &r.rounds, &r.converged, ScopeOf(tree, 0));
+    r.value = Alternate(scenario, full, starts->Held(s), tree, &starts->trees[s].policy, &r.stats,
+                        &r.rounds, &r.converged, ScopeOf(tree, 0));
+    // Stopped inside its first round, the full alternation would end below its screened round.
+    if (was_screened && !(r.value >= screened_value)) {
+      starts->trees[s].policy = std::move(screened[s]);
+      r.value = screened_value;
+    }
     if (progress) progress->Step(r.value);
   });
   if (!finishes || options.max_finish_search_starts == 0) return results;
@@ -228,7 +283,7 @@ std::vector<PolicyTree> DistinctBest(const Scenario& scenario, const Starts& sta
 // The plan's termination and its message: a stop (deadline or token) outranks how the starts
 // ended, since the plan is then the best found so far.
 void SetTermination(const Planner::Options& options, bool all_converged, const StopCondition& stop,
-                    int num_starts, Planner::Summary* out) {
+                    int num_starts, bool screened, Planner::Summary* out) {
   Planner::Summary& summary = *out;
   summary.termination = PlanTerminationOf(
       stop.Check(), all_converged ? PlanTermination::kConverged : PlanTermination::kNoConvergence);
@@ -245,8 +300,14 @@ void SetTermination(const Planner::Options& options, bool all_converged, const S
           "(drivable, its expected reward exact)";
       break;
     case PlanTermination::kConverged:
-      summary.message = fmt::format(
-          "every one of {} starts reached a fixed point of its discrete choices", num_starts);
+      summary.message =
+          screened
+              ? fmt::format(
+                    "the best distinct starts (up to {} of {}, ranked by their first alternation "
+                    "round) each reached a fixed point of its discrete choices",
+                    options.max_refined_starts, num_starts)
+              : fmt::format("every one of {} starts reached a fixed point of its discrete choices",
+                            num_starts);
       break;
     default:
       summary.message = fmt::format("some start hit max_alternations = {}; best plan kept",
@@ -331,7 +392,8 @@ void Optimise(const Planner::Options& options, const Scenario& scenario, Starts 
   summary.num_continuous_solves = stats.solves;
   summary.num_unconverged_solves = stats.unconverged;
   summary.iterations = stats.iterations;
-  SetTermination(options, all_converged, stats.stop, static_cast<int>(results.size()), &summary);
+  SetTermination(options, all_converged, stats.stop, static_cast<int>(results.size()),
+                 UsesScreening(options, scenario, static_cast<int>(results.size())), &summary);
 }
 
 // Every step of the search keeps the plan drivable; a plan that is not would be a planner bug,
@@ -450,6 +512,9 @@ bool Planner::Options::IsValid(std::string* why) const {
   if (max_finish_passes < 0) {
     return fail(fmt::format("max_finish_passes = {}: must be >= 0", max_finish_passes));
   }
+  if (max_refined_starts < 0) {
+    return fail(fmt::format("max_refined_starts = {}: must be >= 0", max_refined_starts));
+  }
   if (max_finish_search_starts < 0) {
     return fail(
         fmt::format("max_finish_search_starts = {}: must be >= 0", max_finish_search_starts));
@@ -509,7 +574,7 @@ std::string Planner::Summary::FullReport() const {
       "  solve seconds        {:.6f}\n"
       "  total seconds        {:.6f}\n"
       "Options used\n"
-      "  max starts           {}\n"
+      "  max starts           {} (the best {} of them alternated to the end{})\n"
       "  max alternations     {}\n"
       "  enumerated choices   {} (lone search up to {} outcomes)\n"
       "  finish passes        {} (from the best {} starts)\n"
@@ -521,10 +586,13 @@ std::string Planner::Summary::FullReport() const {
       "  interior point       {}\n",
       ToString(termination), message, expected_reward, num_decision_nodes, num_waypoints,
       num_starts, num_alternations, num_continuous_solves, num_unconverged_solves, iterations,
-      tree_seconds, solve_seconds, total_seconds, options.max_starts, options.max_alternations,
-      options.max_enumerated_choices, options.max_lone_search_outcomes, options.max_finish_passes,
-      options.max_finish_search_starts, options.max_subtree_passes, options.max_subtree_starts,
-      options.max_subtree_search_nodes, options.coarse_to_fine_checkpoints, options.max_seconds,
+      tree_seconds, solve_seconds, total_seconds, options.max_starts,
+      options.max_refined_starts == 0 ? options.max_starts : options.max_refined_starts,
+      options.max_refined_starts == 0 ? "" : " with 3+ robots and 2+ checkpoints",
+      options.max_alternations, options.max_enumerated_choices, options.max_lone_search_outcomes,
+      options.max_finish_passes, options.max_finish_search_starts, options.max_subtree_passes,
+      options.max_subtree_starts, options.max_subtree_search_nodes,
+      options.coarse_to_fine_checkpoints, options.max_seconds,
       options.max_seconds == 0.0 ? " (no limit)" : "", options.num_threads,
       options.num_threads == 0 ? " (every hardware thread)" : "", options.max_lbfgs_iterations,
       options.function_tolerance, options.gradient_tolerance,
