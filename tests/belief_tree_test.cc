@@ -5,6 +5,8 @@
 
 #include <doctest/doctest.h>
 
+#include "test_support.h"
+
 namespace {
 
 hedge::Scenario MakeScenario(int robots, std::vector<double> checkpoints) {
@@ -133,15 +135,8 @@ void CheckSameTree(const hedge::BeliefTree& a, const hedge::BeliefTree& b) {
     CAPTURE(id);
     const hedge::BeliefNode &x = a.node(id), &y = b.node(id);
     CHECK(x.parent == y.parent);
-    CHECK(x.probability == y.probability);
-    CHECK(x.alive == y.alive);
-    CHECK(x.dead == y.dead);
-    CHECK(x.finished == y.finished);
-    CHECK(x.finishing == y.finishing);
-    CHECK(x.closed == y.closed);
-    CHECK(x.kind == y.kind);
     CHECK(x.first_child == y.first_child);
-    CHECK(x.num_children == y.num_children);
+    hedge::test::CheckSameKnowledgeState(x, y);
     for (int i = 0; i < a.num_robots(); ++i) {
       CHECK(a.FinishDestination(id, i) == b.FinishDestination(id, i));
       CHECK(a.FinishedDestination(id, i) == b.FinishedDestination(id, i));

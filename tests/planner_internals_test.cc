@@ -510,13 +510,7 @@ void CheckSameSubtree(const hedge::Scenario& a_scenario, const hedge::PolicyTree
   REQUIRE(a_nodes.size() == b_nodes.size());
   for (std::size_t w = 0; w < a_nodes.size(); ++w) {
     const hedge::BeliefNode &x = a.tree.node(a_nodes[w]), &y = b.tree.node(b_nodes[w]);
-    CHECK(x.checkpoint == y.checkpoint);
-    CHECK(x.probability == y.probability);
-    CHECK(x.alive == y.alive);
-    CHECK(x.finished == y.finished);
-    CHECK(x.finishing == y.finishing);
-    CHECK(x.closed == y.closed);
-    CHECK(x.num_children == y.num_children);
+    hedge::test::CheckSameKnowledgeState(x, y);
     for (int i = 0; i < a.tree.num_robots(); ++i) {
       if (!hedge::Contains(x.alive, i)) continue;
       CHECK(a.tree.FinishDestination(x.id, i) == b.tree.FinishDestination(y.id, i));

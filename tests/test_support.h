@@ -73,6 +73,21 @@ inline PolicyTree HeadForD1(const Scenario& s) {
 
 // The count in environment variable `name` (a study's size, e.g. HEDGE_LONE_SAMPLES), or
 // `fallback` when it is unset or empty.
+// Two nodes stand for the same knowledge state, reached with the same orders: the fields a
+// tree built another way (in place, or below a node) must reproduce. Ids and parents are
+// the callers' to compare, since a subtree built alone numbers its nodes afresh.
+inline void CheckSameKnowledgeState(const BeliefNode& x, const BeliefNode& y) {
+  CHECK(x.checkpoint == y.checkpoint);
+  CHECK(x.probability == y.probability);
+  CHECK(x.alive == y.alive);
+  CHECK(x.dead == y.dead);
+  CHECK(x.finished == y.finished);
+  CHECK(x.finishing == y.finishing);
+  CHECK(x.closed == y.closed);
+  CHECK(x.kind == y.kind);
+  CHECK(x.num_children == y.num_children);
+}
+
 inline int EnvironmentCount(const char* name, int fallback) {
   const char* text = std::getenv(name);
   if (text == nullptr || *text == '\0') return fallback;
