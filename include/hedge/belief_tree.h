@@ -152,6 +152,9 @@ class BeliefTree {
   int num_destinations_ = 0;
   int num_checkpoints_ = 0;
   void ApplyFinishOrders(int node, const std::vector<FinishOrder>& orders);
+  // The fields of a child of decision node `parent` (its orders applied) with `survivors` alive
+  // that depend on the orders: alive, finished and closed. Build and SetLastFinishOrders both.
+  void SetOrderedFields(const BeliefNode& parent, RobotSet survivors, BeliefNode* child) const;
   static BeliefTree BuildFrom(const Scenario& scenario, const Options& options, BeliefNode root,
                               const FinishRule& finish_rule);
   // finish_destination_[decision_index * num_robots + robot], -1 when not finishing.

@@ -200,17 +200,12 @@ BeliefTree BeliefTree::BuildFrom(const Scenario& scenario, const Options& option
       child.parent = parent.id;
       child.checkpoint = j;
       child.time = scenario.CheckpointTime(j);
-      child.alive = survivors & ~parent.finishing;
-      child.finished = parent.finished | (survivors & parent.finishing);
+      tree.SetOrderedFields(parent, survivors, &child);
       child.dead = parent.dead | (parent.alive & ~survivors);
-      child.closed = parent.closed;
       child.probability = parent.probability;
       for (int i = 0; i < n; ++i) {
-        if (!Contains(parent.alive, i)) continue;
-        child.probability *= Contains(survivors, i) ? survive[i] : 1.0 - survive[i];
-        if (Contains(survivors & parent.finishing, i)) {
-          child.closed |= DestinationSet{1} << tree.FinishDestination(parent.id, i);
-        }
+        if (Contains(parent.alive, i))
+          child.probability *= Contains(survivors, i) ? survive[i] : 1.0 - survive[i];
       }
       add(child);
       ++tree.nodes_[id].num_children;
@@ -243,6 +238,17 @@ void BeliefTree::ApplyFinishOrders(int id, const std::vector<FinishOrder>& order
   }
 }
 
+void BeliefTree::SetOrderedFields(const BeliefNode& parent, RobotSet survivors,
+                                  BeliefNode* child) const {
+  child->alive = survivors & ~parent.finishing;
+  child->finished = parent.finished | (survivors & parent.finishing);
+  child->closed = parent.closed;
+  for (int i = 0; i < num_robots_; ++i) {
+    if (Contains(survivors & parent.finishing, i))
+      child->closed |= DestinationSet{1} << FinishDestination(parent.id, i);
+  }
+}
+
 void BeliefTree::SetLastFinishOrders(int id, const std::vector<FinishOrder>& orders) {
   if (id < 0 || id >= num_nodes() || nodes_[id].kind != NodeKind::kDecision ||
       nodes_[id].checkpoint != num_checkpoints_ - 1) {
@@ -267,14 +273,7 @@ void BeliefTree::SetLastFinishOrders(int id, const std::vector<FinishOrder>& ord
   const int first = parent.first_child, last = parent.first_child + parent.num_children;
   for (int c = first; c < last; ++c) {
     BeliefNode& child = nodes_[c];
-    const RobotSet survivors = child.alive | (child.finished & ~parent.finished);
-    child.alive = survivors & ~parent.finishing;
-    child.finished = parent.finished | (survivors & parent.finishing);
-    child.closed = parent.closed;
-    for (int i = 0; i < num_robots_; ++i) {
-      if (Contains(survivors & parent.finishing, i))
-        child.closed |= DestinationSet{1} << FinishDestination(id, i);
-    }
+    SetOrderedFields(parent, child.alive | (child.finished & ~parent.finished), &child);
     child.kind = KindOf(Count(child.alive), child.checkpoint, num_checkpoints_);
   }
   const auto begin = std::lower_bound(outcome_nodes_.begin(), outcome_nodes_.end(), first);

@@ -232,15 +232,19 @@ std::vector<RobotSet> KeyOf(const BeliefTree& tree, int node) {
   return key;
 }
 
+std::vector<FinishOrder> OrdersAt(const BeliefTree& tree, int node) {
+  std::vector<FinishOrder> orders;
+  for (int i = 0; i < tree.num_robots(); ++i) {
+    if (Contains(tree.node(node).finishing, i))
+      orders.push_back({i, tree.FinishDestination(node, i)});
+  }
+  return orders;
+}
+
 OrdersByKey OrdersOf(const BeliefTree& tree) {
   OrdersByKey orders;
   for (int id : tree.decision_nodes()) {
-    const BeliefNode& node = tree.node(id);
-    if (node.finishing == 0) continue;
-    auto& list = orders[KeyOf(tree, id)];
-    for (int i = 0; i < tree.num_robots(); ++i) {
-      if (Contains(node.finishing, i)) list.push_back({i, tree.FinishDestination(id, i)});
-    }
+    if (tree.node(id).finishing != 0) orders[KeyOf(tree, id)] = OrdersAt(tree, id);
   }
   return orders;
 }

@@ -51,6 +51,9 @@ std::vector<RobotSet> KeyOf(const BeliefTree& tree, int node);
 
 using OrdersByKey = std::map<std::vector<RobotSet>, std::vector<FinishOrder>>;
 
+// The finish orders at decision node `node`, by robot.
+std::vector<FinishOrder> OrdersAt(const BeliefTree& tree, int node);
+
 // Every finish order of the tree, by knowledge state.
 OrdersByKey OrdersOf(const BeliefTree& tree);
 

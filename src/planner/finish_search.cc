@@ -73,9 +73,7 @@ double SearchFinishOrders(const Scenario& scenario, const Planner::Options& opti
             key = KeyOf(pt->tree, id);
             scope = ScopeOf(pt->tree, id);
             rest = value - ScopeValue(scenario, pt->tree, pt->policy, scope);
-            for (int r = 0; r < scenario.num_robots(); ++r) {
-              if (const int e = pt->tree.FinishDestination(id, r); e >= 0) here.push_back({r, e});
-            }
+            here = OrdersAt(pt->tree, id);
           }
           // The trial's orders: the plan's, changed at the key and put back after the trial
           // (a copy of every order per trial was a fifth of the search). An empty list asks
@@ -98,10 +96,7 @@ double SearchFinishOrders(const Scenario& scenario, const Planner::Options& opti
             if (v > value + 1e-12 * std::max(1.0, std::abs(value))) {
               value = v;
               kept = improved = changed = true;
-              list.clear();  // as applied
-              for (int r = 0; r < scenario.num_robots(); ++r) {
-                if (const int e = pt->tree.FinishDestination(id, r); e >= 0) list.push_back({r, e});
-              }
+              list = OrdersAt(pt->tree, id);  // as applied
               continue;
             }
             list = before;
